@@ -1,0 +1,100 @@
+"""The `nfgen` command line: parses arguments and calls the pipeline, nothing more."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from nfgen import __version__
+from nfgen.errors import NfgenError, UsageError
+from nfgen.output import diff_tree, write_tree
+from nfgen.pipeline import generate_file
+from nfgen.render.emit import TARGETS
+from nfgen.spec import load_spec
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="nfgen", description="Generate navigation-function visual servoing "
+                                "controllers (Cowan, Weingarten and Koditschek) from YAML specs.")
+    p.add_argument("--version", action="version", version=f"nfgen {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    g = sub.add_parser("generate", help="write generated files for each spec")
+    g.add_argument("specs", nargs="+", metavar="SPEC")
+    g.add_argument("--out", metavar="DIR", help="output directory (default generated/<name>/; "
+                   "with several specs, DIR/<name>/)")
+    g.add_argument("--target", action="append", choices=TARGETS, help="python and/or c (default both)")
+
+    c = sub.add_parser("check", help="compare generated files on disk with a fresh generation")
+    c.add_argument("specs", nargs="+", metavar="SPEC")
+    c.add_argument("--out", metavar="DIR")
+    c.add_argument("--target", action="append", choices=TARGETS)
+
+    v = sub.add_parser("validate", help="validate specs only")
+    v.add_argument("specs", nargs="+", metavar="SPEC")
+    return p
+
+
+def _out_dir(args, name: str) -> Path:
+    if args.out is None:
+        return Path("generated") / name
+    return Path(args.out) if len(args.specs) == 1 else Path(args.out) / name
+
+
+def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
+    """Everything in memory first: one bad spec among several writes nothing at all."""
+    targets = tuple(args.target) if args.target else TARGETS
+    results, errors, names = [], [], {}
+    for path in args.specs:
+        try:
+            spec, files = generate_file(path, targets)
+        except NfgenError as exc:
+            errors.append(exc.message)
+            continue
+        if spec.name in names:
+            errors.append(f"{path}: error: name: the spec name {spec.name!r} is also used by {names[spec.name]}\n"
+                          f"    fix: give each spec its own `name:`")
+            continue
+        names[spec.name] = path
+        results.append((_out_dir(args, spec.name), files))
+    if errors:
+        raise UsageError("\n".join(errors))
+    return results
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "validate":
+            errors = []
+            for path in args.specs:
+                try:
+                    from nfgen.pipeline import build_problem
+                    build_problem(load_spec(path))
+                except NfgenError as exc:
+                    errors.append(exc.message)
+                else:
+                    print(f"{path}: ok")
+            if errors:
+                raise UsageError("\n".join(errors))
+            return 0
+        results = _generate_all(args)
+        if args.command == "generate":
+            for out_dir, files in results:
+                write_tree(out_dir, files)
+                print(f"wrote {out_dir}/ ({', '.join(sorted(files))})")
+            return 0
+        differs = False
+        for out_dir, files in results:
+            diff = diff_tree(out_dir, files)
+            if diff:
+                differs = True
+                sys.stdout.write(diff)
+                print(f"{out_dir}/ is out of date; update it with: nfgen generate {' '.join(args.specs)}", file=sys.stderr)
+            else:
+                print(f"{out_dir}/ is up to date")
+        return 1 if differs else 0
+    except NfgenError as exc:
+        print(exc.message, file=sys.stderr)
+        return exc.exit_code

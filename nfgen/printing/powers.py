@@ -1,0 +1,43 @@
+"""Powers with a constant exponent, printed without pow() where a product or sqrt will do.
+
+`pow(x, 3)` and `pow(x, -0.5)` cost several times `x*x*x` and `1.0/sqrt(x)`; and Python's
+`x**2` raises OverflowError where `x*x` gives inf.  Both printers share this decomposition.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+
+def split_exponent(exp: sp.Expr) -> tuple[int, bool, bool] | None:
+    """For an integer or half-integer exponent e: (whole power |e| rounded down, has sqrt, negative).
+
+    None for any other exponent (print with pow)."""
+    if not exp.is_Rational:
+        if exp.is_Float and float(exp) * 2 == int(float(exp) * 2):
+            exp = sp.Rational(int(float(exp) * 2), 2)
+        else:
+            return None
+    if exp.q not in (1, 2):
+        return None
+    negative = exp < 0
+    twice = abs(int(exp * 2))
+    return twice // 2, twice % 2 == 1, negative
+
+
+def product_text(factor: str, raw: str, power: int, has_sqrt: bool, sqrt_fn: str, negative: bool) -> str:
+    """base^power * sqrt(base) (or its reciprocal) as a product of factors.
+
+    ``factor`` is the base parenthesized for a product, ``raw`` the base alone (inside sqrt).
+    A product of two or more factors is always parenthesized: it replaces a Pow, which binds
+    tighter than `*` and `/`, so `y/x**2` must print `y/(x*x)`, never `y/x*x`.
+    """
+    factors = [factor] * power
+    if has_sqrt:
+        factors.append(f"{sqrt_fn}({raw})")
+    if not factors:
+        return "1.0"
+    text = "*".join(factors)
+    if len(factors) > 1:
+        text = f"({text})"
+    return f"(1.0/{text})" if negative else text

@@ -1,0 +1,184 @@
+"""Reading YAML with source positions.
+
+The spec is composed (never constructed) with PyYAML's safe loader, so no tag can build an
+object; each value keeps the line and column it came from, so that a later stage can point a
+user at the exact place of a mistake.  Duplicate keys, anchors that blow up and non-standard
+tags are refused here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from nfgen.errors import Diagnostic, SpecError
+
+#: Tags a spec may use; anything else (!!python/object, timestamps, binary, sets) is refused.
+_SCALAR_TAGS = {
+    "tag:yaml.org,2002:str": "string",
+    "tag:yaml.org,2002:int": "integer",
+    "tag:yaml.org,2002:float": "number",
+    "tag:yaml.org,2002:bool": "boolean",
+    "tag:yaml.org,2002:null": "null",
+}
+_MAP_TAG = "tag:yaml.org,2002:map"
+_SEQ_TAG = "tag:yaml.org,2002:seq"
+
+#: Composed nodes visited at most; an alias bomb ("billion laughs") stops here.
+MAX_NODES = 100_000
+#: Bytes of spec read at most.
+MAX_BYTES = 1_000_000
+
+
+@dataclass(frozen=True)
+class Mark:
+    line: int
+    column: int
+
+
+@dataclass
+class Located:
+    """A YAML value with the position it came from.
+
+    ``value`` is a str/int/float/bool/None for scalars, a ``dict[str, Located]`` for mappings
+    (insertion order kept) and a ``list[Located]`` for sequences.
+    """
+
+    value: Any
+    mark: Mark
+    key_marks: dict[str, Mark] = field(default_factory=dict)
+
+    @property
+    def kind(self) -> str:
+        if isinstance(self.value, dict):
+            return "mapping"
+        if isinstance(self.value, list):
+            return "list"
+        return type_name(self.value)
+
+
+def type_name(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "boolean"
+    if isinstance(value, int):
+        return "integer"
+    if isinstance(value, float):
+        return "number"
+    if isinstance(value, str):
+        return "string"
+    if isinstance(value, dict):
+        return "mapping"
+    if isinstance(value, list):
+        return "list"
+    return type(value).__name__
+
+
+def plain(node: Located) -> Any:
+    """The value without positions (mappings become dicts, sequences lists)."""
+    if isinstance(node.value, dict):
+        return {k: plain(v) for k, v in node.value.items()}
+    if isinstance(node.value, list):
+        return [plain(v) for v in node.value]
+    return node.value
+
+
+class _Composer:
+    def __init__(self, file: str):
+        self.file = file
+        self.visited = 0
+        self.constructor = yaml.SafeLoader("")
+
+    def fail(self, mark, path: str, message: str, fix: str):
+        raise SpecError([Diagnostic(self.file, mark.line + 1, mark.column + 1, path, message, fix)])
+
+    def convert(self, node: yaml.Node, path: str) -> Located:
+        self.visited += 1
+        if self.visited > MAX_NODES:
+            self.fail(node.start_mark, path, f"the document expands to more than {MAX_NODES} values",
+                      "remove the anchors and aliases that repeat large parts of the spec")
+        mark = Mark(node.start_mark.line + 1, node.start_mark.column + 1)
+        if isinstance(node, yaml.ScalarNode):
+            if node.tag not in _SCALAR_TAGS:
+                self.fail(node.start_mark, path, f"the YAML tag {node.tag!r} is not allowed in a spec",
+                          "write a plain number, string, boolean, list or mapping (no tags)")
+            return Located(self.constructor.construct_object(node), mark)
+        if isinstance(node, yaml.SequenceNode):
+            if node.tag != _SEQ_TAG:
+                self.fail(node.start_mark, path, f"the YAML tag {node.tag!r} is not allowed in a spec",
+                          "write a plain list without a tag")
+            return Located([self.convert(item, f"{path}[{i}]") for i, item in enumerate(node.value)], mark)
+        if isinstance(node, yaml.MappingNode):
+            if node.tag != _MAP_TAG:
+                self.fail(node.start_mark, path, f"the YAML tag {node.tag!r} is not allowed in a spec",
+                          "write a plain mapping without a tag")
+            items: dict[str, Located] = {}
+            key_marks: dict[str, Mark] = {}
+            for key_node, value_node in node.value:
+                if not isinstance(key_node, yaml.ScalarNode) or key_node.tag == "tag:yaml.org,2002:merge":
+                    self.fail(key_node.start_mark, path, "a key must be a plain word (no merge keys, lists or mappings as keys)",
+                              "write the key as a plain word such as `name`")
+                key = self.constructor.construct_object(key_node)
+                if not isinstance(key, str):
+                    self.fail(key_node.start_mark, path, f"the key {key!r} is a {type_name(key)}, not a word",
+                              "write keys as plain words; quote them if YAML reads them as numbers or booleans")
+                sub = f"{path}.{key}" if path else key
+                if key in items:
+                    first = key_marks[key]
+                    self.fail(key_node.start_mark, sub,
+                              f"duplicate key (first given at line {first.line}, column {first.column})",
+                              "keep one of the two entries and delete the other")
+                key_marks[key] = Mark(key_node.start_mark.line + 1, key_node.start_mark.column + 1)
+                items[key] = self.convert(value_node, sub)
+            return Located(items, mark, key_marks)
+        self.fail(node.start_mark, path, "unsupported YAML node", "write plain YAML")  # pragma: no cover
+        raise AssertionError
+
+
+def load_text(text: str, file: str) -> Located:
+    """Compose ``text`` (a YAML document) into a `Located` tree; SpecError on any problem."""
+    if len(text.encode("utf-8", "surrogatepass")) > MAX_BYTES:
+        raise SpecError([Diagnostic(file, 1, 1, "", f"the spec is larger than {MAX_BYTES} bytes",
+                                    "a spec is a short description; split it or remove generated data")])
+    try:
+        nodes = list(yaml.compose_all(text, Loader=yaml.SafeLoader))
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line, column = (mark.line + 1, mark.column + 1) if mark else (1, 1)
+        problem = exc.problem or exc.context or "invalid YAML"
+        raise SpecError([Diagnostic(file, line, column, "", f"YAML syntax error: {problem}",
+                                    "fix the YAML syntax at this position (indentation, colons, quotes, brackets)")]) from None
+    except yaml.YAMLError as exc:
+        raise SpecError([Diagnostic(file, 1, 1, "", f"YAML error: {exc}", "write the spec as valid UTF-8 YAML")]) from None
+    if len(nodes) != 1 or nodes[0] is None:
+        raise SpecError([Diagnostic(file, 1, 1, "", "expected exactly one YAML document holding a mapping",
+                                    "write the spec as one mapping with keys such as `name:` and `camera:`")])
+    composer = _Composer(file)
+    try:
+        return composer.convert(nodes[0], "")
+    except RecursionError:
+        raise SpecError([Diagnostic(file, 1, 1, "", "the document is nested too deeply",
+                                    "flatten the spec")]) from None
+
+
+def load_file(path: str | Path) -> tuple[Located, str]:
+    """Read and compose a spec file; returns the tree and the name used in messages."""
+    path = Path(path)
+    file = str(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise SpecError([Diagnostic(file, 1, 1, "", "no such file", "check the path of the spec")]) from None
+    except OSError as exc:
+        raise SpecError([Diagnostic(file, 1, 1, "", f"cannot read the file ({exc.strerror})",
+                                    "check the path and its permissions")]) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SpecError([Diagnostic(file, 1, 1, "", f"the file is not UTF-8 (byte {exc.start})",
+                                    "save the spec as UTF-8 text")]) from None
+    return load_text(text, file), file
