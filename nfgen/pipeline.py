@@ -6,7 +6,7 @@ spec (YAML) -> validated Spec -> Geometry (camera map, visible set) -> ModelSpac
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import sympy as sp
 
@@ -17,6 +17,7 @@ from nfgen.model_space import ModelSpace, build_model_space
 from nfgen.render import render_files
 from nfgen.render.emit import TARGETS
 from nfgen.spec import Spec, load_spec
+from nfgen.symbolic import inline
 
 
 @dataclass(frozen=True)
@@ -38,8 +39,8 @@ def build_problem(spec: Spec) -> Problem:
 def check_goal(spec: Spec, geometry: Geometry, model: ModelSpace) -> None:
     """The goal q* must lie in the interior of D = c^-1(I_rho) (Section 4: G in the interior of D)."""
     at_goal = dict(zip(geometry.q, map(sp.Float, spec.goal_q)))
-    conditions = list(geometry.visible) + [
-        type(c)(c.expr.xreplace(dict(zip(model.y, geometry.camera_map))), c.what) for c in model.image_space]
+    image = geometry.bindings + model.image_bindings
+    conditions = [replace(c, expr=inline(c.expr, image)) for c in geometry.visible + model.image_space]
     problems = []
     for cond in conditions:
         value = complex(cond.expr.xreplace(at_goal).evalf())

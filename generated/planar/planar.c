@@ -38,27 +38,29 @@ int planar_camera_map(const double *q, double *y)
         const double q1 = q[1];
         const double q2 = q[2];
         const double t0 = sin(q2);
-        const double t1 = q1 - 0.2*t0;
-        const double t2 = q1 + 0.25*t0;
-        if (!(t1 > 0.0 && q1 > 0.0 && t2 > 0.0)) {
+        const double depth0 = q1 - 0.2*t0;
+        const double depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             planar_fill_nan(y, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t3 = cos(q2);
-        if (!(-q0*t0 + q1*t3 > 0.0)) {
+        const double t1 = cos(q2);
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(y, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t4 = (q0 - 0.2*t3)/t1;
-        const double t5 = q0/q1;
-        const double t6 = (q0 + 0.25*t3)/t2;
-        if (!(t4 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t4 > 0.0 && t5 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t5 > 0.0 && t6 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t6 > 0.0)) {
+        const double lateral0 = q0 - 0.2*t1;
+        const double lateral2 = q0 + 0.25*t1;
+        const double y0 = lateral0/depth0;
+        const double y1 = q0/q1;
+        const double y2 = lateral2/depth2;
+        if (!(y0 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y2 > 0.0)) {
             planar_fill_nan(y, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        y[0] = t4;
-        y[1] = t5;
-        y[2] = t6;
+        y[0] = y0;
+        y[1] = y1;
+        y[2] = y2;
         (void)q0;
         (void)q1;
         (void)q2;
@@ -82,44 +84,39 @@ int planar_camera_jacobian(const double *q, double *J)
         const double q1 = q[1];
         const double q2 = q[2];
         const double t0 = sin(q2);
-        const double t1 = 0.2*t0;
-        const double t2 = q1 - t1;
-        const double t3 = 0.25*t0;
-        const double t4 = q1 + t3;
-        if (!(t2 > 0.0 && q1 > 0.0 && t4 > 0.0)) {
+        const double depth0 = q1 - 0.2*t0;
+        const double depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             planar_fill_nan(J, 9);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t5 = cos(q2);
-        if (!(-q0*t0 + q1*t5 > 0.0)) {
+        const double t1 = cos(q2);
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(J, 9);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t6 = 0.2*t5;
-        const double t7 = q0 - t6;
-        const double t8 = (1.0/t2);
-        const double t9 = t7*t8;
-        const double t10 = (1.0/q1);
-        const double t11 = q0*t10;
-        const double t12 = 0.25*t5;
-        const double t13 = q0 + t12;
-        const double t14 = (1.0/t4);
-        const double t15 = t13*t14;
-        if (!(t9 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t9 > 0.0 && t11 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t11 > 0.0 && t15 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t15 > 0.0)) {
+        const double lateral0 = q0 - 0.2*t1;
+        const double lateral2 = q0 + 0.25*t1;
+        const double y0 = lateral0/depth0;
+        const double y1 = q0/q1;
+        const double y2 = lateral2/depth2;
+        if (!(y0 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y2 > 0.0)) {
             planar_fill_nan(J, 9);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t16 = t7/(t2*t2);
-        const double t17 = t13/(t4*t4);
-        J[0] = t8;
-        J[1] = -t16;
-        J[2] = t1*t8 + t16*t6;
-        J[3] = t10;
+        const double t2 = (1.0/depth0);
+        const double t3 = lateral0/(depth0*depth0);
+        const double t4 = (1.0/depth2);
+        const double t5 = lateral2/(depth2*depth2);
+        J[0] = t2;
+        J[1] = -t3;
+        J[2] = 0.2*t0*t2 + 0.2*t1*t3;
+        J[3] = (1.0/q1);
         J[4] = -q0/(q1*q1);
         J[5] = 0.0;
-        J[6] = t14;
-        J[7] = -t17;
-        J[8] = -t12*t17 - t14*t3;
+        J[6] = t4;
+        J[7] = -t5;
+        J[8] = -0.25*t0*t4 - 0.25*t1*t5;
         (void)q0;
         (void)q1;
         (void)q2;
@@ -142,7 +139,11 @@ int planar_image_to_model(const double *y, double *z)
         const double y0 = y[0];
         const double y1 = y[1];
         const double y2 = y[2];
-        if (!(y0 + 0.6341368083416923 > 0.0 && -y0 + y1 - 0.05 > 0.0 && -y1 + y2 - 0.05 > 0.0 && 0.6341368083416923 - y2 > 0.0)) {
+        const double e0 = y0 + 0.6841368083416923;
+        const double e1 = -y0 + y1;
+        const double e2 = -y1 + y2;
+        const double e3 = 0.6841368083416923 - y2;
+        if (!(e0 - 0.05 > 0.0 && e1 - 0.05 > 0.0 && e2 - 0.05 > 0.0 && e3 - 0.05 > 0.0)) {
             planar_fill_nan(z, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
@@ -172,31 +173,37 @@ int planar_model_map(const double *q, double *z)
         const double q1 = q[1];
         const double q2 = q[2];
         const double t0 = sin(q2);
-        const double t1 = q1 - 0.2*t0;
-        const double t2 = q1 + 0.25*t0;
-        if (!(t1 > 0.0 && q1 > 0.0 && t2 > 0.0)) {
+        const double depth0 = q1 - 0.2*t0;
+        const double depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             planar_fill_nan(z, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t3 = cos(q2);
-        if (!(-q0*t0 + q1*t3 > 0.0)) {
+        const double t1 = cos(q2);
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(z, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t4 = (q0 - 0.2*t3)/t1;
-        const double t5 = q0/q1;
-        const double t6 = (q0 + 0.25*t3)/t2;
-        if (!(t4 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t4 > 0.0 && t5 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t5 > 0.0 && t6 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t6 > 0.0)) {
+        const double lateral0 = q0 - 0.2*t1;
+        const double lateral2 = q0 + 0.25*t1;
+        const double y0 = lateral0/depth0;
+        const double y1 = q0/q1;
+        const double y2 = lateral2/depth2;
+        const double e0 = y0 + 0.6841368083416923;
+        const double e3 = 0.6841368083416923 - y2;
+        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             planar_fill_nan(z, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        if (!(t4 + 0.6341368083416923 > 0.0 && -t4 + t5 - 0.05 > 0.0 && -t5 + t6 - 0.05 > 0.0 && 0.6341368083416923 - t6 > 0.0)) {
+        const double e1 = -y0 + y1;
+        const double e2 = -y1 + y2;
+        if (!(e0 - 0.05 > 0.0 && e1 - 0.05 > 0.0 && e2 - 0.05 > 0.0 && e3 - 0.05 > 0.0)) {
             planar_fill_nan(z, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        z[0] = t4;
-        z[1] = t5;
-        z[2] = t6;
+        z[0] = y0;
+        z[1] = y1;
+        z[2] = y2;
         (void)q0;
         (void)q1;
         (void)q2;
@@ -220,48 +227,47 @@ int planar_model_map_jacobian(const double *q, double *J)
         const double q1 = q[1];
         const double q2 = q[2];
         const double t0 = sin(q2);
-        const double t1 = 0.2*t0;
-        const double t2 = q1 - t1;
-        const double t3 = 0.25*t0;
-        const double t4 = q1 + t3;
-        if (!(t2 > 0.0 && q1 > 0.0 && t4 > 0.0)) {
+        const double depth0 = q1 - 0.2*t0;
+        const double depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             planar_fill_nan(J, 9);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t5 = cos(q2);
-        if (!(-q0*t0 + q1*t5 > 0.0)) {
+        const double t1 = cos(q2);
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(J, 9);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t6 = 0.2*t5;
-        const double t7 = q0 - t6;
-        const double t8 = (1.0/t2);
-        const double t9 = t7*t8;
-        const double t10 = (1.0/q1);
-        const double t11 = q0*t10;
-        const double t12 = 0.25*t5;
-        const double t13 = q0 + t12;
-        const double t14 = (1.0/t4);
-        const double t15 = t13*t14;
-        if (!(t9 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t9 > 0.0 && t11 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t11 > 0.0 && t15 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t15 > 0.0)) {
+        const double lateral0 = q0 - 0.2*t1;
+        const double lateral2 = q0 + 0.25*t1;
+        const double y0 = lateral0/depth0;
+        const double y1 = q0/q1;
+        const double y2 = lateral2/depth2;
+        const double e0 = y0 + 0.6841368083416923;
+        const double e3 = 0.6841368083416923 - y2;
+        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             planar_fill_nan(J, 9);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        if (!(t9 + 0.6341368083416923 > 0.0 && t11 - t9 - 0.05 > 0.0 && -t11 + t15 - 0.05 > 0.0 && 0.6341368083416923 - t15 > 0.0)) {
+        const double e1 = -y0 + y1;
+        const double e2 = -y1 + y2;
+        if (!(e0 - 0.05 > 0.0 && e1 - 0.05 > 0.0 && e2 - 0.05 > 0.0 && e3 - 0.05 > 0.0)) {
             planar_fill_nan(J, 9);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        const double t16 = t7/(t2*t2);
-        const double t17 = t13/(t4*t4);
-        J[0] = t8;
-        J[1] = -t16;
-        J[2] = t1*t8 + t16*t6;
-        J[3] = t10;
+        const double t2 = (1.0/depth0);
+        const double t3 = lateral0/(depth0*depth0);
+        const double t4 = (1.0/depth2);
+        const double t5 = lateral2/(depth2*depth2);
+        J[0] = t2;
+        J[1] = -t3;
+        J[2] = 0.2*t0*t2 + 0.2*t1*t3;
+        J[3] = (1.0/q1);
         J[4] = -q0/(q1*q1);
         J[5] = 0.0;
-        J[6] = t14;
-        J[7] = -t17;
-        J[8] = -t12*t17 - t14*t3;
+        J[6] = t4;
+        J[7] = -t5;
+        J[8] = -0.25*t0*t4 - 0.25*t1*t5;
         (void)q0;
         (void)q1;
         (void)q2;
@@ -284,18 +290,20 @@ int planar_model_nf(const double *z, double *phi)
         const double z0 = z[0];
         const double z1 = z[1];
         const double z2 = z[2];
-        const double t0 = z0 + 0.6341368083416923;
-        const double t1 = 0.05 - z1;
-        const double t2 = -t1 - z0;
-        const double t3 = z1 + 0.05;
-        const double t4 = -t3 + z2;
-        const double t5 = 0.6341368083416923 - z2;
-        if (!(t0 > 0.0 && t2 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
+        const double d0 = z0 + 0.6841368083416923;
+        const double d1 = -z0 + z1;
+        const double d2 = -z1 + z2;
+        const double d3 = 0.6841368083416923 - z2;
+        const double t0 = d0 - 0.05;
+        const double t1 = d1 - 0.05;
+        const double t2 = d2 - 0.05;
+        const double t3 = d3 - 0.05;
+        if (!(t0 > 0.0 && t1 > 0.0 && t2 > 0.0 && t3 > 0.0)) {
             planar_fill_nan(phi, 1);
             return PLANAR_ERR_OUTSIDE_MODEL;
         }
-        const double t6 = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125));
-        phi[0] = t6/pow(t0*t2*t4*t5*(0.7341368083416924 - z2)*(t1 + z2)*(t3 - z0)*(z0 + 0.7341368083416924) + (t6*t6*t6*t6*t6), 0.2);
+        const double t4 = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125));
+        phi[0] = fmin(1.0, t4/pow(t0*t1*t2*t3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05) + (t4*t4*t4*t4*t4), 0.2));
         (void)z0;
         (void)z1;
         (void)z2;
@@ -318,37 +326,40 @@ int planar_model_nf_gradient(const double *z, double *grad)
         const double z0 = z[0];
         const double z1 = z[1];
         const double z2 = z[2];
-        const double t0 = z0 + 0.6341368083416923;
-        const double t1 = 0.05 - z1;
-        const double t2 = -t1 - z0;
-        const double t3 = z1 + 0.05;
-        const double t4 = -t3 + z2;
-        const double t5 = 0.6341368083416923 - z2;
-        if (!(t0 > 0.0 && t2 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
+        const double d0 = z0 + 0.6841368083416923;
+        const double d1 = -z0 + z1;
+        const double d2 = -z1 + z2;
+        const double d3 = 0.6841368083416923 - z2;
+        const double t0 = d0 - 0.05;
+        const double t1 = d1 - 0.05;
+        const double t2 = d2 - 0.05;
+        const double t3 = d3 - 0.05;
+        if (!(t0 > 0.0 && t1 > 0.0 && t2 > 0.0 && t3 > 0.0)) {
             planar_fill_nan(grad, 3);
             return PLANAR_ERR_OUTSIDE_MODEL;
         }
-        const double t6 = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125));
-        const double t7 = z0 + 0.7341368083416924;
-        const double t8 = 0.7341368083416924 - z2;
-        const double t9 = t3 - z0;
-        const double t10 = t1 + z2;
-        const double t11 = t0*t10*t2*t4*t5*t8*t9;
-        const double t12 = t11*t7 + (t6*t6*t6*t6*t6);
-        const double t13 = pow(t12, -0.2);
-        const double t14 = (t6*t6*t6*t6);
+        const double t4 = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125));
+        const double t5 = (t4*t4*t4*t4*t4);
+        const double t6 = d0 + 0.05;
+        const double t7 = d1 + 0.05;
+        const double t8 = d2 + 0.05;
+        const double t9 = d3 + 0.05;
+        const double t10 = t1*t2*t3*t6*t7*t8*t9;
+        const double t11 = t0*t10 + t5;
+        const double t12 = pow(t11, -0.2);
+        const double t13 = pow(t11, -1.2);
+        const double t14 = t13*t5;
         const double t15 = (0.2)*t14;
-        const double t16 = (0.2)*t0*t10*t2*t5*t7*t8;
-        const double t17 = t16*t4;
-        const double t18 = (0.2)*t10*t4*t5*t7*t8*t9;
-        const double t19 = t0*t18;
-        const double t20 = t6/pow(t12, 1.2);
-        const double t21 = 2.0*z1;
-        const double t22 = (0.2)*t0*t2*t4*t5*t7*t8*t9;
-        const double t23 = t16*t9;
-        grad[0] = t13*(2.0*z0 + 0.2) + t20*(-0.2*t11 - t15*(10.0*z0 + 1.0) + t17 - t18*t2 + t19);
-        grad[1] = t13*t21 + t20*(-t14*t21 - t17 - t19 + t22 + t23);
-        grad[2] = t13*(2.0*z2 - 0.25) + t20*((0.2)*t0*t10*t2*t4*t5*t7*t9 + (0.2)*t0*t10*t2*t4*t7*t8*t9 - t15*(10.0*z2 - 1.25) - t22 - t23);
+        const double t16 = (0.2)*t0*t2*t3*t7*t8*t9;
+        const double t17 = t13*t4;
+        const double t18 = (0.2)*t0*t1*t3*t6*t8*t9;
+        const double t19 = t17*(-t16*t6 - t18*t2);
+        const double t20 = 2.0*z1;
+        const double t21 = (0.2)*t0*t1*t2*t6*t7*t9;
+        const double t22 = t17*(-t18*t7 - t21*t3);
+        grad[0] = t12*(2.0*z0 + 0.2) - t15*(10.0*z0 + 1.0) + t17*(-t1*t16 - 0.2*t10) - t19;
+        grad[1] = t12*t20 - t14*t20 + t19 - t22;
+        grad[2] = t12*(2.0*z2 - 0.25) - t15*(10.0*z2 - 1.25) - t17*(-0.2*t0*t1*t2*t3*t6*t7*t8 - t21*t8) + t22;
         (void)z0;
         (void)z1;
         (void)z2;
@@ -372,36 +383,40 @@ int planar_nf(const double *q, double *phi)
         const double q1 = q[1];
         const double q2 = q[2];
         const double t0 = sin(q2);
-        const double t1 = q1 - 0.2*t0;
-        const double t2 = q1 + 0.25*t0;
-        if (!(t1 > 0.0 && q1 > 0.0 && t2 > 0.0)) {
+        const double depth0 = q1 - 0.2*t0;
+        const double depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             planar_fill_nan(phi, 1);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t3 = cos(q2);
-        if (!(-q0*t0 + q1*t3 > 0.0)) {
+        const double t1 = cos(q2);
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(phi, 1);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t4 = (q0 - 0.2*t3)/t1;
-        const double t5 = q0/q1;
-        const double t6 = (q0 + 0.25*t3)/t2;
-        if (!(t4 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t4 > 0.0 && t5 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t5 > 0.0 && t6 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t6 > 0.0)) {
+        const double lateral0 = q0 - 0.2*t1;
+        const double lateral2 = q0 + 0.25*t1;
+        const double y0 = lateral0/depth0;
+        const double y1 = q0/q1;
+        const double y2 = lateral2/depth2;
+        const double e0 = y0 + 0.6841368083416923;
+        const double e3 = 0.6841368083416923 - y2;
+        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             planar_fill_nan(phi, 1);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t7 = t4 + 0.6341368083416923;
-        const double t8 = 0.05 - t5;
-        const double t9 = -t4 - t8;
-        const double t10 = t5 + 0.05;
-        const double t11 = -t10 + t6;
-        const double t12 = 0.6341368083416923 - t6;
-        if (!(t7 > 0.0 && t9 > 0.0 && t11 > 0.0 && t12 > 0.0)) {
+        const double e1 = -y0 + y1;
+        const double e2 = -y1 + y2;
+        const double t2 = e0 - 0.05;
+        const double t3 = e1 - 0.05;
+        const double t4 = e2 - 0.05;
+        const double t5 = e3 - 0.05;
+        if (!(t2 > 0.0 && t3 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
             planar_fill_nan(phi, 1);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        const double t13 = (q0*q0)/(q1*q1) + ((t4 + 0.1)*(t4 + 0.1)) + ((t6 - 0.125)*(t6 - 0.125));
-        phi[0] = t13/pow(t11*t12*t7*t9*(0.7341368083416924 - t6)*(t10 - t4)*(t4 + 0.7341368083416924)*(t6 + t8) + (t13*t13*t13*t13*t13), 0.2);
+        const double t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
+        phi[0] = fmin(1.0, t6/pow(t2*t3*t4*t5*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05) + (t6*t6*t6*t6*t6), 0.2));
         (void)q0;
         (void)q1;
         (void)q2;
@@ -425,69 +440,67 @@ int planar_nf_gradient(const double *q, double *grad)
         const double q1 = q[1];
         const double q2 = q[2];
         const double t0 = sin(q2);
-        const double t1 = 0.2*t0;
-        const double t2 = q1 - t1;
-        const double t3 = 0.25*t0;
-        const double t4 = q1 + t3;
-        if (!(t2 > 0.0 && q1 > 0.0 && t4 > 0.0)) {
+        const double depth0 = q1 - 0.2*t0;
+        const double depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             planar_fill_nan(grad, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t5 = cos(q2);
-        if (!(-q0*t0 + q1*t5 > 0.0)) {
+        const double t1 = cos(q2);
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(grad, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t6 = 0.2*t5;
-        const double t7 = q0 - t6;
-        const double t8 = (1.0/t2);
-        const double t9 = t7*t8;
-        const double t10 = (1.0/q1);
-        const double t11 = q0*t10;
-        const double t12 = 0.25*t5;
-        const double t13 = q0 + t12;
-        const double t14 = (1.0/t4);
-        const double t15 = t13*t14;
-        if (!(t9 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t9 > 0.0 && t11 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t11 > 0.0 && t15 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t15 > 0.0)) {
+        const double lateral0 = q0 - 0.2*t1;
+        const double lateral2 = q0 + 0.25*t1;
+        const double y0 = lateral0/depth0;
+        const double y1 = q0/q1;
+        const double y2 = lateral2/depth2;
+        const double e0 = y0 + 0.6841368083416923;
+        const double e3 = 0.6841368083416923 - y2;
+        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             planar_fill_nan(grad, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t16 = t9 + 0.6341368083416923;
-        const double t17 = 0.05 - t11;
-        const double t18 = -t17 - t9;
-        const double t19 = t11 + 0.05;
-        const double t20 = t15 - t19;
-        const double t21 = 0.6341368083416923 - t15;
-        if (!(t16 > 0.0 && t18 > 0.0 && t20 > 0.0 && t21 > 0.0)) {
+        const double e1 = -y0 + y1;
+        const double e2 = -y1 + y2;
+        const double t2 = e0 - 0.05;
+        const double t3 = e1 - 0.05;
+        const double t4 = e2 - 0.05;
+        const double t5 = e3 - 0.05;
+        if (!(t2 > 0.0 && t3 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
             planar_fill_nan(grad, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        const double t22 = (1.0/(q1*q1));
-        const double t23 = (q0*q0)*t22 + ((t15 - 0.125)*(t15 - 0.125)) + ((t9 + 0.1)*(t9 + 0.1));
-        const double t24 = t9 + 0.7341368083416924;
-        const double t25 = 0.7341368083416924 - t15;
-        const double t26 = t19 - t9;
-        const double t27 = t15 + t17;
-        const double t28 = t16*t20*t21*t24*t25*t26*t27;
-        const double t29 = t18*t28 + (t23*t23*t23*t23*t23);
-        const double t30 = pow(t29, -0.2);
-        const double t31 = 2.0*t11;
-        const double t32 = (t23*t23*t23*t23);
-        const double t33 = (0.2)*t16*t18*t21*t24*t25*t27;
-        const double t34 = t20*t33;
-        const double t35 = (0.2)*t28;
-        const double t36 = (0.2)*t16*t18*t20*t21*t24*t25*t26;
-        const double t37 = t26*t33;
-        const double t38 = t23/pow(t29, 1.2);
-        const double t39 = t30*t31 + t38*(-t31*t32 - t34 - t35 + t36 + t37);
-        const double t40 = (0.2)*t32;
-        const double t41 = t30*(2.0*t15 - 0.25) + t38*((0.2)*t16*t18*t20*t21*t24*t26*t27 + (0.2)*t16*t18*t20*t24*t25*t26*t27 - t36 - t37 - t40*(10.0*t15 - 1.25));
-        const double t42 = t30*(2.0*t9 + 0.2) + t38*(-0.2*t16*t18*t20*t21*t25*t26*t27 - 0.2*t18*t20*t21*t24*t25*t26*t27 + t34 + t35 - t40*(10.0*t9 + 1.0));
-        const double t43 = t13/(t4*t4);
-        const double t44 = t7/(t2*t2);
-        grad[0] = t10*t39 + t14*t41 + t42*t8;
-        grad[1] = -q0*t22*t39 - t41*t43 - t42*t44;
-        grad[2] = t41*(-t12*t43 - t14*t3) + t42*(t1*t8 + t44*t6);
+        const double t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
+        const double t7 = (t6*t6*t6*t6*t6);
+        const double t8 = e0 + 0.05;
+        const double t9 = e1 + 0.05;
+        const double t10 = e2 + 0.05;
+        const double t11 = e3 + 0.05;
+        const double t12 = t10*t11*t3*t4*t5*t8*t9;
+        const double t13 = t12*t2 + t7;
+        const double t14 = pow(t13, -0.2);
+        const double t15 = 2.0*y1;
+        const double t16 = pow(t13, -1.2);
+        const double t17 = t16*t7;
+        const double t18 = (0.2)*t10*t11*t2*t3*t5*t8;
+        const double t19 = (0.2)*t10*t11*t2*t4*t5*t9;
+        const double t20 = t16*t6;
+        const double t21 = t20*(-t18*t4 - t19*t8);
+        const double t22 = (0.2)*t11*t2*t3*t4*t8*t9;
+        const double t23 = t20*(-t18*t9 - t22*t5);
+        const double t24 = t14*t15 - t15*t17 + t21 - t23;
+        const double t25 = (1.0/depth0);
+        const double t26 = (0.2)*t17;
+        const double t27 = t14*(2.0*y0 + 0.2) + t20*(-0.2*t12 - t19*t3) - t21 - t26*(10.0*y0 + 1.0);
+        const double t28 = (1.0/depth2);
+        const double t29 = t14*(2.0*y2 - 0.25) - t20*(-0.2*t10*t2*t3*t4*t5*t8*t9 - t10*t22) + t23 - t26*(10.0*y2 - 1.25);
+        const double t30 = lateral0/(depth0*depth0);
+        const double t31 = lateral2/(depth2*depth2);
+        grad[0] = t25*t27 + t28*t29 + t24/q1;
+        grad[1] = -q0*t24/(q1*q1) - t27*t30 - t29*t31;
+        grad[2] = t27*(0.2*t0*t25 + 0.2*t1*t30) + t29*(-0.25*t0*t28 - 0.25*t1*t31);
         (void)q0;
         (void)q1;
         (void)q2;
@@ -510,22 +523,28 @@ int planar_in_domain(const double *q)
         const double q1 = q[1];
         const double q2 = q[2];
         const double t0 = sin(q2);
-        const double t1 = q1 - 0.2*t0;
-        const double t2 = q1 + 0.25*t0;
-        if (!(t1 > 0.0 && q1 > 0.0 && t2 > 0.0)) {
+        const double depth0 = q1 - 0.2*t0;
+        const double depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             return 0;
         }
-        const double t3 = cos(q2);
-        if (!(-q0*t0 + q1*t3 > 0.0)) {
+        const double t1 = cos(q2);
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
             return 0;
         }
-        const double t4 = (q0 - 0.2*t3)/t1;
-        const double t5 = q0/q1;
-        const double t6 = (q0 + 0.25*t3)/t2;
-        if (!(t4 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t4 > 0.0 && t5 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t5 > 0.0 && t6 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t6 > 0.0)) {
+        const double lateral0 = q0 - 0.2*t1;
+        const double lateral2 = q0 + 0.25*t1;
+        const double y0 = lateral0/depth0;
+        const double y1 = q0/q1;
+        const double y2 = lateral2/depth2;
+        const double e0 = y0 + 0.6841368083416923;
+        const double e3 = 0.6841368083416923 - y2;
+        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             return 0;
         }
-        if (!(t4 + 0.6341368083416923 > 0.0 && -t4 + t5 - 0.05 > 0.0 && -t5 + t6 - 0.05 > 0.0 && 0.6341368083416923 - t6 > 0.0)) {
+        const double e1 = -y0 + y1;
+        const double e2 = -y1 + y2;
+        if (!(e0 - 0.05 > 0.0 && e1 - 0.05 > 0.0 && e2 - 0.05 > 0.0 && e3 - 0.05 > 0.0)) {
             return 0;
         }
         (void)q0;
@@ -547,69 +566,67 @@ int planar_gradient_step(const double *q, double *qdot)
         const double q1 = q[1];
         const double q2 = q[2];
         const double t0 = sin(q2);
-        const double t1 = 0.2*t0;
-        const double t2 = q1 - t1;
-        const double t3 = 0.25*t0;
-        const double t4 = q1 + t3;
-        if (!(t2 > 0.0 && q1 > 0.0 && t4 > 0.0)) {
+        const double depth0 = q1 - 0.2*t0;
+        const double depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             planar_fill_nan(qdot, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t5 = cos(q2);
-        if (!(-q0*t0 + q1*t5 > 0.0)) {
+        const double t1 = cos(q2);
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(qdot, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t6 = 0.2*t5;
-        const double t7 = q0 - t6;
-        const double t8 = (1.0/t2);
-        const double t9 = t7*t8;
-        const double t10 = (1.0/q1);
-        const double t11 = q0*t10;
-        const double t12 = 0.25*t5;
-        const double t13 = q0 + t12;
-        const double t14 = (1.0/t4);
-        const double t15 = t13*t14;
-        if (!(t9 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t9 > 0.0 && t11 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t11 > 0.0 && t15 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t15 > 0.0)) {
+        const double lateral0 = q0 - 0.2*t1;
+        const double lateral2 = q0 + 0.25*t1;
+        const double y0 = lateral0/depth0;
+        const double y1 = q0/q1;
+        const double y2 = lateral2/depth2;
+        const double e0 = y0 + 0.6841368083416923;
+        const double e3 = 0.6841368083416923 - y2;
+        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             planar_fill_nan(qdot, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t16 = t9 + 0.6341368083416923;
-        const double t17 = 0.05 - t11;
-        const double t18 = -t17 - t9;
-        const double t19 = t11 + 0.05;
-        const double t20 = t15 - t19;
-        const double t21 = 0.6341368083416923 - t15;
-        if (!(t16 > 0.0 && t18 > 0.0 && t20 > 0.0 && t21 > 0.0)) {
+        const double e1 = -y0 + y1;
+        const double e2 = -y1 + y2;
+        const double t2 = e0 - 0.05;
+        const double t3 = e1 - 0.05;
+        const double t4 = e2 - 0.05;
+        const double t5 = e3 - 0.05;
+        if (!(t2 > 0.0 && t3 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
             planar_fill_nan(qdot, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        const double t22 = (1.0/(q1*q1));
-        const double t23 = (q0*q0)*t22 + ((t15 - 0.125)*(t15 - 0.125)) + ((t9 + 0.1)*(t9 + 0.1));
-        const double t24 = t9 + 0.7341368083416924;
-        const double t25 = 0.7341368083416924 - t15;
-        const double t26 = t19 - t9;
-        const double t27 = t15 + t17;
-        const double t28 = t16*t20*t21*t24*t25*t26*t27;
-        const double t29 = t18*t28 + (t23*t23*t23*t23*t23);
-        const double t30 = pow(t29, -0.2);
-        const double t31 = 2.0*t11;
-        const double t32 = (t23*t23*t23*t23);
-        const double t33 = (0.2)*t16*t18*t21*t24*t25*t27;
-        const double t34 = t20*t33;
-        const double t35 = (0.2)*t28;
-        const double t36 = (0.2)*t16*t18*t20*t21*t24*t25*t26;
-        const double t37 = t26*t33;
-        const double t38 = t23/pow(t29, 1.2);
-        const double t39 = 1.0*t30*t31 + 1.0*t38*(-t31*t32 - t34 - t35 + t36 + t37);
-        const double t40 = (0.2)*t32;
-        const double t41 = 1.0*t30*(2.0*t15 - 0.25) + 1.0*t38*((0.2)*t16*t18*t20*t21*t24*t26*t27 + (0.2)*t16*t18*t20*t24*t25*t26*t27 - t36 - t37 - t40*(10.0*t15 - 1.25));
-        const double t42 = 1.0*t30*(2.0*t9 + 0.2) + 1.0*t38*(-0.2*t16*t18*t20*t21*t25*t26*t27 - 0.2*t18*t20*t21*t24*t25*t26*t27 + t34 + t35 - t40*(10.0*t9 + 1.0));
-        const double t43 = t13/(t4*t4);
-        const double t44 = t7/(t2*t2);
-        qdot[0] = -t10*t39 - t14*t41 - t42*t8;
-        qdot[1] = q0*t22*t39 + t41*t43 + t42*t44;
-        qdot[2] = -t41*(-t12*t43 - t14*t3) - t42*(t1*t8 + t44*t6);
+        const double t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
+        const double t7 = (t6*t6*t6*t6*t6);
+        const double t8 = e0 + 0.05;
+        const double t9 = e1 + 0.05;
+        const double t10 = e2 + 0.05;
+        const double t11 = e3 + 0.05;
+        const double t12 = t10*t11*t3*t4*t5*t8*t9;
+        const double t13 = t12*t2 + t7;
+        const double t14 = pow(t13, -0.2);
+        const double t15 = 2.0*y1;
+        const double t16 = pow(t13, -1.2);
+        const double t17 = t16*t7;
+        const double t18 = (0.2)*t10*t11*t2*t3*t5*t8;
+        const double t19 = (0.2)*t10*t11*t2*t4*t5*t9;
+        const double t20 = t16*t6;
+        const double t21 = t20*(-t18*t4 - t19*t8);
+        const double t22 = (0.2)*t11*t2*t3*t4*t8*t9;
+        const double t23 = t20*(-t18*t9 - t22*t5);
+        const double t24 = 1.0*t14*t15 - 1.0*t15*t17 + 1.0*t21 - 1.0*t23;
+        const double t25 = (1.0/depth0);
+        const double t26 = (0.2)*t17;
+        const double t27 = 1.0*t14*(2.0*y0 + 0.2) + 1.0*t20*(-0.2*t12 - t19*t3) - 1.0*t21 - 1.0*t26*(10.0*y0 + 1.0);
+        const double t28 = (1.0/depth2);
+        const double t29 = 1.0*t14*(2.0*y2 - 0.25) - 1.0*t20*(-0.2*t10*t2*t3*t4*t5*t8*t9 - t10*t22) + 1.0*t23 - 1.0*t26*(10.0*y2 - 1.25);
+        const double t30 = lateral0/(depth0*depth0);
+        const double t31 = lateral2/(depth2*depth2);
+        qdot[0] = -t25*t27 - t28*t29 - t24/q1;
+        qdot[1] = q0*t24/(q1*q1) + t27*t30 + t29*t31;
+        qdot[2] = -t27*(0.2*t0*t25 + 0.2*t1*t30) - t29*(-0.25*t0*t28 - 0.25*t1*t31);
         (void)q0;
         (void)q1;
         (void)q2;
@@ -640,69 +657,67 @@ int planar_control(const double *q, const double *qdot, double *u)
         const double qd1 = qdot[1];
         const double qd2 = qdot[2];
         const double t0 = sin(q2);
-        const double t1 = 0.2*t0;
-        const double t2 = q1 - t1;
-        const double t3 = 0.25*t0;
-        const double t4 = q1 + t3;
-        if (!(t2 > 0.0 && q1 > 0.0 && t4 > 0.0)) {
+        const double depth0 = q1 - 0.2*t0;
+        const double depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             planar_fill_nan(u, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t5 = cos(q2);
-        if (!(-q0*t0 + q1*t5 > 0.0)) {
+        const double t1 = cos(q2);
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(u, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t6 = 0.2*t5;
-        const double t7 = q0 - t6;
-        const double t8 = (1.0/t2);
-        const double t9 = t7*t8;
-        const double t10 = (1.0/q1);
-        const double t11 = q0*t10;
-        const double t12 = 0.25*t5;
-        const double t13 = q0 + t12;
-        const double t14 = (1.0/t4);
-        const double t15 = t13*t14;
-        if (!(t9 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t9 > 0.0 && t11 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t11 > 0.0 && t15 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - t15 > 0.0)) {
+        const double lateral0 = q0 - 0.2*t1;
+        const double lateral2 = q0 + 0.25*t1;
+        const double y0 = lateral0/depth0;
+        const double y1 = q0/q1;
+        const double y2 = lateral2/depth2;
+        const double e0 = y0 + 0.6841368083416923;
+        const double e3 = 0.6841368083416923 - y2;
+        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             planar_fill_nan(u, 3);
             return PLANAR_ERR_NOT_VISIBLE;
         }
-        const double t16 = t9 + 0.6341368083416923;
-        const double t17 = 0.05 - t11;
-        const double t18 = -t17 - t9;
-        const double t19 = t11 + 0.05;
-        const double t20 = t15 - t19;
-        const double t21 = 0.6341368083416923 - t15;
-        if (!(t16 > 0.0 && t18 > 0.0 && t20 > 0.0 && t21 > 0.0)) {
+        const double e1 = -y0 + y1;
+        const double e2 = -y1 + y2;
+        const double t2 = e0 - 0.05;
+        const double t3 = e1 - 0.05;
+        const double t4 = e2 - 0.05;
+        const double t5 = e3 - 0.05;
+        if (!(t2 > 0.0 && t3 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
             planar_fill_nan(u, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        const double t22 = (1.0/(q1*q1));
-        const double t23 = (q0*q0)*t22 + ((t15 - 0.125)*(t15 - 0.125)) + ((t9 + 0.1)*(t9 + 0.1));
-        const double t24 = t9 + 0.7341368083416924;
-        const double t25 = 0.7341368083416924 - t15;
-        const double t26 = t19 - t9;
-        const double t27 = t15 + t17;
-        const double t28 = t16*t20*t21*t24*t25*t26*t27;
-        const double t29 = t18*t28 + (t23*t23*t23*t23*t23);
-        const double t30 = pow(t29, -0.2);
-        const double t31 = 2.0*t11;
-        const double t32 = (t23*t23*t23*t23);
-        const double t33 = (0.2)*t16*t18*t21*t24*t25*t27;
-        const double t34 = t20*t33;
-        const double t35 = (0.2)*t28;
-        const double t36 = (0.2)*t16*t18*t20*t21*t24*t25*t26;
-        const double t37 = t26*t33;
-        const double t38 = t23/pow(t29, 1.2);
-        const double t39 = t30*t31 + t38*(-t31*t32 - t34 - t35 + t36 + t37);
-        const double t40 = (0.2)*t32;
-        const double t41 = t30*(2.0*t15 - 0.25) + t38*((0.2)*t16*t18*t20*t21*t24*t26*t27 + (0.2)*t16*t18*t20*t24*t25*t26*t27 - t36 - t37 - t40*(10.0*t15 - 1.25));
-        const double t42 = t30*(2.0*t9 + 0.2) + t38*(-0.2*t16*t18*t20*t21*t25*t26*t27 - 0.2*t18*t20*t21*t24*t25*t26*t27 + t34 + t35 - t40*(10.0*t9 + 1.0));
-        const double t43 = t13/(t4*t4);
-        const double t44 = t7/(t2*t2);
-        u[0] = -1.0*qd0 - t10*t39 - t14*t41 - t42*t8;
-        u[1] = q0*t22*t39 - 1.0*qd1 + t41*t43 + t42*t44;
-        u[2] = -1.0*qd2 - t41*(-t12*t43 - t14*t3) - t42*(t1*t8 + t44*t6);
+        const double t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
+        const double t7 = (t6*t6*t6*t6*t6);
+        const double t8 = e0 + 0.05;
+        const double t9 = e1 + 0.05;
+        const double t10 = e2 + 0.05;
+        const double t11 = e3 + 0.05;
+        const double t12 = t10*t11*t3*t4*t5*t8*t9;
+        const double t13 = t12*t2 + t7;
+        const double t14 = pow(t13, -0.2);
+        const double t15 = 2.0*y1;
+        const double t16 = pow(t13, -1.2);
+        const double t17 = t16*t7;
+        const double t18 = (0.2)*t10*t11*t2*t3*t5*t8;
+        const double t19 = (0.2)*t10*t11*t2*t4*t5*t9;
+        const double t20 = t16*t6;
+        const double t21 = t20*(-t18*t4 - t19*t8);
+        const double t22 = (0.2)*t11*t2*t3*t4*t8*t9;
+        const double t23 = t20*(-t18*t9 - t22*t5);
+        const double t24 = t14*t15 - t15*t17 + t21 - t23;
+        const double t25 = (1.0/depth0);
+        const double t26 = (0.2)*t17;
+        const double t27 = t14*(2.0*y0 + 0.2) + t20*(-0.2*t12 - t19*t3) - t21 - t26*(10.0*y0 + 1.0);
+        const double t28 = (1.0/depth2);
+        const double t29 = t14*(2.0*y2 - 0.25) - t20*(-0.2*t10*t2*t3*t4*t5*t8*t9 - t10*t22) + t23 - t26*(10.0*y2 - 1.25);
+        const double t30 = lateral0/(depth0*depth0);
+        const double t31 = lateral2/(depth2*depth2);
+        u[0] = -1.0*qd0 - t25*t27 - t28*t29 - t24/q1;
+        u[1] = q0*t24/(q1*q1) - 1.0*qd1 + t27*t30 + t29*t31;
+        u[2] = -1.0*qd2 - t27*(0.2*t0*t25 + 0.2*t1*t30) - t29*(-0.25*t0*t28 - 0.25*t1*t31);
         (void)q0;
         (void)q1;
         (void)q2;

@@ -1,9 +1,10 @@
 """The generated functions of the contract, as symbolic expressions (Section 4).
 
-Derivatives are built through the structure the paper gives, each factor from its own small
-expression:  D_q phi^T = Dc^T Dg^T Dphi~^T  (Section 4), with Dc the Jacobian of the camera map
-alone and Dphi~ the gradient of the model NF alone; the composition is a matrix product and
-CSE (in `kernel.lower`) shares what the factors have in common.
+Each function is written through the paper's named intermediates: y = c(q), z = g(y), and the
+model space's own (the collar gaps), which `kernel.lower` keeps as atoms.  Derivatives follow
+the structure the paper gives, each factor from its own small expression:
+D_q phi^T = Dc^T Dg^T Dphi~^T (Section 4), with Dc the Jacobian of the camera map alone and
+Dphi~ the gradient of the model NF alone; the composition is a matrix product.
 """
 
 from __future__ import annotations
@@ -15,9 +16,9 @@ import sympy as sp
 
 from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, lower
 from nfgen.geometry import Geometry
-from nfgen.geometry.camera_map import symbols
 from nfgen.model_space import ModelSpace
 from nfgen.spec.model import Spec
+from nfgen.symbolic import symbols
 
 
 @dataclass(frozen=True)
@@ -42,11 +43,10 @@ def _const(rows) -> sp.Matrix:
     return sp.Matrix([[sp.Float(v) if v != 0 else sp.Integer(0) for v in row] for row in rows])
 
 
-def _checks(conditions, error: str, subs=None) -> list[Check]:
+def _checks(conditions, error: str) -> list[Check]:
     """One guard per stage of ``conditions`` (in stage order), each returning ``error``."""
     stages = sorted({c.stage for c in conditions})
-    return [Check(tuple(c.expr.xreplace(subs) if subs else c.expr for c in conditions if c.stage == s), error)
-            for s in stages]
+    return [Check(tuple(c.expr for c in conditions if c.stage == s), error) for s in stages]
 
 
 def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
@@ -58,57 +58,55 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     arg_y = Arg("y", (ny,), model.y)
     arg_z = Arg("z", (nz,), model.z)
 
-    c = geometry.camera_map                                  # c(q), eq. (17)
-    Dc = c.jacobian(sp.Matrix(q))                            # Dc(q)
+    y, z = sp.Matrix(model.y), sp.Matrix(model.z)
+    Dc = geometry.camera_jacobian                            # Dc(q), in q and c's intermediates
     g = model.image_to_model                                 # g(y)
-    Dg = g.jacobian(sp.Matrix(model.y))                      # Dg(y)
-    at_c = dict(zip(model.y, c))
-    g_c = g.xreplace(at_c)                                   # g(c(q))
-    Dg_c = Dg.xreplace(at_c)
-    D_gc = Dg_c * Dc                                         # D(g o c) = Dg Dc
-    grad_model = sp.Matrix([model.nf]).jacobian(sp.Matrix(model.z)).T   # Dphi~^T
-    at_gc = dict(zip(model.z, g_c))
-    nf_q = model.nf.xreplace(at_gc)                           # phi = phi~ o g o c
-    grad_q = Dc.T * (Dg_c.T * grad_model.xreplace(at_gc))     # D_q phi^T = Dc^T Dg^T Dphi~^T
+    Dg = g.jacobian(y)                                       # Dg(y), in y
+    grad_model = model.nf_gradient                           # Dphi~^T, in z
+    grad_q = Dc.T * (Dg.T * grad_model)                      # D_q phi^T = Dc^T Dg^T Dphi~^T
+
+    # layers of named intermediates: y = c(q); the image space's; z = g(y); the model space's
+    camera = (geometry.bindings,)
+    image = camera + (model.image_bindings,)
+    of_q = image + (tuple(zip(model.z, g)), model.model_bindings)
 
     visible = _checks(geometry.visible, "NOT_VISIBLE")
     in_image = _checks(model.image_space, "OUTSIDE_DOMAIN")
-    in_d = _checks(model.image_space, "OUTSIDE_DOMAIN", at_c)
+    in_d = visible + in_image                                # D = c^-1(I_rho) within V
     in_z = _checks(model.interior, "OUTSIDE_MODEL")
 
     minv = _const(np.linalg.inv(np.array(spec.controller.metric)))
     kd = _const(spec.controller.Kd)
-    step = -minv * grad_q                                     # (12)
-    control = -grad_q - kd * sp.Matrix(qd)                    # (13)
+    step = -minv * grad_q                                    # (12)
+    control = -grad_q - kd * sp.Matrix(qd)                   # (13)
 
-    def fn(name, doc, inputs, checks, outputs, returns_bool=False):
-        return FunctionDef(name, doc, tuple(inputs), tuple(c for group in checks for c in group), tuple(outputs),
-                           returns_bool)
+    def fn(name, doc, inputs, bindings, checks, outputs, returns_bool=False):
+        return FunctionDef(name, doc, tuple(inputs), tuple(bindings), tuple(checks), tuple(outputs), returns_bool)
 
     defs = [
-        fn("camera_map", "Camera map y = c(q), eqs. (5), (17).", [arg_q], [visible],
-           [(Arg("y", (ny,)), _column(c))]),
-        fn("camera_jacobian", "Camera Jacobian Dc(q), shape (NY, NQ).", [arg_q], [visible],
+        fn("camera_map", "Camera map y = c(q), eqs. (5), (17).", [arg_q], camera, visible,
+           [(Arg("y", (ny,)), _column(y))]),
+        fn("camera_jacobian", "Camera Jacobian Dc(q), shape (NY, NQ).", [arg_q], camera, visible,
            [(Arg("J", (ny, nq)), _matrix(Dc))]),
         fn("image_to_model", "Change of coordinates z = g(y) from the image space I_rho to the model space Z.",
-           [arg_y], [in_image], [(Arg("z", (nz,)), _column(g))]),
-        fn("model_map", "Model coordinates z = g(c(q)).", [arg_q], [visible, in_d],
-           [(Arg("z", (nz,)), _column(g_c))]),
-        fn("model_map_jacobian", "D(g o c)(q) = Dg Dc, shape (NZ, NQ).", [arg_q], [visible, in_d],
-           [(Arg("J", (nz, nq)), _matrix(D_gc))]),
+           [arg_y], (model.image_bindings,), in_image, [(Arg("z", (nz,)), _column(g))]),
+        fn("model_map", "Model coordinates z = g(c(q)).", [arg_q], image, in_d,
+           [(Arg("z", (nz,)), _column(g))]),
+        fn("model_map_jacobian", "D(g o c)(q) = Dg Dc, shape (NZ, NQ).", [arg_q], image, in_d,
+           [(Arg("J", (nz, nq)), _matrix(Dg * Dc))]),
         fn("model_nf", "Model navigation function phi~(z), eq. (21) (ordered interval) or (37) (box-torus).",
-           [arg_z], [in_z], [(Arg("phi", (1,)), (model.nf,))]),
-        fn("model_nf_gradient", "Gradient Dphi~(z)^T of the model navigation function.", [arg_z], [in_z],
-           [(Arg("grad", (nz,)), _column(grad_model))]),
-        fn("nf", "Navigation function phi(q) = phi~(g(c(q))) on D.", [arg_q], [visible, in_d],
-           [(Arg("phi", (1,)), (nf_q,))]),
-        fn("nf_gradient", "D_q phi^T = Dc^T Dg^T Dphi~^T.", [arg_q], [visible, in_d],
+           [arg_z], (model.model_bindings,), in_z, [(Arg("phi", (1,)), (model.nf,))]),
+        fn("model_nf_gradient", "Gradient Dphi~(z)^T of the model navigation function.", [arg_z],
+           (model.model_bindings,), in_z, [(Arg("grad", (nz,)), _column(grad_model))]),
+        fn("nf", "Navigation function phi(q) = phi~(g(c(q))) on D.", [arg_q], of_q, in_d,
+           [(Arg("phi", (1,)), (model.nf,))]),
+        fn("nf_gradient", "D_q phi^T = Dc^T Dg^T Dphi~^T.", [arg_q], of_q, in_d,
            [(Arg("grad", (nq,)), _column(grad_q))]),
         fn("in_domain", "True iff q lies in the interior of the safe set D = c^-1(I_rho), eq. (19).",
-           [arg_q], [visible, in_d], [], returns_bool=True),
-        fn("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", [arg_q], [visible, in_d],
+           [arg_q], image, in_d, [], returns_bool=True),
+        fn("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", [arg_q], of_q, in_d,
            [(Arg("qdot", (nq,)), _column(step))]),
-        fn("control", "Control u = -D_q phi^T - K_d qdot, eq. (13).", [arg_q, arg_qd], [visible, in_d],
+        fn("control", "Control u = -D_q phi^T - K_d qdot, eq. (13).", [arg_q, arg_qd], of_q, in_d,
            [(Arg("u", (nq,)), _column(control))]),
     ]
     return Derivation(kernels=tuple(lower(d) for d in defs), nq=nq, ny=ny, nz=nz)

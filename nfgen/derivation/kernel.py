@@ -2,9 +2,10 @@
 
 A kernel is a list of steps: `Let` binds a temporary, `Guard` requires conditions (each
 ``expr > 0``) and names the error returned otherwise, `Store` writes one output element.
-`lower` builds one from a `FunctionDef` with a single common-subexpression elimination over
-all guards and outputs, then places each temporary just before the first step that needs it,
-so nothing is computed before the guard that makes it well defined (no 1/depth before
+`lower` builds one from a `FunctionDef`: its named intermediates (y = c(q), z = g(y), the
+collar gaps, ...) stay atoms, one common-subexpression elimination runs over their definitions
+and all guards and outputs, and each temporary is placed just before the first step that needs
+it, so nothing is computed before the guard that makes it well defined (no 1/depth before
 depth > 0 has been checked).
 """
 
@@ -50,6 +51,7 @@ class FunctionDef:
     name: str
     doc: str
     inputs: tuple[Arg, ...]
+    bindings: tuple[tuple[tuple[sp.Symbol, sp.Expr], ...], ...]   # layers of named intermediates
     checks: tuple[Check, ...]
     outputs: tuple[tuple[Arg, tuple[sp.Expr, ...]], ...]
     returns_bool: bool = False
@@ -85,20 +87,75 @@ class Kernel:
     ops: int = field(default=0)
 
 
-def lower(fn: FunctionDef) -> Kernel:
-    """CSE over every guard and output of ``fn``; temporaries placed lazily (see module doc)."""
-    groups: list[tuple[str, object, list[sp.Expr]]] = []
-    for check in fn.checks:
-        groups.append(("guard", check.error, list(check.conditions)))
-    for arg, exprs in fn.outputs:
-        groups.append(("store", arg.name, list(exprs)))
-    flat = [e for _, _, exprs in groups for e in exprs]
-    temps = sp.numbered_symbols("t", real=True)
-    replacements, reduced = sp.cse(flat, symbols=temps, order="canonical")
+def _renumber(steps, temporaries) -> list:
+    """Temporaries renamed t0, t1, ... in the order they are computed (for a reader of the code)."""
+    names = iter(sp.numbered_symbols("t", real=True))
+    rename = {s.symbol: next(names) for s in steps if isinstance(s, Let) and s.symbol in temporaries}
+    out = []
+    for s in steps:
+        if isinstance(s, Let):
+            out.append(Let(rename.get(s.symbol, s.symbol), s.expr.xreplace(rename)))
+        elif isinstance(s, Guard):
+            out.append(Guard(tuple(c.xreplace(rename) for c in s.conditions), s.error))
+        else:
+            out.append(Store(s.output, s.index, s.expr.xreplace(rename)))
+    return out
 
-    # stage of a temporary = index of the first group that needs it (directly or through another)
-    defined = {sym: i for i, (sym, _) in enumerate(replacements)}
-    stage = {sym: len(groups) for sym in defined}
+
+def lower(fn: FunctionDef) -> Kernel:
+    """Lower ``fn`` to a kernel (see the module doc).
+
+    Each layer of named intermediates is CSE'd on its own, in order, and later expressions have
+    every subexpression that an earlier layer computed replaced by its symbol.  So y = c(q), the
+    collar gaps and the guards built on them are computed by the same operations in every
+    kernel: near the boundary of D, `in_domain` and `nf_gradient` round alike and agree.
+    """
+    temps = sp.numbered_symbols("t", real=True)
+    definitions: list[tuple[sp.Symbol, sp.Expr]] = []
+    alias: dict[sp.Symbol, sp.Expr] = {}      # intermediates that are a bare symbol or number
+    expanded: dict[sp.Symbol, sp.Expr] = {}   # symbol -> its definition in the inputs
+    patterns: dict[sp.Expr, sp.Symbol] = {}   # such a definition -> the symbol that holds it
+
+    def prepare(expr: sp.Expr) -> sp.Expr:
+        return expr.xreplace(alias).xreplace(patterns)
+
+    def define(sym: sp.Symbol, expr: sp.Expr, written: sp.Expr | None = None) -> None:
+        definitions.append((sym, expr))
+        full = expr.xreplace(expanded)
+        expanded[sym] = full
+        # match later uses both as written (in earlier intermediates) and fully expanded (in inputs)
+        for form in (written, full):
+            if form is not None and not form.is_Atom:
+                patterns.setdefault(form, sym)
+
+    for layer in fn.bindings:
+        pending = []
+        for sym, expr in layer:
+            expr = prepare(expr)
+            if expr.is_Symbol or expr.is_number:
+                alias[sym] = expr
+            else:
+                pending.append((sym, expr))
+        replacements, reduced = sp.cse([e for _, e in pending], symbols=temps, order="canonical")
+        for t, e in replacements:
+            define(t, e)
+        for (sym, written), e in zip(pending, reduced):
+            if e.is_Symbol:
+                alias[sym] = e
+            else:
+                define(sym, e, written)
+
+    groups: list[tuple[str, str, list[sp.Expr]]] = []
+    for check in fn.checks:
+        groups.append(("guard", check.error, [prepare(c) for c in check.conditions]))
+    for arg, exprs in fn.outputs:
+        groups.append(("store", arg.name, [prepare(e) for e in exprs]))
+    replacements, reduced = sp.cse([e for _, _, exprs in groups for e in exprs], symbols=temps, order="canonical")
+    for t, e in replacements:
+        define(t, e)
+
+    # stage of a definition = index of the first group that needs it (directly or through another)
+    stage = {sym: len(groups) for sym, _ in definitions}
     pos = 0
     for g, (_, _, exprs) in enumerate(groups):
         for e in reduced[pos:pos + len(exprs)]:
@@ -106,7 +163,7 @@ def lower(fn: FunctionDef) -> Kernel:
                 if s in stage:
                     stage[s] = min(stage[s], g)
         pos += len(exprs)
-    for sym, expr in reversed(replacements):
+    for sym, expr in reversed(definitions):
         for s in expr.free_symbols:
             if s in stage:
                 stage[s] = min(stage[s], stage[sym])
@@ -114,7 +171,7 @@ def lower(fn: FunctionDef) -> Kernel:
     steps: list[Let | Guard | Store] = []
     pos = 0
     for g, (what, label, exprs) in enumerate(groups):
-        steps.extend(Let(sym, expr) for sym, expr in replacements if stage[sym] == g)
+        steps.extend(Let(sym, expr) for sym, expr in definitions if stage[sym] == g)
         part = reduced[pos:pos + len(exprs)]
         pos += len(exprs)
         if what == "guard":
@@ -125,6 +182,7 @@ def lower(fn: FunctionDef) -> Kernel:
                 steps.append(Guard(conds, label))
         else:
             steps.extend(Store(label, i, e) for i, e in enumerate(part))
+    steps = _renumber(steps, {t for t, _ in definitions if t.name.startswith("t")})
     ops = sum(sp.count_ops(s.expr) if not isinstance(s, Guard) else sum(sp.count_ops(c) for c in s.conditions)
               for s in steps)
     return Kernel(fn.name, fn.doc, fn.inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool, int(ops))

@@ -10,6 +10,7 @@ from nfgen.geometry.camera import Pinhole1D
 from nfgen.geometry.features import collinear_points
 from nfgen.geometry.kinematics import se2_facing, se2_pose
 from nfgen.spec.model import Spec
+from nfgen.symbolic import Bindings, inline, symbols, total_jacobian
 
 
 @dataclass(frozen=True)
@@ -29,14 +30,17 @@ class Condition:
 class Geometry:
     """Symbolic camera map and visible set of one spec.
 
-    ``q`` are the configuration symbols (q0, q1, ...), ``camera_map`` the column c(q), and
-    ``visible`` the conditions of V in the order they are checked: depths first (they make the
-    projection defined), then facing, then the field of view.
+    ``q`` are the configuration symbols (q0, q1, ...).  ``bindings`` are the named
+    intermediates of the camera map, in q and each other: camera-frame coordinates, depths, and
+    last the image coordinates ``y`` (y0, y1, ...) themselves, so y = c(q) reads through them.
+    ``visible`` holds the conditions of V in the order they are checked: depths first (they
+    make the projection defined), then facing, then the field of view.
     """
 
     q: tuple[sp.Symbol, ...]
     coordinates: tuple[str, ...]
-    camera_map: sp.Matrix
+    bindings: Bindings
+    y: tuple[sp.Symbol, ...]
     visible: tuple[Condition, ...]
     image_edges: tuple[float, float]
 
@@ -46,11 +50,17 @@ class Geometry:
 
     @property
     def ny(self) -> int:
-        return self.camera_map.rows
+        return len(self.y)
 
+    @property
+    def camera_map(self) -> sp.Matrix:
+        """c(q) as one column of expressions in q alone."""
+        return sp.Matrix([inline(s, self.bindings) for s in self.y])
 
-def symbols(prefix: str, n: int) -> tuple[sp.Symbol, ...]:
-    return tuple(sp.Symbol(f"{prefix}{i}", real=True) for i in range(n))
+    @property
+    def camera_jacobian(self) -> sp.Matrix:
+        """Dc(q), by the chain rule through the named intermediates."""
+        return total_jacobian(self.y, self.q, self.bindings)
 
 
 def build_geometry(spec: Spec) -> Geometry:
@@ -61,18 +71,22 @@ def build_geometry(spec: Spec) -> Geometry:
 def _planar(spec: Spec) -> Geometry:
     """Section 4.1: SE(2) body, three collinear features, planar pinhole camera.
 
-    c(H) = [pi(H ^b p_1), pi(H ^b p_2), pi(H ^b p_3)], eq. (17), with
-    pi(H ^b p_i) = (T_x + l_i cos theta) / (T_y + l_i sin theta).
+    ^c p_i = H ^b p_i = (T_x + l_i cos theta, T_y + l_i sin theta), and the camera map (17) is
+    y_i = pi(^c p_i) = (T_x + l_i cos theta) / (T_y + l_i sin theta).
     """
     q = symbols("q", 3)
     camera = Pinhole1D(spec.camera.alpha_min, spec.camera.alpha_max)
     H = se2_pose(sp.Matrix(q))
     points = [H * p for p in collinear_points(spec.features.l)]
-    y = sp.Matrix([camera.project(p) for p in points])
-    visible = [Condition(camera.depth(p), f"feature {i + 1} in front of the camera") for i, p in enumerate(points)]
+    n = len(points)
+    lateral, depth, y = symbols("lateral", n), symbols("depth", n), symbols("y", n)
+    bindings = tuple((lateral[i], p[0]) for i, p in enumerate(points)) + \
+        tuple((depth[i], camera.depth(p)) for i, p in enumerate(points)) + \
+        tuple((y[i], camera.project(sp.Matrix([lateral[i], depth[i]]))) for i in range(n))
+    visible = [Condition(depth[i], f"feature {i + 1} in front of the camera") for i in range(n)]
     visible.append(Condition(se2_facing(sp.Matrix(q)), "features facing the camera, v(H) > 0", 1))
-    for i in range(y.rows):
+    for i in range(n):
         visible.append(Condition(y[i] - sp.Float(camera.y_min), f"feature {i + 1} right of the FOV edge y_min", 2))
         visible.append(Condition(sp.Float(camera.y_max) - y[i], f"feature {i + 1} left of the FOV edge y_max", 2))
-    return Geometry(q=q, coordinates=spec.configuration.coordinates, camera_map=y, visible=tuple(visible),
-                    image_edges=(camera.y_min, camera.y_max))
+    return Geometry(q=q, coordinates=spec.configuration.coordinates, bindings=bindings, y=y,
+                    visible=tuple(visible), image_edges=(camera.y_min, camera.y_max))

@@ -8,24 +8,31 @@ import sympy as sp
 
 from nfgen.geometry import Condition, Geometry
 from nfgen.spec.model import Spec
+from nfgen.symbolic import Bindings
 
 
 @dataclass(frozen=True)
 class ModelSpace:
     """Image space I_rho, model space Z, g: I_rho -> Z and the NF phi~: Z -> [0, 1].
 
-    ``y`` and ``z`` are the input symbols of image and model functions; ``image_space`` holds the
-    conditions of the interior of I_rho (in y), ``interior`` those of the interior of Z (in z).
-    ``image_to_model`` is g(y) and ``nf`` is phi~(z); ``z_goal`` = g(y*).
+    ``y`` and ``z`` are the symbols of image and model coordinates.  ``image_bindings`` are
+    named intermediates in y (for example the gaps of Section 4.1.2) and ``image_space`` the
+    conditions of the interior of I_rho, in y and those intermediates; ``model_bindings`` and
+    ``interior`` are the same for Z in z.  ``image_to_model`` is g(y); ``nf`` is phi~ and
+    ``nf_gradient`` the column Dphi~^T, both in z and the model intermediates (the gradient may
+    come from another, equal form of phi~ that is smoother to differentiate).
     """
 
     kind: str
     y: tuple[sp.Symbol, ...]
     z: tuple[sp.Symbol, ...]
+    image_bindings: Bindings
     image_space: tuple[Condition, ...]
+    model_bindings: Bindings
     interior: tuple[Condition, ...]
     image_to_model: sp.Matrix
     nf: sp.Expr
+    nf_gradient: sp.Matrix
     y_goal: tuple[float, ...]
     z_goal: tuple[float, ...]
     paper: dict

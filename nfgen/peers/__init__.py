@@ -1,0 +1,1 @@
+"""Independent peers of the generated code: CasADi (algorithmic differentiation, codegen)."""

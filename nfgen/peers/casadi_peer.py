@@ -1,0 +1,71 @@
+"""SymPy expressions rebuilt as CasADi SX graphs, for CasADi's own derivatives.
+
+The expressions of the camera map c(q) and the NF phi(q) are translated node by node (no
+derivative is translated); CasADi then differentiates them by AD, independently of SymPy's
+symbolic `jacobian` and of nfgen's factor-by-factor chain rule.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import sympy as sp
+
+_FUNCTIONS = {
+    sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.atan: ca.atan, sp.atan2: ca.atan2,
+    sp.exp: ca.exp, sp.log: ca.log, sp.asin: ca.asin, sp.acos: ca.acos, sp.Abs: ca.fabs,
+    sp.sign: ca.sign, sp.Min: ca.fmin, sp.Max: ca.fmax,
+}
+
+
+def to_casadi(expr: sp.Expr, env: dict):
+    """CasADi expression of ``expr``; ``env`` maps SymPy symbols to CasADi symbols."""
+    cache: dict = {}
+
+    def walk(e):
+        if e in cache:
+            return cache[e]
+        if e.is_Symbol:
+            out = env[e]
+        elif e.is_Number:
+            out = float(e)
+        elif e.is_Add:
+            out = walk(e.args[0])
+            for a in e.args[1:]:
+                out = out + walk(a)
+        elif e.is_Mul:
+            out = walk(e.args[0])
+            for a in e.args[1:]:
+                out = out * walk(a)
+        elif e.is_Pow:
+            base, exp = walk(e.base), e.exp
+            if exp == sp.Rational(1, 2):
+                out = ca.sqrt(base)
+            elif exp.is_Integer:
+                out = ca.constpow(base, int(exp))
+            else:
+                out = ca.power(base, walk(exp))
+        elif e.func in _FUNCTIONS:
+            out = _FUNCTIONS[e.func](*[walk(a) for a in e.args])
+        else:
+            raise NotImplementedError(f"no CasADi counterpart for {e.func}")
+        cache[e] = out
+        return out
+
+    return walk(expr)
+
+
+def casadi_function(name: str, inputs: list[tuple[str, tuple[sp.Symbol, ...]]], outputs: list[sp.Expr]) -> ca.Function:
+    """A CasADi Function of vector inputs returning one column of ``outputs``."""
+    env, args = {}, []
+    for arg_name, syms in inputs:
+        x = ca.SX.sym(arg_name, len(syms))
+        args.append(x)
+        env.update({s: x[i] for i, s in enumerate(syms)})
+    out = ca.vertcat(*[to_casadi(e, env) for e in outputs])
+    return ca.Function(name, args, [out])
+
+
+def jacobian_function(fn: ca.Function) -> ca.Function:
+    """d out / d in of a one-input, one-output Function, by CasADi's AD."""
+    x = ca.SX.sym("x", fn.size1_in(0))
+    return ca.Function(f"jac_{fn.name()}", [x], [ca.jacobian(fn(x), x)])

@@ -1,0 +1,108 @@
+"""Every committed spec: generated Python against generated C (compiled here with gcc)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain
+
+#: Standard deviations (per coordinate) for sampling around each spec's goal.
+SCALES = {"planar": [0.5, 0.8, 0.4]}
+NAMES = [p.stem for p in SPECS]
+
+
+@pytest.fixture(scope="module", params=NAMES)
+def pair(request, build_dir):
+    directory = ROOT / "generated" / request.param
+    manifest = manifest_of(directory)
+    py = load_python(directory / f"{manifest['name']}.py", f"{manifest['name']}_targets")
+    c = CModule(compile_shared(directory / f"{manifest['name']}.c", build_dir), manifest)
+    return request.param, py, c, manifest
+
+
+def inputs_for(py, fn, q, rng):
+    if fn == "control":
+        return (q, rng.normal(size=q.size))
+    if fn == "image_to_model":
+        return (py.camera_map(q),)
+    if fn.startswith("model_nf"):
+        return (py.model_map(q),)
+    return (q,)
+
+
+def test_manifest_lists_the_contract_functions(pair):
+    _, py, _, manifest = pair
+    names = {f["name"] for f in manifest["functions"]}
+    assert {"camera_map", "camera_jacobian", "image_to_model", "model_map", "model_map_jacobian", "model_nf",
+            "model_nf_gradient", "nf", "nf_gradient", "in_domain", "gradient_step", "control"} <= names
+    for f in manifest["functions"]:
+        assert callable(getattr(py, f["name"]))
+        assert f["ops"] > 0 or f["name"] == "image_to_model"
+    assert manifest["dims"] == {"q": py.NQ, "y": py.NY, "z": py.NZ}
+
+
+def test_python_and_c_agree_to_1e_12_in_d(pair, rng):
+    name, py, c, manifest = pair
+    points = sample_domain(py, 200, rng, np.array(SCALES.get(name, 0.2)))
+    for f in manifest["functions"]:
+        for q in points:
+            args = inputs_for(py, f["name"], q, rng)
+            rc, out = c.call(f["name"], *args)
+            expected = getattr(py, f["name"])(*args)
+            if f["name"] == "in_domain":
+                assert rc == 1 and expected is True
+                continue
+            assert rc == 0, (f["name"], q)
+            np.testing.assert_allclose(out, expected, rtol=1e-12, atol=1e-15, err_msg=f"{f['name']} at {q}")
+
+
+def test_outside_d_both_targets_refuse_with_nan(pair, rng):
+    name, py, c, manifest = pair
+    scale = 6 * np.array(SCALES.get(name, 0.2))
+    refused = 0
+    for _ in range(300):
+        q = py.Q_GOAL + rng.normal(size=py.NQ) * scale
+        inside = py.in_domain(q)
+        assert c.call("in_domain", q)[0] == int(inside)
+        for fn in ("nf", "nf_gradient", "model_map", "gradient_step", "control"):
+            args = inputs_for(py, fn, q, rng)
+            rc, out = c.call(fn, *args)
+            expected = getattr(py, fn)(*args)
+            if inside:
+                assert rc == 0
+                np.testing.assert_allclose(out, expected, rtol=1e-12, atol=1e-15)
+            else:
+                refused += 1
+                assert rc in (manifest["errors"]["NOT_VISIBLE"], manifest["errors"]["OUTSIDE_DOMAIN"])
+                assert np.all(np.isnan(out)) and np.all(np.isnan(expected))
+    assert refused > 100
+
+
+def test_non_finite_input_gives_the_nonfinite_code(pair):
+    _, py, c, manifest = pair
+    for bad in (np.nan, np.inf, -np.inf):
+        q = np.array(py.Q_GOAL, dtype=float)
+        q[0] = bad
+        for f in manifest["functions"]:
+            if f["name"] == "in_domain":
+                assert c.call("in_domain", q)[0] == 0 and py.in_domain(q) is False
+                continue
+            args = [np.full(shape, bad) if i == 0 else np.zeros(shape) for i, (_, shape) in enumerate(f["inputs"])]
+            rc, out = c.call(f["name"], *args)
+            assert rc == manifest["errors"]["NONFINITE"]
+            assert np.all(np.isnan(out)) and np.all(np.isnan(getattr(py, f["name"])(*args)))
+
+
+def test_python_rejects_wrong_shapes(pair):
+    _, py, _, _ = pair
+    with pytest.raises(ValueError, match="must have"):
+        py.nf(np.zeros(py.NQ + 1))
+
+
+def test_manifest_is_valid_json_with_paper_block(pair):
+    name, _, _, manifest = pair
+    text = (ROOT / "generated" / name / f"{name}.json").read_text()
+    assert json.loads(text) == manifest
+    assert manifest["spec_sha256"] and manifest["nfgen_version"]
+    assert manifest["paper"]["q_goal"]

@@ -1,0 +1,129 @@
+"""Every refusal: exit code 2, file:line:column, the key path, the fix, and nothing written."""
+
+import re
+import subprocess
+import sys
+
+import pytest
+
+from nfgen.cli import main
+from support import ROOT
+
+PLANAR = (ROOT / "specs" / "planar.yaml").read_text()
+
+
+def refuse(tmp_path, capsys, text, *, command="generate"):
+    spec = tmp_path / "bad.yaml"
+    spec.write_text(text)
+    out = tmp_path / "out"
+    args = [command, str(spec)] + (["--out", str(out)] if command != "validate" else [])
+    rc = main(args)
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert not out.exists(), "a refused spec must write nothing"
+    assert list(tmp_path.iterdir()) == [spec]
+    assert "Traceback" not in err
+    return err
+
+
+def line_of(text, needle):
+    for i, line in enumerate(text.splitlines(), 1):
+        if needle in line:
+            return i, line.index(needle) + 1
+    raise AssertionError(needle)
+
+
+def assert_at(err, text, needle, path, *words):
+    line, _ = line_of(text, needle)
+    assert re.search(rf"bad\.yaml:{line}:\d+: error: {re.escape(path)}:", err), err
+    assert "fix:" in err
+    for w in words:
+        assert w in err, err
+
+
+CASES = [
+    # (what, old, new, needle of the reported line, key path, words that must appear)
+    ("unknown key", "  k: 5", "  k: 5\n  kk: 3", "kk: 3", "model_space.kk", ["unknown key"]),
+    ("misspelt key gets a suggestion", "  collars:", "  colars:", "colars", "model_space.colars", ["did you mean `collars`"]),
+    ("wrong type", "  k: 5", "  k: five", "k: five", "model_space.k", ["expected the NF exponent k", "string"]),
+    ("k too small", "  k: 5", "  k: 4.5", "k: 4.5", "model_space.k", ["> 4.5", "(2n+3)/2"]),
+    ("l not increasing", "l: [-0.2, 0.0, 0.25]", "l: [-0.2, 0.3, 0.25]", "l: [", "features.l[2]", ["increase strictly"]),
+    ("FOV out of range", "alpha_max: 0.6", "alpha_max: 1.6", "alpha_max", "camera.fov.alpha_max", ["(-pi/2, pi/2)"]),
+    ("FOV inverted", "alpha_min: -0.6, alpha_max: 0.6", "alpha_min: 0.6, alpha_max: -0.6", "alpha_max",
+     "camera.fov.alpha_max", ["alpha_max > alpha_min"]),
+    ("non-positive collar", "collars: [0.05, 0.05, 0.05, 0.05]", "collars: [0.05, 0.0, 0.05, 0.05]", "collars",
+     "model_space.collars[1]", ["> 0"]),
+    ("wrong number of collars", "collars: [0.05, 0.05, 0.05, 0.05]", "collars: [0.05, 0.05, 0.05]", "collars",
+     "model_space.collars", ["expected 4 numbers"]),
+    ("goal outside D (behind the camera)", "q: [0.0, 2.0, 0.0]", "q: [0.0, -2.0, 0.0]", "q: [", "goal.q",
+     ["not inside the safe set D", "in front of the camera"]),
+    ("goal outside D (in the collar)", "q: [0.0, 2.0, 0.0]", "q: [1.15, 2.0, 0.0]", "q: [", "goal.q",
+     ["not inside the safe set D", "collar"]),
+    ("name not a C identifier", "name: planar", "name: 2-planar", "name:", "name", ["C identifier", "rename"]),
+    ("name a reserved word", "name: planar", "name: double", "name:", "name", ["reserved word"]),
+    ("missing section", "controller:\n  Kd: [1.0, 1.0, 1.0]\n", "", "name:", "controller", ["missing required key"]),
+    ("NaN", "  k: 5", "  k: .nan", "k: .nan", "model_space.k", ["nan"]),
+    ("unknown kind", "  kind: ordered_interval", "  kind: ordered_intervals", "ordered_intervals", "model_space.kind",
+     ["did you mean `ordered_interval`"]),
+    ("Kd not positive", "Kd: [1.0, 1.0, 1.0]", "Kd: [1.0, -1.0, 1.0]", "Kd:", "controller.Kd[1]", ["> 0"]),
+    ("Kd matrix not symmetric", "Kd: [1.0, 1.0, 1.0]", "Kd: [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]", "Kd:",
+     "controller.Kd", ["symmetric"]),
+    ("Kd ragged", "Kd: [1.0, 1.0, 1.0]", "Kd: [[1, 0, 0], [0, 1], [0, 0, 1]]", "Kd:", "controller.Kd[1]",
+     ["expected 3 numbers"]),
+    ("duplicate key", "  k: 5", "  k: 5\n  k: 6", "k: 6", "model_space.k", ["duplicate key"]),
+    ("python tag", "  k: 5", "  k: !!python/object:os.system x", "k: !!python", "model_space.k", ["tag"]),
+]
+
+
+@pytest.mark.parametrize("what,old,new,needle,path,words", CASES, ids=[c[0] for c in CASES])
+def test_refusal(tmp_path, capsys, what, old, new, needle, path, words):
+    assert old in PLANAR
+    text = PLANAR.replace(old, new, 1)
+    err = refuse(tmp_path, capsys, text)
+    assert_at(err, text, needle, path, *words)
+
+
+def test_yaml_syntax_error(tmp_path, capsys):
+    text = PLANAR.replace("  k: 5", "  k: [5", 1)
+    err = refuse(tmp_path, capsys, text)
+    assert re.search(r"bad\.yaml:\d+:\d+: error: \(top level\): YAML syntax error", err), err
+
+
+def test_several_mistakes_are_all_reported(tmp_path, capsys):
+    text = PLANAR.replace("  k: 5", "  k: 1").replace("name: planar", "name: Planar")
+    err = refuse(tmp_path, capsys, text, command="validate")
+    assert "model_space.k" in err and "name:" in err
+
+
+def test_one_bad_spec_among_several_writes_nothing(tmp_path, capsys):
+    good = tmp_path / "good.yaml"
+    good.write_text(PLANAR)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(PLANAR.replace("name: planar", "name: other").replace("  k: 5", "  k: 2"))
+    out = tmp_path / "out"
+    assert main(["generate", str(good), str(bad), "--out", str(out)]) == 2
+    assert not out.exists()
+    assert "bad.yaml" in capsys.readouterr().err
+
+
+def test_validate_accepts_the_committed_specs(capsys):
+    assert main(["validate", str(ROOT / "specs" / "planar.yaml")]) == 0
+    assert "ok" in capsys.readouterr().out
+
+
+def test_missing_file_and_usage(tmp_path, capsys):
+    assert main(["validate", str(tmp_path / "nope.yaml")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["generate"])
+    assert exc.value.code == 2
+
+
+def test_cli_process_prints_no_traceback(tmp_path):
+    spec = tmp_path / "bad.yaml"
+    spec.write_text(PLANAR.replace("  k: 5", "  k: 3"))
+    result = subprocess.run([sys.executable, "-m", "nfgen", "generate", str(spec), "--out", str(tmp_path / "o")],
+                            capture_output=True, text=True)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr and "model_space.k" in result.stderr
+    assert not (tmp_path / "o").exists()
