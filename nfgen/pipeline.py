@@ -40,7 +40,8 @@ def check_goal(spec: Spec, geometry: Geometry, model: ModelSpace) -> None:
     """The goal q* must lie in the interior of D = c^-1(I_rho) (Section 4: G in the interior of D)."""
     at_goal = dict(zip(geometry.q, map(sp.Float, spec.goal_q)))
     image = geometry.bindings + model.image_bindings
-    conditions = [replace(c, expr=inline(c.expr, image)) for c in geometry.visible + model.image_space]
+    conditions = [replace(c, expr=inline(c.expr, image))
+                  for c in geometry.limits + geometry.visible + model.image_space]
     problems = []
     for cond in conditions:
         value = complex(cond.expr.xreplace(at_goal).evalf())
@@ -49,8 +50,8 @@ def check_goal(spec: Spec, geometry: Geometry, model: ModelSpace) -> None:
             break  # later conditions assume the earlier ones (a depth > 0 before a projection)
     if problems:
         spec.refuse("goal.q", f"the goal q* = {list(spec.goal_q)} is not inside the safe set D: " + "; ".join(problems),
-                    "choose a goal where every feature is in view, in front of the camera, and clear of the collars "
-                    "(for Example 1, e.g. the body centred on the optical axis: [0.0, 2.0, 0.0])")
+                    "choose a goal within the joint limits where every feature is in view, in front of the camera, "
+                    "facing it and clear of the collars (e.g. with the features near the image centre)")
 
 
 def generate(spec: Spec, targets=TARGETS) -> dict[str, str]:

@@ -42,3 +42,15 @@ def inline(expr: sp.Expr, bindings: Bindings) -> sp.Expr:
     for b, definition in reversed(bindings):
         expr = expr.xreplace({b: definition})
     return expr
+
+
+def constant(value: float) -> sp.Expr:
+    """A spec number as an exact Integer when it is whole (so 1.0*x prints as x), else a Float."""
+    value = float(value)
+    if value.is_integer() and abs(value) < 2**53:
+        return sp.Integer(int(value))
+    return sp.Float(value)
+
+
+def constant_matrix(rows) -> sp.Matrix:
+    return sp.Matrix([[constant(v) for v in row] for row in rows])

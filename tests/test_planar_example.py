@@ -177,12 +177,18 @@ def test_model_nf_tends_to_one_at_each_collar(planar_py):
 
 
 def test_no_critical_point_but_the_goal(planar_py, rng):
-    """Newton-type root finding of D_q phi from 60 random starts in D finds only q*."""
+    """Newton-type root finding of D_q phi from 60 random starts in D finds only q* in the interior.
+
+    Roots on the boundary are not critical points of the NF on D: where two collars are active
+    at once (a corner of I_rho), every term of DPi holds a vanishing factor and the gradient of
+    (21) is 0 to rounding while phi = 1.  Those are told apart by phi < 0.999.
+    """
     found = []
     for q0 in sample_domain(planar_py, 60, rng, SCALE):
         sol = root(planar_py.nf_gradient, q0, jac=lambda q: central_difference(planar_py.nf_gradient, q, 1e-7),
                    method="hybr", options={"xtol": 1e-13})
-        if sol.success and planar_py.in_domain(sol.x) and np.linalg.norm(planar_py.nf_gradient(sol.x)) < 1e-9:
+        if sol.success and planar_py.in_domain(sol.x) and np.linalg.norm(planar_py.nf_gradient(sol.x)) < 1e-9 \
+                and planar_py.nf(sol.x) < 0.999:
             found.append(sol.x)
     assert len(found) >= 10
     for q in found:

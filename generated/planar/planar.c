@@ -143,7 +143,11 @@ int planar_image_to_model(const double *y, double *z)
         const double e1 = -y0 + y1;
         const double e2 = -y1 + y2;
         const double e3 = 0.6841368083416923 - y2;
-        if (!(e0 - 0.05 > 0.0 && e1 - 0.05 > 0.0 && e2 - 0.05 > 0.0 && e3 - 0.05 > 0.0)) {
+        const double image_margin0 = e0 - 0.05;
+        const double image_margin1 = e1 - 0.05;
+        const double image_margin2 = e2 - 0.05;
+        const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(z, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
@@ -197,7 +201,11 @@ int planar_model_map(const double *q, double *z)
         }
         const double e1 = -y0 + y1;
         const double e2 = -y1 + y2;
-        if (!(e0 - 0.05 > 0.0 && e1 - 0.05 > 0.0 && e2 - 0.05 > 0.0 && e3 - 0.05 > 0.0)) {
+        const double image_margin0 = e0 - 0.05;
+        const double image_margin1 = e1 - 0.05;
+        const double image_margin2 = e2 - 0.05;
+        const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(z, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
@@ -251,7 +259,11 @@ int planar_model_map_jacobian(const double *q, double *J)
         }
         const double e1 = -y0 + y1;
         const double e2 = -y1 + y2;
-        if (!(e0 - 0.05 > 0.0 && e1 - 0.05 > 0.0 && e2 - 0.05 > 0.0 && e3 - 0.05 > 0.0)) {
+        const double image_margin0 = e0 - 0.05;
+        const double image_margin1 = e1 - 0.05;
+        const double image_margin2 = e2 - 0.05;
+        const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(J, 9);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
@@ -294,16 +306,18 @@ int planar_model_nf(const double *z, double *phi)
         const double d1 = -z0 + z1;
         const double d2 = -z1 + z2;
         const double d3 = 0.6841368083416923 - z2;
-        const double t0 = d0 - 0.05;
-        const double t1 = d1 - 0.05;
-        const double t2 = d2 - 0.05;
-        const double t3 = d3 - 0.05;
-        if (!(t0 > 0.0 && t1 > 0.0 && t2 > 0.0 && t3 > 0.0)) {
+        const double margin0 = d0 - 0.05;
+        const double margin1 = d1 - 0.05;
+        const double margin2 = d2 - 0.05;
+        const double margin3 = d3 - 0.05;
+        if (!(margin0 > 0.0 && margin1 > 0.0 && margin2 > 0.0 && margin3 > 0.0)) {
             planar_fill_nan(phi, 1);
             return PLANAR_ERR_OUTSIDE_MODEL;
         }
-        const double t4 = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125));
-        phi[0] = fmin(1.0, t4/pow(t0*t1*t2*t3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05) + (t4*t4*t4*t4*t4), 0.2));
+        const double s = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125));
+        const double collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05);
+        const double w = collar_product + (s*s*s*s*s);
+        phi[0] = fmin(1.0, s/pow(w, 0.2));
         (void)z0;
         (void)z1;
         (void)z2;
@@ -330,36 +344,33 @@ int planar_model_nf_gradient(const double *z, double *grad)
         const double d1 = -z0 + z1;
         const double d2 = -z1 + z2;
         const double d3 = 0.6841368083416923 - z2;
-        const double t0 = d0 - 0.05;
-        const double t1 = d1 - 0.05;
-        const double t2 = d2 - 0.05;
-        const double t3 = d3 - 0.05;
-        if (!(t0 > 0.0 && t1 > 0.0 && t2 > 0.0 && t3 > 0.0)) {
+        const double margin0 = d0 - 0.05;
+        const double margin1 = d1 - 0.05;
+        const double margin2 = d2 - 0.05;
+        const double margin3 = d3 - 0.05;
+        if (!(margin0 > 0.0 && margin1 > 0.0 && margin2 > 0.0 && margin3 > 0.0)) {
             planar_fill_nan(grad, 3);
             return PLANAR_ERR_OUTSIDE_MODEL;
         }
-        const double t4 = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125));
-        const double t5 = (t4*t4*t4*t4*t4);
-        const double t6 = d0 + 0.05;
-        const double t7 = d1 + 0.05;
-        const double t8 = d2 + 0.05;
-        const double t9 = d3 + 0.05;
-        const double t10 = t1*t2*t3*t6*t7*t8*t9;
-        const double t11 = t0*t10 + t5;
-        const double t12 = pow(t11, -0.2);
-        const double t13 = pow(t11, -1.2);
-        const double t14 = t13*t5;
-        const double t15 = (0.2)*t14;
-        const double t16 = (0.2)*t0*t2*t3*t7*t8*t9;
-        const double t17 = t13*t4;
-        const double t18 = (0.2)*t0*t1*t3*t6*t8*t9;
-        const double t19 = t17*(-t16*t6 - t18*t2);
-        const double t20 = 2.0*z1;
-        const double t21 = (0.2)*t0*t1*t2*t6*t7*t9;
-        const double t22 = t17*(-t18*t7 - t21*t3);
-        grad[0] = t12*(2.0*z0 + 0.2) - t15*(10.0*z0 + 1.0) + t17*(-t1*t16 - 0.2*t10) - t19;
-        grad[1] = t12*t20 - t14*t20 + t19 - t22;
-        grad[2] = t12*(2.0*z2 - 0.25) - t15*(10.0*z2 - 1.25) - t17*(-0.2*t0*t1*t2*t3*t6*t7*t8 - t21*t8) + t22;
+        const double s = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125));
+        const double collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05);
+        const double w = collar_product + (s*s*s*s*s);
+        const double t0 = pow(w, -1.2);
+        const double t1 = d2 + 0.05;
+        const double t2 = d3 + 0.05;
+        const double t3 = d0 + 0.05;
+        const double t4 = margin0*margin2*margin3*t1*t2*t3;
+        const double t5 = margin1*t4;
+        const double t6 = d1 + 0.05;
+        const double t7 = t4*t6;
+        const double t8 = (0.2)*s;
+        const double t9 = margin0*margin1*margin3*t2*t3*t6;
+        const double t10 = margin2*t9;
+        const double t11 = t1*t9;
+        const double t12 = margin0*margin1*margin2*t1*t3*t6;
+        grad[0] = t0*(collar_product*(2.0*z0 + 0.2) - t8*(margin0*margin1*margin2*margin3*t1*t2*t6 + margin1*margin2*margin3*t1*t2*t3*t6 - t5 - t7));
+        grad[1] = t0*(2.0*collar_product*z1 - t8*(-t10 - t11 + t5 + t7));
+        grad[2] = t0*(collar_product*(2.0*z2 - 0.25) - t8*(-margin3*t12 + t10 + t11 - t12*t2));
         (void)z0;
         (void)z1;
         (void)z2;
@@ -407,16 +418,18 @@ int planar_nf(const double *q, double *phi)
         }
         const double e1 = -y0 + y1;
         const double e2 = -y1 + y2;
-        const double t2 = e0 - 0.05;
-        const double t3 = e1 - 0.05;
-        const double t4 = e2 - 0.05;
-        const double t5 = e3 - 0.05;
-        if (!(t2 > 0.0 && t3 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
+        const double image_margin0 = e0 - 0.05;
+        const double image_margin1 = e1 - 0.05;
+        const double image_margin2 = e2 - 0.05;
+        const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(phi, 1);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        const double t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
-        phi[0] = fmin(1.0, t6/pow(t2*t3*t4*t5*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05) + (t6*t6*t6*t6*t6), 0.2));
+        const double s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
+        const double collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
+        const double w = collar_product + (s*s*s*s*s);
+        phi[0] = fmin(1.0, s/pow(w, 0.2));
         (void)q0;
         (void)q1;
         (void)q2;
@@ -464,43 +477,40 @@ int planar_nf_gradient(const double *q, double *grad)
         }
         const double e1 = -y0 + y1;
         const double e2 = -y1 + y2;
-        const double t2 = e0 - 0.05;
-        const double t3 = e1 - 0.05;
-        const double t4 = e2 - 0.05;
-        const double t5 = e3 - 0.05;
-        if (!(t2 > 0.0 && t3 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
+        const double image_margin0 = e0 - 0.05;
+        const double image_margin1 = e1 - 0.05;
+        const double image_margin2 = e2 - 0.05;
+        const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(grad, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        const double t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
-        const double t7 = (t6*t6*t6*t6*t6);
-        const double t8 = e0 + 0.05;
-        const double t9 = e1 + 0.05;
-        const double t10 = e2 + 0.05;
-        const double t11 = e3 + 0.05;
-        const double t12 = t10*t11*t3*t4*t5*t8*t9;
-        const double t13 = t12*t2 + t7;
-        const double t14 = pow(t13, -0.2);
-        const double t15 = 2.0*y1;
-        const double t16 = pow(t13, -1.2);
-        const double t17 = t16*t7;
-        const double t18 = (0.2)*t10*t11*t2*t3*t5*t8;
-        const double t19 = (0.2)*t10*t11*t2*t4*t5*t9;
-        const double t20 = t16*t6;
-        const double t21 = t20*(-t18*t4 - t19*t8);
-        const double t22 = (0.2)*t11*t2*t3*t4*t8*t9;
-        const double t23 = t20*(-t18*t9 - t22*t5);
-        const double t24 = t14*t15 - t15*t17 + t21 - t23;
-        const double t25 = (1.0/depth0);
-        const double t26 = (0.2)*t17;
-        const double t27 = t14*(2.0*y0 + 0.2) + t20*(-0.2*t12 - t19*t3) - t21 - t26*(10.0*y0 + 1.0);
-        const double t28 = (1.0/depth2);
-        const double t29 = t14*(2.0*y2 - 0.25) - t20*(-0.2*t10*t2*t3*t4*t5*t8*t9 - t10*t22) + t23 - t26*(10.0*y2 - 1.25);
-        const double t30 = lateral0/(depth0*depth0);
-        const double t31 = lateral2/(depth2*depth2);
-        grad[0] = t25*t27 + t28*t29 + t24/q1;
-        grad[1] = -q0*t24/(q1*q1) - t27*t30 - t29*t31;
-        grad[2] = t27*(0.2*t0*t25 + 0.2*t1*t30) + t29*(-0.25*t0*t28 - 0.25*t1*t31);
+        const double s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
+        const double collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
+        const double w = collar_product + (s*s*s*s*s);
+        const double t2 = pow(w, -1.2);
+        const double t3 = e1 + 0.05;
+        const double t4 = e3 + 0.05;
+        const double t5 = e0 + 0.05;
+        const double t6 = image_margin0*image_margin1*image_margin3*t3*t4*t5;
+        const double t7 = image_margin2*t6;
+        const double t8 = e2 + 0.05;
+        const double t9 = image_margin0*image_margin2*image_margin3*t4*t5*t8;
+        const double t10 = image_margin1*t9;
+        const double t11 = t6*t8;
+        const double t12 = t3*t9;
+        const double t13 = (0.2)*s;
+        const double t14 = t2*(2.0*collar_product*y1 - t13*(t10 - t11 + t12 - t7));
+        const double t15 = (1.0/depth0);
+        const double t16 = t2*(collar_product*(2.0*y0 + 0.2) - t13*(image_margin0*image_margin1*image_margin2*image_margin3*t3*t4*t8 + image_margin1*image_margin2*image_margin3*t3*t4*t5*t8 - t10 - t12));
+        const double t17 = (1.0/depth2);
+        const double t18 = image_margin0*image_margin1*image_margin2*t3*t5*t8;
+        const double t19 = t2*(collar_product*(2.0*y2 - 0.25) - t13*(-image_margin3*t18 + t11 - t18*t4 + t7));
+        const double t20 = lateral0/(depth0*depth0);
+        const double t21 = lateral2/(depth2*depth2);
+        grad[0] = t15*t16 + t17*t19 + t14/q1;
+        grad[1] = -q0*t14/(q1*q1) - t16*t20 - t19*t21;
+        grad[2] = t16*(0.2*t0*t15 + 0.2*t1*t20) + t19*(-0.25*t0*t17 - 0.25*t1*t21);
         (void)q0;
         (void)q1;
         (void)q2;
@@ -544,7 +554,11 @@ int planar_in_domain(const double *q)
         }
         const double e1 = -y0 + y1;
         const double e2 = -y1 + y2;
-        if (!(e0 - 0.05 > 0.0 && e1 - 0.05 > 0.0 && e2 - 0.05 > 0.0 && e3 - 0.05 > 0.0)) {
+        const double image_margin0 = e0 - 0.05;
+        const double image_margin1 = e1 - 0.05;
+        const double image_margin2 = e2 - 0.05;
+        const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             return 0;
         }
         (void)q0;
@@ -590,43 +604,40 @@ int planar_gradient_step(const double *q, double *qdot)
         }
         const double e1 = -y0 + y1;
         const double e2 = -y1 + y2;
-        const double t2 = e0 - 0.05;
-        const double t3 = e1 - 0.05;
-        const double t4 = e2 - 0.05;
-        const double t5 = e3 - 0.05;
-        if (!(t2 > 0.0 && t3 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
+        const double image_margin0 = e0 - 0.05;
+        const double image_margin1 = e1 - 0.05;
+        const double image_margin2 = e2 - 0.05;
+        const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(qdot, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        const double t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
-        const double t7 = (t6*t6*t6*t6*t6);
-        const double t8 = e0 + 0.05;
-        const double t9 = e1 + 0.05;
-        const double t10 = e2 + 0.05;
-        const double t11 = e3 + 0.05;
-        const double t12 = t10*t11*t3*t4*t5*t8*t9;
-        const double t13 = t12*t2 + t7;
-        const double t14 = pow(t13, -0.2);
-        const double t15 = 2.0*y1;
-        const double t16 = pow(t13, -1.2);
-        const double t17 = t16*t7;
-        const double t18 = (0.2)*t10*t11*t2*t3*t5*t8;
-        const double t19 = (0.2)*t10*t11*t2*t4*t5*t9;
-        const double t20 = t16*t6;
-        const double t21 = t20*(-t18*t4 - t19*t8);
-        const double t22 = (0.2)*t11*t2*t3*t4*t8*t9;
-        const double t23 = t20*(-t18*t9 - t22*t5);
-        const double t24 = 1.0*t14*t15 - 1.0*t15*t17 + 1.0*t21 - 1.0*t23;
-        const double t25 = (1.0/depth0);
-        const double t26 = (0.2)*t17;
-        const double t27 = 1.0*t14*(2.0*y0 + 0.2) + 1.0*t20*(-0.2*t12 - t19*t3) - 1.0*t21 - 1.0*t26*(10.0*y0 + 1.0);
-        const double t28 = (1.0/depth2);
-        const double t29 = 1.0*t14*(2.0*y2 - 0.25) - 1.0*t20*(-0.2*t10*t2*t3*t4*t5*t8*t9 - t10*t22) + 1.0*t23 - 1.0*t26*(10.0*y2 - 1.25);
-        const double t30 = lateral0/(depth0*depth0);
-        const double t31 = lateral2/(depth2*depth2);
-        qdot[0] = -t25*t27 - t28*t29 - t24/q1;
-        qdot[1] = q0*t24/(q1*q1) + t27*t30 + t29*t31;
-        qdot[2] = -t27*(0.2*t0*t25 + 0.2*t1*t30) - t29*(-0.25*t0*t28 - 0.25*t1*t31);
+        const double s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
+        const double collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
+        const double w = collar_product + (s*s*s*s*s);
+        const double t2 = pow(w, -1.2);
+        const double t3 = e1 + 0.05;
+        const double t4 = e3 + 0.05;
+        const double t5 = e0 + 0.05;
+        const double t6 = image_margin0*image_margin1*image_margin3*t3*t4*t5;
+        const double t7 = image_margin2*t6;
+        const double t8 = e2 + 0.05;
+        const double t9 = image_margin0*image_margin2*image_margin3*t4*t5*t8;
+        const double t10 = image_margin1*t9;
+        const double t11 = t6*t8;
+        const double t12 = t3*t9;
+        const double t13 = (0.2)*s;
+        const double t14 = t2*(2.0*collar_product*y1 - t13*(t10 - t11 + t12 - t7));
+        const double t15 = (1.0/depth0);
+        const double t16 = t2*(collar_product*(2.0*y0 + 0.2) - t13*(image_margin0*image_margin1*image_margin2*image_margin3*t3*t4*t8 + image_margin1*image_margin2*image_margin3*t3*t4*t5*t8 - t10 - t12));
+        const double t17 = (1.0/depth2);
+        const double t18 = image_margin0*image_margin1*image_margin2*t3*t5*t8;
+        const double t19 = t2*(collar_product*(2.0*y2 - 0.25) - t13*(-image_margin3*t18 + t11 - t18*t4 + t7));
+        const double t20 = lateral0/(depth0*depth0);
+        const double t21 = lateral2/(depth2*depth2);
+        qdot[0] = -t15*t16 - t17*t19 - t14/q1;
+        qdot[1] = q0*t14/(q1*q1) + t16*t20 + t19*t21;
+        qdot[2] = -t16*(0.2*t0*t15 + 0.2*t1*t20) - t19*(-0.25*t0*t17 - 0.25*t1*t21);
         (void)q0;
         (void)q1;
         (void)q2;
@@ -681,43 +692,40 @@ int planar_control(const double *q, const double *qdot, double *u)
         }
         const double e1 = -y0 + y1;
         const double e2 = -y1 + y2;
-        const double t2 = e0 - 0.05;
-        const double t3 = e1 - 0.05;
-        const double t4 = e2 - 0.05;
-        const double t5 = e3 - 0.05;
-        if (!(t2 > 0.0 && t3 > 0.0 && t4 > 0.0 && t5 > 0.0)) {
+        const double image_margin0 = e0 - 0.05;
+        const double image_margin1 = e1 - 0.05;
+        const double image_margin2 = e2 - 0.05;
+        const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(u, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        const double t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
-        const double t7 = (t6*t6*t6*t6*t6);
-        const double t8 = e0 + 0.05;
-        const double t9 = e1 + 0.05;
-        const double t10 = e2 + 0.05;
-        const double t11 = e3 + 0.05;
-        const double t12 = t10*t11*t3*t4*t5*t8*t9;
-        const double t13 = t12*t2 + t7;
-        const double t14 = pow(t13, -0.2);
-        const double t15 = 2.0*y1;
-        const double t16 = pow(t13, -1.2);
-        const double t17 = t16*t7;
-        const double t18 = (0.2)*t10*t11*t2*t3*t5*t8;
-        const double t19 = (0.2)*t10*t11*t2*t4*t5*t9;
-        const double t20 = t16*t6;
-        const double t21 = t20*(-t18*t4 - t19*t8);
-        const double t22 = (0.2)*t11*t2*t3*t4*t8*t9;
-        const double t23 = t20*(-t18*t9 - t22*t5);
-        const double t24 = t14*t15 - t15*t17 + t21 - t23;
-        const double t25 = (1.0/depth0);
-        const double t26 = (0.2)*t17;
-        const double t27 = t14*(2.0*y0 + 0.2) + t20*(-0.2*t12 - t19*t3) - t21 - t26*(10.0*y0 + 1.0);
-        const double t28 = (1.0/depth2);
-        const double t29 = t14*(2.0*y2 - 0.25) - t20*(-0.2*t10*t2*t3*t4*t5*t8*t9 - t10*t22) + t23 - t26*(10.0*y2 - 1.25);
-        const double t30 = lateral0/(depth0*depth0);
-        const double t31 = lateral2/(depth2*depth2);
-        u[0] = -1.0*qd0 - t25*t27 - t28*t29 - t24/q1;
-        u[1] = q0*t24/(q1*q1) - 1.0*qd1 + t27*t30 + t29*t31;
-        u[2] = -1.0*qd2 - t27*(0.2*t0*t25 + 0.2*t1*t30) - t29*(-0.25*t0*t28 - 0.25*t1*t31);
+        const double s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125));
+        const double collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
+        const double w = collar_product + (s*s*s*s*s);
+        const double t2 = pow(w, -1.2);
+        const double t3 = e1 + 0.05;
+        const double t4 = e3 + 0.05;
+        const double t5 = e0 + 0.05;
+        const double t6 = image_margin0*image_margin1*image_margin3*t3*t4*t5;
+        const double t7 = image_margin2*t6;
+        const double t8 = e2 + 0.05;
+        const double t9 = image_margin0*image_margin2*image_margin3*t4*t5*t8;
+        const double t10 = image_margin1*t9;
+        const double t11 = t6*t8;
+        const double t12 = t3*t9;
+        const double t13 = (0.2)*s;
+        const double t14 = t2*(2.0*collar_product*y1 - t13*(t10 - t11 + t12 - t7));
+        const double t15 = (1.0/depth0);
+        const double t16 = t2*(collar_product*(2.0*y0 + 0.2) - t13*(image_margin0*image_margin1*image_margin2*image_margin3*t3*t4*t8 + image_margin1*image_margin2*image_margin3*t3*t4*t5*t8 - t10 - t12));
+        const double t17 = (1.0/depth2);
+        const double t18 = image_margin0*image_margin1*image_margin2*t3*t5*t8;
+        const double t19 = t2*(collar_product*(2.0*y2 - 0.25) - t13*(-image_margin3*t18 + t11 - t18*t4 + t7));
+        const double t20 = lateral0/(depth0*depth0);
+        const double t21 = lateral2/(depth2*depth2);
+        u[0] = -qd0 - t15*t16 - t17*t19 - t14/q1;
+        u[1] = q0*t14/(q1*q1) - qd1 + t16*t20 + t19*t21;
+        u[2] = -qd2 - t16*(0.2*t0*t15 + 0.2*t1*t20) - t19*(-0.25*t0*t17 - 0.25*t1*t21);
         (void)q0;
         (void)q1;
         (void)q2;

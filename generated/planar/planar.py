@@ -129,7 +129,11 @@ def image_to_model(y):
         e1 = -y0 + y1
         e2 = -y1 + y2
         e3 = 0.6841368083416923 - y2
-        if not (e0 - 0.05 > 0.0 and e1 - 0.05 > 0.0 and e2 - 0.05 > 0.0 and e3 - 0.05 > 0.0):
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
         z_0 = y0
         z_1 = y1
@@ -169,7 +173,11 @@ def model_map(q):
             return _nan((3,))
         e1 = -y0 + y1
         e2 = -y1 + y2
-        if not (e0 - 0.05 > 0.0 and e1 - 0.05 > 0.0 and e2 - 0.05 > 0.0 and e3 - 0.05 > 0.0):
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
         z_0 = y0
         z_1 = y1
@@ -209,7 +217,11 @@ def model_map_jacobian(q):
             return _nan((3, 3))
         e1 = -y0 + y1
         e2 = -y1 + y2
-        if not (e0 - 0.05 > 0.0 and e1 - 0.05 > 0.0 and e2 - 0.05 > 0.0 and e3 - 0.05 > 0.0):
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3, 3))
         t2 = (1.0/depth0)
         t3 = lateral0/(depth0*depth0)
@@ -244,14 +256,16 @@ def model_nf(z):
         d1 = -z0 + z1
         d2 = -z1 + z2
         d3 = 0.6841368083416923 - z2
-        t0 = d0 - 0.05
-        t1 = d1 - 0.05
-        t2 = d2 - 0.05
-        t3 = d3 - 0.05
-        if not (t0 > 0.0 and t1 > 0.0 and t2 > 0.0 and t3 > 0.0):
+        margin0 = d0 - 0.05
+        margin1 = d1 - 0.05
+        margin2 = d2 - 0.05
+        margin3 = d3 - 0.05
+        if not (margin0 > 0.0 and margin1 > 0.0 and margin2 > 0.0 and margin3 > 0.0):
             return math.nan
-        t4 = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125))
-        phi_0 = min(1.0, t4/math.pow(t0*t1*t2*t3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05) + (t4*t4*t4*t4*t4), 0.2))
+        s = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125))
+        collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05)
+        w = collar_product + (s*s*s*s*s)
+        phi_0 = min(1.0, s/math.pow(w, 0.2))
     except (ArithmeticError, ValueError):
         return math.nan
     phi = phi_0
@@ -272,34 +286,31 @@ def model_nf_gradient(z):
         d1 = -z0 + z1
         d2 = -z1 + z2
         d3 = 0.6841368083416923 - z2
-        t0 = d0 - 0.05
-        t1 = d1 - 0.05
-        t2 = d2 - 0.05
-        t3 = d3 - 0.05
-        if not (t0 > 0.0 and t1 > 0.0 and t2 > 0.0 and t3 > 0.0):
+        margin0 = d0 - 0.05
+        margin1 = d1 - 0.05
+        margin2 = d2 - 0.05
+        margin3 = d3 - 0.05
+        if not (margin0 > 0.0 and margin1 > 0.0 and margin2 > 0.0 and margin3 > 0.0):
             return _nan((3,))
-        t4 = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125))
-        t5 = (t4*t4*t4*t4*t4)
-        t6 = d0 + 0.05
-        t7 = d1 + 0.05
-        t8 = d2 + 0.05
-        t9 = d3 + 0.05
-        t10 = t1*t2*t3*t6*t7*t8*t9
-        t11 = t0*t10 + t5
-        t12 = math.pow(t11, -0.2)
-        t13 = math.pow(t11, -1.2)
-        t14 = t13*t5
-        t15 = (0.2)*t14
-        t16 = (0.2)*t0*t2*t3*t7*t8*t9
-        t17 = t13*t4
-        t18 = (0.2)*t0*t1*t3*t6*t8*t9
-        t19 = t17*(-t16*t6 - t18*t2)
-        t20 = 2.0*z1
-        t21 = (0.2)*t0*t1*t2*t6*t7*t9
-        t22 = t17*(-t18*t7 - t21*t3)
-        grad_0 = t12*(2.0*z0 + 0.2) - t15*(10.0*z0 + 1.0) + t17*(-t1*t16 - 0.2*t10) - t19
-        grad_1 = t12*t20 - t14*t20 + t19 - t22
-        grad_2 = t12*(2.0*z2 - 0.25) - t15*(10.0*z2 - 1.25) - t17*(-0.2*t0*t1*t2*t3*t6*t7*t8 - t21*t8) + t22
+        s = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125))
+        collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05)
+        w = collar_product + (s*s*s*s*s)
+        t0 = math.pow(w, -1.2)
+        t1 = d2 + 0.05
+        t2 = d3 + 0.05
+        t3 = d0 + 0.05
+        t4 = margin0*margin2*margin3*t1*t2*t3
+        t5 = margin1*t4
+        t6 = d1 + 0.05
+        t7 = t4*t6
+        t8 = (0.2)*s
+        t9 = margin0*margin1*margin3*t2*t3*t6
+        t10 = margin2*t9
+        t11 = t1*t9
+        t12 = margin0*margin1*margin2*t1*t3*t6
+        grad_0 = t0*(collar_product*(2.0*z0 + 0.2) - t8*(margin0*margin1*margin2*margin3*t1*t2*t6 + margin1*margin2*margin3*t1*t2*t3*t6 - t5 - t7))
+        grad_1 = t0*(2.0*collar_product*z1 - t8*(-t10 - t11 + t5 + t7))
+        grad_2 = t0*(collar_product*(2.0*z2 - 0.25) - t8*(-margin3*t12 + t10 + t11 - t12*t2))
     except (ArithmeticError, ValueError):
         return _nan((3,))
     grad = np.array([grad_0, grad_1, grad_2]).reshape((3,))
@@ -335,14 +346,16 @@ def nf(q):
             return math.nan
         e1 = -y0 + y1
         e2 = -y1 + y2
-        t2 = e0 - 0.05
-        t3 = e1 - 0.05
-        t4 = e2 - 0.05
-        t5 = e3 - 0.05
-        if not (t2 > 0.0 and t3 > 0.0 and t4 > 0.0 and t5 > 0.0):
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return math.nan
-        t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
-        phi_0 = min(1.0, t6/math.pow(t2*t3*t4*t5*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05) + (t6*t6*t6*t6*t6), 0.2))
+        s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
+        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
+        w = collar_product + (s*s*s*s*s)
+        phi_0 = min(1.0, s/math.pow(w, 0.2))
     except (ArithmeticError, ValueError):
         return math.nan
     phi = phi_0
@@ -378,41 +391,38 @@ def nf_gradient(q):
             return _nan((3,))
         e1 = -y0 + y1
         e2 = -y1 + y2
-        t2 = e0 - 0.05
-        t3 = e1 - 0.05
-        t4 = e2 - 0.05
-        t5 = e3 - 0.05
-        if not (t2 > 0.0 and t3 > 0.0 and t4 > 0.0 and t5 > 0.0):
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
-        t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
-        t7 = (t6*t6*t6*t6*t6)
-        t8 = e0 + 0.05
-        t9 = e1 + 0.05
-        t10 = e2 + 0.05
-        t11 = e3 + 0.05
-        t12 = t10*t11*t3*t4*t5*t8*t9
-        t13 = t12*t2 + t7
-        t14 = math.pow(t13, -0.2)
-        t15 = 2.0*y1
-        t16 = math.pow(t13, -1.2)
-        t17 = t16*t7
-        t18 = (0.2)*t10*t11*t2*t3*t5*t8
-        t19 = (0.2)*t10*t11*t2*t4*t5*t9
-        t20 = t16*t6
-        t21 = t20*(-t18*t4 - t19*t8)
-        t22 = (0.2)*t11*t2*t3*t4*t8*t9
-        t23 = t20*(-t18*t9 - t22*t5)
-        t24 = t14*t15 - t15*t17 + t21 - t23
-        t25 = (1.0/depth0)
-        t26 = (0.2)*t17
-        t27 = t14*(2.0*y0 + 0.2) + t20*(-0.2*t12 - t19*t3) - t21 - t26*(10.0*y0 + 1.0)
-        t28 = (1.0/depth2)
-        t29 = t14*(2.0*y2 - 0.25) - t20*(-0.2*t10*t2*t3*t4*t5*t8*t9 - t10*t22) + t23 - t26*(10.0*y2 - 1.25)
-        t30 = lateral0/(depth0*depth0)
-        t31 = lateral2/(depth2*depth2)
-        grad_0 = t25*t27 + t28*t29 + t24/q1
-        grad_1 = -q0*t24/(q1*q1) - t27*t30 - t29*t31
-        grad_2 = t27*(0.2*t0*t25 + 0.2*t1*t30) + t29*(-0.25*t0*t28 - 0.25*t1*t31)
+        s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
+        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
+        w = collar_product + (s*s*s*s*s)
+        t2 = math.pow(w, -1.2)
+        t3 = e1 + 0.05
+        t4 = e3 + 0.05
+        t5 = e0 + 0.05
+        t6 = image_margin0*image_margin1*image_margin3*t3*t4*t5
+        t7 = image_margin2*t6
+        t8 = e2 + 0.05
+        t9 = image_margin0*image_margin2*image_margin3*t4*t5*t8
+        t10 = image_margin1*t9
+        t11 = t6*t8
+        t12 = t3*t9
+        t13 = (0.2)*s
+        t14 = t2*(2.0*collar_product*y1 - t13*(t10 - t11 + t12 - t7))
+        t15 = (1.0/depth0)
+        t16 = t2*(collar_product*(2.0*y0 + 0.2) - t13*(image_margin0*image_margin1*image_margin2*image_margin3*t3*t4*t8 + image_margin1*image_margin2*image_margin3*t3*t4*t5*t8 - t10 - t12))
+        t17 = (1.0/depth2)
+        t18 = image_margin0*image_margin1*image_margin2*t3*t5*t8
+        t19 = t2*(collar_product*(2.0*y2 - 0.25) - t13*(-image_margin3*t18 + t11 - t18*t4 + t7))
+        t20 = lateral0/(depth0*depth0)
+        t21 = lateral2/(depth2*depth2)
+        grad_0 = t15*t16 + t17*t19 + t14/q1
+        grad_1 = -q0*t14/(q1*q1) - t16*t20 - t19*t21
+        grad_2 = t16*(0.2*t0*t15 + 0.2*t1*t20) + t19*(-0.25*t0*t17 - 0.25*t1*t21)
     except (ArithmeticError, ValueError):
         return _nan((3,))
     grad = np.array([grad_0, grad_1, grad_2]).reshape((3,))
@@ -448,7 +458,11 @@ def in_domain(q):
             return False
         e1 = -y0 + y1
         e2 = -y1 + y2
-        if not (e0 - 0.05 > 0.0 and e1 - 0.05 > 0.0 and e2 - 0.05 > 0.0 and e3 - 0.05 > 0.0):
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return False
     except (ArithmeticError, ValueError):
         return False
@@ -482,41 +496,38 @@ def gradient_step(q):
             return _nan((3,))
         e1 = -y0 + y1
         e2 = -y1 + y2
-        t2 = e0 - 0.05
-        t3 = e1 - 0.05
-        t4 = e2 - 0.05
-        t5 = e3 - 0.05
-        if not (t2 > 0.0 and t3 > 0.0 and t4 > 0.0 and t5 > 0.0):
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
-        t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
-        t7 = (t6*t6*t6*t6*t6)
-        t8 = e0 + 0.05
-        t9 = e1 + 0.05
-        t10 = e2 + 0.05
-        t11 = e3 + 0.05
-        t12 = t10*t11*t3*t4*t5*t8*t9
-        t13 = t12*t2 + t7
-        t14 = math.pow(t13, -0.2)
-        t15 = 2.0*y1
-        t16 = math.pow(t13, -1.2)
-        t17 = t16*t7
-        t18 = (0.2)*t10*t11*t2*t3*t5*t8
-        t19 = (0.2)*t10*t11*t2*t4*t5*t9
-        t20 = t16*t6
-        t21 = t20*(-t18*t4 - t19*t8)
-        t22 = (0.2)*t11*t2*t3*t4*t8*t9
-        t23 = t20*(-t18*t9 - t22*t5)
-        t24 = 1.0*t14*t15 - 1.0*t15*t17 + 1.0*t21 - 1.0*t23
-        t25 = (1.0/depth0)
-        t26 = (0.2)*t17
-        t27 = 1.0*t14*(2.0*y0 + 0.2) + 1.0*t20*(-0.2*t12 - t19*t3) - 1.0*t21 - 1.0*t26*(10.0*y0 + 1.0)
-        t28 = (1.0/depth2)
-        t29 = 1.0*t14*(2.0*y2 - 0.25) - 1.0*t20*(-0.2*t10*t2*t3*t4*t5*t8*t9 - t10*t22) + 1.0*t23 - 1.0*t26*(10.0*y2 - 1.25)
-        t30 = lateral0/(depth0*depth0)
-        t31 = lateral2/(depth2*depth2)
-        qdot_0 = -t25*t27 - t28*t29 - t24/q1
-        qdot_1 = q0*t24/(q1*q1) + t27*t30 + t29*t31
-        qdot_2 = -t27*(0.2*t0*t25 + 0.2*t1*t30) - t29*(-0.25*t0*t28 - 0.25*t1*t31)
+        s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
+        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
+        w = collar_product + (s*s*s*s*s)
+        t2 = math.pow(w, -1.2)
+        t3 = e1 + 0.05
+        t4 = e3 + 0.05
+        t5 = e0 + 0.05
+        t6 = image_margin0*image_margin1*image_margin3*t3*t4*t5
+        t7 = image_margin2*t6
+        t8 = e2 + 0.05
+        t9 = image_margin0*image_margin2*image_margin3*t4*t5*t8
+        t10 = image_margin1*t9
+        t11 = t6*t8
+        t12 = t3*t9
+        t13 = (0.2)*s
+        t14 = t2*(2.0*collar_product*y1 - t13*(t10 - t11 + t12 - t7))
+        t15 = (1.0/depth0)
+        t16 = t2*(collar_product*(2.0*y0 + 0.2) - t13*(image_margin0*image_margin1*image_margin2*image_margin3*t3*t4*t8 + image_margin1*image_margin2*image_margin3*t3*t4*t5*t8 - t10 - t12))
+        t17 = (1.0/depth2)
+        t18 = image_margin0*image_margin1*image_margin2*t3*t5*t8
+        t19 = t2*(collar_product*(2.0*y2 - 0.25) - t13*(-image_margin3*t18 + t11 - t18*t4 + t7))
+        t20 = lateral0/(depth0*depth0)
+        t21 = lateral2/(depth2*depth2)
+        qdot_0 = -t15*t16 - t17*t19 - t14/q1
+        qdot_1 = q0*t14/(q1*q1) + t16*t20 + t19*t21
+        qdot_2 = -t16*(0.2*t0*t15 + 0.2*t1*t20) - t19*(-0.25*t0*t17 - 0.25*t1*t21)
     except (ArithmeticError, ValueError):
         return _nan((3,))
     qdot = np.array([qdot_0, qdot_1, qdot_2]).reshape((3,))
@@ -556,41 +567,38 @@ def control(q, qdot):
             return _nan((3,))
         e1 = -y0 + y1
         e2 = -y1 + y2
-        t2 = e0 - 0.05
-        t3 = e1 - 0.05
-        t4 = e2 - 0.05
-        t5 = e3 - 0.05
-        if not (t2 > 0.0 and t3 > 0.0 and t4 > 0.0 and t5 > 0.0):
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
-        t6 = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
-        t7 = (t6*t6*t6*t6*t6)
-        t8 = e0 + 0.05
-        t9 = e1 + 0.05
-        t10 = e2 + 0.05
-        t11 = e3 + 0.05
-        t12 = t10*t11*t3*t4*t5*t8*t9
-        t13 = t12*t2 + t7
-        t14 = math.pow(t13, -0.2)
-        t15 = 2.0*y1
-        t16 = math.pow(t13, -1.2)
-        t17 = t16*t7
-        t18 = (0.2)*t10*t11*t2*t3*t5*t8
-        t19 = (0.2)*t10*t11*t2*t4*t5*t9
-        t20 = t16*t6
-        t21 = t20*(-t18*t4 - t19*t8)
-        t22 = (0.2)*t11*t2*t3*t4*t8*t9
-        t23 = t20*(-t18*t9 - t22*t5)
-        t24 = t14*t15 - t15*t17 + t21 - t23
-        t25 = (1.0/depth0)
-        t26 = (0.2)*t17
-        t27 = t14*(2.0*y0 + 0.2) + t20*(-0.2*t12 - t19*t3) - t21 - t26*(10.0*y0 + 1.0)
-        t28 = (1.0/depth2)
-        t29 = t14*(2.0*y2 - 0.25) - t20*(-0.2*t10*t2*t3*t4*t5*t8*t9 - t10*t22) + t23 - t26*(10.0*y2 - 1.25)
-        t30 = lateral0/(depth0*depth0)
-        t31 = lateral2/(depth2*depth2)
-        u_0 = -1.0*qd0 - t25*t27 - t28*t29 - t24/q1
-        u_1 = q0*t24/(q1*q1) - 1.0*qd1 + t27*t30 + t29*t31
-        u_2 = -1.0*qd2 - t27*(0.2*t0*t25 + 0.2*t1*t30) - t29*(-0.25*t0*t28 - 0.25*t1*t31)
+        s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
+        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
+        w = collar_product + (s*s*s*s*s)
+        t2 = math.pow(w, -1.2)
+        t3 = e1 + 0.05
+        t4 = e3 + 0.05
+        t5 = e0 + 0.05
+        t6 = image_margin0*image_margin1*image_margin3*t3*t4*t5
+        t7 = image_margin2*t6
+        t8 = e2 + 0.05
+        t9 = image_margin0*image_margin2*image_margin3*t4*t5*t8
+        t10 = image_margin1*t9
+        t11 = t6*t8
+        t12 = t3*t9
+        t13 = (0.2)*s
+        t14 = t2*(2.0*collar_product*y1 - t13*(t10 - t11 + t12 - t7))
+        t15 = (1.0/depth0)
+        t16 = t2*(collar_product*(2.0*y0 + 0.2) - t13*(image_margin0*image_margin1*image_margin2*image_margin3*t3*t4*t8 + image_margin1*image_margin2*image_margin3*t3*t4*t5*t8 - t10 - t12))
+        t17 = (1.0/depth2)
+        t18 = image_margin0*image_margin1*image_margin2*t3*t5*t8
+        t19 = t2*(collar_product*(2.0*y2 - 0.25) - t13*(-image_margin3*t18 + t11 - t18*t4 + t7))
+        t20 = lateral0/(depth0*depth0)
+        t21 = lateral2/(depth2*depth2)
+        u_0 = -qd0 - t15*t16 - t17*t19 - t14/q1
+        u_1 = q0*t14/(q1*q1) - qd1 + t16*t20 + t19*t21
+        u_2 = -qd2 - t16*(0.2*t0*t15 + 0.2*t1*t20) - t19*(-0.25*t0*t17 - 0.25*t1*t21)
     except (ArithmeticError, ValueError):
         return _nan((3,))
     u = np.array([u_0, u_1, u_2]).reshape((3,))

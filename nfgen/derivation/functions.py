@@ -18,7 +18,7 @@ from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, lower
 from nfgen.geometry import Geometry
 from nfgen.model_space import ModelSpace
 from nfgen.spec.model import Spec
-from nfgen.symbolic import symbols
+from nfgen.symbolic import constant_matrix, symbols
 
 
 @dataclass(frozen=True)
@@ -37,10 +37,6 @@ def _column(exprs) -> tuple[sp.Expr, ...]:
 
 def _matrix(m: sp.Matrix) -> tuple[sp.Expr, ...]:
     return tuple(m[i, j] for i in range(m.rows) for j in range(m.cols))
-
-
-def _const(rows) -> sp.Matrix:
-    return sp.Matrix([[sp.Float(v) if v != 0 else sp.Integer(0) for v in row] for row in rows])
 
 
 def _checks(conditions, error: str) -> list[Check]:
@@ -72,11 +68,11 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
 
     visible = _checks(geometry.visible, "NOT_VISIBLE")
     in_image = _checks(model.image_space, "OUTSIDE_DOMAIN")
-    in_d = visible + in_image                                # D = c^-1(I_rho) within V
+    in_d = _checks(geometry.limits, "OUTSIDE_DOMAIN") + visible + in_image   # D = c^-1(I_rho) in V and R
     in_z = _checks(model.interior, "OUTSIDE_MODEL")
 
-    minv = _const(np.linalg.inv(np.array(spec.controller.metric)))
-    kd = _const(spec.controller.Kd)
+    minv = constant_matrix(np.linalg.inv(np.array(spec.controller.metric)))
+    kd = constant_matrix(spec.controller.Kd)
     step = -minv * grad_q                                    # (12)
     control = -grad_q - kd * sp.Matrix(qd)                   # (13)
 

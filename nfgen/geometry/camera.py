@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from nfgen.symbolic import constant_matrix
+
 
 @dataclass(frozen=True)
 class Pinhole1D:
@@ -34,3 +36,34 @@ class Pinhole1D:
     def project(self, p: sp.Matrix) -> sp.Expr:
         """Eq. (16)."""
         return p[0] / p[1]
+
+
+@dataclass(frozen=True)
+class Pinhole:
+    """Perspective camera (10): pi(p) = gamma(A Pi p), with the intrinsic matrix A of (8).
+
+    Row 3 of A is (0, 0, 1), so the depth of a camera-frame point p is p_3.
+    """
+
+    A: tuple[tuple[float, ...], ...]
+
+    def matrix(self) -> sp.Matrix:
+        return constant_matrix(self.A)
+
+    def depth(self, p: sp.Matrix) -> sp.Expr:
+        return p[2]
+
+    def image_point(self, p: sp.Matrix) -> list[sp.Expr]:
+        """A p without the division: the homogeneous image point (a_1, a_2, p_3)."""
+        a = self.matrix() * sp.Matrix(p[:3])
+        return [a[0], a[1]]
+
+    def image_direction(self, p: sp.Matrix, v: sp.Matrix) -> list[sp.Expr]:
+        """A vector along [D pi(p)] v, the image of the direction v at p (eq. (24)).
+
+        D pi(p) v = (p_3 (A v)_{1,2} - (A p)_{1,2} v_3) / p_3^2; the positive factor 1/p_3^2 is
+        dropped, since only the angle of this vector is used.
+        """
+        a = self.matrix() * sp.Matrix(p[:3])
+        b = self.matrix() * sp.Matrix(v[:3])
+        return [p[2] * b[0] - a[0] * v[2], p[2] * b[1] - a[1] * v[2]]

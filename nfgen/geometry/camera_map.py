@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import sympy as sp
 
-from nfgen.geometry.camera import Pinhole1D
+from nfgen.geometry.camera import Pinhole, Pinhole1D
 from nfgen.geometry.features import collinear_points
-from nfgen.geometry.kinematics import se2_facing, se2_pose
+from nfgen.geometry.kinematics import chain_transform, se2_facing, se2_pose
 from nfgen.spec.model import Spec
-from nfgen.symbolic import Bindings, inline, symbols, total_jacobian
+from nfgen.symbolic import Bindings, constant, constant_matrix, inline, symbols, total_jacobian
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,10 @@ class Geometry:
     intermediates of the camera map, in q and each other: camera-frame coordinates, depths, and
     last the image coordinates ``y`` (y0, y1, ...) themselves, so y = c(q) reads through them.
     ``visible`` holds the conditions of V in the order they are checked: depths first (they
-    make the projection defined), then facing, then the field of view.
+    make the projection defined), then facing, then the field of view.  ``limits`` are the
+    joint ranges that restrict Q to the set R on which c is one-to-one (Section 4.2.2).
+    ``image_box`` lists (index, lower, upper) of the image coordinates bounded by the image
+    edges and ``image_angles`` the indices of image coordinates on a circle.
     """
 
     q: tuple[sp.Symbol, ...]
@@ -42,7 +45,11 @@ class Geometry:
     bindings: Bindings
     y: tuple[sp.Symbol, ...]
     visible: tuple[Condition, ...]
-    image_edges: tuple[float, float]
+    limits: tuple[Condition, ...] = ()
+    image_edges: tuple[float, float] = (0.0, 0.0)
+    image_box: tuple[tuple[int, float, float], ...] = ()
+    image_angles: tuple[int, ...] = ()
+    paper: dict = field(default_factory=dict)
 
     @property
     def nq(self) -> int:
@@ -64,8 +71,69 @@ class Geometry:
 
 
 def build_geometry(spec: Spec) -> Geometry:
-    """Dispatch on the spec's kinds (only Example 1, Section 4.1, so far)."""
-    return _planar(spec)
+    """Dispatch on the spec's configuration kind."""
+    kind = spec.configuration.kind
+    if kind == "se2":
+        return _planar(spec)
+    if kind == "chain":
+        return _pointer_on_chain(spec)
+    return _joint_space(spec)
+
+
+def _limit_conditions(q, limits, names) -> tuple[Condition, ...]:
+    out = []
+    for qi, lim, name in zip(q, limits, names):
+        if lim is not None:
+            out.append(Condition(qi - sp.Float(lim[0]), f"joint {name} above its lower limit {lim[0]:g}"))
+            out.append(Condition(sp.Float(lim[1]) - qi, f"joint {name} below its upper limit {lim[1]:g}"))
+    return tuple(out)
+
+
+def _pointer_on_chain(spec: Spec) -> Geometry:
+    """Section 4.2: a pointer on a serial chain seen by a perspective camera.
+
+    H = ^cH_w ^wH_b(q); the pointer is r = H ^b r, v = R ^b v in the camera frame, and the camera
+    map (24) is c(q) = (pi(r), angle of [D pi(r)] v), the angle by atan2, in (-pi, pi].
+    """
+    cfg, cam, ptr = spec.configuration, spec.camera, spec.features
+    q = symbols("q", cfg.dimension)
+    joints = dict(zip(cfg.joints, q))
+    H_cw = constant_matrix(cam.extrinsics)
+    H = H_cw * chain_transform(cfg.transforms, joints)
+    camera = Pinhole(cam.A)
+    R = H[:3, :3]
+    r_expr = H * sp.Matrix([*map(constant, ptr.position), 1])
+    v_expr = R * sp.Matrix(list(map(constant, ptr.direction)))
+    n_expr = R * sp.Matrix(list(map(constant, ptr.normal)))
+    r, v, w, y = symbols("r", 3), symbols("v", 3), symbols("w", 2), symbols("y", 3)
+    a = camera.image_point(sp.Matrix(r))
+    direction = camera.image_direction(sp.Matrix(r), sp.Matrix(v))
+    bindings = (tuple(zip(r, r_expr[:3])) + tuple(zip(v, v_expr)) +
+                ((y[0], a[0] / r[2]), (y[1], a[1] / r[2]), (w[0], direction[0]), (w[1], direction[1]),
+                 (y[2], sp.atan2(w[1], w[0]))))
+    facing = sum((ri * ni for ri, ni in zip(r, n_expr)), sp.Integer(0))
+    visible = [Condition(camera.depth(sp.Matrix(r)), "the pointer in front of the camera"),
+               Condition(facing, "the tip facing the camera, r^T R n > 0 (23)", 1)]
+    for i in range(2):
+        visible.append(Condition(y[i] - sp.Float(cam.y_min[i]), f"the pointer inside the image edge y_min[{i}]", 2))
+        visible.append(Condition(sp.Float(cam.y_max[i]) - y[i], f"the pointer inside the image edge y_max[{i}]", 2))
+    paper = {"y_min": list(cam.y_min), "y_max": list(cam.y_max), "A": [list(row) for row in cam.A],
+             "alpha": list(cam.alpha)}
+    return Geometry(q=q, coordinates=cfg.joints, bindings=bindings, y=y, visible=tuple(visible),
+                    limits=_limit_conditions(q, cfg.limits, cfg.joints),
+                    image_box=((0, cam.y_min[0], cam.y_max[0]), (1, cam.y_min[1], cam.y_max[1])),
+                    image_angles=(2,), paper=paper)
+
+
+def _joint_space(spec: Spec) -> Geometry:
+    """Joints measured directly: y = q; bounded joints make the image box, the others circles."""
+    cfg = spec.configuration
+    q = symbols("q", cfg.dimension)
+    y = symbols("y", cfg.dimension)
+    box = tuple((i, b[0], b[1]) for i, b in enumerate(cfg.bounds) if b is not None)
+    angles = tuple(i for i, b in enumerate(cfg.bounds) if b is None)
+    return Geometry(q=q, coordinates=cfg.coordinates, bindings=tuple(zip(y, q)), y=y, visible=(),
+                    image_box=box, image_angles=angles)
 
 
 def _planar(spec: Spec) -> Geometry:
@@ -88,5 +156,7 @@ def _planar(spec: Spec) -> Geometry:
     for i in range(n):
         visible.append(Condition(y[i] - sp.Float(camera.y_min), f"feature {i + 1} right of the FOV edge y_min", 2))
         visible.append(Condition(sp.Float(camera.y_max) - y[i], f"feature {i + 1} left of the FOV edge y_max", 2))
+    paper = {"l": list(spec.features.l), "alpha": [camera.alpha_min, camera.alpha_max],
+             "y_min": camera.y_min, "y_max": camera.y_max}
     return Geometry(q=q, coordinates=spec.configuration.coordinates, bindings=bindings, y=y,
-                    visible=tuple(visible), image_edges=(camera.y_min, camera.y_max))
+                    visible=tuple(visible), image_edges=(camera.y_min, camera.y_max), paper=paper)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sympy as sp
 
+from nfgen.symbolic import constant
+
 
 def se2_pose(q: sp.Matrix) -> sp.Matrix:
     """psi(q) of Section 4.1: the homogeneous matrix of (T_x, T_y, theta) in SE(2)."""
@@ -22,3 +24,36 @@ def se2_facing(q: sp.Matrix) -> sp.Expr:
     """
     tx, ty, th = q
     return ty * sp.cos(th) - tx * sp.sin(th)
+
+
+def value_expr(value, joints: dict) -> sp.Expr:
+    """sign * joint + constant of a spec `Value`, as an expression."""
+    expr = constant(value.constant)
+    if value.joint is not None:
+        expr = expr + (joints[value.joint] if value.sign > 0 else -joints[value.joint])
+    return expr
+
+
+def elementary(kind: str, x: sp.Expr) -> sp.Matrix:
+    """The 4x4 homogeneous matrix of rot_x/rot_y/rot_z(x) or trans_x/trans_y/trans_z(x)."""
+    if kind.startswith("trans_"):
+        H = sp.eye(4)
+        H["xyz".index(kind[-1]), 3] = x
+        return H
+    c, s = sp.cos(x), sp.sin(x)
+    R = {
+        "rot_x": [[1, 0, 0], [0, c, -s], [0, s, c]],
+        "rot_y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
+        "rot_z": [[c, -s, 0], [s, c, 0], [0, 0, 1]],
+    }[kind]
+    H = sp.eye(4)
+    H[:3, :3] = sp.Matrix(R)
+    return H
+
+
+def chain_transform(transforms, joints: dict) -> sp.Matrix:
+    """Product of elementary transforms, left to right (Section 4.2.1: ^wH_b(q))."""
+    H = sp.eye(4)
+    for t in transforms:
+        H = H * elementary(t.kind, value_expr(t.value, joints))
+    return H

@@ -43,6 +43,7 @@ class ModelSpace:
 
 
 def build_model_space(spec: Spec, geometry: Geometry) -> ModelSpace:
+    from nfgen.model_space.box_torus import box_torus
     from nfgen.model_space.ordered_interval import ordered_interval
 
-    return ordered_interval(spec, geometry)
+    return {"ordered_interval": ordered_interval, "box_torus": box_torus}[spec.model_space.kind](spec, geometry)

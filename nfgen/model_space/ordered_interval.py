@@ -25,27 +25,38 @@ def collar_gaps(prefix: str, v, v_min: float, v_max: float):
     return gaps, tuple((d, ends[i + 1] - ends[i]) for i, d in enumerate(gaps))
 
 
-def collar_conditions(gaps, collars, name: str) -> tuple[Condition, ...]:
-    """The interior of (20): d_i - rho_i > 0 for every collar."""
-    return tuple(Condition(d - sp.Float(r), f"collar {i}: {name} gap d_{i} > rho_{i} = {r:g}")
-                 for i, (d, r) in enumerate(zip(gaps, collars)))
+def collar_margins(prefix: str, gaps, collars):
+    """Named margins d_i - rho_i and the interior of (20): every margin > 0."""
+    margins = symbols(prefix, len(gaps))
+    bindings = tuple((m, d - sp.Float(r)) for m, d, r in zip(margins, gaps, collars))
+    conditions = tuple(Condition(m, f"collar {i}: gap d_{i} > rho_{i} = {r:g}")
+                       for i, (m, r) in enumerate(zip(margins, collars)))
+    return margins, bindings, conditions
 
 
-def navigation_function(z, z_goal, gaps, collars, k) -> tuple[sp.Expr, sp.Expr]:
-    """phi~ of (21), as (value, smooth form): two expressions of the same function.
+def navigation_function(z, z_goal, gaps, margins, gap_bindings, collars, k):
+    """phi~ of (21) and its gradient, through the named intermediates s, Pi and w.
 
     phi-bar = s^k / Pi with s = ||z - z*||^2 and Pi = prod_i (d_i^2 - rho_i^2), so
-    phi~ = (phi-bar / (1 + phi-bar))^(1/k) = s (s^k + Pi)^(-1/k).  This has neither the inf/inf
-    of (21) as Pi -> 0 at the collar boundary (phi~ -> 1) nor 0/0 at the goal, and no singular
-    power at s = 0, so its gradient is finite at the goal.  The value is clamped by min(1, .):
-    at the boundary rounding can give 1 + 1 ulp where the exact value is 1 - O(Pi).  Each
-    collar factor is (d_i - rho_i)(d_i + rho_i), which keeps its relative accuracy as d_i -> rho_i.
+    phi~ = (phi-bar / (1 + phi-bar))^(1/k) = s w^(-1/k) with w = s^k + Pi.  This has neither the
+    inf/inf of (21) as Pi -> 0 at the collar boundary (phi~ -> 1) nor 0/0 at the goal; the value
+    is clamped by min(1, .), since at the boundary rounding can give 1 + 1 ulp where the exact
+    value is 1 - O(Pi).  Each collar factor is (d_i - rho_i)(d_i + rho_i), which keeps its
+    relative accuracy as d_i -> rho_i.  The gradient is written as
+        Dphi~ = w^(-1/k - 1) (Pi Ds - (s/k) DPi),
+    which is what the quotient rule gives after (w - s^k) = Pi cancels exactly: differentiating
+    s w^(-1/k) term by term would subtract two nearly equal numbers near the boundary.
+    Returns (bindings, value, gradient column).
     """
-    s = sum(((zi - sp.Float(gi)) ** 2 for zi, gi in zip(z, z_goal)), sp.Integer(0))
-    collar_product = sp.Mul(*[(d - sp.Float(r)) * (d + sp.Float(r)) for d, r in zip(gaps, collars)])
+    s_, pi_, w_ = sp.Symbol("s", real=True), sp.Symbol("collar_product", real=True), sp.Symbol("w", real=True)
     k = sp.Integer(k) if isinstance(k, int) else sp.Float(k)
-    smooth = s * (s ** k + collar_product) ** (-1 / k)
-    return sp.Min(sp.Integer(1), smooth), smooth
+    s_expr = sum(((zi - sp.Float(gi)) ** 2 for zi, gi in zip(z, z_goal)), sp.Integer(0))
+    pi_expr = sp.Mul(*[m * (d + sp.Float(r)) for m, d, r in zip(margins, gaps, collars)])
+    bindings = gap_bindings + ((s_, s_expr), (pi_, pi_expr), (w_, s_ ** k + pi_))
+    grad_s = total_jacobian([s_expr], z, gap_bindings).T
+    grad_pi = total_jacobian([pi_expr], z, gap_bindings).T
+    gradient = w_ ** (-1 / k - 1) * (pi_ * grad_s - (s_ / k) * grad_pi)
+    return bindings, sp.Min(sp.Integer(1), s_ * w_ ** (-1 / k)), gradient
 
 
 def ordered_interval(spec: Spec, geometry: Geometry) -> ModelSpace:
@@ -57,13 +68,13 @@ def ordered_interval(spec: Spec, geometry: Geometry) -> ModelSpace:
     y_goal = tuple(float(e.xreplace(goal_subs)) for e in geometry.camera_map)
 
     image_gaps, image_bindings = collar_gaps("e", y, y_min, y_max)
-    model_gaps, model_bindings = collar_gaps("d", z, y_min, y_max)
-    nf, smooth = navigation_function(z, y_goal, model_gaps, collars, spec.model_space.k)
+    _, image_margins, image_space = collar_margins("image_margin", image_gaps, collars)
+    model_gaps, gap_bindings = collar_gaps("d", z, y_min, y_max)
+    margins, margin_bindings, interior = collar_margins("margin", model_gaps, collars)
+    model_bindings, nf, gradient = navigation_function(z, y_goal, model_gaps, margins, gap_bindings + margin_bindings,
+                                                       collars, spec.model_space.k)
     paper = {
-        "l": list(spec.features.l),
-        "alpha": [spec.camera.alpha_min, spec.camera.alpha_max],
-        "y_min": y_min,
-        "y_max": y_max,
+        **geometry.paper,
         "rho": list(collars),
         "k": spec.model_space.k,
         "q_goal": list(spec.goal_q),
@@ -71,9 +82,8 @@ def ordered_interval(spec: Spec, geometry: Geometry) -> ModelSpace:
     }
     return ModelSpace(
         kind="ordered_interval", y=y, z=z,
-        image_bindings=image_bindings, image_space=collar_conditions(image_gaps, collars, "image"),
-        model_bindings=model_bindings, interior=collar_conditions(model_gaps, collars, "model"),
-        image_to_model=sp.Matrix(y), nf=nf,
-        nf_gradient=total_jacobian([smooth], z, model_bindings).T,
+        image_bindings=image_bindings + image_margins, image_space=image_space,
+        model_bindings=model_bindings, interior=interior,
+        image_to_model=sp.Matrix(y), nf=nf, nf_gradient=gradient,
         y_goal=y_goal, z_goal=y_goal, paper=paper,
     )

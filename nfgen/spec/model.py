@@ -27,6 +27,94 @@ class SE2:
 
 
 @dataclass(frozen=True)
+class Value:
+    """A kinematic quantity sign * joint + constant (spec parameters already resolved)."""
+
+    constant: float
+    joint: str | None = None
+    sign: float = 1.0
+
+
+@dataclass(frozen=True)
+class Elementary:
+    """One elementary transform: rot_x/rot_y/rot_z (radians) or trans_x/trans_y/trans_z."""
+
+    kind: str
+    value: Value
+
+
+@dataclass(frozen=True)
+class Chain:
+    """Serial chain ^wH_b(q) = product of elementary transforms (DH rows are expanded), Section 4.2.1.
+
+    ``limits`` bound the base joints (the set R of Section 4.2.2, which keeps c one-to-one);
+    joints without limits (the wrist) are circular.
+    """
+
+    joints: tuple[str, ...]
+    transforms: tuple[Elementary, ...]
+    limits: tuple[tuple[float, float] | None, ...]
+    kind: str = "chain"
+
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        return self.joints
+
+    @property
+    def dimension(self) -> int:
+        return len(self.joints)
+
+
+@dataclass(frozen=True)
+class JointSpace:
+    """Joints measured directly (y = q): bounded joints make the box, circular ones the torus."""
+
+    coordinates: tuple[str, ...]
+    bounds: tuple[tuple[float, float] | None, ...]
+    kind: str = "joint_space"
+
+    @property
+    def dimension(self) -> int:
+        return len(self.coordinates)
+
+
+@dataclass(frozen=True)
+class Pinhole:
+    """Perspective camera (6)-(10): intrinsics A (8), extrinsics ^cH_w (4x4), FOV angles, image box.
+
+    ``alpha`` = (alpha_11, alpha_12, alpha_21, alpha_22) and the image corners ``y_min``,
+    ``y_max`` describe the same field of view (one is derived from the other).
+    """
+
+    A: Matrix
+    extrinsics: Matrix
+    alpha: tuple[float, float, float, float]
+    y_min: tuple[float, float]
+    y_max: tuple[float, float]
+    kind: str = "pinhole"
+
+
+@dataclass(frozen=True)
+class Pointer:
+    """A pointer feature (^b r, ^b v) in T_1 E^3 with the body normal ^b n of (23), Section 4.2.1."""
+
+    position: tuple[float, float, float]
+    direction: tuple[float, float, float]
+    normal: tuple[float, float, float]
+    kind: str = "pointer"
+
+
+@dataclass(frozen=True)
+class BoxTorus:
+    """Model space [-1, 1]^n x T^m (35) with the NF (36)-(37): K (n x n SPD) and kappa_i > 0."""
+
+    collars: tuple[float, ...]
+    K: Matrix
+    kappa: tuple[float, ...]
+    kind: str = "box_torus"
+
+
+@dataclass(frozen=True)
 class Pinhole1D:
     """Planar pinhole camera of unit focal length (16) with FOV angles alpha_1 < alpha_2."""
 
@@ -64,15 +152,16 @@ class Controller:
 class Spec:
     name: str
     description: str
-    configuration: SE2
-    camera: Pinhole1D
-    features: CollinearPoints
-    model_space: OrderedInterval
+    configuration: SE2 | Chain | JointSpace
+    camera: Pinhole1D | Pinhole | None
+    features: CollinearPoints | Pointer | None
+    model_space: OrderedInterval | BoxTorus
     goal_q: tuple[float, ...]
     controller: Controller
     file: str
     sha256: str
     canonical: str = field(repr=False)
+    parameters: dict[str, float] = field(default_factory=dict)
     marks: dict[str, Mark] = field(repr=False, compare=False, default_factory=dict)
 
     def diagnostic(self, path: str, message: str, fix: str) -> Diagnostic:

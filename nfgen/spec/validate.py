@@ -1,6 +1,7 @@
 """From a `Located` YAML tree to a `Spec`, refusing every mistake with file:line:column.
 
-The schema is documented in docs/spec.md; each rule below has its message there.
+The schema is documented in docs/spec.md; each rule below has its message there.  Sections
+are read independently, so the mistakes of several sections are reported together.
 """
 
 from __future__ import annotations
@@ -8,19 +9,32 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 
 import numpy as np
 
 from nfgen.errors import SpecError
-from nfgen.spec.model import SE2, CollinearPoints, Controller, OrderedInterval, Pinhole1D, Spec
+from nfgen.spec.model import (
+    SE2, BoxTorus, Chain, CollinearPoints, Controller, Elementary, JointSpace, OrderedInterval, Pinhole,
+    Pinhole1D, Pointer, Spec, Value,
+)
 from nfgen.spec.reader import SPEC_NAME, Invalid, Reader
 from nfgen.spec.source import Located, load_file, load_text, plain
 
-TOP_REQUIRED = ("name", "configuration", "camera", "features", "model_space", "goal", "controller")
-TOP_OPTIONAL = ("description",)
+TOP_REQUIRED = ("name", "configuration", "model_space", "goal", "controller")
+TOP_OPTIONAL = ("description", "parameters", "camera", "features")
 
 #: Largest exponent k of (21) accepted: beyond it s^k under/overflows a double near the goal.
 MAX_K = 50
+#: Which camera, features and model space go with each configuration kind (the paper's examples).
+COMBINATIONS = {
+    "se2": ("pinhole_1d", "collinear_points", "ordered_interval"),
+    "chain": ("pinhole", "pointer", "box_torus"),
+    "joint_space": (None, None, "box_torus"),
+}
+ELEMENTARY = ("rot_x", "rot_y", "rot_z", "trans_x", "trans_y", "trans_z")
+DH_KEYS = ("theta", "d", "a", "alpha")
+_VALUE = re.compile(r"\s*(-)?\s*([A-Za-z][A-Za-z0-9_]*)\s*(?:([+-])\s*([0-9.]+(?:[eE][+-]?[0-9]+)?))?\s*\Z")
 
 
 def load_spec(path) -> Spec:
@@ -41,10 +55,19 @@ def validate(tree: Located, file: str) -> Spec:
 
     name = r.section(lambda: r.identifier(top["name"], "name", pattern=SPEC_NAME, what="a lower-case C identifier"))
     description = r.section(lambda: r.string(top["description"], "description")) if "description" in top else ""
-    configuration = r.section(lambda: _configuration(r, top["configuration"]))
-    camera = r.section(lambda: _camera(r, top["camera"]))
-    features = r.section(lambda: _features(r, top["features"]))
-    model_space = r.section(lambda: _model_space(r, top["model_space"], features))
+    parameters = r.section(lambda: _parameters(r, top["parameters"])) if "parameters" in top else {}
+    configuration = r.section(lambda: _configuration(r, top["configuration"], parameters or {}))
+    kind = configuration.kind if configuration else None
+    camera = features = None
+    if kind is not None:
+        want_camera, want_features, want_model = COMBINATIONS[kind]
+        camera = r.section(lambda: _optional(r, top, "camera", want_camera, kind,
+                                             lambda n: _camera(r, n, want_camera, parameters or {})))
+        features = r.section(lambda: _optional(r, top, "features", want_features, kind,
+                                               lambda n: _features(r, n, want_features)))
+        model_space = r.section(lambda: _model_space(r, top["model_space"], want_model, kind, configuration, features))
+    else:
+        model_space = None
     nq = configuration.dimension if configuration else None
     goal = r.section(lambda: _goal(r, top["goal"], nq))
     controller = r.section(lambda: _controller(r, top["controller"], nq))
@@ -55,64 +78,341 @@ def validate(tree: Located, file: str) -> Spec:
     return Spec(
         name=name, description=description or "", configuration=configuration, camera=camera,
         features=features, model_space=model_space, goal_q=goal, controller=controller, file=file,
-        sha256=hashlib.sha256(canonical.encode()).hexdigest(), canonical=canonical, marks=dict(r.marks),
+        sha256=hashlib.sha256(canonical.encode()).hexdigest(), canonical=canonical,
+        parameters=dict(parameters or {}), marks=dict(r.marks),
     )
 
 
-# -- sections --------------------------------------------------------------------------------
+def _optional(r: Reader, top, key: str, want: str | None, kind: str, read):
+    """A section that one configuration kind needs and another must not have."""
+    if want is None:
+        if key in top:
+            r.fail(top[key].mark, key, f"a `{kind}` configuration measures q directly and takes no `{key}:` section",
+                   f"remove `{key}:` or use a configuration with a camera (kind: chain or se2)")
+        return None
+    if key not in top:
+        r.fail(top["configuration"].mark, key, f"missing required key (a `{kind}` configuration needs a {key})",
+               f"add a `{key}:` section with `kind: {want}`")
+    return read(top[key])
 
 
-def _configuration(r: Reader, node: Located) -> SE2:
-    r.kind(node, "configuration", ["se2"])
-    m = r.mapping(node, "configuration", ["kind"], ["coordinates"])
-    coords = ("T_x", "T_y", "theta")
-    if "coordinates" in m:
-        coords = tuple(r.list_of(m["coordinates"], "configuration.coordinates", r.identifier, length=3,
-                                 what="coordinate names"))
-        if len(set(coords)) != len(coords):
-            r.fail(m["coordinates"].mark, "configuration.coordinates", f"coordinate names must differ, got {list(coords)}",
-                   "give each coordinate its own name, e.g. [T_x, T_y, theta]")
-    return SE2(coordinates=coords)
+# -- parameters and kinematics ----------------------------------------------------------------
 
 
-def _camera(r: Reader, node: Located) -> Pinhole1D:
-    r.kind(node, "camera", ["pinhole_1d"])
-    m = r.mapping(node, "camera", ["kind", "fov"])
-    fov = r.mapping(m["fov"], "camera.fov", ["alpha_min", "alpha_max"])
+def _parameters(r: Reader, node: Located) -> dict[str, float]:
+    r.remember(node, "parameters")
+    if not isinstance(node.value, dict):
+        r.fail(node.mark, "parameters", f"expected a mapping of names to numbers, got a {node.kind}",
+               "write parameters as `name: value` lines, e.g. `varrho: 0.5`")
+    out = {}
+    for key, value in node.value.items():
+        path = f"parameters.{key}"
+        r.identifier(Located(key, node.key_marks[key]), path, what="a parameter name")
+        out[key] = float(r.number(value, path))
+    return out
+
+
+def _value(r: Reader, node: Located, path: str, joints: tuple[str, ...], params: dict[str, float],
+           allow_joint: bool = True) -> Value:
+    """A number, a parameter or joint name, or '[-]name [+|- number]'."""
+    r.remember(node, path)
+    if isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+        return Value(float(r.number(node, path)))
+    if not isinstance(node.value, str) or not (m := _VALUE.match(node.value)):
+        r.fail(node.mark, path, f"expected a number, a parameter or joint name, or `name + number`, got {node.value!r}",
+               f"write e.g. 0.5, {next(iter(params), 'delta')}, or {joints[0] if joints else 'q1'} + 0.1")
+    minus, name, op, number = m.groups()
+    sign = -1.0 if minus else 1.0
+    offset = float(number) * (1 if op == "+" else -1) if number else 0.0
+    if name in params:
+        return Value(sign * params[name] + offset)
+    if name in joints and allow_joint:
+        return Value(offset, name, sign)
+    known = ", ".join([*joints, *params]) or "none"
+    r.fail(node.mark, path, f"unknown name {name!r} (joints and parameters: {known})",
+           "define it under `parameters:` or list it in `configuration.joints`")
+    raise AssertionError
+
+
+def _transforms(r: Reader, node: Located, path: str, joints: tuple[str, ...], params: dict[str, float],
+                allow_joint: bool = True) -> list[Elementary]:
+    """A list of elementary transforms (`rot_z: q1`, `trans_x: delta`) and DH rows (`dh: {...}`)."""
+    r.remember(node, path)
+    if not isinstance(node.value, list) or not node.value:
+        r.fail(node.mark, path, f"expected a non-empty list of transforms, got a {node.kind}",
+               "write e.g. `- rot_z: q1` and `- trans_x: 0.1` lines, or `- dh: {theta: q1, d: 0, a: 0.3, alpha: 0}`")
+    out: list[Elementary] = []
+    for i, item in enumerate(node.value):
+        sub = f"{path}[{i}]"
+        if not isinstance(item.value, dict) or len(item.value) != 1:
+            r.fail(item.mark, sub, "expected one transform such as `rot_z: q1` or `dh: {...}`",
+                   f"write one of {', '.join(ELEMENTARY)} or dh per list item")
+        (key, value), = item.value.items()
+        if key == "dh":
+            # standard DH row: Rz(theta) Tz(d) Tx(a) Rx(alpha)
+            m = r.mapping(value, f"{sub}.dh", DH_KEYS)
+            v = {k: _value(r, m[k], f"{sub}.dh.{k}", joints, params, allow_joint) for k in DH_KEYS}
+            out += [Elementary("rot_z", v["theta"]), Elementary("trans_z", v["d"]),
+                    Elementary("trans_x", v["a"]), Elementary("rot_x", v["alpha"])]
+        elif key in ELEMENTARY:
+            out.append(Elementary(key, _value(r, value, f"{sub}.{key}", joints, params, allow_joint)))
+        else:
+            import difflib
+            close = difflib.get_close_matches(key, [*ELEMENTARY, "dh"], n=1)
+            r.fail(item.key_marks[key], f"{sub}.{key}", "unknown transform",
+                   (f"did you mean `{close[0]}`? " if close else "") + f"use one of {', '.join(ELEMENTARY)}, dh")
+    return out
+
+
+def _configuration(r: Reader, node: Located, params: dict[str, float]):
+    kind = r.kind(node, "configuration", list(COMBINATIONS))
+    if kind == "se2":
+        m = r.mapping(node, "configuration", ["kind"], ["coordinates"])
+        coords = ("T_x", "T_y", "theta")
+        if "coordinates" in m:
+            coords = _names(r, m["coordinates"], "configuration.coordinates", length=3)
+        return SE2(coordinates=coords)
+    if kind == "chain":
+        m = r.mapping(node, "configuration", ["kind", "joints", "transforms"], ["limits"])
+        joints = _names(r, m["joints"], "configuration.joints")
+        clash = [j for j in joints if j in params]
+        if clash:
+            r.fail(m["joints"].mark, "configuration.joints", f"{clash[0]!r} is both a joint and a parameter",
+                   "rename the joint or the parameter")
+        transforms = _transforms(r, m["transforms"], "configuration.transforms", joints, params)
+        used = {t.value.joint for t in transforms if t.value.joint}
+        unused = [j for j in joints if j not in used]
+        if unused:
+            r.fail(m["joints"].mark, "configuration.joints", f"joint {unused[0]!r} moves no transform",
+                   f"use it in a transform (e.g. `- rot_z: {unused[0]}`) or remove it")
+        limits = _limits(r, m.get("limits"), "configuration.limits", joints)
+        return Chain(joints=joints, transforms=tuple(transforms), limits=limits)
+    m = r.mapping(node, "configuration", ["kind", "coordinates", "bounds"])
+    coords = _names(r, m["coordinates"], "configuration.coordinates")
+    bounds = _limits(r, m["bounds"], "configuration.bounds", coords)
+    if all(b is None for b in bounds):
+        r.fail(m["bounds"].mark, "configuration.bounds", "at least one coordinate must be bounded",
+               "give `[lower, upper]` for the coordinates that have limits")
+    return JointSpace(coordinates=coords, bounds=bounds)
+
+
+def _names(r: Reader, node: Located, path: str, length: int | None = None) -> tuple[str, ...]:
+    names = tuple(r.list_of(node, path, r.identifier, length=length, what="names"))
+    if len(set(names)) != len(names):
+        r.fail(node.mark, path, f"names must differ, got {list(names)}", "give each coordinate its own name")
+    return names
+
+
+def _limits(r: Reader, node: Located | None, path: str, joints: tuple[str, ...]):
+    """Per-joint `[lower, upper]` (radians or metres); joints not listed are unbounded (circular)."""
+    if node is None:
+        return tuple(None for _ in joints)
+    r.remember(node, path)
+    if not isinstance(node.value, dict):
+        r.fail(node.mark, path, f"expected a mapping of joint names to [lower, upper], got a {node.kind}",
+               f"write e.g. `{joints[0]}: [-1.5, 1.5]`")
+    out = {}
+    for key, value in node.value.items():
+        sub = f"{path}.{key}"
+        if key not in joints:
+            r.fail(node.key_marks[key], sub, f"unknown coordinate (coordinates: {', '.join(joints)})",
+                   "use one of the names in the coordinate list")
+        lo, hi = r.numbers(value, sub, length=2)
+        if not lo < hi:
+            r.fail(value.mark, sub, f"expected lower < upper, got [{lo:g}, {hi:g}]", "swap or widen the limits")
+        out[key] = (float(lo), float(hi))
+    return tuple(out.get(j) for j in joints)
+
+
+# -- camera and features ---------------------------------------------------------------------
+
+
+def _camera(r: Reader, node: Located, want: str, params: dict[str, float]):
+    kind = r.kind(node, "camera", [want])
     half = math.pi / 2
     what = "an angle in radians strictly inside (-pi/2, pi/2)"
-    fix = "FOV angles are measured from the optical axis; use values such as -0.6 and 0.6"
-    lo = r.number(fov["alpha_min"], "camera.fov.alpha_min", gt=-half, lt=half, what=what, fix=fix)
-    hi = r.number(fov["alpha_max"], "camera.fov.alpha_max", gt=-half, lt=half, what=what, fix=fix)
-    if not lo < hi:
-        r.fail(fov["alpha_max"].mark, "camera.fov.alpha_max", f"expected alpha_max > alpha_min = {lo:g}, got {hi:g}",
-               "swap the two angles or widen the field of view")
-    return Pinhole1D(alpha_min=lo, alpha_max=hi)
+    if kind == "pinhole_1d":
+        m = r.mapping(node, "camera", ["kind", "fov"])
+        fov = r.mapping(m["fov"], "camera.fov", ["alpha_min", "alpha_max"])
+        fix = "FOV angles are measured from the optical axis; use values such as -0.6 and 0.6"
+        lo = r.number(fov["alpha_min"], "camera.fov.alpha_min", gt=-half, lt=half, what=what, fix=fix)
+        hi = r.number(fov["alpha_max"], "camera.fov.alpha_max", gt=-half, lt=half, what=what, fix=fix)
+        if not lo < hi:
+            r.fail(fov["alpha_max"].mark, "camera.fov.alpha_max", f"expected alpha_max > alpha_min = {lo:g}, got {hi:g}",
+                   "swap the two angles or widen the field of view")
+        return Pinhole1D(alpha_min=lo, alpha_max=hi)
+
+    m = r.mapping(node, "camera", ["kind", "intrinsics", "fov", "extrinsics"])
+    A = _intrinsics(r, m["intrinsics"])
+    extrinsics = _extrinsics(r, m["extrinsics"], params)
+    fov = r.mapping(m["fov"], "camera.fov", [], ["alpha", "y_min", "y_max"])
+    fx, skew, cx = A[0]
+    fy, cy = A[1][1], A[1][2]
+    if skew != 0:
+        r.fail(m["intrinsics"].mark, "camera.intrinsics", "the FOV angles and the image box only agree without skew",
+               "set skew: 0 (or theta: pi/2 = 1.5707963267948966)")
+    if "alpha" in fov:
+        if "y_min" in fov or "y_max" in fov:
+            r.fail(fov["alpha"].mark, "camera.fov", "give either `alpha` or `y_min`/`y_max`, not both",
+                   "keep one description of the field of view; nfgen derives the other")
+        alpha = r.numbers(fov["alpha"], "camera.fov.alpha", length=4, gt=-half, lt=half)
+        if not (alpha[0] < alpha[1] and alpha[2] < alpha[3]):
+            r.fail(fov["alpha"].mark, "camera.fov.alpha", "expected alpha_11 < alpha_12 and alpha_21 < alpha_22",
+                   "order the angles [alpha_11, alpha_12, alpha_21, alpha_22] as (left, right, bottom, top)")
+        u = sorted(fx * math.tan(a) + cx for a in alpha[:2])
+        v = sorted(fy * math.tan(a) + cy for a in alpha[2:])
+        y_min, y_max = (u[0], v[0]), (u[1], v[1])
+    else:
+        if "y_min" not in fov or "y_max" not in fov:
+            r.fail(m["fov"].mark, "camera.fov", "expected `alpha: [a11, a12, a21, a22]` or both `y_min` and `y_max`",
+                   "give the FOV angles or the two image corners")
+        y_min = tuple(r.numbers(fov["y_min"], "camera.fov.y_min", length=2))
+        y_max = tuple(r.numbers(fov["y_max"], "camera.fov.y_max", length=2))
+        if not (y_min[0] < y_max[0] and y_min[1] < y_max[1]):
+            r.fail(fov["y_max"].mark, "camera.fov.y_max", "expected y_max > y_min in both coordinates",
+                   "y_min is the lower-left corner of the image, y_max the upper-right")
+        ax = sorted(math.atan((u - cx) / fx) for u in (y_min[0], y_max[0]))
+        ay = sorted(math.atan((v - cy) / fy) for v in (y_min[1], y_max[1]))
+        alpha = [ax[0], ax[1], ay[0], ay[1]]
+    return Pinhole(A=A, extrinsics=extrinsics, alpha=tuple(float(a) for a in alpha),
+                   y_min=tuple(map(float, y_min)), y_max=tuple(map(float, y_max)))
 
 
-def _features(r: Reader, node: Located) -> CollinearPoints:
-    r.kind(node, "features", ["collinear_points"])
-    m = r.mapping(node, "features", ["kind", "l"])
-    l = r.numbers(m["l"], "features.l", length=3)
-    for i in range(1, len(l)):
-        if not l[i] > l[i - 1]:
-            r.fail(m["l"].value[i].mark, f"features.l[{i}]",
-                   f"offsets must increase strictly (l_1 < l_2 < l_3), but l[{i}] = {l[i]:g} <= l[{i - 1}] = {l[i - 1]:g}",
-                   "list the feature offsets along the body x-axis in increasing order")
-    return CollinearPoints(l=tuple(float(v) for v in l))
+def _intrinsics(r: Reader, node: Located):
+    """A of (8): the paper's (lambda, alpha_x, alpha_y, s_x, s_y, theta) or (fx, fy, cx, cy, skew)."""
+    paper = ("lambda", "alpha_x", "alpha_y", "s_x", "s_y", "theta")
+    usual = ("fx", "fy", "cx", "cy", "skew")
+    r.remember(node, "camera.intrinsics")
+    keys = set(node.value) if isinstance(node.value, dict) else set()
+    if keys & set(paper):
+        m = r.mapping(node, "camera.intrinsics", paper[:5], ["theta"])
+        lam = r.number(m["lambda"], "camera.intrinsics.lambda", gt=0)
+        ax = r.number(m["alpha_x"], "camera.intrinsics.alpha_x", gt=0)
+        ay = r.number(m["alpha_y"], "camera.intrinsics.alpha_y", gt=0)
+        sx = r.number(m["s_x"], "camera.intrinsics.s_x")
+        sy = r.number(m["s_y"], "camera.intrinsics.s_y")
+        th = r.number(m["theta"], "camera.intrinsics.theta", gt=0, lt=math.pi) if "theta" in m else math.pi / 2
+        # (8), with cot(theta) in the skew entry (the printed cos(theta) agrees at theta = pi/2)
+        skew = 0.0 if th == math.pi / 2 else lam * ax / math.tan(th)
+        return ((-lam * ax, skew, sx), (0.0, -lam * ay / math.sin(th), sy), (0.0, 0.0, 1.0))
+    m = r.mapping(node, "camera.intrinsics", ["fx", "fy", "cx", "cy"], ["skew"])
+    fx = r.number(m["fx"], "camera.intrinsics.fx")
+    fy = r.number(m["fy"], "camera.intrinsics.fy")
+    for key, value in (("fx", fx), ("fy", fy)):
+        if abs(value) < 1e-9:
+            r.fail(m[key].mark, f"camera.intrinsics.{key}", "a focal length must not be zero",
+                   "give the focal length in pixels (negative flips the image axis, as in (8))")
+    cx = r.number(m["cx"], "camera.intrinsics.cx")
+    cy = r.number(m["cy"], "camera.intrinsics.cy")
+    skew = r.number(m["skew"], "camera.intrinsics.skew") if "skew" in m else 0.0
+    return ((float(fx), float(skew), float(cx)), (0.0, float(fy), float(cy)), (0.0, 0.0, 1.0))
 
 
-def _model_space(r: Reader, node: Located, features: CollinearPoints | None) -> OrderedInterval:
-    r.kind(node, "model_space", ["ordered_interval"])
-    m = r.mapping(node, "model_space", ["kind", "collars", "k"])
-    n = len(features.l) if features else 3
-    collars = r.numbers(m["collars"], "model_space.collars", length=n + 1, gt=0.0)
-    bound = (2 * n + 3) / 2
-    k = r.number(m["k"], "model_space.k", gt=bound, le=MAX_K,
-                 what=f"the NF exponent k, > (2n+3)/2 = {bound:g} for n = {n} features (Proposition 3)",
-                 fix=f"choose k > {bound:g}, for example k: {math.floor(bound) + 1}")
-    k = int(k) if float(k).is_integer() else float(k)
-    return OrderedInterval(collars=tuple(float(c) for c in collars), k=k)
+def _extrinsics(r: Reader, node: Located, params: dict[str, float]):
+    """^cH_w (4x4) from a list of elementary transforms, or from `look_at: {eye, target, up}`.
+
+    Entries below 1e-14 (times the scale of the translation) are rounding left by cos(pi/2) and
+    the like, and are set to exactly 0 so that they do not litter the generated code.
+    """
+    if isinstance(node.value, dict) and "look_at" in node.value:
+        m = r.mapping(node, "camera.extrinsics", ["look_at"])
+        la = r.mapping(m["look_at"], "camera.extrinsics.look_at", ["eye", "target", "up"])
+        eye = np.array(r.numbers(la["eye"], "camera.extrinsics.look_at.eye", length=3))
+        target = np.array(r.numbers(la["target"], "camera.extrinsics.look_at.target", length=3))
+        up = np.array(r.numbers(la["up"], "camera.extrinsics.look_at.up", length=3))
+        z = target - eye
+        if np.linalg.norm(z) < 1e-9:
+            r.fail(la["target"].mark, "camera.extrinsics.look_at.target", "the target is at the eye",
+                   "put the target in front of the camera")
+        z = z / np.linalg.norm(z)
+        y = -(up - (up @ z) * z)  # image y grows downwards, as pixel rows do
+        if np.linalg.norm(y) < 1e-9:
+            r.fail(la["up"].mark, "camera.extrinsics.look_at.up", "`up` is parallel to the viewing direction",
+                   "choose an up vector that is not along target - eye")
+        y = y / np.linalg.norm(y)
+        x = np.cross(y, z)
+        R = np.array([x, y, z])  # rows: camera axes in world coordinates, so R = ^cR_w
+        H = np.eye(4)
+        H[:3, :3], H[:3, 3] = R, -R @ eye
+    else:
+        H = np.eye(4)
+        for t in _transforms(r, node, "camera.extrinsics", (), params, allow_joint=False):
+            H = H @ _numeric_elementary(t.kind, t.value.constant)
+    tiny = 1e-14 * max(1.0, float(np.abs(H[:3, 3]).max()))
+    H[np.abs(H) < tiny] = 0.0
+    return tuple(tuple(float(v) for v in row) for row in H)
+
+
+def _numeric_elementary(kind: str, x: float) -> np.ndarray:
+    H = np.eye(4)
+    if kind.startswith("trans_"):
+        H["xyz".index(kind[-1]), 3] = x
+        return H
+    c, s = math.cos(x), math.sin(x)
+    i, j = {"rot_x": (1, 2), "rot_y": (2, 0), "rot_z": (0, 1)}[kind]
+    H[i, i], H[i, j], H[j, i], H[j, j] = c, -s, s, c
+    return H
+
+
+def _features(r: Reader, node: Located, want: str):
+    kind = r.kind(node, "features", [want])
+    if kind == "collinear_points":
+        m = r.mapping(node, "features", ["kind", "l"])
+        l = r.numbers(m["l"], "features.l", length=3)
+        for i in range(1, len(l)):
+            if not l[i] > l[i - 1]:
+                r.fail(m["l"].value[i].mark, f"features.l[{i}]",
+                       f"offsets must increase strictly (l_1 < l_2 < l_3), but l[{i}] = {l[i]:g} <= l[{i - 1}] = {l[i - 1]:g}",
+                       "list the feature offsets along the body x-axis in increasing order")
+        return CollinearPoints(l=tuple(float(v) for v in l))
+    m = r.mapping(node, "features", ["kind", "position", "direction", "normal"])
+    position = r.numbers(m["position"], "features.position", length=3)
+    unit = []
+    for key in ("direction", "normal"):
+        v = np.array(r.numbers(m[key], f"features.{key}", length=3))
+        if np.linalg.norm(v) < 1e-9:
+            r.fail(m[key].mark, f"features.{key}", "expected a non-zero vector", "give a unit vector such as [0, 1, 0]")
+        unit.append(tuple(float(x) for x in v / np.linalg.norm(v)))
+    if abs(np.dot(unit[0], unit[1])) > 1 - 1e-6:
+        r.fail(m["direction"].mark, "features.direction", "the pointer direction is along the normal: its image "
+               "angle is undefined where the pointer faces the camera", "make the direction tangent to the tip, e.g. [0, 1, 0]")
+    return Pointer(position=tuple(map(float, position)), direction=unit[0], normal=unit[1])
+
+
+# -- model space, goal, controller -----------------------------------------------------------
+
+
+def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, features):
+    got = r.kind(node, "model_space", ["ordered_interval", "box_torus"])
+    if got != want:
+        r.fail(node.value["kind"].mark, "model_space.kind", f"a `{kind}` configuration uses the `{want}` model space",
+               f"write `kind: {want}`")
+    if got == "ordered_interval":
+        m = r.mapping(node, "model_space", ["kind", "collars", "k"])
+        n = len(features.l) if features else 3
+        collars = r.numbers(m["collars"], "model_space.collars", length=n + 1, gt=0.0)
+        bound = (2 * n + 3) / 2
+        k = r.number(m["k"], "model_space.k", gt=bound, le=MAX_K,
+                     what=f"the NF exponent k, > (2n+3)/2 = {bound:g} for n = {n} features (Proposition 3)",
+                     fix=f"choose k > {bound:g}, for example k: {math.floor(bound) + 1}")
+        k = int(k) if float(k).is_integer() else float(k)
+        return OrderedInterval(collars=tuple(float(c) for c in collars), k=k)
+
+    if isinstance(configuration, JointSpace):
+        n = sum(b is not None for b in configuration.bounds)
+        m_ = len(configuration.bounds) - n
+        widths = [hi - lo for b in configuration.bounds if b is not None for lo, hi in [b]]
+    else:
+        n, m_, widths = 2, 1, None  # a pointer: image position (box) and orientation (circle)
+    m = r.mapping(node, "model_space", ["kind", "collars", "K", "kappa"])
+    collars = r.numbers(m["collars"], "model_space.collars", length=n, gt=0.0)
+    for i, (c, w) in enumerate(zip(collars, widths or [])):
+        if 2 * c >= w:
+            r.fail(m["collars"].value[i].mark, f"model_space.collars[{i}]",
+                   f"the collar {c:g} leaves nothing of a box {w:g} wide", f"choose a collar below {w / 2:g}")
+    K = _gain(r, m["K"], "model_space.K", n)
+    kappa = r.numbers(m["kappa"], "model_space.kappa", length=m_, min_length=0, gt=0.0)
+    return BoxTorus(collars=tuple(map(float, collars)), K=K, kappa=tuple(map(float, kappa)))
 
 
 def _goal(r: Reader, node: Located, nq: int | None) -> tuple[float, ...]:
@@ -131,15 +431,15 @@ def _controller(r: Reader, node: Located, nq: int | None) -> Controller:
     return Controller(Kd=kd, metric=metric or eye)
 
 
-def _gain(r: Reader, node: Located, path: str, nq: int | None):
+def _gain(r: Reader, node: Located, path: str, n: int | None):
     """A positive scalar, a positive vector (diagonal) or a symmetric positive definite matrix."""
-    if nq is None:
+    if n is None:
         return None
     if not isinstance(node.value, list):
         g = r.number(node, path, gt=0.0, what="a positive gain")
-        return tuple(tuple(float(g) if i == j else 0.0 for j in range(nq)) for i in range(nq))
+        return tuple(tuple(float(g) if i == j else 0.0 for j in range(n)) for i in range(n))
     if node.value and isinstance(node.value[0].value, list):
-        rows = r.matrix(node, path, nq, nq)
+        rows = r.matrix(node, path, n, n)
         mat = np.array(rows, dtype=float)
         if not np.allclose(mat, mat.T, rtol=0, atol=1e-12 * max(1.0, np.abs(mat).max())):
             r.fail(node.mark, path, "expected a symmetric matrix", "make the matrix equal to its transpose")
@@ -147,5 +447,5 @@ def _gain(r: Reader, node: Located, path: str, nq: int | None):
             r.fail(node.mark, path, f"expected a positive definite matrix, smallest eigenvalue {np.linalg.eigvalsh(mat).min():.3g}",
                    "use positive diagonal gains or a matrix with positive eigenvalues")
         return tuple(tuple(float(v) for v in row) for row in rows)
-    diag = r.numbers(node, path, length=nq, gt=0.0)
-    return tuple(tuple(float(diag[i]) if i == j else 0.0 for j in range(nq)) for i in range(nq))
+    diag = r.numbers(node, path, length=n, gt=0.0)
+    return tuple(tuple(float(diag[i]) if i == j else 0.0 for j in range(n)) for i in range(n))

@@ -1,0 +1,80 @@
+"""The box-torus model space Z = [-1, 1]^n x T^m (35) and its navigation function (36)-(37).
+
+Appendix A: with f_i(z) = (z_i - z_i*) / (1 - z_i^2)^(1/2), K symmetric positive definite and
+kappa_i > 0, phi-bar = 1/2 f^T K f + sum_i kappa_i (1 - cos(zeta_i - zeta_i*)) and
+phi~ = phi-bar / (1 + phi-bar).  g is the affine scaling of Section 4.2.5 that takes each
+image coordinate between its collared edges, y_min + rho < y < y_max - rho, onto (-1, 1); the
+image coordinates on a circle (the pointer's angle) pass unchanged.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from nfgen.geometry import Condition, Geometry
+from nfgen.model_space.base import ModelSpace
+from nfgen.spec.model import Spec
+from nfgen.symbolic import constant_matrix, symbols
+
+
+def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
+    ms = spec.model_space
+    box, angles = geometry.image_box, geometry.image_angles
+    n, m = len(box), len(angles)
+    y = geometry.y
+    z = symbols("z", n + m)
+    zb, zeta = z[:n], z[n:]
+
+    # g (Section 4.2.5): z_i = (y_i - centre_i) / half_i with half_i = (y_max - y_min)/2 - rho_i
+    image_space, g = [], []
+    for (index, lo, hi), rho in zip(box, ms.collars):
+        centre, half = (lo + hi) / 2, (hi - lo) / 2 - rho
+        g.append((y[index] - sp.Float(centre)) / sp.Float(half))
+        image_space.append(Condition(y[index] - sp.Float(lo + rho), f"y[{index}] - rho above the edge {lo:g}"))
+        image_space.append(Condition(sp.Float(hi - rho) - y[index], f"y[{index}] + rho below the edge {hi:g}"))
+    g += [y[index] for index in angles]
+
+    goal = dict(zip(geometry.q, map(sp.Float, spec.goal_q)))
+    y_goal = tuple(float(e.xreplace(goal)) for e in geometry.camera_map)
+    z_goal = tuple(float(gi.xreplace(dict(zip(y, y_goal)))) for gi in g)
+
+    # named intermediates of (36), each well conditioned up to z_i = +-1
+    below, above = symbols("one_minus_z", n), symbols("one_plus_z", n)
+    f = symbols("f", n)
+    phi_bar = sp.Symbol("phi_bar", real=True)
+    bindings = tuple((below[i], 1 - zb[i]) for i in range(n)) + tuple((above[i], 1 + zb[i]) for i in range(n))
+    bindings += tuple((f[i], (zb[i] - sp.Float(z_goal[i])) / sp.sqrt(below[i] * above[i])) for i in range(n))
+    K = constant_matrix(ms.K)
+    fv = sp.Matrix(f)
+    # 1 - cos(x) = 2 sin^2(x/2) keeps its relative accuracy at the goal
+    torus = sum((sp.Float(2 * kap) * sp.sin((zj - sp.Float(z_goal[n + j])) / 2) ** 2
+                 for j, (zj, kap) in enumerate(zip(zeta, ms.kappa))), sp.Integer(0))
+    bindings += ((phi_bar, sp.Rational(1, 2) * (fv.T * K * fv)[0, 0] + torus),)
+    nf = phi_bar / (1 + phi_bar)                                               # (37)
+    # (38): Dphi-bar = [f^T K Df, kappa_i sin(zeta_i - zeta_i*)], Df = diag(f'_i) with
+    # f'_i = (1 - z_i z_i*) / (1 - z_i^2)^(3/2); and Dphi~ = Dphi-bar / (1 + phi-bar)^2, since
+    # sigma(x) = x / (1 + x) has sigma' = 1 / (1 + x)^2 (no difference of nearly equal terms).
+    df = [(1 - zb[i] * sp.Float(z_goal[i])) / (below[i] * above[i]) ** sp.Rational(3, 2) for i in range(n)]
+    kf = K * fv
+    d_phi_bar = [kf[i] * df[i] for i in range(n)] + \
+        [sp.Float(kap) * sp.sin(zj - sp.Float(z_goal[n + j])) for j, (zj, kap) in enumerate(zip(zeta, ms.kappa))]
+    gradient = sp.Matrix(d_phi_bar) / (1 + phi_bar) ** 2
+    interior = tuple(Condition(b, f"z_{i} < 1") for i, b in enumerate(below)) + \
+        tuple(Condition(a, f"z_{i} > -1") for i, a in enumerate(above))
+    paper = {
+        **geometry.paper,
+        "n": n, "m": m,
+        "K": [list(row) for row in ms.K],
+        "kappa": list(ms.kappa),
+        "rho": list(ms.collars),
+        "z_goal": list(z_goal[:n]),
+        "zeta_goal": list(z_goal[n:]),
+        "q_goal": list(spec.goal_q),
+        "y_goal": list(y_goal),
+        "Kd": [list(row) for row in spec.controller.Kd],
+    }
+    return ModelSpace(
+        kind="box_torus", y=y, z=z, image_bindings=(), image_space=tuple(image_space),
+        model_bindings=bindings, interior=interior, image_to_model=sp.Matrix(g), nf=nf,
+        nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, paper=paper,
+    )
