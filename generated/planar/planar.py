@@ -262,7 +262,9 @@ def model_nf(z):
         margin3 = d3 - 0.05
         if not (margin0 > 0.0 and margin1 > 0.0 and margin2 > 0.0 and margin3 > 0.0):
             return math.nan
-        s = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125))
+        t0 = z0 + 0.1
+        t1 = z2 - 0.125
+        s = (t0*t0) + (t1*t1) + (z1*z1)
         collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05)
         w = collar_product + (s*s*s*s*s)
         phi_0 = min(1.0, s/math.pow(w, 0.2))
@@ -292,25 +294,27 @@ def model_nf_gradient(z):
         margin3 = d3 - 0.05
         if not (margin0 > 0.0 and margin1 > 0.0 and margin2 > 0.0 and margin3 > 0.0):
             return _nan((3,))
-        s = (z1*z1) + ((z0 + 0.1)*(z0 + 0.1)) + ((z2 - 0.125)*(z2 - 0.125))
+        t0 = z0 + 0.1
+        t1 = z2 - 0.125
+        s = (t0*t0) + (t1*t1) + (z1*z1)
         collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05)
         w = collar_product + (s*s*s*s*s)
-        t0 = math.pow(w, -1.2)
-        t1 = d2 + 0.05
-        t2 = d3 + 0.05
-        t3 = d0 + 0.05
-        t4 = margin0*margin2*margin3*t1*t2*t3
-        t5 = margin1*t4
-        t6 = d1 + 0.05
-        t7 = t4*t6
-        t8 = (0.2)*s
-        t9 = margin0*margin1*margin3*t2*t3*t6
-        t10 = margin2*t9
-        t11 = t1*t9
-        t12 = margin0*margin1*margin2*t1*t3*t6
-        grad_0 = t0*(collar_product*(2.0*z0 + 0.2) - t8*(margin0*margin1*margin2*margin3*t1*t2*t6 + margin1*margin2*margin3*t1*t2*t3*t6 - t5 - t7))
-        grad_1 = t0*(2.0*collar_product*z1 - t8*(-t10 - t11 + t5 + t7))
-        grad_2 = t0*(collar_product*(2.0*z2 - 0.25) - t8*(-margin3*t12 + t10 + t11 - t12*t2))
+        t2 = math.pow(w, -1.2)
+        t3 = d2 + 0.05
+        t4 = d3 + 0.05
+        t5 = d0 + 0.05
+        t6 = margin0*margin2*margin3*t3*t4*t5
+        t7 = margin1*t6
+        t8 = d1 + 0.05
+        t9 = t6*t8
+        t10 = (0.2)*s
+        t11 = margin0*margin1*margin3*t4*t5*t8
+        t12 = margin2*t11
+        t13 = t11*t3
+        t14 = margin0*margin1*margin2*t3*t5*t8
+        grad_0 = t2*(collar_product*(2.0*z0 + 0.2) - t10*(margin0*margin1*margin2*margin3*t3*t4*t8 + margin1*margin2*margin3*t3*t4*t5*t8 - t7 - t9))
+        grad_1 = t2*(2.0*collar_product*z1 - t10*(-t12 - t13 + t7 + t9))
+        grad_2 = t2*(collar_product*(2.0*z2 - 0.25) - t10*(-margin3*t14 + t12 + t13 - t14*t4))
     except (ArithmeticError, ValueError):
         return _nan((3,))
     grad = np.array([grad_0, grad_1, grad_2]).reshape((3,))
@@ -352,7 +356,9 @@ def nf(q):
         image_margin3 = e3 - 0.05
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return math.nan
-        s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
+        t2 = y0 + 0.1
+        t3 = y2 - 0.125
+        s = (t2*t2) + (t3*t3) + (y1*y1)
         collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
         w = collar_product + (s*s*s*s*s)
         phi_0 = min(1.0, s/math.pow(w, 0.2))
@@ -397,32 +403,34 @@ def nf_gradient(q):
         image_margin3 = e3 - 0.05
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
-        s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
+        t2 = y0 + 0.1
+        t3 = y2 - 0.125
+        s = (t2*t2) + (t3*t3) + (y1*y1)
         collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
         w = collar_product + (s*s*s*s*s)
-        t2 = math.pow(w, -1.2)
-        t3 = e1 + 0.05
-        t4 = e3 + 0.05
-        t5 = e0 + 0.05
-        t6 = image_margin0*image_margin1*image_margin3*t3*t4*t5
-        t7 = image_margin2*t6
-        t8 = e2 + 0.05
-        t9 = image_margin0*image_margin2*image_margin3*t4*t5*t8
-        t10 = image_margin1*t9
-        t11 = t6*t8
-        t12 = t3*t9
-        t13 = (0.2)*s
-        t14 = t2*(2.0*collar_product*y1 - t13*(t10 - t11 + t12 - t7))
-        t15 = (1.0/depth0)
-        t16 = t2*(collar_product*(2.0*y0 + 0.2) - t13*(image_margin0*image_margin1*image_margin2*image_margin3*t3*t4*t8 + image_margin1*image_margin2*image_margin3*t3*t4*t5*t8 - t10 - t12))
-        t17 = (1.0/depth2)
-        t18 = image_margin0*image_margin1*image_margin2*t3*t5*t8
-        t19 = t2*(collar_product*(2.0*y2 - 0.25) - t13*(-image_margin3*t18 + t11 - t18*t4 + t7))
-        t20 = lateral0/(depth0*depth0)
-        t21 = lateral2/(depth2*depth2)
-        grad_0 = t15*t16 + t17*t19 + t14/q1
-        grad_1 = -q0*t14/(q1*q1) - t16*t20 - t19*t21
-        grad_2 = t16*(0.2*t0*t15 + 0.2*t1*t20) + t19*(-0.25*t0*t17 - 0.25*t1*t21)
+        t4 = math.pow(w, -1.2)
+        t5 = e1 + 0.05
+        t6 = e3 + 0.05
+        t7 = e0 + 0.05
+        t8 = image_margin0*image_margin1*image_margin3*t5*t6*t7
+        t9 = image_margin2*t8
+        t10 = e2 + 0.05
+        t11 = image_margin0*image_margin2*image_margin3*t10*t6*t7
+        t12 = image_margin1*t11
+        t13 = t10*t8
+        t14 = t11*t5
+        t15 = (0.2)*s
+        t16 = t4*(2.0*collar_product*y1 - t15*(t12 - t13 + t14 - t9))
+        t17 = (1.0/depth0)
+        t18 = t4*(collar_product*(2.0*y0 + 0.2) - t15*(image_margin0*image_margin1*image_margin2*image_margin3*t10*t5*t6 + image_margin1*image_margin2*image_margin3*t10*t5*t6*t7 - t12 - t14))
+        t19 = (1.0/depth2)
+        t20 = image_margin0*image_margin1*image_margin2*t10*t5*t7
+        t21 = t4*(collar_product*(2.0*y2 - 0.25) - t15*(-image_margin3*t20 + t13 - t20*t6 + t9))
+        t22 = lateral0/(depth0*depth0)
+        t23 = lateral2/(depth2*depth2)
+        grad_0 = t17*t18 + t19*t21 + t16/q1
+        grad_1 = -q0*t16/(q1*q1) - t18*t22 - t21*t23
+        grad_2 = t18*(0.2*t0*t17 + 0.2*t1*t22) + t21*(-0.25*t0*t19 - 0.25*t1*t23)
     except (ArithmeticError, ValueError):
         return _nan((3,))
     grad = np.array([grad_0, grad_1, grad_2]).reshape((3,))
@@ -502,32 +510,34 @@ def gradient_step(q):
         image_margin3 = e3 - 0.05
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
-        s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
+        t2 = y0 + 0.1
+        t3 = y2 - 0.125
+        s = (t2*t2) + (t3*t3) + (y1*y1)
         collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
         w = collar_product + (s*s*s*s*s)
-        t2 = math.pow(w, -1.2)
-        t3 = e1 + 0.05
-        t4 = e3 + 0.05
-        t5 = e0 + 0.05
-        t6 = image_margin0*image_margin1*image_margin3*t3*t4*t5
-        t7 = image_margin2*t6
-        t8 = e2 + 0.05
-        t9 = image_margin0*image_margin2*image_margin3*t4*t5*t8
-        t10 = image_margin1*t9
-        t11 = t6*t8
-        t12 = t3*t9
-        t13 = (0.2)*s
-        t14 = t2*(2.0*collar_product*y1 - t13*(t10 - t11 + t12 - t7))
-        t15 = (1.0/depth0)
-        t16 = t2*(collar_product*(2.0*y0 + 0.2) - t13*(image_margin0*image_margin1*image_margin2*image_margin3*t3*t4*t8 + image_margin1*image_margin2*image_margin3*t3*t4*t5*t8 - t10 - t12))
-        t17 = (1.0/depth2)
-        t18 = image_margin0*image_margin1*image_margin2*t3*t5*t8
-        t19 = t2*(collar_product*(2.0*y2 - 0.25) - t13*(-image_margin3*t18 + t11 - t18*t4 + t7))
-        t20 = lateral0/(depth0*depth0)
-        t21 = lateral2/(depth2*depth2)
-        qdot_0 = -t15*t16 - t17*t19 - t14/q1
-        qdot_1 = q0*t14/(q1*q1) + t16*t20 + t19*t21
-        qdot_2 = -t16*(0.2*t0*t15 + 0.2*t1*t20) - t19*(-0.25*t0*t17 - 0.25*t1*t21)
+        t4 = math.pow(w, -1.2)
+        t5 = e1 + 0.05
+        t6 = e3 + 0.05
+        t7 = e0 + 0.05
+        t8 = image_margin0*image_margin1*image_margin3*t5*t6*t7
+        t9 = image_margin2*t8
+        t10 = e2 + 0.05
+        t11 = image_margin0*image_margin2*image_margin3*t10*t6*t7
+        t12 = image_margin1*t11
+        t13 = t10*t8
+        t14 = t11*t5
+        t15 = (0.2)*s
+        t16 = t4*(2.0*collar_product*y1 - t15*(t12 - t13 + t14 - t9))
+        t17 = (1.0/depth0)
+        t18 = t4*(collar_product*(2.0*y0 + 0.2) - t15*(image_margin0*image_margin1*image_margin2*image_margin3*t10*t5*t6 + image_margin1*image_margin2*image_margin3*t10*t5*t6*t7 - t12 - t14))
+        t19 = (1.0/depth2)
+        t20 = image_margin0*image_margin1*image_margin2*t10*t5*t7
+        t21 = t4*(collar_product*(2.0*y2 - 0.25) - t15*(-image_margin3*t20 + t13 - t20*t6 + t9))
+        t22 = lateral0/(depth0*depth0)
+        t23 = lateral2/(depth2*depth2)
+        qdot_0 = -t17*t18 - t19*t21 - t16/q1
+        qdot_1 = q0*t16/(q1*q1) + t18*t22 + t21*t23
+        qdot_2 = -t18*(0.2*t0*t17 + 0.2*t1*t22) - t21*(-0.25*t0*t19 - 0.25*t1*t23)
     except (ArithmeticError, ValueError):
         return _nan((3,))
     qdot = np.array([qdot_0, qdot_1, qdot_2]).reshape((3,))
@@ -573,32 +583,34 @@ def control(q, qdot):
         image_margin3 = e3 - 0.05
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
-        s = (y1*y1) + ((y0 + 0.1)*(y0 + 0.1)) + ((y2 - 0.125)*(y2 - 0.125))
+        t2 = y0 + 0.1
+        t3 = y2 - 0.125
+        s = (t2*t2) + (t3*t3) + (y1*y1)
         collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
         w = collar_product + (s*s*s*s*s)
-        t2 = math.pow(w, -1.2)
-        t3 = e1 + 0.05
-        t4 = e3 + 0.05
-        t5 = e0 + 0.05
-        t6 = image_margin0*image_margin1*image_margin3*t3*t4*t5
-        t7 = image_margin2*t6
-        t8 = e2 + 0.05
-        t9 = image_margin0*image_margin2*image_margin3*t4*t5*t8
-        t10 = image_margin1*t9
-        t11 = t6*t8
-        t12 = t3*t9
-        t13 = (0.2)*s
-        t14 = t2*(2.0*collar_product*y1 - t13*(t10 - t11 + t12 - t7))
-        t15 = (1.0/depth0)
-        t16 = t2*(collar_product*(2.0*y0 + 0.2) - t13*(image_margin0*image_margin1*image_margin2*image_margin3*t3*t4*t8 + image_margin1*image_margin2*image_margin3*t3*t4*t5*t8 - t10 - t12))
-        t17 = (1.0/depth2)
-        t18 = image_margin0*image_margin1*image_margin2*t3*t5*t8
-        t19 = t2*(collar_product*(2.0*y2 - 0.25) - t13*(-image_margin3*t18 + t11 - t18*t4 + t7))
-        t20 = lateral0/(depth0*depth0)
-        t21 = lateral2/(depth2*depth2)
-        u_0 = -qd0 - t15*t16 - t17*t19 - t14/q1
-        u_1 = q0*t14/(q1*q1) - qd1 + t16*t20 + t19*t21
-        u_2 = -qd2 - t16*(0.2*t0*t15 + 0.2*t1*t20) - t19*(-0.25*t0*t17 - 0.25*t1*t21)
+        t4 = math.pow(w, -1.2)
+        t5 = e1 + 0.05
+        t6 = e3 + 0.05
+        t7 = e0 + 0.05
+        t8 = image_margin0*image_margin1*image_margin3*t5*t6*t7
+        t9 = image_margin2*t8
+        t10 = e2 + 0.05
+        t11 = image_margin0*image_margin2*image_margin3*t10*t6*t7
+        t12 = image_margin1*t11
+        t13 = t10*t8
+        t14 = t11*t5
+        t15 = (0.2)*s
+        t16 = t4*(2.0*collar_product*y1 - t15*(t12 - t13 + t14 - t9))
+        t17 = (1.0/depth0)
+        t18 = t4*(collar_product*(2.0*y0 + 0.2) - t15*(image_margin0*image_margin1*image_margin2*image_margin3*t10*t5*t6 + image_margin1*image_margin2*image_margin3*t10*t5*t6*t7 - t12 - t14))
+        t19 = (1.0/depth2)
+        t20 = image_margin0*image_margin1*image_margin2*t10*t5*t7
+        t21 = t4*(collar_product*(2.0*y2 - 0.25) - t15*(-image_margin3*t20 + t13 - t20*t6 + t9))
+        t22 = lateral0/(depth0*depth0)
+        t23 = lateral2/(depth2*depth2)
+        u_0 = -qd0 - t17*t18 - t19*t21 - t16/q1
+        u_1 = q0*t16/(q1*q1) - qd1 + t18*t22 + t21*t23
+        u_2 = -qd2 - t18*(0.2*t0*t17 + 0.2*t1*t22) - t21*(-0.25*t0*t19 - 0.25*t1*t23)
     except (ArithmeticError, ValueError):
         return _nan((3,))
     u = np.array([u_0, u_1, u_2]).reshape((3,))

@@ -87,6 +87,43 @@ class Kernel:
     ops: int = field(default=0)
 
 
+def _printed_as_product(expr: sp.Expr) -> bool:
+    """A power the printers write as a product of its base (x*x*x, x*sqrt(x))."""
+    if not expr.is_Pow or expr.base.is_Atom:
+        return False
+    e = expr.exp
+    return e.is_Rational and e.q in (1, 2) and abs(e) > sp.Rational(1, 2) and not (e.q == 1 and abs(e) == 1)
+
+
+def _hoist_power_bases(steps: list) -> tuple[list, set]:
+    """A base that a power repeats (sin(a)*sin(a)) becomes a temporary computed once, just before
+    the first step that uses it."""
+    names = sp.numbered_symbols("p", real=True)
+    hoisted: dict[sp.Expr, sp.Symbol] = {}
+    out = []
+
+    def visit(expr):
+        if not isinstance(expr, sp.Basic) or expr.is_Atom:
+            return expr
+        args = [visit(a) for a in expr.args]
+        expr = expr.func(*args) if args != list(expr.args) else expr
+        if _printed_as_product(expr):
+            if expr.base not in hoisted:
+                hoisted[expr.base] = next(names)
+                out.append(Let(hoisted[expr.base], expr.base))
+            return sp.Pow(hoisted[expr.base], expr.exp)
+        return expr
+
+    for step in steps:
+        if isinstance(step, Let):
+            out.append(Let(step.symbol, visit(step.expr)))
+        elif isinstance(step, Guard):
+            out.append(Guard(tuple(visit(c) for c in step.conditions), step.error))
+        else:
+            out.append(Store(step.output, step.index, visit(step.expr)))
+    return out, set(hoisted.values())
+
+
 def _renumber(steps, temporaries) -> list:
     """Temporaries renamed t0, t1, ... in the order they are computed (for a reader of the code)."""
     names = iter(sp.numbered_symbols("t", real=True))
@@ -111,6 +148,7 @@ def lower(fn: FunctionDef) -> Kernel:
     kernel: near the boundary of D, `in_domain` and `nf_gradient` round alike and agree.
     """
     temps = sp.numbered_symbols("t", real=True)
+    cse_temporaries: set[sp.Symbol] = set()
     definitions: list[tuple[sp.Symbol, sp.Expr]] = []
     alias: dict[sp.Symbol, sp.Expr] = {}      # intermediates that are a bare symbol or number
     expanded: dict[sp.Symbol, sp.Expr] = {}   # symbol -> its definition in the inputs
@@ -138,6 +176,7 @@ def lower(fn: FunctionDef) -> Kernel:
                 pending.append((sym, expr))
         replacements, reduced = sp.cse([e for _, e in pending], symbols=temps, order="canonical")
         for t, e in replacements:
+            cse_temporaries.add(t)
             define(t, e)
         for (sym, written), e in zip(pending, reduced):
             if e.is_Symbol:
@@ -152,6 +191,7 @@ def lower(fn: FunctionDef) -> Kernel:
         groups.append(("store", arg.name, [prepare(e) for e in exprs]))
     replacements, reduced = sp.cse([e for _, _, exprs in groups for e in exprs], symbols=temps, order="canonical")
     for t, e in replacements:
+        cse_temporaries.add(t)
         define(t, e)
 
     # stage of a definition = index of the first group that needs it (directly or through another)
@@ -182,7 +222,8 @@ def lower(fn: FunctionDef) -> Kernel:
                 steps.append(Guard(conds, label))
         else:
             steps.extend(Store(label, i, e) for i, e in enumerate(part))
-    steps = _renumber(steps, {t for t, _ in definitions if t.name.startswith("t")})
+    steps, hoisted = _hoist_power_bases(steps)
+    steps = _renumber(steps, cse_temporaries | hoisted)
     ops = sum(sp.count_ops(s.expr) if not isinstance(s, Guard) else sum(sp.count_ops(c) for c in s.conditions)
               for s in steps)
     return Kernel(fn.name, fn.doc, fn.inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool, int(ops))

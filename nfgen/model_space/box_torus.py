@@ -14,7 +14,7 @@ import sympy as sp
 from nfgen.geometry import Condition, Geometry
 from nfgen.model_space.base import ModelSpace
 from nfgen.spec.model import Spec
-from nfgen.symbolic import constant_matrix, symbols
+from nfgen.symbolic import constant, constant_matrix, symbols
 
 
 def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
@@ -47,7 +47,7 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     K = constant_matrix(ms.K)
     fv = sp.Matrix(f)
     # 1 - cos(x) = 2 sin^2(x/2) keeps its relative accuracy at the goal
-    torus = sum((sp.Float(2 * kap) * sp.sin((zj - sp.Float(z_goal[n + j])) / 2) ** 2
+    torus = sum((constant(2 * kap) * sp.sin((zj - sp.Float(z_goal[n + j])) / 2) ** 2
                  for j, (zj, kap) in enumerate(zip(zeta, ms.kappa))), sp.Integer(0))
     bindings += ((phi_bar, sp.Rational(1, 2) * (fv.T * K * fv)[0, 0] + torus),)
     nf = phi_bar / (1 + phi_bar)                                               # (37)
