@@ -5,16 +5,23 @@ import json
 import numpy as np
 import pytest
 
+from nfgen.cli import main
 from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain
 
 #: Standard deviations (per coordinate) for sampling around each spec's goal.
 SCALES = {"planar": [0.5, 0.8, 0.4]}
-NAMES = [p.stem for p in SPECS]
+#: The committed specs, and the specs of tests/specs (generated here, not committed).
+TEST_SPECS = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
+NAMES = [p.stem for p in SPECS] + [p.stem for p in TEST_SPECS]
 
 
 @pytest.fixture(scope="module", params=NAMES)
-def pair(request, build_dir):
-    directory = ROOT / "generated" / request.param
+def pair(request, build_dir, tmp_path_factory):
+    if (ROOT / "specs" / f"{request.param}.yaml").exists():
+        directory = ROOT / "generated" / request.param
+    else:
+        directory = tmp_path_factory.mktemp(request.param)
+        assert main(["generate", str(ROOT / "tests" / "specs" / f"{request.param}.yaml"), "--out", str(directory)]) == 0
     manifest = manifest_of(directory)
     py = load_python(directory / f"{manifest['name']}.py", f"{manifest['name']}_targets")
     c = CModule(compile_shared(directory / f"{manifest['name']}.c", build_dir), manifest)
@@ -38,7 +45,7 @@ def test_manifest_lists_the_contract_functions(pair):
             "model_nf_gradient", "nf", "nf_gradient", "in_domain", "gradient_step", "control"} <= names
     for f in manifest["functions"]:
         assert callable(getattr(py, f["name"]))
-        assert f["ops"] > 0 or f["name"] == "image_to_model"
+        assert f["ops"] > 0 or f["name"] in ("image_to_model", "camera_map", "camera_jacobian")
     assert manifest["dims"] == {"q": py.NQ, "y": py.NY, "z": py.NZ}
 
 
@@ -74,7 +81,7 @@ def test_outside_d_both_targets_refuse_with_nan(pair, rng):
                 np.testing.assert_allclose(out, expected, rtol=1e-12, atol=1e-15)
             else:
                 refused += 1
-                assert rc in (manifest["errors"]["NOT_VISIBLE"], manifest["errors"]["OUTSIDE_DOMAIN"])
+                assert rc in (manifest["errors"]["NOT_VISIBLE"], manifest["errors"]["OUTSIDE_DOMAIN"]), rc
                 assert np.all(np.isnan(out)) and np.all(np.isnan(expected))
     assert refused > 100
 
@@ -102,7 +109,6 @@ def test_python_rejects_wrong_shapes(pair):
 
 def test_manifest_is_valid_json_with_paper_block(pair):
     name, _, _, manifest = pair
-    text = (ROOT / "generated" / name / f"{name}.json").read_text()
-    assert json.loads(text) == manifest
+    assert json.loads(json.dumps(manifest, allow_nan=False)) == manifest
     assert manifest["spec_sha256"] and manifest["nfgen_version"]
     assert manifest["paper"]["q_goal"]

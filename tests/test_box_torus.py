@@ -1,0 +1,177 @@
+"""Appendix A: the NF (36)-(37) on [-1, 1]^n x T^m, for the Buehler spec (n = 2, m = 1) and a
+joint-space spec with n = 3, m = 2, against the closed form (38), finite differences, CasADi AD,
+60-digit arithmetic, and the critical-point structure of Proposition 4."""
+
+import itertools
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+from nfgen.peers.casadi_peer import casadi_function, jacobian_function
+from nfgen.pipeline import build_problem
+from nfgen.spec import load_spec
+from nfgen.symbolic import inline
+from support import ROOT
+
+
+@pytest.fixture(scope="module", params=["buehler", "joints_n3_m2"])
+def case(request):
+    py, c, manifest = request.getfixturevalue(request.param)
+    spec_path = ROOT / ("specs/buehler.yaml" if request.param == "buehler" else "tests/specs/joints_n3_m2.yaml")
+    return py, c, manifest, build_problem(load_spec(spec_path))
+
+
+def paper(manifest):
+    p = manifest["paper"]
+    return np.array(p["K"]), np.array(p["kappa"]), np.array(p["z_goal"]), np.array(p["zeta_goal"]), p["n"], p["m"]
+
+
+def closed_form(manifest, z):
+    """(36), (37) and (38) in numpy, as Appendix A writes them."""
+    K, kappa, zg, zetag, n, m = paper(manifest)
+    zb, zeta = z[:n], z[n:]
+    f = (zb - zg) / np.sqrt(1 - zb ** 2)
+    df = (1 - zb * zg) / (1 - zb ** 2) ** 1.5
+    phi_bar = 0.5 * f @ K @ f + np.sum(kappa * (1 - np.cos(zeta - zetag)))
+    d_phi_bar = np.concatenate([(f @ K) * df, kappa * np.sin(zeta - zetag)])
+    return phi_bar / (1 + phi_bar), d_phi_bar / (1 + phi_bar) ** 2
+
+
+def random_z(manifest, rng, count, edge=0.99):
+    _, _, _, _, n, m = paper(manifest)
+    return [np.concatenate([rng.uniform(-edge, edge, n), rng.uniform(-10, 10, m)]) for _ in range(count)]
+
+
+def hessian(grad, z, h=1e-6):
+    H = np.array([(grad(z + h * e) - grad(z - h * e)) / (2 * h) for e in np.eye(z.size)])
+    return (H + H.T) / 2
+
+
+def test_manifest_paper_block(case):
+    _, _, manifest, problem = case
+    K, kappa, zg, zetag, n, m = paper(manifest)
+    assert (n, m) == (len(problem.geometry.image_box), len(problem.geometry.image_angles))
+    assert K.shape == (n, n) and kappa.shape == (m,) and zg.shape == (n,) and zetag.shape == (m,)
+    assert manifest["dims"]["z"] == n + m
+    for key in ("q_goal", "Kd", "rho"):
+        assert key in manifest["paper"]
+
+
+def test_nf_and_gradient_are_36_to_38(case, rng):
+    py, c, manifest, _ = case
+    for z in random_z(manifest, rng, 200):
+        value, grad = closed_form(manifest, z)
+        assert py.model_nf(z) == pytest.approx(value, rel=1e-12, abs=1e-15)
+        np.testing.assert_allclose(py.model_nf_gradient(z), grad, rtol=1e-10, atol=1e-14)
+        rc, out = c.call("model_nf_gradient", z)
+        assert rc == 0
+        np.testing.assert_allclose(out, grad, rtol=1e-10, atol=1e-14)
+
+
+def test_gradient_against_finite_differences_and_casadi(case, rng):
+    py, _, manifest, problem = case
+    model = problem.model
+    phi = casadi_function("phi", [("z", model.z)], [inline(model.nf, model.model_bindings)])
+    grad_ad = jacobian_function(phi)
+    for z in random_z(manifest, rng, 50, edge=0.9):
+        fd = np.array([(py.model_nf(z + 1e-6 * e) - py.model_nf(z - 1e-6 * e)) / 2e-6 for e in np.eye(z.size)])
+        np.testing.assert_allclose(py.model_nf_gradient(z), fd, rtol=1e-6, atol=1e-9)
+        np.testing.assert_allclose(py.model_nf_gradient(z), np.array(grad_ad(z)).ravel(), rtol=1e-11, atol=1e-15)
+
+
+def test_periodic_in_every_angle(case, rng):
+    py, _, manifest, _ = case
+    n, m = manifest["paper"]["n"], manifest["paper"]["m"]
+    for z in random_z(manifest, rng, 30):
+        for j, turns in itertools.product(range(m), (-7, 1, 50)):
+            shifted = z.copy()
+            shifted[n + j] += 2 * np.pi * turns
+            assert py.model_nf(shifted) == pytest.approx(py.model_nf(z), rel=1e-12, abs=1e-14)
+            np.testing.assert_allclose(py.model_nf_gradient(shifted), py.model_nf_gradient(z), rtol=1e-9, atol=1e-12)
+
+
+def exact_nf(manifest, z):
+    """(36)-(37) in 60-digit arithmetic from the same double inputs."""
+    mp.mp.dps = 60
+    K, kappa, zg, zetag, n, m = paper(manifest)
+    zb = [mp.mpf(float(v)) for v in z[:n]]
+    f = [(zb[i] - mp.mpf(float(zg[i]))) / mp.sqrt(1 - zb[i] ** 2) for i in range(n)]
+    phi_bar = sum(mp.mpf(0.5) * f[i] * mp.mpf(float(K[i, j])) * f[j] for i in range(n) for j in range(n))
+    phi_bar += sum(mp.mpf(float(kappa[j])) * (1 - mp.cos(mp.mpf(float(z[n + j])) - mp.mpf(float(zetag[j]))))
+                   for j in range(m))
+    return phi_bar / (1 + phi_bar)
+
+
+def test_within_1e_12_of_the_box_faces(case, rng):
+    """z_i = +-(1 - 1e-12): phi~ is (37) to 1e-12 (1 - phi~ to 1e-6 relative), the gradient finite."""
+    py, c, manifest, _ = case
+    n = manifest["paper"]["n"]
+    for z in random_z(manifest, rng, 20, edge=0.8):
+        for i, side in itertools.product(range(n), (-1, 1)):
+            zz = z.copy()
+            zz[i] = side * (1 - 1e-12)
+            value = py.model_nf(zz)
+            exact = exact_nf(manifest, zz)
+            assert value == pytest.approx(float(exact), rel=1e-12)
+            assert 1 - value == pytest.approx(float(1 - exact), rel=1e-6)
+            grad = py.model_nf_gradient(zz)
+            assert np.all(np.isfinite(grad))
+            np.testing.assert_allclose(grad, closed_form(manifest, zz)[1], rtol=1e-8)
+            assert c.call("model_nf_gradient", zz)[0] == 0
+            zz[i] = side * 1.0
+            assert np.isnan(py.model_nf(zz)) and c.call("model_nf", zz)[0] == manifest["errors"]["OUTSIDE_MODEL"]
+
+
+def test_critical_points_of_proposition_4(case):
+    """Dphi~ = 0 at all 2^m points (z*, zeta* + sum_{i in G} pi e_i); the goal is a nondegenerate
+    minimum and the 2^m - 1 others are nondegenerate saddles of index |G| (Morse)."""
+    py, _, manifest, _ = case
+    K, kappa, zg, zetag, n, m = paper(manifest)
+    for subset in itertools.product((0, 1), repeat=m):
+        z = np.concatenate([zg, zetag + np.pi * np.array(subset, dtype=float)])
+        assert np.linalg.norm(py.model_nf_gradient(z)) < 1e-14
+        eig = np.linalg.eigvalsh(hessian(py.model_nf_gradient, z))
+        assert np.all(np.abs(eig) > 1e-6), eig
+        assert int(np.sum(eig < 0)) == sum(subset)
+        if not any(subset):
+            assert py.model_nf(z) == 0.0
+            assert eig.min() > 0
+
+
+def test_no_other_critical_point(case, rng):
+    """Root finding of Dphi~ from random starts lands only on the 2^m points of Proposition 4."""
+    from scipy.optimize import root
+
+    py, _, manifest, _ = case
+    K, kappa, zg, zetag, n, m = paper(manifest)
+    found = 0
+    for z0 in random_z(manifest, rng, 40, edge=0.9):
+        sol = root(py.model_nf_gradient, z0, jac=lambda z: hessian(py.model_nf_gradient, z, 1e-7), method="hybr")
+        if not sol.success or np.any(np.abs(sol.x[:n]) >= 0.999) or np.linalg.norm(py.model_nf_gradient(sol.x)) > 1e-10:
+            continue
+        found += 1
+        np.testing.assert_allclose(sol.x[:n], zg, atol=1e-7)
+        offsets = np.mod(sol.x[n:] - zetag + np.pi / 2, np.pi) - np.pi / 2  # multiples of pi
+        np.testing.assert_allclose(offsets, 0, atol=1e-7)
+    assert found >= 10
+
+
+def test_nf_gradient_in_q_against_casadi_and_finite_differences(case, rng):
+    py, c, manifest, problem = case
+    g = problem.geometry
+    model = problem.model
+    phi_z = inline(model.nf, model.model_bindings)
+    z_of_q = [inline(e, model.image_bindings).xreplace(dict(zip(model.y, g.camera_map))) for e in model.image_to_model]
+    phi_q = phi_z.xreplace(dict(zip(model.z, z_of_q)))
+    grad_ad = jacobian_function(casadi_function("phi", [("q", g.q)], [phi_q]))
+    from support import sample_domain
+
+    for q in sample_domain(py, 40, rng, 0.2):
+        grad = py.nf_gradient(q)
+        np.testing.assert_allclose(grad, np.array(grad_ad(q)).ravel(), rtol=1e-9, atol=1e-12)
+        fd = np.array([(py.nf(q + 1e-6 * e) - py.nf(q - 1e-6 * e)) / 2e-6 for e in np.eye(q.size)])
+        np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-8)
+        rc, out = c.call("nf_gradient", q)
+        assert rc == 0
+        np.testing.assert_allclose(out, grad, rtol=1e-12, atol=1e-15)
