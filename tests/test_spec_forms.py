@@ -68,7 +68,7 @@ def test_extrinsics_as_transforms_equal_look_at():
     b = math.asin(-R[2, 0])
     a = math.atan2(R[1, 0], R[0, 0])
     c = math.atan2(R[2, 1], R[2, 2])
-    lines = "\n".join(f"    - {k}: {v!r}" for k, v in
+    lines = "\n".join(f"    - {k}: {float(v)!r}" for k, v in
                       [("trans_x", T[0]), ("trans_y", T[1]), ("trans_z", T[2]), ("rot_z", a), ("rot_y", b), ("rot_x", c)])
     start = BUEHLER.index("  extrinsics:")
     end = BUEHLER.index("features:")
