@@ -98,3 +98,6 @@ def main(argv=None) -> int:
     except NfgenError as exc:
         print(exc.message, file=sys.stderr)
         return exc.exit_code
+    except KeyboardInterrupt:
+        print("interrupted: the previous output is untouched", file=sys.stderr)
+        return 130

@@ -1,0 +1,180 @@
+"""The generated C on any input: sanitizers, extreme and non-finite values, -O3 -ffast-math."""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from nfgen.cli import main
+from support import GCC_FLAGS, ROOT, SPECS, CModule, compile_shared, have, load_python, manifest_of, sample_domain
+
+TEST_SPECS = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
+ALL = [(p.stem, p) for p in SPECS] + [(p.stem, p) for p in TEST_SPECS]
+EXTREMES = [1e308, -1e308, 5e-324, -5e-324, 1e-310, 0.0, -0.0, 1.0, np.nan, np.inf, -np.inf, 1e-300, 3e154]
+
+
+@pytest.fixture(scope="module", params=[name for name, _ in ALL])
+def generated(request, tmp_path_factory):
+    name = request.param
+    spec = dict(ALL)[name]
+    if spec.parent.name == "specs" and spec.parent.parent == ROOT:
+        directory = ROOT / "generated" / name
+    else:
+        directory = tmp_path_factory.mktemp(name)
+        assert main(["generate", str(spec), "--out", str(directory)]) == 0
+    return name, directory, manifest_of(directory)
+
+
+def harness_source(name: str, manifest: dict) -> str:
+    """A C program that reads `function-index values...` lines and prints `rc outputs...`."""
+    cases = []
+    for index, f in enumerate(manifest["functions"]):
+        n_in = [int(np.prod(shape)) for _, shape in f["inputs"]]
+        offsets = np.cumsum([0] + n_in)
+        args = [f"in + {o}" for o in offsets[:-1]]
+        if f["name"] == "in_domain":
+            call = f"rc = {name}_in_domain({args[0]}); n_out = 0;"
+        else:
+            n_out = int(np.prod(f["outputs"][0][1]))
+            call = f"rc = {name}_{f['name']}({', '.join(args)}, out); n_out = {n_out};"
+        cases.append(f"        case {index}: n_in = {offsets[-1]}; if (read(in, n_in)) return 1; {call} break;")
+    return f"""#include <stdio.h>
+#include "{name}.h"
+
+static int read(double *x, int n)
+{{
+    int i;
+    for (i = 0; i < n; ++i) {{
+        if (scanf("%lf", &x[i]) != 1) {{
+            return 1;
+        }}
+    }}
+    return 0;
+}}
+
+int main(void)
+{{
+    double in[64], out[64];
+    int fn, rc, n_in, n_out, i;
+    while (scanf("%d", &fn) == 1) {{
+        switch (fn) {{
+{chr(10).join(cases)}
+        default: return 2;
+        }}
+        (void)n_in;
+        printf("%d", rc);
+        for (i = 0; i < n_out; ++i) {{
+            printf(" %.17g", out[i]);
+        }}
+        printf("\\n");
+    }}
+    return 0;
+}}
+"""
+
+
+def c_text(x: float) -> str:
+    return "nan" if np.isnan(x) else ("inf" if x > 0 else "-inf") if np.isinf(x) else repr(float(x))
+
+
+def hostile_inputs(manifest, py, rng):
+    """(function index, inputs) for random, extreme and non-finite inputs and points of D."""
+    calls = []
+    points = sample_domain(py, 20, rng, 0.2)
+    for index, f in enumerate(manifest["functions"]):
+        sizes = [int(np.prod(shape)) for _, shape in f["inputs"]]
+        for _ in range(60):
+            kind = rng.integers(3)
+            values = []
+            for size in sizes:
+                if kind == 0:
+                    v = rng.normal(size=size) * 10.0 ** rng.integers(-3, 4)
+                elif kind == 1:
+                    v = rng.choice(EXTREMES, size=size)
+                else:
+                    v = rng.normal(size=size)
+                    v[rng.integers(size)] = rng.choice(EXTREMES)
+                values.append(v)
+            calls.append((index, values))
+        for q in points:
+            if f["inputs"][0][0] == "q":
+                values = [q] + [rng.normal(size=s) for s in sizes[1:]]
+            elif f["inputs"][0][0] == "y":
+                values = [py.camera_map(q)]
+            else:
+                values = [py.model_map(q)]
+            calls.append((index, values))
+    return calls
+
+
+@pytest.mark.parametrize("sanitizers", ["address,undefined,float-divide-by-zero"])
+def test_sanitized_c_on_hostile_inputs(generated, tmp_path, rng, sanitizers):
+    name, directory, manifest = generated
+    py = load_python(directory / f"{name}.py", f"{name}_hostile")
+    harness = tmp_path / "harness.c"
+    harness.write_text(harness_source(name, manifest))
+    exe = tmp_path / "harness"
+    cmd = ["gcc", *GCC_FLAGS, "-O1", "-g", f"-fsanitize={sanitizers}", "-fno-sanitize-recover=all",
+           "-fno-omit-frame-pointer", f"-I{directory}", str(harness), str(directory / f"{name}.c"), "-o", str(exe), "-lm"]
+    build = subprocess.run(cmd, capture_output=True, text=True)
+    assert build.returncode == 0, build.stderr
+    calls = hostile_inputs(manifest, py, rng)
+    stdin = "\n".join(f"{i} " + " ".join(c_text(x) for v in values for x in v) for i, values in calls) + "\n"
+    run = subprocess.run([str(exe)], input=stdin, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0 and "runtime error" not in run.stderr and "Sanitizer" not in run.stderr, run.stderr[-3000:]
+    lines = run.stdout.strip().splitlines()
+    assert len(lines) == len(calls)
+    errors = manifest["errors"]
+    ok = 0
+    for (index, values), line in zip(calls, lines):
+        f = manifest["functions"][index]
+        rc, *out = line.split()
+        rc, out = int(rc), np.array([float(x) for x in out])
+        finite = all(np.all(np.isfinite(v)) for v in values)
+        if f["name"] == "in_domain":
+            assert rc in (0, 1) and (finite or rc == 0)
+            assert bool(rc) == py.in_domain(values[0])
+            continue
+        expected = np.atleast_1d(getattr(py, f["name"])(*values)).ravel()
+        if not finite:
+            assert rc == errors["NONFINITE"], (f["name"], values)
+        if rc != 0:
+            assert rc in errors.values() and np.all(np.isnan(out)), (f["name"], rc, out)
+            assert np.all(np.isnan(expected)), (f["name"], values, expected)
+        else:
+            ok += 1
+            assert np.all(np.isfinite(out))
+            np.testing.assert_allclose(out, expected, rtol=1e-11, atol=1e-13, err_msg=f["name"])
+    assert ok > 100  # the valid cases were exercised too
+
+
+@pytest.mark.skipif(not have("clang"), reason="clang is not installed (.ci/run installs it)")
+def test_clang_sanitizers_build(generated, tmp_path):
+    name, directory, _ = generated
+    result = subprocess.run(["clang", "-std=c99", "-fsanitize=address,undefined", "-c", str(directory / f"{name}.c"),
+                             "-o", str(tmp_path / "x.o")], capture_output=True, text=True)
+    assert result.returncode == 0 and not result.stderr, result.stderr
+
+
+def test_fast_math_gives_the_same_results_on_valid_inputs(generated, tmp_path, rng):
+    """-O3 -ffast-math against -O2, at points of D: the same to 1e-12 relative (see docs/spec.md).
+
+    Under -ffast-math, isfinite() may be assumed true, so non-finite inputs are not guaranteed to
+    be refused: use -ffast-math only with -fno-finite-math-only."""
+    name, directory, manifest = generated
+    py = load_python(directory / f"{name}.py", f"{name}_fast")
+    plain = CModule(compile_shared(directory / f"{name}.c", tmp_path, ["-O2"]), manifest)
+    fast = CModule(compile_shared(directory / f"{name}.c", tmp_path, ["-O3", "-ffast-math"]), manifest)
+    worst = 0.0
+    for q in sample_domain(py, 100, rng, 0.2):
+        for f in manifest["functions"]:
+            if f["inputs"][0][0] != "q" or f["name"] == "in_domain":
+                continue
+            args = [q] + [rng.normal(size=np.prod(s)) for _, s in f["inputs"][1:]]
+            rc1, a = plain.call(f["name"], *args)
+            rc2, b = fast.call(f["name"], *args)
+            assert rc1 == rc2 == 0
+            a, b = np.atleast_1d(a), np.atleast_1d(b)
+            scale = np.maximum(np.abs(a), 1e-300)
+            worst = max(worst, float(np.max(np.abs(a - b) / np.maximum(scale, np.max(np.abs(a)) * 1e-3))))
+    assert worst < 1e-12, worst
