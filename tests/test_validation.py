@@ -127,3 +127,45 @@ def test_cli_process_prints_no_traceback(tmp_path):
     assert result.returncode == 2
     assert "Traceback" not in result.stderr and "model_space.k" in result.stderr
     assert not (tmp_path / "o").exists()
+
+
+BUEHLER = (ROOT / "specs" / "buehler.yaml").read_text()
+BUEHLER_CASES = [
+    ("K not SPD", "K: [[1.0, 0.0], [0.0, 1.0]]", "K: [[1.0, 2.0], [2.0, 1.0]]", "K:", "model_space.K",
+     ["positive definite"]),
+    ("K not symmetric", "K: [[1.0, 0.0], [0.0, 1.0]]", "K: [[1.0, 0.5], [0.0, 1.0]]", "K:", "model_space.K",
+     ["symmetric"]),
+    ("kappa not positive", "kappa: [0.5]", "kappa: [0.0]", "kappa:", "model_space.kappa[0]", ["> 0"]),
+    ("kappa empty", "kappa: [0.5]", "kappa: []", "kappa:", "model_space.kappa", ["expected 1 numbers, got 0"]),
+    ("absurd magnitude", "fx: 1400.0", "fx: 1.0e+30", "fx:", "camera.intrinsics.fx", ["magnitude at most"]),
+    ("infinity", "varrho: 0.5", "varrho: .inf", "varrho: .inf", "parameters.varrho", ["inf"]),
+    ("empty list", "joints: [q1, q2, q3]", "joints: []", "joints:", "configuration.joints", ["got 0"]),
+    ("unknown joint in a transform", "    - rot_x: q2", "    - rot_x: q7", "rot_x: q7",
+     "configuration.transforms[2].rot_x", ["unknown name 'q7'"]),
+    ("misspelt transform", "    - rot_x: q2", "    - rotx: q2", "rotx", "configuration.transforms[2].rotx",
+     ["did you mean `rot_x`"]),
+    ("joint that moves nothing", "joints: [q1, q2, q3]", "joints: [q1, q2, q3, q4]", "joints:",
+     "configuration.joints", ["moves no transform"]),
+    ("limits inverted", "q1: [-1.2, 1.2]", "q1: [1.2, -1.2]", "q1: [", "configuration.limits.q1", ["lower < upper"]),
+    ("both FOV forms", "fov: {y_min: [0.0, 0.0], y_max: [528.0, 512.0]}",
+     "fov: {alpha: [-0.1, 0.1, -0.1, 0.1], y_min: [0.0, 0.0], y_max: [528.0, 512.0]}", "fov:", "camera.fov",
+     ["not both"]),
+    ("image corners inverted", "y_max: [528.0, 512.0]", "y_max: [528.0, -512.0]", "fov:", "camera.fov.y_max",
+     ["y_max > y_min"]),
+    ("pointer along the normal", "direction: [0.0, 1.0, 0.0]", "direction: [0.0, 0.0, 2.0]", "direction:",
+     "features.direction", ["along the normal"]),
+    ("collar too wide", "collars: [20.0, 20.0]", "collars: [20.0, -1.0]", "collars:", "model_space.collars[1]", ["> 0"]),
+    ("wrong model space", "kind: box_torus", "kind: ordered_interval", "ordered_interval", "model_space.kind",
+     ["uses the `box_torus` model space"]),
+    ("goal outside the limits", "q: [0.0, -1.0, 0.5]", "q: [0.0, 0.5, 0.5]", "q: [", "goal.q",
+     ["not inside the safe set D", "upper limit"]),
+    ("goal out of view", "q: [0.0, -1.0, 0.5]", "q: [0.9, -1.0, 0.5]", "q: [", "goal.q", ["not inside the safe set D"]),
+]
+
+
+@pytest.mark.parametrize("what,old,new,needle,path,words", BUEHLER_CASES, ids=[c[0] for c in BUEHLER_CASES])
+def test_refusal_of_example_2_specs(tmp_path, capsys, what, old, new, needle, path, words):
+    assert old in BUEHLER
+    text = BUEHLER.replace(old, new, 1)
+    err = refuse(tmp_path, capsys, text)
+    assert_at(err, text, needle, path, *words)

@@ -56,13 +56,16 @@ def validate(tree: Located, file: str) -> Spec:
     name = r.section(lambda: r.identifier(top["name"], "name", pattern=SPEC_NAME, what="a lower-case C identifier"))
     description = r.section(lambda: r.string(top["description"], "description")) if "description" in top else ""
     parameters = r.section(lambda: _parameters(r, top["parameters"])) if "parameters" in top else {}
-    configuration = r.section(lambda: _configuration(r, top["configuration"], parameters or {}))
+    if parameters is None:
+        # the kinematics would only report every use of the broken parameters again
+        raise SpecError(r.diagnostics)
+    configuration = r.section(lambda: _configuration(r, top["configuration"], parameters))
     kind = configuration.kind if configuration else None
     camera = features = None
     if kind is not None:
         want_camera, want_features, want_model = COMBINATIONS[kind]
         camera = r.section(lambda: _optional(r, top, "camera", want_camera, kind,
-                                             lambda n: _camera(r, n, want_camera, parameters or {})))
+                                             lambda n: _camera(r, n, want_camera, parameters)))
         features = r.section(lambda: _optional(r, top, "features", want_features, kind,
                                                lambda n: _features(r, n, want_features)))
         model_space = r.section(lambda: _model_space(r, top["model_space"], want_model, kind, configuration, features))
@@ -79,7 +82,7 @@ def validate(tree: Located, file: str) -> Spec:
         name=name, description=description or "", configuration=configuration, camera=camera,
         features=features, model_space=model_space, goal_q=goal, controller=controller, file=file,
         sha256=hashlib.sha256(canonical.encode()).hexdigest(), canonical=canonical,
-        parameters=dict(parameters or {}), marks=dict(r.marks),
+        parameters=dict(parameters), marks=dict(r.marks),
     )
 
 
