@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 import sympy as sp
 
 from nfgen.derivation import derive
+from nfgen.derivation.functions import domain_of_q
 from nfgen.errors import SpecError
 from nfgen.geometry import Geometry, build_geometry
 from nfgen.model_space import ModelSpace, build_model_space
@@ -39,9 +40,9 @@ def build_problem(spec: Spec) -> Problem:
 def check_goal(spec: Spec, geometry: Geometry, model: ModelSpace) -> None:
     """The goal q* must lie in the interior of D = c^-1(I_rho) (Section 4: G in the interior of D)."""
     at_goal = dict(zip(geometry.q, map(sp.Float, spec.goal_q)))
-    image = geometry.bindings + model.image_bindings
-    conditions = [replace(c, expr=inline(c.expr, image))
-                  for c in geometry.limits + geometry.visible + model.image_space]
+    layers, _, conditions = domain_of_q(geometry, model)
+    bindings = tuple(b for layer in layers for b in layer)
+    conditions = [replace(c, expr=inline(c.expr, bindings)) for c in conditions]
     problems = []
     for cond in conditions:
         value = complex(cond.expr.xreplace(at_goal).evalf())

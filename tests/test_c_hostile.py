@@ -77,6 +77,21 @@ def c_text(x: float) -> str:
     return "nan" if np.isnan(x) else ("inf" if x > 0 else "-inf") if np.isinf(x) else repr(float(x))
 
 
+def valid_input(py, name, q, rng):
+    """An input of the given name that belongs with the configuration q of D."""
+    if name == "q":
+        return q
+    if name == "qdot":
+        return rng.normal(size=q.size)
+    if name == "y":
+        return py.camera_map(q)
+    if name == "z":
+        return py.model_map(q)
+    if name == "H":
+        return py.model_to_pose(py.model_map(q)).ravel()
+    raise AssertionError(name)
+
+
 def hostile_inputs(manifest, py, rng):
     """(function index, inputs) for random, extreme and non-finite inputs and points of D."""
     calls = []
@@ -97,13 +112,7 @@ def hostile_inputs(manifest, py, rng):
                 values.append(v)
             calls.append((index, values))
         for q in points:
-            if f["inputs"][0][0] == "q":
-                values = [q] + [rng.normal(size=s) for s in sizes[1:]]
-            elif f["inputs"][0][0] == "y":
-                values = [py.camera_map(q)]
-            else:
-                values = [py.model_map(q)]
-            calls.append((index, values))
+            calls.append((index, [valid_input(py, name, q, rng) for name, _ in f["inputs"]]))
     return calls
 
 

@@ -10,6 +10,8 @@ from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_
 
 #: Standard deviations (per coordinate) for sampling around each spec's goal.
 SCALES = {"planar": [0.5, 0.8, 0.4]}
+#: Functions computed through the inverse camera map c^-1 (an eigen-problem, Section 4.3.2).
+POSE_FAMILY = ("pose_from_image", "image_to_model", "control_from_image", "position_step")
 #: The committed specs, and the specs of tests/specs (generated here, not committed).
 TEST_SPECS = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
 NAMES = [p.stem for p in SPECS] + [p.stem for p in TEST_SPECS]
@@ -28,14 +30,11 @@ def pair(request, build_dir, tmp_path_factory):
     return request.param, py, c, manifest
 
 
-def inputs_for(py, fn, q, rng):
-    if fn == "control":
-        return (q, rng.normal(size=q.size))
-    if fn == "image_to_model":
-        return (py.camera_map(q),)
-    if fn.startswith("model_nf"):
-        return (py.model_map(q),)
-    return (q,)
+def inputs_for(py, manifest, fn, q, rng):
+    from test_c_hostile import valid_input
+
+    f = next(f for f in manifest["functions"] if f["name"] == fn)
+    return tuple(valid_input(py, name, q, rng) for name, _ in f["inputs"])
 
 
 def test_manifest_lists_the_contract_functions(pair):
@@ -45,7 +44,7 @@ def test_manifest_lists_the_contract_functions(pair):
             "model_nf_gradient", "nf", "nf_gradient", "in_domain", "gradient_step", "control"} <= names
     for f in manifest["functions"]:
         assert callable(getattr(py, f["name"]))
-        assert f["ops"] > 0 or f["name"] in ("image_to_model", "camera_map", "camera_jacobian")
+        assert f["ops"] > 0 or f["name"] in ("image_to_model", "camera_map", "camera_jacobian", "pose_from_image")
     assert manifest["dims"] == {"q": py.NQ, "y": py.NY, "z": py.NZ}
 
 
@@ -54,13 +53,19 @@ def test_python_and_c_agree_to_1e_12_in_d(pair, rng):
     points = sample_domain(py, 200, rng, np.array(SCALES.get(name, 0.2)))
     for f in manifest["functions"]:
         for q in points:
-            args = inputs_for(py, f["name"], q, rng)
+            args = inputs_for(py, manifest, f["name"], q, rng)
             rc, out = c.call(f["name"], *args)
             expected = getattr(py, f["name"])(*args)
             if f["name"] == "in_domain":
                 assert rc == 1 and expected is True
                 continue
             assert rc == 0, (f["name"], q)
+            if f["name"] in POSE_FAMILY and hasattr(py, "pose_from_image"):
+                # Different eigen-solvers (Jacobi in C, LAPACK in numpy): agreement is relative to
+                # the size of the whole result, not of each (possibly tiny) entry.
+                scale = max(1.0, float(np.max(np.abs(expected))))
+                assert np.max(np.abs(out - expected)) <= 1e-12 * scale, (f["name"], q)
+                continue
             np.testing.assert_allclose(out, expected, rtol=1e-12, atol=1e-15, err_msg=f"{f['name']} at {q}")
 
 
@@ -73,7 +78,7 @@ def test_outside_d_both_targets_refuse_with_nan(pair, rng):
         inside = py.in_domain(q)
         assert c.call("in_domain", q)[0] == int(inside)
         for fn in ("nf", "nf_gradient", "model_map", "gradient_step", "control"):
-            args = inputs_for(py, fn, q, rng)
+            args = inputs_for(py, manifest, fn, q, rng)
             rc, out = c.call(fn, *args)
             expected = getattr(py, fn)(*args)
             if inside:

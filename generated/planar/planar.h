@@ -16,6 +16,7 @@
 #define PLANAR_ERR_OUTSIDE_DOMAIN 3 /* the point is outside the safe set D = c^-1(I_rho), or y outside I_rho */
 #define PLANAR_ERR_OUTSIDE_MODEL 4 /* z is outside the interior of the model space Z */
 #define PLANAR_ERR_NUMERIC 5 /* a result overflowed to a non-finite value */
+#define PLANAR_ERR_DEGENERATE_IMAGE 6 /* the image determines no pose: points coincide or are collinear, or lie behind the camera */
 
 /* Camera map y = c(q), eqs. (5), (17). */
 int planar_camera_map(const double *q, double *y);

@@ -24,6 +24,7 @@ ERR_NOT_VISIBLE = 2  # q is outside the visible set V (a feature behind the came
 ERR_OUTSIDE_DOMAIN = 3  # the point is outside the safe set D = c^-1(I_rho), or y outside I_rho
 ERR_OUTSIDE_MODEL = 4  # z is outside the interior of the model space Z
 ERR_NUMERIC = 5  # a result overflowed to a non-finite value
+ERR_DEGENERATE_IMAGE = 6  # the image determines no pose: points coincide or are collinear, or lie behind the camera
 
 
 def _floats(x, n, name):

@@ -18,7 +18,7 @@ from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, lower
 from nfgen.geometry import Geometry
 from nfgen.model_space import ModelSpace
 from nfgen.spec.model import Spec
-from nfgen.symbolic import constant_matrix, symbols
+from nfgen.symbolic import constant_matrix, symbols, total_jacobian
 
 
 @dataclass(frozen=True)
@@ -29,6 +29,7 @@ class Derivation:
     nq: int
     ny: int
     nz: int
+    spatial: bool = False
 
 
 def _column(exprs) -> tuple[sp.Expr, ...]:
@@ -45,7 +46,33 @@ def _checks(conditions, error: str) -> list[Check]:
     return [Check(tuple(c.expr for c in conditions if c.stage == s), error) for s in stages]
 
 
+def domain_of_q(geometry: Geometry, model: ModelSpace):
+    """The layers of intermediates from q and the ordered conditions of the safe set D.
+
+    Examples 1 and 2: D = c^-1(I_rho) within V (and the joint limits), read through y = c(q).
+    Example 3: D = F' ∩ W'' = (f o h)^-1 of the interior of Z (Section 4.3.3).
+    """
+    if model.spatial is not None:
+        layers = model.spatial.from_q + (model.model_bindings,)
+        conditions = model.spatial.q_front + model.interior
+        return layers, _checks(model.spatial.q_front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN"), \
+            conditions
+    layers = (geometry.q_bindings, model.image_bindings)
+    checks = _checks(geometry.limits, "OUTSIDE_DOMAIN") + _checks(geometry.visible, "NOT_VISIBLE") + \
+        _checks(model.image_space, "OUTSIDE_DOMAIN")
+    return layers, checks, geometry.limits + geometry.visible + model.image_space
+
+
+def _controllers(spec: Spec, grad_q: sp.Matrix, qd) -> tuple[sp.Matrix, sp.Matrix]:
+    """The first-order field (12) and the damped control (13)."""
+    minv = constant_matrix(np.linalg.inv(np.array(spec.controller.metric)))
+    kd = constant_matrix(spec.controller.Kd)
+    return -minv * grad_q, -grad_q - kd * sp.Matrix(qd)
+
+
 def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
+    if model.spatial is not None:
+        return _derive_spatial(spec, geometry, model)
     q = geometry.q
     nq, ny, nz = geometry.nq, geometry.ny, model.nz
     qd = symbols("qd", nq)
@@ -62,7 +89,7 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     grad_q = Dc.T * (Dg.T * grad_model)                      # D_q phi^T = Dc^T Dg^T Dphi~^T
 
     # layers of named intermediates: y = c(q); the image space's; z = g(y); the model space's
-    camera = (geometry.bindings,)
+    camera = (geometry.q_bindings,)
     image = camera + (model.image_bindings,)
     of_q = image + (tuple(zip(model.z, g)), model.model_bindings)
 
@@ -71,10 +98,7 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     in_d = _checks(geometry.limits, "OUTSIDE_DOMAIN") + visible + in_image   # D = c^-1(I_rho) in V and R
     in_z = _checks(model.interior, "OUTSIDE_MODEL")
 
-    minv = constant_matrix(np.linalg.inv(np.array(spec.controller.metric)))
-    kd = constant_matrix(spec.controller.Kd)
-    step = -minv * grad_q                                    # (12)
-    control = -grad_q - kd * sp.Matrix(qd)                   # (13)
+    step, control = _controllers(spec, grad_q, qd)
 
     def fn(name, doc, inputs, bindings, checks, outputs, returns_bool=False):
         return FunctionDef(name, doc, tuple(inputs), tuple(bindings), tuple(checks), tuple(outputs), returns_bool)
@@ -106,3 +130,77 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
            [(Arg("u", (nq,)), _column(control))]),
     ]
     return Derivation(kernels=tuple(lower(d) for d in defs), nq=nq, ny=ny, nz=nz)
+
+
+def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
+    """Example 3: g = f o c^-1 holds the inverse camera map, so the functions of the image go
+    through the pose (`pose_from_image`, numeric, in the templates) and the functions of q
+    through f o h, whose Jacobian D_q(f o h) = Df Dh needs no extrinsics (Section 5.3)."""
+    sm = model.spatial
+    q = geometry.q
+    nq, ny, nz = geometry.nq, geometry.ny, model.nz
+    qd = symbols("qd", nq)
+    zm = symbols("zm", nz)   # model coordinates measured through the image, beside z = f(h(q))
+    arg_q, arg_qd = Arg("q", (nq,), q), Arg("qdot", (nq,), qd)
+    arg_z, arg_zm = Arg("z", (nz,), model.z), Arg("z", (nz,), zm)
+    arg_H = Arg("H", (4, 4), geometry.pose)
+
+    z = sp.Matrix(model.z)
+    from_q = tuple(b for layer in sm.from_q for b in layer)
+    D_fh = total_jacobian(z, q, from_q)                       # D_q(f o h) = Df Dh
+    grad_model = model.nf_gradient
+    grad_q = D_fh.T * grad_model                              # D_q phi^T
+    step, control = _controllers(spec, grad_q, qd)
+    at_zm = dict(zip(model.z, zm))
+    measured_bindings = tuple((b, e.xreplace(at_zm)) for b, e in model.model_bindings)
+    push = -D_fh.T * grad_model.xreplace(at_zm)               # u_k of Section 5.3, from the image
+    layers, in_d, _ = domain_of_q(geometry, model)
+    camera = (geometry.q_bindings,)
+    visible = _checks(geometry.visible, "NOT_VISIBLE")
+    pose_visible = _checks(tuple(c for c in geometry.visible if not (c.expr.free_symbols & set(q))), "NOT_VISIBLE")
+    in_z = _checks(model.interior, "OUTSIDE_MODEL")
+    q_front = _checks(sm.q_front, "OUTSIDE_DOMAIN")
+    front = _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN")
+
+    def fn(name, doc, inputs, bindings, checks, outputs, returns_bool=False, public=True):
+        return FunctionDef(name, doc, tuple(inputs), tuple(bindings), tuple(c for group in checks for c in group),
+                           tuple(outputs), returns_bool, public)
+
+    defs = [
+        fn("camera_map", "Camera map y = c(q): the image of the coplanar points, (28).", [arg_q], camera, [visible],
+           [(Arg("y", (ny,)), _column(geometry.y))]),
+        fn("camera_jacobian", "Camera Jacobian Dc(q), shape (NY, NQ).", [arg_q], camera, [visible],
+           [(Arg("J", (ny, nq)), _matrix(geometry.camera_jacobian))]),
+        fn("model_map", "Model coordinates z = f(h(q)), (33).", [arg_q], layers, [in_d],
+           [(Arg("z", (nz,)), _column(z))]),
+        fn("model_map_jacobian", "D_q(f o h) = Df Dh, shape (NZ, NQ) (Section 5.3).", [arg_q], layers, [in_d],
+           [(Arg("J", (nz, nq)), _matrix(D_fh))]),
+        fn("model_nf", "Model navigation function phi~(z), eq. (37) with n = 5, m = 1.", [arg_z],
+           (model.model_bindings,), [in_z], [(Arg("phi", (1,)), (model.nf,))]),
+        fn("model_nf_gradient", "Gradient Dphi~(z)^T of the model navigation function, (38).", [arg_z],
+           (model.model_bindings,), [in_z], [(Arg("grad", (nz,)), _column(grad_model))]),
+        fn("nf", "Navigation function phi(q) = phi~(f(h(q))) on D, (34).", [arg_q], layers, [in_d],
+           [(Arg("phi", (1,)), (model.nf,))]),
+        fn("nf_gradient", "D_q phi^T = D_q(f o h)^T Dphi~^T.", [arg_q], layers, [in_d],
+           [(Arg("grad", (nq,)), _column(grad_q))]),
+        fn("in_domain", "True iff q lies in the interior of the safe set D = F' ∩ W'' (Section 4.3.3).",
+           [arg_q], layers, [in_d], [], returns_bool=True),
+        fn("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", [arg_q], layers, [in_d],
+           [(Arg("qdot", (nq,)), _column(step))]),
+        fn("control", "Control u = -D_q phi^T - K_d qdot, eq. (13).", [arg_q, arg_qd], layers, [in_d],
+           [(Arg("u", (nq,)), _column(control))]),
+        fn("pose_to_model", "f(H): the model coordinates of a pose in D, (33).", [arg_H],
+           (sm.from_pose, model.model_bindings), [front], [(Arg("z", (nz,)), _column(z))]),
+        fn("model_to_pose", "f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33).", [arg_z],
+           (model.model_bindings,),
+           [in_z], [(Arg("H", (4, 4)), _matrix(sm.to_pose))]),
+        fn("pose_to_image", "c(H): the image of the features at a pose, (28).", [arg_H], (geometry.bindings,),
+           [pose_visible], [(Arg("y", (ny,)), _column(geometry.y))]),
+        fn("control_from_model", "-D_q(f o h)(q)^T Dphi~(z)^T - K_d qdot with z from the image.",
+           [arg_zm, arg_q, arg_qd], sm.from_q + (measured_bindings,), [in_z, q_front],
+           [(Arg("u", (nq,)), _column(push - constant_matrix(spec.controller.Kd) * sp.Matrix(qd)))], public=False),
+        fn("position_from_model", "q + alpha u, u = -D_q(f o h)(q)^T Dphi~(z)^T (Section 5.3).",
+           [arg_zm, arg_q], sm.from_q + (measured_bindings,), [in_z, q_front],
+           [(Arg("q_next", (nq,)), _column(sp.Matrix(q) + sp.Float(sm.step) * push))], public=False),
+    ]
+    return Derivation(kernels=tuple(lower(d) for d in defs), nq=nq, ny=ny, nz=nz, spatial=True)

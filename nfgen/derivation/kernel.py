@@ -24,6 +24,7 @@ ERRORS = {
     "OUTSIDE_DOMAIN": (3, "the point is outside the safe set D = c^-1(I_rho), or y outside I_rho"),
     "OUTSIDE_MODEL": (4, "z is outside the interior of the model space Z"),
     "NUMERIC": (5, "a result overflowed to a non-finite value"),
+    "DEGENERATE_IMAGE": (6, "the image determines no pose: points coincide or are collinear, or lie behind the camera"),
 }
 
 
@@ -55,6 +56,7 @@ class FunctionDef:
     checks: tuple[Check, ...]
     outputs: tuple[tuple[Arg, tuple[sp.Expr, ...]], ...]
     returns_bool: bool = False
+    public: bool = True
 
 
 @dataclass(frozen=True)
@@ -85,6 +87,23 @@ class Kernel:
     steps: tuple[Let | Guard | Store, ...]
     returns_bool: bool
     ops: int = field(default=0)
+    public: bool = True
+
+
+def _levels(layers) -> list:
+    """The layers split further so that no intermediate uses one of its own level.
+
+    A layer may define r and then y = A r / r_3; CSE of one level defines its temporaries before
+    its intermediates, so an intermediate used within its own level would be read before it is
+    written.  Level of b = 1 + the highest level of the intermediates (of the layer) it uses."""
+    out = []
+    for layer in layers:
+        level: dict[sp.Symbol, int] = {}
+        for sym, expr in layer:
+            level[sym] = 1 + max((level[s] for s in expr.free_symbols if s in level), default=-1)
+        for k in range(max(level.values(), default=-1) + 1):
+            out.append(tuple((sym, expr) for sym, expr in layer if level[sym] == k))
+    return out
 
 
 def _printed_as_product(expr: sp.Expr) -> bool:
@@ -166,7 +185,7 @@ def lower(fn: FunctionDef) -> Kernel:
             if form is not None and not form.is_Atom:
                 patterns.setdefault(form, sym)
 
-    for layer in fn.bindings:
+    for layer in _levels(fn.bindings):
         pending = []
         for sym, expr in layer:
             expr = prepare(expr)
@@ -226,4 +245,5 @@ def lower(fn: FunctionDef) -> Kernel:
     steps = _renumber(steps, cse_temporaries | hoisted)
     ops = sum(sp.count_ops(s.expr) if not isinstance(s, Guard) else sum(sp.count_ops(c) for c in s.conditions)
               for s in steps)
-    return Kernel(fn.name, fn.doc, fn.inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool, int(ops))
+    return Kernel(fn.name, fn.doc, fn.inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool,
+                  int(ops), fn.public)

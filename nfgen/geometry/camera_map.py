@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from nfgen.geometry.camera import Pinhole, Pinhole1D
-from nfgen.geometry.features import collinear_points
-from nfgen.geometry.kinematics import chain_transform, se2_facing, se2_pose
+from nfgen.geometry.features import collinear_points, smallest_enclosing_circle
+from nfgen.geometry.kinematics import chain_transform, h1, h2, se2_facing, se2_pose
 from nfgen.spec.model import Spec
 from nfgen.symbolic import Bindings, constant, constant_matrix, inline, symbols, total_jacobian
 
@@ -37,7 +37,9 @@ class Geometry:
     make the projection defined), then facing, then the field of view.  ``limits`` are the
     joint ranges that restrict Q to the set R on which c is one-to-one (Section 4.2.2).
     ``image_box`` lists (index, lower, upper) of the image coordinates bounded by the image
-    edges and ``image_angles`` the indices of image coordinates on a circle.
+    edges and ``image_angles`` the indices of image coordinates on a circle.  For point
+    features on a body (Example 3), ``pose`` are the 16 symbols of H = ^cH_b (row-major),
+    ``pose_bindings`` give them from q, and ``bindings`` give the image from the pose.
     """
 
     q: tuple[sp.Symbol, ...]
@@ -50,6 +52,8 @@ class Geometry:
     image_box: tuple[tuple[int, float, float], ...] = ()
     image_angles: tuple[int, ...] = ()
     paper: dict = field(default_factory=dict)
+    pose: tuple[sp.Symbol, ...] = ()
+    pose_bindings: Bindings = ()
 
     @property
     def nq(self) -> int:
@@ -60,14 +64,19 @@ class Geometry:
         return len(self.y)
 
     @property
+    def q_bindings(self) -> Bindings:
+        """Every intermediate from q to y: the pose (if any), then the image."""
+        return self.pose_bindings + self.bindings
+
+    @property
     def camera_map(self) -> sp.Matrix:
         """c(q) as one column of expressions in q alone."""
-        return sp.Matrix([inline(s, self.bindings) for s in self.y])
+        return sp.Matrix([inline(s, self.q_bindings) for s in self.y])
 
     @property
     def camera_jacobian(self) -> sp.Matrix:
         """Dc(q), by the chain rule through the named intermediates."""
-        return total_jacobian(self.y, self.q, self.bindings)
+        return total_jacobian(self.y, self.q, self.q_bindings)
 
 
 def build_geometry(spec: Spec) -> Geometry:
@@ -75,9 +84,68 @@ def build_geometry(spec: Spec) -> Geometry:
     kind = spec.configuration.kind
     if kind == "se2":
         return _planar(spec)
+    if kind == "se3" or (spec.features is not None and spec.features.kind == "coplanar_points"):
+        return _points_on_body(spec)
     if kind == "chain":
         return _pointer_on_chain(spec)
     return _joint_space(spec)
+
+
+def h1_defined(T) -> list[Condition]:
+    """T_z > 0, and T_x^2 + T_z^2 > 0 as computed (a denormal T_z squares to 0): h1(T) divides by
+    sqrt(T_x^2 + T_z^2)."""
+    return [Condition(T[2], "the body in front of the camera, T_z > 0", -1),
+            Condition(T[0] ** 2 + T[2] ** 2, "h1(T) defined, T_x^2 + T_z^2 > 0", -1)]
+
+
+def pose_symbols() -> tuple[sp.Symbol, ...]:
+    return tuple(sp.Symbol(f"H{i}{j}", real=True) for i in range(4) for j in range(4))
+
+
+def _points_on_body(spec: Spec) -> Geometry:
+    """Section 4.3: coplanar points on a body, the body frame at the centre p_c of their smallest
+    enclosing circle, seen by a perspective camera: Y = A Pi H Lambda^T B (28).
+
+    The pose H = ^cH_b is h(q) = h1(T) h2(phi, psi, theta) (31) for a free body, or
+    ^cH_w ^wH_b(q) for a body carried by a chain (Section 5.3).
+    """
+    cfg, cam = spec.configuration, spec.camera
+    q = symbols("q", cfg.dimension)
+    if cfg.kind == "se3":
+        H_q = h1(q[:3]) * h2(*q[3:])
+        limits = ()
+    else:
+        H_q = constant_matrix(cam.extrinsics) * chain_transform(cfg.transforms, dict(zip(cfg.joints, q)))
+        limits = _limit_conditions(q, cfg.limits, cfg.joints)
+    H = pose_symbols()
+    Hm = sp.Matrix(4, 4, H)
+    pose_bindings = tuple((H[k], H_q[k // 4, k % 4]) for k in range(16))
+    (cx, cy), _ = smallest_enclosing_circle(spec.features.points)
+    body = [(x - cx, y - cy) for x, y in spec.features.points]
+    camera = Pinhole(cam.A)
+    n = len(body)
+    p = [symbols(f"p{i}_", 3) for i in range(n)]
+    y = symbols("y", 2 * n)
+    bindings = []
+    for i, (bx, by) in enumerate(body):
+        point = Hm * sp.Matrix([constant(bx), constant(by), 0, 1])
+        bindings += list(zip(p[i], point[:3]))
+    for i in range(n):
+        u, v = camera.image_point(sp.Matrix(p[i]))
+        bindings += [(y[2 * i], u / p[i][2]), (y[2 * i + 1], v / p[i][2])]
+    facing = Hm[0, 2] * Hm[0, 3] + Hm[1, 2] * Hm[1, 3] + Hm[2, 2] * Hm[2, 3]      # v(H) = r_3^T T
+    visible = [Condition(p[i][2], f"feature {i + 1} in front of the camera") for i in range(n)]
+    if cfg.kind == "se3":  # h1(T) is defined (and the body ahead) once T_z > 0 and T_x^2 + T_z^2 > 0
+        visible[:0] = h1_defined(q[:3])
+    visible.append(Condition(facing, "the face towards the camera, v(H) = r_3^T T > 0", 1))
+    for i in range(n):
+        for j in range(2):
+            visible.append(Condition(y[2 * i + j] - sp.Float(cam.y_min[j]), f"feature {i + 1} inside y_min[{j}]", 2))
+            visible.append(Condition(sp.Float(cam.y_max[j]) - y[2 * i + j], f"feature {i + 1} inside y_max[{j}]", 2))
+    paper = {"alpha": list(cam.alpha), "A": [list(row) for row in cam.A], "features": [list(b) for b in body],
+             "y_min": list(cam.y_min), "y_max": list(cam.y_max)}
+    return Geometry(q=q, coordinates=cfg.coordinates, bindings=tuple(bindings), y=y, visible=tuple(visible),
+                    limits=limits, paper=paper, pose=H, pose_bindings=pose_bindings)
 
 
 def _limit_conditions(q, limits, names) -> tuple[Condition, ...]:

@@ -57,3 +57,25 @@ def chain_transform(transforms, joints: dict) -> sp.Matrix:
     for t in transforms:
         H = H * elementary(t.kind, value_expr(t.value, joints))
     return H
+
+
+def h1(T) -> sp.Matrix:
+    """h1(T) of (31): the frame whose z-axis points along T and whose x-axis is e2 x T.
+
+    e2 x T = (T_z, 0, -T_x) and T x (e2 x T) = (-T_x T_y, T_x^2 + T_z^2, -T_y T_z), of norm
+    |T| sqrt(T_x^2 + T_z^2); defined wherever T is not along e2 (always when T_z > 0).
+    """
+    tx, ty, tz = T
+    rxz = sp.sqrt(tx ** 2 + tz ** 2)
+    norm = sp.sqrt(tx ** 2 + ty ** 2 + tz ** 2)
+    H = sp.eye(4)
+    H[:3, 0] = sp.Matrix([tz, 0, -tx]) / rxz
+    H[:3, 1] = sp.Matrix([-tx * ty, tx ** 2 + tz ** 2, -ty * tz]) / (norm * rxz)
+    H[:3, 2] = sp.Matrix([tx, ty, tz]) / norm
+    H[:3, 3] = sp.Matrix([tx, ty, tz])
+    return H
+
+
+def h2(phi, psi, theta) -> sp.Matrix:
+    """h2 of (31): the rotation R_x(phi) R_y(psi) R_z(theta)."""
+    return elementary("rot_x", phi) * elementary("rot_y", psi) * elementary("rot_z", theta)

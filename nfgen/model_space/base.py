@@ -12,6 +12,27 @@ from nfgen.symbolic import Bindings
 
 
 @dataclass(frozen=True)
+class SpatialMaps:
+    """The maps of Example 3, where g = f o c^-1 holds the inverse camera map (Section 4.3).
+
+    ``front`` are conditions on the pose symbols that make f defined (T_z > 0); ``from_pose``
+    are intermediates in the pose symbols that end in the model coordinates z = f(H) (33);
+    ``to_pose`` is f^-1(z) as a 4x4 matrix; ``from_q`` are the layers of intermediates from q
+    to z = f(h(q)) (Section 5.3: D_q(f o h) = Df Dh); ``q_front`` are conditions on q before
+    them.  ``body`` are the feature points centred at p_c and ``A`` the intrinsics, for c^-1.
+    """
+
+    front: tuple[Condition, ...]
+    from_pose: Bindings
+    to_pose: sp.Matrix
+    from_q: tuple[Bindings, ...]
+    q_front: tuple[Condition, ...]
+    body: tuple[tuple[float, float], ...]
+    A: tuple[tuple[float, ...], ...]
+    step: float
+
+
+@dataclass(frozen=True)
 class ModelSpace:
     """Image space I_rho, model space Z, g: I_rho -> Z and the NF phi~: Z -> [0, 1].
 
@@ -36,6 +57,7 @@ class ModelSpace:
     y_goal: tuple[float, ...]
     z_goal: tuple[float, ...]
     paper: dict
+    spatial: "SpatialMaps | None" = None
 
     @property
     def nz(self) -> int:
@@ -45,5 +67,8 @@ class ModelSpace:
 def build_model_space(spec: Spec, geometry: Geometry) -> ModelSpace:
     from nfgen.model_space.box_torus import box_torus
     from nfgen.model_space.ordered_interval import ordered_interval
+    from nfgen.model_space.spatial import spatial
 
+    if spec.model_space.kind == "box_torus" and spec.model_space.workspace is not None:
+        return spatial(spec, geometry)
     return {"ordered_interval": ordered_interval, "box_torus": box_torus}[spec.model_space.kind](spec, geometry)

@@ -38,29 +38,7 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     y_goal = tuple(float(e.xreplace(goal)) for e in geometry.camera_map)
     z_goal = tuple(float(gi.xreplace(dict(zip(y, y_goal)))) for gi in g)
 
-    # named intermediates of (36), each well conditioned up to z_i = +-1
-    below, above = symbols("one_minus_z", n), symbols("one_plus_z", n)
-    f = symbols("f", n)
-    phi_bar = sp.Symbol("phi_bar", real=True)
-    bindings = tuple((below[i], 1 - zb[i]) for i in range(n)) + tuple((above[i], 1 + zb[i]) for i in range(n))
-    bindings += tuple((f[i], (zb[i] - sp.Float(z_goal[i])) / sp.sqrt(below[i] * above[i])) for i in range(n))
-    K = constant_matrix(ms.K)
-    fv = sp.Matrix(f)
-    # 1 - cos(x) = 2 sin^2(x/2) keeps its relative accuracy at the goal
-    torus = sum((constant(2 * kap) * sp.sin((zj - sp.Float(z_goal[n + j])) / 2) ** 2
-                 for j, (zj, kap) in enumerate(zip(zeta, ms.kappa))), sp.Integer(0))
-    bindings += ((phi_bar, sp.Rational(1, 2) * (fv.T * K * fv)[0, 0] + torus),)
-    nf = phi_bar / (1 + phi_bar)                                               # (37)
-    # (38): Dphi-bar = [f^T K Df, kappa_i sin(zeta_i - zeta_i*)], Df = diag(f'_i) with
-    # f'_i = (1 - z_i z_i*) / (1 - z_i^2)^(3/2); and Dphi~ = Dphi-bar / (1 + phi-bar)^2, since
-    # sigma(x) = x / (1 + x) has sigma' = 1 / (1 + x)^2 (no difference of nearly equal terms).
-    df = [(1 - zb[i] * sp.Float(z_goal[i])) / (below[i] * above[i]) ** sp.Rational(3, 2) for i in range(n)]
-    kf = K * fv
-    d_phi_bar = [kf[i] * df[i] for i in range(n)] + \
-        [sp.Float(kap) * sp.sin(zj - sp.Float(z_goal[n + j])) for j, (zj, kap) in enumerate(zip(zeta, ms.kappa))]
-    gradient = sp.Matrix(d_phi_bar) / (1 + phi_bar) ** 2
-    interior = tuple(Condition(b, f"z_{i} < 1") for i, b in enumerate(below)) + \
-        tuple(Condition(a, f"z_{i} > -1") for i, a in enumerate(above))
+    bindings, interior, nf, gradient = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa)
     paper = {
         **geometry.paper,
         "n": n, "m": m,
@@ -78,3 +56,34 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
         model_bindings=bindings, interior=interior, image_to_model=sp.Matrix(g), nf=nf,
         nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, paper=paper,
     )
+
+
+def box_torus_nf(zb, zeta, z_goal, K_rows, kappa):
+    """The NF (36)-(37) on [-1, 1]^n x T^m and its gradient (38), through named intermediates.
+
+    Returns (bindings, interior conditions, phi~, Dphi~^T).  1 - z_i^2 is (1 - z_i)(1 + z_i) and
+    1 - cos x is 2 sin^2(x/2), so both keep their relative accuracy at the faces and the goal.
+    """
+    n = len(zb)
+    below, above = symbols("one_minus_z", n), symbols("one_plus_z", n)
+    f = symbols("f", n)
+    phi_bar = sp.Symbol("phi_bar", real=True)
+    bindings = tuple((below[i], 1 - zb[i]) for i in range(n)) + tuple((above[i], 1 + zb[i]) for i in range(n))
+    bindings += tuple((f[i], (zb[i] - sp.Float(z_goal[i])) / sp.sqrt(below[i] * above[i])) for i in range(n))
+    K = constant_matrix(K_rows)
+    fv = sp.Matrix(f)
+    torus = sum((constant(2 * kap) * sp.sin((zj - sp.Float(z_goal[n + j])) / 2) ** 2
+                 for j, (zj, kap) in enumerate(zip(zeta, kappa))), sp.Integer(0))
+    bindings += ((phi_bar, sp.Rational(1, 2) * (fv.T * K * fv)[0, 0] + torus),)
+    nf = phi_bar / (1 + phi_bar)                                               # (37)
+    # (38): Dphi-bar = [f^T K Df, kappa_i sin(zeta_i - zeta_i*)], Df = diag(f'_i) with
+    # f'_i = (1 - z_i z_i*) / (1 - z_i^2)^(3/2); and Dphi~ = Dphi-bar / (1 + phi-bar)^2, since
+    # sigma(x) = x / (1 + x) has sigma' = 1 / (1 + x)^2 (no difference of nearly equal terms).
+    df = [(1 - zb[i] * sp.Float(z_goal[i])) / (below[i] * above[i]) ** sp.Rational(3, 2) for i in range(n)]
+    kf = K * fv
+    d_phi_bar = [kf[i] * df[i] for i in range(n)] + \
+        [sp.Float(kap) * sp.sin(zj - sp.Float(z_goal[n + j])) for j, (zj, kap) in enumerate(zip(zeta, kappa))]
+    gradient = sp.Matrix(d_phi_bar) / (1 + phi_bar) ** 2
+    interior = tuple(Condition(b, f"z_{i} < 1") for i, b in enumerate(below)) + \
+        tuple(Condition(a, f"z_{i} > -1") for i, a in enumerate(above))
+    return bindings, interior, nf, gradient

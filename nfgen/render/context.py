@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import sympy as sp
 
 import nfgen
@@ -58,7 +59,49 @@ def _steps(kernel: Kernel, printer, store_target, error_name, conjunction: str) 
     return out
 
 
-def c_context(spec: Spec, derivation: Derivation) -> dict:
+#: The functions of the image in Example 3, built on the numeric c^-1 (in the pose templates):
+#: name -> (inputs, output, doc, the kernel they end in).
+COMPOSITES = {
+    "pose_from_image": ((("y", "ny"),), ("H", (4, 4)), "c^-1: the pose H (4x4) from the image (Section 4.3.2).", None),
+    "image_to_model": ((("y", "ny"),), ("z", "nz"), "g(y) = f(c^-1(y)) (Section 4.3.4).", "pose_to_model"),
+    "control_from_image": ((("y", "ny"), ("q", "nq"), ("qdot", "nq")), ("u", "nq"),
+                           "-D_q(f o h)(q)^T Dphi~(g(y))^T - K_d qdot.", "control_from_model"),
+    "position_step": ((("y", "ny"), ("q", "nq")), ("q_next", "nq"),
+                      "q + alpha u, the position command of Section 5.3.", "position_from_model"),
+}
+
+
+def _shape(size, derivation: Derivation) -> list[int]:
+    return list(size) if isinstance(size, tuple) else [getattr(derivation, size)]
+
+
+def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict | None:
+    """Constants of c^-1: the body points centred at p_c and normalised (mean distance sqrt 2), A^-1."""
+    if not derivation.spatial:
+        return None
+    sm = model.spatial
+    body = np.array(sm.body, dtype=float)
+    centre = body.mean(axis=0)
+    scale = np.sqrt(2.0) / np.mean(np.linalg.norm(body - centre, axis=1))
+    t_body = np.array([[scale, 0.0, -scale * centre[0]], [0.0, scale, -scale * centre[1]], [0.0, 0.0, 1.0]])
+    normalised = (t_body @ np.column_stack([body, np.ones(len(body))]).T).T[:, :2]
+    a_inv = np.linalg.inv(np.array(sm.A, dtype=float))
+    num = lambda v: repr(float(v))  # noqa: E731
+    return {
+        "n": len(body),
+        "body": [[num(x), num(y)] for x, y in body],
+        "body_normalised": [[num(x), num(y)] for x, y in normalised],
+        "t_body": [num(v) for v in t_body.ravel()],
+        "a_inv": [num(v) for v in a_inv.ravel()],
+        "body_py": repr(body.tolist()),
+        "body_normalised_py": repr(np.column_stack([normalised, np.ones(len(body))]).tolist()),
+        "t_body_py": repr(t_body.ravel().tolist()),
+        "a_inv_py": repr(a_inv.ravel().tolist()),
+        "step": num(sm.step),
+    }
+
+
+def c_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
     printer = CPrinter()
     prefix = spec.name
     upper = spec.name.upper()
@@ -66,6 +109,7 @@ def c_context(spec: Spec, derivation: Derivation) -> dict:
     for k in derivation.kernels:
         params = [f"const double *{a.name}" for a in k.inputs] + [f"double *{a.name}" for a in k.outputs]
         kernels.append({
+            "public": k.public,
             "name": f"{prefix}_{k.name}",
             "doc": comment_text(k.doc),
             "params": ", ".join(params),
@@ -75,7 +119,13 @@ def c_context(spec: Spec, derivation: Derivation) -> dict:
             "steps": _steps(k, printer, lambda st: f"{st.output}[{st.index}]", lambda e: f"{upper}_ERR_{e}", "&&"),
             "returns_bool": k.returns_bool,
         })
-    return {**_common(spec, derivation), "upper": upper, "kernels": kernels}
+    composites = []
+    if derivation.spatial:
+        for cname, (inputs, output, doc, _) in COMPOSITES.items():
+            params = [f"const double *{a}" for a, _ in inputs] + [f"double *{output[0]}"]
+            composites.append({"name": f"{prefix}_{cname}", "params": ", ".join(params), "doc": comment_text(doc)})
+    return {**_common(spec, derivation), "upper": upper, "kernels": kernels, "composites": composites,
+            "pose": pose_context(spec, derivation, model)}
 
 
 def python_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
@@ -86,7 +136,7 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dic
         for a in k.outputs:
             outputs.append({"name": a.name, "size": a.size, "shape": repr(tuple(a.shape)), "scalar": a.shape == (1,)})
         kernels.append({
-            "name": k.name,
+            "name": k.name if k.public else f"_{k.name}",
             "doc": comment_text(k.doc),
             "params": ", ".join(a.name for a in k.inputs),
             "inputs": [{"name": a.name, "size": a.size, "symbols": ", ".join(map(str, a.symbols))} for a in k.inputs],
@@ -96,18 +146,30 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dic
             "returns_bool": k.returns_bool,
         })
     return {**_common(spec, derivation), "kernels": kernels, "z_goal": repr([float(v) for v in model.z_goal]),
-            "q_goal": repr([float(v) for v in spec.goal_q])}
+            "q_goal": repr([float(v) for v in spec.goal_q]), "pose": pose_context(spec, derivation, model)}
 
 
 def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
     functions = []
+    ops = {k.name: k.ops for k in derivation.kernels}
     for k in derivation.kernels:
+        if not k.public:
+            continue
         functions.append({
             "name": k.name,
             "inputs": [[a.name, list(a.shape)] for a in k.inputs],
             "outputs": [[a.name, list(a.shape)] for a in k.outputs] if not k.returns_bool else [["inside", []]],
             "ops": k.ops,
         })
+    if derivation.spatial:
+        for cname, (inputs, output, _, kernel) in COMPOSITES.items():
+            functions.append({
+                "name": cname,
+                "inputs": [[a, _shape(size, derivation)] for a, size in inputs],
+                "outputs": [[output[0], _shape(output[1], derivation)]],
+                "ops": ops.get(kernel, 0),
+                "numeric": "pose_from_image (normalised DLT, Jacobi eigenvectors, nearest rotation)",
+            })
     return {
         "name": spec.name,
         "spec_sha256": spec.sha256,

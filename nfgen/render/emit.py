@@ -42,7 +42,7 @@ def render_files(spec: Spec, derivation: Derivation, model: ModelSpace, targets=
     if "python" in targets:
         files[f"{spec.name}.py"] = env.get_template("python/module.py.jinja").render(python_context(spec, derivation, model))
     if "c" in targets:
-        ctx = c_context(spec, derivation)
+        ctx = c_context(spec, derivation, model)
         files[f"{spec.name}.h"] = env.get_template("c/header.h.jinja").render(ctx)
         files[f"{spec.name}.c"] = env.get_template("c/source.c.jinja").render(ctx)
     files[f"{spec.name}.json"] = env.get_template("manifest/manifest.json.jinja").render(

@@ -66,6 +66,18 @@ class Chain:
 
 
 @dataclass(frozen=True)
+class SE3:
+    """Free rigid body, q = (T_x, T_y, T_z, phi, psi, theta) and H = h1(T) h2(phi, psi, theta) (31)."""
+
+    coordinates: tuple[str, ...]
+    kind: str = "se3"
+
+    @property
+    def dimension(self) -> int:
+        return 6
+
+
+@dataclass(frozen=True)
 class JointSpace:
     """Joints measured directly (y = q): bounded joints make the box, circular ones the torus."""
 
@@ -105,12 +117,30 @@ class Pointer:
 
 
 @dataclass(frozen=True)
+class CoplanarPoints:
+    """N >= 4 points (x_i, y_i) on a face of the body, no three collinear (Section 4.3)."""
+
+    points: tuple[tuple[float, float], ...]
+    kind: str = "coplanar_points"
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """The bounded workspace W_{delta,rho} (29) and the facing bound theta_max of (32)."""
+
+    delta_min: float
+    delta_max: float
+    theta_max: float
+
+
+@dataclass(frozen=True)
 class BoxTorus:
     """Model space [-1, 1]^n x T^m (35) with the NF (36)-(37): K (n x n SPD) and kappa_i > 0."""
 
     collars: tuple[float, ...]
     K: Matrix
     kappa: tuple[float, ...]
+    workspace: Workspace | None = None
     kind: str = "box_torus"
 
 
@@ -142,19 +172,21 @@ class OrderedInterval:
 
 @dataclass(frozen=True)
 class Controller:
-    """Gains of (12) and (13): damping K_d and the metric M of the gradient step."""
+    """Gains of (12) and (13): damping K_d, the metric M of the gradient step, and the step size
+    alpha of the position command q_{k+1} = q_k + alpha u_k (Section 5.3)."""
 
     Kd: Matrix
     metric: Matrix
+    step: float = 1.0
 
 
 @dataclass(frozen=True)
 class Spec:
     name: str
     description: str
-    configuration: SE2 | Chain | JointSpace
+    configuration: SE2 | SE3 | Chain | JointSpace
     camera: Pinhole1D | Pinhole | None
-    features: CollinearPoints | Pointer | None
+    features: CollinearPoints | Pointer | CoplanarPoints | None
     model_space: OrderedInterval | BoxTorus
     goal_q: tuple[float, ...]
     controller: Controller

@@ -15,8 +15,8 @@ import numpy as np
 
 from nfgen.errors import SpecError
 from nfgen.spec.model import (
-    SE2, BoxTorus, Chain, CollinearPoints, Controller, Elementary, JointSpace, OrderedInterval, Pinhole,
-    Pinhole1D, Pointer, Spec, Value,
+    SE2, SE3, BoxTorus, Chain, CollinearPoints, Controller, CoplanarPoints, Elementary, JointSpace, OrderedInterval,
+    Pinhole, Pinhole1D, Pointer, Spec, Value, Workspace,
 )
 from nfgen.spec.reader import SPEC_NAME, Invalid, Reader
 from nfgen.spec.source import Located, load_file, load_text, plain
@@ -28,10 +28,13 @@ TOP_OPTIONAL = ("description", "parameters", "camera", "features")
 MAX_K = 50
 #: Which camera, features and model space go with each configuration kind (the paper's examples).
 COMBINATIONS = {
-    "se2": ("pinhole_1d", "collinear_points", "ordered_interval"),
-    "chain": ("pinhole", "pointer", "box_torus"),
+    "se2": ("pinhole_1d", ["collinear_points"], "ordered_interval"),
+    "se3": ("pinhole", ["coplanar_points"], "box_torus"),
+    "chain": ("pinhole", ["pointer", "coplanar_points"], "box_torus"),
     "joint_space": (None, None, "box_torus"),
 }
+#: Feature points at most (the DLT of c^-1 holds a 2N x 9 system).
+MAX_POINTS = 32
 ELEMENTARY = ("rot_x", "rot_y", "rot_z", "trans_x", "trans_y", "trans_z")
 DH_KEYS = ("theta", "d", "a", "alpha")
 _VALUE = re.compile(r"\s*(-)?\s*([A-Za-z][A-Za-z0-9_]*)\s*(?:([+-])\s*([0-9.]+(?:[eE][+-]?[0-9]+)?))?\s*\Z")
@@ -64,9 +67,10 @@ def validate(tree: Located, file: str) -> Spec:
     camera = features = None
     if kind is not None:
         want_camera, want_features, want_model = COMBINATIONS[kind]
+        want_kind = want_features[0] if want_features else None
         camera = r.section(lambda: _optional(r, top, "camera", want_camera, kind,
                                              lambda n: _camera(r, n, want_camera, parameters)))
-        features = r.section(lambda: _optional(r, top, "features", want_features, kind,
+        features = r.section(lambda: _optional(r, top, "features", want_kind, kind,
                                                lambda n: _features(r, n, want_features)))
         model_space = r.section(lambda: _model_space(r, top["model_space"], want_model, kind, configuration, features))
     else:
@@ -169,12 +173,12 @@ def _transforms(r: Reader, node: Located, path: str, joints: tuple[str, ...], pa
 
 def _configuration(r: Reader, node: Located, params: dict[str, float]):
     kind = r.kind(node, "configuration", list(COMBINATIONS))
-    if kind == "se2":
+    if kind in ("se2", "se3"):
         m = r.mapping(node, "configuration", ["kind"], ["coordinates"])
-        coords = ("T_x", "T_y", "theta")
+        coords = ("T_x", "T_y", "theta") if kind == "se2" else ("T_x", "T_y", "T_z", "phi", "psi", "theta")
         if "coordinates" in m:
-            coords = _names(r, m["coordinates"], "configuration.coordinates", length=3)
-        return SE2(coordinates=coords)
+            coords = _names(r, m["coordinates"], "configuration.coordinates", length=len(coords))
+        return SE2(coordinates=coords) if kind == "se2" else SE3(coordinates=coords)
     if kind == "chain":
         m = r.mapping(node, "configuration", ["kind", "joints", "transforms"], ["limits"])
         joints = _names(r, m["joints"], "configuration.joints")
@@ -245,9 +249,12 @@ def _camera(r: Reader, node: Located, want: str, params: dict[str, float]):
                    "swap the two angles or widen the field of view")
         return Pinhole1D(alpha_min=lo, alpha_max=hi)
 
-    m = r.mapping(node, "camera", ["kind", "intrinsics", "fov", "extrinsics"])
+    m = r.mapping(node, "camera", ["kind", "intrinsics", "fov"], ["extrinsics"])
     A = _intrinsics(r, m["intrinsics"])
-    extrinsics = _extrinsics(r, m["extrinsics"], params)
+    if "extrinsics" in m:
+        extrinsics = _extrinsics(r, m["extrinsics"], params)
+    else:  # the world frame is the camera frame
+        extrinsics = tuple(tuple(1.0 if i == j else 0.0 for j in range(4)) for i in range(4))
     fov = r.mapping(m["fov"], "camera.fov", [], ["alpha", "y_min", "y_max"])
     fx, skew, cx = A[0]
     fy, cy = A[1][1], A[1][2]
@@ -357,8 +364,8 @@ def _numeric_elementary(kind: str, x: float) -> np.ndarray:
     return H
 
 
-def _features(r: Reader, node: Located, want: str):
-    kind = r.kind(node, "features", [want])
+def _features(r: Reader, node: Located, want: list[str]):
+    kind = r.kind(node, "features", want)
     if kind == "collinear_points":
         m = r.mapping(node, "features", ["kind", "l"])
         l = r.numbers(m["l"], "features.l", length=3)
@@ -368,6 +375,8 @@ def _features(r: Reader, node: Located, want: str):
                        f"offsets must increase strictly (l_1 < l_2 < l_3), but l[{i}] = {l[i]:g} <= l[{i - 1}] = {l[i - 1]:g}",
                        "list the feature offsets along the body x-axis in increasing order")
         return CollinearPoints(l=tuple(float(v) for v in l))
+    if kind == "coplanar_points":
+        return _coplanar(r, node)
     m = r.mapping(node, "features", ["kind", "position", "direction", "normal"])
     position = r.numbers(m["position"], "features.position", length=3)
     unit = []
@@ -383,6 +392,24 @@ def _features(r: Reader, node: Located, want: str):
 
 
 # -- model space, goal, controller -----------------------------------------------------------
+
+
+def _coplanar(r: Reader, node: Located) -> CoplanarPoints:
+    """N >= 4 points of a face; no three collinear, else c is not injective (Section 4.3.2)."""
+    m = r.mapping(node, "features", ["kind", "points"])
+    pts = r.list_of(m["points"], "features.points", lambda n, p: tuple(r.numbers(n, p, length=2)),
+                    min_length=4, max_length=MAX_POINTS, what="points [x, y]")
+    P = np.array(pts, dtype=float)
+    scale = max(float(np.ptp(P, axis=0).max()), 1e-300)
+    for i in range(len(P)):
+        for j in range(i + 1, len(P)):
+            for k in range(j + 1, len(P)):
+                u, w = P[j] - P[i], P[k] - P[i]
+                if abs(u[0] * w[1] - u[1] * w[0]) <= 1e-9 * scale * scale:
+                    r.fail(m["points"].value[k].mark, "features.points",
+                           f"points {i}, {j} and {k} are collinear: a homography needs four points with no three "
+                           "on a line (Section 4.3.2)", f"move point {k} off the line through points {i} and {j}")
+    return CoplanarPoints(points=tuple((float(x), float(y)) for x, y in pts))
 
 
 def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, features):
@@ -401,6 +428,21 @@ def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, 
         k = int(k) if float(k).is_integer() else float(k)
         return OrderedInterval(collars=tuple(float(c) for c in collars), k=k)
 
+    if isinstance(features, CoplanarPoints) or (features is None and kind == "se3"):
+        # Section 4.3: Z = [-1, 1]^5 x S^1 through f of (33); no collars, a workspace instead
+        m = r.mapping(node, "model_space", ["kind", "workspace", "K", "kappa"])
+        w = r.mapping(m["workspace"], "model_space.workspace", ["delta_min", "delta_max", "theta_max"])
+        lo = r.number(w["delta_min"], "model_space.workspace.delta_min", gt=0.0, what="a depth")
+        hi = r.number(w["delta_max"], "model_space.workspace.delta_max", gt=0.0, what="a depth")
+        if not lo < hi:
+            r.fail(w["delta_max"].mark, "model_space.workspace.delta_max",
+                   f"expected delta_max > delta_min = {lo:g}, got {hi:g}", "the far plane must lie beyond the near one")
+        th = r.number(w["theta_max"], "model_space.workspace.theta_max", gt=0.0, lt=math.pi / 2,
+                      what="the facing bound theta_max in radians, 0 < theta_max < pi/2 (32)",
+                      fix="choose theta_max below pi/2 = 1.5708, e.g. 1.0")
+        K = _gain(r, m["K"], "model_space.K", 5)
+        kappa = r.numbers(m["kappa"], "model_space.kappa", length=1, gt=0.0)
+        return BoxTorus(collars=(), K=K, kappa=tuple(map(float, kappa)), workspace=Workspace(float(lo), float(hi), float(th)))
     if isinstance(configuration, JointSpace):
         n = sum(b is not None for b in configuration.bounds)
         m_ = len(configuration.bounds) - n
@@ -425,13 +467,14 @@ def _goal(r: Reader, node: Located, nq: int | None) -> tuple[float, ...]:
 
 
 def _controller(r: Reader, node: Located, nq: int | None) -> Controller:
-    m = r.mapping(node, "controller", ["Kd"], ["metric"])
+    m = r.mapping(node, "controller", ["Kd"], ["metric", "step"])
     kd = _gain(r, m["Kd"], "controller.Kd", nq)
     metric = _gain(r, m["metric"], "controller.metric", nq) if "metric" in m else None
+    step = r.number(m["step"], "controller.step", gt=0.0, what="a step size alpha") if "step" in m else 1.0
     if kd is None or nq is None:
         raise Invalid("controller")
     eye = tuple(tuple(1.0 if i == j else 0.0 for j in range(nq)) for i in range(nq))
-    return Controller(Kd=kd, metric=metric or eye)
+    return Controller(Kd=kd, metric=metric or eye, step=float(step))
 
 
 def _gain(r: Reader, node: Located, path: str, n: int | None):

@@ -1,0 +1,152 @@
+"""Example 3 (Section 4.3): the safe set D = F' ∩ W'' and the diffeomorphism f: D -> [-1,1]^5 x S^1.
+
+The translation lives in the bounded workspace W_{delta,rho} (29): the part of the admissible
+cone W_rho (translations that keep a ball of radius rho, the smallest circle holding the
+features, inside the field of view) between the depths delta_min and delta_max.  f_1 takes it
+onto [-1, 1]^3 and the Euler angles of (31) give the rest: f^-1(x, theta) =
+h1(f_1^-1(x_1, x_2, x_3)) h2(x_4 theta_max, x_5 theta_max, theta) (33).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import sympy as sp
+
+from nfgen.geometry import Condition, Geometry
+from nfgen.geometry.camera_map import h1_defined
+from nfgen.geometry.features import smallest_enclosing_circle
+from nfgen.geometry.kinematics import h1, h2
+from nfgen.model_space.base import ModelSpace, SpatialMaps
+from nfgen.model_space.box_torus import box_torus_nf
+from nfgen.spec.model import Spec
+from nfgen.symbolic import inline, symbols
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """The constants of f_1 (Section 4.3.3): f_1^-1(x) = b + x_3 v + x_1 e_1 (m_1 x_3 + d_1) + x_2 e_2 (m_2 x_3 + d_2)."""
+
+    b: tuple[float, float, float]
+    v: tuple[float, float, float]
+    m1: float
+    m2: float
+    d1: float
+    d2: float
+
+
+def cone_section(alpha, rho: float, depth: float):
+    """The rectangle of W_rho at a depth: (x_lo, x_hi, y_lo, y_hi).
+
+    A ball of radius rho centred at p is inside the half-space of the FOV plane at angle a when
+    its signed distance is >= rho: x cos a - z sin a >= rho for the left plane, so
+    x >= z tan a + rho / cos a; likewise for the other three planes.
+    """
+    a11, a12, a21, a22 = alpha
+    return (depth * math.tan(a11) + rho / math.cos(a11), depth * math.tan(a12) - rho / math.cos(a12),
+            depth * math.tan(a21) + rho / math.cos(a21), depth * math.tan(a22) - rho / math.cos(a22))
+
+
+def workspace(alpha, rho: float, delta_min: float, delta_max: float) -> Workspace:
+    """b, v, m1, m2, d1, d2 as Section 4.3.3 describes them."""
+    def centre(depth):
+        x0, x1, y0, y1 = cone_section(alpha, rho, depth)
+        return ((x0 + x1) / 2, (y0 + y1) / 2, depth), ((x1 - x0) / 2, (y1 - y0) / 2)
+
+    (b, (d1, d2)), (far, (h1x, h1y)) = centre((delta_min + delta_max) / 2), centre(delta_max)
+    v = tuple(f - c for f, c in zip(far, b))
+    return Workspace(b=b, v=v, m1=h1x - d1, m2=h1y - d2, d1=d1, d2=d2)
+
+
+def minimum_depth(alpha, rho: float) -> float:
+    """The depth below which W_rho is empty (the apex of the admissible cone)."""
+    a11, a12, a21, a22 = alpha
+    return max(rho * (1 / math.cos(a11) + 1 / math.cos(a12)) / (math.tan(a12) - math.tan(a11)),
+               rho * (1 / math.cos(a21) + 1 / math.cos(a22)) / (math.tan(a22) - math.tan(a21)))
+
+
+def f1_inverse(w: Workspace, x) -> sp.Matrix:
+    F = sp.Float
+    return sp.Matrix([F(w.b[0]) + x[2] * F(w.v[0]) + x[0] * (F(w.m1) * x[2] + F(w.d1)),
+                      F(w.b[1]) + x[2] * F(w.v[1]) + x[1] * (F(w.m2) * x[2] + F(w.d2)),
+                      F(w.b[2]) + x[2] * F(w.v[2])])
+
+
+def f1(w: Workspace, T):
+    """f_1(T): the inverse of f1_inverse, x_3 from the depth first."""
+    F = sp.Float
+    x3 = (T[2] - F(w.b[2])) / F(w.v[2])
+    x1 = (T[0] - F(w.b[0]) - x3 * F(w.v[0])) / (F(w.m1) * x3 + F(w.d1))
+    x2 = (T[1] - F(w.b[1]) - x3 * F(w.v[1])) / (F(w.m2) * x3 + F(w.d2))
+    return x1, x2, x3
+
+
+def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
+    ms, cam = spec.model_space, spec.camera
+    ws = ms.workspace
+    _, rho = smallest_enclosing_circle(spec.features.points)
+    apex = minimum_depth(cam.alpha, rho)
+    if not ws.delta_min > apex:
+        spec.refuse("model_space.workspace.delta_min",
+                    f"W_(delta,rho) is empty at delta_min = {ws.delta_min:g}: a ball of radius rho = {rho:.4g} (the "
+                    f"features' enclosing circle) fits in the field of view only beyond depth {apex:.4g}",
+                    f"choose delta_min > {apex:.4g}, or a wider field of view, or features closer together")
+    w = workspace(cam.alpha, rho, ws.delta_min, ws.delta_max)
+    th = ws.theta_max
+
+    z = symbols("z", 6)
+    H = geometry.pose
+    Hm = sp.Matrix(4, 4, H)
+    T = Hm[:3, 3]
+    # f(H) (33): T -> x_1..x_3; R' = h1(T)^T R = R_x(phi) R_y(psi) R_z(theta) -> the Euler angles
+    t_norm, r_xz = sp.Symbol("T_norm", real=True), sp.Symbol("T_xz", real=True)
+    Rp = {k: sp.Symbol(f"Rp{k}", real=True) for k in ("00", "01", "02", "12", "22")}
+    c1 = sp.Matrix([T[2], 0, -T[0]]) / r_xz
+    c2 = sp.Matrix([-T[0] * T[1], T[0] ** 2 + T[2] ** 2, -T[1] * T[2]]) / (t_norm * r_xz)
+    c3 = T / t_norm
+    col = [Hm[:3, j] for j in range(3)]
+    x1, x2, x3 = f1(w, T)
+    from_pose = ((t_norm, sp.sqrt(T[0] ** 2 + T[1] ** 2 + T[2] ** 2)), (r_xz, sp.sqrt(T[0] ** 2 + T[2] ** 2)),
+                 (Rp["00"], (c1.T * col[0])[0]), (Rp["01"], (c1.T * col[1])[0]), (Rp["02"], (c1.T * col[2])[0]),
+                 (Rp["12"], (c2.T * col[2])[0]), (Rp["22"], (c3.T * col[2])[0]),
+                 (z[0], x1), (z[1], x2), (z[2], x3),
+                 (z[3], sp.atan2(-Rp["12"], Rp["22"]) / sp.Float(th)),
+                 (z[4], sp.atan2(Rp["02"], sp.sqrt(Rp["12"] ** 2 + Rp["22"] ** 2)) / sp.Float(th)),
+                 (z[5], sp.atan2(-Rp["01"], Rp["00"])))
+    front = tuple(h1_defined(T))
+
+    x = z[:5]
+    to_pose = h1(list(f1_inverse(w, x))) * h2(x[3] * sp.Float(th), x[4] * sp.Float(th), z[5])
+    q = geometry.q
+    if spec.configuration.kind == "se3":
+        # h is the chart of f^-1 (31), (33): f(h(T, phi, psi, theta)) = (f_1(T), phi/theta_max, psi/theta_max, theta)
+        xq = f1(w, q[:3])
+        from_q = (((z[0], xq[0]), (z[1], xq[1]), (z[2], xq[2]), (z[3], q[3] / sp.Float(th)),
+                   (z[4], q[4] / sp.Float(th)), (z[5], q[5])),)
+        q_front = tuple(h1_defined(q[:3]))
+    else:
+        from_q = (geometry.pose_bindings, from_pose)
+        q_front = geometry.limits + tuple(Condition(c.expr, c.what, -1) for c in front)
+    goal_z = [inline(zi, tuple(b for layer in from_q for b in layer)).xreplace(dict(zip(q, map(sp.Float, spec.goal_q))))
+              for zi in z]
+    z_goal = tuple(float(v) for v in goal_z)
+    bindings, interior, nf, gradient = box_torus_nf(z[:5], z[5:], z_goal, ms.K, ms.kappa)
+    maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
+                       body=tuple(tuple(b) for b in geometry.paper["features"]), A=cam.A, step=spec.controller.step)
+    paper = {
+        **geometry.paper,
+        "rho": rho, "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": th,
+        "b": list(w.b), "v": list(w.v), "m1": w.m1, "m2": w.m2, "d1": w.d1, "d2": w.d2,
+        "n": 5, "m": 1,
+        "K": [list(row) for row in ms.K],
+        "kappa": list(ms.kappa),
+        "z_goal": list(z_goal[:5]),
+        "zeta_goal": list(z_goal[5:]),
+        "q_goal": list(spec.goal_q),
+        "Kd": [list(row) for row in spec.controller.Kd],
+        "step": spec.controller.step,
+    }
+    return ModelSpace(kind="box_torus", y=geometry.y, z=z, image_bindings=(), image_space=(), model_bindings=bindings,
+                      interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
+                      z_goal=z_goal, paper=paper, spatial=maps)
