@@ -6,9 +6,7 @@ spec (YAML) -> validated Spec -> Geometry (camera map, visible set) -> ModelSpac
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-
-import sympy as sp
+from dataclasses import dataclass
 
 from nfgen.derivation import derive
 from nfgen.derivation.functions import domain_of_q
@@ -18,7 +16,7 @@ from nfgen.model_space import ModelSpace, build_model_space
 from nfgen.render import render_files
 from nfgen.render.emit import TARGETS
 from nfgen.spec import Spec, load_spec
-from nfgen.symbolic import inline
+from nfgen.symbolic import evaluate
 
 
 @dataclass(frozen=True)
@@ -39,13 +37,13 @@ def build_problem(spec: Spec) -> Problem:
 
 def check_goal(spec: Spec, geometry: Geometry, model: ModelSpace) -> None:
     """The goal q* must lie in the interior of D = c^-1(I_rho) (Section 4: G in the interior of D)."""
-    at_goal = dict(zip(geometry.q, map(sp.Float, spec.goal_q)))
+    at_goal = dict(zip(geometry.q, spec.goal_q))
     layers, _, conditions = domain_of_q(geometry, model)
     bindings = tuple(b for layer in layers for b in layer)
-    conditions = [replace(c, expr=inline(c.expr, bindings)) for c in conditions]
+    values = evaluate([c.expr for c in conditions], bindings, at_goal)
     problems = []
-    for cond in conditions:
-        value = complex(cond.expr.xreplace(at_goal).evalf())
+    for cond, margin in zip(conditions, values):
+        value = complex(margin)
         if not (value.imag == 0 and value.real > 0):
             problems.append(f"{cond.what} fails (margin {value.real:.4g})")
             break  # later conditions assume the earlier ones (a depth > 0 before a projection)

@@ -12,16 +12,22 @@ def symbols(prefix: str, n: int) -> tuple[sp.Symbol, ...]:
     return tuple(sp.Symbol(f"{prefix}{i}", real=True) for i in range(n))
 
 
-def total_jacobian(exprs, variables, bindings: Bindings = ()) -> sp.Matrix:
+def total_jacobian(exprs, variables, bindings: Bindings = (), known=None) -> sp.Matrix:
     """d exprs / d variables where exprs may use named intermediates b_j = f_j(variables, b_<j).
 
     Chain rule through the bindings: d/dx = partial/dx + sum_j partial/db_j * db_j/dx, with each
     db_j/dx kept in terms of the variables and the earlier intermediates, so the result still
     reads through the named intermediates and CSE sees the same atoms as in the value.
+    ``known`` maps intermediates to their total derivatives (rows) when a closed form is cheaper,
+    such as the geometric Jacobian of a chain's pose.
     """
+    known = known or {}
     x = sp.Matrix(variables)
     total: dict[sp.Symbol, sp.Matrix] = {}
     for b, expr in bindings:
+        if b in known:
+            total[b] = known[b]
+            continue
         row = sp.Matrix([expr]).jacobian(x)
         for a, da in total.items():
             partial = sp.diff(expr, a)
@@ -42,6 +48,16 @@ def inline(expr: sp.Expr, bindings: Bindings) -> sp.Expr:
     for b, definition in reversed(bindings):
         expr = expr.xreplace({b: definition})
     return expr
+
+
+def evaluate(exprs, bindings: Bindings, values: dict, digits: int = 30) -> list[sp.Expr]:
+    """The numbers ``exprs`` take at ``values`` (symbol -> number), through the named
+    intermediates one at a time: as `inline` then substitution, but without building the
+    expanded expression (which for a six-joint chain is large)."""
+    env = {k: sp.Float(v, digits) for k, v in values.items()}
+    for b, definition in bindings:
+        env[b] = definition.xreplace(env).evalf(digits)
+    return [sp.sympify(e).xreplace(env).evalf(digits) for e in exprs]
 
 
 def constant(value: float) -> sp.Expr:

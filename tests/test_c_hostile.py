@@ -27,8 +27,9 @@ def generated(request, tmp_path_factory):
 
 def harness_source(name: str, manifest: dict) -> str:
     """A C program that reads `function-index values...` lines and prints `rc outputs...`."""
-    cases = []
+    cases, size = [], 1
     for index, f in enumerate(manifest["functions"]):
+        size = max([size, *(int(np.prod(shape)) for _, shape in f["inputs"] + f["outputs"])])
         n_in = [int(np.prod(shape)) for _, shape in f["inputs"]]
         offsets = np.cumsum([0] + n_in)
         args = [f"in + {o}" for o in offsets[:-1]]
@@ -54,7 +55,7 @@ static int read(double *x, int n)
 
 int main(void)
 {{
-    double in[64], out[64];
+    double in[{2 * size}], out[{size}];
     int fn, rc, n_in, n_out, i;
     while (scanf("%d", &fn) == 1) {{
         switch (fn) {{
@@ -153,6 +154,14 @@ def test_sanitized_c_on_hostile_inputs(generated, tmp_path, rng, sanitizers):
         else:
             ok += 1
             assert np.all(np.isfinite(out))
+            if f["name"] == "pose_from_image":
+                # On a random image (no pose fits it exactly) the least-squares homography is an
+                # eigenvector whose conditioning is the eigen-gap, which may be small: there C and
+                # numpy agree only to that conditioning.  Both must still give a rigid motion;
+                # agreement to 1e-12 on images of D is asserted in test_targets.py.
+                R = out.reshape(4, 4)[:3, :3]
+                assert np.allclose(R.T @ R, np.eye(3), atol=1e-12) and abs(np.linalg.det(R) - 1) < 1e-12
+                continue
             np.testing.assert_allclose(out, expected, rtol=1e-11, atol=1e-13, err_msg=f["name"])
     assert ok > 100  # the valid cases were exercised too
 

@@ -78,7 +78,9 @@ def test_c_is_standalone_and_has_no_integer_pow(name):
     text = (ROOT / "generated" / name / f"{name}.c").read_text()
     includes = re.findall(r"#include\s+[<\"]([^>\"]+)[>\"]", text)
     assert set(includes) <= {f"{name}.h", "math.h", "stddef.h", "stdint.h"}
-    assert "malloc" not in text and "static double" not in text  # no allocation, no hidden state
+    assert "malloc" not in text  # no allocation
+    # no hidden state: every static object is const (static functions are fine)
+    assert not re.findall(r"^\s*static\s+(?!const\b)[^;(]*[;=\[]", text, re.M)
     for exponent in re.findall(r"\bpow\([^;]*?,\s*(-?[0-9.e+-]+)\)", text):
         value = float(exponent)
         assert value * 2 != int(value * 2), f"pow with exponent {exponent}"

@@ -785,7 +785,7 @@ int spatial_model_nf(const double *z, double *phi)
             return SPATIAL_ERR_OUTSIDE_MODEL;
         }
         const double f0 = (z0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (z1 + 0.13312559237273458)/sqrt(one_minus_z1*one_plus_z1);
+        const double f1 = (z1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = z2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (z3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (z4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
@@ -835,7 +835,7 @@ int spatial_model_nf_gradient(const double *z, double *grad)
             return SPATIAL_ERR_OUTSIDE_MODEL;
         }
         const double f0 = (z0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (z1 + 0.13312559237273458)/sqrt(one_minus_z1*one_plus_z1);
+        const double f1 = (z1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = z2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (z3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (z4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
@@ -847,7 +847,7 @@ int spatial_model_nf_gradient(const double *z, double *grad)
         const double t4 = one_minus_z0*one_plus_z0;
         grad[0] = f0*t2*(1.0 - 0.15480287244771676*z0)/(t4*sqrt(t4));
         const double t5 = one_minus_z1*one_plus_z1;
-        grad[1] = f1*t2*(0.13312559237273458*z1 + 1.0)/(t5*sqrt(t5));
+        grad[1] = f1*t2*(0.13312559237273455*z1 + 1.0)/(t5*sqrt(t5));
         const double t6 = one_minus_z2*one_plus_z2;
         grad[2] = f2*t2/(t6*sqrt(t6));
         const double t7 = one_minus_z3*one_plus_z3;
@@ -907,7 +907,7 @@ int spatial_nf(const double *q, double *phi)
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
         const double f0 = (z0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (z1 + 0.13312559237273458)/sqrt(one_minus_z1*one_plus_z1);
+        const double f1 = (z1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = z2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (z3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (z4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
@@ -966,7 +966,7 @@ int spatial_nf_gradient(const double *q, double *grad)
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
         const double f0 = (z0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (z1 + 0.13312559237273458)/sqrt(one_minus_z1*one_plus_z1);
+        const double f1 = (z1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = z2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (z3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (z4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
@@ -979,7 +979,7 @@ int spatial_nf_gradient(const double *q, double *grad)
         const double t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*sqrt(t4));
         const double t6 = 0.29999999999999993*q2 - 0.07464889007964853;
         const double t7 = one_minus_z1*one_plus_z1;
-        const double t8 = f1*t3*(0.13312559237273458*z1 + 1.0)/(t7*sqrt(t7));
+        const double t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*sqrt(t7));
         const double t9 = 0.5*t3;
         grad[0] = t5/t1;
         grad[1] = t8/t6;
@@ -1086,7 +1086,7 @@ int spatial_gradient_step(const double *q, double *qdot)
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
         const double f0 = (z0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (z1 + 0.13312559237273458)/sqrt(one_minus_z1*one_plus_z1);
+        const double f1 = (z1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = z2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (z3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (z4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
@@ -1099,7 +1099,7 @@ int spatial_gradient_step(const double *q, double *qdot)
         const double t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*sqrt(t4));
         const double t6 = 0.29999999999999993*q2 - 0.07464889007964853;
         const double t7 = one_minus_z1*one_plus_z1;
-        const double t8 = f1*t3*(0.13312559237273458*z1 + 1.0)/(t7*sqrt(t7));
+        const double t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*sqrt(t7));
         const double t9 = 0.5*t3;
         qdot[0] = -t5/t1;
         qdot[1] = -t8/t6;
@@ -1172,7 +1172,7 @@ int spatial_control(const double *q, const double *qdot, double *u)
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
         const double f0 = (z0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (z1 + 0.13312559237273458)/sqrt(one_minus_z1*one_plus_z1);
+        const double f1 = (z1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = z2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (z3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (z4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
@@ -1185,7 +1185,7 @@ int spatial_control(const double *q, const double *qdot, double *u)
         const double t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*sqrt(t4));
         const double t6 = 0.29999999999999993*q2 - 0.07464889007964853;
         const double t7 = one_minus_z1*one_plus_z1;
-        const double t8 = f1*t3*(0.13312559237273458*z1 + 1.0)/(t7*sqrt(t7));
+        const double t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*sqrt(t7));
         const double t9 = 0.5*t3;
         u[0] = -qd0 - t5/t1;
         u[1] = -qd1 - t8/t6;
@@ -1556,7 +1556,7 @@ static int spatial_control_from_model(const double *z, const double *q, const do
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
         const double f0 = (zm0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (zm1 + 0.13312559237273458)/sqrt(one_minus_z1*one_plus_z1);
+        const double f1 = (zm1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = zm2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (zm3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (zm4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
@@ -1569,7 +1569,7 @@ static int spatial_control_from_model(const double *z, const double *q, const do
         const double t5 = f0*t3*(1.0 - 0.15480287244771676*zm0)/(t4*sqrt(t4));
         const double t6 = 0.29999999999999993*q2 - 0.07464889007964853;
         const double t7 = one_minus_z1*one_plus_z1;
-        const double t8 = f1*t3*(0.13312559237273458*zm1 + 1.0)/(t7*sqrt(t7));
+        const double t8 = f1*t3*(0.13312559237273455*zm1 + 1.0)/(t7*sqrt(t7));
         const double t9 = 0.5*t3;
         u[0] = -qd0 - t5/t1;
         u[1] = -qd1 - t8/t6;
@@ -1649,7 +1649,7 @@ static int spatial_position_from_model(const double *z, const double *q, double 
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
         const double f0 = (zm0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (zm1 + 0.13312559237273458)/sqrt(one_minus_z1*one_plus_z1);
+        const double f1 = (zm1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = zm2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (zm3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (zm4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
@@ -1663,7 +1663,7 @@ static int spatial_position_from_model(const double *z, const double *q, double 
         const double t6 = f0*(1.0 - 0.15480287244771676*zm0)/(t5*sqrt(t5));
         const double t7 = 0.29999999999999993*q2 - 0.07464889007964853;
         const double t8 = one_minus_z1*one_plus_z1;
-        const double t9 = f1*(0.13312559237273458*zm1 + 1.0)/(t8*sqrt(t8));
+        const double t9 = f1*(0.13312559237273455*zm1 + 1.0)/(t8*sqrt(t8));
         const double t10 = 0.25*t3;
         q_next[0] = q0 - t4*t6/t1;
         q_next[1] = q1 - t4*t9/t7;
@@ -1779,10 +1779,177 @@ static void spatial_nearest_rotation(const double *m, double *rot)
     rot[6] = 2.0 * (x * z - w * y); rot[7] = 2.0 * (y * z + w * x); rot[8] = 1.0 - 2.0 * (x * x + y * y);
 }
 
+static const double spatial_body_raw[4][2] = {
+    { -0.06, -0.03888888888888889 },
+    { 0.06, -0.03888888888888889 },
+    { 0.05, 0.051111111111111114 },
+    { -0.05, 0.04111111111111111 },
+};
+static const double spatial_a[9] = { 800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0 };
+
+/* exp([w]x) by Rodrigues' formula, the series where |w| is small. */
+static void spatial_exp_so3(const double *w, double *e)
+{
+    const double t2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    double a, b;
+    if (t2 < 1e-16) {
+        a = 1.0 - t2 / 6.0;
+        b = 0.5 - t2 / 24.0;
+    } else {
+        const double t = sqrt(t2);
+        a = sin(t) / t;
+        b = (1.0 - cos(t)) / t2;
+    }
+    e[0] = 1.0 - b * (w[1] * w[1] + w[2] * w[2]);
+    e[4] = 1.0 - b * (w[0] * w[0] + w[2] * w[2]);
+    e[8] = 1.0 - b * (w[0] * w[0] + w[1] * w[1]);
+    e[1] = -a * w[2] + b * w[0] * w[1]; e[3] = a * w[2] + b * w[0] * w[1];
+    e[2] = a * w[1] + b * w[0] * w[2]; e[6] = -a * w[1] + b * w[0] * w[2];
+    e[5] = -a * w[0] + b * w[1] * w[2]; e[7] = a * w[0] + b * w[1] * w[2];
+}
+
+/* The squared reprojection error of the pose (rot, t) against the image y, and the Gauss-Newton
+   system J^T J, J^T r in (w, dt) for rot <- exp([w]x) rot, t <- t + dt.
+   Returns -1 when a point is not in front of the camera. */
+static double spatial_reprojection(const double *y, const double *rot, const double *t, double *jtj, double *jtr)
+{
+    double cost = 0.0;
+    int i, j, k, c;
+    for (i = 0; i < 36; ++i) {
+        jtj[i] = 0.0;
+    }
+    for (i = 0; i < 6; ++i) {
+        jtr[i] = 0.0;
+    }
+    for (i = 0; i < 4; ++i) {
+        double rb[3], p[3];
+        for (j = 0; j < 3; ++j) {
+            rb[j] = rot[j * 3] * spatial_body_raw[i][0] + rot[j * 3 + 1] * spatial_body_raw[i][1];
+            p[j] = rb[j] + t[j];
+        }
+        if (!(p[2] > 0.0)) {
+            return -1.0;
+        }
+        for (c = 0; c < 2; ++c) {
+            const double image = (spatial_a[c * 3] * p[0] + spatial_a[c * 3 + 1] * p[1] + spatial_a[c * 3 + 2] * p[2]) / p[2];
+            const double r = image - y[2 * i + c];
+            double dp[3], row[6];
+            cost += r * r;
+            for (j = 0; j < 3; ++j) {
+                dp[j] = (spatial_a[c * 3 + j] - (j == 2 ? image : 0.0)) / p[2];
+            }
+            /* d p / d w = -[R b]x, d p / d t = I */
+            row[0] = dp[2] * rb[1] - dp[1] * rb[2];
+            row[1] = dp[0] * rb[2] - dp[2] * rb[0];
+            row[2] = dp[1] * rb[0] - dp[0] * rb[1];
+            row[3] = dp[0]; row[4] = dp[1]; row[5] = dp[2];
+            for (j = 0; j < 6; ++j) {
+                jtr[j] += row[j] * r;
+                for (k = 0; k < 6; ++k) {
+                    jtj[j * 6 + k] += row[j] * row[k];
+                }
+            }
+        }
+    }
+    return cost;
+}
+
+/* Solves the 6 x 6 symmetric positive definite system m x = b by Cholesky; 0 if not SPD. */
+static int spatial_solve6(double *m, const double *b, double *x)
+{
+    int i, j, k;
+    for (j = 0; j < 6; ++j) {
+        double d = m[j * 6 + j];
+        for (k = 0; k < j; ++k) {
+            d -= m[j * 6 + k] * m[j * 6 + k];
+        }
+        if (!(d > 0.0)) {
+            return 0;
+        }
+        m[j * 6 + j] = sqrt(d);
+        for (i = j + 1; i < 6; ++i) {
+            double e = m[i * 6 + j];
+            for (k = 0; k < j; ++k) {
+                e -= m[i * 6 + k] * m[j * 6 + k];
+            }
+            m[i * 6 + j] = e / m[j * 6 + j];
+        }
+    }
+    for (i = 0; i < 6; ++i) {
+        double e = b[i];
+        for (k = 0; k < i; ++k) {
+            e -= m[i * 6 + k] * x[k];
+        }
+        x[i] = e / m[i * 6 + i];
+    }
+    for (i = 5; i >= 0; --i) {
+        double e = x[i];
+        for (k = i + 1; k < 6; ++k) {
+            e -= m[k * 6 + i] * x[k];
+        }
+        x[i] = e / m[i * 6 + i];
+    }
+    return 1;
+}
+
+/* Levenberg-Marquardt on the reprojection error from the closed-form pose (20 trials; a
+   step is kept only if it lowers the error, and the damping grows tenfold when it does not):
+   the DLT pose projected onto SO(3) is not the least-squares pose, and with pixel noise the
+   difference is many times the noise. */
+static void spatial_refine_pose(const double *y, double *rot, double *t)
+{
+    double jtj[36], jtr[6], jtj2[36], jtr2[6], damped[36], step[6], e[9], rot2[9], t2[3], minus[6];
+    double cost = spatial_reprojection(y, rot, t, jtj, jtr), damping = 1e-3;
+    int it, i, j;
+    for (it = 0; it < 20 && cost > 0.0; ++it) {
+        double next;
+        for (i = 0; i < 36; ++i) {
+            damped[i] = jtj[i];
+        }
+        for (i = 0; i < 6; ++i) {
+            damped[i * 7] *= 1.0 + damping;
+            minus[i] = -jtr[i];
+        }
+        if (!spatial_solve6(damped, minus, step)) {
+            return;
+        }
+        spatial_exp_so3(step, e);
+        for (i = 0; i < 3; ++i) {
+            for (j = 0; j < 3; ++j) {
+                rot2[i * 3 + j] = e[i * 3] * rot[j] + e[i * 3 + 1] * rot[3 + j] + e[i * 3 + 2] * rot[6 + j];
+            }
+            t2[i] = t[i] + step[3 + i];
+        }
+        next = spatial_reprojection(y, rot2, t2, jtj2, jtr2);
+        if (!(next >= 0.0 && next < cost)) {
+            damping *= 10.0;
+            continue;
+        }
+        damping *= 0.1;
+        for (i = 0; i < 9; ++i) {
+            rot[i] = rot2[i];
+        }
+        for (i = 0; i < 36; ++i) {
+            jtj[i] = jtj2[i];
+        }
+        for (i = 0; i < 6; ++i) {
+            jtr[i] = jtr2[i];
+        }
+        for (i = 0; i < 3; ++i) {
+            t[i] = t2[i];
+        }
+        cost = next;
+    }
+}
+
 /* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 4 points.
    The normalised DLT homography M between body and image points (least squares for N > 4),
    G = A^-1 M, the sign that puts the body in front of the camera, and the rotation nearest to
-   [G_1 G_2 G_1 x G_2] (scaled); SPATIAL_ERR_DEGENERATE_IMAGE when the image fixes no pose. */
+   [G_1 G_2 G_1 x G_2] (scaled), refined by Gauss-Newton on the reprojection error (least
+   squares in the pixels).  SPATIAL_ERR_DEGENERATE_IMAGE when the image fixes no pose:
+   coincident or collinear image points, a pose with a point behind the camera, or a pose whose
+   reprojection misses the image by more than 0.1 of its size (the mean distance of
+   the points from their centroid). */
 int spatial_pose_from_image(const double *y, double *H)
 {
     static const double body[4][3] = {
@@ -1791,16 +1958,10 @@ int spatial_pose_from_image(const double *y, double *H)
         { 1.0155203573246991, 0.9647443394584643, 1.0 },
         { -1.0155203573246991, 0.7616402679935244, 1.0 },
     };
-    static const double body_raw[4][2] = {
-        { -0.06, -0.03888888888888889 },
-        { 0.06, -0.03888888888888889 },
-        { 0.05, 0.051111111111111114 },
-        { -0.05, 0.04111111111111111 },
-    };
     static const double t_body[9] = { 20.310407146493983, 0.0, -0.0, 0.0, 20.310407146493983, -0.07334313691789496, 0.0, 0.0, 1.0 };
     static const double a_inv[9] = { 0.00125, 0.0, -0.4, 0.0, 0.00125, -0.3, 0.0, 0.0, 1.0 };
-    double ata[81], v[81], m[9], g[9], r0[9], rot[9], hn[9], tmp[9];
-    double cu = 0.0, cv = 0.0, dist = 0.0, s, lam, n1, n2, lo, lo2, hi;
+    double ata[81], v[81], m[9], g[9], r0[9], rot[9], hn[9], tmp[9], t[3];
+    double cu = 0.0, cv = 0.0, dist = 0.0, s, lam, n1, n2, lo2, hi, suu = 0.0, suv = 0.0, svv = 0.0, gap;
     int i, j, k, lowest = 0;
     if (!spatial_finite(y, 8)) {
         spatial_fill_nan(H, 16);
@@ -1826,6 +1987,18 @@ int spatial_pose_from_image(const double *y, double *H)
     }
     for (i = 0; i < 4; ++i) {
         const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
+        suu += u * u;
+        suv += u * w;
+        svv += w * w;
+    }
+    /* the smaller eigenvalue of the image points' scatter against the larger: collinear points */
+    gap = sqrt((suu - svv) * (suu - svv) + 4.0 * suv * suv);
+    if (!(0.5 * (suu + svv - gap) > 1e-08 * 0.5 * (suu + svv + gap))) {
+        spatial_fill_nan(H, 16);
+        return SPATIAL_ERR_DEGENERATE_IMAGE;
+    }
+    for (i = 0; i < 4; ++i) {
+        const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
         double a1[9], a2[9];
         for (k = 0; k < 3; ++k) {
             a1[k] = -body[i][k]; a1[3 + k] = 0.0; a1[6 + k] = u * body[i][k];
@@ -1847,14 +2020,12 @@ int spatial_pose_from_image(const double *y, double *H)
             hi = ata[i * 10];
         }
     }
-    lo = ata[lowest * 10];
     lo2 = hi;
     for (i = 0; i < 9; ++i) {
         if (i != lowest && ata[i * 10] < lo2) {
             lo2 = ata[i * 10];
         }
     }
-    (void)lo;
     /* a second (near) null vector: the points do not fix a homography (collinear image) */
     if (!(lo2 > 1e-10 * hi)) {
         spatial_fill_nan(H, 16);
@@ -1898,15 +2069,26 @@ int spatial_pose_from_image(const double *y, double *H)
     r0[8] = r0[0] * r0[4] - r0[3] * r0[1];
     spatial_nearest_rotation(r0, rot);
     for (i = 0; i < 3; ++i) {
+        t[i] = lam * g[i * 3 + 2];
+    }
+    spatial_refine_pose(y, rot, t);
+    for (i = 0; i < 3; ++i) {
         H[i * 4] = rot[i * 3];
         H[i * 4 + 1] = rot[i * 3 + 1];
         H[i * 4 + 2] = rot[i * 3 + 2];
-        H[i * 4 + 3] = lam * g[i * 3 + 2];
+        H[i * 4 + 3] = t[i];
     }
     H[12] = 0.0; H[13] = 0.0; H[14] = 0.0; H[15] = 1.0;
     for (i = 0; i < 4; ++i) {
-        const double depth = H[8] * body_raw[i][0] + H[9] * body_raw[i][1] + H[11];
-        if (!(depth > 0.0)) {
+        double p[3], image[3];
+        for (j = 0; j < 3; ++j) {
+            p[j] = H[j * 4] * spatial_body_raw[i][0] + H[j * 4 + 1] * spatial_body_raw[i][1] + H[j * 4 + 3];
+        }
+        for (j = 0; j < 3; ++j) {
+            image[j] = spatial_a[j * 3] * p[0] + spatial_a[j * 3 + 1] * p[1] + spatial_a[j * 3 + 2] * p[2];
+        }
+        if (!(p[2] > 0.0) || !(fabs(image[0] / image[2] - y[2 * i]) <= 0.1 * dist)
+            || !(fabs(image[1] / image[2] - y[2 * i + 1]) <= 0.1 * dist)) {
             spatial_fill_nan(H, 16);
             return SPATIAL_ERR_DEGENERATE_IMAGE;
         }

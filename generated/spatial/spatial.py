@@ -16,7 +16,7 @@ NQ = 6
 NY = 8
 NZ = 6
 Q_GOAL = np.array([0.05, -0.03, 1.0, 0.2, -0.1, 0.4])
-Z_GOAL = np.array([0.15480287244771676, -0.13312559237273458, 0.0, 0.2, -0.1, 0.4])
+Z_GOAL = np.array([0.15480287244771676, -0.13312559237273455, 0.0, 0.2, -0.1, 0.4])
 
 OK = 0
 ERR_NONFINITE = 1  # an input is NaN or infinite
@@ -719,7 +719,7 @@ def model_nf(z):
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return math.nan
         f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273458)/math.sqrt(one_minus_z1*one_plus_z1)
+        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
@@ -755,7 +755,7 @@ def model_nf_gradient(z):
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return _nan((6,))
         f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273458)/math.sqrt(one_minus_z1*one_plus_z1)
+        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
@@ -767,7 +767,7 @@ def model_nf_gradient(z):
         t4 = one_minus_z0*one_plus_z0
         grad_0 = f0*t2*(1.0 - 0.15480287244771676*z0)/(t4*math.sqrt(t4))
         t5 = one_minus_z1*one_plus_z1
-        grad_1 = f1*t2*(0.13312559237273458*z1 + 1.0)/(t5*math.sqrt(t5))
+        grad_1 = f1*t2*(0.13312559237273455*z1 + 1.0)/(t5*math.sqrt(t5))
         t6 = one_minus_z2*one_plus_z2
         grad_2 = f2*t2/(t6*math.sqrt(t6))
         t7 = one_minus_z3*one_plus_z3
@@ -811,7 +811,7 @@ def nf(q):
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return math.nan
         f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273458)/math.sqrt(one_minus_z1*one_plus_z1)
+        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
@@ -854,7 +854,7 @@ def nf_gradient(q):
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return _nan((6,))
         f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273458)/math.sqrt(one_minus_z1*one_plus_z1)
+        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
@@ -867,7 +867,7 @@ def nf_gradient(q):
         t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*math.sqrt(t4))
         t6 = 0.29999999999999993*q2 - 0.07464889007964853
         t7 = one_minus_z1*one_plus_z1
-        t8 = f1*t3*(0.13312559237273458*z1 + 1.0)/(t7*math.sqrt(t7))
+        t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*math.sqrt(t7))
         t9 = 0.5*t3
         grad_0 = t5/t1
         grad_1 = t8/t6
@@ -946,7 +946,7 @@ def gradient_step(q):
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return _nan((6,))
         f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273458)/math.sqrt(one_minus_z1*one_plus_z1)
+        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
@@ -959,7 +959,7 @@ def gradient_step(q):
         t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*math.sqrt(t4))
         t6 = 0.29999999999999993*q2 - 0.07464889007964853
         t7 = one_minus_z1*one_plus_z1
-        t8 = f1*t3*(0.13312559237273458*z1 + 1.0)/(t7*math.sqrt(t7))
+        t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*math.sqrt(t7))
         t9 = 0.5*t3
         qdot_0 = -t5/t1
         qdot_1 = -t8/t6
@@ -1010,7 +1010,7 @@ def control(q, qdot):
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return _nan((6,))
         f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273458)/math.sqrt(one_minus_z1*one_plus_z1)
+        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
@@ -1023,7 +1023,7 @@ def control(q, qdot):
         t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*math.sqrt(t4))
         t6 = 0.29999999999999993*q2 - 0.07464889007964853
         t7 = one_minus_z1*one_plus_z1
-        t8 = f1*t3*(0.13312559237273458*z1 + 1.0)/(t7*math.sqrt(t7))
+        t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*math.sqrt(t7))
         t9 = 0.5*t3
         u_0 = -qd0 - t5/t1
         u_1 = -qd1 - t8/t6
@@ -1272,7 +1272,7 @@ def _control_from_model(z, q, qdot):
         if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
             return _nan((6,))
         f0 = (zm0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (zm1 + 0.13312559237273458)/math.sqrt(one_minus_z1*one_plus_z1)
+        f1 = (zm1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = zm2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (zm3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (zm4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
@@ -1285,7 +1285,7 @@ def _control_from_model(z, q, qdot):
         t5 = f0*t3*(1.0 - 0.15480287244771676*zm0)/(t4*math.sqrt(t4))
         t6 = 0.29999999999999993*q2 - 0.07464889007964853
         t7 = one_minus_z1*one_plus_z1
-        t8 = f1*t3*(0.13312559237273458*zm1 + 1.0)/(t7*math.sqrt(t7))
+        t8 = f1*t3*(0.13312559237273455*zm1 + 1.0)/(t7*math.sqrt(t7))
         t9 = 0.5*t3
         u_0 = -qd0 - t5/t1
         u_1 = -qd1 - t8/t6
@@ -1331,7 +1331,7 @@ def _position_from_model(z, q):
         if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
             return _nan((6,))
         f0 = (zm0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (zm1 + 0.13312559237273458)/math.sqrt(one_minus_z1*one_plus_z1)
+        f1 = (zm1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = zm2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (zm3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (zm4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
@@ -1345,7 +1345,7 @@ def _position_from_model(z, q):
         t6 = f0*(1.0 - 0.15480287244771676*zm0)/(t5*math.sqrt(t5))
         t7 = 0.29999999999999993*q2 - 0.07464889007964853
         t8 = one_minus_z1*one_plus_z1
-        t9 = f1*(0.13312559237273458*zm1 + 1.0)/(t8*math.sqrt(t8))
+        t9 = f1*(0.13312559237273455*zm1 + 1.0)/(t8*math.sqrt(t8))
         t10 = 0.25*t3
         q_next_0 = q0 - t4*t6/t1
         q_next_1 = q1 - t4*t9/t7
@@ -1368,6 +1368,12 @@ _BODY = np.array([[-0.06, -0.03888888888888889], [0.06, -0.03888888888888889], [
 _BODY_NORMALISED = np.array([[-1.2186244287896388, -0.8631923037259943, 1.0], [1.2186244287896388, -0.8631923037259943, 1.0], [1.0155203573246991, 0.9647443394584643, 1.0], [-1.0155203573246991, 0.7616402679935244, 1.0]])
 _T_BODY = np.array([20.310407146493983, 0.0, -0.0, 0.0, 20.310407146493983, -0.07334313691789496, 0.0, 0.0, 1.0]).reshape(3, 3)
 _A_INV = np.array([0.00125, 0.0, -0.4, 0.0, 0.00125, -0.3, 0.0, 0.0, 1.0]).reshape(3, 3)
+_A = np.array([800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0]).reshape(3, 3)
+#: Degenerate images: the image points' scatter thinner than this (ratio of its eigenvalues), or
+#: the pose's reprojection farther than this fraction of the image's size from the image.
+_COLLINEAR = 1e-08
+_REPROJECTION = 0.1
+_ITERATIONS = 20
 
 
 def pose_from_image(y):
@@ -1375,7 +1381,10 @@ def pose_from_image(y):
 
     The normalised DLT homography M between body and image points (least squares for N > 4),
     G = A^-1 M, the sign that puts the body in front of the camera, and the rotation nearest to
-    [G_1 G_2 G_1 x G_2] (scaled).  NaN when the image fixes no pose (ERR_DEGENERATE_IMAGE in C).
+    [G_1 G_2 G_1 x G_2] (scaled), refined by Gauss-Newton on the reprojection error.  NaN when the image fixes no pose (ERR_DEGENERATE_IMAGE in C):
+    coincident or collinear image points, a pose with a point behind the camera, or a pose whose
+    reprojection misses the image by more than 0.1 of the image's size (the
+    mean distance of its points from their centroid), which no rigid motion of the body explains.
     """
     y = _floats(y, 8, "y")
     if y is None:
@@ -1399,6 +1408,9 @@ def _pose_from_points(P):
         return None
     s = math.sqrt(2.0) / dist
     U = s * (P - c)
+    scatter = np.linalg.eigvalsh(U.T @ U)
+    if not scatter[0] > _COLLINEAR * scatter[1]:
+        return None
     X = _BODY_NORMALISED
     zero = np.zeros_like(X)
     A = np.vstack([np.hstack([-X, zero, U[:, :1] * X]), np.hstack([zero, -X, U[:, 1:] * X])])
@@ -1417,11 +1429,79 @@ def _pose_from_points(P):
     r1, r2 = lam * G[:, 0], lam * G[:, 1]
     Uo, _, Vt = np.linalg.svd(np.column_stack([r1, r2, np.cross(r1, r2)]))
     R = Uo @ np.diag([1.0, 1.0, np.sign(np.linalg.det(Uo @ Vt))]) @ Vt
+    R, T = _refine_pose(P, R, lam * G[:, 2])
     H = np.eye(4)
-    H[:3, :3], H[:3, 3] = R, lam * G[:, 2]
-    if not np.all(R[2, :2] @ _BODY.T + H[2, 3] > 0):
+    H[:3, :3], H[:3, 3] = R, T
+    points = R[:, :2] @ _BODY.T + H[:3, 3:]
+    if not np.all(points[2] > 0):
+        return None
+    image = _A @ points
+    miss = np.max(np.abs(image[:2] / image[2] - P.T))
+    if not miss <= _REPROJECTION * dist:
         return None
     return H
+
+
+def _exp_so3(w):
+    """exp([w]x) by Rodrigues' formula, the series where |w| is small."""
+    t2 = float(w @ w)
+    if t2 < 1e-16:
+        a, b = 1.0 - t2 / 6.0, 0.5 - t2 / 24.0
+    else:
+        t = math.sqrt(t2)
+        a, b = math.sin(t) / t, (1.0 - math.cos(t)) / t2
+    W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    return np.eye(3) + a * W + b * (W @ W)
+
+
+def _reprojection(P, R, T):
+    """Squared reprojection error of the pose (R, T) and the Gauss-Newton system J^T J, J^T r in
+    (w, dT) for R <- exp([w]x) R, T <- T + dT; None when a point is behind the camera."""
+    rb = R[:, :2] @ _BODY.T                     # R b_i, 3 x N
+    p = rb + T[:, None]
+    if not np.all(p[2] > 0):
+        return None
+    image = (_A[:2] @ p) / p[2]                 # 2 x N
+    r = image - P.T
+    cost = float(np.sum(r * r))
+    rows = []
+    for c in range(2):
+        dp = (_A[c][:, None] - np.outer([0.0, 0.0, 1.0], image[c])) / p[2]   # d image_c / d p, 3 x N
+        rows.append(np.vstack([np.cross(rb.T, dp.T).T, dp]))               # -[R b]x: (R b) x dp
+    J = np.stack([rows[0], rows[1]], axis=2).reshape(6, -1)                 # columns: point-major
+    res = np.stack([r[0], r[1]], axis=1).ravel()
+    return cost, J @ J.T, J @ res
+
+
+def _refine_pose(P, R, T):
+    """Levenberg-Marquardt on the reprojection error from the closed-form pose (_ITERATIONS
+    trials; a step is kept only if it lowers the error, and the damping grows tenfold when it
+    does not): the DLT pose projected onto SO(3) is not the least-squares pose, and with pixel
+    noise the difference is many times the noise."""
+    state = _reprojection(P, R, T)
+    if state is None:
+        return R, T
+    cost, jtj, jtr = state
+    damping = 1e-3
+    for _ in range(_ITERATIONS):
+        if not cost > 0.0:
+            break
+        damped = jtj.copy()
+        damped[np.diag_indices(6)] *= 1.0 + damping
+        try:
+            L = np.linalg.cholesky(damped)
+        except np.linalg.LinAlgError:
+            break
+        step = np.linalg.solve(L.T, np.linalg.solve(L, -jtr))
+        R2, T2 = _exp_so3(step[:3]) @ R, T + step[3:]
+        trial = _reprojection(P, R2, T2)
+        if trial is None or not trial[0] < cost:
+            damping *= 10.0
+            continue
+        damping *= 0.1
+        R, T = R2, T2
+        cost, jtj, jtr = trial
+    return R, T
 
 
 def image_to_model(y):

@@ -8,7 +8,7 @@ import sympy as sp
 
 from nfgen.geometry.camera import Pinhole, Pinhole1D
 from nfgen.geometry.features import collinear_points, smallest_enclosing_circle
-from nfgen.geometry.kinematics import chain_transform, h1, h2, se2_facing, se2_pose
+from nfgen.geometry.kinematics import chain_frames, chain_transform, h1, h2, pose_derivatives, se2_facing, se2_pose
 from nfgen.spec.model import Spec
 from nfgen.symbolic import Bindings, constant, constant_matrix, inline, symbols, total_jacobian
 
@@ -39,7 +39,8 @@ class Geometry:
     ``image_box`` lists (index, lower, upper) of the image coordinates bounded by the image
     edges and ``image_angles`` the indices of image coordinates on a circle.  For point
     features on a body (Example 3), ``pose`` are the 16 symbols of H = ^cH_b (row-major),
-    ``pose_bindings`` give them from q, and ``bindings`` give the image from the pose.
+    ``pose_bindings`` give them from q, ``pose_jacobian`` their derivatives in closed form
+    (a chain's geometric Jacobian), and ``bindings`` give the image from the pose.
     """
 
     q: tuple[sp.Symbol, ...]
@@ -54,6 +55,7 @@ class Geometry:
     paper: dict = field(default_factory=dict)
     pose: tuple[sp.Symbol, ...] = ()
     pose_bindings: Bindings = ()
+    pose_jacobian: dict = field(default_factory=dict)
 
     @property
     def nq(self) -> int:
@@ -76,7 +78,7 @@ class Geometry:
     @property
     def camera_jacobian(self) -> sp.Matrix:
         """Dc(q), by the chain rule through the named intermediates."""
-        return total_jacobian(self.y, self.q, self.q_bindings)
+        return total_jacobian(self.y, self.q, self.q_bindings, self.pose_jacobian)
 
 
 def build_geometry(spec: Spec) -> Geometry:
@@ -113,13 +115,14 @@ def _points_on_body(spec: Spec) -> Geometry:
     q = symbols("q", cfg.dimension)
     if cfg.kind == "se3":
         H_q = h1(q[:3]) * h2(*q[3:])
-        limits = ()
+        frames, limits, axes = (), (), ()
     else:
-        H_q = constant_matrix(cam.extrinsics) * chain_transform(cfg.transforms, dict(zip(cfg.joints, q)))
+        frames, H_q, axes = chain_frames(constant_matrix(cam.extrinsics), cfg.transforms, dict(zip(cfg.joints, q)))
         limits = _limit_conditions(q, cfg.limits, cfg.joints)
     H = pose_symbols()
     Hm = sp.Matrix(4, 4, H)
-    pose_bindings = tuple((H[k], H_q[k // 4, k % 4]) for k in range(16))
+    pose_bindings = frames + tuple((H[k], H_q[k // 4, k % 4]) for k in range(16))
+    pose_jacobian = pose_derivatives(Hm, axes, q) if axes else {}
     (cx, cy), _ = smallest_enclosing_circle(spec.features.points)
     body = [(x - cx, y - cy) for x, y in spec.features.points]
     camera = Pinhole(cam.A)
@@ -145,7 +148,7 @@ def _points_on_body(spec: Spec) -> Geometry:
     paper = {"alpha": list(cam.alpha), "A": [list(row) for row in cam.A], "features": [list(b) for b in body],
              "y_min": list(cam.y_min), "y_max": list(cam.y_max)}
     return Geometry(q=q, coordinates=cfg.coordinates, bindings=tuple(bindings), y=y, visible=tuple(visible),
-                    limits=limits, paper=paper, pose=H, pose_bindings=pose_bindings)
+                    limits=limits, paper=paper, pose=H, pose_bindings=pose_bindings, pose_jacobian=pose_jacobian)
 
 
 def _limit_conditions(q, limits, names) -> tuple[Condition, ...]:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import sympy as sp
 
 from nfgen.symbolic import constant
@@ -34,13 +37,23 @@ def value_expr(value, joints: dict) -> sp.Expr:
     return expr
 
 
+def _cos_sin(x: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """cos and sin of an angle; a constant multiple of pi/2 (as a DH table writes 1.5707963267948966)
+    gets exact 0 and +-1, so no 6e-17 terms reach the generated code."""
+    if x.is_number:
+        quarter = round(float(x) / (math.pi / 2))
+        if abs(float(x) - quarter * math.pi / 2) <= 4e-16 * max(1, abs(quarter)):
+            return [sp.Integer(v) for v in ((1, 0), (0, 1), (-1, 0), (0, -1))[quarter % 4]]
+    return sp.cos(x), sp.sin(x)
+
+
 def elementary(kind: str, x: sp.Expr) -> sp.Matrix:
     """The 4x4 homogeneous matrix of rot_x/rot_y/rot_z(x) or trans_x/trans_y/trans_z(x)."""
     if kind.startswith("trans_"):
         H = sp.eye(4)
         H["xyz".index(kind[-1]), 3] = x
         return H
-    c, s = sp.cos(x), sp.sin(x)
+    c, s = _cos_sin(x)
     R = {
         "rot_x": [[1, 0, 0], [0, c, -s], [0, s, c]],
         "rot_y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
@@ -57,6 +70,71 @@ def chain_transform(transforms, joints: dict) -> sp.Matrix:
     for t in transforms:
         H = H * elementary(t.kind, value_expr(t.value, joints))
     return H
+
+
+@dataclass(frozen=True)
+class JointAxis:
+    """A joint of a chain as the camera sees it: the frame just before its elementary transform
+    (rotation ``R`` and origin ``p``, in camera coordinates) and which axis of that frame it
+    turns about (``rot_*``) or slides along (``trans_*``); ``sign`` is the joint's sign in the spec."""
+
+    joint: sp.Symbol
+    sign: float
+    kind: str
+    R: sp.Matrix
+    p: sp.Matrix
+
+    @property
+    def axis(self) -> sp.Matrix:
+        return self.R[:, "xyz".index(self.kind[-1])]
+
+
+def chain_frames(left: sp.Matrix, transforms, joints: dict, prefix: str = "frame"):
+    """``left`` times the chain, with the frame before each joint named (Section 5.3: h(q) for an arm).
+
+    Returns (bindings, H, axes): the non-constant entries of the cumulative frame just before
+    joint k become intermediates ``frame{k}_{ij}``, so a long chain is a sequence of small
+    products; ``axes`` describe each joint for `pose_derivatives`.
+    """
+    H = left
+    bindings, axes = [], []
+    for t in transforms:
+        if t.value.joint is not None:
+            named = sp.Matrix(H)
+            for i in range(3):
+                for j in range(4):
+                    if not H[i, j].is_number:
+                        sym = sp.Symbol(f"{prefix}{len(axes) + 1}_{i}{j}", real=True)
+                        bindings.append((sym, H[i, j]))
+                        named[i, j] = sym
+            H = named
+            axes.append(JointAxis(joints[t.value.joint], t.value.sign, t.kind, H[:3, :3], H[:3, 3]))
+        H = H * elementary(t.kind, value_expr(t.value, joints))
+    return tuple(bindings), H, tuple(axes)
+
+
+def pose_derivatives(H: sp.Matrix, axes, q) -> dict[sp.Symbol, sp.Matrix]:
+    """dH/dq of a chain pose H (4x4 of symbols), by the geometric Jacobian.
+
+    For H = H_prev E(q_k) H_rest with E a rotation about the axis w = R_prev e of the frame at
+    p = T_prev: dR/dq_k = [w]x R and dT/dq_k = w x (T - p); for a translation along w,
+    dR/dq_k = 0 and dT/dq_k = w.  Each column costs a few cross products, where differentiating
+    the expanded product would cost one product rule per link and entry.
+    """
+    R, T = H[:3, :3], H[:3, 3]
+    rows = {H[i, j]: sp.zeros(1, len(q)) for i in range(3) for j in range(4) if isinstance(H[i, j], sp.Symbol)}
+    for ax in axes:
+        k = list(q).index(ax.joint)
+        w = ax.axis
+        if ax.kind.startswith("rot_"):
+            columns = [w.cross(R[:, j]) for j in range(3)] + [w.cross(T - ax.p)]
+        else:
+            columns = [sp.zeros(3, 1)] * 3 + [w]
+        for j in range(4):
+            for i in range(3):
+                if H[i, j] in rows:
+                    rows[H[i, j]][k] += constant(ax.sign) * columns[j][i]
+    return rows
 
 
 def h1(T) -> sp.Matrix:

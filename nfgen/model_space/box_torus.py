@@ -58,10 +58,11 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     )
 
 
-def box_torus_nf(zb, zeta, z_goal, K_rows, kappa):
+def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None):
     """The NF (36)-(37) on [-1, 1]^n x T^m and its gradient (38), through named intermediates.
 
-    Returns (bindings, interior conditions, phi~, Dphi~^T).  1 - z_i^2 is (1 - z_i)(1 + z_i) and
+    Returns (bindings, interior conditions, phi~, Dphi~^T); ``names`` of the z_i, if given, word
+    the interior conditions (which a refused goal reports).  1 - z_i^2 is (1 - z_i)(1 + z_i) and
     1 - cos x is 2 sin^2(x/2), so both keep their relative accuracy at the faces and the goal.
     """
     n = len(zb)
@@ -84,6 +85,7 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa):
     d_phi_bar = [kf[i] * df[i] for i in range(n)] + \
         [sp.Float(kap) * sp.sin(zj - sp.Float(z_goal[n + j])) for j, (zj, kap) in enumerate(zip(zeta, kappa))]
     gradient = sp.Matrix(d_phi_bar) / (1 + phi_bar) ** 2
-    interior = tuple(Condition(b, f"z_{i} < 1") for i, b in enumerate(below)) + \
-        tuple(Condition(a, f"z_{i} > -1") for i, a in enumerate(above))
+    names = names or [f"z_{i}" for i in range(n)]
+    interior = tuple(Condition(b, f"{names[i]} < 1") for i, b in enumerate(below)) + \
+        tuple(Condition(a, f"{names[i]} > -1") for i, a in enumerate(above))
     return bindings, interior, nf, gradient

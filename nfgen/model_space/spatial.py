@@ -21,7 +21,7 @@ from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, SpatialMaps
 from nfgen.model_space.box_torus import box_torus_nf
 from nfgen.spec.model import Spec
-from nfgen.symbolic import inline, symbols
+from nfgen.symbolic import evaluate, symbols
 
 
 @dataclass(frozen=True)
@@ -128,10 +128,12 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     else:
         from_q = (geometry.pose_bindings, from_pose)
         q_front = geometry.limits + tuple(Condition(c.expr, c.what, -1) for c in front)
-    goal_z = [inline(zi, tuple(b for layer in from_q for b in layer)).xreplace(dict(zip(q, map(sp.Float, spec.goal_q))))
-              for zi in z]
+    goal_z = evaluate(z, tuple(b for layer in from_q for b in layer), dict(zip(q, spec.goal_q)))
     z_goal = tuple(float(v) for v in goal_z)
-    bindings, interior, nf, gradient = box_torus_nf(z[:5], z[5:], z_goal, ms.K, ms.kappa)
+    bindings, interior, nf, gradient = box_torus_nf(z[:5], z[5:], z_goal, ms.K, ms.kappa, names=(
+        "x_1 (across the workspace W_(delta,rho))", "x_2 (up the workspace W_(delta,rho))",
+        "x_3 (the depth, between delta_min and delta_max)", "x_4 = phi / theta_max (facing, (32))",
+        "x_5 = psi / theta_max (facing, (32))"))
     maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
                        body=tuple(tuple(b) for b in geometry.paper["features"]), A=cam.A, step=spec.controller.step)
     paper = {

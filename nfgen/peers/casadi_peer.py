@@ -54,13 +54,22 @@ def to_casadi(expr: sp.Expr, env: dict):
     return walk(expr)
 
 
-def casadi_function(name: str, inputs: list[tuple[str, tuple[sp.Symbol, ...]]], outputs: list[sp.Expr]) -> ca.Function:
-    """A CasADi Function of vector inputs returning one column of ``outputs``."""
+def casadi_function(name: str, inputs: list[tuple[str, tuple[sp.Symbol, ...]]], outputs: list[sp.Expr],
+                    bindings=()) -> ca.Function:
+    """A CasADi Function of vector inputs returning one column of ``outputs``.
+
+    ``bindings`` (symbol, definition) are named intermediates the outputs use: each is
+    translated once, in order, so a six-joint chain becomes a CasADi graph of the same shape
+    instead of one expanded expression (CasADi's AD differentiates through them; SymPy's
+    derivatives of them are never used).
+    """
     env, args = {}, []
     for arg_name, syms in inputs:
         x = ca.SX.sym(arg_name, len(syms))
         args.append(x)
         env.update({s: x[i] for i, s in enumerate(syms)})
+    for b, definition in bindings:
+        env[b] = to_casadi(definition, env)
     out = ca.vertcat(*[to_casadi(e, env) for e in outputs])
     return ca.Function(name, args, [out])
 

@@ -438,7 +438,7 @@ def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, 
             r.fail(w["delta_max"].mark, "model_space.workspace.delta_max",
                    f"expected delta_max > delta_min = {lo:g}, got {hi:g}", "the far plane must lie beyond the near one")
         th = r.number(w["theta_max"], "model_space.workspace.theta_max", gt=0.0, lt=math.pi / 2,
-                      what="the facing bound theta_max in radians, 0 < theta_max < pi/2 (32)",
+                      what="the facing bound theta_max of (32), in radians, below pi/2:",
                       fix="choose theta_max below pi/2 = 1.5708, e.g. 1.0")
         K = _gain(r, m["K"], "model_space.K", 5)
         kappa = r.numbers(m["kappa"], "model_space.kappa", length=1, gt=0.0)

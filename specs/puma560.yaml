@@ -1,0 +1,54 @@
+# Example 3 of Cowan, Weingarten and Koditschek carried by an arm, as in the RTX experiments of
+# Section 5.3: a plate with eight coplanar feature points on the flange of a PUMA 560, seen by a
+# fixed perspective camera.  q is the six joint angles; the NF is phi~(f(h(q))) with h(q) the
+# pose of the plate in the camera frame, and D_q(f o h) = Df Dh (Section 5.3).
+#
+# Kinematics: the standard Denavit-Hartenberg table of the PUMA 560 (Corke, "A robotics toolbox
+# for MATLAB", and Corke & Armstrong-Helouvry 1994): (d, a, alpha) per joint, lengths in metres.
+# The plate sits 0.1 m out along the flange's z-axis, flipped (rot_x pi) so that its feature
+# face looks away from the arm.
+#
+# Goal: Corke's nominal pose q_n with the elbow written as -pi (inside the toolbox's joint
+# limits): the plate upright 0.70 m in front of the base, its face towards +x, where the arm is
+# far from its shoulder, elbow and wrist singularities (singular values of the geometric
+# Jacobian 1.88 ... 0.23).  The camera stands 1 m in front of the plate, looking back at it.
+name: puma560
+description: PUMA 560 carrying a plate of eight coplanar points, fixed perspective camera (Sections 4.3, 5.3)
+configuration:
+  kind: chain
+  joints: [q1, q2, q3, q4, q5, q6]
+  transforms:
+    - dh: {theta: q1, d: 0.0, a: 0.0, alpha: 1.5707963267948966}
+    - dh: {theta: q2, d: 0.0, a: 0.4318, alpha: 0.0}
+    - dh: {theta: q3, d: 0.15005, a: 0.0203, alpha: -1.5707963267948966}
+    - dh: {theta: q4, d: 0.4318, a: 0.0, alpha: 1.5707963267948966}
+    - dh: {theta: q5, d: 0.0, a: 0.0, alpha: -1.5707963267948966}
+    - dh: {theta: q6, d: 0.0, a: 0.0, alpha: 0.0}
+    - trans_z: 0.1                 # the tool: the plate 0.1 m beyond the flange ...
+    - rot_x: 3.141592653589793     # ... its feature face looking away from the arm
+  limits:     # one branch of the inverse kinematics (elbow up, wrist not flipped); q6 is free
+    q1: [-1.0, 1.0]
+    q2: [-0.2, 1.8]
+    q3: [-4.0, -2.3]
+    q4: [-1.5, 1.5]
+    q5: [0.2, 1.6]
+camera:
+  kind: pinhole
+  intrinsics: {fx: 1000.0, fy: 1000.0, cx: 320.0, cy: 240.0, skew: 0.0}
+  fov: {y_min: [0.0, 0.0], y_max: [640.0, 480.0]}
+  extrinsics:
+    look_at: {eye: [1.7, -0.12, 0.02], target: [0.0, -0.15, -0.01], up: [0.0, 0.0, 1.0]}
+features:
+  kind: coplanar_points      # on the face z = 0 of the plate [m]
+  points: [[0.06, 0.0], [0.045, 0.04], [0.0, 0.055], [-0.04, 0.035],
+           [-0.065, 0.0], [-0.035, -0.045], [0.0, -0.05], [0.04, -0.04]]
+model_space:
+  kind: box_torus
+  workspace: {delta_min: 0.6, delta_max: 1.4, theta_max: 1.0}   # (29), (32)
+  K: [1.0, 1.0, 1.0, 0.5, 0.5]
+  kappa: [0.5]
+goal:
+  q: [0.0, 0.7853981633974483, -3.141592653589793, 0.0, 0.7853981633974483, 0.0]
+controller:
+  Kd: 1.0
+  step: 0.5                  # alpha of the position command q_{k+1} = q_k + alpha u_k (Section 5.3)
