@@ -51,4 +51,5 @@ goal:
   q: [0.0, 0.7853981633974483, -3.141592653589793, 0.0, 0.7853981633974483, 0.0]
 controller:
   Kd: 1.0
-  step: 0.5                  # alpha of the position command q_{k+1} = q_k + alpha u_k (Section 5.3)
+  # no `step`: alpha = 1 / lambda_max of the Hessian of phi at q*, half the largest step with
+  # which q_{k+1} = q_k + alpha u_k settles there (Section 5.3; the manifest records both)

@@ -169,3 +169,61 @@ def test_refusal_of_example_2_specs(tmp_path, capsys, what, old, new, needle, pa
     text = BUEHLER.replace(old, new, 1)
     err = refuse(tmp_path, capsys, text)
     assert_at(err, text, needle, path, *words)
+
+
+SPATIAL = (ROOT / "specs" / "spatial.yaml").read_text()
+PUMA = (ROOT / "specs" / "puma560.yaml").read_text()
+POINTS = "points: [[-0.06, -0.04], [0.06, -0.04], [0.05, 0.05], [-0.05, 0.04]]"
+SPATIAL_CASES = [
+    ("fewer than 4 points", POINTS, "points: [[-0.06, -0.04], [0.06, -0.04], [0.05, 0.05]]", "points:",
+     "features.points", ["expected 4 to 32 points", "got 3"]),
+    ("collinear triple named", POINTS, "points: [[-0.06, -0.04], [0.06, -0.04], [0.05, 0.05], [0.0, -0.04]]",
+     "points:", "features.points", ["points 0, 1 and 3 are collinear", "move point 3 off the line"]),
+    ("coincident points", POINTS, "points: [[-0.06, -0.04], [0.06, -0.04], [0.05, 0.05], [0.05, 0.05]]",
+     "points:", "features.points[3]", ["points 2 and 3 coincide"]),
+    ("depths inverted", "delta_max: 1.5", "delta_max: 0.5", "delta_max", "model_space.workspace.delta_max",
+     ["delta_max > delta_min = 0.5"]),
+    ("theta_max at pi/2", "theta_max: 1.0", "theta_max: 1.5707963267948966", "theta_max",
+     "model_space.workspace.theta_max", ["below pi/2", "< 1.5708"]),
+    ("empty W_(delta,rho)", "delta_min: 0.5", "delta_min: 0.01", "delta_min", "model_space.workspace.delta_min",
+     ["W_(delta,rho) is empty", "rho = 0.0715", "beyond depth"]),
+    ("misspelt workspace key", "theta_max: 1.0", "theta_mx: 1.0", "theta_mx", "model_space.workspace.theta_mx",
+     ["did you mean `theta_max`"]),
+    ("collars instead of a workspace", "workspace: {delta_min: 0.5, delta_max: 1.5, theta_max: 1.0}",
+     "collars: [1.0, 1.0]", "collars:", "model_space.collars", ["unknown key"]),
+    ("goal beyond the far plane", "q: [0.05, -0.03, 1.0,", "q: [0.05, -0.03, 2.0,", "q: [", "goal.q",
+     ["not inside the safe set D", "x_3 (the depth, between delta_min and delta_max) < 1"]),
+    ("goal tilted past theta_max", "q: [0.05, -0.03, 1.0, 0.2,", "q: [0.05, -0.03, 1.0, 1.2,", "q: [", "goal.q",
+     ["not inside the safe set D", "x_4 = phi / theta_max"]),
+    ("non-positive step", "step: 0.05 ", "step: -0.05 ", "step:", "controller.step", ["step size alpha > 0"]),
+    ("step that cannot settle", "step: 0.05 ", "step: 0.5 ", "step:", "controller.step",
+     ["cannot settle at the goal", "2 / lambda_max = 0.09957"]),
+    ("K of the wrong size", "K: [1.0, 1.0, 1.0, 0.5, 0.5]", "K: [1.0, 1.0, 1.0]", "K:", "model_space.K", ["5"]),
+    ("two torus gains", "kappa: [0.5]", "kappa: [0.5, 0.5]", "kappa:", "model_space.kappa", ["expected 1 numbers"]),
+]
+
+
+@pytest.mark.parametrize("what,old,new,needle,path,words", SPATIAL_CASES, ids=[c[0] for c in SPATIAL_CASES])
+def test_refusal_of_example_3_specs(tmp_path, capsys, what, old, new, needle, path, words):
+    assert old in SPATIAL
+    text = SPATIAL.replace(old, new, 1)
+    err = refuse(tmp_path, capsys, text)
+    assert_at(err, text, needle, path, *words)
+
+
+PUMA_CASES = [
+    ("goal outside the joint limits", "q5: [0.2, 1.6]", "q5: [0.9, 1.6]", "q: [", "goal.q",
+     ["not inside the safe set D", "joint q5 above its lower limit 0.9"]),
+    ("goal that puts the plate out of the workspace", "eye: [1.7, -0.12, 0.02]", "eye: [3.7, -0.12, 0.02]", "q: [",
+     "goal.q", ["not inside the safe set D", "x_3 (the depth"]),
+    ("a DH row with a missing key", "dh: {theta: q6, d: 0.0, a: 0.0, alpha: 0.0}", "dh: {theta: q6, d: 0.0, a: 0.0}",
+     "dh: {theta: q6", "configuration.transforms[5].dh.alpha", ["missing required key"]),
+]
+
+
+@pytest.mark.parametrize("what,old,new,needle,path,words", PUMA_CASES, ids=[c[0] for c in PUMA_CASES])
+def test_refusal_of_the_puma_spec(tmp_path, capsys, what, old, new, needle, path, words):
+    assert old in PUMA
+    text = PUMA.replace(old, new, 1)
+    err = refuse(tmp_path, capsys, text)
+    assert_at(err, text, needle, path, *words)

@@ -146,8 +146,7 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     arg_H = Arg("H", (4, 4), geometry.pose)
 
     z = sp.Matrix(model.z)
-    from_q = tuple(b for layer in sm.from_q for b in layer)
-    D_fh = total_jacobian(z, q, from_q, geometry.pose_jacobian)   # D_q(f o h) = Df Dh
+    D_fh = sm.jacobian                                        # D_q(f o h) = Df Dh
     grad_model = model.nf_gradient
     grad_q = D_fh.T * grad_model                              # D_q phi^T
     step, control = _controllers(spec, grad_q, qd)

@@ -19,7 +19,8 @@ class SpatialMaps:
     are intermediates in the pose symbols that end in the model coordinates z = f(H) (33);
     ``to_pose`` is f^-1(z) as a 4x4 matrix; ``from_q`` are the layers of intermediates from q
     to z = f(h(q)) (Section 5.3: D_q(f o h) = Df Dh); ``q_front`` are conditions on q before
-    them.  ``body`` are the feature points centred at p_c and ``A`` the intrinsics, for c^-1.
+    them.  ``body`` are the feature points centred at p_c and ``A`` the intrinsics, for c^-1;
+    ``step`` is alpha of the position command and ``jacobian`` D_q(f o h) through ``from_q``.
     """
 
     front: tuple[Condition, ...]
@@ -30,6 +31,7 @@ class SpatialMaps:
     body: tuple[tuple[float, float], ...]
     A: tuple[tuple[float, ...], ...]
     step: float
+    jacobian: sp.Matrix = None
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import sympy as sp
 
 from nfgen.geometry import Condition, Geometry
@@ -21,7 +22,7 @@ from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, SpatialMaps
 from nfgen.model_space.box_torus import box_torus_nf
 from nfgen.spec.model import Spec
-from nfgen.symbolic import evaluate, symbols
+from nfgen.symbolic import evaluate, symbols, total_jacobian
 
 
 @dataclass(frozen=True)
@@ -82,6 +83,38 @@ def f1(w: Workspace, T):
     return x1, x2, x3
 
 
+def goal_curvature(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> list[float]:
+    """Eigenvalues of the Hessian of phi = phi~ o f o h at q*, ascending.
+
+    Dphi~(z*) = 0, so Hess phi(q*) = D(f o h)^T Hess phi~(z*) D(f o h); with phi~ = phi_bar /
+    (1 + phi_bar) and phi_bar(z*) = 0, Hess phi~(z*) = Hess phi_bar(z*) = diag(f'_i) K diag(f'_i)
+    (+) diag(kappa), where f'_i(z*_i) = 1 / sqrt(1 - z*_i^2) (Appendix A).
+    """
+    J = np.array([float(v) for v in evaluate(list(jacobian), bindings, at_goal)]).reshape(jacobian.shape)
+    n = len(K)
+    fp = np.diag([1.0 / math.sqrt(1.0 - z_goal[i] ** 2) for i in range(n)])
+    Hz = np.zeros((len(z_goal), len(z_goal)))
+    Hz[:n, :n] = fp @ np.array(K) @ fp
+    Hz[n:, n:] = np.diag(kappa)
+    return [float(v) for v in np.linalg.eigvalsh(J.T @ Hz @ J)]
+
+
+def position_step_size(spec: Spec, curvature) -> float:
+    """alpha of Section 5.3: q_{k+1} = q_k + alpha u_k is, near q*, q_{k+1} - q* = (I - alpha Hess)
+    (q_k - q*), which converges only for alpha < 2 / lambda_max; by default alpha = 1 / lambda_max."""
+    limit = 2.0 / curvature[-1]
+    if spec.controller.step is None:
+        return 1.0 / curvature[-1]
+    if not spec.controller.step < limit:
+        spec.refuse("controller.step",
+                    f"the position command q_(k+1) = q_k + alpha u_k cannot settle at the goal with alpha = "
+                    f"{spec.controller.step:g}: near q* it multiplies the error by 1 - alpha lambda, and the Hessian of "
+                    f"phi at q* has lambda_max = {curvature[-1]:.4g}, so alpha must be below 2 / lambda_max = {limit:.4g}",
+                    f"choose step < {limit:.4g}, e.g. 1 / lambda_max = {1.0 / curvature[-1]:.4g}, or leave `step` out "
+                    f"for that default")
+    return spec.controller.step
+
+
 def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     ms, cam = spec.model_space, spec.camera
     ws = ms.workspace
@@ -129,13 +162,23 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         from_q = (geometry.pose_bindings, from_pose)
         q_front = geometry.limits + tuple(Condition(c.expr, c.what, -1) for c in front)
     goal_z = evaluate(z, tuple(b for layer in from_q for b in layer), dict(zip(q, spec.goal_q)))
-    z_goal = tuple(float(v) for v in goal_z)
+    z_goal = tuple(float(v) if v.is_real and v.is_finite else math.nan for v in goal_z)
+    # a goal outside D (refused by the goal check that follows) has no curvature to speak of
+    goal_inside = all(abs(v) < 1 for v in z_goal[:5]) and math.isfinite(z_goal[5])
     bindings, interior, nf, gradient = box_torus_nf(z[:5], z[5:], z_goal, ms.K, ms.kappa, names=(
         "x_1 (across the workspace W_(delta,rho))", "x_2 (up the workspace W_(delta,rho))",
         "x_3 (the depth, between delta_min and delta_max)", "x_4 = phi / theta_max (facing, (32))",
         "x_5 = psi / theta_max (facing, (32))"))
+    flat = tuple(b for layer in from_q for b in layer)
+    jacobian = total_jacobian(sp.Matrix(z), q, flat, geometry.pose_jacobian)   # D_q(f o h) = Df Dh
+    if goal_inside:
+        curvature = goal_curvature(jacobian, flat, dict(zip(q, spec.goal_q)), z_goal, ms.K, ms.kappa)
+        step = position_step_size(spec, curvature)
+    else:
+        curvature, step = [math.nan] * len(q), math.nan
     maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
-                       body=tuple(tuple(b) for b in geometry.paper["features"]), A=cam.A, step=spec.controller.step)
+                       body=tuple(tuple(b) for b in geometry.paper["features"]), A=cam.A, step=step,
+                       jacobian=jacobian)
     paper = {
         **geometry.paper,
         "rho": rho, "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": th,
@@ -147,7 +190,9 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         "zeta_goal": list(z_goal[5:]),
         "q_goal": list(spec.goal_q),
         "Kd": [list(row) for row in spec.controller.Kd],
-        "step": spec.controller.step,
+        "step": step,
+        "step_limit": 2.0 / curvature[-1],
+        "goal_hessian_eigenvalues": list(curvature),
     }
     return ModelSpace(kind="box_torus", y=geometry.y, z=z, image_bindings=(), image_space=(), model_bindings=bindings,
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),

@@ -67,7 +67,7 @@ COMPOSITES = {
     "control_from_image": ((("y", "ny"), ("q", "nq"), ("qdot", "nq")), ("u", "nq"),
                            "-D_q(f o h)(q)^T Dphi~(g(y))^T - K_d qdot.", "control_from_model"),
     "position_step": ((("y", "ny"), ("q", "nq")), ("q_next", "nq"),
-                      "q + alpha u, the position command of Section 5.3.", "position_from_model"),
+                      "q + alpha u, the position command of Section 5.3, the step halved until q_next is in D.", "position_from_model"),
 }
 
 
@@ -97,7 +97,9 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
         "a_py": repr(np.array(sm.A, dtype=float).ravel().tolist()),
         "collinear": "1e-08",
         "reprojection": "0.1",
-        "iterations": 20,
+        "iterations": 50,
+        "polish": 3,
+        "halvings": 30,
         "body_py": repr(body.tolist()),
         "body_normalised_py": repr(np.column_stack([normalised, np.ones(len(body))]).tolist()),
         "t_body_py": repr(t_body.ravel().tolist()),

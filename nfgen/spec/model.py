@@ -173,11 +173,12 @@ class OrderedInterval:
 @dataclass(frozen=True)
 class Controller:
     """Gains of (12) and (13): damping K_d, the metric M of the gradient step, and the step size
-    alpha of the position command q_{k+1} = q_k + alpha u_k (Section 5.3)."""
+    alpha of the position command q_{k+1} = q_k + alpha u_k (Section 5.3); None lets nfgen choose
+    it from the curvature of phi at the goal."""
 
     Kd: Matrix
     metric: Matrix
-    step: float = 1.0
+    step: float | None = None
 
 
 @dataclass(frozen=True)

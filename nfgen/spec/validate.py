@@ -403,6 +403,11 @@ def _coplanar(r: Reader, node: Located) -> CoplanarPoints:
     scale = max(float(np.ptp(P, axis=0).max()), 1e-300)
     for i in range(len(P)):
         for j in range(i + 1, len(P)):
+            if np.linalg.norm(P[j] - P[i]) <= 1e-9 * scale:
+                r.fail(m["points"].value[j].mark, f"features.points[{j}]",
+                       f"points {i} and {j} coincide: each feature must be a distinct point", f"move point {j}")
+    for i in range(len(P)):
+        for j in range(i + 1, len(P)):
             for k in range(j + 1, len(P)):
                 u, w = P[j] - P[i], P[k] - P[i]
                 if abs(u[0] * w[1] - u[1] * w[0]) <= 1e-9 * scale * scale:
@@ -470,11 +475,11 @@ def _controller(r: Reader, node: Located, nq: int | None) -> Controller:
     m = r.mapping(node, "controller", ["Kd"], ["metric", "step"])
     kd = _gain(r, m["Kd"], "controller.Kd", nq)
     metric = _gain(r, m["metric"], "controller.metric", nq) if "metric" in m else None
-    step = r.number(m["step"], "controller.step", gt=0.0, what="a step size alpha") if "step" in m else 1.0
+    step = r.number(m["step"], "controller.step", gt=0.0, what="a step size alpha") if "step" in m else None
     if kd is None or nq is None:
         raise Invalid("controller")
     eye = tuple(tuple(1.0 if i == j else 0.0 for j in range(nq)) for i in range(nq))
-    return Controller(Kd=kd, metric=metric or eye, step=float(step))
+    return Controller(Kd=kd, metric=metric or eye, step=None if step is None else float(step))
 
 
 def _gain(r: Reader, node: Located, path: str, n: int | None):
