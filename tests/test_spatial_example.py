@@ -4,6 +4,7 @@ map c^-1 (Section 4.3.2), and the NF through D_q(f o h) = Df Dh, in Python and i
 `spatial` has N = 4 points on a free body, `puma560` N = 8 points on a plate carried by the arm.
 """
 
+import functools
 import itertools
 
 import numpy as np
@@ -269,12 +270,16 @@ def camera_from_world(look_at):
     return H
 
 
+@functools.lru_cache(maxsize=None)
+def spec_text(name):
+    return (ROOT / "specs" / f"{name}.yaml").read_text()
+
+
 def puma_pose(q):
     """^cH_b of the plate: Corke's standard DH table of the PUMA 560, the tool, the camera."""
-    spec = yaml.safe_load((ROOT / "specs" / "puma560.yaml").read_text())
     table = [(0.0, 0.0, np.pi / 2), (0.0, 0.4318, 0.0), (0.15005, 0.0203, -np.pi / 2), (0.4318, 0.0, np.pi / 2),
              (0.0, 0.0, -np.pi / 2), (0.0, 0.0, 0.0)]
-    H = camera_from_world(spec["camera"]["extrinsics"]["look_at"])
+    H = _spec_camera_from_world()
     for theta, (d, a, alpha) in zip(q, table):
         link = np.eye(4)
         link[:3, :3] = rot("z", theta) @ rot("x", alpha)
@@ -392,9 +397,10 @@ def test_position_commands_converge_to_the_goal(example, rng):
                 y = py.camera_map(q) + rng.normal(size=py.NY) * noise
                 rc, q_next = c.call("position_step", y, q)
                 assert rc == 0
-                # the poses agree to ~1e-12; alpha times the NF's curvature (up to ~2000 near the
-                # faces of Z) amplifies that in the command
-                np.testing.assert_allclose(q_next, py.position_step(y, q), rtol=0, atol=1e-9)
+                # the noisy poses agree to ~1e-10 (their conditioning); alpha times the NF's
+                # curvature (up to ~2000 near the faces of Z), through Dphi~ and, for the arm, Df
+                # at the measured pose, amplifies that in the command
+                np.testing.assert_allclose(q_next, py.position_step(y, q), rtol=0, atol=1e-8)
                 q = q_next
                 assert py.in_domain(q)
                 if noise == 0.0:
@@ -490,3 +496,80 @@ def test_manifest_paper_block(example):
     default = 1.0 / paper["goal_hessian_eigenvalues"][-1]
     assert paper["step"] == spec["controller"].get("step", default)
     assert np.array(paper["Kd"]).shape == (py.NQ, py.NQ)
+
+
+# -- Section 5.3: the arm's controller needs no extrinsics ------------------------------------
+
+
+@functools.lru_cache(maxsize=None)
+def _camera_move(shift):
+    look_at = yaml.safe_load(spec_text("puma560"))["camera"]["extrinsics"]["look_at"]
+    moved = dict(look_at)
+    moved["eye"] = list(np.array(look_at["eye"]) + shift)
+    moved["target"] = list(np.array(look_at["target"]) + 0.5 * np.array(shift))
+    return camera_from_world(moved) @ np.linalg.inv(camera_from_world(look_at))
+
+
+@functools.lru_cache(maxsize=None)
+def _spec_camera_from_world():
+    return camera_from_world(yaml.safe_load(spec_text("puma560"))["camera"]["extrinsics"]["look_at"])
+
+
+def moved_camera_pose(q, shift):
+    """^cH_b of the PUMA plate for a camera moved by `shift` (eye; half of it for the target)."""
+    return _camera_move(tuple(shift)) @ puma_pose(q)
+
+
+@pytest.fixture(scope="module")
+def puma(build_dir):
+    directory = ROOT / "generated" / "puma560"
+    manifest = manifest_of(directory)
+    return (load_python(directory / "puma560.py", "puma560_moved"),
+            CModule(compile_shared(directory / "puma560.c", build_dir), manifest))
+
+
+def test_control_from_image_uses_the_measured_pose_not_the_extrinsics(puma, rng):
+    """With the camera moved (the generated extrinsics now wrong), control_from_image is still
+    -D_q(phi~ o f)(H(q))^T - K_d qdot for the pose H seen by the moved camera: Df at the measured
+    pose times the body Jacobian, checked against central differences of phi~(f(H(q)))."""
+    py, c = puma
+    shift = np.array([0.0, 0.08, -0.05])
+    checked = 0
+    for q in sample_domain(py, 60, rng, SCALE["puma560"]):
+        H = moved_camera_pose(q, shift)
+        z = py.pose_to_model(H)
+        if not np.all(np.isfinite(z)):
+            continue
+        y = py.pose_to_image(H)
+        qd = rng.normal(size=py.NQ)
+        grad = _fd(lambda x: np.array([py.model_nf(py.pose_to_model(moved_camera_pose(x, shift)))]), q).ravel()
+        expected = -grad - qd     # K_d = 1
+        u = py.control_from_image(y, q, qd)
+        np.testing.assert_allclose(u, expected, rtol=1e-5, atol=1e-7 * np.abs(expected).max())
+        rc, uc = c.call("control_from_image", y, q, qd)
+        assert rc == 0
+        np.testing.assert_allclose(uc, u, rtol=1e-9, atol=1e-12)
+        # the q-based control, which uses the spec's extrinsics, is a different (wrong) field here
+        assert np.abs(py.control(q, qd) - u).max() > 1e-3
+        checked += 1
+    assert checked > 30
+
+
+def test_position_commands_converge_with_a_moved_camera(puma, rng):
+    """"One may move the camera without recalibrating" (Section 5.3): the position command from
+    images of a moved camera brings the plate to the goal pose relative to that camera."""
+    py, c = puma
+    shift = np.array([0.0, 0.08, -0.05])
+    model_goal = py.model_nf
+    for q in sample_domain(py, 6, rng, SCALE["puma560"]):
+        z = py.pose_to_model(moved_camera_pose(q, shift))
+        if not np.all(np.isfinite(z)):
+            continue
+        start = model_goal(z)
+        for _ in range(300):
+            y = py.pose_to_image(moved_camera_pose(q, shift)) + rng.normal(size=py.NY) * 0.3
+            rc, q = c.call("position_step", y, q)
+            assert rc == 0
+            assert np.all(np.isfinite(py.pose_to_model(moved_camera_pose(q, shift))))   # never left D
+        end = model_goal(py.pose_to_model(moved_camera_pose(q, shift)))
+        assert end < 0.01 * start, (start, end)

@@ -41,6 +41,13 @@ def assert_at(err, text, needle, path, *words):
         assert w in err, err
 
 
+def refuse_edit(tmp_path, capsys, original, old, new, needle, path, words):
+    """Edit one committed spec (old -> new) and check the refusal is reported at `needle`."""
+    assert old in original
+    text = original.replace(old, new, 1)
+    assert_at(refuse(tmp_path, capsys, text), text, needle, path, *words)
+
+
 CASES = [
     # (what, old, new, needle of the reported line, key path, words that must appear)
     ("unknown key", "  k: 5", "  k: 5\n  kk: 3", "kk: 3", "model_space.kk", ["unknown key"]),
@@ -77,10 +84,7 @@ CASES = [
 
 @pytest.mark.parametrize("what,old,new,needle,path,words", CASES, ids=[c[0] for c in CASES])
 def test_refusal(tmp_path, capsys, what, old, new, needle, path, words):
-    assert old in PLANAR
-    text = PLANAR.replace(old, new, 1)
-    err = refuse(tmp_path, capsys, text)
-    assert_at(err, text, needle, path, *words)
+    refuse_edit(tmp_path, capsys, PLANAR, old, new, needle, path, words)
 
 
 def test_yaml_syntax_error(tmp_path, capsys):
@@ -165,10 +169,7 @@ BUEHLER_CASES = [
 
 @pytest.mark.parametrize("what,old,new,needle,path,words", BUEHLER_CASES, ids=[c[0] for c in BUEHLER_CASES])
 def test_refusal_of_example_2_specs(tmp_path, capsys, what, old, new, needle, path, words):
-    assert old in BUEHLER
-    text = BUEHLER.replace(old, new, 1)
-    err = refuse(tmp_path, capsys, text)
-    assert_at(err, text, needle, path, *words)
+    refuse_edit(tmp_path, capsys, BUEHLER, old, new, needle, path, words)
 
 
 SPATIAL = (ROOT / "specs" / "spatial.yaml").read_text()
@@ -205,10 +206,7 @@ SPATIAL_CASES = [
 
 @pytest.mark.parametrize("what,old,new,needle,path,words", SPATIAL_CASES, ids=[c[0] for c in SPATIAL_CASES])
 def test_refusal_of_example_3_specs(tmp_path, capsys, what, old, new, needle, path, words):
-    assert old in SPATIAL
-    text = SPATIAL.replace(old, new, 1)
-    err = refuse(tmp_path, capsys, text)
-    assert_at(err, text, needle, path, *words)
+    refuse_edit(tmp_path, capsys, SPATIAL, old, new, needle, path, words)
 
 
 PUMA_CASES = [
@@ -223,7 +221,4 @@ PUMA_CASES = [
 
 @pytest.mark.parametrize("what,old,new,needle,path,words", PUMA_CASES, ids=[c[0] for c in PUMA_CASES])
 def test_refusal_of_the_puma_spec(tmp_path, capsys, what, old, new, needle, path, words):
-    assert old in PUMA
-    text = PUMA.replace(old, new, 1)
-    err = refuse(tmp_path, capsys, text)
-    assert_at(err, text, needle, path, *words)
+    refuse_edit(tmp_path, capsys, PUMA, old, new, needle, path, words)

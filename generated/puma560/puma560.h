@@ -50,7 +50,7 @@ int puma560_pose_to_image(const double *H, double *y);
 int puma560_pose_from_image(const double *y, double *H);
 /* g(y) = f(c^-1(y)) (Section 4.3.4). */
 int puma560_image_to_model(const double *y, double *z);
-/* -D_q(f o h)(q)^T Dphi~(g(y))^T - K_d qdot. */
+/* -D_q(f o h)^T Dphi~(g(y))^T - K_d qdot, D_q(f o h) from the measured pose. */
 int puma560_control_from_image(const double *y, const double *q, const double *qdot, double *u);
 /* q + alpha u, the position command of Section 5.3, the step halved until q_next is in D. */
 int puma560_position_step(const double *y, const double *q, double *q_next);

@@ -1503,10 +1503,10 @@ int spatial_pose_to_image(const double *H, double *y)
     return SPATIAL_OK;
 }
 
-/* -D_q(f o h)(q)^T Dphi~(z)^T - K_d qdot with z from the image. */
-static int spatial_control_from_model(const double *z, const double *q, const double *qdot, double *u)
+/* -D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image). */
+static int spatial_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    if (!spatial_finite(z, 6)) {
+    if (!spatial_finite(H, 16)) {
         spatial_fill_nan(u, 6);
         return SPATIAL_ERR_NONFINITE;
     }
@@ -1519,12 +1519,22 @@ static int spatial_control_from_model(const double *z, const double *q, const do
         return SPATIAL_ERR_NONFINITE;
     }
     {
-        const double zm0 = z[0];
-        const double zm1 = z[1];
-        const double zm2 = z[2];
-        const double zm3 = z[3];
-        const double zm4 = z[4];
-        const double zm5 = z[5];
+        const double H00 = H[0];
+        const double H01 = H[1];
+        const double H02 = H[2];
+        const double H03 = H[3];
+        const double H10 = H[4];
+        const double H11 = H[5];
+        const double H12 = H[6];
+        const double H13 = H[7];
+        const double H20 = H[8];
+        const double H21 = H[9];
+        const double H22 = H[10];
+        const double H23 = H[11];
+        const double H30 = H[12];
+        const double H31 = H[13];
+        const double H32 = H[14];
+        const double H33 = H[15];
         const double q0 = q[0];
         const double q1 = q[1];
         const double q2 = q[2];
@@ -1537,6 +1547,31 @@ static int spatial_control_from_model(const double *z, const double *q, const do
         const double qd3 = qdot[3];
         const double qd4 = qdot[4];
         const double qd5 = qdot[5];
+        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
+            spatial_fill_nan(u, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double t0 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t0 > 0.0)) {
+            spatial_fill_nan(u, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double T_norm = sqrt((H13*H13) + t0);
+        const double T_xz = sqrt(t0);
+        const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
+        const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
+        const double zm2 = 2.0*H23 - 2.0;
+        const double t1 = (1.0/T_xz);
+        const double t2 = H23*t1;
+        const double t3 = H03*t1;
+        const double t4 = (1.0/T_norm);
+        const double t5 = H02*t4;
+        const double t6 = H22*t4;
+        const double Rp02 = H02*t2 - H22*t3;
+        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
+        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
+        const double zm3 = 1.0*atan2(-Rp12, Rp22);
+        const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
         const double one_minus_z0 = 1.0 - zm0;
         const double one_minus_z1 = 1.0 - zm1;
         const double one_minus_z2 = 1.0 - zm2;
@@ -1549,43 +1584,52 @@ static int spatial_control_from_model(const double *z, const double *q, const do
         const double one_plus_z4 = zm4 + 1.0;
         if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
             spatial_fill_nan(u, 6);
-            return SPATIAL_ERR_OUTSIDE_MODEL;
-        }
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(u, 6);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
+        const double Rp00 = H00*t2 - H20*t3;
+        const double Rp01 = H01*t2 - H21*t3;
+        const double zm5 = atan2(-Rp01, Rp00);
         const double f0 = (zm0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
         const double f1 = (zm1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = zm2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (zm3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (zm4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
-        const double t0 = sin((0.5)*zm5 - 0.2);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0);
-        const double t1 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t2 = phi_bar + 1.0;
-        const double t3 = (1.0/(t2*t2));
-        const double t4 = one_minus_z0*one_plus_z0;
-        const double t5 = f0*t3*(1.0 - 0.15480287244771676*zm0)/(t4*sqrt(t4));
-        const double t6 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t7 = one_minus_z1*one_plus_z1;
-        const double t8 = f1*t3*(0.13312559237273455*zm1 + 1.0)/(t7*sqrt(t7));
-        const double t9 = 0.5*t3;
-        u[0] = -qd0 - t5/t1;
-        u[1] = -qd1 - t8/t6;
-        const double t10 = one_minus_z2*one_plus_z2;
-        u[2] = -2.0*f2*t3/(t10*sqrt(t10)) + 0.40000000000000024*q0*t5/(t1*t1) + 0.29999999999999993*q1*t8/(t6*t6) - qd2;
-        const double t11 = one_minus_z3*one_plus_z3;
-        u[3] = -f3*t9*(1.0 - 0.2*zm3)/(t11*sqrt(t11)) - qd3;
-        const double t12 = one_minus_z4*one_plus_z4;
-        u[4] = -f4*t9*(0.1*zm4 + 1.0)/(t12*sqrt(t12)) - qd4;
-        u[5] = -qd5 - t9*sin(zm5 - 0.4);
-        (void)zm0;
-        (void)zm1;
-        (void)zm2;
-        (void)zm3;
-        (void)zm4;
-        (void)zm5;
+        const double t7 = sin((0.5)*zm5 - 0.2);
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t7*t7);
+        const double t8 = 0.40000000000000024*q2 - 0.07700857736417649;
+        const double t9 = phi_bar + 1.0;
+        const double t10 = (1.0/(t9*t9));
+        const double t11 = one_minus_z0*one_plus_z0;
+        const double t12 = f0*t10*(1.0 - 0.15480287244771676*zm0)/(t11*sqrt(t11));
+        const double t13 = 0.29999999999999993*q2 - 0.07464889007964853;
+        const double t14 = one_minus_z1*one_plus_z1;
+        const double t15 = f1*t10*(0.13312559237273455*zm1 + 1.0)/(t14*sqrt(t14));
+        const double t16 = 0.5*t10;
+        u[0] = -qd0 - t12/t8;
+        u[1] = -qd1 - t15/t13;
+        const double t17 = one_minus_z2*one_plus_z2;
+        u[2] = -2.0*f2*t10/(t17*sqrt(t17)) + 0.40000000000000024*q0*t12/(t8*t8) + 0.29999999999999993*q1*t15/(t13*t13) - qd2;
+        const double t18 = one_minus_z3*one_plus_z3;
+        u[3] = -f3*t16*(1.0 - 0.2*zm3)/(t18*sqrt(t18)) - qd3;
+        const double t19 = one_minus_z4*one_plus_z4;
+        u[4] = -f4*t16*(0.1*zm4 + 1.0)/(t19*sqrt(t19)) - qd4;
+        u[5] = -qd5 - t16*sin(zm5 - 0.4);
+        (void)H00;
+        (void)H01;
+        (void)H02;
+        (void)H03;
+        (void)H10;
+        (void)H11;
+        (void)H12;
+        (void)H13;
+        (void)H20;
+        (void)H21;
+        (void)H22;
+        (void)H23;
+        (void)H30;
+        (void)H31;
+        (void)H32;
+        (void)H33;
         (void)q0;
         (void)q1;
         (void)q2;
@@ -1606,10 +1650,10 @@ static int spatial_control_from_model(const double *z, const double *q, const do
     return SPATIAL_OK;
 }
 
-/* q + alpha u, u = -D_q(f o h)(q)^T Dphi~(z)^T (Section 5.3). */
-static int spatial_position_from_model(const double *z, const double *q, double *q_next)
+/* q + alpha u, u = -D_q(f o h)^T Dphi~(f(H))^T with H measured (Section 5.3). */
+static int spatial_position_from_pose(const double *H, const double *q, double *q_next)
 {
-    if (!spatial_finite(z, 6)) {
+    if (!spatial_finite(H, 16)) {
         spatial_fill_nan(q_next, 6);
         return SPATIAL_ERR_NONFINITE;
     }
@@ -1618,18 +1662,53 @@ static int spatial_position_from_model(const double *z, const double *q, double 
         return SPATIAL_ERR_NONFINITE;
     }
     {
-        const double zm0 = z[0];
-        const double zm1 = z[1];
-        const double zm2 = z[2];
-        const double zm3 = z[3];
-        const double zm4 = z[4];
-        const double zm5 = z[5];
+        const double H00 = H[0];
+        const double H01 = H[1];
+        const double H02 = H[2];
+        const double H03 = H[3];
+        const double H10 = H[4];
+        const double H11 = H[5];
+        const double H12 = H[6];
+        const double H13 = H[7];
+        const double H20 = H[8];
+        const double H21 = H[9];
+        const double H22 = H[10];
+        const double H23 = H[11];
+        const double H30 = H[12];
+        const double H31 = H[13];
+        const double H32 = H[14];
+        const double H33 = H[15];
         const double q0 = q[0];
         const double q1 = q[1];
         const double q2 = q[2];
         const double q3 = q[3];
         const double q4 = q[4];
         const double q5 = q[5];
+        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
+            spatial_fill_nan(q_next, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double t0 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t0 > 0.0)) {
+            spatial_fill_nan(q_next, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double T_norm = sqrt((H13*H13) + t0);
+        const double T_xz = sqrt(t0);
+        const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
+        const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
+        const double zm2 = 2.0*H23 - 2.0;
+        const double t1 = (1.0/T_xz);
+        const double t2 = H23*t1;
+        const double t3 = H03*t1;
+        const double t4 = (1.0/T_norm);
+        const double t5 = H02*t4;
+        const double t6 = H22*t4;
+        const double Rp02 = H02*t2 - H22*t3;
+        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
+        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
+        const double zm3 = 1.0*atan2(-Rp12, Rp22);
+        const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
         const double one_minus_z0 = 1.0 - zm0;
         const double one_minus_z1 = 1.0 - zm1;
         const double one_minus_z2 = 1.0 - zm2;
@@ -1642,44 +1721,53 @@ static int spatial_position_from_model(const double *z, const double *q, double 
         const double one_plus_z4 = zm4 + 1.0;
         if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
             spatial_fill_nan(q_next, 6);
-            return SPATIAL_ERR_OUTSIDE_MODEL;
-        }
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(q_next, 6);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
+        const double Rp00 = H00*t2 - H20*t3;
+        const double Rp01 = H01*t2 - H21*t3;
+        const double zm5 = atan2(-Rp01, Rp00);
         const double f0 = (zm0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
         const double f1 = (zm1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = zm2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (zm3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (zm4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
-        const double t0 = sin((0.5)*zm5 - 0.2);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0);
-        const double t1 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t2 = phi_bar + 1.0;
-        const double t3 = (1.0/(t2*t2));
-        const double t4 = 0.05*t3;
-        const double t5 = one_minus_z0*one_plus_z0;
-        const double t6 = f0*(1.0 - 0.15480287244771676*zm0)/(t5*sqrt(t5));
-        const double t7 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t8 = one_minus_z1*one_plus_z1;
-        const double t9 = f1*(0.13312559237273455*zm1 + 1.0)/(t8*sqrt(t8));
-        const double t10 = 0.025*t3;
-        q_next[0] = q0 - t4*t6/t1;
-        q_next[1] = q1 - t4*t9/t7;
-        const double t11 = one_minus_z2*one_plus_z2;
-        q_next[2] = -0.1*f2*t3/(t11*sqrt(t11)) + 0.020000000000000014*q0*t3*t6/(t1*t1) + 0.014999999999999998*q1*t3*t9/(t7*t7) + q2;
-        const double t12 = one_minus_z3*one_plus_z3;
-        q_next[3] = -f3*t10*(1.0 - 0.2*zm3)/(t12*sqrt(t12)) + q3;
-        const double t13 = one_minus_z4*one_plus_z4;
-        q_next[4] = -f4*t10*(0.1*zm4 + 1.0)/(t13*sqrt(t13)) + q4;
-        q_next[5] = q5 - t10*sin(zm5 - 0.4);
-        (void)zm0;
-        (void)zm1;
-        (void)zm2;
-        (void)zm3;
-        (void)zm4;
-        (void)zm5;
+        const double t7 = sin((0.5)*zm5 - 0.2);
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t7*t7);
+        const double t8 = 0.40000000000000024*q2 - 0.07700857736417649;
+        const double t9 = phi_bar + 1.0;
+        const double t10 = (1.0/(t9*t9));
+        const double t11 = 0.05*t10;
+        const double t12 = one_minus_z0*one_plus_z0;
+        const double t13 = f0*(1.0 - 0.15480287244771676*zm0)/(t12*sqrt(t12));
+        const double t14 = 0.29999999999999993*q2 - 0.07464889007964853;
+        const double t15 = one_minus_z1*one_plus_z1;
+        const double t16 = f1*(0.13312559237273455*zm1 + 1.0)/(t15*sqrt(t15));
+        const double t17 = 0.025*t10;
+        q_next[0] = q0 - t11*t13/t8;
+        q_next[1] = q1 - t11*t16/t14;
+        const double t18 = one_minus_z2*one_plus_z2;
+        q_next[2] = -0.1*f2*t10/(t18*sqrt(t18)) + 0.020000000000000014*q0*t10*t13/(t8*t8) + 0.014999999999999998*q1*t10*t16/(t14*t14) + q2;
+        const double t19 = one_minus_z3*one_plus_z3;
+        q_next[3] = -f3*t17*(1.0 - 0.2*zm3)/(t19*sqrt(t19)) + q3;
+        const double t20 = one_minus_z4*one_plus_z4;
+        q_next[4] = -f4*t17*(0.1*zm4 + 1.0)/(t20*sqrt(t20)) + q4;
+        q_next[5] = q5 - t17*sin(zm5 - 0.4);
+        (void)H00;
+        (void)H01;
+        (void)H02;
+        (void)H03;
+        (void)H10;
+        (void)H11;
+        (void)H12;
+        (void)H13;
+        (void)H20;
+        (void)H21;
+        (void)H22;
+        (void)H23;
+        (void)H30;
+        (void)H31;
+        (void)H32;
+        (void)H33;
         (void)q0;
         (void)q1;
         (void)q2;
@@ -2150,40 +2238,41 @@ int spatial_image_to_model(const double *y, double *z)
     return spatial_pose_to_model(H, z);
 }
 
-/* u = -D_q(f o h)(q)^T Dphi~(g(y))^T - K_d qdot: the control from the measured image. */
+/* u = -D_q(f o h)^T Dphi~(g(y))^T - K_d qdot: the control from the measured image.
+*/
 int spatial_control_from_image(const double *y, const double *q, const double *qdot, double *u)
 {
-    double z[6];
+    double H[16];
     int rc;
     if (!spatial_finite(q, 6) || !spatial_finite(qdot, 6)) {
         spatial_fill_nan(u, 6);
         return SPATIAL_ERR_NONFINITE;
     }
-    rc = spatial_image_to_model(y, z);
+    rc = spatial_pose_from_image(y, H);
     if (rc != SPATIAL_OK) {
         spatial_fill_nan(u, 6);
         return rc;
     }
-    return spatial_control_from_model(z, q, qdot, u);
+    return spatial_control_from_pose(H, q, qdot, u);
 }
 
-/* q_{k+1} = q_k + alpha u_k with u_k = -D_q(f o h)(q_k)^T Dphi~(g(y))^T, alpha = 0.05 (Section 5.3).
+/* q_{k+1} = q_k + alpha u_k with u_k = -D_q(f o h)^T Dphi~(g(y))^T, alpha = 0.05 (Section 5.3).
    A fixed step can jump out of D where the gradient is large, so it is halved (up to 30
    times) until q_{k+1} is in D: the command never leaves the safe set. */
 int spatial_position_step(const double *y, const double *q, double *q_next)
 {
-    double z[6];
+    double H[16];
     int rc, i, k;
     if (!spatial_finite(q, 6)) {
         spatial_fill_nan(q_next, 6);
         return SPATIAL_ERR_NONFINITE;
     }
-    rc = spatial_image_to_model(y, z);
+    rc = spatial_pose_from_image(y, H);
     if (rc != SPATIAL_OK) {
         spatial_fill_nan(q_next, 6);
         return rc;
     }
-    rc = spatial_position_from_model(z, q, q_next);
+    rc = spatial_position_from_pose(H, q, q_next);
     if (rc != SPATIAL_OK) {
         return rc;
     }

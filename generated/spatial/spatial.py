@@ -1242,12 +1242,12 @@ def pose_to_image(H):
 
 
 
-def _control_from_model(z, q, qdot):
-    """-D_q(f o h)(q)^T Dphi~(z)^T - K_d qdot with z from the image."""
-    z = _floats(z, 6, "z")
-    if z is None:
+def _control_from_pose(H, q, qdot):
+    """-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image)."""
+    H = _floats(H, 16, "H")
+    if H is None:
         return _nan((6,))
-    zm0, zm1, zm2, zm3, zm4, zm5 = z
+    H00, H01, H02, H03, H10, H11, H12, H13, H20, H21, H22, H23, H30, H31, H32, H33 = H
     q = _floats(q, 6, "q")
     if q is None:
         return _nan((6,))
@@ -1257,6 +1257,27 @@ def _control_from_model(z, q, qdot):
         return _nan((6,))
     qd0, qd1, qd2, qd3, qd4, qd5 = qdot
     try:
+        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
+            return _nan((6,))
+        t0 = (H03*H03) + (H23*H23)
+        if not (H23 > 0.0 and t0 > 0.0):
+            return _nan((6,))
+        T_norm = math.sqrt((H13*H13) + t0)
+        T_xz = math.sqrt(t0)
+        zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
+        zm2 = 2.0*H23 - 2.0
+        t1 = (1.0/T_xz)
+        t2 = H23*t1
+        t3 = H03*t1
+        t4 = (1.0/T_norm)
+        t5 = H02*t4
+        t6 = H22*t4
+        Rp02 = H02*t2 - H22*t3
+        Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
+        Rp22 = H03*t5 + H12*H13*t4 + H23*t6
+        zm3 = 1.0*math.atan2(-Rp12, Rp22)
+        zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
         one_minus_z0 = 1.0 - zm0
         one_minus_z1 = 1.0 - zm1
         one_minus_z2 = 1.0 - zm2
@@ -1269,33 +1290,34 @@ def _control_from_model(z, q, qdot):
         one_plus_z4 = zm4 + 1.0
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return _nan((6,))
-        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
-            return _nan((6,))
+        Rp00 = H00*t2 - H20*t3
+        Rp01 = H01*t2 - H21*t3
+        zm5 = math.atan2(-Rp01, Rp00)
         f0 = (zm0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
         f1 = (zm1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = zm2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (zm3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (zm4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t0 = math.sin((0.5)*zm5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0)
-        t1 = 0.40000000000000024*q2 - 0.07700857736417649
-        t2 = phi_bar + 1.0
-        t3 = (1.0/(t2*t2))
-        t4 = one_minus_z0*one_plus_z0
-        t5 = f0*t3*(1.0 - 0.15480287244771676*zm0)/(t4*math.sqrt(t4))
-        t6 = 0.29999999999999993*q2 - 0.07464889007964853
-        t7 = one_minus_z1*one_plus_z1
-        t8 = f1*t3*(0.13312559237273455*zm1 + 1.0)/(t7*math.sqrt(t7))
-        t9 = 0.5*t3
-        u_0 = -qd0 - t5/t1
-        u_1 = -qd1 - t8/t6
-        t10 = one_minus_z2*one_plus_z2
-        u_2 = -2.0*f2*t3/(t10*math.sqrt(t10)) + 0.40000000000000024*q0*t5/(t1*t1) + 0.29999999999999993*q1*t8/(t6*t6) - qd2
-        t11 = one_minus_z3*one_plus_z3
-        u_3 = -f3*t9*(1.0 - 0.2*zm3)/(t11*math.sqrt(t11)) - qd3
-        t12 = one_minus_z4*one_plus_z4
-        u_4 = -f4*t9*(0.1*zm4 + 1.0)/(t12*math.sqrt(t12)) - qd4
-        u_5 = -qd5 - t9*math.sin(zm5 - 0.4)
+        t7 = math.sin((0.5)*zm5 - 0.2)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t7*t7)
+        t8 = 0.40000000000000024*q2 - 0.07700857736417649
+        t9 = phi_bar + 1.0
+        t10 = (1.0/(t9*t9))
+        t11 = one_minus_z0*one_plus_z0
+        t12 = f0*t10*(1.0 - 0.15480287244771676*zm0)/(t11*math.sqrt(t11))
+        t13 = 0.29999999999999993*q2 - 0.07464889007964853
+        t14 = one_minus_z1*one_plus_z1
+        t15 = f1*t10*(0.13312559237273455*zm1 + 1.0)/(t14*math.sqrt(t14))
+        t16 = 0.5*t10
+        u_0 = -qd0 - t12/t8
+        u_1 = -qd1 - t15/t13
+        t17 = one_minus_z2*one_plus_z2
+        u_2 = -2.0*f2*t10/(t17*math.sqrt(t17)) + 0.40000000000000024*q0*t12/(t8*t8) + 0.29999999999999993*q1*t15/(t13*t13) - qd2
+        t18 = one_minus_z3*one_plus_z3
+        u_3 = -f3*t16*(1.0 - 0.2*zm3)/(t18*math.sqrt(t18)) - qd3
+        t19 = one_minus_z4*one_plus_z4
+        u_4 = -f4*t16*(0.1*zm4 + 1.0)/(t19*math.sqrt(t19)) - qd4
+        u_5 = -qd5 - t16*math.sin(zm5 - 0.4)
     except (ArithmeticError, ValueError):
         return _nan((6,))
     u = np.array([u_0, u_1, u_2, u_3, u_4, u_5]).reshape((6,))
@@ -1305,17 +1327,38 @@ def _control_from_model(z, q, qdot):
 
 
 
-def _position_from_model(z, q):
-    """q + alpha u, u = -D_q(f o h)(q)^T Dphi~(z)^T (Section 5.3)."""
-    z = _floats(z, 6, "z")
-    if z is None:
+def _position_from_pose(H, q):
+    """q + alpha u, u = -D_q(f o h)^T Dphi~(f(H))^T with H measured (Section 5.3)."""
+    H = _floats(H, 16, "H")
+    if H is None:
         return _nan((6,))
-    zm0, zm1, zm2, zm3, zm4, zm5 = z
+    H00, H01, H02, H03, H10, H11, H12, H13, H20, H21, H22, H23, H30, H31, H32, H33 = H
     q = _floats(q, 6, "q")
     if q is None:
         return _nan((6,))
     q0, q1, q2, q3, q4, q5 = q
     try:
+        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
+            return _nan((6,))
+        t0 = (H03*H03) + (H23*H23)
+        if not (H23 > 0.0 and t0 > 0.0):
+            return _nan((6,))
+        T_norm = math.sqrt((H13*H13) + t0)
+        T_xz = math.sqrt(t0)
+        zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
+        zm2 = 2.0*H23 - 2.0
+        t1 = (1.0/T_xz)
+        t2 = H23*t1
+        t3 = H03*t1
+        t4 = (1.0/T_norm)
+        t5 = H02*t4
+        t6 = H22*t4
+        Rp02 = H02*t2 - H22*t3
+        Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
+        Rp22 = H03*t5 + H12*H13*t4 + H23*t6
+        zm3 = 1.0*math.atan2(-Rp12, Rp22)
+        zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
         one_minus_z0 = 1.0 - zm0
         one_minus_z1 = 1.0 - zm1
         one_minus_z2 = 1.0 - zm2
@@ -1328,34 +1371,35 @@ def _position_from_model(z, q):
         one_plus_z4 = zm4 + 1.0
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return _nan((6,))
-        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
-            return _nan((6,))
+        Rp00 = H00*t2 - H20*t3
+        Rp01 = H01*t2 - H21*t3
+        zm5 = math.atan2(-Rp01, Rp00)
         f0 = (zm0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
         f1 = (zm1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = zm2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (zm3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (zm4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t0 = math.sin((0.5)*zm5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0)
-        t1 = 0.40000000000000024*q2 - 0.07700857736417649
-        t2 = phi_bar + 1.0
-        t3 = (1.0/(t2*t2))
-        t4 = 0.05*t3
-        t5 = one_minus_z0*one_plus_z0
-        t6 = f0*(1.0 - 0.15480287244771676*zm0)/(t5*math.sqrt(t5))
-        t7 = 0.29999999999999993*q2 - 0.07464889007964853
-        t8 = one_minus_z1*one_plus_z1
-        t9 = f1*(0.13312559237273455*zm1 + 1.0)/(t8*math.sqrt(t8))
-        t10 = 0.025*t3
-        q_next_0 = q0 - t4*t6/t1
-        q_next_1 = q1 - t4*t9/t7
-        t11 = one_minus_z2*one_plus_z2
-        q_next_2 = -0.1*f2*t3/(t11*math.sqrt(t11)) + 0.020000000000000014*q0*t3*t6/(t1*t1) + 0.014999999999999998*q1*t3*t9/(t7*t7) + q2
-        t12 = one_minus_z3*one_plus_z3
-        q_next_3 = -f3*t10*(1.0 - 0.2*zm3)/(t12*math.sqrt(t12)) + q3
-        t13 = one_minus_z4*one_plus_z4
-        q_next_4 = -f4*t10*(0.1*zm4 + 1.0)/(t13*math.sqrt(t13)) + q4
-        q_next_5 = q5 - t10*math.sin(zm5 - 0.4)
+        t7 = math.sin((0.5)*zm5 - 0.2)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t7*t7)
+        t8 = 0.40000000000000024*q2 - 0.07700857736417649
+        t9 = phi_bar + 1.0
+        t10 = (1.0/(t9*t9))
+        t11 = 0.05*t10
+        t12 = one_minus_z0*one_plus_z0
+        t13 = f0*(1.0 - 0.15480287244771676*zm0)/(t12*math.sqrt(t12))
+        t14 = 0.29999999999999993*q2 - 0.07464889007964853
+        t15 = one_minus_z1*one_plus_z1
+        t16 = f1*(0.13312559237273455*zm1 + 1.0)/(t15*math.sqrt(t15))
+        t17 = 0.025*t10
+        q_next_0 = q0 - t11*t13/t8
+        q_next_1 = q1 - t11*t16/t14
+        t18 = one_minus_z2*one_plus_z2
+        q_next_2 = -0.1*f2*t10/(t18*math.sqrt(t18)) + 0.020000000000000014*q0*t10*t13/(t8*t8) + 0.014999999999999998*q1*t10*t16/(t14*t14) + q2
+        t19 = one_minus_z3*one_plus_z3
+        q_next_3 = -f3*t17*(1.0 - 0.2*zm3)/(t19*math.sqrt(t19)) + q3
+        t20 = one_minus_z4*one_plus_z4
+        q_next_4 = -f4*t17*(0.1*zm4 + 1.0)/(t20*math.sqrt(t20)) + q4
+        q_next_5 = q5 - t17*math.sin(zm5 - 0.4)
     except (ArithmeticError, ValueError):
         return _nan((6,))
     q_next = np.array([q_next_0, q_next_1, q_next_2, q_next_3, q_next_4, q_next_5]).reshape((6,))
@@ -1529,17 +1573,19 @@ def image_to_model(y):
 
 
 def control_from_image(y, q, qdot):
-    """u = -D_q(f o h)(q)^T Dphi~(g(y))^T - K_d qdot: the control from the measured image."""
-    return _control_from_model(image_to_model(y), q, qdot)
+    """u = -D_q(f o h)^T Dphi~(g(y))^T - K_d qdot: the control from the measured image.
+    """
+    return _control_from_pose(pose_from_image(y), q, qdot)
 
 
 def position_step(y, q):
-    """q_{k+1} = q_k + alpha u_k, u_k = -D_q(f o h)(q_k)^T Dphi~(g(y))^T, alpha = 0.05 (Section 5.3).
+    """q_{k+1} = q_k + alpha u_k, u_k = -D_q(f o h)^T Dphi~(g(y))^T, alpha = 0.05 (Section 5.3).
 
     A fixed step can jump out of D where the gradient is large, so it is halved (up to
     30 times) until q_{k+1} is in D: the command never leaves the safe set.
     """
-    q_next = _position_from_model(image_to_model(y), q)
+    H = pose_from_image(y)
+    q_next = _position_from_pose(H, q)
     if not np.all(np.isfinite(q_next)):
         return q_next
     q = np.asarray(q, dtype=float)

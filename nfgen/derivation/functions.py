@@ -16,6 +16,7 @@ import sympy as sp
 
 from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, lower
 from nfgen.geometry import Geometry
+from nfgen.geometry.kinematics import body_jacobian, body_twist_derivatives
 from nfgen.model_space import ModelSpace
 from nfgen.spec.model import Spec
 from nfgen.symbolic import constant_matrix, symbols, total_jacobian
@@ -81,7 +82,7 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     arg_y = Arg("y", (ny,), model.y)
     arg_z = Arg("z", (nz,), model.z)
 
-    y, z = sp.Matrix(model.y), sp.Matrix(model.z)
+    y = sp.Matrix(model.y)
     Dc = geometry.camera_jacobian                            # Dc(q), in q and c's intermediates
     g = model.image_to_model                                 # g(y)
     Dg = g.jacobian(y)                                       # Dg(y), in y
@@ -142,7 +143,7 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     qd = symbols("qd", nq)
     zm = symbols("zm", nz)   # model coordinates measured through the image, beside z = f(h(q))
     arg_q, arg_qd = Arg("q", (nq,), q), Arg("qdot", (nq,), qd)
-    arg_z, arg_zm = Arg("z", (nz,), model.z), Arg("z", (nz,), zm)
+    arg_z = Arg("z", (nz,), model.z)
     arg_H = Arg("H", (4, 4), geometry.pose)
 
     z = sp.Matrix(model.z)
@@ -150,16 +151,36 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     grad_model = model.nf_gradient
     grad_q = D_fh.T * grad_model                              # D_q phi^T
     step, control = _controllers(spec, grad_q, qd)
+    # The functions of the image take the pose H = c^-1(y) and z = f(H) from it (named zm, beside
+    # the z = f(h(q)) of the chart).  For a chain, D_q(f o h) = Df Dh with Dh the body Jacobian
+    # J_b(q) and Df taken along the body twist at the measured H, so the extrinsics are not
+    # needed (Section 5.3); for a free body h is the chart of f^-1 and D_q(f o h)(q) is used.
     at_zm = dict(zip(model.z, zm))
     measured_bindings = tuple((b, e.xreplace(at_zm)) for b, e in model.model_bindings)
-    push = -D_fh.T * grad_model.xreplace(at_zm)               # u_k of Section 5.3, from the image
+    from_pose_m = tuple((at_zm.get(b, b), e) for b, e in sm.from_pose)
+    world = None
+    if spec.configuration.kind == "chain":
+        cfg = spec.configuration
+        world = body_jacobian(cfg.transforms, dict(zip(cfg.joints, q)), q)
+        Hm = sp.Matrix(4, 4, geometry.pose)
+        pseudo = tuple((h, h) for h in Hm[:3, :])
+        xi = symbols("xi", 6)
+        Df_body = total_jacobian(z, xi, pseudo + sm.from_pose, body_twist_derivatives(Hm))
+        D_measured = (Df_body * world[2]).xreplace(at_zm)
+        measured_layers = (world[0], from_pose_m, measured_bindings)
+        measured_q = _checks(geometry.limits, "OUTSIDE_DOMAIN")
+    else:
+        D_measured = D_fh
+        measured_layers = sm.from_q + (from_pose_m, measured_bindings)
+        measured_q = _checks(sm.q_front, "OUTSIDE_DOMAIN")
+    push = -D_measured.T * grad_model.xreplace(at_zm)          # u_k of Section 5.3, from the image
     layers, in_d, _ = domain_of_q(geometry, model)
     camera = (geometry.q_bindings,)
     visible = _checks(geometry.visible, "NOT_VISIBLE")
     pose_visible = _checks(tuple(c for c in geometry.visible if not (c.expr.free_symbols & set(q))), "NOT_VISIBLE")
     in_z = _checks(model.interior, "OUTSIDE_MODEL")
-    q_front = _checks(sm.q_front, "OUTSIDE_DOMAIN")
     front = _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN")
+    measured_front = front
 
     def fn(name, doc, inputs, bindings, checks, outputs, returns_bool=False, public=True):
         return FunctionDef(name, doc, tuple(inputs), tuple(bindings), tuple(c for group in checks for c in group),
@@ -195,11 +216,19 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
            [in_z], [(Arg("H", (4, 4)), _matrix(sm.to_pose))]),
         fn("pose_to_image", "c(H): the image of the features at a pose, (28).", [arg_H], (geometry.bindings,),
            [pose_visible], [(Arg("y", (ny,)), _column(geometry.y))]),
-        fn("control_from_model", "-D_q(f o h)(q)^T Dphi~(z)^T - K_d qdot with z from the image.",
-           [arg_zm, arg_q, arg_qd], sm.from_q + (measured_bindings,), [in_z, q_front],
+        fn("control_from_pose", "-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image).",
+           [arg_H, arg_q, arg_qd], measured_layers, [measured_q, measured_front],
            [(Arg("u", (nq,)), _column(push - constant_matrix(spec.controller.Kd) * sp.Matrix(qd)))], public=False),
-        fn("position_from_model", "q + alpha u, u = -D_q(f o h)(q)^T Dphi~(z)^T (Section 5.3).",
-           [arg_zm, arg_q], sm.from_q + (measured_bindings,), [in_z, q_front],
+        fn("position_from_pose", "q + alpha u, u = -D_q(f o h)^T Dphi~(f(H))^T with H measured (Section 5.3).",
+           [arg_H, arg_q], measured_layers, [measured_q, measured_front],
            [(Arg("q_next", (nq,)), _column(sp.Matrix(q) + sp.Float(sm.step) * push))], public=False),
     ]
+    if world is not None:
+        w_bindings, W, _ = world
+        defs += [
+            fn("world_pose", "The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q.", [arg_q],
+               (w_bindings,), [], [(Arg("W", (4, 4)), _matrix(W))], public=False),
+            fn("within_limits", "True iff every limited joint is strictly within its limits.", [arg_q], (),
+               [_checks(geometry.limits, "OUTSIDE_DOMAIN")], [], returns_bool=True, public=False),
+        ]
     return Derivation(kernels=tuple(lower(d) for d in defs), nq=nq, ny=ny, nz=nz, spatial=True)

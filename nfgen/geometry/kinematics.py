@@ -137,6 +137,53 @@ def pose_derivatives(H: sp.Matrix, axes, q) -> dict[sp.Symbol, sp.Matrix]:
     return rows
 
 
+def body_jacobian(transforms, joints: dict, q, prefix: str = "link"):
+    """The chain's world pose W = ^wH_b(q) and its body Jacobian J_b (6 x nq, rows v then w).
+
+    J_b maps joint rates to the body twist xi = (v, w) with dW = W [xi]^ (Section 5.3: "Dh maps
+    from the robot joint space to the body screw axis"). It does not depend on a constant left
+    factor such as the extrinsics: (C W)^-1 d(C W) = W^-1 dW.  For a revolute joint about the
+    world axis w_k through p_k, w_b = R^T w_k and v_b = R^T (w_k x (T - p_k)); for a prismatic one
+    w_b = 0 and v_b = R^T w_k.  Returns (bindings, W as a 4x4 of symbols and constants, J_b).
+    """
+    frames, W_expr, axes = chain_frames(sp.eye(4), transforms, joints, prefix)
+    W = sp.Matrix(W_expr)
+    bindings = list(frames)
+    for i in range(3):
+        for j in range(4):
+            if not W_expr[i, j].is_number:
+                W[i, j] = sp.Symbol(f"W{i}{j}", real=True)
+                bindings.append((W[i, j], W_expr[i, j]))
+    R, T = W[:3, :3], W[:3, 3]
+    J = sp.zeros(6, len(q))
+    for ax in axes:
+        k = list(q).index(ax.joint)
+        w = ax.axis
+        if ax.kind.startswith("rot_"):
+            v_b, w_b = R.T * w.cross(T - ax.p), R.T * w
+        else:
+            v_b, w_b = R.T * w, sp.zeros(3, 1)
+        J[:3, k] += constant(ax.sign) * v_b
+        J[3:, k] += constant(ax.sign) * w_b
+    return tuple(bindings), W, J
+
+
+def body_twist_derivatives(H: sp.Matrix) -> dict[sp.Symbol, sp.Matrix]:
+    """d H / d xi at xi = 0 for H exp([xi]^), xi = (v, w): dT = R v, dR = R [w]x (rows over xi)."""
+    R = H[:3, :3]
+    rows = {}
+    for a in range(3):
+        row = [R[a, j] for j in range(3)] + [0, 0, 0]
+        rows[H[a, 3]] = sp.Matrix([row])
+        for c in range(3):
+            e_c = sp.Matrix([1 if i == c else 0 for i in range(3)])
+            # (R [e_j]x)[a, c] = R[a, :] (e_j x e_c)
+            row = [0, 0, 0] + [(R[a, :] * sp.Matrix([1 if i == j else 0 for i in range(3)]).cross(e_c))[0]
+                               for j in range(3)]
+            rows[H[a, c]] = sp.Matrix([row])
+    return rows
+
+
 def h1(T) -> sp.Matrix:
     """h1(T) of (31): the frame whose z-axis points along T and whose x-axis is e2 x T.
 

@@ -65,9 +65,9 @@ COMPOSITES = {
     "pose_from_image": ((("y", "ny"),), ("H", (4, 4)), "c^-1: the pose H (4x4) from the image (Section 4.3.2).", None),
     "image_to_model": ((("y", "ny"),), ("z", "nz"), "g(y) = f(c^-1(y)) (Section 4.3.4).", "pose_to_model"),
     "control_from_image": ((("y", "ny"), ("q", "nq"), ("qdot", "nq")), ("u", "nq"),
-                           "-D_q(f o h)(q)^T Dphi~(g(y))^T - K_d qdot.", "control_from_model"),
+                           "-D_q(f o h)^T Dphi~(g(y))^T - K_d qdot, D_q(f o h) from the measured pose.", "control_from_pose"),
     "position_step": ((("y", "ny"), ("q", "nq")), ("q_next", "nq"),
-                      "q + alpha u, the position command of Section 5.3, the step halved until q_next is in D.", "position_from_model"),
+                      "q + alpha u, the position command of Section 5.3, the step halved until q_next is in D.", "position_from_pose"),
 }
 
 
@@ -100,6 +100,7 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
         "iterations": 50,
         "polish": 3,
         "halvings": 30,
+        "chain": spec.configuration.kind == "chain",
         "body_py": repr(body.tolist()),
         "body_normalised_py": repr(np.column_stack([normalised, np.ones(len(body))]).tolist()),
         "t_body_py": repr(t_body.ravel().tolist()),

@@ -291,7 +291,6 @@ def _camera(r: Reader, node: Located, want: str, params: dict[str, float]):
 def _intrinsics(r: Reader, node: Located):
     """A of (8): the paper's (lambda, alpha_x, alpha_y, s_x, s_y, theta) or (fx, fy, cx, cy, skew)."""
     paper = ("lambda", "alpha_x", "alpha_y", "s_x", "s_y", "theta")
-    usual = ("fx", "fy", "cx", "cy", "skew")
     r.remember(node, "camera.intrinsics")
     keys = set(node.value) if isinstance(node.value, dict) else set()
     if keys & set(paper):
@@ -305,7 +304,7 @@ def _intrinsics(r: Reader, node: Located):
         # (8), with cot(theta) in the skew entry (the printed cos(theta) agrees at theta = pi/2)
         skew = 0.0 if th == math.pi / 2 else lam * ax / math.tan(th)
         return ((-lam * ax, skew, sx), (0.0, -lam * ay / math.sin(th), sy), (0.0, 0.0, 1.0))
-    m = r.mapping(node, "camera.intrinsics", ["fx", "fy", "cx", "cy"], ["skew"])
+    m = r.mapping(node, "camera.intrinsics", ["fx", "fy", "cx", "cy"], ["skew"])  # the usual form
     fx = r.number(m["fx"], "camera.intrinsics.fx")
     fy = r.number(m["fy"], "camera.intrinsics.fy")
     for key, value in (("fx", fx), ("fy", fy)):
