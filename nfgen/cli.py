@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import time
 from pathlib import Path
 
 from nfgen import __version__
@@ -46,12 +48,20 @@ def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
     """Everything in memory first: one bad spec among several writes nothing at all."""
     targets = tuple(args.target) if args.target else TARGETS
     results, errors, names = [], [], {}
-    for path in args.specs:
+    progress = sys.stderr.isatty()   # a line per spec on a terminal; logs stay clean
+    for i, path in enumerate(args.specs, 1):
+        started = time.monotonic()
+        if progress:
+            print(f"[{i}/{len(args.specs)}] deriving {path} ...", end="", file=sys.stderr, flush=True)
         try:
             spec, files = generate_file(path, targets)
         except NfgenError as exc:
+            if progress:
+                print(" refused", file=sys.stderr)
             errors.append(exc.message)
             continue
+        if progress:
+            print(f" {time.monotonic() - started:.1f} s", file=sys.stderr)
         if spec.name in names:
             errors.append(f"{path}: error: name: the spec name {spec.name!r} is also used by {names[spec.name]}\n"
                           f"    fix: give each spec its own `name:`")
@@ -98,6 +108,11 @@ def main(argv=None) -> int:
     except NfgenError as exc:
         print(exc.message, file=sys.stderr)
         return exc.exit_code
+    except BrokenPipeError:
+        # the reader went away (`nfgen check ... | head`): say nothing more, and do not let
+        # Python's shutdown complain about the closed pipe either
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except KeyboardInterrupt:
         print("interrupted: the previous output is untouched", file=sys.stderr)
         return 130

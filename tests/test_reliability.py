@@ -221,3 +221,21 @@ def test_fuzz_edited_text_generates_or_refuses(tmp_path, capsys, spec, seed, edi
         lines[i] = line[:k] + r.choice([":", "[", "]", "{", "'", '"', "!", "&a", "*a", "\t", "-", "#", "%"]) + line[k:]
     run_main(tmp_path, "\n".join(lines) + "\n")
     capsys.readouterr()
+
+
+def test_a_reader_that_goes_away_is_not_an_error_of_nfgen(tmp_path):
+    """`nfgen check ... | head`: the pipe closes while the diff (larger than a pipe's buffer) is
+    written; no traceback, and the exit code still says "differs"."""
+    import subprocess
+    import sys
+
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    proc = subprocess.Popen([sys.executable, "-c", "import sys; from nfgen.cli import main; sys.exit(main())", "check",
+                             str(ROOT / "specs" / "buehler.yaml"), "--out", str(empty)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    proc.stdout.read(100)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 1
+    assert "Traceback" not in err and "BrokenPipe" not in err, err
