@@ -176,7 +176,8 @@ def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
                 "inputs": [[a, _shape(size, derivation)] for a, size in inputs],
                 "outputs": [[output[0], _shape(output[1], derivation)]],
                 "ops": ops.get(kernel, 0),
-                "numeric": "pose_from_image (normalised DLT, Jacobi eigenvectors, nearest rotation)",
+                "numeric": "pose_from_image (normalised DLT, Jacobi eigenvectors, nearest rotation, "
+                           "Levenberg-Marquardt on the reprojection error)",
             })
     return {
         "name": spec.name,
