@@ -149,7 +149,16 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     z = sp.Matrix(model.z)
     D_fh = sm.jacobian                                        # D_q(f o h) = Df Dh
     grad_model = model.nf_gradient
-    grad_q = D_fh.T * grad_model                              # D_q phi^T
+    Df_body = None
+    if geometry.body_jacobian is not None:
+        # Df along the body twist, H exp([xi]^): D_q(f o h) = Df_body J_b, and the gradient is
+        # J_b^T (Df_body^T Dphi~^T), the 6-vector first (cheaper than D_q(f o h)^T Dphi~^T)
+        Hm = sp.Matrix(4, 4, geometry.pose)
+        pseudo = tuple((h, h) for h in Hm[:3, :])
+        Df_body = total_jacobian(z, symbols("xi", 6), pseudo + sm.from_pose, body_twist_derivatives(Hm))
+        grad_q = geometry.body_jacobian.T * (Df_body.T * grad_model)
+    else:
+        grad_q = D_fh.T * grad_model                          # D_q phi^T
     step, control = _controllers(spec, grad_q, qd)
     # The functions of the image take the pose H = c^-1(y) and z = f(H) from it (named zm, beside
     # the z = f(h(q)) of the chart).  For a chain, D_q(f o h) = Df Dh with Dh the body Jacobian
@@ -159,21 +168,18 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     measured_bindings = tuple((b, e.xreplace(at_zm)) for b, e in model.model_bindings)
     from_pose_m = tuple((at_zm.get(b, b), e) for b, e in sm.from_pose)
     world = None
-    if spec.configuration.kind == "chain":
+    if Df_body is not None:
         cfg = spec.configuration
         world = body_jacobian(cfg.transforms, dict(zip(cfg.joints, q)), q)
-        Hm = sp.Matrix(4, 4, geometry.pose)
-        pseudo = tuple((h, h) for h in Hm[:3, :])
-        xi = symbols("xi", 6)
-        Df_body = total_jacobian(z, xi, pseudo + sm.from_pose, body_twist_derivatives(Hm))
-        D_measured = (Df_body * world[2]).xreplace(at_zm)
+        # -J_b^T (Df^T Dphi~^T): the gradient along the body twist first (6 numbers), then J_b^T
+        push = -world[2].T * (Df_body.T * grad_model).xreplace(at_zm)
         measured_layers = (world[0], from_pose_m, measured_bindings)
         measured_q = _checks(geometry.limits, "OUTSIDE_DOMAIN")
     else:
-        D_measured = D_fh
+        push = -D_fh.T * grad_model.xreplace(at_zm)
         measured_layers = sm.from_q + (from_pose_m, measured_bindings)
         measured_q = _checks(sm.q_front, "OUTSIDE_DOMAIN")
-    push = -D_measured.T * grad_model.xreplace(at_zm)          # u_k of Section 5.3, from the image
+    # push is u_k of Section 5.3, from the image
     layers, in_d, _ = domain_of_q(geometry, model)
     camera = (geometry.q_bindings,)
     visible = _checks(geometry.visible, "NOT_VISIBLE")

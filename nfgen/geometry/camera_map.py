@@ -8,7 +8,8 @@ import sympy as sp
 
 from nfgen.geometry.camera import Pinhole, Pinhole1D
 from nfgen.geometry.features import collinear_points, smallest_enclosing_circle
-from nfgen.geometry.kinematics import chain_frames, chain_transform, h1, h2, pose_derivatives, se2_facing, se2_pose
+from nfgen.geometry.kinematics import (body_jacobian_of, chain_frames, chain_transform, h1, h2, pose_derivatives,
+                                       se2_facing, se2_pose)
 from nfgen.spec.model import Spec
 from nfgen.symbolic import Bindings, constant, constant_matrix, inline, symbols, total_jacobian
 
@@ -40,7 +41,8 @@ class Geometry:
     edges and ``image_angles`` the indices of image coordinates on a circle.  For point
     features on a body (Example 3), ``pose`` are the 16 symbols of H = ^cH_b (row-major),
     ``pose_bindings`` give them from q, ``pose_jacobian`` their derivatives in closed form
-    (a chain's geometric Jacobian), and ``bindings`` give the image from the pose.
+    (a chain's geometric Jacobian), ``body_jacobian`` the chain's body Jacobian J_b (6 x NQ,
+    rows v then w) in the same symbols, and ``bindings`` give the image from the pose.
     """
 
     q: tuple[sp.Symbol, ...]
@@ -56,6 +58,7 @@ class Geometry:
     pose: tuple[sp.Symbol, ...] = ()
     pose_bindings: Bindings = ()
     pose_jacobian: dict = field(default_factory=dict)
+    body_jacobian: sp.Matrix | None = None
 
     @property
     def nq(self) -> int:
@@ -123,6 +126,7 @@ def _points_on_body(spec: Spec) -> Geometry:
     Hm = sp.Matrix(4, 4, H)
     pose_bindings = frames + tuple((H[k], H_q[k // 4, k % 4]) for k in range(16))
     pose_jacobian = pose_derivatives(Hm, axes, q) if axes else {}
+    body_jac = body_jacobian_of(Hm, axes, q) if axes else None
     (cx, cy), _ = smallest_enclosing_circle(spec.features.points)
     body = [(x - cx, y - cy) for x, y in spec.features.points]
     camera = Pinhole(cam.A)
@@ -148,7 +152,8 @@ def _points_on_body(spec: Spec) -> Geometry:
     paper = {"alpha": list(cam.alpha), "A": [list(row) for row in cam.A], "features": [list(b) for b in body],
              "y_min": list(cam.y_min), "y_max": list(cam.y_max)}
     return Geometry(q=q, coordinates=cfg.coordinates, bindings=tuple(bindings), y=y, visible=tuple(visible),
-                    limits=limits, paper=paper, pose=H, pose_bindings=pose_bindings, pose_jacobian=pose_jacobian)
+                    limits=limits, paper=paper, pose=H, pose_bindings=pose_bindings, pose_jacobian=pose_jacobian,
+                    body_jacobian=body_jac)
 
 
 def _limit_conditions(q, limits, names) -> tuple[Condition, ...]:

@@ -137,24 +137,12 @@ def pose_derivatives(H: sp.Matrix, axes, q) -> dict[sp.Symbol, sp.Matrix]:
     return rows
 
 
-def body_jacobian(transforms, joints: dict, q, prefix: str = "link"):
-    """The chain's world pose W = ^wH_b(q) and its body Jacobian J_b (6 x nq, rows v then w).
-
-    J_b maps joint rates to the body twist xi = (v, w) with dW = W [xi]^ (Section 5.3: "Dh maps
-    from the robot joint space to the body screw axis"). It does not depend on a constant left
-    factor such as the extrinsics: (C W)^-1 d(C W) = W^-1 dW.  For a revolute joint about the
-    world axis w_k through p_k, w_b = R^T w_k and v_b = R^T (w_k x (T - p_k)); for a prismatic one
-    w_b = 0 and v_b = R^T w_k.  Returns (bindings, W as a 4x4 of symbols and constants, J_b).
-    """
-    frames, W_expr, axes = chain_frames(sp.eye(4), transforms, joints, prefix)
-    W = sp.Matrix(W_expr)
-    bindings = list(frames)
-    for i in range(3):
-        for j in range(4):
-            if not W_expr[i, j].is_number:
-                W[i, j] = sp.Symbol(f"W{i}{j}", real=True)
-                bindings.append((W[i, j], W_expr[i, j]))
-    R, T = W[:3, :3], W[:3, 3]
+def body_jacobian_of(H: sp.Matrix, axes, q) -> sp.Matrix:
+    """The body Jacobian J_b (6 x nq, rows v then w) of a chain pose H whose joints are ``axes``
+    (from `chain_frames`, in the frame H is written in): w_b = R^T w_k, v_b = R^T (w_k x (T - p_k))
+    for a revolute joint, w_b = 0, v_b = R^T w_k for a prismatic one.  It is the same in any
+    fixed frame, (C W)^-1 d(C W) = W^-1 dW, so the camera frame serves."""
+    R, T = H[:3, :3], H[:3, 3]
     J = sp.zeros(6, len(q))
     for ax in axes:
         k = list(q).index(ax.joint)
@@ -165,7 +153,25 @@ def body_jacobian(transforms, joints: dict, q, prefix: str = "link"):
             v_b, w_b = R.T * w, sp.zeros(3, 1)
         J[:3, k] += constant(ax.sign) * v_b
         J[3:, k] += constant(ax.sign) * w_b
-    return tuple(bindings), W, J
+    return J
+
+
+def body_jacobian(transforms, joints: dict, q, prefix: str = "link"):
+    """The chain's world pose W = ^wH_b(q) and its body Jacobian J_b (6 x nq, rows v then w).
+
+    J_b maps joint rates to the body twist xi = (v, w) with dW = W [xi]^ (Section 5.3: "Dh maps
+    from the robot joint space to the body screw axis"); it does not depend on a constant left
+    factor such as the extrinsics.  Returns (bindings, W as a 4x4 of symbols and constants, J_b).
+    """
+    frames, W_expr, axes = chain_frames(sp.eye(4), transforms, joints, prefix)
+    W = sp.Matrix(W_expr)
+    bindings = list(frames)
+    for i in range(3):
+        for j in range(4):
+            if not W_expr[i, j].is_number:
+                W[i, j] = sp.Symbol(f"W{i}{j}", real=True)
+                bindings.append((W[i, j], W_expr[i, j]))
+    return tuple(bindings), W, body_jacobian_of(W, axes, q)
 
 
 def body_twist_derivatives(H: sp.Matrix) -> dict[sp.Symbol, sp.Matrix]:
