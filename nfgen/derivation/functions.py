@@ -47,6 +47,11 @@ def _checks(conditions, error: str) -> list[Check]:
     return [Check(tuple(c.expr for c in conditions if c.stage == s), error) for s in stages]
 
 
+def fn(name, doc, inputs, bindings, checks, outputs, returns_bool=False, public=True) -> FunctionDef:
+    """A FunctionDef from lists (``checks`` in the order they are tested)."""
+    return FunctionDef(name, doc, tuple(inputs), tuple(bindings), tuple(checks), tuple(outputs), returns_bool, public)
+
+
 def domain_of_q(geometry: Geometry, model: ModelSpace):
     """The layers of intermediates from q and the ordered conditions of the safe set D.
 
@@ -91,18 +96,14 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
 
     # layers of named intermediates: y = c(q); the image space's; z = g(y); the model space's
     camera = (geometry.q_bindings,)
-    image = camera + (model.image_bindings,)
+    image, in_d, _ = domain_of_q(geometry, model)           # D = c^-1(I_rho) in V and R
     of_q = image + (tuple(zip(model.z, g)), model.model_bindings)
 
     visible = _checks(geometry.visible, "NOT_VISIBLE")
     in_image = _checks(model.image_space, "OUTSIDE_DOMAIN")
-    in_d = _checks(geometry.limits, "OUTSIDE_DOMAIN") + visible + in_image   # D = c^-1(I_rho) in V and R
     in_z = _checks(model.interior, "OUTSIDE_MODEL")
 
     step, control = _controllers(spec, grad_q, qd)
-
-    def fn(name, doc, inputs, bindings, checks, outputs, returns_bool=False):
-        return FunctionDef(name, doc, tuple(inputs), tuple(bindings), tuple(checks), tuple(outputs), returns_bool)
 
     defs = [
         fn("camera_map", "Camera map y = c(q), eqs. (5), (17).", [arg_q], camera, visible,
@@ -186,47 +187,42 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     pose_visible = _checks(tuple(c for c in geometry.visible if not (c.expr.free_symbols & set(q))), "NOT_VISIBLE")
     in_z = _checks(model.interior, "OUTSIDE_MODEL")
     front = _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN")
-    measured_front = front
-
-    def fn(name, doc, inputs, bindings, checks, outputs, returns_bool=False, public=True):
-        return FunctionDef(name, doc, tuple(inputs), tuple(bindings), tuple(c for group in checks for c in group),
-                           tuple(outputs), returns_bool, public)
 
     defs = [
-        fn("camera_map", "Camera map y = c(q): the image of the coplanar points, (28).", [arg_q], camera, [visible],
+        fn("camera_map", "Camera map y = c(q): the image of the coplanar points, (28).", [arg_q], camera, visible,
            [(Arg("y", (ny,)), _column(geometry.y))]),
-        fn("camera_jacobian", "Camera Jacobian Dc(q), shape (NY, NQ).", [arg_q], camera, [visible],
+        fn("camera_jacobian", "Camera Jacobian Dc(q), shape (NY, NQ).", [arg_q], camera, visible,
            [(Arg("J", (ny, nq)), _matrix(geometry.camera_jacobian))]),
-        fn("model_map", "Model coordinates z = f(h(q)), (33).", [arg_q], layers, [in_d],
+        fn("model_map", "Model coordinates z = f(h(q)), (33).", [arg_q], layers, in_d,
            [(Arg("z", (nz,)), _column(z))]),
-        fn("model_map_jacobian", "D_q(f o h) = Df Dh, shape (NZ, NQ) (Section 5.3).", [arg_q], layers, [in_d],
+        fn("model_map_jacobian", "D_q(f o h) = Df Dh, shape (NZ, NQ) (Section 5.3).", [arg_q], layers, in_d,
            [(Arg("J", (nz, nq)), _matrix(D_fh))]),
         fn("model_nf", "Model navigation function phi~(z), eq. (37) with n = 5, m = 1.", [arg_z],
-           (model.model_bindings,), [in_z], [(Arg("phi", (1,)), (model.nf,))]),
+           (model.model_bindings,), in_z, [(Arg("phi", (1,)), (model.nf,))]),
         fn("model_nf_gradient", "Gradient Dphi~(z)^T of the model navigation function, (38).", [arg_z],
-           (model.model_bindings,), [in_z], [(Arg("grad", (nz,)), _column(grad_model))]),
-        fn("nf", "Navigation function phi(q) = phi~(f(h(q))) on D, (34).", [arg_q], layers, [in_d],
+           (model.model_bindings,), in_z, [(Arg("grad", (nz,)), _column(grad_model))]),
+        fn("nf", "Navigation function phi(q) = phi~(f(h(q))) on D, (34).", [arg_q], layers, in_d,
            [(Arg("phi", (1,)), (model.nf,))]),
-        fn("nf_gradient", "D_q phi^T = D_q(f o h)^T Dphi~^T.", [arg_q], layers, [in_d],
+        fn("nf_gradient", "D_q phi^T = D_q(f o h)^T Dphi~^T.", [arg_q], layers, in_d,
            [(Arg("grad", (nq,)), _column(grad_q))]),
         fn("in_domain", "True iff q lies in the interior of the safe set D = F' ∩ W'' (Section 4.3.3).",
-           [arg_q], layers, [in_d], [], returns_bool=True),
-        fn("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", [arg_q], layers, [in_d],
+           [arg_q], layers, in_d, [], returns_bool=True),
+        fn("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", [arg_q], layers, in_d,
            [(Arg("qdot", (nq,)), _column(step))]),
-        fn("control", "Control u = -D_q phi^T - K_d qdot, eq. (13).", [arg_q, arg_qd], layers, [in_d],
+        fn("control", "Control u = -D_q phi^T - K_d qdot, eq. (13).", [arg_q, arg_qd], layers, in_d,
            [(Arg("u", (nq,)), _column(control))]),
         fn("pose_to_model", "f(H): the model coordinates of a pose in D, (33).", [arg_H],
-           (sm.from_pose, model.model_bindings), [front], [(Arg("z", (nz,)), _column(z))]),
+           (sm.from_pose, model.model_bindings), front, [(Arg("z", (nz,)), _column(z))]),
         fn("model_to_pose", "f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33).", [arg_z],
            (model.model_bindings,),
-           [in_z], [(Arg("H", (4, 4)), _matrix(sm.to_pose))]),
+           in_z, [(Arg("H", (4, 4)), _matrix(sm.to_pose))]),
         fn("pose_to_image", "c(H): the image of the features at a pose, (28).", [arg_H], (geometry.bindings,),
-           [pose_visible], [(Arg("y", (ny,)), _column(geometry.y))]),
+           pose_visible, [(Arg("y", (ny,)), _column(geometry.y))]),
         fn("control_from_pose", "-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image).",
-           [arg_H, arg_q, arg_qd], measured_layers, [measured_q, measured_front],
+           [arg_H, arg_q, arg_qd], measured_layers, measured_q + front,
            [(Arg("u", (nq,)), _column(push - constant_matrix(spec.controller.Kd) * sp.Matrix(qd)))], public=False),
         fn("position_from_pose", "q + alpha u, u = -D_q(f o h)^T Dphi~(f(H))^T with H measured (Section 5.3).",
-           [arg_H, arg_q], measured_layers, [measured_q, measured_front],
+           [arg_H, arg_q], measured_layers, measured_q + front,
            [(Arg("q_next", (nq,)), _column(sp.Matrix(q) + sp.Float(sm.step) * push))], public=False),
     ]
     if world is not None:
@@ -235,6 +231,6 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
             fn("world_pose", "The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q.", [arg_q],
                (w_bindings,), [], [(Arg("W", (4, 4)), _matrix(W))], public=False),
             fn("within_limits", "True iff every limited joint is strictly within its limits.", [arg_q], (),
-               [_checks(geometry.limits, "OUTSIDE_DOMAIN")], [], returns_bool=True, public=False),
+               _checks(geometry.limits, "OUTSIDE_DOMAIN"), [], returns_bool=True, public=False),
         ]
     return Derivation(kernels=tuple(lower(d) for d in defs), nq=nq, ny=ny, nz=nz, spatial=True)
