@@ -127,7 +127,7 @@ def _points_on_body(spec: Spec) -> Geometry:
     pose_bindings = frames + tuple((H[k], H_q[k // 4, k % 4]) for k in range(16))
     pose_jacobian = pose_derivatives(Hm, axes, q) if axes else {}
     body_jac = body_jacobian_of(Hm, axes, q) if axes else None
-    (cx, cy), _ = smallest_enclosing_circle(spec.features.points)
+    (cx, cy), rho = smallest_enclosing_circle(spec.features.points)
     body = [(x - cx, y - cy) for x, y in spec.features.points]
     camera = Pinhole(cam.A)
     n = len(body)
@@ -150,7 +150,7 @@ def _points_on_body(spec: Spec) -> Geometry:
             visible.append(Condition(y[2 * i + j] - sp.Float(cam.y_min[j]), f"feature {i + 1} inside y_min[{j}]", 2))
             visible.append(Condition(sp.Float(cam.y_max[j]) - y[2 * i + j], f"feature {i + 1} inside y_max[{j}]", 2))
     paper = {"alpha": list(cam.alpha), "A": [list(row) for row in cam.A], "features": [list(b) for b in body],
-             "y_min": list(cam.y_min), "y_max": list(cam.y_max)}
+             "y_min": list(cam.y_min), "y_max": list(cam.y_max), "rho": rho}
     return Geometry(q=q, coordinates=cfg.coordinates, bindings=tuple(bindings), y=y, visible=tuple(visible),
                     limits=limits, paper=paper, pose=H, pose_bindings=pose_bindings, pose_jacobian=pose_jacobian,
                     body_jacobian=body_jac)

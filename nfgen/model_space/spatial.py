@@ -17,7 +17,6 @@ import sympy as sp
 
 from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.camera_map import h1_defined
-from nfgen.geometry.features import smallest_enclosing_circle
 from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, SpatialMaps
 from nfgen.model_space.box_torus import box_torus_nf
@@ -118,7 +117,7 @@ def position_step_size(spec: Spec, curvature) -> float:
 def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     ms, cam = spec.model_space, spec.camera
     ws = ms.workspace
-    _, rho = smallest_enclosing_circle(spec.features.points)
+    rho = geometry.paper["rho"]     # of the features' smallest enclosing circle (footnote 9)
     apex = minimum_depth(cam.alpha, rho)
     if not ws.delta_min > apex:
         spec.refuse("model_space.workspace.delta_min",
@@ -181,7 +180,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
                        jacobian=jacobian)
     paper = {
         **geometry.paper,
-        "rho": rho, "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": th,
+        "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": th,
         "b": list(w.b), "v": list(w.v), "m1": w.m1, "m2": w.m2, "d1": w.d1, "d2": w.d2,
         "n": 5, "m": 1,
         "K": [list(row) for row in ms.K],
