@@ -3833,6 +3833,43 @@ static int puma560_solve6(double *m, const double *b, double *x)
     return 1;
 }
 
+static void puma560_copy(double *to, const double *from, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        to[i] = from[i];
+    }
+}
+
+/* One trial step from (rot, t): solve (J^T J + damping diag(J^T J)) step = -J^T r and move to
+   (exp([w]x) rot, t + dt) in (rot2, t2); *size is the largest |step| entry.  0 if not SPD. */
+static int puma560_trial_pose(const double *jtj, const double *jtr, double damping, const double *rot,
+                                 const double *t, double *rot2, double *t2, double *size)
+{
+    double damped[36], minus[6], step[6], e[9];
+    int i, j;
+    puma560_copy(damped, jtj, 36);
+    for (i = 0; i < 6; ++i) {
+        damped[i * 7] *= 1.0 + damping;
+        minus[i] = -jtr[i];
+    }
+    if (!puma560_solve6(damped, minus, step)) {
+        return 0;
+    }
+    *size = 0.0;
+    for (i = 0; i < 6; ++i) {
+        *size = fabs(step[i]) > *size ? fabs(step[i]) : *size;
+    }
+    puma560_exp_so3(step, e);
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            rot2[i * 3 + j] = e[i * 3] * rot[j] + e[i * 3 + 1] * rot[3 + j] + e[i * 3 + 2] * rot[6 + j];
+        }
+        t2[i] = t[i] + step[3 + i];
+    }
+    return 1;
+}
+
 /* Levenberg-Marquardt on the reprojection error from the closed-form pose (50 trials; a
    step is kept only if it lowers the error, and the damping grows tenfold when it does not,
    until it reaches 1e12 and no step would move the pose):
@@ -3840,27 +3877,13 @@ static int puma560_solve6(double *m, const double *b, double *x)
    difference is many times the noise. */
 static void puma560_refine_pose(const double *y, double *rot, double *t)
 {
-    double jtj[36], jtr[6], jtj2[36], jtr2[6], damped[36], step[6], e[9], rot2[9], t2[3], minus[6];
+    double jtj[36], jtr[6], jtj2[36], jtr2[6], rot2[9], t2[3], size;
     double cost = puma560_reprojection(y, rot, t, jtj, jtr), damping = 1e-3;
-    int it, i, j;
+    int it;
     for (it = 0; it < 50 && cost > 0.0 && damping < 1e12; ++it) {
         double next;
-        for (i = 0; i < 36; ++i) {
-            damped[i] = jtj[i];
-        }
-        for (i = 0; i < 6; ++i) {
-            damped[i * 7] *= 1.0 + damping;
-            minus[i] = -jtr[i];
-        }
-        if (!puma560_solve6(damped, minus, step)) {
+        if (!puma560_trial_pose(jtj, jtr, damping, rot, t, rot2, t2, &size)) {
             return;
-        }
-        puma560_exp_so3(step, e);
-        for (i = 0; i < 3; ++i) {
-            for (j = 0; j < 3; ++j) {
-                rot2[i * 3 + j] = e[i * 3] * rot[j] + e[i * 3 + 1] * rot[3 + j] + e[i * 3 + 2] * rot[6 + j];
-            }
-            t2[i] = t[i] + step[3 + i];
         }
         next = puma560_reprojection(y, rot2, t2, jtj2, jtr2);
         if (!(next >= 0.0 && next < cost)) {
@@ -3868,56 +3891,24 @@ static void puma560_refine_pose(const double *y, double *rot, double *t)
             continue;
         }
         damping *= 0.1;
-        for (i = 0; i < 9; ++i) {
-            rot[i] = rot2[i];
-        }
-        for (i = 0; i < 36; ++i) {
-            jtj[i] = jtj2[i];
-        }
-        for (i = 0; i < 6; ++i) {
-            jtr[i] = jtr2[i];
-        }
-        for (i = 0; i < 3; ++i) {
-            t[i] = t2[i];
-        }
+        puma560_copy(rot, rot2, 9);
+        puma560_copy(t, t2, 3);
+        puma560_copy(jtj, jtj2, 36);
+        puma560_copy(jtr, jtr2, 6);
         cost = next;
     }
     /* Polish: where the error can no longer be seen to fall (its rounding is ~1e-16 of it, so
        ~1e-8 of the pose in the flattest direction), Newton on the normal equations still
        converges; take up to 3 undamped steps while they are tiny. */
     for (it = 0; it < 3; ++it) {
-        double big = 0.0;
-        for (i = 0; i < 6; ++i) {
-            minus[i] = -jtr[i];
-        }
-        for (i = 0; i < 36; ++i) {
-            damped[i] = jtj[i];
-        }
-        if (!puma560_solve6(damped, minus, step)) {
+        if (!puma560_trial_pose(jtj, jtr, 0.0, rot, t, rot2, t2, &size) || !(size < 1e-6)) {
             return;
-        }
-        for (i = 0; i < 6; ++i) {
-            big = fabs(step[i]) > big ? fabs(step[i]) : big;
-        }
-        if (!(big < 1e-6)) {
-            return;
-        }
-        puma560_exp_so3(step, e);
-        for (i = 0; i < 3; ++i) {
-            for (j = 0; j < 3; ++j) {
-                rot2[i * 3 + j] = e[i * 3] * rot[j] + e[i * 3 + 1] * rot[3 + j] + e[i * 3 + 2] * rot[6 + j];
-            }
-            t2[i] = t[i] + step[3 + i];
         }
         if (!(puma560_reprojection(y, rot2, t2, jtj, jtr) >= 0.0)) {
             return;
         }
-        for (i = 0; i < 9; ++i) {
-            rot[i] = rot2[i];
-        }
-        for (i = 0; i < 3; ++i) {
-            t[i] = t2[i];
-        }
+        puma560_copy(rot, rot2, 9);
+        puma560_copy(t, t2, 3);
     }
 }
 

@@ -1518,6 +1518,19 @@ def _reprojection(P, R, T):
     return cost, J @ J.T, J @ res
 
 
+def _trial_pose(jtj, jtr, damping, R, T):
+    """One trial step from (R, T): solve (J^T J + damping diag(J^T J)) step = -J^T r and move to
+    (exp([w]x) R, T + dT); returns (R2, T2, largest |step| entry), or None if not SPD."""
+    damped = jtj.copy()
+    damped[np.diag_indices(6)] *= 1.0 + damping
+    try:
+        L = np.linalg.cholesky(damped)
+    except np.linalg.LinAlgError:
+        return None
+    step = np.linalg.solve(L.T, np.linalg.solve(L, -jtr))
+    return _exp_so3(step[:3]) @ R, T + step[3:], np.max(np.abs(step))
+
+
 def _refine_pose(P, R, T):
     """Levenberg-Marquardt on the reprojection error from the closed-form pose (_ITERATIONS
     trials; a step is kept only if it lowers the error, and the damping grows tenfold when it
@@ -1532,37 +1545,27 @@ def _refine_pose(P, R, T):
     for _ in range(_ITERATIONS):
         if not (cost > 0.0 and damping < 1e12):
             break
-        damped = jtj.copy()
-        damped[np.diag_indices(6)] *= 1.0 + damping
-        try:
-            L = np.linalg.cholesky(damped)
-        except np.linalg.LinAlgError:
+        moved = _trial_pose(jtj, jtr, damping, R, T)
+        if moved is None:
             break
-        step = np.linalg.solve(L.T, np.linalg.solve(L, -jtr))
-        R2, T2 = _exp_so3(step[:3]) @ R, T + step[3:]
-        trial = _reprojection(P, R2, T2)
+        trial = _reprojection(P, moved[0], moved[1])
         if trial is None or not trial[0] < cost:
             damping *= 10.0
             continue
         damping *= 0.1
-        R, T = R2, T2
+        R, T = moved[:2]
         cost, jtj, jtr = trial
     # Polish: where the error can no longer be seen to fall (its rounding is ~1e-16 of it, so
     # ~1e-8 of the pose in the flattest direction), Newton on the normal equations still
     # converges; take up to _POLISH undamped steps while they are tiny.
     for _ in range(_POLISH):
-        try:
-            L = np.linalg.cholesky(jtj)
-        except np.linalg.LinAlgError:
+        moved = _trial_pose(jtj, jtr, 0.0, R, T)
+        if moved is None or not moved[2] < 1e-6:
             break
-        step = np.linalg.solve(L.T, np.linalg.solve(L, -jtr))
-        if not np.max(np.abs(step)) < 1e-6:
-            break
-        R2, T2 = _exp_so3(step[:3]) @ R, T + step[3:]
-        trial = _reprojection(P, R2, T2)
+        trial = _reprojection(P, moved[0], moved[1])
         if trial is None:
             break
-        R, T = R2, T2
+        R, T = moved[:2]
         _, jtj, jtr = trial
     return R, T
 
