@@ -176,17 +176,13 @@ def body_jacobian(transforms, joints: dict, q, prefix: str = "link"):
 
 def body_twist_derivatives(H: sp.Matrix) -> dict[sp.Symbol, sp.Matrix]:
     """d H / d xi at xi = 0 for H exp([xi]^), xi = (v, w): dT = R v, dR = R [w]x (rows over xi)."""
-    R = H[:3, :3]
+    R, e = H[:3, :3], sp.eye(3)
     rows = {}
     for a in range(3):
-        row = [R[a, j] for j in range(3)] + [0, 0, 0]
-        rows[H[a, 3]] = sp.Matrix([row])
+        rows[H[a, 3]] = sp.Matrix([[R[a, j] for j in range(3)] + [0, 0, 0]])
         for c in range(3):
-            e_c = sp.Matrix([1 if i == c else 0 for i in range(3)])
             # (R [e_j]x)[a, c] = R[a, :] (e_j x e_c)
-            row = [0, 0, 0] + [(R[a, :] * sp.Matrix([1 if i == j else 0 for i in range(3)]).cross(e_c))[0]
-                               for j in range(3)]
-            rows[H[a, c]] = sp.Matrix([row])
+            rows[H[a, c]] = sp.Matrix([[0, 0, 0] + [(R[a, :] * e[:, j].cross(e[:, c]))[0] for j in range(3)]])
     return rows
 
 

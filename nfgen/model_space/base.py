@@ -31,7 +31,7 @@ class SpatialMaps:
     body: tuple[tuple[float, float], ...]
     A: tuple[tuple[float, ...], ...]
     step: float
-    jacobian: sp.Matrix = None
+    jacobian: sp.Matrix
 
 
 @dataclass(frozen=True)

@@ -85,7 +85,8 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
     scale = np.sqrt(2.0) / np.mean(np.linalg.norm(body - centre, axis=1))
     t_body = np.array([[scale, 0.0, -scale * centre[0]], [0.0, scale, -scale * centre[1]], [0.0, 0.0, 1.0]])
     normalised = (t_body @ np.column_stack([body, np.ones(len(body))]).T).T[:, :2]
-    a_inv = np.linalg.inv(np.array(sm.A, dtype=float))
+    A = np.array(sm.A, dtype=float)
+    a_inv = np.linalg.inv(A)
     num = lambda v: repr(float(v))  # noqa: E731
     return {
         "n": len(body),
@@ -93,8 +94,8 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
         "body_normalised": [[num(x), num(y)] for x, y in normalised],
         "t_body": [num(v) for v in t_body.ravel()],
         "a_inv": [num(v) for v in a_inv.ravel()],
-        "a": [num(v) for v in np.array(sm.A, dtype=float).ravel()],
-        "a_py": repr(np.array(sm.A, dtype=float).ravel().tolist()),
+        "a": [num(v) for v in A.ravel()],
+        "a_py": repr(A.ravel().tolist()),
         "collinear": "1e-08",
         "reprojection": "0.1",
         "iterations": 50,

@@ -254,7 +254,7 @@ def _camera(r: Reader, node: Located, want: str, params: dict[str, float]):
     if "extrinsics" in m:
         extrinsics = _extrinsics(r, m["extrinsics"], params)
     else:  # the world frame is the camera frame
-        extrinsics = tuple(tuple(1.0 if i == j else 0.0 for j in range(4)) for i in range(4))
+        extrinsics = _identity(4)
     fov = r.mapping(m["fov"], "camera.fov", [], ["alpha", "y_min", "y_max"])
     fx, skew, cx = A[0]
     fy, cy = A[1][1], A[1][2]
@@ -470,6 +470,10 @@ def _goal(r: Reader, node: Located, nq: int | None) -> tuple[float, ...]:
     return tuple(float(v) for v in q)
 
 
+def _identity(n: int):
+    return tuple(tuple(1.0 if i == j else 0.0 for j in range(n)) for i in range(n))
+
+
 def _controller(r: Reader, node: Located, nq: int | None) -> Controller:
     m = r.mapping(node, "controller", ["Kd"], ["metric", "step"])
     kd = _gain(r, m["Kd"], "controller.Kd", nq)
@@ -477,8 +481,7 @@ def _controller(r: Reader, node: Located, nq: int | None) -> Controller:
     step = r.number(m["step"], "controller.step", gt=0.0, what="a step size alpha") if "step" in m else None
     if kd is None or nq is None:
         raise Invalid("controller")
-    eye = tuple(tuple(1.0 if i == j else 0.0 for j in range(nq)) for i in range(nq))
-    return Controller(Kd=kd, metric=metric or eye, step=None if step is None else float(step))
+    return Controller(Kd=kd, metric=metric or _identity(nq), step=None if step is None else float(step))
 
 
 def _gain(r: Reader, node: Located, path: str, n: int | None):
