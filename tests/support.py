@@ -83,3 +83,30 @@ def sample_domain(module, n: int, rng: np.random.Generator, scale) -> np.ndarray
         if module.in_domain(q):
             points.append(q)
     return np.array(points)
+
+
+def rotation(axis: str, a: float) -> np.ndarray:
+    """The 3x3 rotation about the x, y or z axis by a radians."""
+    c, s = np.cos(a), np.sin(a)
+    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
+    R = np.eye(3)
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    return R
+
+
+def wrap(x):
+    """Angles into (-pi, pi]."""
+    return np.arctan2(np.sin(x), np.cos(x))
+
+
+def camera_from_world(look_at: dict) -> np.ndarray:
+    """^cH_w of a spec's `look_at: {eye, target, up}`, computed here independently of nfgen: the
+    camera z-axis from eye to target, image rows growing against `up`."""
+    eye, target, up = (np.array(look_at[k], dtype=float) for k in ("eye", "target", "up"))
+    zc = (target - eye) / np.linalg.norm(target - eye)
+    yc = -(up - up @ zc * zc)
+    yc /= np.linalg.norm(yc)
+    H = np.eye(4)
+    H[:3, :3] = np.array([np.cross(yc, zc), yc, zc])
+    H[:3, 3] = -H[:3, :3] @ eye
+    return H

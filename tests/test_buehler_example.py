@@ -9,7 +9,7 @@ from nfgen.geometry.kinematics import chain_transform
 from nfgen.peers.casadi_peer import casadi_function, jacobian_function
 from nfgen.pipeline import build_problem
 from nfgen.spec import load_spec, load_spec_text
-from support import ROOT, sample_domain
+from support import ROOT, camera_from_world, rotation, sample_domain, wrap
 
 SPEC = yaml.safe_load((ROOT / "specs" / "buehler.yaml").read_text())
 RHO, DELTA = SPEC["parameters"]["varrho"], SPEC["parameters"]["delta"]
@@ -17,10 +17,8 @@ SCALE = np.array([0.3, 0.3, 2.0])
 
 
 def rot(axis, a):
-    c, s = np.cos(a), np.sin(a)
-    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
     R = np.eye(4)
-    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    R[:3, :3] = rotation(axis, a)
     return R
 
 
@@ -30,21 +28,8 @@ def trans_x(d):
     return H
 
 
-def camera_from_world():
-    la = SPEC["camera"]["extrinsics"]["look_at"]
-    eye, target, up = (np.array(la[k], dtype=float) for k in ("eye", "target", "up"))
-    zc = (target - eye) / np.linalg.norm(target - eye)
-    yc = -(up - up @ zc * zc)
-    yc /= np.linalg.norm(yc)
-    xc = np.cross(yc, zc)
-    H = np.eye(4)
-    H[:3, :3] = np.array([xc, yc, zc])
-    H[:3, 3] = -H[:3, :3] @ eye
-    return H
-
-
 A = np.array([[1400.0, 0, 264.0], [0, 1400.0, 256.0], [0, 0, 1]])
-H_CW = camera_from_world()
+H_CW = camera_from_world(SPEC["camera"]["extrinsics"]["look_at"])
 
 
 def pointer(q):
@@ -70,10 +55,6 @@ def reference_in_domain(q):
         return False
     y = reference_camera_map(q)
     return bool(20 < y[0] < 508 and 20 < y[1] < 492)
-
-
-def wrap(x):
-    return np.arctan2(np.sin(x), np.cos(x))
 
 
 def test_camera_map_is_eq_24(buehler, rng):

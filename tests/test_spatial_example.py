@@ -15,7 +15,9 @@ from nfgen.geometry.features import smallest_enclosing_circle
 from nfgen.peers.casadi_peer import casadi_function, jacobian_function
 from nfgen.pipeline import build_problem
 from nfgen.spec import load_spec
-from support import ROOT, CModule, compile_shared, load_python, manifest_of, sample_domain
+from support import (ROOT, CModule, camera_from_world, compile_shared, load_python, manifest_of, sample_domain,
+                     wrap)
+from support import rotation as rot
 
 NAMES = ["spatial", "puma560"]
 #: Standard deviation of the samples of D around the goal (metres and radians for the free
@@ -45,18 +47,6 @@ def problem_of(name):
 def random_model_points(rng, n):
     """Points of the interior of Z = [-1, 1]^5 x S^1, away from its faces by 5%."""
     return np.column_stack([rng.uniform(-0.95, 0.95, size=(n, 5)), rng.uniform(-np.pi, np.pi, size=n)])
-
-
-def wrap(x):
-    return np.arctan2(np.sin(x), np.cos(x))
-
-
-def rot(axis, a):
-    c, s = np.cos(a), np.sin(a)
-    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
-    R = np.eye(3)
-    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
-    return R
 
 
 # -- f and f^-1 (33) -------------------------------------------------------------------------
@@ -257,17 +247,6 @@ def test_images_of_poses_outside_d_are_refused_by_g(example):
 
 
 # -- the camera map and the NF of q ---------------------------------------------------------
-
-
-def camera_from_world(look_at):
-    eye, target, up = (np.array(look_at[k], dtype=float) for k in ("eye", "target", "up"))
-    zc = (target - eye) / np.linalg.norm(target - eye)
-    yc = -(up - up @ zc * zc)
-    yc /= np.linalg.norm(yc)
-    H = np.eye(4)
-    H[:3, :3] = np.array([np.cross(yc, zc), yc, zc])
-    H[:3, 3] = -H[:3, :3] @ eye
-    return H
 
 
 @functools.lru_cache(maxsize=None)
