@@ -110,3 +110,18 @@ def camera_from_world(look_at: dict) -> np.ndarray:
     H[:3, :3] = np.array([np.cross(yc, zc), yc, zc])
     H[:3, 3] = -H[:3, :3] @ eye
     return H
+
+
+def valid_input(py, name, q, rng):
+    """An input of the given name that belongs with the configuration q of D."""
+    if name == "q":
+        return q
+    if name == "qdot":
+        return rng.normal(size=q.size)
+    if name == "y":
+        return py.camera_map(q)
+    if name == "z":
+        return py.model_map(q)
+    if name == "H":
+        return py.model_to_pose(py.model_map(q)).ravel()
+    raise AssertionError(name)

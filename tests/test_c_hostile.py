@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from nfgen.cli import main
-from support import GCC_FLAGS, ROOT, SPECS, CModule, compile_shared, have, load_python, manifest_of, sample_domain
+from support import (GCC_FLAGS, ROOT, SPECS, CModule, compile_shared, have, load_python, manifest_of, sample_domain,
+                     valid_input)
 
 TEST_SPECS = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
 ALL = [(p.stem, p) for p in SPECS] + [(p.stem, p) for p in TEST_SPECS]
@@ -76,21 +77,6 @@ int main(void)
 
 def c_text(x: float) -> str:
     return "nan" if np.isnan(x) else ("inf" if x > 0 else "-inf") if np.isinf(x) else repr(float(x))
-
-
-def valid_input(py, name, q, rng):
-    """An input of the given name that belongs with the configuration q of D."""
-    if name == "q":
-        return q
-    if name == "qdot":
-        return rng.normal(size=q.size)
-    if name == "y":
-        return py.camera_map(q)
-    if name == "z":
-        return py.model_map(q)
-    if name == "H":
-        return py.model_to_pose(py.model_map(q)).ravel()
-    raise AssertionError(name)
 
 
 def hostile_inputs(manifest, py, rng):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from nfgen.cli import main
-from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain
+from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain, valid_input
 
 #: Standard deviations (per coordinate) for sampling around each spec's goal.
 SCALES = {"planar": [0.5, 0.8, 0.4]}
@@ -31,8 +31,6 @@ def pair(request, build_dir, tmp_path_factory):
 
 
 def inputs_for(py, manifest, fn, q, rng):
-    from test_c_hostile import valid_input
-
     f = next(f for f in manifest["functions"] if f["name"] == fn)
     return tuple(valid_input(py, name, q, rng) for name, _ in f["inputs"])
 
