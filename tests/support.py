@@ -125,3 +125,59 @@ def valid_input(py, name, q, rng):
     if name == "H":
         return py.model_to_pose(py.model_map(q)).ravel()
     raise AssertionError(name)
+
+
+def _elementary(kind: str, x: float) -> np.ndarray:
+    H = np.eye(4)
+    if kind.startswith("trans_"):
+        H["xyz".index(kind[-1]), 3] = x
+        return H
+    H[:3, :3] = rotation(kind[-1], x)
+    return H
+
+
+def chain_world_pose(spec: dict, q) -> np.ndarray:
+    """^wH_b(q) of a `chain` spec (its YAML as a dict), computed here from the transforms as
+    docs/spec.md defines them (a DH row is Rz(theta) Tz(d) Tx(a) Rx(alpha)), independently of nfgen."""
+    cfg, params = spec["configuration"], spec.get("parameters", {})
+    joints = dict(zip(cfg["joints"], np.asarray(q, dtype=float)))
+
+    def value(v):
+        if isinstance(v, (int, float)):
+            return float(v)
+        v = v.replace(" ", "")
+        sign = -1.0 if v.startswith("-") else 1.0
+        v = v.lstrip("-")
+        for op in ("+", "-"):
+            if op in v:
+                name, number = v.split(op, 1)
+                offset = float(number) * (1 if op == "+" else -1)
+                break
+        else:
+            name, offset = v, 0.0
+        base = params[name] if name in params else joints[name]
+        return sign * base + offset
+
+    H = np.eye(4)
+    for t in cfg["transforms"]:
+        (kind, v), = t.items()
+        if kind == "dh":
+            for k, key in (("rot_z", "theta"), ("trans_z", "d"), ("trans_x", "a"), ("rot_x", "alpha")):
+                H = H @ _elementary(k, value(v[key]))
+        else:
+            H = H @ _elementary(kind, value(v))
+    return H
+
+
+def project_points(spec: dict, q) -> np.ndarray:
+    """The image (u_1, v_1, ..., u_N, v_N) of a chain spec's own coplanar points at q: ^cH_w from
+    `look_at`, the chain's pose, A from fx, fy, cx, cy (no skew), all computed in this file."""
+    cam = spec["camera"]
+    H = camera_from_world(cam["extrinsics"]["look_at"]) @ chain_world_pose(spec, q)
+    i = cam["intrinsics"]
+    A = np.array([[i["fx"], i.get("skew", 0.0), i["cx"]], [0.0, i["fy"], i["cy"]], [0.0, 0.0, 1.0]])
+    out = []
+    for x, y in spec["features"]["points"]:
+        p = A @ (H @ np.array([x, y, 0.0, 1.0]))[:3]
+        out += [p[0] / p[2], p[1] / p[2]]
+    return np.array(out)

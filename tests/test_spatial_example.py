@@ -6,6 +6,7 @@ map c^-1 (Section 4.3.2), and the NF through D_q(f o h) = Df Dh, in Python and i
 
 import functools
 import itertools
+import json
 
 import numpy as np
 import pytest
@@ -291,13 +292,20 @@ def test_camera_map_and_model_map_against_an_independent_pose(example, rng):
     here by numpy from (31) or from the PUMA's DH table."""
     name, py, c, manifest = example
     paper = manifest["paper"]
-    A, body = np.array(paper["A"]), np.array(paper["features"])
+    A = np.array(paper["A"])
+    # the points as the spec writes them: for the arm in the plate's (tool) frame, for the free body
+    # in the frame at p_c that q places (Section 4.3); f takes the pose of the frame at p_c
+    chain = name == "puma560"
+    spec_points = np.array(yaml.safe_load((ROOT / "specs" / f"{name}.yaml").read_text())["features"]["points"])
+    body = spec_points if chain else np.array(paper["features"])
+    centre = np.eye(4)
+    centre[:2, 3] = spec_points[0] - np.array(paper["features"][0])     # p_c
     for q in sample_domain(py, 100, rng, SCALE[name]):
         H = reference_pose(name, q)
         p = H[:3, :2] @ body.T + H[:3, 3:]
         image = A @ p
         np.testing.assert_allclose(py.camera_map(q), (image[:2] / image[2]).T.ravel(), rtol=1e-12, atol=1e-9)
-        z = py.pose_to_model(H)
+        z = py.pose_to_model(H @ centre if chain else H)
         np.testing.assert_allclose(py.model_map(q), z, rtol=0, atol=1e-11)
         assert py.nf(q) == pytest.approx(py.model_nf(z), rel=1e-11, abs=1e-14)
 
@@ -494,9 +502,20 @@ def _spec_camera_from_world():
     return camera_from_world(yaml.safe_load(spec_text("puma560"))["camera"]["extrinsics"]["look_at"])
 
 
+def _plate_centre() -> np.ndarray:
+    """Trans(p_c): from the plate's frame to the frame F_b at the features' centre (Section 4.3),
+    p_c being where the spec's points and the manifest's centred points differ."""
+    spec_points = yaml.safe_load((ROOT / "specs" / "puma560.yaml").read_text())["features"]["points"]
+    centred = json.loads((ROOT / "generated" / "puma560" / "puma560.json").read_text())["paper"]["features"]
+    T = np.eye(4)
+    T[:2, 3] = np.array(spec_points[0]) - np.array(centred[0])
+    return T
+
+
 def moved_camera_pose(q, shift):
-    """^cH_b of the PUMA plate for a camera moved by `shift` (eye; half of it for the target)."""
-    return _camera_move(tuple(shift)) @ puma_pose(q)
+    """^cH_b of the PUMA plate's frame F_b (at p_c) for a camera moved by `shift` (eye; half of it
+    for the target)."""
+    return _camera_move(tuple(shift)) @ puma_pose(q) @ _plate_centre()
 
 
 @pytest.fixture(scope="module")

@@ -171,7 +171,7 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     world = None
     if Df_body is not None:
         cfg = spec.configuration
-        world = body_jacobian(cfg.transforms, dict(zip(cfg.joints, q)), q)
+        world = body_jacobian(geometry.chain_transforms, dict(zip(cfg.joints, q)), q)
         # -J_b^T (Df^T Dphi~^T): the gradient along the body twist first (6 numbers), then J_b^T
         push = -world[2].T * (Df_body.T * grad_model).xreplace(at_zm)
         measured_layers = (world[0], from_pose_m, measured_bindings)

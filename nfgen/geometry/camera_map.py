@@ -10,7 +10,7 @@ from nfgen.geometry.camera import Pinhole, Pinhole1D
 from nfgen.geometry.features import collinear_points, smallest_enclosing_circle
 from nfgen.geometry.kinematics import (body_jacobian_of, chain_frames, chain_transform, h1, h2, pose_derivatives,
                                        se2_facing, se2_pose)
-from nfgen.spec.model import Spec
+from nfgen.spec.model import Elementary, Spec, Value
 from nfgen.symbolic import Bindings, constant, constant_matrix, inline, symbols, total_jacobian
 
 
@@ -43,6 +43,8 @@ class Geometry:
     ``pose_bindings`` give them from q, ``pose_jacobian`` their derivatives in closed form
     (a chain's geometric Jacobian), ``body_jacobian`` the chain's body Jacobian J_b (6 x NQ,
     rows v then w) in the same symbols, and ``bindings`` give the image from the pose.
+    ``chain_transforms`` are a chain's elementary transforms from the world to that body frame
+    (the spec's chain, then the translation to the features' centre p_c).
     """
 
     q: tuple[sp.Symbol, ...]
@@ -59,6 +61,7 @@ class Geometry:
     pose_bindings: Bindings = ()
     pose_jacobian: dict = field(default_factory=dict)
     body_jacobian: sp.Matrix | None = None
+    chain_transforms: tuple = ()
 
     @property
     def nq(self) -> int:
@@ -116,18 +119,22 @@ def _points_on_body(spec: Spec) -> Geometry:
     """
     cfg, cam = spec.configuration, spec.camera
     q = symbols("q", cfg.dimension)
+    (cx, cy), rho = smallest_enclosing_circle(spec.features.points)
     if cfg.kind == "se3":
+        # q is the pose of the frame at p_c itself (the chart h of (31))
         H_q = h1(q[:3]) * h2(*q[3:])
-        frames, limits, axes = (), (), ()
+        frames, limits, axes, transforms = (), (), (), ()
     else:
-        frames, H_q, axes = chain_frames(constant_matrix(cam.extrinsics), cfg.transforms, dict(zip(cfg.joints, q)))
+        # the spec's points are in the last link's frame; the body frame F_b of Section 4.3 sits
+        # at their centre p_c, one constant translation further along the chain
+        transforms = centred_chain(cfg.transforms, (cx, cy))
+        frames, H_q, axes = chain_frames(constant_matrix(cam.extrinsics), transforms, dict(zip(cfg.joints, q)))
         limits = _limit_conditions(q, cfg.limits, cfg.joints)
     H = pose_symbols()
     Hm = sp.Matrix(4, 4, H)
     pose_bindings = frames + tuple((H[k], H_q[k // 4, k % 4]) for k in range(16))
     pose_jacobian = pose_derivatives(Hm, axes, q) if axes else {}
     body_jac = body_jacobian_of(Hm, axes, q) if axes else None
-    (cx, cy), rho = smallest_enclosing_circle(spec.features.points)
     body = [(x - cx, y - cy) for x, y in spec.features.points]
     camera = Pinhole(cam.A)
     n = len(body)
@@ -153,7 +160,14 @@ def _points_on_body(spec: Spec) -> Geometry:
              "y_min": list(cam.y_min), "y_max": list(cam.y_max), "rho": rho}
     return Geometry(q=q, coordinates=cfg.coordinates, bindings=tuple(bindings), y=y, visible=tuple(visible),
                     limits=limits, paper=paper, pose=H, pose_bindings=pose_bindings, pose_jacobian=pose_jacobian,
-                    body_jacobian=body_jac)
+                    body_jacobian=body_jac, chain_transforms=transforms)
+
+
+def centred_chain(transforms, centre) -> tuple:
+    """The chain's transforms followed by Trans(p_c): the frame F_b at the centre of the features
+    (Section 4.3: "assume without loss of generality that F_b is located at p_c")."""
+    offsets = tuple(Elementary(kind, Value(float(c))) for kind, c in zip(("trans_x", "trans_y"), centre) if c != 0.0)
+    return tuple(transforms) + offsets
 
 
 def _limit_conditions(q, limits, names) -> tuple[Condition, ...]:
