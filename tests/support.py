@@ -181,3 +181,85 @@ def project_points(spec: dict, q) -> np.ndarray:
         p = A @ (H @ np.array([x, y, 0.0, 1.0]))[:3]
         out += [p[0] / p[2], p[1] / p[2]]
     return np.array(out)
+
+
+def gradient_flow(module, q0, t_end=200.0, tol=1e-10, max_steps=20000):
+    """Integrate the first-order field qdot = gradient_step(q) (12) from q0 by Heun's method with
+    step control; a step that leaves D (gradient_step NaN) or errs by more than 1e-6 is retried
+    at half the size.  Returns (q, phi(q), time reached, left): ``left`` is True when the flow
+    pressed against dD so hard that the step fell below 1e-12 (a flow that leaves D)."""
+    q = np.asarray(q0, dtype=float)
+    t, h = 0.0, 1e-2
+    f = np.asarray(module.gradient_step(q))
+    for _ in range(max_steps):
+        if module.nf(q) < tol or t >= t_end:
+            break
+        q1 = q + h * f
+        f1 = np.asarray(module.gradient_step(q1))
+        if np.all(np.isfinite(f1)):
+            q2 = q + 0.5 * h * (f + f1)
+            f2 = np.asarray(module.gradient_step(q2))
+            err = 0.5 * h * np.max(np.abs(f1 - f))
+            if np.all(np.isfinite(f2)) and err <= 1e-6 * (1 + np.max(np.abs(q))):
+                q, f, t = q2, f2, t + h
+                h = min(h * 1.5, 1.0)
+                continue
+        h *= 0.5
+        if h < 1e-12:
+            return q, module.nf(q), t, True
+    return q, module.nf(q), t, False
+
+
+def limit_terms(q, manifest):
+    """beta(q) = lambda sum_j u_j^3 / (1 - u_j), u_j = max(0, (|s_j| - 1 + c_j) / c_j), of
+    docs/spec.md, from the manifest's limits, gain and bands; q may be numbers or SymPy symbols
+    (then max and |.| are SymPy's, which CasADi translates)."""
+    import sympy as sp
+
+    paper = manifest["paper"]
+    beta = 0
+    for qj, lim, c in zip(q, paper.get("limits", []), paper.get("limit_bands", [])):
+        if lim is None:
+            continue
+        lo, hi = lim
+        s = (2 * qj - lo - hi) / (hi - lo)
+        symbolic = isinstance(s, sp.Basic)
+        u = (sp.Max(0, (sp.Abs(s) - 1 + c) / c) if symbolic else max(0.0, (abs(s) - 1 + c) / c))
+        beta = beta + paper["limit_gain"] * u ** 3 / (1 - u)
+    return beta
+
+
+def nf_with_limits(model_nf_value, q, manifest):
+    """phi(q) = sigma(phi-bar + beta(q)) from phi~(z) = sigma(phi-bar) (37)."""
+    total = model_nf_value / (1 - model_nf_value) + limit_terms(q, manifest)
+    return total / (1 + total)
+
+
+class CField:
+    """`nf`, `gradient_step` and `in_domain` of a generated C module with the calling overhead
+    cut to one ctypes call (preallocated buffers), for integrating flows in the tests."""
+
+    def __init__(self, c: CModule, nq: int):
+        self.nq = nq
+        self._q = np.zeros(nq)
+        self._out = np.zeros(nq)
+        self._phi = np.zeros(1)
+        ptr = ctypes.POINTER(ctypes.c_double)
+        self._pq, self._pout, self._pphi = (a.ctypes.data_as(ptr) for a in (self._q, self._out, self._phi))
+        self._step = getattr(c.lib, f"{c.name}_gradient_step")
+        self._nf = getattr(c.lib, f"{c.name}_nf")
+        self._in = getattr(c.lib, f"{c.name}_in_domain")
+
+    def gradient_step(self, q):
+        self._q[:] = q
+        self._step(self._pq, self._pout)
+        return self._out.copy()
+
+    def nf(self, q):
+        self._q[:] = q
+        self._nf(self._pq, self._pphi)
+        return float(self._phi[0])
+
+    def in_domain(self, q):
+        self._q[:] = q
+        return bool(self._in(self._pq))

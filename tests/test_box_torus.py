@@ -6,13 +6,14 @@ import itertools
 
 import mpmath as mp
 import numpy as np
+import sympy as sp
 import pytest
 
 from nfgen.peers.casadi_peer import casadi_function, jacobian_function
 from nfgen.pipeline import build_problem
 from nfgen.spec import load_spec
 from nfgen.symbolic import inline
-from support import ROOT
+from support import ROOT, limit_terms, sample_domain
 
 
 @pytest.fixture(scope="module", params=["buehler", "joints_n3_m2"])
@@ -161,12 +162,12 @@ def test_nf_gradient_in_q_against_casadi_and_finite_differences(case, rng):
     py, c, manifest, problem = case
     g = problem.geometry
     model = problem.model
-    phi_z = inline(model.nf, model.model_bindings)
     z_of_q = [inline(e, model.image_bindings).xreplace(dict(zip(model.y, g.camera_map))) for e in model.image_to_model]
-    phi_q = phi_z.xreplace(dict(zip(model.z, z_of_q)))
+    phi_bar_q = inline(model.phi_bar, model.model_bindings).xreplace(dict(zip(model.z, z_of_q)))
+    phi_bar_q += limit_terms(g.q, manifest)
+    phi_q = phi_bar_q / (1 + phi_bar_q)                       # (37), the limits as more box coordinates
     grad_ad = jacobian_function(casadi_function("phi", [("q", g.q)], [phi_q]))
-    from support import sample_domain
-
+    
     for q in sample_domain(py, 40, rng, 0.2):
         grad = py.nf_gradient(q)
         np.testing.assert_allclose(grad, np.array(grad_ad(q)).ravel(), rtol=1e-9, atol=1e-12)

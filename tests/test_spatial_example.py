@@ -16,7 +16,7 @@ from nfgen.geometry.features import smallest_enclosing_circle
 from nfgen.peers.casadi_peer import casadi_function, jacobian_function
 from nfgen.pipeline import build_problem
 from nfgen.spec import load_spec
-from support import (ROOT, CModule, camera_from_world, compile_shared, load_python, manifest_of, sample_domain,
+from support import (ROOT, limit_terms, nf_with_limits, CModule, camera_from_world, compile_shared, load_python, manifest_of, sample_domain,
                      wrap)
 from support import rotation as rot
 
@@ -307,7 +307,7 @@ def test_camera_map_and_model_map_against_an_independent_pose(example, rng):
         np.testing.assert_allclose(py.camera_map(q), (image[:2] / image[2]).T.ravel(), rtol=1e-12, atol=1e-9)
         z = py.pose_to_model(H @ centre if chain else H)
         np.testing.assert_allclose(py.model_map(q), z, rtol=0, atol=1e-11)
-        assert py.nf(q) == pytest.approx(py.model_nf(z), rel=1e-11, abs=1e-14)
+        assert py.nf(q) == pytest.approx(nf_with_limits(py.model_nf(z), q, manifest), rel=1e-11, abs=1e-14)
 
 
 def _fd(fn, q, h=1e-6):
@@ -328,7 +328,10 @@ def test_jacobians_and_nf_gradient_against_finite_differences_and_casadi(example
     from_q = tuple(b for layer in model.spatial.from_q for b in layer)
     cam = jacobian_function(casadi_function("c", [("q", g.q)], list(g.y), bindings=g.q_bindings))
     fh = jacobian_function(casadi_function("fh", [("q", g.q)], list(model.z), bindings=from_q))
-    phi = jacobian_function(casadi_function("phi", [("q", g.q)], [model.nf], bindings=from_q + model.model_bindings))
+    # phi(q) = sigma(phi_bar + beta(q)) with beta from the manifest (docs/spec.md), differentiated by CasADi
+    total = model.phi_bar + limit_terms(g.q, manifest_of(ROOT / "generated" / name))
+    phi = jacobian_function(casadi_function("phi", [("q", g.q)], [total / (1 + total)],
+                                            bindings=from_q + model.model_bindings))
     for q in sample_domain(py, 40, rng, SCALE[name]):
         J = py.camera_jacobian(q)
         np.testing.assert_allclose(J, np.array(cam(q)), rtol=1e-10, atol=1e-9 * np.abs(J).max())
@@ -540,7 +543,9 @@ def test_control_from_image_uses_the_measured_pose_not_the_extrinsics(puma, rng)
             continue
         y = py.pose_to_image(H)
         qd = rng.normal(size=py.NQ)
-        grad = _fd(lambda x: np.array([py.model_nf(py.pose_to_model(moved_camera_pose(x, shift)))]), q).ravel()
+        manifest = manifest_of(ROOT / "generated" / "puma560")
+        grad = _fd(lambda x: np.array([nf_with_limits(py.model_nf(py.pose_to_model(moved_camera_pose(x, shift))), x,
+                                                      manifest)]), q).ravel()
         expected = -grad - qd     # K_d = 1
         u = py.control_from_image(y, q, qd)
         np.testing.assert_allclose(u, expected, rtol=1e-5, atol=1e-7 * np.abs(expected).max())

@@ -32,9 +32,9 @@ int buehler_model_map_jacobian(const double *q, double *J);
 int buehler_model_nf(const double *z, double *phi);
 /* Gradient Dphi~(z)^T of the model navigation function. */
 int buehler_model_nf_gradient(const double *z, double *grad);
-/* Navigation function phi(q) = phi~(g(c(q))) on D. */
+/* Navigation function phi(q) = phi~(g(c(q))) on D, with the joint limits as obstacles: phi = sigma(phi-bar + beta(q)) (37). */
 int buehler_nf(const double *q, double *phi);
-/* D_q phi^T = Dc^T Dg^T Dphi~^T. */
+/* D_q phi^T = Dc^T Dg^T Dphi~^T (+ the limit terms). */
 int buehler_nf_gradient(const double *q, double *grad);
 /* True iff q lies in the interior of the safe set D = c^-1(I_rho), eq. (19). */
 int buehler_in_domain(const double *q);

@@ -30,9 +30,9 @@ int puma560_model_map_jacobian(const double *q, double *J);
 int puma560_model_nf(const double *z, double *phi);
 /* Gradient Dphi~(z)^T of the model navigation function, (38). */
 int puma560_model_nf_gradient(const double *z, double *grad);
-/* Navigation function phi(q) = phi~(f(h(q))) on D, (34). */
+/* Navigation function phi(q) = phi~(f(h(q))) on D, (34), with the joint limits as obstacles: phi = sigma(phi-bar + beta(q)) (37). */
 int puma560_nf(const double *q, double *phi);
-/* D_q phi^T = D_q(f o h)^T Dphi~^T. */
+/* D_q phi^T = D_q(f o h)^T Dphi~^T (+ the limit terms). */
 int puma560_nf_gradient(const double *q, double *grad);
 /* True iff q lies in the interior of the safe set D = F' ? W'' (Section 4.3.3). */
 int puma560_in_domain(const double *q);

@@ -22,6 +22,10 @@ from nfgen.spec.model import Spec
 from nfgen.symbolic import constant_matrix, symbols, total_jacobian
 
 
+#: How the docstring of nf names the joint-limit terms.
+LIMITS_DOC = ", with the joint limits as obstacles: phi = sigma(phi-bar + beta(q)) (37)."
+
+
 @dataclass(frozen=True)
 class Derivation:
     """Everything the render stage needs: the kernels and the dimensions."""
@@ -69,6 +73,24 @@ def domain_of_q(geometry: Geometry, model: ModelSpace):
     return layers, checks, geometry.limits + geometry.visible + model.image_space
 
 
+def nf_of_q(model: ModelSpace, pull, at=None):
+    """phi(q) and D_q phi^T, with a chain's joint-limit terms (`model_space.joint_limits`).
+
+    ``pull`` takes a column in z to its pull-back in q (D(g o c)^T times it, however factored).
+    Without limits phi = phi~ o g o c and D_q phi^T = pull(Dphi~^T) (Section 4).  With limits
+    phi = sigma(phi-bar + beta) and D_q phi^T = (pull(Dphi-bar^T) + D_q beta^T) / (1 + phi-bar +
+    beta)^2.  ``at`` renames the model coordinates (to those measured through the image).
+    Returns (the extra layers of intermediates, after the model's, phi, D_q phi^T).
+    """
+    at = at or {}
+    if model.limits is None:
+        return (), model.nf, pull(model.nf_gradient.xreplace(at))
+    total = sp.Symbol("phi_total", real=True)
+    layers = (model.limits.bindings, ((total, model.phi_bar + model.limits.beta),))
+    gradient = (pull(model.phi_bar_gradient.xreplace(at)) + model.limits.gradient) / (1 + total) ** 2
+    return layers, total / (1 + total), gradient
+
+
 def _controllers(spec: Spec, grad_q: sp.Matrix, qd) -> tuple[sp.Matrix, sp.Matrix]:
     """The first-order field (12) and the damped control (13)."""
     minv = constant_matrix(np.linalg.inv(np.array(spec.controller.metric)))
@@ -92,12 +114,12 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     g = model.image_to_model                                 # g(y)
     Dg = g.jacobian(y)                                       # Dg(y), in y
     grad_model = model.nf_gradient                           # Dphi~^T, in z
-    grad_q = Dc.T * (Dg.T * grad_model)                      # D_q phi^T = Dc^T Dg^T Dphi~^T
+    limit_layers, nf_q, grad_q = nf_of_q(model, lambda col: Dc.T * (Dg.T * col))   # D_q phi^T = Dc^T Dg^T Dphi~^T
 
     # layers of named intermediates: y = c(q); the image space's; z = g(y); the model space's
     camera = (geometry.q_bindings,)
     image, in_d, _ = domain_of_q(geometry, model)           # D = c^-1(I_rho) in V and R
-    of_q = image + (tuple(zip(model.z, g)), model.model_bindings)
+    of_q = image + (tuple(zip(model.z, g)), model.model_bindings) + limit_layers
 
     visible = _checks(geometry.visible, "NOT_VISIBLE")
     in_image = _checks(model.image_space, "OUTSIDE_DOMAIN")
@@ -120,9 +142,10 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
            [arg_z], (model.model_bindings,), in_z, [(Arg("phi", (1,)), (model.nf,))]),
         fn("model_nf_gradient", "Gradient Dphi~(z)^T of the model navigation function.", [arg_z],
            (model.model_bindings,), in_z, [(Arg("grad", (nz,)), _column(grad_model))]),
-        fn("nf", "Navigation function phi(q) = phi~(g(c(q))) on D.", [arg_q], of_q, in_d,
-           [(Arg("phi", (1,)), (model.nf,))]),
-        fn("nf_gradient", "D_q phi^T = Dc^T Dg^T Dphi~^T.", [arg_q], of_q, in_d,
+        fn("nf", "Navigation function phi(q) = phi~(g(c(q))) on D" + (LIMITS_DOC if model.limits else "."),
+           [arg_q], of_q, in_d, [(Arg("phi", (1,)), (nf_q,))]),
+        fn("nf_gradient", "D_q phi^T = Dc^T Dg^T Dphi~^T" + (" (+ the limit terms)." if model.limits else "."),
+           [arg_q], of_q, in_d,
            [(Arg("grad", (nq,)), _column(grad_q))]),
         fn("in_domain", "True iff q lies in the interior of the safe set D = c^-1(I_rho), eq. (19).",
            [arg_q], image, in_d, [], returns_bool=True),
@@ -157,9 +180,9 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
         Hm = sp.Matrix(4, 4, geometry.pose)
         pseudo = tuple((h, h) for h in Hm[:3, :])
         Df_body = total_jacobian(z, symbols("xi", 6), pseudo + sm.from_pose, body_twist_derivatives(Hm))
-        grad_q = geometry.body_jacobian.T * (Df_body.T * grad_model)
+        limit_layers, nf_q, grad_q = nf_of_q(model, lambda col: geometry.body_jacobian.T * (Df_body.T * col))
     else:
-        grad_q = D_fh.T * grad_model                          # D_q phi^T
+        limit_layers, nf_q, grad_q = nf_of_q(model, lambda col: D_fh.T * col)   # D_q phi^T
     step, control = _controllers(spec, grad_q, qd)
     # The functions of the image take the pose H = c^-1(y) and z = f(H) from it (named zm, beside
     # the z = f(h(q)) of the chart).  For a chain, D_q(f o h) = Df Dh with Dh the body Jacobian
@@ -172,16 +195,19 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     if Df_body is not None:
         cfg = spec.configuration
         world = body_jacobian(geometry.chain_transforms, dict(zip(cfg.joints, q)), q)
-        # -J_b^T (Df^T Dphi~^T): the gradient along the body twist first (6 numbers), then J_b^T
-        push = -world[2].T * (Df_body.T * grad_model).xreplace(at_zm)
-        measured_layers = (world[0], from_pose_m, measured_bindings)
+        # -J_b^T (Df^T Dphi-bar^T): the gradient along the body twist first (6 numbers), then J_b^T
+        limit_m, _, grad_m = nf_of_q(model, lambda col: world[2].T * (Df_body.T * col), at_zm)
+        push = -grad_m
+        measured_layers = (world[0], from_pose_m, measured_bindings) + limit_m
         measured_q = _checks(geometry.limits, "OUTSIDE_DOMAIN")
     else:
-        push = -D_fh.T * grad_model.xreplace(at_zm)
-        measured_layers = sm.from_q + (from_pose_m, measured_bindings)
+        limit_m, _, grad_m = nf_of_q(model, lambda col: D_fh.T * col, at_zm)
+        push = -grad_m
+        measured_layers = sm.from_q + (from_pose_m, measured_bindings) + limit_m
         measured_q = _checks(sm.q_front, "OUTSIDE_DOMAIN")
     # push is u_k of Section 5.3, from the image
     layers, in_d, _ = domain_of_q(geometry, model)
+    of_q = layers + limit_layers
     camera = (geometry.q_bindings,)
     visible = _checks(geometry.visible, "NOT_VISIBLE")
     pose_visible = _checks(tuple(c for c in geometry.visible if not (c.expr.free_symbols & set(q))), "NOT_VISIBLE")
@@ -201,15 +227,15 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
            (model.model_bindings,), in_z, [(Arg("phi", (1,)), (model.nf,))]),
         fn("model_nf_gradient", "Gradient Dphi~(z)^T of the model navigation function, (38).", [arg_z],
            (model.model_bindings,), in_z, [(Arg("grad", (nz,)), _column(grad_model))]),
-        fn("nf", "Navigation function phi(q) = phi~(f(h(q))) on D, (34).", [arg_q], layers, in_d,
-           [(Arg("phi", (1,)), (model.nf,))]),
-        fn("nf_gradient", "D_q phi^T = D_q(f o h)^T Dphi~^T.", [arg_q], layers, in_d,
-           [(Arg("grad", (nq,)), _column(grad_q))]),
+        fn("nf", "Navigation function phi(q) = phi~(f(h(q))) on D, (34)" + (LIMITS_DOC if model.limits else "."),
+           [arg_q], of_q, in_d, [(Arg("phi", (1,)), (nf_q,))]),
+        fn("nf_gradient", "D_q phi^T = D_q(f o h)^T Dphi~^T" + (" (+ the limit terms)." if model.limits else "."),
+           [arg_q], of_q, in_d, [(Arg("grad", (nq,)), _column(grad_q))]),
         fn("in_domain", "True iff q lies in the interior of the safe set D = F' ∩ W'' (Section 4.3.3).",
            [arg_q], layers, in_d, [], returns_bool=True),
-        fn("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", [arg_q], layers, in_d,
+        fn("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", [arg_q], of_q, in_d,
            [(Arg("qdot", (nq,)), _column(step))]),
-        fn("control", "Control u = -D_q phi^T - K_d qdot, eq. (13).", [arg_q, arg_qd], layers, in_d,
+        fn("control", "Control u = -D_q phi^T - K_d qdot, eq. (13).", [arg_q, arg_qd], of_q, in_d,
            [(Arg("u", (nq,)), _column(control))]),
         fn("pose_to_model", "f(H): the model coordinates of a pose in D, (33).", [arg_H],
            (sm.from_pose, model.model_bindings), front, [(Arg("z", (nz,)), _column(z))]),

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from nfgen.geometry import Condition, Geometry
+from nfgen.model_space.joint_limits import LimitBarrier
 from nfgen.spec.model import Spec
 from nfgen.symbolic import Bindings
 
@@ -43,7 +44,9 @@ class ModelSpace:
     conditions of the interior of I_rho, in y and those intermediates; ``model_bindings`` and
     ``interior`` are the same for Z in z.  ``image_to_model`` is g(y); ``nf`` is phi~ and
     ``nf_gradient`` the column Dphi~^T, both in z and the model intermediates (the gradient may
-    come from another, equal form of phi~ that is smoother to differentiate).
+    come from another, equal form of phi~ that is smoother to differentiate).  A box-torus NF is
+    phi~ = sigma(phi_bar) (37): ``phi_bar`` is the symbol of (36) and ``phi_bar_gradient`` its
+    gradient in z, which the joint-limit terms ``limits`` of a chain (in q) are added to.
     """
 
     kind: str
@@ -60,6 +63,9 @@ class ModelSpace:
     z_goal: tuple[float, ...]
     paper: dict
     spatial: "SpatialMaps | None" = None
+    phi_bar: sp.Symbol | None = None
+    phi_bar_gradient: sp.Matrix | None = None
+    limits: "LimitBarrier | None" = None
 
     @property
     def nz(self) -> int:

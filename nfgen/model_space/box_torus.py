@@ -13,6 +13,7 @@ import sympy as sp
 
 from nfgen.geometry import Condition, Geometry
 from nfgen.model_space.base import ModelSpace
+from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
 from nfgen.symbolic import constant, constant_matrix, symbols
 
@@ -38,7 +39,9 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     y_goal = tuple(float(e.xreplace(goal)) for e in geometry.camera_map)
     z_goal = tuple(float(gi.xreplace(dict(zip(y, y_goal)))) for gi in g)
 
-    bindings, interior, nf, gradient = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa)
+    bindings, interior, nf, gradient, phi_bar, d_phi_bar = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa)
+    cfg = spec.configuration
+    limits = limit_barrier(geometry.q, cfg.limits, spec.goal_q, ms.limit_gain, ms.limit_band) if cfg.kind == "chain" else None
     paper = {
         **geometry.paper,
         "n": n, "m": m,
@@ -51,17 +54,22 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
         "y_goal": list(y_goal),
         "Kd": [list(row) for row in spec.controller.Kd],
     }
+    if limits is not None:
+        paper["limits"] = [list(lim) if lim is not None else None for lim in spec.configuration.limits]
+        paper["limit_gain"] = ms.limit_gain
+        paper["limit_bands"] = list(limits.bands)
     return ModelSpace(
         kind="box_torus", y=y, z=z, image_bindings=(), image_space=tuple(image_space),
         model_bindings=bindings, interior=interior, image_to_model=sp.Matrix(g), nf=nf,
-        nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, paper=paper,
+        nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, paper=paper, phi_bar=phi_bar,
+        phi_bar_gradient=d_phi_bar, limits=limits,
     )
 
 
 def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None):
     """The NF (36)-(37) on [-1, 1]^n x T^m and its gradient (38), through named intermediates.
 
-    Returns (bindings, interior conditions, phi~, Dphi~^T); ``names`` of the z_i, if given, word
+    Returns (bindings, interior conditions, phi~, Dphi~^T, the symbol of phi-bar, Dphi-bar^T); ``names`` of the z_i, if given, word
     the interior conditions (which a refused goal reports).  1 - z_i^2 is (1 - z_i)(1 + z_i) and
     1 - cos x is 2 sin^2(x/2), so both keep their relative accuracy at the faces and the goal.
     """
@@ -84,8 +92,9 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None):
     kf = K * fv
     d_phi_bar = [kf[i] * df[i] for i in range(n)] + \
         [sp.Float(kap) * sp.sin(zj - sp.Float(z_goal[n + j])) for j, (zj, kap) in enumerate(zip(zeta, kappa))]
-    gradient = sp.Matrix(d_phi_bar) / (1 + phi_bar) ** 2
+    d_phi_bar = sp.Matrix(d_phi_bar)
+    gradient = d_phi_bar / (1 + phi_bar) ** 2
     names = names or [f"z_{i}" for i in range(n)]
     interior = tuple(Condition(b, f"{names[i]} < 1") for i, b in enumerate(below)) + \
         tuple(Condition(a, f"{names[i]} > -1") for i, a in enumerate(above))
-    return bindings, interior, nf, gradient
+    return bindings, interior, nf, gradient, phi_bar, d_phi_bar

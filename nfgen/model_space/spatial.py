@@ -20,6 +20,7 @@ from nfgen.geometry.camera_map import h1_defined
 from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, SpatialMaps
 from nfgen.model_space.box_torus import box_torus_nf
+from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
 from nfgen.symbolic import evaluate, symbols, total_jacobian
 
@@ -82,12 +83,13 @@ def f1(w: Workspace, T):
     return x1, x2, x3
 
 
-def goal_curvature(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> list[float]:
-    """Eigenvalues of the Hessian of phi = phi~ o f o h at q*, ascending.
+def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> np.ndarray:
+    """The Hessian of phi = phi~ o f o h (or sigma(phi_bar o f o h + beta)) at q*.
 
-    Dphi~(z*) = 0, so Hess phi(q*) = D(f o h)^T Hess phi~(z*) D(f o h); with phi~ = phi_bar /
-    (1 + phi_bar) and phi_bar(z*) = 0, Hess phi~(z*) = Hess phi_bar(z*) = diag(f'_i) K diag(f'_i)
-    (+) diag(kappa), where f'_i(z*_i) = 1 / sqrt(1 - z*_i^2) (Appendix A).
+    Dphi~(z*) = 0, so Hess phi(q*) = D(f o h)^T Hess phi~(z*) D(f o h) (the joint-limit terms are
+    zero to second order at q*); with phi~ = phi_bar / (1 + phi_bar) and phi_bar(z*) = 0, Hess phi~(z*) = Hess
+    phi_bar(z*) = diag(f'_i) K diag(f'_i) (+) diag(kappa), where f'_i(z*_i) = 1 / sqrt(1 - z*_i^2)
+    (Appendix A).
     """
     J = np.array([float(v) for v in evaluate(list(jacobian), bindings, at_goal)]).reshape(jacobian.shape)
     n = len(K)
@@ -95,7 +97,8 @@ def goal_curvature(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kapp
     Hz = np.zeros((len(z_goal), len(z_goal)))
     Hz[:n, :n] = fp @ np.array(K) @ fp
     Hz[n:, n:] = np.diag(kappa)
-    return [float(v) for v in np.linalg.eigvalsh(J.T @ Hz @ J)]
+    H = J.T @ Hz @ J
+    return (H + H.T) / 2
 
 
 def position_step_size(spec: Spec, curvature) -> float:
@@ -164,14 +167,17 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     z_goal = tuple(float(v) if v.is_real and v.is_finite else math.nan for v in goal_z)
     # a goal outside D (refused by the goal check that follows) has no curvature to speak of
     goal_inside = all(abs(v) < 1 for v in z_goal[:5]) and math.isfinite(z_goal[5])
-    bindings, interior, nf, gradient = box_torus_nf(z[:5], z[5:], z_goal, ms.K, ms.kappa, names=(
+    limits = limit_barrier(q, spec.configuration.limits, spec.goal_q, ms.limit_gain, ms.limit_band) \
+        if spec.configuration.kind == "chain" else None
+    bindings, interior, nf, gradient, phi_bar, d_phi_bar = box_torus_nf(z[:5], z[5:], z_goal, ms.K, ms.kappa, names=(
         "x_1 (across the workspace W_(delta,rho))", "x_2 (up the workspace W_(delta,rho))",
         "x_3 (the depth, between delta_min and delta_max)", "x_4 = phi / theta_max (facing, (32))",
         "x_5 = psi / theta_max (facing, (32))"))
     flat = tuple(b for layer in from_q for b in layer)
     jacobian = total_jacobian(sp.Matrix(z), q, flat, geometry.pose_jacobian)   # D_q(f o h) = Df Dh
     if goal_inside:
-        curvature = goal_curvature(jacobian, flat, dict(zip(q, spec.goal_q)), z_goal, ms.K, ms.kappa)
+        hessian = goal_hessian(jacobian, flat, dict(zip(q, spec.goal_q)), z_goal, ms.K, ms.kappa)
+        curvature = [float(v) for v in np.linalg.eigvalsh(hessian)]
         step = position_step_size(spec, curvature)
     else:
         curvature, step = [math.nan] * len(q), math.nan
@@ -193,6 +199,11 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         "step_limit": 2.0 / curvature[-1],
         "goal_hessian_eigenvalues": list(curvature),
     }
+    if limits is not None:
+        paper["limits"] = [list(lim) if lim is not None else None for lim in spec.configuration.limits]
+        paper["limit_gain"] = ms.limit_gain
+        paper["limit_bands"] = list(limits.bands)
     return ModelSpace(kind="box_torus", y=geometry.y, z=z, image_bindings=(), image_space=(), model_bindings=bindings,
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
-                      z_goal=z_goal, paper=paper, spatial=maps)
+                      z_goal=z_goal, paper=paper, spatial=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
+                      limits=limits)

@@ -135,12 +135,18 @@ class Workspace:
 
 @dataclass(frozen=True)
 class BoxTorus:
-    """Model space [-1, 1]^n x T^m (35) with the NF (36)-(37): K (n x n SPD) and kappa_i > 0."""
+    """Model space [-1, 1]^n x T^m (35) with the NF (36)-(37): K (n x n SPD) and kappa_i > 0.
+
+    ``limit_gain`` weighs the joint-limit terms that a chain with limits adds to (36), so that
+    phi rises to 1 on the faces of D that the limits make, and ``limit_band`` is the share of
+    each half-range next to a limit where they act (see `model_space.joint_limits`)."""
 
     collars: tuple[float, ...]
     K: Matrix
     kappa: tuple[float, ...]
     workspace: Workspace | None = None
+    limit_gain: float = 1.0
+    limit_band: float = 0.25
     kind: str = "box_torus"
 
 

@@ -18,7 +18,7 @@ from nfgen.spec.model import (
     SE2, SE3, BoxTorus, Chain, CollinearPoints, Controller, CoplanarPoints, Elementary, JointSpace, OrderedInterval,
     Pinhole, Pinhole1D, Pointer, Spec, Value, Workspace,
 )
-from nfgen.spec.reader import SPEC_NAME, Invalid, Reader
+from nfgen.spec.reader import SPEC_NAME, Invalid, Reader, _num
 from nfgen.spec.source import Located, load_file, load_text, plain
 
 TOP_REQUIRED = ("name", "configuration", "model_space", "goal", "controller")
@@ -73,6 +73,8 @@ def validate(tree: Located, file: str) -> Spec:
         features = r.section(lambda: _optional(r, top, "features", want_kind, kind,
                                                lambda n: _features(r, n, want_features)))
         model_space = r.section(lambda: _model_space(r, top["model_space"], want_model, kind, configuration, features))
+        if configuration is not None and features is not None:
+            r.section(lambda: _same_dimension(r, top["configuration"], configuration, features))
     else:
         model_space = None
     nq = configuration.dimension if configuration else None
@@ -88,6 +90,29 @@ def validate(tree: Located, file: str) -> Spec:
         sha256=hashlib.sha256(canonical.encode()).hexdigest(), canonical=canonical,
         parameters=dict(parameters), marks=dict(r.marks),
     )
+
+
+#: dim Z of each feature kind's model space: a pointer's (u, v, theta), a plate's [-1, 1]^5 x S^1.
+MODEL_DIMENSION = {"pointer": 3, "coplanar_points": 6, "collinear_points": 3}
+
+
+def _same_dimension(r: Reader, node: Located, configuration, features) -> None:
+    """g o c: D -> Z must be a diffeomorphism (Section 4), so dim Q = dim Z."""
+    nz, nq = MODEL_DIMENSION[features.kind], configuration.dimension
+    if nq == nz:
+        return
+    what = {"pointer": "a pointer's image (u, v, theta) has 3 coordinates",
+            "coplanar_points": "a rigid plate's pose (the model space [-1, 1]^5 x S^1) has 6 coordinates",
+            "collinear_points": "the image of three collinear points has 3 coordinates"}[features.kind]
+    key = "configuration.joints" if configuration.kind == "chain" else "configuration"
+    mark = node.value["joints"].mark if configuration.kind == "chain" and "joints" in node.value else node.mark
+    r.fail(mark, key,
+           f"the configuration has {nq} coordinates but {what}: g o c must be a diffeomorphism from D onto the "
+           f"model space (Section 4), so dim Q must equal dim Z = {nz}; with {'more' if nq > nz else 'fewer'} "
+           "joints the NF has a " + ("continuum of minima and the flow stalls away from q*" if nq > nz else
+                                     "Jacobian that cannot be inverted"),
+           (f"fix {nq - nz} joint(s) (write the angle as a number in its transform and remove it from `joints`)"
+            if nq > nz else f"give the chain {nz} joints") + f", or use features with {nq} image coordinates")
 
 
 def _optional(r: Reader, top, key: str, want: str | None, kind: str, read):
@@ -367,6 +392,12 @@ def _features(r: Reader, node: Located, want: list[str]):
     kind = r.kind(node, "features", want)
     if kind == "collinear_points":
         m = r.mapping(node, "features", ["kind", "l"])
+        if isinstance(m["l"].value, list) and len(m["l"].value) != 3:
+            r.fail(m["l"].mark, "features.l",
+                   f"Example 1 takes exactly three collinear points, got {len(m['l'].value)}: three points fix the "
+                   "1-D projective camera map of SE(2) (Section 4.1.2), and the ordered-interval NF for another "
+                   "number of points is not reachable through SE(2) (its model space would not match dim Q = 3)",
+                   "keep three points on the body's edge (their offsets l_1 < l_2 < l_3)")
         l = r.numbers(m["l"], "features.l", length=3)
         for i in range(1, len(l)):
             if not l[i] > l[i - 1]:
@@ -426,15 +457,23 @@ def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, 
         n = len(features.l) if features else 3
         collars = r.numbers(m["collars"], "model_space.collars", length=n + 1, gt=0.0)
         bound = (2 * n + 3) / 2
-        k = r.number(m["k"], "model_space.k", gt=bound, le=MAX_K,
-                     what=f"the NF exponent k, > (2n+3)/2 = {bound:g} for n = {n} features (Proposition 3)",
-                     fix=f"choose k > {bound:g}, for example k: {math.floor(bound) + 1}")
+        k = r.number(m["k"], "model_space.k", what="the NF exponent k")
+        if not k > bound:
+            r.fail(m["k"].mark, "model_space.k",
+                   f"the NF exponent k must exceed (2n+3)/2 = {bound:g} for n = {n} features, got {_num(k)}: below "
+                   "that bound (21) is not a navigation function (Proposition 3)",
+                   f"choose k > {bound:g}, for example k: {math.floor(bound) + 1}")
+        if not k <= MAX_K:
+            r.fail(m["k"].mark, "model_space.k",
+                   f"the NF exponent k must be at most {MAX_K}, got {_num(k)}: this cap is nfgen's, not the paper's "
+                   f"(beyond it s^k under- or overflows a double near the goal and the collars)",
+                   f"choose k between {math.floor(bound) + 1} and {MAX_K}; a k just above {bound:g} is the usual choice")
         k = int(k) if float(k).is_integer() else float(k)
         return OrderedInterval(collars=tuple(float(c) for c in collars), k=k)
 
     if isinstance(features, CoplanarPoints) or (features is None and kind == "se3"):
         # Section 4.3: Z = [-1, 1]^5 x S^1 through f of (33); no collars, a workspace instead
-        m = r.mapping(node, "model_space", ["kind", "workspace", "K", "kappa"])
+        m = r.mapping(node, "model_space", ["kind", "workspace", "K", "kappa"], ["limit_gain", "limit_band"])
         w = r.mapping(m["workspace"], "model_space.workspace", ["delta_min", "delta_max", "theta_max"])
         lo = r.number(w["delta_min"], "model_space.workspace.delta_min", gt=0.0, what="a depth")
         hi = r.number(w["delta_max"], "model_space.workspace.delta_max", gt=0.0, what="a depth")
@@ -446,14 +485,15 @@ def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, 
                       fix="choose theta_max below pi/2 = 1.5708, e.g. 1.0")
         K = _gain(r, m["K"], "model_space.K", 5)
         kappa = r.numbers(m["kappa"], "model_space.kappa", length=1, gt=0.0)
-        return BoxTorus(collars=(), K=K, kappa=tuple(map(float, kappa)), workspace=Workspace(float(lo), float(hi), float(th)))
+        return BoxTorus(collars=(), K=K, kappa=tuple(map(float, kappa)), workspace=Workspace(float(lo), float(hi), float(th)),
+                        **_limit_terms(r, m, configuration))
     if isinstance(configuration, JointSpace):
         n = sum(b is not None for b in configuration.bounds)
         m_ = len(configuration.bounds) - n
         widths = [hi - lo for b in configuration.bounds if b is not None for lo, hi in [b]]
     else:
         n, m_, widths = 2, 1, None  # a pointer: image position (box) and orientation (circle)
-    m = r.mapping(node, "model_space", ["kind", "collars", "K", "kappa"])
+    m = r.mapping(node, "model_space", ["kind", "collars", "K", "kappa"], ["limit_gain", "limit_band"])
     collars = r.numbers(m["collars"], "model_space.collars", length=n, gt=0.0)
     for i, (c, w) in enumerate(zip(collars, widths or [])):
         if 2 * c >= w:
@@ -461,7 +501,24 @@ def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, 
                    f"the collar {c:g} leaves nothing of a box {w:g} wide", f"choose a collar below {w / 2:g}")
     K = _gain(r, m["K"], "model_space.K", n)
     kappa = r.numbers(m["kappa"], "model_space.kappa", length=m_, min_length=0, gt=0.0)
-    return BoxTorus(collars=tuple(map(float, collars)), K=K, kappa=tuple(map(float, kappa)))
+    return BoxTorus(collars=tuple(map(float, collars)), K=K, kappa=tuple(map(float, kappa)),
+                    **_limit_terms(r, m, configuration))
+
+
+def _limit_terms(r: Reader, m: dict, configuration) -> dict:
+    """lambda and the band of the joint-limit terms of phi-bar; only a chain with limits has them."""
+    out = {}
+    for key, what, bounds, fix in (
+            ("limit_gain", "a positive gain", {"gt": 0.0}, "choose a positive weight such as 1.0 (the scale of K)"),
+            ("limit_band", "the share of each half-range next to a limit where the limit terms act",
+             {"gt": 0.0, "le": 1.0}, "choose a share in (0, 1], such as 0.25")):
+        if key not in m:
+            continue
+        if not (isinstance(configuration, Chain) and any(lim is not None for lim in configuration.limits)):
+            r.fail(m[key].mark, f"model_space.{key}", "only a chain with `limits` has joint-limit terms in its NF",
+                   f"remove `{key}`, or give the chain `limits:`")
+        out[key] = float(r.number(m[key], f"model_space.{key}", what=what, fix=fix, **bounds))
+    return out
 
 
 def _goal(r: Reader, node: Located, nq: int | None) -> tuple[float, ...]:
