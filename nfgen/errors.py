@@ -30,10 +30,10 @@ class Diagnostic:
     message: str
     fix: str
 
-    def format(self) -> str:
+    def format(self, severity: str = "error") -> str:
         where = f"{self.file}:{self.line}:{self.column}"
         key = self.path or "(top level)"
-        return f"{where}: error: {key}: {self.message}\n    fix: {self.fix}"
+        return f"{where}: {severity}: {key}: {self.message}\n    fix: {self.fix}"
 
 
 class SpecError(NfgenError):

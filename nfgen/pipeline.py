@@ -6,11 +6,12 @@ spec (YAML) -> validated Spec -> Geometry (camera map, visible set) -> ModelSpac
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from nfgen.derivation import derive
 from nfgen.derivation.functions import domain_of_q
-from nfgen.errors import SpecError
+from nfgen.errors import Diagnostic, SpecError
 from nfgen.geometry import Geometry, build_geometry
 from nfgen.model_space import ModelSpace, build_model_space
 from nfgen.render import render_files
@@ -19,20 +20,48 @@ from nfgen.spec import Spec, load_spec
 from nfgen.symbolic import evaluate
 
 
+#: Hess phi(q*) with a larger condition number than this draws a warning (a goal near a
+#: kinematic singularity): the slowest mode of the flow is that many times slower than the fastest.
+CONDITION_WARNING = 1e3
+
+
 @dataclass(frozen=True)
 class Problem:
-    """A validated spec with its geometry and model space (everything before the derivation)."""
+    """A validated spec with its geometry and model space (everything before the derivation),
+    and the warnings about it (``Diagnostic``s that do not stop generation)."""
 
     spec: Spec
     geometry: Geometry
     model: ModelSpace
+    warnings: tuple[Diagnostic, ...] = ()
 
 
 def build_problem(spec: Spec) -> Problem:
     geometry = build_geometry(spec)
     model = build_model_space(spec, geometry)
     check_goal(spec, geometry, model)
-    return Problem(spec, geometry, model)
+    return Problem(spec, geometry, model, goal_warnings(spec, model))
+
+
+def goal_warnings(spec: Spec, model: ModelSpace) -> tuple[Diagnostic, ...]:
+    """An ill-conditioned Hess phi(q*): near q* the flow (12) with metric M decays as exp(-lambda t)
+    along each eigenvector of M^-1 Hess, so the slowest direction needs ~1/(alpha lambda_min) steps
+    per e-fold where the fastest allows alpha < 2/lambda_max."""
+    eig = model.paper.get("goal_hessian_eigenvalues")
+    if not eig or not all(math.isfinite(v) for v in eig) or eig[0] <= 0:
+        return ()
+    condition = eig[-1] / eig[0]
+    if condition <= CONDITION_WARNING:
+        return ()
+    return (spec.diagnostic(
+        "goal.q",
+        f"Hess phi(q*) is ill-conditioned: eigenvalues {eig[0]:.3g} ... {eig[-1]:.3g}, condition number "
+        f"{condition:.3g} (the goal is near a kinematic singularity, or a gain of K is out of scale): near q* the "
+        f"first-order flow (12) and the damped controller (13) settle {condition:.3g} times slower along the slowest "
+        f"direction than along the fastest, and a discrete step below 2 / lambda_max = {2 / eig[-1]:.3g} needs at "
+        f"least {condition / 2:.3g} steps per e-fold of the error along it",
+        "move the goal away from the singularity (for an arm, away from q5 = 0, a stretched elbow or the shoulder "
+        "axis), or scale K; the position command (metric Hess phi(q*)) compensates near q* only"),)
 
 
 def check_goal(spec: Spec, geometry: Geometry, model: ModelSpace) -> None:
@@ -53,16 +82,18 @@ def check_goal(spec: Spec, geometry: Geometry, model: ModelSpace) -> None:
                     "facing it and clear of the collars (e.g. with the features near the image centre)")
 
 
-def generate(spec: Spec, targets=TARGETS) -> dict[str, str]:
-    """File name -> text of everything generated for ``spec``."""
+def generate(spec: Spec, targets=TARGETS, warnings: list | None = None) -> dict[str, str]:
+    """File name -> text of everything generated for ``spec``; its warnings go to ``warnings``."""
     problem = build_problem(spec)
+    if warnings is not None:
+        warnings.extend(problem.warnings)
     derivation = derive(spec, problem.geometry, problem.model)
     return render_files(spec, derivation, problem.model, targets)
 
 
-def generate_file(path, targets=TARGETS) -> tuple[Spec, dict[str, str]]:
+def generate_file(path, targets=TARGETS, warnings: list | None = None) -> tuple[Spec, dict[str, str]]:
     spec = load_spec(path)
-    return spec, generate(spec, targets)
+    return spec, generate(spec, targets, warnings)
 
 
 __all__ = ["Problem", "SpecError", "build_problem", "generate", "generate_file"]

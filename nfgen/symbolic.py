@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import sympy as sp
 
 Bindings = tuple[tuple[sp.Symbol, sp.Expr], ...]
@@ -70,3 +72,15 @@ def constant(value: float) -> sp.Expr:
 
 def constant_matrix(rows) -> sp.Matrix:
     return sp.Matrix([[constant(v) for v in row] for row in rows])
+
+
+def real_number(expr) -> float:
+    """``expr`` as a float where it is a finite real number, else NaN (a goal outside V can make
+    the camera map complex or infinite; the goal check then refuses it with its own message)."""
+    try:
+        value = complex(sp.sympify(expr).evalf())
+    except (TypeError, ValueError, ZeroDivisionError, OverflowError):
+        return float("nan")
+    if value.imag != 0 or not math.isfinite(value.real):
+        return float("nan")
+    return value.real

@@ -51,5 +51,5 @@ goal:
   q: [0.0, 0.7853981633974483, -3.141592653589793, 0.0, 0.7853981633974483, 0.0]
 controller:
   Kd: 1.0
-  # no `step`: alpha = 1 / lambda_max of the Hessian of phi at q*, half the largest step with
-  # which q_{k+1} = q_k + alpha u_k settles there (Section 5.3; the manifest records both)
+  # no `step`: alpha = 0.5 in the metric M = Hess phi(q*), so near q* every mode of the error
+  # halves at each position command (Section 5.3; the manifest records M's eigenvalues)

@@ -21,4 +21,3 @@ goal:
   q: [0.05, -0.03, 1.0, 0.2, -0.1, 0.4]
 controller:
   Kd: 1.0
-  step: 0.05                 # alpha of the position command (Section 5.3); below 2 / lambda_max of Hess phi(q*)

@@ -172,3 +172,12 @@ def test_damped_second_order_closed_loop_keeps_the_pointer_in_view(buehler, rng)
         assert all(py.in_domain(x[:3]) for x in sol.y.T)
         assert all(b <= a + 1e-9 for a, b in zip(energy, energy[1:]))
         assert py.nf(sol.y[:3, -1]) < 1e-6
+
+
+def test_goal_hessian_in_the_manifest_against_finite_differences(buehler):
+    """The eigenvalues of Hess phi(q*) that the ill-conditioning warning reads (Dm^T Hess phi~ Dm)."""
+    py, _, manifest = buehler
+    h = 1e-6
+    H = np.array([(py.nf_gradient(py.Q_GOAL + h * e) - py.nf_gradient(py.Q_GOAL - h * e)) / (2 * h) for e in np.eye(3)])
+    np.testing.assert_allclose(manifest["paper"]["goal_hessian_eigenvalues"], np.linalg.eigvalsh((H + H.T) / 2),
+                               rtol=1e-6)

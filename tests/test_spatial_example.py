@@ -243,6 +243,11 @@ def test_images_of_poses_outside_d_are_refused_by_g(example):
         for fn, args in (("image_to_model", (y,)), ("control_from_image", (y, py.Q_GOAL, np.zeros(py.NQ))),
                          ("position_step", (y, py.Q_GOAL))):
             rc, out = c.call(fn, *args)
+            if fn == "position_step" and H is tilted:
+                # 10 % past theta_max is within the tilt noise band (1 + 0.25): a safe command, not NaN
+                assert rc == manifest["statuses"]["RECOVERED"] and np.all(np.isfinite(out)), (fn, rc)
+                assert np.all(np.isfinite(py.position_step(*args)))
+                continue
             assert rc == errors["OUTSIDE_DOMAIN"] and np.all(np.isnan(out)), (fn, rc)
             assert np.all(np.isnan(getattr(py, fn)(*args)))
 
@@ -379,50 +384,134 @@ def test_position_commands_converge_to_the_goal(example, rng):
     """Section 5.3: q_{k+1} = q_k + alpha u_k with u_k from the measured image goes to the goal
     without leaving D; noise-free, phi falls at every step; with 0.3 px noise it still settles."""
     name, py, c, manifest = example
-    assert manifest["paper"]["step"] < manifest["paper"]["step_limit"]
+    assert 0 < manifest["paper"]["step"] < manifest["paper"]["step_limit"] == 2.0
+    lambda_min = min(1.0, manifest["paper"]["goal_hessian_eigenvalues"][0])
     for noise in (0.0, 0.3):
         for q in sample_domain(py, 3, rng, 2 * np.array(SCALE[name])):
             phi0 = previous = py.nf(q)
             for _ in range(300):
                 y = py.camera_map(q) + rng.normal(size=py.NY) * noise
                 rc, q_next = c.call("position_step", y, q)
-                assert rc == 0
-                # the noisy poses agree to ~1e-10 (their conditioning); alpha times the NF's
-                # curvature (up to ~2000 near the faces of Z), through Dphi~ and, for the arm, Df
-                # at the measured pose, amplifies that in the command
-                np.testing.assert_allclose(q_next, py.position_step(y, q), rtol=0, atol=1e-8)
+                assert rc in (0, py.RECOVERED)
+                # the noisy poses agree to ~1e-10 (their conditioning); the NF's curvature (up to
+                # ~2000 near the faces of Z), through Dphi~ and, for the arm, Df at the measured
+                # pose, and the metric's inverse M^-1 (norm 1 / lambda_min) amplify that in the command
+                np.testing.assert_allclose(q_next, py.position_step(y, q), rtol=0, atol=1e-8 / lambda_min)
                 q = q_next
                 assert py.in_domain(q)
                 if noise == 0.0:
-                    assert py.nf(q) <= previous * (1 + 1e-12)
+                    assert py.nf(q) <= previous * (1 + 1e-12) + 1e-28   # floor: |q - q*| ~ 1e-15
                     previous = py.nf(q)
             assert py.nf(q) < 0.01 * phi0, (name, noise, phi0, py.nf(q))
 
 
 def test_a_step_that_cannot_settle_is_refused(tmp_path, capsys):
-    """alpha >= 2 / lambda_max of Hess phi(q*) makes q* unstable for the position command."""
+    """In the metric M = Hess phi(q*) the command multiplies the error near q* by 1 - alpha, so
+    alpha >= 2 makes q* unstable."""
     from nfgen.cli import main
 
     text = (ROOT / "specs" / "spatial.yaml").read_text()
-    limit = manifest_of(ROOT / "generated" / "spatial")["paper"]["step_limit"]
+    assert "  step:" not in text
     bad = tmp_path / "bad.yaml"
-    bad.write_text(text.replace("  step: 0.05 ", f"  step: {1.01 * limit:.6f} "))
+    bad.write_text(text.replace("  Kd: 1.0", "  Kd: 1.0\n  step: 2.0"))
     assert main(["generate", str(bad), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
-    assert "controller.step" in err and "2 / lambda_max" in err and f"{limit:.4g}" in err
+    assert "controller.step" in err and "Hess phi(q*)" in err and "below 2" in err
     assert not (tmp_path / "out").exists()
-    bad.write_text(text.replace("  step: 0.05 ", f"  step: {0.99 * limit:.6f} "))
+    bad.write_text(text.replace("  Kd: 1.0", "  Kd: 1.0\n  step: 1.9"))
     assert main(["generate", str(bad), "--out", str(tmp_path / "out")]) == 0
 
 
-def test_the_step_limit_is_the_curvature_at_the_goal(example):
-    """The manifest's Hessian eigenvalues at q* against a finite-difference Hessian of nf."""
+def test_the_goal_hessian_is_the_curvature_at_the_goal(example):
+    """The manifest's Hessian eigenvalues at q* (the metric of the position command) against a
+    finite-difference Hessian of nf."""
     _, py, _, manifest = example
     h = 1e-6
     H = np.array([(py.nf_gradient(py.Q_GOAL + h * e) - py.nf_gradient(py.Q_GOAL - h * e)) / (2 * h) for e in np.eye(py.NQ)])
     eig = np.linalg.eigvalsh((H + H.T) / 2)
     np.testing.assert_allclose(manifest["paper"]["goal_hessian_eigenvalues"], eig, rtol=1e-6, atol=1e-8)
-    assert manifest["paper"]["step_limit"] == pytest.approx(2 / eig[-1], rel=1e-6)
+
+
+def test_the_position_command_contracts_every_mode_by_one_minus_alpha(example, rng):
+    """Near q*, noise-free, |q_k+1 - q*| / |q_k - q*| = 1 - alpha in every direction: the metric
+    Hess phi(q*) equalizes the rates (with the identity metric the slow modes of the PUMA would
+    shrink by 1 - alpha lambda_min = 0.996 per step)."""
+    name, py, c, manifest = example
+    alpha = manifest["paper"]["step"]
+    for _ in range(6):
+        d = rng.normal(size=py.NQ)
+        q = py.Q_GOAL + 1e-5 * d / np.linalg.norm(d)
+        for _ in range(4):
+            rc, q_next = c.call("position_step", py.camera_map(q), q)
+            assert rc == 0
+            ratio = np.linalg.norm(q_next - py.Q_GOAL) / np.linalg.norm(q - py.Q_GOAL)
+            assert abs(ratio - (1 - alpha)) < 0.02, (name, ratio)
+            q = q_next
+
+
+@pytest.mark.parametrize("q0", [
+    [-0.03877250674918997, -0.12424350647286386, 1.0265577882062733, -0.9881015787527591, 0.942721777235074,
+     -1.815148657448311],
+    [0.42141988125689467, -0.04740311885239934, 1.256831776563481, 0.054120936398235564, -0.49773076908885805,
+     0.707116072373327]])
+def test_noisy_images_near_the_faces_never_stop_the_command(spatial_pair, q0, rng):
+    """The two starts of issue 8 where position_step returned NaN inside D: (a) noise put the
+    measured pose just outside D, (b) a step landed 7.7 mm from a face.  Now every command is
+    finite, the truth never leaves D, and the loop reaches the goal image."""
+    py, c = spatial_pair
+    q = np.array(q0)
+    assert py.in_domain(q)
+    for k in range(60):
+        y = py.camera_map(q) + rng.normal(size=py.NY) * 0.3
+        rc, q_next = c.call("position_step", y, q)
+        assert rc in (0, py.RECOVERED) and np.all(np.isfinite(q_next)), (k, rc)
+        q = q_next
+        assert py.in_domain(q)
+    rms = np.sqrt(np.mean((py.camera_map(q) - py.camera_map(py.Q_GOAL)) ** 2))
+    assert rms < 1.0
+
+
+def test_a_pose_measured_just_outside_d_is_recovered(spatial_pair, rng):
+    """An image whose pose lies just outside a face of D (x_i up to 1.02) gives RECOVERED and a
+    finite command that lands inside D, not NaN; far outside (x_i > 1.5) it is refused."""
+    py, c = spatial_pair
+    recovered = 0
+    for _ in range(20):
+        i = rng.integers(5)
+        side = rng.choice([-1.0, 1.0])
+        z = np.array(py.Z_GOAL, dtype=float)
+        z[i] = side * 0.99
+        q_in = _free_body_q(py.model_to_pose(z), z)
+        # the image of a pose a little beyond the face: move q_in outwards along the face normal of x_i
+        direction = _free_body_q(py.model_to_pose(z + side * 0.005 * np.eye(6)[i]), z + side * 0.005 * np.eye(6)[i]) - q_in
+        q_out = q_in + 4 * direction        # x_i ~ 1.01
+        assert not py.in_domain(q_out)
+        y = py.camera_map(q_out)
+        if not np.all(np.isfinite(y)):
+            continue       # beyond a face of W_rho a feature may really be out of the image: no image, no command
+        for fn in (lambda: c.call("position_step", y, q_out), lambda: py.position_command(y, q_out)):
+            rc, q_next = fn()
+            assert rc == py.RECOVERED and np.all(np.isfinite(q_next))
+            assert py.in_domain(q_next) or np.array_equal(q_next, q_out)
+        recovered += py.in_domain(q_next)
+        far = q_in + 200 * direction
+        rc, q_next = c.call("position_step", py.camera_map(far), far)
+        assert rc != 0 and rc != py.RECOVERED and np.all(np.isnan(q_next))
+    assert recovered >= 10
+
+
+def _free_body_q(H, z):
+    """q = (T, phi, psi, theta) of the free body at f^-1(z): T from H, the angles x_4, x_5 scaled
+    by theta_max and theta (f(h(q)) = (f_1(T), phi / theta_max, psi / theta_max, theta))."""
+    th = manifest_of(ROOT / "generated" / "spatial")["paper"]["theta_max"]
+    return np.array([*H[:3, 3], z[3] * th, z[4] * th, z[5]])
+
+
+@pytest.fixture(scope="module")
+def spatial_pair(build_dir):
+    directory = ROOT / "generated" / "spatial"
+    return (load_python(directory / "spatial.py", "spatial_noise"),
+            CModule(compile_shared(directory / "spatial.c", build_dir), manifest_of(directory)))
 
 
 # -- features and manifest --------------------------------------------------------------------
@@ -483,8 +572,8 @@ def test_manifest_paper_block(example):
     assert np.array(paper["K"]).shape == (5, 5) and len(paper["kappa"]) == 1
     np.testing.assert_allclose(paper["z_goal"] + paper["zeta_goal"], py.model_map(py.Q_GOAL), atol=1e-15)
     assert paper["q_goal"] == spec["goal"]["q"]
-    default = 1.0 / paper["goal_hessian_eigenvalues"][-1]
-    assert paper["step"] == spec["controller"].get("step", default)
+    assert paper["step"] == spec["controller"].get("step", 0.5)     # alpha in the metric Hess phi(q*), docs/spec.md
+    assert paper["step_metric"] == "Hess phi(q*)" and paper["step_limit"] == 2.0
     assert np.array(paper["Kd"]).shape == (py.NQ, py.NQ)
 
 
@@ -569,10 +658,11 @@ def test_position_commands_converge_with_a_moved_camera(puma, rng):
         if not np.all(np.isfinite(z)):
             continue
         start = model_goal(z)
-        for _ in range(300):
-            y = py.pose_to_image(moved_camera_pose(q, shift)) + rng.normal(size=py.NY) * 0.3
+        for k in range(330):
+            # 300 steps with 0.3 px of noise (never leaving D), then 30 without, to the goal itself
+            y = py.pose_to_image(moved_camera_pose(q, shift)) + rng.normal(size=py.NY) * (0.3 if k < 300 else 0.0)
             rc, q = c.call("position_step", y, q)
-            assert rc == 0
+            assert rc in (0, py.RECOVERED)
             assert np.all(np.isfinite(py.pose_to_model(moved_camera_pose(q, shift))))   # never left D
         end = model_goal(py.pose_to_model(moved_camera_pose(q, shift)))
-        assert end < 0.01 * start, (start, end)
+        assert end < 1e-6 * start, (start, end)

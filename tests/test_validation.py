@@ -53,7 +53,14 @@ CASES = [
     ("unknown key", "  k: 5", "  k: 5\n  kk: 3", "kk: 3", "model_space.kk", ["unknown key"]),
     ("misspelt key gets a suggestion", "  collars:", "  colars:", "colars", "model_space.colars", ["did you mean `collars`"]),
     ("wrong type", "  k: 5", "  k: five", "k: five", "model_space.k", ["expected the NF exponent k", "string"]),
-    ("k too small", "  k: 5", "  k: 4.5", "k: 4.5", "model_space.k", ["> 4.5", "(2n+3)/2"]),
+    ("k too small", "  k: 5", "  k: 4.5", "k: 4.5", "model_space.k", ["exceed (2n+3)/2 = 4.5", "Proposition 3",
+                                                                      "got 4.5", "choose k > 4.5"]),
+    ("k above nfgen's cap", "  k: 5", "  k: 50.5", "k: 50.5", "model_space.k",
+     ["at most 50, got 50.5", "nfgen's, not the paper's", "choose k between 5 and 50"]),
+    ("four collinear features", "l: [-0.2, 0.0, 0.25]", "l: [-0.2, 0.0, 0.25, 0.3]", "l: [", "features.l",
+     ["exactly three collinear points, got 4", "1-D projective camera map", "Section 4.1.2", "not reachable through SE(2)"]),
+    ("limit terms without limits", "  k: 5", "  k: 5\n  limit_gain: 1.0", "limit_gain", "model_space.limit_gain",
+     ["unknown key"]),
     ("l not increasing", "l: [-0.2, 0.0, 0.25]", "l: [-0.2, 0.3, 0.25]", "l: [", "features.l[2]", ["increase strictly"]),
     ("FOV out of range", "alpha_max: 0.6", "alpha_max: 1.6", "alpha_max", "camera.fov.alpha_max", ["(-pi/2, pi/2)"]),
     ("FOV inverted", "alpha_min: -0.6, alpha_max: 0.6", "alpha_min: 0.6, alpha_max: -0.6", "alpha_max",
@@ -196,9 +203,11 @@ SPATIAL_CASES = [
      ["not inside the safe set D", "x_3 (the depth, between delta_min and delta_max) < 1"]),
     ("goal tilted past theta_max", "q: [0.05, -0.03, 1.0, 0.2,", "q: [0.05, -0.03, 1.0, 1.2,", "q: [", "goal.q",
      ["not inside the safe set D", "x_4 = phi / theta_max"]),
-    ("non-positive step", "step: 0.05 ", "step: -0.05 ", "step:", "controller.step", ["step size alpha > 0"]),
-    ("step that cannot settle", "step: 0.05 ", "step: 0.5 ", "step:", "controller.step",
-     ["cannot settle at the goal", "2 / lambda_max = 0.09957"]),
+    ("non-positive step", "  Kd: 1.0", "  Kd: 1.0\n  step: -0.05", "step:", "controller.step", ["step size alpha >= 1e-06"]),
+    ("step that cannot settle", "  Kd: 1.0", "  Kd: 1.0\n  step: 2.5", "step:", "controller.step",
+     ["cannot settle at the goal", "Hess phi(q*)", "below 2"]),
+    ("limit gain on a free body", "  kappa: [0.5]", "  kappa: [0.5]\n  limit_gain: 2.0", "limit_gain",
+     "model_space.limit_gain", ["only a chain with `limits`", "remove `limit_gain`"]),
     ("K of the wrong size", "K: [1.0, 1.0, 1.0, 0.5, 0.5]", "K: [1.0, 1.0, 1.0]", "K:", "model_space.K", ["5"]),
     ("two torus gains", "kappa: [0.5]", "kappa: [0.5, 0.5]", "kappa:", "model_space.kappa", ["expected 1 numbers"]),
 ]
@@ -207,6 +216,36 @@ SPATIAL_CASES = [
 @pytest.mark.parametrize("what,old,new,needle,path,words", SPATIAL_CASES, ids=[c[0] for c in SPATIAL_CASES])
 def test_refusal_of_example_3_specs(tmp_path, capsys, what, old, new, needle, path, words):
     refuse_edit(tmp_path, capsys, SPATIAL, old, new, needle, path, words)
+
+
+def test_a_chain_with_more_joints_than_model_coordinates_is_refused(tmp_path, capsys):
+    """A fourth joint on the Buehler arm (q in R^4, z in R^3): g o c cannot be a diffeomorphism."""
+    text = BUEHLER.replace("joints: [q1, q2, q3]", "joints: [q1, q2, q3, q4]").replace(
+        "    - rot_z: q3\n", "    - rot_z: q3\n    - rot_x: q4\n").replace(
+        "q: [0.0, -1.0, 0.5]", "q: [0.0, -1.0, 0.5, 0.0]").replace("Kd: [2.0, 2.0, 0.5]", "Kd: [2.0, 2.0, 0.5, 0.5]")
+    assert "rot_x: q4" in text
+    assert_at(refuse(tmp_path, capsys, text), text, "joints:", "configuration.joints",
+              "4 coordinates", "(u, v, theta) has 3", "dim Q must equal dim Z = 3", "fix 1 joint(s)")
+
+
+def test_a_plate_on_four_joints_is_refused(tmp_path, capsys):
+    """A SCARA-like chain of four joints carrying a plate: 4 coordinates against the 6 of the pose."""
+    text = PUMA.replace("joints: [q1, q2, q3, q4, q5, q6]", "joints: [q1, q2, q3, q4]").replace(
+        "theta: q5", "theta: 0.3").replace("theta: q6", "theta: 0.0").replace("    q5: [0.2, 1.6]\n", "").replace(
+        "q: [0.0, 0.7853981633974483, -3.141592653589793, 0.0, 0.7853981633974483, 0.0]",
+        "q: [0.0, 0.7853981633974483, -3.141592653589793, 0.0]")
+    assert_at(refuse(tmp_path, capsys, text), text, "joints:", "configuration.joints",
+              "4 coordinates", "has 6 coordinates", "give the chain 6 joints")
+
+
+def test_an_ill_conditioned_goal_is_warned_about(capsys):
+    """The goal next to the wrist singularity generates, with a warning that says what it costs."""
+    assert main(["validate", str(ROOT / "tests" / "specs" / "puma_wrist.yaml")]) == 0
+    err = capsys.readouterr().err
+    assert re.search(r"puma_wrist\.yaml:\d+:\d+: warning: goal\.q: Hess phi\(q\*\) is ill-conditioned", err), err
+    assert "condition number 6.39e+04" in err and "steps per e-fold" in err and "fix:" in err
+    assert main(["validate", *map(str, sorted((ROOT / "specs").glob("*.yaml")))]) == 0
+    assert "warning" not in capsys.readouterr().err       # the committed goals are well conditioned
 
 
 PUMA_CASES = [

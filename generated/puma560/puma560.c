@@ -4,6 +4,7 @@
 #include "puma560.h"
 
 #include <math.h>
+#include <stddef.h>
 
 /* 1 iff all n values are finite. */
 static int puma560_finite(const double *x, int n)
@@ -3402,7 +3403,7 @@ static int puma560_control_from_pose(const double *H, const double *q, const dou
     return PUMA560_OK;
 }
 
-/* q + alpha u, u = -D_q(f o h)^T Dphi~(f(H))^T with H measured (Section 5.3). */
+/* q - alpha M^-1 D_q phi-bar^T with H measured, M = Hess phi(q*) (Section 5.3). */
 static int puma560_position_from_pose(const double *H, const double *q, double *q_next)
 {
     if (!puma560_finite(H, 16)) {
@@ -3556,23 +3557,21 @@ static int puma560_position_from_pose(const double *H, const double *q, double *
         const double f2 = (zm2 - 0.011191289037880152)/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (zm3 - 0.03171857697835623)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (zm4 - 0.029923505099917102)/sqrt(one_minus_z4*one_plus_z4);
-        const double t32 = sin((0.5)*zm5 - 0.78528979672147);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t32*t32);
-        const double t33 = 1.0*q0;
-        const double t34 = 1.0*q1;
-        const double t35 = 1.176470588235294*q2;
-        const double t36 = 0.6666666666666666*q3;
-        const double t37 = 1.4285714285714284*q4;
-        const double below_limit0 = 1.0 - t33;
-        const double above_limit0 = t33 + 1.0;
-        const double below_limit1 = 1.8 - t34;
-        const double above_limit1 = t34 + 0.2;
-        const double below_limit2 = -t35 - 2.7058823529411757;
-        const double above_limit2 = t35 + 4.705882352941176;
-        const double below_limit3 = 1.0 - t36;
-        const double above_limit3 = t36 + 1.0;
-        const double below_limit4 = 2.2857142857142856 - t37;
-        const double above_limit4 = t37 - 0.2857142857142857;
+        const double t32 = 1.0*q0;
+        const double t33 = 1.0*q1;
+        const double t34 = 1.176470588235294*q2;
+        const double t35 = 0.6666666666666666*q3;
+        const double t36 = 1.4285714285714284*q4;
+        const double below_limit0 = 1.0 - t32;
+        const double above_limit0 = t32 + 1.0;
+        const double below_limit1 = 1.8 - t33;
+        const double above_limit1 = t33 + 0.2;
+        const double below_limit2 = -t34 - 2.7058823529411757;
+        const double above_limit2 = t34 + 4.705882352941176;
+        const double below_limit3 = 1.0 - t35;
+        const double above_limit3 = t35 + 1.0;
+        const double below_limit4 = 2.2857142857142856 - t36;
+        const double above_limit4 = t36 - 0.2857142857142857;
         const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
         const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
         const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
@@ -3583,134 +3582,209 @@ static int puma560_position_from_pose(const double *H, const double *q, double *
         const double band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
         const double band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
         const double band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
-        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)/below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)/below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)/below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)/below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)/below_limit4 + 0.25*(band_lo4*band_lo4*band_lo4)/above_limit4 + 0.25*(band_lo3*band_lo3*band_lo3)/above_limit3 + 0.25*(band_lo2*band_lo2*band_lo2)/above_limit2 + 0.25*(band_lo1*band_lo1*band_lo1)/above_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)/above_limit0;
-        const double phi_total = beta_limits + phi_bar;
-        const double t38 = (Rp01*Rp01);
-        const double t39 = (1.0/((Rp00*Rp00) + t38));
-        const double t40 = (1.0/T_xz);
-        const double t41 = H23*t40;
-        const double t42 = Rp00*t39;
-        const double t43 = 0.5*sin(zm5 - 1.57057959344294);
-        const double t44 = t43*(t38*t39 - t42*(-H00*t41 + H03*H20*t40));
-        const double t45 = (1.0/T_norm);
-        const double t46 = H03*t45;
-        const double t47 = H00*t46;
-        const double t48 = H13*t45;
-        const double t49 = H23*t45;
-        const double t50 = H10*t48 + H20*t49 + t47;
-        const double t51 = (Rp12*Rp12) + (Rp22*Rp22);
-        const double t52 = 1.0/t51;
-        const double t53 = Rp12*t52;
-        const double t54 = H13*t40;
-        const double t55 = t41*t48;
-        const double t56 = H10*t0*t40*t45 - H20*t55 - t47*t54;
-        const double t57 = Rp22*t52;
-        const double t58 = one_minus_z3*one_plus_z3;
-        const double t59 = 0.5*f3*(1.0 - 0.03171857697835623*zm3)/(t58*sqrt(t58));
-        const double t60 = sqrt(t51);
-        const double t61 = (1.0/((Rp02*Rp02) + t51));
-        const double t62 = 1.0*Rp02*t61/t60;
-        const double t63 = Rp22*t62;
-        const double t64 = Rp12*t62;
-        const double t65 = one_minus_z4*one_plus_z4;
-        const double t66 = 0.5*f4*(1.0 - 0.029923505099917102*zm4)/(t65*sqrt(t65));
-        const double t67 = Rp01*t39*t43*(-H02*t41 + H03*H22*t40) + t59*(t50*t53 - t56*t57) + t66*(1.0*Rp00*t60*t61 - t50*t63 - t56*t64);
-        const double t68 = H01*t46;
-        const double t69 = -H11*t48 - H21*t49 - t68;
-        const double t70 = t0*t40;
-        const double t71 = -H11*t45*t70 + H21*t55 + t54*t68;
-        const double t72 = -Rp02*t42*t43 + t59*(t53*t69 - t57*t71) + t66*(1.0*t60*t61*(-H01*t41 + H03*H21*t40) - t63*t69 - t64*t71);
-        const double t73 = one_minus_z2*one_plus_z2;
-        const double t74 = 2.5000000000000004*f2*(1.0 - 0.011191289037880152*zm2)/(t73*sqrt(t73));
-        const double t75 = 0.32000000000000006*H23 - 0.06562202374203352;
-        const double t76 = (1.0/t75);
-        const double t77 = 0.32000000000000006*H03/(t75*t75);
-        const double t78 = one_minus_z0*one_plus_z0;
-        const double t79 = f0*(0.04822235148012804*zm0 + 1.0)/(t78*sqrt(t78));
-        const double t80 = 0.24000000000000005*H23 - 0.06427480066091226;
-        const double t81 = (1.0/t80);
-        const double t82 = 0.24000000000000005*H13/(t80*t80);
-        const double t83 = one_minus_z1*one_plus_z1;
-        const double t84 = f1*(1.0 - 0.0799545473896381*zm1)/(t83*sqrt(t83));
-        const double t85 = H22*t40;
-        const double t86 = H01*t85;
-        const double t87 = H02*t40;
-        const double t88 = H21*t87;
-        const double t89 = H02*H03;
-        const double t90 = H22*H23;
-        const double t91 = t1*t89 + t1*t90;
-        const double t92 = (1.0/(T_xz*T_xz));
-        const double t93 = H23*t92;
-        const double t94 = -H01*t93 + H03*H21*t92;
-        const double t95 = H00*t40;
-        const double t96 = H22*t95;
-        const double t97 = H20*t40;
-        const double t98 = H02*t97;
-        const double t99 = -H00*t93 + H03*H20*t92;
-        const double t100 = (1.0/(T_norm*T_norm));
-        const double t101 = H12*t100;
-        const double t102 = -H13*t101 - t100*t89 - t100*t90;
-        const double t103 = (H02*H02)*t45 + (H12*H12)*t45 + (H22*H22)*t45 + Rp22*t102;
-        const double t104 = 2.0*H03*H12*t40*t45 - t48*t87;
-        const double t105 = -t46*t87 - t49*t85;
-        const double t106 = 2.0*H12*t40*t49 - t48*t85;
-        const double t107 = H02*H13;
-        const double t108 = H03*t100*t107*t40 + H13*H22*t100*t41 - t101*t70;
-        const double t109 = H12*t45;
-        const double t110 = H22*t48*t93 - t0*t109*t92 + t107*t46*t92;
-        const double t111 = H02*t104 + H12*t105 + H22*t106 + Rp22*t108 + t110*t91;
-        const double t112 = -H02*t93 + H03*H22*t92;
-        const double t113 = H22*t74 + t43*(Rp01*t39*(t91*t99 + t96 - t98) - t42*(t86 - t88 + t91*t94)) + t59*(t103*t53 - t111*t57) + t66*(-t103*t63 - t111*t64 + 1.0*t112*t60*t61*t91) + t79*(H02*t76 - H22*t77) + t84*(H12*t81 - H22*t82);
-        const double t114 = H00*H03;
-        const double t115 = H20*H23;
-        const double t116 = t1*t114 + t1*t115;
-        const double t117 = H01*t97;
-        const double t118 = H21*t95;
-        const double t119 = H02*t45;
-        const double t120 = H22*t45;
-        const double t121 = H13*t4;
-        const double t122 = H10*t121 + t114*t4 + t115*t4;
-        const double t123 = H00*t119 + H10*t109 + H20*t120 + t102*t122;
-        const double t124 = H00*t104 + H10*t105 + H20*t106 + t108*t122 + t110*t116;
-        const double t125 = H20*t74 + t43*(Rp01*t116*t39*t99 - t42*(t116*t94 + t117 - t118)) + t59*(t123*t53 - t124*t57) + t66*(-t123*t63 - t124*t64 + 1.0*t60*t61*(t112*t116 - t96 + t98)) + t79*(H00*t76 - H20*t77) + t84*(H10*t81 - H20*t82);
-        const double t126 = H01*H03;
-        const double t127 = H21*H23;
+        const double t37 = (band_hi0*band_hi0)*(0.25*band_hi0/(below_limit0*below_limit0) + 3.0/below_limit0);
+        const double t38 = (band_hi1*band_hi1);
+        const double t39 = 0.25*band_hi1/(below_limit1*below_limit1) + 3.0/below_limit1;
+        const double t40 = t38*t39;
+        const double t41 = (band_hi2*band_hi2);
+        const double t42 = 0.25*band_hi2/(below_limit2*below_limit2) + 3.0/below_limit2;
+        const double t43 = (band_hi3*band_hi3)*(0.25*band_hi3/(below_limit3*below_limit3) + 3.0/below_limit3);
+        const double t44 = (band_hi4*band_hi4)*(0.25*band_hi4/(below_limit4*below_limit4) + 3.0/below_limit4);
+        const double t45 = (band_lo0*band_lo0);
+        const double t46 = 3.0/above_limit0 + 0.25*band_lo0/(above_limit0*above_limit0);
+        const double t47 = (band_lo1*band_lo1);
+        const double t48 = 3.0/above_limit1 + 0.25*band_lo1/(above_limit1*above_limit1);
+        const double t49 = (band_lo2*band_lo2)*(3.0/above_limit2 + 0.25*band_lo2/(above_limit2*above_limit2));
+        const double t50 = (band_lo3*band_lo3);
+        const double t51 = 3.0/above_limit3 + 0.25*band_lo3/(above_limit3*above_limit3);
+        const double t52 = (band_lo4*band_lo4);
+        const double t53 = 3.0/above_limit4 + 0.25*band_lo4/(above_limit4*above_limit4);
+        const double t54 = sin(zm5 - 1.57057959344294);
+        const double t55 = (Rp01*Rp01);
+        const double t56 = (1.0/((Rp00*Rp00) + t55));
+        const double t57 = (1.0/T_xz);
+        const double t58 = H00*t57;
+        const double t59 = Rp00*t56;
+        const double t60 = t55*t56 - t59*(H03*H20*t57 - H23*t58);
+        const double t61 = t54*t60;
+        const double t62 = W22*t61;
+        const double t63 = W02*t8 + W12*link2_12;
+        const double t64 = t61*(W02*link4_02 + W12*link4_12 + W22*link4_22);
+        const double t65 = t61*(W02*link5_02 + W12*link5_12 + W22*link5_22);
+        const double t66 = W02*link6_02 + W12*link6_12 + W22*link6_22;
+        const double t67 = H02*t57;
+        const double t68 = 0.5*t54;
+        const double t69 = (1.0/T_norm);
+        const double t70 = H03*t69;
+        const double t71 = H13*t69;
+        const double t72 = H23*t69;
+        const double t73 = H00*t70 + H10*t71 + H20*t72;
+        const double t74 = (Rp12*Rp12) + (Rp22*Rp22);
+        const double t75 = 1.0/t74;
+        const double t76 = Rp12*t75;
+        const double t77 = H13*t70;
+        const double t78 = H20*H23;
+        const double t79 = t57*t71;
+        const double t80 = H10*t0*t57*t69 - t58*t77 - t78*t79;
+        const double t81 = Rp22*t75;
+        const double t82 = one_minus_z3*one_plus_z3;
+        const double t83 = 0.5*f3*(1.0 - 0.03171857697835623*zm3)/(t82*sqrt(t82));
+        const double t84 = sqrt(t74);
+        const double t85 = (1.0/((Rp02*Rp02) + t74));
+        const double t86 = 1.0*Rp02*t85/t84;
+        const double t87 = Rp22*t86;
+        const double t88 = Rp12*t86;
+        const double t89 = one_minus_z4*one_plus_z4;
+        const double t90 = 0.5*f4*(1.0 - 0.029923505099917102*zm4)/(t89*sqrt(t89));
+        const double t91 = Rp01*t56*t68*(H03*H22*t57 - H23*t67) + t83*(t73*t76 - t80*t81) + t90*(1.0*Rp00*t84*t85 - t73*t87 - t80*t88);
+        const double t92 = W21*t91;
+        const double t93 = H01*t70;
+        const double t94 = -H11*t71 - H21*t72 - t93;
+        const double t95 = t0*t57;
+        const double t96 = H13*t57;
+        const double t97 = H21*H23;
+        const double t98 = -H11*t69*t95 + t79*t97 + t93*t96;
+        const double t99 = H01*H23;
+        const double t100 = -Rp02*t59*t68 + t83*(t76*t94 - t81*t98) + t90*(1.0*t84*t85*(H03*H21*t57 - t57*t99) - t87*t94 - t88*t98);
+        const double t101 = W20*t100;
+        const double t102 = W01*t8 + W11*link2_12;
+        const double t103 = t91*(W01*link4_02 + W11*link4_12 + W21*link4_22);
+        const double t104 = t91*(W01*link5_02 + W11*link5_12 + W21*link5_22);
+        const double t105 = W01*link6_02 + W11*link6_12 + W21*link6_22;
+        const double t106 = W00*t8 + W10*link2_12;
+        const double t107 = t100*(W00*link4_02 + W10*link4_12 + W20*link4_22);
+        const double t108 = t100*(W00*link5_02 + W10*link5_12 + W20*link5_22);
+        const double t109 = W00*link6_02 + W10*link6_12 + W20*link6_22;
+        const double t110 = one_minus_z2*one_plus_z2;
+        const double t111 = 2.5000000000000004*f2*(1.0 - 0.011191289037880152*zm2)/(t110*sqrt(t110));
+        const double t112 = 0.32000000000000006*H23 - 0.06562202374203352;
+        const double t113 = (1.0/t112);
+        const double t114 = 0.32000000000000006/(t112*t112);
+        const double t115 = H03*t114;
+        const double t116 = one_minus_z0*one_plus_z0;
+        const double t117 = f0*(0.04822235148012804*zm0 + 1.0)/(t116*sqrt(t116));
+        const double t118 = 0.24000000000000005*H23 - 0.06427480066091226;
+        const double t119 = (1.0/t118);
+        const double t120 = 0.24000000000000005*H13/(t118*t118);
+        const double t121 = one_minus_z1*one_plus_z1;
+        const double t122 = f1*(1.0 - 0.0799545473896381*zm1)/(t121*sqrt(t121));
+        const double t123 = H22*t57;
+        const double t124 = H01*t123;
+        const double t125 = H21*t67;
+        const double t126 = H02*H03;
+        const double t127 = H22*H23;
         const double t128 = t1*t126 + t1*t127;
-        const double t129 = H11*t121 + t126*t4 + t127*t4;
-        const double t130 = H01*t119 + H11*t109 + H21*t120 + t102*t129;
-        const double t131 = H01*t104 + H11*t105 + H21*t106 + t108*t129 + t110*t128;
-        const double t132 = H21*t74 + t43*(Rp01*t39*(-t117 + t118 + t128*t99) - t128*t42*t94) + t59*(t130*t53 - t131*t57) + t66*(-t130*t63 - t131*t64 + 1.0*t60*t61*(t112*t128 - t86 + t88)) + t79*(H01*t76 - H21*t77) + t84*(H11*t81 - H21*t82);
-        const double t133 = phi_total + 1.0;
-        const double t134 = 0.04282266502255952/(t133*t133);
-        const double t135 = W23*link2_12;
-        const double t136 = W23*t8;
-        const double t137 = -W03*link2_12 + W13*t8;
-        const double t138 = t44*(W02*t8 + W12*link2_12) + t67*(W01*t8 + W11*link2_12) + t72*(W00*t8 + W10*link2_12);
-        const double t139 = W23 - link3_23;
-        const double t140 = link2_12*t139;
-        const double t141 = t139*t8;
-        const double t142 = -link2_12*(W03 - link3_03) + t8*(W13 - link3_13);
-        const double t143 = W23 - link4_23;
-        const double t144 = W13 - link4_13;
-        const double t145 = link4_12*t143 - link4_22*t144;
-        const double t146 = W03 - link4_03;
-        const double t147 = -link4_02*t143 + link4_22*t146;
-        const double t148 = link4_02*t144 - link4_12*t146;
-        const double t149 = W23 - link5_23;
-        const double t150 = W13 - link5_13;
-        const double t151 = link5_12*t149 - link5_22*t150;
-        const double t152 = W03 - link5_03;
-        const double t153 = -link5_02*t149 + link5_22*t152;
-        const double t154 = link5_02*t150 - link5_12*t152;
-        const double t155 = link6_12*t149 - link6_22*t150;
-        const double t156 = -link6_02*t149 + link6_22*t152;
-        const double t157 = link6_02*t150 - link6_12*t152;
-        q_next[0] = q0 - t134*(W20*t72 + W21*t67 + W22*t44 + 1.0*(band_hi0*band_hi0)*(0.25*band_hi0/(below_limit0*below_limit0) + 3.0/below_limit0) - 1.0*(band_lo0*band_lo0)*(3.0/above_limit0 + 0.25*band_lo0/(above_limit0*above_limit0)) + t113*(-W02*W13 + W03*W12) + t125*(-W00*W13 + W03*W10) + t132*(-W01*W13 + W03*W11));
-        q_next[1] = q1 - t134*(1.0*(band_hi1*band_hi1)*(0.25*band_hi1/(below_limit1*below_limit1) + 3.0/below_limit1) - 1.0*(band_lo1*band_lo1)*(3.0/above_limit1 + 0.25*band_lo1/(above_limit1*above_limit1)) + t113*(W02*t135 - W12*t136 + W22*t137) + t125*(W00*t135 - W10*t136 + W20*t137) + t132*(W01*t135 - W11*t136 + W21*t137) + t138);
-        q_next[2] = q2 - t134*(1.176470588235294*(band_hi2*band_hi2)*(0.25*band_hi2/(below_limit2*below_limit2) + 3.0/below_limit2) - 1.176470588235294*(band_lo2*band_lo2)*(3.0/above_limit2 + 0.25*band_lo2/(above_limit2*above_limit2)) + t113*(W02*t140 - W12*t141 + W22*t142) + t125*(W00*t140 - W10*t141 + W20*t142) + t132*(W01*t140 - W11*t141 + W21*t142) + t138);
-        q_next[3] = q3 - t134*(0.6666666666666666*(band_hi3*band_hi3)*(0.25*band_hi3/(below_limit3*below_limit3) + 3.0/below_limit3) - 0.6666666666666666*(band_lo3*band_lo3)*(3.0/above_limit3 + 0.25*band_lo3/(above_limit3*above_limit3)) + t113*(W02*t145 + W12*t147 + W22*t148) + t125*(W00*t145 + W10*t147 + W20*t148) + t132*(W01*t145 + W11*t147 + W21*t148) + t44*(W02*link4_02 + W12*link4_12 + W22*link4_22) + t67*(W01*link4_02 + W11*link4_12 + W21*link4_22) + t72*(W00*link4_02 + W10*link4_12 + W20*link4_22));
-        q_next[4] = q4 - t134*(1.4285714285714284*(band_hi4*band_hi4)*(0.25*band_hi4/(below_limit4*below_limit4) + 3.0/below_limit4) - 1.4285714285714284*(band_lo4*band_lo4)*(3.0/above_limit4 + 0.25*band_lo4/(above_limit4*above_limit4)) + t113*(W02*t151 + W12*t153 + W22*t154) + t125*(W00*t151 + W10*t153 + W20*t154) + t132*(W01*t151 + W11*t153 + W21*t154) + t44*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t67*(W01*link5_02 + W11*link5_12 + W21*link5_22) + t72*(W00*link5_02 + W10*link5_12 + W20*link5_22));
-        q_next[5] = q5 - t134*(t113*(W02*t155 + W12*t156 + W22*t157) + t125*(W00*t155 + W10*t156 + W20*t157) + t132*(W01*t155 + W11*t156 + W21*t157) + t44*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t67*(W01*link6_02 + W11*link6_12 + W21*link6_22) + t72*(W00*link6_02 + W10*link6_12 + W20*link6_22));
+        const double t129 = (1.0/(T_xz*T_xz));
+        const double t130 = H03*H21*t129 - t129*t99;
+        const double t131 = H22*t58;
+        const double t132 = H20*t57;
+        const double t133 = H02*t132;
+        const double t134 = H23*t129;
+        const double t135 = -H00*t134 + H03*H20*t129;
+        const double t136 = (1.0/(T_norm*T_norm));
+        const double t137 = t126*t136;
+        const double t138 = H12*t136;
+        const double t139 = t127*t136;
+        const double t140 = -H13*t138 - t137 - t139;
+        const double t141 = (H02*H02)*t69 + (H12*H12)*t69 + (H22*H22)*t69 + Rp22*t140;
+        const double t142 = 2.0*H03*H12*t57*t69 - t67*t71;
+        const double t143 = -t123*t72 - t67*t70;
+        const double t144 = 2.0*H12*t57*t72 - t123*t71;
+        const double t145 = t137*t96 - t138*t95 + t139*t96;
+        const double t146 = H12*t69;
+        const double t147 = H02*t129*t77 + H22*t134*t71 - t0*t129*t146;
+        const double t148 = H02*t142 + H12*t143 + H22*t144 + Rp22*t145 + t128*t147;
+        const double t149 = -H02*t134 + H03*H22*t129;
+        const double t150 = H22*t111 + t117*(H02*t113 - H22*t115) + t122*(H12*t119 - H22*t120) + t68*(Rp01*t56*(t128*t135 + t131 - t133) - t59*(t124 - t125 + t128*t130)) + t83*(t141*t76 - t148*t81) + t90*(1.0*t128*t149*t84*t85 - t141*t87 - t148*t88);
+        const double t151 = -W02*W13 + W03*W12;
+        const double t152 = t150*t151;
+        const double t153 = W23*link2_12;
+        const double t154 = W23*t8;
+        const double t155 = -W03*link2_12 + W13*t8;
+        const double t156 = W02*t153 - W12*t154 + W22*t155;
+        const double t157 = 0.02755087090898225*t150;
+        const double t158 = W23 - link3_23;
+        const double t159 = link2_12*t158;
+        const double t160 = t158*t8;
+        const double t161 = -link2_12*(W03 - link3_03) + t8*(W13 - link3_13);
+        const double t162 = W02*t159 - W12*t160 + W22*t161;
+        const double t163 = H00*H03;
+        const double t164 = t1*t163 + t1*t78;
+        const double t165 = H01*t132;
+        const double t166 = H21*t58;
+        const double t167 = H02*t69;
+        const double t168 = H22*t69;
+        const double t169 = H13*t4;
+        const double t170 = H10*t169 + t163*t4 + t4*t78;
+        const double t171 = H00*t167 + H10*t146 + H20*t168 + t140*t170;
+        const double t172 = H00*t142 + H10*t143 + H20*t144 + t145*t170 + t147*t164;
+        const double t173 = H20*t111 + t117*(H00*t113 - H20*t115) + t122*(H10*t119 - H20*t120) + t68*(Rp01*t135*t164*t56 - t59*(t130*t164 + t165 - t166)) + t83*(t171*t76 - t172*t81) + t90*(-t171*t87 - t172*t88 + 1.0*t84*t85*(-t131 + t133 + t149*t164));
+        const double t174 = -W00*W13 + W03*W10;
+        const double t175 = t173*t174;
+        const double t176 = H01*H03;
+        const double t177 = t1*t176 + t1*t97;
+        const double t178 = H11*t169 + t176*t4 + t4*t97;
+        const double t179 = H01*t167 + H11*t146 + H21*t168 + t140*t178;
+        const double t180 = H01*t142 + H11*t143 + H21*t144 + t145*t178 + t147*t177;
+        const double t181 = H21*t111 + t117*(H01*t113 - H03*H21*t114) + t122*(H11*t119 - H21*t120) + t68*(Rp01*t56*(t135*t177 - t165 + t166) - t130*t177*t59) + t83*(t179*t76 - t180*t81) + t90*(-t179*t87 - t180*t88 + 1.0*t84*t85*(-t124 + t125 + t149*t177));
+        const double t182 = -W01*W13 + W03*W11;
+        const double t183 = t181*t182;
+        const double t184 = W23 - link4_23;
+        const double t185 = W13 - link4_13;
+        const double t186 = link4_12*t184 - link4_22*t185;
+        const double t187 = W03 - link4_03;
+        const double t188 = -link4_02*t184 + link4_22*t187;
+        const double t189 = link4_02*t185 - link4_12*t187;
+        const double t190 = t150*(W02*t186 + W12*t188 + W22*t189);
+        const double t191 = W23 - link5_23;
+        const double t192 = W13 - link5_13;
+        const double t193 = link5_12*t191 - link5_22*t192;
+        const double t194 = W03 - link5_03;
+        const double t195 = -link5_02*t191 + link5_22*t194;
+        const double t196 = link5_02*t192 - link5_12*t194;
+        const double t197 = t150*(W02*t193 + W12*t195 + W22*t196);
+        const double t198 = link6_12*t191 - link6_22*t192;
+        const double t199 = -link6_02*t191 + link6_22*t194;
+        const double t200 = link6_02*t192 - link6_12*t194;
+        const double t201 = W02*t198 + W12*t199 + W22*t200;
+        const double t202 = W00*t153 - W10*t154 + W20*t155;
+        const double t203 = 0.02755087090898225*t173;
+        const double t204 = W01*t153 - W11*t154 + W21*t155;
+        const double t205 = 0.02755087090898225*t181;
+        const double t206 = W00*t159 - W10*t160 + W20*t161;
+        const double t207 = W01*t159 - W11*t160 + W21*t161;
+        const double t208 = t173*(W00*t186 + W10*t188 + W20*t189);
+        const double t209 = t173*(W00*t193 + W10*t195 + W20*t196);
+        const double t210 = W00*t198 + W10*t199 + W20*t200;
+        const double t211 = t181*(W01*t186 + W11*t188 + W21*t189);
+        const double t212 = t181*(W01*t193 + W11*t195 + W21*t196);
+        const double t213 = W01*t198 + W11*t199 + W21*t200;
+        const double t214 = t41*t42;
+        const double t215 = t45*t46;
+        const double t216 = t47*t48;
+        const double t217 = t50*t51;
+        const double t218 = t52*t53;
+        const double t219 = t61*t63;
+        const double t220 = t61*t66;
+        const double t221 = t102*t91;
+        const double t222 = t105*t91;
+        const double t223 = t100*t106;
+        const double t224 = t100*t109;
+        const double t225 = t150*t156;
+        const double t226 = t150*t162;
+        const double t227 = t150*t201;
+        const double t228 = t173*t202;
+        const double t229 = t181*t204;
+        const double t230 = t173*t206;
+        const double t231 = t181*t207;
+        const double t232 = t173*t210;
+        const double t233 = t181*t213;
+        q_next[0] = q0 + 0.028411516039784777*t100*t106 + 0.3615406288303564*t100*t109 - 0.1393303511253209*t101 + 0.028411516039784777*t102*t91 - 0.5187231426470709*t103 - 0.02851514822162213*t104 + 0.3615406288303564*t105*t91 - 0.5187231426470709*t107 - 0.02851514822162213*t108 + 0.055962386948767026*t150*t162 + 0.3615406288303564*t150*t201 - 0.1393303511253209*t152 - t156*t157 + 0.055962386948767026*t173*t206 + 0.3615406288303564*t173*t210 - 0.1393303511253209*t175 + 0.055962386948767026*t181*t207 + 0.3615406288303564*t181*t213 - 0.1393303511253209*t183 - 0.5187231426470709*t190 - 0.02851514822162213*t197 - t202*t203 - t204*t205 - 0.5187231426470709*t208 - 0.02851514822162213*t209 - 0.5187231426470709*t211 - 0.02851514822162213*t212 - 0.1393303511253209*t37 - 0.02755087090898225*t40 + 0.06583810229266708*t41*t42 - 0.3458154284313806*t43 - 0.040735926030888756*t44 + 0.1393303511253209*t45*t46 + 0.02755087090898225*t47*t48 - 0.06583810229266708*t49 + 0.3458154284313806*t50*t51 + 0.040735926030888756*t52*t53 + 0.014205758019892389*t54*t60*t63 + 0.1807703144151782*t54*t60*t66 - 0.06966517556266046*t62 - 0.25936157132353543*t64 - 0.014257574110811065*t65 - 0.1393303511253209*t92;
+        q_next[1] = q1 - 0.02755087090898225*t101 - 0.11503447500061922*t103 + 0.07612575832699468*t104 - 0.11503447500061922*t107 + 0.07612575832699468*t108 - t151*t157 - t174*t203 - t182*t205 - 0.11503447500061922*t190 + 0.07612575832699468*t197 - 0.11503447500061922*t208 + 0.07612575832699468*t209 - 0.11503447500061922*t211 + 0.07612575832699468*t212 + 0.4702148954353256*t214 + 0.02755087090898225*t215 + 0.27181231803554723*t216 + 0.0766896500004128*t217 - 0.1087510833242781*t218 + 0.0639351715422398*t219 + 0.043104724577173494*t220 + 0.1278703430844796*t221 + 0.08620944915434699*t222 + 0.1278703430844796*t223 + 0.08620944915434699*t224 - 0.27181231803554723*t225 + 0.3996826611200268*t226 + 0.08620944915434699*t227 - 0.27181231803554723*t228 - 0.27181231803554723*t229 + 0.3996826611200268*t230 + 0.3996826611200268*t231 + 0.08620944915434699*t232 + 0.08620944915434699*t233 - 0.02755087090898225*t37 - 0.27181231803554723*t40 - 0.0766896500004128*t43 + 0.1087510833242781*t44 - 0.4702148954353256*t49 - 0.013775435454491124*t62 - 0.05751723750030961*t64 + 0.03806287916349734*t65 - 0.02755087090898225*t92;
+        q_next[2] = q2 + 0.05596238694876703*t101 + 0.2349733422998061*t103 + 0.4211840860404264*t104 + 0.2349733422998061*t107 + 0.4211840860404264*t108 + 0.05596238694876703*t152 + 0.05596238694876703*t175 + 0.05596238694876703*t183 + 0.2349733422998061*t190 + 0.4211840860404264*t197 + 0.2349733422998061*t208 + 0.4211840860404264*t209 + 0.2349733422998061*t211 + 0.4211840860404264*t212 - 0.9852748620389492*t214 - 0.05596238694876703*t215 - 0.39968266112002687*t216 - 0.15664889486653738*t217 - 0.6016915514863234*t218 - 0.21890048580654006*t219 - 0.08205575840045042*t220 - 0.4378009716130801*t221 - 0.16411151680090083*t222 - 0.4378009716130801*t223 - 0.16411151680090083*t224 + 0.39968266112002687*t225 - 0.837483632733107*t226 - 0.16411151680090083*t227 + 0.39968266112002687*t228 + 0.39968266112002687*t229 - 0.837483632733107*t230 - 0.837483632733107*t231 - 0.16411151680090083*t232 - 0.16411151680090083*t233 + 0.05596238694876703*t37 + 0.39968266112002687*t40 + 0.15664889486653738*t43 + 0.6016915514863234*t44 + 0.9852748620389492*t49 + 0.027981193474383517*t62 + 0.11748667114990305*t64 + 0.2105920430202132*t65 + 0.05596238694876703*t92;
+        q_next[3] = q3 + 0.11993886729918686*t100*t106 + 2.2908528734974123*t100*t109 - 0.5187231426470709*t101 + 0.11993886729918686*t102*t91 - 3.2513872043860785*t103 - 0.1200728793844209*t104 + 2.2908528734974123*t105*t91 - 3.2513872043860785*t107 - 0.1200728793844209*t108 + 0.2349733422998061*t150*t162 + 2.2908528734974123*t150*t201 - 0.5187231426470709*t152 + 0.2349733422998061*t173*t206 + 2.2908528734974123*t173*t210 - 0.5187231426470709*t175 + 0.2349733422998061*t181*t207 + 2.2908528734974123*t181*t213 - 0.5187231426470709*t183 - 3.2513872043860785*t190 - 0.1200728793844209*t197 - 3.2513872043860785*t208 - 0.1200728793844209*t209 - 3.2513872043860785*t211 - 0.1200728793844209*t212 - 0.11503447500061924*t225 - 0.11503447500061924*t228 - 0.11503447500061924*t229 - 0.5187231426470709*t37 - 0.11503447500061924*t40 + 0.27643922623506595*t41*t42 - 2.167591469590719*t43 - 0.17153268483488698*t44 + 0.5187231426470709*t45*t46 + 0.11503447500061924*t47*t48 - 0.27643922623506595*t49 + 2.167591469590719*t50*t51 + 0.17153268483488698*t52*t53 + 0.05996943364959343*t54*t60*t63 + 1.1454264367487061*t54*t60*t66 - 0.25936157132353543*t62 - 1.6256936021930393*t64 - 0.06003643969221045*t65 - 0.5187231426470709*t92;
+        q_next[4] = q4 + 0.4973098443674211*t100*t106 + 0.04766128331805675*t100*t109 - 0.028515148221622138*t101 + 0.4973098443674211*t102*t91 - 0.12007287938442092*t103 - 1.6981596586310292*t104 + 0.04766128331805675*t105*t91 - 0.12007287938442092*t107 - 1.6981596586310292*t108 + 0.07612575832699468*t150*t156 + 0.4211840860404264*t150*t162 + 0.04766128331805675*t150*t201 - 0.028515148221622138*t152 + 0.07612575832699468*t173*t202 + 0.4211840860404264*t173*t206 + 0.04766128331805675*t173*t210 - 0.028515148221622138*t175 + 0.07612575832699468*t181*t204 + 0.4211840860404264*t181*t207 + 0.04766128331805675*t181*t213 - 0.028515148221622138*t183 - 0.12007287938442092*t190 - 1.6981596586310292*t197 - 0.12007287938442092*t208 - 1.6981596586310292*t209 - 0.12007287938442092*t211 - 1.6981596586310292*t212 - 0.07612575832699468*t216 - 0.028515148221622138*t37 + 0.07612575832699468*t38*t39 + 0.4955106894593251*t41*t42 - 0.08004858625628061*t43 - 2.4259423694728985*t44 + 0.028515148221622138*t45*t46 - 0.4955106894593251*t49 + 0.08004858625628061*t50*t51 + 2.4259423694728985*t52*t53 + 0.24865492218371055*t54*t60*t63 + 0.023830641659028377*t54*t60*t66 - 0.014257574110811069*t62 - 0.06003643969221046*t64 - 0.8490798293155146*t65 - 0.028515148221622138*t92;
+        q_next[5] = q5 + 0.3615406288303565*t101 + 2.2908528734974123*t103 + 0.04766128331805673*t104 + 2.2908528734974123*t107 + 0.04766128331805673*t108 + 0.3615406288303565*t152 + 0.3615406288303565*t175 + 0.3615406288303565*t183 + 2.2908528734974123*t190 + 0.04766128331805673*t197 + 2.2908528734974123*t208 + 0.04766128331805673*t209 + 2.2908528734974123*t211 + 0.04766128331805673*t212 - 0.19307237270694208*t214 - 0.3615406288303565*t215 - 0.08620944915434697*t216 - 1.5272352489982748*t217 - 0.0680875475972239*t218 - 0.038951033823276915*t219 - 1.307489844280228*t220 - 0.07790206764655383*t221 - 2.614979688560456*t222 - 0.07790206764655383*t223 - 2.614979688560456*t224 + 0.08620944915434697*t225 - 0.1641115168009008*t226 - 2.614979688560456*t227 + 0.08620944915434697*t228 + 0.08620944915434697*t229 - 0.1641115168009008*t230 - 0.1641115168009008*t231 - 2.614979688560456*t232 - 2.614979688560456*t233 + 0.3615406288303565*t37 + 0.08620944915434697*t40 + 1.5272352489982748*t43 + 0.0680875475972239*t44 + 0.19307237270694208*t49 + 0.18077031441517824*t62 + 1.1454264367487061*t64 + 0.023830641659028366*t65 + 0.3615406288303565*t92;
         (void)H00;
         (void)H01;
         (void)H02;
@@ -3739,6 +3813,645 @@ static int puma560_position_from_pose(const double *H, const double *q, double *
         return PUMA560_ERR_NUMERIC;
     }
     return PUMA560_OK;
+}
+
+/* The position command from the measured z clamped into the box (a pose just outside D). */
+static int puma560_recovery_from_pose(const double *H, const double *q, double *q_next)
+{
+    if (!puma560_finite(H, 16)) {
+        puma560_fill_nan(q_next, 6);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if (!puma560_finite(q, 6)) {
+        puma560_fill_nan(q_next, 6);
+        return PUMA560_ERR_NONFINITE;
+    }
+    {
+        const double H00 = H[0];
+        const double H01 = H[1];
+        const double H02 = H[2];
+        const double H03 = H[3];
+        const double H10 = H[4];
+        const double H11 = H[5];
+        const double H12 = H[6];
+        const double H13 = H[7];
+        const double H20 = H[8];
+        const double H21 = H[9];
+        const double H22 = H[10];
+        const double H23 = H[11];
+        const double H30 = H[12];
+        const double H31 = H[13];
+        const double H32 = H[14];
+        const double H33 = H[15];
+        const double q0 = q[0];
+        const double q1 = q[1];
+        const double q2 = q[2];
+        const double q3 = q[3];
+        const double q4 = q[4];
+        const double q5 = q[5];
+        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
+            puma560_fill_nan(q_next, 6);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+        const double t0 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t0 > 0.0)) {
+            puma560_fill_nan(q_next, 6);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+        const double T_norm = sqrt((H13*H13) + t0);
+        const double T_xz = sqrt(t0);
+        const double zm0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
+        const double zm1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
+        const double zm2 = 2.5000000000000004*H23 - 2.5000000000000004;
+        const double t1 = (1.0/T_xz);
+        const double t2 = H23*t1;
+        const double t3 = H03*t1;
+        const double t4 = (1.0/T_norm);
+        const double t5 = H02*t4;
+        const double t6 = H22*t4;
+        const double Rp02 = H02*t2 - H22*t3;
+        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
+        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
+        const double zm3 = 1.0*atan2(-Rp12, Rp22);
+        const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
+        if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
+            puma560_fill_nan(q_next, 6);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+        const double t7 = cos(q0);
+        const double t8 = sin(q0);
+        const double t9 = sin(q1);
+        const double link2_12 = -t7;
+        const double link3_21 = cos(q1);
+        const double link3_23 = 0.4318*t9;
+        const double t10 = link3_21*t7;
+        const double t11 = link3_21*t8;
+        const double t12 = sin(q2);
+        const double t13 = link3_21*t12;
+        const double t14 = cos(q2);
+        const double t15 = t14*t9;
+        const double link3_01 = -t7*t9;
+        const double link3_03 = 0.4318*t10;
+        const double link3_11 = -t8*t9;
+        const double link3_13 = 0.4318*t11;
+        const double link4_20 = t13 + t15;
+        const double link4_22 = link3_21*t14 - t12*t9;
+        const double link4_23 = link3_23 + 0.0203*t13 + 0.0203*t15;
+        const double t16 = link3_01*t12;
+        const double t17 = t10*t14;
+        const double t18 = link3_11*t12;
+        const double t19 = t11*t14;
+        const double link4_00 = t16 + t17;
+        const double link4_01 = -t8;
+        const double link4_02 = link3_01*t14 - t10*t12;
+        const double link4_03 = link3_03 + 0.0203*t16 + 0.0203*t17 + 0.15005*t8;
+        const double link4_10 = t18 + t19;
+        const double link4_11 = -link2_12;
+        const double link4_12 = link3_11*t14 - t11*t12;
+        const double link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t18 + 0.0203*t19;
+        const double link5_20 = link4_20*cos(q3);
+        const double link5_22 = link4_20*sin(q3);
+        const double link5_23 = 0.4318*link4_22 + link4_23;
+        const double t20 = cos(q3);
+        const double t21 = sin(q3);
+        const double t22 = sin(q4);
+        const double t23 = cos(q4);
+        const double link5_00 = link4_00*t20 + link4_01*t21;
+        const double link5_02 = link4_00*t21 - link4_01*t20;
+        const double link5_03 = 0.4318*link4_02 + link4_03;
+        const double link5_10 = link4_10*t20 + link4_11*t21;
+        const double link5_12 = link4_10*t21 - link4_11*t20;
+        const double link5_13 = 0.4318*link4_12 + link4_13;
+        const double link6_20 = link4_22*t22 + link5_20*t23;
+        const double link6_21 = -link5_22;
+        const double link6_22 = link4_22*t23 - link5_20*t22;
+        const double t24 = cos(q5);
+        const double t25 = link6_20*t24;
+        const double t26 = sin(q5);
+        const double t27 = link6_21*t26;
+        const double link6_00 = link4_02*t22 + link5_00*t23;
+        const double link6_01 = -link5_02;
+        const double link6_02 = link4_02*t23 - link5_00*t22;
+        const double link6_10 = link4_12*t22 + link5_10*t23;
+        const double link6_11 = -link5_12;
+        const double link6_12 = link4_12*t23 - link5_10*t22;
+        const double W20 = t25 + t27;
+        const double W21 = link6_20*t26 - link6_21*t24;
+        const double W22 = -link6_22;
+        const double W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t25 - 0.0025000000000000022*t27;
+        const double t28 = link6_00*t24;
+        const double t29 = link6_01*t26;
+        const double t30 = link6_10*t24;
+        const double t31 = link6_11*t26;
+        const double W00 = t28 + t29;
+        const double W01 = link6_00*t26 - link6_01*t24;
+        const double W02 = -link6_02;
+        const double W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t28 - 0.0025000000000000022*t29;
+        const double W10 = t30 + t31;
+        const double W11 = link6_10*t26 - link6_11*t24;
+        const double W12 = -link6_12;
+        const double W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t30 - 0.0025000000000000022*t31;
+        const double Rp00 = H00*t2 - H20*t3;
+        const double Rp01 = H01*t2 - H21*t3;
+        const double zm5 = atan2(-Rp01, Rp00);
+        const double zc0 = fmin(0.95, fmax(-0.95, zm0));
+        const double zc1 = fmin(0.95, fmax(-0.95, zm1));
+        const double zc2 = fmin(0.95, fmax(-0.95, zm2));
+        const double zc3 = fmin(0.75, fmax(-0.75, zm3));
+        const double zc4 = fmin(0.75, fmax(-0.75, zm4));
+        const double one_minus_z0 = 1.0 - zc0;
+        const double one_minus_z1 = 1.0 - zc1;
+        const double one_minus_z2 = 1.0 - zc2;
+        const double one_minus_z3 = 1.0 - zc3;
+        const double one_minus_z4 = 1.0 - zc4;
+        const double one_plus_z0 = zc0 + 1.0;
+        const double one_plus_z1 = zc1 + 1.0;
+        const double one_plus_z2 = zc2 + 1.0;
+        const double one_plus_z3 = zc3 + 1.0;
+        const double one_plus_z4 = zc4 + 1.0;
+        const double f0 = (zc0 + 0.04822235148012804)/sqrt(one_minus_z0*one_plus_z0);
+        const double f1 = (zc1 - 0.0799545473896381)/sqrt(one_minus_z1*one_plus_z1);
+        const double f2 = (zc2 - 0.011191289037880152)/sqrt(one_minus_z2*one_plus_z2);
+        const double f3 = (zc3 - 0.03171857697835623)/sqrt(one_minus_z3*one_plus_z3);
+        const double f4 = (zc4 - 0.029923505099917102)/sqrt(one_minus_z4*one_plus_z4);
+        const double t32 = 1.0*q0;
+        const double t33 = 1.0*q1;
+        const double t34 = 1.176470588235294*q2;
+        const double t35 = 0.6666666666666666*q3;
+        const double t36 = 1.4285714285714284*q4;
+        const double below_limit0 = 1.0 - t32;
+        const double above_limit0 = t32 + 1.0;
+        const double below_limit1 = 1.8 - t33;
+        const double above_limit1 = t33 + 0.2;
+        const double below_limit2 = -t34 - 2.7058823529411757;
+        const double above_limit2 = t34 + 4.705882352941176;
+        const double below_limit3 = 1.0 - t35;
+        const double above_limit3 = t35 + 1.0;
+        const double below_limit4 = 2.2857142857142856 - t36;
+        const double above_limit4 = t36 - 0.2857142857142857;
+        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
+        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
+        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
+        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
+        const double band_hi2 = -2.0*below_limit2 + 2.0*fabs(below_limit2 - 0.25) + 0.5;
+        const double band_lo2 = -2.0*above_limit2 + 2.0*fabs(above_limit2 - 0.25) + 0.5;
+        const double band_hi3 = -2.0*below_limit3 + 2.0*fabs(below_limit3 - 0.25) + 0.5;
+        const double band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
+        const double band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
+        const double band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
+        const double t37 = (band_hi0*band_hi0)*(0.25*band_hi0/(below_limit0*below_limit0) + 3.0/below_limit0);
+        const double t38 = (band_hi1*band_hi1);
+        const double t39 = 0.25*band_hi1/(below_limit1*below_limit1) + 3.0/below_limit1;
+        const double t40 = t38*t39;
+        const double t41 = (band_hi2*band_hi2);
+        const double t42 = 0.25*band_hi2/(below_limit2*below_limit2) + 3.0/below_limit2;
+        const double t43 = (band_hi3*band_hi3)*(0.25*band_hi3/(below_limit3*below_limit3) + 3.0/below_limit3);
+        const double t44 = (band_hi4*band_hi4)*(0.25*band_hi4/(below_limit4*below_limit4) + 3.0/below_limit4);
+        const double t45 = (band_lo0*band_lo0);
+        const double t46 = 3.0/above_limit0 + 0.25*band_lo0/(above_limit0*above_limit0);
+        const double t47 = (band_lo1*band_lo1);
+        const double t48 = 3.0/above_limit1 + 0.25*band_lo1/(above_limit1*above_limit1);
+        const double t49 = (band_lo2*band_lo2)*(3.0/above_limit2 + 0.25*band_lo2/(above_limit2*above_limit2));
+        const double t50 = (band_lo3*band_lo3);
+        const double t51 = 3.0/above_limit3 + 0.25*band_lo3/(above_limit3*above_limit3);
+        const double t52 = (band_lo4*band_lo4);
+        const double t53 = 3.0/above_limit4 + 0.25*band_lo4/(above_limit4*above_limit4);
+        const double t54 = sin(zm5 - 1.57057959344294);
+        const double t55 = (Rp01*Rp01);
+        const double t56 = (1.0/((Rp00*Rp00) + t55));
+        const double t57 = (1.0/T_xz);
+        const double t58 = H00*t57;
+        const double t59 = Rp00*t56;
+        const double t60 = t55*t56 - t59*(H03*H20*t57 - H23*t58);
+        const double t61 = t54*t60;
+        const double t62 = W22*t61;
+        const double t63 = W02*t8 + W12*link2_12;
+        const double t64 = t61*(W02*link4_02 + W12*link4_12 + W22*link4_22);
+        const double t65 = t61*(W02*link5_02 + W12*link5_12 + W22*link5_22);
+        const double t66 = W02*link6_02 + W12*link6_12 + W22*link6_22;
+        const double t67 = H02*t57;
+        const double t68 = 0.5*t54;
+        const double t69 = (1.0/T_norm);
+        const double t70 = H03*t69;
+        const double t71 = H13*t69;
+        const double t72 = H23*t69;
+        const double t73 = H00*t70 + H10*t71 + H20*t72;
+        const double t74 = (Rp12*Rp12) + (Rp22*Rp22);
+        const double t75 = 1.0/t74;
+        const double t76 = Rp12*t75;
+        const double t77 = H13*t70;
+        const double t78 = H20*H23;
+        const double t79 = t57*t71;
+        const double t80 = H10*t0*t57*t69 - t58*t77 - t78*t79;
+        const double t81 = Rp22*t75;
+        const double t82 = one_minus_z3*one_plus_z3;
+        const double t83 = 0.5*f3*(1.0 - 0.03171857697835623*zc3)/(t82*sqrt(t82));
+        const double t84 = sqrt(t74);
+        const double t85 = (1.0/((Rp02*Rp02) + t74));
+        const double t86 = 1.0*Rp02*t85/t84;
+        const double t87 = Rp22*t86;
+        const double t88 = Rp12*t86;
+        const double t89 = one_minus_z4*one_plus_z4;
+        const double t90 = 0.5*f4*(1.0 - 0.029923505099917102*zc4)/(t89*sqrt(t89));
+        const double t91 = Rp01*t56*t68*(H03*H22*t57 - H23*t67) + t83*(t73*t76 - t80*t81) + t90*(1.0*Rp00*t84*t85 - t73*t87 - t80*t88);
+        const double t92 = W21*t91;
+        const double t93 = H01*t70;
+        const double t94 = -H11*t71 - H21*t72 - t93;
+        const double t95 = t0*t57;
+        const double t96 = H13*t57;
+        const double t97 = H21*H23;
+        const double t98 = -H11*t69*t95 + t79*t97 + t93*t96;
+        const double t99 = H01*H23;
+        const double t100 = -Rp02*t59*t68 + t83*(t76*t94 - t81*t98) + t90*(1.0*t84*t85*(H03*H21*t57 - t57*t99) - t87*t94 - t88*t98);
+        const double t101 = W20*t100;
+        const double t102 = W01*t8 + W11*link2_12;
+        const double t103 = t91*(W01*link4_02 + W11*link4_12 + W21*link4_22);
+        const double t104 = t91*(W01*link5_02 + W11*link5_12 + W21*link5_22);
+        const double t105 = W01*link6_02 + W11*link6_12 + W21*link6_22;
+        const double t106 = W00*t8 + W10*link2_12;
+        const double t107 = t100*(W00*link4_02 + W10*link4_12 + W20*link4_22);
+        const double t108 = t100*(W00*link5_02 + W10*link5_12 + W20*link5_22);
+        const double t109 = W00*link6_02 + W10*link6_12 + W20*link6_22;
+        const double t110 = one_minus_z2*one_plus_z2;
+        const double t111 = 2.5000000000000004*f2*(1.0 - 0.011191289037880152*zc2)/(t110*sqrt(t110));
+        const double t112 = 0.32000000000000006*H23 - 0.06562202374203352;
+        const double t113 = (1.0/t112);
+        const double t114 = 0.32000000000000006/(t112*t112);
+        const double t115 = H03*t114;
+        const double t116 = one_minus_z0*one_plus_z0;
+        const double t117 = f0*(0.04822235148012804*zc0 + 1.0)/(t116*sqrt(t116));
+        const double t118 = 0.24000000000000005*H23 - 0.06427480066091226;
+        const double t119 = (1.0/t118);
+        const double t120 = 0.24000000000000005*H13/(t118*t118);
+        const double t121 = one_minus_z1*one_plus_z1;
+        const double t122 = f1*(1.0 - 0.0799545473896381*zc1)/(t121*sqrt(t121));
+        const double t123 = H22*t57;
+        const double t124 = H01*t123;
+        const double t125 = H21*t67;
+        const double t126 = H02*H03;
+        const double t127 = H22*H23;
+        const double t128 = t1*t126 + t1*t127;
+        const double t129 = (1.0/(T_xz*T_xz));
+        const double t130 = H03*H21*t129 - t129*t99;
+        const double t131 = H22*t58;
+        const double t132 = H20*t57;
+        const double t133 = H02*t132;
+        const double t134 = H23*t129;
+        const double t135 = -H00*t134 + H03*H20*t129;
+        const double t136 = (1.0/(T_norm*T_norm));
+        const double t137 = t126*t136;
+        const double t138 = H12*t136;
+        const double t139 = t127*t136;
+        const double t140 = -H13*t138 - t137 - t139;
+        const double t141 = (H02*H02)*t69 + (H12*H12)*t69 + (H22*H22)*t69 + Rp22*t140;
+        const double t142 = 2.0*H03*H12*t57*t69 - t67*t71;
+        const double t143 = -t123*t72 - t67*t70;
+        const double t144 = 2.0*H12*t57*t72 - t123*t71;
+        const double t145 = t137*t96 - t138*t95 + t139*t96;
+        const double t146 = H12*t69;
+        const double t147 = H02*t129*t77 + H22*t134*t71 - t0*t129*t146;
+        const double t148 = H02*t142 + H12*t143 + H22*t144 + Rp22*t145 + t128*t147;
+        const double t149 = -H02*t134 + H03*H22*t129;
+        const double t150 = H22*t111 + t117*(H02*t113 - H22*t115) + t122*(H12*t119 - H22*t120) + t68*(Rp01*t56*(t128*t135 + t131 - t133) - t59*(t124 - t125 + t128*t130)) + t83*(t141*t76 - t148*t81) + t90*(1.0*t128*t149*t84*t85 - t141*t87 - t148*t88);
+        const double t151 = -W02*W13 + W03*W12;
+        const double t152 = t150*t151;
+        const double t153 = W23*link2_12;
+        const double t154 = W23*t8;
+        const double t155 = -W03*link2_12 + W13*t8;
+        const double t156 = W02*t153 - W12*t154 + W22*t155;
+        const double t157 = 0.02755087090898225*t150;
+        const double t158 = W23 - link3_23;
+        const double t159 = link2_12*t158;
+        const double t160 = t158*t8;
+        const double t161 = -link2_12*(W03 - link3_03) + t8*(W13 - link3_13);
+        const double t162 = W02*t159 - W12*t160 + W22*t161;
+        const double t163 = H00*H03;
+        const double t164 = t1*t163 + t1*t78;
+        const double t165 = H01*t132;
+        const double t166 = H21*t58;
+        const double t167 = H02*t69;
+        const double t168 = H22*t69;
+        const double t169 = H13*t4;
+        const double t170 = H10*t169 + t163*t4 + t4*t78;
+        const double t171 = H00*t167 + H10*t146 + H20*t168 + t140*t170;
+        const double t172 = H00*t142 + H10*t143 + H20*t144 + t145*t170 + t147*t164;
+        const double t173 = H20*t111 + t117*(H00*t113 - H20*t115) + t122*(H10*t119 - H20*t120) + t68*(Rp01*t135*t164*t56 - t59*(t130*t164 + t165 - t166)) + t83*(t171*t76 - t172*t81) + t90*(-t171*t87 - t172*t88 + 1.0*t84*t85*(-t131 + t133 + t149*t164));
+        const double t174 = -W00*W13 + W03*W10;
+        const double t175 = t173*t174;
+        const double t176 = H01*H03;
+        const double t177 = t1*t176 + t1*t97;
+        const double t178 = H11*t169 + t176*t4 + t4*t97;
+        const double t179 = H01*t167 + H11*t146 + H21*t168 + t140*t178;
+        const double t180 = H01*t142 + H11*t143 + H21*t144 + t145*t178 + t147*t177;
+        const double t181 = H21*t111 + t117*(H01*t113 - H03*H21*t114) + t122*(H11*t119 - H21*t120) + t68*(Rp01*t56*(t135*t177 - t165 + t166) - t130*t177*t59) + t83*(t179*t76 - t180*t81) + t90*(-t179*t87 - t180*t88 + 1.0*t84*t85*(-t124 + t125 + t149*t177));
+        const double t182 = -W01*W13 + W03*W11;
+        const double t183 = t181*t182;
+        const double t184 = W23 - link4_23;
+        const double t185 = W13 - link4_13;
+        const double t186 = link4_12*t184 - link4_22*t185;
+        const double t187 = W03 - link4_03;
+        const double t188 = -link4_02*t184 + link4_22*t187;
+        const double t189 = link4_02*t185 - link4_12*t187;
+        const double t190 = t150*(W02*t186 + W12*t188 + W22*t189);
+        const double t191 = W23 - link5_23;
+        const double t192 = W13 - link5_13;
+        const double t193 = link5_12*t191 - link5_22*t192;
+        const double t194 = W03 - link5_03;
+        const double t195 = -link5_02*t191 + link5_22*t194;
+        const double t196 = link5_02*t192 - link5_12*t194;
+        const double t197 = t150*(W02*t193 + W12*t195 + W22*t196);
+        const double t198 = link6_12*t191 - link6_22*t192;
+        const double t199 = -link6_02*t191 + link6_22*t194;
+        const double t200 = link6_02*t192 - link6_12*t194;
+        const double t201 = W02*t198 + W12*t199 + W22*t200;
+        const double t202 = W00*t153 - W10*t154 + W20*t155;
+        const double t203 = 0.02755087090898225*t173;
+        const double t204 = W01*t153 - W11*t154 + W21*t155;
+        const double t205 = 0.02755087090898225*t181;
+        const double t206 = W00*t159 - W10*t160 + W20*t161;
+        const double t207 = W01*t159 - W11*t160 + W21*t161;
+        const double t208 = t173*(W00*t186 + W10*t188 + W20*t189);
+        const double t209 = t173*(W00*t193 + W10*t195 + W20*t196);
+        const double t210 = W00*t198 + W10*t199 + W20*t200;
+        const double t211 = t181*(W01*t186 + W11*t188 + W21*t189);
+        const double t212 = t181*(W01*t193 + W11*t195 + W21*t196);
+        const double t213 = W01*t198 + W11*t199 + W21*t200;
+        const double t214 = t41*t42;
+        const double t215 = t45*t46;
+        const double t216 = t47*t48;
+        const double t217 = t50*t51;
+        const double t218 = t52*t53;
+        const double t219 = t61*t63;
+        const double t220 = t61*t66;
+        const double t221 = t102*t91;
+        const double t222 = t105*t91;
+        const double t223 = t100*t106;
+        const double t224 = t100*t109;
+        const double t225 = t150*t156;
+        const double t226 = t150*t162;
+        const double t227 = t150*t201;
+        const double t228 = t173*t202;
+        const double t229 = t181*t204;
+        const double t230 = t173*t206;
+        const double t231 = t181*t207;
+        const double t232 = t173*t210;
+        const double t233 = t181*t213;
+        q_next[0] = q0 + 0.028411516039784777*t100*t106 + 0.3615406288303564*t100*t109 - 0.1393303511253209*t101 + 0.028411516039784777*t102*t91 - 0.5187231426470709*t103 - 0.02851514822162213*t104 + 0.3615406288303564*t105*t91 - 0.5187231426470709*t107 - 0.02851514822162213*t108 + 0.055962386948767026*t150*t162 + 0.3615406288303564*t150*t201 - 0.1393303511253209*t152 - t156*t157 + 0.055962386948767026*t173*t206 + 0.3615406288303564*t173*t210 - 0.1393303511253209*t175 + 0.055962386948767026*t181*t207 + 0.3615406288303564*t181*t213 - 0.1393303511253209*t183 - 0.5187231426470709*t190 - 0.02851514822162213*t197 - t202*t203 - t204*t205 - 0.5187231426470709*t208 - 0.02851514822162213*t209 - 0.5187231426470709*t211 - 0.02851514822162213*t212 - 0.1393303511253209*t37 - 0.02755087090898225*t40 + 0.06583810229266708*t41*t42 - 0.3458154284313806*t43 - 0.040735926030888756*t44 + 0.1393303511253209*t45*t46 + 0.02755087090898225*t47*t48 - 0.06583810229266708*t49 + 0.3458154284313806*t50*t51 + 0.040735926030888756*t52*t53 + 0.014205758019892389*t54*t60*t63 + 0.1807703144151782*t54*t60*t66 - 0.06966517556266046*t62 - 0.25936157132353543*t64 - 0.014257574110811065*t65 - 0.1393303511253209*t92;
+        q_next[1] = q1 - 0.02755087090898225*t101 - 0.11503447500061922*t103 + 0.07612575832699468*t104 - 0.11503447500061922*t107 + 0.07612575832699468*t108 - t151*t157 - t174*t203 - t182*t205 - 0.11503447500061922*t190 + 0.07612575832699468*t197 - 0.11503447500061922*t208 + 0.07612575832699468*t209 - 0.11503447500061922*t211 + 0.07612575832699468*t212 + 0.4702148954353256*t214 + 0.02755087090898225*t215 + 0.27181231803554723*t216 + 0.0766896500004128*t217 - 0.1087510833242781*t218 + 0.0639351715422398*t219 + 0.043104724577173494*t220 + 0.1278703430844796*t221 + 0.08620944915434699*t222 + 0.1278703430844796*t223 + 0.08620944915434699*t224 - 0.27181231803554723*t225 + 0.3996826611200268*t226 + 0.08620944915434699*t227 - 0.27181231803554723*t228 - 0.27181231803554723*t229 + 0.3996826611200268*t230 + 0.3996826611200268*t231 + 0.08620944915434699*t232 + 0.08620944915434699*t233 - 0.02755087090898225*t37 - 0.27181231803554723*t40 - 0.0766896500004128*t43 + 0.1087510833242781*t44 - 0.4702148954353256*t49 - 0.013775435454491124*t62 - 0.05751723750030961*t64 + 0.03806287916349734*t65 - 0.02755087090898225*t92;
+        q_next[2] = q2 + 0.05596238694876703*t101 + 0.2349733422998061*t103 + 0.4211840860404264*t104 + 0.2349733422998061*t107 + 0.4211840860404264*t108 + 0.05596238694876703*t152 + 0.05596238694876703*t175 + 0.05596238694876703*t183 + 0.2349733422998061*t190 + 0.4211840860404264*t197 + 0.2349733422998061*t208 + 0.4211840860404264*t209 + 0.2349733422998061*t211 + 0.4211840860404264*t212 - 0.9852748620389492*t214 - 0.05596238694876703*t215 - 0.39968266112002687*t216 - 0.15664889486653738*t217 - 0.6016915514863234*t218 - 0.21890048580654006*t219 - 0.08205575840045042*t220 - 0.4378009716130801*t221 - 0.16411151680090083*t222 - 0.4378009716130801*t223 - 0.16411151680090083*t224 + 0.39968266112002687*t225 - 0.837483632733107*t226 - 0.16411151680090083*t227 + 0.39968266112002687*t228 + 0.39968266112002687*t229 - 0.837483632733107*t230 - 0.837483632733107*t231 - 0.16411151680090083*t232 - 0.16411151680090083*t233 + 0.05596238694876703*t37 + 0.39968266112002687*t40 + 0.15664889486653738*t43 + 0.6016915514863234*t44 + 0.9852748620389492*t49 + 0.027981193474383517*t62 + 0.11748667114990305*t64 + 0.2105920430202132*t65 + 0.05596238694876703*t92;
+        q_next[3] = q3 + 0.11993886729918686*t100*t106 + 2.2908528734974123*t100*t109 - 0.5187231426470709*t101 + 0.11993886729918686*t102*t91 - 3.2513872043860785*t103 - 0.1200728793844209*t104 + 2.2908528734974123*t105*t91 - 3.2513872043860785*t107 - 0.1200728793844209*t108 + 0.2349733422998061*t150*t162 + 2.2908528734974123*t150*t201 - 0.5187231426470709*t152 + 0.2349733422998061*t173*t206 + 2.2908528734974123*t173*t210 - 0.5187231426470709*t175 + 0.2349733422998061*t181*t207 + 2.2908528734974123*t181*t213 - 0.5187231426470709*t183 - 3.2513872043860785*t190 - 0.1200728793844209*t197 - 3.2513872043860785*t208 - 0.1200728793844209*t209 - 3.2513872043860785*t211 - 0.1200728793844209*t212 - 0.11503447500061924*t225 - 0.11503447500061924*t228 - 0.11503447500061924*t229 - 0.5187231426470709*t37 - 0.11503447500061924*t40 + 0.27643922623506595*t41*t42 - 2.167591469590719*t43 - 0.17153268483488698*t44 + 0.5187231426470709*t45*t46 + 0.11503447500061924*t47*t48 - 0.27643922623506595*t49 + 2.167591469590719*t50*t51 + 0.17153268483488698*t52*t53 + 0.05996943364959343*t54*t60*t63 + 1.1454264367487061*t54*t60*t66 - 0.25936157132353543*t62 - 1.6256936021930393*t64 - 0.06003643969221045*t65 - 0.5187231426470709*t92;
+        q_next[4] = q4 + 0.4973098443674211*t100*t106 + 0.04766128331805675*t100*t109 - 0.028515148221622138*t101 + 0.4973098443674211*t102*t91 - 0.12007287938442092*t103 - 1.6981596586310292*t104 + 0.04766128331805675*t105*t91 - 0.12007287938442092*t107 - 1.6981596586310292*t108 + 0.07612575832699468*t150*t156 + 0.4211840860404264*t150*t162 + 0.04766128331805675*t150*t201 - 0.028515148221622138*t152 + 0.07612575832699468*t173*t202 + 0.4211840860404264*t173*t206 + 0.04766128331805675*t173*t210 - 0.028515148221622138*t175 + 0.07612575832699468*t181*t204 + 0.4211840860404264*t181*t207 + 0.04766128331805675*t181*t213 - 0.028515148221622138*t183 - 0.12007287938442092*t190 - 1.6981596586310292*t197 - 0.12007287938442092*t208 - 1.6981596586310292*t209 - 0.12007287938442092*t211 - 1.6981596586310292*t212 - 0.07612575832699468*t216 - 0.028515148221622138*t37 + 0.07612575832699468*t38*t39 + 0.4955106894593251*t41*t42 - 0.08004858625628061*t43 - 2.4259423694728985*t44 + 0.028515148221622138*t45*t46 - 0.4955106894593251*t49 + 0.08004858625628061*t50*t51 + 2.4259423694728985*t52*t53 + 0.24865492218371055*t54*t60*t63 + 0.023830641659028377*t54*t60*t66 - 0.014257574110811069*t62 - 0.06003643969221046*t64 - 0.8490798293155146*t65 - 0.028515148221622138*t92;
+        q_next[5] = q5 + 0.3615406288303565*t101 + 2.2908528734974123*t103 + 0.04766128331805673*t104 + 2.2908528734974123*t107 + 0.04766128331805673*t108 + 0.3615406288303565*t152 + 0.3615406288303565*t175 + 0.3615406288303565*t183 + 2.2908528734974123*t190 + 0.04766128331805673*t197 + 2.2908528734974123*t208 + 0.04766128331805673*t209 + 2.2908528734974123*t211 + 0.04766128331805673*t212 - 0.19307237270694208*t214 - 0.3615406288303565*t215 - 0.08620944915434697*t216 - 1.5272352489982748*t217 - 0.0680875475972239*t218 - 0.038951033823276915*t219 - 1.307489844280228*t220 - 0.07790206764655383*t221 - 2.614979688560456*t222 - 0.07790206764655383*t223 - 2.614979688560456*t224 + 0.08620944915434697*t225 - 0.1641115168009008*t226 - 2.614979688560456*t227 + 0.08620944915434697*t228 + 0.08620944915434697*t229 - 0.1641115168009008*t230 - 0.1641115168009008*t231 - 2.614979688560456*t232 - 2.614979688560456*t233 + 0.3615406288303565*t37 + 0.08620944915434697*t40 + 1.5272352489982748*t43 + 0.0680875475972239*t44 + 0.19307237270694208*t49 + 0.18077031441517824*t62 + 1.1454264367487061*t64 + 0.023830641659028366*t65 + 0.3615406288303565*t92;
+        (void)H00;
+        (void)H01;
+        (void)H02;
+        (void)H03;
+        (void)H10;
+        (void)H11;
+        (void)H12;
+        (void)H13;
+        (void)H20;
+        (void)H21;
+        (void)H22;
+        (void)H23;
+        (void)H30;
+        (void)H31;
+        (void)H32;
+        (void)H33;
+        (void)q0;
+        (void)q1;
+        (void)q2;
+        (void)q3;
+        (void)q4;
+        (void)q5;
+    }
+    if (!puma560_finite(q_next, 6)) {
+        puma560_fill_nan(q_next, 6);
+        return PUMA560_ERR_NUMERIC;
+    }
+    return PUMA560_OK;
+}
+
+/* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
+static int puma560_pose_nf(const double *H, const double *q, double *phi)
+{
+    if (!puma560_finite(H, 16)) {
+        puma560_fill_nan(phi, 1);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if (!puma560_finite(q, 6)) {
+        puma560_fill_nan(phi, 1);
+        return PUMA560_ERR_NONFINITE;
+    }
+    {
+        const double H00 = H[0];
+        const double H01 = H[1];
+        const double H02 = H[2];
+        const double H03 = H[3];
+        const double H10 = H[4];
+        const double H11 = H[5];
+        const double H12 = H[6];
+        const double H13 = H[7];
+        const double H20 = H[8];
+        const double H21 = H[9];
+        const double H22 = H[10];
+        const double H23 = H[11];
+        const double H30 = H[12];
+        const double H31 = H[13];
+        const double H32 = H[14];
+        const double H33 = H[15];
+        const double q0 = q[0];
+        const double q1 = q[1];
+        const double q2 = q[2];
+        const double q3 = q[3];
+        const double q4 = q[4];
+        const double q5 = q[5];
+        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
+            puma560_fill_nan(phi, 1);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+        const double t0 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t0 > 0.0)) {
+            puma560_fill_nan(phi, 1);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+        const double T_norm = sqrt((H13*H13) + t0);
+        const double T_xz = sqrt(t0);
+        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
+        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
+        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
+        const double t1 = (1.0/T_xz);
+        const double t2 = H23*t1;
+        const double t3 = H03*t1;
+        const double t4 = (1.0/T_norm);
+        const double t5 = H02*t4;
+        const double t6 = H22*t4;
+        const double Rp02 = H02*t2 - H22*t3;
+        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
+        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
+        const double z3 = 1.0*atan2(-Rp12, Rp22);
+        const double z4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_minus_z2 = 1.0 - z2;
+        const double one_minus_z3 = 1.0 - z3;
+        const double one_minus_z4 = 1.0 - z4;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        const double one_plus_z2 = z2 + 1.0;
+        const double one_plus_z3 = z3 + 1.0;
+        const double one_plus_z4 = z4 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
+            puma560_fill_nan(phi, 1);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+        const double Rp00 = H00*t2 - H20*t3;
+        const double Rp01 = H01*t2 - H21*t3;
+        const double z5 = atan2(-Rp01, Rp00);
+        const double f0 = (z0 + 0.04822235148012804)/sqrt(one_minus_z0*one_plus_z0);
+        const double f1 = (z1 - 0.0799545473896381)/sqrt(one_minus_z1*one_plus_z1);
+        const double f2 = (z2 - 0.011191289037880152)/sqrt(one_minus_z2*one_plus_z2);
+        const double f3 = (z3 - 0.03171857697835623)/sqrt(one_minus_z3*one_plus_z3);
+        const double f4 = (z4 - 0.029923505099917102)/sqrt(one_minus_z4*one_plus_z4);
+        const double t7 = sin((0.5)*z5 - 0.78528979672147);
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t7*t7);
+        const double t8 = 1.0*q0;
+        const double t9 = 1.0*q1;
+        const double t10 = 1.176470588235294*q2;
+        const double t11 = 0.6666666666666666*q3;
+        const double t12 = 1.4285714285714284*q4;
+        const double below_limit0 = 1.0 - t8;
+        const double above_limit0 = t8 + 1.0;
+        const double below_limit1 = 1.8 - t9;
+        const double above_limit1 = t9 + 0.2;
+        const double below_limit2 = -t10 - 2.7058823529411757;
+        const double above_limit2 = t10 + 4.705882352941176;
+        const double below_limit3 = 1.0 - t11;
+        const double above_limit3 = t11 + 1.0;
+        const double below_limit4 = 2.2857142857142856 - t12;
+        const double above_limit4 = t12 - 0.2857142857142857;
+        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
+        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
+        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
+        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
+        const double band_hi2 = -2.0*below_limit2 + 2.0*fabs(below_limit2 - 0.25) + 0.5;
+        const double band_lo2 = -2.0*above_limit2 + 2.0*fabs(above_limit2 - 0.25) + 0.5;
+        const double band_hi3 = -2.0*below_limit3 + 2.0*fabs(below_limit3 - 0.25) + 0.5;
+        const double band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
+        const double band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
+        const double band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
+        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)/below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)/below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)/below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)/below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)/below_limit4 + 0.25*(band_lo4*band_lo4*band_lo4)/above_limit4 + 0.25*(band_lo3*band_lo3*band_lo3)/above_limit3 + 0.25*(band_lo2*band_lo2*band_lo2)/above_limit2 + 0.25*(band_lo1*band_lo1*band_lo1)/above_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)/above_limit0;
+        const double phi_total = beta_limits + phi_bar;
+        phi[0] = phi_total/(phi_total + 1.0);
+        (void)H00;
+        (void)H01;
+        (void)H02;
+        (void)H03;
+        (void)H10;
+        (void)H11;
+        (void)H12;
+        (void)H13;
+        (void)H20;
+        (void)H21;
+        (void)H22;
+        (void)H23;
+        (void)H30;
+        (void)H31;
+        (void)H32;
+        (void)H33;
+        (void)q0;
+        (void)q1;
+        (void)q2;
+        (void)q3;
+        (void)q4;
+        (void)q5;
+    }
+    if (!puma560_finite(phi, 1)) {
+        puma560_fill_nan(phi, 1);
+        return PUMA560_ERR_NUMERIC;
+    }
+    return PUMA560_OK;
+}
+
+/* True iff f(H) keeps the step margin and trust radius from zm (measured). */
+static int puma560_pose_inside_margin(const double *H, const double *zm)
+{
+    if (!puma560_finite(H, 16)) {
+        return 0;
+    }
+    if (!puma560_finite(zm, 6)) {
+        return 0;
+    }
+    {
+        const double H00 = H[0];
+        const double H01 = H[1];
+        const double H02 = H[2];
+        const double H03 = H[3];
+        const double H10 = H[4];
+        const double H11 = H[5];
+        const double H12 = H[6];
+        const double H13 = H[7];
+        const double H20 = H[8];
+        const double H21 = H[9];
+        const double H22 = H[10];
+        const double H23 = H[11];
+        const double H30 = H[12];
+        const double H31 = H[13];
+        const double H32 = H[14];
+        const double H33 = H[15];
+        const double zm0 = zm[0];
+        const double zm1 = zm[1];
+        const double zm2 = zm[2];
+        const double zm3 = zm[3];
+        const double zm4 = zm[4];
+        const double zm5 = zm[5];
+        const double t0 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t0 > 0.0)) {
+            return 0;
+        }
+        const double T_norm = sqrt((H13*H13) + t0);
+        const double T_xz = sqrt(t0);
+        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
+        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
+        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
+        const double t1 = (1.0/T_xz);
+        const double t2 = H23*t1;
+        const double t3 = H03*t1;
+        const double t4 = (1.0/T_norm);
+        const double t5 = H02*t4;
+        const double t6 = H22*t4;
+        const double Rp02 = H02*t2 - H22*t3;
+        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
+        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
+        const double z3 = 1.0*atan2(-Rp12, Rp22);
+        const double z4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
+        if (!(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2) + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*fabs(zm3) + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*fabs(zm4) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
+            return 0;
+        }
+        (void)H00;
+        (void)H01;
+        (void)H02;
+        (void)H03;
+        (void)H10;
+        (void)H11;
+        (void)H12;
+        (void)H13;
+        (void)H20;
+        (void)H21;
+        (void)H22;
+        (void)H23;
+        (void)H30;
+        (void)H31;
+        (void)H32;
+        (void)H33;
+        (void)zm0;
+        (void)zm1;
+        (void)zm2;
+        (void)zm3;
+        (void)zm4;
+        (void)zm5;
+    }
+    return 1;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
@@ -4360,15 +5073,18 @@ int puma560_control_from_image(const double *y, const double *q, const double *q
 
 /* Whether q_next keeps the body in D, predicted from the measured pose H without the
    extrinsics: H(q_next) = H W(q)^-1 W(q_next), W the chain's pose in the world. */
-static int puma560_predicted_in_domain(const double *H, const double *q, const double *q_next)
+/* phi where q_next puts the body, predicted from the measured pose H without the extrinsics as
+   H W(q)^-1 W(q_next); NaN unless it lands in D within the limits and, given the measured model
+   coordinates zm, no deeper into the margin (0.05, 0.05, 0.05, 0.25, 0.25) of each than measured. */
+static double puma560_predicted_nf(const double *H, const double *q, const double *q_next, const double *zm)
 {
-    double w0[16], w1[16], rel[16], hn[16], z[6];
+    double w0[16], w1[16], rel[16], hn[16], phi;
     int i, j, k;
     if (!puma560_within_limits(q_next)) {
-        return 0;
+        return (double)NAN;
     }
     if (puma560_world_pose(q, w0) != PUMA560_OK || puma560_world_pose(q_next, w1) != PUMA560_OK) {
-        return 0;
+        return (double)NAN;
     }
     /* rel = W0^-1 W1 = [R0^T R1, R0^T (T1 - T0); 0 1] */
     for (i = 0; i < 3; ++i) {
@@ -4390,16 +5106,24 @@ static int puma560_predicted_in_domain(const double *H, const double *q, const d
             hn[i * 4 + j] = acc;
         }
     }
-    return puma560_pose_to_model(hn, z) == PUMA560_OK;
+    if (zm != NULL && !puma560_pose_inside_margin(hn, zm)) {
+        return (double)NAN;
+    }
+    return puma560_pose_nf(hn, q_next, &phi) == PUMA560_OK ? phi : (double)NAN;
 }
 
-/* q_{k+1} = q_k + alpha u_k with u_k = -D_q(f o h)^T Dphi~(g(y))^T, alpha = 0.04282266502255952 (Section 5.3).
-   A fixed step can jump out of D where the gradient is large, so it is halved (up to 30
-   times) until q_{k+1} is in D (predicted from the measured pose): the command never leaves the safe set. */
+/* q_{k+1} = q_k - alpha M^-1 D_q phi-bar^T from the image, M = Hess phi(q*), alpha = 0.5
+   (Section 5.3): near q* every mode of the error shrinks by 1 - alpha per step.  The step is halved
+   (up to 30 times) until q_{k+1} carries no model coordinate deeper into its margin
+   (0.05, 0.05, 0.05, 0.25, 0.25) than measured and lowers phi below its measured value (predicted from the measured pose);
+   if none does, q is held.  A pose measured just outside D
+   (model coordinates within +-(1.05, 1.05, 1.05, 1.25, 1.25)) gives the command at the nearest point a margin
+   inside, accepted once it lands in D (else q is held), and returns PUMA560_RECOVERED. */
 int puma560_position_step(const double *y, const double *q, double *q_next)
 {
-    double H[16];
-    int rc, i, k;
+    double H[16], z_measured[6], phi_measured = (double)NAN;
+    const double *zm = z_measured;
+    int rc, i, k, status = PUMA560_OK;
     if (!puma560_finite(q, 6)) {
         puma560_fill_nan(q_next, 6);
         return PUMA560_ERR_NONFINITE;
@@ -4410,17 +5134,30 @@ int puma560_position_step(const double *y, const double *q, double *q_next)
         return rc;
     }
     rc = puma560_position_from_pose(H, q, q_next);
+    if (rc == PUMA560_ERR_OUTSIDE_DOMAIN) {
+        rc = puma560_recovery_from_pose(H, q, q_next);
+        status = PUMA560_RECOVERED;
+        zm = NULL;
+    } else if (puma560_pose_to_model(H, z_measured) != PUMA560_OK) {
+        zm = NULL;
+    }
     if (rc != PUMA560_OK) {
         return rc;
     }
-    for (k = 0; k < 30 && !puma560_predicted_in_domain(H, q, q_next); ++k) {
+    if (status != PUMA560_RECOVERED && puma560_pose_nf(H, q, &phi_measured) != PUMA560_OK) {
+        phi_measured = (double)NAN;
+    }
+    for (k = 0; k < 30; ++k) {
+        double phi = puma560_predicted_nf(H, q, q_next, zm);
+        if (puma560_finite(&phi, 1) && (status == PUMA560_RECOVERED || phi < phi_measured)) {
+            return status;
+        }
         for (i = 0; i < 6; ++i) {
             q_next[i] = q[i] + 0.5 * (q_next[i] - q[i]);
         }
     }
-    if (!puma560_predicted_in_domain(H, q, q_next)) {
-        puma560_fill_nan(q_next, 6);
-        return PUMA560_ERR_OUTSIDE_DOMAIN;
+    for (i = 0; i < 6; ++i) {
+        q_next[i] = q[i];      /* hold (safe): no step lands in D lower down; the next image decides */
     }
-    return PUMA560_OK;
+    return status;
 }

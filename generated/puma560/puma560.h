@@ -17,6 +17,9 @@
 #define PUMA560_ERR_OUTSIDE_MODEL 4 /* z is outside the interior of the model space Z */
 #define PUMA560_ERR_NUMERIC 5 /* a result overflowed to a non-finite value */
 #define PUMA560_ERR_DEGENERATE_IMAGE 6 /* the image determines no pose: points coincide or are collinear, or lie behind the camera */
+/* Not an error: position_step's measured pose lay just outside D (image noise) and q_next, finite,
+   moves it back inside (or holds q). */
+#define PUMA560_RECOVERED 7
 
 /* Camera map y = c(q): the image of the coplanar points, (28). */
 int puma560_camera_map(const double *q, double *y);
@@ -52,7 +55,7 @@ int puma560_pose_from_image(const double *y, double *H);
 int puma560_image_to_model(const double *y, double *z);
 /* -D_q(f o h)^T Dphi~(g(y))^T - K_d qdot, D_q(f o h) from the measured pose. */
 int puma560_control_from_image(const double *y, const double *q, const double *qdot, double *u);
-/* q + alpha u, the position command of Section 5.3, the step halved until q_next is in D. */
+/* q - alpha M^-1 D_q phi-bar^T, M = Hess phi(q*), the position command of Section 5.3, the step halved until q_next stays a margin inside D; returns RECOVERED (finite q_next) for a pose measured just outside D. */
 int puma560_position_step(const double *y, const double *q, double *q_next);
 
 #endif /* PUMA560_H */

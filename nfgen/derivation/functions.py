@@ -17,7 +17,9 @@ import sympy as sp
 from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, lower
 from nfgen.geometry import Geometry
 from nfgen.geometry.kinematics import body_jacobian, body_twist_derivatives
+from nfgen.geometry import Condition
 from nfgen.model_space import ModelSpace
+from nfgen.model_space.spatial import RECOVERY_BAND, STEP_MARGIN, TRUST_RADIUS
 from nfgen.spec.model import Spec
 from nfgen.symbolic import constant_matrix, symbols, total_jacobian
 
@@ -196,15 +198,49 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
         cfg = spec.configuration
         world = body_jacobian(geometry.chain_transforms, dict(zip(cfg.joints, q)), q)
         # -J_b^T (Df^T Dphi-bar^T): the gradient along the body twist first (6 numbers), then J_b^T
-        limit_m, _, grad_m = nf_of_q(model, lambda col: world[2].T * (Df_body.T * col), at_zm)
+        pull = lambda col: world[2].T * (Df_body.T * col)   # noqa: E731
+        limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
         push = -grad_m
         measured_layers = (world[0], from_pose_m, measured_bindings) + limit_m
         measured_q = _checks(geometry.limits, "OUTSIDE_DOMAIN")
     else:
-        limit_m, _, grad_m = nf_of_q(model, lambda col: D_fh.T * col, at_zm)
+        pull = lambda col: D_fh.T * col   # noqa: E731
+        limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
         push = -grad_m
         measured_layers = sm.from_q + (from_pose_m, measured_bindings) + limit_m
         measured_q = _checks(sm.q_front, "OUTSIDE_DOMAIN")
+    # The position command (Section 5.3) in the metric M = Hess phi(q*): -M^-1 D_q phi-bar^T, the
+    # gradient of phi in that metric times (1 + phi-bar)^2 > 0 (same direction as (12)), so near
+    # q* every mode shrinks by 1 - alpha.  From the measured z, and for a measured pose just
+    # outside D from z clamped into the box (recovery), the model coordinates renamed zc.
+    m_inv = constant_matrix(np.linalg.inv(np.array(sm.metric)))
+    zc = symbols("zc", nz)
+    inner = [sp.Float(1 - m) for m in STEP_MARGIN]
+    clamp = tuple((zc[i], sp.Min(sp.Max(zm[i], -inner[i]), inner[i]) if i < 5 else zm[i]) for i in range(nz))
+    at_zc = dict(zip(model.z, zc))
+    clamped_bindings = tuple((b, e.xreplace(at_zc)) for b, e in model.model_bindings)
+
+    def newton_step(at, model_layer):
+        limit_layers_m = (model.limits.bindings,) if model.limits is not None else ()
+        grad_bar = pull(model.phi_bar_gradient.xreplace(at))
+        if model.limits is not None:
+            grad_bar = grad_bar + model.limits.gradient
+        return sp.Matrix(q) - sp.Float(sm.step) * (m_inv * grad_bar), (model_layer,) + limit_layers_m
+
+    pose_layers = (sm.from_pose, model.model_bindings) + limit_layers
+    step_m, extra_m = newton_step(at_zm, measured_bindings)
+    step_c, extra_c = newton_step(at_zc, clamped_bindings)
+    base_layers = measured_layers[:-(len(limit_m) + 1)]          # up to the measured model coordinates
+    band = [Condition(sp.Float(RECOVERY_BAND[i]) - sp.Abs(zm[i]), f"measured |x_{i + 1}| < {RECOVERY_BAND[i]:g}")
+            for i in range(5)]
+    # a step may carry a coordinate into its margin band at most halfway to the face from where it
+    # was measured, |x_i| < max(1 - m_i, (1 + |x_i measured|) / 2), and move none by more than the
+    # trust radius: a noisy measured orientation errs by a lever arm times the motion
+    margin = [Condition(sp.Max(inner[i], (1 + sp.Abs(zm[i])) / 2) - sp.Abs(model.z[i]), f"x_{i + 1} in its margin")
+              for i in range(5)] + \
+        [Condition(sp.Float(TRUST_RADIUS) - sp.Abs(model.z[i] - zm[i]), f"x_{i + 1} within the trust radius")
+         for i in range(5)]
+    arg_zm = Arg("zm", (nz,), zm)
     # push is u_k of Section 5.3, from the image
     layers, in_d, _ = domain_of_q(geometry, model)
     of_q = layers + limit_layers
@@ -247,10 +283,27 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
         fn("control_from_pose", "-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image).",
            [arg_H, arg_q, arg_qd], measured_layers, measured_q + front,
            [(Arg("u", (nq,)), _column(push - constant_matrix(spec.controller.Kd) * sp.Matrix(qd)))], public=False),
-        fn("position_from_pose", "q + alpha u, u = -D_q(f o h)^T Dphi~(f(H))^T with H measured (Section 5.3).",
-           [arg_H, arg_q], measured_layers, measured_q + front,
-           [(Arg("q_next", (nq,)), _column(sp.Matrix(q) + sp.Float(sm.step) * push))], public=False),
+        fn("position_from_pose", "q - alpha M^-1 D_q phi-bar^T with H measured, M = Hess phi(q*) (Section 5.3).",
+           [arg_H, arg_q], base_layers + extra_m, measured_q + front, [(Arg("q_next", (nq,)), _column(step_m))],
+           public=False),
+        fn("recovery_from_pose", "The position command from the measured z clamped into the box (a pose just "
+           "outside D).", [arg_H, arg_q], base_layers[:-1] + (from_pose_m, clamp) + extra_c,
+           measured_q + _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(tuple(band), "OUTSIDE_DOMAIN"),
+           [(Arg("q_next", (nq,)), _column(step_c))], public=False),
+        fn("pose_nf", "phi at a pose H (and q, for the joint-limit terms): the test of the position command's "
+           "line search.", [arg_H, arg_q], pose_layers, (_checks(geometry.limits, "OUTSIDE_DOMAIN") if world is not None
+                                                        else []) + front, [(Arg("phi", (1,)), (nf_q,))], public=False),
     ]
+    if world is not None:
+        defs.append(fn("pose_inside_margin", "True iff f(H) keeps the step margin and trust radius from zm (measured).",
+                       [arg_H, arg_zm],
+                       (sm.from_pose,), _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(tuple(margin), "OUTSIDE_DOMAIN"),
+                       [], returns_bool=True, public=False))
+    else:
+        defs.append(fn("inside_margin", "True iff f(h(q)) keeps the step margin and trust radius from zm (measured).",
+                       [arg_q, arg_zm], sm.from_q,
+                       _checks(sm.q_front, "OUTSIDE_DOMAIN") + _checks(tuple(margin), "OUTSIDE_DOMAIN"), [],
+                       returns_bool=True, public=False))
     if world is not None:
         w_bindings, W, _ = world
         defs += [

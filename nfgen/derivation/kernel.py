@@ -28,6 +28,10 @@ ERRORS = {
 }
 
 
+#: A status of position_step that is not an error (its output is a usable command).
+RECOVERED = 7
+
+
 @dataclass(frozen=True)
 class Arg:
     name: str

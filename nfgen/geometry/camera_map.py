@@ -8,7 +8,7 @@ import sympy as sp
 
 from nfgen.geometry.camera import Pinhole, Pinhole1D
 from nfgen.geometry.features import collinear_points, smallest_enclosing_circle
-from nfgen.geometry.kinematics import (body_jacobian_of, chain_frames, chain_transform, h1, h2, pose_derivatives,
+from nfgen.geometry.kinematics import (body_jacobian_of, chain_frames, h1, h2, pose_derivatives,
                                        se2_facing, se2_pose)
 from nfgen.spec.model import Elementary, Spec, Value
 from nfgen.symbolic import Bindings, constant, constant_matrix, inline, symbols, total_jacobian
@@ -188,8 +188,9 @@ def _pointer_on_chain(spec: Spec) -> Geometry:
     cfg, cam, ptr = spec.configuration, spec.camera, spec.features
     q = symbols("q", cfg.dimension)
     joints = dict(zip(cfg.joints, q))
-    H_cw = constant_matrix(cam.extrinsics)
-    H = H_cw * chain_transform(cfg.transforms, joints)
+    # the frame before each joint is a named intermediate, so each entry stays a short expression
+    # and the work grows linearly with the chain (the expanded product grows much faster)
+    frames, H, _ = chain_frames(constant_matrix(cam.extrinsics), cfg.transforms, joints)
     camera = Pinhole(cam.A)
     R = H[:3, :3]
     r_expr = H * sp.Matrix([*map(constant, ptr.position), 1])
@@ -198,7 +199,7 @@ def _pointer_on_chain(spec: Spec) -> Geometry:
     r, v, w, y = symbols("r", 3), symbols("v", 3), symbols("w", 2), symbols("y", 3)
     a = camera.image_point(sp.Matrix(r))
     direction = camera.image_direction(sp.Matrix(r), sp.Matrix(v))
-    bindings = (tuple(zip(r, r_expr[:3])) + tuple(zip(v, v_expr)) +
+    bindings = (frames + tuple(zip(r, r_expr[:3])) + tuple(zip(v, v_expr)) +
                 ((y[0], a[0] / r[2]), (y[1], a[1] / r[2]), (w[0], direction[0]), (w[1], direction[1]),
                  (y[2], sp.atan2(w[1], w[0]))))
     facing = sum((ri * ni for ri, ni in zip(r, n_expr)), sp.Integer(0))

@@ -21,7 +21,8 @@ class SpatialMaps:
     ``to_pose`` is f^-1(z) as a 4x4 matrix; ``from_q`` are the layers of intermediates from q
     to z = f(h(q)) (Section 5.3: D_q(f o h) = Df Dh); ``q_front`` are conditions on q before
     them.  ``body`` are the feature points centred at p_c and ``A`` the intrinsics, for c^-1;
-    ``step`` is alpha of the position command and ``jacobian`` D_q(f o h) through ``from_q``.
+    ``step`` is alpha of the position command, ``metric`` its M = Hess phi(q*), and ``jacobian``
+    D_q(f o h) through ``from_q``.
     """
 
     front: tuple[Condition, ...]
@@ -33,6 +34,7 @@ class SpatialMaps:
     A: tuple[tuple[float, ...], ...]
     step: float
     jacobian: sp.Matrix
+    metric: tuple[tuple[float, ...], ...] = ()
 
 
 @dataclass(frozen=True)

@@ -9,13 +9,16 @@ image coordinates on a circle (the pointer's angle) pass unchanged.
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import sympy as sp
 
 from nfgen.geometry import Condition, Geometry
 from nfgen.model_space.base import ModelSpace
 from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
-from nfgen.symbolic import constant, constant_matrix, symbols
+from nfgen.symbolic import constant, constant_matrix, evaluate, real_number, symbols
 
 
 def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
@@ -35,9 +38,14 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
         image_space.append(Condition(sp.Float(hi - rho) - y[index], f"y[{index}] + rho below the edge {hi:g}"))
     g += [y[index] for index in angles]
 
-    goal = dict(zip(geometry.q, map(sp.Float, spec.goal_q)))
-    y_goal = tuple(float(e.xreplace(goal)) for e in geometry.camera_map)
-    z_goal = tuple(float(gi.xreplace(dict(zip(y, y_goal)))) for gi in g)
+    goal = dict(zip(geometry.q, spec.goal_q))
+    y_goal = tuple(real_number(v) for v in evaluate(geometry.y, geometry.q_bindings, goal))
+    z_goal = tuple(real_number(gi.xreplace(dict(zip(y, y_goal)))) for gi in g)
+    curvature = None
+    if all(abs(v) < 1 for v in z_goal[:n]) and all(math.isfinite(v) for v in z_goal):   # else the goal check refuses it
+        jacobian = sp.Matrix(g).jacobian(sp.Matrix(y)) * geometry.camera_jacobian
+        hessian = goal_hessian(jacobian, geometry.q_bindings, dict(zip(geometry.q, spec.goal_q)), z_goal, ms.K, ms.kappa)
+        curvature = [float(v) for v in np.linalg.eigvalsh(hessian)]
 
     bindings, interior, nf, gradient, phi_bar, d_phi_bar = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa)
     cfg = spec.configuration
@@ -54,6 +62,8 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
         "y_goal": list(y_goal),
         "Kd": [list(row) for row in spec.controller.Kd],
     }
+    if curvature is not None:
+        paper["goal_hessian_eigenvalues"] = curvature
     if limits is not None:
         paper["limits"] = [list(lim) if lim is not None else None for lim in spec.configuration.limits]
         paper["limit_gain"] = ms.limit_gain
@@ -98,3 +108,22 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None):
     interior = tuple(Condition(b, f"{names[i]} < 1") for i, b in enumerate(below)) + \
         tuple(Condition(a, f"{names[i]} > -1") for i, a in enumerate(above))
     return bindings, interior, nf, gradient, phi_bar, d_phi_bar
+
+
+def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> np.ndarray:
+    """The Hessian of phi = phi~ o m (or sigma(phi_bar o m + beta)) at q*, m the map from q to z
+    whose Jacobian is ``jacobian`` (D(g o c), or D(f o h) in Example 3).
+
+    Dphi~(z*) = 0, so Hess phi(q*) = Dm^T Hess phi~(z*) Dm (the joint-limit terms are zero to
+    second order at q*); with phi~ = phi_bar / (1 + phi_bar) and phi_bar(z*) = 0, Hess phi~(z*) = Hess
+    phi_bar(z*) = diag(f'_i) K diag(f'_i) (+) diag(kappa), where f'_i(z*_i) = 1 / sqrt(1 - z*_i^2)
+    (Appendix A).
+    """
+    J = np.array([float(v) for v in evaluate(list(jacobian), bindings, at_goal)]).reshape(jacobian.shape)
+    n = len(K)
+    fp = np.diag([1.0 / math.sqrt(1.0 - z_goal[i] ** 2) for i in range(n)])
+    Hz = np.zeros((len(z_goal), len(z_goal)))
+    Hz[:n, :n] = fp @ np.array(K) @ fp
+    Hz[n:, n:] = np.diag(kappa)
+    H = J.T @ Hz @ J
+    return (H + H.T) / 2

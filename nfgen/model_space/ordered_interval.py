@@ -11,7 +11,7 @@ import sympy as sp
 from nfgen.geometry import Condition, Geometry
 from nfgen.model_space.base import ModelSpace
 from nfgen.spec.model import Spec
-from nfgen.symbolic import symbols, total_jacobian
+from nfgen.symbolic import real_number, symbols, total_jacobian
 
 
 def collar_gaps(prefix: str, v, v_min: float, v_max: float):
@@ -65,7 +65,7 @@ def ordered_interval(spec: Spec, geometry: Geometry) -> ModelSpace:
     y_min, y_max = geometry.image_edges
     collars = spec.model_space.collars
     goal_subs = dict(zip(geometry.q, map(sp.Float, spec.goal_q)))
-    y_goal = tuple(float(e.xreplace(goal_subs)) for e in geometry.camera_map)
+    y_goal = tuple(real_number(e.xreplace(goal_subs)) for e in geometry.camera_map)
 
     image_gaps, image_bindings = collar_gaps("e", y, y_min, y_max)
     _, image_margins, image_space = collar_margins("image_margin", image_gaps, collars)

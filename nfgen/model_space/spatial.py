@@ -19,7 +19,7 @@ from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.camera_map import h1_defined
 from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, SpatialMaps
-from nfgen.model_space.box_torus import box_torus_nf
+from nfgen.model_space.box_torus import box_torus_nf, goal_hessian
 from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
 from nfgen.symbolic import evaluate, symbols, total_jacobian
@@ -83,37 +83,33 @@ def f1(w: Workspace, T):
     return x1, x2, x3
 
 
-def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> np.ndarray:
-    """The Hessian of phi = phi~ o f o h (or sigma(phi_bar o f o h + beta)) at q*.
-
-    Dphi~(z*) = 0, so Hess phi(q*) = D(f o h)^T Hess phi~(z*) D(f o h) (the joint-limit terms are
-    zero to second order at q*); with phi~ = phi_bar / (1 + phi_bar) and phi_bar(z*) = 0, Hess phi~(z*) = Hess
-    phi_bar(z*) = diag(f'_i) K diag(f'_i) (+) diag(kappa), where f'_i(z*_i) = 1 / sqrt(1 - z*_i^2)
-    (Appendix A).
-    """
-    J = np.array([float(v) for v in evaluate(list(jacobian), bindings, at_goal)]).reshape(jacobian.shape)
-    n = len(K)
-    fp = np.diag([1.0 / math.sqrt(1.0 - z_goal[i] ** 2) for i in range(n)])
-    Hz = np.zeros((len(z_goal), len(z_goal)))
-    Hz[:n, :n] = fp @ np.array(K) @ fp
-    Hz[n:, n:] = np.diag(kappa)
-    H = J.T @ Hz @ J
-    return (H + H.T) / 2
+#: Default alpha of the position command in the metric M = Hess phi(q*): near q* every mode of
+#: the error then shrinks by 1 - alpha per step (5 % after 4 to 5 steps).
+DEFAULT_STEP = 0.5
+#: The margin of the position command in each box coordinate x_1..x_5 of f (a share of its
+#: half-width): a step may carry no coordinate further into its margin than it was measured.
+#: Image noise of 0.3 px moves the measured x_i by up to 0.03 (translation) and 0.2 (the tilts
+#: x_4, x_5), 99th percentile over D of the committed specs; the command recovers from measured
+#: poses as far outside D as the margin (|x_i| < RECOVERY_BAND_i = 1 + m_i), and refuses poses beyond.
+STEP_MARGIN = (0.05, 0.05, 0.05, 0.25, 0.25)
+RECOVERY_BAND = tuple(1 + m for m in STEP_MARGIN)
+#: The largest change of any x_1..x_5 that one step of the position command may predict: the
+#: measured orientation errs by up to 0.2 rad at 0.3 px, and a step's prediction H W(q)^-1 W(q_next)
+#: carries that error through the lever arm of the motion.
+TRUST_RADIUS = 0.5
 
 
-def position_step_size(spec: Spec, curvature) -> float:
-    """alpha of Section 5.3: q_{k+1} = q_k + alpha u_k is, near q*, q_{k+1} - q* = (I - alpha Hess)
-    (q_k - q*), which converges only for alpha < 2 / lambda_max; by default alpha = 1 / lambda_max."""
-    limit = 2.0 / curvature[-1]
+def position_step_size(spec: Spec) -> float:
+    """alpha of Section 5.3 in the metric M = Hess phi(q*): q_{k+1} - q* = (1 - alpha)(q_k - q*)
+    near q*, so the command settles for 0 < alpha < 2; the default is 0.5."""
     if spec.controller.step is None:
-        return 1.0 / curvature[-1]
-    if not spec.controller.step < limit:
+        return DEFAULT_STEP
+    if not spec.controller.step < 2.0:
         spec.refuse("controller.step",
-                    f"the position command q_(k+1) = q_k + alpha u_k cannot settle at the goal with alpha = "
-                    f"{spec.controller.step:g}: near q* it multiplies the error by 1 - alpha lambda, and the Hessian of "
-                    f"phi at q* has lambda_max = {curvature[-1]:.4g}, so alpha must be below 2 / lambda_max = {limit:.4g}",
-                    f"choose step < {limit:.4g}, e.g. 1 / lambda_max = {1.0 / curvature[-1]:.4g}, or leave `step` out "
-                    f"for that default")
+                    f"the position command q_(k+1) = q_k - alpha M^-1 D_q phi-bar^T cannot settle at the goal with "
+                    f"alpha = {spec.controller.step:g}: in the metric M = Hess phi(q*) it multiplies the error near q* by "
+                    f"1 - alpha, so alpha must be below 2",
+                    f"choose step in (0, 2), e.g. {DEFAULT_STEP} (5 % of the error left after 5 steps), or leave `step` out")
     return spec.controller.step
 
 
@@ -178,12 +174,12 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     if goal_inside:
         hessian = goal_hessian(jacobian, flat, dict(zip(q, spec.goal_q)), z_goal, ms.K, ms.kappa)
         curvature = [float(v) for v in np.linalg.eigvalsh(hessian)]
-        step = position_step_size(spec, curvature)
+        step = position_step_size(spec)
     else:
-        curvature, step = [math.nan] * len(q), math.nan
+        hessian, curvature, step = np.full((len(q), len(q)), math.nan), [math.nan] * len(q), math.nan
     maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
                        body=tuple(tuple(b) for b in geometry.paper["features"]), A=cam.A, step=step,
-                       jacobian=jacobian)
+                       jacobian=jacobian, metric=tuple(tuple(float(v) for v in row) for row in hessian))
     paper = {
         **geometry.paper,
         "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": th,
@@ -196,7 +192,11 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         "q_goal": list(spec.goal_q),
         "Kd": [list(row) for row in spec.controller.Kd],
         "step": step,
-        "step_limit": 2.0 / curvature[-1],
+        "step_limit": 2.0,
+        "step_metric": "Hess phi(q*)",
+        "step_margin": list(STEP_MARGIN),
+        "recovery_band": list(RECOVERY_BAND),
+        "trust_radius": TRUST_RADIUS,
         "goal_hessian_eigenvalues": list(curvature),
     }
     if limits is not None:

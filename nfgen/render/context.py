@@ -14,7 +14,8 @@ import sympy as sp
 import nfgen
 from nfgen.derivation import Guard, Kernel, Let, Store
 from nfgen.derivation.functions import Derivation
-from nfgen.derivation.kernel import ERRORS
+from nfgen.derivation.kernel import ERRORS, RECOVERED
+from nfgen.model_space.spatial import RECOVERY_BAND, STEP_MARGIN
 from nfgen.model_space import ModelSpace
 from nfgen.printing import CPrinter, PythonPrinter
 from nfgen.spec.model import Spec
@@ -43,6 +44,7 @@ def _common(spec: Spec, derivation: Derivation) -> dict:
         "ny": derivation.ny,
         "nz": derivation.nz,
         "errors": [{"key": k, "code": code, "doc": comment_text(doc)} for k, (code, doc) in ERRORS.items()],
+        "recovered": RECOVERED,
     }
 
 
@@ -67,7 +69,9 @@ COMPOSITES = {
     "control_from_image": ((("y", "ny"), ("q", "nq"), ("qdot", "nq")), ("u", "nq"),
                            "-D_q(f o h)^T Dphi~(g(y))^T - K_d qdot, D_q(f o h) from the measured pose.", "control_from_pose"),
     "position_step": ((("y", "ny"), ("q", "nq")), ("q_next", "nq"),
-                      "q + alpha u, the position command of Section 5.3, the step halved until q_next is in D.", "position_from_pose"),
+                      "q - alpha M^-1 D_q phi-bar^T, M = Hess phi(q*), the position command of Section 5.3, the "
+                      "step halved until q_next stays a margin inside D; returns RECOVERED (finite q_next) for a "
+                      "pose measured just outside D.", "position_from_pose"),
 }
 
 
@@ -107,6 +111,8 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
         "t_body_py": repr(t_body.ravel().tolist()),
         "a_inv_py": repr(a_inv.ravel().tolist()),
         "step": num(sm.step),
+        "margin": "(" + ", ".join(f"{m:g}" for m in STEP_MARGIN) + ")",
+        "band": "(" + ", ".join(f"{b:g}" for b in RECOVERY_BAND) + ")",
     }
 
 
@@ -189,6 +195,7 @@ def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
         "dims": {"q": derivation.nq, "y": derivation.ny, "z": derivation.nz},
         "coordinates": list(spec.configuration.coordinates),
         "errors": {k: code for k, (code, _) in ERRORS.items()},
+        **({"statuses": {"RECOVERED": RECOVERED}} if derivation.spatial else {}),
         "functions": functions,
         "paper": model.paper,
     }
