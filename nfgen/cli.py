@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
 from nfgen import __version__
 from nfgen.errors import NfgenError, UsageError
-from nfgen.output import diff_tree, write_tree
+from nfgen.output import check_destination, diff_tree, write_tree
 from nfgen.pipeline import generate_file
 from nfgen.render.emit import TARGETS
 from nfgen.spec import load_spec
@@ -53,8 +55,9 @@ def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
         started = time.monotonic()
         if progress:
             print(f"[{i}/{len(args.specs)}] deriving {path} ...", end="", file=sys.stderr, flush=True)
+        warnings: list = []
         try:
-            spec, files = generate_file(path, targets)
+            spec, files = generate_file(path, targets, warnings)
         except NfgenError as exc:
             if progress:
                 print(" refused", file=sys.stderr)
@@ -62,6 +65,8 @@ def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
             continue
         if progress:
             print(f" {time.monotonic() - started:.1f} s", file=sys.stderr)
+        for w in warnings:
+            print(w.format("warning"), file=sys.stderr)
         if spec.name in names:
             errors.append(f"{path}: error: name: the spec name {spec.name!r} is also used by {names[spec.name]}\n"
                           f"    fix: give each spec its own `name:`")
@@ -73,24 +78,43 @@ def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
     return results
 
 
+def _terminated(signum, frame):
+    """SIGTERM ends nfgen as SIGINT does: the temporaries are removed, the old output stays."""
+    raise KeyboardInterrupt
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _terminated) if threading.current_thread() is threading.main_thread() \
+        else None
+    try:
+        return _run(args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(args) -> int:
     try:
         if args.command == "validate":
             errors = []
             for path in args.specs:
                 try:
                     from nfgen.pipeline import build_problem
-                    build_problem(load_spec(path))
+                    problem = build_problem(load_spec(path))
                 except NfgenError as exc:
                     errors.append(exc.message)
                 else:
+                    for w in problem.warnings:
+                        print(w.format("warning"), file=sys.stderr)
                     print(f"{path}: ok")
             if errors:
                 raise UsageError("\n".join(errors))
             return 0
         results = _generate_all(args)
         if args.command == "generate":
+            for out_dir, _ in results:       # every destination refused before any is written
+                check_destination(out_dir)
             for out_dir, files in results:
                 write_tree(out_dir, files)
                 print(f"wrote {out_dir}/ ({', '.join(sorted(files))})")

@@ -25,11 +25,31 @@ def rng():
     return np.random.default_rng(20261213)
 
 
-def generated_pair(spec_path, out_dir, build_dir):
-    """(python module, C module, manifest) of a spec generated into out_dir."""
+_GENERATED: dict = {}
+
+
+def generated_dir(spec_path, tmp_path_factory=None):
+    """The directory of a spec's generated files: generated/NAME for a committed spec, else one
+    generation per test session (the PUMA-sized test specs take seconds each)."""
     from nfgen.cli import main
 
-    assert main(["generate", str(spec_path), "--out", str(out_dir)]) == 0
+    spec_path = ROOT / spec_path if not str(spec_path).startswith("/") else spec_path
+    if spec_path.parent == ROOT / "specs":
+        return ROOT / "generated" / spec_path.stem
+    if spec_path not in _GENERATED:
+        import tempfile
+        from pathlib import Path
+
+        out = Path(tempfile.mkdtemp(prefix="nfgen-tests-")) / spec_path.stem
+        assert main(["generate", str(spec_path), "--out", str(out)]) == 0
+        _GENERATED[spec_path] = out
+    return _GENERATED[spec_path]
+
+
+def generated_pair(spec_path, out_dir, build_dir):
+    """(python module, C module, manifest) of a spec, generated once per session (``out_dir`` is
+    kept for the callers' signature; the session's copy is used)."""
+    out_dir = generated_dir(spec_path)
     manifest = manifest_of(out_dir)
     name = manifest["name"]
     return (load_python(out_dir / f"{name}.py", f"{name}_{out_dir.name}"),

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from nfgen.cli import main
+from conftest import generated_dir
 from support import (GCC_FLAGS, ROOT, SPECS, CModule, compile_shared, have, load_python, manifest_of, sample_domain,
                      valid_input)
 
@@ -18,12 +19,7 @@ EXTREMES = [1e308, -1e308, 5e-324, -5e-324, 1e-310, 0.0, -0.0, 1.0, np.nan, np.i
 def generated(request, tmp_path_factory):
     name = request.param
     spec = dict(ALL)[name]
-    if spec.parent.name == "specs" and spec.parent.parent == ROOT:
-        directory = ROOT / "generated" / name
-    else:
-        directory = tmp_path_factory.mktemp(name)
-        assert main(["generate", str(spec), "--out", str(directory)]) == 0
-    return name, directory, manifest_of(directory)
+    return name, generated_dir(spec), manifest_of(generated_dir(spec))
 
 
 def harness_source(name: str, manifest: dict) -> str:

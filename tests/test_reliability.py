@@ -83,11 +83,8 @@ def test_interrupted_write_leaves_previous_output(tmp_path, monkeypatch, fail_at
         return real_open(path, mode, *args, **kwargs)
 
     monkeypatch.setattr("builtins.open", failing_open)
-    if isinstance(exc, KeyboardInterrupt):
-        assert main(["generate", str(spec), "--out", str(out)]) == 130
-    else:
-        with pytest.raises(type(exc)):
-            main(["generate", str(spec), "--out", str(out)])
+    # an interruption exits 130; a write error (disk full) is a clean exit 2 naming the directory
+    assert main(["generate", str(spec), "--out", str(out)]) == (130 if isinstance(exc, KeyboardInterrupt) else 2)
     monkeypatch.undo()
     assert snapshot(out) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "planar.yaml"]  # no temporary left
@@ -106,14 +103,17 @@ def test_failed_swap_leaves_previous_output(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "planar.yaml"]
 
 
-def test_regeneration_replaces_the_whole_tree(tmp_path):
+def test_regeneration_replaces_nfgens_files_and_keeps_the_users(tmp_path):
+    """Earlier nfgen output is replaced whole; a file nfgen did not write stops it (issue 9)."""
     spec = tmp_path / "planar.yaml"
     spec.write_text(PLANAR)
     out = tmp_path / "out"
-    out.mkdir()
+    assert main(["generate", str(spec), "--out", str(out), "--target", "c"]) == 0
+    assert main(["generate", str(spec), "--out", str(out), "--target", "python"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["planar.json", "planar.py"]
     (out / "stale.txt").write_text("old")
-    assert main(["generate", str(spec), "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["planar.c", "planar.h", "planar.json", "planar.py"]
+    assert main(["generate", str(spec), "--out", str(out)]) == 2
+    assert (out / "stale.txt").read_text() == "old"
 
 
 def test_fallback_without_renameat2(tmp_path, monkeypatch):
@@ -165,16 +165,25 @@ def mutate(data, choice, path, value):
     return data
 
 
-def run_main(tmp_path, text):
+#: Specs whose valid mutants are also generated (the PUMA's derivation alone takes seconds; its
+#: mutants go through the loader and build_problem, where the refusals are made).
+GENERATE_MUTANTS = ("planar", "buehler", "joints_n3_m2")
+
+
+def run_main(tmp_path, text, generate=False):
+    """validate (the loader and build_problem) exits 0 or 2; a valid mutant of a cheap spec is
+    also generated, and a refused one writes nothing."""
     spec = tmp_path / "fuzz.yaml"
     spec.write_text(text)
     out = tmp_path / "out"
     try:
-        rc = main(["generate", str(spec), "--out", str(out)])
+        rc = main(["validate", str(spec)])
+        if rc == 0 and generate:
+            rc = main(["generate", str(spec), "--out", str(out)])
     except SystemExit as exc:  # argparse only
         rc = exc.code
     assert rc in (0, 2), rc
-    assert out.exists() == (rc == 0)
+    assert out.exists() == (rc == 0 and generate)
     if out.exists():
         import shutil
 
@@ -195,7 +204,7 @@ def test_fuzz_mutated_specs_generate_or_refuse(tmp_path, capsys, spec, data):
     choice = data.draw(st.sampled_from(["replace", "delete", "add"]))
     value = data.draw(st.sampled_from(WRONG))
     mutated = mutate(original, choice, path, value)
-    run_main(tmp_path, yaml.safe_dump(mutated, sort_keys=False, allow_unicode=True))
+    run_main(tmp_path, yaml.safe_dump(mutated, sort_keys=False, allow_unicode=True), spec.stem in GENERATE_MUTANTS)
     capsys.readouterr()
 
 
@@ -219,7 +228,7 @@ def test_fuzz_edited_text_generates_or_refuses(tmp_path, capsys, spec, seed, edi
         line = lines[i]
         k = r.randrange(len(line) + 1)
         lines[i] = line[:k] + r.choice([":", "[", "]", "{", "'", '"', "!", "&a", "*a", "\t", "-", "#", "%"]) + line[k:]
-    run_main(tmp_path, "\n".join(lines) + "\n")
+    run_main(tmp_path, "\n".join(lines) + "\n", spec.stem in GENERATE_MUTANTS)
     capsys.readouterr()
 
 

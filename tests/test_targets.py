@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from nfgen.cli import main
+from conftest import generated_dir
 from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain, valid_input
 
 #: Standard deviations (per coordinate) for sampling around each spec's goal.
@@ -19,11 +20,8 @@ NAMES = [p.stem for p in SPECS] + [p.stem for p in TEST_SPECS]
 
 @pytest.fixture(scope="module", params=NAMES)
 def pair(request, build_dir, tmp_path_factory):
-    if (ROOT / "specs" / f"{request.param}.yaml").exists():
-        directory = ROOT / "generated" / request.param
-    else:
-        directory = tmp_path_factory.mktemp(request.param)
-        assert main(["generate", str(ROOT / "tests" / "specs" / f"{request.param}.yaml"), "--out", str(directory)]) == 0
+    committed = ROOT / "specs" / f"{request.param}.yaml"
+    directory = generated_dir(committed if committed.exists() else ROOT / "tests" / "specs" / f"{request.param}.yaml")
     manifest = manifest_of(directory)
     py = load_python(directory / f"{manifest['name']}.py", f"{manifest['name']}_targets")
     c = CModule(compile_shared(directory / f"{manifest['name']}.c", build_dir), manifest)

@@ -77,8 +77,9 @@ class Reader:
         for key in node.value:
             if key not in allowed:
                 bad = True
-                close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
-                hint = f"did you mean `{close[0]}`?" if close else f"allowed keys here: {', '.join(allowed)}"
+                lowered = {k.lower(): k for k in allowed}
+                close = difflib.get_close_matches(key.lower(), list(lowered), n=1, cutoff=0.6)
+                hint = f"did you mean `{lowered[close[0]]}`?" if close else f"allowed keys here: {', '.join(allowed)}."
                 self.note(node.key_marks[key], _join(path, key), "unknown key", f"{hint} Remove or rename the key.")
         for key in required:
             if key not in node.value:

@@ -8,6 +8,8 @@ tags are refused here.
 
 from __future__ import annotations
 
+import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +31,8 @@ _SEQ_TAG = "tag:yaml.org,2002:seq"
 
 #: Composed nodes visited at most; an alias bomb ("billion laughs") stops here.
 MAX_NODES = 100_000
+#: Nesting of mappings and lists at most (a spec needs 5); PyYAML composes recursively.
+MAX_DEPTH = 64
 #: Bytes of spec read at most.
 MAX_BYTES = 1_000_000
 
@@ -92,6 +96,7 @@ class _Composer:
         self.file = file
         self.visited = 0
         self.constructor = yaml.SafeLoader("")
+        self.open: set[int] = set()      # the nodes being converted: an alias to one of them is a cycle
 
     def fail(self, mark, path: str, message: str, fix: str):
         raise SpecError([Diagnostic(self.file, mark.line + 1, mark.column + 1, path, message, fix)])
@@ -102,6 +107,9 @@ class _Composer:
             self.fail(node.start_mark, path, f"the document expands to more than {MAX_NODES} values",
                       "remove the anchors and aliases that repeat large parts of the spec")
         mark = Mark(node.start_mark.line + 1, node.start_mark.column + 1)
+        if id(node) in self.open:
+            self.fail(node.start_mark, path, "an alias refers to a node that contains it (a cycle)",
+                      "replace the alias by the values it should stand for")
         if isinstance(node, yaml.ScalarNode):
             if node.tag not in _SCALAR_TAGS:
                 self.fail(node.start_mark, path, f"the YAML tag {node.tag!r} is not allowed in a spec",
@@ -111,17 +119,24 @@ class _Composer:
             if node.tag != _SEQ_TAG:
                 self.fail(node.start_mark, path, f"the YAML tag {node.tag!r} is not allowed in a spec",
                           "write a plain list without a tag")
-            return Located([self.convert(item, f"{path}[{i}]") for i, item in enumerate(node.value)], mark)
+            self.open.add(id(node))
+            out = Located([self.convert(item, f"{path}[{i}]") for i, item in enumerate(node.value)], mark)
+            self.open.discard(id(node))
+            return out
         if isinstance(node, yaml.MappingNode):
             if node.tag != _MAP_TAG:
                 self.fail(node.start_mark, path, f"the YAML tag {node.tag!r} is not allowed in a spec",
                           "write a plain mapping without a tag")
             items: dict[str, Located] = {}
             key_marks: dict[str, Mark] = {}
+            self.open.add(id(node))
             for key_node, value_node in node.value:
                 if not isinstance(key_node, yaml.ScalarNode) or key_node.tag == "tag:yaml.org,2002:merge":
                     self.fail(key_node.start_mark, path, "a key must be a plain word (no merge keys, lists or mappings as keys)",
                               "write the key as a plain word such as `name`")
+                if key_node.tag not in _SCALAR_TAGS:
+                    self.fail(key_node.start_mark, path, f"the YAML tag {key_node.tag!r} is not allowed on a key",
+                              "write the key as a plain word without a tag")
                 key = self.constructor.construct_object(key_node)
                 if not isinstance(key, str):
                     self.fail(key_node.start_mark, path, f"the key {key!r} is a {type_name(key)}, not a word",
@@ -134,9 +149,31 @@ class _Composer:
                               "keep one of the two entries and delete the other")
                 key_marks[key] = Mark(key_node.start_mark.line + 1, key_node.start_mark.column + 1)
                 items[key] = self.convert(value_node, sub)
+            self.open.discard(id(node))
             return Located(items, mark, key_marks)
         self.fail(node.start_mark, path, "unsupported YAML node", "write plain YAML")  # pragma: no cover
         raise AssertionError
+
+
+def _line_column(text: str, index: int) -> tuple[int, int]:
+    """1-based line and column of the character at ``index``."""
+    line = text.count("\n", 0, index) + 1
+    return line, index - (text.rfind("\n", 0, index) + 1) + 1
+
+
+def _check_depth(text: str, file: str) -> None:
+    """Refuse nesting deeper than MAX_DEPTH before composing (PyYAML's composer recurses)."""
+    depth = 0
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > MAX_DEPTH:
+                m = event.start_mark
+                raise SpecError([Diagnostic(file, m.line + 1, m.column + 1, "",
+                                            f"the document is nested more than {MAX_DEPTH} levels deep",
+                                            "a spec needs a handful of levels; flatten the lists and mappings here")])
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
 
 
 def load_text(text: str, file: str) -> Located:
@@ -144,7 +181,13 @@ def load_text(text: str, file: str) -> Located:
     if len(text.encode("utf-8", "surrogatepass")) > MAX_BYTES:
         raise SpecError([Diagnostic(file, 1, 1, "", f"the spec is larger than {MAX_BYTES} bytes",
                                     "a spec is a short description; split it or remove generated data")])
+    bom = text.find("\ufeff", 1)
+    if bom >= 0:
+        line, column = _line_column(text, bom)
+        raise SpecError([Diagnostic(file, line, column, "", "a byte-order mark (U+FEFF) in the middle of the file",
+                                    "delete the invisible character here (it often comes from pasting two files together)")])
     try:
+        _check_depth(text, file)
         nodes = list(yaml.compose_all(text, Loader=yaml.SafeLoader))
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -152,6 +195,10 @@ def load_text(text: str, file: str) -> Located:
         problem = exc.problem or exc.context or "invalid YAML"
         raise SpecError([Diagnostic(file, line, column, "", f"YAML syntax error: {problem}",
                                     "fix the YAML syntax at this position (indentation, colons, quotes, brackets)")]) from None
+    except yaml.reader.ReaderError as exc:
+        line, column = _line_column(text, exc.position)
+        raise SpecError([Diagnostic(file, line, column, "", f"the character U+{exc.character if isinstance(exc.character, int) else ord(exc.character):04X} is not allowed in YAML",
+                                    "delete the control character here (a spec is plain text)")]) from None
     except yaml.YAMLError as exc:
         raise SpecError([Diagnostic(file, 1, 1, "", f"YAML error: {exc}", "write the spec as valid UTF-8 YAML")]) from None
     if len(nodes) != 1 or nodes[0] is None:
@@ -170,15 +217,29 @@ def load_file(path: str | Path) -> tuple[Located, str]:
     path = Path(path)
     file = str(path)
     try:
-        data = path.read_bytes()
+        # O_NONBLOCK: opening a FIFO with no writer must not hang; only a regular file is read
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        try:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise SpecError([Diagnostic(file, 1, 1, "", "not a regular file (a device, pipe or directory)",
+                                            "give the path of a YAML spec file")])
+            with os.fdopen(fd, "rb", closefd=False) as fh:
+                data = fh.read(MAX_BYTES + 1)
+        finally:
+            os.close(fd)
     except FileNotFoundError:
         raise SpecError([Diagnostic(file, 1, 1, "", "no such file", "check the path of the spec")]) from None
     except OSError as exc:
         raise SpecError([Diagnostic(file, 1, 1, "", f"cannot read the file ({exc.strerror})",
                                     "check the path and its permissions")]) from None
+    if len(data) > MAX_BYTES:
+        raise SpecError([Diagnostic(file, 1, 1, "", f"the spec is larger than {MAX_BYTES} bytes",
+                                    "a spec is a short description; split it or remove generated data")])
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise SpecError([Diagnostic(file, 1, 1, "", f"the file is not UTF-8 (byte {exc.start})",
+        line = data.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise SpecError([Diagnostic(file, line, column, "", f"the file is not UTF-8 (byte 0x{data[exc.start]:02x})",
                                     "save the spec as UTF-8 text")]) from None
     return load_text(text, file), file

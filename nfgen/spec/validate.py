@@ -18,7 +18,7 @@ from nfgen.spec.model import (
     SE2, SE3, BoxTorus, Chain, CollinearPoints, Controller, CoplanarPoints, Elementary, JointSpace, OrderedInterval,
     Pinhole, Pinhole1D, Pointer, Spec, Value, Workspace,
 )
-from nfgen.spec.reader import SPEC_NAME, Invalid, Reader, _num
+from nfgen.spec.reader import MAX_MAGNITUDE, SPEC_NAME, Invalid, Reader, _num
 from nfgen.spec.source import Located, load_file, load_text, plain
 
 TOP_REQUIRED = ("name", "configuration", "model_space", "goal", "controller")
@@ -33,11 +33,22 @@ COMBINATIONS = {
     "chain": ("pinhole", ["pointer", "coplanar_points"], "box_torus"),
     "joint_space": (None, None, "box_torus"),
 }
+#: Names of nfgen's generated symbols (configuration, image, model coordinates, temporaries,
+#: pose entries ...): a parameter may not look like one.
+RESERVED_NAME = re.compile(r"\A(?:q|qd|y|z|zm|zc|t|p|r|v|w|f|d|e|H|W|xi|frame|link|Rp)[0-9_]*[0-9]\Z")
+#: Sizes at most: the derivation's work grows with them (each transform is a product of 4x4s).
+MAX_PARAMETERS = 64
+MAX_TRANSFORMS = 48
+MAX_JOINTS = 12
+#: The smallest step alpha of the position command accepted (below it the command cannot move).
+MIN_STEP = 1e-6
+#: The narrowest field of view accepted, in radians along each image axis (0.06 degrees).
+MIN_FOV = 1e-3
 #: Feature points at most (the DLT of c^-1 holds a 2N x 9 system).
 MAX_POINTS = 32
 ELEMENTARY = ("rot_x", "rot_y", "rot_z", "trans_x", "trans_y", "trans_z")
 DH_KEYS = ("theta", "d", "a", "alpha")
-_VALUE = re.compile(r"\s*(-)?\s*([A-Za-z][A-Za-z0-9_]*)\s*(?:([+-])\s*([0-9.]+(?:[eE][+-]?[0-9]+)?))?\s*\Z")
+_VALUE = re.compile(r"\s*(-)?\s*([A-Za-z][A-Za-z0-9_]*)\s*(?:([+-])\s*((?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?))?\s*\Z")
 
 
 def load_spec(path) -> Spec:
@@ -72,7 +83,8 @@ def validate(tree: Located, file: str) -> Spec:
                                              lambda n: _camera(r, n, want_camera, parameters)))
         features = r.section(lambda: _optional(r, top, "features", want_kind, kind,
                                                lambda n: _features(r, n, want_features)))
-        model_space = r.section(lambda: _model_space(r, top["model_space"], want_model, kind, configuration, features))
+        model_space = r.section(lambda: _model_space(r, top["model_space"], want_model, kind, configuration, features,
+                                                     camera))
         if configuration is not None and features is not None:
             r.section(lambda: _same_dimension(r, top["configuration"], configuration, features))
     else:
@@ -137,9 +149,15 @@ def _parameters(r: Reader, node: Located) -> dict[str, float]:
         r.fail(node.mark, "parameters", f"expected a mapping of names to numbers, got a {node.kind}",
                "write parameters as `name: value` lines, e.g. `varrho: 0.5`")
     out = {}
+    if len(node.value) > MAX_PARAMETERS:
+        r.fail(node.mark, "parameters", f"expected at most {MAX_PARAMETERS} parameters, got {len(node.value)}",
+               "a spec needs a handful of named lengths; write the others as numbers")
     for key, value in node.value.items():
         path = f"parameters.{key}"
         r.identifier(Located(key, node.key_marks[key]), path, what="a parameter name")
+        if RESERVED_NAME.match(key):
+            r.fail(node.key_marks[key], path, f"{key!r} is named like one of nfgen's own symbols (q0, y0, z0, t0, H00, ...)",
+                   f"rename the parameter, e.g. `{key}_` or a word such as `offset`")
         out[key] = float(r.number(value, path))
     return out
 
@@ -156,7 +174,13 @@ def _value(r: Reader, node: Located, path: str, joints: tuple[str, ...], params:
     minus, name, op, number = m.groups()
     sign = -1.0 if minus else 1.0
     offset = float(number) * (1 if op == "+" else -1) if number else 0.0
+    if not abs(offset) <= MAX_MAGNITUDE:
+        r.fail(node.mark, path, f"the offset {number} is not a finite number of magnitude at most {MAX_MAGNITUDE:g}",
+               "check the units and the exponent of the offset")
     if name in params:
+        if not abs(sign * params[name] + offset) <= MAX_MAGNITUDE:
+            r.fail(node.mark, path, f"{node.value!r} is larger than {MAX_MAGNITUDE:g} in magnitude",
+                   "check the units of the parameter and the offset")
         return Value(sign * params[name] + offset)
     if name in joints and allow_joint:
         return Value(offset, name, sign)
@@ -180,6 +204,9 @@ def _transforms(r: Reader, node: Located, path: str, joints: tuple[str, ...], pa
             r.fail(item.mark, sub, "expected one transform such as `rot_z: q1` or `dh: {...}`",
                    f"write one of {', '.join(ELEMENTARY)} or dh per list item")
         (key, value), = item.value.items()
+        if len(out) >= MAX_TRANSFORMS:
+            r.fail(node.mark, path, f"the chain has more than {MAX_TRANSFORMS} elementary transforms (a DH row counts 4)",
+                   "write the constant transforms between joints as one DH row or merge them into the extrinsics")
         if key == "dh":
             # standard DH row: Rz(theta) Tz(d) Tx(a) Rx(alpha)
             m = r.mapping(value, f"{sub}.dh", DH_KEYS)
@@ -207,6 +234,9 @@ def _configuration(r: Reader, node: Located, params: dict[str, float]):
     if kind == "chain":
         m = r.mapping(node, "configuration", ["kind", "joints", "transforms"], ["limits"])
         joints = _names(r, m["joints"], "configuration.joints")
+        if len(joints) > MAX_JOINTS:
+            r.fail(m["joints"].mark, "configuration.joints", f"expected at most {MAX_JOINTS} joints, got {len(joints)}",
+                   "give the joints that move the features (as many as model coordinates)")
         clash = [j for j in joints if j in params]
         if clash:
             r.fail(m["joints"].mark, "configuration.joints", f"{clash[0]!r} is both a joint and a parameter",
@@ -309,6 +339,11 @@ def _camera(r: Reader, node: Located, want: str, params: dict[str, float]):
         ax = sorted(math.atan((u - cx) / fx) for u in (y_min[0], y_max[0]))
         ay = sorted(math.atan((v - cy) / fy) for v in (y_min[1], y_max[1]))
         alpha = [ax[0], ax[1], ay[0], ay[1]]
+    for i, axis in enumerate("xy"):
+        if not alpha[2 * i + 1] - alpha[2 * i] >= MIN_FOV:
+            r.fail(m["fov"].mark, "camera.fov", f"the field of view spans {alpha[2 * i + 1] - alpha[2 * i]:.3g} rad "
+                   f"along {axis}, less than {MIN_FOV:g} rad: no feature set fits in it",
+                   "give the image corners in pixels (e.g. y_min: [0, 0], y_max: [640, 480]) or wider FOV angles")
     return Pinhole(A=A, extrinsics=extrinsics, alpha=tuple(float(a) for a in alpha),
                    y_min=tuple(map(float, y_min)), y_max=tuple(map(float, y_max)))
 
@@ -447,7 +482,7 @@ def _coplanar(r: Reader, node: Located) -> CoplanarPoints:
     return CoplanarPoints(points=tuple((float(x), float(y)) for x, y in pts))
 
 
-def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, features):
+def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, features, camera=None):
     got = r.kind(node, "model_space", ["ordered_interval", "box_torus"])
     if got != want:
         r.fail(node.value["kind"].mark, "model_space.kind", f"a `{kind}` configuration uses the `{want}` model space",
@@ -492,13 +527,16 @@ def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, 
         m_ = len(configuration.bounds) - n
         widths = [hi - lo for b in configuration.bounds if b is not None for lo, hi in [b]]
     else:
-        n, m_, widths = 2, 1, None  # a pointer: image position (box) and orientation (circle)
+        # a pointer: image position (box, the image's width and height) and orientation (circle)
+        n, m_ = 2, 1
+        widths = [hi - lo for lo, hi in zip(camera.y_min, camera.y_max)] if camera is not None else None
     m = r.mapping(node, "model_space", ["kind", "collars", "K", "kappa"], ["limit_gain", "limit_band"])
     collars = r.numbers(m["collars"], "model_space.collars", length=n, gt=0.0)
     for i, (c, w) in enumerate(zip(collars, widths or [])):
         if 2 * c >= w:
             r.fail(m["collars"].value[i].mark, f"model_space.collars[{i}]",
-                   f"the collar {c:g} leaves nothing of a box {w:g} wide", f"choose a collar below {w / 2:g}")
+                   f"the collar {c:g} leaves nothing of a box {w:g} wide (I_rho needs 2 rho_{i + 1} < {w:g})",
+                   f"choose a collar below {w / 2:g}")
     K = _gain(r, m["K"], "model_space.K", n)
     kappa = r.numbers(m["kappa"], "model_space.kappa", length=m_, min_length=0, gt=0.0)
     return BoxTorus(collars=tuple(map(float, collars)), K=K, kappa=tuple(map(float, kappa)),
@@ -535,7 +573,8 @@ def _controller(r: Reader, node: Located, nq: int | None) -> Controller:
     m = r.mapping(node, "controller", ["Kd"], ["metric", "step"])
     kd = _gain(r, m["Kd"], "controller.Kd", nq)
     metric = _gain(r, m["metric"], "controller.metric", nq) if "metric" in m else None
-    step = r.number(m["step"], "controller.step", gt=0.0, what="a step size alpha") if "step" in m else None
+    step = r.number(m["step"], "controller.step", ge=MIN_STEP, what="a step size alpha",
+                    fix=f"choose alpha between {MIN_STEP:g} and 2, e.g. 0.5") if "step" in m else None
     if kd is None or nq is None:
         raise Invalid("controller")
     return Controller(Kd=kd, metric=metric or _identity(nq), step=None if step is None else float(step))
