@@ -99,14 +99,17 @@ def hostile_inputs(manifest, py, rng):
     return calls
 
 
+@pytest.mark.parametrize("compiler", ["gcc", "clang"])
 @pytest.mark.parametrize("sanitizers", ["address,undefined,float-divide-by-zero"])
-def test_sanitized_c_on_hostile_inputs(generated, tmp_path, rng, sanitizers):
+def test_sanitized_c_on_hostile_inputs(generated, tmp_path, rng, sanitizers, compiler):
+    """gcc and clang (whose UBSan reported divisions by zero in the Buehler Jacobian when a guard
+    came after the division it protects)."""
     name, directory, manifest = generated
     py = load_python(directory / f"{name}.py", f"{name}_hostile")
     harness = tmp_path / "harness.c"
     harness.write_text(harness_source(name, manifest))
     exe = tmp_path / "harness"
-    cmd = ["gcc", *GCC_FLAGS, "-O1", "-g", f"-fsanitize={sanitizers}", "-fno-sanitize-recover=all",
+    cmd = [compiler, *GCC_FLAGS, "-O1", "-g", f"-fsanitize={sanitizers}", "-fno-sanitize-recover=all",
            "-fno-omit-frame-pointer", f"-I{directory}", str(harness), str(directory / f"{name}.c"), "-o", str(exe), "-lm"]
     build = subprocess.run(cmd, capture_output=True, text=True)
     assert build.returncode == 0, build.stderr
@@ -156,11 +159,31 @@ def test_clang_sanitizers_build(generated, tmp_path):
     assert result.returncode == 0 and not result.stderr, result.stderr
 
 
-def test_fast_math_gives_the_same_results_on_valid_inputs(generated, tmp_path, rng):
-    """-O3 -ffast-math against -O2, at points of D: the same to 1e-12 relative (see docs/spec.md).
+@pytest.mark.parametrize("compiler", ["gcc", "clang"])
+def test_fast_math_still_refuses_non_finite_inputs(generated, tmp_path, compiler):
+    """-O3 -ffast-math lets the compiler assume no NaN or infinity, and isfinite() was folded to
+    true (every Buehler function returned OK for NaN); the bit-pattern test is not."""
+    name, directory, manifest = generated
+    fast = CModule(compile_shared(directory / f"{name}.c", tmp_path, ["-O3", "-ffast-math"], compiler=compiler), manifest)
+    for f in manifest["functions"]:
+        for bad in (np.nan, np.inf, -np.inf):
+            args = []
+            for k, (_, shape) in enumerate(f["inputs"]):
+                value = np.zeros(int(np.prod(shape)))
+                if k == len(f["inputs"]) - 1:
+                    value[-1] = bad
+                args.append(value)
+            rc, out = fast.call(f["name"], *args)
+            if f["name"] == "in_domain":
+                assert rc == 0, (f["name"], bad)
+            else:
+                assert rc == manifest["errors"]["NONFINITE"], (f["name"], bad, rc)
+                assert np.all(np.isnan(out))
 
-    Under -ffast-math, isfinite() may be assumed true, so non-finite inputs are not guaranteed to
-    be refused: use -ffast-math only with -fno-finite-math-only."""
+
+def test_fast_math_gives_the_same_results_on_valid_inputs(generated, tmp_path, rng):
+    """-O3 -ffast-math against -O2, at points of D: the same to 1e-12 relative (see docs/spec.md);
+    non-finite inputs are refused in such builds too (the test above)."""
     name, directory, manifest = generated
     py = load_python(directory / f"{name}.py", f"{name}_fast")
     plain = CModule(compile_shared(directory / f"{name}.c", tmp_path, ["-O2"]), manifest)

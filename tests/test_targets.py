@@ -113,3 +113,19 @@ def test_manifest_is_valid_json_with_paper_block(pair):
     assert json.loads(json.dumps(manifest, allow_nan=False)) == manifest
     assert manifest["spec_sha256"] and manifest["nfgen_version"]
     assert manifest["paper"]["q_goal"]
+
+
+@pytest.mark.parametrize("bad", ["complex", "strings", "bytes", "booleans", "ragged"])
+def test_python_refuses_inputs_that_are_not_real_numbers(pair, bad):
+    """planar.nf(np.array([0, 2, 0]) + 1j) returned a value and in_domain True: every function now
+    raises TypeError naming the argument for input that is not n real numbers (issue 9)."""
+    name, py, _, manifest = pair
+    q = np.array(py.Q_GOAL, dtype=float)
+    value = {"complex": q + 1j, "strings": [str(v) for v in q], "bytes": b"\x00" * q.size,
+             "booleans": [True] * q.size, "ragged": [list(q[:1]), list(q[1:])]}[bad]
+    for fn in ("nf", "in_domain", "nf_gradient", "camera_map"):
+        with pytest.raises(TypeError, match="q must be"):
+            getattr(py, fn)(value)
+    assert py.nf(q.reshape(-1, 1)) == py.nf(q)            # a column of n numbers is flattened
+    with pytest.raises(ValueError, match="elements"):
+        py.nf(np.concatenate([q, q]))

@@ -84,6 +84,8 @@ CASES = [
      "controller.Kd", ["symmetric"]),
     ("Kd ragged", "Kd: [1.0, 1.0, 1.0]", "Kd: [[1, 0, 0], [0, 1], [0, 0, 1]]", "Kd:", "controller.Kd[1]",
      ["expected 3 numbers"]),
+    ("Kd mixing a row and numbers", "Kd: [1.0, 1.0, 1.0]", "Kd: [[-1, -1, -1], 1.0, 1.0]", "Kd:", "controller.Kd[0]",
+     ["expected a number like the other entries", "got a list"]),
     ("duplicate key", "  k: 5", "  k: 5\n  k: 6", "k: 6", "model_space.k", ["duplicate key"]),
     ("python tag", "  k: 5", "  k: !!python/object:os.system x", "k: !!python", "model_space.k", ["tag"]),
 ]

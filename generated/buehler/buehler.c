@@ -4,13 +4,17 @@
 #include "buehler.h"
 
 #include <math.h>
+#include <stdint.h>
 
-/* 1 iff all n values are finite. */
+/* 1 iff all n values are finite, decided on the bit pattern (an exponent of all ones is NaN or
+   infinity): no floating-point flag such as -ffinite-math-only can fold this test away. */
 static int buehler_finite(const double *x, int n)
 {
     int i;
     for (i = 0; i < n; ++i) {
-        if (!isfinite(x[i])) {
+        union { double d; uint64_t u; } bits;
+        bits.d = x[i];
+        if ((bits.u & UINT64_C(0x7ff0000000000000)) == UINT64_C(0x7ff0000000000000)) {
             return 0;
         }
     }
@@ -213,8 +217,18 @@ int buehler_image_to_model(const double *y, double *z)
             buehler_fill_nan(z, 3);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
-        z[0] = 0.004098360655737705*y0 - 1.0819672131147542;
-        z[1] = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+            buehler_fill_nan(z, 3);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+        z[0] = z0;
+        z[1] = z1;
         z[2] = y2;
         (void)y0;
         (void)y1;
@@ -278,6 +292,16 @@ int buehler_model_map(const double *q, double *z)
             buehler_fill_nan(z, 3);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
+        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+            buehler_fill_nan(z, 3);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
         const double frame2_00 = -t0;
         const double frame2_10 = 0.5403023058681398*t1;
         const double frame2_20 = -0.8414709848078964*t1;
@@ -292,8 +316,8 @@ int buehler_model_map(const double *q, double *z)
         const double w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2;
         const double w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2;
         const double y2 = atan2(w1, w0);
-        z[0] = 0.004098360655737705*y0 - 1.0819672131147542;
-        z[1] = 0.00423728813559322*y1 - 1.0847457627118644;
+        z[0] = z0;
+        z[1] = z1;
         z[2] = y2;
         (void)q0;
         (void)q1;
@@ -354,6 +378,16 @@ int buehler_model_map_jacobian(const double *q, double *J)
             return BUEHLER_ERR_NOT_VISIBLE;
         }
         if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
+            buehler_fill_nan(J, 9);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
             buehler_fill_nan(J, 9);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
@@ -542,6 +576,16 @@ int buehler_nf(const double *q, double *phi)
             buehler_fill_nan(phi, 1);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
+        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+            buehler_fill_nan(phi, 1);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
         const double frame2_00 = -t0;
         const double frame2_10 = 0.5403023058681398*t1;
         const double frame2_20 = -0.8414709848078964*t1;
@@ -556,12 +600,6 @@ int buehler_nf(const double *q, double *phi)
         const double w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2;
         const double w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2;
         const double y2 = atan2(w1, w0);
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
         const double f0 = (z0 + 0.11475409836065575)/sqrt(one_minus_z0*one_plus_z0);
         const double f1 = (z1 - 2.220446049250313e-16)/sqrt(one_minus_z1*one_plus_z1);
         const double t9 = sin((0.5)*y2 - 0.5353981633974483);
@@ -641,6 +679,16 @@ int buehler_nf_gradient(const double *q, double *grad)
             buehler_fill_nan(grad, 3);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
+        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+            buehler_fill_nan(grad, 3);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
         const double frame2_00 = -t0;
         const double frame2_10 = 0.5403023058681398*t1;
         const double frame2_20 = -0.8414709848078964*t1;
@@ -655,12 +703,6 @@ int buehler_nf_gradient(const double *q, double *grad)
         const double w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2;
         const double w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2;
         const double y2 = atan2(w1, w0);
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
         const double f0 = (z0 + 0.11475409836065575)/sqrt(one_minus_z0*one_plus_z0);
         const double f1 = (z1 - 2.220446049250313e-16)/sqrt(one_minus_z1*one_plus_z1);
         const double t9 = sin((0.5)*y2 - 0.5353981633974483);
@@ -768,6 +810,15 @@ int buehler_in_domain(const double *q)
         if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
             return 0;
         }
+        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+            return 0;
+        }
         (void)q0;
         (void)q1;
         (void)q2;
@@ -826,6 +877,16 @@ int buehler_gradient_step(const double *q, double *qdot)
             buehler_fill_nan(qdot, 3);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
+        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+            buehler_fill_nan(qdot, 3);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
         const double frame2_00 = -t0;
         const double frame2_10 = 0.5403023058681398*t1;
         const double frame2_20 = -0.8414709848078964*t1;
@@ -840,12 +901,6 @@ int buehler_gradient_step(const double *q, double *qdot)
         const double w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2;
         const double w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2;
         const double y2 = atan2(w1, w0);
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
         const double f0 = (z0 + 0.11475409836065575)/sqrt(one_minus_z0*one_plus_z0);
         const double f1 = (z1 - 2.220446049250313e-16)/sqrt(one_minus_z1*one_plus_z1);
         const double t9 = sin((0.5)*y2 - 0.5353981633974483);
@@ -966,6 +1021,16 @@ int buehler_control(const double *q, const double *qdot, double *u)
             buehler_fill_nan(u, 3);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
+        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+            buehler_fill_nan(u, 3);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
         const double frame2_00 = -t0;
         const double frame2_10 = 0.5403023058681398*t1;
         const double frame2_20 = -0.8414709848078964*t1;
@@ -980,12 +1045,6 @@ int buehler_control(const double *q, const double *qdot, double *u)
         const double w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2;
         const double w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2;
         const double y2 = atan2(w1, w0);
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
         const double f0 = (z0 + 0.11475409836065575)/sqrt(one_minus_z0*one_plus_z0);
         const double f1 = (z1 - 2.220446049250313e-16)/sqrt(one_minus_z1*one_plus_z1);
         const double t9 = sin((0.5)*y2 - 0.5353981633974483);

@@ -28,10 +28,23 @@ ERR_DEGENERATE_IMAGE = 6  # the image determines no pose: points coincide or are
 
 
 def _floats(x, n, name):
-    """x as a list of n Python floats, or None if any is NaN or infinite."""
-    a = np.asarray(x, dtype=float).reshape(-1)
-    if a.shape != (n,):
-        raise ValueError(f"{name} must have {n} elements, got shape {np.shape(x)}")
+    """x as a list of n Python floats, or None if any is NaN or infinite.
+
+    x is a sequence or numpy array of n real numbers (int or float); a column (n, 1) or row (1, n)
+    is flattened, and a pose H is a 4 x 4 matrix read row by row.  Booleans, strings, bytes,
+    complex numbers and ragged lists raise TypeError; a wrong number of elements ValueError.
+    """
+    if isinstance(x, (str, bytes, bytearray)):
+        raise TypeError(f"{name} must be {n} real numbers, got {type(x).__name__}")
+    try:
+        a = np.asarray(x)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be {n} real numbers, got a ragged or non-numeric {type(x).__name__}") from None
+    if a.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be {n} real numbers, got an array of {a.dtype}")
+    if a.ndim > 2 or a.size != n:
+        raise ValueError(f"{name} must have {n} elements, got shape {a.shape}")
+    a = a.astype(float).reshape(-1)
     if not np.all(np.isfinite(a)):
         return None
     return a.tolist()
@@ -198,8 +211,16 @@ def image_to_model(y):
     try:
         if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
             return _nan((3,))
-        z_0 = 0.004098360655737705*y0 - 1.0819672131147542
-        z_1 = 0.00423728813559322*y1 - 1.0847457627118644
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+            return _nan((3,))
+        z_0 = z0
+        z_1 = z1
         z_2 = y2
     except (ArithmeticError, ValueError):
         return _nan((3,))
@@ -247,6 +268,14 @@ def model_map(q):
             return _nan((3,))
         if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
             return _nan((3,))
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+            return _nan((3,))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
         frame2_20 = -0.8414709848078964*t1
@@ -261,8 +290,8 @@ def model_map(q):
         w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2
         w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2
         y2 = math.atan2(w1, w0)
-        z_0 = 0.004098360655737705*y0 - 1.0819672131147542
-        z_1 = 0.00423728813559322*y1 - 1.0847457627118644
+        z_0 = z0
+        z_1 = z1
         z_2 = y2
     except (ArithmeticError, ValueError):
         return _nan((3,))
@@ -309,6 +338,14 @@ def model_map_jacobian(q):
         if not (y0 > 0.0 and 528.0 - y0 > 0.0 and y1 > 0.0 and 512.0 - y1 > 0.0):
             return _nan((3, 3))
         if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
+            return _nan((3, 3))
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
             return _nan((3, 3))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
@@ -463,6 +500,14 @@ def nf(q):
             return math.nan
         if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
             return math.nan
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+            return math.nan
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
         frame2_20 = -0.8414709848078964*t1
@@ -477,12 +522,6 @@ def nf(q):
         w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2
         w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2
         y2 = math.atan2(w1, w0)
-        z0 = 0.004098360655737705*y0 - 1.0819672131147542
-        z1 = 0.00423728813559322*y1 - 1.0847457627118644
-        one_minus_z0 = 1.0 - z0
-        one_minus_z1 = 1.0 - z1
-        one_plus_z0 = z0 + 1.0
-        one_plus_z1 = z1 + 1.0
         f0 = (z0 + 0.11475409836065575)/math.sqrt(one_minus_z0*one_plus_z0)
         f1 = (z1 - 2.220446049250313e-16)/math.sqrt(one_minus_z1*one_plus_z1)
         t9 = math.sin((0.5)*y2 - 0.5353981633974483)
@@ -546,6 +585,14 @@ def nf_gradient(q):
             return _nan((3,))
         if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
             return _nan((3,))
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+            return _nan((3,))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
         frame2_20 = -0.8414709848078964*t1
@@ -560,12 +607,6 @@ def nf_gradient(q):
         w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2
         w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2
         y2 = math.atan2(w1, w0)
-        z0 = 0.004098360655737705*y0 - 1.0819672131147542
-        z1 = 0.00423728813559322*y1 - 1.0847457627118644
-        one_minus_z0 = 1.0 - z0
-        one_minus_z1 = 1.0 - z1
-        one_plus_z0 = z0 + 1.0
-        one_plus_z1 = z1 + 1.0
         f0 = (z0 + 0.11475409836065575)/math.sqrt(one_minus_z0*one_plus_z0)
         f1 = (z1 - 2.220446049250313e-16)/math.sqrt(one_minus_z1*one_plus_z1)
         t9 = math.sin((0.5)*y2 - 0.5353981633974483)
@@ -663,6 +704,14 @@ def in_domain(q):
             return False
         if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
             return False
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+            return False
     except (ArithmeticError, ValueError):
         return False
     return True
@@ -706,6 +755,14 @@ def gradient_step(q):
             return _nan((3,))
         if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
             return _nan((3,))
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+            return _nan((3,))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
         frame2_20 = -0.8414709848078964*t1
@@ -720,12 +777,6 @@ def gradient_step(q):
         w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2
         w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2
         y2 = math.atan2(w1, w0)
-        z0 = 0.004098360655737705*y0 - 1.0819672131147542
-        z1 = 0.00423728813559322*y1 - 1.0847457627118644
-        one_minus_z0 = 1.0 - z0
-        one_minus_z1 = 1.0 - z1
-        one_plus_z0 = z0 + 1.0
-        one_plus_z1 = z1 + 1.0
         f0 = (z0 + 0.11475409836065575)/math.sqrt(one_minus_z0*one_plus_z0)
         f1 = (z1 - 2.220446049250313e-16)/math.sqrt(one_minus_z1*one_plus_z1)
         t9 = math.sin((0.5)*y2 - 0.5353981633974483)
@@ -827,6 +878,14 @@ def control(q, qdot):
             return _nan((3,))
         if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
             return _nan((3,))
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+            return _nan((3,))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
         frame2_20 = -0.8414709848078964*t1
@@ -841,12 +900,6 @@ def control(q, qdot):
         w0 = r2*(1400.0*v0 + 264.0*v2) - t5*v2
         w1 = r2*(1400.0*v1 + 256.0*v2) - t6*v2
         y2 = math.atan2(w1, w0)
-        z0 = 0.004098360655737705*y0 - 1.0819672131147542
-        z1 = 0.00423728813559322*y1 - 1.0847457627118644
-        one_minus_z0 = 1.0 - z0
-        one_minus_z1 = 1.0 - z1
-        one_plus_z0 = z0 + 1.0
-        one_plus_z1 = z1 + 1.0
         f0 = (z0 + 0.11475409836065575)/math.sqrt(one_minus_z0*one_plus_z0)
         f1 = (z1 - 2.220446049250313e-16)/math.sqrt(one_minus_z1*one_plus_z1)
         t9 = math.sin((0.5)*y2 - 0.5353981633974483)

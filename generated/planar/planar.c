@@ -4,13 +4,17 @@
 #include "planar.h"
 
 #include <math.h>
+#include <stdint.h>
 
-/* 1 iff all n values are finite. */
+/* 1 iff all n values are finite, decided on the bit pattern (an exponent of all ones is NaN or
+   infinity): no floating-point flag such as -ffinite-math-only can fold this test away. */
 static int planar_finite(const double *x, int n)
 {
     int i;
     for (i = 0; i < n; ++i) {
-        if (!isfinite(x[i])) {
+        union { double d; uint64_t u; } bits;
+        bits.d = x[i];
+        if ((bits.u & UINT64_C(0x7ff0000000000000)) == UINT64_C(0x7ff0000000000000)) {
             return 0;
         }
     }
@@ -151,6 +155,10 @@ int planar_image_to_model(const double *y, double *z)
             planar_fill_nan(z, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            planar_fill_nan(z, 3);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
         z[0] = y0;
         z[1] = y1;
         z[2] = y2;
@@ -209,6 +217,10 @@ int planar_model_map(const double *q, double *z)
             planar_fill_nan(z, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            planar_fill_nan(z, 3);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
         z[0] = y0;
         z[1] = y1;
         z[2] = y2;
@@ -263,6 +275,10 @@ int planar_model_map_jacobian(const double *q, double *J)
         const double image_margin1 = e1 - 0.05;
         const double image_margin2 = e2 - 0.05;
         const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            planar_fill_nan(J, 9);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
         if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(J, 9);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
@@ -430,6 +446,10 @@ int planar_nf(const double *q, double *phi)
             planar_fill_nan(phi, 1);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            planar_fill_nan(phi, 1);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
         const double t2 = y0 + 0.1;
         const double t3 = y2 - 0.125;
         const double s = (t2*t2) + (t3*t3) + (y1*y1);
@@ -487,6 +507,10 @@ int planar_nf_gradient(const double *q, double *grad)
         const double image_margin1 = e1 - 0.05;
         const double image_margin2 = e2 - 0.05;
         const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            planar_fill_nan(grad, 3);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
         if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(grad, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
@@ -569,6 +593,9 @@ int planar_in_domain(const double *q)
         if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             return 0;
         }
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            return 0;
+        }
         (void)q0;
         (void)q1;
         (void)q2;
@@ -616,6 +643,10 @@ int planar_gradient_step(const double *q, double *qdot)
         const double image_margin1 = e1 - 0.05;
         const double image_margin2 = e2 - 0.05;
         const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            planar_fill_nan(qdot, 3);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
         if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(qdot, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
@@ -706,6 +737,10 @@ int planar_control(const double *q, const double *qdot, double *u)
         const double image_margin1 = e1 - 0.05;
         const double image_margin2 = e2 - 0.05;
         const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            planar_fill_nan(u, 3);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
         if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(u, 3);
             return PLANAR_ERR_OUTSIDE_DOMAIN;

@@ -28,10 +28,23 @@ ERR_DEGENERATE_IMAGE = 6  # the image determines no pose: points coincide or are
 
 
 def _floats(x, n, name):
-    """x as a list of n Python floats, or None if any is NaN or infinite."""
-    a = np.asarray(x, dtype=float).reshape(-1)
-    if a.shape != (n,):
-        raise ValueError(f"{name} must have {n} elements, got shape {np.shape(x)}")
+    """x as a list of n Python floats, or None if any is NaN or infinite.
+
+    x is a sequence or numpy array of n real numbers (int or float); a column (n, 1) or row (1, n)
+    is flattened, and a pose H is a 4 x 4 matrix read row by row.  Booleans, strings, bytes,
+    complex numbers and ragged lists raise TypeError; a wrong number of elements ValueError.
+    """
+    if isinstance(x, (str, bytes, bytearray)):
+        raise TypeError(f"{name} must be {n} real numbers, got {type(x).__name__}")
+    try:
+        a = np.asarray(x)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be {n} real numbers, got a ragged or non-numeric {type(x).__name__}") from None
+    if a.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be {n} real numbers, got an array of {a.dtype}")
+    if a.ndim > 2 or a.size != n:
+        raise ValueError(f"{name} must have {n} elements, got shape {a.shape}")
+    a = a.astype(float).reshape(-1)
     if not np.all(np.isfinite(a)):
         return None
     return a.tolist()
@@ -136,6 +149,8 @@ def image_to_model(y):
         image_margin3 = e3 - 0.05
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3,))
         z_0 = y0
         z_1 = y1
         z_2 = y2
@@ -180,6 +195,8 @@ def model_map(q):
         image_margin3 = e3 - 0.05
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3,))
         z_0 = y0
         z_1 = y1
         z_2 = y2
@@ -222,6 +239,8 @@ def model_map_jacobian(q):
         image_margin1 = e1 - 0.05
         image_margin2 = e2 - 0.05
         image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3, 3))
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3, 3))
         t2 = (1.0/depth0)
@@ -357,6 +376,8 @@ def nf(q):
         image_margin3 = e3 - 0.05
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return math.nan
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return math.nan
         t2 = y0 + 0.1
         t3 = y2 - 0.125
         s = (t2*t2) + (t3*t3) + (y1*y1)
@@ -402,6 +423,8 @@ def nf_gradient(q):
         image_margin1 = e1 - 0.05
         image_margin2 = e2 - 0.05
         image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3,))
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
         t2 = y0 + 0.1
@@ -473,6 +496,8 @@ def in_domain(q):
         image_margin3 = e3 - 0.05
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return False
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return False
     except (ArithmeticError, ValueError):
         return False
     return True
@@ -509,6 +534,8 @@ def gradient_step(q):
         image_margin1 = e1 - 0.05
         image_margin2 = e2 - 0.05
         image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3,))
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
         t2 = y0 + 0.1
@@ -582,6 +609,8 @@ def control(q, qdot):
         image_margin1 = e1 - 0.05
         image_margin2 = e2 - 0.05
         image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3,))
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
         t2 = y0 + 0.1

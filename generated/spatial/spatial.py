@@ -29,10 +29,23 @@ RECOVERED = 7  # not an error: position_command moved a pose measured just outsi
 
 
 def _floats(x, n, name):
-    """x as a list of n Python floats, or None if any is NaN or infinite."""
-    a = np.asarray(x, dtype=float).reshape(-1)
-    if a.shape != (n,):
-        raise ValueError(f"{name} must have {n} elements, got shape {np.shape(x)}")
+    """x as a list of n Python floats, or None if any is NaN or infinite.
+
+    x is a sequence or numpy array of n real numbers (int or float); a column (n, 1) or row (1, n)
+    is flattened, and a pose H is a 4 x 4 matrix read row by row.  Booleans, strings, bytes,
+    complex numbers and ragged lists raise TypeError; a wrong number of elements ValueError.
+    """
+    if isinstance(x, (str, bytes, bytearray)):
+        raise TypeError(f"{name} must be {n} real numbers, got {type(x).__name__}")
+    try:
+        a = np.asarray(x)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be {n} real numbers, got a ragged or non-numeric {type(x).__name__}") from None
+    if a.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be {n} real numbers, got an array of {a.dtype}")
+    if a.ndim > 2 or a.size != n:
+        raise ValueError(f"{name} must have {n} elements, got shape {a.shape}")
+    a = a.astype(float).reshape(-1)
     if not np.all(np.isfinite(a)):
         return None
     return a.tolist()

@@ -69,10 +69,13 @@ def domain_of_q(geometry: Geometry, model: ModelSpace):
         conditions = model.spatial.q_front + model.interior
         return layers, _checks(model.spatial.q_front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN"), \
             conditions
-    layers = (geometry.q_bindings, model.image_bindings)
+    # then the interior of Z as the NF computes it from z = g(y): where g rounds a point of I_rho
+    # onto the face z_i = +-1 (y_1 = 20.000000000000011 gave z_1 = -1 exactly), D's test agrees
+    # with the NF to the last bit instead of letting it divide by sqrt(0)
+    layers = (geometry.q_bindings, model.image_bindings, tuple(zip(model.z, model.image_to_model)), model.model_bindings)
     checks = _checks(geometry.limits, "OUTSIDE_DOMAIN") + _checks(geometry.visible, "NOT_VISIBLE") + \
-        _checks(model.image_space, "OUTSIDE_DOMAIN")
-    return layers, checks, geometry.limits + geometry.visible + model.image_space
+        _checks(model.image_space, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN")
+    return layers, checks, geometry.limits + geometry.visible + model.image_space + model.interior
 
 
 def nf_of_q(model: ModelSpace, pull, at=None):
@@ -120,8 +123,8 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
 
     # layers of named intermediates: y = c(q); the image space's; z = g(y); the model space's
     camera = (geometry.q_bindings,)
-    image, in_d, _ = domain_of_q(geometry, model)           # D = c^-1(I_rho) in V and R
-    of_q = image + (tuple(zip(model.z, g)), model.model_bindings) + limit_layers
+    image, in_d, _ = domain_of_q(geometry, model)           # D = c^-1(I_rho) in V and R, z = g(y) in Z
+    of_q = image + limit_layers
 
     visible = _checks(geometry.visible, "NOT_VISIBLE")
     in_image = _checks(model.image_space, "OUTSIDE_DOMAIN")
@@ -135,7 +138,8 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
         fn("camera_jacobian", "Camera Jacobian Dc(q), shape (NY, NQ).", [arg_q], camera, visible,
            [(Arg("J", (ny, nq)), _matrix(Dc))]),
         fn("image_to_model", "Change of coordinates z = g(y) from the image space I_rho to the model space Z.",
-           [arg_y], (model.image_bindings,), in_image, [(Arg("z", (nz,)), _column(g))]),
+           [arg_y], (model.image_bindings, tuple(zip(model.z, g)), model.model_bindings),
+           in_image + _checks(model.interior, "OUTSIDE_DOMAIN"), [(Arg("z", (nz,)), _column(g))]),
         fn("model_map", "Model coordinates z = g(c(q)).", [arg_q], image, in_d,
            [(Arg("z", (nz,)), _column(g))]),
         fn("model_map_jacobian", "D(g o c)(q) = Dg Dc, shape (NZ, NQ).", [arg_q], image, in_d,

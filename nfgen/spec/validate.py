@@ -587,6 +587,17 @@ def _gain(r: Reader, node: Located, path: str, n: int | None):
     if not isinstance(node.value, list):
         g = r.number(node, path, gt=0.0, what="a positive gain")
         return tuple(tuple(float(g) if i == j else 0.0 for j in range(n)) for i in range(n))
+    kinds = [isinstance(item.value, list) for item in node.value]
+    if kinds and 0 < sum(kinds) < len(kinds):
+        # a matrix is all rows, a diagonal all numbers: point at the entries that are neither
+        rows_win = sum(kinds) * 2 > len(kinds)
+        for i, is_row in enumerate(kinds):
+            if is_row != rows_win:
+                r.note(node.value[i].mark, f"{path}[{i}]",
+                       f"expected {'a row of numbers' if rows_win else 'a number'} like the other entries "
+                       f"({'a matrix written as rows' if rows_win else 'the diagonal of the gain'}), got a "
+                       f"{node.value[i].kind}", "write every entry the same way: all numbers, or all rows")
+        raise Invalid(path)
     if node.value and isinstance(node.value[0].value, list):
         rows = r.matrix(node, path, n, n)
         mat = np.array(rows, dtype=float)
