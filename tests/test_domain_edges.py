@@ -78,3 +78,21 @@ def test_the_buehler_point_of_the_issue(buehler):
     assert py.camera_map(q)[1] == pytest.approx(20.0, abs=1e-13)
     assert not py.in_domain(q) and c.call("in_domain", q)[0] == 0
     assert np.isnan(py.nf(q)) and c.call("nf", q)[0] == c.errors["OUTSIDE_DOMAIN"]
+
+
+def test_image_to_model_returns_z_inside_the_model_box_or_refuses(buehler, rng):
+    """g is defined on I_rho (the contract's image space): on hostile images (around the edges of
+    the collared image box, 20,000 of them) it returns z strictly inside [-1, 1]^n or
+    OUTSIDE_DOMAIN with NaN, never a z on or beyond a face (229 of 20,000 did), in both languages."""
+    py, c, manifest = buehler
+    lo, hi, rho = (np.array(manifest["paper"][k], dtype=float) for k in ("y_min", "y_max", "rho"))
+    edges = np.concatenate([lo + rho, hi - rho])
+    for _ in range(20000):
+        y = np.concatenate([rng.choice(edges.reshape(2, 2)[:, i]) + rng.normal(size=1) * 10.0 ** rng.integers(-16, 1)
+                            for i in range(2)] + [rng.uniform(-10, 10, 1)])
+        z = py.image_to_model(y)
+        rc, zc = c.call("image_to_model", y)
+        if rc == 0:
+            assert np.all(np.abs(z[:2]) < 1) and np.all(np.abs(zc[:2]) < 1), (y.tolist(), z)
+        else:
+            assert rc == manifest["errors"]["OUTSIDE_DOMAIN"] and np.all(np.isnan(zc)) and np.all(np.isnan(z))

@@ -573,7 +573,7 @@ def test_manifest_paper_block(example):
     np.testing.assert_allclose(paper["z_goal"] + paper["zeta_goal"], py.model_map(py.Q_GOAL), atol=1e-15)
     assert paper["q_goal"] == spec["goal"]["q"]
     assert paper["step"] == spec["controller"].get("step", 0.5)     # alpha in the metric Hess phi(q*), docs/spec.md
-    assert paper["step_metric"] == "Hess phi(q*)" and paper["step_limit"] == 2.0
+    assert paper["step_metric"].startswith("D(f o h)^T Hess phi~(z*) D(f o h)") and paper["step_limit"] == 2.0
     assert np.array(paper["Kd"]).shape == (py.NQ, py.NQ)
 
 

@@ -1655,15 +1655,15 @@ static int spatial_control_from_pose(const double *H, const double *q, const dou
     return SPATIAL_OK;
 }
 
-/* q - alpha M^-1 D_q phi-bar^T with H measured, M = Hess phi(q*) (Section 5.3). */
-static int spatial_position_from_pose(const double *H, const double *q, double *q_next)
+/* [M | D_q phi-bar^T] of the position command with H measured (Section 5.3). */
+static int spatial_position_from_pose(const double *H, const double *q, double *metric_gradient)
 {
     if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(q_next, 6);
+        spatial_fill_nan(metric_gradient, 42);
         return SPATIAL_ERR_NONFINITE;
     }
     if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(q_next, 6);
+        spatial_fill_nan(metric_gradient, 42);
         return SPATIAL_ERR_NONFINITE;
     }
     {
@@ -1689,29 +1689,30 @@ static int spatial_position_from_pose(const double *H, const double *q, double *
         const double q3 = q[3];
         const double q4 = q[4];
         const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(q_next, 6);
+        const double t0 = (q0*q0);
+        if (!(q2 > 0.0 && (q2*q2) + t0 > 0.0)) {
+            spatial_fill_nan(metric_gradient, 42);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(q_next, 6);
+        const double t1 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t1 > 0.0)) {
+            spatial_fill_nan(metric_gradient, 42);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
+        const double T_norm = sqrt((H13*H13) + t1);
+        const double T_xz = sqrt(t1);
         const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
         const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
         const double zm2 = 2.0*H23 - 2.0;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
+        const double t2 = (1.0/T_xz);
+        const double t3 = H23*t2;
+        const double t4 = H03*t2;
+        const double t5 = (1.0/T_norm);
+        const double t6 = H02*t5;
+        const double t7 = H22*t5;
+        const double Rp02 = H02*t3 - H22*t4;
+        const double Rp12 = H12*t1*t2*t5 - H13*t3*t7 - H13*t4*t6;
+        const double Rp22 = H03*t6 + H12*H13*t5 + H23*t7;
         const double zm3 = 1.0*atan2(-Rp12, Rp22);
         const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
         const double one_minus_z0 = 1.0 - zm0;
@@ -1725,41 +1726,72 @@ static int spatial_position_from_pose(const double *H, const double *q, double *
         const double one_plus_z3 = zm3 + 1.0;
         const double one_plus_z4 = zm4 + 1.0;
         if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(q_next, 6);
+            spatial_fill_nan(metric_gradient, 42);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
+        const double Rp00 = H00*t3 - H20*t4;
+        const double Rp01 = H01*t3 - H21*t4;
         const double zm5 = atan2(-Rp01, Rp00);
         const double f0 = (zm0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
         const double f1 = (zm1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
         const double f2 = zm2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (zm3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (zm4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
-        const double t7 = one_minus_z2*one_plus_z2;
-        const double t8 = (1.0/(t7*sqrt(t7)));
-        const double t9 = f2*t8;
-        const double t10 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t11 = (1.0/t10);
-        const double t12 = one_minus_z0*one_plus_z0;
-        const double t13 = (1.0/(t12*sqrt(t12)));
-        const double t14 = 1.0 - 0.15480287244771676*zm0;
-        const double t15 = f0*t13*t14;
-        const double t16 = t11*t15;
-        const double t17 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t18 = one_minus_z1*one_plus_z1;
-        const double t19 = f1*(0.13312559237273455*zm1 + 1.0)/(t18*sqrt(t18));
-        const double t20 = t19/t17;
-        const double t21 = q0*t15/(t10*t10);
-        const double t22 = q1*t19/(t17*t17);
-        q_next[0] = q0 - 0.05139100813451793*t16 + 0.00030912336143404753*t20 + 0.003096057448954339*t21 + 0.0023220430867157524*t22 - 0.015480287244771686*t9;
-        q_next[1] = 0.00030912336143404753*f0*t11*t13*t14 + 0.009984419427955088*f2*t8 + q1 - 0.025140938633793797*t20 - 0.0019968838855910186*t21 - 0.0014976629141932628*t22;
-        q_next[2] = q2 - 0.007740143622385843*t16 + 0.004992209713977544*t20 + 0.05000000000000003*t21 + 0.03749999999999999*t22 - 0.25*t9;
-        const double t23 = one_minus_z3*one_plus_z3;
-        q_next[3] = -0.48*f3*(1.0 - 0.2*zm3)/(t23*sqrt(t23)) + q3;
-        const double t24 = one_minus_z4*one_plus_z4;
-        q_next[4] = -0.495*f4*(0.1*zm4 + 1.0)/(t24*sqrt(t24)) + q4;
-        q_next[5] = q5 - 0.5*sin(zm5 - 0.4);
+        const double t8 = 0.40000000000000024*q2 - 0.07700857736417649;
+        const double t9 = (1.0/(t8*t8));
+        const double t10 = -0.40982091954913985*q0/(t8*t8*t8);
+        const double t11 = 0.29999999999999993*q2 - 0.07464889007964853;
+        const double t12 = (1.0/(t11*t11));
+        const double t13 = -0.30541265231919523*q1/(t11*t11*t11);
+        const double t14 = one_minus_z0*one_plus_z0;
+        const double t15 = f0*(1.0 - 0.15480287244771676*zm0)/(t14*sqrt(t14));
+        const double t16 = one_minus_z1*one_plus_z1;
+        const double t17 = f1*(0.13312559237273455*zm1 + 1.0)/(t16*sqrt(t16));
+        metric_gradient[0] = 1.024552298872849*t9;
+        metric_gradient[1] = 0.0;
+        metric_gradient[2] = t10;
+        metric_gradient[3] = 0.0;
+        metric_gradient[4] = 0.0;
+        metric_gradient[5] = 0.0;
+        metric_gradient[6] = 0.0;
+        metric_gradient[7] = 1.0180421743973176*t12;
+        metric_gradient[8] = t13;
+        metric_gradient[9] = 0.0;
+        metric_gradient[10] = 0.0;
+        metric_gradient[11] = 0.0;
+        metric_gradient[12] = t10;
+        metric_gradient[13] = t13;
+        metric_gradient[14] = 0.09162379569575856*(q1*q1)/(t11*t11*t11*t11) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0;
+        metric_gradient[15] = 0.0;
+        metric_gradient[16] = 0.0;
+        metric_gradient[17] = 0.0;
+        metric_gradient[18] = 0.0;
+        metric_gradient[19] = 0.0;
+        metric_gradient[20] = 0.0;
+        metric_gradient[21] = 0.5208333333333334;
+        metric_gradient[22] = 0.0;
+        metric_gradient[23] = 0.0;
+        metric_gradient[24] = 0.0;
+        metric_gradient[25] = 0.0;
+        metric_gradient[26] = 0.0;
+        metric_gradient[27] = 0.0;
+        metric_gradient[28] = 0.5050505050505051;
+        metric_gradient[29] = 0.0;
+        metric_gradient[30] = 0.0;
+        metric_gradient[31] = 0.0;
+        metric_gradient[32] = 0.0;
+        metric_gradient[33] = 0.0;
+        metric_gradient[34] = 0.0;
+        metric_gradient[35] = 0.5;
+        metric_gradient[36] = t15/t8;
+        metric_gradient[37] = t17/t11;
+        const double t18 = one_minus_z2*one_plus_z2;
+        metric_gradient[38] = 2.0*f2/(t18*sqrt(t18)) - 0.40000000000000024*q0*t15*t9 - 0.29999999999999993*q1*t12*t17;
+        const double t19 = one_minus_z3*one_plus_z3;
+        metric_gradient[39] = 0.5*f3*(1.0 - 0.2*zm3)/(t19*sqrt(t19));
+        const double t20 = one_minus_z4*one_plus_z4;
+        metric_gradient[40] = 0.5*f4*(0.1*zm4 + 1.0)/(t20*sqrt(t20));
+        metric_gradient[41] = 0.5*sin(zm5 - 0.4);
         (void)H00;
         (void)H01;
         (void)H02;
@@ -1783,22 +1815,22 @@ static int spatial_position_from_pose(const double *H, const double *q, double *
         (void)q4;
         (void)q5;
     }
-    if (!spatial_finite(q_next, 6)) {
-        spatial_fill_nan(q_next, 6);
+    if (!spatial_finite(metric_gradient, 42)) {
+        spatial_fill_nan(metric_gradient, 42);
         return SPATIAL_ERR_NUMERIC;
     }
     return SPATIAL_OK;
 }
 
-/* The position command from the measured z clamped into the box (a pose just outside D). */
-static int spatial_recovery_from_pose(const double *H, const double *q, double *q_next)
+/* [M | D_q phi-bar^T] from the measured z clamped into the box (a pose just outside D). */
+static int spatial_recovery_from_pose(const double *H, const double *q, double *metric_gradient)
 {
     if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(q_next, 6);
+        spatial_fill_nan(metric_gradient, 42);
         return SPATIAL_ERR_NONFINITE;
     }
     if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(q_next, 6);
+        spatial_fill_nan(metric_gradient, 42);
         return SPATIAL_ERR_NONFINITE;
     }
     {
@@ -1824,37 +1856,38 @@ static int spatial_recovery_from_pose(const double *H, const double *q, double *
         const double q3 = q[3];
         const double q4 = q[4];
         const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(q_next, 6);
+        const double t0 = (q0*q0);
+        if (!(q2 > 0.0 && (q2*q2) + t0 > 0.0)) {
+            spatial_fill_nan(metric_gradient, 42);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(q_next, 6);
+        const double t1 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t1 > 0.0)) {
+            spatial_fill_nan(metric_gradient, 42);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
+        const double T_norm = sqrt((H13*H13) + t1);
+        const double T_xz = sqrt(t1);
         const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
         const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
         const double zm2 = 2.0*H23 - 2.0;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
+        const double t2 = (1.0/T_xz);
+        const double t3 = H23*t2;
+        const double t4 = H03*t2;
+        const double t5 = (1.0/T_norm);
+        const double t6 = H02*t5;
+        const double t7 = H22*t5;
+        const double Rp02 = H02*t3 - H22*t4;
+        const double Rp12 = H12*t1*t2*t5 - H13*t3*t7 - H13*t4*t6;
+        const double Rp22 = H03*t6 + H12*H13*t5 + H23*t7;
         const double zm3 = 1.0*atan2(-Rp12, Rp22);
         const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
         if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
-            spatial_fill_nan(q_next, 6);
+            spatial_fill_nan(metric_gradient, 42);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
+        const double Rp00 = H00*t3 - H20*t4;
+        const double Rp01 = H01*t3 - H21*t4;
         const double zm5 = atan2(-Rp01, Rp00);
         const double zc0 = fmin(0.95, fmax(-0.95, zm0));
         const double zc1 = fmin(0.95, fmax(-0.95, zm1));
@@ -1876,30 +1909,61 @@ static int spatial_recovery_from_pose(const double *H, const double *q, double *
         const double f2 = zc2/sqrt(one_minus_z2*one_plus_z2);
         const double f3 = (zc3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
         const double f4 = (zc4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
-        const double t7 = one_minus_z2*one_plus_z2;
-        const double t8 = (1.0/(t7*sqrt(t7)));
-        const double t9 = f2*t8;
-        const double t10 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t11 = (1.0/t10);
-        const double t12 = one_minus_z0*one_plus_z0;
-        const double t13 = (1.0/(t12*sqrt(t12)));
-        const double t14 = 1.0 - 0.15480287244771676*zc0;
-        const double t15 = f0*t13*t14;
-        const double t16 = t11*t15;
-        const double t17 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t18 = one_minus_z1*one_plus_z1;
-        const double t19 = f1*(0.13312559237273455*zc1 + 1.0)/(t18*sqrt(t18));
-        const double t20 = t19/t17;
-        const double t21 = q0*t15/(t10*t10);
-        const double t22 = q1*t19/(t17*t17);
-        q_next[0] = q0 - 0.05139100813451793*t16 + 0.00030912336143404753*t20 + 0.003096057448954339*t21 + 0.0023220430867157524*t22 - 0.015480287244771686*t9;
-        q_next[1] = 0.00030912336143404753*f0*t11*t13*t14 + 0.009984419427955088*f2*t8 + q1 - 0.025140938633793797*t20 - 0.0019968838855910186*t21 - 0.0014976629141932628*t22;
-        q_next[2] = q2 - 0.007740143622385843*t16 + 0.004992209713977544*t20 + 0.05000000000000003*t21 + 0.03749999999999999*t22 - 0.25*t9;
-        const double t23 = one_minus_z3*one_plus_z3;
-        q_next[3] = -0.48*f3*(1.0 - 0.2*zc3)/(t23*sqrt(t23)) + q3;
-        const double t24 = one_minus_z4*one_plus_z4;
-        q_next[4] = -0.495*f4*(0.1*zc4 + 1.0)/(t24*sqrt(t24)) + q4;
-        q_next[5] = q5 - 0.5*sin(zm5 - 0.4);
+        const double t8 = 0.40000000000000024*q2 - 0.07700857736417649;
+        const double t9 = (1.0/(t8*t8));
+        const double t10 = -0.40982091954913985*q0/(t8*t8*t8);
+        const double t11 = 0.29999999999999993*q2 - 0.07464889007964853;
+        const double t12 = (1.0/(t11*t11));
+        const double t13 = -0.30541265231919523*q1/(t11*t11*t11);
+        const double t14 = one_minus_z0*one_plus_z0;
+        const double t15 = f0*(1.0 - 0.15480287244771676*zc0)/(t14*sqrt(t14));
+        const double t16 = one_minus_z1*one_plus_z1;
+        const double t17 = f1*(0.13312559237273455*zc1 + 1.0)/(t16*sqrt(t16));
+        metric_gradient[0] = 1.024552298872849*t9;
+        metric_gradient[1] = 0.0;
+        metric_gradient[2] = t10;
+        metric_gradient[3] = 0.0;
+        metric_gradient[4] = 0.0;
+        metric_gradient[5] = 0.0;
+        metric_gradient[6] = 0.0;
+        metric_gradient[7] = 1.0180421743973176*t12;
+        metric_gradient[8] = t13;
+        metric_gradient[9] = 0.0;
+        metric_gradient[10] = 0.0;
+        metric_gradient[11] = 0.0;
+        metric_gradient[12] = t10;
+        metric_gradient[13] = t13;
+        metric_gradient[14] = 0.09162379569575856*(q1*q1)/(t11*t11*t11*t11) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0;
+        metric_gradient[15] = 0.0;
+        metric_gradient[16] = 0.0;
+        metric_gradient[17] = 0.0;
+        metric_gradient[18] = 0.0;
+        metric_gradient[19] = 0.0;
+        metric_gradient[20] = 0.0;
+        metric_gradient[21] = 0.5208333333333334;
+        metric_gradient[22] = 0.0;
+        metric_gradient[23] = 0.0;
+        metric_gradient[24] = 0.0;
+        metric_gradient[25] = 0.0;
+        metric_gradient[26] = 0.0;
+        metric_gradient[27] = 0.0;
+        metric_gradient[28] = 0.5050505050505051;
+        metric_gradient[29] = 0.0;
+        metric_gradient[30] = 0.0;
+        metric_gradient[31] = 0.0;
+        metric_gradient[32] = 0.0;
+        metric_gradient[33] = 0.0;
+        metric_gradient[34] = 0.0;
+        metric_gradient[35] = 0.5;
+        metric_gradient[36] = t15/t8;
+        metric_gradient[37] = t17/t11;
+        const double t18 = one_minus_z2*one_plus_z2;
+        metric_gradient[38] = 2.0*f2/(t18*sqrt(t18)) - 0.40000000000000024*q0*t15*t9 - 0.29999999999999993*q1*t12*t17;
+        const double t19 = one_minus_z3*one_plus_z3;
+        metric_gradient[39] = 0.5*f3*(1.0 - 0.2*zc3)/(t19*sqrt(t19));
+        const double t20 = one_minus_z4*one_plus_z4;
+        metric_gradient[40] = 0.5*f4*(0.1*zc4 + 1.0)/(t20*sqrt(t20));
+        metric_gradient[41] = 0.5*sin(zm5 - 0.4);
         (void)H00;
         (void)H01;
         (void)H02;
@@ -1923,8 +1987,8 @@ static int spatial_recovery_from_pose(const double *H, const double *q, double *
         (void)q4;
         (void)q5;
     }
-    if (!spatial_finite(q_next, 6)) {
-        spatial_fill_nan(q_next, 6);
+    if (!spatial_finite(metric_gradient, 42)) {
+        spatial_fill_nan(metric_gradient, 42);
         return SPATIAL_ERR_NUMERIC;
     }
     return SPATIAL_OK;
@@ -2565,8 +2629,9 @@ static double spatial_predicted_nf(const double *H, const double *q, const doubl
     return spatial_nf(q_next, &phi) == SPATIAL_OK ? phi : (double)NAN;
 }
 
-/* q_{k+1} = q_k - alpha M^-1 D_q phi-bar^T from the image, M = Hess phi(q*), alpha = 0.5
-   (Section 5.3): near q* every mode of the error shrinks by 1 - alpha per step.  The step is halved
+/* q_{k+1} = q_k - alpha M^-1 D_q phi-bar^T from the image, alpha = 0.5, in the metric
+   M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose (Section 5.3): it is Hess phi(q*) at the
+   goal, so near q* every mode of the error shrinks by 1 - alpha per step.  The step is halved
    (up to 30 times) until q_{k+1} carries no model coordinate deeper into its margin
    (0.05, 0.05, 0.05, 0.25, 0.25) than measured and lowers phi below its measured value;
    if none does, q is held.  A pose measured just outside D
@@ -2574,7 +2639,7 @@ static double spatial_predicted_nf(const double *H, const double *q, const doubl
    inside, accepted once it lands in D (else q is held), and returns SPATIAL_RECOVERED. */
 int spatial_position_step(const double *y, const double *q, double *q_next)
 {
-    double H[16], z_measured[6], phi_measured = (double)NAN;
+    double H[16], z_measured[6], phi_measured = (double)NAN, mg[42], dq[6];
     const double *zm = z_measured;
     int rc, i, k, status = SPATIAL_OK;
     if (!spatial_finite(q, 6)) {
@@ -2586,16 +2651,27 @@ int spatial_position_step(const double *y, const double *q, double *q_next)
         spatial_fill_nan(q_next, 6);
         return rc;
     }
-    rc = spatial_position_from_pose(H, q, q_next);
+    rc = spatial_position_from_pose(H, q, mg);
     if (rc == SPATIAL_ERR_OUTSIDE_DOMAIN) {
-        rc = spatial_recovery_from_pose(H, q, q_next);
+        rc = spatial_recovery_from_pose(H, q, mg);
         status = SPATIAL_RECOVERED;
         zm = NULL;
     } else if (spatial_pose_to_model(H, z_measured) != SPATIAL_OK) {
         zm = NULL;
     }
     if (rc != SPATIAL_OK) {
+        spatial_fill_nan(q_next, 6);
         return rc;
+    }
+    /* M dq = D_q phi-bar^T, M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose */
+    if (!spatial_solve6(mg, mg + 36, dq)) {
+        for (i = 0; i < 6; ++i) {
+            q_next[i] = q[i];      /* M not positive definite (D(f o h) singular here): hold */
+        }
+        return status;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_next[i] = q[i] - 0.5 * dq[i];
     }
     if (status != SPATIAL_RECOVERED && spatial_pose_nf(H, q, &phi_measured) != SPATIAL_OK) {
         phi_measured = (double)NAN;

@@ -1342,35 +1342,36 @@ def _control_from_pose(H, q, qdot):
 
 
 def _position_from_pose(H, q):
-    """q - alpha M^-1 D_q phi-bar^T with H measured, M = Hess phi(q*) (Section 5.3)."""
+    """[M | D_q phi-bar^T] of the position command with H measured (Section 5.3)."""
     H = _floats(H, 16, "H")
     if H is None:
-        return _nan((6,))
+        return _nan((42,))
     H00, H01, H02, H03, H10, H11, H12, H13, H20, H21, H22, H23, H30, H31, H32, H33 = H
     q = _floats(q, 6, "q")
     if q is None:
-        return _nan((6,))
+        return _nan((42,))
     q0, q1, q2, q3, q4, q5 = q
     try:
-        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
-            return _nan((6,))
-        t0 = (H03*H03) + (H23*H23)
-        if not (H23 > 0.0 and t0 > 0.0):
-            return _nan((6,))
-        T_norm = math.sqrt((H13*H13) + t0)
-        T_xz = math.sqrt(t0)
+        t0 = (q0*q0)
+        if not (q2 > 0.0 and (q2*q2) + t0 > 0.0):
+            return _nan((42,))
+        t1 = (H03*H03) + (H23*H23)
+        if not (H23 > 0.0 and t1 > 0.0):
+            return _nan((42,))
+        T_norm = math.sqrt((H13*H13) + t1)
+        T_xz = math.sqrt(t1)
         zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
         zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         zm2 = 2.0*H23 - 2.0
-        t1 = (1.0/T_xz)
-        t2 = H23*t1
-        t3 = H03*t1
-        t4 = (1.0/T_norm)
-        t5 = H02*t4
-        t6 = H22*t4
-        Rp02 = H02*t2 - H22*t3
-        Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
-        Rp22 = H03*t5 + H12*H13*t4 + H23*t6
+        t2 = (1.0/T_xz)
+        t3 = H23*t2
+        t4 = H03*t2
+        t5 = (1.0/T_norm)
+        t6 = H02*t5
+        t7 = H22*t5
+        Rp02 = H02*t3 - H22*t4
+        Rp12 = H12*t1*t2*t5 - H13*t3*t7 - H13*t4*t6
+        Rp22 = H03*t6 + H12*H13*t5 + H23*t7
         zm3 = 1.0*math.atan2(-Rp12, Rp22)
         zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
         one_minus_z0 = 1.0 - zm0
@@ -1384,84 +1385,116 @@ def _position_from_pose(H, q):
         one_plus_z3 = zm3 + 1.0
         one_plus_z4 = zm4 + 1.0
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
-            return _nan((6,))
-        Rp00 = H00*t2 - H20*t3
-        Rp01 = H01*t2 - H21*t3
+            return _nan((42,))
+        Rp00 = H00*t3 - H20*t4
+        Rp01 = H01*t3 - H21*t4
         zm5 = math.atan2(-Rp01, Rp00)
         f0 = (zm0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
         f1 = (zm1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
         f2 = zm2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (zm3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (zm4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t7 = one_minus_z2*one_plus_z2
-        t8 = (1.0/(t7*math.sqrt(t7)))
-        t9 = f2*t8
-        t10 = 0.40000000000000024*q2 - 0.07700857736417649
-        t11 = (1.0/t10)
-        t12 = one_minus_z0*one_plus_z0
-        t13 = (1.0/(t12*math.sqrt(t12)))
-        t14 = 1.0 - 0.15480287244771676*zm0
-        t15 = f0*t13*t14
-        t16 = t11*t15
-        t17 = 0.29999999999999993*q2 - 0.07464889007964853
-        t18 = one_minus_z1*one_plus_z1
-        t19 = f1*(0.13312559237273455*zm1 + 1.0)/(t18*math.sqrt(t18))
-        t20 = t19/t17
-        t21 = q0*t15/(t10*t10)
-        t22 = q1*t19/(t17*t17)
-        q_next_0 = q0 - 0.05139100813451793*t16 + 0.00030912336143404753*t20 + 0.003096057448954339*t21 + 0.0023220430867157524*t22 - 0.015480287244771686*t9
-        q_next_1 = 0.00030912336143404753*f0*t11*t13*t14 + 0.009984419427955088*f2*t8 + q1 - 0.025140938633793797*t20 - 0.0019968838855910186*t21 - 0.0014976629141932628*t22
-        q_next_2 = q2 - 0.007740143622385843*t16 + 0.004992209713977544*t20 + 0.05000000000000003*t21 + 0.03749999999999999*t22 - 0.25*t9
-        t23 = one_minus_z3*one_plus_z3
-        q_next_3 = -0.48*f3*(1.0 - 0.2*zm3)/(t23*math.sqrt(t23)) + q3
-        t24 = one_minus_z4*one_plus_z4
-        q_next_4 = -0.495*f4*(0.1*zm4 + 1.0)/(t24*math.sqrt(t24)) + q4
-        q_next_5 = q5 - 0.5*math.sin(zm5 - 0.4)
+        t8 = 0.40000000000000024*q2 - 0.07700857736417649
+        t9 = (1.0/(t8*t8))
+        t10 = -0.40982091954913985*q0/(t8*t8*t8)
+        t11 = 0.29999999999999993*q2 - 0.07464889007964853
+        t12 = (1.0/(t11*t11))
+        t13 = -0.30541265231919523*q1/(t11*t11*t11)
+        t14 = one_minus_z0*one_plus_z0
+        t15 = f0*(1.0 - 0.15480287244771676*zm0)/(t14*math.sqrt(t14))
+        t16 = one_minus_z1*one_plus_z1
+        t17 = f1*(0.13312559237273455*zm1 + 1.0)/(t16*math.sqrt(t16))
+        metric_gradient_0 = 1.024552298872849*t9
+        metric_gradient_1 = 0.0
+        metric_gradient_2 = t10
+        metric_gradient_3 = 0.0
+        metric_gradient_4 = 0.0
+        metric_gradient_5 = 0.0
+        metric_gradient_6 = 0.0
+        metric_gradient_7 = 1.0180421743973176*t12
+        metric_gradient_8 = t13
+        metric_gradient_9 = 0.0
+        metric_gradient_10 = 0.0
+        metric_gradient_11 = 0.0
+        metric_gradient_12 = t10
+        metric_gradient_13 = t13
+        metric_gradient_14 = 0.09162379569575856*(q1*q1)/(t11*t11*t11*t11) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0
+        metric_gradient_15 = 0.0
+        metric_gradient_16 = 0.0
+        metric_gradient_17 = 0.0
+        metric_gradient_18 = 0.0
+        metric_gradient_19 = 0.0
+        metric_gradient_20 = 0.0
+        metric_gradient_21 = 0.5208333333333334
+        metric_gradient_22 = 0.0
+        metric_gradient_23 = 0.0
+        metric_gradient_24 = 0.0
+        metric_gradient_25 = 0.0
+        metric_gradient_26 = 0.0
+        metric_gradient_27 = 0.0
+        metric_gradient_28 = 0.5050505050505051
+        metric_gradient_29 = 0.0
+        metric_gradient_30 = 0.0
+        metric_gradient_31 = 0.0
+        metric_gradient_32 = 0.0
+        metric_gradient_33 = 0.0
+        metric_gradient_34 = 0.0
+        metric_gradient_35 = 0.5
+        metric_gradient_36 = t15/t8
+        metric_gradient_37 = t17/t11
+        t18 = one_minus_z2*one_plus_z2
+        metric_gradient_38 = 2.0*f2/(t18*math.sqrt(t18)) - 0.40000000000000024*q0*t15*t9 - 0.29999999999999993*q1*t12*t17
+        t19 = one_minus_z3*one_plus_z3
+        metric_gradient_39 = 0.5*f3*(1.0 - 0.2*zm3)/(t19*math.sqrt(t19))
+        t20 = one_minus_z4*one_plus_z4
+        metric_gradient_40 = 0.5*f4*(0.1*zm4 + 1.0)/(t20*math.sqrt(t20))
+        metric_gradient_41 = 0.5*math.sin(zm5 - 0.4)
     except (ArithmeticError, ValueError):
-        return _nan((6,))
-    q_next = np.array([q_next_0, q_next_1, q_next_2, q_next_3, q_next_4, q_next_5]).reshape((6,))
-    if not np.all(np.isfinite(q_next)):
-        return _nan((6,))
-    return q_next
+        return _nan((42,))
+    metric_gradient = np.array([metric_gradient_0, metric_gradient_1, metric_gradient_2, metric_gradient_3, metric_gradient_4, metric_gradient_5, metric_gradient_6, metric_gradient_7, metric_gradient_8, metric_gradient_9, metric_gradient_10, metric_gradient_11, metric_gradient_12, metric_gradient_13, metric_gradient_14, metric_gradient_15, metric_gradient_16, metric_gradient_17, metric_gradient_18, metric_gradient_19, metric_gradient_20, metric_gradient_21, metric_gradient_22, metric_gradient_23, metric_gradient_24, metric_gradient_25, metric_gradient_26, metric_gradient_27, metric_gradient_28, metric_gradient_29, metric_gradient_30, metric_gradient_31, metric_gradient_32, metric_gradient_33, metric_gradient_34, metric_gradient_35, metric_gradient_36, metric_gradient_37, metric_gradient_38, metric_gradient_39, metric_gradient_40, metric_gradient_41]).reshape((42,))
+    if not np.all(np.isfinite(metric_gradient)):
+        return _nan((42,))
+    return metric_gradient
 
 
 
 def _recovery_from_pose(H, q):
-    """The position command from the measured z clamped into the box (a pose just outside D)."""
+    """[M | D_q phi-bar^T] from the measured z clamped into the box (a pose just outside D)."""
     H = _floats(H, 16, "H")
     if H is None:
-        return _nan((6,))
+        return _nan((42,))
     H00, H01, H02, H03, H10, H11, H12, H13, H20, H21, H22, H23, H30, H31, H32, H33 = H
     q = _floats(q, 6, "q")
     if q is None:
-        return _nan((6,))
+        return _nan((42,))
     q0, q1, q2, q3, q4, q5 = q
     try:
-        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
-            return _nan((6,))
-        t0 = (H03*H03) + (H23*H23)
-        if not (H23 > 0.0 and t0 > 0.0):
-            return _nan((6,))
-        T_norm = math.sqrt((H13*H13) + t0)
-        T_xz = math.sqrt(t0)
+        t0 = (q0*q0)
+        if not (q2 > 0.0 and (q2*q2) + t0 > 0.0):
+            return _nan((42,))
+        t1 = (H03*H03) + (H23*H23)
+        if not (H23 > 0.0 and t1 > 0.0):
+            return _nan((42,))
+        T_norm = math.sqrt((H13*H13) + t1)
+        T_xz = math.sqrt(t1)
         zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
         zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         zm2 = 2.0*H23 - 2.0
-        t1 = (1.0/T_xz)
-        t2 = H23*t1
-        t3 = H03*t1
-        t4 = (1.0/T_norm)
-        t5 = H02*t4
-        t6 = H22*t4
-        Rp02 = H02*t2 - H22*t3
-        Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
-        Rp22 = H03*t5 + H12*H13*t4 + H23*t6
+        t2 = (1.0/T_xz)
+        t3 = H23*t2
+        t4 = H03*t2
+        t5 = (1.0/T_norm)
+        t6 = H02*t5
+        t7 = H22*t5
+        Rp02 = H02*t3 - H22*t4
+        Rp12 = H12*t1*t2*t5 - H13*t3*t7 - H13*t4*t6
+        Rp22 = H03*t6 + H12*H13*t5 + H23*t7
         zm3 = 1.0*math.atan2(-Rp12, Rp22)
         zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
         if not (1.05 - abs(zm0) > 0.0 and 1.05 - abs(zm1) > 0.0 and 1.05 - abs(zm2) > 0.0 and 1.25 - abs(zm3) > 0.0 and 1.25 - abs(zm4) > 0.0):
-            return _nan((6,))
-        Rp00 = H00*t2 - H20*t3
-        Rp01 = H01*t2 - H21*t3
+            return _nan((42,))
+        Rp00 = H00*t3 - H20*t4
+        Rp01 = H01*t3 - H21*t4
         zm5 = math.atan2(-Rp01, Rp00)
         zc0 = min(0.95, max(-0.95, zm0))
         zc1 = min(0.95, max(-0.95, zm1))
@@ -1483,36 +1516,67 @@ def _recovery_from_pose(H, q):
         f2 = zc2/math.sqrt(one_minus_z2*one_plus_z2)
         f3 = (zc3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
         f4 = (zc4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t7 = one_minus_z2*one_plus_z2
-        t8 = (1.0/(t7*math.sqrt(t7)))
-        t9 = f2*t8
-        t10 = 0.40000000000000024*q2 - 0.07700857736417649
-        t11 = (1.0/t10)
-        t12 = one_minus_z0*one_plus_z0
-        t13 = (1.0/(t12*math.sqrt(t12)))
-        t14 = 1.0 - 0.15480287244771676*zc0
-        t15 = f0*t13*t14
-        t16 = t11*t15
-        t17 = 0.29999999999999993*q2 - 0.07464889007964853
-        t18 = one_minus_z1*one_plus_z1
-        t19 = f1*(0.13312559237273455*zc1 + 1.0)/(t18*math.sqrt(t18))
-        t20 = t19/t17
-        t21 = q0*t15/(t10*t10)
-        t22 = q1*t19/(t17*t17)
-        q_next_0 = q0 - 0.05139100813451793*t16 + 0.00030912336143404753*t20 + 0.003096057448954339*t21 + 0.0023220430867157524*t22 - 0.015480287244771686*t9
-        q_next_1 = 0.00030912336143404753*f0*t11*t13*t14 + 0.009984419427955088*f2*t8 + q1 - 0.025140938633793797*t20 - 0.0019968838855910186*t21 - 0.0014976629141932628*t22
-        q_next_2 = q2 - 0.007740143622385843*t16 + 0.004992209713977544*t20 + 0.05000000000000003*t21 + 0.03749999999999999*t22 - 0.25*t9
-        t23 = one_minus_z3*one_plus_z3
-        q_next_3 = -0.48*f3*(1.0 - 0.2*zc3)/(t23*math.sqrt(t23)) + q3
-        t24 = one_minus_z4*one_plus_z4
-        q_next_4 = -0.495*f4*(0.1*zc4 + 1.0)/(t24*math.sqrt(t24)) + q4
-        q_next_5 = q5 - 0.5*math.sin(zm5 - 0.4)
+        t8 = 0.40000000000000024*q2 - 0.07700857736417649
+        t9 = (1.0/(t8*t8))
+        t10 = -0.40982091954913985*q0/(t8*t8*t8)
+        t11 = 0.29999999999999993*q2 - 0.07464889007964853
+        t12 = (1.0/(t11*t11))
+        t13 = -0.30541265231919523*q1/(t11*t11*t11)
+        t14 = one_minus_z0*one_plus_z0
+        t15 = f0*(1.0 - 0.15480287244771676*zc0)/(t14*math.sqrt(t14))
+        t16 = one_minus_z1*one_plus_z1
+        t17 = f1*(0.13312559237273455*zc1 + 1.0)/(t16*math.sqrt(t16))
+        metric_gradient_0 = 1.024552298872849*t9
+        metric_gradient_1 = 0.0
+        metric_gradient_2 = t10
+        metric_gradient_3 = 0.0
+        metric_gradient_4 = 0.0
+        metric_gradient_5 = 0.0
+        metric_gradient_6 = 0.0
+        metric_gradient_7 = 1.0180421743973176*t12
+        metric_gradient_8 = t13
+        metric_gradient_9 = 0.0
+        metric_gradient_10 = 0.0
+        metric_gradient_11 = 0.0
+        metric_gradient_12 = t10
+        metric_gradient_13 = t13
+        metric_gradient_14 = 0.09162379569575856*(q1*q1)/(t11*t11*t11*t11) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0
+        metric_gradient_15 = 0.0
+        metric_gradient_16 = 0.0
+        metric_gradient_17 = 0.0
+        metric_gradient_18 = 0.0
+        metric_gradient_19 = 0.0
+        metric_gradient_20 = 0.0
+        metric_gradient_21 = 0.5208333333333334
+        metric_gradient_22 = 0.0
+        metric_gradient_23 = 0.0
+        metric_gradient_24 = 0.0
+        metric_gradient_25 = 0.0
+        metric_gradient_26 = 0.0
+        metric_gradient_27 = 0.0
+        metric_gradient_28 = 0.5050505050505051
+        metric_gradient_29 = 0.0
+        metric_gradient_30 = 0.0
+        metric_gradient_31 = 0.0
+        metric_gradient_32 = 0.0
+        metric_gradient_33 = 0.0
+        metric_gradient_34 = 0.0
+        metric_gradient_35 = 0.5
+        metric_gradient_36 = t15/t8
+        metric_gradient_37 = t17/t11
+        t18 = one_minus_z2*one_plus_z2
+        metric_gradient_38 = 2.0*f2/(t18*math.sqrt(t18)) - 0.40000000000000024*q0*t15*t9 - 0.29999999999999993*q1*t12*t17
+        t19 = one_minus_z3*one_plus_z3
+        metric_gradient_39 = 0.5*f3*(1.0 - 0.2*zc3)/(t19*math.sqrt(t19))
+        t20 = one_minus_z4*one_plus_z4
+        metric_gradient_40 = 0.5*f4*(0.1*zc4 + 1.0)/(t20*math.sqrt(t20))
+        metric_gradient_41 = 0.5*math.sin(zm5 - 0.4)
     except (ArithmeticError, ValueError):
-        return _nan((6,))
-    q_next = np.array([q_next_0, q_next_1, q_next_2, q_next_3, q_next_4, q_next_5]).reshape((6,))
-    if not np.all(np.isfinite(q_next)):
-        return _nan((6,))
-    return q_next
+        return _nan((42,))
+    metric_gradient = np.array([metric_gradient_0, metric_gradient_1, metric_gradient_2, metric_gradient_3, metric_gradient_4, metric_gradient_5, metric_gradient_6, metric_gradient_7, metric_gradient_8, metric_gradient_9, metric_gradient_10, metric_gradient_11, metric_gradient_12, metric_gradient_13, metric_gradient_14, metric_gradient_15, metric_gradient_16, metric_gradient_17, metric_gradient_18, metric_gradient_19, metric_gradient_20, metric_gradient_21, metric_gradient_22, metric_gradient_23, metric_gradient_24, metric_gradient_25, metric_gradient_26, metric_gradient_27, metric_gradient_28, metric_gradient_29, metric_gradient_30, metric_gradient_31, metric_gradient_32, metric_gradient_33, metric_gradient_34, metric_gradient_35, metric_gradient_36, metric_gradient_37, metric_gradient_38, metric_gradient_39, metric_gradient_40, metric_gradient_41]).reshape((42,))
+    if not np.all(np.isfinite(metric_gradient)):
+        return _nan((42,))
+    return metric_gradient
 
 
 
@@ -1793,14 +1857,19 @@ def position_command(y, q):
     H = pose_from_image(y)
     if not np.all(np.isfinite(H)):
         return ERR_DEGENERATE_IMAGE, _nan((NQ,))
-    q_next = _position_from_pose(H, q)
+    metric_gradient = _position_from_pose(H, q)
     status, z_measured = OK, pose_to_model(H)
-    if not np.all(np.isfinite(q_next)):
-        q_next = _recovery_from_pose(H, q)
-        if not np.all(np.isfinite(q_next)):
+    if not np.all(np.isfinite(metric_gradient)):
+        metric_gradient = _recovery_from_pose(H, q)
+        if not np.all(np.isfinite(metric_gradient)):
             return ERR_OUTSIDE_DOMAIN, _nan((NQ,))
         status, z_measured = RECOVERED, None
     q = np.asarray(q, dtype=float)
+    M, gradient = metric_gradient[:NQ * NQ].reshape(NQ, NQ), metric_gradient[NQ * NQ:]
+    try:
+        q_next = q - 0.5 * np.linalg.solve(np.linalg.cholesky(M).T, np.linalg.solve(np.linalg.cholesky(M), gradient))
+    except np.linalg.LinAlgError:
+        return status, q.copy()         # M not positive definite (D(f o h) singular here): hold
     phi_measured = _pose_nf(H, q)       # NaN when recovering
     for _ in range(30):
         phi = _predicted_nf(H, q, q_next, z_measured)
@@ -1812,9 +1881,11 @@ def position_command(y, q):
 
 def position_step(y, q):
     """q_{k+1} = q_k - alpha M^-1 D_q phi-bar^T, the position command of Section 5.3 from the
-    image y, in the metric M = Hess phi(q*) with alpha = 0.5: near q* every mode of the
-    error shrinks by 1 - alpha per step.  -M^-1 D_q phi-bar^T is the gradient of phi in the metric M
-    times (1 + phi-bar)^2 > 0, so the command follows the field (12).
+    image y, with alpha = 0.5 in the metric M = D(f o h)^T Hess phi~(z*) D(f o h) at the
+    measured pose: at q* it is Hess phi(q*), so near q* every mode of the error shrinks by 1 - alpha
+    per step, and far from it each model coordinate heads for its goal value.  -M^-1 D_q phi-bar^T
+    is the gradient of phi in the metric M times (1 + phi-bar)^2 > 0, so the command follows the
+    field (12).
 
     The step is halved (up to 30 times) until q_{k+1} carries no model coordinate
     deeper into its margin (0.05, 0.05, 0.05, 0.25, 0.25) (shares of the half-widths of x_1..x_5) than it was

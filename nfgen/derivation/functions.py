@@ -217,19 +217,27 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     # gradient of phi in that metric times (1 + phi-bar)^2 > 0 (same direction as (12)), so near
     # q* every mode shrinks by 1 - alpha.  From the measured z, and for a measured pose just
     # outside D from z clamped into the box (recovery), the model coordinates renamed zc.
-    m_inv = constant_matrix(np.linalg.inv(np.array(sm.metric)))
+    model_metric = constant_matrix(sm.model_metric)
     zc = symbols("zc", nz)
     inner = [sp.Float(1 - m) for m in STEP_MARGIN]
     clamp = tuple((zc[i], sp.Min(sp.Max(zm[i], -inner[i]), inner[i]) if i < 5 else zm[i]) for i in range(nz))
     at_zc = dict(zip(model.z, zc))
     clamped_bindings = tuple((b, e.xreplace(at_zc)) for b, e in model.model_bindings)
 
+    # the metric M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose (Hess phi(q*) at the
+    # goal; far from it each model coordinate heads for its goal value), with D(f o h) = Df J_b
+    # (Df along the body twist at the measured H) for an arm, the chart's Jacobian for a free body
+    J_measured = Df_body * world[2] if world is not None else D_fh
+    M_measured = J_measured.T * model_metric * J_measured
+
     def newton_step(at, model_layer):
+        """[M (row-major) | D_q phi-bar^T]: the template solves M dq = D_q phi-bar^T (Cholesky)
+        and commands q - alpha dq."""
         limit_layers_m = (model.limits.bindings,) if model.limits is not None else ()
         grad_bar = pull(model.phi_bar_gradient.xreplace(at))
         if model.limits is not None:
             grad_bar = grad_bar + model.limits.gradient
-        return sp.Matrix(q) - sp.Float(sm.step) * (m_inv * grad_bar), (model_layer,) + limit_layers_m
+        return _matrix(M_measured) + _column(grad_bar), (model_layer,) + limit_layers_m
 
     pose_layers = (sm.from_pose, model.model_bindings) + limit_layers
     step_m, extra_m = newton_step(at_zm, measured_bindings)
@@ -287,13 +295,13 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
         fn("control_from_pose", "-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image).",
            [arg_H, arg_q, arg_qd], measured_layers, measured_q + front,
            [(Arg("u", (nq,)), _column(push - constant_matrix(spec.controller.Kd) * sp.Matrix(qd)))], public=False),
-        fn("position_from_pose", "q - alpha M^-1 D_q phi-bar^T with H measured, M = Hess phi(q*) (Section 5.3).",
-           [arg_H, arg_q], base_layers + extra_m, measured_q + front, [(Arg("q_next", (nq,)), _column(step_m))],
-           public=False),
-        fn("recovery_from_pose", "The position command from the measured z clamped into the box (a pose just "
+        fn("position_from_pose", "[M | D_q phi-bar^T] of the position command with H measured (Section 5.3).",
+           [arg_H, arg_q], base_layers + extra_m, measured_q + front,
+           [(Arg("metric_gradient", (nq * nq + nq,)), tuple(step_m))], public=False),
+        fn("recovery_from_pose", "[M | D_q phi-bar^T] from the measured z clamped into the box (a pose just "
            "outside D).", [arg_H, arg_q], base_layers[:-1] + (from_pose_m, clamp) + extra_c,
            measured_q + _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(tuple(band), "OUTSIDE_DOMAIN"),
-           [(Arg("q_next", (nq,)), _column(step_c))], public=False),
+           [(Arg("metric_gradient", (nq * nq + nq,)), tuple(step_c))], public=False),
         fn("pose_nf", "phi at a pose H (and q, for the joint-limit terms): the test of the position command's "
            "line search.", [arg_H, arg_q], pose_layers, (_checks(geometry.limits, "OUTSIDE_DOMAIN") if world is not None
                                                         else []) + front, [(Arg("phi", (1,)), (nf_q,))], public=False),

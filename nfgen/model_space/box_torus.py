@@ -120,10 +120,16 @@ def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa)
     (Appendix A).
     """
     J = np.array([float(v) for v in evaluate(list(jacobian), bindings, at_goal)]).reshape(jacobian.shape)
+    H = J.T @ model_hessian(z_goal, K, kappa) @ J
+    return (H + H.T) / 2
+
+
+def model_hessian(z_goal, K, kappa) -> np.ndarray:
+    """Hess phi~(z*) = Hess phi_bar(z*) = diag(f'_i) K diag(f'_i) (+) diag(kappa), f'_i(z*_i) =
+    1 / sqrt(1 - z*_i^2) (Appendix A)."""
     n = len(K)
     fp = np.diag([1.0 / math.sqrt(1.0 - z_goal[i] ** 2) for i in range(n)])
     Hz = np.zeros((len(z_goal), len(z_goal)))
     Hz[:n, :n] = fp @ np.array(K) @ fp
     Hz[n:, n:] = np.diag(kappa)
-    H = J.T @ Hz @ J
-    return (H + H.T) / 2
+    return Hz

@@ -19,7 +19,7 @@ from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.camera_map import h1_defined
 from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, SpatialMaps
-from nfgen.model_space.box_torus import box_torus_nf, goal_hessian
+from nfgen.model_space.box_torus import box_torus_nf, goal_hessian, model_hessian
 from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
 from nfgen.symbolic import evaluate, symbols, total_jacobian
@@ -173,13 +173,16 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     jacobian = total_jacobian(sp.Matrix(z), q, flat, geometry.pose_jacobian)   # D_q(f o h) = Df Dh
     if goal_inside:
         hessian = goal_hessian(jacobian, flat, dict(zip(q, spec.goal_q)), z_goal, ms.K, ms.kappa)
+        model_metric = model_hessian(z_goal, ms.K, ms.kappa)
         curvature = [float(v) for v in np.linalg.eigvalsh(hessian)]
         step = position_step_size(spec)
     else:
         hessian, curvature, step = np.full((len(q), len(q)), math.nan), [math.nan] * len(q), math.nan
+        model_metric = np.eye(len(q))
     maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
                        body=tuple(tuple(b) for b in geometry.paper["features"]), A=cam.A, step=step,
-                       jacobian=jacobian, metric=tuple(tuple(float(v) for v in row) for row in hessian))
+                       jacobian=jacobian, metric=tuple(tuple(float(v) for v in row) for row in hessian),
+                       model_metric=tuple(tuple(float(v) for v in row) for row in model_metric))
     paper = {
         **geometry.paper,
         "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": th,
@@ -193,7 +196,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         "Kd": [list(row) for row in spec.controller.Kd],
         "step": step,
         "step_limit": 2.0,
-        "step_metric": "Hess phi(q*)",
+        "step_metric": "D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose (= Hess phi(q*) at the goal)",
         "step_margin": list(STEP_MARGIN),
         "recovery_band": list(RECOVERY_BAND),
         "trust_radius": TRUST_RADIUS,
