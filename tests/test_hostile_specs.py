@@ -139,3 +139,9 @@ def test_long_chains_are_bounded(tmp_path, capsys):
     result = subprocess.run([sys.executable, "-m", "nfgen", "validate", str(spec)], capture_output=True, text=True,
                             timeout=120)
     assert result.returncode in (0, 2) and "Traceback" not in result.stderr
+    # a valid chain at the cap (the waist written as 45 rotations: 48 transforms) generates; it took
+    # 161 s at 12 transforms before the frames' derivatives were taken in closed form (8 s here)
+    spec.write_text(BUEHLER.replace("    - rot_z: q1\n", "    - rot_z: q1\n" * 45))
+    result = subprocess.run([sys.executable, "-m", "nfgen", "generate", str(spec), "--out", str(tmp_path / "long")],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr

@@ -28,6 +28,8 @@ ERRORS = {
 }
 
 
+#: Operations at most in an intermediate's expansion in the inputs that `lower` matches against.
+MAX_EXPANSION = 4000
 #: A status of position_step that is not an error (its output is a usable command).
 RECOVERED = 7
 
@@ -176,13 +178,23 @@ def lower(fn: FunctionDef) -> Kernel:
     alias: dict[sp.Symbol, sp.Expr] = {}      # intermediates that are a bare symbol or number
     expanded: dict[sp.Symbol, sp.Expr] = {}   # symbol -> its definition in the inputs
     patterns: dict[sp.Expr, sp.Symbol] = {}   # such a definition -> the symbol that holds it
+    size: dict[sp.Symbol, int] = {}           # an estimate of each expansion's operations
 
     def prepare(expr: sp.Expr) -> sp.Expr:
         return expr.xreplace(alias).xreplace(patterns)
 
     def define(sym: sp.Symbol, expr: sp.Expr, written: sp.Expr | None = None) -> None:
         definitions.append((sym, expr))
-        full = expr.xreplace(expanded)
+        # the expansion in the inputs, while it stays small: along a long chain it would grow
+        # without bound (a frame of 20 joints expanded in q), and such an intermediate is only
+        # matched as written
+        estimate = sp.count_ops(expr) + sum(size.get(s, 0) for s in expr.free_symbols)
+        if estimate <= MAX_EXPANSION:
+            full = expr.xreplace(expanded)
+            size[sym] = estimate
+        else:
+            full = sym
+            size[sym] = 0
         expanded[sym] = full
         # match later uses both as written (in earlier intermediates) and fully expanded (in inputs)
         for form in (written, full):

@@ -188,9 +188,15 @@ def _pointer_on_chain(spec: Spec) -> Geometry:
     cfg, cam, ptr = spec.configuration, spec.camera, spec.features
     q = symbols("q", cfg.dimension)
     joints = dict(zip(cfg.joints, q))
-    # the frame before each joint is a named intermediate, so each entry stays a short expression
-    # and the work grows linearly with the chain (the expanded product grows much faster)
-    frames, H, _ = chain_frames(constant_matrix(cam.extrinsics), cfg.transforms, joints)
+    # the frame before each joint is a named intermediate and the pose H's derivatives are the
+    # geometric Jacobian's closed form, so the work grows linearly with the chain (the expanded
+    # product, or the chain rule through the frames, grows much faster)
+    frames, H_q, axes = chain_frames(constant_matrix(cam.extrinsics), cfg.transforms, joints)
+    pose = pose_symbols()
+    H = sp.Matrix(4, 4, pose)
+    pose_bindings = frames + tuple((pose[k], H_q[k // 4, k % 4]) for k in range(16) if not H_q[k // 4, k % 4].is_number)
+    H = sp.Matrix(4, 4, [pose[k] if not H_q[k // 4, k % 4].is_number else H_q[k // 4, k % 4] for k in range(16)])
+    pose_jacobian = pose_derivatives(H, axes, q)
     camera = Pinhole(cam.A)
     R = H[:3, :3]
     r_expr = H * sp.Matrix([*map(constant, ptr.position), 1])
@@ -199,7 +205,7 @@ def _pointer_on_chain(spec: Spec) -> Geometry:
     r, v, w, y = symbols("r", 3), symbols("v", 3), symbols("w", 2), symbols("y", 3)
     a = camera.image_point(sp.Matrix(r))
     direction = camera.image_direction(sp.Matrix(r), sp.Matrix(v))
-    bindings = (frames + tuple(zip(r, r_expr[:3])) + tuple(zip(v, v_expr)) +
+    bindings = (tuple(zip(r, r_expr[:3])) + tuple(zip(v, v_expr)) +
                 ((y[0], a[0] / r[2]), (y[1], a[1] / r[2]), (w[0], direction[0]), (w[1], direction[1]),
                  (y[2], sp.atan2(w[1], w[0]))))
     facing = sum((ri * ni for ri, ni in zip(r, n_expr)), sp.Integer(0))
@@ -213,7 +219,7 @@ def _pointer_on_chain(spec: Spec) -> Geometry:
     return Geometry(q=q, coordinates=cfg.joints, bindings=bindings, y=y, visible=tuple(visible),
                     limits=_limit_conditions(q, cfg.limits, cfg.joints),
                     image_box=((0, cam.y_min[0], cam.y_max[0]), (1, cam.y_min[1], cam.y_max[1])),
-                    image_angles=(2,), paper=paper)
+                    image_angles=(2,), paper=paper, pose_bindings=pose_bindings, pose_jacobian=pose_jacobian)
 
 
 def _joint_space(spec: Spec) -> Geometry:
