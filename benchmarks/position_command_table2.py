@@ -100,8 +100,8 @@ def main(argv=None):
     p.add_argument("--noise", type=float, default=0.3)
     p.add_argument("--seed", type=int, default=1)
     args = p.parse_args(argv)
-    print(f"| spec | runs | within 2 px after 30 | 5 % settling, median (90 %) | final RMS px, median | "
-          f"recovered commands | failed | truth left D |")
+    print("| spec | runs | within 2 px after 30 | 5 % settling, median (90 %) | final RMS px, median | "
+          "recovered commands | failed | truth left D |")
     print("|---|---|---|---|---|---|---|---|")
     for name in args.specs:
         py, manifest = load(name)

@@ -6,7 +6,6 @@ import itertools
 
 import mpmath as mp
 import numpy as np
-import sympy as sp
 import pytest
 
 from nfgen.peers.casadi_peer import casadi_function, jacobian_function

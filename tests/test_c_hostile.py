@@ -5,7 +5,6 @@ import subprocess
 import numpy as np
 import pytest
 
-from nfgen.cli import main
 from conftest import generated_dir
 from support import (GCC_FLAGS, ROOT, SPECS, CModule, compile_shared, have, load_python, manifest_of, sample_domain,
                      valid_input)
