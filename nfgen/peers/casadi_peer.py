@@ -7,7 +7,11 @@ symbolic `jacobian` and of nfgen's factor-by-factor chain rule.
 
 from __future__ import annotations
 
-import casadi as ca
+try:
+    import casadi as ca
+except ImportError as exc:  # pragma: no cover - the message is the point
+    raise ImportError("nfgen.peers.casadi_peer needs CasADi, an optional peer: "
+                      "python -m pip install -e '.[peers]' (the test extra includes it)") from exc
 import sympy as sp
 
 _FUNCTIONS = {
