@@ -230,7 +230,7 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     J_measured = Df_body * world[2] if world is not None else D_fh
     M_measured = J_measured.T * model_metric * J_measured
 
-    def newton_step(at, model_layer):
+    def metric_and_gradient(at, model_layer):
         """[M (row-major) | D_q phi-bar^T]: the template solves M dq = D_q phi-bar^T (Cholesky)
         and commands q - alpha dq."""
         limit_layers_m = (model.limits.bindings,) if model.limits is not None else ()
@@ -240,8 +240,8 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
         return _matrix(M_measured) + _column(grad_bar), (model_layer,) + limit_layers_m
 
     pose_layers = (sm.from_pose, model.model_bindings) + limit_layers
-    step_m, extra_m = newton_step(at_zm, measured_bindings)
-    step_c, extra_c = newton_step(at_zc, clamped_bindings)
+    step_m, extra_m = metric_and_gradient(at_zm, measured_bindings)
+    step_c, extra_c = metric_and_gradient(at_zc, clamped_bindings)
     base_layers = measured_layers[:-(len(limit_m) + 1)]          # up to the measured model coordinates
     band = [Condition(sp.Float(RECOVERY_BAND[i]) - sp.Abs(zm[i]), f"measured |x_{i + 1}| < {RECOVERY_BAND[i]:g}")
             for i in range(5)]
