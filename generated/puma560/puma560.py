@@ -4724,7 +4724,8 @@ def position_command(y, q):
     q = np.asarray(q, dtype=float)
     M, gradient = metric_gradient[:NQ * NQ].reshape(NQ, NQ), metric_gradient[NQ * NQ:]
     try:
-        q_next = q - 0.5 * np.linalg.solve(np.linalg.cholesky(M).T, np.linalg.solve(np.linalg.cholesky(M), gradient))
+        L = np.linalg.cholesky(M)
+        q_next = q - 0.5 * np.linalg.solve(L.T, np.linalg.solve(L, gradient))
     except np.linalg.LinAlgError:
         return status, q.copy()         # M not positive definite (D(f o h) singular here): hold
     phi_measured = _pose_nf(H, q)       # NaN when recovering

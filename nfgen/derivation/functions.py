@@ -87,13 +87,21 @@ def nf_of_q(model: ModelSpace, pull, at=None):
     beta)^2.  ``at`` renames the model coordinates (to those measured through the image).
     Returns (the extra layers of intermediates, after the model's, phi, D_q phi^T).
     """
-    at = at or {}
     if model.limits is None:
-        return (), model.nf, pull(model.nf_gradient.xreplace(at))
+        return (), model.nf, pull(model.nf_gradient.xreplace(at or {}))
     total = sp.Symbol("phi_total", real=True)
-    layers = (model.limits.bindings, ((total, model.phi_bar + model.limits.beta),))
-    gradient = (pull(model.phi_bar_gradient.xreplace(at)) + model.limits.gradient) / (1 + total) ** 2
-    return layers, total / (1 + total), gradient
+    layers, gradient_bar = phi_bar_gradient_of_q(model, pull, at)
+    layers += (((total, model.phi_bar + model.limits.beta),),)
+    return layers, total / (1 + total), gradient_bar / (1 + total) ** 2
+
+
+def phi_bar_gradient_of_q(model: ModelSpace, pull, at=None):
+    """D_q phi-bar^T = pull(Dphi-bar^T) (+ D_q beta^T for joint limits), the numerator of D_q phi^T
+    in `nf_of_q`, and the layers of the limit terms it reads.  ``pull`` and ``at`` as there."""
+    gradient = pull(model.phi_bar_gradient.xreplace(at or {}))
+    if model.limits is None:
+        return (), gradient
+    return (model.limits.bindings,), gradient + model.limits.gradient
 
 
 def _controllers(spec: Spec, grad_q: sp.Matrix, qd) -> tuple[sp.Matrix, sp.Matrix]:
@@ -213,10 +221,9 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
         push = -grad_m
         measured_layers = sm.from_q + (from_pose_m, measured_bindings) + limit_m
         measured_q = _checks(sm.q_front, "OUTSIDE_DOMAIN")
-    # The position command (Section 5.3) in the metric M = Hess phi(q*): -M^-1 D_q phi-bar^T, the
-    # gradient of phi in that metric times (1 + phi-bar)^2 > 0 (same direction as (12)), so near
-    # q* every mode shrinks by 1 - alpha.  From the measured z, and for a measured pose just
-    # outside D from z clamped into the box (recovery), the model coordinates renamed zc.
+    # The position command (Section 5.3): -M^-1 D_q phi-bar^T, the gradient of phi in the metric M
+    # times (1 + phi-bar)^2 > 0 (same direction as (12)).  From the measured z, and for a measured
+    # pose just outside D from z clamped into the box (recovery), the model coordinates renamed zc.
     model_metric = constant_matrix(sm.model_metric)
     zc = symbols("zc", nz)
     inner = [sp.Float(1 - m) for m in STEP_MARGIN]
@@ -233,10 +240,7 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
     def metric_and_gradient(at, model_layer):
         """[M (row-major) | D_q phi-bar^T]: the template solves M dq = D_q phi-bar^T (Cholesky)
         and commands q - alpha dq."""
-        limit_layers_m = (model.limits.bindings,) if model.limits is not None else ()
-        grad_bar = pull(model.phi_bar_gradient.xreplace(at))
-        if model.limits is not None:
-            grad_bar = grad_bar + model.limits.gradient
+        limit_layers_m, grad_bar = phi_bar_gradient_of_q(model, pull, at)
         return _matrix(M_measured) + _column(grad_bar), (model_layer,) + limit_layers_m
 
     pose_layers = (sm.from_pose, model.model_bindings) + limit_layers
