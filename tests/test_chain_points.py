@@ -10,20 +10,14 @@ import pytest
 import yaml
 
 from conftest import generated_pair
-from support import ROOT, CModule, compile_shared, load_python, manifest_of, project_points, sample_domain
+from support import ROOT, project_points, sample_domain
 
 
 @pytest.fixture(scope="module", params=["puma560", "puma_offcentre"])
 def chain_points(request, tmp_path_factory, build_dir):
     """(spec dict, python module, C module) of the committed PUMA and of the off-centre plate."""
-    if request.param == "puma560":
-        directory = ROOT / "generated" / "puma560"
-        spec = yaml.safe_load((ROOT / "specs" / "puma560.yaml").read_text())
-        manifest = manifest_of(directory)
-        return spec, load_python(directory / "puma560.py"), CModule(compile_shared(directory / "puma560.c", build_dir),
-                                                                    manifest)
-    path = ROOT / "tests" / "specs" / "puma_offcentre.yaml"
-    py, c, _ = generated_pair(path, tmp_path_factory.mktemp("offcentre"), build_dir)
+    path = ROOT / ("specs" if request.param == "puma560" else "tests/specs") / f"{request.param}.yaml"
+    py, c, _ = generated_pair(path, None, build_dir)
     return yaml.safe_load(path.read_text()), py, c
 
 

@@ -10,23 +10,17 @@ import numpy as np
 import pytest
 
 from conftest import generated_pair
-from support import ROOT, CField, CModule, compile_shared, gradient_flow, limit_terms, load_python, manifest_of, wrap
+from support import ROOT, CField, CModule, gradient_flow, limit_terms, wrap
 
 
 def _committed(name, build_dir):
-    directory = ROOT / "generated" / name
-    manifest = manifest_of(directory)
-    return (load_python(directory / f"{name}.py"), CModule(compile_shared(directory / f"{name}.c", build_dir), manifest),
-            manifest)
+    return generated_pair(ROOT / "specs" / f"{name}.yaml", None, build_dir)
 
 
 @pytest.fixture(scope="module", params=["buehler", "puma560", "puma_wrist"])
 def limited(request, build_dir, tmp_path_factory):
-    if request.param == "puma_wrist":
-        py, c, manifest = generated_pair(ROOT / "tests" / "specs" / "puma_wrist.yaml", tmp_path_factory.mktemp("wrist"),
-                                         build_dir)
-    else:
-        py, c, manifest = _committed(request.param, build_dir)
+    folder = ROOT / ("tests/specs" if request.param == "puma_wrist" else "specs")
+    py, c, manifest = generated_pair(folder / f"{request.param}.yaml", None, build_dir)
     return request.param, py, CField(c, py.NQ), manifest
 
 
