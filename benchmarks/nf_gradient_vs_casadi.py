@@ -23,13 +23,12 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
+from nfgen.harness import load_python, manifest_of, sample_domain
+from nfgen.peers.casadi_peer import casadi_function
+from nfgen.pipeline import build_problem
+from nfgen.spec import load_spec
 
-from nfgen.peers.casadi_peer import casadi_function  # noqa: E402
-from nfgen.pipeline import build_problem  # noqa: E402
-from nfgen.spec import load_spec  # noqa: E402
-from support import load_python, manifest_of, sample_domain  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 HARNESS = r"""
 #include <stdio.h>

@@ -16,21 +16,19 @@ The paper: 198 of 203 runs within 30 iterations, 5 % settling in 10-14 iteration
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
+
+from nfgen.harness import load_python
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def load(name: str):
     path = ROOT / "generated" / name / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(f"{name}_table2", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module, json.loads(path.with_suffix(".json").read_text())
+    return load_python(path, f"{name}_table2"), json.loads(path.with_suffix(".json").read_text())
 
 
 def starts(py, manifest, n, rng):

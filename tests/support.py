@@ -3,86 +3,17 @@
 from __future__ import annotations
 
 import ctypes
-import importlib.util
-import json
-import shutil
-import subprocess
-from pathlib import Path
 
 import numpy as np
 
+from pathlib import Path
+
+from nfgen.harness import (  # noqa: F401  (re-exported to the tests)
+    C_FLAGS, CModule, compile_shared, have, load_python, manifest_of, sample_domain)
+
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").glob("*.yaml"))
-GCC_FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
-
-
-def load_python(path: Path, name: str | None = None):
-    spec = importlib.util.spec_from_file_location(name or path.stem + "_gen", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def compile_shared(c_file: Path, out_dir: Path, flags=(), compiler="gcc") -> Path:
-    lib = out_dir / f"lib{c_file.stem}_{abs(hash(tuple(flags))) % 10**8}.so"
-    cmd = [compiler, *GCC_FLAGS, "-O2", "-fPIC", "-shared", *flags, "-o", str(lib), str(c_file), "-lm"]
-    result = subprocess.run(cmd, capture_output=True, text=True)
-    assert result.returncode == 0 and not result.stderr, f"{' '.join(cmd)}\n{result.stderr}"
-    return lib
-
-
-class CModule:
-    """The generated C of one spec, called through ctypes with the manifest's shapes."""
-
-    def __init__(self, lib: Path, manifest: dict):
-        self.lib = ctypes.CDLL(str(lib))
-        self.name = manifest["name"]
-        self.functions = {f["name"]: f for f in manifest["functions"]}
-        self.errors = manifest["errors"]
-
-    def call(self, fn: str, *inputs):
-        """(return code, outputs) of NAME_fn; outputs is None for in_domain."""
-        f = self.functions[fn]
-        c_fn = getattr(self.lib, f"{self.name}_{fn}")
-        c_fn.restype = ctypes.c_int
-        args, keep = [], []
-        for (_, shape), value in zip(f["inputs"], inputs):
-            a = np.ascontiguousarray(np.asarray(value, dtype=float).reshape(shape))
-            keep.append(a)
-            args.append(a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
-        if fn == "in_domain":
-            return c_fn(*args), None
-        outs = []
-        for _, shape in f["outputs"]:
-            o = np.full(shape, 12345.0)
-            outs.append(o)
-            args.append(o.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
-        rc = c_fn(*args)
-        out = outs[0]
-        return rc, (float(out[0]) if list(out.shape) == [1] else out)
-
-
-def manifest_of(directory: Path) -> dict:
-    (path,) = directory.glob("*.json")
-    return json.loads(path.read_text())
-
-
-def have(tool: str) -> bool:
-    return shutil.which(tool) is not None
-
-
-def sample_domain(module, n: int, rng: np.random.Generator, scale) -> np.ndarray:
-    """n points of D drawn around the goal (Gaussian of the given scale, rejected outside D)."""
-    points = []
-    goal = np.asarray(module.Q_GOAL, dtype=float)
-    tries = 0
-    while len(points) < n:
-        tries += 1
-        assert tries < 10000 * n, "could not sample the domain"
-        q = goal + rng.normal(size=goal.size) * scale
-        if module.in_domain(q):
-            points.append(q)
-    return np.array(points)
+GCC_FLAGS = list(C_FLAGS)
 
 
 def rotation(axis: str, a: float) -> np.ndarray:
