@@ -6,6 +6,15 @@
 #include <math.h>
 #include <stdint.h>
 
+/* Writes NaN to all n values: outputs are never left holding a plausible number. */
+static void buehler_fill_nan(double *x, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        x[i] = (double)NAN;
+    }
+}
+
 /* 1 iff all n values are finite, decided on the bit pattern (an exponent of all ones is NaN or
    infinity): no floating-point flag such as -ffinite-math-only can fold this test away. */
 static int buehler_finite(const double *x, int n)
@@ -19,15 +28,6 @@ static int buehler_finite(const double *x, int n)
         }
     }
     return 1;
-}
-
-/* Writes NaN to all n values: outputs are never left holding a plausible number. */
-static void buehler_fill_nan(double *x, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        x[i] = (double)NAN;
-    }
 }
 
 /* Camera map y = c(q), eqs. (5), (17). */

@@ -7,6 +7,15 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Writes NaN to all n values: outputs are never left holding a plausible number. */
+static void puma560_fill_nan(double *x, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        x[i] = (double)NAN;
+    }
+}
+
 /* 1 iff all n values are finite, decided on the bit pattern (an exponent of all ones is NaN or
    infinity): no floating-point flag such as -ffinite-math-only can fold this test away. */
 static int puma560_finite(const double *x, int n)
@@ -22,13 +31,432 @@ static int puma560_finite(const double *x, int n)
     return 1;
 }
 
-/* Writes NaN to all n values: outputs are never left holding a plausible number. */
-static void puma560_fill_nan(double *x, int n)
+/* Cyclic Jacobi: the n x n symmetric a (row-major) becomes diagonal (its eigenvalues) and the
+   columns of v its eigenvectors.  Stops when the off-diagonal mass is below 1e-32
+   of the total or after 64 sweeps.  Fixed work, no allocation, n <= 9. */
+static void puma560_jacobi(double *a, double *v, int n)
+{
+    int i, j, p, r, sweep;
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) {
+            v[i * n + j] = (i == j) ? 1.0 : 0.0;
+        }
+    }
+    for (sweep = 0; sweep < 64; ++sweep) {
+        double off = 0.0, total = 0.0;
+        for (i = 0; i < n; ++i) {
+            for (j = 0; j < n; ++j) {
+                total += a[i * n + j] * a[i * n + j];
+                if (i != j) {
+                    off += a[i * n + j] * a[i * n + j];
+                }
+            }
+        }
+        if (!(off > 1e-32 * total)) {
+            return;
+        }
+        for (p = 0; p < n; ++p) {
+            for (r = p + 1; r < n; ++r) {
+                const double apr = a[p * n + r];
+                double theta, t, c, s;
+                int k;
+                if (apr == 0.0) {
+                    continue;
+                }
+                theta = (a[r * n + r] - a[p * n + p]) / (2.0 * apr);
+                t = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
+                if (fabs(theta) > 1e150) {
+                    t = 0.5 / theta;
+                }
+                c = 1.0 / sqrt(t * t + 1.0);
+                s = t * c;
+                for (k = 0; k < n; ++k) {
+                    const double akp = a[k * n + p], akr = a[k * n + r];
+                    a[k * n + p] = c * akp - s * akr;
+                    a[k * n + r] = s * akp + c * akr;
+                }
+                for (k = 0; k < n; ++k) {
+                    const double apk = a[p * n + k], ark = a[r * n + k];
+                    a[p * n + k] = c * apk - s * ark;
+                    a[r * n + k] = s * apk + c * ark;
+                }
+                for (k = 0; k < n; ++k) {
+                    const double vkp = v[k * n + p], vkr = v[k * n + r];
+                    v[k * n + p] = c * vkp - s * vkr;
+                    v[k * n + r] = s * vkp + c * vkr;
+                }
+            }
+        }
+    }
+}
+
+/* The rotation nearest to m (3x3, Frobenius norm), by the largest eigenvector of Horn's 4x4
+   matrix: the unit quaternion maximising tr(R^T m). */
+static void puma560_nearest_rotation(const double *m, double *rot)
+{
+    double n4[16], v[16];
+    double w, x, y, z;
+    int i, best = 0;
+    /* S = m^T in Horn's notation */
+    const double sxx = m[0], sxy = m[3], sxz = m[6];
+    const double syx = m[1], syy = m[4], syz = m[7];
+    const double szx = m[2], szy = m[5], szz = m[8];
+    n4[0] = sxx + syy + szz; n4[1] = syz - szy; n4[2] = szx - sxz; n4[3] = sxy - syx;
+    n4[5] = sxx - syy - szz; n4[6] = sxy + syx; n4[7] = szx + sxz;
+    n4[10] = -sxx + syy - szz; n4[11] = syz + szy;
+    n4[15] = -sxx - syy + szz;
+    n4[4] = n4[1]; n4[8] = n4[2]; n4[12] = n4[3]; n4[9] = n4[6]; n4[13] = n4[7]; n4[14] = n4[11];
+    puma560_jacobi(n4, v, 4);
+    for (i = 1; i < 4; ++i) {
+        if (n4[i * 5] > n4[best * 5]) {
+            best = i;
+        }
+    }
+    w = v[best]; x = v[4 + best]; y = v[8 + best]; z = v[12 + best];
+    rot[0] = 1.0 - 2.0 * (y * y + z * z); rot[1] = 2.0 * (x * y - w * z); rot[2] = 2.0 * (x * z + w * y);
+    rot[3] = 2.0 * (x * y + w * z); rot[4] = 1.0 - 2.0 * (x * x + z * z); rot[5] = 2.0 * (y * z - w * x);
+    rot[6] = 2.0 * (x * z - w * y); rot[7] = 2.0 * (y * z + w * x); rot[8] = 1.0 - 2.0 * (x * x + y * y);
+}
+
+/* to[0..n) = from[0..n). */
+static void puma560_copy(double *to, const double *from, int n)
 {
     int i;
     for (i = 0; i < n; ++i) {
-        x[i] = (double)NAN;
+        to[i] = from[i];
     }
+}
+
+/* The squared reprojection error of the pose (rot, t) against the image y of the n body points
+   (x_i, y_i, 0) through the intrinsics a (3x3), and its Gauss-Newton system J^T J (6x6), J^T r in
+   (w, dt) for rot <- exp([w]x) rot, t <- t + dt.  Returns -1 when a point is not in front of
+   the camera. */
+static double puma560_reprojection(const double *y, int n, const double (*body)[2], const double *a, const double *rot,
+                               const double *t, double *jtj, double *jtr)
+{
+    double cost = 0.0;
+    int i, j, k, c;
+    for (i = 0; i < 36; ++i) {
+        jtj[i] = 0.0;
+    }
+    for (i = 0; i < 6; ++i) {
+        jtr[i] = 0.0;
+    }
+    for (i = 0; i < n; ++i) {
+        double rb[3], p[3];
+        for (j = 0; j < 3; ++j) {
+            rb[j] = rot[j * 3] * body[i][0] + rot[j * 3 + 1] * body[i][1];
+            p[j] = rb[j] + t[j];
+        }
+        if (!(p[2] > 0.0)) {
+            return -1.0;
+        }
+        for (c = 0; c < 2; ++c) {
+            const double image = (a[c * 3] * p[0] + a[c * 3 + 1] * p[1] + a[c * 3 + 2] * p[2]) / p[2];
+            const double r = image - y[2 * i + c];
+            double dp[3], row[6];
+            cost += r * r;
+            for (j = 0; j < 3; ++j) {
+                dp[j] = (a[c * 3 + j] - (j == 2 ? image : 0.0)) / p[2];
+            }
+            /* d p / d w = -[R b]x, d p / d t = I */
+            row[0] = dp[2] * rb[1] - dp[1] * rb[2];
+            row[1] = dp[0] * rb[2] - dp[2] * rb[0];
+            row[2] = dp[1] * rb[0] - dp[0] * rb[1];
+            row[3] = dp[0]; row[4] = dp[1]; row[5] = dp[2];
+            for (j = 0; j < 6; ++j) {
+                jtr[j] += row[j] * r;
+                for (k = 0; k < 6; ++k) {
+                    jtj[j * 6 + k] += row[j] * row[k];
+                }
+            }
+        }
+    }
+    return cost;
+}
+
+/* exp([w]x) (3x3, row-major) by Rodrigues' formula, its series where |w|^2 < 1e-16. */
+static void puma560_exp_so3(const double *w, double *e)
+{
+    const double t2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    double a, b;
+    if (t2 < 1e-16) {
+        a = 1.0 - t2 / 6.0;
+        b = 0.5 - t2 / 24.0;
+    } else {
+        const double t = sqrt(t2);
+        a = sin(t) / t;
+        b = (1.0 - cos(t)) / t2;
+    }
+    e[0] = 1.0 - b * (w[1] * w[1] + w[2] * w[2]);
+    e[4] = 1.0 - b * (w[0] * w[0] + w[2] * w[2]);
+    e[8] = 1.0 - b * (w[0] * w[0] + w[1] * w[1]);
+    e[1] = -a * w[2] + b * w[0] * w[1]; e[3] = a * w[2] + b * w[0] * w[1];
+    e[2] = a * w[1] + b * w[0] * w[2]; e[6] = -a * w[1] + b * w[0] * w[2];
+    e[5] = -a * w[0] + b * w[1] * w[2]; e[7] = a * w[0] + b * w[1] * w[2];
+}
+
+/* Solves the 6 x 6 symmetric positive definite system m x = b by Cholesky (m is overwritten by
+   its factor); 0 if m is not positive definite. */
+static int puma560_solve6(double *m, const double *b, double *x)
+{
+    int i, j, k;
+    for (j = 0; j < 6; ++j) {
+        double d = m[j * 6 + j];
+        for (k = 0; k < j; ++k) {
+            d -= m[j * 6 + k] * m[j * 6 + k];
+        }
+        if (!(d > 0.0)) {
+            return 0;
+        }
+        m[j * 6 + j] = sqrt(d);
+        for (i = j + 1; i < 6; ++i) {
+            double e = m[i * 6 + j];
+            for (k = 0; k < j; ++k) {
+                e -= m[i * 6 + k] * m[j * 6 + k];
+            }
+            m[i * 6 + j] = e / m[j * 6 + j];
+        }
+    }
+    for (i = 0; i < 6; ++i) {
+        double e = b[i];
+        for (k = 0; k < i; ++k) {
+            e -= m[i * 6 + k] * x[k];
+        }
+        x[i] = e / m[i * 6 + i];
+    }
+    for (i = 5; i >= 0; --i) {
+        double e = x[i];
+        for (k = i + 1; k < 6; ++k) {
+            e -= m[k * 6 + i] * x[k];
+        }
+        x[i] = e / m[i * 6 + i];
+    }
+    return 1;
+}
+
+/* One trial step from (rot, t): solve (J^T J + damping diag(J^T J)) step = -J^T r and move to
+   (exp([w]x) rot, t + dt) in (rot2, t2); *size is the largest |step| entry.  0 if not SPD. */
+static int puma560_trial_pose(const double *jtj, const double *jtr, double damping, const double *rot,
+                          const double *t, double *rot2, double *t2, double *size)
+{
+    double damped[36], minus[6], step[6], e[9];
+    int i, j;
+    puma560_copy(damped, jtj, 36);
+    for (i = 0; i < 6; ++i) {
+        damped[i * 7] *= 1.0 + damping;
+        minus[i] = -jtr[i];
+    }
+    if (!puma560_solve6(damped, minus, step)) {
+        return 0;
+    }
+    *size = 0.0;
+    for (i = 0; i < 6; ++i) {
+        *size = fabs(step[i]) > *size ? fabs(step[i]) : *size;
+    }
+    puma560_exp_so3(step, e);
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            rot2[i * 3 + j] = e[i * 3] * rot[j] + e[i * 3 + 1] * rot[3 + j] + e[i * 3 + 2] * rot[6 + j];
+        }
+        t2[i] = t[i] + step[3 + i];
+    }
+    return 1;
+}
+
+/* Levenberg-Marquardt on the reprojection error from the closed-form pose (50 trials,
+   damping from 0.001; a step is kept only if it lowers the error, and the damping grows
+   tenfold when it does not, until it reaches 1000000000000.0 and no step would move the pose):
+   the DLT pose projected onto SO(3) is not the least-squares pose, and with pixel noise the
+   difference is many times the noise. */
+static void puma560_refine_pose(const double *y, int n, const double (*body)[2], const double *a, double *rot, double *t)
+{
+    double jtj[36], jtr[6], jtj2[36], jtr2[6], rot2[9], t2[3], size;
+    double cost = puma560_reprojection(y, n, body, a, rot, t, jtj, jtr), damping = 0.001;
+    int it;
+    for (it = 0; it < 50 && cost > 0.0 && damping < 1000000000000.0; ++it) {
+        double next;
+        if (!puma560_trial_pose(jtj, jtr, damping, rot, t, rot2, t2, &size)) {
+            return;
+        }
+        next = puma560_reprojection(y, n, body, a, rot2, t2, jtj2, jtr2);
+        if (!(next >= 0.0 && next < cost)) {
+            damping *= 10.0;
+            continue;
+        }
+        damping *= 0.1;
+        puma560_copy(rot, rot2, 9);
+        puma560_copy(t, t2, 3);
+        puma560_copy(jtj, jtj2, 36);
+        puma560_copy(jtr, jtr2, 6);
+        cost = next;
+    }
+    /* Polish: where the error can no longer be seen to fall (its rounding is ~1e-16 of it, so
+       ~1e-8 of the pose in the flattest direction), Newton on the normal equations still
+       converges; take up to 3 undamped steps while their entries are below 1e-06. */
+    for (it = 0; it < 3; ++it) {
+        if (!puma560_trial_pose(jtj, jtr, 0.0, rot, t, rot2, t2, &size) || !(size < 1e-06)) {
+            return;
+        }
+        if (!(puma560_reprojection(y, n, body, a, rot2, t2, jtj, jtr) >= 0.0)) {
+            return;
+        }
+        puma560_copy(rot, rot2, 9);
+        puma560_copy(t, t2, 3);
+    }
+}
+
+/* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image y of n coplanar body
+   points (x_i, y_i, 0), given as body_raw, normalised (centred, mean distance sqrt 2, with a
+   third coordinate 1) as body with t_body the 3x3 normalisation, and the intrinsics a and a^-1.
+   The normalised DLT homography M between body and image points (least squares for n > 4),
+   G = A^-1 M, the sign that puts the body in front of the camera, and the rotation nearest to
+   [G_1 G_2 G_1 x G_2] (scaled), refined by Levenberg-Marquardt on the reprojection error (least
+   squares in the pixels).  PUMA560_ERR_DEGENERATE_IMAGE when the image fixes no pose: coincident or
+   collinear image points, a pose with a point behind the camera, or a pose whose reprojection
+   misses the image by more than 0.1 of its size (the mean distance of the points
+   from their centroid). */
+static int puma560_pose_from_points(const double *y, int n, const double (*body_raw)[2], const double (*body)[3],
+                                const double *t_body, const double *a, const double *a_inv, double *H)
+{
+    double ata[81], v[81], m[9], g[9], r0[9], rot[9], hn[9], tmp[9], t[3];
+    double cu = 0.0, cv = 0.0, dist = 0.0, s, lam, n1, n2, lo2, hi, suu = 0.0, suv = 0.0, svv = 0.0, gap;
+    int i, j, k, lowest = 0;
+    if (!puma560_finite(y, 2 * n)) {
+        puma560_fill_nan(H, 16);
+        return PUMA560_ERR_NONFINITE;
+    }
+    for (i = 0; i < n; ++i) {
+        cu += y[2 * i];
+        cv += y[2 * i + 1];
+    }
+    cu /= (double)n;
+    cv /= (double)n;
+    for (i = 0; i < n; ++i) {
+        dist += sqrt((y[2 * i] - cu) * (y[2 * i] - cu) + (y[2 * i + 1] - cv) * (y[2 * i + 1] - cv));
+    }
+    dist /= (double)n;
+    if (!(dist > 1e-12 * (1.0 + fabs(cu) + fabs(cv)))) {
+        puma560_fill_nan(H, 16);
+        return PUMA560_ERR_DEGENERATE_IMAGE;
+    }
+    s = 1.4142135623730951 / dist;
+    for (i = 0; i < 81; ++i) {
+        ata[i] = 0.0;
+    }
+    for (i = 0; i < n; ++i) {
+        const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
+        suu += u * u;
+        suv += u * w;
+        svv += w * w;
+    }
+    /* the smaller eigenvalue of the image points' scatter against the larger: collinear points */
+    gap = sqrt((suu - svv) * (suu - svv) + 4.0 * suv * suv);
+    if (!(0.5 * (suu + svv - gap) > 1e-08 * 0.5 * (suu + svv + gap))) {
+        puma560_fill_nan(H, 16);
+        return PUMA560_ERR_DEGENERATE_IMAGE;
+    }
+    for (i = 0; i < n; ++i) {
+        const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
+        double a1[9], a2[9];
+        for (k = 0; k < 3; ++k) {
+            a1[k] = -body[i][k]; a1[3 + k] = 0.0; a1[6 + k] = u * body[i][k];
+            a2[k] = 0.0; a2[3 + k] = -body[i][k]; a2[6 + k] = w * body[i][k];
+        }
+        for (j = 0; j < 9; ++j) {
+            for (k = 0; k < 9; ++k) {
+                ata[j * 9 + k] += a1[j] * a1[k] + a2[j] * a2[k];
+            }
+        }
+    }
+    puma560_jacobi(ata, v, 9);
+    hi = ata[0];
+    for (i = 1; i < 9; ++i) {
+        if (ata[i * 10] < ata[lowest * 10]) {
+            lowest = i;
+        }
+        if (ata[i * 10] > hi) {
+            hi = ata[i * 10];
+        }
+    }
+    lo2 = hi;
+    for (i = 0; i < 9; ++i) {
+        if (i != lowest && ata[i * 10] < lo2) {
+            lo2 = ata[i * 10];
+        }
+    }
+    /* a second (near) null vector: the points do not fix a homography (collinear image) */
+    if (!(lo2 > 1e-10 * hi)) {
+        puma560_fill_nan(H, 16);
+        return PUMA560_ERR_DEGENERATE_IMAGE;
+    }
+    for (i = 0; i < 9; ++i) {
+        hn[i] = v[i * 9 + lowest];
+    }
+    /* M = T_image^-1 Hn T_body, T_image^-1 = [1/s 0 cu; 0 1/s cv; 0 0 1] */
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            tmp[i * 3 + j] = hn[i * 3] * t_body[j] + hn[i * 3 + 1] * t_body[3 + j] + hn[i * 3 + 2] * t_body[6 + j];
+        }
+    }
+    for (j = 0; j < 3; ++j) {
+        m[j] = tmp[j] / s + cu * tmp[6 + j];
+        m[3 + j] = tmp[3 + j] / s + cv * tmp[6 + j];
+        m[6 + j] = tmp[6 + j];
+    }
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            g[i * 3 + j] = a_inv[i * 3] * m[j] + a_inv[i * 3 + 1] * m[3 + j] + a_inv[i * 3 + 2] * m[6 + j];
+        }
+    }
+    n1 = sqrt(g[0] * g[0] + g[3] * g[3] + g[6] * g[6]);
+    n2 = sqrt(g[1] * g[1] + g[4] * g[4] + g[7] * g[7]);
+    if (!(n1 > 0.0 && n2 > 0.0)) {
+        puma560_fill_nan(H, 16);
+        return PUMA560_ERR_DEGENERATE_IMAGE;
+    }
+    lam = 2.0 / (n1 + n2);
+    if (g[8] < 0.0) {
+        lam = -lam; /* the body in front of the camera: T_z > 0 */
+    }
+    for (i = 0; i < 3; ++i) {
+        r0[i * 3] = lam * g[i * 3];
+        r0[i * 3 + 1] = lam * g[i * 3 + 1];
+    }
+    r0[2] = r0[3] * r0[7] - r0[6] * r0[4];
+    r0[5] = r0[6] * r0[1] - r0[0] * r0[7];
+    r0[8] = r0[0] * r0[4] - r0[3] * r0[1];
+    puma560_nearest_rotation(r0, rot);
+    for (i = 0; i < 3; ++i) {
+        t[i] = lam * g[i * 3 + 2];
+    }
+    puma560_refine_pose(y, n, body_raw, a, rot, t);
+    for (i = 0; i < 3; ++i) {
+        H[i * 4] = rot[i * 3];
+        H[i * 4 + 1] = rot[i * 3 + 1];
+        H[i * 4 + 2] = rot[i * 3 + 2];
+        H[i * 4 + 3] = t[i];
+    }
+    H[12] = 0.0; H[13] = 0.0; H[14] = 0.0; H[15] = 1.0;
+    for (i = 0; i < n; ++i) {
+        double p[3], image[3];
+        for (j = 0; j < 3; ++j) {
+            p[j] = H[j * 4] * body_raw[i][0] + H[j * 4 + 1] * body_raw[i][1] + H[j * 4 + 3];
+        }
+        for (j = 0; j < 3; ++j) {
+            image[j] = a[j * 3] * p[0] + a[j * 3 + 1] * p[1] + a[j * 3 + 2] * p[2];
+        }
+        if (!(p[2] > 0.0) || !(fabs(image[0] / image[2] - y[2 * i]) <= 0.1 * dist)
+            || !(fabs(image[1] / image[2] - y[2 * i + 1]) <= 0.1 * dist)) {
+            puma560_fill_nan(H, 16);
+            return PUMA560_ERR_DEGENERATE_IMAGE;
+        }
+    }
+    if (!puma560_finite(H, 16)) {
+        puma560_fill_nan(H, 16);
+        return PUMA560_ERR_NUMERIC;
+    }
+    return PUMA560_OK;
 }
 
 /* Camera map y = c(q): the image of the coplanar points, (28). */
@@ -5048,298 +5476,24 @@ static int puma560_within_limits(const double *q)
     }
     return 1;
 }
-/* Cyclic Jacobi: the n x n symmetric a (row-major) becomes diagonal (its eigenvalues) and the
-   columns of v its eigenvectors.  Fixed work, no allocation, n <= 9. */
-static void puma560_jacobi(double *a, double *v, int n)
-{
-    int i, j, p, r, sweep;
-    for (i = 0; i < n; ++i) {
-        for (j = 0; j < n; ++j) {
-            v[i * n + j] = (i == j) ? 1.0 : 0.0;
-        }
-    }
-    for (sweep = 0; sweep < 64; ++sweep) {
-        double off = 0.0, total = 0.0;
-        for (i = 0; i < n; ++i) {
-            for (j = 0; j < n; ++j) {
-                total += a[i * n + j] * a[i * n + j];
-                if (i != j) {
-                    off += a[i * n + j] * a[i * n + j];
-                }
-            }
-        }
-        if (!(off > 1e-32 * total)) {
-            return;
-        }
-        for (p = 0; p < n; ++p) {
-            for (r = p + 1; r < n; ++r) {
-                const double apr = a[p * n + r];
-                double theta, t, c, s;
-                int k;
-                if (apr == 0.0) {
-                    continue;
-                }
-                theta = (a[r * n + r] - a[p * n + p]) / (2.0 * apr);
-                t = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
-                if (fabs(theta) > 1e150) {
-                    t = 0.5 / theta;
-                }
-                c = 1.0 / sqrt(t * t + 1.0);
-                s = t * c;
-                for (k = 0; k < n; ++k) {
-                    const double akp = a[k * n + p], akr = a[k * n + r];
-                    a[k * n + p] = c * akp - s * akr;
-                    a[k * n + r] = s * akp + c * akr;
-                }
-                for (k = 0; k < n; ++k) {
-                    const double apk = a[p * n + k], ark = a[r * n + k];
-                    a[p * n + k] = c * apk - s * ark;
-                    a[r * n + k] = s * apk + c * ark;
-                }
-                for (k = 0; k < n; ++k) {
-                    const double vkp = v[k * n + p], vkr = v[k * n + r];
-                    v[k * n + p] = c * vkp - s * vkr;
-                    v[k * n + r] = s * vkp + c * vkr;
-                }
-            }
-        }
-    }
-}
 
-/* The rotation nearest to m (3x3, Frobenius norm), by the largest eigenvector of Horn's 4x4
-   matrix: the unit quaternion maximising tr(R^T m). */
-static void puma560_nearest_rotation(const double *m, double *rot)
-{
-    double n4[16], v[16];
-    double w, x, y, z;
-    int i, best = 0;
-    /* S = m^T in Horn's notation */
-    const double sxx = m[0], sxy = m[3], sxz = m[6];
-    const double syx = m[1], syy = m[4], syz = m[7];
-    const double szx = m[2], szy = m[5], szz = m[8];
-    n4[0] = sxx + syy + szz; n4[1] = syz - szy; n4[2] = szx - sxz; n4[3] = sxy - syx;
-    n4[5] = sxx - syy - szz; n4[6] = sxy + syx; n4[7] = szx + sxz;
-    n4[10] = -sxx + syy - szz; n4[11] = syz + szy;
-    n4[15] = -sxx - syy + szz;
-    n4[4] = n4[1]; n4[8] = n4[2]; n4[12] = n4[3]; n4[9] = n4[6]; n4[13] = n4[7]; n4[14] = n4[11];
-    puma560_jacobi(n4, v, 4);
-    for (i = 1; i < 4; ++i) {
-        if (n4[i * 5] > n4[best * 5]) {
-            best = i;
-        }
-    }
-    w = v[best]; x = v[4 + best]; y = v[8 + best]; z = v[12 + best];
-    rot[0] = 1.0 - 2.0 * (y * y + z * z); rot[1] = 2.0 * (x * y - w * z); rot[2] = 2.0 * (x * z + w * y);
-    rot[3] = 2.0 * (x * y + w * z); rot[4] = 1.0 - 2.0 * (x * x + z * z); rot[5] = 2.0 * (y * z - w * x);
-    rot[6] = 2.0 * (x * z - w * y); rot[7] = 2.0 * (y * z + w * x); rot[8] = 1.0 - 2.0 * (x * x + y * y);
-}
-
-static const double puma560_body_raw[8][2] = {
-    { 0.0625, 0.0 },
-    { 0.0475, 0.04 },
-    { 0.0025000000000000022, 0.055 },
-    { -0.0375, 0.035 },
-    { -0.0625, 0.0 },
-    { -0.0325, -0.045 },
-    { 0.0025000000000000022, -0.05 },
-    { 0.0425, -0.04 },
-};
-static const double puma560_a[9] = { 1000.0, 0.0, 320.0, 0.0, 1000.0, 240.0, 0.0, 0.0, 1.0 };
-
-/* exp([w]x) by Rodrigues' formula, the series where |w| is small. */
-static void puma560_exp_so3(const double *w, double *e)
-{
-    const double t2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-    double a, b;
-    if (t2 < 1e-16) {
-        a = 1.0 - t2 / 6.0;
-        b = 0.5 - t2 / 24.0;
-    } else {
-        const double t = sqrt(t2);
-        a = sin(t) / t;
-        b = (1.0 - cos(t)) / t2;
-    }
-    e[0] = 1.0 - b * (w[1] * w[1] + w[2] * w[2]);
-    e[4] = 1.0 - b * (w[0] * w[0] + w[2] * w[2]);
-    e[8] = 1.0 - b * (w[0] * w[0] + w[1] * w[1]);
-    e[1] = -a * w[2] + b * w[0] * w[1]; e[3] = a * w[2] + b * w[0] * w[1];
-    e[2] = a * w[1] + b * w[0] * w[2]; e[6] = -a * w[1] + b * w[0] * w[2];
-    e[5] = -a * w[0] + b * w[1] * w[2]; e[7] = a * w[0] + b * w[1] * w[2];
-}
-
-/* The squared reprojection error of the pose (rot, t) against the image y, and the Gauss-Newton
-   system J^T J, J^T r in (w, dt) for rot <- exp([w]x) rot, t <- t + dt.
-   Returns -1 when a point is not in front of the camera. */
-static double puma560_reprojection(const double *y, const double *rot, const double *t, double *jtj, double *jtr)
-{
-    double cost = 0.0;
-    int i, j, k, c;
-    for (i = 0; i < 36; ++i) {
-        jtj[i] = 0.0;
-    }
-    for (i = 0; i < 6; ++i) {
-        jtr[i] = 0.0;
-    }
-    for (i = 0; i < 8; ++i) {
-        double rb[3], p[3];
-        for (j = 0; j < 3; ++j) {
-            rb[j] = rot[j * 3] * puma560_body_raw[i][0] + rot[j * 3 + 1] * puma560_body_raw[i][1];
-            p[j] = rb[j] + t[j];
-        }
-        if (!(p[2] > 0.0)) {
-            return -1.0;
-        }
-        for (c = 0; c < 2; ++c) {
-            const double image = (puma560_a[c * 3] * p[0] + puma560_a[c * 3 + 1] * p[1] + puma560_a[c * 3 + 2] * p[2]) / p[2];
-            const double r = image - y[2 * i + c];
-            double dp[3], row[6];
-            cost += r * r;
-            for (j = 0; j < 3; ++j) {
-                dp[j] = (puma560_a[c * 3 + j] - (j == 2 ? image : 0.0)) / p[2];
-            }
-            /* d p / d w = -[R b]x, d p / d t = I */
-            row[0] = dp[2] * rb[1] - dp[1] * rb[2];
-            row[1] = dp[0] * rb[2] - dp[2] * rb[0];
-            row[2] = dp[1] * rb[0] - dp[0] * rb[1];
-            row[3] = dp[0]; row[4] = dp[1]; row[5] = dp[2];
-            for (j = 0; j < 6; ++j) {
-                jtr[j] += row[j] * r;
-                for (k = 0; k < 6; ++k) {
-                    jtj[j * 6 + k] += row[j] * row[k];
-                }
-            }
-        }
-    }
-    return cost;
-}
-
-/* Solves the 6 x 6 symmetric positive definite system m x = b by Cholesky; 0 if not SPD. */
-static int puma560_solve6(double *m, const double *b, double *x)
-{
-    int i, j, k;
-    for (j = 0; j < 6; ++j) {
-        double d = m[j * 6 + j];
-        for (k = 0; k < j; ++k) {
-            d -= m[j * 6 + k] * m[j * 6 + k];
-        }
-        if (!(d > 0.0)) {
-            return 0;
-        }
-        m[j * 6 + j] = sqrt(d);
-        for (i = j + 1; i < 6; ++i) {
-            double e = m[i * 6 + j];
-            for (k = 0; k < j; ++k) {
-                e -= m[i * 6 + k] * m[j * 6 + k];
-            }
-            m[i * 6 + j] = e / m[j * 6 + j];
-        }
-    }
-    for (i = 0; i < 6; ++i) {
-        double e = b[i];
-        for (k = 0; k < i; ++k) {
-            e -= m[i * 6 + k] * x[k];
-        }
-        x[i] = e / m[i * 6 + i];
-    }
-    for (i = 5; i >= 0; --i) {
-        double e = x[i];
-        for (k = i + 1; k < 6; ++k) {
-            e -= m[k * 6 + i] * x[k];
-        }
-        x[i] = e / m[i * 6 + i];
-    }
-    return 1;
-}
-
-static void puma560_copy(double *to, const double *from, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        to[i] = from[i];
-    }
-}
-
-/* One trial step from (rot, t): solve (J^T J + damping diag(J^T J)) step = -J^T r and move to
-   (exp([w]x) rot, t + dt) in (rot2, t2); *size is the largest |step| entry.  0 if not SPD. */
-static int puma560_trial_pose(const double *jtj, const double *jtr, double damping, const double *rot,
-                                 const double *t, double *rot2, double *t2, double *size)
-{
-    double damped[36], minus[6], step[6], e[9];
-    int i, j;
-    puma560_copy(damped, jtj, 36);
-    for (i = 0; i < 6; ++i) {
-        damped[i * 7] *= 1.0 + damping;
-        minus[i] = -jtr[i];
-    }
-    if (!puma560_solve6(damped, minus, step)) {
-        return 0;
-    }
-    *size = 0.0;
-    for (i = 0; i < 6; ++i) {
-        *size = fabs(step[i]) > *size ? fabs(step[i]) : *size;
-    }
-    puma560_exp_so3(step, e);
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            rot2[i * 3 + j] = e[i * 3] * rot[j] + e[i * 3 + 1] * rot[3 + j] + e[i * 3 + 2] * rot[6 + j];
-        }
-        t2[i] = t[i] + step[3 + i];
-    }
-    return 1;
-}
-
-/* Levenberg-Marquardt on the reprojection error from the closed-form pose (50 trials; a
-   step is kept only if it lowers the error, and the damping grows tenfold when it does not,
-   until it reaches 1e12 and no step would move the pose):
-   the DLT pose projected onto SO(3) is not the least-squares pose, and with pixel noise the
-   difference is many times the noise. */
-static void puma560_refine_pose(const double *y, double *rot, double *t)
-{
-    double jtj[36], jtr[6], jtj2[36], jtr2[6], rot2[9], t2[3], size;
-    double cost = puma560_reprojection(y, rot, t, jtj, jtr), damping = 1e-3;
-    int it;
-    for (it = 0; it < 50 && cost > 0.0 && damping < 1e12; ++it) {
-        double next;
-        if (!puma560_trial_pose(jtj, jtr, damping, rot, t, rot2, t2, &size)) {
-            return;
-        }
-        next = puma560_reprojection(y, rot2, t2, jtj2, jtr2);
-        if (!(next >= 0.0 && next < cost)) {
-            damping *= 10.0;
-            continue;
-        }
-        damping *= 0.1;
-        puma560_copy(rot, rot2, 9);
-        puma560_copy(t, t2, 3);
-        puma560_copy(jtj, jtj2, 36);
-        puma560_copy(jtr, jtr2, 6);
-        cost = next;
-    }
-    /* Polish: where the error can no longer be seen to fall (its rounding is ~1e-16 of it, so
-       ~1e-8 of the pose in the flattest direction), Newton on the normal equations still
-       converges; take up to 3 undamped steps while they are tiny. */
-    for (it = 0; it < 3; ++it) {
-        if (!puma560_trial_pose(jtj, jtr, 0.0, rot, t, rot2, t2, &size) || !(size < 1e-6)) {
-            return;
-        }
-        if (!(puma560_reprojection(y, rot2, t2, jtj, jtr) >= 0.0)) {
-            return;
-        }
-        puma560_copy(rot, rot2, 9);
-        puma560_copy(t, t2, 3);
-    }
-}
-
-/* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 8 points.
-   The normalised DLT homography M between body and image points (least squares for N > 4),
-   G = A^-1 M, the sign that puts the body in front of the camera, and the rotation nearest to
-   [G_1 G_2 G_1 x G_2] (scaled), refined by Gauss-Newton on the reprojection error (least
-   squares in the pixels).  PUMA560_ERR_DEGENERATE_IMAGE when the image fixes no pose:
+/* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 8 points, by the
+   runtime's pose_from_points (normalised DLT, Horn's nearest rotation, Levenberg-Marquardt on
+   the reprojection error).  PUMA560_ERR_DEGENERATE_IMAGE when the image fixes no pose:
    coincident or collinear image points, a pose with a point behind the camera, or a pose whose
-   reprojection misses the image by more than 0.1 of its size (the mean distance of
-   the points from their centroid). */
+   reprojection misses the image by more than 0.1 of its size. */
 int puma560_pose_from_image(const double *y, double *H)
 {
+    static const double body_raw[8][2] = {
+        { 0.0625, 0.0 },
+        { 0.0475, 0.04 },
+        { 0.0025000000000000022, 0.055 },
+        { -0.0375, 0.035 },
+        { -0.0625, 0.0 },
+        { -0.0325, -0.045 },
+        { 0.0025000000000000022, -0.05 },
+        { 0.0425, -0.04 },
+    };
     static const double body[8][3] = {
         { 1.4705607555378903, 0.015479586900398837, 1.0 },
         { 1.099050669928318, 1.0061731485259249, 1.0 },
@@ -5351,145 +5505,9 @@ int puma560_pose_from_image(const double *y, double *H)
         { 0.9752139747251273, -0.9752139747251273, 1.0 },
     };
     static const double t_body[9] = { 24.767339040638152, 0.0, -0.07739793450199427, 0.0, 24.767339040638152, 0.015479586900398837, 0.0, 0.0, 1.0 };
+    static const double a[9] = { 1000.0, 0.0, 320.0, 0.0, 1000.0, 240.0, 0.0, 0.0, 1.0 };
     static const double a_inv[9] = { 0.001, 0.0, -0.32, 0.0, 0.001, -0.24, 0.0, 0.0, 1.0 };
-    double ata[81], v[81], m[9], g[9], r0[9], rot[9], hn[9], tmp[9], t[3];
-    double cu = 0.0, cv = 0.0, dist = 0.0, s, lam, n1, n2, lo2, hi, suu = 0.0, suv = 0.0, svv = 0.0, gap;
-    int i, j, k, lowest = 0;
-    if (!puma560_finite(y, 16)) {
-        puma560_fill_nan(H, 16);
-        return PUMA560_ERR_NONFINITE;
-    }
-    for (i = 0; i < 8; ++i) {
-        cu += y[2 * i];
-        cv += y[2 * i + 1];
-    }
-    cu /= 8.0;
-    cv /= 8.0;
-    for (i = 0; i < 8; ++i) {
-        dist += sqrt((y[2 * i] - cu) * (y[2 * i] - cu) + (y[2 * i + 1] - cv) * (y[2 * i + 1] - cv));
-    }
-    dist /= 8.0;
-    if (!(dist > 1e-12 * (1.0 + fabs(cu) + fabs(cv)))) {
-        puma560_fill_nan(H, 16);
-        return PUMA560_ERR_DEGENERATE_IMAGE;
-    }
-    s = 1.4142135623730951 / dist;
-    for (i = 0; i < 81; ++i) {
-        ata[i] = 0.0;
-    }
-    for (i = 0; i < 8; ++i) {
-        const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
-        suu += u * u;
-        suv += u * w;
-        svv += w * w;
-    }
-    /* the smaller eigenvalue of the image points' scatter against the larger: collinear points */
-    gap = sqrt((suu - svv) * (suu - svv) + 4.0 * suv * suv);
-    if (!(0.5 * (suu + svv - gap) > 1e-08 * 0.5 * (suu + svv + gap))) {
-        puma560_fill_nan(H, 16);
-        return PUMA560_ERR_DEGENERATE_IMAGE;
-    }
-    for (i = 0; i < 8; ++i) {
-        const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
-        double a1[9], a2[9];
-        for (k = 0; k < 3; ++k) {
-            a1[k] = -body[i][k]; a1[3 + k] = 0.0; a1[6 + k] = u * body[i][k];
-            a2[k] = 0.0; a2[3 + k] = -body[i][k]; a2[6 + k] = w * body[i][k];
-        }
-        for (j = 0; j < 9; ++j) {
-            for (k = 0; k < 9; ++k) {
-                ata[j * 9 + k] += a1[j] * a1[k] + a2[j] * a2[k];
-            }
-        }
-    }
-    puma560_jacobi(ata, v, 9);
-    hi = ata[0];
-    for (i = 1; i < 9; ++i) {
-        if (ata[i * 10] < ata[lowest * 10]) {
-            lowest = i;
-        }
-        if (ata[i * 10] > hi) {
-            hi = ata[i * 10];
-        }
-    }
-    lo2 = hi;
-    for (i = 0; i < 9; ++i) {
-        if (i != lowest && ata[i * 10] < lo2) {
-            lo2 = ata[i * 10];
-        }
-    }
-    /* a second (near) null vector: the points do not fix a homography (collinear image) */
-    if (!(lo2 > 1e-10 * hi)) {
-        puma560_fill_nan(H, 16);
-        return PUMA560_ERR_DEGENERATE_IMAGE;
-    }
-    for (i = 0; i < 9; ++i) {
-        hn[i] = v[i * 9 + lowest];
-    }
-    /* M = T_image^-1 Hn T_body, T_image^-1 = [1/s 0 cu; 0 1/s cv; 0 0 1] */
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            tmp[i * 3 + j] = hn[i * 3] * t_body[j] + hn[i * 3 + 1] * t_body[3 + j] + hn[i * 3 + 2] * t_body[6 + j];
-        }
-    }
-    for (j = 0; j < 3; ++j) {
-        m[j] = tmp[j] / s + cu * tmp[6 + j];
-        m[3 + j] = tmp[3 + j] / s + cv * tmp[6 + j];
-        m[6 + j] = tmp[6 + j];
-    }
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            g[i * 3 + j] = a_inv[i * 3] * m[j] + a_inv[i * 3 + 1] * m[3 + j] + a_inv[i * 3 + 2] * m[6 + j];
-        }
-    }
-    n1 = sqrt(g[0] * g[0] + g[3] * g[3] + g[6] * g[6]);
-    n2 = sqrt(g[1] * g[1] + g[4] * g[4] + g[7] * g[7]);
-    if (!(n1 > 0.0 && n2 > 0.0)) {
-        puma560_fill_nan(H, 16);
-        return PUMA560_ERR_DEGENERATE_IMAGE;
-    }
-    lam = 2.0 / (n1 + n2);
-    if (g[8] < 0.0) {
-        lam = -lam; /* the body in front of the camera: T_z > 0 */
-    }
-    for (i = 0; i < 3; ++i) {
-        r0[i * 3] = lam * g[i * 3];
-        r0[i * 3 + 1] = lam * g[i * 3 + 1];
-    }
-    r0[2] = r0[3] * r0[7] - r0[6] * r0[4];
-    r0[5] = r0[6] * r0[1] - r0[0] * r0[7];
-    r0[8] = r0[0] * r0[4] - r0[3] * r0[1];
-    puma560_nearest_rotation(r0, rot);
-    for (i = 0; i < 3; ++i) {
-        t[i] = lam * g[i * 3 + 2];
-    }
-    puma560_refine_pose(y, rot, t);
-    for (i = 0; i < 3; ++i) {
-        H[i * 4] = rot[i * 3];
-        H[i * 4 + 1] = rot[i * 3 + 1];
-        H[i * 4 + 2] = rot[i * 3 + 2];
-        H[i * 4 + 3] = t[i];
-    }
-    H[12] = 0.0; H[13] = 0.0; H[14] = 0.0; H[15] = 1.0;
-    for (i = 0; i < 8; ++i) {
-        double p[3], image[3];
-        for (j = 0; j < 3; ++j) {
-            p[j] = H[j * 4] * puma560_body_raw[i][0] + H[j * 4 + 1] * puma560_body_raw[i][1] + H[j * 4 + 3];
-        }
-        for (j = 0; j < 3; ++j) {
-            image[j] = puma560_a[j * 3] * p[0] + puma560_a[j * 3 + 1] * p[1] + puma560_a[j * 3 + 2] * p[2];
-        }
-        if (!(p[2] > 0.0) || !(fabs(image[0] / image[2] - y[2 * i]) <= 0.1 * dist)
-            || !(fabs(image[1] / image[2] - y[2 * i + 1]) <= 0.1 * dist)) {
-            puma560_fill_nan(H, 16);
-            return PUMA560_ERR_DEGENERATE_IMAGE;
-        }
-    }
-    if (!puma560_finite(H, 16)) {
-        puma560_fill_nan(H, 16);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_pose_from_points(y, 8, body_raw, body, t_body, a, a_inv, H);
 }
 
 /* g(y) = f(c^-1(y)): model coordinates from the image (Section 4.3.4). */
@@ -5523,12 +5541,11 @@ int puma560_control_from_image(const double *y, const double *q, const double *q
     return puma560_control_from_pose(H, q, qdot, u);
 }
 
-/* Whether q_next keeps the body in D, predicted from the measured pose H without the
-   extrinsics: H(q_next) = H W(q)^-1 W(q_next), W the chain's pose in the world. */
 /* phi where q_next puts the body, predicted from the measured pose H without the extrinsics as
-   H W(q)^-1 W(q_next); NaN unless it lands in D within the limits and, given the measured model
-   coordinates zm, no deeper into the margin (0.05, 0.05, 0.05, 0.25, 0.25) of each than measured. */
-static double puma560_predicted_nf(const double *H, const double *q, const double *q_next, const double *zm)
+   H W(q)^-1 W(q_next), W the chain's pose in the world; NaN unless it lands in D within the limits
+   and, given the measured model coordinates zm, no deeper into the margin (0.05, 0.05, 0.05, 0.25, 0.25) of each
+   than measured. */
+static double puma560_position_step_predicted_nf(const double *H, const double *q, const double *q_next, const double *zm)
 {
     double w0[16], w1[16], rel[16], hn[16], phi;
     int i, j, k;
@@ -5612,7 +5629,7 @@ int puma560_position_step(const double *y, const double *q, double *q_next)
         phi_measured = (double)NAN;
     }
     for (k = 0; k < 30; ++k) {
-        double phi = puma560_predicted_nf(H, q, q_next, zm);
+        double phi = puma560_position_step_predicted_nf(H, q, q_next, zm);
         if (puma560_finite(&phi, 1) && (status == PUMA560_RECOVERED || phi < phi_measured)) {
             return status;
         }

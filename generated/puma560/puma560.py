@@ -4509,17 +4509,25 @@ def _within_limits(q):
     return True
 
 
+
 _BODY = np.array([[0.0625, 0.0], [0.0475, 0.04], [0.0025000000000000022, 0.055], [-0.0375, 0.035], [-0.0625, 0.0], [-0.0325, -0.045], [0.0025000000000000022, -0.05], [0.0425, -0.04]])
 _BODY_NORMALISED = np.array([[1.4705607555378903, 0.015479586900398837, 1.0], [1.099050669928318, 1.0061731485259249, 1.0], [-0.015479586900398828, 1.3776832341354972, 1.0], [-1.0061731485259249, 0.8823364533227342, 1.0], [-1.6253566245418787, 0.015479586900398837, 1.0], [-0.8823364533227342, -1.099050669928318, 1.0], [-0.015479586900398828, -1.2228873651315089, 1.0], [0.9752139747251273, -0.9752139747251273, 1.0]])
 _T_BODY = np.array([24.767339040638152, 0.0, -0.07739793450199427, 0.0, 24.767339040638152, 0.015479586900398837, 0.0, 0.0, 1.0]).reshape(3, 3)
 _A_INV = np.array([0.001, 0.0, -0.32, 0.0, 0.001, -0.24, 0.0, 0.0, 1.0]).reshape(3, 3)
 _A = np.array([1000.0, 0.0, 320.0, 0.0, 1000.0, 240.0, 0.0, 0.0, 1.0]).reshape(3, 3)
-#: Degenerate images: the image points' scatter thinner than this (ratio of its eigenvalues), or
-#: the pose's reprojection farther than this fraction of the image's size from the image.
+#: The constants of c^-1 (nfgen.runtime.settings.PoseSettings; docs/spec.md, "The inverse camera map").
+_COINCIDENT = 1e-12
 _COLLINEAR = 1e-08
-_REPROJECTION = 0.1
+_SECOND_NULL = 1e-10
+_JACOBI_SWEEPS = 64
+_JACOBI_TOLERANCE = 1e-32
 _ITERATIONS = 50
+_DAMPING = 0.001
+_DAMPING_LIMIT = 1000000000000.0
 _POLISH = 3
+_POLISH_STEP = 1e-06
+_REPROJECTION = 0.1
+_SMALL_ANGLE = 1e-16
 
 
 def pose_from_image(y):
@@ -4527,7 +4535,7 @@ def pose_from_image(y):
 
     The normalised DLT homography M between body and image points (least squares for N > 4),
     G = A^-1 M, the sign that puts the body in front of the camera, and the rotation nearest to
-    [G_1 G_2 G_1 x G_2] (scaled), refined by Gauss-Newton on the reprojection error.  NaN when the image fixes no pose (ERR_DEGENERATE_IMAGE in C):
+    [G_1 G_2 G_1 x G_2] (scaled), refined by Levenberg-Marquardt on the reprojection error.  NaN when the image fixes no pose (ERR_DEGENERATE_IMAGE in C):
     coincident or collinear image points, a pose with a point behind the camera, or a pose whose
     reprojection misses the image by more than 0.1 of the image's size (the
     mean distance of its points from their centroid), which no rigid motion of the body explains.
@@ -4550,7 +4558,7 @@ def _pose_from_points(P):
     """The steps of pose_from_image on the N x 2 image points P; None when degenerate."""
     c = P.mean(axis=0)
     dist = np.mean(np.sqrt(np.sum((P - c) ** 2, axis=1)))
-    if not dist > 1e-12 * (1.0 + abs(c[0]) + abs(c[1])):
+    if not dist > _COINCIDENT * (1.0 + abs(c[0]) + abs(c[1])):
         return None
     s = math.sqrt(2.0) / dist
     U = s * (P - c)
@@ -4561,7 +4569,7 @@ def _pose_from_points(P):
     zero = np.zeros_like(X)
     A = np.vstack([np.hstack([-X, zero, U[:, :1] * X]), np.hstack([zero, -X, U[:, 1:] * X])])
     w, V = np.linalg.eigh(A.T @ A)
-    if not w[1] > 1e-10 * w[-1]:
+    if not w[1] > _SECOND_NULL * w[-1]:
         return None
     Hn = V[:, 0].reshape(3, 3)
     T_image_inv = np.array([[1.0 / s, 0.0, c[0]], [0.0, 1.0 / s, c[1]], [0.0, 0.0, 1.0]])
@@ -4591,7 +4599,7 @@ def _pose_from_points(P):
 def _exp_so3(w):
     """exp([w]x) by Rodrigues' formula, the series where |w| is small."""
     t2 = float(w @ w)
-    if t2 < 1e-16:
+    if t2 < _SMALL_ANGLE:
         a, b = 1.0 - t2 / 6.0, 0.5 - t2 / 24.0
     else:
         t = math.sqrt(t2)
@@ -4642,9 +4650,9 @@ def _refine_pose(P, R, T):
     if state is None:
         return R, T
     cost, jtj, jtr = state
-    damping = 1e-3
+    damping = _DAMPING
     for _ in range(_ITERATIONS):
-        if not (cost > 0.0 and damping < 1e12):
+        if not (cost > 0.0 and damping < _DAMPING_LIMIT):
             break
         moved = _trial_pose(jtj, jtr, damping, R, T)
         if moved is None:
@@ -4661,7 +4669,7 @@ def _refine_pose(P, R, T):
     # converges; take up to _POLISH undamped steps while they are tiny.
     for _ in range(_POLISH):
         moved = _trial_pose(jtj, jtr, 0.0, R, T)
-        if moved is None or not moved[2] < 1e-6:
+        if moved is None or not moved[2] < _POLISH_STEP:
             break
         trial = _reprojection(P, moved[0], moved[1])
         if trial is None:
@@ -4681,6 +4689,8 @@ def control_from_image(y, q, qdot):
     D_q(f o h) = Df Dh with Df at the measured pose and Dh the body Jacobian J_b(q): no extrinsics.
     """
     return _control_from_pose(pose_from_image(y), q, qdot)
+
+
 
 
 def _predicted_pose(H, q, q_next):

@@ -1667,17 +1667,25 @@ def _inside_margin(q, zm):
     return True
 
 
+
 _BODY = np.array([[-0.06, -0.03888888888888889], [0.06, -0.03888888888888889], [0.05, 0.051111111111111114], [-0.05, 0.04111111111111111]])
 _BODY_NORMALISED = np.array([[-1.2186244287896388, -0.8631923037259943, 1.0], [1.2186244287896388, -0.8631923037259943, 1.0], [1.0155203573246991, 0.9647443394584643, 1.0], [-1.0155203573246991, 0.7616402679935244, 1.0]])
 _T_BODY = np.array([20.310407146493983, 0.0, -0.0, 0.0, 20.310407146493983, -0.07334313691789496, 0.0, 0.0, 1.0]).reshape(3, 3)
 _A_INV = np.array([0.00125, 0.0, -0.4, 0.0, 0.00125, -0.3, 0.0, 0.0, 1.0]).reshape(3, 3)
 _A = np.array([800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0]).reshape(3, 3)
-#: Degenerate images: the image points' scatter thinner than this (ratio of its eigenvalues), or
-#: the pose's reprojection farther than this fraction of the image's size from the image.
+#: The constants of c^-1 (nfgen.runtime.settings.PoseSettings; docs/spec.md, "The inverse camera map").
+_COINCIDENT = 1e-12
 _COLLINEAR = 1e-08
-_REPROJECTION = 0.1
+_SECOND_NULL = 1e-10
+_JACOBI_SWEEPS = 64
+_JACOBI_TOLERANCE = 1e-32
 _ITERATIONS = 50
+_DAMPING = 0.001
+_DAMPING_LIMIT = 1000000000000.0
 _POLISH = 3
+_POLISH_STEP = 1e-06
+_REPROJECTION = 0.1
+_SMALL_ANGLE = 1e-16
 
 
 def pose_from_image(y):
@@ -1685,7 +1693,7 @@ def pose_from_image(y):
 
     The normalised DLT homography M between body and image points (least squares for N > 4),
     G = A^-1 M, the sign that puts the body in front of the camera, and the rotation nearest to
-    [G_1 G_2 G_1 x G_2] (scaled), refined by Gauss-Newton on the reprojection error.  NaN when the image fixes no pose (ERR_DEGENERATE_IMAGE in C):
+    [G_1 G_2 G_1 x G_2] (scaled), refined by Levenberg-Marquardt on the reprojection error.  NaN when the image fixes no pose (ERR_DEGENERATE_IMAGE in C):
     coincident or collinear image points, a pose with a point behind the camera, or a pose whose
     reprojection misses the image by more than 0.1 of the image's size (the
     mean distance of its points from their centroid), which no rigid motion of the body explains.
@@ -1708,7 +1716,7 @@ def _pose_from_points(P):
     """The steps of pose_from_image on the N x 2 image points P; None when degenerate."""
     c = P.mean(axis=0)
     dist = np.mean(np.sqrt(np.sum((P - c) ** 2, axis=1)))
-    if not dist > 1e-12 * (1.0 + abs(c[0]) + abs(c[1])):
+    if not dist > _COINCIDENT * (1.0 + abs(c[0]) + abs(c[1])):
         return None
     s = math.sqrt(2.0) / dist
     U = s * (P - c)
@@ -1719,7 +1727,7 @@ def _pose_from_points(P):
     zero = np.zeros_like(X)
     A = np.vstack([np.hstack([-X, zero, U[:, :1] * X]), np.hstack([zero, -X, U[:, 1:] * X])])
     w, V = np.linalg.eigh(A.T @ A)
-    if not w[1] > 1e-10 * w[-1]:
+    if not w[1] > _SECOND_NULL * w[-1]:
         return None
     Hn = V[:, 0].reshape(3, 3)
     T_image_inv = np.array([[1.0 / s, 0.0, c[0]], [0.0, 1.0 / s, c[1]], [0.0, 0.0, 1.0]])
@@ -1749,7 +1757,7 @@ def _pose_from_points(P):
 def _exp_so3(w):
     """exp([w]x) by Rodrigues' formula, the series where |w| is small."""
     t2 = float(w @ w)
-    if t2 < 1e-16:
+    if t2 < _SMALL_ANGLE:
         a, b = 1.0 - t2 / 6.0, 0.5 - t2 / 24.0
     else:
         t = math.sqrt(t2)
@@ -1800,9 +1808,9 @@ def _refine_pose(P, R, T):
     if state is None:
         return R, T
     cost, jtj, jtr = state
-    damping = 1e-3
+    damping = _DAMPING
     for _ in range(_ITERATIONS):
-        if not (cost > 0.0 and damping < 1e12):
+        if not (cost > 0.0 and damping < _DAMPING_LIMIT):
             break
         moved = _trial_pose(jtj, jtr, damping, R, T)
         if moved is None:
@@ -1819,7 +1827,7 @@ def _refine_pose(P, R, T):
     # converges; take up to _POLISH undamped steps while they are tiny.
     for _ in range(_POLISH):
         moved = _trial_pose(jtj, jtr, 0.0, R, T)
-        if moved is None or not moved[2] < 1e-6:
+        if moved is None or not moved[2] < _POLISH_STEP:
             break
         trial = _reprojection(P, moved[0], moved[1])
         if trial is None:
@@ -1838,6 +1846,8 @@ def control_from_image(y, q, qdot):
     """u = -D_q(f o h)^T Dphi~(g(y))^T - K_d qdot: the control from the measured image.
     """
     return _control_from_pose(pose_from_image(y), q, qdot)
+
+
 
 
 def _predicted_nf(H, q, q_next, z_measured):

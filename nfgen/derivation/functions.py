@@ -14,12 +14,14 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
+from nfgen.derivation.composites import Composite
 from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, lower
 from nfgen.geometry import Geometry
 from nfgen.geometry.kinematics import body_jacobian, body_twist_derivatives
 from nfgen.geometry import Condition
 from nfgen.model_space import ModelSpace
 from nfgen.model_space.spatial import RECOVERY_BAND, STEP_MARGIN, TRUST_RADIUS
+from nfgen.runtime import closure
 from nfgen.spec.model import Spec
 from nfgen.symbolic import constant_matrix, symbols, total_jacobian
 
@@ -30,13 +32,29 @@ LIMITS_DOC = ", with the joint limits as obstacles: phi = sigma(phi-bar + beta(q
 
 @dataclass(frozen=True)
 class Derivation:
-    """Everything the render stage needs: the kernels and the dimensions."""
+    """Everything the render stage needs: the kernels, the composite functions built on them
+    (`composites`) and the dimensions.  Every name a composite calls must exist: a kernel of
+    this derivation, a composite before it, or a runtime routine (checked here, at generation)."""
 
     kernels: tuple[Kernel, ...]
     nq: int
     ny: int
     nz: int
     spatial: bool = False
+    composites: tuple[Composite, ...] = ()
+
+    def __post_init__(self):
+        kernels = {k.name for k in self.kernels}
+        before: set[str] = set()
+        for c in self.composites:
+            missing = [k for k in c.kernels if k not in kernels] + [k for k in c.composites if k not in before]
+            if missing:
+                raise ValueError(f"composite {c.name} calls {', '.join(missing)}, which the derivation does not define")
+            closure(c.runtime)              # KeyError naming an unknown runtime routine
+            before.add(c.name)
+
+    def kernel(self, name: str) -> Kernel:
+        return next(k for k in self.kernels if k.name == name)
 
 
 def _column(exprs) -> tuple[sp.Expr, ...]:
@@ -328,4 +346,25 @@ def _derive_spatial(spec: Spec, geometry: Geometry, model: ModelSpace) -> Deriva
             fn("within_limits", "True iff every limited joint is strictly within its limits.", [arg_q], (),
                _checks(geometry.limits, "OUTSIDE_DOMAIN"), [], returns_bool=True, public=False),
         ]
-    return Derivation(kernels=tuple(lower(d) for d in defs), nq=nq, ny=ny, nz=nz, spatial=True)
+    return Derivation(kernels=tuple(lower(d) for d in defs), nq=nq, ny=ny, nz=nz, spatial=True,
+                      composites=image_composites(geometry, nq, ny, nz, chain=world is not None))
+
+
+def image_composites(geometry: Geometry, nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite, ...]:
+    """The functions of the image of Example 3, through the numeric c^-1 (Section 4.3.2)."""
+    y, q, qd = Arg("y", (ny,)), Arg("q", (nq,)), Arg("qdot", (nq,))
+    predicted = ("within_limits", "world_pose", "pose_inside_margin") if chain else ("inside_margin", "nf")
+    return (
+        Composite("pose_from_image", "c^-1: the pose H (4x4) from the image (Section 4.3.2).", (y,),
+                  (Arg("H", (4, 4)),), runtime=("pose_from_points", "finite", "fill_nan")),
+        Composite("image_to_model", "g(y) = f(c^-1(y)) (Section 4.3.4).", (y,), (Arg("z", (nz,)),),
+                  kernels=("pose_to_model",), composites=("pose_from_image",), runtime=("fill_nan",)),
+        Composite("control_from_image", "-D_q(f o h)^T Dphi~(g(y))^T - K_d qdot, D_q(f o h) from the measured pose.",
+                  (y, q, qd), (Arg("u", (nq,)),), kernels=("control_from_pose",), composites=("pose_from_image",),
+                  runtime=("finite", "fill_nan")),
+        Composite("position_step", "q - alpha M^-1 D_q phi-bar^T, M = Hess phi(q*), the position command of Section "
+                  "5.3, the step halved until q_next stays a margin inside D; returns RECOVERED (finite q_next) for a "
+                  "pose measured just outside D.", (y, q), (Arg("q_next", (nq,)),),
+                  kernels=("position_from_pose", "recovery_from_pose", "pose_to_model", "pose_nf") + predicted,
+                  composites=("pose_from_image",), runtime=("solve6", "finite", "fill_nan")),
+    )

@@ -13,8 +13,11 @@ import sympy as sp
 
 import nfgen
 from nfgen.derivation import Guard, Kernel, Let, Store
+from nfgen.derivation.composites import Composite, pose_from_points_ops
 from nfgen.derivation.functions import Derivation
 from nfgen.derivation.kernel import ERRORS, RECOVERED
+from nfgen.runtime import closure, paste
+from nfgen.runtime.settings import POSE
 from nfgen.model_space.spatial import RECOVERY_BAND, STEP_MARGIN
 from nfgen.model_space import ModelSpace
 from nfgen.printing import CPrinter, PythonPrinter
@@ -61,22 +64,16 @@ def _steps(kernel: Kernel, printer, store_target, error_name, conjunction: str) 
     return out
 
 
-#: The functions of the image in Example 3, built on the numeric c^-1 (in the pose templates):
-#: name -> (inputs, output, doc, the kernel they end in).
-COMPOSITES = {
-    "pose_from_image": ((("y", "ny"),), ("H", (4, 4)), "c^-1: the pose H (4x4) from the image (Section 4.3.2).", None),
-    "image_to_model": ((("y", "ny"),), ("z", "nz"), "g(y) = f(c^-1(y)) (Section 4.3.4).", "pose_to_model"),
-    "control_from_image": ((("y", "ny"), ("q", "nq"), ("qdot", "nq")), ("u", "nq"),
-                           "-D_q(f o h)^T Dphi~(g(y))^T - K_d qdot, D_q(f o h) from the measured pose.", "control_from_pose"),
-    "position_step": ((("y", "ny"), ("q", "nq")), ("q_next", "nq"),
-                      "q - alpha M^-1 D_q phi-bar^T, M = Hess phi(q*), the position command of Section 5.3, the "
-                      "step halved until q_next stays a margin inside D; returns RECOVERED (finite q_next) for a "
-                      "pose measured just outside D.", "position_from_pose"),
-}
+def _shape(arg) -> list[int]:
+    return list(arg.shape)
 
 
-def _shape(size, derivation: Derivation) -> list[int]:
-    return list(size) if isinstance(size, tuple) else [getattr(derivation, size)]
+def composite_calls(c: Composite, symbol) -> dict[str, str]:
+    """What a composite's template may call: the kernels, composites and runtime routines its
+    entry declares, each by the name the target gives it (``symbol(name, public)``)."""
+    calls = {k: symbol(k, True) for k in c.composites}
+    calls.update({r: symbol(r, False) for r in c.runtime})
+    return calls
 
 
 def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict | None:
@@ -100,10 +97,7 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
         "a_inv": [num(v) for v in a_inv.ravel()],
         "a": [num(v) for v in A.ravel()],
         "a_py": repr(A.ravel().tolist()),
-        "collinear": "1e-08",
-        "reprojection": "0.1",
-        "iterations": 50,
-        "polish": 3,
+        "reprojection": repr(POSE.reprojection),
         "halvings": 30,
         "chain": spec.configuration.kind == "chain",
         "body_py": repr(body.tolist()),
@@ -134,13 +128,21 @@ def c_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
             "steps": _steps(k, printer, lambda st: f"{st.output}[{st.index}]", lambda e: f"{upper}_ERR_{e}", "&&"),
             "returns_bool": k.returns_bool,
         })
+    kernel_public = {k.name: k.public for k in derivation.kernels}
+    codes = {"NFR_OK": f"{upper}_OK", **{f"NFR_ERR_{k}": f"{upper}_ERR_{k}" for k in ERRORS}}
+    runtime = ("finite", "fill_nan") + tuple(r for c in derivation.composites for r in c.runtime)
+    pose = pose_context(spec, derivation, model)
     composites = []
-    if derivation.spatial:
-        for cname, (inputs, output, doc, _) in COMPOSITES.items():
-            params = [f"const double *{a}" for a, _ in inputs] + [f"double *{output[0]}"]
-            composites.append({"name": f"{prefix}_{cname}", "params": ", ".join(params), "doc": comment_text(doc)})
+    for c in derivation.composites:
+        params = [f"const double *{a.name}" for a in c.inputs] + [f"double *{a.name}" for a in c.outputs]
+        calls = composite_calls(c, lambda n, public: f"{prefix}_{n}")
+        calls.update({k: f"{prefix}_{k}" for k in c.kernels if k in kernel_public})
+        composites.append({"name": f"{prefix}_{c.name}", "params": ", ".join(params), "doc": comment_text(c.doc),
+                           "public": c.public, "template": f"c/composites/{c.name}.c.jinja",
+                           "context": {"symbol": f"{prefix}_{c.name}", "params": ", ".join(params), "calls": calls,
+                                       "upper": upper, "nq": derivation.nq, "nz": derivation.nz, "pose": pose}})
     return {**_common(spec, derivation), "upper": upper, "kernels": kernels, "composites": composites,
-            "pose": pose_context(spec, derivation, model)}
+            "pose": pose, "runtime": paste(runtime, prefix, codes)}
 
 
 def python_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
@@ -160,13 +162,21 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dic
             "stores": {a.name: ", ".join(f"{a.name}_{i}" for i in range(a.size)) for a in k.outputs},
             "returns_bool": k.returns_bool,
         })
+    pose = pose_context(spec, derivation, model)
+    public = {k.name: k.public for k in derivation.kernels}
+    settings = [(k, repr(v)) for k, v in POSE.as_dict().items()]
+    composites = []
+    for c in derivation.composites:
+        calls = composite_calls(c, lambda n, _: n)
+        calls.update({k: k if public[k] else f"_{k}" for k in c.kernels})
+        composites.append({"template": f"python/composites/{c.name}.py.jinja",
+                           "context": {"calls": calls, "pose": pose, "settings": settings}})
     return {**_common(spec, derivation), "kernels": kernels, "z_goal": repr([float(v) for v in model.z_goal]),
-            "q_goal": repr([float(v) for v in spec.goal_q]), "pose": pose_context(spec, derivation, model)}
+            "q_goal": repr([float(v) for v in spec.goal_q]), "pose": pose, "composites": composites}
 
 
 def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
     functions = []
-    ops = {k.name: k.ops for k in derivation.kernels}
     for k in derivation.kernels:
         if not k.public:
             continue
@@ -176,16 +186,7 @@ def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
             "outputs": [[a.name, list(a.shape)] for a in k.outputs] if not k.returns_bool else [["inside", []]],
             "ops": k.ops,
         })
-    if derivation.spatial:
-        for cname, (inputs, output, _, kernel) in COMPOSITES.items():
-            functions.append({
-                "name": cname,
-                "inputs": [[a, _shape(size, derivation)] for a, size in inputs],
-                "outputs": [[output[0], _shape(output[1], derivation)]],
-                "ops": ops.get(kernel, 0),
-                "numeric": "pose_from_image (normalised DLT, Jacobi eigenvectors, nearest rotation, "
-                           "Levenberg-Marquardt on the reprojection error)",
-            })
+    functions += [composite_entry(c, derivation, model) for c in derivation.composites if c.public]
     return {
         "name": spec.name,
         "spec_sha256": spec.sha256,
@@ -196,6 +197,34 @@ def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
         "coordinates": list(spec.configuration.coordinates),
         "errors": {k: code for k, (code, _) in ERRORS.items()},
         **({"statuses": {"RECOVERED": RECOVERED}} if derivation.spatial else {}),
+        **({"inverse_camera_map": POSE.as_dict()} if derivation.composites else {}),
         "functions": functions,
         "paper": model.paper,
+    }
+
+
+def composite_ops(c: Composite, derivation: Derivation, model: ModelSpace) -> tuple[int, int]:
+    """(symbolic, numeric) operations of one pass through a composite: the operations of each
+    kernel it calls, once, and of the composites it calls; the numeric part is the bound of
+    `pose_from_points_ops` for the runtime's c^-1 (its loops at their limits)."""
+    table = {x.name: x for x in derivation.composites}
+    symbolic = sum(derivation.kernel(k).ops for k in c.kernels)
+    numeric = pose_from_points_ops(len(model.spatial.body), POSE) if "pose_from_points" in c.runtime else 0
+    for name in c.composites:
+        s, n = composite_ops(table[name], derivation, model)
+        symbolic, numeric = symbolic + s, numeric + n
+    return symbolic, numeric
+
+
+def composite_entry(c: Composite, derivation: Derivation, model: ModelSpace) -> dict:
+    symbolic, numeric = composite_ops(c, derivation, model)
+    return {
+        "name": c.name,
+        "inputs": [[a.name, _shape(a)] for a in c.inputs],
+        "outputs": [[a.name, _shape(a)] for a in c.outputs],
+        "ops": symbolic + numeric,
+        "calls": {"kernels": list(c.kernels), "composites": list(c.composites),
+                  "runtime": closure(c.runtime)},
+        "symbolic_ops": symbolic,
+        "numeric_ops_bound": numeric,
     }

@@ -40,9 +40,14 @@ def render_files(spec: Spec, derivation: Derivation, model: ModelSpace, targets=
     env = environment()
     files: dict[str, str] = {}
     if "python" in targets:
-        files[f"{spec.name}.py"] = env.get_template("python/module.py.jinja").render(python_context(spec, derivation, model))
+        ctx = python_context(spec, derivation, model)
+        ctx["composite_code"] = [env.get_template(c["template"]).render(c["context"]).rstrip("\n")
+                                 for c in ctx["composites"]]
+        files[f"{spec.name}.py"] = env.get_template("python/module.py.jinja").render(ctx)
     if "c" in targets:
         ctx = c_context(spec, derivation, model)
+        ctx["composite_code"] = [env.get_template(c["template"]).render(c["context"]).rstrip("\n")
+                                 for c in ctx["composites"]]
         files[f"{spec.name}.h"] = env.get_template("c/header.h.jinja").render(ctx)
         files[f"{spec.name}.c"] = env.get_template("c/source.c.jinja").render(ctx)
     files[f"{spec.name}.json"] = env.get_template("manifest/manifest.json.jinja").render(
