@@ -15,6 +15,7 @@ from nfgen.errors import NfgenError, UsageError
 from nfgen.output import check_destination, diff_tree, write_tree
 from nfgen.pipeline import generate_file
 from nfgen.render.emit import TARGETS
+from nfgen.render.targets import TARGETS as TARGET_REGISTRY
 from nfgen.spec import load_spec
 
 
@@ -28,12 +29,14 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("specs", nargs="+", metavar="SPEC")
     g.add_argument("--out", metavar="DIR", help="output directory (default generated/<name>/; "
                    "with several specs, DIR/<name>/)")
-    g.add_argument("--target", action="append", choices=TARGETS, help="python and/or c (default both)")
+    g.add_argument("--target", action="append", choices=list(TARGET_REGISTRY),
+                   help="; ".join(f"{t.name}: {t.doc}" for t in TARGET_REGISTRY.values()) +
+                   f" (default {' and '.join(TARGETS)}; repeat for several)")
 
     c = sub.add_parser("check", help="compare generated files on disk with a fresh generation")
     c.add_argument("specs", nargs="+", metavar="SPEC")
     c.add_argument("--out", metavar="DIR")
-    c.add_argument("--target", action="append", choices=TARGETS)
+    c.add_argument("--target", action="append", choices=list(TARGET_REGISTRY))
 
     v = sub.add_parser("validate", help="validate specs only")
     v.add_argument("specs", nargs="+", metavar="SPEC")

@@ -16,6 +16,8 @@ from math import prod
 
 import sympy as sp
 
+from nfgen.printing.powers import printed_as_product
+
 #: Error codes of generated functions; 0 is success.  The C header and the Python module
 #: both define them as NAME_ERR_<key> / ERR_<key>.
 ERRORS = {
@@ -112,14 +114,6 @@ def _levels(layers) -> list:
     return out
 
 
-def _printed_as_product(expr: sp.Expr) -> bool:
-    """A power the printers write as a product of its base (x*x*x, x*sqrt(x))."""
-    if not expr.is_Pow or expr.base.is_Atom:
-        return False
-    e = expr.exp
-    return e.is_Rational and e.q in (1, 2) and abs(e) > sp.Rational(1, 2) and not (e.q == 1 and abs(e) == 1)
-
-
 def _hoist_power_bases(steps: list) -> tuple[list, set]:
     """A base that a power repeats (sin(a)*sin(a)) becomes a temporary computed once, just before
     the first step that uses it."""
@@ -132,7 +126,7 @@ def _hoist_power_bases(steps: list) -> tuple[list, set]:
             return expr
         args = [visit(a) for a in expr.args]
         expr = expr.func(*args) if args != list(expr.args) else expr
-        if _printed_as_product(expr):
+        if printed_as_product(expr):   # the printers' rule, asked of them
             if expr.base not in hoisted:
                 hoisted[expr.base] = next(names)
                 out.append(Let(hoisted[expr.base], expr.base))

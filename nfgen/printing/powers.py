@@ -41,3 +41,12 @@ def product_text(factor: str, raw: str, power: int, has_sqrt: bool, sqrt_fn: str
     if len(factors) > 1:
         text = f"({text})"
     return f"(1.0/{text})" if negative else text
+
+
+def printed_as_product(expr: sp.Expr) -> bool:
+    """True iff the printers write this power as a product of two or more factors of its base
+    (x*x, x*x*x, x*sqrt(x)): the kernel then names a compound base once instead of repeating it."""
+    if not expr.is_Pow or expr.base.is_Atom:
+        return False
+    split = split_exponent(expr.exp)
+    return split is not None and split[0] + split[1] >= 2

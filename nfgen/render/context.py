@@ -39,6 +39,10 @@ def header_lines(spec: Spec) -> list[str]:
     )]
 
 
+#: Rows per pass of a python-batch function, and for a kernel of more steps than BATCH_LONG_KERNEL.
+BATCH_CHUNK, BATCH_CHUNK_LONG, BATCH_LONG_KERNEL = 16384, 2048, 400
+
+
 def _common(spec: Spec, derivation: Derivation) -> dict:
     return {
         "name": spec.name,
@@ -57,7 +61,10 @@ def _steps(kernel: Kernel, printer, store_target, error_name, conjunction: str) 
         if isinstance(step, Let):
             out.append({"kind": "let", "name": str(step.symbol), "expr": printer.doprint(step.expr)})
         elif isinstance(step, Guard):
-            conds = f" {conjunction} ".join(f"{printer.doprint(c)} > 0.0" for c in step.conditions)
+            if conjunction == "&":      # elementwise, on columns
+                conds = " & ".join(f"({printer.doprint(c)} > 0.0)" for c in step.conditions)
+            else:
+                conds = f" {conjunction} ".join(f"{printer.doprint(c)} > 0.0" for c in step.conditions)
             out.append({"kind": "guard", "condition": conds, "error": error_name(step.error)})
         elif isinstance(step, Store):
             out.append({"kind": "store", "target": store_target(step), "expr": printer.doprint(step.expr)})
@@ -110,8 +117,8 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
     }
 
 
-def c_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
-    printer = CPrinter()
+def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=None) -> dict:
+    printer = printer or CPrinter()
     prefix = spec.name
     upper = spec.name.upper()
     kernels = []
@@ -145,8 +152,10 @@ def c_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
             "pose": pose, "runtime": paste(runtime, prefix, codes)}
 
 
-def python_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
-    printer = PythonPrinter()
+def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=None, batch: bool = False) -> dict:
+    """The context of the scalar Python module, or with ``batch`` of the python-batch module
+    (the same kernels printed on columns, guards as elementwise masks)."""
+    printer = printer or PythonPrinter()
     kernels = []
     for k in derivation.kernels:
         outputs = []
@@ -158,9 +167,14 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dic
             "params": ", ".join(a.name for a in k.inputs),
             "inputs": [{"name": a.name, "size": a.size, "symbols": ", ".join(map(str, a.symbols))} for a in k.inputs],
             "outputs": outputs,
-            "steps": _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}", "and"),
+            "steps": _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}",
+                            "&" if batch else "and"),
             "stores": {a.name: ", ".join(f"{a.name}_{i}" for i in range(a.size)) for a in k.outputs},
             "returns_bool": k.returns_bool,
+            # rows per pass of the batch module: a long kernel's temporaries stay in cache (2048 rows
+            # halved the PUMA camera Jacobian's time per point against one pass over 10,000 rows;
+            # short kernels run best in one pass)
+            "chunk": BATCH_CHUNK_LONG if len(k.steps) > BATCH_LONG_KERNEL else BATCH_CHUNK,
         })
     pose = pose_context(spec, derivation, model)
     public = {k.name: k.public for k in derivation.kernels}
@@ -169,10 +183,16 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dic
     for c in derivation.composites:
         calls = composite_calls(c, lambda n, _: n)
         calls.update({k: k if public[k] else f"_{k}" for k in c.kernels})
-        composites.append({"template": f"python/composites/{c.name}.py.jinja",
-                           "context": {"calls": calls, "pose": pose, "settings": settings}})
+        folder = "python_batch" if batch else "python"
+        composites.append({"template": f"{folder}/composites/{c.name}.py.jinja",
+                           "context": {"calls": calls, "pose": pose, "settings": settings,
+                                       **({"row_name": "_pose_from_image_row"} if batch else {})}})
     return {**_common(spec, derivation), "kernels": kernels, "z_goal": repr([float(v) for v in model.z_goal]),
             "q_goal": repr([float(v) for v in spec.goal_q]), "pose": pose, "composites": composites}
+
+
+def python_batch_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=None) -> dict:
+    return python_context(spec, derivation, model, printer, batch=True)
 
 
 def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:

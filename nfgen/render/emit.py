@@ -1,4 +1,5 @@
-"""Rendering the templates: one template per generated file, Jinja2 in strict mode."""
+"""Rendering the templates: one template per generated file, Jinja2 in strict mode, for the
+targets of the registry (`nfgen.render.targets`)."""
 
 from __future__ import annotations
 
@@ -10,11 +11,13 @@ import jinja2
 
 from nfgen.derivation.functions import Derivation
 from nfgen.model_space import ModelSpace
-from nfgen.render.context import c_context, manifest, python_context
+from nfgen.render.context import manifest
+from nfgen.render.targets import DEFAULT_TARGETS, TARGETS as REGISTRY
 from nfgen.spec.model import Spec
 
 TEMPLATES = Path(__file__).parent / "templates"
-TARGETS = ("python", "c")
+#: The names of the default targets (python and c; python-batch on request).
+TARGETS = DEFAULT_TARGETS
 
 
 def _to_json(value) -> str:
@@ -39,17 +42,14 @@ def render_files(spec: Spec, derivation: Derivation, model: ModelSpace, targets=
     """File name -> text for the requested targets, plus the manifest (always)."""
     env = environment()
     files: dict[str, str] = {}
-    if "python" in targets:
-        ctx = python_context(spec, derivation, model)
+    for name in targets:
+        target = REGISTRY[name]
+        ctx = target.context(spec, derivation, model, target.printer())
+        # each composite's body sees only what its entry declares it calls
         ctx["composite_code"] = [env.get_template(c["template"]).render(c["context"]).rstrip("\n")
-                                 for c in ctx["composites"]]
-        files[f"{spec.name}.py"] = env.get_template("python/module.py.jinja").render(ctx)
-    if "c" in targets:
-        ctx = c_context(spec, derivation, model)
-        ctx["composite_code"] = [env.get_template(c["template"]).render(c["context"]).rstrip("\n")
-                                 for c in ctx["composites"]]
-        files[f"{spec.name}.h"] = env.get_template("c/header.h.jinja").render(ctx)
-        files[f"{spec.name}.c"] = env.get_template("c/source.c.jinja").render(ctx)
+                                 for c in ctx.get("composites", ()) if "template" in c]
+        for template, file_name in target.files:
+            files[file_name.format(name=spec.name)] = env.get_template(template).render(ctx)
     files[f"{spec.name}.json"] = env.get_template("manifest/manifest.json.jinja").render(
         manifest=manifest(spec, derivation, model))
     return files

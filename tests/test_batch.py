@@ -1,0 +1,85 @@
+"""The python-batch target: every function on stacked rows equals the scalar module row by row
+(NaN rows exactly where the scalar function returns NaN), on points of D and outside it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nfgen.cli import main
+from support import ROOT, load_python, manifest_of, valid_input
+
+SPECS = ["planar", "buehler", "spatial", "puma560"]
+
+
+@pytest.fixture(scope="module")
+def batch_modules(tmp_path_factory):
+    out = tmp_path_factory.mktemp("batch")
+    assert main(["generate", *(str(ROOT / "specs" / f"{s}.yaml") for s in SPECS), "--out", str(out),
+                 "--target", "python-batch"]) == 0
+    return {s: load_python(out / s / f"{s}_batch.py", f"{s}_batch") for s in SPECS}
+
+
+def configurations(py, n, rng):
+    goal = np.asarray(py.Q_GOAL, dtype=float)
+    scale = 0.15 * np.maximum(1.0, np.abs(goal))
+    return np.vstack([goal + rng.normal(size=(n // 2, goal.size)) * scale * 0.5,
+                      goal + rng.normal(size=(n - n // 2, goal.size)) * scale * 4.0])
+
+
+def same(scalar, row) -> bool:
+    a, b = np.atleast_1d(np.asarray(scalar, dtype=float)), np.atleast_1d(np.asarray(row, dtype=float))
+    if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
+        return False
+    ok = ~np.isnan(a)
+    return bool(np.all(np.abs(a[ok] - b[ok]) <= 1e-12 * np.maximum(1.0, np.abs(a[ok]))))
+
+
+@pytest.mark.parametrize("name", SPECS)
+def test_batch_equals_scalar_row_by_row(batch_modules, name, rng):
+    py = load_python(ROOT / "generated" / name / f"{name}.py", f"{name}_scalar_for_batch")
+    batch = batch_modules[name]
+    manifest = manifest_of(ROOT / "generated" / name)
+    qs = configurations(py, 120, rng)
+    for f in manifest["functions"]:
+        names = [a for a, _ in f["inputs"]]
+        rows = []
+        for q in qs:
+            args = [valid_input(py, a, q, rng) for a in names]
+            if "y" in names:
+                args[names.index("y")] = np.asarray(args[names.index("y")]) + rng.normal(size=py.NY) * 0.3
+            rows.append(args)
+        stacked = [np.array([r[i] for r in rows]) for i in range(len(names))]
+        out = getattr(batch, f["name"])(*stacked)
+        assert len(out) == len(qs)
+        defined = 0
+        for i, args in enumerate(rows):
+            scalar = getattr(py, f["name"])(*args)
+            if isinstance(scalar, (bool, np.bool_)):
+                assert bool(out[i]) == scalar, (f["name"], i)
+                defined += scalar
+                continue
+            assert same(scalar, out[i]), (f["name"], i, scalar, out[i])
+            defined += bool(np.all(np.isfinite(scalar)))
+        # the points exercise both sides of D's boundary
+        assert 0 < defined < len(qs) or f["name"] == "model_to_pose", (f["name"], defined)
+
+
+def test_batch_mask_and_shapes(batch_modules, rng):
+    batch = batch_modules["buehler"]
+    py = load_python(ROOT / "generated" / "buehler" / "buehler.py", "buehler_scalar_for_mask")
+    qs = configurations(py, 50, rng)
+    grad, ok = batch.nf_gradient(qs, mask=True)
+    assert grad.shape == (50, 3) and ok.dtype == bool
+    np.testing.assert_array_equal(ok, batch.in_domain(qs))
+    assert np.all(np.isnan(grad[~ok])) and np.all(np.isfinite(grad[ok]))
+    assert batch.camera_jacobian(qs).shape == (50, py.NY, 3)
+    assert batch.nf(qs).shape == (50,)
+    with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
+        batch.nf(qs[0])
+    with pytest.raises(ValueError, match="rows"):
+        batch.control(qs, qs[:10])
+    with pytest.raises(TypeError):
+        batch.nf(qs > 0)
+    with pytest.raises(TypeError):
+        batch.nf(qs.astype(complex))
