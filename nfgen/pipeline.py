@@ -10,10 +10,11 @@ import math
 from dataclasses import dataclass
 
 from nfgen.derivation import derive
-from nfgen.derivation.functions import domain_of_q
+from nfgen.derivation.position_command import position_step_size
 from nfgen.errors import Diagnostic, SpecError
 from nfgen.geometry import Geometry, build_geometry
 from nfgen.model_space import ModelSpace, build_model_space
+from nfgen.model_space.domain import safe_set
 from nfgen.render import render_files
 from nfgen.render.emit import TARGETS
 from nfgen.spec import Spec, load_spec
@@ -40,6 +41,8 @@ def build_problem(spec: Spec) -> Problem:
     geometry = build_geometry(spec)
     model = build_model_space(spec, geometry)
     check_goal(spec, geometry, model)
+    if model.spatial is not None:
+        position_step_size(spec)             # alpha < 2, or the command cannot settle (Section 5.3)
     return Problem(spec, geometry, model, goal_warnings(spec, model))
 
 
@@ -47,7 +50,7 @@ def goal_warnings(spec: Spec, model: ModelSpace) -> tuple[Diagnostic, ...]:
     """An ill-conditioned Hess phi(q*): near q* the flow (12) with metric M decays as exp(-lambda t)
     along each eigenvector of M^-1 Hess, so the slowest direction needs ~1/(alpha lambda_min) steps
     per e-fold where the fastest allows alpha < 2/lambda_max."""
-    eig = model.paper.get("goal_hessian_eigenvalues")
+    eig = model.goal_curvature
     if not eig or not all(math.isfinite(v) for v in eig) or eig[0] <= 0:
         return ()
     condition = eig[-1] / eig[0]
@@ -67,7 +70,8 @@ def goal_warnings(spec: Spec, model: ModelSpace) -> tuple[Diagnostic, ...]:
 def check_goal(spec: Spec, geometry: Geometry, model: ModelSpace) -> None:
     """The goal q* must lie in the interior of D = c^-1(I_rho) (Section 4: G in the interior of D)."""
     at_goal = dict(zip(geometry.q, spec.goal_q))
-    layers, _, conditions = domain_of_q(geometry, model)
+    layers, groups = safe_set(geometry, model)
+    conditions = [c for group, _ in groups for c in group]
     bindings = tuple(b for layer in layers for b in layer)
     values = evaluate([c.expr for c in conditions], bindings, at_goal)
     problems = []

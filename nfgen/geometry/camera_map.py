@@ -8,7 +8,7 @@ import sympy as sp
 
 from nfgen.geometry.camera import Pinhole, Pinhole1D
 from nfgen.geometry.features import collinear_points, smallest_enclosing_circle
-from nfgen.geometry.kinematics import (body_jacobian_of, chain_frames, h1, h2, pose_derivatives,
+from nfgen.geometry.kinematics import (body_jacobian, body_jacobian_of, chain_frames, h1, h2, pose_derivatives,
                                        se2_facing, se2_pose)
 from nfgen.spec.model import Elementary, Spec, Value
 from nfgen.symbolic import Bindings, constant, constant_matrix, inline, symbols, total_jacobian
@@ -28,6 +28,16 @@ class Condition:
 
 
 @dataclass(frozen=True)
+class WorldPose:
+    """A chain's pose in the world, ^wH_b(q) (no extrinsics): ``bindings`` of its intermediates
+    in q, ``W`` the 4x4 matrix in them, ``body_jacobian`` J_b(q) (6 x NQ) in the same."""
+
+    bindings: Bindings
+    W: sp.Matrix
+    body_jacobian: sp.Matrix
+
+
+@dataclass(frozen=True)
 class Geometry:
     """Symbolic camera map and visible set of one spec.
 
@@ -44,7 +54,11 @@ class Geometry:
     (a chain's geometric Jacobian), ``body_jacobian`` the chain's body Jacobian J_b (6 x NQ,
     rows v then w) in the same symbols, and ``bindings`` give the image from the pose.
     ``chain_transforms`` are a chain's elementary transforms from the world to that body frame
-    (the spec's chain, then the translation to the features' centre p_c).
+    (the spec's chain, then the translation to the features' centre p_c), and ``world`` that
+    chain's pose ^wH_b(q) and body Jacobian without the extrinsics (`WorldPose`).  ``rho`` is
+    the radius of the features' smallest enclosing circle (footnote 9), ``body_points`` the
+    points centred at its centre p_c, ``is_chain`` whether q are the joints of a chain.
+    ``paper`` holds the quantities the manifest reports; no later stage reads it.
     """
 
     q: tuple[sp.Symbol, ...]
@@ -62,6 +76,10 @@ class Geometry:
     pose_jacobian: dict = field(default_factory=dict)
     body_jacobian: sp.Matrix | None = None
     chain_transforms: tuple = ()
+    rho: float = 0.0
+    body_points: tuple[tuple[float, float], ...] = ()
+    is_chain: bool = False
+    world: "WorldPose | None" = None
 
     @property
     def nq(self) -> int:
@@ -158,9 +176,13 @@ def _points_on_body(spec: Spec) -> Geometry:
             visible.append(Condition(sp.Float(cam.y_max[j]) - y[2 * i + j], f"feature {i + 1} inside y_max[{j}]", 2))
     paper = {"alpha": list(cam.alpha), "A": [list(row) for row in cam.A], "features": [list(b) for b in body],
              "y_min": list(cam.y_min), "y_max": list(cam.y_max), "rho": rho}
+    world = None
+    if cfg.kind == "chain":
+        world = WorldPose(*body_jacobian(transforms, dict(zip(cfg.joints, q)), q))
     return Geometry(q=q, coordinates=cfg.coordinates, bindings=tuple(bindings), y=y, visible=tuple(visible),
                     limits=limits, paper=paper, pose=H, pose_bindings=pose_bindings, pose_jacobian=pose_jacobian,
-                    body_jacobian=body_jac, chain_transforms=transforms)
+                    body_jacobian=body_jac, chain_transforms=transforms, rho=rho, body_points=tuple(body),
+                    is_chain=cfg.kind == "chain", world=world)
 
 
 def centred_chain(transforms, centre) -> tuple:
@@ -219,7 +241,8 @@ def _pointer_on_chain(spec: Spec) -> Geometry:
     return Geometry(q=q, coordinates=cfg.joints, bindings=bindings, y=y, visible=tuple(visible),
                     limits=_limit_conditions(q, cfg.limits, cfg.joints),
                     image_box=((0, cam.y_min[0], cam.y_max[0]), (1, cam.y_min[1], cam.y_max[1])),
-                    image_angles=(2,), paper=paper, pose_bindings=pose_bindings, pose_jacobian=pose_jacobian)
+                    image_angles=(2,), paper=paper, pose_bindings=pose_bindings, pose_jacobian=pose_jacobian,
+                    is_chain=True)
 
 
 def _joint_space(spec: Spec) -> Geometry:

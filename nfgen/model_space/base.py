@@ -21,7 +21,7 @@ class SpatialMaps:
     ``to_pose`` is f^-1(z) as a 4x4 matrix; ``from_q`` are the layers of intermediates from q
     to z = f(h(q)) (Section 5.3: D_q(f o h) = Df Dh); ``q_front`` are conditions on q before
     them.  ``body`` are the feature points centred at p_c and ``A`` the intrinsics, for c^-1;
-    ``step`` is alpha of the position command, ``metric`` Hess phi(q*), ``model_metric`` Hess
+    ``metric`` Hess phi(q*), ``model_metric`` Hess
     phi~(z*) (the command's metric is D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose), and
     ``jacobian`` D_q(f o h) through ``from_q``.
     """
@@ -33,7 +33,6 @@ class SpatialMaps:
     q_front: tuple[Condition, ...]
     body: tuple[tuple[float, float], ...]
     A: tuple[tuple[float, ...], ...]
-    step: float
     jacobian: sp.Matrix
     metric: tuple[tuple[float, ...], ...] = ()
     model_metric: tuple[tuple[float, ...], ...] = ()
@@ -51,6 +50,8 @@ class ModelSpace:
     come from another, equal form of phi~ that is smoother to differentiate).  A box-torus NF is
     phi~ = sigma(phi_bar) (37): ``phi_bar`` is the symbol of (36) and ``phi_bar_gradient`` its
     gradient in z, which the joint-limit terms ``limits`` of a chain (in q) are added to.
+    ``goal_curvature`` are the eigenvalues of Hess phi(q*), ascending (empty where not computed).
+    ``paper`` holds the quantities the manifest reports; no later stage reads it.
     """
 
     kind: str
@@ -70,6 +71,7 @@ class ModelSpace:
     phi_bar: sp.Symbol | None = None
     phi_bar_gradient: sp.Matrix | None = None
     limits: "LimitBarrier | None" = None
+    goal_curvature: tuple[float, ...] = ()
 
     @property
     def nz(self) -> int:

@@ -72,7 +72,7 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
         kind="box_torus", y=y, z=z, image_bindings=(), image_space=tuple(image_space),
         model_bindings=bindings, interior=interior, image_to_model=sp.Matrix(g), nf=nf,
         nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, paper=paper, phi_bar=phi_bar,
-        phi_bar_gradient=d_phi_bar, limits=limits,
+        phi_bar_gradient=d_phi_bar, limits=limits, goal_curvature=tuple(curvature or ()),
     )
 
 

@@ -83,40 +83,10 @@ def f1(w: Workspace, T):
     return x1, x2, x3
 
 
-#: Default alpha of the position command in the metric M = Hess phi(q*): near q* every mode of
-#: the error then shrinks by 1 - alpha per step (5 % after 4 to 5 steps).
-DEFAULT_STEP = 0.5
-#: The margin of the position command in each box coordinate x_1..x_5 of f (a share of its
-#: half-width): a step may carry no coordinate further into its margin than it was measured.
-#: Image noise of 0.3 px moves the measured x_i by up to 0.03 (translation) and 0.2 (the tilts
-#: x_4, x_5), 99th percentile over D of the committed specs; the command recovers from measured
-#: poses as far outside D as the margin (|x_i| < RECOVERY_BAND_i = 1 + m_i), and refuses poses beyond.
-STEP_MARGIN = (0.05, 0.05, 0.05, 0.25, 0.25)
-RECOVERY_BAND = tuple(1 + m for m in STEP_MARGIN)
-#: The largest change of any x_1..x_5 that one step of the position command may predict: the
-#: measured orientation errs by up to 0.2 rad at 0.3 px, and a step's prediction H W(q)^-1 W(q_next)
-#: carries that error through the lever arm of the motion.
-TRUST_RADIUS = 0.5
-
-
-def position_step_size(spec: Spec) -> float:
-    """alpha of Section 5.3 in the metric M = Hess phi(q*): q_{k+1} - q* = (1 - alpha)(q_k - q*)
-    near q*, so the command settles for 0 < alpha < 2; the default is 0.5."""
-    if spec.controller.step is None:
-        return DEFAULT_STEP
-    if not spec.controller.step < 2.0:
-        spec.refuse("controller.step",
-                    f"the position command q_(k+1) = q_k - alpha M^-1 D_q phi-bar^T cannot settle at the goal with "
-                    f"alpha = {spec.controller.step:g}: in the metric M = Hess phi(q*) it multiplies the error near q* by "
-                    f"1 - alpha, so alpha must be below 2",
-                    f"choose step in (0, 2), e.g. {DEFAULT_STEP} (5 % of the error left after 5 steps), or leave `step` out")
-    return spec.controller.step
-
-
 def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     ms, cam = spec.model_space, spec.camera
     ws = ms.workspace
-    rho = geometry.paper["rho"]     # of the features' smallest enclosing circle (footnote 9)
+    rho = geometry.rho     # of the features' smallest enclosing circle (footnote 9)
     apex = minimum_depth(cam.alpha, rho)
     if not ws.delta_min > apex:
         spec.refuse("model_space.workspace.delta_min",
@@ -150,7 +120,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     x = z[:5]
     to_pose = h1(list(f1_inverse(w, x))) * h2(x[3] * sp.Float(th), x[4] * sp.Float(th), z[5])
     q = geometry.q
-    if spec.configuration.kind == "se3":
+    if not geometry.is_chain:
         # h is the chart of f^-1 (31), (33): f(h(T, phi, psi, theta)) = (f_1(T), phi/theta_max, psi/theta_max, theta)
         xq = f1(w, q[:3])
         from_q = (((z[0], xq[0]), (z[1], xq[1]), (z[2], xq[2]), (z[3], q[3] / sp.Float(th)),
@@ -164,7 +134,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     # a goal outside D (refused by the goal check that follows) has no curvature to speak of
     goal_inside = all(abs(v) < 1 for v in z_goal[:5]) and math.isfinite(z_goal[5])
     limits = limit_barrier(q, spec.configuration.limits, spec.goal_q, ms.limit_gain, ms.limit_band) \
-        if spec.configuration.kind == "chain" else None
+        if geometry.is_chain else None
     bindings, interior, nf, gradient, phi_bar, d_phi_bar = box_torus_nf(z[:5], z[5:], z_goal, ms.K, ms.kappa, names=(
         "x_1 (across the workspace W_(delta,rho))", "x_2 (up the workspace W_(delta,rho))",
         "x_3 (the depth, between delta_min and delta_max)", "x_4 = phi / theta_max (facing, (32))",
@@ -175,12 +145,11 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         hessian = goal_hessian(jacobian, flat, dict(zip(q, spec.goal_q)), z_goal, ms.K, ms.kappa)
         model_metric = model_hessian(z_goal, ms.K, ms.kappa)
         curvature = [float(v) for v in np.linalg.eigvalsh(hessian)]
-        step = position_step_size(spec)
     else:
-        hessian, curvature, step = np.full((len(q), len(q)), math.nan), [math.nan] * len(q), math.nan
+        hessian, curvature = np.full((len(q), len(q)), math.nan), [math.nan] * len(q)
         model_metric = np.eye(len(q))
     maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
-                       body=tuple(tuple(b) for b in geometry.paper["features"]), A=cam.A, step=step,
+                       body=geometry.body_points, A=cam.A,
                        jacobian=jacobian, metric=tuple(tuple(float(v) for v in row) for row in hessian),
                        model_metric=tuple(tuple(float(v) for v in row) for row in model_metric))
     paper = {
@@ -194,12 +163,6 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         "zeta_goal": list(z_goal[5:]),
         "q_goal": list(spec.goal_q),
         "Kd": [list(row) for row in spec.controller.Kd],
-        "step": step,
-        "step_limit": 2.0,
-        "step_metric": "D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose (= Hess phi(q*) at the goal)",
-        "step_margin": list(STEP_MARGIN),
-        "recovery_band": list(RECOVERY_BAND),
-        "trust_radius": TRUST_RADIUS,
         "goal_hessian_eigenvalues": list(curvature),
     }
     if limits is not None:
@@ -209,4 +172,4 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     return ModelSpace(kind="box_torus", y=geometry.y, z=z, image_bindings=(), image_space=(), model_bindings=bindings,
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
                       z_goal=z_goal, paper=paper, spatial=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
-                      limits=limits)
+                      limits=limits, goal_curvature=tuple(curvature))

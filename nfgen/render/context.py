@@ -18,7 +18,7 @@ from nfgen.derivation.functions import Derivation
 from nfgen.derivation.kernel import ERRORS, RECOVERED
 from nfgen.runtime import closure, paste
 from nfgen.runtime.settings import POSE
-from nfgen.model_space.spatial import RECOVERY_BAND, STEP_MARGIN
+from nfgen.derivation.position_command import POSITION_COMMAND, paper_entries, position_step_size
 from nfgen.model_space import ModelSpace
 from nfgen.printing import CPrinter, PythonPrinter
 from nfgen.spec.model import Spec
@@ -105,15 +105,15 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
         "a": [num(v) for v in A.ravel()],
         "a_py": repr(A.ravel().tolist()),
         "reprojection": repr(POSE.reprojection),
-        "halvings": 30,
-        "chain": spec.configuration.kind == "chain",
+        "halvings": POSITION_COMMAND.halvings,
+        "chain": derivation.chain,
         "body_py": repr(body.tolist()),
         "body_normalised_py": repr(np.column_stack([normalised, np.ones(len(body))]).tolist()),
         "t_body_py": repr(t_body.ravel().tolist()),
         "a_inv_py": repr(a_inv.ravel().tolist()),
-        "step": num(sm.step),
-        "margin": "(" + ", ".join(f"{m:g}" for m in STEP_MARGIN) + ")",
-        "band": "(" + ", ".join(f"{b:g}" for b in RECOVERY_BAND) + ")",
+        "step": num(position_step_size(spec)),
+        "margin": "(" + ", ".join(f"{m:g}" for m in POSITION_COMMAND.margin) + ")",
+        "band": "(" + ", ".join(f"{b:g}" for b in POSITION_COMMAND.recovery_band) + ")",
     }
 
 
@@ -219,7 +219,7 @@ def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
         **({"statuses": {"RECOVERED": RECOVERED}} if derivation.spatial else {}),
         **({"inverse_camera_map": POSE.as_dict()} if derivation.composites else {}),
         "functions": functions,
-        "paper": model.paper,
+        "paper": paper_block(spec, derivation, model),
     }
 
 
@@ -248,3 +248,18 @@ def composite_entry(c: Composite, derivation: Derivation, model: ModelSpace) -> 
         "symbolic_ops": symbolic,
         "numeric_ops_bound": numeric,
     }
+
+
+def paper_block(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
+    """The manifest's `paper` block: the model space's quantities of the paper, and for a position
+    command its step rule (from the controller's settings), before the goal Hessian's spectrum."""
+    paper = dict(model.paper)
+    if not derivation.composites:
+        return paper
+    eig = paper.pop("goal_hessian_eigenvalues", None)
+    paper.update(paper_entries(spec))
+    if eig is not None:
+        paper["goal_hessian_eigenvalues"] = eig
+    limits = {k: paper.pop(k) for k in ("limits", "limit_gain", "limit_bands") if k in paper}
+    paper.update(limits)
+    return paper

@@ -1,0 +1,200 @@
+"""Example 3: the functions of the pose and of the image, where g = f o c^-1 holds the inverse
+camera map (Section 4.3).
+
+`pose_chart` is how the functions of q read this model space: through f o h, whose Jacobian
+D_q(f o h) = Df Dh needs no extrinsics (Section 5.3); `pose_functions` adds the kernels of the
+pose (f, f^-1, c of a pose), those the position command of Section 5.3 solves with, and the
+composite functions of the image built on the numeric c^-1 (`composites`).
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from nfgen.derivation.composites import Composite
+from nfgen.derivation.functions import (Chart, _checks, _column, _matrix, domain_of_q, fn, nf_of_q,
+                                        phi_bar_gradient_of_q)
+from nfgen.derivation.kernel import Arg
+from nfgen.geometry import Condition, Geometry
+from nfgen.geometry.kinematics import body_twist_derivatives
+from nfgen.model_space import ModelSpace
+from nfgen.derivation.position_command import POSITION_COMMAND
+from nfgen.spec.model import Spec
+from nfgen.symbolic import constant_matrix, symbols, total_jacobian
+
+POSE_DOCS = {
+    "camera_map": "Camera map y = c(q): the image of the coplanar points, (28).",
+    "model_map": "Model coordinates z = f(h(q)), (33).",
+    "model_map_jacobian": "D_q(f o h) = Df Dh, shape (NZ, NQ) (Section 5.3).",
+    "model_nf": "Model navigation function phi~(z), eq. (37) with n = 5, m = 1.",
+    "model_nf_gradient": "Gradient Dphi~(z)^T of the model navigation function, (38).",
+    "nf": "Navigation function phi(q) = phi~(f(h(q))) on D, (34)",
+    "nf_gradient": "D_q phi^T = D_q(f o h)^T Dphi~^T",
+    "in_domain": "True iff q lies in the interior of the safe set D = F' \u2229 W'' (Section 4.3.3).",
+}
+
+
+def body_twist_jacobian(geometry: Geometry, model: ModelSpace) -> sp.Matrix:
+    """Df along the body twist, H exp([xi]^), for a chain: D_q(f o h) = Df_body J_b."""
+    Hm = sp.Matrix(4, 4, geometry.pose)
+    pseudo = tuple((h, h) for h in Hm[:3, :])
+    return total_jacobian(sp.Matrix(model.z), symbols("xi", 6), pseudo + model.spatial.from_pose,
+                          body_twist_derivatives(Hm))
+
+
+def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
+    """The functions of q through z = f(h(q)): for a chain the gradient is J_b^T (Df_body^T
+    Dphi~^T), the 6-vector first (cheaper than D_q(f o h)^T Dphi~^T); for a free body
+    D_q(f o h)^T Dphi~^T."""
+    sm = model.spatial
+    D_fh = sm.jacobian                                        # D_q(f o h) = Df Dh
+    layers, checks, conditions = domain_of_q(geometry, model)
+    extras = {}
+    if geometry.body_jacobian is not None:
+        Df_body = body_twist_jacobian(geometry, model)
+        extras["Df_body"] = Df_body
+        pull = lambda col: geometry.body_jacobian.T * (Df_body.T * col)   # noqa: E731
+    else:
+        pull = lambda col: D_fh.T * col   # noqa: E731
+    return Chart(layers, tuple(checks), conditions, _column(sp.Matrix(model.z)), D_fh, pull, None, POSE_DOCS,
+                 extras)
+
+
+def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Chart, of_q, limit_layers, nf_q):
+    """(the kernel definitions of the pose, the composites of the image) of Example 3."""
+    sm = model.spatial
+    q = geometry.q
+    nq, ny, nz = geometry.nq, geometry.ny, model.nz
+    qd = symbols("qd", nq)
+    zm = symbols("zm", nz)   # model coordinates measured through the image, beside z = f(h(q))
+    arg_q, arg_qd = Arg("q", (nq,), q), Arg("qdot", (nq,), qd)
+    arg_z = Arg("z", (nz,), model.z)
+    arg_H = Arg("H", (4, 4), geometry.pose)
+    z = sp.Matrix(model.z)
+    D_fh = sm.jacobian
+    Df_body = chart.extras.get("Df_body")
+    # The functions of the image take the pose H = c^-1(y) and z = f(H) from it (named zm, beside
+    # the z = f(h(q)) of the chart).  For a chain, D_q(f o h) = Df Dh with Dh the body Jacobian
+    # J_b(q) and Df taken along the body twist at the measured H, so the extrinsics are not
+    # needed (Section 5.3); for a free body h is the chart of f^-1 and D_q(f o h)(q) is used.
+    at_zm = dict(zip(model.z, zm))
+    measured_bindings = tuple((b, e.xreplace(at_zm)) for b, e in model.model_bindings)
+    from_pose_m = tuple((at_zm.get(b, b), e) for b, e in sm.from_pose)
+    world = None
+    if Df_body is not None:
+        world = geometry.world
+        # -J_b^T (Df^T Dphi-bar^T): the gradient along the body twist first (6 numbers), then J_b^T
+        pull = lambda col: world.body_jacobian.T * (Df_body.T * col)   # noqa: E731
+        limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
+        push = -grad_m
+        measured_layers = (world.bindings, from_pose_m, measured_bindings) + limit_m
+        measured_q = _checks(geometry.limits, "OUTSIDE_DOMAIN")
+    else:
+        pull = lambda col: D_fh.T * col   # noqa: E731
+        limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
+        push = -grad_m
+        measured_layers = sm.from_q + (from_pose_m, measured_bindings) + limit_m
+        measured_q = _checks(sm.q_front, "OUTSIDE_DOMAIN")
+    # The position command (Section 5.3): -M^-1 D_q phi-bar^T, the gradient of phi in the metric M
+    # times (1 + phi-bar)^2 > 0 (same direction as (12)).  From the measured z, and for a measured
+    # pose just outside D from z clamped into the box (recovery), the model coordinates renamed zc.
+    model_metric = constant_matrix(sm.model_metric)
+    zc = symbols("zc", nz)
+    settings = POSITION_COMMAND
+    inner = [sp.Float(1 - m) for m in settings.margin]
+    clamp = tuple((zc[i], sp.Min(sp.Max(zm[i], -inner[i]), inner[i]) if i < 5 else zm[i]) for i in range(nz))
+    at_zc = dict(zip(model.z, zc))
+    clamped_bindings = tuple((b, e.xreplace(at_zc)) for b, e in model.model_bindings)
+
+    # the metric M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose (Hess phi(q*) at the
+    # goal; far from it each model coordinate heads for its goal value), with D(f o h) = Df J_b
+    # (Df along the body twist at the measured H) for an arm, the chart's Jacobian for a free body
+    J_measured = Df_body * world.body_jacobian if world is not None else D_fh
+    M_measured = J_measured.T * model_metric * J_measured
+
+    def metric_and_gradient(at, model_layer):
+        """[M (row-major) | D_q phi-bar^T]: the template solves M dq = D_q phi-bar^T (Cholesky)
+        and commands q - alpha dq."""
+        limit_layers_m, grad_bar = phi_bar_gradient_of_q(model, pull, at)
+        return _matrix(M_measured) + _column(grad_bar), (model_layer,) + limit_layers_m
+
+    pose_layers = (sm.from_pose, model.model_bindings) + limit_layers
+    step_m, extra_m = metric_and_gradient(at_zm, measured_bindings)
+    step_c, extra_c = metric_and_gradient(at_zc, clamped_bindings)
+    base_layers = measured_layers[:-(len(limit_m) + 1)]          # up to the measured model coordinates
+    band = [Condition(sp.Float(settings.recovery_band[i]) - sp.Abs(zm[i]),
+                      f"measured |x_{i + 1}| < {settings.recovery_band[i]:g}")
+            for i in range(5)]
+    # a step may carry a coordinate into its margin band at most halfway to the face from where it
+    # was measured, |x_i| < max(1 - m_i, (1 + |x_i measured|) / 2), and move none by more than the
+    # trust radius: a noisy measured orientation errs by a lever arm times the motion
+    margin = [Condition(sp.Max(inner[i], (1 + sp.Abs(zm[i])) / 2) - sp.Abs(model.z[i]), f"x_{i + 1} in its margin")
+              for i in range(5)] + \
+        [Condition(sp.Float(settings.trust_radius) - sp.Abs(model.z[i] - zm[i]), f"x_{i + 1} within the trust radius")
+         for i in range(5)]
+    arg_zm = Arg("zm", (nz,), zm)
+    in_z = _checks(model.interior, "OUTSIDE_MODEL")
+    pose_visible = _checks(tuple(c for c in geometry.visible if not (c.expr.free_symbols & set(q))), "NOT_VISIBLE")
+    front = _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN")
+
+    defs = [
+        fn("pose_to_model", "f(H): the model coordinates of a pose in D, (33).", [arg_H],
+           (sm.from_pose, model.model_bindings), front, [(Arg("z", (nz,)), _column(z))]),
+        fn("model_to_pose", "f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33).", [arg_z],
+           (model.model_bindings,),
+           in_z, [(Arg("H", (4, 4)), _matrix(sm.to_pose))]),
+        fn("pose_to_image", "c(H): the image of the features at a pose, (28).", [arg_H], (geometry.bindings,),
+           pose_visible, [(Arg("y", (ny,)), _column(geometry.y))]),
+        fn("control_from_pose", "-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image).",
+           [arg_H, arg_q, arg_qd], measured_layers, measured_q + front,
+           [(Arg("u", (nq,)), _column(push - constant_matrix(spec.controller.Kd) * sp.Matrix(qd)))], public=False),
+        fn("position_from_pose", "[M | D_q phi-bar^T] of the position command with H measured (Section 5.3).",
+           [arg_H, arg_q], base_layers + extra_m, measured_q + front,
+           [(Arg("metric_gradient", (nq * nq + nq,)), tuple(step_m))], public=False),
+        fn("recovery_from_pose", "[M | D_q phi-bar^T] from the measured z clamped into the box (a pose just "
+           "outside D).", [arg_H, arg_q], base_layers[:-1] + (from_pose_m, clamp) + extra_c,
+           measured_q + _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(tuple(band), "OUTSIDE_DOMAIN"),
+           [(Arg("metric_gradient", (nq * nq + nq,)), tuple(step_c))], public=False),
+        fn("pose_nf", "phi at a pose H (and q, for the joint-limit terms): the test of the position command's "
+           "line search.", [arg_H, arg_q], pose_layers, (_checks(geometry.limits, "OUTSIDE_DOMAIN") if world is not None
+                                                        else []) + front, [(Arg("phi", (1,)), (nf_q,))], public=False),
+    ]
+    if world is not None:
+        defs.append(fn("pose_inside_margin", "True iff f(H) keeps the step margin and trust radius from zm (measured).",
+                       [arg_H, arg_zm],
+                       (sm.from_pose,), _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(tuple(margin), "OUTSIDE_DOMAIN"),
+                       [], returns_bool=True, public=False))
+    else:
+        defs.append(fn("inside_margin", "True iff f(h(q)) keeps the step margin and trust radius from zm (measured).",
+                       [arg_q, arg_zm], sm.from_q,
+                       _checks(sm.q_front, "OUTSIDE_DOMAIN") + _checks(tuple(margin), "OUTSIDE_DOMAIN"), [],
+                       returns_bool=True, public=False))
+    if world is not None:
+        w_bindings, W = world.bindings, world.W
+        defs += [
+            fn("world_pose", "The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q.", [arg_q],
+               (w_bindings,), [], [(Arg("W", (4, 4)), _matrix(W))], public=False),
+            fn("within_limits", "True iff every limited joint is strictly within its limits.", [arg_q], (),
+               _checks(geometry.limits, "OUTSIDE_DOMAIN"), [], returns_bool=True, public=False),
+        ]
+    return defs, image_composites(nq, ny, nz, chain=world is not None)
+
+
+def image_composites(nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite, ...]:
+    """The functions of the image of Example 3, through the numeric c^-1 (Section 4.3.2)."""
+    y, q, qd = Arg("y", (ny,)), Arg("q", (nq,)), Arg("qdot", (nq,))
+    predicted = ("within_limits", "world_pose", "pose_inside_margin") if chain else ("inside_margin", "nf")
+    return (
+        Composite("pose_from_image", "c^-1: the pose H (4x4) from the image (Section 4.3.2).", (y,),
+                  (Arg("H", (4, 4)),), runtime=("pose_from_points", "finite", "fill_nan")),
+        Composite("image_to_model", "g(y) = f(c^-1(y)) (Section 4.3.4).", (y,), (Arg("z", (nz,)),),
+                  kernels=("pose_to_model",), composites=("pose_from_image",), runtime=("fill_nan",)),
+        Composite("control_from_image", "-D_q(f o h)^T Dphi~(g(y))^T - K_d qdot, D_q(f o h) from the measured pose.",
+                  (y, q, qd), (Arg("u", (nq,)),), kernels=("control_from_pose",), composites=("pose_from_image",),
+                  runtime=("finite", "fill_nan")),
+        Composite("position_step", "q - alpha M^-1 D_q phi-bar^T, M = Hess phi(q*), the position command of Section "
+                  "5.3, the step halved until q_next stays a margin inside D; returns RECOVERED (finite q_next) for a "
+                  "pose measured just outside D.", (y, q), (Arg("q_next", (nq,)),),
+                  kernels=("position_from_pose", "recovery_from_pose", "pose_to_model", "pose_nf") + predicted,
+                  composites=("pose_from_image",), runtime=("solve6", "finite", "fill_nan")),
+    )
