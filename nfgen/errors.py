@@ -36,6 +36,10 @@ class Diagnostic:
         return f"{where}: {severity}: {key}: {self.message}\n    fix: {self.fix}"
 
 
+class DerivationError(NfgenError):
+    """A valid spec whose derivation cannot go on (a generated function would be empty)."""
+
+
 class SpecError(NfgenError):
     """A spec that cannot be used, with every diagnostic found in it."""
 

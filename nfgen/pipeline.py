@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from nfgen.derivation import derive
 from nfgen.derivation.position_command import position_step_size
-from nfgen.errors import Diagnostic, SpecError
+from nfgen.errors import DerivationError, Diagnostic, SpecError
 from nfgen.geometry import Geometry, build_geometry
 from nfgen.model_space import ModelSpace, build_model_space
 from nfgen.model_space.domain import safe_set
@@ -91,7 +91,11 @@ def generate(spec: Spec, targets=TARGETS, warnings: list | None = None) -> dict[
     problem = build_problem(spec)
     if warnings is not None:
         warnings.extend(problem.warnings)
-    derivation = derive(spec, problem.geometry, problem.model)
+    try:
+        derivation = derive(spec, problem.geometry, problem.model)
+    except DerivationError as exc:
+        spec.refuse("", f"the spec is valid, but {exc}",
+                    "check that the camera, the features and the collars leave a non-empty safe set D")
     return render_files(spec, derivation, problem.model, targets)
 
 

@@ -9,7 +9,7 @@ from nfgen.geometry.kinematics import chain_transform
 from nfgen.peers.casadi_peer import casadi_function, jacobian_function
 from nfgen.pipeline import build_problem
 from nfgen.spec import load_spec, load_spec_text
-from support import ROOT, camera_from_world, rotation, sample_domain, wrap
+from support import ROOT, camera_from_world, manifest_of, rotation, sample_domain, wrap
 
 SPEC = yaml.safe_load((ROOT / "specs" / "buehler.yaml").read_text())
 RHO, DELTA = SPEC["parameters"]["varrho"], SPEC["parameters"]["delta"]
@@ -28,7 +28,12 @@ def trans_x(d):
     return H
 
 
-A = np.array([[1400.0, 0, 264.0], [0, 1400.0, 256.0], [0, 0, 1]])
+#: The spec's constants as nfgen reports them (the manifest's paper block), not copied here.
+PAPER = manifest_of(ROOT / "generated" / "buehler")["paper"]
+A = np.array(PAPER["A"])
+LIMITS = [lim for lim in PAPER["limits"]]
+COLLARS = np.array(PAPER["rho"])
+Y_MIN, Y_MAX = np.array(PAPER["y_min"]), np.array(PAPER["y_max"])
 H_CW = camera_from_world(SPEC["camera"]["extrinsics"]["look_at"])
 
 
@@ -51,10 +56,11 @@ def reference_camera_map(q):
 def reference_in_domain(q):
     """D = c^-1(I_rho) within R x S^1: limits, depth, facing (23), collars (Section 4.2.3)."""
     r, _, n = pointer(q)
-    if not (-1.2 < q[0] < 1.2 and -2.0 < q[1] < -0.2) or r[2] <= 0 or r @ n <= 0:
+    within = all(lim is None or lim[0] < qj < lim[1] for qj, lim in zip(q, LIMITS))
+    if not within or r[2] <= 0 or r @ n <= 0:
         return False
     y = reference_camera_map(q)
-    return bool(20 < y[0] < 508 and 20 < y[1] < 492)
+    return bool(np.all(Y_MIN + COLLARS < y[:2]) and np.all(y[:2] < Y_MAX - COLLARS))
 
 
 def test_camera_map_is_eq_24(buehler, rng):
@@ -145,13 +151,18 @@ def test_tip_on_a_sphere_without_shoulder_offset():
 def test_manifest_paper_block(buehler):
     _, _, manifest = buehler
     p = manifest["paper"]
+    cam = SPEC["camera"]
+    i = cam["intrinsics"]
     assert p["n"] == 2 and p["m"] == 1
-    np.testing.assert_allclose(p["A"], A)
-    assert p["y_min"] == [0.0, 0.0] and p["y_max"] == [528.0, 512.0]
-    assert p["rho"] == [20.0, 20.0] and p["kappa"] == [0.5]
+    np.testing.assert_allclose(p["A"], [[i["fx"], i["skew"], i["cx"]], [0, i["fy"], i["cy"]], [0, 0, 1]])
+    assert p["y_min"] == cam["fov"]["y_min"] and p["y_max"] == cam["fov"]["y_max"]
+    assert p["rho"] == SPEC["model_space"]["collars"] and p["kappa"] == SPEC["model_space"]["kappa"]
     np.testing.assert_allclose(p["z_goal"] + p["zeta_goal"], [0, 0, 0], atol=2)  # goal near the image centre
-    np.testing.assert_allclose(np.tan(p["alpha"]), [-264 / 1400, 264 / 1400, -256 / 1400, 256 / 1400], rtol=1e-12)
-    assert p["q_goal"] == [0.0, -1.0, 0.5]
+    # the half-angles of the field of view from the principal point to each image edge
+    edges = [(cam["fov"]["y_min"][0] - i["cx"]) / i["fx"], (cam["fov"]["y_max"][0] - i["cx"]) / i["fx"],
+             (cam["fov"]["y_min"][1] - i["cy"]) / i["fy"], (cam["fov"]["y_max"][1] - i["cy"]) / i["fy"]]
+    np.testing.assert_allclose(np.tan(p["alpha"]), edges, rtol=1e-12)
+    assert p["q_goal"] == SPEC["goal"]["q"]
     assert p["Kd"] == [[2.0, 0, 0], [0, 2.0, 0], [0, 0, 0.5]]
 
 

@@ -9,9 +9,14 @@ from nfgen.peers.casadi_peer import casadi_function, jacobian_function
 from nfgen.pipeline import build_problem
 from nfgen.spec import load_spec
 from nfgen.symbolic import inline
-from support import ROOT, sample_domain
+from support import ROOT, manifest_of, sample_domain
 
-L = np.array([-0.2, 0.0, 0.25])
+#: The spec's constants as nfgen reports them (the manifest's paper block), not copied here.
+PAPER = manifest_of(ROOT / "generated" / "planar")["paper"]
+L = np.array(PAPER["l"])
+K = PAPER["k"]
+RHO = np.array(PAPER["rho"])                  # rho_1 .. rho_4 of the four gaps
+ALPHA = PAPER["alpha"]                        # the half-angles of the field of view
 SCALE = np.array([0.5, 0.8, 0.4])
 
 
@@ -81,7 +86,7 @@ def test_model_nf_gradient_against_finite_differences(planar_py, rng):
 
 def test_nf_is_the_paper_eq_21(planar_py, rng):
     """The stable form s/(s^k+Pi)^(1/k) equals (21) written as the paper does, where (21) is finite."""
-    k, rho, y_min, y_max = 5, 0.05, np.tan(-0.6), np.tan(0.6)
+    k, rho, y_min, y_max = K, RHO, np.tan(ALPHA[0]), np.tan(ALPHA[1])
     y_goal = planar_py.camera_map(planar_py.Q_GOAL)
     for q in sample_domain(planar_py, 50, rng, SCALE):
         y = planar_py.camera_map(q)
@@ -118,18 +123,18 @@ def boundary_point(module, q_in, direction):
     return q_in + lo * direction, np.linalg.norm((hi - lo) * direction)
 
 
-def paper_nf_exact(y, y_goal, k=5, rho=0.05, alpha=0.6):
+def paper_nf_exact(y, y_goal, k=K, rho=tuple(RHO), alpha=tuple(ALPHA)):
     """(21) as the paper writes it, in 60-digit arithmetic (no rounding to speak of)."""
     import mpmath as mp
 
     mp.mp.dps = 60
     y = [mp.mpf(float(v)) for v in y]
     # the image edges as the doubles the generated code holds
-    ends = [mp.mpf(np.tan(-alpha)), *y, mp.mpf(np.tan(alpha))]
+    ends = [mp.mpf(np.tan(alpha[0])), *y, mp.mpf(np.tan(alpha[1]))]
     s = sum((a - mp.mpf(float(b))) ** 2 for a, b in zip(y, y_goal))
     prod = mp.mpf(1)
     for i in range(4):
-        prod *= (ends[i + 1] - ends[i]) ** 2 - mp.mpf(rho) ** 2
+        prod *= (ends[i + 1] - ends[i]) ** 2 - mp.mpf(rho[i]) ** 2
     phi_bar = s ** k / prod
     return float(phi_bar ** (mp.mpf(1) / k) / (1 + phi_bar) ** (mp.mpf(1) / k))
 
@@ -153,18 +158,18 @@ def test_nf_tends_to_one_at_the_collar_boundary_and_stays_finite(planar_py, rng)
 
 def test_model_nf_tends_to_one_at_each_collar(planar_py):
     """phi~ with one collar gap rho_i + eps, eps = 1e-4 .. 1e-12: equals (21) and tends to 1."""
-    y_min, y_max, rho = np.tan(-0.6), np.tan(0.6), 0.05
+    y_min, y_max = np.tan(ALPHA[0]), np.tan(ALPHA[1])
     z_goal = planar_py.Z_GOAL
     for i in range(4):
         gaps = []
         for eps in 10.0 ** -np.arange(4, 13):
             z = z_goal.copy()
             if i == 0:
-                z[0] = y_min + rho + eps
+                z[0] = y_min + RHO[0] + eps
             elif i == 3:
-                z[2] = y_max - rho - eps
+                z[2] = y_max - RHO[3] - eps
             else:
-                z[i] = z[i - 1] + rho + eps
+                z[i] = z[i - 1] + RHO[i] + eps
             phi = planar_py.model_nf(z)
             assert phi <= 1.0
             assert phi == pytest.approx(paper_nf_exact(z, z_goal), rel=1e-12)

@@ -45,9 +45,12 @@ def test_free_text_stays_out_of_code(tmp_path):
     target.write_text(spec.read_text())
     out = tmp_path / "out"
     assert main(["generate", str(target), "--out", str(out)]) == 0
+    described = set()
     for path in out.iterdir():
         text = path.read_text()
         for line in text.splitlines():
+            if "Description: " in line and "int evil = 1" in line:
+                described.add(path.suffix)
             if "evil" in line or "import os" in line:
                 # only inside a one-line comment that it does not close early
                 if path.suffix in (".c", ".h"):
@@ -56,6 +59,7 @@ def test_free_text_stays_out_of_code(tmp_path):
                     assert line.startswith("# "), line
                 else:
                     raise AssertionError(f"{path.name}: {line}")
+    assert described == {".c", ".h", ".py"}      # the description is emitted, as docs/spec.md says
 
 
 # -- atomic output --------------------------------------------------------------------------------

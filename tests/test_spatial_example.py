@@ -653,6 +653,7 @@ def test_position_commands_converge_with_a_moved_camera(puma, rng):
     py, c = puma
     shift = np.array([0.0, 0.08, -0.05])
     model_goal = py.model_nf
+    converged = 0
     for q in sample_domain(py, 6, rng, SCALE["puma560"]):
         z = py.pose_to_model(moved_camera_pose(q, shift))
         if not np.all(np.isfinite(z)):
@@ -666,3 +667,5 @@ def test_position_commands_converge_with_a_moved_camera(puma, rng):
             assert np.all(np.isfinite(py.pose_to_model(moved_camera_pose(q, shift))))   # never left D
         end = model_goal(py.pose_to_model(moved_camera_pose(q, shift)))
         assert end < 1e-6 * start, (start, end)
+        converged += 1
+    assert converged >= 4       # the moved camera still sees the plate in D from most starts

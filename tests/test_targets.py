@@ -1,6 +1,7 @@
 """Every committed spec: generated Python against generated C (compiled here with gcc)."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -52,7 +53,7 @@ def test_python_and_c_agree_to_1e_12_in_d(pair, rng):
             rc, out = c.call(f["name"], *args)
             expected = getattr(py, f["name"])(*args)
             if f["name"] == "in_domain":
-                assert rc == 1 and expected is True
+                assert rc == 1      # the points are D's by the Python module (the sampler): C must agree
                 continue
             assert rc == 0, (f["name"], q)
             if f["name"] in POSE_FAMILY and hasattr(py, "pose_from_image"):
@@ -107,11 +108,26 @@ def test_python_rejects_wrong_shapes(pair):
         py.nf(np.zeros(py.NQ + 1))
 
 
-def test_manifest_is_valid_json_with_paper_block(pair):
+def test_manifest_is_strict_json_and_lists_the_header(pair):
+    """The manifest file is JSON without NaN or Infinity tokens, and its functions are exactly the
+    public functions the C header declares, with the header's parameters."""
     name, _, _, manifest = pair
-    assert json.loads(json.dumps(manifest, allow_nan=False)) == manifest
-    assert manifest["spec_sha256"] and manifest["nfgen_version"]
-    assert manifest["paper"]["q_goal"]
+    committed = ROOT / "specs" / f"{name}.yaml"
+    directory = generated_dir(committed if committed.exists() else ROOT / "tests" / "specs" / f"{name}.yaml")
+    name = manifest["name"]
+
+    def refuse(token):
+        raise AssertionError(f"{name}.json holds the non-JSON token {token}")
+
+    assert json.loads((directory / f"{name}.json").read_text(), parse_constant=refuse) == manifest
+    assert len(manifest["spec_sha256"]) == 64 and manifest["nfgen_version"]
+    header = (directory / f"{name}.h").read_text()
+    declared = dict(re.findall(rf"^int {name}_(\w+)\((.*)\);$", header, flags=re.M))
+    assert set(declared) == {f["name"] for f in manifest["functions"]}
+    for f in manifest["functions"]:
+        params = [p.split("*")[1] for p in declared[f["name"]].split(", ")]
+        outputs = [] if f["outputs"] == [["inside", []]] else [o for o, _ in f["outputs"]]
+        assert params == [a for a, _ in f["inputs"]] + outputs, f["name"]
 
 
 @pytest.mark.parametrize("bad", ["complex", "strings", "bytes", "booleans", "ragged"])

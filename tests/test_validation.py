@@ -1,10 +1,13 @@
 """Every refusal: exit code 2, file:line:column, the key path, the fix, and nothing written."""
 
+import itertools
 import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
+import yaml
 
 from nfgen.cli import main
 from support import ROOT
@@ -183,7 +186,30 @@ def test_refusal_of_example_2_specs(tmp_path, capsys, what, old, new, needle, pa
 
 SPATIAL = (ROOT / "specs" / "spatial.yaml").read_text()
 PUMA = (ROOT / "specs" / "puma560.yaml").read_text()
+def enclosing_radius(points) -> float:
+    """The radius of the smallest circle holding the points (footnote 9), by brute force over the
+    circles through two or three of them: written here, independently of nfgen."""
+    P = np.asarray(points, dtype=float)
+    best = np.inf
+    for i, j in itertools.combinations(range(len(P)), 2):
+        c, r = (P[i] + P[j]) / 2, np.linalg.norm(P[i] - P[j]) / 2
+        if np.all(np.linalg.norm(P - c, axis=1) <= r * (1 + 1e-12)):
+            best = min(best, r)
+    for i, j, k in itertools.combinations(range(len(P)), 3):
+        a, b, c3 = P[i], P[j], P[k]
+        d = 2 * (a[0] * (b[1] - c3[1]) + b[0] * (c3[1] - a[1]) + c3[0] * (a[1] - b[1]))
+        if abs(d) < 1e-300:
+            continue
+        ux = ((a @ a) * (b[1] - c3[1]) + (b @ b) * (c3[1] - a[1]) + (c3 @ c3) * (a[1] - b[1])) / d
+        uy = ((a @ a) * (c3[0] - b[0]) + (b @ b) * (a[0] - c3[0]) + (c3 @ c3) * (b[0] - a[0])) / d
+        c, r = np.array([ux, uy]), np.linalg.norm(a - [ux, uy])
+        if np.all(np.linalg.norm(P - c, axis=1) <= r * (1 + 1e-12)):
+            best = min(best, r)
+    return best
+
+
 POINTS = "points: [[-0.06, -0.04], [0.06, -0.04], [0.05, 0.05], [-0.05, 0.04]]"
+SPATIAL_RHO = enclosing_radius(yaml.safe_load(SPATIAL)["features"]["points"])
 SPATIAL_CASES = [
     ("fewer than 4 points", POINTS, "points: [[-0.06, -0.04], [0.06, -0.04], [0.05, 0.05]]", "points:",
      "features.points", ["expected 4 to 32 points", "got 3"]),
@@ -196,7 +222,7 @@ SPATIAL_CASES = [
     ("theta_max at pi/2", "theta_max: 1.0", "theta_max: 1.5707963267948966", "theta_max",
      "model_space.workspace.theta_max", ["below pi/2", "< 1.5708"]),
     ("empty W_(delta,rho)", "delta_min: 0.5", "delta_min: 0.01", "delta_min", "model_space.workspace.delta_min",
-     ["W_(delta,rho) is empty", "rho = 0.0715", "beyond depth"]),
+     ["W_(delta,rho) is empty", f"rho = {SPATIAL_RHO:.4g}", "beyond depth"]),
     ("misspelt workspace key", "theta_max: 1.0", "theta_mx: 1.0", "theta_mx", "model_space.workspace.theta_mx",
      ["did you mean `theta_max`"]),
     ("collars instead of a workspace", "workspace: {delta_min: 0.5, delta_max: 1.5, theta_max: 1.0}",

@@ -16,6 +16,7 @@ from math import prod
 
 import sympy as sp
 
+from nfgen.errors import DerivationError
 from nfgen.printing.powers import printed_as_product
 
 #: Error codes of generated functions; 0 is success.  The C header and the Python module
@@ -246,7 +247,8 @@ def lower(fn: FunctionDef) -> Kernel:
         if what == "guard":
             conds = tuple(c for c in part if not (c.is_number and float(c) > 0))
             if any(c.is_number for c in conds):
-                raise ValueError(f"{fn.name}: a domain condition is never satisfied: {conds}")
+                raise DerivationError(f"{fn.name}: a condition of its domain is never satisfied ({conds}): the "
+                                      "function would fail everywhere")
             if conds:
                 steps.append(Guard(conds, label))
         else:

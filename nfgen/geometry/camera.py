@@ -11,7 +11,7 @@ from nfgen.symbolic import constant_matrix
 
 
 @dataclass(frozen=True)
-class Pinhole1D:
+class PlanarProjection:
     """Planar pinhole camera with unit focal length, eq. (16): pi(p) = p_1 / p_2.
 
     The optical axis is the camera y-axis; the FOV cone W_c is arctan(p_1/p_2) in
@@ -39,7 +39,7 @@ class Pinhole1D:
 
 
 @dataclass(frozen=True)
-class Pinhole:
+class PerspectiveProjection:
     """Perspective camera (10): pi(p) = gamma(A Pi p), with the intrinsic matrix A of (8).
 
     Row 3 of A is (0, 0, 1), so the depth of a camera-frame point p is p_3.

@@ -21,7 +21,7 @@ class SpatialMaps:
     ``to_pose`` is f^-1(z) as a 4x4 matrix; ``from_q`` are the layers of intermediates from q
     to z = f(h(q)) (Section 5.3: D_q(f o h) = Df Dh); ``q_front`` are conditions on q before
     them.  ``body`` are the feature points centred at p_c and ``A`` the intrinsics, for c^-1;
-    ``metric`` Hess phi(q*), ``model_metric`` Hess
+    ``model_metric`` Hess
     phi~(z*) (the command's metric is D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose), and
     ``jacobian`` D_q(f o h) through ``from_q``.
     """
@@ -34,7 +34,6 @@ class SpatialMaps:
     body: tuple[tuple[float, float], ...]
     A: tuple[tuple[float, ...], ...]
     jacobian: sp.Matrix
-    metric: tuple[tuple[float, ...], ...] = ()
     model_metric: tuple[tuple[float, ...], ...] = ()
 
 

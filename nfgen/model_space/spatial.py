@@ -16,7 +16,7 @@ import numpy as np
 import sympy as sp
 
 from nfgen.geometry import Condition, Geometry
-from nfgen.geometry.camera_map import h1_defined
+from nfgen.geometry.poses import h1_defined
 from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, SpatialMaps
 from nfgen.model_space.box_torus import box_torus_nf, goal_hessian, model_hessian
@@ -26,7 +26,7 @@ from nfgen.symbolic import evaluate, symbols, total_jacobian
 
 
 @dataclass(frozen=True)
-class Workspace:
+class WorkspaceFrame:
     """The constants of f_1 (Section 4.3.3): f_1^-1(x) = b + x_3 v + x_1 e_1 (m_1 x_3 + d_1) + x_2 e_2 (m_2 x_3 + d_2)."""
 
     b: tuple[float, float, float]
@@ -49,7 +49,7 @@ def cone_section(alpha, rho: float, depth: float):
             depth * math.tan(a21) + rho / math.cos(a21), depth * math.tan(a22) - rho / math.cos(a22))
 
 
-def workspace(alpha, rho: float, delta_min: float, delta_max: float) -> Workspace:
+def workspace(alpha, rho: float, delta_min: float, delta_max: float) -> WorkspaceFrame:
     """b, v, m1, m2, d1, d2 as Section 4.3.3 describes them."""
     def centre(depth):
         x0, x1, y0, y1 = cone_section(alpha, rho, depth)
@@ -57,7 +57,7 @@ def workspace(alpha, rho: float, delta_min: float, delta_max: float) -> Workspac
 
     (b, (d1, d2)), (far, (h1x, h1y)) = centre((delta_min + delta_max) / 2), centre(delta_max)
     v = tuple(f - c for f, c in zip(far, b))
-    return Workspace(b=b, v=v, m1=h1x - d1, m2=h1y - d2, d1=d1, d2=d2)
+    return WorkspaceFrame(b=b, v=v, m1=h1x - d1, m2=h1y - d2, d1=d1, d2=d2)
 
 
 def minimum_depth(alpha, rho: float) -> float:
@@ -67,14 +67,14 @@ def minimum_depth(alpha, rho: float) -> float:
                rho * (1 / math.cos(a21) + 1 / math.cos(a22)) / (math.tan(a22) - math.tan(a21)))
 
 
-def f1_inverse(w: Workspace, x) -> sp.Matrix:
+def f1_inverse(w: WorkspaceFrame, x) -> sp.Matrix:
     F = sp.Float
     return sp.Matrix([F(w.b[0]) + x[2] * F(w.v[0]) + x[0] * (F(w.m1) * x[2] + F(w.d1)),
                       F(w.b[1]) + x[2] * F(w.v[1]) + x[1] * (F(w.m2) * x[2] + F(w.d2)),
                       F(w.b[2]) + x[2] * F(w.v[2])])
 
 
-def f1(w: Workspace, T):
+def f1(w: WorkspaceFrame, T):
     """f_1(T): the inverse of f1_inverse, x_3 from the depth first."""
     F = sp.Float
     x3 = (T[2] - F(w.b[2])) / F(w.v[2])
@@ -150,7 +150,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         model_metric = np.eye(len(q))
     maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
                        body=geometry.body_points, A=cam.A,
-                       jacobian=jacobian, metric=tuple(tuple(float(v) for v in row) for row in hessian),
+                       jacobian=jacobian,
                        model_metric=tuple(tuple(float(v) for v in row) for row in model_metric))
     paper = {
         **geometry.paper,

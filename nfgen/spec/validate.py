@@ -14,6 +14,7 @@ import re
 import numpy as np
 
 from nfgen.errors import SpecError
+from nfgen.spec.kinds import CONFIGURATION_KINDS, FEATURE_KINDS
 from nfgen.spec.model import (
     SE2, SE3, BoxTorus, Chain, CollinearPoints, Controller, CoplanarPoints, Elementary, JointSpace, OrderedInterval,
     Pinhole, Pinhole1D, Pointer, Spec, Value, Workspace,
@@ -27,12 +28,7 @@ TOP_OPTIONAL = ("description", "parameters", "camera", "features")
 #: Largest exponent k of (21) accepted: beyond it s^k under/overflows a double near the goal.
 MAX_K = 50
 #: Which camera, features and model space go with each configuration kind (the paper's examples).
-COMBINATIONS = {
-    "se2": ("pinhole_1d", ["collinear_points"], "ordered_interval"),
-    "se3": ("pinhole", ["coplanar_points"], "box_torus"),
-    "chain": ("pinhole", ["pointer", "coplanar_points"], "box_torus"),
-    "joint_space": (None, None, "box_torus"),
-}
+COMBINATIONS = {k: (c.camera, list(c.features) or None, c.model_space) for k, c in CONFIGURATION_KINDS.items()}
 #: Names of nfgen's generated symbols (configuration, image, model coordinates, temporaries,
 #: pose entries ...): a parameter may not look like one.
 RESERVED_NAME = re.compile(r"\A(?:q|qd|y|z|zm|zc|t|p|r|v|w|f|d|e|H|W|xi|frame|link|Rp)[0-9_]*[0-9]\Z")
@@ -105,7 +101,7 @@ def validate(tree: Located, file: str) -> Spec:
 
 
 #: dim Z of each feature kind's model space: a pointer's (u, v, theta), a plate's [-1, 1]^5 x S^1.
-MODEL_DIMENSION = {"pointer": 3, "coplanar_points": 6, "collinear_points": 3}
+MODEL_DIMENSION = {k: f.model_dimension for k, f in FEATURE_KINDS.items()}
 
 
 def _same_dimension(r: Reader, node: Located, configuration, features) -> None:
@@ -113,9 +109,7 @@ def _same_dimension(r: Reader, node: Located, configuration, features) -> None:
     nz, nq = MODEL_DIMENSION[features.kind], configuration.dimension
     if nq == nz:
         return
-    what = {"pointer": "a pointer's image (u, v, theta) has 3 coordinates",
-            "coplanar_points": "a rigid plate's pose (the model space [-1, 1]^5 x S^1) has 6 coordinates",
-            "collinear_points": "the image of three collinear points has 3 coordinates"}[features.kind]
+    what = FEATURE_KINDS[features.kind].what
     key = "configuration.joints" if configuration.kind == "chain" else "configuration"
     mark = node.value["joints"].mark if configuration.kind == "chain" and "joints" in node.value else node.mark
     r.fail(mark, key,
@@ -527,8 +521,10 @@ def _model_space(r: Reader, node: Located, want: str, kind: str, configuration, 
         m_ = len(configuration.bounds) - n
         widths = [hi - lo for b in configuration.bounds if b is not None for lo, hi in [b]]
     else:
-        # a pointer: image position (box, the image's width and height) and orientation (circle)
-        n, m_ = 2, 1
+        # a feature's image box (each coordinate against the image's width or height) and circles
+        # (features that failed to load: read the collars as a pointer's, the chain's other kind)
+        fk = FEATURE_KINDS[features.kind if features is not None else "pointer"]
+        n, m_ = fk.box, fk.angles
         widths = [hi - lo for lo, hi in zip(camera.y_min, camera.y_max)] if camera is not None else None
     m = r.mapping(node, "model_space", ["kind", "collars", "K", "kappa"], ["limit_gain", "limit_band"])
     collars = r.numbers(m["collars"], "model_space.collars", length=n, gt=0.0)

@@ -1,0 +1,137 @@
+"""Table-driven unit tests of the printers (precedence, integer and half-integer powers, the pow
+fallback), of `kernel.lower` (no temporary before its guard, guards in order, an empty domain
+refused) and of `symbolic.total_jacobian` (against SymPy's derivative of the inlined form)."""
+
+from __future__ import annotations
+
+import ctypes
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from nfgen.derivation.kernel import Arg, Check, FunctionDef, Guard, Let, Store, lower
+from nfgen.errors import DerivationError
+from nfgen.harness import compile_shared
+from nfgen.printing import CPrinter, PythonPrinter
+from nfgen.printing.batch import BatchPrinter
+from nfgen.printing.powers import printed_as_product
+from nfgen.symbolic import inline, total_jacobian
+
+x, y = sp.symbols("x y", real=True)
+
+#: expression, whether it prints without pow(), a C substring it must contain
+POWERS = [
+    (x ** 2, True, "x*x"),
+    (x ** 3, True, "x*x*x"),
+    (x ** -2, True, "1.0/(x*x)"),
+    (x ** sp.Rational(3, 2), True, "x*sqrt(x)"),
+    (x ** sp.Rational(-1, 2), True, "1.0/sqrt(x)"),
+    (x ** sp.Rational(1, 2), True, "sqrt(x)"),
+    (x ** sp.Float(2.0), True, "x*x"),
+    (x ** sp.Float(2.5), True, "sqrt(x)"),
+    (y / x ** 2, True, "y/(x*x)"),              # a product replacing a power keeps its parentheses
+    ((x + y) ** 2, True, "(x + y)*(x + y)"),
+    (-x ** 2, True, "-(x*x)"),
+    (2 / (x + y) ** 3, True, "/((x + y)*(x + y)*(x + y))"),
+    (x ** sp.Rational(1, 3), False, "pow(x, "),
+    (x ** sp.Float(0.7), False, "pow(x, 0.7)"),
+    (sp.sin(x) ** 2 * sp.cos(y) ** -1, True, "/cos(y)"),
+]
+
+
+@pytest.mark.parametrize("expr, no_pow, text", POWERS, ids=[str(e[0]) for e in POWERS])
+def test_c_and_python_print_powers_as_the_table_says(expr, no_pow, text):
+    c, py, batch = CPrinter().doprint(expr), PythonPrinter().doprint(expr), BatchPrinter().doprint(expr)
+    assert ("pow(" not in c) == no_pow and ("pow(" not in py) == no_pow and ("power(" not in batch) == no_pow
+    assert text in c, c
+    values = {x: 1.7, y: 0.3}
+    want = float(expr.subs(values))
+    got_py = eval(py, {"math": math, "x": 1.7, "y": 0.3})
+    got_batch = eval(batch, {"numpy": np, "x": np.array([1.7, 1.7]), "y": np.array([0.3, 0.3])})
+    assert got_py == pytest.approx(want, rel=1e-14)
+    np.testing.assert_allclose(got_batch, want, rtol=1e-14)
+
+
+def test_c_printed_powers_evaluate_like_sympy(tmp_path):
+    """Every entry of the table compiled as C (one file) and evaluated at points where x > 0."""
+    printer = CPrinter()
+    body = "\n".join(f"double f{i}(double x, double y) {{ (void)x; (void)y; return {printer.doprint(e)}; }}"
+                     for i, (e, _, _) in enumerate(POWERS))
+    source = tmp_path / "powers.c"
+    source.write_text("#include <math.h>\n" + "\n".join(f"double f{i}(double x, double y);" for i in range(len(POWERS)))
+                      + "\n" + body + "\n")
+    lib = ctypes.CDLL(str(compile_shared(source, tmp_path)))
+    for i, (e, _, _) in enumerate(POWERS):
+        f = getattr(lib, f"f{i}")
+        f.restype, f.argtypes = ctypes.c_double, [ctypes.c_double, ctypes.c_double]
+        for xv, yv in ((1.7, 0.3), (0.2, 2.5), (3.0, -0.4)):
+            want = complex(e.subs({x: xv, y: yv}).evalf())
+            if want.imag == 0:
+                assert f(xv, yv) == pytest.approx(want.real, rel=1e-14), (e, xv, yv)
+
+
+def test_the_kernel_asks_the_printer_which_powers_are_products():
+    assert printed_as_product((x + y) ** 2) and printed_as_product(sp.sin(x) ** sp.Rational(3, 2))
+    assert not printed_as_product(x ** 2)                   # an atom base needs no name
+    assert not printed_as_product((x + y) ** -1) and not printed_as_product(sp.sqrt(x + y))
+    assert not printed_as_product((x + y) ** sp.Rational(1, 3))
+
+
+def _kernel(bindings, checks, outputs):
+    return lower(FunctionDef("f", "test", (Arg("x", (1,), (x,)),), bindings, checks,
+                             tuple((Arg(f"o{i}", (1,)), (e,)) for i, e in enumerate(outputs))))
+
+
+def test_no_temporary_before_its_guard():
+    d = sp.Symbol("d", real=True)
+    k = _kernel((((d, x - 1),),), (Check((d,), "OUTSIDE_DOMAIN"),), [1 / sp.sqrt(d) + sp.log(d) * sp.sqrt(d)])
+    guard = next(i for i, s in enumerate(k.steps) if isinstance(s, Guard))
+    for i, s in enumerate(k.steps):
+        expr = s.expr if isinstance(s, (Let, Store)) else None
+        if expr is not None and (expr.has(sp.sqrt(d)) or expr.has(sp.log(d)) or expr.atoms(sp.Pow)):
+            assert i > guard, f"{s} computed before the guard d > 0"
+
+
+def test_guards_keep_their_order_and_each_its_error():
+    a, b = sp.symbols("a b", real=True)
+    k = _kernel((((a, x + 2),), ((b, 1 / a),)), (Check((a,), "NOT_VISIBLE"), Check((b - 1,), "OUTSIDE_DOMAIN")),
+                [b * b])
+    guards = [s for s in k.steps if isinstance(s, Guard)]
+    assert [g.error for g in guards] == ["NOT_VISIBLE", "OUTSIDE_DOMAIN"]
+    first = k.steps.index(guards[0])
+    assert all(not (isinstance(s, Let) and s.expr.has(1 / a)) for s in k.steps[:first])
+
+
+def test_a_guard_that_never_holds_is_a_derivation_error():
+    with pytest.raises(DerivationError, match="never satisfied"):
+        _kernel((), (Check((sp.Integer(-1),), "OUTSIDE_DOMAIN"),), [x])
+
+
+def test_a_guard_that_always_holds_is_dropped():
+    k = _kernel((), (Check((sp.Integer(2),), "OUTSIDE_DOMAIN"),), [x + 1])
+    assert not any(isinstance(s, Guard) for s in k.steps)
+    assert any(isinstance(s, Store) for s in k.steps)
+
+
+def test_total_jacobian_through_layers_equals_the_inlined_derivative(rng):
+    q = sp.symbols("q0:3", real=True)
+    a, b, c = sp.symbols("a b c", real=True)
+    bindings = ((a, sp.sin(q[0]) * q[1]), (b, a ** 2 + sp.cos(q[2])), (c, sp.atan2(b, a) + q[0] * b))
+    exprs = [c * a, b / (1 + a ** 2), sp.sqrt(1 + c ** 2)]
+    jac = total_jacobian(exprs, q, bindings)
+    direct = sp.Matrix([inline(e, bindings) for e in exprs]).jacobian(sp.Matrix(q))
+    for _ in range(5):
+        point = dict(zip(q, rng.uniform(0.2, 1.2, size=3)))
+        got = np.array(inline(jac, bindings).subs(point).evalf(), dtype=float)
+        want = np.array(direct.subs(point).evalf(), dtype=float)
+        np.testing.assert_allclose(got, want, rtol=1e-12)
+
+
+def test_total_jacobian_uses_a_known_closed_form():
+    q = sp.symbols("q0:2", real=True)
+    a = sp.Symbol("a", real=True)
+    known = {a: sp.Matrix([[7, 0]])}          # a deliberately different "closed form" is used as given
+    jac = total_jacobian([a * q[1]], q, ((a, q[0] ** 2),), known)
+    assert sp.simplify(jac[0, 0] - 7 * q[1]) == 0 and sp.simplify(jac[0, 1] - a) == 0
