@@ -37,13 +37,31 @@ def generated_dir(spec_path, tmp_path_factory=None):
     if spec_path.parent == ROOT / "specs":
         return ROOT / "generated" / spec_path.stem
     if spec_path not in _GENERATED:
-        import tempfile
-        from pathlib import Path
+        _GENERATED[spec_path] = _shared_generation(spec_path, main)
+    return _GENERATED[spec_path]
 
+
+def _shared_generation(spec_path, main):
+    """One generation of a test spec per test run: under pytest-xdist the workers share it through
+    a directory of the run (PYTEST_XDIST_TESTRUNUID) and a file lock; alone, a temporary one."""
+    import fcntl
+    import os
+    import tempfile
+    from pathlib import Path
+
+    run = os.environ.get("PYTEST_XDIST_TESTRUNUID")
+    if run is None:
         out = Path(tempfile.mkdtemp(prefix="nfgen-tests-")) / spec_path.stem
         assert main(["generate", str(spec_path), "--out", str(out)]) == 0
-        _GENERATED[spec_path] = out
-    return _GENERATED[spec_path]
+        return out
+    base = Path(tempfile.gettempdir()) / f"nfgen-tests-{run}"
+    base.mkdir(exist_ok=True)
+    out = base / spec_path.stem
+    with open(base / f"{spec_path.stem}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)        # the first worker generates, the others wait for it
+        if not (out / f"{spec_path.stem}.json").exists() and not any(out.glob("*.json")):
+            assert main(["generate", str(spec_path), "--out", str(out)]) == 0
+    return out
 
 
 def generated_pair(spec_path, out_dir, build_dir):

@@ -1,6 +1,7 @@
 """Hostile specs: injection attempts, atomic output under failure, and a fuzz test of the loader."""
 
 import random
+import re
 
 import pytest
 import yaml
@@ -174,9 +175,10 @@ def mutate(data, choice, path, value):
 GENERATE_MUTANTS = ("planar", "buehler", "joints_n3_m2")
 
 
-def run_main(tmp_path, text, generate=False):
+def run_main(tmp_path, text, generate=False, capsys=None):
     """validate (the loader and build_problem) exits 0 or 2; a valid mutant of a cheap spec is
-    also generated, and a refused one writes nothing."""
+    also generated, and a refused one writes nothing and says where: file:line:column: error:
+    key: message, then a fix (docs/contract.md)."""
     spec = tmp_path / "fuzz.yaml"
     spec.write_text(text)
     out = tmp_path / "out"
@@ -188,6 +190,9 @@ def run_main(tmp_path, text, generate=False):
         rc = exc.code
     assert rc in (0, 2), rc
     assert out.exists() == (rc == 0 and generate)
+    if capsys is not None and rc == 2:
+        err = capsys.readouterr().err
+        assert re.search(r"fuzz\.yaml:\d+:\d+: error: ", err) and "\n    fix: " in err, err
     if out.exists():
         import shutil
 
@@ -208,7 +213,8 @@ def test_fuzz_mutated_specs_generate_or_refuse(tmp_path, capsys, spec, data):
     choice = data.draw(st.sampled_from(["replace", "delete", "add"]))
     value = data.draw(st.sampled_from(WRONG))
     mutated = mutate(original, choice, path, value)
-    run_main(tmp_path, yaml.safe_dump(mutated, sort_keys=False, allow_unicode=True), spec.stem in GENERATE_MUTANTS)
+    run_main(tmp_path, yaml.safe_dump(mutated, sort_keys=False, allow_unicode=True), spec.stem in GENERATE_MUTANTS,
+             capsys)
     capsys.readouterr()
 
 
@@ -232,7 +238,7 @@ def test_fuzz_edited_text_generates_or_refuses(tmp_path, capsys, spec, seed, edi
         line = lines[i]
         k = r.randrange(len(line) + 1)
         lines[i] = line[:k] + r.choice([":", "[", "]", "{", "'", '"', "!", "&a", "*a", "\t", "-", "#", "%"]) + line[k:]
-    run_main(tmp_path, "\n".join(lines) + "\n", spec.stem in GENERATE_MUTANTS)
+    run_main(tmp_path, "\n".join(lines) + "\n", spec.stem in GENERATE_MUTANTS, capsys)
     capsys.readouterr()
 
 

@@ -594,6 +594,7 @@ def _spec_camera_from_world():
     return camera_from_world(yaml.safe_load(spec_text("puma560"))["camera"]["extrinsics"]["look_at"])
 
 
+@functools.lru_cache(maxsize=None)
 def _plate_centre() -> np.ndarray:
     """Trans(p_c): from the plate's frame to the frame F_b at the features' centre (Section 4.3),
     p_c being where the spec's points and the manifest's centred points differ."""
