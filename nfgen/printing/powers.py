@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import sympy as sp
+from sympy.printing.precedence import PRECEDENCE
 
 
 def split_exponent(exp: sp.Expr) -> tuple[int, bool, bool] | None:
@@ -50,3 +51,26 @@ def printed_as_product(expr: sp.Expr) -> bool:
         return False
     split = split_exponent(expr.exp)
     return split is not None and split[0] + split[1] >= 2
+
+
+class PowerPrinting:
+    """Mixin of the printers: a power with an integer or half-integer exponent as a product of its
+    base and sqrt (`product_text`), any other as ``POW``(base, exponent); integers print as
+    doubles.  ``SQRT`` and ``POW`` name the target's functions."""
+
+    SQRT = "sqrt"
+    POW = "pow"
+
+    def _print_Pow(self, expr, rational=False):
+        split = split_exponent(expr.exp)
+        if split is None:
+            return f"{self.POW}({self._print(expr.base)}, {self._print(sp.Float(float(expr.exp)))})"
+        power, has_sqrt, negative = split
+        factor = self.parenthesize(expr.base, PRECEDENCE["Mul"])
+        return product_text(factor, self._print(expr.base), power, has_sqrt, self.SQRT, negative)
+
+    def _print_Integer(self, expr):
+        return f"{int(expr)}.0"
+
+    def _print_Rational(self, expr):
+        return self._print_Float(sp.Float(float(expr)))
