@@ -3,9 +3,10 @@
 For each spec, N configurations of D are drawn around the goal (outside D the scalar
 functions return at their first failed guard: a sweep over D is the case to time), and each function of the manifest is timed both ways in the same run:
 the scalar function called once per row, and the batch function once on the stacked rows.
-Rounds are interleaved (scalar, batch, scalar, batch, ...) and the best round of each is
-kept.  Reported: microseconds per point and the ratio scalar / batch.  Results are checked
-equal (1e-12) on every row before timing.
+Rounds are interleaved (scalar, batch, scalar, batch, ...) and the best of each is kept (the
+batch call as the best of three consecutive calls, so each side runs warm).  Reported:
+microseconds per point and the ratio scalar / batch.  Results are checked equal (1e-12) on
+every row before timing.
 
     python benchmarks/batch_vs_scalar.py [SPEC ...] [--points N] [--rounds R] [--json FILE]
 
@@ -78,8 +79,10 @@ def run(name: str, out: Path, n: int, rounds: int, rng) -> list[dict]:
                                                                              equal_nan=True), (f["name"], i)
         t_scalar = t_batch = np.inf
         for _ in range(rounds):                 # interleaved rounds
+            # each side warm: the scalar loop runs N calls back to back; the batch call, one call,
+            # is timed as the best of three in a row (else it pays for the caches the loop left)
             t_scalar = min(t_scalar, best_of(loop, 1))
-            t_batch = min(t_batch, best_of(stacked, 1))
+            t_batch = min(t_batch, best_of(stacked, 3))
         defined = sum(bool(np.all(np.isfinite(np.asarray(v, dtype=float)))) for v in s_out)
         rows.append({"spec": name, "function": f["name"], "points": count, "defined": defined,
                      "scalar_us": 1e6 * t_scalar / count, "batch_us": 1e6 * t_batch / count,

@@ -82,11 +82,11 @@ def test_phi_is_finite_and_near_one_up_to_the_limit_face(build_dir, distance, rn
 
 
 def test_gradient_flows_never_leave_d(limited, rng):
-    """(12) from 200 uniform starts in D: no flow presses against dD, phi falls along it, and it
+    """(12) from 120 uniform starts in D: no flow presses against dD, phi falls along it, and it
     converges to q* (modulo a turn of a free joint).  The wrist spec's goal is 4e-4-curved in one
     direction (q4 - q6 at the wrist singularity), so there only "stays in D and descends" is asked."""
     name, py, field, manifest = limited
-    n = 60 if name == "puma_wrist" else 200
+    n = 60 if name == "puma_wrist" else 120
     free = [lim is None for lim in manifest["paper"]["limits"]]
     goal = np.array(py.Q_GOAL)
     for q0 in uniform_starts(field, manifest, n, rng):

@@ -34,14 +34,33 @@ def inputs_for(py, manifest, fn, q, rng):
 
 
 def test_manifest_lists_the_contract_functions(pair):
-    _, py, _, manifest = pair
+    name, py, _, manifest = pair
     names = {f["name"] for f in manifest["functions"]}
     assert {"camera_map", "camera_jacobian", "image_to_model", "model_map", "model_map_jacobian", "model_nf",
             "model_nf_gradient", "nf", "nf_gradient", "in_domain", "gradient_step", "control"} <= names
     for f in manifest["functions"]:
         assert callable(getattr(py, f["name"]))
-        assert f["ops"] > 0 or f["name"] in ("image_to_model", "camera_map", "camera_jacobian", "pose_from_image")
+        # every public function reports its true operation count: zero only for the copies of a
+        # joint-space spec, whose image is q itself (y = q, Dc = I)
+        copies = manifest["dims"]["y"] == manifest["dims"]["q"] and "joints" in name
+        assert f["ops"] > 0 or (copies and f["name"] in ("camera_map", "camera_jacobian")), f["name"]
     assert manifest["dims"] == {"q": py.NQ, "y": py.NY, "z": py.NZ}
+
+
+def test_composite_operation_counts_add_up(pair):
+    """A composite's operations are those of the kernels and composites it calls plus the bound of
+    the runtime's c^-1: image_to_model = pose_from_image + pose_to_model, and so on."""
+    _, _, _, manifest = pair
+    ops = {f["name"]: f["ops"] for f in manifest["functions"]}
+    for f in manifest["functions"]:
+        if "calls" not in f:
+            continue
+        called = f["calls"]["composites"]
+        public_kernels = [k for k in f["calls"]["kernels"] if k in ops]
+        assert f["ops"] >= sum(ops[c] for c in called) + sum(ops[k] for k in public_kernels), f["name"]
+        assert f["ops"] == f["symbolic_ops"] + f["numeric_ops_bound"]
+    if "image_to_model" in ops and "pose_from_image" in ops:
+        assert ops["image_to_model"] == ops["pose_from_image"] + ops["pose_to_model"]
 
 
 def test_python_and_c_agree_to_1e_12_in_d(pair, rng):
