@@ -73,9 +73,13 @@ def run(name: str, out: Path, n: int, rounds: int, rng) -> list[dict]:
         loop = lambda: [scalar_fn(*(a[i] for a in args)) for i in range(count)]  # noqa: E731
         stacked = lambda: batch_fn(*args)  # noqa: E731
         s_out, b_out = loop(), stacked()
+        # through the iterative c^-1 the two agree to where Levenberg-Marquardt stops (tests/test_batch.py)
+        tol = 1e-8 if f["name"] in ("pose_from_image", "image_to_model", "control_from_image",
+                                    "position_step") else 1e-12
         for i in range(count):
             a, b = np.asarray(s_out[i], dtype=float), np.asarray(b_out[i], dtype=float)
-            assert np.array_equal(np.isnan(a), np.isnan(b)) and np.allclose(a, b, rtol=1e-12, atol=1e-12,
+            scale = max(1.0, float(np.nanmax(np.abs(a)))) if np.any(np.isfinite(a)) else 1.0
+            assert np.array_equal(np.isnan(a), np.isnan(b)) and np.allclose(a, b, rtol=tol, atol=tol * scale,
                                                                              equal_nan=True), (f["name"], i)
         t_scalar = t_batch = np.inf
         for _ in range(rounds):                 # interleaved rounds

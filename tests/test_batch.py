@@ -12,12 +12,25 @@ from support import ROOT, load_python, manifest_of, valid_input
 SPECS = ["planar", "buehler", "spatial", "puma560"]
 
 
+class _BatchModules(dict):
+    """name -> the python-batch module of a committed spec, generated on first use (so the test
+    workers each generate only the specs they test)."""
+
+    def __init__(self, out):
+        super().__init__()
+        self.out = out
+
+    def __missing__(self, name):
+        out = self.out / name
+        assert main(["generate", str(ROOT / "specs" / f"{name}.yaml"), "--out", str(out),
+                     "--target", "python-batch"]) == 0
+        self[name] = load_python(out / f"{name}_batch.py", f"{name}_batch")
+        return self[name]
+
+
 @pytest.fixture(scope="module")
 def batch_modules(tmp_path_factory):
-    out = tmp_path_factory.mktemp("batch")
-    assert main(["generate", *(str(ROOT / "specs" / f"{s}.yaml") for s in SPECS), "--out", str(out),
-                 "--target", "python-batch"]) == 0
-    return {s: load_python(out / s / f"{s}_batch.py", f"{s}_batch") for s in SPECS}
+    return _BatchModules(tmp_path_factory.mktemp("batch"))
 
 
 def configurations(py, n, rng):
@@ -27,12 +40,22 @@ def configurations(py, n, rng):
                       goal + rng.normal(size=(n - n // 2, goal.size)) * scale * 4.0])
 
 
-def same(scalar, row) -> bool:
+#: Functions through the iterative c^-1: Levenberg-Marquardt stops where the reprojection error no
+#: longer falls, and from a closed-form start one rounding apart (a stacked product) it may stop
+#: ~1e-10 of the pose away; every other function agrees to 1e-12.
+THROUGH_C_INVERSE = {"pose_from_image", "image_to_model", "control_from_image", "position_step"}
+
+
+def same(scalar, row, tol=1e-12) -> bool:
     a, b = np.atleast_1d(np.asarray(scalar, dtype=float)), np.atleast_1d(np.asarray(row, dtype=float))
     if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
         return False
     ok = ~np.isnan(a)
-    return bool(np.all(np.abs(a[ok] - b[ok]) <= 1e-12 * np.maximum(1.0, np.abs(a[ok]))))
+    if not np.any(ok):
+        return True
+    if tol == 1e-12:        # entry by entry
+        return bool(np.all(np.abs(a[ok] - b[ok]) <= tol * np.maximum(1.0, np.abs(a[ok]))))
+    return bool(np.all(np.abs(a[ok] - b[ok]) <= tol * max(1.0, float(np.max(np.abs(a[ok]))))))
 
 
 @pytest.mark.parametrize("name", SPECS)
@@ -59,7 +82,8 @@ def test_batch_equals_scalar_row_by_row(batch_modules, name, rng):
                 assert bool(out[i]) == scalar, (f["name"], i)
                 defined += scalar
                 continue
-            assert same(scalar, out[i]), (f["name"], i, scalar, out[i])
+            tol = 1e-8 if f["name"] in THROUGH_C_INVERSE else 1e-12
+            assert same(scalar, out[i], tol), (f["name"], i, scalar, out[i])
             defined += bool(np.all(np.isfinite(scalar)))
         # the points exercise both sides of D's boundary
         assert 0 < defined < len(qs) or f["name"] == "model_to_pose", (f["name"], defined)

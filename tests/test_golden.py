@@ -18,9 +18,10 @@ def run_nfgen(*args, env=None, cwd=ROOT):
                           env={**os.environ, **(env or {})})
 
 
-def test_generated_is_up_to_date_with_specs():
+@pytest.mark.parametrize("name", NAMES)
+def test_generated_is_up_to_date_with_specs(name):
     """`nfgen check` in a fresh process (a hash seed of its own) finds the committed files."""
-    result = run_nfgen("check", *[str(p) for p in SPECS], env={"PYTHONHASHSEED": "0"})
+    result = run_nfgen("check", str(ROOT / "specs" / f"{name}.yaml"), env={"PYTHONHASHSEED": "0"})
     assert result.returncode == 0, f"{result.stdout}\n{result.stderr}\nupdate with: nfgen generate specs/*.yaml"
 
 

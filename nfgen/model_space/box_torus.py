@@ -49,7 +49,7 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
 
     bindings, interior, nf, gradient, phi_bar, d_phi_bar = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa)
     cfg = spec.configuration
-    limits = limit_barrier(geometry.q, cfg.limits, spec.goal_q, ms.limit_gain, ms.limit_band) if cfg.kind == "chain" else None
+    limits = limit_barrier(geometry.q, cfg.limits, spec.goal_q, ms.limit_gain, ms.limit_band) if geometry.is_chain else None
     paper = {
         **geometry.paper,
         "n": n, "m": m,
