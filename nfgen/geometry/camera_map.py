@@ -34,7 +34,6 @@ class Geometry:
     translation to the features' centre p_c) and its body Jacobian, without the extrinsics.  ``rho`` is
     the radius of the features' smallest enclosing circle (footnote 9), ``body_points`` the
     points centred at its centre p_c, ``is_chain`` whether q are the joints of a chain.
-    ``paper`` holds the quantities the manifest reports; no later stage reads it.
     """
 
     q: tuple[sp.Symbol, ...]
@@ -46,7 +45,6 @@ class Geometry:
     image_edges: tuple[float, float] = (0.0, 0.0)
     image_box: tuple[tuple[int, float, float], ...] = ()
     image_angles: tuple[int, ...] = ()
-    paper: dict = field(default_factory=dict)
     pose: tuple[sp.Symbol, ...] = ()
     pose_bindings: Bindings = ()
     pose_jacobian: dict = field(default_factory=dict)
@@ -91,7 +89,7 @@ def build_geometry(spec: Spec) -> Geometry:
     coordinates = cfg.joints if (pose.is_chain and feature == "pointer") else cfg.coordinates
     return Geometry(q=pose.q, coordinates=coordinates, bindings=image.bindings, y=image.y,
                     visible=pose.conditions + image.visible, limits=pose.limits, image_edges=image.edges,
-                    image_box=image.box, image_angles=image.angles, paper=image.paper, pose=pose.symbols,
+                    image_box=image.box, image_angles=image.angles, pose=pose.symbols,
                     pose_bindings=pose.bindings, pose_jacobian=pose.jacobian, body_jacobian=pose.body_jacobian,
                     rho=image.rho, body_points=image.body_points,
                     is_chain=pose.is_chain, world=pose.world)

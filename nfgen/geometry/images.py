@@ -10,7 +10,7 @@ edges (``box``) and those on a circle (``angles``).  ``IMAGES`` is the registry,
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import sympy as sp
 
@@ -27,8 +27,7 @@ class FeatureImage:
     """``bindings`` from the pose to ``y`` (last); ``visible`` the conditions of V; ``box`` the
     (index, lower, upper) of image coordinates bounded by the image edges, ``angles`` the
     indices on a circle, ``edges`` a 1-D camera's (y_min, y_max); ``rho`` and ``body_points``
-    coplanar points' enclosing radius and points centred at p_c; ``paper`` the quantities the
-    manifest reports."""
+    coplanar points' enclosing radius and points centred at p_c."""
 
     bindings: Bindings
     y: tuple[sp.Symbol, ...]
@@ -38,7 +37,6 @@ class FeatureImage:
     edges: tuple[float, float] = (0.0, 0.0)
     rho: float = 0.0
     body_points: tuple[tuple[float, float], ...] = ()
-    paper: dict = field(default_factory=dict)
 
 
 def collinear_points(spec: Spec, pose: Pose) -> FeatureImage:
@@ -59,9 +57,7 @@ def collinear_points(spec: Spec, pose: Pose) -> FeatureImage:
     for i in range(n):
         visible.append(Condition(y[i] - sp.Float(camera.y_min), f"feature {i + 1} right of the FOV edge y_min", 2))
         visible.append(Condition(sp.Float(camera.y_max) - y[i], f"feature {i + 1} left of the FOV edge y_max", 2))
-    paper = {"l": list(spec.features.l), "alpha": [camera.alpha_min, camera.alpha_max],
-             "y_min": camera.y_min, "y_max": camera.y_max}
-    return FeatureImage(bindings, y, tuple(visible), edges=(camera.y_min, camera.y_max), paper=paper)
+    return FeatureImage(bindings, y, tuple(visible), edges=(camera.y_min, camera.y_max))
 
 
 def pointer(spec: Spec, pose: Pose) -> FeatureImage:
@@ -86,10 +82,8 @@ def pointer(spec: Spec, pose: Pose) -> FeatureImage:
     for i in range(2):
         visible.append(Condition(y[i] - sp.Float(cam.y_min[i]), f"the pointer inside the image edge y_min[{i}]", 2))
         visible.append(Condition(sp.Float(cam.y_max[i]) - y[i], f"the pointer inside the image edge y_max[{i}]", 2))
-    paper = {"y_min": list(cam.y_min), "y_max": list(cam.y_max), "A": [list(row) for row in cam.A],
-             "alpha": list(cam.alpha)}
     return FeatureImage(bindings, y, tuple(visible), box=((0, cam.y_min[0], cam.y_max[0]),
-                                                          (1, cam.y_min[1], cam.y_max[1])), angles=(2,), paper=paper)
+                                                          (1, cam.y_min[1], cam.y_max[1])), angles=(2,))
 
 
 def coplanar_centre(spec: Spec) -> tuple[float, float]:
@@ -122,9 +116,7 @@ def coplanar_points(spec: Spec, pose: Pose) -> FeatureImage:
         for j in range(2):
             visible.append(Condition(y[2 * i + j] - sp.Float(cam.y_min[j]), f"feature {i + 1} inside y_min[{j}]", 2))
             visible.append(Condition(sp.Float(cam.y_max[j]) - y[2 * i + j], f"feature {i + 1} inside y_max[{j}]", 2))
-    paper = {"alpha": list(cam.alpha), "A": [list(row) for row in cam.A], "features": [list(b) for b in body],
-             "y_min": list(cam.y_min), "y_max": list(cam.y_max), "rho": rho}
-    return FeatureImage(tuple(bindings), y, tuple(visible), rho=rho, body_points=tuple(body), paper=paper)
+    return FeatureImage(tuple(bindings), y, tuple(visible), rho=rho, body_points=tuple(body))
 
 
 def joints(spec: Spec, pose: Pose) -> FeatureImage:

@@ -21,6 +21,7 @@ class SpatialMaps:
     ``to_pose`` is f^-1(z) as a 4x4 matrix; ``from_q`` are the layers of intermediates from q
     to z = f(h(q)) (Section 5.3: D_q(f o h) = Df Dh); ``q_front`` are conditions on q before
     them.  ``body`` are the feature points centred at p_c and ``A`` the intrinsics, for c^-1;
+    ``workspace`` f_1's constants (`spatial.WorkspaceFrame`) and ``rho`` the features' enclosing radius;
     ``model_metric`` Hess
     phi~(z*) (the command's metric is D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose), and
     ``jacobian`` D_q(f o h) through ``from_q``.
@@ -35,6 +36,8 @@ class SpatialMaps:
     A: tuple[tuple[float, ...], ...]
     jacobian: sp.Matrix
     model_metric: tuple[tuple[float, ...], ...] = ()
+    workspace: object = None
+    rho: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -49,8 +52,8 @@ class ModelSpace:
     come from another, equal form of phi~ that is smoother to differentiate).  A box-torus NF is
     phi~ = sigma(phi_bar) (37): ``phi_bar`` is the symbol of (36) and ``phi_bar_gradient`` its
     gradient in z, which the joint-limit terms ``limits`` of a chain (in q) are added to.
-    ``goal_curvature`` are the eigenvalues of Hess phi(q*), ascending (empty where not computed).
-    ``paper`` holds the quantities the manifest reports; no later stage reads it.
+    ``goal_curvature`` are the eigenvalues of Hess phi(q*), ascending (empty where not computed);
+    ``torus`` is m, the number of model coordinates on a circle (the last m of z).
     """
 
     kind: str
@@ -65,12 +68,12 @@ class ModelSpace:
     nf_gradient: sp.Matrix
     y_goal: tuple[float, ...]
     z_goal: tuple[float, ...]
-    paper: dict
     spatial: "SpatialMaps | None" = None
     phi_bar: sp.Symbol | None = None
     phi_bar_gradient: sp.Matrix | None = None
     limits: "LimitBarrier | None" = None
     goal_curvature: tuple[float, ...] = ()
+    torus: int = 0
 
     @property
     def nz(self) -> int:

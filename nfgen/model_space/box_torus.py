@@ -50,29 +50,11 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     bindings, interior, nf, gradient, phi_bar, d_phi_bar = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa)
     cfg = spec.configuration
     limits = limit_barrier(geometry.q, cfg.limits, spec.goal_q, ms.limit_gain, ms.limit_band) if geometry.is_chain else None
-    paper = {
-        **geometry.paper,
-        "n": n, "m": m,
-        "K": [list(row) for row in ms.K],
-        "kappa": list(ms.kappa),
-        "rho": list(ms.collars),
-        "z_goal": list(z_goal[:n]),
-        "zeta_goal": list(z_goal[n:]),
-        "q_goal": list(spec.goal_q),
-        "y_goal": list(y_goal),
-        "Kd": [list(row) for row in spec.controller.Kd],
-    }
-    if curvature is not None:
-        paper["goal_hessian_eigenvalues"] = curvature
-    if limits is not None:
-        paper["limits"] = [list(lim) if lim is not None else None for lim in spec.configuration.limits]
-        paper["limit_gain"] = ms.limit_gain
-        paper["limit_bands"] = list(limits.bands)
     return ModelSpace(
         kind="box_torus", y=y, z=z, image_bindings=(), image_space=tuple(image_space),
         model_bindings=bindings, interior=interior, image_to_model=sp.Matrix(g), nf=nf,
-        nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, paper=paper, phi_bar=phi_bar,
-        phi_bar_gradient=d_phi_bar, limits=limits, goal_curvature=tuple(curvature or ()),
+        nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, phi_bar=phi_bar,
+        phi_bar_gradient=d_phi_bar, limits=limits, goal_curvature=tuple(curvature or ()), torus=m,
     )
 
 

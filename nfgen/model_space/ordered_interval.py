@@ -73,17 +73,10 @@ def ordered_interval(spec: Spec, geometry: Geometry) -> ModelSpace:
     margins, margin_bindings, interior = collar_margins("margin", model_gaps, collars)
     model_bindings, nf, gradient = navigation_function(z, y_goal, model_gaps, margins, gap_bindings + margin_bindings,
                                                        collars, spec.model_space.k)
-    paper = {
-        **geometry.paper,
-        "rho": list(collars),
-        "k": spec.model_space.k,
-        "q_goal": list(spec.goal_q),
-        "y_goal": list(y_goal),
-    }
     return ModelSpace(
         kind="ordered_interval", y=y, z=z,
         image_bindings=image_bindings + image_margins, image_space=image_space,
         model_bindings=model_bindings, interior=interior,
         image_to_model=sp.Matrix(y), nf=nf, nf_gradient=gradient,
-        y_goal=y_goal, z_goal=y_goal, paper=paper,
+        y_goal=y_goal, z_goal=y_goal,
     )

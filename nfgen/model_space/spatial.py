@@ -149,27 +149,10 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         hessian, curvature = np.full((len(q), len(q)), math.nan), [math.nan] * len(q)
         model_metric = np.eye(len(q))
     maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
-                       body=geometry.body_points, A=cam.A,
+                       body=geometry.body_points, A=cam.A, workspace=w, rho=geometry.rho,
                        jacobian=jacobian,
                        model_metric=tuple(tuple(float(v) for v in row) for row in model_metric))
-    paper = {
-        **geometry.paper,
-        "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": th,
-        "b": list(w.b), "v": list(w.v), "m1": w.m1, "m2": w.m2, "d1": w.d1, "d2": w.d2,
-        "n": 5, "m": 1,
-        "K": [list(row) for row in ms.K],
-        "kappa": list(ms.kappa),
-        "z_goal": list(z_goal[:5]),
-        "zeta_goal": list(z_goal[5:]),
-        "q_goal": list(spec.goal_q),
-        "Kd": [list(row) for row in spec.controller.Kd],
-        "goal_hessian_eigenvalues": list(curvature),
-    }
-    if limits is not None:
-        paper["limits"] = [list(lim) if lim is not None else None for lim in spec.configuration.limits]
-        paper["limit_gain"] = ms.limit_gain
-        paper["limit_bands"] = list(limits.bands)
     return ModelSpace(kind="box_torus", y=geometry.y, z=z, image_bindings=(), image_space=(), model_bindings=bindings,
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
-                      z_goal=z_goal, paper=paper, spatial=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
-                      limits=limits, goal_curvature=tuple(curvature))
+                      z_goal=z_goal, spatial=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
+                      limits=limits, goal_curvature=tuple(curvature), torus=1)

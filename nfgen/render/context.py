@@ -18,9 +18,10 @@ from nfgen.derivation.functions import Derivation
 from nfgen.derivation.kernel import ERRORS, RECOVERED
 from nfgen.runtime import closure, paste
 from nfgen.runtime.settings import POSE
-from nfgen.derivation.position_command import POSITION_COMMAND, paper_entries, position_step_size
+from nfgen.derivation.position_command import POSITION_COMMAND, position_step_size
 from nfgen.model_space import ModelSpace
 from nfgen.printing import CPrinter, PythonPrinter
+from nfgen.render.paper import paper_block
 from nfgen.spec.model import Spec
 
 
@@ -249,18 +250,3 @@ def composite_entry(c: Composite, derivation: Derivation, model: ModelSpace) -> 
         "symbolic_ops": symbolic,
         "numeric_ops_bound": numeric,
     }
-
-
-def paper_block(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
-    """The manifest's `paper` block: the model space's quantities of the paper, and for a position
-    command its step rule (from the controller's settings), before the goal Hessian's spectrum."""
-    paper = dict(model.paper)
-    if not derivation.composites:
-        return paper
-    eig = paper.pop("goal_hessian_eigenvalues", None)
-    paper.update(paper_entries(spec))
-    if eig is not None:
-        paper["goal_hessian_eigenvalues"] = eig
-    limits = {k: paper.pop(k) for k in ("limits", "limit_gain", "limit_bands") if k in paper}
-    paper.update(limits)
-    return paper
