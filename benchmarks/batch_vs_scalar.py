@@ -107,9 +107,10 @@ def main(argv=None) -> int:
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
-        specs = [str(ROOT / "specs" / f"{s}.yaml") for s in args.specs]
-        if nfgen_main(["generate", *specs, "--out", str(out), "--target", "python", "--target", "python-batch"]):
-            return 2
+        for s in args.specs:           # one spec per call: --out names its own directory
+            if nfgen_main(["generate", str(ROOT / "specs" / f"{s}.yaml"), "--out", str(out / s), "--target", "python",
+                           "--target", "python-batch"]):
+                return 2
         for name in args.specs:
             results += run(name, out, args.points, args.rounds, rng)
     if args.json:

@@ -41,7 +41,11 @@ def header_lines(spec: Spec) -> list[str]:
     return [comment_text(line) for line in lines]
 
 
-#: Rows per pass of a python-batch function, and for a kernel of more steps than BATCH_LONG_KERNEL.
+#: Rows per pass of a python-batch function (larger inputs are taken in slices, so memory stays
+#: bounded), and for a kernel of more than BATCH_LONG_KERNEL steps.  Each temporary is deleted
+#: after its last use (`_with_frees`), so a pass holds only its live columns; a long kernel (the
+#: camera Jacobian of coplanar points) still ran fastest in slices of 2048 rows in
+#: benchmarks/batch_vs_scalar.py, the short ones in one pass.
 BATCH_CHUNK, BATCH_CHUNK_LONG, BATCH_LONG_KERNEL = 16384, 2048, 400
 
 
@@ -71,6 +75,24 @@ def _steps(kernel: Kernel, printer, store_target, error_name, conjunction: str) 
         elif isinstance(step, Store):
             out.append({"kind": "store", "target": store_target(step), "expr": printer.doprint(step.expr)})
     return out
+
+
+def _with_frees(kernel: Kernel, steps: list[dict]) -> list[dict]:
+    """The batch steps, each with the temporaries whose last use it is (``free``): the module
+    deletes them there, so a long kernel's working set is its live columns, not all it computed
+    (the PUMA camera Jacobian holds about 1,700 temporaries of N rows each)."""
+    last: dict[sp.Symbol, int] = {}
+    for i, step in enumerate(kernel.steps):
+        exprs = step.conditions if isinstance(step, Guard) else (step.expr,)
+        for e in exprs:
+            for sym in e.free_symbols:
+                last[sym] = i
+    lets = {step.symbol for step in kernel.steps if isinstance(step, Let)}
+    frees: dict[int, list[str]] = {}
+    for sym, i in last.items():
+        if sym in lets:
+            frees.setdefault(i, []).append(str(sym))
+    return [{**d, "free": ", ".join(sorted(frees.get(i, [])))} for i, d in enumerate(steps)]
 
 
 def _shape(arg) -> list[int]:
@@ -169,13 +191,11 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printe
             "params": ", ".join(a.name for a in k.inputs),
             "inputs": [{"name": a.name, "size": a.size, "symbols": ", ".join(map(str, a.symbols))} for a in k.inputs],
             "outputs": outputs,
-            "steps": _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}",
-                            "&" if batch else "and"),
+            "steps": _with_frees(k, _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}",
+                                           "&" if batch else "and")) if batch else
+            _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}", "and"),
             "stores": {a.name: ", ".join(f"{a.name}_{i}" for i in range(a.size)) for a in k.outputs},
             "returns_bool": k.returns_bool,
-            # rows per pass of the batch module: a long kernel's temporaries stay in cache (2048 rows
-            # halved the PUMA camera Jacobian's time per point against one pass over 10,000 rows;
-            # short kernels run best in one pass)
             "chunk": BATCH_CHUNK_LONG if len(k.steps) > BATCH_LONG_KERNEL else BATCH_CHUNK,
         })
     pose = pose_context(spec, derivation, model)
