@@ -26,8 +26,8 @@ import numpy as np
 from nfgen.harness import CModule, compile_shared, load_python, manifest_of
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The last commit before the redesign of issue 10 touched the generated files.
-BASELINE = "4a39fe1"
+#: The last commit before the redesign of issue 10 (the generated files as issues 8 and 9 left them).
+BASELINE = "0775efa"
 
 
 def checkout(rev: str, name: str, into: Path) -> Path:
