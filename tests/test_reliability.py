@@ -258,3 +258,11 @@ def test_a_reader_that_goes_away_is_not_an_error_of_nfgen(tmp_path):
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 1
     assert "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def test_generated_python_turns_only_math_domain_errors_into_nan(planar_py):
+    """sqrt of a negative (a math domain error) is NaN; any other ValueError is a bug and surfaces."""
+    assert planar_py._math_domain_error(ValueError("math domain error")) is None
+    with pytest.raises(ValueError, match="something else"):
+        planar_py._math_domain_error(ValueError("something else"))
+    assert "except (ArithmeticError, ValueError)" not in (ROOT / "generated" / "planar" / "planar.py").read_text()
