@@ -42,10 +42,17 @@ def to_casadi(expr: sp.Expr, env: dict):
                 out = out * walk(a)
         elif e.is_Pow:
             base, exp = walk(e.base), e.exp
-            if exp == sp.Rational(1, 2):
-                out = ca.sqrt(base)
-            elif exp.is_Integer:
+            if exp.is_Integer:
                 out = ca.constpow(base, int(exp))
+            elif exp.is_Rational and exp.q == 2:
+                # the rewrite nfgen's printers make, given to the peer too: x^(k/2) as
+                # x^floor(k/2) sqrt(x) (or its reciprocal), never pow(x, -0.5), whose AD adds pow(x, -1.5)
+                whole, root = divmod(abs(int(exp.p)), 2)
+                out = ca.sqrt(base) if root else 1.0
+                if whole:
+                    out = out * ca.constpow(base, whole)
+                if exp < 0:
+                    out = 1.0 / out
             else:
                 out = ca.power(base, walk(exp))
         elif e.func in _FUNCTIONS:
@@ -75,10 +82,10 @@ def casadi_function(name: str, inputs: list[tuple[str, tuple[sp.Symbol, ...]]], 
     for b, definition in bindings:
         env[b] = to_casadi(definition, env)
     out = ca.vertcat(*[to_casadi(e, env) for e in outputs])
-    return ca.Function(name, args, [out])
+    return ca.Function(name, args, [out], {"cse": True})
 
 
 def jacobian_function(fn: ca.Function) -> ca.Function:
     """d out / d in of a one-input, one-output Function, by CasADi's AD."""
     x = ca.SX.sym("x", fn.size1_in(0))
-    return ca.Function(f"jac_{fn.name()}", [x], [ca.jacobian(fn(x), x)])
+    return ca.Function(f"jac_{fn.name()}", [x], [ca.jacobian(fn(x), x)], {"cse": True})
