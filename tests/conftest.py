@@ -59,7 +59,7 @@ def _shared_generation(spec_path, main):
     out = base / spec_path.stem
     with open(base / f"{spec_path.stem}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)        # the first worker generates, the others wait for it
-        if not (out / f"{spec_path.stem}.json").exists() and not any(out.glob("*.json")):
+        if not any(out.glob("*.json")):       # a finished generation (the output is swapped in whole)
             assert main(["generate", str(spec_path), "--out", str(out)]) == 0
     return out
 

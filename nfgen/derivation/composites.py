@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from nfgen.derivation.kernel import Arg
-from nfgen.runtime import closure
 from nfgen.runtime.settings import PoseSettings
 
 
@@ -47,8 +46,3 @@ def pose_from_points_ops(n: int, s: PoseSettings) -> int:
     closed_form = 27 * 2 + 15 + 27 * 2 + 12 + 8 + 6 + 9 + 6 + jacobi(4) + 40
     check = n * (10 + 15 + 8)
     return image + jacobi(9) + closed_form + (1 + s.iterations + s.polish) * (trial + reprojection) + check
-
-
-def runtime_closure(composites: tuple[Composite, ...]) -> list[str]:
-    """Every runtime routine the composites need, dependencies first."""
-    return closure({r for c in composites for r in c.runtime})

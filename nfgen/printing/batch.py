@@ -28,6 +28,3 @@ class BatchPrinter(PowerPrinting, NumPyPrinter):
 
     def _print_Abs(self, expr):
         return f"numpy.abs({self._print(expr.args[0])})"
-
-    def _print_Float(self, flt):
-        return repr(float(flt))

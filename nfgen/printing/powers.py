@@ -56,7 +56,8 @@ def printed_as_product(expr: sp.Expr) -> bool:
 class PowerPrinting:
     """Mixin of the printers: a power with an integer or half-integer exponent as a product of its
     base and sqrt (`product_text`), any other as ``POW``(base, exponent); integers print as
-    doubles.  ``SQRT`` and ``POW`` name the target's functions."""
+    doubles and floats by repr (which reads back exactly).  ``SQRT`` and ``POW`` name the
+    target's functions."""
 
     SQRT = "sqrt"
     POW = "pow"
@@ -68,6 +69,9 @@ class PowerPrinting:
         power, has_sqrt, negative = split
         factor = self.parenthesize(expr.base, PRECEDENCE["Mul"])
         return product_text(factor, self._print(expr.base), power, has_sqrt, self.SQRT, negative)
+
+    def _print_Float(self, flt):
+        return repr(float(flt))
 
     def _print_Integer(self, expr):
         return f"{int(expr)}.0"

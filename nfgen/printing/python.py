@@ -13,6 +13,3 @@ class PythonPrinter(PowerPrinting, PythonCodePrinter):
 
     def __init__(self):
         super().__init__({"strict": True, "fully_qualified_modules": True})
-
-    def _print_Float(self, flt):
-        return repr(float(flt))

@@ -180,6 +180,11 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printe
     """The context of the scalar Python module, or with ``batch`` of the python-batch module
     (the same kernels printed on columns, guards as elementwise masks)."""
     printer = printer or PythonPrinter()
+
+    def steps(k):
+        out = _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}", "&" if batch else "and")
+        return _with_frees(k, out) if batch else out
+
     kernels = []
     for k in derivation.kernels:
         outputs = []
@@ -191,9 +196,7 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printe
             "params": ", ".join(a.name for a in k.inputs),
             "inputs": [{"name": a.name, "size": a.size, "symbols": ", ".join(map(str, a.symbols))} for a in k.inputs],
             "outputs": outputs,
-            "steps": _with_frees(k, _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}",
-                                           "&" if batch else "and")) if batch else
-            _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}", "and"),
+            "steps": steps(k),
             "stores": {a.name: ", ".join(f"{a.name}_{i}" for i in range(a.size)) for a in k.outputs},
             "returns_bool": k.returns_bool,
             "chunk": BATCH_CHUNK_LONG if len(k.steps) > BATCH_LONG_KERNEL else BATCH_CHUNK,
