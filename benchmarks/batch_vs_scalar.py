@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from nfgen.cli import main as nfgen_main
-from nfgen.harness import load_python, manifest_of
+from nfgen.harness import agree, load_python, manifest_of, through_inverse_camera_map
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -74,13 +74,9 @@ def run(name: str, out: Path, n: int, rounds: int, rng) -> list[dict]:
         stacked = lambda: batch_fn(*args)  # noqa: E731
         s_out, b_out = loop(), stacked()
         # through the iterative c^-1 the two agree to where Levenberg-Marquardt stops (tests/test_batch.py)
-        tol = 1e-8 if f["name"] in ("pose_from_image", "image_to_model", "control_from_image",
-                                    "position_step") else 1e-12
+        inverse = through_inverse_camera_map(f)
         for i in range(count):
-            a, b = np.asarray(s_out[i], dtype=float), np.asarray(b_out[i], dtype=float)
-            scale = max(1.0, float(np.nanmax(np.abs(a)))) if np.any(np.isfinite(a)) else 1.0
-            assert np.array_equal(np.isnan(a), np.isnan(b)) and np.allclose(a, b, rtol=tol, atol=tol * scale,
-                                                                             equal_nan=True), (f["name"], i)
+            assert agree(s_out[i], b_out[i], 1e-8 if inverse else 1e-12, whole=inverse), (f["name"], i)
         t_scalar = t_batch = np.inf
         for _ in range(rounds):                 # interleaved rounds
             # each side warm: the scalar loop runs N calls back to back; the batch call, one call,

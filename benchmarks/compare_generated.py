@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nfgen.harness import CModule, compile_shared, load_python, manifest_of
+from nfgen.harness import CModule, agree, compile_shared, load_python, manifest_of, near_and_far
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The last commit before the redesign of issue 10 (the generated files as issues 8 and 9 left them).
@@ -60,24 +60,6 @@ def inputs_for(py, names, q, rng):
     return values
 
 
-def agree(a, b, tol) -> bool:
-    if isinstance(a, bool) or isinstance(b, bool):
-        return a == b
-    a, b = np.atleast_1d(np.asarray(a, dtype=float)), np.atleast_1d(np.asarray(b, dtype=float))
-    if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
-        return False
-    ok = ~np.isnan(a)
-    return bool(np.all(np.abs(a[ok] - b[ok]) <= tol * np.maximum(1.0, np.abs(b[ok]))))
-
-
-def points(py, n, rng):
-    goal = np.asarray(py.Q_GOAL, dtype=float)
-    scale = 0.15 * np.maximum(1.0, np.abs(goal))
-    near = goal + rng.normal(size=(n // 2, goal.size)) * scale * 0.5
-    wide = goal + rng.normal(size=(n - n // 2, goal.size)) * scale * 4.0
-    return np.vstack([near, wide])
-
-
 def compare(name: str, old_dir: Path, build: Path, n: int, tol: float) -> list[str]:
     new_dir = ROOT / "generated" / name
     new_py = load_python(new_dir / f"{name}.py", f"{name}_new")
@@ -89,7 +71,7 @@ def compare(name: str, old_dir: Path, build: Path, n: int, tol: float) -> list[s
     old_c = CModule(compile_shared(old_dir / f"{name}.c", build / "old"), old_m)
     old_functions = {f["name"]: f for f in old_m["functions"]}
     rng = np.random.default_rng(20261214)
-    qs = points(new_py, n, rng)
+    qs = near_and_far(new_py, n, rng)
     report = []
     for f in new_m["functions"]:
         if f["name"] not in old_functions:
@@ -103,10 +85,10 @@ def compare(name: str, old_dir: Path, build: Path, n: int, tol: float) -> list[s
             rc_new, c_new = new_c.call(f["name"], *args)
             rc_old, c_old = old_c.call(f["name"], *args)
             if isinstance(py_new, tuple):       # (status, value) of a command
-                same = py_new[0] == py_old[0] and agree(py_new[1], py_old[1], tol)
+                same = py_new[0] == py_old[0] and agree(py_old[1], py_new[1], tol)
             else:
-                same = agree(py_new, py_old, tol)
-            same = same and rc_new == rc_old and (c_new is None or agree(c_new, c_old, tol))
+                same = agree(py_old, py_new, tol)
+            same = same and rc_new == rc_old and (c_new is None or agree(c_old, c_new, tol))
             bad += not same
             inside += rc_old == 1 if c_old is None else rc_old == 0
         status = "agrees" if bad == 0 else f"DISAGREES at {bad}"

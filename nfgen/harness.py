@@ -98,3 +98,34 @@ def sample_domain(module, n: int, rng: np.random.Generator, scale) -> np.ndarray
         if module.in_domain(q):
             points.append(q)
     return np.array(points)
+
+
+def near_and_far(module, n: int, rng: np.random.Generator) -> np.ndarray:
+    """n configurations around the goal, half near it (most in D) and half drawn wide (many
+    outside D, where implementations must fail alike)."""
+    goal = np.asarray(module.Q_GOAL, dtype=float)
+    scale = 0.15 * np.maximum(1.0, np.abs(goal))
+    return np.vstack([goal + rng.normal(size=(n // 2, goal.size)) * scale * 0.5,
+                      goal + rng.normal(size=(n - n // 2, goal.size)) * scale * 4.0])
+
+
+def through_inverse_camera_map(function: dict) -> bool:
+    """Whether a manifest function goes through the iterative c^-1 (it is pose_from_image or
+    calls it): its results agree between implementations only to where Levenberg-Marquardt stops."""
+    return function["name"] == "pose_from_image" or "pose_from_image" in function.get("calls", {}).get("composites", ())
+
+
+def agree(expected, got, tol: float = 1e-12, whole: bool = False) -> bool:
+    """The same NaN pattern (and truth value, for a predicate) and, elsewhere, |got - expected| <=
+    tol * max(1, |expected|) entry by entry, or with ``whole`` tol * max(1, max |expected|) (the
+    scale of the whole result, for a pose whose tiny entries carry no relative accuracy)."""
+    if isinstance(expected, (bool, np.bool_)) or isinstance(got, (bool, np.bool_)):
+        return bool(expected) == bool(got)
+    a, b = np.atleast_1d(np.asarray(expected, dtype=float)), np.atleast_1d(np.asarray(got, dtype=float))
+    if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
+        return False
+    ok = ~np.isnan(a)
+    if not np.any(ok):
+        return True
+    scale = max(1.0, float(np.max(np.abs(a[ok])))) if whole else np.maximum(1.0, np.abs(a[ok]))
+    return bool(np.all(np.abs(a[ok] - b[ok]) <= tol * scale))

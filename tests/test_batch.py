@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from nfgen.cli import main
+from nfgen.harness import agree, near_and_far, through_inverse_camera_map
 from support import ROOT, load_python, manifest_of, valid_input
 
 SPECS = ["planar", "buehler", "spatial", "puma560"]
@@ -33,29 +34,11 @@ def batch_modules(tmp_path_factory):
     return _BatchModules(tmp_path_factory.mktemp("batch"))
 
 
-def configurations(py, n, rng):
-    goal = np.asarray(py.Q_GOAL, dtype=float)
-    scale = 0.15 * np.maximum(1.0, np.abs(goal))
-    return np.vstack([goal + rng.normal(size=(n // 2, goal.size)) * scale * 0.5,
-                      goal + rng.normal(size=(n - n // 2, goal.size)) * scale * 4.0])
-
-
-#: Functions through the iterative c^-1: Levenberg-Marquardt stops where the reprojection error no
-#: longer falls, and from a closed-form start one rounding apart (a stacked product) it may stop
-#: ~1e-10 of the pose away; every other function agrees to 1e-12.
-THROUGH_C_INVERSE = {"pose_from_image", "image_to_model", "control_from_image", "position_step"}
-
-
-def same(scalar, row, tol=1e-12) -> bool:
-    a, b = np.atleast_1d(np.asarray(scalar, dtype=float)), np.atleast_1d(np.asarray(row, dtype=float))
-    if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
-        return False
-    ok = ~np.isnan(a)
-    if not np.any(ok):
-        return True
-    if tol == 1e-12:        # entry by entry
-        return bool(np.all(np.abs(a[ok] - b[ok]) <= tol * np.maximum(1.0, np.abs(a[ok]))))
-    return bool(np.all(np.abs(a[ok] - b[ok]) <= tol * max(1.0, float(np.max(np.abs(a[ok]))))))
+#: Functions through the iterative c^-1 (`harness.through_inverse_camera_map`) agree to 1e-8 of the
+#: result: Levenberg-Marquardt stops where the reprojection error no longer falls, and from a
+#: closed-form start one rounding apart (a stacked product) it may stop ~1e-10 of the pose away;
+#: every other function agrees to 1e-12 entry by entry.
+INVERSE_TOL = 1e-8
 
 
 @pytest.mark.parametrize("name", SPECS)
@@ -63,7 +46,7 @@ def test_batch_equals_scalar_row_by_row(batch_modules, name, rng):
     py = load_python(ROOT / "generated" / name / f"{name}.py", f"{name}_scalar_for_batch")
     batch = batch_modules[name]
     manifest = manifest_of(ROOT / "generated" / name)
-    qs = configurations(py, 120, rng)
+    qs = near_and_far(py, 120, rng)
     for f in manifest["functions"]:
         names = [a for a, _ in f["inputs"]]
         rows = []
@@ -82,8 +65,8 @@ def test_batch_equals_scalar_row_by_row(batch_modules, name, rng):
                 assert bool(out[i]) == scalar, (f["name"], i)
                 defined += scalar
                 continue
-            tol = 1e-8 if f["name"] in THROUGH_C_INVERSE else 1e-12
-            assert same(scalar, out[i], tol), (f["name"], i, scalar, out[i])
+            inverse = through_inverse_camera_map(f)
+            assert agree(scalar, out[i], INVERSE_TOL if inverse else 1e-12, whole=inverse), (f["name"], i, scalar, out[i])
             defined += bool(np.all(np.isfinite(scalar)))
         # the points exercise both sides of D's boundary
         assert 0 < defined < len(qs) or f["name"] == "model_to_pose", (f["name"], defined)
@@ -92,7 +75,7 @@ def test_batch_equals_scalar_row_by_row(batch_modules, name, rng):
 def test_batch_mask_and_shapes(batch_modules, rng):
     batch = batch_modules["buehler"]
     py = load_python(ROOT / "generated" / "buehler" / "buehler.py", "buehler_scalar_for_mask")
-    qs = configurations(py, 50, rng)
+    qs = near_and_far(py, 50, rng)
     grad, ok = batch.nf_gradient(qs, mask=True)
     assert grad.shape == (50, 3) and ok.dtype == bool
     np.testing.assert_array_equal(ok, batch.in_domain(qs))
