@@ -90,3 +90,18 @@ def test_batch_mask_and_shapes(batch_modules, rng):
         batch.nf(qs > 0)
     with pytest.raises(TypeError):
         batch.nf(qs.astype(complex))
+
+
+@pytest.mark.parametrize("name", ["spatial", "puma560"])
+def test_a_batch_of_only_degenerate_images_gives_nan_rows(batch_modules, name):
+    """Every row refused (coincident points, a line, NaN): NaN rows and a false mask, no exception
+    from the empty set of rows left for the refinement."""
+    batch = batch_modules[name]
+    line = np.tile(np.linspace(0.0, 300.0, batch.NY // 2).repeat(2), (2, 1))
+    y = np.vstack([np.full((2, batch.NY), 100.0), line, np.full((1, batch.NY), np.nan)])
+    H, ok = batch.pose_from_image(y, mask=True)
+    assert H.shape == (5, 4, 4) and not ok.any() and np.all(np.isnan(H))
+    q = np.tile(batch.Q_GOAL, (5, 1))
+    status, q_next = batch.position_command(y, q)
+    assert np.all(status == batch.ERR_DEGENERATE_IMAGE) and np.all(np.isnan(q_next))
+    assert np.all(np.isnan(batch.image_to_model(y))) and np.all(np.isnan(batch.control_from_image(y, q, q)))
