@@ -57,10 +57,16 @@ class PowerPrinting:
     """Mixin of the printers: a power with an integer or half-integer exponent as a product of its
     base and sqrt (`product_text`), any other as ``POW``(base, exponent); integers print as
     doubles and floats by repr (which reads back exactly).  ``SQRT`` and ``POW`` name the
-    target's functions."""
+    target's functions, ``TEST`` and ``AND`` how a guard's conditions print (`guard_text`)."""
 
     SQRT = "sqrt"
     POW = "pow"
+    #: A kernel's guard, every condition expr > 0: each test, and the conjunction that joins them.
+    TEST = "{} > 0.0"
+    AND = " && "
+
+    def guard_text(self, conditions) -> str:
+        return self.AND.join(self.TEST.format(self._print(c)) for c in conditions)
 
     def _print_Pow(self, expr, rational=False):
         split = split_exponent(expr.exp)

@@ -10,6 +10,7 @@ from nfgen.printing.powers import PowerPrinting
 class PythonPrinter(PowerPrinting, PythonCodePrinter):
     # math.pow, not **: a negative base raises (caught -> NaN) instead of giving a complex
     SQRT, POW = "math.sqrt", "math.pow"
+    AND = " and "
 
     def __init__(self):
         super().__init__({"strict": True, "fully_qualified_modules": True})

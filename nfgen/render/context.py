@@ -61,17 +61,14 @@ def _common(spec: Spec, derivation: Derivation) -> dict:
     }
 
 
-def _steps(kernel: Kernel, printer, store_target, error_name, conjunction: str) -> list[dict]:
+def _steps(kernel: Kernel, printer, store_target, error_name) -> list[dict]:
     out = []
     for step in kernel.steps:
         if isinstance(step, Let):
             out.append({"kind": "let", "name": str(step.symbol), "expr": printer.doprint(step.expr)})
         elif isinstance(step, Guard):
-            if conjunction == "&":      # elementwise, on columns
-                conds = " & ".join(f"({printer.doprint(c)} > 0.0)" for c in step.conditions)
-            else:
-                conds = f" {conjunction} ".join(f"{printer.doprint(c)} > 0.0" for c in step.conditions)
-            out.append({"kind": "guard", "condition": conds, "error": error_name(step.error)})
+            out.append({"kind": "guard", "condition": printer.guard_text(step.conditions),
+                        "error": error_name(step.error)})
         elif isinstance(step, Store):
             out.append({"kind": "store", "target": store_target(step), "expr": printer.doprint(step.expr)})
     return out
@@ -156,7 +153,7 @@ def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=Non
             "inputs": [{"name": a.name, "size": a.size} for a in k.inputs],
             "outputs": [{"name": a.name, "size": a.size, "shape": list(a.shape)} for a in k.outputs],
             "unpack": [{"name": str(s), "source": f"{a.name}[{i}]"} for a in k.inputs for i, s in enumerate(a.symbols)],
-            "steps": _steps(k, printer, lambda st: f"{st.output}[{st.index}]", lambda e: f"{upper}_ERR_{e}", "&&"),
+            "steps": _steps(k, printer, lambda st: f"{st.output}[{st.index}]", lambda e: f"{upper}_ERR_{e}"),
             "returns_bool": k.returns_bool,
         })
     kernel_public = {k.name: k.public for k in derivation.kernels}
@@ -182,7 +179,7 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printe
     printer = printer or PythonPrinter()
 
     def steps(k):
-        out = _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}", "&" if batch else "and")
+        out = _steps(k, printer, lambda st: f"{st.output}_{st.index}", lambda e: f"ERR_{e}")
         return _with_frees(k, out) if batch else out
 
     kernels = []
