@@ -16,19 +16,30 @@ from nfgen.runtime import POSE, closure, paste, routines, substitute
 CODES = {"NFR_OK": "0", "NFR_ERR_NONFINITE": "1", "NFR_ERR_DEGENERATE_IMAGE": "6", "NFR_ERR_NUMERIC": "5"}
 
 WRAPPERS = r"""
-void rt_call_jacobi(double *a, double *v, int n) { rt_jacobi(a, v, n); }
-void rt_call_nearest_rotation(const double *m, double *r) { rt_nearest_rotation(m, r); }
 void rt_call_exp_so3(const double *w, double *e) { rt_exp_so3(w, e); }
-int rt_call_solve6(double *m, const double *b, double *x) { return rt_solve6(m, b, x); }
-double rt_call_reprojection(const double *y, int n, const double *body, const double *a, const double *rot,
-                            const double *t, double *jtj, double *jtr)
+int rt_call_solve_spd(double *m, const double *b, double *x, int n, double tolerance)
 {
-    return rt_reprojection(y, n, (const double (*)[2])body, a, rot, t, jtj, jtr);
+    return rt_solve_spd(m, b, x, n, tolerance);
 }
-int rt_call_pose_from_points(const double *y, int n, const double *body_raw, const double *body,
-                             const double *t_body, const double *a, const double *a_inv, double *H)
+int rt_call_homography(const double *y, int n, const double *body, const double *c, const double *a_inv, double *h)
 {
-    return rt_pose_from_points(y, n, (const double (*)[2])body_raw, (const double (*)[3])body, t_body, a, a_inv, H);
+    return rt_homography(y, n, (const double (*)[2])body, c, a_inv, h);
+}
+int rt_call_ippe(const double *h, double *r1, double *r2) { return rt_ippe(h, r1, r2); }
+double rt_call_reprojection(const double *y, int n, const double *body, const double *a, const double *rot,
+                            const double *t, double *jac, double *r)
+{
+    return rt_reprojection(y, n, (const double (*)[2])body, a, rot, t, jac, r);
+}
+void rt_call_normal_equations(const double *jac, const double *r, int m, double *jtj, double *jtr)
+{
+    rt_normal_equations(jac, r, m, jtj, jtr);
+}
+int rt_call_pose_from_points(const double *y, int n, const double *body, const double *a, const double *a_inv,
+                             double *H)
+{
+    double work[28 * 16];
+    return n > 16 ? -1 : rt_pose_from_points(y, n, (const double (*)[2])body, a, a_inv, work, H);
 }
 """
 
@@ -42,7 +53,9 @@ def rt(tmp_path_factory):
     text = paste(sorted(routines()), "rt", CODES)
     source.write_text("#include <math.h>\n#include <stddef.h>\n#include <stdint.h>\n\n" + text + WRAPPERS)
     lib = ctypes.CDLL(str(compile_shared(source, out)))
-    lib.rt_call_solve6.restype = ctypes.c_int
+    for fn in ("solve_spd", "homography", "ippe"):
+        getattr(lib, f"rt_call_{fn}").restype = ctypes.c_int
+    lib.rt_call_solve_spd.argtypes = [P, P, P, ctypes.c_int, ctypes.c_double]
     lib.rt_call_reprojection.restype = ctypes.c_double
     lib.rt_call_pose_from_points.restype = ctypes.c_int
     return lib
@@ -62,60 +75,6 @@ def test_every_routine_is_declared_and_ordered():
         substitute("x = NFR_NOT_A_SETTING;", "x", {})
 
 
-def jacobi(rt, a):
-    n = a.shape[0]
-    work, v = np.ascontiguousarray(a, dtype=float).copy(), np.zeros((n, n))
-    rt.rt_call_jacobi(ptr(work), ptr(v), n)
-    return np.diag(work).copy(), v
-
-
-@pytest.mark.parametrize("n", [2, 4, 9])
-def test_jacobi_matches_numpy_on_random_symmetric(rt, rng, n):
-    for _ in range(20):
-        b = rng.normal(size=(n, n))
-        a = b + b.T
-        w, v = jacobi(rt, a)
-        np.testing.assert_allclose(np.sort(w), np.linalg.eigvalsh(a), atol=1e-12 * np.abs(a).max())
-        np.testing.assert_allclose(v.T @ v, np.eye(n), atol=1e-13)
-        np.testing.assert_allclose(a @ v, v * w, atol=1e-11 * np.abs(a).max())
-
-
-def test_jacobi_ill_conditioned_and_degenerate(rt, rng):
-    q, _ = np.linalg.qr(rng.normal(size=(9, 9)))
-    eig = np.logspace(-14, 0, 9)
-    w, v = jacobi(rt, q @ np.diag(eig) @ q.T)
-    np.testing.assert_allclose(np.sort(w), eig, atol=1e-15)
-    # the smallest eigenvector (the DLT's null vector) to the accuracy its gap allows
-    assert abs(abs(v[:, np.argmin(w)] @ q[:, 0]) - 1) < 1e-6
-    # repeated eigenvalues, a zero and a diagonal matrix: nothing to rotate, V stays orthogonal
-    for a in (q @ np.diag([2.0] * 4 + [1.0] * 5) @ q.T, np.zeros((9, 9)), np.diag(np.arange(9.0))):
-        w, v = jacobi(rt, a)
-        np.testing.assert_allclose(np.sort(w), np.linalg.eigvalsh(a), atol=1e-13)
-        np.testing.assert_allclose(v.T @ v, np.eye(9), atol=1e-13)
-
-
-def polar_rotation(m):
-    u, _, vt = np.linalg.svd(m)
-    return u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
-
-
-def test_nearest_rotation_is_the_polar_factor(rt, rng):
-    out = np.zeros(9)
-    for scale in (1e-3, 1.0, 1e3):
-        for _ in range(30):
-            m = rng.normal(size=(3, 3)) * scale
-            rt.rt_call_nearest_rotation(ptr(np.ascontiguousarray(m)), ptr(out))
-            r = out.reshape(3, 3)
-            np.testing.assert_allclose(r.T @ r, np.eye(3), atol=1e-12)
-            assert np.linalg.det(r) == pytest.approx(1.0, abs=1e-12)
-            np.testing.assert_allclose(r, polar_rotation(m), atol=1e-9)
-    # a rotation is its own nearest rotation, also by a half turn (a quaternion with w = 0)
-    for angle in (0.0, 1e-9, 1.0, np.pi):
-        rot = expm(np.array([[0, -angle, 0], [angle, 0, 0], [0, 0, 0.0]]))
-        rt.rt_call_nearest_rotation(ptr(np.ascontiguousarray(rot)), ptr(out))
-        np.testing.assert_allclose(out.reshape(3, 3), rot, atol=1e-12)
-
-
 def skew(w):
     return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0.0]])
 
@@ -130,18 +89,21 @@ def test_exp_so3_matches_the_matrix_exponential(rt, rng):
             np.testing.assert_allclose(out.reshape(3, 3), expm(skew(w)), atol=2e-15 * max(1.0, size))
 
 
-def test_solve6_random_ill_conditioned_and_indefinite(rt, rng):
-    x = np.zeros(6)
+@pytest.mark.parametrize("n", [3, 6, 8])
+def test_solve_spd_random_ill_conditioned_and_indefinite(rt, rng, n):
+    x = np.zeros(n)
     for cond in (1.0, 1e4, 1e10):
-        q, _ = np.linalg.qr(rng.normal(size=(6, 6)))
-        m = q @ np.diag(np.logspace(0, -np.log10(cond), 6)) @ q.T
-        b = rng.normal(size=6)
-        assert rt.rt_call_solve6(ptr(np.ascontiguousarray(m).copy()), ptr(b), ptr(x)) == 1
+        q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+        m = q @ np.diag(np.logspace(0, -np.log10(cond), n)) @ q.T
+        b = rng.normal(size=n)
+        assert rt.rt_call_solve_spd(ptr(np.ascontiguousarray(m).copy()), ptr(b), ptr(x), n, 0.0) == 1
         # backward stable: the residual is rounding times |m| |x|
         assert np.linalg.norm(m @ x - b) <= 1e-13 * np.linalg.norm(m, 2) * np.linalg.norm(x)
         np.testing.assert_allclose(x, np.linalg.solve(m, b), rtol=1e-15 * cond * 100)
-    for m in (-np.eye(6), np.zeros((6, 6)), np.diag([1, 1, 1, 1, 1, -1e-12]), np.full((6, 6), np.nan)):
-        assert rt.rt_call_solve6(ptr(np.ascontiguousarray(m, dtype=float).copy()), ptr(np.ones(6)), ptr(x)) == 0
+        # a pivot below the tolerance's share of its diagonal entry: numerically singular
+        assert rt.rt_call_solve_spd(ptr(np.ascontiguousarray(m).copy()), ptr(b), ptr(x), n, 1e-6) == (cond < 1e10)
+    for m in (-np.eye(n), np.zeros((n, n)), np.diag([1.0] * (n - 1) + [-1e-12]), np.full((n, n), np.nan)):
+        assert rt.rt_call_solve_spd(ptr(np.ascontiguousarray(m, dtype=float).copy()), ptr(np.ones(n)), ptr(x), n, 0.0) == 0
 
 
 CAMERA = np.array([[800.0, 0.0, 320.0], [0.0, 790.0, 240.0], [0.0, 0.0, 1.0]])
@@ -159,37 +121,39 @@ def random_pose(rng, depth=1.0):
     return expm(skew(w)), np.array([rng.normal() * 0.1, rng.normal() * 0.1, depth + rng.uniform(0, 0.5)])
 
 
-def test_reprojection_cost_and_normal_equations(rt, rng):
-    jtj, jtr = np.zeros(36), np.zeros(6)
+def test_reprojection_cost_jacobian_and_normal_equations(rt, rng):
+    m = 2 * len(BODY)
+    jac, res, jtj, jtr = np.zeros(6 * m), np.zeros(m), np.zeros(36), np.zeros(6)
     for _ in range(10):
         rot, t = random_pose(rng)
-        y = project(rot, t) + rng.normal(size=2 * len(BODY))
+        y = project(rot, t) + rng.normal(size=m)
         args = (ptr(y), len(BODY), ptr(np.ascontiguousarray(BODY)), ptr(np.ascontiguousarray(CAMERA)),
-                ptr(np.ascontiguousarray(rot)), ptr(t), ptr(jtj), ptr(jtr))
-        cost = rt.rt_call_reprojection(*args)
+                ptr(np.ascontiguousarray(rot)), ptr(t))
+        cost = rt.rt_call_reprojection(*args, ptr(jac), ptr(res))
         r = project(rot, t) - y
         assert cost == pytest.approx(r @ r, rel=1e-12)
+        assert rt.rt_call_reprojection(*args, None, None) == cost           # the error alone
+        np.testing.assert_allclose(res, r, atol=1e-12 * np.abs(r).max())
         # J by central differences in (w, dt) for rot <- exp([w]x) rot, t <- t + dt
-        h, J = 1e-6, np.zeros((r.size, 6))
+        h, J = 1e-6, np.zeros((m, 6))
         for k in range(6):
             d = np.zeros(6)
             d[k] = h
             plus = project(expm(skew(d[:3])) @ rot, t + d[3:])
             minus = project(expm(skew(-d[:3])) @ rot, t - d[3:])
             J[:, k] = (plus - minus) / (2 * h)
-        np.testing.assert_allclose(jtj.reshape(6, 6), J.T @ J, rtol=1e-6, atol=1e-6 * np.abs(J.T @ J).max())
-        np.testing.assert_allclose(jtr, J.T @ r, rtol=1e-6, atol=1e-6 * np.abs(J.T @ r).max())
+        np.testing.assert_allclose(jac.reshape(m, 6), J, rtol=1e-6, atol=1e-6 * np.abs(J).max())
+        rt.rt_call_normal_equations(ptr(jac), ptr(res), m, ptr(jtj), ptr(jtr))
+        Jc = jac.reshape(m, 6)
+        np.testing.assert_allclose(jtj.reshape(6, 6), Jc.T @ Jc, rtol=1e-13, atol=1e-13 * np.abs(Jc.T @ Jc).max())
+        np.testing.assert_allclose(jtr, Jc.T @ res, rtol=1e-13, atol=1e-13 * np.abs(Jc.T @ res).max())
     behind = np.array([0.0, 0.0, -1.0])
     assert rt.rt_call_reprojection(ptr(y), len(BODY), ptr(np.ascontiguousarray(BODY)), ptr(np.ascontiguousarray(CAMERA)),
-                                   ptr(np.eye(3).copy()), ptr(behind), ptr(jtj), ptr(jtr)) == -1.0
+                                   ptr(np.eye(3).copy()), ptr(behind), ptr(jac), ptr(res)) == -1.0
 
 
 def pose_inputs(body):
-    centre = body.mean(axis=0)
-    scale = np.sqrt(2.0) / np.mean(np.linalg.norm(body - centre, axis=1))
-    t_body = np.array([[scale, 0, -scale * centre[0]], [0, scale, -scale * centre[1]], [0, 0, 1.0]])
-    normalised = (t_body @ np.column_stack([body, np.ones(len(body))]).T).T
-    return [np.ascontiguousarray(a, dtype=float) for a in (body, normalised, t_body, CAMERA, np.linalg.inv(CAMERA))]
+    return [np.ascontiguousarray(a, dtype=float) for a in (body, CAMERA, np.linalg.inv(CAMERA))]
 
 
 def pose_from_points(rt, y, body=BODY):
@@ -197,6 +161,56 @@ def pose_from_points(rt, y, body=BODY):
     arrays = pose_inputs(body)
     rc = rt.rt_call_pose_from_points(ptr(np.ascontiguousarray(y, dtype=float)), len(body), *map(ptr, arrays), ptr(H))
     return rc, H.reshape(4, 4)
+
+
+def normalised(y):
+    """The image points through A^-1, n x 2 (independently of the runtime)."""
+    m = np.linalg.inv(CAMERA) @ np.vstack([y.reshape(-1, 2).T, np.ones(len(y) // 2)])
+    return (m[:2] / m[2]).T
+
+
+@pytest.mark.parametrize("n", [4, 6])
+def test_homography_maps_the_centred_body_onto_the_normalised_image(rt, rng, n):
+    """Exact images: h takes every centred body point onto its normalised image point (to 1e-10 of
+    the image's size); h_22 = 1; and a collinear body is refused as singular."""
+    body = BODY[:n]
+    c = body.mean(axis=0)
+    h = np.zeros(9)
+    for _ in range(20):
+        rot, t = random_pose(rng)
+        y = project(rot, t, body)
+        assert rt.rt_call_homography(ptr(y), n, ptr(np.ascontiguousarray(body)), ptr(c.copy()),
+                                     ptr(np.linalg.inv(CAMERA).copy()), ptr(h)) == 1
+        H = h.reshape(3, 3)
+        assert H[2, 2] == 1.0
+        mapped = H @ np.vstack([(body - c).T, np.ones(n)])
+        m = normalised(y)
+        assert np.abs(mapped[:2] / mapped[2] - m.T).max() < 1e-10 * np.abs(m).max()
+    # a collinear body fixes no homography: its normal equations are singular
+    line = np.column_stack([np.linspace(-0.1, 0.1, n), np.linspace(-0.05, 0.05, n)])
+    y = rng.uniform(100, 400, size=2 * n)
+    assert rt.rt_call_homography(ptr(y), n, ptr(np.ascontiguousarray(line)), ptr(np.zeros(2)),
+                                 ptr(np.linalg.inv(CAMERA).copy()), ptr(h)) == 0
+
+
+def test_ippe_gives_the_true_rotation_and_its_mirror(rt, rng):
+    """The homography of a plane pose, formed here from (R, t) directly (H = [r1 r2 t] / t_z for
+    the plane's centred points): one of IPPE's two rotations is R to 1e-10, both are rotations, and
+    both give the same first-order image at the centroid (the mirror ambiguity)."""
+    r1, r2 = np.zeros(9), np.zeros(9)
+    for _ in range(50):
+        rot, t = random_pose(rng)
+        H = np.column_stack([rot[:, 0], rot[:, 1], t]) / t[2]
+        assert rt.rt_call_ippe(ptr(np.ascontiguousarray(H.ravel())), ptr(r1), ptr(r2)) == 1
+        A, B = r1.reshape(3, 3), r2.reshape(3, 3)
+        for R in (A, B):
+            np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+            assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
+        assert min(np.abs(A - rot).max(), np.abs(B - rot).max()) < 1e-10
+        # the Jacobian of the projection at the centroid, [I | -v] R[:, :2] / t_z, is shared
+        v = t[:2] / t[2]
+        jac = lambda R: (R[:2, :2] - np.outer(v, R[2, :2])) / t[2]  # noqa: E731
+        np.testing.assert_allclose(jac(A), jac(B), atol=1e-12)
 
 
 @pytest.mark.parametrize("n", [4, 6])
@@ -239,6 +253,9 @@ def test_pose_from_points_refuses_degenerate_images(rt, rng):
     shuffled = y.reshape(-1, 2)[[1, 0, 2, 3, 4, 5]].ravel()                   # no rigid motion explains it
     rc, H = pose_from_points(rt, shuffled)
     assert rc == 6 and np.all(np.isnan(H))
+    # a plate seen edge-on images as a line: refused, never a pose
+    edge = project(expm(skew([np.pi / 2, 0.0, 0.0])), np.array([0.0, 0.0, 1.0]))
+    assert pose_from_points(rt, edge)[0] == 6
 
 
 def test_settings_are_one_object_in_docs_and_manifest():

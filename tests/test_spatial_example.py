@@ -670,3 +670,102 @@ def test_position_commands_converge_with_a_moved_camera(puma, rng):
         assert end < 1e-6 * start, (start, end)
         converged += 1
     assert converged >= 4       # the moved camera still sees the plate in D from most starts
+
+
+# -- c^-1 against independent least squares and against OpenCV ------------------------------
+
+
+def reprojection_cost(py, H, y):
+    return float(np.sum((py.pose_to_image(H) - y) ** 2))
+
+
+def least_squares_pose(py, y, H0):
+    """The pose minimising the pixel reprojection error from the start H0, by scipy's
+    Levenberg-Marquardt in a rotation vector and the translation (independent of nfgen's code)."""
+    from scipy.optimize import least_squares
+    from scipy.spatial.transform import Rotation
+
+    def residual(x):
+        H = np.eye(4)
+        H[:3, :3] = Rotation.from_rotvec(x[:3]).as_matrix()
+        H[:3, 3] = x[3:]
+        return py.pose_to_image(H) - y
+
+    x0 = np.concatenate([Rotation.from_matrix(H0[:3, :3]).as_rotvec(), H0[:3, 3]])
+    fit = least_squares(residual, x0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    H = np.eye(4)
+    H[:3, :3] = Rotation.from_rotvec(fit.x[:3]).as_matrix()
+    H[:3, 3] = fit.x[3:]
+    return H
+
+
+def mirrored(H):
+    """The plane pose's mirror: the plate tilted the other way about the ray of its centre (the
+    IPPE ambiguity), built from the pose alone by reflecting its normal in the ray."""
+    ray = H[:3, 3] / np.linalg.norm(H[:3, 3])
+    reflect = 2 * np.outer(ray, ray) - np.eye(3)        # a half turn about the ray
+    M = H.copy()
+    M[:3, :3] = reflect @ H[:3, :3] @ np.diag([-1.0, -1.0, 1.0])
+    return M
+
+
+NOISE = 0.3   # pixels
+
+
+def test_pose_from_image_is_the_least_squares_pose(example, rng):
+    """At 0.3 px noise, over 150 poses of D and 50 nearly fronto-parallel ones (tilt < 2 degrees):
+    the least-squares pose, found by scipy from the true pose and from its mirror, against C's pose.
+    Ours is never the mirror's local minimum, its reprojection error is the least-squares one to
+    1e-9 relative at the median, and never more than 0.01 sigma^2 above it: where the images fix the
+    pose poorly (a flat valley of the error, N = 4 at weak perspective) the bounded budget of
+    Gauss-Newton trials may end short, but within a tenth of the pose's own standard deviation."""
+    name, py, c, _ = example
+    models = random_model_points(rng, 200)
+    models[150:, 3:5] = rng.uniform(-0.02, 0.02, size=(50, 2))      # x_4, x_5: the tilt
+    relative, excess = [], []
+    for z in models:
+        H = py.model_to_pose(z)
+        y = py.pose_to_image(H) + rng.normal(size=py.NY) * NOISE
+        rc, Hc = c.call("pose_from_image", y)
+        assert rc == 0, (name, z)
+        best = min(reprojection_cost(py, least_squares_pose(py, y, start), y) for start in (H, mirrored(H)))
+        ours = reprojection_cost(py, Hc, y)
+        relative.append((ours - best) / best)
+        excess.append(ours - best)
+    assert np.median(relative) < 1e-9, (name, np.median(relative))
+    assert max(excess) < 0.01 * NOISE ** 2, (name, max(excess))
+
+
+def test_pose_from_image_is_as_accurate_as_opencv_ippe(example, rng):
+    """Over 1,000 poses of D at 0.3 px noise: OpenCV's solvePnP(SOLVEPNP_IPPE) refined by
+    solvePnPRefineLM against C's pose_from_image.  Ours never has a reprojection error more than
+    0.01 sigma^2 above OpenCV's, and where the two settle in the same minimum its pose errors against
+    the truth are no larger on average.  Where they settle in different minima (a plate whose tilt
+    the noise leaves ambiguous, at most 0.5 % of the images), ours is the one with the smaller error."""
+    import cv2
+
+    name, py, c, _ = example
+    body = np.array(py._BODY)
+    objects = np.column_stack([body, np.zeros(len(body))])
+    same, flips = [], 0
+    for z in random_model_points(rng, 1000):
+        H = py.model_to_pose(z)
+        y = py.pose_to_image(H) + rng.normal(size=py.NY) * NOISE
+        rc, Hc = c.call("pose_from_image", y)
+        assert rc == 0
+        ok, rvec, tvec = cv2.solvePnP(objects, y.reshape(-1, 1, 2), py._A, None, flags=cv2.SOLVEPNP_IPPE)
+        assert ok
+        rvec, tvec = cv2.solvePnPRefineLM(objects, y.reshape(-1, 1, 2), py._A, None, rvec, tvec)
+        Hcv = np.eye(4)
+        Hcv[:3, :3], Hcv[:3, 3] = cv2.Rodrigues(rvec)[0], tvec.ravel()
+        ours, theirs = reprojection_cost(py, Hc, y), reprojection_cost(py, Hcv, y)
+        assert ours <= theirs + 0.01 * NOISE ** 2, (name, z, ours, theirs)
+        error = lambda G: np.linalg.norm(G[:3, 3] - H[:3, 3]) + np.linalg.norm(G[:3, :3] - H[:3, :3])  # noqa: E731
+        if np.abs(Hc - Hcv).max() < 1e-2:
+            same.append((error(Hc), error(Hcv)))
+        else:
+            flips += 1
+            assert ours < theirs, (name, z, ours, theirs)
+    same = np.array(same)
+    assert flips <= 5, (name, flips)
+    assert same[:, 0].mean() <= same[:, 1].mean() * (1 + 1e-3), (name, same.mean(axis=0))

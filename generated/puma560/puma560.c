@@ -32,93 +32,6 @@ static int puma560_finite(const double *x, int n)
     return 1;
 }
 
-/* Cyclic Jacobi: the n x n symmetric a (row-major) becomes diagonal (its eigenvalues) and the
-   columns of v its eigenvectors.  Stops when the off-diagonal mass is below 1e-32
-   of the total or after 64 sweeps.  Fixed work, no allocation, n <= 9. */
-static void puma560_jacobi(double *a, double *v, int n)
-{
-    int i, j, p, r, sweep;
-    for (i = 0; i < n; ++i) {
-        for (j = 0; j < n; ++j) {
-            v[i * n + j] = (i == j) ? 1.0 : 0.0;
-        }
-    }
-    for (sweep = 0; sweep < 64; ++sweep) {
-        double off = 0.0, total = 0.0;
-        for (i = 0; i < n; ++i) {
-            for (j = 0; j < n; ++j) {
-                total += a[i * n + j] * a[i * n + j];
-                if (i != j) {
-                    off += a[i * n + j] * a[i * n + j];
-                }
-            }
-        }
-        if (!(off > 1e-32 * total)) {
-            return;
-        }
-        for (p = 0; p < n; ++p) {
-            for (r = p + 1; r < n; ++r) {
-                const double apr = a[p * n + r];
-                double theta, t, c, s;
-                int k;
-                if (apr == 0.0) {
-                    continue;
-                }
-                theta = (a[r * n + r] - a[p * n + p]) / (2.0 * apr);
-                t = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
-                if (fabs(theta) > 1e150) {
-                    t = 0.5 / theta;
-                }
-                c = 1.0 / sqrt(t * t + 1.0);
-                s = t * c;
-                for (k = 0; k < n; ++k) {
-                    const double akp = a[k * n + p], akr = a[k * n + r];
-                    a[k * n + p] = c * akp - s * akr;
-                    a[k * n + r] = s * akp + c * akr;
-                }
-                for (k = 0; k < n; ++k) {
-                    const double apk = a[p * n + k], ark = a[r * n + k];
-                    a[p * n + k] = c * apk - s * ark;
-                    a[r * n + k] = s * apk + c * ark;
-                }
-                for (k = 0; k < n; ++k) {
-                    const double vkp = v[k * n + p], vkr = v[k * n + r];
-                    v[k * n + p] = c * vkp - s * vkr;
-                    v[k * n + r] = s * vkp + c * vkr;
-                }
-            }
-        }
-    }
-}
-
-/* The rotation nearest to m (3x3, Frobenius norm), by the largest eigenvector of Horn's 4x4
-   matrix: the unit quaternion maximising tr(R^T m). */
-static void puma560_nearest_rotation(const double *m, double *rot)
-{
-    double n4[16], v[16];
-    double w, x, y, z;
-    int i, best = 0;
-    /* S = m^T in Horn's notation */
-    const double sxx = m[0], sxy = m[3], sxz = m[6];
-    const double syx = m[1], syy = m[4], syz = m[7];
-    const double szx = m[2], szy = m[5], szz = m[8];
-    n4[0] = sxx + syy + szz; n4[1] = syz - szy; n4[2] = szx - sxz; n4[3] = sxy - syx;
-    n4[5] = sxx - syy - szz; n4[6] = sxy + syx; n4[7] = szx + sxz;
-    n4[10] = -sxx + syy - szz; n4[11] = syz + szy;
-    n4[15] = -sxx - syy + szz;
-    n4[4] = n4[1]; n4[8] = n4[2]; n4[12] = n4[3]; n4[9] = n4[6]; n4[13] = n4[7]; n4[14] = n4[11];
-    puma560_jacobi(n4, v, 4);
-    for (i = 1; i < 4; ++i) {
-        if (n4[i * 5] > n4[best * 5]) {
-            best = i;
-        }
-    }
-    w = v[best]; x = v[4 + best]; y = v[8 + best]; z = v[12 + best];
-    rot[0] = 1.0 - 2.0 * (y * y + z * z); rot[1] = 2.0 * (x * y - w * z); rot[2] = 2.0 * (x * z + w * y);
-    rot[3] = 2.0 * (x * y + w * z); rot[4] = 1.0 - 2.0 * (x * x + z * z); rot[5] = 2.0 * (y * z - w * x);
-    rot[6] = 2.0 * (x * z - w * y); rot[7] = 2.0 * (y * z + w * x); rot[8] = 1.0 - 2.0 * (x * x + y * y);
-}
-
 /* to[0..n) = from[0..n). */
 static void puma560_copy(double *to, const double *from, int n)
 {
@@ -126,54 +39,6 @@ static void puma560_copy(double *to, const double *from, int n)
     for (i = 0; i < n; ++i) {
         to[i] = from[i];
     }
-}
-
-/* The squared reprojection error of the pose (rot, t) against the image y of the n body points
-   (x_i, y_i, 0) through the intrinsics a (3x3), and its Gauss-Newton system J^T J (6x6), J^T r in
-   (w, dt) for rot <- exp([w]x) rot, t <- t + dt.  Returns -1 when a point is not in front of
-   the camera. */
-static double puma560_reprojection(const double *y, int n, const double (*body)[2], const double *a, const double *rot,
-                               const double *t, double *jtj, double *jtr)
-{
-    double cost = 0.0;
-    int i, j, k, c;
-    for (i = 0; i < 36; ++i) {
-        jtj[i] = 0.0;
-    }
-    for (i = 0; i < 6; ++i) {
-        jtr[i] = 0.0;
-    }
-    for (i = 0; i < n; ++i) {
-        double rb[3], p[3];
-        for (j = 0; j < 3; ++j) {
-            rb[j] = rot[j * 3] * body[i][0] + rot[j * 3 + 1] * body[i][1];
-            p[j] = rb[j] + t[j];
-        }
-        if (!(p[2] > 0.0)) {
-            return -1.0;
-        }
-        for (c = 0; c < 2; ++c) {
-            const double image = (a[c * 3] * p[0] + a[c * 3 + 1] * p[1] + a[c * 3 + 2] * p[2]) / p[2];
-            const double r = image - y[2 * i + c];
-            double dp[3], row[6];
-            cost += r * r;
-            for (j = 0; j < 3; ++j) {
-                dp[j] = (a[c * 3 + j] - (j == 2 ? image : 0.0)) / p[2];
-            }
-            /* d p / d w = -[R b]x, d p / d t = I */
-            row[0] = dp[2] * rb[1] - dp[1] * rb[2];
-            row[1] = dp[0] * rb[2] - dp[2] * rb[0];
-            row[2] = dp[1] * rb[0] - dp[0] * rb[1];
-            row[3] = dp[0]; row[4] = dp[1]; row[5] = dp[2];
-            for (j = 0; j < 6; ++j) {
-                jtr[j] += row[j] * r;
-                for (k = 0; k < 6; ++k) {
-                    jtj[j * 6 + k] += row[j] * row[k];
-                }
-            }
-        }
-    }
-    return cost;
 }
 
 /* exp([w]x) (3x3, row-major) by Rodrigues' formula, its series where |w|^2 < 1e-16. */
@@ -197,132 +62,430 @@ static void puma560_exp_so3(const double *w, double *e)
     e[5] = -a * w[0] + b * w[1] * w[2]; e[7] = a * w[0] + b * w[1] * w[2];
 }
 
-/* Solves the 6 x 6 symmetric positive definite system m x = b by Cholesky (m is overwritten by
-   its factor); 0 if m is not positive definite. */
-static int puma560_solve6(double *m, const double *b, double *x)
+/* J^T J (6x6) and J^T r (6) of the Jacobian J (m x 6, row-major) and the residual r (m); the 21
+   sums of J^T J are local scalars, which the compiler keeps in registers. */
+static void puma560_normal_equations(const double *jac, const double *r, int m, double *jtj, double *jtr)
+{
+    double v0 = 0.0, v1 = 0.0, v2 = 0.0, v3 = 0.0, v4 = 0.0, v5 = 0.0;
+    double s00 = 0.0, s01 = 0.0, s02 = 0.0, s03 = 0.0, s04 = 0.0, s05 = 0.0;
+    double s11 = 0.0, s12 = 0.0, s13 = 0.0, s14 = 0.0, s15 = 0.0;
+    double s22 = 0.0, s23 = 0.0, s24 = 0.0, s25 = 0.0;
+    double s33 = 0.0, s34 = 0.0, s35 = 0.0;
+    double s44 = 0.0, s45 = 0.0;
+    double s55 = 0.0;
+    int i;
+    for (i = 0; i < m; ++i) {
+        const double *q = jac + i * 6, e = r[i];
+        const double w0 = q[0], w1 = q[1], w2 = q[2], w3 = q[3], w4 = q[4], w5 = q[5];
+        v0 += w0 * e; v1 += w1 * e; v2 += w2 * e; v3 += w3 * e; v4 += w4 * e; v5 += w5 * e;
+        s00 += w0 * w0; s01 += w0 * w1; s02 += w0 * w2; s03 += w0 * w3; s04 += w0 * w4; s05 += w0 * w5;
+        s11 += w1 * w1; s12 += w1 * w2; s13 += w1 * w3; s14 += w1 * w4; s15 += w1 * w5;
+        s22 += w2 * w2; s23 += w2 * w3; s24 += w2 * w4; s25 += w2 * w5;
+        s33 += w3 * w3; s34 += w3 * w4; s35 += w3 * w5;
+        s44 += w4 * w4; s45 += w4 * w5;
+        s55 += w5 * w5;
+    }
+    jtr[0] = v0; jtr[1] = v1; jtr[2] = v2; jtr[3] = v3; jtr[4] = v4; jtr[5] = v5;
+    jtj[0] = s00; jtj[1] = s01; jtj[2] = s02; jtj[3] = s03; jtj[4] = s04; jtj[5] = s05;
+    jtj[6] = s01; jtj[7] = s11; jtj[8] = s12; jtj[9] = s13; jtj[10] = s14; jtj[11] = s15;
+    jtj[12] = s02; jtj[13] = s12; jtj[14] = s22; jtj[15] = s23; jtj[16] = s24; jtj[17] = s25;
+    jtj[18] = s03; jtj[19] = s13; jtj[20] = s23; jtj[21] = s33; jtj[22] = s34; jtj[23] = s35;
+    jtj[24] = s04; jtj[25] = s14; jtj[26] = s24; jtj[27] = s34; jtj[28] = s44; jtj[29] = s45;
+    jtj[30] = s05; jtj[31] = s15; jtj[32] = s25; jtj[33] = s35; jtj[34] = s45; jtj[35] = s55;
+}
+
+/* The squared reprojection error of the pose (rot, t) against the image y of the n body points
+   (x_i, y_i, 0) through the intrinsics a (3x3), and, unless jac is NULL, the residual r (2n: u then
+   v of each point) and its Jacobian J (2n x 6, row-major) in (w, dt) for rot <- exp([w]x) rot,
+   t <- t + dt.  Returns -1 when a point is not in front of the camera. */
+static double puma560_reprojection(const double *y, int n, const double (*body)[2], const double *a, const double *rot,
+                               const double *t, double *jac, double *r)
+{
+    double cost = 0.0;
+    int i, c;
+    for (i = 0; i < n; ++i) {
+        const double b0 = body[i][0], b1 = body[i][1];
+        const double rb0 = rot[0] * b0 + rot[1] * b1, rb1 = rot[3] * b0 + rot[4] * b1, rb2 = rot[6] * b0 + rot[7] * b1;
+        const double p0 = rb0 + t[0], p1 = rb1 + t[1], p2 = rb2 + t[2];
+        double iz;
+        if (!(p2 > 0.0)) {
+            return -1.0;
+        }
+        iz = 1.0 / p2;
+        for (c = 0; c < 2; ++c) {
+            const double image = (a[c * 3] * p0 + a[c * 3 + 1] * p1 + a[c * 3 + 2] * p2) * iz;
+            const double e = image - y[2 * i + c];
+            cost += e * e;
+            if (jac != NULL) {
+                /* the row of J: d image / d p times [-[R b]x | I] */
+                const double d0 = a[c * 3] * iz, d1 = a[c * 3 + 1] * iz, d2 = (a[c * 3 + 2] - image) * iz;
+                double *row = jac + (2 * i + c) * 6;
+                row[0] = d2 * rb1 - d1 * rb2;
+                row[1] = d0 * rb2 - d2 * rb0;
+                row[2] = d1 * rb0 - d0 * rb1;
+                row[3] = d0;
+                row[4] = d1;
+                row[5] = d2;
+                r[2 * i + c] = e;
+            }
+        }
+    }
+    return cost;
+}
+
+/* Solves the n x n (n <= 8) symmetric positive definite system m x = b by Cholesky (m, row-major,
+   is overwritten by its factor).  0 when a pivot is not above `tolerance` times its diagonal entry
+   (tolerance 0: m is not positive definite; larger: m is numerically singular). */
+static int puma560_solve_spd(double *m, const double *b, double *x, int n, double tolerance)
 {
     int i, j, k;
-    for (j = 0; j < 6; ++j) {
-        double d = m[j * 6 + j];
+    for (j = 0; j < n; ++j) {
+        double d = m[j * n + j];
+        const double scale = d;
         for (k = 0; k < j; ++k) {
-            d -= m[j * 6 + k] * m[j * 6 + k];
+            d -= m[j * n + k] * m[j * n + k];
         }
-        if (!(d > 0.0)) {
+        if (!(d > tolerance * scale) || !(d > 0.0)) {
             return 0;
         }
-        m[j * 6 + j] = sqrt(d);
-        for (i = j + 1; i < 6; ++i) {
-            double e = m[i * 6 + j];
+        m[j * n + j] = sqrt(d);
+        for (i = j + 1; i < n; ++i) {
+            double e = m[i * n + j];
             for (k = 0; k < j; ++k) {
-                e -= m[i * 6 + k] * m[j * 6 + k];
+                e -= m[i * n + k] * m[j * n + k];
             }
-            m[i * 6 + j] = e / m[j * 6 + j];
+            m[i * n + j] = e / m[j * n + j];
         }
     }
-    for (i = 0; i < 6; ++i) {
+    for (i = 0; i < n; ++i) {
         double e = b[i];
         for (k = 0; k < i; ++k) {
-            e -= m[i * 6 + k] * x[k];
+            e -= m[i * n + k] * x[k];
         }
-        x[i] = e / m[i * 6 + i];
+        x[i] = e / m[i * n + i];
     }
-    for (i = 5; i >= 0; --i) {
+    for (i = n - 1; i >= 0; --i) {
         double e = x[i];
-        for (k = i + 1; k < 6; ++k) {
-            e -= m[k * 6 + i] * x[k];
+        for (k = i + 1; k < n; ++k) {
+            e -= m[k * n + i] * x[k];
         }
-        x[i] = e / m[i * 6 + i];
+        x[i] = e / m[i * n + i];
     }
     return 1;
 }
 
-/* One trial step from (rot, t): solve (J^T J + damping diag(J^T J)) step = -J^T r and move to
-   (exp([w]x) rot, t + dt) in (rot2, t2); *size is the largest |step| entry.  0 if not SPD. */
-static int puma560_trial_pose(const double *jtj, const double *jtr, double damping, const double *rot,
-                          const double *t, double *rot2, double *t2, double *size)
+/* At most 8 trials of a structured quasi-Newton method on the reprojection error
+   from (rot, t), whose error is cost: each solves (J^T J + S) step = -J^T r and tries
+   (exp([a w]x) rot, t + a dt).  S stands in for the second-order term sum r_i Hess r_i that
+   Gauss-Newton drops, by the secant update of Dennis, Gay and Welsch (NL2SOL, 1981) from
+   y# = (J_new - J)^T r_new; where the plate's tilt is nearly ambiguous that term is what makes
+   the valley of the error flat, and Gauss-Newton alone crawls along it.  S = 0 again when
+   J^T J + S is not positive definite.  A trial that does not lower the error quarters a (the same
+   direction again); one that does is kept and a returns towards 1.  After a kept step it stops
+   once the step left to take is below 1e-06 (its largest entry: far above rounding, so the
+   count does not depend on compiler flags), and gives up (returns -1) once the error is above
+   `abandon` (negative: never) or, given the other plane pose's refined (other_rot, other_t), once
+   it comes within 0.001 of it (the same minimum).  work holds 28 n doubles.  Returns the
+   squared reprojection error at the final (rot, t). */
+static double puma560_gauss_newton_pose(const double *y, int n, const double (*body)[2], const double *a, double *rot,
+                                    double *t, double cost, double abandon, const double *other_rot,
+                                    const double *other_t, double *work)
 {
-    double damped[36], minus[6], step[6], e[9];
-    int i, j;
-    puma560_copy(damped, jtj, 36);
+    double *jac = work, *r = work + 12 * n, *jac2 = work + 14 * n, *r2 = work + 26 * n;
+    double s[36], jtj[36], m[36], jtr[6], minus[6], step[6], w[3], e[9], rot2[9], t2[3], alpha = 1.0;
+    int it, i, j, solved = 0, kept = 0;
+    for (i = 0; i < 36; ++i) {
+        s[i] = 0.0;
+    }
     for (i = 0; i < 6; ++i) {
-        damped[i * 7] *= 1.0 + damping;
-        minus[i] = -jtr[i];
+        jtr[i] = 0.0;
+        step[i] = 0.0;
     }
-    if (!puma560_solve6(damped, minus, step)) {
-        return 0;
+    if (!(puma560_reprojection(y, n, body, a, rot, t, jac, r) >= 0.0)) {
+        return -1.0;
     }
-    *size = 0.0;
-    for (i = 0; i < 6; ++i) {
-        *size = fabs(step[i]) > *size ? fabs(step[i]) : *size;
-    }
-    puma560_exp_so3(step, e);
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            rot2[i * 3 + j] = e[i * 3] * rot[j] + e[i * 3 + 1] * rot[3 + j] + e[i * 3 + 2] * rot[6 + j];
-        }
-        t2[i] = t[i] + step[3 + i];
-    }
-    return 1;
-}
-
-/* Levenberg-Marquardt on the reprojection error from the closed-form pose (50 trials,
-   damping from 0.001; a step is kept only if it lowers the error, and the damping grows
-   tenfold when it does not, until it reaches 1000000000000.0 and no step would move the pose):
-   the DLT pose projected onto SO(3) is not the least-squares pose, and with pixel noise the
-   difference is many times the noise. */
-static void puma560_refine_pose(const double *y, int n, const double (*body)[2], const double *a, double *rot, double *t)
-{
-    double jtj[36], jtr[6], jtj2[36], jtr2[6], rot2[9], t2[3], size;
-    double cost = puma560_reprojection(y, n, body, a, rot, t, jtj, jtr), damping = 0.001;
-    int it;
-    for (it = 0; it < 50 && cost > 0.0 && damping < 1000000000000.0; ++it) {
+    for (it = 0; it < 8 && cost > 0.0; ++it) {
         double next;
-        if (!puma560_trial_pose(jtj, jtr, damping, rot, t, rot2, t2, &size)) {
-            return;
+        if (!solved) {
+            double largest = 0.0;
+            puma560_normal_equations(jac, r, 2 * n, jtj, jtr);
+            for (i = 0; i < 36; ++i) {
+                m[i] = jtj[i] + s[i];
+            }
+            for (i = 0; i < 6; ++i) {
+                minus[i] = -jtr[i];
+            }
+            if (!puma560_solve_spd(m, minus, step, 6, 0.0)) {
+                for (i = 0; i < 36; ++i) {
+                    s[i] = 0.0;
+                }
+                puma560_copy(m, jtj, 36);
+                if (!puma560_solve_spd(m, minus, step, 6, 0.0)) {
+                    break;
+                }
+            }
+            for (i = 0; i < 6; ++i) {
+                largest = fabs(step[i]) > largest ? fabs(step[i]) : largest;
+            }
+            if (kept && largest < 1e-06) {
+                break;
+            }
+            solved = 1;
         }
-        next = puma560_reprojection(y, n, body, a, rot2, t2, jtj2, jtr2);
-        if (!(next >= 0.0 && next < cost)) {
-            damping *= 10.0;
+        for (i = 0; i < 3; ++i) {
+            w[i] = alpha * step[i];
+        }
+        puma560_exp_so3(w, e);
+        for (i = 0; i < 3; ++i) {
+            for (j = 0; j < 3; ++j) {
+                rot2[i * 3 + j] = e[i * 3] * rot[j] + e[i * 3 + 1] * rot[3 + j] + e[i * 3 + 2] * rot[6 + j];
+            }
+            t2[i] = t[i] + alpha * step[3 + i];
+        }
+        next = puma560_reprojection(y, n, body, a, rot2, t2, jac2, r2);
+        if (!(next >= 0.0 && next <= cost)) {
+            alpha *= 0.25;
             continue;
         }
-        damping *= 0.1;
+        {
+            /* the secant update of S along the kept step d = a step */
+            double d[6], ysharp[6], yy[6], v[6], yd = 0.0, vd = 0.0;
+            int k;
+            for (i = 0; i < 6; ++i) {
+                d[i] = alpha * step[i];
+                ysharp[i] = 0.0;
+                yy[i] = -jtr[i];
+            }
+            for (k = 0; k < 2 * n; ++k) {
+                for (i = 0; i < 6; ++i) {
+                    ysharp[i] += (jac2[k * 6 + i] - jac[k * 6 + i]) * r2[k];
+                    yy[i] += jac2[k * 6 + i] * r2[k];
+                }
+            }
+            for (i = 0; i < 6; ++i) {
+                v[i] = ysharp[i];
+                for (j = 0; j < 6; ++j) {
+                    v[i] -= s[i * 6 + j] * d[j];
+                }
+                yd += yy[i] * d[i];
+            }
+            for (i = 0; i < 6; ++i) {
+                vd += v[i] * d[i];
+            }
+            if (yd > 0.0) {
+                for (i = 0; i < 6; ++i) {
+                    for (j = 0; j < 6; ++j) {
+                        s[i * 6 + j] += (v[i] * yy[j] + yy[i] * v[j]) / yd - vd * yy[i] * yy[j] / (yd * yd);
+                    }
+                }
+            }
+        }
         puma560_copy(rot, rot2, 9);
         puma560_copy(t, t2, 3);
-        puma560_copy(jtj, jtj2, 36);
-        puma560_copy(jtr, jtr2, 6);
+        puma560_copy(jac, jac2, 12 * n);
+        puma560_copy(r, r2, 2 * n);
         cost = next;
-    }
-    /* Polish: where the error can no longer be seen to fall (its rounding is ~1e-16 of it, so
-       ~1e-8 of the pose in the flattest direction), Newton on the normal equations still
-       converges; take up to 3 undamped steps while their entries are below 1e-06. */
-    for (it = 0; it < 3; ++it) {
-        if (!puma560_trial_pose(jtj, jtr, 0.0, rot, t, rot2, t2, &size) || !(size < 1e-06)) {
-            return;
+        solved = 0;
+        kept = 1;
+        alpha = alpha < 0.25 ? 4.0 * alpha : 1.0;
+        if (abandon >= 0.0 && cost > abandon) {
+            return -1.0;
         }
-        if (!(puma560_reprojection(y, n, body, a, rot2, t2, jtj, jtr) >= 0.0)) {
-            return;
+        if (other_rot != NULL) {
+            double apart = 0.0, scale = 0.0;
+            for (i = 0; i < 9; ++i) {
+                apart = fabs(rot[i] - other_rot[i]) > apart ? fabs(rot[i] - other_rot[i]) : apart;
+            }
+            for (i = 0; i < 3; ++i) {
+                scale = fabs(other_t[i]) > scale ? fabs(other_t[i]) : scale;
+            }
+            for (i = 0; i < 3; ++i) {
+                apart = fabs(t[i] - other_t[i]) / scale > apart ? fabs(t[i] - other_t[i]) / scale : apart;
+            }
+            if (apart < 0.001) {
+                return -1.0;
+            }
         }
-        puma560_copy(rot, rot2, 9);
-        puma560_copy(t, t2, 3);
     }
+    return cost;
 }
 
-/* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image y of n coplanar body
-   points (x_i, y_i, 0), given as body_raw, normalised (centred, mean distance sqrt 2, with a
-   third coordinate 1) as body with t_body the 3x3 normalisation, and the intrinsics a and a^-1.
-   The normalised DLT homography M between body and image points (least squares for n > 4),
-   G = A^-1 M, the sign that puts the body in front of the camera, and the rotation nearest to
-   [G_1 G_2 G_1 x G_2] (scaled), refined by Levenberg-Marquardt on the reprojection error (least
-   squares in the pixels).  PUMA560_ERR_DEGENERATE_IMAGE when the image fixes no pose: coincident or
-   collinear image points, a pose with a point behind the camera, or a pose whose reprojection
-   misses the image by more than 0.1 of its size (the mean distance of the points
-   from their centroid). */
-static int puma560_pose_from_points(const double *y, int n, const double (*body_raw)[2], const double (*body)[3],
-                                const double *t_body, const double *a, const double *a_inv, double *H)
+/* The normalised image point m = pi(A^-1 (u, v, 1)) of pixel i of y, through the inverse
+   intrinsics a_inv (3x3, row-major). */
+static void puma560_normalised_image(const double *y, int i, const double *a_inv, double *m)
 {
-    double ata[81], v[81], m[9], g[9], r0[9], rot[9], hn[9], tmp[9], t[3];
-    double cu = 0.0, cv = 0.0, dist = 0.0, s, lam, n1, n2, lo2, hi, suu = 0.0, suv = 0.0, svv = 0.0, gap;
-    int i, j, k, lowest = 0;
+    const double u = y[2 * i], v = y[2 * i + 1];
+    const double w = a_inv[6] * u + a_inv[7] * v + a_inv[8];
+    m[0] = (a_inv[0] * u + a_inv[1] * v + a_inv[2]) / w;
+    m[1] = (a_inv[3] * u + a_inv[4] * v + a_inv[5]) / w;
+}
+
+/* The homography h (3x3, row-major, h[8] = 1) that takes the centred body points x_i (their
+   centroid c removed from body) to the normalised image points of y (A^-1 applied): the DLT in
+   Hartley's normalisation (both point sets centred and scaled to a mean distance of sqrt 2), with
+   h_22 = 1 and the 8 x 8 normal equations (least squares for n > 4, exact for n = 4).  0 when
+   they are singular to 1e-12 (collinear points fix no homography). */
+static int puma560_homography(const double *y, int n, const double (*body)[2], const double *c, const double *a_inv,
+                          double *h)
+{
+    double nrm[64], rhs[8], g[8], cm[2] = { 0.0, 0.0 }, m[2], sb = 0.0, sm = 0.0;
+    int i, j, k, e;
+    for (i = 0; i < n; ++i) {
+        puma560_normalised_image(y, i, a_inv, m);
+        cm[0] += m[0];
+        cm[1] += m[1];
+        sb += sqrt((body[i][0] - c[0]) * (body[i][0] - c[0]) + (body[i][1] - c[1]) * (body[i][1] - c[1]));
+    }
+    cm[0] /= (double)n;
+    cm[1] /= (double)n;
+    for (i = 0; i < n; ++i) {
+        puma560_normalised_image(y, i, a_inv, m);
+        sm += sqrt((m[0] - cm[0]) * (m[0] - cm[0]) + (m[1] - cm[1]) * (m[1] - cm[1]));
+    }
+    if (!(sb > 0.0) || !(sm > 0.0)) {
+        return 0;
+    }
+    sb = 1.4142135623730951 * (double)n / sb;
+    sm = 1.4142135623730951 * (double)n / sm;
+    for (i = 0; i < 64; ++i) {
+        nrm[i] = 0.0;
+    }
+    for (i = 0; i < 8; ++i) {
+        rhs[i] = 0.0;
+    }
+    for (i = 0; i < n; ++i) {
+        const double bx = sb * (body[i][0] - c[0]), by = sb * (body[i][1] - c[1]);
+        puma560_normalised_image(y, i, a_inv, m);
+        for (e = 0; e < 2; ++e) {
+            /* row e of point i: M_e (h6 X + h7 Y + 1) = h_3e X + h_3e+1 Y + h_3e+2 */
+            const double me = sm * (m[e] - cm[e]);
+            double row[8] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
+            row[3 * e] = bx;
+            row[3 * e + 1] = by;
+            row[3 * e + 2] = 1.0;
+            row[6] = -me * bx;
+            row[7] = -me * by;
+            for (j = 0; j < 8; ++j) {
+                rhs[j] += row[j] * me;
+                for (k = 0; k < 8; ++k) {
+                    nrm[j * 8 + k] += row[j] * row[k];
+                }
+            }
+        }
+    }
+    if (!puma560_solve_spd(nrm, rhs, g, 8, 1e-12)) {
+        return 0;
+    }
+    /* h = T_m^-1 Hn diag(sb, sb, 1), T_m^-1 = [1/sm 0 cm_x; 0 1/sm cm_y; 0 0 1] */
+    for (j = 0; j < 3; ++j) {
+        const double s = j < 2 ? sb : 1.0;
+        const double third = (j < 2 ? g[6 + j] : 1.0) * s;
+        h[j] = g[j] * s / sm + cm[0] * third;
+        h[3 + j] = g[3 + j] * s / sm + cm[1] * third;
+        h[6 + j] = third;
+    }
+    return 1;
+}
+
+/* The two rotations of a plane that the homography h (body plane, centred, to the normalised
+   image; h[8] = 1) allows, by Collins and Bartoli's infinitesimal plane-based pose (IPPE, 2014):
+   at the body's centroid, imaged at v = (h_02, h_12), the homography's Jacobian J (2x2) equals
+   gamma [I | -v] R_v Rt, where R_v turns the optical axis onto the ray of v and Rt is the top-left
+   2x2 block of R_v^T R.  Rt = B^-1 J / gamma with B = [I | -v] R_v (2x2 columns) and gamma the
+   largest singular value of B^-1 J; its third row follows up to one sign (the mirror pair r1, r2),
+   the third column is the cross product.  0 when J is (numerically) zero. */
+static int puma560_ippe(const double *h, double *r1, double *r2)
+{
+    const double p = h[2], q = h[5];
+    const double j00 = h[0] - h[6] * p, j01 = h[1] - h[7] * p, j10 = h[3] - h[6] * q, j11 = h[4] - h[7] * q;
+    const double norm = sqrt(p * p + q * q + 1.0);
+    const double dx = p / norm, dy = q / norm, dz = 1.0 / norm, k = 1.0 / (1.0 + dz);
+    /* R_v = I + [e3 x d]x + [e3 x d]x^2 / (1 + d_z): the rotation taking the optical axis to d */
+    const double rv[9] = { 1.0 - k * dx * dx, -k * dx * dy, dx,
+                           -k * dx * dy, 1.0 - k * dy * dy, dy,
+                           -dx, -dy, dz };
+    const double b00 = rv[0] - p * rv[6], b01 = rv[1] - p * rv[7], b10 = rv[3] - q * rv[6], b11 = rv[4] - q * rv[7];
+    const double det = b00 * b11 - b01 * b10;
+    double a00, a01, a10, a11, s00, s01, s11, gamma, c0, c1, r[9];
+    int sign, i, j;
+    if (!(fabs(det) > 0.0)) {
+        return 0;
+    }
+    a00 = (b11 * j00 - b01 * j10) / det;
+    a01 = (b11 * j01 - b01 * j11) / det;
+    a10 = (b00 * j10 - b10 * j00) / det;
+    a11 = (b00 * j11 - b10 * j01) / det;
+    s00 = a00 * a00 + a10 * a10;
+    s01 = a00 * a01 + a10 * a11;
+    s11 = a01 * a01 + a11 * a11;
+    gamma = sqrt(0.5 * (s00 + s11 + sqrt((s00 - s11) * (s00 - s11) + 4.0 * s01 * s01)));
+    if (!(gamma > 0.0)) {
+        return 0;
+    }
+    a00 /= gamma; a01 /= gamma; a10 /= gamma; a11 /= gamma;
+    c0 = sqrt(fmax(0.0, 1.0 - a00 * a00 - a10 * a10));
+    c1 = sqrt(fmax(0.0, 1.0 - a01 * a01 - a11 * a11));
+    if (a00 * a01 + a10 * a11 > 0.0) {
+        c1 = -c1; /* the columns of R_v^T R are orthogonal: c0 c1 = -(a00 a01 + a10 a11) */
+    }
+    for (sign = 0; sign < 2; ++sign) {
+        const double z0 = sign ? -c0 : c0, z1 = sign ? -c1 : c1;
+        double *out = sign ? r2 : r1;
+        r[0] = a00; r[1] = a01; r[2] = a10 * z1 - z0 * a11;
+        r[3] = a10; r[4] = a11; r[5] = z0 * a01 - a00 * z1;
+        r[6] = z0; r[7] = z1; r[8] = a00 * a11 - a10 * a01;
+        for (i = 0; i < 3; ++i) {
+            for (j = 0; j < 3; ++j) {
+                out[i * 3 + j] = rv[i * 3] * r[j] + rv[i * 3 + 1] * r[3 + j] + rv[i * 3 + 2] * r[6 + j];
+            }
+        }
+    }
+    return 1;
+}
+
+/* The translation t that, with the rotation rot, best aligns the centred body points (body - c)
+   with the rays of the normalised image of y: least squares in the algebraic error
+   [I | -m_i] (rot x_i + t) = 0, a 3 x 3 positive definite system.  0 if it is singular. */
+static int puma560_plane_translation(const double *y, int n, const double (*body)[2], const double *c,
+                                 const double *a_inv, const double *rot, double *t)
+{
+    double s[9] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 }, rhs[3] = { 0.0, 0.0, 0.0 }, m[2];
+    int i;
+    for (i = 0; i < n; ++i) {
+        const double bx = body[i][0] - c[0], by = body[i][1] - c[1];
+        const double px = rot[0] * bx + rot[1] * by, py = rot[3] * bx + rot[4] * by, pz = rot[6] * bx + rot[7] * by;
+        double mm;
+        puma560_normalised_image(y, i, a_inv, m);
+        mm = m[0] * m[0] + m[1] * m[1];
+        s[0] += 1.0; s[2] -= m[0];
+        s[4] += 1.0; s[5] -= m[1];
+        s[8] += mm;
+        /* rhs -= C_i^T C_i (rot x_i), C_i = [I | -m_i] */
+        rhs[0] -= px - m[0] * pz;
+        rhs[1] -= py - m[1] * pz;
+        rhs[2] -= mm * pz - m[0] * px - m[1] * py;
+    }
+    s[6] = s[2];
+    s[7] = s[5];
+    return puma560_solve_spd(s, rhs, t, 3, 0.0);
+}
+
+/* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image y of the n coplanar
+   body points (x_i, y_i, 0) through the intrinsics a and a^-1.  The homography between the
+   centred body and the normalised image, the two plane poses it allows (IPPE), each refined by a
+   bounded Gauss-Newton on the reprojection error (least squares in the pixels), the one with the
+   smaller starting error first, and of the two the one whose refined error is smaller: both
+   planar ambiguities are weighed, so a noisy, nearly fronto-parallel plate does not settle in its
+   mirror pose.  PUMA560_ERR_DEGENERATE_IMAGE when
+   the image fixes no pose: coincident or collinear image points, a pose with a point behind the
+   camera, or a pose whose reprojection misses the image by more than 0.1 of its size
+   (the mean distance of the points from their centroid).  work holds 28 n doubles. */
+static int puma560_pose_from_points(const double *y, int n, const double (*body)[2], const double *a,
+                                const double *a_inv, double *work, double *H)
+{
+    double hom[9], rots[2][9], ts[2][3], cost[2], c[2] = { 0.0, 0.0 };
+    double cu = 0.0, cv = 0.0, dist = 0.0, suu = 0.0, suv = 0.0, svv = 0.0, gap;
+    int i, j, k, first, best;
     if (!puma560_finite(y, 2 * n)) {
         puma560_fill_nan(H, 16);
         return PUMA560_ERR_NONFINITE;
@@ -330,119 +493,72 @@ static int puma560_pose_from_points(const double *y, int n, const double (*body_
     for (i = 0; i < n; ++i) {
         cu += y[2 * i];
         cv += y[2 * i + 1];
+        c[0] += body[i][0];
+        c[1] += body[i][1];
     }
     cu /= (double)n;
     cv /= (double)n;
+    c[0] /= (double)n;
+    c[1] /= (double)n;
     for (i = 0; i < n; ++i) {
-        dist += sqrt((y[2 * i] - cu) * (y[2 * i] - cu) + (y[2 * i + 1] - cv) * (y[2 * i + 1] - cv));
+        const double du = y[2 * i] - cu, dv = y[2 * i + 1] - cv;
+        dist += sqrt(du * du + dv * dv);
+        suu += du * du;
+        suv += du * dv;
+        svv += dv * dv;
     }
     dist /= (double)n;
     if (!(dist > 1e-12 * (1.0 + fabs(cu) + fabs(cv)))) {
         puma560_fill_nan(H, 16);
         return PUMA560_ERR_DEGENERATE_IMAGE;
     }
-    s = 1.4142135623730951 / dist;
-    for (i = 0; i < 81; ++i) {
-        ata[i] = 0.0;
-    }
-    for (i = 0; i < n; ++i) {
-        const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
-        suu += u * u;
-        suv += u * w;
-        svv += w * w;
-    }
     /* the smaller eigenvalue of the image points' scatter against the larger: collinear points */
     gap = sqrt((suu - svv) * (suu - svv) + 4.0 * suv * suv);
-    if (!(0.5 * (suu + svv - gap) > 1e-08 * 0.5 * (suu + svv + gap))) {
+    if (!(0.5 * (suu + svv - gap) > 1e-08 * 0.5 * (suu + svv + gap))
+        || !puma560_homography(y, n, body, c, a_inv, hom) || !puma560_ippe(hom, rots[0], rots[1])) {
         puma560_fill_nan(H, 16);
         return PUMA560_ERR_DEGENERATE_IMAGE;
     }
-    for (i = 0; i < n; ++i) {
-        const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
-        double a1[9], a2[9];
-        for (k = 0; k < 3; ++k) {
-            a1[k] = -body[i][k]; a1[3 + k] = 0.0; a1[6 + k] = u * body[i][k];
-            a2[k] = 0.0; a2[3 + k] = -body[i][k]; a2[6 + k] = w * body[i][k];
-        }
-        for (j = 0; j < 9; ++j) {
-            for (k = 0; k < 9; ++k) {
-                ata[j * 9 + k] += a1[j] * a1[k] + a2[j] * a2[k];
+    for (k = 0; k < 2; ++k) {
+        cost[k] = -1.0;
+        if (puma560_plane_translation(y, n, body, c, a_inv, rots[k], ts[k])) {
+            /* from the centred body back to the body's own origin: t <- t - rot c */
+            for (i = 0; i < 3; ++i) {
+                ts[k][i] -= rots[k][i * 3] * c[0] + rots[k][i * 3 + 1] * c[1];
             }
+            cost[k] = puma560_reprojection(y, n, body, a, rots[k], ts[k], NULL, NULL);
         }
     }
-    puma560_jacobi(ata, v, 9);
-    hi = ata[0];
-    for (i = 1; i < 9; ++i) {
-        if (ata[i * 10] < ata[lowest * 10]) {
-            lowest = i;
-        }
-        if (ata[i * 10] > hi) {
-            hi = ata[i * 10];
-        }
+    /* the pose with the smaller starting error first; the other is abandoned once a kept step
+       leaves its error above 2.0 times the first's, or brings it within 0.001 of the
+       first (both plane poses settling in one minimum, as a nearly fronto-parallel plate's do) */
+    first = (cost[1] >= 0.0 && !(cost[0] >= 0.0 && cost[0] <= cost[1])) ? 1 : 0;
+    if (cost[first] >= 0.0) {
+        cost[first] = puma560_gauss_newton_pose(y, n, body, a, rots[first], ts[first], cost[first], -1.0, NULL, NULL,
+                                            work);
     }
-    lo2 = hi;
-    for (i = 0; i < 9; ++i) {
-        if (i != lowest && ata[i * 10] < lo2) {
-            lo2 = ata[i * 10];
-        }
+    if (cost[1 - first] >= 0.0) {
+        const int refined = cost[first] >= 0.0;
+        cost[1 - first] = puma560_gauss_newton_pose(y, n, body, a, rots[1 - first], ts[1 - first], cost[1 - first],
+                                                refined ? 2.0 * cost[first] : -1.0,
+                                                refined ? rots[first] : NULL, refined ? ts[first] : NULL, work);
     }
-    /* a second (near) null vector: the points do not fix a homography (collinear image) */
-    if (!(lo2 > 1e-10 * hi)) {
+    best = (cost[1 - first] >= 0.0 && !(cost[first] >= 0.0 && cost[first] <= cost[1 - first])) ? 1 - first : first;
+    if (!(cost[best] >= 0.0)) {
         puma560_fill_nan(H, 16);
         return PUMA560_ERR_DEGENERATE_IMAGE;
     }
-    for (i = 0; i < 9; ++i) {
-        hn[i] = v[i * 9 + lowest];
-    }
-    /* M = T_image^-1 Hn T_body, T_image^-1 = [1/s 0 cu; 0 1/s cv; 0 0 1] */
     for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            tmp[i * 3 + j] = hn[i * 3] * t_body[j] + hn[i * 3 + 1] * t_body[3 + j] + hn[i * 3 + 2] * t_body[6 + j];
-        }
-    }
-    for (j = 0; j < 3; ++j) {
-        m[j] = tmp[j] / s + cu * tmp[6 + j];
-        m[3 + j] = tmp[3 + j] / s + cv * tmp[6 + j];
-        m[6 + j] = tmp[6 + j];
-    }
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            g[i * 3 + j] = a_inv[i * 3] * m[j] + a_inv[i * 3 + 1] * m[3 + j] + a_inv[i * 3 + 2] * m[6 + j];
-        }
-    }
-    n1 = sqrt(g[0] * g[0] + g[3] * g[3] + g[6] * g[6]);
-    n2 = sqrt(g[1] * g[1] + g[4] * g[4] + g[7] * g[7]);
-    if (!(n1 > 0.0 && n2 > 0.0)) {
-        puma560_fill_nan(H, 16);
-        return PUMA560_ERR_DEGENERATE_IMAGE;
-    }
-    lam = 2.0 / (n1 + n2);
-    if (g[8] < 0.0) {
-        lam = -lam; /* the body in front of the camera: T_z > 0 */
-    }
-    for (i = 0; i < 3; ++i) {
-        r0[i * 3] = lam * g[i * 3];
-        r0[i * 3 + 1] = lam * g[i * 3 + 1];
-    }
-    r0[2] = r0[3] * r0[7] - r0[6] * r0[4];
-    r0[5] = r0[6] * r0[1] - r0[0] * r0[7];
-    r0[8] = r0[0] * r0[4] - r0[3] * r0[1];
-    puma560_nearest_rotation(r0, rot);
-    for (i = 0; i < 3; ++i) {
-        t[i] = lam * g[i * 3 + 2];
-    }
-    puma560_refine_pose(y, n, body_raw, a, rot, t);
-    for (i = 0; i < 3; ++i) {
-        H[i * 4] = rot[i * 3];
-        H[i * 4 + 1] = rot[i * 3 + 1];
-        H[i * 4 + 2] = rot[i * 3 + 2];
-        H[i * 4 + 3] = t[i];
+        H[i * 4] = rots[best][i * 3];
+        H[i * 4 + 1] = rots[best][i * 3 + 1];
+        H[i * 4 + 2] = rots[best][i * 3 + 2];
+        H[i * 4 + 3] = ts[best][i];
     }
     H[12] = 0.0; H[13] = 0.0; H[14] = 0.0; H[15] = 1.0;
     for (i = 0; i < n; ++i) {
         double p[3], image[3];
         for (j = 0; j < 3; ++j) {
-            p[j] = H[j * 4] * body_raw[i][0] + H[j * 4 + 1] * body_raw[i][1] + H[j * 4 + 3];
+            p[j] = H[j * 4] * body[i][0] + H[j * 4 + 1] * body[i][1] + H[j * 4 + 3];
         }
         for (j = 0; j < 3; ++j) {
             image[j] = a[j * 3] * p[0] + a[j * 3 + 1] * p[1] + a[j * 3 + 2] * p[2];
@@ -5479,13 +5595,14 @@ static int puma560_within_limits(const double *q)
 }
 
 /* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 8 points, by the
-   runtime's pose_from_points (normalised DLT, Horn's nearest rotation, Levenberg-Marquardt on
-   the reprojection error).  PUMA560_ERR_DEGENERATE_IMAGE when the image fixes no pose:
-   coincident or collinear image points, a pose with a point behind the camera, or a pose whose
-   reprojection misses the image by more than 0.1 of its size. */
+   runtime's pose_from_points (the homography, its two plane poses by IPPE, a bounded
+   Gauss-Newton on the reprojection error from each, the better of the two).
+   PUMA560_ERR_DEGENERATE_IMAGE when the image fixes no pose: coincident or collinear image
+   points, a pose with a point behind the camera, or a pose whose reprojection misses the image by
+   more than 0.1 of its size. */
 int puma560_pose_from_image(const double *y, double *H)
 {
-    static const double body_raw[8][2] = {
+    static const double body[8][2] = {
         { 0.0625, 0.0 },
         { 0.0475, 0.04 },
         { 0.0025000000000000022, 0.055 },
@@ -5495,20 +5612,10 @@ int puma560_pose_from_image(const double *y, double *H)
         { 0.0025000000000000022, -0.05 },
         { 0.0425, -0.04 },
     };
-    static const double body[8][3] = {
-        { 1.4705607555378903, 0.015479586900398837, 1.0 },
-        { 1.099050669928318, 1.0061731485259249, 1.0 },
-        { -0.015479586900398828, 1.3776832341354972, 1.0 },
-        { -1.0061731485259249, 0.8823364533227342, 1.0 },
-        { -1.6253566245418787, 0.015479586900398837, 1.0 },
-        { -0.8823364533227342, -1.099050669928318, 1.0 },
-        { -0.015479586900398828, -1.2228873651315089, 1.0 },
-        { 0.9752139747251273, -0.9752139747251273, 1.0 },
-    };
-    static const double t_body[9] = { 24.767339040638152, 0.0, -0.07739793450199427, 0.0, 24.767339040638152, 0.015479586900398837, 0.0, 0.0, 1.0 };
     static const double a[9] = { 1000.0, 0.0, 320.0, 0.0, 1000.0, 240.0, 0.0, 0.0, 1.0 };
     static const double a_inv[9] = { 0.001, 0.0, -0.32, 0.0, 0.001, -0.24, 0.0, 0.0, 1.0 };
-    return puma560_pose_from_points(y, 8, body_raw, body, t_body, a, a_inv, H);
+    double work[224];
+    return puma560_pose_from_points(y, 8, body, a, a_inv, work, H);
 }
 
 /* g(y) = f(c^-1(y)): model coordinates from the image (Section 4.3.4). */
@@ -5617,7 +5724,7 @@ int puma560_position_step(const double *y, const double *q, double *q_next)
         return rc;
     }
     /* M dq = D_q phi-bar^T, M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose */
-    if (!puma560_solve6(mg, mg + 36, dq)) {
+    if (!puma560_solve_spd(mg, mg + 36, dq, 6, 0.0)) {
         for (i = 0; i < 6; ++i) {
             q_next[i] = q[i];      /* M not positive definite (D(f o h) singular here): hold */
         }

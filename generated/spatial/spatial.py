@@ -1734,40 +1734,60 @@ def _inside_margin(q, zm):
 
 
 _BODY = np.array([[-0.06, -0.03888888888888889], [0.06, -0.03888888888888889], [0.05, 0.051111111111111114], [-0.05, 0.04111111111111111]])
-_BODY_NORMALISED = np.array([[-1.2186244287896388, -0.8631923037259943, 1.0], [1.2186244287896388, -0.8631923037259943, 1.0], [1.0155203573246991, 0.9647443394584643, 1.0], [-1.0155203573246991, 0.7616402679935244, 1.0]])
-_T_BODY = np.array([20.310407146493983, 0.0, -0.0, 0.0, 20.310407146493983, -0.07334313691789496, 0.0, 0.0, 1.0]).reshape(3, 3)
 _A_INV = np.array([0.00125, 0.0, -0.4, 0.0, 0.00125, -0.3, 0.0, 0.0, 1.0]).reshape(3, 3)
 _A = np.array([800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0]).reshape(3, 3)
 #: The constants of c^-1 (nfgen.runtime.settings.PoseSettings; docs/spec.md, "The inverse camera map").
 _COINCIDENT = 1e-12
 _COLLINEAR = 1e-08
-_SECOND_NULL = 1e-10
-_JACOBI_SWEEPS = 64
-_JACOBI_TOLERANCE = 1e-32
-_ITERATIONS = 50
-_DAMPING = 0.001
-_DAMPING_LIMIT = 1000000000000.0
-_POLISH = 3
-_POLISH_STEP = 1e-06
+_SINGULAR = 1e-12
+_GAUSS_NEWTON = 8
+_CONVERGED = 1e-06
+_ABANDON = 2.0
+_SAME = 0.001
 _REPROJECTION = 0.1
 _SMALL_ANGLE = 1e-16
+_BODY_CENTRE = _BODY.mean(axis=0)
+_BODY_CENTRED = _BODY - _BODY_CENTRE
+_BODY_SCALE = math.sqrt(2.0) * 4 / float(np.sum(np.sqrt(np.sum(_BODY_CENTRED ** 2, axis=1))))
+_E3 = np.array([0.0, 0.0, 1.0])
+
+#: [w]x = (w @ _HAT).reshape(3, 3); and [-[R b]x | I] (3 x 6), the derivative of the point R b + T
+#: in (w, dT), = (R b) @ _MINUS_HAT_I + _ZERO_I, flattened.
+_HAT = np.array([np.cross(e, np.eye(3)).T.ravel() for e in np.eye(3)])
+_MINUS_HAT_I = np.zeros((3, 3, 6))
+_MINUS_HAT_I[:, :, :3] = -_HAT.reshape(3, 3, 3)
+_MINUS_HAT_I = _MINUS_HAT_I.reshape(3, 18)
+_ZERO_I = np.hstack([np.zeros((3, 3)), np.eye(3)]).ravel()
+_A2 = np.ascontiguousarray(_A[:2])
+
+#: The DLT's rows (u then v of each point) in the unknowns h_00..h_21 for the body in Hartley's
+#: normalisation: their first six columns are the body's; the last two are -M times _DLT_BODY.
+_DLT_BODY = np.repeat(_BODY_SCALE * _BODY_CENTRED, 2, axis=0)
+_DLT_ROWS = np.zeros((2 * 4, 8))
+_DLT_ROWS[0::2, 0:2] = _DLT_ROWS[1::2, 3:5] = _BODY_SCALE * _BODY_CENTRED
+_DLT_ROWS[0::2, 2] = _DLT_ROWS[1::2, 5] = 1.0
 
 
 def pose_from_image(y):
     """c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4) from the image of the 4 points.
 
-    The normalised DLT homography M between body and image points (least squares for N > 4),
-    G = A^-1 M, the sign that puts the body in front of the camera, and the rotation nearest to
-    [G_1 G_2 G_1 x G_2] (scaled), refined by Levenberg-Marquardt on the reprojection error.  NaN when the image fixes no pose (ERR_DEGENERATE_IMAGE in C):
-    coincident or collinear image points, a pose with a point behind the camera, or a pose whose
-    reprojection misses the image by more than 0.1 of the image's size (the
-    mean distance of its points from their centroid), which no rigid motion of the body explains.
+    The homography between the centred body and the normalised image, the two plane poses it
+    allows (IPPE, Collins and Bartoli 2014), each refined by at most 8 Gauss-Newton
+    trials on the reprojection error, and of the two the one whose reprojection error is smaller.
+    NaN when the image fixes no pose (ERR_DEGENERATE_IMAGE in C): coincident or collinear image
+    points, a pose with a point behind the camera, or a pose whose reprojection misses the image by
+    more than 0.1 of the image's size (the mean distance of its points from their
+    centroid), which no rigid motion of the body explains.
+
+    The pose with the smaller starting error is refined first; a pose stops once the step left
+    to take is below 1e-06, and the other is abandoned once a kept step leaves its error
+    above 2.0 times the first's (the C runtime's rules).
     """
     y = _floats(y, 8, "y")
     if y is None:
         return _nan((4, 4))
     # Overflow on absurd pixel values is caught by the finiteness checks below, not warned about.
-    with np.errstate(over="ignore", invalid="ignore"):
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         try:
             H = _pose_from_points(np.array(y).reshape(4, 2))
         except np.linalg.LinAlgError:
@@ -1778,128 +1798,215 @@ def pose_from_image(y):
 
 
 def _pose_from_points(P):
-    """The steps of pose_from_image on the N x 2 image points P; None when degenerate."""
+    """The steps of pose_from_image on the n x 2 image points P; None when degenerate."""
     c = P.mean(axis=0)
-    dist = np.mean(np.sqrt(np.sum((P - c) ** 2, axis=1)))
+    d = P - c
+    dist = float(np.sqrt((d * d).sum(axis=1)).sum()) / len(P)
     if not dist > _COINCIDENT * (1.0 + abs(c[0]) + abs(c[1])):
         return None
-    s = math.sqrt(2.0) / dist
-    U = s * (P - c)
-    scatter = np.linalg.eigvalsh(U.T @ U)
-    if not scatter[0] > _COLLINEAR * scatter[1]:
+    S = d.T @ d
+    suu, suv, svv = float(S[0, 0]), float(S[0, 1]), float(S[1, 1])
+    gap = math.sqrt((suu - svv) ** 2 + 4.0 * suv * suv)
+    if not 0.5 * (suu + svv - gap) > _COLLINEAR * 0.5 * (suu + svv + gap):
         return None
-    X = _BODY_NORMALISED
-    zero = np.zeros_like(X)
-    A = np.vstack([np.hstack([-X, zero, U[:, :1] * X]), np.hstack([zero, -X, U[:, 1:] * X])])
-    w, V = np.linalg.eigh(A.T @ A)
-    if not w[1] > _SECOND_NULL * w[-1]:
+    m = (P @ _A_INV[:2, :2].T + _A_INV[:2, 2]) / (P @ _A_INV[2, :2] + _A_INV[2, 2])[:, None]
+    h = _homography(m)
+    if h is None:
         return None
-    Hn = V[:, 0].reshape(3, 3)
-    T_image_inv = np.array([[1.0 / s, 0.0, c[0]], [0.0, 1.0 / s, c[1]], [0.0, 0.0, 1.0]])
-    G = _A_INV @ (T_image_inv @ Hn @ _T_BODY)
-    n1, n2 = np.linalg.norm(G[:, 0]), np.linalg.norm(G[:, 1])
-    if not (n1 > 0 and n2 > 0):
+    starts = []
+    translation = _plane_translation(m)
+    for R in _ippe(h):
+        T = translation @ R[:, :2].ravel() - R[:, :2] @ _BODY_CENTRE
+        state = _reprojection(P, R, T)
+        if state is not None:
+            starts.append((state[0], len(starts), R, T, state))
+    best = None
+    for _, _, R, T, state in sorted(starts, key=lambda s: s[:2]):
+        refined = _gauss_newton_pose(P, R, T, state, best)
+        if refined is not None and (best is None or refined[0] < best[0]):
+            best = refined
+    if best is None:
         return None
-    lam = 2.0 / (n1 + n2)
-    if G[2, 2] < 0:
-        lam = -lam
-    r1, r2 = lam * G[:, 0], lam * G[:, 1]
-    Uo, _, Vt = np.linalg.svd(np.column_stack([r1, r2, np.cross(r1, r2)]))
-    R = Uo @ np.diag([1.0, 1.0, np.sign(np.linalg.det(Uo @ Vt))]) @ Vt
-    R, T = _refine_pose(P, R, lam * G[:, 2])
+    # every point is in front (the reprojection is defined); refuse a pose that misses the image
+    _, R, T, (_, _, _, r) = best
+    if not np.abs(r).max() <= _REPROJECTION * dist:
+        return None
     H = np.eye(4)
     H[:3, :3], H[:3, 3] = R, T
-    points = R[:, :2] @ _BODY.T + H[:3, 3:]
-    if not np.all(points[2] > 0):
-        return None
-    image = _A @ points
-    miss = np.max(np.abs(image[:2] / image[2] - P.T))
-    if not miss <= _REPROJECTION * dist:
-        return None
     return H
 
 
-def _exp_so3(w):
-    """exp([w]x) by Rodrigues' formula, the series where |w| is small."""
-    t2 = float(w @ w)
+def _homography(m):
+    """The homography (3x3, h_22 = 1) from the centred body to the normalised image points m: the
+    DLT in Hartley's normalisation, least squares by the 8 x 8 normal equations; None when a
+    Cholesky pivot is not above _SINGULAR of its diagonal entry (the points fix no homography)."""
+    n = len(m)
+    cm = m.mean(axis=0)
+    e = m - cm
+    sm = math.sqrt(2.0) * n / float(np.sqrt((e * e).sum(axis=1)).sum())
+    M = sm * e
+    rows = _DLT_ROWS.copy()
+    rows[:, 6:] = -M.reshape(-1, 1) * _DLT_BODY
+    N = rows.T @ rows
+    L = np.linalg.cholesky(N)
+    if not (L.diagonal() ** 2 > _SINGULAR * N.diagonal()).all():
+        return None
+    g = np.linalg.solve(N, rows.T @ M.ravel())
+    s, t = _BODY_SCALE / sm, _BODY_SCALE
+    cx, cy = float(cm[0]), float(cm[1])
+    g = g.tolist()
+    return [[g[0] * s + cx * g[6] * t, g[1] * s + cx * g[7] * t, g[2] / sm + cx],
+            [g[3] * s + cy * g[6] * t, g[4] * s + cy * g[7] * t, g[5] / sm + cy],
+            [g[6] * t, g[7] * t, 1.0]]
+
+
+def _ippe(h):
+    """The two plane rotations the homography h allows, by Collins and Bartoli's infinitesimal
+    plane-based pose (IPPE): at the body's centroid, imaged at v = (h_02, h_12), the homography's
+    Jacobian J equals gamma [I | -v] R_v Rt, where R_v turns the optical axis onto the ray of v and
+    Rt is the top-left 2x2 block of R_v^T R; Rt's third row follows up to one sign."""
+    p, q = h[0][2], h[1][2]
+    j00, j01 = h[0][0] - h[2][0] * p, h[0][1] - h[2][1] * p
+    j10, j11 = h[1][0] - h[2][0] * q, h[1][1] - h[2][1] * q
+    norm = math.sqrt(p * p + q * q + 1.0)
+    dx, dy, dz = p / norm, q / norm, 1.0 / norm
+    k = 1.0 / (1.0 + dz)
+    rv = np.array([[1.0 - k * dx * dx, -k * dx * dy, dx], [-k * dx * dy, 1.0 - k * dy * dy, dy], [-dx, -dy, dz]])
+    b00, b01 = rv[0, 0] - p * rv[2, 0], rv[0, 1] - p * rv[2, 1]
+    b10, b11 = rv[1, 0] - q * rv[2, 0], rv[1, 1] - q * rv[2, 1]
+    det = b00 * b11 - b01 * b10
+    if not abs(det) > 0.0:
+        return []
+    a00, a01 = (b11 * j00 - b01 * j10) / det, (b11 * j01 - b01 * j11) / det
+    a10, a11 = (b00 * j10 - b10 * j00) / det, (b00 * j11 - b10 * j01) / det
+    s00, s01, s11 = a00 * a00 + a10 * a10, a00 * a01 + a10 * a11, a01 * a01 + a11 * a11
+    gamma = math.sqrt(0.5 * (s00 + s11 + math.sqrt((s00 - s11) ** 2 + 4.0 * s01 * s01)))
+    if not gamma > 0.0:
+        return []
+    a00, a01, a10, a11 = a00 / gamma, a01 / gamma, a10 / gamma, a11 / gamma
+    c0 = math.sqrt(max(0.0, 1.0 - a00 * a00 - a10 * a10))
+    c1 = math.sqrt(max(0.0, 1.0 - a01 * a01 - a11 * a11))
+    if a00 * a01 + a10 * a11 > 0.0:
+        c1 = -c1          # the columns of R_v^T R are orthogonal: c0 c1 = -(a00 a01 + a10 a11)
+    out = []
+    for z0, z1 in ((c0, c1), (-c0, -c1)):
+        out.append(rv @ np.array([[a00, a01, a10 * z1 - z0 * a11], [a10, a11, z0 * a01 - a00 * z1],
+                                  [z0, z1, a00 * a11 - a10 * a01]]))
+    return out
+
+
+def _plane_translation(m):
+    """The map (3 x 6) from the first two columns of a rotation R, row by row, to the translation
+    t that best aligns the centred body points x_i with the rays of m: least squares in the
+    algebraic error [I | -m_i] (R x_i + t) = 0, S t = -sum C_i^T C_i R x_i with C_i = [I | -m_i].
+    S is the same for every R and the right side linear in R (the x_i sum to zero)."""
+    M = np.empty((len(m), 3))
+    M[:, :2] = m
+    M[:, 2] = m[:, 0] * m[:, 0] + m[:, 1] * m[:, 1]
+    (sx, sy, smm), ((a, b), (c, d), (e, f)) = M.sum(axis=0).tolist(), (M.T @ _BODY_CENTRED).tolist()
+    n = float(len(m))
+    S = np.array([[n, 0.0, -sx], [0.0, n, -sy], [-sx, -sy, smm]])
+    Q = np.array([[0.0, 0.0, 0.0, 0.0, a, b], [0.0, 0.0, 0.0, 0.0, c, d], [a, b, c, d, -e, -f]])
+    return np.linalg.solve(S, Q)
+
+
+def _exp_so3(w0, w1, w2):
+    """exp([w]x) by Rodrigues' formula, its series where |w|^2 < _SMALL_ANGLE."""
+    t2 = w0 * w0 + w1 * w1 + w2 * w2
     if t2 < _SMALL_ANGLE:
         a, b = 1.0 - t2 / 6.0, 0.5 - t2 / 24.0
     else:
         t = math.sqrt(t2)
         a, b = math.sin(t) / t, (1.0 - math.cos(t)) / t2
-    W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-    return np.eye(3) + a * W + b * (W @ W)
+    return np.array([[1.0 - b * (w1 * w1 + w2 * w2), -a * w2 + b * w0 * w1, a * w1 + b * w0 * w2],
+                     [a * w2 + b * w0 * w1, 1.0 - b * (w0 * w0 + w2 * w2), -a * w0 + b * w1 * w2],
+                     [-a * w1 + b * w0 * w2, a * w0 + b * w1 * w2, 1.0 - b * (w0 * w0 + w1 * w1)]])
 
 
 def _reprojection(P, R, T):
-    """Squared reprojection error of the pose (R, T) and the Gauss-Newton system J^T J, J^T r in
-    (w, dT) for R <- exp([w]x) R, T <- T + dT; None when a point is behind the camera."""
-    rb = R[:, :2] @ _BODY.T                     # R b_i, 3 x N
-    p = rb + T[:, None]
-    if not np.all(p[2] > 0):
+    """(cost, (R b_i, 1 / z_i, image_i, residual)): the squared reprojection error of the pose (R, T)
+    against the image points P and what its Gauss-Newton system needs; None when a point is
+    behind the camera."""
+    rb = _BODY @ R[:, :2].T                      # R b_i, n x 3
+    p = rb + T
+    z = p[:, 2]
+    if not z.min() > 0.0:
         return None
-    image = (_A[:2] @ p) / p[2]                 # 2 x N
-    r = image - P.T
-    cost = float(np.sum(r * r))
-    rows = []
-    for c in range(2):
-        dp = (_A[c][:, None] - np.outer([0.0, 0.0, 1.0], image[c])) / p[2]   # d image_c / d p, 3 x N
-        rows.append(np.vstack([np.cross(rb.T, dp.T).T, dp]))               # -[R b]x: (R b) x dp
-    J = np.stack([rows[0], rows[1]], axis=2).reshape(6, -1)                 # columns: point-major
-    res = np.stack([r[0], r[1]], axis=1).ravel()
-    return cost, J @ J.T, J @ res
+    iz = 1.0 / z
+    image = (p @ _A2.T) * iz[:, None]            # n x 2
+    r = (image - P).ravel()
+    return float(r @ r), (rb, iz, image, r)
 
 
-def _trial_pose(jtj, jtr, damping, R, T):
-    """One trial step from (R, T): solve (J^T J + damping diag(J^T J)) step = -J^T r and move to
-    (exp([w]x) R, T + dT); returns (R2, T2, largest |step| entry), or None if not SPD."""
-    damped = jtj.copy()
-    damped[np.diag_indices(6)] *= 1.0 + damping
-    try:
-        L = np.linalg.cholesky(damped)
-    except np.linalg.LinAlgError:
-        return None
-    step = np.linalg.solve(L.T, np.linalg.solve(L, -jtr))
-    return _exp_so3(step[:3]) @ R, T + step[3:], np.max(np.abs(step))
+def _jacobian(parts):
+    """J (2n x 6) of the reprojection error in (w, dT) for R <- exp([w]x) R, T <- T + dT."""
+    rb, iz, image, r = parts
+    D = (_A2 - image[:, :, None] * _E3) * iz[:, None, None]               # d image / d p, n x 2 x 3
+    return (D @ (rb @ _MINUS_HAT_I + _ZERO_I).reshape(-1, 3, 6)).reshape(-1, 6)   # D [-[R b]x | I]
 
 
-def _refine_pose(P, R, T):
-    """Levenberg-Marquardt on the reprojection error from the closed-form pose (_ITERATIONS
-    trials; a step is kept only if it lowers the error, and the damping grows tenfold when it
-    does not, until it reaches 1e12 and no step would move the pose): the DLT pose projected
-    onto SO(3) is not the least-squares pose, and with pixel noise the difference is many times
-    the noise."""
-    state = _reprojection(P, R, T)
-    if state is None:
-        return R, T
-    cost, jtj, jtr = state
-    damping = _DAMPING
-    for _ in range(_ITERATIONS):
-        if not (cost > 0.0 and damping < _DAMPING_LIMIT):
+def _apart(R, T, R0, T0):
+    """How far the pose (R, T) is from (R0, T0): the largest difference of rotation entries and of
+    translation entries relative to T0's largest."""
+    return max(float(np.abs(R - R0).max()), float(np.abs(T - T0).max() / np.abs(T0).max()))
+
+
+def _gauss_newton_pose(P, R, T, state, other):
+    """At most _GAUSS_NEWTON trials of a structured quasi-Newton method on the reprojection error
+    from (R, T), whose error and parts are ``state``: each solves (J^T J + S) step = -J^T r and
+    tries (exp([a w]x) R, T + a dT).  S stands in for the second-order term sum r_i Hess r_i that
+    Gauss-Newton drops, by the secant update of Dennis, Gay and Welsch (NL2SOL, 1981) from
+    y# = (J_new - J)^T r_new: where the plate's tilt is nearly ambiguous that term makes the
+    valley of the error flat, and Gauss-Newton alone crawls along it.  S = 0 again where J^T J + S
+    is not positive definite.  A trial that does not lower the error quarters a; one that does is
+    kept and a returns towards 1.  Stops, after a kept step, once the step left to take is below
+    _CONVERGED (its largest entry).  (cost, R, T, parts), or None once a kept step leaves the error
+    above _ABANDON times that of ``other`` (the other plane pose, refined: (cost, R, T, ...)) or
+    brings the pose within _SAME of it (the same minimum).  The C runtime's steps, in numpy."""
+    cost, parts = state
+    J, r = _jacobian(parts), parts[3]
+    S = np.zeros((6, 6))
+    alpha = 1.0
+    step = None
+    kept = False
+    for _ in range(_GAUSS_NEWTON):
+        if not cost > 0.0:
             break
-        moved = _trial_pose(jtj, jtr, damping, R, T)
-        if moved is None:
-            break
-        trial = _reprojection(P, moved[0], moved[1])
-        if trial is None or not trial[0] < cost:
-            damping *= 10.0
+        if step is None:
+            jtj, jtr = J.T @ J, J.T @ r
+            try:
+                np.linalg.cholesky(jtj + S)
+            except np.linalg.LinAlgError:
+                S = np.zeros((6, 6))
+            try:
+                step = np.linalg.solve(jtj + S, -jtr)
+            except np.linalg.LinAlgError:      # J singular: no direction to take
+                break
+            if kept and np.abs(step).max() < _CONVERGED:
+                break                          # converged: the step left is below _CONVERGED
+        d = alpha * step
+        R2 = _exp_so3(d[0], d[1], d[2]) @ R
+        T2 = T + d[3:]
+        trial = _reprojection(P, R2, T2)
+        if trial is None or not trial[0] <= cost:
+            alpha *= 0.25
             continue
-        damping *= 0.1
-        R, T = moved[:2]
-        cost, jtj, jtr = trial
-    # Polish: where the error can no longer be seen to fall (its rounding is ~1e-16 of it, so
-    # ~1e-8 of the pose in the flattest direction), Newton on the normal equations still
-    # converges; take up to _POLISH undamped steps while they are tiny.
-    for _ in range(_POLISH):
-        moved = _trial_pose(jtj, jtr, 0.0, R, T)
-        if moved is None or not moved[2] < _POLISH_STEP:
-            break
-        trial = _reprojection(P, moved[0], moved[1])
-        if trial is None:
-            break
-        R, T = moved[:2]
-        _, jtj, jtr = trial
-    return R, T
+        cost, parts = trial
+        J2, r2 = _jacobian(parts), parts[3]
+        # the secant update of S along the kept step d
+        yy = J2.T @ r2 - jtr
+        v = (J2 - J).T @ r2 - S @ d
+        yd = float(yy @ d)
+        if yd > 0.0:
+            vy = np.outer(v / yd, yy)
+            S = S + vy + vy.T - (float(v @ d) / (yd * yd)) * np.outer(yy, yy)
+        R, T, J, r = R2, T2, J2, r2
+        step = None
+        kept = True
+        alpha = 4.0 * alpha if alpha < 0.25 else 1.0
+        if other is not None and (cost > _ABANDON * other[0] or _apart(R, T, other[1], other[2]) < _SAME):
+            return None
+    return cost, R, T, parts
 
 
 def image_to_model(y):

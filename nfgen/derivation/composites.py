@@ -34,15 +34,20 @@ class Composite:
 
 def pose_from_points_ops(n: int, s: PoseSettings) -> int:
     """A bound on the floating-point operations (+ - * / sqrt, sin, cos; comparisons not counted)
-    of one call of the runtime's pose_from_points for n points, read off its loops with every
-    iteration limit reached (Jacobi sweeps, LM trials, polish steps): a worst case, several
-    times what a call typically costs (the 9x9 Jacobi converges in about 8 of its sweeps)."""
-    def jacobi(m):
-        per_sweep = 3 * m * m + (m * (m - 1) // 2) * (16 + 3 * 6 * m)
-        return s.jacobi_sweeps * per_sweep
-    reprojection = n * (6 * 2 + 3 + 2 * (6 + 3 + 5 + 6 + 6 * (2 + 12)))
-    trial = 36 + 6 * 6 * 6 // 3 + 2 * 21 + 2 * 6 + 30 + 45 + 3
-    image = 2 * n + 2 + 8 * n + 10 * n + 8 + n * (6 + 4 * 81)
-    closed_form = 27 * 2 + 15 + 27 * 2 + 12 + 8 + 6 + 9 + 6 + jacobi(4) + 40
+    of one call of the runtime's pose_from_points for n points, read off its loops: the image
+    checks, the homography (8 x 8 normal equations and Cholesky), IPPE, and for each of the two
+    plane poses its translation and every trial of the budget (a Jacobian, normal equations and
+    up to two Cholesky solves, the trial pose and its error, the secant update)."""
+    normalised = 10
+    cholesky = lambda m: m ** 3 // 3 + 2 * m * m + 2 * m   # noqa: E731
+    error = n * (6 * 2 + 4 + 2 * (6 + 3))
+    jacobian = n * 2 * 12
+    normal = 2 * n * 2 * 27
+    secant = 2 * n * 6 * 4 + 36 * 2 + 12 + 36 * 8
+    trial = jacobian + normal + 36 + 2 * cholesky(6) + 12 + 30 + 45 + error + secant + 30
+    checks = 2 * n + 4 + n * 9 + 16
+    homography = 3 * n * normalised + 6 * n + 4 + n * (normalised + 4 + 2 * (3 + 8 * 8 * 2 + 16)) + cholesky(8) + 30
+    ippe = 60 + 2 * 45 + 20
+    translation = n * (normalised + 20) + cholesky(3) + 12
     check = n * (10 + 15 + 8)
-    return image + jacobi(9) + closed_form + (1 + s.iterations + s.polish) * (trial + reprojection) + check
+    return checks + homography + ippe + 2 * (translation + error + jacobian + s.gauss_newton * trial) + check

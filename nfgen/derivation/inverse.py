@@ -196,5 +196,5 @@ def image_composites(nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite,
                   "5.3, the step halved until q_next stays a margin inside D; returns RECOVERED (finite q_next) for a "
                   "pose measured just outside D.", (y, q), (Arg("q_next", (nq,)),),
                   kernels=("position_from_pose", "recovery_from_pose", "pose_to_model", "pose_nf") + predicted,
-                  composites=("pose_from_image",), runtime=("solve6", "finite", "fill_nan")),
+                  composites=("pose_from_image",), runtime=("solve_spd", "finite", "fill_nan")),
     )

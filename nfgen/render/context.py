@@ -105,32 +105,27 @@ def composite_calls(c: Composite, symbol) -> dict[str, str]:
 
 
 def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict | None:
-    """Constants of c^-1: the body points centred at p_c and normalised (mean distance sqrt 2), A^-1."""
+    """Constants of c^-1: the body points (centred at p_c), the intrinsics A and A^-1."""
     if not derivation.spatial:
         return None
     sm = model.spatial
     body = np.array(sm.body, dtype=float)
-    centre = body.mean(axis=0)
-    scale = np.sqrt(2.0) / np.mean(np.linalg.norm(body - centre, axis=1))
-    t_body = np.array([[scale, 0.0, -scale * centre[0]], [0.0, scale, -scale * centre[1]], [0.0, 0.0, 1.0]])
-    normalised = (t_body @ np.column_stack([body, np.ones(len(body))]).T).T[:, :2]
     A = np.array(sm.A, dtype=float)
     a_inv = np.linalg.inv(A)
     num = lambda v: repr(float(v))  # noqa: E731
     return {
         "n": len(body),
         "body": [[num(x), num(y)] for x, y in body],
-        "body_normalised": [[num(x), num(y)] for x, y in normalised],
-        "t_body": [num(v) for v in t_body.ravel()],
         "a_inv": [num(v) for v in a_inv.ravel()],
         "a": [num(v) for v in A.ravel()],
         "a_py": repr(A.ravel().tolist()),
         "reprojection": repr(POSE.reprojection),
+        "gauss_newton": POSE.gauss_newton,
+        "converged": repr(POSE.converged),
+        "abandon": repr(POSE.abandon),
         "halvings": POSITION_COMMAND.halvings,
         "chain": derivation.chain,
         "body_py": repr(body.tolist()),
-        "body_normalised_py": repr(np.column_stack([normalised, np.ones(len(body))]).tolist()),
-        "t_body_py": repr(t_body.ravel().tolist()),
         "a_inv_py": repr(a_inv.ravel().tolist()),
         "step": num(position_step_size(spec)),
         "margin": "(" + ", ".join(f"{m:g}" for m in POSITION_COMMAND.margin) + ")",
@@ -207,8 +202,7 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printe
         calls.update({k: k if public[k] else f"_{k}" for k in c.kernels})
         folder = "python_batch" if batch else "python"
         composites.append({"template": f"{folder}/composites/{c.name}.py.jinja",
-                           "context": {"calls": calls, "pose": pose, "settings": settings,
-                                       **({"row_name": "_pose_from_image_row"} if batch else {})}})
+                           "context": {"calls": calls, "pose": pose, "settings": settings}})
     return {**_common(spec, derivation), "kernels": kernels, "z_goal": repr([float(v) for v in model.z_goal]),
             "q_goal": repr([float(v) for v in spec.goal_q]), "pose": pose, "composites": composites}
 

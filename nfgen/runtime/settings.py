@@ -15,30 +15,29 @@ class PoseSettings:
     """The constants of c^-1: the pose from the image of N >= 4 coplanar points.
 
     ``coincident``: the image's mean distance from its centroid below this share of its scale
-    (1 + |centroid|) is one point, no pose.  ``collinear``: the smaller eigenvalue of the
-    normalised image scatter below this share of the larger is a line.  ``second_null``: a second
-    eigenvalue of the DLT system A^T A below this share of the largest means the points fix no
-    homography.  ``jacobi_sweeps`` and ``jacobi_tolerance``: the cyclic Jacobi eigensolver stops
-    when the off-diagonal mass falls below the tolerance times the total, or after that many
-    sweeps.  ``iterations``: Levenberg-Marquardt trials on the reprojection error, from the
-    damping ``damping`` (x10 on a rejected trial, x0.1 on an accepted one) until it passes
-    ``damping_limit``.  ``polish``: undamped Newton steps after it, each taken only while its
-    largest entry is below ``polish_step``.  ``reprojection``: the pose is refused when its
-    reprojection misses a point by more than this share of the image's size (the mean distance
-    of the points from their centroid).  ``small_angle``: exp([w]x) by its series where
-    |w|^2 < this.
+    (1 + |centroid|) is one point, no pose.  ``collinear``: the smaller eigenvalue of the image
+    scatter below this share of the larger is a line.  ``singular``: a Cholesky pivot of the
+    homography's 8 x 8 normal equations below this share of its diagonal entry means the points
+    fix no homography.  ``gauss_newton``: at most this many trials of Gauss-Newton, with the
+    structured secant term of NL2SOL, on the reprojection error from each of the two plane poses
+    (IPPE): a bound on the work of every image.  ``converged``: after a kept step, a pose stops
+    once the step left to take is below this (its largest entry, in radians and the body's length
+    unit; far above rounding, so the count does not depend on compiler flags).  ``abandon``: the
+    pose with the smaller starting error is refined first, and the other is abandoned once a kept
+    step leaves its error above this many times the first's, or once it comes within ``same`` of
+    the first (rotation entries, and the translation relative to the first's largest entry): one
+    minimum.  ``reprojection``: the pose is refused when its reprojection misses a point by more
+    than this share of the image's size (the mean distance of the points from their centroid).
+    ``small_angle``: exp([w]x) by its series where |w|^2 < this.
     """
 
     coincident: float = 1e-12
     collinear: float = 1e-8
-    second_null: float = 1e-10
-    jacobi_sweeps: int = 64
-    jacobi_tolerance: float = 1e-32
-    iterations: int = 50
-    damping: float = 1e-3
-    damping_limit: float = 1e12
-    polish: int = 3
-    polish_step: float = 1e-6
+    singular: float = 1e-12
+    gauss_newton: int = 8
+    converged: float = 1e-6
+    abandon: float = 2.0
+    same: float = 1e-3
     reprojection: float = 0.1
     small_angle: float = 1e-16
 

@@ -1,20 +1,20 @@
-/* requires: finite fill_nan jacobi nearest_rotation refine_pose */
-/* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image y of n coplanar body
-   points (x_i, y_i, 0), given as body_raw, normalised (centred, mean distance sqrt 2, with a
-   third coordinate 1) as body with t_body the 3x3 normalisation, and the intrinsics a and a^-1.
-   The normalised DLT homography M between body and image points (least squares for n > 4),
-   G = A^-1 M, the sign that puts the body in front of the camera, and the rotation nearest to
-   [G_1 G_2 G_1 x G_2] (scaled), refined by Levenberg-Marquardt on the reprojection error (least
-   squares in the pixels).  NFR_ERR_DEGENERATE_IMAGE when the image fixes no pose: coincident or
-   collinear image points, a pose with a point behind the camera, or a pose whose reprojection
-   misses the image by more than NFR_REPROJECTION of its size (the mean distance of the points
-   from their centroid). */
-static int nfr_pose_from_points(const double *y, int n, const double (*body_raw)[2], const double (*body)[3],
-                                const double *t_body, const double *a, const double *a_inv, double *H)
+/* requires: finite fill_nan homography ippe plane_translation reprojection gauss_newton_pose */
+/* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image y of the n coplanar
+   body points (x_i, y_i, 0) through the intrinsics a and a^-1.  The homography between the
+   centred body and the normalised image, the two plane poses it allows (IPPE), each refined by a
+   bounded Gauss-Newton on the reprojection error (least squares in the pixels), the one with the
+   smaller starting error first, and of the two the one whose refined error is smaller: both
+   planar ambiguities are weighed, so a noisy, nearly fronto-parallel plate does not settle in its
+   mirror pose.  NFR_ERR_DEGENERATE_IMAGE when
+   the image fixes no pose: coincident or collinear image points, a pose with a point behind the
+   camera, or a pose whose reprojection misses the image by more than NFR_REPROJECTION of its size
+   (the mean distance of the points from their centroid).  work holds 28 n doubles. */
+static int nfr_pose_from_points(const double *y, int n, const double (*body)[2], const double *a,
+                                const double *a_inv, double *work, double *H)
 {
-    double ata[81], v[81], m[9], g[9], r0[9], rot[9], hn[9], tmp[9], t[3];
-    double cu = 0.0, cv = 0.0, dist = 0.0, s, lam, n1, n2, lo2, hi, suu = 0.0, suv = 0.0, svv = 0.0, gap;
-    int i, j, k, lowest = 0;
+    double hom[9], rots[2][9], ts[2][3], cost[2], c[2] = { 0.0, 0.0 };
+    double cu = 0.0, cv = 0.0, dist = 0.0, suu = 0.0, suv = 0.0, svv = 0.0, gap;
+    int i, j, k, first, best;
     if (!nfr_finite(y, 2 * n)) {
         nfr_fill_nan(H, 16);
         return NFR_ERR_NONFINITE;
@@ -22,119 +22,72 @@ static int nfr_pose_from_points(const double *y, int n, const double (*body_raw)
     for (i = 0; i < n; ++i) {
         cu += y[2 * i];
         cv += y[2 * i + 1];
+        c[0] += body[i][0];
+        c[1] += body[i][1];
     }
     cu /= (double)n;
     cv /= (double)n;
+    c[0] /= (double)n;
+    c[1] /= (double)n;
     for (i = 0; i < n; ++i) {
-        dist += sqrt((y[2 * i] - cu) * (y[2 * i] - cu) + (y[2 * i + 1] - cv) * (y[2 * i + 1] - cv));
+        const double du = y[2 * i] - cu, dv = y[2 * i + 1] - cv;
+        dist += sqrt(du * du + dv * dv);
+        suu += du * du;
+        suv += du * dv;
+        svv += dv * dv;
     }
     dist /= (double)n;
     if (!(dist > NFR_COINCIDENT * (1.0 + fabs(cu) + fabs(cv)))) {
         nfr_fill_nan(H, 16);
         return NFR_ERR_DEGENERATE_IMAGE;
     }
-    s = 1.4142135623730951 / dist;
-    for (i = 0; i < 81; ++i) {
-        ata[i] = 0.0;
-    }
-    for (i = 0; i < n; ++i) {
-        const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
-        suu += u * u;
-        suv += u * w;
-        svv += w * w;
-    }
     /* the smaller eigenvalue of the image points' scatter against the larger: collinear points */
     gap = sqrt((suu - svv) * (suu - svv) + 4.0 * suv * suv);
-    if (!(0.5 * (suu + svv - gap) > NFR_COLLINEAR * 0.5 * (suu + svv + gap))) {
+    if (!(0.5 * (suu + svv - gap) > NFR_COLLINEAR * 0.5 * (suu + svv + gap))
+        || !nfr_homography(y, n, body, c, a_inv, hom) || !nfr_ippe(hom, rots[0], rots[1])) {
         nfr_fill_nan(H, 16);
         return NFR_ERR_DEGENERATE_IMAGE;
     }
-    for (i = 0; i < n; ++i) {
-        const double u = s * (y[2 * i] - cu), w = s * (y[2 * i + 1] - cv);
-        double a1[9], a2[9];
-        for (k = 0; k < 3; ++k) {
-            a1[k] = -body[i][k]; a1[3 + k] = 0.0; a1[6 + k] = u * body[i][k];
-            a2[k] = 0.0; a2[3 + k] = -body[i][k]; a2[6 + k] = w * body[i][k];
-        }
-        for (j = 0; j < 9; ++j) {
-            for (k = 0; k < 9; ++k) {
-                ata[j * 9 + k] += a1[j] * a1[k] + a2[j] * a2[k];
+    for (k = 0; k < 2; ++k) {
+        cost[k] = -1.0;
+        if (nfr_plane_translation(y, n, body, c, a_inv, rots[k], ts[k])) {
+            /* from the centred body back to the body's own origin: t <- t - rot c */
+            for (i = 0; i < 3; ++i) {
+                ts[k][i] -= rots[k][i * 3] * c[0] + rots[k][i * 3 + 1] * c[1];
             }
+            cost[k] = nfr_reprojection(y, n, body, a, rots[k], ts[k], NULL, NULL);
         }
     }
-    nfr_jacobi(ata, v, 9);
-    hi = ata[0];
-    for (i = 1; i < 9; ++i) {
-        if (ata[i * 10] < ata[lowest * 10]) {
-            lowest = i;
-        }
-        if (ata[i * 10] > hi) {
-            hi = ata[i * 10];
-        }
+    /* the pose with the smaller starting error first; the other is abandoned once a kept step
+       leaves its error above NFR_ABANDON times the first's, or brings it within NFR_SAME of the
+       first (both plane poses settling in one minimum, as a nearly fronto-parallel plate's do) */
+    first = (cost[1] >= 0.0 && !(cost[0] >= 0.0 && cost[0] <= cost[1])) ? 1 : 0;
+    if (cost[first] >= 0.0) {
+        cost[first] = nfr_gauss_newton_pose(y, n, body, a, rots[first], ts[first], cost[first], -1.0, NULL, NULL,
+                                            work);
     }
-    lo2 = hi;
-    for (i = 0; i < 9; ++i) {
-        if (i != lowest && ata[i * 10] < lo2) {
-            lo2 = ata[i * 10];
-        }
+    if (cost[1 - first] >= 0.0) {
+        const int refined = cost[first] >= 0.0;
+        cost[1 - first] = nfr_gauss_newton_pose(y, n, body, a, rots[1 - first], ts[1 - first], cost[1 - first],
+                                                refined ? NFR_ABANDON * cost[first] : -1.0,
+                                                refined ? rots[first] : NULL, refined ? ts[first] : NULL, work);
     }
-    /* a second (near) null vector: the points do not fix a homography (collinear image) */
-    if (!(lo2 > NFR_SECOND_NULL * hi)) {
+    best = (cost[1 - first] >= 0.0 && !(cost[first] >= 0.0 && cost[first] <= cost[1 - first])) ? 1 - first : first;
+    if (!(cost[best] >= 0.0)) {
         nfr_fill_nan(H, 16);
         return NFR_ERR_DEGENERATE_IMAGE;
     }
-    for (i = 0; i < 9; ++i) {
-        hn[i] = v[i * 9 + lowest];
-    }
-    /* M = T_image^-1 Hn T_body, T_image^-1 = [1/s 0 cu; 0 1/s cv; 0 0 1] */
     for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            tmp[i * 3 + j] = hn[i * 3] * t_body[j] + hn[i * 3 + 1] * t_body[3 + j] + hn[i * 3 + 2] * t_body[6 + j];
-        }
-    }
-    for (j = 0; j < 3; ++j) {
-        m[j] = tmp[j] / s + cu * tmp[6 + j];
-        m[3 + j] = tmp[3 + j] / s + cv * tmp[6 + j];
-        m[6 + j] = tmp[6 + j];
-    }
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            g[i * 3 + j] = a_inv[i * 3] * m[j] + a_inv[i * 3 + 1] * m[3 + j] + a_inv[i * 3 + 2] * m[6 + j];
-        }
-    }
-    n1 = sqrt(g[0] * g[0] + g[3] * g[3] + g[6] * g[6]);
-    n2 = sqrt(g[1] * g[1] + g[4] * g[4] + g[7] * g[7]);
-    if (!(n1 > 0.0 && n2 > 0.0)) {
-        nfr_fill_nan(H, 16);
-        return NFR_ERR_DEGENERATE_IMAGE;
-    }
-    lam = 2.0 / (n1 + n2);
-    if (g[8] < 0.0) {
-        lam = -lam; /* the body in front of the camera: T_z > 0 */
-    }
-    for (i = 0; i < 3; ++i) {
-        r0[i * 3] = lam * g[i * 3];
-        r0[i * 3 + 1] = lam * g[i * 3 + 1];
-    }
-    r0[2] = r0[3] * r0[7] - r0[6] * r0[4];
-    r0[5] = r0[6] * r0[1] - r0[0] * r0[7];
-    r0[8] = r0[0] * r0[4] - r0[3] * r0[1];
-    nfr_nearest_rotation(r0, rot);
-    for (i = 0; i < 3; ++i) {
-        t[i] = lam * g[i * 3 + 2];
-    }
-    nfr_refine_pose(y, n, body_raw, a, rot, t);
-    for (i = 0; i < 3; ++i) {
-        H[i * 4] = rot[i * 3];
-        H[i * 4 + 1] = rot[i * 3 + 1];
-        H[i * 4 + 2] = rot[i * 3 + 2];
-        H[i * 4 + 3] = t[i];
+        H[i * 4] = rots[best][i * 3];
+        H[i * 4 + 1] = rots[best][i * 3 + 1];
+        H[i * 4 + 2] = rots[best][i * 3 + 2];
+        H[i * 4 + 3] = ts[best][i];
     }
     H[12] = 0.0; H[13] = 0.0; H[14] = 0.0; H[15] = 1.0;
     for (i = 0; i < n; ++i) {
         double p[3], image[3];
         for (j = 0; j < 3; ++j) {
-            p[j] = H[j * 4] * body_raw[i][0] + H[j * 4 + 1] * body_raw[i][1] + H[j * 4 + 3];
+            p[j] = H[j * 4] * body[i][0] + H[j * 4 + 1] * body[i][1] + H[j * 4 + 3];
         }
         for (j = 0; j < 3; ++j) {
             image[j] = a[j * 3] * p[0] + a[j * 3 + 1] * p[1] + a[j * 3 + 2] * p[2];

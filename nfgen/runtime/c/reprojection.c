@@ -1,46 +1,37 @@
 /* requires: */
 /* The squared reprojection error of the pose (rot, t) against the image y of the n body points
-   (x_i, y_i, 0) through the intrinsics a (3x3), and its Gauss-Newton system J^T J (6x6), J^T r in
-   (w, dt) for rot <- exp([w]x) rot, t <- t + dt.  Returns -1 when a point is not in front of
-   the camera. */
+   (x_i, y_i, 0) through the intrinsics a (3x3), and, unless jac is NULL, the residual r (2n: u then
+   v of each point) and its Jacobian J (2n x 6, row-major) in (w, dt) for rot <- exp([w]x) rot,
+   t <- t + dt.  Returns -1 when a point is not in front of the camera. */
 static double nfr_reprojection(const double *y, int n, const double (*body)[2], const double *a, const double *rot,
-                               const double *t, double *jtj, double *jtr)
+                               const double *t, double *jac, double *r)
 {
     double cost = 0.0;
-    int i, j, k, c;
-    for (i = 0; i < 36; ++i) {
-        jtj[i] = 0.0;
-    }
-    for (i = 0; i < 6; ++i) {
-        jtr[i] = 0.0;
-    }
+    int i, c;
     for (i = 0; i < n; ++i) {
-        double rb[3], p[3];
-        for (j = 0; j < 3; ++j) {
-            rb[j] = rot[j * 3] * body[i][0] + rot[j * 3 + 1] * body[i][1];
-            p[j] = rb[j] + t[j];
-        }
-        if (!(p[2] > 0.0)) {
+        const double b0 = body[i][0], b1 = body[i][1];
+        const double rb0 = rot[0] * b0 + rot[1] * b1, rb1 = rot[3] * b0 + rot[4] * b1, rb2 = rot[6] * b0 + rot[7] * b1;
+        const double p0 = rb0 + t[0], p1 = rb1 + t[1], p2 = rb2 + t[2];
+        double iz;
+        if (!(p2 > 0.0)) {
             return -1.0;
         }
+        iz = 1.0 / p2;
         for (c = 0; c < 2; ++c) {
-            const double image = (a[c * 3] * p[0] + a[c * 3 + 1] * p[1] + a[c * 3 + 2] * p[2]) / p[2];
-            const double r = image - y[2 * i + c];
-            double dp[3], row[6];
-            cost += r * r;
-            for (j = 0; j < 3; ++j) {
-                dp[j] = (a[c * 3 + j] - (j == 2 ? image : 0.0)) / p[2];
-            }
-            /* d p / d w = -[R b]x, d p / d t = I */
-            row[0] = dp[2] * rb[1] - dp[1] * rb[2];
-            row[1] = dp[0] * rb[2] - dp[2] * rb[0];
-            row[2] = dp[1] * rb[0] - dp[0] * rb[1];
-            row[3] = dp[0]; row[4] = dp[1]; row[5] = dp[2];
-            for (j = 0; j < 6; ++j) {
-                jtr[j] += row[j] * r;
-                for (k = 0; k < 6; ++k) {
-                    jtj[j * 6 + k] += row[j] * row[k];
-                }
+            const double image = (a[c * 3] * p0 + a[c * 3 + 1] * p1 + a[c * 3 + 2] * p2) * iz;
+            const double e = image - y[2 * i + c];
+            cost += e * e;
+            if (jac != NULL) {
+                /* the row of J: d image / d p times [-[R b]x | I] */
+                const double d0 = a[c * 3] * iz, d1 = a[c * 3 + 1] * iz, d2 = (a[c * 3 + 2] - image) * iz;
+                double *row = jac + (2 * i + c) * 6;
+                row[0] = d2 * rb1 - d1 * rb2;
+                row[1] = d0 * rb2 - d2 * rb0;
+                row[2] = d1 * rb0 - d0 * rb1;
+                row[3] = d0;
+                row[4] = d1;
+                row[5] = d2;
+                r[2 * i + c] = e;
             }
         }
     }
