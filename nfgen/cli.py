@@ -40,6 +40,12 @@ def _parser() -> argparse.ArgumentParser:
 
     v = sub.add_parser("validate", help="validate specs only")
     v.add_argument("specs", nargs="+", metavar="SPEC")
+
+    b = sub.add_parser("bench", help="time the generated code against its peers (CasADi, hand-written, OpenCV)")
+    b.add_argument("specs", nargs="+", metavar="SPEC")
+    b.add_argument("--json", metavar="FILE", help="write the report here (machine, results, codegen_seconds)")
+    b.add_argument("--rounds", type=int, help="interleaved rounds per comparison (default 15; 3 with --quick)")
+    b.add_argument("--quick", action="store_true", help="a smoke run: few rounds, calls and images")
     return p
 
 
@@ -97,8 +103,43 @@ def main(argv=None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
+def _bench(args) -> int:
+    """`nfgen bench`: every spec validated first (a bad one: exit 2, nothing run or written)."""
+    from dataclasses import replace
+
+    try:
+        import casadi  # noqa: F401
+    except ImportError:
+        raise UsageError("error: nfgen bench needs CasADi, its peer\n"
+                         "    fix: python -m pip install -e '.[peers]' (OpenCV too: '.[peers,vision]')") from None
+    errors = []
+    for path in args.specs:
+        try:
+            load_spec(path)
+        except NfgenError as exc:
+            errors.append(exc.message)
+    if args.rounds is not None and args.rounds < 1:
+        errors.append("error: --rounds: expected a positive number of rounds\n    fix: --rounds 15")
+    if errors:
+        raise UsageError("\n".join(errors))
+    from nfgen.bench import BenchOptions, run, table, write_report
+
+    options = BenchOptions.quick() if args.quick else BenchOptions()
+    if args.rounds is not None:
+        options = replace(options, rounds=args.rounds)
+    progress = (lambda line: print(line, file=sys.stderr, flush=True)) if sys.stderr.isatty() else None
+    report = run([Path(p) for p in args.specs], options, progress)
+    print(table(report))
+    if args.json:
+        write_report(report, Path(args.json))
+        print(f"wrote {args.json}")
+    return 0
+
+
 def _run(args) -> int:
     try:
+        if args.command == "bench":
+            return _bench(args)
         if args.command == "validate":
             errors = []
             for path in args.specs:

@@ -89,3 +89,36 @@ def jacobian_function(fn: ca.Function) -> ca.Function:
     """d out / d in of a one-input, one-output Function, by CasADi's AD."""
     x = ca.SX.sym("x", fn.size1_in(0))
     return ca.Function(f"jac_{fn.name()}", [x], [ca.jacobian(fn(x), x)], {"cse": True})
+
+
+def fair_peer(problem) -> list[ca.Function]:
+    """CasADi in its best form for nf, nf_gradient and control: the NF phi(q) rebuilt node by node
+    from the same named intermediates (with the square-root rewrite nfgen's printers make),
+    differentiated by CasADi's reverse-mode AD, each Function with CasADi's own ``cse`` option.
+    Inputs (q, qdot) for all three, so one C calling convention serves."""
+    import numpy as np
+
+    g, model, spec = problem.geometry, problem.model, problem.spec
+    if model.spatial is not None:
+        bindings = tuple(b for layer in model.spatial.from_q for b in layer) + model.model_bindings
+    else:
+        bindings = g.q_bindings + model.image_bindings + tuple(zip(model.z, model.image_to_model)) + model.model_bindings
+    limits = model.limits.bindings if model.limits else ()
+    phi_bar = casadi_function("phi_bar", [("q", g.q)], [model.phi_bar if model.phi_bar is not None else model.nf],
+                              bindings=bindings + tuple(limits))
+    q, qd = ca.SX.sym("q", g.nq), ca.SX.sym("qd", g.nq)
+    if model.phi_bar is not None:
+        total = phi_bar(q)
+        if model.limits is not None:
+            env = {s: q[i] for i, s in enumerate(g.q)}
+            for b, definition in model.limits.bindings:
+                env[b] = to_casadi(definition, env)
+            total = total + to_casadi(model.limits.beta, env)
+        phi = total / (1 + total)
+    else:
+        phi = phi_bar(q)
+    grad = ca.gradient(phi, q)
+    kd = ca.DM(np.array(spec.controller.Kd, dtype=float))
+    opts = {"cse": True}
+    return [ca.Function("peer_nf", [q, qd], [phi], opts), ca.Function("peer_nf_gradient", [q, qd], [grad], opts),
+            ca.Function("peer_control", [q, qd], [-grad - ca.mtimes(kd, qd)], opts)]

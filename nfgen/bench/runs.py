@@ -1,0 +1,178 @@
+"""One spec's bench: generate (timed), sample points and images of D, time the C side in one
+program and the Python side in one process, each comparison in interleaved rounds."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import tempfile
+import time
+import timeit
+from pathlib import Path
+
+import numpy as np
+
+from nfgen.bench.c_program import c_program, parse_c_output
+from nfgen.harness import load_python, sample_domain
+from nfgen.pipeline import build_problem, generate_file
+from nfgen.spec import load_spec
+
+TARGETS = ("python", "c", "python-batch")
+FUNCTIONS = ("nf", "nf_gradient", "control")
+NOISE = 0.3    # pixels, on the images c^-1 is timed on
+
+
+def bench_spec(path: Path, options, progress=None) -> tuple[list[dict], str, float]:
+    """(rows, spec name, seconds of CPU to derive and render the spec's targets)."""
+    started = time.process_time()
+    spec, files = generate_file(path, TARGETS, [])
+    codegen = time.process_time() - started
+    problem = build_problem(load_spec(path))
+    name = spec.name
+    rng = np.random.default_rng(1)
+    with tempfile.TemporaryDirectory(prefix="nfgen-bench-") as tmp:
+        out = Path(tmp)
+        for fname, text in files.items():
+            (out / fname).write_text(text)
+        manifest = json.loads(files[f"{name}.json"])
+        ops = {f["name"]: f["ops"] for f in manifest["functions"]}
+        py = load_python(out / f"{name}.py", f"{name}_bench")
+        batch = load_python(out / f"{name}_batch.py", f"{name}_bench_batch")
+        spatial = problem.model.spatial is not None
+        q = sample_domain(py, 64, rng, 0.15 if spatial else 0.1)
+        qd = rng.normal(size=q.shape)
+        z = np.array([py.model_map(p) for p in q])
+        images = _images(py, options.images, rng) if hasattr(py, "pose_from_image") else None
+        hand = _hand_gradient(problem)
+        if progress:
+            progress(f"    {name}: C (nfgen, CasADi{', hand-written' if hand else ''}) ...")
+        rows = _c_rows(problem, name, out, q, qd, z, images, hand, options, ops)
+        if images is not None:
+            if progress:
+                progress(f"    {name}: OpenCV's IPPE ...")
+            rows += _opencv_rows(py, name, out, images, options)
+        if progress:
+            progress(f"    {name}: Python ...")
+        rows += _python_rows(problem, py, batch, name, q, qd, images, options, ops)
+    return rows, name, codegen
+
+
+def _images(py, n: int, rng) -> np.ndarray:
+    """n images of poses drawn uniformly in the model space (5 % inside its faces), 0.3 px noise."""
+    out = []
+    while len(out) < n:
+        z = np.concatenate([rng.uniform(-0.95, 0.95, 5), [rng.uniform(-np.pi, np.pi)]])
+        H = py.model_to_pose(z)
+        if np.all(np.isfinite(H)):
+            out.append(py.pose_to_image(H) + rng.normal(size=py.NY) * NOISE)
+    return np.array(out)
+
+
+def _hand_gradient(problem) -> str | None:
+    ms, model = problem.spec.model_space, problem.model
+    if model.kind != "box_torus":
+        return None
+    from nfgen.peers.hand_box_torus import hand_gradient_c
+
+    n = len(model.z) - model.torus
+    return hand_gradient_c("hand_model_nf_gradient", n, model.torus, ms.K, ms.kappa, model.z_goal)
+
+
+def _row(spec, function, impl, times, ops=None) -> dict:
+    times = np.asarray(times, dtype=float)
+    return {"spec": spec, "function": function, "impl": impl, "ns_per_call": float(np.median(times)),
+            "ns_min": float(times.min()), "ns_max": float(times.max()), "ops": ops}
+
+
+def _c_rows(problem, name, out, q, qd, z, images, hand, options, ops) -> list[dict]:
+    import casadi as ca
+
+    from nfgen.peers.casadi_peer import fair_peer
+
+    peers = fair_peer(problem)
+    cg = ca.CodeGenerator("peer.c", {"with_header": True})
+    for f in peers:
+        cg.add(f)
+    cg.generate(str(out) + "/")
+    source = c_program(name, problem.geometry.nq, len(problem.model.z), q, qd, z, images, hand, options)
+    (out / "bench.c").write_text(source)
+    exe = out / "bench"
+    cmd = ["gcc", *options.flags, "-std=gnu99", f"-I{out}", str(out / "bench.c"), str(out / f"{name}.c"),
+           str(out / "peer.c"), "-o", str(exe), "-lm"]
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    lines = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.splitlines()
+    times, agree = parse_c_output(lines)
+    peer_ops = {f.name()[5:]: int(f.n_instructions()) for f in peers}
+    rows = []
+    for (function, impl), t in times.items():
+        row = _row(name, function, impl, t, ops.get(function) if impl == "nfgen-c" else peer_ops.get(function))
+        if (function, impl) in agree:
+            row["max_rel_difference"] = agree[(function, impl)]
+        rows.append(row)
+    return rows
+
+
+def _opencv_rows(py, name, out, images, options) -> list[dict]:
+    from nfgen.peers.opencv_peer import cpp_ippe_times, python_ippe_times
+
+    body, A = np.array(py._BODY), np.array(py._A)
+    times = cpp_ippe_times(out, body, A, images, options)
+    if times is not None:
+        return [_row(name, "pose_from_image", "opencv-ippe-cpp", times)]
+    times = python_ippe_times(body, A, images, options)
+    return [] if times is None else [_row(name, "pose_from_image", "opencv-ippe-python", times)]
+
+
+def _python_rows(problem, py, batch, name, q, qd, images, options, ops) -> list[dict]:
+    """The scalar module per call, the batched target per point, CasADi's Function per call and
+    its map per point: the same points, rounds interleaved (the order rotating)."""
+    from nfgen.peers.casadi_peer import fair_peer
+
+    peers = dict(zip(FUNCTIONS, fair_peer(problem)))
+    k = options.python_calls
+    pts, rates = q[np.arange(k) % len(q)], qd[np.arange(k) % len(q)]
+    big = q[np.arange(options.batch) % len(q)]
+    big_rates = qd[np.arange(options.batch) % len(q)]
+    rows = []
+    for fn in FUNCTIONS:
+        scalar = getattr(py, fn)
+        stacked = getattr(batch, fn)
+        peer = peers[fn]
+        mapped = peer.map(options.batch)
+        two = fn == "control"
+        impls = {
+            "nfgen-python": (lambda: [scalar(a, b) if two else scalar(a) for a, b in zip(pts, rates)], k),
+            "nfgen-python-batch": (lambda: stacked(big, big_rates) if two else stacked(big), options.batch),
+            "casadi-python-function": (lambda: [peer(a, b) for a, b in zip(pts, rates)], k),
+            "casadi-python-map": (lambda: mapped(big.T, big_rates.T), options.batch),
+        }
+        rows += [_row(name, fn, impl, t, ops.get(fn) if impl.startswith("nfgen") else int(peer.n_instructions()))
+                 for impl, t in _interleaved(impls, options.rounds).items()]
+    if images is not None:
+        few = images[: min(len(images), options.python_calls)]
+        impls = {
+            "nfgen-python": (lambda: [py.pose_from_image(y) for y in few], len(few)),
+            "nfgen-python-batch": (lambda: batch.pose_from_image(images), len(images)),
+        }
+        rows += [_row(name, "pose_from_image", impl, t, ops.get("pose_from_image"))
+                 for impl, t in _interleaved(impls, max(3, options.rounds // 3)).items()]
+    return rows
+
+
+def _interleaved(impls: dict, rounds: int) -> dict[str, list[float]]:
+    """ns per call of each (callable, calls) over ``rounds`` rounds, the order rotating."""
+    names = list(impls)
+    times = {n: [] for n in names}
+    for fn, _ in impls.values():
+        fn()                                   # warm: imports, caches, first-call costs
+    for r in range(rounds):
+        for i in range(len(names)):
+            n = names[(i + r) % len(names)]
+            fn, calls = impls[n]
+            times[n].append(timeit.timeit(fn, number=1) / calls * 1e9)
+    return times
+
+
+def have_compiler() -> bool:
+    return shutil.which("gcc") is not None

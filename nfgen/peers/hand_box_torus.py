@@ -1,0 +1,56 @@
+"""A hand-written C gradient of the box-torus NF (36)-(38), the bar nfgen's model_nf_gradient is
+measured against: one square root and one reciprocal per box coordinate, one sine and cosine
+pair per angle (1 - cos x = 2 sin^2(x/2) and sin x = 2 sin(x/2) cos(x/2)), one division in all.
+Written as an engineer would for fixed n, m, K, kappa and goal; not used by generated code.
+"""
+
+from __future__ import annotations
+
+
+def hand_gradient_c(name: str, n: int, m: int, K, kappa, z_goal) -> str:
+    """C99 source of ``int NAME(const double *z, double *grad)`` (0, or 1 outside the model space)."""
+    lit = lambda v: repr(float(v))  # noqa: E731
+    lines = [f"static int {name}(const double *z, double *grad)", "{",
+             f"    static const double K[{n * n}] = {{ {', '.join(lit(v) for row in K for v in row)} }};",
+             f"    static const double goal[{n + m}] = {{ {', '.join(lit(v) for v in z_goal)} }};"]
+    if m:
+        lines.append(f"    static const double kappa[{m}] = {{ {', '.join(lit(v) for v in kappa)} }};")
+    lines += [f"    double f[{n}], df[{n}], s[{max(m, 1)}], c[{max(m, 1)}], phi = 0.0, t;",
+              "    int i, j;",
+              f"    for (i = 0; i < {n}; ++i) {{",
+              "        const double d = (1.0 - z[i]) * (1.0 + z[i]);",
+              "        double r;",
+              "        if (!(d > 0.0)) {",
+              "            return 1;",
+              "        }",
+              "        r = 1.0 / sqrt(d);",
+              "        f[i] = (z[i] - goal[i]) * r;",
+              "        df[i] = (1.0 - z[i] * goal[i]) * r * r * r;",
+              "    }",
+              f"    for (i = 0; i < {n}; ++i) {{",
+              "        double kf = 0.0;",
+              f"        for (j = 0; j < {n}; ++j) {{",
+              f"            kf += K[i * {n} + j] * f[j];",
+              "        }",
+              "        df[i] *= kf;",
+              "        phi += 0.5 * f[i] * kf;",
+              "    }"]
+    if m:
+        lines += [f"    for (j = 0; j < {m}; ++j) {{",
+                  f"        const double h = 0.5 * (z[{n} + j] - goal[{n} + j]);",
+                  "        s[j] = sin(h);",
+                  "        c[j] = cos(h);",
+                  "        phi += 2.0 * kappa[j] * s[j] * s[j];",
+                  "    }"]
+    lines += ["    t = 1.0 / ((1.0 + phi) * (1.0 + phi));",
+              f"    for (i = 0; i < {n}; ++i) {{",
+              "        grad[i] = t * df[i];",
+              "    }"]
+    if m:
+        lines += [f"    for (j = 0; j < {m}; ++j) {{",
+                  f"        grad[{n} + j] = t * 2.0 * kappa[j] * s[j] * c[j];",
+                  "    }"]
+    else:
+        lines += ["    (void)s;", "    (void)c;"]
+    lines += ["    return 0;", "}", ""]
+    return "\n".join(lines)

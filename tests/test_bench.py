@@ -1,0 +1,59 @@
+"""`nfgen bench`: a quick run on one spec writes the contract's report, with every peer measured
+against the nfgen implementation it names, and the C implementations agreeing before they are
+timed.  No wall-clock time is asserted: speed figures live in benchmarks/ and the README."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from support import ROOT
+
+pytest.importorskip("casadi")
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "bench.json"
+    run = subprocess.run([sys.executable, "-m", "nfgen", "bench", str(ROOT / "specs" / "buehler.yaml"), "--quick",
+                          "--json", str(out)], capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert run.returncode == 0, run.stderr
+    assert "nf_gradient" in run.stdout
+    return json.loads(out.read_text())
+
+
+def test_the_report_has_the_contracts_shape(report):
+    assert set(report) == {"machine", "results", "codegen_seconds"}
+    assert report["machine"]["cores"] >= 1 and report["machine"]["cpu"]
+    assert report["codegen_seconds"]["buehler"] > 0
+    for row in report["results"]:
+        assert {"spec", "function", "impl", "ns_per_call", "ns_min", "ns_max", "ops"} <= set(row)
+        assert 0 < row["ns_min"] <= row["ns_per_call"] <= row["ns_max"] < math.inf
+
+
+def test_every_peer_is_measured_and_compared(report):
+    rows = {(r["function"], r["impl"]): r for r in report["results"]}
+    for fn in ("nf", "nf_gradient", "control"):
+        for impl in ("nfgen-c", "casadi-c", "nfgen-python", "nfgen-python-batch", "casadi-python-function",
+                     "casadi-python-map"):
+            assert (fn, impl) in rows, (fn, impl)
+        # CasADi's C computes the same function as nfgen's before either is timed
+        assert rows[(fn, "casadi-c")]["max_rel_difference"] < 1e-12
+        assert rows[(fn, "casadi-c")]["against"] == "nfgen-c"
+        assert rows[(fn, "casadi-c")]["ratio"] == pytest.approx(
+            rows[(fn, "casadi-c")]["ns_per_call"] / rows[(fn, "nfgen-c")]["ns_per_call"])
+    # the box-torus gradient against the hand-written one, which agrees to rounding
+    assert rows[("model_nf_gradient", "hand-c")]["max_rel_difference"] < 1e-13
+    assert rows[("nf", "nfgen-c")]["ops"] > 0
+
+
+def test_a_bad_spec_is_refused_before_anything_runs(tmp_path):
+    out = tmp_path / "bench.json"
+    run = subprocess.run([sys.executable, "-m", "nfgen", "bench", str(tmp_path / "missing.yaml"), "--json", str(out)],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 2 and "no such file" in run.stderr
+    assert not out.exists()
