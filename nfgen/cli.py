@@ -55,36 +55,69 @@ def _out_dir(args, name: str) -> Path:
     return Path(args.out) if len(args.specs) == 1 else Path(args.out) / name
 
 
+def _derive(path: str, targets: tuple) -> tuple:
+    """One spec's generation, in a worker process or not: ("ok", name, files, warnings, seconds)
+    or ("error", message) -- plain data, as errors with diagnostics do not survive pickling."""
+    started = time.monotonic()
+    warnings: list = []
+    try:
+        spec, files = generate_file(path, targets, warnings)
+    except NfgenError as exc:
+        return ("error", exc.message)
+    return ("ok", spec.name, files, [w.format("warning") for w in warnings], time.monotonic() - started)
+
+
 def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
-    """Everything in memory first: one bad spec among several writes nothing at all."""
+    """Everything in memory first: one bad spec among several writes nothing at all.  Several
+    specs are derived side by side, one process per core; the results keep the specs' order."""
     targets = tuple(args.target) if args.target else TARGETS
-    results, errors, names = [], [], {}
     progress = sys.stderr.isatty()   # a line per spec on a terminal; logs stay clean
-    for i, path in enumerate(args.specs, 1):
-        started = time.monotonic()
-        if progress:
-            print(f"[{i}/{len(args.specs)}] deriving {path} ...", end="", file=sys.stderr, flush=True)
-        warnings: list = []
-        try:
-            spec, files = generate_file(path, targets, warnings)
-        except NfgenError as exc:
+    workers = min(len(args.specs), os.cpu_count() or 1)
+    outcomes: list = [None] * len(args.specs)
+    if workers > 1:
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(_derive, str(path), targets): i for i, path in enumerate(args.specs)}
+            try:
+                for done, future in enumerate(as_completed(futures), 1):
+                    i = futures[future]
+                    outcomes[i] = future.result()
+                    if progress:
+                        _report(done, len(args.specs), args.specs[i], outcomes[i])
+            except BaseException:
+                for future in futures:
+                    future.cancel()
+                raise
+    else:
+        for i, path in enumerate(args.specs):
             if progress:
-                print(" refused", file=sys.stderr)
-            errors.append(exc.message)
+                print(f"[{i + 1}/{len(args.specs)}] deriving {path} ...", file=sys.stderr, flush=True)
+            outcomes[i] = _derive(str(path), targets)
+            if progress:
+                _report(i + 1, len(args.specs), path, outcomes[i])
+    results, errors, names = [], [], {}
+    for path, outcome in zip(args.specs, outcomes):
+        if outcome[0] == "error":
+            errors.append(outcome[1])
             continue
-        if progress:
-            print(f" {time.monotonic() - started:.1f} s", file=sys.stderr)
+        _, name, files, warnings, _ = outcome
         for w in warnings:
-            print(w.format("warning"), file=sys.stderr)
-        if spec.name in names:
-            errors.append(f"{path}: error: name: the spec name {spec.name!r} is also used by {names[spec.name]}\n"
+            print(w, file=sys.stderr)
+        if name in names:
+            errors.append(f"{path}: error: name: the spec name {name!r} is also used by {names[name]}\n"
                           f"    fix: give each spec its own `name:`")
             continue
-        names[spec.name] = path
-        results.append((_out_dir(args, spec.name), files))
+        names[name] = path
+        results.append((_out_dir(args, name), files))
     if errors:
         raise UsageError("\n".join(errors))
     return results
+
+
+def _report(done: int, total: int, path, outcome) -> None:
+    what = "refused" if outcome[0] == "error" else f"{outcome[4]:.1f} s"
+    print(f"[{done}/{total}] {path}: {what}", file=sys.stderr, flush=True)
 
 
 def _terminated(signum, frame):

@@ -15,7 +15,7 @@ import numpy as np
 import sympy as sp
 
 from nfgen.derivation.composites import Composite
-from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, lower
+from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, clear_layer_cache, lower
 from nfgen.geometry import Geometry
 from nfgen.model_space import ModelSpace
 from nfgen.model_space.domain import safe_set
@@ -216,5 +216,10 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     if model.spatial is not None:
         extra, composites = inverse.pose_functions(spec, geometry, model, chart, of_q, limit_layers, nf_q)
         defs += extra
-    return Derivation(kernels=tuple(lower(d) for d in defs), nq=nq, ny=ny, nz=nz, spatial=model.spatial is not None,
+    clear_layer_cache()          # the kernels share their layers' lowering (kernel._lowered_layers)
+    try:
+        kernels = tuple(lower(d) for d in defs)
+    finally:
+        clear_layer_cache()
+    return Derivation(kernels=kernels, nq=nq, ny=ny, nz=nz, spatial=model.spatial is not None,
                       composites=composites, chain=geometry.is_chain)

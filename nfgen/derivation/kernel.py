@@ -159,6 +159,96 @@ def _renumber(steps, temporaries) -> list:
     return out
 
 
+@dataclass(frozen=True)
+class _Layers:
+    """The state of `lower` after a prefix of layers: what every kernel built on those layers
+    starts from (a chain's layers are shared by a dozen kernels; they are lowered once)."""
+
+    definitions: tuple
+    alias: dict
+    expanded: dict
+    patterns: dict
+    size: dict
+    cse_temporaries: frozenset
+    next_temporary: int
+
+
+_EMPTY = _Layers((), {}, {}, {}, {}, frozenset(), 0)
+#: (levels of a prefix) -> _Layers; cleared by `clear_layer_cache` (each derivation starts anew)
+_LAYER_CACHE: dict[tuple, _Layers] = {}
+
+
+def clear_layer_cache() -> None:
+    _LAYER_CACHE.clear()
+
+
+def _define(definitions, expanded, patterns, size, sym, expr, written=None) -> None:
+    definitions.append((sym, expr))
+    # the expansion in the inputs, while it stays small: along a long chain it would grow
+    # without bound (a frame of 20 joints expanded in q), and such an intermediate is only
+    # matched as written
+    estimate = sp.count_ops(expr) + sum(size.get(s, 0) for s in expr.free_symbols)
+    if estimate <= MAX_EXPANSION:
+        full = expr.xreplace(expanded)
+        size[sym] = estimate
+    else:
+        full = sym
+        size[sym] = 0
+    expanded[sym] = full
+    # match later uses both as written (in earlier intermediates) and fully expanded (in inputs)
+    for form in (written, full):
+        if form is not None and not form.is_Atom:
+            patterns.setdefault(form, sym)
+
+
+class _Temporaries:
+    """t0, t1, ... from ``start``, counting how many were taken (CSE skips names its expressions
+    already hold, so it may take more than it defines)."""
+
+    def __init__(self, start: int):
+        self.next = start
+
+    def __iter__(self):
+        return self
+
+    def __next__(self) -> sp.Symbol:
+        self.next += 1
+        return sp.Symbol(f"t{self.next - 1}", real=True)
+
+
+def _lowered_layers(levels: tuple) -> _Layers:
+    """Each layer of named intermediates CSE'd on its own, in order (see `lower`), from the
+    longest prefix of ``levels`` already lowered."""
+    if levels in _LAYER_CACHE:
+        return _LAYER_CACHE[levels]
+    state = _lowered_layers(levels[:-1]) if levels else _EMPTY
+    if not levels:
+        return state
+    definitions, alias = list(state.definitions), dict(state.alias)
+    expanded, patterns, size = dict(state.expanded), dict(state.patterns), dict(state.size)
+    temporaries = set(state.cse_temporaries)
+    temps = _Temporaries(state.next_temporary)
+    pending = []
+    for sym, expr in levels[-1]:
+        expr = expr.xreplace(alias).xreplace(patterns)
+        if expr.is_Symbol or expr.is_number:
+            alias[sym] = expr
+        else:
+            pending.append((sym, expr))
+    replacements, reduced = sp.cse([e for _, e in pending], symbols=temps, order="canonical")
+    for t, e in replacements:
+        temporaries.add(t)
+        _define(definitions, expanded, patterns, size, t, e)
+    for (sym, written), e in zip(pending, reduced):
+        if e.is_Symbol:
+            alias[sym] = e
+        else:
+            _define(definitions, expanded, patterns, size, sym, e, written)
+    out = _Layers(tuple(definitions), alias, expanded, patterns, size, frozenset(temporaries), temps.next)
+    _LAYER_CACHE[levels] = out
+    return out
+
+
 def lower(fn: FunctionDef) -> Kernel:
     """Lower ``fn`` to a kernel (see the module doc).
 
@@ -167,52 +257,13 @@ def lower(fn: FunctionDef) -> Kernel:
     collar gaps and the guards built on them are computed by the same operations in every
     kernel: near the boundary of D, `in_domain` and `nf_gradient` round alike and agree.
     """
-    temps = sp.numbered_symbols("t", real=True)
-    cse_temporaries: set[sp.Symbol] = set()
-    definitions: list[tuple[sp.Symbol, sp.Expr]] = []
-    alias: dict[sp.Symbol, sp.Expr] = {}      # intermediates that are a bare symbol or number
-    expanded: dict[sp.Symbol, sp.Expr] = {}   # symbol -> its definition in the inputs
-    patterns: dict[sp.Expr, sp.Symbol] = {}   # such a definition -> the symbol that holds it
-    size: dict[sp.Symbol, int] = {}           # an estimate of each expansion's operations
+    state = _lowered_layers(tuple(_levels(fn.bindings)))
+    cse_temporaries, definitions = set(state.cse_temporaries), list(state.definitions)
+    alias, patterns = state.alias, state.patterns          # read only from here on
+    temps = _Temporaries(state.next_temporary)
 
     def prepare(expr: sp.Expr) -> sp.Expr:
         return expr.xreplace(alias).xreplace(patterns)
-
-    def define(sym: sp.Symbol, expr: sp.Expr, written: sp.Expr | None = None) -> None:
-        definitions.append((sym, expr))
-        # the expansion in the inputs, while it stays small: along a long chain it would grow
-        # without bound (a frame of 20 joints expanded in q), and such an intermediate is only
-        # matched as written
-        estimate = sp.count_ops(expr) + sum(size.get(s, 0) for s in expr.free_symbols)
-        if estimate <= MAX_EXPANSION:
-            full = expr.xreplace(expanded)
-            size[sym] = estimate
-        else:
-            full = sym
-            size[sym] = 0
-        expanded[sym] = full
-        # match later uses both as written (in earlier intermediates) and fully expanded (in inputs)
-        for form in (written, full):
-            if form is not None and not form.is_Atom:
-                patterns.setdefault(form, sym)
-
-    for layer in _levels(fn.bindings):
-        pending = []
-        for sym, expr in layer:
-            expr = prepare(expr)
-            if expr.is_Symbol or expr.is_number:
-                alias[sym] = expr
-            else:
-                pending.append((sym, expr))
-        replacements, reduced = sp.cse([e for _, e in pending], symbols=temps, order="canonical")
-        for t, e in replacements:
-            cse_temporaries.add(t)
-            define(t, e)
-        for (sym, written), e in zip(pending, reduced):
-            if e.is_Symbol:
-                alias[sym] = e
-            else:
-                define(sym, e, written)
 
     groups: list[tuple[str, str, list[sp.Expr]]] = []
     for check in fn.checks:
@@ -220,9 +271,9 @@ def lower(fn: FunctionDef) -> Kernel:
     for arg, exprs in fn.outputs:
         groups.append(("store", arg.name, [prepare(e) for e in exprs]))
     replacements, reduced = sp.cse([e for _, _, exprs in groups for e in exprs], symbols=temps, order="canonical")
-    for t, e in replacements:
+    for t, e in replacements:           # nothing is prepared after these: no patterns to record
         cse_temporaries.add(t)
-        define(t, e)
+        definitions.append((t, e))
 
     # stage of a definition = index of the first group that needs it (directly or through another)
     stage = {sym: len(groups) for sym, _ in definitions}
