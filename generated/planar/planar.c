@@ -604,186 +604,38 @@ int planar_in_domain(const double *q)
     return 1;
 }
 
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
+   constant -M^-1. */
 int planar_gradient_step(const double *q, double *qdot)
 {
-    if (!planar_finite(q, 3)) {
+    double grad[3];
+    const int rc = planar_nf_gradient(q, grad);
+    if (rc != PLANAR_OK) {
         planar_fill_nan(qdot, 3);
-        return PLANAR_ERR_NONFINITE;
+        return rc;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            planar_fill_nan(qdot, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            planar_fill_nan(qdot, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        const double e0 = y0 + 0.6841368083416923;
-        const double e3 = 0.6841368083416923 - y2;
-        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
-            planar_fill_nan(qdot, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double e1 = -y0 + y1;
-        const double e2 = -y1 + y2;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(qdot, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(qdot, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t2 = y0 + 0.1;
-        const double t3 = y2 - 0.125;
-        const double s = (t2*t2) + (t3*t3) + (y1*y1);
-        const double collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
-        const double w = collar_product + (s*s*s*s*s);
-        const double t4 = pow(w, -1.2);
-        const double t5 = e1 + 0.05;
-        const double t6 = e3 + 0.05;
-        const double t7 = e0 + 0.05;
-        const double t8 = image_margin0*image_margin1*image_margin3*t5*t6*t7;
-        const double t9 = image_margin2*t8;
-        const double t10 = e2 + 0.05;
-        const double t11 = image_margin0*image_margin2*image_margin3*t10*t6*t7;
-        const double t12 = image_margin1*t11;
-        const double t13 = t10*t8;
-        const double t14 = t11*t5;
-        const double t15 = (0.2)*s;
-        const double t16 = t4*(2.0*collar_product*y1 - t15*(t12 - t13 + t14 - t9));
-        const double t17 = (1.0/depth0);
-        const double t18 = t4*(collar_product*(2.0*y0 + 0.2) - t15*(image_margin0*image_margin1*image_margin2*image_margin3*t10*t5*t6 + image_margin1*image_margin2*image_margin3*t10*t5*t6*t7 - t12 - t14));
-        const double t19 = (1.0/depth2);
-        const double t20 = image_margin0*image_margin1*image_margin2*t10*t5*t7;
-        const double t21 = t4*(collar_product*(2.0*y2 - 0.25) - t15*(-image_margin3*t20 + t13 - t20*t6 + t9));
-        const double t22 = lateral0/(depth0*depth0);
-        const double t23 = lateral2/(depth2*depth2);
-        qdot[0] = -t17*t18 - t19*t21 - t16/q1;
-        qdot[1] = q0*t16/(q1*q1) + t18*t22 + t21*t23;
-        qdot[2] = -t18*(0.2*t0*t17 + 0.2*t1*t22) - t21*(-0.25*t0*t19 - 0.25*t1*t23);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!planar_finite(qdot, 3)) {
-        planar_fill_nan(qdot, 3);
-        return PLANAR_ERR_NUMERIC;
-    }
+    qdot[0] = (-1.0)*grad[0];
+    qdot[1] = (-1.0)*grad[1];
+    qdot[2] = (-1.0)*grad[2];
     return PLANAR_OK;
 }
 
-/* Control u = -D_q phi^T - K_d qdot, eq. (13). */
+/* Control u = -D_q phi^T - K_d qdot, eq. (13): D_q phi^T by nf_gradient, then the damping. */
 int planar_control(const double *q, const double *qdot, double *u)
 {
-    if (!planar_finite(q, 3)) {
+    double grad[3];
+    int rc;
+    if (!planar_finite(q, 3) || !planar_finite(qdot, 3)) {
         planar_fill_nan(u, 3);
         return PLANAR_ERR_NONFINITE;
     }
-    if (!planar_finite(qdot, 3)) {
+    rc = planar_nf_gradient(q, grad);
+    if (rc != PLANAR_OK) {
         planar_fill_nan(u, 3);
-        return PLANAR_ERR_NONFINITE;
+        return rc;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            planar_fill_nan(u, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            planar_fill_nan(u, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        const double e0 = y0 + 0.6841368083416923;
-        const double e3 = 0.6841368083416923 - y2;
-        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
-            planar_fill_nan(u, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double e1 = -y0 + y1;
-        const double e2 = -y1 + y2;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(u, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(u, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t2 = y0 + 0.1;
-        const double t3 = y2 - 0.125;
-        const double s = (t2*t2) + (t3*t3) + (y1*y1);
-        const double collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
-        const double w = collar_product + (s*s*s*s*s);
-        const double t4 = pow(w, -1.2);
-        const double t5 = e1 + 0.05;
-        const double t6 = e3 + 0.05;
-        const double t7 = e0 + 0.05;
-        const double t8 = image_margin0*image_margin1*image_margin3*t5*t6*t7;
-        const double t9 = image_margin2*t8;
-        const double t10 = e2 + 0.05;
-        const double t11 = image_margin0*image_margin2*image_margin3*t10*t6*t7;
-        const double t12 = image_margin1*t11;
-        const double t13 = t10*t8;
-        const double t14 = t11*t5;
-        const double t15 = (0.2)*s;
-        const double t16 = t4*(2.0*collar_product*y1 - t15*(t12 - t13 + t14 - t9));
-        const double t17 = (1.0/depth0);
-        const double t18 = t4*(collar_product*(2.0*y0 + 0.2) - t15*(image_margin0*image_margin1*image_margin2*image_margin3*t10*t5*t6 + image_margin1*image_margin2*image_margin3*t10*t5*t6*t7 - t12 - t14));
-        const double t19 = (1.0/depth2);
-        const double t20 = image_margin0*image_margin1*image_margin2*t10*t5*t7;
-        const double t21 = t4*(collar_product*(2.0*y2 - 0.25) - t15*(-image_margin3*t20 + t13 - t20*t6 + t9));
-        const double t22 = lateral0/(depth0*depth0);
-        const double t23 = lateral2/(depth2*depth2);
-        u[0] = -qd0 - t17*t18 - t19*t21 - t16/q1;
-        u[1] = q0*t16/(q1*q1) - qd1 + t18*t22 + t21*t23;
-        u[2] = -qd2 - t18*(0.2*t0*t17 + 0.2*t1*t22) - t21*(-0.25*t0*t19 - 0.25*t1*t23);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-    }
-    if (!planar_finite(u, 3)) {
-        planar_fill_nan(u, 3);
-        return PLANAR_ERR_NUMERIC;
-    }
+    u[0] = -grad[0] - (1.0)*qdot[0];
+    u[1] = -grad[1] - (1.0)*qdot[1];
+    u[2] = -grad[2] - (1.0)*qdot[2];
     return PLANAR_OK;
 }

@@ -542,153 +542,24 @@ def in_domain(q):
 
 
 
-def gradient_step(q):
-    """First-order field qdot = -M^-1 D_q phi^T, eq. (12)."""
-    q = _floats(q, 3, "q")
-    if q is None:
-        return _nan((3,))
-    q0, q1, q2 = q
-    try:
-        t0 = math.sin(q2)
-        depth0 = q1 - 0.2*t0
-        depth2 = q1 + 0.25*t0
-        if not (depth0 > 0.0 and q1 > 0.0 and depth2 > 0.0):
-            return _nan((3,))
-        t1 = math.cos(q2)
-        if not (-q0*t0 + q1*t1 > 0.0):
-            return _nan((3,))
-        lateral0 = q0 - 0.2*t1
-        lateral2 = q0 + 0.25*t1
-        y0 = lateral0/depth0
-        y1 = q0/q1
-        y2 = lateral2/depth2
-        e0 = y0 + 0.6841368083416923
-        e3 = 0.6841368083416923 - y2
-        if not (e0 > 0.0 and 0.6841368083416923 - y0 > 0.0 and y1 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y1 > 0.0 and y2 + 0.6841368083416923 > 0.0 and e3 > 0.0):
-            return _nan((3,))
-        e1 = -y0 + y1
-        e2 = -y1 + y2
-        image_margin0 = e0 - 0.05
-        image_margin1 = e1 - 0.05
-        image_margin2 = e2 - 0.05
-        image_margin3 = e3 - 0.05
-        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
-            return _nan((3,))
-        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
-            return _nan((3,))
-        t2 = y0 + 0.1
-        t3 = y2 - 0.125
-        s = (t2*t2) + (t3*t3) + (y1*y1)
-        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
-        w = collar_product + (s*s*s*s*s)
-        t4 = math.pow(w, -1.2)
-        t5 = e1 + 0.05
-        t6 = e3 + 0.05
-        t7 = e0 + 0.05
-        t8 = image_margin0*image_margin1*image_margin3*t5*t6*t7
-        t9 = image_margin2*t8
-        t10 = e2 + 0.05
-        t11 = image_margin0*image_margin2*image_margin3*t10*t6*t7
-        t12 = image_margin1*t11
-        t13 = t10*t8
-        t14 = t11*t5
-        t15 = (0.2)*s
-        t16 = t4*(2.0*collar_product*y1 - t15*(t12 - t13 + t14 - t9))
-        t17 = (1.0/depth0)
-        t18 = t4*(collar_product*(2.0*y0 + 0.2) - t15*(image_margin0*image_margin1*image_margin2*image_margin3*t10*t5*t6 + image_margin1*image_margin2*image_margin3*t10*t5*t6*t7 - t12 - t14))
-        t19 = (1.0/depth2)
-        t20 = image_margin0*image_margin1*image_margin2*t10*t5*t7
-        t21 = t4*(collar_product*(2.0*y2 - 0.25) - t15*(-image_margin3*t20 + t13 - t20*t6 + t9))
-        t22 = lateral0/(depth0*depth0)
-        t23 = lateral2/(depth2*depth2)
-        qdot_0 = -t17*t18 - t19*t21 - t16/q1
-        qdot_1 = q0*t16/(q1*q1) + t18*t22 + t21*t23
-        qdot_2 = -t18*(0.2*t0*t17 + 0.2*t1*t22) - t21*(-0.25*t0*t19 - 0.25*t1*t23)
-    except ArithmeticError:
-        return _nan((3,))
-    except ValueError as exc:
-        _math_domain_error(exc)
-        return _nan((3,))
-    qdot = np.array([qdot_0, qdot_1, qdot_2]).reshape((3,))
-    if not np.all(np.isfinite(qdot)):
-        return _nan((3,))
-    return qdot
+_MINUS_MINV = np.array([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
 
+
+def gradient_step(q):
+    """First-order field qdot = -M^-1 D_q phi^T, eq. (12): nf_gradient, then the spec's -M^-1."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _MINUS_MINV @ nf_gradient(q)
+
+
+_KD = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
 
 
 def control(q, qdot):
-    """Control u = -D_q phi^T - K_d qdot, eq. (13)."""
-    q = _floats(q, 3, "q")
-    if q is None:
+    """Control u = -D_q phi^T - K_d qdot, eq. (13): nf_gradient, then the damping."""
+    if _floats(q, 3, "q") is None:
         return _nan((3,))
-    q0, q1, q2 = q
     qdot = _floats(qdot, 3, "qdot")
     if qdot is None:
         return _nan((3,))
-    qd0, qd1, qd2 = qdot
-    try:
-        t0 = math.sin(q2)
-        depth0 = q1 - 0.2*t0
-        depth2 = q1 + 0.25*t0
-        if not (depth0 > 0.0 and q1 > 0.0 and depth2 > 0.0):
-            return _nan((3,))
-        t1 = math.cos(q2)
-        if not (-q0*t0 + q1*t1 > 0.0):
-            return _nan((3,))
-        lateral0 = q0 - 0.2*t1
-        lateral2 = q0 + 0.25*t1
-        y0 = lateral0/depth0
-        y1 = q0/q1
-        y2 = lateral2/depth2
-        e0 = y0 + 0.6841368083416923
-        e3 = 0.6841368083416923 - y2
-        if not (e0 > 0.0 and 0.6841368083416923 - y0 > 0.0 and y1 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y1 > 0.0 and y2 + 0.6841368083416923 > 0.0 and e3 > 0.0):
-            return _nan((3,))
-        e1 = -y0 + y1
-        e2 = -y1 + y2
-        image_margin0 = e0 - 0.05
-        image_margin1 = e1 - 0.05
-        image_margin2 = e2 - 0.05
-        image_margin3 = e3 - 0.05
-        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
-            return _nan((3,))
-        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
-            return _nan((3,))
-        t2 = y0 + 0.1
-        t3 = y2 - 0.125
-        s = (t2*t2) + (t3*t3) + (y1*y1)
-        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
-        w = collar_product + (s*s*s*s*s)
-        t4 = math.pow(w, -1.2)
-        t5 = e1 + 0.05
-        t6 = e3 + 0.05
-        t7 = e0 + 0.05
-        t8 = image_margin0*image_margin1*image_margin3*t5*t6*t7
-        t9 = image_margin2*t8
-        t10 = e2 + 0.05
-        t11 = image_margin0*image_margin2*image_margin3*t10*t6*t7
-        t12 = image_margin1*t11
-        t13 = t10*t8
-        t14 = t11*t5
-        t15 = (0.2)*s
-        t16 = t4*(2.0*collar_product*y1 - t15*(t12 - t13 + t14 - t9))
-        t17 = (1.0/depth0)
-        t18 = t4*(collar_product*(2.0*y0 + 0.2) - t15*(image_margin0*image_margin1*image_margin2*image_margin3*t10*t5*t6 + image_margin1*image_margin2*image_margin3*t10*t5*t6*t7 - t12 - t14))
-        t19 = (1.0/depth2)
-        t20 = image_margin0*image_margin1*image_margin2*t10*t5*t7
-        t21 = t4*(collar_product*(2.0*y2 - 0.25) - t15*(-image_margin3*t20 + t13 - t20*t6 + t9))
-        t22 = lateral0/(depth0*depth0)
-        t23 = lateral2/(depth2*depth2)
-        u_0 = -qd0 - t17*t18 - t19*t21 - t16/q1
-        u_1 = q0*t16/(q1*q1) - qd1 + t18*t22 + t21*t23
-        u_2 = -qd2 - t18*(0.2*t0*t17 + 0.2*t1*t22) - t21*(-0.25*t0*t19 - 0.25*t1*t23)
-    except ArithmeticError:
-        return _nan((3,))
-    except ValueError as exc:
-        _math_domain_error(exc)
-        return _nan((3,))
-    u = np.array([u_0, u_1, u_2]).reshape((3,))
-    if not np.all(np.isfinite(u)):
-        return _nan((3,))
-    return u
-
+    with np.errstate(over="ignore", invalid="ignore"):     # absurd rates: inf, as the C gives
+        return -nf_gradient(q) - _KD @ np.array(qdot)

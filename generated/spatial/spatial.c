@@ -1598,174 +1598,6 @@ int spatial_in_domain(const double *q)
     return 1;
 }
 
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
-int spatial_gradient_step(const double *q, double *qdot)
-{
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(qdot, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(qdot, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        const double z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        const double z2 = 2.0*q2 - 2.0;
-        const double z3 = 1.0*q3;
-        const double z4 = 1.0*q4;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(qdot, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double f0 = (z0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (z1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
-        const double f2 = z2/sqrt(one_minus_z2*one_plus_z2);
-        const double f3 = (z3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
-        const double f4 = (z4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
-        const double t0 = sin((0.5)*q5 - 0.2);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0);
-        const double t1 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t2 = phi_bar + 1.0;
-        const double t3 = (1.0/(t2*t2));
-        const double t4 = one_minus_z0*one_plus_z0;
-        const double t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*sqrt(t4));
-        const double t6 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t7 = one_minus_z1*one_plus_z1;
-        const double t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*sqrt(t7));
-        const double t9 = 0.5*t3;
-        qdot[0] = -t5/t1;
-        qdot[1] = -t8/t6;
-        const double t10 = one_minus_z2*one_plus_z2;
-        qdot[2] = -2.0*f2*t3/(t10*sqrt(t10)) + 0.40000000000000024*q0*t5/(t1*t1) + 0.29999999999999993*q1*t8/(t6*t6);
-        const double t11 = one_minus_z3*one_plus_z3;
-        qdot[3] = -f3*t9*(1.0 - 0.2*z3)/(t11*sqrt(t11));
-        const double t12 = one_minus_z4*one_plus_z4;
-        qdot[4] = -f4*t9*(0.1*z4 + 1.0)/(t12*sqrt(t12));
-        qdot[5] = -t9*sin(q5 - 0.4);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(qdot, 6)) {
-        spatial_fill_nan(qdot, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
-}
-
-/* Control u = -D_q phi^T - K_d qdot, eq. (13). */
-int spatial_control(const double *q, const double *qdot, double *u)
-{
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(u, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(qdot, 6)) {
-        spatial_fill_nan(u, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double qd3 = qdot[3];
-        const double qd4 = qdot[4];
-        const double qd5 = qdot[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(u, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        const double z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        const double z2 = 2.0*q2 - 2.0;
-        const double z3 = 1.0*q3;
-        const double z4 = 1.0*q4;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(u, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double f0 = (z0 - 0.15480287244771676)/sqrt(one_minus_z0*one_plus_z0);
-        const double f1 = (z1 + 0.13312559237273455)/sqrt(one_minus_z1*one_plus_z1);
-        const double f2 = z2/sqrt(one_minus_z2*one_plus_z2);
-        const double f3 = (z3 - 0.2)/sqrt(one_minus_z3*one_plus_z3);
-        const double f4 = (z4 + 0.1)/sqrt(one_minus_z4*one_plus_z4);
-        const double t0 = sin((0.5)*q5 - 0.2);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0);
-        const double t1 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t2 = phi_bar + 1.0;
-        const double t3 = (1.0/(t2*t2));
-        const double t4 = one_minus_z0*one_plus_z0;
-        const double t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*sqrt(t4));
-        const double t6 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t7 = one_minus_z1*one_plus_z1;
-        const double t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*sqrt(t7));
-        const double t9 = 0.5*t3;
-        u[0] = -qd0 - t5/t1;
-        u[1] = -qd1 - t8/t6;
-        const double t10 = one_minus_z2*one_plus_z2;
-        u[2] = -2.0*f2*t3/(t10*sqrt(t10)) + 0.40000000000000024*q0*t5/(t1*t1) + 0.29999999999999993*q1*t8/(t6*t6) - qd2;
-        const double t11 = one_minus_z3*one_plus_z3;
-        u[3] = -f3*t9*(1.0 - 0.2*z3)/(t11*sqrt(t11)) - qd3;
-        const double t12 = one_minus_z4*one_plus_z4;
-        u[4] = -f4*t9*(0.1*z4 + 1.0)/(t12*sqrt(t12)) - qd4;
-        u[5] = -qd5 - t9*sin(q5 - 0.4);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-        (void)qd3;
-        (void)qd4;
-        (void)qd5;
-    }
-    if (!spatial_finite(u, 6)) {
-        spatial_fill_nan(u, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
-}
-
 /* f(H): the model coordinates of a pose in D, (33). */
 int spatial_pose_to_model(const double *H, double *z)
 {
@@ -2696,6 +2528,48 @@ static int spatial_inside_margin(const double *q, const double *zm)
         (void)zm5;
     }
     return 1;
+}
+
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
+   constant -M^-1. */
+int spatial_gradient_step(const double *q, double *qdot)
+{
+    double grad[6];
+    const int rc = spatial_nf_gradient(q, grad);
+    if (rc != SPATIAL_OK) {
+        spatial_fill_nan(qdot, 6);
+        return rc;
+    }
+    qdot[0] = (-1.0)*grad[0];
+    qdot[1] = (-1.0)*grad[1];
+    qdot[2] = (-1.0)*grad[2];
+    qdot[3] = (-1.0)*grad[3];
+    qdot[4] = (-1.0)*grad[4];
+    qdot[5] = (-1.0)*grad[5];
+    return SPATIAL_OK;
+}
+
+/* Control u = -D_q phi^T - K_d qdot, eq. (13): D_q phi^T by nf_gradient, then the damping. */
+int spatial_control(const double *q, const double *qdot, double *u)
+{
+    double grad[6];
+    int rc;
+    if (!spatial_finite(q, 6) || !spatial_finite(qdot, 6)) {
+        spatial_fill_nan(u, 6);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    rc = spatial_nf_gradient(q, grad);
+    if (rc != SPATIAL_OK) {
+        spatial_fill_nan(u, 6);
+        return rc;
+    }
+    u[0] = -grad[0] - (1.0)*qdot[0];
+    u[1] = -grad[1] - (1.0)*qdot[1];
+    u[2] = -grad[2] - (1.0)*qdot[2];
+    u[3] = -grad[3] - (1.0)*qdot[3];
+    u[4] = -grad[4] - (1.0)*qdot[4];
+    u[5] = -grad[5] - (1.0)*qdot[5];
+    return SPATIAL_OK;
 }
 
 /* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 4 points, by the

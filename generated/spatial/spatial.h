@@ -40,16 +40,16 @@ int spatial_nf(const double *q, double *phi);
 int spatial_nf_gradient(const double *q, double *grad);
 /* True iff q lies in the interior of the safe set D = F' ? W'' (Section 4.3.3). */
 int spatial_in_domain(const double *q);
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
-int spatial_gradient_step(const double *q, double *qdot);
-/* Control u = -D_q phi^T - K_d qdot, eq. (13). */
-int spatial_control(const double *q, const double *qdot, double *u);
 /* f(H): the model coordinates of a pose in D, (33). */
 int spatial_pose_to_model(const double *H, double *z);
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int spatial_model_to_pose(const double *z, double *H);
 /* c(H): the image of the features at a pose, (28). */
 int spatial_pose_to_image(const double *H, double *y);
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
+int spatial_gradient_step(const double *q, double *qdot);
+/* Control u = -D_q phi^T - K_d qdot, eq. (13). */
+int spatial_control(const double *q, const double *qdot, double *u);
 /* c^-1: the pose H (4x4) from the image (Section 4.3.2). */
 int spatial_pose_from_image(const double *y, double *H);
 /* g(y) = f(c^-1(y)) (Section 4.3.4). */

@@ -968,136 +968,6 @@ def in_domain(q):
 
 
 
-def gradient_step(q):
-    """First-order field qdot = -M^-1 D_q phi^T, eq. (12)."""
-    q = _floats(q, 6, "q")
-    if q is None:
-        return _nan((6,))
-    q0, q1, q2, q3, q4, q5 = q
-    try:
-        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
-            return _nan((6,))
-        z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649)
-        z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853)
-        z2 = 2.0*q2 - 2.0
-        z3 = 1.0*q3
-        z4 = 1.0*q4
-        one_minus_z0 = 1.0 - z0
-        one_minus_z1 = 1.0 - z1
-        one_minus_z2 = 1.0 - z2
-        one_minus_z3 = 1.0 - z3
-        one_minus_z4 = 1.0 - z4
-        one_plus_z0 = z0 + 1.0
-        one_plus_z1 = z1 + 1.0
-        one_plus_z2 = z2 + 1.0
-        one_plus_z3 = z3 + 1.0
-        one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
-            return _nan((6,))
-        f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t0 = math.sin((0.5)*q5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0)
-        t1 = 0.40000000000000024*q2 - 0.07700857736417649
-        t2 = phi_bar + 1.0
-        t3 = (1.0/(t2*t2))
-        t4 = one_minus_z0*one_plus_z0
-        t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*math.sqrt(t4))
-        t6 = 0.29999999999999993*q2 - 0.07464889007964853
-        t7 = one_minus_z1*one_plus_z1
-        t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*math.sqrt(t7))
-        t9 = 0.5*t3
-        qdot_0 = -t5/t1
-        qdot_1 = -t8/t6
-        t10 = one_minus_z2*one_plus_z2
-        qdot_2 = -2.0*f2*t3/(t10*math.sqrt(t10)) + 0.40000000000000024*q0*t5/(t1*t1) + 0.29999999999999993*q1*t8/(t6*t6)
-        t11 = one_minus_z3*one_plus_z3
-        qdot_3 = -f3*t9*(1.0 - 0.2*z3)/(t11*math.sqrt(t11))
-        t12 = one_minus_z4*one_plus_z4
-        qdot_4 = -f4*t9*(0.1*z4 + 1.0)/(t12*math.sqrt(t12))
-        qdot_5 = -t9*math.sin(q5 - 0.4)
-    except ArithmeticError:
-        return _nan((6,))
-    except ValueError as exc:
-        _math_domain_error(exc)
-        return _nan((6,))
-    qdot = np.array([qdot_0, qdot_1, qdot_2, qdot_3, qdot_4, qdot_5]).reshape((6,))
-    if not np.all(np.isfinite(qdot)):
-        return _nan((6,))
-    return qdot
-
-
-
-def control(q, qdot):
-    """Control u = -D_q phi^T - K_d qdot, eq. (13)."""
-    q = _floats(q, 6, "q")
-    if q is None:
-        return _nan((6,))
-    q0, q1, q2, q3, q4, q5 = q
-    qdot = _floats(qdot, 6, "qdot")
-    if qdot is None:
-        return _nan((6,))
-    qd0, qd1, qd2, qd3, qd4, qd5 = qdot
-    try:
-        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
-            return _nan((6,))
-        z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649)
-        z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853)
-        z2 = 2.0*q2 - 2.0
-        z3 = 1.0*q3
-        z4 = 1.0*q4
-        one_minus_z0 = 1.0 - z0
-        one_minus_z1 = 1.0 - z1
-        one_minus_z2 = 1.0 - z2
-        one_minus_z3 = 1.0 - z3
-        one_minus_z4 = 1.0 - z4
-        one_plus_z0 = z0 + 1.0
-        one_plus_z1 = z1 + 1.0
-        one_plus_z2 = z2 + 1.0
-        one_plus_z3 = z3 + 1.0
-        one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
-            return _nan((6,))
-        f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t0 = math.sin((0.5)*q5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0)
-        t1 = 0.40000000000000024*q2 - 0.07700857736417649
-        t2 = phi_bar + 1.0
-        t3 = (1.0/(t2*t2))
-        t4 = one_minus_z0*one_plus_z0
-        t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*math.sqrt(t4))
-        t6 = 0.29999999999999993*q2 - 0.07464889007964853
-        t7 = one_minus_z1*one_plus_z1
-        t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*math.sqrt(t7))
-        t9 = 0.5*t3
-        u_0 = -qd0 - t5/t1
-        u_1 = -qd1 - t8/t6
-        t10 = one_minus_z2*one_plus_z2
-        u_2 = -2.0*f2*t3/(t10*math.sqrt(t10)) + 0.40000000000000024*q0*t5/(t1*t1) + 0.29999999999999993*q1*t8/(t6*t6) - qd2
-        t11 = one_minus_z3*one_plus_z3
-        u_3 = -f3*t9*(1.0 - 0.2*z3)/(t11*math.sqrt(t11)) - qd3
-        t12 = one_minus_z4*one_plus_z4
-        u_4 = -f4*t9*(0.1*z4 + 1.0)/(t12*math.sqrt(t12)) - qd4
-        u_5 = -qd5 - t9*math.sin(q5 - 0.4)
-    except ArithmeticError:
-        return _nan((6,))
-    except ValueError as exc:
-        _math_domain_error(exc)
-        return _nan((6,))
-    u = np.array([u_0, u_1, u_2, u_3, u_4, u_5]).reshape((6,))
-    if not np.all(np.isfinite(u)):
-        return _nan((6,))
-    return u
-
-
-
 def pose_to_model(H):
     """f(H): the model coordinates of a pose in D, (33)."""
     H = _floats(H, 16, "H")
@@ -1731,6 +1601,29 @@ def _inside_margin(q, zm):
         return False
     return True
 
+
+
+_MINUS_MINV = np.array([[-1.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, -1.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0, -1.0]])
+
+
+def gradient_step(q):
+    """First-order field qdot = -M^-1 D_q phi^T, eq. (12): nf_gradient, then the spec's -M^-1."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _MINUS_MINV @ nf_gradient(q)
+
+
+_KD = np.array([[1.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]])
+
+
+def control(q, qdot):
+    """Control u = -D_q phi^T - K_d qdot, eq. (13): nf_gradient, then the damping."""
+    if _floats(q, 6, "q") is None:
+        return _nan((6,))
+    qdot = _floats(qdot, 6, "qdot")
+    if qdot is None:
+        return _nan((6,))
+    with np.errstate(over="ignore", invalid="ignore"):     # absurd rates: inf, as the C gives
+        return -nf_gradient(q) - _KD @ np.array(qdot)
 
 
 _BODY = np.array([[-0.06, -0.03888888888888889], [0.06, -0.03888888888888889], [0.05, 0.051111111111111114], [-0.05, 0.04111111111111111]])

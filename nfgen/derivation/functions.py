@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from nfgen.derivation.composites import Composite
+from nfgen.derivation.composites import Composite, controller_composites
 from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, clear_layer_cache, lower
 from nfgen.geometry import Geometry
 from nfgen.model_space import ModelSpace
@@ -109,11 +109,13 @@ def phi_bar_gradient_of_q(model: ModelSpace, pull, at=None):
     return (model.limits.bindings,), gradient + model.limits.gradient
 
 
-def _controllers(spec: Spec, grad_q: sp.Matrix, qd) -> tuple[sp.Matrix, sp.Matrix]:
-    """The first-order field (12) and the damped control (13)."""
+def controller_gains(spec: Spec) -> tuple[list[list[float]], list[list[float]]]:
+    """-M^-1 of the first-order field (12) and K_d of the damped control (13), as numbers (the
+    constants nfgen has always printed: M^-1 by numpy, each entry rounded once)."""
     minv = constant_matrix(np.linalg.inv(np.array(spec.controller.metric)))
     kd = constant_matrix(spec.controller.Kd)
-    return -minv * grad_q, -grad_q - kd * sp.Matrix(qd)
+    return [[float(-v) for v in minv.row(i)] for i in range(minv.rows)], \
+        [[float(v) for v in kd.row(i)] for i in range(kd.rows)]
 
 
 @dataclass(frozen=True)
@@ -189,7 +191,6 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     visible = _checks(geometry.visible, "NOT_VISIBLE")
     in_z = _checks(model.interior, "OUTSIDE_MODEL")
     in_d = chart.checks
-    step, control = _controllers(spec, grad_q, qd)
 
     defs = [
         fn("camera_map", docs["camera_map"], [arg_q], camera, visible, [(Arg("y", (ny,)), _column(geometry.y))]),
@@ -207,15 +208,13 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
         fn("nf_gradient", docs["nf_gradient"] + (" (+ the limit terms)." if model.limits else "."), [arg_q], of_q,
            in_d, [(Arg("grad", (nq,)), _column(grad_q))]),
         fn("in_domain", docs["in_domain"], [arg_q], chart.layers, in_d, [], returns_bool=True),
-        fn("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", [arg_q], of_q, in_d,
-           [(Arg("qdot", (nq,)), _column(step))]),
-        fn("control", "Control u = -D_q phi^T - K_d qdot, eq. (13).", [arg_q, arg_qd], of_q, in_d,
-           [(Arg("u", (nq,)), _column(control))]),
     ]
-    composites: tuple[Composite, ...] = ()
+    minus_minv, kd = controller_gains(spec)
+    composites: tuple[Composite, ...] = controller_composites(nq, arg_qd, arg_q, minus_minv, kd)
     if model.spatial is not None:
-        extra, composites = inverse.pose_functions(spec, geometry, model, chart, of_q, limit_layers, nf_q)
+        extra, pose_composites = inverse.pose_functions(spec, geometry, model, chart, of_q, limit_layers, nf_q)
         defs += extra
+        composites += pose_composites
     clear_layer_cache()          # the kernels share their layers' lowering (kernel._lowered_layers)
     try:
         kernels = tuple(lower(d) for d in defs)

@@ -104,6 +104,16 @@ def composite_calls(c: Composite, symbol) -> dict[str, str]:
     return calls
 
 
+def gains_context(spec: Spec) -> dict:
+    """-M^-1 of (12) and K_d of (13): per output row, its non-zero (coefficient, column) terms
+    (C and Python literals), and the matrices as Python lists."""
+    from nfgen.derivation.functions import controller_gains
+
+    minus_minv, kd = controller_gains(spec)
+    rows = lambda m: [[(repr(v), j) for j, v in enumerate(row) if v != 0.0] for row in m]  # noqa: E731
+    return {"minus_minv": rows(minus_minv), "kd": rows(kd), "minus_minv_py": repr(minus_minv), "kd_py": repr(kd)}
+
+
 def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict | None:
     """Constants of c^-1: the body points (centred at p_c), the intrinsics A and A^-1."""
     if not derivation.spatial:
@@ -155,6 +165,7 @@ def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=Non
     codes = {"NFR_OK": f"{upper}_OK", **{f"NFR_ERR_{k}": f"{upper}_ERR_{k}" for k in ERRORS}}
     runtime = ("finite", "fill_nan") + tuple(r for c in derivation.composites for r in c.runtime)
     pose = pose_context(spec, derivation, model)
+    gains = gains_context(spec)
     composites = []
     for c in derivation.composites:
         params = [f"const double *{a.name}" for a in c.inputs] + [f"double *{a.name}" for a in c.outputs]
@@ -163,7 +174,8 @@ def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=Non
         composites.append({"name": f"{prefix}_{c.name}", "params": ", ".join(params), "doc": comment_text(c.doc),
                            "public": c.public, "template": f"c/composites/{c.name}.c.jinja",
                            "context": {"symbol": f"{prefix}_{c.name}", "params": ", ".join(params), "calls": calls,
-                                       "upper": upper, "nq": derivation.nq, "nz": derivation.nz, "pose": pose}})
+                                       "upper": upper, "nq": derivation.nq, "nz": derivation.nz, "pose": pose,
+                                       "gains": gains}})
     return {**_common(spec, derivation), "upper": upper, "kernels": kernels, "composites": composites,
             "pose": pose, "runtime": paste(runtime, prefix, codes)}
 
@@ -202,7 +214,8 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printe
         calls.update({k: k if public[k] else f"_{k}" for k in c.kernels})
         folder = "python_batch" if batch else "python"
         composites.append({"template": f"{folder}/composites/{c.name}.py.jinja",
-                           "context": {"calls": calls, "pose": pose, "settings": settings}})
+                           "context": {"calls": calls, "pose": pose, "settings": settings, "gains": gains_context(spec),
+                                       "nq": derivation.nq}})
     return {**_common(spec, derivation), "kernels": kernels, "z_goal": repr([float(v) for v in model.z_goal]),
             "q_goal": repr([float(v) for v in spec.goal_q]), "pose": pose, "composites": composites}
 
@@ -233,7 +246,7 @@ def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
         "coordinates": list(spec.configuration.coordinates),
         "errors": {k: code for k, (code, _) in ERRORS.items()},
         **({"statuses": {"RECOVERED": RECOVERED}} if derivation.spatial else {}),
-        **({"inverse_camera_map": POSE.as_dict()} if derivation.composites else {}),
+        **({"inverse_camera_map": POSE.as_dict()} if derivation.spatial else {}),
         "functions": functions,
         "paper": paper_block(spec, derivation, model),
     }
@@ -244,7 +257,7 @@ def composite_ops(c: Composite, derivation: Derivation, model: ModelSpace) -> tu
     kernel it calls, once, and of the composites it calls; the numeric part is the bound of
     `pose_from_points_ops` for the runtime's c^-1 (its loops at their limits)."""
     table = {x.name: x for x in derivation.composites}
-    symbolic = sum(derivation.kernel(k).ops for k in c.kernels)
+    symbolic = sum(derivation.kernel(k).ops for k in c.kernels) + c.extra_ops
     numeric = pose_from_points_ops(len(model.spatial.body), POSE) if "pose_from_points" in c.runtime else 0
     for name in c.composites:
         s, n = composite_ops(table[name], derivation, model)
