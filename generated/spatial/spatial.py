@@ -752,13 +752,19 @@ def model_nf(z):
         one_plus_z4 = z4 + 1.0
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return math.nan
-        f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t0 = math.sin((0.5)*z5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0)
+        half_angle0 = (0.5)*z5 - 0.2
+        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
+        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
+        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
+        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
+        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
+        sin_half0 = math.sin(half_angle0)
+        f0 = inv_root0*(z0 - 0.15480287244771676)
+        f1 = inv_root1*(z1 + 0.13312559237273455)
+        f2 = inv_root2*z2
+        f3 = inv_root3*(z3 - 0.2)
+        f4 = inv_root4*(z4 + 0.1)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (sin_half0*sin_half0)
         phi_0 = phi_bar/(phi_bar + 1.0)
     except ArithmeticError:
         return math.nan
@@ -791,27 +797,29 @@ def model_nf_gradient(z):
         one_plus_z4 = z4 + 1.0
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return _nan((6,))
-        f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t0 = math.sin((0.5)*z5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0)
-        t1 = phi_bar + 1.0
-        t2 = (1.0/(t1*t1))
-        t3 = 0.5*t2
-        t4 = one_minus_z0*one_plus_z0
-        grad_0 = f0*t2*(1.0 - 0.15480287244771676*z0)/(t4*math.sqrt(t4))
-        t5 = one_minus_z1*one_plus_z1
-        grad_1 = f1*t2*(0.13312559237273455*z1 + 1.0)/(t5*math.sqrt(t5))
-        t6 = one_minus_z2*one_plus_z2
-        grad_2 = f2*t2/(t6*math.sqrt(t6))
-        t7 = one_minus_z3*one_plus_z3
-        grad_3 = f3*t3*(1.0 - 0.2*z3)/(t7*math.sqrt(t7))
-        t8 = one_minus_z4*one_plus_z4
-        grad_4 = f4*t3*(0.1*z4 + 1.0)/(t8*math.sqrt(t8))
-        grad_5 = t3*math.sin(z5 - 0.4)
+        half_angle0 = (0.5)*z5 - 0.2
+        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
+        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
+        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
+        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
+        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
+        sin_half0 = math.sin(half_angle0)
+        cos_half0 = math.cos(half_angle0)
+        f0 = inv_root0*(z0 - 0.15480287244771676)
+        f1 = inv_root1*(z1 + 0.13312559237273455)
+        f2 = inv_root2*z2
+        f3 = inv_root3*(z3 - 0.2)
+        f4 = inv_root4*(z4 + 0.1)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (sin_half0*sin_half0)
+        t0 = phi_bar + 1.0
+        t1 = (1.0/(t0*t0))
+        t2 = 0.5*t1
+        grad_0 = f0*(inv_root0*inv_root0*inv_root0)*t1*(1.0 - 0.15480287244771676*z0)
+        grad_1 = f1*(inv_root1*inv_root1*inv_root1)*t1*(0.13312559237273455*z1 + 1.0)
+        grad_2 = f2*(inv_root2*inv_root2*inv_root2)*t1
+        grad_3 = f3*(inv_root3*inv_root3*inv_root3)*t2*(1.0 - 0.2*z3)
+        grad_4 = f4*(inv_root4*inv_root4*inv_root4)*t2*(0.1*z4 + 1.0)
+        grad_5 = cos_half0*sin_half0*t1
     except ArithmeticError:
         return _nan((6,))
     except ValueError as exc:
@@ -850,13 +858,19 @@ def nf(q):
         one_plus_z4 = z4 + 1.0
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return math.nan
-        f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t0 = math.sin((0.5)*q5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0)
+        half_angle0 = (0.5)*q5 - 0.2
+        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
+        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
+        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
+        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
+        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
+        sin_half0 = math.sin(half_angle0)
+        f0 = inv_root0*(z0 - 0.15480287244771676)
+        f1 = inv_root1*(z1 + 0.13312559237273455)
+        f2 = inv_root2*z2
+        f3 = inv_root3*(z3 - 0.2)
+        f4 = inv_root4*(z4 + 0.1)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (sin_half0*sin_half0)
         phi_0 = phi_bar/(phi_bar + 1.0)
     except ArithmeticError:
         return math.nan
@@ -896,31 +910,33 @@ def nf_gradient(q):
         one_plus_z4 = z4 + 1.0
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
             return _nan((6,))
-        f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t0 = math.sin((0.5)*q5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t0*t0)
-        t1 = 0.40000000000000024*q2 - 0.07700857736417649
-        t2 = phi_bar + 1.0
-        t3 = (1.0/(t2*t2))
-        t4 = one_minus_z0*one_plus_z0
-        t5 = f0*t3*(1.0 - 0.15480287244771676*z0)/(t4*math.sqrt(t4))
-        t6 = 0.29999999999999993*q2 - 0.07464889007964853
-        t7 = one_minus_z1*one_plus_z1
-        t8 = f1*t3*(0.13312559237273455*z1 + 1.0)/(t7*math.sqrt(t7))
-        t9 = 0.5*t3
-        grad_0 = t5/t1
-        grad_1 = t8/t6
-        t10 = one_minus_z2*one_plus_z2
-        grad_2 = 2.0*f2*t3/(t10*math.sqrt(t10)) - 0.40000000000000024*q0*t5/(t1*t1) - 0.29999999999999993*q1*t8/(t6*t6)
-        t11 = one_minus_z3*one_plus_z3
-        grad_3 = f3*t9*(1.0 - 0.2*z3)/(t11*math.sqrt(t11))
-        t12 = one_minus_z4*one_plus_z4
-        grad_4 = f4*t9*(0.1*z4 + 1.0)/(t12*math.sqrt(t12))
-        grad_5 = t9*math.sin(q5 - 0.4)
+        half_angle0 = (0.5)*q5 - 0.2
+        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
+        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
+        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
+        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
+        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
+        sin_half0 = math.sin(half_angle0)
+        cos_half0 = math.cos(half_angle0)
+        f0 = inv_root0*(z0 - 0.15480287244771676)
+        f1 = inv_root1*(z1 + 0.13312559237273455)
+        f2 = inv_root2*z2
+        f3 = inv_root3*(z3 - 0.2)
+        f4 = inv_root4*(z4 + 0.1)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (sin_half0*sin_half0)
+        t0 = 0.40000000000000024*q2 - 0.07700857736417649
+        t1 = phi_bar + 1.0
+        t2 = (1.0/(t1*t1))
+        t3 = f0*(inv_root0*inv_root0*inv_root0)*t2*(1.0 - 0.15480287244771676*z0)
+        t4 = 0.29999999999999993*q2 - 0.07464889007964853
+        t5 = f1*(inv_root1*inv_root1*inv_root1)*t2*(0.13312559237273455*z1 + 1.0)
+        t6 = 0.5*t2
+        grad_0 = t3/t0
+        grad_1 = t5/t4
+        grad_2 = 2.0*f2*(inv_root2*inv_root2*inv_root2)*t2 - 0.40000000000000024*q0*t3/(t0*t0) - 0.29999999999999993*q1*t5/(t4*t4)
+        grad_3 = f3*(inv_root3*inv_root3*inv_root3)*t6*(1.0 - 0.2*z3)
+        grad_4 = f4*(inv_root4*inv_root4*inv_root4)*t6*(0.1*z4 + 1.0)
+        grad_5 = cos_half0*sin_half0*t2
     except ArithmeticError:
         return _nan((6,))
     except ValueError as exc:
@@ -1227,31 +1243,33 @@ def _control_from_pose(H, q, qdot):
         Rp00 = H00*t2 - H20*t3
         Rp01 = H01*t2 - H21*t3
         zm5 = math.atan2(-Rp01, Rp00)
-        f0 = (zm0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (zm1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = zm2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (zm3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (zm4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t7 = math.sin((0.5)*zm5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t7*t7)
-        t8 = 0.40000000000000024*q2 - 0.07700857736417649
-        t9 = phi_bar + 1.0
-        t10 = (1.0/(t9*t9))
-        t11 = one_minus_z0*one_plus_z0
-        t12 = f0*t10*(1.0 - 0.15480287244771676*zm0)/(t11*math.sqrt(t11))
-        t13 = 0.29999999999999993*q2 - 0.07464889007964853
-        t14 = one_minus_z1*one_plus_z1
-        t15 = f1*t10*(0.13312559237273455*zm1 + 1.0)/(t14*math.sqrt(t14))
-        t16 = 0.5*t10
-        u_0 = -qd0 - t12/t8
-        u_1 = -qd1 - t15/t13
-        t17 = one_minus_z2*one_plus_z2
-        u_2 = -2.0*f2*t10/(t17*math.sqrt(t17)) + 0.40000000000000024*q0*t12/(t8*t8) + 0.29999999999999993*q1*t15/(t13*t13) - qd2
-        t18 = one_minus_z3*one_plus_z3
-        u_3 = -f3*t16*(1.0 - 0.2*zm3)/(t18*math.sqrt(t18)) - qd3
-        t19 = one_minus_z4*one_plus_z4
-        u_4 = -f4*t16*(0.1*zm4 + 1.0)/(t19*math.sqrt(t19)) - qd4
-        u_5 = -qd5 - t16*math.sin(zm5 - 0.4)
+        half_angle0 = (0.5)*zm5 - 0.2
+        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
+        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
+        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
+        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
+        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
+        sin_half0 = math.sin(half_angle0)
+        cos_half0 = math.cos(half_angle0)
+        f0 = inv_root0*(zm0 - 0.15480287244771676)
+        f1 = inv_root1*(zm1 + 0.13312559237273455)
+        f2 = inv_root2*zm2
+        f3 = inv_root3*(zm3 - 0.2)
+        f4 = inv_root4*(zm4 + 0.1)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (sin_half0*sin_half0)
+        t7 = 0.40000000000000024*q2 - 0.07700857736417649
+        t8 = phi_bar + 1.0
+        t9 = (1.0/(t8*t8))
+        t10 = f0*(inv_root0*inv_root0*inv_root0)*t9*(1.0 - 0.15480287244771676*zm0)
+        t11 = 0.29999999999999993*q2 - 0.07464889007964853
+        t12 = f1*(inv_root1*inv_root1*inv_root1)*t9*(0.13312559237273455*zm1 + 1.0)
+        t13 = 0.5*t9
+        u_0 = -qd0 - t10/t7
+        u_1 = -qd1 - t12/t11
+        u_2 = -2.0*f2*(inv_root2*inv_root2*inv_root2)*t9 + 0.40000000000000024*q0*t10/(t7*t7) + 0.29999999999999993*q1*t12/(t11*t11) - qd2
+        u_3 = -f3*(inv_root3*inv_root3*inv_root3)*t13*(1.0 - 0.2*zm3) - qd3
+        u_4 = -f4*(inv_root4*inv_root4*inv_root4)*t13*(0.1*zm4 + 1.0) - qd4
+        u_5 = -cos_half0*sin_half0*t9 - qd5
     except ArithmeticError:
         return _nan((6,))
     except ValueError as exc:
@@ -1312,21 +1330,27 @@ def _position_from_pose(H, q):
         Rp00 = H00*t3 - H20*t4
         Rp01 = H01*t3 - H21*t4
         zm5 = math.atan2(-Rp01, Rp00)
-        f0 = (zm0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (zm1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = zm2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (zm3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (zm4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
+        half_angle0 = (0.5)*zm5 - 0.2
+        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
+        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
+        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
+        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
+        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
+        sin_half0 = math.sin(half_angle0)
+        cos_half0 = math.cos(half_angle0)
+        f0 = inv_root0*(zm0 - 0.15480287244771676)
+        f1 = inv_root1*(zm1 + 0.13312559237273455)
+        f2 = inv_root2*zm2
+        f3 = inv_root3*(zm3 - 0.2)
+        f4 = inv_root4*(zm4 + 0.1)
         t8 = 0.40000000000000024*q2 - 0.07700857736417649
         t9 = (1.0/(t8*t8))
         t10 = -0.40982091954913985*q0/(t8*t8*t8)
         t11 = 0.29999999999999993*q2 - 0.07464889007964853
         t12 = (1.0/(t11*t11))
         t13 = -0.30541265231919523*q1/(t11*t11*t11)
-        t14 = one_minus_z0*one_plus_z0
-        t15 = f0*(1.0 - 0.15480287244771676*zm0)/(t14*math.sqrt(t14))
-        t16 = one_minus_z1*one_plus_z1
-        t17 = f1*(0.13312559237273455*zm1 + 1.0)/(t16*math.sqrt(t16))
+        t14 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zm0)
+        t15 = f1*(inv_root1*inv_root1*inv_root1)*(0.13312559237273455*zm1 + 1.0)
         metric_gradient_0 = 1.024552298872849*t9
         metric_gradient_1 = 0.0
         metric_gradient_2 = t10
@@ -1363,15 +1387,12 @@ def _position_from_pose(H, q):
         metric_gradient_33 = 0.0
         metric_gradient_34 = 0.0
         metric_gradient_35 = 0.5
-        metric_gradient_36 = t15/t8
-        metric_gradient_37 = t17/t11
-        t18 = one_minus_z2*one_plus_z2
-        metric_gradient_38 = 2.0*f2/(t18*math.sqrt(t18)) - 0.40000000000000024*q0*t15*t9 - 0.29999999999999993*q1*t12*t17
-        t19 = one_minus_z3*one_plus_z3
-        metric_gradient_39 = 0.5*f3*(1.0 - 0.2*zm3)/(t19*math.sqrt(t19))
-        t20 = one_minus_z4*one_plus_z4
-        metric_gradient_40 = 0.5*f4*(0.1*zm4 + 1.0)/(t20*math.sqrt(t20))
-        metric_gradient_41 = 0.5*math.sin(zm5 - 0.4)
+        metric_gradient_36 = t14/t8
+        metric_gradient_37 = t15/t11
+        metric_gradient_38 = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t14*t9 - 0.29999999999999993*q1*t12*t15
+        metric_gradient_39 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zm3)
+        metric_gradient_40 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zm4 + 1.0)
+        metric_gradient_41 = cos_half0*sin_half0
     except ArithmeticError:
         return _nan((42,))
     except ValueError as exc:
@@ -1437,21 +1458,27 @@ def _recovery_from_pose(H, q):
         one_plus_z2 = zc2 + 1.0
         one_plus_z3 = zc3 + 1.0
         one_plus_z4 = zc4 + 1.0
-        f0 = (zc0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (zc1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = zc2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (zc3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (zc4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
+        half_angle0 = (0.5)*zm5 - 0.2
+        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
+        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
+        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
+        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
+        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
+        sin_half0 = math.sin(half_angle0)
+        cos_half0 = math.cos(half_angle0)
+        f0 = inv_root0*(zc0 - 0.15480287244771676)
+        f1 = inv_root1*(zc1 + 0.13312559237273455)
+        f2 = inv_root2*zc2
+        f3 = inv_root3*(zc3 - 0.2)
+        f4 = inv_root4*(zc4 + 0.1)
         t8 = 0.40000000000000024*q2 - 0.07700857736417649
         t9 = (1.0/(t8*t8))
         t10 = -0.40982091954913985*q0/(t8*t8*t8)
         t11 = 0.29999999999999993*q2 - 0.07464889007964853
         t12 = (1.0/(t11*t11))
         t13 = -0.30541265231919523*q1/(t11*t11*t11)
-        t14 = one_minus_z0*one_plus_z0
-        t15 = f0*(1.0 - 0.15480287244771676*zc0)/(t14*math.sqrt(t14))
-        t16 = one_minus_z1*one_plus_z1
-        t17 = f1*(0.13312559237273455*zc1 + 1.0)/(t16*math.sqrt(t16))
+        t14 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zc0)
+        t15 = f1*(inv_root1*inv_root1*inv_root1)*(0.13312559237273455*zc1 + 1.0)
         metric_gradient_0 = 1.024552298872849*t9
         metric_gradient_1 = 0.0
         metric_gradient_2 = t10
@@ -1488,15 +1515,12 @@ def _recovery_from_pose(H, q):
         metric_gradient_33 = 0.0
         metric_gradient_34 = 0.0
         metric_gradient_35 = 0.5
-        metric_gradient_36 = t15/t8
-        metric_gradient_37 = t17/t11
-        t18 = one_minus_z2*one_plus_z2
-        metric_gradient_38 = 2.0*f2/(t18*math.sqrt(t18)) - 0.40000000000000024*q0*t15*t9 - 0.29999999999999993*q1*t12*t17
-        t19 = one_minus_z3*one_plus_z3
-        metric_gradient_39 = 0.5*f3*(1.0 - 0.2*zc3)/(t19*math.sqrt(t19))
-        t20 = one_minus_z4*one_plus_z4
-        metric_gradient_40 = 0.5*f4*(0.1*zc4 + 1.0)/(t20*math.sqrt(t20))
-        metric_gradient_41 = 0.5*math.sin(zm5 - 0.4)
+        metric_gradient_36 = t14/t8
+        metric_gradient_37 = t15/t11
+        metric_gradient_38 = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t14*t9 - 0.29999999999999993*q1*t12*t15
+        metric_gradient_39 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zc3)
+        metric_gradient_40 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zc4 + 1.0)
+        metric_gradient_41 = cos_half0*sin_half0
     except ArithmeticError:
         return _nan((42,))
     except ValueError as exc:
@@ -1554,13 +1578,19 @@ def _pose_nf(H, q):
         Rp00 = H00*t2 - H20*t3
         Rp01 = H01*t2 - H21*t3
         z5 = math.atan2(-Rp01, Rp00)
-        f0 = (z0 - 0.15480287244771676)/math.sqrt(one_minus_z0*one_plus_z0)
-        f1 = (z1 + 0.13312559237273455)/math.sqrt(one_minus_z1*one_plus_z1)
-        f2 = z2/math.sqrt(one_minus_z2*one_plus_z2)
-        f3 = (z3 - 0.2)/math.sqrt(one_minus_z3*one_plus_z3)
-        f4 = (z4 + 0.1)/math.sqrt(one_minus_z4*one_plus_z4)
-        t7 = math.sin((0.5)*z5 - 0.2)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (t7*t7)
+        half_angle0 = (0.5)*z5 - 0.2
+        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
+        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
+        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
+        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
+        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
+        sin_half0 = math.sin(half_angle0)
+        f0 = inv_root0*(z0 - 0.15480287244771676)
+        f1 = inv_root1*(z1 + 0.13312559237273455)
+        f2 = inv_root2*z2
+        f3 = inv_root3*(z3 - 0.2)
+        f4 = inv_root4*(z4 + 0.1)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (sin_half0*sin_half0)
         phi_0 = phi_bar/(phi_bar + 1.0)
     except ArithmeticError:
         return math.nan

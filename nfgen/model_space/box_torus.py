@@ -67,23 +67,31 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None):
     """
     n = len(zb)
     below, above = symbols("one_minus_z", n), symbols("one_plus_z", n)
-    f = symbols("f", n)
+    inv, f = symbols("inv_root", n), symbols("f", n)
+    half, s_half, c_half = symbols("half_angle", len(zeta)), symbols("sin_half", len(zeta)), symbols("cos_half", len(zeta))
     phi_bar = sp.Symbol("phi_bar", real=True)
     bindings = tuple((below[i], 1 - zb[i]) for i in range(n)) + tuple((above[i], 1 + zb[i]) for i in range(n))
-    bindings += tuple((f[i], (zb[i] - sp.Float(z_goal[i])) / sp.sqrt(below[i] * above[i])) for i in range(n))
+    # one square root and one reciprocal per coordinate: 1 / (1 - z_i^2)^(1/2), which f_i and its
+    # derivative f'_i (the same root cubed) share
+    bindings += tuple((inv[i], 1 / sp.sqrt(below[i] * above[i])) for i in range(n))
+    bindings += tuple((f[i], (zb[i] - sp.Float(z_goal[i])) * inv[i]) for i in range(n))
+    # one sine and one cosine of the half angle per circle: 1 - cos x = 2 sin^2(x/2) and
+    # sin x = 2 sin(x/2) cos(x/2)
+    bindings += tuple((half[j], (zj - sp.Float(z_goal[n + j])) / 2) for j, zj in enumerate(zeta))
+    bindings += tuple((s_half[j], sp.sin(half[j])) for j in range(len(zeta)))
+    bindings += tuple((c_half[j], sp.cos(half[j])) for j in range(len(zeta)))
     K = constant_matrix(K_rows)
     fv = sp.Matrix(f)
-    torus = sum((constant(2 * kap) * sp.sin((zj - sp.Float(z_goal[n + j])) / 2) ** 2
-                 for j, (zj, kap) in enumerate(zip(zeta, kappa))), sp.Integer(0))
+    torus = sum((constant(2 * kap) * s_half[j] ** 2 for j, kap in enumerate(kappa)), sp.Integer(0))
     bindings += ((phi_bar, sp.Rational(1, 2) * (fv.T * K * fv)[0, 0] + torus),)
     nf = phi_bar / (1 + phi_bar)                                               # (37)
     # (38): Dphi-bar = [f^T K Df, kappa_i sin(zeta_i - zeta_i*)], Df = diag(f'_i) with
     # f'_i = (1 - z_i z_i*) / (1 - z_i^2)^(3/2); and Dphi~ = Dphi-bar / (1 + phi-bar)^2, since
     # sigma(x) = x / (1 + x) has sigma' = 1 / (1 + x)^2 (no difference of nearly equal terms).
-    df = [(1 - zb[i] * sp.Float(z_goal[i])) / (below[i] * above[i]) ** sp.Rational(3, 2) for i in range(n)]
+    df = [(1 - zb[i] * sp.Float(z_goal[i])) * inv[i] ** 3 for i in range(n)]
     kf = K * fv
     d_phi_bar = [kf[i] * df[i] for i in range(n)] + \
-        [sp.Float(kap) * sp.sin(zj - sp.Float(z_goal[n + j])) for j, (zj, kap) in enumerate(zip(zeta, kappa))]
+        [constant(2 * kap) * s_half[j] * c_half[j] for j, kap in enumerate(kappa)]
     d_phi_bar = sp.Matrix(d_phi_bar)
     gradient = d_phi_bar / (1 + phi_bar) ** 2
     names = names or [f"z_{i}" for i in range(n)]
