@@ -542,24 +542,20 @@ def in_domain(q):
 
 
 
-_MINUS_MINV = np.array([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
-
-
 def gradient_step(q):
     """First-order field qdot = -M^-1 D_q phi^T, eq. (12): nf_gradient, then the spec's -M^-1."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        return _MINUS_MINV @ nf_gradient(q)
-
-
-_KD = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    g = nf_gradient(q).tolist()
+    return np.array([(-1.0)*g[0],
+                     (-1.0)*g[1],
+                     (-1.0)*g[2]])
 
 
 def control(q, qdot):
     """Control u = -D_q phi^T - K_d qdot, eq. (13): nf_gradient, then the damping."""
-    if _floats(q, 3, "q") is None:
+    g = nf_gradient(q).tolist()
+    qd = _floats(qdot, 3, "qdot")
+    if qd is None:
         return _nan((3,))
-    qdot = _floats(qdot, 3, "qdot")
-    if qdot is None:
-        return _nan((3,))
-    with np.errstate(over="ignore", invalid="ignore"):     # absurd rates: inf, as the C gives
-        return -nf_gradient(q) - _KD @ np.array(qdot)
+    return np.array([-g[0] - (1.0)*qd[0],
+                     -g[1] - (1.0)*qd[1],
+                     -g[2] - (1.0)*qd[2]])
