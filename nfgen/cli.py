@@ -72,7 +72,8 @@ def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
     specs are derived side by side, one process per core; the results keep the specs' order."""
     targets = tuple(args.target) if args.target else TARGETS
     progress = sys.stderr.isatty()   # a line per spec on a terminal; logs stay clean
-    workers = min(len(args.specs), os.cpu_count() or 1)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    workers = min(len(args.specs), cores)
     outcomes: list = [None] * len(args.specs)
     if workers > 1:
         from concurrent.futures import ProcessPoolExecutor, as_completed

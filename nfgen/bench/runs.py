@@ -4,7 +4,6 @@ program and the Python side in one process, each comparison in interleaved round
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 import tempfile
 import time
@@ -172,7 +171,3 @@ def _interleaved(impls: dict, rounds: int) -> dict[str, list[float]]:
             fn, calls = impls[n]
             times[n].append(timeit.timeit(fn, number=1) / calls * 1e9)
     return times
-
-
-def have_compiler() -> bool:
-    return shutil.which("gcc") is not None

@@ -219,11 +219,11 @@ class _Temporaries:
 def _lowered_layers(levels: tuple) -> _Layers:
     """Each layer of named intermediates CSE'd on its own, in order (see `lower`), from the
     longest prefix of ``levels`` already lowered."""
+    if not levels:
+        return _EMPTY
     if levels in _LAYER_CACHE:
         return _LAYER_CACHE[levels]
-    state = _lowered_layers(levels[:-1]) if levels else _EMPTY
-    if not levels:
-        return state
+    state = _lowered_layers(levels[:-1])
     definitions, alias = list(state.definitions), dict(state.alias)
     expanded, patterns, size = dict(state.expanded), dict(state.patterns), dict(state.size)
     temporaries = set(state.cse_temporaries)
