@@ -55,7 +55,7 @@ def test_composite_operation_counts_add_up(pair):
     for f in manifest["functions"]:
         if "calls" not in f:
             continue
-        called = f["calls"]["composites"]
+        called = [c for c in f["calls"]["composites"] if c in ops]      # the public ones (the manifest's)
         public_kernels = [k for k in f["calls"]["kernels"] if k in ops]
         assert f["ops"] >= sum(ops[c] for c in called) + sum(ops[k] for k in public_kernels), f["name"]
         assert f["ops"] == f["symbolic_ops"] + f["numeric_ops_bound"]

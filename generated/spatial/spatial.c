@@ -2050,15 +2050,15 @@ static int spatial_control_from_pose(const double *H, const double *q, const dou
     return SPATIAL_OK;
 }
 
-/* [M | D_q phi-bar^T] of the position command with H measured (Section 5.3). */
-static int spatial_position_from_pose(const double *H, const double *q, double *metric_gradient)
+/* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
+static int spatial_measured_metric(const double *H, const double *q, double *metric)
 {
     if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(metric_gradient, 42);
+        spatial_fill_nan(metric, 36);
         return SPATIAL_ERR_NONFINITE;
     }
     if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(metric_gradient, 42);
+        spatial_fill_nan(metric, 36);
         return SPATIAL_ERR_NONFINITE;
     }
     {
@@ -2086,182 +2086,12 @@ static int spatial_position_from_pose(const double *H, const double *q, double *
         const double q5 = q[5];
         const double t0 = (q0*q0);
         if (!(q2 > 0.0 && (q2*q2) + t0 > 0.0)) {
-            spatial_fill_nan(metric_gradient, 42);
+            spatial_fill_nan(metric, 36);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
         const double t1 = (H03*H03) + (H23*H23);
         if (!(H23 > 0.0 && t1 > 0.0)) {
-            spatial_fill_nan(metric_gradient, 42);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t1);
-        const double T_xz = sqrt(t1);
-        const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
-        const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
-        const double zm2 = 2.0*H23 - 2.0;
-        const double t2 = (1.0/T_xz);
-        const double t3 = H23*t2;
-        const double t4 = H03*t2;
-        const double t5 = (1.0/T_norm);
-        const double t6 = H02*t5;
-        const double t7 = H22*t5;
-        const double Rp02 = H02*t3 - H22*t4;
-        const double Rp12 = H12*t1*t2*t5 - H13*t3*t7 - H13*t4*t6;
-        const double Rp22 = H03*t6 + H12*H13*t5 + H23*t7;
-        const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
-        const double one_minus_z0 = 1.0 - zm0;
-        const double one_minus_z1 = 1.0 - zm1;
-        const double one_minus_z2 = 1.0 - zm2;
-        const double one_minus_z3 = 1.0 - zm3;
-        const double one_minus_z4 = 1.0 - zm4;
-        const double one_plus_z0 = zm0 + 1.0;
-        const double one_plus_z1 = zm1 + 1.0;
-        const double one_plus_z2 = zm2 + 1.0;
-        const double one_plus_z3 = zm3 + 1.0;
-        const double one_plus_z4 = zm4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(metric_gradient, 42);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double Rp00 = H00*t3 - H20*t4;
-        const double Rp01 = H01*t3 - H21*t4;
-        const double zm5 = atan2(-Rp01, Rp00);
-        const double half_angle0 = (0.5)*zm5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double cos_half0 = cos(half_angle0);
-        const double f0 = inv_root0*(zm0 - 0.15480287244771676);
-        const double f1 = inv_root1*(zm1 + 0.13312559237273455);
-        const double f2 = inv_root2*zm2;
-        const double f3 = inv_root3*(zm3 - 0.2);
-        const double f4 = inv_root4*(zm4 + 0.1);
-        const double t8 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t9 = (1.0/(t8*t8));
-        const double t10 = -0.40982091954913985*q0/(t8*t8*t8);
-        const double t11 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t12 = (1.0/(t11*t11));
-        const double t13 = -0.30541265231919523*q1/(t11*t11*t11);
-        const double t14 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zm0);
-        const double t15 = f1*(inv_root1*inv_root1*inv_root1)*(0.13312559237273455*zm1 + 1.0);
-        metric_gradient[0] = 1.024552298872849*t9;
-        metric_gradient[1] = 0.0;
-        metric_gradient[2] = t10;
-        metric_gradient[3] = 0.0;
-        metric_gradient[4] = 0.0;
-        metric_gradient[5] = 0.0;
-        metric_gradient[6] = 0.0;
-        metric_gradient[7] = 1.0180421743973176*t12;
-        metric_gradient[8] = t13;
-        metric_gradient[9] = 0.0;
-        metric_gradient[10] = 0.0;
-        metric_gradient[11] = 0.0;
-        metric_gradient[12] = t10;
-        metric_gradient[13] = t13;
-        metric_gradient[14] = 0.09162379569575856*(q1*q1)/(t11*t11*t11*t11) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0;
-        metric_gradient[15] = 0.0;
-        metric_gradient[16] = 0.0;
-        metric_gradient[17] = 0.0;
-        metric_gradient[18] = 0.0;
-        metric_gradient[19] = 0.0;
-        metric_gradient[20] = 0.0;
-        metric_gradient[21] = 0.5208333333333334;
-        metric_gradient[22] = 0.0;
-        metric_gradient[23] = 0.0;
-        metric_gradient[24] = 0.0;
-        metric_gradient[25] = 0.0;
-        metric_gradient[26] = 0.0;
-        metric_gradient[27] = 0.0;
-        metric_gradient[28] = 0.5050505050505051;
-        metric_gradient[29] = 0.0;
-        metric_gradient[30] = 0.0;
-        metric_gradient[31] = 0.0;
-        metric_gradient[32] = 0.0;
-        metric_gradient[33] = 0.0;
-        metric_gradient[34] = 0.0;
-        metric_gradient[35] = 0.5;
-        metric_gradient[36] = t14/t8;
-        metric_gradient[37] = t15/t11;
-        metric_gradient[38] = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t14*t9 - 0.29999999999999993*q1*t12*t15;
-        metric_gradient[39] = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zm3);
-        metric_gradient[40] = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zm4 + 1.0);
-        metric_gradient[41] = cos_half0*sin_half0;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(metric_gradient, 42)) {
-        spatial_fill_nan(metric_gradient, 42);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
-}
-
-/* [M | D_q phi-bar^T] from the measured z clamped into the box (a pose just outside D). */
-static int spatial_recovery_from_pose(const double *H, const double *q, double *metric_gradient)
-{
-    if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(metric_gradient, 42);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(metric_gradient, 42);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = (q0*q0);
-        if (!(q2 > 0.0 && (q2*q2) + t0 > 0.0)) {
-            spatial_fill_nan(metric_gradient, 42);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t1 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t1 > 0.0)) {
-            spatial_fill_nan(metric_gradient, 42);
+            spatial_fill_nan(metric, 36);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
         const double T_norm = sqrt((H13*H13) + t1);
@@ -2281,90 +2111,49 @@ static int spatial_recovery_from_pose(const double *H, const double *q, double *
         const double zm3 = 1.0*atan2(-Rp12, Rp22);
         const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
         if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
-            spatial_fill_nan(metric_gradient, 42);
+            spatial_fill_nan(metric, 36);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double Rp00 = H00*t3 - H20*t4;
-        const double Rp01 = H01*t3 - H21*t4;
-        const double zm5 = atan2(-Rp01, Rp00);
-        const double zc0 = fmin(0.95, fmax(-0.95, zm0));
-        const double zc1 = fmin(0.95, fmax(-0.95, zm1));
-        const double zc2 = fmin(0.95, fmax(-0.95, zm2));
-        const double zc3 = fmin(0.75, fmax(-0.75, zm3));
-        const double zc4 = fmin(0.75, fmax(-0.75, zm4));
-        const double one_minus_z0 = 1.0 - zc0;
-        const double one_minus_z1 = 1.0 - zc1;
-        const double one_minus_z2 = 1.0 - zc2;
-        const double one_minus_z3 = 1.0 - zc3;
-        const double one_minus_z4 = 1.0 - zc4;
-        const double one_plus_z0 = zc0 + 1.0;
-        const double one_plus_z1 = zc1 + 1.0;
-        const double one_plus_z2 = zc2 + 1.0;
-        const double one_plus_z3 = zc3 + 1.0;
-        const double one_plus_z4 = zc4 + 1.0;
-        const double half_angle0 = (0.5)*zm5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double cos_half0 = cos(half_angle0);
-        const double f0 = inv_root0*(zc0 - 0.15480287244771676);
-        const double f1 = inv_root1*(zc1 + 0.13312559237273455);
-        const double f2 = inv_root2*zc2;
-        const double f3 = inv_root3*(zc3 - 0.2);
-        const double f4 = inv_root4*(zc4 + 0.1);
         const double t8 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t9 = (1.0/(t8*t8));
-        const double t10 = -0.40982091954913985*q0/(t8*t8*t8);
-        const double t11 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t12 = (1.0/(t11*t11));
-        const double t13 = -0.30541265231919523*q1/(t11*t11*t11);
-        const double t14 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zc0);
-        const double t15 = f1*(inv_root1*inv_root1*inv_root1)*(0.13312559237273455*zc1 + 1.0);
-        metric_gradient[0] = 1.024552298872849*t9;
-        metric_gradient[1] = 0.0;
-        metric_gradient[2] = t10;
-        metric_gradient[3] = 0.0;
-        metric_gradient[4] = 0.0;
-        metric_gradient[5] = 0.0;
-        metric_gradient[6] = 0.0;
-        metric_gradient[7] = 1.0180421743973176*t12;
-        metric_gradient[8] = t13;
-        metric_gradient[9] = 0.0;
-        metric_gradient[10] = 0.0;
-        metric_gradient[11] = 0.0;
-        metric_gradient[12] = t10;
-        metric_gradient[13] = t13;
-        metric_gradient[14] = 0.09162379569575856*(q1*q1)/(t11*t11*t11*t11) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0;
-        metric_gradient[15] = 0.0;
-        metric_gradient[16] = 0.0;
-        metric_gradient[17] = 0.0;
-        metric_gradient[18] = 0.0;
-        metric_gradient[19] = 0.0;
-        metric_gradient[20] = 0.0;
-        metric_gradient[21] = 0.5208333333333334;
-        metric_gradient[22] = 0.0;
-        metric_gradient[23] = 0.0;
-        metric_gradient[24] = 0.0;
-        metric_gradient[25] = 0.0;
-        metric_gradient[26] = 0.0;
-        metric_gradient[27] = 0.0;
-        metric_gradient[28] = 0.5050505050505051;
-        metric_gradient[29] = 0.0;
-        metric_gradient[30] = 0.0;
-        metric_gradient[31] = 0.0;
-        metric_gradient[32] = 0.0;
-        metric_gradient[33] = 0.0;
-        metric_gradient[34] = 0.0;
-        metric_gradient[35] = 0.5;
-        metric_gradient[36] = t14/t8;
-        metric_gradient[37] = t15/t11;
-        metric_gradient[38] = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t14*t9 - 0.29999999999999993*q1*t12*t15;
-        metric_gradient[39] = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zc3);
-        metric_gradient[40] = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zc4 + 1.0);
-        metric_gradient[41] = cos_half0*sin_half0;
+        const double t9 = -0.40982091954913985*q0/(t8*t8*t8);
+        const double t10 = 0.29999999999999993*q2 - 0.07464889007964853;
+        const double t11 = -0.30541265231919523*q1/(t10*t10*t10);
+        metric[0] = 1.024552298872849/(t8*t8);
+        metric[1] = 0.0;
+        metric[2] = t9;
+        metric[3] = 0.0;
+        metric[4] = 0.0;
+        metric[5] = 0.0;
+        metric[6] = 0.0;
+        metric[7] = 1.0180421743973176/(t10*t10);
+        metric[8] = t11;
+        metric[9] = 0.0;
+        metric[10] = 0.0;
+        metric[11] = 0.0;
+        metric[12] = t9;
+        metric[13] = t11;
+        metric[14] = 0.09162379569575856*(q1*q1)/(t10*t10*t10*t10) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0;
+        metric[15] = 0.0;
+        metric[16] = 0.0;
+        metric[17] = 0.0;
+        metric[18] = 0.0;
+        metric[19] = 0.0;
+        metric[20] = 0.0;
+        metric[21] = 0.5208333333333334;
+        metric[22] = 0.0;
+        metric[23] = 0.0;
+        metric[24] = 0.0;
+        metric[25] = 0.0;
+        metric[26] = 0.0;
+        metric[27] = 0.0;
+        metric[28] = 0.5050505050505051;
+        metric[29] = 0.0;
+        metric[30] = 0.0;
+        metric[31] = 0.0;
+        metric[32] = 0.0;
+        metric[33] = 0.0;
+        metric[34] = 0.0;
+        metric[35] = 0.5;
         (void)H00;
         (void)H01;
         (void)H02;
@@ -2388,8 +2177,241 @@ static int spatial_recovery_from_pose(const double *H, const double *q, double *
         (void)q4;
         (void)q5;
     }
-    if (!spatial_finite(metric_gradient, 42)) {
-        spatial_fill_nan(metric_gradient, 42);
+    if (!spatial_finite(metric, 36)) {
+        spatial_fill_nan(metric, 36);
+        return SPATIAL_ERR_NUMERIC;
+    }
+    return SPATIAL_OK;
+}
+
+/* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
+static int spatial_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
+{
+    if (!spatial_finite(H, 16)) {
+        spatial_fill_nan(gradient, 6);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if (!spatial_finite(q, 6)) {
+        spatial_fill_nan(gradient, 6);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if (!spatial_finite(z, 6)) {
+        spatial_fill_nan(gradient, 6);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    {
+        const double H00 = H[0];
+        const double H01 = H[1];
+        const double H02 = H[2];
+        const double H03 = H[3];
+        const double H10 = H[4];
+        const double H11 = H[5];
+        const double H12 = H[6];
+        const double H13 = H[7];
+        const double H20 = H[8];
+        const double H21 = H[9];
+        const double H22 = H[10];
+        const double H23 = H[11];
+        const double H30 = H[12];
+        const double H31 = H[13];
+        const double H32 = H[14];
+        const double H33 = H[15];
+        const double q0 = q[0];
+        const double q1 = q[1];
+        const double q2 = q[2];
+        const double q3 = q[3];
+        const double q4 = q[4];
+        const double q5 = q[5];
+        const double zg0 = z[0];
+        const double zg1 = z[1];
+        const double zg2 = z[2];
+        const double zg3 = z[3];
+        const double zg4 = z[4];
+        const double zg5 = z[5];
+        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
+            spatial_fill_nan(gradient, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double t0 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t0 > 0.0)) {
+            spatial_fill_nan(gradient, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double one_minus_z0 = 1.0 - zg0;
+        const double one_minus_z1 = 1.0 - zg1;
+        const double one_minus_z2 = 1.0 - zg2;
+        const double one_minus_z3 = 1.0 - zg3;
+        const double one_minus_z4 = 1.0 - zg4;
+        const double one_plus_z0 = zg0 + 1.0;
+        const double one_plus_z1 = zg1 + 1.0;
+        const double one_plus_z2 = zg2 + 1.0;
+        const double one_plus_z3 = zg3 + 1.0;
+        const double one_plus_z4 = zg4 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
+            spatial_fill_nan(gradient, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double half_angle0 = (0.5)*zg5 - 0.2;
+        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
+        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
+        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
+        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
+        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
+        const double sin_half0 = sin(half_angle0);
+        const double cos_half0 = cos(half_angle0);
+        const double f0 = inv_root0*(zg0 - 0.15480287244771676);
+        const double f1 = inv_root1*(zg1 + 0.13312559237273455);
+        const double f2 = inv_root2*zg2;
+        const double f3 = inv_root3*(zg3 - 0.2);
+        const double f4 = inv_root4*(zg4 + 0.1);
+        const double t1 = 0.40000000000000024*q2 - 0.07700857736417649;
+        const double t2 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zg0);
+        const double t3 = 0.29999999999999993*q2 - 0.07464889007964853;
+        const double t4 = f1*(inv_root1*inv_root1*inv_root1)*(0.13312559237273455*zg1 + 1.0);
+        gradient[0] = t2/t1;
+        gradient[1] = t4/t3;
+        gradient[2] = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t2/(t1*t1) - 0.29999999999999993*q1*t4/(t3*t3);
+        gradient[3] = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zg3);
+        gradient[4] = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zg4 + 1.0);
+        gradient[5] = cos_half0*sin_half0;
+        (void)H00;
+        (void)H01;
+        (void)H02;
+        (void)H03;
+        (void)H10;
+        (void)H11;
+        (void)H12;
+        (void)H13;
+        (void)H20;
+        (void)H21;
+        (void)H22;
+        (void)H23;
+        (void)H30;
+        (void)H31;
+        (void)H32;
+        (void)H33;
+        (void)q0;
+        (void)q1;
+        (void)q2;
+        (void)q3;
+        (void)q4;
+        (void)q5;
+        (void)zg0;
+        (void)zg1;
+        (void)zg2;
+        (void)zg3;
+        (void)zg4;
+        (void)zg5;
+    }
+    if (!spatial_finite(gradient, 6)) {
+        spatial_fill_nan(gradient, 6);
+        return SPATIAL_ERR_NUMERIC;
+    }
+    return SPATIAL_OK;
+}
+
+/* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
+static int spatial_clamped_model(const double *H, const double *q, double *zc)
+{
+    if (!spatial_finite(H, 16)) {
+        spatial_fill_nan(zc, 6);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if (!spatial_finite(q, 6)) {
+        spatial_fill_nan(zc, 6);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    {
+        const double H00 = H[0];
+        const double H01 = H[1];
+        const double H02 = H[2];
+        const double H03 = H[3];
+        const double H10 = H[4];
+        const double H11 = H[5];
+        const double H12 = H[6];
+        const double H13 = H[7];
+        const double H20 = H[8];
+        const double H21 = H[9];
+        const double H22 = H[10];
+        const double H23 = H[11];
+        const double H30 = H[12];
+        const double H31 = H[13];
+        const double H32 = H[14];
+        const double H33 = H[15];
+        const double q0 = q[0];
+        const double q1 = q[1];
+        const double q2 = q[2];
+        const double q3 = q[3];
+        const double q4 = q[4];
+        const double q5 = q[5];
+        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
+            spatial_fill_nan(zc, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double t0 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t0 > 0.0)) {
+            spatial_fill_nan(zc, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double T_norm = sqrt((H13*H13) + t0);
+        const double T_xz = sqrt(t0);
+        const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
+        const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
+        const double zm2 = 2.0*H23 - 2.0;
+        const double t1 = (1.0/T_xz);
+        const double t2 = H23*t1;
+        const double t3 = H03*t1;
+        const double t4 = (1.0/T_norm);
+        const double t5 = H02*t4;
+        const double t6 = H22*t4;
+        const double Rp02 = H02*t2 - H22*t3;
+        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
+        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
+        const double zm3 = 1.0*atan2(-Rp12, Rp22);
+        const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
+        if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
+            spatial_fill_nan(zc, 6);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+        const double Rp00 = H00*t2 - H20*t3;
+        const double Rp01 = H01*t2 - H21*t3;
+        const double zm5 = atan2(-Rp01, Rp00);
+        const double zc0 = fmin(0.95, fmax(-0.95, zm0));
+        const double zc1 = fmin(0.95, fmax(-0.95, zm1));
+        const double zc2 = fmin(0.95, fmax(-0.95, zm2));
+        const double zc3 = fmin(0.75, fmax(-0.75, zm3));
+        const double zc4 = fmin(0.75, fmax(-0.75, zm4));
+        zc[0] = zc0;
+        zc[1] = zc1;
+        zc[2] = zc2;
+        zc[3] = zc3;
+        zc[4] = zc4;
+        zc[5] = zm5;
+        (void)H00;
+        (void)H01;
+        (void)H02;
+        (void)H03;
+        (void)H10;
+        (void)H11;
+        (void)H12;
+        (void)H13;
+        (void)H20;
+        (void)H21;
+        (void)H22;
+        (void)H23;
+        (void)H30;
+        (void)H31;
+        (void)H32;
+        (void)H33;
+        (void)q0;
+        (void)q1;
+        (void)q2;
+        (void)q3;
+        (void)q4;
+        (void)q5;
+    }
+    if (!spatial_finite(zc, 6)) {
+        spatial_fill_nan(zc, 6);
         return SPATIAL_ERR_NUMERIC;
     }
     return SPATIAL_OK;
@@ -2650,6 +2672,42 @@ int spatial_control_from_image(const double *y, const double *q, const double *q
         return rc;
     }
     return spatial_control_from_pose(H, q, qdot, u);
+}
+
+/* [M | D_q phi-bar^T] of the position command with H measured (Section 5.3): z = f(H), M at the pose and D_q phi-bar^T at z; one
+   metric and one gradient kernel serve both paths. */
+static int spatial_position_from_pose(const double *H, const double *q, double *metric_gradient)
+{
+    double z[6];
+    int rc = spatial_pose_to_model(H, z);
+    if (rc == SPATIAL_OK) {
+        rc = spatial_measured_metric(H, q, metric_gradient);
+    }
+    if (rc == SPATIAL_OK) {
+        rc = spatial_measured_gradient(H, q, z, metric_gradient + 36);
+    }
+    if (rc != SPATIAL_OK) {
+        spatial_fill_nan(metric_gradient, 42);
+    }
+    return rc;
+}
+
+/* [M | D_q phi-bar^T] of the position command from f(H) clamped into the box, for a pose measured just outside D; one
+   metric and one gradient kernel serve both paths. */
+static int spatial_recovery_from_pose(const double *H, const double *q, double *metric_gradient)
+{
+    double z[6];
+    int rc = spatial_clamped_model(H, q, z);
+    if (rc == SPATIAL_OK) {
+        rc = spatial_measured_metric(H, q, metric_gradient);
+    }
+    if (rc == SPATIAL_OK) {
+        rc = spatial_measured_gradient(H, q, z, metric_gradient + 36);
+    }
+    if (rc != SPATIAL_OK) {
+        spatial_fill_nan(metric_gradient, 42);
+    }
+    return rc;
 }
 
 /* phi at q_next; NaN unless it is in D and, given zm, no deeper into the margin (0.05, 0.05, 0.05, 0.25, 0.25) than measured. */

@@ -1282,146 +1282,23 @@ def _control_from_pose(H, q, qdot):
 
 
 
-def _position_from_pose(H, q):
-    """[M | D_q phi-bar^T] of the position command with H measured (Section 5.3)."""
+def _measured_metric(H, q):
+    """M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3)."""
     H = _floats(H, 16, "H")
     if H is None:
-        return _nan((42,))
+        return _nan((36,))
     H00, H01, H02, H03, H10, H11, H12, H13, H20, H21, H22, H23, H30, H31, H32, H33 = H
     q = _floats(q, 6, "q")
     if q is None:
-        return _nan((42,))
+        return _nan((36,))
     q0, q1, q2, q3, q4, q5 = q
     try:
         t0 = (q0*q0)
         if not (q2 > 0.0 and (q2*q2) + t0 > 0.0):
-            return _nan((42,))
+            return _nan((36,))
         t1 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t1 > 0.0):
-            return _nan((42,))
-        T_norm = math.sqrt((H13*H13) + t1)
-        T_xz = math.sqrt(t1)
-        zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
-        zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
-        zm2 = 2.0*H23 - 2.0
-        t2 = (1.0/T_xz)
-        t3 = H23*t2
-        t4 = H03*t2
-        t5 = (1.0/T_norm)
-        t6 = H02*t5
-        t7 = H22*t5
-        Rp02 = H02*t3 - H22*t4
-        Rp12 = H12*t1*t2*t5 - H13*t3*t7 - H13*t4*t6
-        Rp22 = H03*t6 + H12*H13*t5 + H23*t7
-        zm3 = 1.0*math.atan2(-Rp12, Rp22)
-        zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
-        one_minus_z0 = 1.0 - zm0
-        one_minus_z1 = 1.0 - zm1
-        one_minus_z2 = 1.0 - zm2
-        one_minus_z3 = 1.0 - zm3
-        one_minus_z4 = 1.0 - zm4
-        one_plus_z0 = zm0 + 1.0
-        one_plus_z1 = zm1 + 1.0
-        one_plus_z2 = zm2 + 1.0
-        one_plus_z3 = zm3 + 1.0
-        one_plus_z4 = zm4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
-            return _nan((42,))
-        Rp00 = H00*t3 - H20*t4
-        Rp01 = H01*t3 - H21*t4
-        zm5 = math.atan2(-Rp01, Rp00)
-        half_angle0 = (0.5)*zm5 - 0.2
-        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
-        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
-        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
-        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
-        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
-        sin_half0 = math.sin(half_angle0)
-        cos_half0 = math.cos(half_angle0)
-        f0 = inv_root0*(zm0 - 0.15480287244771676)
-        f1 = inv_root1*(zm1 + 0.13312559237273455)
-        f2 = inv_root2*zm2
-        f3 = inv_root3*(zm3 - 0.2)
-        f4 = inv_root4*(zm4 + 0.1)
-        t8 = 0.40000000000000024*q2 - 0.07700857736417649
-        t9 = (1.0/(t8*t8))
-        t10 = -0.40982091954913985*q0/(t8*t8*t8)
-        t11 = 0.29999999999999993*q2 - 0.07464889007964853
-        t12 = (1.0/(t11*t11))
-        t13 = -0.30541265231919523*q1/(t11*t11*t11)
-        t14 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zm0)
-        t15 = f1*(inv_root1*inv_root1*inv_root1)*(0.13312559237273455*zm1 + 1.0)
-        metric_gradient_0 = 1.024552298872849*t9
-        metric_gradient_1 = 0.0
-        metric_gradient_2 = t10
-        metric_gradient_3 = 0.0
-        metric_gradient_4 = 0.0
-        metric_gradient_5 = 0.0
-        metric_gradient_6 = 0.0
-        metric_gradient_7 = 1.0180421743973176*t12
-        metric_gradient_8 = t13
-        metric_gradient_9 = 0.0
-        metric_gradient_10 = 0.0
-        metric_gradient_11 = 0.0
-        metric_gradient_12 = t10
-        metric_gradient_13 = t13
-        metric_gradient_14 = 0.09162379569575856*(q1*q1)/(t11*t11*t11*t11) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0
-        metric_gradient_15 = 0.0
-        metric_gradient_16 = 0.0
-        metric_gradient_17 = 0.0
-        metric_gradient_18 = 0.0
-        metric_gradient_19 = 0.0
-        metric_gradient_20 = 0.0
-        metric_gradient_21 = 0.5208333333333334
-        metric_gradient_22 = 0.0
-        metric_gradient_23 = 0.0
-        metric_gradient_24 = 0.0
-        metric_gradient_25 = 0.0
-        metric_gradient_26 = 0.0
-        metric_gradient_27 = 0.0
-        metric_gradient_28 = 0.5050505050505051
-        metric_gradient_29 = 0.0
-        metric_gradient_30 = 0.0
-        metric_gradient_31 = 0.0
-        metric_gradient_32 = 0.0
-        metric_gradient_33 = 0.0
-        metric_gradient_34 = 0.0
-        metric_gradient_35 = 0.5
-        metric_gradient_36 = t14/t8
-        metric_gradient_37 = t15/t11
-        metric_gradient_38 = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t14*t9 - 0.29999999999999993*q1*t12*t15
-        metric_gradient_39 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zm3)
-        metric_gradient_40 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zm4 + 1.0)
-        metric_gradient_41 = cos_half0*sin_half0
-    except ArithmeticError:
-        return _nan((42,))
-    except ValueError as exc:
-        _math_domain_error(exc)
-        return _nan((42,))
-    metric_gradient = np.array([metric_gradient_0, metric_gradient_1, metric_gradient_2, metric_gradient_3, metric_gradient_4, metric_gradient_5, metric_gradient_6, metric_gradient_7, metric_gradient_8, metric_gradient_9, metric_gradient_10, metric_gradient_11, metric_gradient_12, metric_gradient_13, metric_gradient_14, metric_gradient_15, metric_gradient_16, metric_gradient_17, metric_gradient_18, metric_gradient_19, metric_gradient_20, metric_gradient_21, metric_gradient_22, metric_gradient_23, metric_gradient_24, metric_gradient_25, metric_gradient_26, metric_gradient_27, metric_gradient_28, metric_gradient_29, metric_gradient_30, metric_gradient_31, metric_gradient_32, metric_gradient_33, metric_gradient_34, metric_gradient_35, metric_gradient_36, metric_gradient_37, metric_gradient_38, metric_gradient_39, metric_gradient_40, metric_gradient_41]).reshape((42,))
-    if not np.all(np.isfinite(metric_gradient)):
-        return _nan((42,))
-    return metric_gradient
-
-
-
-def _recovery_from_pose(H, q):
-    """[M | D_q phi-bar^T] from the measured z clamped into the box (a pose just outside D)."""
-    H = _floats(H, 16, "H")
-    if H is None:
-        return _nan((42,))
-    H00, H01, H02, H03, H10, H11, H12, H13, H20, H21, H22, H23, H30, H31, H32, H33 = H
-    q = _floats(q, 6, "q")
-    if q is None:
-        return _nan((42,))
-    q0, q1, q2, q3, q4, q5 = q
-    try:
-        t0 = (q0*q0)
-        if not (q2 > 0.0 and (q2*q2) + t0 > 0.0):
-            return _nan((42,))
-        t1 = (H03*H03) + (H23*H23)
-        if not (H23 > 0.0 and t1 > 0.0):
-            return _nan((42,))
+            return _nan((36,))
         T_norm = math.sqrt((H13*H13) + t1)
         T_xz = math.sqrt(t1)
         zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
@@ -1439,26 +1316,92 @@ def _recovery_from_pose(H, q):
         zm3 = 1.0*math.atan2(-Rp12, Rp22)
         zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
         if not (1.05 - abs(zm0) > 0.0 and 1.05 - abs(zm1) > 0.0 and 1.05 - abs(zm2) > 0.0 and 1.25 - abs(zm3) > 0.0 and 1.25 - abs(zm4) > 0.0):
-            return _nan((42,))
-        Rp00 = H00*t3 - H20*t4
-        Rp01 = H01*t3 - H21*t4
-        zm5 = math.atan2(-Rp01, Rp00)
-        zc0 = min(0.95, max(-0.95, zm0))
-        zc1 = min(0.95, max(-0.95, zm1))
-        zc2 = min(0.95, max(-0.95, zm2))
-        zc3 = min(0.75, max(-0.75, zm3))
-        zc4 = min(0.75, max(-0.75, zm4))
-        one_minus_z0 = 1.0 - zc0
-        one_minus_z1 = 1.0 - zc1
-        one_minus_z2 = 1.0 - zc2
-        one_minus_z3 = 1.0 - zc3
-        one_minus_z4 = 1.0 - zc4
-        one_plus_z0 = zc0 + 1.0
-        one_plus_z1 = zc1 + 1.0
-        one_plus_z2 = zc2 + 1.0
-        one_plus_z3 = zc3 + 1.0
-        one_plus_z4 = zc4 + 1.0
-        half_angle0 = (0.5)*zm5 - 0.2
+            return _nan((36,))
+        t8 = 0.40000000000000024*q2 - 0.07700857736417649
+        t9 = -0.40982091954913985*q0/(t8*t8*t8)
+        t10 = 0.29999999999999993*q2 - 0.07464889007964853
+        t11 = -0.30541265231919523*q1/(t10*t10*t10)
+        metric_0 = 1.024552298872849/(t8*t8)
+        metric_1 = 0.0
+        metric_2 = t9
+        metric_3 = 0.0
+        metric_4 = 0.0
+        metric_5 = 0.0
+        metric_6 = 0.0
+        metric_7 = 1.0180421743973176/(t10*t10)
+        metric_8 = t11
+        metric_9 = 0.0
+        metric_10 = 0.0
+        metric_11 = 0.0
+        metric_12 = t9
+        metric_13 = t11
+        metric_14 = 0.09162379569575856*(q1*q1)/(t10*t10*t10*t10) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0
+        metric_15 = 0.0
+        metric_16 = 0.0
+        metric_17 = 0.0
+        metric_18 = 0.0
+        metric_19 = 0.0
+        metric_20 = 0.0
+        metric_21 = 0.5208333333333334
+        metric_22 = 0.0
+        metric_23 = 0.0
+        metric_24 = 0.0
+        metric_25 = 0.0
+        metric_26 = 0.0
+        metric_27 = 0.0
+        metric_28 = 0.5050505050505051
+        metric_29 = 0.0
+        metric_30 = 0.0
+        metric_31 = 0.0
+        metric_32 = 0.0
+        metric_33 = 0.0
+        metric_34 = 0.0
+        metric_35 = 0.5
+    except ArithmeticError:
+        return _nan((36,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((36,))
+    metric = np.array([metric_0, metric_1, metric_2, metric_3, metric_4, metric_5, metric_6, metric_7, metric_8, metric_9, metric_10, metric_11, metric_12, metric_13, metric_14, metric_15, metric_16, metric_17, metric_18, metric_19, metric_20, metric_21, metric_22, metric_23, metric_24, metric_25, metric_26, metric_27, metric_28, metric_29, metric_30, metric_31, metric_32, metric_33, metric_34, metric_35]).reshape((36,))
+    if not np.all(np.isfinite(metric)):
+        return _nan((36,))
+    return metric
+
+
+
+def _measured_gradient(H, q, z):
+    """D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms)."""
+    H = _floats(H, 16, "H")
+    if H is None:
+        return _nan((6,))
+    H00, H01, H02, H03, H10, H11, H12, H13, H20, H21, H22, H23, H30, H31, H32, H33 = H
+    q = _floats(q, 6, "q")
+    if q is None:
+        return _nan((6,))
+    q0, q1, q2, q3, q4, q5 = q
+    z = _floats(z, 6, "z")
+    if z is None:
+        return _nan((6,))
+    zg0, zg1, zg2, zg3, zg4, zg5 = z
+    try:
+        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
+            return _nan((6,))
+        t0 = (H03*H03) + (H23*H23)
+        if not (H23 > 0.0 and t0 > 0.0):
+            return _nan((6,))
+        one_minus_z0 = 1.0 - zg0
+        one_minus_z1 = 1.0 - zg1
+        one_minus_z2 = 1.0 - zg2
+        one_minus_z3 = 1.0 - zg3
+        one_minus_z4 = 1.0 - zg4
+        one_plus_z0 = zg0 + 1.0
+        one_plus_z1 = zg1 + 1.0
+        one_plus_z2 = zg2 + 1.0
+        one_plus_z3 = zg3 + 1.0
+        one_plus_z4 = zg4 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+            return _nan((6,))
+        half_angle0 = (0.5)*zg5 - 0.2
         inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
         inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
         inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
@@ -1466,70 +1409,90 @@ def _recovery_from_pose(H, q):
         inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
         sin_half0 = math.sin(half_angle0)
         cos_half0 = math.cos(half_angle0)
-        f0 = inv_root0*(zc0 - 0.15480287244771676)
-        f1 = inv_root1*(zc1 + 0.13312559237273455)
-        f2 = inv_root2*zc2
-        f3 = inv_root3*(zc3 - 0.2)
-        f4 = inv_root4*(zc4 + 0.1)
-        t8 = 0.40000000000000024*q2 - 0.07700857736417649
-        t9 = (1.0/(t8*t8))
-        t10 = -0.40982091954913985*q0/(t8*t8*t8)
-        t11 = 0.29999999999999993*q2 - 0.07464889007964853
-        t12 = (1.0/(t11*t11))
-        t13 = -0.30541265231919523*q1/(t11*t11*t11)
-        t14 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zc0)
-        t15 = f1*(inv_root1*inv_root1*inv_root1)*(0.13312559237273455*zc1 + 1.0)
-        metric_gradient_0 = 1.024552298872849*t9
-        metric_gradient_1 = 0.0
-        metric_gradient_2 = t10
-        metric_gradient_3 = 0.0
-        metric_gradient_4 = 0.0
-        metric_gradient_5 = 0.0
-        metric_gradient_6 = 0.0
-        metric_gradient_7 = 1.0180421743973176*t12
-        metric_gradient_8 = t13
-        metric_gradient_9 = 0.0
-        metric_gradient_10 = 0.0
-        metric_gradient_11 = 0.0
-        metric_gradient_12 = t10
-        metric_gradient_13 = t13
-        metric_gradient_14 = 0.09162379569575856*(q1*q1)/(t11*t11*t11*t11) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0
-        metric_gradient_15 = 0.0
-        metric_gradient_16 = 0.0
-        metric_gradient_17 = 0.0
-        metric_gradient_18 = 0.0
-        metric_gradient_19 = 0.0
-        metric_gradient_20 = 0.0
-        metric_gradient_21 = 0.5208333333333334
-        metric_gradient_22 = 0.0
-        metric_gradient_23 = 0.0
-        metric_gradient_24 = 0.0
-        metric_gradient_25 = 0.0
-        metric_gradient_26 = 0.0
-        metric_gradient_27 = 0.0
-        metric_gradient_28 = 0.5050505050505051
-        metric_gradient_29 = 0.0
-        metric_gradient_30 = 0.0
-        metric_gradient_31 = 0.0
-        metric_gradient_32 = 0.0
-        metric_gradient_33 = 0.0
-        metric_gradient_34 = 0.0
-        metric_gradient_35 = 0.5
-        metric_gradient_36 = t14/t8
-        metric_gradient_37 = t15/t11
-        metric_gradient_38 = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t14*t9 - 0.29999999999999993*q1*t12*t15
-        metric_gradient_39 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zc3)
-        metric_gradient_40 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zc4 + 1.0)
-        metric_gradient_41 = cos_half0*sin_half0
+        f0 = inv_root0*(zg0 - 0.15480287244771676)
+        f1 = inv_root1*(zg1 + 0.13312559237273455)
+        f2 = inv_root2*zg2
+        f3 = inv_root3*(zg3 - 0.2)
+        f4 = inv_root4*(zg4 + 0.1)
+        t1 = 0.40000000000000024*q2 - 0.07700857736417649
+        t2 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zg0)
+        t3 = 0.29999999999999993*q2 - 0.07464889007964853
+        t4 = f1*(inv_root1*inv_root1*inv_root1)*(0.13312559237273455*zg1 + 1.0)
+        gradient_0 = t2/t1
+        gradient_1 = t4/t3
+        gradient_2 = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t2/(t1*t1) - 0.29999999999999993*q1*t4/(t3*t3)
+        gradient_3 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zg3)
+        gradient_4 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zg4 + 1.0)
+        gradient_5 = cos_half0*sin_half0
     except ArithmeticError:
-        return _nan((42,))
+        return _nan((6,))
     except ValueError as exc:
         _math_domain_error(exc)
-        return _nan((42,))
-    metric_gradient = np.array([metric_gradient_0, metric_gradient_1, metric_gradient_2, metric_gradient_3, metric_gradient_4, metric_gradient_5, metric_gradient_6, metric_gradient_7, metric_gradient_8, metric_gradient_9, metric_gradient_10, metric_gradient_11, metric_gradient_12, metric_gradient_13, metric_gradient_14, metric_gradient_15, metric_gradient_16, metric_gradient_17, metric_gradient_18, metric_gradient_19, metric_gradient_20, metric_gradient_21, metric_gradient_22, metric_gradient_23, metric_gradient_24, metric_gradient_25, metric_gradient_26, metric_gradient_27, metric_gradient_28, metric_gradient_29, metric_gradient_30, metric_gradient_31, metric_gradient_32, metric_gradient_33, metric_gradient_34, metric_gradient_35, metric_gradient_36, metric_gradient_37, metric_gradient_38, metric_gradient_39, metric_gradient_40, metric_gradient_41]).reshape((42,))
-    if not np.all(np.isfinite(metric_gradient)):
-        return _nan((42,))
-    return metric_gradient
+        return _nan((6,))
+    gradient = np.array([gradient_0, gradient_1, gradient_2, gradient_3, gradient_4, gradient_5]).reshape((6,))
+    if not np.all(np.isfinite(gradient)):
+        return _nan((6,))
+    return gradient
+
+
+
+def _clamped_model(H, q):
+    """f(H) clamped into the box, for a pose measured just outside D (the recovery)."""
+    H = _floats(H, 16, "H")
+    if H is None:
+        return _nan((6,))
+    H00, H01, H02, H03, H10, H11, H12, H13, H20, H21, H22, H23, H30, H31, H32, H33 = H
+    q = _floats(q, 6, "q")
+    if q is None:
+        return _nan((6,))
+    q0, q1, q2, q3, q4, q5 = q
+    try:
+        if not (q2 > 0.0 and (q0*q0) + (q2*q2) > 0.0):
+            return _nan((6,))
+        t0 = (H03*H03) + (H23*H23)
+        if not (H23 > 0.0 and t0 > 0.0):
+            return _nan((6,))
+        T_norm = math.sqrt((H13*H13) + t0)
+        T_xz = math.sqrt(t0)
+        zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
+        zm2 = 2.0*H23 - 2.0
+        t1 = (1.0/T_xz)
+        t2 = H23*t1
+        t3 = H03*t1
+        t4 = (1.0/T_norm)
+        t5 = H02*t4
+        t6 = H22*t4
+        Rp02 = H02*t2 - H22*t3
+        Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
+        Rp22 = H03*t5 + H12*H13*t4 + H23*t6
+        zm3 = 1.0*math.atan2(-Rp12, Rp22)
+        zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
+        if not (1.05 - abs(zm0) > 0.0 and 1.05 - abs(zm1) > 0.0 and 1.05 - abs(zm2) > 0.0 and 1.25 - abs(zm3) > 0.0 and 1.25 - abs(zm4) > 0.0):
+            return _nan((6,))
+        Rp00 = H00*t2 - H20*t3
+        Rp01 = H01*t2 - H21*t3
+        zm5 = math.atan2(-Rp01, Rp00)
+        zc0 = min(0.95, max(-0.95, zm0))
+        zc1 = min(0.95, max(-0.95, zm1))
+        zc2 = min(0.95, max(-0.95, zm2))
+        zc3 = min(0.75, max(-0.75, zm3))
+        zc4 = min(0.75, max(-0.75, zm4))
+        zc_0 = zc0
+        zc_1 = zc1
+        zc_2 = zc2
+        zc_3 = zc3
+        zc_4 = zc4
+        zc_5 = zm5
+    except ArithmeticError:
+        return _nan((6,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((6,))
+    zc = np.array([zc_0, zc_1, zc_2, zc_3, zc_4, zc_5]).reshape((6,))
+    if not np.all(np.isfinite(zc)):
+        return _nan((6,))
+    return zc
 
 
 
@@ -1943,6 +1906,20 @@ def control_from_image(y, q, qdot):
     """u = -D_q(f o h)^T Dphi~(g(y))^T - K_d qdot: the control from the measured image.
     """
     return _control_from_pose(pose_from_image(y), q, qdot)
+
+
+def _position_from_pose(H, q):
+    """[M | D_q phi-bar^T] of the position command with H measured (Section 5.3): z = f(H), M at the pose and D_q phi-bar^T at z."""
+    z = pose_to_model(H)
+    out = np.concatenate([_measured_metric(H, q), _measured_gradient(H, q, z)])
+    return out if np.all(np.isfinite(out)) else _nan((42,))
+
+
+def _recovery_from_pose(H, q):
+    """[M | D_q phi-bar^T] of the position command from f(H) clamped into the box, for a pose measured just outside D."""
+    z = _clamped_model(H, q)
+    out = np.concatenate([_measured_metric(H, q), _measured_gradient(H, q, z)])
+    return out if np.all(np.isfinite(out)) else _nan((42,))
 
 
 

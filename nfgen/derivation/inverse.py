@@ -103,8 +103,6 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     settings = POSITION_COMMAND
     inner = [sp.Float(1 - m) for m in settings.margin]
     clamp = tuple((zc[i], sp.Min(sp.Max(zm[i], -inner[i]), inner[i]) if i < 5 else zm[i]) for i in range(nz))
-    at_zc = dict(zip(model.z, zc))
-    clamped_bindings = tuple((b, e.xreplace(at_zc)) for b, e in model.model_bindings)
 
     # the metric M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose (Hess phi(q*) at the
     # goal; far from it each model coordinate heads for its goal value), with D(f o h) = Df J_b
@@ -112,15 +110,16 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     J_measured = Df_body * world.body_jacobian if world is not None else D_fh
     M_measured = J_measured.T * model_metric * J_measured
 
-    def metric_and_gradient(at, model_layer):
-        """[M (row-major) | D_q phi-bar^T]: the template solves M dq = D_q phi-bar^T (Cholesky)
-        and commands q - alpha dq."""
-        limit_layers_m, grad_bar = phi_bar_gradient_of_q(model, pull, at)
-        return _matrix(M_measured) + _column(grad_bar), (model_layer,) + limit_layers_m
+    # The position command's [M | D_q phi-bar^T] is two kernels shared by the measured and the
+    # recovering paths (composites position_from_pose and recovery_from_pose): M at the measured
+    # pose, and D_q phi-bar^T = pull(Dphi-bar(z)^T) (+ the limit terms) at a z given as input
+    # (f(H), or f(H) clamped into the box); the pose's layers are lowered once for both.
+    zg = symbols("zg", nz)   # where Dphi-bar is evaluated: an input, apart from any z the layers define
+    at_zg = dict(zip(model.z, zg))
+    gradient_bindings = tuple((b, e.xreplace(at_zg)) for b, e in model.model_bindings)
+    limit_layers_z, grad_bar_z = phi_bar_gradient_of_q(model, pull, at_zg)
 
     pose_layers = (sm.from_pose, model.model_bindings) + limit_layers
-    step_m, extra_m = metric_and_gradient(at_zm, measured_bindings)
-    step_c, extra_c = metric_and_gradient(at_zc, clamped_bindings)
     base_layers = measured_layers[:-(len(limit_m) + 1)]          # up to the measured model coordinates
     band = [Condition(sp.Float(settings.recovery_band[i]) - sp.Abs(zm[i]),
                       f"measured |x_{i + 1}| < {settings.recovery_band[i]:g}")
@@ -133,6 +132,7 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
         [Condition(sp.Float(settings.trust_radius) - sp.Abs(model.z[i] - zm[i]), f"x_{i + 1} within the trust radius")
          for i in range(5)]
     arg_zm = Arg("zm", (nz,), zm)
+    in_band = measured_q + _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(tuple(band), "OUTSIDE_DOMAIN")
     in_z = _checks(model.interior, "OUTSIDE_MODEL")
     pose_visible = _checks(tuple(c for c in geometry.visible if not (c.expr.free_symbols & set(q))), "NOT_VISIBLE")
     front = _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN")
@@ -148,13 +148,16 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
         fn("control_from_pose", "-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image).",
            [arg_H, arg_q, arg_qd], measured_layers, measured_q + front,
            [(Arg("u", (nq,)), _column(push - constant_matrix(spec.controller.Kd) * sp.Matrix(qd)))], public=False),
-        fn("position_from_pose", "[M | D_q phi-bar^T] of the position command with H measured (Section 5.3).",
-           [arg_H, arg_q], base_layers + extra_m, measured_q + front,
-           [(Arg("metric_gradient", (nq * nq + nq,)), tuple(step_m))], public=False),
-        fn("recovery_from_pose", "[M | D_q phi-bar^T] from the measured z clamped into the box (a pose just "
-           "outside D).", [arg_H, arg_q], base_layers[:-1] + (from_pose_m, clamp) + extra_c,
-           measured_q + _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(tuple(band), "OUTSIDE_DOMAIN"),
-           [(Arg("metric_gradient", (nq * nq + nq,)), tuple(step_c))], public=False),
+        fn("measured_metric", "M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3).",
+           [arg_H, arg_q], base_layers, in_band,
+           [(Arg("metric", (nq * nq,)), tuple(_matrix(M_measured)))], public=False),
+        fn("measured_gradient", "D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z "
+           "(+ the limit terms).", [arg_H, arg_q, Arg("z", (nz,), zg)], base_layers + (gradient_bindings,) + limit_layers_z,
+           measured_q + _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN"),
+           [(Arg("gradient", (nq,)), _column(grad_bar_z))], public=False),
+        fn("clamped_model", "f(H) clamped into the box, for a pose measured just outside D (the recovery).",
+           [arg_H, arg_q], base_layers + (clamp,), in_band,
+           [(Arg("zc", (nz,)), tuple(zc))], public=False),
         fn("pose_nf", "phi at a pose H (and q, for the joint-limit terms): the test of the position command's "
            "line search.", [arg_H, arg_q], pose_layers, (_checks(geometry.limits, "OUTSIDE_DOMAIN") if world is not None
                                                         else []) + front, [(Arg("phi", (1,)), (nf_q,))], public=False),
@@ -183,6 +186,7 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
 def image_composites(nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite, ...]:
     """The functions of the image of Example 3, through the numeric c^-1 (Section 4.3.2)."""
     y, q, qd = Arg("y", (ny,)), Arg("q", (nq,)), Arg("qdot", (nq,))
+    H, metric_gradient = Arg("H", (4, 4)), Arg("metric_gradient", (nq * nq + nq,))
     predicted = ("within_limits", "world_pose", "pose_inside_margin") if chain else ("inside_margin", "nf")
     return (
         Composite("pose_from_image", "c^-1: the pose H (4x4) from the image (Section 4.3.2).", (y,),
@@ -192,9 +196,18 @@ def image_composites(nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite,
         Composite("control_from_image", "-D_q(f o h)^T Dphi~(g(y))^T - K_d qdot, D_q(f o h) from the measured pose.",
                   (y, q, qd), (Arg("u", (nq,)),), kernels=("control_from_pose",), composites=("pose_from_image",),
                   runtime=("finite", "fill_nan")),
+        Composite("position_from_pose", "[M | D_q phi-bar^T] of the position command with H measured (Section 5.3): "
+                  "f(H), then the metric at the pose and the gradient at f(H).", (H, q), (metric_gradient,),
+                  kernels=("pose_to_model", "measured_metric", "measured_gradient"), runtime=("fill_nan",),
+                  public=False),
+        Composite("recovery_from_pose", "[M | D_q phi-bar^T] from f(H) clamped into the box (a pose measured just "
+                  "outside D).", (H, q), (metric_gradient,),
+                  kernels=("clamped_model", "measured_metric", "measured_gradient"), runtime=("fill_nan",),
+                  public=False),
         Composite("position_step", "q - alpha M^-1 D_q phi-bar^T, M = Hess phi(q*), the position command of Section "
                   "5.3, the step halved until q_next stays a margin inside D; returns RECOVERED (finite q_next) for a "
                   "pose measured just outside D.", (y, q), (Arg("q_next", (nq,)),),
-                  kernels=("position_from_pose", "recovery_from_pose", "pose_to_model", "pose_nf") + predicted,
-                  composites=("pose_from_image",), runtime=("solve_spd", "finite", "fill_nan")),
+                  kernels=("pose_to_model", "pose_nf") + predicted,
+                  composites=("pose_from_image", "position_from_pose", "recovery_from_pose"),
+                  runtime=("solve_spd", "finite", "fill_nan")),
     )

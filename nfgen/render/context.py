@@ -96,10 +96,11 @@ def _shape(arg) -> list[int]:
     return list(arg.shape)
 
 
-def composite_calls(c: Composite, symbol) -> dict[str, str]:
+def composite_calls(c: Composite, symbol, public=None) -> dict[str, str]:
     """What a composite's template may call: the kernels, composites and runtime routines its
-    entry declares, each by the name the target gives it (``symbol(name, public)``)."""
-    calls = {k: symbol(k, True) for k in c.composites}
+    entry declares, each by the name the target gives it (``symbol(name, public)``; ``public``
+    maps a composite's name to whether it is public)."""
+    calls = {k: symbol(k, (public or {}).get(k, True)) for k in c.composites}
     calls.update({r: symbol(r, False) for r in c.runtime})
     return calls
 
@@ -209,8 +210,9 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printe
     public = {k.name: k.public for k in derivation.kernels}
     settings = [(k, repr(v)) for k, v in POSE.as_dict().items()]
     composites = []
+    composite_public = {x.name: x.public for x in derivation.composites}
     for c in derivation.composites:
-        calls = composite_calls(c, lambda n, _: n)
+        calls = composite_calls(c, lambda n, public: n if public else f"_{n}", composite_public)
         calls.update({k: k if public[k] else f"_{k}" for k in c.kernels})
         folder = "python_batch" if batch else "python"
         composites.append({"template": f"{folder}/composites/{c.name}.py.jinja",
