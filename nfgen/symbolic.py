@@ -31,14 +31,20 @@ def total_jacobian(exprs, variables, bindings: Bindings = (), known=None) -> sp.
             total[b] = known[b]
             continue
         row = sp.Matrix([expr]).jacobian(x)
+        uses = expr.free_symbols              # d expr / d a is zero for any a it does not hold
         for a, da in total.items():
+            if a not in uses:
+                continue
             partial = sp.diff(expr, a)
             if partial != 0:
                 row += partial * da
         total[b] = row
     exprs = sp.Matrix(exprs)
     jac = exprs.jacobian(x)
+    uses = exprs.free_symbols
     for b, db in total.items():
+        if b not in uses:
+            continue
         partial = exprs.diff(b)
         if any(p != 0 for p in partial):
             jac += partial * db

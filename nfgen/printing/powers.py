@@ -66,7 +66,18 @@ class PowerPrinting:
     AND = " && "
 
     def guard_text(self, conditions) -> str:
-        return self.AND.join(self.TEST.format(self._print(c)) for c in conditions)
+        return self.AND.join(self.TEST.format(self.doprint(c)) for c in conditions)
+
+    def doprint(self, expr, assign_to=None):
+        """The text of ``expr``, remembered: the kernels of a spec print the same layers (a
+        chain's frames, the collars) again and again, and a printer's text of an expression never
+        changes."""
+        if assign_to is not None:
+            return super().doprint(expr, assign_to)
+        cache = self.__dict__.setdefault("_printed", {})
+        if expr not in cache:
+            cache[expr] = super().doprint(expr)
+        return cache[expr]
 
     def _print_Pow(self, expr, rational=False):
         split = split_exponent(expr.exp)
