@@ -12,6 +12,7 @@ depth > 0 has been checked).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from math import prod
 
 import sympy as sp
@@ -182,12 +183,18 @@ def clear_layer_cache() -> None:
     _LAYER_CACHE.clear()
 
 
+@lru_cache(maxsize=65536)
+def _count_ops(expr: sp.Expr) -> int:
+    """sp.count_ops, remembered: the kernels of a spec count the same layer steps again and again."""
+    return int(sp.count_ops(expr))
+
+
 def _define(definitions, expanded, patterns, size, sym, expr, written=None) -> None:
     definitions.append((sym, expr))
     # the expansion in the inputs, while it stays small: along a long chain it would grow
     # without bound (a frame of 20 joints expanded in q), and such an intermediate is only
     # matched as written
-    estimate = sp.count_ops(expr) + sum(size.get(s, 0) for s in expr.free_symbols)
+    estimate = _count_ops(expr) + sum(size.get(s, 0) for s in expr.free_symbols)
     if estimate <= MAX_EXPANSION:
         full = expr.xreplace(expanded)
         size[sym] = estimate
@@ -306,7 +313,7 @@ def lower(fn: FunctionDef) -> Kernel:
             steps.extend(Store(label, i, e) for i, e in enumerate(part))
     steps, hoisted = _hoist_power_bases(steps)
     steps = _renumber(steps, cse_temporaries | hoisted)
-    ops = sum(sp.count_ops(s.expr) if not isinstance(s, Guard) else sum(sp.count_ops(c) for c in s.conditions)
+    ops = sum(_count_ops(s.expr) if not isinstance(s, Guard) else sum(_count_ops(c) for c in s.conditions)
               for s in steps)
     return Kernel(fn.name, fn.doc, fn.inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool,
                   int(ops), fn.public)
