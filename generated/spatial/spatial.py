@@ -1880,6 +1880,8 @@ def _gauss_newton_pose(P, R, T, state, other):
             alpha *= 0.25
             continue
         cost, parts = trial
+        if other is not None and (cost > _ABANDON * other[0] or _apart(R2, T2, other[1], other[2]) < _SAME):
+            return None                        # (before the secant update, which it would discard)
         J2, r2 = _jacobian(parts), parts[3]
         # the secant update of S along the kept step d
         yy = J2.T @ r2 - jtr
@@ -1892,8 +1894,6 @@ def _gauss_newton_pose(P, R, T, state, other):
         step = None
         kept = True
         alpha = 4.0 * alpha if alpha < 0.25 else 1.0
-        if other is not None and (cost > _ABANDON * other[0] or _apart(R, T, other[1], other[2]) < _SAME):
-            return None
     return cost, R, T, parts
 
 
