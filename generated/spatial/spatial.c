@@ -2084,55 +2084,58 @@ static int spatial_measured_metric(const double *H, const double *q, double *met
         const double q3 = q[3];
         const double q4 = q[4];
         const double q5 = q[5];
-        const double t0 = (q0*q0);
-        if (!(q2 > 0.0 && (q2*q2) + t0 > 0.0)) {
+        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
             spatial_fill_nan(metric, 36);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double t1 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t1 > 0.0)) {
+        const double t0 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t0 > 0.0)) {
             spatial_fill_nan(metric, 36);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double T_norm = sqrt((H13*H13) + t1);
-        const double T_xz = sqrt(t1);
+        const double T_norm = sqrt((H13*H13) + t0);
+        const double T_xz = sqrt(t0);
         const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
         const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
         const double zm2 = 2.0*H23 - 2.0;
-        const double t2 = (1.0/T_xz);
-        const double t3 = H23*t2;
-        const double t4 = H03*t2;
-        const double t5 = (1.0/T_norm);
-        const double t6 = H02*t5;
-        const double t7 = H22*t5;
-        const double Rp02 = H02*t3 - H22*t4;
-        const double Rp12 = H12*t1*t2*t5 - H13*t3*t7 - H13*t4*t6;
-        const double Rp22 = H03*t6 + H12*H13*t5 + H23*t7;
+        const double t1 = (1.0/T_xz);
+        const double t2 = H23*t1;
+        const double t3 = H03*t1;
+        const double t4 = (1.0/T_norm);
+        const double t5 = H02*t4;
+        const double t6 = H22*t4;
+        const double Rp02 = H02*t2 - H22*t3;
+        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
+        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
         const double zm3 = 1.0*atan2(-Rp12, Rp22);
         const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
         if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
             spatial_fill_nan(metric, 36);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
-        const double t8 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t9 = -0.40982091954913985*q0/(t8*t8*t8);
-        const double t10 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t11 = -0.30541265231919523*q1/(t10*t10*t10);
-        metric[0] = 1.024552298872849/(t8*t8);
+        const double t7 = 0.40000000000000024*q2 - 0.07700857736417649;
+        const double t8 = 0.29999999999999993*q2 - 0.07464889007964853;
+        const double jm0 = (1.0/t7);
+        const double jm2 = -0.40000000000000024*q0/(t7*t7);
+        const double jm7 = (1.0/t8);
+        const double jm8 = -0.29999999999999993*q1/(t8*t8);
+        const double t9 = 1.024552298872849*jm0*jm2;
+        const double t10 = 1.0180421743973176*jm7*jm8;
+        metric[0] = 1.024552298872849*(jm0*jm0);
         metric[1] = 0.0;
         metric[2] = t9;
         metric[3] = 0.0;
         metric[4] = 0.0;
         metric[5] = 0.0;
         metric[6] = 0.0;
-        metric[7] = 1.0180421743973176/(t10*t10);
-        metric[8] = t11;
+        metric[7] = 1.0180421743973176*(jm7*jm7);
+        metric[8] = t10;
         metric[9] = 0.0;
         metric[10] = 0.0;
         metric[11] = 0.0;
         metric[12] = t9;
-        metric[13] = t11;
-        metric[14] = 0.09162379569575856*(q1*q1)/(t10*t10*t10*t10) + 0.16392836781965603*t0/(t8*t8*t8*t8) + 4.0;
+        metric[13] = t10;
+        metric[14] = 1.024552298872849*(jm2*jm2) + 1.0180421743973176*(jm8*jm8) + 4.0;
         metric[15] = 0.0;
         metric[16] = 0.0;
         metric[17] = 0.0;

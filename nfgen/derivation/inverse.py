@@ -107,8 +107,11 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     # the metric M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose (Hess phi(q*) at the
     # goal; far from it each model coordinate heads for its goal value), with D(f o h) = Df J_b
     # (Df along the body twist at the measured H) for an arm, the chart's Jacobian for a free body
+    # (its entries named first: the triple product is then over 6 NQ symbols, not their expressions)
     J_measured = Df_body * world.body_jacobian if world is not None else D_fh
-    M_measured = J_measured.T * model_metric * J_measured
+    jm = sp.Matrix(6, nq, symbols("jm", 6 * nq))
+    measured_jacobian = tuple((jm[i, j], J_measured[i, j]) for i in range(6) for j in range(nq))
+    M_measured = jm.T * model_metric * jm
 
     # The position command's [M | D_q phi-bar^T] is two kernels shared by the measured and the
     # recovering paths (composites position_from_pose and recovery_from_pose): M at the measured
@@ -149,7 +152,7 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
            [arg_H, arg_q, arg_qd], measured_layers, measured_q + front,
            [(Arg("u", (nq,)), _column(push - constant_matrix(spec.controller.Kd) * sp.Matrix(qd)))], public=False),
         fn("measured_metric", "M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3).",
-           [arg_H, arg_q], base_layers, in_band,
+           [arg_H, arg_q], base_layers + (measured_jacobian,), in_band,
            [(Arg("metric", (nq * nq,)), tuple(_matrix(M_measured)))], public=False),
         fn("measured_gradient", "D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z "
            "(+ the limit terms).", [arg_H, arg_q, Arg("z", (nz,), zg)], base_layers + (gradient_bindings,) + limit_layers_z,
