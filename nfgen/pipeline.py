@@ -91,6 +91,13 @@ def generate(spec: Spec, targets=TARGETS, warnings: list | None = None) -> dict[
     problem = build_problem(spec)
     if warnings is not None:
         warnings.extend(problem.warnings)
+    return generate_problem(problem, targets)
+
+
+def generate_problem(problem: Problem, targets=TARGETS) -> dict[str, str]:
+    """File name -> text of everything generated for a built problem (the derivation and render
+    stages), for callers that keep the problem (`nfgen bench` builds its peers from it)."""
+    spec = problem.spec
     try:
         derivation = derive(spec, problem.geometry, problem.model)
     except DerivationError as exc:
@@ -104,4 +111,4 @@ def generate_file(path, targets=TARGETS, warnings: list | None = None) -> tuple[
     return spec, generate(spec, targets, warnings)
 
 
-__all__ = ["Problem", "SpecError", "build_problem", "generate", "generate_file"]
+__all__ = ["Problem", "SpecError", "build_problem", "generate", "generate_file", "generate_problem"]

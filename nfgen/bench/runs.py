@@ -14,7 +14,7 @@ import numpy as np
 
 from nfgen.bench.c_program import c_program, parse_c_output
 from nfgen.harness import load_python, sample_domain
-from nfgen.pipeline import build_problem, generate_file
+from nfgen.pipeline import build_problem, generate_problem
 from nfgen.spec import load_spec
 
 TARGETS = ("python", "c", "python-batch")
@@ -25,10 +25,13 @@ NOISE = 0.3    # pixels, on the images c^-1 is timed on
 def bench_spec(path: Path, options, progress=None) -> tuple[list[dict], str, float]:
     """(rows, spec name, seconds of CPU to derive and render the spec's targets)."""
     started = time.process_time()
-    spec, files = generate_file(path, TARGETS, [])
-    codegen = time.process_time() - started
     problem = build_problem(load_spec(path))
-    name = spec.name
+    files = generate_problem(problem, TARGETS)
+    codegen = time.process_time() - started
+    name = problem.spec.name
+    from nfgen.peers.casadi_peer import fair_peer
+
+    peers = fair_peer(problem)          # the C and the Python comparisons time the same Functions
     rng = np.random.default_rng(1)
     with tempfile.TemporaryDirectory(prefix="nfgen-bench-") as tmp:
         out = Path(tmp)
@@ -46,14 +49,14 @@ def bench_spec(path: Path, options, progress=None) -> tuple[list[dict], str, flo
         hand = _hand_gradient(problem)
         if progress:
             progress(f"    {name}: C (nfgen, CasADi{', hand-written' if hand else ''}) ...")
-        rows = _c_rows(problem, name, out, q, qd, z, images, hand, options, ops)
+        rows = _c_rows(problem, peers, name, out, q, qd, z, images, hand, options, ops)
         if images is not None:
             if progress:
                 progress(f"    {name}: OpenCV's IPPE ...")
             rows += _opencv_rows(py, name, out, images, options)
         if progress:
             progress(f"    {name}: Python ...")
-        rows += _python_rows(problem, py, batch, name, q, qd, images, options, ops)
+        rows += _python_rows(peers, py, batch, name, q, qd, images, options, ops)
     return rows, name, codegen
 
 
@@ -84,12 +87,9 @@ def _row(spec, function, impl, times, ops=None) -> dict:
             "ns_min": float(times.min()), "ns_max": float(times.max()), "ops": ops}
 
 
-def _c_rows(problem, name, out, q, qd, z, images, hand, options, ops) -> list[dict]:
+def _c_rows(problem, peers, name, out, q, qd, z, images, hand, options, ops) -> list[dict]:
     import casadi as ca
 
-    from nfgen.peers.casadi_peer import fair_peer
-
-    peers = fair_peer(problem)
     cg = ca.CodeGenerator("peer.c", {"with_header": True})
     for f in peers:
         cg.add(f)
@@ -123,12 +123,10 @@ def _opencv_rows(py, name, out, images, options) -> list[dict]:
     return [] if times is None else [_row(name, "pose_from_image", "opencv-ippe-python", times)]
 
 
-def _python_rows(problem, py, batch, name, q, qd, images, options, ops) -> list[dict]:
+def _python_rows(peers, py, batch, name, q, qd, images, options, ops) -> list[dict]:
     """The scalar module per call, the batched target per point, CasADi's Function per call and
     its map per point: the same points, rounds interleaved (the order rotating)."""
-    from nfgen.peers.casadi_peer import fair_peer
-
-    peers = dict(zip(FUNCTIONS, fair_peer(problem)))
+    peers = dict(zip(FUNCTIONS, peers))
     k = options.python_calls
     pts, rates = q[np.arange(k) % len(q)], qd[np.arange(k) % len(q)]
     big = q[np.arange(options.batch) % len(q)]

@@ -211,12 +211,13 @@ def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printe
     settings = [(k, repr(v)) for k, v in POSE.as_dict().items()]
     composites = []
     composite_public = {x.name: x.public for x in derivation.composites}
+    gains = gains_context(spec)
     for c in derivation.composites:
         calls = composite_calls(c, lambda n, public: n if public else f"_{n}", composite_public)
         calls.update({k: k if public[k] else f"_{k}" for k in c.kernels})
         folder = "python_batch" if batch else "python"
         composites.append({"template": f"{folder}/composites/{c.name}.py.jinja",
-                           "context": {"calls": calls, "pose": pose, "settings": settings, "gains": gains_context(spec),
+                           "context": {"calls": calls, "pose": pose, "settings": settings, "gains": gains,
                                        "nq": derivation.nq}})
     return {**_common(spec, derivation), "kernels": kernels, "z_goal": repr([float(v) for v in model.z_goal]),
             "q_goal": repr([float(v) for v in spec.goal_q]), "pose": pose, "composites": composites}
