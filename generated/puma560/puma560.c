@@ -4662,8 +4662,9 @@ int puma560_control_from_image(const double *y, const double *q, const double *q
     return puma560_control_from_pose(H, q, qdot, u);
 }
 
-/* [M | D_q phi-bar^T] of the position command with H measured (Section 5.3): z = f(H), M at the pose and D_q phi-bar^T at z; one
-   metric and one gradient kernel serve both paths. */
+/* [M | D_q phi-bar^T] of the position command with H measured (Section 5.3), z = f(H).
+   The model point z, then M at the measured pose and D_q phi-bar^T at z: one metric and one
+   gradient kernel serve both paths. */
 static int puma560_position_from_pose(const double *H, const double *q, double *metric_gradient)
 {
     double z[6];
@@ -4680,8 +4681,9 @@ static int puma560_position_from_pose(const double *H, const double *q, double *
     return rc;
 }
 
-/* [M | D_q phi-bar^T] of the position command from f(H) clamped into the box, for a pose measured just outside D; one
-   metric and one gradient kernel serve both paths. */
+/* [M | D_q phi-bar^T] of the position command for a pose measured just outside D, z = f(H) clamped into the box.
+   The model point z, then M at the measured pose and D_q phi-bar^T at z: one metric and one
+   gradient kernel serve both paths. */
 static int puma560_recovery_from_pose(const double *H, const double *q, double *metric_gradient)
 {
     double z[6];

@@ -1912,14 +1912,18 @@ def control_from_image(y, q, qdot):
 
 
 def _position_from_pose(H, q):
-    """[M | D_q phi-bar^T] of the position command with H measured (Section 5.3): z = f(H), M at the pose and D_q phi-bar^T at z."""
+    """[M | D_q phi-bar^T] of the position command with H measured (Section 5.3), z = f(H).
+
+    The model point z, then M at the measured pose and D_q phi-bar^T at z."""
     z = pose_to_model(H)
     out = np.concatenate([_measured_metric(H, q), _measured_gradient(H, q, z)])
     return out if np.all(np.isfinite(out)) else _nan((42,))
 
 
 def _recovery_from_pose(H, q):
-    """[M | D_q phi-bar^T] of the position command from f(H) clamped into the box, for a pose measured just outside D."""
+    """[M | D_q phi-bar^T] of the position command for a pose measured just outside D, z = f(H) clamped into the box.
+
+    The model point z, then M at the measured pose and D_q phi-bar^T at z."""
     z = _clamped_model(H, q)
     out = np.concatenate([_measured_metric(H, q), _measured_gradient(H, q, z)])
     return out if np.all(np.isfinite(out)) else _nan((42,))
