@@ -23,7 +23,15 @@ int rt_call_solve_spd(double *m, const double *b, double *x, int n, double toler
 }
 int rt_call_homography(const double *y, int n, const double *body, const double *c, const double *a_inv, double *h)
 {
-    return rt_homography(y, n, (const double (*)[2])body, c, a_inv, h);
+    double m[32];
+    int i;
+    if (n > 16) {
+        return -1;
+    }
+    for (i = 0; i < n; ++i) {
+        rt_normalised_image(y, i, a_inv, m + 2 * i);
+    }
+    return rt_homography(m, n, (const double (*)[2])body, c, h);
 }
 int rt_call_ippe(const double *h, double *r1, double *r2) { return rt_ippe(h, r1, r2); }
 double rt_call_reprojection(const double *y, int n, const double *body, const double *a, const double *rot,
@@ -38,7 +46,7 @@ void rt_call_normal_equations(const double *jac, const double *r, int m, double 
 int rt_call_pose_from_points(const double *y, int n, const double *body, const double *a, const double *a_inv,
                              double *H)
 {
-    double work[28 * 16];
+    double work[30 * 16];
     return n > 16 ? -1 : rt_pose_from_points(y, n, (const double (*)[2])body, a, a_inv, work, H);
 }
 """

@@ -310,37 +310,25 @@ static double spatial_gauss_newton_pose(const double *y, int n, const double (*b
     return cost;
 }
 
-/* The normalised image point m = pi(A^-1 (u, v, 1)) of pixel i of y, through the inverse
-   intrinsics a_inv (3x3, row-major). */
-static void spatial_normalised_image(const double *y, int i, const double *a_inv, double *m)
-{
-    const double u = y[2 * i], v = y[2 * i + 1];
-    const double w = a_inv[6] * u + a_inv[7] * v + a_inv[8];
-    m[0] = (a_inv[0] * u + a_inv[1] * v + a_inv[2]) / w;
-    m[1] = (a_inv[3] * u + a_inv[4] * v + a_inv[5]) / w;
-}
-
 /* The homography h (3x3, row-major, h[8] = 1) that takes the centred body points x_i (their
-   centroid c removed from body) to the normalised image points of y (A^-1 applied): the DLT in
+   centroid c removed from body) to the normalised image points m (A^-1 applied): the DLT in
    Hartley's normalisation (both point sets centred and scaled to a mean distance of sqrt 2), with
    h_22 = 1 and the 8 x 8 normal equations (least squares for n > 4, exact for n = 4).  0 when
    they are singular to 1e-12 (collinear points fix no homography). */
-static int spatial_homography(const double *y, int n, const double (*body)[2], const double *c, const double *a_inv,
-                          double *h)
+static int spatial_homography(const double *m, int n, const double (*body)[2], const double *c, double *h)
 {
-    double nrm[64], rhs[8], g[8], cm[2] = { 0.0, 0.0 }, m[2], sb = 0.0, sm = 0.0;
+    double nrm[64], rhs[8], g[8], cm[2] = { 0.0, 0.0 }, sb = 0.0, sm = 0.0;
     int i, j, k, e;
     for (i = 0; i < n; ++i) {
-        spatial_normalised_image(y, i, a_inv, m);
-        cm[0] += m[0];
-        cm[1] += m[1];
+        cm[0] += m[2 * i];
+        cm[1] += m[2 * i + 1];
         sb += sqrt((body[i][0] - c[0]) * (body[i][0] - c[0]) + (body[i][1] - c[1]) * (body[i][1] - c[1]));
     }
     cm[0] /= (double)n;
     cm[1] /= (double)n;
     for (i = 0; i < n; ++i) {
-        spatial_normalised_image(y, i, a_inv, m);
-        sm += sqrt((m[0] - cm[0]) * (m[0] - cm[0]) + (m[1] - cm[1]) * (m[1] - cm[1]));
+        const double du = m[2 * i] - cm[0], dv = m[2 * i + 1] - cm[1];
+        sm += sqrt(du * du + dv * dv);
     }
     if (!(sb > 0.0) || !(sm > 0.0)) {
         return 0;
@@ -355,10 +343,9 @@ static int spatial_homography(const double *y, int n, const double (*body)[2], c
     }
     for (i = 0; i < n; ++i) {
         const double bx = sb * (body[i][0] - c[0]), by = sb * (body[i][1] - c[1]);
-        spatial_normalised_image(y, i, a_inv, m);
         for (e = 0; e < 2; ++e) {
             /* row e of point i: M_e (h6 X + h7 Y + 1) = h_3e X + h_3e+1 Y + h_3e+2 */
-            const double me = sm * (m[e] - cm[e]);
+            const double me = sm * (m[2 * i + e] - cm[e]);
             double row[8] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
             row[3 * e] = bx;
             row[3 * e + 1] = by;
@@ -443,20 +430,29 @@ static int spatial_ippe(const double *h, double *r1, double *r2)
     return 1;
 }
 
-/* The translation t that, with the rotation rot, best aligns the centred body points (body - c)
-   with the rays of the normalised image of y: least squares in the algebraic error
-   [I | -m_i] (rot x_i + t) = 0, a 3 x 3 positive definite system.  0 if it is singular. */
-static int spatial_plane_translation(const double *y, int n, const double (*body)[2], const double *c,
-                                 const double *a_inv, const double *rot, double *t)
+/* The normalised image point m = pi(A^-1 (u, v, 1)) of pixel i of y, through the inverse
+   intrinsics a_inv (3x3, row-major). */
+static void spatial_normalised_image(const double *y, int i, const double *a_inv, double *m)
 {
-    double s[9] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 }, rhs[3] = { 0.0, 0.0, 0.0 }, m[2];
+    const double u = y[2 * i], v = y[2 * i + 1];
+    const double w = a_inv[6] * u + a_inv[7] * v + a_inv[8];
+    m[0] = (a_inv[0] * u + a_inv[1] * v + a_inv[2]) / w;
+    m[1] = (a_inv[3] * u + a_inv[4] * v + a_inv[5]) / w;
+}
+
+/* The translation t that, with the rotation rot, best aligns the centred body points (body - c)
+   with the rays of the normalised image points m: least squares in the algebraic error
+   [I | -m_i] (rot x_i + t) = 0, a 3 x 3 positive definite system.  0 if it is singular. */
+static int spatial_plane_translation(const double *mi, int n, const double (*body)[2], const double *c,
+                                 const double *rot, double *t)
+{
+    double s[9] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 }, rhs[3] = { 0.0, 0.0, 0.0 };
     int i;
     for (i = 0; i < n; ++i) {
         const double bx = body[i][0] - c[0], by = body[i][1] - c[1];
         const double px = rot[0] * bx + rot[1] * by, py = rot[3] * bx + rot[4] * by, pz = rot[6] * bx + rot[7] * by;
-        double mm;
-        spatial_normalised_image(y, i, a_inv, m);
-        mm = m[0] * m[0] + m[1] * m[1];
+        const double *m = mi + 2 * i;
+        const double mm = m[0] * m[0] + m[1] * m[1];
         s[0] += 1.0; s[2] -= m[0];
         s[4] += 1.0; s[5] -= m[1];
         s[8] += mm;
@@ -479,7 +475,8 @@ static int spatial_plane_translation(const double *y, int n, const double (*body
    mirror pose.  SPATIAL_ERR_DEGENERATE_IMAGE when
    the image fixes no pose: coincident or collinear image points, a pose with a point behind the
    camera, or a pose whose reprojection misses the image by more than 0.1 of its size
-   (the mean distance of the points from their centroid).  work holds 28 n doubles. */
+   (the mean distance of the points from their centroid).  work holds 30 n doubles: the
+   normalised image points (2 n), then Gauss-Newton's. */
 static int spatial_pose_from_points(const double *y, int n, const double (*body)[2], const double *a,
                                 const double *a_inv, double *work, double *H)
 {
@@ -512,16 +509,19 @@ static int spatial_pose_from_points(const double *y, int n, const double (*body)
         spatial_fill_nan(H, 16);
         return SPATIAL_ERR_DEGENERATE_IMAGE;
     }
+    for (i = 0; i < n; ++i) {
+        spatial_normalised_image(y, i, a_inv, work + 2 * i);     /* A^-1 of each point, once */
+    }
     /* the smaller eigenvalue of the image points' scatter against the larger: collinear points */
     gap = sqrt((suu - svv) * (suu - svv) + 4.0 * suv * suv);
     if (!(0.5 * (suu + svv - gap) > 1e-08 * 0.5 * (suu + svv + gap))
-        || !spatial_homography(y, n, body, c, a_inv, hom) || !spatial_ippe(hom, rots[0], rots[1])) {
+        || !spatial_homography(work, n, body, c, hom) || !spatial_ippe(hom, rots[0], rots[1])) {
         spatial_fill_nan(H, 16);
         return SPATIAL_ERR_DEGENERATE_IMAGE;
     }
     for (k = 0; k < 2; ++k) {
         cost[k] = -1.0;
-        if (spatial_plane_translation(y, n, body, c, a_inv, rots[k], ts[k])) {
+        if (spatial_plane_translation(work, n, body, c, rots[k], ts[k])) {
             /* from the centred body back to the body's own origin: t <- t - rot c */
             for (i = 0; i < 3; ++i) {
                 ts[k][i] -= rots[k][i * 3] * c[0] + rots[k][i * 3 + 1] * c[1];
@@ -535,13 +535,13 @@ static int spatial_pose_from_points(const double *y, int n, const double (*body)
     first = (cost[1] >= 0.0 && !(cost[0] >= 0.0 && cost[0] <= cost[1])) ? 1 : 0;
     if (cost[first] >= 0.0) {
         cost[first] = spatial_gauss_newton_pose(y, n, body, a, rots[first], ts[first], cost[first], -1.0, NULL, NULL,
-                                            work);
+                                            work + 2 * n);
     }
     if (cost[1 - first] >= 0.0) {
         const int refined = cost[first] >= 0.0;
         cost[1 - first] = spatial_gauss_newton_pose(y, n, body, a, rots[1 - first], ts[1 - first], cost[1 - first],
                                                 refined ? 2.0 * cost[first] : -1.0,
-                                                refined ? rots[first] : NULL, refined ? ts[first] : NULL, work);
+                                                refined ? rots[first] : NULL, refined ? ts[first] : NULL, work + 2 * n);
     }
     best = (cost[1 - first] >= 0.0 && !(cost[first] >= 0.0 && cost[first] <= cost[1 - first])) ? 1 - first : first;
     if (!(cost[best] >= 0.0)) {
@@ -2643,7 +2643,7 @@ int spatial_pose_from_image(const double *y, double *H)
     };
     static const double a[9] = { 800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0 };
     static const double a_inv[9] = { 0.00125, 0.0, -0.4, 0.0, 0.00125, -0.3, 0.0, 0.0, 1.0 };
-    double work[112];
+    double work[120];
     return spatial_pose_from_points(y, 4, body, a, a_inv, work, H);
 }
 

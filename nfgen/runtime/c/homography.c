@@ -1,25 +1,23 @@
-/* requires: normalised_image solve_spd */
+/* requires: solve_spd */
 /* The homography h (3x3, row-major, h[8] = 1) that takes the centred body points x_i (their
-   centroid c removed from body) to the normalised image points of y (A^-1 applied): the DLT in
+   centroid c removed from body) to the normalised image points m (A^-1 applied): the DLT in
    Hartley's normalisation (both point sets centred and scaled to a mean distance of sqrt 2), with
    h_22 = 1 and the 8 x 8 normal equations (least squares for n > 4, exact for n = 4).  0 when
    they are singular to NFR_SINGULAR (collinear points fix no homography). */
-static int nfr_homography(const double *y, int n, const double (*body)[2], const double *c, const double *a_inv,
-                          double *h)
+static int nfr_homography(const double *m, int n, const double (*body)[2], const double *c, double *h)
 {
-    double nrm[64], rhs[8], g[8], cm[2] = { 0.0, 0.0 }, m[2], sb = 0.0, sm = 0.0;
+    double nrm[64], rhs[8], g[8], cm[2] = { 0.0, 0.0 }, sb = 0.0, sm = 0.0;
     int i, j, k, e;
     for (i = 0; i < n; ++i) {
-        nfr_normalised_image(y, i, a_inv, m);
-        cm[0] += m[0];
-        cm[1] += m[1];
+        cm[0] += m[2 * i];
+        cm[1] += m[2 * i + 1];
         sb += sqrt((body[i][0] - c[0]) * (body[i][0] - c[0]) + (body[i][1] - c[1]) * (body[i][1] - c[1]));
     }
     cm[0] /= (double)n;
     cm[1] /= (double)n;
     for (i = 0; i < n; ++i) {
-        nfr_normalised_image(y, i, a_inv, m);
-        sm += sqrt((m[0] - cm[0]) * (m[0] - cm[0]) + (m[1] - cm[1]) * (m[1] - cm[1]));
+        const double du = m[2 * i] - cm[0], dv = m[2 * i + 1] - cm[1];
+        sm += sqrt(du * du + dv * dv);
     }
     if (!(sb > 0.0) || !(sm > 0.0)) {
         return 0;
@@ -34,10 +32,9 @@ static int nfr_homography(const double *y, int n, const double (*body)[2], const
     }
     for (i = 0; i < n; ++i) {
         const double bx = sb * (body[i][0] - c[0]), by = sb * (body[i][1] - c[1]);
-        nfr_normalised_image(y, i, a_inv, m);
         for (e = 0; e < 2; ++e) {
             /* row e of point i: M_e (h6 X + h7 Y + 1) = h_3e X + h_3e+1 Y + h_3e+2 */
-            const double me = sm * (m[e] - cm[e]);
+            const double me = sm * (m[2 * i + e] - cm[e]);
             double row[8] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
             row[3 * e] = bx;
             row[3 * e + 1] = by;

@@ -1,18 +1,17 @@
-/* requires: normalised_image solve_spd */
+/* requires: solve_spd */
 /* The translation t that, with the rotation rot, best aligns the centred body points (body - c)
-   with the rays of the normalised image of y: least squares in the algebraic error
+   with the rays of the normalised image points m: least squares in the algebraic error
    [I | -m_i] (rot x_i + t) = 0, a 3 x 3 positive definite system.  0 if it is singular. */
-static int nfr_plane_translation(const double *y, int n, const double (*body)[2], const double *c,
-                                 const double *a_inv, const double *rot, double *t)
+static int nfr_plane_translation(const double *mi, int n, const double (*body)[2], const double *c,
+                                 const double *rot, double *t)
 {
-    double s[9] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 }, rhs[3] = { 0.0, 0.0, 0.0 }, m[2];
+    double s[9] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 }, rhs[3] = { 0.0, 0.0, 0.0 };
     int i;
     for (i = 0; i < n; ++i) {
         const double bx = body[i][0] - c[0], by = body[i][1] - c[1];
         const double px = rot[0] * bx + rot[1] * by, py = rot[3] * bx + rot[4] * by, pz = rot[6] * bx + rot[7] * by;
-        double mm;
-        nfr_normalised_image(y, i, a_inv, m);
-        mm = m[0] * m[0] + m[1] * m[1];
+        const double *m = mi + 2 * i;
+        const double mm = m[0] * m[0] + m[1] * m[1];
         s[0] += 1.0; s[2] -= m[0];
         s[4] += 1.0; s[5] -= m[1];
         s[8] += mm;

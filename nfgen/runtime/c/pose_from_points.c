@@ -1,4 +1,4 @@
-/* requires: finite fill_nan homography ippe plane_translation reprojection gauss_newton_pose */
+/* requires: finite fill_nan normalised_image homography ippe plane_translation reprojection gauss_newton_pose */
 /* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image y of the n coplanar
    body points (x_i, y_i, 0) through the intrinsics a and a^-1.  The homography between the
    centred body and the normalised image, the two plane poses it allows (IPPE), each refined by a
@@ -8,7 +8,8 @@
    mirror pose.  NFR_ERR_DEGENERATE_IMAGE when
    the image fixes no pose: coincident or collinear image points, a pose with a point behind the
    camera, or a pose whose reprojection misses the image by more than NFR_REPROJECTION of its size
-   (the mean distance of the points from their centroid).  work holds 28 n doubles. */
+   (the mean distance of the points from their centroid).  work holds 30 n doubles: the
+   normalised image points (2 n), then Gauss-Newton's. */
 static int nfr_pose_from_points(const double *y, int n, const double (*body)[2], const double *a,
                                 const double *a_inv, double *work, double *H)
 {
@@ -41,16 +42,19 @@ static int nfr_pose_from_points(const double *y, int n, const double (*body)[2],
         nfr_fill_nan(H, 16);
         return NFR_ERR_DEGENERATE_IMAGE;
     }
+    for (i = 0; i < n; ++i) {
+        nfr_normalised_image(y, i, a_inv, work + 2 * i);     /* A^-1 of each point, once */
+    }
     /* the smaller eigenvalue of the image points' scatter against the larger: collinear points */
     gap = sqrt((suu - svv) * (suu - svv) + 4.0 * suv * suv);
     if (!(0.5 * (suu + svv - gap) > NFR_COLLINEAR * 0.5 * (suu + svv + gap))
-        || !nfr_homography(y, n, body, c, a_inv, hom) || !nfr_ippe(hom, rots[0], rots[1])) {
+        || !nfr_homography(work, n, body, c, hom) || !nfr_ippe(hom, rots[0], rots[1])) {
         nfr_fill_nan(H, 16);
         return NFR_ERR_DEGENERATE_IMAGE;
     }
     for (k = 0; k < 2; ++k) {
         cost[k] = -1.0;
-        if (nfr_plane_translation(y, n, body, c, a_inv, rots[k], ts[k])) {
+        if (nfr_plane_translation(work, n, body, c, rots[k], ts[k])) {
             /* from the centred body back to the body's own origin: t <- t - rot c */
             for (i = 0; i < 3; ++i) {
                 ts[k][i] -= rots[k][i * 3] * c[0] + rots[k][i * 3 + 1] * c[1];
@@ -64,13 +68,13 @@ static int nfr_pose_from_points(const double *y, int n, const double (*body)[2],
     first = (cost[1] >= 0.0 && !(cost[0] >= 0.0 && cost[0] <= cost[1])) ? 1 : 0;
     if (cost[first] >= 0.0) {
         cost[first] = nfr_gauss_newton_pose(y, n, body, a, rots[first], ts[first], cost[first], -1.0, NULL, NULL,
-                                            work);
+                                            work + 2 * n);
     }
     if (cost[1 - first] >= 0.0) {
         const int refined = cost[first] >= 0.0;
         cost[1 - first] = nfr_gauss_newton_pose(y, n, body, a, rots[1 - first], ts[1 - first], cost[1 - first],
                                                 refined ? NFR_ABANDON * cost[first] : -1.0,
-                                                refined ? rots[first] : NULL, refined ? ts[first] : NULL, work);
+                                                refined ? rots[first] : NULL, refined ? ts[first] : NULL, work + 2 * n);
     }
     best = (cost[1 - first] >= 0.0 && !(cost[first] >= 0.0 && cost[first] <= cost[1 - first])) ? 1 - first : first;
     if (!(cost[best] >= 0.0)) {
