@@ -41,5 +41,17 @@ model_space:
   kappa: [0.5]
 goal:
   q: [0.0, -1.0, 0.5]
+dynamics:
+  # Plausible direct-drive parameters (the paper gives none; no gears, so no reflected motor
+  # inertia): a waist hub, the paddle as a 0.5 m tube, the pointer disc at its tip.  Each link's
+  # frame is the one right after its joint's rotation: q1's turns with the waist, q2's and q3's
+  # have z along the paddle.
+  gravity: [0.0, 0.0, -9.81]
+  links:
+    q1: {mass: 5.0, com: [0.0, 0.0, 0.0], inertia: [0.05, 0.05, 0.08, 0.0, 0.0, 0.0]}
+    q2: {mass: 2.0, com: [0.0, 0.0, 0.25], inertia: [0.0417, 0.0417, 0.002, 0.0, 0.0, 0.0]}
+    q3: {mass: 0.5, com: [0.0, 0.0, 0.5], inertia: [0.003, 0.001, 0.003, 0.0, 0.0, 0.0]}
 controller:
   Kd: [2.0, 2.0, 0.5]
+  Kp: 2.0                      # [N m]
+  gravity_compensation: true   # u = -Kp D_q phi^T - K_d qdot + g(q)

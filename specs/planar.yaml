@@ -17,5 +17,9 @@ model_space:
   k: 5                                       # > (2n+3)/2 = 4.5
 goal:
   q: [0.0, 2.0, 0.0]
+dynamics:
+  # a planar body on an air table (no gravity in the plane): mass [kg], centre of mass in the
+  # body frame [m], moment of inertia about it [kg m^2]
+  body: {mass: 1.0, com: [0.02, 0.0], inertia: 0.01}
 controller:
   Kd: [1.0, 1.0, 1.0]

@@ -19,5 +19,9 @@ model_space:
   kappa: [0.5]
 goal:
   q: [0.05, -0.03, 1.0, 0.2, -0.1, 0.4]
+dynamics:
+  # a 0.16 x 0.12 x 0.01 m plate of 0.5 kg, floating free (no gravity); its centre of mass 5 mm
+  # behind the feature face, in the frame the points are written in
+  body: {mass: 0.5, com: [0.0, 0.0, 0.005], inertia: [6.04e-4, 1.071e-3, 1.667e-3, 0.0, 0.0, 0.0]}
 controller:
   Kd: 1.0

@@ -16,6 +16,19 @@ SPECS = sorted((ROOT / "specs").glob("*.yaml"))
 GCC_FLAGS = list(C_FLAGS)
 
 
+def without_dynamics(text: str) -> str:
+    """A spec's YAML without its `dynamics:` section and gravity compensation: the base of variants
+    that change the kinematics (a link per joint no longer holds)."""
+    import re
+    text = re.sub(r"^dynamics:\n(?:(?:[ #].*)?\n)*", "", text, flags=re.M)
+    return re.sub(r"^  gravity_compensation:.*\n", "", text, flags=re.M)
+
+
+def is_predicate(f: dict) -> bool:
+    """A manifest entry of a function returning a truth value (in_domain, in_safe_set)."""
+    return f["outputs"] == [["inside", []]]
+
+
 def rotation(axis: str, a: float) -> np.ndarray:
     """The 3x3 rotation about the x, y or z axis by a radians."""
     c, s = np.cos(a), np.sin(a)

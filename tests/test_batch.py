@@ -68,8 +68,11 @@ def test_batch_equals_scalar_row_by_row(batch_modules, name, rng):
             inverse = through_inverse_camera_map(f)
             assert agree(scalar, out[i], INVERSE_TOL if inverse else 1e-12, whole=inverse), (f["name"], i, scalar, out[i])
             defined += bool(np.all(np.isfinite(scalar)))
-        # the points exercise both sides of D's boundary
-        assert 0 < defined < len(qs) or f["name"] == "model_to_pose", (f["name"], defined)
+        # the points exercise both sides of D's boundary; the plant (M, g, C) is defined beyond D
+        if f["name"] in ("model_to_pose", "mass_matrix", "gravity_torque", "coriolis"):
+            assert defined > 0, (f["name"], defined)
+        else:
+            assert 0 < defined < len(qs), (f["name"], defined)
 
 
 def test_batch_mask_and_shapes(batch_modules, rng):

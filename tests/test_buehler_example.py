@@ -167,19 +167,21 @@ def test_manifest_paper_block(buehler):
 
 
 def test_damped_second_order_closed_loop_keeps_the_pointer_in_view(buehler, rng):
-    """(11) with M = I under (13): from rest anywhere in D the energy (14) decreases, the pointer
-    stays in view and reaches the goal (Proposition 2)."""
+    """(11) with M = I and the spec's gravity under (13) with its compensation: from rest anywhere
+    in D the energy (14) decreases, the pointer stays in view and reaches the goal (Proposition
+    2).  (tests/test_dynamics.py closes the loop around the arm's own M, C and g.)"""
     from scipy.integrate import solve_ivp
 
     py, _, _ = buehler
+    kp = SPEC["controller"]["Kp"]
     for q0 in sample_domain(py, 5, rng, SCALE):
         def rhs(t, x):
-            return np.concatenate([x[3:], py.control(x[:3], x[3:])])
+            return np.concatenate([x[3:], py.control(x[:3], x[3:]) - py.gravity_torque(x[:3])])
 
         sol = solve_ivp(rhs, (0, 400), np.concatenate([q0, np.zeros(3)]), method="RK45", rtol=1e-8, atol=1e-10,
                         max_step=0.5)
         assert sol.status == 0
-        energy = [py.nf(x[:3]) + 0.5 * x[3:] @ x[3:] for x in sol.y.T]
+        energy = [kp * py.nf(x[:3]) + 0.5 * x[3:] @ x[3:] for x in sol.y.T]
         assert all(py.in_domain(x[:3]) for x in sol.y.T)
         assert all(b <= a + 1e-9 for a, b in zip(energy, energy[1:]))
         assert py.nf(sol.y[:3, -1]) < 1e-6

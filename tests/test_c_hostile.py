@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import generated_dir
-from support import (GCC_FLAGS, ROOT, SPECS, CModule, compile_shared, have, load_python, manifest_of, sample_domain,
+from support import (GCC_FLAGS, is_predicate, ROOT, SPECS, CModule, compile_shared, have, load_python, manifest_of, sample_domain,
                      valid_input)
 
 TEST_SPECS = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
@@ -29,8 +29,8 @@ def harness_source(name: str, manifest: dict) -> str:
         n_in = [int(np.prod(shape)) for _, shape in f["inputs"]]
         offsets = np.cumsum([0] + n_in)
         args = [f"in + {o}" for o in offsets[:-1]]
-        if f["name"] == "in_domain":
-            call = f"rc = {name}_in_domain({args[0]}); n_out = 0;"
+        if is_predicate(f):
+            call = f"rc = {name}_{f['name']}({', '.join(args)}); n_out = 0;"
         else:
             n_out = int(np.prod(f["outputs"][0][1]))
             call = f"rc = {name}_{f['name']}({', '.join(args)}, out); n_out = {n_out};"
@@ -125,9 +125,9 @@ def test_sanitized_c_on_hostile_inputs(generated, tmp_path, rng, sanitizers, com
         rc, *out = line.split()
         rc, out = int(rc), np.array([float(x) for x in out])
         finite = all(np.all(np.isfinite(v)) for v in values)
-        if f["name"] == "in_domain":
+        if is_predicate(f):
             assert rc in (0, 1) and (finite or rc == 0)
-            assert bool(rc) == py.in_domain(values[0])
+            assert bool(rc) == getattr(py, f["name"])(*values), (f["name"], values)
             continue
         expected = np.atleast_1d(getattr(py, f["name"])(*values)).ravel()
         if not finite:
@@ -173,7 +173,7 @@ def test_fast_math_still_refuses_non_finite_inputs(generated, tmp_path, compiler
                     value[-1] = bad
                 args.append(value)
             rc, out = fast.call(f["name"], *args)
-            if f["name"] == "in_domain":
+            if is_predicate(f):
                 assert rc == 0, (f["name"], bad)
             else:
                 assert rc == manifest["errors"]["NONFINITE"], (f["name"], bad, rc)
@@ -190,7 +190,7 @@ def test_fast_math_gives_the_same_results_on_valid_inputs(generated, tmp_path, r
     worst = 0.0
     for q in sample_domain(py, 100, rng, 0.2):
         for f in manifest["functions"]:
-            if f["inputs"][0][0] != "q" or f["name"] == "in_domain":
+            if f["inputs"][0][0] != "q" or is_predicate(f):
                 continue
             args = [q] + [rng.normal(size=np.prod(s)) for _, s in f["inputs"][1:]]
             rc1, a = plain.call(f["name"], *args)

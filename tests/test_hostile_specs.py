@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from nfgen.cli import main
-from support import ROOT
+from support import ROOT, without_dynamics
 
 PLANAR = (ROOT / "specs" / "planar.yaml").read_text()
 BUEHLER = (ROOT / "specs" / "buehler.yaml").read_text()
@@ -135,13 +135,13 @@ def test_long_chains_are_bounded(tmp_path, capsys):
     refused(tmp_path, capsys, BUEHLER.replace(block, block * 17), key="configuration.transforms",
             words=["more than 48 elementary transforms"])
     spec = tmp_path / "long.yaml"
-    spec.write_text(BUEHLER.replace(block, block * 12))
+    spec.write_text(without_dynamics(BUEHLER).replace(block, block * 12))
     result = subprocess.run([sys.executable, "-m", "nfgen", "validate", str(spec)], capture_output=True, text=True,
                             timeout=120)
     assert result.returncode in (0, 2) and "Traceback" not in result.stderr
     # a valid chain at the cap (the waist written as 45 rotations: 48 transforms) generates; it took
     # 161 s at 12 transforms before the frames' derivatives were taken in closed form (8 s here)
-    spec.write_text(BUEHLER.replace("    - rot_z: q1\n", "    - rot_z: q1\n" * 45))
+    spec.write_text(without_dynamics(BUEHLER).replace("    - rot_z: q1\n", "    - rot_z: q1\n" * 45))
     result = subprocess.run([sys.executable, "-m", "nfgen", "generate", str(spec), "--out", str(tmp_path / "long")],
                             capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr

@@ -621,9 +621,16 @@ def puma(build_dir):
 
 def test_control_from_image_uses_the_measured_pose_not_the_extrinsics(puma, rng):
     """With the camera moved (the generated extrinsics now wrong), control_from_image is still
-    -D_q(phi~ o f)(H(q))^T - K_d qdot for the pose H seen by the moved camera: Df at the measured
-    pose times the body Jacobian, checked against central differences of phi~(f(H(q)))."""
+    -Kp D_q(phi~ o f)(H(q))^T - K_d qdot + g(q) for the pose H seen by the moved camera: Df at
+    the measured pose times the body Jacobian, checked against central differences of
+    phi~(f(H(q))), g(q) against Pinocchio's (the spec compensates gravity)."""
+    import yaml
+    from plants import Plant
+
     py, c = puma
+    spec = yaml.safe_load((ROOT / "specs" / "puma560.yaml").read_text())
+    kp, plant = spec["controller"]["Kp"], Plant(spec)
+    assert spec["controller"]["gravity_compensation"]
     shift = np.array([0.0, 0.08, -0.05])
     checked = 0
     for q in sample_domain(py, 60, rng, SCALE["puma560"]):
@@ -636,7 +643,7 @@ def test_control_from_image_uses_the_measured_pose_not_the_extrinsics(puma, rng)
         manifest = manifest_of(ROOT / "generated" / "puma560")
         grad = _fd(lambda x: np.array([nf_with_limits(py.model_nf(py.pose_to_model(moved_camera_pose(x, shift))), x,
                                                       manifest)]), q).ravel()
-        expected = -grad - qd     # K_d = 1
+        expected = -kp * grad - qd + plant.gravity_torque(q)     # K_d = 1
         u = py.control_from_image(y, q, qd)
         np.testing.assert_allclose(u, expected, rtol=1e-5, atol=1e-7 * np.abs(expected).max())
         rc, uc = c.call("control_from_image", y, q, qd)

@@ -8,7 +8,7 @@ import sympy as sp
 
 from nfgen.geometry.kinematics import chain_transform
 from nfgen.spec import load_spec_text
-from support import ROOT
+from support import ROOT, without_dynamics
 
 BUEHLER = (ROOT / "specs" / "buehler.yaml").read_text()
 
@@ -40,7 +40,7 @@ def test_fov_angles_and_image_corners_describe_the_same_view():
 
 
 def test_dh_row_is_rz_tz_tx_rx():
-    text = BUEHLER.replace("""    - rot_z: q1
+    text = without_dynamics(BUEHLER).replace("""    - rot_z: q1
     - trans_x: delta
     - rot_x: q2""", """    - dh: {theta: q1, d: 0.0, a: delta, alpha: q2}""")
     spec = load_spec_text(text)

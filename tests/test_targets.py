@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import generated_dir
-from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain, valid_input
+from support import ROOT, is_predicate, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain, valid_input
 
 #: Standard deviations (per coordinate) for sampling around each spec's goal.
 SCALES = {"planar": [0.5, 0.8, 0.4]}
@@ -38,12 +38,17 @@ def test_manifest_lists_the_contract_functions(pair):
     names = {f["name"] for f in manifest["functions"]}
     assert {"camera_map", "camera_jacobian", "image_to_model", "model_map", "model_map_jacobian", "model_nf",
             "model_nf_gradient", "nf", "nf_gradient", "in_domain", "gradient_step", "control"} <= names
+    if "dynamics" in manifest:
+        assert {"mass_matrix", "gravity_torque", "coriolis", "energy", "in_safe_set", "speed_limit"} <= names
     for f in manifest["functions"]:
         assert callable(getattr(py, f["name"]))
         # every public function reports its true operation count: zero only for the copies of a
-        # joint-space spec, whose image is q itself (y = q, Dc = I)
+        # joint-space spec, whose image is q itself (y = q, Dc = I), and the gravity torque of
+        # a plant without gravity (g = 0)
         copies = manifest["dims"]["y"] == manifest["dims"]["q"] and "joints" in name
-        assert f["ops"] > 0 or (copies and f["name"] in ("camera_map", "camera_jacobian")), f["name"]
+        no_gravity = "dynamics" in manifest and manifest["dynamics"]["gravity"] is None
+        assert f["ops"] > 0 or (copies and f["name"] in ("camera_map", "camera_jacobian")) or \
+            (no_gravity and f["name"] == "gravity_torque"), f["name"]
     assert manifest["dims"] == {"q": py.NQ, "y": py.NY, "z": py.NZ}
 
 
@@ -73,6 +78,9 @@ def test_python_and_c_agree_to_1e_12_in_d(pair, rng):
             expected = getattr(py, f["name"])(*args)
             if f["name"] == "in_domain":
                 assert rc == 1      # the points are D's by the Python module (the sampler): C must agree
+                continue
+            if is_predicate(f):
+                assert bool(rc) == expected, (f["name"], q)
                 continue
             assert rc == 0, (f["name"], q)
             if f["name"] in POSE_FAMILY and hasattr(py, "pose_from_image"):
@@ -112,8 +120,9 @@ def test_non_finite_input_gives_the_nonfinite_code(pair):
         q = np.array(py.Q_GOAL, dtype=float)
         q[0] = bad
         for f in manifest["functions"]:
-            if f["name"] == "in_domain":
-                assert c.call("in_domain", q)[0] == 0 and py.in_domain(q) is False
+            if is_predicate(f):
+                args = [np.full(shape, bad) if i == 0 else np.zeros(shape) for i, (_, shape) in enumerate(f["inputs"])]
+                assert c.call(f["name"], *args)[0] == 0 and getattr(py, f["name"])(*args) is False
                 continue
             args = [np.full(shape, bad) if i == 0 else np.zeros(shape) for i, (_, shape) in enumerate(f["inputs"])]
             rc, out = c.call(f["name"], *args)

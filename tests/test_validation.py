@@ -289,3 +289,45 @@ PUMA_CASES = [
 @pytest.mark.parametrize("what,old,new,needle,path,words", PUMA_CASES, ids=[c[0] for c in PUMA_CASES])
 def test_refusal_of_the_puma_spec(tmp_path, capsys, what, old, new, needle, path, words):
     refuse_edit(tmp_path, capsys, PUMA, old, new, needle, path, words)
+
+
+# -- dynamics (issue 12) ------------------------------------------------------------------------
+
+BUEHLER_TEXT = (ROOT / "specs" / "buehler.yaml").read_text()
+PUMA_TEXT = (ROOT / "specs" / "puma560.yaml").read_text()
+Q2_LINK = "    q2: {mass: 2.0, com: [0.0, 0.0, 0.25], inertia: [0.0417, 0.0417, 0.002, 0.0, 0.0, 0.0]}"
+
+DYNAMICS_CASES = [
+    (BUEHLER_TEXT, "negative mass", Q2_LINK, Q2_LINK.replace("mass: 2.0", "mass: -2.0"), "mass: -2.0",
+     "dynamics.links.q2.mass", ["expected a mass [kg] >= 0"]),
+    (BUEHLER_TEXT, "inertia not positive definite", Q2_LINK, Q2_LINK.replace("0.0417, 0.0417", "0.0417, -0.0417"),
+     "-0.0417", "dynamics.links.q2.inertia", ["not positive definite", "principal moments"]),
+    (BUEHLER_TEXT, "triangle inequality", Q2_LINK, Q2_LINK.replace("0.0417, 0.0417, 0.002", "0.01, 0.01, 0.05"),
+     "0.01, 0.01, 0.05", "dynamics.links.q2.inertia", ["triangle inequality", "consistent: false"]),
+    (BUEHLER_TEXT, "a massless link has no centre of mass", Q2_LINK, Q2_LINK.replace("mass: 2.0", "mass: 0.0"),
+     "com: [0.0, 0.0, 0.25]", "dynamics.links.q2.com", ["massless link"]),
+    (BUEHLER_TEXT, "a joint without its link", Q2_LINK + "\n", "", "q1: {mass: 5.0", "dynamics.links.q2",
+     ["missing required key"]),
+    (BUEHLER_TEXT, "gravity compensation without gravity", "  gravity: [0.0, 0.0, -9.81]\n", "",
+     "gravity_compensation: true", "controller.gravity_compensation", ["no `dynamics.gravity`"]),
+    (BUEHLER_TEXT, "Kp not positive", "  Kp: 2.0", "  Kp: 0.0", "Kp: 0.0", "controller.Kp", ["positive potential gain"]),
+    (PUMA_TEXT, "the published link 3 without consistent: false", ", consistent: false}", "}",
+     "inertia: [0.066, 0.086, 0.0125", "dynamics.links.q3.inertia", ["0.0125 + 0.066 < 0.086", "no rigid body"]),
+]
+
+
+@pytest.mark.parametrize("original, what, old, new, needle, path, words", DYNAMICS_CASES,
+                         ids=[c[1] for c in DYNAMICS_CASES])
+def test_dynamics_refusals(tmp_path, capsys, original, what, old, new, needle, path, words):
+    refuse_edit(tmp_path, capsys, original, old, new, needle, path, words)
+
+
+def test_joint_space_dynamics_needs_a_mass_matrix(tmp_path, capsys):
+    text = (ROOT / "tests" / "specs" / "joints_n3_m2.yaml").read_text() + "dynamics:\n  links: {}\n"
+    err = refuse(tmp_path, capsys, text)
+    assert "dynamics.mass_matrix: missing required key" in err and "dynamics.links: unknown key" in err
+    n = len(yaml.safe_load(text)["goal"]["q"])
+    ok = text.replace("  links: {}\n", f"  mass_matrix: {[1.0 + i for i in range(n)]}\n")
+    spec = tmp_path / "ok.yaml"
+    spec.write_text(ok)
+    assert main(["validate", str(spec)]) == 0

@@ -33,17 +33,20 @@ class Composite:
     extra_ops: int = 0      # its own operations beyond those of what it calls
 
 
-def controller_composites(nq: int, qd_arg: Arg, q_arg: Arg, minus_minv, kd) -> tuple["Composite", ...]:
-    """(12) and (13) on the gradient: gradient_step = -M^-1 D_q phi^T and control = -D_q phi^T -
-    K_d qdot call the one nf_gradient kernel instead of each lowering D_q phi^T again; their own
-    operations are the constant matrices' non-zero products."""
+def controller_composites(nq: int, qd_arg: Arg, q_arg: Arg, minus_minv, kd, gravity=False) -> tuple["Composite", ...]:
+    """(12) and (13) on the gradient: gradient_step = -M^-1 D_q phi^T and control = -Kp D_q phi^T
+    - K_d qdot (+ g(q) with ``gravity`` compensation) call the one nf_gradient kernel instead of
+    each lowering D_q phi^T again; their own operations are the constant matrices' non-zero
+    products."""
     nonzero = lambda m: sum(1 for row in m for v in row if v != 0.0)  # noqa: E731
     return (
         Composite("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", (q_arg,),
                   (Arg("qdot", (nq,)),), kernels=("nf_gradient",), runtime=("fill_nan",),
                   extra_ops=2 * nonzero(minus_minv)),
-        Composite("control", "Control u = -D_q phi^T - K_d qdot, eq. (13).", (q_arg, qd_arg), (Arg("u", (nq,)),),
-                  kernels=("nf_gradient",), runtime=("finite", "fill_nan"), extra_ops=nq + 2 * nonzero(kd)),
+        Composite("control", "Control u = -Kp D_q phi^T - K_d qdot" + (" + g(q)" if gravity else "") + ", eq. (13)"
+                  + (", with gravity compensation." if gravity else "."), (q_arg, qd_arg), (Arg("u", (nq,)),),
+                  kernels=("nf_gradient",) + (("gravity_torque",) if gravity else ()), runtime=("finite", "fill_nan"),
+                  extra_ops=2 * nq + 2 * nonzero(kd) + (nq if gravity else 0)),
     )
 
 

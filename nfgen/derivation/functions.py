@@ -15,7 +15,9 @@ import numpy as np
 import sympy as sp
 
 from nfgen.derivation.composites import Composite, controller_composites
+from nfgen.derivation.dynamics import dynamics_functions, plant_manifest
 from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, clear_layer_cache, lower
+from nfgen.dynamics import build_plant
 from nfgen.geometry import Geometry
 from nfgen.model_space import ModelSpace
 from nfgen.model_space.domain import safe_set
@@ -41,6 +43,7 @@ class Derivation:
     spatial: bool = False
     composites: tuple[Composite, ...] = ()
     chain: bool = False
+    plant: dict | None = None       # the manifest's `dynamics` block (`dynamics.plant_manifest`)
 
     def __post_init__(self):
         kernels = {k.name for k in self.kernels}
@@ -111,7 +114,8 @@ def phi_bar_gradient_of_q(model: ModelSpace, pull, at=None):
 
 def controller_gains(spec: Spec) -> tuple[list[list[float]], list[list[float]]]:
     """-M^-1 of the first-order field (12) and K_d of the damped control (13), as numbers (the
-    constants nfgen has always printed: M^-1 by numpy, each entry rounded once)."""
+    constants nfgen has always printed: M^-1 by numpy, each entry rounded once); the potential
+    gain Kp is `spec.controller.Kp`."""
     minv = constant_matrix(np.linalg.inv(np.array(spec.controller.metric)))
     kd = constant_matrix(spec.controller.Kd)
     return [[float(-v) for v in minv.row(i)] for i in range(minv.rows)], \
@@ -209,10 +213,17 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
            in_d, [(Arg("grad", (nq,)), _column(grad_q))]),
         fn("in_domain", docs["in_domain"], [arg_q], chart.layers, in_d, [], returns_bool=True),
     ]
+    plant = build_plant(spec, geometry)
+    compensated = spec.controller.gravity_compensation
     minus_minv, kd = controller_gains(spec)
-    composites: tuple[Composite, ...] = controller_composites(nq, arg_qd, arg_q, minus_minv, kd)
+    composites: tuple[Composite, ...] = controller_composites(nq, arg_qd, arg_q, minus_minv, kd, gravity=compensated)
+    if plant is not None:
+        extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd, of_q, nf_q, in_d, fn, _checks)
+        defs += extra
+        composites += plant_composites
     if model.spatial is not None:
-        extra, pose_composites = inverse.pose_functions(spec, geometry, model, chart, of_q, limit_layers, nf_q)
+        extra, pose_composites = inverse.pose_functions(spec, geometry, model, chart, of_q, limit_layers, nf_q,
+                                                        plant if compensated else None)
         defs += extra
         composites += pose_composites
     clear_layer_cache()          # the kernels share their layers' lowering (kernel._lowered_layers)
@@ -221,4 +232,5 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     finally:
         clear_layer_cache()
     return Derivation(kernels=kernels, nq=nq, ny=ny, nz=nz, spatial=model.spatial is not None,
-                      composites=composites, chain=geometry.is_chain)
+                      composites=composites, chain=geometry.is_chain,
+                      plant=plant_manifest(spec, plant) if plant is not None else None)

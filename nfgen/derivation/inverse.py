@@ -20,7 +20,7 @@ from nfgen.geometry.kinematics import body_twist_derivatives
 from nfgen.model_space import ModelSpace
 from nfgen.derivation.position_command import POSITION_COMMAND
 from nfgen.spec.model import Spec
-from nfgen.symbolic import constant_matrix, symbols, total_jacobian
+from nfgen.symbolic import constant, constant_matrix, symbols, total_jacobian
 
 POSE_DOCS = {
     "camera_map": "Camera map y = c(q): the image of the coplanar points, (28).",
@@ -60,7 +60,8 @@ def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
                  extras)
 
 
-def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Chart, of_q, limit_layers, nf_q):
+def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Chart, of_q, limit_layers, nf_q,
+                   plant=None):
     """(the kernel definitions of the pose, the composites of the image) of Example 3."""
     sm = model.spatial
     q = geometry.q
@@ -149,8 +150,11 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
         fn("pose_to_image", "c(H): the image of the features at a pose, (28).", [arg_H], (geometry.bindings,),
            pose_visible, [(Arg("y", (ny,)), _column(geometry.y))]),
         fn("control_from_pose", "-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image).",
-           [arg_H, arg_q, arg_qd], measured_layers, measured_q + front,
-           [(Arg("u", (nq,)), _column(push - constant_matrix(spec.controller.Kd) * sp.Matrix(qd)))], public=False),
+           [arg_H, arg_q, arg_qd], measured_layers + (plant.layers + plant.gravity_layers if plant else ()),
+           measured_q + front,
+           [(Arg("u", (nq,)), _column(constant(spec.controller.Kp) * push - constant_matrix(spec.controller.Kd)
+                                      * sp.Matrix(qd) + (sp.Matrix(plant.gravity) if plant else sp.zeros(nq, 1))))],
+           public=False),
         fn("measured_metric", "M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3).",
            [arg_H, arg_q], base_layers + (measured_jacobian,), in_band,
            [(Arg("metric", (nq * nq,)), tuple(_matrix(M_measured)))], public=False),

@@ -92,7 +92,8 @@ def jacobian_function(fn: ca.Function) -> ca.Function:
 
 
 def fair_peer(problem) -> list[ca.Function]:
-    """CasADi in its best form for nf, nf_gradient and control: the NF phi(q) rebuilt node by node
+    """CasADi in its best form for nf, nf_gradient and control (u = -Kp D_q phi^T - K_d qdot, + g(q)
+    with gravity compensation): the NF phi(q) rebuilt node by node
     from the same named intermediates (with the square-root rewrite nfgen's printers make),
     differentiated by CasADi's reverse-mode AD, each Function with CasADi's own ``cse`` option.
     Inputs (q, qdot) for all three, so one C calling convention serves."""
@@ -119,6 +120,16 @@ def fair_peer(problem) -> list[ca.Function]:
         phi = phi_bar(q)
     grad = ca.gradient(phi, q)
     kd = ca.DM(np.array(spec.controller.Kd, dtype=float))
+    u = -spec.controller.Kp * grad - ca.mtimes(kd, qd)
+    if spec.controller.gravity_compensation:
+        # + g(q), from the plant's same named intermediates
+        from nfgen.dynamics import build_plant
+        plant = build_plant(spec, g)
+        env = {s: q[i] for i, s in enumerate(g.q)}
+        for layer in plant.layers + plant.gravity_layers:
+            for b, definition in layer:
+                env[b] = to_casadi(definition, env)
+        u = u + ca.vertcat(*[to_casadi(e, env) for e in plant.gravity])
     opts = {"cse": True}
     return [ca.Function("peer_nf", [q, qd], [phi], opts), ca.Function("peer_nf_gradient", [q, qd], [grad], opts),
-            ca.Function("peer_control", [q, qd], [-grad - ca.mtimes(kd, qd)], opts)]
+            ca.Function("peer_control", [q, qd], [u], opts)]

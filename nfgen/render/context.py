@@ -112,7 +112,10 @@ def gains_context(spec: Spec) -> dict:
 
     minus_minv, kd = controller_gains(spec)
     rows = lambda m: [[(repr(v), j) for j, v in enumerate(row) if v != 0.0] for row in m]  # noqa: E731
-    return {"minus_minv": rows(minus_minv), "kd": rows(kd), "minus_minv_py": repr(minus_minv), "kd_py": repr(kd)}
+    kp = spec.controller.Kp
+    return {"minus_minv": rows(minus_minv), "kd": rows(kd), "minus_minv_py": repr(minus_minv), "kd_py": repr(kd),
+            "kp": None if kp == 1.0 else repr(kp), "kp_value": repr(kp),
+            "gravity": spec.controller.gravity_compensation}
 
 
 def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict | None:
@@ -251,6 +254,7 @@ def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
         **({"statuses": {"RECOVERED": RECOVERED}} if derivation.spatial else {}),
         **({"inverse_camera_map": POSE.as_dict()} if derivation.spatial else {}),
         "functions": functions,
+        **({"dynamics": derivation.plant} if derivation.plant is not None else {}),
         "paper": paper_block(spec, derivation, model),
     }
 

@@ -55,6 +55,9 @@ class Chain:
     transforms: tuple[Elementary, ...]
     limits: tuple[tuple[float, float] | None, ...]
     kind: str = "chain"
+    #: for each elementary transform, the index one past the last of the spec entry it came from
+    #: (a DH row is one entry of four): a link's frame is at the end of its joint's entry
+    entry_ends: tuple[int, ...] = ()
 
     @property
     def coordinates(self) -> tuple[str, ...]:
@@ -177,14 +180,58 @@ class OrderedInterval:
 
 
 @dataclass(frozen=True)
+class RigidBody:
+    """The inertial parameters of one rigid body: a chain's link, or the free body of se2/se3.
+
+    ``mass`` [kg]; ``com`` the centre of mass in the body's frame [m]; ``inertia`` the inertia
+    tensor about the centre of mass in that frame's axes, (Ixx, Iyy, Izz, Ixy, Iyz, Ixz) [kg m^2]
+    (a planar body has only Izz).  A chain's link also carries its joint's motor: rotor inertia
+    ``motor_inertia`` J_m and ``gear_ratio`` G, reflected to the joint as G^2 J_m on the diagonal
+    of M, and ``viscous`` friction B at the motor, G^2 B at the joint (Corke's convention).
+    ``consistent`` False accepts an identified tensor that breaks the triangle inequality."""
+
+    mass: float
+    com: tuple[float, float, float]
+    inertia: tuple[float, float, float, float, float, float]
+    motor_inertia: float = 0.0
+    gear_ratio: float = 1.0
+    viscous: float = 0.0
+    consistent: bool = True
+
+    @property
+    def reflected_inertia(self) -> float:
+        return self.gear_ratio ** 2 * self.motor_inertia
+
+    @property
+    def reflected_viscous(self) -> float:
+        return self.gear_ratio ** 2 * self.viscous
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """The plant M(q) qddot + C(q, qdot) qdot + g(q) = u of (11): one `RigidBody` per joint of a
+    chain (in the order of `joints`) or one for a free body, ``gravity`` the acceleration of
+    gravity as a vector (world frame of a chain, the camera frame of a free body; None for a
+    gravity-free plant), or a constant ``mass_matrix`` for joints measured directly."""
+
+    bodies: tuple[RigidBody, ...] = ()
+    gravity: tuple[float, float, float] | None = None
+    mass_matrix: Matrix | None = None
+
+
+@dataclass(frozen=True)
 class Controller:
     """Gains of (12) and (13): damping K_d, the metric M of the gradient step, and the step size
     alpha of the position command q_{k+1} = q_k + alpha u_k (Section 5.3); None lets nfgen choose
-    it from the curvature of phi at the goal."""
+    it from the curvature of phi at the goal.  ``Kp`` scales the potential in the plant's energy
+    units, u = -Kp D_q phi^T - K_d qdot (+ g(q) with ``gravity_compensation``), so that the
+    energy of (14) is eta = Kp phi + 1/2 qdot^T M qdot and the safe set (15) E = {eta < Kp}."""
 
     Kd: Matrix
     metric: Matrix
     step: float | None = None
+    Kp: float = 1.0
+    gravity_compensation: bool = False
 
 
 @dataclass(frozen=True)
@@ -201,6 +248,7 @@ class Spec:
     sha256: str
     canonical: str = field(repr=False)
     parameters: dict[str, float] = field(default_factory=dict)
+    dynamics: Dynamics | None = None
     marks: dict[str, Mark] = field(repr=False, compare=False, default_factory=dict)
 
     def diagnostic(self, path: str, message: str, fix: str) -> Diagnostic:

@@ -23,7 +23,7 @@ from nfgen.spec.reader import MAX_MAGNITUDE, SPEC_NAME, Invalid, Reader, _num
 from nfgen.spec.source import Located, load_file, load_text, plain
 
 TOP_REQUIRED = ("name", "configuration", "model_space", "goal", "controller")
-TOP_OPTIONAL = ("description", "parameters", "camera", "features")
+TOP_OPTIONAL = ("description", "parameters", "camera", "features", "dynamics")
 
 #: Largest exponent k of (21) accepted: beyond it s^k under/overflows a double near the goal.
 MAX_K = 50
@@ -31,7 +31,7 @@ MAX_K = 50
 COMBINATIONS = {k: (c.camera, list(c.features) or None, c.model_space) for k, c in CONFIGURATION_KINDS.items()}
 #: Names of nfgen's generated symbols (configuration, image, model coordinates, temporaries,
 #: pose entries ...): a parameter may not look like one.
-RESERVED_NAME = re.compile(r"\A(?:q|qd|y|z|zm|zc|t|p|r|v|w|f|d|e|H|W|xi|frame|link|Rp)[0-9_]*[0-9]\Z")
+RESERVED_NAME = re.compile(r"\A(?:(?:q|qd|y|z|zm|zc|t|p|r|v|w|f|d|e|H|W|xi|frame|link|Rp)[0-9_]*[0-9]|dyn_\w*)\Z")
 #: Sizes at most: the derivation's work grows with them (each transform is a product of 4x4s).
 MAX_PARAMETERS = 64
 MAX_TRANSFORMS = 48
@@ -88,6 +88,12 @@ def validate(tree: Located, file: str) -> Spec:
     nq = configuration.dimension if configuration else None
     goal = r.section(lambda: _goal(r, top["goal"], nq))
     controller = r.section(lambda: _controller(r, top["controller"], nq))
+    dynamics = None
+    if "dynamics" in top and configuration is not None:
+        dynamics = r.section(lambda: _dynamics(r, top["dynamics"], configuration))
+    if controller is not None and controller.gravity_compensation and configuration is not None \
+            and not ("dynamics" in top and dynamics is None):      # a broken section has said its own
+        r.section(lambda: _compensated(r, top, dynamics))
     if r.diagnostics:
         raise SpecError(r.diagnostics)
 
@@ -96,7 +102,7 @@ def validate(tree: Located, file: str) -> Spec:
         name=name, description=description or "", configuration=configuration, camera=camera,
         features=features, model_space=model_space, goal_q=goal, controller=controller, file=file,
         sha256=hashlib.sha256(canonical.encode()).hexdigest(), canonical=canonical,
-        parameters=dict(parameters), marks=dict(r.marks),
+        parameters=dict(parameters), dynamics=dynamics, marks=dict(r.marks),
     )
 
 
@@ -185,8 +191,9 @@ def _value(r: Reader, node: Located, path: str, joints: tuple[str, ...], params:
 
 
 def _transforms(r: Reader, node: Located, path: str, joints: tuple[str, ...], params: dict[str, float],
-                allow_joint: bool = True) -> list[Elementary]:
-    """A list of elementary transforms (`rot_z: q1`, `trans_x: delta`) and DH rows (`dh: {...}`)."""
+                allow_joint: bool = True, ends: list | None = None) -> list[Elementary]:
+    """A list of elementary transforms (`rot_z: q1`, `trans_x: delta`) and DH rows (`dh: {...}`);
+    ``ends`` gets, per elementary transform, the index one past its spec entry (`Chain.entry_ends`)."""
     r.remember(node, path)
     if not isinstance(node.value, list) or not node.value:
         r.fail(node.mark, path, f"expected a non-empty list of transforms, got a {node.kind}",
@@ -214,6 +221,8 @@ def _transforms(r: Reader, node: Located, path: str, joints: tuple[str, ...], pa
             close = difflib.get_close_matches(key, [*ELEMENTARY, "dh"], n=1)
             r.fail(item.key_marks[key], f"{sub}.{key}", "unknown transform",
                    (f"did you mean `{close[0]}`? " if close else "") + f"use one of {', '.join(ELEMENTARY)}, dh")
+        if ends is not None:
+            ends += [len(out)] * (len(out) - len(ends))
     return out
 
 
@@ -235,14 +244,15 @@ def _configuration(r: Reader, node: Located, params: dict[str, float]):
         if clash:
             r.fail(m["joints"].mark, "configuration.joints", f"{clash[0]!r} is both a joint and a parameter",
                    "rename the joint or the parameter")
-        transforms = _transforms(r, m["transforms"], "configuration.transforms", joints, params)
+        ends: list[int] = []
+        transforms = _transforms(r, m["transforms"], "configuration.transforms", joints, params, ends=ends)
         used = {t.value.joint for t in transforms if t.value.joint}
         unused = [j for j in joints if j not in used]
         if unused:
             r.fail(m["joints"].mark, "configuration.joints", f"joint {unused[0]!r} moves no transform",
                    f"use it in a transform (e.g. `- rot_z: {unused[0]}`) or remove it")
         limits = _limits(r, m.get("limits"), "configuration.limits", joints)
-        return Chain(joints=joints, transforms=tuple(transforms), limits=limits)
+        return Chain(joints=joints, transforms=tuple(transforms), limits=limits, entry_ends=tuple(ends))
     m = r.mapping(node, "configuration", ["kind", "coordinates", "bounds"])
     coords = _names(r, m["coordinates"], "configuration.coordinates")
     bounds = _limits(r, m["bounds"], "configuration.bounds", coords)
@@ -566,14 +576,157 @@ def _identity(n: int):
 
 
 def _controller(r: Reader, node: Located, nq: int | None) -> Controller:
-    m = r.mapping(node, "controller", ["Kd"], ["metric", "step"])
+    m = r.mapping(node, "controller", ["Kd"], ["metric", "step", "Kp", "gravity_compensation"])
     kd = _gain(r, m["Kd"], "controller.Kd", nq)
     metric = _gain(r, m["metric"], "controller.metric", nq) if "metric" in m else None
     step = r.number(m["step"], "controller.step", ge=MIN_STEP, what="a step size alpha",
                     fix=f"choose alpha between {MIN_STEP:g} and 2, e.g. 0.5") if "step" in m else None
+    kp = r.number(m["Kp"], "controller.Kp", gt=0.0, what="a positive potential gain Kp",
+                  fix="give Kp in the plant's energy units (N m for an arm), e.g. 1.0") if "Kp" in m else 1.0
+    compensate = False
+    if "gravity_compensation" in m:
+        compensate = m["gravity_compensation"].value
+        if not isinstance(compensate, bool):
+            r.fail(m["gravity_compensation"].mark, "controller.gravity_compensation",
+                   f"expected true or false, got {compensate!r}", "write `gravity_compensation: true` or `false`")
     if kd is None or nq is None:
         raise Invalid("controller")
-    return Controller(Kd=kd, metric=metric or _identity(nq), step=None if step is None else float(step))
+    return Controller(Kd=kd, metric=metric or _identity(nq), step=None if step is None else float(step),
+                      Kp=float(kp), gravity_compensation=compensate)
+
+
+def _compensated(r: Reader, top, dynamics) -> None:
+    """u adds g(q) only where the spec gives the plant's gravity."""
+    if dynamics is None or dynamics.gravity is None:
+        node = top["controller"].value["gravity_compensation"]
+        r.fail(node.mark, "controller.gravity_compensation",
+               "gravity compensation needs the plant's gravity torque g(q), and the spec gives no `dynamics.gravity`",
+               "add `dynamics:` with the links' masses and `gravity: [0, 0, -9.81]`, or remove gravity_compensation")
+
+
+# -- dynamics ---------------------------------------------------------------------------------
+
+#: Keys of one rigid body; a chain's link also has its joint's motor.
+BODY_KEYS = ("mass", "com", "inertia")
+MOTOR_KEYS = ("motor_inertia", "gear_ratio", "viscous", "consistent")
+
+
+def _dynamics(r: Reader, node: Located, configuration):
+    """The `dynamics:` section (docs/spec.md, "dynamics"): links of a chain, the body of se2/se3,
+    or the constant mass matrix of joints measured directly."""
+    from nfgen.spec.model import Dynamics
+    kind = configuration.kind
+    if kind == "joint_space":
+        m = r.mapping(node, "dynamics", ["mass_matrix"])
+        n = configuration.dimension
+        mat = _gain(r, m["mass_matrix"], "dynamics.mass_matrix", n)
+        return Dynamics(mass_matrix=mat)
+    if kind == "chain":
+        m = r.mapping(node, "dynamics", ["links"], ["gravity"])
+        gravity = _gravity(r, m, 3)
+        _one_link_per_joint(r, node, configuration)
+        links = m["links"]
+        r.remember(links, "dynamics.links")
+        if not isinstance(links.value, dict):
+            r.fail(links.mark, "dynamics.links", f"expected a mapping from joint name to its link, got a {links.kind}",
+                   f"write one entry per joint, e.g. `{configuration.joints[0]}: {{mass: 1.0, com: [0, 0, 0], "
+                   "inertia: [0.01, 0.01, 0.01, 0, 0, 0]}`")
+        lm = r.mapping(links, "dynamics.links", configuration.joints)
+        bodies, bad = [], False
+        for j in configuration.joints:
+            try:
+                bodies.append(_body(r, lm[j], f"dynamics.links.{j}", planar=False, motor=True))
+            except Invalid:
+                bad = True
+        if bad:
+            raise Invalid("dynamics.links")
+        return Dynamics(bodies=tuple(bodies), gravity=gravity)
+    m = r.mapping(node, "dynamics", ["body"], ["gravity"])
+    planar = kind == "se2"
+    gravity = _gravity(r, m, 2 if planar else 3)
+    return Dynamics(bodies=(_body(r, m["body"], "dynamics.body", planar=planar, motor=False),), gravity=gravity)
+
+
+def _gravity(r: Reader, m: dict, n: int):
+    if "gravity" not in m:
+        return None
+    g = [float(v) for v in r.numbers(m["gravity"], "dynamics.gravity", length=n)]
+    return tuple(g + [0.0] * (3 - n))
+
+
+def _one_link_per_joint(r: Reader, node: Located, chain) -> None:
+    """A link is the body between two joints: each joint must move one transform, one per entry."""
+    seen: dict[str, int] = {}
+    for i, t in enumerate(chain.transforms):
+        if t.value.joint is None:
+            continue
+        if t.value.joint in seen:
+            r.fail(node.mark, "dynamics", f"joint {t.value.joint!r} moves two transforms, so no one link is its own",
+                   "give each joint one transform when the spec has `dynamics:`")
+        others = [u.value.joint for u in chain.transforms[i + 1:chain.entry_ends[i]] if u.value.joint is not None]
+        if others:
+            r.fail(node.mark, "dynamics", f"joints {t.value.joint!r} and {others[0]!r} move the same transform entry",
+                   "write the second joint's motion as its own elementary transform")
+        seen[t.value.joint] = i
+
+
+def _body(r: Reader, node: Located, path: str, planar: bool, motor: bool):
+    """One rigid body: mass > 0 (a chain's link may be massless: 0), centre of mass, inertia
+    about it, positive definite (positive semi-definite for a massless link) and within the
+    triangle inequality of principal moments, unless ``consistent: false``."""
+    from nfgen.spec.model import RigidBody
+    m = r.mapping(node, path, BODY_KEYS, MOTOR_KEYS if motor else ())
+    mass = r.number(m["mass"], f"{path}.mass", **({"ge": 0.0} if motor else {"gt": 0.0}), what="a mass [kg]",
+                    fix="give the mass in kg" + (" (0 for a massless link)" if motor else ", greater than 0"))
+    com = [float(v) for v in r.numbers(m["com"], f"{path}.com", length=2 if planar else 3)]
+    if planar:
+        izz = r.number(m["inertia"], f"{path}.inertia", gt=0.0, what="the inertia Izz about the centre of mass [kg m^2]",
+                       fix="give the planar body's moment of inertia about its centre of mass, e.g. 0.01")
+        return RigidBody(float(mass), (com[0], com[1], 0.0), (0.0, 0.0, float(izz), 0.0, 0.0, 0.0))
+    inertia = tuple(float(v) for v in r.numbers(m["inertia"], f"{path}.inertia", length=6))
+    consistent = True
+    if "consistent" in m:
+        consistent = m["consistent"].value
+        if not isinstance(consistent, bool):
+            r.fail(m["consistent"].mark, f"{path}.consistent", f"expected true or false, got {consistent!r}",
+                   "write `consistent: false` to accept an identified tensor that breaks the triangle inequality")
+    ixx, iyy, izz, ixy, iyz, ixz = inertia
+    tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    moments = np.linalg.eigvalsh(tensor)
+    scale = max(1e-300, float(np.abs(moments).max()))
+    if mass > 0 or any(v != 0.0 for v in inertia):
+        if moments.min() <= 1e-12 * scale if mass > 0 else moments.min() < -1e-12 * scale:
+            r.fail(m["inertia"].mark, f"{path}.inertia",
+                   f"the inertia tensor is not positive definite: principal moments {_moments(moments)}",
+                   "give [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] about the centre of mass; a rigid body with mass has three "
+                   "positive principal moments (a thin rod's smallest is tiny, not 0)")
+        if consistent:
+            a, b, c = sorted(moments)
+            if a + b < c * (1 - 1e-9):
+                r.fail(m["inertia"].mark, f"{path}.inertia",
+                       f"the principal moments {_moments(moments)} break the triangle inequality "
+                       f"({a:.6g} + {b:.6g} < {c:.6g}): no rigid body has this inertia",
+                       "correct the tensor, or, for identified parameters known not to be physically consistent, "
+                       "add `consistent: false` to accept them")
+    if mass == 0.0 and any(v != 0.0 for v in com):
+        r.fail(m["com"].mark, f"{path}.com", "a massless link has no centre of mass",
+               "give the link its mass, or write com: [0, 0, 0]")
+    out = {"motor_inertia": 0.0, "gear_ratio": 1.0, "viscous": 0.0}
+    for key in ("motor_inertia", "viscous"):
+        if key in m:
+            out[key] = float(r.number(m[key], f"{path}.{key}", ge=0.0, what="a non-negative number",
+                                      fix="give the motor's rotor inertia [kg m^2] or viscous friction [N m s/rad]"))
+    if "gear_ratio" in m:
+        ratio = r.number(m["gear_ratio"], f"{path}.gear_ratio", what="a gear ratio")
+        if ratio == 0:
+            r.fail(m["gear_ratio"].mark, f"{path}.gear_ratio", "a gear ratio of 0 connects no motor",
+                   "give the ratio of motor to joint speed (its sign is the motor's direction), e.g. 62.6")
+        out["gear_ratio"] = float(ratio)
+    return RigidBody(float(mass), (com[0], com[1], com[2]), inertia, consistent=consistent, **out)
+
+
+def _moments(moments) -> str:
+    return "[" + ", ".join(f"{v:.6g}" for v in moments) + "]"
 
 
 def _gain(r: Reader, node: Located, path: str, n: int | None):

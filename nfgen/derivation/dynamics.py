@@ -1,0 +1,66 @@
+"""The plant's functions (Section 3.2, eqs. (11), (14), (15)): M(q), g(q), C(q, qdot) qdot, the
+energy eta = Kp phi + 1/2 qdot^T M(q) qdot and the safe set E = {(q, qdot) : q in D, eta < Kp}.
+
+Proposition 2: under u = -Kp D_q phi^T - K_d qdot (+ g(q)), eta does not increase, so a start
+in E never reaches the boundary of D.  `speed_limit` is the largest s with (q, s qdot) in E,
+s = sqrt(Kp (1 - phi) / (1/2 qdot^T M qdot)): a controller may scale a commanded velocity by
+min(1, s) instead of refusing to engage.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from nfgen.derivation.composites import Composite
+from nfgen.derivation.kernel import Arg, Check
+from nfgen.dynamics import Plant
+from nfgen.symbolic import constant
+
+
+def _kinetic(plant: Plant) -> sp.Expr:
+    qd = sp.Matrix(plant.qd)
+    return (qd.T * plant.mass_matrix * qd)[0] / 2
+
+
+def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg, of_q, nf_q, in_d, fn, checks_of):
+    """The kernels and composites of the plant.  ``of_q``, ``nf_q`` and ``in_d`` are phi's layers,
+    phi(q) and the guards of D (`functions.derive`); ``fn`` and ``checks_of`` its helpers."""
+    nq = len(plant.qd)
+    chart = checks_of(plant.conditions, "NOT_VISIBLE")
+    M = plant.mass_matrix
+    mass = plant.layers + plant.mass_layers
+    kinetic = _kinetic(plant)
+    kp = constant(spec.controller.Kp)
+    motor = "; the motors' reflected inertia G^2 J_m on the diagonal" if any(plant.reflected) else ""
+    defs = [
+        fn("mass_matrix", f"Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite{motor}.",
+           [arg_q], mass, chart, [(Arg("M", (nq, nq)), tuple(M[i, j] for i in range(nq) for j in range(nq)))]),
+        fn("gravity_torque", "Gravity torque g(q) of (11): the generalised force that holds q against gravity"
+           + ("." if plant.has_gravity else " (zero: the spec's plant has no gravity)."),
+           [arg_q], plant.layers + plant.gravity_layers, chart, [(Arg("tau", (nq,)), plant.gravity)]),
+        fn("coriolis", "Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction).",
+           [arg_q, arg_qd], plant.layers + plant.velocity_layers, chart, [(Arg("c", (nq,)), plant.coriolis)]),
+        fn("energy_parts", "phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14).",
+           [arg_q, arg_qd], tuple(of_q) + mass, list(in_d) + chart, [(Arg("parts", (2,)), (nf_q, kinetic))],
+           public=False),
+        fn("in_safe_set", "True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the safe "
+           "set E of (15).", [arg_q, arg_qd], tuple(of_q) + mass,
+           list(in_d) + chart + [Check((kp * (1 - nf_q) - kinetic,), "OUTSIDE_DOMAIN")], [], returns_bool=True),
+    ]
+    composites = (
+        Composite("energy", "Energy eta = Kp phi(q) + 1/2 qdot^T M(q) qdot of (14), on D.", (arg_q, arg_qd),
+                  (Arg("eta", (1,)),), kernels=("energy_parts",), runtime=("finite", "fill_nan"), extra_ops=2),
+        Composite("speed_limit", "Largest s such that (q, s qdot) lies in the safe set E of (15): sqrt(Kp (1 - "
+                  "phi) / (1/2 qdot^T M qdot)), +infinity for qdot = 0.", (arg_q, arg_qd), (Arg("s", (1,)),),
+                  kernels=("energy_parts",), runtime=("finite", "fill_nan"), extra_ops=4),
+    )
+    return defs, composites
+
+
+def plant_manifest(spec, plant: Plant) -> dict:
+    """The manifest's `dynamics` block: what the plant needs beyond the generated functions."""
+    dyn = spec.dynamics
+    return {"gravity": list(dyn.gravity) if dyn.gravity is not None else None,
+            "reflected_inertia": list(plant.reflected), "viscous_friction": list(plant.viscous),
+            "Kp": spec.controller.Kp, "gravity_compensation": spec.controller.gravity_compensation,
+            "safe_set": "E = {(q, qdot): q in D, Kp phi(q) + 1/2 qdot^T M(q) qdot < Kp} (15)"}
