@@ -3,7 +3,7 @@ gravity_torque and coriolis against Pinocchio built from each spec's own YAML (t
 and, for the PUMA, against roboticstoolbox-python's Puma560; their structure (M symmetric
 positive definite, Mdot - 2C skew-symmetric); energy, in_safe_set and speed_limit by their
 definitions; and closed loops around Pinocchio's arm, where eta never rises from a start in E
-and q never leaves D, while starts with eta > Kp aimed at the boundary do leave."""
+and q never leaves D (scipy's solve_ivp), while starts with eta > Kp aimed at the boundary do leave."""
 
 from __future__ import annotations
 
@@ -136,32 +136,29 @@ def test_energy_safe_set_and_speed_limit(modules, name, rng):
     assert np.isnan(py.energy(far, q)) and not py.in_safe_set(far, q) and np.isnan(py.speed_limit(far, q))
 
 
-def _closed_loop(py, c, plant, q0, qdot0, t_end, dt):
-    """RK4 on M qddot + C qdot + g + B qdot = u(q, qdot) with Pinocchio's plant and the generated
-    control (with its gravity compensation): the states at each step until t_end or until q
-    leaves D (then the last state is the first outside)."""
-    def f(x):
-        n = x.size // 2
+def _closed_loop(py, c, plant, q0, qdot0, t_end):
+    """M qddot + C qdot + g + B qdot = u(q, qdot) by scipy's solve_ivp (RK45), with Pinocchio's
+    plant (ABA) and the generated control (with its gravity compensation), stopped by an event
+    the moment q leaves D (where the control is undefined, u holds gravity alone: the plant stays
+    defined for the solver's trial stages).  Returns (the solution, whether q left D)."""
+    from scipy.integrate import solve_ivp
+
+    n = q0.size
+
+    def rhs(t, x):
         rc, u = c.call("control", x[:n], x[n:])
         if rc != 0:
-            raise FloatingPointError("left D")
+            u = c.call("gravity_torque", x[:n])[1]
         return np.concatenate([x[n:], plant.acceleration(x[:n], x[n:], u)])
 
-    x = np.concatenate([q0, qdot0])
-    states = [x]
-    for _ in range(int(round(t_end / dt))):
-        try:
-            k1 = f(x)
-            k2 = f(x + dt / 2 * k1)
-            k3 = f(x + dt / 2 * k2)
-            k4 = f(x + dt * k3)
-        except FloatingPointError:
-            return np.array(states), True
-        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        states.append(x)
-        if not py.in_domain(x[:x.size // 2]):
-            return np.array(states), True
-    return np.array(states), False
+    def inside(t, x):
+        return 1.0 if py.in_domain(x[:n]) else -1.0
+    inside.terminal = True
+
+    sol = solve_ivp(rhs, (0.0, t_end), np.concatenate([q0, qdot0]), method="RK45", rtol=1e-10, atol=1e-12,
+                    max_step=0.01, events=inside, dense_output=True)
+    assert sol.status in (0, 1), sol.message
+    return sol, sol.status == 1
 
 
 @pytest.mark.parametrize("name, t_end", [("buehler", 6.0), ("puma560", 2.0)])
@@ -189,16 +186,18 @@ def test_energy_never_rises_from_e_and_the_detuned_leave(modules, name, t_end, r
     for q0 in starts:
         qdot0 = aimed(q0, 0.8)
         assert py.in_safe_set(q0, qdot0)
-        states, left = _closed_loop(py, c, plant, q0, qdot0, t_end, 2e-3)
+        sol, left = _closed_loop(py, c, plant, q0, qdot0, t_end)
         assert not left
+        states = sol.sol(np.linspace(0.0, t_end, 2001)).T
+        assert all(py.in_domain(x[:q0.size]) for x in states)
         energies = np.array([eta(x) for x in states])
         assert energies[0] == pytest.approx(0.8 * kp, rel=1e-9)
-        assert np.all(np.diff(energies) <= 1e-9 * kp), np.diff(energies).max()
-        assert energies[-1] < energies[0]
+        assert np.all(np.diff(energies) <= 1e-7 * kp), np.diff(energies).max()     # integration error
+        assert energies[-1] < 0.9 * energies[0]
     left_count = 0
     for q0 in starts:
         qdot0 = aimed(q0, 4.0)
         assert not py.in_safe_set(q0, qdot0)
-        _, left = _closed_loop(py, c, plant, q0, qdot0, 1.0, 1e-3)
+        _, left = _closed_loop(py, c, plant, q0, qdot0, 1.0)
         left_count += left
     assert left_count > 0
