@@ -4837,7 +4837,7 @@ int puma560_pose_to_image(const double *H, double *y)
     return PUMA560_OK;
 }
 
-/* -D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image). */
+/* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int puma560_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
     if (!puma560_finite(H, 16)) {
@@ -6609,7 +6609,7 @@ int puma560_image_to_model(const double *y, double *z)
     return puma560_pose_to_model(H, z);
 }
 
-/* u = -D_q(f o h)^T Dphi~(g(y))^T - K_d qdot: the control from the measured image.
+/* u = -Kp D_q(f o h)^T Dphi~(g(y))^T - K_d qdot (+ g(q)): the control from the measured image.
    D_q(f o h) = Df Dh with Df at the measured pose and Dh the body Jacobian J_b(q): no extrinsics.
 */
 int puma560_control_from_image(const double *y, const double *q, const double *qdot, double *u)

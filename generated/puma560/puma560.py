@@ -4036,7 +4036,7 @@ def pose_to_image(H):
 
 
 def _control_from_pose(H, q, qdot):
-    """-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image)."""
+    """-Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image)."""
     H = _floats(H, 16, "H")
     if H is None:
         return _nan((6,))

@@ -2822,7 +2822,7 @@ int spatial_pose_to_image(const double *H, double *y)
     return SPATIAL_OK;
 }
 
-/* -D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image). */
+/* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int spatial_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
     if (!spatial_finite(H, 16)) {
@@ -3606,7 +3606,7 @@ int spatial_image_to_model(const double *y, double *z)
     return spatial_pose_to_model(H, z);
 }
 
-/* u = -D_q(f o h)^T Dphi~(g(y))^T - K_d qdot: the control from the measured image.
+/* u = -Kp D_q(f o h)^T Dphi~(g(y))^T - K_d qdot (+ g(q)): the control from the measured image.
 */
 int spatial_control_from_image(const double *y, const double *q, const double *qdot, double *u)
 {

@@ -62,7 +62,8 @@ def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
 
 def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Chart, of_q, limit_layers, nf_q,
                    plant=None):
-    """(the kernel definitions of the pose, the composites of the image) of Example 3."""
+    """(the kernel definitions of the pose, the composites of the image) of Example 3; with
+    ``plant`` (gravity compensation) the control from the image adds its g(q)."""
     sm = model.spatial
     q = geometry.q
     nq, ny, nz = geometry.nq, geometry.ny, model.nz
@@ -149,7 +150,8 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
            in_z, [(Arg("H", (4, 4)), _matrix(sm.to_pose))]),
         fn("pose_to_image", "c(H): the image of the features at a pose, (28).", [arg_H], (geometry.bindings,),
            pose_visible, [(Arg("y", (ny,)), _column(geometry.y))]),
-        fn("control_from_pose", "-D_q(f o h)^T Dphi~(f(H))^T - K_d qdot with H measured (c^-1 of the image).",
+        fn("control_from_pose", "-Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the "
+           "image).",
            [arg_H, arg_q, arg_qd], measured_layers + (plant.layers + plant.gravity_layers if plant else ()),
            measured_q + front,
            [(Arg("u", (nq,)), _column(constant(spec.controller.Kp) * push - constant_matrix(spec.controller.Kd)
@@ -200,7 +202,8 @@ def image_composites(nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite,
                   (Arg("H", (4, 4)),), runtime=("pose_from_points", "finite", "fill_nan")),
         Composite("image_to_model", "g(y) = f(c^-1(y)) (Section 4.3.4).", (y,), (Arg("z", (nz,)),),
                   kernels=("pose_to_model",), composites=("pose_from_image",), runtime=("fill_nan",)),
-        Composite("control_from_image", "-D_q(f o h)^T Dphi~(g(y))^T - K_d qdot, D_q(f o h) from the measured pose.",
+        Composite("control_from_image", "-Kp D_q(f o h)^T Dphi~(g(y))^T - K_d qdot (+ g(q) with gravity compensation), "
+                  "D_q(f o h) from the measured pose.",
                   (y, q, qd), (Arg("u", (nq,)),), kernels=("control_from_pose",), composites=("pose_from_image",),
                   runtime=("finite", "fill_nan")),
         Composite("position_from_pose", "[M | D_q phi-bar^T] of the position command with H measured (Section 5.3): "
