@@ -45,12 +45,12 @@ int planar_mass_matrix(const double *q, double *M);
 int planar_gravity_torque(const double *q, double *tau);
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int planar_coriolis(const double *q, const double *qdot, double *c);
-/* True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the safe set E of (15). */
-int planar_in_safe_set(const double *q, const double *qdot);
 /* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
 int planar_gradient_step(const double *q, double *qdot);
 /* Control u = -Kp D_q phi^T - K_d qdot, eq. (13). */
 int planar_control(const double *q, const double *qdot, double *u);
+/* True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the safe set E of (15), eta as energy computes it. */
+int planar_in_safe_set(const double *q, const double *qdot);
 /* Energy eta = Kp phi(q) + 1/2 qdot^T M(q) qdot of (14), on D. */
 int planar_energy(const double *q, const double *qdot, double *eta);
 /* Largest s such that (q, s qdot) lies in the safe set E of (15): sqrt(Kp (1 - phi) / (1/2 qdot^T M qdot)), +infinity for qdot = 0. */

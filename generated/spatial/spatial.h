@@ -46,8 +46,6 @@ int spatial_mass_matrix(const double *q, double *M);
 int spatial_gravity_torque(const double *q, double *tau);
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int spatial_coriolis(const double *q, const double *qdot, double *c);
-/* True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the safe set E of (15). */
-int spatial_in_safe_set(const double *q, const double *qdot);
 /* f(H): the model coordinates of a pose in D, (33). */
 int spatial_pose_to_model(const double *H, double *z);
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
@@ -58,6 +56,8 @@ int spatial_pose_to_image(const double *H, double *y);
 int spatial_gradient_step(const double *q, double *qdot);
 /* Control u = -Kp D_q phi^T - K_d qdot, eq. (13). */
 int spatial_control(const double *q, const double *qdot, double *u);
+/* True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the safe set E of (15), eta as energy computes it. */
+int spatial_in_safe_set(const double *q, const double *qdot);
 /* Energy eta = Kp phi(q) + 1/2 qdot^T M(q) qdot of (14), on D. */
 int spatial_energy(const double *q, const double *qdot, double *eta);
 /* Largest s such that (q, s qdot) lies in the safe set E of (15): sqrt(Kp (1 - phi) / (1/2 qdot^T M qdot)), +infinity for qdot = 0. */

@@ -31,6 +31,7 @@ class Composite:
     runtime: tuple[str, ...] = ()
     public: bool = True
     extra_ops: int = 0      # its own operations beyond those of what it calls
+    returns_bool: bool = False   # a truth value (C: 1/0, no outputs), like the kernel in_domain
 
 
 def controller_composites(nq: int, qd_arg: Arg, q_arg: Arg, minus_minv, kd, gravity=False) -> tuple["Composite", ...]:

@@ -12,9 +12,8 @@ from __future__ import annotations
 import sympy as sp
 
 from nfgen.derivation.composites import Composite
-from nfgen.derivation.kernel import Arg, Check
+from nfgen.derivation.kernel import Arg
 from nfgen.dynamics import Plant
-from nfgen.symbolic import constant
 
 
 def _kinetic(plant: Plant) -> sp.Expr:
@@ -23,14 +22,14 @@ def _kinetic(plant: Plant) -> sp.Expr:
 
 
 def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg, of_q, nf_q, in_d, fn, checks_of):
-    """The kernels and composites of the plant.  ``of_q``, ``nf_q`` and ``in_d`` are phi's layers,
+    """The kernels and composites of the plant (energy, in_safe_set and speed_limit all read the one
+    kernel energy_parts, so eta and the test eta < Kp round alike).  ``of_q``, ``nf_q`` and ``in_d`` are phi's layers,
     phi(q) and the guards of D (`functions.derive`); ``fn`` and ``checks_of`` its helpers."""
     nq = len(plant.qd)
     chart = checks_of(plant.conditions, "NOT_VISIBLE")
     M = plant.mass_matrix
     mass = plant.layers + plant.mass_layers
     kinetic = _kinetic(plant)
-    kp = constant(spec.controller.Kp)
     motor = "; the motors' reflected inertia G^2 J_m on the diagonal" if any(plant.reflected) else ""
     defs = [
         fn("mass_matrix", f"Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite{motor}.",
@@ -43,11 +42,11 @@ def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg, of_q, nf_q, 
         fn("energy_parts", "phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14).",
            [arg_q, arg_qd], tuple(of_q) + mass, list(in_d) + chart, [(Arg("parts", (2,)), (nf_q, kinetic))],
            public=False),
-        fn("in_safe_set", "True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the safe "
-           "set E of (15).", [arg_q, arg_qd], tuple(of_q) + mass,
-           list(in_d) + chart + [Check((kp * (1 - nf_q) - kinetic,), "OUTSIDE_DOMAIN")], [], returns_bool=True),
     ]
     composites = (
+        Composite("in_safe_set", "True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the "
+                  "safe set E of (15), eta as energy computes it.", (arg_q, arg_qd), (), kernels=("energy_parts",),
+                  extra_ops=3, returns_bool=True),
         Composite("energy", "Energy eta = Kp phi(q) + 1/2 qdot^T M(q) qdot of (14), on D.", (arg_q, arg_qd),
                   (Arg("eta", (1,)),), kernels=("energy_parts",), runtime=("finite", "fill_nan"), extra_ops=2),
         Composite("speed_limit", "Largest s such that (q, s qdot) lies in the safe set E of (15): sqrt(Kp (1 - "

@@ -277,7 +277,7 @@ def composite_entry(c: Composite, derivation: Derivation, model: ModelSpace) -> 
     return {
         "name": c.name,
         "inputs": [[a.name, _shape(a)] for a in c.inputs],
-        "outputs": [[a.name, _shape(a)] for a in c.outputs],
+        "outputs": [[a.name, _shape(a)] for a in c.outputs] if not c.returns_bool else [["inside", []]],
         "ops": symbolic + numeric,
         "calls": {"kernels": list(c.kernels), "composites": list(c.composites),
                   "runtime": closure(c.runtime)},
