@@ -8,46 +8,16 @@ before it (a joint's own constant offset included), each link's body at the end 
 entry (a DH row's end) and the motor's G^2 J_m as the joint's armature.  A planar body is the
 chain PX PY RZ.  A spatial body is a free flyer; the chart q -> H = h1(T) h2(phi, psi, theta) of
 (31) is computed here in complex arithmetic, so its Jacobian comes by complex-step
-differentiation at rounding accuracy.
+differentiation at rounding accuracy; the frame q describes sits at the centre of the points'
+smallest enclosing circle (footnote 9: nfgen's own, tested on its own in test_spatial_example).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from support import _elementary
-
-DH = (("rot_z", "theta"), ("trans_z", "d"), ("trans_x", "a"), ("rot_x", "alpha"))
-
-
-def _value(v, params):
-    """(joint name or None, sign, constant) of a spec value: a number, a name or '[-]name +- c'."""
-    if isinstance(v, (int, float)):
-        return None, 1.0, float(v)
-    v = v.replace(" ", "")
-    sign = -1.0 if v.startswith("-") else 1.0
-    v = v.lstrip("-")
-    name, offset = v, 0.0
-    for op in ("+", "-"):
-        if op in v:
-            name, number = v.split(op, 1)
-            offset = float(number) * (1 if op == "+" else -1)
-            break
-    if name in params:
-        return None, 1.0, sign * params[name] + offset
-    return name, sign, offset
-
-
-def _entries(spec):
-    """The chain's transform entries, each a list of (kind, joint, sign, constant)."""
-    params = spec.get("parameters", {})
-    out = []
-    for t in spec["configuration"]["transforms"]:
-        (kind, v), = t.items()
-        rows = [(k, v[key]) for k, key in DH] if kind == "dh" else [(kind, v)]
-        out.append([(k, *_value(x, params)) for k, x in rows])
-    return out
-
+from nfgen.geometry.features import smallest_enclosing_circle
+from support import _elementary, rotation, transform_entries
 
 def _se3(H):
     import pinocchio as pin
@@ -87,7 +57,7 @@ class Plant:
         else:
             jid = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "body")
             pts = np.array(spec["features"]["points"], dtype=float)
-            self.centre = _enclosing_centre(pts)
+            self.centre = np.array(smallest_enclosing_circle(pts)[0])    # the frame q describes
             body = dict(dyn["body"])
             body["com"] = list(np.array(body["com"], dtype=float) - [*self.centre, 0.0])
             model.appendBodyToJoint(jid, _inertia(body), pin.SE3.Identity())
@@ -103,7 +73,7 @@ class Plant:
         P, parent, order = np.eye(4), 0, []
         joints = spec["configuration"]["joints"]
         axes = {"x": np.array([1.0, 0, 0]), "y": np.array([0, 1.0, 0]), "z": np.array([0, 0, 1.0])}
-        for entry in _entries(spec):
+        for entry in transform_entries(spec):
             jid, rest = None, np.eye(4)
             for kind, joint, sign, c in entry:
                 if joint is None:
@@ -187,7 +157,7 @@ class Plant:
         R1 = np.array([[tz / rxz, -tx * ty / (n * rxz), tx / n],
                        [0 * tx, rxz / n, ty / n],
                        [-tx / rxz, -ty * tz / (n * rxz), tz / n]])
-        R2 = _rot("x", q[3]) @ _rot("y", q[4]) @ _rot("z", q[5])
+        R2 = rotation("x", q[3]) @ rotation("y", q[4]) @ rotation("z", q[5])
         return R1 @ R2, q[:3]
 
     def _ff_q(self, q):
@@ -209,30 +179,3 @@ class Plant:
             J[:3, k] = R.T @ dT
             J[3:, k] = [S[2, 1], S[0, 2], S[1, 0]]
         return J
-
-
-def _rot(axis, a):
-    c, s = np.cos(a), np.sin(a)
-    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
-    R = np.eye(3, dtype=complex if np.iscomplexobj(a) else float)
-    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
-    return R
-
-
-def _enclosing_centre(points):
-    """The centre of the points' smallest enclosing circle (footnote 9), by brute force over the
-    circles through two or three of them (N is small)."""
-    import itertools
-    best = None
-    cands = [((a + b) / 2) for a, b in itertools.combinations(points, 2)]
-    for a, b, c in itertools.combinations(points, 3):
-        d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
-        if abs(d) > 1e-15:
-            ux = ((a @ a) * (b[1] - c[1]) + (b @ b) * (c[1] - a[1]) + (c @ c) * (a[1] - b[1])) / d
-            uy = ((a @ a) * (c[0] - b[0]) + (b @ b) * (a[0] - c[0]) + (c @ c) * (b[0] - a[0])) / d
-            cands.append(np.array([ux, uy]))
-    for c in cands:
-        r = np.max(np.linalg.norm(points - c, axis=1))
-        if best is None or r < best[0] - 1e-15:
-            best = (r, c)
-    return best[1]

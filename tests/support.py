@@ -30,10 +30,10 @@ def is_predicate(f: dict) -> bool:
 
 
 def rotation(axis: str, a: float) -> np.ndarray:
-    """The 3x3 rotation about the x, y or z axis by a radians."""
+    """The 3x3 rotation about the x, y or z axis by a radians (complex where a is, for complex steps)."""
     c, s = np.cos(a), np.sin(a)
     i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
-    R = np.eye(3)
+    R = np.eye(3, dtype=complex if np.iscomplexobj(a) else float)
     R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
     return R
 
@@ -80,36 +80,49 @@ def _elementary(kind: str, x: float) -> np.ndarray:
     return H
 
 
+#: A DH row is Rz(theta) Tz(d) Tx(a) Rx(alpha) (docs/spec.md).
+DH = (("rot_z", "theta"), ("trans_z", "d"), ("trans_x", "a"), ("rot_x", "alpha"))
+
+
+def spec_value(v, params: dict):
+    """(joint name or None, sign, constant) of a spec value: a number, a parameter or joint name,
+    or '[-]name +- number', read here from the YAML independently of nfgen."""
+    if isinstance(v, (int, float)):
+        return None, 1.0, float(v)
+    v = v.replace(" ", "")
+    sign = -1.0 if v.startswith("-") else 1.0
+    v = v.lstrip("-")
+    name, offset = v, 0.0
+    for op in ("+", "-"):
+        if op in v:
+            name, number = v.split(op, 1)
+            offset = float(number) * (1 if op == "+" else -1)
+            break
+    if name in params:
+        return None, 1.0, sign * params[name] + offset
+    return name, sign, offset
+
+
+def transform_entries(spec: dict) -> list[list[tuple]]:
+    """A chain spec's transform entries (a DH row is one entry of four), each a list of
+    (kind, joint or None, sign, constant)."""
+    params = spec.get("parameters", {})
+    out = []
+    for t in spec["configuration"]["transforms"]:
+        (kind, v), = t.items()
+        rows = [(k, v[key]) for k, key in DH] if kind == "dh" else [(kind, v)]
+        out.append([(k, *spec_value(x, params)) for k, x in rows])
+    return out
+
+
 def chain_world_pose(spec: dict, q) -> np.ndarray:
     """^wH_b(q) of a `chain` spec (its YAML as a dict), computed here from the transforms as
-    docs/spec.md defines them (a DH row is Rz(theta) Tz(d) Tx(a) Rx(alpha)), independently of nfgen."""
-    cfg, params = spec["configuration"], spec.get("parameters", {})
-    joints = dict(zip(cfg["joints"], np.asarray(q, dtype=float)))
-
-    def value(v):
-        if isinstance(v, (int, float)):
-            return float(v)
-        v = v.replace(" ", "")
-        sign = -1.0 if v.startswith("-") else 1.0
-        v = v.lstrip("-")
-        for op in ("+", "-"):
-            if op in v:
-                name, number = v.split(op, 1)
-                offset = float(number) * (1 if op == "+" else -1)
-                break
-        else:
-            name, offset = v, 0.0
-        base = params[name] if name in params else joints[name]
-        return sign * base + offset
-
+    docs/spec.md defines them, independently of nfgen."""
+    joints = dict(zip(spec["configuration"]["joints"], np.asarray(q, dtype=float)))
     H = np.eye(4)
-    for t in cfg["transforms"]:
-        (kind, v), = t.items()
-        if kind == "dh":
-            for k, key in (("rot_z", "theta"), ("trans_z", "d"), ("trans_x", "a"), ("rot_x", "alpha")):
-                H = H @ _elementary(k, value(v[key]))
-        else:
-            H = H @ _elementary(kind, value(v))
+    for entry in transform_entries(spec):
+        for kind, joint, sign, c in entry:
+            H = H @ _elementary(kind, c if joint is None else sign * joints[joint] + c)
     return H
 
 
