@@ -172,9 +172,10 @@ class _Layers:
     size: dict
     cse_temporaries: frozenset
     next_temporary: int
+    named: dict         # each named intermediate as its layer wrote it
 
 
-_EMPTY = _Layers((), {}, {}, {}, {}, frozenset(), 0)
+_EMPTY = _Layers((), {}, {}, {}, {}, frozenset(), 0, {})
 #: (levels of a prefix) -> _Layers; cleared by `clear_layer_cache` (each derivation starts anew)
 _LAYER_CACHE: dict[tuple, _Layers] = {}
 
@@ -235,8 +236,16 @@ def _lowered_layers(levels: tuple) -> _Layers:
     expanded, patterns, size = dict(state.expanded), dict(state.patterns), dict(state.size)
     temporaries = set(state.cse_temporaries)
     temps = _Temporaries(state.next_temporary)
+    named = dict(state.named)
     pending = []
     for sym, expr in levels[-1]:
+        if sym in named:
+            # two stages name the same intermediate (a chain's world frames, read by the pose and
+            # by the plant): it is defined once, where it was first named
+            if named[sym] != expr:
+                raise DerivationError(f"{sym} is named twice with different definitions")
+            continue
+        named[sym] = expr
         expr = expr.xreplace(alias).xreplace(patterns)
         if expr.is_Symbol or expr.is_number:
             alias[sym] = expr
@@ -251,7 +260,7 @@ def _lowered_layers(levels: tuple) -> _Layers:
             alias[sym] = e
         else:
             _define(definitions, expanded, patterns, size, sym, e, written)
-    out = _Layers(tuple(definitions), alias, expanded, patterns, size, frozenset(temporaries), temps.next)
+    out = _Layers(tuple(definitions), alias, expanded, patterns, size, frozenset(temporaries), temps.next, named)
     _LAYER_CACHE[levels] = out
     return out
 

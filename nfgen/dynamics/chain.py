@@ -25,15 +25,13 @@ from nfgen.geometry.kinematics import chain_frames, elementary, value_expr
 from nfgen.symbolic import constant
 
 
-def _cross(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix:
-    return a.cross(b)
-
-
 def chain_plant(spec, q, qd) -> Plant:
     cfg, dyn = spec.configuration, spec.dynamics
     joints = dict(zip(cfg.joints, q))
     order = {name: k for k, name in enumerate(cfg.joints)}
-    frames, _, axes = chain_frames(sp.eye(4), cfg.transforms, joints, prefix="dyn_frame")
+    # the world frames before each joint, named as the geometry's world pose names them
+    # (`kinematics.body_jacobian`): a kernel reading both computes them once
+    frames, _, axes = chain_frames(sp.eye(4), cfg.transforms, joints, prefix="link")
     at = [i for i, t in enumerate(cfg.transforms) if t.value.joint is not None]
     named = Named()
 
@@ -69,7 +67,7 @@ def chain_plant(spec, q, qd) -> Plant:
         for j in range(n + 1):
             kj = links[j][1]
             if com is not None:
-                col = _cross(axis[j], com - links[j][0].p) if revolute[j] else axis[j]
+                col = axis[j].cross(com - links[j][0].p) if revolute[j] else axis[j]
                 cols[kj] = named.vector(f"dyn_jv{n}_{j}", col)
         for a in range(n + 1):
             for b in range(a, n + 1):
@@ -100,7 +98,7 @@ def chain_plant(spec, q, qd) -> Plant:
                 mass += body.mass
             moment = named.vector(f"dyn_moment{n}", moment)
             if revolute[n]:
-                gravity[k] = axis[n].dot(_cross(moment - constant(mass) * ax.p, minus_g))
+                gravity[k] = axis[n].dot((moment - constant(mass) * ax.p).cross(minus_g))
             else:
                 gravity[k] = axis[n].dot(constant(mass) * minus_g)
     gravity_layer = named.layer()
@@ -112,13 +110,13 @@ def chain_plant(spec, q, qd) -> Plant:
     for n, (ax, k, body, origin, com, inertia) in enumerate(links):
         if prev_origin is not None:
             r = origin - prev_origin
-            acc = acc + _cross(alpha, r) + _cross(w, _cross(w, r))
+            acc = acc + alpha.cross(r) + w.cross(w.cross(r))
         rate = axis[n] * qd[k]
         if revolute[n]:
-            alpha = alpha + _cross(w, rate)
+            alpha = alpha + w.cross(rate)
             w = w + rate
         else:
-            acc = acc + 2 * _cross(w, rate)
+            acc = acc + 2 * w.cross(rate)
         w = named.vector(f"dyn_w{n}", w)
         alpha = named.vector(f"dyn_alpha{n}", alpha)
         acc = named.vector(f"dyn_acc{n}", acc)
@@ -126,17 +124,17 @@ def chain_plant(spec, q, qd) -> Plant:
         force = moment = sp.zeros(3, 1)
         if com is not None:
             rc = com - origin
-            a_com = acc + _cross(alpha, rc) + _cross(w, _cross(w, rc))
+            a_com = acc + alpha.cross(rc) + w.cross(w.cross(rc))
             force = named.vector(f"dyn_f{n}", constant(body.mass) * a_com)
-            moment = _cross(rc, force)
+            moment = rc.cross(force)
         if inertia is not None:
-            moment = moment + inertia * alpha + _cross(w, inertia * w)
+            moment = moment + inertia * alpha + w.cross(inertia * w)
         state.append((origin, force, named.vector(f"dyn_n{n}", moment)))
     coriolis = [sp.Integer(0)] * nq
     F, N, next_origin = sp.zeros(3, 1), sp.zeros(3, 1), None
     for n in reversed(range(len(links))):
         origin, force, moment = state[n]
-        N = moment + N + (_cross(next_origin - origin, F) if next_origin is not None else sp.zeros(3, 1))
+        N = moment + N + ((next_origin - origin).cross(F) if next_origin is not None else sp.zeros(3, 1))
         F = force + F
         F, N = named.vector(f"dyn_F{n}", F), named.vector(f"dyn_N{n}", N)
         k = links[n][1]
