@@ -139,6 +139,13 @@ class Reader:
             self.fail(node.mark, path, f"expected {what} between {ge} and {le}, got {value}", f"choose a value from {ge} to {le}")
         return value
 
+    def boolean(self, node: Located, path: str, *, fix: str) -> bool:
+        """true or false (YAML's booleans; a 0/1 or a string is refused)."""
+        self.remember(node, path)
+        if not isinstance(node.value, bool):
+            self.fail(node.mark, path, f"expected true or false, got {_show(node.value)}", fix)
+        return node.value
+
     def string(self, node: Located, path: str, *, max_length: int = 200) -> str:
         self.remember(node, path)
         if not isinstance(node.value, str):

@@ -16,8 +16,8 @@ import numpy as np
 from nfgen.errors import SpecError
 from nfgen.spec.kinds import CONFIGURATION_KINDS, FEATURE_KINDS
 from nfgen.spec.model import (
-    SE2, SE3, BoxTorus, Chain, CollinearPoints, Controller, CoplanarPoints, Elementary, JointSpace, OrderedInterval,
-    Pinhole, Pinhole1D, Pointer, Spec, Value, Workspace,
+    SE2, SE3, BoxTorus, Chain, CollinearPoints, Controller, CoplanarPoints, Dynamics, Elementary, JointSpace,
+    OrderedInterval, Pinhole, Pinhole1D, Pointer, RigidBody, Spec, Value, Workspace,
 )
 from nfgen.spec.reader import MAX_MAGNITUDE, SPEC_NAME, Invalid, Reader, _num
 from nfgen.spec.source import Located, load_file, load_text, plain
@@ -583,12 +583,8 @@ def _controller(r: Reader, node: Located, nq: int | None) -> Controller:
                     fix=f"choose alpha between {MIN_STEP:g} and 2, e.g. 0.5") if "step" in m else None
     kp = r.number(m["Kp"], "controller.Kp", gt=0.0, what="a positive potential gain Kp",
                   fix="give Kp in the plant's energy units (N m for an arm), e.g. 1.0") if "Kp" in m else 1.0
-    compensate = False
-    if "gravity_compensation" in m:
-        compensate = m["gravity_compensation"].value
-        if not isinstance(compensate, bool):
-            r.fail(m["gravity_compensation"].mark, "controller.gravity_compensation",
-                   f"expected true or false, got {compensate!r}", "write `gravity_compensation: true` or `false`")
+    compensate = r.boolean(m["gravity_compensation"], "controller.gravity_compensation",
+                           fix="write `gravity_compensation: true` or `false`") if "gravity_compensation" in m else False
     if kd is None or nq is None:
         raise Invalid("controller")
     return Controller(Kd=kd, metric=metric or _identity(nq), step=None if step is None else float(step),
@@ -614,7 +610,6 @@ MOTOR_KEYS = ("motor_inertia", "gear_ratio", "viscous", "consistent")
 def _dynamics(r: Reader, node: Located, configuration):
     """The `dynamics:` section (docs/spec.md, "dynamics"): links of a chain, the body of se2/se3,
     or the constant mass matrix of joints measured directly."""
-    from nfgen.spec.model import Dynamics
     kind = configuration.kind
     if kind == "joint_space":
         m = r.mapping(node, "dynamics", ["mass_matrix"])
@@ -674,7 +669,6 @@ def _body(r: Reader, node: Located, path: str, planar: bool, motor: bool):
     """One rigid body: mass > 0 (a chain's link may be massless: 0), centre of mass, inertia
     about it, positive definite (positive semi-definite for a massless link) and within the
     triangle inequality of principal moments, unless ``consistent: false``."""
-    from nfgen.spec.model import RigidBody
     m = r.mapping(node, path, BODY_KEYS, MOTOR_KEYS if motor else ())
     mass = r.number(m["mass"], f"{path}.mass", **({"ge": 0.0} if motor else {"gt": 0.0}), what="a mass [kg]",
                     fix="give the mass in kg" + (" (0 for a massless link)" if motor else ", greater than 0"))
@@ -684,18 +678,16 @@ def _body(r: Reader, node: Located, path: str, planar: bool, motor: bool):
                        fix="give the planar body's moment of inertia about its centre of mass, e.g. 0.01")
         return RigidBody(float(mass), (com[0], com[1], 0.0), (0.0, 0.0, float(izz), 0.0, 0.0, 0.0))
     inertia = tuple(float(v) for v in r.numbers(m["inertia"], f"{path}.inertia", length=6))
-    consistent = True
-    if "consistent" in m:
-        consistent = m["consistent"].value
-        if not isinstance(consistent, bool):
-            r.fail(m["consistent"].mark, f"{path}.consistent", f"expected true or false, got {consistent!r}",
-                   "write `consistent: false` to accept an identified tensor that breaks the triangle inequality")
+    consistent = r.boolean(m["consistent"], f"{path}.consistent", fix="write `consistent: false` to accept an "
+                           "identified tensor that breaks the triangle inequality") if "consistent" in m else True
     ixx, iyy, izz, ixy, iyz, ixz = inertia
     tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     moments = np.linalg.eigvalsh(tensor)
-    scale = max(1e-300, float(np.abs(moments).max()))
+    tolerance = 1e-12 * max(1e-300, float(np.abs(moments).max()))
+    # with mass: three positive moments; massless: none negative
+    definite = moments.min() > tolerance if mass > 0 else moments.min() >= -tolerance
     if mass > 0 or any(v != 0.0 for v in inertia):
-        if moments.min() <= 1e-12 * scale if mass > 0 else moments.min() < -1e-12 * scale:
+        if not definite:
             r.fail(m["inertia"].mark, f"{path}.inertia",
                    f"the inertia tensor is not positive definite: principal moments {_moments(moments)}",
                    "give [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] about the centre of mass; a rigid body with mass has three "
