@@ -108,7 +108,7 @@ def test_mass_matrix_is_spd_and_mdot_minus_2c_is_skew(modules, name, rng):
 @pytest.mark.parametrize("name", NAMES)
 def test_energy_safe_set_and_speed_limit(modules, name, rng):
     """eta = Kp phi + 1/2 qdot^T M qdot with Pinocchio's M; in_safe_set is q in D and eta < Kp;
-    speed_limit s puts (q, s qdot) on the boundary eta = Kp; C agrees with Python to 1e-12."""
+    speed_limit s puts (q, s qdot) on the boundary eta = Kp, +inf at rest in both targets."""
     py, c, plant = modules[name]
     kp = spec_of(name)["controller"].get("Kp", 1.0)
     inside = outside = 0
@@ -123,13 +123,7 @@ def test_energy_safe_set_and_speed_limit(modules, name, rng):
         s = py.speed_limit(q, qdot)
         assert kp * py.nf(q) + s * s * kinetic == pytest.approx(kp, rel=1e-10)
         assert py.in_safe_set(q, s * (1 - 1e-6) * qdot) and not py.in_safe_set(q, s * (1 + 1e-6) * qdot)
-        for fn, expected in (("energy", eta), ("speed_limit", s), ("mass_matrix", py.mass_matrix(q)),
-                             ("gravity_torque", py.gravity_torque(q)), ("coriolis", py.coriolis(q, qdot))):
-            rc, out = c.call(fn, *((q,) if fn in ("mass_matrix", "gravity_torque") else (q, qdot)))
-            assert rc == 0
-            np.testing.assert_allclose(np.reshape(out, np.shape(expected)), expected, rtol=1e-12, atol=1e-14)
-        assert c.call("in_safe_set", q, qdot)[0] == int(safe)
-    assert inside > 0 and outside > 0
+    assert inside > 0 and outside > 0      # (C = Python for every function: test_targets)
     q = np.asarray(py.Q_GOAL, dtype=float)
     assert py.speed_limit(q, np.zeros(q.size)) == np.inf and np.ravel(c.call("speed_limit", q, np.zeros(q.size))[1])[0] == np.inf
     far = q + 100.0
