@@ -35,7 +35,7 @@ def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg, of_q, nf_q, 
         fn("mass_matrix", f"Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite{motor}.",
            [arg_q], mass, chart, [(Arg("M", (nq, nq)), tuple(M[i, j] for i in range(nq) for j in range(nq)))]),
         fn("gravity_torque", "Gravity torque g(q) of (11): the generalised force that holds q against gravity"
-           + ("." if plant.has_gravity else " (zero: the spec's plant has no gravity)."),
+           + ("." if spec.dynamics.has_gravity else " (zero: the spec's plant has no gravity)."),
            [arg_q], plant.layers + plant.gravity_layers, chart, [(Arg("tau", (nq,)), plant.gravity)]),
         fn("coriolis", "Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction).",
            [arg_q, arg_qd], plant.layers + plant.velocity_layers, chart, [(Arg("c", (nq,)), plant.coriolis)]),

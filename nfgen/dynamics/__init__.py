@@ -38,7 +38,6 @@ class Plant:
     conditions: tuple = ()
     reflected: tuple[float, ...] = ()
     viscous: tuple[float, ...] = ()
-    has_gravity: bool = False
 
 
 class Named:

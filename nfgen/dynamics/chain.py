@@ -87,8 +87,7 @@ def chain_plant(spec, q, qd) -> Plant:
 
     # g(q) = -J_v^T m g, through the first moments beyond each joint
     gravity = [sp.Integer(0)] * nq
-    has_gravity = dyn.gravity is not None and any(v != 0.0 for v in dyn.gravity)
-    if has_gravity:
+    if dyn.has_gravity:
         minus_g = -sp.Matrix([constant(v) for v in dyn.gravity])
         moment, mass = sp.zeros(3, 1), 0.0
         for n in reversed(range(len(links))):
@@ -148,4 +147,4 @@ def chain_plant(spec, q, qd) -> Plant:
         reflected[k], viscous[k] = body.reflected_inertia, body.reflected_viscous
     return Plant(qd=qd, layers=(frames, geometry_layer), mass_layers=(mass_layer,), mass_matrix=M,
                  gravity_layers=(gravity_layer,), gravity=tuple(gravity), velocity_layers=(velocity_layer,), coriolis=tuple(coriolis),
-                 reflected=tuple(reflected), viscous=tuple(viscous), has_gravity=has_gravity)
+                 reflected=tuple(reflected), viscous=tuple(viscous))

@@ -22,6 +22,7 @@ import sympy as sp
 
 from nfgen.dynamics import Named, Plant, body_inertia
 from nfgen.geometry.kinematics import elementary, h1
+from nfgen.geometry.images import FRAME_OFFSET
 from nfgen.geometry.poses import h1_defined
 from nfgen.symbolic import constant
 
@@ -35,7 +36,9 @@ def _skew(v) -> sp.Matrix:
 
 
 def _chart(spec, geometry):
-    """(T, R as pose symbols with their layer, J_w in closed form, r_c's shift, conditions)."""
+    """(T(q), R (the pose's own symbols for se3), the layer that binds them, J_w(q) in closed form,
+    the body frame's offset p_c from the points' frame, the chart's conditions, and (R2, J1, E) of
+    a spatial chart for the angular acceleration; None for the planar one)."""
     q = geometry.q
     if spec.configuration.kind == "se2":
         c, s = sp.cos(q[2]), sp.sin(q[2])
@@ -54,8 +57,7 @@ def _chart(spec, geometry):
     pose = sp.Matrix(4, 4, geometry.pose)
     R = pose[:3, :3]
     layer = tuple((s, H[s]) for s in R if s in H)
-    pts = spec.features.points
-    centre = sp.Matrix([constant(pts[0][i] - geometry.body_points[0][i]) for i in range(2)] + [0])
+    centre = sp.Matrix([constant(c) for c in FRAME_OFFSET[spec.features.kind](spec)] + [0])
     return T, R, layer, Jw, centre, tuple(h1_defined(q[:3])), (R2, J1, E)
 
 
@@ -67,18 +69,14 @@ def free_body_plant(spec, geometry, qd) -> Plant:
     rc = sp.Matrix([constant(v) for v in body.com]) - centre
     named = Named()
     jw = sp.Matrix.hstack(*[named.vector(f"dyn_jw{k}", Jw_expr[:, k]) for k in range(nq)])
-    translation = sp.zeros(3, nq)
-    for i in range(min(3, nq)):
-        if T[i] != 0:
-            translation[i, i] = 1
-    jv = sp.Matrix.hstack(*[named.vector(f"dyn_jv{k}", (translation - R * _skew(rc) * jw)[:, k]) for k in range(nq)])
+    Jv = T.jacobian(sp.Matrix(q)) - R * _skew(rc) * jw
+    jv = sp.Matrix.hstack(*[named.vector(f"dyn_jv{k}", Jv[:, k]) for k in range(nq)])
     layer = named.layer()
     Ib = body_inertia(body.inertia)
     mass = constant(body.mass)
     M = mass * jv.T * jv + jw.T * Ib * jw
-    has_gravity = spec.dynamics.gravity is not None and any(v != 0.0 for v in spec.dynamics.gravity)
     gravity = (sp.Integer(0),) * nq
-    if has_gravity:
+    if spec.dynamics.has_gravity:
         gravity = tuple(-mass * jv.T * sp.Matrix([constant(v) for v in spec.dynamics.gravity]))
     qdv = sp.Matrix(qd)
     w = named.vector("dyn_w", jw * qdv)
@@ -97,4 +95,4 @@ def free_body_plant(spec, geometry, qd) -> Plant:
     coriolis = mass * jv.T * a_c + jw.T * (Ib * alpha + w.cross(Ib * w))
     return Plant(qd=tuple(qd), layers=(pose_layer, layer), mass_layers=(), mass_matrix=M, gravity_layers=(),
                  gravity=tuple(gravity), velocity_layers=(named.layer(),), coriolis=tuple(coriolis),
-                 conditions=conditions, reflected=(0.0,) * nq, viscous=(0.0,) * nq, has_gravity=has_gravity)
+                 conditions=conditions, reflected=(0.0,) * nq, viscous=(0.0,) * nq)

@@ -218,6 +218,10 @@ class Dynamics:
     gravity: tuple[float, float, float] | None = None
     mass_matrix: Matrix | None = None
 
+    @property
+    def has_gravity(self) -> bool:
+        return self.gravity is not None and any(v != 0.0 for v in self.gravity)
+
 
 @dataclass(frozen=True)
 class Controller:
