@@ -12,6 +12,7 @@ from __future__ import annotations
 import sympy as sp
 
 from nfgen.derivation.composites import Composite
+from nfgen.derivation.functions import _checks, fn
 from nfgen.derivation.kernel import Arg
 from nfgen.dynamics import Plant
 
@@ -21,12 +22,12 @@ def _kinetic(plant: Plant) -> sp.Expr:
     return (qd.T * plant.mass_matrix * qd)[0] / 2
 
 
-def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg, of_q, nf_q, in_d, fn, checks_of):
+def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg, of_q, nf_q, in_d):
     """The kernels and composites of the plant (energy, in_safe_set and speed_limit all read the one
-    kernel energy_parts, so eta and the test eta < Kp round alike).  ``of_q``, ``nf_q`` and ``in_d`` are phi's layers,
-    phi(q) and the guards of D (`functions.derive`); ``fn`` and ``checks_of`` its helpers."""
+    kernel energy_parts, so eta and the test eta < Kp round alike).  ``of_q``, ``nf_q`` and
+    ``in_d`` are phi's layers, phi(q) and the guards of D (`functions.derive`)."""
     nq = len(plant.qd)
-    chart = checks_of(plant.conditions, "NOT_VISIBLE")
+    chart = _checks(plant.conditions, "NOT_VISIBLE")
     M = plant.mass_matrix
     mass = plant.layers + plant.mass_layers
     kinetic = _kinetic(plant)

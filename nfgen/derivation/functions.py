@@ -15,7 +15,6 @@ import numpy as np
 import sympy as sp
 
 from nfgen.derivation.composites import Composite, controller_composites
-from nfgen.derivation.dynamics import dynamics_functions, plant_manifest
 from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, clear_layer_cache, lower
 from nfgen.dynamics import build_plant
 from nfgen.geometry import Geometry
@@ -179,6 +178,7 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     """The contract's functions (Section 4), once for every model space, from its `Chart`; a model
     space whose g holds c^-1 adds its functions of the pose and of the image (`inverse`)."""
     from nfgen.derivation import inverse
+    from nfgen.derivation.dynamics import dynamics_functions, plant_manifest
 
     chart = inverse.pose_chart(spec, geometry, model) if model.spatial is not None else image_chart(geometry, model)
     q = geometry.q
@@ -218,7 +218,7 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     minus_minv, kd = controller_gains(spec)
     composites: tuple[Composite, ...] = controller_composites(nq, arg_qd, arg_q, minus_minv, kd, gravity=compensated)
     if plant is not None:
-        extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd, of_q, nf_q, in_d, fn, _checks)
+        extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd, of_q, nf_q, in_d)
         defs += extra
         composites += plant_composites
     if model.spatial is not None:
