@@ -18,32 +18,52 @@ parameters), so its centre of mass c_k and world inertia R_k I_k R_k^T follow.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import sympy as sp
 
 from nfgen.dynamics import Named, Plant, world_inertia
 from nfgen.geometry.kinematics import chain_frames, elementary, value_expr
+from nfgen.spec.model import RigidBody
 from nfgen.symbolic import constant
 
 
-def chain_plant(spec, q, qd) -> Plant:
-    cfg, dyn = spec.configuration, spec.dynamics
+@dataclass(frozen=True)
+class _Link:
+    """Joint k (its coordinate q[k]) and the link it moves: ``axis`` the joint's world axis times
+    its sign in the spec, through ``pivot`` (the frame before the joint), ``origin`` the link's
+    reference point (the pivot, or where a prismatic joint carries it), ``com`` and ``inertia``
+    (world frame) None where the link has no mass or no inertia."""
+
+    k: int
+    body: RigidBody
+    revolute: bool
+    axis: sp.Matrix
+    pivot: sp.Matrix
+    origin: sp.Matrix
+    com: sp.Matrix | None
+    inertia: sp.Matrix | None
+
+
+def _links(cfg, dyn, q, named: Named) -> tuple:
+    """(the world frames before each joint, each joint's `_Link` in chain order), the centres of mass
+    and world inertias named."""
     joints = dict(zip(cfg.joints, q))
-    order = {name: k for k, name in enumerate(cfg.joints)}
     # the world frames before each joint, named as the geometry's world pose names them
     # (`kinematics.body_jacobian`): a kernel reading both computes them once
     frames, _, axes = chain_frames(sp.eye(4), cfg.transforms, joints, prefix="link")
     at = [i for i, t in enumerate(cfg.transforms) if t.value.joint is not None]
-    named = Named()
-
-    links = []          # per joint in chain order: (axis, q index, body, origin O after the joint, com, inertia)
+    out = []
     for n, (ax, i) in enumerate(zip(axes, at)):
         t = cfg.transforms[i]
-        body = dyn.bodies[order[t.value.joint]]
+        k = cfg.joints.index(t.value.joint)
+        body = dyn.bodies[k]
         H = sp.eye(4)
         H[:3, :3], H[:3, 3] = ax.R, ax.p
         H = H * elementary(t.kind, value_expr(t.value, joints))
-        origin = ax.p if t.kind.startswith("rot_") else named.vector(f"dyn_origin{n}", H[:3, 3])
-        for u in cfg.transforms[i + 1:cfg.entry_ends[i]]:
+        revolute = t.kind.startswith("rot_")
+        origin = ax.p if revolute else named.vector(f"dyn_origin{n}", H[:3, 3])
+        for u in cfg.transforms[i + 1:cfg.entry_ends[i]]:          # to the end of the joint's entry
             H = H * elementary(u.kind, value_expr(u.value, joints))
         R = H[:3, :3]
         com = inertia = None
@@ -53,36 +73,38 @@ def chain_plant(spec, q, qd) -> Plant:
             Iw = world_inertia(R, body.inertia)
             e = named.vector(f"dyn_inertia{n}", [Iw[0, 0], Iw[1, 1], Iw[2, 2], Iw[0, 1], Iw[1, 2], Iw[0, 2]])
             inertia = sp.Matrix([[e[0], e[3], e[5]], [e[3], e[1], e[4]], [e[5], e[4], e[2]]])
-        links.append((ax, list(q).index(ax.joint), body, origin, com, inertia))
-    geometry_layer = named.layer()
+        out.append(_Link(k, body, revolute, constant(ax.sign) * ax.axis, ax.p, origin, com, inertia))
+    return frames, out
 
+
+def chain_plant(spec, q, qd) -> Plant:
+    cfg, dyn = spec.configuration, spec.dynamics
+    named = Named()
+    frames, links = _links(cfg, dyn, q, named)
+    geometry_layer = named.layer()
     nq = len(q)
-    revolute = [ax.kind.startswith("rot_") for ax, *_ in links]
-    axis = [constant(ax.sign) * ax.axis for ax, *_ in links]        # d(joint value)/dq times the axis
 
     # M(q): the Jacobian columns of each centre of mass, named, then the sums
     M = sp.zeros(nq, nq)
-    for n, (ax, k, body, origin, com, inertia) in enumerate(links):
+    for n, link in enumerate(links):
+        inner = links[:n + 1]
         cols = {}
-        for j in range(n + 1):
-            kj = links[j][1]
-            if com is not None:
-                col = axis[j].cross(com - links[j][0].p) if revolute[j] else axis[j]
-                cols[kj] = named.vector(f"dyn_jv{n}_{j}", col)
-        for a in range(n + 1):
-            for b in range(a, n + 1):
-                ka, kb = links[a][1], links[b][1]
+        if link.com is not None:
+            for j, joint in enumerate(inner):
+                col = joint.axis.cross(link.com - joint.pivot) if joint.revolute else joint.axis
+                cols[joint.k] = named.vector(f"dyn_jv{n}_{j}", col)
+        for a, ja in enumerate(inner):
+            for jb in inner[a:]:
                 term = sp.Integer(0)
-                if com is not None:
-                    term += constant(body.mass) * cols[ka].dot(cols[kb])
-                if inertia is not None and revolute[a] and revolute[b]:
-                    term += (axis[a].T * inertia * axis[b])[0]
-                M[ka, kb] += term
-                if ka != kb:
-                    M[kb, ka] += term
-    for ax, k, body, *_ in links:
-        if body.reflected_inertia:
-            M[k, k] += constant(body.reflected_inertia)
+                if link.com is not None:
+                    term += constant(link.body.mass) * cols[ja.k].dot(cols[jb.k])
+                if link.inertia is not None and ja.revolute and jb.revolute:
+                    term += (ja.axis.T * link.inertia * jb.axis)[0]
+                M[ja.k, jb.k] += term
+                if ja.k != jb.k:
+                    M[jb.k, ja.k] += term
+    for link in links:
+        M[link.k, link.k] += constant(link.body.reflected_inertia)
     mass_layer = named.layer()
 
     # g(q) = -J_v^T m g, through the first moments beyond each joint
@@ -90,28 +112,24 @@ def chain_plant(spec, q, qd) -> Plant:
     if dyn.has_gravity:
         minus_g = -sp.Matrix([constant(v) for v in dyn.gravity])
         moment, mass = sp.zeros(3, 1), 0.0
-        for n in reversed(range(len(links))):
-            ax, k, body, origin, com, inertia = links[n]
-            if com is not None:
-                moment = moment + constant(body.mass) * com
-                mass += body.mass
+        for n, link in reversed(list(enumerate(links))):
+            if link.com is not None:
+                moment = moment + constant(link.body.mass) * link.com
+                mass += link.body.mass
             moment = named.vector(f"dyn_moment{n}", moment)
-            if revolute[n]:
-                gravity[k] = axis[n].dot((moment - constant(mass) * ax.p).cross(minus_g))
-            else:
-                gravity[k] = axis[n].dot(constant(mass) * minus_g)
+            lever = (moment - constant(mass) * link.pivot).cross(minus_g) if link.revolute else constant(mass) * minus_g
+            gravity[link.k] = link.axis.dot(lever)
     gravity_layer = named.layer()
 
-    # C(q, qdot) qdot: Newton-Euler at qddot = 0 and no gravity
+    # C(q, qdot) qdot: Newton-Euler at qddot = 0 and no gravity; forward the rates of each link
     w, alpha, acc = sp.zeros(3, 1), sp.zeros(3, 1), sp.zeros(3, 1)
-    prev_origin = None
     state = []
-    for n, (ax, k, body, origin, com, inertia) in enumerate(links):
-        if prev_origin is not None:
-            r = origin - prev_origin
+    for n, link in enumerate(links):
+        if n > 0:
+            r = link.origin - links[n - 1].origin
             acc = acc + alpha.cross(r) + w.cross(w.cross(r))
-        rate = axis[n] * qd[k]
-        if revolute[n]:
+        rate = link.axis * qd[link.k]
+        if link.revolute:
             alpha = alpha + w.cross(rate)
             w = w + rate
         else:
@@ -119,32 +137,27 @@ def chain_plant(spec, q, qd) -> Plant:
         w = named.vector(f"dyn_w{n}", w)
         alpha = named.vector(f"dyn_alpha{n}", alpha)
         acc = named.vector(f"dyn_acc{n}", acc)
-        prev_origin = origin
         force = moment = sp.zeros(3, 1)
-        if com is not None:
-            rc = com - origin
+        if link.com is not None:
+            rc = link.com - link.origin
             a_com = acc + alpha.cross(rc) + w.cross(w.cross(rc))
-            force = named.vector(f"dyn_f{n}", constant(body.mass) * a_com)
+            force = named.vector(f"dyn_f{n}", constant(link.body.mass) * a_com)
             moment = rc.cross(force)
-        if inertia is not None:
-            moment = moment + inertia * alpha + w.cross(inertia * w)
-        state.append((origin, force, named.vector(f"dyn_n{n}", moment)))
+        if link.inertia is not None:
+            moment = moment + link.inertia * alpha + w.cross(link.inertia * w)
+        state.append((force, named.vector(f"dyn_n{n}", moment)))
+    # backward the force and the moment about each link's origin, projected on its joint's axis
     coriolis = [sp.Integer(0)] * nq
-    F, N, next_origin = sp.zeros(3, 1), sp.zeros(3, 1), None
+    F, N = sp.zeros(3, 1), sp.zeros(3, 1)
     for n in reversed(range(len(links))):
-        origin, force, moment = state[n]
-        N = moment + N + ((next_origin - origin).cross(F) if next_origin is not None else sp.zeros(3, 1))
-        F = force + F
-        F, N = named.vector(f"dyn_F{n}", F), named.vector(f"dyn_N{n}", N)
-        k = links[n][1]
-        coriolis[k] = axis[n].dot(N if revolute[n] else F)
-        next_origin = origin
+        link, (force, moment) = links[n], state[n]
+        if n + 1 < len(links):
+            N = N + (links[n + 1].origin - link.origin).cross(F)
+        F, N = named.vector(f"dyn_F{n}", force + F), named.vector(f"dyn_N{n}", moment + N)
+        coriolis[link.k] = link.axis.dot(N if link.revolute else F)
     velocity_layer = named.layer()
 
-    reflected = [0.0] * nq
-    viscous = [0.0] * nq
-    for ax, k, body, *_ in links:
-        reflected[k], viscous[k] = body.reflected_inertia, body.reflected_viscous
     return Plant(qd=qd, layers=(frames, geometry_layer), mass_layers=(mass_layer,), mass_matrix=M,
-                 gravity_layers=(gravity_layer,), gravity=tuple(gravity), velocity_layers=(velocity_layer,), coriolis=tuple(coriolis),
-                 reflected=tuple(reflected), viscous=tuple(viscous))
+                 gravity_layers=(gravity_layer,), gravity=tuple(gravity), velocity_layers=(velocity_layer,),
+                 coriolis=tuple(coriolis), reflected=tuple(b.reflected_inertia for b in dyn.bodies),
+                 viscous=tuple(b.reflected_viscous for b in dyn.bodies))
