@@ -10,6 +10,8 @@ from pathlib import Path
 
 from nfgen.harness import (  # noqa: F401  (re-exported to the tests)
     C_FLAGS, CModule, compile_shared, have, load_python, manifest_of, sample_domain)
+from nfgen.simulate.truth import (  # noqa: F401  (the independent kinematics, re-exported)
+    DH, camera_from_world, chain_world_pose, elementary as _elementary, rotation, spec_value, transform_entries)
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").glob("*.yaml"))
@@ -29,31 +31,9 @@ def is_predicate(f: dict) -> bool:
     return f["outputs"] == [["inside", []]]
 
 
-def rotation(axis: str, a: float) -> np.ndarray:
-    """The 3x3 rotation about the x, y or z axis by a radians (complex where a is, for complex steps)."""
-    c, s = np.cos(a), np.sin(a)
-    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
-    R = np.eye(3, dtype=complex if np.iscomplexobj(a) else float)
-    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
-    return R
-
-
 def wrap(x):
     """Angles into (-pi, pi]."""
     return np.arctan2(np.sin(x), np.cos(x))
-
-
-def camera_from_world(look_at: dict) -> np.ndarray:
-    """^cH_w of a spec's `look_at: {eye, target, up}`, computed here independently of nfgen: the
-    camera z-axis from eye to target, image rows growing against `up`."""
-    eye, target, up = (np.array(look_at[k], dtype=float) for k in ("eye", "target", "up"))
-    zc = (target - eye) / np.linalg.norm(target - eye)
-    yc = -(up - up @ zc * zc)
-    yc /= np.linalg.norm(yc)
-    H = np.eye(4)
-    H[:3, :3] = np.array([np.cross(yc, zc), yc, zc])
-    H[:3, 3] = -H[:3, :3] @ eye
-    return H
 
 
 def valid_input(py, name, q, rng):
@@ -69,61 +49,6 @@ def valid_input(py, name, q, rng):
     if name == "H":
         return py.model_to_pose(py.model_map(q)).ravel()
     raise AssertionError(name)
-
-
-def _elementary(kind: str, x: float) -> np.ndarray:
-    H = np.eye(4)
-    if kind.startswith("trans_"):
-        H["xyz".index(kind[-1]), 3] = x
-        return H
-    H[:3, :3] = rotation(kind[-1], x)
-    return H
-
-
-#: A DH row is Rz(theta) Tz(d) Tx(a) Rx(alpha) (docs/spec.md).
-DH = (("rot_z", "theta"), ("trans_z", "d"), ("trans_x", "a"), ("rot_x", "alpha"))
-
-
-def spec_value(v, params: dict):
-    """(joint name or None, sign, constant) of a spec value: a number, a parameter or joint name,
-    or '[-]name +- number', read here from the YAML independently of nfgen."""
-    if isinstance(v, (int, float)):
-        return None, 1.0, float(v)
-    v = v.replace(" ", "")
-    sign = -1.0 if v.startswith("-") else 1.0
-    v = v.lstrip("-")
-    name, offset = v, 0.0
-    for op in ("+", "-"):
-        if op in v:
-            name, number = v.split(op, 1)
-            offset = float(number) * (1 if op == "+" else -1)
-            break
-    if name in params:
-        return None, 1.0, sign * params[name] + offset
-    return name, sign, offset
-
-
-def transform_entries(spec: dict) -> list[list[tuple]]:
-    """A chain spec's transform entries (a DH row is one entry of four), each a list of
-    (kind, joint or None, sign, constant)."""
-    params = spec.get("parameters", {})
-    out = []
-    for t in spec["configuration"]["transforms"]:
-        (kind, v), = t.items()
-        rows = [(k, v[key]) for k, key in DH] if kind == "dh" else [(kind, v)]
-        out.append([(k, *spec_value(x, params)) for k, x in rows])
-    return out
-
-
-def chain_world_pose(spec: dict, q) -> np.ndarray:
-    """^wH_b(q) of a `chain` spec (its YAML as a dict), computed here from the transforms as
-    docs/spec.md defines them, independently of nfgen."""
-    joints = dict(zip(spec["configuration"]["joints"], np.asarray(q, dtype=float)))
-    H = np.eye(4)
-    for entry in transform_entries(spec):
-        for kind, joint, sign, c in entry:
-            H = H @ _elementary(kind, c if joint is None else sign * joints[joint] + c)
-    return H
 
 
 def project_points(spec: dict, q) -> np.ndarray:
