@@ -17,6 +17,7 @@ from nfgen.pipeline import generate_file
 from nfgen.render.emit import TARGETS
 from nfgen.render.targets import TARGETS as TARGET_REGISTRY
 from nfgen.spec import load_spec
+from nfgen.simulate.scenarios import SCENARIOS
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -46,6 +47,37 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--json", metavar="FILE", help="write the report here (machine, results, codegen_seconds)")
     b.add_argument("--rounds", type=int, help="interleaved rounds per comparison (default 15; 3 with --quick)")
     b.add_argument("--quick", action="store_true", help="a smoke run: few rounds, calls and images")
+
+    s = sub.add_parser("simulate", help="closed loops of the generated controller against classic IBVS, "
+                       "judged by an independent truth model (docs/simulate.md)")
+    s.add_argument("specs", nargs="+", metavar="SPEC")
+    s.add_argument("--controller", action="append", metavar="NAME",
+                   help="nf, ibvs or potential-4 (repeat for several; default all that apply to the spec)")
+    s.add_argument("--plant", choices=("first", "position", "second"), default="first",
+                   help="first order (12), the position command of Section 5.3, or second order (11) "
+                        "with the Pinocchio truth plant (default first)")
+    s.add_argument("--trials", type=int, metavar="N",
+                   help="starts per controller (default 20; per goal in the table scenarios: 40 and 50)")
+    s.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the starts and the noise (default 0)")
+    s.add_argument("--starts", choices=("uniform", "near-edge", "mixed"), default="mixed",
+                   help="uniform in the model space, near the edge of D, or half of each (default)")
+    s.add_argument("--noise", type=float, default=0.0, metavar="PX", help="Gaussian pixel noise, position command")
+    s.add_argument("--kinetic", type=float, default=0.5, metavar="K",
+                   help="second order: start energy eta0 = Kp phi + K Kp (1 - phi), aimed at the edge "
+                        "(K < 1: in E; K > 1: outside E; default 0.5)")
+    s.add_argument("--detune", type=float, default=1.0, metavar="F",
+                   help="scale Kp and K_d of every law by F (the 'detuned' gains of Table 1; default 1)")
+    s.add_argument("--torque-limit", type=float, metavar="TAU", help="second order: |u_i| <= TAU")
+    s.add_argument("--t-end", type=float, metavar="T", help="time limit (s; iterations for the position command)")
+    s.add_argument("--ibvs-depth", choices=("true", "goal"),
+                   help="depth in IBVS's interaction matrix: the true one or the goal's (default true; "
+                        "goal in figure-1, the classic constant-depth IBVS)")
+    s.add_argument("--scenario", choices=SCENARIOS, help="a named experiment (docs/simulate.md)")
+    s.add_argument("--json", metavar="FILE", help="write the report here (schema: docs/simulate.md)")
+    s.add_argument("--plot", metavar="DIR", help="write PNG figures here")
+    s.add_argument("--workers", type=int, default=1, metavar="N", help="local worker processes (default 1)")
+    s.add_argument("--scheduler", metavar="ADDRESS",
+                   help="a Dask scheduler (tcp://host:port) to run the trials on; 'local' starts a LocalCluster")
     return p
 
 
@@ -170,10 +202,19 @@ def _bench(args) -> int:
     return 0
 
 
+def _simulate(args) -> int:
+    """`nfgen simulate`: everything checked first (exit 2, nothing run or written), the sweep,
+    then the report and the figures written atomically."""
+    from nfgen.simulate.cli import simulate
+    return simulate(args)
+
+
 def _run(args) -> int:
     try:
         if args.command == "bench":
             return _bench(args)
+        if args.command == "simulate":
+            return _simulate(args)
         if args.command == "validate":
             errors = []
             for path in args.specs:

@@ -29,6 +29,8 @@ _RENAME_EXCHANGE = 2
 _AT_FDCWD = -100
 #: What nfgen writes for a spec named NAME (the targets' files and the manifest).
 OUTPUT_SUFFIXES = (".py", "_batch.py", ".h", ".c", ".json")
+#: The index `nfgen simulate --plot DIR` writes beside its figures: {"nfgen_version", "plots": [names]}.
+PLOTS_INDEX = "plots.json"
 _TEMPORARY = re.compile(r"\A\.(?P<name>.+)\.(?:new|old)-(?P<pid>\d+)-[A-Za-z0-9_]+\Z")
 
 
@@ -47,6 +49,10 @@ def _ours(directory: Path) -> tuple[set[str], list[str]]:
     """(names nfgen wrote in ``directory``, names it did not): nfgen's are those of the one
     manifest NAME.json found there (an object with nfgen's keys) and NAME's other outputs."""
     entries = sorted(os.listdir(directory))
+    plots = _plots_index(directory)
+    if plots is not None:
+        mine = {e for e in entries if e in plots and (directory / e).is_file() and not (directory / e).is_symlink()}
+        return mine, [e for e in entries if e not in mine]
     manifests = []
     for entry in entries:
         if entry.endswith(".json") and (directory / entry).is_file() and not (directory / entry).is_symlink():
@@ -65,36 +71,78 @@ def _ours(directory: Path) -> tuple[set[str], list[str]]:
     return mine, [e for e in entries if e not in mine]
 
 
-def check_destination(out_dir: Path) -> None:
+def _plots_index(directory: Path) -> set[str] | None:
+    """The names an earlier `nfgen simulate --plot` wrote in ``directory`` (its index and the
+    figures the index lists), or None where there is no such index."""
+    index = directory / PLOTS_INDEX
+    if not index.is_file() or index.is_symlink():
+        return None
+    try:
+        data = json.loads(index.read_bytes()[:1_000_000])
+    except (ValueError, OSError):
+        return None
+    if not (isinstance(data, dict) and "nfgen_version" in data and isinstance(data.get("plots"), list)):
+        return None
+    return {PLOTS_INDEX} | {n for n in data["plots"] if isinstance(n, str) and "/" not in n and n.endswith(".png")}
+
+
+def write_file(path: Path, text: str, what: str = "--json") -> None:
+    """Write ``text`` to ``path`` atomically (a temporary beside it, then one rename): an error or
+    an interruption leaves the previous file as it was.  Refuses a directory or a symbolic link."""
+    path = Path(path)
+    if path.is_symlink() or path.is_dir():
+        raise UsageError(f"error: {what} {path}: is a {'symbolic link' if path.is_symlink() else 'directory'}; "
+                         f"nfgen writes a regular file there and will not replace it\n"
+                         f"    fix: give the name of a file (e.g. {what} results.json)")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.new-{os.getpid()}-", dir=path.parent)
+    except OSError as exc:
+        raise UsageError(f"error: {what} {path}: cannot write there ({exc.strerror or exc})\n"
+                         f"    fix: choose a file you can write") from None
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def check_destination(out_dir: Path, option: str = "--out") -> None:
     """Refuse (UsageError, nothing written) a destination that nfgen may not replace."""
     out_dir = Path(out_dir)
     text = str(out_dir)
     if text in ("", "."):
-        raise UsageError(f"error: --out {text!r}: nfgen replaces its output directory as a whole, so it needs a "
+        raise UsageError(f"error: {option} {text!r}: nfgen replaces its output directory as a whole, so it needs a "
                          f"directory of its own, not the current one\n    fix: give a new or empty directory, "
                          f"e.g. --out generated/NAME")
     if any(len(part.encode()) > 255 for part in out_dir.parts):
-        raise UsageError(f"error: --out {text}: a path component is longer than the file system allows (255 bytes)\n"
+        raise UsageError(f"error: {option} {text}: a path component is longer than the file system allows (255 bytes)\n"
                          f"    fix: choose a shorter name")
     if out_dir.is_symlink():
-        raise UsageError(f"error: --out {text}: is a symbolic link; nfgen would replace it by a directory\n"
+        raise UsageError(f"error: {option} {text}: is a symbolic link; nfgen would replace it by a directory\n"
                          f"    fix: give the directory the link points to, or a new path")
     if out_dir.exists() and not out_dir.is_dir():
-        raise UsageError(f"error: --out {text}: is an existing file, not a directory; nfgen will not replace it\n"
+        raise UsageError(f"error: {option} {text}: is an existing file, not a directory; nfgen will not replace it\n"
                          f"    fix: give a new or empty directory")
     for parent in out_dir.parents:
         if parent.exists() or parent.is_symlink():
             if not parent.is_dir():
-                raise UsageError(f"error: --out {text}: {parent} is not a directory\n    fix: give a path under a directory")
+                raise UsageError(f"error: {option} {text}: {parent} is not a directory\n    fix: give a path under a directory")
             break
     if out_dir.is_dir():
         try:
             _, foreign = _ours(out_dir)
         except OSError as exc:
-            raise UsageError(f"error: --out {text}: cannot read it ({exc.strerror})\n    fix: check its permissions") from None
+            raise UsageError(f"error: {option} {text}: cannot read it ({exc.strerror})\n    fix: check its permissions") from None
         if foreign:
             shown = ", ".join(foreign[:8]) + (f" and {len(foreign) - 8} more" if len(foreign) > 8 else "")
-            raise UsageError(f"error: --out {text}: the directory holds files nfgen did not write ({shown}); "
+            raise UsageError(f"error: {option} {text}: the directory holds files nfgen did not write ({shown}); "
                              f"replacing it would delete them\n    fix: give a new or empty directory, or the directory "
                              f"of an earlier nfgen output of this spec")
 
@@ -127,20 +175,24 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def write_tree(out_dir: Path, files: dict[str, str]) -> None:
-    """Make ``out_dir`` hold exactly ``files`` (name -> text), atomically (see the module doc)."""
+def write_tree(out_dir: Path, files: dict[str, str | bytes], option: str = "--out") -> None:
+    """Make ``out_dir`` hold exactly ``files`` (name -> text, or bytes for a figure), atomically
+    (see the module doc)."""
     out_dir = Path(out_dir)
-    check_destination(out_dir)
+    check_destination(out_dir, option)
     parent = out_dir.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries(parent, out_dir.name)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.new-{os.getpid()}-", dir=parent))
     except OSError as exc:
-        raise UsageError(f"error: --out {out_dir}: cannot write there ({exc.strerror or exc})\n"
+        raise UsageError(f"error: {option} {out_dir}: cannot write there ({exc.strerror or exc})\n"
                          f"    fix: choose a directory you can write to") from None
     try:
         for name, text in sorted(files.items()):
+            if isinstance(text, bytes):
+                (tmp / name).write_bytes(text)
+                continue
             with open(tmp / name, "w", encoding="utf-8", newline="\n") as fh:
                 fh.write(text)
                 fh.flush()
@@ -160,7 +212,7 @@ def write_tree(out_dir: Path, files: dict[str, str]) -> None:
         shutil.rmtree(old)
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise UsageError(f"error: --out {out_dir}: cannot write there ({exc.strerror or exc})\n"
+        raise UsageError(f"error: {option} {out_dir}: cannot write there ({exc.strerror or exc})\n"
                          f"    fix: choose a directory you can write to") from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -85,3 +85,37 @@ def buehler(build_dir):
     manifest = manifest_of(directory)
     return (load_python(directory / "buehler.py"), CModule(compile_shared(directory / "buehler.c", build_dir), manifest),
             manifest)
+
+
+_CONTROLLERS: dict = {}
+
+
+def simulation_controller(spec_path):
+    """(spec data, generated files) of a spec for `nfgen simulate` (its scalar and batched Python,
+    nfgen.simulate.problem.generate_controller): one derivation per test run, shared by the
+    pytest-xdist workers through the run's directory and a file lock."""
+    import fcntl
+    import json
+    import os
+    import tempfile
+    from pathlib import Path
+
+    from nfgen.simulate.problem import generate_controller
+
+    spec_path = Path(spec_path)
+    if spec_path in _CONTROLLERS:
+        return _CONTROLLERS[spec_path]
+    run = os.environ.get("PYTEST_XDIST_TESTRUNUID")
+    if run is None:
+        _CONTROLLERS[spec_path] = generate_controller(spec_path)
+        return _CONTROLLERS[spec_path]
+    base = Path(tempfile.gettempdir()) / f"nfgen-tests-{run}"
+    base.mkdir(exist_ok=True)
+    cache = base / f"{spec_path.stem}.simulate.json"
+    with open(base / f"{spec_path.stem}.simulate.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not cache.exists():
+            cache.write_text(json.dumps(generate_controller(spec_path)))
+        data, files = json.loads(cache.read_text())
+    _CONTROLLERS[spec_path] = (data, files)
+    return data, files

@@ -1,0 +1,114 @@
+"""What every trial of a simulation shares: the spec, its truth model, the generated code of the
+controller (scalar and batched Python, generated from the spec in this run) and the gains."""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from nfgen.harness import load_python
+from nfgen.simulate.truth import Truth
+
+#: the generated targets a simulation uses
+TARGETS = ("python", "python-batch")
+
+
+def generate_controller(path) -> tuple[dict, dict[str, str]]:
+    """The spec (validated: an invalid one raises SpecError) and the text of its generated
+    scalar and batched Python modules, plain data a worker process or a Dask worker can take."""
+    from nfgen.pipeline import generate_file
+
+    spec, files = generate_file(path, TARGETS, [])
+    return {"path": str(path), "name": spec.name, "text": Path(path).read_text()}, files
+
+
+@dataclass
+class Problem:
+    spec: dict                     # the YAML, as a dict
+    name: str
+    truth: Truth
+    py: object                     # the generated scalar module
+    batch: object                  # the generated python-batch module
+    manifest: dict
+    q_goal: np.ndarray = field(init=False)
+    y_goal: np.ndarray = field(init=False)
+    circular: np.ndarray = field(init=False)   # coordinates on a circle (wrapped in errors)
+    rate: float = field(init=False)            # slowest rate of the nf flow (12) at q*, 1/s
+    fastest: float = field(init=False)         # its fastest rate, 1/s
+    step: float = field(init=False)            # alpha of the position command
+    Kp: float = field(init=False)
+    Kd: np.ndarray = field(init=False)
+    compensated: bool = field(init=False)
+    plant: object = None                       # the Pinocchio truth plant (second order)
+    rate2: float | None = None                 # slowest decay rate of the nf loop (13) at q*, 1/s
+
+    def __post_init__(self):
+        self.q_goal = np.array(self.py.Q_GOAL, dtype=float)
+        self.y_goal = self.truth.image(self.q_goal[None])[0]
+        n = len(self.q_goal)
+        cfg = self.spec["configuration"]
+        circ = np.zeros(n, dtype=bool)
+        if cfg["kind"] == "chain":
+            limits = cfg.get("limits") or {}
+            circ[:] = [j not in limits for j in cfg["joints"]]
+        else:
+            circ[-1] = True          # theta of se2, and of se3's chart (31)
+        self.circular = circ
+        paper = self.manifest["paper"]
+        self.step = float(paper.get("step") or 0.5)
+        ctl = self.spec["controller"]
+        self.Kp = float(ctl.get("Kp", 1.0))
+        self.compensated = bool(ctl.get("gravity_compensation", False))
+        Kd = np.array(ctl["Kd"], dtype=float)   # a scalar, a diagonal or a matrix (docs/spec.md)
+        self.Kd = Kd if Kd.ndim == 2 else np.diag(np.broadcast_to(Kd, (n,)).astype(float))
+        self.rate, self.fastest = self._goal_rates()
+
+    def _goal_rates(self) -> tuple[float, float]:
+        """The smallest and largest eigenvalues of M^-1 Hess phi(q*), by central differences of
+        the field (12): the local rates of the nf flow."""
+        n, h = len(self.q_goal), 1e-5
+        cols = [(self.batch.gradient_step((self.q_goal + h * e)[None])[0]
+                 - self.batch.gradient_step((self.q_goal - h * e)[None])[0]) / (2 * h) for e in np.eye(n)]
+        J = -np.array(cols).T
+        lam = np.real(np.linalg.eigvals(J))
+        return float(np.min(lam)), float(np.max(lam))
+
+    def second_order_rate(self, kp_scale: float = 1.0, kd_scale: float = 1.0) -> float:
+        """The slowest decay rate of (11) under (13) linearised at (q*, 0): the smallest -Re of the
+        eigenvalues of [[0, I], [-M^-1 Kp Hess phi, -M^-1 (K_d + B)]], M and B the truth plant's."""
+        n, h = len(self.q_goal), 1e-5
+        H = np.array([(np.asarray(self.py.nf_gradient(self.q_goal + h * e)) -
+                       np.asarray(self.py.nf_gradient(self.q_goal - h * e))) / (2 * h) for e in np.eye(n)])
+        Minv = np.linalg.inv(self.plant.mass_matrix(self.q_goal))
+        A = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-Minv @ (kp_scale * self.Kp * 0.5 * (H + H.T)), -Minv @ (kd_scale * self.Kd + np.diag(self.plant.viscous))]])
+        return float(np.min(-np.real(np.linalg.eigvals(A))))
+
+    def wrap(self, dq: np.ndarray) -> np.ndarray:
+        """A difference of configurations, its circular coordinates wrapped into (-pi, pi]."""
+        dq = np.array(dq, dtype=float)
+        dq[..., self.circular] = np.arctan2(np.sin(dq[..., self.circular]), np.cos(dq[..., self.circular]))
+        return dq
+
+
+def load_problem(spec_data: dict, files: dict[str, str], plant: bool = False, directory=None) -> Problem:
+    """The Problem of a spec from the output of `generate_controller`, its modules written to
+    ``directory`` (a fresh temporary one by default) and imported."""
+    directory = Path(directory or tempfile.mkdtemp(prefix="nfgen-sim-"))
+    name = spec_data["name"]
+    for fname, text in files.items():
+        (directory / fname).write_text(text)
+    import json
+    manifest = json.loads(files[f"{name}.json"])
+    py = load_python(directory / f"{name}.py", f"{name}_sim")
+    batch = load_python(directory / f"{name}_batch.py", f"{name}_batch_sim")
+    spec = yaml.safe_load(spec_data["text"])
+    p = Problem(spec=spec, name=name, truth=Truth(spec), py=py, batch=batch, manifest=manifest)
+    if plant:
+        from nfgen.simulate.rigid_body import Plant
+        p.plant = Plant(spec)
+    return p
