@@ -62,10 +62,12 @@ def draw_starts(problem, o: Options):
         return q0, None, names, None
     if o.qdot0 is not None:
         qd = np.atleast_2d(np.array(o.qdot0, dtype=float))
-        M = [problem.plant.mass_matrix(q) for q in q0]
         kp = problem.Kp * o.gain_scale[0]
-        etas = [(kp * float(problem.py.nf(q)) + 0.5 * float(v @ m @ v),) for q, v, m in zip(q0, qd, M)]
-        return q0, qd, names, [(e[0], bool(e[0] < kp)) for e in etas]
+        etas = []
+        for q, v in zip(q0, qd):
+            eta = kp * float(problem.py.nf(q)) + 0.5 * float(v @ problem.plant.mass_matrix(q) @ v)
+            etas.append((eta, bool(eta < kp)))
+        return q0, qd, names, etas
     qd, etas = start_sets.velocities(problem, q0, o.kinetic, problem.Kp * o.gain_scale[0])
     return q0, qd, names, etas
 

@@ -242,6 +242,8 @@ def _variants(path, spec_data, files, goals, workers):
     else:
         for i, p in todo:
             out[i] = generate_controller(str(p))
+    for i, (data, _) in enumerate(out[1:], 1):
+        data["path"] = f"{path} (goal {i + 1})"         # not the temporary file: the report stays reproducible
     return out
 
 
