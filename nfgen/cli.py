@@ -78,6 +78,13 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--workers", type=int, default=1, metavar="N", help="local worker processes (default 1)")
     s.add_argument("--scheduler", metavar="ADDRESS",
                    help="a Dask scheduler (tcp://host:port) to run the trials on; 'local' starts a LocalCluster")
+
+    ver = sub.add_parser("verify", help="check the paper's hypotheses on each spec over a seeded sample of D "
+                       "(docs/verify.md)")
+    ver.add_argument("specs", nargs="+", metavar="SPEC")
+    ver.add_argument("--samples", type=int, default=2000, metavar="N", help="configurations of D (default 2000)")
+    ver.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the sample (default 0)")
+    ver.add_argument("--json", metavar="FILE", help="write the report here")
     return p
 
 
@@ -215,6 +222,9 @@ def _run(args) -> int:
             return _bench(args)
         if args.command == "simulate":
             return _simulate(args)
+        if args.command == "verify":
+            from nfgen.verify.cli import verify_command
+            return verify_command(args)
         if args.command == "validate":
             errors = []
             for path in args.specs:

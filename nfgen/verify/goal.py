@@ -1,0 +1,50 @@
+"""The goal is in the interior of D, and a nondegenerate minimum of phi (Section 3)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nfgen.verify.hessian import hessian
+
+
+def check(problem, sample, seed) -> list[dict]:
+    qg = problem.q_goal
+    truth = problem.truth
+    m = truth.margins(qg[None])
+    detail = {"fov_margin": float(m.fov[0]), "facing": float(m.facing[0])}
+    margins = [m.fov[0], m.facing[0]]
+    if m.collar is not None:
+        detail["collar_margin"] = float(m.collar[0])
+        margins.append(m.collar[0])
+    units = "px" if truth.kind != "se2" else "image units"
+    limits = problem.spec["configuration"].get("limits") or {}
+    joints = problem.spec["configuration"].get("joints", [])
+    lim = {}
+    for k, j in enumerate(joints):
+        if j in limits:
+            lo, hi = limits[j]
+            lim[j] = float(min(qg[k] - lo, hi - qg[k]))
+    if lim:
+        detail["limit_margin_rad"] = lim
+        margins.append(min(lim.values()))
+    z = problem.py.model_map(qg)
+    n_box = int(problem.manifest["paper"].get("n", len(z) - 1)) if problem.manifest["model_space"] == "box_torus" else 0
+    if n_box:
+        detail["model_margin"] = float(1 - np.max(np.abs(np.asarray(z)[:n_box])))
+        margins.append(detail["model_margin"])
+    inside = bool(problem.py.in_domain(qg)) and all(x > 0 for x in margins)
+    H = hessian(problem, qg[None])[0]
+    lam = np.linalg.eigvalsh(0.5 * (H + H.T))
+    phi = float(problem.py.nf(qg))
+    measured = (f"FOV {m.fov[0]:.1f} {units}" + (f", collar {m.collar[0]:.1f}" if m.collar is not None else "")
+                + (f", limits {min(lim.values()):.3f} rad" if lim else "")
+                + (f", model {detail['model_margin']:.3f}" if n_box else ""))
+    return [
+        {"hypothesis": "goal in the interior of D", "paper": "Section 3 (q* in D)", "passed": inside,
+         "measured": measured, "worst_q": qg.tolist(), "detail": detail},
+        {"hypothesis": "goal a nondegenerate minimum of phi", "paper": "Section 3, Morse",
+         "passed": bool(phi < 1e-12 and lam[0] > 1e-9 * max(1.0, lam[-1])),
+         "measured": f"phi(q*) = {phi:.1e}, Hess eigenvalues {lam[0]:.3g} .. {lam[-1]:.3g}",
+         "worst_q": qg.tolist(), "detail": {"phi": phi, "hessian_eigenvalues": lam.tolist(),
+                                            "condition": float(lam[-1] / lam[0]) if lam[0] > 0 else None}},
+    ]
