@@ -283,6 +283,16 @@ PUMA_CASES = [
      "goal.q", ["not inside the safe set D", "x_3 (the depth"]),
     ("a DH row with a missing key", "dh: {theta: q6, d: 0.0, a: 0.0, alpha: 0.0}", "dh: {theta: q6, d: 0.0, a: 0.0}",
      "dh: {theta: q6", "configuration.transforms[5].dh.alpha", ["missing required key"]),
+    ("wrist limits holding the singularity q5 = 0", "q5: [0.2, 1.6]", "q5: [-0.6, 1.6]", "q5: [-0.6",
+     "configuration.limits.q5", ["the axes of q4 and q6 line up where q5 = 0,", "wrist singularity", "singular angles (-3.142, 0,",
+      "q5: [0.2, 2.94]"]),
+    ("wrist limits reaching the singularity at q5 = 2 pi", "q5: [0.2, 1.6]", "q5: [0.2, 6.5]", "q5: [0.2, 6.5",
+     "configuration.limits.q5", ["line up where q5 = 3.14159", "inside its limits"]),
+    ("two wrist joints about one axis", "dh: {theta: q5, d: 0.0, a: 0.0, alpha: -1.5707963267948966}",
+     "dh: {theta: q5, d: 0.0, a: 0.0, alpha: 0.0}", "joints: [q1", "configuration.joints",
+     ["the axes of q5 and q6 are one line", "never has full rank"]),
+    ("a wrist with no limits at all", "    q5: [0.2, 1.6]\n", "", "q1: [-1.0, 1.0]", "configuration.limits.q5",
+     ["inside its circle (it has no limits)"]),
 ]
 
 

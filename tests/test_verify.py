@@ -41,10 +41,11 @@ def test_committed_specs_meet_every_hypothesis(name):
     print(table(report))
 
 
-def test_a_domain_holding_the_wrist_singularity_fails_local_diffeomorphism(tmp_path, capsys):
-    """The PUMA with q5 in [-0.6, 1.6] passes validation, but verify finds D(f o h) losing rank at
-    q5 = 0 and the determinant changing sign: exit 1, the hypothesis and the configuration named."""
-    spec = CRAFTED / "puma_wrist_in_d.yaml"
+def test_a_domain_reaching_the_wrist_singularity_fails_local_diffeomorphism(tmp_path, capsys):
+    """The PUMA with q5 in [5e-5, 1.6] passes validation (limits holding q5 = 0 itself are refused,
+    test_validation), but verify finds D(f o h) nearly losing rank at the edge q5 = 5e-5: exit 1,
+    the hypothesis and the configuration named."""
+    spec = CRAFTED / "puma_wrist_near.yaml"
     assert main(["validate", str(spec)]) == 0
     out = tmp_path / "v.json"
     assert main(["verify", str(spec), "--samples", "600", "--json", str(out)]) == 1
@@ -53,8 +54,7 @@ def test_a_domain_holding_the_wrist_singularity_fails_local_diffeomorphism(tmp_p
     bad = failing(report["specs"][0])
     local = bad["g o c a local diffeomorphism on D"]
     assert local["detail"]["ratio"] < 1e-4
-    assert local["detail"]["determinant_signs"]["positive"] > 0 and local["detail"]["determinant_signs"]["negative"] > 0
-    assert abs(local["worst_q"][4]) < 1e-2                      # q5 = 0: the wrist singularity
+    assert abs(local["worst_q"][4]) < 1e-3                      # next to q5 = 0, the wrist singularity
     assert "FAIL" in capsys.readouterr().out
 
 

@@ -82,7 +82,10 @@ def validate(tree: Located, file: str) -> Spec:
         model_space = r.section(lambda: _model_space(r, top["model_space"], want_model, kind, configuration, features,
                                                      camera))
         if configuration is not None and features is not None:
-            r.section(lambda: _same_dimension(r, top["configuration"], configuration, features))
+            if r.section(lambda: _same_dimension(r, top["configuration"], configuration, features) or True) \
+                    and isinstance(configuration, Chain):
+                r.section(lambda: _aligned_axes(r, top["configuration"].value, configuration.joints,
+                                                configuration.transforms, configuration.limits))
     else:
         model_space = None
     nq = configuration.dimension if configuration else None
@@ -260,6 +263,115 @@ def _configuration(r: Reader, node: Located, params: dict[str, float]):
         r.fail(m["bounds"].mark, "configuration.bounds", "at least one coordinate must be bounded",
                "give `[lower, upper]` for the coordinates that have limits")
     return JointSpace(coordinates=coords, bounds=bounds)
+
+
+def aligned_angles(transforms, j: int, l: int, k: int | None) -> list[float]:
+    """The angles theta of the one joint transform k between the revolute joint transforms j < l
+    at which the axes of j and l become one line (then their twists coincide and D(f o h) loses
+    rank wherever the rest of the chain is: the wrist singularity of a spherical wrist).  In the
+    frame after j, j's axis is the line through 0 along its axis; l's axis is carried there by the
+    transforms between, with theta in k's.  Found by a scan of the circle and refined by bisection
+    on the distance between the lines; an angle is returned where it falls below 1e-12.  [nan]
+    means the axes are one line whatever theta is (or, with k None, for two neighbouring joints)."""
+    axis = {"x": 0, "y": 1, "z": 2}
+    e_j = np.eye(3)[axis[transforms[j].kind[-1]]]
+    e_l = np.eye(3)[axis[transforms[l].kind[-1]]]
+
+    def gap(theta: float) -> float:
+        H = np.eye(4)
+        for i in range(j + 1, l):
+            t = transforms[i]
+            x = t.value.sign * theta + t.value.constant if i == k else t.value.constant
+            H = H @ _numeric_elementary(t.kind, x)
+        d, p = H[:3, :3] @ e_l, H[:3, 3]
+        return float(np.linalg.norm(np.cross(e_j, d)) + np.linalg.norm(np.cross(e_j, p)))
+
+    if k is None:
+        return [math.nan] if gap(0.0) < 1e-12 else []
+    grid = np.linspace(-math.pi, math.pi, 720, endpoint=False)
+    values = np.array([gap(t) for t in grid])
+    if values.max() < 1e-12:
+        return [math.nan]                        # one line whatever theta: the joints share an axis
+    step = grid[1] - grid[0]
+    out = []
+    for i in range(len(grid)):                    # the circle: the neighbours wrap round
+        if values[i] <= values[i - 1] and values[i] <= values[(i + 1) % len(grid)]:
+            a, b = grid[i] - step, grid[i] + step
+            for _ in range(80):                   # golden-section search for the minimum
+                c1, c2 = b - 0.618 * (b - a), a + 0.618 * (b - a)
+                if gap(c1) < gap(c2):
+                    b = c2
+                else:
+                    a = c1
+            theta = 0.5 * (a + b)
+            if gap(theta) < 1e-12 and all(abs(math.remainder(theta - o, 2 * math.pi)) > 1e-6 for o in out):
+                out.append(theta)
+    return out
+
+
+def _snap(x: float) -> float:
+    """x, with rounding left by the scan of `aligned_angles` removed near 0 and pi."""
+    for v in (0.0, math.pi, -math.pi):
+        if abs(x - v) < 1e-9:
+            return v
+    return x
+
+
+def _aligned_axes(r: Reader, m: dict, joints, transforms, limits) -> None:
+    """Refuse limits that let two revolute joints' axes line up (Section 5.3: a kinematic
+    singularity inside D, where g o c is no diffeomorphism).  Exact and cheap for three consecutive
+    revolute joints (a wrist): the alignment depends on the middle joint's angle alone."""
+    moving = [i for i, t in enumerate(transforms) if t.value.joint is not None]
+    for a, b in zip(moving, moving[1:]):
+        ta, tb = transforms[a], transforms[b]
+        if ta.kind.startswith("rot_") and tb.kind.startswith("rot_") and ta.value.joint != tb.value.joint \
+                and aligned_angles(transforms, a, b, None):
+            r.fail(m["joints"].mark, "configuration.joints",
+                   f"the axes of {ta.value.joint} and {tb.value.joint} are one line: the two joints move the "
+                   f"features alike, so D(f o h) never has full rank", "remove one of them, or give them different axes")
+    for a, b, c in zip(moving, moving[1:], moving[2:]):
+        if not all(transforms[i].kind.startswith("rot_") for i in (a, b, c)):
+            continue
+        if len({transforms[i].value.joint for i in (a, b, c)}) < 3:
+            continue                              # a joint written as several rotations (about one axis)
+        name = transforms[b].value.joint
+        k = joints.index(name)
+        v = transforms[b].value
+        angles = aligned_angles(transforms, a, c, b)
+        if not angles or math.isnan(angles[0]):
+            continue                              # never; or always, when the middle axis is theirs (a pair, above)
+        j1, j3 = transforms[a].value.joint, transforms[c].value.joint
+        singular = sorted(_snap(math.remainder((theta - v.constant) / v.sign, 2 * math.pi)) for theta in angles)
+        lim = limits[k]
+        hit = None
+        if lim is None:
+            hit = singular[0]
+        else:
+            lo, hi = lim
+            for q0 in singular:
+                h = q0 + 2 * math.pi * math.ceil((lo - q0) / (2 * math.pi))
+                if h <= hi and (hit is None or h < hit):
+                    hit = h
+        if hit is None:
+            continue
+        hit = _snap(hit)
+        # the suggested limits: the arc between singular angles that holds the middle of the
+        # spec's limits (the widest arc for a joint without limits)
+        ends = singular + [singular[0] + 2 * math.pi]
+        i = max(range(len(singular)), key=lambda i: ends[i + 1] - ends[i])
+        if lim is not None:
+            mid = (lim[0] + lim[1]) / 2
+            mid = singular[0] + (mid - singular[0]) % (2 * math.pi)
+            i = next(i for i in range(len(singular)) if ends[i] <= mid <= ends[i + 1])
+        lo_s, hi_s = ends[i] + 0.2, ends[i + 1] - 0.2
+        where = "its limits" if lim is not None else "its circle (it has no limits)"
+        node = m["limits"].value[name] if lim is not None else m.get("limits", m["joints"])
+        angles = ", ".join(f"{x:.4g}" for x in singular)
+        r.fail(node.mark, f"configuration.limits.{name}",
+               f"the axes of {j1} and {j3} line up where {name} = {hit:.6g}, inside {where}: a wrist "
+               f"singularity, where D(f o h) loses rank and the NF gains critical points (Section 5.3)",
+               f"limit {name} between its singular angles ({angles}, modulo 2 pi), "
+               f"e.g. `{name}: [{lo_s:.3g}, {hi_s:.3g}]`")
 
 
 def _names(r: Reader, node: Located, path: str, length: int | None = None) -> tuple[str, ...]:

@@ -1,8 +1,9 @@
 # A crafted spec for `nfgen verify` (tests/test_verify.py): the PUMA 560 of specs/puma560.yaml with
-# the wrist limit q5 in [-0.6, 1.6], so that D contains the wrist singularity q5 = 0, where the
-# axes of q4 and q6 line up and D(f o h) loses rank.  It passes validation; verify must fail
-# "g o c a local diffeomorphism on D" and name a configuration with q5 = 0.
-name: puma_wrist_in_d
+# the wrist limit q5 in [5e-5, 1.6], so that D reaches within 5e-5 rad of the wrist singularity
+# q5 = 0, where the axes of q4 and q6 line up and D(f o h) loses rank.  (Limits holding q5 = 0 itself
+# are refused by validation, exactly.)  It passes validation; verify must fail "g o c a local
+# diffeomorphism on D" and name a configuration at the edge q5 = 5e-5.
+name: puma_wrist_near
 description: PUMA 560 carrying a plate of eight coplanar points, fixed perspective camera (Sections 4.3, 5.3)
 configuration:
   kind: chain
@@ -21,7 +22,7 @@ configuration:
     q2: [-0.2, 1.8]
     q3: [-4.0, -2.3]
     q4: [-1.5, 1.5]
-    q5: [-0.6, 1.6]
+    q5: [0.00005, 1.6]
 camera:
   kind: pinhole
   intrinsics: {fx: 1000.0, fy: 1000.0, cx: 320.0, cy: 240.0, skew: 0.0}
