@@ -58,6 +58,17 @@ def test_a_domain_reaching_the_wrist_singularity_fails_local_diffeomorphism(tmp_
     assert "FAIL" in capsys.readouterr().out
 
 
+def test_a_domain_across_the_elbow_fold_fails_local_diffeomorphism(tmp_path):
+    """The PUMA with its elbow free to stretch inside D: the map folds over at q3 = -4.666 and verify's
+    search down the smallest singular value finds the fold (sigma_min < 1e-6 of its median)."""
+    out = tmp_path / "v.json"
+    assert main(["verify", str(CRAFTED / "puma_elbow_fold.yaml"), "--samples", "600", "--json", str(out)]) == 1
+    bad = failing(json.loads(out.read_text())["specs"][0])
+    local = bad["g o c a local diffeomorphism on D"]
+    assert local["detail"]["ratio"] < 1e-6
+    assert local["worst_q"][2] == pytest.approx(-4.666, abs=0.01)
+
+
 def test_an_arm_without_limits_fails_injectivity(tmp_path):
     """Without its limits the Buehler arm shows the same pointer from a second branch: verify finds
     a second preimage in D (and the critical points it brings), exit 1."""
