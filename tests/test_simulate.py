@@ -22,6 +22,7 @@ import json
 import shutil
 import subprocess
 
+import jsonschema
 import numpy as np
 import pytest
 import yaml
@@ -29,13 +30,16 @@ import yaml
 from conftest import simulation_controller
 from support import ROOT, have, load_python, project_points, sample_domain
 
-pytest.importorskip("scipy")
+from nfgen.cli import main
+from nfgen.simulate.laws import make_law
+from nfgen.simulate.problem import load_problem
+from nfgen.simulate.runner import Options, run
+from nfgen.simulate.truth import Truth
 
-from nfgen.cli import main  # noqa: E402
-from nfgen.simulate.laws import make_law  # noqa: E402
-from nfgen.simulate.problem import load_problem  # noqa: E402
-from nfgen.simulate.runner import Options, run  # noqa: E402
-from nfgen.simulate.truth import Truth  # noqa: E402
+# scipy, Pinocchio, Dask's distributed and jsonschema are in the `test` extra: imported, not skipped
+import distributed  # noqa: F401,E402
+import pinocchio  # noqa: F401,E402
+import scipy  # noqa: F401,E402
 
 NAMES = ("planar", "buehler", "spatial", "puma560")
 SCHEMA = json.loads((ROOT / "docs" / "simulate.schema.json").read_text())
@@ -55,7 +59,6 @@ def counts(report, law):
 
 
 def validate(report):
-    jsonschema = pytest.importorskip("jsonschema")
     jsonschema.validate(report, SCHEMA)
 
 
@@ -151,7 +154,6 @@ def test_nf_second_order_from_E_keeps_every_feature_and_converges(name, trials):
     """On Pinocchio's plant, from starts in E flung at the edge of D (eta0 = Kp (phi + 0.5 (1 - phi)))
     the controller (13) never loses a feature and converges (the planar body's slowest mode
     decays at 0.002/s: it takes some 1,500 s of simulated time)."""
-    pytest.importorskip("pinocchio")
     report, _ = run(*controller(name), Options(plant="second", controllers=("nf",), trials=trials, seed=3,
                                                starts="near-edge", kinetic=0.5))
     validate(report)
@@ -217,7 +219,6 @@ def test_detuned_starts_outside_E_lose_the_guarantee():
     """Table 1's detuned case: gains x 0.25 and starts with eta0 = Kp (1 + 2 (1 - phi)) > Kp thrown at
     the edge: some trials lose a feature, every one of them starting outside E; the tuned starts
     (in E) of the same configurations lose none."""
-    pytest.importorskip("pinocchio")
     base = dict(plant="second", controllers=("nf",), trials=8, seed=5, starts="near-edge", t_end=3.0)
     detuned, _ = run(*controller("buehler"), Options(**base, kinetic=3.0, gain_scale=(0.25, 0.25)))
     tuned, _ = run(*controller("buehler"), Options(**base, kinetic=0.5))
@@ -268,7 +269,6 @@ def test_same_seed_same_json_and_workers_agree(tmp_path):
 def test_a_sweep_through_a_dask_local_cluster(tmp_path):
     """A small sweep sent to a LocalCluster on the loopback interface returns the records of the
     same sweep in this process."""
-    pytest.importorskip("distributed")
     o = Options(controllers=("nf",), trials=4, seed=9, chunk=2)
     local, _ = run(*controller("buehler"), o)
     cluster, _ = run(*controller("buehler"), o, workers=2, scheduler="local")
@@ -306,7 +306,6 @@ def test_second_order_needs_dynamics(tmp_path, capsys):
 
 def test_second_order_run_writes_its_figures(tmp_path):
     """A second-order run's figures: the image plane with the NF's level sets, and eta against time."""
-    pytest.importorskip("pinocchio")
     plots = tmp_path / "plots"
     assert main(["simulate", str(ROOT / "specs" / "buehler.yaml"), "--plant", "second", "--controller", "nf",
                  "--controller", "ibvs", "--trials", "2", "--t-end", "3", "--plot", str(plots)]) == 0
