@@ -30,7 +30,7 @@ SCENARIOS = ("figure-1", "optical-axis-rotation", "table-1", "table-2")
 #: --controller potential-4 --trials 400 --seed 21 --t-end 150` (one of the three that stall):
 #: nf converges; ibvs, with the constant goal depth of classic IBVS, turns the plate edge-on to
 #: the camera (a self-occlusion); potential-4 settles in the spurious minimum at the planar
-#: pose ambiguity's second pose, 0.76 px from the goal image but 0.6 rad away in attitude.
+#: pose ambiguity's second pose, 0.76 px from the goal image but its attitude 21 degrees from the goal's.
 FIGURE_1_START = [0.01246990817557408, -0.05647622388369539, 1.3555830073493136,
                   -0.5997643674292843, -0.1721820437578483, 0.6236491049981348]
 
