@@ -11,7 +11,7 @@ import numpy as np
 import yaml
 
 from nfgen.harness import load_python
-from nfgen.simulate.truth import Truth
+from nfgen.simulate.truth import Truth, central_difference
 
 #: the generated targets a simulation uses
 TARGETS = ("python", "python-batch")
@@ -44,7 +44,7 @@ class Problem:
     Kd: np.ndarray = field(init=False)
     compensated: bool = field(init=False)
     plant: object = None                       # the Pinocchio truth plant (second order)
-    rate2: float | None = None                 # slowest decay rate of the nf loop (13) at q*, 1/s
+    _rates2: dict = field(init=False, default_factory=dict, repr=False)   # second_order_rate's, by gains
 
     def __post_init__(self):
         self.q_goal = np.array(self.py.Q_GOAL, dtype=float)
@@ -70,23 +70,28 @@ class Problem:
     def _goal_rates(self) -> tuple[float, float]:
         """The smallest and largest eigenvalues of M^-1 Hess phi(q*), by central differences of
         the field (12): the local rates of the nf flow."""
-        n, h = len(self.q_goal), 1e-5
-        cols = [(self.batch.gradient_step((self.q_goal + h * e)[None])[0]
-                 - self.batch.gradient_step((self.q_goal - h * e)[None])[0]) / (2 * h) for e in np.eye(n)]
-        J = -np.array(cols).T
+        J = -central_difference(self.batch.gradient_step, self.q_goal[None], 1e-5)[0]
         lam = np.real(np.linalg.eigvals(J))
         return float(np.min(lam)), float(np.max(lam))
 
     def second_order_rate(self, kp_scale: float = 1.0, kd_scale: float = 1.0) -> float:
         """The slowest decay rate of (11) under (13) linearised at (q*, 0): the smallest -Re of the
         eigenvalues of [[0, I], [-M^-1 Kp Hess phi, -M^-1 (K_d + B)]], M and B the truth plant's."""
-        n, h = len(self.q_goal), 1e-5
-        H = np.array([(np.asarray(self.py.nf_gradient(self.q_goal + h * e)) -
-                       np.asarray(self.py.nf_gradient(self.q_goal - h * e))) / (2 * h) for e in np.eye(n)])
-        Minv = np.linalg.inv(self.plant.mass_matrix(self.q_goal))
-        A = np.block([[np.zeros((n, n)), np.eye(n)],
-                      [-Minv @ (kp_scale * self.Kp * 0.5 * (H + H.T)), -Minv @ (kd_scale * self.Kd + np.diag(self.plant.viscous))]])
-        return float(np.min(-np.real(np.linalg.eigvals(A))))
+        key = (kp_scale, kd_scale)
+        if key not in self._rates2:                 # asked by the laws and the limits of every chunk
+            n = len(self.q_goal)
+            H = self.hessian(self.q_goal[None], 1e-5)[0]
+            Minv = np.linalg.inv(self.plant.mass_matrix(self.q_goal))
+            A = np.block([[np.zeros((n, n)), np.eye(n)],
+                          [-Minv @ (kp_scale * self.Kp * H), -Minv @ (kd_scale * self.Kd + np.diag(self.plant.viscous))]])
+            self._rates2[key] = float(np.min(-np.real(np.linalg.eigvals(A))))
+        return self._rates2[key]
+
+    def hessian(self, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
+        """Hess phi at each row of q (B, n, n), by central differences of the generated gradient
+        (one batched call), symmetrised; NaN where a step leaves D."""
+        H = central_difference(self.batch.nf_gradient, q, h)
+        return 0.5 * (H + np.swapaxes(H, 1, 2))
 
     def wrap(self, dq: np.ndarray) -> np.ndarray:
         """A difference of configurations, its circular coordinates wrapped into (-pi, pi]."""

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from nfgen.geometry.features import smallest_enclosing_circle
+
 # -- elementary kinematics, from the YAML as docs/spec.md defines it ------------------------------
 
 
@@ -167,31 +169,23 @@ def chart_coordinates(R: np.ndarray, T: np.ndarray) -> np.ndarray:
     return np.concatenate([T, np.stack([phi, psi, theta], 1)], 1)
 
 
+def central_steps(q: np.ndarray, h: float) -> np.ndarray:
+    """q + h e_k, then q - h e_k, for every k and every row of q (B, n), stacked (2 n B, n),
+    k-major: one batched call evaluates a function at all the points of a central difference."""
+    B, n = q.shape
+    d = h * np.eye(n)
+    return np.concatenate([(q[None] + d[:, None]).reshape(-1, n), (q[None] - d[:, None]).reshape(-1, n)])
+
+
+def central_difference(f, q, h: float) -> np.ndarray:
+    """(B, m, n): column k is (f(q + h e_k) - f(q - h e_k)) / 2h, for a batched f of (B, n) rows."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    B, n = q.shape
+    y = np.asarray(f(central_steps(q, h))).reshape(2, n, B, -1)
+    return np.moveaxis((y[0] - y[1]) / (2 * h), 0, -1)
+
+
 # -- the truth model ---------------------------------------------------------------------------
-
-
-def _smallest_circle_centre(points: np.ndarray) -> np.ndarray:
-    """The centre of the smallest circle holding the points (footnote 9), by enumeration of the
-    circles through two points on a diameter or through three points."""
-    best = None
-    n = len(points)
-    candidates = []
-    for i in range(n):
-        for j in range(i + 1, n):
-            candidates.append((points[i] + points[j]) / 2)
-            for k in range(j + 1, n):
-                a, b, c = points[i], points[j], points[k]
-                d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
-                if abs(d) < 1e-15:
-                    continue
-                ux = ((a @ a) * (b[1] - c[1]) + (b @ b) * (c[1] - a[1]) + (c @ c) * (a[1] - b[1])) / d
-                uy = ((a @ a) * (c[0] - b[0]) + (b @ b) * (a[0] - c[0]) + (c @ c) * (b[0] - a[0])) / d
-                candidates.append(np.array([ux, uy]))
-    for centre in candidates:
-        r = np.max(np.linalg.norm(points - centre, axis=1))
-        if best is None or r < best[1] - 1e-15:
-            best = (centre, r)
-    return best[0]
 
 
 @dataclass
@@ -237,7 +231,7 @@ class Truth:
         self._last = (None, None)
         if self.feature_kind == "coplanar_points":
             pts = np.array(feats["points"], dtype=float)
-            self.centre = _smallest_circle_centre(pts)
+            self.centre = np.array(smallest_enclosing_circle(pts)[0])   # footnote 9, as nfgen places F_b
             self.length = 2 * float(np.max(np.linalg.norm(pts - self.centre, axis=1)))
             off = self.centre if self.kind == "se3" else np.zeros(2)   # se3: q is the pose of F_b at p_c
             self.body_points = np.concatenate([pts - off, np.zeros((len(pts), 1))], 1)
@@ -375,18 +369,11 @@ class Truth:
             collar = np.nan_to_num(np.minimum(lo - rho, hi - rho).min(-1).min(-1), nan=-np.inf)
         return Margins(fov, facing, depth, collar)
 
-    @staticmethod
-    def _steps(q, h):
-        """q + h e_k and q - h e_k for every k, stacked: (2 n B, n), k-major."""
-        B, n = q.shape
-        d = h * np.eye(n)
-        return np.concatenate([(q[None] + d[:, None]).reshape(-1, n), (q[None] - d[:, None]).reshape(-1, n)])
-
     def jacobian(self, q, h: float = 1e-6) -> np.ndarray:
         """D c(q) by central differences of `image` (one batched call), (B, m, n)."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
         B, n = q.shape
-        y = self.image(self._steps(q, h))
+        y = self.image(central_steps(q, h))
         plus, minus = y[: n * B].reshape(n, B, -1), y[n * B:].reshape(n, B, -1)
         return np.moveaxis(self.image_error(plus, minus) / (2 * h), 0, -1)
 
@@ -396,7 +383,7 @@ class Truth:
         q = np.atleast_2d(np.asarray(q, dtype=float))
         B, n = q.shape
         R, T = self.pose(q)
-        Rs, Ts = self.pose(self._steps(q, h))
+        Rs, Ts = self.pose(central_steps(q, h))
         dR = (Rs[: n * B] - Rs[n * B:]).reshape(n, B, 3, 3) / (2 * h)
         dT = (Ts[: n * B] - Ts[n * B:]).reshape(n, B, 3) / (2 * h)
         W = dR @ np.swapaxes(R, 1, 2)[None]

@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from nfgen.verify.hessian import hessian
-
 
 def predicted_saddles(problem) -> int:
     """2^m - 1 on [-1, 1]^n x T^m (Proposition 4); none on the (convex) ordered interval."""
@@ -47,12 +45,11 @@ def find_critical_points(problem, starts: np.ndarray, iterations: int = 80):
     q = starts.copy()
     for _ in range(iterations):
         g = problem.batch.nf_gradient(q)
-        H = hessian(problem, q)
+        H = problem.hessian(q)
         ok = np.all(np.isfinite(g), 1) & np.all(np.isfinite(H.reshape(len(q), -1)), 1)
         if not ok.any():
             break
         q, g, H = q[ok], g[ok], H[ok]
-        step = np.linalg.lstsq(H[0], g[0], rcond=None)[0][None] if len(q) == 1 else None
         try:
             step = np.linalg.solve(H, g[..., None])[..., 0]
         except np.linalg.LinAlgError:
@@ -71,7 +68,7 @@ def find_critical_points(problem, starts: np.ndarray, iterations: int = 80):
             break
     g = problem.batch.nf_gradient(q) if len(q) else np.zeros((0, starts.shape[1]))
     done = np.all(np.isfinite(g), 1) & (np.max(np.abs(g), axis=1) < 1e-9)
-    return q[done], hessian(problem, q[done]) if done.any() else np.zeros((0, starts.shape[1], starts.shape[1]))
+    return q[done], problem.hessian(q[done]) if done.any() else np.zeros((0, starts.shape[1], starts.shape[1]))
 
 
 def _distinct(problem, q, H):

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from nfgen.verify.hessian import hessian
-
 
 def check(problem, sample, seed) -> list[dict]:
     qg = problem.q_goal
@@ -33,7 +31,7 @@ def check(problem, sample, seed) -> list[dict]:
         detail["model_margin"] = float(1 - np.max(np.abs(np.asarray(z)[:n_box])))
         margins.append(detail["model_margin"])
     inside = bool(problem.py.in_domain(qg)) and all(x > 0 for x in margins)
-    H = hessian(problem, qg[None])[0]
+    H = problem.hessian(qg[None])[0]
     lam = np.linalg.eigvalsh(0.5 * (H + H.T))
     phi = float(problem.py.nf(qg))
     measured = (f"FOV {m.fov[0]:.1f} {units}" + (f", collar {m.collar[0]:.1f}" if m.collar is not None else "")
