@@ -86,14 +86,48 @@ def _plots_index(directory: Path) -> set[str] | None:
     return {PLOTS_INDEX} | {n for n in data["plots"] if isinstance(n, str) and "/" not in n and n.endswith(".png")}
 
 
-def write_file(path: Path, text: str, what: str = "--json") -> None:
-    """Write ``text`` to ``path`` atomically (a temporary beside it, then one rename): an error or
-    an interruption leaves the previous file as it was.  Refuses a directory or a symbolic link."""
+def check_file(path: Path, what: str = "--json") -> None:
+    """Refuse (UsageError) a file destination that is a directory or a symbolic link: called
+    before any work, so that a command fails before it runs, not after."""
     path = Path(path)
     if path.is_symlink() or path.is_dir():
         raise UsageError(f"error: {what} {path}: is a {'symbolic link' if path.is_symlink() else 'directory'}; "
                          f"nfgen writes a regular file there and will not replace it\n"
                          f"    fix: give the name of a file (e.g. {what} results.json)")
+
+
+def json_ready(x):
+    """x for json.dumps: numpy scalars and arrays as Python numbers and lists, every non-finite
+    number (a margin of -inf once a feature is behind the camera) as None."""
+    import math
+
+    import numpy as np
+
+    if isinstance(x, dict):
+        return {k: json_ready(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_ready(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return json_ready(x.tolist())
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    return x
+
+
+def write_json(path: Path, data, what: str = "--json") -> None:
+    """``data`` as indented JSON (`json_ready`), written atomically (`write_file`)."""
+    write_file(path, json.dumps(json_ready(data), indent=1, allow_nan=False) + "\n", what)
+
+
+def write_file(path: Path, text: str, what: str = "--json") -> None:
+    """Write ``text`` to ``path`` atomically (a temporary beside it, then one rename): an error or
+    an interruption leaves the previous file as it was.  Refuses a directory or a symbolic link."""
+    path = Path(path)
+    check_file(path, what)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.new-{os.getpid()}-", dir=path.parent)

@@ -74,20 +74,20 @@ def check(args, spec_data: dict) -> None:
         _needs("matplotlib", "simulate", "--plot")
 
 
-def _progress(total: int):
-    """A tqdm bar on a terminal, nothing otherwise: (update, close)."""
+def progress_bar(total: int, unit: str = "trial"):
+    """A tqdm bar on a terminal, nothing otherwise (or without tqdm): (update or None, close)."""
     if not sys.stderr.isatty():
         return None, lambda: None
     try:
         from tqdm import tqdm
     except ImportError:
         return None, lambda: None
-    bar = tqdm(total=total, unit="trial", file=sys.stderr, leave=False)
+    bar = tqdm(total=total, unit=unit, file=sys.stderr, leave=False)
     return bar.update, bar.close
 
 
 def simulate(args) -> int:
-    from nfgen.output import PLOTS_INDEX, check_destination, write_file, write_tree
+    from nfgen.output import PLOTS_INDEX, check_destination, check_file, write_json, write_tree
     from nfgen.simulate import summary_table
     from nfgen.simulate.problem import generate_controller
     from nfgen.simulate.runner import Options, run
@@ -102,8 +102,8 @@ def simulate(args) -> int:
         print(f"deriving {path} ...", file=sys.stderr, flush=True)
     spec_data, files = generate_controller(path)          # an invalid spec: SpecError, exit 2
     check(args, spec_data)
-    if args.json and (Path(args.json).is_dir() or Path(args.json).is_symlink()):
-        write_file(Path(args.json), "")                    # refuses with the reason, writes nothing
+    if args.json:
+        check_file(Path(args.json))
     if args.plot:
         check_destination(Path(args.plot), "--plot")
     import yaml
@@ -115,7 +115,7 @@ def simulate(args) -> int:
     if args.scenario:
         report, traces, text, extra, problem = scenarios.run(args.scenario, path, spec_data, files, o, args)
     else:
-        update, close = _progress(o.trials * len(o.controllers))
+        update, close = progress_bar(o.trials * len(o.controllers))
         try:
             report, traces = run(spec_data, files, o, workers=args.workers, scheduler=args.scheduler, progress=update)
         finally:
@@ -124,8 +124,7 @@ def simulate(args) -> int:
         problem = None
     print(text)
     if args.json:
-        write_file(Path(args.json), json.dumps(report, indent=1, sort_keys=False, allow_nan=False,
-                                               default=_json_default) + "\n")
+        write_json(Path(args.json), report)
         print(f"wrote {args.json}")
     if args.plot:
         from nfgen.simulate import plots
@@ -139,14 +138,3 @@ def simulate(args) -> int:
         write_tree(Path(args.plot), figs, "--plot")
         print(f"wrote {args.plot}/ ({', '.join(sorted(n for n in figs if n.endswith('.png')))})")
     return 0
-
-
-def _json_default(x):
-    import numpy as np
-    if isinstance(x, (np.floating, np.integer)):
-        return x.item()
-    if isinstance(x, np.bool_):
-        return bool(x)
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    raise TypeError(type(x).__name__)

@@ -21,6 +21,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from nfgen.output import json_ready
+
 
 #: solve_ivp's method for (11): LSODA switches to BDF where the loop is stiff (a stiff spring
 #: and a weak one, as the planar body's), and stays explicit (Adams) elsewhere
@@ -69,6 +71,20 @@ class Track:
     rest_since: float | None = None
 
 
+def arrival(problem, limits: Limits, q, y, speed=None) -> np.ndarray:
+    """The largest of a trial's distances to success, each over its tolerance (below 1: arrived):
+    the RMS image error, every coordinate's distance to q*, a pointer's angle error (pixel_tol/100
+    rad) and, given the speed |qdot|_inf of a second-order plant, the speed (pose_tol per s)."""
+    truth = problem.truth
+    worst = np.maximum(truth.pixel_error(y, problem.y_goal) / limits.pixel_tol,
+                       np.max(np.abs(problem.wrap(q - problem.q_goal)), axis=1) / limits.pose_tol)
+    if truth.feature_kind == "pointer":
+        worst = np.maximum(worst, np.abs(truth.image_error(y, problem.y_goal)[:, 2]) / (limits.pixel_tol / 100))
+    if speed is not None:
+        worst = np.maximum(worst, np.asarray(speed, dtype=float) / limits.pose_tol)
+    return worst
+
+
 class Monitor:
     """The truth monitor over a batch of trials (one row per trial)."""
 
@@ -98,10 +114,7 @@ class Monitor:
         dq = p.wrap(q - self.last_q[rows])
         cart = truth.cartesian_step(self.last_q[rows], q)
         dy = truth.image_error(y, self.last_y[rows])
-        pose_ok = np.all(np.abs(p.wrap(q - p.q_goal)) < lim.pose_tol, axis=1)
-        angle_ok = np.ones(len(rows), dtype=bool)
-        if truth.feature_kind == "pointer":
-            angle_ok = np.abs(truth.image_error(y, p.y_goal)[:, 2]) < lim.pixel_tol / 100
+        arrived = arrival(p, lim, q, y, None if qdot is None else speed) < 1.0
         ended = []
         for k, i in enumerate(rows):
             tr = self.tracks[i]
@@ -131,10 +144,10 @@ class Monitor:
             if not m.visible[k]:
                 tr.outcome = "visibility_lost"
                 tr.lost_by = "depth" if m.depth[k] <= 0 else "facing" if m.facing[k] <= 0 else "fov"
-            elif err[k] < lim.pixel_tol and pose_ok[k] and angle_ok[k] and (qdot is None or speed[k] < lim.pose_tol):
+            elif arrived[k]:
                 tr.outcome = "success"
-            elif not np.isfinite(speed[k]) and tr.t[-1] > 0:
-                tr.outcome = "stalled"            # the law gives no command here
+            elif np.isnan(speed[k]):
+                tr.outcome = "stalled"            # the law gives no command here (NaN speed)
             else:
                 if at_rest:
                     tr.rest_since = tr.t[-1] if tr.rest_since is None else tr.rest_since
@@ -150,8 +163,9 @@ class Monitor:
         self.last_y[rows] = y
         return np.array(ended, dtype=int)
 
-    def records(self, problem, plant: str, law: str, start_sets, etas=None) -> list[dict]:
-        p = problem
+    def records(self) -> list[dict]:
+        """One plain record per trial (docs/simulate.md); the runner adds its start set and eta0."""
+        p = self.p
         out = []
         for i, tr in enumerate(self.tracks):
             qf = self.last_q[i]
@@ -159,7 +173,7 @@ class Monitor:
             straight_c = float(p.truth.cartesian_step(tr.q0[None], qf[None])[0])
             straight_y = float(np.linalg.norm(p.truth.image_error(self.last_y[i], tr.y0)))
             ratio = (lambda a, b: a / b if b > 1e-9 else None)
-            rec = {"trial": i, "start_set": start_sets[i], "q0": tr.q0.tolist(),
+            rec = {"trial": i, "start_set": None, "q0": tr.q0.tolist(),
                    "qdot0": None if tr.qdot0 is None else tr.qdot0.tolist(),
                    "outcome": tr.outcome or "timeout", "lost_by": tr.lost_by, "time": tr.time, "steps": tr.steps,
                    "settling_time": tr.settle if (tr.outcome == "success") else None,
@@ -168,22 +182,8 @@ class Monitor:
                    "initial_pixel_error": tr.e0, "final_pixel_error": tr.final_error,
                    "min_fov_margin": tr.min_fov, "min_collar_margin": tr.min_collar,
                    "max_retreat": tr.max_retreat}
-            if etas is not None:
-                rec["eta0"], rec["in_E"] = etas[i]
-            out.append(_finite(rec))
+            out.append(json_ready(rec))
         return out
-
-
-def _finite(x):
-    """A record with every non-finite number (a margin of -inf where a feature went behind the
-    camera) as None, for JSON."""
-    if isinstance(x, dict):
-        return {k: _finite(v) for k, v in x.items()}
-    if isinstance(x, list):
-        return [_finite(v) for v in x]
-    if isinstance(x, float) and not np.isfinite(x):
-        return None
-    return x
 
 
 def first_order(problem, law, q0: np.ndarray, limits: Limits, progress=None) -> Monitor:
@@ -222,7 +222,7 @@ def first_order(problem, law, q0: np.ndarray, limits: Limits, progress=None) -> 
             for i in mon.observe(acc, q[acc], t[acc], speed):
                 active[i] = False
         if len(stuck):
-            for i in mon.observe(stuck, q[stuck], np.maximum(t[stuck], 1e-300), np.full(len(stuck), np.nan)):
+            for i in mon.observe(stuck, q[stuck], t[stuck], np.full(len(stuck), np.nan)):
                 active[i] = False
             active[stuck] = False
         if progress is not None:
@@ -281,14 +281,8 @@ def _events(problem, limits: Limits, n: int, second: bool):
 
     def arrived(t, x):
         q = x[None, :n]
-        y = truth.image(q)
-        worst = max(float(truth.pixel_error(y, problem.y_goal)[0]) / limits.pixel_tol,
-                    float(np.max(np.abs(problem.wrap(q[0] - problem.q_goal)))) / limits.pose_tol)
-        if truth.feature_kind == "pointer":
-            worst = max(worst, abs(float(truth.image_error(y, problem.y_goal)[0, 2])) / (limits.pixel_tol / 100))
-        if second:
-            worst = max(worst, float(np.max(np.abs(x[n:]))) / limits.pose_tol)
-        return worst - 0.99
+        speed = [float(np.max(np.abs(x[n:])))] if second else None
+        return float(arrival(problem, limits, q, truth.image(q), speed)[0]) - 0.99
     visible.terminal, visible.direction = True, -1
     arrived.terminal, arrived.direction = True, -1
     return [visible, arrived]

@@ -87,7 +87,7 @@ def run_chunk(spec_data: dict, files: dict, o: Options, law_name: str, q0, qdot0
         mon = engine.position(problem, law, q0, lim, o.noise, seeds, progress)
     else:
         mon = engine.second_order(problem, law, q0, np.array(qdot0, dtype=float), lim, progress)
-    recs = mon.records(problem, o.plant, law_name, ["?"] * len(q0))
+    recs = mon.records()
     traces = [tr.trace for tr in mon.tracks if tr.trace is not None]
     return {"records": recs, "traces": traces}
 

@@ -37,12 +37,12 @@ def _box(problem, rng) -> tuple[np.ndarray, np.ndarray]:
         for sign in (-1.0, 1.0):
             e = np.zeros(len(qg))
             e[k] = sign
-            s = _edge(problem, qg, e, 10.0)
+            s = edge_distance(problem, qg, e, 10.0)
             (lo if sign < 0 else hi)[k] = qg[k] + sign * 2 * s
     return lo, hi
 
 
-def _edge(problem, q, d, far: float) -> float:
+def edge_distance(problem, q, d, far: float) -> float:
     """The distance along d from q (in D) to dD, by bisection on in_domain."""
     a, b = 0.0, far
     inside = problem.batch.in_domain
@@ -110,7 +110,7 @@ def near_edge(problem, q: np.ndarray, fraction: float = 0.97) -> np.ndarray:
             out.append(qi)
             continue
         d = d / r
-        out.append(problem.q_goal + fraction * _edge(problem, problem.q_goal, d, 4 * r + 1.0) * d)
+        out.append(problem.q_goal + fraction * edge_distance(problem, problem.q_goal, d, 4 * r + 1.0) * d)
     return np.array(out)
 
 

@@ -20,8 +20,6 @@ docs/verify.md says what each check proves and what it does not.
 
 from __future__ import annotations
 
-import numpy as np
-
 from nfgen.verify.sample import Sample
 
 __all__ = ["Sample", "verify", "table"]
@@ -55,20 +53,3 @@ def table(report: dict) -> str:
         worst = "" if c.get("worst_q") is None else "q = (" + ", ".join(f"{x:.3f}" for x in c["worst_q"]) + ")"
         out.append(f"{c['hypothesis']:48} {'pass' if c['passed'] else 'FAIL':5} {c['measured']:56} {worst}")
     return "\n".join(out)
-
-
-def finite(x):
-    """x with numpy scalars as Python numbers and non-finite numbers as None, for JSON."""
-    if isinstance(x, dict):
-        return {k: finite(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [finite(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return finite(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        return float(x) if np.isfinite(x) else None
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x

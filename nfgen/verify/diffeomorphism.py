@@ -72,29 +72,27 @@ def local(problem, sample, seed) -> list[dict]:
                                 "from the 8 points nearest singular"}}]
 
 
+def _residual(problem, q, z_target):
+    """model_map(q) - z_target, the circle coordinates of a box-torus space wrapped."""
+    r = problem.batch.model_map(q) - z_target
+    if problem.manifest.get("model_space") == "box_torus":
+        m = int(problem.manifest["paper"].get("m", 1))
+        r[:, -m:] = np.arctan2(np.sin(r[:, -m:]), np.cos(r[:, -m:]))
+    return r
+
+
 def _newton(problem, q, z_target, iterations=30):
     """Solve model_map(q) = z_target from each row of q (damped Newton, rows that leave D dropped)."""
-    n = q.shape[1]
     q = q.copy()
     for _ in range(iterations):
-        z = problem.batch.model_map(q)
-        r = z - z_target
-        circ = problem.manifest.get("model_space") == "box_torus"
-        if circ:
-            m = int(problem.manifest["paper"].get("m", 1))
-            r[:, n - m:] = np.arctan2(np.sin(r[:, n - m:]), np.cos(r[:, n - m:]))
+        r = _residual(problem, q, z_target)
         J = _jacobian(problem, q)
         good = np.all(np.isfinite(r), 1) & np.all(np.isfinite(J.reshape(len(q), -1)), 1)
         step = np.zeros_like(q)
         if good.any():
             step[good] = np.linalg.solve(J[good], r[good][..., None])[..., 0]
         q = np.where(good[:, None], q - np.clip(step, -0.3, 0.3), np.nan)
-    z = problem.batch.model_map(q)
-    r = z - z_target
-    if problem.manifest.get("model_space") == "box_torus":
-        m = int(problem.manifest["paper"].get("m", 1))
-        r[:, n - m:] = np.arctan2(np.sin(r[:, n - m:]), np.cos(r[:, n - m:]))
-    return q, np.max(np.abs(r), axis=1)
+    return q, np.max(np.abs(_residual(problem, q, z_target)), axis=1)
 
 
 def injective(problem, sample, seed) -> list[dict]:

@@ -34,7 +34,7 @@ class Sample:
                 continue
             d = d / r
             far = 4 * r + 1.0
-            s = starts._edge(problem, problem.q_goal, d, far)
+            s = starts.edge_distance(problem, problem.q_goal, d, far)
             if s >= far:              # a ray along which D does not end (round a circle): no edge
                 continue
             for f in FRACTIONS:
