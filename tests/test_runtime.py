@@ -114,6 +114,37 @@ def test_solve_spd_random_ill_conditioned_and_indefinite(rt, rng, n):
         assert rt.rt_call_solve_spd(ptr(np.ascontiguousarray(m, dtype=float).copy()), ptr(np.ones(n)), ptr(x), n, 0.0) == 0
 
 
+
+def python_solve_spd(n):
+    """The generated Python's unrolled _solve_spd<n> (the macro of the pose templates), on its own."""
+    import math
+
+    from nfgen.render.emit import environment
+
+    text = environment().from_string('{% from "python/solve_spd.py.jinja" import solve_spd %}{{ solve_spd(n) }}')
+    space = {"math": math}
+    exec(text.render(n=n), space)  # noqa: S102 - our own template's text
+    return space[f"_solve_spd{n}"]
+
+
+@pytest.mark.parametrize("n", [3, 6, 8])
+def test_python_solve_spd_is_the_c_runtime_unrolled(rt, rng, n):
+    """The Python target's Cholesky solve takes the C runtime's steps in the same order: the same
+    solution to rounding, and the same refusals (indefinite, singular, NaN, below the tolerance)."""
+    solve, x = python_solve_spd(n), np.zeros(n)
+    for cond in (1.0, 1e4, 1e10):
+        q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+        m = q @ np.diag(np.logspace(0, -np.log10(cond), n)) @ q.T
+        b = rng.normal(size=n)
+        for tolerance in (0.0, 1e-6):
+            ok = rt.rt_call_solve_spd(ptr(np.ascontiguousarray(m).copy()), ptr(b), ptr(x), n, tolerance)
+            got = solve(m.ravel().tolist(), b.tolist(), tolerance)
+            assert (got is not None) == bool(ok)
+            if ok:
+                np.testing.assert_allclose(got, x, rtol=1e-15 * cond * 10, atol=0)
+    for m in (-np.eye(n), np.zeros((n, n)), np.diag([1.0] * (n - 1) + [-1e-12]), np.full((n, n), np.nan)):
+        assert solve(m.ravel().tolist(), [1.0] * n, 0.0) is None
+
 CAMERA = np.array([[800.0, 0.0, 320.0], [0.0, 790.0, 240.0], [0.0, 0.0, 1.0]])
 BODY = np.array([[-0.1, -0.08], [0.12, -0.07], [0.09, 0.1], [-0.11, 0.09], [0.01, 0.02], [0.03, -0.05]])
 

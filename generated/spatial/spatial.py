@@ -2308,6 +2308,7 @@ _MINUS_HAT_I[:, :, :3] = -_HAT.reshape(3, 3, 3)
 _MINUS_HAT_I = _MINUS_HAT_I.reshape(3, 18)
 _ZERO_I = np.hstack([np.zeros((3, 3)), np.eye(3)]).ravel()
 _A2 = np.ascontiguousarray(_A[:2])
+_A2T = np.ascontiguousarray(_A2.T)
 
 #: The DLT's rows (u then v of each point) in the unknowns h_00..h_21 for the body in Hartley's
 #: normalisation: their first six columns are the body's; the last two are -M times _DLT_BODY.
@@ -2348,24 +2349,27 @@ def pose_from_image(y):
 
 def _pose_from_points(P):
     """The steps of pose_from_image on the n x 2 image points P; None when degenerate."""
-    c = P.mean(axis=0)
+    c = P.sum(axis=0) / len(P)                  # the mean, without np.mean's per-call cost
     d = P - c
     dist = float(np.sqrt((d * d).sum(axis=1)).sum()) / len(P)
-    if not dist > _COINCIDENT * (1.0 + abs(c[0]) + abs(c[1])):
+    cx, cy = c.tolist()
+    if not dist > _COINCIDENT * (1.0 + abs(cx) + abs(cy)):
         return None
-    S = d.T @ d
-    suu, suv, svv = float(S[0, 0]), float(S[0, 1]), float(S[1, 1])
+    (suu, suv), (_, svv) = np.dot(d.T, d).tolist()
     gap = math.sqrt((suu - svv) ** 2 + 4.0 * suv * suv)
     if not 0.5 * (suu + svv - gap) > _COLLINEAR * 0.5 * (suu + svv + gap):
         return None
-    m = (P @ _A_INV[:2, :2].T + _A_INV[:2, 2]) / (P @ _A_INV[2, :2] + _A_INV[2, 2])[:, None]
+    m = (np.dot(P, _A_INV[:2, :2].T) + _A_INV[:2, 2]) / (np.dot(P, _A_INV[2, :2]) + _A_INV[2, 2])[:, None]
     h = _homography(m)
     if h is None:
         return None
     starts = []
     translation = _plane_translation(m)
     for R in _ippe(h):
-        T = translation @ R[:, :2].ravel() - R[:, :2] @ _BODY_CENTRE
+        t = translation(R)
+        if t is None:
+            continue
+        T = np.array(t) - np.dot(R[:, :2], _BODY_CENTRE)
         state = _reprojection(P, R, T)
         if state is not None:
             starts.append((state[0], len(starts), R, T, state))
@@ -2377,7 +2381,7 @@ def _pose_from_points(P):
     if best is None:
         return None
     # every point is in front (the reprojection is defined); refuse a pose that misses the image
-    _, R, T, (_, _, _, r) = best
+    _, R, T, r = best
     if not np.abs(r).max() <= _REPROJECTION * dist:
         return None
     H = np.eye(4)
@@ -2390,20 +2394,17 @@ def _homography(m):
     DLT in Hartley's normalisation, least squares by the 8 x 8 normal equations; None when a
     Cholesky pivot is not above _SINGULAR of its diagonal entry (the points fix no homography)."""
     n = len(m)
-    cm = m.mean(axis=0)
+    cm = m.sum(axis=0) / n
     e = m - cm
     sm = math.sqrt(2.0) * n / float(np.sqrt((e * e).sum(axis=1)).sum())
     M = sm * e
     rows = _DLT_ROWS.copy()
     rows[:, 6:] = -M.reshape(-1, 1) * _DLT_BODY
-    N = rows.T @ rows
-    L = np.linalg.cholesky(N)
-    if not (L.diagonal() ** 2 > _SINGULAR * N.diagonal()).all():
+    g = _solve_spd8(np.dot(rows.T, rows).ravel().tolist(), np.dot(M.ravel(), rows).tolist(), _SINGULAR)
+    if g is None:
         return None
-    g = np.linalg.solve(N, rows.T @ M.ravel())
     s, t = _BODY_SCALE / sm, _BODY_SCALE
-    cx, cy = float(cm[0]), float(cm[1])
-    g = g.tolist()
+    cx, cy = cm.tolist()
     return [[g[0] * s + cx * g[6] * t, g[1] * s + cx * g[7] * t, g[2] / sm + cx],
             [g[3] * s + cy * g[6] * t, g[4] * s + cy * g[7] * t, g[5] / sm + cy],
             [g[6] * t, g[7] * t, 1.0]]
@@ -2420,9 +2421,10 @@ def _ippe(h):
     norm = math.sqrt(p * p + q * q + 1.0)
     dx, dy, dz = p / norm, q / norm, 1.0 / norm
     k = 1.0 / (1.0 + dz)
-    rv = np.array([[1.0 - k * dx * dx, -k * dx * dy, dx], [-k * dx * dy, 1.0 - k * dy * dy, dy], [-dx, -dy, dz]])
-    b00, b01 = rv[0, 0] - p * rv[2, 0], rv[0, 1] - p * rv[2, 1]
-    b10, b11 = rv[1, 0] - q * rv[2, 0], rv[1, 1] - q * rv[2, 1]
+    rv = ((1.0 - k * dx * dx, -k * dx * dy, dx), (-k * dx * dy, 1.0 - k * dy * dy, dy), (-dx, -dy, dz))
+    (rv00, rv01, _), (rv10, rv11, _), (rv20, rv21, _) = rv
+    b00, b01 = rv00 - p * rv20, rv01 - p * rv21
+    b10, b11 = rv10 - q * rv20, rv11 - q * rv21
     det = b00 * b11 - b01 * b10
     if not abs(det) > 0.0:
         return []
@@ -2439,24 +2441,31 @@ def _ippe(h):
         c1 = -c1          # the columns of R_v^T R are orthogonal: c0 c1 = -(a00 a01 + a10 a11)
     out = []
     for z0, z1 in ((c0, c1), (-c0, -c1)):
-        out.append(rv @ np.array([[a00, a01, a10 * z1 - z0 * a11], [a10, a11, z0 * a01 - a00 * z1],
-                                  [z0, z1, a00 * a11 - a10 * a01]]))
+        # R = R_v Rt, Rt = [[a00, a01, e02], [a10, a11, e12], [z0, z1, e22]], e = the cross product
+        e02, e12, e22 = a10 * z1 - z0 * a11, z0 * a01 - a00 * z1, a00 * a11 - a10 * a01
+        out.append(np.array([[u0 * a00 + u1 * a10 + u2 * z0, u0 * a01 + u1 * a11 + u2 * z1,
+                              u0 * e02 + u1 * e12 + u2 * e22] for u0, u1, u2 in rv]))
     return out
 
 
 def _plane_translation(m):
-    """The map (3 x 6) from the first two columns of a rotation R, row by row, to the translation
-    t that best aligns the centred body points x_i with the rays of m: least squares in the
-    algebraic error [I | -m_i] (R x_i + t) = 0, S t = -sum C_i^T C_i R x_i with C_i = [I | -m_i].
-    S is the same for every R and the right side linear in R (the x_i sum to zero)."""
+    """The translation t, as a function of the rotation R, that best aligns the centred body points
+    x_i with the rays of m: least squares in the algebraic error [I | -m_i] (R x_i + t) = 0, that
+    is S t = -sum C_i^T C_i R x_i with C_i = [I | -m_i], a 3 x 3 positive definite system (None
+    where it is singular).  S is the same for every R and the right side linear in R's first two
+    columns (the x_i sum to zero), so both are formed once."""
     M = np.empty((len(m), 3))
     M[:, :2] = m
     M[:, 2] = m[:, 0] * m[:, 0] + m[:, 1] * m[:, 1]
     (sx, sy, smm), ((a, b), (c, d), (e, f)) = M.sum(axis=0).tolist(), (M.T @ _BODY_CENTRED).tolist()
     n = float(len(m))
-    S = np.array([[n, 0.0, -sx], [0.0, n, -sy], [-sx, -sy, smm]])
-    Q = np.array([[0.0, 0.0, 0.0, 0.0, a, b], [0.0, 0.0, 0.0, 0.0, c, d], [a, b, c, d, -e, -f]])
-    return np.linalg.solve(S, Q)
+    S = [n, 0.0, -sx, 0.0, n, -sy, -sx, -sy, smm]
+
+    def translation(R):
+        (r00, r01, _), (r10, r11, _), (r20, r21, _) = R.tolist()
+        return _solve_spd3(S, [a * r20 + b * r21, c * r20 + d * r21, a * r00 + b * r01 + c * r10 + d * r11 - e * r20
+                               - f * r21], 0.0)
+    return translation
 
 
 def _exp_so3(w0, w1, w2):
@@ -2473,25 +2482,21 @@ def _exp_so3(w0, w1, w2):
 
 
 def _reprojection(P, R, T):
-    """(cost, (R b_i, 1 / z_i, image_i, residual)): the squared reprojection error of the pose (R, T)
-    against the image points P and what its Gauss-Newton system needs; None when a point is
-    behind the camera."""
-    rb = _BODY @ R[:, :2].T                      # R b_i, n x 3
+    """(cost, J, r): the squared reprojection error of the pose (R, T) against the image points P,
+    its residual r (2n) and the residual's Jacobian J (2n x 6) in (w, dT) for R <- exp([w]x) R,
+    T <- T + dT (one pass: nearly every trial is kept and needs J); None when a point is behind
+    the camera."""
+    rb = np.dot(_BODY, R[:, :2].T)               # R b_i, n x 3 (np.dot: less per-call cost than @)
     p = rb + T
     z = p[:, 2]
-    if not z.min() > 0.0:
+    if not np.minimum.reduce(z) > 0.0:
         return None
-    iz = 1.0 / z
-    image = (p @ _A2.T) * iz[:, None]            # n x 2
+    iz = (1.0 / z)[:, None]
+    image = np.dot(p, _A2T) * iz                 # n x 2
     r = (image - P).ravel()
-    return float(r @ r), (rb, iz, image, r)
-
-
-def _jacobian(parts):
-    """J (2n x 6) of the reprojection error in (w, dT) for R <- exp([w]x) R, T <- T + dT."""
-    rb, iz, image, r = parts
-    D = (_A2 - image[:, :, None] * _E3) * iz[:, None, None]               # d image / d p, n x 2 x 3
-    return (D @ (rb @ _MINUS_HAT_I + _ZERO_I).reshape(-1, 3, 6)).reshape(-1, 6)   # D [-[R b]x | I]
+    D = (_A2 - image[:, :, None] * _E3) * iz[:, :, None]                  # d image / d p, n x 2 x 3
+    J = (D @ (np.dot(rb, _MINUS_HAT_I) + _ZERO_I).reshape(-1, 3, 6)).reshape(-1, 6)   # D [-[R b]x | I]
+    return float(r @ r), J, r
 
 
 def _apart(R, T, R0, T0):
@@ -2502,60 +2507,260 @@ def _apart(R, T, R0, T0):
 
 def _gauss_newton_pose(P, R, T, state, other):
     """At most _GAUSS_NEWTON trials of a structured quasi-Newton method on the reprojection error
-    from (R, T), whose error and parts are ``state``: each solves (J^T J + S) step = -J^T r and
-    tries (exp([a w]x) R, T + a dT).  S stands in for the second-order term sum r_i Hess r_i that
-    Gauss-Newton drops, by the secant update of Dennis, Gay and Welsch (NL2SOL, 1981) from
-    y# = (J_new - J)^T r_new: where the plate's tilt is nearly ambiguous that term makes the
-    valley of the error flat, and Gauss-Newton alone crawls along it.  S = 0 again where J^T J + S
-    is not positive definite.  A trial that does not lower the error quarters a; one that does is
-    kept and a returns towards 1.  Stops, after a kept step, once the step left to take is below
-    _CONVERGED (its largest entry).  (cost, R, T, parts), or None once a kept step leaves the error
-    above _ABANDON times that of ``other`` (the other plane pose, refined: (cost, R, T, ...)) or
-    brings the pose within _SAME of it (the same minimum).  The C runtime's steps, in numpy."""
-    cost, parts = state
-    J, r = _jacobian(parts), parts[3]
+    from (R, T), whose (cost, J, r) is ``state`` (`_reprojection`): each solves
+    (J^T J + S) step = -J^T r (`_solve_spd6`) and tries (exp([a w]x) R, T + a dT).  S stands in for
+    the second-order term sum r_i Hess r_i that Gauss-Newton drops, by the secant update of Dennis,
+    Gay and Welsch (NL2SOL, 1981) from y# = (J_new - J)^T r_new: where the plate's tilt is nearly
+    ambiguous that term makes the valley of the error flat, and Gauss-Newton alone crawls along
+    it.  S = 0 again where J^T J + S is not positive definite.  A trial that does not lower the
+    error quarters a; one that does is kept and a returns towards 1.  Stops, after a kept step,
+    once the step left to take is below _CONVERGED (its largest entry).  (cost, R, T, r), or None
+    once a kept step leaves the error above _ABANDON times that of ``other`` (the other plane pose,
+    refined: (cost, R, T, r)) or brings the pose within _SAME of it (the same minimum).  The C
+    runtime's steps, in numpy and floats."""
+    cost, J, r = state
     S = np.zeros((6, 6))
     alpha = 1.0
-    step = None
+    step = jtr = None
     kept = False
     for _ in range(_GAUSS_NEWTON):
         if not cost > 0.0:
             break
         if step is None:
-            jtj, jtr = J.T @ J, J.T @ r
-            try:
-                np.linalg.cholesky(jtj + S)
-            except np.linalg.LinAlgError:
+            jtj = np.dot(J.T, J)
+            if jtr is None:
+                jtr = np.dot(r, J)
+            minus = (-jtr).tolist()
+            step = _solve_spd6((jtj + S if kept else jtj).ravel().tolist(), minus, 0.0)   # S = 0 before
+            if step is None:                   # J^T J + S is not positive definite: S = 0 again
                 S = np.zeros((6, 6))
-            try:
-                step = np.linalg.solve(jtj + S, -jtr)
-            except np.linalg.LinAlgError:      # J singular: no direction to take
-                break
-            if kept and np.abs(step).max() < _CONVERGED:
+                step = _solve_spd6(jtj.ravel().tolist(), minus, 0.0)
+                if step is None:               # J singular: no direction to take
+                    break
+            if kept and max(map(abs, step)) < _CONVERGED:
                 break                          # converged: the step left is below _CONVERGED
-        d = alpha * step
-        R2 = _exp_so3(d[0], d[1], d[2]) @ R
-        T2 = T + d[3:]
+        # floats, not numpy scalars, into exp_so3
+        w0, w1, w2, t0, t1, t2 = [alpha * s for s in step]
+        R2 = np.dot(_exp_so3(w0, w1, w2), R)
+        T2 = T + np.array([t0, t1, t2])
         trial = _reprojection(P, R2, T2)
         if trial is None or not trial[0] <= cost:
             alpha *= 0.25
             continue
-        cost, parts = trial
+        cost, J2, r2 = trial
         if other is not None and (cost > _ABANDON * other[0] or _apart(R2, T2, other[1], other[2]) < _SAME):
             return None                        # (before the secant update, which it would discard)
-        J2, r2 = _jacobian(parts), parts[3]
         # the secant update of S along the kept step d
-        yy = J2.T @ r2 - jtr
-        v = (J2 - J).T @ r2 - S @ d
-        yd = float(yy @ d)
+        d = np.array([w0, w1, w2, t0, t1, t2])
+        jtr2 = np.dot(r2, J2)                  # J^T r of the next trial too
+        yy = jtr2 - jtr
+        v = jtr2 - np.dot(r2, J) - np.dot(S, d)   # (J2 - J)^T r2 - S d
+        yd = float(np.dot(yy, d))
         if yd > 0.0:
-            vy = np.outer(v / yd, yy)
-            S = S + vy + vy.T - (float(v @ d) / (yd * yd)) * np.outer(yy, yy)
-        R, T, J, r = R2, T2, J2, r2
+            # S + (v y^T + y v^T) / yd - (v.d / yd^2) y y^T = S + W + W^T,
+            # W = (v / yd - (v.d / 2 yd^2) y) y^T
+            W = (v / yd - (0.5 * float(np.dot(v, d)) / (yd * yd)) * yy)[:, None] * yy
+            S = S + W + W.T
+        R, T, J, r, jtr = R2, T2, J2, r2, jtr2
         step = None
         kept = True
         alpha = 4.0 * alpha if alpha < 0.25 else 1.0
-    return cost, R, T, parts
+    return cost, R, T, r
+
+
+def _solve_spd3(m, b, tolerance):
+    """x with m x = b for the 3 x 3 symmetric positive definite m (a flat row-major list) by
+    Cholesky: the C runtime's nfr_solve_spd unrolled in floats, since numpy's per-call cost is most
+    of a small solve.  None when a pivot is not above ``tolerance`` times its diagonal entry."""
+    (
+        m0_0, _, _,
+        m1_0, m1_1, _,
+        m2_0, m2_1, m2_2,
+    ) = m
+    d = m0_0
+    if not (d > tolerance * m0_0 and d > 0.0):
+        return None
+    l0_0 = math.sqrt(d)
+    l1_0 = m1_0 / l0_0
+    l2_0 = m2_0 / l0_0
+    d = m1_1 - l1_0 * l1_0
+    if not (d > tolerance * m1_1 and d > 0.0):
+        return None
+    l1_1 = math.sqrt(d)
+    l2_1 = (m2_1 - l2_0 * l1_0) / l1_1
+    d = m2_2 - l2_0 * l2_0 - l2_1 * l2_1
+    if not (d > tolerance * m2_2 and d > 0.0):
+        return None
+    l2_2 = math.sqrt(d)
+    b0, b1, b2 = b
+    x0 = b0 / l0_0
+    x1 = (b1 - l1_0 * x0) / l1_1
+    x2 = (b2 - l2_0 * x0 - l2_1 * x1) / l2_2
+    x2 = x2 / l2_2
+    x1 = (x1 - l2_1 * x2) / l1_1
+    x0 = (x0 - l1_0 * x1 - l2_0 * x2) / l0_0
+    return [x0, x1, x2]
+
+
+def _solve_spd6(m, b, tolerance):
+    """x with m x = b for the 6 x 6 symmetric positive definite m (a flat row-major list) by
+    Cholesky: the C runtime's nfr_solve_spd unrolled in floats, since numpy's per-call cost is most
+    of a small solve.  None when a pivot is not above ``tolerance`` times its diagonal entry."""
+    (
+        m0_0, _, _, _, _, _,
+        m1_0, m1_1, _, _, _, _,
+        m2_0, m2_1, m2_2, _, _, _,
+        m3_0, m3_1, m3_2, m3_3, _, _,
+        m4_0, m4_1, m4_2, m4_3, m4_4, _,
+        m5_0, m5_1, m5_2, m5_3, m5_4, m5_5,
+    ) = m
+    d = m0_0
+    if not (d > tolerance * m0_0 and d > 0.0):
+        return None
+    l0_0 = math.sqrt(d)
+    l1_0 = m1_0 / l0_0
+    l2_0 = m2_0 / l0_0
+    l3_0 = m3_0 / l0_0
+    l4_0 = m4_0 / l0_0
+    l5_0 = m5_0 / l0_0
+    d = m1_1 - l1_0 * l1_0
+    if not (d > tolerance * m1_1 and d > 0.0):
+        return None
+    l1_1 = math.sqrt(d)
+    l2_1 = (m2_1 - l2_0 * l1_0) / l1_1
+    l3_1 = (m3_1 - l3_0 * l1_0) / l1_1
+    l4_1 = (m4_1 - l4_0 * l1_0) / l1_1
+    l5_1 = (m5_1 - l5_0 * l1_0) / l1_1
+    d = m2_2 - l2_0 * l2_0 - l2_1 * l2_1
+    if not (d > tolerance * m2_2 and d > 0.0):
+        return None
+    l2_2 = math.sqrt(d)
+    l3_2 = (m3_2 - l3_0 * l2_0 - l3_1 * l2_1) / l2_2
+    l4_2 = (m4_2 - l4_0 * l2_0 - l4_1 * l2_1) / l2_2
+    l5_2 = (m5_2 - l5_0 * l2_0 - l5_1 * l2_1) / l2_2
+    d = m3_3 - l3_0 * l3_0 - l3_1 * l3_1 - l3_2 * l3_2
+    if not (d > tolerance * m3_3 and d > 0.0):
+        return None
+    l3_3 = math.sqrt(d)
+    l4_3 = (m4_3 - l4_0 * l3_0 - l4_1 * l3_1 - l4_2 * l3_2) / l3_3
+    l5_3 = (m5_3 - l5_0 * l3_0 - l5_1 * l3_1 - l5_2 * l3_2) / l3_3
+    d = m4_4 - l4_0 * l4_0 - l4_1 * l4_1 - l4_2 * l4_2 - l4_3 * l4_3
+    if not (d > tolerance * m4_4 and d > 0.0):
+        return None
+    l4_4 = math.sqrt(d)
+    l5_4 = (m5_4 - l5_0 * l4_0 - l5_1 * l4_1 - l5_2 * l4_2 - l5_3 * l4_3) / l4_4
+    d = m5_5 - l5_0 * l5_0 - l5_1 * l5_1 - l5_2 * l5_2 - l5_3 * l5_3 - l5_4 * l5_4
+    if not (d > tolerance * m5_5 and d > 0.0):
+        return None
+    l5_5 = math.sqrt(d)
+    b0, b1, b2, b3, b4, b5 = b
+    x0 = b0 / l0_0
+    x1 = (b1 - l1_0 * x0) / l1_1
+    x2 = (b2 - l2_0 * x0 - l2_1 * x1) / l2_2
+    x3 = (b3 - l3_0 * x0 - l3_1 * x1 - l3_2 * x2) / l3_3
+    x4 = (b4 - l4_0 * x0 - l4_1 * x1 - l4_2 * x2 - l4_3 * x3) / l4_4
+    x5 = (b5 - l5_0 * x0 - l5_1 * x1 - l5_2 * x2 - l5_3 * x3 - l5_4 * x4) / l5_5
+    x5 = x5 / l5_5
+    x4 = (x4 - l5_4 * x5) / l4_4
+    x3 = (x3 - l4_3 * x4 - l5_3 * x5) / l3_3
+    x2 = (x2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5) / l2_2
+    x1 = (x1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5) / l1_1
+    x0 = (x0 - l1_0 * x1 - l2_0 * x2 - l3_0 * x3 - l4_0 * x4 - l5_0 * x5) / l0_0
+    return [x0, x1, x2, x3, x4, x5]
+
+
+def _solve_spd8(m, b, tolerance):
+    """x with m x = b for the 8 x 8 symmetric positive definite m (a flat row-major list) by
+    Cholesky: the C runtime's nfr_solve_spd unrolled in floats, since numpy's per-call cost is most
+    of a small solve.  None when a pivot is not above ``tolerance`` times its diagonal entry."""
+    (
+        m0_0, _, _, _, _, _, _, _,
+        m1_0, m1_1, _, _, _, _, _, _,
+        m2_0, m2_1, m2_2, _, _, _, _, _,
+        m3_0, m3_1, m3_2, m3_3, _, _, _, _,
+        m4_0, m4_1, m4_2, m4_3, m4_4, _, _, _,
+        m5_0, m5_1, m5_2, m5_3, m5_4, m5_5, _, _,
+        m6_0, m6_1, m6_2, m6_3, m6_4, m6_5, m6_6, _,
+        m7_0, m7_1, m7_2, m7_3, m7_4, m7_5, m7_6, m7_7,
+    ) = m
+    d = m0_0
+    if not (d > tolerance * m0_0 and d > 0.0):
+        return None
+    l0_0 = math.sqrt(d)
+    l1_0 = m1_0 / l0_0
+    l2_0 = m2_0 / l0_0
+    l3_0 = m3_0 / l0_0
+    l4_0 = m4_0 / l0_0
+    l5_0 = m5_0 / l0_0
+    l6_0 = m6_0 / l0_0
+    l7_0 = m7_0 / l0_0
+    d = m1_1 - l1_0 * l1_0
+    if not (d > tolerance * m1_1 and d > 0.0):
+        return None
+    l1_1 = math.sqrt(d)
+    l2_1 = (m2_1 - l2_0 * l1_0) / l1_1
+    l3_1 = (m3_1 - l3_0 * l1_0) / l1_1
+    l4_1 = (m4_1 - l4_0 * l1_0) / l1_1
+    l5_1 = (m5_1 - l5_0 * l1_0) / l1_1
+    l6_1 = (m6_1 - l6_0 * l1_0) / l1_1
+    l7_1 = (m7_1 - l7_0 * l1_0) / l1_1
+    d = m2_2 - l2_0 * l2_0 - l2_1 * l2_1
+    if not (d > tolerance * m2_2 and d > 0.0):
+        return None
+    l2_2 = math.sqrt(d)
+    l3_2 = (m3_2 - l3_0 * l2_0 - l3_1 * l2_1) / l2_2
+    l4_2 = (m4_2 - l4_0 * l2_0 - l4_1 * l2_1) / l2_2
+    l5_2 = (m5_2 - l5_0 * l2_0 - l5_1 * l2_1) / l2_2
+    l6_2 = (m6_2 - l6_0 * l2_0 - l6_1 * l2_1) / l2_2
+    l7_2 = (m7_2 - l7_0 * l2_0 - l7_1 * l2_1) / l2_2
+    d = m3_3 - l3_0 * l3_0 - l3_1 * l3_1 - l3_2 * l3_2
+    if not (d > tolerance * m3_3 and d > 0.0):
+        return None
+    l3_3 = math.sqrt(d)
+    l4_3 = (m4_3 - l4_0 * l3_0 - l4_1 * l3_1 - l4_2 * l3_2) / l3_3
+    l5_3 = (m5_3 - l5_0 * l3_0 - l5_1 * l3_1 - l5_2 * l3_2) / l3_3
+    l6_3 = (m6_3 - l6_0 * l3_0 - l6_1 * l3_1 - l6_2 * l3_2) / l3_3
+    l7_3 = (m7_3 - l7_0 * l3_0 - l7_1 * l3_1 - l7_2 * l3_2) / l3_3
+    d = m4_4 - l4_0 * l4_0 - l4_1 * l4_1 - l4_2 * l4_2 - l4_3 * l4_3
+    if not (d > tolerance * m4_4 and d > 0.0):
+        return None
+    l4_4 = math.sqrt(d)
+    l5_4 = (m5_4 - l5_0 * l4_0 - l5_1 * l4_1 - l5_2 * l4_2 - l5_3 * l4_3) / l4_4
+    l6_4 = (m6_4 - l6_0 * l4_0 - l6_1 * l4_1 - l6_2 * l4_2 - l6_3 * l4_3) / l4_4
+    l7_4 = (m7_4 - l7_0 * l4_0 - l7_1 * l4_1 - l7_2 * l4_2 - l7_3 * l4_3) / l4_4
+    d = m5_5 - l5_0 * l5_0 - l5_1 * l5_1 - l5_2 * l5_2 - l5_3 * l5_3 - l5_4 * l5_4
+    if not (d > tolerance * m5_5 and d > 0.0):
+        return None
+    l5_5 = math.sqrt(d)
+    l6_5 = (m6_5 - l6_0 * l5_0 - l6_1 * l5_1 - l6_2 * l5_2 - l6_3 * l5_3 - l6_4 * l5_4) / l5_5
+    l7_5 = (m7_5 - l7_0 * l5_0 - l7_1 * l5_1 - l7_2 * l5_2 - l7_3 * l5_3 - l7_4 * l5_4) / l5_5
+    d = m6_6 - l6_0 * l6_0 - l6_1 * l6_1 - l6_2 * l6_2 - l6_3 * l6_3 - l6_4 * l6_4 - l6_5 * l6_5
+    if not (d > tolerance * m6_6 and d > 0.0):
+        return None
+    l6_6 = math.sqrt(d)
+    l7_6 = (m7_6 - l7_0 * l6_0 - l7_1 * l6_1 - l7_2 * l6_2 - l7_3 * l6_3 - l7_4 * l6_4 - l7_5 * l6_5) / l6_6
+    d = m7_7 - l7_0 * l7_0 - l7_1 * l7_1 - l7_2 * l7_2 - l7_3 * l7_3 - l7_4 * l7_4 - l7_5 * l7_5 - l7_6 * l7_6
+    if not (d > tolerance * m7_7 and d > 0.0):
+        return None
+    l7_7 = math.sqrt(d)
+    b0, b1, b2, b3, b4, b5, b6, b7 = b
+    x0 = b0 / l0_0
+    x1 = (b1 - l1_0 * x0) / l1_1
+    x2 = (b2 - l2_0 * x0 - l2_1 * x1) / l2_2
+    x3 = (b3 - l3_0 * x0 - l3_1 * x1 - l3_2 * x2) / l3_3
+    x4 = (b4 - l4_0 * x0 - l4_1 * x1 - l4_2 * x2 - l4_3 * x3) / l4_4
+    x5 = (b5 - l5_0 * x0 - l5_1 * x1 - l5_2 * x2 - l5_3 * x3 - l5_4 * x4) / l5_5
+    x6 = (b6 - l6_0 * x0 - l6_1 * x1 - l6_2 * x2 - l6_3 * x3 - l6_4 * x4 - l6_5 * x5) / l6_6
+    x7 = (b7 - l7_0 * x0 - l7_1 * x1 - l7_2 * x2 - l7_3 * x3 - l7_4 * x4 - l7_5 * x5 - l7_6 * x6) / l7_7
+    x7 = x7 / l7_7
+    x6 = (x6 - l7_6 * x7) / l6_6
+    x5 = (x5 - l6_5 * x6 - l7_5 * x7) / l5_5
+    x4 = (x4 - l5_4 * x5 - l6_4 * x6 - l7_4 * x7) / l4_4
+    x3 = (x3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6 - l7_3 * x7) / l3_3
+    x2 = (x2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6 - l7_2 * x7) / l2_2
+    x1 = (x1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6 - l7_1 * x7) / l1_1
+    x0 = (x0 - l1_0 * x1 - l2_0 * x2 - l3_0 * x3 - l4_0 * x4 - l5_0 * x5 - l6_0 * x6 - l7_0 * x7) / l0_0
+    return [x0, x1, x2, x3, x4, x5, x6, x7]
 
 
 def image_to_model(y):
