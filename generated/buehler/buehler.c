@@ -1145,200 +1145,6 @@ int buehler_coriolis(const double *q, const double *qdot, double *c)
     return BUEHLER_OK;
 }
 
-/* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14). */
-static int buehler_energy_parts(const double *q, const double *qdot, double *parts)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(parts, 2);
-        return BUEHLER_ERR_NONFINITE;
-    }
-    if (!buehler_finite(qdot, 3)) {
-        buehler_fill_nan(parts, 2);
-        return BUEHLER_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
-            buehler_fill_nan(parts, 2);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double frame2_21 = -0.8414709848078964*t0;
-        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
-        const double r2 = frame2_23 + 0.5*frame3_22;
-        if (!(r2 > 0.0)) {
-            buehler_fill_nan(parts, 2);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double frame2_03 = -0.02*t0;
-        const double frame2_11 = 0.5403023058681398*t0;
-        const double frame2_13 = 0.010806046117362796*t1;
-        const double frame3_02 = -t1*t3;
-        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        const double r0 = frame2_03 + 0.5*frame3_02;
-        const double r1 = frame2_13 + 0.5*frame3_12;
-        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            buehler_fill_nan(parts, 2);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double t4 = (1.0/r2);
-        const double t5 = 1400.0*r0 + 264.0*r2;
-        const double t6 = 1400.0*r1 + 256.0*r2;
-        const double y0 = t4*t5;
-        const double y1 = t4*t6;
-        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            buehler_fill_nan(parts, 2);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
-            buehler_fill_nan(parts, 2);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            buehler_fill_nan(parts, 2);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_00 = -t0;
-        const double frame2_10 = 0.5403023058681398*t1;
-        const double frame2_20 = -0.8414709848078964*t1;
-        const double frame3_01 = t1*t2;
-        const double frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
-        const double frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
-        const double t7 = cos(q2);
-        const double t8 = sin(q2);
-        const double H01 = -frame2_00*t8 + frame3_01*t7;
-        const double H11 = -frame2_10*t8 + frame3_11*t7;
-        const double H21 = -frame2_20*t8 + frame3_21*t7;
-        const double w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
-        const double w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
-        const double y2 = atan2(w1, w0);
-        const double half_angle0 = (0.5)*y2 - 0.5353981633974483;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double sin_half0 = sin(half_angle0);
-        const double f0 = inv_root0*(z0 + 0.11475409836065575);
-        const double f1 = inv_root1*(z1 - 2.220446049250313e-16);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (sin_half0*sin_half0);
-        const double t9 = 0.8333333333333334*q0;
-        const double t10 = 1.1111111111111112*q1;
-        const double below_limit0 = 1.0 - t9;
-        const double above_limit0 = t9 + 1.0;
-        const double below_limit1 = -t10 - 0.22222222222222224;
-        const double above_limit1 = t10 + 2.2222222222222223;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)/below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)/below_limit1 + 0.25*(band_lo1*band_lo1*band_lo1)/above_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)/above_limit0;
-        const double phi_total = beta_limits + phi_bar;
-        const double link2_01 = -t1;
-        const double link2_03 = 0.02*t0;
-        const double link2_13 = 0.02*t1;
-        const double link3_01 = link2_01*t2;
-        const double link3_02 = -link2_01*t3;
-        const double link3_11 = t0*t2;
-        const double link3_12 = -t0*t3;
-        const double t11 = (t0*t0);
-        const double t12 = (t1*t1);
-        const double t13 = 0.25*t3;
-        const double t14 = 0.0417*t11;
-        const double t15 = (link2_01*link2_01);
-        const double t16 = (t2*t2);
-        const double t17 = 0.0417*t16;
-        const double t18 = (t3*t3);
-        const double t19 = 0.002*t18;
-        const double t20 = link2_01*t0;
-        const double t21 = 0.0397*t2*t3;
-        const double t22 = link3_01*t8;
-        const double t23 = t0*t7;
-        const double t24 = 0.003*t22 + 0.003*t23;
-        const double t25 = link3_01*t7;
-        const double t26 = t0*t8;
-        const double t27 = 0.001*t25 - 0.001*t26;
-        const double t28 = link3_11*t8;
-        const double t29 = t1*t7;
-        const double t30 = t28 + t29;
-        const double t31 = 0.003*t28 + 0.003*t29;
-        const double t32 = link3_11*t7;
-        const double t33 = t1*t8;
-        const double t34 = 0.001*t32 - 0.001*t33;
-        const double t35 = t32 - t33;
-        const double t36 = 0.003*link3_12;
-        const double t37 = t3*t7;
-        const double t38 = t3*t8;
-        const double dyn_com1_0 = -link2_01*t13 + link2_03;
-        const double dyn_com1_1 = link2_13 - t0*t13;
-        const double dyn_com1_2 = 0.25*t2;
-        const double dyn_inertia1_0 = t14 + t15*t17 + t15*t19;
-        const double dyn_inertia1_1 = t11*t19 + 0.0417*t12 + t14*t16;
-        const double dyn_inertia1_2 = 0.002*t16 + 0.0417*t18;
-        const double dyn_inertia1_3 = 0.0417*t0*t1 + t17*t20 + t19*t20;
-        const double dyn_inertia1_4 = t0*t21;
-        const double dyn_inertia1_5 = link2_01*t21;
-        const double dyn_com2_0 = link2_03 + 0.5*link3_02;
-        const double dyn_com2_1 = link2_13 + 0.5*link3_12;
-        const double dyn_com2_2 = 0.5*t2;
-        const double dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t24*(t22 + t23) + t27*(t25 - t26);
-        const double dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t30*t31 + t34*t35;
-        const double dyn_inertia2_2 = 0.003*t16 + 0.001*t18*(t7*t7) + 0.003*t18*(t8*t8);
-        const double dyn_inertia2_3 = link3_02*t36 + t24*t30 + t27*t35;
-        const double dyn_inertia2_4 = t2*t36 + t31*t38 + t34*t37;
-        const double dyn_inertia2_5 = 0.003*link3_02*t2 + t24*t38 + t27*t37;
-        const double t39 = -link2_13;
-        const double t40 = -link2_03;
-        const double t41 = dyn_com2_1 + t39;
-        const double t42 = dyn_com2_0 + t40;
-        const double dyn_jv1_0_0 = -dyn_com1_1;
-        const double dyn_jv1_1_0 = dyn_com1_2*t1;
-        const double dyn_jv1_1_1 = -dyn_com1_2*t0;
-        const double dyn_jv1_1_2 = t0*(dyn_com1_1 + t39) - t1*(dyn_com1_0 + t40);
-        const double dyn_jv2_0_0 = -dyn_com2_1;
-        const double dyn_jv2_1_0 = dyn_com2_2*t1;
-        const double dyn_jv2_1_1 = -dyn_com2_2*t0;
-        const double dyn_jv2_1_2 = t0*t41 - t1*t42;
-        const double dyn_jv2_2_0 = dyn_com2_2*link3_12 - t2*t41;
-        const double dyn_jv2_2_1 = -dyn_com2_2*link3_02 + t2*t42;
-        const double dyn_jv2_2_2 = link3_02*t41 - link3_12*t42;
-        const double t43 = 0.5*dyn_com2_0;
-        const double t44 = 0.5*dyn_jv2_0_0;
-        const double t45 = dyn_inertia2_2*t2 + dyn_inertia2_4*link3_12 + dyn_inertia2_5*link3_02;
-        const double t46 = dyn_jv2_2_0*t44 + dyn_jv2_2_1*t43 + t45;
-        const double t47 = dyn_inertia2_4*t1 + dyn_inertia2_5*t0;
-        const double t48 = 2.0*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*t1 + dyn_inertia1_5*t0 + 2.0*dyn_jv1_0_0*dyn_jv1_1_0 + dyn_jv2_1_0*t44 + dyn_jv2_1_1*t43 + t47;
-        const double t49 = dyn_inertia2_0*t0 + dyn_inertia2_3*t1;
-        const double t50 = dyn_inertia2_1*t1 + dyn_inertia2_3*t0;
-        const double t51 = 0.5*dyn_jv2_1_0*dyn_jv2_2_0 + 0.5*dyn_jv2_1_1*dyn_jv2_2_1 + 0.5*dyn_jv2_1_2*dyn_jv2_2_2 + link3_02*t49 + link3_12*t50 + t2*t47;
-        parts[0] = phi_total/(phi_total + 1.0);
-        parts[1] = (0.5)*qd0*(qd0*(2.0*(dyn_com1_0*dyn_com1_0) + 0.5*(dyn_com2_0*dyn_com2_0) + dyn_inertia1_2 + dyn_inertia2_2 + 2.0*(dyn_jv1_0_0*dyn_jv1_0_0) + 0.5*(dyn_jv2_0_0*dyn_jv2_0_0) + 0.08) + qd1*t48 + qd2*t46) + (0.5)*qd1*(qd0*t48 + qd1*(2.0*(dyn_jv1_1_0*dyn_jv1_1_0) + 2.0*(dyn_jv1_1_1*dyn_jv1_1_1) + 2.0*(dyn_jv1_1_2*dyn_jv1_1_2) + 0.5*(dyn_jv2_1_0*dyn_jv2_1_0) + 0.5*(dyn_jv2_1_1*dyn_jv2_1_1) + 0.5*(dyn_jv2_1_2*dyn_jv2_1_2) + t0*t49 + t0*(dyn_inertia1_0*t0 + dyn_inertia1_3*t1) + t1*t50 + t1*(dyn_inertia1_1*t1 + dyn_inertia1_3*t0)) + qd2*t51) + (0.5)*qd2*(qd0*t46 + qd1*t51 + qd2*(0.5*(dyn_jv2_2_0*dyn_jv2_2_0) + 0.5*(dyn_jv2_2_1*dyn_jv2_2_1) + 0.5*(dyn_jv2_2_2*dyn_jv2_2_2) + link3_02*(dyn_inertia2_0*link3_02 + dyn_inertia2_3*link3_12 + dyn_inertia2_5*t2) + link3_12*(dyn_inertia2_1*link3_12 + dyn_inertia2_3*link3_02 + dyn_inertia2_4*t2) + t2*t45));
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-    }
-    if (!buehler_finite(parts, 2)) {
-        buehler_fill_nan(parts, 2);
-        return BUEHLER_ERR_NUMERIC;
-    }
-    return BUEHLER_OK;
-}
-
 /* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
    constant -M^-1. */
 int buehler_gradient_step(const double *q, double *qdot)
@@ -1376,6 +1182,40 @@ int buehler_control(const double *q, const double *qdot, double *u)
     u[0] = -(2.0)*grad[0] - (2.0)*qdot[0] + tau[0];
     u[1] = -(2.0)*grad[1] - (2.0)*qdot[1] + tau[1];
     u[2] = -(2.0)*grad[2] - (0.5)*qdot[2] + tau[2];
+    return BUEHLER_OK;
+}
+
+/* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by mass_matrix
+   (neither lowered again here), then the quadratic form. */
+static int buehler_energy_parts(const double *q, const double *qdot, double *parts)
+{
+    double phi[1], m[9], kinetic = 0.0;
+    int rc, i, j;
+    if (!buehler_finite(q, 3) || !buehler_finite(qdot, 3)) {
+        buehler_fill_nan(parts, 2);
+        return BUEHLER_ERR_NONFINITE;
+    }
+    rc = buehler_nf(q, phi);
+    if (rc == BUEHLER_OK) {
+        rc = buehler_mass_matrix(q, m);
+    }
+    if (rc != BUEHLER_OK) {
+        buehler_fill_nan(parts, 2);
+        return rc;
+    }
+    for (i = 0; i < 3; ++i) {
+        double row = 0.0;
+        for (j = 0; j < 3; ++j) {
+            row += m[i * 3 + j] * qdot[j];
+        }
+        kinetic += qdot[i] * row;
+    }
+    parts[0] = phi[0];
+    parts[1] = 0.5 * kinetic;
+    if (!buehler_finite(parts, 2)) {
+        buehler_fill_nan(parts, 2);
+        return BUEHLER_ERR_NUMERIC;
+    }
     return BUEHLER_OK;
 }
 

@@ -1059,179 +1059,6 @@ def coriolis(q, qdot):
 
 
 
-def _energy_parts(q, qdot):
-    """phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14)."""
-    q = _floats(q, 3, "q")
-    if q is None:
-        return _nan((2,))
-    q0, q1, q2 = q
-    qdot = _floats(qdot, 3, "qdot")
-    if qdot is None:
-        return _nan((2,))
-    qd0, qd1, qd2 = qdot
-    try:
-        if not (q0 + 1.2 > 0.0 and 1.2 - q0 > 0.0 and q1 + 2.0 > 0.0 and -q1 - 0.2 > 0.0):
-            return _nan((2,))
-        t0 = math.cos(q0)
-        t1 = math.sin(q0)
-        frame2_21 = -0.8414709848078964*t0
-        frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1
-        t2 = math.cos(q1)
-        t3 = math.sin(q1)
-        frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2
-        r2 = frame2_23 + 0.5*frame3_22
-        if not (r2 > 0.0):
-            return _nan((2,))
-        frame2_03 = -0.02*t0
-        frame2_11 = 0.5403023058681398*t0
-        frame2_13 = 0.010806046117362796*t1
-        frame3_02 = -t1*t3
-        frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2
-        r0 = frame2_03 + 0.5*frame3_02
-        r1 = frame2_13 + 0.5*frame3_12
-        if not (-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0):
-            return _nan((2,))
-        t4 = (1.0/r2)
-        t5 = 1400.0*r0 + 264.0*r2
-        t6 = 1400.0*r1 + 256.0*r2
-        y0 = t4*t5
-        y1 = t4*t6
-        if not (y0 > 0.0 and 528.0 - y0 > 0.0 and y1 > 0.0 and 512.0 - y1 > 0.0):
-            return _nan((2,))
-        if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
-            return _nan((2,))
-        z0 = 0.004098360655737705*y0 - 1.0819672131147542
-        z1 = 0.00423728813559322*y1 - 1.0847457627118644
-        one_minus_z0 = 1.0 - z0
-        one_minus_z1 = 1.0 - z1
-        one_plus_z0 = z0 + 1.0
-        one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
-            return _nan((2,))
-        frame2_00 = -t0
-        frame2_10 = 0.5403023058681398*t1
-        frame2_20 = -0.8414709848078964*t1
-        frame3_01 = t1*t2
-        frame3_11 = frame2_11*t2 - 0.8414709848078965*t3
-        frame3_21 = frame2_21*t2 - 0.5403023058681398*t3
-        t7 = math.cos(q2)
-        t8 = math.sin(q2)
-        H01 = -frame2_00*t8 + frame3_01*t7
-        H11 = -frame2_10*t8 + frame3_11*t7
-        H21 = -frame2_20*t8 + frame3_21*t7
-        w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21)
-        w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21)
-        y2 = math.atan2(w1, w0)
-        half_angle0 = (0.5)*y2 - 0.5353981633974483
-        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
-        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
-        sin_half0 = math.sin(half_angle0)
-        f0 = inv_root0*(z0 + 0.11475409836065575)
-        f1 = inv_root1*(z1 - 2.220446049250313e-16)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (sin_half0*sin_half0)
-        t9 = 0.8333333333333334*q0
-        t10 = 1.1111111111111112*q1
-        below_limit0 = 1.0 - t9
-        above_limit0 = t9 + 1.0
-        below_limit1 = -t10 - 0.22222222222222224
-        above_limit1 = t10 + 2.2222222222222223
-        band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
-        band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
-        band_hi1 = -2.0*below_limit1 + 2.0*abs(below_limit1 - 0.25) + 0.5
-        band_lo1 = -2.0*above_limit1 + 2.0*abs(above_limit1 - 0.25) + 0.5
-        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)/below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)/below_limit1 + 0.25*(band_lo1*band_lo1*band_lo1)/above_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)/above_limit0
-        phi_total = beta_limits + phi_bar
-        link2_01 = -t1
-        link2_03 = 0.02*t0
-        link2_13 = 0.02*t1
-        link3_01 = link2_01*t2
-        link3_02 = -link2_01*t3
-        link3_11 = t0*t2
-        link3_12 = -t0*t3
-        t11 = (t0*t0)
-        t12 = (t1*t1)
-        t13 = 0.25*t3
-        t14 = 0.0417*t11
-        t15 = (link2_01*link2_01)
-        t16 = (t2*t2)
-        t17 = 0.0417*t16
-        t18 = (t3*t3)
-        t19 = 0.002*t18
-        t20 = link2_01*t0
-        t21 = 0.0397*t2*t3
-        t22 = link3_01*t8
-        t23 = t0*t7
-        t24 = 0.003*t22 + 0.003*t23
-        t25 = link3_01*t7
-        t26 = t0*t8
-        t27 = 0.001*t25 - 0.001*t26
-        t28 = link3_11*t8
-        t29 = t1*t7
-        t30 = t28 + t29
-        t31 = 0.003*t28 + 0.003*t29
-        t32 = link3_11*t7
-        t33 = t1*t8
-        t34 = 0.001*t32 - 0.001*t33
-        t35 = t32 - t33
-        t36 = 0.003*link3_12
-        t37 = t3*t7
-        t38 = t3*t8
-        dyn_com1_0 = -link2_01*t13 + link2_03
-        dyn_com1_1 = link2_13 - t0*t13
-        dyn_com1_2 = 0.25*t2
-        dyn_inertia1_0 = t14 + t15*t17 + t15*t19
-        dyn_inertia1_1 = t11*t19 + 0.0417*t12 + t14*t16
-        dyn_inertia1_2 = 0.002*t16 + 0.0417*t18
-        dyn_inertia1_3 = 0.0417*t0*t1 + t17*t20 + t19*t20
-        dyn_inertia1_4 = t0*t21
-        dyn_inertia1_5 = link2_01*t21
-        dyn_com2_0 = link2_03 + 0.5*link3_02
-        dyn_com2_1 = link2_13 + 0.5*link3_12
-        dyn_com2_2 = 0.5*t2
-        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t24*(t22 + t23) + t27*(t25 - t26)
-        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t30*t31 + t34*t35
-        dyn_inertia2_2 = 0.003*t16 + 0.001*t18*(t7*t7) + 0.003*t18*(t8*t8)
-        dyn_inertia2_3 = link3_02*t36 + t24*t30 + t27*t35
-        dyn_inertia2_4 = t2*t36 + t31*t38 + t34*t37
-        dyn_inertia2_5 = 0.003*link3_02*t2 + t24*t38 + t27*t37
-        t39 = -link2_13
-        t40 = -link2_03
-        t41 = dyn_com2_1 + t39
-        t42 = dyn_com2_0 + t40
-        dyn_jv1_0_0 = -dyn_com1_1
-        dyn_jv1_1_0 = dyn_com1_2*t1
-        dyn_jv1_1_1 = -dyn_com1_2*t0
-        dyn_jv1_1_2 = t0*(dyn_com1_1 + t39) - t1*(dyn_com1_0 + t40)
-        dyn_jv2_0_0 = -dyn_com2_1
-        dyn_jv2_1_0 = dyn_com2_2*t1
-        dyn_jv2_1_1 = -dyn_com2_2*t0
-        dyn_jv2_1_2 = t0*t41 - t1*t42
-        dyn_jv2_2_0 = dyn_com2_2*link3_12 - t2*t41
-        dyn_jv2_2_1 = -dyn_com2_2*link3_02 + t2*t42
-        dyn_jv2_2_2 = link3_02*t41 - link3_12*t42
-        t43 = 0.5*dyn_com2_0
-        t44 = 0.5*dyn_jv2_0_0
-        t45 = dyn_inertia2_2*t2 + dyn_inertia2_4*link3_12 + dyn_inertia2_5*link3_02
-        t46 = dyn_jv2_2_0*t44 + dyn_jv2_2_1*t43 + t45
-        t47 = dyn_inertia2_4*t1 + dyn_inertia2_5*t0
-        t48 = 2.0*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*t1 + dyn_inertia1_5*t0 + 2.0*dyn_jv1_0_0*dyn_jv1_1_0 + dyn_jv2_1_0*t44 + dyn_jv2_1_1*t43 + t47
-        t49 = dyn_inertia2_0*t0 + dyn_inertia2_3*t1
-        t50 = dyn_inertia2_1*t1 + dyn_inertia2_3*t0
-        t51 = 0.5*dyn_jv2_1_0*dyn_jv2_2_0 + 0.5*dyn_jv2_1_1*dyn_jv2_2_1 + 0.5*dyn_jv2_1_2*dyn_jv2_2_2 + link3_02*t49 + link3_12*t50 + t2*t47
-        parts_0 = phi_total/(phi_total + 1.0)
-        parts_1 = (0.5)*qd0*(qd0*(2.0*(dyn_com1_0*dyn_com1_0) + 0.5*(dyn_com2_0*dyn_com2_0) + dyn_inertia1_2 + dyn_inertia2_2 + 2.0*(dyn_jv1_0_0*dyn_jv1_0_0) + 0.5*(dyn_jv2_0_0*dyn_jv2_0_0) + 0.08) + qd1*t48 + qd2*t46) + (0.5)*qd1*(qd0*t48 + qd1*(2.0*(dyn_jv1_1_0*dyn_jv1_1_0) + 2.0*(dyn_jv1_1_1*dyn_jv1_1_1) + 2.0*(dyn_jv1_1_2*dyn_jv1_1_2) + 0.5*(dyn_jv2_1_0*dyn_jv2_1_0) + 0.5*(dyn_jv2_1_1*dyn_jv2_1_1) + 0.5*(dyn_jv2_1_2*dyn_jv2_1_2) + t0*t49 + t0*(dyn_inertia1_0*t0 + dyn_inertia1_3*t1) + t1*t50 + t1*(dyn_inertia1_1*t1 + dyn_inertia1_3*t0)) + qd2*t51) + (0.5)*qd2*(qd0*t46 + qd1*t51 + qd2*(0.5*(dyn_jv2_2_0*dyn_jv2_2_0) + 0.5*(dyn_jv2_2_1*dyn_jv2_2_1) + 0.5*(dyn_jv2_2_2*dyn_jv2_2_2) + link3_02*(dyn_inertia2_0*link3_02 + dyn_inertia2_3*link3_12 + dyn_inertia2_5*t2) + link3_12*(dyn_inertia2_1*link3_12 + dyn_inertia2_3*link3_02 + dyn_inertia2_4*t2) + t2*t45))
-    except ArithmeticError:
-        return _nan((2,))
-    except ValueError as exc:
-        _math_domain_error(exc)
-        return _nan((2,))
-    parts = np.array([parts_0, parts_1]).reshape((2,))
-    if not np.all(np.isfinite(parts)):
-        return _nan((2,))
-    return parts
-
-
-
 def gradient_step(q):
     """First-order field qdot = -M^-1 D_q phi^T, eq. (12): nf_gradient, then the spec's -M^-1."""
     g = nf_gradient(q).tolist()
@@ -1250,6 +1077,21 @@ def control(q, qdot):
     return np.array([-(2.0)*g[0] - (2.0)*qd[0] + tau[0],
                      -(2.0)*g[1] - (2.0)*qd[1] + tau[1],
                      -(2.0)*g[2] - (0.5)*qd[2] + tau[2]])
+
+
+def _energy_parts(q, qdot):
+    """phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by
+    mass_matrix, then the quadratic form (NaN outside D)."""
+    phi = nf(q)
+    qd = _floats(qdot, 3, "qdot")
+    if qd is None or phi != phi:
+        return _nan((2,))
+    v = np.array(qd)
+    with np.errstate(over="ignore", invalid="ignore"):
+        kinetic = 0.5 * float(v @ (mass_matrix(q) @ v))
+    if not math.isfinite(kinetic):
+        return _nan((2,))
+    return np.array([phi, kinetic])
 
 
 def in_safe_set(q, qdot):

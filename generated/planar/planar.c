@@ -702,84 +702,6 @@ int planar_coriolis(const double *q, const double *qdot, double *c)
     return PLANAR_OK;
 }
 
-/* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14). */
-static int planar_energy_parts(const double *q, const double *qdot, double *parts)
-{
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(parts, 2);
-        return PLANAR_ERR_NONFINITE;
-    }
-    if (!planar_finite(qdot, 3)) {
-        planar_fill_nan(parts, 2);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            planar_fill_nan(parts, 2);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            planar_fill_nan(parts, 2);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        const double e0 = y0 + 0.6841368083416923;
-        const double e3 = 0.6841368083416923 - y2;
-        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
-            planar_fill_nan(parts, 2);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double e1 = -y0 + y1;
-        const double e2 = -y1 + y2;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(parts, 2);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(parts, 2);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t2 = y0 + 0.1;
-        const double t3 = y2 - 0.125;
-        const double s = (t2*t2) + (t3*t3) + (y1*y1);
-        const double collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
-        const double w = collar_product + (s*s*s*s*s);
-        const double dyn_jv2_0 = -0.02*t0;
-        const double dyn_jv2_1 = 0.02*t1;
-        parts[0] = fmin(1.0, s/pow(w, 0.2));
-        parts[1] = (0.5)*qd0*(dyn_jv2_0*qd2 + qd0) + (0.5)*qd1*(dyn_jv2_1*qd2 + qd1) + (0.5)*qd2*(dyn_jv2_0*qd0 + dyn_jv2_1*qd1 + qd2*((dyn_jv2_0*dyn_jv2_0) + (dyn_jv2_1*dyn_jv2_1) + 0.01));
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-    }
-    if (!planar_finite(parts, 2)) {
-        planar_fill_nan(parts, 2);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
-}
-
 /* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
    constant -M^-1. */
 int planar_gradient_step(const double *q, double *qdot)
@@ -813,6 +735,40 @@ int planar_control(const double *q, const double *qdot, double *u)
     u[0] = -grad[0] - (1.0)*qdot[0];
     u[1] = -grad[1] - (1.0)*qdot[1];
     u[2] = -grad[2] - (1.0)*qdot[2];
+    return PLANAR_OK;
+}
+
+/* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by mass_matrix
+   (neither lowered again here), then the quadratic form. */
+static int planar_energy_parts(const double *q, const double *qdot, double *parts)
+{
+    double phi[1], m[9], kinetic = 0.0;
+    int rc, i, j;
+    if (!planar_finite(q, 3) || !planar_finite(qdot, 3)) {
+        planar_fill_nan(parts, 2);
+        return PLANAR_ERR_NONFINITE;
+    }
+    rc = planar_nf(q, phi);
+    if (rc == PLANAR_OK) {
+        rc = planar_mass_matrix(q, m);
+    }
+    if (rc != PLANAR_OK) {
+        planar_fill_nan(parts, 2);
+        return rc;
+    }
+    for (i = 0; i < 3; ++i) {
+        double row = 0.0;
+        for (j = 0; j < 3; ++j) {
+            row += m[i * 3 + j] * qdot[j];
+        }
+        kinetic += qdot[i] * row;
+    }
+    parts[0] = phi[0];
+    parts[1] = 0.5 * kinetic;
+    if (!planar_finite(parts, 2)) {
+        planar_fill_nan(parts, 2);
+        return PLANAR_ERR_NUMERIC;
+    }
     return PLANAR_OK;
 }
 

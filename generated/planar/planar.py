@@ -625,65 +625,6 @@ def coriolis(q, qdot):
 
 
 
-def _energy_parts(q, qdot):
-    """phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14)."""
-    q = _floats(q, 3, "q")
-    if q is None:
-        return _nan((2,))
-    q0, q1, q2 = q
-    qdot = _floats(qdot, 3, "qdot")
-    if qdot is None:
-        return _nan((2,))
-    qd0, qd1, qd2 = qdot
-    try:
-        t0 = math.sin(q2)
-        depth0 = q1 - 0.2*t0
-        depth2 = q1 + 0.25*t0
-        if not (depth0 > 0.0 and q1 > 0.0 and depth2 > 0.0):
-            return _nan((2,))
-        t1 = math.cos(q2)
-        if not (-q0*t0 + q1*t1 > 0.0):
-            return _nan((2,))
-        lateral0 = q0 - 0.2*t1
-        lateral2 = q0 + 0.25*t1
-        y0 = lateral0/depth0
-        y1 = q0/q1
-        y2 = lateral2/depth2
-        e0 = y0 + 0.6841368083416923
-        e3 = 0.6841368083416923 - y2
-        if not (e0 > 0.0 and 0.6841368083416923 - y0 > 0.0 and y1 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y1 > 0.0 and y2 + 0.6841368083416923 > 0.0 and e3 > 0.0):
-            return _nan((2,))
-        e1 = -y0 + y1
-        e2 = -y1 + y2
-        image_margin0 = e0 - 0.05
-        image_margin1 = e1 - 0.05
-        image_margin2 = e2 - 0.05
-        image_margin3 = e3 - 0.05
-        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
-            return _nan((2,))
-        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
-            return _nan((2,))
-        t2 = y0 + 0.1
-        t3 = y2 - 0.125
-        s = (t2*t2) + (t3*t3) + (y1*y1)
-        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
-        w = collar_product + (s*s*s*s*s)
-        dyn_jv2_0 = -0.02*t0
-        dyn_jv2_1 = 0.02*t1
-        parts_0 = min(1.0, s/math.pow(w, 0.2))
-        parts_1 = (0.5)*qd0*(dyn_jv2_0*qd2 + qd0) + (0.5)*qd1*(dyn_jv2_1*qd2 + qd1) + (0.5)*qd2*(dyn_jv2_0*qd0 + dyn_jv2_1*qd1 + qd2*((dyn_jv2_0*dyn_jv2_0) + (dyn_jv2_1*dyn_jv2_1) + 0.01))
-    except ArithmeticError:
-        return _nan((2,))
-    except ValueError as exc:
-        _math_domain_error(exc)
-        return _nan((2,))
-    parts = np.array([parts_0, parts_1]).reshape((2,))
-    if not np.all(np.isfinite(parts)):
-        return _nan((2,))
-    return parts
-
-
-
 def gradient_step(q):
     """First-order field qdot = -M^-1 D_q phi^T, eq. (12): nf_gradient, then the spec's -M^-1."""
     g = nf_gradient(q).tolist()
@@ -701,6 +642,21 @@ def control(q, qdot):
     return np.array([-g[0] - (1.0)*qd[0],
                      -g[1] - (1.0)*qd[1],
                      -g[2] - (1.0)*qd[2]])
+
+
+def _energy_parts(q, qdot):
+    """phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by
+    mass_matrix, then the quadratic form (NaN outside D)."""
+    phi = nf(q)
+    qd = _floats(qdot, 3, "qdot")
+    if qd is None or phi != phi:
+        return _nan((2,))
+    v = np.array(qd)
+    with np.errstate(over="ignore", invalid="ignore"):
+        kinetic = 0.5 * float(v @ (mass_matrix(q) @ v))
+    if not math.isfinite(kinetic):
+        return _nan((2,))
+    return np.array([phi, kinetic])
 
 
 def in_safe_set(q, qdot):

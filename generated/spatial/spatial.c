@@ -2105,225 +2105,6 @@ int spatial_coriolis(const double *q, const double *qdot, double *c)
     return SPATIAL_OK;
 }
 
-/* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14). */
-static int spatial_energy_parts(const double *q, const double *qdot, double *parts)
-{
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(parts, 2);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(qdot, 6)) {
-        spatial_fill_nan(parts, 2);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double qd3 = qdot[3];
-        const double qd4 = qdot[4];
-        const double qd5 = qdot[5];
-        const double t0 = (q0*q0) + (q2*q2);
-        if (!(q2 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(parts, 2);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        const double z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        const double z2 = 2.0*q2 - 2.0;
-        const double z3 = 1.0*q3;
-        const double z4 = 1.0*q4;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(parts, 2);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(q2 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(parts, 2);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double half_angle0 = (0.5)*q5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double f0 = inv_root0*(z0 - 0.15480287244771676);
-        const double f1 = inv_root1*(z1 + 0.13312559237273455);
-        const double f2 = inv_root2*z2;
-        const double f3 = inv_root3*(z3 - 0.2);
-        const double f4 = inv_root4*(z4 + 0.1);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (sin_half0*sin_half0);
-        const double t1 = cos(q5);
-        const double t2 = sqrt(t0);
-        const double t3 = (1.0/t2);
-        const double t4 = cos(q4);
-        const double t5 = t3*t4;
-        const double t6 = q2*t5;
-        const double t7 = sin(q3);
-        const double t8 = sin(q5);
-        const double t9 = t7*t8;
-        const double t10 = sin(q4);
-        const double t11 = cos(q3);
-        const double t12 = -t1*t10*t11 + t9;
-        const double t13 = (1.0/sqrt((q1*q1) + t0));
-        const double t14 = q0*t13;
-        const double t15 = t11*t8;
-        const double t16 = t1*t7;
-        const double t17 = t10*t16 + t15;
-        const double t18 = t17*t3;
-        const double t19 = q1*t14;
-        const double t20 = t10*t15 + t16;
-        const double t21 = t1*t11 - t10*t9;
-        const double t22 = t21*t3;
-        const double t23 = t10*t3;
-        const double t24 = t11*t4;
-        const double t25 = q1*t13;
-        const double t26 = t13*t2;
-        const double t27 = q0*t5;
-        const double t28 = q2*t25;
-        const double t29 = q2*t13;
-        const double H00 = t1*t6 + t12*t14 - t18*t19;
-        const double H01 = q0*t13*t20 - t19*t22 - t6*t8;
-        const double H02 = q2*t23 + t14*t24 + t19*t5*t7;
-        const double H10 = t12*t25 + t17*t26;
-        const double H11 = t20*t25 + t21*t26;
-        const double H12 = t24*t25 - t26*t4*t7;
-        const double H20 = q2*t12*t13 - t1*t27 - t18*t28;
-        const double H21 = t20*t29 - t22*t28 + t27*t8;
-        const double H22 = -q0*t23 + t24*t29 + t25*t6*t7;
-        const double t30 = t13*t3;
-        const double t31 = q2*t30;
-        const double t32 = q1*q2;
-        const double t33 = (1.0/t0);
-        const double t34 = t13*t33;
-        const double t35 = t32*t34;
-        const double t36 = t1*t4;
-        const double t37 = q0*q1;
-        const double t38 = (q0*q0);
-        const double t39 = (q1*q1);
-        const double t40 = (q2*q2);
-        const double t41 = t38 + t39 + t40;
-        const double t42 = (1.0/t41);
-        const double t43 = t3*t42;
-        const double t44 = t37*t43;
-        const double t45 = t4*t8;
-        const double t46 = t4*t7;
-        const double t47 = t11*t4;
-        const double t48 = t10*t43;
-        const double t49 = t33*(-(t0*sqrt(t0))*t39*(t41*t41*sqrt(t41)) + t0*(t41*t41)*(-t2*(t41*sqrt(t41)) + t39*sqrt((q0*q0*q0*q0) + (q2*q2*q2*q2) + t38*t39 + 2.0*t38*t40 + t39*t40)))/(t41*t41*t41*t41*sqrt(t41));
-        const double t50 = q0*t30;
-        const double t51 = t34*t37;
-        const double dyn_jw0_0 = t12*t35 + t17*t31 + t36*t44;
-        const double dyn_jw0_1 = t20*t35 + t21*t31 - t44*t45;
-        const double dyn_jw0_2 = -t31*t46 + t35*t47 + t37*t48;
-        const double dyn_jw1_0 = t36*t49;
-        const double dyn_jw1_1 = -t45*t49;
-        const double dyn_jw1_2 = t10*t49;
-        const double dyn_jw2_0 = q1*q2*t1*t3*t4*t42 - t12*t51 - t17*t50;
-        const double dyn_jw2_1 = -t20*t51 - t21*t50 - t32*t43*t45;
-        const double dyn_jw2_2 = t32*t48 + t46*t50 - t47*t51;
-        const double dyn_jw3_1 = -t45;
-        const double dyn_jv5_0 = -0.001111111111111108*H00;
-        const double dyn_jv5_1 = -0.001111111111111108*H10;
-        const double dyn_jv5_2 = -0.001111111111111108*H20;
-        const double t52 = 0.001111111111111108*dyn_jw0_2;
-        const double t53 = 0.005*H01 - 0.001111111111111108*H02;
-        const double t54 = 0.005*H11 - 0.001111111111111108*H12;
-        const double t55 = 0.005*H21 - 0.001111111111111108*H22;
-        const double t56 = 0.001111111111111108*dyn_jw1_2;
-        const double t57 = 0.001111111111111108*dyn_jw2_2;
-        const double t58 = 0.001111111111111108*t10;
-        const double t59 = 0.005*t1;
-        const double dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t52 - dyn_jw0_0*t53 + 1.0;
-        const double dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t52 - dyn_jw0_0*t54;
-        const double dyn_jv0_2 = 0.005*H20*dyn_jw0_1 - H20*t52 - dyn_jw0_0*t55;
-        const double dyn_jv1_0 = 0.005*H00*dyn_jw1_1 - H00*t56 - dyn_jw1_0*t53;
-        const double dyn_jv1_1 = 0.005*H10*dyn_jw1_1 - H10*t56 - dyn_jw1_0*t54 + 1.0;
-        const double dyn_jv1_2 = 0.005*H20*dyn_jw1_1 - H20*t56 - dyn_jw1_0*t55;
-        const double dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t57 - dyn_jw2_0*t53;
-        const double dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t57 - dyn_jw2_0*t54;
-        const double dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t57 - dyn_jw2_0*t55 + 1.0;
-        const double dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t58 - t36*t53;
-        const double dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t58 - t36*t54;
-        const double dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t58 - t36*t55;
-        const double dyn_jv4_0 = H00*t59 - t53*t8;
-        const double dyn_jv4_1 = H10*t59 - t54*t8;
-        const double dyn_jv4_2 = H20*t59 - t55*t8;
-        const double t60 = 0.5*dyn_jv4_0*dyn_jv5_0 + 0.5*dyn_jv4_1*dyn_jv5_1 + 0.5*dyn_jv4_2*dyn_jv5_2;
-        const double t61 = 0.001667*dyn_jw0_2;
-        const double t62 = 0.5*dyn_jv0_0;
-        const double t63 = 0.5*dyn_jv0_1;
-        const double t64 = 0.5*dyn_jv0_2;
-        const double t65 = dyn_jv5_0*t62 + dyn_jv5_1*t63 + dyn_jv5_2*t64 + t61;
-        const double t66 = 0.001667*dyn_jw1_2;
-        const double t67 = 0.5*dyn_jv1_0;
-        const double t68 = 0.5*dyn_jv1_1;
-        const double t69 = 0.5*dyn_jv1_2;
-        const double t70 = dyn_jv5_0*t67 + dyn_jv5_1*t68 + dyn_jv5_2*t69 + t66;
-        const double t71 = 0.001667*dyn_jw2_2;
-        const double t72 = 0.5*dyn_jv2_0;
-        const double t73 = 0.5*dyn_jv2_1;
-        const double t74 = 0.5*dyn_jv2_2;
-        const double t75 = dyn_jv5_0*t72 + dyn_jv5_1*t73 + dyn_jv5_2*t74 + t71;
-        const double t76 = 0.5*dyn_jv3_0;
-        const double t77 = 0.5*dyn_jv3_1;
-        const double t78 = 0.5*dyn_jv3_2;
-        const double t79 = dyn_jv5_0*t76 + dyn_jv5_1*t77 + dyn_jv5_2*t78 + 0.001667*t10;
-        const double t80 = 0.000604*dyn_jw0_0;
-        const double t81 = 0.001071*dyn_jw0_1;
-        const double t82 = dyn_jv4_0*t62 + dyn_jv4_1*t63 + dyn_jv4_2*t64 + t1*t81 + t8*t80;
-        const double t83 = 0.000604*dyn_jw1_0;
-        const double t84 = 0.001071*dyn_jw1_1;
-        const double t85 = dyn_jv4_0*t67 + dyn_jv4_1*t68 + dyn_jv4_2*t69 + t1*t84 + t8*t83;
-        const double t86 = 0.000604*dyn_jw2_0;
-        const double t87 = 0.001071*dyn_jw2_1;
-        const double t88 = dyn_jv4_0*t72 + dyn_jv4_1*t73 + dyn_jv4_2*t74 + t1*t87 + t8*t86;
-        const double t89 = dyn_jv4_0*t76 + dyn_jv4_1*t77 + dyn_jv4_2*t78 + 0.001071*dyn_jw3_1*t1 + 0.000604*t36*t8;
-        const double t90 = dyn_jv1_0*t62 + dyn_jv1_1*t63 + dyn_jv1_2*t64 + dyn_jw1_0*t80 + dyn_jw1_1*t81 + dyn_jw1_2*t61;
-        const double t91 = dyn_jv2_0*t62 + dyn_jv2_1*t63 + dyn_jv2_2*t64 + dyn_jw2_0*t80 + dyn_jw2_1*t81 + dyn_jw2_2*t61;
-        const double t92 = dyn_jv3_0*t62 + dyn_jv3_1*t63 + dyn_jv3_2*t64 + dyn_jw3_1*t81 + t10*t61 + t36*t80;
-        const double t93 = dyn_jv2_0*t67 + dyn_jv2_1*t68 + dyn_jv2_2*t69 + dyn_jw2_0*t83 + dyn_jw2_1*t84 + dyn_jw2_2*t66;
-        const double t94 = dyn_jv3_0*t67 + dyn_jv3_1*t68 + dyn_jv3_2*t69 + dyn_jw3_1*t84 + t10*t66 + t36*t83;
-        const double t95 = dyn_jv3_0*t72 + dyn_jv3_1*t73 + dyn_jv3_2*t74 + dyn_jw3_1*t87 + t10*t71 + t36*t86;
-        parts[0] = phi_bar/(phi_bar + 1.0);
-        parts[1] = (0.5)*qd0*(qd0*(0.5*(dyn_jv0_0*dyn_jv0_0) + 0.5*(dyn_jv0_1*dyn_jv0_1) + 0.5*(dyn_jv0_2*dyn_jv0_2) + 0.000604*(dyn_jw0_0*dyn_jw0_0) + 0.001071*(dyn_jw0_1*dyn_jw0_1) + 0.001667*(dyn_jw0_2*dyn_jw0_2)) + qd1*t90 + qd2*t91 + qd3*t92 + qd4*t82 + qd5*t65) + (0.5)*qd1*(qd0*t90 + qd1*(0.5*(dyn_jv1_0*dyn_jv1_0) + 0.5*(dyn_jv1_1*dyn_jv1_1) + 0.5*(dyn_jv1_2*dyn_jv1_2) + 0.000604*(dyn_jw1_0*dyn_jw1_0) + 0.001071*(dyn_jw1_1*dyn_jw1_1) + 0.001667*(dyn_jw1_2*dyn_jw1_2)) + qd2*t93 + qd3*t94 + qd4*t85 + qd5*t70) + (0.5)*qd2*(qd0*t91 + qd1*t93 + qd2*(0.5*(dyn_jv2_0*dyn_jv2_0) + 0.5*(dyn_jv2_1*dyn_jv2_1) + 0.5*(dyn_jv2_2*dyn_jv2_2) + 0.000604*(dyn_jw2_0*dyn_jw2_0) + 0.001071*(dyn_jw2_1*dyn_jw2_1) + 0.001667*(dyn_jw2_2*dyn_jw2_2)) + qd3*t95 + qd4*t88 + qd5*t75) + (0.5)*qd3*(qd0*t92 + qd1*t94 + qd2*t95 + qd3*(0.5*(dyn_jv3_0*dyn_jv3_0) + 0.5*(dyn_jv3_1*dyn_jv3_1) + 0.5*(dyn_jv3_2*dyn_jv3_2) + 0.001071*(dyn_jw3_1*dyn_jw3_1) + 0.001667*(t10*t10) + 0.000604*(t36*t36)) + qd4*t89 + qd5*t79) + (0.5)*qd4*(qd0*t82 + qd1*t85 + qd2*t88 + qd3*t89 + qd4*(0.5*(dyn_jv4_0*dyn_jv4_0) + 0.5*(dyn_jv4_1*dyn_jv4_1) + 0.5*(dyn_jv4_2*dyn_jv4_2) + 0.001071*(t1*t1) + 0.000604*(t8*t8)) + qd5*t60) + (0.5)*qd5*(qd0*t65 + qd1*t70 + qd2*t75 + qd3*t79 + qd4*t60 + qd5*(0.5*(dyn_jv5_0*dyn_jv5_0) + 0.5*(dyn_jv5_1*dyn_jv5_1) + 0.5*(dyn_jv5_2*dyn_jv5_2) + 0.001667));
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-        (void)qd3;
-        (void)qd4;
-        (void)qd5;
-    }
-    if (!spatial_finite(parts, 2)) {
-        spatial_fill_nan(parts, 2);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
-}
-
 /* f(H): the model coordinates of a pose in D, (33). */
 int spatial_pose_to_model(const double *H, double *z)
 {
@@ -3334,6 +3115,40 @@ int spatial_control(const double *q, const double *qdot, double *u)
     u[3] = -grad[3] - (1.0)*qdot[3];
     u[4] = -grad[4] - (1.0)*qdot[4];
     u[5] = -grad[5] - (1.0)*qdot[5];
+    return SPATIAL_OK;
+}
+
+/* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by mass_matrix
+   (neither lowered again here), then the quadratic form. */
+static int spatial_energy_parts(const double *q, const double *qdot, double *parts)
+{
+    double phi[1], m[36], kinetic = 0.0;
+    int rc, i, j;
+    if (!spatial_finite(q, 6) || !spatial_finite(qdot, 6)) {
+        spatial_fill_nan(parts, 2);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    rc = spatial_nf(q, phi);
+    if (rc == SPATIAL_OK) {
+        rc = spatial_mass_matrix(q, m);
+    }
+    if (rc != SPATIAL_OK) {
+        spatial_fill_nan(parts, 2);
+        return rc;
+    }
+    for (i = 0; i < 6; ++i) {
+        double row = 0.0;
+        for (j = 0; j < 6; ++j) {
+            row += m[i * 6 + j] * qdot[j];
+        }
+        kinetic += qdot[i] * row;
+    }
+    parts[0] = phi[0];
+    parts[1] = 0.5 * kinetic;
+    if (!spatial_finite(parts, 2)) {
+        spatial_fill_nan(parts, 2);
+        return SPATIAL_ERR_NUMERIC;
+    }
     return SPATIAL_OK;
 }
 

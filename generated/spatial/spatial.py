@@ -1430,198 +1430,6 @@ def coriolis(q, qdot):
 
 
 
-def _energy_parts(q, qdot):
-    """phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14)."""
-    q = _floats(q, 6, "q")
-    if q is None:
-        return _nan((2,))
-    q0, q1, q2, q3, q4, q5 = q
-    qdot = _floats(qdot, 6, "qdot")
-    if qdot is None:
-        return _nan((2,))
-    qd0, qd1, qd2, qd3, qd4, qd5 = qdot
-    try:
-        t0 = (q0*q0) + (q2*q2)
-        if not (q2 > 0.0 and t0 > 0.0):
-            return _nan((2,))
-        z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649)
-        z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853)
-        z2 = 2.0*q2 - 2.0
-        z3 = 1.0*q3
-        z4 = 1.0*q4
-        one_minus_z0 = 1.0 - z0
-        one_minus_z1 = 1.0 - z1
-        one_minus_z2 = 1.0 - z2
-        one_minus_z3 = 1.0 - z3
-        one_minus_z4 = 1.0 - z4
-        one_plus_z0 = z0 + 1.0
-        one_plus_z1 = z1 + 1.0
-        one_plus_z2 = z2 + 1.0
-        one_plus_z3 = z3 + 1.0
-        one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
-            return _nan((2,))
-        if not (q2 > 0.0 and t0 > 0.0):
-            return _nan((2,))
-        half_angle0 = (0.5)*q5 - 0.2
-        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
-        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
-        inv_root2 = (1.0/math.sqrt(one_minus_z2*one_plus_z2))
-        inv_root3 = (1.0/math.sqrt(one_minus_z3*one_plus_z3))
-        inv_root4 = (1.0/math.sqrt(one_minus_z4*one_plus_z4))
-        sin_half0 = math.sin(half_angle0)
-        f0 = inv_root0*(z0 - 0.15480287244771676)
-        f1 = inv_root1*(z1 + 0.13312559237273455)
-        f2 = inv_root2*z2
-        f3 = inv_root3*(z3 - 0.2)
-        f4 = inv_root4*(z4 + 0.1)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + (sin_half0*sin_half0)
-        t1 = math.cos(q5)
-        t2 = math.sqrt(t0)
-        t3 = (1.0/t2)
-        t4 = math.cos(q4)
-        t5 = t3*t4
-        t6 = q2*t5
-        t7 = math.sin(q3)
-        t8 = math.sin(q5)
-        t9 = t7*t8
-        t10 = math.sin(q4)
-        t11 = math.cos(q3)
-        t12 = -t1*t10*t11 + t9
-        t13 = (1.0/math.sqrt((q1*q1) + t0))
-        t14 = q0*t13
-        t15 = t11*t8
-        t16 = t1*t7
-        t17 = t10*t16 + t15
-        t18 = t17*t3
-        t19 = q1*t14
-        t20 = t10*t15 + t16
-        t21 = t1*t11 - t10*t9
-        t22 = t21*t3
-        t23 = t10*t3
-        t24 = t11*t4
-        t25 = q1*t13
-        t26 = t13*t2
-        t27 = q0*t5
-        t28 = q2*t25
-        t29 = q2*t13
-        H00 = t1*t6 + t12*t14 - t18*t19
-        H01 = q0*t13*t20 - t19*t22 - t6*t8
-        H02 = q2*t23 + t14*t24 + t19*t5*t7
-        H10 = t12*t25 + t17*t26
-        H11 = t20*t25 + t21*t26
-        H12 = t24*t25 - t26*t4*t7
-        H20 = q2*t12*t13 - t1*t27 - t18*t28
-        H21 = t20*t29 - t22*t28 + t27*t8
-        H22 = -q0*t23 + t24*t29 + t25*t6*t7
-        t30 = t13*t3
-        t31 = q2*t30
-        t32 = q1*q2
-        t33 = (1.0/t0)
-        t34 = t13*t33
-        t35 = t32*t34
-        t36 = t1*t4
-        t37 = q0*q1
-        t38 = (q0*q0)
-        t39 = (q1*q1)
-        t40 = (q2*q2)
-        t41 = t38 + t39 + t40
-        t42 = (1.0/t41)
-        t43 = t3*t42
-        t44 = t37*t43
-        t45 = t4*t8
-        t46 = t4*t7
-        t47 = t11*t4
-        t48 = t10*t43
-        t49 = t33*(-(t0*math.sqrt(t0))*t39*(t41*t41*math.sqrt(t41)) + t0*(t41*t41)*(-t2*(t41*math.sqrt(t41)) + t39*math.sqrt((q0*q0*q0*q0) + (q2*q2*q2*q2) + t38*t39 + 2.0*t38*t40 + t39*t40)))/(t41*t41*t41*t41*math.sqrt(t41))
-        t50 = q0*t30
-        t51 = t34*t37
-        dyn_jw0_0 = t12*t35 + t17*t31 + t36*t44
-        dyn_jw0_1 = t20*t35 + t21*t31 - t44*t45
-        dyn_jw0_2 = -t31*t46 + t35*t47 + t37*t48
-        dyn_jw1_0 = t36*t49
-        dyn_jw1_1 = -t45*t49
-        dyn_jw1_2 = t10*t49
-        dyn_jw2_0 = q1*q2*t1*t3*t4*t42 - t12*t51 - t17*t50
-        dyn_jw2_1 = -t20*t51 - t21*t50 - t32*t43*t45
-        dyn_jw2_2 = t32*t48 + t46*t50 - t47*t51
-        dyn_jw3_1 = -t45
-        dyn_jv5_0 = -0.001111111111111108*H00
-        dyn_jv5_1 = -0.001111111111111108*H10
-        dyn_jv5_2 = -0.001111111111111108*H20
-        t52 = 0.001111111111111108*dyn_jw0_2
-        t53 = 0.005*H01 - 0.001111111111111108*H02
-        t54 = 0.005*H11 - 0.001111111111111108*H12
-        t55 = 0.005*H21 - 0.001111111111111108*H22
-        t56 = 0.001111111111111108*dyn_jw1_2
-        t57 = 0.001111111111111108*dyn_jw2_2
-        t58 = 0.001111111111111108*t10
-        t59 = 0.005*t1
-        dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t52 - dyn_jw0_0*t53 + 1.0
-        dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t52 - dyn_jw0_0*t54
-        dyn_jv0_2 = 0.005*H20*dyn_jw0_1 - H20*t52 - dyn_jw0_0*t55
-        dyn_jv1_0 = 0.005*H00*dyn_jw1_1 - H00*t56 - dyn_jw1_0*t53
-        dyn_jv1_1 = 0.005*H10*dyn_jw1_1 - H10*t56 - dyn_jw1_0*t54 + 1.0
-        dyn_jv1_2 = 0.005*H20*dyn_jw1_1 - H20*t56 - dyn_jw1_0*t55
-        dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t57 - dyn_jw2_0*t53
-        dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t57 - dyn_jw2_0*t54
-        dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t57 - dyn_jw2_0*t55 + 1.0
-        dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t58 - t36*t53
-        dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t58 - t36*t54
-        dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t58 - t36*t55
-        dyn_jv4_0 = H00*t59 - t53*t8
-        dyn_jv4_1 = H10*t59 - t54*t8
-        dyn_jv4_2 = H20*t59 - t55*t8
-        t60 = 0.5*dyn_jv4_0*dyn_jv5_0 + 0.5*dyn_jv4_1*dyn_jv5_1 + 0.5*dyn_jv4_2*dyn_jv5_2
-        t61 = 0.001667*dyn_jw0_2
-        t62 = 0.5*dyn_jv0_0
-        t63 = 0.5*dyn_jv0_1
-        t64 = 0.5*dyn_jv0_2
-        t65 = dyn_jv5_0*t62 + dyn_jv5_1*t63 + dyn_jv5_2*t64 + t61
-        t66 = 0.001667*dyn_jw1_2
-        t67 = 0.5*dyn_jv1_0
-        t68 = 0.5*dyn_jv1_1
-        t69 = 0.5*dyn_jv1_2
-        t70 = dyn_jv5_0*t67 + dyn_jv5_1*t68 + dyn_jv5_2*t69 + t66
-        t71 = 0.001667*dyn_jw2_2
-        t72 = 0.5*dyn_jv2_0
-        t73 = 0.5*dyn_jv2_1
-        t74 = 0.5*dyn_jv2_2
-        t75 = dyn_jv5_0*t72 + dyn_jv5_1*t73 + dyn_jv5_2*t74 + t71
-        t76 = 0.5*dyn_jv3_0
-        t77 = 0.5*dyn_jv3_1
-        t78 = 0.5*dyn_jv3_2
-        t79 = dyn_jv5_0*t76 + dyn_jv5_1*t77 + dyn_jv5_2*t78 + 0.001667*t10
-        t80 = 0.000604*dyn_jw0_0
-        t81 = 0.001071*dyn_jw0_1
-        t82 = dyn_jv4_0*t62 + dyn_jv4_1*t63 + dyn_jv4_2*t64 + t1*t81 + t8*t80
-        t83 = 0.000604*dyn_jw1_0
-        t84 = 0.001071*dyn_jw1_1
-        t85 = dyn_jv4_0*t67 + dyn_jv4_1*t68 + dyn_jv4_2*t69 + t1*t84 + t8*t83
-        t86 = 0.000604*dyn_jw2_0
-        t87 = 0.001071*dyn_jw2_1
-        t88 = dyn_jv4_0*t72 + dyn_jv4_1*t73 + dyn_jv4_2*t74 + t1*t87 + t8*t86
-        t89 = dyn_jv4_0*t76 + dyn_jv4_1*t77 + dyn_jv4_2*t78 + 0.001071*dyn_jw3_1*t1 + 0.000604*t36*t8
-        t90 = dyn_jv1_0*t62 + dyn_jv1_1*t63 + dyn_jv1_2*t64 + dyn_jw1_0*t80 + dyn_jw1_1*t81 + dyn_jw1_2*t61
-        t91 = dyn_jv2_0*t62 + dyn_jv2_1*t63 + dyn_jv2_2*t64 + dyn_jw2_0*t80 + dyn_jw2_1*t81 + dyn_jw2_2*t61
-        t92 = dyn_jv3_0*t62 + dyn_jv3_1*t63 + dyn_jv3_2*t64 + dyn_jw3_1*t81 + t10*t61 + t36*t80
-        t93 = dyn_jv2_0*t67 + dyn_jv2_1*t68 + dyn_jv2_2*t69 + dyn_jw2_0*t83 + dyn_jw2_1*t84 + dyn_jw2_2*t66
-        t94 = dyn_jv3_0*t67 + dyn_jv3_1*t68 + dyn_jv3_2*t69 + dyn_jw3_1*t84 + t10*t66 + t36*t83
-        t95 = dyn_jv3_0*t72 + dyn_jv3_1*t73 + dyn_jv3_2*t74 + dyn_jw3_1*t87 + t10*t71 + t36*t86
-        parts_0 = phi_bar/(phi_bar + 1.0)
-        parts_1 = (0.5)*qd0*(qd0*(0.5*(dyn_jv0_0*dyn_jv0_0) + 0.5*(dyn_jv0_1*dyn_jv0_1) + 0.5*(dyn_jv0_2*dyn_jv0_2) + 0.000604*(dyn_jw0_0*dyn_jw0_0) + 0.001071*(dyn_jw0_1*dyn_jw0_1) + 0.001667*(dyn_jw0_2*dyn_jw0_2)) + qd1*t90 + qd2*t91 + qd3*t92 + qd4*t82 + qd5*t65) + (0.5)*qd1*(qd0*t90 + qd1*(0.5*(dyn_jv1_0*dyn_jv1_0) + 0.5*(dyn_jv1_1*dyn_jv1_1) + 0.5*(dyn_jv1_2*dyn_jv1_2) + 0.000604*(dyn_jw1_0*dyn_jw1_0) + 0.001071*(dyn_jw1_1*dyn_jw1_1) + 0.001667*(dyn_jw1_2*dyn_jw1_2)) + qd2*t93 + qd3*t94 + qd4*t85 + qd5*t70) + (0.5)*qd2*(qd0*t91 + qd1*t93 + qd2*(0.5*(dyn_jv2_0*dyn_jv2_0) + 0.5*(dyn_jv2_1*dyn_jv2_1) + 0.5*(dyn_jv2_2*dyn_jv2_2) + 0.000604*(dyn_jw2_0*dyn_jw2_0) + 0.001071*(dyn_jw2_1*dyn_jw2_1) + 0.001667*(dyn_jw2_2*dyn_jw2_2)) + qd3*t95 + qd4*t88 + qd5*t75) + (0.5)*qd3*(qd0*t92 + qd1*t94 + qd2*t95 + qd3*(0.5*(dyn_jv3_0*dyn_jv3_0) + 0.5*(dyn_jv3_1*dyn_jv3_1) + 0.5*(dyn_jv3_2*dyn_jv3_2) + 0.001071*(dyn_jw3_1*dyn_jw3_1) + 0.001667*(t10*t10) + 0.000604*(t36*t36)) + qd4*t89 + qd5*t79) + (0.5)*qd4*(qd0*t82 + qd1*t85 + qd2*t88 + qd3*t89 + qd4*(0.5*(dyn_jv4_0*dyn_jv4_0) + 0.5*(dyn_jv4_1*dyn_jv4_1) + 0.5*(dyn_jv4_2*dyn_jv4_2) + 0.001071*(t1*t1) + 0.000604*(t8*t8)) + qd5*t60) + (0.5)*qd5*(qd0*t65 + qd1*t70 + qd2*t75 + qd3*t79 + qd4*t60 + qd5*(0.5*(dyn_jv5_0*dyn_jv5_0) + 0.5*(dyn_jv5_1*dyn_jv5_1) + 0.5*(dyn_jv5_2*dyn_jv5_2) + 0.001667))
-    except ArithmeticError:
-        return _nan((2,))
-    except ValueError as exc:
-        _math_domain_error(exc)
-        return _nan((2,))
-    parts = np.array([parts_0, parts_1]).reshape((2,))
-    if not np.all(np.isfinite(parts)):
-        return _nan((2,))
-    return parts
-
-
-
 def pose_to_model(H):
     """f(H): the model coordinates of a pose in D, (33)."""
     H = _floats(H, 16, "H")
@@ -2260,6 +2068,21 @@ def control(q, qdot):
                      -g[3] - (1.0)*qd[3],
                      -g[4] - (1.0)*qd[4],
                      -g[5] - (1.0)*qd[5]])
+
+
+def _energy_parts(q, qdot):
+    """phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by
+    mass_matrix, then the quadratic form (NaN outside D)."""
+    phi = nf(q)
+    qd = _floats(qdot, 6, "qdot")
+    if qd is None or phi != phi:
+        return _nan((2,))
+    v = np.array(qd)
+    with np.errstate(over="ignore", invalid="ignore"):
+        kinetic = 0.5 * float(v @ (mass_matrix(q) @ v))
+    if not math.isfinite(kinetic):
+        return _nan((2,))
+    return np.array([phi, kinetic])
 
 
 def in_safe_set(q, qdot):

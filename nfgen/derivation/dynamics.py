@@ -9,28 +9,20 @@ min(1, s) instead of refusing to engage.
 
 from __future__ import annotations
 
-import sympy as sp
-
 from nfgen.derivation.composites import Composite
 from nfgen.derivation.functions import _checks, fn
 from nfgen.derivation.kernel import Arg
 from nfgen.dynamics import Plant
 
 
-def _kinetic(plant: Plant) -> sp.Expr:
-    qd = sp.Matrix(plant.qd)
-    return (qd.T * plant.mass_matrix * qd)[0] / 2
-
-
-def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg, of_q, nf_q, in_d):
+def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg):
     """The kernels and composites of the plant (energy, in_safe_set and speed_limit all read the one
-    kernel energy_parts, so eta and the test eta < Kp round alike).  ``of_q``, ``nf_q`` and
-    ``in_d`` are phi's layers, phi(q) and the guards of D (`functions.derive`)."""
+    composite energy_parts, over the kernels nf and mass_matrix, so eta and the test eta < Kp
+    round alike)."""
     nq = len(plant.qd)
     chart = _checks(plant.conditions, "NOT_VISIBLE")
     M = plant.mass_matrix
     mass = plant.layers + plant.mass_layers
-    kinetic = _kinetic(plant)
     motor = "; the motors' reflected inertia G^2 J_m on the diagonal" if any(plant.reflected) else ""
     defs = [
         fn("mass_matrix", f"Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite{motor}.",
@@ -40,19 +32,21 @@ def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg, of_q, nf_q, 
            [arg_q], plant.layers + plant.gravity_layers, chart, [(Arg("tau", (nq,)), plant.gravity)]),
         fn("coriolis", "Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction).",
            [arg_q, arg_qd], plant.layers + plant.velocity_layers, chart, [(Arg("c", (nq,)), plant.coriolis)]),
-        fn("energy_parts", "phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14).",
-           [arg_q, arg_qd], tuple(of_q) + mass, list(in_d) + chart, [(Arg("parts", (2,)), (nf_q, kinetic))],
-           public=False),
     ]
     composites = (
+        # phi by nf and M by mass_matrix: the kernel of both lowered together held the chain's
+        # frames twice and M's quadratic form expanded (34 KB of the PUMA's C)
+        Composite("energy_parts", "phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14).",
+                  (arg_q, arg_qd), (Arg("parts", (2,)),), kernels=("nf", "mass_matrix"),
+                  runtime=("finite", "fill_nan"), public=False, extra_ops=2 * nq * nq + 1),
         Composite("in_safe_set", "True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the "
-                  "safe set E of (15), eta as energy computes it.", (arg_q, arg_qd), (), kernels=("energy_parts",),
+                  "safe set E of (15), eta as energy computes it.", (arg_q, arg_qd), (), composites=("energy_parts",),
                   extra_ops=3, returns_bool=True),
         Composite("energy", "Energy eta = Kp phi(q) + 1/2 qdot^T M(q) qdot of (14), on D.", (arg_q, arg_qd),
-                  (Arg("eta", (1,)),), kernels=("energy_parts",), runtime=("finite", "fill_nan"), extra_ops=2),
+                  (Arg("eta", (1,)),), composites=("energy_parts",), runtime=("finite", "fill_nan"), extra_ops=2),
         Composite("speed_limit", "Largest s such that (q, s qdot) lies in the safe set E of (15): sqrt(Kp (1 - "
                   "phi) / (1/2 qdot^T M qdot)), +infinity for qdot = 0.", (arg_q, arg_qd), (Arg("s", (1,)),),
-                  kernels=("energy_parts",), runtime=("finite", "fill_nan"), extra_ops=4),
+                  composites=("energy_parts",), runtime=("finite", "fill_nan"), extra_ops=4),
     )
     return defs, composites
 

@@ -218,7 +218,7 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     minus_minv, kd = controller_gains(spec)
     composites: tuple[Composite, ...] = controller_composites(nq, arg_qd, arg_q, minus_minv, kd, gravity=compensated)
     if plant is not None:
-        extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd, of_q, nf_q, in_d)
+        extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd)
         defs += extra
         composites += plant_composites
     if model.spatial is not None:
