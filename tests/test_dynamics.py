@@ -48,6 +48,28 @@ def relative(a, b):
     return np.abs(np.asarray(a) - np.asarray(b)).max() / max(np.abs(b).max(), 1e-300)
 
 
+@pytest.mark.parametrize("name", ["buehler", "puma560"])
+def test_compensated_control_is_the_law_with_pinocchios_gravity(modules, name, rng):
+    """u = -Kp D_q phi^T - K_d qdot + g(q) (13) with gravity compensation, g from Pinocchio: control
+    lowers D_q phi^T and g(q) together (their sines and cosines shared), and must still equal the
+    law built from nf_gradient and the plant's own gravity, in Python and in C."""
+    py, c, plant = modules[name]
+    spec = spec_of(name)
+    kp, kd = spec["controller"]["Kp"], np.diag(np.broadcast_to(spec["controller"]["Kd"], (py.NQ,)))
+    assert spec["controller"]["gravity_compensation"]
+    checked = 0
+    for q in sample_domain(py, 40, rng, SCALE[name]):
+        qd = rng.normal(size=q.size)
+        expected = -kp * py.nf_gradient(q) - kd @ qd + plant.gravity_torque(q)
+        scale = np.abs(expected).max()
+        np.testing.assert_allclose(py.control(q, qd), expected, rtol=0, atol=1e-12 * scale)
+        rc, u = c.call("control", q, qd)
+        assert rc == 0
+        np.testing.assert_allclose(u, expected, rtol=0, atol=1e-12 * scale)
+        checked += 1
+    assert checked == 40
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_plant_equals_pinocchio(modules, name, rng):
     """At 200 configurations: M = crba, g = computeGeneralizedGravity, C qdot = nonLinearEffects -

@@ -834,6 +834,160 @@ int buehler_in_domain(const double *q)
     return 1;
 }
 
+/* D_q phi^T and the gravity torque g(q), stacked, for the control (13). */
+static int buehler_gradient_and_gravity(const double *q, double *grad_tau)
+{
+    if (!buehler_finite(q, 3)) {
+        buehler_fill_nan(grad_tau, 6);
+        return BUEHLER_ERR_NONFINITE;
+    }
+    {
+        const double q0 = q[0];
+        const double q1 = q[1];
+        const double q2 = q[2];
+        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
+            buehler_fill_nan(grad_tau, 6);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+        const double t0 = cos(q0);
+        const double t1 = sin(q0);
+        const double frame2_21 = -0.8414709848078964*t0;
+        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
+        const double t2 = cos(q1);
+        const double t3 = sin(q1);
+        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
+        const double r2 = frame2_23 + 0.5*frame3_22;
+        if (!(r2 > 0.0)) {
+            buehler_fill_nan(grad_tau, 6);
+            return BUEHLER_ERR_NOT_VISIBLE;
+        }
+        const double frame2_03 = -0.02*t0;
+        const double frame2_11 = 0.5403023058681398*t0;
+        const double frame2_13 = 0.010806046117362796*t1;
+        const double frame3_02 = -t1*t3;
+        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
+        const double r0 = frame2_03 + 0.5*frame3_02;
+        const double r1 = frame2_13 + 0.5*frame3_12;
+        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
+            buehler_fill_nan(grad_tau, 6);
+            return BUEHLER_ERR_NOT_VISIBLE;
+        }
+        const double t4 = (1.0/r2);
+        const double t5 = 1400.0*r0 + 264.0*r2;
+        const double t6 = 1400.0*r1 + 256.0*r2;
+        const double y0 = t4*t5;
+        const double y1 = t4*t6;
+        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
+            buehler_fill_nan(grad_tau, 6);
+            return BUEHLER_ERR_NOT_VISIBLE;
+        }
+        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
+            buehler_fill_nan(grad_tau, 6);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+            buehler_fill_nan(grad_tau, 6);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+        const double frame2_00 = -t0;
+        const double frame2_10 = 0.5403023058681398*t1;
+        const double frame2_20 = -0.8414709848078964*t1;
+        const double frame3_01 = t1*t2;
+        const double frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
+        const double frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
+        const double t7 = cos(q2);
+        const double t8 = sin(q2);
+        const double H01 = -frame2_00*t8 + frame3_01*t7;
+        const double H11 = -frame2_10*t8 + frame3_11*t7;
+        const double H21 = -frame2_20*t8 + frame3_21*t7;
+        const double w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
+        const double w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
+        const double y2 = atan2(w1, w0);
+        const double half_angle0 = (0.5)*y2 - 0.5353981633974483;
+        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
+        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
+        const double sin_half0 = sin(half_angle0);
+        const double cos_half0 = cos(half_angle0);
+        const double f0 = inv_root0*(z0 + 0.11475409836065575);
+        const double f1 = inv_root1*(z1 - 2.220446049250313e-16);
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (sin_half0*sin_half0);
+        const double t9 = 0.8333333333333334*q0;
+        const double t10 = 1.1111111111111112*q1;
+        const double below_limit0 = 1.0 - t9;
+        const double above_limit0 = t9 + 1.0;
+        const double below_limit1 = -t10 - 0.22222222222222224;
+        const double above_limit1 = t10 + 2.2222222222222223;
+        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
+        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
+        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
+        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
+        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)/below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)/below_limit1 + 0.25*(band_lo1*band_lo1*band_lo1)/above_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)/above_limit0;
+        const double phi_total = beta_limits + phi_bar;
+        const double link2_01 = -t1;
+        const double link2_03 = 0.02*t0;
+        const double link2_13 = 0.02*t1;
+        const double link3_02 = -link2_01*t3;
+        const double link3_12 = -t0*t3;
+        const double t11 = 0.25*t3;
+        const double dyn_com1_0 = -link2_01*t11 + link2_03;
+        const double dyn_com1_1 = link2_13 - t0*t11;
+        const double dyn_com2_0 = link2_03 + 0.5*link3_02;
+        const double dyn_com2_1 = link2_13 + 0.5*link3_12;
+        const double dyn_moment2_0 = 0.5*dyn_com2_0;
+        const double dyn_moment2_1 = 0.5*dyn_com2_1;
+        const double dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0;
+        const double dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1;
+        const double t12 = phi_total + 1.0;
+        const double t13 = (1.0/(t12*t12));
+        const double t14 = -0.5403023058681398*frame2_03 - 0.2701511529340699*frame3_02;
+        const double t15 = (1.0/r2);
+        const double t16 = 1400.0*t15;
+        const double t17 = 0.8414709848078965*frame2_03 + 0.42073549240394825*frame3_02;
+        const double t18 = (1.0/(r2*r2));
+        const double t19 = 1400.0*r1;
+        const double t20 = 256.0*t15 - t18*(256.0*r2 + t19);
+        const double t21 = 0.00423728813559322*f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 2.220446049250313e-16*z1);
+        const double t22 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
+        const double t23 = 1400.0*r0;
+        const double t24 = 264.0*t15 - t18*(264.0*r2 + t23);
+        const double t25 = 0.004098360655737705*f0*(inv_root0*inv_root0*inv_root0)*(0.11475409836065575*z0 + 1.0);
+        const double t26 = 1178.0593787310552*H01;
+        const double t27 = 1400.0*H21;
+        const double t28 = (1.0/((w0*w0) + (w1*w1)));
+        const double t29 = t28*w0;
+        const double t30 = t28*w1;
+        const double t31 = cos_half0*sin_half0;
+        const double t32 = 0.5*frame2_10*frame3_22 - 0.5*frame2_20*frame3_12;
+        const double t33 = 0.5*frame2_00;
+        const double t34 = -0.5*frame2_10*frame3_02 + frame3_12*t33;
+        const double t35 = 0.5*frame2_20*frame3_02 - frame3_22*t33;
+        const double t36 = 1400.0*t34;
+        const double t37 = -H01*frame2_10 + H11*frame2_00;
+        const double t38 = 1400.0*r2;
+        const double t39 = -H01*frame3_12 + H11*frame3_02;
+        grad_tau[0] = t13*(0.8333333333333334*(band_hi0*band_hi0)*(0.25*band_hi0/(below_limit0*below_limit0) + 3.0/below_limit0) - 0.8333333333333334*(band_lo0*band_lo0)*(3.0/above_limit0 + 0.25*band_lo0/(above_limit0*above_limit0)) + t21*(t14*t16 + t17*t20) + t25*(t16*t22 + t17*t24) + t31*(t29*(-756.4232282153956*H01*r2 + 1400.0*H11*t17 - r1*t26 - t14*t27) - t30*(1400.0*H01*t17 - r0*t26 + 1400.0*r2*(0.5403023058681398*H11 - 0.8414709848078965*H21) - t22*t27)));
+        grad_tau[1] = t13*(1.1111111111111112*(band_hi1*band_hi1)*(0.25*band_hi1/(below_limit1*below_limit1) + 3.0/below_limit1) - 1.1111111111111112*(band_lo1*band_lo1)*(3.0/above_limit1 + 0.25*band_lo1/(above_limit1*above_limit1)) + t21*(t16*t35 + t20*t34) + t25*(t16*t32 + t24*t34) + t31*(t29*(H11*t36 - t19*t37 - t27*t35 + t38*(H01*frame2_20 - H21*frame2_00)) - t30*(H01*t36 - t23*t37 - t27*t32 + t38*(-H11*frame2_20 + H21*frame2_10))));
+        grad_tau[2] = t13*t31*(t29*(1400.0*r2*(H01*frame3_22 - H21*frame3_02) - t19*t39) - t30*(1400.0*r2*(-H11*frame3_22 + H21*frame3_12) - t23*t39));
+        grad_tau[3] = 0.0;
+        grad_tau[4] = t0*(9.81*dyn_moment1_1 - 24.525000000000002*link2_13) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03);
+        grad_tau[5] = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
+        (void)q0;
+        (void)q1;
+        (void)q2;
+    }
+    if (!buehler_finite(grad_tau, 6)) {
+        buehler_fill_nan(grad_tau, 6);
+        return BUEHLER_ERR_NUMERIC;
+    }
+    return BUEHLER_OK;
+}
+
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
 int buehler_mass_matrix(const double *q, double *M)
 {
@@ -1161,20 +1315,17 @@ int buehler_gradient_step(const double *q, double *qdot)
     return BUEHLER_OK;
 }
 
-/* Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13): D_q phi^T by nf_gradient, then the damping and the gravity torque. */
+/* Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13): D_q phi^T by gradient_and_gravity (with g(q), the sines and cosines of q shared), then the damping. */
 int buehler_control(const double *q, const double *qdot, double *u)
 {
-    double grad[3];
-    double tau[3];
+    double grad[6];
+    const double *tau = grad + 3;
     int rc;
     if (!buehler_finite(q, 3) || !buehler_finite(qdot, 3)) {
         buehler_fill_nan(u, 3);
         return BUEHLER_ERR_NONFINITE;
     }
-    rc = buehler_nf_gradient(q, grad);
-    if (rc == BUEHLER_OK) {
-        rc = buehler_gravity_torque(q, tau);
-    }
+    rc = buehler_gradient_and_gravity(q, grad);
     if (rc != BUEHLER_OK) {
         buehler_fill_nan(u, 3);
         return rc;

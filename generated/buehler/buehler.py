@@ -763,6 +763,145 @@ def in_domain(q):
 
 
 
+def _gradient_and_gravity(q):
+    """D_q phi^T and the gravity torque g(q), stacked, for the control (13)."""
+    q = _floats(q, 3, "q")
+    if q is None:
+        return _nan((6,))
+    q0, q1, q2 = q
+    try:
+        if not (q0 + 1.2 > 0.0 and 1.2 - q0 > 0.0 and q1 + 2.0 > 0.0 and -q1 - 0.2 > 0.0):
+            return _nan((6,))
+        t0 = math.cos(q0)
+        t1 = math.sin(q0)
+        frame2_21 = -0.8414709848078964*t0
+        frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1
+        t2 = math.cos(q1)
+        t3 = math.sin(q1)
+        frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2
+        r2 = frame2_23 + 0.5*frame3_22
+        if not (r2 > 0.0):
+            return _nan((6,))
+        frame2_03 = -0.02*t0
+        frame2_11 = 0.5403023058681398*t0
+        frame2_13 = 0.010806046117362796*t1
+        frame3_02 = -t1*t3
+        frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2
+        r0 = frame2_03 + 0.5*frame3_02
+        r1 = frame2_13 + 0.5*frame3_12
+        if not (-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0):
+            return _nan((6,))
+        t4 = (1.0/r2)
+        t5 = 1400.0*r0 + 264.0*r2
+        t6 = 1400.0*r1 + 256.0*r2
+        y0 = t4*t5
+        y1 = t4*t6
+        if not (y0 > 0.0 and 528.0 - y0 > 0.0 and y1 > 0.0 and 512.0 - y1 > 0.0):
+            return _nan((6,))
+        if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
+            return _nan((6,))
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+            return _nan((6,))
+        frame2_00 = -t0
+        frame2_10 = 0.5403023058681398*t1
+        frame2_20 = -0.8414709848078964*t1
+        frame3_01 = t1*t2
+        frame3_11 = frame2_11*t2 - 0.8414709848078965*t3
+        frame3_21 = frame2_21*t2 - 0.5403023058681398*t3
+        t7 = math.cos(q2)
+        t8 = math.sin(q2)
+        H01 = -frame2_00*t8 + frame3_01*t7
+        H11 = -frame2_10*t8 + frame3_11*t7
+        H21 = -frame2_20*t8 + frame3_21*t7
+        w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21)
+        w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21)
+        y2 = math.atan2(w1, w0)
+        half_angle0 = (0.5)*y2 - 0.5353981633974483
+        inv_root0 = (1.0/math.sqrt(one_minus_z0*one_plus_z0))
+        inv_root1 = (1.0/math.sqrt(one_minus_z1*one_plus_z1))
+        sin_half0 = math.sin(half_angle0)
+        cos_half0 = math.cos(half_angle0)
+        f0 = inv_root0*(z0 + 0.11475409836065575)
+        f1 = inv_root1*(z1 - 2.220446049250313e-16)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (sin_half0*sin_half0)
+        t9 = 0.8333333333333334*q0
+        t10 = 1.1111111111111112*q1
+        below_limit0 = 1.0 - t9
+        above_limit0 = t9 + 1.0
+        below_limit1 = -t10 - 0.22222222222222224
+        above_limit1 = t10 + 2.2222222222222223
+        band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
+        band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
+        band_hi1 = -2.0*below_limit1 + 2.0*abs(below_limit1 - 0.25) + 0.5
+        band_lo1 = -2.0*above_limit1 + 2.0*abs(above_limit1 - 0.25) + 0.5
+        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)/below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)/below_limit1 + 0.25*(band_lo1*band_lo1*band_lo1)/above_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)/above_limit0
+        phi_total = beta_limits + phi_bar
+        link2_01 = -t1
+        link2_03 = 0.02*t0
+        link2_13 = 0.02*t1
+        link3_02 = -link2_01*t3
+        link3_12 = -t0*t3
+        t11 = 0.25*t3
+        dyn_com1_0 = -link2_01*t11 + link2_03
+        dyn_com1_1 = link2_13 - t0*t11
+        dyn_com2_0 = link2_03 + 0.5*link3_02
+        dyn_com2_1 = link2_13 + 0.5*link3_12
+        dyn_moment2_0 = 0.5*dyn_com2_0
+        dyn_moment2_1 = 0.5*dyn_com2_1
+        dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0
+        dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
+        t12 = phi_total + 1.0
+        t13 = (1.0/(t12*t12))
+        t14 = -0.5403023058681398*frame2_03 - 0.2701511529340699*frame3_02
+        t15 = (1.0/r2)
+        t16 = 1400.0*t15
+        t17 = 0.8414709848078965*frame2_03 + 0.42073549240394825*frame3_02
+        t18 = (1.0/(r2*r2))
+        t19 = 1400.0*r1
+        t20 = 256.0*t15 - t18*(256.0*r2 + t19)
+        t21 = 0.00423728813559322*f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 2.220446049250313e-16*z1)
+        t22 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446
+        t23 = 1400.0*r0
+        t24 = 264.0*t15 - t18*(264.0*r2 + t23)
+        t25 = 0.004098360655737705*f0*(inv_root0*inv_root0*inv_root0)*(0.11475409836065575*z0 + 1.0)
+        t26 = 1178.0593787310552*H01
+        t27 = 1400.0*H21
+        t28 = (1.0/((w0*w0) + (w1*w1)))
+        t29 = t28*w0
+        t30 = t28*w1
+        t31 = cos_half0*sin_half0
+        t32 = 0.5*frame2_10*frame3_22 - 0.5*frame2_20*frame3_12
+        t33 = 0.5*frame2_00
+        t34 = -0.5*frame2_10*frame3_02 + frame3_12*t33
+        t35 = 0.5*frame2_20*frame3_02 - frame3_22*t33
+        t36 = 1400.0*t34
+        t37 = -H01*frame2_10 + H11*frame2_00
+        t38 = 1400.0*r2
+        t39 = -H01*frame3_12 + H11*frame3_02
+        grad_tau_0 = t13*(0.8333333333333334*(band_hi0*band_hi0)*(0.25*band_hi0/(below_limit0*below_limit0) + 3.0/below_limit0) - 0.8333333333333334*(band_lo0*band_lo0)*(3.0/above_limit0 + 0.25*band_lo0/(above_limit0*above_limit0)) + t21*(t14*t16 + t17*t20) + t25*(t16*t22 + t17*t24) + t31*(t29*(-756.4232282153956*H01*r2 + 1400.0*H11*t17 - r1*t26 - t14*t27) - t30*(1400.0*H01*t17 - r0*t26 + 1400.0*r2*(0.5403023058681398*H11 - 0.8414709848078965*H21) - t22*t27)))
+        grad_tau_1 = t13*(1.1111111111111112*(band_hi1*band_hi1)*(0.25*band_hi1/(below_limit1*below_limit1) + 3.0/below_limit1) - 1.1111111111111112*(band_lo1*band_lo1)*(3.0/above_limit1 + 0.25*band_lo1/(above_limit1*above_limit1)) + t21*(t16*t35 + t20*t34) + t25*(t16*t32 + t24*t34) + t31*(t29*(H11*t36 - t19*t37 - t27*t35 + t38*(H01*frame2_20 - H21*frame2_00)) - t30*(H01*t36 - t23*t37 - t27*t32 + t38*(-H11*frame2_20 + H21*frame2_10))))
+        grad_tau_2 = t13*t31*(t29*(1400.0*r2*(H01*frame3_22 - H21*frame3_02) - t19*t39) - t30*(1400.0*r2*(-H11*frame3_22 + H21*frame3_12) - t23*t39))
+        grad_tau_3 = 0.0
+        grad_tau_4 = t0*(9.81*dyn_moment1_1 - 24.525000000000002*link2_13) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03)
+        grad_tau_5 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+    except ArithmeticError:
+        return _nan((6,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((6,))
+    grad_tau = np.array([grad_tau_0, grad_tau_1, grad_tau_2, grad_tau_3, grad_tau_4, grad_tau_5]).reshape((6,))
+    if not np.all(np.isfinite(grad_tau)):
+        return _nan((6,))
+    return grad_tau
+
+
+
 def mass_matrix(q):
     """Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite."""
     q = _floats(q, 3, "q")
@@ -1068,12 +1207,12 @@ def gradient_step(q):
 
 
 def control(q, qdot):
-    """Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13): nf_gradient, then the damping and gravity."""
-    g = nf_gradient(q).tolist()
+    """Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13): gradient_and_gravity (D_q phi^T and g(q) together), then the damping."""
+    g = _gradient_and_gravity(q).tolist()
+    tau = g[3:]
     qd = _floats(qdot, 3, "qdot")
     if qd is None:
         return _nan((3,))
-    tau = gravity_torque(q).tolist()
     return np.array([-(2.0)*g[0] - (2.0)*qd[0] + tau[0],
                      -(2.0)*g[1] - (2.0)*qd[1] + tau[1],
                      -(2.0)*g[2] - (0.5)*qd[2] + tau[2]])

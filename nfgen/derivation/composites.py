@@ -36,9 +36,9 @@ class Composite:
 
 def controller_composites(nq: int, qd_arg: Arg, q_arg: Arg, minus_minv, kd, gravity=False) -> tuple["Composite", ...]:
     """(12) and (13) on the gradient: gradient_step = -M^-1 D_q phi^T and control = -Kp D_q phi^T
-    - K_d qdot (+ g(q) with ``gravity`` compensation) call the one nf_gradient kernel instead of
-    each lowering D_q phi^T again; their own operations are the constant matrices' non-zero
-    products."""
+    - K_d qdot call the one nf_gradient kernel instead of each lowering D_q phi^T again (with
+    ``gravity`` compensation, control calls gradient_and_gravity, D_q phi^T and g(q) lowered
+    together); their own operations are the constant matrices' non-zero products."""
     nonzero = lambda m: sum(1 for row in m for v in row if v != 0.0)  # noqa: E731
     return (
         Composite("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", (q_arg,),
@@ -46,7 +46,7 @@ def controller_composites(nq: int, qd_arg: Arg, q_arg: Arg, minus_minv, kd, grav
                   extra_ops=2 * nonzero(minus_minv)),
         Composite("control", "Control u = -Kp D_q phi^T - K_d qdot" + (" + g(q)" if gravity else "") + ", eq. (13)"
                   + (", with gravity compensation." if gravity else "."), (q_arg, qd_arg), (Arg("u", (nq,)),),
-                  kernels=("nf_gradient",) + (("gravity_torque",) if gravity else ()), runtime=("finite", "fill_nan"),
+                  kernels=("gradient_and_gravity",) if gravity else ("nf_gradient",), runtime=("finite", "fill_nan"),
                   extra_ops=2 * nq + 2 * nonzero(kd) + (nq if gravity else 0)),
     )
 

@@ -215,6 +215,14 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     ]
     plant = build_plant(spec, geometry)
     compensated = spec.controller.gravity_compensation
+    if plant is not None and compensated:
+        # (13) with g(q): D_q phi^T and g(q) lowered together share the sines and cosines of q (and
+        # whatever the plant's frames have in common with the camera's), which control would
+        # otherwise compute twice, once in nf_gradient and once in gravity_torque
+        defs.append(fn("gradient_and_gravity", "D_q phi^T and the gravity torque g(q), stacked, for the control (13).",
+                       [arg_q], of_q + tuple(plant.layers) + tuple(plant.gravity_layers),
+                       list(in_d) + _checks(plant.conditions, "NOT_VISIBLE"),
+                       [(Arg("grad_tau", (2 * nq,)), _column(grad_q) + tuple(plant.gravity))], public=False))
     minus_minv, kd = controller_gains(spec)
     composites: tuple[Composite, ...] = controller_composites(nq, arg_qd, arg_q, minus_minv, kd, gravity=compensated)
     if plant is not None:
