@@ -173,9 +173,10 @@ class _Layers:
     cse_temporaries: frozenset
     next_temporary: int
     named: dict         # each named intermediate as its layer wrote it
+    powers: dict        # base -> ((exponent, symbol), ...): the symbols that are a power of a base
 
 
-_EMPTY = _Layers((), {}, {}, {}, {}, frozenset(), 0, {})
+_EMPTY = _Layers((), {}, {}, {}, {}, frozenset(), 0, {}, {})
 #: (levels of a prefix) -> _Layers; cleared by `clear_layer_cache` (each derivation starts anew)
 _LAYER_CACHE: dict[tuple, _Layers] = {}
 
@@ -190,7 +191,7 @@ def _count_ops(expr: sp.Expr) -> int:
     return int(sp.count_ops(expr))
 
 
-def _define(definitions, expanded, patterns, size, sym, expr, written=None) -> None:
+def _define(definitions, expanded, patterns, size, powers, sym, expr, written=None) -> None:
     definitions.append((sym, expr))
     # the expansion in the inputs, while it stays small: along a long chain it would grow
     # without bound (a frame of 20 joints expanded in q), and such an intermediate is only
@@ -203,10 +204,40 @@ def _define(definitions, expanded, patterns, size, sym, expr, written=None) -> N
         full = sym
         size[sym] = 0
     expanded[sym] = full
-    # match later uses both as written (in earlier intermediates) and fully expanded (in inputs)
-    for form in (written, full):
+    # match later uses as written (in earlier intermediates), as defined (in the temporaries of its
+    # layer's CSE) and fully expanded (in inputs)
+    for form in (written, expr, full):
         if form is not None and not form.is_Atom:
             patterns.setdefault(form, sym)
+            if form.is_Pow and form.exp.is_Rational:
+                powers[form.base] = powers.get(form.base, ()) + ((form.exp, sym),)
+
+
+def _match_powers(expr: sp.Expr, powers: dict, patterns: dict) -> sp.Expr:
+    """Every power b^e whose base an intermediate s = b^r already raises, with e = k r for an
+    integer k, as s^k: 1/sqrt(x) is 1/T where T = sqrt(x) is named, and 1/T^2 is t^2 where t = 1/T
+    (`xreplace` matches whole subexpressions only; a power so made is matched against ``patterns``
+    again).  No square root or division is computed twice."""
+    if not powers or not any(p.base in powers for p in expr.atoms(sp.Pow)):
+        return expr
+
+    def walk(e):
+        if e.is_Atom:
+            return e
+        args = tuple(walk(a) for a in e.args)
+        if args != e.args:
+            e = e.func(*args)
+        if e.is_Pow and e.base in powers and e.exp.is_Rational:
+            for r, s in powers[e.base]:
+                k = e.exp / r
+                # never a division where b^e has none (b^(3/2) from s = b^(-1/2)), and an integer
+                # power of b stays one (b^2 is cheaper than s^4 from s = sqrt(b))
+                if k.is_Integer and (k > 0 or e.exp < 0) and (r.is_Integer or not e.exp.is_Integer):
+                    power = s if k == 1 else s ** k
+                    return patterns.get(power, power)
+        return e
+
+    return walk(expr)
 
 
 class _Temporaries:
@@ -234,6 +265,7 @@ def _lowered_layers(levels: tuple) -> _Layers:
     state = _lowered_layers(levels[:-1])
     definitions, alias = list(state.definitions), dict(state.alias)
     expanded, patterns, size = dict(state.expanded), dict(state.patterns), dict(state.size)
+    powers = dict(state.powers)
     temporaries = set(state.cse_temporaries)
     temps = _Temporaries(state.next_temporary)
     named = dict(state.named)
@@ -246,7 +278,7 @@ def _lowered_layers(levels: tuple) -> _Layers:
                 raise DerivationError(f"{sym} is named twice with different definitions")
             continue
         named[sym] = expr
-        expr = expr.xreplace(alias).xreplace(patterns)
+        expr = _match_powers(expr.xreplace(alias).xreplace(patterns), powers, patterns)
         if expr.is_Symbol or expr.is_number:
             alias[sym] = expr
         else:
@@ -254,13 +286,14 @@ def _lowered_layers(levels: tuple) -> _Layers:
     replacements, reduced = sp.cse([e for _, e in pending], symbols=temps, order="canonical")
     for t, e in replacements:
         temporaries.add(t)
-        _define(definitions, expanded, patterns, size, t, e)
+        _define(definitions, expanded, patterns, size, powers, t, e, e)
     for (sym, written), e in zip(pending, reduced):
         if e.is_Symbol:
             alias[sym] = e
         else:
-            _define(definitions, expanded, patterns, size, sym, e, written)
-    out = _Layers(tuple(definitions), alias, expanded, patterns, size, frozenset(temporaries), temps.next, named)
+            _define(definitions, expanded, patterns, size, powers, sym, e, written)
+    out = _Layers(tuple(definitions), alias, expanded, patterns, size, frozenset(temporaries), temps.next, named,
+                  powers)
     _LAYER_CACHE[levels] = out
     return out
 
@@ -275,11 +308,11 @@ def lower(fn: FunctionDef) -> Kernel:
     """
     state = _lowered_layers(tuple(_levels(fn.bindings)))
     cse_temporaries, definitions = set(state.cse_temporaries), list(state.definitions)
-    alias, patterns = state.alias, state.patterns          # read only from here on
+    alias, patterns, powers = state.alias, state.patterns, state.powers   # read only from here on
     temps = _Temporaries(state.next_temporary)
 
     def prepare(expr: sp.Expr) -> sp.Expr:
-        return expr.xreplace(alias).xreplace(patterns)
+        return _match_powers(expr.xreplace(alias).xreplace(patterns), powers, patterns)
 
     groups: list[tuple[str, str, list[sp.Expr]]] = []
     for check in fn.checks:
