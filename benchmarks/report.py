@@ -36,14 +36,22 @@ def summary(report: dict) -> str:
     t = {(r["spec"], r["function"], r["impl"]): r for r in report["results"]}
     specs = list(report["codegen_seconds"])
     ratio = lambda s, f, i: f"{t[(s, f, i)]['ratio']:.2f}" if (s, f, i) in t else "–"  # noqa: E731
+
+    def casadi(s, f):
+        """CasADi's faster formulation (the lower ratio), and which one it is where there are two."""
+        rows = [t[(s, f, i)] for i in ("casadi-c", "casadi-c-angle") if (s, f, i) in t]
+        if not rows:
+            return "–"
+        best = min(rows, key=lambda r: r["ratio"])
+        return f"{best['ratio']:.2f}" + (" (angle)" if best["impl"] == "casadi-c-angle" else "")
     out = ["| spec | `nf` CasADi/nfgen | `nf_gradient` CasADi/nfgen | `control` CasADi/nfgen | "
            "`model_nf_gradient` hand/nfgen | `pose_from_image` OpenCV/nfgen | nfgen c⁻¹ µs median (worst image) |",
            "|---|---|---|---|---|---|---|"]
     for s in specs:
         pose = t.get((s, "pose_from_image", "nfgen-c"))
         cv = "opencv-ippe-cpp" if (s, "pose_from_image", "opencv-ippe-cpp") in t else "opencv-ippe-python"
-        out.append(f"| {s} | {ratio(s, 'nf', 'casadi-c')} | {ratio(s, 'nf_gradient', 'casadi-c')} | "
-                   f"{ratio(s, 'control', 'casadi-c')} | {ratio(s, 'model_nf_gradient', 'hand-c')} | "
+        out.append(f"| {s} | {casadi(s, 'nf')} | {casadi(s, 'nf_gradient')} | "
+                   f"{casadi(s, 'control')} | {ratio(s, 'model_nf_gradient', 'hand-c')} | "
                    f"{ratio(s, 'pose_from_image', cv)} | "
                    + (f"{pose['ns_per_call'] / 1e3:.1f} ({pose['ns_max'] / 1e3:.1f})" if pose else "–") + " |")
     out += ["", "| spec | function | scalar µs | CasADi Function / scalar | batch µs per point | CasADi map / batch |",

@@ -41,11 +41,14 @@ def test_every_peer_is_measured_and_compared(report):
         for impl in ("nfgen-c", "casadi-c", "nfgen-python", "nfgen-python-batch", "casadi-python-function",
                      "casadi-python-map"):
             assert (fn, impl) in rows, (fn, impl)
-        # CasADi's C computes the same function as nfgen's before either is timed
-        assert rows[(fn, "casadi-c")]["max_rel_difference"] < 1e-12
-        assert rows[(fn, "casadi-c")]["against"] == "nfgen-c"
-        assert rows[(fn, "casadi-c")]["ratio"] == pytest.approx(
-            rows[(fn, "casadi-c")]["ns_per_call"] / rows[(fn, "nfgen-c")]["ns_per_call"])
+        # CasADi's C, in both formulations of the pointer's angle (the buehler arm's: from the image
+        # point whose atan2 it is, and by atan2 and the half angle's sine), computes the same
+        # function as nfgen's before either is timed
+        for impl in ("casadi-c", "casadi-c-angle"):
+            assert rows[(fn, impl)]["max_rel_difference"] < 1e-12
+            assert rows[(fn, impl)]["against"] == "nfgen-c"
+            assert rows[(fn, impl)]["ratio"] == pytest.approx(
+                rows[(fn, impl)]["ns_per_call"] / rows[(fn, "nfgen-c")]["ns_per_call"])
     # the box-torus gradient against the hand-written one, which agrees to rounding
     assert rows[("model_nf_gradient", "hand-c")]["max_rel_difference"] < 1e-13
     assert rows[("nf", "nfgen-c")]["ops"] > 0

@@ -59,7 +59,7 @@ def write_report(report: dict, path: Path) -> None:
 
 
 #: Which nfgen implementation each peer is measured against.
-BASELINE = {"casadi-c": "nfgen-c", "hand-c": "nfgen-c", "opencv-ippe-cpp": "nfgen-c",
+BASELINE = {"casadi-c": "nfgen-c", "casadi-c-angle": "nfgen-c", "hand-c": "nfgen-c", "opencv-ippe-cpp": "nfgen-c",
             "opencv-ippe-python": "nfgen-python", "casadi-python-function": "nfgen-python",
             "casadi-python-map": "nfgen-python-batch"}
 

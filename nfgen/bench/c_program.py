@@ -28,16 +28,22 @@ static double now(void)
 }}
 """
 
-def _entries(name: str, nq: int, nz: int, hand: bool, pose: bool):
+#: CasADi's C implementations: (impl, prefix of its Functions), one per formulation of `fair_peer`
+CASADI = {"chart": ("casadi-c", "peer"), "angle": ("casadi-c-angle", "peer_angle")}
+
+
+def _entries(name: str, nq: int, nz: int, hand: bool, pose: bool, formulations=("chart",)):
     """(function, impl, C call on input row k writing out, output size, input array) of each
     implementation timed."""
     # CasADi's functions use arg and res past their inputs and outputs as scratch (sz_arg, sz_res)
-    casadi = "{{ arg[0] = Q[k]; arg[1] = QD[k]; res[0] = out; peer_%s(arg, res, iw, w, 0); }}"
+    casadi = "{{ arg[0] = Q[k]; arg[1] = QD[k]; res[0] = out; %s_%s(arg, res, iw, w, 0); }}"
     out = []
     for fn, size in (("nf", 1), ("nf_gradient", nq), ("control", nq)):
         call = f"{name}_{fn}(Q[k], QD[k], out);" if fn == "control" else f"{name}_{fn}(Q[k], out);"
         out.append((fn, "nfgen-c", call, size, "Q"))
-        out.append((fn, "casadi-c", casadi % fn, size, "Q"))
+        for formulation in formulations:
+            impl, prefix = CASADI[formulation]
+            out.append((fn, impl, casadi % (prefix, fn), size, "Q"))
     if hand:
         out.append(("model_nf_gradient", "nfgen-c", f"{name}_model_nf_gradient(Z[k], out);", nz, "Z"))
         out.append(("model_nf_gradient", "hand-c", "hand_model_nf_gradient(Z[k], out);", nz, "Z"))
@@ -51,9 +57,9 @@ def _array(name: str, rows: np.ndarray) -> str:
     return f"static const double {name}[{len(rows)}][{rows.shape[1]}] = {{\n{body}\n}};\n"
 
 
-def c_program(name, nq, nz, q, qd, z, images, hand, options) -> str:
+def c_program(name, nq, nz, q, qd, z, images, hand, options, formulations=("chart",)) -> str:
     pose = images is not None
-    entries = _entries(name, nq, nz, hand is not None, pose)
+    entries = _entries(name, nq, nz, hand is not None, pose, formulations)
     parts = [_PRELUDE.format(name=name), _array("Q", q), _array("QD", qd), _array("Z", z)]
     if pose:
         parts.append(_array("Y", images))
@@ -67,9 +73,10 @@ def c_program(name, nq, nz, q, qd, z, images, hand, options) -> str:
         groups[fn].append((i, impl, size, src))
     main = ["int main(void)", "{", "    static double a[64], b[64];", "    double sink = 0.0;", "    long k;",
             "    int r, i, j;", "    casadi_int sa, sr, si, sw;", "    (void)i; (void)j;"]
-    for fn in ("nf", "nf_gradient", "control"):     # the scratch CasADi asks for fits what it gets
-        main += [f"    peer_{fn}_work(&sa, &sr, &si, &sw);",
-                 "    if (sa > 256 || sr > 256 || si > 2000 || sw > 200000) { fprintf(stderr, \"CasADi work too large\\n\"); return 3; }"]
+    for formulation in formulations:                # the scratch CasADi asks for fits what it gets
+        for fn in ("nf", "nf_gradient", "control"):
+            main += [f"    {CASADI[formulation][1]}_{fn}_work(&sa, &sr, &si, &sw);",
+                     "    if (sa > 256 || sr > 256 || si > 2000 || sw > 200000) { fprintf(stderr, \"CasADi work too large\\n\"); return 3; }"]
     for fn, members in groups.items():
         first = members[0]
         n = rows[first[3]]

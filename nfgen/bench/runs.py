@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nfgen.bench.c_program import c_program, parse_c_output
+from nfgen.bench.c_program import CASADI, c_program, parse_c_output
 from nfgen.harness import load_python, sample_domain
 from nfgen.pipeline import build_problem, generate_problem
 from nfgen.spec import load_spec
@@ -29,9 +29,11 @@ def bench_spec(path: Path, options, progress=None) -> tuple[list[dict], str, flo
     files = generate_problem(problem, TARGETS)
     codegen = time.process_time() - started
     name = problem.spec.name
-    from nfgen.peers.casadi_peer import fair_peer
+    from nfgen.peers.casadi_peer import fair_peer, formulations
 
-    peers = fair_peer(problem)          # the C and the Python comparisons time the same Functions
+    # the C and the Python comparisons time the same Functions; C also the other formulation
+    kinds = formulations(problem.model)
+    peers = {kind: fair_peer(problem, kind, CASADI[kind][1]) for kind in kinds}
     rng = np.random.default_rng(1)
     with tempfile.TemporaryDirectory(prefix="nfgen-bench-") as tmp:
         out = Path(tmp)
@@ -56,7 +58,7 @@ def bench_spec(path: Path, options, progress=None) -> tuple[list[dict], str, flo
             rows += _opencv_rows(py, name, out, images, options)
         if progress:
             progress(f"    {name}: Python ...")
-        rows += _python_rows(peers, py, batch, name, q, qd, images, options, ops)
+        rows += _python_rows(peers["chart"], py, batch, name, q, qd, images, options, ops)
     return rows, name, codegen
 
 
@@ -91,10 +93,11 @@ def _c_rows(problem, peers, name, out, q, qd, z, images, hand, options, ops) -> 
     import casadi as ca
 
     cg = ca.CodeGenerator("peer.c", {"with_header": True})
-    for f in peers:
-        cg.add(f)
+    for functions in peers.values():
+        for f in functions:
+            cg.add(f)
     cg.generate(str(out) + "/")
-    source = c_program(name, problem.geometry.nq, len(problem.model.z), q, qd, z, images, hand, options)
+    source = c_program(name, problem.geometry.nq, len(problem.model.z), q, qd, z, images, hand, options, tuple(peers))
     (out / "bench.c").write_text(source)
     exe = out / "bench"
     cmd = ["gcc", *options.flags, "-std=gnu99", f"-I{out}", str(out / "bench.c"), str(out / f"{name}.c"),
@@ -102,10 +105,11 @@ def _c_rows(problem, peers, name, out, q, qd, z, images, hand, options, ops) -> 
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     lines = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.splitlines()
     times, agree = parse_c_output(lines)
-    peer_ops = {f.name()[5:]: int(f.n_instructions()) for f in peers}
+    peer_ops = {(CASADI[kind][0], f.name()[len(CASADI[kind][1]) + 1:]): int(f.n_instructions())
+                for kind, functions in peers.items() for f in functions}
     rows = []
     for (function, impl), t in times.items():
-        row = _row(name, function, impl, t, ops.get(function) if impl == "nfgen-c" else peer_ops.get(function))
+        row = _row(name, function, impl, t, ops.get(function) if impl == "nfgen-c" else peer_ops.get((impl, function)))
         if (function, impl) in agree:
             row["max_rel_difference"] = agree[(function, impl)]
         rows.append(row)

@@ -80,7 +80,8 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     # J_b(q) and Df taken along the body twist at the measured H, so the extrinsics are not
     # needed (Section 5.3); for a free body h is the chart of f^-1 and D_q(f o h)(q) is used.
     at_zm = dict(zip(model.z, zm))
-    measured_bindings = tuple((b, e.xreplace(at_zm)) for b, e in model.model_bindings)
+    # (a circle's terms from the measured rotation's entries, as the chart reads them from q's)
+    measured_bindings = tuple((b, e.xreplace(at_zm)) for b, e in model.of_q_bindings)
     from_pose_m = tuple((at_zm.get(b, b), e) for b, e in sm.from_pose)
     world = None
     if Df_body is not None:
@@ -124,7 +125,7 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     gradient_bindings = tuple((b, e.xreplace(at_zg)) for b, e in model.model_bindings)
     limit_layers_z, grad_bar_z = phi_bar_gradient_of_q(model, pull, at_zg)
 
-    pose_layers = (sm.from_pose, model.model_bindings) + limit_layers
+    pose_layers = (sm.from_pose, model.of_q_bindings) + limit_layers
     base_layers = measured_layers[:-(len(limit_m) + 1)]          # up to the measured model coordinates
     band = [Condition(sp.Float(settings.recovery_band[i]) - sp.Abs(zm[i]),
                       f"measured |x_{i + 1}| < {settings.recovery_band[i]:g}")

@@ -54,6 +54,9 @@ class ModelSpace:
     gradient in z, which the joint-limit terms ``limits`` of a chain (in q) are added to.
     ``goal_curvature`` are the eigenvalues of Hess phi(q*), ascending (empty where not computed);
     ``torus`` is m, the number of model coordinates on a circle (the last m of z).
+    ``chart_bindings``, where given, are ``model_bindings`` as the functions of q read them (a
+    circle's terms from the point whose atan2 the chart's angle is, `box_torus.circle_terms`);
+    `of_q_bindings` is whichever applies.
     """
 
     kind: str
@@ -74,6 +77,11 @@ class ModelSpace:
     limits: "LimitBarrier | None" = None
     goal_curvature: tuple[float, ...] = ()
     torus: int = 0
+    chart_bindings: Bindings | None = None
+
+    @property
+    def of_q_bindings(self) -> Bindings:
+        return self.model_bindings if self.chart_bindings is None else self.chart_bindings
 
     @property
     def nz(self) -> int:

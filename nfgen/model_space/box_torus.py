@@ -47,28 +47,49 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
         hessian = goal_hessian(jacobian, geometry.q_bindings, dict(zip(geometry.q, spec.goal_q)), z_goal, ms.K, ms.kappa)
         curvature = [float(v) for v in np.linalg.eigvalsh(hessian)]
 
-    bindings, interior, nf, gradient, phi_bar, d_phi_bar = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa)
+    # the pointer's angle is atan2 of a point of the image plane (its direction): the functions of q
+    # read 1 - cos and sin of it from that point
+    definitions = dict(geometry.q_bindings)
+    circles = [_circle_point(definitions.get(y[index])) for index in angles]
+    bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa,
+                                                                              circles=circles)
     cfg = spec.configuration
     limits = limit_barrier(geometry.q, cfg.limits, spec.goal_q, ms.limit_gain, ms.limit_band) if geometry.is_chain else None
     return ModelSpace(
         kind="box_torus", y=y, z=z, image_bindings=(), image_space=tuple(image_space),
-        model_bindings=bindings, interior=interior, image_to_model=sp.Matrix(g), nf=nf,
+        model_bindings=bindings, chart_bindings=chart, interior=interior, image_to_model=sp.Matrix(g), nf=nf,
         nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, phi_bar=phi_bar,
         phi_bar_gradient=d_phi_bar, limits=limits, goal_curvature=tuple(curvature or ()), torus=m,
     )
 
 
-def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None):
+def _circle_point(definition):
+    """(C, S) where ``definition`` is atan2(S, C), else None."""
+    if isinstance(definition, sp.atan2):
+        return definition.args[1], definition.args[0]
+    return None
+
+
+def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     """The NF (36)-(37) on [-1, 1]^n x T^m and its gradient (38), through named intermediates.
 
-    Returns (bindings, interior conditions, phi~, Dphi~^T, the symbol of phi-bar, Dphi-bar^T); ``names`` of the z_i, if given, word
-    the interior conditions (which a refused goal reports).  1 - z_i^2 is (1 - z_i)(1 + z_i) and
-    1 - cos x is 2 sin^2(x/2), so both keep their relative accuracy at the faces and the goal.
+    Returns (bindings, interior conditions, phi~, Dphi~^T, the symbol of phi-bar, Dphi-bar^T,
+    chart bindings); ``names`` of the z_i, if given, word the interior conditions (which a refused
+    goal reports).  1 - z_i^2 is (1 - z_i)(1 + z_i) and 1 - cos x is 2 sin^2(x/2), so both keep
+    their relative accuracy at the faces and the goal.
+
+    Each circle enters only through 1 - cos(zeta_j - zeta_j*) and sin(zeta_j - zeta_j*), named
+    ``one_minus_cos_j`` and ``sin_delta_j``.  The bindings of z take them from the half angle (one
+    sine and cosine per circle).  ``circles`` gives, for each angle the chart computes as
+    atan2(S, C), the point (C, S) (None where it has none): the chart bindings then take both from
+    that point, with no trigonometric call (`circle_terms`); elsewhere they equal the bindings of z.
     """
     n = len(zb)
     below, above = symbols("one_minus_z", n), symbols("one_plus_z", n)
     inv, f = symbols("inv_root", n), symbols("f", n)
-    half, s_half, c_half = symbols("half_angle", len(zeta)), symbols("sin_half", len(zeta)), symbols("cos_half", len(zeta))
+    m = len(zeta)
+    half, s_half, c_half = symbols("half_angle", m), symbols("sin_half", m), symbols("cos_half", m)
+    one_minus_cos, sin_delta = symbols("one_minus_cos", m), symbols("sin_delta", m)
     phi_bar = sp.Symbol("phi_bar", real=True)
     bindings = tuple((below[i], 1 - zb[i]) for i in range(n)) + tuple((above[i], 1 + zb[i]) for i in range(n))
     # one square root and one reciprocal per coordinate: 1 / (1 - z_i^2)^(1/2), which f_i and its
@@ -77,27 +98,47 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None):
     bindings += tuple((f[i], (zb[i] - sp.Float(z_goal[i])) * inv[i]) for i in range(n))
     # one sine and one cosine of the half angle per circle: 1 - cos x = 2 sin^2(x/2) and
     # sin x = 2 sin(x/2) cos(x/2)
-    bindings += tuple((half[j], (zj - sp.Float(z_goal[n + j])) / 2) for j, zj in enumerate(zeta))
-    bindings += tuple((s_half[j], sp.sin(half[j])) for j in range(len(zeta)))
-    bindings += tuple((c_half[j], sp.cos(half[j])) for j in range(len(zeta)))
+    angles = []
+    for j, zj in enumerate(zeta):
+        angles.append(((half[j], (zj - sp.Float(z_goal[n + j])) / 2), (s_half[j], sp.sin(half[j])),
+                       (c_half[j], sp.cos(half[j])), (one_minus_cos[j], 2 * s_half[j] ** 2),
+                       (sin_delta[j], 2 * s_half[j] * c_half[j])))
+    charted = [a if (circles is None or circles[j] is None) else circle_terms(j, circles[j], z_goal[n + j],
+                                                                                one_minus_cos[j], sin_delta[j])
+               for j, a in enumerate(angles)]
     K = constant_matrix(K_rows)
     fv = sp.Matrix(f)
-    torus = sum((constant(2 * kap) * s_half[j] ** 2 for j, kap in enumerate(kappa)), sp.Integer(0))
-    bindings += ((phi_bar, sp.Rational(1, 2) * (fv.T * K * fv)[0, 0] + torus),)
+    torus = sum((constant(kap) * one_minus_cos[j] for j, kap in enumerate(kappa)), sp.Integer(0))
+    tail = ((phi_bar, sp.Rational(1, 2) * (fv.T * K * fv)[0, 0] + torus),)
     nf = phi_bar / (1 + phi_bar)                                               # (37)
     # (38): Dphi-bar = [f^T K Df, kappa_i sin(zeta_i - zeta_i*)], Df = diag(f'_i) with
     # f'_i = (1 - z_i z_i*) / (1 - z_i^2)^(3/2); and Dphi~ = Dphi-bar / (1 + phi-bar)^2, since
     # sigma(x) = x / (1 + x) has sigma' = 1 / (1 + x)^2 (no difference of nearly equal terms).
     df = [(1 - zb[i] * sp.Float(z_goal[i])) * inv[i] ** 3 for i in range(n)]
     kf = K * fv
-    d_phi_bar = [kf[i] * df[i] for i in range(n)] + \
-        [constant(2 * kap) * s_half[j] * c_half[j] for j, kap in enumerate(kappa)]
+    d_phi_bar = [kf[i] * df[i] for i in range(n)] + [constant(kap) * sin_delta[j] for j, kap in enumerate(kappa)]
     d_phi_bar = sp.Matrix(d_phi_bar)
     gradient = d_phi_bar / (1 + phi_bar) ** 2
     names = names or [f"z_{i}" for i in range(n)]
     interior = tuple(Condition(b, f"{names[i]} < 1") for i, b in enumerate(below)) + \
         tuple(Condition(a, f"{names[i]} > -1") for i, a in enumerate(above))
-    return bindings, interior, nf, gradient, phi_bar, d_phi_bar
+    chart_bindings = bindings + tuple(b for a in charted for b in a) + tail
+    bindings += tuple(b for a in angles for b in a) + tail
+    return bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart_bindings
+
+
+def circle_terms(j: int, point, goal: float, one_minus_cos, sin_delta):
+    """1 - cos(zeta - zeta*) and sin(zeta - zeta*) of zeta = atan2(S, C), from (C, S) = ``point``
+    (any length r) without atan2, sin or cos: (u, v) = r (cos, sin)(zeta - zeta*) is the point
+    turned back by zeta*; 1 - cos = (r - u) / r, written v^2 / (r + |u|) + (|u| - u) over r (r - |u|
+    = v^2 / (r + |u|) exactly, so no two nearly equal terms are subtracted, at the goal nor
+    opposite it), and sin = v / r."""
+    C, S = point
+    c, s, r, inv_r, u, v = (sp.Symbol(f"{w}{j}", real=True) for w in
+                            ("circle_c", "circle_s", "radius", "inv_radius", "turned_u", "turned_v"))
+    cg, sg = sp.Float(math.cos(goal)), sp.Float(math.sin(goal))
+    return ((c, C), (s, S), (r, sp.sqrt(c ** 2 + s ** 2)), (inv_r, 1 / r), (u, c * cg + s * sg), (v, s * cg - c * sg),
+            (one_minus_cos, (v ** 2 / (r + sp.Abs(u)) + (sp.Abs(u) - u)) * inv_r), (sin_delta, v * inv_r))
 
 
 def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> np.ndarray:

@@ -19,7 +19,7 @@ from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.poses import h1_defined
 from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, SpatialMaps
-from nfgen.model_space.box_torus import box_torus_nf, goal_hessian, model_hessian
+from nfgen.model_space.box_torus import _circle_point, box_torus_nf, goal_hessian, model_hessian
 from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
 from nfgen.symbolic import evaluate, symbols, total_jacobian
@@ -135,7 +135,11 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     goal_inside = all(abs(v) < 1 for v in z_goal[:5]) and math.isfinite(z_goal[5])
     limits = limit_barrier(q, spec.configuration.limits, spec.goal_q, ms.limit_gain, ms.limit_band) \
         if geometry.is_chain else None
-    bindings, interior, nf, gradient, phi_bar, d_phi_bar = box_torus_nf(z[:5], z[5:], z_goal, ms.K, ms.kappa, names=(
+    # an arm's theta is atan2 of the rotation's entries (33): the functions of q read 1 - cos and sin
+    # of it from them; a free body's is q_6 itself
+    circle = _circle_point(dict(from_q[-1]).get(z[5]))
+    bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart = box_torus_nf(
+        z[:5], z[5:], z_goal, ms.K, ms.kappa, circles=[circle], names=(
         "x_1 (across the workspace W_(delta,rho))", "x_2 (up the workspace W_(delta,rho))",
         "x_3 (the depth, between delta_min and delta_max)", "x_4 = phi / theta_max (facing, (32))",
         "x_5 = psi / theta_max (facing, (32))"))
@@ -153,6 +157,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
                        jacobian=jacobian,
                        model_metric=tuple(tuple(float(v) for v in row) for row in model_metric))
     return ModelSpace(kind="box_torus", y=geometry.y, z=z, image_bindings=(), image_space=(), model_bindings=bindings,
+                      chart_bindings=chart,
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
                       z_goal=z_goal, spatial=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
                       limits=limits, goal_curvature=tuple(curvature), torus=1)

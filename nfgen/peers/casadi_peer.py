@@ -91,19 +91,26 @@ def jacobian_function(fn: ca.Function) -> ca.Function:
     return ca.Function(f"jac_{fn.name()}", [x], [ca.jacobian(fn(x), x)], {"cse": True})
 
 
-def fair_peer(problem) -> list[ca.Function]:
+def fair_peer(problem, formulation: str = "chart", prefix: str = "peer") -> list[ca.Function]:
     """CasADi in its best form for nf, nf_gradient and control (u = -Kp D_q phi^T - K_d qdot, + g(q)
     with gravity compensation): the NF phi(q) rebuilt node by node
     from the same named intermediates (with the square-root rewrite nfgen's printers make),
     differentiated by CasADi's reverse-mode AD, each Function with CasADi's own ``cse`` option.
-    Inputs (q, qdot) for all three, so one C calling convention serves."""
+    Inputs (q, qdot) for all three, so one C calling convention serves.
+
+    ``formulation`` "chart" takes the model space's bindings as nfgen's functions of q read them
+    (a circle's 1 - cos and sin from the point whose atan2 is the angle, `box_torus.circle_terms`);
+    "angle" takes them as written in z (the angle by atan2, then the sine and cosine of its half),
+    which differentiates more cheaply: `nfgen bench` times both and measures nfgen against the
+    faster (`formulations` lists which a model space has).  Functions are named PREFIX_nf, ..."""
     import numpy as np
 
     g, model, spec = problem.geometry, problem.model, problem.spec
+    model_bindings = model.of_q_bindings if formulation == "chart" else model.model_bindings
     if model.spatial is not None:
-        bindings = tuple(b for layer in model.spatial.from_q for b in layer) + model.model_bindings
+        bindings = tuple(b for layer in model.spatial.from_q for b in layer) + model_bindings
     else:
-        bindings = g.q_bindings + model.image_bindings + tuple(zip(model.z, model.image_to_model)) + model.model_bindings
+        bindings = g.q_bindings + model.image_bindings + tuple(zip(model.z, model.image_to_model)) + model_bindings
     limits = model.limits.bindings if model.limits else ()
     phi_bar = casadi_function("phi_bar", [("q", g.q)], [model.phi_bar if model.phi_bar is not None else model.nf],
                               bindings=bindings + tuple(limits))
@@ -131,5 +138,11 @@ def fair_peer(problem) -> list[ca.Function]:
                 env[b] = to_casadi(definition, env)
         u = u + ca.vertcat(*[to_casadi(e, env) for e in plant.gravity])
     opts = {"cse": True}
-    return [ca.Function("peer_nf", [q, qd], [phi], opts), ca.Function("peer_nf_gradient", [q, qd], [grad], opts),
-            ca.Function("peer_control", [q, qd], [u], opts)]
+    return [ca.Function(f"{prefix}_nf", [q, qd], [phi], opts), ca.Function(f"{prefix}_nf_gradient", [q, qd], [grad], opts),
+            ca.Function(f"{prefix}_control", [q, qd], [u], opts)]
+
+
+def formulations(model) -> tuple[str, ...]:
+    """The formulations `fair_peer` can build for a model space: "chart" always, "angle" where the
+    chart reads a circle differently from z."""
+    return ("chart",) if model.chart_bindings is None else ("chart", "angle")
