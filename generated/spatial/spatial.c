@@ -1341,8 +1341,8 @@ int spatial_model_nf(const double *z, double *phi)
         const double f2 = inv_root2*z2;
         const double f3 = inv_root3*(z3 - 0.2);
         const double f4 = inv_root4*(z4 + 0.1);
-        const double one_minus_cos0 = 2.0*(sin_half0*sin_half0);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0;
+        const double sin_half_sq0 = (sin_half0*sin_half0);
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
         phi[0] = phi_bar/(phi_bar + 1.0);
         (void)z0;
         (void)z1;
@@ -1399,9 +1399,9 @@ int spatial_model_nf_gradient(const double *z, double *grad)
         const double f2 = inv_root2*z2;
         const double f3 = inv_root3*(z3 - 0.2);
         const double f4 = inv_root4*(z4 + 0.1);
-        const double one_minus_cos0 = 2.0*(sin_half0*sin_half0);
-        const double sin_delta0 = 2.0*cos_half0*sin_half0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0;
+        const double sin_half_sq0 = (sin_half0*sin_half0);
+        const double sin_cos_half0 = cos_half0*sin_half0;
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
         const double t0 = phi_bar + 1.0;
         const double t1 = (1.0/(t0*t0));
         const double t2 = 0.5*t1;
@@ -1410,7 +1410,7 @@ int spatial_model_nf_gradient(const double *z, double *grad)
         grad[2] = f2*(inv_root2*inv_root2*inv_root2)*t1;
         grad[3] = f3*(inv_root3*inv_root3*inv_root3)*t2*(1.0 - 0.2*z3);
         grad[4] = f4*(inv_root4*inv_root4*inv_root4)*t2*(0.1*z4 + 1.0);
-        grad[5] = sin_delta0*t2;
+        grad[5] = sin_cos_half0*t1;
         (void)z0;
         (void)z1;
         (void)z2;
@@ -1474,8 +1474,8 @@ int spatial_nf(const double *q, double *phi)
         const double f2 = inv_root2*z2;
         const double f3 = inv_root3*(z3 - 0.2);
         const double f4 = inv_root4*(z4 + 0.1);
-        const double one_minus_cos0 = 2.0*(sin_half0*sin_half0);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0;
+        const double sin_half_sq0 = (sin_half0*sin_half0);
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
         phi[0] = phi_bar/(phi_bar + 1.0);
         (void)q0;
         (void)q1;
@@ -1541,9 +1541,9 @@ int spatial_nf_gradient(const double *q, double *grad)
         const double f2 = inv_root2*z2;
         const double f3 = inv_root3*(z3 - 0.2);
         const double f4 = inv_root4*(z4 + 0.1);
-        const double one_minus_cos0 = 2.0*(sin_half0*sin_half0);
-        const double sin_delta0 = 2.0*cos_half0*sin_half0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0;
+        const double sin_half_sq0 = (sin_half0*sin_half0);
+        const double sin_cos_half0 = cos_half0*sin_half0;
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
         const double t0 = 0.40000000000000024*q2 - 0.07700857736417649;
         const double t1 = phi_bar + 1.0;
         const double t2 = (1.0/(t1*t1));
@@ -1556,7 +1556,7 @@ int spatial_nf_gradient(const double *q, double *grad)
         grad[2] = 2.0*f2*(inv_root2*inv_root2*inv_root2)*t2 - 0.40000000000000024*q0*t3/(t0*t0) - 0.29999999999999993*q1*t5/(t4*t4);
         grad[3] = f3*(inv_root3*inv_root3*inv_root3)*t6*(1.0 - 0.2*z3);
         grad[4] = f4*(inv_root4*inv_root4*inv_root4)*t6*(0.1*z4 + 1.0);
-        grad[5] = sin_delta0*t6;
+        grad[5] = sin_cos_half0*t2;
         (void)q0;
         (void)q1;
         (void)q2;
@@ -2492,9 +2492,9 @@ static int spatial_control_from_pose(const double *H, const double *q, const dou
         const double f2 = inv_root2*zm2;
         const double f3 = inv_root3*(zm3 - 0.2);
         const double f4 = inv_root4*(zm4 + 0.1);
-        const double one_minus_cos0 = 2.0*(sin_half0*sin_half0);
-        const double sin_delta0 = 2.0*cos_half0*sin_half0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0;
+        const double sin_half_sq0 = (sin_half0*sin_half0);
+        const double sin_cos_half0 = cos_half0*sin_half0;
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
         const double t7 = 0.40000000000000024*q2 - 0.07700857736417649;
         const double t8 = phi_bar + 1.0;
         const double t9 = (1.0/(t8*t8));
@@ -2507,7 +2507,7 @@ static int spatial_control_from_pose(const double *H, const double *q, const dou
         u[2] = -2.0*f2*(inv_root2*inv_root2*inv_root2)*t9 + 0.40000000000000024*q0*t10/(t7*t7) + 0.29999999999999993*q1*t12/(t11*t11) - qd2;
         u[3] = -f3*(inv_root3*inv_root3*inv_root3)*t13*(1.0 - 0.2*zm3) - qd3;
         u[4] = -f4*(inv_root4*inv_root4*inv_root4)*t13*(0.1*zm4 + 1.0) - qd4;
-        u[5] = -qd5 - sin_delta0*t13;
+        u[5] = -qd5 - sin_cos_half0*t9;
         (void)H00;
         (void)H01;
         (void)H02;
@@ -2761,7 +2761,7 @@ static int spatial_measured_gradient(const double *H, const double *q, const dou
         const double f2 = inv_root2*zg2;
         const double f3 = inv_root3*(zg3 - 0.2);
         const double f4 = inv_root4*(zg4 + 0.1);
-        const double sin_delta0 = 2.0*cos_half0*sin_half0;
+        const double sin_cos_half0 = cos_half0*sin_half0;
         const double t1 = 0.40000000000000024*q2 - 0.07700857736417649;
         const double t2 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zg0);
         const double t3 = 0.29999999999999993*q2 - 0.07464889007964853;
@@ -2771,7 +2771,7 @@ static int spatial_measured_gradient(const double *H, const double *q, const dou
         gradient[2] = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t2/(t1*t1) - 0.29999999999999993*q1*t4/(t3*t3);
         gradient[3] = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zg3);
         gradient[4] = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zg4 + 1.0);
-        gradient[5] = 0.5*sin_delta0;
+        gradient[5] = sin_cos_half0;
         (void)H00;
         (void)H01;
         (void)H02;
@@ -2999,8 +2999,8 @@ static int spatial_pose_nf(const double *H, const double *q, double *phi)
         const double f2 = inv_root2*z2;
         const double f3 = inv_root3*(z3 - 0.2);
         const double f4 = inv_root4*(z4 + 0.1);
-        const double one_minus_cos0 = 2.0*(sin_half0*sin_half0);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0;
+        const double sin_half_sq0 = (sin_half0*sin_half0);
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
         phi[0] = phi_bar/(phi_bar + 1.0);
         (void)H00;
         (void)H01;

@@ -759,8 +759,8 @@ def model_nf(z):
         f2 = inv_root2*z2
         f3 = inv_root3*(z3 - 0.2)
         f4 = inv_root4*(z4 + 0.1)
-        one_minus_cos0 = 2.0*(sin_half0*sin_half0)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0
+        sin_half_sq0 = (sin_half0*sin_half0)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0
         phi_0 = phi_bar/(phi_bar + 1.0)
     except ArithmeticError:
         return math.nan
@@ -806,9 +806,9 @@ def model_nf_gradient(z):
         f2 = inv_root2*z2
         f3 = inv_root3*(z3 - 0.2)
         f4 = inv_root4*(z4 + 0.1)
-        one_minus_cos0 = 2.0*(sin_half0*sin_half0)
-        sin_delta0 = 2.0*cos_half0*sin_half0
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0
+        sin_half_sq0 = (sin_half0*sin_half0)
+        sin_cos_half0 = cos_half0*sin_half0
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0
         t0 = phi_bar + 1.0
         t1 = (1.0/(t0*t0))
         t2 = 0.5*t1
@@ -817,7 +817,7 @@ def model_nf_gradient(z):
         grad_2 = f2*(inv_root2*inv_root2*inv_root2)*t1
         grad_3 = f3*(inv_root3*inv_root3*inv_root3)*t2*(1.0 - 0.2*z3)
         grad_4 = f4*(inv_root4*inv_root4*inv_root4)*t2*(0.1*z4 + 1.0)
-        grad_5 = sin_delta0*t2
+        grad_5 = sin_cos_half0*t1
     except ArithmeticError:
         return _nan((6,))
     except ValueError as exc:
@@ -868,8 +868,8 @@ def nf(q):
         f2 = inv_root2*z2
         f3 = inv_root3*(z3 - 0.2)
         f4 = inv_root4*(z4 + 0.1)
-        one_minus_cos0 = 2.0*(sin_half0*sin_half0)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0
+        sin_half_sq0 = (sin_half0*sin_half0)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0
         phi_0 = phi_bar/(phi_bar + 1.0)
     except ArithmeticError:
         return math.nan
@@ -922,9 +922,9 @@ def nf_gradient(q):
         f2 = inv_root2*z2
         f3 = inv_root3*(z3 - 0.2)
         f4 = inv_root4*(z4 + 0.1)
-        one_minus_cos0 = 2.0*(sin_half0*sin_half0)
-        sin_delta0 = 2.0*cos_half0*sin_half0
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0
+        sin_half_sq0 = (sin_half0*sin_half0)
+        sin_cos_half0 = cos_half0*sin_half0
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0
         t0 = 0.40000000000000024*q2 - 0.07700857736417649
         t1 = phi_bar + 1.0
         t2 = (1.0/(t1*t1))
@@ -937,7 +937,7 @@ def nf_gradient(q):
         grad_2 = 2.0*f2*(inv_root2*inv_root2*inv_root2)*t2 - 0.40000000000000024*q0*t3/(t0*t0) - 0.29999999999999993*q1*t5/(t4*t4)
         grad_3 = f3*(inv_root3*inv_root3*inv_root3)*t6*(1.0 - 0.2*z3)
         grad_4 = f4*(inv_root4*inv_root4*inv_root4)*t6*(0.1*z4 + 1.0)
-        grad_5 = sin_delta0*t6
+        grad_5 = sin_cos_half0*t2
     except ArithmeticError:
         return _nan((6,))
     except ValueError as exc:
@@ -1703,9 +1703,9 @@ def _control_from_pose(H, q, qdot):
         f2 = inv_root2*zm2
         f3 = inv_root3*(zm3 - 0.2)
         f4 = inv_root4*(zm4 + 0.1)
-        one_minus_cos0 = 2.0*(sin_half0*sin_half0)
-        sin_delta0 = 2.0*cos_half0*sin_half0
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0
+        sin_half_sq0 = (sin_half0*sin_half0)
+        sin_cos_half0 = cos_half0*sin_half0
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0
         t7 = 0.40000000000000024*q2 - 0.07700857736417649
         t8 = phi_bar + 1.0
         t9 = (1.0/(t8*t8))
@@ -1718,7 +1718,7 @@ def _control_from_pose(H, q, qdot):
         u_2 = -2.0*f2*(inv_root2*inv_root2*inv_root2)*t9 + 0.40000000000000024*q0*t10/(t7*t7) + 0.29999999999999993*q1*t12/(t11*t11) - qd2
         u_3 = -f3*(inv_root3*inv_root3*inv_root3)*t13*(1.0 - 0.2*zm3) - qd3
         u_4 = -f4*(inv_root4*inv_root4*inv_root4)*t13*(0.1*zm4 + 1.0) - qd4
-        u_5 = -qd5 - sin_delta0*t13
+        u_5 = -qd5 - sin_cos_half0*t9
     except ArithmeticError:
         return _nan((6,))
     except ValueError as exc:
@@ -1866,7 +1866,7 @@ def _measured_gradient(H, q, z):
         f2 = inv_root2*zg2
         f3 = inv_root3*(zg3 - 0.2)
         f4 = inv_root4*(zg4 + 0.1)
-        sin_delta0 = 2.0*cos_half0*sin_half0
+        sin_cos_half0 = cos_half0*sin_half0
         t1 = 0.40000000000000024*q2 - 0.07700857736417649
         t2 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zg0)
         t3 = 0.29999999999999993*q2 - 0.07464889007964853
@@ -1876,7 +1876,7 @@ def _measured_gradient(H, q, z):
         gradient_2 = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t2/(t1*t1) - 0.29999999999999993*q1*t4/(t3*t3)
         gradient_3 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zg3)
         gradient_4 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zg4 + 1.0)
-        gradient_5 = 0.5*sin_delta0
+        gradient_5 = sin_cos_half0
     except ArithmeticError:
         return _nan((6,))
     except ValueError as exc:
@@ -2006,8 +2006,8 @@ def _pose_nf(H, q):
         f2 = inv_root2*z2
         f3 = inv_root3*(z3 - 0.2)
         f4 = inv_root4*(z4 + 0.1)
-        one_minus_cos0 = 2.0*(sin_half0*sin_half0)
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + 0.5*one_minus_cos0
+        sin_half_sq0 = (sin_half0*sin_half0)
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0
         phi_0 = phi_bar/(phi_bar + 1.0)
     except ArithmeticError:
         return math.nan

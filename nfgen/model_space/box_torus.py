@@ -78,9 +78,9 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     goal reports).  1 - z_i^2 is (1 - z_i)(1 + z_i) and 1 - cos x is 2 sin^2(x/2), so both keep
     their relative accuracy at the faces and the goal.
 
-    Each circle enters only through 1 - cos(zeta_j - zeta_j*) and sin(zeta_j - zeta_j*), named
-    ``one_minus_cos_j`` and ``sin_delta_j``.  The bindings of z take them from the half angle (one
-    sine and cosine per circle).  ``circles`` gives, for each angle the chart computes as
+    Each circle enters only through sin^2(d/2) = (1 - cos d)/2 and sin(d/2) cos(d/2) = (sin d)/2 of
+    d = zeta_j - zeta_j*, named ``sin_half_sq_j`` and ``sin_cos_half_j``.  The bindings of z take
+    them from the half angle (one sine and cosine per circle).  ``circles`` gives, for each angle the chart computes as
     atan2(S, C), the point (C, S) (None where it has none): the chart bindings then take both from
     that point, with no trigonometric call (`circle_terms`); elsewhere they equal the bindings of z.
     """
@@ -89,7 +89,7 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     inv, f = symbols("inv_root", n), symbols("f", n)
     m = len(zeta)
     half, s_half, c_half = symbols("half_angle", m), symbols("sin_half", m), symbols("cos_half", m)
-    one_minus_cos, sin_delta = symbols("one_minus_cos", m), symbols("sin_delta", m)
+    sin_half_sq, sin_cos_half = symbols("sin_half_sq", m), symbols("sin_cos_half", m)
     phi_bar = sp.Symbol("phi_bar", real=True)
     bindings = tuple((below[i], 1 - zb[i]) for i in range(n)) + tuple((above[i], 1 + zb[i]) for i in range(n))
     # one square root and one reciprocal per coordinate: 1 / (1 - z_i^2)^(1/2), which f_i and its
@@ -101,14 +101,14 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     angles = []
     for j, zj in enumerate(zeta):
         angles.append(((half[j], (zj - sp.Float(z_goal[n + j])) / 2), (s_half[j], sp.sin(half[j])),
-                       (c_half[j], sp.cos(half[j])), (one_minus_cos[j], 2 * s_half[j] ** 2),
-                       (sin_delta[j], 2 * s_half[j] * c_half[j])))
+                       (c_half[j], sp.cos(half[j])), (sin_half_sq[j], s_half[j] ** 2),
+                       (sin_cos_half[j], s_half[j] * c_half[j])))
     charted = [a if (circles is None or circles[j] is None) else circle_terms(j, circles[j], z_goal[n + j],
-                                                                                one_minus_cos[j], sin_delta[j])
+                                                                                sin_half_sq[j], sin_cos_half[j])
                for j, a in enumerate(angles)]
     K = constant_matrix(K_rows)
     fv = sp.Matrix(f)
-    torus = sum((constant(kap) * one_minus_cos[j] for j, kap in enumerate(kappa)), sp.Integer(0))
+    torus = sum((constant(2 * kap) * sin_half_sq[j] for j, kap in enumerate(kappa)), sp.Integer(0))
     tail = ((phi_bar, sp.Rational(1, 2) * (fv.T * K * fv)[0, 0] + torus),)
     nf = phi_bar / (1 + phi_bar)                                               # (37)
     # (38): Dphi-bar = [f^T K Df, kappa_i sin(zeta_i - zeta_i*)], Df = diag(f'_i) with
@@ -116,7 +116,7 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     # sigma(x) = x / (1 + x) has sigma' = 1 / (1 + x)^2 (no difference of nearly equal terms).
     df = [(1 - zb[i] * sp.Float(z_goal[i])) * inv[i] ** 3 for i in range(n)]
     kf = K * fv
-    d_phi_bar = [kf[i] * df[i] for i in range(n)] + [constant(kap) * sin_delta[j] for j, kap in enumerate(kappa)]
+    d_phi_bar = [kf[i] * df[i] for i in range(n)] + [constant(2 * kap) * sin_cos_half[j] for j, kap in enumerate(kappa)]
     d_phi_bar = sp.Matrix(d_phi_bar)
     gradient = d_phi_bar / (1 + phi_bar) ** 2
     names = names or [f"z_{i}" for i in range(n)]
@@ -124,21 +124,23 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
         tuple(Condition(a, f"{names[i]} > -1") for i, a in enumerate(above))
     chart_bindings = bindings + tuple(b for a in charted for b in a) + tail
     bindings += tuple(b for a in angles for b in a) + tail
+    if circles is None or all(c is None for c in circles):
+        chart_bindings = None                  # the functions of q read the circles as z does
     return bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart_bindings
 
 
-def circle_terms(j: int, point, goal: float, one_minus_cos, sin_delta):
-    """1 - cos(zeta - zeta*) and sin(zeta - zeta*) of zeta = atan2(S, C), from (C, S) = ``point``
-    (any length r) without atan2, sin or cos: (u, v) = r (cos, sin)(zeta - zeta*) is the point
-    turned back by zeta*; 1 - cos = (r - u) / r, written v^2 / (r + |u|) + (|u| - u) over r (r - |u|
-    = v^2 / (r + |u|) exactly, so no two nearly equal terms are subtracted, at the goal nor
-    opposite it), and sin = v / r."""
+def circle_terms(j: int, point, goal: float, sin_half_sq, sin_cos_half):
+    """sin^2(d/2) = (1 - cos d)/2 and sin(d/2) cos(d/2) = (sin d)/2 of d = zeta - zeta*, zeta =
+    atan2(S, C), from (C, S) = ``point`` (any length r) without atan2, sin or cos: (u, v) = r (cos d,
+    sin d) is the point turned back by zeta*; 1 - cos d = (r - u) / r, written v^2 / (r + |u|) +
+    (|u| - u) over r (r - |u| = v^2 / (r + |u|) exactly, so no two nearly equal terms are
+    subtracted, at the goal nor opposite it), and sin d = v / r."""
     C, S = point
     c, s, r, inv_r, u, v = (sp.Symbol(f"{w}{j}", real=True) for w in
                             ("circle_c", "circle_s", "radius", "inv_radius", "turned_u", "turned_v"))
     cg, sg = sp.Float(math.cos(goal)), sp.Float(math.sin(goal))
     return ((c, C), (s, S), (r, sp.sqrt(c ** 2 + s ** 2)), (inv_r, 1 / r), (u, c * cg + s * sg), (v, s * cg - c * sg),
-            (one_minus_cos, (v ** 2 / (r + sp.Abs(u)) + (sp.Abs(u) - u)) * inv_r), (sin_delta, v * inv_r))
+            (sin_half_sq, (v ** 2 / (r + sp.Abs(u)) + (sp.Abs(u) - u)) * inv_r / 2), (sin_cos_half, v * inv_r / 2))
 
 
 def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> np.ndarray:
