@@ -32,8 +32,11 @@ ERRORS = {
 }
 
 
-#: Operations at most in an intermediate's expansion in the inputs that `lower` matches against.
-MAX_EXPANSION = 4000
+#: Operations at most in an intermediate's expansion in the inputs that `lower` matches against
+#: (the committed specs and the box-torus curve of benchmarks/codegen_scaling.py generate the same
+#: bytes with 200 as with 4000, for a sixth fewer of sympy's calls: what a long expansion matches
+#: is matched as written too).
+MAX_EXPANSION = 200
 #: A status of position_step that is not an error (its output is a usable command).
 RECOVERED = 7
 

@@ -6,6 +6,8 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 
@@ -53,6 +55,11 @@ def printed_as_product(expr: sp.Expr) -> bool:
     return split is not None and split[0] + split[1] >= 2
 
 
+@lru_cache(maxsize=1 << 16)
+def _ordered_terms(expr: sp.Expr, order: str) -> tuple:
+    return tuple(expr.as_ordered_terms(order=order))
+
+
 class PowerPrinting:
     """Mixin of the printers: a power with an integer or half-integer exponent as a product of its
     base and sqrt (`product_text`), any other as ``POW``(base, exponent); integers print as
@@ -78,6 +85,14 @@ class PowerPrinting:
         if expr not in cache:
             cache[expr] = super().doprint(expr)
         return cache[expr]
+
+    def _as_ordered_terms(self, expr, order=None):
+        """The terms of a sum in print order, remembered across printers and kernels (sorting them
+        is most of printing; every target prints the same sums)."""
+        order = order or self.order
+        if order in ("old", "none"):
+            return super()._as_ordered_terms(expr, order)
+        return list(_ordered_terms(expr, order))
 
     def _print_Pow(self, expr, rational=False):
         split = split_exponent(expr.exp)
