@@ -191,6 +191,7 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
 
     limit_layers, nf_q, grad_q = nf_of_q(model, chart.pull)   # D_q phi^T = pull(Dphi~^T) (+ limits)
     camera = (geometry.q_bindings,)
+    pose_derivatives, factored_dc = geometry.factored_camera_jacobian()     # dH/dq named, then Dc in it
     of_q = tuple(chart.layers) + limit_layers
     visible = _checks(geometry.visible, "NOT_VISIBLE")
     in_z = _checks(model.interior, "OUTSIDE_MODEL")
@@ -198,8 +199,8 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
 
     defs = [
         fn("camera_map", docs["camera_map"], [arg_q], camera, visible, [(Arg("y", (ny,)), _column(geometry.y))]),
-        fn("camera_jacobian", "Camera Jacobian Dc(q), shape (NY, NQ).", [arg_q], camera, visible,
-           [(Arg("J", (ny, nq)), _matrix(geometry.camera_jacobian))]),
+        fn("camera_jacobian", "Camera Jacobian Dc(q), shape (NY, NQ).", [arg_q], camera + (pose_derivatives,), visible,
+           [(Arg("J", (ny, nq)), _matrix(factored_dc))]),
         *([chart.image_to_model] if chart.image_to_model is not None else []),
         fn("model_map", docs["model_map"], [arg_q], chart.layers, in_d, [(Arg("z", (nz,)), chart.model_map)]),
         fn("model_map_jacobian", docs["model_map_jacobian"], [arg_q], chart.layers, in_d,

@@ -77,6 +77,37 @@ class Geometry:
         """Dc(q), by the chain rule through the named intermediates."""
         return total_jacobian(self.y, self.q, self.q_bindings, self.pose_jacobian)
 
+    def pose_derivatives(self) -> tuple[Bindings, dict]:
+        """(a layer naming dH/dq, the rows of dH/dq in those names): the derivatives of the pose's
+        entries (in closed form for a chain, by the chain rule through h otherwise) as named
+        intermediates dpose<k>_<j> = d H_k / d q_j, for the chain rule of Dc and D(f o h) to read
+        instead of repeating them (the image of n points moves with the same 12 NQ numbers).
+        Empty where there is no pose."""
+        entries = [h for h in self.pose if any(b == h for b, _ in self.pose_bindings)]
+        if not entries:
+            return (), {}
+        rows = total_jacobian(entries, self.q, self.pose_bindings, self.pose_jacobian)
+        layer, known = [], {}
+        for k, entry in enumerate(entries):
+            names = []
+            for j in range(len(self.q)):
+                d = rows[k, j]
+                if d.is_number:
+                    names.append(d)
+                else:
+                    name = sp.Symbol(f"dpose{k}_{j}", real=True)
+                    layer.append((name, d))
+                    names.append(name)
+            known[entry] = sp.Matrix([names])
+        return tuple(layer), known
+
+    def factored_camera_jacobian(self) -> tuple[Bindings, sp.Matrix]:
+        """(the layer of `pose_derivatives`, Dc(q) in it)."""
+        layer, known = self.pose_derivatives()
+        if not layer:
+            return (), self.camera_jacobian
+        return layer, total_jacobian(self.y, self.q, self.q_bindings, known)
+
 
 def build_geometry(spec: Spec) -> Geometry:
     """c = pi o h: the pose h(q) of the configuration kind (`poses.POSES`), then the image of the
