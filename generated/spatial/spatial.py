@@ -2078,10 +2078,7 @@ def pose_from_image(y):
         return _nan((4, 4))
     # Overflow on absurd pixel values is caught by the finiteness checks below, not warned about.
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        try:
-            H = _pose_from_points(np.array(y).reshape(4, 2))
-        except np.linalg.LinAlgError:
-            return _nan((4, 4))
+        H = _pose_from_points(np.array(y).reshape(4, 2))
     if H is None or not np.all(np.isfinite(H)):
         return _nan((4, 4))
     return H
