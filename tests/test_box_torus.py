@@ -175,3 +175,41 @@ def test_nf_gradient_in_q_against_casadi_and_finite_differences(case, rng):
         rc, out = c.call("nf_gradient", q)
         assert rc == 0
         np.testing.assert_allclose(out, grad, rtol=1e-12, atol=1e-15)
+
+
+def test_circle_terms_keep_their_relative_accuracy_at_the_goal_and_opposite_it():
+    """The functions of q read sin^2(d/2) and sin(d) / 2 of d = zeta - zeta* from the point (C, S)
+    whose atan2 zeta is (`box_torus.circle_terms`), as the Python target prints them: against
+    60-digit arithmetic of the same point, for d from 1e-12 to pi - 1e-12 and points of any length,
+    within what an error of 1e-15 in the angle itself allows (as atan2 and a half angle would: the
+    goal is a rounded double), and no cancellation beyond it (1 - cos d in floats would lose every
+    digit of sin^2(d/2) below d = 1e-8)."""
+    import math
+
+    import sympy as sp
+
+    from nfgen.model_space.box_torus import circle_terms
+
+    from nfgen.printing.python import PythonPrinter
+
+    goal = 0.5353981633974483
+    C, S = sp.symbols("C S", real=True)
+    sq, sc = sp.symbols("sq sc", real=True)
+    # each binding as the Python target prints it (its order of operations is what rounds)
+    printer = PythonPrinter()
+    program = [(str(b), compile(printer.doprint(e), str(b), "eval")) for b, e in circle_terms(0, (C, S), goal, sq, sc)]
+    mp.mp.dps = 60
+    worst = 0.0
+    for d in (1e-12, 1e-9, 1e-6, 1e-3, 0.5, 1.5, 3.0, math.pi - 1e-6, math.pi - 1e-12, -1e-9, -2.0):
+        for length in (1e-3, 1.0, 750.0):
+            c, s = length * math.cos(goal + d), length * math.sin(goal + d)
+            values = {"C": c, "S": s, "math": math}
+            for name, code in program:
+                values[name] = eval(code, {}, values)  # noqa: S307 - our own printed expressions
+            # the reference: the same double point, its angle and the terms in 60 digits
+            delta = mp.atan2(mp.mpf(s), mp.mpf(c)) - mp.mpf(goal)
+            exact_sq, exact_sc = mp.sin(delta / 2) ** 2, mp.sin(delta) / 2
+            allowed = 1e-14 + 1e-15 / min(abs(d), math.pi - abs(d))
+            worst = max(worst, abs(values["sq"] - exact_sq) / abs(exact_sq) / allowed,
+                        abs(values["sc"] - exact_sc) / abs(exact_sc) / allowed)
+    assert worst < 1.0, worst

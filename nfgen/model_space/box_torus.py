@@ -136,11 +136,14 @@ def circle_terms(j: int, point, goal: float, sin_half_sq, sin_cos_half):
     (|u| - u) over r (r - |u| = v^2 / (r + |u|) exactly, so no two nearly equal terms are
     subtracted, at the goal nor opposite it), and sin d = v / r."""
     C, S = point
-    c, s, r, inv_r, u, v = (sp.Symbol(f"{w}{j}", real=True) for w in
-                            ("circle_c", "circle_s", "radius", "inv_radius", "turned_u", "turned_v"))
+    c, s, r, inv_r, u, v, gap = (sp.Symbol(f"{w}{j}", real=True) for w in
+                                 ("circle_c", "circle_s", "radius", "inv_radius", "turned_u", "turned_v", "turned_gap"))
     cg, sg = sp.Float(math.cos(goal)), sp.Float(math.sin(goal))
+    # |u| - u (0, or 2|u|: exact) named, so the sum of the two non-negative terms below is
+    # accurate in whatever order a printer writes it
     return ((c, C), (s, S), (r, sp.sqrt(c ** 2 + s ** 2)), (inv_r, 1 / r), (u, c * cg + s * sg), (v, s * cg - c * sg),
-            (sin_half_sq, (v ** 2 / (r + sp.Abs(u)) + (sp.Abs(u) - u)) * inv_r / 2), (sin_cos_half, v * inv_r / 2))
+            (gap, sp.Abs(u) - u), (sin_half_sq, (v ** 2 / (r + sp.Abs(u)) + gap) * inv_r / 2),
+            (sin_cos_half, v * inv_r / 2))
 
 
 def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> np.ndarray:
