@@ -220,7 +220,7 @@ def _match_powers(expr: sp.Expr, powers: dict, patterns: dict) -> sp.Expr:
     """Every power b^e whose base an intermediate s = b^r already raises, with e = k r for an
     integer k, as s^k: 1/sqrt(x) is 1/T where T = sqrt(x) is named, and 1/T^2 is t^2 where t = 1/T
     (`xreplace` matches whole subexpressions only; a power so made is matched against ``patterns``
-    again).  No square root or division is computed twice."""
+    again), so a square root or reciprocal that a layer named is not computed again."""
     if not powers or not any(p.base in powers for p in expr.atoms(sp.Pow)):
         return expr
 
