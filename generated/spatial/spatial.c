@@ -2062,7 +2062,8 @@ int spatial_pose_to_model(const double *H, double *z)
         const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
         const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
         const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double z4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
+        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
+        const double z4 = 1.0*atan2(Rp02, cos_psi);
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_minus_z2 = 1.0 - z2;
@@ -2373,7 +2374,8 @@ static int spatial_control_from_pose(const double *H, const double *q, const dou
         const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
         const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
         const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
+        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
+        const double zm4 = 1.0*atan2(Rp02, cos_psi);
         const double one_minus_z0 = 1.0 - zm0;
         const double one_minus_z1 = 1.0 - zm1;
         const double one_minus_z2 = 1.0 - zm2;
@@ -2514,7 +2516,8 @@ static int spatial_measured_metric(const double *H, const double *q, double *met
         const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
         const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
         const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
+        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
+        const double zm4 = 1.0*atan2(Rp02, cos_psi);
         if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
             spatial_fill_nan(metric, 36);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
@@ -2778,7 +2781,8 @@ static int spatial_clamped_model(const double *H, const double *q, double *zc)
         const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
         const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
         const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double zm4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
+        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
+        const double zm4 = 1.0*atan2(Rp02, cos_psi);
         if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
             spatial_fill_nan(zc, 6);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
@@ -2881,7 +2885,8 @@ static int spatial_pose_nf(const double *H, const double *q, double *phi)
         const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
         const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
         const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double z4 = 1.0*atan2(Rp02, sqrt((Rp12*Rp12) + (Rp22*Rp22)));
+        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
+        const double z4 = 1.0*atan2(Rp02, cos_psi);
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_minus_z2 = 1.0 - z2;

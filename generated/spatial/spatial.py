@@ -1368,7 +1368,8 @@ def pose_to_model(H):
         Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
         Rp22 = H03*t5 + H12*H13*t4 + H23*t6
         z3 = 1.0*math.atan2(-Rp12, Rp22)
-        z4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
+        cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
+        z4 = 1.0*math.atan2(Rp02, cos_psi)
         one_minus_z0 = 1.0 - z0
         one_minus_z1 = 1.0 - z1
         one_minus_z2 = 1.0 - z2
@@ -1586,7 +1587,8 @@ def _control_from_pose(H, q, qdot):
         Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
         Rp22 = H03*t5 + H12*H13*t4 + H23*t6
         zm3 = 1.0*math.atan2(-Rp12, Rp22)
-        zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
+        cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
+        zm4 = 1.0*math.atan2(Rp02, cos_psi)
         one_minus_z0 = 1.0 - zm0
         one_minus_z1 = 1.0 - zm1
         one_minus_z2 = 1.0 - zm2
@@ -1674,7 +1676,8 @@ def _measured_metric(H, q):
         Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
         Rp22 = H03*t5 + H12*H13*t4 + H23*t6
         zm3 = 1.0*math.atan2(-Rp12, Rp22)
-        zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
+        cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
+        zm4 = 1.0*math.atan2(Rp02, cos_psi)
         if not (1.05 - abs(zm0) > 0.0 and 1.05 - abs(zm1) > 0.0 and 1.05 - abs(zm2) > 0.0 and 1.25 - abs(zm3) > 0.0 and 1.25 - abs(zm4) > 0.0):
             return _nan((36,))
         t7 = 0.40000000000000024*q2 - 0.07700857736417649
@@ -1832,7 +1835,8 @@ def _clamped_model(H, q):
         Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
         Rp22 = H03*t5 + H12*H13*t4 + H23*t6
         zm3 = 1.0*math.atan2(-Rp12, Rp22)
-        zm4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
+        cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
+        zm4 = 1.0*math.atan2(Rp02, cos_psi)
         if not (1.05 - abs(zm0) > 0.0 and 1.05 - abs(zm1) > 0.0 and 1.05 - abs(zm2) > 0.0 and 1.25 - abs(zm3) > 0.0 and 1.25 - abs(zm4) > 0.0):
             return _nan((6,))
         Rp00 = H00*t2 - H20*t3
@@ -1890,7 +1894,8 @@ def _pose_nf(H, q):
         Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5
         Rp22 = H03*t5 + H12*H13*t4 + H23*t6
         z3 = 1.0*math.atan2(-Rp12, Rp22)
-        z4 = 1.0*math.atan2(Rp02, math.sqrt((Rp12*Rp12) + (Rp22*Rp22)))
+        cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
+        z4 = 1.0*math.atan2(Rp02, cos_psi)
         one_minus_z0 = 1.0 - z0
         one_minus_z1 = 1.0 - z1
         one_minus_z2 = 1.0 - z2

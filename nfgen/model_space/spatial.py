@@ -102,6 +102,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     T = Hm[:3, 3]
     # f(H) (33): T -> x_1..x_3; R' = h1(T)^T R = R_x(phi) R_y(psi) R_z(theta) -> the Euler angles
     t_norm, r_xz = sp.Symbol("T_norm", real=True), sp.Symbol("T_xz", real=True)
+    cos_psi = sp.Symbol("cos_psi", real=True)
     Rp = {k: sp.Symbol(f"Rp{k}", real=True) for k in ("00", "01", "02", "12", "22")}
     c1 = sp.Matrix([T[2], 0, -T[0]]) / r_xz
     c2 = sp.Matrix([-T[0] * T[1], T[0] ** 2 + T[2] ** 2, -T[1] * T[2]]) / (t_norm * r_xz)
@@ -113,7 +114,9 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
                  (Rp["12"], (c2.T * col[2])[0]), (Rp["22"], (c3.T * col[2])[0]),
                  (z[0], x1), (z[1], x2), (z[2], x3),
                  (z[3], sp.atan2(-Rp["12"], Rp["22"]) / sp.Float(th)),
-                 (z[4], sp.atan2(Rp["02"], sp.sqrt(Rp["12"] ** 2 + Rp["22"] ** 2)) / sp.Float(th)),
+                 # cos(psi) = |(R'_12, R'_22)|, named: D_q z_4 reads it again
+                 (cos_psi, sp.sqrt(Rp["12"] ** 2 + Rp["22"] ** 2)),
+                 (z[4], sp.atan2(Rp["02"], cos_psi) / sp.Float(th)),
                  (z[5], sp.atan2(-Rp["01"], Rp["00"])))
     front = tuple(h1_defined(T))
 
