@@ -209,7 +209,7 @@ def _define(definitions, expanded, patterns, size, powers, sym, expr, written=No
     expanded[sym] = full
     # match later uses as written (in earlier intermediates), as defined (in the temporaries of its
     # layer's CSE) and fully expanded (in inputs)
-    for form in (written, expr, full):
+    for form in dict.fromkeys((written, expr, full)):      # each distinct form once, in this order
         if form is not None and not form.is_Atom:
             patterns.setdefault(form, sym)
             if form.is_Pow and form.exp.is_Rational:
@@ -289,7 +289,7 @@ def _lowered_layers(levels: tuple) -> _Layers:
     replacements, reduced = sp.cse([e for _, e in pending], symbols=temps, order="canonical")
     for t, e in replacements:
         temporaries.add(t)
-        _define(definitions, expanded, patterns, size, powers, t, e, e)
+        _define(definitions, expanded, patterns, size, powers, t, e)
     for (sym, written), e in zip(pending, reduced):
         if e.is_Symbol:
             alias[sym] = e

@@ -80,8 +80,8 @@ class Geometry:
     def pose_derivatives(self) -> tuple[Bindings, dict]:
         """(a layer naming dH/dq, the rows of dH/dq in those names): the derivatives of the pose's
         entries (in closed form for a chain, by the chain rule through h otherwise) as named
-        intermediates dpose<k>_<j> = d H_k / d q_j, for the chain rule of Dc and D(f o h) to read
-        instead of repeating them (the image of n points moves with the same 12 NQ numbers).
+        intermediates dpose<k>_<j> = d H_k / d q_j, for the chain rule of Dc to read instead of
+        repeating them (the image of n points moves with the same 12 NQ numbers).
         Empty where there is no pose."""
         entries = [h for h in self.pose if any(b == h for b, _ in self.pose_bindings)]
         if not entries:

@@ -50,7 +50,7 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     # the pointer's angle is atan2 of a point of the image plane (its direction): the functions of q
     # read 1 - cos and sin of it from that point
     definitions = dict(geometry.q_bindings)
-    circles = [_circle_point(definitions.get(y[index])) for index in angles]
+    circles = [circle_point(definitions.get(y[index])) for index in angles]
     bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa,
                                                                               circles=circles)
     cfg = spec.configuration
@@ -63,7 +63,7 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     )
 
 
-def _circle_point(definition):
+def circle_point(definition):
     """(C, S) where ``definition`` is atan2(S, C), else None."""
     if isinstance(definition, sp.atan2):
         return definition.args[1], definition.args[0]
@@ -103,9 +103,6 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
         angles.append(((half[j], (zj - sp.Float(z_goal[n + j])) / 2), (s_half[j], sp.sin(half[j])),
                        (c_half[j], sp.cos(half[j])), (sin_half_sq[j], s_half[j] ** 2),
                        (sin_cos_half[j], s_half[j] * c_half[j])))
-    charted = [a if (circles is None or circles[j] is None) else circle_terms(j, circles[j], z_goal[n + j],
-                                                                                sin_half_sq[j], sin_cos_half[j])
-               for j, a in enumerate(angles)]
     K = constant_matrix(K_rows)
     fv = sp.Matrix(f)
     torus = sum((constant(2 * kap) * sin_half_sq[j] for j, kap in enumerate(kappa)), sp.Integer(0))
@@ -122,10 +119,12 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     names = names or [f"z_{i}" for i in range(n)]
     interior = tuple(Condition(b, f"{names[i]} < 1") for i, b in enumerate(below)) + \
         tuple(Condition(a, f"{names[i]} > -1") for i, a in enumerate(above))
-    chart_bindings = bindings + tuple(b for a in charted for b in a) + tail
+    chart_bindings = None                      # the functions of q read the circles as z does
+    if circles is not None and any(c is not None for c in circles):
+        charted = [a if circles[j] is None else circle_terms(j, circles[j], z_goal[n + j], sin_half_sq[j],
+                                                             sin_cos_half[j]) for j, a in enumerate(angles)]
+        chart_bindings = bindings + tuple(b for a in charted for b in a) + tail
     bindings += tuple(b for a in angles for b in a) + tail
-    if circles is None or all(c is None for c in circles):
-        chart_bindings = None                  # the functions of q read the circles as z does
     return bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart_bindings
 
 

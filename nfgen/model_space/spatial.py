@@ -19,7 +19,7 @@ from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.poses import h1_defined
 from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, SpatialMaps
-from nfgen.model_space.box_torus import _circle_point, box_torus_nf, goal_hessian, model_hessian
+from nfgen.model_space.box_torus import circle_point, box_torus_nf, goal_hessian, model_hessian
 from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
 from nfgen.symbolic import evaluate, symbols, total_jacobian
@@ -140,7 +140,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         if geometry.is_chain else None
     # an arm's theta is atan2 of the rotation's entries (33): the functions of q read 1 - cos and sin
     # of it from them; a free body's is q_6 itself
-    circle = _circle_point(dict(from_q[-1]).get(z[5]))
+    circle = circle_point(dict(from_q[-1]).get(z[5]))
     bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart = box_torus_nf(
         z[:5], z[5:], z_goal, ms.K, ms.kappa, circles=[circle], names=(
         "x_1 (across the workspace W_(delta,rho))", "x_2 (up the workspace W_(delta,rho))",

@@ -101,8 +101,8 @@ def fair_peer(problem, formulation: str = "chart", prefix: str = "peer") -> list
     ``formulation`` "chart" takes the model space's bindings as nfgen's functions of q read them
     (a circle's 1 - cos and sin from the point whose atan2 is the angle, `box_torus.circle_terms`);
     "angle" takes them as written in z (the angle by atan2, then the sine and cosine of its half),
-    which differentiates more cheaply: `nfgen bench` times both and measures nfgen against the
-    faster (`formulations` lists which a model space has).  Functions are named PREFIX_nf, ..."""
+    as one would from the paper: `nfgen bench` times both and measures nfgen against the faster
+    (`formulations` lists which a model space has).  Functions are named PREFIX_nf, ..."""
     import numpy as np
 
     g, model, spec = problem.geometry, problem.model, problem.spec
