@@ -217,3 +217,26 @@ def test_energy_never_rises_from_e_and_the_detuned_leave(modules, name, t_end, r
         _, left = _closed_loop(py, c, plant, q0, qdot0, 1.0)
         left_count += left
     assert left_count > 0
+
+
+def test_h1_body_rate_is_the_rate_of_h1(rng):
+    """The free body's J1(T) (closed form) against vee(R1^T dR1/dT_k), dR1 by central differences
+    of h1 (31) evaluated numerically, at 50 positions in front of the camera (T_x, T_z not both 0)."""
+    import sympy as sp
+
+    from nfgen.dynamics.free_body import h1_body_rate
+    from nfgen.geometry.kinematics import h1
+
+    T = sp.symbols("tx ty tz", real=True)
+    R1 = sp.lambdify(T, h1(sp.Matrix(T))[:3, :3], "numpy")
+    J1 = sp.lambdify(T, h1_body_rate(sp.Matrix(T)), "numpy")
+    worst, h = 0.0, 1e-6
+    for _ in range(50):
+        t = rng.normal(0, 1, 3) + np.array([0, 0, 2.0])
+        R = np.asarray(R1(*t), dtype=float)
+        for k in range(3):
+            step = h * np.eye(3)[k]
+            S = R.T @ (np.asarray(R1(*(t + step)), dtype=float) - np.asarray(R1(*(t - step)), dtype=float)) / (2 * h)
+            column = np.array([S[2, 1], S[0, 2], S[1, 0]])
+            worst = max(worst, np.abs(column - np.asarray(J1(*t), dtype=float)[:, k]).max())
+    assert worst < 1e-8, worst
