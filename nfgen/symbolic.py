@@ -24,31 +24,26 @@ def total_jacobian(exprs, variables, bindings: Bindings = (), known=None) -> sp.
     such as the geometric Jacobian of a chain's pose.
     """
     known = known or {}
-    x = sp.Matrix(variables)
-    total: dict[sp.Symbol, sp.Matrix] = {}
-    for b, expr in bindings:
-        if b in known:
-            total[b] = known[b]
-            continue
-        row = sp.Matrix([expr]).jacobian(x)
+    x = list(variables)
+    total: dict[sp.Symbol, list] = {}
+
+    def row(expr: sp.Expr) -> list:
+        # the terms of each entry gathered first and summed once (a Matrix sum per intermediate
+        # re-flattens the growing sums each time: twice the time for the same expressions)
         uses = expr.free_symbols              # d expr / d a is zero for any a it does not hold
+        terms = [[expr.diff(v)] if v in uses else [] for v in x]
         for a, da in total.items():
             if a not in uses:
                 continue
             partial = sp.diff(expr, a)
             if partial != 0:
-                row += partial * da
-        total[b] = row
-    exprs = sp.Matrix(exprs)
-    jac = exprs.jacobian(x)
-    uses = exprs.free_symbols
-    for b, db in total.items():
-        if b not in uses:
-            continue
-        partial = exprs.diff(b)
-        if any(p != 0 for p in partial):
-            jac += partial * db
-    return jac
+                for entry, d in zip(terms, da):
+                    entry.append(partial * d)
+        return [sp.Add(*entry) for entry in terms]
+
+    for b, expr in bindings:
+        total[b] = list(known[b]) if b in known else row(expr)
+    return sp.Matrix([row(sp.sympify(e)) for e in exprs])
 
 
 def inline(expr: sp.Expr, bindings: Bindings) -> sp.Expr:
