@@ -277,19 +277,21 @@ def aligned_angles(transforms, j: int, l: int, k: int | None) -> list[float]:
     e_j = np.eye(3)[axis[transforms[j].kind[-1]]]
     e_l = np.eye(3)[axis[transforms[l].kind[-1]]]
 
-    def gap(theta: float) -> float:
+    def gap(theta):
+        """The distance at theta (a number, or an array of them: the scan takes the grid at once)."""
         H = np.eye(4)
         for i in range(j + 1, l):
             t = transforms[i]
-            x = t.value.sign * theta + t.value.constant if i == k else t.value.constant
+            x = t.value.sign * np.asarray(theta) + t.value.constant if i == k else t.value.constant
             H = H @ _numeric_elementary(t.kind, x)
-        d, p = H[:3, :3] @ e_l, H[:3, 3]
-        return float(np.linalg.norm(np.cross(e_j, d)) + np.linalg.norm(np.cross(e_j, p)))
+        d, p = H[..., :3, :3] @ e_l, H[..., :3, 3]
+        out = np.linalg.norm(np.cross(e_j, d), axis=-1) + np.linalg.norm(np.cross(e_j, p), axis=-1)
+        return out if out.ndim else float(out)
 
     if k is None:
         return [math.nan] if gap(0.0) < 1e-12 else []
     grid = np.linspace(-math.pi, math.pi, 720, endpoint=False)
-    values = np.array([gap(t) for t in grid])
+    values = gap(grid)
     if values.max() < 1e-12:
         return [math.nan]                        # one line whatever theta: the joints share an axis
     step = grid[1] - grid[0]
@@ -528,14 +530,16 @@ def _extrinsics(r: Reader, node: Located, params: dict[str, float]):
     return tuple(tuple(float(v) for v in row) for row in H)
 
 
-def _numeric_elementary(kind: str, x: float) -> np.ndarray:
-    H = np.eye(4)
+def _numeric_elementary(kind: str, x) -> np.ndarray:
+    """The 4x4 matrix of an elementary transform at x, or a stack of them (shape x.shape + (4, 4))."""
+    x = np.asarray(x, dtype=float)
+    H = np.broadcast_to(np.eye(4), x.shape + (4, 4)).copy()
     if kind.startswith("trans_"):
-        H["xyz".index(kind[-1]), 3] = x
+        H[..., "xyz".index(kind[-1]), 3] = x
         return H
-    c, s = math.cos(x), math.sin(x)
+    c, s = np.cos(x), np.sin(x)
     i, j = {"rot_x": (1, 2), "rot_y": (2, 0), "rot_z": (0, 1)}[kind]
-    H[i, i], H[i, j], H[j, i], H[j, j] = c, -s, s, c
+    H[..., i, i], H[..., i, j], H[..., j, i], H[..., j, j] = c, -s, s, c
     return H
 
 
