@@ -14,6 +14,23 @@ def symbols(prefix: str, n: int) -> tuple[sp.Symbol, ...]:
     return tuple(sp.Symbol(f"{prefix}{i}", real=True) for i in range(n))
 
 
+def matmul(*factors) -> sp.Matrix:
+    """The product of matrices, each entry one sum of its non-zero terms: the same expressions as
+    SymPy's ``A * B``, which (through its domain matrices) asks every entry whether 0 times it is 0
+    and so queries the assumptions of each large expression (the pull-backs of a chain's gradient
+    took half a second so)."""
+    out = sp.Matrix(factors[0])
+    for factor in factors[1:]:
+        B = sp.Matrix(factor)
+        if out.cols != B.rows:
+            raise ValueError(f"matmul: shapes {out.shape} and {B.shape} do not align")
+        rows = [[out[i, k] for k in range(out.cols)] for i in range(out.rows)]
+        cols = [[B[k, j] for k in range(B.rows)] for j in range(B.cols)]
+        out = sp.Matrix(out.rows, B.cols, [sp.Add(*[a * b for a, b in zip(row, col) if a != 0 and b != 0])
+                                           for row in rows for col in cols])
+    return out
+
+
 def total_jacobian(exprs, variables, bindings: Bindings = (), known=None) -> sp.Matrix:
     """d exprs / d variables where exprs may use named intermediates b_j = f_j(variables, b_<j).
 

@@ -22,7 +22,7 @@ from nfgen.model_space import ModelSpace
 from nfgen.model_space.domain import safe_set
 from nfgen.runtime import closure
 from nfgen.spec.model import Spec
-from nfgen.symbolic import constant_matrix, symbols
+from nfgen.symbolic import constant_matrix, matmul, symbols
 
 
 #: How the docstring of nf names the joint-limit terms.
@@ -170,7 +170,7 @@ def image_chart(geometry: Geometry, model: ModelSpace) -> Chart:
                         "space Z.", [Arg("y", (geometry.ny,), model.y)],
                         (model.image_bindings, tuple(zip(model.z, g)), model.model_bindings),
                         in_image + _checks(model.interior, "OUTSIDE_DOMAIN"), [(Arg("z", (nz,)), _column(g))])
-    return Chart(layers, tuple(checks), conditions, _column(g), Dg * Dc, lambda col: Dc.T * (Dg.T * col),
+    return Chart(layers, tuple(checks), conditions, _column(g), matmul(Dg, Dc), lambda col: matmul(Dc.T, matmul(Dg.T, col)),
                  image_to_model, IMAGE_DOCS)
 
 

@@ -20,7 +20,7 @@ from nfgen.geometry.kinematics import body_twist_derivatives
 from nfgen.model_space import ModelSpace
 from nfgen.derivation.position_command import POSITION_COMMAND
 from nfgen.spec.model import Spec
-from nfgen.symbolic import constant, constant_matrix, symbols, total_jacobian
+from nfgen.symbolic import constant, constant_matrix, matmul, symbols, total_jacobian
 
 POSE_DOCS = {
     "camera_map": "Camera map y = c(q): the image of the coplanar points, (28).",
@@ -53,9 +53,9 @@ def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
     if geometry.body_jacobian is not None:
         Df_body = body_twist_jacobian(geometry, model)
         extras["Df_body"] = Df_body
-        pull = lambda col: geometry.body_jacobian.T * (Df_body.T * col)   # noqa: E731
+        pull = lambda col: matmul(geometry.body_jacobian.T, matmul(Df_body.T, col))   # noqa: E731
     else:
-        pull = lambda col: D_fh.T * col   # noqa: E731
+        pull = lambda col: matmul(D_fh.T, col)   # noqa: E731
     return Chart(layers, tuple(checks), conditions, _column(sp.Matrix(model.z)), D_fh, pull, None, POSE_DOCS,
                  extras)
 
@@ -87,13 +87,13 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     if Df_body is not None:
         world = geometry.world
         # -J_b^T (Df^T Dphi-bar^T): the gradient along the body twist first (6 numbers), then J_b^T
-        pull = lambda col: world.body_jacobian.T * (Df_body.T * col)   # noqa: E731
+        pull = lambda col: matmul(world.body_jacobian.T, matmul(Df_body.T, col))   # noqa: E731
         limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
         push = -grad_m
         measured_layers = (world.bindings, from_pose_m, measured_bindings) + limit_m
         measured_q = _checks(geometry.limits, "OUTSIDE_DOMAIN")
     else:
-        pull = lambda col: D_fh.T * col   # noqa: E731
+        pull = lambda col: matmul(D_fh.T, col)   # noqa: E731
         limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
         push = -grad_m
         measured_layers = sm.from_q + (from_pose_m, measured_bindings) + limit_m
@@ -111,10 +111,10 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     # goal; far from it each model coordinate heads for its goal value), with D(f o h) = Df J_b
     # (Df along the body twist at the measured H) for an arm, the chart's Jacobian for a free body
     # (its entries named first: the triple product is then over 6 NQ symbols, not their expressions)
-    J_measured = Df_body * world.body_jacobian if world is not None else D_fh
+    J_measured = matmul(Df_body, world.body_jacobian) if world is not None else D_fh
     jm = sp.Matrix(6, nq, symbols("jm", 6 * nq))
     measured_jacobian = tuple((jm[i, j], J_measured[i, j]) for i in range(6) for j in range(nq))
-    M_measured = jm.T * model_metric * jm
+    M_measured = matmul(jm.T, model_metric, jm)
 
     # The position command's [M | D_q phi-bar^T] is two kernels shared by the measured and the
     # recovering paths (composites position_from_pose and recovery_from_pose): M at the measured

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from nfgen.symbolic import Bindings, constant, constant_matrix, symbols
+from nfgen.symbolic import Bindings, constant, constant_matrix, matmul, symbols
 
 
 @dataclass(frozen=True)
@@ -87,7 +87,7 @@ def world_inertia(R: sp.Matrix, inertia) -> sp.Matrix:
     """R I R^T: a body's inertia about its centre of mass in the frame R is written in."""
     ixx, iyy, izz, ixy, iyz, ixz = (constant(v) for v in inertia)
     I = sp.Matrix([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    return R * I * R.T
+    return matmul(R, I, R.T)
 
 
 def body_inertia(inertia) -> sp.Matrix:

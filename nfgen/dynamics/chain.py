@@ -25,7 +25,7 @@ import sympy as sp
 from nfgen.dynamics import Named, Plant, world_inertia
 from nfgen.geometry.kinematics import chain_frames, elementary, value_expr
 from nfgen.spec.model import RigidBody
-from nfgen.symbolic import constant
+from nfgen.symbolic import constant, matmul
 
 
 @dataclass(frozen=True)
@@ -60,15 +60,15 @@ def _links(cfg, dyn, q, named: Named) -> tuple:
         body = dyn.bodies[k]
         H = sp.eye(4)
         H[:3, :3], H[:3, 3] = ax.R, ax.p
-        H = H * elementary(t.kind, value_expr(t.value, joints))
+        H = matmul(H, elementary(t.kind, value_expr(t.value, joints)))
         revolute = t.kind.startswith("rot_")
         origin = ax.p if revolute else named.vector(f"dyn_origin{n}", H[:3, 3])
         for u in cfg.transforms[i + 1:cfg.entry_ends[i]]:          # to the end of the joint's entry
-            H = H * elementary(u.kind, value_expr(u.value, joints))
+            H = matmul(H, elementary(u.kind, value_expr(u.value, joints)))
         R = H[:3, :3]
         com = inertia = None
         if body.mass > 0:
-            com = named.vector(f"dyn_com{n}", H[:3, 3] + R * sp.Matrix([constant(c) for c in body.com]))
+            com = named.vector(f"dyn_com{n}", H[:3, 3] + matmul(R, sp.Matrix([constant(c) for c in body.com])))
         if any(v != 0.0 for v in body.inertia):
             Iw = world_inertia(R, body.inertia)
             e = named.vector(f"dyn_inertia{n}", [Iw[0, 0], Iw[1, 1], Iw[2, 2], Iw[0, 1], Iw[1, 2], Iw[0, 2]])

@@ -24,7 +24,7 @@ from nfgen.dynamics import Named, Plant, body_inertia
 from nfgen.geometry.kinematics import elementary
 from nfgen.geometry.images import FRAME_OFFSET
 from nfgen.geometry.poses import h1_defined
-from nfgen.symbolic import constant
+from nfgen.symbolic import constant, matmul
 
 
 def _skew(v) -> sp.Matrix:
@@ -65,9 +65,9 @@ def _chart(spec, geometry):
     T = sp.Matrix(q[:3])
     J1 = h1_body_rate(T)
     Rx, Ry, Rz = (elementary(k, a)[:3, :3] for k, a in zip(("rot_x", "rot_y", "rot_z"), q[3:]))
-    R2 = Rx * Ry * Rz
+    R2 = matmul(Rx, Ry, Rz)
     E = sp.Matrix.hstack(Rz.T * Ry.T * sp.Matrix([1, 0, 0]), Rz.T * sp.Matrix([0, 1, 0]), sp.Matrix([0, 0, 1]))
-    Jw = sp.Matrix.hstack(R2.T * J1, E)
+    Jw = sp.Matrix.hstack(matmul(R2.T, J1), E)
     # R from the pose's own named entries (the layer the camera map reads)
     H = {s: e for s, e in geometry.pose_bindings}
     pose = sp.Matrix(4, 4, geometry.pose)
@@ -85,17 +85,17 @@ def free_body_plant(spec, geometry, qd) -> Plant:
     rc = sp.Matrix([constant(v) for v in body.com]) - centre
     named = Named()
     jw = sp.Matrix.hstack(*[named.vector(f"dyn_jw{k}", Jw_expr[:, k]) for k in range(nq)])
-    Jv = T.jacobian(sp.Matrix(q)) - R * _skew(rc) * jw
+    Jv = T.jacobian(sp.Matrix(q)) - matmul(R, _skew(rc), jw)
     jv = sp.Matrix.hstack(*[named.vector(f"dyn_jv{k}", Jv[:, k]) for k in range(nq)])
     layer = named.layer()
     Ib = body_inertia(body.inertia)
     mass = constant(body.mass)
-    M = mass * jv.T * jv + jw.T * Ib * jw
+    M = mass * matmul(jv.T, jv) + matmul(jw.T, Ib, jw)
     gravity = (sp.Integer(0),) * nq
     if spec.dynamics.has_gravity:
-        gravity = tuple(-mass * jv.T * sp.Matrix([constant(v) for v in spec.dynamics.gravity]))
+        gravity = tuple(-mass * matmul(jv.T, sp.Matrix([constant(v) for v in spec.dynamics.gravity])))
     qdv = sp.Matrix(qd)
-    w = named.vector("dyn_w", jw * qdv)
+    w = named.vector("dyn_w", matmul(jw, qdv))
     alpha = sp.zeros(3, 1)          # a planar body's rate is theta-dot alone: no angular acceleration
     if parts is not None:
         # w_b = R2^T w1 + w2 with w1 = J1(T) Tdot, w2 = E(e) edot; at qddot = 0
@@ -108,7 +108,7 @@ def free_body_plant(spec, geometry, qd) -> Plant:
         de = sum(((E * ed).diff(q[3 + i]) * qd[3 + i] for i in range(3)), sp.zeros(3, 1))
         alpha = named.vector("dyn_alpha", R2.T * dw1 - w2.cross(R2.T * w1) + de)
     a_c = named.vector("dyn_acc", R * (w.cross(w.cross(rc)) + alpha.cross(rc)))
-    coriolis = mass * jv.T * a_c + jw.T * (Ib * alpha + w.cross(Ib * w))
+    coriolis = mass * matmul(jv.T, a_c) + matmul(jw.T, matmul(Ib, alpha) + w.cross(matmul(Ib, w)))
     return Plant(qd=tuple(qd), layers=(pose_layer, layer), mass_layers=(), mass_matrix=M, gravity_layers=(),
                  gravity=tuple(gravity), velocity_layers=(named.layer(),), coriolis=tuple(coriolis),
                  conditions=conditions, reflected=(0.0,) * nq, viscous=(0.0,) * nq)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from nfgen.symbolic import constant
+from nfgen.symbolic import constant, matmul
 
 
 def se2_pose(q: sp.Matrix) -> sp.Matrix:
@@ -68,7 +68,7 @@ def chain_transform(transforms, joints: dict) -> sp.Matrix:
     """Product of elementary transforms, left to right (Section 4.2.1: ^wH_b(q))."""
     H = sp.eye(4)
     for t in transforms:
-        H = H * elementary(t.kind, value_expr(t.value, joints))
+        H = matmul(H, elementary(t.kind, value_expr(t.value, joints)))
     return H
 
 
@@ -109,7 +109,7 @@ def chain_frames(left: sp.Matrix, transforms, joints: dict, prefix: str = "frame
                         named[i, j] = sym
             H = named
             axes.append(JointAxis(joints[t.value.joint], t.value.sign, t.kind, H[:3, :3], H[:3, 3]))
-        H = H * elementary(t.kind, value_expr(t.value, joints))
+        H = matmul(H, elementary(t.kind, value_expr(t.value, joints)))
     return tuple(bindings), H, tuple(axes)
 
 
@@ -205,4 +205,4 @@ def h1(T) -> sp.Matrix:
 
 def h2(phi, psi, theta) -> sp.Matrix:
     """h2 of (31): the rotation R_x(phi) R_y(psi) R_z(theta)."""
-    return elementary("rot_x", phi) * elementary("rot_y", psi) * elementary("rot_z", theta)
+    return matmul(elementary("rot_x", phi), elementary("rot_y", psi), elementary("rot_z", theta))

@@ -18,7 +18,7 @@ from nfgen.geometry import Condition, Geometry
 from nfgen.model_space.base import ModelSpace
 from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
-from nfgen.symbolic import constant, constant_matrix, evaluate, real_number, symbols
+from nfgen.symbolic import constant, constant_matrix, evaluate, matmul, real_number, symbols
 
 
 def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
@@ -43,7 +43,7 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     z_goal = tuple(real_number(gi.xreplace(dict(zip(y, y_goal)))) for gi in g)
     curvature = None
     if all(abs(v) < 1 for v in z_goal[:n]) and all(math.isfinite(v) for v in z_goal):   # else the goal check refuses it
-        jacobian = sp.Matrix(g).jacobian(sp.Matrix(y)) * geometry.camera_jacobian
+        jacobian = matmul(sp.Matrix(g).jacobian(sp.Matrix(y)), geometry.camera_jacobian)
         hessian = goal_hessian(jacobian, geometry.q_bindings, dict(zip(geometry.q, spec.goal_q)), z_goal, ms.K, ms.kappa)
         curvature = [float(v) for v in np.linalg.eigvalsh(hessian)]
 
