@@ -357,8 +357,10 @@ def lower(fn: FunctionDef) -> Kernel:
         else:
             steps.extend(Store(label, i, e) for i, e in enumerate(part))
     steps, hoisted = _hoist_power_bases(steps)
-    steps = _renumber(steps, cse_temporaries | hoisted)
+    # counted before the renaming, which changes no count: most steps are then the definitions
+    # of the shared layers, already counted (`_count_ops` remembers)
     ops = sum(_count_ops(s.expr) if not isinstance(s, Guard) else sum(_count_ops(c) for c in s.conditions)
               for s in steps)
+    steps = _renumber(steps, cse_temporaries | hoisted)
     return Kernel(fn.name, fn.doc, fn.inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool,
                   int(ops), fn.public)

@@ -78,12 +78,24 @@ class PowerPrinting:
     def doprint(self, expr, assign_to=None):
         """The text of ``expr``, remembered: the kernels of a spec print the same layers (a
         chain's frames, the collars) again and again, and a printer's text of an expression never
-        changes."""
+        changes.
+
+        An expression is printed by ``_print`` itself: SymPy's ``doprint`` around it (which also
+        rewrites unevaluated expressions, formats lines and declares number constants, none of
+        which a kernel's step has) took more than half of the C printer's time.  What it would
+        have flagged is refused instead: a function the target cannot print, or a constant it
+        would declare."""
         if assign_to is not None:
             return super().doprint(expr, assign_to)
         cache = self.__dict__.setdefault("_printed", {})
         if expr not in cache:
-            cache[expr] = super().doprint(expr)
+            self._not_supported, self._number_symbols = set(), set()
+            text = self._print(sp.sympify(expr))
+            if self._not_supported or self._number_symbols or "\n" in text:
+                raise ValueError(f"{type(self).__name__} cannot print {expr} as one expression "
+                                 f"(unsupported: {sorted(map(str, self._not_supported))}, "
+                                 f"constants: {sorted(map(str, self._number_symbols))})")
+            cache[expr] = text
         return cache[expr]
 
     def _as_ordered_terms(self, expr, order=None):
