@@ -588,9 +588,13 @@ def nf(q):
         above_limit1 = t11 + 2.2222222222222223
         band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
         band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
+        inv_below_limit0 = (1.0/below_limit0)
+        inv_above_limit0 = (1.0/above_limit0)
         band_hi1 = -2.0*below_limit1 + 2.0*abs(below_limit1 - 0.25) + 0.5
         band_lo1 = -2.0*above_limit1 + 2.0*abs(above_limit1 - 0.25) + 0.5
-        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)/below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)/below_limit1 + 0.25*(band_lo1*band_lo1*band_lo1)/above_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)/above_limit0
+        inv_below_limit1 = (1.0/below_limit1)
+        inv_above_limit1 = (1.0/above_limit1)
+        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
         phi_0 = phi_total/(phi_total + 1.0)
     except ArithmeticError:
@@ -684,9 +688,13 @@ def nf_gradient(q):
         above_limit1 = t11 + 2.2222222222222223
         band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
         band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
+        inv_below_limit0 = (1.0/below_limit0)
+        inv_above_limit0 = (1.0/above_limit0)
         band_hi1 = -2.0*below_limit1 + 2.0*abs(below_limit1 - 0.25) + 0.5
         band_lo1 = -2.0*above_limit1 + 2.0*abs(above_limit1 - 0.25) + 0.5
-        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)/below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)/below_limit1 + 0.25*(band_lo1*band_lo1*band_lo1)/above_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)/above_limit0
+        inv_below_limit1 = (1.0/below_limit1)
+        inv_above_limit1 = (1.0/above_limit1)
+        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
         t12 = phi_total + 1.0
         t13 = (1.0/(t12*t12))
@@ -712,8 +720,8 @@ def nf_gradient(q):
         t33 = -1400.0*H01*frame2_10 + 1400.0*H11*frame2_00
         t34 = 1400.0*r2
         t35 = -1400.0*H01*frame3_12 + 1400.0*H11*frame3_02
-        grad_0 = t13*(0.8333333333333334*(band_hi0*band_hi0)*(0.25*band_hi0/(below_limit0*below_limit0) + 3.0/below_limit0) - 0.8333333333333334*(band_lo0*band_lo0)*(3.0/above_limit0 + 0.25*band_lo0/(above_limit0*above_limit0)) + sin_cos_half0*(t26*(-756.4232282153956*H01*r2 + 1400.0*H11*t16 - r1*t23 - t14*t24) - t27*(1400.0*H01*t16 - r0*t23 + 1400.0*r2*(0.5403023058681398*H11 - 0.8414709848078965*H21) - t20*t24)) + t19*(t14*t15 + t16*t18) + t22*(t15*t20 + t16*t21))
-        grad_1 = t13*(1.1111111111111112*(band_hi1*band_hi1)*(0.25*band_hi1/(below_limit1*below_limit1) + 3.0/below_limit1) - 1.1111111111111112*(band_lo1*band_lo1)*(3.0/above_limit1 + 0.25*band_lo1/(above_limit1*above_limit1)) + sin_cos_half0*(t26*(H11*t32 - r1*t33 - t24*t31 + t34*(H01*frame2_20 - H21*frame2_00)) - t27*(H01*t32 - r0*t33 - t24*t28 + t34*(-H11*frame2_20 + H21*frame2_10))) + t19*(t15*t31 + t18*t30) + t22*(t15*t28 + t21*t30))
+        grad_0 = t13*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t26*(-756.4232282153956*H01*r2 + 1400.0*H11*t16 - r1*t23 - t14*t24) - t27*(1400.0*H01*t16 - r0*t23 + 1400.0*r2*(0.5403023058681398*H11 - 0.8414709848078965*H21) - t20*t24)) + t19*(t14*t15 + t16*t18) + t22*(t15*t20 + t16*t21))
+        grad_1 = t13*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t26*(H11*t32 - r1*t33 - t24*t31 + t34*(H01*frame2_20 - H21*frame2_00)) - t27*(H01*t32 - r0*t33 - t24*t28 + t34*(-H11*frame2_20 + H21*frame2_10))) + t19*(t15*t31 + t18*t30) + t22*(t15*t28 + t21*t30))
         grad_2 = sin_cos_half0*t13*(t26*(-r1*t35 + 1400.0*r2*(H01*frame3_22 - H21*frame3_02)) - t27*(-r0*t35 + 1400.0*r2*(-H11*frame3_22 + H21*frame3_12)))
     except ArithmeticError:
         return _nan((3,))
@@ -860,9 +868,13 @@ def _gradient_and_gravity(q):
         above_limit1 = t11 + 2.2222222222222223
         band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
         band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
+        inv_below_limit0 = (1.0/below_limit0)
+        inv_above_limit0 = (1.0/above_limit0)
         band_hi1 = -2.0*below_limit1 + 2.0*abs(below_limit1 - 0.25) + 0.5
         band_lo1 = -2.0*above_limit1 + 2.0*abs(above_limit1 - 0.25) + 0.5
-        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)/below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)/below_limit1 + 0.25*(band_lo1*band_lo1*band_lo1)/above_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)/above_limit0
+        inv_below_limit1 = (1.0/below_limit1)
+        inv_above_limit1 = (1.0/above_limit1)
+        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
         link2_01 = -t1
         link2_03 = 0.02*t0
@@ -902,8 +914,8 @@ def _gradient_and_gravity(q):
         t34 = -1400.0*H01*frame2_10 + 1400.0*H11*frame2_00
         t35 = 1400.0*r2
         t36 = -1400.0*H01*frame3_12 + 1400.0*H11*frame3_02
-        grad_tau_0 = t14*(0.8333333333333334*(band_hi0*band_hi0)*(0.25*band_hi0/(below_limit0*below_limit0) + 3.0/below_limit0) - 0.8333333333333334*(band_lo0*band_lo0)*(3.0/above_limit0 + 0.25*band_lo0/(above_limit0*above_limit0)) + sin_cos_half0*(t27*(-756.4232282153956*H01*r2 + 1400.0*H11*t17 - r1*t24 - t15*t25) - t28*(1400.0*H01*t17 - r0*t24 + 1400.0*r2*(0.5403023058681398*H11 - 0.8414709848078965*H21) - t21*t25)) + t20*(t15*t16 + t17*t19) + t23*(t16*t21 + t17*t22))
-        grad_tau_1 = t14*(1.1111111111111112*(band_hi1*band_hi1)*(0.25*band_hi1/(below_limit1*below_limit1) + 3.0/below_limit1) - 1.1111111111111112*(band_lo1*band_lo1)*(3.0/above_limit1 + 0.25*band_lo1/(above_limit1*above_limit1)) + sin_cos_half0*(t27*(H11*t33 - r1*t34 - t25*t32 + t35*(H01*frame2_20 - H21*frame2_00)) - t28*(H01*t33 - r0*t34 - t25*t29 + t35*(-H11*frame2_20 + H21*frame2_10))) + t20*(t16*t32 + t19*t31) + t23*(t16*t29 + t22*t31))
+        grad_tau_0 = t14*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t27*(-756.4232282153956*H01*r2 + 1400.0*H11*t17 - r1*t24 - t15*t25) - t28*(1400.0*H01*t17 - r0*t24 + 1400.0*r2*(0.5403023058681398*H11 - 0.8414709848078965*H21) - t21*t25)) + t20*(t15*t16 + t17*t19) + t23*(t16*t21 + t17*t22))
+        grad_tau_1 = t14*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t27*(H11*t33 - r1*t34 - t25*t32 + t35*(H01*frame2_20 - H21*frame2_00)) - t28*(H01*t33 - r0*t34 - t25*t29 + t35*(-H11*frame2_20 + H21*frame2_10))) + t20*(t16*t32 + t19*t31) + t23*(t16*t29 + t22*t31))
         grad_tau_2 = sin_cos_half0*t14*(t27*(-r1*t36 + 1400.0*r2*(H01*frame3_22 - H21*frame3_02)) - t28*(-r0*t36 + 1400.0*r2*(-H11*frame3_22 + H21*frame3_12)))
         grad_tau_3 = 0.0
         grad_tau_4 = t0*(9.81*dyn_moment1_1 - 24.525000000000002*link2_13) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03)
