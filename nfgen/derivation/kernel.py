@@ -221,8 +221,26 @@ def _match_powers(expr: sp.Expr, powers: dict, patterns: dict) -> sp.Expr:
     integer k, as s^k: 1/sqrt(x) is 1/T where T = sqrt(x) is named, and 1/T^2 is t^2 where t = 1/T
     (`xreplace` matches whole subexpressions only; a power so made is matched against ``patterns``
     again), so a square root or reciprocal that a layer named is not computed again."""
-    if not powers or not any(p.base in powers for p in expr.atoms(sp.Pow)):
+    if not powers:
         return expr
+    targets = [p for p in expr.atoms(sp.Pow) if p.base in powers and p.exp.is_Rational]
+    if not targets:
+        return expr
+
+    def rewritten(e):
+        for r, s in powers[e.base]:
+            k = e.exp / r
+            # never a division where b^e has none (b^(3/2) from s = b^(-1/2)), and an integer
+            # power of b stays one (b^2 is cheaper than s^4 from s = sqrt(b))
+            if k.is_Integer and (k > 0 or e.exp < 0) and (r.is_Integer or not e.exp.is_Integer):
+                power = s if k == 1 else s ** k
+                return patterns.get(power, power)
+        return e
+
+    if not any(t.base.has(*targets) for t in targets):
+        # no such power inside another's base (the usual case): one substitution, which rebuilds
+        # only the paths to them
+        return expr.xreplace({t: rewritten(t) for t in targets})
 
     def walk(e):
         if e.is_Atom:
@@ -231,13 +249,7 @@ def _match_powers(expr: sp.Expr, powers: dict, patterns: dict) -> sp.Expr:
         if args != e.args:
             e = e.func(*args)
         if e.is_Pow and e.base in powers and e.exp.is_Rational:
-            for r, s in powers[e.base]:
-                k = e.exp / r
-                # never a division where b^e has none (b^(3/2) from s = b^(-1/2)), and an integer
-                # power of b stays one (b^2 is cheaper than s^4 from s = sqrt(b))
-                if k.is_Integer and (k > 0 or e.exp < 0) and (r.is_Integer or not e.exp.is_Integer):
-                    power = s if k == 1 else s ** k
-                    return patterns.get(power, power)
+            return rewritten(e)
         return e
 
     return walk(expr)
