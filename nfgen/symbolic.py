@@ -63,6 +63,18 @@ def total_jacobian(exprs, variables, bindings: Bindings = (), known=None) -> sp.
     return sp.Matrix([row(sp.sympify(e)) for e in exprs])
 
 
+def read_roots(expr, roots: dict):
+    """``expr`` (or a matrix of them) with every power s^e of a sum s in ``roots`` (s -> a
+    non-negative root r of it) written r^(2e): sqrt(s) is r, 1/s is r^-2, s itself r^2."""
+    if not roots:
+        return expr
+    if isinstance(expr, sp.MatrixBase):
+        return expr.applyfunc(lambda e: read_roots(e, roots))
+    rule = {p: roots[p.base] ** (2 * p.exp) for p in expr.atoms(sp.Pow) if p.base in roots}
+    rule.update({s: r ** 2 for s, r in roots.items()})
+    return expr.xreplace(rule)
+
+
 def inline(expr: sp.Expr, bindings: Bindings) -> sp.Expr:
     """``expr`` with the named intermediates replaced by their definitions."""
     for b, definition in reversed(bindings):

@@ -774,7 +774,7 @@ int buehler_nf_gradient(const double *q, double *grad)
         const double t22 = 0.004098360655737705*f0*(inv_root0*inv_root0*inv_root0)*(0.11475409836065575*z0 + 1.0);
         const double t23 = 1178.0593787310552*H01;
         const double t24 = 1400.0*H21;
-        const double t25 = (1.0/((w0*w0) + (w1*w1)));
+        const double t25 = (inv_radius0*inv_radius0);
         const double t26 = t25*w0;
         const double t27 = t25*w1;
         const double t28 = 0.5*frame2_10*frame3_22 - 0.5*frame2_20*frame3_12;
@@ -990,7 +990,7 @@ static int buehler_gradient_and_gravity(const double *q, double *grad_tau)
         const double t23 = 0.004098360655737705*f0*(inv_root0*inv_root0*inv_root0)*(0.11475409836065575*z0 + 1.0);
         const double t24 = 1178.0593787310552*H01;
         const double t25 = 1400.0*H21;
-        const double t26 = (1.0/((w0*w0) + (w1*w1)));
+        const double t26 = (inv_radius0*inv_radius0);
         const double t27 = t26*w0;
         const double t28 = t26*w1;
         const double t29 = 0.5*frame2_10*frame3_22 - 0.5*frame2_20*frame3_12;

@@ -709,7 +709,7 @@ def nf_gradient(q):
         t22 = 0.004098360655737705*f0*(inv_root0*inv_root0*inv_root0)*(0.11475409836065575*z0 + 1.0)
         t23 = 1178.0593787310552*H01
         t24 = 1400.0*H21
-        t25 = (1.0/((w0*w0) + (w1*w1)))
+        t25 = (inv_radius0*inv_radius0)
         t26 = t25*w0
         t27 = t25*w1
         t28 = 0.5*frame2_10*frame3_22 - 0.5*frame2_20*frame3_12
@@ -903,7 +903,7 @@ def _gradient_and_gravity(q):
         t23 = 0.004098360655737705*f0*(inv_root0*inv_root0*inv_root0)*(0.11475409836065575*z0 + 1.0)
         t24 = 1178.0593787310552*H01
         t25 = 1400.0*H21
-        t26 = (1.0/((w0*w0) + (w1*w1)))
+        t26 = (inv_radius0*inv_radius0)
         t27 = t26*w0
         t28 = t26*w1
         t29 = 0.5*frame2_10*frame3_22 - 0.5*frame2_20*frame3_12

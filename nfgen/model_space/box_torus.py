@@ -145,6 +145,19 @@ def circle_terms(j: int, point, goal: float, sin_half_sq, sin_cos_half):
             (sin_cos_half, v * inv_r / 2))
 
 
+def circle_radii(chart_bindings) -> dict:
+    """{C^2 + S^2: r} for each circle of `circle_terms` in ``chart_bindings`` (its radius r =
+    sqrt(c^2 + s^2) with c = C and s = S)."""
+    definitions = dict(chart_bindings)
+    out = {}
+    for sym, expr in chart_bindings:
+        if sym.name.startswith("radius") and expr.is_Pow and expr.exp == sp.Rational(1, 2):
+            c, s = (sp.Symbol(f"{w}{sym.name[len('radius'):]}", real=True) for w in ("circle_c", "circle_s"))
+            if c in definitions and s in definitions:
+                out[definitions[c] ** 2 + definitions[s] ** 2] = sym
+    return out
+
+
 def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> np.ndarray:
     """The Hessian of phi = phi~ o m (or sigma(phi_bar o m + beta)) at q*, m the map from q to z
     whose Jacobian is ``jacobian`` (D(g o c), or D(f o h) in Example 3).

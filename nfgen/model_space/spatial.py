@@ -116,9 +116,16 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
                  (z[3], sp.atan2(-Rp["12"], Rp["22"]) / sp.Float(th)),
                  # cos(psi) = |(R'_12, R'_22)|, named: D_q z_4 reads it again
                  (cos_psi, sp.sqrt(Rp["12"] ** 2 + Rp["22"] ** 2)),
+                 # and its reciprocal, which D z_4 and D z_5 read to the first and second power
+                 # (a kernel that reads neither does not compute it)
+                 (sp.Symbol("inv_cos_psi", real=True), 1 / cos_psi),
                  (z[4], sp.atan2(Rp["02"], cos_psi) / sp.Float(th)),
                  (z[5], sp.atan2(-Rp["01"], Rp["00"])))
     front = tuple(h1_defined(T))
+    # x_4 = atan2(-R'_12, R'_22) and x_5 = atan2(R'_02, cos psi) differentiate to divisions by
+    # R'_12^2 + R'_22^2 = cos^2 psi and R'_02^2 + cos^2 psi = 1 (R' is a rotation: its last column
+    # is a unit vector); the gradients read them so (`ModelSpace.gradient_roots`)
+    identities = ((Rp["12"] ** 2 + Rp["22"] ** 2, cos_psi), (Rp["02"] ** 2 + cos_psi ** 2, sp.Integer(1)))
 
     x = z[:5]
     to_pose = h1(list(f1_inverse(w, x))) * h2(x[3] * sp.Float(th), x[4] * sp.Float(th), z[5])
@@ -163,4 +170,4 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
                       chart_bindings=chart,
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
                       z_goal=z_goal, spatial=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
-                      limits=limits, goal_curvature=tuple(curvature), torus=1)
+                      limits=limits, goal_curvature=tuple(curvature), torus=1, identities=identities)
