@@ -224,7 +224,7 @@ def test_h1_body_rate_is_the_rate_of_h1(rng):
     of h1 (31) evaluated numerically, at 50 positions in front of the camera (T_x, T_z not both 0)."""
     import sympy as sp
 
-    from nfgen.dynamics.free_body import h1_body_rate
+    from nfgen.geometry.kinematics import h1_body_rate
     from nfgen.geometry.kinematics import h1
 
     T = sp.symbols("tx ty tz", real=True)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import sympy as sp
 
 from nfgen.dynamics import Named, Plant, body_inertia
-from nfgen.geometry.kinematics import elementary
+from nfgen.geometry.kinematics import h1_body_rate, h2, h2_body_rate
 from nfgen.geometry.images import FRAME_OFFSET
 from nfgen.geometry.poses import h1_defined
 from nfgen.symbolic import constant, matmul
@@ -29,27 +29,6 @@ from nfgen.symbolic import constant, matmul
 
 def _skew(v) -> sp.Matrix:
     return sp.Matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-
-
-def h1_body_rate(T) -> sp.Matrix:
-    """J1(T): the body angular velocity of h1 (31) per unit dT, vee(R1^T dR1/dT_k) in column k.
-
-    With R1 = [a b c], c = T/n, a = (T_z, 0, -T_x)/r and b = c x a (n = |T|, r = |(T_x, T_z)|),
-    the rates are w_x = c.db = -b.dc, w_y = a.dc, w_z = b.da, and dc = (I - c c^T) dT / n, while
-    da is (dT_z, 0, -dT_x)/r plus a multiple of a (b is orthogonal to a and c): so
-
-        J1 = [[T_x T_y / (r n^2), -r / n^2, T_y T_z / (r n^2)],
-              [T_z / (r n),        0,       -T_x / (r n)],
-              [T_y T_z / (r^2 n),  0,       -T_x T_y / (r^2 n)]],
-
-    the closed form that simplifying vee(R1^T dR1) reaches only in part (and in a second).
-    """
-    tx, ty, tz = T
-    r = sp.sqrt(tx ** 2 + tz ** 2)
-    n = sp.sqrt(tx ** 2 + ty ** 2 + tz ** 2)
-    return sp.Matrix([[tx * ty / (r * n ** 2), -r / n ** 2, ty * tz / (r * n ** 2)],
-                      [tz / (r * n), 0, -tx / (r * n)],
-                      [ty * tz / (r ** 2 * n), 0, -tx * ty / (r ** 2 * n)]])
 
 
 def _chart(spec, geometry):
@@ -63,10 +42,7 @@ def _chart(spec, geometry):
         Jw = sp.Matrix([[0, 0, 0], [0, 0, 0], [0, 0, 1]])
         return sp.Matrix([q[0], q[1], 0]), R, (), Jw, sp.zeros(3, 1), (), None
     T = sp.Matrix(q[:3])
-    J1 = h1_body_rate(T)
-    Rx, Ry, Rz = (elementary(k, a)[:3, :3] for k, a in zip(("rot_x", "rot_y", "rot_z"), q[3:]))
-    R2 = matmul(Rx, Ry, Rz)
-    E = sp.Matrix.hstack(Rz.T * Ry.T * sp.Matrix([1, 0, 0]), Rz.T * sp.Matrix([0, 1, 0]), sp.Matrix([0, 0, 1]))
+    J1, R2, E = h1_body_rate(T), h2(*q[3:])[:3, :3], h2_body_rate(*q[3:])
     Jw = sp.Matrix.hstack(matmul(R2.T, J1), E)
     # R from the pose's own named entries (the layer the camera map reads)
     H = {s: e for s, e in geometry.pose_bindings}

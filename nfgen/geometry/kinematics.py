@@ -206,3 +206,56 @@ def h1(T) -> sp.Matrix:
 def h2(phi, psi, theta) -> sp.Matrix:
     """h2 of (31): the rotation R_x(phi) R_y(psi) R_z(theta)."""
     return matmul(elementary("rot_x", phi), elementary("rot_y", psi), elementary("rot_z", theta))
+
+
+def h1_body_rate(T) -> sp.Matrix:
+    """J1(T): the body angular velocity of h1 (31) per unit dT, vee(R1^T dR1/dT_k) in column k.
+
+    With R1 = [a b c], c = T/n, a = (T_z, 0, -T_x)/r and b = c x a (n = |T|, r = |(T_x, T_z)|),
+    the rates are w_x = c.db = -b.dc, w_y = a.dc, w_z = b.da, and dc = (I - c c^T) dT / n, while
+    da is (dT_z, 0, -dT_x)/r plus a multiple of a (b is orthogonal to a and c): so
+
+        J1 = [[T_x T_y / (r n^2), -r / n^2, T_y T_z / (r n^2)],
+              [T_z / (r n),        0,       -T_x / (r n)],
+              [T_y T_z / (r^2 n),  0,       -T_x T_y / (r^2 n)]],
+
+    the closed form that simplifying vee(R1^T dR1) reaches only in part (and in a second).
+    """
+    tx, ty, tz = T
+    r = sp.sqrt(tx ** 2 + tz ** 2)
+    n = sp.sqrt(tx ** 2 + ty ** 2 + tz ** 2)
+    return sp.Matrix([[tx * ty / (r * n ** 2), -r / n ** 2, ty * tz / (r * n ** 2)],
+                      [tz / (r * n), 0, -tx / (r * n)],
+                      [ty * tz / (r ** 2 * n), 0, -tx * ty / (r ** 2 * n)]])
+
+
+def h2_body_rate(phi, psi, theta) -> sp.Matrix:
+    """E: the body angular velocity of h2 = R_x(phi) R_y(psi) R_z(theta) per unit rate of
+    (phi, psi, theta), [R_z^T R_y^T e_1 | R_z^T e_2 | e_3] (each factor's axis seen from the body)."""
+    Ry, Rz = elementary("rot_y", psi)[:3, :3], elementary("rot_z", theta)[:3, :3]
+    return sp.Matrix.hstack(matmul(Rz.T, Ry.T, sp.Matrix([1, 0, 0])), matmul(Rz.T, sp.Matrix([0, 1, 0])),
+                            sp.Matrix([0, 0, 1]))
+
+
+def free_pose_derivatives(H: sp.Matrix, q) -> dict[sp.Symbol, sp.Matrix]:
+    """dH/dq of the free body's chart H = (h1(T) h2(phi, psi, theta), T) of (31), H 4x4 of symbols.
+
+    With the body angular velocity J_w = [h2^T J1(T) | E(phi, psi)] per unit dq (`h1_body_rate`,
+    `h2_body_rate`), dR/dq_k = R [J_w e_k]x, whose column j is R (J_w e_k x e_j), and dT/dq = [I | 0]:
+    the rotation's entries move by products of R's own (named) entries, where differentiating
+    h1(T) h2 entry by entry gives long expressions in q (and took half a second)."""
+    q = list(q)
+    R = H[:3, :3]
+    Jw = sp.Matrix.hstack(matmul(h2(*q[3:])[:3, :3].T, h1_body_rate(sp.Matrix(q[:3]))), h2_body_rate(*q[3:]))
+    e = sp.eye(3)
+    rows = {}
+    for i in range(3):
+        for j in range(4):
+            if not isinstance(H[i, j], sp.Symbol):
+                continue
+            if j == 3:
+                rows[H[i, j]] = sp.Matrix([[1 if k == i else 0 for k in range(len(q))]])
+            else:
+                rows[H[i, j]] = sp.Matrix([[sp.Add(*[R[i, l] * c for l, c in enumerate(Jw[:, k].cross(e[:, j]))])
+                                            for k in range(len(q))]])
+    return rows

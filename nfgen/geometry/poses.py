@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from nfgen.geometry.conditions import Condition, limit_conditions
-from nfgen.geometry.kinematics import (body_jacobian, body_jacobian_of, chain_frames, h1, h2, pose_derivatives,
-                                       se2_pose)
+from nfgen.geometry.kinematics import (body_jacobian, body_jacobian_of, chain_frames, free_pose_derivatives, h1, h2,
+                                       pose_derivatives, se2_pose)
 from nfgen.spec.model import Elementary, Spec, Value
 from nfgen.symbolic import Bindings, constant_matrix, symbols
 
@@ -92,7 +92,8 @@ def se3(spec: Spec, centre=None) -> Pose:
     H = h1(T) h2(phi, psi, theta)."""
     q = symbols("q", spec.configuration.dimension)
     pose, bindings, H = _named(h1(q[:3]) * h2(*q[3:]), ())
-    return Pose(q=q, H=H, symbols=pose, bindings=bindings, conditions=tuple(h1_defined(q[:3])))
+    return Pose(q=q, H=H, symbols=pose, bindings=bindings, jacobian=free_pose_derivatives(H, q),
+                conditions=tuple(h1_defined(q[:3])))
 
 
 def chain(spec: Spec, centre=None) -> Pose:
