@@ -4,6 +4,7 @@ configuration (`poses`) composed with the image pi of the features (`images`).""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import sympy as sp
 
@@ -72,10 +73,11 @@ class Geometry:
         """c(q) as one column of expressions in q alone."""
         return sp.Matrix([inline(s, self.q_bindings) for s in self.y])
 
-    @property
+    @cached_property
     def camera_jacobian(self) -> sp.Matrix:
-        """Dc(q), by the chain rule through the named intermediates."""
-        return total_jacobian(self.y, self.q, self.q_bindings, self.pose_jacobian)
+        """Dc(q), by the chain rule through the named intermediates (computed once: the goal's
+        Hessian and the image chart both read it; immutable, as it is shared)."""
+        return sp.ImmutableMatrix(total_jacobian(self.y, self.q, self.q_bindings, self.pose_jacobian))
 
     def pose_derivatives(self) -> tuple[Bindings, dict]:
         """(a layer naming dH/dq, the rows of dH/dq in those names): the derivatives of the pose's
