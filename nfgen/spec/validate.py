@@ -301,7 +301,8 @@ def aligned_angles(transforms, j: int, l: int, k: int | None) -> list[float]:
             a, b = grid[i] - step, grid[i] + step
             for _ in range(80):                   # golden-section search for the minimum
                 c1, c2 = b - 0.618 * (b - a), a + 0.618 * (b - a)
-                if gap(c1) < gap(c2):
+                g1, g2 = gap(np.array([c1, c2]))  # both in one evaluation
+                if g1 < g2:
                     b = c2
                 else:
                     a = c1
