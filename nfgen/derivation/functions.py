@@ -170,8 +170,8 @@ def image_chart(geometry: Geometry, model: ModelSpace) -> Chart:
                         "space Z.", [Arg("y", (geometry.ny,), model.y)],
                         (model.image_bindings, tuple(zip(model.z, g)), model.model_bindings),
                         in_image + _checks(model.interior, "OUTSIDE_DOMAIN"), [(Arg("z", (nz,)), _column(g))])
-    return Chart(layers, tuple(checks), conditions, _column(g), matmul(Dg, Dc), lambda col: matmul(Dc.T, matmul(Dg.T, col)),
-                 image_to_model, IMAGE_DOCS)
+    return Chart(layers, tuple(checks), conditions, _column(g), matmul(Dg, Dc),
+                 lambda col: matmul(Dc.T, matmul(Dg.T, col)), image_to_model, IMAGE_DOCS)
 
 
 def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
