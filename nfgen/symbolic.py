@@ -65,7 +65,8 @@ def total_jacobian(exprs, variables, bindings: Bindings = (), known=None) -> sp.
 
 def read_roots(expr, roots: dict):
     """``expr`` (or a matrix of them) with every power s^e of a sum s in ``roots`` (s -> a
-    non-negative root r of it) written r^(2e): sqrt(s) is r, 1/s is r^-2, s itself r^2."""
+    non-negative root r of it) written r^(2e): sqrt(s) is r, 1/s is r^-2, s itself r^2 where it
+    is a node of the expression (a sum flattened into a larger sum is not one)."""
     if not roots:
         return expr
     if isinstance(expr, sp.MatrixBase):

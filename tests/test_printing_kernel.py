@@ -1,6 +1,7 @@
 """Table-driven unit tests of the printers (precedence, integer and half-integer powers, the pow
 fallback), of `kernel.lower` (no temporary before its guard, guards in order, an empty domain
-refused) and of `symbolic.total_jacobian` (against SymPy's derivative of the inlined form)."""
+refused), of `symbolic.total_jacobian` (against SymPy's derivative of the inlined form), of
+`matmul` (against SymPy's products) and of `read_roots`."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ from nfgen.harness import compile_shared
 from nfgen.printing import CPrinter, PythonPrinter
 from nfgen.printing.batch import BatchPrinter
 from nfgen.printing.powers import printed_as_product
-from nfgen.symbolic import inline, total_jacobian
+from nfgen.symbolic import inline, matmul, read_roots, total_jacobian
 
 x, y = sp.symbols("x y", real=True)
 
@@ -135,3 +136,31 @@ def test_total_jacobian_uses_a_known_closed_form():
     known = {a: sp.Matrix([[7, 0]])}          # a deliberately different "closed form" is used as given
     jac = total_jacobian([a * q[1]], q, ((a, q[0] ** 2),), known)
     assert sp.simplify(jac[0, 0] - 7 * q[1]) == 0 and sp.simplify(jac[0, 1] - a) == 0
+
+
+def test_matmul_builds_sympys_products(rng):
+    """symbolic.matmul gives the very expressions of SymPy's A * B (and A * B * C), zeros and
+    numbers included, and refuses shapes that do not align."""
+    q = sp.symbols("q0:3", real=True)
+    pool = [sp.Integer(0), sp.Integer(1), sp.Float(0.5), sp.sin(q[0]), q[1] * q[2], sp.sqrt(1 + q[0] ** 2),
+            -q[2], sp.atan2(q[1], q[0]) / 3]
+    for _ in range(10):
+        A, B, C = (sp.Matrix(r, c, [pool[i] for i in rng.integers(0, len(pool), r * c)])
+                   for r, c in ((2, 3), (3, 4), (4, 1)))
+        assert matmul(A, B) == A * B
+        assert matmul(A, B, C) == A * B * C
+    with pytest.raises(ValueError, match="do not align"):
+        matmul(sp.eye(2), sp.eye(3))
+
+
+def test_read_roots_reads_each_power_of_the_sum_as_one_of_the_root():
+    """read_roots: with s = u^2 + v^2 -> r, s^-1 is r^-2, sqrt(s) is r, s^(3/2) is r^3 and s itself
+    r^2 where it is a node of the expression (u s, not s flattened into a larger sum); other sums
+    are left alone; with s -> 1 (an identity) every power of it is 1."""
+    u, v, r = sp.symbols("u v r", real=True)
+    s = u ** 2 + v ** 2
+    expr = u / s + sp.sqrt(s) + v * s ** sp.Rational(3, 2) + u * s + 1 / (u ** 2 + 1)
+    got = read_roots(expr, {s: r})
+    assert sp.expand(got - (u / r ** 2 + r + v * r ** 3 + u * r ** 2 + 1 / (u ** 2 + 1))) == 0
+    assert read_roots(u / s + sp.sqrt(s), {s: sp.Integer(1)}) == u + 1
+    assert read_roots(sp.Matrix([u / s, v]), {s: r}) == sp.Matrix([u / r ** 2, v])
