@@ -237,14 +237,16 @@ def h2_body_rate(phi, psi, theta) -> sp.Matrix:
                             sp.Matrix([0, 0, 1]))
 
 
-def free_pose_derivatives(H: sp.Matrix, q) -> dict[sp.Symbol, sp.Matrix]:
-    """dH/dq of the free body's chart H = (h1(T) h2(phi, psi, theta), T) of (31), H 4x4 of symbols.
+def free_pose_derivatives(H: sp.Matrix, q, bindings) -> dict[sp.Symbol, sp.Matrix]:
+    """dH/dq of the free body's chart H = (h1(T) h2(phi, psi, theta), T) of (31), H 4x4 of symbols
+    with ``bindings`` their definitions in q (the translation's rows are their derivatives).
 
     With the body angular velocity J_w = [h2^T J1(T) | E(phi, psi)] per unit dq (`h1_body_rate`,
     `h2_body_rate`), dR/dq_k = R [J_w e_k]x, whose column j is R (J_w e_k x e_j), and dT/dq = [I | 0]:
     the rotation's entries move by products of R's own (named) entries, where differentiating
     h1(T) h2 entry by entry gives long expressions in q (and took half a second)."""
     q = list(q)
+    definitions = dict(bindings)
     R = H[:3, :3]
     Jw = sp.Matrix.hstack(matmul(h2(*q[3:])[:3, :3].T, h1_body_rate(sp.Matrix(q[:3]))), h2_body_rate(*q[3:]))
     e = sp.eye(3)
@@ -254,7 +256,7 @@ def free_pose_derivatives(H: sp.Matrix, q) -> dict[sp.Symbol, sp.Matrix]:
             if not isinstance(H[i, j], sp.Symbol):
                 continue
             if j == 3:
-                rows[H[i, j]] = sp.Matrix([[1 if k == i else 0 for k in range(len(q))]])
+                rows[H[i, j]] = sp.Matrix([[definitions[H[i, j]].diff(x) for x in q]])
             else:
                 rows[H[i, j]] = sp.Matrix([[sp.Add(*[R[i, l] * c for l, c in enumerate(Jw[:, k].cross(e[:, j]))])
                                             for k in range(len(q))]])

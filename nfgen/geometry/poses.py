@@ -92,7 +92,7 @@ def se3(spec: Spec, centre=None) -> Pose:
     H = h1(T) h2(phi, psi, theta)."""
     q = symbols("q", spec.configuration.dimension)
     pose, bindings, H = _named(h1(q[:3]) * h2(*q[3:]), ())
-    return Pose(q=q, H=H, symbols=pose, bindings=bindings, jacobian=free_pose_derivatives(H, q),
+    return Pose(q=q, H=H, symbols=pose, bindings=bindings, jacobian=free_pose_derivatives(H, q, bindings),
                 conditions=tuple(h1_defined(q[:3])))
 
 
