@@ -197,7 +197,8 @@ def test_circle_terms_keep_their_relative_accuracy_at_the_goal_and_opposite_it()
     sq, sc = sp.symbols("sq sc", real=True)
     # each binding as the Python target prints it (its order of operations is what rounds)
     printer = PythonPrinter()
-    program = [(str(b), compile(printer.doprint(e), str(b), "eval")) for b, e in circle_terms(0, (C, S), goal, sq, sc)]
+    terms, _ = circle_terms(0, (C, S), goal, sq, sc)
+    program = [(str(b), compile(printer.doprint(e), str(b), "eval")) for b, e in terms]
     mp.mp.dps = 60
     worst = 0.0
     for d in (1e-12, 1e-9, 1e-6, 1e-3, 0.5, 1.5, 3.0, math.pi - 1e-6, math.pi - 1e-12, -1e-9, -2.0):

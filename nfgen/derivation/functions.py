@@ -190,7 +190,7 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     docs = chart.docs
 
     limit_layers, nf_q, grad_q = nf_of_q(model, chart.pull)   # D_q phi^T = pull(Dphi~^T) (+ limits)
-    grad_q = read_roots(grad_q, model.gradient_roots)         # (its layers hold the chart's circles)
+    grad_q = read_roots(grad_q, dict(model.roots))            # (its layers hold the chart's circles)
     camera = (geometry.q_bindings,)
     pose_derivatives, factored_dc = geometry.factored_camera_jacobian()     # dH/dq named, then Dc in it
     of_q = tuple(chart.layers) + limit_layers

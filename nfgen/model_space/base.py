@@ -56,8 +56,12 @@ class ModelSpace:
     ``torus`` is m, the number of model coordinates on a circle (the last m of z).
     ``chart_bindings``, where given, are ``model_bindings`` as the functions of q read them (a
     circle's terms from the point whose atan2 the chart's angle is, `box_torus.circle_terms`);
-    `of_q_bindings` is whichever applies.  ``identities`` are (sum of squares, its square root)
-    that hold at every pose (see `gradient_roots`).
+    `of_q_bindings` is whichever applies.  ``roots`` are (sum of squares, the root of it the
+    functions of q name), for their gradients to read each power of the sum as one of the root
+    (`symbolic.read_roots`): the derivative of an angle atan2(S, C) divides by C^2 + S^2, which is
+    r^2 for each circle the chart reads from a point (C, S) of length r (`box_torus.circle_terms`),
+    and Example 3 adds its pose's (a unit column of a rotation, at a pose the chain computes); the
+    gradient, whose layers name r and 1/r, then reads 1/r^2 as (1/r)^2 instead of dividing again.
     """
 
     kind: str
@@ -79,23 +83,11 @@ class ModelSpace:
     goal_curvature: tuple[float, ...] = ()
     torus: int = 0
     chart_bindings: Bindings | None = None
-    identities: tuple[tuple[sp.Expr, sp.Expr], ...] = ()
+    roots: tuple[tuple[sp.Expr, sp.Expr], ...] = ()
 
     @property
     def of_q_bindings(self) -> Bindings:
         return self.model_bindings if self.chart_bindings is None else self.chart_bindings
-
-    @property
-    def gradient_roots(self) -> dict:
-        """Sums of squares whose square root the chart names, sum -> root: a gradient of q reads
-        each power of the sum as a power of the root (`read_roots`).  The derivative of an angle
-        atan2(S, C) divides by C^2 + S^2, which is r^2 for each circle the chart reads from a point
-        (C, S) of length r (`box_torus.circle_terms`); ``identities`` add the pose's (a unit
-        column of a rotation).  The gradient, whose layers name r and 1/r, then reads 1/r^2 as
-        (1/r)^2 instead of dividing again.  Only for expressions whose kernel has the chart's
-        bindings, at a pose the chain computes (a rotation to rounding)."""
-        from nfgen.model_space.box_torus import circle_radii
-        return {**circle_radii(self.chart_bindings or ()), **dict(self.identities)}
 
     @property
     def nz(self) -> int:

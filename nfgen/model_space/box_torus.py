@@ -51,14 +51,14 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     # read 1 - cos and sin of it from that point
     definitions = dict(geometry.q_bindings)
     circles = [circle_point(definitions.get(y[index])) for index in angles]
-    bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart = box_torus_nf(zb, zeta, z_goal, ms.K, ms.kappa,
-                                                                              circles=circles)
+    bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart, roots = box_torus_nf(zb, zeta, z_goal, ms.K,
+                                                                                     ms.kappa, circles=circles)
     cfg = spec.configuration
     limits = limit_barrier(geometry.q, cfg.limits, spec.goal_q, ms.limit_gain, ms.limit_band) if geometry.is_chain else None
     return ModelSpace(
         kind="box_torus", y=y, z=z, image_bindings=(), image_space=tuple(image_space),
-        model_bindings=bindings, chart_bindings=chart, interior=interior, image_to_model=sp.Matrix(g), nf=nf,
-        nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, phi_bar=phi_bar,
+        model_bindings=bindings, chart_bindings=chart, roots=roots, interior=interior, image_to_model=sp.Matrix(g),
+        nf=nf, nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, phi_bar=phi_bar,
         phi_bar_gradient=d_phi_bar, limits=limits, goal_curvature=tuple(curvature or ()), torus=m,
     )
 
@@ -74,8 +74,8 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     """The NF (36)-(37) on [-1, 1]^n x T^m and its gradient (38), through named intermediates.
 
     Returns (bindings, interior conditions, phi~, Dphi~^T, the symbol of phi-bar, Dphi-bar^T,
-    chart bindings); ``names`` of the z_i, if given, word the interior conditions (which a refused
-    goal reports).  1 - z_i^2 is (1 - z_i)(1 + z_i) and 1 - cos x is 2 sin^2(x/2), so both keep
+    chart bindings, the chart's roots (`ModelSpace.roots`)); ``names`` of the z_i, if given, word
+    the interior conditions (which a refused goal reports).  1 - z_i^2 is (1 - z_i)(1 + z_i) and 1 - cos x is 2 sin^2(x/2), so both keep
     their relative accuracy at the faces and the goal.
 
     Each circle enters only through sin^2(d/2) = (1 - cos d)/2 and sin(d/2) cos(d/2) = (sin d)/2 of
@@ -119,13 +119,19 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     names = names or [f"z_{i}" for i in range(n)]
     interior = tuple(Condition(b, f"{names[i]} < 1") for i, b in enumerate(below)) + \
         tuple(Condition(a, f"{names[i]} > -1") for i, a in enumerate(above))
-    chart_bindings = None                      # the functions of q read the circles as z does
+    chart_bindings, roots = None, ()           # the functions of q read the circles as z does
     if circles is not None and any(c is not None for c in circles):
-        charted = [a if circles[j] is None else circle_terms(j, circles[j], z_goal[n + j], sin_half_sq[j],
-                                                             sin_cos_half[j]) for j, a in enumerate(angles)]
+        charted = []
+        for j, a in enumerate(angles):
+            if circles[j] is None:
+                charted.append(a)
+            else:
+                terms, root = circle_terms(j, circles[j], z_goal[n + j], sin_half_sq[j], sin_cos_half[j])
+                charted.append(terms)
+                roots += (root,)
         chart_bindings = bindings + tuple(b for a in charted for b in a) + tail
     bindings += tuple(b for a in angles for b in a) + tail
-    return bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart_bindings
+    return bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart_bindings, roots
 
 
 def circle_terms(j: int, point, goal: float, sin_half_sq, sin_cos_half):
@@ -133,29 +139,17 @@ def circle_terms(j: int, point, goal: float, sin_half_sq, sin_cos_half):
     atan2(S, C), from (C, S) = ``point`` (any length r) without atan2, sin or cos: (u, v) = r (cos d,
     sin d) is the point turned back by zeta*; 1 - cos d = (r - u) / r, written v^2 / (r + |u|) +
     (|u| - u) over r (r - |u| = v^2 / (r + |u|) exactly, so no two nearly equal terms are
-    subtracted, at the goal nor opposite it), and sin d = v / r."""
+    subtracted, at the goal nor opposite it), and sin d = v / r.  Returns (the bindings, (C^2 + S^2,
+    r)): the sum whose root the chart names (`ModelSpace.roots`)."""
     C, S = point
     c, s, r, inv_r, u, v, gap = (sp.Symbol(f"{w}{j}", real=True) for w in
                                  ("circle_c", "circle_s", "radius", "inv_radius", "turned_u", "turned_v", "turned_gap"))
     cg, sg = sp.Float(math.cos(goal)), sp.Float(math.sin(goal))
     # |u| - u (0, or 2|u|: exact) named, so the sum of the two non-negative terms below is
     # accurate in whatever order a printer writes it
-    return ((c, C), (s, S), (r, sp.sqrt(c ** 2 + s ** 2)), (inv_r, 1 / r), (u, c * cg + s * sg), (v, s * cg - c * sg),
-            (gap, sp.Abs(u) - u), (sin_half_sq, (v ** 2 / (r + sp.Abs(u)) + gap) * inv_r / 2),
-            (sin_cos_half, v * inv_r / 2))
-
-
-def circle_radii(chart_bindings) -> dict:
-    """{C^2 + S^2: r} for each circle of `circle_terms` in ``chart_bindings`` (its radius r =
-    sqrt(c^2 + s^2) with c = C and s = S)."""
-    definitions = dict(chart_bindings)
-    out = {}
-    for sym, expr in chart_bindings:
-        if sym.name.startswith("radius") and expr.is_Pow and expr.exp == sp.Rational(1, 2):
-            c, s = (sp.Symbol(f"{w}{sym.name[len('radius'):]}", real=True) for w in ("circle_c", "circle_s"))
-            if c in definitions and s in definitions:
-                out[definitions[c] ** 2 + definitions[s] ** 2] = sym
-    return out
+    return (((c, C), (s, S), (r, sp.sqrt(c ** 2 + s ** 2)), (inv_r, 1 / r), (u, c * cg + s * sg),
+             (v, s * cg - c * sg), (gap, sp.Abs(u) - u), (sin_half_sq, (v ** 2 / (r + sp.Abs(u)) + gap) * inv_r / 2),
+             (sin_cos_half, v * inv_r / 2)), (C ** 2 + S ** 2, r))
 
 
 def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> np.ndarray:

@@ -124,8 +124,8 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     front = tuple(h1_defined(T))
     # x_4 = atan2(-R'_12, R'_22) and x_5 = atan2(R'_02, cos psi) differentiate to divisions by
     # R'_12^2 + R'_22^2 = cos^2 psi and R'_02^2 + cos^2 psi = 1 (R' is a rotation: its last column
-    # is a unit vector); the gradients read them so (`ModelSpace.gradient_roots`)
-    identities = ((Rp["12"] ** 2 + Rp["22"] ** 2, cos_psi), (Rp["02"] ** 2 + cos_psi ** 2, sp.Integer(1)))
+    # is a unit vector); the gradients read them so (`ModelSpace.roots`)
+    pose_roots = ((Rp["12"] ** 2 + Rp["22"] ** 2, cos_psi), (Rp["02"] ** 2 + cos_psi ** 2, sp.Integer(1)))
 
     x = z[:5]
     to_pose = h1(list(f1_inverse(w, x))) * h2(x[3] * sp.Float(th), x[4] * sp.Float(th), z[5])
@@ -148,7 +148,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     # an arm's theta is atan2 of the rotation's entries (33): the functions of q read 1 - cos and sin
     # of it from them; a free body's is q_6 itself
     circle = circle_point(dict(from_q[-1]).get(z[5]))
-    bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart = box_torus_nf(
+    bindings, interior, nf, gradient, phi_bar, d_phi_bar, chart, circle_roots = box_torus_nf(
         z[:5], z[5:], z_goal, ms.K, ms.kappa, circles=[circle], names=(
         "x_1 (across the workspace W_(delta,rho))", "x_2 (up the workspace W_(delta,rho))",
         "x_3 (the depth, between delta_min and delta_max)", "x_4 = phi / theta_max (facing, (32))",
@@ -170,4 +170,4 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
                       chart_bindings=chart,
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
                       z_goal=z_goal, spatial=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
-                      limits=limits, goal_curvature=tuple(curvature), torus=1, identities=identities)
+                      limits=limits, goal_curvature=tuple(curvature), torus=1, roots=circle_roots + pose_roots)
