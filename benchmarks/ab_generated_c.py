@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nfgen.bench.c_program import c_array
 from nfgen.harness import agree, load_python, manifest_of, sample_domain
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,11 +73,6 @@ int main(void)
 """
 
 
-def _array(name: str, rows: np.ndarray) -> str:
-    body = ",\n".join("{" + ", ".join(repr(float(v)) for v in row) + "}" for row in rows)
-    return f"static const double {name}[{len(rows)}][{rows.shape[1]}] = {{\n{body}\n}};\n"
-
-
 def _renamed(text: str, name: str) -> str:
     """The old version's C with its names prefixed, so both link into one program."""
     text = re.sub(rf"\b{name}_", f"old_{name}_", text)
@@ -103,7 +99,7 @@ def _call(prefix: str, f: dict) -> str:
 
 def _body(text: str, symbol: str) -> str:
     """The text of C function ``symbol`` (its definition to the closing brace at column 0)."""
-    match = re.search(rf"^(?:static )?int {symbol}\(.*?^}}", text, re.S | re.M)
+    match = re.search(rf"^(?:static )?\w+ {symbol}\(.*?^}}", text, re.S | re.M)
     return match.group(0) if match else ""
 
 
@@ -153,7 +149,7 @@ def compare(name: str, rev: str, rounds: int, reps: int, build: Path, compiler: 
                  for slot, prefix in ((2 * i, f"old_{name}"), (2 * i + 1, name))}
         timed.append(f"        if (r % 2 == 0) {{ {block[2 * i]} {block[2 * i + 1]} }}\n"
                      f"        else {{ {block[2 * i + 1]} {block[2 * i]} }}")
-    source = _MAIN.format(name=name, points=_array("Q", q) + _array("QD", qd), size=size, count=2 * len(functions),
+    source = _MAIN.format(name=name, points=c_array("Q", q) + c_array("QD", qd), size=size, count=2 * len(functions),
                           n=POINTS, check="\n".join(check), rounds=rounds, timed="\n".join(timed))
     (build / "main.c").write_text(source)
     exe = build / f"ab_{name}"

@@ -52,7 +52,8 @@ def _entries(name: str, nq: int, nz: int, hand: bool, pose: bool, formulations=(
     return out
 
 
-def _array(name: str, rows: np.ndarray) -> str:
+def c_array(name: str, rows: np.ndarray) -> str:
+    """A static const double array of the rows, each number by repr (which reads back exactly)."""
     body = ",\n".join("{" + ", ".join(repr(float(v)) for v in r) + "}" for r in rows)
     return f"static const double {name}[{len(rows)}][{rows.shape[1]}] = {{\n{body}\n}};\n"
 
@@ -60,9 +61,9 @@ def _array(name: str, rows: np.ndarray) -> str:
 def c_program(name, nq, nz, q, qd, z, images, hand, options, formulations=("chart",)) -> str:
     pose = images is not None
     entries = _entries(name, nq, nz, hand is not None, pose, formulations)
-    parts = [_PRELUDE.format(name=name), _array("Q", q), _array("QD", qd), _array("Z", z)]
+    parts = [_PRELUDE.format(name=name), c_array("Q", q), c_array("QD", qd), c_array("Z", z)]
     if pose:
-        parts.append(_array("Y", images))
+        parts.append(c_array("Y", images))
     if hand:
         parts.append(hand)
     rows = {"Q": len(q), "Z": len(z), "Y": len(images) if pose else 1}
