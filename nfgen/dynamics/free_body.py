@@ -21,7 +21,7 @@ from __future__ import annotations
 import sympy as sp
 
 from nfgen.dynamics import Named, Plant, body_inertia
-from nfgen.geometry.kinematics import h1_body_rate, h2, h2_body_rate
+from nfgen.geometry.kinematics import free_body_rate
 from nfgen.geometry.images import FRAME_OFFSET
 from nfgen.geometry.poses import h1_defined
 from nfgen.symbolic import constant, matmul
@@ -42,15 +42,14 @@ def _chart(spec, geometry):
         Jw = sp.Matrix([[0, 0, 0], [0, 0, 0], [0, 0, 1]])
         return sp.Matrix([q[0], q[1], 0]), R, (), Jw, sp.zeros(3, 1), (), None
     T = sp.Matrix(q[:3])
-    J1, R2, E = h1_body_rate(T), h2(*q[3:])[:3, :3], h2_body_rate(*q[3:])
-    Jw = sp.Matrix.hstack(matmul(R2.T, J1), E)
+    Jw, parts = free_body_rate(q)
     # R from the pose's own named entries (the layer the camera map reads)
     H = {s: e for s, e in geometry.pose_bindings}
     pose = sp.Matrix(4, 4, geometry.pose)
     R = pose[:3, :3]
     layer = tuple((s, H[s]) for s in R if s in H)
     centre = sp.Matrix([constant(c) for c in FRAME_OFFSET[spec.features.kind](spec)] + [0])
-    return T, R, layer, Jw, centre, tuple(h1_defined(q[:3])), (R2, J1, E)
+    return T, R, layer, Jw, centre, tuple(h1_defined(q[:3])), parts
 
 
 def free_body_plant(spec, geometry, qd) -> Plant:

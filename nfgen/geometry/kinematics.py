@@ -237,18 +237,26 @@ def h2_body_rate(phi, psi, theta) -> sp.Matrix:
                             sp.Matrix([0, 0, 1]))
 
 
+def free_body_rate(q) -> tuple[sp.Matrix, tuple[sp.Matrix, sp.Matrix, sp.Matrix]]:
+    """J_w = [h2^T J1(T) | E(phi, psi)], the body angular velocity of the chart (31) per unit dq
+    (`h1_body_rate`, `h2_body_rate`), and its parts (R2 = h2, J1, E), which the plant's angular
+    acceleration reads."""
+    q = list(q)
+    J1, R2, E = h1_body_rate(sp.Matrix(q[:3])), h2(*q[3:])[:3, :3], h2_body_rate(*q[3:])
+    return sp.Matrix.hstack(matmul(R2.T, J1), E), (R2, J1, E)
+
+
 def free_pose_derivatives(H: sp.Matrix, q, bindings) -> dict[sp.Symbol, sp.Matrix]:
     """dH/dq of the free body's chart H = (h1(T) h2(phi, psi, theta), T) of (31), H 4x4 of symbols
     with ``bindings`` their definitions in q (the translation's rows are their derivatives).
 
-    With the body angular velocity J_w = [h2^T J1(T) | E(phi, psi)] per unit dq (`h1_body_rate`,
-    `h2_body_rate`), dR/dq_k = R [J_w e_k]x, whose column j is R (J_w e_k x e_j), and dT/dq = [I | 0]:
+    With the body angular velocity J_w per unit dq (`free_body_rate`), dR/dq_k = R [J_w e_k]x, whose column j is R (J_w e_k x e_j), and dT/dq = [I | 0]:
     the rotation's entries move by products of R's own (named) entries, where differentiating
     h1(T) h2 entry by entry gives long expressions in q (and took half a second)."""
     q = list(q)
     definitions = dict(bindings)
     R = H[:3, :3]
-    Jw = sp.Matrix.hstack(matmul(h2(*q[3:])[:3, :3].T, h1_body_rate(sp.Matrix(q[:3]))), h2_body_rate(*q[3:]))
+    Jw, _ = free_body_rate(q)
     e = sp.eye(3)
     rows = {}
     for i in range(3):
