@@ -224,8 +224,7 @@ def test_h1_body_rate_is_the_rate_of_h1(rng):
     of h1 (31) evaluated numerically, at 50 positions in front of the camera (T_x, T_z not both 0)."""
     import sympy as sp
 
-    from nfgen.geometry.kinematics import h1_body_rate
-    from nfgen.geometry.kinematics import h1
+    from nfgen.geometry.kinematics import h1, h1_body_rate
 
     T = sp.symbols("tx ty tz", real=True)
     R1 = sp.lambdify(T, h1(sp.Matrix(T))[:3, :3], "numpy")

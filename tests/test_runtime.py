@@ -114,7 +114,6 @@ def test_solve_spd_random_ill_conditioned_and_indefinite(rt, rng, n):
         assert rt.rt_call_solve_spd(ptr(np.ascontiguousarray(m, dtype=float).copy()), ptr(np.ones(n)), ptr(x), n, 0.0) == 0
 
 
-
 def python_solve_spd(n):
     """The generated Python's unrolled _solve_spd<n> (the macro of the pose templates), on its own."""
     import math
@@ -144,6 +143,7 @@ def test_python_solve_spd_is_the_c_runtime_unrolled(rt, rng, n):
                 np.testing.assert_allclose(got, x, rtol=1e-15 * cond * 10, atol=0)
     for m in (-np.eye(n), np.zeros((n, n)), np.diag([1.0] * (n - 1) + [-1e-12]), np.full((n, n), np.nan)):
         assert solve(m.ravel().tolist(), [1.0] * n, 0.0) is None
+
 
 CAMERA = np.array([[800.0, 0.0, 320.0], [0.0, 790.0, 240.0], [0.0, 0.0, 1.0]])
 BODY = np.array([[-0.1, -0.08], [0.12, -0.07], [0.09, 0.1], [-0.11, 0.09], [0.01, 0.02], [0.03, -0.05]])
