@@ -17,8 +17,10 @@ from nfgen.errors import DerivationError
 from nfgen.harness import compile_shared
 from nfgen.printing import CPrinter, PythonPrinter
 from nfgen.printing.batch import BatchPrinter
+from nfgen.printing.arithmetic import ArithmeticPrinting
 from nfgen.printing.powers import printed_as_product
 from nfgen.symbolic import inline, matmul, read_roots, total_jacobian
+from support import ROOT
 
 x, y = sp.symbols("x y", real=True)
 
@@ -164,3 +166,55 @@ def test_read_roots_reads_each_power_of_the_sum_as_one_of_the_root():
     assert sp.expand(got - (u / r ** 2 + r + v * r ** 3 + u * r ** 2 + 1 / (u ** 2 + 1))) == 0
     assert read_roots(u / s + sp.sqrt(s), {s: sp.Integer(1)}) == u + 1
     assert read_roots(sp.Matrix([u / s, v]), {s: r}) == sp.Matrix([u / r ** 2, v])
+
+
+def _stock(printer_class: type) -> type:
+    """``printer_class`` with SymPy's own dispatch, parentheses, sums and products (the methods
+    that `ArithmeticPrinting` replaces, taken from the next class in its MRO that defines them)."""
+    mro = printer_class.__mro__
+    after = mro[mro.index(ArithmeticPrinting) + 1:]
+    names = ("_print", "parenthesize", "_print_Add", "_print_Mul")
+    return type(f"Stock{printer_class.__name__}", (printer_class,),
+                {n: next(c.__dict__[n] for c in after if n in c.__dict__) for n in names})
+
+
+def _random_expression(rng, depth=3):
+    """A random expression of the kinds kernels hold: sums and products with signs, numbers,
+    powers (integer, half-integer), quotients, sin/cos/atan2/sqrt, Min/Max (all real)."""
+    a, b, c = sp.symbols("a b c", real=True)
+    if depth == 0:
+        return [a, b, c, sp.Integer(3), sp.Float(0.25), sp.Rational(-2, 3), -a][rng.integers(0, 7)]
+    u, v = _random_expression(rng, depth - 1), _random_expression(rng, depth - 1)
+    kind = rng.integers(0, 11)
+    return [u + v, u - v, u * v, -u * v, u / (v * v + 2), u ** 2, (1 + u * u) ** sp.Rational(-3, 2),
+            sp.sin(u) * sp.cos(v), sp.atan2(u, v), sp.Max(u, v, evaluate=False) - 2 * sp.Min(u, c, evaluate=False),
+            sp.sqrt(1 + u * u) / (c * c + 1 - v)][kind]
+
+
+def test_arithmetic_printing_prints_sympys_text():
+    """`ArithmeticPrinting` (remembered dispatch and precedence, SymPy's sums and products) gives
+    the stock printers' text, character for character, for every step of the Buehler arm's
+    kernels and for random expressions, in every target's printer."""
+    from nfgen.derivation import derive
+    from nfgen.pipeline import build_problem
+    from nfgen.spec import load_spec
+
+    problem = build_problem(load_spec(ROOT / "specs" / "buehler.yaml"))
+    derivation = derive(problem.spec, problem.geometry, problem.model)
+    exprs = [e for k in derivation.kernels for s in k.steps
+             for e in (s.conditions if isinstance(s, Guard) else (s.expr,))]
+    rng = np.random.default_rng(7)
+    random = 0
+    while random < 120:
+        try:
+            e = _random_expression(rng)
+        except ValueError:          # Max/Min of a number that is not real (a zoo of 1/0)
+            continue
+        if not e.has(sp.zoo, sp.nan, sp.I):
+            exprs.append(e)
+            random += 1
+    for printer in (CPrinter, PythonPrinter, BatchPrinter):
+        fast, stock = printer(), _stock(printer)()
+        mismatched = [e for e in exprs if fast.doprint(e) != stock.doprint(e)]
+        assert not mismatched, f"{printer.__name__}: {mismatched[:3]}"
+    assert len(exprs) > 1000

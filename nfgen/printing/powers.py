@@ -11,6 +11,8 @@ from functools import lru_cache
 import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 
+from nfgen.printing.arithmetic import ArithmeticPrinting
+
 
 def split_exponent(exp: sp.Expr) -> tuple[int, bool, bool] | None:
     """For an integer or half-integer exponent e: (whole power |e| rounded down, has sqrt, negative).
@@ -60,7 +62,7 @@ def _ordered_terms(expr: sp.Expr, order: str) -> tuple:
     return tuple(expr.as_ordered_terms(order=order))
 
 
-class PowerPrinting:
+class PowerPrinting(ArithmeticPrinting):
     """Mixin of the printers: a power with an integer or half-integer exponent as a product of its
     base and sqrt (`product_text`), any other as ``POW``(base, exponent); integers print as
     doubles and floats by repr (which reads back exactly).  ``SQRT`` and ``POW`` name the

@@ -65,7 +65,7 @@ def _steps(kernel: Kernel, printer, store_target, error_name) -> list[dict]:
     out = []
     for step in kernel.steps:
         if isinstance(step, Let):
-            out.append({"kind": "let", "name": str(step.symbol), "expr": printer.doprint(step.expr)})
+            out.append({"kind": "let", "name": step.symbol.name, "expr": printer.doprint(step.expr)})
         elif isinstance(step, Guard):
             out.append({"kind": "guard", "condition": printer.guard_text(step.conditions),
                         "error": error_name(step.error)})
@@ -88,7 +88,7 @@ def _with_frees(kernel: Kernel, steps: list[dict]) -> list[dict]:
     frees: dict[int, list[str]] = {}
     for sym, i in last.items():
         if sym in lets:
-            frees.setdefault(i, []).append(str(sym))
+            frees.setdefault(i, []).append(sym.name)
     return [{**d, "free": ", ".join(sorted(frees.get(i, [])))} for i, d in enumerate(steps)]
 
 
