@@ -148,18 +148,41 @@ def _hoist_power_bases(steps: list) -> tuple[list, set]:
     return out, set(hoisted.values())
 
 
+def _renamed(expr: sp.Expr, rename: dict, memo: dict) -> sp.Expr:
+    """``expr`` with its symbols renamed one to one, rebuilt without evaluating: a renaming
+    changes no value and no structure (only the order SymPy would sort a sum's or product's
+    arguments in, which the printers sort for themselves), and re-evaluating every node (SymPy's
+    flatten and its assumption queries) was a twentieth of a spec's derivation."""
+    if expr.is_Atom:
+        return rename.get(expr, expr)
+    if expr in memo:
+        return memo[expr]
+    args = tuple(_renamed(a, rename, memo) for a in expr.args)
+    if args == expr.args:
+        out = expr
+    elif isinstance(expr, sp.core.operations.AssocOp):
+        out = expr._from_args(args, expr.is_commutative)
+    elif expr.is_Pow or isinstance(expr, (sp.Function, sp.core.function.Application)):
+        out = expr.func(*args, evaluate=False)
+    else:
+        out = expr.func(*args)
+    memo[expr] = out
+    return out
+
+
 def _renumber(steps, temporaries) -> list:
     """Temporaries renamed t0, t1, ... in the order they are computed (for a reader of the code)."""
     names = iter(sp.numbered_symbols("t", real=True))
     rename = {s.symbol: next(names) for s in steps if isinstance(s, Let) and s.symbol in temporaries}
+    memo: dict = {}
     out = []
     for s in steps:
         if isinstance(s, Let):
-            out.append(Let(rename.get(s.symbol, s.symbol), s.expr.xreplace(rename)))
+            out.append(Let(rename.get(s.symbol, s.symbol), _renamed(s.expr, rename, memo)))
         elif isinstance(s, Guard):
-            out.append(Guard(tuple(c.xreplace(rename) for c in s.conditions), s.error))
+            out.append(Guard(tuple(_renamed(c, rename, memo) for c in s.conditions), s.error))
         else:
-            out.append(Store(s.output, s.index, s.expr.xreplace(rename)))
+            out.append(Store(s.output, s.index, _renamed(s.expr, rename, memo)))
     return out
 
 
