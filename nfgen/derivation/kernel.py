@@ -221,9 +221,10 @@ def _define(definitions, expanded, patterns, size, powers, sym, expr, written=No
     definitions.append((sym, expr))
     # the expansion in the inputs, while it stays small: along a long chain it would grow
     # without bound (a frame of 20 joints expanded in q), and such an intermediate is only
-    # matched as written
+    # matched as written; so is a clamp (Min/Max), whose expansion SymPy would evaluate by
+    # comparing its expanded arguments (a tenth of a second per clamp of a measured pose)
     estimate = _count_ops(expr) + sum(size.get(s, 0) for s in expr.free_symbols)
-    if estimate <= MAX_EXPANSION:
+    if estimate <= MAX_EXPANSION and not expr.has(sp.Min, sp.Max):
         full = expr.xreplace(expanded)
         size[sym] = estimate
     else:
