@@ -13,6 +13,7 @@ import pytest
 import sympy as sp
 
 from nfgen.derivation.kernel import Arg, Check, FunctionDef, Guard, Let, Store, lower
+from nfgen.derivation.op_count import count_ops
 from nfgen.errors import DerivationError
 from nfgen.harness import compile_shared
 from nfgen.printing import CPrinter, PythonPrinter
@@ -191,11 +192,11 @@ def _random_expression(rng, depth=3):
             sp.sqrt(1 + u * u) / (c * c + 1 - v)][kind]
 
 
-def test_arithmetic_printing_prints_sympys_text():
-    """`ArithmeticPrinting` (remembered dispatch and precedence, SymPy's sums and products) gives
-    the stock printers' text, character for character, for every step of the Buehler arm's
-    kernels and for random expressions, in every target's printer."""
-    from nfgen.derivation import derive
+@pytest.fixture(scope="module")
+def kernel_expressions():
+    """Every expression of the Buehler arm's kernel steps (as the printers get them: renamed by
+    `kernel._renumber` without re-evaluation), and 120 random expressions."""
+    from nfgen.derivation import derive, kernel
     from nfgen.pipeline import build_problem
     from nfgen.spec import load_spec
 
@@ -213,8 +214,33 @@ def test_arithmetic_printing_prints_sympys_text():
         if not e.has(sp.zoo, sp.nan, sp.I):
             exprs.append(e)
             random += 1
+    return exprs
+
+
+def test_arithmetic_printing_prints_sympys_text(kernel_expressions):
+    """`ArithmeticPrinting` (remembered dispatch and precedence, SymPy's sums and products) gives
+    the stock printers' text, character for character, for every step of the Buehler arm's
+    kernels and for random expressions, in every target's printer."""
+    exprs = kernel_expressions
     for printer in (CPrinter, PythonPrinter, BatchPrinter):
         fast, stock = printer(), _stock(printer)()
         mismatched = [e for e in exprs if fast.doprint(e) != stock.doprint(e)]
         assert not mismatched, f"{printer.__name__}: {mismatched[:3]}"
     assert len(exprs) > 1000
+
+
+def test_operation_counts_are_sympys(kernel_expressions):
+    """`op_count.count_ops` (the manifest's ops, the expansion sizes of `lower`) gives
+    `sympy.count_ops`'s number for every kernel expression of the Buehler arm, for random
+    expressions, and for the corners of its rules: leading minus signs on sums and products,
+    rational and float coefficients, a number times a sum (which SymPy distributes), powers
+    with negative and half-integer exponents, Max, and relations and exp (counted by SymPy)."""
+    a, b, c = sp.symbols("a b c", real=True)
+    corners = [-(a + b), -a - b, -a + b, -2 * a * b, sp.Rational(-2, 3) * a / b, sp.Rational(2, 3) * (a + b) / c,
+               -1.0 * a, sp.Float(-0.5) * a * (b + c), 2 * (a + b) / (c * c + 1), a ** -2 * b ** sp.Rational(-1, 2),
+               -a ** sp.Rational(-3, 2), 1 / (a * b), sp.Max(a, b - c), sp.exp(a) * b, a ** b, sp.Integer(-3),
+               sp.Rational(-1, 4), sp.Float(-2.5), sp.sin(-a) - sp.cos(b) / 3]
+    exprs = kernel_expressions + corners
+    mismatched = [(e, count_ops(e), sp.count_ops(e)) for e in exprs if count_ops(e) != sp.count_ops(e)]
+    assert not mismatched, mismatched[:3]
+    assert count_ops(a > b) == sp.count_ops(a > b)

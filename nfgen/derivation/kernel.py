@@ -17,6 +17,7 @@ from math import prod
 
 import sympy as sp
 
+from nfgen.derivation.op_count import count_ops
 from nfgen.errors import DerivationError
 from nfgen.printing.powers import printed_as_product
 
@@ -213,8 +214,9 @@ def clear_layer_cache() -> None:
 
 @lru_cache(maxsize=65536)
 def _count_ops(expr: sp.Expr) -> int:
-    """sp.count_ops, remembered: the kernels of a spec count the same layer steps again and again."""
-    return int(sp.count_ops(expr))
+    """sp.count_ops (`op_count.count_ops`: the same numbers), remembered: the kernels of a spec
+    count the same layer steps again and again."""
+    return count_ops(expr)
 
 
 def _define(definitions, expanded, patterns, size, powers, sym, expr, written=None) -> None:
