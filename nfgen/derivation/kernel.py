@@ -34,10 +34,11 @@ ERRORS = {
 
 
 #: Operations at most in an intermediate's expansion in the inputs that `lower` matches against
-#: (the committed specs and the box-torus curve of benchmarks/codegen_scaling.py generate the same
-#: bytes with 200 as with 4000, for a sixth fewer of sympy's calls: what a long expansion matches
-#: is matched as written too).
-MAX_EXPANSION = 200
+#: (what a long expansion matches is matched as written too).  The committed specs, the test
+#: specs (tests/specs: the three-joint box-torus, two PUMA variants) and the box-torus curve of
+#: benchmarks/codegen_scaling.py generate the same bytes with 50 as with 200 and 4000; 50 builds
+#: a third fewer expansions (0.1-0.2 s of the committed specs' generation); 20 changes the PUMA's.
+MAX_EXPANSION = 50
 #: A status of position_step that is not an error (its output is a usable command).
 RECOVERED = 7
 
