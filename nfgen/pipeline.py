@@ -6,7 +6,9 @@ spec (YAML) -> validated Spec -> Geometry (camera map, visible set) -> ModelSpac
 
 from __future__ import annotations
 
+import gc
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 from nfgen.derivation import derive
@@ -37,13 +39,30 @@ class Problem:
     warnings: tuple[Diagnostic, ...] = ()
 
 
+@contextmanager
+def symbolic_work():
+    """Python's cycle collector paused while SymPy builds expressions: the derivation allocates
+    hundreds of thousands of objects that live as long as it does (in SymPy's caches and the
+    kernels' layers), and each full collection walks all of them again; the four committed specs
+    generate in about a tenth less CPU so, for some 10 MB more at the peak.  Nested uses pause it
+    once; it runs again afterwards as before (collecting whatever cycles were left)."""
+    paused = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if paused:
+            gc.enable()
+
+
 def build_problem(spec: Spec) -> Problem:
-    geometry = build_geometry(spec)
-    model = build_model_space(spec, geometry)
-    check_goal(spec, geometry, model)
-    if model.spatial is not None:
-        position_step_size(spec)             # alpha < 2, or the command cannot settle (Section 5.3)
-    return Problem(spec, geometry, model, goal_warnings(spec, model))
+    with symbolic_work():
+        geometry = build_geometry(spec)
+        model = build_model_space(spec, geometry)
+        check_goal(spec, geometry, model)
+        if model.spatial is not None:
+            position_step_size(spec)             # alpha < 2, or the command cannot settle (Section 5.3)
+        return Problem(spec, geometry, model, goal_warnings(spec, model))
 
 
 def goal_warnings(spec: Spec, model: ModelSpace) -> tuple[Diagnostic, ...]:
@@ -98,12 +117,13 @@ def generate_problem(problem: Problem, targets=TARGETS) -> dict[str, str]:
     """File name -> text of everything generated for a built problem (the derivation and render
     stages), for callers that keep the problem (`nfgen bench` builds its peers from it)."""
     spec = problem.spec
-    try:
-        derivation = derive(spec, problem.geometry, problem.model)
-    except DerivationError as exc:
-        spec.refuse("", f"the spec is valid, but {exc}",
-                    "check that the camera, the features and the collars leave a non-empty safe set D")
-    return render_files(spec, derivation, problem.model, targets)
+    with symbolic_work():
+        try:
+            derivation = derive(spec, problem.geometry, problem.model)
+        except DerivationError as exc:
+            spec.refuse("", f"the spec is valid, but {exc}",
+                        "check that the camera, the features and the collars leave a non-empty safe set D")
+        return render_files(spec, derivation, problem.model, targets)
 
 
 def generate_file(path, targets=TARGETS, warnings: list | None = None) -> tuple[Spec, dict[str, str]]:

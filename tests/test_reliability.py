@@ -266,3 +266,31 @@ def test_generated_python_turns_only_math_domain_errors_into_nan(planar_py):
     with pytest.raises(ValueError, match="something else"):
         planar_py._math_domain_error(ValueError("something else"))
     assert "except (ArithmeticError, ValueError)" not in (ROOT / "generated" / "planar" / "planar.py").read_text()
+
+
+def test_generation_gives_the_cycle_collector_back(tmp_path):
+    """`pipeline.symbolic_work` pauses Python's cycle collector for the derivation only: after a
+    generation (and after one refused midway) it runs again, and a caller that had paused it
+    keeps it paused."""
+    import gc
+
+    from nfgen.pipeline import symbolic_work
+
+    assert gc.isenabled()
+    assert main(["generate", str(ROOT / "specs" / "planar.yaml"), "--out", str(tmp_path / "out")]) == 0
+    assert gc.isenabled()
+    with pytest.raises(RuntimeError):
+        with symbolic_work():
+            assert not gc.isenabled()
+            with symbolic_work():
+                assert not gc.isenabled()
+            assert not gc.isenabled()          # the inner use leaves it to the outer
+            raise RuntimeError
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        with symbolic_work():
+            pass
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
