@@ -244,3 +244,19 @@ def test_operation_counts_are_sympys(kernel_expressions):
     mismatched = [(e, count_ops(e), sp.count_ops(e)) for e in exprs if count_ops(e) != sp.count_ops(e)]
     assert not mismatched, mismatched[:3]
     assert count_ops(a > b) == sp.count_ops(a > b)
+
+
+def test_ordered_terms_are_sympys(kernel_expressions):
+    """`arithmetic.ordered_terms` (the printers' order of a sum's terms, without evalf for the
+    coefficients) is SymPy's `as_ordered_terms` on every sum in the Buehler arm's kernels and in
+    random expressions, including sums of a positive number and a negative multiple (SymPy's
+    special case) and coefficients that are Rationals, Floats and other numbers."""
+    from nfgen.printing.arithmetic import ordered_terms
+
+    a, b = sp.symbols("a b", real=True)
+    sums = {s for e in kernel_expressions for s in sp.preorder_traversal(e) if isinstance(s, sp.Add)}
+    sums |= {1 - 2 * a, sp.Rational(1, 3) - sp.Float(0.5) * a * b, sp.sqrt(2) * a + b, a - sp.pi * b + 3,
+             sp.Float(1e-300) * a - b ** 2, -a - b}
+    assert len(sums) > 300
+    mismatched = [s for s in sums if ordered_terms(s) != s.as_ordered_terms()]
+    assert not mismatched, mismatched[:3]

@@ -14,9 +14,12 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from sympy import Mul, Pow, S
+from sympy import Add, Mul, Pow, S
+from sympy.core.exprtools import decompose_power
 from sympy.core.function import AppliedUndef, Function, UndefinedFunction
 from sympy.core.mul import _keep_coeff
+from sympy.core.numbers import Number, NumberSymbol
+from sympy.core.sorting import default_sort_key
 from sympy.printing.precedence import PRECEDENCE, precedence as _sympy_precedence
 
 
@@ -43,6 +46,64 @@ def _method_name(printer_type: type, expr_type: type) -> str | None:
         if hasattr(printer_type, name):
             return name
     return None
+
+
+def _complex(number) -> complex:
+    """complex(number) as SymPy computes it (evalf to 53 bits, then float), without evalf for the
+    numbers a kernel holds: a Float of 53 bits and a Rational convert exactly so (evalf rounds
+    p/q to the nearest double, as Python's p / q does)."""
+    if number.is_Float and number._prec == 53:
+        return complex(float(number))
+    if number.is_Rational:
+        return complex(number.p / number.q)
+    return complex(number)
+
+
+def ordered_terms(expr, order=None) -> list:
+    """`Expr.as_ordered_terms(order)` (the order the printers write a sum's terms in), with the
+    terms' numeric coefficients converted without SymPy's evalf (`_complex`); the rest is SymPy's
+    code: its special case of a positive number plus a negative multiple, `Expr.as_terms` and
+    its sort key."""
+    if order is None and expr.is_Add:
+        key = lambda x: not isinstance(x, (Number, NumberSymbol))     # noqa: E731
+        add_args = sorted(Add.make_args(expr), key=key)
+        if len(add_args) == 2 and isinstance(add_args[0], (Number, NumberSymbol)) and isinstance(add_args[1], Mul):
+            mul_args = sorted(Mul.make_args(add_args[1]), key=key)
+            if (len(mul_args) == 2 and isinstance(mul_args[0], Number) and add_args[0].is_positive
+                    and mul_args[0].is_negative):
+                return add_args
+    key, reverse = expr._parse_order(order)
+    terms, gens = [], set()
+    for term in Add.make_args(expr):
+        if term.is_Order:
+            return expr.as_ordered_terms(order)          # SymPy's own handling of O(x) terms
+        coeff, rest = term.as_coeff_Mul()
+        coeff = _complex(coeff)
+        cpart, ncpart = {}, []
+        if rest is not S.One:
+            for factor in Mul.make_args(rest):
+                if factor.is_number:
+                    try:
+                        coeff *= complex(factor)
+                    except (TypeError, ValueError):
+                        pass
+                    else:
+                        continue
+                if factor.is_commutative:
+                    base, exp = decompose_power(factor)
+                    cpart[base] = exp
+                    gens.add(base)
+                else:
+                    ncpart.append(factor)
+        terms.append((term, ((coeff.real, coeff.imag), cpart, tuple(ncpart))))
+    indices = {g: i for i, g in enumerate(sorted(gens, key=default_sort_key))}
+    data = []
+    for term, (coeff, cpart, ncpart) in terms:
+        monom = [0] * len(indices)
+        for base, exp in cpart.items():
+            monom[indices[base]] = exp
+        data.append((term, (coeff, tuple(monom), ncpart)))
+    return [term for term, _ in sorted(data, key=key, reverse=reverse)]
 
 
 #: (printer class, expression class) -> the name of its print method (None: emptyPrinter)

@@ -11,7 +11,7 @@ from functools import lru_cache
 import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 
-from nfgen.printing.arithmetic import ArithmeticPrinting
+from nfgen.printing.arithmetic import ArithmeticPrinting, ordered_terms
 
 
 def split_exponent(exp: sp.Expr) -> tuple[int, bool, bool] | None:
@@ -59,7 +59,7 @@ def printed_as_product(expr: sp.Expr) -> bool:
 
 @lru_cache(maxsize=1 << 16)
 def _ordered_terms(expr: sp.Expr, order: str) -> tuple:
-    return tuple(expr.as_ordered_terms(order=order))
+    return tuple(ordered_terms(expr, order))
 
 
 class PowerPrinting(ArithmeticPrinting):
