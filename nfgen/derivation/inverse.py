@@ -162,7 +162,8 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
            [arg_H, arg_q], base_layers + (measured_jacobian,), in_band,
            [(Arg("metric", (nq * nq,)), tuple(_matrix(M_measured)))], public=False),
         fn("measured_gradient", "D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z "
-           "(+ the limit terms).", [arg_H, arg_q, Arg("z", (nz,), zg)], base_layers + (gradient_bindings,) + limit_layers_z,
+           "(+ the limit terms).", [arg_H, arg_q, Arg("z", (nz,), zg)],
+           base_layers + (gradient_bindings,) + limit_layers_z,
            measured_q + _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN"),
            [(Arg("gradient", (nq,)), _column(grad_bar_z))], public=False),
         fn("clamped_model", "f(H) clamped into the box, for a pose measured just outside D (the recovery).",

@@ -49,8 +49,8 @@ def position_step_size(spec: Spec, settings: PositionCommandSettings = POSITION_
     if not spec.controller.step < settings.step_limit:
         spec.refuse("controller.step",
                     f"the position command q_(k+1) = q_k - alpha M^-1 D_q phi-bar^T cannot settle at the goal with "
-                    f"alpha = {spec.controller.step:g}: in the metric M = Hess phi(q*) it multiplies the error near q* by "
-                    f"1 - alpha, so alpha must be below {settings.step_limit:g}",
+                    f"alpha = {spec.controller.step:g}: in the metric M = Hess phi(q*) it multiplies the error near q* "
+                    f"by 1 - alpha, so alpha must be below {settings.step_limit:g}",
                     f"choose step in (0, {settings.step_limit:g}), e.g. {settings.default_step} (5 % of the error left "
                     f"after 5 steps), or leave `step` out")
     return spec.controller.step
