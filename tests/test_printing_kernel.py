@@ -260,3 +260,28 @@ def test_ordered_terms_are_sympys(kernel_expressions):
     assert len(sums) > 300
     mismatched = [s for s in sums if ordered_terms(s) != s.as_ordered_terms()]
     assert not mismatched, mismatched[:3]
+
+
+def test_renaming_without_evaluation_prints_as_renaming_with_it(kernel_expressions):
+    """`kernel._renamed` (the renumbering of temporaries, rebuilt without SymPy's evaluation) prints
+    every step of the Buehler arm's kernels, in every target, exactly as the renamed expression
+    SymPy would build (``xreplace``): the printers sort sums, products and Min/Max arguments for
+    themselves.  The renaming reverses the names' order, so every sum and product whose order
+    depends on them is resorted.  On random expressions, where SymPy's evaluation may rewrite a
+    renamed argument (cos(r1 - r2) as cos(r2 - r1)), the two take the same values."""
+    from nfgen.derivation.kernel import _renamed
+
+    a, b, c = sp.symbols("a b c", real=True)
+    steps, random = kernel_expressions[:-120], kernel_expressions[-120:]
+    random += [sp.Max(a, b) + 1, sp.Min(sp.Max(a, -0.9), c), a * sp.Max(b, c) - sp.Abs(b - a)]
+    names = sorted({s for e in steps + random for s in e.free_symbols}, key=lambda s: s.name)
+    rename = {s: sp.Symbol(f"r{len(names) - i:04d}", real=True) for i, s in enumerate(names)}
+    memo: dict = {}
+    for printer in (CPrinter(), PythonPrinter(), BatchPrinter()):
+        mismatched = [e for e in steps if printer.doprint(_renamed(e, rename, memo)) != printer.doprint(e.xreplace(rename))]
+        assert not mismatched, mismatched[:3]
+    rng = np.random.default_rng(3)
+    for e in random:
+        at = {r: sp.Float(rng.uniform(-2, 2)) for r in rename.values()}
+        got, want = complex(_renamed(e, rename, memo).xreplace(at)), complex(e.xreplace(rename).xreplace(at))
+        assert abs(got - want) <= 1e-12 * (1 + abs(want)), e

@@ -152,19 +152,23 @@ def _hoist_power_bases(steps: list) -> tuple[list, set]:
 
 def _renamed(expr: sp.Expr, rename: dict, memo: dict) -> sp.Expr:
     """``expr`` with its symbols renamed one to one, rebuilt without evaluating: a renaming
-    changes no value and no structure (only the order SymPy would sort a sum's or product's
-    arguments in, which the printers sort for themselves), and re-evaluating every node (SymPy's
-    flatten and its assumption queries) was a twentieth of a spec's derivation."""
+    changes no value and no structure, only the order SymPy would sort a sum's or product's
+    arguments in, which the printers sort for themselves (a Min or Max is rebuilt unevaluated,
+    which sorts its arguments); re-evaluating every node (SymPy's flatten and its assumption
+    queries) took 0.1-0.3 s of the PUMA's 2.9 s derivation.  Where evaluation would rewrite a
+    renamed argument (cos(r1 - r2) as cos(r2 - r1)) the text may differ, never the value; the
+    committed specs' kernels, whose functions read named intermediates and temporaries, print
+    byte for byte as before (tests/test_printing_kernel.py holds the Buehler arm's to it)."""
     if expr.is_Atom:
-        return rename.get(expr, expr)
+        return rename.get(expr, expr) if expr.is_Symbol else expr
     if expr in memo:
         return memo[expr]
     args = tuple(_renamed(a, rename, memo) for a in expr.args)
     if args == expr.args:
         out = expr
-    elif isinstance(expr, sp.core.operations.AssocOp):
+    elif expr.is_Add or expr.is_Mul:
         out = expr._from_args(args, expr.is_commutative)
-    elif expr.is_Pow or isinstance(expr, (sp.Function, sp.core.function.Application)):
+    elif expr.is_Pow or isinstance(expr, (sp.Function, sp.core.function.Application, sp.Min, sp.Max)):
         out = expr.func(*args, evaluate=False)
     else:
         out = expr.func(*args)
