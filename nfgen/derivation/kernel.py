@@ -105,6 +105,13 @@ class Kernel:
     public: bool = True
 
 
+@lru_cache(maxsize=1 << 16)
+def _free_symbols(expr: sp.Expr) -> frozenset:
+    """expr.free_symbols, remembered: every kernel of a spec splits the same layers into levels and
+    stages the same shared definitions (SymPy walks the expression each time it is asked)."""
+    return frozenset(expr.free_symbols)
+
+
 def _levels(layers) -> list:
     """The layers split further so that no intermediate uses one of its own level.
 
@@ -115,7 +122,7 @@ def _levels(layers) -> list:
     for layer in layers:
         level: dict[sp.Symbol, int] = {}
         for sym, expr in layer:
-            level[sym] = 1 + max((level[s] for s in expr.free_symbols if s in level), default=-1)
+            level[sym] = 1 + max((level[s] for s in _free_symbols(expr) if s in level), default=-1)
         for k in range(max(level.values(), default=-1) + 1):
             out.append(tuple((sym, expr) for sym, expr in layer if level[sym] == k))
     return out
@@ -393,7 +400,7 @@ def lower(fn: FunctionDef) -> Kernel:
                     stage[s] = min(stage[s], g)
         pos += len(exprs)
     for sym, expr in reversed(definitions):
-        for s in expr.free_symbols:
+        for s in _free_symbols(expr):
             if s in stage:
                 stage[s] = min(stage[s], stage[sym])
 
