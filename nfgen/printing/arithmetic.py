@@ -5,8 +5,9 @@ same things again and again: which print method an expression's class takes (a w
 MRO per node), and the precedence of each factor and term (for a product, `-expr` is built to
 ask whether a minus sign can be extracted), several times per node.  `ArithmeticPrinting`
 keeps SymPy's rules and texts exactly (`_print_Add` is `StrPrinter`'s, `_print_Mul`
-`CodePrinter`'s, line for line) and remembers those two answers: the method per class, the
-precedence per expression.  tests/test_printing_kernel.py holds it to the stock printers'
+`CodePrinter`'s, line for line) and remembers those answers: the method per class, the
+precedence per expression, the order of a product's factors; a sum's terms it orders without
+evalf of their coefficients (`ordered_terms`).  tests/test_printing_kernel.py holds it to the stock printers'
 text on every expression of the committed specs and on random ones.
 """
 
@@ -27,6 +28,13 @@ from sympy.printing.precedence import PRECEDENCE, precedence as _sympy_precedenc
 def precedence(item) -> int:
     """SymPy's `precedence`, remembered (an expression's precedence never changes)."""
     return _sympy_precedence(item)
+
+
+@lru_cache(maxsize=1 << 17)
+def _ordered_factors(expr) -> tuple:
+    """SymPy's `Mul.as_ordered_factors` (the printers' order of a product's factors), remembered:
+    every target prints the same products."""
+    return tuple(expr.as_ordered_factors())
 
 
 def _method_name(printer_type: type, expr_type: type) -> str | None:
@@ -167,7 +175,7 @@ class ArithmeticPrinting:
         a = []          # the factors of the numerator
         b = []          # those of the denominator
         pow_paren = []  # powers with exponent -1 of a product
-        args = expr.as_ordered_factors() if self.order not in ('old', 'none') else Mul.make_args(expr)
+        args = _ordered_factors(expr) if self.order not in ('old', 'none') else Mul.make_args(expr)
         for item in args:
             if item.is_commutative and item.is_Pow and item.exp.is_Rational and item.exp.is_negative:
                 if item.exp != -1:
