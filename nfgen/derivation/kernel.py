@@ -224,20 +224,13 @@ def clear_layer_cache() -> None:
     _LAYER_CACHE.clear()
 
 
-@lru_cache(maxsize=65536)
-def _count_ops(expr: sp.Expr) -> int:
-    """sp.count_ops (`op_count.count_ops`: the same numbers), remembered: the kernels of a spec
-    count the same layer steps again and again."""
-    return count_ops(expr)
-
-
 def _define(definitions, expanded, patterns, size, powers, sym, expr, written=None) -> None:
     definitions.append((sym, expr))
     # the expansion in the inputs, while it stays small: along a long chain it would grow
     # without bound (a frame of 20 joints expanded in q), and such an intermediate is only
     # matched as written; so is a clamp (Min/Max), whose expansion SymPy would evaluate by
     # comparing its expanded arguments (a tenth of a second per clamp of a measured pose)
-    estimate = _count_ops(expr) + sum(size.get(s, 0) for s in expr.free_symbols)
+    estimate = count_ops(expr) + sum(size.get(s, 0) for s in expr.free_symbols)
     if estimate <= MAX_EXPANSION and not expr.has(sp.Min, sp.Max):
         full = expr.xreplace(expanded)
         size[sym] = estimate
@@ -421,8 +414,8 @@ def lower(fn: FunctionDef) -> Kernel:
             steps.extend(Store(label, i, e) for i, e in enumerate(part))
     steps, hoisted = _hoist_power_bases(steps)
     # counted before the renaming, which changes no count: most steps are then the definitions
-    # of the shared layers, already counted (`_count_ops` remembers)
-    ops = sum(_count_ops(s.expr) if not isinstance(s, Guard) else sum(_count_ops(c) for c in s.conditions)
+    # of the shared layers, already counted (`op_count` remembers each expression's count)
+    ops = sum(count_ops(s.expr) if not isinstance(s, Guard) else sum(count_ops(c) for c in s.conditions)
               for s in steps)
     steps = _renumber(steps, cse_temporaries | hoisted)
     return Kernel(fn.name, fn.doc, fn.inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool,
