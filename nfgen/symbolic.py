@@ -63,6 +63,19 @@ def total_jacobian(exprs, variables, bindings: Bindings = (), known=None) -> sp.
     return sp.Matrix([row(sp.sympify(e)) for e in exprs])
 
 
+def powers_in(expr: sp.Expr) -> set:
+    """``expr.atoms(sp.Pow)``, by a plain walk: a third of the time of SymPy's traversal
+    generator (lowering asks it of every expression a layer or a kernel prepares: 0.07 -> 0.02 s
+    for the four committed specs)."""
+    out, stack = set(), [expr]
+    while stack:
+        e = stack.pop()
+        if e.is_Pow:
+            out.add(e)
+        stack.extend(a for a in e.args if not a.is_Atom)
+    return out
+
+
 def read_roots(expr, roots: dict):
     """``expr`` (or a matrix of them) with every power s^e of a sum s in ``roots`` (s -> a
     non-negative root r of it) written r^(2e): sqrt(s) is r, 1/s is r^-2, s itself r^2 where it
@@ -71,7 +84,7 @@ def read_roots(expr, roots: dict):
         return expr
     if isinstance(expr, sp.MatrixBase):
         return expr.applyfunc(lambda e: read_roots(e, roots))
-    rule = {p: roots[p.base] ** (2 * p.exp) for p in expr.atoms(sp.Pow) if p.base in roots}
+    rule = {p: roots[p.base] ** (2 * p.exp) for p in powers_in(expr) if p.base in roots}
     rule.update({s: r ** 2 for s, r in roots.items()})
     return expr.xreplace(rule)
 

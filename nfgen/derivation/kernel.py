@@ -20,6 +20,7 @@ import sympy as sp
 from nfgen.derivation.op_count import count_ops
 from nfgen.errors import DerivationError
 from nfgen.printing.powers import printed_as_product
+from nfgen.symbolic import powers_in
 
 #: Error codes of generated functions; 0 is success.  The C header and the Python module
 #: both define them as NAME_ERR_<key> / ERR_<key>.
@@ -247,19 +248,6 @@ def _define(definitions, expanded, patterns, size, powers, sym, expr, written=No
                 powers[form.base] = powers.get(form.base, ()) + ((form.exp, sym),)
 
 
-def _powers_in(expr: sp.Expr) -> set:
-    """``expr.atoms(sp.Pow)``, by a plain walk: a third of the time of SymPy's traversal
-    generator, asked of every expression a layer or a kernel prepares (0.07 -> 0.02 s for the
-    four committed specs)."""
-    out, stack = set(), [expr]
-    while stack:
-        e = stack.pop()
-        if e.is_Pow:
-            out.add(e)
-        stack.extend(a for a in e.args if not a.is_Atom)
-    return out
-
-
 def _match_powers(expr: sp.Expr, powers: dict, patterns: dict) -> sp.Expr:
     """Every power b^e whose base an intermediate s = b^r already raises, with e = k r for an
     integer k, as s^k: 1/sqrt(x) is 1/T where T = sqrt(x) is named, and 1/T^2 is t^2 where t = 1/T
@@ -267,7 +255,7 @@ def _match_powers(expr: sp.Expr, powers: dict, patterns: dict) -> sp.Expr:
     again), so a square root or reciprocal that a layer named is not computed again."""
     if not powers:
         return expr
-    targets = [p for p in _powers_in(expr) if p.base in powers and p.exp.is_Rational]
+    targets = [p for p in powers_in(expr) if p.base in powers and p.exp.is_Rational]
     if not targets:
         return expr
 
