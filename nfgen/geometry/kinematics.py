@@ -250,9 +250,10 @@ def free_pose_derivatives(H: sp.Matrix, q, bindings) -> dict[sp.Symbol, sp.Matri
     """dH/dq of the free body's chart H = (h1(T) h2(phi, psi, theta), T) of (31), H 4x4 of symbols
     with ``bindings`` their definitions in q (the translation's rows are their derivatives).
 
-    With the body angular velocity J_w per unit dq (`free_body_rate`), dR/dq_k = R [J_w e_k]x, whose column j is R (J_w e_k x e_j), and dT/dq = [I | 0]:
-    the rotation's entries move by products of R's own (named) entries, where differentiating
-    h1(T) h2 entry by entry gives long expressions in q (and took half a second)."""
+    With the body angular velocity J_w per unit dq (`free_body_rate`), dR/dq_k = R [J_w e_k]x,
+    whose column j is R (J_w e_k x e_j), and dT/dq = [I | 0]: the rotation's entries move by
+    products of R's own (named) entries, where differentiating h1(T) h2 entry by entry gives long
+    expressions in q (and took half a second)."""
     q = list(q)
     definitions = dict(bindings)
     R = H[:3, :3]

@@ -75,8 +75,8 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
 
     Returns (bindings, interior conditions, phi~, Dphi~^T, the symbol of phi-bar, Dphi-bar^T,
     chart bindings, the chart's roots (`ModelSpace.roots`)); ``names`` of the z_i, if given, word
-    the interior conditions (which a refused goal reports).  1 - z_i^2 is (1 - z_i)(1 + z_i) and 1 - cos x is 2 sin^2(x/2), so both keep
-    their relative accuracy at the faces and the goal.
+    the interior conditions (which a refused goal reports).  1 - z_i^2 is (1 - z_i)(1 + z_i) and
+    1 - cos x is 2 sin^2(x/2), so both keep their relative accuracy at the faces and the goal.
 
     Each circle enters only through sin^2(d/2) = (1 - cos d)/2 and sin(d/2) cos(d/2) = (sin d)/2 of
     d = zeta_j - zeta_j*, named ``sin_half_sq_j`` and ``sin_cos_half_j``.  The bindings of z take
