@@ -5,6 +5,7 @@
 #include "buehler.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 
 /* Writes NaN to all n values: outputs are never left holding a plausible number. */
@@ -31,1297 +32,689 @@ static int buehler_finite(const double *x, int n)
     return 1;
 }
 
-/* Camera map y = c(q), eqs. (5), (17). */
-int buehler_camera_map(const double *q, double *y)
+/* The kernels of this file lowered together (one CSE over them all): a call computes the one member whose
+   bit is `want` into out[0..n-1] (n doubles), each block of steps tested against the members that need it.
+   Inlined into each member's function below (GCC, Clang, when optimising), `want` is a constant there and
+   each keeps only its own steps.  Returns BUEHLER_OK or the member's error, with out NaN. */
+#if defined(__GNUC__) && defined(__OPTIMIZE__)
+__attribute__((always_inline))
+#endif
+static inline int buehler_kernels(const double *q, const double *y, const double *z, const double *qdot, double *out, int n, unsigned want)
 {
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(y, 3);
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
+    double z2_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0;
+    double z0 = 0.0, z1 = 0.0, t0 = 0.0, t1 = 0.0, frame2_21 = 0.0, frame2_23 = 0.0, t2 = 0.0, t3 = 0.0;
+    double frame3_22 = 0.0, r2 = 0.0, frame2_03 = 0.0, frame2_11 = 0.0, frame2_13 = 0.0, frame3_02 = 0.0, frame3_12 = 0.0, r0 = 0.0;
+    double r1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, y0 = 0.0, y1 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
+    double one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, frame2_00 = 0.0, frame2_10 = 0.0, frame2_20 = 0.0, frame3_01 = 0.0;
+    double frame3_11 = 0.0, frame3_21 = 0.0, t7 = 0.0, t8 = 0.0, H01 = 0.0, H11 = 0.0, H21 = 0.0, w0 = 0.0;
+    double w1 = 0.0, y2 = 0.0, dpose1_0 = 0.0, dpose1_1 = 0.0, dpose1_2 = 0.0, dpose2_0 = 0.0, dpose2_1 = 0.0, dpose3_0 = 0.0;
+    double dpose5_0 = 0.0, dpose5_1 = 0.0, dpose5_2 = 0.0, dpose6_0 = 0.0, dpose6_1 = 0.0, dpose7_0 = 0.0, dpose9_0 = 0.0, dpose9_1 = 0.0;
+    double dpose9_2 = 0.0, dpose10_0 = 0.0, dpose10_1 = 0.0, dpose11_0 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0;
+    double t13 = 0.0, t14 = 0.0, t15 = 0.0, t16 = 0.0, t17 = 0.0, t18 = 0.0, t19 = 0.0, t20 = 0.0;
+    double t21 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t28 = 0.0, t29 = 0.0, t31 = 0.0;
+    double t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0, t36 = 0.0, t37 = 0.0, t40 = 0.0, t41 = 0.0;
+    double t42 = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0, t46 = 0.0, t47 = 0.0, t49 = 0.0, t50 = 0.0;
+    double t52 = 0.0, t53 = 0.0, half_angle0_1 = 0.0, inv_root0_2 = 0.0, inv_root1_2 = 0.0, sin_half0_1 = 0.0, f0_2 = 0.0, f1_2 = 0.0;
+    double phi_bar_2 = 0.0, t54 = 0.0, inv_root0_1 = 0.0, inv_root1_1 = 0.0, turned_v0 = 0.0, f0_1 = 0.0, f1_1 = 0.0, inv_radius0 = 0.0;
+    double t56 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0;
+    double inv_above_limit1 = 0.0, phi_total = 0.0, t59 = 0.0, t66 = 0.0, t67 = 0.0, t68 = 0.0, link2_01 = 0.0, link2_03 = 0.0;
+    double link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, t70 = 0.0, t71 = 0.0;
+    double dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0;
+    double dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, t99 = 0.0, t100 = 0.0;
+    if ((want & 0x3f9bu) && !buehler_finite(q, 3)) {
+        buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double frame2_21 = -0.8414709848078964*t0;
-        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
-        const double r2 = frame2_23 + 0.5*frame3_22;
-        if (!(r2 > 0.0)) {
-            buehler_fill_nan(y, 3);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double frame2_03 = -0.02*t0;
-        const double frame2_11 = 0.5403023058681398*t0;
-        const double frame2_13 = 0.010806046117362796*t1;
-        const double frame3_02 = -t1*t3;
-        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        const double r0 = frame2_03 + 0.5*frame3_02;
-        const double r1 = frame2_13 + 0.5*frame3_12;
-        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            buehler_fill_nan(y, 3);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double t4 = (1.0/r2);
-        const double t5 = 1400.0*r0 + 264.0*r2;
-        const double t6 = 1400.0*r1 + 256.0*r2;
-        const double y0 = t4*t5;
-        const double y1 = t4*t6;
-        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            buehler_fill_nan(y, 3);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double frame2_00 = -t0;
-        const double frame2_10 = 0.5403023058681398*t1;
-        const double frame2_20 = -0.8414709848078964*t1;
-        const double frame3_01 = t1*t2;
-        const double frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
-        const double frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
-        const double t7 = cos(q2);
-        const double t8 = sin(q2);
-        const double H01 = -frame2_00*t8 + frame3_01*t7;
-        const double H11 = -frame2_10*t8 + frame3_11*t7;
-        const double H21 = -frame2_20*t8 + frame3_21*t7;
-        const double w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
-        const double w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
-        const double y2 = atan2(w1, w0);
-        y[0] = y0;
-        y[1] = y1;
-        y[2] = y2;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!buehler_finite(y, 3)) {
-        buehler_fill_nan(y, 3);
-        return BUEHLER_ERR_NUMERIC;
-    }
-    return BUEHLER_OK;
-}
-
-/* Camera Jacobian Dc(q), shape (NY, NQ). */
-int buehler_camera_jacobian(const double *q, double *J)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(J, 9);
+    if ((want & 0x4u) && !buehler_finite(y, 3)) {
+        buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double frame2_21 = -0.8414709848078964*t0;
-        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
-        const double r2 = frame2_23 + 0.5*frame3_22;
+    if ((want & 0x60u) && !buehler_finite(z, 3)) {
+        buehler_fill_nan(out, n);
+        return BUEHLER_ERR_NONFINITE;
+    }
+    if ((want & 0x2000u) && !buehler_finite(qdot, 3)) {
+        buehler_fill_nan(out, n);
+        return BUEHLER_ERR_NONFINITE;
+    }
+    if (want & 0x3f9bu) {
+        q0 = q[0];
+        q1 = q[1];
+    }
+    if (want & 0x2d9bu) {
+        q2 = q[2];
+    }
+    if (want & 0x4u) {
+        y0_1 = y[0];
+        y1_1 = y[1];
+        y2_1 = y[2];
+    }
+    if (want & 0x60u) {
+        z0_2 = z[0];
+        z1_2 = z[1];
+        z2_2 = z[2];
+    }
+    if (want & 0x2000u) {
+        qd0 = qdot[0];
+        qd1 = qdot[1];
+        qd2 = qdot[2];
+    }
+    if (want & 0x60u) {
+        one_minus_z0_2 = 1.0 - z0_2;
+        one_minus_z1_2 = 1.0 - z1_2;
+        one_plus_z0_2 = z0_2 + 1.0;
+        one_plus_z1_2 = z1_2 + 1.0;
+        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0)) {
+            buehler_fill_nan(out, n);
+            return BUEHLER_ERR_OUTSIDE_MODEL;
+        }
+    }
+    if (want & 0x798u) {
+        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
+            buehler_fill_nan(out, n);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x4u) {
+        if (!(y0_1 - 20.0 > 0.0 && 508.0 - y0_1 > 0.0 && y1_1 - 20.0 > 0.0 && 492.0 - y1_1 > 0.0)) {
+            buehler_fill_nan(out, n);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+        z0 = 0.004098360655737705*y0_1 - 1.0819672131147542;
+        z1 = 0.00423728813559322*y1_1 - 1.0847457627118644;
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+            buehler_fill_nan(out, n);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x3f9bu) {
+        t0 = cos(q0);
+        t1 = sin(q0);
+    }
+    if (want & 0x79bu) {
+        frame2_21 = -0.8414709848078964*t0;
+    }
+    if (want & 0x3f9bu) {
+        frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
+    }
+    if (want & 0x2f9bu) {
+        t2 = cos(q1);
+    }
+    if (want & 0x3f9bu) {
+        t3 = sin(q1);
+    }
+    if (want & 0x79bu) {
+        frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
+        r2 = frame2_23 + 0.5*frame3_22;
         if (!(r2 > 0.0)) {
-            buehler_fill_nan(J, 9);
+            buehler_fill_nan(out, n);
             return BUEHLER_ERR_NOT_VISIBLE;
         }
-        const double frame2_03 = -0.02*t0;
-        const double frame2_11 = 0.5403023058681398*t0;
-        const double frame2_13 = 0.010806046117362796*t1;
-        const double frame3_02 = -t1*t3;
-        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        const double r0 = frame2_03 + 0.5*frame3_02;
-        const double r1 = frame2_13 + 0.5*frame3_12;
+        frame2_03 = -0.02*t0;
+        frame2_11 = 0.5403023058681398*t0;
+    }
+    if (want & 0x3f9bu) {
+        frame2_13 = 0.010806046117362796*t1;
+    }
+    if (want & 0x79bu) {
+        frame3_02 = -t1*t3;
+        frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
+        r0 = frame2_03 + 0.5*frame3_02;
+        r1 = frame2_13 + 0.5*frame3_12;
         if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            buehler_fill_nan(J, 9);
+            buehler_fill_nan(out, n);
             return BUEHLER_ERR_NOT_VISIBLE;
         }
-        const double t4 = (1.0/r2);
-        const double t5 = 1400.0*r0 + 264.0*r2;
-        const double t6 = 1400.0*r1 + 256.0*r2;
-        const double y0 = t4*t5;
-        const double y1 = t4*t6;
+        t4 = (1.0/r2);
+        t5 = 1400.0*r0 + 264.0*r2;
+        t6 = 1400.0*r1 + 256.0*r2;
+        y0 = t4*t5;
+        y1 = t4*t6;
         if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            buehler_fill_nan(J, 9);
+            buehler_fill_nan(out, n);
             return BUEHLER_ERR_NOT_VISIBLE;
         }
-        const double frame2_00 = -t0;
-        const double frame2_10 = 0.5403023058681398*t1;
-        const double frame2_20 = -0.8414709848078964*t1;
-        const double frame3_01 = t1*t2;
-        const double frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
-        const double frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
-        const double t7 = cos(q2);
-        const double t8 = sin(q2);
-        const double H01 = -frame2_00*t8 + frame3_01*t7;
-        const double H11 = -frame2_10*t8 + frame3_11*t7;
-        const double H21 = -frame2_20*t8 + frame3_21*t7;
-        const double w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
-        const double w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
-        const double dpose1_0 = 0.5403023058681398*H11 - 0.8414709848078965*H21;
-        const double dpose1_1 = -H11*frame2_20 + H21*frame2_10;
-        const double dpose1_2 = -H11*frame3_22 + H21*frame3_12;
-        const double dpose2_0 = 0.5403023058681398*frame3_12 - 0.8414709848078965*frame3_22;
-        const double dpose2_1 = frame2_10*frame3_22 - frame2_20*frame3_12;
-        const double dpose3_0 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 1.2622064772118446;
-        const double dpose5_0 = -0.5403023058681398*H01;
-        const double dpose5_1 = H01*frame2_20 - H21*frame2_00;
-        const double dpose5_2 = H01*frame3_22 - H21*frame3_02;
-        const double dpose6_0 = -0.5403023058681398*frame3_02;
-        const double dpose6_1 = -frame2_00*frame3_22 + frame2_20*frame3_02;
-        const double dpose7_0 = -0.5403023058681398*frame2_03;
-        const double dpose9_0 = 0.8414709848078965*H01;
-        const double dpose9_1 = -H01*frame2_10 + H11*frame2_00;
-        const double dpose9_2 = -H01*frame3_12 + H11*frame3_02;
-        const double dpose10_0 = 0.8414709848078965*frame3_02;
-        const double dpose10_1 = frame2_00*frame3_12 - frame2_10*frame3_02;
-        const double dpose11_0 = 0.8414709848078965*frame2_03;
-        const double t9 = 0.5*dpose2_0 + dpose3_0;
-        const double t10 = 1400.0*t4;
-        const double t11 = 0.5*dpose10_0 + dpose11_0;
-        const double t12 = (t4*t4);
-        const double t13 = -t12*t5 + 264.0*t4;
-        const double t14 = 700.0*t4;
-        const double t15 = 0.5*dpose10_1;
-        const double t16 = 0.5*dpose6_0 + dpose7_0;
-        const double t17 = -t12*t6 + 256.0*t4;
-        const double t18 = 1400.0*r2;
-        const double t19 = 1400.0*dpose9_0;
-        const double t20 = 1400.0*t11;
-        const double t21 = 1400.0*H21;
+    }
+    if (want & 0x798u) {
+        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
+            buehler_fill_nan(out, n);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+        z0_1 = 0.004098360655737705*y0 - 1.0819672131147542;
+        z1_1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        one_minus_z0_1 = 1.0 - z0_1;
+        one_minus_z1_1 = 1.0 - z1_1;
+        one_plus_z0_1 = z0_1 + 1.0;
+        one_plus_z1_1 = z1_1 + 1.0;
+        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0)) {
+            buehler_fill_nan(out, n);
+            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x59bu) {
+        frame2_00 = -t0;
+        frame2_10 = 0.5403023058681398*t1;
+        frame2_20 = -0.8414709848078964*t1;
+        frame3_01 = t1*t2;
+        frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
+        frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
+    }
+    if (want & 0x2d9bu) {
+        t7 = cos(q2);
+        t8 = sin(q2);
+    }
+    if (want & 0x59bu) {
+        H01 = -frame2_00*t8 + frame3_01*t7;
+        H11 = -frame2_10*t8 + frame3_11*t7;
+        H21 = -frame2_20*t8 + frame3_21*t7;
+        w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
+        w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
+    }
+    if (want & 0x9u) {
+        y2 = atan2(w1, w0);
+    }
+    if (want & 0x1u) {
+        out[0] = y0;
+        out[1] = y1;
+        out[2] = y2;
+    }
+    if (want & 0x512u) {
+        dpose1_0 = 0.5403023058681398*H11 - 0.8414709848078965*H21;
+        dpose1_1 = -H11*frame2_20 + H21*frame2_10;
+        dpose1_2 = -H11*frame3_22 + H21*frame3_12;
+    }
+    if (want & 0x2u) {
+        dpose2_0 = 0.5403023058681398*frame3_12 - 0.8414709848078965*frame3_22;
+        dpose2_1 = frame2_10*frame3_22 - frame2_20*frame3_12;
+    }
+    if (want & 0x3c02u) {
+        dpose3_0 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 1.2622064772118446;
+    }
+    if (want & 0x2u) {
+        dpose5_0 = -0.5403023058681398*H01;
+    }
+    if (want & 0x512u) {
+        dpose5_1 = H01*frame2_20 - H21*frame2_00;
+        dpose5_2 = H01*frame3_22 - H21*frame3_02;
+    }
+    if (want & 0x2u) {
+        dpose6_0 = -0.5403023058681398*frame3_02;
+        dpose6_1 = -frame2_00*frame3_22 + frame2_20*frame3_02;
+    }
+    if (want & 0x512u) {
+        dpose7_0 = -0.5403023058681398*frame2_03;
+    }
+    if (want & 0x2u) {
+        dpose9_0 = 0.8414709848078965*H01;
+    }
+    if (want & 0x512u) {
+        dpose9_1 = -H01*frame2_10 + H11*frame2_00;
+        dpose9_2 = -H01*frame3_12 + H11*frame3_02;
+    }
+    if (want & 0x2u) {
+        dpose10_0 = 0.8414709848078965*frame3_02;
+        dpose10_1 = frame2_00*frame3_12 - frame2_10*frame3_02;
+    }
+    if (want & 0x512u) {
+        dpose11_0 = 0.8414709848078965*frame2_03;
+    }
+    if (want & 0x2u) {
+        t9 = 0.5*dpose2_0 + dpose3_0;
+    }
+    if (want & 0x502u) {
+        t10 = 1400.0*t4;
+    }
+    if (want & 0x2u) {
+        t11 = 0.5*dpose10_0 + dpose11_0;
+    }
+    if (want & 0x512u) {
+        t12 = (t4*t4);
+        t13 = -t12*t5 + 264.0*t4;
+    }
+    if (want & 0x2u) {
+        t14 = 700.0*t4;
+        t15 = 0.5*dpose10_1;
+        t16 = 0.5*dpose6_0 + dpose7_0;
+    }
+    if (want & 0x512u) {
+        t17 = -t12*t6 + 256.0*t4;
+        t18 = 1400.0*r2;
+    }
+    if (want & 0x2u) {
+        t19 = 1400.0*dpose9_0;
+        t20 = 1400.0*t11;
+    }
+    if (want & 0x512u) {
+        t21 = 1400.0*H21;
+    }
+    if (want & 0x12u) {
         const double t22 = (1.0/((w0*w0) + (w1*w1)));
-        const double t23 = t22*w0;
-        const double t24 = t22*w1;
-        const double t25 = 700.0*dpose10_1;
-        const double t26 = 700.0*H21;
+        t23 = t22*w0;
+        t24 = t22*w1;
+    }
+    if (want & 0x2u) {
+        t25 = 700.0*dpose10_1;
+        t26 = 700.0*H21;
+    }
+    if (want & 0x512u) {
         const double t27 = 1400.0*dpose9_1;
-        const double t28 = 1400.0*dpose9_2;
-        J[0] = t10*t9 + t11*t13;
-        J[1] = dpose2_1*t14 + t13*t15;
-        J[2] = 0.0;
-        J[3] = t10*t16 + t11*t17;
-        J[4] = dpose6_1*t14 + t15*t17;
-        J[5] = 0.0;
-        J[6] = t23*(H11*t20 + dpose5_0*t18 - r1*t19 - t16*t21) - t24*(H01*t20 + dpose1_0*t18 - r0*t19 - t21*t9);
-        J[7] = t23*(H11*t25 + dpose5_1*t18 - dpose6_1*t26 - r1*t27) - t24*(H01*t25 + dpose1_1*t18 - dpose2_1*t26 - r0*t27);
-        J[8] = t23*(dpose5_2*t18 - r1*t28) - t24*(dpose1_2*t18 - r0*t28);
-        (void)q0;
-        (void)q1;
-        (void)q2;
+        t28 = dpose5_1*t18 - r1*t27;
+        t29 = dpose1_1*t18 - r0*t27;
+        const double t30 = 1400.0*dpose9_2;
+        t31 = dpose5_2*t18 - r1*t30;
+        t32 = dpose1_2*t18 - r0*t30;
     }
-    if (!buehler_finite(J, 9)) {
-        buehler_fill_nan(J, 9);
-        return BUEHLER_ERR_NUMERIC;
+    if (want & 0x12u) {
+        t33 = t23*t31 - t24*t32;
     }
-    return BUEHLER_OK;
-}
-
-/* Change of coordinates z = g(y) from the image space I_rho to the model space Z. */
-int buehler_image_to_model(const double *y, double *z)
-{
-    if (!buehler_finite(y, 3)) {
-        buehler_fill_nan(z, 3);
-        return BUEHLER_ERR_NONFINITE;
+    if (want & 0x2u) {
+        out[0] = t10*t9 + t11*t13;
+        out[1] = dpose2_1*t14 + t13*t15;
+        out[2] = 0.0;
+        out[3] = t10*t16 + t11*t17;
+        out[4] = dpose6_1*t14 + t15*t17;
+        out[5] = 0.0;
+        out[6] = t23*(H11*t20 + dpose5_0*t18 - r1*t19 - t16*t21) - t24*(H01*t20 + dpose1_0*t18 - r0*t19 - t21*t9);
+        out[7] = t23*(H11*t25 - dpose6_1*t26 + t28) - t24*(H01*t25 - dpose2_1*t26 + t29);
+        out[8] = t33;
     }
-    {
-        const double y0 = y[0];
-        const double y1 = y[1];
-        const double y2 = y[2];
-        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
-            buehler_fill_nan(z, 3);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            buehler_fill_nan(z, 3);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        z[0] = z0;
-        z[1] = z1;
-        z[2] = y2;
-        (void)y0;
-        (void)y1;
-        (void)y2;
+    if (want & 0x4u) {
+        out[0] = z0;
+        out[1] = z1;
+        out[2] = y2_1;
     }
-    if (!buehler_finite(z, 3)) {
-        buehler_fill_nan(z, 3);
-        return BUEHLER_ERR_NUMERIC;
+    if (want & 0x8u) {
+        out[0] = z0_1;
+        out[1] = z1_1;
+        out[2] = y2;
     }
-    return BUEHLER_OK;
-}
-
-/* Model coordinates z = g(c(q)). */
-int buehler_model_map(const double *q, double *z)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(z, 3);
-        return BUEHLER_ERR_NONFINITE;
+    if (want & 0x510u) {
+        t34 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
-            buehler_fill_nan(z, 3);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double frame2_21 = -0.8414709848078964*t0;
-        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
-        const double r2 = frame2_23 + 0.5*frame3_22;
-        if (!(r2 > 0.0)) {
-            buehler_fill_nan(z, 3);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double frame2_03 = -0.02*t0;
-        const double frame2_11 = 0.5403023058681398*t0;
-        const double frame2_13 = 0.010806046117362796*t1;
-        const double frame3_02 = -t1*t3;
-        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        const double r0 = frame2_03 + 0.5*frame3_02;
-        const double r1 = frame2_13 + 0.5*frame3_12;
-        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            buehler_fill_nan(z, 3);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double t4 = (1.0/r2);
-        const double t5 = 1400.0*r0 + 264.0*r2;
-        const double t6 = 1400.0*r1 + 256.0*r2;
-        const double y0 = t4*t5;
-        const double y1 = t4*t6;
-        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            buehler_fill_nan(z, 3);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
-            buehler_fill_nan(z, 3);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            buehler_fill_nan(z, 3);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_00 = -t0;
-        const double frame2_10 = 0.5403023058681398*t1;
-        const double frame2_20 = -0.8414709848078964*t1;
-        const double frame3_01 = t1*t2;
-        const double frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
-        const double frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
-        const double t7 = cos(q2);
-        const double t8 = sin(q2);
-        const double H01 = -frame2_00*t8 + frame3_01*t7;
-        const double H11 = -frame2_10*t8 + frame3_11*t7;
-        const double H21 = -frame2_20*t8 + frame3_21*t7;
-        const double w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
-        const double w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
-        const double y2 = atan2(w1, w0);
-        z[0] = z0;
-        z[1] = z1;
-        z[2] = y2;
-        (void)q0;
-        (void)q1;
-        (void)q2;
+    if (want & 0x10u) {
+        t35 = 5.7377049180327875*t4;
     }
-    if (!buehler_finite(z, 3)) {
-        buehler_fill_nan(z, 3);
-        return BUEHLER_ERR_NUMERIC;
+    if (want & 0x510u) {
+        t36 = dpose11_0 + 0.42073549240394825*frame3_02;
+        t37 = t13*t36;
+        const double t38 = 0.5*frame2_10;
+        const double t39 = 0.5*frame3_12;
+        t40 = -frame2_20*t39 + frame3_22*t38;
+        t41 = frame2_00*t39 - frame3_02*t38;
+        t42 = t13*t41;
+        t43 = dpose7_0 - 0.2701511529340699*frame3_02;
     }
-    return BUEHLER_OK;
-}
-
-/* D(g o c)(q) = Dg Dc, shape (NZ, NQ). */
-int buehler_model_map_jacobian(const double *q, double *J)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(J, 9);
-        return BUEHLER_ERR_NONFINITE;
+    if (want & 0x10u) {
+        t44 = 5.932203389830509*t4;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
-            buehler_fill_nan(J, 9);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double frame2_21 = -0.8414709848078964*t0;
-        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
-        const double r2 = frame2_23 + 0.5*frame3_22;
-        if (!(r2 > 0.0)) {
-            buehler_fill_nan(J, 9);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double frame2_03 = -0.02*t0;
-        const double frame2_11 = 0.5403023058681398*t0;
-        const double frame2_13 = 0.010806046117362796*t1;
-        const double frame3_02 = -t1*t3;
-        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        const double r0 = frame2_03 + 0.5*frame3_02;
-        const double r1 = frame2_13 + 0.5*frame3_12;
-        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            buehler_fill_nan(J, 9);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double t4 = (1.0/r2);
-        const double t5 = 1400.0*r0 + 264.0*r2;
-        const double t6 = 1400.0*r1 + 256.0*r2;
-        const double y0 = t4*t5;
-        const double y1 = t4*t6;
-        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            buehler_fill_nan(J, 9);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
-            buehler_fill_nan(J, 9);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            buehler_fill_nan(J, 9);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_00 = -t0;
-        const double frame2_10 = 0.5403023058681398*t1;
-        const double frame2_20 = -0.8414709848078964*t1;
-        const double frame3_01 = t1*t2;
-        const double frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
-        const double frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
-        const double t7 = cos(q2);
-        const double t8 = sin(q2);
-        const double H01 = -frame2_00*t8 + frame3_01*t7;
-        const double H11 = -frame2_10*t8 + frame3_11*t7;
-        const double H21 = -frame2_20*t8 + frame3_21*t7;
-        const double w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
-        const double w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
-        const double t9 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
-        const double t10 = 5.7377049180327875*t4;
-        const double t11 = 0.8414709848078965*frame2_03 + 0.42073549240394825*frame3_02;
-        const double t12 = (t4*t4);
-        const double t13 = -0.004098360655737705*t12*t5 + 1.0819672131147542*t4;
-        const double t14 = 0.5*frame2_10;
-        const double t15 = 0.5*frame3_12;
-        const double t16 = -frame2_20*t15 + frame3_22*t14;
-        const double t17 = frame2_00*t15 - frame3_02*t14;
-        const double t18 = -0.5403023058681398*frame2_03 - 0.2701511529340699*frame3_02;
-        const double t19 = 5.932203389830509*t4;
-        const double t20 = -0.00423728813559322*t12*t6 + 1.0847457627118644*t4;
-        const double t21 = -0.5*frame2_00*frame3_22 + 0.5*frame2_20*frame3_02;
-        const double t22 = 1178.0593787310552*H01;
-        const double t23 = 1400.0*H21;
-        const double t24 = (1.0/((w0*w0) + (w1*w1)));
-        const double t25 = t24*w0;
-        const double t26 = t24*w1;
-        const double t27 = 1400.0*t17;
-        const double t28 = -1400.0*H01*frame2_10 + 1400.0*H11*frame2_00;
-        const double t29 = 1400.0*r2;
-        const double t30 = -1400.0*H01*frame3_12 + 1400.0*H11*frame3_02;
-        J[0] = t10*t9 + t11*t13;
-        J[1] = t10*t16 + t13*t17;
-        J[2] = 0.0;
-        J[3] = t11*t20 + t18*t19;
-        J[4] = t17*t20 + t19*t21;
-        J[5] = 0.0;
-        J[6] = t25*(-756.4232282153956*H01*r2 + 1400.0*H11*t11 - r1*t22 - t18*t23) - t26*(1400.0*H01*t11 - r0*t22 + 1400.0*r2*(0.5403023058681398*H11 - 0.8414709848078965*H21) - t23*t9);
-        J[7] = t25*(H11*t27 - r1*t28 - t21*t23 + t29*(H01*frame2_20 - H21*frame2_00)) - t26*(H01*t27 - r0*t28 - t16*t23 + t29*(-H11*frame2_20 + H21*frame2_10));
-        J[8] = t25*(-r1*t30 + 1400.0*r2*(H01*frame3_22 - H21*frame3_02)) - t26*(-r0*t30 + 1400.0*r2*(-H11*frame3_22 + H21*frame3_12));
-        (void)q0;
-        (void)q1;
-        (void)q2;
+    if (want & 0x510u) {
+        t45 = t17*t36;
+        t46 = -0.5*frame2_00*frame3_22 + 0.5*frame2_20*frame3_02;
+        t47 = t17*t41;
+        const double t48 = 1178.0593787310552*H01;
+        t49 = -756.4232282153956*H01*r2 + 1400.0*H11*t36 - r1*t48 - t21*t43;
+        t50 = 1400.0*H01*t36 + 1400.0*dpose1_0*r2 - r0*t48 - t21*t34;
+        const double t51 = 1400.0*t41;
+        t52 = H11*t51 - t21*t46 + t28;
+        t53 = H01*t51 - t21*t40 + t29;
     }
-    if (!buehler_finite(J, 9)) {
-        buehler_fill_nan(J, 9);
-        return BUEHLER_ERR_NUMERIC;
+    if (want & 0x10u) {
+        out[0] = t34*t35 + 0.004098360655737705*t37;
+        out[1] = t35*t40 + 0.004098360655737705*t42;
+        out[2] = 0.0;
+        out[3] = t43*t44 + 0.00423728813559322*t45;
+        out[4] = t44*t46 + 0.00423728813559322*t47;
+        out[5] = 0.0;
+        out[6] = t23*t49 - t24*t50;
+        out[7] = t23*t52 - t24*t53;
+        out[8] = t33;
     }
-    return BUEHLER_OK;
-}
-
-/* Model navigation function phi~(z), eq. (21) (ordered interval) or (37) (box-torus). */
-int buehler_model_nf(const double *z, double *phi)
-{
-    if (!buehler_finite(z, 3)) {
-        buehler_fill_nan(phi, 1);
-        return BUEHLER_ERR_NONFINITE;
+    if (want & 0x60u) {
+        half_angle0_1 = (0.5)*z2_2 - 0.5353981633974483;
+        inv_root0_2 = (1.0/sqrt(one_minus_z0_2*one_plus_z0_2));
+        inv_root1_2 = (1.0/sqrt(one_minus_z1_2*one_plus_z1_2));
+        sin_half0_1 = sin(half_angle0_1);
+        f0_2 = inv_root0_2*(z0_2 + 0.11475409836065575);
+        f1_2 = inv_root1_2*(z1_2 - 2.220446049250313e-16);
+        const double sin_half_sq0_2 = (sin_half0_1*sin_half0_1);
+        phi_bar_2 = (0.5)*(f0_2*f0_2) + (0.5)*(f1_2*f1_2) + sin_half_sq0_2;
+        t54 = phi_bar_2 + 1.0;
     }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            buehler_fill_nan(phi, 1);
-            return BUEHLER_ERR_OUTSIDE_MODEL;
-        }
-        const double half_angle0 = (0.5)*z2 - 0.5353981633974483;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double sin_half0 = sin(half_angle0);
-        const double f0 = inv_root0*(z0 + 0.11475409836065575);
-        const double f1 = inv_root1*(z1 - 2.220446049250313e-16);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + sin_half_sq0;
-        phi[0] = phi_bar/(phi_bar + 1.0);
-        (void)z0;
-        (void)z1;
-        (void)z2;
+    if (want & 0x20u) {
+        out[0] = phi_bar_2/t54;
     }
-    if (!buehler_finite(phi, 1)) {
-        buehler_fill_nan(phi, 1);
-        return BUEHLER_ERR_NUMERIC;
+    if (want & 0x40u) {
+        const double cos_half0_1 = cos(half_angle0_1);
+        const double sin_cos_half0_2 = cos_half0_1*sin_half0_1;
+        const double t55 = (1.0/(t54*t54));
+        out[0] = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*t55*(0.11475409836065575*z0_2 + 1.0);
+        out[1] = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*t55*(1.0 - 2.220446049250313e-16*z1_2);
+        out[2] = sin_cos_half0_2*t55;
     }
-    return BUEHLER_OK;
-}
-
-/* Gradient Dphi~(z)^T of the model navigation function. */
-int buehler_model_nf_gradient(const double *z, double *grad)
-{
-    if (!buehler_finite(z, 3)) {
-        buehler_fill_nan(grad, 3);
-        return BUEHLER_ERR_NONFINITE;
-    }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            buehler_fill_nan(grad, 3);
-            return BUEHLER_ERR_OUTSIDE_MODEL;
-        }
-        const double half_angle0 = (0.5)*z2 - 0.5353981633974483;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double sin_half0 = sin(half_angle0);
-        const double cos_half0 = cos(half_angle0);
-        const double f0 = inv_root0*(z0 + 0.11475409836065575);
-        const double f1 = inv_root1*(z1 - 2.220446049250313e-16);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double sin_cos_half0 = cos_half0*sin_half0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + sin_half_sq0;
-        const double t0 = phi_bar + 1.0;
-        const double t1 = (1.0/(t0*t0));
-        grad[0] = f0*(inv_root0*inv_root0*inv_root0)*t1*(0.11475409836065575*z0 + 1.0);
-        grad[1] = f1*(inv_root1*inv_root1*inv_root1)*t1*(1.0 - 2.220446049250313e-16*z1);
-        grad[2] = sin_cos_half0*t1;
-        (void)z0;
-        (void)z1;
-        (void)z2;
-    }
-    if (!buehler_finite(grad, 3)) {
-        buehler_fill_nan(grad, 3);
-        return BUEHLER_ERR_NUMERIC;
-    }
-    return BUEHLER_OK;
-}
-
-/* Navigation function phi(q) = phi~(g(c(q))) on D, with the joint limits as obstacles: phi = sigma(phi-bar + beta(q)) (37). */
-int buehler_nf(const double *q, double *phi)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(phi, 1);
-        return BUEHLER_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
-            buehler_fill_nan(phi, 1);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double frame2_21 = -0.8414709848078964*t0;
-        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
-        const double r2 = frame2_23 + 0.5*frame3_22;
-        if (!(r2 > 0.0)) {
-            buehler_fill_nan(phi, 1);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double frame2_03 = -0.02*t0;
-        const double frame2_11 = 0.5403023058681398*t0;
-        const double frame2_13 = 0.010806046117362796*t1;
-        const double frame3_02 = -t1*t3;
-        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        const double r0 = frame2_03 + 0.5*frame3_02;
-        const double r1 = frame2_13 + 0.5*frame3_12;
-        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            buehler_fill_nan(phi, 1);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double t4 = (1.0/r2);
-        const double t5 = 1400.0*r0 + 264.0*r2;
-        const double t6 = 1400.0*r1 + 256.0*r2;
-        const double y0 = t4*t5;
-        const double y1 = t4*t6;
-        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            buehler_fill_nan(phi, 1);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
-            buehler_fill_nan(phi, 1);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            buehler_fill_nan(phi, 1);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_00 = -t0;
-        const double frame2_10 = 0.5403023058681398*t1;
-        const double frame2_20 = -0.8414709848078964*t1;
-        const double frame3_01 = t1*t2;
-        const double frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
-        const double frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
-        const double t7 = cos(q2);
-        const double t8 = sin(q2);
-        const double H01 = -frame2_00*t8 + frame3_01*t7;
-        const double H11 = -frame2_10*t8 + frame3_11*t7;
-        const double H21 = -frame2_20*t8 + frame3_21*t7;
-        const double w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
-        const double w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
+    if (want & 0x580u) {
+        inv_root0_1 = (1.0/sqrt(one_minus_z0_1*one_plus_z0_1));
+        inv_root1_1 = (1.0/sqrt(one_minus_z1_1*one_plus_z1_1));
         const double radius0 = sqrt((w0*w0) + (w1*w1));
         const double turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1;
-        const double turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1;
-        const double f0 = inv_root0*(z0 + 0.11475409836065575);
-        const double f1 = inv_root1*(z1 - 2.220446049250313e-16);
-        const double inv_radius0 = (1.0/radius0);
+        turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1;
+        f0_1 = inv_root0_1*(z0_1 + 0.11475409836065575);
+        f1_1 = inv_root1_1*(z1_1 - 2.220446049250313e-16);
+        inv_radius0 = (1.0/radius0);
         const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        const double t9 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t9*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + sin_half_sq0;
-        const double t10 = 0.8333333333333334*q0;
-        const double t11 = 1.1111111111111112*q1;
-        const double below_limit0 = 1.0 - t10;
-        const double above_limit0 = t10 + 1.0;
-        const double below_limit1 = -t11 - 0.22222222222222224;
-        const double above_limit1 = t11 + 2.2222222222222223;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double inv_below_limit0 = (1.0/below_limit0);
-        const double inv_above_limit0 = (1.0/above_limit0);
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double inv_below_limit1 = (1.0/below_limit1);
-        const double inv_above_limit1 = (1.0/above_limit1);
+        t56 = (0.5)*inv_radius0;
+        const double sin_half_sq0_1 = t56*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
+        const double phi_bar_1 = (0.5)*(f0_1*f0_1) + (0.5)*(f1_1*f1_1) + sin_half_sq0_1;
+        const double t57 = 0.8333333333333334*q0;
+        const double t58 = 1.1111111111111112*q1;
+        const double below_limit0 = 1.0 - t57;
+        const double above_limit0 = t57 + 1.0;
+        const double below_limit1 = -t58 - 0.22222222222222224;
+        const double above_limit1 = t58 + 2.2222222222222223;
+        band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
+        band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
+        inv_below_limit0 = (1.0/below_limit0);
+        inv_above_limit0 = (1.0/above_limit0);
+        band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
+        band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
+        inv_below_limit1 = (1.0/below_limit1);
+        inv_above_limit1 = (1.0/above_limit1);
         const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1;
-        const double phi_total = beta_limits + phi_bar;
-        phi[0] = phi_total/(phi_total + 1.0);
-        (void)q0;
-        (void)q1;
-        (void)q2;
+        phi_total = beta_limits + phi_bar_1;
+        t59 = phi_total + 1.0;
     }
-    if (!buehler_finite(phi, 1)) {
-        buehler_fill_nan(phi, 1);
-        return BUEHLER_ERR_NUMERIC;
+    if (want & 0x80u) {
+        out[0] = phi_total/t59;
     }
-    return BUEHLER_OK;
-}
-
-/* D_q phi^T = Dc^T Dg^T Dphi~^T (+ the limit terms). */
-int buehler_nf_gradient(const double *q, double *grad)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(grad, 3);
-        return BUEHLER_ERR_NONFINITE;
+    if (want & 0x500u) {
+        const double sin_cos_half0_1 = t56*turned_v0;
+        const double t60 = (1.0/(t59*t59));
+        const double t61 = 0.00423728813559322*f1_1*(inv_root1_1*inv_root1_1*inv_root1_1)*(1.0 - 2.220446049250313e-16*z1_1);
+        const double t62 = 0.004098360655737705*f0_1*(inv_root0_1*inv_root0_1*inv_root0_1)*(0.11475409836065575*z0_1 + 1.0);
+        const double t63 = (inv_radius0*inv_radius0);
+        const double t64 = t63*w0;
+        const double t65 = t63*w1;
+        t66 = t60*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0_1*(t49*t64 - t50*t65) + t61*(t10*t43 + t45) + t62*(t10*t34 + t37));
+        t67 = t60*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0_1*(t52*t64 - t53*t65) + t61*(t10*t46 + t47) + t62*(t10*t40 + t42));
+        t68 = sin_cos_half0_1*t60*(t31*t64 - t32*t65);
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
-            buehler_fill_nan(grad, 3);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double frame2_21 = -0.8414709848078964*t0;
-        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
-        const double r2 = frame2_23 + 0.5*frame3_22;
-        if (!(r2 > 0.0)) {
-            buehler_fill_nan(grad, 3);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double frame2_03 = -0.02*t0;
-        const double frame2_11 = 0.5403023058681398*t0;
-        const double frame2_13 = 0.010806046117362796*t1;
-        const double frame3_02 = -t1*t3;
-        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        const double r0 = frame2_03 + 0.5*frame3_02;
-        const double r1 = frame2_13 + 0.5*frame3_12;
-        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            buehler_fill_nan(grad, 3);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double t4 = (1.0/r2);
-        const double t5 = 1400.0*r0 + 264.0*r2;
-        const double t6 = 1400.0*r1 + 256.0*r2;
-        const double y0 = t4*t5;
-        const double y1 = t4*t6;
-        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            buehler_fill_nan(grad, 3);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
-            buehler_fill_nan(grad, 3);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            buehler_fill_nan(grad, 3);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_00 = -t0;
-        const double frame2_10 = 0.5403023058681398*t1;
-        const double frame2_20 = -0.8414709848078964*t1;
-        const double frame3_01 = t1*t2;
-        const double frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
-        const double frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
-        const double t7 = cos(q2);
-        const double t8 = sin(q2);
-        const double H01 = -frame2_00*t8 + frame3_01*t7;
-        const double H11 = -frame2_10*t8 + frame3_11*t7;
-        const double H21 = -frame2_20*t8 + frame3_21*t7;
-        const double w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
-        const double w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double radius0 = sqrt((w0*w0) + (w1*w1));
-        const double turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1;
-        const double turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1;
-        const double f0 = inv_root0*(z0 + 0.11475409836065575);
-        const double f1 = inv_root1*(z1 - 2.220446049250313e-16);
-        const double inv_radius0 = (1.0/radius0);
-        const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        const double t9 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t9*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
-        const double sin_cos_half0 = t9*turned_v0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + sin_half_sq0;
-        const double t10 = 0.8333333333333334*q0;
-        const double t11 = 1.1111111111111112*q1;
-        const double below_limit0 = 1.0 - t10;
-        const double above_limit0 = t10 + 1.0;
-        const double below_limit1 = -t11 - 0.22222222222222224;
-        const double above_limit1 = t11 + 2.2222222222222223;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double inv_below_limit0 = (1.0/below_limit0);
-        const double inv_above_limit0 = (1.0/above_limit0);
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double inv_below_limit1 = (1.0/below_limit1);
-        const double inv_above_limit1 = (1.0/above_limit1);
-        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1;
-        const double phi_total = beta_limits + phi_bar;
-        const double t12 = phi_total + 1.0;
-        const double t13 = (1.0/(t12*t12));
-        const double t14 = -0.5403023058681398*frame2_03 - 0.2701511529340699*frame3_02;
-        const double t15 = 1400.0*t4;
-        const double t16 = 0.8414709848078965*frame2_03 + 0.42073549240394825*frame3_02;
-        const double t17 = (t4*t4);
-        const double t18 = -t17*t6 + 256.0*t4;
-        const double t19 = 0.00423728813559322*f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 2.220446049250313e-16*z1);
-        const double t20 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
-        const double t21 = -t17*t5 + 264.0*t4;
-        const double t22 = 0.004098360655737705*f0*(inv_root0*inv_root0*inv_root0)*(0.11475409836065575*z0 + 1.0);
-        const double t23 = 1178.0593787310552*H01;
-        const double t24 = 1400.0*H21;
-        const double t25 = (inv_radius0*inv_radius0);
-        const double t26 = t25*w0;
-        const double t27 = t25*w1;
-        const double t28 = 0.5*frame2_10*frame3_22 - 0.5*frame2_20*frame3_12;
-        const double t29 = 0.5*frame2_00;
-        const double t30 = -0.5*frame2_10*frame3_02 + frame3_12*t29;
-        const double t31 = 0.5*frame2_20*frame3_02 - frame3_22*t29;
-        const double t32 = 1400.0*t30;
-        const double t33 = -1400.0*H01*frame2_10 + 1400.0*H11*frame2_00;
-        const double t34 = 1400.0*r2;
-        const double t35 = -1400.0*H01*frame3_12 + 1400.0*H11*frame3_02;
-        grad[0] = t13*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t26*(-756.4232282153956*H01*r2 + 1400.0*H11*t16 - r1*t23 - t14*t24) - t27*(1400.0*H01*t16 - r0*t23 + 1400.0*r2*(0.5403023058681398*H11 - 0.8414709848078965*H21) - t20*t24)) + t19*(t14*t15 + t16*t18) + t22*(t15*t20 + t16*t21));
-        grad[1] = t13*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t26*(H11*t32 - r1*t33 - t24*t31 + t34*(H01*frame2_20 - H21*frame2_00)) - t27*(H01*t32 - r0*t33 - t24*t28 + t34*(-H11*frame2_20 + H21*frame2_10))) + t19*(t15*t31 + t18*t30) + t22*(t15*t28 + t21*t30));
-        grad[2] = sin_cos_half0*t13*(t26*(-r1*t35 + 1400.0*r2*(H01*frame3_22 - H21*frame3_02)) - t27*(-r0*t35 + 1400.0*r2*(-H11*frame3_22 + H21*frame3_12)));
-        (void)q0;
-        (void)q1;
-        (void)q2;
+    if (want & 0x100u) {
+        out[0] = t66;
+        out[1] = t67;
+        out[2] = t68;
     }
-    if (!buehler_finite(grad, 3)) {
-        buehler_fill_nan(grad, 3);
-        return BUEHLER_ERR_NUMERIC;
+    if (want & 0x3c00u) {
+        link2_01 = -t1;
+        link2_03 = 0.02*t0;
+        link3_02 = -link2_01*t3;
+        link3_12 = -t0*t3;
+        const double t69 = 0.25*t3;
+        dyn_com1_0 = -link2_01*t69 + link2_03;
+        dyn_com1_1 = dpose3_0 - t0*t69;
+        dyn_com2_0 = link2_03 + 0.5*link3_02;
+        dyn_com2_1 = dpose3_0 + 0.5*link3_12;
     }
-    return BUEHLER_OK;
-}
-
-/* True iff q lies in the interior of the safe set D = c^-1(I_rho), eq. (19). */
-int buehler_in_domain(const double *q)
-{
-    if (!buehler_finite(q, 3)) {
-        return 0;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
-            return 0;
-        }
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double frame2_21 = -0.8414709848078964*t0;
-        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
-        const double r2 = frame2_23 + 0.5*frame3_22;
-        if (!(r2 > 0.0)) {
-            return 0;
-        }
-        const double frame2_03 = -0.02*t0;
-        const double frame2_11 = 0.5403023058681398*t0;
-        const double frame2_13 = 0.010806046117362796*t1;
-        const double frame3_02 = -t1*t3;
-        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        const double r0 = frame2_03 + 0.5*frame3_02;
-        const double r1 = frame2_13 + 0.5*frame3_12;
-        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            return 0;
-        }
-        const double t4 = (1.0/r2);
-        const double t5 = 1400.0*r0 + 264.0*r2;
-        const double t6 = 1400.0*r1 + 256.0*r2;
-        const double y0 = t4*t5;
-        const double y1 = t4*t6;
-        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            return 0;
-        }
-        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
-            return 0;
-        }
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            return 0;
-        }
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    return 1;
-}
-
-/* D_q phi^T and the gravity torque g(q), stacked, for the control (13). */
-static int buehler_gradient_and_gravity(const double *q, double *grad_tau)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(grad_tau, 6);
-        return BUEHLER_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
-            buehler_fill_nan(grad_tau, 6);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double frame2_21 = -0.8414709848078964*t0;
-        const double frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
-        const double r2 = frame2_23 + 0.5*frame3_22;
-        if (!(r2 > 0.0)) {
-            buehler_fill_nan(grad_tau, 6);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double frame2_03 = -0.02*t0;
-        const double frame2_11 = 0.5403023058681398*t0;
-        const double frame2_13 = 0.010806046117362796*t1;
-        const double frame3_02 = -t1*t3;
-        const double frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        const double r0 = frame2_03 + 0.5*frame3_02;
-        const double r1 = frame2_13 + 0.5*frame3_12;
-        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            buehler_fill_nan(grad_tau, 6);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        const double t4 = (1.0/r2);
-        const double t5 = 1400.0*r0 + 264.0*r2;
-        const double t6 = 1400.0*r1 + 256.0*r2;
-        const double y0 = t4*t5;
-        const double y1 = t4*t6;
-        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            buehler_fill_nan(grad_tau, 6);
-            return BUEHLER_ERR_NOT_VISIBLE;
-        }
-        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
-            buehler_fill_nan(grad_tau, 6);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = 0.004098360655737705*y0 - 1.0819672131147542;
-        const double z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
-            buehler_fill_nan(grad_tau, 6);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_00 = -t0;
-        const double frame2_10 = 0.5403023058681398*t1;
-        const double frame2_20 = -0.8414709848078964*t1;
-        const double frame3_01 = t1*t2;
-        const double frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
-        const double frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
-        const double t7 = cos(q2);
-        const double t8 = sin(q2);
-        const double H01 = -frame2_00*t8 + frame3_01*t7;
-        const double H11 = -frame2_10*t8 + frame3_11*t7;
-        const double H21 = -frame2_20*t8 + frame3_21*t7;
-        const double w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
-        const double w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double radius0 = sqrt((w0*w0) + (w1*w1));
-        const double turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1;
-        const double turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1;
-        const double f0 = inv_root0*(z0 + 0.11475409836065575);
-        const double f1 = inv_root1*(z1 - 2.220446049250313e-16);
-        const double inv_radius0 = (1.0/radius0);
-        const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        const double t9 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t9*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
-        const double sin_cos_half0 = t9*turned_v0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + sin_half_sq0;
-        const double t10 = 0.8333333333333334*q0;
-        const double t11 = 1.1111111111111112*q1;
-        const double below_limit0 = 1.0 - t10;
-        const double above_limit0 = t10 + 1.0;
-        const double below_limit1 = -t11 - 0.22222222222222224;
-        const double above_limit1 = t11 + 2.2222222222222223;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double inv_below_limit0 = (1.0/below_limit0);
-        const double inv_above_limit0 = (1.0/above_limit0);
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double inv_below_limit1 = (1.0/below_limit1);
-        const double inv_above_limit1 = (1.0/above_limit1);
-        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1;
-        const double phi_total = beta_limits + phi_bar;
-        const double link2_01 = -t1;
-        const double link2_03 = 0.02*t0;
-        const double link2_13 = 0.02*t1;
-        const double link3_02 = -link2_01*t3;
-        const double link3_12 = -t0*t3;
-        const double t12 = 0.25*t3;
-        const double dyn_com1_0 = -link2_01*t12 + link2_03;
-        const double dyn_com1_1 = link2_13 - t0*t12;
-        const double dyn_com2_0 = link2_03 + 0.5*link3_02;
-        const double dyn_com2_1 = link2_13 + 0.5*link3_12;
+    if (want & 0x1400u) {
         const double dyn_moment2_0 = 0.5*dyn_com2_0;
         const double dyn_moment2_1 = 0.5*dyn_com2_1;
         const double dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0;
         const double dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1;
-        const double t13 = phi_total + 1.0;
-        const double t14 = (1.0/(t13*t13));
-        const double t15 = -0.5403023058681398*frame2_03 - 0.2701511529340699*frame3_02;
-        const double t16 = 1400.0*t4;
-        const double t17 = 0.8414709848078965*frame2_03 + 0.42073549240394825*frame3_02;
-        const double t18 = (t4*t4);
-        const double t19 = -t18*t6 + 256.0*t4;
-        const double t20 = 0.00423728813559322*f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 2.220446049250313e-16*z1);
-        const double t21 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
-        const double t22 = -t18*t5 + 264.0*t4;
-        const double t23 = 0.004098360655737705*f0*(inv_root0*inv_root0*inv_root0)*(0.11475409836065575*z0 + 1.0);
-        const double t24 = 1178.0593787310552*H01;
-        const double t25 = 1400.0*H21;
-        const double t26 = (inv_radius0*inv_radius0);
-        const double t27 = t26*w0;
-        const double t28 = t26*w1;
-        const double t29 = 0.5*frame2_10*frame3_22 - 0.5*frame2_20*frame3_12;
-        const double t30 = 0.5*frame2_00;
-        const double t31 = -0.5*frame2_10*frame3_02 + frame3_12*t30;
-        const double t32 = 0.5*frame2_20*frame3_02 - frame3_22*t30;
-        const double t33 = 1400.0*t31;
-        const double t34 = -1400.0*H01*frame2_10 + 1400.0*H11*frame2_00;
-        const double t35 = 1400.0*r2;
-        const double t36 = -1400.0*H01*frame3_12 + 1400.0*H11*frame3_02;
-        grad_tau[0] = t14*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t27*(-756.4232282153956*H01*r2 + 1400.0*H11*t17 - r1*t24 - t15*t25) - t28*(1400.0*H01*t17 - r0*t24 + 1400.0*r2*(0.5403023058681398*H11 - 0.8414709848078965*H21) - t21*t25)) + t20*(t15*t16 + t17*t19) + t23*(t16*t21 + t17*t22));
-        grad_tau[1] = t14*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t27*(H11*t33 - r1*t34 - t25*t32 + t35*(H01*frame2_20 - H21*frame2_00)) - t28*(H01*t33 - r0*t34 - t25*t29 + t35*(-H11*frame2_20 + H21*frame2_10))) + t20*(t16*t32 + t19*t31) + t23*(t16*t29 + t22*t31));
-        grad_tau[2] = sin_cos_half0*t14*(t27*(-r1*t36 + 1400.0*r2*(H01*frame3_22 - H21*frame3_02)) - t28*(-r0*t36 + 1400.0*r2*(-H11*frame3_22 + H21*frame3_12)));
-        grad_tau[3] = 0.0;
-        grad_tau[4] = t0*(9.81*dyn_moment1_1 - 24.525000000000002*link2_13) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03);
-        grad_tau[5] = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
-        (void)q0;
-        (void)q1;
-        (void)q2;
+        t70 = t0*(-24.525000000000002*dpose3_0 + 9.81*dyn_moment1_1) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03);
+        t71 = link3_02*(-4.905*dpose3_0 + 9.81*dyn_moment2_1) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
     }
-    if (!buehler_finite(grad_tau, 6)) {
-        buehler_fill_nan(grad_tau, 6);
-        return BUEHLER_ERR_NUMERIC;
+    if (want & 0x400u) {
+        out[0] = t66;
+        out[1] = t67;
+        out[2] = t68;
+        out[3] = 0.0;
+        out[4] = t70;
+        out[5] = t71;
     }
-    return BUEHLER_OK;
-}
-
-/* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
-int buehler_mass_matrix(const double *q, double *M)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(M, 9);
-        return BUEHLER_ERR_NONFINITE;
+    if (want & 0x2800u) {
+        const double link3_01 = link2_01*t2;
+        const double link3_11 = t0*t2;
+        const double t72 = (t0*t0);
+        const double t73 = (t1*t1);
+        const double t74 = 0.0417*t72;
+        const double t75 = (link2_01*link2_01);
+        const double t76 = (t2*t2);
+        const double t77 = 0.0417*t76;
+        const double t78 = (t3*t3);
+        const double t79 = 0.002*t78;
+        const double t80 = link2_01*t0;
+        const double t81 = 0.0397*t2*t3;
+        const double t82 = link3_01*t8;
+        const double t83 = t0*t7;
+        const double t84 = 0.003*t82 + 0.003*t83;
+        const double t85 = link3_01*t7;
+        const double t86 = t0*t8;
+        const double t87 = 0.001*t85 - 0.001*t86;
+        const double t88 = link3_11*t8;
+        const double t89 = t1*t7;
+        const double t90 = t88 + t89;
+        const double t91 = 0.003*t88 + 0.003*t89;
+        const double t92 = link3_11*t7;
+        const double t93 = t1*t8;
+        const double t94 = 0.001*t92 - 0.001*t93;
+        const double t95 = t92 - t93;
+        const double t96 = 0.003*link3_12;
+        const double t97 = t3*t7;
+        const double t98 = t3*t8;
+        dyn_com1_2 = 0.25*t2;
+        dyn_inertia1_0 = t74 + t75*t77 + t75*t79;
+        dyn_inertia1_1 = t72*t79 + 0.0417*t73 + t74*t76;
+        dyn_inertia1_2 = 0.002*t76 + 0.0417*t78;
+        dyn_inertia1_3 = 0.0417*t0*t1 + t77*t80 + t79*t80;
+        dyn_inertia1_4 = t0*t81;
+        dyn_inertia1_5 = link2_01*t81;
+        dyn_com2_2 = 0.5*t2;
+        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t84*(t82 + t83) + t87*(t85 - t86);
+        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t90*t91 + t94*t95;
+        dyn_inertia2_2 = 0.001*(t7*t7)*t78 + 0.003*t76 + 0.003*t78*(t8*t8);
+        dyn_inertia2_3 = link3_02*t96 + t84*t90 + t87*t95;
+        dyn_inertia2_4 = t2*t96 + t91*t98 + t94*t97;
+        dyn_inertia2_5 = 0.003*link3_02*t2 + t84*t98 + t87*t97;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double link2_01 = -t1;
-        const double link2_03 = 0.02*t0;
-        const double link2_13 = 0.02*t1;
-        const double link3_21 = sin(q1);
-        const double link3_22 = cos(q1);
-        const double link3_01 = link2_01*link3_22;
-        const double link3_02 = -link2_01*link3_21;
-        const double link3_11 = link3_22*t0;
-        const double link3_12 = -link3_21*t0;
-        const double t2 = (t0*t0);
-        const double t3 = (t1*t1);
-        const double t4 = 0.25*link3_21;
-        const double t5 = 0.0417*t2;
-        const double t6 = (link2_01*link2_01);
-        const double t7 = (link3_21*link3_21);
-        const double t8 = 0.002*t7;
-        const double t9 = (link3_22*link3_22);
-        const double t10 = 0.0417*t9;
-        const double t11 = link2_01*t0;
-        const double t12 = 0.0397*link3_21*link3_22;
-        const double t13 = sin(q2);
-        const double t14 = link3_01*t13;
-        const double t15 = cos(q2);
-        const double t16 = t0*t15;
-        const double t17 = 0.003*t14 + 0.003*t16;
-        const double t18 = link3_01*t15;
-        const double t19 = t0*t13;
-        const double t20 = 0.001*t18 - 0.001*t19;
-        const double t21 = link3_11*t13;
-        const double t22 = t1*t15;
-        const double t23 = t21 + t22;
-        const double t24 = 0.003*t21 + 0.003*t22;
-        const double t25 = link3_11*t15;
-        const double t26 = t1*t13;
-        const double t27 = 0.001*t25 - 0.001*t26;
-        const double t28 = t25 - t26;
-        const double t29 = 0.003*link3_12;
-        const double t30 = link3_21*t13;
-        const double t31 = link3_21*t15;
-        const double dyn_com1_0 = -link2_01*t4 + link2_03;
-        const double dyn_com1_1 = link2_13 - t0*t4;
-        const double dyn_com1_2 = 0.25*link3_22;
-        const double dyn_inertia1_0 = t10*t6 + t5 + t6*t8;
-        const double dyn_inertia1_1 = t2*t8 + 0.0417*t3 + t5*t9;
-        const double dyn_inertia1_2 = 0.0417*t7 + 0.002*t9;
-        const double dyn_inertia1_3 = 0.0417*t0*t1 + t10*t11 + t11*t8;
-        const double dyn_inertia1_4 = t0*t12;
-        const double dyn_inertia1_5 = link2_01*t12;
-        const double dyn_com2_0 = link2_03 + 0.5*link3_02;
-        const double dyn_com2_1 = link2_13 + 0.5*link3_12;
-        const double dyn_com2_2 = 0.5*link3_22;
-        const double dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t17*(t14 + t16) + t20*(t18 - t19);
-        const double dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t23*t24 + t27*t28;
-        const double dyn_inertia2_2 = 0.003*(t13*t13)*t7 + 0.001*(t15*t15)*t7 + 0.003*t9;
-        const double dyn_inertia2_3 = link3_02*t29 + t17*t23 + t20*t28;
-        const double dyn_inertia2_4 = link3_22*t29 + t24*t30 + t27*t31;
-        const double dyn_inertia2_5 = 0.003*link3_02*link3_22 + t17*t30 + t20*t31;
-        const double t32 = -link2_13;
-        const double t33 = -link2_03;
-        const double t34 = dyn_com2_1 + t32;
-        const double t35 = dyn_com2_0 + t33;
-        const double dyn_jv1_0_0 = -dyn_com1_1;
+    if (want & 0x800u) {
+        t99 = -dyn_com1_1;
+    }
+    if (want & 0x2800u) {
+        t100 = -link2_03;
+    }
+    if (want & 0x800u) {
+        const double t101 = -dyn_com2_1;
+        const double t102 = -dpose3_0 - t101;
+        const double t103 = dyn_com2_0 + t100;
         const double dyn_jv1_1_0 = dyn_com1_2*t1;
         const double dyn_jv1_1_1 = -dyn_com1_2*t0;
-        const double dyn_jv1_1_2 = t0*(dyn_com1_1 + t32) - t1*(dyn_com1_0 + t33);
-        const double dyn_jv2_0_0 = -dyn_com2_1;
+        const double dyn_jv1_1_2 = t0*(-dpose3_0 - t99) - t1*(dyn_com1_0 + t100);
         const double dyn_jv2_1_0 = dyn_com2_2*t1;
         const double dyn_jv2_1_1 = -dyn_com2_2*t0;
-        const double dyn_jv2_1_2 = t0*t34 - t1*t35;
-        const double dyn_jv2_2_0 = dyn_com2_2*link3_12 - link3_22*t34;
-        const double dyn_jv2_2_1 = -dyn_com2_2*link3_02 + link3_22*t35;
-        const double dyn_jv2_2_2 = link3_02*t34 - link3_12*t35;
-        const double t36 = 0.5*dyn_com2_0;
-        const double t37 = 0.5*dyn_jv2_0_0;
-        const double t38 = dyn_inertia2_4*t1 + dyn_inertia2_5*t0;
-        const double t39 = 2.0*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*t1 + dyn_inertia1_5*t0 + 2.0*dyn_jv1_0_0*dyn_jv1_1_0 + dyn_jv2_1_0*t37 + dyn_jv2_1_1*t36 + t38;
-        const double t40 = dyn_inertia2_2*link3_22 + dyn_inertia2_4*link3_12 + dyn_inertia2_5*link3_02;
-        const double t41 = dyn_jv2_2_0*t37 + dyn_jv2_2_1*t36 + t40;
-        const double t42 = dyn_inertia2_0*t0 + dyn_inertia2_3*t1;
-        const double t43 = dyn_inertia2_1*t1 + dyn_inertia2_3*t0;
-        const double t44 = 0.5*dyn_jv2_1_0*dyn_jv2_2_0 + 0.5*dyn_jv2_1_1*dyn_jv2_2_1 + 0.5*dyn_jv2_1_2*dyn_jv2_2_2 + link3_02*t42 + link3_12*t43 + link3_22*t38;
-        M[0] = 2.0*(dyn_com1_0*dyn_com1_0) + 0.5*(dyn_com2_0*dyn_com2_0) + dyn_inertia1_2 + dyn_inertia2_2 + 2.0*(dyn_jv1_0_0*dyn_jv1_0_0) + 0.5*(dyn_jv2_0_0*dyn_jv2_0_0) + 0.08;
-        M[1] = t39;
-        M[2] = t41;
-        M[3] = t39;
-        M[4] = 2.0*(dyn_jv1_1_0*dyn_jv1_1_0) + 2.0*(dyn_jv1_1_1*dyn_jv1_1_1) + 2.0*(dyn_jv1_1_2*dyn_jv1_1_2) + 0.5*(dyn_jv2_1_0*dyn_jv2_1_0) + 0.5*(dyn_jv2_1_1*dyn_jv2_1_1) + 0.5*(dyn_jv2_1_2*dyn_jv2_1_2) + t0*t42 + t0*(dyn_inertia1_0*t0 + dyn_inertia1_3*t1) + t1*t43 + t1*(dyn_inertia1_1*t1 + dyn_inertia1_3*t0);
-        M[5] = t44;
-        M[6] = t41;
-        M[7] = t44;
-        M[8] = 0.5*(dyn_jv2_2_0*dyn_jv2_2_0) + 0.5*(dyn_jv2_2_1*dyn_jv2_2_1) + 0.5*(dyn_jv2_2_2*dyn_jv2_2_2) + link3_02*(dyn_inertia2_0*link3_02 + dyn_inertia2_3*link3_12 + dyn_inertia2_5*link3_22) + link3_12*(dyn_inertia2_1*link3_12 + dyn_inertia2_3*link3_02 + dyn_inertia2_4*link3_22) + link3_22*t40;
-        (void)q0;
-        (void)q1;
-        (void)q2;
+        const double dyn_jv2_1_2 = t0*t102 - t1*t103;
+        const double dyn_jv2_2_0 = dyn_com2_2*link3_12 - t102*t2;
+        const double dyn_jv2_2_1 = -dyn_com2_2*link3_02 + t103*t2;
+        const double dyn_jv2_2_2 = link3_02*t102 - link3_12*t103;
+        const double t104 = 0.5*dyn_com2_0;
+        const double t105 = 0.5*t101;
+        const double t106 = dyn_inertia2_4*t1 + dyn_inertia2_5*t0;
+        const double t107 = 2.0*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*t1 + dyn_inertia1_5*t0 + 2.0*dyn_jv1_1_0*t99 + dyn_jv2_1_0*t105 + dyn_jv2_1_1*t104 + t106;
+        const double t108 = dyn_inertia2_2*t2 + dyn_inertia2_4*link3_12 + dyn_inertia2_5*link3_02;
+        const double t109 = dyn_jv2_2_0*t105 + dyn_jv2_2_1*t104 + t108;
+        const double t110 = dyn_inertia2_0*t0 + dyn_inertia2_3*t1;
+        const double t111 = dyn_inertia2_1*t1 + dyn_inertia2_3*t0;
+        const double t112 = 0.5*dyn_jv2_1_0*dyn_jv2_2_0 + 0.5*dyn_jv2_1_1*dyn_jv2_2_1 + 0.5*dyn_jv2_1_2*dyn_jv2_2_2 + link3_02*t110 + link3_12*t111 + t106*t2;
+        out[0] = 2.0*(dyn_com1_0*dyn_com1_0) + 0.5*(dyn_com2_0*dyn_com2_0) + dyn_inertia1_2 + dyn_inertia2_2 + 0.5*(t101*t101) + 2.0*(t99*t99) + 0.08;
+        out[1] = t107;
+        out[2] = t109;
+        out[3] = t107;
+        out[4] = 2.0*(dyn_jv1_1_0*dyn_jv1_1_0) + 2.0*(dyn_jv1_1_1*dyn_jv1_1_1) + 2.0*(dyn_jv1_1_2*dyn_jv1_1_2) + 0.5*(dyn_jv2_1_0*dyn_jv2_1_0) + 0.5*(dyn_jv2_1_1*dyn_jv2_1_1) + 0.5*(dyn_jv2_1_2*dyn_jv2_1_2) + t0*t110 + t0*(dyn_inertia1_0*t0 + dyn_inertia1_3*t1) + t1*t111 + t1*(dyn_inertia1_1*t1 + dyn_inertia1_3*t0);
+        out[5] = t112;
+        out[6] = t109;
+        out[7] = t112;
+        out[8] = 0.5*(dyn_jv2_2_0*dyn_jv2_2_0) + 0.5*(dyn_jv2_2_1*dyn_jv2_2_1) + 0.5*(dyn_jv2_2_2*dyn_jv2_2_2) + link3_02*(dyn_inertia2_0*link3_02 + dyn_inertia2_3*link3_12 + dyn_inertia2_5*t2) + link3_12*(dyn_inertia2_1*link3_12 + dyn_inertia2_3*link3_02 + dyn_inertia2_4*t2) + t108*t2;
     }
-    if (!buehler_finite(M, 9)) {
-        buehler_fill_nan(M, 9);
-        return BUEHLER_ERR_NUMERIC;
+    if (want & 0x1000u) {
+        out[0] = 0.0;
+        out[1] = t70;
+        out[2] = t71;
     }
-    return BUEHLER_OK;
-}
-
-/* Gravity torque g(q) of (11): the generalised force that holds q against gravity. */
-int buehler_gravity_torque(const double *q, double *tau)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(tau, 3);
-        return BUEHLER_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double link2_01 = -t1;
-        const double link2_03 = 0.02*t0;
-        const double link2_13 = 0.02*t1;
-        const double link3_21 = sin(q1);
-        const double link3_02 = -link2_01*link3_21;
-        const double link3_12 = -link3_21*t0;
-        const double t2 = 0.25*link3_21;
-        const double dyn_com1_0 = -link2_01*t2 + link2_03;
-        const double dyn_com1_1 = link2_13 - t0*t2;
-        const double dyn_com2_0 = link2_03 + 0.5*link3_02;
-        const double dyn_com2_1 = link2_13 + 0.5*link3_12;
-        const double dyn_moment2_0 = 0.5*dyn_com2_0;
-        const double dyn_moment2_1 = 0.5*dyn_com2_1;
-        const double dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0;
-        const double dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1;
-        tau[0] = 0.0;
-        tau[1] = t0*(9.81*dyn_moment1_1 - 24.525000000000002*link2_13) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03);
-        tau[2] = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!buehler_finite(tau, 3)) {
-        buehler_fill_nan(tau, 3);
-        return BUEHLER_ERR_NUMERIC;
-    }
-    return BUEHLER_OK;
-}
-
-/* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
-int buehler_coriolis(const double *q, const double *qdot, double *c)
-{
-    if (!buehler_finite(q, 3)) {
-        buehler_fill_nan(c, 3);
-        return BUEHLER_ERR_NONFINITE;
-    }
-    if (!buehler_finite(qdot, 3)) {
-        buehler_fill_nan(c, 3);
-        return BUEHLER_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double link2_01 = -t1;
-        const double link2_03 = 0.02*t0;
-        const double link2_13 = 0.02*t1;
-        const double link3_21 = sin(q1);
-        const double link3_22 = cos(q1);
-        const double link3_01 = link2_01*link3_22;
-        const double link3_02 = -link2_01*link3_21;
-        const double link3_11 = link3_22*t0;
-        const double link3_12 = -link3_21*t0;
-        const double t2 = (t0*t0);
-        const double t3 = (t1*t1);
-        const double t4 = 0.25*link3_21;
-        const double t5 = 0.0417*t2;
-        const double t6 = (link2_01*link2_01);
-        const double t7 = (link3_21*link3_21);
-        const double t8 = 0.002*t7;
-        const double t9 = (link3_22*link3_22);
-        const double t10 = 0.0417*t9;
-        const double t11 = link2_01*t0;
-        const double t12 = 0.0397*link3_21*link3_22;
-        const double t13 = sin(q2);
-        const double t14 = link3_01*t13;
-        const double t15 = cos(q2);
-        const double t16 = t0*t15;
-        const double t17 = 0.003*t14 + 0.003*t16;
-        const double t18 = link3_01*t15;
-        const double t19 = t0*t13;
-        const double t20 = 0.001*t18 - 0.001*t19;
-        const double t21 = link3_11*t13;
-        const double t22 = t1*t15;
-        const double t23 = t21 + t22;
-        const double t24 = 0.003*t21 + 0.003*t22;
-        const double t25 = link3_11*t15;
-        const double t26 = t1*t13;
-        const double t27 = 0.001*t25 - 0.001*t26;
-        const double t28 = t25 - t26;
-        const double t29 = 0.003*link3_12;
-        const double t30 = link3_21*t13;
-        const double t31 = link3_21*t15;
-        const double dyn_com1_0 = -link2_01*t4 + link2_03;
-        const double dyn_com1_1 = link2_13 - t0*t4;
-        const double dyn_com1_2 = 0.25*link3_22;
-        const double dyn_inertia1_0 = t10*t6 + t5 + t6*t8;
-        const double dyn_inertia1_1 = t2*t8 + 0.0417*t3 + t5*t9;
-        const double dyn_inertia1_2 = 0.0417*t7 + 0.002*t9;
-        const double dyn_inertia1_3 = 0.0417*t0*t1 + t10*t11 + t11*t8;
-        const double dyn_inertia1_4 = t0*t12;
-        const double dyn_inertia1_5 = link2_01*t12;
-        const double dyn_com2_0 = link2_03 + 0.5*link3_02;
-        const double dyn_com2_1 = link2_13 + 0.5*link3_12;
-        const double dyn_com2_2 = 0.5*link3_22;
-        const double dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t17*(t14 + t16) + t20*(t18 - t19);
-        const double dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t23*t24 + t27*t28;
-        const double dyn_inertia2_2 = 0.003*(t13*t13)*t7 + 0.001*(t15*t15)*t7 + 0.003*t9;
-        const double dyn_inertia2_3 = link3_02*t29 + t17*t23 + t20*t28;
-        const double dyn_inertia2_4 = link3_22*t29 + t24*t30 + t27*t31;
-        const double dyn_inertia2_5 = 0.003*link3_02*link3_22 + t17*t30 + t20*t31;
-        const double t32 = qd1*t0;
-        const double t33 = qd1*t1;
-        const double t34 = (qd0*qd0);
-        const double dyn_alpha1_0 = -qd0*t33;
-        const double dyn_alpha1_1 = qd0*t32;
-        const double dyn_acc1_0 = -link2_03*t34;
-        const double dyn_acc1_1 = -link2_13*t34;
-        const double dyn_w2_2 = link3_22*qd2 + qd0;
-        const double t35 = 2.0*dyn_com1_2;
-        const double t36 = dyn_com1_0 - link2_03;
-        const double t37 = -dyn_com1_2*t32 + qd0*t36;
-        const double t38 = 2.0*qd0;
-        const double t39 = dyn_com1_1 - link2_13;
-        const double t40 = 2.0*t32*t39 - 2.0*t33*t36;
-        const double t41 = dyn_com1_2*t33 - qd0*t39;
-        const double t42 = link3_02*qd2;
-        const double t43 = link3_12*qd2;
-        const double t44 = link3_22*qd2;
-        const double dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t35 + t33*t40 - t37*t38;
-        const double dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t35 - t32*t40 + t38*t41;
-        const double dyn_f1_2 = 2.0*dyn_alpha1_0*t39 - 2.0*dyn_alpha1_1*t36 + 2.0*t32*t37 - 2.0*t33*t41;
-        const double dyn_w2_0 = t32 + t42;
-        const double dyn_w2_1 = t33 + t43;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t43 + t33*t44;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t42 - t32*t44;
-        const double dyn_alpha2_2 = link3_12*qd2*t32 - t33*t42;
-        const double t45 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t33 + dyn_inertia1_5*t32;
-        const double t46 = dyn_inertia1_1*t33 + dyn_inertia1_3*t32 + dyn_inertia1_4*qd0;
-        const double t47 = dyn_inertia1_0*t32 + dyn_inertia1_3*t33 + dyn_inertia1_5*qd0;
-        const double t48 = 0.5*dyn_com2_2;
-        const double t49 = dyn_com2_1 - link2_13;
-        const double t50 = 0.5*dyn_alpha2_2;
-        const double t51 = dyn_com2_0 - link2_03;
-        const double t52 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t51;
-        const double t53 = 0.5*dyn_w2_2;
-        const double t54 = 0.5*dyn_w2_0*t49 - 0.5*dyn_w2_1*t51;
-        const double t55 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t49;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t39 - qd0*t46 + t33*t45;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t36 + qd0*t47 - t32*t45;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t39 + dyn_f1_1*t36 + t32*t46 - t33*t47;
-        const double dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t48 + dyn_w2_1*t54 - t49*t50 - t52*t53;
-        const double dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t48 - dyn_w2_0*t54 + t50*t51 + t53*t55;
-        const double dyn_f2_2 = 0.5*dyn_alpha2_0*t49 - 0.5*dyn_alpha2_1*t51 + 0.5*dyn_w2_0*t52 - 0.5*dyn_w2_1*t55;
-        const double t56 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t57 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2;
-        const double t58 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t49 + dyn_w2_1*t56 - dyn_w2_2*t57;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t51 - dyn_w2_0*t56 + dyn_w2_2*t58;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t49 + dyn_f2_1*t51 + dyn_w2_0*t57 - dyn_w2_1*t58;
+    if (want & 0x2000u) {
+        const double t113 = qd1*t0;
+        const double t114 = qd1*t1;
+        const double t115 = (qd0*qd0);
+        const double dyn_alpha1_0 = -qd0*t114;
+        const double dyn_alpha1_1 = qd0*t113;
+        const double dyn_acc1_0 = -link2_03*t115;
+        const double dyn_acc1_1 = -dpose3_0*t115;
+        const double dyn_w2_2 = qd0 + qd2*t2;
+        const double t116 = 2.0*dyn_com1_2;
+        const double t117 = dyn_com1_0 + t100;
+        const double t118 = -dyn_com1_2*t113 + qd0*t117;
+        const double t119 = 2.0*qd0;
+        const double t120 = -dpose3_0 + dyn_com1_1;
+        const double t121 = 2.0*t113*t120 - 2.0*t114*t117;
+        const double t122 = dyn_com1_2*t114 - qd0*t120;
+        const double t123 = link3_02*qd2;
+        const double t124 = link3_12*qd2;
+        const double t125 = qd2*t2;
+        const double dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t116 + t114*t121 - t118*t119;
+        const double dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t116 - t113*t121 + t119*t122;
+        const double dyn_f1_2 = 2.0*dyn_alpha1_0*t120 - 2.0*dyn_alpha1_1*t117 + 2.0*t113*t118 - 2.0*t114*t122;
+        const double dyn_w2_0 = t113 + t123;
+        const double dyn_w2_1 = t114 + t124;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t124 + t114*t125;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t123 - t113*t125;
+        const double dyn_alpha2_2 = link3_12*qd2*t113 - t114*t123;
+        const double t126 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t114 + dyn_inertia1_5*t113;
+        const double t127 = dyn_inertia1_1*t114 + dyn_inertia1_3*t113 + dyn_inertia1_4*qd0;
+        const double t128 = dyn_com1_0 + t100;
+        const double t129 = dyn_inertia1_0*t113 + dyn_inertia1_3*t114 + dyn_inertia1_5*qd0;
+        const double t130 = 0.5*dyn_com2_2;
+        const double t131 = -dpose3_0 + dyn_com2_1;
+        const double t132 = 0.5*dyn_alpha2_2;
+        const double t133 = dyn_com2_0 + t100;
+        const double t134 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t133;
+        const double t135 = 0.5*dyn_w2_2;
+        const double t136 = 0.5*dyn_w2_0*t131 - 0.5*dyn_w2_1*t133;
+        const double t137 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t131;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t120 - qd0*t127 + t114*t126;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t128 + qd0*t129 - t113*t126;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t120 + dyn_f1_1*t128 + t113*t127 - t114*t129;
+        const double dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t130 + dyn_w2_1*t136 - t131*t132 - t134*t135;
+        const double dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t130 - dyn_w2_0*t136 + t132*t133 + t135*t137;
+        const double dyn_f2_2 = 0.5*dyn_alpha2_0*t131 - 0.5*dyn_alpha2_1*t133 + 0.5*dyn_w2_0*t134 - 0.5*dyn_w2_1*t137;
+        const double t138 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t139 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2;
+        const double t140 = dyn_com2_0 + t100;
+        const double t141 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t131 + dyn_w2_1*t138 - dyn_w2_2*t139;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t140 - dyn_w2_0*t138 + dyn_w2_2*t141;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t131 + dyn_f2_1*t140 + dyn_w2_0*t139 - dyn_w2_1*t141;
         const double dyn_F1_0 = dyn_f1_0 + dyn_f2_0;
         const double dyn_F1_1 = dyn_f1_1 + dyn_f2_1;
         const double dyn_N1_0 = dyn_n1_0 + dyn_n2_0;
         const double dyn_N1_1 = dyn_n1_1 + dyn_n2_1;
         const double dyn_N1_2 = dyn_n1_2 + dyn_n2_2;
-        const double dyn_N0_2 = -dyn_F1_0*link2_13 + dyn_F1_1*link2_03 + dyn_N1_2;
-        c[0] = dyn_N0_2;
-        c[1] = dyn_N1_0*t0 + dyn_N1_1*t1;
-        c[2] = dyn_n2_0*link3_02 + dyn_n2_1*link3_12 + dyn_n2_2*link3_22;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
+        const double dyn_N0_2 = -dpose3_0*dyn_F1_0 + dyn_F1_1*link2_03 + dyn_N1_2;
+        out[0] = dyn_N0_2;
+        out[1] = dyn_N1_0*t0 + dyn_N1_1*t1;
+        out[2] = dyn_n2_0*link3_02 + dyn_n2_1*link3_12 + dyn_n2_2*t2;
     }
-    if (!buehler_finite(c, 3)) {
-        buehler_fill_nan(c, 3);
+    if (!buehler_finite(out, n)) {
+        buehler_fill_nan(out, n);
         return BUEHLER_ERR_NUMERIC;
     }
     return BUEHLER_OK;
 }
+
+/* Camera map y = c(q), eqs. (5), (17). */
+int buehler_camera_map(const double *q, double *y)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, y, 3, 0x1u);
+}
+
+/* Camera Jacobian Dc(q), shape (NY, NQ). */
+int buehler_camera_jacobian(const double *q, double *J)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, J, 9, 0x2u);
+}
+
+/* Change of coordinates z = g(y) from the image space I_rho to the model space Z. */
+int buehler_image_to_model(const double *y, double *z)
+{
+    return buehler_kernels(NULL, y, NULL, NULL, z, 3, 0x4u);
+}
+
+/* Model coordinates z = g(c(q)). */
+int buehler_model_map(const double *q, double *z)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, z, 3, 0x8u);
+}
+
+/* D(g o c)(q) = Dg Dc, shape (NZ, NQ). */
+int buehler_model_map_jacobian(const double *q, double *J)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, J, 9, 0x10u);
+}
+
+/* Model navigation function phi~(z), eq. (21) (ordered interval) or (37) (box-torus). */
+int buehler_model_nf(const double *z, double *phi)
+{
+    return buehler_kernels(NULL, NULL, z, NULL, phi, 1, 0x20u);
+}
+
+/* Gradient Dphi~(z)^T of the model navigation function. */
+int buehler_model_nf_gradient(const double *z, double *grad)
+{
+    return buehler_kernels(NULL, NULL, z, NULL, grad, 3, 0x40u);
+}
+
+/* Navigation function phi(q) = phi~(g(c(q))) on D, with the joint limits as obstacles: phi = sigma(phi-bar + beta(q)) (37). */
+int buehler_nf(const double *q, double *phi)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, phi, 1, 0x80u);
+}
+
+/* D_q phi^T = Dc^T Dg^T Dphi~^T (+ the limit terms). */
+int buehler_nf_gradient(const double *q, double *grad)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, grad, 3, 0x100u);
+}
+
+/* True iff q lies in the interior of the safe set D = c^-1(I_rho), eq. (19). */
+int buehler_in_domain(const double *q)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, NULL, 0, 0x200u) == BUEHLER_OK;
+}
+
+/* D_q phi^T and the gravity torque g(q), stacked, for the control (13). */
+static int buehler_gradient_and_gravity(const double *q, double *grad_tau)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, grad_tau, 6, 0x400u);
+}
+
+/* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
+int buehler_mass_matrix(const double *q, double *M)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, M, 9, 0x800u);
+}
+
+/* Gravity torque g(q) of (11): the generalised force that holds q against gravity. */
+int buehler_gravity_torque(const double *q, double *tau)
+{
+    return buehler_kernels(q, NULL, NULL, NULL, tau, 3, 0x1000u);
+}
+
+/* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
+int buehler_coriolis(const double *q, const double *qdot, double *c)
+{
+    return buehler_kernels(q, NULL, NULL, qdot, c, 3, 0x2000u);
+}
+
 
 /* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
    constant -M^-1. */

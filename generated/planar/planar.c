@@ -5,6 +5,7 @@
 #include "planar.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 
 /* Writes NaN to all n values: outputs are never left holding a plausible number. */
@@ -31,676 +32,371 @@ static int planar_finite(const double *x, int n)
     return 1;
 }
 
-/* Camera map y = c(q), eqs. (5), (17). */
-int planar_camera_map(const double *q, double *y)
+/* The kernels of this file lowered together (one CSE over them all): a call computes the one member whose
+   bit is `want` into out[0..n-1] (n doubles), each block of steps tested against the members that need it.
+   Inlined into each member's function below (GCC, Clang, when optimising), `want` is a constant there and
+   each keeps only its own steps.  Returns PLANAR_OK or the member's error, with out NaN. */
+#if defined(__GNUC__) && defined(__OPTIMIZE__)
+__attribute__((always_inline))
+#endif
+static inline int planar_kernels(const double *q, const double *y, const double *z, const double *qdot, double *out, int n, unsigned want)
 {
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(y, 3);
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
+    double z2_2 = 0.0, qd2 = 0.0, d0_2 = 0.0, d1_2 = 0.0, d2_2 = 0.0, d3_2 = 0.0, margin0_2 = 0.0, margin1_2 = 0.0;
+    double margin2_2 = 0.0, margin3_2 = 0.0, t0 = 0.0, depth0 = 0.0, depth2 = 0.0, t1 = 0.0, lateral0 = 0.0, lateral2 = 0.0;
+    double y0 = 0.0, y1 = 0.0, y2 = 0.0, e0_1 = 0.0, e3_1 = 0.0, e1_1 = 0.0, e2_1 = 0.0, image_margin0_1 = 0.0;
+    double image_margin1_1 = 0.0, image_margin2_1 = 0.0, image_margin3_1 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0;
+    double t7 = 0.0, t8 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, s_2 = 0.0, collar_product_2 = 0.0;
+    double w_2 = 0.0, s_1 = 0.0, collar_product_1 = 0.0, w_1 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
+    if ((want & 0x1f9bu) && !planar_finite(q, 3)) {
+        planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            planar_fill_nan(y, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            planar_fill_nan(y, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        if (!(y0 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y2 > 0.0)) {
-            planar_fill_nan(y, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        y[0] = y0;
-        y[1] = y1;
-        y[2] = y2;
-        (void)q0;
-        (void)q1;
-        (void)q2;
+    if ((want & 0x4u) && !planar_finite(y, 3)) {
+        planar_fill_nan(out, n);
+        return PLANAR_ERR_NONFINITE;
     }
-    if (!planar_finite(y, 3)) {
-        planar_fill_nan(y, 3);
+    if ((want & 0x60u) && !planar_finite(z, 3)) {
+        planar_fill_nan(out, n);
+        return PLANAR_ERR_NONFINITE;
+    }
+    if ((want & 0x1000u) && !planar_finite(qdot, 3)) {
+        planar_fill_nan(out, n);
+        return PLANAR_ERR_NONFINITE;
+    }
+    if (want & 0x39bu) {
+        q0 = q[0];
+        q1 = q[1];
+    }
+    if (want & 0x179bu) {
+        q2 = q[2];
+    }
+    if (want & 0x4u) {
+        y0_1 = y[0];
+        y1_1 = y[1];
+        y2_1 = y[2];
+    }
+    if (want & 0x60u) {
+        z0_2 = z[0];
+        z1_2 = z[1];
+        z2_2 = z[2];
+    }
+    if (want & 0x1000u) {
+        qd2 = qdot[2];
+    }
+    if (want & 0x60u) {
+        d0_2 = z0_2 + 0.6841368083416923;
+        d1_2 = -z0_2 + z1_2;
+        d2_2 = -z1_2 + z2_2;
+        d3_2 = 0.6841368083416923 - z2_2;
+        margin0_2 = d0_2 - 0.05;
+        margin1_2 = d1_2 - 0.05;
+        margin2_2 = d2_2 - 0.05;
+        margin3_2 = d3_2 - 0.05;
+        if (!(margin0_2 > 0.0 && margin1_2 > 0.0 && margin2_2 > 0.0 && margin3_2 > 0.0)) {
+            planar_fill_nan(out, n);
+            return PLANAR_ERR_OUTSIDE_MODEL;
+        }
+    }
+    if (want & 0x4u) {
+        const double e0 = y0_1 + 0.6841368083416923;
+        const double e1 = -y0_1 + y1_1;
+        const double e2 = -y1_1 + y2_1;
+        const double e3 = 0.6841368083416923 - y2_1;
+        const double image_margin0 = e0 - 0.05;
+        const double image_margin1 = e1 - 0.05;
+        const double image_margin2 = e2 - 0.05;
+        const double image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            planar_fill_nan(out, n);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+            planar_fill_nan(out, n);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x179bu) {
+        t0 = sin(q2);
+    }
+    if (want & 0x39bu) {
+        depth0 = q1 - 0.2*t0;
+        depth2 = q1 + 0.25*t0;
+        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
+            planar_fill_nan(out, n);
+            return PLANAR_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0x179bu) {
+        t1 = cos(q2);
+    }
+    if (want & 0x39bu) {
+        if (!(-q0*t0 + q1*t1 > 0.0)) {
+            planar_fill_nan(out, n);
+            return PLANAR_ERR_NOT_VISIBLE;
+        }
+        lateral0 = q0 - 0.2*t1;
+        lateral2 = q0 + 0.25*t1;
+        y0 = lateral0/depth0;
+        y1 = q0/q1;
+        y2 = lateral2/depth2;
+        e0_1 = y0 + 0.6841368083416923;
+        e3_1 = 0.6841368083416923 - y2;
+        if (!(e0_1 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3_1 > 0.0)) {
+            planar_fill_nan(out, n);
+            return PLANAR_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0x398u) {
+        e1_1 = -y0 + y1;
+        e2_1 = -y1 + y2;
+        image_margin0_1 = e0_1 - 0.05;
+        image_margin1_1 = e1_1 - 0.05;
+        image_margin2_1 = e2_1 - 0.05;
+        image_margin3_1 = e3_1 - 0.05;
+        if (!(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
+            planar_fill_nan(out, n);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
+        if (!(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
+            planar_fill_nan(out, n);
+            return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x1u) {
+        out[0] = y0;
+        out[1] = y1;
+        out[2] = y2;
+    }
+    if (want & 0x112u) {
+        t2 = (1.0/depth0);
+        t3 = lateral0/(depth0*depth0);
+    }
+    if (want & 0x12u) {
+        t4 = -t3;
+    }
+    if (want & 0x112u) {
+        t5 = 0.2*t0*t2 + 0.2*t1*t3;
+        t6 = (1.0/q1);
+        t7 = q0/(q1*q1);
+    }
+    if (want & 0x12u) {
+        t8 = -t7;
+    }
+    if (want & 0x112u) {
+        t9 = (1.0/depth2);
+        t10 = lateral2/(depth2*depth2);
+    }
+    if (want & 0x12u) {
+        t11 = -t10;
+    }
+    if (want & 0x112u) {
+        t12 = -0.25*t0*t9 - 0.25*t1*t10;
+    }
+    if (want & 0x2u) {
+        out[0] = t2;
+        out[1] = t4;
+        out[2] = t5;
+        out[3] = t6;
+        out[4] = t8;
+        out[5] = 0.0;
+        out[6] = t9;
+        out[7] = t11;
+        out[8] = t12;
+    }
+    if (want & 0x4u) {
+        out[0] = y0_1;
+        out[1] = y1_1;
+        out[2] = y2_1;
+    }
+    if (want & 0x8u) {
+        out[0] = y0;
+        out[1] = y1;
+        out[2] = y2;
+    }
+    if (want & 0x10u) {
+        out[0] = t2;
+        out[1] = t4;
+        out[2] = t5;
+        out[3] = t6;
+        out[4] = t8;
+        out[5] = 0.0;
+        out[6] = t9;
+        out[7] = t11;
+        out[8] = t12;
+    }
+    if (want & 0x60u) {
+        const double t13 = z0_2 + 0.1;
+        const double t14 = z2_2 - 0.125;
+        s_2 = (t13*t13) + (t14*t14) + (z1_2*z1_2);
+        collar_product_2 = margin0_2*margin1_2*margin2_2*margin3_2*(d0_2 + 0.05)*(d1_2 + 0.05)*(d2_2 + 0.05)*(d3_2 + 0.05);
+        w_2 = collar_product_2 + (s_2*s_2*s_2*s_2*s_2);
+    }
+    if (want & 0x20u) {
+        out[0] = fmin(1.0, s_2/pow(w_2, 0.2));
+    }
+    if (want & 0x40u) {
+        const double t15 = pow(w_2, -1.2);
+        const double t16 = d2_2 + 0.05;
+        const double t17 = d3_2 + 0.05;
+        const double t18 = d0_2 + 0.05;
+        const double t19 = margin0_2*margin2_2*margin3_2*t16*t17*t18;
+        const double t20 = margin1_2*t19;
+        const double t21 = d1_2 + 0.05;
+        const double t22 = t19*t21;
+        const double t23 = (0.2)*s_2;
+        const double t24 = margin0_2*margin1_2*margin3_2*t17*t18*t21;
+        const double t25 = margin2_2*t24;
+        const double t26 = t16*t24;
+        const double t27 = margin0_2*margin1_2*margin2_2*t16*t18*t21;
+        out[0] = t15*(collar_product_2*(2.0*z0_2 + 0.2) - t23*(margin0_2*margin1_2*margin2_2*margin3_2*t16*t17*t21 + margin1_2*margin2_2*margin3_2*t16*t17*t18*t21 - t20 - t22));
+        out[1] = t15*(2.0*collar_product_2*z1_2 - t23*(t20 + t22 - t25 - t26));
+        out[2] = t15*(collar_product_2*(2.0*z2_2 - 0.25) - t23*(-margin3_2*t27 - t17*t27 + t25 + t26));
+    }
+    if (want & 0x180u) {
+        const double t28 = y0 + 0.1;
+        const double t29 = y2 - 0.125;
+        s_1 = (t28*t28) + (t29*t29) + (y1*y1);
+        collar_product_1 = image_margin0_1*image_margin1_1*image_margin2_1*image_margin3_1*(e0_1 + 0.05)*(e1_1 + 0.05)*(e2_1 + 0.05)*(e3_1 + 0.05);
+        w_1 = collar_product_1 + (s_1*s_1*s_1*s_1*s_1);
+    }
+    if (want & 0x80u) {
+        out[0] = fmin(1.0, s_1/pow(w_1, 0.2));
+    }
+    if (want & 0x100u) {
+        const double t30 = pow(w_1, -1.2);
+        const double t31 = e1_1 + 0.05;
+        const double t32 = e3_1 + 0.05;
+        const double t33 = e0_1 + 0.05;
+        const double t34 = image_margin0_1*image_margin1_1*image_margin3_1*t31*t32*t33;
+        const double t35 = image_margin2_1*t34;
+        const double t36 = e2_1 + 0.05;
+        const double t37 = image_margin0_1*image_margin2_1*image_margin3_1*t32*t33*t36;
+        const double t38 = image_margin1_1*t37;
+        const double t39 = t34*t36;
+        const double t40 = t31*t37;
+        const double t41 = (0.2)*s_1;
+        const double t42 = t30*(2.0*collar_product_1*y1 - t41*(-t35 + t38 - t39 + t40));
+        const double t43 = t30*(collar_product_1*(2.0*y0 + 0.2) - t41*(image_margin0_1*image_margin1_1*image_margin2_1*image_margin3_1*t31*t32*t36 + image_margin1_1*image_margin2_1*image_margin3_1*t31*t32*t33*t36 - t38 - t40));
+        const double t44 = image_margin0_1*image_margin1_1*image_margin2_1*t31*t33*t36;
+        const double t45 = t30*(collar_product_1*(2.0*y2 - 0.25) - t41*(-image_margin3_1*t44 - t32*t44 + t35 + t39));
+        out[0] = t2*t43 + t42*t6 + t45*t9;
+        out[1] = -t10*t45 - t3*t43 - t42*t7;
+        out[2] = t12*t45 + t43*t5;
+    }
+    if (want & 0x1400u) {
+        dyn_jv2_0 = -0.02*t0;
+        dyn_jv2_1 = 0.02*t1;
+    }
+    if (want & 0x400u) {
+        out[0] = 1.0;
+        out[1] = 0.0;
+        out[2] = dyn_jv2_0;
+        out[3] = 0.0;
+        out[4] = 1.0;
+        out[5] = dyn_jv2_1;
+        out[6] = dyn_jv2_0;
+        out[7] = dyn_jv2_1;
+        out[8] = (dyn_jv2_0*dyn_jv2_0) + (dyn_jv2_1*dyn_jv2_1) + 0.01;
+    }
+    if (want & 0x800u) {
+        out[0] = 0.0;
+        out[1] = 0.0;
+        out[2] = 0.0;
+    }
+    if (want & 0x1000u) {
+        const double t46 = 0.02*(qd2*qd2);
+        const double dyn_acc_0 = -t1*t46;
+        const double dyn_acc_1 = -t0*t46;
+        out[0] = dyn_acc_0;
+        out[1] = dyn_acc_1;
+        out[2] = dyn_acc_0*dyn_jv2_0 + dyn_acc_1*dyn_jv2_1;
+    }
+    if (!planar_finite(out, n)) {
+        planar_fill_nan(out, n);
         return PLANAR_ERR_NUMERIC;
     }
     return PLANAR_OK;
+}
+
+/* Camera map y = c(q), eqs. (5), (17). */
+int planar_camera_map(const double *q, double *y)
+{
+    return planar_kernels(q, NULL, NULL, NULL, y, 3, 0x1u);
 }
 
 /* Camera Jacobian Dc(q), shape (NY, NQ). */
 int planar_camera_jacobian(const double *q, double *J)
 {
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(J, 9);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            planar_fill_nan(J, 9);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            planar_fill_nan(J, 9);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        if (!(y0 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y2 > 0.0)) {
-            planar_fill_nan(J, 9);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t2 = (1.0/depth0);
-        const double t3 = lateral0/(depth0*depth0);
-        const double t4 = (1.0/depth2);
-        const double t5 = lateral2/(depth2*depth2);
-        J[0] = t2;
-        J[1] = -t3;
-        J[2] = 0.2*t0*t2 + 0.2*t1*t3;
-        J[3] = (1.0/q1);
-        J[4] = -q0/(q1*q1);
-        J[5] = 0.0;
-        J[6] = t4;
-        J[7] = -t5;
-        J[8] = -0.25*t0*t4 - 0.25*t1*t5;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!planar_finite(J, 9)) {
-        planar_fill_nan(J, 9);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(q, NULL, NULL, NULL, J, 9, 0x2u);
 }
 
 /* Change of coordinates z = g(y) from the image space I_rho to the model space Z. */
 int planar_image_to_model(const double *y, double *z)
 {
-    if (!planar_finite(y, 3)) {
-        planar_fill_nan(z, 3);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double y0 = y[0];
-        const double y1 = y[1];
-        const double y2 = y[2];
-        const double e0 = y0 + 0.6841368083416923;
-        const double e1 = -y0 + y1;
-        const double e2 = -y1 + y2;
-        const double e3 = 0.6841368083416923 - y2;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(z, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(z, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        z[0] = y0;
-        z[1] = y1;
-        z[2] = y2;
-        (void)y0;
-        (void)y1;
-        (void)y2;
-    }
-    if (!planar_finite(z, 3)) {
-        planar_fill_nan(z, 3);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(NULL, y, NULL, NULL, z, 3, 0x4u);
 }
 
 /* Model coordinates z = g(c(q)). */
 int planar_model_map(const double *q, double *z)
 {
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(z, 3);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            planar_fill_nan(z, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            planar_fill_nan(z, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        const double e0 = y0 + 0.6841368083416923;
-        const double e3 = 0.6841368083416923 - y2;
-        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
-            planar_fill_nan(z, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double e1 = -y0 + y1;
-        const double e2 = -y1 + y2;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(z, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(z, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        z[0] = y0;
-        z[1] = y1;
-        z[2] = y2;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!planar_finite(z, 3)) {
-        planar_fill_nan(z, 3);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(q, NULL, NULL, NULL, z, 3, 0x8u);
 }
 
 /* D(g o c)(q) = Dg Dc, shape (NZ, NQ). */
 int planar_model_map_jacobian(const double *q, double *J)
 {
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(J, 9);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            planar_fill_nan(J, 9);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            planar_fill_nan(J, 9);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        const double e0 = y0 + 0.6841368083416923;
-        const double e3 = 0.6841368083416923 - y2;
-        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
-            planar_fill_nan(J, 9);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double e1 = -y0 + y1;
-        const double e2 = -y1 + y2;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(J, 9);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(J, 9);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t2 = (1.0/depth0);
-        const double t3 = lateral0/(depth0*depth0);
-        const double t4 = (1.0/depth2);
-        const double t5 = lateral2/(depth2*depth2);
-        J[0] = t2;
-        J[1] = -t3;
-        J[2] = 0.2*t0*t2 + 0.2*t1*t3;
-        J[3] = (1.0/q1);
-        J[4] = -q0/(q1*q1);
-        J[5] = 0.0;
-        J[6] = t4;
-        J[7] = -t5;
-        J[8] = -0.25*t0*t4 - 0.25*t1*t5;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!planar_finite(J, 9)) {
-        planar_fill_nan(J, 9);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(q, NULL, NULL, NULL, J, 9, 0x10u);
 }
 
 /* Model navigation function phi~(z), eq. (21) (ordered interval) or (37) (box-torus). */
 int planar_model_nf(const double *z, double *phi)
 {
-    if (!planar_finite(z, 3)) {
-        planar_fill_nan(phi, 1);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double d0 = z0 + 0.6841368083416923;
-        const double d1 = -z0 + z1;
-        const double d2 = -z1 + z2;
-        const double d3 = 0.6841368083416923 - z2;
-        const double margin0 = d0 - 0.05;
-        const double margin1 = d1 - 0.05;
-        const double margin2 = d2 - 0.05;
-        const double margin3 = d3 - 0.05;
-        if (!(margin0 > 0.0 && margin1 > 0.0 && margin2 > 0.0 && margin3 > 0.0)) {
-            planar_fill_nan(phi, 1);
-            return PLANAR_ERR_OUTSIDE_MODEL;
-        }
-        const double t0 = z0 + 0.1;
-        const double t1 = z2 - 0.125;
-        const double s = (t0*t0) + (t1*t1) + (z1*z1);
-        const double collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05);
-        const double w = collar_product + (s*s*s*s*s);
-        phi[0] = fmin(1.0, s/pow(w, 0.2));
-        (void)z0;
-        (void)z1;
-        (void)z2;
-    }
-    if (!planar_finite(phi, 1)) {
-        planar_fill_nan(phi, 1);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(NULL, NULL, z, NULL, phi, 1, 0x20u);
 }
 
 /* Gradient Dphi~(z)^T of the model navigation function. */
 int planar_model_nf_gradient(const double *z, double *grad)
 {
-    if (!planar_finite(z, 3)) {
-        planar_fill_nan(grad, 3);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double d0 = z0 + 0.6841368083416923;
-        const double d1 = -z0 + z1;
-        const double d2 = -z1 + z2;
-        const double d3 = 0.6841368083416923 - z2;
-        const double margin0 = d0 - 0.05;
-        const double margin1 = d1 - 0.05;
-        const double margin2 = d2 - 0.05;
-        const double margin3 = d3 - 0.05;
-        if (!(margin0 > 0.0 && margin1 > 0.0 && margin2 > 0.0 && margin3 > 0.0)) {
-            planar_fill_nan(grad, 3);
-            return PLANAR_ERR_OUTSIDE_MODEL;
-        }
-        const double t0 = z0 + 0.1;
-        const double t1 = z2 - 0.125;
-        const double s = (t0*t0) + (t1*t1) + (z1*z1);
-        const double collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05);
-        const double w = collar_product + (s*s*s*s*s);
-        const double t2 = pow(w, -1.2);
-        const double t3 = d2 + 0.05;
-        const double t4 = d3 + 0.05;
-        const double t5 = d0 + 0.05;
-        const double t6 = margin0*margin2*margin3*t3*t4*t5;
-        const double t7 = margin1*t6;
-        const double t8 = d1 + 0.05;
-        const double t9 = t6*t8;
-        const double t10 = (0.2)*s;
-        const double t11 = margin0*margin1*margin3*t4*t5*t8;
-        const double t12 = margin2*t11;
-        const double t13 = t11*t3;
-        const double t14 = margin0*margin1*margin2*t3*t5*t8;
-        grad[0] = t2*(collar_product*(2.0*z0 + 0.2) - t10*(margin0*margin1*margin2*margin3*t3*t4*t8 + margin1*margin2*margin3*t3*t4*t5*t8 - t7 - t9));
-        grad[1] = t2*(2.0*collar_product*z1 - t10*(-t12 - t13 + t7 + t9));
-        grad[2] = t2*(collar_product*(2.0*z2 - 0.25) - t10*(-margin3*t14 + t12 + t13 - t14*t4));
-        (void)z0;
-        (void)z1;
-        (void)z2;
-    }
-    if (!planar_finite(grad, 3)) {
-        planar_fill_nan(grad, 3);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(NULL, NULL, z, NULL, grad, 3, 0x40u);
 }
 
 /* Navigation function phi(q) = phi~(g(c(q))) on D. */
 int planar_nf(const double *q, double *phi)
 {
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(phi, 1);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            planar_fill_nan(phi, 1);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            planar_fill_nan(phi, 1);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        const double e0 = y0 + 0.6841368083416923;
-        const double e3 = 0.6841368083416923 - y2;
-        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
-            planar_fill_nan(phi, 1);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double e1 = -y0 + y1;
-        const double e2 = -y1 + y2;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(phi, 1);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(phi, 1);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t2 = y0 + 0.1;
-        const double t3 = y2 - 0.125;
-        const double s = (t2*t2) + (t3*t3) + (y1*y1);
-        const double collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
-        const double w = collar_product + (s*s*s*s*s);
-        phi[0] = fmin(1.0, s/pow(w, 0.2));
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!planar_finite(phi, 1)) {
-        planar_fill_nan(phi, 1);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(q, NULL, NULL, NULL, phi, 1, 0x80u);
 }
 
 /* D_q phi^T = Dc^T Dg^T Dphi~^T. */
 int planar_nf_gradient(const double *q, double *grad)
 {
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(grad, 3);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            planar_fill_nan(grad, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            planar_fill_nan(grad, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        const double e0 = y0 + 0.6841368083416923;
-        const double e3 = 0.6841368083416923 - y2;
-        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
-            planar_fill_nan(grad, 3);
-            return PLANAR_ERR_NOT_VISIBLE;
-        }
-        const double e1 = -y0 + y1;
-        const double e2 = -y1 + y2;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(grad, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            planar_fill_nan(grad, 3);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t2 = y0 + 0.1;
-        const double t3 = y2 - 0.125;
-        const double s = (t2*t2) + (t3*t3) + (y1*y1);
-        const double collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
-        const double w = collar_product + (s*s*s*s*s);
-        const double t4 = pow(w, -1.2);
-        const double t5 = e1 + 0.05;
-        const double t6 = e3 + 0.05;
-        const double t7 = e0 + 0.05;
-        const double t8 = image_margin0*image_margin1*image_margin3*t5*t6*t7;
-        const double t9 = image_margin2*t8;
-        const double t10 = e2 + 0.05;
-        const double t11 = image_margin0*image_margin2*image_margin3*t10*t6*t7;
-        const double t12 = image_margin1*t11;
-        const double t13 = t10*t8;
-        const double t14 = t11*t5;
-        const double t15 = (0.2)*s;
-        const double t16 = t4*(2.0*collar_product*y1 - t15*(t12 - t13 + t14 - t9));
-        const double t17 = (1.0/depth0);
-        const double t18 = t4*(collar_product*(2.0*y0 + 0.2) - t15*(image_margin0*image_margin1*image_margin2*image_margin3*t10*t5*t6 + image_margin1*image_margin2*image_margin3*t10*t5*t6*t7 - t12 - t14));
-        const double t19 = (1.0/depth2);
-        const double t20 = image_margin0*image_margin1*image_margin2*t10*t5*t7;
-        const double t21 = t4*(collar_product*(2.0*y2 - 0.25) - t15*(-image_margin3*t20 + t13 - t20*t6 + t9));
-        const double t22 = lateral0/(depth0*depth0);
-        const double t23 = lateral2/(depth2*depth2);
-        grad[0] = t17*t18 + t19*t21 + t16/q1;
-        grad[1] = -q0*t16/(q1*q1) - t18*t22 - t21*t23;
-        grad[2] = t18*(0.2*t0*t17 + 0.2*t1*t22) + t21*(-0.25*t0*t19 - 0.25*t1*t23);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!planar_finite(grad, 3)) {
-        planar_fill_nan(grad, 3);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(q, NULL, NULL, NULL, grad, 3, 0x100u);
 }
 
 /* True iff q lies in the interior of the safe set D = c^-1(I_rho), eq. (19). */
 int planar_in_domain(const double *q)
 {
-    if (!planar_finite(q, 3)) {
-        return 0;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double t0 = sin(q2);
-        const double depth0 = q1 - 0.2*t0;
-        const double depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
-            return 0;
-        }
-        const double t1 = cos(q2);
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
-            return 0;
-        }
-        const double lateral0 = q0 - 0.2*t1;
-        const double lateral2 = q0 + 0.25*t1;
-        const double y0 = lateral0/depth0;
-        const double y1 = q0/q1;
-        const double y2 = lateral2/depth2;
-        const double e0 = y0 + 0.6841368083416923;
-        const double e3 = 0.6841368083416923 - y2;
-        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
-            return 0;
-        }
-        const double e1 = -y0 + y1;
-        const double e2 = -y1 + y2;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            return 0;
-        }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
-            return 0;
-        }
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    return 1;
+    return planar_kernels(q, NULL, NULL, NULL, NULL, 0, 0x200u) == PLANAR_OK;
 }
 
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
 int planar_mass_matrix(const double *q, double *M)
 {
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(M, 9);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double dyn_jv2_0 = -0.02*sin(q2);
-        const double dyn_jv2_1 = 0.02*cos(q2);
-        M[0] = 1.0;
-        M[1] = 0.0;
-        M[2] = dyn_jv2_0;
-        M[3] = 0.0;
-        M[4] = 1.0;
-        M[5] = dyn_jv2_1;
-        M[6] = dyn_jv2_0;
-        M[7] = dyn_jv2_1;
-        M[8] = (dyn_jv2_0*dyn_jv2_0) + (dyn_jv2_1*dyn_jv2_1) + 0.01;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!planar_finite(M, 9)) {
-        planar_fill_nan(M, 9);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(q, NULL, NULL, NULL, M, 9, 0x400u);
 }
 
 /* Gravity torque g(q) of (11): the generalised force that holds q against gravity (zero: the spec's plant has no gravity). */
 int planar_gravity_torque(const double *q, double *tau)
 {
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(tau, 3);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        tau[0] = 0.0;
-        tau[1] = 0.0;
-        tau[2] = 0.0;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-    }
-    if (!planar_finite(tau, 3)) {
-        planar_fill_nan(tau, 3);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(q, NULL, NULL, NULL, tau, 3, 0x800u);
 }
 
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int planar_coriolis(const double *q, const double *qdot, double *c)
 {
-    if (!planar_finite(q, 3)) {
-        planar_fill_nan(c, 3);
-        return PLANAR_ERR_NONFINITE;
-    }
-    if (!planar_finite(qdot, 3)) {
-        planar_fill_nan(c, 3);
-        return PLANAR_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double dyn_jv2_0 = -0.02*sin(q2);
-        const double dyn_jv2_1 = 0.02*cos(q2);
-        const double t0 = 0.02*(qd2*qd2);
-        const double dyn_acc_0 = -t0*cos(q2);
-        const double dyn_acc_1 = -t0*sin(q2);
-        c[0] = dyn_acc_0;
-        c[1] = dyn_acc_1;
-        c[2] = dyn_acc_0*dyn_jv2_0 + dyn_acc_1*dyn_jv2_1;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-    }
-    if (!planar_finite(c, 3)) {
-        planar_fill_nan(c, 3);
-        return PLANAR_ERR_NUMERIC;
-    }
-    return PLANAR_OK;
+    return planar_kernels(q, NULL, NULL, qdot, c, 3, 0x1000u);
 }
+
 
 /* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
    constant -M^-1. */

@@ -82,7 +82,9 @@ def camera_map(q):
         y0 = lateral0/depth0
         y1 = q0/q1
         y2 = lateral2/depth2
-        if not (y0 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y0 > 0.0 and y1 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y1 > 0.0 and y2 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y2 > 0.0):
+        e0_1 = y0 + 0.6841368083416923
+        e3_1 = 0.6841368083416923 - y2
+        if not (e0_1 > 0.0 and 0.6841368083416923 - y0 > 0.0 and y1 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y1 > 0.0 and y2 + 0.6841368083416923 > 0.0 and e3_1 > 0.0):
             return _nan((3,))
         y_0 = y0
         y_1 = y1
@@ -119,21 +121,30 @@ def camera_jacobian(q):
         y0 = lateral0/depth0
         y1 = q0/q1
         y2 = lateral2/depth2
-        if not (y0 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y0 > 0.0 and y1 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y1 > 0.0 and y2 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y2 > 0.0):
+        e0_1 = y0 + 0.6841368083416923
+        e3_1 = 0.6841368083416923 - y2
+        if not (e0_1 > 0.0 and 0.6841368083416923 - y0 > 0.0 and y1 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y1 > 0.0 and y2 + 0.6841368083416923 > 0.0 and e3_1 > 0.0):
             return _nan((3, 3))
         t2 = (1.0/depth0)
         t3 = lateral0/(depth0*depth0)
-        t4 = (1.0/depth2)
-        t5 = lateral2/(depth2*depth2)
+        t4 = -t3
+        t5 = 0.2*t0*t2 + 0.2*t1*t3
+        t6 = (1.0/q1)
+        t7 = q0/(q1*q1)
+        t8 = -t7
+        t9 = (1.0/depth2)
+        t10 = lateral2/(depth2*depth2)
+        t11 = -t10
+        t12 = -0.25*t0*t9 - 0.25*t1*t10
         J_0 = t2
-        J_1 = -t3
-        J_2 = 0.2*t0*t2 + 0.2*t1*t3
-        J_3 = (1.0/q1)
-        J_4 = -q0/(q1*q1)
+        J_1 = t4
+        J_2 = t5
+        J_3 = t6
+        J_4 = t8
         J_5 = 0.0
-        J_6 = t4
-        J_7 = -t5
-        J_8 = -0.25*t0*t4 - 0.25*t1*t5
+        J_6 = t9
+        J_7 = t11
+        J_8 = t12
     except ArithmeticError:
         return _nan((3, 3))
     except ValueError as exc:
@@ -265,17 +276,24 @@ def model_map_jacobian(q):
             return _nan((3, 3))
         t2 = (1.0/depth0)
         t3 = lateral0/(depth0*depth0)
-        t4 = (1.0/depth2)
-        t5 = lateral2/(depth2*depth2)
+        t4 = -t3
+        t5 = 0.2*t0*t2 + 0.2*t1*t3
+        t6 = (1.0/q1)
+        t7 = q0/(q1*q1)
+        t8 = -t7
+        t9 = (1.0/depth2)
+        t10 = lateral2/(depth2*depth2)
+        t11 = -t10
+        t12 = -0.25*t0*t9 - 0.25*t1*t10
         J_0 = t2
-        J_1 = -t3
-        J_2 = 0.2*t0*t2 + 0.2*t1*t3
-        J_3 = (1.0/q1)
-        J_4 = -q0/(q1*q1)
+        J_1 = t4
+        J_2 = t5
+        J_3 = t6
+        J_4 = t8
         J_5 = 0.0
-        J_6 = t4
-        J_7 = -t5
-        J_8 = -0.25*t0*t4 - 0.25*t1*t5
+        J_6 = t9
+        J_7 = t11
+        J_8 = t12
     except ArithmeticError:
         return _nan((3, 3))
     except ValueError as exc:
@@ -305,9 +323,9 @@ def model_nf(z):
         margin3 = d3 - 0.05
         if not (margin0 > 0.0 and margin1 > 0.0 and margin2 > 0.0 and margin3 > 0.0):
             return math.nan
-        t0 = z0 + 0.1
-        t1 = z2 - 0.125
-        s = (t0*t0) + (t1*t1) + (z1*z1)
+        t13 = z0 + 0.1
+        t14 = z2 - 0.125
+        s = (t13*t13) + (t14*t14) + (z1*z1)
         collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05)
         w = collar_product + (s*s*s*s*s)
         phi_0 = min(1.0, s/math.pow(w, 0.2))
@@ -340,27 +358,27 @@ def model_nf_gradient(z):
         margin3 = d3 - 0.05
         if not (margin0 > 0.0 and margin1 > 0.0 and margin2 > 0.0 and margin3 > 0.0):
             return _nan((3,))
-        t0 = z0 + 0.1
-        t1 = z2 - 0.125
-        s = (t0*t0) + (t1*t1) + (z1*z1)
+        t13 = z0 + 0.1
+        t14 = z2 - 0.125
+        s = (t13*t13) + (t14*t14) + (z1*z1)
         collar_product = margin0*margin1*margin2*margin3*(d0 + 0.05)*(d1 + 0.05)*(d2 + 0.05)*(d3 + 0.05)
         w = collar_product + (s*s*s*s*s)
-        t2 = math.pow(w, -1.2)
-        t3 = d2 + 0.05
-        t4 = d3 + 0.05
-        t5 = d0 + 0.05
-        t6 = margin0*margin2*margin3*t3*t4*t5
-        t7 = margin1*t6
-        t8 = d1 + 0.05
-        t9 = t6*t8
-        t10 = (0.2)*s
-        t11 = margin0*margin1*margin3*t4*t5*t8
-        t12 = margin2*t11
-        t13 = t11*t3
-        t14 = margin0*margin1*margin2*t3*t5*t8
-        grad_0 = t2*(collar_product*(2.0*z0 + 0.2) - t10*(margin0*margin1*margin2*margin3*t3*t4*t8 + margin1*margin2*margin3*t3*t4*t5*t8 - t7 - t9))
-        grad_1 = t2*(2.0*collar_product*z1 - t10*(-t12 - t13 + t7 + t9))
-        grad_2 = t2*(collar_product*(2.0*z2 - 0.25) - t10*(-margin3*t14 + t12 + t13 - t14*t4))
+        t15 = math.pow(w, -1.2)
+        t16 = d2 + 0.05
+        t17 = d3 + 0.05
+        t18 = d0 + 0.05
+        t19 = margin0*margin2*margin3*t16*t17*t18
+        t20 = margin1*t19
+        t21 = d1 + 0.05
+        t22 = t19*t21
+        t23 = (0.2)*s
+        t24 = margin0*margin1*margin3*t17*t18*t21
+        t25 = margin2*t24
+        t26 = t16*t24
+        t27 = margin0*margin1*margin2*t16*t18*t21
+        grad_0 = t15*(collar_product*(2.0*z0 + 0.2) - t23*(margin0*margin1*margin2*margin3*t16*t17*t21 + margin1*margin2*margin3*t16*t17*t18*t21 - t20 - t22))
+        grad_1 = t15*(2.0*collar_product*z1 - t23*(t20 + t22 - t25 - t26))
+        grad_2 = t15*(collar_product*(2.0*z2 - 0.25) - t23*(-margin3*t27 - t17*t27 + t25 + t26))
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -407,9 +425,9 @@ def nf(q):
             return math.nan
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return math.nan
-        t2 = y0 + 0.1
-        t3 = y2 - 0.125
-        s = (t2*t2) + (t3*t3) + (y1*y1)
+        t28 = y0 + 0.1
+        t29 = y2 - 0.125
+        s = (t28*t28) + (t29*t29) + (y1*y1)
         collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
         w = collar_product + (s*s*s*s*s)
         phi_0 = min(1.0, s/math.pow(w, 0.2))
@@ -459,34 +477,38 @@ def nf_gradient(q):
             return _nan((3,))
         if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
             return _nan((3,))
-        t2 = y0 + 0.1
-        t3 = y2 - 0.125
-        s = (t2*t2) + (t3*t3) + (y1*y1)
+        t2 = (1.0/depth0)
+        t3 = lateral0/(depth0*depth0)
+        t5 = 0.2*t0*t2 + 0.2*t1*t3
+        t6 = (1.0/q1)
+        t7 = q0/(q1*q1)
+        t9 = (1.0/depth2)
+        t10 = lateral2/(depth2*depth2)
+        t12 = -0.25*t0*t9 - 0.25*t1*t10
+        t28 = y0 + 0.1
+        t29 = y2 - 0.125
+        s = (t28*t28) + (t29*t29) + (y1*y1)
         collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
         w = collar_product + (s*s*s*s*s)
-        t4 = math.pow(w, -1.2)
-        t5 = e1 + 0.05
-        t6 = e3 + 0.05
-        t7 = e0 + 0.05
-        t8 = image_margin0*image_margin1*image_margin3*t5*t6*t7
-        t9 = image_margin2*t8
-        t10 = e2 + 0.05
-        t11 = image_margin0*image_margin2*image_margin3*t10*t6*t7
-        t12 = image_margin1*t11
-        t13 = t10*t8
-        t14 = t11*t5
-        t15 = (0.2)*s
-        t16 = t4*(2.0*collar_product*y1 - t15*(t12 - t13 + t14 - t9))
-        t17 = (1.0/depth0)
-        t18 = t4*(collar_product*(2.0*y0 + 0.2) - t15*(image_margin0*image_margin1*image_margin2*image_margin3*t10*t5*t6 + image_margin1*image_margin2*image_margin3*t10*t5*t6*t7 - t12 - t14))
-        t19 = (1.0/depth2)
-        t20 = image_margin0*image_margin1*image_margin2*t10*t5*t7
-        t21 = t4*(collar_product*(2.0*y2 - 0.25) - t15*(-image_margin3*t20 + t13 - t20*t6 + t9))
-        t22 = lateral0/(depth0*depth0)
-        t23 = lateral2/(depth2*depth2)
-        grad_0 = t17*t18 + t19*t21 + t16/q1
-        grad_1 = -q0*t16/(q1*q1) - t18*t22 - t21*t23
-        grad_2 = t18*(0.2*t0*t17 + 0.2*t1*t22) + t21*(-0.25*t0*t19 - 0.25*t1*t23)
+        t30 = math.pow(w, -1.2)
+        t31 = e1 + 0.05
+        t32 = e3 + 0.05
+        t33 = e0 + 0.05
+        t34 = image_margin0*image_margin1*image_margin3*t31*t32*t33
+        t35 = image_margin2*t34
+        t36 = e2 + 0.05
+        t37 = image_margin0*image_margin2*image_margin3*t32*t33*t36
+        t38 = image_margin1*t37
+        t39 = t34*t36
+        t40 = t31*t37
+        t41 = (0.2)*s
+        t42 = t30*(2.0*collar_product*y1 - t41*(-t35 + t38 - t39 + t40))
+        t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40))
+        t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36
+        t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39))
+        grad_0 = t2*t43 + t42*t6 + t45*t9
+        grad_1 = -t10*t45 - t3*t43 - t42*t7
+        grad_2 = t12*t45 + t43*t5
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -549,8 +571,10 @@ def mass_matrix(q):
         return _nan((3, 3))
     q0, q1, q2 = q
     try:
-        dyn_jv2_0 = -0.02*math.sin(q2)
-        dyn_jv2_1 = 0.02*math.cos(q2)
+        t0 = math.sin(q2)
+        t1 = math.cos(q2)
+        dyn_jv2_0 = -0.02*t0
+        dyn_jv2_1 = 0.02*t1
         M_0 = 1.0
         M_1 = 0.0
         M_2 = dyn_jv2_0
@@ -605,11 +629,13 @@ def coriolis(q, qdot):
         return _nan((3,))
     qd0, qd1, qd2 = qdot
     try:
-        dyn_jv2_0 = -0.02*math.sin(q2)
-        dyn_jv2_1 = 0.02*math.cos(q2)
-        t0 = 0.02*(qd2*qd2)
-        dyn_acc_0 = -t0*math.cos(q2)
-        dyn_acc_1 = -t0*math.sin(q2)
+        t0 = math.sin(q2)
+        t1 = math.cos(q2)
+        dyn_jv2_0 = -0.02*t0
+        dyn_jv2_1 = 0.02*t1
+        t46 = 0.02*(qd2*qd2)
+        dyn_acc_0 = -t1*t46
+        dyn_acc_1 = -t0*t46
         c_0 = dyn_acc_0
         c_1 = dyn_acc_1
         c_2 = dyn_acc_0*dyn_jv2_0 + dyn_acc_1*dyn_jv2_1

@@ -576,3181 +576,2036 @@ static int puma560_pose_from_points(const double *y, int n, const double (*body)
     return PUMA560_OK;
 }
 
-/* Camera map y = c(q): the image of the coplanar points, (28). */
-int puma560_camera_map(const double *q, double *y)
+/* The kernels of this file lowered together (one CSE over them all): a call computes the one member whose
+   bit is `want` into out[0..n-1] (n doubles), each block of steps tested against the members that need it.
+   Inlined into each member's function below (GCC, Clang, when optimising), `want` is a constant there and
+   each keeps only its own steps.  Returns PUMA560_OK or the member's error, with out NaN. */
+#if defined(__GNUC__) && defined(__OPTIMIZE__)
+__attribute__((always_inline))
+#endif
+static inline int puma560_kernels(const double *q, const double *z, const double *qdot, const double *H, const double *zm, double *out, int n, unsigned want)
 {
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(y, 16);
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0, q4 = 0.0, q5 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
+    double z2_1 = 0.0, z3_1 = 0.0, z4_1 = 0.0, z5_1 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, qd3 = 0.0;
+    double qd4 = 0.0, qd5 = 0.0, H00_1 = 0.0, H01_1 = 0.0, H02_1 = 0.0, H03_1 = 0.0, H10_1 = 0.0, H11_1 = 0.0;
+    double H12_1 = 0.0, H13_1 = 0.0, H20_1 = 0.0, H21_1 = 0.0, H22_1 = 0.0, H23_1 = 0.0, zg0 = 0.0, zg1 = 0.0;
+    double zg2 = 0.0, zg3 = 0.0, zg4 = 0.0, zg5 = 0.0, zm0_1 = 0.0, zm1_1 = 0.0, zm2_1 = 0.0, zm3_1 = 0.0;
+    double zm4_1 = 0.0, p0_2_1 = 0.0, p1_2_1 = 0.0, p2_2_1 = 0.0, p3_2_1 = 0.0, p4_2_1 = 0.0, p5_2_1 = 0.0, p6_2_1 = 0.0;
+    double p7_2_1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0;
+    double y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0, y7_1 = 0.0, y8_1 = 0.0, y9_1 = 0.0, y10_1 = 0.0, y11_1 = 0.0;
+    double y12_1 = 0.0, y13_1 = 0.0, y14_1 = 0.0, y15_1 = 0.0, t23 = 0.0, T_norm_1 = 0.0, T_xz_1 = 0.0, z0_2 = 0.0;
+    double z1_2 = 0.0, z2_2 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, Rp02_1 = 0.0, Rp12_1 = 0.0;
+    double Rp22_1 = 0.0, z3_2 = 0.0, cos_psi_1 = 0.0, z4_2 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0;
+    double t34 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0;
+    double one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0, one_plus_z4_2 = 0.0, one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_minus_z2_1 = 0.0, one_minus_z3_1 = 0.0, one_minus_z4_1 = 0.0;
+    double one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, one_plus_z2_1 = 0.0, one_plus_z3_1 = 0.0, one_plus_z4_1 = 0.0, t35 = 0.0, t36 = 0.0, frame2_00 = 0.0;
+    double frame2_02 = 0.0, frame2_20 = 0.0, frame2_22 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, frame3_01 = 0.0, frame3_03 = 0.0;
+    double frame3_20 = 0.0, frame3_21 = 0.0, frame3_23 = 0.0, t41 = 0.0, t42 = 0.0, t43 = 0.0, frame4_00 = 0.0, frame4_01 = 0.0;
+    double frame4_02 = 0.0, frame4_03 = 0.0, frame4_20 = 0.0, frame4_21 = 0.0, frame4_22 = 0.0, frame4_23 = 0.0, t47 = 0.0, t48 = 0.0;
+    double frame5_00 = 0.0, frame5_02 = 0.0, frame5_03 = 0.0, frame5_20 = 0.0, frame5_22 = 0.0, frame5_23 = 0.0, t49 = 0.0, t50 = 0.0;
+    double frame6_00 = 0.0, frame6_01 = 0.0, frame6_02 = 0.0, frame6_20 = 0.0, frame6_21 = 0.0, frame6_22 = 0.0, t51 = 0.0, t52 = 0.0;
+    double t53 = 0.0, t54 = 0.0, t55 = 0.0, t56 = 0.0, H03 = 0.0, H23 = 0.0, t57 = 0.0, one_minus_z0_4 = 0.0;
+    double one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0, one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0, one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0;
+    double one_plus_z4_4 = 0.0, frame2_12 = 0.0, frame3_13 = 0.0, frame4_12 = 0.0, frame4_13 = 0.0, frame5_12 = 0.0, frame5_13 = 0.0, frame6_10 = 0.0;
+    double frame6_11 = 0.0, frame6_12 = 0.0, t60 = 0.0, t61 = 0.0, H02 = 0.0, H12 = 0.0, H13 = 0.0, H22 = 0.0;
+    double z0 = 0.0, z1 = 0.0, z2 = 0.0, t62 = 0.0, t63 = 0.0, t64 = 0.0, t65 = 0.0, Rp02 = 0.0;
+    double Rp12 = 0.0, Rp22 = 0.0, z3 = 0.0, cos_psi = 0.0, z4 = 0.0, one_minus_z0 = 0.0, one_minus_z1 = 0.0, one_minus_z2 = 0.0;
+    double one_minus_z3 = 0.0, one_minus_z4 = 0.0, one_plus_z0 = 0.0, one_plus_z1 = 0.0, one_plus_z2 = 0.0, one_plus_z3 = 0.0, one_plus_z4 = 0.0, H20 = 0.0;
+    double H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0, p3_2 = 0.0, p4_2 = 0.0, p5_2 = 0.0, p6_2 = 0.0;
+    double p7_2 = 0.0, t72 = 0.0, t73 = 0.0, t74 = 0.0, H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0;
+    double p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0;
+    double p4_0 = 0.0, p4_1 = 0.0, p5_0 = 0.0, p5_1 = 0.0, p6_0 = 0.0, p6_1 = 0.0, p7_0 = 0.0, p7_1 = 0.0;
+    double t83 = 0.0, t84 = 0.0, t85 = 0.0, t86 = 0.0, t87 = 0.0, t88 = 0.0, t89 = 0.0, t90 = 0.0;
+    double y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0;
+    double y8 = 0.0, y9 = 0.0, y10 = 0.0, y11 = 0.0, y12 = 0.0, y13 = 0.0, y14 = 0.0, y15 = 0.0;
+    double t91 = 0.0, t92 = 0.0, t93 = 0.0, t94 = 0.0, t95 = 0.0, t96 = 0.0, t97 = 0.0, t98 = 0.0;
+    double t99 = 0.0, t100 = 0.0, t101 = 0.0, t102 = 0.0, t103 = 0.0, t104 = 0.0, t105 = 0.0, t106 = 0.0;
+    double t107 = 0.0, t108 = 0.0, dpose0_0 = 0.0, dpose0_3 = 0.0, dpose0_4 = 0.0, dpose0_5 = 0.0, dpose1_0 = 0.0, dpose1_3 = 0.0;
+    double dpose1_4 = 0.0, dpose1_5 = 0.0, dpose3_0 = 0.0, dpose3_1 = 0.0, dpose3_2 = 0.0, dpose3_3 = 0.0, dpose3_4 = 0.0, dpose3_5 = 0.0;
+    double dpose4_0 = 0.0, dpose4_3 = 0.0, dpose4_4 = 0.0, dpose4_5 = 0.0, dpose5_0 = 0.0, dpose5_3 = 0.0, dpose5_4 = 0.0, dpose5_5 = 0.0;
+    double dpose7_0 = 0.0, dpose7_1 = 0.0, dpose7_2 = 0.0, dpose7_3 = 0.0, dpose7_4 = 0.0, dpose7_5 = 0.0, dpose8_0 = 0.0, dpose8_3 = 0.0;
+    double dpose8_4 = 0.0, dpose8_5 = 0.0, dpose9_0 = 0.0, dpose9_3 = 0.0, dpose9_4 = 0.0, dpose9_5 = 0.0, dpose11_0 = 0.0, dpose11_1 = 0.0;
+    double dpose11_2 = 0.0, dpose11_3 = 0.0, dpose11_4 = 0.0, dpose11_5 = 0.0, Rp00 = 0.0, Rp01 = 0.0, t263 = 0.0, t264 = 0.0;
+    double t265 = 0.0, dpose2_0 = 0.0, dpose2_3 = 0.0, dpose2_4 = 0.0, dpose2_5 = 0.0, dpose6_3 = 0.0, dpose6_4 = 0.0, dpose6_5 = 0.0;
+    double dpose10_3 = 0.0, dpose10_4 = 0.0, dpose10_5 = 0.0, inv_cos_psi = 0.0, t267 = 0.0, t268 = 0.0, t270 = 0.0, t271 = 0.0;
+    double t272 = 0.0, t273 = 0.0, t274 = 0.0, t275 = 0.0, t276 = 0.0, t277 = 0.0, t278 = 0.0, t279 = 0.0;
+    double t280 = 0.0, t281 = 0.0, t282 = 0.0, t283 = 0.0, t284 = 0.0, t285 = 0.0, t286 = 0.0, t287 = 0.0;
+    double t288 = 0.0, t289 = 0.0, t290 = 0.0, t291 = 0.0, t292 = 0.0, t293 = 0.0, t294 = 0.0, t295 = 0.0;
+    double t296 = 0.0, t297 = 0.0, t298 = 0.0, t299 = 0.0, t300 = 0.0, t301 = 0.0, t302 = 0.0, t303 = 0.0;
+    double t304 = 0.0, t305 = 0.0, t307 = 0.0, t308 = 0.0, t309 = 0.0, t310 = 0.0, t311 = 0.0, t312 = 0.0;
+    double t313 = 0.0, t314 = 0.0, t315 = 0.0, t316 = 0.0, t317 = 0.0, t318 = 0.0, t319 = 0.0, t320 = 0.0;
+    double t321 = 0.0, t322 = 0.0, t323 = 0.0, t324 = 0.0, t325 = 0.0, t326 = 0.0, t327 = 0.0, t328 = 0.0;
+    double t329 = 0.0, t330 = 0.0, t331 = 0.0, t332 = 0.0, t333 = 0.0, t334 = 0.0, t336 = 0.0, t337 = 0.0;
+    double t338 = 0.0, t339 = 0.0, t340 = 0.0, t341 = 0.0, t342 = 0.0, t344 = 0.0, t345 = 0.0, t346 = 0.0;
+    double t347 = 0.0, t348 = 0.0, t349 = 0.0, t350 = 0.0, t352 = 0.0, t353 = 0.0, t354 = 0.0, t355 = 0.0;
+    double t356 = 0.0, t357 = 0.0, t358 = 0.0, t359 = 0.0, t360 = 0.0, t361 = 0.0, t362 = 0.0, t363 = 0.0;
+    double t364 = 0.0, t365 = 0.0, t366 = 0.0, t367 = 0.0, t368 = 0.0, t369 = 0.0, t370 = 0.0, t371 = 0.0;
+    double half_angle0 = 0.0, inv_root0_1 = 0.0, inv_root1_1 = 0.0, inv_root2_1 = 0.0, inv_root3_1 = 0.0, inv_root4_1 = 0.0, sin_half0 = 0.0, f0_1 = 0.0;
+    double f1_1 = 0.0, f2_1 = 0.0, f3_1 = 0.0, f4_1 = 0.0, phi_bar_1 = 0.0, t384 = 0.0, inv_root0 = 0.0, inv_root1 = 0.0;
+    double inv_root2 = 0.0, inv_root3 = 0.0, inv_root4 = 0.0, turned_v0 = 0.0, f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0;
+    double f4 = 0.0, inv_radius0 = 0.0, t387 = 0.0, phi_bar = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0;
+    double band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, band_hi2 = 0.0, band_lo2 = 0.0, inv_below_limit2 = 0.0, inv_above_limit2 = 0.0;
+    double band_hi3 = 0.0, band_lo3 = 0.0, inv_below_limit3 = 0.0, inv_above_limit3 = 0.0, band_hi4 = 0.0, band_lo4 = 0.0, inv_below_limit4 = 0.0, inv_above_limit4 = 0.0;
+    double beta_limits = 0.0, phi_total = 0.0, t393 = 0.0, t394 = 0.0, t407 = 0.0, t412 = 0.0, t425 = 0.0, t431 = 0.0;
+    double t436 = 0.0, t437 = 0.0, t438 = 0.0, t439 = 0.0, t440 = 0.0, t441 = 0.0, t442 = 0.0, t443 = 0.0;
+    double t444 = 0.0, t445 = 0.0, t446 = 0.0, t447 = 0.0, t448 = 0.0, t449 = 0.0, link2_12 = 0.0, t450 = 0.0;
+    double t451 = 0.0, link3_01 = 0.0, link3_03 = 0.0, link3_11 = 0.0, link3_13 = 0.0, link4_00 = 0.0, link4_01 = 0.0, link4_02 = 0.0;
+    double link4_03 = 0.0, link4_10 = 0.0, link4_11 = 0.0, link4_12 = 0.0, link4_13 = 0.0, link5_00 = 0.0, link5_02 = 0.0, link5_03 = 0.0;
+    double link5_10 = 0.0, link5_12 = 0.0, link5_13 = 0.0, link6_02 = 0.0, link6_12 = 0.0, t458 = 0.0, t459 = 0.0, t460 = 0.0;
+    double t461 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_com3_0 = 0.0, dyn_com3_1 = 0.0, dyn_com5_0 = 0.0;
+    double dyn_com5_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0, dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0;
+    double dyn_moment2_1 = 0.0, t462 = 0.0, t463 = 0.0, t464 = 0.0, t465 = 0.0, t466 = 0.0, t467 = 0.0, link3_23 = 0.0;
+    double link4_20 = 0.0, link4_22 = 0.0, link4_23 = 0.0, link5_20 = 0.0, link5_22 = 0.0, link5_23 = 0.0, link6_20 = 0.0, link6_21 = 0.0;
+    double link6_22 = 0.0, link6_00 = 0.0, link6_01 = 0.0, link6_10 = 0.0, link6_11 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0;
+    double dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0;
+    double dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0;
+    double dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0;
+    double dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t553 = 0.0;
+    double t554 = 0.0, t555 = 0.0, t556 = 0.0, t557 = 0.0, t558 = 0.0, t559 = 0.0, t560 = 0.0, t561 = 0.0;
+    double t562 = 0.0, t563 = 0.0, t564 = 0.0, t565 = 0.0, t566 = 0.0, t567 = 0.0, Rp00_1 = 0.0, Rp01_1 = 0.0;
+    double z5_2 = 0.0, inv_cos_psi_1 = 0.0, inv_root0_2 = 0.0, inv_root1_2 = 0.0, inv_root2_2 = 0.0, inv_root3_2 = 0.0, inv_root4_2 = 0.0, f0_2 = 0.0;
+    double f1_2 = 0.0, f2_2 = 0.0, f3_2 = 0.0, f4_2 = 0.0, W20 = 0.0, W21 = 0.0, W22 = 0.0, W23 = 0.0;
+    double W00 = 0.0, W01 = 0.0, W02 = 0.0, W03 = 0.0, W10 = 0.0, W11 = 0.0, W12 = 0.0, W13 = 0.0;
+    double turned_v0_1 = 0.0, t773 = 0.0, sin_half_sq0_3 = 0.0, sin_cos_half0_3 = 0.0, phi_total_1 = 0.0, t774 = 0.0, t778 = 0.0, t779 = 0.0;
+    double t780 = 0.0, t781 = 0.0, t782 = 0.0, t783 = 0.0, t787 = 0.0, t788 = 0.0, t789 = 0.0, t790 = 0.0;
+    double t791 = 0.0, t792 = 0.0, t793 = 0.0, t794 = 0.0, t795 = 0.0, t796 = 0.0, t797 = 0.0, t798 = 0.0;
+    double t799 = 0.0, t800 = 0.0, t801 = 0.0, t802 = 0.0, t804 = 0.0, t805 = 0.0, t806 = 0.0, t807 = 0.0;
+    double t808 = 0.0, t809 = 0.0, t810 = 0.0, t811 = 0.0, t812 = 0.0, t813 = 0.0, t814 = 0.0, t815 = 0.0;
+    double t816 = 0.0, t817 = 0.0, t818 = 0.0, t819 = 0.0, t821 = 0.0, t822 = 0.0, t823 = 0.0, t825 = 0.0;
+    double t826 = 0.0, t827 = 0.0, t828 = 0.0, t829 = 0.0, t830 = 0.0, t831 = 0.0, t832 = 0.0, t833 = 0.0;
+    double t834 = 0.0, t835 = 0.0, t836 = 0.0, t837 = 0.0, t838 = 0.0, t839 = 0.0, t840 = 0.0, t841 = 0.0;
+    double t843 = 0.0, t844 = 0.0, t845 = 0.0, t846 = 0.0, t847 = 0.0, t848 = 0.0, t849 = 0.0, t850 = 0.0;
+    double t851 = 0.0, t852 = 0.0, t853 = 0.0, t855 = 0.0, t857 = 0.0, t859 = 0.0, t860 = 0.0, t861 = 0.0;
+    double t862 = 0.0, t863 = 0.0, t864 = 0.0, t867 = 0.0, t869 = 0.0, t870 = 0.0, t871 = 0.0, t872 = 0.0;
+    double t873 = 0.0, t874 = 0.0, t875 = 0.0, t877 = 0.0, t878 = 0.0, t879 = 0.0, t880 = 0.0, t881 = 0.0;
+    double t882 = 0.0, t883 = 0.0, t884 = 0.0, t887 = 0.0, t888 = 0.0, t889 = 0.0, t890 = 0.0, t891 = 0.0;
+    double t892 = 0.0, t895 = 0.0, t896 = 0.0, t897 = 0.0, t898 = 0.0, t899 = 0.0, t900 = 0.0, t901 = 0.0;
+    double t904 = 0.0, t905 = 0.0, t906 = 0.0, t907 = 0.0, t908 = 0.0, t913 = 0.0, t914 = 0.0, t915 = 0.0;
+    double t922 = 0.0, t923 = 0.0, t924 = 0.0, t925 = 0.0, t932 = 0.0, t933 = 0.0, t934 = 0.0, t935 = 0.0;
+    double t936 = 0.0, t940 = 0.0, t941 = 0.0, t942 = 0.0;
+    if ((want & 0xdf1fcfu) && !puma560_finite(q, 6)) {
+        puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = sin(q0);
-        const double t1 = cos(q0);
-        const double frame2_20 = -0.017641565765502555*t0 - 0.9996887267118114*t1;
-        const double frame2_22 = -0.9996887267118114*t0 + 0.017641565765502555*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double t4 = frame2_20*t2;
-        const double frame3_20 = -0.017641565765502555*t3 + t4;
-        const double frame3_21 = -frame2_20*t3 - 0.017641565765502555*t2;
-        const double frame3_23 = -0.007617628097544004*t3 + 0.4318*t4 + 1.697706678833529;
-        const double t5 = sin(q2);
-        const double t6 = cos(q2);
-        const double t7 = frame3_20*t6;
-        const double t8 = frame3_21*t5;
-        const double frame4_20 = t7 + t8;
-        const double frame4_21 = -frame2_22;
-        const double frame4_22 = -frame3_20*t5 + frame3_21*t6;
-        const double frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t7 + 0.0203*t8;
-        const double t9 = cos(q3);
-        const double t10 = sin(q3);
-        const double frame5_20 = frame4_20*t9 + frame4_21*t10;
-        const double frame5_22 = frame4_20*t10 - frame4_21*t9;
-        const double frame5_23 = 0.4318*frame4_22 + frame4_23;
-        const double t11 = sin(q4);
-        const double t12 = cos(q4);
-        const double frame6_20 = frame4_22*t11 + frame5_20*t12;
-        const double frame6_21 = -frame5_22;
-        const double frame6_22 = frame4_22*t12 - frame5_20*t11;
-        const double t13 = cos(q5);
-        const double t14 = sin(q5);
-        const double t15 = frame6_20*t13;
-        const double t16 = frame6_21*t14;
-        const double H20 = t15 + t16;
-        const double H21 = frame6_20*t14 - frame6_21*t13;
-        const double H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t15 - 0.0025000000000000022*t16;
-        const double t17 = 0.0625*H20;
-        const double t18 = 0.04*H21;
-        const double t19 = 0.0025000000000000022*H20 + H23;
-        const double t20 = -H23;
-        const double p0_2 = H23 + t17;
-        const double p1_2 = 0.0475*H20 + H23 + t18;
-        const double p2_2 = 0.055*H21 + t19;
-        const double p3_2 = -0.0375*H20 + 0.035*H21 + H23;
-        const double p4_2 = -t17 - t20;
-        const double p5_2 = -0.0325*H20 - 0.045*H21 - t20;
-        const double p6_2 = -0.05*H21 + t19;
-        const double p7_2 = 0.0425*H20 + H23 - t18;
-        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0 && p4_2 > 0.0 && p5_2 > 0.0 && p6_2 > 0.0 && p7_2 > 0.0)) {
-            puma560_fill_nan(y, 16);
-            return PUMA560_ERR_NOT_VISIBLE;
-        }
-        const double frame2_00 = 0.9998443270161029*t0 - 0.017644311653225348*t1;
-        const double frame2_02 = -0.017644311653225348*t0 - 0.9998443270161029*t1;
-        const double frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1;
-        const double frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1;
-        const double t21 = frame2_00*t2;
-        const double frame3_01 = -frame2_00*t3;
-        const double frame3_03 = 0.4318*t21 + 0.14997664905241545;
-        const double frame3_10 = frame2_10*t2 - 0.9998443754691735*t3;
-        const double frame3_11 = -frame2_10*t3 - 0.9998443754691735*t2;
-        const double frame3_13 = 0.4318*frame2_10*t2 - 0.4317328013275891*t3 - 0.009951752762029118;
-        const double t22 = frame3_01*t5;
-        const double t23 = t21*t6;
-        const double t24 = frame3_10*t6;
-        const double t25 = frame3_11*t5;
-        const double frame4_00 = t22 + t23;
-        const double frame4_01 = -frame2_02;
-        const double frame4_02 = frame3_01*t6 - t21*t5;
-        const double frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t22 + 0.0203*t23;
-        const double frame4_10 = t24 + t25;
-        const double frame4_11 = -frame2_12;
-        const double frame4_12 = -frame3_10*t5 + frame3_11*t6;
-        const double frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t24 + 0.0203*t25;
-        const double frame5_00 = frame4_00*t9 + frame4_01*t10;
-        const double frame5_02 = frame4_00*t10 - frame4_01*t9;
-        const double frame5_03 = 0.4318*frame4_02 + frame4_03;
-        const double frame5_10 = frame4_10*t9 + frame4_11*t10;
-        const double frame5_12 = frame4_10*t10 - frame4_11*t9;
-        const double frame5_13 = 0.4318*frame4_12 + frame4_13;
-        const double frame6_00 = frame4_02*t11 + frame5_00*t12;
-        const double frame6_01 = -frame5_02;
-        const double frame6_02 = frame4_02*t12 - frame5_00*t11;
-        const double frame6_10 = frame4_12*t11 + frame5_10*t12;
-        const double frame6_11 = -frame5_12;
-        const double frame6_12 = frame4_12*t12 - frame5_10*t11;
-        const double t26 = frame6_00*t13;
-        const double t27 = frame6_01*t14;
-        const double t28 = frame6_10*t13;
-        const double t29 = frame6_11*t14;
-        const double H02 = -frame6_02;
-        const double H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t26 - 0.0025000000000000022*t27;
-        const double H12 = -frame6_12;
-        const double H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t28 - 0.0025000000000000022*t29;
-        const double H22 = -frame6_22;
-        if (!(H02*H03 + H12*H13 + H22*H23 > 0.0)) {
-            puma560_fill_nan(y, 16);
-            return PUMA560_ERR_NOT_VISIBLE;
-        }
-        const double H00 = t26 + t27;
-        const double H01 = frame6_00*t14 - frame6_01*t13;
-        const double H10 = t28 + t29;
-        const double H11 = frame6_10*t14 - frame6_11*t13;
-        const double t30 = 0.0625*H00;
-        const double t31 = 0.0625*H10;
-        const double t32 = 0.04*H01;
-        const double t33 = 0.04*H11;
-        const double t34 = 0.0025000000000000022*H00 + H03;
-        const double t35 = 0.0025000000000000022*H10 + H13;
-        const double t36 = -H03;
-        const double t37 = -H13;
-        const double p0_0 = H03 + t30;
-        const double p0_1 = H13 + t31;
-        const double p1_0 = 0.0475*H00 + H03 + t32;
-        const double p1_1 = 0.0475*H10 + H13 + t33;
-        const double p2_0 = 0.055*H01 + t34;
-        const double p2_1 = 0.055*H11 + t35;
-        const double p3_0 = -0.0375*H00 + 0.035*H01 + H03;
-        const double p3_1 = -0.0375*H10 + 0.035*H11 + H13;
-        const double p4_0 = -t30 - t36;
-        const double p4_1 = -t31 - t37;
-        const double p5_0 = -0.0325*H00 - 0.045*H01 - t36;
-        const double p5_1 = -0.0325*H10 - 0.045*H11 - t37;
-        const double p6_0 = -0.05*H01 + t34;
-        const double p6_1 = -0.05*H11 + t35;
-        const double p7_0 = 0.0425*H00 + H03 - t32;
-        const double p7_1 = 0.0425*H10 + H13 - t33;
-        const double t38 = (1.0/p0_2);
-        const double t39 = (1.0/p1_2);
-        const double t40 = (1.0/p2_2);
-        const double t41 = (1.0/p3_2);
-        const double t42 = (1.0/p4_2);
-        const double t43 = (1.0/p5_2);
-        const double t44 = (1.0/p6_2);
-        const double t45 = (1.0/p7_2);
-        const double y0 = t38*(1000.0*p0_0 + 320.0*p0_2);
-        const double y1 = t38*(1000.0*p0_1 + 240.0*p0_2);
-        const double y2 = t39*(1000.0*p1_0 + 320.0*p1_2);
-        const double y3 = t39*(1000.0*p1_1 + 240.0*p1_2);
-        const double y4 = t40*(1000.0*p2_0 + 320.0*p2_2);
-        const double y5 = t40*(1000.0*p2_1 + 240.0*p2_2);
-        const double y6 = t41*(1000.0*p3_0 + 320.0*p3_2);
-        const double y7 = t41*(1000.0*p3_1 + 240.0*p3_2);
-        const double y8 = t42*(1000.0*p4_0 + 320.0*p4_2);
-        const double y9 = t42*(1000.0*p4_1 + 240.0*p4_2);
-        const double y10 = t43*(1000.0*p5_0 + 320.0*p5_2);
-        const double y11 = t43*(1000.0*p5_1 + 240.0*p5_2);
-        const double y12 = t44*(1000.0*p6_0 + 320.0*p6_2);
-        const double y13 = t44*(1000.0*p6_1 + 240.0*p6_2);
-        const double y14 = t45*(1000.0*p7_0 + 320.0*p7_2);
-        const double y15 = t45*(1000.0*p7_1 + 240.0*p7_2);
-        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0 && y8 > 0.0 && 640.0 - y8 > 0.0 && y9 > 0.0 && 480.0 - y9 > 0.0 && y10 > 0.0 && 640.0 - y10 > 0.0 && y11 > 0.0 && 480.0 - y11 > 0.0 && y12 > 0.0 && 640.0 - y12 > 0.0 && y13 > 0.0 && 480.0 - y13 > 0.0 && y14 > 0.0 && 640.0 - y14 > 0.0 && y15 > 0.0 && 480.0 - y15 > 0.0)) {
-            puma560_fill_nan(y, 16);
-            return PUMA560_ERR_NOT_VISIBLE;
-        }
-        y[0] = y0;
-        y[1] = y1;
-        y[2] = y2;
-        y[3] = y3;
-        y[4] = y4;
-        y[5] = y5;
-        y[6] = y6;
-        y[7] = y7;
-        y[8] = y8;
-        y[9] = y9;
-        y[10] = y10;
-        y[11] = y11;
-        y[12] = y12;
-        y[13] = y13;
-        y[14] = y14;
-        y[15] = y15;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!puma560_finite(y, 16)) {
-        puma560_fill_nan(y, 16);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
-}
-
-/* Camera Jacobian Dc(q), shape (NY, NQ). */
-int puma560_camera_jacobian(const double *q, double *J)
-{
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(J, 96);
+    if ((want & 0x44030u) && !puma560_finite(z, 6)) {
+        puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = sin(q0);
-        const double t1 = cos(q0);
-        const double frame2_20 = -0.017641565765502555*t0 - 0.9996887267118114*t1;
-        const double frame2_22 = -0.9996887267118114*t0 + 0.017641565765502555*t1;
-        const double t2 = cos(q1);
-        const double t3 = sin(q1);
-        const double t4 = frame2_20*t2;
-        const double frame3_20 = -0.017641565765502555*t3 + t4;
-        const double frame3_21 = -frame2_20*t3 - 0.017641565765502555*t2;
-        const double frame3_23 = -0.007617628097544004*t3 + 0.4318*t4 + 1.697706678833529;
-        const double t5 = sin(q2);
-        const double t6 = cos(q2);
-        const double t7 = frame3_20*t6;
-        const double t8 = frame3_21*t5;
-        const double frame4_20 = t7 + t8;
-        const double frame4_21 = -frame2_22;
-        const double frame4_22 = -frame3_20*t5 + frame3_21*t6;
-        const double frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t7 + 0.0203*t8;
-        const double t9 = cos(q3);
-        const double t10 = sin(q3);
-        const double frame5_20 = frame4_20*t9 + frame4_21*t10;
-        const double frame5_22 = frame4_20*t10 - frame4_21*t9;
-        const double frame5_23 = 0.4318*frame4_22 + frame4_23;
-        const double t11 = sin(q4);
-        const double t12 = cos(q4);
-        const double frame6_20 = frame4_22*t11 + frame5_20*t12;
-        const double frame6_21 = -frame5_22;
-        const double frame6_22 = frame4_22*t12 - frame5_20*t11;
-        const double t13 = cos(q5);
-        const double t14 = sin(q5);
-        const double t15 = frame6_20*t13;
-        const double t16 = frame6_21*t14;
-        const double H20 = t15 + t16;
-        const double H21 = frame6_20*t14 - frame6_21*t13;
-        const double H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t15 - 0.0025000000000000022*t16;
-        const double t17 = 0.0625*H20;
-        const double t18 = 0.04*H21;
-        const double t19 = 0.0025000000000000022*H20 + H23;
-        const double t20 = -H23;
-        const double p0_2 = H23 + t17;
-        const double p1_2 = 0.0475*H20 + H23 + t18;
-        const double p2_2 = 0.055*H21 + t19;
-        const double p3_2 = -0.0375*H20 + 0.035*H21 + H23;
-        const double p4_2 = -t17 - t20;
-        const double p5_2 = -0.0325*H20 - 0.045*H21 - t20;
-        const double p6_2 = -0.05*H21 + t19;
-        const double p7_2 = 0.0425*H20 + H23 - t18;
-        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0 && p4_2 > 0.0 && p5_2 > 0.0 && p6_2 > 0.0 && p7_2 > 0.0)) {
-            puma560_fill_nan(J, 96);
-            return PUMA560_ERR_NOT_VISIBLE;
-        }
-        const double frame2_00 = 0.9998443270161029*t0 - 0.017644311653225348*t1;
-        const double frame2_02 = -0.017644311653225348*t0 - 0.9998443270161029*t1;
-        const double frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1;
-        const double frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1;
-        const double t21 = frame2_00*t2;
-        const double frame3_01 = -frame2_00*t3;
-        const double frame3_03 = 0.4318*t21 + 0.14997664905241545;
-        const double frame3_10 = frame2_10*t2 - 0.9998443754691735*t3;
-        const double frame3_11 = -frame2_10*t3 - 0.9998443754691735*t2;
-        const double frame3_13 = 0.4318*frame2_10*t2 - 0.4317328013275891*t3 - 0.009951752762029118;
-        const double t22 = frame3_01*t5;
-        const double t23 = t21*t6;
-        const double t24 = frame3_10*t6;
-        const double t25 = frame3_11*t5;
-        const double frame4_00 = t22 + t23;
-        const double frame4_01 = -frame2_02;
-        const double frame4_02 = frame3_01*t6 - t21*t5;
-        const double frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t22 + 0.0203*t23;
-        const double frame4_10 = t24 + t25;
-        const double frame4_11 = -frame2_12;
-        const double frame4_12 = -frame3_10*t5 + frame3_11*t6;
-        const double frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t24 + 0.0203*t25;
-        const double frame5_00 = frame4_00*t9 + frame4_01*t10;
-        const double frame5_02 = frame4_00*t10 - frame4_01*t9;
-        const double frame5_03 = 0.4318*frame4_02 + frame4_03;
-        const double frame5_10 = frame4_10*t9 + frame4_11*t10;
-        const double frame5_12 = frame4_10*t10 - frame4_11*t9;
-        const double frame5_13 = 0.4318*frame4_12 + frame4_13;
-        const double frame6_00 = frame4_02*t11 + frame5_00*t12;
-        const double frame6_01 = -frame5_02;
-        const double frame6_02 = frame4_02*t12 - frame5_00*t11;
-        const double frame6_10 = frame4_12*t11 + frame5_10*t12;
-        const double frame6_11 = -frame5_12;
-        const double frame6_12 = frame4_12*t12 - frame5_10*t11;
-        const double t26 = frame6_00*t13;
-        const double t27 = frame6_01*t14;
-        const double t28 = frame6_10*t13;
-        const double t29 = frame6_11*t14;
-        const double H02 = -frame6_02;
-        const double H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t26 - 0.0025000000000000022*t27;
-        const double H12 = -frame6_12;
-        const double H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t28 - 0.0025000000000000022*t29;
-        const double H22 = -frame6_22;
-        if (!(H02*H03 + H12*H13 + H22*H23 > 0.0)) {
-            puma560_fill_nan(J, 96);
-            return PUMA560_ERR_NOT_VISIBLE;
-        }
-        const double H00 = t26 + t27;
-        const double H01 = frame6_00*t14 - frame6_01*t13;
-        const double H10 = t28 + t29;
-        const double H11 = frame6_10*t14 - frame6_11*t13;
-        const double t30 = 0.0625*H00;
-        const double t31 = 0.0625*H10;
-        const double t32 = 0.04*H01;
-        const double t33 = 0.04*H11;
-        const double t34 = 0.0025000000000000022*H00 + H03;
-        const double t35 = 0.0025000000000000022*H10 + H13;
-        const double t36 = -H03;
-        const double t37 = -H13;
-        const double p0_0 = H03 + t30;
-        const double p0_1 = H13 + t31;
-        const double p1_0 = 0.0475*H00 + H03 + t32;
-        const double p1_1 = 0.0475*H10 + H13 + t33;
-        const double p2_0 = 0.055*H01 + t34;
-        const double p2_1 = 0.055*H11 + t35;
-        const double p3_0 = -0.0375*H00 + 0.035*H01 + H03;
-        const double p3_1 = -0.0375*H10 + 0.035*H11 + H13;
-        const double p4_0 = -t30 - t36;
-        const double p4_1 = -t31 - t37;
-        const double p5_0 = -0.0325*H00 - 0.045*H01 - t36;
-        const double p5_1 = -0.0325*H10 - 0.045*H11 - t37;
-        const double p6_0 = -0.05*H01 + t34;
-        const double p6_1 = -0.05*H11 + t35;
-        const double p7_0 = 0.0425*H00 + H03 - t32;
-        const double p7_1 = 0.0425*H10 + H13 - t33;
-        const double t38 = (1.0/p0_2);
-        const double t39 = (1.0/p1_2);
-        const double t40 = (1.0/p2_2);
-        const double t41 = (1.0/p3_2);
-        const double t42 = (1.0/p4_2);
-        const double t43 = (1.0/p5_2);
-        const double t44 = (1.0/p6_2);
-        const double t45 = (1.0/p7_2);
-        const double y0 = t38*(1000.0*p0_0 + 320.0*p0_2);
-        const double y1 = t38*(1000.0*p0_1 + 240.0*p0_2);
-        const double y2 = t39*(1000.0*p1_0 + 320.0*p1_2);
-        const double y3 = t39*(1000.0*p1_1 + 240.0*p1_2);
-        const double y4 = t40*(1000.0*p2_0 + 320.0*p2_2);
-        const double y5 = t40*(1000.0*p2_1 + 240.0*p2_2);
-        const double y6 = t41*(1000.0*p3_0 + 320.0*p3_2);
-        const double y7 = t41*(1000.0*p3_1 + 240.0*p3_2);
-        const double y8 = t42*(1000.0*p4_0 + 320.0*p4_2);
-        const double y9 = t42*(1000.0*p4_1 + 240.0*p4_2);
-        const double y10 = t43*(1000.0*p5_0 + 320.0*p5_2);
-        const double y11 = t43*(1000.0*p5_1 + 240.0*p5_2);
-        const double y12 = t44*(1000.0*p6_0 + 320.0*p6_2);
-        const double y13 = t44*(1000.0*p6_1 + 240.0*p6_2);
-        const double y14 = t45*(1000.0*p7_0 + 320.0*p7_2);
-        const double y15 = t45*(1000.0*p7_1 + 240.0*p7_2);
-        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0 && y8 > 0.0 && 640.0 - y8 > 0.0 && y9 > 0.0 && 480.0 - y9 > 0.0 && y10 > 0.0 && 640.0 - y10 > 0.0 && y11 > 0.0 && 480.0 - y11 > 0.0 && y12 > 0.0 && 640.0 - y12 > 0.0 && y13 > 0.0 && 480.0 - y13 > 0.0 && y14 > 0.0 && 640.0 - y14 > 0.0 && y15 > 0.0 && 480.0 - y15 > 0.0)) {
-            puma560_fill_nan(J, 96);
-            return PUMA560_ERR_NOT_VISIBLE;
-        }
-        const double t46 = -H10*frame2_22 + H20*frame2_12;
-        const double t47 = -H11*frame2_22 + H21*frame2_12;
-        const double t48 = H23 - 1.697706678833529;
-        const double t49 = H13 + 0.009951752762029118;
-        const double t50 = H23 - frame3_23;
-        const double t51 = H13 - frame3_13;
-        const double t52 = H23 - frame4_23;
-        const double t53 = H13 - frame4_13;
-        const double t54 = H23 - frame5_23;
-        const double t55 = H13 - frame5_13;
-        const double t56 = H00*frame2_22 - H20*frame2_02;
-        const double t57 = H01*frame2_22 - H21*frame2_02;
-        const double t58 = H03 - 0.14997664905241545;
-        const double t59 = H03 - frame3_03;
-        const double t60 = H03 - frame4_03;
-        const double t61 = H03 - frame5_03;
-        const double t62 = -H00*frame2_12 + H10*frame2_02;
-        const double t63 = -H01*frame2_12 + H11*frame2_02;
-        const double dpose0_0 = 0.017641565765502555*H10 - 0.9998443754691735*H20;
-        const double dpose0_3 = -H10*frame4_22 + H20*frame4_12;
-        const double dpose0_4 = -H10*frame5_22 + H20*frame5_12;
-        const double dpose0_5 = -H10*frame6_22 + H20*frame6_12;
-        const double dpose1_0 = 0.017641565765502555*H11 - 0.9998443754691735*H21;
-        const double dpose1_3 = -H11*frame4_22 + H21*frame4_12;
-        const double dpose1_4 = -H11*frame5_22 + H21*frame5_12;
-        const double dpose1_5 = -H11*frame6_22 + H21*frame6_12;
-        const double dpose3_0 = 0.017641565765502555*H13 - 0.9998443754691735*H23 + 1.697618038528988;
-        const double dpose3_1 = frame2_12*t48 - frame2_22*t49;
-        const double dpose3_2 = frame2_12*t50 - frame2_22*t51;
-        const double dpose3_3 = frame4_12*t52 - frame4_22*t53;
-        const double dpose3_4 = frame5_12*t54 - frame5_22*t55;
-        const double dpose3_5 = frame6_12*t54 - frame6_22*t55;
-        const double dpose4_0 = -0.017641565765502555*H00;
-        const double dpose4_3 = H00*frame4_22 - H20*frame4_02;
-        const double dpose4_4 = H00*frame5_22 - H20*frame5_02;
-        const double dpose4_5 = H00*frame6_22 - H20*frame6_02;
-        const double dpose5_0 = -0.017641565765502555*H01;
-        const double dpose5_3 = H01*frame4_22 - H21*frame4_02;
-        const double dpose5_4 = H01*frame5_22 - H21*frame5_02;
-        const double dpose5_5 = H01*frame6_22 - H21*frame6_02;
-        const double dpose7_0 = 0.0026458229175478835 - 0.017641565765502555*H03;
-        const double dpose7_1 = -frame2_02*t48 + frame2_22*t58;
-        const double dpose7_2 = -frame2_02*t50 + frame2_22*t59;
-        const double dpose7_3 = -frame4_02*t52 + frame4_22*t60;
-        const double dpose7_4 = -frame5_02*t54 + frame5_22*t61;
-        const double dpose7_5 = -frame6_02*t54 + frame6_22*t61;
-        const double dpose8_0 = 0.9998443754691735*H00;
-        const double dpose8_3 = -H00*frame4_12 + H10*frame4_02;
-        const double dpose8_4 = -H00*frame5_12 + H10*frame5_02;
-        const double dpose8_5 = -H00*frame6_12 + H10*frame6_02;
-        const double dpose9_0 = 0.9998443754691735*H01;
-        const double dpose9_3 = -H01*frame4_12 + H11*frame4_02;
-        const double dpose9_4 = -H01*frame5_12 + H11*frame5_02;
-        const double dpose9_5 = -H01*frame6_12 + H11*frame6_02;
-        const double dpose11_0 = 0.9998443754691735*H03 - 0.14995330900677173;
-        const double dpose11_1 = frame2_02*t49 - frame2_12*t58;
-        const double dpose11_2 = frame2_02*t51 - frame2_12*t59;
-        const double dpose11_3 = frame4_02*t53 - frame4_12*t60;
-        const double dpose11_4 = frame5_02*t55 - frame5_12*t61;
-        const double dpose11_5 = frame6_02*t55 - frame6_12*t61;
-        const double t64 = 0.0625*dpose0_0;
-        const double t65 = 1000.0*t38;
-        const double t66 = 0.0625*dpose8_0;
-        const double t67 = dpose11_0 + t66;
-        const double t68 = (t38*t38);
-        const double t69 = 320.0*t38 - t68*(1000.0*p0_0 + 320.0*p0_2);
-        const double t70 = 0.0625*t46;
-        const double t71 = 0.0625*t62;
-        const double t72 = dpose11_1 + t71;
-        const double t73 = dpose11_2 + t71;
-        const double t74 = 0.0625*dpose0_3;
-        const double t75 = 0.0625*dpose8_3;
-        const double t76 = dpose11_3 + t75;
-        const double t77 = 0.0625*dpose0_4;
-        const double t78 = 0.0625*dpose8_4;
-        const double t79 = dpose11_4 + t78;
-        const double t80 = 0.0625*dpose0_5;
-        const double t81 = 0.0625*dpose8_5;
-        const double t82 = dpose11_5 + t81;
-        const double t83 = 0.0625*dpose4_0;
-        const double t84 = 240.0*t38 - t68*(1000.0*p0_1 + 240.0*p0_2);
-        const double t85 = 0.0625*t56;
-        const double t86 = 0.0625*dpose4_3;
-        const double t87 = 0.0625*dpose4_4;
-        const double t88 = 0.0625*dpose4_5;
-        const double t89 = 0.04*dpose1_0;
-        const double t90 = 1000.0*t39;
-        const double t91 = 0.04*dpose9_0;
-        const double t92 = dpose11_0 + 0.0475*dpose8_0 + t91;
-        const double t93 = (t39*t39);
-        const double t94 = 320.0*t39 - t93*(1000.0*p1_0 + 320.0*p1_2);
-        const double t95 = 0.04*t47;
-        const double t96 = 0.0475*t46 + t95;
-        const double t97 = 0.04*t63;
-        const double t98 = 0.0475*t62 + t97;
-        const double t99 = dpose11_1 + t98;
-        const double t100 = dpose11_2 + t98;
-        const double t101 = 0.04*dpose1_3;
-        const double t102 = 0.04*dpose9_3;
-        const double t103 = dpose11_3 + 0.0475*dpose8_3 + t102;
-        const double t104 = 0.04*dpose1_4;
-        const double t105 = 0.04*dpose9_4;
-        const double t106 = dpose11_4 + 0.0475*dpose8_4 + t105;
-        const double t107 = 0.04*dpose1_5;
-        const double t108 = 0.04*dpose9_5;
-        const double t109 = dpose11_5 + 0.0475*dpose8_5 + t108;
-        const double t110 = 0.04*dpose5_0;
-        const double t111 = 240.0*t39 - t93*(1000.0*p1_1 + 240.0*p1_2);
-        const double t112 = 0.04*t57;
-        const double t113 = t112 + 0.0475*t56;
-        const double t114 = 0.04*dpose5_3;
-        const double t115 = 0.04*dpose5_4;
-        const double t116 = 0.04*dpose5_5;
-        const double t117 = 0.0025000000000000022*dpose0_0 + dpose3_0;
-        const double t118 = 1000.0*t40;
-        const double t119 = dpose11_0 + 0.0025000000000000022*dpose8_0;
-        const double t120 = 0.055*dpose9_0 + t119;
-        const double t121 = (t40*t40);
-        const double t122 = -t121*(1000.0*p2_0 + 320.0*p2_2) + 320.0*t40;
-        const double t123 = 0.0025000000000000022*t46;
-        const double t124 = t123 + 0.055*t47;
-        const double t125 = 0.0025000000000000022*t62;
-        const double t126 = t125 + 0.055*t63;
-        const double t127 = dpose11_1 + t126;
-        const double t128 = dpose11_2 + t126;
-        const double t129 = 0.0025000000000000022*dpose0_3 + dpose3_3;
-        const double t130 = dpose11_3 + 0.0025000000000000022*dpose8_3;
-        const double t131 = 0.055*dpose9_3 + t130;
-        const double t132 = 0.0025000000000000022*dpose0_4 + dpose3_4;
-        const double t133 = dpose11_4 + 0.0025000000000000022*dpose8_4;
-        const double t134 = 0.055*dpose9_4 + t133;
-        const double t135 = 0.0025000000000000022*dpose0_5 + dpose3_5;
-        const double t136 = dpose11_5 + 0.0025000000000000022*dpose8_5;
-        const double t137 = 0.055*dpose9_5 + t136;
-        const double t138 = 0.0025000000000000022*dpose4_0 + dpose7_0;
-        const double t139 = -t121*(1000.0*p2_1 + 240.0*p2_2) + 240.0*t40;
-        const double t140 = 0.0025000000000000022*t56;
-        const double t141 = t140 + 0.055*t57;
-        const double t142 = 0.0025000000000000022*dpose4_3 + dpose7_3;
-        const double t143 = 0.0025000000000000022*dpose4_4 + dpose7_4;
-        const double t144 = 0.0025000000000000022*dpose4_5 + dpose7_5;
-        const double t145 = 1000.0*t41;
-        const double t146 = dpose11_0 - 0.0375*dpose8_0 + 0.035*dpose9_0;
-        const double t147 = (t41*t41);
-        const double t148 = -t147*(1000.0*p3_0 + 320.0*p3_2) + 320.0*t41;
-        const double t149 = -0.0375*t46 + 0.035*t47;
-        const double t150 = -0.0375*t62 + 0.035*t63;
-        const double t151 = dpose11_1 + t150;
-        const double t152 = dpose11_2 + t150;
-        const double t153 = dpose11_3 - 0.0375*dpose8_3 + 0.035*dpose9_3;
-        const double t154 = dpose11_4 - 0.0375*dpose8_4 + 0.035*dpose9_4;
-        const double t155 = dpose11_5 - 0.0375*dpose8_5 + 0.035*dpose9_5;
-        const double t156 = -t147*(1000.0*p3_1 + 240.0*p3_2) + 240.0*t41;
-        const double t157 = -0.0375*t56 + 0.035*t57;
-        const double t158 = -dpose3_0;
-        const double t159 = 1000.0*t42;
-        const double t160 = dpose11_0 - t66;
-        const double t161 = (t42*t42);
-        const double t162 = -t161*(1000.0*p4_0 + 320.0*p4_2) + 320.0*t42;
-        const double t163 = -t70;
-        const double t164 = -t71;
-        const double t165 = dpose11_1 + t164;
-        const double t166 = dpose11_2 + t164;
-        const double t167 = -dpose3_3;
-        const double t168 = dpose11_3 - t75;
-        const double t169 = -dpose3_4;
-        const double t170 = dpose11_4 - t78;
-        const double t171 = -dpose3_5;
-        const double t172 = dpose11_5 - t81;
-        const double t173 = -dpose7_0;
-        const double t174 = -t161*(1000.0*p4_1 + 240.0*p4_2) + 240.0*t42;
-        const double t175 = -t85;
-        const double t176 = -dpose7_3;
-        const double t177 = -dpose7_4;
-        const double t178 = -dpose7_5;
-        const double t179 = 1000.0*t43;
-        const double t180 = dpose11_0 - 0.0325*dpose8_0 - 0.045*dpose9_0;
-        const double t181 = (t43*t43);
-        const double t182 = -t181*(1000.0*p5_0 + 320.0*p5_2) + 320.0*t43;
-        const double t183 = 0.0325*t46 + 0.045*t47;
-        const double t184 = 0.0325*t62 + 0.045*t63;
-        const double t185 = dpose11_1 - t184;
-        const double t186 = dpose11_2 - t184;
-        const double t187 = dpose11_3 - 0.0325*dpose8_3 - 0.045*dpose9_3;
-        const double t188 = dpose11_4 - 0.0325*dpose8_4 - 0.045*dpose9_4;
-        const double t189 = dpose11_5 - 0.0325*dpose8_5 - 0.045*dpose9_5;
-        const double t190 = -t181*(1000.0*p5_1 + 240.0*p5_2) + 240.0*t43;
-        const double t191 = 0.0325*t56 + 0.045*t57;
-        const double t192 = 1000.0*t44;
-        const double t193 = -0.05*dpose9_0 + t119;
-        const double t194 = (t44*t44);
-        const double t195 = -t194*(1000.0*p6_0 + 320.0*p6_2) + 320.0*t44;
-        const double t196 = t123 - 0.05*t47;
-        const double t197 = t125 - 0.05*t63;
-        const double t198 = dpose11_1 + t197;
-        const double t199 = dpose11_2 + t197;
-        const double t200 = -0.05*dpose9_3 + t130;
-        const double t201 = -0.05*dpose9_4 + t133;
-        const double t202 = -0.05*dpose9_5 + t136;
-        const double t203 = -t194*(1000.0*p6_1 + 240.0*p6_2) + 240.0*t44;
-        const double t204 = t140 - 0.05*t57;
-        const double t205 = 1000.0*t45;
-        const double t206 = dpose11_0 + 0.0425*dpose8_0 - t91;
-        const double t207 = (t45*t45);
-        const double t208 = -t207*(1000.0*p7_0 + 320.0*p7_2) + 320.0*t45;
-        const double t209 = 0.0425*t46 - t95;
-        const double t210 = 0.0425*t62 - t97;
-        const double t211 = dpose11_1 + t210;
-        const double t212 = dpose11_2 + t210;
-        const double t213 = dpose11_3 + 0.0425*dpose8_3 - t102;
-        const double t214 = dpose11_4 + 0.0425*dpose8_4 - t105;
-        const double t215 = dpose11_5 + 0.0425*dpose8_5 - t108;
-        const double t216 = -t207*(1000.0*p7_1 + 240.0*p7_2) + 240.0*t45;
-        const double t217 = -t112 + 0.0425*t56;
-        J[0] = t65*(dpose3_0 + t64) + t67*t69;
-        J[1] = t65*(dpose3_1 + t70) + t69*t72;
-        J[2] = t65*(dpose3_2 + t70) + t69*t73;
-        J[3] = t65*(dpose3_3 + t74) + t69*t76;
-        J[4] = t65*(dpose3_4 + t77) + t69*t79;
-        J[5] = t65*(dpose3_5 + t80) + t69*t82;
-        J[6] = t65*(dpose7_0 + t83) + t67*t84;
-        J[7] = t65*(dpose7_1 + t85) + t72*t84;
-        J[8] = t65*(dpose7_2 + t85) + t73*t84;
-        J[9] = t65*(dpose7_3 + t86) + t76*t84;
-        J[10] = t65*(dpose7_4 + t87) + t79*t84;
-        J[11] = t65*(dpose7_5 + t88) + t82*t84;
-        J[12] = t90*(0.0475*dpose0_0 + dpose3_0 + t89) + t92*t94;
-        J[13] = t90*(dpose3_1 + t96) + t94*t99;
-        J[14] = t100*t94 + t90*(dpose3_2 + t96);
-        J[15] = t103*t94 + t90*(0.0475*dpose0_3 + dpose3_3 + t101);
-        J[16] = t106*t94 + t90*(0.0475*dpose0_4 + dpose3_4 + t104);
-        J[17] = t109*t94 + t90*(0.0475*dpose0_5 + dpose3_5 + t107);
-        J[18] = t111*t92 + t90*(0.0475*dpose4_0 + dpose7_0 + t110);
-        J[19] = t111*t99 + t90*(dpose7_1 + t113);
-        J[20] = t100*t111 + t90*(dpose7_2 + t113);
-        J[21] = t103*t111 + t90*(0.0475*dpose4_3 + dpose7_3 + t114);
-        J[22] = t106*t111 + t90*(0.0475*dpose4_4 + dpose7_4 + t115);
-        J[23] = t109*t111 + t90*(0.0475*dpose4_5 + dpose7_5 + t116);
-        J[24] = t118*(0.055*dpose1_0 + t117) + t120*t122;
-        J[25] = t118*(dpose3_1 + t124) + t122*t127;
-        J[26] = t118*(dpose3_2 + t124) + t122*t128;
-        J[27] = t118*(0.055*dpose1_3 + t129) + t122*t131;
-        J[28] = t118*(0.055*dpose1_4 + t132) + t122*t134;
-        J[29] = t118*(0.055*dpose1_5 + t135) + t122*t137;
-        J[30] = t118*(0.055*dpose5_0 + t138) + t120*t139;
-        J[31] = t118*(dpose7_1 + t141) + t127*t139;
-        J[32] = t118*(dpose7_2 + t141) + t128*t139;
-        J[33] = t118*(0.055*dpose5_3 + t142) + t131*t139;
-        J[34] = t118*(0.055*dpose5_4 + t143) + t134*t139;
-        J[35] = t118*(0.055*dpose5_5 + t144) + t137*t139;
-        J[36] = t145*(-0.0375*dpose0_0 + 0.035*dpose1_0 + dpose3_0) + t146*t148;
-        J[37] = t145*(dpose3_1 + t149) + t148*t151;
-        J[38] = t145*(dpose3_2 + t149) + t148*t152;
-        J[39] = t145*(-0.0375*dpose0_3 + 0.035*dpose1_3 + dpose3_3) + t148*t153;
-        J[40] = t145*(-0.0375*dpose0_4 + 0.035*dpose1_4 + dpose3_4) + t148*t154;
-        J[41] = t145*(-0.0375*dpose0_5 + 0.035*dpose1_5 + dpose3_5) + t148*t155;
-        J[42] = t145*(-0.0375*dpose4_0 + 0.035*dpose5_0 + dpose7_0) + t146*t156;
-        J[43] = t145*(dpose7_1 + t157) + t151*t156;
-        J[44] = t145*(dpose7_2 + t157) + t152*t156;
-        J[45] = t145*(-0.0375*dpose4_3 + 0.035*dpose5_3 + dpose7_3) + t153*t156;
-        J[46] = t145*(-0.0375*dpose4_4 + 0.035*dpose5_4 + dpose7_4) + t154*t156;
-        J[47] = t145*(-0.0375*dpose4_5 + 0.035*dpose5_5 + dpose7_5) + t155*t156;
-        J[48] = t159*(-t158 - t64) + t160*t162;
-        J[49] = t159*(dpose3_1 + t163) + t162*t165;
-        J[50] = t159*(dpose3_2 + t163) + t162*t166;
-        J[51] = t159*(-t167 - t74) + t162*t168;
-        J[52] = t159*(-t169 - t77) + t162*t170;
-        J[53] = t159*(-t171 - t80) + t162*t172;
-        J[54] = t159*(-t173 - t83) + t160*t174;
-        J[55] = t159*(dpose7_1 + t175) + t165*t174;
-        J[56] = t159*(dpose7_2 + t175) + t166*t174;
-        J[57] = t159*(-t176 - t86) + t168*t174;
-        J[58] = t159*(-t177 - t87) + t170*t174;
-        J[59] = t159*(-t178 - t88) + t172*t174;
-        J[60] = t179*(-0.0325*dpose0_0 - 0.045*dpose1_0 - t158) + t180*t182;
-        J[61] = t179*(dpose3_1 - t183) + t182*t185;
-        J[62] = t179*(dpose3_2 - t183) + t182*t186;
-        J[63] = t179*(-0.0325*dpose0_3 - 0.045*dpose1_3 - t167) + t182*t187;
-        J[64] = t179*(-0.0325*dpose0_4 - 0.045*dpose1_4 - t169) + t182*t188;
-        J[65] = t179*(-0.0325*dpose0_5 - 0.045*dpose1_5 - t171) + t182*t189;
-        J[66] = t179*(-0.0325*dpose4_0 - 0.045*dpose5_0 - t173) + t180*t190;
-        J[67] = t179*(dpose7_1 - t191) + t185*t190;
-        J[68] = t179*(dpose7_2 - t191) + t186*t190;
-        J[69] = t179*(-0.0325*dpose4_3 - 0.045*dpose5_3 - t176) + t187*t190;
-        J[70] = t179*(-0.0325*dpose4_4 - 0.045*dpose5_4 - t177) + t188*t190;
-        J[71] = t179*(-0.0325*dpose4_5 - 0.045*dpose5_5 - t178) + t189*t190;
-        J[72] = t192*(-0.05*dpose1_0 + t117) + t193*t195;
-        J[73] = t192*(dpose3_1 + t196) + t195*t198;
-        J[74] = t192*(dpose3_2 + t196) + t195*t199;
-        J[75] = t192*(-0.05*dpose1_3 + t129) + t195*t200;
-        J[76] = t192*(-0.05*dpose1_4 + t132) + t195*t201;
-        J[77] = t192*(-0.05*dpose1_5 + t135) + t195*t202;
-        J[78] = t192*(-0.05*dpose5_0 + t138) + t193*t203;
-        J[79] = t192*(dpose7_1 + t204) + t198*t203;
-        J[80] = t192*(dpose7_2 + t204) + t199*t203;
-        J[81] = t192*(-0.05*dpose5_3 + t142) + t200*t203;
-        J[82] = t192*(-0.05*dpose5_4 + t143) + t201*t203;
-        J[83] = t192*(-0.05*dpose5_5 + t144) + t202*t203;
-        J[84] = t205*(0.0425*dpose0_0 + dpose3_0 - t89) + t206*t208;
-        J[85] = t205*(dpose3_1 + t209) + t208*t211;
-        J[86] = t205*(dpose3_2 + t209) + t208*t212;
-        J[87] = t205*(0.0425*dpose0_3 + dpose3_3 - t101) + t208*t213;
-        J[88] = t205*(0.0425*dpose0_4 + dpose3_4 - t104) + t208*t214;
-        J[89] = t205*(0.0425*dpose0_5 + dpose3_5 - t107) + t208*t215;
-        J[90] = t205*(0.0425*dpose4_0 + dpose7_0 - t110) + t206*t216;
-        J[91] = t205*(dpose7_1 + t217) + t211*t216;
-        J[92] = t205*(dpose7_2 + t217) + t212*t216;
-        J[93] = t205*(0.0425*dpose4_3 + dpose7_3 - t114) + t213*t216;
-        J[94] = t205*(0.0425*dpose4_4 + dpose7_4 - t115) + t214*t216;
-        J[95] = t205*(0.0425*dpose4_5 + dpose7_5 - t116) + t215*t216;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!puma560_finite(J, 96)) {
-        puma560_fill_nan(J, 96);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
-}
-
-/* Model coordinates z = f(h(q)), (33). */
-int puma560_model_map(const double *q, double *z)
-{
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(z, 6);
+    if ((want & 0x11000u) && !puma560_finite(qdot, 6)) {
+        puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = sin(q0);
-        const double t1 = cos(q0);
-        const double frame2_00 = 0.9998443270161029*t0 - 0.017644311653225348*t1;
-        const double frame2_02 = -0.017644311653225348*t0 - 0.9998443270161029*t1;
-        const double frame2_20 = -0.017641565765502555*t0 - 0.9996887267118114*t1;
-        const double frame2_22 = -0.9996887267118114*t0 + 0.017641565765502555*t1;
-        const double t2 = cos(q1);
-        const double t3 = frame2_00*t2;
-        const double t4 = sin(q1);
-        const double t5 = frame2_20*t2;
-        const double frame3_01 = -frame2_00*t4;
-        const double frame3_03 = 0.4318*t3 + 0.14997664905241545;
-        const double frame3_20 = -0.017641565765502555*t4 + t5;
-        const double frame3_21 = -frame2_20*t4 - 0.017641565765502555*t2;
-        const double frame3_23 = -0.007617628097544004*t4 + 0.4318*t5 + 1.697706678833529;
-        const double t6 = sin(q2);
-        const double t7 = frame3_01*t6;
-        const double t8 = cos(q2);
-        const double t9 = t3*t8;
-        const double t10 = frame3_20*t8;
-        const double t11 = frame3_21*t6;
-        const double frame4_00 = t7 + t9;
-        const double frame4_01 = -frame2_02;
-        const double frame4_02 = frame3_01*t8 - t3*t6;
-        const double frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t7 + 0.0203*t9;
-        const double frame4_20 = t10 + t11;
-        const double frame4_21 = -frame2_22;
-        const double frame4_22 = -frame3_20*t6 + frame3_21*t8;
-        const double frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t10 + 0.0203*t11;
-        const double t12 = cos(q3);
-        const double t13 = sin(q3);
-        const double frame5_00 = frame4_00*t12 + frame4_01*t13;
-        const double frame5_02 = frame4_00*t13 - frame4_01*t12;
-        const double frame5_03 = 0.4318*frame4_02 + frame4_03;
-        const double frame5_20 = frame4_20*t12 + frame4_21*t13;
-        const double frame5_22 = frame4_20*t13 - frame4_21*t12;
-        const double frame5_23 = 0.4318*frame4_22 + frame4_23;
-        const double t14 = sin(q4);
-        const double t15 = cos(q4);
-        const double frame6_00 = frame4_02*t14 + frame5_00*t15;
-        const double frame6_01 = -frame5_02;
-        const double frame6_02 = frame4_02*t15 - frame5_00*t14;
-        const double frame6_20 = frame4_22*t14 + frame5_20*t15;
-        const double frame6_21 = -frame5_22;
-        const double frame6_22 = frame4_22*t15 - frame5_20*t14;
-        const double t16 = cos(q5);
-        const double t17 = frame6_00*t16;
-        const double t18 = sin(q5);
-        const double t19 = frame6_01*t18;
-        const double t20 = frame6_20*t16;
-        const double t21 = frame6_21*t18;
-        const double H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t17 - 0.0025000000000000022*t19;
-        const double H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t20 - 0.0025000000000000022*t21;
-        const double t22 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t22 > 0.0)) {
-            puma560_fill_nan(z, 6);
+    if ((want & 0x3fa000u) && !puma560_finite(H, 16)) {
+        puma560_fill_nan(out, n);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if ((want & 0x200000u) && !puma560_finite(zm, 6)) {
+        puma560_fill_nan(out, n);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if (want & 0xdf1fcfu) {
+        q0 = q[0];
+        q1 = q[1];
+        q2 = q[2];
+        q3 = q[3];
+        q4 = q[4];
+    }
+    if (want & 0x4717cfu) {
+        q5 = q[5];
+    }
+    if (want & 0x4030u) {
+        z0_1 = z[0];
+        z1_1 = z[1];
+        z2_1 = z[2];
+        z3_1 = z[3];
+        z4_1 = z[4];
+        z5_1 = z[5];
+    }
+    if (want & 0x11000u) {
+        qd0 = qdot[0];
+        qd1 = qdot[1];
+        qd2 = qdot[2];
+        qd3 = qdot[3];
+        qd4 = qdot[4];
+        qd5 = qdot[5];
+    }
+    if (want & 0x1fa000u) {
+        H00_1 = H[0];
+        H01_1 = H[1];
+    }
+    if (want & 0x3fa000u) {
+        H02_1 = H[2];
+        H03_1 = H[3];
+    }
+    if (want & 0x78000u) {
+        H10_1 = H[4];
+        H11_1 = H[5];
+    }
+    if (want & 0x3fa000u) {
+        H12_1 = H[6];
+        H13_1 = H[7];
+    }
+    if (want & 0x1fa000u) {
+        H20_1 = H[8];
+        H21_1 = H[9];
+    }
+    if (want & 0x3fa000u) {
+        H22_1 = H[10];
+        H23_1 = H[11];
+    }
+    if (want & 0x40000u) {
+        zg0 = z[0];
+        zg1 = z[1];
+        zg2 = z[2];
+        zg3 = z[3];
+        zg4 = z[4];
+        zg5 = z[5];
+    }
+    if (want & 0x200000u) {
+        zm0_1 = zm[0];
+        zm1_1 = zm[1];
+        zm2_1 = zm[2];
+        zm3_1 = zm[3];
+        zm4_1 = zm[4];
+    }
+    if (want & 0x8000u) {
+        const double t0 = 0.0625*H20_1;
+        const double t1 = 0.04*H21_1;
+        const double t2 = 0.0025000000000000022*H20_1 + H23_1;
+        const double t3 = -H23_1;
+        p0_2_1 = H23_1 + t0;
+        p1_2_1 = 0.0475*H20_1 + H23_1 + t1;
+        p2_2_1 = 0.055*H21_1 + t2;
+        p3_2_1 = -0.0375*H20_1 + 0.035*H21_1 + H23_1;
+        p4_2_1 = -t0 - t3;
+        p5_2_1 = -0.0325*H20_1 - 0.045*H21_1 - t3;
+        p6_2_1 = -0.05*H21_1 + t2;
+        p7_2_1 = 0.0425*H20_1 + H23_1 - t1;
+        if (!(p0_2_1 > 0.0 && p1_2_1 > 0.0 && p2_2_1 > 0.0 && p3_2_1 > 0.0 && p4_2_1 > 0.0 && p5_2_1 > 0.0 && p6_2_1 > 0.0 && p7_2_1 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0x78000u) {
+        t4 = H02_1*H03_1;
+        t5 = H22_1*H23_1;
+    }
+    if (want & 0x58000u) {
+        t6 = H12_1*H13_1;
+    }
+    if (want & 0x8000u) {
+        if (!(t4 + t5 + t6 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_NOT_VISIBLE;
+        }
+        const double t7 = 0.0625*H00_1;
+        const double t8 = 0.0625*H10_1;
+        const double t9 = 0.04*H01_1;
+        const double t10 = 0.04*H11_1;
+        const double t11 = 0.0025000000000000022*H00_1 + H03_1;
+        const double t12 = 0.0025000000000000022*H10_1 + H13_1;
+        const double t13 = -H03_1;
+        const double t14 = -H13_1;
+        const double p0_0_1 = H03_1 + t7;
+        const double p0_1_1 = H13_1 + t8;
+        const double p1_0_1 = 0.0475*H00_1 + H03_1 + t9;
+        const double p1_1_1 = 0.0475*H10_1 + H13_1 + t10;
+        const double p2_0_1 = 0.055*H01_1 + t11;
+        const double p2_1_1 = 0.055*H11_1 + t12;
+        const double p3_0_1 = -0.0375*H00_1 + 0.035*H01_1 + H03_1;
+        const double p3_1_1 = -0.0375*H10_1 + 0.035*H11_1 + H13_1;
+        const double p4_0_1 = -t13 - t7;
+        const double p4_1_1 = -t14 - t8;
+        const double p5_0_1 = -0.0325*H00_1 - 0.045*H01_1 - t13;
+        const double p5_1_1 = -0.0325*H10_1 - 0.045*H11_1 - t14;
+        const double p6_0_1 = -0.05*H01_1 + t11;
+        const double p6_1_1 = -0.05*H11_1 + t12;
+        const double p7_0_1 = 0.0425*H00_1 + H03_1 - t9;
+        const double p7_1_1 = 0.0425*H10_1 + H13_1 - t10;
+        const double t15 = (1.0/p0_2_1);
+        const double t16 = (1.0/p1_2_1);
+        const double t17 = (1.0/p2_2_1);
+        const double t18 = (1.0/p3_2_1);
+        const double t19 = (1.0/p4_2_1);
+        const double t20 = (1.0/p5_2_1);
+        const double t21 = (1.0/p6_2_1);
+        const double t22 = (1.0/p7_2_1);
+        y0_1 = t15*(1000.0*p0_0_1 + 320.0*p0_2_1);
+        y1_1 = t15*(1000.0*p0_1_1 + 240.0*p0_2_1);
+        y2_1 = t16*(1000.0*p1_0_1 + 320.0*p1_2_1);
+        y3_1 = t16*(1000.0*p1_1_1 + 240.0*p1_2_1);
+        y4_1 = t17*(1000.0*p2_0_1 + 320.0*p2_2_1);
+        y5_1 = t17*(1000.0*p2_1_1 + 240.0*p2_2_1);
+        y6_1 = t18*(1000.0*p3_0_1 + 320.0*p3_2_1);
+        y7_1 = t18*(1000.0*p3_1_1 + 240.0*p3_2_1);
+        y8_1 = t19*(1000.0*p4_0_1 + 320.0*p4_2_1);
+        y9_1 = t19*(1000.0*p4_1_1 + 240.0*p4_2_1);
+        y10_1 = t20*(1000.0*p5_0_1 + 320.0*p5_2_1);
+        y11_1 = t20*(1000.0*p5_1_1 + 240.0*p5_2_1);
+        y12_1 = t21*(1000.0*p6_0_1 + 320.0*p6_2_1);
+        y13_1 = t21*(1000.0*p6_1_1 + 240.0*p6_2_1);
+        y14_1 = t22*(1000.0*p7_0_1 + 320.0*p7_2_1);
+        y15_1 = t22*(1000.0*p7_1_1 + 240.0*p7_2_1);
+        if (!(y0_1 > 0.0 && 640.0 - y0_1 > 0.0 && y1_1 > 0.0 && 480.0 - y1_1 > 0.0 && y2_1 > 0.0 && 640.0 - y2_1 > 0.0 && y3_1 > 0.0 && 480.0 - y3_1 > 0.0 && y4_1 > 0.0 && 640.0 - y4_1 > 0.0 && y5_1 > 0.0 && 480.0 - y5_1 > 0.0 && y6_1 > 0.0 && 640.0 - y6_1 > 0.0 && y7_1 > 0.0 && 480.0 - y7_1 > 0.0 && y8_1 > 0.0 && 640.0 - y8_1 > 0.0 && y9_1 > 0.0 && 480.0 - y9_1 > 0.0 && y10_1 > 0.0 && 640.0 - y10_1 > 0.0 && y11_1 > 0.0 && 480.0 - y11_1 > 0.0 && y12_1 > 0.0 && 640.0 - y12_1 > 0.0 && y13_1 > 0.0 && 480.0 - y13_1 > 0.0 && y14_1 > 0.0 && 640.0 - y14_1 > 0.0 && y15_1 > 0.0 && 480.0 - y15_1 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0x3f2000u) {
+        t23 = (H03_1*H03_1) + (H23_1*H23_1);
+    }
+    if (want & 0x202000u) {
+        if (!(H23_1 > 0.0 && t23 > 0.0)) {
+            puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
+    }
+    if (want & 0x3f2000u) {
+        T_norm_1 = sqrt((H13_1*H13_1) + t23);
+        T_xz_1 = sqrt(t23);
+    }
+    if (want & 0x3b2000u) {
+        z0_2 = H03_1/(0.32000000000000006*H23_1 - 0.06562202374203352);
+        z1_2 = H13_1/(0.24000000000000005*H23_1 - 0.06427480066091226);
+        z2_2 = 2.5000000000000004*H23_1 - 2.5000000000000004;
+    }
+    if (want & 0x3f2000u) {
+        t24 = (1.0/T_xz_1);
+        t25 = H23_1*t24;
+        t26 = H03_1*t24;
+        t27 = (1.0/T_norm_1);
+        const double t28 = H02_1*t27;
+        const double t29 = H22_1*t27;
+        Rp02_1 = H02_1*t25 - H22_1*t26;
+        Rp12_1 = H12_1*t23*t24*t27 - H13_1*t25*t29 - H13_1*t26*t28;
+        Rp22_1 = H03_1*t28 + H12_1*H13_1*t27 + H23_1*t29;
+    }
+    if (want & 0x3b2000u) {
+        z3_2 = 1.0*atan2(-Rp12_1, Rp22_1);
+    }
+    if (want & 0x3f2000u) {
+        cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
+    }
+    if (want & 0x3b2000u) {
+        z4_2 = 1.0*atan2(Rp02_1, cos_psi_1);
+    }
+    if (want & 0x2a0000u) {
+        t30 = fabs(z0_2);
+        t31 = fabs(z1_2);
+        t32 = fabs(z2_2);
+        t33 = fabs(z3_2);
+        t34 = fabs(z4_2);
+    }
+    if (want & 0x200000u) {
+        if (!(-t30 + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -t31 + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -t32 + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -t33 + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -t34 + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0_2 - zm0_1) > 0.0 && 0.5 - fabs(z1_2 - zm1_1) > 0.0 && 0.5 - fabs(z2_2 - zm2_1) > 0.0 && 0.5 - fabs(z3_2 - zm3_1) > 0.0 && 0.5 - fabs(z4_2 - zm4_1) > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x112000u) {
+        one_minus_z0_2 = 1.0 - z0_2;
+        one_minus_z1_2 = 1.0 - z1_2;
+        one_minus_z2_2 = 1.0 - z2_2;
+        one_minus_z3_2 = 1.0 - z3_2;
+        one_minus_z4_2 = 1.0 - z4_2;
+        one_plus_z0_2 = z0_2 + 1.0;
+        one_plus_z1_2 = z1_2 + 1.0;
+        one_plus_z2_2 = z2_2 + 1.0;
+        one_plus_z3_2 = z3_2 + 1.0;
+        one_plus_z4_2 = z4_2 + 1.0;
+    }
+    if (want & 0x2000u) {
+        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x4030u) {
+        one_minus_z0_1 = 1.0 - z0_1;
+        one_minus_z1_1 = 1.0 - z1_1;
+        one_minus_z2_1 = 1.0 - z2_1;
+        one_minus_z3_1 = 1.0 - z3_1;
+        one_minus_z4_1 = 1.0 - z4_1;
+        one_plus_z0_1 = z0_1 + 1.0;
+        one_plus_z1_1 = z1_1 + 1.0;
+        one_plus_z2_1 = z2_1 + 1.0;
+        one_plus_z3_1 = z3_1 + 1.0;
+        one_plus_z4_1 = z4_1 + 1.0;
+        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_minus_z2_1 > 0.0 && one_minus_z3_1 > 0.0 && one_minus_z4_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0 && one_plus_z2_1 > 0.0 && one_plus_z3_1 > 0.0 && one_plus_z4_1 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_OUTSIDE_MODEL;
+        }
+    }
+    if (want & 0x471fcfu) {
+        t35 = sin(q0);
+        t36 = cos(q0);
+    }
+    if (want & 0x3cfu) {
+        frame2_00 = 0.9998443270161029*t35 - 0.017644311653225348*t36;
+        frame2_02 = -0.017644311653225348*t35 - 0.9998443270161029*t36;
+        frame2_20 = -0.017641565765502555*t35 - 0.9996887267118114*t36;
+        frame2_22 = -0.9996887267118114*t35 + 0.017641565765502555*t36;
+    }
+    if (want & 0x471fcfu) {
+        t37 = cos(q1);
+    }
+    if (want & 0x3cfu) {
+        t38 = frame2_00*t37;
+    }
+    if (want & 0x471fcfu) {
+        t39 = sin(q1);
+    }
+    if (want & 0x3cfu) {
+        const double t40 = frame2_20*t37;
+        frame3_01 = -frame2_00*t39;
+        frame3_03 = 0.4318*t38 + 0.14997664905241545;
+        frame3_20 = -0.017641565765502555*t39 + t40;
+        frame3_21 = -frame2_20*t39 - 0.017641565765502555*t37;
+        frame3_23 = -0.007617628097544004*t39 + 0.4318*t40 + 1.697706678833529;
+    }
+    if (want & 0x471fcfu) {
+        t41 = sin(q2);
+    }
+    if (want & 0x3cfu) {
+        t42 = frame3_01*t41;
+    }
+    if (want & 0x471fcfu) {
+        t43 = cos(q2);
+    }
+    if (want & 0x3cfu) {
+        const double t44 = t38*t43;
+        const double t45 = frame3_20*t43;
+        const double t46 = frame3_21*t41;
+        frame4_00 = t42 + t44;
+        frame4_01 = -frame2_02;
+        frame4_02 = frame3_01*t43 - t38*t41;
+        frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t42 + 0.0203*t44;
+        frame4_20 = t45 + t46;
+        frame4_21 = -frame2_22;
+        frame4_22 = -frame3_20*t41 + frame3_21*t43;
+        frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t45 + 0.0203*t46;
+    }
+    if (want & 0x471fcfu) {
+        t47 = cos(q3);
+        t48 = sin(q3);
+    }
+    if (want & 0x3cfu) {
+        frame5_00 = frame4_00*t47 + frame4_01*t48;
+        frame5_02 = frame4_00*t48 - frame4_01*t47;
+        frame5_03 = 0.4318*frame4_02 + frame4_03;
+        frame5_20 = frame4_20*t47 + frame4_21*t48;
+        frame5_22 = frame4_20*t48 - frame4_21*t47;
+        frame5_23 = 0.4318*frame4_22 + frame4_23;
+    }
+    if (want & 0x471fcfu) {
+        t49 = sin(q4);
+        t50 = cos(q4);
+    }
+    if (want & 0x3cfu) {
+        frame6_00 = frame4_02*t49 + frame5_00*t50;
+        frame6_01 = -frame5_02;
+        frame6_02 = frame4_02*t50 - frame5_00*t49;
+        frame6_20 = frame4_22*t49 + frame5_20*t50;
+        frame6_21 = -frame5_22;
+        frame6_22 = frame4_22*t50 - frame5_20*t49;
+    }
+    if (want & 0x4717cfu) {
+        t51 = cos(q5);
+    }
+    if (want & 0x3cfu) {
+        t52 = frame6_00*t51;
+    }
+    if (want & 0x4717cfu) {
+        t53 = sin(q5);
+    }
+    if (want & 0x3cfu) {
+        t54 = frame6_01*t53;
+        t55 = frame6_20*t51;
+        t56 = frame6_21*t53;
+        H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t52 - 0.0025000000000000022*t54;
+        H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t55 - 0.0025000000000000022*t56;
+    }
+    if (want & 0x3ccu) {
+        t57 = (H03*H03) + (H23*H23);
+        if (!(H23 > 0.0 && t57 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x9f03ccu) {
         if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(z, 6);
+            puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
-        const double frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1;
-        const double frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1;
-        const double frame3_10 = frame2_10*t2 - 0.9998443754691735*t4;
-        const double frame3_11 = -frame2_10*t4 - 0.9998443754691735*t2;
-        const double frame3_13 = 0.4318*frame2_10*t2 - 0.4317328013275891*t4 - 0.009951752762029118;
-        const double t23 = frame3_10*t8;
-        const double t24 = frame3_11*t6;
-        const double frame4_10 = t23 + t24;
+    }
+    if (want & 0x1f0000u) {
+        if (!(H23_1 > 0.0 && t23 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x100000u) {
+        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x40000u) {
+        one_minus_z0_4 = 1.0 - zg0;
+        one_minus_z1_4 = 1.0 - zg1;
+        one_minus_z2_4 = 1.0 - zg2;
+        one_minus_z3_4 = 1.0 - zg3;
+        one_minus_z4_4 = 1.0 - zg4;
+        one_plus_z0_4 = zg0 + 1.0;
+        one_plus_z1_4 = zg1 + 1.0;
+        one_plus_z2_4 = zg2 + 1.0;
+        one_plus_z3_4 = zg3 + 1.0;
+        one_plus_z4_4 = zg4 + 1.0;
+        if (!(one_minus_z0_4 > 0.0 && one_minus_z1_4 > 0.0 && one_minus_z2_4 > 0.0 && one_minus_z3_4 > 0.0 && one_minus_z4_4 > 0.0 && one_plus_z0_4 > 0.0 && one_plus_z1_4 > 0.0 && one_plus_z2_4 > 0.0 && one_plus_z3_4 > 0.0 && one_plus_z4_4 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0xa0000u) {
+        if (!(1.05 - t30 > 0.0 && 1.05 - t31 > 0.0 && 1.05 - t32 > 0.0 && 1.25 - t33 > 0.0 && 1.25 - t34 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x10000u) {
+        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x3cfu) {
+        const double frame2_10 = 0.00031127328441739804*t35 + 0.017638819450319223*t36;
+        frame2_12 = 0.017638819450319223*t35 - 0.00031127328441739804*t36;
+        const double frame3_10 = frame2_10*t37 - 0.9998443754691735*t39;
+        const double frame3_11 = -frame2_10*t39 - 0.9998443754691735*t37;
+        frame3_13 = 0.4318*frame2_10*t37 - 0.4317328013275891*t39 - 0.009951752762029118;
+        const double t58 = frame3_10*t43;
+        const double t59 = frame3_11*t41;
+        const double frame4_10 = t58 + t59;
         const double frame4_11 = -frame2_12;
-        const double frame4_12 = -frame3_10*t6 + frame3_11*t8;
-        const double frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t23 + 0.0203*t24;
-        const double frame5_10 = frame4_10*t12 + frame4_11*t13;
-        const double frame5_12 = frame4_10*t13 - frame4_11*t12;
-        const double frame5_13 = 0.4318*frame4_12 + frame4_13;
-        const double frame6_10 = frame4_12*t14 + frame5_10*t15;
-        const double frame6_11 = -frame5_12;
-        const double frame6_12 = frame4_12*t15 - frame5_10*t14;
-        const double t25 = frame6_10*t16;
-        const double t26 = frame6_11*t18;
-        const double H02 = -frame6_02;
-        const double H12 = -frame6_12;
-        const double H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t25 - 0.0025000000000000022*t26;
-        const double H22 = -frame6_22;
-        const double T_norm = sqrt((H13*H13) + t22);
-        const double T_xz = sqrt(t22);
-        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t27 = (1.0/T_xz);
-        const double t28 = H23*t27;
-        const double t29 = H03*t27;
-        const double t30 = (1.0/T_norm);
-        const double t31 = H02*t30;
-        const double t32 = H22*t30;
-        const double Rp02 = H02*t28 - H22*t29;
-        const double Rp12 = H12*t22*t27*t30 - H13*t28*t32 - H13*t29*t31;
-        const double Rp22 = H03*t31 + H12*H13*t30 + H23*t32;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
+        frame4_12 = -frame3_10*t41 + frame3_11*t43;
+        frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t58 + 0.0203*t59;
+        const double frame5_10 = frame4_10*t47 + frame4_11*t48;
+        frame5_12 = frame4_10*t48 - frame4_11*t47;
+        frame5_13 = 0.4318*frame4_12 + frame4_13;
+        frame6_10 = frame4_12*t49 + frame5_10*t50;
+        frame6_11 = -frame5_12;
+        frame6_12 = frame4_12*t50 - frame5_10*t49;
+        t60 = frame6_10*t51;
+        t61 = frame6_11*t53;
+        H02 = -frame6_02;
+        H12 = -frame6_12;
+        H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t60 - 0.0025000000000000022*t61;
+        H22 = -frame6_22;
+    }
+    if (want & 0x3ccu) {
+        const double T_norm = sqrt((H13*H13) + t57);
+        const double T_xz = sqrt(t57);
+        z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
+        z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
+        z2 = 2.5000000000000004*H23 - 2.5000000000000004;
+        t62 = (1.0/T_xz);
+        t63 = H23*t62;
+        t64 = H03*t62;
+        t65 = (1.0/T_norm);
+        const double t66 = H02*t65;
+        const double t67 = H22*t65;
+        Rp02 = H02*t63 - H22*t64;
+        Rp12 = H12*t57*t62*t65 - H13*t63*t67 - H13*t64*t66;
+        Rp22 = H03*t66 + H12*H13*t65 + H23*t67;
+        z3 = 1.0*atan2(-Rp12, Rp22);
+        cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
+        z4 = 1.0*atan2(Rp02, cos_psi);
+        one_minus_z0 = 1.0 - z0;
+        one_minus_z1 = 1.0 - z1;
+        one_minus_z2 = 1.0 - z2;
+        one_minus_z3 = 1.0 - z3;
+        one_minus_z4 = 1.0 - z4;
+        one_plus_z0 = z0 + 1.0;
+        one_plus_z1 = z1 + 1.0;
+        one_plus_z2 = z2 + 1.0;
+        one_plus_z3 = z3 + 1.0;
+        one_plus_z4 = z4 + 1.0;
         if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(z, 6);
+            puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
-        const double H00 = t17 + t19;
-        const double H01 = frame6_00*t18 - frame6_01*t16;
-        const double H20 = t20 + t21;
-        const double H21 = frame6_20*t18 - frame6_21*t16;
-        const double Rp00 = H00*t28 - H20*t29;
-        const double Rp01 = H01*t28 - H21*t29;
+    }
+    if (want & 0x2cfu) {
+        H20 = t55 + t56;
+        H21 = frame6_20*t53 - frame6_21*t51;
+    }
+    if (want & 0x3u) {
+        const double t68 = 0.0625*H20;
+        const double t69 = 0.04*H21;
+        const double t70 = 0.0025000000000000022*H20 + H23;
+        const double t71 = -H23;
+        p0_2 = H23 + t68;
+        p1_2 = 0.0475*H20 + H23 + t69;
+        p2_2 = 0.055*H21 + t70;
+        p3_2 = -0.0375*H20 + 0.035*H21 + H23;
+        p4_2 = -t68 - t71;
+        p5_2 = -0.0325*H20 - 0.045*H21 - t71;
+        p6_2 = -0.05*H21 + t70;
+        p7_2 = 0.0425*H20 + H23 - t69;
+        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0 && p4_2 > 0.0 && p5_2 > 0.0 && p6_2 > 0.0 && p7_2 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0x28bu) {
+        t72 = H02*H03;
+        t73 = H12*H13;
+        t74 = H22*H23;
+    }
+    if (want & 0x3u) {
+        if (!(t72 + t73 + t74 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0x2cfu) {
+        H00 = t52 + t54;
+        H01 = frame6_00*t53 - frame6_01*t51;
+    }
+    if (want & 0x28bu) {
+        H10 = t60 + t61;
+        H11 = frame6_10*t53 - frame6_11*t51;
+    }
+    if (want & 0x3u) {
+        const double t75 = 0.0625*H00;
+        const double t76 = 0.0625*H10;
+        const double t77 = 0.04*H01;
+        const double t78 = 0.04*H11;
+        const double t79 = 0.0025000000000000022*H00 + H03;
+        const double t80 = 0.0025000000000000022*H10 + H13;
+        const double t81 = -H03;
+        const double t82 = -H13;
+        p0_0 = H03 + t75;
+        p0_1 = H13 + t76;
+        p1_0 = 0.0475*H00 + H03 + t77;
+        p1_1 = 0.0475*H10 + H13 + t78;
+        p2_0 = 0.055*H01 + t79;
+        p2_1 = 0.055*H11 + t80;
+        p3_0 = -0.0375*H00 + 0.035*H01 + H03;
+        p3_1 = -0.0375*H10 + 0.035*H11 + H13;
+        p4_0 = -t75 - t81;
+        p4_1 = -t76 - t82;
+        p5_0 = -0.0325*H00 - 0.045*H01 - t81;
+        p5_1 = -0.0325*H10 - 0.045*H11 - t82;
+        p6_0 = -0.05*H01 + t79;
+        p6_1 = -0.05*H11 + t80;
+        p7_0 = 0.0425*H00 + H03 - t77;
+        p7_1 = 0.0425*H10 + H13 - t78;
+        t83 = (1.0/p0_2);
+        t84 = (1.0/p1_2);
+        t85 = (1.0/p2_2);
+        t86 = (1.0/p3_2);
+        t87 = (1.0/p4_2);
+        t88 = (1.0/p5_2);
+        t89 = (1.0/p6_2);
+        t90 = (1.0/p7_2);
+        y0 = t83*(1000.0*p0_0 + 320.0*p0_2);
+        y1 = t83*(1000.0*p0_1 + 240.0*p0_2);
+        y2 = t84*(1000.0*p1_0 + 320.0*p1_2);
+        y3 = t84*(1000.0*p1_1 + 240.0*p1_2);
+        y4 = t85*(1000.0*p2_0 + 320.0*p2_2);
+        y5 = t85*(1000.0*p2_1 + 240.0*p2_2);
+        y6 = t86*(1000.0*p3_0 + 320.0*p3_2);
+        y7 = t86*(1000.0*p3_1 + 240.0*p3_2);
+        y8 = t87*(1000.0*p4_0 + 320.0*p4_2);
+        y9 = t87*(1000.0*p4_1 + 240.0*p4_2);
+        y10 = t88*(1000.0*p5_0 + 320.0*p5_2);
+        y11 = t88*(1000.0*p5_1 + 240.0*p5_2);
+        y12 = t89*(1000.0*p6_0 + 320.0*p6_2);
+        y13 = t89*(1000.0*p6_1 + 240.0*p6_2);
+        y14 = t90*(1000.0*p7_0 + 320.0*p7_2);
+        y15 = t90*(1000.0*p7_1 + 240.0*p7_2);
+        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0 && y8 > 0.0 && 640.0 - y8 > 0.0 && y9 > 0.0 && 480.0 - y9 > 0.0 && y10 > 0.0 && 640.0 - y10 > 0.0 && y11 > 0.0 && 480.0 - y11 > 0.0 && y12 > 0.0 && 640.0 - y12 > 0.0 && y13 > 0.0 && 480.0 - y13 > 0.0 && y14 > 0.0 && 640.0 - y14 > 0.0 && y15 > 0.0 && 480.0 - y15 > 0.0)) {
+            puma560_fill_nan(out, n);
+            return PUMA560_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0x1u) {
+        out[0] = y0;
+        out[1] = y1;
+        out[2] = y2;
+        out[3] = y3;
+        out[4] = y4;
+        out[5] = y5;
+        out[6] = y6;
+        out[7] = y7;
+        out[8] = y8;
+        out[9] = y9;
+        out[10] = y10;
+        out[11] = y11;
+        out[12] = y12;
+        out[13] = y13;
+        out[14] = y14;
+        out[15] = y15;
+    }
+    if (want & 0xau) {
+        t91 = -H10*frame2_22 + H20*frame2_12;
+        t92 = -H11*frame2_22 + H21*frame2_12;
+    }
+    if (want & 0x28au) {
+        t93 = H23 - 1.697706678833529;
+        t94 = H13 + 0.009951752762029118;
+        t95 = H23 - frame3_23;
+        t96 = H13 - frame3_13;
+        t97 = H23 - frame4_23;
+        t98 = H13 - frame4_13;
+        t99 = H23 - frame5_23;
+        t100 = H13 - frame5_13;
+    }
+    if (want & 0x2u) {
+        t101 = H00*frame2_22 - H20*frame2_02;
+        t102 = H01*frame2_22 - H21*frame2_02;
+    }
+    if (want & 0x28au) {
+        t103 = H03 - 0.14997664905241545;
+        t104 = H03 - frame3_03;
+        t105 = H03 - frame4_03;
+        t106 = H03 - frame5_03;
+    }
+    if (want & 0xau) {
+        t107 = -H00*frame2_12 + H10*frame2_02;
+        t108 = -H01*frame2_12 + H11*frame2_02;
+        dpose0_0 = 0.017641565765502555*H10 - 0.9998443754691735*H20;
+        dpose0_3 = -H10*frame4_22 + H20*frame4_12;
+        dpose0_4 = -H10*frame5_22 + H20*frame5_12;
+        dpose0_5 = -H10*frame6_22 + H20*frame6_12;
+        dpose1_0 = 0.017641565765502555*H11 - 0.9998443754691735*H21;
+        dpose1_3 = -H11*frame4_22 + H21*frame4_12;
+        dpose1_4 = -H11*frame5_22 + H21*frame5_12;
+        dpose1_5 = -H11*frame6_22 + H21*frame6_12;
+    }
+    if (want & 0x28au) {
+        dpose3_0 = 0.017641565765502555*H13 - 0.9998443754691735*H23 + 1.697618038528988;
+        dpose3_1 = frame2_12*t93 - frame2_22*t94;
+        dpose3_2 = frame2_12*t95 - frame2_22*t96;
+        dpose3_3 = frame4_12*t97 - frame4_22*t98;
+        dpose3_4 = frame5_12*t99 - frame5_22*t100;
+        dpose3_5 = frame6_12*t99 - frame6_22*t100;
+    }
+    if (want & 0x2u) {
+        dpose4_0 = -0.017641565765502555*H00;
+        dpose4_3 = H00*frame4_22 - H20*frame4_02;
+        dpose4_4 = H00*frame5_22 - H20*frame5_02;
+        dpose4_5 = H00*frame6_22 - H20*frame6_02;
+        dpose5_0 = -0.017641565765502555*H01;
+        dpose5_3 = H01*frame4_22 - H21*frame4_02;
+        dpose5_4 = H01*frame5_22 - H21*frame5_02;
+        dpose5_5 = H01*frame6_22 - H21*frame6_02;
+    }
+    if (want & 0x28au) {
+        dpose7_0 = 0.0026458229175478835 - 0.017641565765502555*H03;
+        dpose7_1 = -frame2_02*t93 + frame2_22*t103;
+        dpose7_2 = -frame2_02*t95 + frame2_22*t104;
+        dpose7_3 = -frame4_02*t97 + frame4_22*t105;
+        dpose7_4 = -frame5_02*t99 + frame5_22*t106;
+        dpose7_5 = -frame6_02*t99 + frame6_22*t106;
+    }
+    if (want & 0x2u) {
+        dpose8_0 = 0.9998443754691735*H00;
+    }
+    if (want & 0xau) {
+        dpose8_3 = -H00*frame4_12 + H10*frame4_02;
+        dpose8_4 = -H00*frame5_12 + H10*frame5_02;
+        dpose8_5 = -H00*frame6_12 + H10*frame6_02;
+    }
+    if (want & 0x2u) {
+        dpose9_0 = 0.9998443754691735*H01;
+    }
+    if (want & 0xau) {
+        dpose9_3 = -H01*frame4_12 + H11*frame4_02;
+        dpose9_4 = -H01*frame5_12 + H11*frame5_02;
+        dpose9_5 = -H01*frame6_12 + H11*frame6_02;
+    }
+    if (want & 0x28au) {
+        dpose11_0 = 0.9998443754691735*H03 - 0.14995330900677173;
+        dpose11_1 = frame2_02*t94 - frame2_12*t103;
+        dpose11_2 = frame2_02*t96 - frame2_12*t104;
+        dpose11_3 = frame4_02*t98 - frame4_12*t105;
+        dpose11_4 = frame5_02*t100 - frame5_12*t106;
+        dpose11_5 = frame6_02*t100 - frame6_12*t106;
+    }
+    if (want & 0x2u) {
+        const double t109 = 0.0625*dpose0_0;
+        const double t110 = 1000.0*t83;
+        const double t111 = 0.0625*dpose8_0;
+        const double t112 = dpose11_0 + t111;
+        const double t113 = (t83*t83);
+        const double t114 = -t113*(1000.0*p0_0 + 320.0*p0_2) + 320.0*t83;
+        const double t115 = 0.0625*t91;
+        const double t116 = 0.0625*t107;
+        const double t117 = dpose11_1 + t116;
+        const double t118 = dpose11_2 + t116;
+        const double t119 = 0.0625*dpose0_3;
+        const double t120 = 0.0625*dpose8_3;
+        const double t121 = dpose11_3 + t120;
+        const double t122 = 0.0625*dpose0_4;
+        const double t123 = 0.0625*dpose8_4;
+        const double t124 = dpose11_4 + t123;
+        const double t125 = 0.0625*dpose0_5;
+        const double t126 = 0.0625*dpose8_5;
+        const double t127 = dpose11_5 + t126;
+        const double t128 = 0.0625*dpose4_0;
+        const double t129 = -t113*(1000.0*p0_1 + 240.0*p0_2) + 240.0*t83;
+        const double t130 = 0.0625*t101;
+        const double t131 = 0.0625*dpose4_3;
+        const double t132 = 0.0625*dpose4_4;
+        const double t133 = 0.0625*dpose4_5;
+        const double t134 = 0.04*dpose1_0;
+        const double t135 = 1000.0*t84;
+        const double t136 = 0.04*dpose9_0;
+        const double t137 = dpose11_0 + 0.0475*dpose8_0 + t136;
+        const double t138 = (t84*t84);
+        const double t139 = -t138*(1000.0*p1_0 + 320.0*p1_2) + 320.0*t84;
+        const double t140 = 0.04*t92;
+        const double t141 = t140 + 0.0475*t91;
+        const double t142 = 0.04*t108;
+        const double t143 = 0.0475*t107 + t142;
+        const double t144 = dpose11_1 + t143;
+        const double t145 = dpose11_2 + t143;
+        const double t146 = 0.04*dpose1_3;
+        const double t147 = 0.04*dpose9_3;
+        const double t148 = dpose11_3 + 0.0475*dpose8_3 + t147;
+        const double t149 = 0.04*dpose1_4;
+        const double t150 = 0.04*dpose9_4;
+        const double t151 = dpose11_4 + 0.0475*dpose8_4 + t150;
+        const double t152 = 0.04*dpose1_5;
+        const double t153 = 0.04*dpose9_5;
+        const double t154 = dpose11_5 + 0.0475*dpose8_5 + t153;
+        const double t155 = 0.04*dpose5_0;
+        const double t156 = -t138*(1000.0*p1_1 + 240.0*p1_2) + 240.0*t84;
+        const double t157 = 0.04*t102;
+        const double t158 = 0.0475*t101 + t157;
+        const double t159 = 0.04*dpose5_3;
+        const double t160 = 0.04*dpose5_4;
+        const double t161 = 0.04*dpose5_5;
+        const double t162 = 0.0025000000000000022*dpose0_0 + dpose3_0;
+        const double t163 = 1000.0*t85;
+        const double t164 = dpose11_0 + 0.0025000000000000022*dpose8_0;
+        const double t165 = 0.055*dpose9_0 + t164;
+        const double t166 = (t85*t85);
+        const double t167 = -t166*(1000.0*p2_0 + 320.0*p2_2) + 320.0*t85;
+        const double t168 = 0.0025000000000000022*t91;
+        const double t169 = t168 + 0.055*t92;
+        const double t170 = 0.0025000000000000022*t107;
+        const double t171 = 0.055*t108 + t170;
+        const double t172 = dpose11_1 + t171;
+        const double t173 = dpose11_2 + t171;
+        const double t174 = 0.0025000000000000022*dpose0_3 + dpose3_3;
+        const double t175 = dpose11_3 + 0.0025000000000000022*dpose8_3;
+        const double t176 = 0.055*dpose9_3 + t175;
+        const double t177 = 0.0025000000000000022*dpose0_4 + dpose3_4;
+        const double t178 = dpose11_4 + 0.0025000000000000022*dpose8_4;
+        const double t179 = 0.055*dpose9_4 + t178;
+        const double t180 = 0.0025000000000000022*dpose0_5 + dpose3_5;
+        const double t181 = dpose11_5 + 0.0025000000000000022*dpose8_5;
+        const double t182 = 0.055*dpose9_5 + t181;
+        const double t183 = 0.0025000000000000022*dpose4_0 + dpose7_0;
+        const double t184 = -t166*(1000.0*p2_1 + 240.0*p2_2) + 240.0*t85;
+        const double t185 = 0.0025000000000000022*t101;
+        const double t186 = 0.055*t102 + t185;
+        const double t187 = 0.0025000000000000022*dpose4_3 + dpose7_3;
+        const double t188 = 0.0025000000000000022*dpose4_4 + dpose7_4;
+        const double t189 = 0.0025000000000000022*dpose4_5 + dpose7_5;
+        const double t190 = 1000.0*t86;
+        const double t191 = dpose11_0 - 0.0375*dpose8_0 + 0.035*dpose9_0;
+        const double t192 = (t86*t86);
+        const double t193 = -t192*(1000.0*p3_0 + 320.0*p3_2) + 320.0*t86;
+        const double t194 = -0.0375*t91 + 0.035*t92;
+        const double t195 = -0.0375*t107 + 0.035*t108;
+        const double t196 = dpose11_1 + t195;
+        const double t197 = dpose11_2 + t195;
+        const double t198 = dpose11_3 - 0.0375*dpose8_3 + 0.035*dpose9_3;
+        const double t199 = dpose11_4 - 0.0375*dpose8_4 + 0.035*dpose9_4;
+        const double t200 = dpose11_5 - 0.0375*dpose8_5 + 0.035*dpose9_5;
+        const double t201 = -t192*(1000.0*p3_1 + 240.0*p3_2) + 240.0*t86;
+        const double t202 = -0.0375*t101 + 0.035*t102;
+        const double t203 = -dpose3_0;
+        const double t204 = 1000.0*t87;
+        const double t205 = dpose11_0 - t111;
+        const double t206 = (t87*t87);
+        const double t207 = -t206*(1000.0*p4_0 + 320.0*p4_2) + 320.0*t87;
+        const double t208 = -t115;
+        const double t209 = -t116;
+        const double t210 = dpose11_1 + t209;
+        const double t211 = dpose11_2 + t209;
+        const double t212 = -dpose3_3;
+        const double t213 = dpose11_3 - t120;
+        const double t214 = -dpose3_4;
+        const double t215 = dpose11_4 - t123;
+        const double t216 = -dpose3_5;
+        const double t217 = dpose11_5 - t126;
+        const double t218 = -dpose7_0;
+        const double t219 = -t206*(1000.0*p4_1 + 240.0*p4_2) + 240.0*t87;
+        const double t220 = -t130;
+        const double t221 = -dpose7_3;
+        const double t222 = -dpose7_4;
+        const double t223 = -dpose7_5;
+        const double t224 = 1000.0*t88;
+        const double t225 = dpose11_0 - 0.0325*dpose8_0 - 0.045*dpose9_0;
+        const double t226 = (t88*t88);
+        const double t227 = -t226*(1000.0*p5_0 + 320.0*p5_2) + 320.0*t88;
+        const double t228 = 0.0325*t91 + 0.045*t92;
+        const double t229 = 0.0325*t107 + 0.045*t108;
+        const double t230 = dpose11_1 - t229;
+        const double t231 = dpose11_2 - t229;
+        const double t232 = dpose11_3 - 0.0325*dpose8_3 - 0.045*dpose9_3;
+        const double t233 = dpose11_4 - 0.0325*dpose8_4 - 0.045*dpose9_4;
+        const double t234 = dpose11_5 - 0.0325*dpose8_5 - 0.045*dpose9_5;
+        const double t235 = -t226*(1000.0*p5_1 + 240.0*p5_2) + 240.0*t88;
+        const double t236 = 0.0325*t101 + 0.045*t102;
+        const double t237 = 1000.0*t89;
+        const double t238 = -0.05*dpose9_0 + t164;
+        const double t239 = (t89*t89);
+        const double t240 = -t239*(1000.0*p6_0 + 320.0*p6_2) + 320.0*t89;
+        const double t241 = t168 - 0.05*t92;
+        const double t242 = -0.05*t108 + t170;
+        const double t243 = dpose11_1 + t242;
+        const double t244 = dpose11_2 + t242;
+        const double t245 = -0.05*dpose9_3 + t175;
+        const double t246 = -0.05*dpose9_4 + t178;
+        const double t247 = -0.05*dpose9_5 + t181;
+        const double t248 = -t239*(1000.0*p6_1 + 240.0*p6_2) + 240.0*t89;
+        const double t249 = -0.05*t102 + t185;
+        const double t250 = 1000.0*t90;
+        const double t251 = dpose11_0 + 0.0425*dpose8_0 - t136;
+        const double t252 = (t90*t90);
+        const double t253 = -t252*(1000.0*p7_0 + 320.0*p7_2) + 320.0*t90;
+        const double t254 = -t140 + 0.0425*t91;
+        const double t255 = 0.0425*t107 - t142;
+        const double t256 = dpose11_1 + t255;
+        const double t257 = dpose11_2 + t255;
+        const double t258 = dpose11_3 + 0.0425*dpose8_3 - t147;
+        const double t259 = dpose11_4 + 0.0425*dpose8_4 - t150;
+        const double t260 = dpose11_5 + 0.0425*dpose8_5 - t153;
+        const double t261 = -t252*(1000.0*p7_1 + 240.0*p7_2) + 240.0*t90;
+        const double t262 = 0.0425*t101 - t157;
+        out[0] = t110*(dpose3_0 + t109) + t112*t114;
+        out[1] = t110*(dpose3_1 + t115) + t114*t117;
+        out[2] = t110*(dpose3_2 + t115) + t114*t118;
+        out[3] = t110*(dpose3_3 + t119) + t114*t121;
+        out[4] = t110*(dpose3_4 + t122) + t114*t124;
+        out[5] = t110*(dpose3_5 + t125) + t114*t127;
+        out[6] = t110*(dpose7_0 + t128) + t112*t129;
+        out[7] = t110*(dpose7_1 + t130) + t117*t129;
+        out[8] = t110*(dpose7_2 + t130) + t118*t129;
+        out[9] = t110*(dpose7_3 + t131) + t121*t129;
+        out[10] = t110*(dpose7_4 + t132) + t124*t129;
+        out[11] = t110*(dpose7_5 + t133) + t127*t129;
+        out[12] = t135*(0.0475*dpose0_0 + dpose3_0 + t134) + t137*t139;
+        out[13] = t135*(dpose3_1 + t141) + t139*t144;
+        out[14] = t135*(dpose3_2 + t141) + t139*t145;
+        out[15] = t135*(0.0475*dpose0_3 + dpose3_3 + t146) + t139*t148;
+        out[16] = t135*(0.0475*dpose0_4 + dpose3_4 + t149) + t139*t151;
+        out[17] = t135*(0.0475*dpose0_5 + dpose3_5 + t152) + t139*t154;
+        out[18] = t135*(0.0475*dpose4_0 + dpose7_0 + t155) + t137*t156;
+        out[19] = t135*(dpose7_1 + t158) + t144*t156;
+        out[20] = t135*(dpose7_2 + t158) + t145*t156;
+        out[21] = t135*(0.0475*dpose4_3 + dpose7_3 + t159) + t148*t156;
+        out[22] = t135*(0.0475*dpose4_4 + dpose7_4 + t160) + t151*t156;
+        out[23] = t135*(0.0475*dpose4_5 + dpose7_5 + t161) + t154*t156;
+        out[24] = t163*(0.055*dpose1_0 + t162) + t165*t167;
+        out[25] = t163*(dpose3_1 + t169) + t167*t172;
+        out[26] = t163*(dpose3_2 + t169) + t167*t173;
+        out[27] = t163*(0.055*dpose1_3 + t174) + t167*t176;
+        out[28] = t163*(0.055*dpose1_4 + t177) + t167*t179;
+        out[29] = t163*(0.055*dpose1_5 + t180) + t167*t182;
+        out[30] = t163*(0.055*dpose5_0 + t183) + t165*t184;
+        out[31] = t163*(dpose7_1 + t186) + t172*t184;
+        out[32] = t163*(dpose7_2 + t186) + t173*t184;
+        out[33] = t163*(0.055*dpose5_3 + t187) + t176*t184;
+        out[34] = t163*(0.055*dpose5_4 + t188) + t179*t184;
+        out[35] = t163*(0.055*dpose5_5 + t189) + t182*t184;
+        out[36] = t190*(-0.0375*dpose0_0 + 0.035*dpose1_0 + dpose3_0) + t191*t193;
+        out[37] = t190*(dpose3_1 + t194) + t193*t196;
+        out[38] = t190*(dpose3_2 + t194) + t193*t197;
+        out[39] = t190*(-0.0375*dpose0_3 + 0.035*dpose1_3 + dpose3_3) + t193*t198;
+        out[40] = t190*(-0.0375*dpose0_4 + 0.035*dpose1_4 + dpose3_4) + t193*t199;
+        out[41] = t190*(-0.0375*dpose0_5 + 0.035*dpose1_5 + dpose3_5) + t193*t200;
+        out[42] = t190*(-0.0375*dpose4_0 + 0.035*dpose5_0 + dpose7_0) + t191*t201;
+        out[43] = t190*(dpose7_1 + t202) + t196*t201;
+        out[44] = t190*(dpose7_2 + t202) + t197*t201;
+        out[45] = t190*(-0.0375*dpose4_3 + 0.035*dpose5_3 + dpose7_3) + t198*t201;
+        out[46] = t190*(-0.0375*dpose4_4 + 0.035*dpose5_4 + dpose7_4) + t199*t201;
+        out[47] = t190*(-0.0375*dpose4_5 + 0.035*dpose5_5 + dpose7_5) + t200*t201;
+        out[48] = t204*(-t109 - t203) + t205*t207;
+        out[49] = t204*(dpose3_1 + t208) + t207*t210;
+        out[50] = t204*(dpose3_2 + t208) + t207*t211;
+        out[51] = t204*(-t119 - t212) + t207*t213;
+        out[52] = t204*(-t122 - t214) + t207*t215;
+        out[53] = t204*(-t125 - t216) + t207*t217;
+        out[54] = t204*(-t128 - t218) + t205*t219;
+        out[55] = t204*(dpose7_1 + t220) + t210*t219;
+        out[56] = t204*(dpose7_2 + t220) + t211*t219;
+        out[57] = t204*(-t131 - t221) + t213*t219;
+        out[58] = t204*(-t132 - t222) + t215*t219;
+        out[59] = t204*(-t133 - t223) + t217*t219;
+        out[60] = t224*(-0.0325*dpose0_0 - 0.045*dpose1_0 - t203) + t225*t227;
+        out[61] = t224*(dpose3_1 - t228) + t227*t230;
+        out[62] = t224*(dpose3_2 - t228) + t227*t231;
+        out[63] = t224*(-0.0325*dpose0_3 - 0.045*dpose1_3 - t212) + t227*t232;
+        out[64] = t224*(-0.0325*dpose0_4 - 0.045*dpose1_4 - t214) + t227*t233;
+        out[65] = t224*(-0.0325*dpose0_5 - 0.045*dpose1_5 - t216) + t227*t234;
+        out[66] = t224*(-0.0325*dpose4_0 - 0.045*dpose5_0 - t218) + t225*t235;
+        out[67] = t224*(dpose7_1 - t236) + t230*t235;
+        out[68] = t224*(dpose7_2 - t236) + t231*t235;
+        out[69] = t224*(-0.0325*dpose4_3 - 0.045*dpose5_3 - t221) + t232*t235;
+        out[70] = t224*(-0.0325*dpose4_4 - 0.045*dpose5_4 - t222) + t233*t235;
+        out[71] = t224*(-0.0325*dpose4_5 - 0.045*dpose5_5 - t223) + t234*t235;
+        out[72] = t237*(-0.05*dpose1_0 + t162) + t238*t240;
+        out[73] = t237*(dpose3_1 + t241) + t240*t243;
+        out[74] = t237*(dpose3_2 + t241) + t240*t244;
+        out[75] = t237*(-0.05*dpose1_3 + t174) + t240*t245;
+        out[76] = t237*(-0.05*dpose1_4 + t177) + t240*t246;
+        out[77] = t237*(-0.05*dpose1_5 + t180) + t240*t247;
+        out[78] = t237*(-0.05*dpose5_0 + t183) + t238*t248;
+        out[79] = t237*(dpose7_1 + t249) + t243*t248;
+        out[80] = t237*(dpose7_2 + t249) + t244*t248;
+        out[81] = t237*(-0.05*dpose5_3 + t187) + t245*t248;
+        out[82] = t237*(-0.05*dpose5_4 + t188) + t246*t248;
+        out[83] = t237*(-0.05*dpose5_5 + t189) + t247*t248;
+        out[84] = t250*(0.0425*dpose0_0 + dpose3_0 - t134) + t251*t253;
+        out[85] = t250*(dpose3_1 + t254) + t253*t256;
+        out[86] = t250*(dpose3_2 + t254) + t253*t257;
+        out[87] = t250*(0.0425*dpose0_3 + dpose3_3 - t146) + t253*t258;
+        out[88] = t250*(0.0425*dpose0_4 + dpose3_4 - t149) + t253*t259;
+        out[89] = t250*(0.0425*dpose0_5 + dpose3_5 - t152) + t253*t260;
+        out[90] = t250*(0.0425*dpose4_0 + dpose7_0 - t155) + t251*t261;
+        out[91] = t250*(dpose7_1 + t262) + t256*t261;
+        out[92] = t250*(dpose7_2 + t262) + t257*t261;
+        out[93] = t250*(0.0425*dpose4_3 + dpose7_3 - t159) + t258*t261;
+        out[94] = t250*(0.0425*dpose4_4 + dpose7_4 - t160) + t259*t261;
+        out[95] = t250*(0.0425*dpose4_5 + dpose7_5 - t161) + t260*t261;
+    }
+    if (want & 0x2ccu) {
+        Rp00 = H00*t63 - H20*t64;
+        Rp01 = H01*t63 - H21*t64;
+    }
+    if (want & 0x4u) {
         const double z5 = atan2(-Rp01, Rp00);
-        z[0] = z0;
-        z[1] = z1;
-        z[2] = z2;
-        z[3] = z3;
-        z[4] = z4;
-        z[5] = z5;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
+        out[0] = z0;
+        out[1] = z1;
+        out[2] = z2;
+        out[3] = z3;
+        out[4] = z4;
+        out[5] = z5;
     }
-    if (!puma560_finite(z, 6)) {
-        puma560_fill_nan(z, 6);
-        return PUMA560_ERR_NUMERIC;
+    if (want & 0x8u) {
+        t263 = -H12*frame2_22 + H22*frame2_12;
+        t264 = H02*frame2_22 - H22*frame2_02;
+        t265 = -H02*frame2_12 + H12*frame2_02;
+        dpose2_0 = 0.017641565765502555*H12 - 0.9998443754691735*H22;
+        dpose2_3 = -H12*frame4_22 + H22*frame4_12;
+        dpose2_4 = -H12*frame5_22 + H22*frame5_12;
+        dpose2_5 = -H12*frame6_22 + H22*frame6_12;
+        dpose6_3 = H02*frame4_22 - H22*frame4_02;
+        dpose6_4 = H02*frame5_22 - H22*frame5_02;
+        dpose6_5 = H02*frame6_22 - H22*frame6_02;
+        dpose10_3 = -H02*frame4_12 + H12*frame4_02;
+        dpose10_4 = -H02*frame5_12 + H12*frame5_02;
+        dpose10_5 = -H02*frame6_12 + H12*frame6_02;
     }
-    return PUMA560_OK;
-}
-
-/* D_q(f o h) = Df Dh, shape (NZ, NQ) (Section 5.3). */
-int puma560_model_map_jacobian(const double *q, double *J)
-{
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(J, 36);
-        return PUMA560_ERR_NONFINITE;
+    if (want & 0x288u) {
+        inv_cos_psi = (1.0/cos_psi);
+        const double t266 = 0.32000000000000006*H23 - 0.06562202374203352;
+        t267 = (1.0/t266);
+        t268 = 0.32000000000000006*H03/(t266*t266);
+        const double t269 = 0.24000000000000005*H23 - 0.06427480066091226;
+        t270 = (1.0/t269);
+        t271 = 0.24000000000000005*H13/(t269*t269);
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = sin(q0);
-        const double t1 = cos(q0);
-        const double frame2_00 = 0.9998443270161029*t0 - 0.017644311653225348*t1;
-        const double frame2_02 = -0.017644311653225348*t0 - 0.9998443270161029*t1;
-        const double frame2_20 = -0.017641565765502555*t0 - 0.9996887267118114*t1;
-        const double frame2_22 = -0.9996887267118114*t0 + 0.017641565765502555*t1;
-        const double t2 = cos(q1);
-        const double t3 = frame2_00*t2;
-        const double t4 = sin(q1);
-        const double t5 = frame2_20*t2;
-        const double frame3_01 = -frame2_00*t4;
-        const double frame3_03 = 0.4318*t3 + 0.14997664905241545;
-        const double frame3_20 = -0.017641565765502555*t4 + t5;
-        const double frame3_21 = -frame2_20*t4 - 0.017641565765502555*t2;
-        const double frame3_23 = -0.007617628097544004*t4 + 0.4318*t5 + 1.697706678833529;
-        const double t6 = sin(q2);
-        const double t7 = frame3_01*t6;
-        const double t8 = cos(q2);
-        const double t9 = t3*t8;
-        const double t10 = frame3_20*t8;
-        const double t11 = frame3_21*t6;
-        const double frame4_00 = t7 + t9;
-        const double frame4_01 = -frame2_02;
-        const double frame4_02 = frame3_01*t8 - t3*t6;
-        const double frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t7 + 0.0203*t9;
-        const double frame4_20 = t10 + t11;
-        const double frame4_21 = -frame2_22;
-        const double frame4_22 = -frame3_20*t6 + frame3_21*t8;
-        const double frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t10 + 0.0203*t11;
-        const double t12 = cos(q3);
-        const double t13 = sin(q3);
-        const double frame5_00 = frame4_00*t12 + frame4_01*t13;
-        const double frame5_02 = frame4_00*t13 - frame4_01*t12;
-        const double frame5_03 = 0.4318*frame4_02 + frame4_03;
-        const double frame5_20 = frame4_20*t12 + frame4_21*t13;
-        const double frame5_22 = frame4_20*t13 - frame4_21*t12;
-        const double frame5_23 = 0.4318*frame4_22 + frame4_23;
-        const double t14 = sin(q4);
-        const double t15 = cos(q4);
-        const double frame6_00 = frame4_02*t14 + frame5_00*t15;
-        const double frame6_01 = -frame5_02;
-        const double frame6_02 = frame4_02*t15 - frame5_00*t14;
-        const double frame6_20 = frame4_22*t14 + frame5_20*t15;
-        const double frame6_21 = -frame5_22;
-        const double frame6_22 = frame4_22*t15 - frame5_20*t14;
-        const double t16 = cos(q5);
-        const double t17 = frame6_00*t16;
-        const double t18 = sin(q5);
-        const double t19 = frame6_01*t18;
-        const double t20 = frame6_20*t16;
-        const double t21 = frame6_21*t18;
-        const double H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t17 - 0.0025000000000000022*t19;
-        const double H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t20 - 0.0025000000000000022*t21;
-        const double t22 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t22 > 0.0)) {
-            puma560_fill_nan(J, 36);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(J, 36);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1;
-        const double frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1;
-        const double frame3_10 = frame2_10*t2 - 0.9998443754691735*t4;
-        const double frame3_11 = -frame2_10*t4 - 0.9998443754691735*t2;
-        const double frame3_13 = 0.4318*frame2_10*t2 - 0.4317328013275891*t4 - 0.009951752762029118;
-        const double t23 = frame3_10*t8;
-        const double t24 = frame3_11*t6;
-        const double frame4_10 = t23 + t24;
-        const double frame4_11 = -frame2_12;
-        const double frame4_12 = -frame3_10*t6 + frame3_11*t8;
-        const double frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t23 + 0.0203*t24;
-        const double frame5_10 = frame4_10*t12 + frame4_11*t13;
-        const double frame5_12 = frame4_10*t13 - frame4_11*t12;
-        const double frame5_13 = 0.4318*frame4_12 + frame4_13;
-        const double frame6_10 = frame4_12*t14 + frame5_10*t15;
-        const double frame6_11 = -frame5_12;
-        const double frame6_12 = frame4_12*t15 - frame5_10*t14;
-        const double t25 = frame6_10*t16;
-        const double t26 = frame6_11*t18;
-        const double H02 = -frame6_02;
-        const double H12 = -frame6_12;
-        const double H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t25 - 0.0025000000000000022*t26;
-        const double H22 = -frame6_22;
-        const double T_norm = sqrt((H13*H13) + t22);
-        const double T_xz = sqrt(t22);
-        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t27 = (1.0/T_xz);
-        const double t28 = H23*t27;
-        const double t29 = H03*t27;
-        const double t30 = (1.0/T_norm);
-        const double t31 = H02*t30;
-        const double t32 = H22*t30;
-        const double Rp02 = H02*t28 - H22*t29;
-        const double Rp12 = H12*t22*t27*t30 - H13*t28*t32 - H13*t29*t31;
-        const double Rp22 = H03*t31 + H12*H13*t30 + H23*t32;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(J, 36);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double H00 = t17 + t19;
-        const double H01 = frame6_00*t18 - frame6_01*t16;
-        const double H10 = t25 + t26;
-        const double H11 = frame6_10*t18 - frame6_11*t16;
-        const double H20 = t20 + t21;
-        const double H21 = frame6_20*t18 - frame6_21*t16;
-        const double Rp00 = H00*t28 - H20*t29;
-        const double Rp01 = H01*t28 - H21*t29;
-        const double inv_cos_psi = (1.0/cos_psi);
-        const double t33 = 0.9998443754691735*H03;
-        const double t34 = t33 - 0.14995330900677173;
-        const double t35 = 0.32000000000000006*H23 - 0.06562202374203352;
-        const double t36 = 0.32000000000000006*H03/(t35*t35);
-        const double t37 = (1.0/t35);
-        const double t38 = 0.017641565765502555*H13;
-        const double t39 = 0.9998443754691735*H23;
-        const double t40 = t38 - t39 + 1.697618038528988;
-        const double t41 = H23 - 1.697706678833529;
-        const double t42 = H13 + 0.009951752762029118;
-        const double t43 = frame2_12*t41 - frame2_22*t42;
-        const double t44 = frame2_02*t42;
-        const double t45 = H03 - 0.14997664905241545;
-        const double t46 = frame2_12*t45;
-        const double t47 = t44 - t46;
-        const double t48 = H23 - frame3_23;
-        const double t49 = H13 - frame3_13;
-        const double t50 = frame2_12*t48 - frame2_22*t49;
-        const double t51 = frame2_02*t49;
-        const double t52 = H03 - frame3_03;
-        const double t53 = frame2_12*t52;
-        const double t54 = t51 - t53;
-        const double t55 = H23 - frame4_23;
-        const double t56 = H13 - frame4_13;
-        const double t57 = frame4_12*t55 - frame4_22*t56;
-        const double t58 = frame4_02*t56;
-        const double t59 = H03 - frame4_03;
-        const double t60 = frame4_12*t59;
-        const double t61 = t58 - t60;
-        const double t62 = H23 - frame5_23;
-        const double t63 = H13 - frame5_13;
-        const double t64 = frame5_12*t62 - frame5_22*t63;
-        const double t65 = frame5_02*t63;
-        const double t66 = H03 - frame5_03;
-        const double t67 = frame5_12*t66;
-        const double t68 = t65 - t67;
-        const double t69 = frame6_12*t62 - frame6_22*t63;
-        const double t70 = frame6_02*t63;
-        const double t71 = frame6_12*t66;
-        const double t72 = t70 - t71;
-        const double t73 = 0.0026458229175478835 - 0.017641565765502555*H03;
-        const double t74 = 0.24000000000000005*H23 - 0.06427480066091226;
-        const double t75 = (1.0/t74);
-        const double t76 = 0.24000000000000005*H13/(t74*t74);
-        const double t77 = -frame2_02*t41 + frame2_22*t45;
-        const double t78 = -frame2_02*t48 + frame2_22*t52;
-        const double t79 = -frame4_02*t55 + frame4_22*t59;
-        const double t80 = -frame5_02*t62 + frame5_22*t66;
-        const double t81 = -frame6_02*t62 + frame6_22*t66;
-        const double t82 = H02*t30;
-        const double t83 = t39*t82;
-        const double t84 = t30*t73;
-        const double t85 = t30*t34;
-        const double t86 = 0.017641565765502555*H12 - 0.9998443754691735*H22;
-        const double t87 = H03*t30;
-        const double t88 = t86*t87;
-        const double t89 = t30*t40;
-        const double t90 = (t30*t30);
-        const double t91 = H02*H03;
-        const double t92 = t90*t91;
-        const double t93 = H12*t90;
-        const double t94 = H22*H23;
-        const double t95 = t90*t94;
-        const double t96 = -H13*t93 - t92 - t95;
-        const double t97 = H03*t89 + H13*t84 + H23*t85;
-        const double t98 = H02*t89 + H12*t84 + H22*t85 - t38*t82 + t83 + t88 + t96*t97;
-        const double t99 = 1.0/((Rp12*Rp12) + (Rp22*Rp22));
-        const double t100 = Rp12*t99;
-        const double t101 = t22*t27;
-        const double t102 = H13*t27;
-        const double t103 = t27*t30;
-        const double t104 = -t103*t91 - t103*t94;
-        const double t105 = H23*t27;
-        const double t106 = H12*t30;
-        const double t107 = H13*t30;
-        const double t108 = H22*t27;
-        const double t109 = 2.0*t105*t106 - t107*t108;
-        const double t110 = 2.0*H03*H12*t27*t30 - t102*t82;
-        const double t111 = H03*t27;
-        const double t112 = t105*t34 + t111*t40;
-        const double t113 = (t27*t27);
-        const double t114 = t107*t113;
-        const double t115 = -t106*t113*t22 + t114*t91 + t114*t94;
-        const double t116 = -t101*t93 + t102*t92 + t102*t95;
-        const double t117 = -0.017641565765502555*t101*t82 - t102*t83 - t102*t88 + t104*t73 + t109*t34 + t110*t40 + t112*t115 + t116*t97;
-        const double t118 = Rp22*t99;
-        const double t119 = t30*t77;
-        const double t120 = t30*t47;
-        const double t121 = H13*t119 + H23*t120 + t43*t87;
-        const double t122 = -H12*frame2_22 + H22*frame2_12;
-        const double t123 = t122*t87;
-        const double t124 = H02*frame2_22 - H22*frame2_02;
-        const double t125 = -H02*frame2_12 + H12*frame2_02;
-        const double t126 = H23*t30;
-        const double t127 = t107*t124 + t123 + t125*t126;
-        const double t128 = H12*t119 + H22*t120 + t121*t96 + t127 + t43*t82;
-        const double t129 = t105*t47 + t111*t43;
-        const double t130 = t103*t22;
-        const double t131 = t105*t107;
-        const double t132 = -t102*t123 + t124*t130 - t125*t131;
-        const double t133 = t104*t77 + t109*t47 + t110*t43 + t115*t129 + t116*t121 + t132;
-        const double t134 = t107*t78 + t126*t54 + t50*t87;
-        const double t135 = H22*t30;
-        const double t136 = t106*t78 + t127 + t134*t96 + t135*t54 + t50*t82;
-        const double t137 = t105*t54 + t111*t50;
-        const double t138 = t104*t78 + t109*t54 + t110*t50 + t115*t137 + t116*t134 + t132;
-        const double t139 = -H12*frame4_22 + H22*frame4_12;
-        const double t140 = t139*t87;
-        const double t141 = H02*frame4_22 - H22*frame4_02;
-        const double t142 = -H02*frame4_12 + H12*frame4_02;
-        const double t143 = t107*t79 + t126*t61 + t57*t87;
-        const double t144 = t106*t79 + t107*t141 + t126*t142 + t135*t61 + t140 + t143*t96 + t57*t82;
-        const double t145 = t105*t61 + t111*t57;
-        const double t146 = -t102*t140 + t104*t79 + t109*t61 + t110*t57 + t115*t145 + t116*t143 + t130*t141 - t131*t142;
-        const double t147 = -H12*frame5_22 + H22*frame5_12;
-        const double t148 = t147*t87;
-        const double t149 = H02*frame5_22 - H22*frame5_02;
-        const double t150 = -H02*frame5_12 + H12*frame5_02;
-        const double t151 = t107*t80 + t126*t68 + t64*t87;
-        const double t152 = t106*t80 + t107*t149 + t126*t150 + t135*t68 + t148 + t151*t96 + t64*t82;
-        const double t153 = t105*t68 + t111*t64;
-        const double t154 = -t102*t148 + t104*t80 + t109*t68 + t110*t64 + t115*t153 + t116*t151 + t130*t149 - t131*t150;
-        const double t155 = -H12*frame6_22 + H22*frame6_12;
-        const double t156 = t155*t87;
-        const double t157 = H02*frame6_22 - H22*frame6_02;
-        const double t158 = -H02*frame6_12 + H12*frame6_02;
-        const double t159 = t107*t81 + t126*t72 + t69*t87;
-        const double t160 = t106*t81 + t107*t157 + t126*t158 + t135*t72 + t156 + t159*t96 + t69*t82;
-        const double t161 = t105*t72 + t111*t69;
-        const double t162 = -t102*t156 + t104*t81 + t109*t72 + t110*t69 + t115*t161 + t116*t159 + t130*t157 - t131*t158;
-        const double t163 = (1.0/((Rp02*Rp02) + (cos_psi*cos_psi)));
-        const double t164 = H02*t27;
-        const double t165 = H23*t113;
-        const double t166 = -H02*t165 + H03*H22*t113;
-        const double t167 = Rp22*inv_cos_psi;
-        const double t168 = Rp12*inv_cos_psi;
-        const double t169 = 1.0*Rp02*t163;
-        const double t170 = t105*t122 - t111*t125;
-        const double t171 = t27*t33;
-        const double t172 = t27*t34;
-        const double t173 = t27*t40;
-        const double t174 = -H01*t165 + H03*H21*t113;
-        const double t175 = (1.0/((Rp00*Rp00) + (Rp01*Rp01)));
-        const double t176 = Rp00*t175;
-        const double t177 = -H00*t165 + H03*H20*t113;
-        const double t178 = t27*t47;
-        const double t179 = t27*t43;
-        const double t180 = t105*(-H11*frame2_22 + H21*frame2_12) - t111*(-H01*frame2_12 + H11*frame2_02);
-        const double t181 = t105*(-H10*frame2_22 + H20*frame2_12) - t111*(-H00*frame2_12 + H10*frame2_02);
-        const double t182 = t27*t54;
-        const double t183 = t27*t50;
-        const double t184 = t27*t61;
-        const double t185 = t27*t57;
-        const double t186 = t27*t68;
-        const double t187 = t27*t64;
-        const double t188 = t27*t72;
-        const double t189 = t27*t69;
-        J[0] = -t34*t36 + t37*t40;
-        J[1] = -t36*t47 + t37*t43;
-        J[2] = -t36*t54 + t37*t50;
-        J[3] = -t36*t61 + t37*t57;
-        J[4] = -t36*t68 + t37*t64;
-        J[5] = -t36*t72 + t37*t69;
-        J[6] = -t34*t76 + t73*t75;
-        J[7] = -t47*t76 + t75*t77;
-        J[8] = -t54*t76 + t75*t78;
-        J[9] = -t61*t76 + t75*t79;
-        J[10] = -t68*t76 + t75*t80;
-        J[11] = -t72*t76 + t75*t81;
-        J[12] = 2.499610938672934*H03 - 0.3748832725169294;
-        J[13] = 2.5000000000000004*t44 - 2.5000000000000004*t46;
-        J[14] = 2.5000000000000004*t51 - 2.5000000000000004*t53;
-        J[15] = 2.5000000000000004*t58 - 2.5000000000000004*t60;
-        J[16] = 2.5000000000000004*t65 - 2.5000000000000004*t67;
-        J[17] = 2.5000000000000004*t70 - 2.5000000000000004*t71;
-        J[18] = t100*t98 - t117*t118;
-        J[19] = t100*t128 - t118*t133;
-        J[20] = t100*t136 - t118*t138;
-        J[21] = t100*t144 - t118*t146;
-        J[22] = t100*t152 - t118*t154;
-        J[23] = t100*t160 - t118*t162;
-        J[24] = 1.0*cos_psi*t163*(t105*t86 - t108*t40 + t112*t166 - t164*t33 + t164*t34) - t169*(t117*t168 + t167*t98);
-        J[25] = 1.0*cos_psi*t163*(-t108*t43 + t129*t166 + t164*t47 + t170) - t169*(t128*t167 + t133*t168);
-        J[26] = 1.0*cos_psi*t163*(-t108*t50 + t137*t166 + t164*t54 + t170) - t169*(t136*t167 + t138*t168);
-        J[27] = 1.0*cos_psi*t163*(t105*t139 - t108*t57 - t111*t142 + t145*t166 + t164*t61) - t169*(t144*t167 + t146*t168);
-        J[28] = 1.0*cos_psi*t163*(t105*t147 - t108*t64 - t111*t150 + t153*t166 + t164*t68) - t169*(t152*t167 + t154*t168);
-        J[29] = 1.0*cos_psi*t163*(t105*t155 - t108*t69 - t111*t158 + t161*t166 + t164*t72) - t169*(t160*t167 + t162*t168);
-        J[30] = Rp01*t175*(-H00*t171 + H00*t172 - H20*t173 + t105*(0.017641565765502555*H10 - 0.9998443754691735*H20) + t112*t177) - t176*(-H01*t171 + H01*t172 - H21*t173 + t105*(0.017641565765502555*H11 - 0.9998443754691735*H21) + t112*t174);
-        J[31] = Rp01*t175*(H00*t178 - H20*t179 + t129*t177 + t181) - t176*(H01*t178 - H21*t179 + t129*t174 + t180);
-        J[32] = Rp01*t175*(H00*t182 - H20*t183 + t137*t177 + t181) - t176*(H01*t182 - H21*t183 + t137*t174 + t180);
-        J[33] = Rp01*t175*(H00*t184 - H20*t185 + t105*(-H10*frame4_22 + H20*frame4_12) - t111*(-H00*frame4_12 + H10*frame4_02) + t145*t177) - t176*(H01*t184 - H21*t185 + t105*(-H11*frame4_22 + H21*frame4_12) - t111*(-H01*frame4_12 + H11*frame4_02) + t145*t174);
-        J[34] = Rp01*t175*(H00*t186 - H20*t187 + t105*(-H10*frame5_22 + H20*frame5_12) - t111*(-H00*frame5_12 + H10*frame5_02) + t153*t177) - t176*(H01*t186 - H21*t187 + t105*(-H11*frame5_22 + H21*frame5_12) - t111*(-H01*frame5_12 + H11*frame5_02) + t153*t174);
-        J[35] = Rp01*t175*(H00*t188 - H20*t189 + t105*(-H10*frame6_22 + H20*frame6_12) - t111*(-H00*frame6_12 + H10*frame6_02) + t161*t177) - t176*(H01*t188 - H21*t189 + t105*(-H11*frame6_22 + H21*frame6_12) - t111*(-H01*frame6_12 + H11*frame6_02) + t161*t174);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
+    if (want & 0x8u) {
+        t272 = 2.5000000000000004*frame2_02;
+        t273 = 2.5000000000000004*frame2_12;
+        t274 = 2.5000000000000004*t100;
+        t275 = 2.5000000000000004*t106;
     }
-    if (!puma560_finite(J, 36)) {
-        puma560_fill_nan(J, 36);
-        return PUMA560_ERR_NUMERIC;
+    if (want & 0x288u) {
+        t276 = H02*dpose3_0;
+        t277 = H03*t65;
     }
-    return PUMA560_OK;
-}
-
-/* Model navigation function phi~(z), eq. (37) with n = 5, m = 1. */
-int puma560_model_nf(const double *z, double *phi)
-{
-    if (!puma560_finite(z, 6)) {
-        puma560_fill_nan(phi, 1);
-        return PUMA560_ERR_NONFINITE;
+    if (want & 0x8u) {
+        t278 = dpose2_0*t277;
     }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double z3 = z[3];
-        const double z4 = z[4];
-        const double z5 = z[5];
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(phi, 1);
-            return PUMA560_ERR_OUTSIDE_MODEL;
-        }
-        const double half_angle0 = (0.5)*z5 - 0.78528979672147;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double f0 = inv_root0*(z0 + 0.04822235148012804);
-        const double f1 = inv_root1*(z1 - 0.0799545473896381);
-        const double f2 = inv_root2*(z2 - 0.011191289037880152);
-        const double f3 = inv_root3*(z3 - 0.03171857697835623);
-        const double f4 = inv_root4*(z4 - 0.029923505099917102);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        phi[0] = phi_bar/(phi_bar + 1.0);
-        (void)z0;
-        (void)z1;
-        (void)z2;
-        (void)z3;
-        (void)z4;
-        (void)z5;
+    if (want & 0x288u) {
+        t279 = H12*dpose7_0;
+        t280 = H22*dpose11_0;
+        t281 = H13*t65;
+        t282 = H23*t65;
     }
-    if (!puma560_finite(phi, 1)) {
-        puma560_fill_nan(phi, 1);
-        return PUMA560_ERR_NUMERIC;
+    if (want & 0x8u) {
+        t283 = H23*dpose11_0;
+        t284 = dpose3_0*t277 + dpose7_0*t281 + t283*t65;
     }
-    return PUMA560_OK;
-}
-
-/* Gradient Dphi~(z)^T of the model navigation function, (38). */
-int puma560_model_nf_gradient(const double *z, double *grad)
-{
-    if (!puma560_finite(z, 6)) {
-        puma560_fill_nan(grad, 6);
-        return PUMA560_ERR_NONFINITE;
+    if (want & 0x288u) {
+        t285 = (t65*t65);
+        t286 = t285*t72;
+        t287 = t285*t74;
+        t288 = -t285*t73 - t286 - t287;
     }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double z3 = z[3];
-        const double z4 = z[4];
-        const double z5 = z[5];
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(grad, 6);
-            return PUMA560_ERR_OUTSIDE_MODEL;
-        }
-        const double half_angle0 = (0.5)*z5 - 0.78528979672147;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
+    if (want & 0x8u) {
+        t289 = -0.017641565765502555*H02*t281 + 0.9998443754691735*H02*t282 + t276*t65 + t278 + t279*t65 + t280*t65 + t284*t288;
+        t290 = 1.0/((Rp12*Rp12) + (Rp22*Rp22));
+        t291 = Rp12*t290;
+    }
+    if (want & 0x288u) {
+        t292 = H02*t62;
+        t293 = H23*t62;
+        t294 = H02*t293;
+        t295 = H13*t62;
+        t296 = H22*t62;
+        t297 = 2.0*H12*t282*t62 - t281*t296;
+        t298 = 2.0*H03*H12*t62*t65 - t281*t292;
+        t299 = t62*t72;
+        t300 = t62*t74;
+        t301 = -t299*t65 - t300*t65;
+        t302 = H03*t62;
+    }
+    if (want & 0x8u) {
+        t303 = dpose3_0*t302 + t283*t62;
+    }
+    if (want & 0x288u) {
+        t304 = (t62*t62);
+        t305 = H12*t65;
+        const double t306 = t281*t304;
+        t307 = -t304*t305*t57 + t306*t72 + t306*t74;
+        t308 = t57*t62;
+        t309 = -H12*t285*t308 + t286*t295 + t287*t295;
+    }
+    if (want & 0x8u) {
+        t310 = dpose11_0*t297 + dpose3_0*t298 + dpose7_0*t301 - t278*t295 - 0.9998443754691735*t281*t294 + t284*t309 - 0.017641565765502555*t292*t57*t65 + t303*t307;
+        t311 = Rp22*t290;
+        t312 = dpose11_1*t282 + dpose3_1*t277 + dpose7_1*t281;
+    }
+    if (want & 0x288u) {
+        t313 = H02*dpose3_1;
+        t314 = H12*dpose7_1;
+        t315 = H22*dpose11_1;
+    }
+    if (want & 0x8u) {
+        t316 = t263*t277;
+        t317 = t264*t281 + t265*t282 + t316;
+        t318 = t288*t312 + t313*t65 + t314*t65 + t315*t65 + t317;
+        t319 = dpose11_1*t293 + dpose3_1*t302;
+    }
+    if (want & 0x288u) {
+        t320 = t308*t65;
+    }
+    if (want & 0x8u) {
+        t321 = t281*t293;
+        t322 = t264*t320 - t265*t321 - t295*t316;
+        t323 = dpose11_1*t297 + dpose3_1*t298 + dpose7_1*t301 + t307*t319 + t309*t312 + t322;
+        t324 = dpose11_2*t282 + dpose3_2*t277 + dpose7_2*t281;
+    }
+    if (want & 0x288u) {
+        t325 = H02*dpose3_2;
+        t326 = H12*dpose7_2;
+        t327 = H22*dpose11_2;
+    }
+    if (want & 0x8u) {
+        t328 = t288*t324 + t317 + t325*t65 + t326*t65 + t327*t65;
+        t329 = dpose11_2*t293 + dpose3_2*t302;
+        t330 = dpose11_2*t297 + dpose3_2*t298 + dpose7_2*t301 + t307*t329 + t309*t324 + t322;
+    }
+    if (want & 0x288u) {
+        t331 = H02*dpose3_3;
+    }
+    if (want & 0x8u) {
+        t332 = dpose2_3*t277;
+    }
+    if (want & 0x288u) {
+        t333 = H12*dpose7_3;
+        t334 = H22*dpose11_3;
+    }
+    if (want & 0x8u) {
+        const double t335 = dpose11_3*t282 + dpose3_3*t277 + dpose7_3*t281;
+        t336 = dpose10_3*t282 + dpose6_3*t281 + t288*t335 + t331*t65 + t332 + t333*t65 + t334*t65;
+        t337 = dpose11_3*t293 + dpose3_3*t302;
+        t338 = -dpose10_3*t321 + dpose11_3*t297 + dpose3_3*t298 + dpose6_3*t320 + dpose7_3*t301 - t295*t332 + t307*t337 + t309*t335;
+    }
+    if (want & 0x288u) {
+        t339 = H02*dpose3_4;
+    }
+    if (want & 0x8u) {
+        t340 = dpose2_4*t277;
+    }
+    if (want & 0x288u) {
+        t341 = H12*dpose7_4;
+        t342 = H22*dpose11_4;
+    }
+    if (want & 0x8u) {
+        const double t343 = dpose11_4*t282 + dpose3_4*t277 + dpose7_4*t281;
+        t344 = dpose10_4*t282 + dpose6_4*t281 + t288*t343 + t339*t65 + t340 + t341*t65 + t342*t65;
+        t345 = dpose11_4*t293 + dpose3_4*t302;
+        t346 = -dpose10_4*t321 + dpose11_4*t297 + dpose3_4*t298 + dpose6_4*t320 + dpose7_4*t301 - t295*t340 + t307*t345 + t309*t343;
+    }
+    if (want & 0x288u) {
+        t347 = H02*dpose3_5;
+    }
+    if (want & 0x8u) {
+        t348 = dpose2_5*t277;
+    }
+    if (want & 0x288u) {
+        t349 = H12*dpose7_5;
+        t350 = H22*dpose11_5;
+    }
+    if (want & 0x8u) {
+        const double t351 = dpose11_5*t282 + dpose3_5*t277 + dpose7_5*t281;
+        t352 = dpose10_5*t282 + dpose6_5*t281 + t288*t351 + t347*t65 + t348 + t349*t65 + t350*t65;
+        t353 = dpose11_5*t293 + dpose3_5*t302;
+        t354 = -dpose10_5*t321 + dpose11_5*t297 + dpose3_5*t298 + dpose6_5*t320 + dpose7_5*t301 - t295*t348 + t307*t353 + t309*t351;
+        t355 = (1.0/((Rp02*Rp02) + (cos_psi*cos_psi)));
+    }
+    if (want & 0x288u) {
+        t356 = H23*t304;
+        t357 = -H02*t356 + H03*H22*t304;
+        t358 = Rp22*inv_cos_psi;
+        t359 = Rp12*inv_cos_psi;
+        t360 = 1.0*Rp02;
+    }
+    if (want & 0x8u) {
+        t361 = t355*t360;
+        t362 = t263*t293 - t265*t302;
+        t363 = dpose11_0*t62;
+    }
+    if (want & 0x288u) {
+        t364 = H01*t302;
+    }
+    if (want & 0x8u) {
+        t365 = dpose3_0*t62;
+    }
+    if (want & 0x288u) {
+        t366 = -H01*t356 + H03*H21*t304;
+        t367 = (Rp01*Rp01);
+    }
+    if (want & 0x8u) {
+        t368 = (1.0/((Rp00*Rp00) + t367));
+        t369 = Rp00*t368;
+    }
+    if (want & 0x288u) {
+        t370 = H00*t302;
+        t371 = -H00*t356 + H03*H20*t304;
+    }
+    if (want & 0x8u) {
+        const double t372 = dpose11_1*t62;
+        const double t373 = dpose3_1*t62;
+        const double t374 = -t108*t302 + t293*t92;
+        const double t375 = -t107*t302 + t293*t91;
+        const double t376 = dpose11_2*t62;
+        const double t377 = dpose3_2*t62;
+        const double t378 = dpose11_3*t62;
+        const double t379 = dpose3_3*t62;
+        const double t380 = dpose11_4*t62;
+        const double t381 = dpose3_4*t62;
+        const double t382 = dpose11_5*t62;
+        const double t383 = dpose3_5*t62;
+        out[0] = -dpose11_0*t268 + dpose3_0*t267;
+        out[1] = -dpose11_1*t268 + dpose3_1*t267;
+        out[2] = -dpose11_2*t268 + dpose3_2*t267;
+        out[3] = -dpose11_3*t268 + dpose3_3*t267;
+        out[4] = -dpose11_4*t268 + dpose3_4*t267;
+        out[5] = -dpose11_5*t268 + dpose3_5*t267;
+        out[6] = -dpose11_0*t271 + dpose7_0*t270;
+        out[7] = -dpose11_1*t271 + dpose7_1*t270;
+        out[8] = -dpose11_2*t271 + dpose7_2*t270;
+        out[9] = -dpose11_3*t271 + dpose7_3*t270;
+        out[10] = -dpose11_4*t271 + dpose7_4*t270;
+        out[11] = -dpose11_5*t271 + dpose7_5*t270;
+        out[12] = 2.499610938672934*H03 - 0.3748832725169294;
+        out[13] = -t103*t273 + t272*t94;
+        out[14] = -t104*t273 + t272*t96;
+        out[15] = 2.5000000000000004*frame4_02*t98 - 2.5000000000000004*frame4_12*t105;
+        out[16] = frame5_02*t274 - frame5_12*t275;
+        out[17] = frame6_02*t274 - frame6_12*t275;
+        out[18] = t289*t291 - t310*t311;
+        out[19] = t291*t318 - t311*t323;
+        out[20] = t291*t328 - t311*t330;
+        out[21] = t291*t336 - t311*t338;
+        out[22] = t291*t344 - t311*t346;
+        out[23] = t291*t352 - t311*t354;
+        out[24] = 1.0*cos_psi*t355*(dpose11_0*t292 + dpose2_0*t293 - dpose3_0*t296 - 0.9998443754691735*t299 + t303*t357) - t361*(t289*t358 + t310*t359);
+        out[25] = 1.0*cos_psi*t355*(dpose11_1*t292 - dpose3_1*t296 + t319*t357 + t362) - t361*(t318*t358 + t323*t359);
+        out[26] = 1.0*cos_psi*t355*(dpose11_2*t292 - dpose3_2*t296 + t329*t357 + t362) - t361*(t328*t358 + t330*t359);
+        out[27] = 1.0*cos_psi*t355*(-dpose10_3*t302 + dpose11_3*t292 + dpose2_3*t293 - dpose3_3*t296 + t337*t357) - t361*(t336*t358 + t338*t359);
+        out[28] = 1.0*cos_psi*t355*(-dpose10_4*t302 + dpose11_4*t292 + dpose2_4*t293 - dpose3_4*t296 + t345*t357) - t361*(t344*t358 + t346*t359);
+        out[29] = 1.0*cos_psi*t355*(-dpose10_5*t302 + dpose11_5*t292 + dpose2_5*t293 - dpose3_5*t296 + t353*t357) - t361*(t352*t358 + t354*t359);
+        out[30] = Rp01*t368*(H00*t363 - H20*t365 + dpose0_0*t293 + t303*t371 - 0.9998443754691735*t370) - t369*(H01*t363 - H21*t365 + dpose1_0*t293 + t303*t366 - 0.9998443754691735*t364);
+        out[31] = Rp01*t368*(H00*t372 - H20*t373 + t319*t371 + t375) - t369*(H01*t372 - H21*t373 + t319*t366 + t374);
+        out[32] = Rp01*t368*(H00*t376 - H20*t377 + t329*t371 + t375) - t369*(H01*t376 - H21*t377 + t329*t366 + t374);
+        out[33] = Rp01*t368*(H00*t378 - H20*t379 + dpose0_3*t293 - dpose8_3*t302 + t337*t371) - t369*(H01*t378 - H21*t379 + dpose1_3*t293 - dpose9_3*t302 + t337*t366);
+        out[34] = Rp01*t368*(H00*t380 - H20*t381 + dpose0_4*t293 - dpose8_4*t302 + t345*t371) - t369*(H01*t380 - H21*t381 + dpose1_4*t293 - dpose9_4*t302 + t345*t366);
+        out[35] = Rp01*t368*(H00*t382 - H20*t383 + dpose0_5*t293 - dpose8_5*t302 + t353*t371) - t369*(H01*t382 - H21*t383 + dpose1_5*t293 - dpose9_5*t302 + t353*t366);
+    }
+    if (want & 0x30u) {
+        half_angle0 = (0.5)*z5_1 - 0.78528979672147;
+        inv_root0_1 = (1.0/sqrt(one_minus_z0_1*one_plus_z0_1));
+        inv_root1_1 = (1.0/sqrt(one_minus_z1_1*one_plus_z1_1));
+        inv_root2_1 = (1.0/sqrt(one_minus_z2_1*one_plus_z2_1));
+        inv_root3_1 = (1.0/sqrt(one_minus_z3_1*one_plus_z3_1));
+        inv_root4_1 = (1.0/sqrt(one_minus_z4_1*one_plus_z4_1));
+        sin_half0 = sin(half_angle0);
+        f0_1 = inv_root0_1*(z0_1 + 0.04822235148012804);
+        f1_1 = inv_root1_1*(z1_1 - 0.0799545473896381);
+        f2_1 = inv_root2_1*(z2_1 - 0.011191289037880152);
+        f3_1 = inv_root3_1*(z3_1 - 0.03171857697835623);
+        f4_1 = inv_root4_1*(z4_1 - 0.029923505099917102);
+        const double sin_half_sq0_1 = (sin_half0*sin_half0);
+        phi_bar_1 = (0.5)*(f0_1*f0_1) + (0.5)*(f1_1*f1_1) + (0.5)*(f2_1*f2_1) + 0.25*(f3_1*f3_1) + 0.25*(f4_1*f4_1) + sin_half_sq0_1;
+        t384 = phi_bar_1 + 1.0;
+    }
+    if (want & 0x10u) {
+        out[0] = phi_bar_1/t384;
+    }
+    if (want & 0x20u) {
         const double cos_half0 = cos(half_angle0);
-        const double f0 = inv_root0*(z0 + 0.04822235148012804);
-        const double f1 = inv_root1*(z1 - 0.0799545473896381);
-        const double f2 = inv_root2*(z2 - 0.011191289037880152);
-        const double f3 = inv_root3*(z3 - 0.03171857697835623);
-        const double f4 = inv_root4*(z4 - 0.029923505099917102);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double sin_cos_half0 = cos_half0*sin_half0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        const double t0 = phi_bar + 1.0;
-        const double t1 = (1.0/(t0*t0));
-        const double t2 = 0.5*t1;
-        grad[0] = f0*(inv_root0*inv_root0*inv_root0)*t1*(0.04822235148012804*z0 + 1.0);
-        grad[1] = f1*(inv_root1*inv_root1*inv_root1)*t1*(1.0 - 0.0799545473896381*z1);
-        grad[2] = f2*(inv_root2*inv_root2*inv_root2)*t1*(1.0 - 0.011191289037880152*z2);
-        grad[3] = f3*(inv_root3*inv_root3*inv_root3)*t2*(1.0 - 0.03171857697835623*z3);
-        grad[4] = f4*(inv_root4*inv_root4*inv_root4)*t2*(1.0 - 0.029923505099917102*z4);
-        grad[5] = sin_cos_half0*t1;
-        (void)z0;
-        (void)z1;
-        (void)z2;
-        (void)z3;
-        (void)z4;
-        (void)z5;
+        const double sin_cos_half0_1 = cos_half0*sin_half0;
+        const double t385 = (1.0/(t384*t384));
+        const double t386 = 0.5*t385;
+        out[0] = f0_1*(inv_root0_1*inv_root0_1*inv_root0_1)*t385*(0.04822235148012804*z0_1 + 1.0);
+        out[1] = f1_1*(inv_root1_1*inv_root1_1*inv_root1_1)*t385*(1.0 - 0.0799545473896381*z1_1);
+        out[2] = f2_1*(inv_root2_1*inv_root2_1*inv_root2_1)*t385*(1.0 - 0.011191289037880152*z2_1);
+        out[3] = f3_1*(inv_root3_1*inv_root3_1*inv_root3_1)*t386*(1.0 - 0.03171857697835623*z3_1);
+        out[4] = f4_1*(inv_root4_1*inv_root4_1*inv_root4_1)*t386*(1.0 - 0.029923505099917102*z4_1);
+        out[5] = sin_cos_half0_1*t385;
     }
-    if (!puma560_finite(grad, 6)) {
-        puma560_fill_nan(grad, 6);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
-}
-
-/* Navigation function phi(q) = phi~(f(h(q))) on D, (34), with the joint limits as obstacles: phi = sigma(phi-bar + beta(q)) (37). */
-int puma560_nf(const double *q, double *phi)
-{
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(phi, 1);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = sin(q0);
-        const double t1 = cos(q0);
-        const double frame2_00 = 0.9998443270161029*t0 - 0.017644311653225348*t1;
-        const double frame2_02 = -0.017644311653225348*t0 - 0.9998443270161029*t1;
-        const double frame2_20 = -0.017641565765502555*t0 - 0.9996887267118114*t1;
-        const double frame2_22 = -0.9996887267118114*t0 + 0.017641565765502555*t1;
-        const double t2 = cos(q1);
-        const double t3 = frame2_00*t2;
-        const double t4 = sin(q1);
-        const double t5 = frame2_20*t2;
-        const double frame3_01 = -frame2_00*t4;
-        const double frame3_03 = 0.4318*t3 + 0.14997664905241545;
-        const double frame3_20 = -0.017641565765502555*t4 + t5;
-        const double frame3_21 = -frame2_20*t4 - 0.017641565765502555*t2;
-        const double frame3_23 = -0.007617628097544004*t4 + 0.4318*t5 + 1.697706678833529;
-        const double t6 = sin(q2);
-        const double t7 = frame3_01*t6;
-        const double t8 = cos(q2);
-        const double t9 = t3*t8;
-        const double t10 = frame3_20*t8;
-        const double t11 = frame3_21*t6;
-        const double frame4_00 = t7 + t9;
-        const double frame4_01 = -frame2_02;
-        const double frame4_02 = frame3_01*t8 - t3*t6;
-        const double frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t7 + 0.0203*t9;
-        const double frame4_20 = t10 + t11;
-        const double frame4_21 = -frame2_22;
-        const double frame4_22 = -frame3_20*t6 + frame3_21*t8;
-        const double frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t10 + 0.0203*t11;
-        const double t12 = cos(q3);
-        const double t13 = sin(q3);
-        const double frame5_00 = frame4_00*t12 + frame4_01*t13;
-        const double frame5_02 = frame4_00*t13 - frame4_01*t12;
-        const double frame5_03 = 0.4318*frame4_02 + frame4_03;
-        const double frame5_20 = frame4_20*t12 + frame4_21*t13;
-        const double frame5_22 = frame4_20*t13 - frame4_21*t12;
-        const double frame5_23 = 0.4318*frame4_22 + frame4_23;
-        const double t14 = sin(q4);
-        const double t15 = cos(q4);
-        const double frame6_00 = frame4_02*t14 + frame5_00*t15;
-        const double frame6_01 = -frame5_02;
-        const double frame6_02 = frame4_02*t15 - frame5_00*t14;
-        const double frame6_20 = frame4_22*t14 + frame5_20*t15;
-        const double frame6_21 = -frame5_22;
-        const double frame6_22 = frame4_22*t15 - frame5_20*t14;
-        const double t16 = cos(q5);
-        const double t17 = frame6_00*t16;
-        const double t18 = sin(q5);
-        const double t19 = frame6_01*t18;
-        const double t20 = frame6_20*t16;
-        const double t21 = frame6_21*t18;
-        const double H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t17 - 0.0025000000000000022*t19;
-        const double H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t20 - 0.0025000000000000022*t21;
-        const double t22 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t22 > 0.0)) {
-            puma560_fill_nan(phi, 1);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(phi, 1);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1;
-        const double frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1;
-        const double frame3_10 = frame2_10*t2 - 0.9998443754691735*t4;
-        const double frame3_11 = -frame2_10*t4 - 0.9998443754691735*t2;
-        const double frame3_13 = 0.4318*frame2_10*t2 - 0.4317328013275891*t4 - 0.009951752762029118;
-        const double t23 = frame3_10*t8;
-        const double t24 = frame3_11*t6;
-        const double frame4_10 = t23 + t24;
-        const double frame4_11 = -frame2_12;
-        const double frame4_12 = -frame3_10*t6 + frame3_11*t8;
-        const double frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t23 + 0.0203*t24;
-        const double frame5_10 = frame4_10*t12 + frame4_11*t13;
-        const double frame5_12 = frame4_10*t13 - frame4_11*t12;
-        const double frame5_13 = 0.4318*frame4_12 + frame4_13;
-        const double frame6_10 = frame4_12*t14 + frame5_10*t15;
-        const double frame6_11 = -frame5_12;
-        const double frame6_12 = frame4_12*t15 - frame5_10*t14;
-        const double t25 = frame6_10*t16;
-        const double t26 = frame6_11*t18;
-        const double H02 = -frame6_02;
-        const double H12 = -frame6_12;
-        const double H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t25 - 0.0025000000000000022*t26;
-        const double H22 = -frame6_22;
-        const double T_norm = sqrt((H13*H13) + t22);
-        const double T_xz = sqrt(t22);
-        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t27 = (1.0/T_xz);
-        const double t28 = H23*t27;
-        const double t29 = H03*t27;
-        const double t30 = (1.0/T_norm);
-        const double t31 = H02*t30;
-        const double t32 = H22*t30;
-        const double Rp02 = H02*t28 - H22*t29;
-        const double Rp12 = H12*t22*t27*t30 - H13*t28*t32 - H13*t29*t31;
-        const double Rp22 = H03*t31 + H12*H13*t30 + H23*t32;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(phi, 1);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double H00 = t17 + t19;
-        const double H01 = frame6_00*t18 - frame6_01*t16;
-        const double H20 = t20 + t21;
-        const double H21 = frame6_20*t18 - frame6_21*t16;
-        const double Rp00 = H00*t28 - H20*t29;
-        const double Rp01 = H01*t28 - H21*t29;
+    if (want & 0x2c0u) {
         const double circle_s0 = -Rp01;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
+        inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
+        inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
+        inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
+        inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
+        inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0;
-        const double turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0;
-        const double f0 = inv_root0*(z0 + 0.04822235148012804);
-        const double f1 = inv_root1*(z1 - 0.0799545473896381);
-        const double f2 = inv_root2*(z2 - 0.011191289037880152);
-        const double f3 = inv_root3*(z3 - 0.03171857697835623);
-        const double f4 = inv_root4*(z4 - 0.029923505099917102);
-        const double inv_radius0 = (1.0/radius0);
+        turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0;
+        f0 = inv_root0*(z0 + 0.04822235148012804);
+        f1 = inv_root1*(z1 - 0.0799545473896381);
+        f2 = inv_root2*(z2 - 0.011191289037880152);
+        f3 = inv_root3*(z3 - 0.03171857697835623);
+        f4 = inv_root4*(z4 - 0.029923505099917102);
+        inv_radius0 = (1.0/radius0);
         const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        const double t33 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t33*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        const double t34 = 1.0*q0;
-        const double t35 = 1.0*q1;
-        const double t36 = 1.176470588235294*q2;
-        const double t37 = 0.6666666666666666*q3;
-        const double t38 = 1.4285714285714284*q4;
-        const double below_limit0 = 1.0 - t34;
-        const double above_limit0 = t34 + 1.0;
-        const double below_limit1 = 1.8 - t35;
-        const double above_limit1 = t35 + 0.2;
-        const double below_limit2 = -t36 - 2.7058823529411757;
-        const double above_limit2 = t36 + 4.705882352941176;
-        const double below_limit3 = 1.0 - t37;
-        const double above_limit3 = t37 + 1.0;
-        const double below_limit4 = 2.2857142857142856 - t38;
-        const double above_limit4 = t38 - 0.2857142857142857;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double inv_below_limit0 = (1.0/below_limit0);
-        const double inv_above_limit0 = (1.0/above_limit0);
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double inv_below_limit1 = (1.0/below_limit1);
-        const double inv_above_limit1 = (1.0/above_limit1);
-        const double band_hi2 = -2.0*below_limit2 + 2.0*fabs(below_limit2 - 0.25) + 0.5;
-        const double band_lo2 = -2.0*above_limit2 + 2.0*fabs(above_limit2 - 0.25) + 0.5;
-        const double inv_below_limit2 = (1.0/below_limit2);
-        const double inv_above_limit2 = (1.0/above_limit2);
-        const double band_hi3 = -2.0*below_limit3 + 2.0*fabs(below_limit3 - 0.25) + 0.5;
-        const double band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
-        const double inv_below_limit3 = (1.0/below_limit3);
-        const double inv_above_limit3 = (1.0/above_limit3);
-        const double band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
-        const double band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
-        const double inv_below_limit4 = (1.0/below_limit4);
-        const double inv_above_limit4 = (1.0/above_limit4);
-        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
-        const double phi_total = beta_limits + phi_bar;
-        phi[0] = phi_total/(phi_total + 1.0);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
+        t387 = (0.5)*inv_radius0;
+        const double sin_half_sq0 = t387*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
     }
-    if (!puma560_finite(phi, 1)) {
-        puma560_fill_nan(phi, 1);
-        return PUMA560_ERR_NUMERIC;
+    if (want & 0x1502c0u) {
+        const double t388 = 1.0*q0;
+        const double t389 = 1.0*q1;
+        const double t390 = 1.176470588235294*q2;
+        const double t391 = 0.6666666666666666*q3;
+        const double t392 = 1.4285714285714284*q4;
+        const double below_limit0 = 1.0 - t388;
+        const double above_limit0 = t388 + 1.0;
+        const double below_limit1 = 1.8 - t389;
+        const double above_limit1 = t389 + 0.2;
+        const double below_limit2 = -t390 - 2.7058823529411757;
+        const double above_limit2 = t390 + 4.705882352941176;
+        const double below_limit3 = 1.0 - t391;
+        const double above_limit3 = t391 + 1.0;
+        const double below_limit4 = 2.2857142857142856 - t392;
+        const double above_limit4 = t392 - 0.2857142857142857;
+        band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
+        band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
+        inv_below_limit0 = (1.0/below_limit0);
+        inv_above_limit0 = (1.0/above_limit0);
+        band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
+        band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
+        inv_below_limit1 = (1.0/below_limit1);
+        inv_above_limit1 = (1.0/above_limit1);
+        band_hi2 = -2.0*below_limit2 + 2.0*fabs(below_limit2 - 0.25) + 0.5;
+        band_lo2 = -2.0*above_limit2 + 2.0*fabs(above_limit2 - 0.25) + 0.5;
+        inv_below_limit2 = (1.0/below_limit2);
+        inv_above_limit2 = (1.0/above_limit2);
+        band_hi3 = -2.0*below_limit3 + 2.0*fabs(below_limit3 - 0.25) + 0.5;
+        band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
+        inv_below_limit3 = (1.0/below_limit3);
+        inv_above_limit3 = (1.0/above_limit3);
+        band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
+        band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
+        inv_below_limit4 = (1.0/below_limit4);
+        inv_above_limit4 = (1.0/above_limit4);
     }
-    return PUMA560_OK;
-}
-
-/* D_q phi^T = D_q(f o h)^T Dphi~^T (+ the limit terms). */
-int puma560_nf_gradient(const double *q, double *grad)
-{
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(grad, 6);
-        return PUMA560_ERR_NONFINITE;
+    if (want & 0x1102c0u) {
+        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = sin(q0);
-        const double t1 = cos(q0);
-        const double frame2_00 = 0.9998443270161029*t0 - 0.017644311653225348*t1;
-        const double frame2_02 = -0.017644311653225348*t0 - 0.9998443270161029*t1;
-        const double frame2_20 = -0.017641565765502555*t0 - 0.9996887267118114*t1;
-        const double frame2_22 = -0.9996887267118114*t0 + 0.017641565765502555*t1;
-        const double t2 = cos(q1);
-        const double t3 = frame2_00*t2;
-        const double t4 = sin(q1);
-        const double t5 = frame2_20*t2;
-        const double frame3_01 = -frame2_00*t4;
-        const double frame3_03 = 0.4318*t3 + 0.14997664905241545;
-        const double frame3_20 = -0.017641565765502555*t4 + t5;
-        const double frame3_21 = -frame2_20*t4 - 0.017641565765502555*t2;
-        const double frame3_23 = -0.007617628097544004*t4 + 0.4318*t5 + 1.697706678833529;
-        const double t6 = sin(q2);
-        const double t7 = frame3_01*t6;
-        const double t8 = cos(q2);
-        const double t9 = t3*t8;
-        const double t10 = frame3_20*t8;
-        const double t11 = frame3_21*t6;
-        const double frame4_00 = t7 + t9;
-        const double frame4_01 = -frame2_02;
-        const double frame4_02 = frame3_01*t8 - t3*t6;
-        const double frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t7 + 0.0203*t9;
-        const double frame4_20 = t10 + t11;
-        const double frame4_21 = -frame2_22;
-        const double frame4_22 = -frame3_20*t6 + frame3_21*t8;
-        const double frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t10 + 0.0203*t11;
-        const double t12 = cos(q3);
-        const double t13 = sin(q3);
-        const double frame5_00 = frame4_00*t12 + frame4_01*t13;
-        const double frame5_02 = frame4_00*t13 - frame4_01*t12;
-        const double frame5_03 = 0.4318*frame4_02 + frame4_03;
-        const double frame5_20 = frame4_20*t12 + frame4_21*t13;
-        const double frame5_22 = frame4_20*t13 - frame4_21*t12;
-        const double frame5_23 = 0.4318*frame4_22 + frame4_23;
-        const double t14 = sin(q4);
-        const double t15 = cos(q4);
-        const double frame6_00 = frame4_02*t14 + frame5_00*t15;
-        const double frame6_01 = -frame5_02;
-        const double frame6_02 = frame4_02*t15 - frame5_00*t14;
-        const double frame6_20 = frame4_22*t14 + frame5_20*t15;
-        const double frame6_21 = -frame5_22;
-        const double frame6_22 = frame4_22*t15 - frame5_20*t14;
-        const double t16 = cos(q5);
-        const double t17 = frame6_00*t16;
-        const double t18 = sin(q5);
-        const double t19 = frame6_01*t18;
-        const double t20 = frame6_20*t16;
-        const double t21 = frame6_21*t18;
-        const double H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t17 - 0.0025000000000000022*t19;
-        const double H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t20 - 0.0025000000000000022*t21;
-        const double t22 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t22 > 0.0)) {
-            puma560_fill_nan(grad, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(grad, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1;
-        const double frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1;
-        const double frame3_10 = frame2_10*t2 - 0.9998443754691735*t4;
-        const double frame3_11 = -frame2_10*t4 - 0.9998443754691735*t2;
-        const double frame3_13 = 0.4318*frame2_10*t2 - 0.4317328013275891*t4 - 0.009951752762029118;
-        const double t23 = frame3_10*t8;
-        const double t24 = frame3_11*t6;
-        const double frame4_10 = t23 + t24;
-        const double frame4_11 = -frame2_12;
-        const double frame4_12 = -frame3_10*t6 + frame3_11*t8;
-        const double frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t23 + 0.0203*t24;
-        const double frame5_10 = frame4_10*t12 + frame4_11*t13;
-        const double frame5_12 = frame4_10*t13 - frame4_11*t12;
-        const double frame5_13 = 0.4318*frame4_12 + frame4_13;
-        const double frame6_10 = frame4_12*t14 + frame5_10*t15;
-        const double frame6_11 = -frame5_12;
-        const double frame6_12 = frame4_12*t15 - frame5_10*t14;
-        const double t25 = frame6_10*t16;
-        const double t26 = frame6_11*t18;
-        const double H02 = -frame6_02;
-        const double H12 = -frame6_12;
-        const double H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t25 - 0.0025000000000000022*t26;
-        const double H22 = -frame6_22;
-        const double T_norm = sqrt((H13*H13) + t22);
-        const double T_xz = sqrt(t22);
-        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t27 = (1.0/T_xz);
-        const double t28 = H23*t27;
-        const double t29 = H03*t27;
-        const double t30 = (1.0/T_norm);
-        const double t31 = H02*t30;
-        const double t32 = H22*t30;
-        const double Rp02 = H02*t28 - H22*t29;
-        const double Rp12 = H12*t22*t27*t30 - H13*t28*t32 - H13*t29*t31;
-        const double Rp22 = H03*t31 + H12*H13*t30 + H23*t32;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(grad, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double H00 = t17 + t19;
-        const double H01 = frame6_00*t18 - frame6_01*t16;
-        const double H10 = t25 + t26;
-        const double H11 = frame6_10*t18 - frame6_11*t16;
-        const double H20 = t20 + t21;
-        const double H21 = frame6_20*t18 - frame6_21*t16;
-        const double Rp00 = H00*t28 - H20*t29;
-        const double Rp01 = H01*t28 - H21*t29;
-        const double inv_cos_psi = (1.0/cos_psi);
-        const double circle_s0 = -Rp01;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
-        const double turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0;
-        const double turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0;
-        const double f0 = inv_root0*(z0 + 0.04822235148012804);
-        const double f1 = inv_root1*(z1 - 0.0799545473896381);
-        const double f2 = inv_root2*(z2 - 0.011191289037880152);
-        const double f3 = inv_root3*(z3 - 0.03171857697835623);
-        const double f4 = inv_root4*(z4 - 0.029923505099917102);
-        const double inv_radius0 = (1.0/radius0);
-        const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        const double t33 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t33*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
-        const double sin_cos_half0 = t33*turned_v0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        const double t34 = 1.0*q0;
-        const double t35 = 1.0*q1;
-        const double t36 = 1.176470588235294*q2;
-        const double t37 = 0.6666666666666666*q3;
-        const double t38 = 1.4285714285714284*q4;
-        const double below_limit0 = 1.0 - t34;
-        const double above_limit0 = t34 + 1.0;
-        const double below_limit1 = 1.8 - t35;
-        const double above_limit1 = t35 + 0.2;
-        const double below_limit2 = -t36 - 2.7058823529411757;
-        const double above_limit2 = t36 + 4.705882352941176;
-        const double below_limit3 = 1.0 - t37;
-        const double above_limit3 = t37 + 1.0;
-        const double below_limit4 = 2.2857142857142856 - t38;
-        const double above_limit4 = t38 - 0.2857142857142857;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double inv_below_limit0 = (1.0/below_limit0);
-        const double inv_above_limit0 = (1.0/above_limit0);
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double inv_below_limit1 = (1.0/below_limit1);
-        const double inv_above_limit1 = (1.0/above_limit1);
-        const double band_hi2 = -2.0*below_limit2 + 2.0*fabs(below_limit2 - 0.25) + 0.5;
-        const double band_lo2 = -2.0*above_limit2 + 2.0*fabs(above_limit2 - 0.25) + 0.5;
-        const double inv_below_limit2 = (1.0/below_limit2);
-        const double inv_above_limit2 = (1.0/above_limit2);
-        const double band_hi3 = -2.0*below_limit3 + 2.0*fabs(below_limit3 - 0.25) + 0.5;
-        const double band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
-        const double inv_below_limit3 = (1.0/below_limit3);
-        const double inv_above_limit3 = (1.0/above_limit3);
-        const double band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
-        const double band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
-        const double inv_below_limit4 = (1.0/below_limit4);
-        const double inv_above_limit4 = (1.0/above_limit4);
-        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
-        const double phi_total = beta_limits + phi_bar;
-        const double t39 = phi_total + 1.0;
-        const double t40 = (1.0/(t39*t39));
-        const double t41 = (inv_radius0*inv_radius0);
-        const double t42 = H23*t27;
-        const double t43 = Rp00*t41;
-        const double t44 = sin_cos_half0*((Rp01*Rp01)*t41 - t43*(-H00*t42 + H03*H20*t27));
-        const double t45 = H03*t30;
-        const double t46 = H00*t45;
-        const double t47 = H13*t30;
-        const double t48 = H23*t30;
-        const double t49 = H10*t47 + H20*t48 + t46;
-        const double t50 = 1.0*(inv_cos_psi*inv_cos_psi);
-        const double t51 = Rp12*t50;
-        const double t52 = H13*t27;
-        const double t53 = H20*t42;
-        const double t54 = H10*t22*t27*t30 - t46*t52 - t47*t53;
-        const double t55 = Rp22*t50;
-        const double t56 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.03171857697835623*z3);
-        const double t57 = Rp22*inv_cos_psi;
-        const double t58 = Rp12*inv_cos_psi;
-        const double t59 = 1.0*Rp02;
-        const double t60 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(1.0 - 0.029923505099917102*z4);
-        const double t61 = Rp01*sin_cos_half0*t41*(-H02*t42 + H03*H22*t27) + t56*(t49*t51 - t54*t55) + t60*(1.0*Rp00*cos_psi - t59*(t49*t57 + t54*t58));
-        const double t62 = H01*t45;
-        const double t63 = H11*t47 + H21*t48 + t62;
-        const double t64 = -t63;
-        const double t65 = t22*t27;
-        const double t66 = H21*t42;
-        const double t67 = -H11*t30*t65 + t47*t66 + t52*t62;
-        const double t68 = -Rp02*sin_cos_half0*t43 + t56*(t51*t64 - t55*t67) + t60*(1.0*cos_psi*(-H01*t42 + H03*H21*t27) - t59*(t57*t64 + t58*t67));
-        const double t69 = 0.0026458229175478835 - 0.017641565765502555*H03;
-        const double t70 = 0.9998443754691735*H03 - 0.14995330900677173;
-        const double t71 = 0.017641565765502555*H13 - 0.9998443754691735*H23 + 1.697618038528988;
-        const double t72 = 2.5000000000000004*f2*(inv_root2*inv_root2*inv_root2)*(1.0 - 0.011191289037880152*z2);
-        const double t73 = 0.32000000000000006*H23 - 0.06562202374203352;
-        const double t74 = (1.0/t73);
-        const double t75 = 0.32000000000000006*H03/(t73*t73);
-        const double t76 = f0*(inv_root0*inv_root0*inv_root0)*(0.04822235148012804*z0 + 1.0);
-        const double t77 = 0.24000000000000005*H23 - 0.06427480066091226;
-        const double t78 = (1.0/t77);
-        const double t79 = 0.24000000000000005*H13/(t77*t77);
-        const double t80 = f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 0.0799545473896381*z1);
-        const double t81 = H03*t27;
-        const double t82 = H00*t81 + t53;
-        const double t83 = (t27*t27);
-        const double t84 = H23*t83;
-        const double t85 = -H00*t84 + H03*H20*t83;
-        const double t86 = H20*t27;
-        const double t87 = H01*t86;
-        const double t88 = H00*t27;
-        const double t89 = H21*t88;
-        const double t90 = -H01*t84 + H03*H21*t83;
-        const double t91 = H02*t30;
-        const double t92 = H12*t30;
-        const double t93 = H22*t30;
-        const double t94 = (t30*t30);
-        const double t95 = H02*t94;
-        const double t96 = H12*t94;
-        const double t97 = H22*t94;
-        const double t98 = -H03*t95 - H13*t96 - H23*t97;
-        const double t99 = H00*t91 + H10*t92 + H20*t93 + t49*t98;
-        const double t100 = H02*t27;
-        const double t101 = 2.0*H03*H12*t27*t30 - t100*t47;
-        const double t102 = H22*t27;
-        const double t103 = -t100*t45 - t102*t48;
-        const double t104 = 2.0*H12*t27*t48 - t102*t47;
-        const double t105 = H02*t45;
-        const double t106 = H13*t105*t83 + H22*t47*t84 - t22*t83*t92;
-        const double t107 = H13*t42*t97 + H13*t81*t95 - t65*t96;
-        const double t108 = H00*t101 + H10*t103 + H20*t104 + t106*t82 + t107*t49;
-        const double t109 = H02*t86;
-        const double t110 = H22*t88;
-        const double t111 = -H02*t84 + H03*H22*t83;
-        const double t112 = H20*t72 + sin_cos_half0*(Rp01*t41*t82*t85 - t43*(t82*t90 + t87 - t89)) + t56*(-t108*t55 + t51*t99) + t60*(1.0*cos_psi*(t109 - t110 + t111*t82) - t59*(t108*t58 + t57*t99)) + t76*(H00*t74 - H20*t75) + t80*(H10*t78 - H20*t79);
-        const double t113 = H01*t81 + t66;
-        const double t114 = H01*t91 + H11*t92 + H21*t93 + t63*t98;
-        const double t115 = H01*t101 + H11*t103 + H21*t104 + t106*t113 + t107*t63;
-        const double t116 = H21*t100;
-        const double t117 = H01*t102;
-        const double t118 = H21*t72 + sin_cos_half0*(Rp01*t41*(t113*t85 - t87 + t89) - t113*t43*t90) + t56*(t114*t51 - t115*t55) + t60*(1.0*cos_psi*(t111*t113 + t116 - t117) - t59*(t114*t57 + t115*t58)) + t76*(H01*t74 - H21*t75) + t80*(H11*t78 - H21*t79);
-        const double t119 = H02*t81 + H22*t42;
-        const double t120 = H12*t47 + H22*t48 + t105;
-        const double t121 = (H02*H02)*t30 + (H12*H12)*t30 + (H22*H22)*t30 + t120*t98;
-        const double t122 = H02*t101 + H12*t103 + H22*t104 + t106*t119 + t107*t120;
-        const double t123 = H22*t72 + sin_cos_half0*(Rp01*t41*(-t109 + t110 + t119*t85) - t43*(-t116 + t117 + t119*t90)) + t56*(t121*t51 - t122*t55) + t60*(1.0*cos_psi*t111*t119 - t59*(t121*t57 + t122*t58)) + t76*(H02*t74 - H22*t75) + t80*(H12*t78 - H22*t79);
-        const double t124 = H23 - 1.697706678833529;
-        const double t125 = H13 + 0.009951752762029118;
-        const double t126 = frame2_12*t124 - frame2_22*t125;
-        const double t127 = H03 - 0.14997664905241545;
-        const double t128 = -frame2_02*t124 + frame2_22*t127;
-        const double t129 = frame2_02*t125 - frame2_12*t127;
-        const double t130 = t44*(H02*frame2_02 + H12*frame2_12 + H22*frame2_22) + t61*(H01*frame2_02 + H11*frame2_12 + H21*frame2_22) + t68*(H00*frame2_02 + H10*frame2_12 + H20*frame2_22);
-        const double t131 = H23 - frame3_23;
-        const double t132 = H13 - frame3_13;
-        const double t133 = frame2_12*t131 - frame2_22*t132;
-        const double t134 = H03 - frame3_03;
-        const double t135 = -frame2_02*t131 + frame2_22*t134;
-        const double t136 = frame2_02*t132 - frame2_12*t134;
-        const double t137 = H23 - frame4_23;
-        const double t138 = H13 - frame4_13;
-        const double t139 = frame4_12*t137 - frame4_22*t138;
-        const double t140 = H03 - frame4_03;
-        const double t141 = -frame4_02*t137 + frame4_22*t140;
-        const double t142 = frame4_02*t138 - frame4_12*t140;
-        const double t143 = H23 - frame5_23;
-        const double t144 = H13 - frame5_13;
-        const double t145 = frame5_12*t143 - frame5_22*t144;
-        const double t146 = H03 - frame5_03;
-        const double t147 = -frame5_02*t143 + frame5_22*t146;
-        const double t148 = frame5_02*t144 - frame5_12*t146;
-        const double t149 = frame6_12*t143 - frame6_22*t144;
-        const double t150 = -frame6_02*t143 + frame6_22*t146;
-        const double t151 = frame6_02*t144 - frame6_12*t146;
-        grad[0] = t40*(1.0*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 1.0*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + t112*(H00*t71 + H10*t69 + H20*t70) + t118*(H01*t71 + H11*t69 + H21*t70) + t123*(H02*t71 + H12*t69 + H22*t70) + t44*(-0.9998443754691735*H12 - 0.017641565765502555*H22) + t61*(-0.9998443754691735*H11 - 0.017641565765502555*H21) + t68*(-0.9998443754691735*H10 - 0.017641565765502555*H20));
-        grad[1] = t40*(1.0*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.0*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + t112*(H00*t126 + H10*t128 + H20*t129) + t118*(H01*t126 + H11*t128 + H21*t129) + t123*(H02*t126 + H12*t128 + H22*t129) + t130);
-        grad[2] = t40*(1.176470588235294*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) - 1.176470588235294*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0) + t112*(H00*t133 + H10*t135 + H20*t136) + t118*(H01*t133 + H11*t135 + H21*t136) + t123*(H02*t133 + H12*t135 + H22*t136) + t130);
-        grad[3] = t40*(0.6666666666666666*(band_hi3*band_hi3)*inv_below_limit3*(0.25*band_hi3*inv_below_limit3 + 3.0) - 0.6666666666666666*(band_lo3*band_lo3)*inv_above_limit3*(0.25*band_lo3*inv_above_limit3 + 3.0) + t112*(H00*t139 + H10*t141 + H20*t142) + t118*(H01*t139 + H11*t141 + H21*t142) + t123*(H02*t139 + H12*t141 + H22*t142) + t44*(H02*frame4_02 + H12*frame4_12 + H22*frame4_22) + t61*(H01*frame4_02 + H11*frame4_12 + H21*frame4_22) + t68*(H00*frame4_02 + H10*frame4_12 + H20*frame4_22));
-        grad[4] = t40*(1.4285714285714284*(band_hi4*band_hi4)*inv_below_limit4*(0.25*band_hi4*inv_below_limit4 + 3.0) - 1.4285714285714284*(band_lo4*band_lo4)*inv_above_limit4*(0.25*band_lo4*inv_above_limit4 + 3.0) + t112*(H00*t145 + H10*t147 + H20*t148) + t118*(H01*t145 + H11*t147 + H21*t148) + t123*(H02*t145 + H12*t147 + H22*t148) + t44*(H02*frame5_02 + H12*frame5_12 + H22*frame5_22) + t61*(H01*frame5_02 + H11*frame5_12 + H21*frame5_22) + t68*(H00*frame5_02 + H10*frame5_12 + H20*frame5_22));
-        grad[5] = t40*(t112*(H00*t149 + H10*t150 + H20*t151) + t118*(H01*t149 + H11*t150 + H21*t151) + t123*(H02*t149 + H12*t150 + H22*t151) + t44*(H02*frame6_02 + H12*frame6_12 + H22*frame6_22) + t61*(H01*frame6_02 + H11*frame6_12 + H21*frame6_22) + t68*(H00*frame6_02 + H10*frame6_12 + H20*frame6_22));
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
+    if (want & 0x2c0u) {
+        phi_total = beta_limits + phi_bar;
+        t393 = phi_total + 1.0;
     }
-    if (!puma560_finite(grad, 6)) {
-        puma560_fill_nan(grad, 6);
-        return PUMA560_ERR_NUMERIC;
+    if (want & 0x40u) {
+        out[0] = phi_total/t393;
     }
-    return PUMA560_OK;
-}
-
-/* True iff q lies in the interior of the safe set D = F' ? W'' (Section 4.3.3). */
-int puma560_in_domain(const double *q)
-{
-    if (!puma560_finite(q, 6)) {
-        return 0;
+    if (want & 0x280u) {
+        const double sin_cos_half0 = t387*turned_v0;
+        t394 = (1.0/(t393*t393));
+        const double t395 = (inv_radius0*inv_radius0);
+        const double t396 = Rp00*t395;
+        const double t397 = H01*t277;
+        const double t398 = H11*t281 + H21*t282 + t397;
+        const double t399 = -t398;
+        const double t400 = 1.0*(inv_cos_psi*inv_cos_psi);
+        const double t401 = Rp12*t400;
+        const double t402 = H21*t293;
+        const double t403 = -H11*t320 + t281*t402 + t295*t397;
+        const double t404 = Rp22*t400;
+        const double t405 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.03171857697835623*z3);
+        const double t406 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(1.0 - 0.029923505099917102*z4);
+        t407 = -Rp02*sin_cos_half0*t396 + t405*(t399*t401 - t403*t404) + t406*(1.0*cos_psi*(-H01*t293 + H03*H21*t62) - t360*(t358*t399 + t359*t403));
+        const double t408 = H00*t277;
+        const double t409 = H10*t281 + H20*t282 + t408;
+        const double t410 = H20*t293;
+        const double t411 = H10*t57*t62*t65 - t281*t410 - t295*t408;
+        t412 = Rp01*sin_cos_half0*t395*(H03*H22*t62 - t294) + t405*(t401*t409 - t404*t411) + t406*(1.0*Rp00*cos_psi - t360*(t358*t409 + t359*t411));
+        const double t413 = 2.5000000000000004*f2*(inv_root2*inv_root2*inv_root2)*(1.0 - 0.011191289037880152*z2);
+        const double t414 = f0*(inv_root0*inv_root0*inv_root0)*(0.04822235148012804*z0 + 1.0);
+        const double t415 = f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 0.0799545473896381*z1);
+        const double t416 = t370 + t410;
+        const double t417 = H01*H20*t62;
+        const double t418 = H00*H21*t62;
+        const double t419 = H02*t65;
+        const double t420 = H22*t65;
+        const double t421 = H00*t419 + H10*t305 + H20*t420 + t288*t409;
+        const double t422 = H00*t298 + H10*t301 + H20*t297 + t307*t416 + t309*t409;
+        const double t423 = H20*t292;
+        const double t424 = H00*t296;
+        t425 = H20*t413 + sin_cos_half0*(Rp01*t371*t395*t416 - t396*(t366*t416 + t417 - t418)) + t405*(t401*t421 - t404*t422) + t406*(1.0*cos_psi*(t357*t416 + t423 - t424) - t360*(t358*t421 + t359*t422)) + t414*(H00*t267 - H20*t268) + t415*(H10*t270 - H20*t271);
+        const double t426 = t364 + t402;
+        const double t427 = H01*t419 + H11*t305 + H21*t420 + t288*t398;
+        const double t428 = H01*t298 + H11*t301 + H21*t297 + t307*t426 + t309*t398;
+        const double t429 = H21*t292;
+        const double t430 = H01*t296;
+        t431 = H21*t413 + sin_cos_half0*(Rp01*t395*(t371*t426 - t417 + t418) - t366*t396*t426) + t405*(t401*t427 - t404*t428) + t406*(1.0*cos_psi*(t357*t426 + t429 - t430) - t360*(t358*t427 + t359*t428)) + t414*(H01*t267 - H21*t268) + t415*(H11*t270 - H21*t271);
+        const double t432 = t299 + t300;
+        const double t433 = t65*t72 + t65*t73 + t65*t74;
+        const double t434 = (H02*H02)*t65 + (H12*H12)*t65 + (H22*H22)*t65 + t288*t433;
+        const double t435 = H02*t298 + H12*t301 + H22*t297 + t307*t432 + t309*t433;
+        t436 = H22*t413 + sin_cos_half0*(Rp01*t395*(t371*t432 - t423 + t424) - t396*(t366*t432 - t429 + t430)) + t405*(t401*t434 - t404*t435) + t406*(1.0*cos_psi*t357*t432 - t360*(t358*t434 + t359*t435)) + t414*(H02*t267 - H22*t268) + t415*(H12*t270 - H22*t271);
+        t437 = sin_cos_half0*(t367*t395 - t396*(-H00*t293 + H03*H20*t62));
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = sin(q0);
-        const double t1 = cos(q0);
-        const double frame2_00 = 0.9998443270161029*t0 - 0.017644311653225348*t1;
-        const double frame2_02 = -0.017644311653225348*t0 - 0.9998443270161029*t1;
-        const double frame2_20 = -0.017641565765502555*t0 - 0.9996887267118114*t1;
-        const double frame2_22 = -0.9996887267118114*t0 + 0.017641565765502555*t1;
-        const double t2 = cos(q1);
-        const double t3 = frame2_00*t2;
-        const double t4 = sin(q1);
-        const double t5 = frame2_20*t2;
-        const double frame3_01 = -frame2_00*t4;
-        const double frame3_03 = 0.4318*t3 + 0.14997664905241545;
-        const double frame3_20 = -0.017641565765502555*t4 + t5;
-        const double frame3_21 = -frame2_20*t4 - 0.017641565765502555*t2;
-        const double frame3_23 = -0.007617628097544004*t4 + 0.4318*t5 + 1.697706678833529;
-        const double t6 = sin(q2);
-        const double t7 = frame3_01*t6;
-        const double t8 = cos(q2);
-        const double t9 = t3*t8;
-        const double t10 = frame3_20*t8;
-        const double t11 = frame3_21*t6;
-        const double frame4_00 = t7 + t9;
-        const double frame4_01 = -frame2_02;
-        const double frame4_02 = frame3_01*t8 - t3*t6;
-        const double frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t7 + 0.0203*t9;
-        const double frame4_20 = t10 + t11;
-        const double frame4_21 = -frame2_22;
-        const double frame4_22 = -frame3_20*t6 + frame3_21*t8;
-        const double frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t10 + 0.0203*t11;
-        const double t12 = cos(q3);
-        const double t13 = sin(q3);
-        const double frame5_00 = frame4_00*t12 + frame4_01*t13;
-        const double frame5_02 = frame4_00*t13 - frame4_01*t12;
-        const double frame5_03 = 0.4318*frame4_02 + frame4_03;
-        const double frame5_20 = frame4_20*t12 + frame4_21*t13;
-        const double frame5_22 = frame4_20*t13 - frame4_21*t12;
-        const double frame5_23 = 0.4318*frame4_22 + frame4_23;
-        const double t14 = sin(q4);
-        const double t15 = cos(q4);
-        const double frame6_00 = frame4_02*t14 + frame5_00*t15;
-        const double frame6_01 = -frame5_02;
-        const double frame6_02 = frame4_02*t15 - frame5_00*t14;
-        const double frame6_20 = frame4_22*t14 + frame5_20*t15;
-        const double frame6_21 = -frame5_22;
-        const double frame6_22 = frame4_22*t15 - frame5_20*t14;
-        const double t16 = cos(q5);
-        const double t17 = frame6_00*t16;
-        const double t18 = sin(q5);
-        const double t19 = frame6_01*t18;
-        const double t20 = frame6_20*t16;
-        const double t21 = frame6_21*t18;
-        const double H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t17 - 0.0025000000000000022*t19;
-        const double H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t20 - 0.0025000000000000022*t21;
-        const double t22 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t22 > 0.0)) {
-            return 0;
-        }
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            return 0;
-        }
-        const double frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1;
-        const double frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1;
-        const double frame3_10 = frame2_10*t2 - 0.9998443754691735*t4;
-        const double frame3_11 = -frame2_10*t4 - 0.9998443754691735*t2;
-        const double frame3_13 = 0.4318*frame2_10*t2 - 0.4317328013275891*t4 - 0.009951752762029118;
-        const double t23 = frame3_10*t8;
-        const double t24 = frame3_11*t6;
-        const double frame4_10 = t23 + t24;
-        const double frame4_11 = -frame2_12;
-        const double frame4_12 = -frame3_10*t6 + frame3_11*t8;
-        const double frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t23 + 0.0203*t24;
-        const double frame5_10 = frame4_10*t12 + frame4_11*t13;
-        const double frame5_12 = frame4_10*t13 - frame4_11*t12;
-        const double frame5_13 = 0.4318*frame4_12 + frame4_13;
-        const double frame6_10 = frame4_12*t14 + frame5_10*t15;
-        const double frame6_11 = -frame5_12;
-        const double frame6_12 = frame4_12*t15 - frame5_10*t14;
-        const double t25 = frame6_10*t16;
-        const double t26 = frame6_11*t18;
-        const double H02 = -frame6_02;
-        const double H12 = -frame6_12;
-        const double H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t25 - 0.0025000000000000022*t26;
-        const double H22 = -frame6_22;
-        const double T_norm = sqrt((H13*H13) + t22);
-        const double T_xz = sqrt(t22);
-        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t27 = (1.0/T_xz);
-        const double t28 = H23*t27;
-        const double t29 = H03*t27;
-        const double t30 = (1.0/T_norm);
-        const double t31 = H02*t30;
-        const double t32 = H22*t30;
-        const double Rp02 = H02*t28 - H22*t29;
-        const double Rp12 = H12*t22*t27*t30 - H13*t28*t32 - H13*t29*t31;
-        const double Rp22 = H03*t31 + H12*H13*t30 + H23*t32;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            return 0;
-        }
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
+    if (want & 0x50280u) {
+        t438 = 1.0*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 1.0*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
     }
-    return 1;
-}
-
-/* D_q phi^T and the gravity torque g(q), stacked, for the control (13). */
-static int puma560_gradient_and_gravity(const double *q, double *grad_tau)
-{
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(grad_tau, 12);
-        return PUMA560_ERR_NONFINITE;
+    if (want & 0x280u) {
+        t439 = t394*(t407*(-0.9998443754691735*H10 - 0.017641565765502555*H20) + t412*(-0.9998443754691735*H11 - 0.017641565765502555*H21) + t425*(H00*dpose3_0 + H10*dpose7_0 + H20*dpose11_0) + t431*(H01*dpose3_0 + H11*dpose7_0 + H21*dpose11_0) + t436*(t276 + t279 + t280) + t437*(-0.9998443754691735*H12 - 0.017641565765502555*H22) + t438);
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = sin(q0);
-        const double t1 = cos(q0);
-        const double frame2_00 = 0.9998443270161029*t0 - 0.017644311653225348*t1;
-        const double frame2_02 = -0.017644311653225348*t0 - 0.9998443270161029*t1;
-        const double frame2_20 = -0.017641565765502555*t0 - 0.9996887267118114*t1;
-        const double frame2_22 = -0.9996887267118114*t0 + 0.017641565765502555*t1;
-        const double t2 = cos(q1);
-        const double t3 = frame2_00*t2;
-        const double t4 = sin(q1);
-        const double t5 = frame2_20*t2;
-        const double frame3_01 = -frame2_00*t4;
-        const double frame3_03 = 0.4318*t3 + 0.14997664905241545;
-        const double frame3_20 = -0.017641565765502555*t4 + t5;
-        const double frame3_21 = -frame2_20*t4 - 0.017641565765502555*t2;
-        const double frame3_23 = -0.007617628097544004*t4 + 0.4318*t5 + 1.697706678833529;
-        const double t6 = sin(q2);
-        const double t7 = frame3_01*t6;
-        const double t8 = cos(q2);
-        const double t9 = t3*t8;
-        const double t10 = frame3_20*t8;
-        const double t11 = frame3_21*t6;
-        const double frame4_00 = t7 + t9;
-        const double frame4_01 = -frame2_02;
-        const double frame4_02 = frame3_01*t8 - t3*t6;
-        const double frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t7 + 0.0203*t9;
-        const double frame4_20 = t10 + t11;
-        const double frame4_21 = -frame2_22;
-        const double frame4_22 = -frame3_20*t6 + frame3_21*t8;
-        const double frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t10 + 0.0203*t11;
-        const double t12 = cos(q3);
-        const double t13 = sin(q3);
-        const double frame5_00 = frame4_00*t12 + frame4_01*t13;
-        const double frame5_02 = frame4_00*t13 - frame4_01*t12;
-        const double frame5_03 = 0.4318*frame4_02 + frame4_03;
-        const double frame5_20 = frame4_20*t12 + frame4_21*t13;
-        const double frame5_22 = frame4_20*t13 - frame4_21*t12;
-        const double frame5_23 = 0.4318*frame4_22 + frame4_23;
-        const double t14 = sin(q4);
-        const double t15 = cos(q4);
-        const double frame6_00 = frame4_02*t14 + frame5_00*t15;
-        const double frame6_01 = -frame5_02;
-        const double frame6_02 = frame4_02*t15 - frame5_00*t14;
-        const double frame6_20 = frame4_22*t14 + frame5_20*t15;
-        const double frame6_21 = -frame5_22;
-        const double frame6_22 = frame4_22*t15 - frame5_20*t14;
-        const double t16 = cos(q5);
-        const double t17 = frame6_00*t16;
-        const double t18 = sin(q5);
-        const double t19 = frame6_01*t18;
-        const double t20 = frame6_20*t16;
-        const double t21 = frame6_21*t18;
-        const double H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t17 - 0.0025000000000000022*t19;
-        const double H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t20 - 0.0025000000000000022*t21;
-        const double t22 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t22 > 0.0)) {
-            puma560_fill_nan(grad_tau, 12);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(grad_tau, 12);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1;
-        const double frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1;
-        const double frame3_10 = frame2_10*t2 - 0.9998443754691735*t4;
-        const double frame3_11 = -frame2_10*t4 - 0.9998443754691735*t2;
-        const double frame3_13 = 0.4318*frame2_10*t2 - 0.4317328013275891*t4 - 0.009951752762029118;
-        const double t23 = frame3_10*t8;
-        const double t24 = frame3_11*t6;
-        const double frame4_10 = t23 + t24;
-        const double frame4_11 = -frame2_12;
-        const double frame4_12 = -frame3_10*t6 + frame3_11*t8;
-        const double frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t23 + 0.0203*t24;
-        const double frame5_10 = frame4_10*t12 + frame4_11*t13;
-        const double frame5_12 = frame4_10*t13 - frame4_11*t12;
-        const double frame5_13 = 0.4318*frame4_12 + frame4_13;
-        const double frame6_10 = frame4_12*t14 + frame5_10*t15;
-        const double frame6_11 = -frame5_12;
-        const double frame6_12 = frame4_12*t15 - frame5_10*t14;
-        const double t25 = frame6_10*t16;
-        const double t26 = frame6_11*t18;
-        const double H02 = -frame6_02;
-        const double H12 = -frame6_12;
-        const double H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t25 - 0.0025000000000000022*t26;
-        const double H22 = -frame6_22;
-        const double T_norm = sqrt((H13*H13) + t22);
-        const double T_xz = sqrt(t22);
-        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t27 = (1.0/T_xz);
-        const double t28 = H23*t27;
-        const double t29 = H03*t27;
-        const double t30 = (1.0/T_norm);
-        const double t31 = H02*t30;
-        const double t32 = H22*t30;
-        const double Rp02 = H02*t28 - H22*t29;
-        const double Rp12 = H12*t22*t27*t30 - H13*t28*t32 - H13*t29*t31;
-        const double Rp22 = H03*t31 + H12*H13*t30 + H23*t32;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(grad_tau, 12);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double H00 = t17 + t19;
-        const double H01 = frame6_00*t18 - frame6_01*t16;
-        const double H10 = t25 + t26;
-        const double H11 = frame6_10*t18 - frame6_11*t16;
-        const double H20 = t20 + t21;
-        const double H21 = frame6_20*t18 - frame6_21*t16;
-        const double Rp00 = H00*t28 - H20*t29;
-        const double Rp01 = H01*t28 - H21*t29;
-        const double inv_cos_psi = (1.0/cos_psi);
-        const double circle_s0 = -Rp01;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
-        const double turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0;
-        const double turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0;
-        const double f0 = inv_root0*(z0 + 0.04822235148012804);
-        const double f1 = inv_root1*(z1 - 0.0799545473896381);
-        const double f2 = inv_root2*(z2 - 0.011191289037880152);
-        const double f3 = inv_root3*(z3 - 0.03171857697835623);
-        const double f4 = inv_root4*(z4 - 0.029923505099917102);
-        const double inv_radius0 = (1.0/radius0);
-        const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        const double t33 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t33*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
-        const double sin_cos_half0 = t33*turned_v0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        const double t34 = 1.0*q0;
-        const double t35 = 1.0*q1;
-        const double t36 = 1.176470588235294*q2;
-        const double t37 = 0.6666666666666666*q3;
-        const double t38 = 1.4285714285714284*q4;
-        const double below_limit0 = 1.0 - t34;
-        const double above_limit0 = t34 + 1.0;
-        const double below_limit1 = 1.8 - t35;
-        const double above_limit1 = t35 + 0.2;
-        const double below_limit2 = -t36 - 2.7058823529411757;
-        const double above_limit2 = t36 + 4.705882352941176;
-        const double below_limit3 = 1.0 - t37;
-        const double above_limit3 = t37 + 1.0;
-        const double below_limit4 = 2.2857142857142856 - t38;
-        const double above_limit4 = t38 - 0.2857142857142857;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double inv_below_limit0 = (1.0/below_limit0);
-        const double inv_above_limit0 = (1.0/above_limit0);
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double inv_below_limit1 = (1.0/below_limit1);
-        const double inv_above_limit1 = (1.0/above_limit1);
-        const double band_hi2 = -2.0*below_limit2 + 2.0*fabs(below_limit2 - 0.25) + 0.5;
-        const double band_lo2 = -2.0*above_limit2 + 2.0*fabs(above_limit2 - 0.25) + 0.5;
-        const double inv_below_limit2 = (1.0/below_limit2);
-        const double inv_above_limit2 = (1.0/above_limit2);
-        const double band_hi3 = -2.0*below_limit3 + 2.0*fabs(below_limit3 - 0.25) + 0.5;
-        const double band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
-        const double inv_below_limit3 = (1.0/below_limit3);
-        const double inv_above_limit3 = (1.0/above_limit3);
-        const double band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
-        const double band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
-        const double inv_below_limit4 = (1.0/below_limit4);
-        const double inv_above_limit4 = (1.0/above_limit4);
-        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
-        const double phi_total = beta_limits + phi_bar;
-        const double link2_12 = -t1;
-        const double t39 = t1*t2;
-        const double t40 = t0*t2;
-        const double link3_01 = -t1*t4;
-        const double link3_03 = 0.4318*t39;
-        const double link3_11 = -t0*t4;
-        const double link3_13 = 0.4318*t40;
-        const double t41 = link3_01*t6;
-        const double t42 = t39*t8;
-        const double t43 = link3_11*t6;
-        const double t44 = t40*t8;
-        const double link4_00 = t41 + t42;
-        const double link4_01 = -t0;
-        const double link4_02 = link3_01*t8 - t39*t6;
-        const double link4_03 = link3_03 + 0.15005*t0 + 0.0203*t41 + 0.0203*t42;
-        const double link4_10 = t43 + t44;
-        const double link4_11 = -link2_12;
-        const double link4_12 = link3_11*t8 - t40*t6;
-        const double link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t43 + 0.0203*t44;
-        const double link5_00 = link4_00*t12 + link4_01*t13;
-        const double link5_02 = link4_00*t13 - link4_01*t12;
-        const double link5_03 = 0.4318*link4_02 + link4_03;
-        const double link5_10 = link4_10*t12 + link4_11*t13;
-        const double link5_12 = link4_10*t13 - link4_11*t12;
-        const double link5_13 = 0.4318*link4_12 + link4_13;
-        const double link6_02 = link4_02*t15 - link5_00*t14;
-        const double link6_12 = link4_12*t15 - link5_10*t14;
-        const double t45 = 0.068*t2;
-        const double t46 = 0.006*t4;
-        const double t47 = link3_01*t8;
-        const double t48 = t39*t6;
-        const double t49 = link3_11*t8;
-        const double t50 = t40*t6;
-        const double dyn_com1_0 = 0.2275*t0 + t1*t45 - t1*t46;
-        const double dyn_com1_1 = 0.2275*link2_12 + t0*t45 - t0*t46;
-        const double dyn_com2_0 = link3_03 + 0.16415*t0 + 0.07*t47 - 0.07*t48;
-        const double dyn_com2_1 = 0.16415*link2_12 + link3_13 + 0.07*t49 - 0.07*t50;
-        const double dyn_com3_0 = 0.45080000000000003*link4_02 + link4_03;
-        const double dyn_com3_1 = 0.45080000000000003*link4_12 + link4_13;
-        const double dyn_com5_0 = link5_03 + 0.032*link6_02;
-        const double dyn_com5_1 = link5_13 + 0.032*link6_12;
-        const double dyn_moment5_0 = 0.09*dyn_com5_0;
-        const double dyn_moment5_1 = 0.09*dyn_com5_1;
-        const double dyn_moment4_0 = dyn_moment5_0 + 0.34*link5_03;
-        const double dyn_moment4_1 = dyn_moment5_1 + 0.34*link5_13;
-        const double dyn_moment3_0 = 0.82*dyn_com3_0 + dyn_moment4_0;
-        const double dyn_moment3_1 = 0.82*dyn_com3_1 + dyn_moment4_1;
-        const double dyn_moment2_0 = 4.8*dyn_com2_0 + dyn_moment3_0;
-        const double dyn_moment2_1 = 4.8*dyn_com2_1 + dyn_moment3_1;
+    if (want & 0x50280u) {
+        t440 = 1.0*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.0*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0);
+    }
+    if (want & 0x280u) {
+        t441 = t407*(H00*frame2_02 + H10*frame2_12 + H20*frame2_22) + t412*(H01*frame2_02 + H11*frame2_12 + H21*frame2_22) + t437*(H02*frame2_02 + H12*frame2_12 + H22*frame2_22);
+        t442 = t394*(t425*(H00*dpose3_1 + H10*dpose7_1 + H20*dpose11_1) + t431*(H01*dpose3_1 + H11*dpose7_1 + H21*dpose11_1) + t436*(t313 + t314 + t315) + t440 + t441);
+    }
+    if (want & 0x50280u) {
+        t443 = 1.176470588235294*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) - 1.176470588235294*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0);
+    }
+    if (want & 0x280u) {
+        t444 = t394*(t425*(H00*dpose3_2 + H10*dpose7_2 + H20*dpose11_2) + t431*(H01*dpose3_2 + H11*dpose7_2 + H21*dpose11_2) + t436*(t325 + t326 + t327) + t441 + t443);
+    }
+    if (want & 0x50280u) {
+        t445 = 0.6666666666666666*(band_hi3*band_hi3)*inv_below_limit3*(0.25*band_hi3*inv_below_limit3 + 3.0) - 0.6666666666666666*(band_lo3*band_lo3)*inv_above_limit3*(0.25*band_lo3*inv_above_limit3 + 3.0);
+    }
+    if (want & 0x280u) {
+        t446 = t394*(t407*(H00*frame4_02 + H10*frame4_12 + H20*frame4_22) + t412*(H01*frame4_02 + H11*frame4_12 + H21*frame4_22) + t425*(H00*dpose3_3 + H10*dpose7_3 + H20*dpose11_3) + t431*(H01*dpose3_3 + H11*dpose7_3 + H21*dpose11_3) + t436*(t331 + t333 + t334) + t437*(H02*frame4_02 + H12*frame4_12 + H22*frame4_22) + t445);
+    }
+    if (want & 0x50280u) {
+        t447 = 1.4285714285714284*(band_hi4*band_hi4)*inv_below_limit4*(0.25*band_hi4*inv_below_limit4 + 3.0) - 1.4285714285714284*(band_lo4*band_lo4)*inv_above_limit4*(0.25*band_lo4*inv_above_limit4 + 3.0);
+    }
+    if (want & 0x280u) {
+        t448 = t394*(t407*(H00*frame5_02 + H10*frame5_12 + H20*frame5_22) + t412*(H01*frame5_02 + H11*frame5_12 + H21*frame5_22) + t425*(H00*dpose3_4 + H10*dpose7_4 + H20*dpose11_4) + t431*(H01*dpose3_4 + H11*dpose7_4 + H21*dpose11_4) + t436*(t339 + t341 + t342) + t437*(H02*frame5_02 + H12*frame5_12 + H22*frame5_22) + t447);
+        t449 = t394*(t407*(H00*frame6_02 + H10*frame6_12 + H20*frame6_22) + t412*(H01*frame6_02 + H11*frame6_12 + H21*frame6_22) + t425*(H00*dpose3_5 + H10*dpose7_5 + H20*dpose11_5) + t431*(H01*dpose3_5 + H11*dpose7_5 + H21*dpose11_5) + t436*(t347 + t349 + t350) + t437*(H02*frame6_02 + H12*frame6_12 + H22*frame6_22));
+    }
+    if (want & 0x80u) {
+        out[0] = t439;
+        out[1] = t442;
+        out[2] = t444;
+        out[3] = t446;
+        out[4] = t448;
+        out[5] = t449;
+    }
+    if (want & 0x471e00u) {
+        link2_12 = -t36;
+        t450 = t36*t37;
+        t451 = t35*t37;
+        link3_01 = -t36*t39;
+        link3_03 = 0.4318*t450;
+        link3_11 = -t35*t39;
+        link3_13 = 0.4318*t451;
+        const double t452 = link3_01*t41;
+        const double t453 = t43*t450;
+        const double t454 = link3_11*t41;
+        const double t455 = t43*t451;
+        link4_00 = t452 + t453;
+        link4_01 = -t35;
+        link4_02 = link3_01*t43 - t41*t450;
+        link4_03 = link3_03 + 0.15005*t35 + 0.0203*t452 + 0.0203*t453;
+        link4_10 = t454 + t455;
+        link4_11 = -link2_12;
+        link4_12 = link3_11*t43 - t41*t451;
+        link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t454 + 0.0203*t455;
+        link5_00 = link4_00*t47 + link4_01*t48;
+        link5_02 = link4_00*t48 - link4_01*t47;
+        link5_03 = 0.4318*link4_02 + link4_03;
+        link5_10 = link4_10*t47 + link4_11*t48;
+        link5_12 = link4_10*t48 - link4_11*t47;
+        link5_13 = 0.4318*link4_12 + link4_13;
+        link6_02 = link4_02*t50 - link5_00*t49;
+        link6_12 = link4_12*t50 - link5_10*t49;
+    }
+    if (want & 0x11e00u) {
+        const double t456 = 0.068*t37;
+        const double t457 = 0.006*t39;
+        t458 = link3_01*t43;
+        t459 = t41*t450;
+        t460 = link3_11*t43;
+        t461 = t41*t451;
+        dyn_com1_0 = 0.2275*t35 + t36*t456 - t36*t457;
+        dyn_com1_1 = 0.2275*link2_12 + t35*t456 - t35*t457;
+        dyn_com2_0 = link3_03 + 0.16415*t35 + 0.07*t458 - 0.07*t459;
+        dyn_com2_1 = 0.16415*link2_12 + link3_13 + 0.07*t460 - 0.07*t461;
+        dyn_com3_0 = 0.45080000000000003*link4_02 + link4_03;
+        dyn_com3_1 = 0.45080000000000003*link4_12 + link4_13;
+        dyn_com5_0 = link5_03 + 0.032*link6_02;
+        dyn_com5_1 = link5_13 + 0.032*link6_12;
+    }
+    if (want & 0x10a00u) {
+        dyn_moment5_0 = 0.09*dyn_com5_0;
+        dyn_moment5_1 = 0.09*dyn_com5_1;
+        dyn_moment4_0 = dyn_moment5_0 + 0.34*link5_03;
+        dyn_moment4_1 = dyn_moment5_1 + 0.34*link5_13;
+        dyn_moment3_0 = 0.82*dyn_com3_0 + dyn_moment4_0;
+        dyn_moment3_1 = 0.82*dyn_com3_1 + dyn_moment4_1;
+        dyn_moment2_0 = 4.8*dyn_com2_0 + dyn_moment3_0;
+        dyn_moment2_1 = 4.8*dyn_com2_1 + dyn_moment3_1;
         const double dyn_moment1_0 = 17.4*dyn_com1_0 + dyn_moment2_0;
         const double dyn_moment1_1 = 17.4*dyn_com1_1 + dyn_moment2_1;
-        const double t51 = phi_total + 1.0;
-        const double t52 = (1.0/(t51*t51));
-        const double t53 = (inv_radius0*inv_radius0);
-        const double t54 = H23*t27;
-        const double t55 = Rp00*t53;
-        const double t56 = sin_cos_half0*((Rp01*Rp01)*t53 - t55*(-H00*t54 + H03*H20*t27));
-        const double t57 = H03*t30;
-        const double t58 = H00*t57;
-        const double t59 = H13*t30;
-        const double t60 = H23*t30;
-        const double t61 = H10*t59 + H20*t60 + t58;
-        const double t62 = 1.0*(inv_cos_psi*inv_cos_psi);
-        const double t63 = Rp12*t62;
-        const double t64 = H13*t27;
-        const double t65 = H20*t54;
-        const double t66 = H10*t22*t27*t30 - t58*t64 - t59*t65;
-        const double t67 = Rp22*t62;
-        const double t68 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.03171857697835623*z3);
-        const double t69 = Rp22*inv_cos_psi;
-        const double t70 = Rp12*inv_cos_psi;
-        const double t71 = 1.0*Rp02;
-        const double t72 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(1.0 - 0.029923505099917102*z4);
-        const double t73 = Rp01*sin_cos_half0*t53*(-H02*t54 + H03*H22*t27) + t68*(t61*t63 - t66*t67) + t72*(1.0*Rp00*cos_psi - t71*(t61*t69 + t66*t70));
-        const double t74 = H01*t57;
-        const double t75 = H11*t59 + H21*t60 + t74;
-        const double t76 = -t75;
-        const double t77 = t22*t27;
-        const double t78 = H21*t54;
-        const double t79 = -H11*t30*t77 + t59*t78 + t64*t74;
-        const double t80 = -Rp02*sin_cos_half0*t55 + t68*(t63*t76 - t67*t79) + t72*(1.0*cos_psi*(-H01*t54 + H03*H21*t27) - t71*(t69*t76 + t70*t79));
-        const double t81 = 0.0026458229175478835 - 0.017641565765502555*H03;
-        const double t82 = 0.9998443754691735*H03 - 0.14995330900677173;
-        const double t83 = 0.017641565765502555*H13 - 0.9998443754691735*H23 + 1.697618038528988;
-        const double t84 = 2.5000000000000004*f2*(inv_root2*inv_root2*inv_root2)*(1.0 - 0.011191289037880152*z2);
-        const double t85 = 0.32000000000000006*H23 - 0.06562202374203352;
-        const double t86 = (1.0/t85);
-        const double t87 = 0.32000000000000006*H03/(t85*t85);
-        const double t88 = f0*(inv_root0*inv_root0*inv_root0)*(0.04822235148012804*z0 + 1.0);
-        const double t89 = 0.24000000000000005*H23 - 0.06427480066091226;
-        const double t90 = (1.0/t89);
-        const double t91 = 0.24000000000000005*H13/(t89*t89);
-        const double t92 = f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 0.0799545473896381*z1);
-        const double t93 = H03*t27;
-        const double t94 = H00*t93 + t65;
-        const double t95 = (t27*t27);
-        const double t96 = H23*t95;
-        const double t97 = -H00*t96 + H03*H20*t95;
-        const double t98 = H20*t27;
-        const double t99 = H01*t98;
-        const double t100 = H00*t27;
-        const double t101 = H21*t100;
-        const double t102 = -H01*t96 + H03*H21*t95;
-        const double t103 = H02*t30;
-        const double t104 = H12*t30;
-        const double t105 = H22*t30;
-        const double t106 = (t30*t30);
-        const double t107 = H02*t106;
-        const double t108 = H12*t106;
-        const double t109 = H22*t106;
-        const double t110 = -H03*t107 - H13*t108 - H23*t109;
-        const double t111 = H00*t103 + H10*t104 + H20*t105 + t110*t61;
-        const double t112 = H02*t27;
-        const double t113 = 2.0*H03*H12*t27*t30 - t112*t59;
-        const double t114 = H22*t27;
-        const double t115 = -t112*t57 - t114*t60;
-        const double t116 = 2.0*H12*t27*t60 - t114*t59;
-        const double t117 = H02*t57;
-        const double t118 = H13*t117*t95 + H22*t59*t96 - t104*t22*t95;
-        const double t119 = H13*t107*t93 + H13*t109*t54 - t108*t77;
-        const double t120 = H00*t113 + H10*t115 + H20*t116 + t118*t94 + t119*t61;
-        const double t121 = H02*t98;
-        const double t122 = H22*t100;
-        const double t123 = -H02*t96 + H03*H22*t95;
-        const double t124 = H20*t84 + sin_cos_half0*(Rp01*t53*t94*t97 - t55*(-t101 + t102*t94 + t99)) + t68*(t111*t63 - t120*t67) + t72*(1.0*cos_psi*(t121 - t122 + t123*t94) - t71*(t111*t69 + t120*t70)) + t88*(H00*t86 - H20*t87) + t92*(H10*t90 - H20*t91);
-        const double t125 = H01*t93 + t78;
-        const double t126 = H01*t103 + H11*t104 + H21*t105 + t110*t75;
-        const double t127 = H01*t113 + H11*t115 + H21*t116 + t118*t125 + t119*t75;
-        const double t128 = H21*t112;
-        const double t129 = H01*t114;
-        const double t130 = H21*t84 + sin_cos_half0*(Rp01*t53*(t101 + t125*t97 - t99) - t102*t125*t55) + t68*(t126*t63 - t127*t67) + t72*(1.0*cos_psi*(t123*t125 + t128 - t129) - t71*(t126*t69 + t127*t70)) + t88*(H01*t86 - H21*t87) + t92*(H11*t90 - H21*t91);
-        const double t131 = H02*t93 + H22*t54;
-        const double t132 = H12*t59 + H22*t60 + t117;
-        const double t133 = (H02*H02)*t30 + (H12*H12)*t30 + (H22*H22)*t30 + t110*t132;
-        const double t134 = H02*t113 + H12*t115 + H22*t116 + t118*t131 + t119*t132;
-        const double t135 = H22*t84 + sin_cos_half0*(Rp01*t53*(-t121 + t122 + t131*t97) - t55*(t102*t131 - t128 + t129)) + t68*(t133*t63 - t134*t67) + t72*(1.0*cos_psi*t123*t131 - t71*(t133*t69 + t134*t70)) + t88*(H02*t86 - H22*t87) + t92*(H12*t90 - H22*t91);
-        const double t136 = H23 - 1.697706678833529;
-        const double t137 = H13 + 0.009951752762029118;
-        const double t138 = frame2_12*t136 - frame2_22*t137;
-        const double t139 = H03 - 0.14997664905241545;
-        const double t140 = -frame2_02*t136 + frame2_22*t139;
-        const double t141 = frame2_02*t137 - frame2_12*t139;
-        const double t142 = t56*(H02*frame2_02 + H12*frame2_12 + H22*frame2_22) + t73*(H01*frame2_02 + H11*frame2_12 + H21*frame2_22) + t80*(H00*frame2_02 + H10*frame2_12 + H20*frame2_22);
-        const double t143 = H23 - frame3_23;
-        const double t144 = H13 - frame3_13;
-        const double t145 = frame2_12*t143 - frame2_22*t144;
-        const double t146 = H03 - frame3_03;
-        const double t147 = -frame2_02*t143 + frame2_22*t146;
-        const double t148 = frame2_02*t144 - frame2_12*t146;
-        const double t149 = H23 - frame4_23;
-        const double t150 = H13 - frame4_13;
-        const double t151 = frame4_12*t149 - frame4_22*t150;
-        const double t152 = H03 - frame4_03;
-        const double t153 = -frame4_02*t149 + frame4_22*t152;
-        const double t154 = frame4_02*t150 - frame4_12*t152;
-        const double t155 = H23 - frame5_23;
-        const double t156 = H13 - frame5_13;
-        const double t157 = frame5_12*t155 - frame5_22*t156;
-        const double t158 = H03 - frame5_03;
-        const double t159 = -frame5_02*t155 + frame5_22*t158;
-        const double t160 = frame5_02*t156 - frame5_12*t158;
-        const double t161 = frame6_12*t155 - frame6_22*t156;
-        const double t162 = -frame6_02*t155 + frame6_22*t158;
-        const double t163 = frame6_02*t156 - frame6_12*t158;
-        grad_tau[0] = t52*(1.0*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 1.0*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + t124*(H00*t83 + H10*t81 + H20*t82) + t130*(H01*t83 + H11*t81 + H21*t82) + t135*(H02*t83 + H12*t81 + H22*t82) + t56*(-0.9998443754691735*H12 - 0.017641565765502555*H22) + t73*(-0.9998443754691735*H11 - 0.017641565765502555*H21) + t80*(-0.9998443754691735*H10 - 0.017641565765502555*H20));
-        grad_tau[1] = t52*(1.0*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.0*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + t124*(H00*t138 + H10*t140 + H20*t141) + t130*(H01*t138 + H11*t140 + H21*t141) + t135*(H02*t138 + H12*t140 + H22*t141) + t142);
-        grad_tau[2] = t52*(1.176470588235294*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) - 1.176470588235294*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0) + t124*(H00*t145 + H10*t147 + H20*t148) + t130*(H01*t145 + H11*t147 + H21*t148) + t135*(H02*t145 + H12*t147 + H22*t148) + t142);
-        grad_tau[3] = t52*(0.6666666666666666*(band_hi3*band_hi3)*inv_below_limit3*(0.25*band_hi3*inv_below_limit3 + 3.0) - 0.6666666666666666*(band_lo3*band_lo3)*inv_above_limit3*(0.25*band_lo3*inv_above_limit3 + 3.0) + t124*(H00*t151 + H10*t153 + H20*t154) + t130*(H01*t151 + H11*t153 + H21*t154) + t135*(H02*t151 + H12*t153 + H22*t154) + t56*(H02*frame4_02 + H12*frame4_12 + H22*frame4_22) + t73*(H01*frame4_02 + H11*frame4_12 + H21*frame4_22) + t80*(H00*frame4_02 + H10*frame4_12 + H20*frame4_22));
-        grad_tau[4] = t52*(1.4285714285714284*(band_hi4*band_hi4)*inv_below_limit4*(0.25*band_hi4*inv_below_limit4 + 3.0) - 1.4285714285714284*(band_lo4*band_lo4)*inv_above_limit4*(0.25*band_lo4*inv_above_limit4 + 3.0) + t124*(H00*t157 + H10*t159 + H20*t160) + t130*(H01*t157 + H11*t159 + H21*t160) + t135*(H02*t157 + H12*t159 + H22*t160) + t56*(H02*frame5_02 + H12*frame5_12 + H22*frame5_22) + t73*(H01*frame5_02 + H11*frame5_12 + H21*frame5_22) + t80*(H00*frame5_02 + H10*frame5_12 + H20*frame5_22));
-        grad_tau[5] = t52*(t124*(H00*t161 + H10*t162 + H20*t163) + t130*(H01*t161 + H11*t162 + H21*t163) + t135*(H02*t161 + H12*t162 + H22*t163) + t56*(H02*frame6_02 + H12*frame6_12 + H22*frame6_22) + t73*(H01*frame6_02 + H11*frame6_12 + H21*frame6_22) + t80*(H00*frame6_02 + H10*frame6_12 + H20*frame6_22));
-        grad_tau[6] = 0.0;
-        grad_tau[7] = -9.81*dyn_moment1_0*link2_12 + 9.81*dyn_moment1_1*t0;
-        grad_tau[8] = link2_12*(-9.81*dyn_moment2_0 + 59.350500000000004*link3_03) + t0*(9.81*dyn_moment2_1 - 59.350500000000004*link3_13);
-        grad_tau[9] = link4_02*(9.81*dyn_moment3_1 - 12.262500000000001*link4_13) + link4_12*(-9.81*dyn_moment3_0 + 12.262500000000001*link4_03);
-        grad_tau[10] = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
-        grad_tau[11] = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
+        t462 = 9.81*dyn_moment1_0*link2_12 - 9.81*dyn_moment1_1*t35;
     }
-    if (!puma560_finite(grad_tau, 12)) {
-        puma560_fill_nan(grad_tau, 12);
-        return PUMA560_ERR_NUMERIC;
+    if (want & 0xa00u) {
+        t463 = -t462;
     }
-    return PUMA560_OK;
-}
-
-/* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite; the motors' reflected inertia G^2 J_m on the diagonal. */
-int puma560_mass_matrix(const double *q, double *M)
-{
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(M, 36);
-        return PUMA560_ERR_NONFINITE;
+    if (want & 0x10a00u) {
+        t464 = link2_12*(-9.81*dyn_moment2_0 + 59.350500000000004*link3_03) + t35*(9.81*dyn_moment2_1 - 59.350500000000004*link3_13);
+        t465 = link4_02*(9.81*dyn_moment3_1 - 12.262500000000001*link4_13) + link4_12*(-9.81*dyn_moment3_0 + 12.262500000000001*link4_03);
+        t466 = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
+        t467 = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double t2 = sin(q1);
-        const double link2_12 = -t0;
-        const double link3_21 = cos(q1);
-        const double link3_23 = 0.4318*t2;
-        const double t3 = link3_21*t0;
-        const double t4 = link3_21*t1;
-        const double t5 = sin(q2);
-        const double t6 = link3_21*t5;
-        const double t7 = cos(q2);
-        const double t8 = t2*t7;
-        const double link3_01 = -t0*t2;
-        const double link3_03 = 0.4318*t3;
-        const double link3_11 = -t1*t2;
-        const double link3_13 = 0.4318*t4;
-        const double link4_20 = t6 + t8;
-        const double link4_22 = link3_21*t7 - t2*t5;
-        const double link4_23 = link3_23 + 0.0203*t6 + 0.0203*t8;
-        const double t9 = link3_01*t5;
-        const double t10 = t3*t7;
-        const double t11 = link3_11*t5;
-        const double t12 = t4*t7;
-        const double link4_00 = t10 + t9;
-        const double link4_01 = -t1;
-        const double link4_02 = link3_01*t7 - t3*t5;
-        const double link4_03 = link3_03 + 0.15005*t1 + 0.0203*t10 + 0.0203*t9;
-        const double link4_10 = t11 + t12;
-        const double link4_11 = -link2_12;
-        const double link4_12 = link3_11*t7 - t4*t5;
-        const double link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t11 + 0.0203*t12;
-        const double link5_20 = link4_20*cos(q3);
-        const double link5_22 = link4_20*sin(q3);
-        const double link5_23 = 0.4318*link4_22 + link4_23;
-        const double t13 = cos(q3);
-        const double t14 = sin(q3);
-        const double t15 = sin(q4);
-        const double t16 = cos(q4);
-        const double link5_00 = link4_00*t13 + link4_01*t14;
-        const double link5_02 = link4_00*t14 - link4_01*t13;
-        const double link5_03 = 0.4318*link4_02 + link4_03;
-        const double link5_10 = link4_10*t13 + link4_11*t14;
-        const double link5_12 = link4_10*t14 - link4_11*t13;
-        const double link5_13 = 0.4318*link4_12 + link4_13;
-        const double link6_20 = link4_22*t15 + link5_20*t16;
-        const double link6_21 = -link5_22;
-        const double link6_22 = link4_22*t16 - link5_20*t15;
-        const double link6_00 = link4_02*t15 + link5_00*t16;
-        const double link6_01 = -link5_02;
-        const double link6_02 = link4_02*t16 - link5_00*t15;
-        const double link6_10 = link4_12*t15 + link5_10*t16;
-        const double link6_11 = -link5_12;
-        const double link6_12 = link4_12*t16 - link5_10*t15;
-        const double t17 = (t0*t0);
-        const double t18 = (t1*t1);
-        const double t19 = 0.068*link3_21;
-        const double t20 = 0.006*t2;
-        const double t21 = (link3_21*link3_21);
-        const double t22 = 0.13*t21;
-        const double t23 = (t2*t2);
-        const double t24 = 0.524*t23;
-        const double t25 = (link2_12*link2_12);
-        const double t26 = link2_12*t1;
-        const double t27 = t0*t1;
-        const double t28 = 0.394*link3_21*t2;
-        const double t29 = link3_01*t7;
-        const double t30 = t3*t5;
-        const double t31 = link3_11*t7;
-        const double t32 = t4*t5;
-        const double t33 = link3_21*t7;
-        const double t34 = t2*t5;
-        const double t35 = link3_01*t5;
-        const double t36 = t3*t7;
-        const double t37 = 0.066*t35 + 0.066*t36;
-        const double t38 = 0.0125*t29 - 0.0125*t30;
-        const double t39 = link3_11*t5;
-        const double t40 = t4*t7;
-        const double t41 = t39 + t40;
-        const double t42 = 0.066*t39 + 0.066*t40;
-        const double t43 = 0.0125*t31 - 0.0125*t32;
-        const double t44 = t31 - t32;
-        const double t45 = 0.0018*link4_00;
-        const double t46 = 0.0018*link4_01;
-        const double t47 = t13*t45 + t14*t46;
-        const double t48 = -t13*t46 + t14*t45;
-        const double t49 = 0.0018*link4_10;
-        const double t50 = 0.0018*link4_11;
-        const double t51 = t13*t49 + t14*t50;
-        const double t52 = -t13*t50 + t14*t49;
-        const double t53 = 0.0018*(link4_20*link4_20);
-        const double t54 = 0.0013*link4_12;
-        const double t55 = link4_20*t13;
-        const double t56 = link4_20*t14;
-        const double t57 = link4_02*t15;
-        const double t58 = link5_00*t16;
-        const double t59 = 0.0003*t57 + 0.0003*t58;
-        const double t60 = link4_02*t16;
-        const double t61 = link5_00*t15;
-        const double t62 = 0.0003*t60 - 0.0003*t61;
-        const double t63 = link4_12*t15;
-        const double t64 = link5_10*t16;
-        const double t65 = t63 + t64;
-        const double t66 = 0.0003*t63 + 0.0003*t64;
-        const double t67 = link4_12*t16;
-        const double t68 = link5_10*t15;
-        const double t69 = 0.0003*t67 - 0.0003*t68;
-        const double t70 = t67 - t68;
-        const double t71 = 0.0003*link4_22;
-        const double t72 = 0.0003*link5_20;
-        const double t73 = 0.0004*link5_12;
-        const double t74 = cos(q5);
-        const double t75 = link6_00*t74;
-        const double t76 = sin(q5);
-        const double t77 = link6_01*t76;
-        const double t78 = 0.00015*t75 + 0.00015*t77;
-        const double t79 = link6_00*t76;
-        const double t80 = 0.00015*link6_01*t74 - 0.00015*t79;
-        const double t81 = link6_10*t74;
-        const double t82 = link6_11*t76;
-        const double t83 = t81 + t82;
-        const double t84 = 0.00015*t81 + 0.00015*t82;
-        const double t85 = link6_10*t76;
-        const double t86 = link6_11*t74 - t85;
-        const double t87 = 0.00015*link6_11*t74 - 0.00015*t85;
-        const double t88 = link6_20*t74;
-        const double t89 = link6_21*t76;
-        const double t90 = t88 + t89;
-        const double t91 = link6_20*t76;
-        const double t92 = link6_21*t74 - t91;
-        const double t93 = 4e-05*link6_12;
-        const double dyn_com1_0 = t0*t19 - t0*t20 + 0.2275*t1;
-        const double dyn_com1_1 = 0.2275*link2_12 + t1*t19 - t1*t20;
-        const double dyn_com1_2 = 0.006*link3_21 + 0.068*t2;
-        const double dyn_inertia1_0 = t17*t22 + t17*t24 + 0.539*t18;
-        const double dyn_inertia1_1 = t18*t22 + t18*t24 + 0.539*t25;
-        const double dyn_inertia1_2 = 0.524*t21 + 0.13*t23;
-        const double dyn_inertia1_3 = t22*t27 + t24*t27 + 0.539*t26;
-        const double dyn_inertia1_4 = -t1*t28;
-        const double dyn_inertia1_5 = -t0*t28;
-        const double dyn_com2_0 = link3_03 + 0.16415*t1 + 0.07*t29 - 0.07*t30;
-        const double dyn_com2_1 = 0.16415*link2_12 + link3_13 + 0.07*t31 - 0.07*t32;
-        const double dyn_com2_2 = link3_23 + 0.07*t33 - 0.07*t34;
-        const double dyn_inertia2_0 = 0.086*t18 + t37*(t35 + t36) + t38*(t29 - t30);
-        const double dyn_inertia2_1 = 0.086*t25 + t41*t42 + t43*t44;
-        const double dyn_inertia2_2 = link4_20*(0.066*link3_21*t5 + 0.066*t2*t7) + link4_22*(0.0125*t33 - 0.0125*t34);
-        const double dyn_inertia2_3 = 0.086*t26 + t37*t41 + t38*t44;
-        const double dyn_inertia2_4 = link4_20*t42 + link4_22*t43;
-        const double dyn_inertia2_5 = link4_20*t37 + link4_22*t38;
-        const double dyn_com3_0 = 0.45080000000000003*link4_02 + link4_03;
-        const double dyn_com3_1 = 0.45080000000000003*link4_12 + link4_13;
-        const double dyn_com3_2 = 0.45080000000000003*link4_22 + link4_23;
-        const double dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + link5_00*t47 + link5_02*t48;
-        const double dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + link5_10*t51 + link5_12*t52;
-        const double dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + (t13*t13)*t53 + (t14*t14)*t53;
-        const double dyn_inertia3_3 = link4_02*t54 + link5_10*t47 + link5_12*t48;
-        const double dyn_inertia3_4 = link4_22*t54 + t51*t55 + t52*t56;
-        const double dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t47*t55 + t48*t56;
-        const double dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t59*(t57 + t58) + t62*(t60 - t61);
-        const double dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t65*t66 + t69*t70;
-        const double dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + link6_20*(t15*t71 + t16*t72) + link6_22*(-t15*t72 + t16*t71);
-        const double dyn_inertia4_3 = link5_02*t73 + t59*t65 + t62*t70;
-        const double dyn_inertia4_4 = link5_22*t73 + link6_20*t66 + link6_22*t69;
-        const double dyn_inertia4_5 = 0.0004*link5_02*link5_22 + link6_20*t59 + link6_22*t62;
-        const double dyn_com5_0 = link5_03 + 0.032*link6_02;
-        const double dyn_com5_1 = link5_13 + 0.032*link6_12;
-        const double dyn_com5_2 = link5_23 + 0.032*link6_22;
-        const double dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t78*(t75 + t77) + t80*(link6_01*t74 - t79);
-        const double dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t83*t84 + t86*t87;
-        const double dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t90*(0.00015*t88 + 0.00015*t89) + t92*(0.00015*link6_21*t74 - 0.00015*t91);
-        const double dyn_inertia5_3 = link6_02*t93 + t78*t83 + t80*t86;
-        const double dyn_inertia5_4 = link6_22*t93 + t84*t90 + t87*t92;
-        const double dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t78*t90 + t80*t92;
-        const double t94 = -link3_23;
-        const double t95 = dyn_com2_2 + t94;
-        const double t96 = -link3_03;
-        const double t97 = -link3_13;
-        const double t98 = dyn_com3_2 + t94;
-        const double t99 = -link4_23;
-        const double t100 = dyn_com3_2 + t99;
-        const double t101 = -link4_13;
-        const double t102 = dyn_com3_1 + t101;
-        const double t103 = -link4_03;
-        const double t104 = dyn_com3_0 + t103;
-        const double t105 = -link5_13;
-        const double t106 = -link5_23;
-        const double t107 = -link3_23 - t106;
-        const double t108 = -link5_03;
-        const double t109 = -link4_23 - t106;
-        const double t110 = -link4_13 - t105;
-        const double t111 = -link4_03 - t108;
-        const double t112 = dyn_com5_2 + t94;
-        const double t113 = dyn_com5_2 + t99;
-        const double t114 = dyn_com5_1 + t101;
-        const double t115 = dyn_com5_0 + t103;
-        const double t116 = dyn_com5_2 + t106;
-        const double t117 = dyn_com5_1 + t105;
-        const double t118 = dyn_com5_0 + t108;
+    if (want & 0x200u) {
+        out[0] = t439;
+        out[1] = t442;
+        out[2] = t444;
+        out[3] = t446;
+        out[4] = t448;
+        out[5] = t449;
+        out[6] = 0.0;
+        out[7] = t463;
+        out[8] = t464;
+        out[9] = t465;
+        out[10] = t466;
+        out[11] = t467;
+    }
+    if (want & 0x471400u) {
+        link3_23 = 0.4318*t39;
+        const double t468 = t37*t41;
+        const double t469 = t39*t43;
+        link4_20 = t468 + t469;
+        link4_22 = t37*t43 - t39*t41;
+        link4_23 = link3_23 + 0.0203*t468 + 0.0203*t469;
+        link5_20 = link4_20*t47;
+        link5_22 = link4_20*t48;
+        link5_23 = 0.4318*link4_22 + link4_23;
+        link6_20 = link4_22*t49 + link5_20*t50;
+        link6_21 = -link5_22;
+        link6_22 = link4_22*t50 - link5_20*t49;
+        link6_00 = link4_02*t49 + link5_00*t50;
+        link6_01 = -link5_02;
+        link6_10 = link4_12*t49 + link5_10*t50;
+        link6_11 = -link5_12;
+    }
+    if (want & 0x1400u) {
+        const double t470 = (t35*t35);
+        const double t471 = (t36*t36);
+        const double t472 = (t37*t37);
+        const double t473 = 0.13*t472;
+        const double t474 = (t39*t39);
+        const double t475 = 0.524*t474;
+        const double t476 = (link2_12*link2_12);
+        const double t477 = link2_12*t35;
+        const double t478 = t35*t36;
+        const double t479 = 0.394*t37*t39;
+        const double t480 = t37*t43;
+        const double t481 = t39*t41;
+        const double t482 = link3_01*t41;
+        const double t483 = t43*t450;
+        const double t484 = 0.066*t482 + 0.066*t483;
+        const double t485 = 0.0125*t458 - 0.0125*t459;
+        const double t486 = link3_11*t41;
+        const double t487 = t43*t451;
+        const double t488 = t486 + t487;
+        const double t489 = 0.066*t486 + 0.066*t487;
+        const double t490 = 0.0125*t460 - 0.0125*t461;
+        const double t491 = t460 - t461;
+        const double t492 = t37*t41;
+        const double t493 = t39*t43;
+        const double t494 = t492 + t493;
+        const double t495 = t480 - t481;
+        const double t496 = link4_00*t47;
+        const double t497 = link4_01*t48;
+        const double t498 = 0.0018*t496 + 0.0018*t497;
+        const double t499 = link4_00*t48;
+        const double t500 = link4_01*t47;
+        const double t501 = 0.0018*t499 - 0.0018*t500;
+        const double t502 = link4_10*t47;
+        const double t503 = link4_11*t48;
+        const double t504 = t502 + t503;
+        const double t505 = 0.0018*t502 + 0.0018*t503;
+        const double t506 = link4_10*t48;
+        const double t507 = link4_11*t47;
+        const double t508 = 0.0018*t506 - 0.0018*t507;
+        const double t509 = t506 - t507;
+        const double t510 = 0.0018*(link4_20*link4_20);
+        const double t511 = 0.0013*link4_12;
+        const double t512 = link4_20*t47;
+        const double t513 = link4_20*t48;
+        const double t514 = link4_02*t49;
+        const double t515 = link5_00*t50;
+        const double t516 = 0.0003*t514 + 0.0003*t515;
+        const double t517 = link4_02*t50;
+        const double t518 = link5_00*t49;
+        const double t519 = 0.0003*t517 - 0.0003*t518;
+        const double t520 = link4_12*t49;
+        const double t521 = link5_10*t50;
+        const double t522 = t520 + t521;
+        const double t523 = 0.0003*t520 + 0.0003*t521;
+        const double t524 = link4_12*t50;
+        const double t525 = link5_10*t49;
+        const double t526 = 0.0003*t524 - 0.0003*t525;
+        const double t527 = t524 - t525;
+        const double t528 = link4_22*t49;
+        const double t529 = link5_20*t50;
+        const double t530 = t528 + t529;
+        const double t531 = link4_22*t50;
+        const double t532 = link5_20*t49;
+        const double t533 = t531 - t532;
+        const double t534 = 0.0004*link5_12;
+        const double t535 = link6_00*t51;
+        const double t536 = link6_01*t53;
+        const double t537 = 0.00015*t535 + 0.00015*t536;
+        const double t538 = link6_00*t53;
+        const double t539 = 0.00015*link6_01*t51 - 0.00015*t538;
+        const double t540 = link6_10*t51;
+        const double t541 = link6_11*t53;
+        const double t542 = t540 + t541;
+        const double t543 = 0.00015*t540 + 0.00015*t541;
+        const double t544 = link6_10*t53;
+        const double t545 = link6_11*t51 - t544;
+        const double t546 = 0.00015*link6_11*t51 - 0.00015*t544;
+        const double t547 = link6_20*t51;
+        const double t548 = link6_21*t53;
+        const double t549 = t547 + t548;
+        const double t550 = link6_20*t53;
+        const double t551 = link6_21*t51 - t550;
+        const double t552 = 4e-05*link6_12;
+        dyn_com1_2 = 0.006*t37 + 0.068*t39;
+        dyn_inertia1_0 = 0.539*t470 + t471*t473 + t471*t475;
+        dyn_inertia1_1 = t470*t473 + t470*t475 + 0.539*t476;
+        dyn_inertia1_2 = 0.524*t472 + 0.13*t474;
+        dyn_inertia1_3 = t473*t478 + t475*t478 + 0.539*t477;
+        dyn_inertia1_4 = -t35*t479;
+        dyn_inertia1_5 = -t36*t479;
+        dyn_com2_2 = link3_23 + 0.07*t480 - 0.07*t481;
+        dyn_inertia2_0 = 0.086*t470 + t484*(t482 + t483) + t485*(t458 - t459);
+        dyn_inertia2_1 = 0.086*t476 + t488*t489 + t490*t491;
+        dyn_inertia2_2 = t494*(0.066*t492 + 0.066*t493) + t495*(0.0125*t480 - 0.0125*t481);
+        dyn_inertia2_3 = 0.086*t477 + t484*t488 + t485*t491;
+        dyn_inertia2_4 = t489*t494 + t490*t495;
+        dyn_inertia2_5 = t484*t494 + t485*t495;
+        dyn_com3_2 = 0.45080000000000003*link4_22 + link4_23;
+        dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t498*(t496 + t497) + t501*(t499 - t500);
+        dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t504*t505 + t508*t509;
+        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + (t47*t47)*t510 + (t48*t48)*t510;
+        dyn_inertia3_3 = link4_02*t511 + t498*t504 + t501*t509;
+        dyn_inertia3_4 = link4_22*t511 + t505*t512 + t508*t513;
+        dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t498*t512 + t501*t513;
+        dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t516*(t514 + t515) + t519*(t517 - t518);
+        dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t522*t523 + t526*t527;
+        dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + t530*(0.0003*t528 + 0.0003*t529) + t533*(0.0003*t531 - 0.0003*t532);
+        dyn_inertia4_3 = link5_02*t534 + t516*t522 + t519*t527;
+        dyn_inertia4_4 = link5_22*t534 + t523*t530 + t526*t533;
+        dyn_inertia4_5 = 0.0004*link5_02*link5_22 + t516*t530 + t519*t533;
+        dyn_com5_2 = link5_23 + 0.032*link6_22;
+        dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t537*(t535 + t536) + t539*(link6_01*t51 - t538);
+        dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t542*t543 + t545*t546;
+        dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t549*(0.00015*t547 + 0.00015*t548) + t551*(0.00015*link6_21*t51 - 0.00015*t550);
+        dyn_inertia5_3 = link6_02*t552 + t537*t542 + t539*t545;
+        dyn_inertia5_4 = link6_22*t552 + t543*t549 + t546*t551;
+        dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t537*t549 + t539*t551;
+    }
+    if (want & 0x71400u) {
+        t553 = -link3_23;
+    }
+    if (want & 0x400u) {
+        t554 = dyn_com2_2 + t553;
+    }
+    if (want & 0x71400u) {
+        t555 = -link3_03;
+        t556 = -link3_13;
+    }
+    if (want & 0x400u) {
+        t557 = dyn_com3_2 + t553;
+    }
+    if (want & 0x71400u) {
+        t558 = -link4_23;
+    }
+    if (want & 0x400u) {
+        t559 = dyn_com3_2 + t558;
+    }
+    if (want & 0x71400u) {
+        t560 = -link4_13;
+    }
+    if (want & 0x400u) {
+        t561 = dyn_com3_1 + t560;
+    }
+    if (want & 0x71400u) {
+        t562 = -link4_03;
+    }
+    if (want & 0x400u) {
+        t563 = dyn_com3_0 + t562;
+    }
+    if (want & 0x71400u) {
+        t564 = -link5_13;
+        t565 = -link5_23;
+    }
+    if (want & 0x400u) {
+        t566 = -link3_23 - t565;
+    }
+    if (want & 0x71400u) {
+        t567 = -link5_03;
+    }
+    if (want & 0x400u) {
+        const double t568 = -link4_23 - t565;
+        const double t569 = -link4_13 - t564;
+        const double t570 = -link4_03 - t567;
+        const double t571 = dyn_com5_2 + t553;
+        const double t572 = dyn_com5_2 + t558;
+        const double t573 = dyn_com5_1 + t560;
+        const double t574 = dyn_com5_0 + t562;
+        const double t575 = dyn_com5_2 + t565;
+        const double t576 = dyn_com5_1 + t564;
+        const double t577 = dyn_com5_0 + t567;
         const double dyn_jv1_0_0 = -dyn_com1_1;
         const double dyn_jv1_1_0 = dyn_com1_2*link2_12;
-        const double dyn_jv1_1_1 = -dyn_com1_2*t1;
-        const double dyn_jv1_1_2 = -dyn_com1_0*link2_12 + dyn_com1_1*t1;
+        const double dyn_jv1_1_1 = -dyn_com1_2*t35;
+        const double dyn_jv1_1_2 = -dyn_com1_0*link2_12 + dyn_com1_1*t35;
         const double dyn_jv2_0_0 = -dyn_com2_1;
         const double dyn_jv2_1_0 = dyn_com2_2*link2_12;
-        const double dyn_jv2_1_1 = -dyn_com2_2*t1;
-        const double dyn_jv2_1_2 = -dyn_com2_0*link2_12 + dyn_com2_1*t1;
-        const double dyn_jv2_2_0 = link2_12*t95;
-        const double dyn_jv2_2_1 = -t1*t95;
-        const double dyn_jv2_2_2 = -link2_12*(dyn_com2_0 + t96) + t1*(dyn_com2_1 + t97);
+        const double dyn_jv2_1_1 = -dyn_com2_2*t35;
+        const double dyn_jv2_1_2 = -dyn_com2_0*link2_12 + dyn_com2_1*t35;
+        const double dyn_jv2_2_0 = link2_12*t554;
+        const double dyn_jv2_2_1 = -t35*t554;
+        const double dyn_jv2_2_2 = -link2_12*(dyn_com2_0 + t555) + t35*(dyn_com2_1 + t556);
         const double dyn_jv3_0_0 = -dyn_com3_1;
         const double dyn_jv3_1_0 = dyn_com3_2*link2_12;
-        const double dyn_jv3_1_1 = -dyn_com3_2*t1;
-        const double dyn_jv3_1_2 = -dyn_com3_0*link2_12 + dyn_com3_1*t1;
-        const double dyn_jv3_2_0 = link2_12*t98;
-        const double dyn_jv3_2_1 = -t1*t98;
-        const double dyn_jv3_2_2 = -link2_12*(dyn_com3_0 + t96) + t1*(dyn_com3_1 + t97);
-        const double dyn_jv3_3_0 = link4_12*t100 - link4_22*t102;
-        const double dyn_jv3_3_1 = -link4_02*t100 + link4_22*t104;
-        const double dyn_jv3_3_2 = link4_02*t102 - link4_12*t104;
+        const double dyn_jv3_1_1 = -dyn_com3_2*t35;
+        const double dyn_jv3_1_2 = -dyn_com3_0*link2_12 + dyn_com3_1*t35;
+        const double dyn_jv3_2_0 = link2_12*t557;
+        const double dyn_jv3_2_1 = -t35*t557;
+        const double dyn_jv3_2_2 = -link2_12*(dyn_com3_0 + t555) + t35*(dyn_com3_1 + t556);
+        const double dyn_jv3_3_0 = link4_12*t559 - link4_22*t561;
+        const double dyn_jv3_3_1 = -link4_02*t559 + link4_22*t563;
+        const double dyn_jv3_3_2 = link4_02*t561 - link4_12*t563;
         const double dyn_jv4_1_0 = link2_12*link5_23;
-        const double dyn_jv4_1_1 = -link5_23*t1;
-        const double dyn_jv4_1_2 = -link2_12*link5_03 + link5_13*t1;
-        const double dyn_jv4_2_0 = link2_12*t107;
-        const double dyn_jv4_2_1 = -t1*t107;
-        const double dyn_jv4_2_2 = -link2_12*(-link3_03 - t108) + t1*(-link3_13 - t105);
-        const double dyn_jv4_3_0 = link4_12*t109 - link4_22*t110;
-        const double dyn_jv4_3_1 = -link4_02*t109 + link4_22*t111;
-        const double dyn_jv4_3_2 = link4_02*t110 - link4_12*t111;
+        const double dyn_jv4_1_1 = -link5_23*t35;
+        const double dyn_jv4_1_2 = -link2_12*link5_03 + link5_13*t35;
+        const double dyn_jv4_2_0 = link2_12*t566;
+        const double dyn_jv4_2_1 = -t35*t566;
+        const double dyn_jv4_2_2 = -link2_12*(-link3_03 - t567) + t35*(-link3_13 - t564);
+        const double dyn_jv4_3_0 = link4_12*t568 - link4_22*t569;
+        const double dyn_jv4_3_1 = -link4_02*t568 + link4_22*t570;
+        const double dyn_jv4_3_2 = link4_02*t569 - link4_12*t570;
         const double dyn_jv5_0_0 = -dyn_com5_1;
         const double dyn_jv5_1_0 = dyn_com5_2*link2_12;
-        const double dyn_jv5_1_1 = -dyn_com5_2*t1;
-        const double dyn_jv5_1_2 = -dyn_com5_0*link2_12 + dyn_com5_1*t1;
-        const double dyn_jv5_2_0 = link2_12*t112;
-        const double dyn_jv5_2_1 = -t1*t112;
-        const double dyn_jv5_2_2 = -link2_12*(dyn_com5_0 + t96) + t1*(dyn_com5_1 + t97);
-        const double dyn_jv5_3_0 = link4_12*t113 - link4_22*t114;
-        const double dyn_jv5_3_1 = -link4_02*t113 + link4_22*t115;
-        const double dyn_jv5_3_2 = link4_02*t114 - link4_12*t115;
-        const double dyn_jv5_4_0 = link5_12*t116 - link5_22*t117;
-        const double dyn_jv5_4_1 = -link5_02*t116 + link5_22*t118;
-        const double dyn_jv5_4_2 = link5_02*t117 - link5_12*t118;
-        const double dyn_jv5_5_0 = link6_12*t116 - link6_22*t117;
-        const double dyn_jv5_5_1 = -link6_02*t116 + link6_22*t118;
-        const double dyn_jv5_5_2 = link6_02*t117 - link6_12*t118;
-        const double t119 = 0.09*dyn_com5_0;
-        const double t120 = 0.09*dyn_jv5_0_0;
-        const double t121 = 4.8*dyn_com2_0;
-        const double t122 = 4.8*dyn_jv2_0_0;
-        const double t123 = 0.34*t105;
-        const double t124 = 0.34*link5_03;
-        const double t125 = 0.82*dyn_com3_0;
-        const double t126 = 0.82*dyn_jv3_0_0;
-        const double t127 = dyn_inertia3_4*link2_12 + dyn_inertia3_5*t1;
-        const double t128 = dyn_inertia4_4*link2_12 + dyn_inertia4_5*t1;
-        const double t129 = dyn_inertia5_4*link2_12 + dyn_inertia5_5*t1;
-        const double t130 = dyn_inertia2_4*link2_12 + dyn_inertia2_5*t1 + t127 + t128 + t129;
-        const double t131 = 17.4*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*link2_12 + dyn_inertia1_5*t1 + 17.4*dyn_jv1_0_0*dyn_jv1_1_0 + dyn_jv2_1_0*t122 + dyn_jv2_1_1*t121 + dyn_jv3_1_0*t126 + dyn_jv3_1_1*t125 + dyn_jv4_1_0*t123 + dyn_jv4_1_1*t124 + dyn_jv5_1_0*t120 + dyn_jv5_1_1*t119 + t130;
-        const double t132 = dyn_jv2_2_0*t122 + dyn_jv2_2_1*t121 + dyn_jv3_2_0*t126 + dyn_jv3_2_1*t125 + dyn_jv4_2_0*t123 + dyn_jv4_2_1*t124 + dyn_jv5_2_0*t120 + dyn_jv5_2_1*t119 + t130;
-        const double t133 = dyn_inertia3_2*link4_22 + dyn_inertia3_4*link4_12 + dyn_inertia3_5*link4_02;
-        const double t134 = dyn_inertia4_2*link4_22 + dyn_inertia4_4*link4_12 + dyn_inertia4_5*link4_02;
-        const double t135 = dyn_inertia5_2*link4_22 + dyn_inertia5_4*link4_12 + dyn_inertia5_5*link4_02;
-        const double t136 = dyn_jv3_3_0*t126 + dyn_jv3_3_1*t125 + dyn_jv4_3_0*t123 + dyn_jv4_3_1*t124 + dyn_jv5_3_0*t120 + dyn_jv5_3_1*t119 + t133 + t134 + t135;
-        const double t137 = dyn_inertia4_2*link5_22 + dyn_inertia4_4*link5_12 + dyn_inertia4_5*link5_02;
-        const double t138 = dyn_inertia5_2*link5_22 + dyn_inertia5_4*link5_12 + dyn_inertia5_5*link5_02;
-        const double t139 = dyn_jv5_4_0*t120 + dyn_jv5_4_1*t119 + t137 + t138;
-        const double t140 = dyn_inertia5_2*link6_22 + dyn_inertia5_4*link6_12 + dyn_inertia5_5*link6_02;
-        const double t141 = dyn_jv5_5_0*t120 + dyn_jv5_5_1*t119 + t140;
-        const double t142 = dyn_inertia3_1*link2_12 + dyn_inertia3_3*t1;
-        const double t143 = dyn_inertia4_1*link2_12 + dyn_inertia4_3*t1;
-        const double t144 = dyn_inertia5_1*link2_12 + dyn_inertia5_3*t1;
-        const double t145 = dyn_inertia3_0*t1 + dyn_inertia3_3*link2_12;
-        const double t146 = dyn_inertia4_0*t1 + dyn_inertia4_3*link2_12;
-        const double t147 = dyn_inertia5_0*t1 + dyn_inertia5_3*link2_12;
-        const double t148 = link2_12*t142 + link2_12*t143 + link2_12*t144 + link2_12*(dyn_inertia2_1*link2_12 + dyn_inertia2_3*t1) + t1*t145 + t1*t146 + t1*t147 + t1*(dyn_inertia2_0*t1 + dyn_inertia2_3*link2_12);
-        const double t149 = 0.09*dyn_jv5_1_0;
-        const double t150 = 0.09*dyn_jv5_1_1;
-        const double t151 = 0.09*dyn_jv5_1_2;
-        const double t152 = 0.34*dyn_jv4_1_0;
-        const double t153 = 0.34*dyn_jv4_1_1;
-        const double t154 = 0.34*dyn_jv4_1_2;
-        const double t155 = 0.82*dyn_jv3_1_0;
-        const double t156 = 0.82*dyn_jv3_1_1;
-        const double t157 = 0.82*dyn_jv3_1_2;
-        const double t158 = 4.8*dyn_jv2_1_0*dyn_jv2_2_0 + 4.8*dyn_jv2_1_1*dyn_jv2_2_1 + 4.8*dyn_jv2_1_2*dyn_jv2_2_2 + dyn_jv3_2_0*t155 + dyn_jv3_2_1*t156 + dyn_jv3_2_2*t157 + dyn_jv4_2_0*t152 + dyn_jv4_2_1*t153 + dyn_jv4_2_2*t154 + dyn_jv5_2_0*t149 + dyn_jv5_2_1*t150 + dyn_jv5_2_2*t151 + t148;
-        const double t159 = link4_02*t145 + link4_02*t146 + link4_02*t147 + link4_12*t142 + link4_12*t143 + link4_12*t144 + link4_22*t127 + link4_22*t128 + link4_22*t129;
-        const double t160 = dyn_jv3_3_0*t155 + dyn_jv3_3_1*t156 + dyn_jv3_3_2*t157 + dyn_jv4_3_0*t152 + dyn_jv4_3_1*t153 + dyn_jv4_3_2*t154 + dyn_jv5_3_0*t149 + dyn_jv5_3_1*t150 + dyn_jv5_3_2*t151 + t159;
-        const double t161 = link5_02*t146 + link5_02*t147 + link5_12*t143 + link5_12*t144 + link5_22*t128 + link5_22*t129;
-        const double t162 = dyn_jv5_4_0*t149 + dyn_jv5_4_1*t150 + dyn_jv5_4_2*t151 + t161;
-        const double t163 = link6_02*t147 + link6_12*t144 + link6_22*t129;
-        const double t164 = dyn_jv5_5_0*t149 + dyn_jv5_5_1*t150 + dyn_jv5_5_2*t151 + t163;
-        const double t165 = 0.09*dyn_jv5_2_0;
-        const double t166 = 0.09*dyn_jv5_2_1;
-        const double t167 = 0.09*dyn_jv5_2_2;
-        const double t168 = 0.82*dyn_jv3_2_0*dyn_jv3_3_0 + 0.82*dyn_jv3_2_1*dyn_jv3_3_1 + 0.82*dyn_jv3_2_2*dyn_jv3_3_2 + 0.34*dyn_jv4_2_0*dyn_jv4_3_0 + 0.34*dyn_jv4_2_1*dyn_jv4_3_1 + 0.34*dyn_jv4_2_2*dyn_jv4_3_2 + dyn_jv5_3_0*t165 + dyn_jv5_3_1*t166 + dyn_jv5_3_2*t167 + t159;
-        const double t169 = dyn_jv5_4_0*t165 + dyn_jv5_4_1*t166 + dyn_jv5_4_2*t167 + t161;
-        const double t170 = dyn_jv5_5_0*t165 + dyn_jv5_5_1*t166 + dyn_jv5_5_2*t167 + t163;
-        const double t171 = dyn_inertia4_0*link4_02 + dyn_inertia4_3*link4_12 + dyn_inertia4_5*link4_22;
-        const double t172 = dyn_inertia5_0*link4_02 + dyn_inertia5_3*link4_12 + dyn_inertia5_5*link4_22;
-        const double t173 = dyn_inertia4_1*link4_12 + dyn_inertia4_3*link4_02 + dyn_inertia4_4*link4_22;
-        const double t174 = dyn_inertia5_1*link4_12 + dyn_inertia5_3*link4_02 + dyn_inertia5_4*link4_22;
-        const double t175 = 0.09*dyn_jv5_3_0;
-        const double t176 = 0.09*dyn_jv5_3_1;
-        const double t177 = 0.09*dyn_jv5_3_2;
-        const double t178 = dyn_jv5_4_0*t175 + dyn_jv5_4_1*t176 + dyn_jv5_4_2*t177 + link5_02*t171 + link5_02*t172 + link5_12*t173 + link5_12*t174 + link5_22*t134 + link5_22*t135;
-        const double t179 = dyn_jv5_5_0*t175 + dyn_jv5_5_1*t176 + dyn_jv5_5_2*t177 + link6_02*t172 + link6_12*t174 + link6_22*t135;
-        const double t180 = dyn_inertia5_0*link5_02 + dyn_inertia5_3*link5_12 + dyn_inertia5_5*link5_22;
-        const double t181 = dyn_inertia5_1*link5_12 + dyn_inertia5_3*link5_02 + dyn_inertia5_4*link5_22;
-        const double t182 = 0.09*dyn_jv5_4_0*dyn_jv5_5_0 + 0.09*dyn_jv5_4_1*dyn_jv5_5_1 + 0.09*dyn_jv5_4_2*dyn_jv5_5_2 + link6_02*t180 + link6_12*t181 + link6_22*t138;
-        M[0] = 17.4*(dyn_com1_0*dyn_com1_0) + 4.8*(dyn_com2_0*dyn_com2_0) + 0.82*(dyn_com3_0*dyn_com3_0) + 0.09*(dyn_com5_0*dyn_com5_0) + dyn_inertia1_2 + dyn_inertia2_2 + dyn_inertia3_2 + dyn_inertia4_2 + dyn_inertia5_2 + 17.4*(dyn_jv1_0_0*dyn_jv1_0_0) + 4.8*(dyn_jv2_0_0*dyn_jv2_0_0) + 0.82*(dyn_jv3_0_0*dyn_jv3_0_0) + 0.09*(dyn_jv5_0_0*dyn_jv5_0_0) + 0.34*(link5_03*link5_03) + 0.34*(t105*t105) + 1.134029968642;
-        M[1] = t131;
-        M[2] = t132;
-        M[3] = t136;
-        M[4] = t139;
-        M[5] = t141;
-        M[6] = t131;
-        M[7] = 17.4*(dyn_jv1_1_0*dyn_jv1_1_0) + 17.4*(dyn_jv1_1_1*dyn_jv1_1_1) + 17.4*(dyn_jv1_1_2*dyn_jv1_1_2) + 4.8*(dyn_jv2_1_0*dyn_jv2_1_0) + 4.8*(dyn_jv2_1_1*dyn_jv2_1_1) + 4.8*(dyn_jv2_1_2*dyn_jv2_1_2) + 0.82*(dyn_jv3_1_0*dyn_jv3_1_0) + 0.82*(dyn_jv3_1_1*dyn_jv3_1_1) + 0.82*(dyn_jv3_1_2*dyn_jv3_1_2) + 0.34*(dyn_jv4_1_0*dyn_jv4_1_0) + 0.34*(dyn_jv4_1_1*dyn_jv4_1_1) + 0.34*(dyn_jv4_1_2*dyn_jv4_1_2) + 0.09*(dyn_jv5_1_0*dyn_jv5_1_0) + 0.09*(dyn_jv5_1_1*dyn_jv5_1_1) + 0.09*(dyn_jv5_1_2*dyn_jv5_1_2) + link2_12*(dyn_inertia1_1*link2_12 + dyn_inertia1_3*t1) + t1*(dyn_inertia1_0*t1 + dyn_inertia1_3*link2_12) + t148 + 2.324814845;
-        M[8] = t158;
-        M[9] = t160;
-        M[10] = t162;
-        M[11] = t164;
-        M[12] = t132;
-        M[13] = t158;
-        M[14] = 4.8*(dyn_jv2_2_0*dyn_jv2_2_0) + 4.8*(dyn_jv2_2_1*dyn_jv2_2_1) + 4.8*(dyn_jv2_2_2*dyn_jv2_2_2) + 0.82*(dyn_jv3_2_0*dyn_jv3_2_0) + 0.82*(dyn_jv3_2_1*dyn_jv3_2_1) + 0.82*(dyn_jv3_2_2*dyn_jv3_2_2) + 0.34*(dyn_jv4_2_0*dyn_jv4_2_0) + 0.34*(dyn_jv4_2_1*dyn_jv4_2_1) + 0.34*(dyn_jv4_2_2*dyn_jv4_2_2) + 0.09*(dyn_jv5_2_0*dyn_jv5_2_0) + 0.09*(dyn_jv5_2_1*dyn_jv5_2_1) + 0.09*(dyn_jv5_2_2*dyn_jv5_2_2) + t148 + 0.576873331938;
-        M[15] = t168;
-        M[16] = t169;
-        M[17] = t170;
-        M[18] = t136;
-        M[19] = t160;
-        M[20] = t168;
-        M[21] = 0.82*(dyn_jv3_3_0*dyn_jv3_3_0) + 0.82*(dyn_jv3_3_1*dyn_jv3_3_1) + 0.82*(dyn_jv3_3_2*dyn_jv3_3_2) + 0.34*(dyn_jv4_3_0*dyn_jv4_3_0) + 0.34*(dyn_jv4_3_1*dyn_jv4_3_1) + 0.34*(dyn_jv4_3_2*dyn_jv4_3_2) + 0.09*(dyn_jv5_3_0*dyn_jv5_3_0) + 0.09*(dyn_jv5_3_1*dyn_jv5_3_1) + 0.09*(dyn_jv5_3_2*dyn_jv5_3_2) + link4_02*t171 + link4_02*t172 + link4_02*(dyn_inertia3_0*link4_02 + dyn_inertia3_3*link4_12 + dyn_inertia3_5*link4_22) + link4_12*t173 + link4_12*t174 + link4_12*(dyn_inertia3_1*link4_12 + dyn_inertia3_3*link4_02 + dyn_inertia3_4*link4_22) + link4_22*t133 + link4_22*t134 + link4_22*t135 + 0.19079062612368;
-        M[22] = t178;
-        M[23] = t179;
-        M[24] = t139;
-        M[25] = t162;
-        M[26] = t169;
-        M[27] = t178;
-        M[28] = 0.09*(dyn_jv5_4_0*dyn_jv5_4_0) + 0.09*(dyn_jv5_4_1*dyn_jv5_4_1) + 0.09*(dyn_jv5_4_2*dyn_jv5_4_2) + link5_02*t180 + link5_02*(dyn_inertia4_0*link5_02 + dyn_inertia4_3*link5_12 + dyn_inertia4_5*link5_22) + link5_12*t181 + link5_12*(dyn_inertia4_1*link5_12 + dyn_inertia4_3*link5_02 + dyn_inertia4_4*link5_22) + link5_22*t137 + link5_22*t138 + 0.17070629165700002;
-        M[29] = t182;
-        M[30] = t141;
-        M[31] = t164;
-        M[32] = t170;
-        M[33] = t179;
-        M[34] = t182;
-        M[35] = 0.09*(dyn_jv5_5_0*dyn_jv5_5_0) + 0.09*(dyn_jv5_5_1*dyn_jv5_5_1) + 0.09*(dyn_jv5_5_2*dyn_jv5_5_2) + link6_02*(dyn_inertia5_0*link6_02 + dyn_inertia5_3*link6_12 + dyn_inertia5_5*link6_22) + link6_12*(dyn_inertia5_1*link6_12 + dyn_inertia5_3*link6_02 + dyn_inertia5_4*link6_22) + link6_22*t140 + 0.19406450566800004;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
+        const double dyn_jv5_1_1 = -dyn_com5_2*t35;
+        const double dyn_jv5_1_2 = -dyn_com5_0*link2_12 + dyn_com5_1*t35;
+        const double dyn_jv5_2_0 = link2_12*t571;
+        const double dyn_jv5_2_1 = -t35*t571;
+        const double dyn_jv5_2_2 = -link2_12*(dyn_com5_0 + t555) + t35*(dyn_com5_1 + t556);
+        const double dyn_jv5_3_0 = link4_12*t572 - link4_22*t573;
+        const double dyn_jv5_3_1 = -link4_02*t572 + link4_22*t574;
+        const double dyn_jv5_3_2 = link4_02*t573 - link4_12*t574;
+        const double dyn_jv5_4_0 = link5_12*t575 - link5_22*t576;
+        const double dyn_jv5_4_1 = -link5_02*t575 + link5_22*t577;
+        const double dyn_jv5_4_2 = link5_02*t576 - link5_12*t577;
+        const double dyn_jv5_5_0 = link6_12*t575 - link6_22*t576;
+        const double dyn_jv5_5_1 = -link6_02*t575 + link6_22*t577;
+        const double dyn_jv5_5_2 = link6_02*t576 - link6_12*t577;
+        const double t578 = 0.09*dyn_com5_0;
+        const double t579 = 0.09*dyn_jv5_0_0;
+        const double t580 = 4.8*dyn_com2_0;
+        const double t581 = 4.8*dyn_jv2_0_0;
+        const double t582 = 0.34*t564;
+        const double t583 = 0.34*link5_03;
+        const double t584 = 0.82*dyn_com3_0;
+        const double t585 = 0.82*dyn_jv3_0_0;
+        const double t586 = dyn_inertia3_4*link2_12 + dyn_inertia3_5*t35;
+        const double t587 = dyn_inertia4_4*link2_12 + dyn_inertia4_5*t35;
+        const double t588 = dyn_inertia5_4*link2_12 + dyn_inertia5_5*t35;
+        const double t589 = dyn_inertia2_4*link2_12 + dyn_inertia2_5*t35 + t586 + t587 + t588;
+        const double t590 = 17.4*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*link2_12 + dyn_inertia1_5*t35 + 17.4*dyn_jv1_0_0*dyn_jv1_1_0 + dyn_jv2_1_0*t581 + dyn_jv2_1_1*t580 + dyn_jv3_1_0*t585 + dyn_jv3_1_1*t584 + dyn_jv4_1_0*t582 + dyn_jv4_1_1*t583 + dyn_jv5_1_0*t579 + dyn_jv5_1_1*t578 + t589;
+        const double t591 = dyn_jv2_2_0*t581 + dyn_jv2_2_1*t580 + dyn_jv3_2_0*t585 + dyn_jv3_2_1*t584 + dyn_jv4_2_0*t582 + dyn_jv4_2_1*t583 + dyn_jv5_2_0*t579 + dyn_jv5_2_1*t578 + t589;
+        const double t592 = dyn_inertia3_2*link4_22 + dyn_inertia3_4*link4_12 + dyn_inertia3_5*link4_02;
+        const double t593 = dyn_inertia4_2*link4_22 + dyn_inertia4_4*link4_12 + dyn_inertia4_5*link4_02;
+        const double t594 = dyn_inertia5_2*link4_22 + dyn_inertia5_4*link4_12 + dyn_inertia5_5*link4_02;
+        const double t595 = dyn_jv3_3_0*t585 + dyn_jv3_3_1*t584 + dyn_jv4_3_0*t582 + dyn_jv4_3_1*t583 + dyn_jv5_3_0*t579 + dyn_jv5_3_1*t578 + t592 + t593 + t594;
+        const double t596 = dyn_inertia4_2*link5_22 + dyn_inertia4_4*link5_12 + dyn_inertia4_5*link5_02;
+        const double t597 = dyn_inertia5_2*link5_22 + dyn_inertia5_4*link5_12 + dyn_inertia5_5*link5_02;
+        const double t598 = dyn_jv5_4_0*t579 + dyn_jv5_4_1*t578 + t596 + t597;
+        const double t599 = dyn_inertia5_2*link6_22 + dyn_inertia5_4*link6_12 + dyn_inertia5_5*link6_02;
+        const double t600 = dyn_jv5_5_0*t579 + dyn_jv5_5_1*t578 + t599;
+        const double t601 = dyn_inertia3_1*link2_12 + dyn_inertia3_3*t35;
+        const double t602 = dyn_inertia4_1*link2_12 + dyn_inertia4_3*t35;
+        const double t603 = dyn_inertia5_1*link2_12 + dyn_inertia5_3*t35;
+        const double t604 = dyn_inertia3_0*t35 + dyn_inertia3_3*link2_12;
+        const double t605 = dyn_inertia4_0*t35 + dyn_inertia4_3*link2_12;
+        const double t606 = dyn_inertia5_0*t35 + dyn_inertia5_3*link2_12;
+        const double t607 = link2_12*t601 + link2_12*t602 + link2_12*t603 + link2_12*(dyn_inertia2_1*link2_12 + dyn_inertia2_3*t35) + t35*t604 + t35*t605 + t35*t606 + t35*(dyn_inertia2_0*t35 + dyn_inertia2_3*link2_12);
+        const double t608 = 0.09*dyn_jv5_1_0;
+        const double t609 = 0.09*dyn_jv5_1_1;
+        const double t610 = 0.09*dyn_jv5_1_2;
+        const double t611 = 0.34*dyn_jv4_1_0;
+        const double t612 = 0.34*dyn_jv4_1_1;
+        const double t613 = 0.34*dyn_jv4_1_2;
+        const double t614 = 0.82*dyn_jv3_1_0;
+        const double t615 = 0.82*dyn_jv3_1_1;
+        const double t616 = 0.82*dyn_jv3_1_2;
+        const double t617 = 4.8*dyn_jv2_1_0*dyn_jv2_2_0 + 4.8*dyn_jv2_1_1*dyn_jv2_2_1 + 4.8*dyn_jv2_1_2*dyn_jv2_2_2 + dyn_jv3_2_0*t614 + dyn_jv3_2_1*t615 + dyn_jv3_2_2*t616 + dyn_jv4_2_0*t611 + dyn_jv4_2_1*t612 + dyn_jv4_2_2*t613 + dyn_jv5_2_0*t608 + dyn_jv5_2_1*t609 + dyn_jv5_2_2*t610 + t607;
+        const double t618 = link4_02*t604 + link4_02*t605 + link4_02*t606 + link4_12*t601 + link4_12*t602 + link4_12*t603 + link4_22*t586 + link4_22*t587 + link4_22*t588;
+        const double t619 = dyn_jv3_3_0*t614 + dyn_jv3_3_1*t615 + dyn_jv3_3_2*t616 + dyn_jv4_3_0*t611 + dyn_jv4_3_1*t612 + dyn_jv4_3_2*t613 + dyn_jv5_3_0*t608 + dyn_jv5_3_1*t609 + dyn_jv5_3_2*t610 + t618;
+        const double t620 = link5_02*t605 + link5_02*t606 + link5_12*t602 + link5_12*t603 + link5_22*t587 + link5_22*t588;
+        const double t621 = dyn_jv5_4_0*t608 + dyn_jv5_4_1*t609 + dyn_jv5_4_2*t610 + t620;
+        const double t622 = link6_02*t606 + link6_12*t603 + link6_22*t588;
+        const double t623 = dyn_jv5_5_0*t608 + dyn_jv5_5_1*t609 + dyn_jv5_5_2*t610 + t622;
+        const double t624 = 0.09*dyn_jv5_2_0;
+        const double t625 = 0.09*dyn_jv5_2_1;
+        const double t626 = 0.09*dyn_jv5_2_2;
+        const double t627 = 0.82*dyn_jv3_2_0*dyn_jv3_3_0 + 0.82*dyn_jv3_2_1*dyn_jv3_3_1 + 0.82*dyn_jv3_2_2*dyn_jv3_3_2 + 0.34*dyn_jv4_2_0*dyn_jv4_3_0 + 0.34*dyn_jv4_2_1*dyn_jv4_3_1 + 0.34*dyn_jv4_2_2*dyn_jv4_3_2 + dyn_jv5_3_0*t624 + dyn_jv5_3_1*t625 + dyn_jv5_3_2*t626 + t618;
+        const double t628 = dyn_jv5_4_0*t624 + dyn_jv5_4_1*t625 + dyn_jv5_4_2*t626 + t620;
+        const double t629 = dyn_jv5_5_0*t624 + dyn_jv5_5_1*t625 + dyn_jv5_5_2*t626 + t622;
+        const double t630 = dyn_inertia4_0*link4_02 + dyn_inertia4_3*link4_12 + dyn_inertia4_5*link4_22;
+        const double t631 = dyn_inertia5_0*link4_02 + dyn_inertia5_3*link4_12 + dyn_inertia5_5*link4_22;
+        const double t632 = dyn_inertia4_1*link4_12 + dyn_inertia4_3*link4_02 + dyn_inertia4_4*link4_22;
+        const double t633 = dyn_inertia5_1*link4_12 + dyn_inertia5_3*link4_02 + dyn_inertia5_4*link4_22;
+        const double t634 = 0.09*dyn_jv5_3_0;
+        const double t635 = 0.09*dyn_jv5_3_1;
+        const double t636 = 0.09*dyn_jv5_3_2;
+        const double t637 = dyn_jv5_4_0*t634 + dyn_jv5_4_1*t635 + dyn_jv5_4_2*t636 + link5_02*t630 + link5_02*t631 + link5_12*t632 + link5_12*t633 + link5_22*t593 + link5_22*t594;
+        const double t638 = dyn_jv5_5_0*t634 + dyn_jv5_5_1*t635 + dyn_jv5_5_2*t636 + link6_02*t631 + link6_12*t633 + link6_22*t594;
+        const double t639 = dyn_inertia5_0*link5_02 + dyn_inertia5_3*link5_12 + dyn_inertia5_5*link5_22;
+        const double t640 = dyn_inertia5_1*link5_12 + dyn_inertia5_3*link5_02 + dyn_inertia5_4*link5_22;
+        const double t641 = 0.09*dyn_jv5_4_0*dyn_jv5_5_0 + 0.09*dyn_jv5_4_1*dyn_jv5_5_1 + 0.09*dyn_jv5_4_2*dyn_jv5_5_2 + link6_02*t639 + link6_12*t640 + link6_22*t597;
+        out[0] = 17.4*(dyn_com1_0*dyn_com1_0) + 4.8*(dyn_com2_0*dyn_com2_0) + 0.82*(dyn_com3_0*dyn_com3_0) + 0.09*(dyn_com5_0*dyn_com5_0) + dyn_inertia1_2 + dyn_inertia2_2 + dyn_inertia3_2 + dyn_inertia4_2 + dyn_inertia5_2 + 17.4*(dyn_jv1_0_0*dyn_jv1_0_0) + 4.8*(dyn_jv2_0_0*dyn_jv2_0_0) + 0.82*(dyn_jv3_0_0*dyn_jv3_0_0) + 0.09*(dyn_jv5_0_0*dyn_jv5_0_0) + 0.34*(link5_03*link5_03) + 0.34*(t564*t564) + 1.134029968642;
+        out[1] = t590;
+        out[2] = t591;
+        out[3] = t595;
+        out[4] = t598;
+        out[5] = t600;
+        out[6] = t590;
+        out[7] = 17.4*(dyn_jv1_1_0*dyn_jv1_1_0) + 17.4*(dyn_jv1_1_1*dyn_jv1_1_1) + 17.4*(dyn_jv1_1_2*dyn_jv1_1_2) + 4.8*(dyn_jv2_1_0*dyn_jv2_1_0) + 4.8*(dyn_jv2_1_1*dyn_jv2_1_1) + 4.8*(dyn_jv2_1_2*dyn_jv2_1_2) + 0.82*(dyn_jv3_1_0*dyn_jv3_1_0) + 0.82*(dyn_jv3_1_1*dyn_jv3_1_1) + 0.82*(dyn_jv3_1_2*dyn_jv3_1_2) + 0.34*(dyn_jv4_1_0*dyn_jv4_1_0) + 0.34*(dyn_jv4_1_1*dyn_jv4_1_1) + 0.34*(dyn_jv4_1_2*dyn_jv4_1_2) + 0.09*(dyn_jv5_1_0*dyn_jv5_1_0) + 0.09*(dyn_jv5_1_1*dyn_jv5_1_1) + 0.09*(dyn_jv5_1_2*dyn_jv5_1_2) + link2_12*(dyn_inertia1_1*link2_12 + dyn_inertia1_3*t35) + t35*(dyn_inertia1_0*t35 + dyn_inertia1_3*link2_12) + t607 + 2.324814845;
+        out[8] = t617;
+        out[9] = t619;
+        out[10] = t621;
+        out[11] = t623;
+        out[12] = t591;
+        out[13] = t617;
+        out[14] = 4.8*(dyn_jv2_2_0*dyn_jv2_2_0) + 4.8*(dyn_jv2_2_1*dyn_jv2_2_1) + 4.8*(dyn_jv2_2_2*dyn_jv2_2_2) + 0.82*(dyn_jv3_2_0*dyn_jv3_2_0) + 0.82*(dyn_jv3_2_1*dyn_jv3_2_1) + 0.82*(dyn_jv3_2_2*dyn_jv3_2_2) + 0.34*(dyn_jv4_2_0*dyn_jv4_2_0) + 0.34*(dyn_jv4_2_1*dyn_jv4_2_1) + 0.34*(dyn_jv4_2_2*dyn_jv4_2_2) + 0.09*(dyn_jv5_2_0*dyn_jv5_2_0) + 0.09*(dyn_jv5_2_1*dyn_jv5_2_1) + 0.09*(dyn_jv5_2_2*dyn_jv5_2_2) + t607 + 0.576873331938;
+        out[15] = t627;
+        out[16] = t628;
+        out[17] = t629;
+        out[18] = t595;
+        out[19] = t619;
+        out[20] = t627;
+        out[21] = 0.82*(dyn_jv3_3_0*dyn_jv3_3_0) + 0.82*(dyn_jv3_3_1*dyn_jv3_3_1) + 0.82*(dyn_jv3_3_2*dyn_jv3_3_2) + 0.34*(dyn_jv4_3_0*dyn_jv4_3_0) + 0.34*(dyn_jv4_3_1*dyn_jv4_3_1) + 0.34*(dyn_jv4_3_2*dyn_jv4_3_2) + 0.09*(dyn_jv5_3_0*dyn_jv5_3_0) + 0.09*(dyn_jv5_3_1*dyn_jv5_3_1) + 0.09*(dyn_jv5_3_2*dyn_jv5_3_2) + link4_02*t630 + link4_02*t631 + link4_02*(dyn_inertia3_0*link4_02 + dyn_inertia3_3*link4_12 + dyn_inertia3_5*link4_22) + link4_12*t632 + link4_12*t633 + link4_12*(dyn_inertia3_1*link4_12 + dyn_inertia3_3*link4_02 + dyn_inertia3_4*link4_22) + link4_22*t592 + link4_22*t593 + link4_22*t594 + 0.19079062612368;
+        out[22] = t637;
+        out[23] = t638;
+        out[24] = t598;
+        out[25] = t621;
+        out[26] = t628;
+        out[27] = t637;
+        out[28] = 0.09*(dyn_jv5_4_0*dyn_jv5_4_0) + 0.09*(dyn_jv5_4_1*dyn_jv5_4_1) + 0.09*(dyn_jv5_4_2*dyn_jv5_4_2) + link5_02*t639 + link5_02*(dyn_inertia4_0*link5_02 + dyn_inertia4_3*link5_12 + dyn_inertia4_5*link5_22) + link5_12*t640 + link5_12*(dyn_inertia4_1*link5_12 + dyn_inertia4_3*link5_02 + dyn_inertia4_4*link5_22) + link5_22*t596 + link5_22*t597 + 0.17070629165700002;
+        out[29] = t641;
+        out[30] = t600;
+        out[31] = t623;
+        out[32] = t629;
+        out[33] = t638;
+        out[34] = t641;
+        out[35] = 0.09*(dyn_jv5_5_0*dyn_jv5_5_0) + 0.09*(dyn_jv5_5_1*dyn_jv5_5_1) + 0.09*(dyn_jv5_5_2*dyn_jv5_5_2) + link6_02*(dyn_inertia5_0*link6_02 + dyn_inertia5_3*link6_12 + dyn_inertia5_5*link6_22) + link6_12*(dyn_inertia5_1*link6_12 + dyn_inertia5_3*link6_02 + dyn_inertia5_4*link6_22) + link6_22*t599 + 0.19406450566800004;
     }
-    if (!puma560_finite(M, 36)) {
-        puma560_fill_nan(M, 36);
-        return PUMA560_ERR_NUMERIC;
+    if (want & 0x800u) {
+        out[0] = 0.0;
+        out[1] = t463;
+        out[2] = t464;
+        out[3] = t465;
+        out[4] = t466;
+        out[5] = t467;
     }
-    return PUMA560_OK;
-}
-
-/* Gravity torque g(q) of (11): the generalised force that holds q against gravity. */
-int puma560_gravity_torque(const double *q, double *tau)
-{
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(tau, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double t2 = sin(q1);
-        const double link2_12 = -t0;
-        const double link3_21 = cos(q1);
-        const double t3 = link3_21*t0;
-        const double t4 = link3_21*t1;
-        const double t5 = sin(q2);
-        const double t6 = cos(q2);
-        const double link3_01 = -t0*t2;
-        const double link3_03 = 0.4318*t3;
-        const double link3_11 = -t1*t2;
-        const double link3_13 = 0.4318*t4;
-        const double t7 = link3_01*t5;
-        const double t8 = t3*t6;
-        const double t9 = link3_11*t5;
-        const double t10 = t4*t6;
-        const double link4_00 = t7 + t8;
-        const double link4_01 = -t1;
-        const double link4_02 = link3_01*t6 - t3*t5;
-        const double link4_03 = link3_03 + 0.15005*t1 + 0.0203*t7 + 0.0203*t8;
-        const double link4_10 = t10 + t9;
-        const double link4_11 = -link2_12;
-        const double link4_12 = link3_11*t6 - t4*t5;
-        const double link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t10 + 0.0203*t9;
-        const double t11 = cos(q3);
-        const double t12 = sin(q3);
-        const double t13 = sin(q4);
-        const double t14 = cos(q4);
-        const double link5_00 = link4_00*t11 + link4_01*t12;
-        const double link5_02 = link4_00*t12 - link4_01*t11;
-        const double link5_03 = 0.4318*link4_02 + link4_03;
-        const double link5_10 = link4_10*t11 + link4_11*t12;
-        const double link5_12 = link4_10*t12 - link4_11*t11;
-        const double link5_13 = 0.4318*link4_12 + link4_13;
-        const double link6_02 = link4_02*t14 - link5_00*t13;
-        const double link6_12 = link4_12*t14 - link5_10*t13;
-        const double t15 = 0.068*link3_21;
-        const double t16 = 0.006*t2;
-        const double t17 = link3_01*t6;
-        const double t18 = t3*t5;
-        const double t19 = link3_11*t6;
-        const double t20 = t4*t5;
-        const double dyn_com1_0 = t0*t15 - t0*t16 + 0.2275*t1;
-        const double dyn_com1_1 = 0.2275*link2_12 + t1*t15 - t1*t16;
-        const double dyn_com2_0 = link3_03 + 0.16415*t1 + 0.07*t17 - 0.07*t18;
-        const double dyn_com2_1 = 0.16415*link2_12 + link3_13 + 0.07*t19 - 0.07*t20;
-        const double dyn_com3_0 = 0.45080000000000003*link4_02 + link4_03;
-        const double dyn_com3_1 = 0.45080000000000003*link4_12 + link4_13;
-        const double dyn_com5_0 = link5_03 + 0.032*link6_02;
-        const double dyn_com5_1 = link5_13 + 0.032*link6_12;
-        const double dyn_moment5_0 = 0.09*dyn_com5_0;
-        const double dyn_moment5_1 = 0.09*dyn_com5_1;
-        const double dyn_moment4_0 = dyn_moment5_0 + 0.34*link5_03;
-        const double dyn_moment4_1 = dyn_moment5_1 + 0.34*link5_13;
-        const double dyn_moment3_0 = 0.82*dyn_com3_0 + dyn_moment4_0;
-        const double dyn_moment3_1 = 0.82*dyn_com3_1 + dyn_moment4_1;
-        const double dyn_moment2_0 = 4.8*dyn_com2_0 + dyn_moment3_0;
-        const double dyn_moment2_1 = 4.8*dyn_com2_1 + dyn_moment3_1;
-        const double dyn_moment1_0 = 17.4*dyn_com1_0 + dyn_moment2_0;
-        const double dyn_moment1_1 = 17.4*dyn_com1_1 + dyn_moment2_1;
-        tau[0] = 0.0;
-        tau[1] = -9.81*dyn_moment1_0*link2_12 + 9.81*dyn_moment1_1*t1;
-        tau[2] = link2_12*(-9.81*dyn_moment2_0 + 59.350500000000004*link3_03) + t1*(9.81*dyn_moment2_1 - 59.350500000000004*link3_13);
-        tau[3] = link4_02*(9.81*dyn_moment3_1 - 12.262500000000001*link4_13) + link4_12*(-9.81*dyn_moment3_0 + 12.262500000000001*link4_03);
-        tau[4] = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
-        tau[5] = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!puma560_finite(tau, 6)) {
-        puma560_fill_nan(tau, 6);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
-}
-
-/* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
-int puma560_coriolis(const double *q, const double *qdot, double *c)
-{
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(c, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    if (!puma560_finite(qdot, 6)) {
-        puma560_fill_nan(c, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double qd3 = qdot[3];
-        const double qd4 = qdot[4];
-        const double qd5 = qdot[5];
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double t2 = sin(q1);
-        const double link2_12 = -t0;
-        const double link3_21 = cos(q1);
-        const double link3_23 = 0.4318*t2;
-        const double t3 = link3_21*t0;
-        const double t4 = link3_21*t1;
-        const double t5 = sin(q2);
-        const double t6 = link3_21*t5;
-        const double t7 = cos(q2);
-        const double t8 = t2*t7;
-        const double link3_01 = -t0*t2;
-        const double link3_03 = 0.4318*t3;
-        const double link3_11 = -t1*t2;
-        const double link3_13 = 0.4318*t4;
-        const double link4_20 = t6 + t8;
-        const double link4_22 = link3_21*t7 - t2*t5;
-        const double link4_23 = link3_23 + 0.0203*t6 + 0.0203*t8;
-        const double t9 = link3_01*t5;
-        const double t10 = t3*t7;
-        const double t11 = link3_11*t5;
-        const double t12 = t4*t7;
-        const double link4_00 = t10 + t9;
-        const double link4_01 = -t1;
-        const double link4_02 = link3_01*t7 - t3*t5;
-        const double link4_03 = link3_03 + 0.15005*t1 + 0.0203*t10 + 0.0203*t9;
-        const double link4_10 = t11 + t12;
-        const double link4_11 = -link2_12;
-        const double link4_12 = link3_11*t7 - t4*t5;
-        const double link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t11 + 0.0203*t12;
-        const double link5_20 = link4_20*cos(q3);
-        const double link5_22 = link4_20*sin(q3);
-        const double link5_23 = 0.4318*link4_22 + link4_23;
-        const double t13 = cos(q3);
-        const double t14 = sin(q3);
-        const double t15 = sin(q4);
-        const double t16 = cos(q4);
-        const double link5_00 = link4_00*t13 + link4_01*t14;
-        const double link5_02 = link4_00*t14 - link4_01*t13;
-        const double link5_03 = 0.4318*link4_02 + link4_03;
-        const double link5_10 = link4_10*t13 + link4_11*t14;
-        const double link5_12 = link4_10*t14 - link4_11*t13;
-        const double link5_13 = 0.4318*link4_12 + link4_13;
-        const double link6_20 = link4_22*t15 + link5_20*t16;
-        const double link6_21 = -link5_22;
-        const double link6_22 = link4_22*t16 - link5_20*t15;
-        const double link6_00 = link4_02*t15 + link5_00*t16;
-        const double link6_01 = -link5_02;
-        const double link6_02 = link4_02*t16 - link5_00*t15;
-        const double link6_10 = link4_12*t15 + link5_10*t16;
-        const double link6_11 = -link5_12;
-        const double link6_12 = link4_12*t16 - link5_10*t15;
-        const double t17 = (t0*t0);
-        const double t18 = (t1*t1);
-        const double t19 = 0.068*link3_21;
-        const double t20 = 0.006*t2;
-        const double t21 = (link3_21*link3_21);
-        const double t22 = 0.13*t21;
-        const double t23 = (t2*t2);
-        const double t24 = 0.524*t23;
-        const double t25 = (link2_12*link2_12);
-        const double t26 = link2_12*t1;
-        const double t27 = t0*t1;
-        const double t28 = 0.394*link3_21*t2;
-        const double t29 = link3_01*t7;
-        const double t30 = t3*t5;
-        const double t31 = link3_11*t7;
-        const double t32 = t4*t5;
-        const double t33 = link3_21*t7;
-        const double t34 = t2*t5;
-        const double t35 = link3_01*t5;
-        const double t36 = t3*t7;
-        const double t37 = 0.066*t35 + 0.066*t36;
-        const double t38 = 0.0125*t29 - 0.0125*t30;
-        const double t39 = link3_11*t5;
-        const double t40 = t4*t7;
-        const double t41 = t39 + t40;
-        const double t42 = 0.066*t39 + 0.066*t40;
-        const double t43 = 0.0125*t31 - 0.0125*t32;
-        const double t44 = t31 - t32;
-        const double t45 = 0.0018*link4_00;
-        const double t46 = 0.0018*link4_01;
-        const double t47 = t13*t45 + t14*t46;
-        const double t48 = -t13*t46 + t14*t45;
-        const double t49 = 0.0018*link4_10;
-        const double t50 = 0.0018*link4_11;
-        const double t51 = t13*t49 + t14*t50;
-        const double t52 = -t13*t50 + t14*t49;
-        const double t53 = 0.0018*(link4_20*link4_20);
-        const double t54 = 0.0013*link4_12;
-        const double t55 = link4_20*t13;
-        const double t56 = link4_20*t14;
-        const double t57 = link4_02*t15;
-        const double t58 = link5_00*t16;
-        const double t59 = 0.0003*t57 + 0.0003*t58;
-        const double t60 = link4_02*t16;
-        const double t61 = link5_00*t15;
-        const double t62 = 0.0003*t60 - 0.0003*t61;
-        const double t63 = link4_12*t15;
-        const double t64 = link5_10*t16;
-        const double t65 = t63 + t64;
-        const double t66 = 0.0003*t63 + 0.0003*t64;
-        const double t67 = link4_12*t16;
-        const double t68 = link5_10*t15;
-        const double t69 = 0.0003*t67 - 0.0003*t68;
-        const double t70 = t67 - t68;
-        const double t71 = 0.0003*link4_22;
-        const double t72 = 0.0003*link5_20;
-        const double t73 = 0.0004*link5_12;
-        const double t74 = cos(q5);
-        const double t75 = link6_00*t74;
-        const double t76 = sin(q5);
-        const double t77 = link6_01*t76;
-        const double t78 = 0.00015*t75 + 0.00015*t77;
-        const double t79 = link6_00*t76;
-        const double t80 = 0.00015*link6_01*t74 - 0.00015*t79;
-        const double t81 = link6_10*t74;
-        const double t82 = link6_11*t76;
-        const double t83 = t81 + t82;
-        const double t84 = 0.00015*t81 + 0.00015*t82;
-        const double t85 = link6_10*t76;
-        const double t86 = link6_11*t74 - t85;
-        const double t87 = 0.00015*link6_11*t74 - 0.00015*t85;
-        const double t88 = link6_20*t74;
-        const double t89 = link6_21*t76;
-        const double t90 = t88 + t89;
-        const double t91 = link6_20*t76;
-        const double t92 = link6_21*t74 - t91;
-        const double t93 = 4e-05*link6_12;
-        const double dyn_com1_0 = t0*t19 - t0*t20 + 0.2275*t1;
-        const double dyn_com1_1 = 0.2275*link2_12 + t1*t19 - t1*t20;
-        const double dyn_com1_2 = 0.006*link3_21 + 0.068*t2;
-        const double dyn_inertia1_0 = t17*t22 + t17*t24 + 0.539*t18;
-        const double dyn_inertia1_1 = t18*t22 + t18*t24 + 0.539*t25;
-        const double dyn_inertia1_2 = 0.524*t21 + 0.13*t23;
-        const double dyn_inertia1_3 = t22*t27 + t24*t27 + 0.539*t26;
-        const double dyn_inertia1_4 = -t1*t28;
-        const double dyn_inertia1_5 = -t0*t28;
-        const double dyn_com2_0 = link3_03 + 0.16415*t1 + 0.07*t29 - 0.07*t30;
-        const double dyn_com2_1 = 0.16415*link2_12 + link3_13 + 0.07*t31 - 0.07*t32;
-        const double dyn_com2_2 = link3_23 + 0.07*t33 - 0.07*t34;
-        const double dyn_inertia2_0 = 0.086*t18 + t37*(t35 + t36) + t38*(t29 - t30);
-        const double dyn_inertia2_1 = 0.086*t25 + t41*t42 + t43*t44;
-        const double dyn_inertia2_2 = link4_20*(0.066*link3_21*t5 + 0.066*t2*t7) + link4_22*(0.0125*t33 - 0.0125*t34);
-        const double dyn_inertia2_3 = 0.086*t26 + t37*t41 + t38*t44;
-        const double dyn_inertia2_4 = link4_20*t42 + link4_22*t43;
-        const double dyn_inertia2_5 = link4_20*t37 + link4_22*t38;
-        const double dyn_com3_0 = 0.45080000000000003*link4_02 + link4_03;
-        const double dyn_com3_1 = 0.45080000000000003*link4_12 + link4_13;
-        const double dyn_com3_2 = 0.45080000000000003*link4_22 + link4_23;
-        const double dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + link5_00*t47 + link5_02*t48;
-        const double dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + link5_10*t51 + link5_12*t52;
-        const double dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + (t13*t13)*t53 + (t14*t14)*t53;
-        const double dyn_inertia3_3 = link4_02*t54 + link5_10*t47 + link5_12*t48;
-        const double dyn_inertia3_4 = link4_22*t54 + t51*t55 + t52*t56;
-        const double dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t47*t55 + t48*t56;
-        const double dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t59*(t57 + t58) + t62*(t60 - t61);
-        const double dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t65*t66 + t69*t70;
-        const double dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + link6_20*(t15*t71 + t16*t72) + link6_22*(-t15*t72 + t16*t71);
-        const double dyn_inertia4_3 = link5_02*t73 + t59*t65 + t62*t70;
-        const double dyn_inertia4_4 = link5_22*t73 + link6_20*t66 + link6_22*t69;
-        const double dyn_inertia4_5 = 0.0004*link5_02*link5_22 + link6_20*t59 + link6_22*t62;
-        const double dyn_com5_0 = link5_03 + 0.032*link6_02;
-        const double dyn_com5_1 = link5_13 + 0.032*link6_12;
-        const double dyn_com5_2 = link5_23 + 0.032*link6_22;
-        const double dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t78*(t75 + t77) + t80*(link6_01*t74 - t79);
-        const double dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t83*t84 + t86*t87;
-        const double dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t90*(0.00015*t88 + 0.00015*t89) + t92*(0.00015*link6_21*t74 - 0.00015*t91);
-        const double dyn_inertia5_3 = link6_02*t93 + t78*t83 + t80*t86;
-        const double dyn_inertia5_4 = link6_22*t93 + t84*t90 + t87*t92;
-        const double dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t78*t90 + t80*t92;
-        const double t94 = qd1*t1;
-        const double t95 = link2_12*qd1;
-        const double dyn_alpha1_0 = -qd0*t95;
-        const double dyn_alpha1_1 = qd0*t94;
+    if (want & 0x1000u) {
+        const double t642 = qd1*t35;
+        const double t643 = link2_12*qd1;
+        const double dyn_alpha1_0 = -qd0*t643;
+        const double dyn_alpha1_1 = qd0*t642;
         const double dyn_w3_2 = link4_22*qd3 + qd0;
-        const double t96 = 17.4*dyn_com1_2;
-        const double t97 = dyn_com1_0*qd0 - dyn_com1_2*t94;
-        const double t98 = -17.4*dyn_com1_0*t95 + 17.4*dyn_com1_1*t94;
-        const double t99 = -dyn_com1_1*qd0 + dyn_com1_2*t95;
-        const double t100 = qd2*t1;
-        const double t101 = link2_12*qd2;
-        const double t102 = -link3_03*t95 + link3_13*t94;
-        const double t103 = link3_03*qd0 - link3_23*t94;
-        const double t104 = -link3_13*qd0 + link3_23*t95;
-        const double dyn_f1_0 = dyn_alpha1_1*t96 - 17.4*qd0*t97 + t95*t98;
-        const double dyn_f1_1 = -dyn_alpha1_0*t96 + 17.4*qd0*t99 - t94*t98;
-        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t94*t97 - 17.4*t95*t99;
-        const double dyn_w2_0 = t100 + t94;
-        const double dyn_w2_1 = t101 + t95;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t101;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t100;
-        const double dyn_alpha2_2 = -t100*t95 + t101*t94;
-        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t103 + t102*t95;
-        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t104 - t102*t94;
-        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t103*t94 - t104*t95;
+        const double t644 = 17.4*dyn_com1_2;
+        const double t645 = dyn_com1_0*qd0 - dyn_com1_2*t642;
+        const double t646 = -17.4*dyn_com1_0*t643 + 17.4*dyn_com1_1*t642;
+        const double t647 = -dyn_com1_1*qd0 + dyn_com1_2*t643;
+        const double t648 = qd2*t35;
+        const double t649 = link2_12*qd2;
+        const double t650 = -link3_03*t643 + link3_13*t642;
+        const double t651 = link3_03*qd0 - link3_23*t642;
+        const double t652 = -link3_13*qd0 + link3_23*t643;
+        const double dyn_f1_0 = dyn_alpha1_1*t644 - 17.4*qd0*t645 + t643*t646;
+        const double dyn_f1_1 = -dyn_alpha1_0*t644 + 17.4*qd0*t647 - t642*t646;
+        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t642*t645 - 17.4*t643*t647;
+        const double dyn_w2_0 = t642 + t648;
+        const double dyn_w2_1 = t643 + t649;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t649;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t648;
+        const double dyn_alpha2_2 = t642*t649 - t643*t648;
+        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t651 + t643*t650;
+        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t652 - t642*t650;
+        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t642*t651 - t643*t652;
         const double dyn_w4_2 = dyn_w3_2 + link5_22*qd4;
-        const double t105 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t95 + dyn_inertia1_5*t94;
-        const double t106 = dyn_inertia1_1*t95 + dyn_inertia1_3*t94 + dyn_inertia1_4*qd0;
-        const double t107 = dyn_inertia1_0*t94 + dyn_inertia1_3*t95 + dyn_inertia1_5*qd0;
-        const double t108 = dyn_com2_2 - link3_23;
-        const double t109 = 4.8*t108;
-        const double t110 = dyn_com2_1 - link3_13;
-        const double t111 = 4.8*dyn_alpha2_2;
-        const double t112 = dyn_com2_0 - link3_03;
-        const double t113 = 4.8*dyn_w2_0*t110 - 4.8*dyn_w2_1*t112;
-        const double t114 = -dyn_w2_0*t108 + qd0*t112;
-        const double t115 = 4.8*qd0;
-        const double t116 = dyn_w2_1*t108 - qd0*t110;
-        const double t117 = link4_02*qd3;
-        const double t118 = link4_12*qd3;
-        const double t119 = link4_22*qd3;
-        const double t120 = -link3_23 + link4_23;
-        const double t121 = -link3_13 + link4_13;
-        const double t122 = -link3_03 + link4_03;
-        const double t123 = dyn_w2_0*t121 - dyn_w2_1*t122;
-        const double t124 = -dyn_w2_0*t120 + qd0*t122;
-        const double t125 = dyn_w2_1*t120 - qd0*t121;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t106 + t105*t95;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t107 - t105*t94;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t106*t94 - t107*t95;
-        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t109 + dyn_w2_1*t113 - t110*t111 - t114*t115;
-        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t109 - dyn_w2_0*t113 + t111*t112 + t115*t116;
-        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t110 - 4.8*dyn_alpha2_1*t112 + 4.8*dyn_w2_0*t114 - 4.8*dyn_w2_1*t116;
-        const double dyn_w3_0 = dyn_w2_0 + t117;
-        const double dyn_w3_1 = dyn_w2_1 + t118;
-        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t119 - qd0*t118;
-        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t119 + qd0*t117;
-        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t118 - dyn_w2_1*t117;
-        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t120 - dyn_alpha2_2*t121 + dyn_w2_1*t123 - qd0*t124;
-        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t120 + dyn_alpha2_2*t122 - dyn_w2_0*t123 + qd0*t125;
-        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t121 - dyn_alpha2_1*t122 + dyn_w2_0*t124 - dyn_w2_1*t125;
+        const double t653 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t643 + dyn_inertia1_5*t642;
+        const double t654 = dyn_inertia1_1*t643 + dyn_inertia1_3*t642 + dyn_inertia1_4*qd0;
+        const double t655 = dyn_inertia1_0*t642 + dyn_inertia1_3*t643 + dyn_inertia1_5*qd0;
+        const double t656 = dyn_com2_2 + t553;
+        const double t657 = 4.8*t656;
+        const double t658 = dyn_com2_1 + t556;
+        const double t659 = 4.8*dyn_alpha2_2;
+        const double t660 = dyn_com2_0 + t555;
+        const double t661 = 4.8*dyn_w2_0*t658 - 4.8*dyn_w2_1*t660;
+        const double t662 = -dyn_w2_0*t656 + qd0*t660;
+        const double t663 = 4.8*qd0;
+        const double t664 = dyn_w2_1*t656 - qd0*t658;
+        const double t665 = link4_02*qd3;
+        const double t666 = link4_12*qd3;
+        const double t667 = link4_22*qd3;
+        const double t668 = link4_23 + t553;
+        const double t669 = link4_13 + t556;
+        const double t670 = link4_03 + t555;
+        const double t671 = dyn_w2_0*t669 - dyn_w2_1*t670;
+        const double t672 = -dyn_w2_0*t668 + qd0*t670;
+        const double t673 = dyn_w2_1*t668 - qd0*t669;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t654 + t643*t653;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t655 - t642*t653;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t642*t654 - t643*t655;
+        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t657 + dyn_w2_1*t661 - t658*t659 - t662*t663;
+        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t657 - dyn_w2_0*t661 + t659*t660 + t663*t664;
+        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t658 - 4.8*dyn_alpha2_1*t660 + 4.8*dyn_w2_0*t662 - 4.8*dyn_w2_1*t664;
+        const double dyn_w3_0 = dyn_w2_0 + t665;
+        const double dyn_w3_1 = dyn_w2_1 + t666;
+        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t667 - qd0*t666;
+        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t667 + qd0*t665;
+        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t666 - dyn_w2_1*t665;
+        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t668 - dyn_alpha2_2*t669 + dyn_w2_1*t671 - qd0*t672;
+        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t668 + dyn_alpha2_2*t670 - dyn_w2_0*t671 + qd0*t673;
+        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t669 - dyn_alpha2_1*t670 + dyn_w2_0*t672 - dyn_w2_1*t673;
         const double dyn_w5_2 = dyn_w4_2 + link6_22*qd5;
-        const double t126 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t127 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
-        const double t128 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
-        const double t129 = dyn_com3_2 - link4_23;
-        const double t130 = 0.82*t129;
-        const double t131 = dyn_com3_1 - link4_13;
-        const double t132 = 0.82*dyn_alpha3_2;
-        const double t133 = dyn_com3_0 - link4_03;
-        const double t134 = 0.82*dyn_w3_0*t131 - 0.82*dyn_w3_1*t133;
-        const double t135 = -dyn_w3_0*t129 + dyn_w3_2*t133;
-        const double t136 = 0.82*dyn_w3_2;
-        const double t137 = dyn_w3_1*t129 - dyn_w3_2*t131;
-        const double t138 = link5_02*qd4;
-        const double t139 = link5_12*qd4;
-        const double t140 = link5_22*qd4;
-        const double t141 = -link4_23 + link5_23;
-        const double t142 = -link4_13 + link5_13;
-        const double t143 = -link4_03 + link5_03;
-        const double t144 = dyn_w3_0*t142 - dyn_w3_1*t143;
-        const double t145 = -dyn_w3_0*t141 + dyn_w3_2*t143;
-        const double t146 = dyn_w3_1*t141 - dyn_w3_2*t142;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t108 + dyn_f2_2*t110 + dyn_w2_1*t126 - qd0*t127;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t108 - dyn_f2_2*t112 - dyn_w2_0*t126 + qd0*t128;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t110 + dyn_f2_1*t112 + dyn_w2_0*t127 - dyn_w2_1*t128;
-        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t130 + dyn_w3_1*t134 - t131*t132 - t135*t136;
-        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t130 - dyn_w3_0*t134 + t132*t133 + t136*t137;
-        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t131 - 0.82*dyn_alpha3_1*t133 + 0.82*dyn_w3_0*t135 - 0.82*dyn_w3_1*t137;
-        const double dyn_w4_0 = dyn_w3_0 + t138;
-        const double dyn_w4_1 = dyn_w3_1 + t139;
-        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t140 - dyn_w3_2*t139;
-        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t140 + dyn_w3_2*t138;
-        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t139 - dyn_w3_1*t138;
-        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t141 - dyn_alpha3_2*t142 + dyn_w3_1*t144 - dyn_w3_2*t145;
-        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t141 + dyn_alpha3_2*t143 - dyn_w3_0*t144 + dyn_w3_2*t146;
-        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t142 - dyn_alpha3_1*t143 + dyn_w3_0*t145 - dyn_w3_1*t146;
-        const double t147 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
-        const double t148 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
-        const double t149 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
-        const double t150 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
-        const double t151 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
-        const double t152 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
-        const double t153 = link6_02*qd5;
-        const double t154 = link6_12*qd5;
-        const double t155 = link6_22*qd5;
-        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t129 + dyn_f3_2*t131 + dyn_w3_1*t147 - dyn_w3_2*t148;
-        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t129 - dyn_f3_2*t133 - dyn_w3_0*t147 + dyn_w3_2*t149;
-        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t131 + dyn_f3_1*t133 + dyn_w3_0*t148 - dyn_w3_1*t149;
+        const double t674 = dyn_com2_1 + t556;
+        const double t675 = dyn_com2_2 + t553;
+        const double t676 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t677 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
+        const double t678 = dyn_com2_0 + t555;
+        const double t679 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
+        const double t680 = dyn_com3_2 + t558;
+        const double t681 = 0.82*t680;
+        const double t682 = dyn_com3_1 + t560;
+        const double t683 = 0.82*dyn_alpha3_2;
+        const double t684 = dyn_com3_0 + t562;
+        const double t685 = 0.82*dyn_w3_0*t682 - 0.82*dyn_w3_1*t684;
+        const double t686 = -dyn_w3_0*t680 + dyn_w3_2*t684;
+        const double t687 = 0.82*dyn_w3_2;
+        const double t688 = dyn_w3_1*t680 - dyn_w3_2*t682;
+        const double t689 = link5_02*qd4;
+        const double t690 = link5_12*qd4;
+        const double t691 = link5_22*qd4;
+        const double t692 = link5_23 + t558;
+        const double t693 = link5_13 + t560;
+        const double t694 = link5_03 + t562;
+        const double t695 = dyn_w3_0*t693 - dyn_w3_1*t694;
+        const double t696 = -dyn_w3_0*t692 + dyn_w3_2*t694;
+        const double t697 = dyn_w3_1*t692 - dyn_w3_2*t693;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t675 + dyn_f2_2*t674 + dyn_w2_1*t676 - qd0*t677;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t675 - dyn_f2_2*t678 - dyn_w2_0*t676 + qd0*t679;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t674 + dyn_f2_1*t678 + dyn_w2_0*t677 - dyn_w2_1*t679;
+        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t681 + dyn_w3_1*t685 - t682*t683 - t686*t687;
+        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t681 - dyn_w3_0*t685 + t683*t684 + t687*t688;
+        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t682 - 0.82*dyn_alpha3_1*t684 + 0.82*dyn_w3_0*t686 - 0.82*dyn_w3_1*t688;
+        const double dyn_w4_0 = dyn_w3_0 + t689;
+        const double dyn_w4_1 = dyn_w3_1 + t690;
+        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t691 - dyn_w3_2*t690;
+        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t691 + dyn_w3_2*t689;
+        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t690 - dyn_w3_1*t689;
+        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t692 - dyn_alpha3_2*t693 + dyn_w3_1*t695 - dyn_w3_2*t696;
+        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t692 + dyn_alpha3_2*t694 - dyn_w3_0*t695 + dyn_w3_2*t697;
+        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t693 - dyn_alpha3_1*t694 + dyn_w3_0*t696 - dyn_w3_1*t697;
+        const double t698 = dyn_com3_1 + t560;
+        const double t699 = dyn_com3_2 + t558;
+        const double t700 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
+        const double t701 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
+        const double t702 = dyn_com3_0 + t562;
+        const double t703 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
+        const double t704 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
+        const double t705 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
+        const double t706 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
+        const double t707 = link6_02*qd5;
+        const double t708 = link6_12*qd5;
+        const double t709 = link6_22*qd5;
+        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t699 + dyn_f3_2*t698 + dyn_w3_1*t700 - dyn_w3_2*t701;
+        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t699 - dyn_f3_2*t702 - dyn_w3_0*t700 + dyn_w3_2*t703;
+        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t698 + dyn_f3_1*t702 + dyn_w3_0*t701 - dyn_w3_1*t703;
         const double dyn_f4_0 = 0.34*dyn_acc4_0;
         const double dyn_f4_1 = 0.34*dyn_acc4_1;
         const double dyn_f4_2 = 0.34*dyn_acc4_2;
-        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t150 - dyn_w4_2*t151;
-        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t150 + dyn_w4_2*t152;
-        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t151 - dyn_w4_1*t152;
-        const double dyn_w5_0 = dyn_w4_0 + t153;
-        const double dyn_w5_1 = dyn_w4_1 + t154;
-        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t155 - dyn_w4_2*t154;
-        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t155 + dyn_w4_2*t153;
-        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t154 - dyn_w4_1*t153;
-        const double t156 = dyn_com5_2 - link5_23;
-        const double t157 = 0.09*t156;
-        const double t158 = dyn_com5_1 - link5_13;
-        const double t159 = 0.09*dyn_alpha5_2;
-        const double t160 = dyn_com5_0 - link5_03;
-        const double t161 = 0.09*dyn_w5_0*t158 - 0.09*dyn_w5_1*t160;
-        const double t162 = -dyn_w5_0*t156 + dyn_w5_2*t160;
-        const double t163 = 0.09*dyn_w5_2;
-        const double t164 = dyn_w5_1*t156 - dyn_w5_2*t158;
-        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t157 + dyn_w5_1*t161 - t158*t159 - t162*t163;
-        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t157 - dyn_w5_0*t161 + t159*t160 + t163*t164;
-        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t158 - 0.09*dyn_alpha5_1*t160 + 0.09*dyn_w5_0*t162 - 0.09*dyn_w5_1*t164;
-        const double t165 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
-        const double t166 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
-        const double t167 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
-        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t156 + dyn_f5_2*t158 + dyn_w5_1*t165 - dyn_w5_2*t166;
-        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t156 - dyn_f5_2*t160 - dyn_w5_0*t165 + dyn_w5_2*t167;
-        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t158 + dyn_f5_1*t160 + dyn_w5_0*t166 - dyn_w5_1*t167;
+        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t704 - dyn_w4_2*t705;
+        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t704 + dyn_w4_2*t706;
+        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t705 - dyn_w4_1*t706;
+        const double dyn_w5_0 = dyn_w4_0 + t707;
+        const double dyn_w5_1 = dyn_w4_1 + t708;
+        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t709 - dyn_w4_2*t708;
+        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t709 + dyn_w4_2*t707;
+        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t708 - dyn_w4_1*t707;
+        const double t710 = dyn_com5_2 + t565;
+        const double t711 = 0.09*t710;
+        const double t712 = dyn_com5_1 + t564;
+        const double t713 = 0.09*dyn_alpha5_2;
+        const double t714 = dyn_com5_0 + t567;
+        const double t715 = 0.09*dyn_w5_0*t712 - 0.09*dyn_w5_1*t714;
+        const double t716 = -dyn_w5_0*t710 + dyn_w5_2*t714;
+        const double t717 = 0.09*dyn_w5_2;
+        const double t718 = dyn_w5_1*t710 - dyn_w5_2*t712;
+        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t711 + dyn_w5_1*t715 - t712*t713 - t716*t717;
+        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t711 - dyn_w5_0*t715 + t713*t714 + t717*t718;
+        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t712 - 0.09*dyn_alpha5_1*t714 + 0.09*dyn_w5_0*t716 - 0.09*dyn_w5_1*t718;
+        const double t719 = dyn_com5_1 + t564;
+        const double t720 = dyn_com5_2 + t565;
+        const double t721 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
+        const double t722 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
+        const double t723 = dyn_com5_0 + t567;
+        const double t724 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
+        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t720 + dyn_f5_2*t719 + dyn_w5_1*t721 - dyn_w5_2*t722;
+        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t720 - dyn_f5_2*t723 - dyn_w5_0*t721 + dyn_w5_2*t724;
+        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t719 + dyn_f5_1*t723 + dyn_w5_0*t722 - dyn_w5_1*t724;
         const double dyn_F4_0 = dyn_f4_0 + dyn_f5_0;
         const double dyn_F4_1 = dyn_f4_1 + dyn_f5_1;
         const double dyn_F4_2 = dyn_f4_2 + dyn_f5_2;
@@ -3760,2028 +2615,831 @@ int puma560_coriolis(const double *q, const double *qdot, double *c)
         const double dyn_F3_0 = dyn_F4_0 + dyn_f3_0;
         const double dyn_F3_1 = dyn_F4_1 + dyn_f3_1;
         const double dyn_F3_2 = dyn_F4_2 + dyn_f3_2;
-        const double dyn_N3_0 = -dyn_F4_1*t141 + dyn_F4_2*t142 + dyn_N4_0 + dyn_n3_0;
-        const double dyn_N3_1 = dyn_F4_0*t141 - dyn_F4_2*t143 + dyn_N4_1 + dyn_n3_1;
-        const double dyn_N3_2 = -dyn_F4_0*t142 + dyn_F4_1*t143 + dyn_N4_2 + dyn_n3_2;
+        const double t725 = link5_13 + t560;
+        const double t726 = link5_23 + t558;
+        const double t727 = link5_03 + t562;
+        const double dyn_N3_0 = -dyn_F4_1*t726 + dyn_F4_2*t725 + dyn_N4_0 + dyn_n3_0;
+        const double dyn_N3_1 = dyn_F4_0*t726 - dyn_F4_2*t727 + dyn_N4_1 + dyn_n3_1;
+        const double dyn_N3_2 = -dyn_F4_0*t725 + dyn_F4_1*t727 + dyn_N4_2 + dyn_n3_2;
         const double dyn_F2_0 = dyn_F3_0 + dyn_f2_0;
         const double dyn_F2_1 = dyn_F3_1 + dyn_f2_1;
         const double dyn_F2_2 = dyn_F3_2 + dyn_f2_2;
-        const double dyn_N2_0 = -dyn_F3_1*t120 + dyn_F3_2*t121 + dyn_N3_0 + dyn_n2_0;
-        const double dyn_N2_1 = dyn_F3_0*t120 - dyn_F3_2*t122 + dyn_N3_1 + dyn_n2_1;
-        const double dyn_N2_2 = -dyn_F3_0*t121 + dyn_F3_1*t122 + dyn_N3_2 + dyn_n2_2;
+        const double t728 = link4_13 + t556;
+        const double t729 = link4_23 + t553;
+        const double t730 = link4_03 + t555;
+        const double dyn_N2_0 = -dyn_F3_1*t729 + dyn_F3_2*t728 + dyn_N3_0 + dyn_n2_0;
+        const double dyn_N2_1 = dyn_F3_0*t729 - dyn_F3_2*t730 + dyn_N3_1 + dyn_n2_1;
+        const double dyn_N2_2 = -dyn_F3_0*t728 + dyn_F3_1*t730 + dyn_N3_2 + dyn_n2_2;
         const double dyn_N1_0 = -dyn_F2_1*link3_23 + dyn_F2_2*link3_13 + dyn_N2_0 + dyn_n1_0;
         const double dyn_N1_1 = dyn_F2_0*link3_23 - dyn_F2_2*link3_03 + dyn_N2_1 + dyn_n1_1;
         const double dyn_N1_2 = -dyn_F2_0*link3_13 + dyn_F2_1*link3_03 + dyn_N2_2 + dyn_n1_2;
-        c[0] = dyn_N1_2;
-        c[1] = dyn_N1_0*t1 + dyn_N1_1*link2_12;
-        c[2] = dyn_N2_0*t1 + dyn_N2_1*link2_12;
-        c[3] = dyn_N3_0*link4_02 + dyn_N3_1*link4_12 + dyn_N3_2*link4_22;
-        c[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
-        c[5] = dyn_n5_0*link6_02 + dyn_n5_1*link6_12 + dyn_n5_2*link6_22;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-        (void)qd3;
-        (void)qd4;
-        (void)qd5;
+        out[0] = dyn_N1_2;
+        out[1] = dyn_N1_0*t35 + dyn_N1_1*link2_12;
+        out[2] = dyn_N2_0*t35 + dyn_N2_1*link2_12;
+        out[3] = dyn_N3_0*link4_02 + dyn_N3_1*link4_12 + dyn_N3_2*link4_22;
+        out[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
+        out[5] = dyn_n5_0*link6_02 + dyn_n5_1*link6_12 + dyn_n5_2*link6_22;
     }
-    if (!puma560_finite(c, 6)) {
-        puma560_fill_nan(c, 6);
+    if (want & 0x1f2000u) {
+        Rp00_1 = H00_1*t25 - H20_1*t26;
+        Rp01_1 = H01_1*t25 - H21_1*t26;
+    }
+    if (want & 0x82000u) {
+        z5_2 = atan2(-Rp01_1, Rp00_1);
+    }
+    if (want & 0x2000u) {
+        out[0] = z0_2;
+        out[1] = z1_2;
+        out[2] = z2_2;
+        out[3] = z3_2;
+        out[4] = z4_2;
+        out[5] = z5_2;
+    }
+    if (want & 0x4000u) {
+        const double t731 = cos(z5_1);
+        const double t732 = 1.0*z4_1;
+        const double t733 = cos(t732);
+        const double t734 = 0.3999999999999999*z2_1 + 1.0;
+        const double t735 = 0.128*z2_1 + 0.25437797625796654;
+        const double t736 = (t734*t734) + (t735*t735)*(z0_1*z0_1);
+        const double t737 = sqrt(t736);
+        const double t738 = (1.0/t737);
+        const double t739 = t734*t738;
+        const double t740 = t733*t739;
+        const double t741 = sin(z5_1);
+        const double t742 = 1.0*z3_1;
+        const double t743 = sin(t742);
+        const double t744 = t741*t743;
+        const double t745 = sin(t732);
+        const double t746 = cos(t742);
+        const double t747 = -t731*t745*t746 + t744;
+        const double t748 = 0.096*z2_1 + 0.17572519933908778;
+        const double t749 = (1.0/sqrt(t736 + (t748*t748)*(z1_1*z1_1)));
+        const double t750 = t735*z0_1;
+        const double t751 = t749*t750;
+        const double t752 = t741*t746;
+        const double t753 = t731*t743;
+        const double t754 = t745*t753 + t752;
+        const double t755 = t748*z1_1;
+        const double t756 = t738*t751*t755;
+        const double t757 = t745*t752 + t753;
+        const double t758 = t731*t746 - t744*t745;
+        const double t759 = t733*t746;
+        const double t760 = t733*t743;
+        const double t761 = t749*t755;
+        const double t762 = t737*t749;
+        const double t763 = t738*t750;
+        const double t764 = t733*t763;
+        const double t765 = t739*t761;
+        const double t766 = t734*t749;
+        out[0] = t731*t740 + t747*t751 - t754*t756;
+        out[1] = t735*t749*t757*z0_1 - t740*t741 - t756*t758;
+        out[2] = t739*t745 + t751*t759 + t756*t760;
+        out[3] = t750;
+        out[4] = t747*t761 + t754*t762;
+        out[5] = t757*t761 + t758*t762;
+        out[6] = t759*t761 - t760*t762;
+        out[7] = t755;
+        out[8] = -t731*t764 + t734*t747*t749 - t754*t765;
+        out[9] = t741*t764 + t757*t766 - t758*t765;
+        out[10] = t740*t743*t761 - t745*t763 + t759*t766;
+        out[11] = t734;
+        out[12] = 0.0;
+        out[13] = 0.0;
+        out[14] = 0.0;
+        out[15] = 1.0;
+    }
+    if (want & 0x8000u) {
+        out[0] = y0_1;
+        out[1] = y1_1;
+        out[2] = y2_1;
+        out[3] = y3_1;
+        out[4] = y4_1;
+        out[5] = y5_1;
+        out[6] = y6_1;
+        out[7] = y7_1;
+        out[8] = y8_1;
+        out[9] = y9_1;
+        out[10] = y10_1;
+        out[11] = y11_1;
+        out[12] = y12_1;
+        out[13] = y13_1;
+        out[14] = y14_1;
+        out[15] = y15_1;
+    }
+    if (want & 0x70000u) {
+        inv_cos_psi_1 = (1.0/cos_psi_1);
+    }
+    if (want & 0x110000u) {
+        inv_root0_2 = (1.0/sqrt(one_minus_z0_2*one_plus_z0_2));
+        inv_root1_2 = (1.0/sqrt(one_minus_z1_2*one_plus_z1_2));
+        inv_root2_2 = (1.0/sqrt(one_minus_z2_2*one_plus_z2_2));
+        inv_root3_2 = (1.0/sqrt(one_minus_z3_2*one_plus_z3_2));
+        inv_root4_2 = (1.0/sqrt(one_minus_z4_2*one_plus_z4_2));
+        f0_2 = inv_root0_2*(z0_2 + 0.04822235148012804);
+        f1_2 = inv_root1_2*(z1_2 - 0.0799545473896381);
+        f2_2 = inv_root2_2*(z2_2 - 0.011191289037880152);
+        f3_2 = inv_root3_2*(z3_2 - 0.03171857697835623);
+        f4_2 = inv_root4_2*(z4_2 - 0.029923505099917102);
+    }
+    if (want & 0x470000u) {
+        const double t767 = link6_20*t51;
+        const double t768 = link6_21*t53;
+        W20 = t767 + t768;
+        W21 = link6_20*t53 - link6_21*t51;
+        W22 = -link6_22;
+        W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t767 - 0.0025000000000000022*t768;
+        const double t769 = link6_00*t51;
+        const double t770 = link6_01*t53;
+        const double t771 = link6_10*t51;
+        const double t772 = link6_11*t53;
+        W00 = t769 + t770;
+        W01 = link6_00*t53 - link6_01*t51;
+        W02 = -link6_02;
+        W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t769 - 0.0025000000000000022*t770;
+        W10 = t771 + t772;
+        W11 = link6_10*t53 - link6_11*t51;
+        W12 = -link6_12;
+        W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t771 - 0.0025000000000000022*t772;
+    }
+    if (want & 0x110000u) {
+        const double circle_s0_1 = -Rp01_1;
+        const double radius0_1 = sqrt((Rp00_1*Rp00_1) + (circle_s0_1*circle_s0_1));
+        const double turned_u0_1 = 0.00021673335025976793*Rp00_1 + 0.9999999765133272*circle_s0_1;
+        turned_v0_1 = -0.9999999765133272*Rp00_1 + 0.00021673335025976793*circle_s0_1;
+        const double inv_radius0_1 = (1.0/radius0_1);
+        const double turned_gap0_1 = -turned_u0_1 + fabs(turned_u0_1);
+        t773 = (0.5)*inv_radius0_1;
+        sin_half_sq0_3 = t773*(turned_gap0_1 + (turned_v0_1*turned_v0_1)/(radius0_1 + fabs(turned_u0_1)));
+    }
+    if (want & 0x10000u) {
+        sin_cos_half0_3 = t773*turned_v0_1;
+    }
+    if (want & 0x110000u) {
+        const double phi_bar_3 = (0.5)*(f0_2*f0_2) + (0.5)*(f1_2*f1_2) + (0.5)*(f2_2*f2_2) + 0.25*(f3_2*f3_2) + 0.25*(f4_2*f4_2) + sin_half_sq0_3;
+        phi_total_1 = beta_limits + phi_bar_3;
+    }
+    if (want & 0x70000u) {
+        t774 = -W00*W13 + W03*W10;
+        const double t775 = 0.32000000000000006*H23_1 - 0.06562202374203352;
+        const double t776 = (1.0/t775);
+        const double t777 = 0.32000000000000006*H03_1/(t775*t775);
+        t778 = H00_1*t776 - H20_1*t777;
+        t779 = -W01*W13 + W03*W11;
+        t780 = H01_1*t776 - H21_1*t777;
+        t781 = -W02*W13 + W03*W12;
+        t782 = H02_1*t776 - H22_1*t777;
+        t783 = -W03*link2_12 + W13*t35;
+        const double t784 = 0.24000000000000005*H23_1 - 0.06427480066091226;
+        const double t785 = (1.0/t784);
+        const double t786 = 0.24000000000000005*H13_1/(t784*t784);
+        t787 = H10_1*t785 - H20_1*t786;
+        t788 = H11_1*t785 - H21_1*t786;
+        t789 = H12_1*t785 - H22_1*t786;
+        t790 = H03_1*t27;
+        t791 = H00_1*t790;
+        t792 = H13_1*t27;
+        t793 = H23_1*t27;
+        t794 = H10_1*t792 + H20_1*t793 + t791;
+        t795 = H23_1*t24;
+        t796 = H20_1*t795;
+        t797 = H01_1*t790;
+        t798 = H11_1*t792 + H21_1*t793 + t797;
+        t799 = H21_1*t795;
+        t800 = (t27*t27);
+        t801 = t24*t4 + t24*t5;
+        t802 = (t24*t24);
+        const double t803 = H03_1*t24;
+        t804 = H00_1*t803 + t796;
+        t805 = H01_1*t803 + t799;
+        t806 = W00*t35 + W10*link2_12;
+        t807 = W01*t35 + W11*link2_12;
+        t808 = W01*link4_02 + W11*link4_12 + W21*link4_22;
+        t809 = W00*link4_02 + W10*link4_12 + W20*link4_22;
+        t810 = W01*link5_02 + W11*link5_12 + W21*link5_22;
+        t811 = W00*link5_02 + W10*link5_12 + W20*link5_22;
+        t812 = W01*link6_02 + W11*link6_12 + W21*link6_22;
+        t813 = W00*link6_02 + W10*link6_12 + W20*link6_22;
+        t814 = (1.0/((Rp02_1*Rp02_1) + (cos_psi_1*cos_psi_1)));
+        t815 = (Rp01_1*Rp01_1);
+        t816 = (1.0/((Rp00_1*Rp00_1) + t815));
+    }
+    if (want & 0x50000u) {
+        t817 = Rp00_1*t816;
+        t818 = Rp02_1*t817;
+        t819 = H03_1*t27;
+        const double t820 = H01_1*t819;
+        t821 = H13_1*t27;
+        t822 = H23_1*t27;
+        t823 = -H11_1*t821 - H21_1*t822 - t820;
+        const double t824 = 1.0/((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
+        t825 = Rp12_1*t824;
+        t826 = t23*t24;
+        t827 = H13_1*t24;
+        t828 = H23_1*t24;
+        t829 = t821*t828;
+        t830 = -H11_1*t27*t826 + H21_1*t829 + t820*t827;
+        t831 = Rp22_1*t824;
+        t832 = 0.5*t823*t825 - 0.5*t830*t831;
+    }
+    if (want & 0x10000u) {
+        t833 = f3_2*(inv_root3_2*inv_root3_2*inv_root3_2)*(1.0 - 0.03171857697835623*z3_2);
+    }
+    if (want & 0x50000u) {
+        t834 = Rp22_1*inv_cos_psi_1;
+        t835 = Rp12_1*inv_cos_psi_1;
+        t836 = 1.0*t814;
+        t837 = Rp02_1*t836;
+        t838 = 0.5*cos_psi_1*t814*(-H01_1*t828 + H03_1*H21_1*t24) - 0.5*t837*(t823*t834 + t830*t835);
+    }
+    if (want & 0x10000u) {
+        t839 = f4_2*(inv_root4_2*inv_root4_2*inv_root4_2)*(1.0 - 0.029923505099917102*z4_2);
+        t840 = -sin_cos_half0_3*t818 + t832*t833 + t838*t839;
+    }
+    if (want & 0x50000u) {
+        t841 = Rp01_1*t816*(-H02_1*t828 + H03_1*H22_1*t24);
+        const double t842 = H00_1*t819;
+        t843 = H10_1*t821 + H20_1*t822 + t842;
+        t844 = H10_1*t23*t24*t27 - H20_1*t829 - t827*t842;
+        t845 = Rp00_1*cos_psi_1*t836 - t837*(t834*t843 + t835*t844);
+    }
+    if (want & 0x10000u) {
+        t846 = 0.5*t839;
+    }
+    if (want & 0x50000u) {
+        t847 = t825*t843 - t831*t844;
+    }
+    if (want & 0x10000u) {
+        t848 = 0.5*t833;
+        t849 = sin_cos_half0_3*t841 + t845*t846 + t847*t848;
+        t850 = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*(0.04822235148012804*z0_2 + 1.0);
+        t851 = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*(1.0 - 0.0799545473896381*z1_2);
+    }
+    if (want & 0x50000u) {
+        t852 = 2.5000000000000004*H20_1;
+    }
+    if (want & 0x10000u) {
+        t853 = f2_2*(inv_root2_2*inv_root2_2*inv_root2_2)*(1.0 - 0.011191289037880152*z2_2);
+    }
+    if (want & 0x50000u) {
+        const double t854 = H23_1*t802;
+        t855 = -H00_1*t854 + H03_1*H20_1*t802;
+        const double t856 = H20_1*t24;
+        t857 = H01_1*t856;
+        const double t858 = H00_1*t24;
+        t859 = H21_1*t858;
+        t860 = -H01_1*t854 + H03_1*H21_1*t802;
+        t861 = Rp01_1*t804*t816*t855 - t817*(t804*t860 + t857 - t859);
+        t862 = H02_1*t27;
+        t863 = H12_1*t27;
+        t864 = H22_1*t27;
+        const double t865 = H02_1*t800;
+        const double t866 = H22_1*t800;
+        t867 = -H03_1*t865 - H23_1*t866 - t6*t800;
+        const double t868 = H00_1*t862 + H10_1*t863 + H20_1*t864 + t794*t867;
+        t869 = H02_1*t24;
+        t870 = 2.0*H03_1*H12_1*t24*t27 - t821*t869;
+        t871 = H22_1*t24;
+        t872 = -t819*t869 - t822*t871;
+        t873 = 2.0*H12_1*t24*t822 - t821*t871;
+        t874 = H03_1*H13_1*t24*t865 - H12_1*t800*t826 + H13_1*t828*t866;
+        t875 = H02_1*H13_1*t802*t819 + H22_1*t821*t854 - t23*t802*t863;
+        const double t876 = H00_1*t870 + H10_1*t872 + H20_1*t873 + t794*t874 + t804*t875;
+        t877 = t825*t868 - t831*t876;
+        t878 = H02_1*t856;
+        t879 = H22_1*t858;
+        t880 = -H02_1*t854 + H03_1*H22_1*t802;
+        t881 = 1.0*cos_psi_1*t814*(t804*t880 + t878 - t879) - t837*(t834*t868 + t835*t876);
+    }
+    if (want & 0x10000u) {
+        t882 = sin_cos_half0_3*t861 + t778*t850 + t787*t851 + t846*t881 + t848*t877 + t852*t853;
+        t883 = 2.5000000000000004*t853;
+    }
+    if (want & 0x50000u) {
+        t884 = Rp01_1*t816*(t805*t855 - t857 + t859) - t805*t817*t860;
+        const double t885 = H01_1*t862 + H11_1*t863 + H21_1*t864 + t798*t867;
+        const double t886 = H01_1*t870 + H11_1*t872 + H21_1*t873 + t798*t874 + t805*t875;
+        t887 = t825*t885 - t831*t886;
+        t888 = H21_1*t869;
+        t889 = H01_1*t871;
+        t890 = 1.0*cos_psi_1*t814*(t805*t880 + t888 - t889) - t837*(t834*t885 + t835*t886);
+    }
+    if (want & 0x10000u) {
+        t891 = H21_1*t883 + sin_cos_half0_3*t884 + t780*t850 + t788*t851 + t846*t890 + t848*t887;
+    }
+    if (want & 0x50000u) {
+        t892 = Rp01_1*t816*(t801*t855 - t878 + t879) - t817*(t801*t860 - t888 + t889);
+        const double t893 = (H02_1*H02_1)*t27 + (H12_1*H12_1)*t27 + (H22_1*H22_1)*t27 + Rp22_1*t867;
+        const double t894 = H02_1*t870 + H12_1*t872 + H22_1*t873 + Rp22_1*t874 + t801*t875;
+        t895 = t825*t893 - t831*t894;
+        t896 = 1.0*cos_psi_1*t801*t814*t880 - t837*(t834*t893 + t835*t894);
+    }
+    if (want & 0x10000u) {
+        t897 = H22_1*t883 + sin_cos_half0_3*t892 + t782*t850 + t789*t851 + t846*t896 + t848*t895;
+    }
+    if (want & 0x50000u) {
+        t898 = t815*t816 - t817*(-H00_1*t828 + H03_1*H20_1*t24);
+    }
+    if (want & 0x10000u) {
+        t899 = sin_cos_half0_3*t898;
+    }
+    if (want & 0x110000u) {
+        t900 = phi_total_1 + 1.0;
+    }
+    if (want & 0x10000u) {
+        t901 = 10.0/(t900*t900);
+    }
+    if (want & 0x50000u) {
+        const double t902 = W23*link2_12;
+        const double t903 = W23*t35;
+        t904 = W00*t902 - W10*t903 + W20*t783;
+        t905 = W01*t902 - W11*t903 + W21*t783;
+        t906 = W02*t902 - W12*t903 + W22*t783;
+        t907 = W02*t35 + W12*link2_12;
+    }
+    if (want & 0x10000u) {
+        t908 = t806*t840 + t807*t849 + t899*t907;
+    }
+    if (want & 0x50000u) {
+        const double t909 = W23 + t553;
+        const double t910 = link2_12*t909;
+        const double t911 = t35*t909;
+        const double t912 = -link2_12*(W03 + t555) + t35*(W13 + t556);
+        t913 = W00*t910 - W10*t911 + W20*t912;
+        t914 = W01*t910 - W11*t911 + W21*t912;
+        t915 = W02*t910 - W12*t911 + W22*t912;
+        const double t916 = W23 + t558;
+        const double t917 = W13 + t560;
+        const double t918 = link4_12*t916 - link4_22*t917;
+        const double t919 = W03 + t562;
+        const double t920 = -link4_02*t916 + link4_22*t919;
+        const double t921 = link4_02*t917 - link4_12*t919;
+        t922 = W00*t918 + W10*t920 + W20*t921;
+        t923 = W01*t918 + W11*t920 + W21*t921;
+        t924 = W02*t918 + W12*t920 + W22*t921;
+        t925 = W02*link4_02 + W12*link4_12 + W22*link4_22;
+        const double t926 = W23 + t565;
+        const double t927 = W13 + t564;
+        const double t928 = link5_12*t926 - link5_22*t927;
+        const double t929 = W03 + t567;
+        const double t930 = -link5_02*t926 + link5_22*t929;
+        const double t931 = link5_02*t927 - link5_12*t929;
+        t932 = W00*t928 + W10*t930 + W20*t931;
+        t933 = W01*t928 + W11*t930 + W21*t931;
+        t934 = W02*t928 + W12*t930 + W22*t931;
+        t935 = W02*link5_02 + W12*link5_12 + W22*link5_22;
+        t936 = W02*link6_02 + W12*link6_12 + W22*link6_22;
+        const double t937 = link6_12*t926 - link6_22*t927;
+        const double t938 = -link6_02*t926 + link6_22*t929;
+        const double t939 = link6_02*t927 - link6_12*t929;
+        t940 = W00*t937 + W10*t938 + W20*t939;
+        t941 = W01*t937 + W11*t938 + W21*t939;
+        t942 = W02*t937 + W12*t938 + W22*t939;
+    }
+    if (want & 0x10000u) {
+        out[0] = -qd0 - t901*(W20*t840 + W21*t849 + W22*t899 + t438 + t774*t882 + t779*t891 + t781*t897);
+        out[1] = -qd1 - t462 - t901*(t440 + t882*t904 + t891*t905 + t897*t906 + t908);
+        out[2] = -qd2 + t464 - t901*(t443 + t882*t913 + t891*t914 + t897*t915 + t908);
+        out[3] = -qd3 + t465 - t901*(t445 + t808*t849 + t809*t840 + t882*t922 + t891*t923 + t897*t924 + t899*t925);
+        out[4] = -qd4 + t466 - t901*(t447 + t810*t849 + t811*t840 + t882*t932 + t891*t933 + t897*t934 + t899*t935);
+        out[5] = -qd5 + t467 - t901*(t812*t849 + t813*t840 + t882*t940 + t891*t941 + t897*t942 + t899*t936);
+    }
+    if (want & 0x20000u) {
+        const double t943 = W23*link2_12;
+        const double t944 = W23*t35;
+        const double t945 = W00*t943 - W10*t944 + W20*t783;
+        const double t946 = W01*t943 - W11*t944 + W21*t783;
+        const double t947 = W02*t943 - W12*t944 + W22*t783;
+        const double t948 = W23 + t553;
+        const double t949 = link2_12*t948;
+        const double t950 = t35*t948;
+        const double t951 = -link2_12*(W03 + t555) + t35*(W13 + t556);
+        const double t952 = W00*t949 - W10*t950 + W20*t951;
+        const double t953 = W01*t949 - W11*t950 + W21*t951;
+        const double t954 = W02*t949 - W12*t950 + W22*t951;
+        const double t955 = W23 + t558;
+        const double t956 = W13 + t560;
+        const double t957 = link4_12*t955 - link4_22*t956;
+        const double t958 = W03 + t562;
+        const double t959 = -link4_02*t955 + link4_22*t958;
+        const double t960 = link4_02*t956 - link4_12*t958;
+        const double t961 = W00*t957 + W10*t959 + W20*t960;
+        const double t962 = W01*t957 + W11*t959 + W21*t960;
+        const double t963 = W02*t957 + W12*t959 + W22*t960;
+        const double t964 = W23 + t565;
+        const double t965 = W13 + t564;
+        const double t966 = link5_12*t964 - link5_22*t965;
+        const double t967 = W03 + t567;
+        const double t968 = -link5_02*t964 + link5_22*t967;
+        const double t969 = link5_02*t965 - link5_12*t967;
+        const double t970 = W00*t966 + W10*t968 + W20*t969;
+        const double t971 = W01*t966 + W11*t968 + W21*t969;
+        const double t972 = W02*t966 + W12*t968 + W22*t969;
+        const double t973 = link6_12*t964 - link6_22*t965;
+        const double t974 = -link6_02*t964 + link6_22*t967;
+        const double t975 = link6_02*t965 - link6_12*t967;
+        const double t976 = W00*t973 + W10*t974 + W20*t975;
+        const double t977 = W01*t973 + W11*t974 + W21*t975;
+        const double t978 = W02*t973 + W12*t974 + W22*t975;
+        const double t979 = 2.5000000000000004*H20_1;
+        const double t980 = 2.5000000000000004*H21_1;
+        const double t981 = 2.5000000000000004*H22_1;
+        const double t982 = 1.0/((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
+        const double t983 = Rp12_1*t982;
+        const double t984 = H13_1*t24;
+        const double t985 = H10_1*t23*t24*t27 - t791*t984 - t792*t796;
+        const double t986 = Rp22_1*t982;
+        const double t987 = t794*t983 - t985*t986;
+        const double t988 = -t798;
+        const double t989 = t23*t24;
+        const double t990 = -H11_1*t27*t989 + t792*t799 + t797*t984;
+        const double t991 = t983*t988 - t986*t990;
+        const double t992 = t4*t800;
+        const double t993 = H12_1*t800;
+        const double t994 = t5*t800;
+        const double t995 = -H13_1*t993 - t992 - t994;
+        const double t996 = (H02_1*H02_1)*t27 + (H12_1*H12_1)*t27 + (H22_1*H22_1)*t27 + Rp22_1*t995;
+        const double t997 = H02_1*t24;
+        const double t998 = 2.0*H03_1*H12_1*t24*t27 - t792*t997;
+        const double t999 = H22_1*t24;
+        const double t1000 = -t790*t997 - t793*t999;
+        const double t1001 = 2.0*H12_1*t24*t793 - t792*t999;
+        const double t1002 = t984*t992 + t984*t994 - t989*t993;
+        const double t1003 = H12_1*t27;
+        const double t1004 = H02_1*H13_1*t790*t802 - t1003*t23*t802 + t5*t792*t802;
+        const double t1005 = H02_1*t998 + H12_1*t1000 + H22_1*t1001 + Rp22_1*t1002 + t1004*t801;
+        const double t1006 = -t1005*t986 + t983*t996;
+        const double t1007 = H02_1*t27;
+        const double t1008 = H22_1*t27;
+        const double t1009 = H00_1*t1007 + H10_1*t1003 + H20_1*t1008 + t794*t995;
+        const double t1010 = H00_1*t998 + H10_1*t1000 + H20_1*t1001 + t1002*t794 + t1004*t804;
+        const double t1011 = t1009*t983 - t1010*t986;
+        const double t1012 = H01_1*t1007 + H11_1*t1003 + H21_1*t1008 + t798*t995;
+        const double t1013 = H01_1*t998 + H11_1*t1000 + H21_1*t1001 + t1002*t798 + t1004*t805;
+        const double t1014 = t1012*t983 - t1013*t986;
+        const double t1015 = t806*t991 + t807*t987;
+        const double t1016 = 1.0*t814;
+        const double t1017 = Rp22_1*inv_cos_psi_1;
+        const double t1018 = Rp12_1*inv_cos_psi_1;
+        const double t1019 = Rp02_1*t1016;
+        const double t1020 = Rp00_1*cos_psi_1*t1016 - t1019*(t1017*t794 + t1018*t985);
+        const double t1021 = 1.0*cos_psi_1*t814*(-H01_1*t795 + H03_1*H21_1*t24) - t1019*(t1017*t988 + t1018*t990);
+        const double t1022 = H23_1*t802;
+        const double t1023 = -H02_1*t1022 + H03_1*H22_1*t802;
+        const double t1024 = 1.0*cos_psi_1*t1023*t801*t814 - t1019*(t1005*t1018 + t1017*t996);
+        const double t1025 = H20_1*t997;
+        const double t1026 = H00_1*t999;
+        const double t1027 = 1.0*cos_psi_1*t814*(t1023*t804 + t1025 - t1026) - t1019*(t1009*t1017 + t1010*t1018);
+        const double t1028 = H21_1*t997;
+        const double t1029 = H01_1*t999;
+        const double t1030 = 1.0*cos_psi_1*t814*(t1023*t805 + t1028 - t1029) - t1019*(t1012*t1017 + t1013*t1018);
+        const double t1031 = t1020*t807 + t1021*t806;
+        const double t1032 = Rp00_1*t816;
+        const double t1033 = Rp02_1*t1032;
+        const double t1034 = Rp01_1*t816*(-H02_1*t795 + H03_1*H22_1*t24);
+        const double t1035 = -t1032*(-H00_1*t795 + H03_1*H20_1*t24) + t815*t816;
+        const double t1036 = -H00_1*t1022 + H03_1*H20_1*t802;
+        const double t1037 = H01_1*H20_1*t24;
+        const double t1038 = H00_1*H21_1*t24;
+        const double t1039 = -H01_1*t1022 + H03_1*H21_1*t802;
+        const double t1040 = Rp01_1*t1036*t804*t816 - t1032*(t1037 - t1038 + t1039*t804);
+        const double t1041 = Rp01_1*t816*(t1036*t805 - t1037 + t1038) - t1032*t1039*t805;
+        const double t1042 = Rp01_1*t816*(-t1025 + t1026 + t1036*t801) - t1032*(-t1028 + t1029 + t1039*t801);
+        const double t1043 = -t1033*t806 + t1034*t807 + t1035*(W02*t35 + W12*link2_12);
+        const double jm0 = t774*t778 + t779*t780 + t781*t782;
+        const double jm1 = t778*t945 + t780*t946 + t782*t947;
+        const double jm2 = t778*t952 + t780*t953 + t782*t954;
+        const double jm3 = t778*t961 + t780*t962 + t782*t963;
+        const double jm4 = t778*t970 + t780*t971 + t782*t972;
+        const double jm5 = t778*t976 + t780*t977 + t782*t978;
+        const double jm6 = t774*t787 + t779*t788 + t781*t789;
+        const double jm7 = t787*t945 + t788*t946 + t789*t947;
+        const double jm8 = t787*t952 + t788*t953 + t789*t954;
+        const double jm9 = t787*t961 + t788*t962 + t789*t963;
+        const double jm10 = t787*t970 + t788*t971 + t789*t972;
+        const double jm11 = t787*t976 + t788*t977 + t789*t978;
+        const double jm12 = t774*t979 + t779*t980 + t781*t981;
+        const double jm13 = t945*t979 + t946*t980 + t947*t981;
+        const double jm14 = t952*t979 + t953*t980 + t954*t981;
+        const double jm15 = t961*t979 + t962*t980 + t963*t981;
+        const double jm16 = t970*t979 + t971*t980 + t972*t981;
+        const double jm17 = t976*t979 + t977*t980 + t978*t981;
+        const double jm18 = W20*t991 + W21*t987 + t1006*t781 + t1011*t774 + t1014*t779;
+        const double jm19 = t1006*t947 + t1011*t945 + t1014*t946 + t1015;
+        const double jm20 = t1006*t954 + t1011*t952 + t1014*t953 + t1015;
+        const double jm21 = t1006*t963 + t1011*t961 + t1014*t962 + t808*t987 + t809*t991;
+        const double jm22 = t1006*t972 + t1011*t970 + t1014*t971 + t810*t987 + t811*t991;
+        const double jm23 = t1006*t978 + t1011*t976 + t1014*t977 + t812*t987 + t813*t991;
+        const double jm24 = W20*t1021 + W21*t1020 + t1024*t781 + t1027*t774 + t1030*t779;
+        const double jm25 = t1024*t947 + t1027*t945 + t1030*t946 + t1031;
+        const double jm26 = t1024*t954 + t1027*t952 + t1030*t953 + t1031;
+        const double jm27 = t1020*t808 + t1021*t809 + t1024*t963 + t1027*t961 + t1030*t962;
+        const double jm28 = t1020*t810 + t1021*t811 + t1024*t972 + t1027*t970 + t1030*t971;
+        const double jm29 = t1020*t812 + t1021*t813 + t1024*t978 + t1027*t976 + t1030*t977;
+        const double jm30 = -W20*t1033 + W21*t1034 + W22*t1035 + t1040*t774 + t1041*t779 + t1042*t781;
+        const double jm31 = t1040*t945 + t1041*t946 + t1042*t947 + t1043;
+        const double jm32 = t1040*t952 + t1041*t953 + t1042*t954 + t1043;
+        const double jm33 = -t1033*t809 + t1034*t808 + t1035*(W02*link4_02 + W12*link4_12 + W22*link4_22) + t1040*t961 + t1041*t962 + t1042*t963;
+        const double jm34 = -t1033*t811 + t1034*t810 + t1035*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t1040*t970 + t1041*t971 + t1042*t972;
+        const double jm35 = -t1033*t813 + t1034*t812 + t1035*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t1040*t976 + t1041*t977 + t1042*t978;
+        const double t1044 = 1.0023308152488233*jm0;
+        const double t1045 = 1.000125260638592*jm12;
+        const double t1046 = 0.500503540658973*jm18;
+        const double t1047 = 0.5004481093230606*jm24;
+        const double t1048 = 0.5*jm30;
+        const double t1049 = 1.0064338595731277*jm6;
+        const double t1050 = jm1*t1044 + jm13*t1045 + jm19*t1046 + jm25*t1047 + jm31*t1048 + jm7*t1049;
+        const double t1051 = jm14*t1045 + jm2*t1044 + jm20*t1046 + jm26*t1047 + jm32*t1048 + jm8*t1049;
+        const double t1052 = jm15*t1045 + jm21*t1046 + jm27*t1047 + jm3*t1044 + jm33*t1048 + jm9*t1049;
+        const double t1053 = jm10*t1049 + jm16*t1045 + jm22*t1046 + jm28*t1047 + jm34*t1048 + jm4*t1044;
+        const double t1054 = jm11*t1049 + jm17*t1045 + jm23*t1046 + jm29*t1047 + jm35*t1048 + jm5*t1044;
+        const double t1055 = 1.0023308152488233*jm1;
+        const double t1056 = 1.000125260638592*jm13;
+        const double t1057 = 0.500503540658973*jm19;
+        const double t1058 = 0.5004481093230606*jm25;
+        const double t1059 = 0.5*jm31;
+        const double t1060 = 1.0064338595731277*jm7;
+        const double t1061 = jm14*t1056 + jm2*t1055 + jm20*t1057 + jm26*t1058 + jm32*t1059 + jm8*t1060;
+        const double t1062 = jm15*t1056 + jm21*t1057 + jm27*t1058 + jm3*t1055 + jm33*t1059 + jm9*t1060;
+        const double t1063 = jm10*t1060 + jm16*t1056 + jm22*t1057 + jm28*t1058 + jm34*t1059 + jm4*t1055;
+        const double t1064 = jm11*t1060 + jm17*t1056 + jm23*t1057 + jm29*t1058 + jm35*t1059 + jm5*t1055;
+        const double t1065 = 1.000125260638592*jm14;
+        const double t1066 = 1.0023308152488233*jm2;
+        const double t1067 = 0.500503540658973*jm20;
+        const double t1068 = 0.5004481093230606*jm26;
+        const double t1069 = 0.5*jm32;
+        const double t1070 = 1.0064338595731277*jm8;
+        const double t1071 = jm15*t1065 + jm21*t1067 + jm27*t1068 + jm3*t1066 + jm33*t1069 + jm9*t1070;
+        const double t1072 = jm10*t1070 + jm16*t1065 + jm22*t1067 + jm28*t1068 + jm34*t1069 + jm4*t1066;
+        const double t1073 = jm11*t1070 + jm17*t1065 + jm23*t1067 + jm29*t1068 + jm35*t1069 + jm5*t1066;
+        const double t1074 = 1.0064338595731277*jm9;
+        const double t1075 = 1.000125260638592*jm15;
+        const double t1076 = 0.500503540658973*jm21;
+        const double t1077 = 0.5004481093230606*jm27;
+        const double t1078 = 1.0023308152488233*jm3;
+        const double t1079 = 0.5*jm33;
+        const double t1080 = jm10*t1074 + jm16*t1075 + jm22*t1076 + jm28*t1077 + jm34*t1079 + jm4*t1078;
+        const double t1081 = jm11*t1074 + jm17*t1075 + jm23*t1076 + jm29*t1077 + jm35*t1079 + jm5*t1078;
+        const double t1082 = 1.0064338595731277*jm10*jm11 + 1.000125260638592*jm16*jm17 + 0.500503540658973*jm22*jm23 + 0.5004481093230606*jm28*jm29 + 0.5*jm34*jm35 + 1.0023308152488233*jm4*jm5;
+        out[0] = 1.0023308152488233*(jm0*jm0) + 1.000125260638592*(jm12*jm12) + 0.500503540658973*(jm18*jm18) + 0.5004481093230606*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0064338595731277*(jm6*jm6);
+        out[1] = t1050;
+        out[2] = t1051;
+        out[3] = t1052;
+        out[4] = t1053;
+        out[5] = t1054;
+        out[6] = t1050;
+        out[7] = 1.0023308152488233*(jm1*jm1) + 1.000125260638592*(jm13*jm13) + 0.500503540658973*(jm19*jm19) + 0.5004481093230606*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0064338595731277*(jm7*jm7);
+        out[8] = t1061;
+        out[9] = t1062;
+        out[10] = t1063;
+        out[11] = t1064;
+        out[12] = t1051;
+        out[13] = t1061;
+        out[14] = 1.000125260638592*(jm14*jm14) + 1.0023308152488233*(jm2*jm2) + 0.500503540658973*(jm20*jm20) + 0.5004481093230606*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0064338595731277*(jm8*jm8);
+        out[15] = t1071;
+        out[16] = t1072;
+        out[17] = t1073;
+        out[18] = t1052;
+        out[19] = t1062;
+        out[20] = t1071;
+        out[21] = 1.000125260638592*(jm15*jm15) + 0.500503540658973*(jm21*jm21) + 0.5004481093230606*(jm27*jm27) + 1.0023308152488233*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0064338595731277*(jm9*jm9);
+        out[22] = t1080;
+        out[23] = t1081;
+        out[24] = t1053;
+        out[25] = t1063;
+        out[26] = t1072;
+        out[27] = t1080;
+        out[28] = 1.0064338595731277*(jm10*jm10) + 1.000125260638592*(jm16*jm16) + 0.500503540658973*(jm22*jm22) + 0.5004481093230606*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0023308152488233*(jm4*jm4);
+        out[29] = t1082;
+        out[30] = t1054;
+        out[31] = t1064;
+        out[32] = t1073;
+        out[33] = t1081;
+        out[34] = t1082;
+        out[35] = 1.0064338595731277*(jm11*jm11) + 1.000125260638592*(jm17*jm17) + 0.500503540658973*(jm23*jm23) + 0.5004481093230606*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0023308152488233*(jm5*jm5);
+    }
+    if (want & 0x40000u) {
+        const double half_angle0_2 = (0.5)*zg5 - 0.78528979672147;
+        const double inv_root0_4 = (1.0/sqrt(one_minus_z0_4*one_plus_z0_4));
+        const double inv_root1_4 = (1.0/sqrt(one_minus_z1_4*one_plus_z1_4));
+        const double inv_root2_4 = (1.0/sqrt(one_minus_z2_4*one_plus_z2_4));
+        const double inv_root3_4 = (1.0/sqrt(one_minus_z3_4*one_plus_z3_4));
+        const double inv_root4_4 = (1.0/sqrt(one_minus_z4_4*one_plus_z4_4));
+        const double sin_half0_2 = sin(half_angle0_2);
+        const double cos_half0_2 = cos(half_angle0_2);
+        const double f0_4 = inv_root0_4*(zg0 + 0.04822235148012804);
+        const double f1_4 = inv_root1_4*(zg1 - 0.0799545473896381);
+        const double f2_4 = inv_root2_4*(zg2 - 0.011191289037880152);
+        const double f3_4 = inv_root3_4*(zg3 - 0.03171857697835623);
+        const double f4_4 = inv_root4_4*(zg4 - 0.029923505099917102);
+        const double sin_cos_half0_4 = cos_half0_2*sin_half0_2;
+        const double t1083 = f3_4*(inv_root3_4*inv_root3_4*inv_root3_4)*(1.0 - 0.03171857697835623*zg3);
+        const double t1084 = f4_4*(inv_root4_4*inv_root4_4*inv_root4_4)*(1.0 - 0.029923505099917102*zg4);
+        const double t1085 = -sin_cos_half0_4*t818 + t1083*t832 + t1084*t838;
+        const double t1086 = 0.5*t1084;
+        const double t1087 = 0.5*t1083;
+        const double t1088 = sin_cos_half0_4*t841 + t1086*t845 + t1087*t847;
+        const double t1089 = f0_4*(inv_root0_4*inv_root0_4*inv_root0_4)*(0.04822235148012804*zg0 + 1.0);
+        const double t1090 = f1_4*(inv_root1_4*inv_root1_4*inv_root1_4)*(1.0 - 0.0799545473896381*zg1);
+        const double t1091 = f2_4*(inv_root2_4*inv_root2_4*inv_root2_4)*(1.0 - 0.011191289037880152*zg2);
+        const double t1092 = sin_cos_half0_4*t861 + t1086*t881 + t1087*t877 + t1089*t778 + t1090*t787 + t1091*t852;
+        const double t1093 = 2.5000000000000004*t1091;
+        const double t1094 = H21_1*t1093 + sin_cos_half0_4*t884 + t1086*t890 + t1087*t887 + t1089*t780 + t1090*t788;
+        const double t1095 = H22_1*t1093 + sin_cos_half0_4*t892 + t1086*t896 + t1087*t895 + t1089*t782 + t1090*t789;
+        const double t1096 = sin_cos_half0_4*t898;
+        const double t1097 = t1085*t806 + t1088*t807 + t1096*t907;
+        out[0] = W20*t1085 + W21*t1088 + W22*t1096 + t1092*t774 + t1094*t779 + t1095*t781 + t438;
+        out[1] = t1092*t904 + t1094*t905 + t1095*t906 + t1097 + t440;
+        out[2] = t1092*t913 + t1094*t914 + t1095*t915 + t1097 + t443;
+        out[3] = t1085*t809 + t1088*t808 + t1092*t922 + t1094*t923 + t1095*t924 + t1096*t925 + t445;
+        out[4] = t1085*t811 + t1088*t810 + t1092*t932 + t1094*t933 + t1095*t934 + t1096*t935 + t447;
+        out[5] = t1085*t813 + t1088*t812 + t1092*t940 + t1094*t941 + t1095*t942 + t1096*t936;
+    }
+    if (want & 0x80000u) {
+        const double zc0 = fmin(0.95, fmax(-0.95, z0_2));
+        const double zc1 = fmin(0.95, fmax(-0.95, z1_2));
+        const double zc2 = fmin(0.95, fmax(-0.95, z2_2));
+        const double zc3 = fmin(0.75, fmax(-0.75, z3_2));
+        const double zc4 = fmin(0.75, fmax(-0.75, z4_2));
+        out[0] = zc0;
+        out[1] = zc1;
+        out[2] = zc2;
+        out[3] = zc3;
+        out[4] = zc4;
+        out[5] = z5_2;
+    }
+    if (want & 0x100000u) {
+        out[0] = phi_total_1/t900;
+    }
+    if (want & 0x400000u) {
+        out[0] = W00;
+        out[1] = W01;
+        out[2] = W02;
+        out[3] = W03;
+        out[4] = W10;
+        out[5] = W11;
+        out[6] = W12;
+        out[7] = W13;
+        out[8] = W20;
+        out[9] = W21;
+        out[10] = W22;
+        out[11] = W23;
+        out[12] = 0.0;
+        out[13] = 0.0;
+        out[14] = 0.0;
+        out[15] = 1.0;
+    }
+    if (!puma560_finite(out, n)) {
+        puma560_fill_nan(out, n);
         return PUMA560_ERR_NUMERIC;
     }
     return PUMA560_OK;
+}
+
+/* Camera map y = c(q): the image of the coplanar points, (28). */
+int puma560_camera_map(const double *q, double *y)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, y, 16, 0x1u);
+}
+
+/* Camera Jacobian Dc(q), shape (NY, NQ). */
+int puma560_camera_jacobian(const double *q, double *J)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, J, 96, 0x2u);
+}
+
+/* Model coordinates z = f(h(q)), (33). */
+int puma560_model_map(const double *q, double *z)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, z, 6, 0x4u);
+}
+
+/* D_q(f o h) = Df Dh, shape (NZ, NQ) (Section 5.3). */
+int puma560_model_map_jacobian(const double *q, double *J)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, J, 36, 0x8u);
+}
+
+/* Model navigation function phi~(z), eq. (37) with n = 5, m = 1. */
+int puma560_model_nf(const double *z, double *phi)
+{
+    return puma560_kernels(NULL, z, NULL, NULL, NULL, phi, 1, 0x10u);
+}
+
+/* Gradient Dphi~(z)^T of the model navigation function, (38). */
+int puma560_model_nf_gradient(const double *z, double *grad)
+{
+    return puma560_kernels(NULL, z, NULL, NULL, NULL, grad, 6, 0x20u);
+}
+
+/* Navigation function phi(q) = phi~(f(h(q))) on D, (34), with the joint limits as obstacles: phi = sigma(phi-bar + beta(q)) (37). */
+int puma560_nf(const double *q, double *phi)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, phi, 1, 0x40u);
+}
+
+/* D_q phi^T = D_q(f o h)^T Dphi~^T (+ the limit terms). */
+int puma560_nf_gradient(const double *q, double *grad)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, grad, 6, 0x80u);
+}
+
+/* True iff q lies in the interior of the safe set D = F' ? W'' (Section 4.3.3). */
+int puma560_in_domain(const double *q)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x100u) == PUMA560_OK;
+}
+
+/* D_q phi^T and the gravity torque g(q), stacked, for the control (13). */
+static int puma560_gradient_and_gravity(const double *q, double *grad_tau)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, grad_tau, 12, 0x200u);
+}
+
+/* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite; the motors' reflected inertia G^2 J_m on the diagonal. */
+int puma560_mass_matrix(const double *q, double *M)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, M, 36, 0x400u);
+}
+
+/* Gravity torque g(q) of (11): the generalised force that holds q against gravity. */
+int puma560_gravity_torque(const double *q, double *tau)
+{
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, tau, 6, 0x800u);
+}
+
+/* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
+int puma560_coriolis(const double *q, const double *qdot, double *c)
+{
+    return puma560_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x1000u);
 }
 
 /* f(H): the model coordinates of a pose in D, (33). */
 int puma560_pose_to_model(const double *H, double *z)
 {
-    if (!puma560_finite(H, 16)) {
-        puma560_fill_nan(z, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            puma560_fill_nan(z, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(z, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
-        const double z5 = atan2(-Rp01, Rp00);
-        z[0] = z0;
-        z[1] = z1;
-        z[2] = z2;
-        z[3] = z3;
-        z[4] = z4;
-        z[5] = z5;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-    }
-    if (!puma560_finite(z, 6)) {
-        puma560_fill_nan(z, 6);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x2000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int puma560_model_to_pose(const double *z, double *H)
 {
-    if (!puma560_finite(z, 6)) {
-        puma560_fill_nan(H, 16);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double z3 = z[3];
-        const double z4 = z[4];
-        const double z5 = z[5];
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(H, 16);
-            return PUMA560_ERR_OUTSIDE_MODEL;
-        }
-        const double t0 = cos(z5);
-        const double t1 = 1.0*z4;
-        const double t2 = cos(t1);
-        const double t3 = 0.3999999999999999*z2 + 1.0;
-        const double t4 = 0.128*z2 + 0.25437797625796654;
-        const double t5 = (t3*t3) + (t4*t4)*(z0*z0);
-        const double t6 = sqrt(t5);
-        const double t7 = (1.0/t6);
-        const double t8 = t3*t7;
-        const double t9 = t2*t8;
-        const double t10 = sin(z5);
-        const double t11 = 1.0*z3;
-        const double t12 = sin(t11);
-        const double t13 = t10*t12;
-        const double t14 = sin(t1);
-        const double t15 = cos(t11);
-        const double t16 = -t0*t14*t15 + t13;
-        const double t17 = 0.096*z2 + 0.17572519933908778;
-        const double t18 = (1.0/sqrt((t17*t17)*(z1*z1) + t5));
-        const double t19 = t4*z0;
-        const double t20 = t18*t19;
-        const double t21 = t10*t15;
-        const double t22 = t0*t12;
-        const double t23 = t14*t22 + t21;
-        const double t24 = t17*z1;
-        const double t25 = t20*t24*t7;
-        const double t26 = t14*t21 + t22;
-        const double t27 = t0*t15 - t13*t14;
-        const double t28 = t15*t2;
-        const double t29 = t12*t2;
-        const double t30 = t18*t24;
-        const double t31 = t18*t6;
-        const double t32 = t19*t7;
-        const double t33 = t2*t32;
-        const double t34 = t30*t8;
-        const double t35 = t18*t3;
-        H[0] = t0*t9 + t16*t20 - t23*t25;
-        H[1] = -t10*t9 + t18*t26*t4*z0 - t25*t27;
-        H[2] = t14*t8 + t20*t28 + t25*t29;
-        H[3] = t19;
-        H[4] = t16*t30 + t23*t31;
-        H[5] = t26*t30 + t27*t31;
-        H[6] = t28*t30 - t29*t31;
-        H[7] = t24;
-        H[8] = -t0*t33 + t16*t18*t3 - t23*t34;
-        H[9] = t10*t33 + t26*t35 - t27*t34;
-        H[10] = t12*t30*t9 - t14*t32 + t28*t35;
-        H[11] = t3;
-        H[12] = 0.0;
-        H[13] = 0.0;
-        H[14] = 0.0;
-        H[15] = 1.0;
-        (void)z0;
-        (void)z1;
-        (void)z2;
-        (void)z3;
-        (void)z4;
-        (void)z5;
-    }
-    if (!puma560_finite(H, 16)) {
-        puma560_fill_nan(H, 16);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x4000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int puma560_pose_to_image(const double *H, double *y)
 {
-    if (!puma560_finite(H, 16)) {
-        puma560_fill_nan(y, 16);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double t0 = 0.0625*H20;
-        const double t1 = 0.04*H21;
-        const double t2 = 0.0025000000000000022*H20 + H23;
-        const double t3 = -H23;
-        const double p0_2 = H23 + t0;
-        const double p1_2 = 0.0475*H20 + H23 + t1;
-        const double p2_2 = 0.055*H21 + t2;
-        const double p3_2 = -0.0375*H20 + 0.035*H21 + H23;
-        const double p4_2 = -t0 - t3;
-        const double p5_2 = -0.0325*H20 - 0.045*H21 - t3;
-        const double p6_2 = -0.05*H21 + t2;
-        const double p7_2 = 0.0425*H20 + H23 - t1;
-        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0 && p4_2 > 0.0 && p5_2 > 0.0 && p6_2 > 0.0 && p7_2 > 0.0)) {
-            puma560_fill_nan(y, 16);
-            return PUMA560_ERR_NOT_VISIBLE;
-        }
-        if (!(H02*H03 + H12*H13 + H22*H23 > 0.0)) {
-            puma560_fill_nan(y, 16);
-            return PUMA560_ERR_NOT_VISIBLE;
-        }
-        const double t4 = 0.0625*H00;
-        const double t5 = 0.0625*H10;
-        const double t6 = 0.04*H01;
-        const double t7 = 0.04*H11;
-        const double t8 = 0.0025000000000000022*H00 + H03;
-        const double t9 = 0.0025000000000000022*H10 + H13;
-        const double t10 = -H03;
-        const double t11 = -H13;
-        const double p0_0 = H03 + t4;
-        const double p0_1 = H13 + t5;
-        const double p1_0 = 0.0475*H00 + H03 + t6;
-        const double p1_1 = 0.0475*H10 + H13 + t7;
-        const double p2_0 = 0.055*H01 + t8;
-        const double p2_1 = 0.055*H11 + t9;
-        const double p3_0 = -0.0375*H00 + 0.035*H01 + H03;
-        const double p3_1 = -0.0375*H10 + 0.035*H11 + H13;
-        const double p4_0 = -t10 - t4;
-        const double p4_1 = -t11 - t5;
-        const double p5_0 = -0.0325*H00 - 0.045*H01 - t10;
-        const double p5_1 = -0.0325*H10 - 0.045*H11 - t11;
-        const double p6_0 = -0.05*H01 + t8;
-        const double p6_1 = -0.05*H11 + t9;
-        const double p7_0 = 0.0425*H00 + H03 - t6;
-        const double p7_1 = 0.0425*H10 + H13 - t7;
-        const double t12 = (1.0/p0_2);
-        const double t13 = (1.0/p1_2);
-        const double t14 = (1.0/p2_2);
-        const double t15 = (1.0/p3_2);
-        const double t16 = (1.0/p4_2);
-        const double t17 = (1.0/p5_2);
-        const double t18 = (1.0/p6_2);
-        const double t19 = (1.0/p7_2);
-        const double y0 = t12*(1000.0*p0_0 + 320.0*p0_2);
-        const double y1 = t12*(1000.0*p0_1 + 240.0*p0_2);
-        const double y2 = t13*(1000.0*p1_0 + 320.0*p1_2);
-        const double y3 = t13*(1000.0*p1_1 + 240.0*p1_2);
-        const double y4 = t14*(1000.0*p2_0 + 320.0*p2_2);
-        const double y5 = t14*(1000.0*p2_1 + 240.0*p2_2);
-        const double y6 = t15*(1000.0*p3_0 + 320.0*p3_2);
-        const double y7 = t15*(1000.0*p3_1 + 240.0*p3_2);
-        const double y8 = t16*(1000.0*p4_0 + 320.0*p4_2);
-        const double y9 = t16*(1000.0*p4_1 + 240.0*p4_2);
-        const double y10 = t17*(1000.0*p5_0 + 320.0*p5_2);
-        const double y11 = t17*(1000.0*p5_1 + 240.0*p5_2);
-        const double y12 = t18*(1000.0*p6_0 + 320.0*p6_2);
-        const double y13 = t18*(1000.0*p6_1 + 240.0*p6_2);
-        const double y14 = t19*(1000.0*p7_0 + 320.0*p7_2);
-        const double y15 = t19*(1000.0*p7_1 + 240.0*p7_2);
-        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0 && y8 > 0.0 && 640.0 - y8 > 0.0 && y9 > 0.0 && 480.0 - y9 > 0.0 && y10 > 0.0 && 640.0 - y10 > 0.0 && y11 > 0.0 && 480.0 - y11 > 0.0 && y12 > 0.0 && 640.0 - y12 > 0.0 && y13 > 0.0 && 480.0 - y13 > 0.0 && y14 > 0.0 && 640.0 - y14 > 0.0 && y15 > 0.0 && 480.0 - y15 > 0.0)) {
-            puma560_fill_nan(y, 16);
-            return PUMA560_ERR_NOT_VISIBLE;
-        }
-        y[0] = y0;
-        y[1] = y1;
-        y[2] = y2;
-        y[3] = y3;
-        y[4] = y4;
-        y[5] = y5;
-        y[6] = y6;
-        y[7] = y7;
-        y[8] = y8;
-        y[9] = y9;
-        y[10] = y10;
-        y[11] = y11;
-        y[12] = y12;
-        y[13] = y13;
-        y[14] = y14;
-        y[15] = y15;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-    }
-    if (!puma560_finite(y, 16)) {
-        puma560_fill_nan(y, 16);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_kernels(NULL, NULL, NULL, H, NULL, y, 16, 0x8000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int puma560_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    if (!puma560_finite(H, 16)) {
-        puma560_fill_nan(u, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(u, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    if (!puma560_finite(qdot, 6)) {
-        puma560_fill_nan(u, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double qd3 = qdot[3];
-        const double qd4 = qdot[4];
-        const double qd5 = qdot[5];
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(u, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            puma560_fill_nan(u, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double zm0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double zm1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double zm2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double zm4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - zm0;
-        const double one_minus_z1 = 1.0 - zm1;
-        const double one_minus_z2 = 1.0 - zm2;
-        const double one_minus_z3 = 1.0 - zm3;
-        const double one_minus_z4 = 1.0 - zm4;
-        const double one_plus_z0 = zm0 + 1.0;
-        const double one_plus_z1 = zm1 + 1.0;
-        const double one_plus_z2 = zm2 + 1.0;
-        const double one_plus_z3 = zm3 + 1.0;
-        const double one_plus_z4 = zm4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(u, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t7 = cos(q0);
-        const double t8 = sin(q0);
-        const double t9 = sin(q1);
-        const double link2_12 = -t7;
-        const double link3_21 = cos(q1);
-        const double link3_23 = 0.4318*t9;
-        const double t10 = link3_21*t7;
-        const double t11 = link3_21*t8;
-        const double t12 = sin(q2);
-        const double t13 = link3_21*t12;
-        const double t14 = cos(q2);
-        const double t15 = t14*t9;
-        const double link3_01 = -t7*t9;
-        const double link3_03 = 0.4318*t10;
-        const double link3_11 = -t8*t9;
-        const double link3_13 = 0.4318*t11;
-        const double link4_20 = t13 + t15;
-        const double link4_22 = link3_21*t14 - t12*t9;
-        const double link4_23 = link3_23 + 0.0203*t13 + 0.0203*t15;
-        const double t16 = link3_01*t12;
-        const double t17 = t10*t14;
-        const double t18 = link3_11*t12;
-        const double t19 = t11*t14;
-        const double link4_00 = t16 + t17;
-        const double link4_01 = -t8;
-        const double link4_02 = link3_01*t14 - t10*t12;
-        const double link4_03 = link3_03 + 0.0203*t16 + 0.0203*t17 + 0.15005*t8;
-        const double link4_10 = t18 + t19;
-        const double link4_11 = -link2_12;
-        const double link4_12 = link3_11*t14 - t11*t12;
-        const double link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t18 + 0.0203*t19;
-        const double link5_20 = link4_20*cos(q3);
-        const double link5_22 = link4_20*sin(q3);
-        const double link5_23 = 0.4318*link4_22 + link4_23;
-        const double t20 = cos(q3);
-        const double t21 = sin(q3);
-        const double t22 = sin(q4);
-        const double t23 = cos(q4);
-        const double link5_00 = link4_00*t20 + link4_01*t21;
-        const double link5_02 = link4_00*t21 - link4_01*t20;
-        const double link5_03 = 0.4318*link4_02 + link4_03;
-        const double link5_10 = link4_10*t20 + link4_11*t21;
-        const double link5_12 = link4_10*t21 - link4_11*t20;
-        const double link5_13 = 0.4318*link4_12 + link4_13;
-        const double link6_20 = link4_22*t22 + link5_20*t23;
-        const double link6_21 = -link5_22;
-        const double link6_22 = link4_22*t23 - link5_20*t22;
-        const double t24 = cos(q5);
-        const double t25 = link6_20*t24;
-        const double t26 = sin(q5);
-        const double t27 = link6_21*t26;
-        const double link6_00 = link4_02*t22 + link5_00*t23;
-        const double link6_01 = -link5_02;
-        const double link6_02 = link4_02*t23 - link5_00*t22;
-        const double link6_10 = link4_12*t22 + link5_10*t23;
-        const double link6_11 = -link5_12;
-        const double link6_12 = link4_12*t23 - link5_10*t22;
-        const double W20 = t25 + t27;
-        const double W21 = link6_20*t26 - link6_21*t24;
-        const double W22 = -link6_22;
-        const double W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t25 - 0.0025000000000000022*t27;
-        const double t28 = link6_00*t24;
-        const double t29 = link6_01*t26;
-        const double t30 = link6_10*t24;
-        const double t31 = link6_11*t26;
-        const double W00 = t28 + t29;
-        const double W01 = link6_00*t26 - link6_01*t24;
-        const double W02 = -link6_02;
-        const double W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t28 - 0.0025000000000000022*t29;
-        const double W10 = t30 + t31;
-        const double W11 = link6_10*t26 - link6_11*t24;
-        const double W12 = -link6_12;
-        const double W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t30 - 0.0025000000000000022*t31;
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
-        const double inv_cos_psi = (1.0/cos_psi);
-        const double circle_s0 = -Rp01;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
-        const double turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0;
-        const double turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0;
-        const double f0 = inv_root0*(zm0 + 0.04822235148012804);
-        const double f1 = inv_root1*(zm1 - 0.0799545473896381);
-        const double f2 = inv_root2*(zm2 - 0.011191289037880152);
-        const double f3 = inv_root3*(zm3 - 0.03171857697835623);
-        const double f4 = inv_root4*(zm4 - 0.029923505099917102);
-        const double inv_radius0 = (1.0/radius0);
-        const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        const double t32 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t32*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
-        const double sin_cos_half0 = t32*turned_v0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        const double t33 = 1.0*q0;
-        const double t34 = 1.0*q1;
-        const double t35 = 1.176470588235294*q2;
-        const double t36 = 0.6666666666666666*q3;
-        const double t37 = 1.4285714285714284*q4;
-        const double below_limit0 = 1.0 - t33;
-        const double above_limit0 = t33 + 1.0;
-        const double below_limit1 = 1.8 - t34;
-        const double above_limit1 = t34 + 0.2;
-        const double below_limit2 = -t35 - 2.7058823529411757;
-        const double above_limit2 = t35 + 4.705882352941176;
-        const double below_limit3 = 1.0 - t36;
-        const double above_limit3 = t36 + 1.0;
-        const double below_limit4 = 2.2857142857142856 - t37;
-        const double above_limit4 = t37 - 0.2857142857142857;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double inv_below_limit0 = (1.0/below_limit0);
-        const double inv_above_limit0 = (1.0/above_limit0);
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double inv_below_limit1 = (1.0/below_limit1);
-        const double inv_above_limit1 = (1.0/above_limit1);
-        const double band_hi2 = -2.0*below_limit2 + 2.0*fabs(below_limit2 - 0.25) + 0.5;
-        const double band_lo2 = -2.0*above_limit2 + 2.0*fabs(above_limit2 - 0.25) + 0.5;
-        const double inv_below_limit2 = (1.0/below_limit2);
-        const double inv_above_limit2 = (1.0/above_limit2);
-        const double band_hi3 = -2.0*below_limit3 + 2.0*fabs(below_limit3 - 0.25) + 0.5;
-        const double band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
-        const double inv_below_limit3 = (1.0/below_limit3);
-        const double inv_above_limit3 = (1.0/above_limit3);
-        const double band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
-        const double band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
-        const double inv_below_limit4 = (1.0/below_limit4);
-        const double inv_above_limit4 = (1.0/above_limit4);
-        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
-        const double phi_total = beta_limits + phi_bar;
-        const double t38 = 0.068*link3_21;
-        const double t39 = 0.006*t9;
-        const double t40 = link3_01*t14;
-        const double t41 = t10*t12;
-        const double t42 = link3_11*t14;
-        const double t43 = t11*t12;
-        const double dyn_com1_0 = t38*t7 - t39*t7 + 0.2275*t8;
-        const double dyn_com1_1 = 0.2275*link2_12 + t38*t8 - t39*t8;
-        const double dyn_com2_0 = link3_03 + 0.07*t40 - 0.07*t41 + 0.16415*t8;
-        const double dyn_com2_1 = 0.16415*link2_12 + link3_13 + 0.07*t42 - 0.07*t43;
-        const double dyn_com3_0 = 0.45080000000000003*link4_02 + link4_03;
-        const double dyn_com3_1 = 0.45080000000000003*link4_12 + link4_13;
-        const double dyn_com5_0 = link5_03 + 0.032*link6_02;
-        const double dyn_com5_1 = link5_13 + 0.032*link6_12;
-        const double dyn_moment5_0 = 0.09*dyn_com5_0;
-        const double dyn_moment5_1 = 0.09*dyn_com5_1;
-        const double dyn_moment4_0 = dyn_moment5_0 + 0.34*link5_03;
-        const double dyn_moment4_1 = dyn_moment5_1 + 0.34*link5_13;
-        const double dyn_moment3_0 = 0.82*dyn_com3_0 + dyn_moment4_0;
-        const double dyn_moment3_1 = 0.82*dyn_com3_1 + dyn_moment4_1;
-        const double dyn_moment2_0 = 4.8*dyn_com2_0 + dyn_moment3_0;
-        const double dyn_moment2_1 = 4.8*dyn_com2_1 + dyn_moment3_1;
-        const double dyn_moment1_0 = 17.4*dyn_com1_0 + dyn_moment2_0;
-        const double dyn_moment1_1 = 17.4*dyn_com1_1 + dyn_moment2_1;
-        const double t44 = (Rp01*Rp01);
-        const double t45 = (1.0/((Rp00*Rp00) + t44));
-        const double t46 = H23*t1;
-        const double t47 = Rp00*t45;
-        const double t48 = sin_cos_half0*(t44*t45 - t47*(-H00*t46 + H03*H20*t1));
-        const double t49 = H03*t4;
-        const double t50 = H00*t49;
-        const double t51 = H13*t4;
-        const double t52 = H23*t4;
-        const double t53 = H10*t51 + H20*t52 + t50;
-        const double t54 = 1.0/((Rp12*Rp12) + (Rp22*Rp22));
-        const double t55 = Rp12*t54;
-        const double t56 = H13*t1;
-        const double t57 = H20*t46;
-        const double t58 = H10*t0*t1*t4 - t50*t56 - t51*t57;
-        const double t59 = Rp22*t54;
-        const double t60 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.03171857697835623*zm3);
-        const double t61 = (1.0/((Rp02*Rp02) + (cos_psi*cos_psi)));
-        const double t62 = 1.0*t61;
-        const double t63 = Rp22*inv_cos_psi;
-        const double t64 = Rp12*inv_cos_psi;
-        const double t65 = Rp02*t62;
-        const double t66 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(1.0 - 0.029923505099917102*zm4);
-        const double t67 = Rp01*sin_cos_half0*t45*(-H02*t46 + H03*H22*t1) + t60*(t53*t55 - t58*t59) + t66*(Rp00*cos_psi*t62 - t65*(t53*t63 + t58*t64));
-        const double t68 = H01*t49;
-        const double t69 = H11*t51 + H21*t52 + t68;
-        const double t70 = -t69;
-        const double t71 = t0*t1;
-        const double t72 = H21*t46;
-        const double t73 = -H11*t4*t71 + t51*t72 + t56*t68;
-        const double t74 = -Rp02*sin_cos_half0*t47 + t60*(t55*t70 - t59*t73) + t66*(1.0*cos_psi*t61*(-H01*t46 + H03*H21*t1) - t65*(t63*t70 + t64*t73));
-        const double t75 = 2.5000000000000004*f2*(inv_root2*inv_root2*inv_root2)*(1.0 - 0.011191289037880152*zm2);
-        const double t76 = 0.32000000000000006*H23 - 0.06562202374203352;
-        const double t77 = (1.0/t76);
-        const double t78 = 0.32000000000000006*H03/(t76*t76);
-        const double t79 = f0*(inv_root0*inv_root0*inv_root0)*(0.04822235148012804*zm0 + 1.0);
-        const double t80 = 0.24000000000000005*H23 - 0.06427480066091226;
-        const double t81 = (1.0/t80);
-        const double t82 = 0.24000000000000005*H13/(t80*t80);
-        const double t83 = f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 0.0799545473896381*zm1);
-        const double t84 = H22*t1;
-        const double t85 = H01*t84;
-        const double t86 = H02*t1;
-        const double t87 = H21*t86;
-        const double t88 = H03*t1;
-        const double t89 = H02*t88 + H22*t46;
-        const double t90 = (t1*t1);
-        const double t91 = H23*t90;
-        const double t92 = -H01*t91 + H03*H21*t90;
-        const double t93 = H00*t1;
-        const double t94 = H22*t93;
-        const double t95 = H20*t1;
-        const double t96 = H02*t95;
-        const double t97 = -H00*t91 + H03*H20*t90;
-        const double t98 = (t4*t4);
-        const double t99 = H02*t98;
-        const double t100 = H12*t98;
-        const double t101 = H22*t98;
-        const double t102 = -H03*t99 - H13*t100 - H23*t101;
-        const double t103 = (H02*H02)*t4 + (H12*H12)*t4 + (H22*H22)*t4 + Rp22*t102;
-        const double t104 = 2.0*H03*H12*t1*t4 - t51*t86;
-        const double t105 = -t49*t86 - t52*t84;
-        const double t106 = 2.0*H12*t1*t52 - t51*t84;
-        const double t107 = H13*t101*t46 + H13*t88*t99 - t100*t71;
-        const double t108 = H12*t4;
-        const double t109 = H02*H13*t49*t90 + H22*t51*t91 - t0*t108*t90;
-        const double t110 = H02*t104 + H12*t105 + H22*t106 + Rp22*t107 + t109*t89;
-        const double t111 = -H02*t91 + H03*H22*t90;
-        const double t112 = H22*t75 + sin_cos_half0*(Rp01*t45*(t89*t97 + t94 - t96) - t47*(t85 - t87 + t89*t92)) + t60*(t103*t55 - t110*t59) + t66*(1.0*cos_psi*t111*t61*t89 - t65*(t103*t63 + t110*t64)) + t79*(H02*t77 - H22*t78) + t83*(H12*t81 - H22*t82);
-        const double t113 = H00*t88 + t57;
-        const double t114 = H01*t95;
-        const double t115 = H21*t93;
-        const double t116 = H02*t4;
-        const double t117 = H22*t4;
-        const double t118 = H00*t116 + H10*t108 + H20*t117 + t102*t53;
-        const double t119 = H00*t104 + H10*t105 + H20*t106 + t107*t53 + t109*t113;
-        const double t120 = H20*t75 + sin_cos_half0*(Rp01*t113*t45*t97 - t47*(t113*t92 + t114 - t115)) + t60*(t118*t55 - t119*t59) + t66*(1.0*cos_psi*t61*(t111*t113 - t94 + t96) - t65*(t118*t63 + t119*t64)) + t79*(H00*t77 - H20*t78) + t83*(H10*t81 - H20*t82);
-        const double t121 = H01*t88 + t72;
-        const double t122 = H01*t116 + H11*t108 + H21*t117 + t102*t69;
-        const double t123 = H01*t104 + H11*t105 + H21*t106 + t107*t69 + t109*t121;
-        const double t124 = H21*t75 + sin_cos_half0*(Rp01*t45*(-t114 + t115 + t121*t97) - t121*t47*t92) + t60*(t122*t55 - t123*t59) + t66*(1.0*cos_psi*t61*(t111*t121 - t85 + t87) - t65*(t122*t63 + t123*t64)) + t79*(H01*t77 - H21*t78) + t83*(H11*t81 - H21*t82);
-        const double t125 = phi_total + 1.0;
-        const double t126 = 10.0/(t125*t125);
-        const double t127 = W23*link2_12;
-        const double t128 = W23*t8;
-        const double t129 = -W03*link2_12 + W13*t8;
-        const double t130 = t48*(W02*t8 + W12*link2_12) + t67*(W01*t8 + W11*link2_12) + t74*(W00*t8 + W10*link2_12);
-        const double t131 = W23 - link3_23;
-        const double t132 = link2_12*t131;
-        const double t133 = t131*t8;
-        const double t134 = -link2_12*(W03 - link3_03) + t8*(W13 - link3_13);
-        const double t135 = W23 - link4_23;
-        const double t136 = W13 - link4_13;
-        const double t137 = link4_12*t135 - link4_22*t136;
-        const double t138 = W03 - link4_03;
-        const double t139 = -link4_02*t135 + link4_22*t138;
-        const double t140 = link4_02*t136 - link4_12*t138;
-        const double t141 = W23 - link5_23;
-        const double t142 = W13 - link5_13;
-        const double t143 = link5_12*t141 - link5_22*t142;
-        const double t144 = W03 - link5_03;
-        const double t145 = -link5_02*t141 + link5_22*t144;
-        const double t146 = link5_02*t142 - link5_12*t144;
-        const double t147 = link6_12*t141 - link6_22*t142;
-        const double t148 = -link6_02*t141 + link6_22*t144;
-        const double t149 = link6_02*t142 - link6_12*t144;
-        u[0] = -qd0 - t126*(W20*t74 + W21*t67 + W22*t48 + 1.0*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 1.0*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + t112*(-W02*W13 + W03*W12) + t120*(-W00*W13 + W03*W10) + t124*(-W01*W13 + W03*W11));
-        u[1] = -9.81*dyn_moment1_0*link2_12 + 9.81*dyn_moment1_1*t8 - qd1 - t126*(1.0*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.0*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + t112*(W02*t127 - W12*t128 + W22*t129) + t120*(W00*t127 - W10*t128 + W20*t129) + t124*(W01*t127 - W11*t128 + W21*t129) + t130);
-        u[2] = link2_12*(-9.81*dyn_moment2_0 + 59.350500000000004*link3_03) - qd2 - t126*(1.176470588235294*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) - 1.176470588235294*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0) + t112*(W02*t132 - W12*t133 + W22*t134) + t120*(W00*t132 - W10*t133 + W20*t134) + t124*(W01*t132 - W11*t133 + W21*t134) + t130) + t8*(9.81*dyn_moment2_1 - 59.350500000000004*link3_13);
-        u[3] = link4_02*(9.81*dyn_moment3_1 - 12.262500000000001*link4_13) + link4_12*(-9.81*dyn_moment3_0 + 12.262500000000001*link4_03) - qd3 - t126*(0.6666666666666666*(band_hi3*band_hi3)*inv_below_limit3*(0.25*band_hi3*inv_below_limit3 + 3.0) - 0.6666666666666666*(band_lo3*band_lo3)*inv_above_limit3*(0.25*band_lo3*inv_above_limit3 + 3.0) + t112*(W02*t137 + W12*t139 + W22*t140) + t120*(W00*t137 + W10*t139 + W20*t140) + t124*(W01*t137 + W11*t139 + W21*t140) + t48*(W02*link4_02 + W12*link4_12 + W22*link4_22) + t67*(W01*link4_02 + W11*link4_12 + W21*link4_22) + t74*(W00*link4_02 + W10*link4_12 + W20*link4_22));
-        u[4] = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03) - qd4 - t126*(1.4285714285714284*(band_hi4*band_hi4)*inv_below_limit4*(0.25*band_hi4*inv_below_limit4 + 3.0) - 1.4285714285714284*(band_lo4*band_lo4)*inv_above_limit4*(0.25*band_lo4*inv_above_limit4 + 3.0) + t112*(W02*t143 + W12*t145 + W22*t146) + t120*(W00*t143 + W10*t145 + W20*t146) + t124*(W01*t143 + W11*t145 + W21*t146) + t48*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t67*(W01*link5_02 + W11*link5_12 + W21*link5_22) + t74*(W00*link5_02 + W10*link5_12 + W20*link5_22));
-        u[5] = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03) - qd5 - t126*(t112*(W02*t147 + W12*t148 + W22*t149) + t120*(W00*t147 + W10*t148 + W20*t149) + t124*(W01*t147 + W11*t148 + W21*t149) + t48*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t67*(W01*link6_02 + W11*link6_12 + W21*link6_22) + t74*(W00*link6_02 + W10*link6_12 + W20*link6_22));
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-        (void)qd3;
-        (void)qd4;
-        (void)qd5;
-    }
-    if (!puma560_finite(u, 6)) {
-        puma560_fill_nan(u, 6);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_kernels(q, NULL, qdot, H, NULL, u, 6, 0x10000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int puma560_measured_metric(const double *H, const double *q, double *metric)
 {
-    if (!puma560_finite(H, 16)) {
-        puma560_fill_nan(metric, 36);
-        return PUMA560_ERR_NONFINITE;
-    }
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(metric, 36);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(metric, 36);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            puma560_fill_nan(metric, 36);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double zm0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double zm1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double zm2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double zm4 = 1.0*atan2(Rp02, cos_psi);
-        if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
-            puma560_fill_nan(metric, 36);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t7 = cos(q0);
-        const double t8 = sin(q0);
-        const double t9 = sin(q1);
-        const double link2_12 = -t7;
-        const double link3_21 = cos(q1);
-        const double link3_23 = 0.4318*t9;
-        const double t10 = link3_21*t7;
-        const double t11 = link3_21*t8;
-        const double t12 = sin(q2);
-        const double t13 = link3_21*t12;
-        const double t14 = cos(q2);
-        const double t15 = t14*t9;
-        const double link3_01 = -t7*t9;
-        const double link3_03 = 0.4318*t10;
-        const double link3_11 = -t8*t9;
-        const double link3_13 = 0.4318*t11;
-        const double link4_20 = t13 + t15;
-        const double link4_22 = link3_21*t14 - t12*t9;
-        const double link4_23 = link3_23 + 0.0203*t13 + 0.0203*t15;
-        const double t16 = link3_01*t12;
-        const double t17 = t10*t14;
-        const double t18 = link3_11*t12;
-        const double t19 = t11*t14;
-        const double link4_00 = t16 + t17;
-        const double link4_01 = -t8;
-        const double link4_02 = link3_01*t14 - t10*t12;
-        const double link4_03 = link3_03 + 0.0203*t16 + 0.0203*t17 + 0.15005*t8;
-        const double link4_10 = t18 + t19;
-        const double link4_11 = -link2_12;
-        const double link4_12 = link3_11*t14 - t11*t12;
-        const double link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t18 + 0.0203*t19;
-        const double link5_20 = link4_20*cos(q3);
-        const double link5_22 = link4_20*sin(q3);
-        const double link5_23 = 0.4318*link4_22 + link4_23;
-        const double t20 = cos(q3);
-        const double t21 = sin(q3);
-        const double t22 = sin(q4);
-        const double t23 = cos(q4);
-        const double link5_00 = link4_00*t20 + link4_01*t21;
-        const double link5_02 = link4_00*t21 - link4_01*t20;
-        const double link5_03 = 0.4318*link4_02 + link4_03;
-        const double link5_10 = link4_10*t20 + link4_11*t21;
-        const double link5_12 = link4_10*t21 - link4_11*t20;
-        const double link5_13 = 0.4318*link4_12 + link4_13;
-        const double link6_20 = link4_22*t22 + link5_20*t23;
-        const double link6_21 = -link5_22;
-        const double link6_22 = link4_22*t23 - link5_20*t22;
-        const double t24 = cos(q5);
-        const double t25 = link6_20*t24;
-        const double t26 = sin(q5);
-        const double t27 = link6_21*t26;
-        const double link6_00 = link4_02*t22 + link5_00*t23;
-        const double link6_01 = -link5_02;
-        const double link6_02 = link4_02*t23 - link5_00*t22;
-        const double link6_10 = link4_12*t22 + link5_10*t23;
-        const double link6_11 = -link5_12;
-        const double link6_12 = link4_12*t23 - link5_10*t22;
-        const double W20 = t25 + t27;
-        const double W21 = link6_20*t26 - link6_21*t24;
-        const double W22 = -link6_22;
-        const double W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t25 - 0.0025000000000000022*t27;
-        const double t28 = link6_00*t24;
-        const double t29 = link6_01*t26;
-        const double t30 = link6_10*t24;
-        const double t31 = link6_11*t26;
-        const double W00 = t28 + t29;
-        const double W01 = link6_00*t26 - link6_01*t24;
-        const double W02 = -link6_02;
-        const double W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t28 - 0.0025000000000000022*t29;
-        const double W10 = t30 + t31;
-        const double W11 = link6_10*t26 - link6_11*t24;
-        const double W12 = -link6_12;
-        const double W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t30 - 0.0025000000000000022*t31;
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
-        const double inv_cos_psi = (1.0/cos_psi);
-        const double t32 = -W00*W13 + W03*W10;
-        const double t33 = 0.32000000000000006*H23 - 0.06562202374203352;
-        const double t34 = (1.0/t33);
-        const double t35 = 0.32000000000000006*H03/(t33*t33);
-        const double t36 = H00*t34 - H20*t35;
-        const double t37 = -W01*W13 + W03*W11;
-        const double t38 = H01*t34 - H21*t35;
-        const double t39 = -W02*W13 + W03*W12;
-        const double t40 = H02*t34 - H22*t35;
-        const double t41 = W23*link2_12;
-        const double t42 = W23*t8;
-        const double t43 = -W03*link2_12 + W13*t8;
-        const double t44 = W00*t41 - W10*t42 + W20*t43;
-        const double t45 = W01*t41 - W11*t42 + W21*t43;
-        const double t46 = W02*t41 - W12*t42 + W22*t43;
-        const double t47 = W23 - link3_23;
-        const double t48 = link2_12*t47;
-        const double t49 = t47*t8;
-        const double t50 = -link2_12*(W03 - link3_03) + t8*(W13 - link3_13);
-        const double t51 = W00*t48 - W10*t49 + W20*t50;
-        const double t52 = W01*t48 - W11*t49 + W21*t50;
-        const double t53 = W02*t48 - W12*t49 + W22*t50;
-        const double t54 = W23 - link4_23;
-        const double t55 = W13 - link4_13;
-        const double t56 = link4_12*t54 - link4_22*t55;
-        const double t57 = W03 - link4_03;
-        const double t58 = -link4_02*t54 + link4_22*t57;
-        const double t59 = link4_02*t55 - link4_12*t57;
-        const double t60 = W00*t56 + W10*t58 + W20*t59;
-        const double t61 = W01*t56 + W11*t58 + W21*t59;
-        const double t62 = W02*t56 + W12*t58 + W22*t59;
-        const double t63 = W23 - link5_23;
-        const double t64 = W13 - link5_13;
-        const double t65 = link5_12*t63 - link5_22*t64;
-        const double t66 = W03 - link5_03;
-        const double t67 = -link5_02*t63 + link5_22*t66;
-        const double t68 = link5_02*t64 - link5_12*t66;
-        const double t69 = W00*t65 + W10*t67 + W20*t68;
-        const double t70 = W01*t65 + W11*t67 + W21*t68;
-        const double t71 = W02*t65 + W12*t67 + W22*t68;
-        const double t72 = link6_12*t63 - link6_22*t64;
-        const double t73 = -link6_02*t63 + link6_22*t66;
-        const double t74 = link6_02*t64 - link6_12*t66;
-        const double t75 = W00*t72 + W10*t73 + W20*t74;
-        const double t76 = W01*t72 + W11*t73 + W21*t74;
-        const double t77 = W02*t72 + W12*t73 + W22*t74;
-        const double t78 = 0.24000000000000005*H23 - 0.06427480066091226;
-        const double t79 = (1.0/t78);
-        const double t80 = 0.24000000000000005*H13/(t78*t78);
-        const double t81 = H10*t79 - H20*t80;
-        const double t82 = H11*t79 - H21*t80;
-        const double t83 = H12*t79 - H22*t80;
-        const double t84 = 2.5000000000000004*H20;
-        const double t85 = 2.5000000000000004*H21;
-        const double t86 = 2.5000000000000004*H22;
-        const double t87 = H03*t4;
-        const double t88 = H00*t87;
-        const double t89 = H13*t4;
-        const double t90 = H23*t4;
-        const double t91 = H10*t89 + H20*t90 + t88;
-        const double t92 = 1.0/((Rp12*Rp12) + (Rp22*Rp22));
-        const double t93 = Rp12*t92;
-        const double t94 = H13*t1;
-        const double t95 = H23*t1;
-        const double t96 = H20*t95;
-        const double t97 = H10*t0*t1*t4 - t88*t94 - t89*t96;
-        const double t98 = Rp22*t92;
-        const double t99 = t91*t93 - t97*t98;
-        const double t100 = H01*t87;
-        const double t101 = H11*t89 + H21*t90 + t100;
-        const double t102 = -t101;
-        const double t103 = t0*t1;
-        const double t104 = H21*t95;
-        const double t105 = -H11*t103*t4 + t100*t94 + t104*t89;
-        const double t106 = t102*t93 - t105*t98;
-        const double t107 = (t4*t4);
-        const double t108 = H02*H03;
-        const double t109 = t107*t108;
-        const double t110 = H12*t107;
-        const double t111 = H22*H23;
-        const double t112 = t107*t111;
-        const double t113 = -H13*t110 - t109 - t112;
-        const double t114 = (H02*H02)*t4 + (H12*H12)*t4 + (H22*H22)*t4 + Rp22*t113;
-        const double t115 = H02*t1;
-        const double t116 = 2.0*H03*H12*t1*t4 - t115*t89;
-        const double t117 = H22*t1;
-        const double t118 = -t115*t87 - t117*t90;
-        const double t119 = 2.0*H12*t1*t90 - t117*t89;
-        const double t120 = -t103*t110 + t109*t94 + t112*t94;
-        const double t121 = t1*t108 + t1*t111;
-        const double t122 = (t1*t1);
-        const double t123 = H12*t4;
-        const double t124 = H02*H13*t122*t87 - t0*t122*t123 + t111*t122*t89;
-        const double t125 = H02*t116 + H12*t118 + H22*t119 + Rp22*t120 + t121*t124;
-        const double t126 = t114*t93 - t125*t98;
-        const double t127 = H02*t4;
-        const double t128 = H22*t4;
-        const double t129 = H00*t127 + H10*t123 + H20*t128 + t113*t91;
-        const double t130 = H03*t1;
-        const double t131 = H00*t130 + t96;
-        const double t132 = H00*t116 + H10*t118 + H20*t119 + t120*t91 + t124*t131;
-        const double t133 = t129*t93 - t132*t98;
-        const double t134 = H01*t127 + H11*t123 + H21*t128 + t101*t113;
-        const double t135 = H01*t130 + t104;
-        const double t136 = H01*t116 + H11*t118 + H21*t119 + t101*t120 + t124*t135;
-        const double t137 = t134*t93 - t136*t98;
-        const double t138 = W00*t8 + W10*link2_12;
-        const double t139 = W01*t8 + W11*link2_12;
-        const double t140 = t106*t138 + t139*t99;
-        const double t141 = W01*link4_02 + W11*link4_12 + W21*link4_22;
-        const double t142 = W00*link4_02 + W10*link4_12 + W20*link4_22;
-        const double t143 = W01*link5_02 + W11*link5_12 + W21*link5_22;
-        const double t144 = W00*link5_02 + W10*link5_12 + W20*link5_22;
-        const double t145 = W01*link6_02 + W11*link6_12 + W21*link6_22;
-        const double t146 = W00*link6_02 + W10*link6_12 + W20*link6_22;
-        const double t147 = (1.0/((Rp02*Rp02) + (cos_psi*cos_psi)));
-        const double t148 = 1.0*t147;
-        const double t149 = Rp22*inv_cos_psi;
-        const double t150 = Rp12*inv_cos_psi;
-        const double t151 = Rp02*t148;
-        const double t152 = Rp00*cos_psi*t148 - t151*(t149*t91 + t150*t97);
-        const double t153 = 1.0*cos_psi*t147*(-H01*t95 + H03*H21*t1) - t151*(t102*t149 + t105*t150);
-        const double t154 = H23*t122;
-        const double t155 = -H02*t154 + H03*H22*t122;
-        const double t156 = 1.0*cos_psi*t121*t147*t155 - t151*(t114*t149 + t125*t150);
-        const double t157 = H20*t115;
-        const double t158 = H00*t117;
-        const double t159 = 1.0*cos_psi*t147*(t131*t155 + t157 - t158) - t151*(t129*t149 + t132*t150);
-        const double t160 = H21*t115;
-        const double t161 = H01*t117;
-        const double t162 = 1.0*cos_psi*t147*(t135*t155 + t160 - t161) - t151*(t134*t149 + t136*t150);
-        const double t163 = t138*t153 + t139*t152;
-        const double t164 = (Rp01*Rp01);
-        const double t165 = (1.0/((Rp00*Rp00) + t164));
-        const double t166 = Rp00*t165;
-        const double t167 = Rp02*t166;
-        const double t168 = Rp01*t165*(-H02*t95 + H03*H22*t1);
-        const double t169 = t164*t165 - t166*(-H00*t95 + H03*H20*t1);
-        const double t170 = -H00*t154 + H03*H20*t122;
-        const double t171 = H01*H20*t1;
-        const double t172 = H00*H21*t1;
-        const double t173 = -H01*t154 + H03*H21*t122;
-        const double t174 = Rp01*t131*t165*t170 - t166*(t131*t173 + t171 - t172);
-        const double t175 = Rp01*t165*(t135*t170 - t171 + t172) - t135*t166*t173;
-        const double t176 = Rp01*t165*(t121*t170 - t157 + t158) - t166*(t121*t173 - t160 + t161);
-        const double t177 = -t138*t167 + t139*t168 + t169*(W02*t8 + W12*link2_12);
-        const double jm0 = t32*t36 + t37*t38 + t39*t40;
-        const double jm1 = t36*t44 + t38*t45 + t40*t46;
-        const double jm2 = t36*t51 + t38*t52 + t40*t53;
-        const double jm3 = t36*t60 + t38*t61 + t40*t62;
-        const double jm4 = t36*t69 + t38*t70 + t40*t71;
-        const double jm5 = t36*t75 + t38*t76 + t40*t77;
-        const double jm6 = t32*t81 + t37*t82 + t39*t83;
-        const double jm7 = t44*t81 + t45*t82 + t46*t83;
-        const double jm8 = t51*t81 + t52*t82 + t53*t83;
-        const double jm9 = t60*t81 + t61*t82 + t62*t83;
-        const double jm10 = t69*t81 + t70*t82 + t71*t83;
-        const double jm11 = t75*t81 + t76*t82 + t77*t83;
-        const double jm12 = t32*t84 + t37*t85 + t39*t86;
-        const double jm13 = t44*t84 + t45*t85 + t46*t86;
-        const double jm14 = t51*t84 + t52*t85 + t53*t86;
-        const double jm15 = t60*t84 + t61*t85 + t62*t86;
-        const double jm16 = t69*t84 + t70*t85 + t71*t86;
-        const double jm17 = t75*t84 + t76*t85 + t77*t86;
-        const double jm18 = W20*t106 + W21*t99 + t126*t39 + t133*t32 + t137*t37;
-        const double jm19 = t126*t46 + t133*t44 + t137*t45 + t140;
-        const double jm20 = t126*t53 + t133*t51 + t137*t52 + t140;
-        const double jm21 = t106*t142 + t126*t62 + t133*t60 + t137*t61 + t141*t99;
-        const double jm22 = t106*t144 + t126*t71 + t133*t69 + t137*t70 + t143*t99;
-        const double jm23 = t106*t146 + t126*t77 + t133*t75 + t137*t76 + t145*t99;
-        const double jm24 = W20*t153 + W21*t152 + t156*t39 + t159*t32 + t162*t37;
-        const double jm25 = t156*t46 + t159*t44 + t162*t45 + t163;
-        const double jm26 = t156*t53 + t159*t51 + t162*t52 + t163;
-        const double jm27 = t141*t152 + t142*t153 + t156*t62 + t159*t60 + t162*t61;
-        const double jm28 = t143*t152 + t144*t153 + t156*t71 + t159*t69 + t162*t70;
-        const double jm29 = t145*t152 + t146*t153 + t156*t77 + t159*t75 + t162*t76;
-        const double jm30 = -W20*t167 + W21*t168 + W22*t169 + t174*t32 + t175*t37 + t176*t39;
-        const double jm31 = t174*t44 + t175*t45 + t176*t46 + t177;
-        const double jm32 = t174*t51 + t175*t52 + t176*t53 + t177;
-        const double jm33 = t141*t168 - t142*t167 + t169*(W02*link4_02 + W12*link4_12 + W22*link4_22) + t174*t60 + t175*t61 + t176*t62;
-        const double jm34 = t143*t168 - t144*t167 + t169*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t174*t69 + t175*t70 + t176*t71;
-        const double jm35 = t145*t168 - t146*t167 + t169*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t174*t75 + t175*t76 + t176*t77;
-        const double t178 = 1.0023308152488233*jm0;
-        const double t179 = 1.000125260638592*jm12;
-        const double t180 = 0.500503540658973*jm18;
-        const double t181 = 0.5004481093230606*jm24;
-        const double t182 = 0.5*jm30;
-        const double t183 = 1.0064338595731277*jm6;
-        const double t184 = jm1*t178 + jm13*t179 + jm19*t180 + jm25*t181 + jm31*t182 + jm7*t183;
-        const double t185 = jm14*t179 + jm2*t178 + jm20*t180 + jm26*t181 + jm32*t182 + jm8*t183;
-        const double t186 = jm15*t179 + jm21*t180 + jm27*t181 + jm3*t178 + jm33*t182 + jm9*t183;
-        const double t187 = jm10*t183 + jm16*t179 + jm22*t180 + jm28*t181 + jm34*t182 + jm4*t178;
-        const double t188 = jm11*t183 + jm17*t179 + jm23*t180 + jm29*t181 + jm35*t182 + jm5*t178;
-        const double t189 = 1.0023308152488233*jm1;
-        const double t190 = 1.000125260638592*jm13;
-        const double t191 = 0.500503540658973*jm19;
-        const double t192 = 0.5004481093230606*jm25;
-        const double t193 = 0.5*jm31;
-        const double t194 = 1.0064338595731277*jm7;
-        const double t195 = jm14*t190 + jm2*t189 + jm20*t191 + jm26*t192 + jm32*t193 + jm8*t194;
-        const double t196 = jm15*t190 + jm21*t191 + jm27*t192 + jm3*t189 + jm33*t193 + jm9*t194;
-        const double t197 = jm10*t194 + jm16*t190 + jm22*t191 + jm28*t192 + jm34*t193 + jm4*t189;
-        const double t198 = jm11*t194 + jm17*t190 + jm23*t191 + jm29*t192 + jm35*t193 + jm5*t189;
-        const double t199 = 1.000125260638592*jm14;
-        const double t200 = 1.0023308152488233*jm2;
-        const double t201 = 0.500503540658973*jm20;
-        const double t202 = 0.5004481093230606*jm26;
-        const double t203 = 0.5*jm32;
-        const double t204 = 1.0064338595731277*jm8;
-        const double t205 = jm15*t199 + jm21*t201 + jm27*t202 + jm3*t200 + jm33*t203 + jm9*t204;
-        const double t206 = jm10*t204 + jm16*t199 + jm22*t201 + jm28*t202 + jm34*t203 + jm4*t200;
-        const double t207 = jm11*t204 + jm17*t199 + jm23*t201 + jm29*t202 + jm35*t203 + jm5*t200;
-        const double t208 = 1.0064338595731277*jm9;
-        const double t209 = 1.000125260638592*jm15;
-        const double t210 = 0.500503540658973*jm21;
-        const double t211 = 0.5004481093230606*jm27;
-        const double t212 = 1.0023308152488233*jm3;
-        const double t213 = 0.5*jm33;
-        const double t214 = jm10*t208 + jm16*t209 + jm22*t210 + jm28*t211 + jm34*t213 + jm4*t212;
-        const double t215 = jm11*t208 + jm17*t209 + jm23*t210 + jm29*t211 + jm35*t213 + jm5*t212;
-        const double t216 = 1.0064338595731277*jm10*jm11 + 1.000125260638592*jm16*jm17 + 0.500503540658973*jm22*jm23 + 0.5004481093230606*jm28*jm29 + 0.5*jm34*jm35 + 1.0023308152488233*jm4*jm5;
-        metric[0] = 1.0023308152488233*(jm0*jm0) + 1.000125260638592*(jm12*jm12) + 0.500503540658973*(jm18*jm18) + 0.5004481093230606*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0064338595731277*(jm6*jm6);
-        metric[1] = t184;
-        metric[2] = t185;
-        metric[3] = t186;
-        metric[4] = t187;
-        metric[5] = t188;
-        metric[6] = t184;
-        metric[7] = 1.0023308152488233*(jm1*jm1) + 1.000125260638592*(jm13*jm13) + 0.500503540658973*(jm19*jm19) + 0.5004481093230606*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0064338595731277*(jm7*jm7);
-        metric[8] = t195;
-        metric[9] = t196;
-        metric[10] = t197;
-        metric[11] = t198;
-        metric[12] = t185;
-        metric[13] = t195;
-        metric[14] = 1.000125260638592*(jm14*jm14) + 1.0023308152488233*(jm2*jm2) + 0.500503540658973*(jm20*jm20) + 0.5004481093230606*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0064338595731277*(jm8*jm8);
-        metric[15] = t205;
-        metric[16] = t206;
-        metric[17] = t207;
-        metric[18] = t186;
-        metric[19] = t196;
-        metric[20] = t205;
-        metric[21] = 1.000125260638592*(jm15*jm15) + 0.500503540658973*(jm21*jm21) + 0.5004481093230606*(jm27*jm27) + 1.0023308152488233*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0064338595731277*(jm9*jm9);
-        metric[22] = t214;
-        metric[23] = t215;
-        metric[24] = t187;
-        metric[25] = t197;
-        metric[26] = t206;
-        metric[27] = t214;
-        metric[28] = 1.0064338595731277*(jm10*jm10) + 1.000125260638592*(jm16*jm16) + 0.500503540658973*(jm22*jm22) + 0.5004481093230606*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0023308152488233*(jm4*jm4);
-        metric[29] = t216;
-        metric[30] = t188;
-        metric[31] = t198;
-        metric[32] = t207;
-        metric[33] = t215;
-        metric[34] = t216;
-        metric[35] = 1.0064338595731277*(jm11*jm11) + 1.000125260638592*(jm17*jm17) + 0.500503540658973*(jm23*jm23) + 0.5004481093230606*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0023308152488233*(jm5*jm5);
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!puma560_finite(metric, 36)) {
-        puma560_fill_nan(metric, 36);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x20000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int puma560_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    if (!puma560_finite(H, 16)) {
-        puma560_fill_nan(gradient, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(gradient, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    if (!puma560_finite(z, 6)) {
-        puma560_fill_nan(gradient, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double zg0 = z[0];
-        const double zg1 = z[1];
-        const double zg2 = z[2];
-        const double zg3 = z[3];
-        const double zg4 = z[4];
-        const double zg5 = z[5];
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(gradient, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            puma560_fill_nan(gradient, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double one_minus_z0 = 1.0 - zg0;
-        const double one_minus_z1 = 1.0 - zg1;
-        const double one_minus_z2 = 1.0 - zg2;
-        const double one_minus_z3 = 1.0 - zg3;
-        const double one_minus_z4 = 1.0 - zg4;
-        const double one_plus_z0 = zg0 + 1.0;
-        const double one_plus_z1 = zg1 + 1.0;
-        const double one_plus_z2 = zg2 + 1.0;
-        const double one_plus_z3 = zg3 + 1.0;
-        const double one_plus_z4 = zg4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(gradient, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t1 = cos(q0);
-        const double t2 = sin(q0);
-        const double t3 = sin(q1);
-        const double link2_12 = -t1;
-        const double link3_21 = cos(q1);
-        const double link3_23 = 0.4318*t3;
-        const double t4 = link3_21*t1;
-        const double t5 = link3_21*t2;
-        const double t6 = sin(q2);
-        const double t7 = link3_21*t6;
-        const double t8 = cos(q2);
-        const double t9 = t3*t8;
-        const double link3_01 = -t1*t3;
-        const double link3_03 = 0.4318*t4;
-        const double link3_11 = -t2*t3;
-        const double link3_13 = 0.4318*t5;
-        const double link4_20 = t7 + t9;
-        const double link4_22 = link3_21*t8 - t3*t6;
-        const double link4_23 = link3_23 + 0.0203*t7 + 0.0203*t9;
-        const double t10 = link3_01*t6;
-        const double t11 = t4*t8;
-        const double t12 = link3_11*t6;
-        const double t13 = t5*t8;
-        const double link4_00 = t10 + t11;
-        const double link4_01 = -t2;
-        const double link4_02 = link3_01*t8 - t4*t6;
-        const double link4_03 = link3_03 + 0.0203*t10 + 0.0203*t11 + 0.15005*t2;
-        const double link4_10 = t12 + t13;
-        const double link4_11 = -link2_12;
-        const double link4_12 = link3_11*t8 - t5*t6;
-        const double link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t12 + 0.0203*t13;
-        const double link5_20 = link4_20*cos(q3);
-        const double link5_22 = link4_20*sin(q3);
-        const double link5_23 = 0.4318*link4_22 + link4_23;
-        const double t14 = cos(q3);
-        const double t15 = sin(q3);
-        const double t16 = sin(q4);
-        const double t17 = cos(q4);
-        const double link5_00 = link4_00*t14 + link4_01*t15;
-        const double link5_02 = link4_00*t15 - link4_01*t14;
-        const double link5_03 = 0.4318*link4_02 + link4_03;
-        const double link5_10 = link4_10*t14 + link4_11*t15;
-        const double link5_12 = link4_10*t15 - link4_11*t14;
-        const double link5_13 = 0.4318*link4_12 + link4_13;
-        const double link6_20 = link4_22*t16 + link5_20*t17;
-        const double link6_21 = -link5_22;
-        const double link6_22 = link4_22*t17 - link5_20*t16;
-        const double t18 = cos(q5);
-        const double t19 = link6_20*t18;
-        const double t20 = sin(q5);
-        const double t21 = link6_21*t20;
-        const double link6_00 = link4_02*t16 + link5_00*t17;
-        const double link6_01 = -link5_02;
-        const double link6_02 = link4_02*t17 - link5_00*t16;
-        const double link6_10 = link4_12*t16 + link5_10*t17;
-        const double link6_11 = -link5_12;
-        const double link6_12 = link4_12*t17 - link5_10*t16;
-        const double W20 = t19 + t21;
-        const double W21 = link6_20*t20 - link6_21*t18;
-        const double W22 = -link6_22;
-        const double W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t19 - 0.0025000000000000022*t21;
-        const double t22 = link6_00*t18;
-        const double t23 = link6_01*t20;
-        const double t24 = link6_10*t18;
-        const double t25 = link6_11*t20;
-        const double W00 = t22 + t23;
-        const double W01 = link6_00*t20 - link6_01*t18;
-        const double W02 = -link6_02;
-        const double W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t22 - 0.0025000000000000022*t23;
-        const double W10 = t24 + t25;
-        const double W11 = link6_10*t20 - link6_11*t18;
-        const double W12 = -link6_12;
-        const double W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t24 - 0.0025000000000000022*t25;
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double t26 = (1.0/T_xz);
-        const double t27 = H23*t26;
-        const double t28 = H03*t26;
-        const double t29 = (1.0/T_norm);
-        const double t30 = H02*t29;
-        const double t31 = H22*t29;
-        const double Rp00 = H00*t27 - H20*t28;
-        const double Rp01 = H01*t27 - H21*t28;
-        const double Rp02 = H02*t27 - H22*t28;
-        const double Rp12 = H12*t0*t26*t29 - H13*t27*t31 - H13*t28*t30;
-        const double Rp22 = H03*t30 + H12*H13*t29 + H23*t31;
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double inv_cos_psi = (1.0/cos_psi);
-        const double half_angle0 = (0.5)*zg5 - 0.78528979672147;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double cos_half0 = cos(half_angle0);
-        const double f0 = inv_root0*(zg0 + 0.04822235148012804);
-        const double f1 = inv_root1*(zg1 - 0.0799545473896381);
-        const double f2 = inv_root2*(zg2 - 0.011191289037880152);
-        const double f3 = inv_root3*(zg3 - 0.03171857697835623);
-        const double f4 = inv_root4*(zg4 - 0.029923505099917102);
-        const double sin_cos_half0 = cos_half0*sin_half0;
-        const double t32 = 1.0*q0;
-        const double t33 = 1.0*q1;
-        const double t34 = 1.176470588235294*q2;
-        const double t35 = 0.6666666666666666*q3;
-        const double t36 = 1.4285714285714284*q4;
-        const double below_limit0 = 1.0 - t32;
-        const double above_limit0 = t32 + 1.0;
-        const double below_limit1 = 1.8 - t33;
-        const double above_limit1 = t33 + 0.2;
-        const double below_limit2 = -t34 - 2.7058823529411757;
-        const double above_limit2 = t34 + 4.705882352941176;
-        const double below_limit3 = 1.0 - t35;
-        const double above_limit3 = t35 + 1.0;
-        const double below_limit4 = 2.2857142857142856 - t36;
-        const double above_limit4 = t36 - 0.2857142857142857;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double inv_below_limit0 = (1.0/below_limit0);
-        const double inv_above_limit0 = (1.0/above_limit0);
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double inv_below_limit1 = (1.0/below_limit1);
-        const double inv_above_limit1 = (1.0/above_limit1);
-        const double band_hi2 = -2.0*below_limit2 + 2.0*fabs(below_limit2 - 0.25) + 0.5;
-        const double band_lo2 = -2.0*above_limit2 + 2.0*fabs(above_limit2 - 0.25) + 0.5;
-        const double inv_below_limit2 = (1.0/below_limit2);
-        const double inv_above_limit2 = (1.0/above_limit2);
-        const double band_hi3 = -2.0*below_limit3 + 2.0*fabs(below_limit3 - 0.25) + 0.5;
-        const double band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
-        const double inv_below_limit3 = (1.0/below_limit3);
-        const double inv_above_limit3 = (1.0/above_limit3);
-        const double band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
-        const double band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
-        const double inv_below_limit4 = (1.0/below_limit4);
-        const double inv_above_limit4 = (1.0/above_limit4);
-        const double t37 = (Rp01*Rp01);
-        const double t38 = (1.0/((Rp00*Rp00) + t37));
-        const double t39 = H23*t26;
-        const double t40 = Rp00*t38;
-        const double t41 = sin_cos_half0*(t37*t38 - t40*(-H00*t39 + H03*H20*t26));
-        const double t42 = H03*t29;
-        const double t43 = H00*t42;
-        const double t44 = H13*t29;
-        const double t45 = H23*t29;
-        const double t46 = H10*t44 + H20*t45 + t43;
-        const double t47 = 1.0/((Rp12*Rp12) + (Rp22*Rp22));
-        const double t48 = Rp12*t47;
-        const double t49 = H13*t26;
-        const double t50 = H20*t39;
-        const double t51 = H10*t0*t26*t29 - t43*t49 - t44*t50;
-        const double t52 = Rp22*t47;
-        const double t53 = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.03171857697835623*zg3);
-        const double t54 = (1.0/((Rp02*Rp02) + (cos_psi*cos_psi)));
-        const double t55 = 1.0*t54;
-        const double t56 = Rp22*inv_cos_psi;
-        const double t57 = Rp12*inv_cos_psi;
-        const double t58 = Rp02*t55;
-        const double t59 = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(1.0 - 0.029923505099917102*zg4);
-        const double t60 = Rp01*sin_cos_half0*t38*(-H02*t39 + H03*H22*t26) + t53*(t46*t48 - t51*t52) + t59*(Rp00*cos_psi*t55 - t58*(t46*t56 + t51*t57));
-        const double t61 = H01*t42;
-        const double t62 = H11*t44 + H21*t45 + t61;
-        const double t63 = -t62;
-        const double t64 = t0*t26;
-        const double t65 = H21*t39;
-        const double t66 = -H11*t29*t64 + t44*t65 + t49*t61;
-        const double t67 = -Rp02*sin_cos_half0*t40 + t53*(t48*t63 - t52*t66) + t59*(1.0*cos_psi*t54*(-H01*t39 + H03*H21*t26) - t58*(t56*t63 + t57*t66));
-        const double t68 = 2.5000000000000004*f2*(inv_root2*inv_root2*inv_root2)*(1.0 - 0.011191289037880152*zg2);
-        const double t69 = 0.32000000000000006*H23 - 0.06562202374203352;
-        const double t70 = (1.0/t69);
-        const double t71 = 0.32000000000000006*H03/(t69*t69);
-        const double t72 = f0*(inv_root0*inv_root0*inv_root0)*(0.04822235148012804*zg0 + 1.0);
-        const double t73 = 0.24000000000000005*H23 - 0.06427480066091226;
-        const double t74 = (1.0/t73);
-        const double t75 = 0.24000000000000005*H13/(t73*t73);
-        const double t76 = f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 0.0799545473896381*zg1);
-        const double t77 = H22*t26;
-        const double t78 = H01*t77;
-        const double t79 = H02*t26;
-        const double t80 = H21*t79;
-        const double t81 = H03*t26;
-        const double t82 = H02*t81 + H22*t39;
-        const double t83 = (t26*t26);
-        const double t84 = H23*t83;
-        const double t85 = -H01*t84 + H03*H21*t83;
-        const double t86 = H00*t26;
-        const double t87 = H22*t86;
-        const double t88 = H20*t26;
-        const double t89 = H02*t88;
-        const double t90 = -H00*t84 + H03*H20*t83;
-        const double t91 = (t29*t29);
-        const double t92 = H02*t91;
-        const double t93 = H12*t91;
-        const double t94 = H22*t91;
-        const double t95 = -H03*t92 - H13*t93 - H23*t94;
-        const double t96 = (H02*H02)*t29 + (H12*H12)*t29 + (H22*H22)*t29 + Rp22*t95;
-        const double t97 = 2.0*H03*H12*t26*t29 - t44*t79;
-        const double t98 = -t42*t79 - t45*t77;
-        const double t99 = 2.0*H12*t26*t45 - t44*t77;
-        const double t100 = H13*t39*t94 + H13*t81*t92 - t64*t93;
-        const double t101 = H12*t29;
-        const double t102 = H02*H13*t42*t83 + H22*t44*t84 - t0*t101*t83;
-        const double t103 = H02*t97 + H12*t98 + H22*t99 + Rp22*t100 + t102*t82;
-        const double t104 = -H02*t84 + H03*H22*t83;
-        const double t105 = H22*t68 + sin_cos_half0*(Rp01*t38*(t82*t90 + t87 - t89) - t40*(t78 - t80 + t82*t85)) + t53*(-t103*t52 + t48*t96) + t59*(1.0*cos_psi*t104*t54*t82 - t58*(t103*t57 + t56*t96)) + t72*(H02*t70 - H22*t71) + t76*(H12*t74 - H22*t75);
-        const double t106 = H00*t81 + t50;
-        const double t107 = H01*t88;
-        const double t108 = H21*t86;
-        const double t109 = H02*t29;
-        const double t110 = H22*t29;
-        const double t111 = H00*t109 + H10*t101 + H20*t110 + t46*t95;
-        const double t112 = H00*t97 + H10*t98 + H20*t99 + t100*t46 + t102*t106;
-        const double t113 = H20*t68 + sin_cos_half0*(Rp01*t106*t38*t90 - t40*(t106*t85 + t107 - t108)) + t53*(t111*t48 - t112*t52) + t59*(1.0*cos_psi*t54*(t104*t106 - t87 + t89) - t58*(t111*t56 + t112*t57)) + t72*(H00*t70 - H20*t71) + t76*(H10*t74 - H20*t75);
-        const double t114 = H01*t81 + t65;
-        const double t115 = H01*t109 + H11*t101 + H21*t110 + t62*t95;
-        const double t116 = H01*t97 + H11*t98 + H21*t99 + t100*t62 + t102*t114;
-        const double t117 = H21*t68 + sin_cos_half0*(Rp01*t38*(-t107 + t108 + t114*t90) - t114*t40*t85) + t53*(t115*t48 - t116*t52) + t59*(1.0*cos_psi*t54*(t104*t114 - t78 + t80) - t58*(t115*t56 + t116*t57)) + t72*(H01*t70 - H21*t71) + t76*(H11*t74 - H21*t75);
-        const double t118 = W23*link2_12;
-        const double t119 = W23*t2;
-        const double t120 = -W03*link2_12 + W13*t2;
-        const double t121 = t41*(W02*t2 + W12*link2_12) + t60*(W01*t2 + W11*link2_12) + t67*(W00*t2 + W10*link2_12);
-        const double t122 = W23 - link3_23;
-        const double t123 = link2_12*t122;
-        const double t124 = t122*t2;
-        const double t125 = -link2_12*(W03 - link3_03) + t2*(W13 - link3_13);
-        const double t126 = W23 - link4_23;
-        const double t127 = W13 - link4_13;
-        const double t128 = link4_12*t126 - link4_22*t127;
-        const double t129 = W03 - link4_03;
-        const double t130 = -link4_02*t126 + link4_22*t129;
-        const double t131 = link4_02*t127 - link4_12*t129;
-        const double t132 = W23 - link5_23;
-        const double t133 = W13 - link5_13;
-        const double t134 = link5_12*t132 - link5_22*t133;
-        const double t135 = W03 - link5_03;
-        const double t136 = -link5_02*t132 + link5_22*t135;
-        const double t137 = link5_02*t133 - link5_12*t135;
-        const double t138 = link6_12*t132 - link6_22*t133;
-        const double t139 = -link6_02*t132 + link6_22*t135;
-        const double t140 = link6_02*t133 - link6_12*t135;
-        gradient[0] = W20*t67 + W21*t60 + W22*t41 + 1.0*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 1.0*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + t105*(-W02*W13 + W03*W12) + t113*(-W00*W13 + W03*W10) + t117*(-W01*W13 + W03*W11);
-        gradient[1] = 1.0*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.0*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + t105*(W02*t118 - W12*t119 + W22*t120) + t113*(W00*t118 - W10*t119 + W20*t120) + t117*(W01*t118 - W11*t119 + W21*t120) + t121;
-        gradient[2] = 1.176470588235294*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) - 1.176470588235294*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0) + t105*(W02*t123 - W12*t124 + W22*t125) + t113*(W00*t123 - W10*t124 + W20*t125) + t117*(W01*t123 - W11*t124 + W21*t125) + t121;
-        gradient[3] = 0.6666666666666666*(band_hi3*band_hi3)*inv_below_limit3*(0.25*band_hi3*inv_below_limit3 + 3.0) - 0.6666666666666666*(band_lo3*band_lo3)*inv_above_limit3*(0.25*band_lo3*inv_above_limit3 + 3.0) + t105*(W02*t128 + W12*t130 + W22*t131) + t113*(W00*t128 + W10*t130 + W20*t131) + t117*(W01*t128 + W11*t130 + W21*t131) + t41*(W02*link4_02 + W12*link4_12 + W22*link4_22) + t60*(W01*link4_02 + W11*link4_12 + W21*link4_22) + t67*(W00*link4_02 + W10*link4_12 + W20*link4_22);
-        gradient[4] = 1.4285714285714284*(band_hi4*band_hi4)*inv_below_limit4*(0.25*band_hi4*inv_below_limit4 + 3.0) - 1.4285714285714284*(band_lo4*band_lo4)*inv_above_limit4*(0.25*band_lo4*inv_above_limit4 + 3.0) + t105*(W02*t134 + W12*t136 + W22*t137) + t113*(W00*t134 + W10*t136 + W20*t137) + t117*(W01*t134 + W11*t136 + W21*t137) + t41*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t60*(W01*link5_02 + W11*link5_12 + W21*link5_22) + t67*(W00*link5_02 + W10*link5_12 + W20*link5_22);
-        gradient[5] = t105*(W02*t138 + W12*t139 + W22*t140) + t113*(W00*t138 + W10*t139 + W20*t140) + t117*(W01*t138 + W11*t139 + W21*t140) + t41*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t60*(W01*link6_02 + W11*link6_12 + W21*link6_22) + t67*(W00*link6_02 + W10*link6_12 + W20*link6_22);
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-        (void)zg0;
-        (void)zg1;
-        (void)zg2;
-        (void)zg3;
-        (void)zg4;
-        (void)zg5;
-    }
-    if (!puma560_finite(gradient, 6)) {
-        puma560_fill_nan(gradient, 6);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_kernels(q, z, NULL, H, NULL, gradient, 6, 0x40000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int puma560_clamped_model(const double *H, const double *q, double *zc)
 {
-    if (!puma560_finite(H, 16)) {
-        puma560_fill_nan(zc, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(zc, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(zc, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            puma560_fill_nan(zc, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double zm0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double zm1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double zm2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double zm4 = 1.0*atan2(Rp02, cos_psi);
-        if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
-            puma560_fill_nan(zc, 6);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
-        const double zm5 = atan2(-Rp01, Rp00);
-        const double zc0 = fmin(0.95, fmax(-0.95, zm0));
-        const double zc1 = fmin(0.95, fmax(-0.95, zm1));
-        const double zc2 = fmin(0.95, fmax(-0.95, zm2));
-        const double zc3 = fmin(0.75, fmax(-0.75, zm3));
-        const double zc4 = fmin(0.75, fmax(-0.75, zm4));
-        zc[0] = zc0;
-        zc[1] = zc1;
-        zc[2] = zc2;
-        zc[3] = zc3;
-        zc[4] = zc4;
-        zc[5] = zm5;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!puma560_finite(zc, 6)) {
-        puma560_fill_nan(zc, 6);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x80000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int puma560_pose_nf(const double *H, const double *q, double *phi)
 {
-    if (!puma560_finite(H, 16)) {
-        puma560_fill_nan(phi, 1);
-        return PUMA560_ERR_NONFINITE;
-    }
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(phi, 1);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(phi, 1);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            puma560_fill_nan(phi, 1);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            puma560_fill_nan(phi, 1);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
-        const double circle_s0 = -Rp01;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
-        const double turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0;
-        const double turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0;
-        const double f0 = inv_root0*(z0 + 0.04822235148012804);
-        const double f1 = inv_root1*(z1 - 0.0799545473896381);
-        const double f2 = inv_root2*(z2 - 0.011191289037880152);
-        const double f3 = inv_root3*(z3 - 0.03171857697835623);
-        const double f4 = inv_root4*(z4 - 0.029923505099917102);
-        const double inv_radius0 = (1.0/radius0);
-        const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        const double t7 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t7*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        const double t8 = 1.0*q0;
-        const double t9 = 1.0*q1;
-        const double t10 = 1.176470588235294*q2;
-        const double t11 = 0.6666666666666666*q3;
-        const double t12 = 1.4285714285714284*q4;
-        const double below_limit0 = 1.0 - t8;
-        const double above_limit0 = t8 + 1.0;
-        const double below_limit1 = 1.8 - t9;
-        const double above_limit1 = t9 + 0.2;
-        const double below_limit2 = -t10 - 2.7058823529411757;
-        const double above_limit2 = t10 + 4.705882352941176;
-        const double below_limit3 = 1.0 - t11;
-        const double above_limit3 = t11 + 1.0;
-        const double below_limit4 = 2.2857142857142856 - t12;
-        const double above_limit4 = t12 - 0.2857142857142857;
-        const double band_hi0 = -2.0*below_limit0 + 2.0*fabs(below_limit0 - 0.25) + 0.5;
-        const double band_lo0 = -2.0*above_limit0 + 2.0*fabs(above_limit0 - 0.25) + 0.5;
-        const double inv_below_limit0 = (1.0/below_limit0);
-        const double inv_above_limit0 = (1.0/above_limit0);
-        const double band_hi1 = -2.0*below_limit1 + 2.0*fabs(below_limit1 - 0.25) + 0.5;
-        const double band_lo1 = -2.0*above_limit1 + 2.0*fabs(above_limit1 - 0.25) + 0.5;
-        const double inv_below_limit1 = (1.0/below_limit1);
-        const double inv_above_limit1 = (1.0/above_limit1);
-        const double band_hi2 = -2.0*below_limit2 + 2.0*fabs(below_limit2 - 0.25) + 0.5;
-        const double band_lo2 = -2.0*above_limit2 + 2.0*fabs(above_limit2 - 0.25) + 0.5;
-        const double inv_below_limit2 = (1.0/below_limit2);
-        const double inv_above_limit2 = (1.0/above_limit2);
-        const double band_hi3 = -2.0*below_limit3 + 2.0*fabs(below_limit3 - 0.25) + 0.5;
-        const double band_lo3 = -2.0*above_limit3 + 2.0*fabs(above_limit3 - 0.25) + 0.5;
-        const double inv_below_limit3 = (1.0/below_limit3);
-        const double inv_above_limit3 = (1.0/above_limit3);
-        const double band_hi4 = -2.0*below_limit4 + 2.0*fabs(below_limit4 - 0.25) + 0.5;
-        const double band_lo4 = -2.0*above_limit4 + 2.0*fabs(above_limit4 - 0.25) + 0.5;
-        const double inv_below_limit4 = (1.0/below_limit4);
-        const double inv_above_limit4 = (1.0/above_limit4);
-        const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
-        const double phi_total = beta_limits + phi_bar;
-        phi[0] = phi_total/(phi_total + 1.0);
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!puma560_finite(phi, 1)) {
-        puma560_fill_nan(phi, 1);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x100000u);
 }
 
 /* True iff f(H) keeps the step margin and trust radius from zm (measured). */
 static int puma560_pose_inside_margin(const double *H, const double *zm)
 {
-    if (!puma560_finite(H, 16)) {
-        return 0;
-    }
-    if (!puma560_finite(zm, 6)) {
-        return 0;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double zm0 = zm[0];
-        const double zm1 = zm[1];
-        const double zm2 = zm[2];
-        const double zm3 = zm[3];
-        const double zm4 = zm[4];
-        const double zm5 = zm[5];
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            return 0;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
-        const double z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
-        const double z2 = 2.5000000000000004*H23 - 2.5000000000000004;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        if (!(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2) + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*fabs(zm3) + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*fabs(zm4) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
-            return 0;
-        }
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)zm0;
-        (void)zm1;
-        (void)zm2;
-        (void)zm3;
-        (void)zm4;
-        (void)zm5;
-    }
-    return 1;
+    return puma560_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x200000u) == PUMA560_OK;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
 static int puma560_world_pose(const double *q, double *W)
 {
-    if (!puma560_finite(q, 6)) {
-        puma560_fill_nan(W, 16);
-        return PUMA560_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = cos(q0);
-        const double t1 = sin(q0);
-        const double t2 = sin(q1);
-        const double link2_12 = -t0;
-        const double link3_21 = cos(q1);
-        const double link3_23 = 0.4318*t2;
-        const double t3 = link3_21*t0;
-        const double t4 = link3_21*t1;
-        const double t5 = sin(q2);
-        const double t6 = link3_21*t5;
-        const double t7 = cos(q2);
-        const double t8 = t2*t7;
-        const double link3_01 = -t0*t2;
-        const double link3_03 = 0.4318*t3;
-        const double link3_11 = -t1*t2;
-        const double link3_13 = 0.4318*t4;
-        const double link4_20 = t6 + t8;
-        const double link4_22 = link3_21*t7 - t2*t5;
-        const double link4_23 = link3_23 + 0.0203*t6 + 0.0203*t8;
-        const double t9 = link3_01*t5;
-        const double t10 = t3*t7;
-        const double t11 = link3_11*t5;
-        const double t12 = t4*t7;
-        const double link4_00 = t10 + t9;
-        const double link4_01 = -t1;
-        const double link4_02 = link3_01*t7 - t3*t5;
-        const double link4_03 = link3_03 + 0.15005*t1 + 0.0203*t10 + 0.0203*t9;
-        const double link4_10 = t11 + t12;
-        const double link4_11 = -link2_12;
-        const double link4_12 = link3_11*t7 - t4*t5;
-        const double link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t11 + 0.0203*t12;
-        const double link5_20 = link4_20*cos(q3);
-        const double link5_22 = link4_20*sin(q3);
-        const double link5_23 = 0.4318*link4_22 + link4_23;
-        const double t13 = cos(q3);
-        const double t14 = sin(q3);
-        const double t15 = sin(q4);
-        const double t16 = cos(q4);
-        const double link5_00 = link4_00*t13 + link4_01*t14;
-        const double link5_02 = link4_00*t14 - link4_01*t13;
-        const double link5_03 = 0.4318*link4_02 + link4_03;
-        const double link5_10 = link4_10*t13 + link4_11*t14;
-        const double link5_12 = link4_10*t14 - link4_11*t13;
-        const double link5_13 = 0.4318*link4_12 + link4_13;
-        const double link6_20 = link4_22*t15 + link5_20*t16;
-        const double link6_21 = -link5_22;
-        const double link6_22 = link4_22*t16 - link5_20*t15;
-        const double t17 = cos(q5);
-        const double t18 = link6_20*t17;
-        const double t19 = sin(q5);
-        const double t20 = link6_21*t19;
-        const double link6_00 = link4_02*t15 + link5_00*t16;
-        const double link6_01 = -link5_02;
-        const double link6_02 = link4_02*t16 - link5_00*t15;
-        const double link6_10 = link4_12*t15 + link5_10*t16;
-        const double link6_11 = -link5_12;
-        const double link6_12 = link4_12*t16 - link5_10*t15;
-        const double W20 = t18 + t20;
-        const double W21 = link6_20*t19 - link6_21*t17;
-        const double W22 = -link6_22;
-        const double W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t18 - 0.0025000000000000022*t20;
-        const double t21 = link6_00*t17;
-        const double t22 = link6_01*t19;
-        const double t23 = link6_10*t17;
-        const double t24 = link6_11*t19;
-        const double W00 = t21 + t22;
-        const double W01 = link6_00*t19 - link6_01*t17;
-        const double W02 = -link6_02;
-        const double W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t21 - 0.0025000000000000022*t22;
-        const double W10 = t23 + t24;
-        const double W11 = link6_10*t19 - link6_11*t17;
-        const double W12 = -link6_12;
-        const double W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t23 - 0.0025000000000000022*t24;
-        W[0] = W00;
-        W[1] = W01;
-        W[2] = W02;
-        W[3] = W03;
-        W[4] = W10;
-        W[5] = W11;
-        W[6] = W12;
-        W[7] = W13;
-        W[8] = W20;
-        W[9] = W21;
-        W[10] = W22;
-        W[11] = W23;
-        W[12] = 0.0;
-        W[13] = 0.0;
-        W[14] = 0.0;
-        W[15] = 1.0;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!puma560_finite(W, 16)) {
-        puma560_fill_nan(W, 16);
-        return PUMA560_ERR_NUMERIC;
-    }
-    return PUMA560_OK;
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x400000u);
 }
 
 /* True iff every limited joint is strictly within its limits. */
 static int puma560_within_limits(const double *q)
 {
-    if (!puma560_finite(q, 6)) {
-        return 0;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            return 0;
-        }
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    return 1;
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x800000u) == PUMA560_OK;
 }
+
 
 /* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
    constant -M^-1. */

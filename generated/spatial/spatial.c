@@ -576,2360 +576,1372 @@ static int spatial_pose_from_points(const double *y, int n, const double (*body)
     return SPATIAL_OK;
 }
 
-/* Camera map y = c(q): the image of the coplanar points, (28). */
-int spatial_camera_map(const double *q, double *y)
+/* The kernels of this file lowered together (one CSE over them all): a call computes the one member whose
+   bit is `want` into out[0..n-1] (n doubles), each block of steps tested against the members that need it.
+   Inlined into each member's function below (GCC, Clang, when optimising), `want` is a constant there and
+   each keeps only its own steps.  Returns SPATIAL_OK or the member's error, with out NaN. */
+#if defined(__GNUC__) && defined(__OPTIMIZE__)
+__attribute__((always_inline))
+#endif
+static inline int spatial_kernels(const double *q, const double *z, const double *qdot, const double *H, const double *zm, double *out, int n, unsigned want)
 {
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(y, 8);
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0, q4 = 0.0, q5 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
+    double z2_1 = 0.0, z3_1 = 0.0, z4_1 = 0.0, z5_1 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, qd3 = 0.0;
+    double qd4 = 0.0, qd5 = 0.0, H00_1 = 0.0, H01_1 = 0.0, H02_1 = 0.0, H03_1 = 0.0, H10_1 = 0.0, H11_1 = 0.0;
+    double H12_1 = 0.0, H13_1 = 0.0, H20_1 = 0.0, H21_1 = 0.0, H22_1 = 0.0, H23_1 = 0.0, zg0 = 0.0, zg1 = 0.0;
+    double zg2 = 0.0, zg3 = 0.0, zg4 = 0.0, zg5 = 0.0, zm0_1 = 0.0, zm1_1 = 0.0, zm2_1 = 0.0, zm3_1 = 0.0;
+    double zm4_1 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0, y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0;
+    double y7_1 = 0.0, t13 = 0.0, z0_2 = 0.0, z1_2 = 0.0, z2_2 = 0.0, t15 = 0.0, t16 = 0.0, z3_2 = 0.0;
+    double z4_2 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0;
+    double one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0, one_plus_z4_2 = 0.0, one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_minus_z2_1 = 0.0, one_minus_z3_1 = 0.0, one_minus_z4_1 = 0.0;
+    double one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, one_plus_z2_1 = 0.0, one_plus_z3_1 = 0.0, one_plus_z4_1 = 0.0, t20 = 0.0, z0 = 0.0, z1 = 0.0;
+    double z2 = 0.0, z3 = 0.0, z4 = 0.0, one_minus_z0_4 = 0.0, one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0, one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0;
+    double one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0, one_plus_z4_4 = 0.0, one_minus_z0 = 0.0, one_minus_z1 = 0.0, one_minus_z2 = 0.0;
+    double one_minus_z3 = 0.0, one_minus_z4 = 0.0, one_plus_z0 = 0.0, one_plus_z1 = 0.0, one_plus_z2 = 0.0, one_plus_z3 = 0.0, one_plus_z4 = 0.0, t21 = 0.0;
+    double t22 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, t29 = 0.0, t30 = 0.0;
+    double t31 = 0.0, t32 = 0.0, t35 = 0.0, t36 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, t40 = 0.0;
+    double t43 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0, p3_2 = 0.0, t47 = 0.0;
+    double t48 = 0.0, t49 = 0.0, t52 = 0.0, H02 = 0.0, H12 = 0.0, H22 = 0.0, H00 = 0.0, H01 = 0.0;
+    double H10 = 0.0, H11 = 0.0, p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0;
+    double p3_0 = 0.0, p3_1 = 0.0, t59 = 0.0, t60 = 0.0, t61 = 0.0, t62 = 0.0, y0 = 0.0, y1 = 0.0;
+    double y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0, t63 = 0.0, t64 = 0.0;
+    double t65 = 0.0, t66 = 0.0, t67 = 0.0, t68 = 0.0, t69 = 0.0, t70 = 0.0, t72 = 0.0, t74 = 0.0;
+    double t77 = 0.0, t78 = 0.0, t79 = 0.0, t80 = 0.0, t81 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0;
+    double t86 = 0.0, t87 = 0.0, t88 = 0.0, t199 = 0.0, t200 = 0.0, jm0 = 0.0, jm2 = 0.0, jm7 = 0.0;
+    double jm8 = 0.0, half_angle0_1 = 0.0, inv_root0_1 = 0.0, inv_root1_1 = 0.0, inv_root2_1 = 0.0, inv_root3_1 = 0.0, inv_root4_1 = 0.0, sin_half0_1 = 0.0;
+    double f0_1 = 0.0, f1_1 = 0.0, f2_1 = 0.0, f3_1 = 0.0, f4_1 = 0.0, phi_bar_1 = 0.0, t201 = 0.0, half_angle0 = 0.0;
+    double inv_root0 = 0.0, inv_root1 = 0.0, inv_root2 = 0.0, inv_root3 = 0.0, inv_root4 = 0.0, sin_half0 = 0.0, f0 = 0.0, f1 = 0.0;
+    double f2 = 0.0, f3 = 0.0, f4 = 0.0, phi_bar = 0.0, t204 = 0.0, sin_cos_half0 = 0.0, t205 = 0.0, t206 = 0.0;
+    double t207 = 0.0, t208 = 0.0, t209 = 0.0, t210 = 0.0, t211 = 0.0, dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0;
+    double dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0;
+    double dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0;
+    double dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0;
+    double dyn_jv4_2 = 0.0, t237 = 0.0, t238 = 0.0, t239 = 0.0, t243 = 0.0, t244 = 0.0, t245 = 0.0, t246 = 0.0;
+    double t247 = 0.0, t248 = 0.0, t249 = 0.0, t250 = 0.0, t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0;
+    double t258 = 0.0, t259 = 0.0, t260 = 0.0, t264 = 0.0, t265 = 0.0, t266 = 0.0, t267 = 0.0, t268 = 0.0;
+    double t269 = 0.0, t270 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, z5_2 = 0.0, half_angle0_2 = 0.0;
+    double inv_root0_2 = 0.0, inv_root1_2 = 0.0, inv_root2_2 = 0.0, inv_root3_2 = 0.0, inv_root4_2 = 0.0, sin_half0_2 = 0.0, cos_half0_2 = 0.0, f0_2 = 0.0;
+    double f1_2 = 0.0, f2_2 = 0.0, f3_2 = 0.0, f4_2 = 0.0, sin_half_sq0_2 = 0.0, sin_cos_half0_2 = 0.0, phi_bar_2 = 0.0, t372 = 0.0;
+    if ((want & 0x1f8fcfu) && !spatial_finite(q, 6)) {
+        spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = (q0*q0) + (q2*q2);
-        if (!(q2 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(y, 8);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q5);
-        const double t2 = sqrt(t0);
-        const double t3 = (1.0/t2);
-        const double t4 = cos(q4);
-        const double t5 = t3*t4;
-        const double t6 = sin(q3);
-        const double t7 = sin(q5);
-        const double t8 = t6*t7;
-        const double t9 = sin(q4);
-        const double t10 = cos(q3);
-        const double t11 = -t1*t10*t9 + t8;
-        const double t12 = (1.0/sqrt((q1*q1) + t0));
-        const double t13 = t10*t7;
-        const double t14 = t1*t6;
-        const double t15 = t13 + t14*t9;
-        const double t16 = t15*t3;
-        const double t17 = t13*t9 + t14;
-        const double t18 = t1*t10 - t8*t9;
-        const double t19 = t18*t3;
-        const double t20 = q1*t12;
-        const double t21 = q0*t5;
-        const double t22 = q2*t20;
-        const double t23 = q2*t12;
-        const double H20 = q2*t11*t12 - t1*t21 - t16*t22;
-        const double H21 = t17*t23 - t19*t22 + t21*t7;
-        const double t24 = 0.06*H20;
-        const double t25 = 0.03888888888888889*H21;
-        const double t26 = 0.05*H20;
-        const double p0_2 = q2 - t24 - t25;
-        const double p1_2 = q2 + t24 - t25;
-        const double p2_2 = 0.051111111111111114*H21 + q2 + t26;
-        const double p3_2 = 0.04111111111111111*H21 + q2 - t26;
-        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0)) {
-            spatial_fill_nan(y, 8);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double t27 = q2*t5;
-        const double t28 = q0*t12;
-        const double t29 = q1*t28;
-        const double t30 = t3*t9;
-        const double t31 = t10*t4;
-        const double t32 = t12*t2;
-        const double H02 = q2*t30 + t28*t31 + t29*t5*t6;
-        const double H12 = t20*t31 - t32*t4*t6;
-        const double H22 = -q0*t30 + t20*t27*t6 + t23*t31;
-        if (!(H02*q0 + H12*q1 + H22*q2 > 0.0)) {
-            spatial_fill_nan(y, 8);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double H00 = t1*t27 + t11*t28 - t16*t29;
-        const double H01 = q0*t12*t17 - t19*t29 - t27*t7;
-        const double H10 = t11*t20 + t15*t32;
-        const double H11 = t17*t20 + t18*t32;
-        const double t33 = 0.06*H00;
-        const double t34 = 0.03888888888888889*H01;
-        const double t35 = 0.06*H10;
-        const double t36 = 0.03888888888888889*H11;
-        const double t37 = 0.05*H00;
-        const double t38 = 0.05*H10;
-        const double p0_0 = q0 - t33 - t34;
-        const double p0_1 = q1 - t35 - t36;
-        const double p1_0 = q0 + t33 - t34;
-        const double p1_1 = q1 + t35 - t36;
-        const double p2_0 = 0.051111111111111114*H01 + q0 + t37;
-        const double p2_1 = 0.051111111111111114*H11 + q1 + t38;
-        const double p3_0 = 0.04111111111111111*H01 + q0 - t37;
-        const double p3_1 = 0.04111111111111111*H11 + q1 - t38;
-        const double t39 = (1.0/p0_2);
-        const double t40 = (1.0/p1_2);
-        const double t41 = (1.0/p2_2);
-        const double t42 = (1.0/p3_2);
-        const double y0 = t39*(800.0*p0_0 + 320.0*p0_2);
-        const double y1 = t39*(800.0*p0_1 + 240.0*p0_2);
-        const double y2 = t40*(800.0*p1_0 + 320.0*p1_2);
-        const double y3 = t40*(800.0*p1_1 + 240.0*p1_2);
-        const double y4 = t41*(800.0*p2_0 + 320.0*p2_2);
-        const double y5 = t41*(800.0*p2_1 + 240.0*p2_2);
-        const double y6 = t42*(800.0*p3_0 + 320.0*p3_2);
-        const double y7 = t42*(800.0*p3_1 + 240.0*p3_2);
-        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0)) {
-            spatial_fill_nan(y, 8);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        y[0] = y0;
-        y[1] = y1;
-        y[2] = y2;
-        y[3] = y3;
-        y[4] = y4;
-        y[5] = y5;
-        y[6] = y6;
-        y[7] = y7;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
+    if ((want & 0x22030u) && !spatial_finite(z, 6)) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
     }
-    if (!spatial_finite(y, 8)) {
-        spatial_fill_nan(y, 8);
+    if ((want & 0x8800u) && !spatial_finite(qdot, 6)) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if ((want & 0xfd000u) && !spatial_finite(H, 16)) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if ((want & 0x100000u) && !spatial_finite(zm, 6)) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if (want & 0x178fcfu) {
+        q0 = q[0];
+    }
+    if (want & 0x138bcfu) {
+        q1 = q[1];
+    }
+    if (want & 0x178fcfu) {
+        q2 = q[2];
+    }
+    if (want & 0x100bcfu) {
+        q3 = q[3];
+        q4 = q[4];
+    }
+    if (want & 0xac7u) {
+        q5 = q[5];
+    }
+    if (want & 0x2030u) {
+        z0_1 = z[0];
+        z1_1 = z[1];
+        z2_1 = z[2];
+        z3_1 = z[3];
+        z4_1 = z[4];
+        z5_1 = z[5];
+    }
+    if (want & 0x8800u) {
+        qd0 = qdot[0];
+        qd1 = qdot[1];
+        qd2 = qdot[2];
+        qd3 = qdot[3];
+        qd4 = qdot[4];
+        qd5 = qdot[5];
+    }
+    if (want & 0xcd000u) {
+        H00_1 = H[0];
+        H01_1 = H[1];
+    }
+    if (want & 0xdd000u) {
+        H02_1 = H[2];
+    }
+    if (want & 0xfd000u) {
+        H03_1 = H[3];
+    }
+    if (want & 0x4000u) {
+        H10_1 = H[4];
+        H11_1 = H[5];
+    }
+    if (want & 0xdd000u) {
+        H12_1 = H[6];
+        H13_1 = H[7];
+    }
+    if (want & 0xcd000u) {
+        H20_1 = H[8];
+        H21_1 = H[9];
+    }
+    if (want & 0xdd000u) {
+        H22_1 = H[10];
+    }
+    if (want & 0xfd000u) {
+        H23_1 = H[11];
+    }
+    if (want & 0x20000u) {
+        zg0 = z[0];
+        zg1 = z[1];
+        zg2 = z[2];
+        zg3 = z[3];
+        zg4 = z[4];
+        zg5 = z[5];
+    }
+    if (want & 0x100000u) {
+        zm0_1 = zm[0];
+        zm1_1 = zm[1];
+        zm2_1 = zm[2];
+        zm3_1 = zm[3];
+        zm4_1 = zm[4];
+    }
+    if (want & 0x4000u) {
+        const double t0 = 0.06*H20_1;
+        const double t1 = 0.03888888888888889*H21_1;
+        const double t2 = 0.05*H20_1;
+        const double p0_2_1 = H23_1 - t0 - t1;
+        const double p1_2_1 = H23_1 + t0 - t1;
+        const double p2_2_1 = 0.051111111111111114*H21_1 + H23_1 + t2;
+        const double p3_2_1 = 0.04111111111111111*H21_1 + H23_1 - t2;
+        if (!(p0_2_1 > 0.0 && p1_2_1 > 0.0 && p2_2_1 > 0.0 && p3_2_1 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_NOT_VISIBLE;
+        }
+        if (!(H02_1*H03_1 + H12_1*H13_1 + H22_1*H23_1 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_NOT_VISIBLE;
+        }
+        const double t3 = 0.06*H00_1;
+        const double t4 = 0.03888888888888889*H01_1;
+        const double t5 = 0.06*H10_1;
+        const double t6 = 0.03888888888888889*H11_1;
+        const double t7 = 0.05*H00_1;
+        const double t8 = 0.05*H10_1;
+        const double p0_0_1 = H03_1 - t3 - t4;
+        const double p0_1_1 = H13_1 - t5 - t6;
+        const double p1_0_1 = H03_1 + t3 - t4;
+        const double p1_1_1 = H13_1 + t5 - t6;
+        const double p2_0_1 = 0.051111111111111114*H01_1 + H03_1 + t7;
+        const double p2_1_1 = 0.051111111111111114*H11_1 + H13_1 + t8;
+        const double p3_0_1 = 0.04111111111111111*H01_1 + H03_1 - t7;
+        const double p3_1_1 = 0.04111111111111111*H11_1 + H13_1 - t8;
+        const double t9 = (1.0/p0_2_1);
+        const double t10 = (1.0/p1_2_1);
+        const double t11 = (1.0/p2_2_1);
+        const double t12 = (1.0/p3_2_1);
+        y0_1 = t9*(800.0*p0_0_1 + 320.0*p0_2_1);
+        y1_1 = t9*(800.0*p0_1_1 + 240.0*p0_2_1);
+        y2_1 = t10*(800.0*p1_0_1 + 320.0*p1_2_1);
+        y3_1 = t10*(800.0*p1_1_1 + 240.0*p1_2_1);
+        y4_1 = t11*(800.0*p2_0_1 + 320.0*p2_2_1);
+        y5_1 = t11*(800.0*p2_1_1 + 240.0*p2_2_1);
+        y6_1 = t12*(800.0*p3_0_1 + 320.0*p3_2_1);
+        y7_1 = t12*(800.0*p3_1_1 + 240.0*p3_2_1);
+        if (!(y0_1 > 0.0 && 640.0 - y0_1 > 0.0 && y1_1 > 0.0 && 480.0 - y1_1 > 0.0 && y2_1 > 0.0 && 640.0 - y2_1 > 0.0 && y3_1 > 0.0 && 480.0 - y3_1 > 0.0 && y4_1 > 0.0 && 640.0 - y4_1 > 0.0 && y5_1 > 0.0 && 480.0 - y5_1 > 0.0 && y6_1 > 0.0 && 640.0 - y6_1 > 0.0 && y7_1 > 0.0 && 480.0 - y7_1 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0xf9000u) {
+        t13 = (H03_1*H03_1) + (H23_1*H23_1);
+    }
+    if (want & 0x81000u) {
+        if (!(H23_1 > 0.0 && t13 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0xd9000u) {
+        const double T_norm = sqrt((H13_1*H13_1) + t13);
+        const double T_xz = sqrt(t13);
+        z0_2 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
+        z1_2 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
+        z2_2 = 2.0*H23_1 - 2.0;
+        const double t14 = (1.0/T_xz);
+        t15 = H23_1*t14;
+        t16 = H03_1*t14;
+        const double t17 = (1.0/T_norm);
+        const double t18 = H02_1*t17;
+        const double t19 = H22_1*t17;
+        const double Rp02 = H02_1*t15 - H22_1*t16;
+        const double Rp12 = H12_1*t13*t14*t17 - H13_1*t15*t19 - H13_1*t16*t18;
+        const double Rp22 = H03_1*t18 + H12_1*H13_1*t17 + H23_1*t19;
+        z3_2 = 1.0*atan2(-Rp12, Rp22);
+        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
+        z4_2 = 1.0*atan2(Rp02, cos_psi);
+    }
+    if (want & 0x89000u) {
+        one_minus_z0_2 = 1.0 - z0_2;
+        one_minus_z1_2 = 1.0 - z1_2;
+        one_minus_z2_2 = 1.0 - z2_2;
+        one_minus_z3_2 = 1.0 - z3_2;
+        one_minus_z4_2 = 1.0 - z4_2;
+        one_plus_z0_2 = z0_2 + 1.0;
+        one_plus_z1_2 = z1_2 + 1.0;
+        one_plus_z2_2 = z2_2 + 1.0;
+        one_plus_z3_2 = z3_2 + 1.0;
+        one_plus_z4_2 = z4_2 + 1.0;
+    }
+    if (want & 0x81000u) {
+        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x2030u) {
+        one_minus_z0_1 = 1.0 - z0_1;
+        one_minus_z1_1 = 1.0 - z1_1;
+        one_minus_z2_1 = 1.0 - z2_1;
+        one_minus_z3_1 = 1.0 - z3_1;
+        one_minus_z4_1 = 1.0 - z4_1;
+        one_plus_z0_1 = z0_1 + 1.0;
+        one_plus_z1_1 = z1_1 + 1.0;
+        one_plus_z2_1 = z2_1 + 1.0;
+        one_plus_z3_1 = z3_1 + 1.0;
+        one_plus_z4_1 = z4_1 + 1.0;
+        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_minus_z2_1 > 0.0 && one_minus_z3_1 > 0.0 && one_minus_z4_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0 && one_plus_z2_1 > 0.0 && one_plus_z3_1 > 0.0 && one_plus_z4_1 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_MODEL;
+        }
+    }
+    if (want & 0x178fcfu) {
+        t20 = (q0*q0) + (q2*q2);
+    }
+    if (want & 0x1781ccu) {
+        if (!(q2 > 0.0 && t20 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x1001ccu) {
+        z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
+        z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
+        z2 = 2.0*q2 - 2.0;
+        z3 = 1.0*q3;
+        z4 = 1.0*q4;
+    }
+    if (want & 0x100000u) {
+        if (!(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0_1) > 0.0 && 0.5 - fabs(z1 - zm1_1) > 0.0 && 0.5 - fabs(z2 - zm2_1) > 0.0 && 0.5 - fabs(z3 - zm3_1) > 0.0 && 0.5 - fabs(z4 - zm4_1) > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x78000u) {
+        if (!(H23_1 > 0.0 && t13 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x20000u) {
+        one_minus_z0_4 = 1.0 - zg0;
+        one_minus_z1_4 = 1.0 - zg1;
+        one_minus_z2_4 = 1.0 - zg2;
+        one_minus_z3_4 = 1.0 - zg3;
+        one_minus_z4_4 = 1.0 - zg4;
+        one_plus_z0_4 = zg0 + 1.0;
+        one_plus_z1_4 = zg1 + 1.0;
+        one_plus_z2_4 = zg2 + 1.0;
+        one_plus_z3_4 = zg3 + 1.0;
+        one_plus_z4_4 = zg4 + 1.0;
+        if (!(one_minus_z0_4 > 0.0 && one_minus_z1_4 > 0.0 && one_minus_z2_4 > 0.0 && one_minus_z3_4 > 0.0 && one_minus_z4_4 > 0.0 && one_plus_z0_4 > 0.0 && one_plus_z1_4 > 0.0 && one_plus_z2_4 > 0.0 && one_plus_z3_4 > 0.0 && one_plus_z4_4 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x50000u) {
+        if (!(1.05 - fabs(z0_2) > 0.0 && 1.05 - fabs(z1_2) > 0.0 && 1.05 - fabs(z2_2) > 0.0 && 1.25 - fabs(z3_2) > 0.0 && 1.25 - fabs(z4_2) > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x8000u) {
+        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x1ccu) {
+        one_minus_z0 = 1.0 - z0;
+        one_minus_z1 = 1.0 - z1;
+        one_minus_z2 = 1.0 - z2;
+        one_minus_z3 = 1.0 - z3;
+        one_minus_z4 = 1.0 - z4;
+        one_plus_z0 = z0 + 1.0;
+        one_plus_z1 = z1 + 1.0;
+        one_plus_z2 = z2 + 1.0;
+        one_plus_z3 = z3 + 1.0;
+        one_plus_z4 = z4 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0xe03u) {
+        if (!(q2 > 0.0 && t20 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0xa03u) {
+        t21 = cos(q5);
+        t22 = sqrt(t20);
+        t23 = (1.0/t22);
+        t24 = cos(q4);
+        t25 = t23*t24;
+        t26 = sin(q3);
+        t27 = sin(q5);
+        const double t28 = t26*t27;
+        t29 = sin(q4);
+        t30 = cos(q3);
+        t31 = -t21*t29*t30 + t28;
+        t32 = (1.0/sqrt((q1*q1) + t20));
+        const double t33 = t27*t30;
+        const double t34 = t21*t26;
+        t35 = t29*t34 + t33;
+        t36 = t23*t35;
+        t37 = t29*t33 + t34;
+        t38 = t21*t30 - t28*t29;
+        t39 = t23*t38;
+        t40 = q1*t32;
+        const double t41 = q0*t25;
+        const double t42 = q2*t40;
+        t43 = q2*t32;
+        H20 = q2*t31*t32 - t21*t41 - t36*t42;
+        H21 = t27*t41 + t37*t43 - t39*t42;
+    }
+    if (want & 0x3u) {
+        const double t44 = 0.06*H20;
+        const double t45 = 0.03888888888888889*H21;
+        const double t46 = 0.05*H20;
+        p0_2 = q2 - t44 - t45;
+        p1_2 = q2 + t44 - t45;
+        p2_2 = 0.051111111111111114*H21 + q2 + t46;
+        p3_2 = 0.04111111111111111*H21 + q2 - t46;
+        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0xa03u) {
+        t47 = q2*t25;
+        t48 = q0*t32;
+        t49 = q1*t48;
+        const double t50 = t23*t29;
+        const double t51 = t24*t30;
+        t52 = t22*t32;
+        H02 = q2*t50 + t25*t26*t49 + t48*t51;
+        H12 = -t24*t26*t52 + t40*t51;
+        H22 = -q0*t50 + t26*t40*t47 + t43*t51;
+    }
+    if (want & 0x3u) {
+        if (!(H02*q0 + H12*q1 + H22*q2 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0xa03u) {
+        H00 = t21*t47 + t31*t48 - t36*t49;
+        H01 = q0*t32*t37 - t27*t47 - t39*t49;
+        H10 = t31*t40 + t35*t52;
+        H11 = t37*t40 + t38*t52;
+    }
+    if (want & 0x3u) {
+        const double t53 = 0.06*H00;
+        const double t54 = 0.03888888888888889*H01;
+        const double t55 = 0.06*H10;
+        const double t56 = 0.03888888888888889*H11;
+        const double t57 = 0.05*H00;
+        const double t58 = 0.05*H10;
+        p0_0 = q0 - t53 - t54;
+        p0_1 = q1 - t55 - t56;
+        p1_0 = q0 + t53 - t54;
+        p1_1 = q1 + t55 - t56;
+        p2_0 = 0.051111111111111114*H01 + q0 + t57;
+        p2_1 = 0.051111111111111114*H11 + q1 + t58;
+        p3_0 = 0.04111111111111111*H01 + q0 - t57;
+        p3_1 = 0.04111111111111111*H11 + q1 - t58;
+        t59 = (1.0/p0_2);
+        t60 = (1.0/p1_2);
+        t61 = (1.0/p2_2);
+        t62 = (1.0/p3_2);
+        y0 = t59*(800.0*p0_0 + 320.0*p0_2);
+        y1 = t59*(800.0*p0_1 + 240.0*p0_2);
+        y2 = t60*(800.0*p1_0 + 320.0*p1_2);
+        y3 = t60*(800.0*p1_1 + 240.0*p1_2);
+        y4 = t61*(800.0*p2_0 + 320.0*p2_2);
+        y5 = t61*(800.0*p2_1 + 240.0*p2_2);
+        y6 = t62*(800.0*p3_0 + 320.0*p3_2);
+        y7 = t62*(800.0*p3_1 + 240.0*p3_2);
+        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0)) {
+            spatial_fill_nan(out, n);
+            return SPATIAL_ERR_NOT_VISIBLE;
+        }
+    }
+    if (want & 0x1u) {
+        out[0] = y0;
+        out[1] = y1;
+        out[2] = y2;
+        out[3] = y3;
+        out[4] = y4;
+        out[5] = y5;
+        out[6] = y6;
+        out[7] = y7;
+    }
+    if (want & 0x2u) {
+        t63 = q2*t24;
+        t64 = t23*t32;
+        t65 = t26*t64;
+        t66 = t32/t20;
+        t67 = t30*t66;
+        t68 = q0*q1;
+    }
+    if (want & 0xa02u) {
+        t69 = (1.0/((q0*q0) + (q1*q1) + (q2*q2)));
+    }
+    if (want & 0x2u) {
+        t70 = t23*t69;
+        const double t71 = t29*t70;
+        t72 = q1*t63*t67 - t63*t65 + t68*t71;
+        const double t73 = t38*t64;
+        t74 = q1*q2;
+        const double t75 = t37*t66;
+        const double t76 = -q0*q1*t23*t24*t27*t69 + q2*t73 + t74*t75;
+        t77 = -t76;
+        t78 = H01*t29;
+        t79 = t22*t69;
+        t80 = H02*t27;
+        t81 = t24*t80;
+        const double t82 = t24*t27;
+        t83 = q0*t73 + t68*t75 + t70*t74*t82;
+        t84 = q0*t24*t65 - t24*t67*t68 + t71*t74;
+        t85 = H02*t21;
+        t86 = t35*t64;
+        t87 = t31*t66;
+    }
+    if (want & 0xa02u) {
+        t88 = t21*t24;
+    }
+    if (want & 0x2u) {
+        const double t89 = q2*t86 + t68*t70*t88 + t74*t87;
+        const double t90 = -t72;
+        const double t91 = H00*t29;
+        const double t92 = q0*t86 - q1*q2*t21*t23*t24*t69 + t68*t87;
+        const double t93 = -t92;
+        const double t94 = -t84;
+        const double t95 = H11*t29;
+        const double t96 = H12*t27;
+        const double t97 = t24*t96;
+        const double t98 = H12*t21;
+        const double t99 = H10*t29;
+        const double t100 = H21*t29;
+        const double t101 = H22*t27;
+        const double t102 = t101*t24;
+        const double t103 = H22*t21;
+        const double t104 = H20*t29;
+        const double dpose0_0 = H01*t72 + H02*t77;
+        const double dpose0_1 = -t78*t79 - t79*t81;
+        const double dpose0_2 = H01*t84 + H02*t83;
+        const double dpose0_3 = t78 + t81;
+        const double dpose0_4 = -t85;
+        const double dpose1_0 = H00*t90 + H02*t89;
+        const double dpose1_1 = -t24*t79*t85 + t79*t91;
+        const double dpose1_2 = H00*t94 + H02*t93;
+        const double dpose1_3 = H02*t21*t24 - t91;
+        const double dpose1_5 = -H00;
+        const double dpose4_0 = H11*t72 + H12*t77;
+        const double dpose4_1 = -t79*t95 - t79*t97;
+        const double dpose4_2 = H11*t84 + H12*t83;
+        const double dpose4_3 = t95 + t97;
+        const double dpose4_4 = -t98;
+        const double dpose5_0 = H10*t90 + H12*t89;
+        const double dpose5_1 = -t24*t79*t98 + t79*t99;
+        const double dpose5_2 = H10*t94 + H12*t93;
+        const double dpose5_3 = H12*t21*t24 - t99;
+        const double dpose5_5 = -H10;
+        const double dpose8_0 = H21*t72 + H22*t77;
+        const double dpose8_1 = -t100*t79 - t102*t79;
+        const double dpose8_2 = H21*t84 + H22*t83;
+        const double dpose8_3 = t100 + t102;
+        const double dpose8_4 = -t103;
+        const double dpose9_0 = H20*t90 + H22*t89;
+        const double dpose9_1 = -t103*t24*t79 + t104*t79;
+        const double dpose9_2 = H20*t94 + H22*t93;
+        const double dpose9_3 = H22*t21*t24 - t104;
+        const double dpose9_5 = -H20;
+        const double t105 = 0.06*dpose0_0;
+        const double t106 = 0.03888888888888889*dpose1_0;
+        const double t107 = 800.0*t59;
+        const double t108 = 0.06*dpose8_0;
+        const double t109 = 0.03888888888888889*dpose9_0;
+        const double t110 = -t108 - t109;
+        const double t111 = (t59*t59);
+        const double t112 = -t111*(800.0*p0_0 + 320.0*p0_2) + 320.0*t59;
+        const double t113 = 0.06*dpose0_1;
+        const double t114 = 0.03888888888888889*dpose1_1;
+        const double t115 = 0.06*dpose8_1;
+        const double t116 = 0.03888888888888889*dpose9_1;
+        const double t117 = -t115 - t116;
+        const double t118 = 0.06*dpose0_2;
+        const double t119 = 0.03888888888888889*dpose1_2;
+        const double t120 = 0.06*dpose8_2;
+        const double t121 = 0.03888888888888889*dpose9_2;
+        const double t122 = -t120 - t121 + 1.0;
+        const double t123 = 0.06*dpose0_3;
+        const double t124 = 0.03888888888888889*dpose1_3;
+        const double t125 = 0.06*dpose8_3;
+        const double t126 = 0.03888888888888889*dpose9_3;
+        const double t127 = -t125 - t126;
+        const double t128 = 0.06*dpose0_4;
+        const double t129 = 0.03888888888888889*t80;
+        const double t130 = 0.06*dpose8_4;
+        const double t131 = 0.03888888888888889*t101;
+        const double t132 = -t130 - t131;
+        const double t133 = 0.06*H01;
+        const double t134 = 0.03888888888888889*dpose1_5;
+        const double t135 = 0.06*H21;
+        const double t136 = 0.03888888888888889*dpose9_5;
+        const double t137 = -t135 - t136;
+        const double t138 = 0.06*dpose4_0;
+        const double t139 = 0.03888888888888889*dpose5_0;
+        const double t140 = -t111*(800.0*p0_1 + 240.0*p0_2) + 240.0*t59;
+        const double t141 = 0.06*dpose4_1;
+        const double t142 = 0.03888888888888889*dpose5_1;
+        const double t143 = 0.06*dpose4_2;
+        const double t144 = 0.03888888888888889*dpose5_2;
+        const double t145 = 0.06*dpose4_3;
+        const double t146 = 0.03888888888888889*dpose5_3;
+        const double t147 = 0.06*dpose4_4;
+        const double t148 = 0.03888888888888889*t96;
+        const double t149 = 0.06*H11;
+        const double t150 = 0.03888888888888889*dpose5_5;
+        const double t151 = 800.0*t60;
+        const double t152 = t108 - t109;
+        const double t153 = (t60*t60);
+        const double t154 = -t153*(800.0*p1_0 + 320.0*p1_2) + 320.0*t60;
+        const double t155 = t115 - t116;
+        const double t156 = t120 - t121 + 1.0;
+        const double t157 = t125 - t126;
+        const double t158 = t130 - t131;
+        const double t159 = t135 - t136;
+        const double t160 = -t153*(800.0*p1_1 + 240.0*p1_2) + 240.0*t60;
+        const double t161 = 0.05*dpose0_0;
+        const double t162 = 800.0*t61;
+        const double t163 = 0.05*dpose8_0;
+        const double t164 = 0.051111111111111114*dpose9_0 + t163;
+        const double t165 = (t61*t61);
+        const double t166 = -t165*(800.0*p2_0 + 320.0*p2_2) + 320.0*t61;
+        const double t167 = 0.05*dpose0_1;
+        const double t168 = 0.05*dpose8_1;
+        const double t169 = 0.051111111111111114*dpose9_1 + t168;
+        const double t170 = 0.05*dpose0_2;
+        const double t171 = 0.05*dpose8_2;
+        const double t172 = 0.051111111111111114*dpose9_2 + t171 + 1.0;
+        const double t173 = 0.05*dpose0_3;
+        const double t174 = 0.05*dpose8_3;
+        const double t175 = 0.051111111111111114*dpose9_3 + t174;
+        const double t176 = 0.05*dpose0_4;
+        const double t177 = 0.05*dpose8_4;
+        const double t178 = 0.051111111111111114*t101 + t177;
+        const double t179 = 0.05*H01;
+        const double t180 = 0.05*H21;
+        const double t181 = 0.051111111111111114*dpose9_5 + t180;
+        const double t182 = 0.05*dpose4_0;
+        const double t183 = -t165*(800.0*p2_1 + 240.0*p2_2) + 240.0*t61;
+        const double t184 = 0.05*dpose4_1;
+        const double t185 = 0.05*dpose4_2;
+        const double t186 = 0.05*dpose4_3;
+        const double t187 = 0.05*dpose4_4;
+        const double t188 = 0.05*H11;
+        const double t189 = 800.0*t62;
+        const double t190 = 0.04111111111111111*dpose9_0 - t163;
+        const double t191 = (t62*t62);
+        const double t192 = -t191*(800.0*p3_0 + 320.0*p3_2) + 320.0*t62;
+        const double t193 = 0.04111111111111111*dpose9_1 - t168;
+        const double t194 = 0.04111111111111111*dpose9_2 - t171 + 1.0;
+        const double t195 = 0.04111111111111111*dpose9_3 - t174;
+        const double t196 = 0.04111111111111111*t101 - t177;
+        const double t197 = 0.04111111111111111*dpose9_5 - t180;
+        const double t198 = -t191*(800.0*p3_1 + 240.0*p3_2) + 240.0*t62;
+        out[0] = t107*(-t105 - t106 + 1.0) + t110*t112;
+        out[1] = t107*(-t113 - t114) + t112*t117;
+        out[2] = t107*(-t118 - t119) + t112*t122;
+        out[3] = t107*(-t123 - t124) + t112*t127;
+        out[4] = t107*(-t128 - t129) + t112*t132;
+        out[5] = t107*(-t133 - t134) + t112*t137;
+        out[6] = t107*(-t138 - t139) + t110*t140;
+        out[7] = t107*(-t141 - t142 + 1.0) + t117*t140;
+        out[8] = t107*(-t143 - t144) + t122*t140;
+        out[9] = t107*(-t145 - t146) + t127*t140;
+        out[10] = t107*(-t147 - t148) + t132*t140;
+        out[11] = t107*(-t149 - t150) + t137*t140;
+        out[12] = t151*(t105 - t106 + 1.0) + t152*t154;
+        out[13] = t151*(t113 - t114) + t154*t155;
+        out[14] = t151*(t118 - t119) + t154*t156;
+        out[15] = t151*(t123 - t124) + t154*t157;
+        out[16] = t151*(t128 - t129) + t154*t158;
+        out[17] = t151*(t133 - t134) + t154*t159;
+        out[18] = t151*(t138 - t139) + t152*t160;
+        out[19] = t151*(t141 - t142 + 1.0) + t155*t160;
+        out[20] = t151*(t143 - t144) + t156*t160;
+        out[21] = t151*(t145 - t146) + t157*t160;
+        out[22] = t151*(t147 - t148) + t158*t160;
+        out[23] = t151*(t149 - t150) + t159*t160;
+        out[24] = t162*(0.051111111111111114*dpose1_0 + t161 + 1.0) + t164*t166;
+        out[25] = t162*(0.051111111111111114*dpose1_1 + t167) + t166*t169;
+        out[26] = t162*(0.051111111111111114*dpose1_2 + t170) + t166*t172;
+        out[27] = t162*(0.051111111111111114*dpose1_3 + t173) + t166*t175;
+        out[28] = t162*(t176 + 0.051111111111111114*t80) + t166*t178;
+        out[29] = t162*(0.051111111111111114*dpose1_5 + t179) + t166*t181;
+        out[30] = t162*(0.051111111111111114*dpose5_0 + t182) + t164*t183;
+        out[31] = t162*(0.051111111111111114*dpose5_1 + t184 + 1.0) + t169*t183;
+        out[32] = t162*(0.051111111111111114*dpose5_2 + t185) + t172*t183;
+        out[33] = t162*(0.051111111111111114*dpose5_3 + t186) + t175*t183;
+        out[34] = t162*(t187 + 0.051111111111111114*t96) + t178*t183;
+        out[35] = t162*(0.051111111111111114*dpose5_5 + t188) + t181*t183;
+        out[36] = t189*(0.04111111111111111*dpose1_0 - t161 + 1.0) + t190*t192;
+        out[37] = t189*(0.04111111111111111*dpose1_1 - t167) + t192*t193;
+        out[38] = t189*(0.04111111111111111*dpose1_2 - t170) + t192*t194;
+        out[39] = t189*(0.04111111111111111*dpose1_3 - t173) + t192*t195;
+        out[40] = t189*(-t176 + 0.04111111111111111*t80) + t192*t196;
+        out[41] = t189*(0.04111111111111111*dpose1_5 - t179) + t192*t197;
+        out[42] = t189*(0.04111111111111111*dpose5_0 - t182) + t190*t198;
+        out[43] = t189*(0.04111111111111111*dpose5_1 - t184 + 1.0) + t193*t198;
+        out[44] = t189*(0.04111111111111111*dpose5_2 - t185) + t194*t198;
+        out[45] = t189*(0.04111111111111111*dpose5_3 - t186) + t195*t198;
+        out[46] = t189*(-t187 + 0.04111111111111111*t96) + t196*t198;
+        out[47] = t189*(0.04111111111111111*dpose5_5 - t188) + t197*t198;
+    }
+    if (want & 0x4u) {
+        out[0] = z0;
+        out[1] = z1;
+        out[2] = z2;
+        out[3] = z3;
+        out[4] = z4;
+        out[5] = q5;
+    }
+    if (want & 0x38088u) {
+        t199 = 0.40000000000000024*q2 - 0.07700857736417649;
+        t200 = 0.29999999999999993*q2 - 0.07464889007964853;
+        jm0 = (1.0/t199);
+    }
+    if (want & 0x10008u) {
+        jm2 = -0.40000000000000024*q0/(t199*t199);
+    }
+    if (want & 0x38088u) {
+        jm7 = (1.0/t200);
+    }
+    if (want & 0x10008u) {
+        jm8 = -0.29999999999999993*q1/(t200*t200);
+    }
+    if (want & 0x8u) {
+        out[0] = jm0;
+        out[1] = 0.0;
+        out[2] = jm2;
+        out[3] = 0.0;
+        out[4] = 0.0;
+        out[5] = 0.0;
+        out[6] = 0.0;
+        out[7] = jm7;
+        out[8] = jm8;
+        out[9] = 0.0;
+        out[10] = 0.0;
+        out[11] = 0.0;
+        out[12] = 0.0;
+        out[13] = 0.0;
+        out[14] = 2.0;
+        out[15] = 0.0;
+        out[16] = 0.0;
+        out[17] = 0.0;
+        out[18] = 0.0;
+        out[19] = 0.0;
+        out[20] = 0.0;
+        out[21] = 1.0;
+        out[22] = 0.0;
+        out[23] = 0.0;
+        out[24] = 0.0;
+        out[25] = 0.0;
+        out[26] = 0.0;
+        out[27] = 0.0;
+        out[28] = 1.0;
+        out[29] = 0.0;
+        out[30] = 0.0;
+        out[31] = 0.0;
+        out[32] = 0.0;
+        out[33] = 0.0;
+        out[34] = 0.0;
+        out[35] = 1.0;
+    }
+    if (want & 0x30u) {
+        half_angle0_1 = (0.5)*z5_1 - 0.2;
+        inv_root0_1 = (1.0/sqrt(one_minus_z0_1*one_plus_z0_1));
+        inv_root1_1 = (1.0/sqrt(one_minus_z1_1*one_plus_z1_1));
+        inv_root2_1 = (1.0/sqrt(one_minus_z2_1*one_plus_z2_1));
+        inv_root3_1 = (1.0/sqrt(one_minus_z3_1*one_plus_z3_1));
+        inv_root4_1 = (1.0/sqrt(one_minus_z4_1*one_plus_z4_1));
+        sin_half0_1 = sin(half_angle0_1);
+        f0_1 = inv_root0_1*(z0_1 - 0.15480287244771676);
+        f1_1 = inv_root1_1*(z1_1 + 0.13312559237273455);
+        f2_1 = inv_root2_1*z2_1;
+        f3_1 = inv_root3_1*(z3_1 - 0.2);
+        f4_1 = inv_root4_1*(z4_1 + 0.1);
+        const double sin_half_sq0_1 = (sin_half0_1*sin_half0_1);
+        phi_bar_1 = (0.5)*(f0_1*f0_1) + (0.5)*(f1_1*f1_1) + (0.5)*(f2_1*f2_1) + 0.25*(f3_1*f3_1) + 0.25*(f4_1*f4_1) + sin_half_sq0_1;
+        t201 = phi_bar_1 + 1.0;
+    }
+    if (want & 0x10u) {
+        out[0] = phi_bar_1/t201;
+    }
+    if (want & 0x20u) {
+        const double cos_half0_1 = cos(half_angle0_1);
+        const double sin_cos_half0_1 = cos_half0_1*sin_half0_1;
+        const double t202 = (1.0/(t201*t201));
+        const double t203 = 0.5*t202;
+        out[0] = f0_1*(inv_root0_1*inv_root0_1*inv_root0_1)*t202*(1.0 - 0.15480287244771676*z0_1);
+        out[1] = f1_1*(inv_root1_1*inv_root1_1*inv_root1_1)*t202*(0.13312559237273455*z1_1 + 1.0);
+        out[2] = f2_1*(inv_root2_1*inv_root2_1*inv_root2_1)*t202;
+        out[3] = f3_1*(inv_root3_1*inv_root3_1*inv_root3_1)*t203*(1.0 - 0.2*z3_1);
+        out[4] = f4_1*(inv_root4_1*inv_root4_1*inv_root4_1)*t203*(0.1*z4_1 + 1.0);
+        out[5] = sin_cos_half0_1*t202;
+    }
+    if (want & 0xc0u) {
+        half_angle0 = (0.5)*q5 - 0.2;
+        inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
+        inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
+        inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
+        inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
+        inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
+        sin_half0 = sin(half_angle0);
+        f0 = inv_root0*(z0 - 0.15480287244771676);
+        f1 = inv_root1*(z1 + 0.13312559237273455);
+        f2 = inv_root2*z2;
+        f3 = inv_root3*(z3 - 0.2);
+        f4 = inv_root4*(z4 + 0.1);
+        const double sin_half_sq0 = (sin_half0*sin_half0);
+        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
+        t204 = phi_bar + 1.0;
+    }
+    if (want & 0x40u) {
+        out[0] = phi_bar/t204;
+    }
+    if (want & 0x80u) {
+        const double cos_half0 = cos(half_angle0);
+        sin_cos_half0 = cos_half0*sin_half0;
+        t205 = (1.0/(t204*t204));
+        t206 = f0*(inv_root0*inv_root0*inv_root0)*t205*(1.0 - 0.15480287244771676*z0);
+        t207 = f1*(inv_root1*inv_root1*inv_root1)*t205*(0.13312559237273455*z1 + 1.0);
+    }
+    if (want & 0x38080u) {
+        t208 = (jm0*jm0);
+    }
+    if (want & 0x28080u) {
+        t209 = 0.40000000000000024*q0*t208;
+    }
+    if (want & 0x38080u) {
+        t210 = (jm7*jm7);
+    }
+    if (want & 0x28080u) {
+        t211 = 0.29999999999999993*q1*t210;
+    }
+    if (want & 0x80u) {
+        const double t212 = 0.5*t205;
+        out[0] = jm0*t206;
+        out[1] = jm7*t207;
+        out[2] = 2.0*f2*(inv_root2*inv_root2*inv_root2)*t205 - t206*t209 - t207*t211;
+        out[3] = f3*(inv_root3*inv_root3*inv_root3)*t212*(1.0 - 0.2*z3);
+        out[4] = f4*(inv_root4*inv_root4*inv_root4)*t212*(0.1*z4 + 1.0);
+        out[5] = sin_cos_half0*t205;
+    }
+    if (want & 0xa00u) {
+        const double t213 = t23*t32;
+        const double t214 = q2*t213;
+        const double t215 = t21*t24;
+        const double t216 = q0*q1;
+        const double t217 = t23*t69;
+        const double t218 = t216*t217;
+        const double t219 = q1*q2;
+        const double t220 = t32/t20;
+        const double t221 = t219*t220;
+        const double t222 = t24*t27;
+        const double t223 = t217*t29;
+        const double t224 = t24*t26;
+        const double t225 = t24*t30;
+        const double t226 = t22*t69;
+        const double t227 = q0*t213;
+        const double t228 = t216*t220;
+        dyn_jw0_0 = t214*t35 + t215*t218 + t221*t31;
+        dyn_jw0_1 = t214*t38 - t218*t222 + t221*t37;
+        dyn_jw0_2 = -t214*t224 + t216*t223 + t221*t225;
+        dyn_jw1_0 = -t215*t226;
+        dyn_jw1_1 = t222*t226;
+        dyn_jw1_2 = -t226*t29;
+        dyn_jw2_0 = q1*q2*t21*t23*t24*t69 - t227*t35 - t228*t31;
+        dyn_jw2_1 = -t217*t219*t222 - t227*t38 - t228*t37;
+        dyn_jw2_2 = t219*t223 + t224*t227 - t225*t228;
+        dyn_jw3_1 = -t222;
+        dyn_jv5_0 = -0.001111111111111108*H00;
+        dyn_jv5_1 = -0.001111111111111108*H10;
+        dyn_jv5_2 = -0.001111111111111108*H20;
+        const double t229 = 0.001111111111111108*dyn_jw0_2;
+        const double t230 = 0.005*H01 - 0.001111111111111108*H02;
+        const double t231 = 0.005*H11 - 0.001111111111111108*H12;
+        const double t232 = 0.005*H21 - 0.001111111111111108*H22;
+        const double t233 = 0.001111111111111108*dyn_jw1_2;
+        const double t234 = 0.001111111111111108*dyn_jw2_2;
+        const double t235 = 0.001111111111111108*t29;
+        const double t236 = 0.005*t21;
+        dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t229 - dyn_jw0_0*t230 + 1.0;
+        dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t229 - dyn_jw0_0*t231;
+        dyn_jv0_2 = 0.005*H20*dyn_jw0_1 - H20*t229 - dyn_jw0_0*t232;
+        dyn_jv1_0 = 0.005*H00*dyn_jw1_1 - H00*t233 - dyn_jw1_0*t230;
+        dyn_jv1_1 = 0.005*H10*dyn_jw1_1 - H10*t233 - dyn_jw1_0*t231 + 1.0;
+        dyn_jv1_2 = 0.005*H20*dyn_jw1_1 - H20*t233 - dyn_jw1_0*t232;
+        dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t234 - dyn_jw2_0*t230;
+        dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t234 - dyn_jw2_0*t231;
+        dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t234 - dyn_jw2_0*t232 + 1.0;
+        dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t235 - t230*t88;
+        dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t235 - t231*t88;
+        dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t235 - t232*t88;
+        dyn_jv4_0 = H00*t236 - t230*t27;
+        dyn_jv4_1 = H10*t236 - t231*t27;
+        dyn_jv4_2 = H20*t236 - t232*t27;
+        t237 = 0.5*dyn_jv0_0;
+        t238 = 0.5*dyn_jv0_1;
+        t239 = 0.5*dyn_jv0_2;
+    }
+    if (want & 0x200u) {
+        const double t240 = 0.000604*dyn_jw0_0;
+        const double t241 = 0.001071*dyn_jw0_1;
+        const double t242 = 0.001667*dyn_jw0_2;
+        t243 = dyn_jv1_0*t237 + dyn_jv1_1*t238 + dyn_jv1_2*t239 + dyn_jw1_0*t240 + dyn_jw1_1*t241 + dyn_jw1_2*t242;
+        t244 = dyn_jv2_0*t237 + dyn_jv2_1*t238 + dyn_jv2_2*t239 + dyn_jw2_0*t240 + dyn_jw2_1*t241 + dyn_jw2_2*t242;
+        t245 = dyn_jv3_0*t237 + dyn_jv3_1*t238 + dyn_jv3_2*t239 + dyn_jw3_1*t241 + t240*t88 + t242*t29;
+        t246 = dyn_jv4_0*t237 + dyn_jv4_1*t238 + dyn_jv4_2*t239 + t21*t241 + t240*t27;
+        t247 = dyn_jv5_0*t237 + dyn_jv5_1*t238 + dyn_jv5_2*t239 + t242;
+    }
+    if (want & 0xa00u) {
+        t248 = 0.5*dyn_jv1_0;
+        t249 = 0.5*dyn_jv1_1;
+        t250 = 0.5*dyn_jv1_2;
+    }
+    if (want & 0x200u) {
+        const double t251 = 0.000604*dyn_jw1_0;
+        const double t252 = 0.001071*dyn_jw1_1;
+        const double t253 = 0.001667*dyn_jw1_2;
+        t254 = dyn_jv2_0*t248 + dyn_jv2_1*t249 + dyn_jv2_2*t250 + dyn_jw2_0*t251 + dyn_jw2_1*t252 + dyn_jw2_2*t253;
+        t255 = dyn_jv3_0*t248 + dyn_jv3_1*t249 + dyn_jv3_2*t250 + dyn_jw3_1*t252 + t251*t88 + t253*t29;
+        t256 = dyn_jv4_0*t248 + dyn_jv4_1*t249 + dyn_jv4_2*t250 + t21*t252 + t251*t27;
+        t257 = dyn_jv5_0*t248 + dyn_jv5_1*t249 + dyn_jv5_2*t250 + t253;
+    }
+    if (want & 0xa00u) {
+        t258 = 0.5*dyn_jv2_0;
+        t259 = 0.5*dyn_jv2_1;
+        t260 = 0.5*dyn_jv2_2;
+    }
+    if (want & 0x200u) {
+        const double t261 = 0.000604*dyn_jw2_0;
+        const double t262 = 0.001071*dyn_jw2_1;
+        const double t263 = 0.001667*dyn_jw2_2;
+        t264 = dyn_jv3_0*t258 + dyn_jv3_1*t259 + dyn_jv3_2*t260 + dyn_jw3_1*t262 + t261*t88 + t263*t29;
+        t265 = dyn_jv4_0*t258 + dyn_jv4_1*t259 + dyn_jv4_2*t260 + t21*t262 + t261*t27;
+        t266 = dyn_jv5_0*t258 + dyn_jv5_1*t259 + dyn_jv5_2*t260 + t263;
+    }
+    if (want & 0xa00u) {
+        t267 = 0.5*dyn_jv3_0;
+        t268 = 0.5*dyn_jv3_1;
+        t269 = 0.5*dyn_jv3_2;
+    }
+    if (want & 0x200u) {
+        t270 = dyn_jv4_0*t267 + dyn_jv4_1*t268 + dyn_jv4_2*t269 + 0.001071*dyn_jw3_1*t21 + 0.000604*t27*t88;
+        t271 = dyn_jv5_0*t267 + dyn_jv5_1*t268 + dyn_jv5_2*t269 + 0.001667*t29;
+    }
+    if (want & 0xa00u) {
+        t272 = 0.5*dyn_jv4_0;
+        t273 = 0.5*dyn_jv4_1;
+        t274 = 0.5*dyn_jv4_2;
+    }
+    if (want & 0x200u) {
+        const double t275 = dyn_jv5_0*t272 + dyn_jv5_1*t273 + dyn_jv5_2*t274;
+        out[0] = 0.5*(dyn_jv0_0*dyn_jv0_0) + 0.5*(dyn_jv0_1*dyn_jv0_1) + 0.5*(dyn_jv0_2*dyn_jv0_2) + 0.000604*(dyn_jw0_0*dyn_jw0_0) + 0.001071*(dyn_jw0_1*dyn_jw0_1) + 0.001667*(dyn_jw0_2*dyn_jw0_2);
+        out[1] = t243;
+        out[2] = t244;
+        out[3] = t245;
+        out[4] = t246;
+        out[5] = t247;
+        out[6] = t243;
+        out[7] = 0.5*(dyn_jv1_0*dyn_jv1_0) + 0.5*(dyn_jv1_1*dyn_jv1_1) + 0.5*(dyn_jv1_2*dyn_jv1_2) + 0.000604*(dyn_jw1_0*dyn_jw1_0) + 0.001071*(dyn_jw1_1*dyn_jw1_1) + 0.001667*(dyn_jw1_2*dyn_jw1_2);
+        out[8] = t254;
+        out[9] = t255;
+        out[10] = t256;
+        out[11] = t257;
+        out[12] = t244;
+        out[13] = t254;
+        out[14] = 0.5*(dyn_jv2_0*dyn_jv2_0) + 0.5*(dyn_jv2_1*dyn_jv2_1) + 0.5*(dyn_jv2_2*dyn_jv2_2) + 0.000604*(dyn_jw2_0*dyn_jw2_0) + 0.001071*(dyn_jw2_1*dyn_jw2_1) + 0.001667*(dyn_jw2_2*dyn_jw2_2);
+        out[15] = t264;
+        out[16] = t265;
+        out[17] = t266;
+        out[18] = t245;
+        out[19] = t255;
+        out[20] = t264;
+        out[21] = 0.5*(dyn_jv3_0*dyn_jv3_0) + 0.5*(dyn_jv3_1*dyn_jv3_1) + 0.5*(dyn_jv3_2*dyn_jv3_2) + 0.001071*(dyn_jw3_1*dyn_jw3_1) + 0.001667*(t29*t29) + 0.000604*(t88*t88);
+        out[22] = t270;
+        out[23] = t271;
+        out[24] = t246;
+        out[25] = t256;
+        out[26] = t265;
+        out[27] = t270;
+        out[28] = 0.5*(dyn_jv4_0*dyn_jv4_0) + 0.5*(dyn_jv4_1*dyn_jv4_1) + 0.5*(dyn_jv4_2*dyn_jv4_2) + 0.001071*(t21*t21) + 0.000604*(t27*t27);
+        out[29] = t275;
+        out[30] = t247;
+        out[31] = t257;
+        out[32] = t266;
+        out[33] = t271;
+        out[34] = t275;
+        out[35] = 0.5*(dyn_jv5_0*dyn_jv5_0) + 0.5*(dyn_jv5_1*dyn_jv5_1) + 0.5*(dyn_jv5_2*dyn_jv5_2) + 0.001667;
+    }
+    if (want & 0x400u) {
+        out[0] = 0.0;
+        out[1] = 0.0;
+        out[2] = 0.0;
+        out[3] = 0.0;
+        out[4] = 0.0;
+        out[5] = 0.0;
+    }
+    if (want & 0x800u) {
+        const double t276 = qd4*t27;
+        const double t277 = qd3*t29 + qd5;
+        const double t278 = qd1*t69;
+        const double t279 = t23*t69;
+        const double t280 = q1*qd0;
+        const double t281 = q2*qd2*t279;
+        const double t282 = t23*t32;
+        const double t283 = qd2*t282;
+        const double t284 = (1.0/t20);
+        const double t285 = t284*t32;
+        const double t286 = q1*qd2;
+        const double t287 = t285*t286;
+        const double t288 = q0*qd0;
+        const double t289 = (t69*t69);
+        const double t290 = 2.0*t289;
+        const double t291 = (q1*q1);
+        const double t292 = t23*t290;
+        const double t293 = t291*t292;
+        const double t294 = t23*t278;
+        const double t295 = (1.0/(t22*t22*t22));
+        const double t296 = t295*t69;
+        const double t297 = t286*t296;
+        const double t298 = q0*q2;
+        const double t299 = (q0*q0);
+        const double t300 = t280*t299;
+        const double t301 = q0*q2*t23*t290;
+        const double t302 = t280*t298;
+        const double t303 = (q2*q2);
+        const double t304 = (t32*t32*t32);
+        const double t305 = t23*t304;
+        const double t306 = q0*t286;
+        const double t307 = q2*t305;
+        const double t308 = t295*t32;
+        const double t309 = q0*qd2;
+        const double t310 = qd0*t303;
+        const double t311 = q2*t288;
+        const double t312 = t284*t304;
+        const double t313 = t291*t312;
+        const double t314 = (1.0/(t20*t20));
+        const double t315 = 2.0*t314*t32;
+        const double t316 = q2*t306;
+        const double t317 = t280*t312;
+        const double t318 = qd3*t24;
+        const double dyn_w_0 = dyn_jw0_0*qd0 + dyn_jw1_0*qd1 + dyn_jw2_0*qd2 + qd3*t88 + t276;
+        const double dyn_w_1 = dyn_jw0_1*qd0 + dyn_jw1_1*qd1 + dyn_jw2_1*qd2 + dyn_jw3_1*qd3 + qd4*t21;
+        const double dyn_w_2 = dyn_jw0_2*qd0 + dyn_jw1_2*qd1 + dyn_jw2_2*qd2 + t277;
+        const double dyn_w1_0 = q0*t279*t280 + q1*t281 - t22*t278;
+        const double dyn_w1_1 = -q0*t283 + q2*qd0*t23*t32;
+        const double dyn_w1_2 = -q0*t287 + q1*q2*qd0*t284*t32;
+        const double dyn_dw1_0 = qd0*(2.0*q0*qd1*t22*t289 - q0*t294 + q1*qd0*t23*t69 - t286*t301 - t292*t300 - t296*t300 - t297*t298) + qd1*(q1*qd1*t22*t290 - q2*qd2*t293 + t279*t288 + t281 - t288*t293) + qd2*(q1*qd2*t23*t69 + 2.0*q2*qd1*t22*t289 - q2*t294 - t280*t301 - t286*t292*t303 - t296*t302 - t297*t303);
+        const double dyn_dw1_1 = qd0*(qd2*t23*t299*t304 + qd2*t295*t299*t32 - t283 - t305*t311 - t308*t311) + qd1*(-t280*t307 + t305*t306) + qd2*(q2*t308*t309 + qd0*t282 - t305*t310 + t307*t309 - t308*t310);
+        const double dyn_dw1_2 = qd0*(q1*qd2*t284*t299*t304 + 2.0*q1*qd2*t299*t314*t32 - t287 - t298*t317 - t302*t315) + qd1*(q2*qd0*t285 - q2*qd0*t313 - t285*t309 + t309*t313) + qd2*(t280*t285 - t280*t303*t315 - t303*t317 + t312*t316 + t315*t316);
+        const double dyn_w2_0 = t21*t318 + t276;
+        const double dyn_w2_1 = qd4*t21 - t27*t318;
+        const double t319 = t21*t24;
+        const double t320 = qd3*qd4;
+        const double t321 = dyn_w1_0*t24;
+        const double t322 = dyn_w1_1*t38 + dyn_w1_2*t37 - t27*t321;
+        const double t323 = t24*t30;
+        const double t324 = t24*t26;
+        const double t325 = dyn_w1_0*t29 - dyn_w1_1*t324 + dyn_w1_2*t323;
+        const double t326 = qd4*t27;
+        const double t327 = dyn_w1_1*t35 + dyn_w1_2*t31 + t21*t321;
+        const double dyn_alpha_0 = dyn_dw1_0*t319 + dyn_dw1_1*t35 + dyn_dw1_2*t31 + dyn_w2_1*qd5 - dyn_w2_1*t325 - t21*t29*t320 + t277*t322;
+        const double dyn_alpha_1 = -dyn_dw1_0*t24*t27 + dyn_dw1_1*t38 + dyn_dw1_2*t37 + dyn_w2_0*t325 + qd3*t29*t326 + qd5*(-qd3*t319 - t326) - t277*t327;
+        const double dyn_alpha_2 = dyn_dw1_0*t29 - dyn_dw1_1*t324 + dyn_dw1_2*t323 - dyn_w2_0*t322 + dyn_w2_1*t327 + t24*t320;
+        const double t328 = 0.005*dyn_alpha_1 - 0.001111111111111108*dyn_alpha_2 + 0.001111111111111108*dyn_w_0*dyn_w_1 + 0.005*dyn_w_0*dyn_w_2;
+        const double t329 = (dyn_w_0*dyn_w_0);
+        const double t330 = 0.005*dyn_w_1 - 0.001111111111111108*dyn_w_2;
+        const double t331 = -0.005*dyn_alpha_0 + dyn_w_2*t330 - 0.001111111111111108*t329;
+        const double t332 = 0.001111111111111108*dyn_alpha_0 - dyn_w_1*t330 - 0.005*t329;
+        const double dyn_acc_0 = H00*t328 + H01*t331 + H02*t332;
+        const double dyn_acc_1 = H10*t328 + H11*t331 + H12*t332;
+        const double dyn_acc_2 = H20*t328 + H21*t331 + H22*t332;
+        const double t333 = 0.000604*dyn_alpha_0 + 0.0005960000000000002*dyn_w_1*dyn_w_2;
+        const double t334 = 0.001071*dyn_alpha_1 - 0.0010630000000000001*dyn_w_0*dyn_w_2;
+        const double t335 = 0.001667*dyn_alpha_2 + 0.00046699999999999986*dyn_w_0*dyn_w_1;
+        out[0] = dyn_acc_0*t237 + dyn_acc_1*t238 + dyn_acc_2*t239 + dyn_jw0_0*t333 + dyn_jw0_1*t334 + dyn_jw0_2*t335;
+        out[1] = dyn_acc_0*t248 + dyn_acc_1*t249 + dyn_acc_2*t250 + dyn_jw1_0*t333 + dyn_jw1_1*t334 + dyn_jw1_2*t335;
+        out[2] = dyn_acc_0*t258 + dyn_acc_1*t259 + dyn_acc_2*t260 + dyn_jw2_0*t333 + dyn_jw2_1*t334 + dyn_jw2_2*t335;
+        out[3] = dyn_acc_0*t267 + dyn_acc_1*t268 + dyn_acc_2*t269 + dyn_jw3_1*t334 + t29*t335 + t333*t88;
+        out[4] = dyn_acc_0*t272 + dyn_acc_1*t273 + dyn_acc_2*t274 + t21*t334 + t27*t333;
+        out[5] = 0.5*dyn_acc_0*dyn_jv5_0 + 0.5*dyn_acc_1*dyn_jv5_1 + 0.5*dyn_acc_2*dyn_jv5_2 + t335;
+    }
+    if (want & 0xc9000u) {
+        const double Rp00 = H00_1*t15 - H20_1*t16;
+        const double Rp01 = H01_1*t15 - H21_1*t16;
+        z5_2 = atan2(-Rp01, Rp00);
+    }
+    if (want & 0x1000u) {
+        out[0] = z0_2;
+        out[1] = z1_2;
+        out[2] = z2_2;
+        out[3] = z3_2;
+        out[4] = z4_2;
+        out[5] = z5_2;
+    }
+    if (want & 0x2000u) {
+        const double t336 = cos(z5_1);
+        const double t337 = 1.0*z4_1;
+        const double t338 = cos(t337);
+        const double t339 = 0.5*z2_1 + 1.0;
+        const double t340 = 0.20000000000000012*z2_1 + 0.32299142263582376;
+        const double t341 = (t339*t339) + (t340*t340)*(z0_1*z0_1);
+        const double t342 = sqrt(t341);
+        const double t343 = (1.0/t342);
+        const double t344 = t339*t343;
+        const double t345 = t338*t344;
+        const double t346 = sin(z5_1);
+        const double t347 = 1.0*z3_1;
+        const double t348 = sin(t347);
+        const double t349 = t346*t348;
+        const double t350 = sin(t337);
+        const double t351 = cos(t347);
+        const double t352 = -t336*t350*t351 + t349;
+        const double t353 = 0.14999999999999997*z2_1 + 0.2253511099203514;
+        const double t354 = (1.0/sqrt(t341 + (t353*t353)*(z1_1*z1_1)));
+        const double t355 = t340*z0_1;
+        const double t356 = t354*t355;
+        const double t357 = t346*t351;
+        const double t358 = t336*t348;
+        const double t359 = t350*t358 + t357;
+        const double t360 = t353*z1_1;
+        const double t361 = t343*t356*t360;
+        const double t362 = t350*t357 + t358;
+        const double t363 = t336*t351 - t349*t350;
+        const double t364 = t338*t351;
+        const double t365 = t338*t348;
+        const double t366 = t354*t360;
+        const double t367 = t342*t354;
+        const double t368 = t343*t355;
+        const double t369 = t338*t368;
+        const double t370 = t344*t366;
+        const double t371 = t339*t354;
+        out[0] = t336*t345 + t352*t356 - t359*t361;
+        out[1] = t340*t354*t362*z0_1 - t345*t346 - t361*t363;
+        out[2] = t344*t350 + t356*t364 + t361*t365;
+        out[3] = t355;
+        out[4] = t352*t366 + t359*t367;
+        out[5] = t362*t366 + t363*t367;
+        out[6] = t364*t366 - t365*t367;
+        out[7] = t360;
+        out[8] = -t336*t369 + t339*t352*t354 - t359*t370;
+        out[9] = t346*t369 + t362*t371 - t363*t370;
+        out[10] = t345*t348*t366 - t350*t368 + t364*t371;
+        out[11] = t339;
+        out[12] = 0.0;
+        out[13] = 0.0;
+        out[14] = 0.0;
+        out[15] = 1.0;
+    }
+    if (want & 0x4000u) {
+        out[0] = y0_1;
+        out[1] = y1_1;
+        out[2] = y2_1;
+        out[3] = y3_1;
+        out[4] = y4_1;
+        out[5] = y5_1;
+        out[6] = y6_1;
+        out[7] = y7_1;
+    }
+    if (want & 0x88000u) {
+        half_angle0_2 = (0.5)*z5_2 - 0.2;
+        inv_root0_2 = (1.0/sqrt(one_minus_z0_2*one_plus_z0_2));
+        inv_root1_2 = (1.0/sqrt(one_minus_z1_2*one_plus_z1_2));
+        inv_root2_2 = (1.0/sqrt(one_minus_z2_2*one_plus_z2_2));
+        inv_root3_2 = (1.0/sqrt(one_minus_z3_2*one_plus_z3_2));
+        inv_root4_2 = (1.0/sqrt(one_minus_z4_2*one_plus_z4_2));
+        sin_half0_2 = sin(half_angle0_2);
+    }
+    if (want & 0x8000u) {
+        cos_half0_2 = cos(half_angle0_2);
+    }
+    if (want & 0x88000u) {
+        f0_2 = inv_root0_2*(z0_2 - 0.15480287244771676);
+        f1_2 = inv_root1_2*(z1_2 + 0.13312559237273455);
+        f2_2 = inv_root2_2*z2_2;
+        f3_2 = inv_root3_2*(z3_2 - 0.2);
+        f4_2 = inv_root4_2*(z4_2 + 0.1);
+        sin_half_sq0_2 = (sin_half0_2*sin_half0_2);
+    }
+    if (want & 0x8000u) {
+        sin_cos_half0_2 = cos_half0_2*sin_half0_2;
+    }
+    if (want & 0x88000u) {
+        phi_bar_2 = (0.5)*(f0_2*f0_2) + (0.5)*(f1_2*f1_2) + (0.5)*(f2_2*f2_2) + 0.25*(f3_2*f3_2) + 0.25*(f4_2*f4_2) + sin_half_sq0_2;
+        t372 = phi_bar_2 + 1.0;
+    }
+    if (want & 0x8000u) {
+        const double t373 = (1.0/(t372*t372));
+        const double t374 = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*t373*(1.0 - 0.15480287244771676*z0_2);
+        const double t375 = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*t373*(0.13312559237273455*z1_2 + 1.0);
+        const double t376 = 0.5*t373;
+        out[0] = -jm0*t374 - qd0;
+        out[1] = -jm7*t375 - qd1;
+        out[2] = -2.0*f2_2*(inv_root2_2*inv_root2_2*inv_root2_2)*t373 - qd2 + t209*t374 + t211*t375;
+        out[3] = -f3_2*(inv_root3_2*inv_root3_2*inv_root3_2)*t376*(1.0 - 0.2*z3_2) - qd3;
+        out[4] = -f4_2*(inv_root4_2*inv_root4_2*inv_root4_2)*t376*(0.1*z4_2 + 1.0) - qd4;
+        out[5] = -qd5 - sin_cos_half0_2*t373;
+    }
+    if (want & 0x10000u) {
+        const double t377 = 1.024552298872849*jm0*jm2;
+        const double t378 = 1.0180421743973176*jm7*jm8;
+        out[0] = 1.024552298872849*t208;
+        out[1] = 0.0;
+        out[2] = t377;
+        out[3] = 0.0;
+        out[4] = 0.0;
+        out[5] = 0.0;
+        out[6] = 0.0;
+        out[7] = 1.0180421743973176*t210;
+        out[8] = t378;
+        out[9] = 0.0;
+        out[10] = 0.0;
+        out[11] = 0.0;
+        out[12] = t377;
+        out[13] = t378;
+        out[14] = 1.024552298872849*(jm2*jm2) + 1.0180421743973176*(jm8*jm8) + 4.0;
+        out[15] = 0.0;
+        out[16] = 0.0;
+        out[17] = 0.0;
+        out[18] = 0.0;
+        out[19] = 0.0;
+        out[20] = 0.0;
+        out[21] = 0.5208333333333334;
+        out[22] = 0.0;
+        out[23] = 0.0;
+        out[24] = 0.0;
+        out[25] = 0.0;
+        out[26] = 0.0;
+        out[27] = 0.0;
+        out[28] = 0.5050505050505051;
+        out[29] = 0.0;
+        out[30] = 0.0;
+        out[31] = 0.0;
+        out[32] = 0.0;
+        out[33] = 0.0;
+        out[34] = 0.0;
+        out[35] = 0.5;
+    }
+    if (want & 0x20000u) {
+        const double half_angle0_4 = (0.5)*zg5 - 0.2;
+        const double inv_root0_4 = (1.0/sqrt(one_minus_z0_4*one_plus_z0_4));
+        const double inv_root1_4 = (1.0/sqrt(one_minus_z1_4*one_plus_z1_4));
+        const double inv_root2_4 = (1.0/sqrt(one_minus_z2_4*one_plus_z2_4));
+        const double inv_root3_4 = (1.0/sqrt(one_minus_z3_4*one_plus_z3_4));
+        const double inv_root4_4 = (1.0/sqrt(one_minus_z4_4*one_plus_z4_4));
+        const double sin_half0_4 = sin(half_angle0_4);
+        const double cos_half0_4 = cos(half_angle0_4);
+        const double f0_4 = inv_root0_4*(zg0 - 0.15480287244771676);
+        const double f1_4 = inv_root1_4*(zg1 + 0.13312559237273455);
+        const double f2_4 = inv_root2_4*zg2;
+        const double f3_4 = inv_root3_4*(zg3 - 0.2);
+        const double f4_4 = inv_root4_4*(zg4 + 0.1);
+        const double sin_cos_half0_4 = cos_half0_4*sin_half0_4;
+        const double t379 = f0_4*(inv_root0_4*inv_root0_4*inv_root0_4)*(1.0 - 0.15480287244771676*zg0);
+        const double t380 = f1_4*(inv_root1_4*inv_root1_4*inv_root1_4)*(0.13312559237273455*zg1 + 1.0);
+        out[0] = jm0*t379;
+        out[1] = jm7*t380;
+        out[2] = 2.0*f2_4*(inv_root2_4*inv_root2_4*inv_root2_4) - t209*t379 - t211*t380;
+        out[3] = 0.5*f3_4*(inv_root3_4*inv_root3_4*inv_root3_4)*(1.0 - 0.2*zg3);
+        out[4] = 0.5*f4_4*(inv_root4_4*inv_root4_4*inv_root4_4)*(0.1*zg4 + 1.0);
+        out[5] = sin_cos_half0_4;
+    }
+    if (want & 0x40000u) {
+        const double zc0 = fmin(0.95, fmax(-0.95, z0_2));
+        const double zc1 = fmin(0.95, fmax(-0.95, z1_2));
+        const double zc2 = fmin(0.95, fmax(-0.95, z2_2));
+        const double zc3 = fmin(0.75, fmax(-0.75, z3_2));
+        const double zc4 = fmin(0.75, fmax(-0.75, z4_2));
+        out[0] = zc0;
+        out[1] = zc1;
+        out[2] = zc2;
+        out[3] = zc3;
+        out[4] = zc4;
+        out[5] = z5_2;
+    }
+    if (want & 0x80000u) {
+        out[0] = phi_bar_2/t372;
+    }
+    if (!spatial_finite(out, n)) {
+        spatial_fill_nan(out, n);
         return SPATIAL_ERR_NUMERIC;
     }
     return SPATIAL_OK;
+}
+
+/* Camera map y = c(q): the image of the coplanar points, (28). */
+int spatial_camera_map(const double *q, double *y)
+{
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, y, 8, 0x1u);
 }
 
 /* Camera Jacobian Dc(q), shape (NY, NQ). */
 int spatial_camera_jacobian(const double *q, double *J)
 {
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(J, 48);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = (q0*q0) + (q2*q2);
-        if (!(q2 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(J, 48);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q5);
-        const double t2 = sqrt(t0);
-        const double t3 = (1.0/t2);
-        const double t4 = cos(q4);
-        const double t5 = t3*t4;
-        const double t6 = sin(q3);
-        const double t7 = sin(q5);
-        const double t8 = t6*t7;
-        const double t9 = sin(q4);
-        const double t10 = cos(q3);
-        const double t11 = -t1*t10*t9 + t8;
-        const double t12 = (1.0/sqrt((q1*q1) + t0));
-        const double t13 = t10*t7;
-        const double t14 = t1*t6;
-        const double t15 = t13 + t14*t9;
-        const double t16 = t15*t3;
-        const double t17 = t13*t9 + t14;
-        const double t18 = t1*t10 - t8*t9;
-        const double t19 = t18*t3;
-        const double t20 = q1*t12;
-        const double t21 = q0*t5;
-        const double t22 = q2*t20;
-        const double t23 = q2*t12;
-        const double H20 = q2*t11*t12 - t1*t21 - t16*t22;
-        const double H21 = t17*t23 - t19*t22 + t21*t7;
-        const double t24 = 0.06*H20;
-        const double t25 = 0.03888888888888889*H21;
-        const double t26 = 0.05*H20;
-        const double p0_2 = q2 - t24 - t25;
-        const double p1_2 = q2 + t24 - t25;
-        const double p2_2 = 0.051111111111111114*H21 + q2 + t26;
-        const double p3_2 = 0.04111111111111111*H21 + q2 - t26;
-        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0)) {
-            spatial_fill_nan(J, 48);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double t27 = q2*t5;
-        const double t28 = q0*t12;
-        const double t29 = q1*t28;
-        const double t30 = t3*t9;
-        const double t31 = t10*t4;
-        const double t32 = t12*t2;
-        const double H02 = q2*t30 + t28*t31 + t29*t5*t6;
-        const double H12 = t20*t31 - t32*t4*t6;
-        const double H22 = -q0*t30 + t20*t27*t6 + t23*t31;
-        if (!(H02*q0 + H12*q1 + H22*q2 > 0.0)) {
-            spatial_fill_nan(J, 48);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double H00 = t1*t27 + t11*t28 - t16*t29;
-        const double H01 = q0*t12*t17 - t19*t29 - t27*t7;
-        const double H10 = t11*t20 + t15*t32;
-        const double H11 = t17*t20 + t18*t32;
-        const double t33 = 0.06*H00;
-        const double t34 = 0.03888888888888889*H01;
-        const double t35 = 0.06*H10;
-        const double t36 = 0.03888888888888889*H11;
-        const double t37 = 0.05*H00;
-        const double t38 = 0.05*H10;
-        const double p0_0 = q0 - t33 - t34;
-        const double p0_1 = q1 - t35 - t36;
-        const double p1_0 = q0 + t33 - t34;
-        const double p1_1 = q1 + t35 - t36;
-        const double p2_0 = 0.051111111111111114*H01 + q0 + t37;
-        const double p2_1 = 0.051111111111111114*H11 + q1 + t38;
-        const double p3_0 = 0.04111111111111111*H01 + q0 - t37;
-        const double p3_1 = 0.04111111111111111*H11 + q1 - t38;
-        const double t39 = (1.0/p0_2);
-        const double t40 = (1.0/p1_2);
-        const double t41 = (1.0/p2_2);
-        const double t42 = (1.0/p3_2);
-        const double y0 = t39*(800.0*p0_0 + 320.0*p0_2);
-        const double y1 = t39*(800.0*p0_1 + 240.0*p0_2);
-        const double y2 = t40*(800.0*p1_0 + 320.0*p1_2);
-        const double y3 = t40*(800.0*p1_1 + 240.0*p1_2);
-        const double y4 = t41*(800.0*p2_0 + 320.0*p2_2);
-        const double y5 = t41*(800.0*p2_1 + 240.0*p2_2);
-        const double y6 = t42*(800.0*p3_0 + 320.0*p3_2);
-        const double y7 = t42*(800.0*p3_1 + 240.0*p3_2);
-        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0)) {
-            spatial_fill_nan(J, 48);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double t43 = q2*t4;
-        const double t44 = t12*t3;
-        const double t45 = t44*t6;
-        const double t46 = t12/t0;
-        const double t47 = t10*t46;
-        const double t48 = q0*q1;
-        const double t49 = (1.0/((q0*q0) + (q1*q1) + (q2*q2)));
-        const double t50 = t3*t49;
-        const double t51 = t50*t9;
-        const double t52 = q1*t43*t47 - t43*t45 + t48*t51;
-        const double t53 = t18*t44;
-        const double t54 = q1*q2;
-        const double t55 = t17*t46;
-        const double t56 = -q0*q1*t3*t4*t49*t7 + q2*t53 + t54*t55;
-        const double t57 = -t56;
-        const double t58 = H01*t9;
-        const double t59 = t2*t49;
-        const double t60 = H02*t7;
-        const double t61 = t4*t60;
-        const double t62 = t4*t7;
-        const double t63 = q0*t53 + t48*t55 + t50*t54*t62;
-        const double t64 = q0*t4*t45 - t4*t47*t48 + t51*t54;
-        const double t65 = H02*t1;
-        const double t66 = t15*t44;
-        const double t67 = t11*t46;
-        const double t68 = t1*t4;
-        const double t69 = q2*t66 + t48*t50*t68 + t54*t67;
-        const double t70 = -t52;
-        const double t71 = H00*t9;
-        const double t72 = q0*t66 - q1*q2*t1*t3*t4*t49 + t48*t67;
-        const double t73 = -t72;
-        const double t74 = -t64;
-        const double t75 = H11*t9;
-        const double t76 = H12*t7;
-        const double t77 = t4*t76;
-        const double t78 = H12*t1;
-        const double t79 = H10*t9;
-        const double t80 = H21*t9;
-        const double t81 = H22*t7;
-        const double t82 = t4*t81;
-        const double t83 = H22*t1;
-        const double t84 = H20*t9;
-        const double dpose0_0 = H01*t52 + H02*t57;
-        const double dpose0_1 = -t58*t59 - t59*t61;
-        const double dpose0_2 = H01*t64 + H02*t63;
-        const double dpose0_3 = t58 + t61;
-        const double dpose0_4 = -t65;
-        const double dpose1_0 = H00*t70 + H02*t69;
-        const double dpose1_1 = -t4*t59*t65 + t59*t71;
-        const double dpose1_2 = H00*t74 + H02*t73;
-        const double dpose1_3 = H02*t1*t4 - t71;
-        const double dpose1_5 = -H00;
-        const double dpose4_0 = H11*t52 + H12*t57;
-        const double dpose4_1 = -t59*t75 - t59*t77;
-        const double dpose4_2 = H11*t64 + H12*t63;
-        const double dpose4_3 = t75 + t77;
-        const double dpose4_4 = -t78;
-        const double dpose5_0 = H10*t70 + H12*t69;
-        const double dpose5_1 = -t4*t59*t78 + t59*t79;
-        const double dpose5_2 = H10*t74 + H12*t73;
-        const double dpose5_3 = H12*t1*t4 - t79;
-        const double dpose5_5 = -H10;
-        const double dpose8_0 = H21*t52 + H22*t57;
-        const double dpose8_1 = -t59*t80 - t59*t82;
-        const double dpose8_2 = H21*t64 + H22*t63;
-        const double dpose8_3 = t80 + t82;
-        const double dpose8_4 = -t83;
-        const double dpose9_0 = H20*t70 + H22*t69;
-        const double dpose9_1 = -t4*t59*t83 + t59*t84;
-        const double dpose9_2 = H20*t74 + H22*t73;
-        const double dpose9_3 = H22*t1*t4 - t84;
-        const double dpose9_5 = -H20;
-        const double t85 = 0.06*dpose0_0;
-        const double t86 = 0.03888888888888889*dpose1_0;
-        const double t87 = 800.0*t39;
-        const double t88 = 0.06*dpose8_0;
-        const double t89 = 0.03888888888888889*dpose9_0;
-        const double t90 = -t88 - t89;
-        const double t91 = (t39*t39);
-        const double t92 = 320.0*t39 - t91*(800.0*p0_0 + 320.0*p0_2);
-        const double t93 = 0.06*dpose0_1;
-        const double t94 = 0.03888888888888889*dpose1_1;
-        const double t95 = 0.06*dpose8_1;
-        const double t96 = 0.03888888888888889*dpose9_1;
-        const double t97 = -t95 - t96;
-        const double t98 = 0.06*dpose0_2;
-        const double t99 = 0.03888888888888889*dpose1_2;
-        const double t100 = 0.06*dpose8_2;
-        const double t101 = 0.03888888888888889*dpose9_2;
-        const double t102 = -t100 - t101 + 1.0;
-        const double t103 = 0.06*dpose0_3;
-        const double t104 = 0.03888888888888889*dpose1_3;
-        const double t105 = 0.06*dpose8_3;
-        const double t106 = 0.03888888888888889*dpose9_3;
-        const double t107 = -t105 - t106;
-        const double t108 = 0.06*dpose0_4;
-        const double t109 = 0.03888888888888889*t60;
-        const double t110 = 0.06*dpose8_4;
-        const double t111 = 0.03888888888888889*t81;
-        const double t112 = -t110 - t111;
-        const double t113 = 0.06*H01;
-        const double t114 = 0.03888888888888889*dpose1_5;
-        const double t115 = 0.06*H21;
-        const double t116 = 0.03888888888888889*dpose9_5;
-        const double t117 = -t115 - t116;
-        const double t118 = 0.06*dpose4_0;
-        const double t119 = 0.03888888888888889*dpose5_0;
-        const double t120 = 240.0*t39 - t91*(800.0*p0_1 + 240.0*p0_2);
-        const double t121 = 0.06*dpose4_1;
-        const double t122 = 0.03888888888888889*dpose5_1;
-        const double t123 = 0.06*dpose4_2;
-        const double t124 = 0.03888888888888889*dpose5_2;
-        const double t125 = 0.06*dpose4_3;
-        const double t126 = 0.03888888888888889*dpose5_3;
-        const double t127 = 0.06*dpose4_4;
-        const double t128 = 0.03888888888888889*t76;
-        const double t129 = 0.06*H11;
-        const double t130 = 0.03888888888888889*dpose5_5;
-        const double t131 = 800.0*t40;
-        const double t132 = t88 - t89;
-        const double t133 = (t40*t40);
-        const double t134 = -t133*(800.0*p1_0 + 320.0*p1_2) + 320.0*t40;
-        const double t135 = t95 - t96;
-        const double t136 = t100 - t101 + 1.0;
-        const double t137 = t105 - t106;
-        const double t138 = t110 - t111;
-        const double t139 = t115 - t116;
-        const double t140 = -t133*(800.0*p1_1 + 240.0*p1_2) + 240.0*t40;
-        const double t141 = 0.05*dpose0_0;
-        const double t142 = 800.0*t41;
-        const double t143 = 0.05*dpose8_0;
-        const double t144 = 0.051111111111111114*dpose9_0 + t143;
-        const double t145 = (t41*t41);
-        const double t146 = -t145*(800.0*p2_0 + 320.0*p2_2) + 320.0*t41;
-        const double t147 = 0.05*dpose0_1;
-        const double t148 = 0.05*dpose8_1;
-        const double t149 = 0.051111111111111114*dpose9_1 + t148;
-        const double t150 = 0.05*dpose0_2;
-        const double t151 = 0.05*dpose8_2;
-        const double t152 = 0.051111111111111114*dpose9_2 + t151 + 1.0;
-        const double t153 = 0.05*dpose0_3;
-        const double t154 = 0.05*dpose8_3;
-        const double t155 = 0.051111111111111114*dpose9_3 + t154;
-        const double t156 = 0.05*dpose0_4;
-        const double t157 = 0.05*dpose8_4;
-        const double t158 = t157 + 0.051111111111111114*t81;
-        const double t159 = 0.05*H01;
-        const double t160 = 0.05*H21;
-        const double t161 = 0.051111111111111114*dpose9_5 + t160;
-        const double t162 = 0.05*dpose4_0;
-        const double t163 = -t145*(800.0*p2_1 + 240.0*p2_2) + 240.0*t41;
-        const double t164 = 0.05*dpose4_1;
-        const double t165 = 0.05*dpose4_2;
-        const double t166 = 0.05*dpose4_3;
-        const double t167 = 0.05*dpose4_4;
-        const double t168 = 0.05*H11;
-        const double t169 = 800.0*t42;
-        const double t170 = 0.04111111111111111*dpose9_0 - t143;
-        const double t171 = (t42*t42);
-        const double t172 = -t171*(800.0*p3_0 + 320.0*p3_2) + 320.0*t42;
-        const double t173 = 0.04111111111111111*dpose9_1 - t148;
-        const double t174 = 0.04111111111111111*dpose9_2 - t151 + 1.0;
-        const double t175 = 0.04111111111111111*dpose9_3 - t154;
-        const double t176 = -t157 + 0.04111111111111111*t81;
-        const double t177 = 0.04111111111111111*dpose9_5 - t160;
-        const double t178 = -t171*(800.0*p3_1 + 240.0*p3_2) + 240.0*t42;
-        J[0] = t87*(-t85 - t86 + 1.0) + t90*t92;
-        J[1] = t87*(-t93 - t94) + t92*t97;
-        J[2] = t102*t92 + t87*(-t98 - t99);
-        J[3] = t107*t92 + t87*(-t103 - t104);
-        J[4] = t112*t92 + t87*(-t108 - t109);
-        J[5] = t117*t92 + t87*(-t113 - t114);
-        J[6] = t120*t90 + t87*(-t118 - t119);
-        J[7] = t120*t97 + t87*(-t121 - t122 + 1.0);
-        J[8] = t102*t120 + t87*(-t123 - t124);
-        J[9] = t107*t120 + t87*(-t125 - t126);
-        J[10] = t112*t120 + t87*(-t127 - t128);
-        J[11] = t117*t120 + t87*(-t129 - t130);
-        J[12] = t131*(t85 - t86 + 1.0) + t132*t134;
-        J[13] = t131*(t93 - t94) + t134*t135;
-        J[14] = t131*(t98 - t99) + t134*t136;
-        J[15] = t131*(t103 - t104) + t134*t137;
-        J[16] = t131*(t108 - t109) + t134*t138;
-        J[17] = t131*(t113 - t114) + t134*t139;
-        J[18] = t131*(t118 - t119) + t132*t140;
-        J[19] = t131*(t121 - t122 + 1.0) + t135*t140;
-        J[20] = t131*(t123 - t124) + t136*t140;
-        J[21] = t131*(t125 - t126) + t137*t140;
-        J[22] = t131*(t127 - t128) + t138*t140;
-        J[23] = t131*(t129 - t130) + t139*t140;
-        J[24] = t142*(0.051111111111111114*dpose1_0 + t141 + 1.0) + t144*t146;
-        J[25] = t142*(0.051111111111111114*dpose1_1 + t147) + t146*t149;
-        J[26] = t142*(0.051111111111111114*dpose1_2 + t150) + t146*t152;
-        J[27] = t142*(0.051111111111111114*dpose1_3 + t153) + t146*t155;
-        J[28] = t142*(t156 + 0.051111111111111114*t60) + t146*t158;
-        J[29] = t142*(0.051111111111111114*dpose1_5 + t159) + t146*t161;
-        J[30] = t142*(0.051111111111111114*dpose5_0 + t162) + t144*t163;
-        J[31] = t142*(0.051111111111111114*dpose5_1 + t164 + 1.0) + t149*t163;
-        J[32] = t142*(0.051111111111111114*dpose5_2 + t165) + t152*t163;
-        J[33] = t142*(0.051111111111111114*dpose5_3 + t166) + t155*t163;
-        J[34] = t142*(t167 + 0.051111111111111114*t76) + t158*t163;
-        J[35] = t142*(0.051111111111111114*dpose5_5 + t168) + t161*t163;
-        J[36] = t169*(0.04111111111111111*dpose1_0 - t141 + 1.0) + t170*t172;
-        J[37] = t169*(0.04111111111111111*dpose1_1 - t147) + t172*t173;
-        J[38] = t169*(0.04111111111111111*dpose1_2 - t150) + t172*t174;
-        J[39] = t169*(0.04111111111111111*dpose1_3 - t153) + t172*t175;
-        J[40] = t169*(-t156 + 0.04111111111111111*t60) + t172*t176;
-        J[41] = t169*(0.04111111111111111*dpose1_5 - t159) + t172*t177;
-        J[42] = t169*(0.04111111111111111*dpose5_0 - t162) + t170*t178;
-        J[43] = t169*(0.04111111111111111*dpose5_1 - t164 + 1.0) + t173*t178;
-        J[44] = t169*(0.04111111111111111*dpose5_2 - t165) + t174*t178;
-        J[45] = t169*(0.04111111111111111*dpose5_3 - t166) + t175*t178;
-        J[46] = t169*(-t167 + 0.04111111111111111*t76) + t176*t178;
-        J[47] = t169*(0.04111111111111111*dpose5_5 - t168) + t177*t178;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(J, 48)) {
-        spatial_fill_nan(J, 48);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, J, 48, 0x2u);
 }
 
 /* Model coordinates z = f(h(q)), (33). */
 int spatial_model_map(const double *q, double *z)
 {
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(z, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(z, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        const double z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        const double z2 = 2.0*q2 - 2.0;
-        const double z3 = 1.0*q3;
-        const double z4 = 1.0*q4;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(z, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        z[0] = z0;
-        z[1] = z1;
-        z[2] = z2;
-        z[3] = z3;
-        z[4] = z4;
-        z[5] = q5;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(z, 6)) {
-        spatial_fill_nan(z, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, z, 6, 0x4u);
 }
 
 /* D_q(f o h) = Df Dh, shape (NZ, NQ) (Section 5.3). */
 int spatial_model_map_jacobian(const double *q, double *J)
 {
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(J, 36);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(J, 36);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        const double z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        const double z2 = 2.0*q2 - 2.0;
-        const double z3 = 1.0*q3;
-        const double z4 = 1.0*q4;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(J, 36);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t1 = 0.29999999999999993*q2 - 0.07464889007964853;
-        J[0] = (1.0/t0);
-        J[1] = 0.0;
-        J[2] = -0.40000000000000024*q0/(t0*t0);
-        J[3] = 0.0;
-        J[4] = 0.0;
-        J[5] = 0.0;
-        J[6] = 0.0;
-        J[7] = (1.0/t1);
-        J[8] = -0.29999999999999993*q1/(t1*t1);
-        J[9] = 0.0;
-        J[10] = 0.0;
-        J[11] = 0.0;
-        J[12] = 0.0;
-        J[13] = 0.0;
-        J[14] = 2.0;
-        J[15] = 0.0;
-        J[16] = 0.0;
-        J[17] = 0.0;
-        J[18] = 0.0;
-        J[19] = 0.0;
-        J[20] = 0.0;
-        J[21] = 1.0;
-        J[22] = 0.0;
-        J[23] = 0.0;
-        J[24] = 0.0;
-        J[25] = 0.0;
-        J[26] = 0.0;
-        J[27] = 0.0;
-        J[28] = 1.0;
-        J[29] = 0.0;
-        J[30] = 0.0;
-        J[31] = 0.0;
-        J[32] = 0.0;
-        J[33] = 0.0;
-        J[34] = 0.0;
-        J[35] = 1.0;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(J, 36)) {
-        spatial_fill_nan(J, 36);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, J, 36, 0x8u);
 }
 
 /* Model navigation function phi~(z), eq. (37) with n = 5, m = 1. */
 int spatial_model_nf(const double *z, double *phi)
 {
-    if (!spatial_finite(z, 6)) {
-        spatial_fill_nan(phi, 1);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double z3 = z[3];
-        const double z4 = z[4];
-        const double z5 = z[5];
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(phi, 1);
-            return SPATIAL_ERR_OUTSIDE_MODEL;
-        }
-        const double half_angle0 = (0.5)*z5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double f0 = inv_root0*(z0 - 0.15480287244771676);
-        const double f1 = inv_root1*(z1 + 0.13312559237273455);
-        const double f2 = inv_root2*z2;
-        const double f3 = inv_root3*(z3 - 0.2);
-        const double f4 = inv_root4*(z4 + 0.1);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        phi[0] = phi_bar/(phi_bar + 1.0);
-        (void)z0;
-        (void)z1;
-        (void)z2;
-        (void)z3;
-        (void)z4;
-        (void)z5;
-    }
-    if (!spatial_finite(phi, 1)) {
-        spatial_fill_nan(phi, 1);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(NULL, z, NULL, NULL, NULL, phi, 1, 0x10u);
 }
 
 /* Gradient Dphi~(z)^T of the model navigation function, (38). */
 int spatial_model_nf_gradient(const double *z, double *grad)
 {
-    if (!spatial_finite(z, 6)) {
-        spatial_fill_nan(grad, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double z3 = z[3];
-        const double z4 = z[4];
-        const double z5 = z[5];
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(grad, 6);
-            return SPATIAL_ERR_OUTSIDE_MODEL;
-        }
-        const double half_angle0 = (0.5)*z5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double cos_half0 = cos(half_angle0);
-        const double f0 = inv_root0*(z0 - 0.15480287244771676);
-        const double f1 = inv_root1*(z1 + 0.13312559237273455);
-        const double f2 = inv_root2*z2;
-        const double f3 = inv_root3*(z3 - 0.2);
-        const double f4 = inv_root4*(z4 + 0.1);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double sin_cos_half0 = cos_half0*sin_half0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        const double t0 = phi_bar + 1.0;
-        const double t1 = (1.0/(t0*t0));
-        const double t2 = 0.5*t1;
-        grad[0] = f0*(inv_root0*inv_root0*inv_root0)*t1*(1.0 - 0.15480287244771676*z0);
-        grad[1] = f1*(inv_root1*inv_root1*inv_root1)*t1*(0.13312559237273455*z1 + 1.0);
-        grad[2] = f2*(inv_root2*inv_root2*inv_root2)*t1;
-        grad[3] = f3*(inv_root3*inv_root3*inv_root3)*t2*(1.0 - 0.2*z3);
-        grad[4] = f4*(inv_root4*inv_root4*inv_root4)*t2*(0.1*z4 + 1.0);
-        grad[5] = sin_cos_half0*t1;
-        (void)z0;
-        (void)z1;
-        (void)z2;
-        (void)z3;
-        (void)z4;
-        (void)z5;
-    }
-    if (!spatial_finite(grad, 6)) {
-        spatial_fill_nan(grad, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(NULL, z, NULL, NULL, NULL, grad, 6, 0x20u);
 }
 
 /* Navigation function phi(q) = phi~(f(h(q))) on D, (34). */
 int spatial_nf(const double *q, double *phi)
 {
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(phi, 1);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(phi, 1);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        const double z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        const double z2 = 2.0*q2 - 2.0;
-        const double z3 = 1.0*q3;
-        const double z4 = 1.0*q4;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(phi, 1);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double half_angle0 = (0.5)*q5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double f0 = inv_root0*(z0 - 0.15480287244771676);
-        const double f1 = inv_root1*(z1 + 0.13312559237273455);
-        const double f2 = inv_root2*z2;
-        const double f3 = inv_root3*(z3 - 0.2);
-        const double f4 = inv_root4*(z4 + 0.1);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        phi[0] = phi_bar/(phi_bar + 1.0);
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(phi, 1)) {
-        spatial_fill_nan(phi, 1);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, phi, 1, 0x40u);
 }
 
 /* D_q phi^T = D_q(f o h)^T Dphi~^T. */
 int spatial_nf_gradient(const double *q, double *grad)
 {
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(grad, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(grad, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        const double z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        const double z2 = 2.0*q2 - 2.0;
-        const double z3 = 1.0*q3;
-        const double z4 = 1.0*q4;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(grad, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double half_angle0 = (0.5)*q5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double cos_half0 = cos(half_angle0);
-        const double f0 = inv_root0*(z0 - 0.15480287244771676);
-        const double f1 = inv_root1*(z1 + 0.13312559237273455);
-        const double f2 = inv_root2*z2;
-        const double f3 = inv_root3*(z3 - 0.2);
-        const double f4 = inv_root4*(z4 + 0.1);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double sin_cos_half0 = cos_half0*sin_half0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        const double t0 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t1 = phi_bar + 1.0;
-        const double t2 = (1.0/(t1*t1));
-        const double t3 = f0*(inv_root0*inv_root0*inv_root0)*t2*(1.0 - 0.15480287244771676*z0);
-        const double t4 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t5 = f1*(inv_root1*inv_root1*inv_root1)*t2*(0.13312559237273455*z1 + 1.0);
-        const double t6 = 0.5*t2;
-        grad[0] = t3/t0;
-        grad[1] = t5/t4;
-        grad[2] = 2.0*f2*(inv_root2*inv_root2*inv_root2)*t2 - 0.40000000000000024*q0*t3/(t0*t0) - 0.29999999999999993*q1*t5/(t4*t4);
-        grad[3] = f3*(inv_root3*inv_root3*inv_root3)*t6*(1.0 - 0.2*z3);
-        grad[4] = f4*(inv_root4*inv_root4*inv_root4)*t6*(0.1*z4 + 1.0);
-        grad[5] = sin_cos_half0*t2;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(grad, 6)) {
-        spatial_fill_nan(grad, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, grad, 6, 0x80u);
 }
 
 /* True iff q lies in the interior of the safe set D = F' ? W'' (Section 4.3.3). */
 int spatial_in_domain(const double *q)
 {
-    if (!spatial_finite(q, 6)) {
-        return 0;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            return 0;
-        }
-        const double z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        const double z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        const double z2 = 2.0*q2 - 2.0;
-        const double z3 = 1.0*q3;
-        const double z4 = 1.0*q4;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            return 0;
-        }
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    return 1;
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x100u) == SPATIAL_OK;
 }
 
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
 int spatial_mass_matrix(const double *q, double *M)
 {
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(M, 36);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = (q0*q0) + (q2*q2);
-        if (!(q2 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(M, 36);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q5);
-        const double t2 = sqrt(t0);
-        const double t3 = (1.0/t2);
-        const double t4 = cos(q4);
-        const double t5 = t3*t4;
-        const double t6 = q2*t5;
-        const double t7 = sin(q3);
-        const double t8 = sin(q5);
-        const double t9 = t7*t8;
-        const double t10 = sin(q4);
-        const double t11 = cos(q3);
-        const double t12 = -t1*t10*t11 + t9;
-        const double t13 = (1.0/sqrt((q1*q1) + t0));
-        const double t14 = q0*t13;
-        const double t15 = t11*t8;
-        const double t16 = t1*t7;
-        const double t17 = t10*t16 + t15;
-        const double t18 = t17*t3;
-        const double t19 = q1*t14;
-        const double t20 = t10*t15 + t16;
-        const double t21 = t1*t11 - t10*t9;
-        const double t22 = t21*t3;
-        const double t23 = t10*t3;
-        const double t24 = t11*t4;
-        const double t25 = q1*t13;
-        const double t26 = t13*t2;
-        const double t27 = q0*t5;
-        const double t28 = q2*t25;
-        const double t29 = q2*t13;
-        const double H00 = t1*t6 + t12*t14 - t18*t19;
-        const double H01 = q0*t13*t20 - t19*t22 - t6*t8;
-        const double H02 = q2*t23 + t14*t24 + t19*t5*t7;
-        const double H10 = t12*t25 + t17*t26;
-        const double H11 = t20*t25 + t21*t26;
-        const double H12 = t24*t25 - t26*t4*t7;
-        const double H20 = q2*t12*t13 - t1*t27 - t18*t28;
-        const double H21 = t20*t29 - t22*t28 + t27*t8;
-        const double H22 = -q0*t23 + t24*t29 + t25*t6*t7;
-        const double t30 = t13*t3;
-        const double t31 = q2*t30;
-        const double t32 = q1*q2;
-        const double t33 = t13/t0;
-        const double t34 = t32*t33;
-        const double t35 = t1*t4;
-        const double t36 = q0*q1;
-        const double t37 = (1.0/((q0*q0) + (q1*q1) + (q2*q2)));
-        const double t38 = t3*t37;
-        const double t39 = t36*t38;
-        const double t40 = t4*t8;
-        const double t41 = t4*t7;
-        const double t42 = t11*t4;
-        const double t43 = t10*t38;
-        const double t44 = t2*t37;
-        const double t45 = q0*t30;
-        const double t46 = t33*t36;
-        const double dyn_jw0_0 = t12*t34 + t17*t31 + t35*t39;
-        const double dyn_jw0_1 = t20*t34 + t21*t31 - t39*t40;
-        const double dyn_jw0_2 = -t31*t41 + t34*t42 + t36*t43;
-        const double dyn_jw1_0 = -t35*t44;
-        const double dyn_jw1_1 = t40*t44;
-        const double dyn_jw1_2 = -t10*t44;
-        const double dyn_jw2_0 = q1*q2*t1*t3*t37*t4 - t12*t46 - t17*t45;
-        const double dyn_jw2_1 = -t20*t46 - t21*t45 - t32*t38*t40;
-        const double dyn_jw2_2 = t32*t43 + t41*t45 - t42*t46;
-        const double dyn_jw3_1 = -t40;
-        const double dyn_jv5_0 = -0.001111111111111108*H00;
-        const double dyn_jv5_1 = -0.001111111111111108*H10;
-        const double dyn_jv5_2 = -0.001111111111111108*H20;
-        const double t47 = 0.001111111111111108*dyn_jw0_2;
-        const double t48 = 0.005*H01 - 0.001111111111111108*H02;
-        const double t49 = 0.005*H11 - 0.001111111111111108*H12;
-        const double t50 = 0.005*H21 - 0.001111111111111108*H22;
-        const double t51 = 0.001111111111111108*dyn_jw1_2;
-        const double t52 = 0.001111111111111108*dyn_jw2_2;
-        const double t53 = 0.001111111111111108*t10;
-        const double t54 = 0.005*t1;
-        const double dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t47 - dyn_jw0_0*t48 + 1.0;
-        const double dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t47 - dyn_jw0_0*t49;
-        const double dyn_jv0_2 = 0.005*H20*dyn_jw0_1 - H20*t47 - dyn_jw0_0*t50;
-        const double dyn_jv1_0 = 0.005*H00*dyn_jw1_1 - H00*t51 - dyn_jw1_0*t48;
-        const double dyn_jv1_1 = 0.005*H10*dyn_jw1_1 - H10*t51 - dyn_jw1_0*t49 + 1.0;
-        const double dyn_jv1_2 = 0.005*H20*dyn_jw1_1 - H20*t51 - dyn_jw1_0*t50;
-        const double dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t52 - dyn_jw2_0*t48;
-        const double dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t52 - dyn_jw2_0*t49;
-        const double dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t52 - dyn_jw2_0*t50 + 1.0;
-        const double dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t53 - t35*t48;
-        const double dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t53 - t35*t49;
-        const double dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t53 - t35*t50;
-        const double dyn_jv4_0 = H00*t54 - t48*t8;
-        const double dyn_jv4_1 = H10*t54 - t49*t8;
-        const double dyn_jv4_2 = H20*t54 - t50*t8;
-        const double t55 = 0.5*dyn_jv0_0;
-        const double t56 = 0.5*dyn_jv0_1;
-        const double t57 = 0.5*dyn_jv0_2;
-        const double t58 = 0.000604*dyn_jw0_0;
-        const double t59 = 0.001071*dyn_jw0_1;
-        const double t60 = 0.001667*dyn_jw0_2;
-        const double t61 = dyn_jv1_0*t55 + dyn_jv1_1*t56 + dyn_jv1_2*t57 + dyn_jw1_0*t58 + dyn_jw1_1*t59 + dyn_jw1_2*t60;
-        const double t62 = dyn_jv2_0*t55 + dyn_jv2_1*t56 + dyn_jv2_2*t57 + dyn_jw2_0*t58 + dyn_jw2_1*t59 + dyn_jw2_2*t60;
-        const double t63 = dyn_jv3_0*t55 + dyn_jv3_1*t56 + dyn_jv3_2*t57 + dyn_jw3_1*t59 + t10*t60 + t35*t58;
-        const double t64 = dyn_jv4_0*t55 + dyn_jv4_1*t56 + dyn_jv4_2*t57 + t1*t59 + t58*t8;
-        const double t65 = dyn_jv5_0*t55 + dyn_jv5_1*t56 + dyn_jv5_2*t57 + t60;
-        const double t66 = 0.5*dyn_jv1_0;
-        const double t67 = 0.5*dyn_jv1_1;
-        const double t68 = 0.5*dyn_jv1_2;
-        const double t69 = 0.000604*dyn_jw1_0;
-        const double t70 = 0.001071*dyn_jw1_1;
-        const double t71 = 0.001667*dyn_jw1_2;
-        const double t72 = dyn_jv2_0*t66 + dyn_jv2_1*t67 + dyn_jv2_2*t68 + dyn_jw2_0*t69 + dyn_jw2_1*t70 + dyn_jw2_2*t71;
-        const double t73 = dyn_jv3_0*t66 + dyn_jv3_1*t67 + dyn_jv3_2*t68 + dyn_jw3_1*t70 + t10*t71 + t35*t69;
-        const double t74 = dyn_jv4_0*t66 + dyn_jv4_1*t67 + dyn_jv4_2*t68 + t1*t70 + t69*t8;
-        const double t75 = dyn_jv5_0*t66 + dyn_jv5_1*t67 + dyn_jv5_2*t68 + t71;
-        const double t76 = 0.5*dyn_jv2_0;
-        const double t77 = 0.5*dyn_jv2_1;
-        const double t78 = 0.5*dyn_jv2_2;
-        const double t79 = 0.000604*dyn_jw2_0;
-        const double t80 = 0.001071*dyn_jw2_1;
-        const double t81 = 0.001667*dyn_jw2_2;
-        const double t82 = dyn_jv3_0*t76 + dyn_jv3_1*t77 + dyn_jv3_2*t78 + dyn_jw3_1*t80 + t10*t81 + t35*t79;
-        const double t83 = dyn_jv4_0*t76 + dyn_jv4_1*t77 + dyn_jv4_2*t78 + t1*t80 + t79*t8;
-        const double t84 = dyn_jv5_0*t76 + dyn_jv5_1*t77 + dyn_jv5_2*t78 + t81;
-        const double t85 = 0.5*dyn_jv3_0;
-        const double t86 = 0.5*dyn_jv3_1;
-        const double t87 = 0.5*dyn_jv3_2;
-        const double t88 = dyn_jv4_0*t85 + dyn_jv4_1*t86 + dyn_jv4_2*t87 + 0.001071*dyn_jw3_1*t1 + 0.000604*t35*t8;
-        const double t89 = dyn_jv5_0*t85 + dyn_jv5_1*t86 + dyn_jv5_2*t87 + 0.001667*t10;
-        const double t90 = 0.5*dyn_jv4_0*dyn_jv5_0 + 0.5*dyn_jv4_1*dyn_jv5_1 + 0.5*dyn_jv4_2*dyn_jv5_2;
-        M[0] = 0.5*(dyn_jv0_0*dyn_jv0_0) + 0.5*(dyn_jv0_1*dyn_jv0_1) + 0.5*(dyn_jv0_2*dyn_jv0_2) + 0.000604*(dyn_jw0_0*dyn_jw0_0) + 0.001071*(dyn_jw0_1*dyn_jw0_1) + 0.001667*(dyn_jw0_2*dyn_jw0_2);
-        M[1] = t61;
-        M[2] = t62;
-        M[3] = t63;
-        M[4] = t64;
-        M[5] = t65;
-        M[6] = t61;
-        M[7] = 0.5*(dyn_jv1_0*dyn_jv1_0) + 0.5*(dyn_jv1_1*dyn_jv1_1) + 0.5*(dyn_jv1_2*dyn_jv1_2) + 0.000604*(dyn_jw1_0*dyn_jw1_0) + 0.001071*(dyn_jw1_1*dyn_jw1_1) + 0.001667*(dyn_jw1_2*dyn_jw1_2);
-        M[8] = t72;
-        M[9] = t73;
-        M[10] = t74;
-        M[11] = t75;
-        M[12] = t62;
-        M[13] = t72;
-        M[14] = 0.5*(dyn_jv2_0*dyn_jv2_0) + 0.5*(dyn_jv2_1*dyn_jv2_1) + 0.5*(dyn_jv2_2*dyn_jv2_2) + 0.000604*(dyn_jw2_0*dyn_jw2_0) + 0.001071*(dyn_jw2_1*dyn_jw2_1) + 0.001667*(dyn_jw2_2*dyn_jw2_2);
-        M[15] = t82;
-        M[16] = t83;
-        M[17] = t84;
-        M[18] = t63;
-        M[19] = t73;
-        M[20] = t82;
-        M[21] = 0.5*(dyn_jv3_0*dyn_jv3_0) + 0.5*(dyn_jv3_1*dyn_jv3_1) + 0.5*(dyn_jv3_2*dyn_jv3_2) + 0.001071*(dyn_jw3_1*dyn_jw3_1) + 0.001667*(t10*t10) + 0.000604*(t35*t35);
-        M[22] = t88;
-        M[23] = t89;
-        M[24] = t64;
-        M[25] = t74;
-        M[26] = t83;
-        M[27] = t88;
-        M[28] = 0.5*(dyn_jv4_0*dyn_jv4_0) + 0.5*(dyn_jv4_1*dyn_jv4_1) + 0.5*(dyn_jv4_2*dyn_jv4_2) + 0.001071*(t1*t1) + 0.000604*(t8*t8);
-        M[29] = t90;
-        M[30] = t65;
-        M[31] = t75;
-        M[32] = t84;
-        M[33] = t89;
-        M[34] = t90;
-        M[35] = 0.5*(dyn_jv5_0*dyn_jv5_0) + 0.5*(dyn_jv5_1*dyn_jv5_1) + 0.5*(dyn_jv5_2*dyn_jv5_2) + 0.001667;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(M, 36)) {
-        spatial_fill_nan(M, 36);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, M, 36, 0x200u);
 }
 
 /* Gravity torque g(q) of (11): the generalised force that holds q against gravity (zero: the spec's plant has no gravity). */
 int spatial_gravity_torque(const double *q, double *tau)
 {
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(tau, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = (q0*q0) + (q2*q2);
-        if (!(q2 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(tau, 6);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        tau[0] = 0.0;
-        tau[1] = 0.0;
-        tau[2] = 0.0;
-        tau[3] = 0.0;
-        tau[4] = 0.0;
-        tau[5] = 0.0;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(tau, 6)) {
-        spatial_fill_nan(tau, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, tau, 6, 0x400u);
 }
 
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int spatial_coriolis(const double *q, const double *qdot, double *c)
 {
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(c, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(qdot, 6)) {
-        spatial_fill_nan(c, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double qd3 = qdot[3];
-        const double qd4 = qdot[4];
-        const double qd5 = qdot[5];
-        const double t0 = (q0*q0) + (q2*q2);
-        if (!(q2 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(c, 6);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double t1 = cos(q5);
-        const double t2 = sqrt(t0);
-        const double t3 = (1.0/t2);
-        const double t4 = cos(q4);
-        const double t5 = t3*t4;
-        const double t6 = q2*t5;
-        const double t7 = sin(q3);
-        const double t8 = sin(q5);
-        const double t9 = t7*t8;
-        const double t10 = sin(q4);
-        const double t11 = cos(q3);
-        const double t12 = -t1*t10*t11 + t9;
-        const double t13 = (1.0/sqrt((q1*q1) + t0));
-        const double t14 = q0*t13;
-        const double t15 = t11*t8;
-        const double t16 = t1*t7;
-        const double t17 = t10*t16 + t15;
-        const double t18 = t17*t3;
-        const double t19 = q1*t14;
-        const double t20 = t10*t15 + t16;
-        const double t21 = t1*t11 - t10*t9;
-        const double t22 = t21*t3;
-        const double t23 = t10*t3;
-        const double t24 = t11*t4;
-        const double t25 = q1*t13;
-        const double t26 = t13*t2;
-        const double t27 = q0*t5;
-        const double t28 = q2*t25;
-        const double t29 = q2*t13;
-        const double H00 = t1*t6 + t12*t14 - t18*t19;
-        const double H01 = q0*t13*t20 - t19*t22 - t6*t8;
-        const double H02 = q2*t23 + t14*t24 + t19*t5*t7;
-        const double H10 = t12*t25 + t17*t26;
-        const double H11 = t20*t25 + t21*t26;
-        const double H12 = t24*t25 - t26*t4*t7;
-        const double H20 = q2*t12*t13 - t1*t27 - t18*t28;
-        const double H21 = t20*t29 - t22*t28 + t27*t8;
-        const double H22 = -q0*t23 + t24*t29 + t25*t6*t7;
-        const double t30 = t13*t3;
-        const double t31 = q2*t30;
-        const double t32 = q1*q2;
-        const double t33 = t13/t0;
-        const double t34 = t32*t33;
-        const double t35 = t1*t4;
-        const double t36 = q0*q1;
-        const double t37 = (1.0/((q0*q0) + (q1*q1) + (q2*q2)));
-        const double t38 = t3*t37;
-        const double t39 = t36*t38;
-        const double t40 = t4*t8;
-        const double t41 = t4*t7;
-        const double t42 = t11*t4;
-        const double t43 = t10*t38;
-        const double t44 = t2*t37;
-        const double t45 = q0*t30;
-        const double t46 = t33*t36;
-        const double dyn_jw0_0 = t12*t34 + t17*t31 + t35*t39;
-        const double dyn_jw0_1 = t20*t34 + t21*t31 - t39*t40;
-        const double dyn_jw0_2 = -t31*t41 + t34*t42 + t36*t43;
-        const double dyn_jw1_0 = -t35*t44;
-        const double dyn_jw1_1 = t40*t44;
-        const double dyn_jw1_2 = -t10*t44;
-        const double dyn_jw2_0 = q1*q2*t1*t3*t37*t4 - t12*t46 - t17*t45;
-        const double dyn_jw2_1 = -t20*t46 - t21*t45 - t32*t38*t40;
-        const double dyn_jw2_2 = t32*t43 + t41*t45 - t42*t46;
-        const double dyn_jw3_1 = -t40;
-        const double dyn_jv5_0 = -0.001111111111111108*H00;
-        const double dyn_jv5_1 = -0.001111111111111108*H10;
-        const double dyn_jv5_2 = -0.001111111111111108*H20;
-        const double t47 = 0.001111111111111108*dyn_jw0_2;
-        const double t48 = 0.005*H01 - 0.001111111111111108*H02;
-        const double t49 = 0.005*H11 - 0.001111111111111108*H12;
-        const double t50 = 0.005*H21 - 0.001111111111111108*H22;
-        const double t51 = 0.001111111111111108*dyn_jw1_2;
-        const double t52 = 0.001111111111111108*dyn_jw2_2;
-        const double t53 = 0.001111111111111108*t10;
-        const double t54 = 0.005*t1;
-        const double dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t47 - dyn_jw0_0*t48 + 1.0;
-        const double dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t47 - dyn_jw0_0*t49;
-        const double dyn_jv0_2 = 0.005*H20*dyn_jw0_1 - H20*t47 - dyn_jw0_0*t50;
-        const double dyn_jv1_0 = 0.005*H00*dyn_jw1_1 - H00*t51 - dyn_jw1_0*t48;
-        const double dyn_jv1_1 = 0.005*H10*dyn_jw1_1 - H10*t51 - dyn_jw1_0*t49 + 1.0;
-        const double dyn_jv1_2 = 0.005*H20*dyn_jw1_1 - H20*t51 - dyn_jw1_0*t50;
-        const double dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t52 - dyn_jw2_0*t48;
-        const double dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t52 - dyn_jw2_0*t49;
-        const double dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t52 - dyn_jw2_0*t50 + 1.0;
-        const double dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t53 - t35*t48;
-        const double dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t53 - t35*t49;
-        const double dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t53 - t35*t50;
-        const double dyn_jv4_0 = H00*t54 - t48*t8;
-        const double dyn_jv4_1 = H10*t54 - t49*t8;
-        const double dyn_jv4_2 = H20*t54 - t50*t8;
-        const double t55 = qd4*t8;
-        const double t56 = qd3*t10 + qd5;
-        const double t57 = qd1*t37;
-        const double t58 = t3*t37;
-        const double t59 = q1*qd0;
-        const double t60 = q2*qd2*t58;
-        const double t61 = t13*t3;
-        const double t62 = qd2*t61;
-        const double t63 = (1.0/t0);
-        const double t64 = t13*t63;
-        const double t65 = q1*qd2;
-        const double t66 = t64*t65;
-        const double t67 = q0*qd0;
-        const double t68 = (t37*t37);
-        const double t69 = 2.0*t68;
-        const double t70 = (q1*q1);
-        const double t71 = t3*t69;
-        const double t72 = t70*t71;
-        const double t73 = t3*t57;
-        const double t74 = (1.0/(t2*t2*t2));
-        const double t75 = t37*t74;
-        const double t76 = t65*t75;
-        const double t77 = q0*q2;
-        const double t78 = (q0*q0);
-        const double t79 = t59*t78;
-        const double t80 = q0*q2*t3*t69;
-        const double t81 = t59*t77;
-        const double t82 = (q2*q2);
-        const double t83 = (t13*t13*t13);
-        const double t84 = t3*t83;
-        const double t85 = q0*t65;
-        const double t86 = q2*t84;
-        const double t87 = t13*t74;
-        const double t88 = q0*qd2;
-        const double t89 = qd0*t82;
-        const double t90 = q2*t67;
-        const double t91 = t63*t83;
-        const double t92 = t70*t91;
-        const double t93 = (1.0/(t0*t0));
-        const double t94 = 2.0*t13*t93;
-        const double t95 = q2*t85;
-        const double t96 = t59*t91;
-        const double t97 = qd3*t4;
-        const double dyn_w_0 = dyn_jw0_0*qd0 + dyn_jw1_0*qd1 + dyn_jw2_0*qd2 + qd3*t35 + t55;
-        const double dyn_w_1 = dyn_jw0_1*qd0 + dyn_jw1_1*qd1 + dyn_jw2_1*qd2 + dyn_jw3_1*qd3 + qd4*t1;
-        const double dyn_w_2 = dyn_jw0_2*qd0 + dyn_jw1_2*qd1 + dyn_jw2_2*qd2 + t56;
-        const double dyn_w1_0 = q0*t58*t59 + q1*t60 - t2*t57;
-        const double dyn_w1_1 = -q0*t62 + q2*qd0*t13*t3;
-        const double dyn_w1_2 = -q0*t66 + q1*q2*qd0*t13*t63;
-        const double dyn_dw1_0 = qd0*(2.0*q0*qd1*t2*t68 - q0*t73 + q1*qd0*t3*t37 - t65*t80 - t71*t79 - t75*t79 - t76*t77) + qd1*(q1*qd1*t2*t69 - q2*qd2*t72 + t58*t67 + t60 - t67*t72) + qd2*(q1*qd2*t3*t37 + 2.0*q2*qd1*t2*t68 - q2*t73 - t59*t80 - t65*t71*t82 - t75*t81 - t76*t82);
-        const double dyn_dw1_1 = qd0*(qd2*t13*t74*t78 + qd2*t3*t78*t83 - t62 - t84*t90 - t87*t90) + qd1*(-t59*t86 + t84*t85) + qd2*(q2*t87*t88 + qd0*t61 - t84*t89 + t86*t88 - t87*t89);
-        const double dyn_dw1_2 = qd0*(2.0*q1*qd2*t13*t78*t93 + q1*qd2*t63*t78*t83 - t66 - t77*t96 - t81*t94) + qd1*(q2*qd0*t64 - q2*qd0*t92 - t64*t88 + t88*t92) + qd2*(t59*t64 - t59*t82*t94 - t82*t96 + t91*t95 + t94*t95);
-        const double dyn_w2_0 = t1*t97 + t55;
-        const double dyn_w2_1 = qd4*t1 - t8*t97;
-        const double t98 = t1*t4;
-        const double t99 = qd3*qd4;
-        const double t100 = dyn_w1_0*t4;
-        const double t101 = dyn_w1_1*t21 + dyn_w1_2*t20 - t100*t8;
-        const double t102 = t11*t4;
-        const double t103 = t4*t7;
-        const double t104 = dyn_w1_0*t10 - dyn_w1_1*t103 + dyn_w1_2*t102;
-        const double t105 = qd4*t8;
-        const double t106 = dyn_w1_1*t17 + dyn_w1_2*t12 + t1*t100;
-        const double dyn_alpha_0 = dyn_dw1_0*t98 + dyn_dw1_1*t17 + dyn_dw1_2*t12 + dyn_w2_1*qd5 - dyn_w2_1*t104 - t1*t10*t99 + t101*t56;
-        const double dyn_alpha_1 = -dyn_dw1_0*t4*t8 + dyn_dw1_1*t21 + dyn_dw1_2*t20 + dyn_w2_0*t104 + qd3*t10*t105 + qd5*(-qd3*t98 - t105) - t106*t56;
-        const double dyn_alpha_2 = dyn_dw1_0*t10 - dyn_dw1_1*t103 + dyn_dw1_2*t102 - dyn_w2_0*t101 + dyn_w2_1*t106 + t4*t99;
-        const double t107 = 0.005*dyn_alpha_1 - 0.001111111111111108*dyn_alpha_2 + 0.001111111111111108*dyn_w_0*dyn_w_1 + 0.005*dyn_w_0*dyn_w_2;
-        const double t108 = (dyn_w_0*dyn_w_0);
-        const double t109 = 0.005*dyn_w_1 - 0.001111111111111108*dyn_w_2;
-        const double t110 = -0.005*dyn_alpha_0 + dyn_w_2*t109 - 0.001111111111111108*t108;
-        const double t111 = 0.001111111111111108*dyn_alpha_0 - dyn_w_1*t109 - 0.005*t108;
-        const double dyn_acc_0 = H00*t107 + H01*t110 + H02*t111;
-        const double dyn_acc_1 = H10*t107 + H11*t110 + H12*t111;
-        const double dyn_acc_2 = H20*t107 + H21*t110 + H22*t111;
-        const double t112 = 0.5*dyn_acc_0;
-        const double t113 = 0.5*dyn_acc_1;
-        const double t114 = 0.5*dyn_acc_2;
-        const double t115 = 0.000604*dyn_alpha_0 + 0.0005960000000000002*dyn_w_1*dyn_w_2;
-        const double t116 = 0.001071*dyn_alpha_1 - 0.0010630000000000001*dyn_w_0*dyn_w_2;
-        const double t117 = 0.001667*dyn_alpha_2 + 0.00046699999999999986*dyn_w_0*dyn_w_1;
-        c[0] = dyn_jv0_0*t112 + dyn_jv0_1*t113 + dyn_jv0_2*t114 + dyn_jw0_0*t115 + dyn_jw0_1*t116 + dyn_jw0_2*t117;
-        c[1] = dyn_jv1_0*t112 + dyn_jv1_1*t113 + dyn_jv1_2*t114 + dyn_jw1_0*t115 + dyn_jw1_1*t116 + dyn_jw1_2*t117;
-        c[2] = dyn_jv2_0*t112 + dyn_jv2_1*t113 + dyn_jv2_2*t114 + dyn_jw2_0*t115 + dyn_jw2_1*t116 + dyn_jw2_2*t117;
-        c[3] = dyn_jv3_0*t112 + dyn_jv3_1*t113 + dyn_jv3_2*t114 + dyn_jw3_1*t116 + t10*t117 + t115*t35;
-        c[4] = dyn_jv4_0*t112 + dyn_jv4_1*t113 + dyn_jv4_2*t114 + t1*t116 + t115*t8;
-        c[5] = dyn_jv5_0*t112 + dyn_jv5_1*t113 + dyn_jv5_2*t114 + t117;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-        (void)qd3;
-        (void)qd4;
-        (void)qd5;
-    }
-    if (!spatial_finite(c, 6)) {
-        spatial_fill_nan(c, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x800u);
 }
 
 /* f(H): the model coordinates of a pose in D, (33). */
 int spatial_pose_to_model(const double *H, double *z)
 {
-    if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(z, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(z, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double z0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
-        const double z1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
-        const double z2 = 2.0*H23 - 2.0;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(z, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
-        const double z5 = atan2(-Rp01, Rp00);
-        z[0] = z0;
-        z[1] = z1;
-        z[2] = z2;
-        z[3] = z3;
-        z[4] = z4;
-        z[5] = z5;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-    }
-    if (!spatial_finite(z, 6)) {
-        spatial_fill_nan(z, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x1000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int spatial_model_to_pose(const double *z, double *H)
 {
-    if (!spatial_finite(z, 6)) {
-        spatial_fill_nan(H, 16);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double z0 = z[0];
-        const double z1 = z[1];
-        const double z2 = z[2];
-        const double z3 = z[3];
-        const double z4 = z[4];
-        const double z5 = z[5];
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(H, 16);
-            return SPATIAL_ERR_OUTSIDE_MODEL;
-        }
-        const double t0 = cos(z5);
-        const double t1 = 1.0*z4;
-        const double t2 = cos(t1);
-        const double t3 = 0.5*z2 + 1.0;
-        const double t4 = 0.20000000000000012*z2 + 0.32299142263582376;
-        const double t5 = (t3*t3) + (t4*t4)*(z0*z0);
-        const double t6 = sqrt(t5);
-        const double t7 = (1.0/t6);
-        const double t8 = t3*t7;
-        const double t9 = t2*t8;
-        const double t10 = sin(z5);
-        const double t11 = 1.0*z3;
-        const double t12 = sin(t11);
-        const double t13 = t10*t12;
-        const double t14 = sin(t1);
-        const double t15 = cos(t11);
-        const double t16 = -t0*t14*t15 + t13;
-        const double t17 = 0.14999999999999997*z2 + 0.2253511099203514;
-        const double t18 = (1.0/sqrt((t17*t17)*(z1*z1) + t5));
-        const double t19 = t4*z0;
-        const double t20 = t18*t19;
-        const double t21 = t10*t15;
-        const double t22 = t0*t12;
-        const double t23 = t14*t22 + t21;
-        const double t24 = t17*z1;
-        const double t25 = t20*t24*t7;
-        const double t26 = t14*t21 + t22;
-        const double t27 = t0*t15 - t13*t14;
-        const double t28 = t15*t2;
-        const double t29 = t12*t2;
-        const double t30 = t18*t24;
-        const double t31 = t18*t6;
-        const double t32 = t19*t7;
-        const double t33 = t2*t32;
-        const double t34 = t30*t8;
-        const double t35 = t18*t3;
-        H[0] = t0*t9 + t16*t20 - t23*t25;
-        H[1] = -t10*t9 + t18*t26*t4*z0 - t25*t27;
-        H[2] = t14*t8 + t20*t28 + t25*t29;
-        H[3] = t19;
-        H[4] = t16*t30 + t23*t31;
-        H[5] = t26*t30 + t27*t31;
-        H[6] = t28*t30 - t29*t31;
-        H[7] = t24;
-        H[8] = -t0*t33 + t16*t18*t3 - t23*t34;
-        H[9] = t10*t33 + t26*t35 - t27*t34;
-        H[10] = t12*t30*t9 - t14*t32 + t28*t35;
-        H[11] = t3;
-        H[12] = 0.0;
-        H[13] = 0.0;
-        H[14] = 0.0;
-        H[15] = 1.0;
-        (void)z0;
-        (void)z1;
-        (void)z2;
-        (void)z3;
-        (void)z4;
-        (void)z5;
-    }
-    if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(H, 16);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x2000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int spatial_pose_to_image(const double *H, double *y)
 {
-    if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(y, 8);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double t0 = 0.06*H20;
-        const double t1 = 0.03888888888888889*H21;
-        const double t2 = 0.05*H20;
-        const double p0_2 = H23 - t0 - t1;
-        const double p1_2 = H23 + t0 - t1;
-        const double p2_2 = 0.051111111111111114*H21 + H23 + t2;
-        const double p3_2 = 0.04111111111111111*H21 + H23 - t2;
-        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0)) {
-            spatial_fill_nan(y, 8);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        if (!(H02*H03 + H12*H13 + H22*H23 > 0.0)) {
-            spatial_fill_nan(y, 8);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        const double t3 = 0.06*H00;
-        const double t4 = 0.03888888888888889*H01;
-        const double t5 = 0.06*H10;
-        const double t6 = 0.03888888888888889*H11;
-        const double t7 = 0.05*H00;
-        const double t8 = 0.05*H10;
-        const double p0_0 = H03 - t3 - t4;
-        const double p0_1 = H13 - t5 - t6;
-        const double p1_0 = H03 + t3 - t4;
-        const double p1_1 = H13 + t5 - t6;
-        const double p2_0 = 0.051111111111111114*H01 + H03 + t7;
-        const double p2_1 = 0.051111111111111114*H11 + H13 + t8;
-        const double p3_0 = 0.04111111111111111*H01 + H03 - t7;
-        const double p3_1 = 0.04111111111111111*H11 + H13 - t8;
-        const double t9 = (1.0/p0_2);
-        const double t10 = (1.0/p1_2);
-        const double t11 = (1.0/p2_2);
-        const double t12 = (1.0/p3_2);
-        const double y0 = t9*(800.0*p0_0 + 320.0*p0_2);
-        const double y1 = t9*(800.0*p0_1 + 240.0*p0_2);
-        const double y2 = t10*(800.0*p1_0 + 320.0*p1_2);
-        const double y3 = t10*(800.0*p1_1 + 240.0*p1_2);
-        const double y4 = t11*(800.0*p2_0 + 320.0*p2_2);
-        const double y5 = t11*(800.0*p2_1 + 240.0*p2_2);
-        const double y6 = t12*(800.0*p3_0 + 320.0*p3_2);
-        const double y7 = t12*(800.0*p3_1 + 240.0*p3_2);
-        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0)) {
-            spatial_fill_nan(y, 8);
-            return SPATIAL_ERR_NOT_VISIBLE;
-        }
-        y[0] = y0;
-        y[1] = y1;
-        y[2] = y2;
-        y[3] = y3;
-        y[4] = y4;
-        y[5] = y5;
-        y[6] = y6;
-        y[7] = y7;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-    }
-    if (!spatial_finite(y, 8)) {
-        spatial_fill_nan(y, 8);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x4000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int spatial_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(u, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(u, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(qdot, 6)) {
-        spatial_fill_nan(u, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double qd0 = qdot[0];
-        const double qd1 = qdot[1];
-        const double qd2 = qdot[2];
-        const double qd3 = qdot[3];
-        const double qd4 = qdot[4];
-        const double qd5 = qdot[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(u, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(u, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
-        const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
-        const double zm2 = 2.0*H23 - 2.0;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double zm4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - zm0;
-        const double one_minus_z1 = 1.0 - zm1;
-        const double one_minus_z2 = 1.0 - zm2;
-        const double one_minus_z3 = 1.0 - zm3;
-        const double one_minus_z4 = 1.0 - zm4;
-        const double one_plus_z0 = zm0 + 1.0;
-        const double one_plus_z1 = zm1 + 1.0;
-        const double one_plus_z2 = zm2 + 1.0;
-        const double one_plus_z3 = zm3 + 1.0;
-        const double one_plus_z4 = zm4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(u, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
-        const double zm5 = atan2(-Rp01, Rp00);
-        const double half_angle0 = (0.5)*zm5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double cos_half0 = cos(half_angle0);
-        const double f0 = inv_root0*(zm0 - 0.15480287244771676);
-        const double f1 = inv_root1*(zm1 + 0.13312559237273455);
-        const double f2 = inv_root2*zm2;
-        const double f3 = inv_root3*(zm3 - 0.2);
-        const double f4 = inv_root4*(zm4 + 0.1);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double sin_cos_half0 = cos_half0*sin_half0;
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        const double t7 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t8 = phi_bar + 1.0;
-        const double t9 = (1.0/(t8*t8));
-        const double t10 = f0*(inv_root0*inv_root0*inv_root0)*t9*(1.0 - 0.15480287244771676*zm0);
-        const double t11 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t12 = f1*(inv_root1*inv_root1*inv_root1)*t9*(0.13312559237273455*zm1 + 1.0);
-        const double t13 = 0.5*t9;
-        u[0] = -qd0 - t10/t7;
-        u[1] = -qd1 - t12/t11;
-        u[2] = -2.0*f2*(inv_root2*inv_root2*inv_root2)*t9 + 0.40000000000000024*q0*t10/(t7*t7) + 0.29999999999999993*q1*t12/(t11*t11) - qd2;
-        u[3] = -f3*(inv_root3*inv_root3*inv_root3)*t13*(1.0 - 0.2*zm3) - qd3;
-        u[4] = -f4*(inv_root4*inv_root4*inv_root4)*t13*(0.1*zm4 + 1.0) - qd4;
-        u[5] = -qd5 - sin_cos_half0*t9;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-        (void)qd0;
-        (void)qd1;
-        (void)qd2;
-        (void)qd3;
-        (void)qd4;
-        (void)qd5;
-    }
-    if (!spatial_finite(u, 6)) {
-        spatial_fill_nan(u, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, qdot, H, NULL, u, 6, 0x8000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int spatial_measured_metric(const double *H, const double *q, double *metric)
 {
-    if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(metric, 36);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(metric, 36);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(metric, 36);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(metric, 36);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
-        const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
-        const double zm2 = 2.0*H23 - 2.0;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double zm4 = 1.0*atan2(Rp02, cos_psi);
-        if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
-            spatial_fill_nan(metric, 36);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t7 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t8 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double jm0 = (1.0/t7);
-        const double jm2 = -0.40000000000000024*q0/(t7*t7);
-        const double jm7 = (1.0/t8);
-        const double jm8 = -0.29999999999999993*q1/(t8*t8);
-        const double t9 = 1.024552298872849*jm0*jm2;
-        const double t10 = 1.0180421743973176*jm7*jm8;
-        metric[0] = 1.024552298872849*(jm0*jm0);
-        metric[1] = 0.0;
-        metric[2] = t9;
-        metric[3] = 0.0;
-        metric[4] = 0.0;
-        metric[5] = 0.0;
-        metric[6] = 0.0;
-        metric[7] = 1.0180421743973176*(jm7*jm7);
-        metric[8] = t10;
-        metric[9] = 0.0;
-        metric[10] = 0.0;
-        metric[11] = 0.0;
-        metric[12] = t9;
-        metric[13] = t10;
-        metric[14] = 1.024552298872849*(jm2*jm2) + 1.0180421743973176*(jm8*jm8) + 4.0;
-        metric[15] = 0.0;
-        metric[16] = 0.0;
-        metric[17] = 0.0;
-        metric[18] = 0.0;
-        metric[19] = 0.0;
-        metric[20] = 0.0;
-        metric[21] = 0.5208333333333334;
-        metric[22] = 0.0;
-        metric[23] = 0.0;
-        metric[24] = 0.0;
-        metric[25] = 0.0;
-        metric[26] = 0.0;
-        metric[27] = 0.0;
-        metric[28] = 0.5050505050505051;
-        metric[29] = 0.0;
-        metric[30] = 0.0;
-        metric[31] = 0.0;
-        metric[32] = 0.0;
-        metric[33] = 0.0;
-        metric[34] = 0.0;
-        metric[35] = 0.5;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(metric, 36)) {
-        spatial_fill_nan(metric, 36);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x10000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int spatial_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(gradient, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(gradient, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(z, 6)) {
-        spatial_fill_nan(gradient, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double zg0 = z[0];
-        const double zg1 = z[1];
-        const double zg2 = z[2];
-        const double zg3 = z[3];
-        const double zg4 = z[4];
-        const double zg5 = z[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(gradient, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(gradient, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double one_minus_z0 = 1.0 - zg0;
-        const double one_minus_z1 = 1.0 - zg1;
-        const double one_minus_z2 = 1.0 - zg2;
-        const double one_minus_z3 = 1.0 - zg3;
-        const double one_minus_z4 = 1.0 - zg4;
-        const double one_plus_z0 = zg0 + 1.0;
-        const double one_plus_z1 = zg1 + 1.0;
-        const double one_plus_z2 = zg2 + 1.0;
-        const double one_plus_z3 = zg3 + 1.0;
-        const double one_plus_z4 = zg4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(gradient, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double half_angle0 = (0.5)*zg5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double cos_half0 = cos(half_angle0);
-        const double f0 = inv_root0*(zg0 - 0.15480287244771676);
-        const double f1 = inv_root1*(zg1 + 0.13312559237273455);
-        const double f2 = inv_root2*zg2;
-        const double f3 = inv_root3*(zg3 - 0.2);
-        const double f4 = inv_root4*(zg4 + 0.1);
-        const double sin_cos_half0 = cos_half0*sin_half0;
-        const double t1 = 0.40000000000000024*q2 - 0.07700857736417649;
-        const double t2 = f0*(inv_root0*inv_root0*inv_root0)*(1.0 - 0.15480287244771676*zg0);
-        const double t3 = 0.29999999999999993*q2 - 0.07464889007964853;
-        const double t4 = f1*(inv_root1*inv_root1*inv_root1)*(0.13312559237273455*zg1 + 1.0);
-        gradient[0] = t2/t1;
-        gradient[1] = t4/t3;
-        gradient[2] = 2.0*f2*(inv_root2*inv_root2*inv_root2) - 0.40000000000000024*q0*t2/(t1*t1) - 0.29999999999999993*q1*t4/(t3*t3);
-        gradient[3] = 0.5*f3*(inv_root3*inv_root3*inv_root3)*(1.0 - 0.2*zg3);
-        gradient[4] = 0.5*f4*(inv_root4*inv_root4*inv_root4)*(0.1*zg4 + 1.0);
-        gradient[5] = sin_cos_half0;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-        (void)zg0;
-        (void)zg1;
-        (void)zg2;
-        (void)zg3;
-        (void)zg4;
-        (void)zg5;
-    }
-    if (!spatial_finite(gradient, 6)) {
-        spatial_fill_nan(gradient, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, z, NULL, H, NULL, gradient, 6, 0x20000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int spatial_clamped_model(const double *H, const double *q, double *zc)
 {
-    if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(zc, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(zc, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            spatial_fill_nan(zc, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(zc, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double zm0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
-        const double zm1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
-        const double zm2 = 2.0*H23 - 2.0;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double zm3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double zm4 = 1.0*atan2(Rp02, cos_psi);
-        if (!(1.05 - fabs(zm0) > 0.0 && 1.05 - fabs(zm1) > 0.0 && 1.05 - fabs(zm2) > 0.0 && 1.25 - fabs(zm3) > 0.0 && 1.25 - fabs(zm4) > 0.0)) {
-            spatial_fill_nan(zc, 6);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
-        const double zm5 = atan2(-Rp01, Rp00);
-        const double zc0 = fmin(0.95, fmax(-0.95, zm0));
-        const double zc1 = fmin(0.95, fmax(-0.95, zm1));
-        const double zc2 = fmin(0.95, fmax(-0.95, zm2));
-        const double zc3 = fmin(0.75, fmax(-0.75, zm3));
-        const double zc4 = fmin(0.75, fmax(-0.75, zm4));
-        zc[0] = zc0;
-        zc[1] = zc1;
-        zc[2] = zc2;
-        zc[3] = zc3;
-        zc[4] = zc4;
-        zc[5] = zm5;
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(zc, 6)) {
-        spatial_fill_nan(zc, 6);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x40000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int spatial_pose_nf(const double *H, const double *q, double *phi)
 {
-    if (!spatial_finite(H, 16)) {
-        spatial_fill_nan(phi, 1);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    if (!spatial_finite(q, 6)) {
-        spatial_fill_nan(phi, 1);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    {
-        const double H00 = H[0];
-        const double H01 = H[1];
-        const double H02 = H[2];
-        const double H03 = H[3];
-        const double H10 = H[4];
-        const double H11 = H[5];
-        const double H12 = H[6];
-        const double H13 = H[7];
-        const double H20 = H[8];
-        const double H21 = H[9];
-        const double H22 = H[10];
-        const double H23 = H[11];
-        const double H30 = H[12];
-        const double H31 = H[13];
-        const double H32 = H[14];
-        const double H33 = H[15];
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double t0 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t0 > 0.0)) {
-            spatial_fill_nan(phi, 1);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double T_norm = sqrt((H13*H13) + t0);
-        const double T_xz = sqrt(t0);
-        const double z0 = H03/(0.40000000000000024*H23 - 0.07700857736417649);
-        const double z1 = H13/(0.29999999999999993*H23 - 0.07464889007964853);
-        const double z2 = 2.0*H23 - 2.0;
-        const double t1 = (1.0/T_xz);
-        const double t2 = H23*t1;
-        const double t3 = H03*t1;
-        const double t4 = (1.0/T_norm);
-        const double t5 = H02*t4;
-        const double t6 = H22*t4;
-        const double Rp02 = H02*t2 - H22*t3;
-        const double Rp12 = H12*t0*t1*t4 - H13*t2*t6 - H13*t3*t5;
-        const double Rp22 = H03*t5 + H12*H13*t4 + H23*t6;
-        const double z3 = 1.0*atan2(-Rp12, Rp22);
-        const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        const double z4 = 1.0*atan2(Rp02, cos_psi);
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_minus_z2 = 1.0 - z2;
-        const double one_minus_z3 = 1.0 - z3;
-        const double one_minus_z4 = 1.0 - z4;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        const double one_plus_z2 = z2 + 1.0;
-        const double one_plus_z3 = z3 + 1.0;
-        const double one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
-            spatial_fill_nan(phi, 1);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-        const double Rp00 = H00*t2 - H20*t3;
-        const double Rp01 = H01*t2 - H21*t3;
-        const double z5 = atan2(-Rp01, Rp00);
-        const double half_angle0 = (0.5)*z5 - 0.2;
-        const double inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        const double inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        const double inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        const double inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        const double inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        const double sin_half0 = sin(half_angle0);
-        const double f0 = inv_root0*(z0 - 0.15480287244771676);
-        const double f1 = inv_root1*(z1 + 0.13312559237273455);
-        const double f2 = inv_root2*z2;
-        const double f3 = inv_root3*(z3 - 0.2);
-        const double f4 = inv_root4*(z4 + 0.1);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        phi[0] = phi_bar/(phi_bar + 1.0);
-        (void)H00;
-        (void)H01;
-        (void)H02;
-        (void)H03;
-        (void)H10;
-        (void)H11;
-        (void)H12;
-        (void)H13;
-        (void)H20;
-        (void)H21;
-        (void)H22;
-        (void)H23;
-        (void)H30;
-        (void)H31;
-        (void)H32;
-        (void)H33;
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-    }
-    if (!spatial_finite(phi, 1)) {
-        spatial_fill_nan(phi, 1);
-        return SPATIAL_ERR_NUMERIC;
-    }
-    return SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x80000u);
 }
 
 /* True iff f(h(q)) keeps the step margin and trust radius from zm (measured). */
 static int spatial_inside_margin(const double *q, const double *zm)
 {
-    if (!spatial_finite(q, 6)) {
-        return 0;
-    }
-    if (!spatial_finite(zm, 6)) {
-        return 0;
-    }
-    {
-        const double q0 = q[0];
-        const double q1 = q[1];
-        const double q2 = q[2];
-        const double q3 = q[3];
-        const double q4 = q[4];
-        const double q5 = q[5];
-        const double zm0 = zm[0];
-        const double zm1 = zm[1];
-        const double zm2 = zm[2];
-        const double zm3 = zm[3];
-        const double zm4 = zm[4];
-        const double zm5 = zm[5];
-        if (!(q2 > 0.0 && (q0*q0) + (q2*q2) > 0.0)) {
-            return 0;
-        }
-        const double z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        const double z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        const double z2 = 2.0*q2 - 2.0;
-        const double z3 = 1.0*q3;
-        const double z4 = 1.0*q4;
-        if (!(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2) + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*fabs(zm3) + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*fabs(zm4) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
-            return 0;
-        }
-        (void)q0;
-        (void)q1;
-        (void)q2;
-        (void)q3;
-        (void)q4;
-        (void)q5;
-        (void)zm0;
-        (void)zm1;
-        (void)zm2;
-        (void)zm3;
-        (void)zm4;
-        (void)zm5;
-    }
-    return 1;
+    return spatial_kernels(q, NULL, NULL, NULL, zm, NULL, 0, 0x100000u) == SPATIAL_OK;
 }
+
 
 /* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
    constant -M^-1. */

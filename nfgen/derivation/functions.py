@@ -15,7 +15,7 @@ import numpy as np
 import sympy as sp
 
 from nfgen.derivation.composites import Composite, controller_composites
-from nfgen.derivation.kernel import Arg, Check, FunctionDef, Kernel, clear_layer_cache, lower
+from nfgen.derivation.kernel import Arg, Check, Family, FunctionDef, Kernel, clear_layer_cache, lower, lower_family
 from nfgen.dynamics import build_plant
 from nfgen.geometry import Geometry
 from nfgen.model_space import ModelSpace
@@ -43,6 +43,7 @@ class Derivation:
     composites: tuple[Composite, ...] = ()
     chain: bool = False
     plant: dict | None = None       # the manifest's `dynamics` block (`dynamics.plant_manifest`)
+    families: tuple[Family, ...] = ()   # kernels the C target computes in one function each
 
     def __post_init__(self):
         kernels = {k.name for k in self.kernels}
@@ -175,8 +176,21 @@ def image_chart(geometry: Geometry, model: ModelSpace) -> Chart:
 
 
 def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
-    """The contract's functions (Section 4), once for every model space, from its `Chart`; a model
-    space whose g holds c^-1 adds its functions of the pose and of the image (`inverse`)."""
+    """The contract's functions (Section 4) lowered (`lowered`), with the composites built on them."""
+    defs, composites, plant = definitions(spec, geometry, model)
+    clear_layer_cache()          # the kernels share their layers' lowering (kernel._lowered_layers)
+    try:
+        kernels, families = lowered(defs)
+    finally:
+        clear_layer_cache()
+    return Derivation(kernels=kernels, nq=geometry.nq, ny=geometry.ny, nz=model.nz, spatial=model.spatial is not None,
+                      composites=composites, chain=geometry.is_chain, plant=plant, families=families)
+
+
+def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):
+    """(the kernels' `FunctionDef`s, the composites, the manifest's dynamics block or None): the
+    contract's functions once for every model space, from its `Chart`; a model space whose g holds
+    c^-1 adds its functions of the pose and of the image (`inverse`)."""
     from nfgen.derivation import inverse
     from nfgen.derivation.dynamics import dynamics_functions, plant_manifest
 
@@ -236,11 +250,21 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
                                                         plant if compensated else None)
         defs += extra
         composites += pose_composites
-    clear_layer_cache()          # the kernels share their layers' lowering (kernel._lowered_layers)
-    try:
-        kernels = tuple(lower(d) for d in defs)
-    finally:
-        clear_layer_cache()
-    return Derivation(kernels=kernels, nq=nq, ny=ny, nz=nz, spatial=model.spatial is not None,
-                      composites=composites, chain=geometry.is_chain,
-                      plant=plant_manifest(spec, plant) if plant is not None else None)
+    return defs, composites, plant_manifest(spec, plant) if plant is not None else None
+
+
+#: The name of the C function that computes the kernels of a derivation lowered together.
+FAMILY = "kernels"
+
+
+def lowered(defs) -> tuple[tuple[Kernel, ...], tuple[Family, ...]]:
+    """The kernels of ``defs`` (in their order) and the families they are lowered in: every
+    kernel with an output or a truth value lowered together (`kernel.lower_family`), so the C
+    target computes what they share from one text (issue 11, item 6); a kernel with more than
+    one output on its own."""
+    together = [d for d in defs if len(d.outputs) <= 1]
+    if len(together) < 2:
+        return tuple(lower(d) for d in defs), ()
+    family, members = lower_family(FAMILY, together)
+    by_name = {k.name: k for k in members}
+    return tuple(by_name[d.name] if d.name in by_name else lower(d) for d in defs), (family,)

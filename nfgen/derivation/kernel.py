@@ -11,7 +11,7 @@ depth > 0 has been checked).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from math import prod
 
@@ -104,6 +104,7 @@ class Kernel:
     returns_bool: bool
     ops: int = field(default=0)
     public: bool = True
+    family: str | None = None      # the `Family` whose C function computes it (None: its own)
 
 
 @lru_cache(maxsize=1 << 16)
@@ -345,15 +346,11 @@ def _lowered_layers(levels: tuple) -> _Layers:
     return out
 
 
-def lower(fn: FunctionDef) -> Kernel:
-    """Lower ``fn`` to a kernel (see the module doc).
-
-    Each layer of named intermediates is CSE'd on its own, in order, and later expressions have
-    every subexpression that an earlier layer computed replaced by its symbol.  So y = c(q), the
-    collar gaps and the guards built on them are computed by the same operations in every
-    kernel: near the boundary of D, `in_domain` and `nf_gradient` round alike and agree.
-    """
-    state = _lowered_layers(tuple(_levels(fn.bindings)))
+def _reduced_groups(bindings, checks, outputs):
+    """The definitions (the layers' and this function's CSE temporaries, in order), the CSE
+    temporaries among them, and the groups to place: one per check ("guard", its error, its
+    conditions) and one per output ("store", its name, its entries), each CSE-reduced."""
+    state = _lowered_layers(tuple(_levels(bindings)))
     cse_temporaries, definitions = set(state.cse_temporaries), list(state.definitions)
     alias, patterns, powers = state.alias, state.patterns, state.powers   # read only from here on
     temps = _Temporaries(state.next_temporary)
@@ -362,49 +359,265 @@ def lower(fn: FunctionDef) -> Kernel:
         return _match_powers(expr.xreplace(alias).xreplace(patterns), powers, patterns)
 
     groups: list[tuple[str, str, list[sp.Expr]]] = []
-    for check in fn.checks:
+    for check in checks:
         groups.append(("guard", check.error, [prepare(c) for c in check.conditions]))
-    for arg, exprs in fn.outputs:
+    for arg, exprs in outputs:
         groups.append(("store", arg.name, [prepare(e) for e in exprs]))
     replacements, reduced = sp.cse([e for _, _, exprs in groups for e in exprs], symbols=temps, order="canonical")
     for t, e in replacements:           # nothing is prepared after these: no patterns to record
         cse_temporaries.add(t)
         definitions.append((t, e))
+    out, pos = [], 0
+    for what, label, exprs in groups:
+        out.append((what, label, reduced[pos:pos + len(exprs)]))
+        pos += len(exprs)
+    return definitions, cse_temporaries, out
 
-    # stage of a definition = index of the first group that needs it (directly or through another)
+
+def _place(name: str, definitions, groups) -> list:
+    """The steps of ``groups`` in order, each definition placed just before the first group that
+    needs it (directly or through another), so nothing is computed before the guards ahead of
+    its first use; definitions no group needs are left out."""
     stage = {sym: len(groups) for sym, _ in definitions}
-    pos = 0
     for g, (_, _, exprs) in enumerate(groups):
-        for e in reduced[pos:pos + len(exprs)]:
-            for s in e.free_symbols:
+        for e in exprs:
+            for s in _free_symbols(e):
                 if s in stage:
                     stage[s] = min(stage[s], g)
-        pos += len(exprs)
     for sym, expr in reversed(definitions):
-        for s in _free_symbols(expr):
-            if s in stage:
-                stage[s] = min(stage[s], stage[sym])
-
+        if stage[sym] < len(groups):
+            for s in _free_symbols(expr):
+                if s in stage:
+                    stage[s] = min(stage[s], stage[sym])
+    at: dict[int, list] = {}
+    for sym, expr in definitions:
+        at.setdefault(stage[sym], []).append(Let(sym, expr))
     steps: list[Let | Guard | Store] = []
-    pos = 0
-    for g, (what, label, exprs) in enumerate(groups):
-        steps.extend(Let(sym, expr) for sym, expr in definitions if stage[sym] == g)
-        part = reduced[pos:pos + len(exprs)]
-        pos += len(exprs)
+    for g, (what, label, part) in enumerate(groups):
+        steps.extend(at.get(g, ()))
         if what == "guard":
             conds = tuple(c for c in part if not (c.is_number and float(c) > 0))
             if any(c.is_number for c in conds):
-                raise DerivationError(f"{fn.name}: a condition of its domain is never satisfied ({conds}): the "
+                raise DerivationError(f"{name}: a condition of its domain is never satisfied ({conds}): the "
                                       "function would fail everywhere")
             if conds:
                 steps.append(Guard(conds, label))
         else:
             steps.extend(Store(label, i, e) for i, e in enumerate(part))
+    return steps
+
+
+def _kernel(fn: FunctionDef, steps: list, temporaries: set) -> Kernel:
+    """The kernel of ``fn`` from its placed steps: repeated power bases hoisted, operations
+    counted, temporaries renumbered."""
     steps, hoisted = _hoist_power_bases(steps)
     # counted before the renaming, which changes no count: most steps are then the definitions
     # of the shared layers, already counted (`op_count` remembers each expression's count)
     ops = sum(count_ops(s.expr) if not isinstance(s, Guard) else sum(count_ops(c) for c in s.conditions)
               for s in steps)
-    steps = _renumber(steps, cse_temporaries | hoisted)
+    steps = _renumber(steps, temporaries | hoisted)
     return Kernel(fn.name, fn.doc, fn.inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool,
                   int(ops), fn.public)
+
+
+def lower(fn: FunctionDef) -> Kernel:
+    """Lower ``fn`` to a kernel (see the module doc).
+
+    Each layer of named intermediates is CSE'd on its own, in order, and later expressions have
+    every subexpression that an earlier layer computed replaced by its symbol.  So y = c(q), the
+    collar gaps and the guards built on them are computed by the same operations in every
+    kernel: near the boundary of D, `in_domain` and `nf_gradient` round alike and agree.
+    """
+    definitions, temporaries, groups = _reduced_groups(fn.bindings, fn.checks, fn.outputs)
+    return _kernel(fn, _place(fn.name, definitions, groups), temporaries)
+
+
+@dataclass(frozen=True)
+class Family:
+    """Kernels of one derivation lowered together, for the C target (issue 11, item 6: a smaller
+    C).  One CSE runs over the guards and outputs of all ``members``; each step carries the
+    members whose computation needs it (``steps``: (members, step) in the family's order, a
+    member's output stored as `Store` (member, index, expr)), and ``unpack`` reads the inputs
+    ((symbol, input name, index, members)).  A call computes one member: the steps it needs, in
+    this order.  The member kernels `lower_family` returns hold the same steps, each placed
+    after the member's own guards (what the Python targets print)."""
+
+    name: str
+    members: tuple[str, ...]
+    inputs: tuple[tuple[Arg, tuple[str, ...]], ...]     # (input, the members that take it)
+    unpack: tuple[tuple[sp.Symbol, str, int, frozenset], ...]
+    steps: tuple[tuple[frozenset, Let | Guard | Store], ...]
+
+
+def _apart(fns):
+    """The members with every symbol that two of them give different meanings renamed apart in
+    the later one (an intermediate named alike with another definition, a symbol one reads as
+    an input and another defines): in a family each symbol has one value.  Returns (members,
+    each member's renaming, to undo in its own kernel)."""
+    meaning: dict[sp.Symbol, object] = {}
+    again: dict[tuple, sp.Symbol] = {}      # (symbol, meaning) -> its name apart, the same in every member
+    taken = set()
+    out, renamings = [], []
+    for fn in fns:
+        for a in fn.inputs:
+            taken.update(a.symbols)
+        for layer in fn.bindings:
+            taken.update(s for s, _ in layer)
+    for fn in fns:
+        rename: dict[sp.Symbol, sp.Symbol] = {}
+
+        def fresh(sym, what):
+            if (sym, what) not in again:
+                k = 1
+                while sp.Symbol(f"{sym.name}_{k}", real=True) in taken:
+                    k += 1
+                again[sym, what] = sp.Symbol(f"{sym.name}_{k}", real=True)
+                taken.add(again[sym, what])
+                meaning[again[sym, what]] = what
+            rename[sym] = again[sym, what]
+            return rename[sym]
+
+        inputs = []
+        for a in fn.inputs:
+            symbols = []
+            for i, s in enumerate(a.symbols):
+                key = ("input", a.name, i)
+                if meaning.setdefault(s, key) != key:
+                    s = fresh(s, key)
+                symbols.append(s)
+            inputs.append(Arg(a.name, a.shape, tuple(symbols)))
+        layers = []
+        for layer in fn.bindings:
+            renamed = []
+            for s, e in layer:
+                e = e.xreplace(rename) if not _free_symbols(e).isdisjoint(rename) else e
+                if meaning.setdefault(s, e) != e:
+                    s = fresh(s, e)
+                renamed.append((s, e))
+            layers.append(tuple(renamed))
+        if rename:
+            checks = tuple(Check(tuple(c.xreplace(rename) for c in ch.conditions), ch.error) for ch in fn.checks)
+            outputs = tuple((a, tuple(e.xreplace(rename) for e in exprs)) for a, exprs in fn.outputs)
+            fn = FunctionDef(fn.name, fn.doc, tuple(inputs), tuple(layers), checks, outputs, fn.returns_bool,
+                             fn.public)
+        out.append(fn)
+        renamings.append({new: old for old, new in rename.items()})
+    return out, renamings
+
+
+def _merged_checks(fns) -> list[tuple[Check, frozenset]]:
+    """The members' checks in one sequence that keeps each member's order (a check the members
+    share, the same conditions and error, once), each with the members that test it."""
+    merged: list[list] = []
+    for m, fn in enumerate(fns):
+        at = 0
+        for check in fn.checks:
+            found = next((i for i in range(at, len(merged)) if merged[i][0] == check), None)
+            if found is None:
+                merged.insert(at, [check, {m}])
+                found = at
+            else:
+                merged[found][1].add(m)
+            at = found + 1
+    return [(check, frozenset(members)) for check, members in merged]
+
+
+def _tagged(steps, tags) -> tuple[list[tuple[frozenset, Let | Guard | Store]], dict]:
+    """Each step with the members that need it: a guard's and a store's given (``tags``, in step
+    order, for the steps that are not `Let`s), a definition's the union of its users'; and for
+    every symbol read, the members that read it (an input's: the members that unpack it)."""
+    given = iter(tags)
+    fixed = [None if isinstance(s, Let) else next(given) for s in steps]
+    need: dict[sp.Symbol, set] = {}
+    out = []
+    for step, members in zip(reversed(steps), reversed(fixed)):
+        if isinstance(step, Let):
+            members = frozenset(need.get(step.symbol, ()))
+            exprs = (step.expr,)
+        else:
+            exprs = step.conditions if isinstance(step, Guard) else (step.expr,)
+        for e in exprs:
+            for s in _free_symbols(e):
+                need.setdefault(s, set()).update(members)
+        out.append((members, step))
+    return out[::-1], need
+
+
+def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
+    """Lower ``fns`` (functions of the same inputs, at most one output each) together: their
+    layers in one sequence (each lowered once), their guards merged, one CSE over all guards and
+    outputs.  Returns the `Family` and each member's kernel, its steps the family's it needs."""
+    for fn in fns:
+        if len(fn.outputs) > 1:
+            raise DerivationError(f"{fn.name} has {len(fn.outputs)} outputs; a family member has at most one")
+    fns, renamings = _apart(fns)
+    layers: dict = {}          # each distinct layer once, in the order the members name them
+    for fn in fns:
+        layers.update(dict.fromkeys(fn.bindings))
+    merged = _merged_checks(fns)
+    outputs = [(Arg(fn.name, fn.outputs[0][0].shape), fn.outputs[0][1]) for fn in fns if fn.outputs]
+    definitions, temporaries, groups = _reduced_groups(tuple(layers), [c for c, _ in merged], outputs)
+    index = {fn.name: m for m, fn in enumerate(fns)}
+    group_members = [members for _, members in merged] + [frozenset({index[a.name]}) for a, _ in outputs]
+
+    steps = _place(name, definitions, groups)
+    # the members of each guard and store `_place` kept (a guard whose conditions all hold drops out)
+    kept = [members for g, members in zip(groups, group_members)
+            if g[0] == "store" or any(not (c.is_number and float(c) > 0) for c in g[2])
+            for _ in range(len(g[2]) if g[0] == "store" else 1)]
+    steps, hoisted = _hoist_power_bases(steps)
+    tagged, readers = _tagged(steps, kept)
+    steps = _renumber([step for _, step in tagged], temporaries | hoisted)
+    names = tuple(fn.name for fn in fns)
+    tagged = tuple((frozenset(names[m] for m in members), step) for (members, _), step in zip(tagged, steps))
+    kernels = tuple(_member(fn, name, tagged, renamings[m]) for m, fn in enumerate(fns))
+    entries: dict[tuple, None] = {}       # (symbol, input, index), each once, in order
+    takers: dict[str, list] = {}
+    inputs: dict[str, Arg] = {}
+    for fn in fns:
+        for a in fn.inputs:
+            if a.name in inputs and inputs[a.name].shape != a.shape:
+                raise DerivationError(f"family {name}: input {a.name} has shapes {inputs[a.name].shape} and {a.shape}")
+            inputs.setdefault(a.name, a)
+            takers.setdefault(a.name, []).append(fn.name)
+            entries.update(((s, a.name, i), None) for i, s in enumerate(a.symbols))
+    # an input is read where a member that reads it is wanted (one that reads none of it unpacks nothing)
+    unpack = tuple((s, a, i, frozenset(names[m] for m in readers[s])) for s, a, i in entries if readers.get(s))
+    return (Family(name, names, tuple((inputs[n], tuple(takers[n])) for n in inputs), unpack, tagged),
+            tuple(kernels))
+
+
+def _member(fn: FunctionDef, family: str, tagged, back: dict) -> Kernel:
+    """The kernel of member ``fn``: the family's steps it needs (the same objects, so its names and
+    text are the family's), each definition placed again just before the first of its own guards
+    and stores that needs it, and the symbols renamed apart (`_apart`) renamed ``back``."""
+    definitions, groups = [], []
+    for members, step in tagged:
+        if fn.name not in members:
+            continue
+        if isinstance(step, Let):
+            definitions.append((step.symbol, step.expr))
+        elif isinstance(step, Guard):
+            groups.append(("guard", step.error, list(step.conditions)))
+        elif groups and groups[-1][0] == "store":
+            groups[-1][2].append(step.expr)
+        else:
+            groups.append(("store", fn.outputs[0][0].name, [step.expr]))
+    steps = _place(fn.name, definitions, groups)
+    ops = sum(count_ops(s.expr) if not isinstance(s, Guard) else sum(count_ops(c) for c in s.conditions)
+              for s in steps)
+    inputs = fn.inputs
+    if back:
+        memo: dict = {}
+        steps = [_renamed_step(s, back, memo) for s in steps]
+        inputs = tuple(Arg(a.name, a.shape, tuple(back.get(s, s) for s in a.symbols)) for a in inputs)
+    return Kernel(fn.name, fn.doc, inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool,
+                  int(ops), fn.public, family)
+
+
+def _renamed_step(step, rename: dict, memo: dict):
+    if isinstance(step, Let):
+        return Let(rename.get(step.symbol, step.symbol), _renamed(step.expr, rename, memo))
+    if isinstance(step, Guard):
+        return Guard(tuple(_renamed(c, rename, memo) for c in step.conditions), step.error)
+    return Store(step.output, step.index, _renamed(step.expr, rename, memo))

@@ -15,6 +15,7 @@ import nfgen
 from nfgen.derivation import Guard, Kernel, Let, Store
 from nfgen.derivation.composites import Composite, pose_from_points_ops
 from nfgen.derivation.functions import Derivation
+from nfgen.derivation.kernel import Family
 from nfgen.derivation.kernel import ERRORS, RECOVERED
 from nfgen.runtime import closure, paste
 from nfgen.runtime.settings import POSE
@@ -147,14 +148,91 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
     }
 
 
+#: Declarations per line in a family's C function (the temporaries its blocks share, declared first).
+DECLARATIONS_PER_LINE = 8
+
+
+def _mask(members, bits: dict[str, int]) -> str | None:
+    """The test of ``want`` for a step the ``members`` need: None where every member needs it."""
+    mask = sum(bits[m] for m in members)
+    everyone = sum(bits.values())
+    return None if mask == everyone else f"0x{mask:x}u"
+
+
+def family_context(family: Family, derivation: Derivation, printer, prefix: str, upper: str) -> dict:
+    """One C function computing every member of ``family`` (`kernel.Family`): the inputs any
+    member takes, ``out`` (n doubles, the requested member's output), and ``want``, the member's
+    bit; each run of steps the same members need is one block, tested against ``want`` unless
+    all members need it.  A temporary that a tested block defines and a later block reads is
+    declared first (``shared``, zero until its block runs; a block that reads it runs only where
+    the one that defines it ran); every other one is a `const double` where it is computed."""
+    bits = {m: 1 << i for i, m in enumerate(family.members)}
+    kernels = {k.name: k for k in derivation.kernels}
+    tagged = [(members, s, f"{a}[{i}]") for s, a, i, members in family.unpack]
+    tagged += [(members, step, None) for members, step in family.steps]
+    masks = [_mask(members, bits) for members, _, _ in tagged]
+    block = []
+    for i, mask in enumerate(masks):
+        block.append(block[-1] + (mask != masks[i - 1]) if i else 0)
+    defined_in = {}
+    for (_, step, _), b, mask in zip(tagged, block, masks):
+        if isinstance(step, Let) and mask is not None:
+            defined_in[step.symbol] = b
+        elif isinstance(step, sp.Symbol) and mask is not None:
+            defined_in[step] = b
+    shared = set()
+    for (_, step, _), b in zip(tagged, block):
+        if isinstance(step, sp.Symbol):
+            continue
+        exprs = step.conditions if isinstance(step, Guard) else (step.expr,)
+        shared.update(s for e in exprs for s in e.free_symbols if defined_in.get(s, b) != b)
+    blocks: list[dict] = []
+    names = []
+    for (members, step, source), mask in zip(tagged, masks):
+        if source is not None or isinstance(step, Let):
+            symbol = step if source is not None else step.symbol
+            text = {"kind": "let", "name": str(symbol), "expr": source or printer.doprint(step.expr),
+                    "const": symbol not in shared}
+            if symbol in shared:
+                names.append(str(symbol))
+        elif isinstance(step, Guard):
+            text = {"kind": "guard", "condition": printer.guard_text(step.conditions),
+                    "error": f"{upper}_ERR_{step.error}"}
+        else:
+            text = {"kind": "store", "target": f"out[{step.index}]", "expr": printer.doprint(step.expr)}
+        if not blocks or blocks[-1]["mask"] != mask:
+            blocks.append({"mask": mask, "steps": []})
+        blocks[-1]["steps"].append(text)
+    declare = [", ".join(f"{n} = 0.0" for n in names[i:i + DECLARATIONS_PER_LINE])
+               for i in range(0, len(names), DECLARATIONS_PER_LINE)]
+    inputs = [{"name": a.name, "size": a.size, "mask": _mask(takers, bits)} for a, takers in family.inputs]
+    members = []
+    for m in family.members:
+        k = kernels[m]
+        params = [f"const double *{a.name}" for a in k.inputs] + [f"double *{a.name}" for a in k.outputs]
+        taken = {a.name for a in k.inputs}
+        args = [a.name if a.name in taken else "NULL" for a, _ in family.inputs]
+        out = k.outputs[0] if k.outputs else None
+        args += [out.name if out else "NULL", str(out.size if out else 0), f"0x{bits[m]:x}u"]
+        members.append({"name": f"{prefix}_{m}", "public": k.public, "doc": comment_text(k.doc),
+                        "params": ", ".join(params), "returns_bool": k.returns_bool,
+                        "call": f"{prefix}_{family.name}({', '.join(args)})"})
+    params = [f"const double *{a.name}" for a, _ in family.inputs] + ["double *out", "int n", "unsigned want"]
+    return {"name": f"{prefix}_{family.name}", "params": ", ".join(params), "declare": declare, "inputs": inputs,
+            "blocks": blocks, "members": members}
+
+
 def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=None) -> dict:
     printer = printer or CPrinter()
     prefix = spec.name
     upper = spec.name.upper()
     kernels = []
+    families = [family_context(f, derivation, printer, prefix, upper) for f in derivation.families]
     for k in derivation.kernels:
         params = [f"const double *{a.name}" for a in k.inputs] + [f"double *{a.name}" for a in k.outputs]
+        own = k.family is None           # a family's member is printed in its family (`family_context`)
         kernels.append({
+            "own": own,
             "public": k.public,
             "name": f"{prefix}_{k.name}",
             "doc": comment_text(k.doc),
@@ -162,7 +240,7 @@ def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=Non
             "inputs": [{"name": a.name, "size": a.size} for a in k.inputs],
             "outputs": [{"name": a.name, "size": a.size, "shape": list(a.shape)} for a in k.outputs],
             "unpack": [{"name": str(s), "source": f"{a.name}[{i}]"} for a in k.inputs for i, s in enumerate(a.symbols)],
-            "steps": _steps(k, printer, lambda st: f"{st.output}[{st.index}]", lambda e: f"{upper}_ERR_{e}"),
+            "steps": _steps(k, printer, lambda st: f"{st.output}[{st.index}]", lambda e: f"{upper}_ERR_{e}") if own else [],
             "returns_bool": k.returns_bool,
         })
     kernel_public = {k.name: k.public for k in derivation.kernels}
@@ -181,7 +259,7 @@ def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=Non
                                        "upper": upper, "nq": derivation.nq, "nz": derivation.nz, "pose": pose,
                                        "gains": gains}})
     return {**_common(spec, derivation), "upper": upper, "kernels": kernels, "composites": composites,
-            "pose": pose, "runtime": paste(runtime, prefix, codes)}
+            "families": families, "pose": pose, "runtime": paste(runtime, prefix, codes)}
 
 
 def python_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=None, batch: bool = False) -> dict:

@@ -1,0 +1,201 @@
+"""Kernels lowered together (`kernel.lower_family`, the C target's one function per spec):
+each member computes what it computes lowered alone, the family's own order computes the same
+for every member, symbols two members read differently are renamed apart, the guards keep each
+member's order, and the C without inlining (-O0: `want` tested at run time) agrees with the
+inlined C."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from nfgen.derivation.functions import definitions
+from nfgen.derivation.kernel import (Arg, Check, FunctionDef, Guard, Let, Store, _merged_checks, clear_layer_cache,
+                                     lower, lower_family)
+from nfgen.pipeline import build_problem
+from nfgen.printing import PythonPrinter
+from nfgen.spec import load_spec
+from support import ROOT, CModule, compile_shared, is_predicate, load_python, manifest_of, sample_domain, valid_input
+
+_PRINTER = PythonPrinter()
+
+
+class Refused(Exception):
+    """A guard failed: the kernel returns this error."""
+
+
+def _compiled(expr):
+    return compile(_PRINTER.doprint(expr), "<step>", "eval")
+
+
+def run(steps, values: dict, code: dict) -> dict:
+    """Steps (`Let`, `Guard`, `Store`) evaluated in order on floats, as the generated Python
+    evaluates them (each expression printed by its printer); {output: {index: value}}."""
+    env = {"math": math, **{str(s): v for s, v in values.items()}}
+    out: dict = {}
+    for step in steps:
+        if isinstance(step, Guard):
+            for c in step.conditions:
+                if not eval(code.setdefault(c, _compiled(c)), env) > 0:
+                    raise Refused(step.error)
+        else:
+            value = eval(code.setdefault(step.expr, _compiled(step.expr)), env)
+            if isinstance(step, Let):
+                env[str(step.symbol)] = value
+            else:
+                out.setdefault(step.output, {})[step.index] = value
+    return out
+
+
+def outcome(steps, values, code):
+    try:
+        return run(steps, values, code)
+    except Refused as e:
+        return str(e)
+
+
+def family_run(family, member: str, inputs: dict, code: dict):
+    """The family's steps as its C function runs them for ``member``: the unpacked inputs it reads,
+    then, in the family's order, every step a member's need gave ``member`` among its members."""
+    values = {s: inputs[a][i] for s, a, i, members in family.unpack if member in members}
+    return outcome([step for members, step in family.steps if member in members], values, code)
+
+
+def _same(a, b, tol=1e-12):
+    if isinstance(a, str) or isinstance(b, str):
+        return a == b
+    if a.keys() != b.keys():
+        return False
+    for name in a:
+        x = np.array([a[name][i] for i in sorted(a[name])])
+        y = np.array([b[name][i] for i in sorted(b[name])])
+        if x.shape != y.shape or not np.allclose(x, y, rtol=tol, atol=1e-14):
+            return False
+    return True
+
+
+q0, s, t = sp.symbols("q0 s t", real=True)
+
+
+def test_symbols_two_members_read_differently_are_renamed_apart():
+    """``s`` is an intermediate q0 + 1 in one member, 2 q0 in another, and an input of a third: in
+    the family each has its own name, and every member computes what it computes alone."""
+    q = Arg("q", (1,), (q0,))
+    fns = [
+        FunctionDef("a", "", (q,), (((s, q0 + 1),), ((t, s * s),)), (Check((s,), "OUTSIDE_DOMAIN"),),
+                    ((Arg("y", (1,)), (t + s,)),)),
+        FunctionDef("b", "", (q,), (((s, 2 * q0),),), (), ((Arg("y", (2,)), (s + 1, sp.sqrt(s * s + 1))),)),
+        FunctionDef("c", "", (Arg("s", (1,), (s,)),), (), (Check((1 - s,), "OUTSIDE_MODEL"),),
+                    ((Arg("y", (1,)), (3 * s,)),)),
+    ]
+    clear_layer_cache()
+    family, members = lower_family("kernels", fns)
+    alone = []
+    for fn in fns:
+        clear_layer_cache()
+        alone.append(lower(fn))
+    clear_layer_cache()
+    defined = [step.symbol for _, step in family.steps if isinstance(step, Let)]
+    assert len(defined) == len(set(defined))                      # each name defined once
+    assert len({sym for sym, _, _, _ in family.unpack}) == len(family.unpack)
+    code: dict = {}
+    for x, z in [(0.7, 0.2), (-3.0, 0.9), (0.1, 1.5)]:
+        inputs = {"q": [x], "s": [z]}
+        for fn, kernel, solo in zip(fns, members, alone):
+            values = {sym: inputs[a.name][i] for a in fn.inputs for i, sym in enumerate(a.symbols)}
+            want = outcome(solo.steps, values, code)
+            assert _same(outcome(kernel.steps, values, code), want), fn.name
+            got = family_run(family, fn.name, inputs, code)
+            assert _same({"y": got[fn.name]} if isinstance(got, dict) else got, want), fn.name
+    assert family_run(family, "a", {"q": [-2.0], "s": [0.0]}, code) == "OUTSIDE_DOMAIN"
+    assert family_run(family, "c", {"q": [0.0], "s": [2.0]}, code) == "OUTSIDE_MODEL"
+
+
+def test_merged_guards_keep_every_members_order():
+    a, b, c, d = (Check((sp.Symbol(n, real=True),), "OUTSIDE_DOMAIN") for n in "abcd")
+    e = Check((sp.Symbol("a", real=True),), "NOT_VISIBLE")          # the conditions of a, another error
+    orders = [(a, b, c), (b, d), (a, d, c), (e, a), (c, b)]
+    fns = [FunctionDef(f"f{i}", "", (), (), order, ()) for i, order in enumerate(orders)]
+    merged = _merged_checks(fns)
+    sequence = [check for check, _ in merged]
+    for i, order in enumerate(orders):
+        mine = [check for check, members in merged if i in members]
+        assert mine == list(order)                               # each member's checks, in its order
+        assert all(sequence.count(check) >= 1 for check in order)
+    assert sequence.count(a) == 1 and sequence.count(d) == 1     # a check shared in order is merged
+
+
+@pytest.fixture(scope="module")
+def buehler():
+    """The Buehler arm's function definitions, each lowered alone, and its derivation's family."""
+    problem = build_problem(load_spec(ROOT / "specs" / "buehler.yaml"))
+    defs, _, _ = definitions(problem.spec, problem.geometry, problem.model)
+    alone = {}
+    for fn in defs:
+        clear_layer_cache()
+        alone[fn.name] = lower(fn)
+    clear_layer_cache()
+    family, members = lower_family("kernels", [d for d in defs if len(d.outputs) <= 1])
+    clear_layer_cache()
+    return defs, alone, family, {k.name: k for k in members}
+
+
+def test_each_member_computes_what_it_computes_lowered_alone(buehler, rng):
+    """At points of D and outside it (the committed module's sampler), every member kernel and the
+    family's own order for that member give what the function lowered on its own gives: the same
+    values (1e-12) and the same refusals."""
+    defs, alone, family, members = buehler
+    py = load_python(ROOT / "generated" / "buehler" / "buehler.py", "buehler_family")
+    points = np.vstack([sample_domain(py, 12, rng, 0.2), rng.normal(scale=1.5, size=(8, py.NQ))])
+    code: dict = {}
+    refused = 0
+    for q in points:
+        inputs = {"q": q, "qdot": rng.normal(size=q.size), "y": py.camera_map(q), "z": py.model_map(q)}
+        for fn in defs:
+            values = {sym: inputs[a.name][i] for a in fn.inputs for i, sym in enumerate(a.symbols)}
+            want = outcome(alone[fn.name].steps, values, code)
+            refused += isinstance(want, str)
+            assert _same(outcome(members[fn.name].steps, values, code), want), (fn.name, q)
+            got = family_run(family, fn.name, inputs, code)
+            if isinstance(got, dict) and fn.outputs:
+                got = {fn.outputs[0][0].name: got[fn.name]}
+            assert _same(got, want), (fn.name, q)
+    assert refused > 0          # some points lie outside D: the refusals were compared too
+
+
+def test_each_member_needs_its_own_steps_only(buehler):
+    """A member's kernel holds no step of the family that no need of its own put there, and every
+    family step is needed by some member."""
+    _, _, family, members = buehler
+    for name, kernel in members.items():
+        mine = sum(1 for tags, step in family.steps if name in tags)
+        assert len(kernel.steps) <= mine + sum(1 for s in kernel.steps if isinstance(s, Let)
+                                               and str(s.symbol).startswith("p")), name
+    assert all(tags for tags, _ in family.steps)
+    stores = {(step.output, step.index) for _, step in family.steps if isinstance(step, Store)}
+    for name, kernel in members.items():
+        for arg in kernel.outputs:
+            assert {(name, i) for i in range(arg.size)} <= stores, name
+
+
+def test_c_without_inlining_agrees_with_the_inlined_c(build_dir, rng):
+    """-O0 compiles the family as one function that tests `want` at run time (the fallback of a
+    compiler without GCC's always_inline): every function agrees with the -O2 build, bit for bit
+    on the refusals and to 1e-12 on the values."""
+    directory = ROOT / "generated" / "buehler"
+    manifest = manifest_of(directory)
+    py = load_python(directory / "buehler.py", "buehler_o0")
+    fast = CModule(compile_shared(directory / "buehler.c", build_dir), manifest)
+    plain = CModule(compile_shared(directory / "buehler.c", build_dir, flags=("-O0",)), manifest)
+    points = np.vstack([sample_domain(py, 30, rng, 0.2), rng.normal(scale=1.5, size=(10, py.NQ))])
+    for f in manifest["functions"]:
+        for q in points:
+            args = tuple(valid_input(py, name, q, rng) for name, _ in f["inputs"])
+            rc, out = plain.call(f["name"], *args)
+            rc_fast, out_fast = fast.call(f["name"], *args)
+            assert rc == rc_fast, (f["name"], q)
+            if not is_predicate(f):
+                np.testing.assert_allclose(out, out_fast, rtol=1e-12, atol=1e-15, err_msg=f["name"])
