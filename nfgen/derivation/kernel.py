@@ -465,6 +465,7 @@ def _apart(fns):
             taken.update(s for s, _ in layer)
     for fn in fns:
         rename: dict[sp.Symbol, sp.Symbol] = {}
+        memo: dict = {}
 
         def fresh(sym, what):
             if (sym, what) not in again:
@@ -475,6 +476,7 @@ def _apart(fns):
                 taken.add(again[sym, what])
                 meaning[again[sym, what]] = what
             rename[sym] = again[sym, what]
+            memo.clear()            # what was renamed before, under the renaming as it was
             return rename[sym]
 
         inputs = []
@@ -490,14 +492,15 @@ def _apart(fns):
         for layer in fn.bindings:
             renamed = []
             for s, e in layer:
-                e = e.xreplace(rename) if not _free_symbols(e).isdisjoint(rename) else e
+                e = _renamed(e, rename, memo) if not _free_symbols(e).isdisjoint(rename) else e
                 if meaning.setdefault(s, e) != e:
                     s = fresh(s, e)
                 renamed.append((s, e))
             layers.append(tuple(renamed))
         if rename:
-            checks = tuple(Check(tuple(c.xreplace(rename) for c in ch.conditions), ch.error) for ch in fn.checks)
-            outputs = tuple((a, tuple(e.xreplace(rename) for e in exprs)) for a, exprs in fn.outputs)
+            checks = tuple(Check(tuple(_renamed(c, rename, memo) for c in ch.conditions), ch.error)
+                           for ch in fn.checks)
+            outputs = tuple((a, tuple(_renamed(e, rename, memo) for e in exprs)) for a, exprs in fn.outputs)
             fn = FunctionDef(fn.name, fn.doc, tuple(inputs), tuple(layers), checks, outputs, fn.returns_bool,
                              fn.public)
         out.append(fn)
