@@ -13,8 +13,8 @@ import pytest
 import sympy as sp
 
 from nfgen.derivation.functions import definitions
-from nfgen.derivation.kernel import (Arg, Check, FunctionDef, Guard, Let, Store, _merged_checks, clear_layer_cache,
-                                     lower, lower_family)
+from nfgen.derivation.kernel import (Arg, Check, FunctionDef, Guard, Let, Store, _merged_checks, _operations,
+                                     clear_layer_cache, lower, lower_family)
 from nfgen.pipeline import build_problem
 from nfgen.printing import PythonPrinter
 from nfgen.spec import load_spec
@@ -166,14 +166,20 @@ def test_each_member_computes_what_it_computes_lowered_alone(buehler, rng):
     assert refused > 0          # some points lie outside D: the refusals were compared too
 
 
-def test_each_member_needs_its_own_steps_only(buehler):
-    """A member's kernel holds no step of the family that no need of its own put there, and every
-    family step is needed by some member."""
+def test_each_member_holds_the_family_steps_it_needs(buehler):
+    """A member's kernel is the family's steps tagged with it, no more and no fewer (the same
+    steps, reordered after its own guards; a member whose symbols were renamed apart has them
+    renamed back, the same operations), every family step is some member's, and every output
+    entry is stored."""
     _, _, family, members = buehler
+    key = lambda step: (step.index, step.expr) if isinstance(step, Store) else step   # noqa: E731
     for name, kernel in members.items():
-        mine = sum(1 for tags, step in family.steps if name in tags)
-        assert len(kernel.steps) <= mine + sum(1 for s in kernel.steps if isinstance(s, Let)
-                                               and str(s.symbol).startswith("p")), name
+        mine = [step for tags, step in family.steps if name in tags]
+        assert len(kernel.steps) == len(mine), name
+        assert _operations(kernel.steps) == _operations(mine) == kernel.ops, name
+        if name in ("camera_map", "camera_jacobian"):
+            # functions of q, whose names the family keeps (`_apart`): the very same steps
+            assert {key(s) for s in kernel.steps} == {key(s) for s in mine}, name
     assert all(tags for tags, _ in family.steps)
     stores = {(step.output, step.index) for _, step in family.steps if isinstance(step, Store)}
     for name, kernel in members.items():

@@ -259,9 +259,8 @@ FAMILY = "kernels"
 
 def lowered(defs) -> tuple[tuple[Kernel, ...], tuple[Family, ...]]:
     """The kernels of ``defs`` (in their order) and the families they are lowered in: every
-    kernel with an output or a truth value lowered together (`kernel.lower_family`), so the C
-    target computes what they share from one text (issue 11, item 6); a kernel with more than
-    one output on its own."""
+    kernel with one output or a truth value lowered together (`kernel.lower_family`), so the C
+    target prints what they share once; a kernel with more than one output on its own."""
     together = [d for d in defs if len(d.outputs) <= 1]
     if len(together) < 2:
         return tuple(lower(d) for d in defs), ()

@@ -6,7 +6,9 @@ A kernel is a list of steps: `Let` binds a temporary, `Guard` requires condition
 collar gaps, ...) stay atoms, one common-subexpression elimination runs over their definitions
 and all guards and outputs, and each temporary is placed just before the first step that needs
 it, so nothing is computed before the guard that makes it well defined (no 1/depth before
-depth > 0 has been checked).
+depth > 0 has been checked).  `lower_family` lowers several functions together: one CSE over
+all of them, each step tagged with the functions that need it (a `Family`, which the C target
+prints once), and each function's own kernel from the same steps.
 """
 
 from __future__ import annotations
@@ -190,15 +192,16 @@ def _renumber(steps, temporaries) -> list:
     names = iter(sp.numbered_symbols("t", real=True))
     rename = {s.symbol: next(names) for s in steps if isinstance(s, Let) and s.symbol in temporaries}
     memo: dict = {}
-    out = []
-    for s in steps:
-        if isinstance(s, Let):
-            out.append(Let(rename.get(s.symbol, s.symbol), _renamed(s.expr, rename, memo)))
-        elif isinstance(s, Guard):
-            out.append(Guard(tuple(_renamed(c, rename, memo) for c in s.conditions), s.error))
-        else:
-            out.append(Store(s.output, s.index, _renamed(s.expr, rename, memo)))
-    return out
+    return [_renamed_step(s, rename, memo) for s in steps]
+
+
+def _renamed_step(step, rename: dict, memo: dict):
+    """``step`` with its symbols (and a `Let`'s own) renamed by `_renamed`."""
+    if isinstance(step, Let):
+        return Let(rename.get(step.symbol, step.symbol), _renamed(step.expr, rename, memo))
+    if isinstance(step, Guard):
+        return Guard(tuple(_renamed(c, rename, memo) for c in step.conditions), step.error)
+    return Store(step.output, step.index, _renamed(step.expr, rename, memo))
 
 
 @dataclass(frozen=True)
@@ -374,6 +377,17 @@ def _reduced_groups(bindings, checks, outputs):
     return definitions, cse_temporaries, out
 
 
+def _always_holds(condition: sp.Expr) -> bool:
+    """A guard's condition that is a positive number: it drops out of the guard."""
+    return bool(condition.is_number and float(condition) > 0)
+
+
+def _operations(steps) -> int:
+    """The operations of a kernel's steps (`op_count` remembers each expression's count)."""
+    return int(sum(count_ops(s.expr) if not isinstance(s, Guard) else sum(count_ops(c) for c in s.conditions)
+                   for s in steps))
+
+
 def _place(name: str, definitions, groups) -> list:
     """The steps of ``groups`` in order, each definition placed just before the first group that
     needs it (directly or through another), so nothing is computed before the guards ahead of
@@ -396,7 +410,7 @@ def _place(name: str, definitions, groups) -> list:
     for g, (what, label, part) in enumerate(groups):
         steps.extend(at.get(g, ()))
         if what == "guard":
-            conds = tuple(c for c in part if not (c.is_number and float(c) > 0))
+            conds = tuple(c for c in part if not _always_holds(c))
             if any(c.is_number for c in conds):
                 raise DerivationError(f"{name}: a condition of its domain is never satisfied ({conds}): the "
                                       "function would fail everywhere")
@@ -412,12 +426,11 @@ def _kernel(fn: FunctionDef, steps: list, temporaries: set) -> Kernel:
     counted, temporaries renumbered."""
     steps, hoisted = _hoist_power_bases(steps)
     # counted before the renaming, which changes no count: most steps are then the definitions
-    # of the shared layers, already counted (`op_count` remembers each expression's count)
-    ops = sum(count_ops(s.expr) if not isinstance(s, Guard) else sum(count_ops(c) for c in s.conditions)
-              for s in steps)
+    # of the shared layers, already counted
+    ops = _operations(steps)
     steps = _renumber(steps, temporaries | hoisted)
     return Kernel(fn.name, fn.doc, fn.inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool,
-                  int(ops), fn.public)
+                  ops, fn.public)
 
 
 def lower(fn: FunctionDef) -> Kernel:
@@ -434,8 +447,8 @@ def lower(fn: FunctionDef) -> Kernel:
 
 @dataclass(frozen=True)
 class Family:
-    """Kernels of one derivation lowered together, for the C target (issue 11, item 6: a smaller
-    C).  One CSE runs over the guards and outputs of all ``members``; each step carries the
+    """Kernels of one derivation lowered together, so that the C target prints what they share
+    once.  One CSE runs over the guards and outputs of all ``members``; each step carries the
     members whose computation needs it (``steps``: (members, step) in the family's order, a
     member's output stored as `Store` (member, index, expr)), and ``unpack`` reads the inputs
     ((symbol, input name, index, members)).  A call computes one member: the steps it needs, in
@@ -451,19 +464,21 @@ class Family:
 
 def _apart(fns):
     """The members with every symbol that two of them give different meanings renamed apart in
-    the later one (an intermediate named alike with another definition, a symbol one reads as
-    an input and another defines): in a family each symbol has one value.  Returns (members,
-    each member's renaming, to undo in its own kernel)."""
+    all but the first (an intermediate named alike with another definition, a symbol one reads as an
+    input and another defines): in a family each symbol has one value.  Returns (members, each
+    member's renaming, to undo in its own kernel), in the members' order."""
     meaning: dict[sp.Symbol, object] = {}
     again: dict[tuple, sp.Symbol] = {}      # (symbol, meaning) -> its name apart, the same in every member
     taken = set()
-    out, renamings = [], []
     for fn in fns:
         for a in fn.inputs:
             taken.update(a.symbols)
         for layer in fn.bindings:
             taken.update(s for s, _ in layer)
-    for fn in fns:
+    order = range(len(fns))
+    out, renamings = [None] * len(fns), [None] * len(fns)
+    for m in order:
+        fn = fns[m]
         rename: dict[sp.Symbol, sp.Symbol] = {}
         memo: dict = {}
 
@@ -503,8 +518,8 @@ def _apart(fns):
             outputs = tuple((a, tuple(_renamed(e, rename, memo) for e in exprs)) for a, exprs in fn.outputs)
             fn = FunctionDef(fn.name, fn.doc, tuple(inputs), tuple(layers), checks, outputs, fn.returns_bool,
                              fn.public)
-        out.append(fn)
-        renamings.append({new: old for old, new in rename.items()})
+        out[m] = fn
+        renamings[m] = {new: old for old, new in rename.items()}
     return out, renamings
 
 
@@ -547,9 +562,10 @@ def _tagged(steps, tags) -> tuple[list[tuple[frozenset, Let | Guard | Store]], d
 
 
 def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
-    """Lower ``fns`` (functions of the same inputs, at most one output each) together: their
-    layers in one sequence (each lowered once), their guards merged, one CSE over all guards and
-    outputs.  Returns the `Family` and each member's kernel, its steps the family's it needs."""
+    """Lower ``fns`` (at most one output each) together: their layers in one sequence (each
+    distinct layer lowered once), their guards merged (`_merged_checks`), one CSE over all guards
+    and outputs, each step tagged with the members that need it (`_tagged`).  Returns the
+    `Family` and each member's kernel (`_member`), whose steps are the family's it needs."""
     for fn in fns:
         if len(fn.outputs) > 1:
             raise DerivationError(f"{fn.name} has {len(fn.outputs)} outputs; a family member has at most one")
@@ -566,7 +582,7 @@ def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
     steps = _place(name, definitions, groups)
     # the members of each guard and store `_place` kept (a guard whose conditions all hold drops out)
     kept = [members for g, members in zip(groups, group_members)
-            if g[0] == "store" or any(not (c.is_number and float(c) > 0) for c in g[2])
+            if g[0] == "store" or not all(_always_holds(c) for c in g[2])
             for _ in range(len(g[2]) if g[0] == "store" else 1)]
     steps, hoisted = _hoist_power_bases(steps)
     tagged, readers = _tagged(steps, kept)
@@ -607,20 +623,12 @@ def _member(fn: FunctionDef, family: str, tagged, back: dict) -> Kernel:
         else:
             groups.append(("store", fn.outputs[0][0].name, [step.expr]))
     steps = _place(fn.name, definitions, groups)
-    ops = sum(count_ops(s.expr) if not isinstance(s, Guard) else sum(count_ops(c) for c in s.conditions)
-              for s in steps)
+    ops = _operations(steps)
     inputs = fn.inputs
     if back:
         memo: dict = {}
         steps = [_renamed_step(s, back, memo) for s in steps]
         inputs = tuple(Arg(a.name, a.shape, tuple(back.get(s, s) for s in a.symbols)) for a in inputs)
     return Kernel(fn.name, fn.doc, inputs, tuple(arg for arg, _ in fn.outputs), tuple(steps), fn.returns_bool,
-                  int(ops), fn.public, family)
+                  ops, fn.public, family)
 
-
-def _renamed_step(step, rename: dict, memo: dict):
-    if isinstance(step, Let):
-        return Let(rename.get(step.symbol, step.symbol), _renamed(step.expr, rename, memo))
-    if isinstance(step, Guard):
-        return Guard(tuple(_renamed(c, rename, memo) for c in step.conditions), step.error)
-    return Store(step.output, step.index, _renamed(step.expr, rename, memo))

@@ -15,8 +15,7 @@ import nfgen
 from nfgen.derivation import Guard, Kernel, Let, Store
 from nfgen.derivation.composites import Composite, pose_from_points_ops
 from nfgen.derivation.functions import Derivation
-from nfgen.derivation.kernel import Family
-from nfgen.derivation.kernel import ERRORS, RECOVERED
+from nfgen.derivation.kernel import ERRORS, RECOVERED, Family
 from nfgen.runtime import closure, paste
 from nfgen.runtime.settings import POSE
 from nfgen.derivation.position_command import POSITION_COMMAND, position_step_size
