@@ -177,7 +177,7 @@ def test_each_member_holds_the_family_steps_it_needs(buehler):
         mine = [step for tags, step in family.steps if name in tags]
         assert len(kernel.steps) == len(mine), name
         assert _operations(kernel.steps) == _operations(mine) == kernel.ops, name
-        if name in ("camera_map", "camera_jacobian"):
+        if name in ("camera_map", "camera_jacobian", "model_map", "nf", "nf_gradient", "in_domain", "mass_matrix"):
             # functions of q, whose names the family keeps (`_apart`): the very same steps
             assert {key(s) for s in kernel.steps} == {key(s) for s in mine}, name
     assert all(tags for tags, _ in family.steps)

@@ -43,10 +43,10 @@ static inline int buehler_kernels(const double *q, const double *y, const double
 {
     double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
     double z2_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0;
-    double z0 = 0.0, z1 = 0.0, t0 = 0.0, t1 = 0.0, frame2_21 = 0.0, frame2_23 = 0.0, t2 = 0.0, t3 = 0.0;
+    double z0_1 = 0.0, z1_1 = 0.0, t0 = 0.0, t1 = 0.0, frame2_21 = 0.0, frame2_23 = 0.0, t2 = 0.0, t3 = 0.0;
     double frame3_22 = 0.0, r2 = 0.0, frame2_03 = 0.0, frame2_11 = 0.0, frame2_13 = 0.0, frame3_02 = 0.0, frame3_12 = 0.0, r0 = 0.0;
-    double r1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, y0 = 0.0, y1 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
-    double one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, frame2_00 = 0.0, frame2_10 = 0.0, frame2_20 = 0.0, frame3_01 = 0.0;
+    double r1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, y0 = 0.0, y1 = 0.0, z0 = 0.0, z1 = 0.0;
+    double one_minus_z0 = 0.0, one_minus_z1 = 0.0, one_plus_z0 = 0.0, one_plus_z1 = 0.0, frame2_00 = 0.0, frame2_10 = 0.0, frame2_20 = 0.0, frame3_01 = 0.0;
     double frame3_11 = 0.0, frame3_21 = 0.0, t7 = 0.0, t8 = 0.0, H01 = 0.0, H11 = 0.0, H21 = 0.0, w0 = 0.0;
     double w1 = 0.0, y2 = 0.0, dpose1_0 = 0.0, dpose1_1 = 0.0, dpose1_2 = 0.0, dpose2_0 = 0.0, dpose2_1 = 0.0, dpose3_0 = 0.0;
     double dpose5_0 = 0.0, dpose5_1 = 0.0, dpose5_2 = 0.0, dpose6_0 = 0.0, dpose6_1 = 0.0, dpose7_0 = 0.0, dpose9_0 = 0.0, dpose9_1 = 0.0;
@@ -56,7 +56,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     double t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0, t36 = 0.0, t37 = 0.0, t40 = 0.0, t41 = 0.0;
     double t42 = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0, t46 = 0.0, t47 = 0.0, t49 = 0.0, t50 = 0.0;
     double t52 = 0.0, t53 = 0.0, half_angle0_1 = 0.0, inv_root0_2 = 0.0, inv_root1_2 = 0.0, sin_half0_1 = 0.0, f0_2 = 0.0, f1_2 = 0.0;
-    double phi_bar_2 = 0.0, t54 = 0.0, inv_root0_1 = 0.0, inv_root1_1 = 0.0, turned_v0 = 0.0, f0_1 = 0.0, f1_1 = 0.0, inv_radius0 = 0.0;
+    double phi_bar_2 = 0.0, t54 = 0.0, inv_root0 = 0.0, inv_root1 = 0.0, turned_v0 = 0.0, f0 = 0.0, f1 = 0.0, inv_radius0 = 0.0;
     double t56 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0;
     double inv_above_limit1 = 0.0, phi_total = 0.0, t59 = 0.0, t66 = 0.0, t67 = 0.0, t68 = 0.0, link2_01 = 0.0, link2_03 = 0.0;
     double link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, t70 = 0.0, t71 = 0.0;
@@ -121,13 +121,13 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             buehler_fill_nan(out, n);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
-        z0 = 0.004098360655737705*y0_1 - 1.0819672131147542;
-        z1 = 0.00423728813559322*y1_1 - 1.0847457627118644;
-        const double one_minus_z0 = 1.0 - z0;
-        const double one_minus_z1 = 1.0 - z1;
-        const double one_plus_z0 = z0 + 1.0;
-        const double one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+        z0_1 = 0.004098360655737705*y0_1 - 1.0819672131147542;
+        z1_1 = 0.00423728813559322*y1_1 - 1.0847457627118644;
+        const double one_minus_z0_1 = 1.0 - z0_1;
+        const double one_minus_z1_1 = 1.0 - z1_1;
+        const double one_plus_z0_1 = z0_1 + 1.0;
+        const double one_plus_z1_1 = z1_1 + 1.0;
+        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0)) {
             buehler_fill_nan(out, n);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
@@ -185,13 +185,13 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             buehler_fill_nan(out, n);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
-        z0_1 = 0.004098360655737705*y0 - 1.0819672131147542;
-        z1_1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        one_minus_z0_1 = 1.0 - z0_1;
-        one_minus_z1_1 = 1.0 - z1_1;
-        one_plus_z0_1 = z0_1 + 1.0;
-        one_plus_z1_1 = z1_1 + 1.0;
-        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0)) {
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542;
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+        one_minus_z0 = 1.0 - z0;
+        one_minus_z1 = 1.0 - z1;
+        one_plus_z0 = z0 + 1.0;
+        one_plus_z1 = z1 + 1.0;
+        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
             buehler_fill_nan(out, n);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
@@ -324,13 +324,13 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[8] = t33;
     }
     if (want & 0x4u) {
-        out[0] = z0;
-        out[1] = z1;
+        out[0] = z0_1;
+        out[1] = z1_1;
         out[2] = y2_1;
     }
     if (want & 0x8u) {
-        out[0] = z0_1;
-        out[1] = z1_1;
+        out[0] = z0;
+        out[1] = z1;
         out[2] = y2;
     }
     if (want & 0x510u) {
@@ -397,18 +397,18 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[2] = sin_cos_half0_2*t55;
     }
     if (want & 0x580u) {
-        inv_root0_1 = (1.0/sqrt(one_minus_z0_1*one_plus_z0_1));
-        inv_root1_1 = (1.0/sqrt(one_minus_z1_1*one_plus_z1_1));
+        inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
+        inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
         const double radius0 = sqrt((w0*w0) + (w1*w1));
         const double turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1;
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1;
-        f0_1 = inv_root0_1*(z0_1 + 0.11475409836065575);
-        f1_1 = inv_root1_1*(z1_1 - 2.220446049250313e-16);
+        f0 = inv_root0*(z0 + 0.11475409836065575);
+        f1 = inv_root1*(z1 - 2.220446049250313e-16);
         inv_radius0 = (1.0/radius0);
         const double turned_gap0 = -turned_u0 + fabs(turned_u0);
         t56 = (0.5)*inv_radius0;
-        const double sin_half_sq0_1 = t56*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
-        const double phi_bar_1 = (0.5)*(f0_1*f0_1) + (0.5)*(f1_1*f1_1) + sin_half_sq0_1;
+        const double sin_half_sq0 = t56*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
+        const double phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + sin_half_sq0;
         const double t57 = 0.8333333333333334*q0;
         const double t58 = 1.1111111111111112*q1;
         const double below_limit0 = 1.0 - t57;
@@ -424,23 +424,23 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         inv_below_limit1 = (1.0/below_limit1);
         inv_above_limit1 = (1.0/above_limit1);
         const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1;
-        phi_total = beta_limits + phi_bar_1;
+        phi_total = beta_limits + phi_bar;
         t59 = phi_total + 1.0;
     }
     if (want & 0x80u) {
         out[0] = phi_total/t59;
     }
     if (want & 0x500u) {
-        const double sin_cos_half0_1 = t56*turned_v0;
+        const double sin_cos_half0 = t56*turned_v0;
         const double t60 = (1.0/(t59*t59));
-        const double t61 = 0.00423728813559322*f1_1*(inv_root1_1*inv_root1_1*inv_root1_1)*(1.0 - 2.220446049250313e-16*z1_1);
-        const double t62 = 0.004098360655737705*f0_1*(inv_root0_1*inv_root0_1*inv_root0_1)*(0.11475409836065575*z0_1 + 1.0);
+        const double t61 = 0.00423728813559322*f1*(inv_root1*inv_root1*inv_root1)*(1.0 - 2.220446049250313e-16*z1);
+        const double t62 = 0.004098360655737705*f0*(inv_root0*inv_root0*inv_root0)*(0.11475409836065575*z0 + 1.0);
         const double t63 = (inv_radius0*inv_radius0);
         const double t64 = t63*w0;
         const double t65 = t63*w1;
-        t66 = t60*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0_1*(t49*t64 - t50*t65) + t61*(t10*t43 + t45) + t62*(t10*t34 + t37));
-        t67 = t60*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0_1*(t52*t64 - t53*t65) + t61*(t10*t46 + t47) + t62*(t10*t40 + t42));
-        t68 = sin_cos_half0_1*t60*(t31*t64 - t32*t65);
+        t66 = t60*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t64 - t50*t65) + t61*(t10*t43 + t45) + t62*(t10*t34 + t37));
+        t67 = t60*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t64 - t53*t65) + t61*(t10*t46 + t47) + t62*(t10*t40 + t42));
+        t68 = sin_cos_half0*t60*(t31*t64 - t32*t65);
     }
     if (want & 0x100u) {
         out[0] = t66;

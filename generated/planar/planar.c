@@ -44,10 +44,10 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
     double z2_2 = 0.0, qd2 = 0.0, d0_2 = 0.0, d1_2 = 0.0, d2_2 = 0.0, d3_2 = 0.0, margin0_2 = 0.0, margin1_2 = 0.0;
     double margin2_2 = 0.0, margin3_2 = 0.0, t0 = 0.0, depth0 = 0.0, depth2 = 0.0, t1 = 0.0, lateral0 = 0.0, lateral2 = 0.0;
-    double y0 = 0.0, y1 = 0.0, y2 = 0.0, e0_1 = 0.0, e3_1 = 0.0, e1_1 = 0.0, e2_1 = 0.0, image_margin0_1 = 0.0;
-    double image_margin1_1 = 0.0, image_margin2_1 = 0.0, image_margin3_1 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0;
+    double y0 = 0.0, y1 = 0.0, y2 = 0.0, e0 = 0.0, e3 = 0.0, e1 = 0.0, e2 = 0.0, image_margin0 = 0.0;
+    double image_margin1 = 0.0, image_margin2 = 0.0, image_margin3 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0;
     double t7 = 0.0, t8 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, s_2 = 0.0, collar_product_2 = 0.0;
-    double w_2 = 0.0, s_1 = 0.0, collar_product_1 = 0.0, w_1 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
+    double w_2 = 0.0, s = 0.0, collar_product = 0.0, w = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
     if ((want & 0x1f9bu) && !planar_finite(q, 3)) {
         planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
@@ -99,19 +99,19 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         }
     }
     if (want & 0x4u) {
-        const double e0 = y0_1 + 0.6841368083416923;
-        const double e1 = -y0_1 + y1_1;
-        const double e2 = -y1_1 + y2_1;
-        const double e3 = 0.6841368083416923 - y2_1;
-        const double image_margin0 = e0 - 0.05;
-        const double image_margin1 = e1 - 0.05;
-        const double image_margin2 = e2 - 0.05;
-        const double image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+        const double e0_1 = y0_1 + 0.6841368083416923;
+        const double e1_1 = -y0_1 + y1_1;
+        const double e2_1 = -y1_1 + y2_1;
+        const double e3_1 = 0.6841368083416923 - y2_1;
+        const double image_margin0_1 = e0_1 - 0.05;
+        const double image_margin1_1 = e1_1 - 0.05;
+        const double image_margin2_1 = e2_1 - 0.05;
+        const double image_margin3_1 = e3_1 - 0.05;
+        if (!(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+        if (!(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
@@ -140,25 +140,25 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         y0 = lateral0/depth0;
         y1 = q0/q1;
         y2 = lateral2/depth2;
-        e0_1 = y0 + 0.6841368083416923;
-        e3_1 = 0.6841368083416923 - y2;
-        if (!(e0_1 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3_1 > 0.0)) {
+        e0 = y0 + 0.6841368083416923;
+        e3 = 0.6841368083416923 - y2;
+        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_NOT_VISIBLE;
         }
     }
     if (want & 0x398u) {
-        e1_1 = -y0 + y1;
-        e2_1 = -y1 + y2;
-        image_margin0_1 = e0_1 - 0.05;
-        image_margin1_1 = e1_1 - 0.05;
-        image_margin2_1 = e2_1 - 0.05;
-        image_margin3_1 = e3_1 - 0.05;
-        if (!(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
+        e1 = -y0 + y1;
+        e2 = -y1 + y2;
+        image_margin0 = e0 - 0.05;
+        image_margin1 = e1 - 0.05;
+        image_margin2 = e2 - 0.05;
+        image_margin3 = e3 - 0.05;
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        if (!(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
+        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
@@ -256,30 +256,30 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     if (want & 0x180u) {
         const double t28 = y0 + 0.1;
         const double t29 = y2 - 0.125;
-        s_1 = (t28*t28) + (t29*t29) + (y1*y1);
-        collar_product_1 = image_margin0_1*image_margin1_1*image_margin2_1*image_margin3_1*(e0_1 + 0.05)*(e1_1 + 0.05)*(e2_1 + 0.05)*(e3_1 + 0.05);
-        w_1 = collar_product_1 + (s_1*s_1*s_1*s_1*s_1);
+        s = (t28*t28) + (t29*t29) + (y1*y1);
+        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05);
+        w = collar_product + (s*s*s*s*s);
     }
     if (want & 0x80u) {
-        out[0] = fmin(1.0, s_1/pow(w_1, 0.2));
+        out[0] = fmin(1.0, s/pow(w, 0.2));
     }
     if (want & 0x100u) {
-        const double t30 = pow(w_1, -1.2);
-        const double t31 = e1_1 + 0.05;
-        const double t32 = e3_1 + 0.05;
-        const double t33 = e0_1 + 0.05;
-        const double t34 = image_margin0_1*image_margin1_1*image_margin3_1*t31*t32*t33;
-        const double t35 = image_margin2_1*t34;
-        const double t36 = e2_1 + 0.05;
-        const double t37 = image_margin0_1*image_margin2_1*image_margin3_1*t32*t33*t36;
-        const double t38 = image_margin1_1*t37;
+        const double t30 = pow(w, -1.2);
+        const double t31 = e1 + 0.05;
+        const double t32 = e3 + 0.05;
+        const double t33 = e0 + 0.05;
+        const double t34 = image_margin0*image_margin1*image_margin3*t31*t32*t33;
+        const double t35 = image_margin2*t34;
+        const double t36 = e2 + 0.05;
+        const double t37 = image_margin0*image_margin2*image_margin3*t32*t33*t36;
+        const double t38 = image_margin1*t37;
         const double t39 = t34*t36;
         const double t40 = t31*t37;
-        const double t41 = (0.2)*s_1;
-        const double t42 = t30*(2.0*collar_product_1*y1 - t41*(-t35 + t38 - t39 + t40));
-        const double t43 = t30*(collar_product_1*(2.0*y0 + 0.2) - t41*(image_margin0_1*image_margin1_1*image_margin2_1*image_margin3_1*t31*t32*t36 + image_margin1_1*image_margin2_1*image_margin3_1*t31*t32*t33*t36 - t38 - t40));
-        const double t44 = image_margin0_1*image_margin1_1*image_margin2_1*t31*t33*t36;
-        const double t45 = t30*(collar_product_1*(2.0*y2 - 0.25) - t41*(-image_margin3_1*t44 - t32*t44 + t35 + t39));
+        const double t41 = (0.2)*s;
+        const double t42 = t30*(2.0*collar_product*y1 - t41*(-t35 + t38 - t39 + t40));
+        const double t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40));
+        const double t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36;
+        const double t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39));
         out[0] = t2*t43 + t42*t6 + t45*t9;
         out[1] = -t10*t45 - t3*t43 - t42*t7;
         out[2] = t12*t45 + t43*t5;

@@ -585,28 +585,28 @@ __attribute__((always_inline))
 #endif
 static inline int puma560_kernels(const double *q, const double *z, const double *qdot, const double *H, const double *zm, double *out, int n, unsigned want)
 {
-    double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0, q4 = 0.0, q5 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
-    double z2_1 = 0.0, z3_1 = 0.0, z4_1 = 0.0, z5_1 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, qd3 = 0.0;
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0, q4 = 0.0, q5 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
+    double z2_2 = 0.0, z3_2 = 0.0, z4_2 = 0.0, z5_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, qd3 = 0.0;
     double qd4 = 0.0, qd5 = 0.0, H00_1 = 0.0, H01_1 = 0.0, H02_1 = 0.0, H03_1 = 0.0, H10_1 = 0.0, H11_1 = 0.0;
     double H12_1 = 0.0, H13_1 = 0.0, H20_1 = 0.0, H21_1 = 0.0, H22_1 = 0.0, H23_1 = 0.0, zg0 = 0.0, zg1 = 0.0;
     double zg2 = 0.0, zg3 = 0.0, zg4 = 0.0, zg5 = 0.0, zm0_1 = 0.0, zm1_1 = 0.0, zm2_1 = 0.0, zm3_1 = 0.0;
     double zm4_1 = 0.0, p0_2_1 = 0.0, p1_2_1 = 0.0, p2_2_1 = 0.0, p3_2_1 = 0.0, p4_2_1 = 0.0, p5_2_1 = 0.0, p6_2_1 = 0.0;
     double p7_2_1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0;
     double y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0, y7_1 = 0.0, y8_1 = 0.0, y9_1 = 0.0, y10_1 = 0.0, y11_1 = 0.0;
-    double y12_1 = 0.0, y13_1 = 0.0, y14_1 = 0.0, y15_1 = 0.0, t23 = 0.0, T_norm_1 = 0.0, T_xz_1 = 0.0, z0_2 = 0.0;
-    double z1_2 = 0.0, z2_2 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, Rp02_1 = 0.0, Rp12_1 = 0.0;
-    double Rp22_1 = 0.0, z3_2 = 0.0, cos_psi_1 = 0.0, z4_2 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0;
-    double t34 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0;
-    double one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0, one_plus_z4_2 = 0.0, one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_minus_z2_1 = 0.0, one_minus_z3_1 = 0.0, one_minus_z4_1 = 0.0;
-    double one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, one_plus_z2_1 = 0.0, one_plus_z3_1 = 0.0, one_plus_z4_1 = 0.0, t35 = 0.0, t36 = 0.0, frame2_00 = 0.0;
+    double y12_1 = 0.0, y13_1 = 0.0, y14_1 = 0.0, y15_1 = 0.0, t23 = 0.0, T_norm_1 = 0.0, T_xz_1 = 0.0, z0_1 = 0.0;
+    double z1_1 = 0.0, z2_1 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, Rp02_1 = 0.0, Rp12_1 = 0.0;
+    double Rp22_1 = 0.0, z3_1 = 0.0, cos_psi_1 = 0.0, z4_1 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0;
+    double t34 = 0.0, one_minus_z0_3 = 0.0, one_minus_z1_3 = 0.0, one_minus_z2_3 = 0.0, one_minus_z3_3 = 0.0, one_minus_z4_3 = 0.0, one_plus_z0_3 = 0.0, one_plus_z1_3 = 0.0;
+    double one_plus_z2_3 = 0.0, one_plus_z3_3 = 0.0, one_plus_z4_3 = 0.0, one_minus_z0_4 = 0.0, one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0, one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0;
+    double one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0, one_plus_z4_4 = 0.0, t35 = 0.0, t36 = 0.0, frame2_00 = 0.0;
     double frame2_02 = 0.0, frame2_20 = 0.0, frame2_22 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, frame3_01 = 0.0, frame3_03 = 0.0;
     double frame3_20 = 0.0, frame3_21 = 0.0, frame3_23 = 0.0, t41 = 0.0, t42 = 0.0, t43 = 0.0, frame4_00 = 0.0, frame4_01 = 0.0;
     double frame4_02 = 0.0, frame4_03 = 0.0, frame4_20 = 0.0, frame4_21 = 0.0, frame4_22 = 0.0, frame4_23 = 0.0, t47 = 0.0, t48 = 0.0;
     double frame5_00 = 0.0, frame5_02 = 0.0, frame5_03 = 0.0, frame5_20 = 0.0, frame5_22 = 0.0, frame5_23 = 0.0, t49 = 0.0, t50 = 0.0;
     double frame6_00 = 0.0, frame6_01 = 0.0, frame6_02 = 0.0, frame6_20 = 0.0, frame6_21 = 0.0, frame6_22 = 0.0, t51 = 0.0, t52 = 0.0;
-    double t53 = 0.0, t54 = 0.0, t55 = 0.0, t56 = 0.0, H03 = 0.0, H23 = 0.0, t57 = 0.0, one_minus_z0_4 = 0.0;
-    double one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0, one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0, one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0;
-    double one_plus_z4_4 = 0.0, frame2_12 = 0.0, frame3_13 = 0.0, frame4_12 = 0.0, frame4_13 = 0.0, frame5_12 = 0.0, frame5_13 = 0.0, frame6_10 = 0.0;
+    double t53 = 0.0, t54 = 0.0, t55 = 0.0, t56 = 0.0, H03 = 0.0, H23 = 0.0, t57 = 0.0, one_minus_z0_2 = 0.0;
+    double one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0, one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0;
+    double one_plus_z4_2 = 0.0, frame2_12 = 0.0, frame3_13 = 0.0, frame4_12 = 0.0, frame4_13 = 0.0, frame5_12 = 0.0, frame5_13 = 0.0, frame6_10 = 0.0;
     double frame6_11 = 0.0, frame6_12 = 0.0, t60 = 0.0, t61 = 0.0, H02 = 0.0, H12 = 0.0, H13 = 0.0, H22 = 0.0;
     double z0 = 0.0, z1 = 0.0, z2 = 0.0, t62 = 0.0, t63 = 0.0, t64 = 0.0, t65 = 0.0, Rp02 = 0.0;
     double Rp12 = 0.0, Rp22 = 0.0, z3 = 0.0, cos_psi = 0.0, z4 = 0.0, one_minus_z0 = 0.0, one_minus_z1 = 0.0, one_minus_z2 = 0.0;
@@ -640,8 +640,8 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     double t347 = 0.0, t348 = 0.0, t349 = 0.0, t350 = 0.0, t352 = 0.0, t353 = 0.0, t354 = 0.0, t355 = 0.0;
     double t356 = 0.0, t357 = 0.0, t358 = 0.0, t359 = 0.0, t360 = 0.0, t361 = 0.0, t362 = 0.0, t363 = 0.0;
     double t364 = 0.0, t365 = 0.0, t366 = 0.0, t367 = 0.0, t368 = 0.0, t369 = 0.0, t370 = 0.0, t371 = 0.0;
-    double half_angle0 = 0.0, inv_root0_1 = 0.0, inv_root1_1 = 0.0, inv_root2_1 = 0.0, inv_root3_1 = 0.0, inv_root4_1 = 0.0, sin_half0 = 0.0, f0_1 = 0.0;
-    double f1_1 = 0.0, f2_1 = 0.0, f3_1 = 0.0, f4_1 = 0.0, phi_bar_1 = 0.0, t384 = 0.0, inv_root0 = 0.0, inv_root1 = 0.0;
+    double half_angle0_2 = 0.0, inv_root0_4 = 0.0, inv_root1_4 = 0.0, inv_root2_4 = 0.0, inv_root3_4 = 0.0, inv_root4_4 = 0.0, sin_half0_2 = 0.0, f0_4 = 0.0;
+    double f1_4 = 0.0, f2_4 = 0.0, f3_4 = 0.0, f4_4 = 0.0, phi_bar_5 = 0.0, t384 = 0.0, inv_root0 = 0.0, inv_root1 = 0.0;
     double inv_root2 = 0.0, inv_root3 = 0.0, inv_root4 = 0.0, turned_v0 = 0.0, f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0;
     double f4 = 0.0, inv_radius0 = 0.0, t387 = 0.0, phi_bar = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0;
     double band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, band_hi2 = 0.0, band_lo2 = 0.0, inv_below_limit2 = 0.0, inv_above_limit2 = 0.0;
@@ -663,10 +663,10 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     double dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t553 = 0.0;
     double t554 = 0.0, t555 = 0.0, t556 = 0.0, t557 = 0.0, t558 = 0.0, t559 = 0.0, t560 = 0.0, t561 = 0.0;
     double t562 = 0.0, t563 = 0.0, t564 = 0.0, t565 = 0.0, t566 = 0.0, t567 = 0.0, Rp00_1 = 0.0, Rp01_1 = 0.0;
-    double z5_2 = 0.0, inv_cos_psi_1 = 0.0, inv_root0_2 = 0.0, inv_root1_2 = 0.0, inv_root2_2 = 0.0, inv_root3_2 = 0.0, inv_root4_2 = 0.0, f0_2 = 0.0;
-    double f1_2 = 0.0, f2_2 = 0.0, f3_2 = 0.0, f4_2 = 0.0, W20 = 0.0, W21 = 0.0, W22 = 0.0, W23 = 0.0;
+    double z5_1 = 0.0, inv_cos_psi_1 = 0.0, inv_root0_3 = 0.0, inv_root1_3 = 0.0, inv_root2_3 = 0.0, inv_root3_3 = 0.0, inv_root4_3 = 0.0, f0_3 = 0.0;
+    double f1_3 = 0.0, f2_3 = 0.0, f3_3 = 0.0, f4_3 = 0.0, W20 = 0.0, W21 = 0.0, W22 = 0.0, W23 = 0.0;
     double W00 = 0.0, W01 = 0.0, W02 = 0.0, W03 = 0.0, W10 = 0.0, W11 = 0.0, W12 = 0.0, W13 = 0.0;
-    double turned_v0_1 = 0.0, t773 = 0.0, sin_half_sq0_3 = 0.0, sin_cos_half0_3 = 0.0, phi_total_1 = 0.0, t774 = 0.0, t778 = 0.0, t779 = 0.0;
+    double turned_v0_1 = 0.0, t773 = 0.0, sin_half_sq0_1 = 0.0, sin_cos_half0_1 = 0.0, phi_total_1 = 0.0, t774 = 0.0, t778 = 0.0, t779 = 0.0;
     double t780 = 0.0, t781 = 0.0, t782 = 0.0, t783 = 0.0, t787 = 0.0, t788 = 0.0, t789 = 0.0, t790 = 0.0;
     double t791 = 0.0, t792 = 0.0, t793 = 0.0, t794 = 0.0, t795 = 0.0, t796 = 0.0, t797 = 0.0, t798 = 0.0;
     double t799 = 0.0, t800 = 0.0, t801 = 0.0, t802 = 0.0, t804 = 0.0, t805 = 0.0, t806 = 0.0, t807 = 0.0;
@@ -714,12 +714,12 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         q5 = q[5];
     }
     if (want & 0x4030u) {
-        z0_1 = z[0];
-        z1_1 = z[1];
-        z2_1 = z[2];
-        z3_1 = z[3];
-        z4_1 = z[4];
-        z5_1 = z[5];
+        z0_2 = z[0];
+        z1_2 = z[1];
+        z2_2 = z[2];
+        z3_2 = z[3];
+        z4_2 = z[4];
+        z5_2 = z[5];
     }
     if (want & 0x11000u) {
         qd0 = qdot[0];
@@ -865,9 +865,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         T_xz_1 = sqrt(t23);
     }
     if (want & 0x3b2000u) {
-        z0_2 = H03_1/(0.32000000000000006*H23_1 - 0.06562202374203352);
-        z1_2 = H13_1/(0.24000000000000005*H23_1 - 0.06427480066091226);
-        z2_2 = 2.5000000000000004*H23_1 - 2.5000000000000004;
+        z0_1 = H03_1/(0.32000000000000006*H23_1 - 0.06562202374203352);
+        z1_1 = H13_1/(0.24000000000000005*H23_1 - 0.06427480066091226);
+        z2_1 = 2.5000000000000004*H23_1 - 2.5000000000000004;
     }
     if (want & 0x3f2000u) {
         t24 = (1.0/T_xz_1);
@@ -881,57 +881,57 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         Rp22_1 = H03_1*t28 + H12_1*H13_1*t27 + H23_1*t29;
     }
     if (want & 0x3b2000u) {
-        z3_2 = 1.0*atan2(-Rp12_1, Rp22_1);
+        z3_1 = 1.0*atan2(-Rp12_1, Rp22_1);
     }
     if (want & 0x3f2000u) {
         cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
     }
     if (want & 0x3b2000u) {
-        z4_2 = 1.0*atan2(Rp02_1, cos_psi_1);
+        z4_1 = 1.0*atan2(Rp02_1, cos_psi_1);
     }
     if (want & 0x2a0000u) {
-        t30 = fabs(z0_2);
-        t31 = fabs(z1_2);
-        t32 = fabs(z2_2);
-        t33 = fabs(z3_2);
-        t34 = fabs(z4_2);
+        t30 = fabs(z0_1);
+        t31 = fabs(z1_1);
+        t32 = fabs(z2_1);
+        t33 = fabs(z3_1);
+        t34 = fabs(z4_1);
     }
     if (want & 0x200000u) {
-        if (!(-t30 + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -t31 + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -t32 + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -t33 + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -t34 + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0_2 - zm0_1) > 0.0 && 0.5 - fabs(z1_2 - zm1_1) > 0.0 && 0.5 - fabs(z2_2 - zm2_1) > 0.0 && 0.5 - fabs(z3_2 - zm3_1) > 0.0 && 0.5 - fabs(z4_2 - zm4_1) > 0.0)) {
+        if (!(-t30 + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -t31 + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -t32 + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -t33 + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -t34 + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0_1 - zm0_1) > 0.0 && 0.5 - fabs(z1_1 - zm1_1) > 0.0 && 0.5 - fabs(z2_1 - zm2_1) > 0.0 && 0.5 - fabs(z3_1 - zm3_1) > 0.0 && 0.5 - fabs(z4_1 - zm4_1) > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
     if (want & 0x112000u) {
-        one_minus_z0_2 = 1.0 - z0_2;
-        one_minus_z1_2 = 1.0 - z1_2;
-        one_minus_z2_2 = 1.0 - z2_2;
-        one_minus_z3_2 = 1.0 - z3_2;
-        one_minus_z4_2 = 1.0 - z4_2;
-        one_plus_z0_2 = z0_2 + 1.0;
-        one_plus_z1_2 = z1_2 + 1.0;
-        one_plus_z2_2 = z2_2 + 1.0;
-        one_plus_z3_2 = z3_2 + 1.0;
-        one_plus_z4_2 = z4_2 + 1.0;
+        one_minus_z0_3 = 1.0 - z0_1;
+        one_minus_z1_3 = 1.0 - z1_1;
+        one_minus_z2_3 = 1.0 - z2_1;
+        one_minus_z3_3 = 1.0 - z3_1;
+        one_minus_z4_3 = 1.0 - z4_1;
+        one_plus_z0_3 = z0_1 + 1.0;
+        one_plus_z1_3 = z1_1 + 1.0;
+        one_plus_z2_3 = z2_1 + 1.0;
+        one_plus_z3_3 = z3_1 + 1.0;
+        one_plus_z4_3 = z4_1 + 1.0;
     }
     if (want & 0x2000u) {
-        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+        if (!(one_minus_z0_3 > 0.0 && one_minus_z1_3 > 0.0 && one_minus_z2_3 > 0.0 && one_minus_z3_3 > 0.0 && one_minus_z4_3 > 0.0 && one_plus_z0_3 > 0.0 && one_plus_z1_3 > 0.0 && one_plus_z2_3 > 0.0 && one_plus_z3_3 > 0.0 && one_plus_z4_3 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
     if (want & 0x4030u) {
-        one_minus_z0_1 = 1.0 - z0_1;
-        one_minus_z1_1 = 1.0 - z1_1;
-        one_minus_z2_1 = 1.0 - z2_1;
-        one_minus_z3_1 = 1.0 - z3_1;
-        one_minus_z4_1 = 1.0 - z4_1;
-        one_plus_z0_1 = z0_1 + 1.0;
-        one_plus_z1_1 = z1_1 + 1.0;
-        one_plus_z2_1 = z2_1 + 1.0;
-        one_plus_z3_1 = z3_1 + 1.0;
-        one_plus_z4_1 = z4_1 + 1.0;
-        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_minus_z2_1 > 0.0 && one_minus_z3_1 > 0.0 && one_minus_z4_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0 && one_plus_z2_1 > 0.0 && one_plus_z3_1 > 0.0 && one_plus_z4_1 > 0.0)) {
+        one_minus_z0_4 = 1.0 - z0_2;
+        one_minus_z1_4 = 1.0 - z1_2;
+        one_minus_z2_4 = 1.0 - z2_2;
+        one_minus_z3_4 = 1.0 - z3_2;
+        one_minus_z4_4 = 1.0 - z4_2;
+        one_plus_z0_4 = z0_2 + 1.0;
+        one_plus_z1_4 = z1_2 + 1.0;
+        one_plus_z2_4 = z2_2 + 1.0;
+        one_plus_z3_4 = z3_2 + 1.0;
+        one_plus_z4_4 = z4_2 + 1.0;
+        if (!(one_minus_z0_4 > 0.0 && one_minus_z1_4 > 0.0 && one_minus_z2_4 > 0.0 && one_minus_z3_4 > 0.0 && one_minus_z4_4 > 0.0 && one_plus_z0_4 > 0.0 && one_plus_z1_4 > 0.0 && one_plus_z2_4 > 0.0 && one_plus_z3_4 > 0.0 && one_plus_z4_4 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_MODEL;
         }
@@ -1045,23 +1045,23 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x100000u) {
-        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+        if (!(one_minus_z0_3 > 0.0 && one_minus_z1_3 > 0.0 && one_minus_z2_3 > 0.0 && one_minus_z3_3 > 0.0 && one_minus_z4_3 > 0.0 && one_plus_z0_3 > 0.0 && one_plus_z1_3 > 0.0 && one_plus_z2_3 > 0.0 && one_plus_z3_3 > 0.0 && one_plus_z4_3 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
     if (want & 0x40000u) {
-        one_minus_z0_4 = 1.0 - zg0;
-        one_minus_z1_4 = 1.0 - zg1;
-        one_minus_z2_4 = 1.0 - zg2;
-        one_minus_z3_4 = 1.0 - zg3;
-        one_minus_z4_4 = 1.0 - zg4;
-        one_plus_z0_4 = zg0 + 1.0;
-        one_plus_z1_4 = zg1 + 1.0;
-        one_plus_z2_4 = zg2 + 1.0;
-        one_plus_z3_4 = zg3 + 1.0;
-        one_plus_z4_4 = zg4 + 1.0;
-        if (!(one_minus_z0_4 > 0.0 && one_minus_z1_4 > 0.0 && one_minus_z2_4 > 0.0 && one_minus_z3_4 > 0.0 && one_minus_z4_4 > 0.0 && one_plus_z0_4 > 0.0 && one_plus_z1_4 > 0.0 && one_plus_z2_4 > 0.0 && one_plus_z3_4 > 0.0 && one_plus_z4_4 > 0.0)) {
+        one_minus_z0_2 = 1.0 - zg0;
+        one_minus_z1_2 = 1.0 - zg1;
+        one_minus_z2_2 = 1.0 - zg2;
+        one_minus_z3_2 = 1.0 - zg3;
+        one_minus_z4_2 = 1.0 - zg4;
+        one_plus_z0_2 = zg0 + 1.0;
+        one_plus_z1_2 = zg1 + 1.0;
+        one_plus_z2_2 = zg2 + 1.0;
+        one_plus_z3_2 = zg3 + 1.0;
+        one_plus_z4_2 = zg4 + 1.0;
+        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
@@ -1073,7 +1073,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x10000u) {
-        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+        if (!(one_minus_z0_3 > 0.0 && one_minus_z1_3 > 0.0 && one_minus_z2_3 > 0.0 && one_minus_z3_3 > 0.0 && one_minus_z4_3 > 0.0 && one_plus_z0_3 > 0.0 && one_plus_z1_3 > 0.0 && one_plus_z2_3 > 0.0 && one_plus_z3_3 > 0.0 && one_plus_z4_3 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
@@ -1847,36 +1847,36 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[35] = Rp01*t368*(H00*t382 - H20*t383 + dpose0_5*t293 - dpose8_5*t302 + t353*t371) - t369*(H01*t382 - H21*t383 + dpose1_5*t293 - dpose9_5*t302 + t353*t366);
     }
     if (want & 0x30u) {
-        half_angle0 = (0.5)*z5_1 - 0.78528979672147;
-        inv_root0_1 = (1.0/sqrt(one_minus_z0_1*one_plus_z0_1));
-        inv_root1_1 = (1.0/sqrt(one_minus_z1_1*one_plus_z1_1));
-        inv_root2_1 = (1.0/sqrt(one_minus_z2_1*one_plus_z2_1));
-        inv_root3_1 = (1.0/sqrt(one_minus_z3_1*one_plus_z3_1));
-        inv_root4_1 = (1.0/sqrt(one_minus_z4_1*one_plus_z4_1));
-        sin_half0 = sin(half_angle0);
-        f0_1 = inv_root0_1*(z0_1 + 0.04822235148012804);
-        f1_1 = inv_root1_1*(z1_1 - 0.0799545473896381);
-        f2_1 = inv_root2_1*(z2_1 - 0.011191289037880152);
-        f3_1 = inv_root3_1*(z3_1 - 0.03171857697835623);
-        f4_1 = inv_root4_1*(z4_1 - 0.029923505099917102);
-        const double sin_half_sq0_1 = (sin_half0*sin_half0);
-        phi_bar_1 = (0.5)*(f0_1*f0_1) + (0.5)*(f1_1*f1_1) + (0.5)*(f2_1*f2_1) + 0.25*(f3_1*f3_1) + 0.25*(f4_1*f4_1) + sin_half_sq0_1;
-        t384 = phi_bar_1 + 1.0;
+        half_angle0_2 = (0.5)*z5_2 - 0.78528979672147;
+        inv_root0_4 = (1.0/sqrt(one_minus_z0_4*one_plus_z0_4));
+        inv_root1_4 = (1.0/sqrt(one_minus_z1_4*one_plus_z1_4));
+        inv_root2_4 = (1.0/sqrt(one_minus_z2_4*one_plus_z2_4));
+        inv_root3_4 = (1.0/sqrt(one_minus_z3_4*one_plus_z3_4));
+        inv_root4_4 = (1.0/sqrt(one_minus_z4_4*one_plus_z4_4));
+        sin_half0_2 = sin(half_angle0_2);
+        f0_4 = inv_root0_4*(z0_2 + 0.04822235148012804);
+        f1_4 = inv_root1_4*(z1_2 - 0.0799545473896381);
+        f2_4 = inv_root2_4*(z2_2 - 0.011191289037880152);
+        f3_4 = inv_root3_4*(z3_2 - 0.03171857697835623);
+        f4_4 = inv_root4_4*(z4_2 - 0.029923505099917102);
+        const double sin_half_sq0_4 = (sin_half0_2*sin_half0_2);
+        phi_bar_5 = (0.5)*(f0_4*f0_4) + (0.5)*(f1_4*f1_4) + (0.5)*(f2_4*f2_4) + 0.25*(f3_4*f3_4) + 0.25*(f4_4*f4_4) + sin_half_sq0_4;
+        t384 = phi_bar_5 + 1.0;
     }
     if (want & 0x10u) {
-        out[0] = phi_bar_1/t384;
+        out[0] = phi_bar_5/t384;
     }
     if (want & 0x20u) {
-        const double cos_half0 = cos(half_angle0);
-        const double sin_cos_half0_1 = cos_half0*sin_half0;
+        const double cos_half0_2 = cos(half_angle0_2);
+        const double sin_cos_half0_4 = cos_half0_2*sin_half0_2;
         const double t385 = (1.0/(t384*t384));
         const double t386 = 0.5*t385;
-        out[0] = f0_1*(inv_root0_1*inv_root0_1*inv_root0_1)*t385*(0.04822235148012804*z0_1 + 1.0);
-        out[1] = f1_1*(inv_root1_1*inv_root1_1*inv_root1_1)*t385*(1.0 - 0.0799545473896381*z1_1);
-        out[2] = f2_1*(inv_root2_1*inv_root2_1*inv_root2_1)*t385*(1.0 - 0.011191289037880152*z2_1);
-        out[3] = f3_1*(inv_root3_1*inv_root3_1*inv_root3_1)*t386*(1.0 - 0.03171857697835623*z3_1);
-        out[4] = f4_1*(inv_root4_1*inv_root4_1*inv_root4_1)*t386*(1.0 - 0.029923505099917102*z4_1);
-        out[5] = sin_cos_half0_1*t385;
+        out[0] = f0_4*(inv_root0_4*inv_root0_4*inv_root0_4)*t385*(0.04822235148012804*z0_2 + 1.0);
+        out[1] = f1_4*(inv_root1_4*inv_root1_4*inv_root1_4)*t385*(1.0 - 0.0799545473896381*z1_2);
+        out[2] = f2_4*(inv_root2_4*inv_root2_4*inv_root2_4)*t385*(1.0 - 0.011191289037880152*z2_2);
+        out[3] = f3_4*(inv_root3_4*inv_root3_4*inv_root3_4)*t386*(1.0 - 0.03171857697835623*z3_2);
+        out[4] = f4_4*(inv_root4_4*inv_root4_4*inv_root4_4)*t386*(1.0 - 0.029923505099917102*z4_2);
+        out[5] = sin_cos_half0_4*t385;
     }
     if (want & 0x2c0u) {
         const double circle_s0 = -Rp01;
@@ -2645,42 +2645,42 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         Rp01_1 = H01_1*t25 - H21_1*t26;
     }
     if (want & 0x82000u) {
-        z5_2 = atan2(-Rp01_1, Rp00_1);
+        z5_1 = atan2(-Rp01_1, Rp00_1);
     }
     if (want & 0x2000u) {
-        out[0] = z0_2;
-        out[1] = z1_2;
-        out[2] = z2_2;
-        out[3] = z3_2;
-        out[4] = z4_2;
-        out[5] = z5_2;
+        out[0] = z0_1;
+        out[1] = z1_1;
+        out[2] = z2_1;
+        out[3] = z3_1;
+        out[4] = z4_1;
+        out[5] = z5_1;
     }
     if (want & 0x4000u) {
-        const double t731 = cos(z5_1);
-        const double t732 = 1.0*z4_1;
+        const double t731 = cos(z5_2);
+        const double t732 = 1.0*z4_2;
         const double t733 = cos(t732);
-        const double t734 = 0.3999999999999999*z2_1 + 1.0;
-        const double t735 = 0.128*z2_1 + 0.25437797625796654;
-        const double t736 = (t734*t734) + (t735*t735)*(z0_1*z0_1);
+        const double t734 = 0.3999999999999999*z2_2 + 1.0;
+        const double t735 = 0.128*z2_2 + 0.25437797625796654;
+        const double t736 = (t734*t734) + (t735*t735)*(z0_2*z0_2);
         const double t737 = sqrt(t736);
         const double t738 = (1.0/t737);
         const double t739 = t734*t738;
         const double t740 = t733*t739;
-        const double t741 = sin(z5_1);
-        const double t742 = 1.0*z3_1;
+        const double t741 = sin(z5_2);
+        const double t742 = 1.0*z3_2;
         const double t743 = sin(t742);
         const double t744 = t741*t743;
         const double t745 = sin(t732);
         const double t746 = cos(t742);
         const double t747 = -t731*t745*t746 + t744;
-        const double t748 = 0.096*z2_1 + 0.17572519933908778;
-        const double t749 = (1.0/sqrt(t736 + (t748*t748)*(z1_1*z1_1)));
-        const double t750 = t735*z0_1;
+        const double t748 = 0.096*z2_2 + 0.17572519933908778;
+        const double t749 = (1.0/sqrt(t736 + (t748*t748)*(z1_2*z1_2)));
+        const double t750 = t735*z0_2;
         const double t751 = t749*t750;
         const double t752 = t741*t746;
         const double t753 = t731*t743;
         const double t754 = t745*t753 + t752;
-        const double t755 = t748*z1_1;
+        const double t755 = t748*z1_2;
         const double t756 = t738*t751*t755;
         const double t757 = t745*t752 + t753;
         const double t758 = t731*t746 - t744*t745;
@@ -2693,7 +2693,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double t765 = t739*t761;
         const double t766 = t734*t749;
         out[0] = t731*t740 + t747*t751 - t754*t756;
-        out[1] = t735*t749*t757*z0_1 - t740*t741 - t756*t758;
+        out[1] = t735*t749*t757*z0_2 - t740*t741 - t756*t758;
         out[2] = t739*t745 + t751*t759 + t756*t760;
         out[3] = t750;
         out[4] = t747*t761 + t754*t762;
@@ -2731,16 +2731,16 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         inv_cos_psi_1 = (1.0/cos_psi_1);
     }
     if (want & 0x110000u) {
-        inv_root0_2 = (1.0/sqrt(one_minus_z0_2*one_plus_z0_2));
-        inv_root1_2 = (1.0/sqrt(one_minus_z1_2*one_plus_z1_2));
-        inv_root2_2 = (1.0/sqrt(one_minus_z2_2*one_plus_z2_2));
-        inv_root3_2 = (1.0/sqrt(one_minus_z3_2*one_plus_z3_2));
-        inv_root4_2 = (1.0/sqrt(one_minus_z4_2*one_plus_z4_2));
-        f0_2 = inv_root0_2*(z0_2 + 0.04822235148012804);
-        f1_2 = inv_root1_2*(z1_2 - 0.0799545473896381);
-        f2_2 = inv_root2_2*(z2_2 - 0.011191289037880152);
-        f3_2 = inv_root3_2*(z3_2 - 0.03171857697835623);
-        f4_2 = inv_root4_2*(z4_2 - 0.029923505099917102);
+        inv_root0_3 = (1.0/sqrt(one_minus_z0_3*one_plus_z0_3));
+        inv_root1_3 = (1.0/sqrt(one_minus_z1_3*one_plus_z1_3));
+        inv_root2_3 = (1.0/sqrt(one_minus_z2_3*one_plus_z2_3));
+        inv_root3_3 = (1.0/sqrt(one_minus_z3_3*one_plus_z3_3));
+        inv_root4_3 = (1.0/sqrt(one_minus_z4_3*one_plus_z4_3));
+        f0_3 = inv_root0_3*(z0_1 + 0.04822235148012804);
+        f1_3 = inv_root1_3*(z1_1 - 0.0799545473896381);
+        f2_3 = inv_root2_3*(z2_1 - 0.011191289037880152);
+        f3_3 = inv_root3_3*(z3_1 - 0.03171857697835623);
+        f4_3 = inv_root4_3*(z4_1 - 0.029923505099917102);
     }
     if (want & 0x470000u) {
         const double t767 = link6_20*t51;
@@ -2770,14 +2770,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double inv_radius0_1 = (1.0/radius0_1);
         const double turned_gap0_1 = -turned_u0_1 + fabs(turned_u0_1);
         t773 = (0.5)*inv_radius0_1;
-        sin_half_sq0_3 = t773*(turned_gap0_1 + (turned_v0_1*turned_v0_1)/(radius0_1 + fabs(turned_u0_1)));
+        sin_half_sq0_1 = t773*(turned_gap0_1 + (turned_v0_1*turned_v0_1)/(radius0_1 + fabs(turned_u0_1)));
     }
     if (want & 0x10000u) {
-        sin_cos_half0_3 = t773*turned_v0_1;
+        sin_cos_half0_1 = t773*turned_v0_1;
     }
     if (want & 0x110000u) {
-        const double phi_bar_3 = (0.5)*(f0_2*f0_2) + (0.5)*(f1_2*f1_2) + (0.5)*(f2_2*f2_2) + 0.25*(f3_2*f3_2) + 0.25*(f4_2*f4_2) + sin_half_sq0_3;
-        phi_total_1 = beta_limits + phi_bar_3;
+        const double phi_bar_1 = (0.5)*(f0_3*f0_3) + (0.5)*(f1_3*f1_3) + (0.5)*(f2_3*f2_3) + 0.25*(f3_3*f3_3) + 0.25*(f4_3*f4_3) + sin_half_sq0_1;
+        phi_total_1 = beta_limits + phi_bar_1;
     }
     if (want & 0x70000u) {
         t774 = -W00*W13 + W03*W10;
@@ -2843,7 +2843,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t832 = 0.5*t823*t825 - 0.5*t830*t831;
     }
     if (want & 0x10000u) {
-        t833 = f3_2*(inv_root3_2*inv_root3_2*inv_root3_2)*(1.0 - 0.03171857697835623*z3_2);
+        t833 = f3_3*(inv_root3_3*inv_root3_3*inv_root3_3)*(1.0 - 0.03171857697835623*z3_1);
     }
     if (want & 0x50000u) {
         t834 = Rp22_1*inv_cos_psi_1;
@@ -2853,8 +2853,8 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t838 = 0.5*cos_psi_1*t814*(-H01_1*t828 + H03_1*H21_1*t24) - 0.5*t837*(t823*t834 + t830*t835);
     }
     if (want & 0x10000u) {
-        t839 = f4_2*(inv_root4_2*inv_root4_2*inv_root4_2)*(1.0 - 0.029923505099917102*z4_2);
-        t840 = -sin_cos_half0_3*t818 + t832*t833 + t838*t839;
+        t839 = f4_3*(inv_root4_3*inv_root4_3*inv_root4_3)*(1.0 - 0.029923505099917102*z4_1);
+        t840 = -sin_cos_half0_1*t818 + t832*t833 + t838*t839;
     }
     if (want & 0x50000u) {
         t841 = Rp01_1*t816*(-H02_1*t828 + H03_1*H22_1*t24);
@@ -2871,15 +2871,15 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0x10000u) {
         t848 = 0.5*t833;
-        t849 = sin_cos_half0_3*t841 + t845*t846 + t847*t848;
-        t850 = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*(0.04822235148012804*z0_2 + 1.0);
-        t851 = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*(1.0 - 0.0799545473896381*z1_2);
+        t849 = sin_cos_half0_1*t841 + t845*t846 + t847*t848;
+        t850 = f0_3*(inv_root0_3*inv_root0_3*inv_root0_3)*(0.04822235148012804*z0_1 + 1.0);
+        t851 = f1_3*(inv_root1_3*inv_root1_3*inv_root1_3)*(1.0 - 0.0799545473896381*z1_1);
     }
     if (want & 0x50000u) {
         t852 = 2.5000000000000004*H20_1;
     }
     if (want & 0x10000u) {
-        t853 = f2_2*(inv_root2_2*inv_root2_2*inv_root2_2)*(1.0 - 0.011191289037880152*z2_2);
+        t853 = f2_3*(inv_root2_3*inv_root2_3*inv_root2_3)*(1.0 - 0.011191289037880152*z2_1);
     }
     if (want & 0x50000u) {
         const double t854 = H23_1*t802;
@@ -2912,7 +2912,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t881 = 1.0*cos_psi_1*t814*(t804*t880 + t878 - t879) - t837*(t834*t868 + t835*t876);
     }
     if (want & 0x10000u) {
-        t882 = sin_cos_half0_3*t861 + t778*t850 + t787*t851 + t846*t881 + t848*t877 + t852*t853;
+        t882 = sin_cos_half0_1*t861 + t778*t850 + t787*t851 + t846*t881 + t848*t877 + t852*t853;
         t883 = 2.5000000000000004*t853;
     }
     if (want & 0x50000u) {
@@ -2925,7 +2925,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t890 = 1.0*cos_psi_1*t814*(t805*t880 + t888 - t889) - t837*(t834*t885 + t835*t886);
     }
     if (want & 0x10000u) {
-        t891 = H21_1*t883 + sin_cos_half0_3*t884 + t780*t850 + t788*t851 + t846*t890 + t848*t887;
+        t891 = H21_1*t883 + sin_cos_half0_1*t884 + t780*t850 + t788*t851 + t846*t890 + t848*t887;
     }
     if (want & 0x50000u) {
         t892 = Rp01_1*t816*(t801*t855 - t878 + t879) - t817*(t801*t860 - t888 + t889);
@@ -2935,13 +2935,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t896 = 1.0*cos_psi_1*t801*t814*t880 - t837*(t834*t893 + t835*t894);
     }
     if (want & 0x10000u) {
-        t897 = H22_1*t883 + sin_cos_half0_3*t892 + t782*t850 + t789*t851 + t846*t896 + t848*t895;
+        t897 = H22_1*t883 + sin_cos_half0_1*t892 + t782*t850 + t789*t851 + t846*t896 + t848*t895;
     }
     if (want & 0x50000u) {
         t898 = t815*t816 - t817*(-H00_1*t828 + H03_1*H20_1*t24);
     }
     if (want & 0x10000u) {
-        t899 = sin_cos_half0_3*t898;
+        t899 = sin_cos_half0_1*t898;
     }
     if (want & 0x110000u) {
         t900 = phi_total_1 + 1.0;
@@ -3219,34 +3219,34 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[35] = 1.0064338595731277*(jm11*jm11) + 1.000125260638592*(jm17*jm17) + 0.500503540658973*(jm23*jm23) + 0.5004481093230606*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0023308152488233*(jm5*jm5);
     }
     if (want & 0x40000u) {
-        const double half_angle0_2 = (0.5)*zg5 - 0.78528979672147;
-        const double inv_root0_4 = (1.0/sqrt(one_minus_z0_4*one_plus_z0_4));
-        const double inv_root1_4 = (1.0/sqrt(one_minus_z1_4*one_plus_z1_4));
-        const double inv_root2_4 = (1.0/sqrt(one_minus_z2_4*one_plus_z2_4));
-        const double inv_root3_4 = (1.0/sqrt(one_minus_z3_4*one_plus_z3_4));
-        const double inv_root4_4 = (1.0/sqrt(one_minus_z4_4*one_plus_z4_4));
-        const double sin_half0_2 = sin(half_angle0_2);
-        const double cos_half0_2 = cos(half_angle0_2);
-        const double f0_4 = inv_root0_4*(zg0 + 0.04822235148012804);
-        const double f1_4 = inv_root1_4*(zg1 - 0.0799545473896381);
-        const double f2_4 = inv_root2_4*(zg2 - 0.011191289037880152);
-        const double f3_4 = inv_root3_4*(zg3 - 0.03171857697835623);
-        const double f4_4 = inv_root4_4*(zg4 - 0.029923505099917102);
-        const double sin_cos_half0_4 = cos_half0_2*sin_half0_2;
-        const double t1083 = f3_4*(inv_root3_4*inv_root3_4*inv_root3_4)*(1.0 - 0.03171857697835623*zg3);
-        const double t1084 = f4_4*(inv_root4_4*inv_root4_4*inv_root4_4)*(1.0 - 0.029923505099917102*zg4);
-        const double t1085 = -sin_cos_half0_4*t818 + t1083*t832 + t1084*t838;
+        const double half_angle0 = (0.5)*zg5 - 0.78528979672147;
+        const double inv_root0_2 = (1.0/sqrt(one_minus_z0_2*one_plus_z0_2));
+        const double inv_root1_2 = (1.0/sqrt(one_minus_z1_2*one_plus_z1_2));
+        const double inv_root2_2 = (1.0/sqrt(one_minus_z2_2*one_plus_z2_2));
+        const double inv_root3_2 = (1.0/sqrt(one_minus_z3_2*one_plus_z3_2));
+        const double inv_root4_2 = (1.0/sqrt(one_minus_z4_2*one_plus_z4_2));
+        const double sin_half0 = sin(half_angle0);
+        const double cos_half0 = cos(half_angle0);
+        const double f0_2 = inv_root0_2*(zg0 + 0.04822235148012804);
+        const double f1_2 = inv_root1_2*(zg1 - 0.0799545473896381);
+        const double f2_2 = inv_root2_2*(zg2 - 0.011191289037880152);
+        const double f3_2 = inv_root3_2*(zg3 - 0.03171857697835623);
+        const double f4_2 = inv_root4_2*(zg4 - 0.029923505099917102);
+        const double sin_cos_half0_2 = cos_half0*sin_half0;
+        const double t1083 = f3_2*(inv_root3_2*inv_root3_2*inv_root3_2)*(1.0 - 0.03171857697835623*zg3);
+        const double t1084 = f4_2*(inv_root4_2*inv_root4_2*inv_root4_2)*(1.0 - 0.029923505099917102*zg4);
+        const double t1085 = -sin_cos_half0_2*t818 + t1083*t832 + t1084*t838;
         const double t1086 = 0.5*t1084;
         const double t1087 = 0.5*t1083;
-        const double t1088 = sin_cos_half0_4*t841 + t1086*t845 + t1087*t847;
-        const double t1089 = f0_4*(inv_root0_4*inv_root0_4*inv_root0_4)*(0.04822235148012804*zg0 + 1.0);
-        const double t1090 = f1_4*(inv_root1_4*inv_root1_4*inv_root1_4)*(1.0 - 0.0799545473896381*zg1);
-        const double t1091 = f2_4*(inv_root2_4*inv_root2_4*inv_root2_4)*(1.0 - 0.011191289037880152*zg2);
-        const double t1092 = sin_cos_half0_4*t861 + t1086*t881 + t1087*t877 + t1089*t778 + t1090*t787 + t1091*t852;
+        const double t1088 = sin_cos_half0_2*t841 + t1086*t845 + t1087*t847;
+        const double t1089 = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*(0.04822235148012804*zg0 + 1.0);
+        const double t1090 = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*(1.0 - 0.0799545473896381*zg1);
+        const double t1091 = f2_2*(inv_root2_2*inv_root2_2*inv_root2_2)*(1.0 - 0.011191289037880152*zg2);
+        const double t1092 = sin_cos_half0_2*t861 + t1086*t881 + t1087*t877 + t1089*t778 + t1090*t787 + t1091*t852;
         const double t1093 = 2.5000000000000004*t1091;
-        const double t1094 = H21_1*t1093 + sin_cos_half0_4*t884 + t1086*t890 + t1087*t887 + t1089*t780 + t1090*t788;
-        const double t1095 = H22_1*t1093 + sin_cos_half0_4*t892 + t1086*t896 + t1087*t895 + t1089*t782 + t1090*t789;
-        const double t1096 = sin_cos_half0_4*t898;
+        const double t1094 = H21_1*t1093 + sin_cos_half0_2*t884 + t1086*t890 + t1087*t887 + t1089*t780 + t1090*t788;
+        const double t1095 = H22_1*t1093 + sin_cos_half0_2*t892 + t1086*t896 + t1087*t895 + t1089*t782 + t1090*t789;
+        const double t1096 = sin_cos_half0_2*t898;
         const double t1097 = t1085*t806 + t1088*t807 + t1096*t907;
         out[0] = W20*t1085 + W21*t1088 + W22*t1096 + t1092*t774 + t1094*t779 + t1095*t781 + t438;
         out[1] = t1092*t904 + t1094*t905 + t1095*t906 + t1097 + t440;
@@ -3256,17 +3256,17 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[5] = t1085*t813 + t1088*t812 + t1092*t940 + t1094*t941 + t1095*t942 + t1096*t936;
     }
     if (want & 0x80000u) {
-        const double zc0 = fmin(0.95, fmax(-0.95, z0_2));
-        const double zc1 = fmin(0.95, fmax(-0.95, z1_2));
-        const double zc2 = fmin(0.95, fmax(-0.95, z2_2));
-        const double zc3 = fmin(0.75, fmax(-0.75, z3_2));
-        const double zc4 = fmin(0.75, fmax(-0.75, z4_2));
+        const double zc0 = fmin(0.95, fmax(-0.95, z0_1));
+        const double zc1 = fmin(0.95, fmax(-0.95, z1_1));
+        const double zc2 = fmin(0.95, fmax(-0.95, z2_1));
+        const double zc3 = fmin(0.75, fmax(-0.75, z3_1));
+        const double zc4 = fmin(0.75, fmax(-0.75, z4_1));
         out[0] = zc0;
         out[1] = zc1;
         out[2] = zc2;
         out[3] = zc3;
         out[4] = zc4;
-        out[5] = z5_2;
+        out[5] = z5_1;
     }
     if (want & 0x100000u) {
         out[0] = phi_total_1/t900;

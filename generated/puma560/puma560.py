@@ -3547,9 +3547,9 @@ def _control_from_pose(H, q, qdot):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t23)
         T_xz = math.sqrt(t23)
-        z0_2 = H03/(0.32000000000000006*H23 - 0.06562202374203352)
-        z1_2 = H13/(0.24000000000000005*H23 - 0.06427480066091226)
-        z2_2 = 2.5000000000000004*H23 - 2.5000000000000004
+        z0_1 = H03/(0.32000000000000006*H23 - 0.06562202374203352)
+        z1_1 = H13/(0.24000000000000005*H23 - 0.06427480066091226)
+        z2_1 = 2.5000000000000004*H23 - 2.5000000000000004
         t24 = (1.0/T_xz)
         t25 = H23*t24
         t26 = H03*t24
@@ -3559,20 +3559,20 @@ def _control_from_pose(H, q, qdot):
         Rp02 = H02*t25 - H22*t26
         Rp12 = H12*t23*t24*t27 - H13*t25*t29 - H13*t26*t28
         Rp22 = H03*t28 + H12*H13*t27 + H23*t29
-        z3_2 = 1.0*math.atan2(-Rp12, Rp22)
+        z3_1 = 1.0*math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
-        z4_2 = 1.0*math.atan2(Rp02, cos_psi)
-        one_minus_z0_2 = 1.0 - z0_2
-        one_minus_z1_2 = 1.0 - z1_2
-        one_minus_z2_2 = 1.0 - z2_2
-        one_minus_z3_2 = 1.0 - z3_2
-        one_minus_z4_2 = 1.0 - z4_2
-        one_plus_z0_2 = z0_2 + 1.0
-        one_plus_z1_2 = z1_2 + 1.0
-        one_plus_z2_2 = z2_2 + 1.0
-        one_plus_z3_2 = z3_2 + 1.0
-        one_plus_z4_2 = z4_2 + 1.0
-        if not (one_minus_z0_2 > 0.0 and one_minus_z1_2 > 0.0 and one_minus_z2_2 > 0.0 and one_minus_z3_2 > 0.0 and one_minus_z4_2 > 0.0 and one_plus_z0_2 > 0.0 and one_plus_z1_2 > 0.0 and one_plus_z2_2 > 0.0 and one_plus_z3_2 > 0.0 and one_plus_z4_2 > 0.0):
+        z4_1 = 1.0*math.atan2(Rp02, cos_psi)
+        one_minus_z0_3 = 1.0 - z0_1
+        one_minus_z1_3 = 1.0 - z1_1
+        one_minus_z2_3 = 1.0 - z2_1
+        one_minus_z3_3 = 1.0 - z3_1
+        one_minus_z4_3 = 1.0 - z4_1
+        one_plus_z0_3 = z0_1 + 1.0
+        one_plus_z1_3 = z1_1 + 1.0
+        one_plus_z2_3 = z2_1 + 1.0
+        one_plus_z3_3 = z3_1 + 1.0
+        one_plus_z4_3 = z4_1 + 1.0
+        if not (one_minus_z0_3 > 0.0 and one_minus_z1_3 > 0.0 and one_minus_z2_3 > 0.0 and one_minus_z3_3 > 0.0 and one_minus_z4_3 > 0.0 and one_plus_z0_3 > 0.0 and one_plus_z1_3 > 0.0 and one_plus_z2_3 > 0.0 and one_plus_z3_3 > 0.0 and one_plus_z4_3 > 0.0):
             return _nan((6,))
         t4 = H02*H03
         t5 = H22*H23
@@ -3714,16 +3714,16 @@ def _control_from_pose(H, q, qdot):
         Rp00 = H00*t25 - H20*t26
         Rp01 = H01*t25 - H21*t26
         inv_cos_psi = (1.0/cos_psi)
-        inv_root0_2 = (1.0/math.sqrt(one_minus_z0_2*one_plus_z0_2))
-        inv_root1_2 = (1.0/math.sqrt(one_minus_z1_2*one_plus_z1_2))
-        inv_root2_2 = (1.0/math.sqrt(one_minus_z2_2*one_plus_z2_2))
-        inv_root3_2 = (1.0/math.sqrt(one_minus_z3_2*one_plus_z3_2))
-        inv_root4_2 = (1.0/math.sqrt(one_minus_z4_2*one_plus_z4_2))
-        f0_2 = inv_root0_2*(z0_2 + 0.04822235148012804)
-        f1_2 = inv_root1_2*(z1_2 - 0.0799545473896381)
-        f2_2 = inv_root2_2*(z2_2 - 0.011191289037880152)
-        f3_2 = inv_root3_2*(z3_2 - 0.03171857697835623)
-        f4_2 = inv_root4_2*(z4_2 - 0.029923505099917102)
+        inv_root0_3 = (1.0/math.sqrt(one_minus_z0_3*one_plus_z0_3))
+        inv_root1_3 = (1.0/math.sqrt(one_minus_z1_3*one_plus_z1_3))
+        inv_root2_3 = (1.0/math.sqrt(one_minus_z2_3*one_plus_z2_3))
+        inv_root3_3 = (1.0/math.sqrt(one_minus_z3_3*one_plus_z3_3))
+        inv_root4_3 = (1.0/math.sqrt(one_minus_z4_3*one_plus_z4_3))
+        f0_3 = inv_root0_3*(z0_1 + 0.04822235148012804)
+        f1_3 = inv_root1_3*(z1_1 - 0.0799545473896381)
+        f2_3 = inv_root2_3*(z2_1 - 0.011191289037880152)
+        f3_3 = inv_root3_3*(z3_1 - 0.03171857697835623)
+        f4_3 = inv_root4_3*(z4_1 - 0.029923505099917102)
         t767 = link6_20*t51
         t768 = link6_21*t53
         W20 = t767 + t768
@@ -3751,7 +3751,7 @@ def _control_from_pose(H, q, qdot):
         t773 = (0.5)*inv_radius0
         sin_half_sq0 = t773*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         sin_cos_half0 = t773*turned_v0
-        phi_bar = (0.5)*(f0_2*f0_2) + (0.5)*(f1_2*f1_2) + (0.5)*(f2_2*f2_2) + 0.25*(f3_2*f3_2) + 0.25*(f4_2*f4_2) + sin_half_sq0
+        phi_bar = (0.5)*(f0_3*f0_3) + (0.5)*(f1_3*f1_3) + (0.5)*(f2_3*f2_3) + 0.25*(f3_3*f3_3) + 0.25*(f4_3*f4_3) + sin_half_sq0
         phi_total = beta_limits + phi_bar
         t774 = -W00*W13 + W03*W10
         t775 = 0.32000000000000006*H23 - 0.06562202374203352
@@ -3812,13 +3812,13 @@ def _control_from_pose(H, q, qdot):
         t830 = -H11*t27*t826 + H21*t829 + t820*t827
         t831 = Rp22*t824
         t832 = 0.5*t823*t825 - 0.5*t830*t831
-        t833 = f3_2*(inv_root3_2*inv_root3_2*inv_root3_2)*(1.0 - 0.03171857697835623*z3_2)
+        t833 = f3_3*(inv_root3_3*inv_root3_3*inv_root3_3)*(1.0 - 0.03171857697835623*z3_1)
         t834 = Rp22*inv_cos_psi
         t835 = Rp12*inv_cos_psi
         t836 = 1.0*t814
         t837 = Rp02*t836
         t838 = 0.5*cos_psi*t814*(-H01*t828 + H03*H21*t24) - 0.5*t837*(t823*t834 + t830*t835)
-        t839 = f4_2*(inv_root4_2*inv_root4_2*inv_root4_2)*(1.0 - 0.029923505099917102*z4_2)
+        t839 = f4_3*(inv_root4_3*inv_root4_3*inv_root4_3)*(1.0 - 0.029923505099917102*z4_1)
         t840 = -sin_cos_half0*t818 + t832*t833 + t838*t839
         t841 = Rp01*t816*(-H02*t828 + H03*H22*t24)
         t842 = H00*t819
@@ -3829,10 +3829,10 @@ def _control_from_pose(H, q, qdot):
         t847 = t825*t843 - t831*t844
         t848 = 0.5*t833
         t849 = sin_cos_half0*t841 + t845*t846 + t847*t848
-        t850 = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*(0.04822235148012804*z0_2 + 1.0)
-        t851 = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*(1.0 - 0.0799545473896381*z1_2)
+        t850 = f0_3*(inv_root0_3*inv_root0_3*inv_root0_3)*(0.04822235148012804*z0_1 + 1.0)
+        t851 = f1_3*(inv_root1_3*inv_root1_3*inv_root1_3)*(1.0 - 0.0799545473896381*z1_1)
         t852 = 2.5000000000000004*H20
-        t853 = f2_2*(inv_root2_2*inv_root2_2*inv_root2_2)*(1.0 - 0.011191289037880152*z2_2)
+        t853 = f2_3*(inv_root2_3*inv_root2_3*inv_root2_3)*(1.0 - 0.011191289037880152*z2_1)
         t854 = H23*t802
         t855 = -H00*t854 + H03*H20*t802
         t856 = H20*t24
@@ -3958,9 +3958,9 @@ def _measured_metric(H, q):
             return _nan((36,))
         T_norm = math.sqrt((H13*H13) + t23)
         T_xz = math.sqrt(t23)
-        z0_2 = H03/(0.32000000000000006*H23 - 0.06562202374203352)
-        z1_2 = H13/(0.24000000000000005*H23 - 0.06427480066091226)
-        z2_2 = 2.5000000000000004*H23 - 2.5000000000000004
+        z0_1 = H03/(0.32000000000000006*H23 - 0.06562202374203352)
+        z1_1 = H13/(0.24000000000000005*H23 - 0.06427480066091226)
+        z2_1 = 2.5000000000000004*H23 - 2.5000000000000004
         t24 = (1.0/T_xz)
         t25 = H23*t24
         t26 = H03*t24
@@ -3970,14 +3970,14 @@ def _measured_metric(H, q):
         Rp02 = H02*t25 - H22*t26
         Rp12 = H12*t23*t24*t27 - H13*t25*t29 - H13*t26*t28
         Rp22 = H03*t28 + H12*H13*t27 + H23*t29
-        z3_2 = 1.0*math.atan2(-Rp12, Rp22)
+        z3_1 = 1.0*math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
-        z4_2 = 1.0*math.atan2(Rp02, cos_psi)
-        t30 = abs(z0_2)
-        t31 = abs(z1_2)
-        t32 = abs(z2_2)
-        t33 = abs(z3_2)
-        t34 = abs(z4_2)
+        z4_1 = 1.0*math.atan2(Rp02, cos_psi)
+        t30 = abs(z0_1)
+        t31 = abs(z1_1)
+        t32 = abs(z2_1)
+        t33 = abs(z3_1)
+        t34 = abs(z4_1)
         if not (1.05 - t30 > 0.0 and 1.05 - t31 > 0.0 and 1.05 - t32 > 0.0 and 1.25 - t33 > 0.0 and 1.25 - t34 > 0.0):
             return _nan((36,))
         t4 = H02*H03
@@ -4723,9 +4723,9 @@ def _clamped_model(H, q):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t23)
         T_xz = math.sqrt(t23)
-        z0_2 = H03/(0.32000000000000006*H23 - 0.06562202374203352)
-        z1_2 = H13/(0.24000000000000005*H23 - 0.06427480066091226)
-        z2_2 = 2.5000000000000004*H23 - 2.5000000000000004
+        z0_1 = H03/(0.32000000000000006*H23 - 0.06562202374203352)
+        z1_1 = H13/(0.24000000000000005*H23 - 0.06427480066091226)
+        z2_1 = 2.5000000000000004*H23 - 2.5000000000000004
         t24 = (1.0/T_xz)
         t25 = H23*t24
         t26 = H03*t24
@@ -4735,30 +4735,30 @@ def _clamped_model(H, q):
         Rp02 = H02*t25 - H22*t26
         Rp12 = H12*t23*t24*t27 - H13*t25*t29 - H13*t26*t28
         Rp22 = H03*t28 + H12*H13*t27 + H23*t29
-        z3_2 = 1.0*math.atan2(-Rp12, Rp22)
+        z3_1 = 1.0*math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
-        z4_2 = 1.0*math.atan2(Rp02, cos_psi)
-        t30 = abs(z0_2)
-        t31 = abs(z1_2)
-        t32 = abs(z2_2)
-        t33 = abs(z3_2)
-        t34 = abs(z4_2)
+        z4_1 = 1.0*math.atan2(Rp02, cos_psi)
+        t30 = abs(z0_1)
+        t31 = abs(z1_1)
+        t32 = abs(z2_1)
+        t33 = abs(z3_1)
+        t34 = abs(z4_1)
         if not (1.05 - t30 > 0.0 and 1.05 - t31 > 0.0 and 1.05 - t32 > 0.0 and 1.25 - t33 > 0.0 and 1.25 - t34 > 0.0):
             return _nan((6,))
         Rp00 = H00*t25 - H20*t26
         Rp01 = H01*t25 - H21*t26
-        z5_2 = math.atan2(-Rp01, Rp00)
-        zc0 = min(0.95, max(-0.95, z0_2))
-        zc1 = min(0.95, max(-0.95, z1_2))
-        zc2 = min(0.95, max(-0.95, z2_2))
-        zc3 = min(0.75, max(-0.75, z3_2))
-        zc4 = min(0.75, max(-0.75, z4_2))
+        z5_1 = math.atan2(-Rp01, Rp00)
+        zc0 = min(0.95, max(-0.95, z0_1))
+        zc1 = min(0.95, max(-0.95, z1_1))
+        zc2 = min(0.95, max(-0.95, z2_1))
+        zc3 = min(0.75, max(-0.75, z3_1))
+        zc4 = min(0.75, max(-0.75, z4_1))
         zc_0 = zc0
         zc_1 = zc1
         zc_2 = zc2
         zc_3 = zc3
         zc_4 = zc4
-        zc_5 = z5_2
+        zc_5 = z5_1
     except ArithmeticError:
         return _nan((6,))
     except ValueError as exc:
@@ -4872,8 +4872,8 @@ def _pose_nf(H, q):
         turned_gap0 = -turned_u0 + abs(turned_u0)
         t773 = (0.5)*inv_radius0
         sin_half_sq0 = t773*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
-        phi_bar_3 = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0
-        phi_total_1 = beta_limits + phi_bar_3
+        phi_bar_1 = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0
+        phi_total_1 = beta_limits + phi_bar_1
         t900 = phi_total_1 + 1.0
         phi_0 = phi_total_1/t900
     except ArithmeticError:

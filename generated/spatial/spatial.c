@@ -585,19 +585,19 @@ __attribute__((always_inline))
 #endif
 static inline int spatial_kernels(const double *q, const double *z, const double *qdot, const double *H, const double *zm, double *out, int n, unsigned want)
 {
-    double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0, q4 = 0.0, q5 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
-    double z2_1 = 0.0, z3_1 = 0.0, z4_1 = 0.0, z5_1 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, qd3 = 0.0;
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0, q4 = 0.0, q5 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
+    double z2_2 = 0.0, z3_2 = 0.0, z4_2 = 0.0, z5_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, qd3 = 0.0;
     double qd4 = 0.0, qd5 = 0.0, H00_1 = 0.0, H01_1 = 0.0, H02_1 = 0.0, H03_1 = 0.0, H10_1 = 0.0, H11_1 = 0.0;
     double H12_1 = 0.0, H13_1 = 0.0, H20_1 = 0.0, H21_1 = 0.0, H22_1 = 0.0, H23_1 = 0.0, zg0 = 0.0, zg1 = 0.0;
     double zg2 = 0.0, zg3 = 0.0, zg4 = 0.0, zg5 = 0.0, zm0_1 = 0.0, zm1_1 = 0.0, zm2_1 = 0.0, zm3_1 = 0.0;
     double zm4_1 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0, y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0;
-    double y7_1 = 0.0, t13 = 0.0, z0_2 = 0.0, z1_2 = 0.0, z2_2 = 0.0, t15 = 0.0, t16 = 0.0, z3_2 = 0.0;
-    double z4_2 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0;
-    double one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0, one_plus_z4_2 = 0.0, one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_minus_z2_1 = 0.0, one_minus_z3_1 = 0.0, one_minus_z4_1 = 0.0;
-    double one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, one_plus_z2_1 = 0.0, one_plus_z3_1 = 0.0, one_plus_z4_1 = 0.0, t20 = 0.0, z0 = 0.0, z1 = 0.0;
-    double z2 = 0.0, z3 = 0.0, z4 = 0.0, one_minus_z0_4 = 0.0, one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0, one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0;
-    double one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0, one_plus_z4_4 = 0.0, one_minus_z0 = 0.0, one_minus_z1 = 0.0, one_minus_z2 = 0.0;
-    double one_minus_z3 = 0.0, one_minus_z4 = 0.0, one_plus_z0 = 0.0, one_plus_z1 = 0.0, one_plus_z2 = 0.0, one_plus_z3 = 0.0, one_plus_z4 = 0.0, t21 = 0.0;
+    double y7_1 = 0.0, t13 = 0.0, z0_1 = 0.0, z1_1 = 0.0, z2_1 = 0.0, t15 = 0.0, t16 = 0.0, z3_1 = 0.0;
+    double z4_1 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0;
+    double one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0, one_plus_z4_2 = 0.0, one_minus_z0_4 = 0.0, one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0, one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0;
+    double one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0, one_plus_z4_4 = 0.0, t20 = 0.0, z0 = 0.0, z1 = 0.0;
+    double z2 = 0.0, z3 = 0.0, z4 = 0.0, one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_minus_z2_1 = 0.0, one_minus_z3_1 = 0.0, one_minus_z4_1 = 0.0;
+    double one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, one_plus_z2_1 = 0.0, one_plus_z3_1 = 0.0, one_plus_z4_1 = 0.0, one_minus_z0_3 = 0.0, one_minus_z1_3 = 0.0, one_minus_z2_3 = 0.0;
+    double one_minus_z3_3 = 0.0, one_minus_z4_3 = 0.0, one_plus_z0_3 = 0.0, one_plus_z1_3 = 0.0, one_plus_z2_3 = 0.0, one_plus_z3_3 = 0.0, one_plus_z4_3 = 0.0, t21 = 0.0;
     double t22 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, t29 = 0.0, t30 = 0.0;
     double t31 = 0.0, t32 = 0.0, t35 = 0.0, t36 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, t40 = 0.0;
     double t43 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0, p3_2 = 0.0, t47 = 0.0;
@@ -608,10 +608,10 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     double t65 = 0.0, t66 = 0.0, t67 = 0.0, t68 = 0.0, t69 = 0.0, t70 = 0.0, t72 = 0.0, t74 = 0.0;
     double t77 = 0.0, t78 = 0.0, t79 = 0.0, t80 = 0.0, t81 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0;
     double t86 = 0.0, t87 = 0.0, t88 = 0.0, t199 = 0.0, t200 = 0.0, jm0 = 0.0, jm2 = 0.0, jm7 = 0.0;
-    double jm8 = 0.0, half_angle0_1 = 0.0, inv_root0_1 = 0.0, inv_root1_1 = 0.0, inv_root2_1 = 0.0, inv_root3_1 = 0.0, inv_root4_1 = 0.0, sin_half0_1 = 0.0;
-    double f0_1 = 0.0, f1_1 = 0.0, f2_1 = 0.0, f3_1 = 0.0, f4_1 = 0.0, phi_bar_1 = 0.0, t201 = 0.0, half_angle0 = 0.0;
-    double inv_root0 = 0.0, inv_root1 = 0.0, inv_root2 = 0.0, inv_root3 = 0.0, inv_root4 = 0.0, sin_half0 = 0.0, f0 = 0.0, f1 = 0.0;
-    double f2 = 0.0, f3 = 0.0, f4 = 0.0, phi_bar = 0.0, t204 = 0.0, sin_cos_half0 = 0.0, t205 = 0.0, t206 = 0.0;
+    double jm8 = 0.0, half_angle0_4 = 0.0, inv_root0_4 = 0.0, inv_root1_4 = 0.0, inv_root2_4 = 0.0, inv_root3_4 = 0.0, inv_root4_4 = 0.0, sin_half0_4 = 0.0;
+    double f0_4 = 0.0, f1_4 = 0.0, f2_4 = 0.0, f3_4 = 0.0, f4_4 = 0.0, phi_bar_4 = 0.0, t201 = 0.0, half_angle0_3 = 0.0;
+    double inv_root0_3 = 0.0, inv_root1_3 = 0.0, inv_root2_3 = 0.0, inv_root3_3 = 0.0, inv_root4_3 = 0.0, sin_half0_3 = 0.0, f0_3 = 0.0, f1_3 = 0.0;
+    double f2_3 = 0.0, f3_3 = 0.0, f4_3 = 0.0, phi_bar_3 = 0.0, t204 = 0.0, sin_cos_half0_3 = 0.0, t205 = 0.0, t206 = 0.0;
     double t207 = 0.0, t208 = 0.0, t209 = 0.0, t210 = 0.0, t211 = 0.0, dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0;
     double dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0;
     double dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0;
@@ -619,7 +619,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     double dyn_jv4_2 = 0.0, t237 = 0.0, t238 = 0.0, t239 = 0.0, t243 = 0.0, t244 = 0.0, t245 = 0.0, t246 = 0.0;
     double t247 = 0.0, t248 = 0.0, t249 = 0.0, t250 = 0.0, t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0;
     double t258 = 0.0, t259 = 0.0, t260 = 0.0, t264 = 0.0, t265 = 0.0, t266 = 0.0, t267 = 0.0, t268 = 0.0;
-    double t269 = 0.0, t270 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, z5_2 = 0.0, half_angle0_2 = 0.0;
+    double t269 = 0.0, t270 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0;
     double inv_root0_2 = 0.0, inv_root1_2 = 0.0, inv_root2_2 = 0.0, inv_root3_2 = 0.0, inv_root4_2 = 0.0, sin_half0_2 = 0.0, cos_half0_2 = 0.0, f0_2 = 0.0;
     double f1_2 = 0.0, f2_2 = 0.0, f3_2 = 0.0, f4_2 = 0.0, sin_half_sq0_2 = 0.0, sin_cos_half0_2 = 0.0, phi_bar_2 = 0.0, t372 = 0.0;
     if ((want & 0x1f8fcfu) && !spatial_finite(q, 6)) {
@@ -659,12 +659,12 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         q5 = q[5];
     }
     if (want & 0x2030u) {
-        z0_1 = z[0];
-        z1_1 = z[1];
-        z2_1 = z[2];
-        z3_1 = z[3];
-        z4_1 = z[4];
-        z5_1 = z[5];
+        z0_2 = z[0];
+        z1_2 = z[1];
+        z2_2 = z[2];
+        z3_2 = z[3];
+        z4_2 = z[4];
+        z5_2 = z[5];
     }
     if (want & 0x8800u) {
         qd0 = qdot[0];
@@ -776,9 +776,9 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     if (want & 0xd9000u) {
         const double T_norm = sqrt((H13_1*H13_1) + t13);
         const double T_xz = sqrt(t13);
-        z0_2 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
-        z1_2 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
-        z2_2 = 2.0*H23_1 - 2.0;
+        z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
+        z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
+        z2_1 = 2.0*H23_1 - 2.0;
         const double t14 = (1.0/T_xz);
         t15 = H23_1*t14;
         t16 = H03_1*t14;
@@ -788,21 +788,21 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double Rp02 = H02_1*t15 - H22_1*t16;
         const double Rp12 = H12_1*t13*t14*t17 - H13_1*t15*t19 - H13_1*t16*t18;
         const double Rp22 = H03_1*t18 + H12_1*H13_1*t17 + H23_1*t19;
-        z3_2 = 1.0*atan2(-Rp12, Rp22);
+        z3_1 = 1.0*atan2(-Rp12, Rp22);
         const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
-        z4_2 = 1.0*atan2(Rp02, cos_psi);
+        z4_1 = 1.0*atan2(Rp02, cos_psi);
     }
     if (want & 0x89000u) {
-        one_minus_z0_2 = 1.0 - z0_2;
-        one_minus_z1_2 = 1.0 - z1_2;
-        one_minus_z2_2 = 1.0 - z2_2;
-        one_minus_z3_2 = 1.0 - z3_2;
-        one_minus_z4_2 = 1.0 - z4_2;
-        one_plus_z0_2 = z0_2 + 1.0;
-        one_plus_z1_2 = z1_2 + 1.0;
-        one_plus_z2_2 = z2_2 + 1.0;
-        one_plus_z3_2 = z3_2 + 1.0;
-        one_plus_z4_2 = z4_2 + 1.0;
+        one_minus_z0_2 = 1.0 - z0_1;
+        one_minus_z1_2 = 1.0 - z1_1;
+        one_minus_z2_2 = 1.0 - z2_1;
+        one_minus_z3_2 = 1.0 - z3_1;
+        one_minus_z4_2 = 1.0 - z4_1;
+        one_plus_z0_2 = z0_1 + 1.0;
+        one_plus_z1_2 = z1_1 + 1.0;
+        one_plus_z2_2 = z2_1 + 1.0;
+        one_plus_z3_2 = z3_1 + 1.0;
+        one_plus_z4_2 = z4_1 + 1.0;
     }
     if (want & 0x81000u) {
         if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
@@ -811,17 +811,17 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x2030u) {
-        one_minus_z0_1 = 1.0 - z0_1;
-        one_minus_z1_1 = 1.0 - z1_1;
-        one_minus_z2_1 = 1.0 - z2_1;
-        one_minus_z3_1 = 1.0 - z3_1;
-        one_minus_z4_1 = 1.0 - z4_1;
-        one_plus_z0_1 = z0_1 + 1.0;
-        one_plus_z1_1 = z1_1 + 1.0;
-        one_plus_z2_1 = z2_1 + 1.0;
-        one_plus_z3_1 = z3_1 + 1.0;
-        one_plus_z4_1 = z4_1 + 1.0;
-        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_minus_z2_1 > 0.0 && one_minus_z3_1 > 0.0 && one_minus_z4_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0 && one_plus_z2_1 > 0.0 && one_plus_z3_1 > 0.0 && one_plus_z4_1 > 0.0)) {
+        one_minus_z0_4 = 1.0 - z0_2;
+        one_minus_z1_4 = 1.0 - z1_2;
+        one_minus_z2_4 = 1.0 - z2_2;
+        one_minus_z3_4 = 1.0 - z3_2;
+        one_minus_z4_4 = 1.0 - z4_2;
+        one_plus_z0_4 = z0_2 + 1.0;
+        one_plus_z1_4 = z1_2 + 1.0;
+        one_plus_z2_4 = z2_2 + 1.0;
+        one_plus_z3_4 = z3_2 + 1.0;
+        one_plus_z4_4 = z4_2 + 1.0;
+        if (!(one_minus_z0_4 > 0.0 && one_minus_z1_4 > 0.0 && one_minus_z2_4 > 0.0 && one_minus_z3_4 > 0.0 && one_minus_z4_4 > 0.0 && one_plus_z0_4 > 0.0 && one_plus_z1_4 > 0.0 && one_plus_z2_4 > 0.0 && one_plus_z3_4 > 0.0 && one_plus_z4_4 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_MODEL;
         }
@@ -855,23 +855,23 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x20000u) {
-        one_minus_z0_4 = 1.0 - zg0;
-        one_minus_z1_4 = 1.0 - zg1;
-        one_minus_z2_4 = 1.0 - zg2;
-        one_minus_z3_4 = 1.0 - zg3;
-        one_minus_z4_4 = 1.0 - zg4;
-        one_plus_z0_4 = zg0 + 1.0;
-        one_plus_z1_4 = zg1 + 1.0;
-        one_plus_z2_4 = zg2 + 1.0;
-        one_plus_z3_4 = zg3 + 1.0;
-        one_plus_z4_4 = zg4 + 1.0;
-        if (!(one_minus_z0_4 > 0.0 && one_minus_z1_4 > 0.0 && one_minus_z2_4 > 0.0 && one_minus_z3_4 > 0.0 && one_minus_z4_4 > 0.0 && one_plus_z0_4 > 0.0 && one_plus_z1_4 > 0.0 && one_plus_z2_4 > 0.0 && one_plus_z3_4 > 0.0 && one_plus_z4_4 > 0.0)) {
+        one_minus_z0_1 = 1.0 - zg0;
+        one_minus_z1_1 = 1.0 - zg1;
+        one_minus_z2_1 = 1.0 - zg2;
+        one_minus_z3_1 = 1.0 - zg3;
+        one_minus_z4_1 = 1.0 - zg4;
+        one_plus_z0_1 = zg0 + 1.0;
+        one_plus_z1_1 = zg1 + 1.0;
+        one_plus_z2_1 = zg2 + 1.0;
+        one_plus_z3_1 = zg3 + 1.0;
+        one_plus_z4_1 = zg4 + 1.0;
+        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_minus_z2_1 > 0.0 && one_minus_z3_1 > 0.0 && one_minus_z4_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0 && one_plus_z2_1 > 0.0 && one_plus_z3_1 > 0.0 && one_plus_z4_1 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
     if (want & 0x50000u) {
-        if (!(1.05 - fabs(z0_2) > 0.0 && 1.05 - fabs(z1_2) > 0.0 && 1.05 - fabs(z2_2) > 0.0 && 1.25 - fabs(z3_2) > 0.0 && 1.25 - fabs(z4_2) > 0.0)) {
+        if (!(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
@@ -883,17 +883,17 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x1ccu) {
-        one_minus_z0 = 1.0 - z0;
-        one_minus_z1 = 1.0 - z1;
-        one_minus_z2 = 1.0 - z2;
-        one_minus_z3 = 1.0 - z3;
-        one_minus_z4 = 1.0 - z4;
-        one_plus_z0 = z0 + 1.0;
-        one_plus_z1 = z1 + 1.0;
-        one_plus_z2 = z2 + 1.0;
-        one_plus_z3 = z3 + 1.0;
-        one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
+        one_minus_z0_3 = 1.0 - z0;
+        one_minus_z1_3 = 1.0 - z1;
+        one_minus_z2_3 = 1.0 - z2;
+        one_minus_z3_3 = 1.0 - z3;
+        one_minus_z4_3 = 1.0 - z4;
+        one_plus_z0_3 = z0 + 1.0;
+        one_plus_z1_3 = z1 + 1.0;
+        one_plus_z2_3 = z2 + 1.0;
+        one_plus_z3_3 = z3 + 1.0;
+        one_plus_z4_3 = z4 + 1.0;
+        if (!(one_minus_z0_3 > 0.0 && one_minus_z1_3 > 0.0 && one_minus_z2_3 > 0.0 && one_minus_z3_3 > 0.0 && one_minus_z4_3 > 0.0 && one_plus_z0_3 > 0.0 && one_plus_z1_3 > 0.0 && one_plus_z2_3 > 0.0 && one_plus_z3_3 > 0.0 && one_plus_z4_3 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
@@ -1294,63 +1294,63 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[35] = 1.0;
     }
     if (want & 0x30u) {
-        half_angle0_1 = (0.5)*z5_1 - 0.2;
-        inv_root0_1 = (1.0/sqrt(one_minus_z0_1*one_plus_z0_1));
-        inv_root1_1 = (1.0/sqrt(one_minus_z1_1*one_plus_z1_1));
-        inv_root2_1 = (1.0/sqrt(one_minus_z2_1*one_plus_z2_1));
-        inv_root3_1 = (1.0/sqrt(one_minus_z3_1*one_plus_z3_1));
-        inv_root4_1 = (1.0/sqrt(one_minus_z4_1*one_plus_z4_1));
-        sin_half0_1 = sin(half_angle0_1);
-        f0_1 = inv_root0_1*(z0_1 - 0.15480287244771676);
-        f1_1 = inv_root1_1*(z1_1 + 0.13312559237273455);
-        f2_1 = inv_root2_1*z2_1;
-        f3_1 = inv_root3_1*(z3_1 - 0.2);
-        f4_1 = inv_root4_1*(z4_1 + 0.1);
-        const double sin_half_sq0_1 = (sin_half0_1*sin_half0_1);
-        phi_bar_1 = (0.5)*(f0_1*f0_1) + (0.5)*(f1_1*f1_1) + (0.5)*(f2_1*f2_1) + 0.25*(f3_1*f3_1) + 0.25*(f4_1*f4_1) + sin_half_sq0_1;
-        t201 = phi_bar_1 + 1.0;
+        half_angle0_4 = (0.5)*z5_2 - 0.2;
+        inv_root0_4 = (1.0/sqrt(one_minus_z0_4*one_plus_z0_4));
+        inv_root1_4 = (1.0/sqrt(one_minus_z1_4*one_plus_z1_4));
+        inv_root2_4 = (1.0/sqrt(one_minus_z2_4*one_plus_z2_4));
+        inv_root3_4 = (1.0/sqrt(one_minus_z3_4*one_plus_z3_4));
+        inv_root4_4 = (1.0/sqrt(one_minus_z4_4*one_plus_z4_4));
+        sin_half0_4 = sin(half_angle0_4);
+        f0_4 = inv_root0_4*(z0_2 - 0.15480287244771676);
+        f1_4 = inv_root1_4*(z1_2 + 0.13312559237273455);
+        f2_4 = inv_root2_4*z2_2;
+        f3_4 = inv_root3_4*(z3_2 - 0.2);
+        f4_4 = inv_root4_4*(z4_2 + 0.1);
+        const double sin_half_sq0_4 = (sin_half0_4*sin_half0_4);
+        phi_bar_4 = (0.5)*(f0_4*f0_4) + (0.5)*(f1_4*f1_4) + (0.5)*(f2_4*f2_4) + 0.25*(f3_4*f3_4) + 0.25*(f4_4*f4_4) + sin_half_sq0_4;
+        t201 = phi_bar_4 + 1.0;
     }
     if (want & 0x10u) {
-        out[0] = phi_bar_1/t201;
+        out[0] = phi_bar_4/t201;
     }
     if (want & 0x20u) {
-        const double cos_half0_1 = cos(half_angle0_1);
-        const double sin_cos_half0_1 = cos_half0_1*sin_half0_1;
+        const double cos_half0_4 = cos(half_angle0_4);
+        const double sin_cos_half0_4 = cos_half0_4*sin_half0_4;
         const double t202 = (1.0/(t201*t201));
         const double t203 = 0.5*t202;
-        out[0] = f0_1*(inv_root0_1*inv_root0_1*inv_root0_1)*t202*(1.0 - 0.15480287244771676*z0_1);
-        out[1] = f1_1*(inv_root1_1*inv_root1_1*inv_root1_1)*t202*(0.13312559237273455*z1_1 + 1.0);
-        out[2] = f2_1*(inv_root2_1*inv_root2_1*inv_root2_1)*t202;
-        out[3] = f3_1*(inv_root3_1*inv_root3_1*inv_root3_1)*t203*(1.0 - 0.2*z3_1);
-        out[4] = f4_1*(inv_root4_1*inv_root4_1*inv_root4_1)*t203*(0.1*z4_1 + 1.0);
-        out[5] = sin_cos_half0_1*t202;
+        out[0] = f0_4*(inv_root0_4*inv_root0_4*inv_root0_4)*t202*(1.0 - 0.15480287244771676*z0_2);
+        out[1] = f1_4*(inv_root1_4*inv_root1_4*inv_root1_4)*t202*(0.13312559237273455*z1_2 + 1.0);
+        out[2] = f2_4*(inv_root2_4*inv_root2_4*inv_root2_4)*t202;
+        out[3] = f3_4*(inv_root3_4*inv_root3_4*inv_root3_4)*t203*(1.0 - 0.2*z3_2);
+        out[4] = f4_4*(inv_root4_4*inv_root4_4*inv_root4_4)*t203*(0.1*z4_2 + 1.0);
+        out[5] = sin_cos_half0_4*t202;
     }
     if (want & 0xc0u) {
-        half_angle0 = (0.5)*q5 - 0.2;
-        inv_root0 = (1.0/sqrt(one_minus_z0*one_plus_z0));
-        inv_root1 = (1.0/sqrt(one_minus_z1*one_plus_z1));
-        inv_root2 = (1.0/sqrt(one_minus_z2*one_plus_z2));
-        inv_root3 = (1.0/sqrt(one_minus_z3*one_plus_z3));
-        inv_root4 = (1.0/sqrt(one_minus_z4*one_plus_z4));
-        sin_half0 = sin(half_angle0);
-        f0 = inv_root0*(z0 - 0.15480287244771676);
-        f1 = inv_root1*(z1 + 0.13312559237273455);
-        f2 = inv_root2*z2;
-        f3 = inv_root3*(z3 - 0.2);
-        f4 = inv_root4*(z4 + 0.1);
-        const double sin_half_sq0 = (sin_half0*sin_half0);
-        phi_bar = (0.5)*(f0*f0) + (0.5)*(f1*f1) + (0.5)*(f2*f2) + 0.25*(f3*f3) + 0.25*(f4*f4) + sin_half_sq0;
-        t204 = phi_bar + 1.0;
+        half_angle0_3 = (0.5)*q5 - 0.2;
+        inv_root0_3 = (1.0/sqrt(one_minus_z0_3*one_plus_z0_3));
+        inv_root1_3 = (1.0/sqrt(one_minus_z1_3*one_plus_z1_3));
+        inv_root2_3 = (1.0/sqrt(one_minus_z2_3*one_plus_z2_3));
+        inv_root3_3 = (1.0/sqrt(one_minus_z3_3*one_plus_z3_3));
+        inv_root4_3 = (1.0/sqrt(one_minus_z4_3*one_plus_z4_3));
+        sin_half0_3 = sin(half_angle0_3);
+        f0_3 = inv_root0_3*(z0 - 0.15480287244771676);
+        f1_3 = inv_root1_3*(z1 + 0.13312559237273455);
+        f2_3 = inv_root2_3*z2;
+        f3_3 = inv_root3_3*(z3 - 0.2);
+        f4_3 = inv_root4_3*(z4 + 0.1);
+        const double sin_half_sq0_3 = (sin_half0_3*sin_half0_3);
+        phi_bar_3 = (0.5)*(f0_3*f0_3) + (0.5)*(f1_3*f1_3) + (0.5)*(f2_3*f2_3) + 0.25*(f3_3*f3_3) + 0.25*(f4_3*f4_3) + sin_half_sq0_3;
+        t204 = phi_bar_3 + 1.0;
     }
     if (want & 0x40u) {
-        out[0] = phi_bar/t204;
+        out[0] = phi_bar_3/t204;
     }
     if (want & 0x80u) {
-        const double cos_half0 = cos(half_angle0);
-        sin_cos_half0 = cos_half0*sin_half0;
+        const double cos_half0_3 = cos(half_angle0_3);
+        sin_cos_half0_3 = cos_half0_3*sin_half0_3;
         t205 = (1.0/(t204*t204));
-        t206 = f0*(inv_root0*inv_root0*inv_root0)*t205*(1.0 - 0.15480287244771676*z0);
-        t207 = f1*(inv_root1*inv_root1*inv_root1)*t205*(0.13312559237273455*z1 + 1.0);
+        t206 = f0_3*(inv_root0_3*inv_root0_3*inv_root0_3)*t205*(1.0 - 0.15480287244771676*z0);
+        t207 = f1_3*(inv_root1_3*inv_root1_3*inv_root1_3)*t205*(0.13312559237273455*z1 + 1.0);
     }
     if (want & 0x38080u) {
         t208 = (jm0*jm0);
@@ -1368,10 +1368,10 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t212 = 0.5*t205;
         out[0] = jm0*t206;
         out[1] = jm7*t207;
-        out[2] = 2.0*f2*(inv_root2*inv_root2*inv_root2)*t205 - t206*t209 - t207*t211;
-        out[3] = f3*(inv_root3*inv_root3*inv_root3)*t212*(1.0 - 0.2*z3);
-        out[4] = f4*(inv_root4*inv_root4*inv_root4)*t212*(0.1*z4 + 1.0);
-        out[5] = sin_cos_half0*t205;
+        out[2] = 2.0*f2_3*(inv_root2_3*inv_root2_3*inv_root2_3)*t205 - t206*t209 - t207*t211;
+        out[3] = f3_3*(inv_root3_3*inv_root3_3*inv_root3_3)*t212*(1.0 - 0.2*z3);
+        out[4] = f4_3*(inv_root4_3*inv_root4_3*inv_root4_3)*t212*(0.1*z4 + 1.0);
+        out[5] = sin_cos_half0_3*t205;
     }
     if (want & 0xa00u) {
         const double t213 = t23*t32;
@@ -1616,42 +1616,42 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     if (want & 0xc9000u) {
         const double Rp00 = H00_1*t15 - H20_1*t16;
         const double Rp01 = H01_1*t15 - H21_1*t16;
-        z5_2 = atan2(-Rp01, Rp00);
+        z5_1 = atan2(-Rp01, Rp00);
     }
     if (want & 0x1000u) {
-        out[0] = z0_2;
-        out[1] = z1_2;
-        out[2] = z2_2;
-        out[3] = z3_2;
-        out[4] = z4_2;
-        out[5] = z5_2;
+        out[0] = z0_1;
+        out[1] = z1_1;
+        out[2] = z2_1;
+        out[3] = z3_1;
+        out[4] = z4_1;
+        out[5] = z5_1;
     }
     if (want & 0x2000u) {
-        const double t336 = cos(z5_1);
-        const double t337 = 1.0*z4_1;
+        const double t336 = cos(z5_2);
+        const double t337 = 1.0*z4_2;
         const double t338 = cos(t337);
-        const double t339 = 0.5*z2_1 + 1.0;
-        const double t340 = 0.20000000000000012*z2_1 + 0.32299142263582376;
-        const double t341 = (t339*t339) + (t340*t340)*(z0_1*z0_1);
+        const double t339 = 0.5*z2_2 + 1.0;
+        const double t340 = 0.20000000000000012*z2_2 + 0.32299142263582376;
+        const double t341 = (t339*t339) + (t340*t340)*(z0_2*z0_2);
         const double t342 = sqrt(t341);
         const double t343 = (1.0/t342);
         const double t344 = t339*t343;
         const double t345 = t338*t344;
-        const double t346 = sin(z5_1);
-        const double t347 = 1.0*z3_1;
+        const double t346 = sin(z5_2);
+        const double t347 = 1.0*z3_2;
         const double t348 = sin(t347);
         const double t349 = t346*t348;
         const double t350 = sin(t337);
         const double t351 = cos(t347);
         const double t352 = -t336*t350*t351 + t349;
-        const double t353 = 0.14999999999999997*z2_1 + 0.2253511099203514;
-        const double t354 = (1.0/sqrt(t341 + (t353*t353)*(z1_1*z1_1)));
-        const double t355 = t340*z0_1;
+        const double t353 = 0.14999999999999997*z2_2 + 0.2253511099203514;
+        const double t354 = (1.0/sqrt(t341 + (t353*t353)*(z1_2*z1_2)));
+        const double t355 = t340*z0_2;
         const double t356 = t354*t355;
         const double t357 = t346*t351;
         const double t358 = t336*t348;
         const double t359 = t350*t358 + t357;
-        const double t360 = t353*z1_1;
+        const double t360 = t353*z1_2;
         const double t361 = t343*t356*t360;
         const double t362 = t350*t357 + t358;
         const double t363 = t336*t351 - t349*t350;
@@ -1664,7 +1664,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t370 = t344*t366;
         const double t371 = t339*t354;
         out[0] = t336*t345 + t352*t356 - t359*t361;
-        out[1] = t340*t354*t362*z0_1 - t345*t346 - t361*t363;
+        out[1] = t340*t354*t362*z0_2 - t345*t346 - t361*t363;
         out[2] = t344*t350 + t356*t364 + t361*t365;
         out[3] = t355;
         out[4] = t352*t366 + t359*t367;
@@ -1691,7 +1691,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[7] = y7_1;
     }
     if (want & 0x88000u) {
-        half_angle0_2 = (0.5)*z5_2 - 0.2;
+        half_angle0_2 = (0.5)*z5_1 - 0.2;
         inv_root0_2 = (1.0/sqrt(one_minus_z0_2*one_plus_z0_2));
         inv_root1_2 = (1.0/sqrt(one_minus_z1_2*one_plus_z1_2));
         inv_root2_2 = (1.0/sqrt(one_minus_z2_2*one_plus_z2_2));
@@ -1703,11 +1703,11 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         cos_half0_2 = cos(half_angle0_2);
     }
     if (want & 0x88000u) {
-        f0_2 = inv_root0_2*(z0_2 - 0.15480287244771676);
-        f1_2 = inv_root1_2*(z1_2 + 0.13312559237273455);
-        f2_2 = inv_root2_2*z2_2;
-        f3_2 = inv_root3_2*(z3_2 - 0.2);
-        f4_2 = inv_root4_2*(z4_2 + 0.1);
+        f0_2 = inv_root0_2*(z0_1 - 0.15480287244771676);
+        f1_2 = inv_root1_2*(z1_1 + 0.13312559237273455);
+        f2_2 = inv_root2_2*z2_1;
+        f3_2 = inv_root3_2*(z3_1 - 0.2);
+        f4_2 = inv_root4_2*(z4_1 + 0.1);
         sin_half_sq0_2 = (sin_half0_2*sin_half0_2);
     }
     if (want & 0x8000u) {
@@ -1719,14 +1719,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     if (want & 0x8000u) {
         const double t373 = (1.0/(t372*t372));
-        const double t374 = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*t373*(1.0 - 0.15480287244771676*z0_2);
-        const double t375 = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*t373*(0.13312559237273455*z1_2 + 1.0);
+        const double t374 = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*t373*(1.0 - 0.15480287244771676*z0_1);
+        const double t375 = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*t373*(0.13312559237273455*z1_1 + 1.0);
         const double t376 = 0.5*t373;
         out[0] = -jm0*t374 - qd0;
         out[1] = -jm7*t375 - qd1;
         out[2] = -2.0*f2_2*(inv_root2_2*inv_root2_2*inv_root2_2)*t373 - qd2 + t209*t374 + t211*t375;
-        out[3] = -f3_2*(inv_root3_2*inv_root3_2*inv_root3_2)*t376*(1.0 - 0.2*z3_2) - qd3;
-        out[4] = -f4_2*(inv_root4_2*inv_root4_2*inv_root4_2)*t376*(0.1*z4_2 + 1.0) - qd4;
+        out[3] = -f3_2*(inv_root3_2*inv_root3_2*inv_root3_2)*t376*(1.0 - 0.2*z3_1) - qd3;
+        out[4] = -f4_2*(inv_root4_2*inv_root4_2*inv_root4_2)*t376*(0.1*z4_1 + 1.0) - qd4;
         out[5] = -qd5 - sin_cos_half0_2*t373;
     }
     if (want & 0x10000u) {
@@ -1770,41 +1770,41 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[35] = 0.5;
     }
     if (want & 0x20000u) {
-        const double half_angle0_4 = (0.5)*zg5 - 0.2;
-        const double inv_root0_4 = (1.0/sqrt(one_minus_z0_4*one_plus_z0_4));
-        const double inv_root1_4 = (1.0/sqrt(one_minus_z1_4*one_plus_z1_4));
-        const double inv_root2_4 = (1.0/sqrt(one_minus_z2_4*one_plus_z2_4));
-        const double inv_root3_4 = (1.0/sqrt(one_minus_z3_4*one_plus_z3_4));
-        const double inv_root4_4 = (1.0/sqrt(one_minus_z4_4*one_plus_z4_4));
-        const double sin_half0_4 = sin(half_angle0_4);
-        const double cos_half0_4 = cos(half_angle0_4);
-        const double f0_4 = inv_root0_4*(zg0 - 0.15480287244771676);
-        const double f1_4 = inv_root1_4*(zg1 + 0.13312559237273455);
-        const double f2_4 = inv_root2_4*zg2;
-        const double f3_4 = inv_root3_4*(zg3 - 0.2);
-        const double f4_4 = inv_root4_4*(zg4 + 0.1);
-        const double sin_cos_half0_4 = cos_half0_4*sin_half0_4;
-        const double t379 = f0_4*(inv_root0_4*inv_root0_4*inv_root0_4)*(1.0 - 0.15480287244771676*zg0);
-        const double t380 = f1_4*(inv_root1_4*inv_root1_4*inv_root1_4)*(0.13312559237273455*zg1 + 1.0);
+        const double half_angle0_1 = (0.5)*zg5 - 0.2;
+        const double inv_root0_1 = (1.0/sqrt(one_minus_z0_1*one_plus_z0_1));
+        const double inv_root1_1 = (1.0/sqrt(one_minus_z1_1*one_plus_z1_1));
+        const double inv_root2_1 = (1.0/sqrt(one_minus_z2_1*one_plus_z2_1));
+        const double inv_root3_1 = (1.0/sqrt(one_minus_z3_1*one_plus_z3_1));
+        const double inv_root4_1 = (1.0/sqrt(one_minus_z4_1*one_plus_z4_1));
+        const double sin_half0_1 = sin(half_angle0_1);
+        const double cos_half0_1 = cos(half_angle0_1);
+        const double f0_1 = inv_root0_1*(zg0 - 0.15480287244771676);
+        const double f1_1 = inv_root1_1*(zg1 + 0.13312559237273455);
+        const double f2_1 = inv_root2_1*zg2;
+        const double f3_1 = inv_root3_1*(zg3 - 0.2);
+        const double f4_1 = inv_root4_1*(zg4 + 0.1);
+        const double sin_cos_half0_1 = cos_half0_1*sin_half0_1;
+        const double t379 = f0_1*(inv_root0_1*inv_root0_1*inv_root0_1)*(1.0 - 0.15480287244771676*zg0);
+        const double t380 = f1_1*(inv_root1_1*inv_root1_1*inv_root1_1)*(0.13312559237273455*zg1 + 1.0);
         out[0] = jm0*t379;
         out[1] = jm7*t380;
-        out[2] = 2.0*f2_4*(inv_root2_4*inv_root2_4*inv_root2_4) - t209*t379 - t211*t380;
-        out[3] = 0.5*f3_4*(inv_root3_4*inv_root3_4*inv_root3_4)*(1.0 - 0.2*zg3);
-        out[4] = 0.5*f4_4*(inv_root4_4*inv_root4_4*inv_root4_4)*(0.1*zg4 + 1.0);
-        out[5] = sin_cos_half0_4;
+        out[2] = 2.0*f2_1*(inv_root2_1*inv_root2_1*inv_root2_1) - t209*t379 - t211*t380;
+        out[3] = 0.5*f3_1*(inv_root3_1*inv_root3_1*inv_root3_1)*(1.0 - 0.2*zg3);
+        out[4] = 0.5*f4_1*(inv_root4_1*inv_root4_1*inv_root4_1)*(0.1*zg4 + 1.0);
+        out[5] = sin_cos_half0_1;
     }
     if (want & 0x40000u) {
-        const double zc0 = fmin(0.95, fmax(-0.95, z0_2));
-        const double zc1 = fmin(0.95, fmax(-0.95, z1_2));
-        const double zc2 = fmin(0.95, fmax(-0.95, z2_2));
-        const double zc3 = fmin(0.75, fmax(-0.75, z3_2));
-        const double zc4 = fmin(0.75, fmax(-0.75, z4_2));
+        const double zc0 = fmin(0.95, fmax(-0.95, z0_1));
+        const double zc1 = fmin(0.95, fmax(-0.95, z1_1));
+        const double zc2 = fmin(0.95, fmax(-0.95, z2_1));
+        const double zc3 = fmin(0.75, fmax(-0.75, z3_1));
+        const double zc4 = fmin(0.75, fmax(-0.75, z4_1));
         out[0] = zc0;
         out[1] = zc1;
         out[2] = zc2;
         out[3] = zc3;
         out[4] = zc4;
-        out[5] = z5_2;
+        out[5] = z5_1;
     }
     if (want & 0x80000u) {
         out[0] = phi_bar_2/t372;

@@ -1542,9 +1542,9 @@ def _control_from_pose(H, q, qdot):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
-        z0_2 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
-        z1_2 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
-        z2_2 = 2.0*H23 - 2.0
+        z0_1 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        z1_1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
+        z2_1 = 2.0*H23 - 2.0
         t14 = (1.0/T_xz)
         t15 = H23*t14
         t16 = H03*t14
@@ -1554,19 +1554,19 @@ def _control_from_pose(H, q, qdot):
         Rp02 = H02*t15 - H22*t16
         Rp12 = H12*t13*t14*t17 - H13*t15*t19 - H13*t16*t18
         Rp22 = H03*t18 + H12*H13*t17 + H23*t19
-        z3_2 = 1.0*math.atan2(-Rp12, Rp22)
+        z3_1 = 1.0*math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
-        z4_2 = 1.0*math.atan2(Rp02, cos_psi)
-        one_minus_z0_2 = 1.0 - z0_2
-        one_minus_z1_2 = 1.0 - z1_2
-        one_minus_z2_2 = 1.0 - z2_2
-        one_minus_z3_2 = 1.0 - z3_2
-        one_minus_z4_2 = 1.0 - z4_2
-        one_plus_z0_2 = z0_2 + 1.0
-        one_plus_z1_2 = z1_2 + 1.0
-        one_plus_z2_2 = z2_2 + 1.0
-        one_plus_z3_2 = z3_2 + 1.0
-        one_plus_z4_2 = z4_2 + 1.0
+        z4_1 = 1.0*math.atan2(Rp02, cos_psi)
+        one_minus_z0_2 = 1.0 - z0_1
+        one_minus_z1_2 = 1.0 - z1_1
+        one_minus_z2_2 = 1.0 - z2_1
+        one_minus_z3_2 = 1.0 - z3_1
+        one_minus_z4_2 = 1.0 - z4_1
+        one_plus_z0_2 = z0_1 + 1.0
+        one_plus_z1_2 = z1_1 + 1.0
+        one_plus_z2_2 = z2_1 + 1.0
+        one_plus_z3_2 = z3_1 + 1.0
+        one_plus_z4_2 = z4_1 + 1.0
         if not (one_minus_z0_2 > 0.0 and one_minus_z1_2 > 0.0 and one_minus_z2_2 > 0.0 and one_minus_z3_2 > 0.0 and one_minus_z4_2 > 0.0 and one_plus_z0_2 > 0.0 and one_plus_z1_2 > 0.0 and one_plus_z2_2 > 0.0 and one_plus_z3_2 > 0.0 and one_plus_z4_2 > 0.0):
             return _nan((6,))
         t199 = 0.40000000000000024*q2 - 0.07700857736417649
@@ -1579,8 +1579,8 @@ def _control_from_pose(H, q, qdot):
         t211 = 0.29999999999999993*q1*t210
         Rp00 = H00*t15 - H20*t16
         Rp01 = H01*t15 - H21*t16
-        z5_2 = math.atan2(-Rp01, Rp00)
-        half_angle0_2 = (0.5)*z5_2 - 0.2
+        z5_1 = math.atan2(-Rp01, Rp00)
+        half_angle0_2 = (0.5)*z5_1 - 0.2
         inv_root0_2 = (1.0/math.sqrt(one_minus_z0_2*one_plus_z0_2))
         inv_root1_2 = (1.0/math.sqrt(one_minus_z1_2*one_plus_z1_2))
         inv_root2_2 = (1.0/math.sqrt(one_minus_z2_2*one_plus_z2_2))
@@ -1588,24 +1588,24 @@ def _control_from_pose(H, q, qdot):
         inv_root4_2 = (1.0/math.sqrt(one_minus_z4_2*one_plus_z4_2))
         sin_half0_2 = math.sin(half_angle0_2)
         cos_half0_2 = math.cos(half_angle0_2)
-        f0_2 = inv_root0_2*(z0_2 - 0.15480287244771676)
-        f1_2 = inv_root1_2*(z1_2 + 0.13312559237273455)
-        f2_2 = inv_root2_2*z2_2
-        f3_2 = inv_root3_2*(z3_2 - 0.2)
-        f4_2 = inv_root4_2*(z4_2 + 0.1)
+        f0_2 = inv_root0_2*(z0_1 - 0.15480287244771676)
+        f1_2 = inv_root1_2*(z1_1 + 0.13312559237273455)
+        f2_2 = inv_root2_2*z2_1
+        f3_2 = inv_root3_2*(z3_1 - 0.2)
+        f4_2 = inv_root4_2*(z4_1 + 0.1)
         sin_half_sq0_2 = (sin_half0_2*sin_half0_2)
         sin_cos_half0_2 = cos_half0_2*sin_half0_2
         phi_bar_2 = (0.5)*(f0_2*f0_2) + (0.5)*(f1_2*f1_2) + (0.5)*(f2_2*f2_2) + 0.25*(f3_2*f3_2) + 0.25*(f4_2*f4_2) + sin_half_sq0_2
         t372 = phi_bar_2 + 1.0
         t373 = (1.0/(t372*t372))
-        t374 = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*t373*(1.0 - 0.15480287244771676*z0_2)
-        t375 = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*t373*(0.13312559237273455*z1_2 + 1.0)
+        t374 = f0_2*(inv_root0_2*inv_root0_2*inv_root0_2)*t373*(1.0 - 0.15480287244771676*z0_1)
+        t375 = f1_2*(inv_root1_2*inv_root1_2*inv_root1_2)*t373*(0.13312559237273455*z1_1 + 1.0)
         t376 = 0.5*t373
         u_0 = -jm0*t374 - qd0
         u_1 = -jm7*t375 - qd1
         u_2 = -2.0*f2_2*(inv_root2_2*inv_root2_2*inv_root2_2)*t373 - qd2 + t209*t374 + t211*t375
-        u_3 = -f3_2*(inv_root3_2*inv_root3_2*inv_root3_2)*t376*(1.0 - 0.2*z3_2) - qd3
-        u_4 = -f4_2*(inv_root4_2*inv_root4_2*inv_root4_2)*t376*(0.1*z4_2 + 1.0) - qd4
+        u_3 = -f3_2*(inv_root3_2*inv_root3_2*inv_root3_2)*t376*(1.0 - 0.2*z3_1) - qd3
+        u_4 = -f4_2*(inv_root4_2*inv_root4_2*inv_root4_2)*t376*(0.1*z4_1 + 1.0) - qd4
         u_5 = -qd5 - sin_cos_half0_2*t373
     except ArithmeticError:
         return _nan((6,))
@@ -1638,9 +1638,9 @@ def _measured_metric(H, q):
             return _nan((36,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
-        z0_2 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
-        z1_2 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
-        z2_2 = 2.0*H23 - 2.0
+        z0_1 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        z1_1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
+        z2_1 = 2.0*H23 - 2.0
         t14 = (1.0/T_xz)
         t15 = H23*t14
         t16 = H03*t14
@@ -1650,10 +1650,10 @@ def _measured_metric(H, q):
         Rp02 = H02*t15 - H22*t16
         Rp12 = H12*t13*t14*t17 - H13*t15*t19 - H13*t16*t18
         Rp22 = H03*t18 + H12*H13*t17 + H23*t19
-        z3_2 = 1.0*math.atan2(-Rp12, Rp22)
+        z3_1 = 1.0*math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
-        z4_2 = 1.0*math.atan2(Rp02, cos_psi)
-        if not (1.05 - abs(z0_2) > 0.0 and 1.05 - abs(z1_2) > 0.0 and 1.05 - abs(z2_2) > 0.0 and 1.25 - abs(z3_2) > 0.0 and 1.25 - abs(z4_2) > 0.0):
+        z4_1 = 1.0*math.atan2(Rp02, cos_psi)
+        if not (1.05 - abs(z0_1) > 0.0 and 1.05 - abs(z1_1) > 0.0 and 1.05 - abs(z2_1) > 0.0 and 1.25 - abs(z3_1) > 0.0 and 1.25 - abs(z4_1) > 0.0):
             return _nan((36,))
         t199 = 0.40000000000000024*q2 - 0.07700857736417649
         t200 = 0.29999999999999993*q2 - 0.07464889007964853
@@ -1807,9 +1807,9 @@ def _clamped_model(H, q):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
-        z0_2 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
-        z1_2 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
-        z2_2 = 2.0*H23 - 2.0
+        z0_1 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        z1_1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
+        z2_1 = 2.0*H23 - 2.0
         t14 = (1.0/T_xz)
         t15 = H23*t14
         t16 = H03*t14
@@ -1819,25 +1819,25 @@ def _clamped_model(H, q):
         Rp02 = H02*t15 - H22*t16
         Rp12 = H12*t13*t14*t17 - H13*t15*t19 - H13*t16*t18
         Rp22 = H03*t18 + H12*H13*t17 + H23*t19
-        z3_2 = 1.0*math.atan2(-Rp12, Rp22)
+        z3_1 = 1.0*math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
-        z4_2 = 1.0*math.atan2(Rp02, cos_psi)
-        if not (1.05 - abs(z0_2) > 0.0 and 1.05 - abs(z1_2) > 0.0 and 1.05 - abs(z2_2) > 0.0 and 1.25 - abs(z3_2) > 0.0 and 1.25 - abs(z4_2) > 0.0):
+        z4_1 = 1.0*math.atan2(Rp02, cos_psi)
+        if not (1.05 - abs(z0_1) > 0.0 and 1.05 - abs(z1_1) > 0.0 and 1.05 - abs(z2_1) > 0.0 and 1.25 - abs(z3_1) > 0.0 and 1.25 - abs(z4_1) > 0.0):
             return _nan((6,))
         Rp00 = H00*t15 - H20*t16
         Rp01 = H01*t15 - H21*t16
-        z5_2 = math.atan2(-Rp01, Rp00)
-        zc0 = min(0.95, max(-0.95, z0_2))
-        zc1 = min(0.95, max(-0.95, z1_2))
-        zc2 = min(0.95, max(-0.95, z2_2))
-        zc3 = min(0.75, max(-0.75, z3_2))
-        zc4 = min(0.75, max(-0.75, z4_2))
+        z5_1 = math.atan2(-Rp01, Rp00)
+        zc0 = min(0.95, max(-0.95, z0_1))
+        zc1 = min(0.95, max(-0.95, z1_1))
+        zc2 = min(0.95, max(-0.95, z2_1))
+        zc3 = min(0.75, max(-0.75, z3_1))
+        zc4 = min(0.75, max(-0.75, z4_1))
         zc_0 = zc0
         zc_1 = zc1
         zc_2 = zc2
         zc_3 = zc3
         zc_4 = zc4
-        zc_5 = z5_2
+        zc_5 = z5_1
     except ArithmeticError:
         return _nan((6,))
     except ValueError as exc:

@@ -464,7 +464,7 @@ class Family:
 
 def _apart(fns):
     """The members with every symbol that two of them give different meanings renamed apart in
-    all but the first (an intermediate named alike with another definition, a symbol one reads as an
+    all but one (an intermediate named alike with another definition, a symbol one reads as an
     input and another defines): in a family each symbol has one value.  Returns (members, each
     member's renaming, to undo in its own kernel), in the members' order."""
     meaning: dict[sp.Symbol, object] = {}
@@ -475,7 +475,9 @@ def _apart(fns):
             taken.update(a.symbols)
         for layer in fn.bindings:
             taken.update(s for s, _ in layer)
-    order = range(len(fns))
+    # the members that name the most intermediates keep their names (the chain of q, not the
+    # small functions of an image or a pose that read some of its names as inputs)
+    order = sorted(range(len(fns)), key=lambda m: -sum(len(layer) for layer in fns[m].bindings))
     out, renamings = [None] * len(fns), [None] * len(fns)
     for m in order:
         fn = fns[m]
