@@ -114,18 +114,25 @@ def test_symbols_two_members_read_differently_are_renamed_apart():
     assert family_run(family, "c", {"q": [0.0], "s": [2.0]}, code) == "OUTSIDE_MODEL"
 
 
-def test_merged_guards_keep_every_members_order():
+def test_merged_guards_keep_every_members_order_between_errors():
+    """Each member tests all its checks, once each; between checks of different errors in its
+    own order (the error it returns when several fail), and a check members share is tested once
+    where their orders allow it (within one error a member's checks may come in any order: it
+    returns that error whichever fails first)."""
     a, b, c, d = (Check((sp.Symbol(n, real=True),), "OUTSIDE_DOMAIN") for n in "abcd")
+    v, w = (Check((sp.Symbol(n, real=True),), "NOT_VISIBLE") for n in "vw")
     e = Check((sp.Symbol("a", real=True),), "NOT_VISIBLE")          # the conditions of a, another error
-    orders = [(a, b, c), (b, d), (a, d, c), (e, a), (c, b)]
+    orders = [(a, b, c), (b, d), (a, d, c), (e, a), (c, b), (v, a, w, b), (w, c, v)]
     fns = [FunctionDef(f"f{i}", "", (), (), order, ()) for i, order in enumerate(orders)]
     merged = _merged_checks(fns)
-    sequence = [check for check, _ in merged]
     for i, order in enumerate(orders):
         mine = [check for check, members in merged if i in members]
-        assert mine == list(order)                               # each member's checks, in its order
-        assert all(sequence.count(check) >= 1 for check in order)
-    assert sequence.count(a) == 1 and sequence.count(d) == 1     # a check shared in order is merged
+        assert sorted(map(str, mine)) == sorted(map(str, order)), i          # every check, once
+        runs = lambda checks: [k.error for j, k in enumerate(checks) if j == 0 or checks[j - 1].error != k.error]  # noqa: E731
+        assert runs(mine) == runs(list(order)), i                            # the errors in its order
+    sequence = [check for check, _ in merged]
+    assert sequence.count(a) == 1 and sequence.count(b) == 1 and sequence.count(d) == 1
+    assert len(sequence) < sum(len(o) for o in orders)                       # shared checks merged
 
 
 @pytest.fixture(scope="module")

@@ -853,14 +853,10 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0x3f2000u) {
         t23 = (H03_1*H03_1) + (H23_1*H23_1);
-    }
-    if (want & 0x202000u) {
         if (!(H23_1 > 0.0 && t23 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
-    }
-    if (want & 0x3f2000u) {
         T_norm_1 = sqrt((H13_1*H13_1) + t23);
         T_xz_1 = sqrt(t23);
     }
@@ -914,7 +910,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         one_plus_z3_3 = z3_1 + 1.0;
         one_plus_z4_3 = z4_1 + 1.0;
     }
-    if (want & 0x2000u) {
+    if (want & 0x102000u) {
         if (!(one_minus_z0_3 > 0.0 && one_minus_z1_3 > 0.0 && one_minus_z2_3 > 0.0 && one_minus_z3_3 > 0.0 && one_minus_z4_3 > 0.0 && one_plus_z0_3 > 0.0 && one_plus_z1_3 > 0.0 && one_plus_z2_3 > 0.0 && one_plus_z3_3 > 0.0 && one_plus_z4_3 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
@@ -1034,18 +1030,6 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0x9f03ccu) {
         if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-    }
-    if (want & 0x1f0000u) {
-        if (!(H23_1 > 0.0 && t23 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
-        }
-    }
-    if (want & 0x100000u) {
-        if (!(one_minus_z0_3 > 0.0 && one_minus_z1_3 > 0.0 && one_minus_z2_3 > 0.0 && one_minus_z3_3 > 0.0 && one_minus_z4_3 > 0.0 && one_plus_z0_3 > 0.0 && one_plus_z1_3 > 0.0 && one_plus_z2_3 > 0.0 && one_plus_z3_3 > 0.0 && one_plus_z4_3 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }

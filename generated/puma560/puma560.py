@@ -3540,10 +3540,10 @@ def _control_from_pose(H, q, qdot):
         return _nan((6,))
     qd0, qd1, qd2, qd3, qd4, qd5 = qdot
     try:
-        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
-            return _nan((6,))
         t23 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t23 > 0.0):
+            return _nan((6,))
+        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t23)
         T_xz = math.sqrt(t23)
@@ -3951,10 +3951,10 @@ def _measured_metric(H, q):
         return _nan((36,))
     q0, q1, q2, q3, q4, q5 = q
     try:
-        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
-            return _nan((36,))
         t23 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t23 > 0.0):
+            return _nan((36,))
+        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
             return _nan((36,))
         T_norm = math.sqrt((H13*H13) + t23)
         T_xz = math.sqrt(t23)
@@ -4349,10 +4349,10 @@ def _measured_gradient(H, q, z):
         return _nan((6,))
     zg0, zg1, zg2, zg3, zg4, zg5 = z
     try:
-        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
-            return _nan((6,))
         t23 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t23 > 0.0):
+            return _nan((6,))
+        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
             return _nan((6,))
         one_minus_z0 = 1.0 - zg0
         one_minus_z1 = 1.0 - zg1
@@ -4716,10 +4716,10 @@ def _clamped_model(H, q):
         return _nan((6,))
     q0, q1, q2, q3, q4, q5 = q
     try:
-        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
-            return _nan((6,))
         t23 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t23 > 0.0):
+            return _nan((6,))
+        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t23)
         T_xz = math.sqrt(t23)
@@ -4782,8 +4782,6 @@ def _pose_nf(H, q):
         return math.nan
     q0, q1, q2, q3, q4, q5 = q
     try:
-        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
-            return math.nan
         t23 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t23 > 0.0):
             return math.nan
@@ -4815,6 +4813,8 @@ def _pose_nf(H, q):
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
         if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+            return math.nan
+        if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
             return math.nan
         t388 = 1.0*q0
         t389 = 1.0*q1

@@ -766,8 +766,6 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     if (want & 0xf9000u) {
         t13 = (H03_1*H03_1) + (H23_1*H23_1);
-    }
-    if (want & 0x81000u) {
         if (!(H23_1 > 0.0 && t13 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
@@ -844,12 +842,6 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     if (want & 0x100000u) {
         if (!(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0_1) > 0.0 && 0.5 - fabs(z1 - zm1_1) > 0.0 && 0.5 - fabs(z2 - zm2_1) > 0.0 && 0.5 - fabs(z3 - zm3_1) > 0.0 && 0.5 - fabs(z4 - zm4_1) > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
-        }
-    }
-    if (want & 0x78000u) {
-        if (!(H23_1 > 0.0 && t13 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }

@@ -1534,11 +1534,11 @@ def _control_from_pose(H, q, qdot):
         return _nan((6,))
     qd0, qd1, qd2, qd3, qd4, qd5 = qdot
     try:
-        t20 = (q0*q0) + (q2*q2)
-        if not (q2 > 0.0 and t20 > 0.0):
-            return _nan((6,))
         t13 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t13 > 0.0):
+            return _nan((6,))
+        t20 = (q0*q0) + (q2*q2)
+        if not (q2 > 0.0 and t20 > 0.0):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
@@ -1630,11 +1630,11 @@ def _measured_metric(H, q):
         return _nan((36,))
     q0, q1, q2, q3, q4, q5 = q
     try:
-        t20 = (q0*q0) + (q2*q2)
-        if not (q2 > 0.0 and t20 > 0.0):
-            return _nan((36,))
         t13 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t13 > 0.0):
+            return _nan((36,))
+        t20 = (q0*q0) + (q2*q2)
+        if not (q2 > 0.0 and t20 > 0.0):
             return _nan((36,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
@@ -1728,11 +1728,11 @@ def _measured_gradient(H, q, z):
         return _nan((6,))
     zg0, zg1, zg2, zg3, zg4, zg5 = z
     try:
-        t20 = (q0*q0) + (q2*q2)
-        if not (q2 > 0.0 and t20 > 0.0):
-            return _nan((6,))
         t13 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t13 > 0.0):
+            return _nan((6,))
+        t20 = (q0*q0) + (q2*q2)
+        if not (q2 > 0.0 and t20 > 0.0):
             return _nan((6,))
         one_minus_z0 = 1.0 - zg0
         one_minus_z1 = 1.0 - zg1
@@ -1799,11 +1799,11 @@ def _clamped_model(H, q):
         return _nan((6,))
     q0, q1, q2, q3, q4, q5 = q
     try:
-        t20 = (q0*q0) + (q2*q2)
-        if not (q2 > 0.0 and t20 > 0.0):
-            return _nan((6,))
         t13 = (H03*H03) + (H23*H23)
         if not (H23 > 0.0 and t13 > 0.0):
+            return _nan((6,))
+        t20 = (q0*q0) + (q2*q2)
+        if not (q2 > 0.0 and t20 > 0.0):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)

@@ -526,19 +526,25 @@ def _apart(fns):
 
 
 def _merged_checks(fns) -> list[tuple[Check, frozenset]]:
-    """The members' checks in one sequence that keeps each member's order (a check the members
-    share, the same conditions and error, once), each with the members that test it."""
+    """The members' checks in one sequence that keeps each member's order between checks of
+    different errors (a check the members share, the same conditions and error, once), each
+    with the members that test it.  Consecutive checks of one member with the same error may
+    come in any order (the function returns that error, its outputs NaN, whichever fails
+    first), so each matches the earliest equal check after the member's previous error's."""
     merged: list[list] = []
     for m, fn in enumerate(fns):
-        at = 0
+        start = reach = 0      # after the member's checks of its previous error; after all of its so far
+        error = None
         for check in fn.checks:
-            found = next((i for i in range(at, len(merged)) if merged[i][0] == check), None)
+            if check.error != error:
+                start, error = reach, check.error
+            found = next((i for i in range(start, len(merged)) if merged[i][0] == check), None)
             if found is None:
-                merged.insert(at, [check, {m}])
-                found = at
+                merged.insert(reach, [check, {m}])
+                found = reach
             else:
                 merged[found][1].add(m)
-            at = found + 1
+            reach = max(reach, found + 1)
     return [(check, frozenset(members)) for check, members in merged]
 
 
