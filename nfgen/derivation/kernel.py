@@ -453,7 +453,10 @@ class Family:
     member's output stored as `Store` (member, index, expr)), and ``unpack`` reads the inputs
     ((symbol, input name, index, members)).  A call computes one member: the steps it needs, in
     this order.  The member kernels `lower_family` returns hold the same steps, each placed
-    after the member's own guards (what the Python targets print)."""
+    after the member's own guards (what the Python targets print).  In the family's order a step
+    that another member needs for an earlier guard can come ahead of a guard of this member (76
+    of the PUMA's, none a division or root that guard protects): C's arithmetic does not trap
+    and nothing is stored before the member's guards have passed."""
 
     name: str
     members: tuple[str, ...]
