@@ -114,6 +114,30 @@ def test_symbols_two_members_read_differently_are_renamed_apart():
     assert family_run(family, "c", {"q": [0.0], "s": [2.0]}, code) == "OUTSIDE_MODEL"
 
 
+def test_no_division_comes_ahead_of_the_guard_that_makes_it_defined():
+    """``c`` needs 1/q0 for a guard of its own (after its q0 > 0.1); ``a`` needs it only for its
+    output, after its guard q0 > 0, which the merged order puts after c's: ``a`` gets its own copy
+    after that guard.  Evaluating the family's order for ``a`` at q0 = 0 then refuses instead of
+    dividing by zero (Python's float division raises, so the check would fail)."""
+    q = Arg("q", (1,), (q0,))
+    g3 = Check((q0 + 3,), "OUTSIDE_MODEL")
+    fns = [
+        FunctionDef("c", "", (q,), (), (Check((q0 - 0.1,), "NOT_VISIBLE"), Check((5 - 1 / q0,), "OUTSIDE_DOMAIN"), g3),
+                    ((Arg("y", (1,)), (1 / q0 + 1,)),)),
+        FunctionDef("a", "", (q,), (), (g3, Check((q0,), "OUTSIDE_MODEL")), ((Arg("y", (1,)), (2 / q0,)),)),
+    ]
+    clear_layer_cache()
+    family, _ = lower_family("kernels", fns)
+    clear_layer_cache()
+    code: dict = {}
+    assert family_run(family, "a", {"q": [0.0]}, code) == "OUTSIDE_MODEL"
+    assert family_run(family, "c", {"q": [0.0]}, code) == "NOT_VISIBLE"
+    assert family_run(family, "a", {"q": [0.5]}, code) == {"a": {0: 4.0}}
+    assert family_run(family, "c", {"q": [0.5]}, code) == {"c": {0: 3.0}}
+    divisions = [tags for tags, step in family.steps if isinstance(step, Let) and step.expr == 1 / q0]
+    assert divisions == [{"c"}, {"a"}]                  # one copy for each, a's after its own guards
+
+
 def test_merged_guards_keep_every_members_order_between_errors():
     """Each member tests all its checks, once each; between checks of different errors in its
     own order (the error it returns when several fail), and a check members share is tested once

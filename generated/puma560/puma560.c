@@ -878,11 +878,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0x3b2000u) {
         z3_1 = 1.0*atan2(-Rp12_1, Rp22_1);
-    }
-    if (want & 0x3f2000u) {
         cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
-    }
-    if (want & 0x3b2000u) {
         z4_1 = 1.0*atan2(Rp02_1, cos_psi_1);
     }
     if (want & 0x2a0000u) {
@@ -2710,6 +2706,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[13] = y13_1;
         out[14] = y14_1;
         out[15] = y15_1;
+    }
+    if (want & 0x40000u) {
+        cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
     }
     if (want & 0x70000u) {
         inv_cos_psi_1 = (1.0/cos_psi_1);

@@ -4380,7 +4380,6 @@ def _measured_gradient(H, q, z):
         Rp02 = H02*t25 - H22*t26
         Rp12 = H12*t23*t24*t27 - H13*t25*t29 - H13*t26*t28
         Rp22 = H03*t28 + H12*H13*t27 + H23*t29
-        cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
         t35 = math.sin(q0)
         t36 = math.cos(q0)
         t37 = math.cos(q1)
@@ -4487,6 +4486,7 @@ def _measured_gradient(H, q, z):
         t567 = -link5_03
         Rp00 = H00*t25 - H20*t26
         Rp01 = H01*t25 - H21*t26
+        cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
         inv_cos_psi = (1.0/cos_psi)
         t767 = link6_20*t51
         t768 = link6_21*t53

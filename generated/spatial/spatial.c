@@ -591,37 +591,38 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     double H12_1 = 0.0, H13_1 = 0.0, H20_1 = 0.0, H21_1 = 0.0, H22_1 = 0.0, H23_1 = 0.0, zg0 = 0.0, zg1 = 0.0;
     double zg2 = 0.0, zg3 = 0.0, zg4 = 0.0, zg5 = 0.0, zm0_1 = 0.0, zm1_1 = 0.0, zm2_1 = 0.0, zm3_1 = 0.0;
     double zm4_1 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0, y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0;
-    double y7_1 = 0.0, t13 = 0.0, z0_1 = 0.0, z1_1 = 0.0, z2_1 = 0.0, t15 = 0.0, t16 = 0.0, z3_1 = 0.0;
-    double z4_1 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0;
-    double one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0, one_plus_z4_2 = 0.0, one_minus_z0_4 = 0.0, one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0, one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0;
-    double one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0, one_plus_z4_4 = 0.0, t20 = 0.0, z0 = 0.0, z1 = 0.0;
-    double z2 = 0.0, z3 = 0.0, z4 = 0.0, one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_minus_z2_1 = 0.0, one_minus_z3_1 = 0.0, one_minus_z4_1 = 0.0;
-    double one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, one_plus_z2_1 = 0.0, one_plus_z3_1 = 0.0, one_plus_z4_1 = 0.0, one_minus_z0_3 = 0.0, one_minus_z1_3 = 0.0, one_minus_z2_3 = 0.0;
-    double one_minus_z3_3 = 0.0, one_minus_z4_3 = 0.0, one_plus_z0_3 = 0.0, one_plus_z1_3 = 0.0, one_plus_z2_3 = 0.0, one_plus_z3_3 = 0.0, one_plus_z4_3 = 0.0, t21 = 0.0;
-    double t22 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, t29 = 0.0, t30 = 0.0;
-    double t31 = 0.0, t32 = 0.0, t35 = 0.0, t36 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, t40 = 0.0;
-    double t43 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0, p3_2 = 0.0, t47 = 0.0;
-    double t48 = 0.0, t49 = 0.0, t52 = 0.0, H02 = 0.0, H12 = 0.0, H22 = 0.0, H00 = 0.0, H01 = 0.0;
-    double H10 = 0.0, H11 = 0.0, p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0;
-    double p3_0 = 0.0, p3_1 = 0.0, t59 = 0.0, t60 = 0.0, t61 = 0.0, t62 = 0.0, y0 = 0.0, y1 = 0.0;
-    double y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0, t63 = 0.0, t64 = 0.0;
-    double t65 = 0.0, t66 = 0.0, t67 = 0.0, t68 = 0.0, t69 = 0.0, t70 = 0.0, t72 = 0.0, t74 = 0.0;
-    double t77 = 0.0, t78 = 0.0, t79 = 0.0, t80 = 0.0, t81 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0;
-    double t86 = 0.0, t87 = 0.0, t88 = 0.0, t199 = 0.0, t200 = 0.0, jm0 = 0.0, jm2 = 0.0, jm7 = 0.0;
-    double jm8 = 0.0, half_angle0_4 = 0.0, inv_root0_4 = 0.0, inv_root1_4 = 0.0, inv_root2_4 = 0.0, inv_root3_4 = 0.0, inv_root4_4 = 0.0, sin_half0_4 = 0.0;
-    double f0_4 = 0.0, f1_4 = 0.0, f2_4 = 0.0, f3_4 = 0.0, f4_4 = 0.0, phi_bar_4 = 0.0, t201 = 0.0, half_angle0_3 = 0.0;
-    double inv_root0_3 = 0.0, inv_root1_3 = 0.0, inv_root2_3 = 0.0, inv_root3_3 = 0.0, inv_root4_3 = 0.0, sin_half0_3 = 0.0, f0_3 = 0.0, f1_3 = 0.0;
-    double f2_3 = 0.0, f3_3 = 0.0, f4_3 = 0.0, phi_bar_3 = 0.0, t204 = 0.0, sin_cos_half0_3 = 0.0, t205 = 0.0, t206 = 0.0;
-    double t207 = 0.0, t208 = 0.0, t209 = 0.0, t210 = 0.0, t211 = 0.0, dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0;
-    double dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0;
-    double dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0;
-    double dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0;
-    double dyn_jv4_2 = 0.0, t237 = 0.0, t238 = 0.0, t239 = 0.0, t243 = 0.0, t244 = 0.0, t245 = 0.0, t246 = 0.0;
-    double t247 = 0.0, t248 = 0.0, t249 = 0.0, t250 = 0.0, t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0;
-    double t258 = 0.0, t259 = 0.0, t260 = 0.0, t264 = 0.0, t265 = 0.0, t266 = 0.0, t267 = 0.0, t268 = 0.0;
-    double t269 = 0.0, t270 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0;
-    double inv_root0_2 = 0.0, inv_root1_2 = 0.0, inv_root2_2 = 0.0, inv_root3_2 = 0.0, inv_root4_2 = 0.0, sin_half0_2 = 0.0, cos_half0_2 = 0.0, f0_2 = 0.0;
-    double f1_2 = 0.0, f2_2 = 0.0, f3_2 = 0.0, f4_2 = 0.0, sin_half_sq0_2 = 0.0, sin_cos_half0_2 = 0.0, phi_bar_2 = 0.0, t372 = 0.0;
+    double y7_1 = 0.0, t13 = 0.0, T_norm = 0.0, T_xz = 0.0, z0_1 = 0.0, z1_1 = 0.0, z2_1 = 0.0, t15 = 0.0;
+    double t16 = 0.0, z3_1 = 0.0, z4_1 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0;
+    double one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0, one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0, one_plus_z4_2 = 0.0, one_minus_z0_4 = 0.0, one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0;
+    double one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0, one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0, one_plus_z4_4 = 0.0, t20 = 0.0;
+    double z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0, z4 = 0.0, one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_minus_z2_1 = 0.0;
+    double one_minus_z3_1 = 0.0, one_minus_z4_1 = 0.0, one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, one_plus_z2_1 = 0.0, one_plus_z3_1 = 0.0, one_plus_z4_1 = 0.0, one_minus_z0_3 = 0.0;
+    double one_minus_z1_3 = 0.0, one_minus_z2_3 = 0.0, one_minus_z3_3 = 0.0, one_minus_z4_3 = 0.0, one_plus_z0_3 = 0.0, one_plus_z1_3 = 0.0, one_plus_z2_3 = 0.0, one_plus_z3_3 = 0.0;
+    double one_plus_z4_3 = 0.0, t21 = 0.0, t22 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0;
+    double t29 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0, t35 = 0.0, t36 = 0.0, t37 = 0.0, t38 = 0.0;
+    double t39 = 0.0, t40 = 0.0, t43 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0;
+    double p3_2 = 0.0, t47 = 0.0, t48 = 0.0, t49 = 0.0, t52 = 0.0, H02 = 0.0, H12 = 0.0, H22 = 0.0;
+    double H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0, p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0;
+    double p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0, t59 = 0.0, t60 = 0.0, t61 = 0.0, t62 = 0.0;
+    double y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0;
+    double t63 = 0.0, t64 = 0.0, t65 = 0.0, t66 = 0.0, t67 = 0.0, t68 = 0.0, t69 = 0.0, t70 = 0.0;
+    double t72 = 0.0, t74 = 0.0, t77 = 0.0, t78 = 0.0, t79 = 0.0, t80 = 0.0, t81 = 0.0, t83 = 0.0;
+    double t84 = 0.0, t85 = 0.0, t86 = 0.0, t87 = 0.0, t88 = 0.0, t199 = 0.0, t200 = 0.0, jm0 = 0.0;
+    double jm2 = 0.0, jm7 = 0.0, jm8 = 0.0, half_angle0_4 = 0.0, inv_root0_4 = 0.0, inv_root1_4 = 0.0, inv_root2_4 = 0.0, inv_root3_4 = 0.0;
+    double inv_root4_4 = 0.0, sin_half0_4 = 0.0, f0_4 = 0.0, f1_4 = 0.0, f2_4 = 0.0, f3_4 = 0.0, f4_4 = 0.0, phi_bar_4 = 0.0;
+    double t201 = 0.0, half_angle0_3 = 0.0, inv_root0_3 = 0.0, inv_root1_3 = 0.0, inv_root2_3 = 0.0, inv_root3_3 = 0.0, inv_root4_3 = 0.0, sin_half0_3 = 0.0;
+    double f0_3 = 0.0, f1_3 = 0.0, f2_3 = 0.0, f3_3 = 0.0, f4_3 = 0.0, phi_bar_3 = 0.0, t204 = 0.0, sin_cos_half0_3 = 0.0;
+    double t205 = 0.0, t206 = 0.0, t207 = 0.0, t208 = 0.0, t209 = 0.0, t210 = 0.0, t211 = 0.0, dyn_jw0_0 = 0.0;
+    double dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0, dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0;
+    double dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0, dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0;
+    double dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0;
+    double dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t237 = 0.0, t238 = 0.0, t239 = 0.0, t243 = 0.0, t244 = 0.0;
+    double t245 = 0.0, t246 = 0.0, t247 = 0.0, t248 = 0.0, t249 = 0.0, t250 = 0.0, t254 = 0.0, t255 = 0.0;
+    double t256 = 0.0, t257 = 0.0, t258 = 0.0, t259 = 0.0, t260 = 0.0, t264 = 0.0, t265 = 0.0, t266 = 0.0;
+    double t267 = 0.0, t268 = 0.0, t269 = 0.0, t270 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0;
+    double z5_1 = 0.0, half_angle0_2 = 0.0, inv_root0_2 = 0.0, inv_root1_2 = 0.0, inv_root2_2 = 0.0, inv_root3_2 = 0.0, inv_root4_2 = 0.0, sin_half0_2 = 0.0;
+    double cos_half0_2 = 0.0, f0_2 = 0.0, f1_2 = 0.0, f2_2 = 0.0, f3_2 = 0.0, f4_2 = 0.0, sin_half_sq0_2 = 0.0, sin_cos_half0_2 = 0.0;
+    double phi_bar_2 = 0.0, t372 = 0.0;
     if ((want & 0x1f8fcfu) && !spatial_finite(q, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
@@ -772,10 +773,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0xd9000u) {
-        const double T_norm = sqrt((H13_1*H13_1) + t13);
-        const double T_xz = sqrt(t13);
+        T_norm = sqrt((H13_1*H13_1) + t13);
+        T_xz = sqrt(t13);
+    }
+    if (want & 0x89000u) {
         z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
         z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
+    }
+    if (want & 0xd9000u) {
         z2_1 = 2.0*H23_1 - 2.0;
         const double t14 = (1.0/T_xz);
         t15 = H23_1*t14;
@@ -863,6 +868,8 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x50000u) {
+        z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
+        z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
         if (!(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;

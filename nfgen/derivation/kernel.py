@@ -13,7 +13,9 @@ prints once), and each function's own kernel from the same steps.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, field, replace
+from fractions import Fraction
 from functools import lru_cache
 from math import prod
 
@@ -190,7 +192,10 @@ def _renamed(expr: sp.Expr, rename: dict, memo: dict) -> sp.Expr:
 def _renumber(steps, temporaries) -> list:
     """Temporaries renamed t0, t1, ... in the order they are computed (for a reader of the code)."""
     names = iter(sp.numbered_symbols("t", real=True))
-    rename = {s.symbol: next(names) for s in steps if isinstance(s, Let) and s.symbol in temporaries}
+    rename: dict = {}
+    for s in steps:              # (a family may define one temporary in two places: `_after_own_guards`)
+        if isinstance(s, Let) and s.symbol in temporaries and s.symbol not in rename:
+            rename[s.symbol] = next(names)
     memo: dict = {}
     return [_renamed_step(s, rename, memo) for s in steps]
 
@@ -453,10 +458,10 @@ class Family:
     member's output stored as `Store` (member, index, expr)), and ``unpack`` reads the inputs
     ((symbol, input name, index, members)).  A call computes one member: the steps it needs, in
     this order.  The member kernels `lower_family` returns hold the same steps, each placed
-    after the member's own guards (what the Python targets print).  In the family's order a step
-    that another member needs for an earlier guard can come ahead of a guard of this member (76
-    of the PUMA's, none a division or root that guard protects): C's arithmetic does not trap
-    and nothing is stored before the member's guards have passed."""
+    after the member's own guards (what the Python targets print).  In the family's order no
+    division, root or logarithm is computed for a member ahead of a guard it has before its use
+    (`_after_own_guards`); other arithmetic another member needs for an earlier guard may be, and
+    nothing is stored before the member's guards have passed."""
 
     name: str
     members: tuple[str, ...]
@@ -572,6 +577,60 @@ def _tagged(steps, tags) -> tuple[list[tuple[frozenset, Let | Guard | Store]], d
     return out[::-1], need
 
 
+def _partial(expr: sp.Expr) -> bool:
+    """Whether ``expr`` holds an operation defined on part of the reals only: a division, a root
+    (a power with a negative or fractional exponent), log, asin or acos."""
+    return any((e.is_Pow and not (e.exp.is_Integer and e.exp >= 0)) or isinstance(e, (sp.log, sp.asin, sp.acos))
+               for e in sp.preorder_traversal(expr))
+
+
+def _after_own_guards(tagged: list) -> list:
+    """The family's steps with no division, root or logarithm (`_partial`) computed for a
+    member ahead of one of that member's guards that comes before the member's first use of it
+    (`_place` puts a definition before the first guard or store of any member that needs it;
+    another member may need it sooner).  Such a member gets its own copy of the definition just
+    before its own first use, after the guards that make it well defined, as its own kernel has
+    it.  Definitions are moved last first, so a moved one's own definitions follow it.  Returns
+    (members, step) in the new order; a copy's members are disjoint from the original's."""
+    position = [Fraction(i) for i in range(len(tagged))]
+    items = [[set(members), step] for members, step in tagged]
+    guards: dict[int, list[Fraction]] = {}
+    users: dict[sp.Symbol, list[int]] = {}
+
+    def reads(step):
+        exprs = step.conditions if isinstance(step, Guard) else (step.expr,)
+        return set().union(*(_free_symbols(e) for e in exprs))
+
+    for i, (members, step) in enumerate(items):
+        if isinstance(step, Guard):
+            for m in members:
+                guards.setdefault(m, []).append(position[i])
+        for sym in reads(step):
+            users.setdefault(sym, []).append(i)
+    shift = Fraction(1, 2)
+    for i in range(len(tagged) - 1, -1, -1):
+        members, step = items[i]
+        if not isinstance(step, Let) or not _partial(step.expr):
+            continue
+        late: dict[Fraction, set] = {}
+        for m in sorted(members):
+            first = min((position[j] for j in users.get(step.symbol, ()) if m in items[j][0]), default=None)
+            if first is None:
+                continue
+            own = guards.get(m, [])
+            if bisect.bisect_left(own, first) > bisect.bisect_right(own, position[i]):
+                late.setdefault(first, set()).add(m)
+        for first, moved in late.items():
+            members -= moved
+            shift /= 2
+            items.append([moved, step])
+            position.append(first - shift)   # just before the first use (a dependency moved later goes before it)
+            for sym in reads(step):
+                users.setdefault(sym, []).append(len(items) - 1)
+    order = sorted((p, k) for k, p in enumerate(position) if items[k][0])
+    return [(frozenset(items[k][0]), items[k][1]) for _, k in order]
+
+
 def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
     """Lower ``fns`` (at most one output each) together: their layers in one sequence (each
     distinct layer lowered once), their guards merged (`_merged_checks`), one CSE over all guards
@@ -597,6 +656,7 @@ def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
             for _ in range(len(g[2]) if g[0] == "store" else 1)]
     steps, hoisted = _hoist_power_bases(steps)
     tagged, readers = _tagged(steps, kept)
+    tagged = _after_own_guards(tagged)
     steps = _renumber([step for _, step in tagged], temporaries | hoisted)
     names = tuple(fn.name for fn in fns)
     tagged = tuple((frozenset(names[m] for m in members), step) for (members, _), step in zip(tagged, steps))

@@ -164,7 +164,8 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
     bit; each run of steps the same members need is one block, tested against ``want`` unless
     all members need it.  A temporary that a tested block defines and a later block reads is
     declared first (``shared``, zero until its block runs; a block that reads it runs only where
-    the one that defines it ran); every other one is a `const double` where it is computed."""
+    the one that defines it ran), as is one the family defines twice (for disjoint members,
+    `kernel._after_own_guards`); every other one is a `const double` where it is computed."""
     bits = {m: 1 << i for i, m in enumerate(family.members)}
     kernels = {k.name: k for k in derivation.kernels}
     tagged = [(members, s, f"{a}[{i}]") for s, a, i, members in family.unpack]
@@ -179,7 +180,8 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
             defined_in[step.symbol] = b
         elif isinstance(step, sp.Symbol) and mask is not None:
             defined_in[step] = b
-    shared = set()
+    lets = [step.symbol for _, step, _ in tagged if isinstance(step, Let)]
+    shared = {sym for sym in lets if lets.count(sym) > 1} if len(set(lets)) < len(lets) else set()
     for (_, step, _), b in zip(tagged, block):
         if isinstance(step, sp.Symbol):
             continue
@@ -192,7 +194,7 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
             symbol = step if source is not None else step.symbol
             text = {"kind": "let", "name": str(symbol), "expr": source or printer.doprint(step.expr),
                     "const": symbol not in shared}
-            if symbol in shared:
+            if symbol in shared and str(symbol) not in names:
                 names.append(str(symbol))
         elif isinstance(step, Guard):
             text = {"kind": "guard", "condition": printer.guard_text(step.conditions),
