@@ -1,8 +1,8 @@
 """Kernels lowered together (`kernel.lower_family`, the C target's one function per spec):
 each member computes what it computes lowered alone, the family's own order computes the same
 for every member, symbols two members read differently are renamed apart, the guards keep each
-member's order, and the C without inlining (-O0: `want` tested at run time) agrees with the
-inlined C."""
+member's order between errors, no division comes ahead of a member's own guard, and the C
+without inlining (-O0: `want` tested at run time) agrees with the inlined C."""
 
 from __future__ import annotations
 
@@ -27,8 +27,11 @@ class Refused(Exception):
     """A guard failed: the kernel returns this error."""
 
 
-def _compiled(expr):
-    return compile(_PRINTER.doprint(expr), "<step>", "eval")
+def _compiled(expr, code: dict):
+    """``expr`` printed by the Python printer and compiled, once per expression (``code``)."""
+    if expr not in code:
+        code[expr] = compile(_PRINTER.doprint(expr), "<step>", "eval")
+    return code[expr]
 
 
 def run(steps, values: dict, code: dict) -> dict:
@@ -39,10 +42,10 @@ def run(steps, values: dict, code: dict) -> dict:
     for step in steps:
         if isinstance(step, Guard):
             for c in step.conditions:
-                if not eval(code.setdefault(c, _compiled(c)), env) > 0:
+                if not eval(_compiled(c, code), env) > 0:
                     raise Refused(step.error)
         else:
-            value = eval(code.setdefault(step.expr, _compiled(step.expr)), env)
+            value = eval(_compiled(step.expr, code), env)
             if isinstance(step, Let):
                 env[str(step.symbol)] = value
             else:
