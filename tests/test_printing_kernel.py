@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from nfgen.derivation.kernel import Arg, Check, FunctionDef, Guard, Let, Store, lower
+from nfgen.derivation.kernel import Arg, Check, FunctionDef, Guard, Let, Store, lower, step_exprs
 from nfgen.derivation.op_count import count_ops
 from nfgen.errors import DerivationError
 from nfgen.harness import compile_shared
@@ -202,8 +202,7 @@ def kernel_expressions():
 
     problem = build_problem(load_spec(ROOT / "specs" / "buehler.yaml"))
     derivation = derive(problem.spec, problem.geometry, problem.model)
-    exprs = [e for k in derivation.kernels for s in k.steps
-             for e in (s.conditions if isinstance(s, Guard) else (s.expr,))]
+    exprs = [e for k in derivation.kernels for s in k.steps for e in step_exprs(s)]
     rng = np.random.default_rng(7)
     random = 0
     while random < 120:

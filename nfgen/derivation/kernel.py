@@ -118,6 +118,18 @@ def _free_symbols(expr: sp.Expr) -> frozenset:
     return frozenset(expr.free_symbols)
 
 
+def step_exprs(step) -> tuple:
+    """The expressions a step is computed from: a guard's conditions, a definition's or a store's
+    expression."""
+    return step.conditions if isinstance(step, Guard) else (step.expr,)
+
+
+def step_reads(step) -> frozenset:
+    """The symbols a step reads (each expression's remembered by `_free_symbols`)."""
+    exprs = step_exprs(step)
+    return _free_symbols(exprs[0]) if len(exprs) == 1 else frozenset().union(*map(_free_symbols, exprs))
+
+
 def _levels(layers) -> list:
     """The layers split further so that no intermediate uses one of its own level.
 
@@ -389,8 +401,7 @@ def _always_holds(condition: sp.Expr) -> bool:
 
 def _operations(steps) -> int:
     """The operations of a kernel's steps (`op_count` remembers each expression's count)."""
-    return int(sum(count_ops(s.expr) if not isinstance(s, Guard) else sum(count_ops(c) for c in s.conditions)
-                   for s in steps))
+    return int(sum(count_ops(e) for s in steps for e in step_exprs(s)))
 
 
 def _place(name: str, definitions, groups) -> list:
@@ -567,12 +578,8 @@ def _tagged(steps, tags) -> tuple[list[tuple[frozenset, Let | Guard | Store]], d
     for step, members in zip(reversed(steps), reversed(fixed)):
         if isinstance(step, Let):
             members = frozenset(need.get(step.symbol, ()))
-            exprs = (step.expr,)
-        else:
-            exprs = step.conditions if isinstance(step, Guard) else (step.expr,)
-        for e in exprs:
-            for s in _free_symbols(e):
-                need.setdefault(s, set()).update(members)
+        for s in step_reads(step):
+            need.setdefault(s, set()).update(members)
         out.append((members, step))
     return out[::-1], need
 
@@ -580,8 +587,7 @@ def _tagged(steps, tags) -> tuple[list[tuple[frozenset, Let | Guard | Store]], d
 def _partial(expr: sp.Expr) -> bool:
     """Whether ``expr`` holds an operation defined on part of the reals only: a division, a root
     (a power with a negative or fractional exponent), log, asin or acos."""
-    return any((e.is_Pow and not (e.exp.is_Integer and e.exp >= 0)) or isinstance(e, (sp.log, sp.asin, sp.acos))
-               for e in sp.preorder_traversal(expr))
+    return any(not (p.exp.is_Integer and p.exp >= 0) for p in powers_in(expr)) or expr.has(sp.log, sp.asin, sp.acos)
 
 
 def _after_own_guards(tagged: list) -> list:
@@ -596,16 +602,11 @@ def _after_own_guards(tagged: list) -> list:
     items = [[set(members), step] for members, step in tagged]
     guards: dict[int, list[Fraction]] = {}
     users: dict[sp.Symbol, list[int]] = {}
-
-    def reads(step):
-        exprs = step.conditions if isinstance(step, Guard) else (step.expr,)
-        return set().union(*(_free_symbols(e) for e in exprs))
-
     for i, (members, step) in enumerate(items):
         if isinstance(step, Guard):
             for m in members:
                 guards.setdefault(m, []).append(position[i])
-        for sym in reads(step):
+        for sym in step_reads(step):
             users.setdefault(sym, []).append(i)
     shift = Fraction(1, 2)
     for i in range(len(tagged) - 1, -1, -1):
@@ -625,7 +626,7 @@ def _after_own_guards(tagged: list) -> list:
             shift /= 2
             items.append([moved, step])
             position.append(first - shift)   # just before the first use (a dependency moved later goes before it)
-            for sym in reads(step):
+            for sym in step_reads(step):
                 users.setdefault(sym, []).append(len(items) - 1)
     order = sorted((p, k) for k, p in enumerate(position) if items[k][0])
     return [(frozenset(items[k][0]), items[k][1]) for _, k in order]

@@ -7,6 +7,7 @@ so the templates only lay the strings out.
 from __future__ import annotations
 
 import re
+from collections import Counter
 
 import numpy as np
 import sympy as sp
@@ -15,7 +16,7 @@ import nfgen
 from nfgen.derivation import Guard, Kernel, Let, Store
 from nfgen.derivation.composites import Composite, pose_from_points_ops
 from nfgen.derivation.functions import Derivation
-from nfgen.derivation.kernel import ERRORS, RECOVERED, Family
+from nfgen.derivation.kernel import ERRORS, RECOVERED, Family, step_reads
 from nfgen.runtime import closure, paste
 from nfgen.runtime.settings import POSE
 from nfgen.derivation.position_command import POSITION_COMMAND, position_step_size
@@ -80,10 +81,8 @@ def _with_frees(kernel: Kernel, steps: list[dict]) -> list[dict]:
     (the PUMA camera Jacobian holds about 1,700 temporaries of N rows each)."""
     last: dict[sp.Symbol, int] = {}
     for i, step in enumerate(kernel.steps):
-        exprs = step.conditions if isinstance(step, Guard) else (step.expr,)
-        for e in exprs:
-            for sym in e.free_symbols:
-                last[sym] = i
+        for sym in step_reads(step):
+            last[sym] = i
     lets = {step.symbol for step in kernel.steps if isinstance(step, Let)}
     frees: dict[int, list[str]] = {}
     for sym, i in last.items():
@@ -180,13 +179,11 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
             defined_in[step.symbol] = b
         elif isinstance(step, sp.Symbol) and mask is not None:
             defined_in[step] = b
-    lets = [step.symbol for _, step, _ in tagged if isinstance(step, Let)]
-    shared = {sym for sym in lets if lets.count(sym) > 1} if len(set(lets)) < len(lets) else set()
+    definitions = Counter(step.symbol for _, step, _ in tagged if isinstance(step, Let))
+    shared = {sym for sym, n in definitions.items() if n > 1}
     for (_, step, _), b in zip(tagged, block):
-        if isinstance(step, sp.Symbol):
-            continue
-        exprs = step.conditions if isinstance(step, Guard) else (step.expr,)
-        shared.update(s for e in exprs for s in e.free_symbols if defined_in.get(s, b) != b)
+        if not isinstance(step, sp.Symbol):
+            shared.update(s for s in step_reads(step) if defined_in.get(s, b) != b)
     blocks: list[dict] = []
     names = []
     for (members, step, source), mask in zip(tagged, masks):
