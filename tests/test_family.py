@@ -152,10 +152,12 @@ def test_merged_guards_keep_every_members_order_between_errors():
     orders = [(a, b, c), (b, d), (a, d, c), (e, a), (c, b), (v, a, w, b), (w, c, v)]
     fns = [FunctionDef(f"f{i}", "", (), (), order, ()) for i, order in enumerate(orders)]
     merged = _merged_checks(fns)
+    def runs(checks):
+        return [k.error for j, k in enumerate(checks) if j == 0 or checks[j - 1].error != k.error]
+
     for i, order in enumerate(orders):
         mine = [check for check, members in merged if i in members]
         assert sorted(map(str, mine)) == sorted(map(str, order)), i          # every check, once
-        runs = lambda checks: [k.error for j, k in enumerate(checks) if j == 0 or checks[j - 1].error != k.error]  # noqa: E731
         assert runs(mine) == runs(list(order)), i                            # the errors in its order
     sequence = [check for check, _ in merged]
     assert sequence.count(a) == 1 and sequence.count(b) == 1 and sequence.count(d) == 1

@@ -277,7 +277,8 @@ def test_renaming_without_evaluation_prints_as_renaming_with_it(kernel_expressio
     rename = {s: sp.Symbol(f"r{len(names) - i:04d}", real=True) for i, s in enumerate(names)}
     memo: dict = {}
     for printer in (CPrinter(), PythonPrinter(), BatchPrinter()):
-        mismatched = [e for e in steps if printer.doprint(_renamed(e, rename, memo)) != printer.doprint(e.xreplace(rename))]
+        mismatched = [e for e in steps
+                      if printer.doprint(_renamed(e, rename, memo)) != printer.doprint(e.xreplace(rename))]
         assert not mismatched, mismatched[:3]
     rng = np.random.default_rng(3)
     for e in random:

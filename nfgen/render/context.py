@@ -238,7 +238,8 @@ def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=Non
             "inputs": [{"name": a.name, "size": a.size} for a in k.inputs],
             "outputs": [{"name": a.name, "size": a.size, "shape": list(a.shape)} for a in k.outputs],
             "unpack": [{"name": str(s), "source": f"{a.name}[{i}]"} for a in k.inputs for i, s in enumerate(a.symbols)],
-            "steps": _steps(k, printer, lambda st: f"{st.output}[{st.index}]", lambda e: f"{upper}_ERR_{e}") if own else [],
+            "steps": (_steps(k, printer, lambda st: f"{st.output}[{st.index}]", lambda e: f"{upper}_ERR_{e}")
+                      if own else []),
             "returns_bool": k.returns_bool,
         })
     kernel_public = {k.name: k.public for k in derivation.kernels}
