@@ -2030,17 +2030,9 @@ _SMALL_ANGLE = 1e-16
 _BODY_CENTRE = _BODY.mean(axis=0)
 _BODY_CENTRED = _BODY - _BODY_CENTRE
 _BODY_SCALE = math.sqrt(2.0) * 4 / float(np.sum(np.sqrt(np.sum(_BODY_CENTRED ** 2, axis=1))))
-_E3 = np.array([0.0, 0.0, 1.0])
-
-#: [w]x = (w @ _HAT).reshape(3, 3); and [-[R b]x | I] (3 x 6), the derivative of the point R b + T
-#: in (w, dT), = (R b) @ _MINUS_HAT_I + _ZERO_I, flattened.
-_HAT = np.array([np.cross(e, np.eye(3)).T.ravel() for e in np.eye(3)])
-_MINUS_HAT_I = np.zeros((3, 3, 6))
-_MINUS_HAT_I[:, :, :3] = -_HAT.reshape(3, 3, 3)
-_MINUS_HAT_I = _MINUS_HAT_I.reshape(3, 18)
-_ZERO_I = np.hstack([np.zeros((3, 3)), np.eye(3)]).ravel()
-_A2 = np.ascontiguousarray(_A[:2])
-_A2T = np.ascontiguousarray(_A2.T)
+#: The body points and the intrinsics' first two rows as floats, for the scalar reprojection.
+_BODY_ROWS = _BODY.tolist()
+_A_ROWS = _A[:2].tolist()
 
 #: The DLT's rows (u then v of each point) in the unknowns h_00..h_21 for the body in Hartley's
 #: normalisation: their first six columns are the body's; the last two are -M times _DLT_BODY.
@@ -2093,18 +2085,19 @@ def _pose_from_points(P):
     if h is None:
         return None
     starts = []
+    points = P.tolist()
     translation = _plane_translation(m)
     for R in _ippe(h):
         t = translation(R)
         if t is None:
             continue
         T = np.array(t) - np.dot(R[:, :2], _BODY_CENTRE)
-        state = _reprojection(P, R, T)
+        state = _reprojection(points, R, T)
         if state is not None:
             starts.append((state[0], len(starts), R, T, state))
     best = None
     for _, _, R, T, state in sorted(starts, key=lambda s: s[:2]):
-        refined = _gauss_newton_pose(P, R, T, state, best)
+        refined = _gauss_newton_pose(points, R, T, state, best)
         if refined is not None and (best is None or refined[0] < best[0]):
             best = refined
     if best is None:
@@ -2210,22 +2203,35 @@ def _exp_so3(w0, w1, w2):
                      [-a * w1 + b * w0 * w2, a * w0 + b * w1 * w2, 1.0 - b * (w0 * w0 + w1 * w1)]])
 
 
-def _reprojection(P, R, T):
-    """(cost, J, r): the squared reprojection error of the pose (R, T) against the image points P,
-    its residual r (2n) and the residual's Jacobian J (2n x 6) in (w, dT) for R <- exp([w]x) R,
-    T <- T + dT (one pass: nearly every trial is kept and needs J); None when a point is behind
-    the camera."""
-    rb = np.dot(_BODY, R[:, :2].T)               # R b_i, n x 3 (np.dot: less per-call cost than @)
-    p = rb + T
-    z = p[:, 2]
-    if not np.minimum.reduce(z) > 0.0:
-        return None
-    iz = (1.0 / z)[:, None]
-    image = np.dot(p, _A2T) * iz                 # n x 2
-    r = (image - P).ravel()
-    D = (_A2 - image[:, :, None] * _E3) * iz[:, :, None]                  # d image / d p, n x 2 x 3
-    J = (D @ (np.dot(rb, _MINUS_HAT_I) + _ZERO_I).reshape(-1, 3, 6)).reshape(-1, 6)   # D [-[R b]x | I]
-    return float(r @ r), J, r
+def _reprojection(points, R, T):
+    """(cost, J, r): the squared reprojection error of the pose (R, T) against the image points
+    (n pairs of floats), its residual r (2n) and the residual's Jacobian J (2n x 6) in (w, dT) for
+    R <- exp([w]x) R, T <- T + dT (one pass: nearly every trial is kept and needs J); None when a
+    point is behind the camera.  In floats, the C runtime's nfr_reprojection step for step: for a
+    few points Python's arithmetic costs less than numpy's calls on arrays this small."""
+    (r0, r1, _), (r3, r4, _), (r6, r7, _) = R.tolist()
+    t0, t1, t2 = T.tolist()
+    (a0, a1, a2), (a3, a4, a5) = _A_ROWS
+    cost = 0.0
+    rows, r = [], []
+    for (b0, b1), (y0, y1) in zip(_BODY_ROWS, points):
+        rb0, rb1, rb2 = r0 * b0 + r1 * b1, r3 * b0 + r4 * b1, r6 * b0 + r7 * b1
+        p0, p1, p2 = rb0 + t0, rb1 + t1, rb2 + t2
+        if not p2 > 0.0:
+            return None
+        iz = 1.0 / p2
+        u = (a0 * p0 + a1 * p1 + a2 * p2) * iz
+        v = (a3 * p0 + a4 * p1 + a5 * p2) * iz
+        eu, ev = u - y0, v - y1
+        cost += eu * eu
+        cost += ev * ev
+        # the rows of J: d image / d p times [-[R b]x | I]
+        d0, d1, d2 = a0 * iz, a1 * iz, (a2 - u) * iz
+        rows.append((d2 * rb1 - d1 * rb2, d0 * rb2 - d2 * rb0, d1 * rb0 - d0 * rb1, d0, d1, d2))
+        d0, d1, d2 = a3 * iz, a4 * iz, (a5 - v) * iz
+        rows.append((d2 * rb1 - d1 * rb2, d0 * rb2 - d2 * rb0, d1 * rb0 - d0 * rb1, d0, d1, d2))
+        r += (eu, ev)
+    return cost, np.array(rows), np.array(r)
 
 
 def _apart(R, T, R0, T0):
@@ -2234,7 +2240,7 @@ def _apart(R, T, R0, T0):
     return max(float(np.abs(R - R0).max()), float(np.abs(T - T0).max() / np.abs(T0).max()))
 
 
-def _gauss_newton_pose(P, R, T, state, other):
+def _gauss_newton_pose(points, R, T, state, other):
     """At most _GAUSS_NEWTON trials of a structured quasi-Newton method on the reprojection error
     from (R, T), whose (cost, J, r) is ``state`` (`_reprojection`): each solves
     (J^T J + S) step = -J^T r (`_solve_spd6`) and tries (exp([a w]x) R, T + a dT).  S stands in for
@@ -2272,7 +2278,7 @@ def _gauss_newton_pose(P, R, T, state, other):
         w0, w1, w2, t0, t1, t2 = [alpha * s for s in step]
         R2 = np.dot(_exp_so3(w0, w1, w2), R)
         T2 = T + np.array([t0, t1, t2])
-        trial = _reprojection(P, R2, T2)
+        trial = _reprojection(points, R2, T2)
         if trial is None or not trial[0] <= cost:
             alpha *= 0.25
             continue
