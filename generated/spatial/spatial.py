@@ -2213,7 +2213,7 @@ def _reprojection(points, R, T):
     t0, t1, t2 = T.tolist()
     (a0, a1, a2), (a3, a4, a5) = _A_ROWS
     cost = 0.0
-    rows, r = [], []
+    jac, r = [], []                              # J row by row, flat (np.fromiter reads it fastest)
     for (b0, b1), (y0, y1) in zip(_BODY_ROWS, points):
         rb0, rb1, rb2 = r0 * b0 + r1 * b1, r3 * b0 + r4 * b1, r6 * b0 + r7 * b1
         p0, p1, p2 = rb0 + t0, rb1 + t1, rb2 + t2
@@ -2227,11 +2227,11 @@ def _reprojection(points, R, T):
         cost += ev * ev
         # the rows of J: d image / d p times [-[R b]x | I]
         d0, d1, d2 = a0 * iz, a1 * iz, (a2 - u) * iz
-        rows.append((d2 * rb1 - d1 * rb2, d0 * rb2 - d2 * rb0, d1 * rb0 - d0 * rb1, d0, d1, d2))
+        jac += (d2 * rb1 - d1 * rb2, d0 * rb2 - d2 * rb0, d1 * rb0 - d0 * rb1, d0, d1, d2)
         d0, d1, d2 = a3 * iz, a4 * iz, (a5 - v) * iz
-        rows.append((d2 * rb1 - d1 * rb2, d0 * rb2 - d2 * rb0, d1 * rb0 - d0 * rb1, d0, d1, d2))
+        jac += (d2 * rb1 - d1 * rb2, d0 * rb2 - d2 * rb0, d1 * rb0 - d0 * rb1, d0, d1, d2)
         r += (eu, ev)
-    return cost, np.array(rows), np.array(r)
+    return cost, np.fromiter(jac, float, len(jac)).reshape(-1, 6), np.array(r)
 
 
 def _apart(R, T, R0, T0):
