@@ -86,16 +86,33 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     """
     n = len(zb)
     below, above = symbols("one_minus_z", n), symbols("one_plus_z", n)
-    inv, f = symbols("inv_root", n), symbols("f", n)
     m = len(zeta)
     half, s_half, c_half = symbols("half_angle", m), symbols("sin_half", m), symbols("cos_half", m)
     sin_half_sq, sin_cos_half = symbols("sin_half_sq", m), symbols("sin_cos_half", m)
     phi_bar = sp.Symbol("phi_bar", real=True)
     bindings = tuple((below[i], 1 - zb[i]) for i in range(n)) + tuple((above[i], 1 + zb[i]) for i in range(n))
-    # one square root and one reciprocal per coordinate: 1 / (1 - z_i^2)^(1/2), which f_i and its
-    # derivative f'_i (the same root cubed) share
-    bindings += tuple((inv[i], 1 / sp.sqrt(below[i] * above[i])) for i in range(n))
-    bindings += tuple((f[i], (zb[i] - sp.Float(z_goal[i])) * inv[i]) for i in range(n))
+    K = constant_matrix(K_rows)
+    diagonal = all(K[i, j] == 0 for i in range(n) for j in range(n) if i != j)
+    offset = [zb[i] - sp.Float(z_goal[i]) for i in range(n)]
+    if diagonal:
+        # f_i enters (36) and (38) only as f_i^2 = (z_i - z_i*)^2 / (1 - z_i^2) and
+        # f_i f'_i = (z_i - z_i*)(1 - z_i z_i*) / (1 - z_i^2)^2: one reciprocal per coordinate and no
+        # square root at all
+        inv_gap, f_sq = symbols("inv_gap", n), symbols("f_sq", n)
+        bindings += tuple((inv_gap[i], 1 / (below[i] * above[i])) for i in range(n))
+        bindings += tuple((f_sq[i], offset[i] ** 2 * inv_gap[i]) for i in range(n))
+        quadratic = sum((K[i, i] * f_sq[i] for i in range(n)), sp.Integer(0))
+        d_quadratic = [K[i, i] * offset[i] * (1 - zb[i] * sp.Float(z_goal[i])) * inv_gap[i] ** 2 for i in range(n)]
+    else:
+        # one square root and one reciprocal per coordinate: 1 / (1 - z_i^2)^(1/2), which f_i and
+        # its derivative f'_i (the same root cubed) share
+        inv, f = symbols("inv_root", n), symbols("f", n)
+        bindings += tuple((inv[i], 1 / sp.sqrt(below[i] * above[i])) for i in range(n))
+        bindings += tuple((f[i], offset[i] * inv[i]) for i in range(n))
+        fv = sp.Matrix(f)
+        quadratic = (fv.T * K * fv)[0, 0]
+        kf = K * fv
+        d_quadratic = [kf[i] * (1 - zb[i] * sp.Float(z_goal[i])) * inv[i] ** 3 for i in range(n)]
     # one sine and one cosine of the half angle per circle: 1 - cos x = 2 sin^2(x/2) and
     # sin x = 2 sin(x/2) cos(x/2)
     angles = []
@@ -103,17 +120,13 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
         angles.append(((half[j], (zj - sp.Float(z_goal[n + j])) / 2), (s_half[j], sp.sin(half[j])),
                        (c_half[j], sp.cos(half[j])), (sin_half_sq[j], s_half[j] ** 2),
                        (sin_cos_half[j], s_half[j] * c_half[j])))
-    K = constant_matrix(K_rows)
-    fv = sp.Matrix(f)
     torus = sum((constant(2 * kap) * sin_half_sq[j] for j, kap in enumerate(kappa)), sp.Integer(0))
-    tail = ((phi_bar, sp.Rational(1, 2) * (fv.T * K * fv)[0, 0] + torus),)
+    tail = ((phi_bar, sp.Rational(1, 2) * quadratic + torus),)
     nf = phi_bar / (1 + phi_bar)                                               # (37)
     # (38): Dphi-bar = [f^T K Df, kappa_i sin(zeta_i - zeta_i*)], Df = diag(f'_i) with
     # f'_i = (1 - z_i z_i*) / (1 - z_i^2)^(3/2); and Dphi~ = Dphi-bar / (1 + phi-bar)^2, since
     # sigma(x) = x / (1 + x) has sigma' = 1 / (1 + x)^2 (no difference of nearly equal terms).
-    df = [(1 - zb[i] * sp.Float(z_goal[i])) * inv[i] ** 3 for i in range(n)]
-    kf = K * fv
-    d_phi_bar = [kf[i] * df[i] for i in range(n)] + [constant(2 * kap) * sin_cos_half[j] for j, kap in enumerate(kappa)]
+    d_phi_bar = d_quadratic + [constant(2 * kap) * sin_cos_half[j] for j, kap in enumerate(kappa)]
     d_phi_bar = sp.Matrix(d_phi_bar)
     gradient = d_phi_bar / (1 + phi_bar) ** 2
     names = names or [f"z_{i}" for i in range(n)]
