@@ -69,6 +69,32 @@ def test_nf_and_gradient_are_36_to_38(case, rng):
         np.testing.assert_allclose(out, grad, rtol=1e-10, atol=1e-14)
 
 
+def test_hand_written_peer_is_38(case, rng, build_dir):
+    """The bench's hand-written gradient (root-free for a diagonal K, as buehler's; with a root per
+    coordinate for joints_n3_m2's coupled K) against the closed form (38), inside and at 1e-12 of
+    the faces, and refusing a point on a face."""
+    import ctypes
+
+    from nfgen.harness import compile_shared
+    from nfgen.peers.hand_box_torus import hand_gradient_c
+
+    _, _, manifest, _ = case
+    K, kappa, zg, zetag, n, m = paper(manifest)
+    source = build_dir / f"hand_{manifest['name']}.c"
+    source.write_text("#include <math.h>\n" + hand_gradient_c("hand", n, m, K.tolist(), kappa.tolist(),
+                                                                  list(zg) + list(zetag))
+                      + "int hand_entry(const double *z, double *grad) { return hand(z, grad); }\n")
+    entry = ctypes.CDLL(str(compile_shared(source, build_dir))).hand_entry
+    entry.restype = ctypes.c_int
+    grad = np.zeros(n + m)
+    points = random_z(manifest, rng, 100) + random_z(manifest, rng, 20, edge=1 - 1e-12)
+    for z in points:
+        assert entry(np.ascontiguousarray(z).ctypes.data_as(ctypes.c_void_p), grad.ctypes.data_as(ctypes.c_void_p)) == 0
+        np.testing.assert_allclose(grad, closed_form(manifest, z)[1], rtol=1e-10, atol=1e-14)
+    face = np.concatenate([np.ones(n), np.zeros(m)])
+    assert entry(face.ctypes.data_as(ctypes.c_void_p), grad.ctypes.data_as(ctypes.c_void_p)) == 1
+
+
 def test_gradient_against_finite_differences_and_casadi(case, rng):
     py, _, manifest, problem = case
     model = problem.model
