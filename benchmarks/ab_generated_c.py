@@ -99,7 +99,7 @@ def _call(prefix: str, f: dict) -> str:
 
 def _body(text: str, symbol: str) -> str:
     """The text of C function ``symbol`` (its definition to the closing brace at column 0)."""
-    match = re.search(rf"^(?:static )?\w+ {symbol}\(.*?^}}", text, re.S | re.M)
+    match = re.search(rf"^(?:static )?(?:inline )?\w+ {symbol}\(.*?^}}", text, re.S | re.M)
     return match.group(0) if match else ""
 
 
