@@ -42,26 +42,25 @@ __attribute__((always_inline))
 static inline int buehler_kernels(const double *q, const double *y, const double *z, const double *qdot, double *out, int n, unsigned want)
 {
     double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
-    double z2_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0;
-    double z0_1 = 0.0, z1_1 = 0.0, t0 = 0.0, t1 = 0.0, frame2_21 = 0.0, frame2_23 = 0.0, t2 = 0.0, t3 = 0.0;
-    double frame3_22 = 0.0, r2 = 0.0, frame2_03 = 0.0, frame2_11 = 0.0, frame2_13 = 0.0, frame3_02 = 0.0, frame3_12 = 0.0, r0 = 0.0;
-    double r1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, y0 = 0.0, y1 = 0.0, z0 = 0.0, z1 = 0.0;
-    double one_minus_z0 = 0.0, one_minus_z1 = 0.0, one_plus_z0 = 0.0, one_plus_z1 = 0.0, frame2_00 = 0.0, frame2_10 = 0.0, frame2_20 = 0.0, frame3_01 = 0.0;
-    double frame3_11 = 0.0, frame3_21 = 0.0, t7 = 0.0, t8 = 0.0, H01 = 0.0, H11 = 0.0, H21 = 0.0, w0 = 0.0;
-    double w1 = 0.0, y2 = 0.0, dpose1_0 = 0.0, dpose1_1 = 0.0, dpose1_2 = 0.0, dpose2_0 = 0.0, dpose2_1 = 0.0, dpose3_0 = 0.0;
-    double dpose5_0 = 0.0, dpose5_1 = 0.0, dpose5_2 = 0.0, dpose6_0 = 0.0, dpose6_1 = 0.0, dpose7_0 = 0.0, dpose9_0 = 0.0, dpose9_1 = 0.0;
-    double dpose9_2 = 0.0, dpose10_0 = 0.0, dpose10_1 = 0.0, dpose11_0 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0;
-    double t13 = 0.0, t14 = 0.0, t15 = 0.0, t16 = 0.0, t17 = 0.0, t18 = 0.0, t19 = 0.0, t20 = 0.0;
-    double t21 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t28 = 0.0, t29 = 0.0, t31 = 0.0;
-    double t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0, t36 = 0.0, t37 = 0.0, t40 = 0.0, t41 = 0.0;
-    double t42 = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0, t46 = 0.0, t47 = 0.0, t49 = 0.0, t50 = 0.0;
-    double t52 = 0.0, t53 = 0.0, half_angle0_1 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, sin_half0_1 = 0.0, phi_bar_2 = 0.0, t56 = 0.0;
-    double inv_gap0 = 0.0, inv_gap1 = 0.0, turned_v0 = 0.0, inv_radius0 = 0.0, t60 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0;
-    double inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, phi_total = 0.0, t63 = 0.0, t70 = 0.0;
-    double t71 = 0.0, t72 = 0.0, link2_01 = 0.0, link2_03 = 0.0, link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0;
-    double dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, t74 = 0.0, t75 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0;
-    double dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0;
-    double dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, t103 = 0.0, t104 = 0.0;
+    double z2_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
+    double t0 = 0.0, t1 = 0.0, frame2_21 = 0.0, frame2_23 = 0.0, t2 = 0.0, t3 = 0.0, frame3_22 = 0.0, r2 = 0.0;
+    double frame2_03 = 0.0, frame2_11 = 0.0, frame2_13 = 0.0, frame3_02 = 0.0, frame3_12 = 0.0, r0 = 0.0, r1 = 0.0, t4 = 0.0;
+    double t5 = 0.0, t6 = 0.0, y0 = 0.0, y1 = 0.0, z0 = 0.0, z1 = 0.0, gap0 = 0.0, gap1 = 0.0;
+    double frame2_00 = 0.0, frame2_10 = 0.0, frame2_20 = 0.0, frame3_01 = 0.0, frame3_11 = 0.0, frame3_21 = 0.0, t7 = 0.0, t8 = 0.0;
+    double H01 = 0.0, H11 = 0.0, H21 = 0.0, w0 = 0.0, w1 = 0.0, y2 = 0.0, dpose1_0 = 0.0, dpose1_1 = 0.0;
+    double dpose1_2 = 0.0, dpose2_0 = 0.0, dpose2_1 = 0.0, dpose3_0 = 0.0, dpose5_0 = 0.0, dpose5_1 = 0.0, dpose5_2 = 0.0, dpose6_0 = 0.0;
+    double dpose6_1 = 0.0, dpose7_0 = 0.0, dpose9_0 = 0.0, dpose9_1 = 0.0, dpose9_2 = 0.0, dpose10_0 = 0.0, dpose10_1 = 0.0, dpose11_0 = 0.0;
+    double t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, t13 = 0.0, t14 = 0.0, t15 = 0.0, t16 = 0.0;
+    double t17 = 0.0, t18 = 0.0, t19 = 0.0, t20 = 0.0, t21 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0;
+    double t26 = 0.0, t28 = 0.0, t29 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0;
+    double t36 = 0.0, t37 = 0.0, t40 = 0.0, t41 = 0.0, t42 = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0;
+    double t46 = 0.0, t47 = 0.0, t49 = 0.0, t50 = 0.0, t52 = 0.0, t53 = 0.0, half_angle0_1 = 0.0, sin_half0_1 = 0.0;
+    double inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, phi_bar_2 = 0.0, t56 = 0.0, turned_v0 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0, inv_radius0 = 0.0;
+    double t58 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0;
+    double inv_above_limit1 = 0.0, phi_total = 0.0, t63 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0, link2_01 = 0.0, link2_03 = 0.0;
+    double link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, t74 = 0.0, t75 = 0.0;
+    double dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0;
+    double dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, t103 = 0.0, t104 = 0.0;
     if ((want & 0x3f9bu) && !buehler_finite(q, 3)) {
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
@@ -101,11 +100,13 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         qd2 = qdot[2];
     }
     if (want & 0x60u) {
-        one_minus_z0_2 = 1.0 - z0_2;
-        one_minus_z1_2 = 1.0 - z1_2;
-        one_plus_z0_2 = z0_2 + 1.0;
-        one_plus_z1_2 = z1_2 + 1.0;
-        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0)) {
+        const double one_minus_z0_2 = 1.0 - z0_2;
+        const double one_minus_z1_2 = 1.0 - z1_2;
+        const double one_plus_z0_2 = z0_2 + 1.0;
+        const double one_plus_z1_2 = z1_2 + 1.0;
+        gap0_2 = one_minus_z0_2*one_plus_z0_2;
+        gap1_2 = one_minus_z1_2*one_plus_z1_2;
+        if (!(gap0_2 > 0.0 && gap1_2 > 0.0)) {
             buehler_fill_nan(out, n);
             return BUEHLER_ERR_OUTSIDE_MODEL;
         }
@@ -127,7 +128,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double one_minus_z1_1 = 1.0 - z1_1;
         const double one_plus_z0_1 = z0_1 + 1.0;
         const double one_plus_z1_1 = z1_1 + 1.0;
-        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0)) {
+        const double gap0_1 = one_minus_z0_1*one_plus_z0_1;
+        const double gap1_1 = one_minus_z1_1*one_plus_z1_1;
+        if (!(gap0_1 > 0.0 && gap1_1 > 0.0)) {
             buehler_fill_nan(out, n);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
@@ -187,11 +190,13 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         }
         z0 = 0.004098360655737705*y0 - 1.0819672131147542;
         z1 = 0.00423728813559322*y1 - 1.0847457627118644;
-        one_minus_z0 = 1.0 - z0;
-        one_minus_z1 = 1.0 - z1;
-        one_plus_z0 = z0 + 1.0;
-        one_plus_z1 = z1 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0)) {
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        gap0 = one_minus_z0*one_plus_z0;
+        gap1 = one_minus_z1*one_plus_z1;
+        if (!(gap0 > 0.0 && gap1 > 0.0)) {
             buehler_fill_nan(out, n);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
@@ -376,14 +381,14 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     }
     if (want & 0x60u) {
         half_angle0_1 = (0.5)*z2_2 - 0.5353981633974483;
-        inv_gap0_2 = 1.0/(one_minus_z0_2*one_plus_z0_2);
-        inv_gap1_2 = 1.0/(one_minus_z1_2*one_plus_z1_2);
         sin_half0_1 = sin(half_angle0_1);
+        inv_gap0_2 = (1.0/gap0_2);
+        inv_gap1_2 = (1.0/gap1_2);
+        const double sin_half_sq0_2 = (sin_half0_1*sin_half0_1);
         const double t54 = z0_2 + 0.11475409836065575;
         const double f_sq0_2 = inv_gap0_2*(t54*t54);
         const double t55 = z1_2 - 2.220446049250313e-16;
         const double f_sq1_2 = inv_gap1_2*(t55*t55);
-        const double sin_half_sq0_2 = (sin_half0_1*sin_half0_1);
         phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + sin_half_sq0_2;
         t56 = phi_bar_2 + 1.0;
     }
@@ -399,19 +404,19 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[2] = sin_cos_half0_2*t57;
     }
     if (want & 0x580u) {
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0);
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1);
         const double radius0 = sqrt((w0*w0) + (w1*w1));
         const double turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1;
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1;
-        const double t58 = z0 + 0.11475409836065575;
-        const double f_sq0 = inv_gap0*(t58*t58);
-        const double t59 = z1 - 2.220446049250313e-16;
-        const double f_sq1 = inv_gap1*(t59*t59);
+        inv_gap0 = (1.0/gap0);
+        inv_gap1 = (1.0/gap1);
         inv_radius0 = (1.0/radius0);
         const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        t60 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
+        t58 = (0.5)*inv_radius0;
+        const double t59 = z0 + 0.11475409836065575;
+        const double f_sq0 = inv_gap0*(t59*t59);
+        const double t60 = z1 - 2.220446049250313e-16;
+        const double f_sq1 = inv_gap1*(t60*t60);
+        const double sin_half_sq0 = t58*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
         const double phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0;
         const double t61 = 0.8333333333333334*q0;
         const double t62 = 1.1111111111111112*q1;
@@ -435,7 +440,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[0] = phi_total/t63;
     }
     if (want & 0x500u) {
-        const double sin_cos_half0 = t60*turned_v0;
+        const double sin_cos_half0 = t58*turned_v0;
         const double t64 = (1.0/(t63*t63));
         const double t65 = 0.00423728813559322*(inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16);
         const double t66 = 0.004098360655737705*(inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575);

@@ -249,7 +249,9 @@ def image_to_model(y):
         one_minus_z1 = 1.0 - z1
         one_plus_z0 = z0 + 1.0
         one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
             return _nan((3,))
         z_0 = z0
         z_1 = z1
@@ -309,7 +311,9 @@ def model_map(q):
         one_minus_z1 = 1.0 - z1
         one_plus_z0 = z0 + 1.0
         one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
             return _nan((3,))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
@@ -383,7 +387,9 @@ def model_map_jacobian(q):
         one_minus_z1 = 1.0 - z1
         one_plus_z0 = z0 + 1.0
         one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
             return _nan((3, 3))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
@@ -474,17 +480,19 @@ def model_nf(z):
         one_minus_z1 = 1.0 - z1
         one_plus_z0 = z0 + 1.0
         one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
             return math.nan
         half_angle0 = (0.5)*z2 - 0.5353981633974483
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
         sin_half0 = math.sin(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        sin_half_sq0 = (sin_half0*sin_half0)
         t54 = z0 + 0.11475409836065575
         f_sq0 = inv_gap0*(t54*t54)
         t55 = z1 - 2.220446049250313e-16
         f_sq1 = inv_gap1*(t55*t55)
-        sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
         t56 = phi_bar + 1.0
         phi_0 = phi_bar/t56
@@ -511,17 +519,19 @@ def model_nf_gradient(z):
         one_minus_z1 = 1.0 - z1
         one_plus_z0 = z0 + 1.0
         one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
             return _nan((3,))
         half_angle0 = (0.5)*z2 - 0.5353981633974483
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
         sin_half0 = math.sin(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        sin_half_sq0 = (sin_half0*sin_half0)
         t54 = z0 + 0.11475409836065575
         f_sq0 = inv_gap0*(t54*t54)
         t55 = z1 - 2.220446049250313e-16
         f_sq1 = inv_gap1*(t55*t55)
-        sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
         t56 = phi_bar + 1.0
         cos_half0 = math.cos(half_angle0)
@@ -585,7 +595,9 @@ def nf(q):
         one_minus_z1 = 1.0 - z1
         one_plus_z0 = z0 + 1.0
         one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
             return math.nan
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
@@ -600,19 +612,19 @@ def nf(q):
         H21 = -frame2_20*t8 + frame3_21*t7
         w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21)
         w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21)
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
         radius0 = math.sqrt((w0*w0) + (w1*w1))
         turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1
-        t58 = z0 + 0.11475409836065575
-        f_sq0 = inv_gap0*(t58*t58)
-        t59 = z1 - 2.220446049250313e-16
-        f_sq1 = inv_gap1*(t59*t59)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t60 = (0.5)*inv_radius0
-        sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t58 = (0.5)*inv_radius0
+        t59 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t59*t59)
+        t60 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t60*t60)
+        sin_half_sq0 = t58*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
         t61 = 0.8333333333333334*q0
         t62 = 1.1111111111111112*q1
@@ -687,7 +699,9 @@ def nf_gradient(q):
         one_minus_z1 = 1.0 - z1
         one_plus_z0 = z0 + 1.0
         one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
             return _nan((3,))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
@@ -741,19 +755,19 @@ def nf_gradient(q):
         t51 = 1400.0*t41
         t52 = H11*t51 - t21*t46 + t28
         t53 = H01*t51 - t21*t40 + t29
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
         radius0 = math.sqrt((w0*w0) + (w1*w1))
         turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1
-        t58 = z0 + 0.11475409836065575
-        f_sq0 = inv_gap0*(t58*t58)
-        t59 = z1 - 2.220446049250313e-16
-        f_sq1 = inv_gap1*(t59*t59)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t60 = (0.5)*inv_radius0
-        sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t58 = (0.5)*inv_radius0
+        t59 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t59*t59)
+        t60 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t60*t60)
+        sin_half_sq0 = t58*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
         t61 = 0.8333333333333334*q0
         t62 = 1.1111111111111112*q1
@@ -772,7 +786,7 @@ def nf_gradient(q):
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
         t63 = phi_total + 1.0
-        sin_cos_half0 = t60*turned_v0
+        sin_cos_half0 = t58*turned_v0
         t64 = (1.0/(t63*t63))
         t65 = 0.00423728813559322*(inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
         t66 = 0.004098360655737705*(inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
@@ -840,7 +854,9 @@ def in_domain(q):
         one_minus_z1 = 1.0 - z1
         one_plus_z0 = z0 + 1.0
         one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
             return False
     except ArithmeticError:
         return False
@@ -894,7 +910,9 @@ def _gradient_and_gravity(q):
         one_minus_z1 = 1.0 - z1
         one_plus_z0 = z0 + 1.0
         one_plus_z1 = z1 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
             return _nan((6,))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
@@ -949,19 +967,19 @@ def _gradient_and_gravity(q):
         t51 = 1400.0*t41
         t52 = H11*t51 - t21*t46 + t28
         t53 = H01*t51 - t21*t40 + t29
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
         radius0 = math.sqrt((w0*w0) + (w1*w1))
         turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1
-        t58 = z0 + 0.11475409836065575
-        f_sq0 = inv_gap0*(t58*t58)
-        t59 = z1 - 2.220446049250313e-16
-        f_sq1 = inv_gap1*(t59*t59)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t60 = (0.5)*inv_radius0
-        sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t58 = (0.5)*inv_radius0
+        t59 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t59*t59)
+        t60 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t60*t60)
+        sin_half_sq0 = t58*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
         t61 = 0.8333333333333334*q0
         t62 = 1.1111111111111112*q1
@@ -980,7 +998,7 @@ def _gradient_and_gravity(q):
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
         t63 = phi_total + 1.0
-        sin_cos_half0 = t60*turned_v0
+        sin_cos_half0 = t58*turned_v0
         t64 = (1.0/(t63*t63))
         t65 = 0.00423728813559322*(inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
         t66 = 0.004098360655737705*(inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)

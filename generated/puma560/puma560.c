@@ -596,91 +596,89 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     double y12_1 = 0.0, y13_1 = 0.0, y14_1 = 0.0, y15_1 = 0.0, t23 = 0.0, T_norm_1 = 0.0, T_xz_1 = 0.0, z0_1 = 0.0;
     double z1_1 = 0.0, z2_1 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, Rp02_1 = 0.0, Rp12_1 = 0.0;
     double Rp22_1 = 0.0, z3_1 = 0.0, cos_psi_1 = 0.0, z4_1 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0;
-    double t34 = 0.0, one_minus_z0_3 = 0.0, one_minus_z1_3 = 0.0, one_minus_z2_3 = 0.0, one_minus_z3_3 = 0.0, one_minus_z4_3 = 0.0, one_plus_z0_3 = 0.0, one_plus_z1_3 = 0.0;
-    double one_plus_z2_3 = 0.0, one_plus_z3_3 = 0.0, one_plus_z4_3 = 0.0, one_minus_z0_4 = 0.0, one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0, one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0;
-    double one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0, one_plus_z4_4 = 0.0, t35 = 0.0, t36 = 0.0, frame2_00 = 0.0;
-    double frame2_02 = 0.0, frame2_20 = 0.0, frame2_22 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, frame3_01 = 0.0, frame3_03 = 0.0;
-    double frame3_20 = 0.0, frame3_21 = 0.0, frame3_23 = 0.0, t41 = 0.0, t42 = 0.0, t43 = 0.0, frame4_00 = 0.0, frame4_01 = 0.0;
-    double frame4_02 = 0.0, frame4_03 = 0.0, frame4_20 = 0.0, frame4_21 = 0.0, frame4_22 = 0.0, frame4_23 = 0.0, t47 = 0.0, t48 = 0.0;
-    double frame5_00 = 0.0, frame5_02 = 0.0, frame5_03 = 0.0, frame5_20 = 0.0, frame5_22 = 0.0, frame5_23 = 0.0, t49 = 0.0, t50 = 0.0;
-    double frame6_00 = 0.0, frame6_01 = 0.0, frame6_02 = 0.0, frame6_20 = 0.0, frame6_21 = 0.0, frame6_22 = 0.0, t51 = 0.0, t52 = 0.0;
-    double t53 = 0.0, t54 = 0.0, t55 = 0.0, t56 = 0.0, H03 = 0.0, H23 = 0.0, t57 = 0.0, one_minus_z0_2 = 0.0;
-    double one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0, one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0, one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0;
-    double one_plus_z4_2 = 0.0, frame2_12 = 0.0, frame3_13 = 0.0, frame4_12 = 0.0, frame4_13 = 0.0, frame5_12 = 0.0, frame5_13 = 0.0, frame6_10 = 0.0;
-    double frame6_11 = 0.0, frame6_12 = 0.0, t60 = 0.0, t61 = 0.0, H02 = 0.0, H12 = 0.0, H13 = 0.0, H22 = 0.0;
-    double z0 = 0.0, z1 = 0.0, z2 = 0.0, t62 = 0.0, t63 = 0.0, t64 = 0.0, t65 = 0.0, Rp02 = 0.0;
-    double Rp12 = 0.0, Rp22 = 0.0, z3 = 0.0, cos_psi = 0.0, z4 = 0.0, one_minus_z0 = 0.0, one_minus_z1 = 0.0, one_minus_z2 = 0.0;
-    double one_minus_z3 = 0.0, one_minus_z4 = 0.0, one_plus_z0 = 0.0, one_plus_z1 = 0.0, one_plus_z2 = 0.0, one_plus_z3 = 0.0, one_plus_z4 = 0.0, H20 = 0.0;
-    double H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0, p3_2 = 0.0, p4_2 = 0.0, p5_2 = 0.0, p6_2 = 0.0;
-    double p7_2 = 0.0, t72 = 0.0, t73 = 0.0, t74 = 0.0, H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0;
-    double p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0;
-    double p4_0 = 0.0, p4_1 = 0.0, p5_0 = 0.0, p5_1 = 0.0, p6_0 = 0.0, p6_1 = 0.0, p7_0 = 0.0, p7_1 = 0.0;
-    double t83 = 0.0, t84 = 0.0, t85 = 0.0, t86 = 0.0, t87 = 0.0, t88 = 0.0, t89 = 0.0, t90 = 0.0;
-    double y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0;
-    double y8 = 0.0, y9 = 0.0, y10 = 0.0, y11 = 0.0, y12 = 0.0, y13 = 0.0, y14 = 0.0, y15 = 0.0;
-    double t91 = 0.0, t92 = 0.0, t93 = 0.0, t94 = 0.0, t95 = 0.0, t96 = 0.0, t97 = 0.0, t98 = 0.0;
-    double t99 = 0.0, t100 = 0.0, t101 = 0.0, t102 = 0.0, t103 = 0.0, t104 = 0.0, t105 = 0.0, t106 = 0.0;
-    double t107 = 0.0, t108 = 0.0, dpose0_0 = 0.0, dpose0_3 = 0.0, dpose0_4 = 0.0, dpose0_5 = 0.0, dpose1_0 = 0.0, dpose1_3 = 0.0;
-    double dpose1_4 = 0.0, dpose1_5 = 0.0, dpose3_0 = 0.0, dpose3_1 = 0.0, dpose3_2 = 0.0, dpose3_3 = 0.0, dpose3_4 = 0.0, dpose3_5 = 0.0;
-    double dpose4_0 = 0.0, dpose4_3 = 0.0, dpose4_4 = 0.0, dpose4_5 = 0.0, dpose5_0 = 0.0, dpose5_3 = 0.0, dpose5_4 = 0.0, dpose5_5 = 0.0;
-    double dpose7_0 = 0.0, dpose7_1 = 0.0, dpose7_2 = 0.0, dpose7_3 = 0.0, dpose7_4 = 0.0, dpose7_5 = 0.0, dpose8_0 = 0.0, dpose8_3 = 0.0;
-    double dpose8_4 = 0.0, dpose8_5 = 0.0, dpose9_0 = 0.0, dpose9_3 = 0.0, dpose9_4 = 0.0, dpose9_5 = 0.0, dpose11_0 = 0.0, dpose11_1 = 0.0;
-    double dpose11_2 = 0.0, dpose11_3 = 0.0, dpose11_4 = 0.0, dpose11_5 = 0.0, Rp00 = 0.0, Rp01 = 0.0, t263 = 0.0, t264 = 0.0;
-    double t265 = 0.0, dpose2_0 = 0.0, dpose2_3 = 0.0, dpose2_4 = 0.0, dpose2_5 = 0.0, dpose6_3 = 0.0, dpose6_4 = 0.0, dpose6_5 = 0.0;
-    double dpose10_3 = 0.0, dpose10_4 = 0.0, dpose10_5 = 0.0, inv_cos_psi = 0.0, t267 = 0.0, t268 = 0.0, t270 = 0.0, t271 = 0.0;
-    double t272 = 0.0, t273 = 0.0, t274 = 0.0, t275 = 0.0, t276 = 0.0, t277 = 0.0, t278 = 0.0, t279 = 0.0;
-    double t280 = 0.0, t281 = 0.0, t282 = 0.0, t283 = 0.0, t284 = 0.0, t285 = 0.0, t286 = 0.0, t287 = 0.0;
-    double t288 = 0.0, t289 = 0.0, t290 = 0.0, t291 = 0.0, t292 = 0.0, t293 = 0.0, t294 = 0.0, t295 = 0.0;
-    double t296 = 0.0, t297 = 0.0, t298 = 0.0, t299 = 0.0, t300 = 0.0, t301 = 0.0, t302 = 0.0, t303 = 0.0;
-    double t304 = 0.0, t305 = 0.0, t307 = 0.0, t308 = 0.0, t309 = 0.0, t310 = 0.0, t311 = 0.0, t312 = 0.0;
-    double t313 = 0.0, t314 = 0.0, t315 = 0.0, t316 = 0.0, t317 = 0.0, t318 = 0.0, t319 = 0.0, t320 = 0.0;
-    double t321 = 0.0, t322 = 0.0, t323 = 0.0, t324 = 0.0, t325 = 0.0, t326 = 0.0, t327 = 0.0, t328 = 0.0;
-    double t329 = 0.0, t330 = 0.0, t331 = 0.0, t332 = 0.0, t333 = 0.0, t334 = 0.0, t336 = 0.0, t337 = 0.0;
-    double t338 = 0.0, t339 = 0.0, t340 = 0.0, t341 = 0.0, t342 = 0.0, t344 = 0.0, t345 = 0.0, t346 = 0.0;
-    double t347 = 0.0, t348 = 0.0, t349 = 0.0, t350 = 0.0, t352 = 0.0, t353 = 0.0, t354 = 0.0, t355 = 0.0;
-    double t356 = 0.0, t357 = 0.0, t358 = 0.0, t359 = 0.0, t360 = 0.0, t361 = 0.0, t362 = 0.0, t363 = 0.0;
-    double t364 = 0.0, t365 = 0.0, t366 = 0.0, t367 = 0.0, t368 = 0.0, t369 = 0.0, t370 = 0.0, t371 = 0.0;
-    double half_angle0_2 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0, inv_gap2_4 = 0.0, inv_gap3_4 = 0.0, inv_gap4_4 = 0.0, sin_half0_2 = 0.0, phi_bar_5 = 0.0;
-    double t389 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0, inv_gap2 = 0.0, inv_gap3 = 0.0, inv_gap4 = 0.0, turned_v0 = 0.0, inv_radius0 = 0.0;
-    double t396 = 0.0, phi_bar = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0;
-    double inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, band_hi2 = 0.0, band_lo2 = 0.0, inv_below_limit2 = 0.0, inv_above_limit2 = 0.0, band_hi3 = 0.0, band_lo3 = 0.0;
-    double inv_below_limit3 = 0.0, inv_above_limit3 = 0.0, band_hi4 = 0.0, band_lo4 = 0.0, inv_below_limit4 = 0.0, inv_above_limit4 = 0.0, beta_limits = 0.0, phi_total = 0.0;
-    double t402 = 0.0, t403 = 0.0, t416 = 0.0, t421 = 0.0, t434 = 0.0, t440 = 0.0, t445 = 0.0, t446 = 0.0;
-    double t447 = 0.0, t448 = 0.0, t449 = 0.0, t450 = 0.0, t451 = 0.0, t452 = 0.0, t453 = 0.0, t454 = 0.0;
-    double t455 = 0.0, t456 = 0.0, t457 = 0.0, t458 = 0.0, link2_12 = 0.0, t459 = 0.0, t460 = 0.0, link3_01 = 0.0;
-    double link3_03 = 0.0, link3_11 = 0.0, link3_13 = 0.0, link4_00 = 0.0, link4_01 = 0.0, link4_02 = 0.0, link4_03 = 0.0, link4_10 = 0.0;
-    double link4_11 = 0.0, link4_12 = 0.0, link4_13 = 0.0, link5_00 = 0.0, link5_02 = 0.0, link5_03 = 0.0, link5_10 = 0.0, link5_12 = 0.0;
-    double link5_13 = 0.0, link6_02 = 0.0, link6_12 = 0.0, t467 = 0.0, t468 = 0.0, t469 = 0.0, t470 = 0.0, dyn_com1_0 = 0.0;
-    double dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_com3_0 = 0.0, dyn_com3_1 = 0.0, dyn_com5_0 = 0.0, dyn_com5_1 = 0.0, dyn_moment5_0 = 0.0;
-    double dyn_moment5_1 = 0.0, dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, t471 = 0.0;
-    double t472 = 0.0, t473 = 0.0, t474 = 0.0, t475 = 0.0, t476 = 0.0, link3_23 = 0.0, link4_20 = 0.0, link4_22 = 0.0;
-    double link4_23 = 0.0, link5_20 = 0.0, link5_22 = 0.0, link5_23 = 0.0, link6_20 = 0.0, link6_21 = 0.0, link6_22 = 0.0, link6_00 = 0.0;
-    double link6_01 = 0.0, link6_10 = 0.0, link6_11 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0;
-    double dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0;
-    double dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0;
-    double dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0;
-    double dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t562 = 0.0, t563 = 0.0, t564 = 0.0;
-    double t565 = 0.0, t566 = 0.0, t567 = 0.0, t568 = 0.0, t569 = 0.0, t570 = 0.0, t571 = 0.0, t572 = 0.0;
-    double t573 = 0.0, t574 = 0.0, t575 = 0.0, t576 = 0.0, Rp00_1 = 0.0, Rp01_1 = 0.0, z5_1 = 0.0, inv_cos_psi_1 = 0.0;
-    double inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0, inv_gap4_3 = 0.0, f_sq0_3 = 0.0, f_sq1_3 = 0.0, f_sq2_3 = 0.0;
-    double f_sq3_3 = 0.0, f_sq4_3 = 0.0, W20 = 0.0, W21 = 0.0, W22 = 0.0, W23 = 0.0, W00 = 0.0, W01 = 0.0;
-    double W02 = 0.0, W03 = 0.0, W10 = 0.0, W11 = 0.0, W12 = 0.0, W13 = 0.0, turned_v0_1 = 0.0, t787 = 0.0;
-    double sin_half_sq0_1 = 0.0, sin_cos_half0_1 = 0.0, phi_total_1 = 0.0, t788 = 0.0, t792 = 0.0, t793 = 0.0, t794 = 0.0, t795 = 0.0;
-    double t796 = 0.0, t797 = 0.0, t801 = 0.0, t802 = 0.0, t803 = 0.0, t804 = 0.0, t805 = 0.0, t806 = 0.0;
-    double t807 = 0.0, t808 = 0.0, t809 = 0.0, t810 = 0.0, t811 = 0.0, t812 = 0.0, t813 = 0.0, t814 = 0.0;
-    double t815 = 0.0, t816 = 0.0, t818 = 0.0, t819 = 0.0, t820 = 0.0, t821 = 0.0, t822 = 0.0, t823 = 0.0;
-    double t824 = 0.0, t825 = 0.0, t826 = 0.0, t827 = 0.0, t828 = 0.0, t829 = 0.0, t830 = 0.0, t831 = 0.0;
-    double t832 = 0.0, t833 = 0.0, t835 = 0.0, t836 = 0.0, t837 = 0.0, t839 = 0.0, t840 = 0.0, t841 = 0.0;
-    double t842 = 0.0, t843 = 0.0, t844 = 0.0, t845 = 0.0, t846 = 0.0, t847 = 0.0, t848 = 0.0, t849 = 0.0;
-    double t850 = 0.0, t851 = 0.0, t852 = 0.0, t853 = 0.0, t854 = 0.0, t855 = 0.0, t859 = 0.0, t860 = 0.0;
-    double t861 = 0.0, t862 = 0.0, t863 = 0.0, t864 = 0.0, t865 = 0.0, t867 = 0.0, t869 = 0.0, t871 = 0.0;
-    double t872 = 0.0, t873 = 0.0, t874 = 0.0, t875 = 0.0, t876 = 0.0, t879 = 0.0, t881 = 0.0, t882 = 0.0;
-    double t883 = 0.0, t884 = 0.0, t885 = 0.0, t886 = 0.0, t887 = 0.0, t889 = 0.0, t890 = 0.0, t891 = 0.0;
-    double t892 = 0.0, t893 = 0.0, t894 = 0.0, t895 = 0.0, t896 = 0.0, t899 = 0.0, t900 = 0.0, t901 = 0.0;
-    double t902 = 0.0, t903 = 0.0, t904 = 0.0, t907 = 0.0, t908 = 0.0, t909 = 0.0, t910 = 0.0, t911 = 0.0;
-    double t912 = 0.0, t913 = 0.0, t916 = 0.0, t917 = 0.0, t918 = 0.0, t919 = 0.0, t920 = 0.0, t925 = 0.0;
-    double t926 = 0.0, t927 = 0.0, t934 = 0.0, t935 = 0.0, t936 = 0.0, t937 = 0.0, t944 = 0.0, t945 = 0.0;
-    double t946 = 0.0, t947 = 0.0, t948 = 0.0, t952 = 0.0, t953 = 0.0, t954 = 0.0;
+    double t34 = 0.0, gap0_3 = 0.0, gap1_3 = 0.0, gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, gap0_4 = 0.0, gap1_4 = 0.0;
+    double gap2_4 = 0.0, gap3_4 = 0.0, gap4_4 = 0.0, t35 = 0.0, t36 = 0.0, frame2_00 = 0.0, frame2_02 = 0.0, frame2_20 = 0.0;
+    double frame2_22 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, frame3_01 = 0.0, frame3_03 = 0.0, frame3_20 = 0.0, frame3_21 = 0.0;
+    double frame3_23 = 0.0, t41 = 0.0, t42 = 0.0, t43 = 0.0, frame4_00 = 0.0, frame4_01 = 0.0, frame4_02 = 0.0, frame4_03 = 0.0;
+    double frame4_20 = 0.0, frame4_21 = 0.0, frame4_22 = 0.0, frame4_23 = 0.0, t47 = 0.0, t48 = 0.0, frame5_00 = 0.0, frame5_02 = 0.0;
+    double frame5_03 = 0.0, frame5_20 = 0.0, frame5_22 = 0.0, frame5_23 = 0.0, t49 = 0.0, t50 = 0.0, frame6_00 = 0.0, frame6_01 = 0.0;
+    double frame6_02 = 0.0, frame6_20 = 0.0, frame6_21 = 0.0, frame6_22 = 0.0, t51 = 0.0, t52 = 0.0, t53 = 0.0, t54 = 0.0;
+    double t55 = 0.0, t56 = 0.0, H03 = 0.0, H23 = 0.0, t57 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, gap2_2 = 0.0;
+    double gap3_2 = 0.0, gap4_2 = 0.0, frame2_12 = 0.0, frame3_13 = 0.0, frame4_12 = 0.0, frame4_13 = 0.0, frame5_12 = 0.0, frame5_13 = 0.0;
+    double frame6_10 = 0.0, frame6_11 = 0.0, frame6_12 = 0.0, t60 = 0.0, t61 = 0.0, H02 = 0.0, H12 = 0.0, H13 = 0.0;
+    double H22 = 0.0, z0 = 0.0, z1 = 0.0, z2 = 0.0, t62 = 0.0, t63 = 0.0, t64 = 0.0, t65 = 0.0;
+    double Rp02 = 0.0, Rp12 = 0.0, Rp22 = 0.0, z3 = 0.0, cos_psi = 0.0, z4 = 0.0, gap0 = 0.0, gap1 = 0.0;
+    double gap2 = 0.0, gap3 = 0.0, gap4 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0;
+    double p3_2 = 0.0, p4_2 = 0.0, p5_2 = 0.0, p6_2 = 0.0, p7_2 = 0.0, t72 = 0.0, t73 = 0.0, t74 = 0.0;
+    double H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0, p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0;
+    double p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0, p4_0 = 0.0, p4_1 = 0.0, p5_0 = 0.0, p5_1 = 0.0;
+    double p6_0 = 0.0, p6_1 = 0.0, p7_0 = 0.0, p7_1 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0, t86 = 0.0;
+    double t87 = 0.0, t88 = 0.0, t89 = 0.0, t90 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0;
+    double y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0, y8 = 0.0, y9 = 0.0, y10 = 0.0, y11 = 0.0;
+    double y12 = 0.0, y13 = 0.0, y14 = 0.0, y15 = 0.0, t91 = 0.0, t92 = 0.0, t93 = 0.0, t94 = 0.0;
+    double t95 = 0.0, t96 = 0.0, t97 = 0.0, t98 = 0.0, t99 = 0.0, t100 = 0.0, t101 = 0.0, t102 = 0.0;
+    double t103 = 0.0, t104 = 0.0, t105 = 0.0, t106 = 0.0, t107 = 0.0, t108 = 0.0, dpose0_0 = 0.0, dpose0_3 = 0.0;
+    double dpose0_4 = 0.0, dpose0_5 = 0.0, dpose1_0 = 0.0, dpose1_3 = 0.0, dpose1_4 = 0.0, dpose1_5 = 0.0, dpose3_0 = 0.0, dpose3_1 = 0.0;
+    double dpose3_2 = 0.0, dpose3_3 = 0.0, dpose3_4 = 0.0, dpose3_5 = 0.0, dpose4_0 = 0.0, dpose4_3 = 0.0, dpose4_4 = 0.0, dpose4_5 = 0.0;
+    double dpose5_0 = 0.0, dpose5_3 = 0.0, dpose5_4 = 0.0, dpose5_5 = 0.0, dpose7_0 = 0.0, dpose7_1 = 0.0, dpose7_2 = 0.0, dpose7_3 = 0.0;
+    double dpose7_4 = 0.0, dpose7_5 = 0.0, dpose8_0 = 0.0, dpose8_3 = 0.0, dpose8_4 = 0.0, dpose8_5 = 0.0, dpose9_0 = 0.0, dpose9_3 = 0.0;
+    double dpose9_4 = 0.0, dpose9_5 = 0.0, dpose11_0 = 0.0, dpose11_1 = 0.0, dpose11_2 = 0.0, dpose11_3 = 0.0, dpose11_4 = 0.0, dpose11_5 = 0.0;
+    double Rp00 = 0.0, Rp01 = 0.0, t263 = 0.0, t264 = 0.0, t265 = 0.0, dpose2_0 = 0.0, dpose2_3 = 0.0, dpose2_4 = 0.0;
+    double dpose2_5 = 0.0, dpose6_3 = 0.0, dpose6_4 = 0.0, dpose6_5 = 0.0, dpose10_3 = 0.0, dpose10_4 = 0.0, dpose10_5 = 0.0, inv_cos_psi = 0.0;
+    double t267 = 0.0, t268 = 0.0, t270 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, t275 = 0.0;
+    double t276 = 0.0, t277 = 0.0, t278 = 0.0, t279 = 0.0, t280 = 0.0, t281 = 0.0, t282 = 0.0, t283 = 0.0;
+    double t284 = 0.0, t285 = 0.0, t286 = 0.0, t287 = 0.0, t288 = 0.0, t289 = 0.0, t290 = 0.0, t291 = 0.0;
+    double t292 = 0.0, t293 = 0.0, t294 = 0.0, t295 = 0.0, t296 = 0.0, t297 = 0.0, t298 = 0.0, t299 = 0.0;
+    double t300 = 0.0, t301 = 0.0, t302 = 0.0, t303 = 0.0, t304 = 0.0, t305 = 0.0, t307 = 0.0, t308 = 0.0;
+    double t309 = 0.0, t310 = 0.0, t311 = 0.0, t312 = 0.0, t313 = 0.0, t314 = 0.0, t315 = 0.0, t316 = 0.0;
+    double t317 = 0.0, t318 = 0.0, t319 = 0.0, t320 = 0.0, t321 = 0.0, t322 = 0.0, t323 = 0.0, t324 = 0.0;
+    double t325 = 0.0, t326 = 0.0, t327 = 0.0, t328 = 0.0, t329 = 0.0, t330 = 0.0, t331 = 0.0, t332 = 0.0;
+    double t333 = 0.0, t334 = 0.0, t336 = 0.0, t337 = 0.0, t338 = 0.0, t339 = 0.0, t340 = 0.0, t341 = 0.0;
+    double t342 = 0.0, t344 = 0.0, t345 = 0.0, t346 = 0.0, t347 = 0.0, t348 = 0.0, t349 = 0.0, t350 = 0.0;
+    double t352 = 0.0, t353 = 0.0, t354 = 0.0, t355 = 0.0, t356 = 0.0, t357 = 0.0, t358 = 0.0, t359 = 0.0;
+    double t360 = 0.0, t361 = 0.0, t362 = 0.0, t363 = 0.0, t364 = 0.0, t365 = 0.0, t366 = 0.0, t367 = 0.0;
+    double t368 = 0.0, t369 = 0.0, t370 = 0.0, t371 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0;
+    double inv_gap2_4 = 0.0, inv_gap3_4 = 0.0, inv_gap4_4 = 0.0, phi_bar_5 = 0.0, t389 = 0.0, turned_v0 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0;
+    double inv_gap2 = 0.0, inv_gap3 = 0.0, inv_gap4 = 0.0, inv_radius0 = 0.0, t391 = 0.0, phi_bar = 0.0, band_hi0 = 0.0, band_lo0 = 0.0;
+    double inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, band_hi2 = 0.0, band_lo2 = 0.0;
+    double inv_below_limit2 = 0.0, inv_above_limit2 = 0.0, band_hi3 = 0.0, band_lo3 = 0.0, inv_below_limit3 = 0.0, inv_above_limit3 = 0.0, band_hi4 = 0.0, band_lo4 = 0.0;
+    double inv_below_limit4 = 0.0, inv_above_limit4 = 0.0, beta_limits = 0.0, phi_total = 0.0, t402 = 0.0, t403 = 0.0, t416 = 0.0, t421 = 0.0;
+    double t434 = 0.0, t440 = 0.0, t445 = 0.0, t446 = 0.0, t447 = 0.0, t448 = 0.0, t449 = 0.0, t450 = 0.0;
+    double t451 = 0.0, t452 = 0.0, t453 = 0.0, t454 = 0.0, t455 = 0.0, t456 = 0.0, t457 = 0.0, t458 = 0.0;
+    double link2_12 = 0.0, t459 = 0.0, t460 = 0.0, link3_01 = 0.0, link3_03 = 0.0, link3_11 = 0.0, link3_13 = 0.0, link4_00 = 0.0;
+    double link4_01 = 0.0, link4_02 = 0.0, link4_03 = 0.0, link4_10 = 0.0, link4_11 = 0.0, link4_12 = 0.0, link4_13 = 0.0, link5_00 = 0.0;
+    double link5_02 = 0.0, link5_03 = 0.0, link5_10 = 0.0, link5_12 = 0.0, link5_13 = 0.0, link6_02 = 0.0, link6_12 = 0.0, t467 = 0.0;
+    double t468 = 0.0, t469 = 0.0, t470 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_com3_0 = 0.0;
+    double dyn_com3_1 = 0.0, dyn_com5_0 = 0.0, dyn_com5_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0, dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0;
+    double dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, t471 = 0.0, t472 = 0.0, t473 = 0.0, t474 = 0.0, t475 = 0.0;
+    double t476 = 0.0, link3_23 = 0.0, link4_20 = 0.0, link4_22 = 0.0, link4_23 = 0.0, link5_20 = 0.0, link5_22 = 0.0, link5_23 = 0.0;
+    double link6_20 = 0.0, link6_21 = 0.0, link6_22 = 0.0, link6_00 = 0.0, link6_01 = 0.0, link6_10 = 0.0, link6_11 = 0.0, dyn_com1_2 = 0.0;
+    double dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0;
+    double dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0;
+    double dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0;
+    double dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0;
+    double dyn_inertia5_5 = 0.0, t562 = 0.0, t563 = 0.0, t564 = 0.0, t565 = 0.0, t566 = 0.0, t567 = 0.0, t568 = 0.0;
+    double t569 = 0.0, t570 = 0.0, t571 = 0.0, t572 = 0.0, t573 = 0.0, t574 = 0.0, t575 = 0.0, t576 = 0.0;
+    double Rp00_1 = 0.0, Rp01_1 = 0.0, z5_1 = 0.0, inv_cos_psi_1 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0;
+    double inv_gap4_3 = 0.0, f_sq0_3 = 0.0, f_sq1_3 = 0.0, f_sq2_3 = 0.0, f_sq3_3 = 0.0, f_sq4_3 = 0.0, W20 = 0.0, W21 = 0.0;
+    double W22 = 0.0, W23 = 0.0, W00 = 0.0, W01 = 0.0, W02 = 0.0, W03 = 0.0, W10 = 0.0, W11 = 0.0;
+    double W12 = 0.0, W13 = 0.0, turned_v0_1 = 0.0, t787 = 0.0, sin_half_sq0_1 = 0.0, sin_cos_half0_1 = 0.0, phi_total_1 = 0.0, t788 = 0.0;
+    double t792 = 0.0, t793 = 0.0, t794 = 0.0, t795 = 0.0, t796 = 0.0, t797 = 0.0, t801 = 0.0, t802 = 0.0;
+    double t803 = 0.0, t804 = 0.0, t805 = 0.0, t806 = 0.0, t807 = 0.0, t808 = 0.0, t809 = 0.0, t810 = 0.0;
+    double t811 = 0.0, t812 = 0.0, t813 = 0.0, t814 = 0.0, t815 = 0.0, t816 = 0.0, t818 = 0.0, t819 = 0.0;
+    double t820 = 0.0, t821 = 0.0, t822 = 0.0, t823 = 0.0, t824 = 0.0, t825 = 0.0, t826 = 0.0, t827 = 0.0;
+    double t828 = 0.0, t829 = 0.0, t830 = 0.0, t831 = 0.0, t832 = 0.0, t833 = 0.0, t835 = 0.0, t836 = 0.0;
+    double t837 = 0.0, t839 = 0.0, t840 = 0.0, t841 = 0.0, t842 = 0.0, t843 = 0.0, t844 = 0.0, t845 = 0.0;
+    double t846 = 0.0, t847 = 0.0, t848 = 0.0, t849 = 0.0, t850 = 0.0, t851 = 0.0, t852 = 0.0, t853 = 0.0;
+    double t854 = 0.0, t855 = 0.0, t859 = 0.0, t860 = 0.0, t861 = 0.0, t862 = 0.0, t863 = 0.0, t864 = 0.0;
+    double t865 = 0.0, t867 = 0.0, t869 = 0.0, t871 = 0.0, t872 = 0.0, t873 = 0.0, t874 = 0.0, t875 = 0.0;
+    double t876 = 0.0, t879 = 0.0, t881 = 0.0, t882 = 0.0, t883 = 0.0, t884 = 0.0, t885 = 0.0, t886 = 0.0;
+    double t887 = 0.0, t889 = 0.0, t890 = 0.0, t891 = 0.0, t892 = 0.0, t893 = 0.0, t894 = 0.0, t895 = 0.0;
+    double t896 = 0.0, t899 = 0.0, t900 = 0.0, t901 = 0.0, t902 = 0.0, t903 = 0.0, t904 = 0.0, t907 = 0.0;
+    double t908 = 0.0, t909 = 0.0, t910 = 0.0, t911 = 0.0, t912 = 0.0, t913 = 0.0, t916 = 0.0, t917 = 0.0;
+    double t918 = 0.0, t919 = 0.0, t920 = 0.0, t925 = 0.0, t926 = 0.0, t927 = 0.0, t934 = 0.0, t935 = 0.0;
+    double t936 = 0.0, t937 = 0.0, t944 = 0.0, t945 = 0.0, t946 = 0.0, t947 = 0.0, t948 = 0.0, t952 = 0.0;
+    double t953 = 0.0, t954 = 0.0;
     if ((want & 0xdf1fcfu) && !puma560_finite(q, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
@@ -893,35 +891,45 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x112000u) {
-        one_minus_z0_3 = 1.0 - z0_1;
-        one_minus_z1_3 = 1.0 - z1_1;
-        one_minus_z2_3 = 1.0 - z2_1;
-        one_minus_z3_3 = 1.0 - z3_1;
-        one_minus_z4_3 = 1.0 - z4_1;
-        one_plus_z0_3 = z0_1 + 1.0;
-        one_plus_z1_3 = z1_1 + 1.0;
-        one_plus_z2_3 = z2_1 + 1.0;
-        one_plus_z3_3 = z3_1 + 1.0;
-        one_plus_z4_3 = z4_1 + 1.0;
+        const double one_minus_z0_3 = 1.0 - z0_1;
+        const double one_minus_z1_3 = 1.0 - z1_1;
+        const double one_minus_z2_3 = 1.0 - z2_1;
+        const double one_minus_z3_3 = 1.0 - z3_1;
+        const double one_minus_z4_3 = 1.0 - z4_1;
+        const double one_plus_z0_3 = z0_1 + 1.0;
+        const double one_plus_z1_3 = z1_1 + 1.0;
+        const double one_plus_z2_3 = z2_1 + 1.0;
+        const double one_plus_z3_3 = z3_1 + 1.0;
+        const double one_plus_z4_3 = z4_1 + 1.0;
+        gap0_3 = one_minus_z0_3*one_plus_z0_3;
+        gap1_3 = one_minus_z1_3*one_plus_z1_3;
+        gap2_3 = one_minus_z2_3*one_plus_z2_3;
+        gap3_3 = one_minus_z3_3*one_plus_z3_3;
+        gap4_3 = one_minus_z4_3*one_plus_z4_3;
     }
     if (want & 0x102000u) {
-        if (!(one_minus_z0_3 > 0.0 && one_minus_z1_3 > 0.0 && one_minus_z2_3 > 0.0 && one_minus_z3_3 > 0.0 && one_minus_z4_3 > 0.0 && one_plus_z0_3 > 0.0 && one_plus_z1_3 > 0.0 && one_plus_z2_3 > 0.0 && one_plus_z3_3 > 0.0 && one_plus_z4_3 > 0.0)) {
+        if (!(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
     if (want & 0x4030u) {
-        one_minus_z0_4 = 1.0 - z0_2;
-        one_minus_z1_4 = 1.0 - z1_2;
-        one_minus_z2_4 = 1.0 - z2_2;
-        one_minus_z3_4 = 1.0 - z3_2;
-        one_minus_z4_4 = 1.0 - z4_2;
-        one_plus_z0_4 = z0_2 + 1.0;
-        one_plus_z1_4 = z1_2 + 1.0;
-        one_plus_z2_4 = z2_2 + 1.0;
-        one_plus_z3_4 = z3_2 + 1.0;
-        one_plus_z4_4 = z4_2 + 1.0;
-        if (!(one_minus_z0_4 > 0.0 && one_minus_z1_4 > 0.0 && one_minus_z2_4 > 0.0 && one_minus_z3_4 > 0.0 && one_minus_z4_4 > 0.0 && one_plus_z0_4 > 0.0 && one_plus_z1_4 > 0.0 && one_plus_z2_4 > 0.0 && one_plus_z3_4 > 0.0 && one_plus_z4_4 > 0.0)) {
+        const double one_minus_z0_4 = 1.0 - z0_2;
+        const double one_minus_z1_4 = 1.0 - z1_2;
+        const double one_minus_z2_4 = 1.0 - z2_2;
+        const double one_minus_z3_4 = 1.0 - z3_2;
+        const double one_minus_z4_4 = 1.0 - z4_2;
+        const double one_plus_z0_4 = z0_2 + 1.0;
+        const double one_plus_z1_4 = z1_2 + 1.0;
+        const double one_plus_z2_4 = z2_2 + 1.0;
+        const double one_plus_z3_4 = z3_2 + 1.0;
+        const double one_plus_z4_4 = z4_2 + 1.0;
+        gap0_4 = one_minus_z0_4*one_plus_z0_4;
+        gap1_4 = one_minus_z1_4*one_plus_z1_4;
+        gap2_4 = one_minus_z2_4*one_plus_z2_4;
+        gap3_4 = one_minus_z3_4*one_plus_z3_4;
+        gap4_4 = one_minus_z4_4*one_plus_z4_4;
+        if (!(gap0_4 > 0.0 && gap1_4 > 0.0 && gap2_4 > 0.0 && gap3_4 > 0.0 && gap4_4 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_MODEL;
         }
@@ -1029,17 +1037,22 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x40000u) {
-        one_minus_z0_2 = 1.0 - zg0;
-        one_minus_z1_2 = 1.0 - zg1;
-        one_minus_z2_2 = 1.0 - zg2;
-        one_minus_z3_2 = 1.0 - zg3;
-        one_minus_z4_2 = 1.0 - zg4;
-        one_plus_z0_2 = zg0 + 1.0;
-        one_plus_z1_2 = zg1 + 1.0;
-        one_plus_z2_2 = zg2 + 1.0;
-        one_plus_z3_2 = zg3 + 1.0;
-        one_plus_z4_2 = zg4 + 1.0;
-        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+        const double one_minus_z0_2 = 1.0 - zg0;
+        const double one_minus_z1_2 = 1.0 - zg1;
+        const double one_minus_z2_2 = 1.0 - zg2;
+        const double one_minus_z3_2 = 1.0 - zg3;
+        const double one_minus_z4_2 = 1.0 - zg4;
+        const double one_plus_z0_2 = zg0 + 1.0;
+        const double one_plus_z1_2 = zg1 + 1.0;
+        const double one_plus_z2_2 = zg2 + 1.0;
+        const double one_plus_z3_2 = zg3 + 1.0;
+        const double one_plus_z4_2 = zg4 + 1.0;
+        gap0_2 = one_minus_z0_2*one_plus_z0_2;
+        gap1_2 = one_minus_z1_2*one_plus_z1_2;
+        gap2_2 = one_minus_z2_2*one_plus_z2_2;
+        gap3_2 = one_minus_z3_2*one_plus_z3_2;
+        gap4_2 = one_minus_z4_2*one_plus_z4_2;
+        if (!(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
@@ -1051,7 +1064,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x10000u) {
-        if (!(one_minus_z0_3 > 0.0 && one_minus_z1_3 > 0.0 && one_minus_z2_3 > 0.0 && one_minus_z3_3 > 0.0 && one_minus_z4_3 > 0.0 && one_plus_z0_3 > 0.0 && one_plus_z1_3 > 0.0 && one_plus_z2_3 > 0.0 && one_plus_z3_3 > 0.0 && one_plus_z4_3 > 0.0)) {
+        if (!(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
@@ -1099,17 +1112,22 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         z3 = 1.0*atan2(-Rp12, Rp22);
         cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
         z4 = 1.0*atan2(Rp02, cos_psi);
-        one_minus_z0 = 1.0 - z0;
-        one_minus_z1 = 1.0 - z1;
-        one_minus_z2 = 1.0 - z2;
-        one_minus_z3 = 1.0 - z3;
-        one_minus_z4 = 1.0 - z4;
-        one_plus_z0 = z0 + 1.0;
-        one_plus_z1 = z1 + 1.0;
-        one_plus_z2 = z2 + 1.0;
-        one_plus_z3 = z3 + 1.0;
-        one_plus_z4 = z4 + 1.0;
-        if (!(one_minus_z0 > 0.0 && one_minus_z1 > 0.0 && one_minus_z2 > 0.0 && one_minus_z3 > 0.0 && one_minus_z4 > 0.0 && one_plus_z0 > 0.0 && one_plus_z1 > 0.0 && one_plus_z2 > 0.0 && one_plus_z3 > 0.0 && one_plus_z4 > 0.0)) {
+        const double one_minus_z0 = 1.0 - z0;
+        const double one_minus_z1 = 1.0 - z1;
+        const double one_minus_z2 = 1.0 - z2;
+        const double one_minus_z3 = 1.0 - z3;
+        const double one_minus_z4 = 1.0 - z4;
+        const double one_plus_z0 = z0 + 1.0;
+        const double one_plus_z1 = z1 + 1.0;
+        const double one_plus_z2 = z2 + 1.0;
+        const double one_plus_z3 = z3 + 1.0;
+        const double one_plus_z4 = z4 + 1.0;
+        gap0 = one_minus_z0*one_plus_z0;
+        gap1 = one_minus_z1*one_plus_z1;
+        gap2 = one_minus_z2*one_plus_z2;
+        gap3 = one_minus_z3*one_plus_z3;
+        gap4 = one_minus_z4*one_plus_z4;
+        if (!(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
@@ -1826,12 +1844,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0x30u) {
         half_angle0_2 = (0.5)*z5_2 - 0.78528979672147;
-        inv_gap0_4 = 1.0/(one_minus_z0_4*one_plus_z0_4);
-        inv_gap1_4 = 1.0/(one_minus_z1_4*one_plus_z1_4);
-        inv_gap2_4 = 1.0/(one_minus_z2_4*one_plus_z2_4);
-        inv_gap3_4 = 1.0/(one_minus_z3_4*one_plus_z3_4);
-        inv_gap4_4 = 1.0/(one_minus_z4_4*one_plus_z4_4);
         sin_half0_2 = sin(half_angle0_2);
+        inv_gap0_4 = (1.0/gap0_4);
+        inv_gap1_4 = (1.0/gap1_4);
+        inv_gap2_4 = (1.0/gap2_4);
+        inv_gap3_4 = (1.0/gap3_4);
+        inv_gap4_4 = (1.0/gap4_4);
+        const double sin_half_sq0_4 = (sin_half0_2*sin_half0_2);
         const double t384 = z0_2 + 0.04822235148012804;
         const double f_sq0_4 = inv_gap0_4*(t384*t384);
         const double t385 = z1_2 - 0.0799545473896381;
@@ -1842,7 +1861,6 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double f_sq3_4 = inv_gap3_4*(t387*t387);
         const double t388 = z4_2 - 0.029923505099917102;
         const double f_sq4_4 = inv_gap4_4*(t388*t388);
-        const double sin_half_sq0_4 = (sin_half0_2*sin_half0_2);
         phi_bar_5 = (0.5)*f_sq0_4 + (0.5)*f_sq1_4 + (0.5)*f_sq2_4 + 0.25*f_sq3_4 + 0.25*f_sq4_4 + sin_half_sq0_4;
         t389 = phi_bar_5 + 1.0;
     }
@@ -1862,28 +1880,28 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0x2c0u) {
         const double circle_s0 = -Rp01;
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0);
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1);
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2);
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3);
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4);
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0;
         turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0;
-        const double t391 = z0 + 0.04822235148012804;
-        const double f_sq0 = inv_gap0*(t391*t391);
-        const double t392 = z1 - 0.0799545473896381;
-        const double f_sq1 = inv_gap1*(t392*t392);
-        const double t393 = z2 - 0.011191289037880152;
-        const double f_sq2 = inv_gap2*(t393*t393);
-        const double t394 = z3 - 0.03171857697835623;
-        const double f_sq3 = inv_gap3*(t394*t394);
-        const double t395 = z4 - 0.029923505099917102;
-        const double f_sq4 = inv_gap4*(t395*t395);
+        inv_gap0 = (1.0/gap0);
+        inv_gap1 = (1.0/gap1);
+        inv_gap2 = (1.0/gap2);
+        inv_gap3 = (1.0/gap3);
+        inv_gap4 = (1.0/gap4);
         inv_radius0 = (1.0/radius0);
         const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        t396 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t396*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
+        t391 = (0.5)*inv_radius0;
+        const double t392 = z0 + 0.04822235148012804;
+        const double f_sq0 = inv_gap0*(t392*t392);
+        const double t393 = z1 - 0.0799545473896381;
+        const double f_sq1 = inv_gap1*(t393*t393);
+        const double t394 = z2 - 0.011191289037880152;
+        const double f_sq2 = inv_gap2*(t394*t394);
+        const double t395 = z3 - 0.03171857697835623;
+        const double f_sq3 = inv_gap3*(t395*t395);
+        const double t396 = z4 - 0.029923505099917102;
+        const double f_sq4 = inv_gap4*(t396*t396);
+        const double sin_half_sq0 = t391*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0;
     }
     if (want & 0x1502c0u) {
@@ -1934,7 +1952,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[0] = phi_total/t402;
     }
     if (want & 0x280u) {
-        const double sin_cos_half0 = t396*turned_v0;
+        const double sin_cos_half0 = t391*turned_v0;
         t403 = (1.0/(t402*t402));
         const double t404 = (inv_radius0*inv_radius0);
         const double t405 = Rp00*t404;
@@ -2721,11 +2739,11 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         inv_cos_psi_1 = (1.0/cos_psi_1);
     }
     if (want & 0x110000u) {
-        inv_gap0_3 = 1.0/(one_minus_z0_3*one_plus_z0_3);
-        inv_gap1_3 = 1.0/(one_minus_z1_3*one_plus_z1_3);
-        inv_gap2_3 = 1.0/(one_minus_z2_3*one_plus_z2_3);
-        inv_gap3_3 = 1.0/(one_minus_z3_3*one_plus_z3_3);
-        inv_gap4_3 = 1.0/(one_minus_z4_3*one_plus_z4_3);
+        inv_gap0_3 = (1.0/gap0_3);
+        inv_gap1_3 = (1.0/gap1_3);
+        inv_gap2_3 = (1.0/gap2_3);
+        inv_gap3_3 = (1.0/gap3_3);
+        inv_gap4_3 = (1.0/gap4_3);
         const double t776 = z0_1 + 0.04822235148012804;
         f_sq0_3 = inv_gap0_3*(t776*t776);
         const double t777 = z1_1 - 0.0799545473896381;
@@ -3209,13 +3227,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0x40000u) {
         const double half_angle0 = (0.5)*zg5 - 0.78528979672147;
-        const double inv_gap0_2 = 1.0/(one_minus_z0_2*one_plus_z0_2);
-        const double inv_gap1_2 = 1.0/(one_minus_z1_2*one_plus_z1_2);
-        const double inv_gap2_2 = 1.0/(one_minus_z2_2*one_plus_z2_2);
-        const double inv_gap3_2 = 1.0/(one_minus_z3_2*one_plus_z3_2);
-        const double inv_gap4_2 = 1.0/(one_minus_z4_2*one_plus_z4_2);
         const double sin_half0 = sin(half_angle0);
         const double cos_half0 = cos(half_angle0);
+        const double inv_gap0_2 = (1.0/gap0_2);
+        const double inv_gap1_2 = (1.0/gap1_2);
+        const double inv_gap2_2 = (1.0/gap2_2);
+        const double inv_gap3_2 = (1.0/gap3_2);
+        const double inv_gap4_2 = (1.0/gap4_2);
         const double sin_cos_half0_2 = cos_half0*sin_half0;
         const double t1095 = (inv_gap3_2*inv_gap3_2)*(1.0 - 0.03171857697835623*zg3)*(0.5*zg3 - 0.015859288489178114);
         const double t1096 = (inv_gap4_2*inv_gap4_2)*(1.0 - 0.029923505099917102*zg4)*(0.5*zg4 - 0.014961752549958551);

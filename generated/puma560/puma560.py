@@ -844,7 +844,12 @@ def model_map(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         H20 = t55 + t56
         H21 = frame6_20*t53 - frame6_21*t51
@@ -986,7 +991,12 @@ def model_map_jacobian(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6, 6))
         H20 = t55 + t56
         H21 = frame6_20*t53 - frame6_21*t51
@@ -1244,15 +1254,21 @@ def model_nf(z):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return math.nan
         half_angle0 = (0.5)*z5 - 0.78528979672147
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         sin_half0 = math.sin(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
+        sin_half_sq0 = (sin_half0*sin_half0)
         t384 = z0 + 0.04822235148012804
         f_sq0 = inv_gap0*(t384*t384)
         t385 = z1 - 0.0799545473896381
@@ -1263,7 +1279,6 @@ def model_nf(z):
         f_sq3 = inv_gap3*(t387*t387)
         t388 = z4 - 0.029923505099917102
         f_sq4 = inv_gap4*(t388*t388)
-        sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t389 = phi_bar + 1.0
         phi_0 = phi_bar/t389
@@ -1296,15 +1311,21 @@ def model_nf_gradient(z):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         half_angle0 = (0.5)*z5 - 0.78528979672147
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         sin_half0 = math.sin(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
+        sin_half_sq0 = (sin_half0*sin_half0)
         t384 = z0 + 0.04822235148012804
         f_sq0 = inv_gap0*(t384*t384)
         t385 = z1 - 0.0799545473896381
@@ -1315,7 +1336,6 @@ def model_nf_gradient(z):
         f_sq3 = inv_gap3*(t387*t387)
         t388 = z4 - 0.029923505099917102
         f_sq4 = inv_gap4*(t388*t388)
-        sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t389 = phi_bar + 1.0
         cos_half0 = math.cos(half_angle0)
@@ -1454,7 +1474,12 @@ def nf(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return math.nan
         H20 = t55 + t56
         H21 = frame6_20*t53 - frame6_21*t51
@@ -1463,28 +1488,28 @@ def nf(q):
         Rp00 = H00*t63 - H20*t64
         Rp01 = H01*t63 - H21*t64
         circle_s0 = -Rp01
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         radius0 = math.sqrt((Rp00*Rp00) + (circle_s0*circle_s0))
         turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0
         turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0
-        t391 = z0 + 0.04822235148012804
-        f_sq0 = inv_gap0*(t391*t391)
-        t392 = z1 - 0.0799545473896381
-        f_sq1 = inv_gap1*(t392*t392)
-        t393 = z2 - 0.011191289037880152
-        f_sq2 = inv_gap2*(t393*t393)
-        t394 = z3 - 0.03171857697835623
-        f_sq3 = inv_gap3*(t394*t394)
-        t395 = z4 - 0.029923505099917102
-        f_sq4 = inv_gap4*(t395*t395)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t396 = (0.5)*inv_radius0
-        sin_half_sq0 = t396*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t391 = (0.5)*inv_radius0
+        t392 = z0 + 0.04822235148012804
+        f_sq0 = inv_gap0*(t392*t392)
+        t393 = z1 - 0.0799545473896381
+        f_sq1 = inv_gap1*(t393*t393)
+        t394 = z2 - 0.011191289037880152
+        f_sq2 = inv_gap2*(t394*t394)
+        t395 = z3 - 0.03171857697835623
+        f_sq3 = inv_gap3*(t395*t395)
+        t396 = z4 - 0.029923505099917102
+        f_sq4 = inv_gap4*(t396*t396)
+        sin_half_sq0 = t391*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t397 = 1.0*q0
         t398 = 1.0*q1
@@ -1652,7 +1677,12 @@ def nf_gradient(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         H20 = t55 + t56
         H21 = frame6_20*t53 - frame6_21*t51
@@ -1756,28 +1786,28 @@ def nf_gradient(q):
         t370 = H00*t302
         t371 = -H00*t356 + H03*H20*t304
         circle_s0 = -Rp01
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         radius0 = math.sqrt((Rp00*Rp00) + (circle_s0*circle_s0))
         turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0
         turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0
-        t391 = z0 + 0.04822235148012804
-        f_sq0 = inv_gap0*(t391*t391)
-        t392 = z1 - 0.0799545473896381
-        f_sq1 = inv_gap1*(t392*t392)
-        t393 = z2 - 0.011191289037880152
-        f_sq2 = inv_gap2*(t393*t393)
-        t394 = z3 - 0.03171857697835623
-        f_sq3 = inv_gap3*(t394*t394)
-        t395 = z4 - 0.029923505099917102
-        f_sq4 = inv_gap4*(t395*t395)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t396 = (0.5)*inv_radius0
-        sin_half_sq0 = t396*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t391 = (0.5)*inv_radius0
+        t392 = z0 + 0.04822235148012804
+        f_sq0 = inv_gap0*(t392*t392)
+        t393 = z1 - 0.0799545473896381
+        f_sq1 = inv_gap1*(t393*t393)
+        t394 = z2 - 0.011191289037880152
+        f_sq2 = inv_gap2*(t394*t394)
+        t395 = z3 - 0.03171857697835623
+        f_sq3 = inv_gap3*(t395*t395)
+        t396 = z4 - 0.029923505099917102
+        f_sq4 = inv_gap4*(t396*t396)
+        sin_half_sq0 = t391*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t397 = 1.0*q0
         t398 = 1.0*q1
@@ -1817,7 +1847,7 @@ def nf_gradient(q):
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4
         phi_total = beta_limits + phi_bar
         t402 = phi_total + 1.0
-        sin_cos_half0 = t396*turned_v0
+        sin_cos_half0 = t391*turned_v0
         t403 = (1.0/(t402*t402))
         t404 = (inv_radius0*inv_radius0)
         t405 = Rp00*t404
@@ -2007,7 +2037,12 @@ def in_domain(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return False
     except ArithmeticError:
         return False
@@ -2133,7 +2168,12 @@ def _gradient_and_gravity(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((12,))
         H20 = t55 + t56
         H21 = frame6_20*t53 - frame6_21*t51
@@ -2237,28 +2277,28 @@ def _gradient_and_gravity(q):
         t370 = H00*t302
         t371 = -H00*t356 + H03*H20*t304
         circle_s0 = -Rp01
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         radius0 = math.sqrt((Rp00*Rp00) + (circle_s0*circle_s0))
         turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0
         turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0
-        t391 = z0 + 0.04822235148012804
-        f_sq0 = inv_gap0*(t391*t391)
-        t392 = z1 - 0.0799545473896381
-        f_sq1 = inv_gap1*(t392*t392)
-        t393 = z2 - 0.011191289037880152
-        f_sq2 = inv_gap2*(t393*t393)
-        t394 = z3 - 0.03171857697835623
-        f_sq3 = inv_gap3*(t394*t394)
-        t395 = z4 - 0.029923505099917102
-        f_sq4 = inv_gap4*(t395*t395)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t396 = (0.5)*inv_radius0
-        sin_half_sq0 = t396*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t391 = (0.5)*inv_radius0
+        t392 = z0 + 0.04822235148012804
+        f_sq0 = inv_gap0*(t392*t392)
+        t393 = z1 - 0.0799545473896381
+        f_sq1 = inv_gap1*(t393*t393)
+        t394 = z2 - 0.011191289037880152
+        f_sq2 = inv_gap2*(t394*t394)
+        t395 = z3 - 0.03171857697835623
+        f_sq3 = inv_gap3*(t395*t395)
+        t396 = z4 - 0.029923505099917102
+        f_sq4 = inv_gap4*(t396*t396)
+        sin_half_sq0 = t391*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t397 = 1.0*q0
         t398 = 1.0*q1
@@ -2298,7 +2338,7 @@ def _gradient_and_gravity(q):
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4
         phi_total = beta_limits + phi_bar
         t402 = phi_total + 1.0
-        sin_cos_half0 = t396*turned_v0
+        sin_cos_half0 = t391*turned_v0
         t403 = (1.0/(t402*t402))
         t404 = (inv_radius0*inv_radius0)
         t405 = Rp00*t404
@@ -3339,7 +3379,12 @@ def pose_to_model(H):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         Rp00 = H00*t25 - H20*t26
         Rp01 = H01*t25 - H21*t26
@@ -3379,7 +3424,12 @@ def model_to_pose(z):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((4, 4))
         t740 = math.cos(z5)
         t741 = 1.0*z4
@@ -3596,7 +3646,12 @@ def _control_from_pose(H, q, qdot):
         one_plus_z2_3 = z2_1 + 1.0
         one_plus_z3_3 = z3_1 + 1.0
         one_plus_z4_3 = z4_1 + 1.0
-        if not (one_minus_z0_3 > 0.0 and one_minus_z1_3 > 0.0 and one_minus_z2_3 > 0.0 and one_minus_z3_3 > 0.0 and one_minus_z4_3 > 0.0 and one_plus_z0_3 > 0.0 and one_plus_z1_3 > 0.0 and one_plus_z2_3 > 0.0 and one_plus_z3_3 > 0.0 and one_plus_z4_3 > 0.0):
+        gap0_3 = one_minus_z0_3*one_plus_z0_3
+        gap1_3 = one_minus_z1_3*one_plus_z1_3
+        gap2_3 = one_minus_z2_3*one_plus_z2_3
+        gap3_3 = one_minus_z3_3*one_plus_z3_3
+        gap4_3 = one_minus_z4_3*one_plus_z4_3
+        if not (gap0_3 > 0.0 and gap1_3 > 0.0 and gap2_3 > 0.0 and gap3_3 > 0.0 and gap4_3 > 0.0):
             return _nan((6,))
         t4 = H02*H03
         t5 = H22*H23
@@ -3738,11 +3793,11 @@ def _control_from_pose(H, q, qdot):
         Rp00 = H00*t25 - H20*t26
         Rp01 = H01*t25 - H21*t26
         inv_cos_psi = (1.0/cos_psi)
-        inv_gap0_3 = 1.0/(one_minus_z0_3*one_plus_z0_3)
-        inv_gap1_3 = 1.0/(one_minus_z1_3*one_plus_z1_3)
-        inv_gap2_3 = 1.0/(one_minus_z2_3*one_plus_z2_3)
-        inv_gap3_3 = 1.0/(one_minus_z3_3*one_plus_z3_3)
-        inv_gap4_3 = 1.0/(one_minus_z4_3*one_plus_z4_3)
+        inv_gap0_3 = (1.0/gap0_3)
+        inv_gap1_3 = (1.0/gap1_3)
+        inv_gap2_3 = (1.0/gap2_3)
+        inv_gap3_3 = (1.0/gap3_3)
+        inv_gap4_3 = (1.0/gap4_3)
         t776 = z0_1 + 0.04822235148012804
         f_sq0_3 = inv_gap0_3*(t776*t776)
         t777 = z1_1 - 0.0799545473896381
@@ -4391,7 +4446,12 @@ def _measured_gradient(H, q, z):
         one_plus_z2 = zg2 + 1.0
         one_plus_z3 = zg3 + 1.0
         one_plus_z4 = zg4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         t4 = H02*H03
         t5 = H22*H23
@@ -4686,13 +4746,13 @@ def _measured_gradient(H, q, z):
         t953 = W01*t949 + W11*t950 + W21*t951
         t954 = W02*t949 + W12*t950 + W22*t951
         half_angle0 = (0.5)*zg5 - 0.78528979672147
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         sin_half0 = math.sin(half_angle0)
         cos_half0 = math.cos(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
         sin_cos_half0 = cos_half0*sin_half0
         t1095 = (inv_gap3*inv_gap3)*(1.0 - 0.03171857697835623*zg3)*(0.5*zg3 - 0.015859288489178114)
         t1096 = (inv_gap4*inv_gap4)*(1.0 - 0.029923505099917102*zg4)*(0.5*zg4 - 0.014961752549958551)
@@ -4832,7 +4892,12 @@ def _pose_nf(H, q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return math.nan
         if not (q0 + 1.0 > 0.0 and 1.0 - q0 > 0.0 and q1 + 0.2 > 0.0 and 1.8 - q1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
             return math.nan
@@ -4874,11 +4939,11 @@ def _pose_nf(H, q):
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4
         Rp00 = H00*t25 - H20*t26
         Rp01 = H01*t25 - H21*t26
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
         t776 = z0 + 0.04822235148012804
         f_sq0 = inv_gap0*(t776*t776)
         t777 = z1 - 0.0799545473896381

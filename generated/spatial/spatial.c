@@ -592,35 +592,32 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     double zg2 = 0.0, zg3 = 0.0, zg4 = 0.0, zg5 = 0.0, zm0_1 = 0.0, zm1_1 = 0.0, zm2_1 = 0.0, zm3_1 = 0.0;
     double zm4_1 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0, y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0;
     double y7_1 = 0.0, t13 = 0.0, T_norm = 0.0, T_xz = 0.0, z0_1 = 0.0, z1_1 = 0.0, z2_1 = 0.0, t15 = 0.0;
-    double t16 = 0.0, z3_1 = 0.0, z4_1 = 0.0, one_minus_z0_2 = 0.0, one_minus_z1_2 = 0.0, one_minus_z2_2 = 0.0, one_minus_z3_2 = 0.0, one_minus_z4_2 = 0.0;
-    double one_plus_z0_2 = 0.0, one_plus_z1_2 = 0.0, one_plus_z2_2 = 0.0, one_plus_z3_2 = 0.0, one_plus_z4_2 = 0.0, one_minus_z0_4 = 0.0, one_minus_z1_4 = 0.0, one_minus_z2_4 = 0.0;
-    double one_minus_z3_4 = 0.0, one_minus_z4_4 = 0.0, one_plus_z0_4 = 0.0, one_plus_z1_4 = 0.0, one_plus_z2_4 = 0.0, one_plus_z3_4 = 0.0, one_plus_z4_4 = 0.0, t20 = 0.0;
-    double z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0, z4 = 0.0, one_minus_z0_1 = 0.0, one_minus_z1_1 = 0.0, one_minus_z2_1 = 0.0;
-    double one_minus_z3_1 = 0.0, one_minus_z4_1 = 0.0, one_plus_z0_1 = 0.0, one_plus_z1_1 = 0.0, one_plus_z2_1 = 0.0, one_plus_z3_1 = 0.0, one_plus_z4_1 = 0.0, one_minus_z0_3 = 0.0;
-    double one_minus_z1_3 = 0.0, one_minus_z2_3 = 0.0, one_minus_z3_3 = 0.0, one_minus_z4_3 = 0.0, one_plus_z0_3 = 0.0, one_plus_z1_3 = 0.0, one_plus_z2_3 = 0.0, one_plus_z3_3 = 0.0;
-    double one_plus_z4_3 = 0.0, t21 = 0.0, t22 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0;
-    double t29 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0, t35 = 0.0, t36 = 0.0, t37 = 0.0, t38 = 0.0;
-    double t39 = 0.0, t40 = 0.0, t43 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0;
-    double p3_2 = 0.0, t47 = 0.0, t48 = 0.0, t49 = 0.0, t52 = 0.0, H02 = 0.0, H12 = 0.0, H22 = 0.0;
-    double H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0, p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0;
-    double p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0, t59 = 0.0, t60 = 0.0, t61 = 0.0, t62 = 0.0;
-    double y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0;
-    double t63 = 0.0, t64 = 0.0, t65 = 0.0, t66 = 0.0, t67 = 0.0, t68 = 0.0, t69 = 0.0, t70 = 0.0;
-    double t72 = 0.0, t74 = 0.0, t77 = 0.0, t78 = 0.0, t79 = 0.0, t80 = 0.0, t81 = 0.0, t83 = 0.0;
-    double t84 = 0.0, t85 = 0.0, t86 = 0.0, t87 = 0.0, t88 = 0.0, t199 = 0.0, t200 = 0.0, jm0 = 0.0;
-    double jm2 = 0.0, jm7 = 0.0, jm8 = 0.0, half_angle0_4 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0, inv_gap2_4 = 0.0, inv_gap3_4 = 0.0;
-    double inv_gap4_4 = 0.0, sin_half0_4 = 0.0, phi_bar_4 = 0.0, t205 = 0.0, half_angle0_3 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0;
-    double inv_gap3_3 = 0.0, inv_gap4_3 = 0.0, sin_half0_3 = 0.0, phi_bar_3 = 0.0, t211 = 0.0, sin_cos_half0_3 = 0.0, t212 = 0.0, t213 = 0.0;
-    double t214 = 0.0, t215 = 0.0, t216 = 0.0, t217 = 0.0, t218 = 0.0, dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0;
-    double dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0;
-    double dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0;
-    double dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0;
-    double dyn_jv4_2 = 0.0, t244 = 0.0, t245 = 0.0, t246 = 0.0, t250 = 0.0, t251 = 0.0, t252 = 0.0, t253 = 0.0;
-    double t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0, t261 = 0.0, t262 = 0.0, t263 = 0.0, t264 = 0.0;
-    double t265 = 0.0, t266 = 0.0, t267 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, t275 = 0.0;
-    double t276 = 0.0, t277 = 0.0, t278 = 0.0, t279 = 0.0, t280 = 0.0, t281 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0;
-    double inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, inv_gap2_2 = 0.0, inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, sin_half0_2 = 0.0, cos_half0_2 = 0.0, f_sq0_2 = 0.0;
-    double f_sq1_2 = 0.0, f_sq2_2 = 0.0, f_sq3_2 = 0.0, f_sq4_2 = 0.0, sin_half_sq0_2 = 0.0, sin_cos_half0_2 = 0.0, phi_bar_2 = 0.0, t383 = 0.0;
+    double t16 = 0.0, z3_1 = 0.0, z4_1 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, gap2_2 = 0.0, gap3_2 = 0.0, gap4_2 = 0.0;
+    double gap0_4 = 0.0, gap1_4 = 0.0, gap2_4 = 0.0, gap3_4 = 0.0, gap4_4 = 0.0, t20 = 0.0, z0 = 0.0, z1 = 0.0;
+    double z2 = 0.0, z3 = 0.0, z4 = 0.0, gap0_1 = 0.0, gap1_1 = 0.0, gap2_1 = 0.0, gap3_1 = 0.0, gap4_1 = 0.0;
+    double gap0_3 = 0.0, gap1_3 = 0.0, gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, t21 = 0.0, t22 = 0.0, t23 = 0.0;
+    double t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, t29 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0;
+    double t35 = 0.0, t36 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, t40 = 0.0, t43 = 0.0, H20 = 0.0;
+    double H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0, p3_2 = 0.0, t47 = 0.0, t48 = 0.0, t49 = 0.0;
+    double t52 = 0.0, H02 = 0.0, H12 = 0.0, H22 = 0.0, H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0;
+    double p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0;
+    double t59 = 0.0, t60 = 0.0, t61 = 0.0, t62 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0;
+    double y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0, t63 = 0.0, t64 = 0.0, t65 = 0.0, t66 = 0.0;
+    double t67 = 0.0, t68 = 0.0, t69 = 0.0, t70 = 0.0, t72 = 0.0, t74 = 0.0, t77 = 0.0, t78 = 0.0;
+    double t79 = 0.0, t80 = 0.0, t81 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0, t86 = 0.0, t87 = 0.0;
+    double t88 = 0.0, t199 = 0.0, t200 = 0.0, jm0 = 0.0, jm2 = 0.0, jm7 = 0.0, jm8 = 0.0, half_angle0_4 = 0.0;
+    double sin_half0_4 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0, inv_gap2_4 = 0.0, inv_gap3_4 = 0.0, inv_gap4_4 = 0.0, phi_bar_4 = 0.0, t205 = 0.0;
+    double half_angle0_3 = 0.0, sin_half0_3 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0, inv_gap4_3 = 0.0, phi_bar_3 = 0.0;
+    double t211 = 0.0, sin_cos_half0_3 = 0.0, t212 = 0.0, t213 = 0.0, t214 = 0.0, t215 = 0.0, t216 = 0.0, t217 = 0.0;
+    double t218 = 0.0, dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0, dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0;
+    double dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0, dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0;
+    double dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0;
+    double dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t244 = 0.0, t245 = 0.0, t246 = 0.0;
+    double t250 = 0.0, t251 = 0.0, t252 = 0.0, t253 = 0.0, t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0;
+    double t261 = 0.0, t262 = 0.0, t263 = 0.0, t264 = 0.0, t265 = 0.0, t266 = 0.0, t267 = 0.0, t271 = 0.0;
+    double t272 = 0.0, t273 = 0.0, t274 = 0.0, t275 = 0.0, t276 = 0.0, t277 = 0.0, t278 = 0.0, t279 = 0.0;
+    double t280 = 0.0, t281 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, cos_half0_2 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0;
+    double inv_gap2_2 = 0.0, inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, sin_half_sq0_2 = 0.0, sin_cos_half0_2 = 0.0, phi_bar_2 = 0.0, t383 = 0.0;
     if ((want & 0x1f8fcfu) && !spatial_finite(q, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
@@ -794,35 +791,45 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         z4_1 = 1.0*atan2(Rp02, cos_psi);
     }
     if (want & 0x89000u) {
-        one_minus_z0_2 = 1.0 - z0_1;
-        one_minus_z1_2 = 1.0 - z1_1;
-        one_minus_z2_2 = 1.0 - z2_1;
-        one_minus_z3_2 = 1.0 - z3_1;
-        one_minus_z4_2 = 1.0 - z4_1;
-        one_plus_z0_2 = z0_1 + 1.0;
-        one_plus_z1_2 = z1_1 + 1.0;
-        one_plus_z2_2 = z2_1 + 1.0;
-        one_plus_z3_2 = z3_1 + 1.0;
-        one_plus_z4_2 = z4_1 + 1.0;
+        const double one_minus_z0_2 = 1.0 - z0_1;
+        const double one_minus_z1_2 = 1.0 - z1_1;
+        const double one_minus_z2_2 = 1.0 - z2_1;
+        const double one_minus_z3_2 = 1.0 - z3_1;
+        const double one_minus_z4_2 = 1.0 - z4_1;
+        const double one_plus_z0_2 = z0_1 + 1.0;
+        const double one_plus_z1_2 = z1_1 + 1.0;
+        const double one_plus_z2_2 = z2_1 + 1.0;
+        const double one_plus_z3_2 = z3_1 + 1.0;
+        const double one_plus_z4_2 = z4_1 + 1.0;
+        gap0_2 = one_minus_z0_2*one_plus_z0_2;
+        gap1_2 = one_minus_z1_2*one_plus_z1_2;
+        gap2_2 = one_minus_z2_2*one_plus_z2_2;
+        gap3_2 = one_minus_z3_2*one_plus_z3_2;
+        gap4_2 = one_minus_z4_2*one_plus_z4_2;
     }
     if (want & 0x81000u) {
-        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+        if (!(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
     if (want & 0x2030u) {
-        one_minus_z0_4 = 1.0 - z0_2;
-        one_minus_z1_4 = 1.0 - z1_2;
-        one_minus_z2_4 = 1.0 - z2_2;
-        one_minus_z3_4 = 1.0 - z3_2;
-        one_minus_z4_4 = 1.0 - z4_2;
-        one_plus_z0_4 = z0_2 + 1.0;
-        one_plus_z1_4 = z1_2 + 1.0;
-        one_plus_z2_4 = z2_2 + 1.0;
-        one_plus_z3_4 = z3_2 + 1.0;
-        one_plus_z4_4 = z4_2 + 1.0;
-        if (!(one_minus_z0_4 > 0.0 && one_minus_z1_4 > 0.0 && one_minus_z2_4 > 0.0 && one_minus_z3_4 > 0.0 && one_minus_z4_4 > 0.0 && one_plus_z0_4 > 0.0 && one_plus_z1_4 > 0.0 && one_plus_z2_4 > 0.0 && one_plus_z3_4 > 0.0 && one_plus_z4_4 > 0.0)) {
+        const double one_minus_z0_4 = 1.0 - z0_2;
+        const double one_minus_z1_4 = 1.0 - z1_2;
+        const double one_minus_z2_4 = 1.0 - z2_2;
+        const double one_minus_z3_4 = 1.0 - z3_2;
+        const double one_minus_z4_4 = 1.0 - z4_2;
+        const double one_plus_z0_4 = z0_2 + 1.0;
+        const double one_plus_z1_4 = z1_2 + 1.0;
+        const double one_plus_z2_4 = z2_2 + 1.0;
+        const double one_plus_z3_4 = z3_2 + 1.0;
+        const double one_plus_z4_4 = z4_2 + 1.0;
+        gap0_4 = one_minus_z0_4*one_plus_z0_4;
+        gap1_4 = one_minus_z1_4*one_plus_z1_4;
+        gap2_4 = one_minus_z2_4*one_plus_z2_4;
+        gap3_4 = one_minus_z3_4*one_plus_z3_4;
+        gap4_4 = one_minus_z4_4*one_plus_z4_4;
+        if (!(gap0_4 > 0.0 && gap1_4 > 0.0 && gap2_4 > 0.0 && gap3_4 > 0.0 && gap4_4 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_MODEL;
         }
@@ -850,17 +857,22 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x20000u) {
-        one_minus_z0_1 = 1.0 - zg0;
-        one_minus_z1_1 = 1.0 - zg1;
-        one_minus_z2_1 = 1.0 - zg2;
-        one_minus_z3_1 = 1.0 - zg3;
-        one_minus_z4_1 = 1.0 - zg4;
-        one_plus_z0_1 = zg0 + 1.0;
-        one_plus_z1_1 = zg1 + 1.0;
-        one_plus_z2_1 = zg2 + 1.0;
-        one_plus_z3_1 = zg3 + 1.0;
-        one_plus_z4_1 = zg4 + 1.0;
-        if (!(one_minus_z0_1 > 0.0 && one_minus_z1_1 > 0.0 && one_minus_z2_1 > 0.0 && one_minus_z3_1 > 0.0 && one_minus_z4_1 > 0.0 && one_plus_z0_1 > 0.0 && one_plus_z1_1 > 0.0 && one_plus_z2_1 > 0.0 && one_plus_z3_1 > 0.0 && one_plus_z4_1 > 0.0)) {
+        const double one_minus_z0_1 = 1.0 - zg0;
+        const double one_minus_z1_1 = 1.0 - zg1;
+        const double one_minus_z2_1 = 1.0 - zg2;
+        const double one_minus_z3_1 = 1.0 - zg3;
+        const double one_minus_z4_1 = 1.0 - zg4;
+        const double one_plus_z0_1 = zg0 + 1.0;
+        const double one_plus_z1_1 = zg1 + 1.0;
+        const double one_plus_z2_1 = zg2 + 1.0;
+        const double one_plus_z3_1 = zg3 + 1.0;
+        const double one_plus_z4_1 = zg4 + 1.0;
+        gap0_1 = one_minus_z0_1*one_plus_z0_1;
+        gap1_1 = one_minus_z1_1*one_plus_z1_1;
+        gap2_1 = one_minus_z2_1*one_plus_z2_1;
+        gap3_1 = one_minus_z3_1*one_plus_z3_1;
+        gap4_1 = one_minus_z4_1*one_plus_z4_1;
+        if (!(gap0_1 > 0.0 && gap1_1 > 0.0 && gap2_1 > 0.0 && gap3_1 > 0.0 && gap4_1 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
@@ -874,23 +886,28 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x8000u) {
-        if (!(one_minus_z0_2 > 0.0 && one_minus_z1_2 > 0.0 && one_minus_z2_2 > 0.0 && one_minus_z3_2 > 0.0 && one_minus_z4_2 > 0.0 && one_plus_z0_2 > 0.0 && one_plus_z1_2 > 0.0 && one_plus_z2_2 > 0.0 && one_plus_z3_2 > 0.0 && one_plus_z4_2 > 0.0)) {
+        if (!(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
     if (want & 0x1ccu) {
-        one_minus_z0_3 = 1.0 - z0;
-        one_minus_z1_3 = 1.0 - z1;
-        one_minus_z2_3 = 1.0 - z2;
-        one_minus_z3_3 = 1.0 - z3;
-        one_minus_z4_3 = 1.0 - z4;
-        one_plus_z0_3 = z0 + 1.0;
-        one_plus_z1_3 = z1 + 1.0;
-        one_plus_z2_3 = z2 + 1.0;
-        one_plus_z3_3 = z3 + 1.0;
-        one_plus_z4_3 = z4 + 1.0;
-        if (!(one_minus_z0_3 > 0.0 && one_minus_z1_3 > 0.0 && one_minus_z2_3 > 0.0 && one_minus_z3_3 > 0.0 && one_minus_z4_3 > 0.0 && one_plus_z0_3 > 0.0 && one_plus_z1_3 > 0.0 && one_plus_z2_3 > 0.0 && one_plus_z3_3 > 0.0 && one_plus_z4_3 > 0.0)) {
+        const double one_minus_z0_3 = 1.0 - z0;
+        const double one_minus_z1_3 = 1.0 - z1;
+        const double one_minus_z2_3 = 1.0 - z2;
+        const double one_minus_z3_3 = 1.0 - z3;
+        const double one_minus_z4_3 = 1.0 - z4;
+        const double one_plus_z0_3 = z0 + 1.0;
+        const double one_plus_z1_3 = z1 + 1.0;
+        const double one_plus_z2_3 = z2 + 1.0;
+        const double one_plus_z3_3 = z3 + 1.0;
+        const double one_plus_z4_3 = z4 + 1.0;
+        gap0_3 = one_minus_z0_3*one_plus_z0_3;
+        gap1_3 = one_minus_z1_3*one_plus_z1_3;
+        gap2_3 = one_minus_z2_3*one_plus_z2_3;
+        gap3_3 = one_minus_z3_3*one_plus_z3_3;
+        gap4_3 = one_minus_z4_3*one_plus_z4_3;
+        if (!(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
@@ -1292,12 +1309,13 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     if (want & 0x30u) {
         half_angle0_4 = (0.5)*z5_2 - 0.2;
-        inv_gap0_4 = 1.0/(one_minus_z0_4*one_plus_z0_4);
-        inv_gap1_4 = 1.0/(one_minus_z1_4*one_plus_z1_4);
-        inv_gap2_4 = 1.0/(one_minus_z2_4*one_plus_z2_4);
-        inv_gap3_4 = 1.0/(one_minus_z3_4*one_plus_z3_4);
-        inv_gap4_4 = 1.0/(one_minus_z4_4*one_plus_z4_4);
         sin_half0_4 = sin(half_angle0_4);
+        inv_gap0_4 = (1.0/gap0_4);
+        inv_gap1_4 = (1.0/gap1_4);
+        inv_gap2_4 = (1.0/gap2_4);
+        inv_gap3_4 = (1.0/gap3_4);
+        inv_gap4_4 = (1.0/gap4_4);
+        const double sin_half_sq0_4 = (sin_half0_4*sin_half0_4);
         const double t201 = z0_2 - 0.15480287244771676;
         const double f_sq0_4 = inv_gap0_4*(t201*t201);
         const double t202 = z1_2 + 0.13312559237273455;
@@ -1307,7 +1325,6 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double f_sq3_4 = inv_gap3_4*(t203*t203);
         const double t204 = z4_2 + 0.1;
         const double f_sq4_4 = inv_gap4_4*(t204*t204);
-        const double sin_half_sq0_4 = (sin_half0_4*sin_half0_4);
         phi_bar_4 = (0.5)*f_sq0_4 + (0.5)*f_sq1_4 + (0.5)*f_sq2_4 + 0.25*f_sq3_4 + 0.25*f_sq4_4 + sin_half_sq0_4;
         t205 = phi_bar_4 + 1.0;
     }
@@ -1327,12 +1344,13 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     if (want & 0xc0u) {
         half_angle0_3 = (0.5)*q5 - 0.2;
-        inv_gap0_3 = 1.0/(one_minus_z0_3*one_plus_z0_3);
-        inv_gap1_3 = 1.0/(one_minus_z1_3*one_plus_z1_3);
-        inv_gap2_3 = 1.0/(one_minus_z2_3*one_plus_z2_3);
-        inv_gap3_3 = 1.0/(one_minus_z3_3*one_plus_z3_3);
-        inv_gap4_3 = 1.0/(one_minus_z4_3*one_plus_z4_3);
         sin_half0_3 = sin(half_angle0_3);
+        inv_gap0_3 = (1.0/gap0_3);
+        inv_gap1_3 = (1.0/gap1_3);
+        inv_gap2_3 = (1.0/gap2_3);
+        inv_gap3_3 = (1.0/gap3_3);
+        inv_gap4_3 = (1.0/gap4_3);
+        const double sin_half_sq0_3 = (sin_half0_3*sin_half0_3);
         const double t207 = z0 - 0.15480287244771676;
         const double f_sq0_3 = inv_gap0_3*(t207*t207);
         const double t208 = z1 + 0.13312559237273455;
@@ -1342,7 +1360,6 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double f_sq3_3 = inv_gap3_3*(t209*t209);
         const double t210 = z4 + 0.1;
         const double f_sq4_3 = inv_gap4_3*(t210*t210);
-        const double sin_half_sq0_3 = (sin_half0_3*sin_half0_3);
         phi_bar_3 = (0.5)*f_sq0_3 + (0.5)*f_sq1_3 + (0.5)*f_sq2_3 + 0.25*f_sq3_3 + 0.25*f_sq4_3 + sin_half_sq0_3;
         t211 = phi_bar_3 + 1.0;
     }
@@ -1696,32 +1713,32 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     if (want & 0x88000u) {
         half_angle0_2 = (0.5)*z5_1 - 0.2;
-        inv_gap0_2 = 1.0/(one_minus_z0_2*one_plus_z0_2);
-        inv_gap1_2 = 1.0/(one_minus_z1_2*one_plus_z1_2);
-        inv_gap2_2 = 1.0/(one_minus_z2_2*one_plus_z2_2);
-        inv_gap3_2 = 1.0/(one_minus_z3_2*one_plus_z3_2);
-        inv_gap4_2 = 1.0/(one_minus_z4_2*one_plus_z4_2);
         sin_half0_2 = sin(half_angle0_2);
     }
     if (want & 0x8000u) {
         cos_half0_2 = cos(half_angle0_2);
     }
     if (want & 0x88000u) {
-        const double t379 = z0_1 - 0.15480287244771676;
-        f_sq0_2 = inv_gap0_2*(t379*t379);
-        const double t380 = z1_1 + 0.13312559237273455;
-        f_sq1_2 = inv_gap1_2*(t380*t380);
-        f_sq2_2 = inv_gap2_2*(z2_1*z2_1);
-        const double t381 = z3_1 - 0.2;
-        f_sq3_2 = inv_gap3_2*(t381*t381);
-        const double t382 = z4_1 + 0.1;
-        f_sq4_2 = inv_gap4_2*(t382*t382);
+        inv_gap0_2 = (1.0/gap0_2);
+        inv_gap1_2 = (1.0/gap1_2);
+        inv_gap2_2 = (1.0/gap2_2);
+        inv_gap3_2 = (1.0/gap3_2);
+        inv_gap4_2 = (1.0/gap4_2);
         sin_half_sq0_2 = (sin_half0_2*sin_half0_2);
     }
     if (want & 0x8000u) {
         sin_cos_half0_2 = cos_half0_2*sin_half0_2;
     }
     if (want & 0x88000u) {
+        const double t379 = z0_1 - 0.15480287244771676;
+        const double f_sq0_2 = inv_gap0_2*(t379*t379);
+        const double t380 = z1_1 + 0.13312559237273455;
+        const double f_sq1_2 = inv_gap1_2*(t380*t380);
+        const double f_sq2_2 = inv_gap2_2*(z2_1*z2_1);
+        const double t381 = z3_1 - 0.2;
+        const double f_sq3_2 = inv_gap3_2*(t381*t381);
+        const double t382 = z4_1 + 0.1;
+        const double f_sq4_2 = inv_gap4_2*(t382*t382);
         phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + (0.5)*f_sq2_2 + 0.25*f_sq3_2 + 0.25*f_sq4_2 + sin_half_sq0_2;
         t383 = phi_bar_2 + 1.0;
     }
@@ -1779,13 +1796,13 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     if (want & 0x20000u) {
         const double half_angle0_1 = (0.5)*zg5 - 0.2;
-        const double inv_gap0_1 = 1.0/(one_minus_z0_1*one_plus_z0_1);
-        const double inv_gap1_1 = 1.0/(one_minus_z1_1*one_plus_z1_1);
-        const double inv_gap2_1 = 1.0/(one_minus_z2_1*one_plus_z2_1);
-        const double inv_gap3_1 = 1.0/(one_minus_z3_1*one_plus_z3_1);
-        const double inv_gap4_1 = 1.0/(one_minus_z4_1*one_plus_z4_1);
         const double sin_half0_1 = sin(half_angle0_1);
         const double cos_half0_1 = cos(half_angle0_1);
+        const double inv_gap0_1 = (1.0/gap0_1);
+        const double inv_gap1_1 = (1.0/gap1_1);
+        const double inv_gap2_1 = (1.0/gap2_1);
+        const double inv_gap3_1 = (1.0/gap3_1);
+        const double inv_gap4_1 = (1.0/gap4_1);
         const double sin_cos_half0_1 = cos_half0_1*sin_half0_1;
         const double t390 = (inv_gap0_1*inv_gap0_1)*(1.0 - 0.15480287244771676*zg0)*(zg0 - 0.15480287244771676);
         const double t391 = (inv_gap1_1*inv_gap1_1)*(0.13312559237273455*zg1 + 1.0)*(zg1 + 0.13312559237273455);

@@ -508,7 +508,12 @@ def model_map(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         z_0 = z0
         z_1 = z1
@@ -553,7 +558,12 @@ def model_map_jacobian(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6, 6))
         t199 = 0.40000000000000024*q2 - 0.07700857736417649
         t200 = 0.29999999999999993*q2 - 0.07464889007964853
@@ -626,15 +636,21 @@ def model_nf(z):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return math.nan
         half_angle0 = (0.5)*z5 - 0.2
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         sin_half0 = math.sin(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
+        sin_half_sq0 = (sin_half0*sin_half0)
         t201 = z0 - 0.15480287244771676
         f_sq0 = inv_gap0*(t201*t201)
         t202 = z1 + 0.13312559237273455
@@ -644,7 +660,6 @@ def model_nf(z):
         f_sq3 = inv_gap3*(t203*t203)
         t204 = z4 + 0.1
         f_sq4 = inv_gap4*(t204*t204)
-        sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t205 = phi_bar + 1.0
         phi_0 = phi_bar/t205
@@ -677,15 +692,21 @@ def model_nf_gradient(z):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         half_angle0 = (0.5)*z5 - 0.2
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         sin_half0 = math.sin(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
+        sin_half_sq0 = (sin_half0*sin_half0)
         t201 = z0 - 0.15480287244771676
         f_sq0 = inv_gap0*(t201*t201)
         t202 = z1 + 0.13312559237273455
@@ -695,7 +716,6 @@ def model_nf_gradient(z):
         f_sq3 = inv_gap3*(t203*t203)
         t204 = z4 + 0.1
         f_sq4 = inv_gap4*(t204*t204)
-        sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t205 = phi_bar + 1.0
         cos_half0 = math.cos(half_angle0)
@@ -744,15 +764,21 @@ def nf(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return math.nan
         half_angle0 = (0.5)*q5 - 0.2
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         sin_half0 = math.sin(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
+        sin_half_sq0 = (sin_half0*sin_half0)
         t207 = z0 - 0.15480287244771676
         f_sq0 = inv_gap0*(t207*t207)
         t208 = z1 + 0.13312559237273455
@@ -762,7 +788,6 @@ def nf(q):
         f_sq3 = inv_gap3*(t209*t209)
         t210 = z4 + 0.1
         f_sq4 = inv_gap4*(t210*t210)
-        sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t211 = phi_bar + 1.0
         phi_0 = phi_bar/t211
@@ -803,19 +828,25 @@ def nf_gradient(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         t199 = 0.40000000000000024*q2 - 0.07700857736417649
         t200 = 0.29999999999999993*q2 - 0.07464889007964853
         jm0 = (1.0/t199)
         jm7 = (1.0/t200)
         half_angle0 = (0.5)*q5 - 0.2
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         sin_half0 = math.sin(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
+        sin_half_sq0 = (sin_half0*sin_half0)
         t207 = z0 - 0.15480287244771676
         f_sq0 = inv_gap0*(t207*t207)
         t208 = z1 + 0.13312559237273455
@@ -825,7 +856,6 @@ def nf_gradient(q):
         f_sq3 = inv_gap3*(t209*t209)
         t210 = z4 + 0.1
         f_sq4 = inv_gap4*(t210*t210)
-        sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t211 = phi_bar + 1.0
         cos_half0 = math.cos(half_angle0)
@@ -881,7 +911,12 @@ def in_domain(q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return False
     except ArithmeticError:
         return False
@@ -1362,7 +1397,12 @@ def pose_to_model(H):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         Rp00 = H00*t15 - H20*t16
         Rp01 = H01*t15 - H21*t16
@@ -1402,7 +1442,12 @@ def model_to_pose(z):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((4, 4))
         t343 = math.cos(z5)
         t344 = 1.0*z4
@@ -1582,7 +1627,12 @@ def _control_from_pose(H, q, qdot):
         one_plus_z2_2 = z2_1 + 1.0
         one_plus_z3_2 = z3_1 + 1.0
         one_plus_z4_2 = z4_1 + 1.0
-        if not (one_minus_z0_2 > 0.0 and one_minus_z1_2 > 0.0 and one_minus_z2_2 > 0.0 and one_minus_z3_2 > 0.0 and one_minus_z4_2 > 0.0 and one_plus_z0_2 > 0.0 and one_plus_z1_2 > 0.0 and one_plus_z2_2 > 0.0 and one_plus_z3_2 > 0.0 and one_plus_z4_2 > 0.0):
+        gap0_2 = one_minus_z0_2*one_plus_z0_2
+        gap1_2 = one_minus_z1_2*one_plus_z1_2
+        gap2_2 = one_minus_z2_2*one_plus_z2_2
+        gap3_2 = one_minus_z3_2*one_plus_z3_2
+        gap4_2 = one_minus_z4_2*one_plus_z4_2
+        if not (gap0_2 > 0.0 and gap1_2 > 0.0 and gap2_2 > 0.0 and gap3_2 > 0.0 and gap4_2 > 0.0):
             return _nan((6,))
         t199 = 0.40000000000000024*q2 - 0.07700857736417649
         t200 = 0.29999999999999993*q2 - 0.07464889007964853
@@ -1596,13 +1646,15 @@ def _control_from_pose(H, q, qdot):
         Rp01 = H01*t15 - H21*t16
         z5_1 = math.atan2(-Rp01, Rp00)
         half_angle0_2 = (0.5)*z5_1 - 0.2
-        inv_gap0_2 = 1.0/(one_minus_z0_2*one_plus_z0_2)
-        inv_gap1_2 = 1.0/(one_minus_z1_2*one_plus_z1_2)
-        inv_gap2_2 = 1.0/(one_minus_z2_2*one_plus_z2_2)
-        inv_gap3_2 = 1.0/(one_minus_z3_2*one_plus_z3_2)
-        inv_gap4_2 = 1.0/(one_minus_z4_2*one_plus_z4_2)
         sin_half0_2 = math.sin(half_angle0_2)
         cos_half0_2 = math.cos(half_angle0_2)
+        inv_gap0_2 = (1.0/gap0_2)
+        inv_gap1_2 = (1.0/gap1_2)
+        inv_gap2_2 = (1.0/gap2_2)
+        inv_gap3_2 = (1.0/gap3_2)
+        inv_gap4_2 = (1.0/gap4_2)
+        sin_half_sq0_2 = (sin_half0_2*sin_half0_2)
+        sin_cos_half0_2 = cos_half0_2*sin_half0_2
         t379 = z0_1 - 0.15480287244771676
         f_sq0_2 = inv_gap0_2*(t379*t379)
         t380 = z1_1 + 0.13312559237273455
@@ -1612,8 +1664,6 @@ def _control_from_pose(H, q, qdot):
         f_sq3_2 = inv_gap3_2*(t381*t381)
         t382 = z4_1 + 0.1
         f_sq4_2 = inv_gap4_2*(t382*t382)
-        sin_half_sq0_2 = (sin_half0_2*sin_half0_2)
-        sin_cos_half0_2 = cos_half0_2*sin_half0_2
         phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + (0.5)*f_sq2_2 + 0.25*f_sq3_2 + 0.25*f_sq4_2 + sin_half_sq0_2
         t383 = phi_bar_2 + 1.0
         t384 = (1.0/(t383*t383))
@@ -1763,7 +1813,12 @@ def _measured_gradient(H, q, z):
         one_plus_z2 = zg2 + 1.0
         one_plus_z3 = zg3 + 1.0
         one_plus_z4 = zg4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((6,))
         t199 = 0.40000000000000024*q2 - 0.07700857736417649
         t200 = 0.29999999999999993*q2 - 0.07464889007964853
@@ -1774,13 +1829,13 @@ def _measured_gradient(H, q, z):
         t217 = (jm7*jm7)
         t218 = 0.29999999999999993*q1*t217
         half_angle0 = (0.5)*zg5 - 0.2
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         sin_half0 = math.sin(half_angle0)
         cos_half0 = math.cos(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
         sin_cos_half0 = cos_half0*sin_half0
         t390 = (inv_gap0*inv_gap0)*(1.0 - 0.15480287244771676*zg0)*(zg0 - 0.15480287244771676)
         t391 = (inv_gap1*inv_gap1)*(0.13312559237273455*zg1 + 1.0)*(zg1 + 0.13312559237273455)
@@ -1905,18 +1960,24 @@ def _pose_nf(H, q):
         one_plus_z2 = z2 + 1.0
         one_plus_z3 = z3 + 1.0
         one_plus_z4 = z4 + 1.0
-        if not (one_minus_z0 > 0.0 and one_minus_z1 > 0.0 and one_minus_z2 > 0.0 and one_minus_z3 > 0.0 and one_minus_z4 > 0.0 and one_plus_z0 > 0.0 and one_plus_z1 > 0.0 and one_plus_z2 > 0.0 and one_plus_z3 > 0.0 and one_plus_z4 > 0.0):
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        gap2 = one_minus_z2*one_plus_z2
+        gap3 = one_minus_z3*one_plus_z3
+        gap4 = one_minus_z4*one_plus_z4
+        if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return math.nan
         Rp00 = H00*t15 - H20*t16
         Rp01 = H01*t15 - H21*t16
         z5 = math.atan2(-Rp01, Rp00)
         half_angle0 = (0.5)*z5 - 0.2
-        inv_gap0 = 1.0/(one_minus_z0*one_plus_z0)
-        inv_gap1 = 1.0/(one_minus_z1*one_plus_z1)
-        inv_gap2 = 1.0/(one_minus_z2*one_plus_z2)
-        inv_gap3 = 1.0/(one_minus_z3*one_plus_z3)
-        inv_gap4 = 1.0/(one_minus_z4*one_plus_z4)
         sin_half0 = math.sin(half_angle0)
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_gap2 = (1.0/gap2)
+        inv_gap3 = (1.0/gap3)
+        inv_gap4 = (1.0/gap4)
+        sin_half_sq0 = (sin_half0*sin_half0)
         t379 = z0 - 0.15480287244771676
         f_sq0 = inv_gap0*(t379*t379)
         t380 = z1 + 0.13312559237273455
@@ -1926,7 +1987,6 @@ def _pose_nf(H, q):
         f_sq3 = inv_gap3*(t381*t381)
         t382 = z4 + 0.1
         f_sq4 = inv_gap4*(t382*t382)
-        sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         t383 = phi_bar + 1.0
         phi_0 = phi_bar/t383

@@ -91,6 +91,10 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     sin_half_sq, sin_cos_half = symbols("sin_half_sq", m), symbols("sin_cos_half", m)
     phi_bar = sp.Symbol("phi_bar", real=True)
     bindings = tuple((below[i], 1 - zb[i]) for i in range(n)) + tuple((above[i], 1 + zb[i]) for i in range(n))
+    # 1 - z_i^2 as a product, positive exactly where both factors are: the interior's one test per
+    # coordinate, and what f_i reads
+    gap = symbols("gap", n)
+    bindings += tuple((gap[i], below[i] * above[i]) for i in range(n))
     K = constant_matrix(K_rows)
     diagonal = all(K[i, j] == 0 for i in range(n) for j in range(n) if i != j)
     offset = [zb[i] - sp.Float(z_goal[i]) for i in range(n)]
@@ -99,7 +103,7 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
         # f_i f'_i = (z_i - z_i*)(1 - z_i z_i*) / (1 - z_i^2)^2: one reciprocal per coordinate and no
         # square root at all
         inv_gap, f_sq = symbols("inv_gap", n), symbols("f_sq", n)
-        bindings += tuple((inv_gap[i], 1 / (below[i] * above[i])) for i in range(n))
+        bindings += tuple((inv_gap[i], 1 / gap[i]) for i in range(n))
         bindings += tuple((f_sq[i], offset[i] ** 2 * inv_gap[i]) for i in range(n))
         quadratic = sum((K[i, i] * f_sq[i] for i in range(n)), sp.Integer(0))
         d_quadratic = [K[i, i] * offset[i] * (1 - zb[i] * sp.Float(z_goal[i])) * inv_gap[i] ** 2 for i in range(n)]
@@ -107,7 +111,7 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
         # one square root and one reciprocal per coordinate: 1 / (1 - z_i^2)^(1/2), which f_i and
         # its derivative f'_i (the same root cubed) share
         inv, f = symbols("inv_root", n), symbols("f", n)
-        bindings += tuple((inv[i], 1 / sp.sqrt(below[i] * above[i])) for i in range(n))
+        bindings += tuple((inv[i], 1 / sp.sqrt(gap[i])) for i in range(n))
         bindings += tuple((f[i], offset[i] * inv[i]) for i in range(n))
         fv = sp.Matrix(f)
         quadratic = (fv.T * K * fv)[0, 0]
@@ -130,8 +134,7 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     d_phi_bar = sp.Matrix(d_phi_bar)
     gradient = d_phi_bar / (1 + phi_bar) ** 2
     names = names or [f"z_{i}" for i in range(n)]
-    interior = tuple(Condition(b, f"{names[i]} < 1") for i, b in enumerate(below)) + \
-        tuple(Condition(a, f"{names[i]} > -1") for i, a in enumerate(above))
+    interior = tuple(Condition(gap[i], f"-1 < {names[i]} < 1") for i in range(n))
     chart_bindings, roots = None, ()           # the functions of q read the circles as z does
     if circles is not None and any(c is not None for c in circles):
         charted = []
