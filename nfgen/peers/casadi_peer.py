@@ -21,6 +21,13 @@ _FUNCTIONS = {
 }
 
 
+def _product(factors):
+    out = 1.0 if not factors else factors[0]
+    for f in factors[1:]:
+        out = out * f
+    return out
+
+
 def to_casadi(expr: sp.Expr, env: dict):
     """CasADi expression of ``expr``; ``env`` maps SymPy symbols to CasADi symbols."""
     cache: dict = {}
@@ -37,9 +44,14 @@ def to_casadi(expr: sp.Expr, env: dict):
             for a in e.args[1:]:
                 out = out + walk(a)
         elif e.is_Mul:
-            out = walk(e.args[0])
-            for a in e.args[1:]:
-                out = out * walk(a)
+            # the factors with a negative exponent as one denominator, a / (b c) rather than
+            # a (1/b)(1/c): the rewrite nfgen's printers make (SymPy writes 1/(b c) as b^-1 c^-1),
+            # given to the peer too, one division where there would be one per factor
+            num = [a for a in e.args if not (a.is_Pow and a.exp.is_negative)]
+            den = [a.base ** -a.exp for a in e.args if a.is_Pow and a.exp.is_negative]
+            out = _product([walk(a) for a in num])
+            if den:
+                out = out / _product([walk(a) for a in den])
         elif e.is_Pow:
             base, exp = walk(e.base), e.exp
             if exp.is_Integer:
