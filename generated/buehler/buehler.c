@@ -59,9 +59,10 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     double t58 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0;
     double inv_above_limit1 = 0.0, phi_total = 0.0, t63 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0, link2_01 = 0.0, link2_03 = 0.0;
     double link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, t74 = 0.0, t75 = 0.0;
-    double dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0;
-    double dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, t103 = 0.0, t104 = 0.0;
-    if ((want & 0x3f9bu) && !buehler_finite(q, 3)) {
+    double t76 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0;
+    double dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, t104 = 0.0;
+    double t105 = 0.0;
+    if ((want & 0x7f9bu) && !buehler_finite(q, 3)) {
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
@@ -73,15 +74,15 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
-    if ((want & 0x2000u) && !buehler_finite(qdot, 3)) {
+    if ((want & 0x4800u) && !buehler_finite(qdot, 3)) {
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
-    if (want & 0x3f9bu) {
+    if (want & 0x7f9bu) {
         q0 = q[0];
         q1 = q[1];
     }
-    if (want & 0x2d9bu) {
+    if (want & 0x5d9bu) {
         q2 = q[2];
     }
     if (want & 0x4u) {
@@ -94,7 +95,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         z1_2 = z[1];
         z2_2 = z[2];
     }
-    if (want & 0x2000u) {
+    if (want & 0x4800u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -111,7 +112,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             return BUEHLER_ERR_OUTSIDE_MODEL;
         }
     }
-    if (want & 0x798u) {
+    if (want & 0xf98u) {
         if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
             buehler_fill_nan(out, n);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
@@ -135,23 +136,23 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x3f9bu) {
+    if (want & 0x7f9bu) {
         t0 = cos(q0);
         t1 = sin(q0);
     }
-    if (want & 0x79bu) {
+    if (want & 0xf9bu) {
         frame2_21 = -0.8414709848078964*t0;
     }
-    if (want & 0x3f9bu) {
+    if (want & 0x7f9bu) {
         frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
     }
-    if (want & 0x2f9bu) {
+    if (want & 0x5f9bu) {
         t2 = cos(q1);
     }
-    if (want & 0x3f9bu) {
+    if (want & 0x7f9bu) {
         t3 = sin(q1);
     }
-    if (want & 0x79bu) {
+    if (want & 0xf9bu) {
         frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
         r2 = frame2_23 + 0.5*frame3_22;
         if (!(r2 > 0.0)) {
@@ -161,10 +162,10 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         frame2_03 = -0.02*t0;
         frame2_11 = 0.5403023058681398*t0;
     }
-    if (want & 0x3f9bu) {
+    if (want & 0x7f9bu) {
         frame2_13 = 0.010806046117362796*t1;
     }
-    if (want & 0x79bu) {
+    if (want & 0xf9bu) {
         frame3_02 = -t1*t3;
         frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
         r0 = frame2_03 + 0.5*frame3_02;
@@ -183,7 +184,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             return BUEHLER_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0x798u) {
+    if (want & 0xf98u) {
         if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
             buehler_fill_nan(out, n);
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
@@ -201,7 +202,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             return BUEHLER_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x59bu) {
+    if (want & 0xd9bu) {
         frame2_00 = -t0;
         frame2_10 = 0.5403023058681398*t1;
         frame2_20 = -0.8414709848078964*t1;
@@ -209,11 +210,11 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
         frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
     }
-    if (want & 0x2d9bu) {
+    if (want & 0x5d9bu) {
         t7 = cos(q2);
         t8 = sin(q2);
     }
-    if (want & 0x59bu) {
+    if (want & 0xd9bu) {
         H01 = -frame2_00*t8 + frame3_01*t7;
         H11 = -frame2_10*t8 + frame3_11*t7;
         H21 = -frame2_20*t8 + frame3_21*t7;
@@ -228,7 +229,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[1] = y1;
         out[2] = y2;
     }
-    if (want & 0x512u) {
+    if (want & 0xd12u) {
         dpose1_0 = 0.5403023058681398*H11 - 0.8414709848078965*H21;
         dpose1_1 = -H11*frame2_20 + H21*frame2_10;
         dpose1_2 = -H11*frame3_22 + H21*frame3_12;
@@ -237,13 +238,13 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         dpose2_0 = 0.5403023058681398*frame3_12 - 0.8414709848078965*frame3_22;
         dpose2_1 = frame2_10*frame3_22 - frame2_20*frame3_12;
     }
-    if (want & 0x3c02u) {
+    if (want & 0x7802u) {
         dpose3_0 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 1.2622064772118446;
     }
     if (want & 0x2u) {
         dpose5_0 = -0.5403023058681398*H01;
     }
-    if (want & 0x512u) {
+    if (want & 0xd12u) {
         dpose5_1 = H01*frame2_20 - H21*frame2_00;
         dpose5_2 = H01*frame3_22 - H21*frame3_02;
     }
@@ -251,13 +252,13 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         dpose6_0 = -0.5403023058681398*frame3_02;
         dpose6_1 = -frame2_00*frame3_22 + frame2_20*frame3_02;
     }
-    if (want & 0x512u) {
+    if (want & 0xd12u) {
         dpose7_0 = -0.5403023058681398*frame2_03;
     }
     if (want & 0x2u) {
         dpose9_0 = 0.8414709848078965*H01;
     }
-    if (want & 0x512u) {
+    if (want & 0xd12u) {
         dpose9_1 = -H01*frame2_10 + H11*frame2_00;
         dpose9_2 = -H01*frame3_12 + H11*frame3_02;
     }
@@ -265,19 +266,19 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         dpose10_0 = 0.8414709848078965*frame3_02;
         dpose10_1 = frame2_00*frame3_12 - frame2_10*frame3_02;
     }
-    if (want & 0x512u) {
+    if (want & 0xd12u) {
         dpose11_0 = 0.8414709848078965*frame2_03;
     }
     if (want & 0x2u) {
         t9 = 0.5*dpose2_0 + dpose3_0;
     }
-    if (want & 0x502u) {
+    if (want & 0xd02u) {
         t10 = 1400.0*t4;
     }
     if (want & 0x2u) {
         t11 = 0.5*dpose10_0 + dpose11_0;
     }
-    if (want & 0x512u) {
+    if (want & 0xd12u) {
         t12 = (t4*t4);
         t13 = -t12*t5 + 264.0*t4;
     }
@@ -286,7 +287,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         t15 = 0.5*dpose10_1;
         t16 = 0.5*dpose6_0 + dpose7_0;
     }
-    if (want & 0x512u) {
+    if (want & 0xd12u) {
         t17 = -t12*t6 + 256.0*t4;
         t18 = 1400.0*r2;
     }
@@ -294,7 +295,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         t19 = 1400.0*dpose9_0;
         t20 = 1400.0*t11;
     }
-    if (want & 0x512u) {
+    if (want & 0xd12u) {
         t21 = 1400.0*H21;
     }
     if (want & 0x12u) {
@@ -306,7 +307,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         t25 = 700.0*dpose10_1;
         t26 = 700.0*H21;
     }
-    if (want & 0x512u) {
+    if (want & 0xd12u) {
         const double t27 = 1400.0*dpose9_1;
         t28 = dpose5_1*t18 - r1*t27;
         t29 = dpose1_1*t18 - r0*t27;
@@ -338,13 +339,13 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[1] = z1;
         out[2] = y2;
     }
-    if (want & 0x510u) {
+    if (want & 0xd10u) {
         t34 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
     }
     if (want & 0x10u) {
         t35 = 5.7377049180327875*t4;
     }
-    if (want & 0x510u) {
+    if (want & 0xd10u) {
         t36 = dpose11_0 + 0.42073549240394825*frame3_02;
         t37 = t13*t36;
         const double t38 = 0.5*frame2_10;
@@ -357,7 +358,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     if (want & 0x10u) {
         t44 = 5.932203389830509*t4;
     }
-    if (want & 0x510u) {
+    if (want & 0xd10u) {
         t45 = t17*t36;
         t46 = -0.5*frame2_00*frame3_22 + 0.5*frame2_20*frame3_02;
         t47 = t17*t41;
@@ -403,7 +404,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[1] = (inv_gap1_2*inv_gap1_2)*t57*(1.0 - 2.220446049250313e-16*z1_2)*(z1_2 - 2.220446049250313e-16);
         out[2] = sin_cos_half0_2*t57;
     }
-    if (want & 0x580u) {
+    if (want & 0xd80u) {
         const double radius0 = sqrt((w0*w0) + (w1*w1));
         const double turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1;
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1;
@@ -439,7 +440,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     if (want & 0x80u) {
         out[0] = phi_total/t63;
     }
-    if (want & 0x500u) {
+    if (want & 0xd00u) {
         const double sin_cos_half0 = t58*turned_v0;
         const double t64 = (1.0/(t63*t63));
         const double t65 = 0.00423728813559322*(inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16);
@@ -456,7 +457,12 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[1] = t71;
         out[2] = t72;
     }
-    if (want & 0x3c00u) {
+    if (want & 0x400u) {
+        out[0] = -t70;
+        out[1] = -t71;
+        out[2] = -t72;
+    }
+    if (want & 0x7800u) {
         link2_01 = -t1;
         link2_03 = 0.02*t0;
         link3_02 = -link2_01*t3;
@@ -467,162 +473,160 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         dyn_com2_0 = link2_03 + 0.5*link3_02;
         dyn_com2_1 = dpose3_0 + 0.5*link3_12;
     }
-    if (want & 0x1400u) {
+    if (want & 0x2800u) {
         const double dyn_moment2_0 = 0.5*dyn_com2_0;
         const double dyn_moment2_1 = 0.5*dyn_com2_1;
         const double dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0;
         const double dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1;
-        t74 = t0*(-24.525000000000002*dpose3_0 + 9.81*dyn_moment1_1) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03);
-        t75 = link3_02*(-4.905*dpose3_0 + 9.81*dyn_moment2_1) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
+        t74 = -24.525000000000002*dpose3_0 + 9.81*dyn_moment1_1;
+        t75 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03;
+        t76 = link3_02*(-4.905*dpose3_0 + 9.81*dyn_moment2_1) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
     }
-    if (want & 0x400u) {
-        out[0] = t70;
-        out[1] = t71;
-        out[2] = t72;
-        out[3] = 0.0;
-        out[4] = t74;
-        out[5] = t75;
+    if (want & 0x800u) {
+        out[0] = -2.0*qd0 - 2.0*t70;
+        out[1] = -2.0*qd1 + t0*t74 + t1*t75 - 2.0*t71;
+        out[2] = -0.5*qd2 - 2.0*t72 + t76;
     }
-    if (want & 0x2800u) {
+    if (want & 0x5000u) {
         const double link3_01 = link2_01*t2;
         const double link3_11 = t0*t2;
-        const double t76 = (t0*t0);
-        const double t77 = (t1*t1);
-        const double t78 = 0.0417*t76;
-        const double t79 = (link2_01*link2_01);
-        const double t80 = (t2*t2);
-        const double t81 = 0.0417*t80;
-        const double t82 = (t3*t3);
-        const double t83 = 0.002*t82;
-        const double t84 = link2_01*t0;
-        const double t85 = 0.0397*t2*t3;
-        const double t86 = link3_01*t8;
-        const double t87 = t0*t7;
-        const double t88 = 0.003*t86 + 0.003*t87;
-        const double t89 = link3_01*t7;
-        const double t90 = t0*t8;
-        const double t91 = 0.001*t89 - 0.001*t90;
-        const double t92 = link3_11*t8;
-        const double t93 = t1*t7;
-        const double t94 = t92 + t93;
-        const double t95 = 0.003*t92 + 0.003*t93;
-        const double t96 = link3_11*t7;
-        const double t97 = t1*t8;
-        const double t98 = 0.001*t96 - 0.001*t97;
-        const double t99 = t96 - t97;
-        const double t100 = 0.003*link3_12;
-        const double t101 = t3*t7;
-        const double t102 = t3*t8;
+        const double t77 = (t0*t0);
+        const double t78 = (t1*t1);
+        const double t79 = 0.0417*t77;
+        const double t80 = (link2_01*link2_01);
+        const double t81 = (t2*t2);
+        const double t82 = 0.0417*t81;
+        const double t83 = (t3*t3);
+        const double t84 = 0.002*t83;
+        const double t85 = link2_01*t0;
+        const double t86 = 0.0397*t2*t3;
+        const double t87 = link3_01*t8;
+        const double t88 = t0*t7;
+        const double t89 = 0.003*t87 + 0.003*t88;
+        const double t90 = link3_01*t7;
+        const double t91 = t0*t8;
+        const double t92 = 0.001*t90 - 0.001*t91;
+        const double t93 = link3_11*t8;
+        const double t94 = t1*t7;
+        const double t95 = t93 + t94;
+        const double t96 = 0.003*t93 + 0.003*t94;
+        const double t97 = link3_11*t7;
+        const double t98 = t1*t8;
+        const double t99 = 0.001*t97 - 0.001*t98;
+        const double t100 = t97 - t98;
+        const double t101 = 0.003*link3_12;
+        const double t102 = t3*t7;
+        const double t103 = t3*t8;
         dyn_com1_2 = 0.25*t2;
-        dyn_inertia1_0 = t78 + t79*t81 + t79*t83;
-        dyn_inertia1_1 = t76*t83 + 0.0417*t77 + t78*t80;
-        dyn_inertia1_2 = 0.002*t80 + 0.0417*t82;
-        dyn_inertia1_3 = 0.0417*t0*t1 + t81*t84 + t83*t84;
-        dyn_inertia1_4 = t0*t85;
-        dyn_inertia1_5 = link2_01*t85;
+        dyn_inertia1_0 = t79 + t80*t82 + t80*t84;
+        dyn_inertia1_1 = t77*t84 + 0.0417*t78 + t79*t81;
+        dyn_inertia1_2 = 0.002*t81 + 0.0417*t83;
+        dyn_inertia1_3 = 0.0417*t0*t1 + t82*t85 + t84*t85;
+        dyn_inertia1_4 = t0*t86;
+        dyn_inertia1_5 = link2_01*t86;
         dyn_com2_2 = 0.5*t2;
-        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t88*(t86 + t87) + t91*(t89 - t90);
-        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t94*t95 + t98*t99;
-        dyn_inertia2_2 = 0.001*(t7*t7)*t82 + 0.003*(t8*t8)*t82 + 0.003*t80;
-        dyn_inertia2_3 = link3_02*t100 + t88*t94 + t91*t99;
-        dyn_inertia2_4 = t100*t2 + t101*t98 + t102*t95;
-        dyn_inertia2_5 = 0.003*link3_02*t2 + t101*t91 + t102*t88;
-    }
-    if (want & 0x800u) {
-        t103 = -dyn_com1_1;
-    }
-    if (want & 0x2800u) {
-        t104 = -link2_03;
-    }
-    if (want & 0x800u) {
-        const double t105 = -dyn_com2_1;
-        const double t106 = -dpose3_0 - t105;
-        const double t107 = dyn_com2_0 + t104;
-        const double dyn_jv1_1_0 = dyn_com1_2*t1;
-        const double dyn_jv1_1_1 = -dyn_com1_2*t0;
-        const double dyn_jv1_1_2 = t0*(-dpose3_0 - t103) - t1*(dyn_com1_0 + t104);
-        const double dyn_jv2_1_0 = dyn_com2_2*t1;
-        const double dyn_jv2_1_1 = -dyn_com2_2*t0;
-        const double dyn_jv2_1_2 = t0*t106 - t1*t107;
-        const double dyn_jv2_2_0 = dyn_com2_2*link3_12 - t106*t2;
-        const double dyn_jv2_2_1 = -dyn_com2_2*link3_02 + t107*t2;
-        const double dyn_jv2_2_2 = link3_02*t106 - link3_12*t107;
-        const double t108 = 0.5*dyn_com2_0;
-        const double t109 = 0.5*t105;
-        const double t110 = dyn_inertia2_4*t1 + dyn_inertia2_5*t0;
-        const double t111 = 2.0*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*t1 + dyn_inertia1_5*t0 + 2.0*dyn_jv1_1_0*t103 + dyn_jv2_1_0*t109 + dyn_jv2_1_1*t108 + t110;
-        const double t112 = dyn_inertia2_2*t2 + dyn_inertia2_4*link3_12 + dyn_inertia2_5*link3_02;
-        const double t113 = dyn_jv2_2_0*t109 + dyn_jv2_2_1*t108 + t112;
-        const double t114 = dyn_inertia2_0*t0 + dyn_inertia2_3*t1;
-        const double t115 = dyn_inertia2_1*t1 + dyn_inertia2_3*t0;
-        const double t116 = 0.5*dyn_jv2_1_0*dyn_jv2_2_0 + 0.5*dyn_jv2_1_1*dyn_jv2_2_1 + 0.5*dyn_jv2_1_2*dyn_jv2_2_2 + link3_02*t114 + link3_12*t115 + t110*t2;
-        out[0] = 2.0*(dyn_com1_0*dyn_com1_0) + 0.5*(dyn_com2_0*dyn_com2_0) + dyn_inertia1_2 + dyn_inertia2_2 + 2.0*(t103*t103) + 0.5*(t105*t105) + 0.08;
-        out[1] = t111;
-        out[2] = t113;
-        out[3] = t111;
-        out[4] = 2.0*(dyn_jv1_1_0*dyn_jv1_1_0) + 2.0*(dyn_jv1_1_1*dyn_jv1_1_1) + 2.0*(dyn_jv1_1_2*dyn_jv1_1_2) + 0.5*(dyn_jv2_1_0*dyn_jv2_1_0) + 0.5*(dyn_jv2_1_1*dyn_jv2_1_1) + 0.5*(dyn_jv2_1_2*dyn_jv2_1_2) + t0*t114 + t0*(dyn_inertia1_0*t0 + dyn_inertia1_3*t1) + t1*t115 + t1*(dyn_inertia1_1*t1 + dyn_inertia1_3*t0);
-        out[5] = t116;
-        out[6] = t113;
-        out[7] = t116;
-        out[8] = 0.5*(dyn_jv2_2_0*dyn_jv2_2_0) + 0.5*(dyn_jv2_2_1*dyn_jv2_2_1) + 0.5*(dyn_jv2_2_2*dyn_jv2_2_2) + link3_02*(dyn_inertia2_0*link3_02 + dyn_inertia2_3*link3_12 + dyn_inertia2_5*t2) + link3_12*(dyn_inertia2_1*link3_12 + dyn_inertia2_3*link3_02 + dyn_inertia2_4*t2) + t112*t2;
+        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t89*(t87 + t88) + t92*(t90 - t91);
+        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t100*t99 + t95*t96;
+        dyn_inertia2_2 = 0.001*(t7*t7)*t83 + 0.003*(t8*t8)*t83 + 0.003*t81;
+        dyn_inertia2_3 = link3_02*t101 + t100*t92 + t89*t95;
+        dyn_inertia2_4 = t101*t2 + t102*t99 + t103*t96;
+        dyn_inertia2_5 = 0.003*link3_02*t2 + t102*t92 + t103*t89;
     }
     if (want & 0x1000u) {
-        out[0] = 0.0;
-        out[1] = t74;
-        out[2] = t75;
+        t104 = -dyn_com1_1;
+    }
+    if (want & 0x5000u) {
+        t105 = -link2_03;
+    }
+    if (want & 0x1000u) {
+        const double t106 = -dyn_com2_1;
+        const double t107 = -dpose3_0 - t106;
+        const double t108 = dyn_com2_0 + t105;
+        const double dyn_jv1_1_0 = dyn_com1_2*t1;
+        const double dyn_jv1_1_1 = -dyn_com1_2*t0;
+        const double dyn_jv1_1_2 = t0*(-dpose3_0 - t104) - t1*(dyn_com1_0 + t105);
+        const double dyn_jv2_1_0 = dyn_com2_2*t1;
+        const double dyn_jv2_1_1 = -dyn_com2_2*t0;
+        const double dyn_jv2_1_2 = t0*t107 - t1*t108;
+        const double dyn_jv2_2_0 = dyn_com2_2*link3_12 - t107*t2;
+        const double dyn_jv2_2_1 = -dyn_com2_2*link3_02 + t108*t2;
+        const double dyn_jv2_2_2 = link3_02*t107 - link3_12*t108;
+        const double t109 = 0.5*dyn_com2_0;
+        const double t110 = 0.5*t106;
+        const double t111 = dyn_inertia2_4*t1 + dyn_inertia2_5*t0;
+        const double t112 = 2.0*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*t1 + dyn_inertia1_5*t0 + 2.0*dyn_jv1_1_0*t104 + dyn_jv2_1_0*t110 + dyn_jv2_1_1*t109 + t111;
+        const double t113 = dyn_inertia2_2*t2 + dyn_inertia2_4*link3_12 + dyn_inertia2_5*link3_02;
+        const double t114 = dyn_jv2_2_0*t110 + dyn_jv2_2_1*t109 + t113;
+        const double t115 = dyn_inertia2_0*t0 + dyn_inertia2_3*t1;
+        const double t116 = dyn_inertia2_1*t1 + dyn_inertia2_3*t0;
+        const double t117 = 0.5*dyn_jv2_1_0*dyn_jv2_2_0 + 0.5*dyn_jv2_1_1*dyn_jv2_2_1 + 0.5*dyn_jv2_1_2*dyn_jv2_2_2 + link3_02*t115 + link3_12*t116 + t111*t2;
+        out[0] = 2.0*(dyn_com1_0*dyn_com1_0) + 0.5*(dyn_com2_0*dyn_com2_0) + dyn_inertia1_2 + dyn_inertia2_2 + 2.0*(t104*t104) + 0.5*(t106*t106) + 0.08;
+        out[1] = t112;
+        out[2] = t114;
+        out[3] = t112;
+        out[4] = 2.0*(dyn_jv1_1_0*dyn_jv1_1_0) + 2.0*(dyn_jv1_1_1*dyn_jv1_1_1) + 2.0*(dyn_jv1_1_2*dyn_jv1_1_2) + 0.5*(dyn_jv2_1_0*dyn_jv2_1_0) + 0.5*(dyn_jv2_1_1*dyn_jv2_1_1) + 0.5*(dyn_jv2_1_2*dyn_jv2_1_2) + t0*t115 + t0*(dyn_inertia1_0*t0 + dyn_inertia1_3*t1) + t1*t116 + t1*(dyn_inertia1_1*t1 + dyn_inertia1_3*t0);
+        out[5] = t117;
+        out[6] = t114;
+        out[7] = t117;
+        out[8] = 0.5*(dyn_jv2_2_0*dyn_jv2_2_0) + 0.5*(dyn_jv2_2_1*dyn_jv2_2_1) + 0.5*(dyn_jv2_2_2*dyn_jv2_2_2) + link3_02*(dyn_inertia2_0*link3_02 + dyn_inertia2_3*link3_12 + dyn_inertia2_5*t2) + link3_12*(dyn_inertia2_1*link3_12 + dyn_inertia2_3*link3_02 + dyn_inertia2_4*t2) + t113*t2;
     }
     if (want & 0x2000u) {
-        const double t117 = qd1*t0;
-        const double t118 = qd1*t1;
-        const double t119 = (qd0*qd0);
-        const double dyn_alpha1_0 = -qd0*t118;
-        const double dyn_alpha1_1 = qd0*t117;
-        const double dyn_acc1_0 = -link2_03*t119;
-        const double dyn_acc1_1 = -dpose3_0*t119;
+        out[0] = 0.0;
+        out[1] = t0*t74 + t1*t75;
+        out[2] = t76;
+    }
+    if (want & 0x4000u) {
+        const double t118 = qd1*t0;
+        const double t119 = qd1*t1;
+        const double t120 = (qd0*qd0);
+        const double dyn_alpha1_0 = -qd0*t119;
+        const double dyn_alpha1_1 = qd0*t118;
+        const double dyn_acc1_0 = -link2_03*t120;
+        const double dyn_acc1_1 = -dpose3_0*t120;
         const double dyn_w2_2 = qd0 + qd2*t2;
-        const double t120 = 2.0*dyn_com1_2;
-        const double t121 = dyn_com1_0 + t104;
-        const double t122 = -dyn_com1_2*t117 + qd0*t121;
-        const double t123 = 2.0*qd0;
-        const double t124 = -dpose3_0 + dyn_com1_1;
-        const double t125 = 2.0*t117*t124 - 2.0*t118*t121;
-        const double t126 = dyn_com1_2*t118 - qd0*t124;
-        const double t127 = link3_02*qd2;
-        const double t128 = link3_12*qd2;
-        const double t129 = qd2*t2;
-        const double dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t120 + t118*t125 - t122*t123;
-        const double dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t120 - t117*t125 + t123*t126;
-        const double dyn_f1_2 = 2.0*dyn_alpha1_0*t124 - 2.0*dyn_alpha1_1*t121 + 2.0*t117*t122 - 2.0*t118*t126;
-        const double dyn_w2_0 = t117 + t127;
-        const double dyn_w2_1 = t118 + t128;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t128 + t118*t129;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t127 - t117*t129;
-        const double dyn_alpha2_2 = link3_12*qd2*t117 - t118*t127;
-        const double t130 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t118 + dyn_inertia1_5*t117;
-        const double t131 = dyn_inertia1_1*t118 + dyn_inertia1_3*t117 + dyn_inertia1_4*qd0;
-        const double t132 = dyn_com1_0 + t104;
-        const double t133 = dyn_inertia1_0*t117 + dyn_inertia1_3*t118 + dyn_inertia1_5*qd0;
-        const double t134 = 0.5*dyn_com2_2;
-        const double t135 = -dpose3_0 + dyn_com2_1;
-        const double t136 = 0.5*dyn_alpha2_2;
-        const double t137 = dyn_com2_0 + t104;
-        const double t138 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t137;
-        const double t139 = 0.5*dyn_w2_2;
-        const double t140 = 0.5*dyn_w2_0*t135 - 0.5*dyn_w2_1*t137;
-        const double t141 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t135;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t124 - qd0*t131 + t118*t130;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t132 + qd0*t133 - t117*t130;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t124 + dyn_f1_1*t132 + t117*t131 - t118*t133;
-        const double dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t134 + dyn_w2_1*t140 - t135*t136 - t138*t139;
-        const double dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t134 - dyn_w2_0*t140 + t136*t137 + t139*t141;
-        const double dyn_f2_2 = 0.5*dyn_alpha2_0*t135 - 0.5*dyn_alpha2_1*t137 + 0.5*dyn_w2_0*t138 - 0.5*dyn_w2_1*t141;
-        const double t142 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t143 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2;
-        const double t144 = dyn_com2_0 + t104;
-        const double t145 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t135 + dyn_w2_1*t142 - dyn_w2_2*t143;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t144 - dyn_w2_0*t142 + dyn_w2_2*t145;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t135 + dyn_f2_1*t144 + dyn_w2_0*t143 - dyn_w2_1*t145;
+        const double t121 = 2.0*dyn_com1_2;
+        const double t122 = dyn_com1_0 + t105;
+        const double t123 = -dyn_com1_2*t118 + qd0*t122;
+        const double t124 = 2.0*qd0;
+        const double t125 = -dpose3_0 + dyn_com1_1;
+        const double t126 = 2.0*t118*t125 - 2.0*t119*t122;
+        const double t127 = dyn_com1_2*t119 - qd0*t125;
+        const double t128 = link3_02*qd2;
+        const double t129 = link3_12*qd2;
+        const double t130 = qd2*t2;
+        const double dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t121 + t119*t126 - t123*t124;
+        const double dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t121 - t118*t126 + t124*t127;
+        const double dyn_f1_2 = 2.0*dyn_alpha1_0*t125 - 2.0*dyn_alpha1_1*t122 + 2.0*t118*t123 - 2.0*t119*t127;
+        const double dyn_w2_0 = t118 + t128;
+        const double dyn_w2_1 = t119 + t129;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t129 + t119*t130;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t128 - t118*t130;
+        const double dyn_alpha2_2 = link3_12*qd2*t118 - t119*t128;
+        const double t131 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t119 + dyn_inertia1_5*t118;
+        const double t132 = dyn_inertia1_1*t119 + dyn_inertia1_3*t118 + dyn_inertia1_4*qd0;
+        const double t133 = dyn_com1_0 + t105;
+        const double t134 = dyn_inertia1_0*t118 + dyn_inertia1_3*t119 + dyn_inertia1_5*qd0;
+        const double t135 = 0.5*dyn_com2_2;
+        const double t136 = -dpose3_0 + dyn_com2_1;
+        const double t137 = 0.5*dyn_alpha2_2;
+        const double t138 = dyn_com2_0 + t105;
+        const double t139 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t138;
+        const double t140 = 0.5*dyn_w2_2;
+        const double t141 = 0.5*dyn_w2_0*t136 - 0.5*dyn_w2_1*t138;
+        const double t142 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t136;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t125 - qd0*t132 + t119*t131;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t133 + qd0*t134 - t118*t131;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t125 + dyn_f1_1*t133 + t118*t132 - t119*t134;
+        const double dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t135 + dyn_w2_1*t141 - t136*t137 - t139*t140;
+        const double dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t135 - dyn_w2_0*t141 + t137*t138 + t140*t142;
+        const double dyn_f2_2 = 0.5*dyn_alpha2_0*t136 - 0.5*dyn_alpha2_1*t138 + 0.5*dyn_w2_0*t139 - 0.5*dyn_w2_1*t142;
+        const double t143 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t144 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2;
+        const double t145 = dyn_com2_0 + t105;
+        const double t146 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t136 + dyn_w2_1*t143 - dyn_w2_2*t144;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t145 - dyn_w2_0*t143 + dyn_w2_2*t146;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t136 + dyn_f2_1*t145 + dyn_w2_0*t144 - dyn_w2_1*t146;
         const double dyn_F1_0 = dyn_f1_0 + dyn_f2_0;
         const double dyn_F1_1 = dyn_f1_1 + dyn_f2_1;
         const double dyn_N1_0 = dyn_n1_0 + dyn_n2_0;
@@ -700,67 +704,36 @@ int buehler_in_domain(const double *q)
     return buehler_kernels(q, NULL, NULL, NULL, NULL, 0, 0x200u) == BUEHLER_OK;
 }
 
-/* D_q phi^T and the gravity torque g(q), stacked, for the control (13). */
-static int buehler_gradient_and_gravity(const double *q, double *grad_tau)
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
+int buehler_gradient_step(const double *q, double *qdot)
 {
-    return buehler_kernels(q, NULL, NULL, NULL, grad_tau, 6, 0x400u);
+    return buehler_kernels(q, NULL, NULL, NULL, qdot, 3, 0x400u);
+}
+
+/* Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13), with gravity compensation. */
+int buehler_control(const double *q, const double *qdot, double *u)
+{
+    return buehler_kernels(q, NULL, NULL, qdot, u, 3, 0x800u);
 }
 
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
 int buehler_mass_matrix(const double *q, double *M)
 {
-    return buehler_kernels(q, NULL, NULL, NULL, M, 9, 0x800u);
+    return buehler_kernels(q, NULL, NULL, NULL, M, 9, 0x1000u);
 }
 
 /* Gravity torque g(q) of (11): the generalised force that holds q against gravity. */
 int buehler_gravity_torque(const double *q, double *tau)
 {
-    return buehler_kernels(q, NULL, NULL, NULL, tau, 3, 0x1000u);
+    return buehler_kernels(q, NULL, NULL, NULL, tau, 3, 0x2000u);
 }
 
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int buehler_coriolis(const double *q, const double *qdot, double *c)
 {
-    return buehler_kernels(q, NULL, NULL, qdot, c, 3, 0x2000u);
+    return buehler_kernels(q, NULL, NULL, qdot, c, 3, 0x4000u);
 }
 
-
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
-   constant -M^-1. */
-int buehler_gradient_step(const double *q, double *qdot)
-{
-    double grad[3];
-    const int rc = buehler_nf_gradient(q, grad);
-    if (rc != BUEHLER_OK) {
-        buehler_fill_nan(qdot, 3);
-        return rc;
-    }
-    qdot[0] = (-1.0)*grad[0];
-    qdot[1] = (-1.0)*grad[1];
-    qdot[2] = (-1.0)*grad[2];
-    return BUEHLER_OK;
-}
-
-/* Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13): D_q phi^T by gradient_and_gravity (with g(q), the sines and cosines of q shared), then the damping. */
-int buehler_control(const double *q, const double *qdot, double *u)
-{
-    double grad[6];
-    const double *tau = grad + 3;
-    int rc;
-    if (!buehler_finite(q, 3) || !buehler_finite(qdot, 3)) {
-        buehler_fill_nan(u, 3);
-        return BUEHLER_ERR_NONFINITE;
-    }
-    rc = buehler_gradient_and_gravity(q, grad);
-    if (rc != BUEHLER_OK) {
-        buehler_fill_nan(u, 3);
-        return rc;
-    }
-    u[0] = -(2.0)*grad[0] - (2.0)*qdot[0] + tau[0];
-    u[1] = -(2.0)*grad[1] - (2.0)*qdot[1] + tau[1];
-    u[2] = -(2.0)*grad[2] - (0.5)*qdot[2] + tau[2];
-    return BUEHLER_OK;
-}
 
 /* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by mass_matrix
    (neither lowered again here), then the quadratic form. */

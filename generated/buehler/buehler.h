@@ -39,16 +39,16 @@ int buehler_nf(const double *q, double *phi);
 int buehler_nf_gradient(const double *q, double *grad);
 /* True iff q lies in the interior of the safe set D = c^-1(I_rho), eq. (19). */
 int buehler_in_domain(const double *q);
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
+int buehler_gradient_step(const double *q, double *qdot);
+/* Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13), with gravity compensation. */
+int buehler_control(const double *q, const double *qdot, double *u);
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
 int buehler_mass_matrix(const double *q, double *M);
 /* Gravity torque g(q) of (11): the generalised force that holds q against gravity. */
 int buehler_gravity_torque(const double *q, double *tau);
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int buehler_coriolis(const double *q, const double *qdot, double *c);
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
-int buehler_gradient_step(const double *q, double *qdot);
-/* Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13), with gravity compensation. */
-int buehler_control(const double *q, const double *qdot, double *u);
 /* True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the safe set E of (15), eta as energy computes it. */
 int buehler_in_safe_set(const double *q, const double *qdot);
 /* Energy eta = Kp phi(q) + 1/2 qdot^T M(q) qdot of (14), on D. */

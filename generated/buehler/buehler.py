@@ -867,15 +867,15 @@ def in_domain(q):
 
 
 
-def _gradient_and_gravity(q):
-    """D_q phi^T and the gravity torque g(q), stacked, for the control (13)."""
+def gradient_step(q):
+    """First-order field qdot = -M^-1 D_q phi^T, eq. (12)."""
     q = _floats(q, 3, "q")
     if q is None:
-        return _nan((6,))
+        return _nan((3,))
     q0, q1, q2 = q
     try:
         if not (q0 + 1.2 > 0.0 and 1.2 - q0 > 0.0 and q1 + 2.0 > 0.0 and -q1 - 0.2 > 0.0):
-            return _nan((6,))
+            return _nan((3,))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
         frame2_21 = -0.8414709848078964*t0
@@ -885,7 +885,7 @@ def _gradient_and_gravity(q):
         frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2
         r2 = frame2_23 + 0.5*frame3_22
         if not (r2 > 0.0):
-            return _nan((6,))
+            return _nan((3,))
         frame2_03 = -0.02*t0
         frame2_11 = 0.5403023058681398*t0
         frame2_13 = 0.010806046117362796*t1
@@ -894,16 +894,16 @@ def _gradient_and_gravity(q):
         r0 = frame2_03 + 0.5*frame3_02
         r1 = frame2_13 + 0.5*frame3_12
         if not (-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0):
-            return _nan((6,))
+            return _nan((3,))
         t4 = (1.0/r2)
         t5 = 1400.0*r0 + 264.0*r2
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
         if not (y0 > 0.0 and 528.0 - y0 > 0.0 and y1 > 0.0 and 512.0 - y1 > 0.0):
-            return _nan((6,))
+            return _nan((3,))
         if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
-            return _nan((6,))
+            return _nan((3,))
         z0 = 0.004098360655737705*y0 - 1.0819672131147542
         z1 = 0.00423728813559322*y1 - 1.0847457627118644
         one_minus_z0 = 1.0 - z0
@@ -913,7 +913,166 @@ def _gradient_and_gravity(q):
         gap0 = one_minus_z0*one_plus_z0
         gap1 = one_minus_z1*one_plus_z1
         if not (gap0 > 0.0 and gap1 > 0.0):
-            return _nan((6,))
+            return _nan((3,))
+        frame2_00 = -t0
+        frame2_10 = 0.5403023058681398*t1
+        frame2_20 = -0.8414709848078964*t1
+        frame3_01 = t1*t2
+        frame3_11 = frame2_11*t2 - 0.8414709848078965*t3
+        frame3_21 = frame2_21*t2 - 0.5403023058681398*t3
+        t7 = math.cos(q2)
+        t8 = math.sin(q2)
+        H01 = -frame2_00*t8 + frame3_01*t7
+        H11 = -frame2_10*t8 + frame3_11*t7
+        H21 = -frame2_20*t8 + frame3_21*t7
+        w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21)
+        w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21)
+        dpose1_0 = 0.5403023058681398*H11 - 0.8414709848078965*H21
+        dpose1_1 = -H11*frame2_20 + H21*frame2_10
+        dpose1_2 = -H11*frame3_22 + H21*frame3_12
+        dpose5_1 = H01*frame2_20 - H21*frame2_00
+        dpose5_2 = H01*frame3_22 - H21*frame3_02
+        dpose7_0 = -0.5403023058681398*frame2_03
+        dpose9_1 = -H01*frame2_10 + H11*frame2_00
+        dpose9_2 = -H01*frame3_12 + H11*frame3_02
+        dpose11_0 = 0.8414709848078965*frame2_03
+        t10 = 1400.0*t4
+        t12 = (t4*t4)
+        t13 = -t12*t5 + 264.0*t4
+        t17 = -t12*t6 + 256.0*t4
+        t18 = 1400.0*r2
+        t21 = 1400.0*H21
+        t27 = 1400.0*dpose9_1
+        t28 = dpose5_1*t18 - r1*t27
+        t29 = dpose1_1*t18 - r0*t27
+        t30 = 1400.0*dpose9_2
+        t31 = dpose5_2*t18 - r1*t30
+        t32 = dpose1_2*t18 - r0*t30
+        t34 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446
+        t36 = dpose11_0 + 0.42073549240394825*frame3_02
+        t37 = t13*t36
+        t38 = 0.5*frame2_10
+        t39 = 0.5*frame3_12
+        t40 = -frame2_20*t39 + frame3_22*t38
+        t41 = frame2_00*t39 - frame3_02*t38
+        t42 = t13*t41
+        t43 = dpose7_0 - 0.2701511529340699*frame3_02
+        t45 = t17*t36
+        t46 = -0.5*frame2_00*frame3_22 + 0.5*frame2_20*frame3_02
+        t47 = t17*t41
+        t48 = 1178.0593787310552*H01
+        t49 = -756.4232282153956*H01*r2 + 1400.0*H11*t36 - r1*t48 - t21*t43
+        t50 = 1400.0*H01*t36 + 1400.0*dpose1_0*r2 - r0*t48 - t21*t34
+        t51 = 1400.0*t41
+        t52 = H11*t51 - t21*t46 + t28
+        t53 = H01*t51 - t21*t40 + t29
+        radius0 = math.sqrt((w0*w0) + (w1*w1))
+        turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1
+        turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1
+        inv_gap0 = (1.0/gap0)
+        inv_gap1 = (1.0/gap1)
+        inv_radius0 = (1.0/radius0)
+        turned_gap0 = -turned_u0 + abs(turned_u0)
+        t58 = (0.5)*inv_radius0
+        t59 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t59*t59)
+        t60 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t60*t60)
+        sin_half_sq0 = t58*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
+        t61 = 0.8333333333333334*q0
+        t62 = 1.1111111111111112*q1
+        below_limit0 = 1.0 - t61
+        above_limit0 = t61 + 1.0
+        below_limit1 = -t62 - 0.22222222222222224
+        above_limit1 = t62 + 2.2222222222222223
+        band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
+        band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
+        inv_below_limit0 = (1.0/below_limit0)
+        inv_above_limit0 = (1.0/above_limit0)
+        band_hi1 = -2.0*below_limit1 + 2.0*abs(below_limit1 - 0.25) + 0.5
+        band_lo1 = -2.0*above_limit1 + 2.0*abs(above_limit1 - 0.25) + 0.5
+        inv_below_limit1 = (1.0/below_limit1)
+        inv_above_limit1 = (1.0/above_limit1)
+        beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
+        phi_total = beta_limits + phi_bar
+        t63 = phi_total + 1.0
+        sin_cos_half0 = t58*turned_v0
+        t64 = (1.0/(t63*t63))
+        t65 = 0.00423728813559322*(inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
+        t66 = 0.004098360655737705*(inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
+        t67 = (inv_radius0*inv_radius0)
+        t68 = t67*w0
+        t69 = t67*w1
+        t70 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*(t10*t43 + t45) + t66*(t10*t34 + t37))
+        t71 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*(t10*t46 + t47) + t66*(t10*t40 + t42))
+        t72 = sin_cos_half0*t64*(t31*t68 - t32*t69)
+        qdot_0 = -t70
+        qdot_1 = -t71
+        qdot_2 = -t72
+    except ArithmeticError:
+        return _nan((3,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((3,))
+    qdot = np.array([qdot_0, qdot_1, qdot_2]).reshape((3,))
+    if not np.all(np.isfinite(qdot)):
+        return _nan((3,))
+    return qdot
+
+
+
+def control(q, qdot):
+    """Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13), with gravity compensation."""
+    q = _floats(q, 3, "q")
+    if q is None:
+        return _nan((3,))
+    q0, q1, q2 = q
+    qdot = _floats(qdot, 3, "qdot")
+    if qdot is None:
+        return _nan((3,))
+    qd0, qd1, qd2 = qdot
+    try:
+        if not (q0 + 1.2 > 0.0 and 1.2 - q0 > 0.0 and q1 + 2.0 > 0.0 and -q1 - 0.2 > 0.0):
+            return _nan((3,))
+        t0 = math.cos(q0)
+        t1 = math.sin(q0)
+        frame2_21 = -0.8414709848078964*t0
+        frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1
+        t2 = math.cos(q1)
+        t3 = math.sin(q1)
+        frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2
+        r2 = frame2_23 + 0.5*frame3_22
+        if not (r2 > 0.0):
+            return _nan((3,))
+        frame2_03 = -0.02*t0
+        frame2_11 = 0.5403023058681398*t0
+        frame2_13 = 0.010806046117362796*t1
+        frame3_02 = -t1*t3
+        frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2
+        r0 = frame2_03 + 0.5*frame3_02
+        r1 = frame2_13 + 0.5*frame3_12
+        if not (-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0):
+            return _nan((3,))
+        t4 = (1.0/r2)
+        t5 = 1400.0*r0 + 264.0*r2
+        t6 = 1400.0*r1 + 256.0*r2
+        y0 = t4*t5
+        y1 = t4*t6
+        if not (y0 > 0.0 and 528.0 - y0 > 0.0 and y1 > 0.0 and 512.0 - y1 > 0.0):
+            return _nan((3,))
+        if not (y0 - 20.0 > 0.0 and 508.0 - y0 > 0.0 and y1 - 20.0 > 0.0 and 492.0 - y1 > 0.0):
+            return _nan((3,))
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        one_minus_z0 = 1.0 - z0
+        one_minus_z1 = 1.0 - z1
+        one_plus_z0 = z0 + 1.0
+        one_plus_z1 = z1 + 1.0
+        gap0 = one_minus_z0*one_plus_z0
+        gap1 = one_minus_z1*one_plus_z1
+        if not (gap0 > 0.0 and gap1 > 0.0):
+            return _nan((3,))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
         frame2_20 = -0.8414709848078964*t1
@@ -1021,23 +1180,21 @@ def _gradient_and_gravity(q):
         dyn_moment2_1 = 0.5*dyn_com2_1
         dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
-        t74 = t0*(-24.525000000000002*dpose3_0 + 9.81*dyn_moment1_1) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03)
-        t75 = link3_02*(-4.905*dpose3_0 + 9.81*dyn_moment2_1) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
-        grad_tau_0 = t70
-        grad_tau_1 = t71
-        grad_tau_2 = t72
-        grad_tau_3 = 0.0
-        grad_tau_4 = t74
-        grad_tau_5 = t75
+        t74 = -24.525000000000002*dpose3_0 + 9.81*dyn_moment1_1
+        t75 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
+        t76 = link3_02*(-4.905*dpose3_0 + 9.81*dyn_moment2_1) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+        u_0 = -2.0*qd0 - 2.0*t70
+        u_1 = -2.0*qd1 + t0*t74 + t1*t75 - 2.0*t71
+        u_2 = -0.5*qd2 - 2.0*t72 + t76
     except ArithmeticError:
-        return _nan((6,))
+        return _nan((3,))
     except ValueError as exc:
         _math_domain_error(exc)
-        return _nan((6,))
-    grad_tau = np.array([grad_tau_0, grad_tau_1, grad_tau_2, grad_tau_3, grad_tau_4, grad_tau_5]).reshape((6,))
-    if not np.all(np.isfinite(grad_tau)):
-        return _nan((6,))
-    return grad_tau
+        return _nan((3,))
+    u = np.array([u_0, u_1, u_2]).reshape((3,))
+    if not np.all(np.isfinite(u)):
+        return _nan((3,))
+    return u
 
 
 
@@ -1068,79 +1225,79 @@ def mass_matrix(q):
         dyn_com2_1 = dpose3_0 + 0.5*link3_12
         link3_01 = link2_01*t2
         link3_11 = t0*t2
-        t76 = (t0*t0)
-        t77 = (t1*t1)
-        t78 = 0.0417*t76
-        t79 = (link2_01*link2_01)
-        t80 = (t2*t2)
-        t81 = 0.0417*t80
-        t82 = (t3*t3)
-        t83 = 0.002*t82
-        t84 = link2_01*t0
-        t85 = 0.0397*t2*t3
-        t86 = link3_01*t8
-        t87 = t0*t7
-        t88 = 0.003*t86 + 0.003*t87
-        t89 = link3_01*t7
-        t90 = t0*t8
-        t91 = 0.001*t89 - 0.001*t90
-        t92 = link3_11*t8
-        t93 = t1*t7
-        t94 = t92 + t93
-        t95 = 0.003*t92 + 0.003*t93
-        t96 = link3_11*t7
-        t97 = t1*t8
-        t98 = 0.001*t96 - 0.001*t97
-        t99 = t96 - t97
-        t100 = 0.003*link3_12
-        t101 = t3*t7
-        t102 = t3*t8
+        t77 = (t0*t0)
+        t78 = (t1*t1)
+        t79 = 0.0417*t77
+        t80 = (link2_01*link2_01)
+        t81 = (t2*t2)
+        t82 = 0.0417*t81
+        t83 = (t3*t3)
+        t84 = 0.002*t83
+        t85 = link2_01*t0
+        t86 = 0.0397*t2*t3
+        t87 = link3_01*t8
+        t88 = t0*t7
+        t89 = 0.003*t87 + 0.003*t88
+        t90 = link3_01*t7
+        t91 = t0*t8
+        t92 = 0.001*t90 - 0.001*t91
+        t93 = link3_11*t8
+        t94 = t1*t7
+        t95 = t93 + t94
+        t96 = 0.003*t93 + 0.003*t94
+        t97 = link3_11*t7
+        t98 = t1*t8
+        t99 = 0.001*t97 - 0.001*t98
+        t100 = t97 - t98
+        t101 = 0.003*link3_12
+        t102 = t3*t7
+        t103 = t3*t8
         dyn_com1_2 = 0.25*t2
-        dyn_inertia1_0 = t78 + t79*t81 + t79*t83
-        dyn_inertia1_1 = t76*t83 + 0.0417*t77 + t78*t80
-        dyn_inertia1_2 = 0.002*t80 + 0.0417*t82
-        dyn_inertia1_3 = 0.0417*t0*t1 + t81*t84 + t83*t84
-        dyn_inertia1_4 = t0*t85
-        dyn_inertia1_5 = link2_01*t85
+        dyn_inertia1_0 = t79 + t80*t82 + t80*t84
+        dyn_inertia1_1 = t77*t84 + 0.0417*t78 + t79*t81
+        dyn_inertia1_2 = 0.002*t81 + 0.0417*t83
+        dyn_inertia1_3 = 0.0417*t0*t1 + t82*t85 + t84*t85
+        dyn_inertia1_4 = t0*t86
+        dyn_inertia1_5 = link2_01*t86
         dyn_com2_2 = 0.5*t2
-        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t88*(t86 + t87) + t91*(t89 - t90)
-        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t94*t95 + t98*t99
-        dyn_inertia2_2 = 0.001*(t7*t7)*t82 + 0.003*(t8*t8)*t82 + 0.003*t80
-        dyn_inertia2_3 = link3_02*t100 + t88*t94 + t91*t99
-        dyn_inertia2_4 = t100*t2 + t101*t98 + t102*t95
-        dyn_inertia2_5 = 0.003*link3_02*t2 + t101*t91 + t102*t88
-        t103 = -dyn_com1_1
-        t104 = -link2_03
-        t105 = -dyn_com2_1
-        t106 = -dpose3_0 - t105
-        t107 = dyn_com2_0 + t104
+        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t89*(t87 + t88) + t92*(t90 - t91)
+        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t100*t99 + t95*t96
+        dyn_inertia2_2 = 0.001*(t7*t7)*t83 + 0.003*(t8*t8)*t83 + 0.003*t81
+        dyn_inertia2_3 = link3_02*t101 + t100*t92 + t89*t95
+        dyn_inertia2_4 = t101*t2 + t102*t99 + t103*t96
+        dyn_inertia2_5 = 0.003*link3_02*t2 + t102*t92 + t103*t89
+        t104 = -dyn_com1_1
+        t105 = -link2_03
+        t106 = -dyn_com2_1
+        t107 = -dpose3_0 - t106
+        t108 = dyn_com2_0 + t105
         dyn_jv1_1_0 = dyn_com1_2*t1
         dyn_jv1_1_1 = -dyn_com1_2*t0
-        dyn_jv1_1_2 = t0*(-dpose3_0 - t103) - t1*(dyn_com1_0 + t104)
+        dyn_jv1_1_2 = t0*(-dpose3_0 - t104) - t1*(dyn_com1_0 + t105)
         dyn_jv2_1_0 = dyn_com2_2*t1
         dyn_jv2_1_1 = -dyn_com2_2*t0
-        dyn_jv2_1_2 = t0*t106 - t1*t107
-        dyn_jv2_2_0 = dyn_com2_2*link3_12 - t106*t2
-        dyn_jv2_2_1 = -dyn_com2_2*link3_02 + t107*t2
-        dyn_jv2_2_2 = link3_02*t106 - link3_12*t107
-        t108 = 0.5*dyn_com2_0
-        t109 = 0.5*t105
-        t110 = dyn_inertia2_4*t1 + dyn_inertia2_5*t0
-        t111 = 2.0*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*t1 + dyn_inertia1_5*t0 + 2.0*dyn_jv1_1_0*t103 + dyn_jv2_1_0*t109 + dyn_jv2_1_1*t108 + t110
-        t112 = dyn_inertia2_2*t2 + dyn_inertia2_4*link3_12 + dyn_inertia2_5*link3_02
-        t113 = dyn_jv2_2_0*t109 + dyn_jv2_2_1*t108 + t112
-        t114 = dyn_inertia2_0*t0 + dyn_inertia2_3*t1
-        t115 = dyn_inertia2_1*t1 + dyn_inertia2_3*t0
-        t116 = 0.5*dyn_jv2_1_0*dyn_jv2_2_0 + 0.5*dyn_jv2_1_1*dyn_jv2_2_1 + 0.5*dyn_jv2_1_2*dyn_jv2_2_2 + link3_02*t114 + link3_12*t115 + t110*t2
-        M_0 = 2.0*(dyn_com1_0*dyn_com1_0) + 0.5*(dyn_com2_0*dyn_com2_0) + dyn_inertia1_2 + dyn_inertia2_2 + 2.0*(t103*t103) + 0.5*(t105*t105) + 0.08
-        M_1 = t111
-        M_2 = t113
-        M_3 = t111
-        M_4 = 2.0*(dyn_jv1_1_0*dyn_jv1_1_0) + 2.0*(dyn_jv1_1_1*dyn_jv1_1_1) + 2.0*(dyn_jv1_1_2*dyn_jv1_1_2) + 0.5*(dyn_jv2_1_0*dyn_jv2_1_0) + 0.5*(dyn_jv2_1_1*dyn_jv2_1_1) + 0.5*(dyn_jv2_1_2*dyn_jv2_1_2) + t0*t114 + t0*(dyn_inertia1_0*t0 + dyn_inertia1_3*t1) + t1*t115 + t1*(dyn_inertia1_1*t1 + dyn_inertia1_3*t0)
-        M_5 = t116
-        M_6 = t113
-        M_7 = t116
-        M_8 = 0.5*(dyn_jv2_2_0*dyn_jv2_2_0) + 0.5*(dyn_jv2_2_1*dyn_jv2_2_1) + 0.5*(dyn_jv2_2_2*dyn_jv2_2_2) + link3_02*(dyn_inertia2_0*link3_02 + dyn_inertia2_3*link3_12 + dyn_inertia2_5*t2) + link3_12*(dyn_inertia2_1*link3_12 + dyn_inertia2_3*link3_02 + dyn_inertia2_4*t2) + t112*t2
+        dyn_jv2_1_2 = t0*t107 - t1*t108
+        dyn_jv2_2_0 = dyn_com2_2*link3_12 - t107*t2
+        dyn_jv2_2_1 = -dyn_com2_2*link3_02 + t108*t2
+        dyn_jv2_2_2 = link3_02*t107 - link3_12*t108
+        t109 = 0.5*dyn_com2_0
+        t110 = 0.5*t106
+        t111 = dyn_inertia2_4*t1 + dyn_inertia2_5*t0
+        t112 = 2.0*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*t1 + dyn_inertia1_5*t0 + 2.0*dyn_jv1_1_0*t104 + dyn_jv2_1_0*t110 + dyn_jv2_1_1*t109 + t111
+        t113 = dyn_inertia2_2*t2 + dyn_inertia2_4*link3_12 + dyn_inertia2_5*link3_02
+        t114 = dyn_jv2_2_0*t110 + dyn_jv2_2_1*t109 + t113
+        t115 = dyn_inertia2_0*t0 + dyn_inertia2_3*t1
+        t116 = dyn_inertia2_1*t1 + dyn_inertia2_3*t0
+        t117 = 0.5*dyn_jv2_1_0*dyn_jv2_2_0 + 0.5*dyn_jv2_1_1*dyn_jv2_2_1 + 0.5*dyn_jv2_1_2*dyn_jv2_2_2 + link3_02*t115 + link3_12*t116 + t111*t2
+        M_0 = 2.0*(dyn_com1_0*dyn_com1_0) + 0.5*(dyn_com2_0*dyn_com2_0) + dyn_inertia1_2 + dyn_inertia2_2 + 2.0*(t104*t104) + 0.5*(t106*t106) + 0.08
+        M_1 = t112
+        M_2 = t114
+        M_3 = t112
+        M_4 = 2.0*(dyn_jv1_1_0*dyn_jv1_1_0) + 2.0*(dyn_jv1_1_1*dyn_jv1_1_1) + 2.0*(dyn_jv1_1_2*dyn_jv1_1_2) + 0.5*(dyn_jv2_1_0*dyn_jv2_1_0) + 0.5*(dyn_jv2_1_1*dyn_jv2_1_1) + 0.5*(dyn_jv2_1_2*dyn_jv2_1_2) + t0*t115 + t0*(dyn_inertia1_0*t0 + dyn_inertia1_3*t1) + t1*t116 + t1*(dyn_inertia1_1*t1 + dyn_inertia1_3*t0)
+        M_5 = t117
+        M_6 = t114
+        M_7 = t117
+        M_8 = 0.5*(dyn_jv2_2_0*dyn_jv2_2_0) + 0.5*(dyn_jv2_2_1*dyn_jv2_2_1) + 0.5*(dyn_jv2_2_2*dyn_jv2_2_2) + link3_02*(dyn_inertia2_0*link3_02 + dyn_inertia2_3*link3_12 + dyn_inertia2_5*t2) + link3_12*(dyn_inertia2_1*link3_12 + dyn_inertia2_3*link3_02 + dyn_inertia2_4*t2) + t113*t2
     except ArithmeticError:
         return _nan((3, 3))
     except ValueError as exc:
@@ -1179,11 +1336,12 @@ def gravity_torque(q):
         dyn_moment2_1 = 0.5*dyn_com2_1
         dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
-        t74 = t0*(-24.525000000000002*dpose3_0 + 9.81*dyn_moment1_1) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03)
-        t75 = link3_02*(-4.905*dpose3_0 + 9.81*dyn_moment2_1) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+        t74 = -24.525000000000002*dpose3_0 + 9.81*dyn_moment1_1
+        t75 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
+        t76 = link3_02*(-4.905*dpose3_0 + 9.81*dyn_moment2_1) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
         tau_0 = 0.0
-        tau_1 = t74
-        tau_2 = t75
+        tau_1 = t0*t74 + t1*t75
+        tau_2 = t76
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -1227,99 +1385,99 @@ def coriolis(q, qdot):
         dyn_com2_1 = dpose3_0 + 0.5*link3_12
         link3_01 = link2_01*t2
         link3_11 = t0*t2
-        t76 = (t0*t0)
-        t77 = (t1*t1)
-        t78 = 0.0417*t76
-        t79 = (link2_01*link2_01)
-        t80 = (t2*t2)
-        t81 = 0.0417*t80
-        t82 = (t3*t3)
-        t83 = 0.002*t82
-        t84 = link2_01*t0
-        t85 = 0.0397*t2*t3
-        t86 = link3_01*t8
-        t87 = t0*t7
-        t88 = 0.003*t86 + 0.003*t87
-        t89 = link3_01*t7
-        t90 = t0*t8
-        t91 = 0.001*t89 - 0.001*t90
-        t92 = link3_11*t8
-        t93 = t1*t7
-        t94 = t92 + t93
-        t95 = 0.003*t92 + 0.003*t93
-        t96 = link3_11*t7
-        t97 = t1*t8
-        t98 = 0.001*t96 - 0.001*t97
-        t99 = t96 - t97
-        t100 = 0.003*link3_12
-        t101 = t3*t7
-        t102 = t3*t8
+        t77 = (t0*t0)
+        t78 = (t1*t1)
+        t79 = 0.0417*t77
+        t80 = (link2_01*link2_01)
+        t81 = (t2*t2)
+        t82 = 0.0417*t81
+        t83 = (t3*t3)
+        t84 = 0.002*t83
+        t85 = link2_01*t0
+        t86 = 0.0397*t2*t3
+        t87 = link3_01*t8
+        t88 = t0*t7
+        t89 = 0.003*t87 + 0.003*t88
+        t90 = link3_01*t7
+        t91 = t0*t8
+        t92 = 0.001*t90 - 0.001*t91
+        t93 = link3_11*t8
+        t94 = t1*t7
+        t95 = t93 + t94
+        t96 = 0.003*t93 + 0.003*t94
+        t97 = link3_11*t7
+        t98 = t1*t8
+        t99 = 0.001*t97 - 0.001*t98
+        t100 = t97 - t98
+        t101 = 0.003*link3_12
+        t102 = t3*t7
+        t103 = t3*t8
         dyn_com1_2 = 0.25*t2
-        dyn_inertia1_0 = t78 + t79*t81 + t79*t83
-        dyn_inertia1_1 = t76*t83 + 0.0417*t77 + t78*t80
-        dyn_inertia1_2 = 0.002*t80 + 0.0417*t82
-        dyn_inertia1_3 = 0.0417*t0*t1 + t81*t84 + t83*t84
-        dyn_inertia1_4 = t0*t85
-        dyn_inertia1_5 = link2_01*t85
+        dyn_inertia1_0 = t79 + t80*t82 + t80*t84
+        dyn_inertia1_1 = t77*t84 + 0.0417*t78 + t79*t81
+        dyn_inertia1_2 = 0.002*t81 + 0.0417*t83
+        dyn_inertia1_3 = 0.0417*t0*t1 + t82*t85 + t84*t85
+        dyn_inertia1_4 = t0*t86
+        dyn_inertia1_5 = link2_01*t86
         dyn_com2_2 = 0.5*t2
-        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t88*(t86 + t87) + t91*(t89 - t90)
-        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t94*t95 + t98*t99
-        dyn_inertia2_2 = 0.001*(t7*t7)*t82 + 0.003*(t8*t8)*t82 + 0.003*t80
-        dyn_inertia2_3 = link3_02*t100 + t88*t94 + t91*t99
-        dyn_inertia2_4 = t100*t2 + t101*t98 + t102*t95
-        dyn_inertia2_5 = 0.003*link3_02*t2 + t101*t91 + t102*t88
-        t104 = -link2_03
-        t117 = qd1*t0
-        t118 = qd1*t1
-        t119 = (qd0*qd0)
-        dyn_alpha1_0 = -qd0*t118
-        dyn_alpha1_1 = qd0*t117
-        dyn_acc1_0 = -link2_03*t119
-        dyn_acc1_1 = -dpose3_0*t119
+        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t89*(t87 + t88) + t92*(t90 - t91)
+        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t100*t99 + t95*t96
+        dyn_inertia2_2 = 0.001*(t7*t7)*t83 + 0.003*(t8*t8)*t83 + 0.003*t81
+        dyn_inertia2_3 = link3_02*t101 + t100*t92 + t89*t95
+        dyn_inertia2_4 = t101*t2 + t102*t99 + t103*t96
+        dyn_inertia2_5 = 0.003*link3_02*t2 + t102*t92 + t103*t89
+        t105 = -link2_03
+        t118 = qd1*t0
+        t119 = qd1*t1
+        t120 = (qd0*qd0)
+        dyn_alpha1_0 = -qd0*t119
+        dyn_alpha1_1 = qd0*t118
+        dyn_acc1_0 = -link2_03*t120
+        dyn_acc1_1 = -dpose3_0*t120
         dyn_w2_2 = qd0 + qd2*t2
-        t120 = 2.0*dyn_com1_2
-        t121 = dyn_com1_0 + t104
-        t122 = -dyn_com1_2*t117 + qd0*t121
-        t123 = 2.0*qd0
-        t124 = -dpose3_0 + dyn_com1_1
-        t125 = 2.0*t117*t124 - 2.0*t118*t121
-        t126 = dyn_com1_2*t118 - qd0*t124
-        t127 = link3_02*qd2
-        t128 = link3_12*qd2
-        t129 = qd2*t2
-        dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t120 + t118*t125 - t122*t123
-        dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t120 - t117*t125 + t123*t126
-        dyn_f1_2 = 2.0*dyn_alpha1_0*t124 - 2.0*dyn_alpha1_1*t121 + 2.0*t117*t122 - 2.0*t118*t126
-        dyn_w2_0 = t117 + t127
-        dyn_w2_1 = t118 + t128
-        dyn_alpha2_0 = dyn_alpha1_0 - qd0*t128 + t118*t129
-        dyn_alpha2_1 = dyn_alpha1_1 + qd0*t127 - t117*t129
-        dyn_alpha2_2 = link3_12*qd2*t117 - t118*t127
-        t130 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t118 + dyn_inertia1_5*t117
-        t131 = dyn_inertia1_1*t118 + dyn_inertia1_3*t117 + dyn_inertia1_4*qd0
-        t132 = dyn_com1_0 + t104
-        t133 = dyn_inertia1_0*t117 + dyn_inertia1_3*t118 + dyn_inertia1_5*qd0
-        t134 = 0.5*dyn_com2_2
-        t135 = -dpose3_0 + dyn_com2_1
-        t136 = 0.5*dyn_alpha2_2
-        t137 = dyn_com2_0 + t104
-        t138 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t137
-        t139 = 0.5*dyn_w2_2
-        t140 = 0.5*dyn_w2_0*t135 - 0.5*dyn_w2_1*t137
-        t141 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t135
-        dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t124 - qd0*t131 + t118*t130
-        dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t132 + qd0*t133 - t117*t130
-        dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t124 + dyn_f1_1*t132 + t117*t131 - t118*t133
-        dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t134 + dyn_w2_1*t140 - t135*t136 - t138*t139
-        dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t134 - dyn_w2_0*t140 + t136*t137 + t139*t141
-        dyn_f2_2 = 0.5*dyn_alpha2_0*t135 - 0.5*dyn_alpha2_1*t137 + 0.5*dyn_w2_0*t138 - 0.5*dyn_w2_1*t141
-        t142 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0
-        t143 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2
-        t144 = dyn_com2_0 + t104
-        t145 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2
-        dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t135 + dyn_w2_1*t142 - dyn_w2_2*t143
-        dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t144 - dyn_w2_0*t142 + dyn_w2_2*t145
-        dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t135 + dyn_f2_1*t144 + dyn_w2_0*t143 - dyn_w2_1*t145
+        t121 = 2.0*dyn_com1_2
+        t122 = dyn_com1_0 + t105
+        t123 = -dyn_com1_2*t118 + qd0*t122
+        t124 = 2.0*qd0
+        t125 = -dpose3_0 + dyn_com1_1
+        t126 = 2.0*t118*t125 - 2.0*t119*t122
+        t127 = dyn_com1_2*t119 - qd0*t125
+        t128 = link3_02*qd2
+        t129 = link3_12*qd2
+        t130 = qd2*t2
+        dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t121 + t119*t126 - t123*t124
+        dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t121 - t118*t126 + t124*t127
+        dyn_f1_2 = 2.0*dyn_alpha1_0*t125 - 2.0*dyn_alpha1_1*t122 + 2.0*t118*t123 - 2.0*t119*t127
+        dyn_w2_0 = t118 + t128
+        dyn_w2_1 = t119 + t129
+        dyn_alpha2_0 = dyn_alpha1_0 - qd0*t129 + t119*t130
+        dyn_alpha2_1 = dyn_alpha1_1 + qd0*t128 - t118*t130
+        dyn_alpha2_2 = link3_12*qd2*t118 - t119*t128
+        t131 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t119 + dyn_inertia1_5*t118
+        t132 = dyn_inertia1_1*t119 + dyn_inertia1_3*t118 + dyn_inertia1_4*qd0
+        t133 = dyn_com1_0 + t105
+        t134 = dyn_inertia1_0*t118 + dyn_inertia1_3*t119 + dyn_inertia1_5*qd0
+        t135 = 0.5*dyn_com2_2
+        t136 = -dpose3_0 + dyn_com2_1
+        t137 = 0.5*dyn_alpha2_2
+        t138 = dyn_com2_0 + t105
+        t139 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t138
+        t140 = 0.5*dyn_w2_2
+        t141 = 0.5*dyn_w2_0*t136 - 0.5*dyn_w2_1*t138
+        t142 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t136
+        dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t125 - qd0*t132 + t119*t131
+        dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t133 + qd0*t134 - t118*t131
+        dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t125 + dyn_f1_1*t133 + t118*t132 - t119*t134
+        dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t135 + dyn_w2_1*t141 - t136*t137 - t139*t140
+        dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t135 - dyn_w2_0*t141 + t137*t138 + t140*t142
+        dyn_f2_2 = 0.5*dyn_alpha2_0*t136 - 0.5*dyn_alpha2_1*t138 + 0.5*dyn_w2_0*t139 - 0.5*dyn_w2_1*t142
+        t143 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0
+        t144 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2
+        t145 = dyn_com2_0 + t105
+        t146 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2
+        dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t136 + dyn_w2_1*t143 - dyn_w2_2*t144
+        dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t145 - dyn_w2_0*t143 + dyn_w2_2*t146
+        dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t136 + dyn_f2_1*t145 + dyn_w2_0*t144 - dyn_w2_1*t146
         dyn_F1_0 = dyn_f1_0 + dyn_f2_0
         dyn_F1_1 = dyn_f1_1 + dyn_f2_1
         dyn_N1_0 = dyn_n1_0 + dyn_n2_0
@@ -1339,26 +1497,6 @@ def coriolis(q, qdot):
         return _nan((3,))
     return c
 
-
-
-def gradient_step(q):
-    """First-order field qdot = -M^-1 D_q phi^T, eq. (12): nf_gradient, then the spec's -M^-1."""
-    g = nf_gradient(q).tolist()
-    return np.array([(-1.0)*g[0],
-                     (-1.0)*g[1],
-                     (-1.0)*g[2]])
-
-
-def control(q, qdot):
-    """Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13): gradient_and_gravity (D_q phi^T and g(q) together), then the damping."""
-    g = _gradient_and_gravity(q).tolist()
-    tau = g[3:]
-    qd = _floats(qdot, 3, "qdot")
-    if qd is None:
-        return _nan((3,))
-    return np.array([-(2.0)*g[0] - (2.0)*qd[0] + tau[0],
-                     -(2.0)*g[1] - (2.0)*qd[1] + tau[1],
-                     -(2.0)*g[2] - (0.5)*qd[2] + tau[2]])
 
 
 def _energy_parts(q, qdot):

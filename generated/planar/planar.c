@@ -42,13 +42,14 @@ __attribute__((always_inline))
 static inline int planar_kernels(const double *q, const double *y, const double *z, const double *qdot, double *out, int n, unsigned want)
 {
     double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
-    double z2_2 = 0.0, qd2 = 0.0, d0_2 = 0.0, d1_2 = 0.0, d2_2 = 0.0, d3_2 = 0.0, margin0_2 = 0.0, margin1_2 = 0.0;
-    double margin2_2 = 0.0, margin3_2 = 0.0, t0 = 0.0, depth0 = 0.0, depth2 = 0.0, t1 = 0.0, lateral0 = 0.0, lateral2 = 0.0;
-    double y0 = 0.0, y1 = 0.0, y2 = 0.0, e0 = 0.0, e3 = 0.0, e1 = 0.0, e2 = 0.0, image_margin0 = 0.0;
-    double image_margin1 = 0.0, image_margin2 = 0.0, image_margin3 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0;
-    double t7 = 0.0, t8 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, s_2 = 0.0, collar_product_2 = 0.0;
-    double w_2 = 0.0, s = 0.0, collar_product = 0.0, w = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
-    if ((want & 0x1f9bu) && !planar_finite(q, 3)) {
+    double z2_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, d0_2 = 0.0, d1_2 = 0.0, d2_2 = 0.0, d3_2 = 0.0;
+    double margin0_2 = 0.0, margin1_2 = 0.0, margin2_2 = 0.0, margin3_2 = 0.0, t0 = 0.0, depth0 = 0.0, depth2 = 0.0, t1 = 0.0;
+    double lateral0 = 0.0, lateral2 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, e0 = 0.0, e3 = 0.0, e1 = 0.0;
+    double e2 = 0.0, image_margin0 = 0.0, image_margin1 = 0.0, image_margin2 = 0.0, image_margin3 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0;
+    double t5 = 0.0, t6 = 0.0, t7 = 0.0, t8 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0;
+    double s_2 = 0.0, collar_product_2 = 0.0, w_2 = 0.0, s = 0.0, collar_product = 0.0, w = 0.0, t46 = 0.0, t47 = 0.0;
+    double t48 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
+    if ((want & 0x7f9bu) && !planar_finite(q, 3)) {
         planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
     }
@@ -60,15 +61,15 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
     }
-    if ((want & 0x1000u) && !planar_finite(qdot, 3)) {
+    if ((want & 0x4800u) && !planar_finite(qdot, 3)) {
         planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
     }
-    if (want & 0x39bu) {
+    if (want & 0xf9bu) {
         q0 = q[0];
         q1 = q[1];
     }
-    if (want & 0x179bu) {
+    if (want & 0x5f9bu) {
         q2 = q[2];
     }
     if (want & 0x4u) {
@@ -81,7 +82,11 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         z1_2 = z[1];
         z2_2 = z[2];
     }
-    if (want & 0x1000u) {
+    if (want & 0x800u) {
+        qd0 = qdot[0];
+        qd1 = qdot[1];
+    }
+    if (want & 0x4800u) {
         qd2 = qdot[2];
     }
     if (want & 0x60u) {
@@ -116,10 +121,10 @@ static inline int planar_kernels(const double *q, const double *y, const double 
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x179bu) {
+    if (want & 0x5f9bu) {
         t0 = sin(q2);
     }
-    if (want & 0x39bu) {
+    if (want & 0xf9bu) {
         depth0 = q1 - 0.2*t0;
         depth2 = q1 + 0.25*t0;
         if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
@@ -127,10 +132,10 @@ static inline int planar_kernels(const double *q, const double *y, const double 
             return PLANAR_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0x179bu) {
+    if (want & 0x5f9bu) {
         t1 = cos(q2);
     }
-    if (want & 0x39bu) {
+    if (want & 0xf9bu) {
         if (!(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_NOT_VISIBLE;
@@ -147,7 +152,7 @@ static inline int planar_kernels(const double *q, const double *y, const double 
             return PLANAR_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0x398u) {
+    if (want & 0xf98u) {
         e1 = -y0 + y1;
         e2 = -y1 + y2;
         image_margin0 = e0 - 0.05;
@@ -168,14 +173,14 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         out[1] = y1;
         out[2] = y2;
     }
-    if (want & 0x112u) {
+    if (want & 0xd12u) {
         t2 = (1.0/depth0);
         t3 = lateral0/(depth0*depth0);
     }
     if (want & 0x12u) {
         t4 = -t3;
     }
-    if (want & 0x112u) {
+    if (want & 0xd12u) {
         t5 = 0.2*t0*t2 + 0.2*t1*t3;
         t6 = (1.0/q1);
         t7 = q0/(q1*q1);
@@ -183,14 +188,14 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     if (want & 0x12u) {
         t8 = -t7;
     }
-    if (want & 0x112u) {
+    if (want & 0xd12u) {
         t9 = (1.0/depth2);
         t10 = lateral2/(depth2*depth2);
     }
     if (want & 0x12u) {
         t11 = -t10;
     }
-    if (want & 0x112u) {
+    if (want & 0xd12u) {
         t12 = -0.25*t0*t9 - 0.25*t1*t10;
     }
     if (want & 0x2u) {
@@ -253,7 +258,7 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         out[1] = t15*(2.0*collar_product_2*z1_2 - t23*(t20 + t22 - t25 - t26));
         out[2] = t15*(collar_product_2*(2.0*z2_2 - 0.25) - t23*(-margin3_2*t27 - t17*t27 + t25 + t26));
     }
-    if (want & 0x180u) {
+    if (want & 0xd80u) {
         const double t28 = y0 + 0.1;
         const double t29 = y2 - 0.125;
         s = (t28*t28) + (t29*t29) + (y1*y1);
@@ -263,7 +268,7 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     if (want & 0x80u) {
         out[0] = fmin(1.0, s/pow(w, 0.2));
     }
-    if (want & 0x100u) {
+    if (want & 0xd00u) {
         const double t30 = pow(w, -1.2);
         const double t31 = e1 + 0.05;
         const double t32 = e3 + 0.05;
@@ -280,15 +285,30 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         const double t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40));
         const double t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36;
         const double t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39));
-        out[0] = t2*t43 + t42*t6 + t45*t9;
-        out[1] = -t10*t45 - t3*t43 - t42*t7;
-        out[2] = t12*t45 + t43*t5;
+        t46 = t2*t43 + t42*t6 + t45*t9;
+        t47 = t10*t45 + t3*t43 + t42*t7;
+        t48 = t12*t45 + t43*t5;
     }
-    if (want & 0x1400u) {
+    if (want & 0x100u) {
+        out[0] = t46;
+        out[1] = -t47;
+        out[2] = t48;
+    }
+    if (want & 0x400u) {
+        out[0] = -t46;
+        out[1] = t47;
+        out[2] = -t48;
+    }
+    if (want & 0x800u) {
+        out[0] = -qd0 - t46;
+        out[1] = -qd1 + t47;
+        out[2] = -qd2 - t48;
+    }
+    if (want & 0x5000u) {
         dyn_jv2_0 = -0.02*t0;
         dyn_jv2_1 = 0.02*t1;
     }
-    if (want & 0x400u) {
+    if (want & 0x1000u) {
         out[0] = 1.0;
         out[1] = 0.0;
         out[2] = dyn_jv2_0;
@@ -299,15 +319,15 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         out[7] = dyn_jv2_1;
         out[8] = (dyn_jv2_0*dyn_jv2_0) + (dyn_jv2_1*dyn_jv2_1) + 0.01;
     }
-    if (want & 0x800u) {
+    if (want & 0x2000u) {
         out[0] = 0.0;
         out[1] = 0.0;
         out[2] = 0.0;
     }
-    if (want & 0x1000u) {
-        const double t46 = 0.02*(qd2*qd2);
-        const double dyn_acc_0 = -t1*t46;
-        const double dyn_acc_1 = -t0*t46;
+    if (want & 0x4000u) {
+        const double t49 = 0.02*(qd2*qd2);
+        const double dyn_acc_0 = -t1*t49;
+        const double dyn_acc_1 = -t0*t49;
         out[0] = dyn_acc_0;
         out[1] = dyn_acc_1;
         out[2] = dyn_acc_0*dyn_jv2_0 + dyn_acc_1*dyn_jv2_1;
@@ -379,60 +399,36 @@ int planar_in_domain(const double *q)
     return planar_kernels(q, NULL, NULL, NULL, NULL, 0, 0x200u) == PLANAR_OK;
 }
 
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
+int planar_gradient_step(const double *q, double *qdot)
+{
+    return planar_kernels(q, NULL, NULL, NULL, qdot, 3, 0x400u);
+}
+
+/* Control u = -Kp D_q phi^T - K_d qdot, eq. (13). */
+int planar_control(const double *q, const double *qdot, double *u)
+{
+    return planar_kernels(q, NULL, NULL, qdot, u, 3, 0x800u);
+}
+
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
 int planar_mass_matrix(const double *q, double *M)
 {
-    return planar_kernels(q, NULL, NULL, NULL, M, 9, 0x400u);
+    return planar_kernels(q, NULL, NULL, NULL, M, 9, 0x1000u);
 }
 
 /* Gravity torque g(q) of (11): the generalised force that holds q against gravity (zero: the spec's plant has no gravity). */
 int planar_gravity_torque(const double *q, double *tau)
 {
-    return planar_kernels(q, NULL, NULL, NULL, tau, 3, 0x800u);
+    return planar_kernels(q, NULL, NULL, NULL, tau, 3, 0x2000u);
 }
 
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int planar_coriolis(const double *q, const double *qdot, double *c)
 {
-    return planar_kernels(q, NULL, NULL, qdot, c, 3, 0x1000u);
+    return planar_kernels(q, NULL, NULL, qdot, c, 3, 0x4000u);
 }
 
-
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
-   constant -M^-1. */
-int planar_gradient_step(const double *q, double *qdot)
-{
-    double grad[3];
-    const int rc = planar_nf_gradient(q, grad);
-    if (rc != PLANAR_OK) {
-        planar_fill_nan(qdot, 3);
-        return rc;
-    }
-    qdot[0] = (-1.0)*grad[0];
-    qdot[1] = (-1.0)*grad[1];
-    qdot[2] = (-1.0)*grad[2];
-    return PLANAR_OK;
-}
-
-/* Control u = -Kp D_q phi^T - K_d qdot, eq. (13): D_q phi^T by nf_gradient, then the damping. */
-int planar_control(const double *q, const double *qdot, double *u)
-{
-    double grad[3];
-    int rc;
-    if (!planar_finite(q, 3) || !planar_finite(qdot, 3)) {
-        planar_fill_nan(u, 3);
-        return PLANAR_ERR_NONFINITE;
-    }
-    rc = planar_nf_gradient(q, grad);
-    if (rc != PLANAR_OK) {
-        planar_fill_nan(u, 3);
-        return rc;
-    }
-    u[0] = -grad[0] - (1.0)*qdot[0];
-    u[1] = -grad[1] - (1.0)*qdot[1];
-    u[2] = -grad[2] - (1.0)*qdot[2];
-    return PLANAR_OK;
-}
 
 /* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by mass_matrix
    (neither lowered again here), then the quadratic form. */

@@ -39,16 +39,16 @@ int planar_nf(const double *q, double *phi);
 int planar_nf_gradient(const double *q, double *grad);
 /* True iff q lies in the interior of the safe set D = c^-1(I_rho), eq. (19). */
 int planar_in_domain(const double *q);
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
+int planar_gradient_step(const double *q, double *qdot);
+/* Control u = -Kp D_q phi^T - K_d qdot, eq. (13). */
+int planar_control(const double *q, const double *qdot, double *u);
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
 int planar_mass_matrix(const double *q, double *M);
 /* Gravity torque g(q) of (11): the generalised force that holds q against gravity (zero: the spec's plant has no gravity). */
 int planar_gravity_torque(const double *q, double *tau);
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int planar_coriolis(const double *q, const double *qdot, double *c);
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
-int planar_gradient_step(const double *q, double *qdot);
-/* Control u = -Kp D_q phi^T - K_d qdot, eq. (13). */
-int planar_control(const double *q, const double *qdot, double *u);
 /* True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the safe set E of (15), eta as energy computes it. */
 int planar_in_safe_set(const double *q, const double *qdot);
 /* Energy eta = Kp phi(q) + 1/2 qdot^T M(q) qdot of (14), on D. */

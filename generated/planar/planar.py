@@ -506,9 +506,12 @@ def nf_gradient(q):
         t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40))
         t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36
         t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39))
-        grad_0 = t2*t43 + t42*t6 + t45*t9
-        grad_1 = -t10*t45 - t3*t43 - t42*t7
-        grad_2 = t12*t45 + t43*t5
+        t46 = t2*t43 + t42*t6 + t45*t9
+        t47 = t10*t45 + t3*t43 + t42*t7
+        t48 = t12*t45 + t43*t5
+        grad_0 = t46
+        grad_1 = -t47
+        grad_2 = t48
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -561,6 +564,172 @@ def in_domain(q):
         _math_domain_error(exc)
         return False
     return True
+
+
+
+def gradient_step(q):
+    """First-order field qdot = -M^-1 D_q phi^T, eq. (12)."""
+    q = _floats(q, 3, "q")
+    if q is None:
+        return _nan((3,))
+    q0, q1, q2 = q
+    try:
+        t0 = math.sin(q2)
+        depth0 = q1 - 0.2*t0
+        depth2 = q1 + 0.25*t0
+        if not (depth0 > 0.0 and q1 > 0.0 and depth2 > 0.0):
+            return _nan((3,))
+        t1 = math.cos(q2)
+        if not (-q0*t0 + q1*t1 > 0.0):
+            return _nan((3,))
+        lateral0 = q0 - 0.2*t1
+        lateral2 = q0 + 0.25*t1
+        y0 = lateral0/depth0
+        y1 = q0/q1
+        y2 = lateral2/depth2
+        e0 = y0 + 0.6841368083416923
+        e3 = 0.6841368083416923 - y2
+        if not (e0 > 0.0 and 0.6841368083416923 - y0 > 0.0 and y1 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y1 > 0.0 and y2 + 0.6841368083416923 > 0.0 and e3 > 0.0):
+            return _nan((3,))
+        e1 = -y0 + y1
+        e2 = -y1 + y2
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3,))
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3,))
+        t2 = (1.0/depth0)
+        t3 = lateral0/(depth0*depth0)
+        t5 = 0.2*t0*t2 + 0.2*t1*t3
+        t6 = (1.0/q1)
+        t7 = q0/(q1*q1)
+        t9 = (1.0/depth2)
+        t10 = lateral2/(depth2*depth2)
+        t12 = -0.25*t0*t9 - 0.25*t1*t10
+        t28 = y0 + 0.1
+        t29 = y2 - 0.125
+        s = (t28*t28) + (t29*t29) + (y1*y1)
+        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
+        w = collar_product + (s*s*s*s*s)
+        t30 = math.pow(w, -1.2)
+        t31 = e1 + 0.05
+        t32 = e3 + 0.05
+        t33 = e0 + 0.05
+        t34 = image_margin0*image_margin1*image_margin3*t31*t32*t33
+        t35 = image_margin2*t34
+        t36 = e2 + 0.05
+        t37 = image_margin0*image_margin2*image_margin3*t32*t33*t36
+        t38 = image_margin1*t37
+        t39 = t34*t36
+        t40 = t31*t37
+        t41 = (0.2)*s
+        t42 = t30*(2.0*collar_product*y1 - t41*(-t35 + t38 - t39 + t40))
+        t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40))
+        t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36
+        t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39))
+        t46 = t2*t43 + t42*t6 + t45*t9
+        t47 = t10*t45 + t3*t43 + t42*t7
+        t48 = t12*t45 + t43*t5
+        qdot_0 = -t46
+        qdot_1 = t47
+        qdot_2 = -t48
+    except ArithmeticError:
+        return _nan((3,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((3,))
+    qdot = np.array([qdot_0, qdot_1, qdot_2]).reshape((3,))
+    if not np.all(np.isfinite(qdot)):
+        return _nan((3,))
+    return qdot
+
+
+
+def control(q, qdot):
+    """Control u = -Kp D_q phi^T - K_d qdot, eq. (13)."""
+    q = _floats(q, 3, "q")
+    if q is None:
+        return _nan((3,))
+    q0, q1, q2 = q
+    qdot = _floats(qdot, 3, "qdot")
+    if qdot is None:
+        return _nan((3,))
+    qd0, qd1, qd2 = qdot
+    try:
+        t0 = math.sin(q2)
+        depth0 = q1 - 0.2*t0
+        depth2 = q1 + 0.25*t0
+        if not (depth0 > 0.0 and q1 > 0.0 and depth2 > 0.0):
+            return _nan((3,))
+        t1 = math.cos(q2)
+        if not (-q0*t0 + q1*t1 > 0.0):
+            return _nan((3,))
+        lateral0 = q0 - 0.2*t1
+        lateral2 = q0 + 0.25*t1
+        y0 = lateral0/depth0
+        y1 = q0/q1
+        y2 = lateral2/depth2
+        e0 = y0 + 0.6841368083416923
+        e3 = 0.6841368083416923 - y2
+        if not (e0 > 0.0 and 0.6841368083416923 - y0 > 0.0 and y1 + 0.6841368083416923 > 0.0 and 0.6841368083416923 - y1 > 0.0 and y2 + 0.6841368083416923 > 0.0 and e3 > 0.0):
+            return _nan((3,))
+        e1 = -y0 + y1
+        e2 = -y1 + y2
+        image_margin0 = e0 - 0.05
+        image_margin1 = e1 - 0.05
+        image_margin2 = e2 - 0.05
+        image_margin3 = e3 - 0.05
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3,))
+        if not (image_margin0 > 0.0 and image_margin1 > 0.0 and image_margin2 > 0.0 and image_margin3 > 0.0):
+            return _nan((3,))
+        t2 = (1.0/depth0)
+        t3 = lateral0/(depth0*depth0)
+        t5 = 0.2*t0*t2 + 0.2*t1*t3
+        t6 = (1.0/q1)
+        t7 = q0/(q1*q1)
+        t9 = (1.0/depth2)
+        t10 = lateral2/(depth2*depth2)
+        t12 = -0.25*t0*t9 - 0.25*t1*t10
+        t28 = y0 + 0.1
+        t29 = y2 - 0.125
+        s = (t28*t28) + (t29*t29) + (y1*y1)
+        collar_product = image_margin0*image_margin1*image_margin2*image_margin3*(e0 + 0.05)*(e1 + 0.05)*(e2 + 0.05)*(e3 + 0.05)
+        w = collar_product + (s*s*s*s*s)
+        t30 = math.pow(w, -1.2)
+        t31 = e1 + 0.05
+        t32 = e3 + 0.05
+        t33 = e0 + 0.05
+        t34 = image_margin0*image_margin1*image_margin3*t31*t32*t33
+        t35 = image_margin2*t34
+        t36 = e2 + 0.05
+        t37 = image_margin0*image_margin2*image_margin3*t32*t33*t36
+        t38 = image_margin1*t37
+        t39 = t34*t36
+        t40 = t31*t37
+        t41 = (0.2)*s
+        t42 = t30*(2.0*collar_product*y1 - t41*(-t35 + t38 - t39 + t40))
+        t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40))
+        t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36
+        t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39))
+        t46 = t2*t43 + t42*t6 + t45*t9
+        t47 = t10*t45 + t3*t43 + t42*t7
+        t48 = t12*t45 + t43*t5
+        u_0 = -qd0 - t46
+        u_1 = -qd1 + t47
+        u_2 = -qd2 - t48
+    except ArithmeticError:
+        return _nan((3,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((3,))
+    u = np.array([u_0, u_1, u_2]).reshape((3,))
+    if not np.all(np.isfinite(u)):
+        return _nan((3,))
+    return u
 
 
 
@@ -633,9 +802,9 @@ def coriolis(q, qdot):
         t1 = math.cos(q2)
         dyn_jv2_0 = -0.02*t0
         dyn_jv2_1 = 0.02*t1
-        t46 = 0.02*(qd2*qd2)
-        dyn_acc_0 = -t1*t46
-        dyn_acc_1 = -t0*t46
+        t49 = 0.02*(qd2*qd2)
+        dyn_acc_0 = -t1*t49
+        dyn_acc_1 = -t0*t49
         c_0 = dyn_acc_0
         c_1 = dyn_acc_1
         c_2 = dyn_acc_0*dyn_jv2_0 + dyn_acc_1*dyn_jv2_1
@@ -649,25 +818,6 @@ def coriolis(q, qdot):
         return _nan((3,))
     return c
 
-
-
-def gradient_step(q):
-    """First-order field qdot = -M^-1 D_q phi^T, eq. (12): nf_gradient, then the spec's -M^-1."""
-    g = nf_gradient(q).tolist()
-    return np.array([(-1.0)*g[0],
-                     (-1.0)*g[1],
-                     (-1.0)*g[2]])
-
-
-def control(q, qdot):
-    """Control u = -Kp D_q phi^T - K_d qdot, eq. (13): nf_gradient, then the damping."""
-    g = nf_gradient(q).tolist()
-    qd = _floats(qdot, 3, "qdot")
-    if qd is None:
-        return _nan((3,))
-    return np.array([-g[0] - (1.0)*qd[0],
-                     -g[1] - (1.0)*qd[1],
-                     -g[2] - (1.0)*qd[2]])
 
 
 def _energy_parts(q, qdot):

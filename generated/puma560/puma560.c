@@ -651,65 +651,65 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     double t468 = 0.0, t469 = 0.0, t470 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_com3_0 = 0.0;
     double dyn_com3_1 = 0.0, dyn_com5_0 = 0.0, dyn_com5_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0, dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0;
     double dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, t471 = 0.0, t472 = 0.0, t473 = 0.0, t474 = 0.0, t475 = 0.0;
-    double t476 = 0.0, link3_23 = 0.0, link4_20 = 0.0, link4_22 = 0.0, link4_23 = 0.0, link5_20 = 0.0, link5_22 = 0.0, link5_23 = 0.0;
-    double link6_20 = 0.0, link6_21 = 0.0, link6_22 = 0.0, link6_00 = 0.0, link6_01 = 0.0, link6_10 = 0.0, link6_11 = 0.0, dyn_com1_2 = 0.0;
-    double dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0;
-    double dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0;
-    double dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0;
-    double dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0;
-    double dyn_inertia5_5 = 0.0, t562 = 0.0, t563 = 0.0, t564 = 0.0, t565 = 0.0, t566 = 0.0, t567 = 0.0, t568 = 0.0;
+    double t476 = 0.0, t477 = 0.0, t478 = 0.0, t479 = 0.0, t480 = 0.0, link3_23 = 0.0, link4_20 = 0.0, link4_22 = 0.0;
+    double link4_23 = 0.0, link5_20 = 0.0, link5_22 = 0.0, link5_23 = 0.0, link6_20 = 0.0, link6_21 = 0.0, link6_22 = 0.0, link6_00 = 0.0;
+    double link6_01 = 0.0, link6_10 = 0.0, link6_11 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0;
+    double dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0;
+    double dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0;
+    double dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0;
+    double dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t566 = 0.0, t567 = 0.0, t568 = 0.0;
     double t569 = 0.0, t570 = 0.0, t571 = 0.0, t572 = 0.0, t573 = 0.0, t574 = 0.0, t575 = 0.0, t576 = 0.0;
-    double Rp00_1 = 0.0, Rp01_1 = 0.0, z5_1 = 0.0, inv_cos_psi_1 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0;
-    double inv_gap4_3 = 0.0, f_sq0_3 = 0.0, f_sq1_3 = 0.0, f_sq2_3 = 0.0, f_sq3_3 = 0.0, f_sq4_3 = 0.0, W20 = 0.0, W21 = 0.0;
-    double W22 = 0.0, W23 = 0.0, W00 = 0.0, W01 = 0.0, W02 = 0.0, W03 = 0.0, W10 = 0.0, W11 = 0.0;
-    double W12 = 0.0, W13 = 0.0, turned_v0_1 = 0.0, t787 = 0.0, sin_half_sq0_1 = 0.0, sin_cos_half0_1 = 0.0, phi_total_1 = 0.0, t788 = 0.0;
-    double t792 = 0.0, t793 = 0.0, t794 = 0.0, t795 = 0.0, t796 = 0.0, t797 = 0.0, t801 = 0.0, t802 = 0.0;
-    double t803 = 0.0, t804 = 0.0, t805 = 0.0, t806 = 0.0, t807 = 0.0, t808 = 0.0, t809 = 0.0, t810 = 0.0;
-    double t811 = 0.0, t812 = 0.0, t813 = 0.0, t814 = 0.0, t815 = 0.0, t816 = 0.0, t818 = 0.0, t819 = 0.0;
-    double t820 = 0.0, t821 = 0.0, t822 = 0.0, t823 = 0.0, t824 = 0.0, t825 = 0.0, t826 = 0.0, t827 = 0.0;
-    double t828 = 0.0, t829 = 0.0, t830 = 0.0, t831 = 0.0, t832 = 0.0, t833 = 0.0, t835 = 0.0, t836 = 0.0;
-    double t837 = 0.0, t839 = 0.0, t840 = 0.0, t841 = 0.0, t842 = 0.0, t843 = 0.0, t844 = 0.0, t845 = 0.0;
+    double t577 = 0.0, t578 = 0.0, t579 = 0.0, t580 = 0.0, Rp00_1 = 0.0, Rp01_1 = 0.0, z5_1 = 0.0, inv_cos_psi_1 = 0.0;
+    double inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0, inv_gap4_3 = 0.0, f_sq0_3 = 0.0, f_sq1_3 = 0.0, f_sq2_3 = 0.0;
+    double f_sq3_3 = 0.0, f_sq4_3 = 0.0, W20 = 0.0, W21 = 0.0, W22 = 0.0, W23 = 0.0, W00 = 0.0, W01 = 0.0;
+    double W02 = 0.0, W03 = 0.0, W10 = 0.0, W11 = 0.0, W12 = 0.0, W13 = 0.0, turned_v0_1 = 0.0, t791 = 0.0;
+    double sin_half_sq0_1 = 0.0, sin_cos_half0_1 = 0.0, phi_total_1 = 0.0, t792 = 0.0, t796 = 0.0, t797 = 0.0, t798 = 0.0, t799 = 0.0;
+    double t800 = 0.0, t801 = 0.0, t805 = 0.0, t806 = 0.0, t807 = 0.0, t808 = 0.0, t809 = 0.0, t810 = 0.0;
+    double t811 = 0.0, t812 = 0.0, t813 = 0.0, t814 = 0.0, t815 = 0.0, t816 = 0.0, t817 = 0.0, t818 = 0.0;
+    double t819 = 0.0, t820 = 0.0, t822 = 0.0, t823 = 0.0, t824 = 0.0, t825 = 0.0, t826 = 0.0, t827 = 0.0;
+    double t828 = 0.0, t829 = 0.0, t830 = 0.0, t831 = 0.0, t832 = 0.0, t833 = 0.0, t834 = 0.0, t835 = 0.0;
+    double t836 = 0.0, t837 = 0.0, t839 = 0.0, t840 = 0.0, t841 = 0.0, t843 = 0.0, t844 = 0.0, t845 = 0.0;
     double t846 = 0.0, t847 = 0.0, t848 = 0.0, t849 = 0.0, t850 = 0.0, t851 = 0.0, t852 = 0.0, t853 = 0.0;
-    double t854 = 0.0, t855 = 0.0, t859 = 0.0, t860 = 0.0, t861 = 0.0, t862 = 0.0, t863 = 0.0, t864 = 0.0;
-    double t865 = 0.0, t867 = 0.0, t869 = 0.0, t871 = 0.0, t872 = 0.0, t873 = 0.0, t874 = 0.0, t875 = 0.0;
-    double t876 = 0.0, t879 = 0.0, t881 = 0.0, t882 = 0.0, t883 = 0.0, t884 = 0.0, t885 = 0.0, t886 = 0.0;
-    double t887 = 0.0, t889 = 0.0, t890 = 0.0, t891 = 0.0, t892 = 0.0, t893 = 0.0, t894 = 0.0, t895 = 0.0;
-    double t896 = 0.0, t899 = 0.0, t900 = 0.0, t901 = 0.0, t902 = 0.0, t903 = 0.0, t904 = 0.0, t907 = 0.0;
-    double t908 = 0.0, t909 = 0.0, t910 = 0.0, t911 = 0.0, t912 = 0.0, t913 = 0.0, t916 = 0.0, t917 = 0.0;
-    double t918 = 0.0, t919 = 0.0, t920 = 0.0, t925 = 0.0, t926 = 0.0, t927 = 0.0, t934 = 0.0, t935 = 0.0;
-    double t936 = 0.0, t937 = 0.0, t944 = 0.0, t945 = 0.0, t946 = 0.0, t947 = 0.0, t948 = 0.0, t952 = 0.0;
-    double t953 = 0.0, t954 = 0.0;
-    if ((want & 0xdf1fcfu) && !puma560_finite(q, 6)) {
+    double t854 = 0.0, t855 = 0.0, t856 = 0.0, t857 = 0.0, t858 = 0.0, t859 = 0.0, t863 = 0.0, t864 = 0.0;
+    double t865 = 0.0, t866 = 0.0, t867 = 0.0, t868 = 0.0, t869 = 0.0, t871 = 0.0, t873 = 0.0, t875 = 0.0;
+    double t876 = 0.0, t877 = 0.0, t878 = 0.0, t879 = 0.0, t880 = 0.0, t883 = 0.0, t885 = 0.0, t886 = 0.0;
+    double t887 = 0.0, t888 = 0.0, t889 = 0.0, t890 = 0.0, t891 = 0.0, t893 = 0.0, t894 = 0.0, t895 = 0.0;
+    double t896 = 0.0, t897 = 0.0, t898 = 0.0, t899 = 0.0, t900 = 0.0, t903 = 0.0, t904 = 0.0, t905 = 0.0;
+    double t906 = 0.0, t907 = 0.0, t908 = 0.0, t911 = 0.0, t912 = 0.0, t913 = 0.0, t914 = 0.0, t915 = 0.0;
+    double t916 = 0.0, t917 = 0.0, t920 = 0.0, t921 = 0.0, t922 = 0.0, t923 = 0.0, t924 = 0.0, t929 = 0.0;
+    double t930 = 0.0, t931 = 0.0, t938 = 0.0, t939 = 0.0, t940 = 0.0, t941 = 0.0, t948 = 0.0, t949 = 0.0;
+    double t950 = 0.0, t951 = 0.0, t952 = 0.0, t956 = 0.0, t957 = 0.0, t958 = 0.0;
+    if ((want & 0x1be3fcfu) && !puma560_finite(q, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x44030u) && !puma560_finite(z, 6)) {
+    if ((want & 0x88030u) && !puma560_finite(z, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x11000u) && !puma560_finite(qdot, 6)) {
+    if ((want & 0x22400u) && !puma560_finite(qdot, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x3fa000u) && !puma560_finite(H, 16)) {
+    if ((want & 0x7f4000u) && !puma560_finite(H, 16)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x200000u) && !puma560_finite(zm, 6)) {
+    if ((want & 0x400000u) && !puma560_finite(zm, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if (want & 0xdf1fcfu) {
+    if (want & 0x1be3fcfu) {
         q0 = q[0];
         q1 = q[1];
         q2 = q[2];
         q3 = q[3];
         q4 = q[4];
     }
-    if (want & 0x4717cfu) {
+    if (want & 0x8e2fcfu) {
         q5 = q[5];
     }
-    if (want & 0x4030u) {
+    if (want & 0x8030u) {
         z0_2 = z[0];
         z1_2 = z[1];
         z2_2 = z[2];
@@ -717,7 +717,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         z4_2 = z[4];
         z5_2 = z[5];
     }
-    if (want & 0x11000u) {
+    if (want & 0x22400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -725,31 +725,31 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x1fa000u) {
+    if (want & 0x3f4000u) {
         H00_1 = H[0];
         H01_1 = H[1];
     }
-    if (want & 0x3fa000u) {
+    if (want & 0x7f4000u) {
         H02_1 = H[2];
         H03_1 = H[3];
     }
-    if (want & 0x78000u) {
+    if (want & 0xf0000u) {
         H10_1 = H[4];
         H11_1 = H[5];
     }
-    if (want & 0x3fa000u) {
+    if (want & 0x7f4000u) {
         H12_1 = H[6];
         H13_1 = H[7];
     }
-    if (want & 0x1fa000u) {
+    if (want & 0x3f4000u) {
         H20_1 = H[8];
         H21_1 = H[9];
     }
-    if (want & 0x3fa000u) {
+    if (want & 0x7f4000u) {
         H22_1 = H[10];
         H23_1 = H[11];
     }
-    if (want & 0x40000u) {
+    if (want & 0x80000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -757,14 +757,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x200000u) {
+    if (want & 0x400000u) {
         zm0_1 = zm[0];
         zm1_1 = zm[1];
         zm2_1 = zm[2];
         zm3_1 = zm[3];
         zm4_1 = zm[4];
     }
-    if (want & 0x8000u) {
+    if (want & 0x10000u) {
         const double t0 = 0.0625*H20_1;
         const double t1 = 0.04*H21_1;
         const double t2 = 0.0025000000000000022*H20_1 + H23_1;
@@ -782,14 +782,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             return PUMA560_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0x78000u) {
+    if (want & 0xf0000u) {
         t4 = H02_1*H03_1;
         t5 = H22_1*H23_1;
     }
-    if (want & 0x58000u) {
+    if (want & 0xb0000u) {
         t6 = H12_1*H13_1;
     }
-    if (want & 0x8000u) {
+    if (want & 0x10000u) {
         if (!(t4 + t5 + t6 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_NOT_VISIBLE;
@@ -847,7 +847,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             return PUMA560_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0x3f2000u) {
+    if (want & 0x7e4000u) {
         t23 = (H03_1*H03_1) + (H23_1*H23_1);
         if (!(H23_1 > 0.0 && t23 > 0.0)) {
             puma560_fill_nan(out, n);
@@ -856,12 +856,12 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         T_norm_1 = sqrt((H13_1*H13_1) + t23);
         T_xz_1 = sqrt(t23);
     }
-    if (want & 0x3b2000u) {
+    if (want & 0x764000u) {
         z0_1 = H03_1/(0.32000000000000006*H23_1 - 0.06562202374203352);
         z1_1 = H13_1/(0.24000000000000005*H23_1 - 0.06427480066091226);
         z2_1 = 2.5000000000000004*H23_1 - 2.5000000000000004;
     }
-    if (want & 0x3f2000u) {
+    if (want & 0x7e4000u) {
         t24 = (1.0/T_xz_1);
         t25 = H23_1*t24;
         t26 = H03_1*t24;
@@ -872,25 +872,25 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         Rp12_1 = H12_1*t23*t24*t27 - H13_1*t25*t29 - H13_1*t26*t28;
         Rp22_1 = H03_1*t28 + H12_1*H13_1*t27 + H23_1*t29;
     }
-    if (want & 0x3b2000u) {
+    if (want & 0x764000u) {
         z3_1 = 1.0*atan2(-Rp12_1, Rp22_1);
         cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
         z4_1 = 1.0*atan2(Rp02_1, cos_psi_1);
     }
-    if (want & 0x2a0000u) {
+    if (want & 0x540000u) {
         t30 = fabs(z0_1);
         t31 = fabs(z1_1);
         t32 = fabs(z2_1);
         t33 = fabs(z3_1);
         t34 = fabs(z4_1);
     }
-    if (want & 0x200000u) {
+    if (want & 0x400000u) {
         if (!(-t30 + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -t31 + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -t32 + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -t33 + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -t34 + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0_1 - zm0_1) > 0.0 && 0.5 - fabs(z1_1 - zm1_1) > 0.0 && 0.5 - fabs(z2_1 - zm2_1) > 0.0 && 0.5 - fabs(z3_1 - zm3_1) > 0.0 && 0.5 - fabs(z4_1 - zm4_1) > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x112000u) {
+    if (want & 0x224000u) {
         const double one_minus_z0_3 = 1.0 - z0_1;
         const double one_minus_z1_3 = 1.0 - z1_1;
         const double one_minus_z2_3 = 1.0 - z2_1;
@@ -907,13 +907,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         gap3_3 = one_minus_z3_3*one_plus_z3_3;
         gap4_3 = one_minus_z4_3*one_plus_z4_3;
     }
-    if (want & 0x102000u) {
+    if (want & 0x204000u) {
         if (!(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x4030u) {
+    if (want & 0x8030u) {
         const double one_minus_z0_4 = 1.0 - z0_2;
         const double one_minus_z1_4 = 1.0 - z1_2;
         const double one_minus_z2_4 = 1.0 - z2_2;
@@ -934,26 +934,26 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             return PUMA560_ERR_OUTSIDE_MODEL;
         }
     }
-    if (want & 0x471fcfu) {
+    if (want & 0x8e3fcfu) {
         t35 = sin(q0);
         t36 = cos(q0);
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         frame2_00 = 0.9998443270161029*t35 - 0.017644311653225348*t36;
         frame2_02 = -0.017644311653225348*t35 - 0.9998443270161029*t36;
         frame2_20 = -0.017641565765502555*t35 - 0.9996887267118114*t36;
         frame2_22 = -0.9996887267118114*t35 + 0.017641565765502555*t36;
     }
-    if (want & 0x471fcfu) {
+    if (want & 0x8e3fcfu) {
         t37 = cos(q1);
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         t38 = frame2_00*t37;
     }
-    if (want & 0x471fcfu) {
+    if (want & 0x8e3fcfu) {
         t39 = sin(q1);
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         const double t40 = frame2_20*t37;
         frame3_01 = -frame2_00*t39;
         frame3_03 = 0.4318*t38 + 0.14997664905241545;
@@ -961,16 +961,16 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         frame3_21 = -frame2_20*t39 - 0.017641565765502555*t37;
         frame3_23 = -0.007617628097544004*t39 + 0.4318*t40 + 1.697706678833529;
     }
-    if (want & 0x471fcfu) {
+    if (want & 0x8e3fcfu) {
         t41 = sin(q2);
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         t42 = frame3_01*t41;
     }
-    if (want & 0x471fcfu) {
+    if (want & 0x8e3fcfu) {
         t43 = cos(q2);
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         const double t44 = t38*t43;
         const double t45 = frame3_20*t43;
         const double t46 = frame3_21*t41;
@@ -983,11 +983,11 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         frame4_22 = -frame3_20*t41 + frame3_21*t43;
         frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t45 + 0.0203*t46;
     }
-    if (want & 0x471fcfu) {
+    if (want & 0x8e3fcfu) {
         t47 = cos(q3);
         t48 = sin(q3);
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         frame5_00 = frame4_00*t47 + frame4_01*t48;
         frame5_02 = frame4_00*t48 - frame4_01*t47;
         frame5_03 = 0.4318*frame4_02 + frame4_03;
@@ -995,11 +995,11 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         frame5_22 = frame4_20*t48 - frame4_21*t47;
         frame5_23 = 0.4318*frame4_22 + frame4_23;
     }
-    if (want & 0x471fcfu) {
+    if (want & 0x8e3fcfu) {
         t49 = sin(q4);
         t50 = cos(q4);
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         frame6_00 = frame4_02*t49 + frame5_00*t50;
         frame6_01 = -frame5_02;
         frame6_02 = frame4_02*t50 - frame5_00*t49;
@@ -1007,36 +1007,36 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         frame6_21 = -frame5_22;
         frame6_22 = frame4_22*t50 - frame5_20*t49;
     }
-    if (want & 0x4717cfu) {
+    if (want & 0x8e2fcfu) {
         t51 = cos(q5);
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         t52 = frame6_00*t51;
     }
-    if (want & 0x4717cfu) {
+    if (want & 0x8e2fcfu) {
         t53 = sin(q5);
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         t54 = frame6_01*t53;
         t55 = frame6_20*t51;
         t56 = frame6_21*t53;
         H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t52 - 0.0025000000000000022*t54;
         H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t55 - 0.0025000000000000022*t56;
     }
-    if (want & 0x3ccu) {
+    if (want & 0x7ccu) {
         t57 = (H03*H03) + (H23*H23);
         if (!(H23 > 0.0 && t57 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x9f03ccu) {
+    if (want & 0x13e07ccu) {
         if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x40000u) {
+    if (want & 0x80000u) {
         const double one_minus_z0_2 = 1.0 - zg0;
         const double one_minus_z1_2 = 1.0 - zg1;
         const double one_minus_z2_2 = 1.0 - zg2;
@@ -1057,19 +1057,19 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0xa0000u) {
+    if (want & 0x140000u) {
         if (!(1.05 - t30 > 0.0 && 1.05 - t31 > 0.0 && 1.05 - t32 > 0.0 && 1.25 - t33 > 0.0 && 1.25 - t34 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x10000u) {
+    if (want & 0x20000u) {
         if (!(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x3cfu) {
+    if (want & 0x7cfu) {
         const double frame2_10 = 0.00031127328441739804*t35 + 0.017638819450319223*t36;
         frame2_12 = 0.017638819450319223*t35 - 0.00031127328441739804*t36;
         const double frame3_10 = frame2_10*t37 - 0.9998443754691735*t39;
@@ -1094,7 +1094,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t60 - 0.0025000000000000022*t61;
         H22 = -frame6_22;
     }
-    if (want & 0x3ccu) {
+    if (want & 0x7ccu) {
         const double T_norm = sqrt((H13*H13) + t57);
         const double T_xz = sqrt(t57);
         z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
@@ -1132,7 +1132,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x2cfu) {
+    if (want & 0x6cfu) {
         H20 = t55 + t56;
         H21 = frame6_20*t53 - frame6_21*t51;
     }
@@ -1154,7 +1154,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             return PUMA560_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0x28bu) {
+    if (want & 0x68bu) {
         t72 = H02*H03;
         t73 = H12*H13;
         t74 = H22*H23;
@@ -1165,11 +1165,11 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             return PUMA560_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0x2cfu) {
+    if (want & 0x6cfu) {
         H00 = t52 + t54;
         H01 = frame6_00*t53 - frame6_01*t51;
     }
-    if (want & 0x28bu) {
+    if (want & 0x68bu) {
         H10 = t60 + t61;
         H11 = frame6_10*t53 - frame6_11*t51;
     }
@@ -1249,7 +1249,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t91 = -H10*frame2_22 + H20*frame2_12;
         t92 = -H11*frame2_22 + H21*frame2_12;
     }
-    if (want & 0x28au) {
+    if (want & 0x68au) {
         t93 = H23 - 1.697706678833529;
         t94 = H13 + 0.009951752762029118;
         t95 = H23 - frame3_23;
@@ -1263,7 +1263,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t101 = H00*frame2_22 - H20*frame2_02;
         t102 = H01*frame2_22 - H21*frame2_02;
     }
-    if (want & 0x28au) {
+    if (want & 0x68au) {
         t103 = H03 - 0.14997664905241545;
         t104 = H03 - frame3_03;
         t105 = H03 - frame4_03;
@@ -1281,7 +1281,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dpose1_4 = -H11*frame5_22 + H21*frame5_12;
         dpose1_5 = -H11*frame6_22 + H21*frame6_12;
     }
-    if (want & 0x28au) {
+    if (want & 0x68au) {
         dpose3_0 = 0.017641565765502555*H13 - 0.9998443754691735*H23 + 1.697618038528988;
         dpose3_1 = frame2_12*t93 - frame2_22*t94;
         dpose3_2 = frame2_12*t95 - frame2_22*t96;
@@ -1299,7 +1299,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dpose5_4 = H01*frame5_22 - H21*frame5_02;
         dpose5_5 = H01*frame6_22 - H21*frame6_02;
     }
-    if (want & 0x28au) {
+    if (want & 0x68au) {
         dpose7_0 = 0.0026458229175478835 - 0.017641565765502555*H03;
         dpose7_1 = -frame2_02*t93 + frame2_22*t103;
         dpose7_2 = -frame2_02*t95 + frame2_22*t104;
@@ -1323,7 +1323,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dpose9_4 = -H01*frame5_12 + H11*frame5_02;
         dpose9_5 = -H01*frame6_12 + H11*frame6_02;
     }
-    if (want & 0x28au) {
+    if (want & 0x68au) {
         dpose11_0 = 0.9998443754691735*H03 - 0.14995330900677173;
         dpose11_1 = frame2_02*t94 - frame2_12*t103;
         dpose11_2 = frame2_02*t96 - frame2_12*t104;
@@ -1583,7 +1583,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[94] = t250*(0.0425*dpose4_4 + dpose7_4 - t160) + t259*t261;
         out[95] = t250*(0.0425*dpose4_5 + dpose7_5 - t161) + t260*t261;
     }
-    if (want & 0x2ccu) {
+    if (want & 0x6ccu) {
         Rp00 = H00*t63 - H20*t64;
         Rp01 = H01*t63 - H21*t64;
     }
@@ -1611,7 +1611,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dpose10_4 = -H02*frame5_12 + H12*frame5_02;
         dpose10_5 = -H02*frame6_12 + H12*frame6_02;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         inv_cos_psi = (1.0/cos_psi);
         const double t266 = 0.32000000000000006*H23 - 0.06562202374203352;
         t267 = (1.0/t266);
@@ -1626,14 +1626,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t274 = 2.5000000000000004*t100;
         t275 = 2.5000000000000004*t106;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t276 = H02*dpose3_0;
         t277 = H03*t65;
     }
     if (want & 0x8u) {
         t278 = dpose2_0*t277;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t279 = H12*dpose7_0;
         t280 = H22*dpose11_0;
         t281 = H13*t65;
@@ -1643,7 +1643,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t283 = H23*dpose11_0;
         t284 = dpose3_0*t277 + dpose7_0*t281 + t283*t65;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t285 = (t65*t65);
         t286 = t285*t72;
         t287 = t285*t74;
@@ -1654,7 +1654,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t290 = 1.0/((Rp12*Rp12) + (Rp22*Rp22));
         t291 = Rp12*t290;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t292 = H02*t62;
         t293 = H23*t62;
         t294 = H02*t293;
@@ -1670,7 +1670,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     if (want & 0x8u) {
         t303 = dpose3_0*t302 + t283*t62;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t304 = (t62*t62);
         t305 = H12*t65;
         const double t306 = t281*t304;
@@ -1683,7 +1683,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t311 = Rp22*t290;
         t312 = dpose11_1*t282 + dpose3_1*t277 + dpose7_1*t281;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t313 = H02*dpose3_1;
         t314 = H12*dpose7_1;
         t315 = H22*dpose11_1;
@@ -1694,7 +1694,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t318 = t288*t312 + t313*t65 + t314*t65 + t315*t65 + t317;
         t319 = dpose11_1*t293 + dpose3_1*t302;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t320 = t308*t65;
     }
     if (want & 0x8u) {
@@ -1703,7 +1703,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t323 = dpose11_1*t297 + dpose3_1*t298 + dpose7_1*t301 + t307*t319 + t309*t312 + t322;
         t324 = dpose11_2*t282 + dpose3_2*t277 + dpose7_2*t281;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t325 = H02*dpose3_2;
         t326 = H12*dpose7_2;
         t327 = H22*dpose11_2;
@@ -1713,13 +1713,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t329 = dpose11_2*t293 + dpose3_2*t302;
         t330 = dpose11_2*t297 + dpose3_2*t298 + dpose7_2*t301 + t307*t329 + t309*t324 + t322;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t331 = H02*dpose3_3;
     }
     if (want & 0x8u) {
         t332 = dpose2_3*t277;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t333 = H12*dpose7_3;
         t334 = H22*dpose11_3;
     }
@@ -1729,13 +1729,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t337 = dpose11_3*t293 + dpose3_3*t302;
         t338 = -dpose10_3*t321 + dpose11_3*t297 + dpose3_3*t298 + dpose6_3*t320 + dpose7_3*t301 - t295*t332 + t307*t337 + t309*t335;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t339 = H02*dpose3_4;
     }
     if (want & 0x8u) {
         t340 = dpose2_4*t277;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t341 = H12*dpose7_4;
         t342 = H22*dpose11_4;
     }
@@ -1745,13 +1745,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t345 = dpose11_4*t293 + dpose3_4*t302;
         t346 = -dpose10_4*t321 + dpose11_4*t297 + dpose3_4*t298 + dpose6_4*t320 + dpose7_4*t301 - t295*t340 + t307*t345 + t309*t343;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t347 = H02*dpose3_5;
     }
     if (want & 0x8u) {
         t348 = dpose2_5*t277;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t349 = H12*dpose7_5;
         t350 = H22*dpose11_5;
     }
@@ -1762,7 +1762,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t354 = -dpose10_5*t321 + dpose11_5*t297 + dpose3_5*t298 + dpose6_5*t320 + dpose7_5*t301 - t295*t348 + t307*t353 + t309*t351;
         t355 = (1.0/((Rp02*Rp02) + (cos_psi*cos_psi)));
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t356 = H23*t304;
         t357 = -H02*t356 + H03*H22*t304;
         t358 = Rp22*inv_cos_psi;
@@ -1774,13 +1774,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t362 = t263*t293 - t265*t302;
         t363 = dpose11_0*t62;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t364 = H01*t302;
     }
     if (want & 0x8u) {
         t365 = dpose3_0*t62;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t366 = -H01*t356 + H03*H21*t304;
         t367 = (Rp01*Rp01);
     }
@@ -1788,7 +1788,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t368 = (1.0/((Rp00*Rp00) + t367));
         t369 = Rp00*t368;
     }
-    if (want & 0x288u) {
+    if (want & 0x688u) {
         t370 = H00*t302;
         t371 = -H00*t356 + H03*H20*t304;
     }
@@ -1878,7 +1878,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = (inv_gap4_4*inv_gap4_4)*t390*(1.0 - 0.029923505099917102*z4_2)*(0.5*z4_2 - 0.014961752549958551);
         out[5] = sin_cos_half0_4*t390;
     }
-    if (want & 0x2c0u) {
+    if (want & 0x6c0u) {
         const double circle_s0 = -Rp01;
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0;
@@ -1904,7 +1904,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double sin_half_sq0 = t391*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0;
     }
-    if (want & 0x1502c0u) {
+    if (want & 0x2a06c0u) {
         const double t397 = 1.0*q0;
         const double t398 = 1.0*q1;
         const double t399 = 1.176470588235294*q2;
@@ -1941,17 +1941,17 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         inv_below_limit4 = (1.0/below_limit4);
         inv_above_limit4 = (1.0/above_limit4);
     }
-    if (want & 0x1102c0u) {
+    if (want & 0x2206c0u) {
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
     }
-    if (want & 0x2c0u) {
+    if (want & 0x6c0u) {
         phi_total = beta_limits + phi_bar;
         t402 = phi_total + 1.0;
     }
     if (want & 0x40u) {
         out[0] = phi_total/t402;
     }
-    if (want & 0x280u) {
+    if (want & 0x680u) {
         const double sin_cos_half0 = t391*turned_v0;
         t403 = (1.0/(t402*t402));
         const double t404 = (inv_radius0*inv_radius0);
@@ -1998,35 +1998,35 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t445 = H22*t422 + sin_cos_half0*(Rp01*t404*(t371*t441 - t432 + t433) - t405*(t366*t441 - t438 + t439)) + t414*(t410*t443 - t413*t444) + t415*(1.0*cos_psi*t357*t441 - t360*(t358*t443 + t359*t444)) + t423*(H02*t267 - H22*t268) + t424*(H12*t270 - H22*t271);
         t446 = sin_cos_half0*(t367*t404 - t405*(-H00*t293 + H03*H20*t62));
     }
-    if (want & 0x50280u) {
+    if (want & 0xa0680u) {
         t447 = 1.0*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 1.0*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
     }
-    if (want & 0x280u) {
+    if (want & 0x680u) {
         t448 = t403*(t416*(-0.9998443754691735*H10 - 0.017641565765502555*H20) + t421*(-0.9998443754691735*H11 - 0.017641565765502555*H21) + t434*(H00*dpose3_0 + H10*dpose7_0 + H20*dpose11_0) + t440*(H01*dpose3_0 + H11*dpose7_0 + H21*dpose11_0) + t445*(t276 + t279 + t280) + t446*(-0.9998443754691735*H12 - 0.017641565765502555*H22) + t447);
     }
-    if (want & 0x50280u) {
+    if (want & 0xa0680u) {
         t449 = 1.0*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.0*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0);
     }
-    if (want & 0x280u) {
+    if (want & 0x680u) {
         t450 = t416*(H00*frame2_02 + H10*frame2_12 + H20*frame2_22) + t421*(H01*frame2_02 + H11*frame2_12 + H21*frame2_22) + t446*(H02*frame2_02 + H12*frame2_12 + H22*frame2_22);
         t451 = t403*(t434*(H00*dpose3_1 + H10*dpose7_1 + H20*dpose11_1) + t440*(H01*dpose3_1 + H11*dpose7_1 + H21*dpose11_1) + t445*(t313 + t314 + t315) + t449 + t450);
     }
-    if (want & 0x50280u) {
+    if (want & 0xa0680u) {
         t452 = 1.176470588235294*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) - 1.176470588235294*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0);
     }
-    if (want & 0x280u) {
+    if (want & 0x680u) {
         t453 = t403*(t434*(H00*dpose3_2 + H10*dpose7_2 + H20*dpose11_2) + t440*(H01*dpose3_2 + H11*dpose7_2 + H21*dpose11_2) + t445*(t325 + t326 + t327) + t450 + t452);
     }
-    if (want & 0x50280u) {
+    if (want & 0xa0680u) {
         t454 = 0.6666666666666666*(band_hi3*band_hi3)*inv_below_limit3*(0.25*band_hi3*inv_below_limit3 + 3.0) - 0.6666666666666666*(band_lo3*band_lo3)*inv_above_limit3*(0.25*band_lo3*inv_above_limit3 + 3.0);
     }
-    if (want & 0x280u) {
+    if (want & 0x680u) {
         t455 = t403*(t416*(H00*frame4_02 + H10*frame4_12 + H20*frame4_22) + t421*(H01*frame4_02 + H11*frame4_12 + H21*frame4_22) + t434*(H00*dpose3_3 + H10*dpose7_3 + H20*dpose11_3) + t440*(H01*dpose3_3 + H11*dpose7_3 + H21*dpose11_3) + t445*(t331 + t333 + t334) + t446*(H02*frame4_02 + H12*frame4_12 + H22*frame4_22) + t454);
     }
-    if (want & 0x50280u) {
+    if (want & 0xa0680u) {
         t456 = 1.4285714285714284*(band_hi4*band_hi4)*inv_below_limit4*(0.25*band_hi4*inv_below_limit4 + 3.0) - 1.4285714285714284*(band_lo4*band_lo4)*inv_above_limit4*(0.25*band_lo4*inv_above_limit4 + 3.0);
     }
-    if (want & 0x280u) {
+    if (want & 0x680u) {
         t457 = t403*(t416*(H00*frame5_02 + H10*frame5_12 + H20*frame5_22) + t421*(H01*frame5_02 + H11*frame5_12 + H21*frame5_22) + t434*(H00*dpose3_4 + H10*dpose7_4 + H20*dpose11_4) + t440*(H01*dpose3_4 + H11*dpose7_4 + H21*dpose11_4) + t445*(t339 + t341 + t342) + t446*(H02*frame5_02 + H12*frame5_12 + H22*frame5_22) + t456);
         t458 = t403*(t416*(H00*frame6_02 + H10*frame6_12 + H20*frame6_22) + t421*(H01*frame6_02 + H11*frame6_12 + H21*frame6_22) + t434*(H00*dpose3_5 + H10*dpose7_5 + H20*dpose11_5) + t440*(H01*dpose3_5 + H11*dpose7_5 + H21*dpose11_5) + t445*(t347 + t349 + t350) + t446*(H02*frame6_02 + H12*frame6_12 + H22*frame6_22));
     }
@@ -2038,7 +2038,15 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = t457;
         out[5] = t458;
     }
-    if (want & 0x471e00u) {
+    if (want & 0x200u) {
+        out[0] = -t448;
+        out[1] = -t451;
+        out[2] = -t453;
+        out[3] = -t455;
+        out[4] = -t457;
+        out[5] = -t458;
+    }
+    if (want & 0x8e3c00u) {
         link2_12 = -t36;
         t459 = t36*t37;
         t460 = t35*t37;
@@ -2067,7 +2075,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         link6_02 = link4_02*t50 - link5_00*t49;
         link6_12 = link4_12*t50 - link5_10*t49;
     }
-    if (want & 0x11e00u) {
+    if (want & 0x23c00u) {
         const double t465 = 0.068*t37;
         const double t466 = 0.006*t39;
         t467 = link3_01*t43;
@@ -2083,7 +2091,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dyn_com5_0 = link5_03 + 0.032*link6_02;
         dyn_com5_1 = link5_13 + 0.032*link6_12;
     }
-    if (want & 0x10a00u) {
+    if (want & 0x21400u) {
         dyn_moment5_0 = 0.09*dyn_com5_0;
         dyn_moment5_1 = 0.09*dyn_com5_1;
         dyn_moment4_0 = dyn_moment5_0 + 0.34*link5_03;
@@ -2096,36 +2104,48 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double dyn_moment1_1 = 17.4*dyn_com1_1 + dyn_moment2_1;
         t471 = 9.81*dyn_moment1_0*link2_12 - 9.81*dyn_moment1_1*t35;
     }
-    if (want & 0xa00u) {
-        t472 = -t471;
+    if (want & 0x20400u) {
+        t472 = qd1 + t471;
     }
-    if (want & 0x10a00u) {
+    if (want & 0x21400u) {
         t473 = link2_12*(-9.81*dyn_moment2_0 + 59.350500000000004*link3_03) + t35*(9.81*dyn_moment2_1 - 59.350500000000004*link3_13);
-        t474 = link4_02*(9.81*dyn_moment3_1 - 12.262500000000001*link4_13) + link4_12*(-9.81*dyn_moment3_0 + 12.262500000000001*link4_03);
-        t475 = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
-        t476 = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
     }
-    if (want & 0x200u) {
-        out[0] = t448;
-        out[1] = t451;
-        out[2] = t453;
-        out[3] = t455;
-        out[4] = t457;
-        out[5] = t458;
-        out[6] = 0.0;
-        out[7] = t472;
-        out[8] = t473;
-        out[9] = t474;
-        out[10] = t475;
-        out[11] = t476;
+    if (want & 0x20400u) {
+        t474 = -qd2 + t473;
     }
-    if (want & 0x471400u) {
+    if (want & 0x21400u) {
+        t475 = link4_02*(9.81*dyn_moment3_1 - 12.262500000000001*link4_13) + link4_12*(-9.81*dyn_moment3_0 + 12.262500000000001*link4_03);
+    }
+    if (want & 0x20400u) {
+        t476 = -qd3 + t475;
+    }
+    if (want & 0x21400u) {
+        t477 = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
+    }
+    if (want & 0x20400u) {
+        t478 = -qd4 + t477;
+    }
+    if (want & 0x21400u) {
+        t479 = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
+    }
+    if (want & 0x20400u) {
+        t480 = -qd5 + t479;
+    }
+    if (want & 0x400u) {
+        out[0] = -qd0 - 10.0*t448;
+        out[1] = -10.0*t451 - t472;
+        out[2] = -10.0*t453 + t474;
+        out[3] = -10.0*t455 + t476;
+        out[4] = -10.0*t457 + t478;
+        out[5] = -10.0*t458 + t480;
+    }
+    if (want & 0x8e2800u) {
         link3_23 = 0.4318*t39;
-        const double t477 = t37*t41;
-        const double t478 = t39*t43;
-        link4_20 = t477 + t478;
+        const double t481 = t37*t41;
+        const double t482 = t39*t43;
+        link4_20 = t481 + t482;
         link4_22 = t37*t43 - t39*t41;
-        link4_23 = link3_23 + 0.0203*t477 + 0.0203*t478;
+        link4_23 = link3_23 + 0.0203*t481 + 0.0203*t482;
         link5_20 = link4_20*t47;
         link5_22 = link4_20*t48;
         link5_23 = 0.4318*link4_22 + link4_23;
@@ -2137,177 +2157,177 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         link6_10 = link4_12*t49 + link5_10*t50;
         link6_11 = -link5_12;
     }
-    if (want & 0x1400u) {
-        const double t479 = (t35*t35);
-        const double t480 = (t36*t36);
-        const double t481 = (t37*t37);
-        const double t482 = 0.13*t481;
-        const double t483 = (t39*t39);
-        const double t484 = 0.524*t483;
-        const double t485 = (link2_12*link2_12);
-        const double t486 = link2_12*t35;
-        const double t487 = t35*t36;
-        const double t488 = 0.394*t37*t39;
-        const double t489 = t37*t43;
-        const double t490 = t39*t41;
-        const double t491 = link3_01*t41;
-        const double t492 = t43*t459;
-        const double t493 = 0.066*t491 + 0.066*t492;
-        const double t494 = 0.0125*t467 - 0.0125*t468;
-        const double t495 = link3_11*t41;
-        const double t496 = t43*t460;
-        const double t497 = t495 + t496;
-        const double t498 = 0.066*t495 + 0.066*t496;
-        const double t499 = 0.0125*t469 - 0.0125*t470;
-        const double t500 = t469 - t470;
-        const double t501 = t37*t41;
-        const double t502 = t39*t43;
-        const double t503 = t501 + t502;
-        const double t504 = t489 - t490;
-        const double t505 = link4_00*t47;
-        const double t506 = link4_01*t48;
-        const double t507 = 0.0018*t505 + 0.0018*t506;
-        const double t508 = link4_00*t48;
-        const double t509 = link4_01*t47;
-        const double t510 = 0.0018*t508 - 0.0018*t509;
-        const double t511 = link4_10*t47;
-        const double t512 = link4_11*t48;
-        const double t513 = t511 + t512;
-        const double t514 = 0.0018*t511 + 0.0018*t512;
-        const double t515 = link4_10*t48;
-        const double t516 = link4_11*t47;
-        const double t517 = 0.0018*t515 - 0.0018*t516;
-        const double t518 = t515 - t516;
-        const double t519 = 0.0018*(link4_20*link4_20);
-        const double t520 = 0.0013*link4_12;
-        const double t521 = link4_20*t47;
-        const double t522 = link4_20*t48;
-        const double t523 = link4_02*t49;
-        const double t524 = link5_00*t50;
-        const double t525 = 0.0003*t523 + 0.0003*t524;
-        const double t526 = link4_02*t50;
-        const double t527 = link5_00*t49;
-        const double t528 = 0.0003*t526 - 0.0003*t527;
-        const double t529 = link4_12*t49;
-        const double t530 = link5_10*t50;
-        const double t531 = t529 + t530;
-        const double t532 = 0.0003*t529 + 0.0003*t530;
-        const double t533 = link4_12*t50;
-        const double t534 = link5_10*t49;
-        const double t535 = 0.0003*t533 - 0.0003*t534;
-        const double t536 = t533 - t534;
-        const double t537 = link4_22*t49;
-        const double t538 = link5_20*t50;
-        const double t539 = t537 + t538;
-        const double t540 = link4_22*t50;
-        const double t541 = link5_20*t49;
-        const double t542 = t540 - t541;
-        const double t543 = 0.0004*link5_12;
-        const double t544 = link6_00*t51;
-        const double t545 = link6_01*t53;
-        const double t546 = 0.00015*t544 + 0.00015*t545;
-        const double t547 = link6_00*t53;
-        const double t548 = 0.00015*link6_01*t51 - 0.00015*t547;
-        const double t549 = link6_10*t51;
-        const double t550 = link6_11*t53;
-        const double t551 = t549 + t550;
-        const double t552 = 0.00015*t549 + 0.00015*t550;
-        const double t553 = link6_10*t53;
-        const double t554 = link6_11*t51 - t553;
-        const double t555 = 0.00015*link6_11*t51 - 0.00015*t553;
-        const double t556 = link6_20*t51;
-        const double t557 = link6_21*t53;
-        const double t558 = t556 + t557;
-        const double t559 = link6_20*t53;
-        const double t560 = link6_21*t51 - t559;
-        const double t561 = 4e-05*link6_12;
+    if (want & 0x2800u) {
+        const double t483 = (t35*t35);
+        const double t484 = (t36*t36);
+        const double t485 = (t37*t37);
+        const double t486 = 0.13*t485;
+        const double t487 = (t39*t39);
+        const double t488 = 0.524*t487;
+        const double t489 = (link2_12*link2_12);
+        const double t490 = link2_12*t35;
+        const double t491 = t35*t36;
+        const double t492 = 0.394*t37*t39;
+        const double t493 = t37*t43;
+        const double t494 = t39*t41;
+        const double t495 = link3_01*t41;
+        const double t496 = t43*t459;
+        const double t497 = 0.066*t495 + 0.066*t496;
+        const double t498 = 0.0125*t467 - 0.0125*t468;
+        const double t499 = link3_11*t41;
+        const double t500 = t43*t460;
+        const double t501 = t499 + t500;
+        const double t502 = 0.066*t499 + 0.066*t500;
+        const double t503 = 0.0125*t469 - 0.0125*t470;
+        const double t504 = t469 - t470;
+        const double t505 = t37*t41;
+        const double t506 = t39*t43;
+        const double t507 = t505 + t506;
+        const double t508 = t493 - t494;
+        const double t509 = link4_00*t47;
+        const double t510 = link4_01*t48;
+        const double t511 = 0.0018*t509 + 0.0018*t510;
+        const double t512 = link4_00*t48;
+        const double t513 = link4_01*t47;
+        const double t514 = 0.0018*t512 - 0.0018*t513;
+        const double t515 = link4_10*t47;
+        const double t516 = link4_11*t48;
+        const double t517 = t515 + t516;
+        const double t518 = 0.0018*t515 + 0.0018*t516;
+        const double t519 = link4_10*t48;
+        const double t520 = link4_11*t47;
+        const double t521 = 0.0018*t519 - 0.0018*t520;
+        const double t522 = t519 - t520;
+        const double t523 = 0.0018*(link4_20*link4_20);
+        const double t524 = 0.0013*link4_12;
+        const double t525 = link4_20*t47;
+        const double t526 = link4_20*t48;
+        const double t527 = link4_02*t49;
+        const double t528 = link5_00*t50;
+        const double t529 = 0.0003*t527 + 0.0003*t528;
+        const double t530 = link4_02*t50;
+        const double t531 = link5_00*t49;
+        const double t532 = 0.0003*t530 - 0.0003*t531;
+        const double t533 = link4_12*t49;
+        const double t534 = link5_10*t50;
+        const double t535 = t533 + t534;
+        const double t536 = 0.0003*t533 + 0.0003*t534;
+        const double t537 = link4_12*t50;
+        const double t538 = link5_10*t49;
+        const double t539 = 0.0003*t537 - 0.0003*t538;
+        const double t540 = t537 - t538;
+        const double t541 = link4_22*t49;
+        const double t542 = link5_20*t50;
+        const double t543 = t541 + t542;
+        const double t544 = link4_22*t50;
+        const double t545 = link5_20*t49;
+        const double t546 = t544 - t545;
+        const double t547 = 0.0004*link5_12;
+        const double t548 = link6_00*t51;
+        const double t549 = link6_01*t53;
+        const double t550 = 0.00015*t548 + 0.00015*t549;
+        const double t551 = link6_00*t53;
+        const double t552 = 0.00015*link6_01*t51 - 0.00015*t551;
+        const double t553 = link6_10*t51;
+        const double t554 = link6_11*t53;
+        const double t555 = t553 + t554;
+        const double t556 = 0.00015*t553 + 0.00015*t554;
+        const double t557 = link6_10*t53;
+        const double t558 = link6_11*t51 - t557;
+        const double t559 = 0.00015*link6_11*t51 - 0.00015*t557;
+        const double t560 = link6_20*t51;
+        const double t561 = link6_21*t53;
+        const double t562 = t560 + t561;
+        const double t563 = link6_20*t53;
+        const double t564 = link6_21*t51 - t563;
+        const double t565 = 4e-05*link6_12;
         dyn_com1_2 = 0.006*t37 + 0.068*t39;
-        dyn_inertia1_0 = 0.539*t479 + t480*t482 + t480*t484;
-        dyn_inertia1_1 = t479*t482 + t479*t484 + 0.539*t485;
-        dyn_inertia1_2 = 0.524*t481 + 0.13*t483;
-        dyn_inertia1_3 = t482*t487 + t484*t487 + 0.539*t486;
-        dyn_inertia1_4 = -t35*t488;
-        dyn_inertia1_5 = -t36*t488;
-        dyn_com2_2 = link3_23 + 0.07*t489 - 0.07*t490;
-        dyn_inertia2_0 = 0.086*t479 + t493*(t491 + t492) + t494*(t467 - t468);
-        dyn_inertia2_1 = 0.086*t485 + t497*t498 + t499*t500;
-        dyn_inertia2_2 = t503*(0.066*t501 + 0.066*t502) + t504*(0.0125*t489 - 0.0125*t490);
-        dyn_inertia2_3 = 0.086*t486 + t493*t497 + t494*t500;
-        dyn_inertia2_4 = t498*t503 + t499*t504;
-        dyn_inertia2_5 = t493*t503 + t494*t504;
+        dyn_inertia1_0 = 0.539*t483 + t484*t486 + t484*t488;
+        dyn_inertia1_1 = t483*t486 + t483*t488 + 0.539*t489;
+        dyn_inertia1_2 = 0.524*t485 + 0.13*t487;
+        dyn_inertia1_3 = t486*t491 + t488*t491 + 0.539*t490;
+        dyn_inertia1_4 = -t35*t492;
+        dyn_inertia1_5 = -t36*t492;
+        dyn_com2_2 = link3_23 + 0.07*t493 - 0.07*t494;
+        dyn_inertia2_0 = 0.086*t483 + t497*(t495 + t496) + t498*(t467 - t468);
+        dyn_inertia2_1 = 0.086*t489 + t501*t502 + t503*t504;
+        dyn_inertia2_2 = t507*(0.066*t505 + 0.066*t506) + t508*(0.0125*t493 - 0.0125*t494);
+        dyn_inertia2_3 = 0.086*t490 + t497*t501 + t498*t504;
+        dyn_inertia2_4 = t502*t507 + t503*t508;
+        dyn_inertia2_5 = t497*t507 + t498*t508;
         dyn_com3_2 = 0.45080000000000003*link4_22 + link4_23;
-        dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t507*(t505 + t506) + t510*(t508 - t509);
-        dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t513*t514 + t517*t518;
-        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + (t47*t47)*t519 + (t48*t48)*t519;
-        dyn_inertia3_3 = link4_02*t520 + t507*t513 + t510*t518;
-        dyn_inertia3_4 = link4_22*t520 + t514*t521 + t517*t522;
-        dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t507*t521 + t510*t522;
-        dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t525*(t523 + t524) + t528*(t526 - t527);
-        dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t531*t532 + t535*t536;
-        dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + t539*(0.0003*t537 + 0.0003*t538) + t542*(0.0003*t540 - 0.0003*t541);
-        dyn_inertia4_3 = link5_02*t543 + t525*t531 + t528*t536;
-        dyn_inertia4_4 = link5_22*t543 + t532*t539 + t535*t542;
-        dyn_inertia4_5 = 0.0004*link5_02*link5_22 + t525*t539 + t528*t542;
+        dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t511*(t509 + t510) + t514*(t512 - t513);
+        dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t517*t518 + t521*t522;
+        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + (t47*t47)*t523 + (t48*t48)*t523;
+        dyn_inertia3_3 = link4_02*t524 + t511*t517 + t514*t522;
+        dyn_inertia3_4 = link4_22*t524 + t518*t525 + t521*t526;
+        dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t511*t525 + t514*t526;
+        dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t529*(t527 + t528) + t532*(t530 - t531);
+        dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t535*t536 + t539*t540;
+        dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + t543*(0.0003*t541 + 0.0003*t542) + t546*(0.0003*t544 - 0.0003*t545);
+        dyn_inertia4_3 = link5_02*t547 + t529*t535 + t532*t540;
+        dyn_inertia4_4 = link5_22*t547 + t536*t543 + t539*t546;
+        dyn_inertia4_5 = 0.0004*link5_02*link5_22 + t529*t543 + t532*t546;
         dyn_com5_2 = link5_23 + 0.032*link6_22;
-        dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t546*(t544 + t545) + t548*(link6_01*t51 - t547);
-        dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t551*t552 + t554*t555;
-        dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t558*(0.00015*t556 + 0.00015*t557) + t560*(0.00015*link6_21*t51 - 0.00015*t559);
-        dyn_inertia5_3 = link6_02*t561 + t546*t551 + t548*t554;
-        dyn_inertia5_4 = link6_22*t561 + t552*t558 + t555*t560;
-        dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t546*t558 + t548*t560;
+        dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t550*(t548 + t549) + t552*(link6_01*t51 - t551);
+        dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t555*t556 + t558*t559;
+        dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t562*(0.00015*t560 + 0.00015*t561) + t564*(0.00015*link6_21*t51 - 0.00015*t563);
+        dyn_inertia5_3 = link6_02*t565 + t550*t555 + t552*t558;
+        dyn_inertia5_4 = link6_22*t565 + t556*t562 + t559*t564;
+        dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t550*t562 + t552*t564;
     }
-    if (want & 0x71400u) {
-        t562 = -link3_23;
+    if (want & 0xe2800u) {
+        t566 = -link3_23;
     }
-    if (want & 0x400u) {
-        t563 = dyn_com2_2 + t562;
+    if (want & 0x800u) {
+        t567 = dyn_com2_2 + t566;
     }
-    if (want & 0x71400u) {
-        t564 = -link3_03;
-        t565 = -link3_13;
+    if (want & 0xe2800u) {
+        t568 = -link3_03;
+        t569 = -link3_13;
     }
-    if (want & 0x400u) {
-        t566 = dyn_com3_2 + t562;
+    if (want & 0x800u) {
+        t570 = dyn_com3_2 + t566;
     }
-    if (want & 0x71400u) {
-        t567 = -link4_23;
+    if (want & 0xe2800u) {
+        t571 = -link4_23;
     }
-    if (want & 0x400u) {
-        t568 = dyn_com3_2 + t567;
+    if (want & 0x800u) {
+        t572 = dyn_com3_2 + t571;
     }
-    if (want & 0x71400u) {
-        t569 = -link4_13;
+    if (want & 0xe2800u) {
+        t573 = -link4_13;
     }
-    if (want & 0x400u) {
-        t570 = dyn_com3_1 + t569;
+    if (want & 0x800u) {
+        t574 = dyn_com3_1 + t573;
     }
-    if (want & 0x71400u) {
-        t571 = -link4_03;
+    if (want & 0xe2800u) {
+        t575 = -link4_03;
     }
-    if (want & 0x400u) {
-        t572 = dyn_com3_0 + t571;
+    if (want & 0x800u) {
+        t576 = dyn_com3_0 + t575;
     }
-    if (want & 0x71400u) {
-        t573 = -link5_13;
-        t574 = -link5_23;
+    if (want & 0xe2800u) {
+        t577 = -link5_13;
+        t578 = -link5_23;
     }
-    if (want & 0x400u) {
-        t575 = -link3_23 - t574;
+    if (want & 0x800u) {
+        t579 = -link3_23 - t578;
     }
-    if (want & 0x71400u) {
-        t576 = -link5_03;
+    if (want & 0xe2800u) {
+        t580 = -link5_03;
     }
-    if (want & 0x400u) {
-        const double t577 = -link4_23 - t574;
-        const double t578 = -link4_13 - t573;
-        const double t579 = -link4_03 - t576;
-        const double t580 = dyn_com5_2 + t562;
-        const double t581 = dyn_com5_2 + t567;
-        const double t582 = dyn_com5_1 + t569;
-        const double t583 = dyn_com5_0 + t571;
-        const double t584 = dyn_com5_2 + t574;
-        const double t585 = dyn_com5_1 + t573;
-        const double t586 = dyn_com5_0 + t576;
+    if (want & 0x800u) {
+        const double t581 = -link4_23 - t578;
+        const double t582 = -link4_13 - t577;
+        const double t583 = -link4_03 - t580;
+        const double t584 = dyn_com5_2 + t566;
+        const double t585 = dyn_com5_2 + t571;
+        const double t586 = dyn_com5_1 + t573;
+        const double t587 = dyn_com5_0 + t575;
+        const double t588 = dyn_com5_2 + t578;
+        const double t589 = dyn_com5_1 + t577;
+        const double t590 = dyn_com5_0 + t580;
         const double dyn_jv1_0_0 = -dyn_com1_1;
         const double dyn_jv1_1_0 = dyn_com1_2*link2_12;
         const double dyn_jv1_1_1 = -dyn_com1_2*t35;
@@ -2316,301 +2336,301 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double dyn_jv2_1_0 = dyn_com2_2*link2_12;
         const double dyn_jv2_1_1 = -dyn_com2_2*t35;
         const double dyn_jv2_1_2 = -dyn_com2_0*link2_12 + dyn_com2_1*t35;
-        const double dyn_jv2_2_0 = link2_12*t563;
-        const double dyn_jv2_2_1 = -t35*t563;
-        const double dyn_jv2_2_2 = -link2_12*(dyn_com2_0 + t564) + t35*(dyn_com2_1 + t565);
+        const double dyn_jv2_2_0 = link2_12*t567;
+        const double dyn_jv2_2_1 = -t35*t567;
+        const double dyn_jv2_2_2 = -link2_12*(dyn_com2_0 + t568) + t35*(dyn_com2_1 + t569);
         const double dyn_jv3_0_0 = -dyn_com3_1;
         const double dyn_jv3_1_0 = dyn_com3_2*link2_12;
         const double dyn_jv3_1_1 = -dyn_com3_2*t35;
         const double dyn_jv3_1_2 = -dyn_com3_0*link2_12 + dyn_com3_1*t35;
-        const double dyn_jv3_2_0 = link2_12*t566;
-        const double dyn_jv3_2_1 = -t35*t566;
-        const double dyn_jv3_2_2 = -link2_12*(dyn_com3_0 + t564) + t35*(dyn_com3_1 + t565);
-        const double dyn_jv3_3_0 = link4_12*t568 - link4_22*t570;
-        const double dyn_jv3_3_1 = -link4_02*t568 + link4_22*t572;
-        const double dyn_jv3_3_2 = link4_02*t570 - link4_12*t572;
+        const double dyn_jv3_2_0 = link2_12*t570;
+        const double dyn_jv3_2_1 = -t35*t570;
+        const double dyn_jv3_2_2 = -link2_12*(dyn_com3_0 + t568) + t35*(dyn_com3_1 + t569);
+        const double dyn_jv3_3_0 = link4_12*t572 - link4_22*t574;
+        const double dyn_jv3_3_1 = -link4_02*t572 + link4_22*t576;
+        const double dyn_jv3_3_2 = link4_02*t574 - link4_12*t576;
         const double dyn_jv4_1_0 = link2_12*link5_23;
         const double dyn_jv4_1_1 = -link5_23*t35;
         const double dyn_jv4_1_2 = -link2_12*link5_03 + link5_13*t35;
-        const double dyn_jv4_2_0 = link2_12*t575;
-        const double dyn_jv4_2_1 = -t35*t575;
-        const double dyn_jv4_2_2 = -link2_12*(-link3_03 - t576) + t35*(-link3_13 - t573);
-        const double dyn_jv4_3_0 = link4_12*t577 - link4_22*t578;
-        const double dyn_jv4_3_1 = -link4_02*t577 + link4_22*t579;
-        const double dyn_jv4_3_2 = link4_02*t578 - link4_12*t579;
+        const double dyn_jv4_2_0 = link2_12*t579;
+        const double dyn_jv4_2_1 = -t35*t579;
+        const double dyn_jv4_2_2 = -link2_12*(-link3_03 - t580) + t35*(-link3_13 - t577);
+        const double dyn_jv4_3_0 = link4_12*t581 - link4_22*t582;
+        const double dyn_jv4_3_1 = -link4_02*t581 + link4_22*t583;
+        const double dyn_jv4_3_2 = link4_02*t582 - link4_12*t583;
         const double dyn_jv5_0_0 = -dyn_com5_1;
         const double dyn_jv5_1_0 = dyn_com5_2*link2_12;
         const double dyn_jv5_1_1 = -dyn_com5_2*t35;
         const double dyn_jv5_1_2 = -dyn_com5_0*link2_12 + dyn_com5_1*t35;
-        const double dyn_jv5_2_0 = link2_12*t580;
-        const double dyn_jv5_2_1 = -t35*t580;
-        const double dyn_jv5_2_2 = -link2_12*(dyn_com5_0 + t564) + t35*(dyn_com5_1 + t565);
-        const double dyn_jv5_3_0 = link4_12*t581 - link4_22*t582;
-        const double dyn_jv5_3_1 = -link4_02*t581 + link4_22*t583;
-        const double dyn_jv5_3_2 = link4_02*t582 - link4_12*t583;
-        const double dyn_jv5_4_0 = link5_12*t584 - link5_22*t585;
-        const double dyn_jv5_4_1 = -link5_02*t584 + link5_22*t586;
-        const double dyn_jv5_4_2 = link5_02*t585 - link5_12*t586;
-        const double dyn_jv5_5_0 = link6_12*t584 - link6_22*t585;
-        const double dyn_jv5_5_1 = -link6_02*t584 + link6_22*t586;
-        const double dyn_jv5_5_2 = link6_02*t585 - link6_12*t586;
-        const double t587 = 0.09*dyn_com5_0;
-        const double t588 = 0.09*dyn_jv5_0_0;
-        const double t589 = 4.8*dyn_com2_0;
-        const double t590 = 4.8*dyn_jv2_0_0;
-        const double t591 = 0.34*t573;
-        const double t592 = 0.34*link5_03;
-        const double t593 = 0.82*dyn_com3_0;
-        const double t594 = 0.82*dyn_jv3_0_0;
-        const double t595 = dyn_inertia3_4*link2_12 + dyn_inertia3_5*t35;
-        const double t596 = dyn_inertia4_4*link2_12 + dyn_inertia4_5*t35;
-        const double t597 = dyn_inertia5_4*link2_12 + dyn_inertia5_5*t35;
-        const double t598 = dyn_inertia2_4*link2_12 + dyn_inertia2_5*t35 + t595 + t596 + t597;
-        const double t599 = 17.4*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*link2_12 + dyn_inertia1_5*t35 + 17.4*dyn_jv1_0_0*dyn_jv1_1_0 + dyn_jv2_1_0*t590 + dyn_jv2_1_1*t589 + dyn_jv3_1_0*t594 + dyn_jv3_1_1*t593 + dyn_jv4_1_0*t591 + dyn_jv4_1_1*t592 + dyn_jv5_1_0*t588 + dyn_jv5_1_1*t587 + t598;
-        const double t600 = dyn_jv2_2_0*t590 + dyn_jv2_2_1*t589 + dyn_jv3_2_0*t594 + dyn_jv3_2_1*t593 + dyn_jv4_2_0*t591 + dyn_jv4_2_1*t592 + dyn_jv5_2_0*t588 + dyn_jv5_2_1*t587 + t598;
-        const double t601 = dyn_inertia3_2*link4_22 + dyn_inertia3_4*link4_12 + dyn_inertia3_5*link4_02;
-        const double t602 = dyn_inertia4_2*link4_22 + dyn_inertia4_4*link4_12 + dyn_inertia4_5*link4_02;
-        const double t603 = dyn_inertia5_2*link4_22 + dyn_inertia5_4*link4_12 + dyn_inertia5_5*link4_02;
-        const double t604 = dyn_jv3_3_0*t594 + dyn_jv3_3_1*t593 + dyn_jv4_3_0*t591 + dyn_jv4_3_1*t592 + dyn_jv5_3_0*t588 + dyn_jv5_3_1*t587 + t601 + t602 + t603;
-        const double t605 = dyn_inertia4_2*link5_22 + dyn_inertia4_4*link5_12 + dyn_inertia4_5*link5_02;
-        const double t606 = dyn_inertia5_2*link5_22 + dyn_inertia5_4*link5_12 + dyn_inertia5_5*link5_02;
-        const double t607 = dyn_jv5_4_0*t588 + dyn_jv5_4_1*t587 + t605 + t606;
-        const double t608 = dyn_inertia5_2*link6_22 + dyn_inertia5_4*link6_12 + dyn_inertia5_5*link6_02;
-        const double t609 = dyn_jv5_5_0*t588 + dyn_jv5_5_1*t587 + t608;
-        const double t610 = dyn_inertia3_1*link2_12 + dyn_inertia3_3*t35;
-        const double t611 = dyn_inertia4_1*link2_12 + dyn_inertia4_3*t35;
-        const double t612 = dyn_inertia5_1*link2_12 + dyn_inertia5_3*t35;
-        const double t613 = dyn_inertia3_0*t35 + dyn_inertia3_3*link2_12;
-        const double t614 = dyn_inertia4_0*t35 + dyn_inertia4_3*link2_12;
-        const double t615 = dyn_inertia5_0*t35 + dyn_inertia5_3*link2_12;
-        const double t616 = link2_12*t610 + link2_12*t611 + link2_12*t612 + link2_12*(dyn_inertia2_1*link2_12 + dyn_inertia2_3*t35) + t35*t613 + t35*t614 + t35*t615 + t35*(dyn_inertia2_0*t35 + dyn_inertia2_3*link2_12);
-        const double t617 = 0.09*dyn_jv5_1_0;
-        const double t618 = 0.09*dyn_jv5_1_1;
-        const double t619 = 0.09*dyn_jv5_1_2;
-        const double t620 = 0.34*dyn_jv4_1_0;
-        const double t621 = 0.34*dyn_jv4_1_1;
-        const double t622 = 0.34*dyn_jv4_1_2;
-        const double t623 = 0.82*dyn_jv3_1_0;
-        const double t624 = 0.82*dyn_jv3_1_1;
-        const double t625 = 0.82*dyn_jv3_1_2;
-        const double t626 = 4.8*dyn_jv2_1_0*dyn_jv2_2_0 + 4.8*dyn_jv2_1_1*dyn_jv2_2_1 + 4.8*dyn_jv2_1_2*dyn_jv2_2_2 + dyn_jv3_2_0*t623 + dyn_jv3_2_1*t624 + dyn_jv3_2_2*t625 + dyn_jv4_2_0*t620 + dyn_jv4_2_1*t621 + dyn_jv4_2_2*t622 + dyn_jv5_2_0*t617 + dyn_jv5_2_1*t618 + dyn_jv5_2_2*t619 + t616;
-        const double t627 = link4_02*t613 + link4_02*t614 + link4_02*t615 + link4_12*t610 + link4_12*t611 + link4_12*t612 + link4_22*t595 + link4_22*t596 + link4_22*t597;
-        const double t628 = dyn_jv3_3_0*t623 + dyn_jv3_3_1*t624 + dyn_jv3_3_2*t625 + dyn_jv4_3_0*t620 + dyn_jv4_3_1*t621 + dyn_jv4_3_2*t622 + dyn_jv5_3_0*t617 + dyn_jv5_3_1*t618 + dyn_jv5_3_2*t619 + t627;
-        const double t629 = link5_02*t614 + link5_02*t615 + link5_12*t611 + link5_12*t612 + link5_22*t596 + link5_22*t597;
-        const double t630 = dyn_jv5_4_0*t617 + dyn_jv5_4_1*t618 + dyn_jv5_4_2*t619 + t629;
-        const double t631 = link6_02*t615 + link6_12*t612 + link6_22*t597;
-        const double t632 = dyn_jv5_5_0*t617 + dyn_jv5_5_1*t618 + dyn_jv5_5_2*t619 + t631;
-        const double t633 = 0.09*dyn_jv5_2_0;
-        const double t634 = 0.09*dyn_jv5_2_1;
-        const double t635 = 0.09*dyn_jv5_2_2;
-        const double t636 = 0.82*dyn_jv3_2_0*dyn_jv3_3_0 + 0.82*dyn_jv3_2_1*dyn_jv3_3_1 + 0.82*dyn_jv3_2_2*dyn_jv3_3_2 + 0.34*dyn_jv4_2_0*dyn_jv4_3_0 + 0.34*dyn_jv4_2_1*dyn_jv4_3_1 + 0.34*dyn_jv4_2_2*dyn_jv4_3_2 + dyn_jv5_3_0*t633 + dyn_jv5_3_1*t634 + dyn_jv5_3_2*t635 + t627;
-        const double t637 = dyn_jv5_4_0*t633 + dyn_jv5_4_1*t634 + dyn_jv5_4_2*t635 + t629;
-        const double t638 = dyn_jv5_5_0*t633 + dyn_jv5_5_1*t634 + dyn_jv5_5_2*t635 + t631;
-        const double t639 = dyn_inertia4_0*link4_02 + dyn_inertia4_3*link4_12 + dyn_inertia4_5*link4_22;
-        const double t640 = dyn_inertia5_0*link4_02 + dyn_inertia5_3*link4_12 + dyn_inertia5_5*link4_22;
-        const double t641 = dyn_inertia4_1*link4_12 + dyn_inertia4_3*link4_02 + dyn_inertia4_4*link4_22;
-        const double t642 = dyn_inertia5_1*link4_12 + dyn_inertia5_3*link4_02 + dyn_inertia5_4*link4_22;
-        const double t643 = 0.09*dyn_jv5_3_0;
-        const double t644 = 0.09*dyn_jv5_3_1;
-        const double t645 = 0.09*dyn_jv5_3_2;
-        const double t646 = dyn_jv5_4_0*t643 + dyn_jv5_4_1*t644 + dyn_jv5_4_2*t645 + link5_02*t639 + link5_02*t640 + link5_12*t641 + link5_12*t642 + link5_22*t602 + link5_22*t603;
-        const double t647 = dyn_jv5_5_0*t643 + dyn_jv5_5_1*t644 + dyn_jv5_5_2*t645 + link6_02*t640 + link6_12*t642 + link6_22*t603;
-        const double t648 = dyn_inertia5_0*link5_02 + dyn_inertia5_3*link5_12 + dyn_inertia5_5*link5_22;
-        const double t649 = dyn_inertia5_1*link5_12 + dyn_inertia5_3*link5_02 + dyn_inertia5_4*link5_22;
-        const double t650 = 0.09*dyn_jv5_4_0*dyn_jv5_5_0 + 0.09*dyn_jv5_4_1*dyn_jv5_5_1 + 0.09*dyn_jv5_4_2*dyn_jv5_5_2 + link6_02*t648 + link6_12*t649 + link6_22*t606;
-        out[0] = 17.4*(dyn_com1_0*dyn_com1_0) + 4.8*(dyn_com2_0*dyn_com2_0) + 0.82*(dyn_com3_0*dyn_com3_0) + 0.09*(dyn_com5_0*dyn_com5_0) + dyn_inertia1_2 + dyn_inertia2_2 + dyn_inertia3_2 + dyn_inertia4_2 + dyn_inertia5_2 + 17.4*(dyn_jv1_0_0*dyn_jv1_0_0) + 4.8*(dyn_jv2_0_0*dyn_jv2_0_0) + 0.82*(dyn_jv3_0_0*dyn_jv3_0_0) + 0.09*(dyn_jv5_0_0*dyn_jv5_0_0) + 0.34*(link5_03*link5_03) + 0.34*(t573*t573) + 1.134029968642;
-        out[1] = t599;
-        out[2] = t600;
-        out[3] = t604;
-        out[4] = t607;
-        out[5] = t609;
-        out[6] = t599;
-        out[7] = 17.4*(dyn_jv1_1_0*dyn_jv1_1_0) + 17.4*(dyn_jv1_1_1*dyn_jv1_1_1) + 17.4*(dyn_jv1_1_2*dyn_jv1_1_2) + 4.8*(dyn_jv2_1_0*dyn_jv2_1_0) + 4.8*(dyn_jv2_1_1*dyn_jv2_1_1) + 4.8*(dyn_jv2_1_2*dyn_jv2_1_2) + 0.82*(dyn_jv3_1_0*dyn_jv3_1_0) + 0.82*(dyn_jv3_1_1*dyn_jv3_1_1) + 0.82*(dyn_jv3_1_2*dyn_jv3_1_2) + 0.34*(dyn_jv4_1_0*dyn_jv4_1_0) + 0.34*(dyn_jv4_1_1*dyn_jv4_1_1) + 0.34*(dyn_jv4_1_2*dyn_jv4_1_2) + 0.09*(dyn_jv5_1_0*dyn_jv5_1_0) + 0.09*(dyn_jv5_1_1*dyn_jv5_1_1) + 0.09*(dyn_jv5_1_2*dyn_jv5_1_2) + link2_12*(dyn_inertia1_1*link2_12 + dyn_inertia1_3*t35) + t35*(dyn_inertia1_0*t35 + dyn_inertia1_3*link2_12) + t616 + 2.324814845;
-        out[8] = t626;
-        out[9] = t628;
-        out[10] = t630;
-        out[11] = t632;
-        out[12] = t600;
-        out[13] = t626;
-        out[14] = 4.8*(dyn_jv2_2_0*dyn_jv2_2_0) + 4.8*(dyn_jv2_2_1*dyn_jv2_2_1) + 4.8*(dyn_jv2_2_2*dyn_jv2_2_2) + 0.82*(dyn_jv3_2_0*dyn_jv3_2_0) + 0.82*(dyn_jv3_2_1*dyn_jv3_2_1) + 0.82*(dyn_jv3_2_2*dyn_jv3_2_2) + 0.34*(dyn_jv4_2_0*dyn_jv4_2_0) + 0.34*(dyn_jv4_2_1*dyn_jv4_2_1) + 0.34*(dyn_jv4_2_2*dyn_jv4_2_2) + 0.09*(dyn_jv5_2_0*dyn_jv5_2_0) + 0.09*(dyn_jv5_2_1*dyn_jv5_2_1) + 0.09*(dyn_jv5_2_2*dyn_jv5_2_2) + t616 + 0.576873331938;
-        out[15] = t636;
-        out[16] = t637;
-        out[17] = t638;
-        out[18] = t604;
-        out[19] = t628;
-        out[20] = t636;
-        out[21] = 0.82*(dyn_jv3_3_0*dyn_jv3_3_0) + 0.82*(dyn_jv3_3_1*dyn_jv3_3_1) + 0.82*(dyn_jv3_3_2*dyn_jv3_3_2) + 0.34*(dyn_jv4_3_0*dyn_jv4_3_0) + 0.34*(dyn_jv4_3_1*dyn_jv4_3_1) + 0.34*(dyn_jv4_3_2*dyn_jv4_3_2) + 0.09*(dyn_jv5_3_0*dyn_jv5_3_0) + 0.09*(dyn_jv5_3_1*dyn_jv5_3_1) + 0.09*(dyn_jv5_3_2*dyn_jv5_3_2) + link4_02*t639 + link4_02*t640 + link4_02*(dyn_inertia3_0*link4_02 + dyn_inertia3_3*link4_12 + dyn_inertia3_5*link4_22) + link4_12*t641 + link4_12*t642 + link4_12*(dyn_inertia3_1*link4_12 + dyn_inertia3_3*link4_02 + dyn_inertia3_4*link4_22) + link4_22*t601 + link4_22*t602 + link4_22*t603 + 0.19079062612368;
-        out[22] = t646;
-        out[23] = t647;
-        out[24] = t607;
-        out[25] = t630;
-        out[26] = t637;
-        out[27] = t646;
-        out[28] = 0.09*(dyn_jv5_4_0*dyn_jv5_4_0) + 0.09*(dyn_jv5_4_1*dyn_jv5_4_1) + 0.09*(dyn_jv5_4_2*dyn_jv5_4_2) + link5_02*t648 + link5_02*(dyn_inertia4_0*link5_02 + dyn_inertia4_3*link5_12 + dyn_inertia4_5*link5_22) + link5_12*t649 + link5_12*(dyn_inertia4_1*link5_12 + dyn_inertia4_3*link5_02 + dyn_inertia4_4*link5_22) + link5_22*t605 + link5_22*t606 + 0.17070629165700002;
-        out[29] = t650;
-        out[30] = t609;
-        out[31] = t632;
-        out[32] = t638;
-        out[33] = t647;
-        out[34] = t650;
-        out[35] = 0.09*(dyn_jv5_5_0*dyn_jv5_5_0) + 0.09*(dyn_jv5_5_1*dyn_jv5_5_1) + 0.09*(dyn_jv5_5_2*dyn_jv5_5_2) + link6_02*(dyn_inertia5_0*link6_02 + dyn_inertia5_3*link6_12 + dyn_inertia5_5*link6_22) + link6_12*(dyn_inertia5_1*link6_12 + dyn_inertia5_3*link6_02 + dyn_inertia5_4*link6_22) + link6_22*t608 + 0.19406450566800004;
-    }
-    if (want & 0x800u) {
-        out[0] = 0.0;
-        out[1] = t472;
-        out[2] = t473;
-        out[3] = t474;
-        out[4] = t475;
-        out[5] = t476;
+        const double dyn_jv5_2_0 = link2_12*t584;
+        const double dyn_jv5_2_1 = -t35*t584;
+        const double dyn_jv5_2_2 = -link2_12*(dyn_com5_0 + t568) + t35*(dyn_com5_1 + t569);
+        const double dyn_jv5_3_0 = link4_12*t585 - link4_22*t586;
+        const double dyn_jv5_3_1 = -link4_02*t585 + link4_22*t587;
+        const double dyn_jv5_3_2 = link4_02*t586 - link4_12*t587;
+        const double dyn_jv5_4_0 = link5_12*t588 - link5_22*t589;
+        const double dyn_jv5_4_1 = -link5_02*t588 + link5_22*t590;
+        const double dyn_jv5_4_2 = link5_02*t589 - link5_12*t590;
+        const double dyn_jv5_5_0 = link6_12*t588 - link6_22*t589;
+        const double dyn_jv5_5_1 = -link6_02*t588 + link6_22*t590;
+        const double dyn_jv5_5_2 = link6_02*t589 - link6_12*t590;
+        const double t591 = 0.09*dyn_com5_0;
+        const double t592 = 0.09*dyn_jv5_0_0;
+        const double t593 = 4.8*dyn_com2_0;
+        const double t594 = 4.8*dyn_jv2_0_0;
+        const double t595 = 0.34*t577;
+        const double t596 = 0.34*link5_03;
+        const double t597 = 0.82*dyn_com3_0;
+        const double t598 = 0.82*dyn_jv3_0_0;
+        const double t599 = dyn_inertia3_4*link2_12 + dyn_inertia3_5*t35;
+        const double t600 = dyn_inertia4_4*link2_12 + dyn_inertia4_5*t35;
+        const double t601 = dyn_inertia5_4*link2_12 + dyn_inertia5_5*t35;
+        const double t602 = dyn_inertia2_4*link2_12 + dyn_inertia2_5*t35 + t599 + t600 + t601;
+        const double t603 = 17.4*dyn_com1_0*dyn_jv1_1_1 + dyn_inertia1_4*link2_12 + dyn_inertia1_5*t35 + 17.4*dyn_jv1_0_0*dyn_jv1_1_0 + dyn_jv2_1_0*t594 + dyn_jv2_1_1*t593 + dyn_jv3_1_0*t598 + dyn_jv3_1_1*t597 + dyn_jv4_1_0*t595 + dyn_jv4_1_1*t596 + dyn_jv5_1_0*t592 + dyn_jv5_1_1*t591 + t602;
+        const double t604 = dyn_jv2_2_0*t594 + dyn_jv2_2_1*t593 + dyn_jv3_2_0*t598 + dyn_jv3_2_1*t597 + dyn_jv4_2_0*t595 + dyn_jv4_2_1*t596 + dyn_jv5_2_0*t592 + dyn_jv5_2_1*t591 + t602;
+        const double t605 = dyn_inertia3_2*link4_22 + dyn_inertia3_4*link4_12 + dyn_inertia3_5*link4_02;
+        const double t606 = dyn_inertia4_2*link4_22 + dyn_inertia4_4*link4_12 + dyn_inertia4_5*link4_02;
+        const double t607 = dyn_inertia5_2*link4_22 + dyn_inertia5_4*link4_12 + dyn_inertia5_5*link4_02;
+        const double t608 = dyn_jv3_3_0*t598 + dyn_jv3_3_1*t597 + dyn_jv4_3_0*t595 + dyn_jv4_3_1*t596 + dyn_jv5_3_0*t592 + dyn_jv5_3_1*t591 + t605 + t606 + t607;
+        const double t609 = dyn_inertia4_2*link5_22 + dyn_inertia4_4*link5_12 + dyn_inertia4_5*link5_02;
+        const double t610 = dyn_inertia5_2*link5_22 + dyn_inertia5_4*link5_12 + dyn_inertia5_5*link5_02;
+        const double t611 = dyn_jv5_4_0*t592 + dyn_jv5_4_1*t591 + t609 + t610;
+        const double t612 = dyn_inertia5_2*link6_22 + dyn_inertia5_4*link6_12 + dyn_inertia5_5*link6_02;
+        const double t613 = dyn_jv5_5_0*t592 + dyn_jv5_5_1*t591 + t612;
+        const double t614 = dyn_inertia3_1*link2_12 + dyn_inertia3_3*t35;
+        const double t615 = dyn_inertia4_1*link2_12 + dyn_inertia4_3*t35;
+        const double t616 = dyn_inertia5_1*link2_12 + dyn_inertia5_3*t35;
+        const double t617 = dyn_inertia3_0*t35 + dyn_inertia3_3*link2_12;
+        const double t618 = dyn_inertia4_0*t35 + dyn_inertia4_3*link2_12;
+        const double t619 = dyn_inertia5_0*t35 + dyn_inertia5_3*link2_12;
+        const double t620 = link2_12*t614 + link2_12*t615 + link2_12*t616 + link2_12*(dyn_inertia2_1*link2_12 + dyn_inertia2_3*t35) + t35*t617 + t35*t618 + t35*t619 + t35*(dyn_inertia2_0*t35 + dyn_inertia2_3*link2_12);
+        const double t621 = 0.09*dyn_jv5_1_0;
+        const double t622 = 0.09*dyn_jv5_1_1;
+        const double t623 = 0.09*dyn_jv5_1_2;
+        const double t624 = 0.34*dyn_jv4_1_0;
+        const double t625 = 0.34*dyn_jv4_1_1;
+        const double t626 = 0.34*dyn_jv4_1_2;
+        const double t627 = 0.82*dyn_jv3_1_0;
+        const double t628 = 0.82*dyn_jv3_1_1;
+        const double t629 = 0.82*dyn_jv3_1_2;
+        const double t630 = 4.8*dyn_jv2_1_0*dyn_jv2_2_0 + 4.8*dyn_jv2_1_1*dyn_jv2_2_1 + 4.8*dyn_jv2_1_2*dyn_jv2_2_2 + dyn_jv3_2_0*t627 + dyn_jv3_2_1*t628 + dyn_jv3_2_2*t629 + dyn_jv4_2_0*t624 + dyn_jv4_2_1*t625 + dyn_jv4_2_2*t626 + dyn_jv5_2_0*t621 + dyn_jv5_2_1*t622 + dyn_jv5_2_2*t623 + t620;
+        const double t631 = link4_02*t617 + link4_02*t618 + link4_02*t619 + link4_12*t614 + link4_12*t615 + link4_12*t616 + link4_22*t599 + link4_22*t600 + link4_22*t601;
+        const double t632 = dyn_jv3_3_0*t627 + dyn_jv3_3_1*t628 + dyn_jv3_3_2*t629 + dyn_jv4_3_0*t624 + dyn_jv4_3_1*t625 + dyn_jv4_3_2*t626 + dyn_jv5_3_0*t621 + dyn_jv5_3_1*t622 + dyn_jv5_3_2*t623 + t631;
+        const double t633 = link5_02*t618 + link5_02*t619 + link5_12*t615 + link5_12*t616 + link5_22*t600 + link5_22*t601;
+        const double t634 = dyn_jv5_4_0*t621 + dyn_jv5_4_1*t622 + dyn_jv5_4_2*t623 + t633;
+        const double t635 = link6_02*t619 + link6_12*t616 + link6_22*t601;
+        const double t636 = dyn_jv5_5_0*t621 + dyn_jv5_5_1*t622 + dyn_jv5_5_2*t623 + t635;
+        const double t637 = 0.09*dyn_jv5_2_0;
+        const double t638 = 0.09*dyn_jv5_2_1;
+        const double t639 = 0.09*dyn_jv5_2_2;
+        const double t640 = 0.82*dyn_jv3_2_0*dyn_jv3_3_0 + 0.82*dyn_jv3_2_1*dyn_jv3_3_1 + 0.82*dyn_jv3_2_2*dyn_jv3_3_2 + 0.34*dyn_jv4_2_0*dyn_jv4_3_0 + 0.34*dyn_jv4_2_1*dyn_jv4_3_1 + 0.34*dyn_jv4_2_2*dyn_jv4_3_2 + dyn_jv5_3_0*t637 + dyn_jv5_3_1*t638 + dyn_jv5_3_2*t639 + t631;
+        const double t641 = dyn_jv5_4_0*t637 + dyn_jv5_4_1*t638 + dyn_jv5_4_2*t639 + t633;
+        const double t642 = dyn_jv5_5_0*t637 + dyn_jv5_5_1*t638 + dyn_jv5_5_2*t639 + t635;
+        const double t643 = dyn_inertia4_0*link4_02 + dyn_inertia4_3*link4_12 + dyn_inertia4_5*link4_22;
+        const double t644 = dyn_inertia5_0*link4_02 + dyn_inertia5_3*link4_12 + dyn_inertia5_5*link4_22;
+        const double t645 = dyn_inertia4_1*link4_12 + dyn_inertia4_3*link4_02 + dyn_inertia4_4*link4_22;
+        const double t646 = dyn_inertia5_1*link4_12 + dyn_inertia5_3*link4_02 + dyn_inertia5_4*link4_22;
+        const double t647 = 0.09*dyn_jv5_3_0;
+        const double t648 = 0.09*dyn_jv5_3_1;
+        const double t649 = 0.09*dyn_jv5_3_2;
+        const double t650 = dyn_jv5_4_0*t647 + dyn_jv5_4_1*t648 + dyn_jv5_4_2*t649 + link5_02*t643 + link5_02*t644 + link5_12*t645 + link5_12*t646 + link5_22*t606 + link5_22*t607;
+        const double t651 = dyn_jv5_5_0*t647 + dyn_jv5_5_1*t648 + dyn_jv5_5_2*t649 + link6_02*t644 + link6_12*t646 + link6_22*t607;
+        const double t652 = dyn_inertia5_0*link5_02 + dyn_inertia5_3*link5_12 + dyn_inertia5_5*link5_22;
+        const double t653 = dyn_inertia5_1*link5_12 + dyn_inertia5_3*link5_02 + dyn_inertia5_4*link5_22;
+        const double t654 = 0.09*dyn_jv5_4_0*dyn_jv5_5_0 + 0.09*dyn_jv5_4_1*dyn_jv5_5_1 + 0.09*dyn_jv5_4_2*dyn_jv5_5_2 + link6_02*t652 + link6_12*t653 + link6_22*t610;
+        out[0] = 17.4*(dyn_com1_0*dyn_com1_0) + 4.8*(dyn_com2_0*dyn_com2_0) + 0.82*(dyn_com3_0*dyn_com3_0) + 0.09*(dyn_com5_0*dyn_com5_0) + dyn_inertia1_2 + dyn_inertia2_2 + dyn_inertia3_2 + dyn_inertia4_2 + dyn_inertia5_2 + 17.4*(dyn_jv1_0_0*dyn_jv1_0_0) + 4.8*(dyn_jv2_0_0*dyn_jv2_0_0) + 0.82*(dyn_jv3_0_0*dyn_jv3_0_0) + 0.09*(dyn_jv5_0_0*dyn_jv5_0_0) + 0.34*(link5_03*link5_03) + 0.34*(t577*t577) + 1.134029968642;
+        out[1] = t603;
+        out[2] = t604;
+        out[3] = t608;
+        out[4] = t611;
+        out[5] = t613;
+        out[6] = t603;
+        out[7] = 17.4*(dyn_jv1_1_0*dyn_jv1_1_0) + 17.4*(dyn_jv1_1_1*dyn_jv1_1_1) + 17.4*(dyn_jv1_1_2*dyn_jv1_1_2) + 4.8*(dyn_jv2_1_0*dyn_jv2_1_0) + 4.8*(dyn_jv2_1_1*dyn_jv2_1_1) + 4.8*(dyn_jv2_1_2*dyn_jv2_1_2) + 0.82*(dyn_jv3_1_0*dyn_jv3_1_0) + 0.82*(dyn_jv3_1_1*dyn_jv3_1_1) + 0.82*(dyn_jv3_1_2*dyn_jv3_1_2) + 0.34*(dyn_jv4_1_0*dyn_jv4_1_0) + 0.34*(dyn_jv4_1_1*dyn_jv4_1_1) + 0.34*(dyn_jv4_1_2*dyn_jv4_1_2) + 0.09*(dyn_jv5_1_0*dyn_jv5_1_0) + 0.09*(dyn_jv5_1_1*dyn_jv5_1_1) + 0.09*(dyn_jv5_1_2*dyn_jv5_1_2) + link2_12*(dyn_inertia1_1*link2_12 + dyn_inertia1_3*t35) + t35*(dyn_inertia1_0*t35 + dyn_inertia1_3*link2_12) + t620 + 2.324814845;
+        out[8] = t630;
+        out[9] = t632;
+        out[10] = t634;
+        out[11] = t636;
+        out[12] = t604;
+        out[13] = t630;
+        out[14] = 4.8*(dyn_jv2_2_0*dyn_jv2_2_0) + 4.8*(dyn_jv2_2_1*dyn_jv2_2_1) + 4.8*(dyn_jv2_2_2*dyn_jv2_2_2) + 0.82*(dyn_jv3_2_0*dyn_jv3_2_0) + 0.82*(dyn_jv3_2_1*dyn_jv3_2_1) + 0.82*(dyn_jv3_2_2*dyn_jv3_2_2) + 0.34*(dyn_jv4_2_0*dyn_jv4_2_0) + 0.34*(dyn_jv4_2_1*dyn_jv4_2_1) + 0.34*(dyn_jv4_2_2*dyn_jv4_2_2) + 0.09*(dyn_jv5_2_0*dyn_jv5_2_0) + 0.09*(dyn_jv5_2_1*dyn_jv5_2_1) + 0.09*(dyn_jv5_2_2*dyn_jv5_2_2) + t620 + 0.576873331938;
+        out[15] = t640;
+        out[16] = t641;
+        out[17] = t642;
+        out[18] = t608;
+        out[19] = t632;
+        out[20] = t640;
+        out[21] = 0.82*(dyn_jv3_3_0*dyn_jv3_3_0) + 0.82*(dyn_jv3_3_1*dyn_jv3_3_1) + 0.82*(dyn_jv3_3_2*dyn_jv3_3_2) + 0.34*(dyn_jv4_3_0*dyn_jv4_3_0) + 0.34*(dyn_jv4_3_1*dyn_jv4_3_1) + 0.34*(dyn_jv4_3_2*dyn_jv4_3_2) + 0.09*(dyn_jv5_3_0*dyn_jv5_3_0) + 0.09*(dyn_jv5_3_1*dyn_jv5_3_1) + 0.09*(dyn_jv5_3_2*dyn_jv5_3_2) + link4_02*t643 + link4_02*t644 + link4_02*(dyn_inertia3_0*link4_02 + dyn_inertia3_3*link4_12 + dyn_inertia3_5*link4_22) + link4_12*t645 + link4_12*t646 + link4_12*(dyn_inertia3_1*link4_12 + dyn_inertia3_3*link4_02 + dyn_inertia3_4*link4_22) + link4_22*t605 + link4_22*t606 + link4_22*t607 + 0.19079062612368;
+        out[22] = t650;
+        out[23] = t651;
+        out[24] = t611;
+        out[25] = t634;
+        out[26] = t641;
+        out[27] = t650;
+        out[28] = 0.09*(dyn_jv5_4_0*dyn_jv5_4_0) + 0.09*(dyn_jv5_4_1*dyn_jv5_4_1) + 0.09*(dyn_jv5_4_2*dyn_jv5_4_2) + link5_02*t652 + link5_02*(dyn_inertia4_0*link5_02 + dyn_inertia4_3*link5_12 + dyn_inertia4_5*link5_22) + link5_12*t653 + link5_12*(dyn_inertia4_1*link5_12 + dyn_inertia4_3*link5_02 + dyn_inertia4_4*link5_22) + link5_22*t609 + link5_22*t610 + 0.17070629165700002;
+        out[29] = t654;
+        out[30] = t613;
+        out[31] = t636;
+        out[32] = t642;
+        out[33] = t651;
+        out[34] = t654;
+        out[35] = 0.09*(dyn_jv5_5_0*dyn_jv5_5_0) + 0.09*(dyn_jv5_5_1*dyn_jv5_5_1) + 0.09*(dyn_jv5_5_2*dyn_jv5_5_2) + link6_02*(dyn_inertia5_0*link6_02 + dyn_inertia5_3*link6_12 + dyn_inertia5_5*link6_22) + link6_12*(dyn_inertia5_1*link6_12 + dyn_inertia5_3*link6_02 + dyn_inertia5_4*link6_22) + link6_22*t612 + 0.19406450566800004;
     }
     if (want & 0x1000u) {
-        const double t651 = qd1*t35;
-        const double t652 = link2_12*qd1;
-        const double dyn_alpha1_0 = -qd0*t652;
-        const double dyn_alpha1_1 = qd0*t651;
+        out[0] = 0.0;
+        out[1] = -t471;
+        out[2] = t473;
+        out[3] = t475;
+        out[4] = t477;
+        out[5] = t479;
+    }
+    if (want & 0x2000u) {
+        const double t655 = qd1*t35;
+        const double t656 = link2_12*qd1;
+        const double dyn_alpha1_0 = -qd0*t656;
+        const double dyn_alpha1_1 = qd0*t655;
         const double dyn_w3_2 = link4_22*qd3 + qd0;
-        const double t653 = 17.4*dyn_com1_2;
-        const double t654 = dyn_com1_0*qd0 - dyn_com1_2*t651;
-        const double t655 = -17.4*dyn_com1_0*t652 + 17.4*dyn_com1_1*t651;
-        const double t656 = -dyn_com1_1*qd0 + dyn_com1_2*t652;
-        const double t657 = qd2*t35;
-        const double t658 = link2_12*qd2;
-        const double t659 = -link3_03*t652 + link3_13*t651;
-        const double t660 = link3_03*qd0 - link3_23*t651;
-        const double t661 = -link3_13*qd0 + link3_23*t652;
-        const double dyn_f1_0 = dyn_alpha1_1*t653 - 17.4*qd0*t654 + t652*t655;
-        const double dyn_f1_1 = -dyn_alpha1_0*t653 + 17.4*qd0*t656 - t651*t655;
-        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t651*t654 - 17.4*t652*t656;
-        const double dyn_w2_0 = t651 + t657;
-        const double dyn_w2_1 = t652 + t658;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t658;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t657;
-        const double dyn_alpha2_2 = t651*t658 - t652*t657;
-        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t660 + t652*t659;
-        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t661 - t651*t659;
-        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t651*t660 - t652*t661;
+        const double t657 = 17.4*dyn_com1_2;
+        const double t658 = dyn_com1_0*qd0 - dyn_com1_2*t655;
+        const double t659 = -17.4*dyn_com1_0*t656 + 17.4*dyn_com1_1*t655;
+        const double t660 = -dyn_com1_1*qd0 + dyn_com1_2*t656;
+        const double t661 = qd2*t35;
+        const double t662 = link2_12*qd2;
+        const double t663 = -link3_03*t656 + link3_13*t655;
+        const double t664 = link3_03*qd0 - link3_23*t655;
+        const double t665 = -link3_13*qd0 + link3_23*t656;
+        const double dyn_f1_0 = dyn_alpha1_1*t657 - 17.4*qd0*t658 + t656*t659;
+        const double dyn_f1_1 = -dyn_alpha1_0*t657 + 17.4*qd0*t660 - t655*t659;
+        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t655*t658 - 17.4*t656*t660;
+        const double dyn_w2_0 = t655 + t661;
+        const double dyn_w2_1 = t656 + t662;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t662;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t661;
+        const double dyn_alpha2_2 = t655*t662 - t656*t661;
+        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t664 + t656*t663;
+        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t665 - t655*t663;
+        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t655*t664 - t656*t665;
         const double dyn_w4_2 = dyn_w3_2 + link5_22*qd4;
-        const double t662 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t652 + dyn_inertia1_5*t651;
-        const double t663 = dyn_inertia1_1*t652 + dyn_inertia1_3*t651 + dyn_inertia1_4*qd0;
-        const double t664 = dyn_inertia1_0*t651 + dyn_inertia1_3*t652 + dyn_inertia1_5*qd0;
-        const double t665 = dyn_com2_2 + t562;
-        const double t666 = 4.8*t665;
-        const double t667 = dyn_com2_1 + t565;
-        const double t668 = 4.8*dyn_alpha2_2;
-        const double t669 = dyn_com2_0 + t564;
-        const double t670 = 4.8*dyn_w2_0*t667 - 4.8*dyn_w2_1*t669;
-        const double t671 = -dyn_w2_0*t665 + qd0*t669;
-        const double t672 = 4.8*qd0;
-        const double t673 = dyn_w2_1*t665 - qd0*t667;
-        const double t674 = link4_02*qd3;
-        const double t675 = link4_12*qd3;
-        const double t676 = link4_22*qd3;
-        const double t677 = link4_23 + t562;
-        const double t678 = link4_13 + t565;
-        const double t679 = link4_03 + t564;
-        const double t680 = dyn_w2_0*t678 - dyn_w2_1*t679;
-        const double t681 = -dyn_w2_0*t677 + qd0*t679;
-        const double t682 = dyn_w2_1*t677 - qd0*t678;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t663 + t652*t662;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t664 - t651*t662;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t651*t663 - t652*t664;
-        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t666 + dyn_w2_1*t670 - t667*t668 - t671*t672;
-        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t666 - dyn_w2_0*t670 + t668*t669 + t672*t673;
-        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t667 - 4.8*dyn_alpha2_1*t669 + 4.8*dyn_w2_0*t671 - 4.8*dyn_w2_1*t673;
-        const double dyn_w3_0 = dyn_w2_0 + t674;
-        const double dyn_w3_1 = dyn_w2_1 + t675;
-        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t676 - qd0*t675;
-        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t676 + qd0*t674;
-        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t675 - dyn_w2_1*t674;
-        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t677 - dyn_alpha2_2*t678 + dyn_w2_1*t680 - qd0*t681;
-        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t677 + dyn_alpha2_2*t679 - dyn_w2_0*t680 + qd0*t682;
-        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t678 - dyn_alpha2_1*t679 + dyn_w2_0*t681 - dyn_w2_1*t682;
+        const double t666 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t656 + dyn_inertia1_5*t655;
+        const double t667 = dyn_inertia1_1*t656 + dyn_inertia1_3*t655 + dyn_inertia1_4*qd0;
+        const double t668 = dyn_inertia1_0*t655 + dyn_inertia1_3*t656 + dyn_inertia1_5*qd0;
+        const double t669 = dyn_com2_2 + t566;
+        const double t670 = 4.8*t669;
+        const double t671 = dyn_com2_1 + t569;
+        const double t672 = 4.8*dyn_alpha2_2;
+        const double t673 = dyn_com2_0 + t568;
+        const double t674 = 4.8*dyn_w2_0*t671 - 4.8*dyn_w2_1*t673;
+        const double t675 = -dyn_w2_0*t669 + qd0*t673;
+        const double t676 = 4.8*qd0;
+        const double t677 = dyn_w2_1*t669 - qd0*t671;
+        const double t678 = link4_02*qd3;
+        const double t679 = link4_12*qd3;
+        const double t680 = link4_22*qd3;
+        const double t681 = link4_23 + t566;
+        const double t682 = link4_13 + t569;
+        const double t683 = link4_03 + t568;
+        const double t684 = dyn_w2_0*t682 - dyn_w2_1*t683;
+        const double t685 = -dyn_w2_0*t681 + qd0*t683;
+        const double t686 = dyn_w2_1*t681 - qd0*t682;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t667 + t656*t666;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t668 - t655*t666;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t655*t667 - t656*t668;
+        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t670 + dyn_w2_1*t674 - t671*t672 - t675*t676;
+        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t670 - dyn_w2_0*t674 + t672*t673 + t676*t677;
+        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t671 - 4.8*dyn_alpha2_1*t673 + 4.8*dyn_w2_0*t675 - 4.8*dyn_w2_1*t677;
+        const double dyn_w3_0 = dyn_w2_0 + t678;
+        const double dyn_w3_1 = dyn_w2_1 + t679;
+        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t680 - qd0*t679;
+        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t680 + qd0*t678;
+        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t679 - dyn_w2_1*t678;
+        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t681 - dyn_alpha2_2*t682 + dyn_w2_1*t684 - qd0*t685;
+        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t681 + dyn_alpha2_2*t683 - dyn_w2_0*t684 + qd0*t686;
+        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t682 - dyn_alpha2_1*t683 + dyn_w2_0*t685 - dyn_w2_1*t686;
         const double dyn_w5_2 = dyn_w4_2 + link6_22*qd5;
-        const double t683 = dyn_com2_1 + t565;
-        const double t684 = dyn_com2_2 + t562;
-        const double t685 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t686 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
-        const double t687 = dyn_com2_0 + t564;
-        const double t688 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
-        const double t689 = dyn_com3_2 + t567;
-        const double t690 = 0.82*t689;
-        const double t691 = dyn_com3_1 + t569;
-        const double t692 = 0.82*dyn_alpha3_2;
-        const double t693 = dyn_com3_0 + t571;
-        const double t694 = 0.82*dyn_w3_0*t691 - 0.82*dyn_w3_1*t693;
-        const double t695 = -dyn_w3_0*t689 + dyn_w3_2*t693;
-        const double t696 = 0.82*dyn_w3_2;
-        const double t697 = dyn_w3_1*t689 - dyn_w3_2*t691;
-        const double t698 = link5_02*qd4;
-        const double t699 = link5_12*qd4;
-        const double t700 = link5_22*qd4;
-        const double t701 = link5_23 + t567;
-        const double t702 = link5_13 + t569;
-        const double t703 = link5_03 + t571;
-        const double t704 = dyn_w3_0*t702 - dyn_w3_1*t703;
-        const double t705 = -dyn_w3_0*t701 + dyn_w3_2*t703;
-        const double t706 = dyn_w3_1*t701 - dyn_w3_2*t702;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t684 + dyn_f2_2*t683 + dyn_w2_1*t685 - qd0*t686;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t684 - dyn_f2_2*t687 - dyn_w2_0*t685 + qd0*t688;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t683 + dyn_f2_1*t687 + dyn_w2_0*t686 - dyn_w2_1*t688;
-        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t690 + dyn_w3_1*t694 - t691*t692 - t695*t696;
-        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t690 - dyn_w3_0*t694 + t692*t693 + t696*t697;
-        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t691 - 0.82*dyn_alpha3_1*t693 + 0.82*dyn_w3_0*t695 - 0.82*dyn_w3_1*t697;
-        const double dyn_w4_0 = dyn_w3_0 + t698;
-        const double dyn_w4_1 = dyn_w3_1 + t699;
-        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t700 - dyn_w3_2*t699;
-        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t700 + dyn_w3_2*t698;
-        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t699 - dyn_w3_1*t698;
-        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t701 - dyn_alpha3_2*t702 + dyn_w3_1*t704 - dyn_w3_2*t705;
-        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t701 + dyn_alpha3_2*t703 - dyn_w3_0*t704 + dyn_w3_2*t706;
-        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t702 - dyn_alpha3_1*t703 + dyn_w3_0*t705 - dyn_w3_1*t706;
-        const double t707 = dyn_com3_1 + t569;
-        const double t708 = dyn_com3_2 + t567;
-        const double t709 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
-        const double t710 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
-        const double t711 = dyn_com3_0 + t571;
-        const double t712 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
-        const double t713 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
-        const double t714 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
-        const double t715 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
-        const double t716 = link6_02*qd5;
-        const double t717 = link6_12*qd5;
-        const double t718 = link6_22*qd5;
-        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t708 + dyn_f3_2*t707 + dyn_w3_1*t709 - dyn_w3_2*t710;
-        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t708 - dyn_f3_2*t711 - dyn_w3_0*t709 + dyn_w3_2*t712;
-        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t707 + dyn_f3_1*t711 + dyn_w3_0*t710 - dyn_w3_1*t712;
+        const double t687 = dyn_com2_1 + t569;
+        const double t688 = dyn_com2_2 + t566;
+        const double t689 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t690 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
+        const double t691 = dyn_com2_0 + t568;
+        const double t692 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
+        const double t693 = dyn_com3_2 + t571;
+        const double t694 = 0.82*t693;
+        const double t695 = dyn_com3_1 + t573;
+        const double t696 = 0.82*dyn_alpha3_2;
+        const double t697 = dyn_com3_0 + t575;
+        const double t698 = 0.82*dyn_w3_0*t695 - 0.82*dyn_w3_1*t697;
+        const double t699 = -dyn_w3_0*t693 + dyn_w3_2*t697;
+        const double t700 = 0.82*dyn_w3_2;
+        const double t701 = dyn_w3_1*t693 - dyn_w3_2*t695;
+        const double t702 = link5_02*qd4;
+        const double t703 = link5_12*qd4;
+        const double t704 = link5_22*qd4;
+        const double t705 = link5_23 + t571;
+        const double t706 = link5_13 + t573;
+        const double t707 = link5_03 + t575;
+        const double t708 = dyn_w3_0*t706 - dyn_w3_1*t707;
+        const double t709 = -dyn_w3_0*t705 + dyn_w3_2*t707;
+        const double t710 = dyn_w3_1*t705 - dyn_w3_2*t706;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t688 + dyn_f2_2*t687 + dyn_w2_1*t689 - qd0*t690;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t688 - dyn_f2_2*t691 - dyn_w2_0*t689 + qd0*t692;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t687 + dyn_f2_1*t691 + dyn_w2_0*t690 - dyn_w2_1*t692;
+        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t694 + dyn_w3_1*t698 - t695*t696 - t699*t700;
+        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t694 - dyn_w3_0*t698 + t696*t697 + t700*t701;
+        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t695 - 0.82*dyn_alpha3_1*t697 + 0.82*dyn_w3_0*t699 - 0.82*dyn_w3_1*t701;
+        const double dyn_w4_0 = dyn_w3_0 + t702;
+        const double dyn_w4_1 = dyn_w3_1 + t703;
+        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t704 - dyn_w3_2*t703;
+        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t704 + dyn_w3_2*t702;
+        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t703 - dyn_w3_1*t702;
+        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t705 - dyn_alpha3_2*t706 + dyn_w3_1*t708 - dyn_w3_2*t709;
+        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t705 + dyn_alpha3_2*t707 - dyn_w3_0*t708 + dyn_w3_2*t710;
+        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t706 - dyn_alpha3_1*t707 + dyn_w3_0*t709 - dyn_w3_1*t710;
+        const double t711 = dyn_com3_1 + t573;
+        const double t712 = dyn_com3_2 + t571;
+        const double t713 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
+        const double t714 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
+        const double t715 = dyn_com3_0 + t575;
+        const double t716 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
+        const double t717 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
+        const double t718 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
+        const double t719 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
+        const double t720 = link6_02*qd5;
+        const double t721 = link6_12*qd5;
+        const double t722 = link6_22*qd5;
+        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t712 + dyn_f3_2*t711 + dyn_w3_1*t713 - dyn_w3_2*t714;
+        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t712 - dyn_f3_2*t715 - dyn_w3_0*t713 + dyn_w3_2*t716;
+        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t711 + dyn_f3_1*t715 + dyn_w3_0*t714 - dyn_w3_1*t716;
         const double dyn_f4_0 = 0.34*dyn_acc4_0;
         const double dyn_f4_1 = 0.34*dyn_acc4_1;
         const double dyn_f4_2 = 0.34*dyn_acc4_2;
-        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t713 - dyn_w4_2*t714;
-        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t713 + dyn_w4_2*t715;
-        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t714 - dyn_w4_1*t715;
-        const double dyn_w5_0 = dyn_w4_0 + t716;
-        const double dyn_w5_1 = dyn_w4_1 + t717;
-        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t718 - dyn_w4_2*t717;
-        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t718 + dyn_w4_2*t716;
-        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t717 - dyn_w4_1*t716;
-        const double t719 = dyn_com5_2 + t574;
-        const double t720 = 0.09*t719;
-        const double t721 = dyn_com5_1 + t573;
-        const double t722 = 0.09*dyn_alpha5_2;
-        const double t723 = dyn_com5_0 + t576;
-        const double t724 = 0.09*dyn_w5_0*t721 - 0.09*dyn_w5_1*t723;
-        const double t725 = -dyn_w5_0*t719 + dyn_w5_2*t723;
-        const double t726 = 0.09*dyn_w5_2;
-        const double t727 = dyn_w5_1*t719 - dyn_w5_2*t721;
-        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t720 + dyn_w5_1*t724 - t721*t722 - t725*t726;
-        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t720 - dyn_w5_0*t724 + t722*t723 + t726*t727;
-        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t721 - 0.09*dyn_alpha5_1*t723 + 0.09*dyn_w5_0*t725 - 0.09*dyn_w5_1*t727;
-        const double t728 = dyn_com5_1 + t573;
-        const double t729 = dyn_com5_2 + t574;
-        const double t730 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
-        const double t731 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
-        const double t732 = dyn_com5_0 + t576;
-        const double t733 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
-        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t729 + dyn_f5_2*t728 + dyn_w5_1*t730 - dyn_w5_2*t731;
-        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t729 - dyn_f5_2*t732 - dyn_w5_0*t730 + dyn_w5_2*t733;
-        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t728 + dyn_f5_1*t732 + dyn_w5_0*t731 - dyn_w5_1*t733;
+        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t717 - dyn_w4_2*t718;
+        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t717 + dyn_w4_2*t719;
+        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t718 - dyn_w4_1*t719;
+        const double dyn_w5_0 = dyn_w4_0 + t720;
+        const double dyn_w5_1 = dyn_w4_1 + t721;
+        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t722 - dyn_w4_2*t721;
+        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t722 + dyn_w4_2*t720;
+        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t721 - dyn_w4_1*t720;
+        const double t723 = dyn_com5_2 + t578;
+        const double t724 = 0.09*t723;
+        const double t725 = dyn_com5_1 + t577;
+        const double t726 = 0.09*dyn_alpha5_2;
+        const double t727 = dyn_com5_0 + t580;
+        const double t728 = 0.09*dyn_w5_0*t725 - 0.09*dyn_w5_1*t727;
+        const double t729 = -dyn_w5_0*t723 + dyn_w5_2*t727;
+        const double t730 = 0.09*dyn_w5_2;
+        const double t731 = dyn_w5_1*t723 - dyn_w5_2*t725;
+        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t724 + dyn_w5_1*t728 - t725*t726 - t729*t730;
+        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t724 - dyn_w5_0*t728 + t726*t727 + t730*t731;
+        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t725 - 0.09*dyn_alpha5_1*t727 + 0.09*dyn_w5_0*t729 - 0.09*dyn_w5_1*t731;
+        const double t732 = dyn_com5_1 + t577;
+        const double t733 = dyn_com5_2 + t578;
+        const double t734 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
+        const double t735 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
+        const double t736 = dyn_com5_0 + t580;
+        const double t737 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
+        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t733 + dyn_f5_2*t732 + dyn_w5_1*t734 - dyn_w5_2*t735;
+        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t733 - dyn_f5_2*t736 - dyn_w5_0*t734 + dyn_w5_2*t737;
+        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t732 + dyn_f5_1*t736 + dyn_w5_0*t735 - dyn_w5_1*t737;
         const double dyn_F4_0 = dyn_f4_0 + dyn_f5_0;
         const double dyn_F4_1 = dyn_f4_1 + dyn_f5_1;
         const double dyn_F4_2 = dyn_f4_2 + dyn_f5_2;
@@ -2620,21 +2640,21 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double dyn_F3_0 = dyn_F4_0 + dyn_f3_0;
         const double dyn_F3_1 = dyn_F4_1 + dyn_f3_1;
         const double dyn_F3_2 = dyn_F4_2 + dyn_f3_2;
-        const double t734 = link5_13 + t569;
-        const double t735 = link5_23 + t567;
-        const double t736 = link5_03 + t571;
-        const double dyn_N3_0 = -dyn_F4_1*t735 + dyn_F4_2*t734 + dyn_N4_0 + dyn_n3_0;
-        const double dyn_N3_1 = dyn_F4_0*t735 - dyn_F4_2*t736 + dyn_N4_1 + dyn_n3_1;
-        const double dyn_N3_2 = -dyn_F4_0*t734 + dyn_F4_1*t736 + dyn_N4_2 + dyn_n3_2;
+        const double t738 = link5_13 + t573;
+        const double t739 = link5_23 + t571;
+        const double t740 = link5_03 + t575;
+        const double dyn_N3_0 = -dyn_F4_1*t739 + dyn_F4_2*t738 + dyn_N4_0 + dyn_n3_0;
+        const double dyn_N3_1 = dyn_F4_0*t739 - dyn_F4_2*t740 + dyn_N4_1 + dyn_n3_1;
+        const double dyn_N3_2 = -dyn_F4_0*t738 + dyn_F4_1*t740 + dyn_N4_2 + dyn_n3_2;
         const double dyn_F2_0 = dyn_F3_0 + dyn_f2_0;
         const double dyn_F2_1 = dyn_F3_1 + dyn_f2_1;
         const double dyn_F2_2 = dyn_F3_2 + dyn_f2_2;
-        const double t737 = link4_13 + t565;
-        const double t738 = link4_23 + t562;
-        const double t739 = link4_03 + t564;
-        const double dyn_N2_0 = -dyn_F3_1*t738 + dyn_F3_2*t737 + dyn_N3_0 + dyn_n2_0;
-        const double dyn_N2_1 = dyn_F3_0*t738 - dyn_F3_2*t739 + dyn_N3_1 + dyn_n2_1;
-        const double dyn_N2_2 = -dyn_F3_0*t737 + dyn_F3_1*t739 + dyn_N3_2 + dyn_n2_2;
+        const double t741 = link4_13 + t569;
+        const double t742 = link4_23 + t566;
+        const double t743 = link4_03 + t568;
+        const double dyn_N2_0 = -dyn_F3_1*t742 + dyn_F3_2*t741 + dyn_N3_0 + dyn_n2_0;
+        const double dyn_N2_1 = dyn_F3_0*t742 - dyn_F3_2*t743 + dyn_N3_1 + dyn_n2_1;
+        const double dyn_N2_2 = -dyn_F3_0*t741 + dyn_F3_1*t743 + dyn_N3_2 + dyn_n2_2;
         const double dyn_N1_0 = -dyn_F2_1*link3_23 + dyn_F2_2*link3_13 + dyn_N2_0 + dyn_n1_0;
         const double dyn_N1_1 = dyn_F2_0*link3_23 - dyn_F2_2*link3_03 + dyn_N2_1 + dyn_n1_1;
         const double dyn_N1_2 = -dyn_F2_0*link3_13 + dyn_F2_1*link3_03 + dyn_N2_2 + dyn_n1_2;
@@ -2645,14 +2665,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
         out[5] = dyn_n5_0*link6_02 + dyn_n5_1*link6_12 + dyn_n5_2*link6_22;
     }
-    if (want & 0x1f2000u) {
+    if (want & 0x3e4000u) {
         Rp00_1 = H00_1*t25 - H20_1*t26;
         Rp01_1 = H01_1*t25 - H21_1*t26;
     }
-    if (want & 0x82000u) {
+    if (want & 0x104000u) {
         z5_1 = atan2(-Rp01_1, Rp00_1);
     }
-    if (want & 0x2000u) {
+    if (want & 0x4000u) {
         out[0] = z0_1;
         out[1] = z1_1;
         out[2] = z2_1;
@@ -2660,61 +2680,61 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = z4_1;
         out[5] = z5_1;
     }
-    if (want & 0x4000u) {
-        const double t740 = cos(z5_2);
-        const double t741 = 1.0*z4_2;
-        const double t742 = cos(t741);
-        const double t743 = 0.3999999999999999*z2_2 + 1.0;
-        const double t744 = 0.128*z2_2 + 0.25437797625796654;
-        const double t745 = (t743*t743) + (t744*t744)*(z0_2*z0_2);
-        const double t746 = sqrt(t745);
-        const double t747 = (1.0/t746);
-        const double t748 = t743*t747;
-        const double t749 = t742*t748;
-        const double t750 = sin(z5_2);
-        const double t751 = 1.0*z3_2;
-        const double t752 = sin(t751);
-        const double t753 = t750*t752;
-        const double t754 = sin(t741);
-        const double t755 = cos(t751);
-        const double t756 = -t740*t754*t755 + t753;
-        const double t757 = 0.096*z2_2 + 0.17572519933908778;
-        const double t758 = (1.0/sqrt(t745 + (t757*t757)*(z1_2*z1_2)));
-        const double t759 = t744*z0_2;
-        const double t760 = t758*t759;
-        const double t761 = t750*t755;
-        const double t762 = t740*t752;
-        const double t763 = t754*t762 + t761;
-        const double t764 = t757*z1_2;
-        const double t765 = t747*t760*t764;
-        const double t766 = t754*t761 + t762;
-        const double t767 = t740*t755 - t753*t754;
-        const double t768 = t742*t755;
-        const double t769 = t742*t752;
-        const double t770 = t758*t764;
-        const double t771 = t746*t758;
-        const double t772 = t747*t759;
-        const double t773 = t742*t772;
-        const double t774 = t748*t770;
-        const double t775 = t743*t758;
-        out[0] = t740*t749 + t756*t760 - t763*t765;
-        out[1] = t744*t758*t766*z0_2 - t749*t750 - t765*t767;
-        out[2] = t748*t754 + t760*t768 + t765*t769;
-        out[3] = t759;
-        out[4] = t756*t770 + t763*t771;
-        out[5] = t766*t770 + t767*t771;
-        out[6] = t768*t770 - t769*t771;
-        out[7] = t764;
-        out[8] = -t740*t773 + t743*t756*t758 - t763*t774;
-        out[9] = t750*t773 + t766*t775 - t767*t774;
-        out[10] = t749*t752*t770 - t754*t772 + t768*t775;
-        out[11] = t743;
+    if (want & 0x8000u) {
+        const double t744 = cos(z5_2);
+        const double t745 = 1.0*z4_2;
+        const double t746 = cos(t745);
+        const double t747 = 0.3999999999999999*z2_2 + 1.0;
+        const double t748 = 0.128*z2_2 + 0.25437797625796654;
+        const double t749 = (t747*t747) + (t748*t748)*(z0_2*z0_2);
+        const double t750 = sqrt(t749);
+        const double t751 = (1.0/t750);
+        const double t752 = t747*t751;
+        const double t753 = t746*t752;
+        const double t754 = sin(z5_2);
+        const double t755 = 1.0*z3_2;
+        const double t756 = sin(t755);
+        const double t757 = t754*t756;
+        const double t758 = sin(t745);
+        const double t759 = cos(t755);
+        const double t760 = -t744*t758*t759 + t757;
+        const double t761 = 0.096*z2_2 + 0.17572519933908778;
+        const double t762 = (1.0/sqrt(t749 + (t761*t761)*(z1_2*z1_2)));
+        const double t763 = t748*z0_2;
+        const double t764 = t762*t763;
+        const double t765 = t754*t759;
+        const double t766 = t744*t756;
+        const double t767 = t758*t766 + t765;
+        const double t768 = t761*z1_2;
+        const double t769 = t751*t764*t768;
+        const double t770 = t758*t765 + t766;
+        const double t771 = t744*t759 - t757*t758;
+        const double t772 = t746*t759;
+        const double t773 = t746*t756;
+        const double t774 = t762*t768;
+        const double t775 = t750*t762;
+        const double t776 = t751*t763;
+        const double t777 = t746*t776;
+        const double t778 = t752*t774;
+        const double t779 = t747*t762;
+        out[0] = t744*t753 + t760*t764 - t767*t769;
+        out[1] = t748*t762*t770*z0_2 - t753*t754 - t769*t771;
+        out[2] = t752*t758 + t764*t772 + t769*t773;
+        out[3] = t763;
+        out[4] = t760*t774 + t767*t775;
+        out[5] = t770*t774 + t771*t775;
+        out[6] = t772*t774 - t773*t775;
+        out[7] = t768;
+        out[8] = -t744*t777 + t747*t760*t762 - t767*t778;
+        out[9] = t754*t777 + t770*t779 - t771*t778;
+        out[10] = t753*t756*t774 - t758*t776 + t772*t779;
+        out[11] = t747;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x8000u) {
+    if (want & 0x10000u) {
         out[0] = y0_1;
         out[1] = y1_1;
         out[2] = y2_1;
@@ -2732,500 +2752,500 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[14] = y14_1;
         out[15] = y15_1;
     }
-    if (want & 0x40000u) {
+    if (want & 0x80000u) {
         cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
     }
-    if (want & 0x70000u) {
+    if (want & 0xe0000u) {
         inv_cos_psi_1 = (1.0/cos_psi_1);
     }
-    if (want & 0x110000u) {
+    if (want & 0x220000u) {
         inv_gap0_3 = (1.0/gap0_3);
         inv_gap1_3 = (1.0/gap1_3);
         inv_gap2_3 = (1.0/gap2_3);
         inv_gap3_3 = (1.0/gap3_3);
         inv_gap4_3 = (1.0/gap4_3);
-        const double t776 = z0_1 + 0.04822235148012804;
-        f_sq0_3 = inv_gap0_3*(t776*t776);
-        const double t777 = z1_1 - 0.0799545473896381;
-        f_sq1_3 = inv_gap1_3*(t777*t777);
-        const double t778 = z2_1 - 0.011191289037880152;
-        f_sq2_3 = inv_gap2_3*(t778*t778);
-        const double t779 = z3_1 - 0.03171857697835623;
-        f_sq3_3 = inv_gap3_3*(t779*t779);
-        const double t780 = z4_1 - 0.029923505099917102;
-        f_sq4_3 = inv_gap4_3*(t780*t780);
+        const double t780 = z0_1 + 0.04822235148012804;
+        f_sq0_3 = inv_gap0_3*(t780*t780);
+        const double t781 = z1_1 - 0.0799545473896381;
+        f_sq1_3 = inv_gap1_3*(t781*t781);
+        const double t782 = z2_1 - 0.011191289037880152;
+        f_sq2_3 = inv_gap2_3*(t782*t782);
+        const double t783 = z3_1 - 0.03171857697835623;
+        f_sq3_3 = inv_gap3_3*(t783*t783);
+        const double t784 = z4_1 - 0.029923505099917102;
+        f_sq4_3 = inv_gap4_3*(t784*t784);
     }
-    if (want & 0x470000u) {
-        const double t781 = link6_20*t51;
-        const double t782 = link6_21*t53;
-        W20 = t781 + t782;
+    if (want & 0x8e0000u) {
+        const double t785 = link6_20*t51;
+        const double t786 = link6_21*t53;
+        W20 = t785 + t786;
         W21 = link6_20*t53 - link6_21*t51;
         W22 = -link6_22;
-        W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t781 - 0.0025000000000000022*t782;
-        const double t783 = link6_00*t51;
-        const double t784 = link6_01*t53;
-        const double t785 = link6_10*t51;
-        const double t786 = link6_11*t53;
-        W00 = t783 + t784;
+        W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t785 - 0.0025000000000000022*t786;
+        const double t787 = link6_00*t51;
+        const double t788 = link6_01*t53;
+        const double t789 = link6_10*t51;
+        const double t790 = link6_11*t53;
+        W00 = t787 + t788;
         W01 = link6_00*t53 - link6_01*t51;
         W02 = -link6_02;
-        W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t783 - 0.0025000000000000022*t784;
-        W10 = t785 + t786;
+        W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t787 - 0.0025000000000000022*t788;
+        W10 = t789 + t790;
         W11 = link6_10*t53 - link6_11*t51;
         W12 = -link6_12;
-        W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t785 - 0.0025000000000000022*t786;
+        W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t789 - 0.0025000000000000022*t790;
     }
-    if (want & 0x110000u) {
+    if (want & 0x220000u) {
         const double circle_s0_1 = -Rp01_1;
         const double radius0_1 = sqrt((Rp00_1*Rp00_1) + (circle_s0_1*circle_s0_1));
         const double turned_u0_1 = 0.00021673335025976793*Rp00_1 + 0.9999999765133272*circle_s0_1;
         turned_v0_1 = -0.9999999765133272*Rp00_1 + 0.00021673335025976793*circle_s0_1;
         const double inv_radius0_1 = (1.0/radius0_1);
         const double turned_gap0_1 = -turned_u0_1 + fabs(turned_u0_1);
-        t787 = (0.5)*inv_radius0_1;
-        sin_half_sq0_1 = t787*(turned_gap0_1 + (turned_v0_1*turned_v0_1)/(radius0_1 + fabs(turned_u0_1)));
+        t791 = (0.5)*inv_radius0_1;
+        sin_half_sq0_1 = t791*(turned_gap0_1 + (turned_v0_1*turned_v0_1)/(radius0_1 + fabs(turned_u0_1)));
     }
-    if (want & 0x10000u) {
-        sin_cos_half0_1 = t787*turned_v0_1;
+    if (want & 0x20000u) {
+        sin_cos_half0_1 = t791*turned_v0_1;
     }
-    if (want & 0x110000u) {
+    if (want & 0x220000u) {
         const double phi_bar_1 = (0.5)*f_sq0_3 + (0.5)*f_sq1_3 + (0.5)*f_sq2_3 + 0.25*f_sq3_3 + 0.25*f_sq4_3 + sin_half_sq0_1;
         phi_total_1 = beta_limits + phi_bar_1;
     }
-    if (want & 0x70000u) {
-        t788 = -W00*W13 + W03*W10;
-        const double t789 = 0.32000000000000006*H23_1 - 0.06562202374203352;
-        const double t790 = (1.0/t789);
-        const double t791 = 0.32000000000000006*H03_1/(t789*t789);
-        t792 = H00_1*t790 - H20_1*t791;
-        t793 = -W01*W13 + W03*W11;
-        t794 = H01_1*t790 - H21_1*t791;
-        t795 = -W02*W13 + W03*W12;
-        t796 = H02_1*t790 - H22_1*t791;
-        t797 = -W03*link2_12 + W13*t35;
-        const double t798 = 0.24000000000000005*H23_1 - 0.06427480066091226;
-        const double t799 = (1.0/t798);
-        const double t800 = 0.24000000000000005*H13_1/(t798*t798);
-        t801 = H10_1*t799 - H20_1*t800;
-        t802 = H11_1*t799 - H21_1*t800;
-        t803 = H12_1*t799 - H22_1*t800;
-        t804 = H03_1*t27;
-        t805 = H00_1*t804;
-        t806 = H13_1*t27;
-        t807 = H23_1*t27;
-        t808 = H10_1*t806 + H20_1*t807 + t805;
-        t809 = H23_1*t24;
-        t810 = H20_1*t809;
-        t811 = H01_1*t804;
-        t812 = H11_1*t806 + H21_1*t807 + t811;
-        t813 = H21_1*t809;
-        t814 = (t27*t27);
-        t815 = t24*t4 + t24*t5;
-        t816 = (t24*t24);
-        const double t817 = H03_1*t24;
-        t818 = H00_1*t817 + t810;
-        t819 = H01_1*t817 + t813;
-        t820 = W00*t35 + W10*link2_12;
-        t821 = W01*t35 + W11*link2_12;
-        t822 = W01*link4_02 + W11*link4_12 + W21*link4_22;
-        t823 = W00*link4_02 + W10*link4_12 + W20*link4_22;
-        t824 = W01*link5_02 + W11*link5_12 + W21*link5_22;
-        t825 = W00*link5_02 + W10*link5_12 + W20*link5_22;
-        t826 = W01*link6_02 + W11*link6_12 + W21*link6_22;
-        t827 = W00*link6_02 + W10*link6_12 + W20*link6_22;
-        t828 = (1.0/((Rp02_1*Rp02_1) + (cos_psi_1*cos_psi_1)));
-        t829 = (Rp01_1*Rp01_1);
-        t830 = (1.0/((Rp00_1*Rp00_1) + t829));
+    if (want & 0xe0000u) {
+        t792 = -W00*W13 + W03*W10;
+        const double t793 = 0.32000000000000006*H23_1 - 0.06562202374203352;
+        const double t794 = (1.0/t793);
+        const double t795 = 0.32000000000000006*H03_1/(t793*t793);
+        t796 = H00_1*t794 - H20_1*t795;
+        t797 = -W01*W13 + W03*W11;
+        t798 = H01_1*t794 - H21_1*t795;
+        t799 = -W02*W13 + W03*W12;
+        t800 = H02_1*t794 - H22_1*t795;
+        t801 = -W03*link2_12 + W13*t35;
+        const double t802 = 0.24000000000000005*H23_1 - 0.06427480066091226;
+        const double t803 = (1.0/t802);
+        const double t804 = 0.24000000000000005*H13_1/(t802*t802);
+        t805 = H10_1*t803 - H20_1*t804;
+        t806 = H11_1*t803 - H21_1*t804;
+        t807 = H12_1*t803 - H22_1*t804;
+        t808 = H03_1*t27;
+        t809 = H00_1*t808;
+        t810 = H13_1*t27;
+        t811 = H23_1*t27;
+        t812 = H10_1*t810 + H20_1*t811 + t809;
+        t813 = H23_1*t24;
+        t814 = H20_1*t813;
+        t815 = H01_1*t808;
+        t816 = H11_1*t810 + H21_1*t811 + t815;
+        t817 = H21_1*t813;
+        t818 = (t27*t27);
+        t819 = t24*t4 + t24*t5;
+        t820 = (t24*t24);
+        const double t821 = H03_1*t24;
+        t822 = H00_1*t821 + t814;
+        t823 = H01_1*t821 + t817;
+        t824 = W00*t35 + W10*link2_12;
+        t825 = W01*t35 + W11*link2_12;
+        t826 = W01*link4_02 + W11*link4_12 + W21*link4_22;
+        t827 = W00*link4_02 + W10*link4_12 + W20*link4_22;
+        t828 = W01*link5_02 + W11*link5_12 + W21*link5_22;
+        t829 = W00*link5_02 + W10*link5_12 + W20*link5_22;
+        t830 = W01*link6_02 + W11*link6_12 + W21*link6_22;
+        t831 = W00*link6_02 + W10*link6_12 + W20*link6_22;
+        t832 = (1.0/((Rp02_1*Rp02_1) + (cos_psi_1*cos_psi_1)));
+        t833 = (Rp01_1*Rp01_1);
+        t834 = (1.0/((Rp00_1*Rp00_1) + t833));
     }
-    if (want & 0x50000u) {
-        t831 = Rp00_1*t830;
-        t832 = Rp02_1*t831;
-        t833 = H03_1*t27;
-        const double t834 = H01_1*t833;
-        t835 = H13_1*t27;
-        t836 = H23_1*t27;
-        t837 = -H11_1*t835 - H21_1*t836 - t834;
-        const double t838 = 1.0/((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
-        t839 = Rp12_1*t838;
-        t840 = t23*t24;
-        t841 = H13_1*t24;
-        t842 = H23_1*t24;
-        t843 = t835*t842;
-        t844 = -H11_1*t27*t840 + H21_1*t843 + t834*t841;
-        t845 = Rp22_1*t838;
-        t846 = t837*t839 - t844*t845;
-    }
-    if (want & 0x10000u) {
-        t847 = (inv_gap3_3*inv_gap3_3)*(1.0 - 0.03171857697835623*z3_1)*(0.5*z3_1 - 0.015859288489178114);
-    }
-    if (want & 0x50000u) {
-        t848 = Rp22_1*inv_cos_psi_1;
-        t849 = Rp12_1*inv_cos_psi_1;
-        t850 = 1.0*t828;
-        t851 = Rp02_1*t850;
-        t852 = 1.0*cos_psi_1*t828*(-H01_1*t842 + H03_1*H21_1*t24) - t851*(t837*t848 + t844*t849);
-    }
-    if (want & 0x10000u) {
-        t853 = (inv_gap4_3*inv_gap4_3)*(1.0 - 0.029923505099917102*z4_1)*(0.5*z4_1 - 0.014961752549958551);
-        t854 = -sin_cos_half0_1*t832 + t846*t847 + t852*t853;
-    }
-    if (want & 0x50000u) {
-        t855 = Rp01_1*t830*(-H02_1*t842 + H03_1*H22_1*t24);
-        const double t856 = H00_1*t833;
-        const double t857 = H10_1*t835 + H20_1*t836 + t856;
-        const double t858 = H10_1*t23*t24*t27 - H20_1*t843 - t841*t856;
-        t859 = Rp00_1*cos_psi_1*t850 - t851*(t848*t857 + t849*t858);
-        t860 = t839*t857 - t845*t858;
-    }
-    if (want & 0x10000u) {
-        t861 = sin_cos_half0_1*t855 + t847*t860 + t853*t859;
-        t862 = (inv_gap0_3*inv_gap0_3)*(0.04822235148012804*z0_1 + 1.0)*(z0_1 + 0.04822235148012804);
-        t863 = (inv_gap1_3*inv_gap1_3)*(1.0 - 0.0799545473896381*z1_1)*(z1_1 - 0.0799545473896381);
-    }
-    if (want & 0x50000u) {
-        t864 = 2.5000000000000004*H20_1;
-    }
-    if (want & 0x10000u) {
-        t865 = (inv_gap2_3*inv_gap2_3)*(1.0 - 0.011191289037880152*z2_1)*(z2_1 - 0.011191289037880152);
-    }
-    if (want & 0x50000u) {
-        const double t866 = H23_1*t816;
-        t867 = -H00_1*t866 + H03_1*H20_1*t816;
-        const double t868 = H20_1*t24;
-        t869 = H01_1*t868;
-        const double t870 = H00_1*t24;
-        t871 = H21_1*t870;
-        t872 = -H01_1*t866 + H03_1*H21_1*t816;
-        t873 = Rp01_1*t818*t830*t867 - t831*(t818*t872 + t869 - t871);
-        t874 = H02_1*t27;
-        t875 = H12_1*t27;
-        t876 = H22_1*t27;
-        const double t877 = H02_1*t814;
-        const double t878 = H22_1*t814;
-        t879 = -H03_1*t877 - H23_1*t878 - t6*t814;
-        const double t880 = H00_1*t874 + H10_1*t875 + H20_1*t876 + t808*t879;
-        t881 = H02_1*t24;
-        t882 = 2.0*H03_1*H12_1*t24*t27 - t835*t881;
-        t883 = H22_1*t24;
-        t884 = -t833*t881 - t836*t883;
-        t885 = 2.0*H12_1*t24*t836 - t835*t883;
-        t886 = H03_1*H13_1*t24*t877 - H12_1*t814*t840 + H13_1*t842*t878;
-        t887 = H02_1*H13_1*t816*t833 + H22_1*t835*t866 - t23*t816*t875;
-        const double t888 = H00_1*t882 + H10_1*t884 + H20_1*t885 + t808*t886 + t818*t887;
-        t889 = t839*t880 - t845*t888;
-        t890 = H02_1*t868;
-        t891 = H22_1*t870;
-        t892 = -H02_1*t866 + H03_1*H22_1*t816;
-        t893 = 1.0*cos_psi_1*t828*(t818*t892 + t890 - t891) - t851*(t848*t880 + t849*t888);
-    }
-    if (want & 0x10000u) {
-        t894 = sin_cos_half0_1*t873 + t792*t862 + t801*t863 + t847*t889 + t853*t893 + t864*t865;
-        t895 = 2.5000000000000004*t865;
-    }
-    if (want & 0x50000u) {
-        t896 = Rp01_1*t830*(t819*t867 - t869 + t871) - t819*t831*t872;
-        const double t897 = H01_1*t874 + H11_1*t875 + H21_1*t876 + t812*t879;
-        const double t898 = H01_1*t882 + H11_1*t884 + H21_1*t885 + t812*t886 + t819*t887;
-        t899 = t839*t897 - t845*t898;
-        t900 = H21_1*t881;
-        t901 = H01_1*t883;
-        t902 = 1.0*cos_psi_1*t828*(t819*t892 + t900 - t901) - t851*(t848*t897 + t849*t898);
-    }
-    if (want & 0x10000u) {
-        t903 = H21_1*t895 + sin_cos_half0_1*t896 + t794*t862 + t802*t863 + t847*t899 + t853*t902;
-    }
-    if (want & 0x50000u) {
-        t904 = Rp01_1*t830*(t815*t867 - t890 + t891) - t831*(t815*t872 - t900 + t901);
-        const double t905 = (H02_1*H02_1)*t27 + (H12_1*H12_1)*t27 + (H22_1*H22_1)*t27 + Rp22_1*t879;
-        const double t906 = H02_1*t882 + H12_1*t884 + H22_1*t885 + Rp22_1*t886 + t815*t887;
-        t907 = t839*t905 - t845*t906;
-        t908 = 1.0*cos_psi_1*t815*t828*t892 - t851*(t848*t905 + t849*t906);
-    }
-    if (want & 0x10000u) {
-        t909 = H22_1*t895 + sin_cos_half0_1*t904 + t796*t862 + t803*t863 + t847*t907 + t853*t908;
-    }
-    if (want & 0x50000u) {
-        t910 = t829*t830 - t831*(-H00_1*t842 + H03_1*H20_1*t24);
-    }
-    if (want & 0x10000u) {
-        t911 = sin_cos_half0_1*t910;
-    }
-    if (want & 0x110000u) {
-        t912 = phi_total_1 + 1.0;
-    }
-    if (want & 0x10000u) {
-        t913 = 10.0/(t912*t912);
-    }
-    if (want & 0x50000u) {
-        const double t914 = W23*link2_12;
-        const double t915 = W23*t35;
-        t916 = W00*t914 - W10*t915 + W20*t797;
-        t917 = W01*t914 - W11*t915 + W21*t797;
-        t918 = W02*t914 - W12*t915 + W22*t797;
-        t919 = W02*t35 + W12*link2_12;
-    }
-    if (want & 0x10000u) {
-        t920 = t820*t854 + t821*t861 + t911*t919;
-    }
-    if (want & 0x50000u) {
-        const double t921 = W23 + t562;
-        const double t922 = link2_12*t921;
-        const double t923 = t35*t921;
-        const double t924 = -link2_12*(W03 + t564) + t35*(W13 + t565);
-        t925 = W00*t922 - W10*t923 + W20*t924;
-        t926 = W01*t922 - W11*t923 + W21*t924;
-        t927 = W02*t922 - W12*t923 + W22*t924;
-        const double t928 = W23 + t567;
-        const double t929 = W13 + t569;
-        const double t930 = link4_12*t928 - link4_22*t929;
-        const double t931 = W03 + t571;
-        const double t932 = -link4_02*t928 + link4_22*t931;
-        const double t933 = link4_02*t929 - link4_12*t931;
-        t934 = W00*t930 + W10*t932 + W20*t933;
-        t935 = W01*t930 + W11*t932 + W21*t933;
-        t936 = W02*t930 + W12*t932 + W22*t933;
-        t937 = W02*link4_02 + W12*link4_12 + W22*link4_22;
-        const double t938 = W23 + t574;
-        const double t939 = W13 + t573;
-        const double t940 = link5_12*t938 - link5_22*t939;
-        const double t941 = W03 + t576;
-        const double t942 = -link5_02*t938 + link5_22*t941;
-        const double t943 = link5_02*t939 - link5_12*t941;
-        t944 = W00*t940 + W10*t942 + W20*t943;
-        t945 = W01*t940 + W11*t942 + W21*t943;
-        t946 = W02*t940 + W12*t942 + W22*t943;
-        t947 = W02*link5_02 + W12*link5_12 + W22*link5_22;
-        t948 = W02*link6_02 + W12*link6_12 + W22*link6_22;
-        const double t949 = link6_12*t938 - link6_22*t939;
-        const double t950 = -link6_02*t938 + link6_22*t941;
-        const double t951 = link6_02*t939 - link6_12*t941;
-        t952 = W00*t949 + W10*t950 + W20*t951;
-        t953 = W01*t949 + W11*t950 + W21*t951;
-        t954 = W02*t949 + W12*t950 + W22*t951;
-    }
-    if (want & 0x10000u) {
-        out[0] = -qd0 - t913*(W20*t854 + W21*t861 + W22*t911 + t447 + t788*t894 + t793*t903 + t795*t909);
-        out[1] = -qd1 - t471 - t913*(t449 + t894*t916 + t903*t917 + t909*t918 + t920);
-        out[2] = -qd2 + t473 - t913*(t452 + t894*t925 + t903*t926 + t909*t927 + t920);
-        out[3] = -qd3 + t474 - t913*(t454 + t822*t861 + t823*t854 + t894*t934 + t903*t935 + t909*t936 + t911*t937);
-        out[4] = -qd4 + t475 - t913*(t456 + t824*t861 + t825*t854 + t894*t944 + t903*t945 + t909*t946 + t911*t947);
-        out[5] = -qd5 + t476 - t913*(t826*t861 + t827*t854 + t894*t952 + t903*t953 + t909*t954 + t911*t948);
+    if (want & 0xa0000u) {
+        t835 = Rp00_1*t834;
+        t836 = Rp02_1*t835;
+        t837 = H03_1*t27;
+        const double t838 = H01_1*t837;
+        t839 = H13_1*t27;
+        t840 = H23_1*t27;
+        t841 = -H11_1*t839 - H21_1*t840 - t838;
+        const double t842 = 1.0/((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
+        t843 = Rp12_1*t842;
+        t844 = t23*t24;
+        t845 = H13_1*t24;
+        t846 = H23_1*t24;
+        t847 = t839*t846;
+        t848 = -H11_1*t27*t844 + H21_1*t847 + t838*t845;
+        t849 = Rp22_1*t842;
+        t850 = t841*t843 - t848*t849;
     }
     if (want & 0x20000u) {
-        const double t955 = W23*link2_12;
-        const double t956 = W23*t35;
-        const double t957 = W00*t955 - W10*t956 + W20*t797;
-        const double t958 = W01*t955 - W11*t956 + W21*t797;
-        const double t959 = W02*t955 - W12*t956 + W22*t797;
-        const double t960 = W23 + t562;
-        const double t961 = link2_12*t960;
-        const double t962 = t35*t960;
-        const double t963 = -link2_12*(W03 + t564) + t35*(W13 + t565);
-        const double t964 = W00*t961 - W10*t962 + W20*t963;
-        const double t965 = W01*t961 - W11*t962 + W21*t963;
-        const double t966 = W02*t961 - W12*t962 + W22*t963;
-        const double t967 = W23 + t567;
-        const double t968 = W13 + t569;
-        const double t969 = link4_12*t967 - link4_22*t968;
-        const double t970 = W03 + t571;
-        const double t971 = -link4_02*t967 + link4_22*t970;
-        const double t972 = link4_02*t968 - link4_12*t970;
-        const double t973 = W00*t969 + W10*t971 + W20*t972;
-        const double t974 = W01*t969 + W11*t971 + W21*t972;
-        const double t975 = W02*t969 + W12*t971 + W22*t972;
-        const double t976 = W23 + t574;
-        const double t977 = W13 + t573;
-        const double t978 = link5_12*t976 - link5_22*t977;
-        const double t979 = W03 + t576;
-        const double t980 = -link5_02*t976 + link5_22*t979;
-        const double t981 = link5_02*t977 - link5_12*t979;
-        const double t982 = W00*t978 + W10*t980 + W20*t981;
-        const double t983 = W01*t978 + W11*t980 + W21*t981;
-        const double t984 = W02*t978 + W12*t980 + W22*t981;
-        const double t985 = link6_12*t976 - link6_22*t977;
-        const double t986 = -link6_02*t976 + link6_22*t979;
-        const double t987 = link6_02*t977 - link6_12*t979;
-        const double t988 = W00*t985 + W10*t986 + W20*t987;
-        const double t989 = W01*t985 + W11*t986 + W21*t987;
-        const double t990 = W02*t985 + W12*t986 + W22*t987;
-        const double t991 = 2.5000000000000004*H20_1;
-        const double t992 = 2.5000000000000004*H21_1;
-        const double t993 = 2.5000000000000004*H22_1;
-        const double t994 = 1.0/((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
-        const double t995 = Rp12_1*t994;
-        const double t996 = H13_1*t24;
-        const double t997 = H10_1*t23*t24*t27 - t805*t996 - t806*t810;
-        const double t998 = Rp22_1*t994;
-        const double t999 = t808*t995 - t997*t998;
-        const double t1000 = -t812;
-        const double t1001 = t23*t24;
-        const double t1002 = -H11_1*t1001*t27 + t806*t813 + t811*t996;
-        const double t1003 = t1000*t995 - t1002*t998;
-        const double t1004 = t4*t814;
-        const double t1005 = H12_1*t814;
-        const double t1006 = t5*t814;
-        const double t1007 = -H13_1*t1005 - t1004 - t1006;
-        const double t1008 = (H02_1*H02_1)*t27 + (H12_1*H12_1)*t27 + (H22_1*H22_1)*t27 + Rp22_1*t1007;
-        const double t1009 = H02_1*t24;
-        const double t1010 = 2.0*H03_1*H12_1*t24*t27 - t1009*t806;
-        const double t1011 = H22_1*t24;
-        const double t1012 = -t1009*t804 - t1011*t807;
-        const double t1013 = 2.0*H12_1*t24*t807 - t1011*t806;
-        const double t1014 = -t1001*t1005 + t1004*t996 + t1006*t996;
-        const double t1015 = H12_1*t27;
-        const double t1016 = H02_1*H13_1*t804*t816 - t1015*t23*t816 + t5*t806*t816;
-        const double t1017 = H02_1*t1010 + H12_1*t1012 + H22_1*t1013 + Rp22_1*t1014 + t1016*t815;
-        const double t1018 = t1008*t995 - t1017*t998;
-        const double t1019 = H02_1*t27;
-        const double t1020 = H22_1*t27;
-        const double t1021 = H00_1*t1019 + H10_1*t1015 + H20_1*t1020 + t1007*t808;
-        const double t1022 = H00_1*t1010 + H10_1*t1012 + H20_1*t1013 + t1014*t808 + t1016*t818;
-        const double t1023 = t1021*t995 - t1022*t998;
-        const double t1024 = H01_1*t1019 + H11_1*t1015 + H21_1*t1020 + t1007*t812;
-        const double t1025 = H01_1*t1010 + H11_1*t1012 + H21_1*t1013 + t1014*t812 + t1016*t819;
-        const double t1026 = t1024*t995 - t1025*t998;
-        const double t1027 = t1003*t820 + t821*t999;
-        const double t1028 = 1.0*t828;
-        const double t1029 = Rp22_1*inv_cos_psi_1;
-        const double t1030 = Rp12_1*inv_cos_psi_1;
-        const double t1031 = Rp02_1*t1028;
-        const double t1032 = Rp00_1*cos_psi_1*t1028 - t1031*(t1029*t808 + t1030*t997);
-        const double t1033 = 1.0*cos_psi_1*t828*(-H01_1*t809 + H03_1*H21_1*t24) - t1031*(t1000*t1029 + t1002*t1030);
-        const double t1034 = H23_1*t816;
-        const double t1035 = -H02_1*t1034 + H03_1*H22_1*t816;
-        const double t1036 = 1.0*cos_psi_1*t1035*t815*t828 - t1031*(t1008*t1029 + t1017*t1030);
-        const double t1037 = H20_1*t1009;
-        const double t1038 = H00_1*t1011;
-        const double t1039 = 1.0*cos_psi_1*t828*(t1035*t818 + t1037 - t1038) - t1031*(t1021*t1029 + t1022*t1030);
-        const double t1040 = H21_1*t1009;
-        const double t1041 = H01_1*t1011;
-        const double t1042 = 1.0*cos_psi_1*t828*(t1035*t819 + t1040 - t1041) - t1031*(t1024*t1029 + t1025*t1030);
-        const double t1043 = t1032*t821 + t1033*t820;
-        const double t1044 = Rp00_1*t830;
-        const double t1045 = Rp02_1*t1044;
-        const double t1046 = Rp01_1*t830*(-H02_1*t809 + H03_1*H22_1*t24);
-        const double t1047 = -t1044*(-H00_1*t809 + H03_1*H20_1*t24) + t829*t830;
-        const double t1048 = -H00_1*t1034 + H03_1*H20_1*t816;
-        const double t1049 = H01_1*H20_1*t24;
-        const double t1050 = H00_1*H21_1*t24;
-        const double t1051 = -H01_1*t1034 + H03_1*H21_1*t816;
-        const double t1052 = Rp01_1*t1048*t818*t830 - t1044*(t1049 - t1050 + t1051*t818);
-        const double t1053 = Rp01_1*t830*(t1048*t819 - t1049 + t1050) - t1044*t1051*t819;
-        const double t1054 = Rp01_1*t830*(-t1037 + t1038 + t1048*t815) - t1044*(-t1040 + t1041 + t1051*t815);
-        const double t1055 = -t1045*t820 + t1046*t821 + t1047*(W02*t35 + W12*link2_12);
-        const double jm0 = t788*t792 + t793*t794 + t795*t796;
-        const double jm1 = t792*t957 + t794*t958 + t796*t959;
-        const double jm2 = t792*t964 + t794*t965 + t796*t966;
-        const double jm3 = t792*t973 + t794*t974 + t796*t975;
-        const double jm4 = t792*t982 + t794*t983 + t796*t984;
-        const double jm5 = t792*t988 + t794*t989 + t796*t990;
-        const double jm6 = t788*t801 + t793*t802 + t795*t803;
-        const double jm7 = t801*t957 + t802*t958 + t803*t959;
-        const double jm8 = t801*t964 + t802*t965 + t803*t966;
-        const double jm9 = t801*t973 + t802*t974 + t803*t975;
-        const double jm10 = t801*t982 + t802*t983 + t803*t984;
-        const double jm11 = t801*t988 + t802*t989 + t803*t990;
-        const double jm12 = t788*t991 + t793*t992 + t795*t993;
-        const double jm13 = t957*t991 + t958*t992 + t959*t993;
-        const double jm14 = t964*t991 + t965*t992 + t966*t993;
-        const double jm15 = t973*t991 + t974*t992 + t975*t993;
-        const double jm16 = t982*t991 + t983*t992 + t984*t993;
-        const double jm17 = t988*t991 + t989*t992 + t990*t993;
-        const double jm18 = W20*t1003 + W21*t999 + t1018*t795 + t1023*t788 + t1026*t793;
-        const double jm19 = t1018*t959 + t1023*t957 + t1026*t958 + t1027;
-        const double jm20 = t1018*t966 + t1023*t964 + t1026*t965 + t1027;
-        const double jm21 = t1003*t823 + t1018*t975 + t1023*t973 + t1026*t974 + t822*t999;
-        const double jm22 = t1003*t825 + t1018*t984 + t1023*t982 + t1026*t983 + t824*t999;
-        const double jm23 = t1003*t827 + t1018*t990 + t1023*t988 + t1026*t989 + t826*t999;
-        const double jm24 = W20*t1033 + W21*t1032 + t1036*t795 + t1039*t788 + t1042*t793;
-        const double jm25 = t1036*t959 + t1039*t957 + t1042*t958 + t1043;
-        const double jm26 = t1036*t966 + t1039*t964 + t1042*t965 + t1043;
-        const double jm27 = t1032*t822 + t1033*t823 + t1036*t975 + t1039*t973 + t1042*t974;
-        const double jm28 = t1032*t824 + t1033*t825 + t1036*t984 + t1039*t982 + t1042*t983;
-        const double jm29 = t1032*t826 + t1033*t827 + t1036*t990 + t1039*t988 + t1042*t989;
-        const double jm30 = -W20*t1045 + W21*t1046 + W22*t1047 + t1052*t788 + t1053*t793 + t1054*t795;
-        const double jm31 = t1052*t957 + t1053*t958 + t1054*t959 + t1055;
-        const double jm32 = t1052*t964 + t1053*t965 + t1054*t966 + t1055;
-        const double jm33 = -t1045*t823 + t1046*t822 + t1047*(W02*link4_02 + W12*link4_12 + W22*link4_22) + t1052*t973 + t1053*t974 + t1054*t975;
-        const double jm34 = -t1045*t825 + t1046*t824 + t1047*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t1052*t982 + t1053*t983 + t1054*t984;
-        const double jm35 = -t1045*t827 + t1046*t826 + t1047*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t1052*t988 + t1053*t989 + t1054*t990;
-        const double t1056 = 1.0023308152488233*jm0;
-        const double t1057 = 1.000125260638592*jm12;
-        const double t1058 = 0.500503540658973*jm18;
-        const double t1059 = 0.5004481093230606*jm24;
-        const double t1060 = 0.5*jm30;
-        const double t1061 = 1.0064338595731277*jm6;
-        const double t1062 = jm1*t1056 + jm13*t1057 + jm19*t1058 + jm25*t1059 + jm31*t1060 + jm7*t1061;
-        const double t1063 = jm14*t1057 + jm2*t1056 + jm20*t1058 + jm26*t1059 + jm32*t1060 + jm8*t1061;
-        const double t1064 = jm15*t1057 + jm21*t1058 + jm27*t1059 + jm3*t1056 + jm33*t1060 + jm9*t1061;
-        const double t1065 = jm10*t1061 + jm16*t1057 + jm22*t1058 + jm28*t1059 + jm34*t1060 + jm4*t1056;
-        const double t1066 = jm11*t1061 + jm17*t1057 + jm23*t1058 + jm29*t1059 + jm35*t1060 + jm5*t1056;
-        const double t1067 = 1.0023308152488233*jm1;
-        const double t1068 = 1.000125260638592*jm13;
-        const double t1069 = 0.500503540658973*jm19;
-        const double t1070 = 0.5004481093230606*jm25;
-        const double t1071 = 0.5*jm31;
-        const double t1072 = 1.0064338595731277*jm7;
-        const double t1073 = jm14*t1068 + jm2*t1067 + jm20*t1069 + jm26*t1070 + jm32*t1071 + jm8*t1072;
-        const double t1074 = jm15*t1068 + jm21*t1069 + jm27*t1070 + jm3*t1067 + jm33*t1071 + jm9*t1072;
-        const double t1075 = jm10*t1072 + jm16*t1068 + jm22*t1069 + jm28*t1070 + jm34*t1071 + jm4*t1067;
-        const double t1076 = jm11*t1072 + jm17*t1068 + jm23*t1069 + jm29*t1070 + jm35*t1071 + jm5*t1067;
-        const double t1077 = 1.000125260638592*jm14;
-        const double t1078 = 1.0023308152488233*jm2;
-        const double t1079 = 0.500503540658973*jm20;
-        const double t1080 = 0.5004481093230606*jm26;
-        const double t1081 = 0.5*jm32;
-        const double t1082 = 1.0064338595731277*jm8;
-        const double t1083 = jm15*t1077 + jm21*t1079 + jm27*t1080 + jm3*t1078 + jm33*t1081 + jm9*t1082;
-        const double t1084 = jm10*t1082 + jm16*t1077 + jm22*t1079 + jm28*t1080 + jm34*t1081 + jm4*t1078;
-        const double t1085 = jm11*t1082 + jm17*t1077 + jm23*t1079 + jm29*t1080 + jm35*t1081 + jm5*t1078;
-        const double t1086 = 1.0064338595731277*jm9;
-        const double t1087 = 1.000125260638592*jm15;
-        const double t1088 = 0.500503540658973*jm21;
-        const double t1089 = 0.5004481093230606*jm27;
-        const double t1090 = 1.0023308152488233*jm3;
-        const double t1091 = 0.5*jm33;
-        const double t1092 = jm10*t1086 + jm16*t1087 + jm22*t1088 + jm28*t1089 + jm34*t1091 + jm4*t1090;
-        const double t1093 = jm11*t1086 + jm17*t1087 + jm23*t1088 + jm29*t1089 + jm35*t1091 + jm5*t1090;
-        const double t1094 = 1.0064338595731277*jm10*jm11 + 1.000125260638592*jm16*jm17 + 0.500503540658973*jm22*jm23 + 0.5004481093230606*jm28*jm29 + 0.5*jm34*jm35 + 1.0023308152488233*jm4*jm5;
-        out[0] = 1.0023308152488233*(jm0*jm0) + 1.000125260638592*(jm12*jm12) + 0.500503540658973*(jm18*jm18) + 0.5004481093230606*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0064338595731277*(jm6*jm6);
-        out[1] = t1062;
-        out[2] = t1063;
-        out[3] = t1064;
-        out[4] = t1065;
-        out[5] = t1066;
-        out[6] = t1062;
-        out[7] = 1.0023308152488233*(jm1*jm1) + 1.000125260638592*(jm13*jm13) + 0.500503540658973*(jm19*jm19) + 0.5004481093230606*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0064338595731277*(jm7*jm7);
-        out[8] = t1073;
-        out[9] = t1074;
-        out[10] = t1075;
-        out[11] = t1076;
-        out[12] = t1063;
-        out[13] = t1073;
-        out[14] = 1.000125260638592*(jm14*jm14) + 1.0023308152488233*(jm2*jm2) + 0.500503540658973*(jm20*jm20) + 0.5004481093230606*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0064338595731277*(jm8*jm8);
-        out[15] = t1083;
-        out[16] = t1084;
-        out[17] = t1085;
-        out[18] = t1064;
-        out[19] = t1074;
-        out[20] = t1083;
-        out[21] = 1.000125260638592*(jm15*jm15) + 0.500503540658973*(jm21*jm21) + 0.5004481093230606*(jm27*jm27) + 1.0023308152488233*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0064338595731277*(jm9*jm9);
-        out[22] = t1092;
-        out[23] = t1093;
-        out[24] = t1065;
-        out[25] = t1075;
-        out[26] = t1084;
-        out[27] = t1092;
-        out[28] = 1.0064338595731277*(jm10*jm10) + 1.000125260638592*(jm16*jm16) + 0.500503540658973*(jm22*jm22) + 0.5004481093230606*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0023308152488233*(jm4*jm4);
-        out[29] = t1094;
-        out[30] = t1066;
-        out[31] = t1076;
-        out[32] = t1085;
-        out[33] = t1093;
-        out[34] = t1094;
-        out[35] = 1.0064338595731277*(jm11*jm11) + 1.000125260638592*(jm17*jm17) + 0.500503540658973*(jm23*jm23) + 0.5004481093230606*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0023308152488233*(jm5*jm5);
+        t851 = (inv_gap3_3*inv_gap3_3)*(1.0 - 0.03171857697835623*z3_1)*(0.5*z3_1 - 0.015859288489178114);
+    }
+    if (want & 0xa0000u) {
+        t852 = Rp22_1*inv_cos_psi_1;
+        t853 = Rp12_1*inv_cos_psi_1;
+        t854 = 1.0*t832;
+        t855 = Rp02_1*t854;
+        t856 = 1.0*cos_psi_1*t832*(-H01_1*t846 + H03_1*H21_1*t24) - t855*(t841*t852 + t848*t853);
+    }
+    if (want & 0x20000u) {
+        t857 = (inv_gap4_3*inv_gap4_3)*(1.0 - 0.029923505099917102*z4_1)*(0.5*z4_1 - 0.014961752549958551);
+        t858 = -sin_cos_half0_1*t836 + t850*t851 + t856*t857;
+    }
+    if (want & 0xa0000u) {
+        t859 = Rp01_1*t834*(-H02_1*t846 + H03_1*H22_1*t24);
+        const double t860 = H00_1*t837;
+        const double t861 = H10_1*t839 + H20_1*t840 + t860;
+        const double t862 = H10_1*t23*t24*t27 - H20_1*t847 - t845*t860;
+        t863 = Rp00_1*cos_psi_1*t854 - t855*(t852*t861 + t853*t862);
+        t864 = t843*t861 - t849*t862;
+    }
+    if (want & 0x20000u) {
+        t865 = sin_cos_half0_1*t859 + t851*t864 + t857*t863;
+        t866 = (inv_gap0_3*inv_gap0_3)*(0.04822235148012804*z0_1 + 1.0)*(z0_1 + 0.04822235148012804);
+        t867 = (inv_gap1_3*inv_gap1_3)*(1.0 - 0.0799545473896381*z1_1)*(z1_1 - 0.0799545473896381);
+    }
+    if (want & 0xa0000u) {
+        t868 = 2.5000000000000004*H20_1;
+    }
+    if (want & 0x20000u) {
+        t869 = (inv_gap2_3*inv_gap2_3)*(1.0 - 0.011191289037880152*z2_1)*(z2_1 - 0.011191289037880152);
+    }
+    if (want & 0xa0000u) {
+        const double t870 = H23_1*t820;
+        t871 = -H00_1*t870 + H03_1*H20_1*t820;
+        const double t872 = H20_1*t24;
+        t873 = H01_1*t872;
+        const double t874 = H00_1*t24;
+        t875 = H21_1*t874;
+        t876 = -H01_1*t870 + H03_1*H21_1*t820;
+        t877 = Rp01_1*t822*t834*t871 - t835*(t822*t876 + t873 - t875);
+        t878 = H02_1*t27;
+        t879 = H12_1*t27;
+        t880 = H22_1*t27;
+        const double t881 = H02_1*t818;
+        const double t882 = H22_1*t818;
+        t883 = -H03_1*t881 - H23_1*t882 - t6*t818;
+        const double t884 = H00_1*t878 + H10_1*t879 + H20_1*t880 + t812*t883;
+        t885 = H02_1*t24;
+        t886 = 2.0*H03_1*H12_1*t24*t27 - t839*t885;
+        t887 = H22_1*t24;
+        t888 = -t837*t885 - t840*t887;
+        t889 = 2.0*H12_1*t24*t840 - t839*t887;
+        t890 = H03_1*H13_1*t24*t881 - H12_1*t818*t844 + H13_1*t846*t882;
+        t891 = H02_1*H13_1*t820*t837 + H22_1*t839*t870 - t23*t820*t879;
+        const double t892 = H00_1*t886 + H10_1*t888 + H20_1*t889 + t812*t890 + t822*t891;
+        t893 = t843*t884 - t849*t892;
+        t894 = H02_1*t872;
+        t895 = H22_1*t874;
+        t896 = -H02_1*t870 + H03_1*H22_1*t820;
+        t897 = 1.0*cos_psi_1*t832*(t822*t896 + t894 - t895) - t855*(t852*t884 + t853*t892);
+    }
+    if (want & 0x20000u) {
+        t898 = sin_cos_half0_1*t877 + t796*t866 + t805*t867 + t851*t893 + t857*t897 + t868*t869;
+        t899 = 2.5000000000000004*t869;
+    }
+    if (want & 0xa0000u) {
+        t900 = Rp01_1*t834*(t823*t871 - t873 + t875) - t823*t835*t876;
+        const double t901 = H01_1*t878 + H11_1*t879 + H21_1*t880 + t816*t883;
+        const double t902 = H01_1*t886 + H11_1*t888 + H21_1*t889 + t816*t890 + t823*t891;
+        t903 = t843*t901 - t849*t902;
+        t904 = H21_1*t885;
+        t905 = H01_1*t887;
+        t906 = 1.0*cos_psi_1*t832*(t823*t896 + t904 - t905) - t855*(t852*t901 + t853*t902);
+    }
+    if (want & 0x20000u) {
+        t907 = H21_1*t899 + sin_cos_half0_1*t900 + t798*t866 + t806*t867 + t851*t903 + t857*t906;
+    }
+    if (want & 0xa0000u) {
+        t908 = Rp01_1*t834*(t819*t871 - t894 + t895) - t835*(t819*t876 - t904 + t905);
+        const double t909 = (H02_1*H02_1)*t27 + (H12_1*H12_1)*t27 + (H22_1*H22_1)*t27 + Rp22_1*t883;
+        const double t910 = H02_1*t886 + H12_1*t888 + H22_1*t889 + Rp22_1*t890 + t819*t891;
+        t911 = t843*t909 - t849*t910;
+        t912 = 1.0*cos_psi_1*t819*t832*t896 - t855*(t852*t909 + t853*t910);
+    }
+    if (want & 0x20000u) {
+        t913 = H22_1*t899 + sin_cos_half0_1*t908 + t800*t866 + t807*t867 + t851*t911 + t857*t912;
+    }
+    if (want & 0xa0000u) {
+        t914 = t833*t834 - t835*(-H00_1*t846 + H03_1*H20_1*t24);
+    }
+    if (want & 0x20000u) {
+        t915 = sin_cos_half0_1*t914;
+    }
+    if (want & 0x220000u) {
+        t916 = phi_total_1 + 1.0;
+    }
+    if (want & 0x20000u) {
+        t917 = 10.0/(t916*t916);
+    }
+    if (want & 0xa0000u) {
+        const double t918 = W23*link2_12;
+        const double t919 = W23*t35;
+        t920 = W00*t918 - W10*t919 + W20*t801;
+        t921 = W01*t918 - W11*t919 + W21*t801;
+        t922 = W02*t918 - W12*t919 + W22*t801;
+        t923 = W02*t35 + W12*link2_12;
+    }
+    if (want & 0x20000u) {
+        t924 = t824*t858 + t825*t865 + t915*t923;
+    }
+    if (want & 0xa0000u) {
+        const double t925 = W23 + t566;
+        const double t926 = link2_12*t925;
+        const double t927 = t35*t925;
+        const double t928 = -link2_12*(W03 + t568) + t35*(W13 + t569);
+        t929 = W00*t926 - W10*t927 + W20*t928;
+        t930 = W01*t926 - W11*t927 + W21*t928;
+        t931 = W02*t926 - W12*t927 + W22*t928;
+        const double t932 = W23 + t571;
+        const double t933 = W13 + t573;
+        const double t934 = link4_12*t932 - link4_22*t933;
+        const double t935 = W03 + t575;
+        const double t936 = -link4_02*t932 + link4_22*t935;
+        const double t937 = link4_02*t933 - link4_12*t935;
+        t938 = W00*t934 + W10*t936 + W20*t937;
+        t939 = W01*t934 + W11*t936 + W21*t937;
+        t940 = W02*t934 + W12*t936 + W22*t937;
+        t941 = W02*link4_02 + W12*link4_12 + W22*link4_22;
+        const double t942 = W23 + t578;
+        const double t943 = W13 + t577;
+        const double t944 = link5_12*t942 - link5_22*t943;
+        const double t945 = W03 + t580;
+        const double t946 = -link5_02*t942 + link5_22*t945;
+        const double t947 = link5_02*t943 - link5_12*t945;
+        t948 = W00*t944 + W10*t946 + W20*t947;
+        t949 = W01*t944 + W11*t946 + W21*t947;
+        t950 = W02*t944 + W12*t946 + W22*t947;
+        t951 = W02*link5_02 + W12*link5_12 + W22*link5_22;
+        t952 = W02*link6_02 + W12*link6_12 + W22*link6_22;
+        const double t953 = link6_12*t942 - link6_22*t943;
+        const double t954 = -link6_02*t942 + link6_22*t945;
+        const double t955 = link6_02*t943 - link6_12*t945;
+        t956 = W00*t953 + W10*t954 + W20*t955;
+        t957 = W01*t953 + W11*t954 + W21*t955;
+        t958 = W02*t953 + W12*t954 + W22*t955;
+    }
+    if (want & 0x20000u) {
+        out[0] = -qd0 - t917*(W20*t858 + W21*t865 + W22*t915 + t447 + t792*t898 + t797*t907 + t799*t913);
+        out[1] = -t472 - t917*(t449 + t898*t920 + t907*t921 + t913*t922 + t924);
+        out[2] = t474 - t917*(t452 + t898*t929 + t907*t930 + t913*t931 + t924);
+        out[3] = t476 - t917*(t454 + t826*t865 + t827*t858 + t898*t938 + t907*t939 + t913*t940 + t915*t941);
+        out[4] = t478 - t917*(t456 + t828*t865 + t829*t858 + t898*t948 + t907*t949 + t913*t950 + t915*t951);
+        out[5] = t480 - t917*(t830*t865 + t831*t858 + t898*t956 + t907*t957 + t913*t958 + t915*t952);
     }
     if (want & 0x40000u) {
+        const double t959 = W23*link2_12;
+        const double t960 = W23*t35;
+        const double t961 = W00*t959 - W10*t960 + W20*t801;
+        const double t962 = W01*t959 - W11*t960 + W21*t801;
+        const double t963 = W02*t959 - W12*t960 + W22*t801;
+        const double t964 = W23 + t566;
+        const double t965 = link2_12*t964;
+        const double t966 = t35*t964;
+        const double t967 = -link2_12*(W03 + t568) + t35*(W13 + t569);
+        const double t968 = W00*t965 - W10*t966 + W20*t967;
+        const double t969 = W01*t965 - W11*t966 + W21*t967;
+        const double t970 = W02*t965 - W12*t966 + W22*t967;
+        const double t971 = W23 + t571;
+        const double t972 = W13 + t573;
+        const double t973 = link4_12*t971 - link4_22*t972;
+        const double t974 = W03 + t575;
+        const double t975 = -link4_02*t971 + link4_22*t974;
+        const double t976 = link4_02*t972 - link4_12*t974;
+        const double t977 = W00*t973 + W10*t975 + W20*t976;
+        const double t978 = W01*t973 + W11*t975 + W21*t976;
+        const double t979 = W02*t973 + W12*t975 + W22*t976;
+        const double t980 = W23 + t578;
+        const double t981 = W13 + t577;
+        const double t982 = link5_12*t980 - link5_22*t981;
+        const double t983 = W03 + t580;
+        const double t984 = -link5_02*t980 + link5_22*t983;
+        const double t985 = link5_02*t981 - link5_12*t983;
+        const double t986 = W00*t982 + W10*t984 + W20*t985;
+        const double t987 = W01*t982 + W11*t984 + W21*t985;
+        const double t988 = W02*t982 + W12*t984 + W22*t985;
+        const double t989 = link6_12*t980 - link6_22*t981;
+        const double t990 = -link6_02*t980 + link6_22*t983;
+        const double t991 = link6_02*t981 - link6_12*t983;
+        const double t992 = W00*t989 + W10*t990 + W20*t991;
+        const double t993 = W01*t989 + W11*t990 + W21*t991;
+        const double t994 = W02*t989 + W12*t990 + W22*t991;
+        const double t995 = 2.5000000000000004*H20_1;
+        const double t996 = 2.5000000000000004*H21_1;
+        const double t997 = 2.5000000000000004*H22_1;
+        const double t998 = 1.0/((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
+        const double t999 = Rp12_1*t998;
+        const double t1000 = H13_1*t24;
+        const double t1001 = H10_1*t23*t24*t27 - t1000*t809 - t810*t814;
+        const double t1002 = Rp22_1*t998;
+        const double t1003 = -t1001*t1002 + t812*t999;
+        const double t1004 = -t816;
+        const double t1005 = t23*t24;
+        const double t1006 = -H11_1*t1005*t27 + t1000*t815 + t810*t817;
+        const double t1007 = -t1002*t1006 + t1004*t999;
+        const double t1008 = t4*t818;
+        const double t1009 = H12_1*t818;
+        const double t1010 = t5*t818;
+        const double t1011 = -H13_1*t1009 - t1008 - t1010;
+        const double t1012 = (H02_1*H02_1)*t27 + (H12_1*H12_1)*t27 + (H22_1*H22_1)*t27 + Rp22_1*t1011;
+        const double t1013 = H02_1*t24;
+        const double t1014 = 2.0*H03_1*H12_1*t24*t27 - t1013*t810;
+        const double t1015 = H22_1*t24;
+        const double t1016 = -t1013*t808 - t1015*t811;
+        const double t1017 = 2.0*H12_1*t24*t811 - t1015*t810;
+        const double t1018 = t1000*t1008 + t1000*t1010 - t1005*t1009;
+        const double t1019 = H12_1*t27;
+        const double t1020 = H02_1*H13_1*t808*t820 - t1019*t23*t820 + t5*t810*t820;
+        const double t1021 = H02_1*t1014 + H12_1*t1016 + H22_1*t1017 + Rp22_1*t1018 + t1020*t819;
+        const double t1022 = -t1002*t1021 + t1012*t999;
+        const double t1023 = H02_1*t27;
+        const double t1024 = H22_1*t27;
+        const double t1025 = H00_1*t1023 + H10_1*t1019 + H20_1*t1024 + t1011*t812;
+        const double t1026 = H00_1*t1014 + H10_1*t1016 + H20_1*t1017 + t1018*t812 + t1020*t822;
+        const double t1027 = -t1002*t1026 + t1025*t999;
+        const double t1028 = H01_1*t1023 + H11_1*t1019 + H21_1*t1024 + t1011*t816;
+        const double t1029 = H01_1*t1014 + H11_1*t1016 + H21_1*t1017 + t1018*t816 + t1020*t823;
+        const double t1030 = -t1002*t1029 + t1028*t999;
+        const double t1031 = t1003*t825 + t1007*t824;
+        const double t1032 = 1.0*t832;
+        const double t1033 = Rp22_1*inv_cos_psi_1;
+        const double t1034 = Rp12_1*inv_cos_psi_1;
+        const double t1035 = Rp02_1*t1032;
+        const double t1036 = Rp00_1*cos_psi_1*t1032 - t1035*(t1001*t1034 + t1033*t812);
+        const double t1037 = 1.0*cos_psi_1*t832*(-H01_1*t813 + H03_1*H21_1*t24) - t1035*(t1004*t1033 + t1006*t1034);
+        const double t1038 = H23_1*t820;
+        const double t1039 = -H02_1*t1038 + H03_1*H22_1*t820;
+        const double t1040 = 1.0*cos_psi_1*t1039*t819*t832 - t1035*(t1012*t1033 + t1021*t1034);
+        const double t1041 = H20_1*t1013;
+        const double t1042 = H00_1*t1015;
+        const double t1043 = 1.0*cos_psi_1*t832*(t1039*t822 + t1041 - t1042) - t1035*(t1025*t1033 + t1026*t1034);
+        const double t1044 = H21_1*t1013;
+        const double t1045 = H01_1*t1015;
+        const double t1046 = 1.0*cos_psi_1*t832*(t1039*t823 + t1044 - t1045) - t1035*(t1028*t1033 + t1029*t1034);
+        const double t1047 = t1036*t825 + t1037*t824;
+        const double t1048 = Rp00_1*t834;
+        const double t1049 = Rp02_1*t1048;
+        const double t1050 = Rp01_1*t834*(-H02_1*t813 + H03_1*H22_1*t24);
+        const double t1051 = -t1048*(-H00_1*t813 + H03_1*H20_1*t24) + t833*t834;
+        const double t1052 = -H00_1*t1038 + H03_1*H20_1*t820;
+        const double t1053 = H01_1*H20_1*t24;
+        const double t1054 = H00_1*H21_1*t24;
+        const double t1055 = -H01_1*t1038 + H03_1*H21_1*t820;
+        const double t1056 = Rp01_1*t1052*t822*t834 - t1048*(t1053 - t1054 + t1055*t822);
+        const double t1057 = Rp01_1*t834*(t1052*t823 - t1053 + t1054) - t1048*t1055*t823;
+        const double t1058 = Rp01_1*t834*(-t1041 + t1042 + t1052*t819) - t1048*(-t1044 + t1045 + t1055*t819);
+        const double t1059 = -t1049*t824 + t1050*t825 + t1051*(W02*t35 + W12*link2_12);
+        const double jm0 = t792*t796 + t797*t798 + t799*t800;
+        const double jm1 = t796*t961 + t798*t962 + t800*t963;
+        const double jm2 = t796*t968 + t798*t969 + t800*t970;
+        const double jm3 = t796*t977 + t798*t978 + t800*t979;
+        const double jm4 = t796*t986 + t798*t987 + t800*t988;
+        const double jm5 = t796*t992 + t798*t993 + t800*t994;
+        const double jm6 = t792*t805 + t797*t806 + t799*t807;
+        const double jm7 = t805*t961 + t806*t962 + t807*t963;
+        const double jm8 = t805*t968 + t806*t969 + t807*t970;
+        const double jm9 = t805*t977 + t806*t978 + t807*t979;
+        const double jm10 = t805*t986 + t806*t987 + t807*t988;
+        const double jm11 = t805*t992 + t806*t993 + t807*t994;
+        const double jm12 = t792*t995 + t797*t996 + t799*t997;
+        const double jm13 = t961*t995 + t962*t996 + t963*t997;
+        const double jm14 = t968*t995 + t969*t996 + t970*t997;
+        const double jm15 = t977*t995 + t978*t996 + t979*t997;
+        const double jm16 = t986*t995 + t987*t996 + t988*t997;
+        const double jm17 = t992*t995 + t993*t996 + t994*t997;
+        const double jm18 = W20*t1007 + W21*t1003 + t1022*t799 + t1027*t792 + t1030*t797;
+        const double jm19 = t1022*t963 + t1027*t961 + t1030*t962 + t1031;
+        const double jm20 = t1022*t970 + t1027*t968 + t1030*t969 + t1031;
+        const double jm21 = t1003*t826 + t1007*t827 + t1022*t979 + t1027*t977 + t1030*t978;
+        const double jm22 = t1003*t828 + t1007*t829 + t1022*t988 + t1027*t986 + t1030*t987;
+        const double jm23 = t1003*t830 + t1007*t831 + t1022*t994 + t1027*t992 + t1030*t993;
+        const double jm24 = W20*t1037 + W21*t1036 + t1040*t799 + t1043*t792 + t1046*t797;
+        const double jm25 = t1040*t963 + t1043*t961 + t1046*t962 + t1047;
+        const double jm26 = t1040*t970 + t1043*t968 + t1046*t969 + t1047;
+        const double jm27 = t1036*t826 + t1037*t827 + t1040*t979 + t1043*t977 + t1046*t978;
+        const double jm28 = t1036*t828 + t1037*t829 + t1040*t988 + t1043*t986 + t1046*t987;
+        const double jm29 = t1036*t830 + t1037*t831 + t1040*t994 + t1043*t992 + t1046*t993;
+        const double jm30 = -W20*t1049 + W21*t1050 + W22*t1051 + t1056*t792 + t1057*t797 + t1058*t799;
+        const double jm31 = t1056*t961 + t1057*t962 + t1058*t963 + t1059;
+        const double jm32 = t1056*t968 + t1057*t969 + t1058*t970 + t1059;
+        const double jm33 = -t1049*t827 + t1050*t826 + t1051*(W02*link4_02 + W12*link4_12 + W22*link4_22) + t1056*t977 + t1057*t978 + t1058*t979;
+        const double jm34 = -t1049*t829 + t1050*t828 + t1051*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t1056*t986 + t1057*t987 + t1058*t988;
+        const double jm35 = -t1049*t831 + t1050*t830 + t1051*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t1056*t992 + t1057*t993 + t1058*t994;
+        const double t1060 = 1.0023308152488233*jm0;
+        const double t1061 = 1.000125260638592*jm12;
+        const double t1062 = 0.500503540658973*jm18;
+        const double t1063 = 0.5004481093230606*jm24;
+        const double t1064 = 0.5*jm30;
+        const double t1065 = 1.0064338595731277*jm6;
+        const double t1066 = jm1*t1060 + jm13*t1061 + jm19*t1062 + jm25*t1063 + jm31*t1064 + jm7*t1065;
+        const double t1067 = jm14*t1061 + jm2*t1060 + jm20*t1062 + jm26*t1063 + jm32*t1064 + jm8*t1065;
+        const double t1068 = jm15*t1061 + jm21*t1062 + jm27*t1063 + jm3*t1060 + jm33*t1064 + jm9*t1065;
+        const double t1069 = jm10*t1065 + jm16*t1061 + jm22*t1062 + jm28*t1063 + jm34*t1064 + jm4*t1060;
+        const double t1070 = jm11*t1065 + jm17*t1061 + jm23*t1062 + jm29*t1063 + jm35*t1064 + jm5*t1060;
+        const double t1071 = 1.0023308152488233*jm1;
+        const double t1072 = 1.000125260638592*jm13;
+        const double t1073 = 0.500503540658973*jm19;
+        const double t1074 = 0.5004481093230606*jm25;
+        const double t1075 = 0.5*jm31;
+        const double t1076 = 1.0064338595731277*jm7;
+        const double t1077 = jm14*t1072 + jm2*t1071 + jm20*t1073 + jm26*t1074 + jm32*t1075 + jm8*t1076;
+        const double t1078 = jm15*t1072 + jm21*t1073 + jm27*t1074 + jm3*t1071 + jm33*t1075 + jm9*t1076;
+        const double t1079 = jm10*t1076 + jm16*t1072 + jm22*t1073 + jm28*t1074 + jm34*t1075 + jm4*t1071;
+        const double t1080 = jm11*t1076 + jm17*t1072 + jm23*t1073 + jm29*t1074 + jm35*t1075 + jm5*t1071;
+        const double t1081 = 1.000125260638592*jm14;
+        const double t1082 = 1.0023308152488233*jm2;
+        const double t1083 = 0.500503540658973*jm20;
+        const double t1084 = 0.5004481093230606*jm26;
+        const double t1085 = 0.5*jm32;
+        const double t1086 = 1.0064338595731277*jm8;
+        const double t1087 = jm15*t1081 + jm21*t1083 + jm27*t1084 + jm3*t1082 + jm33*t1085 + jm9*t1086;
+        const double t1088 = jm10*t1086 + jm16*t1081 + jm22*t1083 + jm28*t1084 + jm34*t1085 + jm4*t1082;
+        const double t1089 = jm11*t1086 + jm17*t1081 + jm23*t1083 + jm29*t1084 + jm35*t1085 + jm5*t1082;
+        const double t1090 = 1.0064338595731277*jm9;
+        const double t1091 = 1.000125260638592*jm15;
+        const double t1092 = 0.500503540658973*jm21;
+        const double t1093 = 0.5004481093230606*jm27;
+        const double t1094 = 1.0023308152488233*jm3;
+        const double t1095 = 0.5*jm33;
+        const double t1096 = jm10*t1090 + jm16*t1091 + jm22*t1092 + jm28*t1093 + jm34*t1095 + jm4*t1094;
+        const double t1097 = jm11*t1090 + jm17*t1091 + jm23*t1092 + jm29*t1093 + jm35*t1095 + jm5*t1094;
+        const double t1098 = 1.0064338595731277*jm10*jm11 + 1.000125260638592*jm16*jm17 + 0.500503540658973*jm22*jm23 + 0.5004481093230606*jm28*jm29 + 0.5*jm34*jm35 + 1.0023308152488233*jm4*jm5;
+        out[0] = 1.0023308152488233*(jm0*jm0) + 1.000125260638592*(jm12*jm12) + 0.500503540658973*(jm18*jm18) + 0.5004481093230606*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0064338595731277*(jm6*jm6);
+        out[1] = t1066;
+        out[2] = t1067;
+        out[3] = t1068;
+        out[4] = t1069;
+        out[5] = t1070;
+        out[6] = t1066;
+        out[7] = 1.0023308152488233*(jm1*jm1) + 1.000125260638592*(jm13*jm13) + 0.500503540658973*(jm19*jm19) + 0.5004481093230606*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0064338595731277*(jm7*jm7);
+        out[8] = t1077;
+        out[9] = t1078;
+        out[10] = t1079;
+        out[11] = t1080;
+        out[12] = t1067;
+        out[13] = t1077;
+        out[14] = 1.000125260638592*(jm14*jm14) + 1.0023308152488233*(jm2*jm2) + 0.500503540658973*(jm20*jm20) + 0.5004481093230606*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0064338595731277*(jm8*jm8);
+        out[15] = t1087;
+        out[16] = t1088;
+        out[17] = t1089;
+        out[18] = t1068;
+        out[19] = t1078;
+        out[20] = t1087;
+        out[21] = 1.000125260638592*(jm15*jm15) + 0.500503540658973*(jm21*jm21) + 0.5004481093230606*(jm27*jm27) + 1.0023308152488233*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0064338595731277*(jm9*jm9);
+        out[22] = t1096;
+        out[23] = t1097;
+        out[24] = t1069;
+        out[25] = t1079;
+        out[26] = t1088;
+        out[27] = t1096;
+        out[28] = 1.0064338595731277*(jm10*jm10) + 1.000125260638592*(jm16*jm16) + 0.500503540658973*(jm22*jm22) + 0.5004481093230606*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0023308152488233*(jm4*jm4);
+        out[29] = t1098;
+        out[30] = t1070;
+        out[31] = t1080;
+        out[32] = t1089;
+        out[33] = t1097;
+        out[34] = t1098;
+        out[35] = 1.0064338595731277*(jm11*jm11) + 1.000125260638592*(jm17*jm17) + 0.500503540658973*(jm23*jm23) + 0.5004481093230606*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0023308152488233*(jm5*jm5);
+    }
+    if (want & 0x80000u) {
         const double half_angle0 = (0.5)*zg5 - 0.78528979672147;
         const double sin_half0 = sin(half_angle0);
         const double cos_half0 = cos(half_angle0);
@@ -3235,27 +3255,27 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double inv_gap3_2 = (1.0/gap3_2);
         const double inv_gap4_2 = (1.0/gap4_2);
         const double sin_cos_half0_2 = cos_half0*sin_half0;
-        const double t1095 = (inv_gap3_2*inv_gap3_2)*(1.0 - 0.03171857697835623*zg3)*(0.5*zg3 - 0.015859288489178114);
-        const double t1096 = (inv_gap4_2*inv_gap4_2)*(1.0 - 0.029923505099917102*zg4)*(0.5*zg4 - 0.014961752549958551);
-        const double t1097 = -sin_cos_half0_2*t832 + t1095*t846 + t1096*t852;
-        const double t1098 = sin_cos_half0_2*t855 + t1095*t860 + t1096*t859;
-        const double t1099 = (inv_gap0_2*inv_gap0_2)*(0.04822235148012804*zg0 + 1.0)*(zg0 + 0.04822235148012804);
-        const double t1100 = (inv_gap1_2*inv_gap1_2)*(1.0 - 0.0799545473896381*zg1)*(zg1 - 0.0799545473896381);
-        const double t1101 = (inv_gap2_2*inv_gap2_2)*(1.0 - 0.011191289037880152*zg2)*(zg2 - 0.011191289037880152);
-        const double t1102 = sin_cos_half0_2*t873 + t1095*t889 + t1096*t893 + t1099*t792 + t1100*t801 + t1101*t864;
-        const double t1103 = 2.5000000000000004*t1101;
-        const double t1104 = H21_1*t1103 + sin_cos_half0_2*t896 + t1095*t899 + t1096*t902 + t1099*t794 + t1100*t802;
-        const double t1105 = H22_1*t1103 + sin_cos_half0_2*t904 + t1095*t907 + t1096*t908 + t1099*t796 + t1100*t803;
-        const double t1106 = sin_cos_half0_2*t910;
-        const double t1107 = t1097*t820 + t1098*t821 + t1106*t919;
-        out[0] = W20*t1097 + W21*t1098 + W22*t1106 + t1102*t788 + t1104*t793 + t1105*t795 + t447;
-        out[1] = t1102*t916 + t1104*t917 + t1105*t918 + t1107 + t449;
-        out[2] = t1102*t925 + t1104*t926 + t1105*t927 + t1107 + t452;
-        out[3] = t1097*t823 + t1098*t822 + t1102*t934 + t1104*t935 + t1105*t936 + t1106*t937 + t454;
-        out[4] = t1097*t825 + t1098*t824 + t1102*t944 + t1104*t945 + t1105*t946 + t1106*t947 + t456;
-        out[5] = t1097*t827 + t1098*t826 + t1102*t952 + t1104*t953 + t1105*t954 + t1106*t948;
+        const double t1099 = (inv_gap3_2*inv_gap3_2)*(1.0 - 0.03171857697835623*zg3)*(0.5*zg3 - 0.015859288489178114);
+        const double t1100 = (inv_gap4_2*inv_gap4_2)*(1.0 - 0.029923505099917102*zg4)*(0.5*zg4 - 0.014961752549958551);
+        const double t1101 = -sin_cos_half0_2*t836 + t1099*t850 + t1100*t856;
+        const double t1102 = sin_cos_half0_2*t859 + t1099*t864 + t1100*t863;
+        const double t1103 = (inv_gap0_2*inv_gap0_2)*(0.04822235148012804*zg0 + 1.0)*(zg0 + 0.04822235148012804);
+        const double t1104 = (inv_gap1_2*inv_gap1_2)*(1.0 - 0.0799545473896381*zg1)*(zg1 - 0.0799545473896381);
+        const double t1105 = (inv_gap2_2*inv_gap2_2)*(1.0 - 0.011191289037880152*zg2)*(zg2 - 0.011191289037880152);
+        const double t1106 = sin_cos_half0_2*t877 + t1099*t893 + t1100*t897 + t1103*t796 + t1104*t805 + t1105*t868;
+        const double t1107 = 2.5000000000000004*t1105;
+        const double t1108 = H21_1*t1107 + sin_cos_half0_2*t900 + t1099*t903 + t1100*t906 + t1103*t798 + t1104*t806;
+        const double t1109 = H22_1*t1107 + sin_cos_half0_2*t908 + t1099*t911 + t1100*t912 + t1103*t800 + t1104*t807;
+        const double t1110 = sin_cos_half0_2*t914;
+        const double t1111 = t1101*t824 + t1102*t825 + t1110*t923;
+        out[0] = W20*t1101 + W21*t1102 + W22*t1110 + t1106*t792 + t1108*t797 + t1109*t799 + t447;
+        out[1] = t1106*t920 + t1108*t921 + t1109*t922 + t1111 + t449;
+        out[2] = t1106*t929 + t1108*t930 + t1109*t931 + t1111 + t452;
+        out[3] = t1101*t827 + t1102*t826 + t1106*t938 + t1108*t939 + t1109*t940 + t1110*t941 + t454;
+        out[4] = t1101*t829 + t1102*t828 + t1106*t948 + t1108*t949 + t1109*t950 + t1110*t951 + t456;
+        out[5] = t1101*t831 + t1102*t830 + t1106*t956 + t1108*t957 + t1109*t958 + t1110*t952;
     }
-    if (want & 0x80000u) {
+    if (want & 0x100000u) {
         const double zc0 = fmin(0.95, fmax(-0.95, z0_1));
         const double zc1 = fmin(0.95, fmax(-0.95, z1_1));
         const double zc2 = fmin(0.95, fmax(-0.95, z2_1));
@@ -3268,10 +3288,10 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = zc4;
         out[5] = z5_1;
     }
-    if (want & 0x100000u) {
-        out[0] = phi_total_1/t912;
+    if (want & 0x200000u) {
+        out[0] = phi_total_1/t916;
     }
-    if (want & 0x400000u) {
+    if (want & 0x800000u) {
         out[0] = W00;
         out[1] = W01;
         out[2] = W02;
@@ -3350,139 +3370,102 @@ int puma560_in_domain(const double *q)
     return puma560_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x100u) == PUMA560_OK;
 }
 
-/* D_q phi^T and the gravity torque g(q), stacked, for the control (13). */
-static int puma560_gradient_and_gravity(const double *q, double *grad_tau)
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
+int puma560_gradient_step(const double *q, double *qdot)
 {
-    return puma560_kernels(q, NULL, NULL, NULL, NULL, grad_tau, 12, 0x200u);
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, qdot, 6, 0x200u);
+}
+
+/* Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13), with gravity compensation. */
+int puma560_control(const double *q, const double *qdot, double *u)
+{
+    return puma560_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x400u);
 }
 
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite; the motors' reflected inertia G^2 J_m on the diagonal. */
 int puma560_mass_matrix(const double *q, double *M)
 {
-    return puma560_kernels(q, NULL, NULL, NULL, NULL, M, 36, 0x400u);
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, M, 36, 0x800u);
 }
 
 /* Gravity torque g(q) of (11): the generalised force that holds q against gravity. */
 int puma560_gravity_torque(const double *q, double *tau)
 {
-    return puma560_kernels(q, NULL, NULL, NULL, NULL, tau, 6, 0x800u);
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, tau, 6, 0x1000u);
 }
 
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int puma560_coriolis(const double *q, const double *qdot, double *c)
 {
-    return puma560_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x1000u);
+    return puma560_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
 /* f(H): the model coordinates of a pose in D, (33). */
 int puma560_pose_to_model(const double *H, double *z)
 {
-    return puma560_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x2000u);
+    return puma560_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int puma560_model_to_pose(const double *z, double *H)
 {
-    return puma560_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x4000u);
+    return puma560_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int puma560_pose_to_image(const double *H, double *y)
 {
-    return puma560_kernels(NULL, NULL, NULL, H, NULL, y, 16, 0x8000u);
+    return puma560_kernels(NULL, NULL, NULL, H, NULL, y, 16, 0x10000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int puma560_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return puma560_kernels(q, NULL, qdot, H, NULL, u, 6, 0x10000u);
+    return puma560_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int puma560_measured_metric(const double *H, const double *q, double *metric)
 {
-    return puma560_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x20000u);
+    return puma560_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int puma560_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return puma560_kernels(q, z, NULL, H, NULL, gradient, 6, 0x40000u);
+    return puma560_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int puma560_clamped_model(const double *H, const double *q, double *zc)
 {
-    return puma560_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x80000u);
+    return puma560_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int puma560_pose_nf(const double *H, const double *q, double *phi)
 {
-    return puma560_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x100000u);
+    return puma560_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
 }
 
 /* True iff f(H) keeps the step margin and trust radius from zm (measured). */
 static int puma560_pose_inside_margin(const double *H, const double *zm)
 {
-    return puma560_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x200000u) == PUMA560_OK;
+    return puma560_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x400000u) == PUMA560_OK;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
 static int puma560_world_pose(const double *q, double *W)
 {
-    return puma560_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x400000u);
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x800000u);
 }
 
 /* True iff every limited joint is strictly within its limits. */
 static int puma560_within_limits(const double *q)
 {
-    return puma560_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x800000u) == PUMA560_OK;
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x1000000u) == PUMA560_OK;
 }
 
-
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
-   constant -M^-1. */
-int puma560_gradient_step(const double *q, double *qdot)
-{
-    double grad[6];
-    const int rc = puma560_nf_gradient(q, grad);
-    if (rc != PUMA560_OK) {
-        puma560_fill_nan(qdot, 6);
-        return rc;
-    }
-    qdot[0] = (-1.0)*grad[0];
-    qdot[1] = (-1.0)*grad[1];
-    qdot[2] = (-1.0)*grad[2];
-    qdot[3] = (-1.0)*grad[3];
-    qdot[4] = (-1.0)*grad[4];
-    qdot[5] = (-1.0)*grad[5];
-    return PUMA560_OK;
-}
-
-/* Control u = -Kp D_q phi^T - K_d qdot + g(q), eq. (13): D_q phi^T by gradient_and_gravity (with g(q), the sines and cosines of q shared), then the damping. */
-int puma560_control(const double *q, const double *qdot, double *u)
-{
-    double grad[12];
-    const double *tau = grad + 6;
-    int rc;
-    if (!puma560_finite(q, 6) || !puma560_finite(qdot, 6)) {
-        puma560_fill_nan(u, 6);
-        return PUMA560_ERR_NONFINITE;
-    }
-    rc = puma560_gradient_and_gravity(q, grad);
-    if (rc != PUMA560_OK) {
-        puma560_fill_nan(u, 6);
-        return rc;
-    }
-    u[0] = -(10.0)*grad[0] - (1.0)*qdot[0] + tau[0];
-    u[1] = -(10.0)*grad[1] - (1.0)*qdot[1] + tau[1];
-    u[2] = -(10.0)*grad[2] - (1.0)*qdot[2] + tau[2];
-    u[3] = -(10.0)*grad[3] - (1.0)*qdot[3] + tau[3];
-    u[4] = -(10.0)*grad[4] - (1.0)*qdot[4] + tau[4];
-    u[5] = -(10.0)*grad[5] - (1.0)*qdot[5] + tau[5];
-    return PUMA560_OK;
-}
 
 /* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by mass_matrix
    (neither lowered again here), then the quadratic form. */

@@ -609,52 +609,53 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     double sin_half0_4 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0, inv_gap2_4 = 0.0, inv_gap3_4 = 0.0, inv_gap4_4 = 0.0, phi_bar_4 = 0.0, t205 = 0.0;
     double half_angle0_3 = 0.0, sin_half0_3 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0, inv_gap4_3 = 0.0, phi_bar_3 = 0.0;
     double t211 = 0.0, sin_cos_half0_3 = 0.0, t212 = 0.0, t213 = 0.0, t214 = 0.0, t215 = 0.0, t216 = 0.0, t217 = 0.0;
-    double t218 = 0.0, dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0, dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0;
-    double dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0, dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0;
-    double dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0;
-    double dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t244 = 0.0, t245 = 0.0, t246 = 0.0;
-    double t250 = 0.0, t251 = 0.0, t252 = 0.0, t253 = 0.0, t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0;
-    double t261 = 0.0, t262 = 0.0, t263 = 0.0, t264 = 0.0, t265 = 0.0, t266 = 0.0, t267 = 0.0, t271 = 0.0;
-    double t272 = 0.0, t273 = 0.0, t274 = 0.0, t275 = 0.0, t276 = 0.0, t277 = 0.0, t278 = 0.0, t279 = 0.0;
-    double t280 = 0.0, t281 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, cos_half0_2 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0;
-    double inv_gap2_2 = 0.0, inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, sin_half_sq0_2 = 0.0, sin_cos_half0_2 = 0.0, phi_bar_2 = 0.0, t383 = 0.0;
-    if ((want & 0x1f8fcfu) && !spatial_finite(q, 6)) {
+    double t218 = 0.0, t219 = 0.0, t220 = 0.0, t221 = 0.0, t223 = 0.0, t224 = 0.0, t225 = 0.0, t226 = 0.0;
+    double dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0, dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0;
+    double dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0, dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0;
+    double dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0;
+    double dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t251 = 0.0, t252 = 0.0, t253 = 0.0, t257 = 0.0;
+    double t258 = 0.0, t259 = 0.0, t260 = 0.0, t261 = 0.0, t262 = 0.0, t263 = 0.0, t264 = 0.0, t268 = 0.0;
+    double t269 = 0.0, t270 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, t278 = 0.0, t279 = 0.0;
+    double t280 = 0.0, t281 = 0.0, t282 = 0.0, t283 = 0.0, t284 = 0.0, t285 = 0.0, t286 = 0.0, t287 = 0.0;
+    double t288 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, cos_half0_2 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, inv_gap2_2 = 0.0;
+    double inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, sin_half_sq0_2 = 0.0, sin_cos_half0_2 = 0.0, phi_bar_2 = 0.0, t390 = 0.0;
+    if ((want & 0x7e3fcfu) && !spatial_finite(q, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x22030u) && !spatial_finite(z, 6)) {
+    if ((want & 0x88030u) && !spatial_finite(z, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x8800u) && !spatial_finite(qdot, 6)) {
+    if ((want & 0x22400u) && !spatial_finite(qdot, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0xfd000u) && !spatial_finite(H, 16)) {
+    if ((want & 0x3f4000u) && !spatial_finite(H, 16)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x100000u) && !spatial_finite(zm, 6)) {
+    if ((want & 0x400000u) && !spatial_finite(zm, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if (want & 0x178fcfu) {
+    if (want & 0x5e3fcfu) {
         q0 = q[0];
     }
-    if (want & 0x138bcfu) {
+    if (want & 0x4e2fcfu) {
         q1 = q[1];
     }
-    if (want & 0x178fcfu) {
+    if (want & 0x5e3fcfu) {
         q2 = q[2];
     }
-    if (want & 0x100bcfu) {
+    if (want & 0x402fcfu) {
         q3 = q[3];
         q4 = q[4];
     }
-    if (want & 0xac7u) {
+    if (want & 0x2ec7u) {
         q5 = q[5];
     }
-    if (want & 0x2030u) {
+    if (want & 0x8030u) {
         z0_2 = z[0];
         z1_2 = z[1];
         z2_2 = z[2];
@@ -662,7 +663,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         z4_2 = z[4];
         z5_2 = z[5];
     }
-    if (want & 0x8800u) {
+    if (want & 0x22400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -670,35 +671,35 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0xcd000u) {
+    if (want & 0x334000u) {
         H00_1 = H[0];
         H01_1 = H[1];
     }
-    if (want & 0xdd000u) {
+    if (want & 0x374000u) {
         H02_1 = H[2];
     }
-    if (want & 0xfd000u) {
+    if (want & 0x3f4000u) {
         H03_1 = H[3];
     }
-    if (want & 0x4000u) {
+    if (want & 0x10000u) {
         H10_1 = H[4];
         H11_1 = H[5];
     }
-    if (want & 0xdd000u) {
+    if (want & 0x374000u) {
         H12_1 = H[6];
         H13_1 = H[7];
     }
-    if (want & 0xcd000u) {
+    if (want & 0x334000u) {
         H20_1 = H[8];
         H21_1 = H[9];
     }
-    if (want & 0xdd000u) {
+    if (want & 0x374000u) {
         H22_1 = H[10];
     }
-    if (want & 0xfd000u) {
+    if (want & 0x3f4000u) {
         H23_1 = H[11];
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -706,14 +707,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         zm0_1 = zm[0];
         zm1_1 = zm[1];
         zm2_1 = zm[2];
         zm3_1 = zm[3];
         zm4_1 = zm[4];
     }
-    if (want & 0x4000u) {
+    if (want & 0x10000u) {
         const double t0 = 0.06*H20_1;
         const double t1 = 0.03888888888888889*H21_1;
         const double t2 = 0.05*H20_1;
@@ -760,22 +761,22 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             return SPATIAL_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0xf9000u) {
+    if (want & 0x3e4000u) {
         t13 = (H03_1*H03_1) + (H23_1*H23_1);
         if (!(H23_1 > 0.0 && t13 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0xd9000u) {
+    if (want & 0x364000u) {
         T_norm = sqrt((H13_1*H13_1) + t13);
         T_xz = sqrt(t13);
     }
-    if (want & 0x89000u) {
+    if (want & 0x224000u) {
         z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
         z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
     }
-    if (want & 0xd9000u) {
+    if (want & 0x364000u) {
         z2_1 = 2.0*H23_1 - 2.0;
         const double t14 = (1.0/T_xz);
         t15 = H23_1*t14;
@@ -790,7 +791,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
         z4_1 = 1.0*atan2(Rp02, cos_psi);
     }
-    if (want & 0x89000u) {
+    if (want & 0x224000u) {
         const double one_minus_z0_2 = 1.0 - z0_1;
         const double one_minus_z1_2 = 1.0 - z1_1;
         const double one_minus_z2_2 = 1.0 - z2_1;
@@ -807,13 +808,13 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         gap3_2 = one_minus_z3_2*one_plus_z3_2;
         gap4_2 = one_minus_z4_2*one_plus_z4_2;
     }
-    if (want & 0x81000u) {
+    if (want & 0x204000u) {
         if (!(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x2030u) {
+    if (want & 0x8030u) {
         const double one_minus_z0_4 = 1.0 - z0_2;
         const double one_minus_z1_4 = 1.0 - z1_2;
         const double one_minus_z2_4 = 1.0 - z2_2;
@@ -834,29 +835,29 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             return SPATIAL_ERR_OUTSIDE_MODEL;
         }
     }
-    if (want & 0x178fcfu) {
+    if (want & 0x5e3fcfu) {
         t20 = (q0*q0) + (q2*q2);
     }
-    if (want & 0x1781ccu) {
+    if (want & 0x5e07ccu) {
         if (!(q2 > 0.0 && t20 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x1001ccu) {
+    if (want & 0x4007ccu) {
         z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
         z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
         z2 = 2.0*q2 - 2.0;
         z3 = 1.0*q3;
         z4 = 1.0*q4;
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         if (!(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0_1) > 0.0 && 0.5 - fabs(z1 - zm1_1) > 0.0 && 0.5 - fabs(z2 - zm2_1) > 0.0 && 0.5 - fabs(z3 - zm3_1) > 0.0 && 0.5 - fabs(z4 - zm4_1) > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double one_minus_z0_1 = 1.0 - zg0;
         const double one_minus_z1_1 = 1.0 - zg1;
         const double one_minus_z2_1 = 1.0 - zg2;
@@ -877,7 +878,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x50000u) {
+    if (want & 0x140000u) {
         z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
         z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
         if (!(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
@@ -885,13 +886,13 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x8000u) {
+    if (want & 0x20000u) {
         if (!(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0x1ccu) {
+    if (want & 0x7ccu) {
         const double one_minus_z0_3 = 1.0 - z0;
         const double one_minus_z1_3 = 1.0 - z1;
         const double one_minus_z2_3 = 1.0 - z2;
@@ -912,13 +913,13 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             return SPATIAL_ERR_OUTSIDE_DOMAIN;
         }
     }
-    if (want & 0xe03u) {
+    if (want & 0x3803u) {
         if (!(q2 > 0.0 && t20 > 0.0)) {
             spatial_fill_nan(out, n);
             return SPATIAL_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0xa03u) {
+    if (want & 0x2803u) {
         t21 = cos(q5);
         t22 = sqrt(t20);
         t23 = (1.0/t22);
@@ -958,7 +959,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             return SPATIAL_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0xa03u) {
+    if (want & 0x2803u) {
         t47 = q2*t25;
         t48 = q0*t32;
         t49 = q1*t48;
@@ -975,7 +976,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             return SPATIAL_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0xa03u) {
+    if (want & 0x2803u) {
         H00 = t21*t47 + t31*t48 - t36*t49;
         H01 = q0*t32*t37 - t27*t47 - t39*t49;
         H10 = t31*t40 + t35*t52;
@@ -1031,7 +1032,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         t67 = t30*t66;
         t68 = q0*q1;
     }
-    if (want & 0xa02u) {
+    if (want & 0x2802u) {
         t69 = (1.0/((q0*q0) + (q1*q1) + (q2*q2)));
     }
     if (want & 0x2u) {
@@ -1054,7 +1055,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         t86 = t35*t64;
         t87 = t31*t66;
     }
-    if (want & 0xa02u) {
+    if (want & 0x2802u) {
         t88 = t21*t24;
     }
     if (want & 0x2u) {
@@ -1255,18 +1256,18 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = z4;
         out[5] = q5;
     }
-    if (want & 0x38088u) {
+    if (want & 0xe0688u) {
         t199 = 0.40000000000000024*q2 - 0.07700857736417649;
         t200 = 0.29999999999999993*q2 - 0.07464889007964853;
         jm0 = (1.0/t199);
     }
-    if (want & 0x10008u) {
+    if (want & 0x40008u) {
         jm2 = -0.40000000000000024*q0/(t199*t199);
     }
-    if (want & 0x38088u) {
+    if (want & 0xe0688u) {
         jm7 = (1.0/t200);
     }
-    if (want & 0x10008u) {
+    if (want & 0x40008u) {
         jm8 = -0.29999999999999993*q1/(t200*t200);
     }
     if (want & 0x8u) {
@@ -1342,7 +1343,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = (inv_gap4_4*inv_gap4_4)*t206*(0.1*z4_2 + 1.0)*(0.5*z4_2 + 0.05);
         out[5] = sin_cos_half0_4*t206;
     }
-    if (want & 0xc0u) {
+    if (want & 0x6c0u) {
         half_angle0_3 = (0.5)*q5 - 0.2;
         sin_half0_3 = sin(half_angle0_3);
         inv_gap0_3 = (1.0/gap0_3);
@@ -1366,182 +1367,209 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     if (want & 0x40u) {
         out[0] = phi_bar_3/t211;
     }
-    if (want & 0x80u) {
+    if (want & 0x680u) {
         const double cos_half0_3 = cos(half_angle0_3);
         sin_cos_half0_3 = cos_half0_3*sin_half0_3;
         t212 = (1.0/(t211*t211));
         t213 = (inv_gap0_3*inv_gap0_3)*t212*(1.0 - 0.15480287244771676*z0)*(z0 - 0.15480287244771676);
-        t214 = (inv_gap1_3*inv_gap1_3)*t212*(0.13312559237273455*z1 + 1.0)*(z1 + 0.13312559237273455);
+        t214 = jm0*t213;
+        t215 = (inv_gap1_3*inv_gap1_3)*t212*(0.13312559237273455*z1 + 1.0)*(z1 + 0.13312559237273455);
+        t216 = jm7*t215;
     }
-    if (want & 0x38080u) {
-        t215 = (jm0*jm0);
+    if (want & 0xe0680u) {
+        t217 = (jm0*jm0);
     }
-    if (want & 0x28080u) {
-        t216 = 0.40000000000000024*q0*t215;
+    if (want & 0xa0680u) {
+        t218 = 0.40000000000000024*q0*t217;
     }
-    if (want & 0x38080u) {
-        t217 = (jm7*jm7);
+    if (want & 0xe0680u) {
+        t219 = (jm7*jm7);
     }
-    if (want & 0x28080u) {
-        t218 = 0.29999999999999993*q1*t217;
+    if (want & 0xa0680u) {
+        t220 = 0.29999999999999993*q1*t219;
+    }
+    if (want & 0x680u) {
+        t221 = -2.0*(inv_gap2_3*inv_gap2_3)*t212*z2 + t213*t218 + t215*t220;
+        const double t222 = 1.0*t212;
+        t223 = (inv_gap3_3*inv_gap3_3)*t222*(1.0 - 0.2*z3)*(0.5*z3 - 0.1);
+        t224 = (inv_gap4_3*inv_gap4_3)*t222*(0.1*z4 + 1.0)*(0.5*z4 + 0.05);
+        t225 = sin_cos_half0_3*t212;
     }
     if (want & 0x80u) {
-        const double t219 = 1.0*t212;
-        out[0] = jm0*t213;
-        out[1] = jm7*t214;
-        out[2] = 2.0*(inv_gap2_3*inv_gap2_3)*t212*z2 - t213*t216 - t214*t218;
-        out[3] = (inv_gap3_3*inv_gap3_3)*t219*(1.0 - 0.2*z3)*(0.5*z3 - 0.1);
-        out[4] = (inv_gap4_3*inv_gap4_3)*t219*(0.1*z4 + 1.0)*(0.5*z4 + 0.05);
-        out[5] = sin_cos_half0_3*t212;
+        out[0] = t214;
+        out[1] = t216;
+        out[2] = -t221;
+        out[3] = t223;
+        out[4] = t224;
+        out[5] = t225;
     }
-    if (want & 0xa00u) {
-        const double t220 = t23*t32;
-        const double t221 = q2*t220;
-        const double t222 = t21*t24;
-        const double t223 = q0*q1;
-        const double t224 = t23*t69;
-        const double t225 = t223*t224;
-        const double t226 = q1*q2;
-        const double t227 = t32/t20;
-        const double t228 = t226*t227;
-        const double t229 = t24*t27;
-        const double t230 = t224*t29;
-        const double t231 = t24*t26;
-        const double t232 = t24*t30;
-        const double t233 = t22*t69;
-        const double t234 = q0*t220;
-        const double t235 = t223*t227;
-        dyn_jw0_0 = t221*t35 + t222*t225 + t228*t31;
-        dyn_jw0_1 = t221*t38 - t225*t229 + t228*t37;
-        dyn_jw0_2 = -t221*t231 + t223*t230 + t228*t232;
-        dyn_jw1_0 = -t222*t233;
-        dyn_jw1_1 = t229*t233;
-        dyn_jw1_2 = -t233*t29;
-        dyn_jw2_0 = q1*q2*t21*t23*t24*t69 - t234*t35 - t235*t31;
-        dyn_jw2_1 = -t224*t226*t229 - t234*t38 - t235*t37;
-        dyn_jw2_2 = t226*t230 + t231*t234 - t232*t235;
-        dyn_jw3_1 = -t229;
+    if (want & 0x200u) {
+        out[0] = -t214;
+        out[1] = -t216;
+        out[2] = t221;
+        out[3] = -t223;
+        out[4] = -t224;
+        out[5] = -t225;
+    }
+    if (want & 0x20400u) {
+        t226 = -qd2;
+    }
+    if (want & 0x400u) {
+        out[0] = -qd0 - t214;
+        out[1] = -qd1 - t216;
+        out[2] = t221 + t226;
+        out[3] = -qd3 - t223;
+        out[4] = -qd4 - t224;
+        out[5] = -qd5 - t225;
+    }
+    if (want & 0x2800u) {
+        const double t227 = t23*t32;
+        const double t228 = q2*t227;
+        const double t229 = t21*t24;
+        const double t230 = q0*q1;
+        const double t231 = t23*t69;
+        const double t232 = t230*t231;
+        const double t233 = q1*q2;
+        const double t234 = t32/t20;
+        const double t235 = t233*t234;
+        const double t236 = t24*t27;
+        const double t237 = t231*t29;
+        const double t238 = t24*t26;
+        const double t239 = t24*t30;
+        const double t240 = t22*t69;
+        const double t241 = q0*t227;
+        const double t242 = t230*t234;
+        dyn_jw0_0 = t228*t35 + t229*t232 + t235*t31;
+        dyn_jw0_1 = t228*t38 - t232*t236 + t235*t37;
+        dyn_jw0_2 = -t228*t238 + t230*t237 + t235*t239;
+        dyn_jw1_0 = -t229*t240;
+        dyn_jw1_1 = t236*t240;
+        dyn_jw1_2 = -t240*t29;
+        dyn_jw2_0 = q1*q2*t21*t23*t24*t69 - t241*t35 - t242*t31;
+        dyn_jw2_1 = -t231*t233*t236 - t241*t38 - t242*t37;
+        dyn_jw2_2 = t233*t237 + t238*t241 - t239*t242;
+        dyn_jw3_1 = -t236;
         dyn_jv5_0 = -0.001111111111111108*H00;
         dyn_jv5_1 = -0.001111111111111108*H10;
         dyn_jv5_2 = -0.001111111111111108*H20;
-        const double t236 = 0.001111111111111108*dyn_jw0_2;
-        const double t237 = 0.005*H01 - 0.001111111111111108*H02;
-        const double t238 = 0.005*H11 - 0.001111111111111108*H12;
-        const double t239 = 0.005*H21 - 0.001111111111111108*H22;
-        const double t240 = 0.001111111111111108*dyn_jw1_2;
-        const double t241 = 0.001111111111111108*dyn_jw2_2;
-        const double t242 = 0.001111111111111108*t29;
-        const double t243 = 0.005*t21;
-        dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t236 - dyn_jw0_0*t237 + 1.0;
-        dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t236 - dyn_jw0_0*t238;
-        dyn_jv0_2 = 0.005*H20*dyn_jw0_1 - H20*t236 - dyn_jw0_0*t239;
-        dyn_jv1_0 = 0.005*H00*dyn_jw1_1 - H00*t240 - dyn_jw1_0*t237;
-        dyn_jv1_1 = 0.005*H10*dyn_jw1_1 - H10*t240 - dyn_jw1_0*t238 + 1.0;
-        dyn_jv1_2 = 0.005*H20*dyn_jw1_1 - H20*t240 - dyn_jw1_0*t239;
-        dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t241 - dyn_jw2_0*t237;
-        dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t241 - dyn_jw2_0*t238;
-        dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t241 - dyn_jw2_0*t239 + 1.0;
-        dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t242 - t237*t88;
-        dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t242 - t238*t88;
-        dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t242 - t239*t88;
-        dyn_jv4_0 = H00*t243 - t237*t27;
-        dyn_jv4_1 = H10*t243 - t238*t27;
-        dyn_jv4_2 = H20*t243 - t239*t27;
-        t244 = 0.5*dyn_jv0_0;
-        t245 = 0.5*dyn_jv0_1;
-        t246 = 0.5*dyn_jv0_2;
+        const double t243 = 0.001111111111111108*dyn_jw0_2;
+        const double t244 = 0.005*H01 - 0.001111111111111108*H02;
+        const double t245 = 0.005*H11 - 0.001111111111111108*H12;
+        const double t246 = 0.005*H21 - 0.001111111111111108*H22;
+        const double t247 = 0.001111111111111108*dyn_jw1_2;
+        const double t248 = 0.001111111111111108*dyn_jw2_2;
+        const double t249 = 0.001111111111111108*t29;
+        const double t250 = 0.005*t21;
+        dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t243 - dyn_jw0_0*t244 + 1.0;
+        dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t243 - dyn_jw0_0*t245;
+        dyn_jv0_2 = 0.005*H20*dyn_jw0_1 - H20*t243 - dyn_jw0_0*t246;
+        dyn_jv1_0 = 0.005*H00*dyn_jw1_1 - H00*t247 - dyn_jw1_0*t244;
+        dyn_jv1_1 = 0.005*H10*dyn_jw1_1 - H10*t247 - dyn_jw1_0*t245 + 1.0;
+        dyn_jv1_2 = 0.005*H20*dyn_jw1_1 - H20*t247 - dyn_jw1_0*t246;
+        dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t248 - dyn_jw2_0*t244;
+        dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t248 - dyn_jw2_0*t245;
+        dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t248 - dyn_jw2_0*t246 + 1.0;
+        dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t249 - t244*t88;
+        dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t249 - t245*t88;
+        dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t249 - t246*t88;
+        dyn_jv4_0 = H00*t250 - t244*t27;
+        dyn_jv4_1 = H10*t250 - t245*t27;
+        dyn_jv4_2 = H20*t250 - t246*t27;
+        t251 = 0.5*dyn_jv0_0;
+        t252 = 0.5*dyn_jv0_1;
+        t253 = 0.5*dyn_jv0_2;
     }
-    if (want & 0x200u) {
-        const double t247 = 0.000604*dyn_jw0_0;
-        const double t248 = 0.001071*dyn_jw0_1;
-        const double t249 = 0.001667*dyn_jw0_2;
-        t250 = dyn_jv1_0*t244 + dyn_jv1_1*t245 + dyn_jv1_2*t246 + dyn_jw1_0*t247 + dyn_jw1_1*t248 + dyn_jw1_2*t249;
-        t251 = dyn_jv2_0*t244 + dyn_jv2_1*t245 + dyn_jv2_2*t246 + dyn_jw2_0*t247 + dyn_jw2_1*t248 + dyn_jw2_2*t249;
-        t252 = dyn_jv3_0*t244 + dyn_jv3_1*t245 + dyn_jv3_2*t246 + dyn_jw3_1*t248 + t247*t88 + t249*t29;
-        t253 = dyn_jv4_0*t244 + dyn_jv4_1*t245 + dyn_jv4_2*t246 + t21*t248 + t247*t27;
-        t254 = dyn_jv5_0*t244 + dyn_jv5_1*t245 + dyn_jv5_2*t246 + t249;
+    if (want & 0x800u) {
+        const double t254 = 0.000604*dyn_jw0_0;
+        const double t255 = 0.001071*dyn_jw0_1;
+        const double t256 = 0.001667*dyn_jw0_2;
+        t257 = dyn_jv1_0*t251 + dyn_jv1_1*t252 + dyn_jv1_2*t253 + dyn_jw1_0*t254 + dyn_jw1_1*t255 + dyn_jw1_2*t256;
+        t258 = dyn_jv2_0*t251 + dyn_jv2_1*t252 + dyn_jv2_2*t253 + dyn_jw2_0*t254 + dyn_jw2_1*t255 + dyn_jw2_2*t256;
+        t259 = dyn_jv3_0*t251 + dyn_jv3_1*t252 + dyn_jv3_2*t253 + dyn_jw3_1*t255 + t254*t88 + t256*t29;
+        t260 = dyn_jv4_0*t251 + dyn_jv4_1*t252 + dyn_jv4_2*t253 + t21*t255 + t254*t27;
+        t261 = dyn_jv5_0*t251 + dyn_jv5_1*t252 + dyn_jv5_2*t253 + t256;
     }
-    if (want & 0xa00u) {
-        t255 = 0.5*dyn_jv1_0;
-        t256 = 0.5*dyn_jv1_1;
-        t257 = 0.5*dyn_jv1_2;
+    if (want & 0x2800u) {
+        t262 = 0.5*dyn_jv1_0;
+        t263 = 0.5*dyn_jv1_1;
+        t264 = 0.5*dyn_jv1_2;
     }
-    if (want & 0x200u) {
-        const double t258 = 0.000604*dyn_jw1_0;
-        const double t259 = 0.001071*dyn_jw1_1;
-        const double t260 = 0.001667*dyn_jw1_2;
-        t261 = dyn_jv2_0*t255 + dyn_jv2_1*t256 + dyn_jv2_2*t257 + dyn_jw2_0*t258 + dyn_jw2_1*t259 + dyn_jw2_2*t260;
-        t262 = dyn_jv3_0*t255 + dyn_jv3_1*t256 + dyn_jv3_2*t257 + dyn_jw3_1*t259 + t258*t88 + t260*t29;
-        t263 = dyn_jv4_0*t255 + dyn_jv4_1*t256 + dyn_jv4_2*t257 + t21*t259 + t258*t27;
-        t264 = dyn_jv5_0*t255 + dyn_jv5_1*t256 + dyn_jv5_2*t257 + t260;
+    if (want & 0x800u) {
+        const double t265 = 0.000604*dyn_jw1_0;
+        const double t266 = 0.001071*dyn_jw1_1;
+        const double t267 = 0.001667*dyn_jw1_2;
+        t268 = dyn_jv2_0*t262 + dyn_jv2_1*t263 + dyn_jv2_2*t264 + dyn_jw2_0*t265 + dyn_jw2_1*t266 + dyn_jw2_2*t267;
+        t269 = dyn_jv3_0*t262 + dyn_jv3_1*t263 + dyn_jv3_2*t264 + dyn_jw3_1*t266 + t265*t88 + t267*t29;
+        t270 = dyn_jv4_0*t262 + dyn_jv4_1*t263 + dyn_jv4_2*t264 + t21*t266 + t265*t27;
+        t271 = dyn_jv5_0*t262 + dyn_jv5_1*t263 + dyn_jv5_2*t264 + t267;
     }
-    if (want & 0xa00u) {
-        t265 = 0.5*dyn_jv2_0;
-        t266 = 0.5*dyn_jv2_1;
-        t267 = 0.5*dyn_jv2_2;
+    if (want & 0x2800u) {
+        t272 = 0.5*dyn_jv2_0;
+        t273 = 0.5*dyn_jv2_1;
+        t274 = 0.5*dyn_jv2_2;
     }
-    if (want & 0x200u) {
-        const double t268 = 0.000604*dyn_jw2_0;
-        const double t269 = 0.001071*dyn_jw2_1;
-        const double t270 = 0.001667*dyn_jw2_2;
-        t271 = dyn_jv3_0*t265 + dyn_jv3_1*t266 + dyn_jv3_2*t267 + dyn_jw3_1*t269 + t268*t88 + t270*t29;
-        t272 = dyn_jv4_0*t265 + dyn_jv4_1*t266 + dyn_jv4_2*t267 + t21*t269 + t268*t27;
-        t273 = dyn_jv5_0*t265 + dyn_jv5_1*t266 + dyn_jv5_2*t267 + t270;
+    if (want & 0x800u) {
+        const double t275 = 0.000604*dyn_jw2_0;
+        const double t276 = 0.001071*dyn_jw2_1;
+        const double t277 = 0.001667*dyn_jw2_2;
+        t278 = dyn_jv3_0*t272 + dyn_jv3_1*t273 + dyn_jv3_2*t274 + dyn_jw3_1*t276 + t275*t88 + t277*t29;
+        t279 = dyn_jv4_0*t272 + dyn_jv4_1*t273 + dyn_jv4_2*t274 + t21*t276 + t27*t275;
+        t280 = dyn_jv5_0*t272 + dyn_jv5_1*t273 + dyn_jv5_2*t274 + t277;
     }
-    if (want & 0xa00u) {
-        t274 = 0.5*dyn_jv3_0;
-        t275 = 0.5*dyn_jv3_1;
-        t276 = 0.5*dyn_jv3_2;
+    if (want & 0x2800u) {
+        t281 = 0.5*dyn_jv3_0;
+        t282 = 0.5*dyn_jv3_1;
+        t283 = 0.5*dyn_jv3_2;
     }
-    if (want & 0x200u) {
-        t277 = dyn_jv4_0*t274 + dyn_jv4_1*t275 + dyn_jv4_2*t276 + 0.001071*dyn_jw3_1*t21 + 0.000604*t27*t88;
-        t278 = dyn_jv5_0*t274 + dyn_jv5_1*t275 + dyn_jv5_2*t276 + 0.001667*t29;
+    if (want & 0x800u) {
+        t284 = dyn_jv4_0*t281 + dyn_jv4_1*t282 + dyn_jv4_2*t283 + 0.001071*dyn_jw3_1*t21 + 0.000604*t27*t88;
+        t285 = dyn_jv5_0*t281 + dyn_jv5_1*t282 + dyn_jv5_2*t283 + 0.001667*t29;
     }
-    if (want & 0xa00u) {
-        t279 = 0.5*dyn_jv4_0;
-        t280 = 0.5*dyn_jv4_1;
-        t281 = 0.5*dyn_jv4_2;
+    if (want & 0x2800u) {
+        t286 = 0.5*dyn_jv4_0;
+        t287 = 0.5*dyn_jv4_1;
+        t288 = 0.5*dyn_jv4_2;
     }
-    if (want & 0x200u) {
-        const double t282 = dyn_jv5_0*t279 + dyn_jv5_1*t280 + dyn_jv5_2*t281;
+    if (want & 0x800u) {
+        const double t289 = dyn_jv5_0*t286 + dyn_jv5_1*t287 + dyn_jv5_2*t288;
         out[0] = 0.5*(dyn_jv0_0*dyn_jv0_0) + 0.5*(dyn_jv0_1*dyn_jv0_1) + 0.5*(dyn_jv0_2*dyn_jv0_2) + 0.000604*(dyn_jw0_0*dyn_jw0_0) + 0.001071*(dyn_jw0_1*dyn_jw0_1) + 0.001667*(dyn_jw0_2*dyn_jw0_2);
-        out[1] = t250;
-        out[2] = t251;
-        out[3] = t252;
-        out[4] = t253;
-        out[5] = t254;
-        out[6] = t250;
+        out[1] = t257;
+        out[2] = t258;
+        out[3] = t259;
+        out[4] = t260;
+        out[5] = t261;
+        out[6] = t257;
         out[7] = 0.5*(dyn_jv1_0*dyn_jv1_0) + 0.5*(dyn_jv1_1*dyn_jv1_1) + 0.5*(dyn_jv1_2*dyn_jv1_2) + 0.000604*(dyn_jw1_0*dyn_jw1_0) + 0.001071*(dyn_jw1_1*dyn_jw1_1) + 0.001667*(dyn_jw1_2*dyn_jw1_2);
-        out[8] = t261;
-        out[9] = t262;
-        out[10] = t263;
-        out[11] = t264;
-        out[12] = t251;
-        out[13] = t261;
+        out[8] = t268;
+        out[9] = t269;
+        out[10] = t270;
+        out[11] = t271;
+        out[12] = t258;
+        out[13] = t268;
         out[14] = 0.5*(dyn_jv2_0*dyn_jv2_0) + 0.5*(dyn_jv2_1*dyn_jv2_1) + 0.5*(dyn_jv2_2*dyn_jv2_2) + 0.000604*(dyn_jw2_0*dyn_jw2_0) + 0.001071*(dyn_jw2_1*dyn_jw2_1) + 0.001667*(dyn_jw2_2*dyn_jw2_2);
-        out[15] = t271;
-        out[16] = t272;
-        out[17] = t273;
-        out[18] = t252;
-        out[19] = t262;
-        out[20] = t271;
+        out[15] = t278;
+        out[16] = t279;
+        out[17] = t280;
+        out[18] = t259;
+        out[19] = t269;
+        out[20] = t278;
         out[21] = 0.5*(dyn_jv3_0*dyn_jv3_0) + 0.5*(dyn_jv3_1*dyn_jv3_1) + 0.5*(dyn_jv3_2*dyn_jv3_2) + 0.001071*(dyn_jw3_1*dyn_jw3_1) + 0.001667*(t29*t29) + 0.000604*(t88*t88);
-        out[22] = t277;
-        out[23] = t278;
-        out[24] = t253;
-        out[25] = t263;
-        out[26] = t272;
-        out[27] = t277;
+        out[22] = t284;
+        out[23] = t285;
+        out[24] = t260;
+        out[25] = t270;
+        out[26] = t279;
+        out[27] = t284;
         out[28] = 0.5*(dyn_jv4_0*dyn_jv4_0) + 0.5*(dyn_jv4_1*dyn_jv4_1) + 0.5*(dyn_jv4_2*dyn_jv4_2) + 0.001071*(t21*t21) + 0.000604*(t27*t27);
-        out[29] = t282;
-        out[30] = t254;
-        out[31] = t264;
-        out[32] = t273;
-        out[33] = t278;
-        out[34] = t282;
+        out[29] = t289;
+        out[30] = t261;
+        out[31] = t271;
+        out[32] = t280;
+        out[33] = t285;
+        out[34] = t289;
         out[35] = 0.5*(dyn_jv5_0*dyn_jv5_0) + 0.5*(dyn_jv5_1*dyn_jv5_1) + 0.5*(dyn_jv5_2*dyn_jv5_2) + 0.001667;
     }
-    if (want & 0x400u) {
+    if (want & 0x1000u) {
         out[0] = 0.0;
         out[1] = 0.0;
         out[2] = 0.0;
@@ -1549,97 +1577,97 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = 0.0;
         out[5] = 0.0;
     }
-    if (want & 0x800u) {
-        const double t283 = qd4*t27;
-        const double t284 = qd3*t29 + qd5;
-        const double t285 = qd1*t69;
-        const double t286 = t23*t69;
-        const double t287 = q1*qd0;
-        const double t288 = q2*qd2*t286;
-        const double t289 = t23*t32;
-        const double t290 = qd2*t289;
-        const double t291 = (1.0/t20);
-        const double t292 = t291*t32;
-        const double t293 = q1*qd2;
-        const double t294 = t292*t293;
-        const double t295 = q0*qd0;
-        const double t296 = (t69*t69);
-        const double t297 = 2.0*t296;
-        const double t298 = (q1*q1);
-        const double t299 = t23*t297;
-        const double t300 = t298*t299;
-        const double t301 = t23*t285;
-        const double t302 = (1.0/(t22*t22*t22));
-        const double t303 = t302*t69;
-        const double t304 = t293*t303;
-        const double t305 = q0*q2;
-        const double t306 = (q0*q0);
-        const double t307 = t287*t306;
-        const double t308 = q0*q2*t23*t297;
-        const double t309 = t287*t305;
-        const double t310 = (q2*q2);
-        const double t311 = (t32*t32*t32);
-        const double t312 = t23*t311;
-        const double t313 = q0*t293;
-        const double t314 = q2*t312;
-        const double t315 = t302*t32;
-        const double t316 = q0*qd2;
-        const double t317 = qd0*t310;
-        const double t318 = q2*t295;
-        const double t319 = t291*t311;
-        const double t320 = t298*t319;
-        const double t321 = (1.0/(t20*t20));
-        const double t322 = 2.0*t32*t321;
-        const double t323 = q2*t313;
-        const double t324 = t287*t319;
-        const double t325 = qd3*t24;
-        const double dyn_w_0 = dyn_jw0_0*qd0 + dyn_jw1_0*qd1 + dyn_jw2_0*qd2 + qd3*t88 + t283;
+    if (want & 0x2000u) {
+        const double t290 = qd4*t27;
+        const double t291 = qd3*t29 + qd5;
+        const double t292 = qd1*t69;
+        const double t293 = t23*t69;
+        const double t294 = q1*qd0;
+        const double t295 = q2*qd2*t293;
+        const double t296 = t23*t32;
+        const double t297 = qd2*t296;
+        const double t298 = (1.0/t20);
+        const double t299 = t298*t32;
+        const double t300 = q1*qd2;
+        const double t301 = t299*t300;
+        const double t302 = q0*qd0;
+        const double t303 = (t69*t69);
+        const double t304 = 2.0*t303;
+        const double t305 = (q1*q1);
+        const double t306 = t23*t304;
+        const double t307 = t305*t306;
+        const double t308 = t23*t292;
+        const double t309 = (1.0/(t22*t22*t22));
+        const double t310 = t309*t69;
+        const double t311 = t300*t310;
+        const double t312 = q0*q2;
+        const double t313 = (q0*q0);
+        const double t314 = t294*t313;
+        const double t315 = q0*q2*t23*t304;
+        const double t316 = t294*t312;
+        const double t317 = (q2*q2);
+        const double t318 = (t32*t32*t32);
+        const double t319 = t23*t318;
+        const double t320 = q0*t300;
+        const double t321 = q2*t319;
+        const double t322 = t309*t32;
+        const double t323 = q0*qd2;
+        const double t324 = qd0*t317;
+        const double t325 = q2*t302;
+        const double t326 = t298*t318;
+        const double t327 = t305*t326;
+        const double t328 = (1.0/(t20*t20));
+        const double t329 = 2.0*t32*t328;
+        const double t330 = q2*t320;
+        const double t331 = t294*t326;
+        const double t332 = qd3*t24;
+        const double dyn_w_0 = dyn_jw0_0*qd0 + dyn_jw1_0*qd1 + dyn_jw2_0*qd2 + qd3*t88 + t290;
         const double dyn_w_1 = dyn_jw0_1*qd0 + dyn_jw1_1*qd1 + dyn_jw2_1*qd2 + dyn_jw3_1*qd3 + qd4*t21;
-        const double dyn_w_2 = dyn_jw0_2*qd0 + dyn_jw1_2*qd1 + dyn_jw2_2*qd2 + t284;
-        const double dyn_w1_0 = q0*t286*t287 + q1*t288 - t22*t285;
-        const double dyn_w1_1 = -q0*t290 + q2*qd0*t23*t32;
-        const double dyn_w1_2 = -q0*t294 + q1*q2*qd0*t291*t32;
-        const double dyn_dw1_0 = qd0*(2.0*q0*qd1*t22*t296 - q0*t301 + q1*qd0*t23*t69 - t293*t308 - t299*t307 - t303*t307 - t304*t305) + qd1*(q1*qd1*t22*t297 - q2*qd2*t300 + t286*t295 + t288 - t295*t300) + qd2*(q1*qd2*t23*t69 + 2.0*q2*qd1*t22*t296 - q2*t301 - t287*t308 - t293*t299*t310 - t303*t309 - t304*t310);
-        const double dyn_dw1_1 = qd0*(qd2*t23*t306*t311 + qd2*t302*t306*t32 - t290 - t312*t318 - t315*t318) + qd1*(-t287*t314 + t312*t313) + qd2*(q2*t315*t316 + qd0*t289 - t312*t317 + t314*t316 - t315*t317);
-        const double dyn_dw1_2 = qd0*(q1*qd2*t291*t306*t311 + 2.0*q1*qd2*t306*t32*t321 - t294 - t305*t324 - t309*t322) + qd1*(q2*qd0*t292 - q2*qd0*t320 - t292*t316 + t316*t320) + qd2*(t287*t292 - t287*t310*t322 - t310*t324 + t319*t323 + t322*t323);
-        const double dyn_w2_0 = t21*t325 + t283;
-        const double dyn_w2_1 = qd4*t21 - t27*t325;
-        const double t326 = t21*t24;
-        const double t327 = qd3*qd4;
-        const double t328 = dyn_w1_0*t24;
-        const double t329 = dyn_w1_1*t38 + dyn_w1_2*t37 - t27*t328;
-        const double t330 = t24*t30;
-        const double t331 = t24*t26;
-        const double t332 = dyn_w1_0*t29 - dyn_w1_1*t331 + dyn_w1_2*t330;
-        const double t333 = qd4*t27;
-        const double t334 = dyn_w1_1*t35 + dyn_w1_2*t31 + t21*t328;
-        const double dyn_alpha_0 = dyn_dw1_0*t326 + dyn_dw1_1*t35 + dyn_dw1_2*t31 + dyn_w2_1*qd5 - dyn_w2_1*t332 - t21*t29*t327 + t284*t329;
-        const double dyn_alpha_1 = -dyn_dw1_0*t24*t27 + dyn_dw1_1*t38 + dyn_dw1_2*t37 + dyn_w2_0*t332 + qd3*t29*t333 + qd5*(-qd3*t326 - t333) - t284*t334;
-        const double dyn_alpha_2 = dyn_dw1_0*t29 - dyn_dw1_1*t331 + dyn_dw1_2*t330 - dyn_w2_0*t329 + dyn_w2_1*t334 + t24*t327;
-        const double t335 = 0.005*dyn_alpha_1 - 0.001111111111111108*dyn_alpha_2 + 0.001111111111111108*dyn_w_0*dyn_w_1 + 0.005*dyn_w_0*dyn_w_2;
-        const double t336 = (dyn_w_0*dyn_w_0);
-        const double t337 = 0.005*dyn_w_1 - 0.001111111111111108*dyn_w_2;
-        const double t338 = -0.005*dyn_alpha_0 + dyn_w_2*t337 - 0.001111111111111108*t336;
-        const double t339 = 0.001111111111111108*dyn_alpha_0 - dyn_w_1*t337 - 0.005*t336;
-        const double dyn_acc_0 = H00*t335 + H01*t338 + H02*t339;
-        const double dyn_acc_1 = H10*t335 + H11*t338 + H12*t339;
-        const double dyn_acc_2 = H20*t335 + H21*t338 + H22*t339;
-        const double t340 = 0.000604*dyn_alpha_0 + 0.0005960000000000002*dyn_w_1*dyn_w_2;
-        const double t341 = 0.001071*dyn_alpha_1 - 0.0010630000000000001*dyn_w_0*dyn_w_2;
-        const double t342 = 0.001667*dyn_alpha_2 + 0.00046699999999999986*dyn_w_0*dyn_w_1;
-        out[0] = dyn_acc_0*t244 + dyn_acc_1*t245 + dyn_acc_2*t246 + dyn_jw0_0*t340 + dyn_jw0_1*t341 + dyn_jw0_2*t342;
-        out[1] = dyn_acc_0*t255 + dyn_acc_1*t256 + dyn_acc_2*t257 + dyn_jw1_0*t340 + dyn_jw1_1*t341 + dyn_jw1_2*t342;
-        out[2] = dyn_acc_0*t265 + dyn_acc_1*t266 + dyn_acc_2*t267 + dyn_jw2_0*t340 + dyn_jw2_1*t341 + dyn_jw2_2*t342;
-        out[3] = dyn_acc_0*t274 + dyn_acc_1*t275 + dyn_acc_2*t276 + dyn_jw3_1*t341 + t29*t342 + t340*t88;
-        out[4] = dyn_acc_0*t279 + dyn_acc_1*t280 + dyn_acc_2*t281 + t21*t341 + t27*t340;
-        out[5] = 0.5*dyn_acc_0*dyn_jv5_0 + 0.5*dyn_acc_1*dyn_jv5_1 + 0.5*dyn_acc_2*dyn_jv5_2 + t342;
+        const double dyn_w_2 = dyn_jw0_2*qd0 + dyn_jw1_2*qd1 + dyn_jw2_2*qd2 + t291;
+        const double dyn_w1_0 = q0*t293*t294 + q1*t295 - t22*t292;
+        const double dyn_w1_1 = -q0*t297 + q2*qd0*t23*t32;
+        const double dyn_w1_2 = -q0*t301 + q1*q2*qd0*t298*t32;
+        const double dyn_dw1_0 = qd0*(2.0*q0*qd1*t22*t303 - q0*t308 + q1*qd0*t23*t69 - t300*t315 - t306*t314 - t310*t314 - t311*t312) + qd1*(q1*qd1*t22*t304 - q2*qd2*t307 + t293*t302 + t295 - t302*t307) + qd2*(q1*qd2*t23*t69 + 2.0*q2*qd1*t22*t303 - q2*t308 - t294*t315 - t300*t306*t317 - t310*t316 - t311*t317);
+        const double dyn_dw1_1 = qd0*(qd2*t23*t313*t318 + qd2*t309*t313*t32 - t297 - t319*t325 - t322*t325) + qd1*(-t294*t321 + t319*t320) + qd2*(q2*t322*t323 + qd0*t296 - t319*t324 + t321*t323 - t322*t324);
+        const double dyn_dw1_2 = qd0*(q1*qd2*t298*t313*t318 + 2.0*q1*qd2*t313*t32*t328 - t301 - t312*t331 - t316*t329) + qd1*(q2*qd0*t299 - q2*qd0*t327 - t299*t323 + t323*t327) + qd2*(t294*t299 - t294*t317*t329 - t317*t331 + t326*t330 + t329*t330);
+        const double dyn_w2_0 = t21*t332 + t290;
+        const double dyn_w2_1 = qd4*t21 - t27*t332;
+        const double t333 = t21*t24;
+        const double t334 = qd3*qd4;
+        const double t335 = dyn_w1_0*t24;
+        const double t336 = dyn_w1_1*t38 + dyn_w1_2*t37 - t27*t335;
+        const double t337 = t24*t30;
+        const double t338 = t24*t26;
+        const double t339 = dyn_w1_0*t29 - dyn_w1_1*t338 + dyn_w1_2*t337;
+        const double t340 = qd4*t27;
+        const double t341 = dyn_w1_1*t35 + dyn_w1_2*t31 + t21*t335;
+        const double dyn_alpha_0 = dyn_dw1_0*t333 + dyn_dw1_1*t35 + dyn_dw1_2*t31 + dyn_w2_1*qd5 - dyn_w2_1*t339 - t21*t29*t334 + t291*t336;
+        const double dyn_alpha_1 = -dyn_dw1_0*t24*t27 + dyn_dw1_1*t38 + dyn_dw1_2*t37 + dyn_w2_0*t339 + qd3*t29*t340 + qd5*(-qd3*t333 - t340) - t291*t341;
+        const double dyn_alpha_2 = dyn_dw1_0*t29 - dyn_dw1_1*t338 + dyn_dw1_2*t337 - dyn_w2_0*t336 + dyn_w2_1*t341 + t24*t334;
+        const double t342 = 0.005*dyn_alpha_1 - 0.001111111111111108*dyn_alpha_2 + 0.001111111111111108*dyn_w_0*dyn_w_1 + 0.005*dyn_w_0*dyn_w_2;
+        const double t343 = (dyn_w_0*dyn_w_0);
+        const double t344 = 0.005*dyn_w_1 - 0.001111111111111108*dyn_w_2;
+        const double t345 = -0.005*dyn_alpha_0 + dyn_w_2*t344 - 0.001111111111111108*t343;
+        const double t346 = 0.001111111111111108*dyn_alpha_0 - dyn_w_1*t344 - 0.005*t343;
+        const double dyn_acc_0 = H00*t342 + H01*t345 + H02*t346;
+        const double dyn_acc_1 = H10*t342 + H11*t345 + H12*t346;
+        const double dyn_acc_2 = H20*t342 + H21*t345 + H22*t346;
+        const double t347 = 0.000604*dyn_alpha_0 + 0.0005960000000000002*dyn_w_1*dyn_w_2;
+        const double t348 = 0.001071*dyn_alpha_1 - 0.0010630000000000001*dyn_w_0*dyn_w_2;
+        const double t349 = 0.001667*dyn_alpha_2 + 0.00046699999999999986*dyn_w_0*dyn_w_1;
+        out[0] = dyn_acc_0*t251 + dyn_acc_1*t252 + dyn_acc_2*t253 + dyn_jw0_0*t347 + dyn_jw0_1*t348 + dyn_jw0_2*t349;
+        out[1] = dyn_acc_0*t262 + dyn_acc_1*t263 + dyn_acc_2*t264 + dyn_jw1_0*t347 + dyn_jw1_1*t348 + dyn_jw1_2*t349;
+        out[2] = dyn_acc_0*t272 + dyn_acc_1*t273 + dyn_acc_2*t274 + dyn_jw2_0*t347 + dyn_jw2_1*t348 + dyn_jw2_2*t349;
+        out[3] = dyn_acc_0*t281 + dyn_acc_1*t282 + dyn_acc_2*t283 + dyn_jw3_1*t348 + t29*t349 + t347*t88;
+        out[4] = dyn_acc_0*t286 + dyn_acc_1*t287 + dyn_acc_2*t288 + t21*t348 + t27*t347;
+        out[5] = 0.5*dyn_acc_0*dyn_jv5_0 + 0.5*dyn_acc_1*dyn_jv5_1 + 0.5*dyn_acc_2*dyn_jv5_2 + t349;
     }
-    if (want & 0xc9000u) {
+    if (want & 0x324000u) {
         const double Rp00 = H00_1*t15 - H20_1*t16;
         const double Rp01 = H01_1*t15 - H21_1*t16;
         z5_1 = atan2(-Rp01, Rp00);
     }
-    if (want & 0x1000u) {
+    if (want & 0x4000u) {
         out[0] = z0_1;
         out[1] = z1_1;
         out[2] = z2_1;
@@ -1647,61 +1675,61 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = z4_1;
         out[5] = z5_1;
     }
-    if (want & 0x2000u) {
-        const double t343 = cos(z5_2);
-        const double t344 = 1.0*z4_2;
-        const double t345 = cos(t344);
-        const double t346 = 0.5*z2_2 + 1.0;
-        const double t347 = 0.20000000000000012*z2_2 + 0.32299142263582376;
-        const double t348 = (t346*t346) + (t347*t347)*(z0_2*z0_2);
-        const double t349 = sqrt(t348);
-        const double t350 = (1.0/t349);
-        const double t351 = t346*t350;
-        const double t352 = t345*t351;
-        const double t353 = sin(z5_2);
-        const double t354 = 1.0*z3_2;
-        const double t355 = sin(t354);
-        const double t356 = t353*t355;
-        const double t357 = sin(t344);
-        const double t358 = cos(t354);
-        const double t359 = -t343*t357*t358 + t356;
-        const double t360 = 0.14999999999999997*z2_2 + 0.2253511099203514;
-        const double t361 = (1.0/sqrt(t348 + (t360*t360)*(z1_2*z1_2)));
-        const double t362 = t347*z0_2;
-        const double t363 = t361*t362;
-        const double t364 = t353*t358;
-        const double t365 = t343*t355;
-        const double t366 = t357*t365 + t364;
-        const double t367 = t360*z1_2;
-        const double t368 = t350*t363*t367;
-        const double t369 = t357*t364 + t365;
-        const double t370 = t343*t358 - t356*t357;
-        const double t371 = t345*t358;
-        const double t372 = t345*t355;
-        const double t373 = t361*t367;
-        const double t374 = t349*t361;
-        const double t375 = t350*t362;
-        const double t376 = t345*t375;
-        const double t377 = t351*t373;
-        const double t378 = t346*t361;
-        out[0] = t343*t352 + t359*t363 - t366*t368;
-        out[1] = t347*t361*t369*z0_2 - t352*t353 - t368*t370;
-        out[2] = t351*t357 + t363*t371 + t368*t372;
-        out[3] = t362;
-        out[4] = t359*t373 + t366*t374;
-        out[5] = t369*t373 + t370*t374;
-        out[6] = t371*t373 - t372*t374;
-        out[7] = t367;
-        out[8] = -t343*t376 + t346*t359*t361 - t366*t377;
-        out[9] = t353*t376 + t369*t378 - t370*t377;
-        out[10] = t352*t355*t373 - t357*t375 + t371*t378;
-        out[11] = t346;
+    if (want & 0x8000u) {
+        const double t350 = cos(z5_2);
+        const double t351 = 1.0*z4_2;
+        const double t352 = cos(t351);
+        const double t353 = 0.5*z2_2 + 1.0;
+        const double t354 = 0.20000000000000012*z2_2 + 0.32299142263582376;
+        const double t355 = (t353*t353) + (t354*t354)*(z0_2*z0_2);
+        const double t356 = sqrt(t355);
+        const double t357 = (1.0/t356);
+        const double t358 = t353*t357;
+        const double t359 = t352*t358;
+        const double t360 = sin(z5_2);
+        const double t361 = 1.0*z3_2;
+        const double t362 = sin(t361);
+        const double t363 = t360*t362;
+        const double t364 = sin(t351);
+        const double t365 = cos(t361);
+        const double t366 = -t350*t364*t365 + t363;
+        const double t367 = 0.14999999999999997*z2_2 + 0.2253511099203514;
+        const double t368 = (1.0/sqrt(t355 + (t367*t367)*(z1_2*z1_2)));
+        const double t369 = t354*z0_2;
+        const double t370 = t368*t369;
+        const double t371 = t360*t365;
+        const double t372 = t350*t362;
+        const double t373 = t364*t372 + t371;
+        const double t374 = t367*z1_2;
+        const double t375 = t357*t370*t374;
+        const double t376 = t364*t371 + t372;
+        const double t377 = t350*t365 - t363*t364;
+        const double t378 = t352*t365;
+        const double t379 = t352*t362;
+        const double t380 = t368*t374;
+        const double t381 = t356*t368;
+        const double t382 = t357*t369;
+        const double t383 = t352*t382;
+        const double t384 = t358*t380;
+        const double t385 = t353*t368;
+        out[0] = t350*t359 + t366*t370 - t373*t375;
+        out[1] = t354*t368*t376*z0_2 - t359*t360 - t375*t377;
+        out[2] = t358*t364 + t370*t378 + t375*t379;
+        out[3] = t369;
+        out[4] = t366*t380 + t373*t381;
+        out[5] = t376*t380 + t377*t381;
+        out[6] = t378*t380 - t379*t381;
+        out[7] = t374;
+        out[8] = -t350*t383 + t353*t366*t368 - t373*t384;
+        out[9] = t360*t383 + t376*t385 - t377*t384;
+        out[10] = t359*t362*t380 - t364*t382 + t378*t385;
+        out[11] = t353;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x4000u) {
+    if (want & 0x10000u) {
         out[0] = y0_1;
         out[1] = y1_1;
         out[2] = y2_1;
@@ -1711,14 +1739,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[6] = y6_1;
         out[7] = y7_1;
     }
-    if (want & 0x88000u) {
+    if (want & 0x220000u) {
         half_angle0_2 = (0.5)*z5_1 - 0.2;
         sin_half0_2 = sin(half_angle0_2);
     }
-    if (want & 0x8000u) {
+    if (want & 0x20000u) {
         cos_half0_2 = cos(half_angle0_2);
     }
-    if (want & 0x88000u) {
+    if (want & 0x220000u) {
         inv_gap0_2 = (1.0/gap0_2);
         inv_gap1_2 = (1.0/gap1_2);
         inv_gap2_2 = (1.0/gap2_2);
@@ -1726,51 +1754,51 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         inv_gap4_2 = (1.0/gap4_2);
         sin_half_sq0_2 = (sin_half0_2*sin_half0_2);
     }
-    if (want & 0x8000u) {
+    if (want & 0x20000u) {
         sin_cos_half0_2 = cos_half0_2*sin_half0_2;
     }
-    if (want & 0x88000u) {
-        const double t379 = z0_1 - 0.15480287244771676;
-        const double f_sq0_2 = inv_gap0_2*(t379*t379);
-        const double t380 = z1_1 + 0.13312559237273455;
-        const double f_sq1_2 = inv_gap1_2*(t380*t380);
+    if (want & 0x220000u) {
+        const double t386 = z0_1 - 0.15480287244771676;
+        const double f_sq0_2 = inv_gap0_2*(t386*t386);
+        const double t387 = z1_1 + 0.13312559237273455;
+        const double f_sq1_2 = inv_gap1_2*(t387*t387);
         const double f_sq2_2 = inv_gap2_2*(z2_1*z2_1);
-        const double t381 = z3_1 - 0.2;
-        const double f_sq3_2 = inv_gap3_2*(t381*t381);
-        const double t382 = z4_1 + 0.1;
-        const double f_sq4_2 = inv_gap4_2*(t382*t382);
+        const double t388 = z3_1 - 0.2;
+        const double f_sq3_2 = inv_gap3_2*(t388*t388);
+        const double t389 = z4_1 + 0.1;
+        const double f_sq4_2 = inv_gap4_2*(t389*t389);
         phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + (0.5)*f_sq2_2 + 0.25*f_sq3_2 + 0.25*f_sq4_2 + sin_half_sq0_2;
-        t383 = phi_bar_2 + 1.0;
+        t390 = phi_bar_2 + 1.0;
     }
-    if (want & 0x8000u) {
-        const double t384 = (1.0/(t383*t383));
-        const double t385 = (inv_gap0_2*inv_gap0_2)*t384*(1.0 - 0.15480287244771676*z0_1)*(z0_1 - 0.15480287244771676);
-        const double t386 = (inv_gap1_2*inv_gap1_2)*t384*(0.13312559237273455*z1_1 + 1.0)*(z1_1 + 0.13312559237273455);
-        const double t387 = 1.0*t384;
-        out[0] = -jm0*t385 - qd0;
-        out[1] = -jm7*t386 - qd1;
-        out[2] = -2.0*(inv_gap2_2*inv_gap2_2)*t384*z2_1 - qd2 + t216*t385 + t218*t386;
-        out[3] = -(inv_gap3_2*inv_gap3_2)*t387*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1) - qd3;
-        out[4] = -(inv_gap4_2*inv_gap4_2)*t387*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05) - qd4;
-        out[5] = -qd5 - sin_cos_half0_2*t384;
+    if (want & 0x20000u) {
+        const double t391 = (1.0/(t390*t390));
+        const double t392 = (inv_gap0_2*inv_gap0_2)*t391*(1.0 - 0.15480287244771676*z0_1)*(z0_1 - 0.15480287244771676);
+        const double t393 = (inv_gap1_2*inv_gap1_2)*t391*(0.13312559237273455*z1_1 + 1.0)*(z1_1 + 0.13312559237273455);
+        const double t394 = 1.0*t391;
+        out[0] = -jm0*t392 - qd0;
+        out[1] = -jm7*t393 - qd1;
+        out[2] = -2.0*(inv_gap2_2*inv_gap2_2)*t391*z2_1 + t218*t392 + t220*t393 + t226;
+        out[3] = -(inv_gap3_2*inv_gap3_2)*t394*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1) - qd3;
+        out[4] = -(inv_gap4_2*inv_gap4_2)*t394*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05) - qd4;
+        out[5] = -qd5 - sin_cos_half0_2*t391;
     }
-    if (want & 0x10000u) {
-        const double t388 = 1.024552298872849*jm0*jm2;
-        const double t389 = 1.0180421743973176*jm7*jm8;
-        out[0] = 1.024552298872849*t215;
+    if (want & 0x40000u) {
+        const double t395 = 1.024552298872849*jm0*jm2;
+        const double t396 = 1.0180421743973176*jm7*jm8;
+        out[0] = 1.024552298872849*t217;
         out[1] = 0.0;
-        out[2] = t388;
+        out[2] = t395;
         out[3] = 0.0;
         out[4] = 0.0;
         out[5] = 0.0;
         out[6] = 0.0;
-        out[7] = 1.0180421743973176*t217;
-        out[8] = t389;
+        out[7] = 1.0180421743973176*t219;
+        out[8] = t396;
         out[9] = 0.0;
         out[10] = 0.0;
         out[11] = 0.0;
-        out[12] = t388;
-        out[13] = t389;
+        out[12] = t395;
+        out[13] = t396;
         out[14] = 1.024552298872849*(jm2*jm2) + 1.0180421743973176*(jm8*jm8) + 4.0;
         out[15] = 0.0;
         out[16] = 0.0;
@@ -1794,7 +1822,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[34] = 0.0;
         out[35] = 0.5;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double half_angle0_1 = (0.5)*zg5 - 0.2;
         const double sin_half0_1 = sin(half_angle0_1);
         const double cos_half0_1 = cos(half_angle0_1);
@@ -1804,16 +1832,16 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double inv_gap3_1 = (1.0/gap3_1);
         const double inv_gap4_1 = (1.0/gap4_1);
         const double sin_cos_half0_1 = cos_half0_1*sin_half0_1;
-        const double t390 = (inv_gap0_1*inv_gap0_1)*(1.0 - 0.15480287244771676*zg0)*(zg0 - 0.15480287244771676);
-        const double t391 = (inv_gap1_1*inv_gap1_1)*(0.13312559237273455*zg1 + 1.0)*(zg1 + 0.13312559237273455);
-        out[0] = jm0*t390;
-        out[1] = jm7*t391;
-        out[2] = 2.0*(inv_gap2_1*inv_gap2_1)*zg2 - t216*t390 - t218*t391;
+        const double t397 = (inv_gap0_1*inv_gap0_1)*(1.0 - 0.15480287244771676*zg0)*(zg0 - 0.15480287244771676);
+        const double t398 = (inv_gap1_1*inv_gap1_1)*(0.13312559237273455*zg1 + 1.0)*(zg1 + 0.13312559237273455);
+        out[0] = jm0*t397;
+        out[1] = jm7*t398;
+        out[2] = 2.0*(inv_gap2_1*inv_gap2_1)*zg2 - t218*t397 - t220*t398;
         out[3] = 1.0*(inv_gap3_1*inv_gap3_1)*(1.0 - 0.2*zg3)*(0.5*zg3 - 0.1);
         out[4] = 1.0*(inv_gap4_1*inv_gap4_1)*(0.1*zg4 + 1.0)*(0.5*zg4 + 0.05);
         out[5] = sin_cos_half0_1;
     }
-    if (want & 0x40000u) {
+    if (want & 0x100000u) {
         const double zc0 = fmin(0.95, fmax(-0.95, z0_1));
         const double zc1 = fmin(0.95, fmax(-0.95, z1_1));
         const double zc2 = fmin(0.95, fmax(-0.95, z2_1));
@@ -1826,8 +1854,8 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = zc4;
         out[5] = z5_1;
     }
-    if (want & 0x80000u) {
-        out[0] = phi_bar_2/t383;
+    if (want & 0x200000u) {
+        out[0] = phi_bar_2/t390;
     }
     if (!spatial_finite(out, n)) {
         spatial_fill_nan(out, n);
@@ -1890,120 +1918,90 @@ int spatial_in_domain(const double *q)
     return spatial_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x100u) == SPATIAL_OK;
 }
 
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
+int spatial_gradient_step(const double *q, double *qdot)
+{
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, qdot, 6, 0x200u);
+}
+
+/* Control u = -Kp D_q phi^T - K_d qdot, eq. (13). */
+int spatial_control(const double *q, const double *qdot, double *u)
+{
+    return spatial_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x400u);
+}
+
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
 int spatial_mass_matrix(const double *q, double *M)
 {
-    return spatial_kernels(q, NULL, NULL, NULL, NULL, M, 36, 0x200u);
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, M, 36, 0x800u);
 }
 
 /* Gravity torque g(q) of (11): the generalised force that holds q against gravity (zero: the spec's plant has no gravity). */
 int spatial_gravity_torque(const double *q, double *tau)
 {
-    return spatial_kernels(q, NULL, NULL, NULL, NULL, tau, 6, 0x400u);
+    return spatial_kernels(q, NULL, NULL, NULL, NULL, tau, 6, 0x1000u);
 }
 
 /* Coriolis and centrifugal forces C(q, qdot) qdot of (11) (a vector, no friction). */
 int spatial_coriolis(const double *q, const double *qdot, double *c)
 {
-    return spatial_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x800u);
+    return spatial_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
 /* f(H): the model coordinates of a pose in D, (33). */
 int spatial_pose_to_model(const double *H, double *z)
 {
-    return spatial_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x1000u);
+    return spatial_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int spatial_model_to_pose(const double *z, double *H)
 {
-    return spatial_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x2000u);
+    return spatial_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int spatial_pose_to_image(const double *H, double *y)
 {
-    return spatial_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x4000u);
+    return spatial_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x10000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int spatial_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return spatial_kernels(q, NULL, qdot, H, NULL, u, 6, 0x8000u);
+    return spatial_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int spatial_measured_metric(const double *H, const double *q, double *metric)
 {
-    return spatial_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x10000u);
+    return spatial_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int spatial_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return spatial_kernels(q, z, NULL, H, NULL, gradient, 6, 0x20000u);
+    return spatial_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int spatial_clamped_model(const double *H, const double *q, double *zc)
 {
-    return spatial_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x40000u);
+    return spatial_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int spatial_pose_nf(const double *H, const double *q, double *phi)
 {
-    return spatial_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x80000u);
+    return spatial_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
 }
 
 /* True iff f(h(q)) keeps the step margin and trust radius from zm (measured). */
 static int spatial_inside_margin(const double *q, const double *zm)
 {
-    return spatial_kernels(q, NULL, NULL, NULL, zm, NULL, 0, 0x100000u) == SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, NULL, zm, NULL, 0, 0x400000u) == SPATIAL_OK;
 }
 
-
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12): D_q phi^T by nf_gradient, then the spec's
-   constant -M^-1. */
-int spatial_gradient_step(const double *q, double *qdot)
-{
-    double grad[6];
-    const int rc = spatial_nf_gradient(q, grad);
-    if (rc != SPATIAL_OK) {
-        spatial_fill_nan(qdot, 6);
-        return rc;
-    }
-    qdot[0] = (-1.0)*grad[0];
-    qdot[1] = (-1.0)*grad[1];
-    qdot[2] = (-1.0)*grad[2];
-    qdot[3] = (-1.0)*grad[3];
-    qdot[4] = (-1.0)*grad[4];
-    qdot[5] = (-1.0)*grad[5];
-    return SPATIAL_OK;
-}
-
-/* Control u = -Kp D_q phi^T - K_d qdot, eq. (13): D_q phi^T by nf_gradient, then the damping. */
-int spatial_control(const double *q, const double *qdot, double *u)
-{
-    double grad[6];
-    int rc;
-    if (!spatial_finite(q, 6) || !spatial_finite(qdot, 6)) {
-        spatial_fill_nan(u, 6);
-        return SPATIAL_ERR_NONFINITE;
-    }
-    rc = spatial_nf_gradient(q, grad);
-    if (rc != SPATIAL_OK) {
-        spatial_fill_nan(u, 6);
-        return rc;
-    }
-    u[0] = -grad[0] - (1.0)*qdot[0];
-    u[1] = -grad[1] - (1.0)*qdot[1];
-    u[2] = -grad[2] - (1.0)*qdot[2];
-    u[3] = -grad[3] - (1.0)*qdot[3];
-    u[4] = -grad[4] - (1.0)*qdot[4];
-    u[5] = -grad[5] - (1.0)*qdot[5];
-    return SPATIAL_OK;
-}
 
 /* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by mass_matrix
    (neither lowered again here), then the quadratic form. */

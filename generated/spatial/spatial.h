@@ -40,6 +40,10 @@ int spatial_nf(const double *q, double *phi);
 int spatial_nf_gradient(const double *q, double *grad);
 /* True iff q lies in the interior of the safe set D = F' ? W'' (Section 4.3.3). */
 int spatial_in_domain(const double *q);
+/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
+int spatial_gradient_step(const double *q, double *qdot);
+/* Control u = -Kp D_q phi^T - K_d qdot, eq. (13). */
+int spatial_control(const double *q, const double *qdot, double *u);
 /* Mass matrix M(q) of the plant (11), shape (NQ, NQ), symmetric positive definite. */
 int spatial_mass_matrix(const double *q, double *M);
 /* Gravity torque g(q) of (11): the generalised force that holds q against gravity (zero: the spec's plant has no gravity). */
@@ -52,10 +56,6 @@ int spatial_pose_to_model(const double *H, double *z);
 int spatial_model_to_pose(const double *z, double *H);
 /* c(H): the image of the features at a pose, (28). */
 int spatial_pose_to_image(const double *H, double *y);
-/* First-order field qdot = -M^-1 D_q phi^T, eq. (12). */
-int spatial_gradient_step(const double *q, double *qdot);
-/* Control u = -Kp D_q phi^T - K_d qdot, eq. (13). */
-int spatial_control(const double *q, const double *qdot, double *u);
 /* True iff q lies in D and eta = Kp phi + 1/2 qdot^T M qdot < Kp: (q, qdot) in the safe set E of (15), eta as energy computes it. */
 int spatial_in_safe_set(const double *q, const double *qdot);
 /* Energy eta = Kp phi(q) + 1/2 qdot^T M(q) qdot of (14), on D. */

@@ -34,23 +34,6 @@ class Composite:
     returns_bool: bool = False   # a truth value (C: 1/0, no outputs), like the kernel in_domain
 
 
-def controller_composites(nq: int, qd_arg: Arg, q_arg: Arg, minus_minv, kd, gravity=False) -> tuple["Composite", ...]:
-    """(12) and (13) on the gradient: gradient_step = -M^-1 D_q phi^T and control = -Kp D_q phi^T
-    - K_d qdot call the one nf_gradient kernel instead of each lowering D_q phi^T again (with
-    ``gravity`` compensation, control calls gradient_and_gravity, D_q phi^T and g(q) lowered
-    together); their own operations are the constant matrices' non-zero products."""
-    nonzero = lambda m: sum(1 for row in m for v in row if v != 0.0)  # noqa: E731
-    return (
-        Composite("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", (q_arg,),
-                  (Arg("qdot", (nq,)),), kernels=("nf_gradient",), runtime=("fill_nan",),
-                  extra_ops=2 * nonzero(minus_minv)),
-        Composite("control", "Control u = -Kp D_q phi^T - K_d qdot" + (" + g(q)" if gravity else "") + ", eq. (13)"
-                  + (", with gravity compensation." if gravity else "."), (q_arg, qd_arg), (Arg("u", (nq,)),),
-                  kernels=("gradient_and_gravity",) if gravity else ("nf_gradient",), runtime=("finite", "fill_nan"),
-                  extra_ops=2 * nq + 2 * nonzero(kd) + (nq if gravity else 0)),
-    )
-
-
 def pose_from_points_ops(n: int, s: PoseSettings) -> int:
     """A bound on the floating-point operations (+ - * / sqrt, sin, cos; comparisons not counted)
     of one call of the runtime's pose_from_points for n points, read off its loops: the image

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from nfgen.derivation.composites import Composite, controller_composites
+from nfgen.derivation.composites import Composite
 from nfgen.derivation.kernel import Arg, Check, Family, FunctionDef, Kernel, clear_layer_cache, lower, lower_family
 from nfgen.dynamics import build_plant
 from nfgen.geometry import Geometry
@@ -22,7 +22,7 @@ from nfgen.model_space import ModelSpace
 from nfgen.model_space.domain import safe_set
 from nfgen.runtime import closure
 from nfgen.spec.model import Spec
-from nfgen.symbolic import constant_matrix, matmul, read_roots, symbols
+from nfgen.symbolic import constant, constant_matrix, matmul, read_roots, symbols
 
 
 #: How the docstring of nf names the joint-limit terms.
@@ -120,6 +120,37 @@ def controller_gains(spec: Spec) -> tuple[list[list[float]], list[list[float]]]:
     kd = constant_matrix(spec.controller.Kd)
     return [[float(-v) for v in minv.row(i)] for i in range(minv.rows)], \
         [[float(v) for v in kd.row(i)] for i in range(kd.rows)]
+
+
+def _combination(row, xs) -> sp.Expr:
+    """sum_j row_j x_j over the row's non-zero constants."""
+    return sum((constant(c) * x for c, x in zip(row, xs) if c != 0.0), sp.Integer(0))
+
+
+def controller_functions(spec: Spec, arg_q: Arg, arg_qd: Arg, of_q, in_d, grad_q, plant=None) -> list[FunctionDef]:
+    """(12) and (13) as kernels on D_q phi^T: gradient_step = -M^-1 D_q phi^T and control = -Kp
+    D_q phi^T - K_d qdot (+ g(q) with the ``plant``'s gravity, its layers lowered with the NF's so
+    they share the sines and cosines of q).  Lowered with the other functions of q (`lowered`),
+    each shares the gradient's steps in C and adds only its own products with the gains."""
+    nq = len(grad_q)
+    minus_minv, kd = controller_gains(spec)
+    grad = _column(grad_q)
+    step = tuple(_combination(row, grad) for row in minus_minv)
+    layers, checks, tau = of_q, list(in_d), (sp.Integer(0),) * nq
+    if plant is not None:
+        layers = of_q + tuple(plant.layers) + tuple(plant.gravity_layers)
+        checks += _checks(plant.conditions, "NOT_VISIBLE")
+        tau = tuple(plant.gravity)
+    kp = constant(spec.controller.Kp)
+    u = tuple(-kp * g - _combination(row, arg_qd.symbols) + t for row, g, t in zip(kd, grad, tau))
+    gravity = plant is not None
+    return [
+        fn("gradient_step", "First-order field qdot = -M^-1 D_q phi^T, eq. (12).", [arg_q], of_q, in_d,
+           [(Arg("qdot", (nq,)), step)]),
+        fn("control", "Control u = -Kp D_q phi^T - K_d qdot" + (" + g(q)" if gravity else "") + ", eq. (13)"
+           + (", with gravity compensation." if gravity else "."), [arg_q, arg_qd], layers, checks,
+           [(Arg("u", (nq,)), u)]),
+    ]
 
 
 @dataclass(frozen=True)
@@ -231,16 +262,8 @@ def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):
     ]
     plant = build_plant(spec, geometry)
     compensated = spec.controller.gravity_compensation
-    if plant is not None and compensated:
-        # (13) with g(q): D_q phi^T and g(q) lowered together share the sines and cosines of q (and
-        # whatever the plant's frames have in common with the camera's), which control would
-        # otherwise compute twice, once in nf_gradient and once in gravity_torque
-        defs.append(fn("gradient_and_gravity", "D_q phi^T and the gravity torque g(q), stacked, for the control (13).",
-                       [arg_q], of_q + tuple(plant.layers) + tuple(plant.gravity_layers),
-                       list(in_d) + _checks(plant.conditions, "NOT_VISIBLE"),
-                       [(Arg("grad_tau", (2 * nq,)), _column(grad_q) + tuple(plant.gravity))], public=False))
-    minus_minv, kd = controller_gains(spec)
-    composites: tuple[Composite, ...] = controller_composites(nq, arg_qd, arg_q, minus_minv, kd, gravity=compensated)
+    defs += controller_functions(spec, arg_q, arg_qd, of_q, in_d, grad_q, plant if compensated else None)
+    composites: tuple[Composite, ...] = ()
     if plant is not None:
         extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd)
         defs += extra
