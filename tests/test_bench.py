@@ -60,3 +60,25 @@ def test_a_bad_spec_is_refused_before_anything_runs(tmp_path):
                          capture_output=True, text=True, cwd=ROOT)
     assert run.returncode == 2 and "no such file" in run.stderr
     assert not out.exists()
+
+
+def test_the_peer_gets_the_printers_rewrites():
+    """CasADi's translation writes what nfgen's printers write: a product's reciprocals as one
+    denominator (SymPy holds 1/(b c) as b^-1 c^-1) and x^(-1/2) as 1/sqrt(x), never pow; the
+    values are the expressions'."""
+    import casadi as ca
+    import sympy as sp
+
+    from nfgen.peers.casadi_peer import to_casadi
+
+    a, b, c = sp.symbols("a b c", real=True)
+    x = ca.SX.sym("x", 3)
+    env = {a: x[0], b: x[1], c: x[2]}
+    point = {a: 1.5, b: -2.0, c: 3.0}
+    for expr, divisions in ((a / (b * c), 1), (3 * a / (b ** 2 * sp.sqrt(c)), 1), (1 / (a * b * c), 1),
+                            (a * b - c / a, 1), (a / b + c / (a * b), 2)):
+        out = to_casadi(expr, env)
+        assert str(out).count("/") == divisions, (expr, str(out))
+        assert "pow" not in str(out)
+        value = float(ca.Function("f", [x], [out])([point[a], point[b], point[c]]))
+        assert value == pytest.approx(float(expr.subs(point)), rel=1e-15)

@@ -22,6 +22,7 @@ _FUNCTIONS = {
 
 
 def _product(factors):
+    """The CasADi product of ``factors`` in their order (1 for none)."""
     out = 1.0 if not factors else factors[0]
     for f in factors[1:]:
         out = out * f
