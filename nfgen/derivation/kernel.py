@@ -166,12 +166,7 @@ def _hoist_power_bases(steps: list) -> tuple[list, set]:
         return expr
 
     for step in steps:
-        if isinstance(step, Let):
-            out.append(Let(step.symbol, visit(step.expr)))
-        elif isinstance(step, Guard):
-            out.append(Guard(tuple(visit(c) for c in step.conditions), step.error))
-        else:
-            out.append(Store(step.output, step.index, visit(step.expr)))
+        out.append(_mapped_step(step, visit))
     return out, set(hoisted.values())
 
 
@@ -212,13 +207,18 @@ def _renumber(steps, temporaries) -> list:
     return [_renamed_step(s, rename, memo) for s in steps]
 
 
+def _mapped_step(step, f, symbol=None):
+    """``step`` with ``f`` applied to each of its expressions (and ``symbol`` to a `Let`'s own)."""
+    if isinstance(step, Let):
+        return Let(symbol(step.symbol) if symbol else step.symbol, f(step.expr))
+    if isinstance(step, Guard):
+        return Guard(tuple(f(c) for c in step.conditions), step.error)
+    return Store(step.output, step.index, f(step.expr))
+
+
 def _renamed_step(step, rename: dict, memo: dict):
     """``step`` with its symbols (and a `Let`'s own) renamed by `_renamed`."""
-    if isinstance(step, Let):
-        return Let(rename.get(step.symbol, step.symbol), _renamed(step.expr, rename, memo))
-    if isinstance(step, Guard):
-        return Guard(tuple(_renamed(c, rename, memo) for c in step.conditions), step.error)
-    return Store(step.output, step.index, _renamed(step.expr, rename, memo))
+    return _mapped_step(step, lambda e: _renamed(e, rename, memo), lambda s: rename.get(s, s))
 
 
 @dataclass(frozen=True)
@@ -252,7 +252,7 @@ def _define(definitions, expanded, patterns, size, powers, sym, expr, written=No
     # without bound (a frame of 20 joints expanded in q), and such an intermediate is only
     # matched as written; so is a clamp (Min/Max), whose expansion SymPy would evaluate by
     # comparing its expanded arguments (a tenth of a second per clamp of a measured pose)
-    estimate = count_ops(expr) + sum(size.get(s, 0) for s in expr.free_symbols)
+    estimate = count_ops(expr) + sum(size.get(s, 0) for s in _free_symbols(expr))
     if estimate <= MAX_EXPANSION and not expr.has(sp.Min, sp.Max):
         full = expr.xreplace(expanded)
         size[sym] = estimate
@@ -404,10 +404,12 @@ def _operations(steps) -> int:
     return int(sum(count_ops(e) for s in steps for e in step_exprs(s)))
 
 
-def _place(name: str, definitions, groups) -> list:
+def _place(name: str, definitions, groups) -> tuple[list, list[int]]:
     """The steps of ``groups`` in order, each definition placed just before the first group that
     needs it (directly or through another), so nothing is computed before the guards ahead of
-    its first use; definitions no group needs are left out."""
+    its first use; definitions no group needs are left out.  Returns the steps and, for each
+    guard and store among them, the index of its group (a guard whose conditions all hold drops
+    out)."""
     stage = {sym: len(groups) for sym, _ in definitions}
     for g, (_, _, exprs) in enumerate(groups):
         for e in exprs:
@@ -423,6 +425,7 @@ def _place(name: str, definitions, groups) -> list:
     for sym, expr in definitions:
         at.setdefault(stage[sym], []).append(Let(sym, expr))
     steps: list[Let | Guard | Store] = []
+    origins: list[int] = []
     for g, (what, label, part) in enumerate(groups):
         steps.extend(at.get(g, ()))
         if what == "guard":
@@ -432,9 +435,11 @@ def _place(name: str, definitions, groups) -> list:
                                       "function would fail everywhere")
             if conds:
                 steps.append(Guard(conds, label))
+                origins.append(g)
         else:
             steps.extend(Store(label, i, e) for i, e in enumerate(part))
-    return steps
+            origins.extend([g] * len(part))
+    return steps, origins
 
 
 def _kernel(fn: FunctionDef, steps: list, temporaries: set) -> Kernel:
@@ -458,7 +463,7 @@ def lower(fn: FunctionDef) -> Kernel:
     kernel: near the boundary of D, `in_domain` and `nf_gradient` round alike and agree.
     """
     definitions, temporaries, groups = _reduced_groups(fn.bindings, fn.checks, fn.outputs)
-    return _kernel(fn, _place(fn.name, definitions, groups), temporaries)
+    return _kernel(fn, _place(fn.name, definitions, groups)[0], temporaries)
 
 
 @dataclass(frozen=True)
@@ -650,13 +655,9 @@ def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
     index = {fn.name: m for m, fn in enumerate(fns)}
     group_members = [members for _, members in merged] + [frozenset({index[a.name]}) for a, _ in outputs]
 
-    steps = _place(name, definitions, groups)
-    # the members of each guard and store `_place` kept (a guard whose conditions all hold drops out)
-    kept = [members for g, members in zip(groups, group_members)
-            if g[0] == "store" or not all(_always_holds(c) for c in g[2])
-            for _ in range(len(g[2]) if g[0] == "store" else 1)]
+    steps, origins = _place(name, definitions, groups)
     steps, hoisted = _hoist_power_bases(steps)
-    tagged, readers = _tagged(steps, kept)
+    tagged, readers = _tagged(steps, [group_members[g] for g in origins])
     tagged = _after_own_guards(tagged)
     steps = _renumber([step for _, step in tagged], temporaries | hoisted)
     names = tuple(fn.name for fn in fns)
@@ -694,7 +695,7 @@ def _member(fn: FunctionDef, family: str, tagged, back: dict) -> Kernel:
             groups[-1][2].append(step.expr)
         else:
             groups.append(("store", fn.outputs[0][0].name, [step.expr]))
-    steps = _place(fn.name, definitions, groups)
+    steps = _place(fn.name, definitions, groups)[0]
     ops = _operations(steps)
     inputs = fn.inputs
     if back:

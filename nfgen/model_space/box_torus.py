@@ -98,6 +98,7 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
     K = constant_matrix(K_rows)
     diagonal = all(K[i, j] == 0 for i in range(n) for j in range(n) if i != j)
     offset = [zb[i] - sp.Float(z_goal[i]) for i in range(n)]
+    rise = [1 - zb[i] * sp.Float(z_goal[i]) for i in range(n)]      # f'_i (1 - z_i^2)^(3/2)
     if diagonal:
         # f_i enters (36) and (38) only as f_i^2 = (z_i - z_i*)^2 / (1 - z_i^2) and
         # f_i f'_i = (z_i - z_i*)(1 - z_i z_i*) / (1 - z_i^2)^2: one reciprocal per coordinate and no
@@ -106,7 +107,7 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
         bindings += tuple((inv_gap[i], 1 / gap[i]) for i in range(n))
         bindings += tuple((f_sq[i], offset[i] ** 2 * inv_gap[i]) for i in range(n))
         quadratic = sum((K[i, i] * f_sq[i] for i in range(n)), sp.Integer(0))
-        d_quadratic = [K[i, i] * offset[i] * (1 - zb[i] * sp.Float(z_goal[i])) * inv_gap[i] ** 2 for i in range(n)]
+        d_quadratic = [K[i, i] * offset[i] * rise[i] * inv_gap[i] ** 2 for i in range(n)]
     else:
         # one square root and one reciprocal per coordinate: 1 / (1 - z_i^2)^(1/2), which f_i and
         # its derivative f'_i (the same root cubed) share
@@ -116,7 +117,7 @@ def box_torus_nf(zb, zeta, z_goal, K_rows, kappa, names=None, circles=None):
         fv = sp.Matrix(f)
         quadratic = (fv.T * K * fv)[0, 0]
         kf = K * fv
-        d_quadratic = [kf[i] * (1 - zb[i] * sp.Float(z_goal[i])) * inv[i] ** 3 for i in range(n)]
+        d_quadratic = [kf[i] * rise[i] * inv[i] ** 3 for i in range(n)]
     # one sine and one cosine of the half angle per circle: 1 - cos x = 2 sin^2(x/2) and
     # sin x = 2 sin(x/2) cos(x/2)
     angles = []
