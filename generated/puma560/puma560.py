@@ -5568,9 +5568,6 @@ _SMALL_ANGLE = 1e-16
 _BODY_CENTRE = _BODY.mean(axis=0)
 _BODY_CENTRED = _BODY - _BODY_CENTRE
 _BODY_SCALE = math.sqrt(2.0) * 8 / float(np.sum(np.sqrt(np.sum(_BODY_CENTRED ** 2, axis=1))))
-#: The body points and the intrinsics' first two rows as floats, for the scalar reprojection.
-_BODY_ROWS = _BODY.tolist()
-_A_ROWS = _A[:2].tolist()
 
 #: The DLT's rows (u then v of each point) in the unknowns h_00..h_21 for the body in Hartley's
 #: normalisation: their first six columns are the body's; the last two are -M times _DLT_BODY.
@@ -5578,6 +5575,9 @@ _DLT_BODY = np.repeat(_BODY_SCALE * _BODY_CENTRED, 2, axis=0)
 _DLT_ROWS = np.zeros((2 * 8, 8))
 _DLT_ROWS[0::2, 0:2] = _DLT_ROWS[1::2, 3:5] = _BODY_SCALE * _BODY_CENTRED
 _DLT_ROWS[0::2, 2] = _DLT_ROWS[1::2, 5] = 1.0
+#: The body points and the intrinsics' first two rows as floats, for the reprojection.
+_BODY_ROWS = _BODY.tolist()
+_A_ROWS = _A[:2].tolist()
 
 
 def pose_from_image(y):

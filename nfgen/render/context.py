@@ -105,16 +105,9 @@ def composite_calls(c: Composite, symbol, public=None) -> dict[str, str]:
 
 
 def gains_context(spec: Spec) -> dict:
-    """-M^-1 of (12) and K_d of (13): per output row, its non-zero (coefficient, column) terms
-    (C and Python literals), and the matrices as Python lists."""
-    from nfgen.derivation.functions import controller_gains
-
-    minus_minv, kd = controller_gains(spec)
-    rows = lambda m: [[(repr(v), j) for j, v in enumerate(row) if v != 0.0] for row in m]  # noqa: E731
-    kp = spec.controller.Kp
-    return {"minus_minv": rows(minus_minv), "kd": rows(kd), "minus_minv_py": repr(minus_minv), "kd_py": repr(kd),
-            "kp": None if kp == 1.0 else repr(kp), "kp_value": repr(kp),
-            "gravity": spec.controller.gravity_compensation}
+    """The gain the composites read: the potential gain Kp of eta (14), as a literal (the damped
+    control (13) and the field (12) are kernels, `functions.controller_functions`)."""
+    return {"kp_value": repr(spec.controller.Kp)}
 
 
 def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict | None:
