@@ -100,6 +100,39 @@ def test_puma_equals_the_robotics_toolbox(modules, rng):
     assert worst_m < 1e-10 and worst_g < 1e-10, (worst_m, worst_g)
 
 
+def test_a_chain_with_a_prismatic_joint_equals_pinocchio(rng):
+    """The chain plant's other branch, untouched by the committed specs: the Buehler arm with its
+    wrist made a joint sliding along y (then a fixed turn, an offset centre of mass and a full
+    inertia tensor), M, g and C qdot evaluated from the derivation's own expressions at 20
+    configurations, against Pinocchio's JointModelPrismaticUnaligned chain from the same YAML."""
+    from nfgen.dynamics import build_plant
+    from nfgen.geometry import build_geometry
+    from nfgen.spec.validate import load_spec_text
+    from nfgen.symbolic import evaluate
+
+    d = spec_of("buehler")
+    d["configuration"]["transforms"] = [{"rot_z": "q1"}, {"trans_x": "delta"}, {"rot_x": "q2"}, {"trans_y": "q3"},
+                                        {"rot_z": 0.3}]
+    d["configuration"]["limits"]["q3"] = [-0.1, 0.1]
+    d["goal"]["q"] = [0.0, -1.0, 0.0]
+    d["dynamics"]["links"]["q3"].update(com=[0.05, 0.1, 0.5], inertia=[0.003, 0.001, 0.003, 2e-4, 1e-4, 3e-4])
+    spec = load_spec_text(yaml.safe_dump(d))
+    geometry = build_geometry(spec)
+    plant = build_plant(spec, geometry)
+    reference = Plant(d)
+    bindings = [b for layers in (plant.layers, plant.mass_layers, plant.gravity_layers, plant.velocity_layers)
+                for layer in layers for b in layer]
+    worst = np.zeros(3)
+    for q in rng.uniform(-1.0, 1.0, (20, 3)):
+        qdot = rng.normal(size=3)
+        values = {**dict(zip(geometry.q, q)), **dict(zip(plant.qd, qdot))}
+        M, g, c = (np.array([float(v) for v in evaluate(list(exprs), bindings, values, 20)])
+                   for exprs in (plant.mass_matrix, plant.gravity, plant.coriolis))
+        worst = np.maximum(worst, [relative(M.reshape(3, 3), reference.mass_matrix(q)),
+                                   relative(g, reference.gravity_torque(q)), relative(c, reference.coriolis(q, qdot))])
+    assert worst.max() < 1e-12, worst
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_mass_matrix_is_spd_and_mdot_minus_2c_is_skew(modules, name, rng):
     """M(q) symmetric positive definite at every sample; Mdot - 2C skew-symmetric, with C the

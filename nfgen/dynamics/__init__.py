@@ -5,8 +5,8 @@ C(q, qdot) qdot + g(q) = u, from the spec's `dynamics:` section.
 and the Coriolis and centrifugal vector C(q, qdot) qdot, each in named intermediates (layers,
 as the geometry's), for the generated `mass_matrix`, `gravity_torque`, `coriolis`, and the
 energy eta = Kp phi + 1/2 qdot^T M qdot of (14) with its safe set E of (15).  A chain's come
-from its geometric Jacobians and a recursive Newton-Euler pass (`chain`), a free body's from
-its pose chart (`free_body`), joints measured directly have a constant M.
+from the composite-rigid-body algorithm and a recursive Newton-Euler pass (`chain`), a free
+body's from its pose chart (`free_body`), joints measured directly have a constant M.
 """
 
 from __future__ import annotations

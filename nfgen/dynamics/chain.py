@@ -5,8 +5,14 @@ Each joint k turns about (or slides along) the axis w_k through p_k of the frame
 frame at the end of the joint's spec entry (a DH row's end, as Corke's tables give the
 parameters), so its centre of mass c_k and world inertia R_k I_k R_k^T follow.
 
-- M(q) = sum_k m_k J_v,k^T J_v,k + J_w,k^T (R I R^T)_k J_w,k + diag(G^2 J_m), with the columns
-  of J_v,k the geometric Jacobian's, w_j x (c_k - p_j) for a revolute joint j <= k.
+- M(q) by the composite-rigid-body algorithm (Featherstone, Rigid Body Dynamics Algorithms,
+  ch. 6) in the world frame, about the fixed pivot o of the first joint: the links beyond joint
+  i have mass m_i, first moment h_i = sum m_k (c_k - o) and inertia about o, I_i = sum R I R^T
+  + m_k (|c_k - o|^2 1 - (c_k - o)(c_k - o)^T).  Joint i at unit rate gives them the momentum
+  P_i = w_i x (h_i - m_i (p_i - o)) and, about o, L_i = I_i w_i - h_i x (w_i x (p_i - o)) (a
+  prismatic joint: P_i = m_i a_i, L_i = h_i x a_i); then M_ji = w_j . (L_i - (p_j - o) x P_i)
+  for a revolute joint j <= i (a_j . P_i for a prismatic one), plus diag(G^2 J_m).  This equals
+  sum_k m_k J_v,k^T J_v,k + J_w,k^T (R I R^T)_k J_w,k with n^2 / 2 dot products, not n^3.
 - g(q) = -sum_k J_v,k^T m_k g: per joint, w_j . ((S_j - m_j p_j) x -g) with the first moment
   S_j = sum_{k >= j} m_k c_k and the mass m_j beyond joint j (one cross product per joint).
 - C(q, qdot) qdot by one recursive Newton-Euler pass at zero joint acceleration and no
@@ -84,25 +90,41 @@ def chain_plant(spec, q, qd) -> Plant:
     geometry_layer = named.layer()
     nq = len(q)
 
-    # M(q): the Jacobian columns of each centre of mass, named, then the sums
+    # M(q) by the composite-rigid-body algorithm: the momentum of the links beyond joint i when
+    # joint i alone moves at unit rate, projected on each joint j <= i
     M = sp.zeros(nq, nq)
-    for n, link in enumerate(links):
-        inner = links[:n + 1]
-        cols = {}
+    origin = links[0].pivot if links else sp.zeros(3, 1)     # fixed: the frame before the first joint
+    mass, first, second = 0.0, sp.zeros(3, 1), sp.zeros(3, 3)
+    momenta = [None] * len(links)
+    for n in reversed(range(len(links))):
+        link = links[n]
         if link.com is not None:
-            for j, joint in enumerate(inner):
-                col = joint.axis.cross(link.com - joint.pivot) if joint.revolute else joint.axis
-                cols[joint.k] = named.vector(f"dyn_jv{n}_{j}", col)
-        for a, ja in enumerate(inner):
-            for jb in inner[a:]:
-                term = sp.Integer(0)
-                if link.com is not None:
-                    term += constant(link.body.mass) * cols[ja.k].dot(cols[jb.k])
-                if link.inertia is not None and ja.revolute and jb.revolute:
-                    term += (ja.axis.T * link.inertia * jb.axis)[0]
-                M[ja.k, jb.k] += term
-                if ja.k != jb.k:
-                    M[jb.k, ja.k] += term
+            m, c = link.body.mass, link.com - origin
+            mass += m
+            first = first + constant(m) * c
+            second = second + constant(m) * (c.dot(c) * sp.eye(3) - c * c.T)
+        if link.inertia is not None:
+            second = second + link.inertia
+        first = named.vector(f"dyn_first{n}", first)
+        e = named.vector(f"dyn_second{n}", [second[0, 0], second[1, 1], second[2, 2],
+                                            second[0, 1], second[1, 2], second[0, 2]])
+        second = sp.Matrix([[e[0], e[3], e[5]], [e[3], e[1], e[4]], [e[5], e[4], e[2]]])
+        w = link.axis
+        if link.revolute:
+            lever = link.pivot - origin
+            linear = w.cross(first - constant(mass) * lever)
+            angular = second * w - first.cross(w.cross(lever))
+        else:
+            linear, angular = constant(mass) * w, first.cross(w)
+        momenta[n] = (named.vector(f"dyn_L{n}", angular), named.vector(f"dyn_P{n}", linear))
+    for i, link in enumerate(links):
+        angular, linear = momenta[i]
+        for joint in links[:i + 1]:
+            if joint.revolute:
+                entry = joint.axis.dot(angular - (joint.pivot - origin).cross(linear))
+            else:
+                entry = joint.axis.dot(linear)
+            M[joint.k, link.k] = M[link.k, joint.k] = entry
     for link in links:
         M[link.k, link.k] += constant(link.body.reflected_inertia)
     mass_layer = named.layer()
