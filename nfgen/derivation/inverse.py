@@ -16,7 +16,7 @@ from nfgen.derivation.functions import (Chart, _checks, _column, _matrix, domain
                                         phi_bar_gradient_of_q)
 from nfgen.derivation.kernel import Arg
 from nfgen.geometry import Condition, Geometry
-from nfgen.geometry.kinematics import body_twist_derivatives
+from nfgen.geometry.kinematics import body_covector, body_twist_derivatives
 from nfgen.model_space import ModelSpace
 from nfgen.derivation.position_command import POSITION_COMMAND
 from nfgen.spec.model import Spec
@@ -42,6 +42,17 @@ def body_twist_jacobian(geometry: Geometry, model: ModelSpace) -> sp.Matrix:
                           body_twist_derivatives(Hm))
 
 
+def pose_entry_jacobian(geometry: Geometry, model: ModelSpace) -> sp.Matrix:
+    """Dz / dH: z = f(H) in the 12 entries of H's first three rows (row-major), so that Dphi~ Dz/dH
+    is the covector on the pose that `kinematics.pose_wrench` turns into a wrench."""
+    return total_jacobian(sp.Matrix(model.z), list(sp.Matrix(4, 4, geometry.pose)[:3, :]), model.spatial.from_pose)
+
+
+def _cotangent(Dz_H: sp.Matrix, col: sp.Matrix) -> sp.Matrix:
+    """Dz/dH^T col as the 3 x 4 matrix of partial derivatives in H's entries."""
+    return sp.Matrix(3, 4, list(matmul(Dz_H.T, col)))
+
+
 def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
     """The functions of q through z = f(h(q)): for a chain the gradient is J_b^T (Df_body^T
     Dphi~^T), the 6-vector first (cheaper than D_q(f o h)^T Dphi~^T); for a free body
@@ -51,9 +62,9 @@ def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
     layers, checks, conditions = domain_of_q(geometry, model)
     extras = {}
     if geometry.body_jacobian is not None:
-        Df_body = body_twist_jacobian(geometry, model)
-        extras["Df_body"] = Df_body
-        pull = lambda col: matmul(geometry.body_jacobian.T, matmul(Df_body.T, col))   # noqa: E731
+        extras["Df_body"] = body_twist_jacobian(geometry, model)
+        Dz_H = extras["Dz_H"] = pose_entry_jacobian(geometry, model)
+        pull = lambda col: geometry.body_jacobian.pull_pose_cotangent(_cotangent(Dz_H, col))   # noqa: E731
     else:
         pull = lambda col: matmul(D_fh.T, col)   # noqa: E731
     return Chart(layers, tuple(checks), conditions, _column(sp.Matrix(model.z)), D_fh, pull, None, POSE_DOCS,
@@ -87,7 +98,8 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     if Df_body is not None:
         world = geometry.world
         # -J_b^T (Df^T Dphi-bar^T): the gradient along the body twist first (6 numbers), then J_b^T
-        pull = lambda col: matmul(world.body_jacobian.T, matmul(Df_body.T, col))   # noqa: E731
+        Dz_H, Hm = chart.extras["Dz_H"], sp.Matrix(4, 4, geometry.pose)
+        pull = lambda col: world.body_jacobian.transpose_times(body_covector(Hm, _cotangent(Dz_H, col)))  # noqa: E731
         limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
         push = -grad_m
         measured_layers = (world.bindings, from_pose_m, measured_bindings) + limit_m
@@ -111,7 +123,7 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     # goal; far from it each model coordinate heads for its goal value), with D(f o h) = Df J_b
     # (Df along the body twist at the measured H) for an arm, the chart's Jacobian for a free body
     # (its entries named first: the triple product is then over 6 NQ symbols, not their expressions)
-    J_measured = matmul(Df_body, world.body_jacobian) if world is not None else D_fh
+    J_measured = matmul(Df_body, world.body_jacobian.matrix) if world is not None else D_fh
     jm = sp.Matrix(6, nq, symbols("jm", 6 * nq))
     measured_jacobian = tuple((jm[i, j], J_measured[i, j]) for i in range(6) for j in range(nq))
     M_measured = matmul(jm.T, model_metric, jm)

@@ -10,6 +10,7 @@ import sympy as sp
 
 from nfgen.geometry.conditions import Condition
 from nfgen.geometry.images import FRAME_OFFSET, IMAGES
+from nfgen.geometry.kinematics import BodyJacobian  # noqa: F401  (the type of Geometry.body_jacobian)
 from nfgen.geometry.poses import POSES, WorldPose  # noqa: F401  (WorldPose: the type of Geometry.world)
 from nfgen.spec.model import Spec
 from nfgen.symbolic import Bindings, inline, total_jacobian
@@ -49,7 +50,7 @@ class Geometry:
     pose: tuple[sp.Symbol, ...] = ()
     pose_bindings: Bindings = ()
     pose_jacobian: dict = field(default_factory=dict)
-    body_jacobian: sp.Matrix | None = None
+    body_jacobian: BodyJacobian | None = None
     rho: float = 0.0
     body_points: tuple[tuple[float, float], ...] = ()
     is_chain: bool = False

@@ -137,23 +137,75 @@ def pose_derivatives(H: sp.Matrix, axes, q) -> dict[sp.Symbol, sp.Matrix]:
     return rows
 
 
-def body_jacobian_of(H: sp.Matrix, axes, q) -> sp.Matrix:
-    """The body Jacobian J_b (6 x nq, rows v then w) of a chain pose H whose joints are ``axes``
-    (from `chain_frames`, in the frame H is written in): w_b = R^T w_k, v_b = R^T (w_k x (T - p_k))
-    for a revolute joint, w_b = 0, v_b = R^T w_k for a prismatic one.  It is the same in any
-    fixed frame, (C W)^-1 d(C W) = W^-1 dW, so the camera frame serves."""
-    R, T = H[:3, :3], H[:3, 3]
-    J = sp.zeros(6, len(q))
-    for ax in axes:
-        k = list(q).index(ax.joint)
-        w = ax.axis
-        if ax.kind.startswith("rot_"):
-            v_b, w_b = R.T * w.cross(T - ax.p), R.T * w
-        else:
-            v_b, w_b = R.T * w, sp.zeros(3, 1)
-        J[:3, k] += constant(ax.sign) * v_b
-        J[3:, k] += constant(ax.sign) * w_b
-    return J
+@dataclass(frozen=True)
+class BodyJacobian:
+    """The body Jacobian J_b (6 x nq, rows v then w) of a chain pose ``H`` whose joints are
+    ``axes`` (from `chain_frames`, in the frame H is written in): w_b = R^T w_k, v_b = R^T (w_k x
+    (T - p_k)) for a revolute joint, w_b = 0, v_b = R^T w_k for a prismatic one.  It is the same
+    in any fixed frame, (C W)^-1 d(C W) = W^-1 dW, so the camera frame serves."""
+
+    H: sp.Matrix
+    axes: tuple
+    q: tuple
+
+    @property
+    def matrix(self) -> sp.Matrix:
+        R, T = self.H[:3, :3], self.H[:3, 3]
+        J = sp.zeros(6, len(self.q))
+        for ax in self.axes:
+            k = list(self.q).index(ax.joint)
+            w = ax.axis
+            if ax.kind.startswith("rot_"):
+                v_b, w_b = R.T * w.cross(T - ax.p), R.T * w
+            else:
+                v_b, w_b = R.T * w, sp.zeros(3, 1)
+            J[:3, k] += constant(ax.sign) * v_b
+            J[3:, k] += constant(ax.sign) * w_b
+        return J
+
+    def transpose_times(self, xi: sp.Matrix) -> sp.Matrix:
+        """J_b^T xi for a body-frame covector xi = (f_b, tau_b), without forming J_b: the wrench
+        (R f_b, R tau_b) in the frame H is written in, projected on each joint (`_projected`)."""
+        R = self.H[:3, :3]
+        return self._projected(matmul(R, xi[:3, :]), matmul(R, xi[3:, :]))
+
+    def pull_pose_cotangent(self, C: sp.Matrix) -> sp.Matrix:
+        """D_q(s o H)^T for a function s of the pose whose partial derivatives in the entries
+        of H are ``C`` (3 x 4, dR and dT): the wrench of `pose_wrench` projected on each joint, in
+        the frame H and the joint axes are written in (no rotation to the body and back)."""
+        return self._projected(*pose_wrench(self.H, C))
+
+    def _projected(self, f: sp.Matrix, tau: sp.Matrix) -> sp.Matrix:
+        """Each joint's share of the wrench (f, tau about T): w_k . ((T - p_k) x f + tau) for a
+        revolute joint, w_k . f for a prismatic one (times its sign in the spec)."""
+        T = self.H[:3, 3]
+        out = sp.zeros(len(self.q), 1)
+        for ax in self.axes:
+            k = list(self.q).index(ax.joint)
+            moment = (T - ax.p).cross(f) + tau if ax.kind.startswith("rot_") else f
+            out[k] += constant(ax.sign) * ax.axis.dot(moment)
+        return out
+
+
+def pose_wrench(H: sp.Matrix, C: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
+    """(f, tau): the force and the moment about T that a covector ``C`` on the entries of H (3 x
+    4, the partial derivatives in R and T) is.  A joint turning about w through p moves the pose
+    by dR = [w]x R, dT = w x (T - p), so C's rate is sum_c C_c . (w x R_c) + C_T . (w x (T - p))
+    = w . (sum_c R_c x C_c + (T - p) x C_T): f = C_T and tau = sum_c R_c x C_c (R_c, C_c the
+    columns of R and of C's rotation part)."""
+    R = H[:3, :3]
+    tau = sp.zeros(3, 1)
+    for c in range(3):
+        tau += R[:, c].cross(C[:, c])
+    return C[:, 3], tau
+
+
+def body_covector(H: sp.Matrix, C: sp.Matrix) -> sp.Matrix:
+    """The covector C on the entries of H as a body-frame covector xi = (R^T f, R^T tau) (of
+    `pose_wrench`): Df_body^T for the body twist H exp([xi]^) without forming Df_body."""
+    R = H[:3, :3]
+    f, tau = pose_wrench(H, C)
+    return sp.Matrix.vstack(matmul(R.T, f), matmul(R.T, tau))
 
 
 def body_jacobian(transforms, joints: dict, q, prefix: str = "link"):
@@ -171,7 +223,7 @@ def body_jacobian(transforms, joints: dict, q, prefix: str = "link"):
             if not W_expr[i, j].is_number:
                 W[i, j] = sp.Symbol(f"W{i}{j}", real=True)
                 bindings.append((W[i, j], W_expr[i, j]))
-    return tuple(bindings), W, body_jacobian_of(W, axes, q)
+    return tuple(bindings), W, BodyJacobian(W, axes, tuple(q))
 
 
 def body_twist_derivatives(H: sp.Matrix) -> dict[sp.Symbol, sp.Matrix]:

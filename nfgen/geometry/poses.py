@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from nfgen.geometry.conditions import Condition, limit_conditions
-from nfgen.geometry.kinematics import (body_jacobian, body_jacobian_of, chain_frames, free_pose_derivatives, h1, h2,
+from nfgen.geometry.kinematics import (BodyJacobian, body_jacobian, chain_frames, free_pose_derivatives, h1, h2,
                                        pose_derivatives, se2_pose)
 from nfgen.spec.model import Elementary, Spec, Value
 from nfgen.symbolic import Bindings, constant_matrix, symbols
@@ -28,7 +28,7 @@ class WorldPose:
 
     bindings: Bindings
     W: sp.Matrix
-    body_jacobian: sp.Matrix
+    body_jacobian: BodyJacobian
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ class Pose:
     symbols: tuple[sp.Symbol, ...] = ()
     bindings: Bindings = ()
     jacobian: dict = field(default_factory=dict)
-    body_jacobian: sp.Matrix | None = None
+    body_jacobian: BodyJacobian | None = None
     conditions: tuple[Condition, ...] = ()
     limits: tuple[Condition, ...] = ()
     transforms: tuple = ()
@@ -110,7 +110,7 @@ def chain(spec: Spec, centre=None) -> Pose:
     pose, bindings, H = _named(H_q, frames)
     world = WorldPose(*body_jacobian(transforms, joints, q)) if centre is not None else None
     return Pose(q=q, H=H, symbols=pose, bindings=bindings, jacobian=pose_derivatives(H, axes, q),
-                body_jacobian=body_jacobian_of(H, axes, q) if centre is not None else None,
+                body_jacobian=BodyJacobian(H, axes, tuple(q)) if centre is not None else None,
                 limits=limit_conditions(q, cfg.limits, cfg.joints), transforms=transforms, world=world,
                 is_chain=True)
 
