@@ -43,25 +43,23 @@ static inline int buehler_kernels(const double *q, const double *y, const double
 {
     double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
     double z2_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
-    double t0 = 0.0, t1 = 0.0, frame2_21 = 0.0, frame2_23 = 0.0, t2 = 0.0, t3 = 0.0, frame3_22 = 0.0, r2 = 0.0;
-    double frame2_03 = 0.0, frame2_11 = 0.0, frame2_13 = 0.0, frame3_02 = 0.0, frame3_12 = 0.0, r0 = 0.0, r1 = 0.0, t4 = 0.0;
+    double t0 = 0.0, t1 = 0.0, frame2_23 = 0.0, t2 = 0.0, frame2_21 = 0.0, t3 = 0.0, frame3_22 = 0.0, r2 = 0.0;
+    double frame2_03 = 0.0, frame2_11 = 0.0, frame3_02 = 0.0, frame3_12 = 0.0, r0 = 0.0, frame2_13 = 0.0, r1 = 0.0, t4 = 0.0;
     double t5 = 0.0, t6 = 0.0, y0 = 0.0, y1 = 0.0, z0 = 0.0, z1 = 0.0, gap0 = 0.0, gap1 = 0.0;
     double frame2_00 = 0.0, frame2_10 = 0.0, frame2_20 = 0.0, frame3_01 = 0.0, frame3_11 = 0.0, frame3_21 = 0.0, t7 = 0.0, t8 = 0.0;
-    double H01 = 0.0, H11 = 0.0, H21 = 0.0, w0 = 0.0, w1 = 0.0, y2 = 0.0, dpose1_0 = 0.0, dpose1_1 = 0.0;
-    double dpose1_2 = 0.0, dpose2_0 = 0.0, dpose2_1 = 0.0, dpose3_0 = 0.0, dpose5_0 = 0.0, dpose5_1 = 0.0, dpose5_2 = 0.0, dpose6_0 = 0.0;
-    double dpose6_1 = 0.0, dpose7_0 = 0.0, dpose9_0 = 0.0, dpose9_1 = 0.0, dpose9_2 = 0.0, dpose10_0 = 0.0, dpose10_1 = 0.0, dpose11_0 = 0.0;
-    double t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, t13 = 0.0, t14 = 0.0, t15 = 0.0, t16 = 0.0;
-    double t17 = 0.0, t18 = 0.0, t19 = 0.0, t20 = 0.0, t21 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0;
-    double t26 = 0.0, t28 = 0.0, t29 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0;
-    double t36 = 0.0, t37 = 0.0, t40 = 0.0, t41 = 0.0, t42 = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0;
-    double t46 = 0.0, t47 = 0.0, t49 = 0.0, t50 = 0.0, t52 = 0.0, t53 = 0.0, half_angle0_1 = 0.0, sin_half0_1 = 0.0;
-    double inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, phi_bar_2 = 0.0, t56 = 0.0, turned_v0 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0, inv_radius0 = 0.0;
-    double t58 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0;
-    double inv_above_limit1 = 0.0, phi_total = 0.0, t63 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0, link2_01 = 0.0, link2_03 = 0.0;
-    double link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0;
-    double dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0;
-    double dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0;
-    double dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
+    double H01 = 0.0, H11 = 0.0, H21 = 0.0, w0 = 0.0, w1 = 0.0, y2 = 0.0, dpose1_0 = 0.0, dpose7_0 = 0.0;
+    double dpose11_0 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, t13 = 0.0, t15 = 0.0, t16 = 0.0, t18 = 0.0;
+    double t19 = 0.0, dpose2_0 = 0.0, dpose2_1 = 0.0, dpose5_0 = 0.0, dpose6_1 = 0.0, t20 = 0.0, t21 = 0.0, t22 = 0.0;
+    double t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, dpose3_0 = 0.0, t28 = 0.0, t29 = 0.0;
+    double t31 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0, t36 = 0.0, t39 = 0.0, t41 = 0.0, t42 = 0.0;
+    double t43 = 0.0, t44 = 0.0, t45 = 0.0, t47 = 0.0, t48 = 0.0, t50 = 0.0, t51 = 0.0, half_angle0_1 = 0.0;
+    double sin_half0_1 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, phi_bar_2 = 0.0, t56 = 0.0, turned_v0 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0;
+    double inv_radius0 = 0.0, t58 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0;
+    double inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, phi_total = 0.0, t63 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0, link2_01 = 0.0;
+    double link2_03 = 0.0, link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment2_0 = 0.0;
+    double dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0;
+    double dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0;
+    double dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
     if ((want & 0x7f9bu) && !buehler_finite(q, 3)) {
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
@@ -139,21 +137,17 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     if (want & 0x7f9bu) {
         t0 = cos(q0);
         t1 = sin(q0);
+        frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
+        t2 = sin(q1);
     }
     if (want & 0xf9bu) {
         frame2_21 = -0.8414709848078964*t0;
     }
-    if (want & 0x7f9bu) {
-        frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
-    }
     if (want & 0x5f9bu) {
-        t2 = cos(q1);
-    }
-    if (want & 0x7f9bu) {
-        t3 = sin(q1);
+        t3 = cos(q1);
     }
     if (want & 0xf9bu) {
-        frame3_22 = -frame2_21*t3 - 0.5403023058681398*t2;
+        frame3_22 = -frame2_21*t2 - 0.5403023058681398*t3;
         r2 = frame2_23 + 0.5*frame3_22;
         if (!(r2 > 0.0)) {
             buehler_fill_nan(out, n);
@@ -161,14 +155,14 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         }
         frame2_03 = -0.02*t0;
         frame2_11 = 0.5403023058681398*t0;
+        frame3_02 = -t1*t2;
+        frame3_12 = -frame2_11*t2 - 0.8414709848078965*t3;
+        r0 = frame2_03 + 0.5*frame3_02;
     }
     if (want & 0x7f9bu) {
         frame2_13 = 0.010806046117362796*t1;
     }
     if (want & 0xf9bu) {
-        frame3_02 = -t1*t3;
-        frame3_12 = -frame2_11*t3 - 0.8414709848078965*t2;
-        r0 = frame2_03 + 0.5*frame3_02;
         r1 = frame2_13 + 0.5*frame3_12;
         if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
             buehler_fill_nan(out, n);
@@ -206,9 +200,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         frame2_00 = -t0;
         frame2_10 = 0.5403023058681398*t1;
         frame2_20 = -0.8414709848078964*t1;
-        frame3_01 = t1*t2;
-        frame3_11 = frame2_11*t2 - 0.8414709848078965*t3;
-        frame3_21 = frame2_21*t2 - 0.5403023058681398*t3;
+        frame3_01 = t1*t3;
+        frame3_11 = frame2_11*t3 - 0.8414709848078965*t2;
+        frame3_21 = frame2_21*t3 - 0.5403023058681398*t2;
     }
     if (want & 0x5d9bu) {
         t7 = cos(q2);
@@ -231,102 +225,68 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     }
     if (want & 0xd12u) {
         dpose1_0 = 0.5403023058681398*H11 - 0.8414709848078965*H21;
-        dpose1_1 = -H11*frame2_20 + H21*frame2_10;
-        dpose1_2 = -H11*frame3_22 + H21*frame3_12;
+        const double dpose1_1 = -H11*frame2_20 + H21*frame2_10;
+        const double dpose1_2 = -H11*frame3_22 + H21*frame3_12;
+        const double dpose5_1 = H01*frame2_20 - H21*frame2_00;
+        const double dpose5_2 = H01*frame3_22 - H21*frame3_02;
+        dpose7_0 = -0.5403023058681398*frame2_03;
+        const double dpose9_1 = -H01*frame2_10 + H11*frame2_00;
+        const double dpose9_2 = -H01*frame3_12 + H11*frame3_02;
+        dpose11_0 = 0.8414709848078965*frame2_03;
+        const double t9 = (t4*t4);
+        t10 = 264.0*t4 - t5*t9;
+        t11 = 256.0*t4 - t6*t9;
+        t12 = 1400.0*r2;
+        t13 = 1400.0*H21;
+        const double t14 = 1400.0*dpose9_1;
+        t15 = dpose5_1*t12 - r1*t14;
+        t16 = dpose1_1*t12 - r0*t14;
+        const double t17 = 1400.0*dpose9_2;
+        t18 = dpose5_2*t12 - r1*t17;
+        t19 = dpose1_2*t12 - r0*t17;
     }
     if (want & 0x2u) {
         dpose2_0 = 0.5403023058681398*frame3_12 - 0.8414709848078965*frame3_22;
         dpose2_1 = frame2_10*frame3_22 - frame2_20*frame3_12;
+        dpose5_0 = -0.5403023058681398*H01;
+        const double dpose6_0 = -0.5403023058681398*frame3_02;
+        dpose6_1 = -frame2_00*frame3_22 + frame2_20*frame3_02;
+        const double dpose9_0 = 0.8414709848078965*H01;
+        const double dpose10_0 = 0.8414709848078965*frame3_02;
+        const double dpose10_1 = frame2_00*frame3_12 - frame2_10*frame3_02;
+        t20 = 0.5*dpose10_0 + dpose11_0;
+        t21 = 700.0*t4;
+        t22 = 0.5*dpose10_1;
+        t23 = 0.5*dpose6_0 + dpose7_0;
+        t24 = 1400.0*dpose9_0;
+        t25 = 1400.0*t20;
+        t26 = 700.0*dpose10_1;
+        t27 = 700.0*H21;
     }
     if (want & 0x7802u) {
         dpose3_0 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 1.2622064772118446;
     }
     if (want & 0x2u) {
-        dpose5_0 = -0.5403023058681398*H01;
-    }
-    if (want & 0xd12u) {
-        dpose5_1 = H01*frame2_20 - H21*frame2_00;
-        dpose5_2 = H01*frame3_22 - H21*frame3_02;
-    }
-    if (want & 0x2u) {
-        dpose6_0 = -0.5403023058681398*frame3_02;
-        dpose6_1 = -frame2_00*frame3_22 + frame2_20*frame3_02;
-    }
-    if (want & 0xd12u) {
-        dpose7_0 = -0.5403023058681398*frame2_03;
-    }
-    if (want & 0x2u) {
-        dpose9_0 = 0.8414709848078965*H01;
-    }
-    if (want & 0xd12u) {
-        dpose9_1 = -H01*frame2_10 + H11*frame2_00;
-        dpose9_2 = -H01*frame3_12 + H11*frame3_02;
-    }
-    if (want & 0x2u) {
-        dpose10_0 = 0.8414709848078965*frame3_02;
-        dpose10_1 = frame2_00*frame3_12 - frame2_10*frame3_02;
-    }
-    if (want & 0xd12u) {
-        dpose11_0 = 0.8414709848078965*frame2_03;
-    }
-    if (want & 0x2u) {
-        t9 = 0.5*dpose2_0 + dpose3_0;
+        t28 = 0.5*dpose2_0 + dpose3_0;
     }
     if (want & 0xd02u) {
-        t10 = 1400.0*t4;
-    }
-    if (want & 0x2u) {
-        t11 = 0.5*dpose10_0 + dpose11_0;
-    }
-    if (want & 0xd12u) {
-        t12 = (t4*t4);
-        t13 = -t12*t5 + 264.0*t4;
-    }
-    if (want & 0x2u) {
-        t14 = 700.0*t4;
-        t15 = 0.5*dpose10_1;
-        t16 = 0.5*dpose6_0 + dpose7_0;
-    }
-    if (want & 0xd12u) {
-        t17 = -t12*t6 + 256.0*t4;
-        t18 = 1400.0*r2;
-    }
-    if (want & 0x2u) {
-        t19 = 1400.0*dpose9_0;
-        t20 = 1400.0*t11;
-    }
-    if (want & 0xd12u) {
-        t21 = 1400.0*H21;
+        t29 = 1400.0*t4;
     }
     if (want & 0x12u) {
-        const double t22 = (1.0/((w0*w0) + (w1*w1)));
-        t23 = t22*w0;
-        t24 = t22*w1;
+        const double t30 = (1.0/((w0*w0) + (w1*w1)));
+        t31 = t30*w0;
+        t32 = t30*w1;
+        t33 = t18*t31 - t19*t32;
     }
     if (want & 0x2u) {
-        t25 = 700.0*dpose10_1;
-        t26 = 700.0*H21;
-    }
-    if (want & 0xd12u) {
-        const double t27 = 1400.0*dpose9_1;
-        t28 = dpose5_1*t18 - r1*t27;
-        t29 = dpose1_1*t18 - r0*t27;
-        const double t30 = 1400.0*dpose9_2;
-        t31 = dpose5_2*t18 - r1*t30;
-        t32 = dpose1_2*t18 - r0*t30;
-    }
-    if (want & 0x12u) {
-        t33 = t23*t31 - t24*t32;
-    }
-    if (want & 0x2u) {
-        out[0] = t10*t9 + t11*t13;
-        out[1] = dpose2_1*t14 + t13*t15;
+        out[0] = t10*t20 + t28*t29;
+        out[1] = dpose2_1*t21 + t10*t22;
         out[2] = 0.0;
-        out[3] = t10*t16 + t11*t17;
-        out[4] = dpose6_1*t14 + t15*t17;
+        out[3] = t11*t20 + t23*t29;
+        out[4] = dpose6_1*t21 + t11*t22;
         out[5] = 0.0;
-        out[6] = t23*(H11*t20 + dpose5_0*t18 - r1*t19 - t16*t21) - t24*(H01*t20 + dpose1_0*t18 - r0*t19 - t21*t9);
-        out[7] = t23*(H11*t25 - dpose6_1*t26 + t28) - t24*(H01*t25 - dpose2_1*t26 + t29);
+        out[6] = t31*(H11*t25 + dpose5_0*t12 - r1*t24 - t13*t23) - t32*(H01*t25 + dpose1_0*t12 - r0*t24 - t13*t28);
+        out[7] = t31*(H11*t26 - dpose6_1*t27 + t15) - t32*(H01*t26 - dpose2_1*t27 + t16);
         out[8] = t33;
     }
     if (want & 0x4u) {
@@ -341,43 +301,35 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     }
     if (want & 0xd10u) {
         t34 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
+        const double t35 = dpose11_0 + 0.42073549240394825*frame3_02;
+        t36 = t10*t35;
+        const double t37 = 0.5*frame2_10;
+        const double t38 = 0.5*frame3_12;
+        t39 = -frame2_20*t38 + frame3_22*t37;
+        const double t40 = frame2_00*t38 - frame3_02*t37;
+        t41 = t10*t40;
+        t42 = dpose7_0 - 0.2701511529340699*frame3_02;
+        t43 = t11*t35;
+        t44 = -0.5*frame2_00*frame3_22 + 0.5*frame2_20*frame3_02;
+        t45 = t11*t40;
+        const double t46 = 1178.0593787310552*H01;
+        t47 = -756.4232282153956*H01*r2 + 1400.0*H11*t35 - r1*t46 - t13*t42;
+        t48 = 1400.0*H01*t35 + 1400.0*dpose1_0*r2 - r0*t46 - t13*t34;
+        const double t49 = 1400.0*t40;
+        t50 = H11*t49 - t13*t44 + t15;
+        t51 = H01*t49 - t13*t39 + t16;
     }
     if (want & 0x10u) {
-        t35 = 5.7377049180327875*t4;
-    }
-    if (want & 0xd10u) {
-        t36 = dpose11_0 + 0.42073549240394825*frame3_02;
-        t37 = t13*t36;
-        const double t38 = 0.5*frame2_10;
-        const double t39 = 0.5*frame3_12;
-        t40 = -frame2_20*t39 + frame3_22*t38;
-        t41 = frame2_00*t39 - frame3_02*t38;
-        t42 = t13*t41;
-        t43 = dpose7_0 - 0.2701511529340699*frame3_02;
-    }
-    if (want & 0x10u) {
-        t44 = 5.932203389830509*t4;
-    }
-    if (want & 0xd10u) {
-        t45 = t17*t36;
-        t46 = -0.5*frame2_00*frame3_22 + 0.5*frame2_20*frame3_02;
-        t47 = t17*t41;
-        const double t48 = 1178.0593787310552*H01;
-        t49 = -756.4232282153956*H01*r2 + 1400.0*H11*t36 - r1*t48 - t21*t43;
-        t50 = 1400.0*H01*t36 + 1400.0*dpose1_0*r2 - r0*t48 - t21*t34;
-        const double t51 = 1400.0*t41;
-        t52 = H11*t51 - t21*t46 + t28;
-        t53 = H01*t51 - t21*t40 + t29;
-    }
-    if (want & 0x10u) {
-        out[0] = t34*t35 + 0.004098360655737705*t37;
-        out[1] = t35*t40 + 0.004098360655737705*t42;
+        const double t52 = 5.7377049180327875*t4;
+        const double t53 = 5.932203389830509*t4;
+        out[0] = t34*t52 + 0.004098360655737705*t36;
+        out[1] = t39*t52 + 0.004098360655737705*t41;
         out[2] = 0.0;
-        out[3] = t43*t44 + 0.00423728813559322*t45;
-        out[4] = t44*t46 + 0.00423728813559322*t47;
+        out[3] = t42*t53 + 0.00423728813559322*t43;
+        out[4] = t44*t53 + 0.00423728813559322*t45;
         out[5] = 0.0;
-        out[6] = t23*t49 - t24*t50;
-        out[7] = t23*t52 - t24*t53;
+        out[6] = t31*t47 - t32*t48;
+        out[7] = t31*t50 - t32*t51;
         out[8] = t33;
     }
     if (want & 0x60u) {
@@ -448,9 +400,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double t67 = (inv_radius0*inv_radius0);
         const double t68 = t67*w0;
         const double t69 = t67*w1;
-        t70 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*(t10*t43 + t45) + t66*(t10*t34 + t37));
-        t71 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*(t10*t46 + t47) + t66*(t10*t40 + t42));
-        t72 = sin_cos_half0*t64*(t31*t68 - t32*t69);
+        t70 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t47*t68 - t48*t69) + t65*(t29*t42 + t43) + t66*(t29*t34 + t36));
+        t71 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t50*t68 - t51*t69) + t65*(t29*t44 + t45) + t66*(t29*t39 + t41));
+        t72 = sin_cos_half0*t64*(t18*t68 - t19*t69);
     }
     if (want & 0x100u) {
         out[0] = t70;
@@ -465,9 +417,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     if (want & 0x7800u) {
         link2_01 = -t1;
         link2_03 = 0.02*t0;
-        link3_02 = -link2_01*t3;
-        link3_12 = -t0*t3;
-        const double t73 = 0.25*t3;
+        link3_02 = -link2_01*t2;
+        link3_12 = -t0*t2;
+        const double t73 = 0.25*t2;
         dyn_com1_0 = -link2_01*t73 + link2_03;
         dyn_com1_1 = dpose3_0 - t0*t73;
         dyn_com2_0 = link2_03 + 0.5*link3_02;
@@ -490,15 +442,15 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[2] = -0.5*qd2 - 2.0*t72 + t76;
     }
     if (want & 0x5000u) {
-        const double link3_01 = link2_01*t2;
-        const double link3_11 = t0*t2;
+        const double link3_01 = link2_01*t3;
+        const double link3_11 = t0*t3;
         const double t77 = (t0*t0);
         const double t78 = (t1*t1);
         const double t79 = 0.0417*t77;
         const double t80 = (link2_01*link2_01);
-        const double t81 = (t2*t2);
+        const double t81 = (t3*t3);
         const double t82 = 0.0417*t81;
-        const double t83 = (t3*t3);
+        const double t83 = (t2*t2);
         const double t84 = 0.002*t83;
         const double t85 = link2_01*t0;
         const double t86 = 0.0397*t2*t3;
@@ -517,22 +469,22 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double t99 = 0.001*t97 - 0.001*t98;
         const double t100 = t97 - t98;
         const double t101 = 0.003*link3_12;
-        const double t102 = t3*t7;
-        const double t103 = t3*t8;
-        dyn_com1_2 = 0.25*t2;
+        const double t102 = t2*t7;
+        const double t103 = t2*t8;
+        dyn_com1_2 = 0.25*t3;
         dyn_inertia1_0 = t79 + t80*t82 + t80*t84;
         dyn_inertia1_1 = t77*t84 + 0.0417*t78 + t79*t81;
         dyn_inertia1_2 = 0.002*t81 + 0.0417*t83;
         dyn_inertia1_3 = 0.0417*t0*t1 + t82*t85 + t84*t85;
         dyn_inertia1_4 = t0*t86;
         dyn_inertia1_5 = link2_01*t86;
-        dyn_com2_2 = 0.5*t2;
+        dyn_com2_2 = 0.5*t3;
         dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t89*(t87 + t88) + t92*(t90 - t91);
         dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t100*t99 + t95*t96;
         dyn_inertia2_2 = 0.001*(t7*t7)*t83 + 0.003*(t8*t8)*t83 + 0.003*t81;
         dyn_inertia2_3 = link3_02*t101 + t100*t92 + t89*t95;
-        dyn_inertia2_4 = t101*t2 + t102*t99 + t103*t96;
-        dyn_inertia2_5 = 0.003*link3_02*t2 + t102*t92 + t103*t89;
+        dyn_inertia2_4 = t101*t3 + t102*t99 + t103*t96;
+        dyn_inertia2_5 = 0.003*link3_02*t3 + t102*t92 + t103*t89;
     }
     if (want & 0x1000u) {
         const double dyn_moment2_2 = 0.5*dyn_com2_2;
@@ -546,7 +498,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double dyn_second2_3 = -dyn_com2_0*t107 + dyn_inertia2_3;
         const double dyn_second2_4 = -dyn_com2_2*t107 + dyn_inertia2_4;
         const double dyn_second2_5 = -0.5*dyn_com2_0*dyn_com2_2 + dyn_inertia2_5;
-        const double t108 = dyn_moment2_2*t2;
+        const double t108 = dyn_moment2_2*t3;
         const double t109 = dpose3_0*link3_02 - link2_03*link3_12;
         const double t110 = -0.5*dpose3_0 + dyn_moment2_1;
         const double t111 = dyn_moment2_0 - 0.5*link2_03;
@@ -554,11 +506,11 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double t113 = 2.0*(dyn_com1_2*dyn_com1_2);
         const double t114 = 2.0*(dyn_com1_0*dyn_com1_0);
         const double t115 = 2.0*dyn_com1_1;
-        const double dyn_L2_0 = -dyn_moment2_1*t109 + dyn_second2_0*link3_02 + dyn_second2_3*link3_12 + dyn_second2_5*t2 + link2_03*t108;
-        const double dyn_L2_1 = dpose3_0*t108 + dyn_moment2_0*t109 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t2;
-        const double dyn_L2_2 = -dpose3_0*dyn_moment2_1*t2 - dyn_moment2_0*link2_03*t2 + dyn_second2_2*t2 + dyn_second2_4*link3_12 + dyn_second2_5*link3_02;
-        const double dyn_P2_0 = dyn_moment2_2*link3_12 - t110*t2;
-        const double dyn_P2_1 = -dyn_moment2_2*link3_02 + t111*t2;
+        const double dyn_L2_0 = -dyn_moment2_1*t109 + dyn_second2_0*link3_02 + dyn_second2_3*link3_12 + dyn_second2_5*t3 + link2_03*t108;
+        const double dyn_L2_1 = dpose3_0*t108 + dyn_moment2_0*t109 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t3;
+        const double dyn_L2_2 = -dpose3_0*dyn_moment2_1*t3 - dyn_moment2_0*link2_03*t3 + dyn_second2_2*t3 + dyn_second2_4*link3_12 + dyn_second2_5*link3_02;
+        const double dyn_P2_0 = dyn_moment2_2*link3_12 - t110*t3;
+        const double dyn_P2_1 = -dyn_moment2_2*link3_02 + t111*t3;
         const double dyn_P2_2 = link3_02*t110 - link3_12*t111;
         const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t112 + t113;
         const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t113 + t114;
@@ -584,7 +536,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[5] = t120;
         out[6] = dyn_L2_2;
         out[7] = t120;
-        out[8] = link3_02*t119 + link3_12*t118 + t2*(dpose3_0*dyn_P2_0 + dyn_L2_2 - dyn_P2_1*link2_03);
+        out[8] = link3_02*t119 + link3_12*t118 + t3*(dpose3_0*dyn_P2_0 + dyn_L2_2 - dyn_P2_1*link2_03);
     }
     if (want & 0x2000u) {
         out[0] = 0.0;
@@ -599,7 +551,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double dyn_alpha1_1 = qd0*t121;
         const double dyn_acc1_0 = -link2_03*t123;
         const double dyn_acc1_1 = -dpose3_0*t123;
-        const double dyn_w2_2 = qd0 + qd2*t2;
+        const double dyn_w2_2 = qd0 + qd2*t3;
         const double t124 = 2.0*dyn_com1_2;
         const double t125 = dyn_com1_0 - link2_03;
         const double t126 = -dyn_com1_2*t121 + qd0*t125;
@@ -609,7 +561,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double t130 = dyn_com1_2*t122 - qd0*t128;
         const double t131 = link3_02*qd2;
         const double t132 = link3_12*qd2;
-        const double t133 = qd2*t2;
+        const double t133 = qd2*t3;
         const double dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t124 + t122*t129 - t126*t127;
         const double dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t124 - t121*t129 + t127*t130;
         const double dyn_f1_2 = 2.0*dyn_alpha1_0*t128 - 2.0*dyn_alpha1_1*t125 + 2.0*t121*t126 - 2.0*t122*t130;
@@ -649,7 +601,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double dyn_N0_2 = -dpose3_0*dyn_F1_0 + dyn_F1_1*link2_03 + dyn_N1_2;
         out[0] = dyn_N0_2;
         out[1] = dyn_N1_0*t0 + dyn_N1_1*t1;
-        out[2] = dyn_n2_0*link3_02 + dyn_n2_1*link3_12 + dyn_n2_2*t2;
+        out[2] = dyn_n2_0*link3_02 + dyn_n2_1*link3_12 + dyn_n2_2*t3;
     }
     if (!buehler_finite(out, n)) {
         buehler_fill_nan(out, n);

@@ -176,38 +176,28 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     if (want & 0xd12u) {
         t2 = (1.0/depth0);
         t3 = lateral0/(depth0*depth0);
+        t4 = 0.2*t0*t2 + 0.2*t1*t3;
+        t5 = (1.0/q1);
+        t6 = q0/(q1*q1);
+        t7 = (1.0/depth2);
+        t8 = lateral2/(depth2*depth2);
+        t9 = -0.25*t0*t7 - 0.25*t1*t8;
     }
     if (want & 0x12u) {
-        t4 = -t3;
-    }
-    if (want & 0xd12u) {
-        t5 = 0.2*t0*t2 + 0.2*t1*t3;
-        t6 = (1.0/q1);
-        t7 = q0/(q1*q1);
-    }
-    if (want & 0x12u) {
-        t8 = -t7;
-    }
-    if (want & 0xd12u) {
-        t9 = (1.0/depth2);
-        t10 = lateral2/(depth2*depth2);
-    }
-    if (want & 0x12u) {
-        t11 = -t10;
-    }
-    if (want & 0xd12u) {
-        t12 = -0.25*t0*t9 - 0.25*t1*t10;
+        t10 = -t3;
+        t11 = -t6;
+        t12 = -t8;
     }
     if (want & 0x2u) {
         out[0] = t2;
-        out[1] = t4;
-        out[2] = t5;
-        out[3] = t6;
-        out[4] = t8;
+        out[1] = t10;
+        out[2] = t4;
+        out[3] = t5;
+        out[4] = t11;
         out[5] = 0.0;
-        out[6] = t9;
-        out[7] = t11;
-        out[8] = t12;
+        out[6] = t7;
+        out[7] = t12;
+        out[8] = t9;
     }
     if (want & 0x4u) {
         out[0] = y0_1;
@@ -221,14 +211,14 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     }
     if (want & 0x10u) {
         out[0] = t2;
-        out[1] = t4;
-        out[2] = t5;
-        out[3] = t6;
-        out[4] = t8;
+        out[1] = t10;
+        out[2] = t4;
+        out[3] = t5;
+        out[4] = t11;
         out[5] = 0.0;
-        out[6] = t9;
-        out[7] = t11;
-        out[8] = t12;
+        out[6] = t7;
+        out[7] = t12;
+        out[8] = t9;
     }
     if (want & 0x60u) {
         const double t13 = z0_2 + 0.1;
@@ -285,9 +275,9 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         const double t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40));
         const double t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36;
         const double t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39));
-        t46 = t2*t43 + t42*t6 + t45*t9;
-        t47 = t10*t45 + t3*t43 + t42*t7;
-        t48 = t12*t45 + t43*t5;
+        t46 = t2*t43 + t42*t5 + t45*t7;
+        t47 = t3*t43 + t42*t6 + t45*t8;
+        t48 = t4*t43 + t45*t9;
     }
     if (want & 0x100u) {
         out[0] = t46;

@@ -127,24 +127,24 @@ def camera_jacobian(q):
             return _nan((3, 3))
         t2 = (1.0/depth0)
         t3 = lateral0/(depth0*depth0)
-        t4 = -t3
-        t5 = 0.2*t0*t2 + 0.2*t1*t3
-        t6 = (1.0/q1)
-        t7 = q0/(q1*q1)
-        t8 = -t7
-        t9 = (1.0/depth2)
-        t10 = lateral2/(depth2*depth2)
-        t11 = -t10
-        t12 = -0.25*t0*t9 - 0.25*t1*t10
+        t4 = 0.2*t0*t2 + 0.2*t1*t3
+        t5 = (1.0/q1)
+        t6 = q0/(q1*q1)
+        t7 = (1.0/depth2)
+        t8 = lateral2/(depth2*depth2)
+        t9 = -0.25*t0*t7 - 0.25*t1*t8
+        t10 = -t3
+        t11 = -t6
+        t12 = -t8
         J_0 = t2
-        J_1 = t4
-        J_2 = t5
-        J_3 = t6
-        J_4 = t8
+        J_1 = t10
+        J_2 = t4
+        J_3 = t5
+        J_4 = t11
         J_5 = 0.0
-        J_6 = t9
-        J_7 = t11
-        J_8 = t12
+        J_6 = t7
+        J_7 = t12
+        J_8 = t9
     except ArithmeticError:
         return _nan((3, 3))
     except ValueError as exc:
@@ -276,24 +276,24 @@ def model_map_jacobian(q):
             return _nan((3, 3))
         t2 = (1.0/depth0)
         t3 = lateral0/(depth0*depth0)
-        t4 = -t3
-        t5 = 0.2*t0*t2 + 0.2*t1*t3
-        t6 = (1.0/q1)
-        t7 = q0/(q1*q1)
-        t8 = -t7
-        t9 = (1.0/depth2)
-        t10 = lateral2/(depth2*depth2)
-        t11 = -t10
-        t12 = -0.25*t0*t9 - 0.25*t1*t10
+        t4 = 0.2*t0*t2 + 0.2*t1*t3
+        t5 = (1.0/q1)
+        t6 = q0/(q1*q1)
+        t7 = (1.0/depth2)
+        t8 = lateral2/(depth2*depth2)
+        t9 = -0.25*t0*t7 - 0.25*t1*t8
+        t10 = -t3
+        t11 = -t6
+        t12 = -t8
         J_0 = t2
-        J_1 = t4
-        J_2 = t5
-        J_3 = t6
-        J_4 = t8
+        J_1 = t10
+        J_2 = t4
+        J_3 = t5
+        J_4 = t11
         J_5 = 0.0
-        J_6 = t9
-        J_7 = t11
-        J_8 = t12
+        J_6 = t7
+        J_7 = t12
+        J_8 = t9
     except ArithmeticError:
         return _nan((3, 3))
     except ValueError as exc:
@@ -479,12 +479,12 @@ def nf_gradient(q):
             return _nan((3,))
         t2 = (1.0/depth0)
         t3 = lateral0/(depth0*depth0)
-        t5 = 0.2*t0*t2 + 0.2*t1*t3
-        t6 = (1.0/q1)
-        t7 = q0/(q1*q1)
-        t9 = (1.0/depth2)
-        t10 = lateral2/(depth2*depth2)
-        t12 = -0.25*t0*t9 - 0.25*t1*t10
+        t4 = 0.2*t0*t2 + 0.2*t1*t3
+        t5 = (1.0/q1)
+        t6 = q0/(q1*q1)
+        t7 = (1.0/depth2)
+        t8 = lateral2/(depth2*depth2)
+        t9 = -0.25*t0*t7 - 0.25*t1*t8
         t28 = y0 + 0.1
         t29 = y2 - 0.125
         s = (t28*t28) + (t29*t29) + (y1*y1)
@@ -506,9 +506,9 @@ def nf_gradient(q):
         t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40))
         t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36
         t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39))
-        t46 = t2*t43 + t42*t6 + t45*t9
-        t47 = t10*t45 + t3*t43 + t42*t7
-        t48 = t12*t45 + t43*t5
+        t46 = t2*t43 + t42*t5 + t45*t7
+        t47 = t3*t43 + t42*t6 + t45*t8
+        t48 = t4*t43 + t45*t9
         grad_0 = t46
         grad_1 = -t47
         grad_2 = t48
@@ -603,12 +603,12 @@ def gradient_step(q):
             return _nan((3,))
         t2 = (1.0/depth0)
         t3 = lateral0/(depth0*depth0)
-        t5 = 0.2*t0*t2 + 0.2*t1*t3
-        t6 = (1.0/q1)
-        t7 = q0/(q1*q1)
-        t9 = (1.0/depth2)
-        t10 = lateral2/(depth2*depth2)
-        t12 = -0.25*t0*t9 - 0.25*t1*t10
+        t4 = 0.2*t0*t2 + 0.2*t1*t3
+        t5 = (1.0/q1)
+        t6 = q0/(q1*q1)
+        t7 = (1.0/depth2)
+        t8 = lateral2/(depth2*depth2)
+        t9 = -0.25*t0*t7 - 0.25*t1*t8
         t28 = y0 + 0.1
         t29 = y2 - 0.125
         s = (t28*t28) + (t29*t29) + (y1*y1)
@@ -630,9 +630,9 @@ def gradient_step(q):
         t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40))
         t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36
         t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39))
-        t46 = t2*t43 + t42*t6 + t45*t9
-        t47 = t10*t45 + t3*t43 + t42*t7
-        t48 = t12*t45 + t43*t5
+        t46 = t2*t43 + t42*t5 + t45*t7
+        t47 = t3*t43 + t42*t6 + t45*t8
+        t48 = t4*t43 + t45*t9
         qdot_0 = -t46
         qdot_1 = t47
         qdot_2 = -t48
@@ -688,12 +688,12 @@ def control(q, qdot):
             return _nan((3,))
         t2 = (1.0/depth0)
         t3 = lateral0/(depth0*depth0)
-        t5 = 0.2*t0*t2 + 0.2*t1*t3
-        t6 = (1.0/q1)
-        t7 = q0/(q1*q1)
-        t9 = (1.0/depth2)
-        t10 = lateral2/(depth2*depth2)
-        t12 = -0.25*t0*t9 - 0.25*t1*t10
+        t4 = 0.2*t0*t2 + 0.2*t1*t3
+        t5 = (1.0/q1)
+        t6 = q0/(q1*q1)
+        t7 = (1.0/depth2)
+        t8 = lateral2/(depth2*depth2)
+        t9 = -0.25*t0*t7 - 0.25*t1*t8
         t28 = y0 + 0.1
         t29 = y2 - 0.125
         s = (t28*t28) + (t29*t29) + (y1*y1)
@@ -715,9 +715,9 @@ def control(q, qdot):
         t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40))
         t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36
         t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39))
-        t46 = t2*t43 + t42*t6 + t45*t9
-        t47 = t10*t45 + t3*t43 + t42*t7
-        t48 = t12*t45 + t43*t5
+        t46 = t2*t43 + t42*t5 + t45*t7
+        t47 = t3*t43 + t42*t6 + t45*t8
+        t48 = t4*t43 + t45*t9
         u_0 = -qd0 - t46
         u_1 = -qd1 + t47
         u_2 = -qd2 - t48

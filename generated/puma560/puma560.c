@@ -593,88 +593,83 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     double zm4_1 = 0.0, p0_2_1 = 0.0, p1_2_1 = 0.0, p2_2_1 = 0.0, p3_2_1 = 0.0, p4_2_1 = 0.0, p5_2_1 = 0.0, p6_2_1 = 0.0;
     double p7_2_1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0;
     double y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0, y7_1 = 0.0, y8_1 = 0.0, y9_1 = 0.0, y10_1 = 0.0, y11_1 = 0.0;
-    double y12_1 = 0.0, y13_1 = 0.0, y14_1 = 0.0, y15_1 = 0.0, t23 = 0.0, T_norm_1 = 0.0, T_xz_1 = 0.0, z0_1 = 0.0;
-    double z1_1 = 0.0, z2_1 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, Rp02_1 = 0.0, Rp12_1 = 0.0;
-    double Rp22_1 = 0.0, z3_1 = 0.0, cos_psi_1 = 0.0, z4_1 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0;
-    double t34 = 0.0, gap0_3 = 0.0, gap1_3 = 0.0, gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, gap0_4 = 0.0, gap1_4 = 0.0;
-    double gap2_4 = 0.0, gap3_4 = 0.0, gap4_4 = 0.0, t35 = 0.0, t36 = 0.0, frame2_00 = 0.0, frame2_02 = 0.0, frame2_20 = 0.0;
-    double frame2_22 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, frame3_01 = 0.0, frame3_03 = 0.0, frame3_20 = 0.0, frame3_21 = 0.0;
-    double frame3_23 = 0.0, t41 = 0.0, t42 = 0.0, t43 = 0.0, frame4_00 = 0.0, frame4_01 = 0.0, frame4_02 = 0.0, frame4_03 = 0.0;
-    double frame4_20 = 0.0, frame4_21 = 0.0, frame4_22 = 0.0, frame4_23 = 0.0, t47 = 0.0, t48 = 0.0, frame5_00 = 0.0, frame5_02 = 0.0;
-    double frame5_03 = 0.0, frame5_20 = 0.0, frame5_22 = 0.0, frame5_23 = 0.0, t49 = 0.0, t50 = 0.0, frame6_00 = 0.0, frame6_01 = 0.0;
-    double frame6_02 = 0.0, frame6_20 = 0.0, frame6_21 = 0.0, frame6_22 = 0.0, t51 = 0.0, t52 = 0.0, t53 = 0.0, t54 = 0.0;
-    double t55 = 0.0, t56 = 0.0, H03 = 0.0, H23 = 0.0, t57 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, gap2_2 = 0.0;
-    double gap3_2 = 0.0, gap4_2 = 0.0, frame2_12 = 0.0, frame3_13 = 0.0, frame4_12 = 0.0, frame4_13 = 0.0, frame5_12 = 0.0, frame5_13 = 0.0;
-    double frame6_10 = 0.0, frame6_11 = 0.0, frame6_12 = 0.0, t60 = 0.0, t61 = 0.0, H02 = 0.0, H12 = 0.0, H13 = 0.0;
-    double H22 = 0.0, z0 = 0.0, z1 = 0.0, z2 = 0.0, t62 = 0.0, t63 = 0.0, t64 = 0.0, t65 = 0.0;
-    double Rp02 = 0.0, Rp12 = 0.0, Rp22 = 0.0, z3 = 0.0, cos_psi = 0.0, z4 = 0.0, gap0 = 0.0, gap1 = 0.0;
-    double gap2 = 0.0, gap3 = 0.0, gap4 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0;
-    double p3_2 = 0.0, p4_2 = 0.0, p5_2 = 0.0, p6_2 = 0.0, p7_2 = 0.0, t72 = 0.0, t73 = 0.0, t74 = 0.0;
-    double H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0, p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0;
-    double p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0, p4_0 = 0.0, p4_1 = 0.0, p5_0 = 0.0, p5_1 = 0.0;
-    double p6_0 = 0.0, p6_1 = 0.0, p7_0 = 0.0, p7_1 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0, t86 = 0.0;
-    double t87 = 0.0, t88 = 0.0, t89 = 0.0, t90 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0;
-    double y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0, y8 = 0.0, y9 = 0.0, y10 = 0.0, y11 = 0.0;
-    double y12 = 0.0, y13 = 0.0, y14 = 0.0, y15 = 0.0, t91 = 0.0, t92 = 0.0, t93 = 0.0, t94 = 0.0;
-    double t95 = 0.0, t96 = 0.0, t97 = 0.0, t98 = 0.0, t99 = 0.0, t100 = 0.0, t101 = 0.0, t102 = 0.0;
-    double t103 = 0.0, t104 = 0.0, t105 = 0.0, t106 = 0.0, t107 = 0.0, t108 = 0.0, dpose0_0 = 0.0, dpose0_3 = 0.0;
-    double dpose0_4 = 0.0, dpose0_5 = 0.0, dpose1_0 = 0.0, dpose1_3 = 0.0, dpose1_4 = 0.0, dpose1_5 = 0.0, dpose3_0 = 0.0, dpose3_1 = 0.0;
-    double dpose3_2 = 0.0, dpose3_3 = 0.0, dpose3_4 = 0.0, dpose3_5 = 0.0, dpose4_0 = 0.0, dpose4_3 = 0.0, dpose4_4 = 0.0, dpose4_5 = 0.0;
-    double dpose5_0 = 0.0, dpose5_3 = 0.0, dpose5_4 = 0.0, dpose5_5 = 0.0, dpose7_0 = 0.0, dpose7_1 = 0.0, dpose7_2 = 0.0, dpose7_3 = 0.0;
-    double dpose7_4 = 0.0, dpose7_5 = 0.0, dpose8_0 = 0.0, dpose8_3 = 0.0, dpose8_4 = 0.0, dpose8_5 = 0.0, dpose9_0 = 0.0, dpose9_3 = 0.0;
-    double dpose9_4 = 0.0, dpose9_5 = 0.0, dpose11_0 = 0.0, dpose11_1 = 0.0, dpose11_2 = 0.0, dpose11_3 = 0.0, dpose11_4 = 0.0, dpose11_5 = 0.0;
+    double y12_1 = 0.0, y13_1 = 0.0, y14_1 = 0.0, y15_1 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0;
+    double t27 = 0.0, Rp02_1 = 0.0, Rp12_1 = 0.0, Rp22_1 = 0.0, z0_1 = 0.0, z1_1 = 0.0, z2_1 = 0.0, z3_1 = 0.0;
+    double cos_psi_1 = 0.0, z4_1 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0, gap0_3 = 0.0;
+    double gap1_3 = 0.0, gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, gap0_4 = 0.0, gap1_4 = 0.0, gap2_4 = 0.0, gap3_4 = 0.0;
+    double gap4_4 = 0.0, t35 = 0.0, t36 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, t40 = 0.0, t41 = 0.0;
+    double t42 = 0.0, t43 = 0.0, t44 = 0.0, frame2_02 = 0.0, frame2_22 = 0.0, frame3_03 = 0.0, frame3_23 = 0.0, frame4_02 = 0.0;
+    double frame4_03 = 0.0, frame4_22 = 0.0, frame4_23 = 0.0, frame5_02 = 0.0, frame5_03 = 0.0, frame5_22 = 0.0, frame5_23 = 0.0, frame6_00 = 0.0;
+    double frame6_01 = 0.0, frame6_02 = 0.0, frame6_20 = 0.0, frame6_21 = 0.0, frame6_22 = 0.0, t51 = 0.0, t52 = 0.0, t53 = 0.0;
+    double t54 = 0.0, t55 = 0.0, t56 = 0.0, H03 = 0.0, H23 = 0.0, t57 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0;
+    double gap2_2 = 0.0, gap3_2 = 0.0, gap4_2 = 0.0, frame2_12 = 0.0, frame3_13 = 0.0, frame4_12 = 0.0, frame4_13 = 0.0, frame5_12 = 0.0;
+    double frame5_13 = 0.0, frame6_10 = 0.0, frame6_11 = 0.0, frame6_12 = 0.0, t60 = 0.0, t61 = 0.0, H02 = 0.0, H12 = 0.0;
+    double H13 = 0.0, H22 = 0.0, z0 = 0.0, z1 = 0.0, z2 = 0.0, t62 = 0.0, t63 = 0.0, t64 = 0.0;
+    double t65 = 0.0, Rp02 = 0.0, Rp12 = 0.0, Rp22 = 0.0, z3 = 0.0, cos_psi = 0.0, z4 = 0.0, gap0 = 0.0;
+    double gap1 = 0.0, gap2 = 0.0, gap3 = 0.0, gap4 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0;
+    double p2_2 = 0.0, p3_2 = 0.0, p4_2 = 0.0, p5_2 = 0.0, p6_2 = 0.0, p7_2 = 0.0, t72 = 0.0, t73 = 0.0;
+    double t74 = 0.0, H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0, p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0;
+    double p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0, p4_0 = 0.0, p4_1 = 0.0, p5_0 = 0.0;
+    double p5_1 = 0.0, p6_0 = 0.0, p6_1 = 0.0, p7_0 = 0.0, p7_1 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0;
+    double t86 = 0.0, t87 = 0.0, t88 = 0.0, t89 = 0.0, t90 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0;
+    double y3 = 0.0, y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0, y8 = 0.0, y9 = 0.0, y10 = 0.0;
+    double y11 = 0.0, y12 = 0.0, y13 = 0.0, y14 = 0.0, y15 = 0.0, t91 = 0.0, t92 = 0.0, t93 = 0.0;
+    double t94 = 0.0, dpose0_0 = 0.0, dpose0_3 = 0.0, dpose0_4 = 0.0, dpose0_5 = 0.0, dpose1_0 = 0.0, dpose1_3 = 0.0, dpose1_4 = 0.0;
+    double dpose1_5 = 0.0, dpose3_0 = 0.0, dpose7_0 = 0.0, dpose8_3 = 0.0, dpose8_4 = 0.0, dpose8_5 = 0.0, dpose9_3 = 0.0, dpose9_4 = 0.0;
+    double dpose9_5 = 0.0, dpose11_0 = 0.0, t95 = 0.0, t96 = 0.0, t97 = 0.0, t98 = 0.0, t99 = 0.0, t100 = 0.0;
+    double t101 = 0.0, t102 = 0.0, t103 = 0.0, t104 = 0.0, t105 = 0.0, t106 = 0.0, t107 = 0.0, t108 = 0.0;
+    double dpose4_0 = 0.0, dpose4_3 = 0.0, dpose4_4 = 0.0, dpose4_5 = 0.0, dpose5_0 = 0.0, dpose5_3 = 0.0, dpose5_4 = 0.0, dpose5_5 = 0.0;
+    double dpose8_0 = 0.0, dpose9_0 = 0.0, t109 = 0.0, t110 = 0.0, t111 = 0.0, t112 = 0.0, t114 = 0.0, t115 = 0.0;
+    double t116 = 0.0, t117 = 0.0, t118 = 0.0, t119 = 0.0, t120 = 0.0, t121 = 0.0, t122 = 0.0, t123 = 0.0;
+    double t124 = 0.0, t125 = 0.0, t126 = 0.0, t127 = 0.0, t128 = 0.0, t129 = 0.0, t130 = 0.0, t131 = 0.0;
+    double t132 = 0.0, t134 = 0.0, t135 = 0.0, t136 = 0.0, t137 = 0.0, t138 = 0.0, t139 = 0.0, t140 = 0.0;
+    double t141 = 0.0, t142 = 0.0, t143 = 0.0, t144 = 0.0, t145 = 0.0, t146 = 0.0, t147 = 0.0, t148 = 0.0;
+    double t149 = 0.0, t150 = 0.0, t151 = 0.0, t152 = 0.0, t153 = 0.0, t154 = 0.0, t155 = 0.0, t157 = 0.0;
+    double t158 = 0.0, t159 = 0.0, t160 = 0.0, t161 = 0.0, t162 = 0.0, t163 = 0.0, t164 = 0.0, t165 = 0.0;
+    double t166 = 0.0, t167 = 0.0, t169 = 0.0, t170 = 0.0, t171 = 0.0, t172 = 0.0, t173 = 0.0, t174 = 0.0;
+    double t175 = 0.0, dpose3_1 = 0.0, dpose3_2 = 0.0, dpose3_3 = 0.0, dpose3_4 = 0.0, dpose3_5 = 0.0, dpose7_1 = 0.0, dpose7_2 = 0.0;
+    double dpose7_3 = 0.0, dpose7_4 = 0.0, dpose7_5 = 0.0, dpose11_1 = 0.0, dpose11_2 = 0.0, dpose11_3 = 0.0, dpose11_4 = 0.0, dpose11_5 = 0.0;
     double Rp00 = 0.0, Rp01 = 0.0, t263 = 0.0, t264 = 0.0, t265 = 0.0, dpose2_0 = 0.0, dpose2_3 = 0.0, dpose2_4 = 0.0;
-    double dpose2_5 = 0.0, dpose6_3 = 0.0, dpose6_4 = 0.0, dpose6_5 = 0.0, dpose10_3 = 0.0, dpose10_4 = 0.0, dpose10_5 = 0.0, inv_cos_psi = 0.0;
-    double t267 = 0.0, t268 = 0.0, t270 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, t275 = 0.0;
-    double t276 = 0.0, t277 = 0.0, t278 = 0.0, t279 = 0.0, t280 = 0.0, t281 = 0.0, t282 = 0.0, t283 = 0.0;
-    double t284 = 0.0, t285 = 0.0, t286 = 0.0, t287 = 0.0, t288 = 0.0, t289 = 0.0, t290 = 0.0, t291 = 0.0;
-    double t292 = 0.0, t293 = 0.0, t294 = 0.0, t295 = 0.0, t296 = 0.0, t297 = 0.0, t298 = 0.0, t299 = 0.0;
-    double t300 = 0.0, t301 = 0.0, t302 = 0.0, t303 = 0.0, t304 = 0.0, t306 = 0.0, t307 = 0.0, t308 = 0.0;
-    double t309 = 0.0, t310 = 0.0, t311 = 0.0, t312 = 0.0, t313 = 0.0, t314 = 0.0, t315 = 0.0, t316 = 0.0;
-    double t317 = 0.0, t319 = 0.0, t321 = 0.0, t322 = 0.0, t323 = 0.0, t326 = 0.0, t327 = 0.0, t328 = 0.0;
-    double t331 = 0.0, t332 = 0.0, t333 = 0.0, t336 = 0.0, t337 = 0.0, t338 = 0.0, t339 = 0.0, t340 = 0.0;
-    double t341 = 0.0, t342 = 0.0, t343 = 0.0, t344 = 0.0, t345 = 0.0, t346 = 0.0, t347 = 0.0, t348 = 0.0;
-    double t349 = 0.0, t350 = 0.0, t351 = 0.0, t352 = 0.0, t353 = 0.0, t354 = 0.0, t355 = 0.0, t356 = 0.0;
-    double t357 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0, inv_gap2_4 = 0.0, inv_gap3_4 = 0.0, inv_gap4_4 = 0.0;
-    double phi_bar_5 = 0.0, t365 = 0.0, turned_v0 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0, inv_gap2 = 0.0, inv_gap3 = 0.0, inv_gap4 = 0.0;
-    double inv_radius0 = 0.0, t367 = 0.0, phi_bar = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0;
-    double band_lo1 = 0.0, inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, band_hi2 = 0.0, band_lo2 = 0.0, inv_below_limit2 = 0.0, inv_above_limit2 = 0.0, band_hi3 = 0.0;
-    double band_lo3 = 0.0, inv_below_limit3 = 0.0, inv_above_limit3 = 0.0, band_hi4 = 0.0, band_lo4 = 0.0, inv_below_limit4 = 0.0, inv_above_limit4 = 0.0, beta_limits = 0.0;
-    double phi_total = 0.0, t378 = 0.0, sin_cos_half0 = 0.0, t379 = 0.0, t380 = 0.0, t381 = 0.0, t382 = 0.0, t383 = 0.0;
-    double t384 = 0.0, t385 = 0.0, t386 = 0.0, t387 = 0.0, t388 = 0.0, t389 = 0.0, t409 = 0.0, t410 = 0.0;
-    double t414 = 0.0, t415 = 0.0, t418 = 0.0, t419 = 0.0, t421 = 0.0, t423 = 0.0, t424 = 0.0, t425 = 0.0;
-    double t426 = 0.0, t427 = 0.0, t428 = 0.0, t429 = 0.0, t430 = 0.0, t431 = 0.0, t432 = 0.0, t433 = 0.0;
-    double t434 = 0.0, t435 = 0.0, t436 = 0.0, link2_12 = 0.0, t437 = 0.0, t438 = 0.0, link3_01 = 0.0, link3_03 = 0.0;
-    double link3_11 = 0.0, link3_13 = 0.0, link4_00 = 0.0, link4_01 = 0.0, link4_02 = 0.0, link4_03 = 0.0, link4_10 = 0.0, link4_11 = 0.0;
-    double link4_12 = 0.0, link4_13 = 0.0, link5_00 = 0.0, link5_02 = 0.0, link5_03 = 0.0, link5_10 = 0.0, link5_12 = 0.0, link5_13 = 0.0;
-    double link6_02 = 0.0, link6_12 = 0.0, t445 = 0.0, t446 = 0.0, t447 = 0.0, t448 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0;
-    double dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_com3_0 = 0.0, dyn_com3_1 = 0.0, dyn_com5_0 = 0.0, dyn_com5_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0;
-    double dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, t449 = 0.0, t450 = 0.0;
-    double t451 = 0.0, t452 = 0.0, t453 = 0.0, t454 = 0.0, t455 = 0.0, t456 = 0.0, t457 = 0.0, t458 = 0.0;
-    double link3_23 = 0.0, link4_20 = 0.0, link4_22 = 0.0, link4_23 = 0.0, link5_20 = 0.0, link5_22 = 0.0, link5_23 = 0.0, link6_20 = 0.0;
-    double link6_21 = 0.0, link6_22 = 0.0, link6_00 = 0.0, link6_01 = 0.0, link6_10 = 0.0, link6_11 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0;
-    double dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0;
-    double dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0;
-    double dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0;
-    double dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0;
-    double Rp00_1 = 0.0, Rp01_1 = 0.0, z5_1 = 0.0, inv_cos_psi_1 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0;
-    double inv_gap4_3 = 0.0, f_sq0_3 = 0.0, f_sq1_3 = 0.0, f_sq2_3 = 0.0, f_sq3_3 = 0.0, f_sq4_3 = 0.0, W20 = 0.0, W21 = 0.0;
-    double W22 = 0.0, W23 = 0.0, W00 = 0.0, W01 = 0.0, W02 = 0.0, W03 = 0.0, W10 = 0.0, W11 = 0.0;
-    double W12 = 0.0, W13 = 0.0, turned_v0_1 = 0.0, t719 = 0.0, sin_half_sq0_1 = 0.0, sin_cos_half0_1 = 0.0, phi_total_1 = 0.0, t720 = 0.0;
-    double t721 = 0.0, t722 = 0.0, t723 = 0.0, t724 = 0.0, t725 = 0.0, t726 = 0.0, t727 = 0.0, t728 = 0.0;
-    double t729 = 0.0, t730 = 0.0, t731 = 0.0, t732 = 0.0, t733 = 0.0, t734 = 0.0, t735 = 0.0, t736 = 0.0;
-    double t737 = 0.0, t740 = 0.0, t741 = 0.0, t742 = 0.0, t743 = 0.0, t744 = 0.0, t745 = 0.0, t746 = 0.0;
-    double t747 = 0.0, t748 = 0.0, t749 = 0.0, t750 = 0.0, t751 = 0.0, t752 = 0.0, t753 = 0.0, t754 = 0.0;
-    double t755 = 0.0, t756 = 0.0, t757 = 0.0, t759 = 0.0, t760 = 0.0, t761 = 0.0, t762 = 0.0, t763 = 0.0;
-    double t764 = 0.0, t765 = 0.0, t766 = 0.0, t767 = 0.0, t768 = 0.0, t770 = 0.0, t771 = 0.0, t772 = 0.0;
-    double t773 = 0.0, t774 = 0.0, t775 = 0.0, t778 = 0.0, t779 = 0.0, t780 = 0.0, t782 = 0.0, t783 = 0.0;
-    double t784 = 0.0, t785 = 0.0, t786 = 0.0, t787 = 0.0, t788 = 0.0, t789 = 0.0, t790 = 0.0, t791 = 0.0;
-    double t794 = 0.0, t795 = 0.0, t797 = 0.0, t798 = 0.0, t799 = 0.0, t800 = 0.0, t801 = 0.0, t802 = 0.0;
-    double t803 = 0.0, t805 = 0.0, t806 = 0.0, t807 = 0.0, t808 = 0.0, t809 = 0.0, t810 = 0.0, t811 = 0.0;
-    double t812 = 0.0, t813 = 0.0, t814 = 0.0, t815 = 0.0, t816 = 0.0, t817 = 0.0, t818 = 0.0, t819 = 0.0;
-    double t820 = 0.0, t821 = 0.0, t822 = 0.0, t823 = 0.0, t824 = 0.0, t825 = 0.0, t826 = 0.0, t828 = 0.0;
-    double t829 = 0.0, t830 = 0.0, t831 = 0.0, t832 = 0.0, t833 = 0.0, t834 = 0.0, t835 = 0.0, t836 = 0.0;
-    double t837 = 0.0, t838 = 0.0, t839 = 0.0;
+    double dpose2_5 = 0.0, dpose6_3 = 0.0, dpose6_4 = 0.0, dpose6_5 = 0.0, dpose10_3 = 0.0, dpose10_4 = 0.0, dpose10_5 = 0.0, t266 = 0.0;
+    double t267 = 0.0, t268 = 0.0, t269 = 0.0, t270 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, t275 = 0.0;
+    double t276 = 0.0, inv_cos_psi = 0.0, t278 = 0.0, t279 = 0.0, t281 = 0.0, t282 = 0.0, t283 = 0.0, t284 = 0.0;
+    double t285 = 0.0, t286 = 0.0, t287 = 0.0, t288 = 0.0, t292 = 0.0, t293 = 0.0, t294 = 0.0, t295 = 0.0;
+    double t296 = 0.0, t297 = 0.0, t298 = 0.0, t300 = 0.0, t301 = 0.0, t304 = 0.0, t305 = 0.0, t306 = 0.0;
+    double t307 = 0.0, t308 = 0.0, t309 = 0.0, t311 = 0.0, t312 = 0.0, t313 = 0.0, t314 = 0.0, t315 = 0.0;
+    double t316 = 0.0, t317 = 0.0, t318 = 0.0, t319 = 0.0, t320 = 0.0, t321 = 0.0, t322 = 0.0, half_angle0_2 = 0.0;
+    double sin_half0_2 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0, inv_gap2_4 = 0.0, inv_gap3_4 = 0.0, inv_gap4_4 = 0.0, phi_bar_5 = 0.0, t365 = 0.0;
+    double turned_v0 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0, inv_gap2 = 0.0, inv_gap3 = 0.0, inv_gap4 = 0.0, inv_radius0 = 0.0, t367 = 0.0;
+    double phi_bar = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0;
+    double inv_above_limit1 = 0.0, band_hi2 = 0.0, band_lo2 = 0.0, inv_below_limit2 = 0.0, inv_above_limit2 = 0.0, band_hi3 = 0.0, band_lo3 = 0.0, inv_below_limit3 = 0.0;
+    double inv_above_limit3 = 0.0, band_hi4 = 0.0, band_lo4 = 0.0, inv_below_limit4 = 0.0, inv_above_limit4 = 0.0, beta_limits = 0.0, phi_total = 0.0, t378 = 0.0;
+    double sin_cos_half0 = 0.0, t379 = 0.0, t380 = 0.0, t382 = 0.0, t385 = 0.0, t386 = 0.0, t396 = 0.0, t399 = 0.0;
+    double t401 = 0.0, t402 = 0.0, t406 = 0.0, t407 = 0.0, t411 = 0.0, t412 = 0.0, t415 = 0.0, t417 = 0.0;
+    double t419 = 0.0, t420 = 0.0, t421 = 0.0, t422 = 0.0, t423 = 0.0, t424 = 0.0, t425 = 0.0, t426 = 0.0;
+    double t427 = 0.0, t428 = 0.0, t429 = 0.0, t430 = 0.0, t431 = 0.0, t432 = 0.0, t433 = 0.0, t434 = 0.0;
+    double t435 = 0.0, t436 = 0.0, link2_12 = 0.0, t437 = 0.0, t438 = 0.0, link3_01 = 0.0, link3_03 = 0.0, link3_11 = 0.0;
+    double link3_13 = 0.0, link4_00 = 0.0, link4_01 = 0.0, link4_02 = 0.0, link4_03 = 0.0, link4_10 = 0.0, link4_11 = 0.0, link4_12 = 0.0;
+    double link4_13 = 0.0, link5_00 = 0.0, link5_02 = 0.0, link5_03 = 0.0, link5_10 = 0.0, link5_12 = 0.0, link5_13 = 0.0, link6_02 = 0.0;
+    double link6_12 = 0.0, t445 = 0.0, t446 = 0.0, t447 = 0.0, t448 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0;
+    double dyn_com2_1 = 0.0, dyn_com3_0 = 0.0, dyn_com3_1 = 0.0, dyn_com5_0 = 0.0, dyn_com5_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0, dyn_moment4_0 = 0.0;
+    double dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, t449 = 0.0, t450 = 0.0, t451 = 0.0;
+    double t452 = 0.0, t453 = 0.0, t454 = 0.0, t455 = 0.0, t456 = 0.0, t457 = 0.0, t458 = 0.0, link3_23 = 0.0;
+    double link4_20 = 0.0, link4_22 = 0.0, link4_23 = 0.0, link5_20 = 0.0, link5_22 = 0.0, link5_23 = 0.0, link6_20 = 0.0, link6_21 = 0.0;
+    double link6_22 = 0.0, link6_00 = 0.0, link6_01 = 0.0, link6_10 = 0.0, link6_11 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0;
+    double dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0;
+    double dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0;
+    double dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0;
+    double dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, Rp00_1 = 0.0;
+    double Rp01_1 = 0.0, z5_1 = 0.0, inv_cos_psi_1 = 0.0, t708 = 0.0, t709 = 0.0, t710 = 0.0, t711 = 0.0, t712 = 0.0;
+    double t713 = 0.0, t714 = 0.0, t715 = 0.0, t716 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0;
+    double inv_gap4_3 = 0.0, turned_v0_1 = 0.0, t722 = 0.0, phi_total_1 = 0.0, W20 = 0.0, W21 = 0.0, W22 = 0.0, W23 = 0.0;
+    double W00 = 0.0, W01 = 0.0, W02 = 0.0, W03 = 0.0, W10 = 0.0, W11 = 0.0, W12 = 0.0, W13 = 0.0;
+    double sin_cos_half0_1 = 0.0, t729 = 0.0, t730 = 0.0, t731 = 0.0, t732 = 0.0, t733 = 0.0, t734 = 0.0, t735 = 0.0;
+    double t736 = 0.0, t737 = 0.0, t738 = 0.0, t739 = 0.0, t740 = 0.0, t741 = 0.0, t742 = 0.0, t751 = 0.0;
+    double t759 = 0.0, t761 = 0.0, t765 = 0.0, t769 = 0.0, t772 = 0.0, t780 = 0.0, t782 = 0.0, t783 = 0.0;
+    double t784 = 0.0, t786 = 0.0, t788 = 0.0, t791 = 0.0, t792 = 0.0, t793 = 0.0, t794 = 0.0, t796 = 0.0;
+    double t797 = 0.0, t800 = 0.0, t802 = 0.0, t803 = 0.0, t804 = 0.0, t805 = 0.0, t806 = 0.0, t807 = 0.0;
+    double t808 = 0.0, t809 = 0.0, t810 = 0.0, t811 = 0.0, t812 = 0.0, t820 = 0.0, t821 = 0.0, t834 = 0.0;
+    double t835 = 0.0, t836 = 0.0, t837 = 0.0, t838 = 0.0, t839 = 0.0, t840 = 0.0, t841 = 0.0;
     if ((want & 0x1be3fcfu) && !puma560_finite(q, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
@@ -849,15 +844,8 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             puma560_fill_nan(out, n);
             return PUMA560_ERR_OUTSIDE_DOMAIN;
         }
-        T_norm_1 = sqrt((H13_1*H13_1) + t23);
-        T_xz_1 = sqrt(t23);
-    }
-    if (want & 0x764000u) {
-        z0_1 = H03_1/(0.32000000000000006*H23_1 - 0.06562202374203352);
-        z1_1 = H13_1/(0.24000000000000005*H23_1 - 0.06427480066091226);
-        z2_1 = 2.5000000000000004*H23_1 - 2.5000000000000004;
-    }
-    if (want & 0x7e4000u) {
+        const double T_norm_1 = sqrt((H13_1*H13_1) + t23);
+        const double T_xz_1 = sqrt(t23);
         t24 = (1.0/T_xz_1);
         t25 = H23_1*t24;
         t26 = H03_1*t24;
@@ -869,6 +857,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         Rp22_1 = H03_1*t28 + H12_1*H13_1*t27 + H23_1*t29;
     }
     if (want & 0x764000u) {
+        z0_1 = H03_1/(0.32000000000000006*H23_1 - 0.06562202374203352);
+        z1_1 = H13_1/(0.24000000000000005*H23_1 - 0.06427480066091226);
+        z2_1 = 2.5000000000000004*H23_1 - 2.5000000000000004;
         z3_1 = 1.0*atan2(-Rp12_1, Rp22_1);
         cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
         z4_1 = 1.0*atan2(Rp02_1, cos_psi_1);
@@ -933,90 +924,62 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     if (want & 0x8e3fcfu) {
         t35 = sin(q0);
         t36 = cos(q0);
-    }
-    if (want & 0x7cfu) {
-        frame2_00 = 0.9998443270161029*t35 - 0.017644311653225348*t36;
-        frame2_02 = -0.017644311653225348*t35 - 0.9998443270161029*t36;
-        frame2_20 = -0.017641565765502555*t35 - 0.9996887267118114*t36;
-        frame2_22 = -0.9996887267118114*t35 + 0.017641565765502555*t36;
-    }
-    if (want & 0x8e3fcfu) {
         t37 = cos(q1);
+        t38 = sin(q1);
+        t39 = sin(q2);
+        t40 = cos(q2);
+        t41 = cos(q3);
+        t42 = sin(q3);
+        t43 = sin(q4);
+        t44 = cos(q4);
     }
     if (want & 0x7cfu) {
-        t38 = frame2_00*t37;
-    }
-    if (want & 0x8e3fcfu) {
-        t39 = sin(q1);
-    }
-    if (want & 0x7cfu) {
-        const double t40 = frame2_20*t37;
-        frame3_01 = -frame2_00*t39;
-        frame3_03 = 0.4318*t38 + 0.14997664905241545;
-        frame3_20 = -0.017641565765502555*t39 + t40;
-        frame3_21 = -frame2_20*t39 - 0.017641565765502555*t37;
-        frame3_23 = -0.007617628097544004*t39 + 0.4318*t40 + 1.697706678833529;
-    }
-    if (want & 0x8e3fcfu) {
-        t41 = sin(q2);
-    }
-    if (want & 0x7cfu) {
-        t42 = frame3_01*t41;
-    }
-    if (want & 0x8e3fcfu) {
-        t43 = cos(q2);
-    }
-    if (want & 0x7cfu) {
-        const double t44 = t38*t43;
-        const double t45 = frame3_20*t43;
-        const double t46 = frame3_21*t41;
-        frame4_00 = t42 + t44;
-        frame4_01 = -frame2_02;
-        frame4_02 = frame3_01*t43 - t38*t41;
-        frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t42 + 0.0203*t44;
-        frame4_20 = t45 + t46;
-        frame4_21 = -frame2_22;
-        frame4_22 = -frame3_20*t41 + frame3_21*t43;
-        frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t45 + 0.0203*t46;
-    }
-    if (want & 0x8e3fcfu) {
-        t47 = cos(q3);
-        t48 = sin(q3);
-    }
-    if (want & 0x7cfu) {
-        frame5_00 = frame4_00*t47 + frame4_01*t48;
-        frame5_02 = frame4_00*t48 - frame4_01*t47;
+        const double frame2_00 = 0.9998443270161029*t35 - 0.017644311653225348*t36;
+        frame2_02 = -0.017644311653225348*t35 - 0.9998443270161029*t36;
+        const double frame2_20 = -0.017641565765502555*t35 - 0.9996887267118114*t36;
+        frame2_22 = -0.9996887267118114*t35 + 0.017641565765502555*t36;
+        const double t45 = frame2_00*t37;
+        const double t46 = frame2_20*t37;
+        const double frame3_01 = -frame2_00*t38;
+        frame3_03 = 0.4318*t45 + 0.14997664905241545;
+        const double frame3_20 = -0.017641565765502555*t38 + t46;
+        const double frame3_21 = -frame2_20*t38 - 0.017641565765502555*t37;
+        frame3_23 = -0.007617628097544004*t38 + 0.4318*t46 + 1.697706678833529;
+        const double t47 = frame3_01*t39;
+        const double t48 = t40*t45;
+        const double t49 = frame3_20*t40;
+        const double t50 = frame3_21*t39;
+        const double frame4_00 = t47 + t48;
+        const double frame4_01 = -frame2_02;
+        frame4_02 = frame3_01*t40 - t39*t45;
+        frame4_03 = 0.15005*frame2_02 + frame3_03 + 0.0203*t47 + 0.0203*t48;
+        const double frame4_20 = t49 + t50;
+        const double frame4_21 = -frame2_22;
+        frame4_22 = -frame3_20*t39 + frame3_21*t40;
+        frame4_23 = 0.15005*frame2_22 + frame3_23 + 0.0203*t49 + 0.0203*t50;
+        const double frame5_00 = frame4_00*t41 + frame4_01*t42;
+        frame5_02 = frame4_00*t42 - frame4_01*t41;
         frame5_03 = 0.4318*frame4_02 + frame4_03;
-        frame5_20 = frame4_20*t47 + frame4_21*t48;
-        frame5_22 = frame4_20*t48 - frame4_21*t47;
+        const double frame5_20 = frame4_20*t41 + frame4_21*t42;
+        frame5_22 = frame4_20*t42 - frame4_21*t41;
         frame5_23 = 0.4318*frame4_22 + frame4_23;
-    }
-    if (want & 0x8e3fcfu) {
-        t49 = sin(q4);
-        t50 = cos(q4);
-    }
-    if (want & 0x7cfu) {
-        frame6_00 = frame4_02*t49 + frame5_00*t50;
+        frame6_00 = frame4_02*t43 + frame5_00*t44;
         frame6_01 = -frame5_02;
-        frame6_02 = frame4_02*t50 - frame5_00*t49;
-        frame6_20 = frame4_22*t49 + frame5_20*t50;
+        frame6_02 = frame4_02*t44 - frame5_00*t43;
+        frame6_20 = frame4_22*t43 + frame5_20*t44;
         frame6_21 = -frame5_22;
-        frame6_22 = frame4_22*t50 - frame5_20*t49;
+        frame6_22 = frame4_22*t44 - frame5_20*t43;
     }
     if (want & 0x8e2fcfu) {
         t51 = cos(q5);
+        t52 = sin(q5);
     }
     if (want & 0x7cfu) {
-        t52 = frame6_00*t51;
-    }
-    if (want & 0x8e2fcfu) {
-        t53 = sin(q5);
-    }
-    if (want & 0x7cfu) {
-        t54 = frame6_01*t53;
+        t53 = frame6_00*t51;
+        t54 = frame6_01*t52;
         t55 = frame6_20*t51;
-        t56 = frame6_21*t53;
-        H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t52 - 0.0025000000000000022*t54;
+        t56 = frame6_21*t52;
+        H03 = frame5_03 + 0.1*frame6_02 - 0.0025000000000000022*t53 - 0.0025000000000000022*t54;
         H23 = frame5_23 + 0.1*frame6_22 - 0.0025000000000000022*t55 - 0.0025000000000000022*t56;
     }
     if (want & 0x7ccu) {
@@ -1068,23 +1031,23 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     if (want & 0x7cfu) {
         const double frame2_10 = 0.00031127328441739804*t35 + 0.017638819450319223*t36;
         frame2_12 = 0.017638819450319223*t35 - 0.00031127328441739804*t36;
-        const double frame3_10 = frame2_10*t37 - 0.9998443754691735*t39;
-        const double frame3_11 = -frame2_10*t39 - 0.9998443754691735*t37;
-        frame3_13 = 0.4318*frame2_10*t37 - 0.4317328013275891*t39 - 0.009951752762029118;
-        const double t58 = frame3_10*t43;
-        const double t59 = frame3_11*t41;
+        const double frame3_10 = frame2_10*t37 - 0.9998443754691735*t38;
+        const double frame3_11 = -frame2_10*t38 - 0.9998443754691735*t37;
+        frame3_13 = 0.4318*frame2_10*t37 - 0.4317328013275891*t38 - 0.009951752762029118;
+        const double t58 = frame3_10*t40;
+        const double t59 = frame3_11*t39;
         const double frame4_10 = t58 + t59;
         const double frame4_11 = -frame2_12;
-        frame4_12 = -frame3_10*t41 + frame3_11*t43;
+        frame4_12 = -frame3_10*t39 + frame3_11*t40;
         frame4_13 = 0.15005*frame2_12 + frame3_13 + 0.0203*t58 + 0.0203*t59;
-        const double frame5_10 = frame4_10*t47 + frame4_11*t48;
-        frame5_12 = frame4_10*t48 - frame4_11*t47;
+        const double frame5_10 = frame4_10*t41 + frame4_11*t42;
+        frame5_12 = frame4_10*t42 - frame4_11*t41;
         frame5_13 = 0.4318*frame4_12 + frame4_13;
-        frame6_10 = frame4_12*t49 + frame5_10*t50;
+        frame6_10 = frame4_12*t43 + frame5_10*t44;
         frame6_11 = -frame5_12;
-        frame6_12 = frame4_12*t50 - frame5_10*t49;
+        frame6_12 = frame4_12*t44 - frame5_10*t43;
         t60 = frame6_10*t51;
-        t61 = frame6_11*t53;
+        t61 = frame6_11*t52;
         H02 = -frame6_02;
         H12 = -frame6_12;
         H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t60 - 0.0025000000000000022*t61;
@@ -1130,7 +1093,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0x6cfu) {
         H20 = t55 + t56;
-        H21 = frame6_20*t53 - frame6_21*t51;
+        H21 = frame6_20*t52 - frame6_21*t51;
     }
     if (want & 0x3u) {
         const double t68 = 0.0625*H20;
@@ -1162,12 +1125,12 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x6cfu) {
-        H00 = t52 + t54;
-        H01 = frame6_00*t53 - frame6_01*t51;
+        H00 = t53 + t54;
+        H01 = frame6_00*t52 - frame6_01*t51;
     }
     if (want & 0x68bu) {
         H10 = t60 + t61;
-        H11 = frame6_10*t53 - frame6_11*t51;
+        H11 = frame6_10*t52 - frame6_11*t51;
     }
     if (want & 0x3u) {
         const double t75 = 0.0625*H00;
@@ -1244,30 +1207,8 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     if (want & 0xau) {
         t91 = -H10*frame2_22 + H20*frame2_12;
         t92 = -H11*frame2_22 + H21*frame2_12;
-    }
-    if (want & 0x68au) {
-        t93 = H23 - 1.697706678833529;
-        t94 = H13 + 0.009951752762029118;
-        t95 = H23 - frame3_23;
-        t96 = H13 - frame3_13;
-        t97 = H23 - frame4_23;
-        t98 = H13 - frame4_13;
-        t99 = H23 - frame5_23;
-        t100 = H13 - frame5_13;
-    }
-    if (want & 0x2u) {
-        t101 = H00*frame2_22 - H20*frame2_02;
-        t102 = H01*frame2_22 - H21*frame2_02;
-    }
-    if (want & 0x68au) {
-        t103 = H03 - 0.14997664905241545;
-        t104 = H03 - frame3_03;
-        t105 = H03 - frame4_03;
-        t106 = H03 - frame5_03;
-    }
-    if (want & 0xau) {
-        t107 = -H00*frame2_12 + H10*frame2_02;
-        t108 = -H01*frame2_12 + H11*frame2_02;
+        t93 = -H00*frame2_12 + H10*frame2_02;
+        t94 = -H01*frame2_12 + H11*frame2_02;
         dpose0_0 = 0.017641565765502555*H10 - 0.9998443754691735*H20;
         dpose0_3 = -H10*frame4_22 + H20*frame4_12;
         dpose0_4 = -H10*frame5_22 + H20*frame5_12;
@@ -1277,13 +1218,32 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dpose1_4 = -H11*frame5_22 + H21*frame5_12;
         dpose1_5 = -H11*frame6_22 + H21*frame6_12;
         dpose3_0 = 0.017641565765502555*H13 - 0.9998443754691735*H23 + 1.697618038528988;
-        dpose3_1 = frame2_12*t93 - frame2_22*t94;
-        dpose3_2 = frame2_12*t95 - frame2_22*t96;
-        dpose3_3 = frame4_12*t97 - frame4_22*t98;
-        dpose3_4 = frame5_12*t99 - frame5_22*t100;
-        dpose3_5 = frame6_12*t99 - frame6_22*t100;
+        dpose7_0 = 0.0026458229175478835 - 0.017641565765502555*H03;
+        dpose8_3 = -H00*frame4_12 + H10*frame4_02;
+        dpose8_4 = -H00*frame5_12 + H10*frame5_02;
+        dpose8_5 = -H00*frame6_12 + H10*frame6_02;
+        dpose9_3 = -H01*frame4_12 + H11*frame4_02;
+        dpose9_4 = -H01*frame5_12 + H11*frame5_02;
+        dpose9_5 = -H01*frame6_12 + H11*frame6_02;
+        dpose11_0 = 0.9998443754691735*H03 - 0.14995330900677173;
+    }
+    if (want & 0x68au) {
+        t95 = H23 - 1.697706678833529;
+        t96 = H13 + 0.009951752762029118;
+        t97 = H23 - frame3_23;
+        t98 = H13 - frame3_13;
+        t99 = H23 - frame4_23;
+        t100 = H13 - frame4_13;
+        t101 = H23 - frame5_23;
+        t102 = H13 - frame5_13;
+        t103 = H03 - 0.14997664905241545;
+        t104 = H03 - frame3_03;
+        t105 = H03 - frame4_03;
+        t106 = H03 - frame5_03;
     }
     if (want & 0x2u) {
+        t107 = H00*frame2_22 - H20*frame2_02;
+        t108 = H01*frame2_22 - H21*frame2_02;
         dpose4_0 = -0.017641565765502555*H00;
         dpose4_3 = H00*frame4_22 - H20*frame4_02;
         dpose4_4 = H00*frame5_22 - H20*frame5_02;
@@ -1292,134 +1252,123 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dpose5_3 = H01*frame4_22 - H21*frame4_02;
         dpose5_4 = H01*frame5_22 - H21*frame5_02;
         dpose5_5 = H01*frame6_22 - H21*frame6_02;
-    }
-    if (want & 0xau) {
-        dpose7_0 = 0.0026458229175478835 - 0.017641565765502555*H03;
-        dpose7_1 = -frame2_02*t93 + frame2_22*t103;
-        dpose7_2 = -frame2_02*t95 + frame2_22*t104;
-        dpose7_3 = -frame4_02*t97 + frame4_22*t105;
-        dpose7_4 = -frame5_02*t99 + frame5_22*t106;
-        dpose7_5 = -frame6_02*t99 + frame6_22*t106;
-    }
-    if (want & 0x2u) {
         dpose8_0 = 0.9998443754691735*H00;
-    }
-    if (want & 0xau) {
-        dpose8_3 = -H00*frame4_12 + H10*frame4_02;
-        dpose8_4 = -H00*frame5_12 + H10*frame5_02;
-        dpose8_5 = -H00*frame6_12 + H10*frame6_02;
-    }
-    if (want & 0x2u) {
         dpose9_0 = 0.9998443754691735*H01;
+        t109 = 0.0625*dpose0_0;
+        t110 = 1000.0*t83;
+        t111 = 0.0625*dpose8_0;
+        t112 = dpose11_0 + t111;
+        const double t113 = (t83*t83);
+        t114 = -t113*(1000.0*p0_0 + 320.0*p0_2) + 320.0*t83;
+        t115 = 0.0625*t91;
+        t116 = 0.0625*t93;
+        t117 = 0.0625*dpose0_3;
+        t118 = 0.0625*dpose8_3;
+        t119 = 0.0625*dpose0_4;
+        t120 = 0.0625*dpose8_4;
+        t121 = 0.0625*dpose0_5;
+        t122 = 0.0625*dpose8_5;
+        t123 = 0.0625*dpose4_0;
+        t124 = -t113*(1000.0*p0_1 + 240.0*p0_2) + 240.0*t83;
+        t125 = 0.0625*t107;
+        t126 = 0.0625*dpose4_3;
+        t127 = 0.0625*dpose4_4;
+        t128 = 0.0625*dpose4_5;
+        t129 = 0.04*dpose1_0;
+        t130 = 1000.0*t84;
+        t131 = 0.04*dpose9_0;
+        t132 = dpose11_0 + 0.0475*dpose8_0 + t131;
+        const double t133 = (t84*t84);
+        t134 = -t133*(1000.0*p1_0 + 320.0*p1_2) + 320.0*t84;
+        t135 = 0.04*t92;
+        t136 = t135 + 0.0475*t91;
+        t137 = 0.04*t94;
+        t138 = t137 + 0.0475*t93;
+        t139 = 0.04*dpose1_3;
+        t140 = 0.04*dpose9_3;
+        t141 = 0.04*dpose1_4;
+        t142 = 0.04*dpose9_4;
+        t143 = 0.04*dpose1_5;
+        t144 = 0.04*dpose9_5;
+        t145 = 0.04*dpose5_0;
+        t146 = -t133*(1000.0*p1_1 + 240.0*p1_2) + 240.0*t84;
+        t147 = 0.04*t108;
+        t148 = 0.0475*t107 + t147;
+        t149 = 0.04*dpose5_3;
+        t150 = 0.04*dpose5_4;
+        t151 = 0.04*dpose5_5;
+        t152 = 0.0025000000000000022*dpose0_0 + dpose3_0;
+        t153 = 1000.0*t85;
+        t154 = dpose11_0 + 0.0025000000000000022*dpose8_0;
+        t155 = 0.055*dpose9_0 + t154;
+        const double t156 = (t85*t85);
+        t157 = -t156*(1000.0*p2_0 + 320.0*p2_2) + 320.0*t85;
+        t158 = 0.0025000000000000022*t91;
+        t159 = t158 + 0.055*t92;
+        t160 = 0.0025000000000000022*t93;
+        t161 = t160 + 0.055*t94;
+        t162 = 0.0025000000000000022*dpose4_0 + dpose7_0;
+        t163 = -t156*(1000.0*p2_1 + 240.0*p2_2) + 240.0*t85;
+        t164 = 0.0025000000000000022*t107;
+        t165 = 0.055*t108 + t164;
+        t166 = 1000.0*t86;
+        t167 = dpose11_0 - 0.0375*dpose8_0 + 0.035*dpose9_0;
+        const double t168 = (t86*t86);
+        t169 = -t168*(1000.0*p3_0 + 320.0*p3_2) + 320.0*t86;
+        t170 = -0.0375*t91 + 0.035*t92;
+        t171 = -0.0375*t93 + 0.035*t94;
+        t172 = -t168*(1000.0*p3_1 + 240.0*p3_2) + 240.0*t86;
+        t173 = -0.0375*t107 + 0.035*t108;
+        t174 = -dpose3_0;
+        t175 = 1000.0*t87;
     }
     if (want & 0xau) {
-        dpose9_3 = -H01*frame4_12 + H11*frame4_02;
-        dpose9_4 = -H01*frame5_12 + H11*frame5_02;
-        dpose9_5 = -H01*frame6_12 + H11*frame6_02;
-        dpose11_0 = 0.9998443754691735*H03 - 0.14995330900677173;
-        dpose11_1 = frame2_02*t94 - frame2_12*t103;
-        dpose11_2 = frame2_02*t96 - frame2_12*t104;
-        dpose11_3 = frame4_02*t98 - frame4_12*t105;
-        dpose11_4 = frame5_02*t100 - frame5_12*t106;
-        dpose11_5 = frame6_02*t100 - frame6_12*t106;
+        dpose3_1 = frame2_12*t95 - frame2_22*t96;
+        dpose3_2 = frame2_12*t97 - frame2_22*t98;
+        dpose3_3 = frame4_12*t99 - frame4_22*t100;
+        dpose3_4 = frame5_12*t101 - frame5_22*t102;
+        dpose3_5 = frame6_12*t101 - frame6_22*t102;
+        dpose7_1 = -frame2_02*t95 + frame2_22*t103;
+        dpose7_2 = -frame2_02*t97 + frame2_22*t104;
+        dpose7_3 = -frame4_02*t99 + frame4_22*t105;
+        dpose7_4 = -frame5_02*t101 + frame5_22*t106;
+        dpose7_5 = -frame6_02*t101 + frame6_22*t106;
+        dpose11_1 = frame2_02*t96 - frame2_12*t103;
+        dpose11_2 = frame2_02*t98 - frame2_12*t104;
+        dpose11_3 = frame4_02*t100 - frame4_12*t105;
+        dpose11_4 = frame5_02*t102 - frame5_12*t106;
+        dpose11_5 = frame6_02*t102 - frame6_12*t106;
     }
     if (want & 0x2u) {
-        const double t109 = 0.0625*dpose0_0;
-        const double t110 = 1000.0*t83;
-        const double t111 = 0.0625*dpose8_0;
-        const double t112 = dpose11_0 + t111;
-        const double t113 = (t83*t83);
-        const double t114 = -t113*(1000.0*p0_0 + 320.0*p0_2) + 320.0*t83;
-        const double t115 = 0.0625*t91;
-        const double t116 = 0.0625*t107;
-        const double t117 = dpose11_1 + t116;
-        const double t118 = dpose11_2 + t116;
-        const double t119 = 0.0625*dpose0_3;
-        const double t120 = 0.0625*dpose8_3;
-        const double t121 = dpose11_3 + t120;
-        const double t122 = 0.0625*dpose0_4;
-        const double t123 = 0.0625*dpose8_4;
-        const double t124 = dpose11_4 + t123;
-        const double t125 = 0.0625*dpose0_5;
-        const double t126 = 0.0625*dpose8_5;
-        const double t127 = dpose11_5 + t126;
-        const double t128 = 0.0625*dpose4_0;
-        const double t129 = -t113*(1000.0*p0_1 + 240.0*p0_2) + 240.0*t83;
-        const double t130 = 0.0625*t101;
-        const double t131 = 0.0625*dpose4_3;
-        const double t132 = 0.0625*dpose4_4;
-        const double t133 = 0.0625*dpose4_5;
-        const double t134 = 0.04*dpose1_0;
-        const double t135 = 1000.0*t84;
-        const double t136 = 0.04*dpose9_0;
-        const double t137 = dpose11_0 + 0.0475*dpose8_0 + t136;
-        const double t138 = (t84*t84);
-        const double t139 = -t138*(1000.0*p1_0 + 320.0*p1_2) + 320.0*t84;
-        const double t140 = 0.04*t92;
-        const double t141 = t140 + 0.0475*t91;
-        const double t142 = 0.04*t108;
-        const double t143 = 0.0475*t107 + t142;
-        const double t144 = dpose11_1 + t143;
-        const double t145 = dpose11_2 + t143;
-        const double t146 = 0.04*dpose1_3;
-        const double t147 = 0.04*dpose9_3;
-        const double t148 = dpose11_3 + 0.0475*dpose8_3 + t147;
-        const double t149 = 0.04*dpose1_4;
-        const double t150 = 0.04*dpose9_4;
-        const double t151 = dpose11_4 + 0.0475*dpose8_4 + t150;
-        const double t152 = 0.04*dpose1_5;
-        const double t153 = 0.04*dpose9_5;
-        const double t154 = dpose11_5 + 0.0475*dpose8_5 + t153;
-        const double t155 = 0.04*dpose5_0;
-        const double t156 = -t138*(1000.0*p1_1 + 240.0*p1_2) + 240.0*t84;
-        const double t157 = 0.04*t102;
-        const double t158 = 0.0475*t101 + t157;
-        const double t159 = 0.04*dpose5_3;
-        const double t160 = 0.04*dpose5_4;
-        const double t161 = 0.04*dpose5_5;
-        const double t162 = 0.0025000000000000022*dpose0_0 + dpose3_0;
-        const double t163 = 1000.0*t85;
-        const double t164 = dpose11_0 + 0.0025000000000000022*dpose8_0;
-        const double t165 = 0.055*dpose9_0 + t164;
-        const double t166 = (t85*t85);
-        const double t167 = -t166*(1000.0*p2_0 + 320.0*p2_2) + 320.0*t85;
-        const double t168 = 0.0025000000000000022*t91;
-        const double t169 = t168 + 0.055*t92;
-        const double t170 = 0.0025000000000000022*t107;
-        const double t171 = 0.055*t108 + t170;
-        const double t172 = dpose11_1 + t171;
-        const double t173 = dpose11_2 + t171;
-        const double t174 = 0.0025000000000000022*dpose0_3 + dpose3_3;
-        const double t175 = dpose11_3 + 0.0025000000000000022*dpose8_3;
-        const double t176 = 0.055*dpose9_3 + t175;
-        const double t177 = 0.0025000000000000022*dpose0_4 + dpose3_4;
-        const double t178 = dpose11_4 + 0.0025000000000000022*dpose8_4;
-        const double t179 = 0.055*dpose9_4 + t178;
-        const double t180 = 0.0025000000000000022*dpose0_5 + dpose3_5;
-        const double t181 = dpose11_5 + 0.0025000000000000022*dpose8_5;
-        const double t182 = 0.055*dpose9_5 + t181;
-        const double t183 = 0.0025000000000000022*dpose4_0 + dpose7_0;
-        const double t184 = -t166*(1000.0*p2_1 + 240.0*p2_2) + 240.0*t85;
-        const double t185 = 0.0025000000000000022*t101;
-        const double t186 = 0.055*t102 + t185;
-        const double t187 = 0.0025000000000000022*dpose4_3 + dpose7_3;
-        const double t188 = 0.0025000000000000022*dpose4_4 + dpose7_4;
-        const double t189 = 0.0025000000000000022*dpose4_5 + dpose7_5;
-        const double t190 = 1000.0*t86;
-        const double t191 = dpose11_0 - 0.0375*dpose8_0 + 0.035*dpose9_0;
-        const double t192 = (t86*t86);
-        const double t193 = -t192*(1000.0*p3_0 + 320.0*p3_2) + 320.0*t86;
-        const double t194 = -0.0375*t91 + 0.035*t92;
-        const double t195 = -0.0375*t107 + 0.035*t108;
-        const double t196 = dpose11_1 + t195;
-        const double t197 = dpose11_2 + t195;
-        const double t198 = dpose11_3 - 0.0375*dpose8_3 + 0.035*dpose9_3;
-        const double t199 = dpose11_4 - 0.0375*dpose8_4 + 0.035*dpose9_4;
-        const double t200 = dpose11_5 - 0.0375*dpose8_5 + 0.035*dpose9_5;
-        const double t201 = -t192*(1000.0*p3_1 + 240.0*p3_2) + 240.0*t86;
-        const double t202 = -0.0375*t101 + 0.035*t102;
-        const double t203 = -dpose3_0;
-        const double t204 = 1000.0*t87;
+        const double t176 = dpose11_1 + t116;
+        const double t177 = dpose11_2 + t116;
+        const double t178 = dpose11_3 + t118;
+        const double t179 = dpose11_4 + t120;
+        const double t180 = dpose11_5 + t122;
+        const double t181 = dpose11_1 + t138;
+        const double t182 = dpose11_2 + t138;
+        const double t183 = dpose11_3 + 0.0475*dpose8_3 + t140;
+        const double t184 = dpose11_4 + 0.0475*dpose8_4 + t142;
+        const double t185 = dpose11_5 + 0.0475*dpose8_5 + t144;
+        const double t186 = dpose11_1 + t161;
+        const double t187 = dpose11_2 + t161;
+        const double t188 = 0.0025000000000000022*dpose0_3 + dpose3_3;
+        const double t189 = dpose11_3 + 0.0025000000000000022*dpose8_3;
+        const double t190 = 0.055*dpose9_3 + t189;
+        const double t191 = 0.0025000000000000022*dpose0_4 + dpose3_4;
+        const double t192 = dpose11_4 + 0.0025000000000000022*dpose8_4;
+        const double t193 = 0.055*dpose9_4 + t192;
+        const double t194 = 0.0025000000000000022*dpose0_5 + dpose3_5;
+        const double t195 = dpose11_5 + 0.0025000000000000022*dpose8_5;
+        const double t196 = 0.055*dpose9_5 + t195;
+        const double t197 = 0.0025000000000000022*dpose4_3 + dpose7_3;
+        const double t198 = 0.0025000000000000022*dpose4_4 + dpose7_4;
+        const double t199 = 0.0025000000000000022*dpose4_5 + dpose7_5;
+        const double t200 = dpose11_1 + t171;
+        const double t201 = dpose11_2 + t171;
+        const double t202 = dpose11_3 - 0.0375*dpose8_3 + 0.035*dpose9_3;
+        const double t203 = dpose11_4 - 0.0375*dpose8_4 + 0.035*dpose9_4;
+        const double t204 = dpose11_5 - 0.0375*dpose8_5 + 0.035*dpose9_5;
         const double t205 = dpose11_0 - t111;
         const double t206 = (t87*t87);
         const double t207 = -t206*(1000.0*p4_0 + 320.0*p4_2) + 320.0*t87;
@@ -1428,14 +1377,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double t210 = dpose11_1 + t209;
         const double t211 = dpose11_2 + t209;
         const double t212 = -dpose3_3;
-        const double t213 = dpose11_3 - t120;
+        const double t213 = dpose11_3 - t118;
         const double t214 = -dpose3_4;
-        const double t215 = dpose11_4 - t123;
+        const double t215 = dpose11_4 - t120;
         const double t216 = -dpose3_5;
-        const double t217 = dpose11_5 - t126;
+        const double t217 = dpose11_5 - t122;
         const double t218 = -dpose7_0;
         const double t219 = -t206*(1000.0*p4_1 + 240.0*p4_2) + 240.0*t87;
-        const double t220 = -t130;
+        const double t220 = -t125;
         const double t221 = -dpose7_3;
         const double t222 = -dpose7_4;
         const double t223 = -dpose7_5;
@@ -1444,101 +1393,101 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double t226 = (t88*t88);
         const double t227 = -t226*(1000.0*p5_0 + 320.0*p5_2) + 320.0*t88;
         const double t228 = 0.0325*t91 + 0.045*t92;
-        const double t229 = 0.0325*t107 + 0.045*t108;
+        const double t229 = 0.0325*t93 + 0.045*t94;
         const double t230 = dpose11_1 - t229;
         const double t231 = dpose11_2 - t229;
         const double t232 = dpose11_3 - 0.0325*dpose8_3 - 0.045*dpose9_3;
         const double t233 = dpose11_4 - 0.0325*dpose8_4 - 0.045*dpose9_4;
         const double t234 = dpose11_5 - 0.0325*dpose8_5 - 0.045*dpose9_5;
         const double t235 = -t226*(1000.0*p5_1 + 240.0*p5_2) + 240.0*t88;
-        const double t236 = 0.0325*t101 + 0.045*t102;
+        const double t236 = 0.0325*t107 + 0.045*t108;
         const double t237 = 1000.0*t89;
-        const double t238 = -0.05*dpose9_0 + t164;
+        const double t238 = -0.05*dpose9_0 + t154;
         const double t239 = (t89*t89);
         const double t240 = -t239*(1000.0*p6_0 + 320.0*p6_2) + 320.0*t89;
-        const double t241 = t168 - 0.05*t92;
-        const double t242 = -0.05*t108 + t170;
+        const double t241 = t158 - 0.05*t92;
+        const double t242 = t160 - 0.05*t94;
         const double t243 = dpose11_1 + t242;
         const double t244 = dpose11_2 + t242;
-        const double t245 = -0.05*dpose9_3 + t175;
-        const double t246 = -0.05*dpose9_4 + t178;
-        const double t247 = -0.05*dpose9_5 + t181;
+        const double t245 = -0.05*dpose9_3 + t189;
+        const double t246 = -0.05*dpose9_4 + t192;
+        const double t247 = -0.05*dpose9_5 + t195;
         const double t248 = -t239*(1000.0*p6_1 + 240.0*p6_2) + 240.0*t89;
-        const double t249 = -0.05*t102 + t185;
+        const double t249 = -0.05*t108 + t164;
         const double t250 = 1000.0*t90;
-        const double t251 = dpose11_0 + 0.0425*dpose8_0 - t136;
+        const double t251 = dpose11_0 + 0.0425*dpose8_0 - t131;
         const double t252 = (t90*t90);
         const double t253 = -t252*(1000.0*p7_0 + 320.0*p7_2) + 320.0*t90;
-        const double t254 = -t140 + 0.0425*t91;
-        const double t255 = 0.0425*t107 - t142;
+        const double t254 = -t135 + 0.0425*t91;
+        const double t255 = -t137 + 0.0425*t93;
         const double t256 = dpose11_1 + t255;
         const double t257 = dpose11_2 + t255;
-        const double t258 = dpose11_3 + 0.0425*dpose8_3 - t147;
-        const double t259 = dpose11_4 + 0.0425*dpose8_4 - t150;
-        const double t260 = dpose11_5 + 0.0425*dpose8_5 - t153;
+        const double t258 = dpose11_3 + 0.0425*dpose8_3 - t140;
+        const double t259 = dpose11_4 + 0.0425*dpose8_4 - t142;
+        const double t260 = dpose11_5 + 0.0425*dpose8_5 - t144;
         const double t261 = -t252*(1000.0*p7_1 + 240.0*p7_2) + 240.0*t90;
-        const double t262 = 0.0425*t101 - t157;
+        const double t262 = 0.0425*t107 - t147;
         out[0] = t110*(dpose3_0 + t109) + t112*t114;
-        out[1] = t110*(dpose3_1 + t115) + t114*t117;
-        out[2] = t110*(dpose3_2 + t115) + t114*t118;
-        out[3] = t110*(dpose3_3 + t119) + t114*t121;
-        out[4] = t110*(dpose3_4 + t122) + t114*t124;
-        out[5] = t110*(dpose3_5 + t125) + t114*t127;
-        out[6] = t110*(dpose7_0 + t128) + t112*t129;
-        out[7] = t110*(dpose7_1 + t130) + t117*t129;
-        out[8] = t110*(dpose7_2 + t130) + t118*t129;
-        out[9] = t110*(dpose7_3 + t131) + t121*t129;
-        out[10] = t110*(dpose7_4 + t132) + t124*t129;
-        out[11] = t110*(dpose7_5 + t133) + t127*t129;
-        out[12] = t135*(0.0475*dpose0_0 + dpose3_0 + t134) + t137*t139;
-        out[13] = t135*(dpose3_1 + t141) + t139*t144;
-        out[14] = t135*(dpose3_2 + t141) + t139*t145;
-        out[15] = t135*(0.0475*dpose0_3 + dpose3_3 + t146) + t139*t148;
-        out[16] = t135*(0.0475*dpose0_4 + dpose3_4 + t149) + t139*t151;
-        out[17] = t135*(0.0475*dpose0_5 + dpose3_5 + t152) + t139*t154;
-        out[18] = t135*(0.0475*dpose4_0 + dpose7_0 + t155) + t137*t156;
-        out[19] = t135*(dpose7_1 + t158) + t144*t156;
-        out[20] = t135*(dpose7_2 + t158) + t145*t156;
-        out[21] = t135*(0.0475*dpose4_3 + dpose7_3 + t159) + t148*t156;
-        out[22] = t135*(0.0475*dpose4_4 + dpose7_4 + t160) + t151*t156;
-        out[23] = t135*(0.0475*dpose4_5 + dpose7_5 + t161) + t154*t156;
-        out[24] = t163*(0.055*dpose1_0 + t162) + t165*t167;
-        out[25] = t163*(dpose3_1 + t169) + t167*t172;
-        out[26] = t163*(dpose3_2 + t169) + t167*t173;
-        out[27] = t163*(0.055*dpose1_3 + t174) + t167*t176;
-        out[28] = t163*(0.055*dpose1_4 + t177) + t167*t179;
-        out[29] = t163*(0.055*dpose1_5 + t180) + t167*t182;
-        out[30] = t163*(0.055*dpose5_0 + t183) + t165*t184;
-        out[31] = t163*(dpose7_1 + t186) + t172*t184;
-        out[32] = t163*(dpose7_2 + t186) + t173*t184;
-        out[33] = t163*(0.055*dpose5_3 + t187) + t176*t184;
-        out[34] = t163*(0.055*dpose5_4 + t188) + t179*t184;
-        out[35] = t163*(0.055*dpose5_5 + t189) + t182*t184;
-        out[36] = t190*(-0.0375*dpose0_0 + 0.035*dpose1_0 + dpose3_0) + t191*t193;
-        out[37] = t190*(dpose3_1 + t194) + t193*t196;
-        out[38] = t190*(dpose3_2 + t194) + t193*t197;
-        out[39] = t190*(-0.0375*dpose0_3 + 0.035*dpose1_3 + dpose3_3) + t193*t198;
-        out[40] = t190*(-0.0375*dpose0_4 + 0.035*dpose1_4 + dpose3_4) + t193*t199;
-        out[41] = t190*(-0.0375*dpose0_5 + 0.035*dpose1_5 + dpose3_5) + t193*t200;
-        out[42] = t190*(-0.0375*dpose4_0 + 0.035*dpose5_0 + dpose7_0) + t191*t201;
-        out[43] = t190*(dpose7_1 + t202) + t196*t201;
-        out[44] = t190*(dpose7_2 + t202) + t197*t201;
-        out[45] = t190*(-0.0375*dpose4_3 + 0.035*dpose5_3 + dpose7_3) + t198*t201;
-        out[46] = t190*(-0.0375*dpose4_4 + 0.035*dpose5_4 + dpose7_4) + t199*t201;
-        out[47] = t190*(-0.0375*dpose4_5 + 0.035*dpose5_5 + dpose7_5) + t200*t201;
-        out[48] = t204*(-t109 - t203) + t205*t207;
-        out[49] = t204*(dpose3_1 + t208) + t207*t210;
-        out[50] = t204*(dpose3_2 + t208) + t207*t211;
-        out[51] = t204*(-t119 - t212) + t207*t213;
-        out[52] = t204*(-t122 - t214) + t207*t215;
-        out[53] = t204*(-t125 - t216) + t207*t217;
-        out[54] = t204*(-t128 - t218) + t205*t219;
-        out[55] = t204*(dpose7_1 + t220) + t210*t219;
-        out[56] = t204*(dpose7_2 + t220) + t211*t219;
-        out[57] = t204*(-t131 - t221) + t213*t219;
-        out[58] = t204*(-t132 - t222) + t215*t219;
-        out[59] = t204*(-t133 - t223) + t217*t219;
-        out[60] = t224*(-0.0325*dpose0_0 - 0.045*dpose1_0 - t203) + t225*t227;
+        out[1] = t110*(dpose3_1 + t115) + t114*t176;
+        out[2] = t110*(dpose3_2 + t115) + t114*t177;
+        out[3] = t110*(dpose3_3 + t117) + t114*t178;
+        out[4] = t110*(dpose3_4 + t119) + t114*t179;
+        out[5] = t110*(dpose3_5 + t121) + t114*t180;
+        out[6] = t110*(dpose7_0 + t123) + t112*t124;
+        out[7] = t110*(dpose7_1 + t125) + t124*t176;
+        out[8] = t110*(dpose7_2 + t125) + t124*t177;
+        out[9] = t110*(dpose7_3 + t126) + t124*t178;
+        out[10] = t110*(dpose7_4 + t127) + t124*t179;
+        out[11] = t110*(dpose7_5 + t128) + t124*t180;
+        out[12] = t130*(0.0475*dpose0_0 + dpose3_0 + t129) + t132*t134;
+        out[13] = t130*(dpose3_1 + t136) + t134*t181;
+        out[14] = t130*(dpose3_2 + t136) + t134*t182;
+        out[15] = t130*(0.0475*dpose0_3 + dpose3_3 + t139) + t134*t183;
+        out[16] = t130*(0.0475*dpose0_4 + dpose3_4 + t141) + t134*t184;
+        out[17] = t130*(0.0475*dpose0_5 + dpose3_5 + t143) + t134*t185;
+        out[18] = t130*(0.0475*dpose4_0 + dpose7_0 + t145) + t132*t146;
+        out[19] = t130*(dpose7_1 + t148) + t146*t181;
+        out[20] = t130*(dpose7_2 + t148) + t146*t182;
+        out[21] = t130*(0.0475*dpose4_3 + dpose7_3 + t149) + t146*t183;
+        out[22] = t130*(0.0475*dpose4_4 + dpose7_4 + t150) + t146*t184;
+        out[23] = t130*(0.0475*dpose4_5 + dpose7_5 + t151) + t146*t185;
+        out[24] = t153*(0.055*dpose1_0 + t152) + t155*t157;
+        out[25] = t153*(dpose3_1 + t159) + t157*t186;
+        out[26] = t153*(dpose3_2 + t159) + t157*t187;
+        out[27] = t153*(0.055*dpose1_3 + t188) + t157*t190;
+        out[28] = t153*(0.055*dpose1_4 + t191) + t157*t193;
+        out[29] = t153*(0.055*dpose1_5 + t194) + t157*t196;
+        out[30] = t153*(0.055*dpose5_0 + t162) + t155*t163;
+        out[31] = t153*(dpose7_1 + t165) + t163*t186;
+        out[32] = t153*(dpose7_2 + t165) + t163*t187;
+        out[33] = t153*(0.055*dpose5_3 + t197) + t163*t190;
+        out[34] = t153*(0.055*dpose5_4 + t198) + t163*t193;
+        out[35] = t153*(0.055*dpose5_5 + t199) + t163*t196;
+        out[36] = t166*(-0.0375*dpose0_0 + 0.035*dpose1_0 + dpose3_0) + t167*t169;
+        out[37] = t166*(dpose3_1 + t170) + t169*t200;
+        out[38] = t166*(dpose3_2 + t170) + t169*t201;
+        out[39] = t166*(-0.0375*dpose0_3 + 0.035*dpose1_3 + dpose3_3) + t169*t202;
+        out[40] = t166*(-0.0375*dpose0_4 + 0.035*dpose1_4 + dpose3_4) + t169*t203;
+        out[41] = t166*(-0.0375*dpose0_5 + 0.035*dpose1_5 + dpose3_5) + t169*t204;
+        out[42] = t166*(-0.0375*dpose4_0 + 0.035*dpose5_0 + dpose7_0) + t167*t172;
+        out[43] = t166*(dpose7_1 + t173) + t172*t200;
+        out[44] = t166*(dpose7_2 + t173) + t172*t201;
+        out[45] = t166*(-0.0375*dpose4_3 + 0.035*dpose5_3 + dpose7_3) + t172*t202;
+        out[46] = t166*(-0.0375*dpose4_4 + 0.035*dpose5_4 + dpose7_4) + t172*t203;
+        out[47] = t166*(-0.0375*dpose4_5 + 0.035*dpose5_5 + dpose7_5) + t172*t204;
+        out[48] = t175*(-t109 - t174) + t205*t207;
+        out[49] = t175*(dpose3_1 + t208) + t207*t210;
+        out[50] = t175*(dpose3_2 + t208) + t207*t211;
+        out[51] = t175*(-t117 - t212) + t207*t213;
+        out[52] = t175*(-t119 - t214) + t207*t215;
+        out[53] = t175*(-t121 - t216) + t207*t217;
+        out[54] = t175*(-t123 - t218) + t205*t219;
+        out[55] = t175*(dpose7_1 + t220) + t210*t219;
+        out[56] = t175*(dpose7_2 + t220) + t211*t219;
+        out[57] = t175*(-t126 - t221) + t213*t219;
+        out[58] = t175*(-t127 - t222) + t215*t219;
+        out[59] = t175*(-t128 - t223) + t217*t219;
+        out[60] = t224*(-0.0325*dpose0_0 - 0.045*dpose1_0 - t174) + t225*t227;
         out[61] = t224*(dpose3_1 - t228) + t227*t230;
         out[62] = t224*(dpose3_2 - t228) + t227*t231;
         out[63] = t224*(-0.0325*dpose0_3 - 0.045*dpose1_3 - t212) + t227*t232;
@@ -1550,30 +1499,30 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[69] = t224*(-0.0325*dpose4_3 - 0.045*dpose5_3 - t221) + t232*t235;
         out[70] = t224*(-0.0325*dpose4_4 - 0.045*dpose5_4 - t222) + t233*t235;
         out[71] = t224*(-0.0325*dpose4_5 - 0.045*dpose5_5 - t223) + t234*t235;
-        out[72] = t237*(-0.05*dpose1_0 + t162) + t238*t240;
+        out[72] = t237*(-0.05*dpose1_0 + t152) + t238*t240;
         out[73] = t237*(dpose3_1 + t241) + t240*t243;
         out[74] = t237*(dpose3_2 + t241) + t240*t244;
-        out[75] = t237*(-0.05*dpose1_3 + t174) + t240*t245;
-        out[76] = t237*(-0.05*dpose1_4 + t177) + t240*t246;
-        out[77] = t237*(-0.05*dpose1_5 + t180) + t240*t247;
-        out[78] = t237*(-0.05*dpose5_0 + t183) + t238*t248;
+        out[75] = t237*(-0.05*dpose1_3 + t188) + t240*t245;
+        out[76] = t237*(-0.05*dpose1_4 + t191) + t240*t246;
+        out[77] = t237*(-0.05*dpose1_5 + t194) + t240*t247;
+        out[78] = t237*(-0.05*dpose5_0 + t162) + t238*t248;
         out[79] = t237*(dpose7_1 + t249) + t243*t248;
         out[80] = t237*(dpose7_2 + t249) + t244*t248;
-        out[81] = t237*(-0.05*dpose5_3 + t187) + t245*t248;
-        out[82] = t237*(-0.05*dpose5_4 + t188) + t246*t248;
-        out[83] = t237*(-0.05*dpose5_5 + t189) + t247*t248;
-        out[84] = t250*(0.0425*dpose0_0 + dpose3_0 - t134) + t251*t253;
+        out[81] = t237*(-0.05*dpose5_3 + t197) + t245*t248;
+        out[82] = t237*(-0.05*dpose5_4 + t198) + t246*t248;
+        out[83] = t237*(-0.05*dpose5_5 + t199) + t247*t248;
+        out[84] = t250*(0.0425*dpose0_0 + dpose3_0 - t129) + t251*t253;
         out[85] = t250*(dpose3_1 + t254) + t253*t256;
         out[86] = t250*(dpose3_2 + t254) + t253*t257;
-        out[87] = t250*(0.0425*dpose0_3 + dpose3_3 - t146) + t253*t258;
-        out[88] = t250*(0.0425*dpose0_4 + dpose3_4 - t149) + t253*t259;
-        out[89] = t250*(0.0425*dpose0_5 + dpose3_5 - t152) + t253*t260;
-        out[90] = t250*(0.0425*dpose4_0 + dpose7_0 - t155) + t251*t261;
+        out[87] = t250*(0.0425*dpose0_3 + dpose3_3 - t139) + t253*t258;
+        out[88] = t250*(0.0425*dpose0_4 + dpose3_4 - t141) + t253*t259;
+        out[89] = t250*(0.0425*dpose0_5 + dpose3_5 - t143) + t253*t260;
+        out[90] = t250*(0.0425*dpose4_0 + dpose7_0 - t145) + t251*t261;
         out[91] = t250*(dpose7_1 + t262) + t256*t261;
         out[92] = t250*(dpose7_2 + t262) + t257*t261;
-        out[93] = t250*(0.0425*dpose4_3 + dpose7_3 - t159) + t258*t261;
-        out[94] = t250*(0.0425*dpose4_4 + dpose7_4 - t160) + t259*t261;
-        out[95] = t250*(0.0425*dpose4_5 + dpose7_5 - t161) + t260*t261;
+        out[93] = t250*(0.0425*dpose4_3 + dpose7_3 - t149) + t258*t261;
+        out[94] = t250*(0.0425*dpose4_4 + dpose7_4 - t150) + t259*t261;
+        out[95] = t250*(0.0425*dpose4_5 + dpose7_5 - t151) + t260*t261;
     }
     if (want & 0x6ccu) {
         Rp00 = H00*t63 - H20*t64;
@@ -1602,189 +1551,141 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dpose10_3 = -H02*frame4_12 + H12*frame4_02;
         dpose10_4 = -H02*frame5_12 + H12*frame5_02;
         dpose10_5 = -H02*frame6_12 + H12*frame6_02;
+        t266 = 2.5000000000000004*frame2_02;
+        t267 = 2.5000000000000004*frame2_12;
+        t268 = 2.5000000000000004*t102;
+        t269 = 2.5000000000000004*t106;
+        t270 = H23*dpose11_0;
+        const double t271 = 1.0/((Rp12*Rp12) + (Rp22*Rp22));
+        t272 = Rp12*t271;
+        t273 = Rp22*t271;
+        t274 = (1.0/((Rp02*Rp02) + (cos_psi*cos_psi)));
+        t275 = (1.0/((Rp00*Rp00) + (Rp01*Rp01)));
+        t276 = Rp00*t275;
     }
     if (want & 0x688u) {
         inv_cos_psi = (1.0/cos_psi);
-        const double t266 = 0.32000000000000006*H23 - 0.06562202374203352;
-        t267 = (1.0/t266);
-        t268 = 0.32000000000000006*H03/(t266*t266);
-        const double t269 = 0.24000000000000005*H23 - 0.06427480066091226;
-        t270 = (1.0/t269);
-        t271 = 0.24000000000000005*H13/(t269*t269);
-    }
-    if (want & 0x8u) {
-        t272 = 2.5000000000000004*frame2_02;
-        t273 = 2.5000000000000004*frame2_12;
-        t274 = 2.5000000000000004*t100;
-        t275 = 2.5000000000000004*t106;
-    }
-    if (want & 0x688u) {
-        t276 = H02*t65;
-        t277 = H03*t65;
-    }
-    if (want & 0x8u) {
-        t278 = dpose2_0*t277;
-    }
-    if (want & 0x688u) {
-        t279 = H12*t65;
-        t280 = H22*t65;
-        t281 = 0.9998443754691735*H23;
-        t282 = H13*t65;
-    }
-    if (want & 0x8u) {
-        t283 = H23*dpose11_0;
-        t284 = dpose3_0*t277 + dpose7_0*t282 + t283*t65;
-    }
-    if (want & 0x688u) {
-        t285 = (t65*t65);
-        t286 = t285*t72;
-        t287 = t285*t74;
-        t288 = -t285*t73 - t286 - t287;
-    }
-    if (want & 0x8u) {
-        t289 = -0.017641565765502555*H13*t276 + dpose11_0*t280 + dpose3_0*t276 + dpose7_0*t279 + t276*t281 + t278 + t284*t288;
-        t290 = 1.0/((Rp12*Rp12) + (Rp22*Rp22));
-        t291 = Rp12*t290;
-    }
-    if (want & 0x688u) {
-        t292 = H02*t62;
-        t293 = t282*t292;
-        t294 = H13*t62;
-        t295 = H23*t62;
-        t296 = 2.0*t279;
-        t297 = -t280*t294 + t295*t296;
-    }
-    if (want & 0x8u) {
-        t298 = 2.0*H03*H12*t62*t65 - t293;
-    }
-    if (want & 0x688u) {
-        t299 = t62*t65;
+        const double t277 = 0.32000000000000006*H23 - 0.06562202374203352;
+        t278 = (1.0/t277);
+        t279 = 0.32000000000000006*H03/(t277*t277);
+        const double t280 = 0.24000000000000005*H23 - 0.06427480066091226;
+        t281 = (1.0/t280);
+        t282 = 0.24000000000000005*H13/(t280*t280);
+        t283 = H02*t65;
+        t284 = H03*t65;
+        t285 = H12*t65;
+        t286 = H22*t65;
+        t287 = 0.9998443754691735*H23;
+        t288 = H13*t65;
+        const double t289 = (t65*t65);
+        const double t290 = t289*t72;
+        const double t291 = t289*t74;
+        t292 = -t289*t73 - t290 - t291;
+        t293 = H02*t62;
+        t294 = t288*t293;
+        t295 = H13*t62;
+        t296 = H23*t62;
+        t297 = 2.0*t285;
+        t298 = -t286*t295 + t296*t297;
+        const double t299 = t62*t65;
         t300 = t299*t72 + t299*t74;
+        t301 = H03*t62;
+        const double t302 = (t62*t62);
+        const double t303 = t288*t302;
+        t304 = -t285*t302*t57 + t303*t72 + t303*t74;
+        t305 = -H12*t289*t57*t62 + t290*t295 + t291*t295;
+        t306 = H23*t65;
+        t307 = t299*t57;
+        t308 = t288*t296;
+        t309 = H22*t62;
+        const double t310 = H23*t302;
+        t311 = -H02*t310 + H03*H22*t302;
+        t312 = Rp22*inv_cos_psi;
+        t313 = Rp12*inv_cos_psi;
+        t314 = 1.0*Rp02;
+        t315 = H01*t62;
+        t316 = 0.9998443754691735*H03;
+        t317 = H21*t62;
+        t318 = -H01*t310 + H03*H21*t302;
+        t319 = H00*t62;
+        t320 = t316*t319;
+        t321 = H20*t62;
+        t322 = -H00*t310 + H03*H20*t302;
     }
     if (want & 0x8u) {
-        t301 = -t300;
-    }
-    if (want & 0x688u) {
-        t302 = H03*t62;
-    }
-    if (want & 0x8u) {
-        t303 = dpose3_0*t302 + t283*t62;
-    }
-    if (want & 0x688u) {
-        t304 = (t62*t62);
-        const double t305 = t282*t304;
-        t306 = -t279*t304*t57 + t305*t72 + t305*t74;
-        t307 = -H12*t285*t57*t62 + t286*t294 + t287*t294;
-    }
-    if (want & 0x8u) {
-        t308 = dpose11_0*t297 + dpose3_0*t298 + dpose7_0*t301 - t278*t294 - t281*t293 + t284*t307 - 0.017641565765502555*t292*t57*t65 + t303*t306;
-        t309 = Rp22*t290;
-    }
-    if (want & 0x688u) {
-        t310 = H23*t65;
-    }
-    if (want & 0x8u) {
-        t311 = dpose11_1*t310 + dpose3_1*t277 + dpose7_1*t282;
-        t312 = t263*t277;
-        t313 = t264*t282 + t265*t310 + t312;
-        t314 = dpose11_1*t280 + dpose3_1*t276 + dpose7_1*t279 + t288*t311 + t313;
-        t315 = dpose11_1*t295 + dpose3_1*t302;
-    }
-    if (want & 0x688u) {
-        t316 = t299*t57;
-        t317 = t282*t295;
-    }
-    if (want & 0x8u) {
-        const double t318 = t264*t316 - t265*t317 - t294*t312;
-        t319 = dpose11_1*t297 + dpose3_1*t298 + dpose7_1*t301 + t306*t315 + t307*t311 + t318;
-        const double t320 = dpose11_2*t310 + dpose3_2*t277 + dpose7_2*t282;
-        t321 = dpose11_2*t280 + dpose3_2*t276 + dpose7_2*t279 + t288*t320 + t313;
-        t322 = dpose11_2*t295 + dpose3_2*t302;
-        t323 = dpose11_2*t297 + dpose3_2*t298 + dpose7_2*t301 + t306*t322 + t307*t320 + t318;
-        const double t324 = dpose2_3*t277;
-        const double t325 = dpose11_3*t310 + dpose3_3*t277 + dpose7_3*t282;
-        t326 = dpose10_3*t310 + dpose11_3*t280 + dpose3_3*t276 + dpose6_3*t282 + dpose7_3*t279 + t288*t325 + t324;
-        t327 = dpose11_3*t295 + dpose3_3*t302;
-        t328 = -dpose10_3*t317 + dpose11_3*t297 + dpose3_3*t298 + dpose6_3*t316 + dpose7_3*t301 - t294*t324 + t306*t327 + t307*t325;
-        const double t329 = dpose2_4*t277;
-        const double t330 = dpose11_4*t310 + dpose3_4*t277 + dpose7_4*t282;
-        t331 = dpose10_4*t310 + dpose11_4*t280 + dpose3_4*t276 + dpose6_4*t282 + dpose7_4*t279 + t288*t330 + t329;
-        t332 = dpose11_4*t295 + dpose3_4*t302;
-        t333 = -dpose10_4*t317 + dpose11_4*t297 + dpose3_4*t298 + dpose6_4*t316 + dpose7_4*t301 - t294*t329 + t306*t332 + t307*t330;
-        const double t334 = dpose2_5*t277;
-        const double t335 = dpose11_5*t310 + dpose3_5*t277 + dpose7_5*t282;
-        t336 = dpose10_5*t310 + dpose11_5*t280 + dpose3_5*t276 + dpose6_5*t282 + dpose7_5*t279 + t288*t335 + t334;
-        t337 = dpose11_5*t295 + dpose3_5*t302;
-        t338 = -dpose10_5*t317 + dpose11_5*t297 + dpose3_5*t298 + dpose6_5*t316 + dpose7_5*t301 - t294*t334 + t306*t337 + t307*t335;
-        t339 = (1.0/((Rp02*Rp02) + (cos_psi*cos_psi)));
-    }
-    if (want & 0x688u) {
-        t340 = H22*t62;
-        t341 = H23*t304;
-        t342 = -H02*t341 + H03*H22*t304;
-        t343 = Rp22*inv_cos_psi;
-        t344 = Rp12*inv_cos_psi;
-        t345 = 1.0*Rp02;
-    }
-    if (want & 0x8u) {
-        t346 = t339*t345;
-        t347 = t263*t295 - t265*t302;
-    }
-    if (want & 0x688u) {
-        t348 = H01*t62;
-        t349 = 0.9998443754691735*H03;
-        t350 = H21*t62;
-        t351 = -H01*t341 + H03*H21*t304;
-    }
-    if (want & 0x8u) {
-        t352 = (1.0/((Rp00*Rp00) + (Rp01*Rp01)));
-        t353 = Rp00*t352;
-    }
-    if (want & 0x688u) {
-        t354 = H00*t62;
-        t355 = t349*t354;
-        t356 = H20*t62;
-        t357 = -H00*t341 + H03*H20*t304;
-    }
-    if (want & 0x8u) {
-        const double t358 = -t108*t302 + t295*t92;
-        const double t359 = -t107*t302 + t295*t91;
-        out[0] = -dpose11_0*t268 + dpose3_0*t267;
-        out[1] = -dpose11_1*t268 + dpose3_1*t267;
-        out[2] = -dpose11_2*t268 + dpose3_2*t267;
-        out[3] = -dpose11_3*t268 + dpose3_3*t267;
-        out[4] = -dpose11_4*t268 + dpose3_4*t267;
-        out[5] = -dpose11_5*t268 + dpose3_5*t267;
-        out[6] = -dpose11_0*t271 + dpose7_0*t270;
-        out[7] = -dpose11_1*t271 + dpose7_1*t270;
-        out[8] = -dpose11_2*t271 + dpose7_2*t270;
-        out[9] = -dpose11_3*t271 + dpose7_3*t270;
-        out[10] = -dpose11_4*t271 + dpose7_4*t270;
-        out[11] = -dpose11_5*t271 + dpose7_5*t270;
+        const double t323 = dpose2_0*t284;
+        const double t324 = dpose3_0*t284 + dpose7_0*t288 + t270*t65;
+        const double t325 = -0.017641565765502555*H13*t283 + dpose11_0*t286 + dpose3_0*t283 + dpose7_0*t285 + t283*t287 + t292*t324 + t323;
+        const double t326 = 2.0*H03*H12*t62*t65 - t294;
+        const double t327 = -t300;
+        const double t328 = dpose3_0*t301 + t270*t62;
+        const double t329 = dpose11_0*t298 + dpose3_0*t326 + dpose7_0*t327 - t287*t294 - 0.017641565765502555*t293*t57*t65 - t295*t323 + t304*t328 + t305*t324;
+        const double t330 = dpose11_1*t306 + dpose3_1*t284 + dpose7_1*t288;
+        const double t331 = t263*t284;
+        const double t332 = t264*t288 + t265*t306 + t331;
+        const double t333 = dpose11_1*t286 + dpose3_1*t283 + dpose7_1*t285 + t292*t330 + t332;
+        const double t334 = dpose11_1*t296 + dpose3_1*t301;
+        const double t335 = t264*t307 - t265*t308 - t295*t331;
+        const double t336 = dpose11_1*t298 + dpose3_1*t326 + dpose7_1*t327 + t304*t334 + t305*t330 + t335;
+        const double t337 = dpose11_2*t306 + dpose3_2*t284 + dpose7_2*t288;
+        const double t338 = dpose11_2*t286 + dpose3_2*t283 + dpose7_2*t285 + t292*t337 + t332;
+        const double t339 = dpose11_2*t296 + dpose3_2*t301;
+        const double t340 = dpose11_2*t298 + dpose3_2*t326 + dpose7_2*t327 + t304*t339 + t305*t337 + t335;
+        const double t341 = dpose2_3*t284;
+        const double t342 = dpose11_3*t306 + dpose3_3*t284 + dpose7_3*t288;
+        const double t343 = dpose10_3*t306 + dpose11_3*t286 + dpose3_3*t283 + dpose6_3*t288 + dpose7_3*t285 + t292*t342 + t341;
+        const double t344 = dpose11_3*t296 + dpose3_3*t301;
+        const double t345 = -dpose10_3*t308 + dpose11_3*t298 + dpose3_3*t326 + dpose6_3*t307 + dpose7_3*t327 - t295*t341 + t304*t344 + t305*t342;
+        const double t346 = dpose2_4*t284;
+        const double t347 = dpose11_4*t306 + dpose3_4*t284 + dpose7_4*t288;
+        const double t348 = dpose10_4*t306 + dpose11_4*t286 + dpose3_4*t283 + dpose6_4*t288 + dpose7_4*t285 + t292*t347 + t346;
+        const double t349 = dpose11_4*t296 + dpose3_4*t301;
+        const double t350 = -dpose10_4*t308 + dpose11_4*t298 + dpose3_4*t326 + dpose6_4*t307 + dpose7_4*t327 - t295*t346 + t304*t349 + t305*t347;
+        const double t351 = dpose2_5*t284;
+        const double t352 = dpose11_5*t306 + dpose3_5*t284 + dpose7_5*t288;
+        const double t353 = dpose10_5*t306 + dpose11_5*t286 + dpose3_5*t283 + dpose6_5*t288 + dpose7_5*t285 + t292*t352 + t351;
+        const double t354 = dpose11_5*t296 + dpose3_5*t301;
+        const double t355 = -dpose10_5*t308 + dpose11_5*t298 + dpose3_5*t326 + dpose6_5*t307 + dpose7_5*t327 - t295*t351 + t304*t354 + t305*t352;
+        const double t356 = t274*t314;
+        const double t357 = t263*t296 - t265*t301;
+        const double t358 = t296*t92 - t301*t94;
+        const double t359 = t296*t91 - t301*t93;
+        out[0] = -dpose11_0*t279 + dpose3_0*t278;
+        out[1] = -dpose11_1*t279 + dpose3_1*t278;
+        out[2] = -dpose11_2*t279 + dpose3_2*t278;
+        out[3] = -dpose11_3*t279 + dpose3_3*t278;
+        out[4] = -dpose11_4*t279 + dpose3_4*t278;
+        out[5] = -dpose11_5*t279 + dpose3_5*t278;
+        out[6] = -dpose11_0*t282 + dpose7_0*t281;
+        out[7] = -dpose11_1*t282 + dpose7_1*t281;
+        out[8] = -dpose11_2*t282 + dpose7_2*t281;
+        out[9] = -dpose11_3*t282 + dpose7_3*t281;
+        out[10] = -dpose11_4*t282 + dpose7_4*t281;
+        out[11] = -dpose11_5*t282 + dpose7_5*t281;
         out[12] = 2.499610938672934*H03 - 0.3748832725169294;
-        out[13] = -t103*t273 + t272*t94;
-        out[14] = -t104*t273 + t272*t96;
-        out[15] = 2.5000000000000004*frame4_02*t98 - 2.5000000000000004*frame4_12*t105;
-        out[16] = frame5_02*t274 - frame5_12*t275;
-        out[17] = frame6_02*t274 - frame6_12*t275;
-        out[18] = t289*t291 - t308*t309;
-        out[19] = t291*t314 - t309*t319;
-        out[20] = t291*t321 - t309*t323;
-        out[21] = t291*t326 - t309*t328;
-        out[22] = t291*t331 - t309*t333;
-        out[23] = t291*t336 - t309*t338;
-        out[24] = 1.0*cos_psi*t339*(dpose11_0*t292 + dpose2_0*t295 - dpose3_0*t340 + t303*t342 - 0.9998443754691735*t62*t72) - t346*(t289*t343 + t308*t344);
-        out[25] = 1.0*cos_psi*t339*(dpose11_1*t292 - dpose3_1*t340 + t315*t342 + t347) - t346*(t314*t343 + t319*t344);
-        out[26] = 1.0*cos_psi*t339*(dpose11_2*t292 - dpose3_2*t340 + t322*t342 + t347) - t346*(t321*t343 + t323*t344);
-        out[27] = 1.0*cos_psi*t339*(-dpose10_3*t302 + dpose11_3*t292 + dpose2_3*t295 - dpose3_3*t340 + t327*t342) - t346*(t326*t343 + t328*t344);
-        out[28] = 1.0*cos_psi*t339*(-dpose10_4*t302 + dpose11_4*t292 + dpose2_4*t295 - dpose3_4*t340 + t332*t342) - t346*(t331*t343 + t333*t344);
-        out[29] = 1.0*cos_psi*t339*(-dpose10_5*t302 + dpose11_5*t292 + dpose2_5*t295 - dpose3_5*t340 + t337*t342) - t346*(t336*t343 + t338*t344);
-        out[30] = Rp01*t352*(dpose0_0*t295 + dpose11_0*t354 - dpose3_0*t356 + t303*t357 - t355) - t353*(dpose11_0*t348 + dpose1_0*t295 - dpose3_0*t350 + t303*t351 - t348*t349);
-        out[31] = Rp01*t352*(dpose11_1*t354 - dpose3_1*t356 + t315*t357 + t359) - t353*(dpose11_1*t348 - dpose3_1*t350 + t315*t351 + t358);
-        out[32] = Rp01*t352*(dpose11_2*t354 - dpose3_2*t356 + t322*t357 + t359) - t353*(dpose11_2*t348 - dpose3_2*t350 + t322*t351 + t358);
-        out[33] = Rp01*t352*(dpose0_3*t295 + dpose11_3*t354 - dpose3_3*t356 - dpose8_3*t302 + t327*t357) - t353*(dpose11_3*t348 + dpose1_3*t295 - dpose3_3*t350 - dpose9_3*t302 + t327*t351);
-        out[34] = Rp01*t352*(dpose0_4*t295 + dpose11_4*t354 - dpose3_4*t356 - dpose8_4*t302 + t332*t357) - t353*(dpose11_4*t348 + dpose1_4*t295 - dpose3_4*t350 - dpose9_4*t302 + t332*t351);
-        out[35] = Rp01*t352*(dpose0_5*t295 + dpose11_5*t354 - dpose3_5*t356 - dpose8_5*t302 + t337*t357) - t353*(dpose11_5*t348 + dpose1_5*t295 - dpose3_5*t350 - dpose9_5*t302 + t337*t351);
+        out[13] = -t103*t267 + t266*t96;
+        out[14] = -t104*t267 + t266*t98;
+        out[15] = 2.5000000000000004*frame4_02*t100 - 2.5000000000000004*frame4_12*t105;
+        out[16] = frame5_02*t268 - frame5_12*t269;
+        out[17] = frame6_02*t268 - frame6_12*t269;
+        out[18] = t272*t325 - t273*t329;
+        out[19] = t272*t333 - t273*t336;
+        out[20] = t272*t338 - t273*t340;
+        out[21] = t272*t343 - t273*t345;
+        out[22] = t272*t348 - t273*t350;
+        out[23] = t272*t353 - t273*t355;
+        out[24] = 1.0*cos_psi*t274*(dpose11_0*t293 + dpose2_0*t296 - dpose3_0*t309 + t311*t328 - 0.9998443754691735*t62*t72) - t356*(t312*t325 + t313*t329);
+        out[25] = 1.0*cos_psi*t274*(dpose11_1*t293 - dpose3_1*t309 + t311*t334 + t357) - t356*(t312*t333 + t313*t336);
+        out[26] = 1.0*cos_psi*t274*(dpose11_2*t293 - dpose3_2*t309 + t311*t339 + t357) - t356*(t312*t338 + t313*t340);
+        out[27] = 1.0*cos_psi*t274*(-dpose10_3*t301 + dpose11_3*t293 + dpose2_3*t296 - dpose3_3*t309 + t311*t344) - t356*(t312*t343 + t313*t345);
+        out[28] = 1.0*cos_psi*t274*(-dpose10_4*t301 + dpose11_4*t293 + dpose2_4*t296 - dpose3_4*t309 + t311*t349) - t356*(t312*t348 + t313*t350);
+        out[29] = 1.0*cos_psi*t274*(-dpose10_5*t301 + dpose11_5*t293 + dpose2_5*t296 - dpose3_5*t309 + t311*t354) - t356*(t312*t353 + t313*t355);
+        out[30] = Rp01*t275*(dpose0_0*t296 + dpose11_0*t319 - dpose3_0*t321 - t320 + t322*t328) - t276*(dpose11_0*t315 + dpose1_0*t296 - dpose3_0*t317 - t315*t316 + t318*t328);
+        out[31] = Rp01*t275*(dpose11_1*t319 - dpose3_1*t321 + t322*t334 + t359) - t276*(dpose11_1*t315 - dpose3_1*t317 + t318*t334 + t358);
+        out[32] = Rp01*t275*(dpose11_2*t319 - dpose3_2*t321 + t322*t339 + t359) - t276*(dpose11_2*t315 - dpose3_2*t317 + t318*t339 + t358);
+        out[33] = Rp01*t275*(dpose0_3*t296 + dpose11_3*t319 - dpose3_3*t321 - dpose8_3*t301 + t322*t344) - t276*(dpose11_3*t315 + dpose1_3*t296 - dpose3_3*t317 - dpose9_3*t301 + t318*t344);
+        out[34] = Rp01*t275*(dpose0_4*t296 + dpose11_4*t319 - dpose3_4*t321 - dpose8_4*t301 + t322*t349) - t276*(dpose11_4*t315 + dpose1_4*t296 - dpose3_4*t317 - dpose9_4*t301 + t318*t349);
+        out[35] = Rp01*t275*(dpose0_5*t296 + dpose11_5*t319 - dpose3_5*t321 - dpose8_5*t301 + t322*t354) - t276*(dpose11_5*t315 + dpose1_5*t296 - dpose3_5*t317 - dpose9_5*t301 + t318*t354);
     }
     if (want & 0x30u) {
         half_angle0_2 = (0.5)*z5_2 - 0.78528979672147;
@@ -1899,135 +1800,119 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         sin_cos_half0 = t367*turned_v0;
         t379 = (1.0/(t378*t378));
         t380 = (inv_radius0*inv_radius0);
-        t381 = Rp01*t380;
+        const double t381 = Rp01*t380;
         t382 = sin_cos_half0*t381;
-        t383 = Rp00*t380;
-        t384 = sin_cos_half0*t295;
+        const double t383 = Rp00*t380;
+        const double t384 = sin_cos_half0*t296;
         t385 = H11*t383*t384;
-        t386 = t356*t382;
+        t386 = t321*t382;
+        const double t387 = (inv_gap4*inv_gap4)*(1.0 - 0.029923505099917102*z4)*(0.5*z4 - 0.014961752549958551);
+        const double t388 = t314*t387;
+        const double t389 = (inv_gap3*inv_gap3);
+        const double t390 = 0.5*z3 - 0.015859288489178114;
+        const double t391 = 1.0 - 0.03171857697835623*z3;
+        const double t392 = 1.0*(inv_cos_psi*inv_cos_psi);
+        const double t393 = Rp12*t392;
+        const double t394 = Rp22*t392;
+        const double t395 = -t388*(t288*t312 + t307*t313) + t389*t390*t391*(t288*t393 - t307*t394);
+        t396 = H02*t395;
+        const double t397 = t389*t390*t391;
+        const double t398 = 1.0*cos_psi;
+        t399 = t387*(-t301*t398 - t314*(H23*Rp22*inv_cos_psi*t65 - t308*t313)) + t397*(t306*t393 + t308*t394);
+        const double t400 = t284*t295;
+        t401 = t387*(t296*t398 - t314*(H03*Rp22*inv_cos_psi*t65 - t313*t400)) + t397*(t284*t393 + t394*t400);
+        t402 = H22*t401;
+        const double t403 = (inv_gap1*inv_gap1)*(1.0 - 0.0799545473896381*z1)*(z1 - 0.0799545473896381);
+        const double t404 = t285 + t288*t292;
+        const double t405 = H13*t305*t65 - t300;
+        t406 = t281*t403 - t388*(t312*t404 + t313*t405) + t397*(t393*t404 - t394*t405);
+        t407 = t103*t406;
+        const double t408 = (inv_gap0*inv_gap0)*(0.04822235148012804*z0 + 1.0)*(z0 + 0.04822235148012804);
+        const double t409 = t283 + t284*t292;
+        const double t410 = t284*t305 - t294 + t297*t301 + t301*t304;
+        t411 = sin_cos_half0*(Rp01*t380*(t301*t322 - t321) - t383*(t301*t318 - t317)) + t278*t408 + t387*(1.0*cos_psi*(t301*t311 - t309) - t314*(t312*t409 + t313*t410)) + t397*(t393*t409 - t394*t410);
+        t412 = t411*t95;
+        const double t413 = t286 + t292*t306;
+        const double t414 = t296*t304 + t298 + t305*t306;
+        t415 = 2.5000000000000004*(inv_gap2*inv_gap2)*(1.0 - 0.011191289037880152*z2)*(z2 - 0.011191289037880152) + sin_cos_half0*(Rp01*t380*(t296*t322 + t319) - t383*(t296*t318 + t315)) - t279*t408 - t282*t403 + t387*(1.0*cos_psi*(t293 + t296*t311) - t314*(t312*t413 + t313*t414)) + t397*(t393*t413 - t394*t414);
+        const double t416 = H10*t381;
+        t417 = -H03*H11*Rp00*sin_cos_half0*t380*t62 - H12*t399 + H22*t395 + sin_cos_half0*t301*t416;
+        const double t418 = sin_cos_half0*t383;
+        t419 = -H02*t399 - H03*t315*t418 + H03*t319*t382 - H23*t317*t418 + H23*t386 + t402;
+        t420 = -H12*t401 - t384*t416 + t385 + t396;
+        t421 = -t101*t406 + t102*t415 - t417;
+        t422 = t101*t411 - t106*t415 + t419;
+        t423 = -t102*t411 + t106*t406 + t420;
+        t424 = t379*(frame6_02*t421 + frame6_12*t422 + frame6_22*t423);
     }
     if (want & 0xa0680u) {
-        t387 = (band_hi0*band_hi0);
-        t388 = 0.25*band_hi0*inv_below_limit0 + 3.0;
-        t389 = 1.0*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
+        t425 = (band_hi0*band_hi0);
+        t426 = 0.25*band_hi0*inv_below_limit0 + 3.0;
+        t427 = 1.0*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
+        t428 = 1.0*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.0*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0);
+        t429 = 1.176470588235294*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) - 1.176470588235294*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0);
+        t430 = 0.6666666666666666*(band_hi3*band_hi3)*inv_below_limit3*(0.25*band_hi3*inv_below_limit3 + 3.0) - 0.6666666666666666*(band_lo3*band_lo3)*inv_above_limit3*(0.25*band_lo3*inv_above_limit3 + 3.0);
+        t431 = 1.4285714285714284*(band_hi4*band_hi4)*inv_below_limit4*(0.25*band_hi4*inv_below_limit4 + 3.0) - 1.4285714285714284*(band_lo4*band_lo4)*inv_above_limit4*(0.25*band_lo4*inv_above_limit4 + 3.0);
     }
     if (want & 0x680u) {
-        const double t390 = (inv_gap4*inv_gap4)*(1.0 - 0.029923505099917102*z4)*(0.5*z4 - 0.014961752549958551);
-        const double t391 = t345*t390;
-        const double t392 = (inv_gap3*inv_gap3);
-        const double t393 = 0.5*z3 - 0.015859288489178114;
-        const double t394 = 1.0 - 0.03171857697835623*z3;
-        const double t395 = 1.0*(inv_cos_psi*inv_cos_psi);
-        const double t396 = Rp12*t395;
-        const double t397 = Rp22*t395;
-        const double t398 = -t391*(t282*t343 + t316*t344) + t392*t393*t394*(t282*t396 - t316*t397);
-        const double t399 = H02*t398;
-        const double t400 = t392*t393*t394;
-        const double t401 = 1.0*cos_psi;
-        const double t402 = t390*(-t302*t401 - t345*(H23*Rp22*inv_cos_psi*t65 - t317*t344)) + t400*(t310*t396 + t317*t397);
-        const double t403 = t277*t294;
-        const double t404 = t390*(t295*t401 - t345*(H03*Rp22*inv_cos_psi*t65 - t344*t403)) + t400*(t277*t396 + t397*t403);
-        const double t405 = H22*t404;
-        const double t406 = (inv_gap1*inv_gap1)*(1.0 - 0.0799545473896381*z1)*(z1 - 0.0799545473896381);
-        const double t407 = t279 + t282*t288;
-        const double t408 = H13*t307*t65 - t300;
-        t409 = t270*t406 - t391*(t343*t407 + t344*t408) + t400*(t396*t407 - t397*t408);
-        t410 = t103*t409;
-        const double t411 = (inv_gap0*inv_gap0)*(0.04822235148012804*z0 + 1.0)*(z0 + 0.04822235148012804);
-        const double t412 = t276 + t277*t288;
-        const double t413 = t277*t307 - t293 + t296*t302 + t302*t306;
-        t414 = sin_cos_half0*(Rp01*t380*(t302*t357 - t356) - t383*(t302*t351 - t350)) + t267*t411 + t390*(1.0*cos_psi*(t302*t342 - t340) - t345*(t343*t412 + t344*t413)) + t400*(t396*t412 - t397*t413);
-        t415 = t414*t93;
-        const double t416 = t280 + t288*t310;
-        const double t417 = t295*t306 + t297 + t307*t310;
-        t418 = 2.5000000000000004*(inv_gap2*inv_gap2)*(1.0 - 0.011191289037880152*z2)*(z2 - 0.011191289037880152) + sin_cos_half0*(Rp01*t380*(t295*t357 + t354) - t383*(t295*t351 + t348)) - t268*t411 - t271*t406 + t390*(1.0*cos_psi*(t292 + t295*t342) - t345*(t343*t416 + t344*t417)) + t400*(t396*t416 - t397*t417);
-        t419 = t379*(0.9998443754691735*H01*H03*Rp00*sin_cos_half0*t380*t62 + 0.9998443754691735*H02*t402 + 0.017641565765502555*H10*H23*Rp01*sin_cos_half0*t380*t62 + 0.017641565765502555*H12*t404 + 0.9998443754691735*H21*H23*Rp00*sin_cos_half0*t380*t62 + 1.0*inv_below_limit0*t387*t388 + 0.9998443754691735*t103*t418 - t281*t386 - t355*t382 - 0.017641565765502555*t385 - t389 - 0.017641565765502555*t399 - 0.9998443754691735*t405 - 0.017641565765502555*t410 + 0.017641565765502555*t414*t94 - 0.9998443754691735*t415);
-        const double t420 = H10*t381;
-        t421 = -H03*H11*Rp00*sin_cos_half0*t380*t62 - H12*t402 + H22*t398 + sin_cos_half0*t302*t420;
-        const double t422 = sin_cos_half0*t383;
-        t423 = -H02*t402 - H03*t348*t422 + H03*t354*t382 - H23*t350*t422 + H23*t386 + t405;
-        t424 = -H12*t404 - t384*t420 + t385 + t399;
-    }
-    if (want & 0xa0680u) {
-        t425 = 1.0*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.0*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0);
-    }
-    if (want & 0x680u) {
-        t426 = t379*(frame2_02*(-t409*t93 + t418*t94 - t421) + frame2_12*(-t103*t418 + t415 + t423) + frame2_22*(t410 - t414*t94 + t424) + t425);
-    }
-    if (want & 0xa0680u) {
-        t427 = 1.176470588235294*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) - 1.176470588235294*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0);
-    }
-    if (want & 0x680u) {
-        t428 = t379*(frame2_02*(-t409*t95 + t418*t96 - t421) + frame2_12*(-t104*t418 + t414*t95 + t423) + frame2_22*(t104*t409 - t414*t96 + t424) + t427);
-    }
-    if (want & 0xa0680u) {
-        t429 = 0.6666666666666666*(band_hi3*band_hi3)*inv_below_limit3*(0.25*band_hi3*inv_below_limit3 + 3.0) - 0.6666666666666666*(band_lo3*band_lo3)*inv_above_limit3*(0.25*band_lo3*inv_above_limit3 + 3.0);
-    }
-    if (want & 0x680u) {
-        t430 = t379*(frame4_02*(-t409*t97 + t418*t98 - t421) + frame4_12*(-t105*t418 + t414*t97 + t423) + frame4_22*(t105*t409 - t414*t98 + t424) + t429);
-        t431 = t100*t418 - t409*t99 - t421;
-        t432 = -t106*t418 + t414*t99 + t423;
-        t433 = -t100*t414 + t106*t409 + t424;
-    }
-    if (want & 0xa0680u) {
-        t434 = 1.4285714285714284*(band_hi4*band_hi4)*inv_below_limit4*(0.25*band_hi4*inv_below_limit4 + 3.0) - 1.4285714285714284*(band_lo4*band_lo4)*inv_above_limit4*(0.25*band_lo4*inv_above_limit4 + 3.0);
-    }
-    if (want & 0x680u) {
-        t435 = t379*(frame5_02*t431 + frame5_12*t432 + frame5_22*t433 + t434);
-        t436 = t379*(frame6_02*t431 + frame6_12*t432 + frame6_22*t433);
+        t432 = t379*(0.9998443754691735*H01*H03*Rp00*sin_cos_half0*t380*t62 + 0.9998443754691735*H02*t399 + 0.017641565765502555*H10*H23*Rp01*sin_cos_half0*t380*t62 + 0.017641565765502555*H12*t401 + 0.9998443754691735*H21*H23*Rp00*sin_cos_half0*t380*t62 + 1.0*inv_below_limit0*t425*t426 + 0.9998443754691735*t103*t415 - t287*t386 - t320*t382 - 0.017641565765502555*t385 - 0.017641565765502555*t396 - 0.9998443754691735*t402 - 0.017641565765502555*t407 + 0.017641565765502555*t411*t96 - 0.9998443754691735*t412 - t427);
+        t433 = t379*(frame2_02*(-t406*t95 + t415*t96 - t417) + frame2_12*(-t103*t415 + t412 + t419) + frame2_22*(t407 - t411*t96 + t420) + t428);
+        t434 = t379*(frame2_02*(-t406*t97 + t415*t98 - t417) + frame2_12*(-t104*t415 + t411*t97 + t419) + frame2_22*(t104*t406 - t411*t98 + t420) + t429);
+        t435 = t379*(frame4_02*(t100*t415 - t406*t99 - t417) + frame4_12*(-t105*t415 + t411*t99 + t419) + frame4_22*(-t100*t411 + t105*t406 + t420) + t430);
+        t436 = t379*(frame5_02*t421 + frame5_12*t422 + frame5_22*t423 + t431);
     }
     if (want & 0x80u) {
-        out[0] = t419;
-        out[1] = t426;
-        out[2] = t428;
-        out[3] = t430;
-        out[4] = t435;
-        out[5] = t436;
+        out[0] = t432;
+        out[1] = t433;
+        out[2] = t434;
+        out[3] = t435;
+        out[4] = t436;
+        out[5] = t424;
     }
     if (want & 0x200u) {
-        out[0] = -t419;
-        out[1] = -t426;
-        out[2] = -t428;
-        out[3] = -t430;
-        out[4] = -t435;
-        out[5] = -t436;
+        out[0] = -t432;
+        out[1] = -t433;
+        out[2] = -t434;
+        out[3] = -t435;
+        out[4] = -t436;
+        out[5] = -t424;
     }
     if (want & 0x8e3c00u) {
         link2_12 = -t36;
         t437 = t36*t37;
         t438 = t35*t37;
-        link3_01 = -t36*t39;
+        link3_01 = -t36*t38;
         link3_03 = 0.4318*t437;
-        link3_11 = -t35*t39;
+        link3_11 = -t35*t38;
         link3_13 = 0.4318*t438;
-        const double t439 = link3_01*t41;
-        const double t440 = t43*t437;
-        const double t441 = link3_11*t41;
-        const double t442 = t43*t438;
+        const double t439 = link3_01*t39;
+        const double t440 = t40*t437;
+        const double t441 = link3_11*t39;
+        const double t442 = t40*t438;
         link4_00 = t439 + t440;
         link4_01 = -t35;
-        link4_02 = link3_01*t43 - t41*t437;
+        link4_02 = link3_01*t40 - t39*t437;
         link4_03 = link3_03 + 0.15005*t35 + 0.0203*t439 + 0.0203*t440;
         link4_10 = t441 + t442;
         link4_11 = -link2_12;
-        link4_12 = link3_11*t43 - t41*t438;
+        link4_12 = link3_11*t40 - t39*t438;
         link4_13 = 0.15005*link2_12 + link3_13 + 0.0203*t441 + 0.0203*t442;
-        link5_00 = link4_00*t47 + link4_01*t48;
-        link5_02 = link4_00*t48 - link4_01*t47;
+        link5_00 = link4_00*t41 + link4_01*t42;
+        link5_02 = link4_00*t42 - link4_01*t41;
         link5_03 = 0.4318*link4_02 + link4_03;
-        link5_10 = link4_10*t47 + link4_11*t48;
-        link5_12 = link4_10*t48 - link4_11*t47;
+        link5_10 = link4_10*t41 + link4_11*t42;
+        link5_12 = link4_10*t42 - link4_11*t41;
         link5_13 = 0.4318*link4_12 + link4_13;
-        link6_02 = link4_02*t50 - link5_00*t49;
-        link6_12 = link4_12*t50 - link5_10*t49;
+        link6_02 = link4_02*t44 - link5_00*t43;
+        link6_12 = link4_12*t44 - link5_10*t43;
     }
     if (want & 0x23c00u) {
         const double t443 = 0.068*t37;
-        const double t444 = 0.006*t39;
-        t445 = link3_01*t43;
-        t446 = t41*t437;
-        t447 = link3_11*t43;
-        t448 = t41*t438;
+        const double t444 = 0.006*t38;
+        t445 = link3_01*t40;
+        t446 = t39*t437;
+        t447 = link3_11*t40;
+        t448 = t39*t438;
         dyn_com1_0 = 0.2275*t35 + t36*t443 - t36*t444;
         dyn_com1_1 = 0.2275*link2_12 + t35*t443 - t35*t444;
         dyn_com2_0 = link3_03 + 0.16415*t35 + 0.07*t445 - 0.07*t446;
@@ -2051,58 +1936,42 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double dyn_moment1_0 = 17.4*dyn_com1_0 + dyn_moment2_0;
         const double dyn_moment1_1 = 17.4*dyn_com1_1 + dyn_moment2_1;
         t449 = 9.81*dyn_moment1_0*link2_12 - 9.81*dyn_moment1_1*t35;
+        t450 = link2_12*(-9.81*dyn_moment2_0 + 59.350500000000004*link3_03) + t35*(9.81*dyn_moment2_1 - 59.350500000000004*link3_13);
+        t451 = link4_02*(9.81*dyn_moment3_1 - 12.262500000000001*link4_13) + link4_12*(-9.81*dyn_moment3_0 + 12.262500000000001*link4_03);
+        t452 = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
+        t453 = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
     }
     if (want & 0x20400u) {
-        t450 = qd1 + t449;
-    }
-    if (want & 0x21400u) {
-        t451 = link2_12*(-9.81*dyn_moment2_0 + 59.350500000000004*link3_03) + t35*(9.81*dyn_moment2_1 - 59.350500000000004*link3_13);
-    }
-    if (want & 0x20400u) {
-        t452 = -qd2 + t451;
-    }
-    if (want & 0x21400u) {
-        t453 = link4_02*(9.81*dyn_moment3_1 - 12.262500000000001*link4_13) + link4_12*(-9.81*dyn_moment3_0 + 12.262500000000001*link4_03);
-    }
-    if (want & 0x20400u) {
-        t454 = -qd3 + t453;
-    }
-    if (want & 0x21400u) {
-        t455 = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
-    }
-    if (want & 0x20400u) {
-        t456 = -qd4 + t455;
-    }
-    if (want & 0x21400u) {
-        t457 = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
-    }
-    if (want & 0x20400u) {
-        t458 = -qd5 + t457;
+        t454 = qd1 + t449;
+        t455 = -qd2 + t450;
+        t456 = -qd3 + t451;
+        t457 = -qd4 + t452;
+        t458 = -qd5 + t453;
     }
     if (want & 0x400u) {
-        out[0] = -qd0 - 10.0*t419;
-        out[1] = -10.0*t426 - t450;
-        out[2] = -10.0*t428 + t452;
-        out[3] = -10.0*t430 + t454;
-        out[4] = -10.0*t435 + t456;
-        out[5] = -10.0*t436 + t458;
+        out[0] = -qd0 - 10.0*t432;
+        out[1] = -10.0*t433 - t454;
+        out[2] = -10.0*t434 + t455;
+        out[3] = -10.0*t435 + t456;
+        out[4] = -10.0*t436 + t457;
+        out[5] = -10.0*t424 + t458;
     }
     if (want & 0x8e2800u) {
-        link3_23 = 0.4318*t39;
-        const double t459 = t37*t41;
-        const double t460 = t39*t43;
+        link3_23 = 0.4318*t38;
+        const double t459 = t37*t39;
+        const double t460 = t38*t40;
         link4_20 = t459 + t460;
-        link4_22 = t37*t43 - t39*t41;
+        link4_22 = t37*t40 - t38*t39;
         link4_23 = link3_23 + 0.0203*t459 + 0.0203*t460;
-        link5_20 = link4_20*t47;
-        link5_22 = link4_20*t48;
+        link5_20 = link4_20*t41;
+        link5_22 = link4_20*t42;
         link5_23 = 0.4318*link4_22 + link4_23;
-        link6_20 = link4_22*t49 + link5_20*t50;
+        link6_20 = link4_22*t43 + link5_20*t44;
         link6_21 = -link5_22;
-        link6_22 = link4_22*t50 - link5_20*t49;
-        link6_00 = link4_02*t49 + link5_00*t50;
+        link6_22 = link4_22*t44 - link5_20*t43;
+        link6_00 = link4_02*t43 + link5_00*t44;
         link6_01 = -link5_02;
-        link6_10 = link4_12*t49 + link5_10*t50;
+        link6_10 = link4_12*t43 + link5_10*t44;
         link6_11 = -link5_12;
     }
     if (want & 0x2800u) {
@@ -2110,86 +1979,86 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double t462 = (t36*t36);
         const double t463 = (t37*t37);
         const double t464 = 0.13*t463;
-        const double t465 = (t39*t39);
+        const double t465 = (t38*t38);
         const double t466 = 0.524*t465;
         const double t467 = (link2_12*link2_12);
         const double t468 = link2_12*t35;
         const double t469 = t35*t36;
-        const double t470 = 0.394*t37*t39;
-        const double t471 = t37*t43;
-        const double t472 = t39*t41;
-        const double t473 = link3_01*t41;
-        const double t474 = t43*t437;
+        const double t470 = 0.394*t37*t38;
+        const double t471 = t37*t40;
+        const double t472 = t38*t39;
+        const double t473 = link3_01*t39;
+        const double t474 = t40*t437;
         const double t475 = 0.066*t473 + 0.066*t474;
         const double t476 = 0.0125*t445 - 0.0125*t446;
-        const double t477 = link3_11*t41;
-        const double t478 = t43*t438;
+        const double t477 = link3_11*t39;
+        const double t478 = t40*t438;
         const double t479 = t477 + t478;
         const double t480 = 0.066*t477 + 0.066*t478;
         const double t481 = 0.0125*t447 - 0.0125*t448;
         const double t482 = t447 - t448;
-        const double t483 = t37*t41;
-        const double t484 = t39*t43;
+        const double t483 = t37*t39;
+        const double t484 = t38*t40;
         const double t485 = t483 + t484;
         const double t486 = t471 - t472;
-        const double t487 = link4_00*t47;
-        const double t488 = link4_01*t48;
+        const double t487 = link4_00*t41;
+        const double t488 = link4_01*t42;
         const double t489 = 0.0018*t487 + 0.0018*t488;
-        const double t490 = link4_00*t48;
-        const double t491 = link4_01*t47;
+        const double t490 = link4_00*t42;
+        const double t491 = link4_01*t41;
         const double t492 = 0.0018*t490 - 0.0018*t491;
-        const double t493 = link4_10*t47;
-        const double t494 = link4_11*t48;
+        const double t493 = link4_10*t41;
+        const double t494 = link4_11*t42;
         const double t495 = t493 + t494;
         const double t496 = 0.0018*t493 + 0.0018*t494;
-        const double t497 = link4_10*t48;
-        const double t498 = link4_11*t47;
+        const double t497 = link4_10*t42;
+        const double t498 = link4_11*t41;
         const double t499 = 0.0018*t497 - 0.0018*t498;
         const double t500 = t497 - t498;
         const double t501 = 0.0018*(link4_20*link4_20);
         const double t502 = 0.0013*link4_12;
-        const double t503 = link4_20*t47;
-        const double t504 = link4_20*t48;
-        const double t505 = link4_02*t49;
-        const double t506 = link5_00*t50;
+        const double t503 = link4_20*t41;
+        const double t504 = link4_20*t42;
+        const double t505 = link4_02*t43;
+        const double t506 = link5_00*t44;
         const double t507 = 0.0003*t505 + 0.0003*t506;
-        const double t508 = link4_02*t50;
-        const double t509 = link5_00*t49;
+        const double t508 = link4_02*t44;
+        const double t509 = link5_00*t43;
         const double t510 = 0.0003*t508 - 0.0003*t509;
-        const double t511 = link4_12*t49;
-        const double t512 = link5_10*t50;
+        const double t511 = link4_12*t43;
+        const double t512 = link5_10*t44;
         const double t513 = t511 + t512;
         const double t514 = 0.0003*t511 + 0.0003*t512;
-        const double t515 = link4_12*t50;
-        const double t516 = link5_10*t49;
+        const double t515 = link4_12*t44;
+        const double t516 = link5_10*t43;
         const double t517 = 0.0003*t515 - 0.0003*t516;
         const double t518 = t515 - t516;
-        const double t519 = link4_22*t49;
-        const double t520 = link5_20*t50;
+        const double t519 = link4_22*t43;
+        const double t520 = link5_20*t44;
         const double t521 = t519 + t520;
-        const double t522 = link4_22*t50;
-        const double t523 = link5_20*t49;
+        const double t522 = link4_22*t44;
+        const double t523 = link5_20*t43;
         const double t524 = t522 - t523;
         const double t525 = 0.0004*link5_12;
         const double t526 = link6_00*t51;
-        const double t527 = link6_01*t53;
+        const double t527 = link6_01*t52;
         const double t528 = 0.00015*t526 + 0.00015*t527;
-        const double t529 = link6_00*t53;
+        const double t529 = link6_00*t52;
         const double t530 = 0.00015*link6_01*t51 - 0.00015*t529;
         const double t531 = link6_10*t51;
-        const double t532 = link6_11*t53;
+        const double t532 = link6_11*t52;
         const double t533 = t531 + t532;
         const double t534 = 0.00015*t531 + 0.00015*t532;
-        const double t535 = link6_10*t53;
+        const double t535 = link6_10*t52;
         const double t536 = link6_11*t51 - t535;
         const double t537 = 0.00015*link6_11*t51 - 0.00015*t535;
         const double t538 = link6_20*t51;
-        const double t539 = link6_21*t53;
+        const double t539 = link6_21*t52;
         const double t540 = t538 + t539;
-        const double t541 = link6_20*t53;
+        const double t541 = link6_20*t52;
         const double t542 = link6_21*t51 - t541;
         const double t543 = 4e-05*link6_12;
-        dyn_com1_2 = 0.006*t37 + 0.068*t39;
+        dyn_com1_2 = 0.006*t37 + 0.068*t38;
         dyn_inertia1_0 = 0.539*t461 + t462*t464 + t462*t466;
         dyn_inertia1_1 = t461*t464 + t461*t466 + 0.539*t467;
         dyn_inertia1_2 = 0.524*t463 + 0.13*t465;
@@ -2206,7 +2075,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dyn_com3_2 = 0.45080000000000003*link4_22 + link4_23;
         dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t489*(t487 + t488) + t492*(t490 - t491);
         dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t495*t496 + t499*t500;
-        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + (t47*t47)*t501 + (t48*t48)*t501;
+        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + (t41*t41)*t501 + (t42*t42)*t501;
         dyn_inertia3_3 = link4_02*t502 + t489*t495 + t492*t500;
         dyn_inertia3_4 = link4_22*t502 + t496*t503 + t499*t504;
         dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t489*t503 + t492*t504;
@@ -2381,10 +2250,10 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     if (want & 0x1000u) {
         out[0] = 0.0;
         out[1] = -t449;
-        out[2] = t451;
-        out[3] = t453;
-        out[4] = t455;
-        out[5] = t457;
+        out[2] = t450;
+        out[3] = t451;
+        out[4] = t452;
+        out[5] = t453;
     }
     if (want & 0x2000u) {
         const double t598 = qd1*t35;
@@ -2645,6 +2514,15 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0xe0000u) {
         inv_cos_psi_1 = (1.0/cos_psi_1);
+        t708 = 0.32000000000000006*H23_1 - 0.06562202374203352;
+        t709 = (1.0/t708);
+        t710 = 0.24000000000000005*H23_1 - 0.06427480066091226;
+        t711 = (1.0/t710);
+        t712 = (t27*t27);
+        t713 = (t24*t24);
+        t714 = (1.0/((Rp02_1*Rp02_1) + (cos_psi_1*cos_psi_1)));
+        t715 = (Rp01_1*Rp01_1);
+        t716 = (1.0/((Rp00_1*Rp00_1) + t715));
     }
     if (want & 0x220000u) {
         inv_gap0_3 = (1.0/gap0_3);
@@ -2652,279 +2530,222 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         inv_gap2_3 = (1.0/gap2_3);
         inv_gap3_3 = (1.0/gap3_3);
         inv_gap4_3 = (1.0/gap4_3);
-        const double t708 = z0_1 + 0.04822235148012804;
-        f_sq0_3 = inv_gap0_3*(t708*t708);
-        const double t709 = z1_1 - 0.0799545473896381;
-        f_sq1_3 = inv_gap1_3*(t709*t709);
-        const double t710 = z2_1 - 0.011191289037880152;
-        f_sq2_3 = inv_gap2_3*(t710*t710);
-        const double t711 = z3_1 - 0.03171857697835623;
-        f_sq3_3 = inv_gap3_3*(t711*t711);
-        const double t712 = z4_1 - 0.029923505099917102;
-        f_sq4_3 = inv_gap4_3*(t712*t712);
-    }
-    if (want & 0x8e0000u) {
-        const double t713 = link6_20*t51;
-        const double t714 = link6_21*t53;
-        W20 = t713 + t714;
-        W21 = link6_20*t53 - link6_21*t51;
-        W22 = -link6_22;
-        W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t713 - 0.0025000000000000022*t714;
-        const double t715 = link6_00*t51;
-        const double t716 = link6_01*t53;
-        const double t717 = link6_10*t51;
-        const double t718 = link6_11*t53;
-        W00 = t715 + t716;
-        W01 = link6_00*t53 - link6_01*t51;
-        W02 = -link6_02;
-        W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t715 - 0.0025000000000000022*t716;
-        W10 = t717 + t718;
-        W11 = link6_10*t53 - link6_11*t51;
-        W12 = -link6_12;
-        W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t717 - 0.0025000000000000022*t718;
-    }
-    if (want & 0x220000u) {
+        const double t717 = z0_1 + 0.04822235148012804;
+        const double f_sq0_3 = inv_gap0_3*(t717*t717);
+        const double t718 = z1_1 - 0.0799545473896381;
+        const double f_sq1_3 = inv_gap1_3*(t718*t718);
+        const double t719 = z2_1 - 0.011191289037880152;
+        const double f_sq2_3 = inv_gap2_3*(t719*t719);
+        const double t720 = z3_1 - 0.03171857697835623;
+        const double f_sq3_3 = inv_gap3_3*(t720*t720);
+        const double t721 = z4_1 - 0.029923505099917102;
+        const double f_sq4_3 = inv_gap4_3*(t721*t721);
         const double circle_s0_1 = -Rp01_1;
         const double radius0_1 = sqrt((Rp00_1*Rp00_1) + (circle_s0_1*circle_s0_1));
         const double turned_u0_1 = 0.00021673335025976793*Rp00_1 + 0.9999999765133272*circle_s0_1;
         turned_v0_1 = -0.9999999765133272*Rp00_1 + 0.00021673335025976793*circle_s0_1;
         const double inv_radius0_1 = (1.0/radius0_1);
         const double turned_gap0_1 = -turned_u0_1 + fabs(turned_u0_1);
-        t719 = (0.5)*inv_radius0_1;
-        sin_half_sq0_1 = t719*(turned_gap0_1 + (turned_v0_1*turned_v0_1)/(radius0_1 + fabs(turned_u0_1)));
-    }
-    if (want & 0x20000u) {
-        sin_cos_half0_1 = t719*turned_v0_1;
-    }
-    if (want & 0x220000u) {
+        t722 = (0.5)*inv_radius0_1;
+        const double sin_half_sq0_1 = t722*(turned_gap0_1 + (turned_v0_1*turned_v0_1)/(radius0_1 + fabs(turned_u0_1)));
         const double phi_bar_1 = (0.5)*f_sq0_3 + (0.5)*f_sq1_3 + (0.5)*f_sq2_3 + 0.25*f_sq3_3 + 0.25*f_sq4_3 + sin_half_sq0_1;
         phi_total_1 = beta_limits + phi_bar_1;
     }
+    if (want & 0x8e0000u) {
+        const double t723 = link6_20*t51;
+        const double t724 = link6_21*t52;
+        W20 = t723 + t724;
+        W21 = link6_20*t52 - link6_21*t51;
+        W22 = -link6_22;
+        W23 = link5_23 + 0.1*link6_22 - 0.0025000000000000022*t723 - 0.0025000000000000022*t724;
+        const double t725 = link6_00*t51;
+        const double t726 = link6_01*t52;
+        const double t727 = link6_10*t51;
+        const double t728 = link6_11*t52;
+        W00 = t725 + t726;
+        W01 = link6_00*t52 - link6_01*t51;
+        W02 = -link6_02;
+        W03 = link5_03 + 0.1*link6_02 - 0.0025000000000000022*t725 - 0.0025000000000000022*t726;
+        W10 = t727 + t728;
+        W11 = link6_10*t52 - link6_11*t51;
+        W12 = -link6_12;
+        W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t727 - 0.0025000000000000022*t728;
+    }
+    if (want & 0x20000u) {
+        sin_cos_half0_1 = t722*turned_v0_1;
+        t729 = (inv_gap1_3*inv_gap1_3)*(1.0 - 0.0799545473896381*z1_1)*(z1_1 - 0.0799545473896381);
+        t730 = (inv_gap4_3*inv_gap4_3)*(1.0 - 0.029923505099917102*z4_1)*(0.5*z4_1 - 0.014961752549958551);
+        t731 = (inv_gap3_3*inv_gap3_3);
+        t732 = 1.0 - 0.03171857697835623*z3_1;
+        t733 = 0.5*z3_1 - 0.015859288489178114;
+        t734 = t731*t732*t733;
+        t735 = (inv_gap0_3*inv_gap0_3)*(0.04822235148012804*z0_1 + 1.0)*(z0_1 + 0.04822235148012804);
+    }
     if (want & 0xe0000u) {
-        t720 = 0.32000000000000006*H23_1 - 0.06562202374203352;
-        t721 = (1.0/t720);
-        t722 = W23 - link3_23;
-        t723 = W23 - link4_23;
-        t724 = W13 - link4_13;
-        t725 = W03 - link4_03;
-        t726 = W23 - link5_23;
-        t727 = W13 - link5_13;
-        t728 = W03 - link5_03;
-        t729 = 0.24000000000000005*H23_1 - 0.06427480066091226;
-        t730 = (1.0/t729);
-        t731 = (t27*t27);
-        t732 = (t24*t24);
-        t733 = (1.0/((Rp02_1*Rp02_1) + (cos_psi_1*cos_psi_1)));
-        t734 = (Rp01_1*Rp01_1);
-        t735 = (1.0/((Rp00_1*Rp00_1) + t734));
-    }
-    if (want & 0x20000u) {
-        t736 = (inv_gap1_3*inv_gap1_3)*(1.0 - 0.0799545473896381*z1_1)*(z1_1 - 0.0799545473896381);
+        t736 = W23 - link3_23;
+        t737 = W23 - link4_23;
+        t738 = W13 - link4_13;
+        t739 = W03 - link4_03;
+        t740 = W23 - link5_23;
+        t741 = W13 - link5_13;
+        t742 = W03 - link5_03;
     }
     if (want & 0xa0000u) {
-        t737 = H12_1*t27;
-        const double t738 = H03_1*t731;
-        const double t739 = H23_1*t731;
-        t740 = -H02_1*t738 - H22_1*t739 - t6*t731;
-        t741 = H13_1*t27;
-        t742 = t737 + t740*t741;
-        t743 = Rp22_1*inv_cos_psi_1;
-        t744 = H02_1*t27;
-        t745 = H03_1*t24;
-        t746 = H22_1*t24;
-        t747 = H23_1*t27;
-        t748 = t23*t24;
-        t749 = H02_1*t24;
-        t750 = -H12_1*t731*t748 + H13_1*t738*t749 + H13_1*t739*t746;
-        t751 = H13_1*t27*t750 - t744*t745 - t746*t747;
-        t752 = Rp12_1*inv_cos_psi_1;
-        t753 = t742*t743 + t751*t752;
-        t754 = 1.0*t733;
-        t755 = Rp02_1*t754;
+        const double t743 = H12_1*t27;
+        const double t744 = H03_1*t712;
+        const double t745 = H23_1*t712;
+        const double t746 = -H02_1*t744 - H22_1*t745 - t6*t712;
+        const double t747 = H13_1*t27;
+        const double t748 = t743 + t746*t747;
+        const double t749 = Rp22_1*inv_cos_psi_1;
+        const double t750 = H02_1*t27;
+        t751 = H03_1*t24;
+        const double t752 = H22_1*t24;
+        const double t753 = H23_1*t27;
+        const double t754 = t23*t24;
+        const double t755 = H02_1*t24;
+        const double t756 = -H12_1*t712*t754 + H13_1*t744*t755 + H13_1*t745*t752;
+        const double t757 = H13_1*t27*t756 - t750*t751 - t752*t753;
+        const double t758 = Rp12_1*inv_cos_psi_1;
+        t759 = t748*t749 + t757*t758;
+        const double t760 = 1.0*t714;
+        t761 = Rp02_1*t760;
+        const double t762 = 1.0/((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
+        const double t763 = Rp12_1*t762;
+        const double t764 = Rp22_1*t762;
+        t765 = t748*t763 - t757*t764;
+        const double t766 = H21_1*t24;
+        const double t767 = H23_1*t713;
+        const double t768 = -H01_1*t767 + H03_1*H21_1*t713;
+        t769 = Rp00_1*t716;
+        const double t770 = H20_1*t24;
+        const double t771 = -H00_1*t767 + H03_1*H20_1*t713;
+        t772 = Rp01_1*t716*(t751*t771 - t770) - t769*(t751*t768 - t766);
+        const double t773 = H03_1*t27;
+        const double t774 = t746*t773 + t750;
+        const double t775 = H13_1*t750;
+        const double t776 = 2.0*t743;
+        const double t777 = H22_1*t27;
+        const double t778 = H03_1*t713*t775 + H13_1*t767*t777 - t23*t713*t743;
+        const double t779 = -t24*t775 + t751*t776 + t751*t778 + t756*t773;
+        t780 = t763*t774 - t764*t779;
+        const double t781 = -H02_1*t767 + H03_1*H22_1*t713;
+        t782 = 1.0*cos_psi_1*t714*(t751*t781 - t752) - t761*(t749*t774 + t758*t779);
+        t783 = 0.32000000000000006*H03_1*(t709*t709);
+        t784 = 0.24000000000000005*H13_1*(t711*t711);
+        const double t785 = H01_1*t24;
+        t786 = H23_1*t24;
+        const double t787 = H00_1*t24;
+        t788 = Rp01_1*t716*(t771*t786 + t787) - t769*(t768*t786 + t785);
+        const double t789 = t746*t753 + t777;
+        const double t790 = -t747*t752 + t753*t756 + t776*t786 + t778*t786;
+        t791 = t763*t789 - t764*t790;
+        t792 = 1.0*cos_psi_1*t714*(t755 + t781*t786) - t761*(t749*t789 + t758*t790);
+        t793 = Rp01_1*t716;
+        t794 = H10_1*t793;
+        const double t795 = t27*t754;
+        t796 = t747*t749 + t758*t795;
+        t797 = t747*t763 - t764*t795;
+        const double t798 = cos_psi_1*t760;
+        const double t799 = t747*t758;
+        t800 = -t751*t798 - t761*(H23_1*Rp22_1*inv_cos_psi_1*t27 - t786*t799);
+        const double t801 = t747*t764;
+        t802 = t753*t763 + t786*t801;
+        t803 = H11_1*t769;
+        t804 = -t761*(H03_1*Rp22_1*inv_cos_psi_1*t27 - t751*t799) + t786*t798;
+        t805 = t751*t801 + t763*t773;
+        t806 = H03_1*t787;
+        t807 = H23_1*t770;
+        t808 = H03_1*t785;
+        t809 = H23_1*t766;
+        t810 = 1.0*inv_below_limit0*t425*t426 - t427;
+        t811 = W03 - link3_03;
+        t812 = W13 - link3_13;
     }
     if (want & 0x20000u) {
-        t756 = (inv_gap4_3*inv_gap4_3)*(1.0 - 0.029923505099917102*z4_1)*(0.5*z4_1 - 0.014961752549958551);
-        t757 = t755*t756;
-    }
-    if (want & 0xa0000u) {
-        const double t758 = 1.0/((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
-        t759 = Rp12_1*t758;
-        t760 = Rp22_1*t758;
-        t761 = t742*t759 - t751*t760;
-    }
-    if (want & 0x20000u) {
-        t762 = (inv_gap3_3*inv_gap3_3);
-        t763 = 1.0 - 0.03171857697835623*z3_1;
-        t764 = 0.5*z3_1 - 0.015859288489178114;
-        t765 = t762*t763*t764;
-        t766 = t730*t736 - t753*t757 + t761*t765;
-        t767 = (inv_gap0_3*inv_gap0_3)*(0.04822235148012804*z0_1 + 1.0)*(z0_1 + 0.04822235148012804);
-    }
-    if (want & 0xa0000u) {
-        t768 = H21_1*t24;
-        const double t769 = H23_1*t732;
-        t770 = -H01_1*t769 + H03_1*H21_1*t732;
-        t771 = Rp00_1*t735;
-        t772 = H20_1*t24;
-        t773 = -H00_1*t769 + H03_1*H20_1*t732;
-        t774 = Rp01_1*t735*(t745*t773 - t772) - t771*(t745*t770 - t768);
-        t775 = H03_1*t27;
-        const double t776 = t740*t775 + t744;
-        const double t777 = H13_1*t744;
-        t778 = 2.0*t737;
-        t779 = H22_1*t27;
-        t780 = H03_1*t732*t777 + H13_1*t769*t779 - t23*t732*t737;
-        const double t781 = -t24*t777 + t745*t778 + t745*t780 + t750*t775;
-        t782 = t759*t776 - t760*t781;
-        t783 = -H02_1*t769 + H03_1*H22_1*t732;
-        t784 = 1.0*cos_psi_1*t733*(t745*t783 - t746) - t755*(t743*t776 + t752*t781);
-    }
-    if (want & 0x20000u) {
-        t785 = sin_cos_half0_1*t774 + t721*t767 + t756*t784 + t765*t782;
-    }
-    if (want & 0xa0000u) {
-        t786 = 0.32000000000000006*H03_1*(t721*t721);
-        t787 = 0.24000000000000005*H13_1*(t730*t730);
-        t788 = H01_1*t24;
-        t789 = H23_1*t24;
-        t790 = H00_1*t24;
-        t791 = Rp01_1*t735*(t773*t789 + t790) - t771*(t770*t789 + t788);
-        const double t792 = t740*t747 + t779;
-        const double t793 = -t741*t746 + t747*t750 + t778*t789 + t780*t789;
-        t794 = t759*t792 - t760*t793;
-        t795 = 1.0*cos_psi_1*t733*(t749 + t783*t789) - t755*(t743*t792 + t752*t793);
-    }
-    if (want & 0x20000u) {
-        const double t796 = 2.5000000000000004*(inv_gap2_3*inv_gap2_3)*(1.0 - 0.011191289037880152*z2_1)*(z2_1 - 0.011191289037880152) + sin_cos_half0_1*t791 - t736*t787 + t756*t795 + t765*t794 - t767*t786;
-        t797 = H00_1*t785 + H10_1*t766 + H20_1*t796;
-        t798 = H01_1*t785 + H11_1*t766 + H21_1*t796;
-        t799 = H02_1*t785 + H12_1*t766 + H22_1*t796;
-        t800 = W10*t797 + W11*t798 + W12*t799;
-        t801 = W00*t797 + W01*t798 + W02*t799;
-    }
-    if (want & 0xa0000u) {
-        t802 = Rp01_1*t735;
-        t803 = H10_1*t802;
-        const double t804 = t27*t748;
-        t805 = t741*t743 + t752*t804;
-        t806 = t741*t759 - t760*t804;
-    }
-    if (want & 0x20000u) {
-        t807 = -t757*t805 + t762*t763*t764*t806;
-    }
-    if (want & 0xa0000u) {
-        t808 = cos_psi_1*t754;
-        t809 = t741*t752;
-        t810 = -t745*t808 - t755*(H23_1*Rp22_1*inv_cos_psi_1*t27 - t789*t809);
-        t811 = t741*t760;
-        t812 = t747*t759 + t789*t811;
-    }
-    if (want & 0x20000u) {
-        t813 = t756*t810 + t765*t812;
-        t814 = H03_1*H11_1*Rp00_1*sin_cos_half0_1*t24*t735 + H12_1*t813 - H22_1*t807 - sin_cos_half0_1*t745*t803;
-    }
-    if (want & 0xa0000u) {
-        t815 = H11_1*t771;
-    }
-    if (want & 0x20000u) {
-        t816 = sin_cos_half0_1*t789;
-    }
-    if (want & 0xa0000u) {
-        t817 = -t755*(H03_1*Rp22_1*inv_cos_psi_1*t27 - t745*t809) + t789*t808;
-        t818 = t745*t811 + t759*t775;
-    }
-    if (want & 0x20000u) {
-        t819 = t756*t817 + t765*t818;
-        t820 = H02_1*t807 - H12_1*t819 - t803*t816 + t815*t816;
-        t821 = sin_cos_half0_1*t802;
-    }
-    if (want & 0xa0000u) {
-        t822 = H03_1*t790;
-        t823 = H23_1*t772;
-    }
-    if (want & 0x20000u) {
-        t824 = sin_cos_half0_1*t771;
-    }
-    if (want & 0xa0000u) {
-        t825 = H03_1*t788;
-        t826 = H23_1*t768;
-    }
-    if (want & 0x20000u) {
-        const double t827 = -H02_1*t813 + H22_1*t819 + t821*t822 + t821*t823 - t824*t825 - t824*t826;
-        t828 = H00_1*t814 + H10_1*t827 + H20_1*t820;
-        t829 = H01_1*t814 + H11_1*t827 + H21_1*t820;
-        t830 = H02_1*t814 + H12_1*t827 + H22_1*t820;
-        t831 = W20*t828 + W21*t829 + W22*t830;
-    }
-    if (want & 0xa0000u) {
-        t832 = 1.0*inv_below_limit0*t387*t388 - t389;
+        const double t813 = t730*t761;
+        const double t814 = t711*t729 + t734*t765 - t759*t813;
+        const double t815 = sin_cos_half0_1*t772 + t709*t735 + t730*t782 + t734*t780;
+        const double t816 = 2.5000000000000004*(inv_gap2_3*inv_gap2_3)*(1.0 - 0.011191289037880152*z2_1)*(z2_1 - 0.011191289037880152) + sin_cos_half0_1*t788 - t729*t784 + t730*t792 + t734*t791 - t735*t783;
+        const double t817 = H00_1*t815 + H10_1*t814 + H20_1*t816;
+        const double t818 = H01_1*t815 + H11_1*t814 + H21_1*t816;
+        const double t819 = H02_1*t815 + H12_1*t814 + H22_1*t816;
+        t820 = W10*t817 + W11*t818 + W12*t819;
+        t821 = W00*t817 + W01*t818 + W02*t819;
+        const double t822 = t731*t732*t733*t797 - t796*t813;
+        const double t823 = t730*t800 + t734*t802;
+        const double t824 = H03_1*H11_1*Rp00_1*sin_cos_half0_1*t24*t716 + H12_1*t823 - H22_1*t822 - sin_cos_half0_1*t751*t794;
+        const double t825 = sin_cos_half0_1*t786;
+        const double t826 = t730*t804 + t734*t805;
+        const double t827 = H02_1*t822 - H12_1*t826 - t794*t825 + t803*t825;
+        const double t828 = sin_cos_half0_1*t793;
+        const double t829 = sin_cos_half0_1*t769;
+        const double t830 = -H02_1*t823 + H22_1*t826 + t806*t828 + t807*t828 - t808*t829 - t809*t829;
+        const double t831 = H00_1*t824 + H10_1*t830 + H20_1*t827;
+        const double t832 = H01_1*t824 + H11_1*t830 + H21_1*t827;
+        const double t833 = H02_1*t824 + H12_1*t830 + H22_1*t827;
+        t834 = W20*t831 + W21*t832 + W22*t833;
+        t835 = W20*t817 + W21*t818 + W22*t819;
+        t836 = W10*t831 + W11*t832 + W12*t833;
+        t837 = W00*t831 + W01*t832 + W02*t833;
+        t838 = -t740*t820 + t741*t835 + t837;
+        t839 = t740*t821 - t742*t835 + t836;
+        t840 = -t741*t821 + t742*t820 + t834;
     }
     if (want & 0x220000u) {
-        t833 = phi_total_1 + 1.0;
+        t841 = phi_total_1 + 1.0;
     }
     if (want & 0x20000u) {
-        t834 = 10.0/(t833*t833);
-        t835 = W20*t797 + W21*t798 + W22*t799;
-        t836 = W10*t828 + W11*t829 + W12*t830;
-        t837 = W00*t828 + W01*t829 + W02*t830;
-    }
-    if (want & 0xa0000u) {
-        t838 = W03 - link3_03;
-        t839 = W13 - link3_13;
-    }
-    if (want & 0x20000u) {
-        const double t840 = -t726*t800 + t727*t835 + t837;
-        const double t841 = t726*t801 - t728*t835 + t836;
-        const double t842 = -t727*t801 + t728*t800 + t831;
-        out[0] = -qd0 - t834*(W03*t800 - W13*t801 + t831 + t832);
-        out[1] = -t450 - t834*(link2_12*(-W03*t835 + W23*t801 + t836) + t35*(W13*t835 - W23*t800 + t837) + t425);
-        out[2] = t452 - t834*(link2_12*(t722*t801 - t835*t838 + t836) + t35*(-t722*t800 + t835*t839 + t837) + t427);
-        out[3] = t454 - t834*(link4_02*(-t723*t800 + t724*t835 + t837) + link4_12*(t723*t801 - t725*t835 + t836) + link4_22*(-t724*t801 + t725*t800 + t831) + t429);
-        out[4] = t456 - t834*(link5_02*t840 + link5_12*t841 + link5_22*t842 + t434);
-        out[5] = t458 - t834*(link6_02*t840 + link6_12*t841 + link6_22*t842);
+        const double t842 = 10.0/(t841*t841);
+        out[0] = -qd0 - t842*(W03*t820 - W13*t821 + t810 + t834);
+        out[1] = -t454 - t842*(link2_12*(-W03*t835 + W23*t821 + t836) + t35*(W13*t835 - W23*t820 + t837) + t428);
+        out[2] = t455 - t842*(link2_12*(t736*t821 - t811*t835 + t836) + t35*(-t736*t820 + t812*t835 + t837) + t429);
+        out[3] = t456 - t842*(link4_02*(-t737*t820 + t738*t835 + t837) + link4_12*(t737*t821 - t739*t835 + t836) + link4_22*(-t738*t821 + t739*t820 + t834) + t430);
+        out[4] = t457 - t842*(link5_02*t838 + link5_12*t839 + link5_22*t840 + t431);
+        out[5] = t458 - t842*(link6_02*t838 + link6_12*t839 + link6_22*t840);
     }
     if (want & 0x40000u) {
         const double t843 = -W00*W13 + W03*W10;
-        const double t844 = 0.32000000000000006*H03_1/(t720*t720);
-        const double t845 = H00_1*t721 - H20_1*t844;
+        const double t844 = 0.32000000000000006*H03_1/(t708*t708);
+        const double t845 = H00_1*t709 - H20_1*t844;
         const double t846 = -W01*W13 + W03*W11;
-        const double t847 = H01_1*t721 - H21_1*t844;
+        const double t847 = H01_1*t709 - H21_1*t844;
         const double t848 = -W02*W13 + W03*W12;
-        const double t849 = H02_1*t721 - H22_1*t844;
+        const double t849 = H02_1*t709 - H22_1*t844;
         const double t850 = W23*link2_12;
         const double t851 = W23*t35;
         const double t852 = -W03*link2_12 + W13*t35;
         const double t853 = W00*t850 - W10*t851 + W20*t852;
         const double t854 = W01*t850 - W11*t851 + W21*t852;
         const double t855 = W02*t850 - W12*t851 + W22*t852;
-        const double t856 = link2_12*t722;
-        const double t857 = t35*t722;
+        const double t856 = link2_12*t736;
+        const double t857 = t35*t736;
         const double t858 = -link2_12*(W03 - link3_03) + t35*(W13 - link3_13);
         const double t859 = W00*t856 - W10*t857 + W20*t858;
         const double t860 = W01*t856 - W11*t857 + W21*t858;
         const double t861 = W02*t856 - W12*t857 + W22*t858;
-        const double t862 = link4_12*t723 - link4_22*t724;
-        const double t863 = -link4_02*t723 + link4_22*t725;
-        const double t864 = link4_02*t724 - link4_12*t725;
+        const double t862 = link4_12*t737 - link4_22*t738;
+        const double t863 = -link4_02*t737 + link4_22*t739;
+        const double t864 = link4_02*t738 - link4_12*t739;
         const double t865 = W00*t862 + W10*t863 + W20*t864;
         const double t866 = W01*t862 + W11*t863 + W21*t864;
         const double t867 = W02*t862 + W12*t863 + W22*t864;
-        const double t868 = link5_12*t726 - link5_22*t727;
-        const double t869 = -link5_02*t726 + link5_22*t728;
-        const double t870 = link5_02*t727 - link5_12*t728;
+        const double t868 = link5_12*t740 - link5_22*t741;
+        const double t869 = -link5_02*t740 + link5_22*t742;
+        const double t870 = link5_02*t741 - link5_12*t742;
         const double t871 = W00*t868 + W10*t869 + W20*t870;
         const double t872 = W01*t868 + W11*t869 + W21*t870;
         const double t873 = W02*t868 + W12*t869 + W22*t870;
-        const double t874 = link6_12*t726 - link6_22*t727;
-        const double t875 = -link6_02*t726 + link6_22*t728;
-        const double t876 = link6_02*t727 - link6_12*t728;
+        const double t874 = link6_12*t740 - link6_22*t741;
+        const double t875 = -link6_02*t740 + link6_22*t742;
+        const double t876 = link6_02*t741 - link6_12*t742;
         const double t877 = W00*t874 + W10*t875 + W20*t876;
         const double t878 = W01*t874 + W11*t875 + W21*t876;
         const double t879 = W02*t874 + W12*t875 + W22*t876;
-        const double t880 = 0.24000000000000005*H13_1/(t729*t729);
-        const double t881 = H10_1*t730 - H20_1*t880;
-        const double t882 = H11_1*t730 - H21_1*t880;
-        const double t883 = H12_1*t730 - H22_1*t880;
+        const double t880 = 0.24000000000000005*H13_1/(t710*t710);
+        const double t881 = H10_1*t711 - H20_1*t880;
+        const double t882 = H11_1*t711 - H21_1*t880;
+        const double t883 = H12_1*t711 - H22_1*t880;
         const double t884 = 2.5000000000000004*H20_1;
         const double t885 = 2.5000000000000004*H21_1;
         const double t886 = 2.5000000000000004*H22_1;
@@ -2948,9 +2769,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double t904 = H21_1*t895;
         const double t905 = -H11_1*t27*t903 + t889*t904 + t894*t900;
         const double t906 = t893*t902 - t898*t905;
-        const double t907 = t4*t731;
-        const double t908 = H12_1*t731;
-        const double t909 = t5*t731;
+        const double t907 = t4*t712;
+        const double t908 = H12_1*t712;
+        const double t909 = t5*t712;
         const double t910 = -H13_1*t908 - t907 - t909;
         const double t911 = (H02_1*H02_1)*t27 + (H12_1*H12_1)*t27 + (H22_1*H22_1)*t27 + Rp22_1*t910;
         const double t912 = H02_1*t24;
@@ -2961,7 +2782,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double t917 = t894*t907 + t894*t909 - t903*t908;
         const double t918 = t24*t4 + t24*t5;
         const double t919 = H12_1*t27;
-        const double t920 = H02_1*H13_1*t732*t887 - t23*t732*t919 + t5*t732*t889;
+        const double t920 = H02_1*H13_1*t713*t887 - t23*t713*t919 + t5*t713*t889;
         const double t921 = H02_1*t913 + H12_1*t915 + H22_1*t916 + Rp22_1*t917 + t918*t920;
         const double t922 = t893*t911 - t898*t921;
         const double t923 = H02_1*t27;
@@ -2984,33 +2805,33 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double t940 = W00*link5_02 + W10*link5_12 + W20*link5_22;
         const double t941 = W01*link6_02 + W11*link6_12 + W21*link6_22;
         const double t942 = W00*link6_02 + W10*link6_12 + W20*link6_22;
-        const double t943 = 1.0*t733;
+        const double t943 = 1.0*t714;
         const double t944 = Rp22_1*inv_cos_psi_1;
         const double t945 = Rp12_1*inv_cos_psi_1;
         const double t946 = Rp02_1*t943;
         const double t947 = Rp00_1*cos_psi_1*t943 - t946*(t891*t944 + t897*t945);
-        const double t948 = 1.0*cos_psi_1*t733*(-H01_1*t895 + H03_1*H21_1*t24) - t946*(t902*t944 + t905*t945);
-        const double t949 = H23_1*t732;
-        const double t950 = -H02_1*t949 + H03_1*H22_1*t732;
-        const double t951 = 1.0*cos_psi_1*t733*t918*t950 - t946*(t911*t944 + t921*t945);
+        const double t948 = 1.0*cos_psi_1*t714*(-H01_1*t895 + H03_1*H21_1*t24) - t946*(t902*t944 + t905*t945);
+        const double t949 = H23_1*t713;
+        const double t950 = -H02_1*t949 + H03_1*H22_1*t713;
+        const double t951 = 1.0*cos_psi_1*t714*t918*t950 - t946*(t911*t944 + t921*t945);
         const double t952 = H20_1*t912;
         const double t953 = H00_1*t914;
-        const double t954 = 1.0*cos_psi_1*t733*(t927*t950 + t952 - t953) - t946*(t925*t944 + t928*t945);
+        const double t954 = 1.0*cos_psi_1*t714*(t927*t950 + t952 - t953) - t946*(t925*t944 + t928*t945);
         const double t955 = H21_1*t912;
         const double t956 = H01_1*t914;
-        const double t957 = 1.0*cos_psi_1*t733*(t931*t950 + t955 - t956) - t946*(t930*t944 + t932*t945);
+        const double t957 = 1.0*cos_psi_1*t714*(t931*t950 + t955 - t956) - t946*(t930*t944 + t932*t945);
         const double t958 = t934*t948 + t935*t947;
-        const double t959 = Rp00_1*t735;
+        const double t959 = Rp00_1*t716;
         const double t960 = Rp02_1*t959;
-        const double t961 = Rp01_1*t735*(-H02_1*t895 + H03_1*H22_1*t24);
-        const double t962 = t734*t735 - t959*(-H00_1*t895 + H03_1*H20_1*t24);
-        const double t963 = -H00_1*t949 + H03_1*H20_1*t732;
+        const double t961 = Rp01_1*t716*(-H02_1*t895 + H03_1*H22_1*t24);
+        const double t962 = t715*t716 - t959*(-H00_1*t895 + H03_1*H20_1*t24);
+        const double t963 = -H00_1*t949 + H03_1*H20_1*t713;
         const double t964 = H01_1*H20_1*t24;
         const double t965 = H00_1*H21_1*t24;
-        const double t966 = -H01_1*t949 + H03_1*H21_1*t732;
-        const double t967 = Rp01_1*t735*t927*t963 - t959*(t927*t966 + t964 - t965);
-        const double t968 = Rp01_1*t735*(t931*t963 - t964 + t965) - t931*t959*t966;
-        const double t969 = Rp01_1*t735*(t918*t963 - t952 + t953) - t959*(t918*t966 - t955 + t956);
+        const double t966 = -H01_1*t949 + H03_1*H21_1*t713;
+        const double t967 = Rp01_1*t716*t927*t963 - t959*(t927*t966 + t964 - t965);
+        const double t968 = Rp01_1*t716*(t931*t963 - t964 + t965) - t931*t959*t966;
+        const double t969 = Rp01_1*t716*(t918*t963 - t952 + t953) - t959*(t918*t966 - t955 + t956);
         const double t970 = -t934*t960 + t935*t961 + t962*(W02*t35 + W12*link2_12);
         const double jm0 = t843*t845 + t846*t847 + t848*t849;
         const double jm1 = t845*t853 + t847*t854 + t849*t855;
@@ -3136,29 +2957,29 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double sin_cos_half0_2 = cos_half0*sin_half0;
         const double t1010 = (inv_gap1_2*inv_gap1_2)*(1.0 - 0.0799545473896381*zg1)*(zg1 - 0.0799545473896381);
         const double t1011 = (inv_gap4_2*inv_gap4_2)*(1.0 - 0.029923505099917102*zg4)*(0.5*zg4 - 0.014961752549958551);
-        const double t1012 = t1011*t755;
+        const double t1012 = t1011*t761;
         const double t1013 = (inv_gap3_2*inv_gap3_2);
         const double t1014 = 1.0 - 0.03171857697835623*zg3;
         const double t1015 = 0.5*zg3 - 0.015859288489178114;
         const double t1016 = t1013*t1014*t1015;
-        const double t1017 = t1010*t730 - t1012*t753 + t1016*t761;
+        const double t1017 = t1010*t711 - t1012*t759 + t1016*t765;
         const double t1018 = (inv_gap0_2*inv_gap0_2)*(0.04822235148012804*zg0 + 1.0)*(zg0 + 0.04822235148012804);
-        const double t1019 = sin_cos_half0_2*t774 + t1011*t784 + t1016*t782 + t1018*t721;
-        const double t1020 = 2.5000000000000004*(inv_gap2_2*inv_gap2_2)*(1.0 - 0.011191289037880152*zg2)*(zg2 - 0.011191289037880152) + sin_cos_half0_2*t791 - t1010*t787 + t1011*t795 + t1016*t794 - t1018*t786;
+        const double t1019 = sin_cos_half0_2*t772 + t1011*t782 + t1016*t780 + t1018*t709;
+        const double t1020 = 2.5000000000000004*(inv_gap2_2*inv_gap2_2)*(1.0 - 0.011191289037880152*zg2)*(zg2 - 0.011191289037880152) + sin_cos_half0_2*t788 - t1010*t784 + t1011*t792 + t1016*t791 - t1018*t783;
         const double t1021 = H00_1*t1019 + H10_1*t1017 + H20_1*t1020;
         const double t1022 = H01_1*t1019 + H11_1*t1017 + H21_1*t1020;
         const double t1023 = H02_1*t1019 + H12_1*t1017 + H22_1*t1020;
         const double t1024 = W10*t1021 + W11*t1022 + W12*t1023;
         const double t1025 = W00*t1021 + W01*t1022 + W02*t1023;
-        const double t1026 = -t1012*t805 + t1013*t1014*t1015*t806;
-        const double t1027 = t1011*t810 + t1016*t812;
-        const double t1028 = H03_1*H11_1*Rp00_1*sin_cos_half0_2*t24*t735 + H12_1*t1027 - H22_1*t1026 - sin_cos_half0_2*t745*t803;
-        const double t1029 = sin_cos_half0_2*t789;
-        const double t1030 = t1011*t817 + t1016*t818;
-        const double t1031 = H02_1*t1026 - H12_1*t1030 - t1029*t803 + t1029*t815;
-        const double t1032 = sin_cos_half0_2*t802;
-        const double t1033 = sin_cos_half0_2*t771;
-        const double t1034 = -H02_1*t1027 + H22_1*t1030 + t1032*t822 + t1032*t823 - t1033*t825 - t1033*t826;
+        const double t1026 = -t1012*t796 + t1013*t1014*t1015*t797;
+        const double t1027 = t1011*t800 + t1016*t802;
+        const double t1028 = H03_1*H11_1*Rp00_1*sin_cos_half0_2*t24*t716 + H12_1*t1027 - H22_1*t1026 - sin_cos_half0_2*t751*t794;
+        const double t1029 = sin_cos_half0_2*t786;
+        const double t1030 = t1011*t804 + t1016*t805;
+        const double t1031 = H02_1*t1026 - H12_1*t1030 - t1029*t794 + t1029*t803;
+        const double t1032 = sin_cos_half0_2*t793;
+        const double t1033 = sin_cos_half0_2*t769;
+        const double t1034 = -H02_1*t1027 + H22_1*t1030 + t1032*t806 + t1032*t807 - t1033*t808 - t1033*t809;
         const double t1035 = H00_1*t1028 + H10_1*t1034 + H20_1*t1031;
         const double t1036 = H01_1*t1028 + H11_1*t1034 + H21_1*t1031;
         const double t1037 = H02_1*t1028 + H12_1*t1034 + H22_1*t1031;
@@ -3166,14 +2987,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double t1039 = W20*t1021 + W21*t1022 + W22*t1023;
         const double t1040 = W10*t1035 + W11*t1036 + W12*t1037;
         const double t1041 = W00*t1035 + W01*t1036 + W02*t1037;
-        const double t1042 = -t1024*t726 + t1039*t727 + t1041;
-        const double t1043 = t1025*t726 - t1039*t728 + t1040;
-        const double t1044 = t1024*t728 - t1025*t727 + t1038;
-        out[0] = W03*t1024 - W13*t1025 + t1038 + t832;
-        out[1] = link2_12*(-W03*t1039 + W23*t1025 + t1040) + t35*(W13*t1039 - W23*t1024 + t1041) + t425;
-        out[2] = link2_12*(t1025*t722 - t1039*t838 + t1040) + t35*(-t1024*t722 + t1039*t839 + t1041) + t427;
-        out[3] = link4_02*(-t1024*t723 + t1039*t724 + t1041) + link4_12*(t1025*t723 - t1039*t725 + t1040) + link4_22*(t1024*t725 - t1025*t724 + t1038) + t429;
-        out[4] = link5_02*t1042 + link5_12*t1043 + link5_22*t1044 + t434;
+        const double t1042 = -t1024*t740 + t1039*t741 + t1041;
+        const double t1043 = t1025*t740 - t1039*t742 + t1040;
+        const double t1044 = t1024*t742 - t1025*t741 + t1038;
+        out[0] = W03*t1024 - W13*t1025 + t1038 + t810;
+        out[1] = link2_12*(-W03*t1039 + W23*t1025 + t1040) + t35*(W13*t1039 - W23*t1024 + t1041) + t428;
+        out[2] = link2_12*(t1025*t736 - t1039*t811 + t1040) + t35*(-t1024*t736 + t1039*t812 + t1041) + t429;
+        out[3] = link4_02*(-t1024*t737 + t1039*t738 + t1041) + link4_12*(t1025*t737 - t1039*t739 + t1040) + link4_22*(t1024*t739 - t1025*t738 + t1038) + t430;
+        out[4] = link5_02*t1042 + link5_12*t1043 + link5_22*t1044 + t431;
         out[5] = link6_02*t1042 + link6_12*t1043 + link6_22*t1044;
     }
     if (want & 0x100000u) {
@@ -3190,7 +3011,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[5] = z5_1;
     }
     if (want & 0x200000u) {
-        out[0] = phi_total_1/t833;
+        out[0] = phi_total_1/t841;
     }
     if (want & 0x800000u) {
         out[0] = W00;

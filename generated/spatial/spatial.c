@@ -591,34 +591,37 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     double H12_1 = 0.0, H13_1 = 0.0, H20_1 = 0.0, H21_1 = 0.0, H22_1 = 0.0, H23_1 = 0.0, zg0 = 0.0, zg1 = 0.0;
     double zg2 = 0.0, zg3 = 0.0, zg4 = 0.0, zg5 = 0.0, zm0_1 = 0.0, zm1_1 = 0.0, zm2_1 = 0.0, zm3_1 = 0.0;
     double zm4_1 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0, y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0;
-    double y7_1 = 0.0, t13 = 0.0, T_norm = 0.0, T_xz = 0.0, z0_1 = 0.0, z1_1 = 0.0, z2_1 = 0.0, t15 = 0.0;
-    double t16 = 0.0, z3_1 = 0.0, z4_1 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, gap2_2 = 0.0, gap3_2 = 0.0, gap4_2 = 0.0;
-    double gap0_4 = 0.0, gap1_4 = 0.0, gap2_4 = 0.0, gap3_4 = 0.0, gap4_4 = 0.0, t20 = 0.0, z0 = 0.0, z1 = 0.0;
-    double z2 = 0.0, z3 = 0.0, z4 = 0.0, gap0_1 = 0.0, gap1_1 = 0.0, gap2_1 = 0.0, gap3_1 = 0.0, gap4_1 = 0.0;
-    double gap0_3 = 0.0, gap1_3 = 0.0, gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, t21 = 0.0, t22 = 0.0, t23 = 0.0;
-    double t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, t29 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0;
-    double t35 = 0.0, t36 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, t40 = 0.0, t43 = 0.0, H20 = 0.0;
-    double H21 = 0.0, p0_2 = 0.0, p1_2 = 0.0, p2_2 = 0.0, p3_2 = 0.0, t47 = 0.0, t48 = 0.0, t49 = 0.0;
-    double t52 = 0.0, H02 = 0.0, H12 = 0.0, H22 = 0.0, H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0;
-    double p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0;
-    double t59 = 0.0, t60 = 0.0, t61 = 0.0, t62 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0;
-    double y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0, t63 = 0.0, t64 = 0.0, t65 = 0.0, t66 = 0.0;
-    double t67 = 0.0, t68 = 0.0, t69 = 0.0, t70 = 0.0, t72 = 0.0, t74 = 0.0, t77 = 0.0, t78 = 0.0;
-    double t79 = 0.0, t80 = 0.0, t81 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0, t86 = 0.0, t87 = 0.0;
-    double t88 = 0.0, t199 = 0.0, t200 = 0.0, jm0 = 0.0, jm2 = 0.0, jm7 = 0.0, jm8 = 0.0, half_angle0_4 = 0.0;
-    double sin_half0_4 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0, inv_gap2_4 = 0.0, inv_gap3_4 = 0.0, inv_gap4_4 = 0.0, phi_bar_4 = 0.0, t205 = 0.0;
-    double half_angle0_3 = 0.0, sin_half0_3 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0, inv_gap4_3 = 0.0, phi_bar_3 = 0.0;
-    double t211 = 0.0, sin_cos_half0_3 = 0.0, t212 = 0.0, t213 = 0.0, t214 = 0.0, t215 = 0.0, t216 = 0.0, t217 = 0.0;
-    double t218 = 0.0, t219 = 0.0, t220 = 0.0, t221 = 0.0, t223 = 0.0, t224 = 0.0, t225 = 0.0, t226 = 0.0;
-    double dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0, dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0;
-    double dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0, dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0;
-    double dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0;
-    double dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t251 = 0.0, t252 = 0.0, t253 = 0.0, t257 = 0.0;
-    double t258 = 0.0, t259 = 0.0, t260 = 0.0, t261 = 0.0, t262 = 0.0, t263 = 0.0, t264 = 0.0, t268 = 0.0;
-    double t269 = 0.0, t270 = 0.0, t271 = 0.0, t272 = 0.0, t273 = 0.0, t274 = 0.0, t278 = 0.0, t279 = 0.0;
-    double t280 = 0.0, t281 = 0.0, t282 = 0.0, t283 = 0.0, t284 = 0.0, t285 = 0.0, t286 = 0.0, t287 = 0.0;
-    double t288 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, cos_half0_2 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, inv_gap2_2 = 0.0;
-    double inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, sin_half_sq0_2 = 0.0, sin_cos_half0_2 = 0.0, phi_bar_2 = 0.0, t390 = 0.0;
+    double y7_1 = 0.0, t13 = 0.0, z2_1 = 0.0, t15 = 0.0, t16 = 0.0, z3_1 = 0.0, z4_1 = 0.0, z0_1 = 0.0;
+    double z1_1 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, gap2_2 = 0.0, gap3_2 = 0.0, gap4_2 = 0.0, gap0_4 = 0.0, gap1_4 = 0.0;
+    double gap2_4 = 0.0, gap3_4 = 0.0, gap4_4 = 0.0, t20 = 0.0, z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0;
+    double z4 = 0.0, gap0_1 = 0.0, gap1_1 = 0.0, gap2_1 = 0.0, gap3_1 = 0.0, gap4_1 = 0.0, gap0_3 = 0.0, gap1_3 = 0.0;
+    double gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, t21 = 0.0, t22 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0;
+    double t26 = 0.0, t27 = 0.0, t29 = 0.0, t30 = 0.0, t31 = 0.0, t32 = 0.0, t35 = 0.0, t36 = 0.0;
+    double t37 = 0.0, t38 = 0.0, t39 = 0.0, t40 = 0.0, t43 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0;
+    double p1_2 = 0.0, p2_2 = 0.0, p3_2 = 0.0, t47 = 0.0, t48 = 0.0, t49 = 0.0, t52 = 0.0, H02 = 0.0;
+    double H12 = 0.0, H22 = 0.0, H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0, p0_0 = 0.0, p0_1 = 0.0;
+    double p1_0 = 0.0, p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0, t59 = 0.0, t60 = 0.0;
+    double t61 = 0.0, t62 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0;
+    double y6 = 0.0, y7 = 0.0, t63 = 0.0, t65 = 0.0, t67 = 0.0, t68 = 0.0, t69 = 0.0, t70 = 0.0;
+    double t71 = 0.0, t72 = 0.0, t73 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, t77 = 0.0, t78 = 0.0;
+    double t79 = 0.0, t80 = 0.0, t81 = 0.0, t82 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0, t86 = 0.0;
+    double t87 = 0.0, t88 = 0.0, t89 = 0.0, dpose0_3 = 0.0, dpose0_4 = 0.0, dpose1_3 = 0.0, dpose1_5 = 0.0, dpose4_3 = 0.0;
+    double dpose4_4 = 0.0, dpose5_3 = 0.0, dpose5_5 = 0.0, dpose8_3 = 0.0, dpose8_4 = 0.0, dpose9_3 = 0.0, dpose9_5 = 0.0, t90 = 0.0;
+    double t92 = 0.0, t93 = 0.0, t94 = 0.0, t97 = 0.0, t98 = 0.0, t99 = 0.0, t102 = 0.0, t103 = 0.0;
+    double t104 = 0.0, t107 = 0.0, t108 = 0.0, t109 = 0.0, t110 = 0.0, t111 = 0.0, t112 = 0.0, t113 = 0.0;
+    double t114 = 0.0, t115 = 0.0, t117 = 0.0, t118 = 0.0, t119 = 0.0, t120 = 0.0, t121 = 0.0, t122 = 0.0;
+    double t123 = 0.0, t124 = 0.0, t125 = 0.0, t126 = 0.0, t199 = 0.0, t200 = 0.0, jm0 = 0.0, jm7 = 0.0;
+    double jm2 = 0.0, jm8 = 0.0, half_angle0_4 = 0.0, sin_half0_4 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0, inv_gap2_4 = 0.0, inv_gap3_4 = 0.0;
+    double inv_gap4_4 = 0.0, phi_bar_4 = 0.0, t205 = 0.0, half_angle0_3 = 0.0, sin_half0_3 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0;
+    double inv_gap3_3 = 0.0, inv_gap4_3 = 0.0, phi_bar_3 = 0.0, t211 = 0.0, t212 = 0.0, t213 = 0.0, t214 = 0.0, t215 = 0.0;
+    double t216 = 0.0, t218 = 0.0, t219 = 0.0, t220 = 0.0, t221 = 0.0, t222 = 0.0, t223 = 0.0, t224 = 0.0;
+    double t225 = 0.0, t226 = 0.0, dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0, dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0;
+    double dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0, dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0;
+    double dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0;
+    double dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t251 = 0.0, t252 = 0.0;
+    double t253 = 0.0, t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0, t258 = 0.0, t259 = 0.0, t260 = 0.0;
+    double t261 = 0.0, t262 = 0.0, t263 = 0.0, t264 = 0.0, t265 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0;
+    double inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, inv_gap2_2 = 0.0, inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, phi_bar_2 = 0.0, t390 = 0.0;
     if ((want & 0x7e3fcfu) && !spatial_finite(q, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
@@ -769,14 +772,8 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x364000u) {
-        T_norm = sqrt((H13_1*H13_1) + t13);
-        T_xz = sqrt(t13);
-    }
-    if (want & 0x224000u) {
-        z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
-        z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
-    }
-    if (want & 0x364000u) {
+        const double T_norm = sqrt((H13_1*H13_1) + t13);
+        const double T_xz = sqrt(t13);
         z2_1 = 2.0*H23_1 - 2.0;
         const double t14 = (1.0/T_xz);
         t15 = H23_1*t14;
@@ -792,6 +789,8 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         z4_1 = 1.0*atan2(Rp02, cos_psi);
     }
     if (want & 0x224000u) {
+        z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
+        z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
         const double one_minus_z0_2 = 1.0 - z0_1;
         const double one_minus_z1_2 = 1.0 - z1_1;
         const double one_minus_z2_2 = 1.0 - z2_1;
@@ -1026,147 +1025,143 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     if (want & 0x2u) {
         t63 = q2*t24;
-        t64 = t23*t32;
+        const double t64 = t23*t32;
         t65 = t26*t64;
-        t66 = t32/t20;
+        const double t66 = t32/t20;
         t67 = t30*t66;
         t68 = q0*q1;
+        t69 = t38*t64;
+        t70 = q1*q2;
+        t71 = t37*t66;
+        t72 = H01*t29;
+        t73 = H02*t27;
+        t74 = t24*t73;
+        t75 = t24*t27;
+        t76 = H02*t21;
+        t77 = t35*t64;
+        t78 = t31*t66;
+        t79 = H00*t29;
+        t80 = H11*t29;
+        t81 = H12*t27;
+        t82 = t24*t81;
+        t83 = H12*t21;
+        t84 = H10*t29;
+        t85 = H21*t29;
+        t86 = H22*t27;
+        t87 = t24*t86;
+        t88 = H22*t21;
+        t89 = H20*t29;
+        dpose0_3 = t72 + t74;
+        dpose0_4 = -t76;
+        dpose1_3 = H02*t21*t24 - t79;
+        dpose1_5 = -H00;
+        dpose4_3 = t80 + t82;
+        dpose4_4 = -t83;
+        dpose5_3 = H12*t21*t24 - t84;
+        dpose5_5 = -H10;
+        dpose8_3 = t85 + t87;
+        dpose8_4 = -t88;
+        dpose9_3 = H22*t21*t24 - t89;
+        dpose9_5 = -H20;
+        t90 = 800.0*t59;
+        const double t91 = (t59*t59);
+        t92 = 320.0*t59 - t91*(800.0*p0_0 + 320.0*p0_2);
+        t93 = 0.06*dpose0_3;
+        t94 = 0.03888888888888889*dpose1_3;
+        const double t95 = 0.06*dpose8_3;
+        const double t96 = 0.03888888888888889*dpose9_3;
+        t97 = -t95 - t96;
+        t98 = 0.06*dpose0_4;
+        t99 = 0.03888888888888889*t73;
+        const double t100 = 0.06*dpose8_4;
+        const double t101 = 0.03888888888888889*t86;
+        t102 = -t100 - t101;
+        t103 = 0.06*H01;
+        t104 = 0.03888888888888889*dpose1_5;
+        const double t105 = 0.06*H21;
+        const double t106 = 0.03888888888888889*dpose9_5;
+        t107 = -t105 - t106;
+        t108 = 240.0*t59 - t91*(800.0*p0_1 + 240.0*p0_2);
+        t109 = 0.06*dpose4_3;
+        t110 = 0.03888888888888889*dpose5_3;
+        t111 = 0.06*dpose4_4;
+        t112 = 0.03888888888888889*t81;
+        t113 = 0.06*H11;
+        t114 = 0.03888888888888889*dpose5_5;
+        t115 = 800.0*t60;
+        const double t116 = (t60*t60);
+        t117 = -t116*(800.0*p1_0 + 320.0*p1_2) + 320.0*t60;
+        t118 = t95 - t96;
+        t119 = t100 - t101;
+        t120 = t105 - t106;
+        t121 = -t116*(800.0*p1_1 + 240.0*p1_2) + 240.0*t60;
+        t122 = 800.0*t61;
+        t123 = (t61*t61);
+        t124 = -t123*(800.0*p2_0 + 320.0*p2_2) + 320.0*t61;
     }
     if (want & 0x2802u) {
-        t69 = (1.0/((q0*q0) + (q1*q1) + (q2*q2)));
+        t125 = (1.0/((q0*q0) + (q1*q1) + (q2*q2)));
+        t126 = t21*t24;
     }
     if (want & 0x2u) {
-        t70 = t23*t69;
-        const double t71 = t29*t70;
-        t72 = q1*t63*t67 - t63*t65 + t68*t71;
-        const double t73 = t38*t64;
-        t74 = q1*q2;
-        const double t75 = t37*t66;
-        const double t76 = -q0*q1*t23*t24*t27*t69 + q2*t73 + t74*t75;
-        t77 = -t76;
-        t78 = H01*t29;
-        t79 = t22*t69;
-        t80 = H02*t27;
-        t81 = t24*t80;
-        const double t82 = t24*t27;
-        t83 = q0*t73 + t68*t75 + t70*t74*t82;
-        t84 = q0*t24*t65 - t24*t67*t68 + t71*t74;
-        t85 = H02*t21;
-        t86 = t35*t64;
-        t87 = t31*t66;
-    }
-    if (want & 0x2802u) {
-        t88 = t21*t24;
-    }
-    if (want & 0x2u) {
-        const double t89 = q2*t86 + t68*t70*t88 + t74*t87;
-        const double t90 = -t72;
-        const double t91 = H00*t29;
-        const double t92 = q0*t86 - q1*q2*t21*t23*t24*t69 + t68*t87;
-        const double t93 = -t92;
-        const double t94 = -t84;
-        const double t95 = H11*t29;
-        const double t96 = H12*t27;
-        const double t97 = t24*t96;
-        const double t98 = H12*t21;
-        const double t99 = H10*t29;
-        const double t100 = H21*t29;
-        const double t101 = H22*t27;
-        const double t102 = t101*t24;
-        const double t103 = H22*t21;
-        const double t104 = H20*t29;
-        const double dpose0_0 = H01*t72 + H02*t77;
-        const double dpose0_1 = -t78*t79 - t79*t81;
-        const double dpose0_2 = H01*t84 + H02*t83;
-        const double dpose0_3 = t78 + t81;
-        const double dpose0_4 = -t85;
-        const double dpose1_0 = H00*t90 + H02*t89;
-        const double dpose1_1 = -t24*t79*t85 + t79*t91;
-        const double dpose1_2 = H00*t94 + H02*t93;
-        const double dpose1_3 = H02*t21*t24 - t91;
-        const double dpose1_5 = -H00;
-        const double dpose4_0 = H11*t72 + H12*t77;
-        const double dpose4_1 = -t79*t95 - t79*t97;
-        const double dpose4_2 = H11*t84 + H12*t83;
-        const double dpose4_3 = t95 + t97;
-        const double dpose4_4 = -t98;
-        const double dpose5_0 = H10*t90 + H12*t89;
-        const double dpose5_1 = -t24*t79*t98 + t79*t99;
-        const double dpose5_2 = H10*t94 + H12*t93;
-        const double dpose5_3 = H12*t21*t24 - t99;
-        const double dpose5_5 = -H10;
-        const double dpose8_0 = H21*t72 + H22*t77;
-        const double dpose8_1 = -t100*t79 - t102*t79;
-        const double dpose8_2 = H21*t84 + H22*t83;
-        const double dpose8_3 = t100 + t102;
-        const double dpose8_4 = -t103;
-        const double dpose9_0 = H20*t90 + H22*t89;
-        const double dpose9_1 = -t103*t24*t79 + t104*t79;
-        const double dpose9_2 = H20*t94 + H22*t93;
-        const double dpose9_3 = H22*t21*t24 - t104;
-        const double dpose9_5 = -H20;
-        const double t105 = 0.06*dpose0_0;
-        const double t106 = 0.03888888888888889*dpose1_0;
-        const double t107 = 800.0*t59;
-        const double t108 = 0.06*dpose8_0;
-        const double t109 = 0.03888888888888889*dpose9_0;
-        const double t110 = -t108 - t109;
-        const double t111 = (t59*t59);
-        const double t112 = -t111*(800.0*p0_0 + 320.0*p0_2) + 320.0*t59;
-        const double t113 = 0.06*dpose0_1;
-        const double t114 = 0.03888888888888889*dpose1_1;
-        const double t115 = 0.06*dpose8_1;
-        const double t116 = 0.03888888888888889*dpose9_1;
-        const double t117 = -t115 - t116;
-        const double t118 = 0.06*dpose0_2;
-        const double t119 = 0.03888888888888889*dpose1_2;
-        const double t120 = 0.06*dpose8_2;
-        const double t121 = 0.03888888888888889*dpose9_2;
-        const double t122 = -t120 - t121 + 1.0;
-        const double t123 = 0.06*dpose0_3;
-        const double t124 = 0.03888888888888889*dpose1_3;
-        const double t125 = 0.06*dpose8_3;
-        const double t126 = 0.03888888888888889*dpose9_3;
-        const double t127 = -t125 - t126;
-        const double t128 = 0.06*dpose0_4;
-        const double t129 = 0.03888888888888889*t80;
-        const double t130 = 0.06*dpose8_4;
-        const double t131 = 0.03888888888888889*t101;
-        const double t132 = -t130 - t131;
-        const double t133 = 0.06*H01;
-        const double t134 = 0.03888888888888889*dpose1_5;
-        const double t135 = 0.06*H21;
-        const double t136 = 0.03888888888888889*dpose9_5;
-        const double t137 = -t135 - t136;
-        const double t138 = 0.06*dpose4_0;
-        const double t139 = 0.03888888888888889*dpose5_0;
-        const double t140 = -t111*(800.0*p0_1 + 240.0*p0_2) + 240.0*t59;
-        const double t141 = 0.06*dpose4_1;
-        const double t142 = 0.03888888888888889*dpose5_1;
-        const double t143 = 0.06*dpose4_2;
-        const double t144 = 0.03888888888888889*dpose5_2;
-        const double t145 = 0.06*dpose4_3;
-        const double t146 = 0.03888888888888889*dpose5_3;
-        const double t147 = 0.06*dpose4_4;
-        const double t148 = 0.03888888888888889*t96;
-        const double t149 = 0.06*H11;
-        const double t150 = 0.03888888888888889*dpose5_5;
-        const double t151 = 800.0*t60;
-        const double t152 = t108 - t109;
-        const double t153 = (t60*t60);
-        const double t154 = -t153*(800.0*p1_0 + 320.0*p1_2) + 320.0*t60;
-        const double t155 = t115 - t116;
-        const double t156 = t120 - t121 + 1.0;
-        const double t157 = t125 - t126;
-        const double t158 = t130 - t131;
-        const double t159 = t135 - t136;
-        const double t160 = -t153*(800.0*p1_1 + 240.0*p1_2) + 240.0*t60;
-        const double t161 = 0.05*dpose0_0;
-        const double t162 = 800.0*t61;
-        const double t163 = 0.05*dpose8_0;
-        const double t164 = 0.051111111111111114*dpose9_0 + t163;
-        const double t165 = (t61*t61);
-        const double t166 = -t165*(800.0*p2_0 + 320.0*p2_2) + 320.0*t61;
+        const double t127 = t125*t23;
+        const double t128 = t127*t29;
+        const double t129 = q1*t63*t67 + t128*t68 - t63*t65;
+        const double t130 = -q0*q1*t125*t23*t24*t27 + q2*t69 + t70*t71;
+        const double t131 = -t130;
+        const double t132 = t125*t22;
+        const double t133 = q0*t69 + t127*t70*t75 + t68*t71;
+        const double t134 = q0*t24*t65 + t128*t70 - t24*t67*t68;
+        const double t135 = q2*t77 + t126*t127*t68 + t70*t78;
+        const double t136 = -t129;
+        const double t137 = q0*t77 - q1*q2*t125*t21*t23*t24 + t68*t78;
+        const double t138 = -t137;
+        const double t139 = -t134;
+        const double dpose0_0 = H01*t129 + H02*t131;
+        const double dpose0_1 = -t132*t72 - t132*t74;
+        const double dpose0_2 = H01*t134 + H02*t133;
+        const double dpose1_0 = H00*t136 + H02*t135;
+        const double dpose1_1 = -t132*t24*t76 + t132*t79;
+        const double dpose1_2 = H00*t139 + H02*t138;
+        const double dpose4_0 = H11*t129 + H12*t131;
+        const double dpose4_1 = -t132*t80 - t132*t82;
+        const double dpose4_2 = H11*t134 + H12*t133;
+        const double dpose5_0 = H10*t136 + H12*t135;
+        const double dpose5_1 = -t132*t24*t83 + t132*t84;
+        const double dpose5_2 = H10*t139 + H12*t138;
+        const double dpose8_0 = H21*t129 + H22*t131;
+        const double dpose8_1 = -t132*t85 - t132*t87;
+        const double dpose8_2 = H21*t134 + H22*t133;
+        const double dpose9_0 = H20*t136 + H22*t135;
+        const double dpose9_1 = -t132*t24*t88 + t132*t89;
+        const double dpose9_2 = H20*t139 + H22*t138;
+        const double t140 = 0.06*dpose0_0;
+        const double t141 = 0.03888888888888889*dpose1_0;
+        const double t142 = 0.06*dpose8_0;
+        const double t143 = 0.03888888888888889*dpose9_0;
+        const double t144 = -t142 - t143;
+        const double t145 = 0.06*dpose0_1;
+        const double t146 = 0.03888888888888889*dpose1_1;
+        const double t147 = 0.06*dpose8_1;
+        const double t148 = 0.03888888888888889*dpose9_1;
+        const double t149 = -t147 - t148;
+        const double t150 = 0.06*dpose0_2;
+        const double t151 = 0.03888888888888889*dpose1_2;
+        const double t152 = 0.06*dpose8_2;
+        const double t153 = 0.03888888888888889*dpose9_2;
+        const double t154 = -t152 - t153 + 1.0;
+        const double t155 = 0.06*dpose4_0;
+        const double t156 = 0.03888888888888889*dpose5_0;
+        const double t157 = 0.06*dpose4_1;
+        const double t158 = 0.03888888888888889*dpose5_1;
+        const double t159 = 0.06*dpose4_2;
+        const double t160 = 0.03888888888888889*dpose5_2;
+        const double t161 = t142 - t143;
+        const double t162 = t147 - t148;
+        const double t163 = t152 - t153 + 1.0;
+        const double t164 = 0.05*dpose0_0;
+        const double t165 = 0.05*dpose8_0;
+        const double t166 = 0.051111111111111114*dpose9_0 + t165;
         const double t167 = 0.05*dpose0_1;
         const double t168 = 0.05*dpose8_1;
         const double t169 = 0.051111111111111114*dpose9_1 + t168;
@@ -1178,74 +1173,74 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t175 = 0.051111111111111114*dpose9_3 + t174;
         const double t176 = 0.05*dpose0_4;
         const double t177 = 0.05*dpose8_4;
-        const double t178 = 0.051111111111111114*t101 + t177;
+        const double t178 = t177 + 0.051111111111111114*t86;
         const double t179 = 0.05*H01;
         const double t180 = 0.05*H21;
         const double t181 = 0.051111111111111114*dpose9_5 + t180;
         const double t182 = 0.05*dpose4_0;
-        const double t183 = -t165*(800.0*p2_1 + 240.0*p2_2) + 240.0*t61;
+        const double t183 = -t123*(800.0*p2_1 + 240.0*p2_2) + 240.0*t61;
         const double t184 = 0.05*dpose4_1;
         const double t185 = 0.05*dpose4_2;
         const double t186 = 0.05*dpose4_3;
         const double t187 = 0.05*dpose4_4;
         const double t188 = 0.05*H11;
         const double t189 = 800.0*t62;
-        const double t190 = 0.04111111111111111*dpose9_0 - t163;
+        const double t190 = 0.04111111111111111*dpose9_0 - t165;
         const double t191 = (t62*t62);
         const double t192 = -t191*(800.0*p3_0 + 320.0*p3_2) + 320.0*t62;
         const double t193 = 0.04111111111111111*dpose9_1 - t168;
         const double t194 = 0.04111111111111111*dpose9_2 - t171 + 1.0;
         const double t195 = 0.04111111111111111*dpose9_3 - t174;
-        const double t196 = 0.04111111111111111*t101 - t177;
+        const double t196 = -t177 + 0.04111111111111111*t86;
         const double t197 = 0.04111111111111111*dpose9_5 - t180;
         const double t198 = -t191*(800.0*p3_1 + 240.0*p3_2) + 240.0*t62;
-        out[0] = t107*(-t105 - t106 + 1.0) + t110*t112;
-        out[1] = t107*(-t113 - t114) + t112*t117;
-        out[2] = t107*(-t118 - t119) + t112*t122;
-        out[3] = t107*(-t123 - t124) + t112*t127;
-        out[4] = t107*(-t128 - t129) + t112*t132;
-        out[5] = t107*(-t133 - t134) + t112*t137;
-        out[6] = t107*(-t138 - t139) + t110*t140;
-        out[7] = t107*(-t141 - t142 + 1.0) + t117*t140;
-        out[8] = t107*(-t143 - t144) + t122*t140;
-        out[9] = t107*(-t145 - t146) + t127*t140;
-        out[10] = t107*(-t147 - t148) + t132*t140;
-        out[11] = t107*(-t149 - t150) + t137*t140;
-        out[12] = t151*(t105 - t106 + 1.0) + t152*t154;
-        out[13] = t151*(t113 - t114) + t154*t155;
-        out[14] = t151*(t118 - t119) + t154*t156;
-        out[15] = t151*(t123 - t124) + t154*t157;
-        out[16] = t151*(t128 - t129) + t154*t158;
-        out[17] = t151*(t133 - t134) + t154*t159;
-        out[18] = t151*(t138 - t139) + t152*t160;
-        out[19] = t151*(t141 - t142 + 1.0) + t155*t160;
-        out[20] = t151*(t143 - t144) + t156*t160;
-        out[21] = t151*(t145 - t146) + t157*t160;
-        out[22] = t151*(t147 - t148) + t158*t160;
-        out[23] = t151*(t149 - t150) + t159*t160;
-        out[24] = t162*(0.051111111111111114*dpose1_0 + t161 + 1.0) + t164*t166;
-        out[25] = t162*(0.051111111111111114*dpose1_1 + t167) + t166*t169;
-        out[26] = t162*(0.051111111111111114*dpose1_2 + t170) + t166*t172;
-        out[27] = t162*(0.051111111111111114*dpose1_3 + t173) + t166*t175;
-        out[28] = t162*(t176 + 0.051111111111111114*t80) + t166*t178;
-        out[29] = t162*(0.051111111111111114*dpose1_5 + t179) + t166*t181;
-        out[30] = t162*(0.051111111111111114*dpose5_0 + t182) + t164*t183;
-        out[31] = t162*(0.051111111111111114*dpose5_1 + t184 + 1.0) + t169*t183;
-        out[32] = t162*(0.051111111111111114*dpose5_2 + t185) + t172*t183;
-        out[33] = t162*(0.051111111111111114*dpose5_3 + t186) + t175*t183;
-        out[34] = t162*(t187 + 0.051111111111111114*t96) + t178*t183;
-        out[35] = t162*(0.051111111111111114*dpose5_5 + t188) + t181*t183;
-        out[36] = t189*(0.04111111111111111*dpose1_0 - t161 + 1.0) + t190*t192;
+        out[0] = t144*t92 + t90*(-t140 - t141 + 1.0);
+        out[1] = t149*t92 + t90*(-t145 - t146);
+        out[2] = t154*t92 + t90*(-t150 - t151);
+        out[3] = t90*(-t93 - t94) + t92*t97;
+        out[4] = t102*t92 + t90*(-t98 - t99);
+        out[5] = t107*t92 + t90*(-t103 - t104);
+        out[6] = t108*t144 + t90*(-t155 - t156);
+        out[7] = t108*t149 + t90*(-t157 - t158 + 1.0);
+        out[8] = t108*t154 + t90*(-t159 - t160);
+        out[9] = t108*t97 + t90*(-t109 - t110);
+        out[10] = t102*t108 + t90*(-t111 - t112);
+        out[11] = t107*t108 + t90*(-t113 - t114);
+        out[12] = t115*(t140 - t141 + 1.0) + t117*t161;
+        out[13] = t115*(t145 - t146) + t117*t162;
+        out[14] = t115*(t150 - t151) + t117*t163;
+        out[15] = t115*(t93 - t94) + t117*t118;
+        out[16] = t115*(t98 - t99) + t117*t119;
+        out[17] = t115*(t103 - t104) + t117*t120;
+        out[18] = t115*(t155 - t156) + t121*t161;
+        out[19] = t115*(t157 - t158 + 1.0) + t121*t162;
+        out[20] = t115*(t159 - t160) + t121*t163;
+        out[21] = t115*(t109 - t110) + t118*t121;
+        out[22] = t115*(t111 - t112) + t119*t121;
+        out[23] = t115*(t113 - t114) + t120*t121;
+        out[24] = t122*(0.051111111111111114*dpose1_0 + t164 + 1.0) + t124*t166;
+        out[25] = t122*(0.051111111111111114*dpose1_1 + t167) + t124*t169;
+        out[26] = t122*(0.051111111111111114*dpose1_2 + t170) + t124*t172;
+        out[27] = t122*(0.051111111111111114*dpose1_3 + t173) + t124*t175;
+        out[28] = t122*(t176 + 0.051111111111111114*t73) + t124*t178;
+        out[29] = t122*(0.051111111111111114*dpose1_5 + t179) + t124*t181;
+        out[30] = t122*(0.051111111111111114*dpose5_0 + t182) + t166*t183;
+        out[31] = t122*(0.051111111111111114*dpose5_1 + t184 + 1.0) + t169*t183;
+        out[32] = t122*(0.051111111111111114*dpose5_2 + t185) + t172*t183;
+        out[33] = t122*(0.051111111111111114*dpose5_3 + t186) + t175*t183;
+        out[34] = t122*(t187 + 0.051111111111111114*t81) + t178*t183;
+        out[35] = t122*(0.051111111111111114*dpose5_5 + t188) + t181*t183;
+        out[36] = t189*(0.04111111111111111*dpose1_0 - t164 + 1.0) + t190*t192;
         out[37] = t189*(0.04111111111111111*dpose1_1 - t167) + t192*t193;
         out[38] = t189*(0.04111111111111111*dpose1_2 - t170) + t192*t194;
         out[39] = t189*(0.04111111111111111*dpose1_3 - t173) + t192*t195;
-        out[40] = t189*(-t176 + 0.04111111111111111*t80) + t192*t196;
+        out[40] = t189*(-t176 + 0.04111111111111111*t73) + t192*t196;
         out[41] = t189*(0.04111111111111111*dpose1_5 - t179) + t192*t197;
         out[42] = t189*(0.04111111111111111*dpose5_0 - t182) + t190*t198;
         out[43] = t189*(0.04111111111111111*dpose5_1 - t184 + 1.0) + t193*t198;
         out[44] = t189*(0.04111111111111111*dpose5_2 - t185) + t194*t198;
         out[45] = t189*(0.04111111111111111*dpose5_3 - t186) + t195*t198;
-        out[46] = t189*(-t187 + 0.04111111111111111*t96) + t196*t198;
+        out[46] = t189*(-t187 + 0.04111111111111111*t81) + t196*t198;
         out[47] = t189*(0.04111111111111111*dpose5_5 - t188) + t197*t198;
     }
     if (want & 0x4u) {
@@ -1260,14 +1255,10 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         t199 = 0.40000000000000024*q2 - 0.07700857736417649;
         t200 = 0.29999999999999993*q2 - 0.07464889007964853;
         jm0 = (1.0/t199);
-    }
-    if (want & 0x40008u) {
-        jm2 = -0.40000000000000024*q0/(t199*t199);
-    }
-    if (want & 0xe0688u) {
         jm7 = (1.0/t200);
     }
     if (want & 0x40008u) {
+        jm2 = -0.40000000000000024*q0/(t199*t199);
         jm8 = -0.29999999999999993*q1/(t200*t200);
     }
     if (want & 0x8u) {
@@ -1369,47 +1360,43 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     if (want & 0x680u) {
         const double cos_half0_3 = cos(half_angle0_3);
-        sin_cos_half0_3 = cos_half0_3*sin_half0_3;
+        const double sin_cos_half0_3 = cos_half0_3*sin_half0_3;
         t212 = (1.0/(t211*t211));
         t213 = (inv_gap0_3*inv_gap0_3)*t212*(1.0 - 0.15480287244771676*z0)*(z0 - 0.15480287244771676);
         t214 = jm0*t213;
         t215 = (inv_gap1_3*inv_gap1_3)*t212*(0.13312559237273455*z1 + 1.0)*(z1 + 0.13312559237273455);
         t216 = jm7*t215;
+        const double t217 = 1.0*t212;
+        t218 = (inv_gap3_3*inv_gap3_3)*t217*(1.0 - 0.2*z3)*(0.5*z3 - 0.1);
+        t219 = (inv_gap4_3*inv_gap4_3)*t217*(0.1*z4 + 1.0)*(0.5*z4 + 0.05);
+        t220 = sin_cos_half0_3*t212;
     }
     if (want & 0xe0680u) {
-        t217 = (jm0*jm0);
+        t221 = (jm0*jm0);
+        t222 = (jm7*jm7);
     }
     if (want & 0xa0680u) {
-        t218 = 0.40000000000000024*q0*t217;
-    }
-    if (want & 0xe0680u) {
-        t219 = (jm7*jm7);
-    }
-    if (want & 0xa0680u) {
-        t220 = 0.29999999999999993*q1*t219;
+        t223 = 0.40000000000000024*q0*t221;
+        t224 = 0.29999999999999993*q1*t222;
     }
     if (want & 0x680u) {
-        t221 = -2.0*(inv_gap2_3*inv_gap2_3)*t212*z2 + t213*t218 + t215*t220;
-        const double t222 = 1.0*t212;
-        t223 = (inv_gap3_3*inv_gap3_3)*t222*(1.0 - 0.2*z3)*(0.5*z3 - 0.1);
-        t224 = (inv_gap4_3*inv_gap4_3)*t222*(0.1*z4 + 1.0)*(0.5*z4 + 0.05);
-        t225 = sin_cos_half0_3*t212;
+        t225 = -2.0*(inv_gap2_3*inv_gap2_3)*t212*z2 + t213*t223 + t215*t224;
     }
     if (want & 0x80u) {
         out[0] = t214;
         out[1] = t216;
-        out[2] = -t221;
-        out[3] = t223;
-        out[4] = t224;
-        out[5] = t225;
+        out[2] = -t225;
+        out[3] = t218;
+        out[4] = t219;
+        out[5] = t220;
     }
     if (want & 0x200u) {
         out[0] = -t214;
         out[1] = -t216;
-        out[2] = t221;
-        out[3] = -t223;
-        out[4] = -t224;
-        out[5] = -t225;
+        out[2] = t225;
+        out[3] = -t218;
+        out[4] = -t219;
+        out[5] = -t220;
     }
     if (want & 0x20400u) {
         t226 = -qd2;
@@ -1417,17 +1404,17 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     if (want & 0x400u) {
         out[0] = -qd0 - t214;
         out[1] = -qd1 - t216;
-        out[2] = t221 + t226;
-        out[3] = -qd3 - t223;
-        out[4] = -qd4 - t224;
-        out[5] = -qd5 - t225;
+        out[2] = t225 + t226;
+        out[3] = -qd3 - t218;
+        out[4] = -qd4 - t219;
+        out[5] = -qd5 - t220;
     }
     if (want & 0x2800u) {
         const double t227 = t23*t32;
         const double t228 = q2*t227;
         const double t229 = t21*t24;
         const double t230 = q0*q1;
-        const double t231 = t23*t69;
+        const double t231 = t125*t23;
         const double t232 = t230*t231;
         const double t233 = q1*q2;
         const double t234 = t32/t20;
@@ -1436,7 +1423,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t237 = t231*t29;
         const double t238 = t24*t26;
         const double t239 = t24*t30;
-        const double t240 = t22*t69;
+        const double t240 = t125*t22;
         const double t241 = q0*t227;
         const double t242 = t230*t234;
         dyn_jw0_0 = t228*t35 + t229*t232 + t235*t31;
@@ -1445,7 +1432,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         dyn_jw1_0 = -t229*t240;
         dyn_jw1_1 = t236*t240;
         dyn_jw1_2 = -t240*t29;
-        dyn_jw2_0 = q1*q2*t21*t23*t24*t69 - t241*t35 - t242*t31;
+        dyn_jw2_0 = q1*q2*t125*t21*t23*t24 - t241*t35 - t242*t31;
         dyn_jw2_1 = -t231*t233*t236 - t241*t38 - t242*t37;
         dyn_jw2_2 = t233*t237 + t238*t241 - t239*t242;
         dyn_jw3_1 = -t236;
@@ -1469,103 +1456,87 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t248 - dyn_jw2_0*t244;
         dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t248 - dyn_jw2_0*t245;
         dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t248 - dyn_jw2_0*t246 + 1.0;
-        dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t249 - t244*t88;
-        dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t249 - t245*t88;
-        dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t249 - t246*t88;
+        dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t249 - t126*t244;
+        dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t249 - t126*t245;
+        dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t249 - t126*t246;
         dyn_jv4_0 = H00*t250 - t244*t27;
         dyn_jv4_1 = H10*t250 - t245*t27;
         dyn_jv4_2 = H20*t250 - t246*t27;
         t251 = 0.5*dyn_jv0_0;
         t252 = 0.5*dyn_jv0_1;
         t253 = 0.5*dyn_jv0_2;
+        t254 = 0.5*dyn_jv1_0;
+        t255 = 0.5*dyn_jv1_1;
+        t256 = 0.5*dyn_jv1_2;
+        t257 = 0.5*dyn_jv2_0;
+        t258 = 0.5*dyn_jv2_1;
+        t259 = 0.5*dyn_jv2_2;
+        t260 = 0.5*dyn_jv3_0;
+        t261 = 0.5*dyn_jv3_1;
+        t262 = 0.5*dyn_jv3_2;
+        t263 = 0.5*dyn_jv4_0;
+        t264 = 0.5*dyn_jv4_1;
+        t265 = 0.5*dyn_jv4_2;
     }
     if (want & 0x800u) {
-        const double t254 = 0.000604*dyn_jw0_0;
-        const double t255 = 0.001071*dyn_jw0_1;
-        const double t256 = 0.001667*dyn_jw0_2;
-        t257 = dyn_jv1_0*t251 + dyn_jv1_1*t252 + dyn_jv1_2*t253 + dyn_jw1_0*t254 + dyn_jw1_1*t255 + dyn_jw1_2*t256;
-        t258 = dyn_jv2_0*t251 + dyn_jv2_1*t252 + dyn_jv2_2*t253 + dyn_jw2_0*t254 + dyn_jw2_1*t255 + dyn_jw2_2*t256;
-        t259 = dyn_jv3_0*t251 + dyn_jv3_1*t252 + dyn_jv3_2*t253 + dyn_jw3_1*t255 + t254*t88 + t256*t29;
-        t260 = dyn_jv4_0*t251 + dyn_jv4_1*t252 + dyn_jv4_2*t253 + t21*t255 + t254*t27;
-        t261 = dyn_jv5_0*t251 + dyn_jv5_1*t252 + dyn_jv5_2*t253 + t256;
-    }
-    if (want & 0x2800u) {
-        t262 = 0.5*dyn_jv1_0;
-        t263 = 0.5*dyn_jv1_1;
-        t264 = 0.5*dyn_jv1_2;
-    }
-    if (want & 0x800u) {
-        const double t265 = 0.000604*dyn_jw1_0;
-        const double t266 = 0.001071*dyn_jw1_1;
-        const double t267 = 0.001667*dyn_jw1_2;
-        t268 = dyn_jv2_0*t262 + dyn_jv2_1*t263 + dyn_jv2_2*t264 + dyn_jw2_0*t265 + dyn_jw2_1*t266 + dyn_jw2_2*t267;
-        t269 = dyn_jv3_0*t262 + dyn_jv3_1*t263 + dyn_jv3_2*t264 + dyn_jw3_1*t266 + t265*t88 + t267*t29;
-        t270 = dyn_jv4_0*t262 + dyn_jv4_1*t263 + dyn_jv4_2*t264 + t21*t266 + t265*t27;
-        t271 = dyn_jv5_0*t262 + dyn_jv5_1*t263 + dyn_jv5_2*t264 + t267;
-    }
-    if (want & 0x2800u) {
-        t272 = 0.5*dyn_jv2_0;
-        t273 = 0.5*dyn_jv2_1;
-        t274 = 0.5*dyn_jv2_2;
-    }
-    if (want & 0x800u) {
-        const double t275 = 0.000604*dyn_jw2_0;
-        const double t276 = 0.001071*dyn_jw2_1;
-        const double t277 = 0.001667*dyn_jw2_2;
-        t278 = dyn_jv3_0*t272 + dyn_jv3_1*t273 + dyn_jv3_2*t274 + dyn_jw3_1*t276 + t275*t88 + t277*t29;
-        t279 = dyn_jv4_0*t272 + dyn_jv4_1*t273 + dyn_jv4_2*t274 + t21*t276 + t27*t275;
-        t280 = dyn_jv5_0*t272 + dyn_jv5_1*t273 + dyn_jv5_2*t274 + t277;
-    }
-    if (want & 0x2800u) {
-        t281 = 0.5*dyn_jv3_0;
-        t282 = 0.5*dyn_jv3_1;
-        t283 = 0.5*dyn_jv3_2;
-    }
-    if (want & 0x800u) {
-        t284 = dyn_jv4_0*t281 + dyn_jv4_1*t282 + dyn_jv4_2*t283 + 0.001071*dyn_jw3_1*t21 + 0.000604*t27*t88;
-        t285 = dyn_jv5_0*t281 + dyn_jv5_1*t282 + dyn_jv5_2*t283 + 0.001667*t29;
-    }
-    if (want & 0x2800u) {
-        t286 = 0.5*dyn_jv4_0;
-        t287 = 0.5*dyn_jv4_1;
-        t288 = 0.5*dyn_jv4_2;
-    }
-    if (want & 0x800u) {
-        const double t289 = dyn_jv5_0*t286 + dyn_jv5_1*t287 + dyn_jv5_2*t288;
+        const double t266 = 0.000604*dyn_jw0_0;
+        const double t267 = 0.001071*dyn_jw0_1;
+        const double t268 = 0.001667*dyn_jw0_2;
+        const double t269 = dyn_jv1_0*t251 + dyn_jv1_1*t252 + dyn_jv1_2*t253 + dyn_jw1_0*t266 + dyn_jw1_1*t267 + dyn_jw1_2*t268;
+        const double t270 = dyn_jv2_0*t251 + dyn_jv2_1*t252 + dyn_jv2_2*t253 + dyn_jw2_0*t266 + dyn_jw2_1*t267 + dyn_jw2_2*t268;
+        const double t271 = dyn_jv3_0*t251 + dyn_jv3_1*t252 + dyn_jv3_2*t253 + dyn_jw3_1*t267 + t126*t266 + t268*t29;
+        const double t272 = dyn_jv4_0*t251 + dyn_jv4_1*t252 + dyn_jv4_2*t253 + t21*t267 + t266*t27;
+        const double t273 = dyn_jv5_0*t251 + dyn_jv5_1*t252 + dyn_jv5_2*t253 + t268;
+        const double t274 = 0.000604*dyn_jw1_0;
+        const double t275 = 0.001071*dyn_jw1_1;
+        const double t276 = 0.001667*dyn_jw1_2;
+        const double t277 = dyn_jv2_0*t254 + dyn_jv2_1*t255 + dyn_jv2_2*t256 + dyn_jw2_0*t274 + dyn_jw2_1*t275 + dyn_jw2_2*t276;
+        const double t278 = dyn_jv3_0*t254 + dyn_jv3_1*t255 + dyn_jv3_2*t256 + dyn_jw3_1*t275 + t126*t274 + t276*t29;
+        const double t279 = dyn_jv4_0*t254 + dyn_jv4_1*t255 + dyn_jv4_2*t256 + t21*t275 + t27*t274;
+        const double t280 = dyn_jv5_0*t254 + dyn_jv5_1*t255 + dyn_jv5_2*t256 + t276;
+        const double t281 = 0.000604*dyn_jw2_0;
+        const double t282 = 0.001071*dyn_jw2_1;
+        const double t283 = 0.001667*dyn_jw2_2;
+        const double t284 = dyn_jv3_0*t257 + dyn_jv3_1*t258 + dyn_jv3_2*t259 + dyn_jw3_1*t282 + t126*t281 + t283*t29;
+        const double t285 = dyn_jv4_0*t257 + dyn_jv4_1*t258 + dyn_jv4_2*t259 + t21*t282 + t27*t281;
+        const double t286 = dyn_jv5_0*t257 + dyn_jv5_1*t258 + dyn_jv5_2*t259 + t283;
+        const double t287 = dyn_jv4_0*t260 + dyn_jv4_1*t261 + dyn_jv4_2*t262 + 0.001071*dyn_jw3_1*t21 + 0.000604*t126*t27;
+        const double t288 = dyn_jv5_0*t260 + dyn_jv5_1*t261 + dyn_jv5_2*t262 + 0.001667*t29;
+        const double t289 = dyn_jv5_0*t263 + dyn_jv5_1*t264 + dyn_jv5_2*t265;
         out[0] = 0.5*(dyn_jv0_0*dyn_jv0_0) + 0.5*(dyn_jv0_1*dyn_jv0_1) + 0.5*(dyn_jv0_2*dyn_jv0_2) + 0.000604*(dyn_jw0_0*dyn_jw0_0) + 0.001071*(dyn_jw0_1*dyn_jw0_1) + 0.001667*(dyn_jw0_2*dyn_jw0_2);
-        out[1] = t257;
-        out[2] = t258;
-        out[3] = t259;
-        out[4] = t260;
-        out[5] = t261;
-        out[6] = t257;
+        out[1] = t269;
+        out[2] = t270;
+        out[3] = t271;
+        out[4] = t272;
+        out[5] = t273;
+        out[6] = t269;
         out[7] = 0.5*(dyn_jv1_0*dyn_jv1_0) + 0.5*(dyn_jv1_1*dyn_jv1_1) + 0.5*(dyn_jv1_2*dyn_jv1_2) + 0.000604*(dyn_jw1_0*dyn_jw1_0) + 0.001071*(dyn_jw1_1*dyn_jw1_1) + 0.001667*(dyn_jw1_2*dyn_jw1_2);
-        out[8] = t268;
-        out[9] = t269;
-        out[10] = t270;
-        out[11] = t271;
-        out[12] = t258;
-        out[13] = t268;
+        out[8] = t277;
+        out[9] = t278;
+        out[10] = t279;
+        out[11] = t280;
+        out[12] = t270;
+        out[13] = t277;
         out[14] = 0.5*(dyn_jv2_0*dyn_jv2_0) + 0.5*(dyn_jv2_1*dyn_jv2_1) + 0.5*(dyn_jv2_2*dyn_jv2_2) + 0.000604*(dyn_jw2_0*dyn_jw2_0) + 0.001071*(dyn_jw2_1*dyn_jw2_1) + 0.001667*(dyn_jw2_2*dyn_jw2_2);
-        out[15] = t278;
-        out[16] = t279;
-        out[17] = t280;
-        out[18] = t259;
-        out[19] = t269;
-        out[20] = t278;
-        out[21] = 0.5*(dyn_jv3_0*dyn_jv3_0) + 0.5*(dyn_jv3_1*dyn_jv3_1) + 0.5*(dyn_jv3_2*dyn_jv3_2) + 0.001071*(dyn_jw3_1*dyn_jw3_1) + 0.001667*(t29*t29) + 0.000604*(t88*t88);
-        out[22] = t284;
-        out[23] = t285;
-        out[24] = t260;
-        out[25] = t270;
-        out[26] = t279;
-        out[27] = t284;
+        out[15] = t284;
+        out[16] = t285;
+        out[17] = t286;
+        out[18] = t271;
+        out[19] = t278;
+        out[20] = t284;
+        out[21] = 0.5*(dyn_jv3_0*dyn_jv3_0) + 0.5*(dyn_jv3_1*dyn_jv3_1) + 0.5*(dyn_jv3_2*dyn_jv3_2) + 0.001071*(dyn_jw3_1*dyn_jw3_1) + 0.000604*(t126*t126) + 0.001667*(t29*t29);
+        out[22] = t287;
+        out[23] = t288;
+        out[24] = t272;
+        out[25] = t279;
+        out[26] = t285;
+        out[27] = t287;
         out[28] = 0.5*(dyn_jv4_0*dyn_jv4_0) + 0.5*(dyn_jv4_1*dyn_jv4_1) + 0.5*(dyn_jv4_2*dyn_jv4_2) + 0.001071*(t21*t21) + 0.000604*(t27*t27);
         out[29] = t289;
-        out[30] = t261;
-        out[31] = t271;
-        out[32] = t280;
-        out[33] = t285;
+        out[30] = t273;
+        out[31] = t280;
+        out[32] = t286;
+        out[33] = t288;
         out[34] = t289;
         out[35] = 0.5*(dyn_jv5_0*dyn_jv5_0) + 0.5*(dyn_jv5_1*dyn_jv5_1) + 0.5*(dyn_jv5_2*dyn_jv5_2) + 0.001667;
     }
@@ -1580,8 +1551,8 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     if (want & 0x2000u) {
         const double t290 = qd4*t27;
         const double t291 = qd3*t29 + qd5;
-        const double t292 = qd1*t69;
-        const double t293 = t23*t69;
+        const double t292 = qd1*t125;
+        const double t293 = t125*t23;
         const double t294 = q1*qd0;
         const double t295 = q2*qd2*t293;
         const double t296 = t23*t32;
@@ -1591,14 +1562,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t300 = q1*qd2;
         const double t301 = t299*t300;
         const double t302 = q0*qd0;
-        const double t303 = (t69*t69);
+        const double t303 = (t125*t125);
         const double t304 = 2.0*t303;
         const double t305 = (q1*q1);
         const double t306 = t23*t304;
         const double t307 = t305*t306;
         const double t308 = t23*t292;
         const double t309 = (1.0/(t22*t22*t22));
-        const double t310 = t309*t69;
+        const double t310 = t125*t309;
         const double t311 = t300*t310;
         const double t312 = q0*q2;
         const double t313 = (q0*q0);
@@ -1621,13 +1592,13 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t330 = q2*t320;
         const double t331 = t294*t326;
         const double t332 = qd3*t24;
-        const double dyn_w_0 = dyn_jw0_0*qd0 + dyn_jw1_0*qd1 + dyn_jw2_0*qd2 + qd3*t88 + t290;
+        const double dyn_w_0 = dyn_jw0_0*qd0 + dyn_jw1_0*qd1 + dyn_jw2_0*qd2 + qd3*t126 + t290;
         const double dyn_w_1 = dyn_jw0_1*qd0 + dyn_jw1_1*qd1 + dyn_jw2_1*qd2 + dyn_jw3_1*qd3 + qd4*t21;
         const double dyn_w_2 = dyn_jw0_2*qd0 + dyn_jw1_2*qd1 + dyn_jw2_2*qd2 + t291;
         const double dyn_w1_0 = q0*t293*t294 + q1*t295 - t22*t292;
         const double dyn_w1_1 = -q0*t297 + q2*qd0*t23*t32;
         const double dyn_w1_2 = -q0*t301 + q1*q2*qd0*t298*t32;
-        const double dyn_dw1_0 = qd0*(2.0*q0*qd1*t22*t303 - q0*t308 + q1*qd0*t23*t69 - t300*t315 - t306*t314 - t310*t314 - t311*t312) + qd1*(q1*qd1*t22*t304 - q2*qd2*t307 + t293*t302 + t295 - t302*t307) + qd2*(q1*qd2*t23*t69 + 2.0*q2*qd1*t22*t303 - q2*t308 - t294*t315 - t300*t306*t317 - t310*t316 - t311*t317);
+        const double dyn_dw1_0 = qd0*(2.0*q0*qd1*t22*t303 - q0*t308 + q1*qd0*t125*t23 - t300*t315 - t306*t314 - t310*t314 - t311*t312) + qd1*(q1*qd1*t22*t304 - q2*qd2*t307 + t293*t302 + t295 - t302*t307) + qd2*(q1*qd2*t125*t23 + 2.0*q2*qd1*t22*t303 - q2*t308 - t294*t315 - t300*t306*t317 - t310*t316 - t311*t317);
         const double dyn_dw1_1 = qd0*(qd2*t23*t313*t318 + qd2*t309*t313*t32 - t297 - t319*t325 - t322*t325) + qd1*(-t294*t321 + t319*t320) + qd2*(q2*t322*t323 + qd0*t296 - t319*t324 + t321*t323 - t322*t324);
         const double dyn_dw1_2 = qd0*(q1*qd2*t298*t313*t318 + 2.0*q1*qd2*t313*t32*t328 - t301 - t312*t331 - t316*t329) + qd1*(q2*qd0*t299 - q2*qd0*t327 - t299*t323 + t323*t327) + qd2*(t294*t299 - t294*t317*t329 - t317*t331 + t326*t330 + t329*t330);
         const double dyn_w2_0 = t21*t332 + t290;
@@ -1656,10 +1627,10 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t348 = 0.001071*dyn_alpha_1 - 0.0010630000000000001*dyn_w_0*dyn_w_2;
         const double t349 = 0.001667*dyn_alpha_2 + 0.00046699999999999986*dyn_w_0*dyn_w_1;
         out[0] = dyn_acc_0*t251 + dyn_acc_1*t252 + dyn_acc_2*t253 + dyn_jw0_0*t347 + dyn_jw0_1*t348 + dyn_jw0_2*t349;
-        out[1] = dyn_acc_0*t262 + dyn_acc_1*t263 + dyn_acc_2*t264 + dyn_jw1_0*t347 + dyn_jw1_1*t348 + dyn_jw1_2*t349;
-        out[2] = dyn_acc_0*t272 + dyn_acc_1*t273 + dyn_acc_2*t274 + dyn_jw2_0*t347 + dyn_jw2_1*t348 + dyn_jw2_2*t349;
-        out[3] = dyn_acc_0*t281 + dyn_acc_1*t282 + dyn_acc_2*t283 + dyn_jw3_1*t348 + t29*t349 + t347*t88;
-        out[4] = dyn_acc_0*t286 + dyn_acc_1*t287 + dyn_acc_2*t288 + t21*t348 + t27*t347;
+        out[1] = dyn_acc_0*t254 + dyn_acc_1*t255 + dyn_acc_2*t256 + dyn_jw1_0*t347 + dyn_jw1_1*t348 + dyn_jw1_2*t349;
+        out[2] = dyn_acc_0*t257 + dyn_acc_1*t258 + dyn_acc_2*t259 + dyn_jw2_0*t347 + dyn_jw2_1*t348 + dyn_jw2_2*t349;
+        out[3] = dyn_acc_0*t260 + dyn_acc_1*t261 + dyn_acc_2*t262 + dyn_jw3_1*t348 + t126*t347 + t29*t349;
+        out[4] = dyn_acc_0*t263 + dyn_acc_1*t264 + dyn_acc_2*t265 + t21*t348 + t27*t347;
         out[5] = 0.5*dyn_acc_0*dyn_jv5_0 + 0.5*dyn_acc_1*dyn_jv5_1 + 0.5*dyn_acc_2*dyn_jv5_2 + t349;
     }
     if (want & 0x324000u) {
@@ -1742,22 +1713,12 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     if (want & 0x220000u) {
         half_angle0_2 = (0.5)*z5_1 - 0.2;
         sin_half0_2 = sin(half_angle0_2);
-    }
-    if (want & 0x20000u) {
-        cos_half0_2 = cos(half_angle0_2);
-    }
-    if (want & 0x220000u) {
         inv_gap0_2 = (1.0/gap0_2);
         inv_gap1_2 = (1.0/gap1_2);
         inv_gap2_2 = (1.0/gap2_2);
         inv_gap3_2 = (1.0/gap3_2);
         inv_gap4_2 = (1.0/gap4_2);
-        sin_half_sq0_2 = (sin_half0_2*sin_half0_2);
-    }
-    if (want & 0x20000u) {
-        sin_cos_half0_2 = cos_half0_2*sin_half0_2;
-    }
-    if (want & 0x220000u) {
+        const double sin_half_sq0_2 = (sin_half0_2*sin_half0_2);
         const double t386 = z0_1 - 0.15480287244771676;
         const double f_sq0_2 = inv_gap0_2*(t386*t386);
         const double t387 = z1_1 + 0.13312559237273455;
@@ -1771,13 +1732,15 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         t390 = phi_bar_2 + 1.0;
     }
     if (want & 0x20000u) {
+        const double cos_half0_2 = cos(half_angle0_2);
+        const double sin_cos_half0_2 = cos_half0_2*sin_half0_2;
         const double t391 = (1.0/(t390*t390));
         const double t392 = (inv_gap0_2*inv_gap0_2)*t391*(1.0 - 0.15480287244771676*z0_1)*(z0_1 - 0.15480287244771676);
         const double t393 = (inv_gap1_2*inv_gap1_2)*t391*(0.13312559237273455*z1_1 + 1.0)*(z1_1 + 0.13312559237273455);
         const double t394 = 1.0*t391;
         out[0] = -jm0*t392 - qd0;
         out[1] = -jm7*t393 - qd1;
-        out[2] = -2.0*(inv_gap2_2*inv_gap2_2)*t391*z2_1 + t218*t392 + t220*t393 + t226;
+        out[2] = -2.0*(inv_gap2_2*inv_gap2_2)*t391*z2_1 + t223*t392 + t224*t393 + t226;
         out[3] = -(inv_gap3_2*inv_gap3_2)*t394*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1) - qd3;
         out[4] = -(inv_gap4_2*inv_gap4_2)*t394*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05) - qd4;
         out[5] = -qd5 - sin_cos_half0_2*t391;
@@ -1785,14 +1748,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     if (want & 0x40000u) {
         const double t395 = 1.024552298872849*jm0*jm2;
         const double t396 = 1.0180421743973176*jm7*jm8;
-        out[0] = 1.024552298872849*t217;
+        out[0] = 1.024552298872849*t221;
         out[1] = 0.0;
         out[2] = t395;
         out[3] = 0.0;
         out[4] = 0.0;
         out[5] = 0.0;
         out[6] = 0.0;
-        out[7] = 1.0180421743973176*t219;
+        out[7] = 1.0180421743973176*t222;
         out[8] = t396;
         out[9] = 0.0;
         out[10] = 0.0;
@@ -1836,7 +1799,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t398 = (inv_gap1_1*inv_gap1_1)*(0.13312559237273455*zg1 + 1.0)*(zg1 + 0.13312559237273455);
         out[0] = jm0*t397;
         out[1] = jm7*t398;
-        out[2] = 2.0*(inv_gap2_1*inv_gap2_1)*zg2 - t218*t397 - t220*t398;
+        out[2] = 2.0*(inv_gap2_1*inv_gap2_1)*zg2 - t223*t397 - t224*t398;
         out[3] = 1.0*(inv_gap3_1*inv_gap3_1)*(1.0 - 0.2*zg3)*(0.5*zg3 - 0.1);
         out[4] = 1.0*(inv_gap4_1*inv_gap4_1)*(0.1*zg4 + 1.0)*(0.5*zg4 + 0.05);
         out[5] = sin_cos_half0_1;

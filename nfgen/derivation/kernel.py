@@ -14,6 +14,7 @@ prints once), and each function's own kernel from the same steps.
 from __future__ import annotations
 
 import bisect
+import heapq
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from functools import lru_cache
@@ -637,6 +638,74 @@ def _after_own_guards(tagged: list) -> list:
     return [(frozenset(items[k][0]), items[k][1]) for _, k in order]
 
 
+#: How far ahead (in the family's order) `_grouped` takes a step to join the run before it.
+GROUPING_REACH = 128
+
+
+def _grouped(tagged: list) -> list:
+    """The family's steps with those between two guards reordered so that steps the same members
+    need come together (the C target tests ``want`` once per run of them): a stable list
+    schedule that takes, of the steps whose definitions have all been taken, the first one with
+    the members of the step taken last, else the first one.  Guards keep their places, so no
+    step moves across a guard and each member's steps keep the guards `_after_own_guards` gave
+    them; a stretch that defines a symbol twice (copies for disjoint members) keeps its order."""
+    out, start = [], 0
+    for end in [i for i, (_, step) in enumerate(tagged) if isinstance(step, Guard)] + [len(tagged)]:
+        out += _scheduled(tagged[start:end])
+        if end < len(tagged):
+            out.append(tagged[end])
+        start = end + 1
+    return out
+
+
+def _scheduled(stretch: list) -> list:
+    """`_grouped`'s schedule of one stretch of `Let`s and `Store`s between guards."""
+    defined = [step.symbol for _, step in stretch if isinstance(step, Let)]
+    if len(stretch) < 3 or len(set(defined)) < len(defined):
+        return stretch
+    at = {sym: i for i, sym in enumerate(s.symbol if isinstance(s, Let) else None for _, s in stretch)
+          if sym is not None}
+    waits = [0] * len(stretch)
+    readers: dict[int, list[int]] = {}
+    last_store: dict[frozenset, int] = {}     # a member's stores keep their order (`_member` reads it)
+    for i, (members, step) in enumerate(stretch):
+        before = {at.get(sym) for sym in step_reads(step)}
+        if isinstance(step, Store):
+            before.add(last_store.get(members))
+            last_store[members] = i
+        for j in before:
+            if j is not None and j < i:
+                waits[i] += 1
+                readers.setdefault(j, []).append(i)
+    ready_all: list[int] = []
+    ready_by: dict[frozenset, list[int]] = {}
+    for i, n in enumerate(waits):
+        if n == 0:
+            heapq.heappush(ready_all, i)
+            heapq.heappush(ready_by.setdefault(stretch[i][0], []), i)
+    taken = [False] * len(stretch)
+    out, current = [], None
+    while len(out) < len(stretch):
+        same = ready_by.get(current)
+        while same and taken[same[0]]:
+            heapq.heappop(same)
+        while taken[ready_all[0]]:
+            heapq.heappop(ready_all)
+        if same and same[0] - ready_all[0] <= GROUPING_REACH:
+            i = heapq.heappop(same)
+        else:
+            i = heapq.heappop(ready_all)
+        taken[i] = True
+        current = stretch[i][0]
+        out.append(stretch[i])
+        for r in readers.get(i, ()):
+            waits[r] -= 1
+            if waits[r] == 0:
+                heapq.heappush(ready_all, r)
+                heapq.heappush(ready_by.setdefault(stretch[r][0], []), r)
+    return out
+
+
 def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
     """Lower ``fns`` (at most one output each) together: their layers in one sequence (each
     distinct layer lowered once), their guards merged (`_merged_checks`), one CSE over all guards
@@ -658,7 +727,7 @@ def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
     steps, origins = _place(name, definitions, groups)
     steps, hoisted = _hoist_power_bases(steps)
     tagged, readers = _tagged(steps, [group_members[g] for g in origins])
-    tagged = _after_own_guards(tagged)
+    tagged = _grouped(_after_own_guards(tagged))
     steps = _renumber([step for _, step in tagged], temporaries | hoisted)
     names = tuple(fn.name for fn in fns)
     tagged = tuple((frozenset(names[m] for m in members), step) for (members, _), step in zip(tagged, steps))
