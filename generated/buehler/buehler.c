@@ -394,9 +394,11 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     }
     if (want & 0xd00u) {
         const double sin_cos_half0 = t58*turned_v0;
+        const double dphi_bar_dz0 = (inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575);
+        const double dphi_bar_dz1 = (inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16);
         const double t64 = (1.0/(t63*t63));
-        const double t65 = 0.00423728813559322*(inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16);
-        const double t66 = 0.004098360655737705*(inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575);
+        const double t65 = 0.00423728813559322*dphi_bar_dz1;
+        const double t66 = 0.004098360655737705*dphi_bar_dz0;
         const double t67 = (inv_radius0*inv_radius0);
         const double t68 = t67*w0;
         const double t69 = t67*w1;

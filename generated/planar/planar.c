@@ -47,8 +47,8 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     double lateral0 = 0.0, lateral2 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, e0 = 0.0, e3 = 0.0, e1 = 0.0;
     double e2 = 0.0, image_margin0 = 0.0, image_margin1 = 0.0, image_margin2 = 0.0, image_margin3 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0;
     double t5 = 0.0, t6 = 0.0, t7 = 0.0, t8 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0;
-    double s_2 = 0.0, collar_product_2 = 0.0, w_2 = 0.0, s = 0.0, collar_product = 0.0, w = 0.0, t46 = 0.0, t47 = 0.0;
-    double t48 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
+    double s_2 = 0.0, collar_product_2 = 0.0, w_2 = 0.0, s = 0.0, collar_product = 0.0, w = 0.0, t43 = 0.0, t44 = 0.0;
+    double t45 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
     if ((want & 0x7f9bu) && !planar_finite(q, 3)) {
         planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
@@ -260,39 +260,39 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     }
     if (want & 0xd00u) {
         const double t30 = pow(w, -1.2);
-        const double t31 = e1 + 0.05;
+        const double t31 = e2 + 0.05;
         const double t32 = e3 + 0.05;
         const double t33 = e0 + 0.05;
-        const double t34 = image_margin0*image_margin1*image_margin3*t31*t32*t33;
-        const double t35 = image_margin2*t34;
-        const double t36 = e2 + 0.05;
-        const double t37 = image_margin0*image_margin2*image_margin3*t32*t33*t36;
-        const double t38 = image_margin1*t37;
-        const double t39 = t34*t36;
-        const double t40 = t31*t37;
-        const double t41 = (0.2)*s;
-        const double t42 = t30*(2.0*collar_product*y1 - t41*(-t35 + t38 - t39 + t40));
-        const double t43 = t30*(collar_product*(2.0*y0 + 0.2) - t41*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t38 - t40));
-        const double t44 = image_margin0*image_margin1*image_margin2*t31*t33*t36;
-        const double t45 = t30*(collar_product*(2.0*y2 - 0.25) - t41*(-image_margin3*t44 - t32*t44 + t35 + t39));
-        t46 = t2*t43 + t42*t5 + t45*t7;
-        t47 = t3*t43 + t42*t6 + t45*t8;
-        t48 = t4*t43 + t45*t9;
+        const double t34 = image_margin0*image_margin2*image_margin3*t31*t32*t33;
+        const double t35 = image_margin1*t34;
+        const double t36 = e1 + 0.05;
+        const double t37 = t34*t36;
+        const double t38 = (0.2)*s;
+        const double t39 = image_margin0*image_margin1*image_margin3*t32*t33*t36;
+        const double t40 = image_margin2*t39;
+        const double t41 = t31*t39;
+        const double t42 = image_margin0*image_margin1*image_margin2*t31*t33*t36;
+        const double dphi_dz0 = t30*(collar_product*(2.0*y0 + 0.2) - t38*(image_margin0*image_margin1*image_margin2*image_margin3*t31*t32*t36 + image_margin1*image_margin2*image_margin3*t31*t32*t33*t36 - t35 - t37));
+        const double dphi_dz1 = t30*(2.0*collar_product*y1 - t38*(t35 + t37 - t40 - t41));
+        const double dphi_dz2 = t30*(collar_product*(2.0*y2 - 0.25) - t38*(-image_margin3*t42 - t32*t42 + t40 + t41));
+        t43 = dphi_dz0*t2 + dphi_dz1*t5 + dphi_dz2*t7;
+        t44 = dphi_dz0*t3 + dphi_dz1*t6 + dphi_dz2*t8;
+        t45 = dphi_dz0*t4 + dphi_dz2*t9;
     }
     if (want & 0x100u) {
-        out[0] = t46;
-        out[1] = -t47;
-        out[2] = t48;
+        out[0] = t43;
+        out[1] = -t44;
+        out[2] = t45;
     }
     if (want & 0x400u) {
-        out[0] = -t46;
-        out[1] = t47;
-        out[2] = -t48;
+        out[0] = -t43;
+        out[1] = t44;
+        out[2] = -t45;
     }
     if (want & 0x800u) {
-        out[0] = -qd0 - t46;
-        out[1] = -qd1 + t47;
-        out[2] = -qd2 - t48;
+        out[0] = -qd0 - t43;
+        out[1] = -qd1 + t44;
+        out[2] = -qd2 - t45;
     }
     if (want & 0x5000u) {
         dyn_jv2_0 = -0.02*t0;
@@ -315,9 +315,9 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         out[2] = 0.0;
     }
     if (want & 0x4000u) {
-        const double t49 = 0.02*(qd2*qd2);
-        const double dyn_acc_0 = -t1*t49;
-        const double dyn_acc_1 = -t0*t49;
+        const double t46 = 0.02*(qd2*qd2);
+        const double dyn_acc_0 = -t1*t46;
+        const double dyn_acc_1 = -t0*t46;
         out[0] = dyn_acc_0;
         out[1] = dyn_acc_1;
         out[2] = dyn_acc_0*dyn_jv2_0 + dyn_acc_1*dyn_jv2_1;

@@ -96,7 +96,8 @@ def nf_of_q(model: ModelSpace, pull, at=None):
     Returns (the extra layers of intermediates, after the model's, phi, D_q phi^T).
     """
     if model.limits is None:
-        return (), model.nf, pull(model.nf_gradient.xreplace(at or {}))
+        layer, col = _named_column(model.nf_gradient.xreplace(at or {}), "dphi_dz")
+        return (layer,), model.nf, pull(col)
     total = sp.Symbol("phi_total", real=True)
     layers, gradient_bar = phi_bar_gradient_of_q(model, pull, at)
     layers += (((total, model.phi_bar + model.limits.beta),),)
@@ -106,10 +107,20 @@ def nf_of_q(model: ModelSpace, pull, at=None):
 def phi_bar_gradient_of_q(model: ModelSpace, pull, at=None):
     """D_q phi-bar^T = pull(Dphi-bar^T) (+ D_q beta^T for joint limits), the numerator of D_q phi^T
     in `nf_of_q`, and the layers of the limit terms it reads.  ``pull`` and ``at`` as there."""
-    gradient = pull(model.phi_bar_gradient.xreplace(at or {}))
+    layer, col = _named_column(model.phi_bar_gradient.xreplace(at or {}), "dphi_bar_dz")
+    gradient = pull(col)
     if model.limits is None:
-        return (), gradient
-    return (model.limits.bindings,), gradient + model.limits.gradient
+        return (layer,), gradient
+    return (layer, model.limits.bindings), gradient + model.limits.gradient
+
+
+def _named_column(col: sp.Matrix, prefix: str):
+    """(a layer naming the entries of ``col`` prefix0, prefix1, ..., the column of those names;
+    a constant entry stays): a pull-back reads each entry several times (once per joint and
+    entry of a wrench), and a name keeps its expressions small to build, match and CSE."""
+    names = symbols(prefix, len(col))
+    layer = tuple((n, e) for n, e in zip(names, col) if not e.is_number)
+    return layer, sp.Matrix([e if e.is_number else n for n, e in zip(names, col)])
 
 
 def controller_gains(spec: Spec) -> tuple[list[list[float]], list[list[float]]]:

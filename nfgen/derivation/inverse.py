@@ -16,7 +16,7 @@ from nfgen.derivation.functions import (Chart, _checks, _column, _matrix, domain
                                         phi_bar_gradient_of_q)
 from nfgen.derivation.kernel import Arg
 from nfgen.geometry import Condition, Geometry
-from nfgen.geometry.kinematics import body_covector, body_twist_derivatives
+from nfgen.geometry.kinematics import body_twist_derivatives, pose_wrench
 from nfgen.model_space import ModelSpace
 from nfgen.derivation.position_command import POSITION_COMMAND
 from nfgen.spec.model import Spec
@@ -42,15 +42,15 @@ def body_twist_jacobian(geometry: Geometry, model: ModelSpace) -> sp.Matrix:
                           body_twist_derivatives(Hm))
 
 
-def pose_entry_jacobian(geometry: Geometry, model: ModelSpace) -> sp.Matrix:
-    """Dz / dH: z = f(H) in the 12 entries of H's first three rows (row-major), so that Dphi~ Dz/dH
-    is the covector on the pose that `kinematics.pose_wrench` turns into a wrench."""
-    return total_jacobian(sp.Matrix(model.z), list(sp.Matrix(4, 4, geometry.pose)[:3, :]), model.spatial.from_pose)
-
-
-def _cotangent(Dz_H: sp.Matrix, col: sp.Matrix) -> sp.Matrix:
-    """Dz/dH^T col as the 3 x 4 matrix of partial derivatives in H's entries."""
-    return sp.Matrix(3, 4, list(matmul(Dz_H.T, col)))
+def spatial_wrenches(geometry: Geometry, model: ModelSpace) -> sp.Matrix:
+    """Df along the spatial twists of the pose, NZ x 6: row i the wrench (f, tau) of
+    `kinematics.pose_wrench` that dz_i / dH (z = f(H) in the 12 entries of H's first three rows)
+    is.  D_q(f o h)^T col = J_s^T (Df_spatial^T col), the 6-vector first, as with Df_body; each of
+    its entries reads col once per model coordinate."""
+    Hm = sp.Matrix(4, 4, geometry.pose)
+    Dz_H = total_jacobian(sp.Matrix(model.z), list(Hm[:3, :]), model.spatial.from_pose)
+    rows = [sp.Matrix.vstack(*pose_wrench(Hm, sp.Matrix(3, 4, list(Dz_H.row(i))))).T for i in range(Dz_H.rows)]
+    return sp.Matrix.vstack(*rows)
 
 
 def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
@@ -63,8 +63,8 @@ def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
     extras = {}
     if geometry.body_jacobian is not None:
         extras["Df_body"] = body_twist_jacobian(geometry, model)
-        Dz_H = extras["Dz_H"] = pose_entry_jacobian(geometry, model)
-        pull = lambda col: geometry.body_jacobian.pull_pose_cotangent(_cotangent(Dz_H, col))   # noqa: E731
+        Df_spatial = extras["Df_spatial"] = spatial_wrenches(geometry, model)
+        pull = lambda col: geometry.body_jacobian.projected(matmul(Df_spatial.T, col))   # noqa: E731
     else:
         pull = lambda col: matmul(D_fh.T, col)   # noqa: E731
     return Chart(layers, tuple(checks), conditions, _column(sp.Matrix(model.z)), D_fh, pull, None, POSE_DOCS,
@@ -98,8 +98,7 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
     if Df_body is not None:
         world = geometry.world
         # -J_b^T (Df^T Dphi-bar^T): the gradient along the body twist first (6 numbers), then J_b^T
-        Dz_H, Hm = chart.extras["Dz_H"], sp.Matrix(4, 4, geometry.pose)
-        pull = lambda col: world.body_jacobian.transpose_times(body_covector(Hm, _cotangent(Dz_H, col)))  # noqa: E731
+        pull = lambda col: world.body_jacobian.transpose_times(matmul(Df_body.T, col))   # noqa: E731
         limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
         push = -grad_m
         measured_layers = (world.bindings, from_pose_m, measured_bindings) + limit_m

@@ -169,22 +169,27 @@ class BodyJacobian:
         R = self.H[:3, :3]
         return self._projected(matmul(R, xi[:3, :]), matmul(R, xi[3:, :]))
 
-    def pull_pose_cotangent(self, C: sp.Matrix) -> sp.Matrix:
-        """D_q(s o H)^T for a function s of the pose whose partial derivatives in the entries
-        of H are ``C`` (3 x 4, dR and dT): the wrench of `pose_wrench` projected on each joint, in
-        the frame H and the joint axes are written in (no rotation to the body and back)."""
-        return self._projected(*pose_wrench(self.H, C))
+    def projected(self, wrench: sp.Matrix) -> sp.Matrix:
+        """J_s^T (f, tau): a wrench in the frame H and the joint axes are written in (`pose_wrench`)
+        projected on each joint, with no rotation to the body frame and back."""
+        return self._projected(wrench[:3, :], wrench[3:, :])
 
     def _projected(self, f: sp.Matrix, tau: sp.Matrix) -> sp.Matrix:
         """Each joint's share of the wrench (f, tau about T): w_k . ((T - p_k) x f + tau) for a
-        revolute joint, w_k . f for a prismatic one (times its sign in the spec)."""
+        revolute joint, w_k . f for a prismatic one (times its sign in the spec), each entry
+        built as one sum of its products (SymPy's Matrix cross and dot re-flatten each partial
+        sum: a tenth of a second for the PUMA's three pull-backs)."""
         T = self.H[:3, 3]
-        out = sp.zeros(len(self.q), 1)
+        out = [sp.Integer(0)] * len(self.q)
         for ax in self.axes:
             k = list(self.q).index(ax.joint)
-            moment = (T - ax.p).cross(f) + tau if ax.kind.startswith("rot_") else f
-            out[k] += constant(ax.sign) * ax.axis.dot(moment)
-        return out
+            w, moment = ax.axis, f
+            if ax.kind.startswith("rot_"):
+                d = [T[i] - ax.p[i] for i in range(3)]
+                moment = [sp.Add(d[b] * f[c], -(d[c] * f[b]), tau[a]) for a, b, c in ((0, 1, 2), (1, 2, 0), (2, 0, 1))]
+            entry = sp.Add(*(w[a] * moment[a] for a in range(3) if w[a] != 0))
+            out[k] += entry if ax.sign == 1 else constant(ax.sign) * entry
+        return sp.Matrix(out)
 
 
 def pose_wrench(H: sp.Matrix, C: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
@@ -198,14 +203,6 @@ def pose_wrench(H: sp.Matrix, C: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
     for c in range(3):
         tau += R[:, c].cross(C[:, c])
     return C[:, 3], tau
-
-
-def body_covector(H: sp.Matrix, C: sp.Matrix) -> sp.Matrix:
-    """The covector C on the entries of H as a body-frame covector xi = (R^T f, R^T tau) (of
-    `pose_wrench`): Df_body^T for the body twist H exp([xi]^) without forming Df_body."""
-    R = H[:3, :3]
-    f, tau = pose_wrench(H, C)
-    return sp.Matrix.vstack(matmul(R.T, f), matmul(R.T, tau))
 
 
 def body_jacobian(transforms, joints: dict, q, prefix: str = "link"):
