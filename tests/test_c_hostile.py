@@ -180,6 +180,37 @@ def test_fast_math_still_refuses_non_finite_inputs(generated, tmp_path, compiler
                 assert np.all(np.isnan(out))
 
 
+@pytest.mark.parametrize("flags", [["-O2"], ["-O3", "-ffast-math"]])
+def test_every_non_finite_entry_is_refused_at_a_point_of_d(generated, tmp_path, rng, flags):
+    """From a valid input at a point of D, each entry of each input in turn made NaN, +inf and
+    -inf: every function refuses with NONFINITE and NaN outputs (a predicate: false).  An entry
+    that a family member's guards refuse is not tested before them (kernel._covered): this holds
+    the guards and the refusal path to the contract, and -ffast-math to its full tests."""
+    name, directory, manifest = generated
+    py = load_python(directory / f"{name}.py", f"{name}_entries")
+    module = CModule(compile_shared(directory / f"{name}.c", tmp_path, flags), manifest)
+    q = sample_domain(py, 1, rng, 0.05)[0]
+    checked = 0
+    for f in manifest["functions"]:
+        names = [n for n, _ in f["inputs"]]
+        if not set(names) <= {"q", "qdot", "z", "H"}:
+            continue
+        base = [np.asarray(valid_input(py, n, q, rng), dtype=float).ravel() for n in names]
+        for k, value in enumerate(base):
+            for i in range(value.size):
+                for bad in (np.nan, np.inf, -np.inf):
+                    args = [v.copy() for v in base]
+                    args[k][i] = bad
+                    rc, out = module.call(f["name"], *args)
+                    if is_predicate(f):
+                        assert rc == 0, (f["name"], names[k], i, bad)
+                    else:
+                        assert rc == manifest["errors"]["NONFINITE"] and np.all(np.isnan(out)), \
+                            (f["name"], names[k], i, bad, rc)
+                    checked += 1
+    assert checked > 0
+
+
 def test_fast_math_gives_the_same_results_on_valid_inputs(generated, tmp_path, rng):
     """-O3 -ffast-math against -O2, at points of D: the same to 1e-12 relative (see docs/spec.md);
     non-finite inputs are refused in such builds too (the test above)."""

@@ -241,3 +241,24 @@ def test_c_without_inlining_agrees_with_the_inlined_c(build_dir, rng):
             assert rc == rc_fast, (f["name"], q)
             if not is_predicate(f):
                 np.testing.assert_allclose(out, out_fast, rtol=1e-12, atol=1e-15, err_msg=f["name"])
+
+
+def test_an_entry_is_left_to_the_guards_only_where_they_refuse_every_non_finite_value():
+    """kernel._covered, on members whose guards read x = (x0, x1, x2): (1 - x0)(1 + x0) > 0
+    refuses x0 at NaN and both infinities; x1 > 0 alone lets +inf through, x1 + 1 > 0 and 1 - x1 > 0
+    together do not; x0 x2 > 0 reads two inputs, x2 through a root is not a polynomial, so x2 is
+    tested first in every member."""
+    x = sp.symbols("x0:3", real=True)
+    gap, root = sp.Symbol("gap", real=True), sp.Symbol("root", real=True)
+    arg = Arg("x", (3,), x)
+    out = (Arg("y", (1,)), (x[0] + x[1] + x[2],))
+
+    def member(name, layers, conditions):
+        return FunctionDef(name, "", (arg,), layers, (Check(tuple(conditions), "OUTSIDE_DOMAIN"),), (out,))
+
+    fns = [member("box", (((gap, (1 - x[0]) * (1 + x[0])),),), [gap, x[1]]),
+           member("limits", (), [x[1] + 1, 1 - x[1], x[0] * x[2]]),
+           member("rooted", (((root, sp.sqrt(x[2] ** 2 + 1)),),), [2 - root])]
+    family, _ = lower_family("kernels", fns)
+    covered = dict(family.covered)
+    assert covered == {"box": frozenset({("x", 0)}), "limits": frozenset({("x", 1)})}

@@ -8,6 +8,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* A refused test (a guard, a non-finite input or result) is the cold path: laid out of line. */
+#if defined(__GNUC__)
+#define BUEHLER_REFUSED(test) __builtin_expect(!(test), 0)
+#else
+#define BUEHLER_REFUSED(test) (!(test))
+#endif
+
 /* Writes NaN to all n values: outputs are never left holding a plausible number. */
 static void buehler_fill_nan(double *x, int n)
 {
@@ -36,6 +43,26 @@ static int buehler_finite(const double *x, int n)
    bit is `want` into out[0..n-1] (n doubles), each block of steps tested against the members that need it.
    Inlined into each member's function below (GCC, Clang, when optimising), `want` is a constant there and
    each keeps only its own steps.  Returns BUEHLER_OK or the member's error, with out NaN. */
+/* A refused guard's error, or NONFINITE where an input is NaN or infinite: an entry that a
+   member's guards refuse whenever it is not finite is not tested before them (IEEE comparisons
+   only; -ffinite-math-only tests every entry first). */
+static int buehler_kernels_refusal(int error, const double *q, const double *y, const double *z, const double *qdot)
+{
+    if (q != NULL && !buehler_finite(q, 3)) {
+        return BUEHLER_ERR_NONFINITE;
+    }
+    if (y != NULL && !buehler_finite(y, 3)) {
+        return BUEHLER_ERR_NONFINITE;
+    }
+    if (z != NULL && !buehler_finite(z, 3)) {
+        return BUEHLER_ERR_NONFINITE;
+    }
+    if (qdot != NULL && !buehler_finite(qdot, 3)) {
+        return BUEHLER_ERR_NONFINITE;
+    }
+    return error;
+}
+
 #if defined(__GNUC__) && defined(__OPTIMIZE__)
 __attribute__((always_inline))
 #endif
@@ -60,6 +87,8 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     double dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0;
     double dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0;
     double dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
+    int error = BUEHLER_OK;
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
     if ((want & 0x7f9bu) && !buehler_finite(q, 3)) {
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
@@ -76,6 +105,28 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
+#else
+    if ((want & 0x7003u) && !buehler_finite(q, 3)) {
+        buehler_fill_nan(out, n);
+        return BUEHLER_ERR_NONFINITE;
+    }
+    if ((want & 0xf98u) && !buehler_finite(q + 2, 1)) {
+        buehler_fill_nan(out, n);
+        return BUEHLER_ERR_NONFINITE;
+    }
+    if ((want & 0x4u) && !buehler_finite(y + 2, 1)) {
+        buehler_fill_nan(out, n);
+        return BUEHLER_ERR_NONFINITE;
+    }
+    if ((want & 0x60u) && !buehler_finite(z + 2, 1)) {
+        buehler_fill_nan(out, n);
+        return BUEHLER_ERR_NONFINITE;
+    }
+    if ((want & 0x4800u) && !buehler_finite(qdot, 3)) {
+        buehler_fill_nan(out, n);
+        return BUEHLER_ERR_NONFINITE;
+    }
+#endif
     if (want & 0x7f9bu) {
         q0 = q[0];
         q1 = q[1];
@@ -105,21 +156,21 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double one_plus_z1_2 = z1_2 + 1.0;
         gap0_2 = one_minus_z0_2*one_plus_z0_2;
         gap1_2 = one_minus_z1_2*one_plus_z1_2;
-        if (!(gap0_2 > 0.0 && gap1_2 > 0.0)) {
-            buehler_fill_nan(out, n);
-            return BUEHLER_ERR_OUTSIDE_MODEL;
+        if (BUEHLER_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0)) {
+            error = BUEHLER_ERR_OUTSIDE_MODEL;
+            goto refused;
         }
     }
     if (want & 0xf98u) {
-        if (!(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
-            buehler_fill_nan(out, n);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        if (BUEHLER_REFUSED(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
+            error = BUEHLER_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x4u) {
-        if (!(y0_1 - 20.0 > 0.0 && 508.0 - y0_1 > 0.0 && y1_1 - 20.0 > 0.0 && 492.0 - y1_1 > 0.0)) {
-            buehler_fill_nan(out, n);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        if (BUEHLER_REFUSED(y0_1 - 20.0 > 0.0 && 508.0 - y0_1 > 0.0 && y1_1 - 20.0 > 0.0 && 492.0 - y1_1 > 0.0)) {
+            error = BUEHLER_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
         z0_1 = 0.004098360655737705*y0_1 - 1.0819672131147542;
         z1_1 = 0.00423728813559322*y1_1 - 1.0847457627118644;
@@ -129,9 +180,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double one_plus_z1_1 = z1_1 + 1.0;
         const double gap0_1 = one_minus_z0_1*one_plus_z0_1;
         const double gap1_1 = one_minus_z1_1*one_plus_z1_1;
-        if (!(gap0_1 > 0.0 && gap1_1 > 0.0)) {
-            buehler_fill_nan(out, n);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        if (BUEHLER_REFUSED(gap0_1 > 0.0 && gap1_1 > 0.0)) {
+            error = BUEHLER_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x7f9bu) {
@@ -149,9 +200,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     if (want & 0xf9bu) {
         frame3_22 = -frame2_21*t2 - 0.5403023058681398*t3;
         r2 = frame2_23 + 0.5*frame3_22;
-        if (!(r2 > 0.0)) {
-            buehler_fill_nan(out, n);
-            return BUEHLER_ERR_NOT_VISIBLE;
+        if (BUEHLER_REFUSED(r2 > 0.0)) {
+            error = BUEHLER_ERR_NOT_VISIBLE;
+            goto refused;
         }
         frame2_03 = -0.02*t0;
         frame2_11 = 0.5403023058681398*t0;
@@ -164,24 +215,24 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     }
     if (want & 0xf9bu) {
         r1 = frame2_13 + 0.5*frame3_12;
-        if (!(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
-            buehler_fill_nan(out, n);
-            return BUEHLER_ERR_NOT_VISIBLE;
+        if (BUEHLER_REFUSED(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
+            error = BUEHLER_ERR_NOT_VISIBLE;
+            goto refused;
         }
         t4 = (1.0/r2);
         t5 = 1400.0*r0 + 264.0*r2;
         t6 = 1400.0*r1 + 256.0*r2;
         y0 = t4*t5;
         y1 = t4*t6;
-        if (!(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
-            buehler_fill_nan(out, n);
-            return BUEHLER_ERR_NOT_VISIBLE;
+        if (BUEHLER_REFUSED(y0 > 0.0 && 528.0 - y0 > 0.0 && y1 > 0.0 && 512.0 - y1 > 0.0)) {
+            error = BUEHLER_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0xf98u) {
-        if (!(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
-            buehler_fill_nan(out, n);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        if (BUEHLER_REFUSED(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
+            error = BUEHLER_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
         z0 = 0.004098360655737705*y0 - 1.0819672131147542;
         z1 = 0.00423728813559322*y1 - 1.0847457627118644;
@@ -191,9 +242,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double one_plus_z1 = z1 + 1.0;
         gap0 = one_minus_z0*one_plus_z0;
         gap1 = one_minus_z1*one_plus_z1;
-        if (!(gap0 > 0.0 && gap1 > 0.0)) {
-            buehler_fill_nan(out, n);
-            return BUEHLER_ERR_OUTSIDE_DOMAIN;
+        if (BUEHLER_REFUSED(gap0 > 0.0 && gap1 > 0.0)) {
+            error = BUEHLER_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0xd9bu) {
@@ -610,6 +661,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         return BUEHLER_ERR_NUMERIC;
     }
     return BUEHLER_OK;
+refused:        /* a guard failed: its error, or NONFINITE for an input it refused (`_refusal`) */
+    buehler_fill_nan(out, n);
+    return buehler_kernels_refusal(error, q, y, z, qdot);
 }
 
 /* Camera map y = c(q), eqs. (5), (17). */

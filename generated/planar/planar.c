@@ -8,6 +8,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* A refused test (a guard, a non-finite input or result) is the cold path: laid out of line. */
+#if defined(__GNUC__)
+#define PLANAR_REFUSED(test) __builtin_expect(!(test), 0)
+#else
+#define PLANAR_REFUSED(test) (!(test))
+#endif
+
 /* Writes NaN to all n values: outputs are never left holding a plausible number. */
 static void planar_fill_nan(double *x, int n)
 {
@@ -98,7 +105,7 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         margin1_2 = d1_2 - 0.05;
         margin2_2 = d2_2 - 0.05;
         margin3_2 = d3_2 - 0.05;
-        if (!(margin0_2 > 0.0 && margin1_2 > 0.0 && margin2_2 > 0.0 && margin3_2 > 0.0)) {
+        if (PLANAR_REFUSED(margin0_2 > 0.0 && margin1_2 > 0.0 && margin2_2 > 0.0 && margin3_2 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_MODEL;
         }
@@ -112,11 +119,11 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         const double image_margin1_1 = e1_1 - 0.05;
         const double image_margin2_1 = e2_1 - 0.05;
         const double image_margin3_1 = e3_1 - 0.05;
-        if (!(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
+        if (PLANAR_REFUSED(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        if (!(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
+        if (PLANAR_REFUSED(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
@@ -127,7 +134,7 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     if (want & 0xf9bu) {
         depth0 = q1 - 0.2*t0;
         depth2 = q1 + 0.25*t0;
-        if (!(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
+        if (PLANAR_REFUSED(depth0 > 0.0 && q1 > 0.0 && depth2 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_NOT_VISIBLE;
         }
@@ -136,7 +143,7 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         t1 = cos(q2);
     }
     if (want & 0xf9bu) {
-        if (!(-q0*t0 + q1*t1 > 0.0)) {
+        if (PLANAR_REFUSED(-q0*t0 + q1*t1 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_NOT_VISIBLE;
         }
@@ -147,7 +154,7 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         y2 = lateral2/depth2;
         e0 = y0 + 0.6841368083416923;
         e3 = 0.6841368083416923 - y2;
-        if (!(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
+        if (PLANAR_REFUSED(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_NOT_VISIBLE;
         }
@@ -159,11 +166,11 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         image_margin1 = e1 - 0.05;
         image_margin2 = e2 - 0.05;
         image_margin3 = e3 - 0.05;
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+        if (PLANAR_REFUSED(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }
-        if (!(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
+        if (PLANAR_REFUSED(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
         }

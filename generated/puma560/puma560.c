@@ -8,6 +8,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* A refused test (a guard, a non-finite input or result) is the cold path: laid out of line. */
+#if defined(__GNUC__)
+#define PUMA560_REFUSED(test) __builtin_expect(!(test), 0)
+#else
+#define PUMA560_REFUSED(test) (!(test))
+#endif
+
 /* Writes NaN to all n values: outputs are never left holding a plausible number. */
 static void puma560_fill_nan(double *x, int n)
 {
@@ -580,6 +587,29 @@ static int puma560_pose_from_points(const double *y, int n, const double (*body)
    bit is `want` into out[0..n-1] (n doubles), each block of steps tested against the members that need it.
    Inlined into each member's function below (GCC, Clang, when optimising), `want` is a constant there and
    each keeps only its own steps.  Returns PUMA560_OK or the member's error, with out NaN. */
+/* A refused guard's error, or NONFINITE where an input is NaN or infinite: an entry that a
+   member's guards refuse whenever it is not finite is not tested before them (IEEE comparisons
+   only; -ffinite-math-only tests every entry first). */
+static int puma560_kernels_refusal(int error, const double *q, const double *z, const double *qdot, const double *H, const double *zm)
+{
+    if (q != NULL && !puma560_finite(q, 6)) {
+        return PUMA560_ERR_NONFINITE;
+    }
+    if (z != NULL && !puma560_finite(z, 6)) {
+        return PUMA560_ERR_NONFINITE;
+    }
+    if (qdot != NULL && !puma560_finite(qdot, 6)) {
+        return PUMA560_ERR_NONFINITE;
+    }
+    if (H != NULL && !puma560_finite(H, 16)) {
+        return PUMA560_ERR_NONFINITE;
+    }
+    if (zm != NULL && !puma560_finite(zm, 6)) {
+        return PUMA560_ERR_NONFINITE;
+    }
+    return error;
+}
+
 #if defined(__GNUC__) && defined(__OPTIMIZE__)
 __attribute__((always_inline))
 #endif
@@ -670,6 +700,8 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     double t806 = 0.0, t807 = 0.0, t814 = 0.0, t815 = 0.0, t816 = 0.0, t819 = 0.0, t820 = 0.0, t821 = 0.0;
     double t822 = 0.0, t823 = 0.0, t824 = 0.0, t828 = 0.0, t829 = 0.0, t833 = 0.0, t834 = 0.0, t835 = 0.0;
     double t836 = 0.0, t837 = 0.0, t838 = 0.0, t839 = 0.0, t840 = 0.0;
+    int error = PUMA560_OK;
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
     if ((want & 0x1be3fcfu) && !puma560_finite(q, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
@@ -690,6 +722,36 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
+#else
+    if ((want & 0x803803u) && !puma560_finite(q, 6)) {
+        puma560_fill_nan(out, n);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if ((want & 0x13e07ccu) && !puma560_finite(q + 5, 1)) {
+        puma560_fill_nan(out, n);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if ((want & 0x88030u) && !puma560_finite(z + 5, 1)) {
+        puma560_fill_nan(out, n);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if ((want & 0x22400u) && !puma560_finite(qdot, 6)) {
+        puma560_fill_nan(out, n);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if ((want & 0x224000u) && (!puma560_finite(H, 11) || !puma560_finite(H + 12, 4))) {
+        puma560_fill_nan(out, n);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if ((want & 0x5d0000u) && !puma560_finite(H, 16)) {
+        puma560_fill_nan(out, n);
+        return PUMA560_ERR_NONFINITE;
+    }
+    if ((want & 0x400000u) && !puma560_finite(zm, 6)) {
+        puma560_fill_nan(out, n);
+        return PUMA560_ERR_NONFINITE;
+    }
+#endif
     if (want & 0x1be3fcfu) {
         q0 = q[0];
         q1 = q[1];
@@ -768,9 +830,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         p5_2_1 = -0.0325*H20_1 - 0.045*H21_1 - t3;
         p6_2_1 = -0.05*H21_1 + t2;
         p7_2_1 = 0.0425*H20_1 + H23_1 - t1;
-        if (!(p0_2_1 > 0.0 && p1_2_1 > 0.0 && p2_2_1 > 0.0 && p3_2_1 > 0.0 && p4_2_1 > 0.0 && p5_2_1 > 0.0 && p6_2_1 > 0.0 && p7_2_1 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_NOT_VISIBLE;
+        if (PUMA560_REFUSED(p0_2_1 > 0.0 && p1_2_1 > 0.0 && p2_2_1 > 0.0 && p3_2_1 > 0.0 && p4_2_1 > 0.0 && p5_2_1 > 0.0 && p6_2_1 > 0.0 && p7_2_1 > 0.0)) {
+            error = PUMA560_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0xf0000u) {
@@ -781,9 +843,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t6 = H12_1*H13_1;
     }
     if (want & 0x10000u) {
-        if (!(t4 + t5 + t6 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_NOT_VISIBLE;
+        if (PUMA560_REFUSED(t4 + t5 + t6 > 0.0)) {
+            error = PUMA560_ERR_NOT_VISIBLE;
+            goto refused;
         }
         const double t7 = 0.0625*H00_1;
         const double t8 = 0.0625*H10_1;
@@ -833,16 +895,16 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         y13_1 = t21*(1000.0*p6_1_1 + 240.0*p6_2_1);
         y14_1 = t22*(1000.0*p7_0_1 + 320.0*p7_2_1);
         y15_1 = t22*(1000.0*p7_1_1 + 240.0*p7_2_1);
-        if (!(y0_1 > 0.0 && 640.0 - y0_1 > 0.0 && y1_1 > 0.0 && 480.0 - y1_1 > 0.0 && y2_1 > 0.0 && 640.0 - y2_1 > 0.0 && y3_1 > 0.0 && 480.0 - y3_1 > 0.0 && y4_1 > 0.0 && 640.0 - y4_1 > 0.0 && y5_1 > 0.0 && 480.0 - y5_1 > 0.0 && y6_1 > 0.0 && 640.0 - y6_1 > 0.0 && y7_1 > 0.0 && 480.0 - y7_1 > 0.0 && y8_1 > 0.0 && 640.0 - y8_1 > 0.0 && y9_1 > 0.0 && 480.0 - y9_1 > 0.0 && y10_1 > 0.0 && 640.0 - y10_1 > 0.0 && y11_1 > 0.0 && 480.0 - y11_1 > 0.0 && y12_1 > 0.0 && 640.0 - y12_1 > 0.0 && y13_1 > 0.0 && 480.0 - y13_1 > 0.0 && y14_1 > 0.0 && 640.0 - y14_1 > 0.0 && y15_1 > 0.0 && 480.0 - y15_1 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_NOT_VISIBLE;
+        if (PUMA560_REFUSED(y0_1 > 0.0 && 640.0 - y0_1 > 0.0 && y1_1 > 0.0 && 480.0 - y1_1 > 0.0 && y2_1 > 0.0 && 640.0 - y2_1 > 0.0 && y3_1 > 0.0 && 480.0 - y3_1 > 0.0 && y4_1 > 0.0 && 640.0 - y4_1 > 0.0 && y5_1 > 0.0 && 480.0 - y5_1 > 0.0 && y6_1 > 0.0 && 640.0 - y6_1 > 0.0 && y7_1 > 0.0 && 480.0 - y7_1 > 0.0 && y8_1 > 0.0 && 640.0 - y8_1 > 0.0 && y9_1 > 0.0 && 480.0 - y9_1 > 0.0 && y10_1 > 0.0 && 640.0 - y10_1 > 0.0 && y11_1 > 0.0 && 480.0 - y11_1 > 0.0 && y12_1 > 0.0 && 640.0 - y12_1 > 0.0 && y13_1 > 0.0 && 480.0 - y13_1 > 0.0 && y14_1 > 0.0 && 640.0 - y14_1 > 0.0 && y15_1 > 0.0 && 480.0 - y15_1 > 0.0)) {
+            error = PUMA560_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0x7e4000u) {
         t23 = (H03_1*H03_1) + (H23_1*H23_1);
-        if (!(H23_1 > 0.0 && t23 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        if (PUMA560_REFUSED(H23_1 > 0.0 && t23 > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
         const double T_norm_1 = sqrt((H13_1*H13_1) + t23);
         const double T_xz_1 = sqrt(t23);
@@ -872,9 +934,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t34 = fabs(z4_1);
     }
     if (want & 0x400000u) {
-        if (!(-t30 + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -t31 + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -t32 + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -t33 + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -t34 + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0_1 - zm0_1) > 0.0 && 0.5 - fabs(z1_1 - zm1_1) > 0.0 && 0.5 - fabs(z2_1 - zm2_1) > 0.0 && 0.5 - fabs(z3_1 - zm3_1) > 0.0 && 0.5 - fabs(z4_1 - zm4_1) > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        if (PUMA560_REFUSED(-t30 + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -t31 + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -t32 + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -t33 + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -t34 + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0_1 - zm0_1) > 0.0 && 0.5 - fabs(z1_1 - zm1_1) > 0.0 && 0.5 - fabs(z2_1 - zm2_1) > 0.0 && 0.5 - fabs(z3_1 - zm3_1) > 0.0 && 0.5 - fabs(z4_1 - zm4_1) > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x224000u) {
@@ -895,9 +957,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         gap4_3 = one_minus_z4_3*one_plus_z4_3;
     }
     if (want & 0x204000u) {
-        if (!(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        if (PUMA560_REFUSED(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x8030u) {
@@ -916,9 +978,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         gap2_4 = one_minus_z2_4*one_plus_z2_4;
         gap3_4 = one_minus_z3_4*one_plus_z3_4;
         gap4_4 = one_minus_z4_4*one_plus_z4_4;
-        if (!(gap0_4 > 0.0 && gap1_4 > 0.0 && gap2_4 > 0.0 && gap3_4 > 0.0 && gap4_4 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_MODEL;
+        if (PUMA560_REFUSED(gap0_4 > 0.0 && gap1_4 > 0.0 && gap2_4 > 0.0 && gap3_4 > 0.0 && gap4_4 > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_MODEL;
+            goto refused;
         }
     }
     if (want & 0x8e3fcfu) {
@@ -984,15 +1046,15 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     if (want & 0x7ccu) {
         t57 = (H03*H03) + (H23*H23);
-        if (!(H23 > 0.0 && t57 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        if (PUMA560_REFUSED(H23 > 0.0 && t57 > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x13e07ccu) {
-        if (!(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        if (PUMA560_REFUSED(q0 + 1.0 > 0.0 && 1.0 - q0 > 0.0 && q1 + 0.2 > 0.0 && 1.8 - q1 > 0.0 && q2 + 4.0 > 0.0 && -q2 - 2.3 > 0.0 && q3 + 1.5 > 0.0 && 1.5 - q3 > 0.0 && q4 - 0.2 > 0.0 && 1.6 - q4 > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x80000u) {
@@ -1011,21 +1073,21 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         gap2_2 = one_minus_z2_2*one_plus_z2_2;
         gap3_2 = one_minus_z3_2*one_plus_z3_2;
         gap4_2 = one_minus_z4_2*one_plus_z4_2;
-        if (!(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        if (PUMA560_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x140000u) {
-        if (!(1.05 - t30 > 0.0 && 1.05 - t31 > 0.0 && 1.05 - t32 > 0.0 && 1.25 - t33 > 0.0 && 1.25 - t34 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        if (PUMA560_REFUSED(1.05 - t30 > 0.0 && 1.05 - t31 > 0.0 && 1.05 - t32 > 0.0 && 1.25 - t33 > 0.0 && 1.25 - t34 > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x20000u) {
-        if (!(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        if (PUMA560_REFUSED(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x7cfu) {
@@ -1086,9 +1148,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         gap2 = one_minus_z2*one_plus_z2;
         gap3 = one_minus_z3*one_plus_z3;
         gap4 = one_minus_z4*one_plus_z4;
-        if (!(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_OUTSIDE_DOMAIN;
+        if (PUMA560_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
+            error = PUMA560_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x6cfu) {
@@ -1108,9 +1170,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         p5_2 = -0.0325*H20 - 0.045*H21 - t71;
         p6_2 = -0.05*H21 + t70;
         p7_2 = 0.0425*H20 + H23 - t69;
-        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0 && p4_2 > 0.0 && p5_2 > 0.0 && p6_2 > 0.0 && p7_2 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_NOT_VISIBLE;
+        if (PUMA560_REFUSED(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0 && p4_2 > 0.0 && p5_2 > 0.0 && p6_2 > 0.0 && p7_2 > 0.0)) {
+            error = PUMA560_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0x68bu) {
@@ -1119,9 +1181,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t74 = H22*H23;
     }
     if (want & 0x3u) {
-        if (!(t72 + t73 + t74 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_NOT_VISIBLE;
+        if (PUMA560_REFUSED(t72 + t73 + t74 > 0.0)) {
+            error = PUMA560_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0x6cfu) {
@@ -1181,9 +1243,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         y13 = t89*(1000.0*p6_1 + 240.0*p6_2);
         y14 = t90*(1000.0*p7_0 + 320.0*p7_2);
         y15 = t90*(1000.0*p7_1 + 240.0*p7_2);
-        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0 && y8 > 0.0 && 640.0 - y8 > 0.0 && y9 > 0.0 && 480.0 - y9 > 0.0 && y10 > 0.0 && 640.0 - y10 > 0.0 && y11 > 0.0 && 480.0 - y11 > 0.0 && y12 > 0.0 && 640.0 - y12 > 0.0 && y13 > 0.0 && 480.0 - y13 > 0.0 && y14 > 0.0 && 640.0 - y14 > 0.0 && y15 > 0.0 && 480.0 - y15 > 0.0)) {
-            puma560_fill_nan(out, n);
-            return PUMA560_ERR_NOT_VISIBLE;
+        if (PUMA560_REFUSED(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0 && y8 > 0.0 && 640.0 - y8 > 0.0 && y9 > 0.0 && 480.0 - y9 > 0.0 && y10 > 0.0 && 640.0 - y10 > 0.0 && y11 > 0.0 && 480.0 - y11 > 0.0 && y12 > 0.0 && 640.0 - y12 > 0.0 && y13 > 0.0 && 480.0 - y13 > 0.0 && y14 > 0.0 && 640.0 - y14 > 0.0 && y15 > 0.0 && 480.0 - y15 > 0.0)) {
+            error = PUMA560_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0x1u) {
@@ -3009,6 +3071,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         return PUMA560_ERR_NUMERIC;
     }
     return PUMA560_OK;
+refused:        /* a guard failed: its error, or NONFINITE for an input it refused (`_refusal`) */
+    puma560_fill_nan(out, n);
+    return puma560_kernels_refusal(error, q, z, qdot, H, zm);
 }
 
 /* Camera map y = c(q): the image of the coplanar points, (28). */

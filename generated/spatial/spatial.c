@@ -8,6 +8,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* A refused test (a guard, a non-finite input or result) is the cold path: laid out of line. */
+#if defined(__GNUC__)
+#define SPATIAL_REFUSED(test) __builtin_expect(!(test), 0)
+#else
+#define SPATIAL_REFUSED(test) (!(test))
+#endif
+
 /* Writes NaN to all n values: outputs are never left holding a plausible number. */
 static void spatial_fill_nan(double *x, int n)
 {
@@ -580,6 +587,29 @@ static int spatial_pose_from_points(const double *y, int n, const double (*body)
    bit is `want` into out[0..n-1] (n doubles), each block of steps tested against the members that need it.
    Inlined into each member's function below (GCC, Clang, when optimising), `want` is a constant there and
    each keeps only its own steps.  Returns SPATIAL_OK or the member's error, with out NaN. */
+/* A refused guard's error, or NONFINITE where an input is NaN or infinite: an entry that a
+   member's guards refuse whenever it is not finite is not tested before them (IEEE comparisons
+   only; -ffinite-math-only tests every entry first). */
+static int spatial_kernels_refusal(int error, const double *q, const double *z, const double *qdot, const double *H, const double *zm)
+{
+    if (q != NULL && !spatial_finite(q, 6)) {
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if (z != NULL && !spatial_finite(z, 6)) {
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if (qdot != NULL && !spatial_finite(qdot, 6)) {
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if (H != NULL && !spatial_finite(H, 16)) {
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if (zm != NULL && !spatial_finite(zm, 6)) {
+        return SPATIAL_ERR_NONFINITE;
+    }
+    return error;
+}
+
 #if defined(__GNUC__) && defined(__OPTIMIZE__)
 __attribute__((always_inline))
 #endif
@@ -622,6 +652,8 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     double t250 = 0.0, t251 = 0.0, t252 = 0.0, t253 = 0.0, t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0;
     double t258 = 0.0, t259 = 0.0, t260 = 0.0, t261 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, inv_gap0_2 = 0.0;
     double inv_gap1_2 = 0.0, inv_gap2_2 = 0.0, inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, phi_bar_2 = 0.0;
+    int error = SPATIAL_OK;
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
     if ((want & 0x7e3fcfu) && !spatial_finite(q, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
@@ -642,6 +674,36 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
+#else
+    if ((want & 0x7e3803u) && !spatial_finite(q, 6)) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if ((want & 0x7ccu) && (!spatial_finite(q, 2) || !spatial_finite(q + 5, 1))) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if ((want & 0x88030u) && !spatial_finite(z + 5, 1)) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if ((want & 0x22400u) && !spatial_finite(qdot, 6)) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if ((want & 0x224000u) && (!spatial_finite(H, 11) || !spatial_finite(H + 12, 4))) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if ((want & 0x1d0000u) && !spatial_finite(H, 16)) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    if ((want & 0x400000u) && !spatial_finite(zm, 6)) {
+        spatial_fill_nan(out, n);
+        return SPATIAL_ERR_NONFINITE;
+    }
+#endif
     if (want & 0x5e3fcfu) {
         q0 = q[0];
     }
@@ -725,13 +787,13 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double p1_2_1 = H23_1 + t0 - t1;
         const double p2_2_1 = 0.051111111111111114*H21_1 + H23_1 + t2;
         const double p3_2_1 = 0.04111111111111111*H21_1 + H23_1 - t2;
-        if (!(p0_2_1 > 0.0 && p1_2_1 > 0.0 && p2_2_1 > 0.0 && p3_2_1 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_NOT_VISIBLE;
+        if (SPATIAL_REFUSED(p0_2_1 > 0.0 && p1_2_1 > 0.0 && p2_2_1 > 0.0 && p3_2_1 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
         }
-        if (!(H02_1*H03_1 + H12_1*H13_1 + H22_1*H23_1 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_NOT_VISIBLE;
+        if (SPATIAL_REFUSED(H02_1*H03_1 + H12_1*H13_1 + H22_1*H23_1 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
         }
         const double t3 = 0.06*H00_1;
         const double t4 = 0.03888888888888889*H01_1;
@@ -759,16 +821,16 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         y5_1 = t11*(800.0*p2_1_1 + 240.0*p2_2_1);
         y6_1 = t12*(800.0*p3_0_1 + 320.0*p3_2_1);
         y7_1 = t12*(800.0*p3_1_1 + 240.0*p3_2_1);
-        if (!(y0_1 > 0.0 && 640.0 - y0_1 > 0.0 && y1_1 > 0.0 && 480.0 - y1_1 > 0.0 && y2_1 > 0.0 && 640.0 - y2_1 > 0.0 && y3_1 > 0.0 && 480.0 - y3_1 > 0.0 && y4_1 > 0.0 && 640.0 - y4_1 > 0.0 && y5_1 > 0.0 && 480.0 - y5_1 > 0.0 && y6_1 > 0.0 && 640.0 - y6_1 > 0.0 && y7_1 > 0.0 && 480.0 - y7_1 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_NOT_VISIBLE;
+        if (SPATIAL_REFUSED(y0_1 > 0.0 && 640.0 - y0_1 > 0.0 && y1_1 > 0.0 && 480.0 - y1_1 > 0.0 && y2_1 > 0.0 && 640.0 - y2_1 > 0.0 && y3_1 > 0.0 && 480.0 - y3_1 > 0.0 && y4_1 > 0.0 && 640.0 - y4_1 > 0.0 && y5_1 > 0.0 && 480.0 - y5_1 > 0.0 && y6_1 > 0.0 && 640.0 - y6_1 > 0.0 && y7_1 > 0.0 && 480.0 - y7_1 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0x3e4000u) {
         t13 = (H03_1*H03_1) + (H23_1*H23_1);
-        if (!(H23_1 > 0.0 && t13 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        if (SPATIAL_REFUSED(H23_1 > 0.0 && t13 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x364000u) {
@@ -808,9 +870,9 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         gap4_2 = one_minus_z4_2*one_plus_z4_2;
     }
     if (want & 0x204000u) {
-        if (!(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        if (SPATIAL_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x8030u) {
@@ -829,18 +891,18 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         gap2_4 = one_minus_z2_4*one_plus_z2_4;
         gap3_4 = one_minus_z3_4*one_plus_z3_4;
         gap4_4 = one_minus_z4_4*one_plus_z4_4;
-        if (!(gap0_4 > 0.0 && gap1_4 > 0.0 && gap2_4 > 0.0 && gap3_4 > 0.0 && gap4_4 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_MODEL;
+        if (SPATIAL_REFUSED(gap0_4 > 0.0 && gap1_4 > 0.0 && gap2_4 > 0.0 && gap3_4 > 0.0 && gap4_4 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_MODEL;
+            goto refused;
         }
     }
     if (want & 0x5e3fcfu) {
         t20 = (q0*q0) + (q2*q2);
     }
     if (want & 0x5e07ccu) {
-        if (!(q2 > 0.0 && t20 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        if (SPATIAL_REFUSED(q2 > 0.0 && t20 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x4007ccu) {
@@ -851,9 +913,9 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         z4 = 1.0*q4;
     }
     if (want & 0x400000u) {
-        if (!(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0_1) > 0.0 && 0.5 - fabs(z1 - zm1_1) > 0.0 && 0.5 - fabs(z2 - zm2_1) > 0.0 && 0.5 - fabs(z3 - zm3_1) > 0.0 && 0.5 - fabs(z4 - zm4_1) > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        if (SPATIAL_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0_1) > 0.0 && 0.5 - fabs(z1 - zm1_1) > 0.0 && 0.5 - fabs(z2 - zm2_1) > 0.0 && 0.5 - fabs(z3 - zm3_1) > 0.0 && 0.5 - fabs(z4 - zm4_1) > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x80000u) {
@@ -872,23 +934,23 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         gap2_1 = one_minus_z2_1*one_plus_z2_1;
         gap3_1 = one_minus_z3_1*one_plus_z3_1;
         gap4_1 = one_minus_z4_1*one_plus_z4_1;
-        if (!(gap0_1 > 0.0 && gap1_1 > 0.0 && gap2_1 > 0.0 && gap3_1 > 0.0 && gap4_1 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        if (SPATIAL_REFUSED(gap0_1 > 0.0 && gap1_1 > 0.0 && gap2_1 > 0.0 && gap3_1 > 0.0 && gap4_1 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x140000u) {
         z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
         z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
-        if (!(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        if (SPATIAL_REFUSED(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x20000u) {
-        if (!(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        if (SPATIAL_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x7ccu) {
@@ -907,15 +969,15 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         gap2_3 = one_minus_z2_3*one_plus_z2_3;
         gap3_3 = one_minus_z3_3*one_plus_z3_3;
         gap4_3 = one_minus_z4_3*one_plus_z4_3;
-        if (!(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_OUTSIDE_DOMAIN;
+        if (SPATIAL_REFUSED(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
+            goto refused;
         }
     }
     if (want & 0x3803u) {
-        if (!(q2 > 0.0 && t20 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_NOT_VISIBLE;
+        if (SPATIAL_REFUSED(q2 > 0.0 && t20 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0x2803u) {
@@ -953,9 +1015,9 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         p1_2 = q2 + t44 - t45;
         p2_2 = 0.051111111111111114*H21 + q2 + t46;
         p3_2 = 0.04111111111111111*H21 + q2 - t46;
-        if (!(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_NOT_VISIBLE;
+        if (SPATIAL_REFUSED(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0x2803u) {
@@ -970,9 +1032,9 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         H22 = -q0*t50 + t26*t40*t47 + t43*t51;
     }
     if (want & 0x3u) {
-        if (!(H02*q0 + H12*q1 + H22*q2 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_NOT_VISIBLE;
+        if (SPATIAL_REFUSED(H02*q0 + H12*q1 + H22*q2 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0x2803u) {
@@ -1008,9 +1070,9 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         y5 = t61*(800.0*p2_1 + 240.0*p2_2);
         y6 = t62*(800.0*p3_0 + 320.0*p3_2);
         y7 = t62*(800.0*p3_1 + 240.0*p3_2);
-        if (!(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0)) {
-            spatial_fill_nan(out, n);
-            return SPATIAL_ERR_NOT_VISIBLE;
+        if (SPATIAL_REFUSED(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
         }
     }
     if (want & 0x1u) {
@@ -1833,6 +1895,9 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         return SPATIAL_ERR_NUMERIC;
     }
     return SPATIAL_OK;
+refused:        /* a guard failed: its error, or NONFINITE for an input it refused (`_refusal`) */
+    spatial_fill_nan(out, n);
+    return spatial_kernels_refusal(error, q, z, qdot, H, zm);
 }
 
 /* Camera map y = c(q): the image of the coplanar points, (28). */

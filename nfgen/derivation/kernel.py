@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import bisect
 import heapq
+import math
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from functools import lru_cache
 from math import prod
 
+import numpy as np
 import sympy as sp
 
 from nfgen.derivation.op_count import count_ops
@@ -485,6 +487,8 @@ class Family:
     inputs: tuple[tuple[Arg, tuple[str, ...]], ...]     # (input, the members that take it)
     unpack: tuple[tuple[sp.Symbol, str, int, frozenset], ...]
     steps: tuple[tuple[frozenset, Let | Guard | Store], ...]
+    #: (member, the (input, index) entries one of its guards refuses when non-finite), `_covered`
+    covered: tuple[tuple[str, frozenset], ...] = ()
 
 
 def _apart(fns):
@@ -744,8 +748,79 @@ def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
             entries.update(((s, a.name, i), None) for i, s in enumerate(a.symbols))
     # an input is read where a member that reads it is wanted (one that reads none of it unpacks nothing)
     unpack = tuple((s, a, i, frozenset(names[m] for m in readers[s])) for s, a, i in entries if readers.get(s))
-    return (Family(name, names, tuple((inputs[n], tuple(takers[n])) for n in inputs), unpack, tagged),
+    covered = tuple((m, _covered(m, tagged, unpack)) for m in names)
+    return (Family(name, names, tuple((inputs[n], tuple(takers[n])) for n in inputs), unpack, tagged,
+                   tuple((m, c) for m, c in covered if c)),
             tuple(kernels))
+
+
+#: The values an input is probed at by `_covered`: a guard that refuses all three refuses any
+#: non-finite value of it.
+NON_FINITE = (math.inf, -math.inf, math.nan)
+
+
+def _polynomial(expr: sp.Expr) -> bool:
+    """Whether ``expr`` is built of sums, products and non-negative integer powers alone, whose
+    IEEE value class (NaN, +-infinity, finite) at a non-finite input does not depend on how the
+    printer groups or orders the terms (inf - inf is NaN, 0 * inf is NaN, in any order)."""
+    if expr.is_Symbol or expr.is_Number:
+        return True
+    if expr.is_Pow:
+        return bool(expr.exp.is_Integer and expr.exp >= 0) and _polynomial(expr.base)
+    return (expr.is_Add or expr.is_Mul) and all(_polynomial(a) for a in expr.args)
+
+
+def _ieee(expr: sp.Expr, values: dict) -> float:
+    """``expr`` in IEEE doubles (`_polynomial` expressions), the symbols' values from ``values``."""
+    if expr.is_Symbol:
+        return values[expr]
+    if expr.is_Number:
+        return float(expr)
+    args = [_ieee(a, values) for a in expr.args]
+    with np.errstate(all="ignore"):
+        if expr.is_Add:
+            return float(np.sum(np.array(args, dtype=np.float64)))
+        if expr.is_Mul:
+            return float(np.prod(np.array(args, dtype=np.float64)))
+        return float(np.float64(args[0]) ** int(expr.exp))
+
+
+def _covered(member: str, tagged, unpack) -> frozenset:
+    """The input entries (name, index) of ``member`` that its guards refuse whenever the entry is
+    NaN or infinite, whatever the other inputs: at each value of `NON_FINITE`, one of its
+    conditions that reads that one input alone, through definitions (the member's steps, back to
+    the inputs) that are polynomials (`_polynomial`), is not > 0 (a joint's two limits together,
+    the box coordinate's (1 - z)(1 + z) > 0 alone).  Such an entry needs no
+    finiteness test before the guards (the C target tests it after a guard fails, to return
+    NONFINITE, not the guard's error)."""
+    inputs = {sym: (a, i) for sym, a, i, members in unpack if member in members}
+    definitions = {step.symbol: step.expr for members, step in tagged if member in members and isinstance(step, Let)}
+    refused: dict[sp.Symbol, set] = {}          # input -> the values of NON_FINITE some guard refuses
+    for members, step in tagged:
+        if member not in members or not isinstance(step, Guard):
+            continue
+        for condition in step.conditions:
+            cone, stack, ok = {}, [condition], True
+            while stack and ok:
+                e = stack.pop()
+                ok = _polynomial(e)
+                for sym in _free_symbols(e):
+                    if sym in definitions and sym not in cone:
+                        cone[sym] = definitions[sym]
+                        stack.append(cone[sym])
+            read = {sym for e in (condition, *cone.values()) for sym in _free_symbols(e) if sym in inputs}
+            if not ok or len(read) != 1:
+                continue
+            (x,) = read
+            order = [sym for sym in definitions if sym in cone]          # the family's order
+            for value in NON_FINITE:
+                values = {x: value}
+                for sym in order:
+                    values[sym] = _ieee(cone[sym], values)
+                if not _ieee(condition, values) > 0:
+                    refused.setdefault(x, set()).add(value if value == value else "nan")
+    out = {inputs[x] for x, values in refused.items() if len(values) == len(NON_FINITE)}
+    return frozenset(out)
 
 
 def _member(fn: FunctionDef, family: str, tagged, back: dict) -> Kernel:

@@ -196,7 +196,8 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
         blocks[-1]["steps"].append(text)
     declare = [", ".join(f"{n} = 0.0" for n in names[i:i + DECLARATIONS_PER_LINE])
                for i in range(0, len(names), DECLARATIONS_PER_LINE)]
-    inputs = [{"name": a.name, "size": a.size, "mask": _mask(takers, bits)} for a, takers in family.inputs]
+    inputs = [{"name": a.name, "size": a.size, "mask": _mask(takers, bits), "tests": _input_tests(a, takers, family, bits)}
+              for a, takers in family.inputs]
     members = []
     for m in family.members:
         k = kernels[m]
@@ -210,7 +211,32 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
                         "call": f"{prefix}_{family.name}({', '.join(args)})"})
     params = [f"const double *{a.name}" for a, _ in family.inputs] + ["double *out", "int n", "unsigned want"]
     return {"name": f"{prefix}_{family.name}", "params": ", ".join(params), "declare": declare, "inputs": inputs,
-            "blocks": blocks, "members": members}
+            "blocks": blocks, "members": members, "covered": bool(family.covered),
+            "input_params": ", ".join(f"const double *{a.name}" for a, _ in family.inputs),
+            "input_names": ", ".join(a.name for a, _ in family.inputs)}
+
+
+def _input_tests(a, takers, family: Family, bits: dict) -> list[dict]:
+    """The finiteness tests of input ``a`` where IEEE comparisons hold: for each set of its
+    entries that some of its ``takers`` leave to their guards (`kernel._covered`), the other
+    entries, as (offset, count) runs, tested where those members are wanted ({"mask", "runs"}; a
+    mask None where every member of the family takes ``a`` alike)."""
+    covered = dict(family.covered)
+    groups: dict[tuple, list] = {}
+    for m in takers:
+        left = tuple(i for i in range(a.size) if (a.name, i) not in covered.get(m, ()))
+        groups.setdefault(left, []).append(m)
+    tests = []
+    for left, members in groups.items():
+        if not left:
+            continue
+        runs, start = [], left[0]
+        for i, j in zip(left, left[1:] + (None,)):
+            if j != i + 1:
+                runs.append((start, i + 1 - start))
+                start = j
+        tests.append({"mask": _mask(members, bits), "runs": runs})
+    return tests
 
 
 def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=None) -> dict:
