@@ -172,10 +172,10 @@ class Chart:
     ``layers`` are the layers of named intermediates from q to z, ``checks`` the ordered guards
     of D and ``conditions`` the same as `Condition`s (`domain_of_q`); ``model_map`` is z(q) and
     ``jacobian`` D_q(g o c) in those intermediates; ``pull(col)`` is D_q(g o c)^T col, however the
-    model space factors it (Dc^T Dg^T col for an image space, J_b^T Df_body^T col for a chain's
-    pose); ``image_to_model`` is the kernel of g(y) where g is symbolic (None where g holds the
-    inverse camera map and is a composite); ``docs`` the docstrings that name the model space's
-    own equations."""
+    model space factors it (Dc^T Dg^T col for an image space, J_s^T Df_spatial^T col for a
+    chain's pose); ``image_to_model`` is the kernel of g(y) where g is symbolic (None where g
+    holds the inverse camera map and is a composite); ``docs`` the docstrings that name the model
+    space's own equations."""
 
     layers: tuple
     checks: tuple[Check, ...]

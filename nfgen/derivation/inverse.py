@@ -54,9 +54,10 @@ def spatial_wrenches(geometry: Geometry, model: ModelSpace) -> sp.Matrix:
 
 
 def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
-    """The functions of q through z = f(h(q)): for a chain the gradient is J_b^T (Df_body^T
-    Dphi~^T), the 6-vector first (cheaper than D_q(f o h)^T Dphi~^T); for a free body
-    D_q(f o h)^T Dphi~^T."""
+    """The functions of q through z = f(h(q)): for a chain the gradient is J_s^T (Df_spatial^T
+    Dphi~^T), the wrench first (`spatial_wrenches`, `kinematics.BodyJacobian.projected`: no
+    rotation to the body frame and back, as J_b^T Df_body^T took); for a free body
+    D_q(f o h)^T Dphi~^T.  Df_body stays in ``extras`` for the measured functions (Section 5.3)."""
     sm = model.spatial
     D_fh = sm.jacobian                                        # D_q(f o h) = Df Dh
     layers, checks, conditions = domain_of_q(geometry, model)

@@ -196,8 +196,8 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
         blocks[-1]["steps"].append(text)
     declare = [", ".join(f"{n} = 0.0" for n in names[i:i + DECLARATIONS_PER_LINE])
                for i in range(0, len(names), DECLARATIONS_PER_LINE)]
-    inputs = [{"name": a.name, "size": a.size, "mask": _mask(takers, bits), "tests": _input_tests(a, takers, family, bits)}
-              for a, takers in family.inputs]
+    inputs = [{"name": a.name, "size": a.size, "mask": _mask(takers, bits),
+               "tests": _input_tests(a, takers, family, bits, prefix)} for a, takers in family.inputs]
     members = []
     for m in family.members:
         k = kernels[m]
@@ -216,11 +216,11 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
             "input_names": ", ".join(a.name for a, _ in family.inputs)}
 
 
-def _input_tests(a, takers, family: Family, bits: dict) -> list[dict]:
+def _input_tests(a, takers, family: Family, bits: dict, prefix: str) -> list[dict]:
     """The finiteness tests of input ``a`` where IEEE comparisons hold: for each set of its
-    entries that some of its ``takers`` leave to their guards (`kernel._covered`), the other
-    entries, as (offset, count) runs, tested where those members are wanted ({"mask", "runs"}; a
-    mask None where every member of the family takes ``a`` alike)."""
+    entries that some of its ``takers`` leave to their guards (`kernel._covered`), the test of
+    the other entries ({"mask": where those members are wanted, None for every member; "refused":
+    the C test that fails for a non-finite one, by runs of consecutive entries})."""
     covered = dict(family.covered)
     groups: dict[tuple, list] = {}
     for m in takers:
@@ -233,9 +233,10 @@ def _input_tests(a, takers, family: Family, bits: dict) -> list[dict]:
         runs, start = [], left[0]
         for i, j in zip(left, left[1:] + (None,)):
             if j != i + 1:
-                runs.append((start, i + 1 - start))
+                runs.append(f"!{prefix}_finite({a.name}{f' + {start}' if start else ''}, {i + 1 - start})")
                 start = j
-        tests.append({"mask": _mask(members, bits), "runs": runs})
+        refused = runs[0] if len(runs) == 1 else f"({' || '.join(runs)})"
+        tests.append({"mask": _mask(members, bits), "refused": refused})
     return tests
 
 
