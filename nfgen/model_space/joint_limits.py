@@ -80,15 +80,15 @@ def limit_barrier(q, limits, goal_q, gain: float, band: float = DEFAULT_BAND) ->
             sp.Symbol(f"{name}{j}", real=True)
             for name in ("below_limit", "above_limit", "band_hi", "band_lo", "inv_below_limit", "inv_above_limit"))
         C = sp.Float(c)
-        bindings += [(below, (sp.Float(hi) - q[j]) * sp.Float(2 / width)),
-                     (above, (q[j] - sp.Float(lo)) * sp.Float(2 / width)),
+        bindings += [(below, (sp.Float(hi) - q[j]) * constant(2 / width)),
+                     (above, (q[j] - sp.Float(lo)) * constant(2 / width)),
                      (u_hi, _positive_part(C - below) / C), (u_lo, _positive_part(C - above) / C),
                      # 1 / d named: beta and its gradient read it three times (one division, not three)
                      (inv_below, 1 / below), (inv_above, 1 / above)]
         # u / (1 - u) with 1 - u = (1 - |s|) / c where u > 0; u^3 c / (1 -+ s) (0 where u = 0)
         terms += [u_hi ** 3 * C * inv_below, u_lo ** 3 * C * inv_above]
         # d/dq_j of u^3 c / d, d = 1 -+ s, du/dq = +-(2 / width) / c: +-(2 / width) u^2 (3 / d + c u / d^2)
-        k = sp.Float(2 / width)
+        k = constant(2 / width)
         gradient[j] = lam * k * (u_hi ** 2 * inv_below * (3 + C * u_hi * inv_below)
                                  - u_lo ** 2 * inv_above * (3 + C * u_lo * inv_above))
     bindings.append((beta, lam * sp.Add(*terms)))

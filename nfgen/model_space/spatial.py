@@ -22,7 +22,7 @@ from nfgen.model_space.base import ModelSpace, SpatialMaps
 from nfgen.model_space.box_torus import circle_point, box_torus_nf, goal_hessian, model_hessian
 from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
-from nfgen.symbolic import evaluate, symbols, total_jacobian
+from nfgen.symbolic import constant, evaluate, symbols, total_jacobian
 
 
 @dataclass(frozen=True)
@@ -113,13 +113,13 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
                  (Rp["00"], (c1.T * col[0])[0]), (Rp["01"], (c1.T * col[1])[0]), (Rp["02"], (c1.T * col[2])[0]),
                  (Rp["12"], (c2.T * col[2])[0]), (Rp["22"], (c3.T * col[2])[0]),
                  (z[0], x1), (z[1], x2), (z[2], x3),
-                 (z[3], sp.atan2(-Rp["12"], Rp["22"]) / sp.Float(th)),
+                 (z[3], sp.atan2(-Rp["12"], Rp["22"]) / constant(th)),
                  # cos(psi) = |(R'_12, R'_22)|, named: D_q z_4 reads it again
                  (cos_psi, sp.sqrt(Rp["12"] ** 2 + Rp["22"] ** 2)),
                  # and its reciprocal, which D z_4 and D z_5 read to the first and second power
                  # (a kernel that reads neither does not compute it)
                  (sp.Symbol("inv_cos_psi", real=True), 1 / cos_psi),
-                 (z[4], sp.atan2(Rp["02"], cos_psi) / sp.Float(th)),
+                 (z[4], sp.atan2(Rp["02"], cos_psi) / constant(th)),
                  (z[5], sp.atan2(-Rp["01"], Rp["00"])))
     front = tuple(h1_defined(T))
     # x_4 = atan2(-R'_12, R'_22) and x_5 = atan2(R'_02, cos psi) differentiate to divisions by
@@ -128,13 +128,13 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     pose_roots = ((Rp["12"] ** 2 + Rp["22"] ** 2, cos_psi), (Rp["02"] ** 2 + cos_psi ** 2, sp.Integer(1)))
 
     x = z[:5]
-    to_pose = h1(list(f1_inverse(w, x))) * h2(x[3] * sp.Float(th), x[4] * sp.Float(th), z[5])
+    to_pose = h1(list(f1_inverse(w, x))) * h2(x[3] * constant(th), x[4] * constant(th), z[5])
     q = geometry.q
     if not geometry.is_chain:
         # h is the chart of f^-1 (31), (33): f(h(T, phi, psi, theta)) = (f_1(T), phi/theta_max, psi/theta_max, theta)
         xq = f1(w, q[:3])
-        from_q = (((z[0], xq[0]), (z[1], xq[1]), (z[2], xq[2]), (z[3], q[3] / sp.Float(th)),
-                   (z[4], q[4] / sp.Float(th)), (z[5], q[5])),)
+        from_q = (((z[0], xq[0]), (z[1], xq[1]), (z[2], xq[2]), (z[3], q[3] / constant(th)),
+                   (z[4], q[4] / constant(th)), (z[5], q[5])),)
         q_front = tuple(h1_defined(q[:3]))
     else:
         from_q = (geometry.pose_bindings, from_pose)
