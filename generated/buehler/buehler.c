@@ -8,7 +8,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* A refused test (a guard, a non-finite input or result) is the cold path: laid out of line. */
+/* A refused guard is the cold path: laid out of line (GCC, Clang). */
 #if defined(__GNUC__)
 #define BUEHLER_REFUSED(test) __builtin_expect(!(test), 0)
 #else

@@ -667,8 +667,7 @@ def _scheduled(stretch: list) -> list:
     defined = [step.symbol for _, step in stretch if isinstance(step, Let)]
     if len(stretch) < 3 or len(set(defined)) < len(defined):
         return stretch
-    at = {sym: i for i, sym in enumerate(s.symbol if isinstance(s, Let) else None for _, s in stretch)
-          if sym is not None}
+    at = {step.symbol: i for i, (_, step) in enumerate(stretch) if isinstance(step, Let)}
     waits = [0] * len(stretch)
     readers: dict[int, list[int]] = {}
     last_store: dict[frozenset, int] = {}     # a member's stores keep their order (`_member` reads it)
@@ -790,12 +789,12 @@ def _covered(member: str, tagged, unpack) -> frozenset:
     NaN or infinite, whatever the other inputs: at each value of `NON_FINITE`, one of its
     conditions that reads that one input alone, through definitions (the member's steps, back to
     the inputs) that are polynomials (`_polynomial`), is not > 0 (a joint's two limits together,
-    the box coordinate's (1 - z)(1 + z) > 0 alone).  Such an entry needs no
-    finiteness test before the guards (the C target tests it after a guard fails, to return
-    NONFINITE, not the guard's error)."""
+    the box coordinate's (1 - z)(1 + z) > 0 alone).  Such an entry needs no finiteness test
+    before the guards (the C target tests it after a guard fails, to return NONFINITE, not the
+    guard's error)."""
     inputs = {sym: (a, i) for sym, a, i, members in unpack if member in members}
     definitions = {step.symbol: step.expr for members, step in tagged if member in members and isinstance(step, Let)}
-    refused: dict[sp.Symbol, set] = {}          # input -> the values of NON_FINITE some guard refuses
+    refused: dict[sp.Symbol, set] = {}          # input -> which values of NON_FINITE some guard refuses
     for members, step in tagged:
         if member not in members or not isinstance(step, Guard):
             continue
@@ -813,12 +812,12 @@ def _covered(member: str, tagged, unpack) -> frozenset:
                 continue
             (x,) = read
             order = [sym for sym in definitions if sym in cone]          # the family's order
-            for value in NON_FINITE:
+            for k, value in enumerate(NON_FINITE):
                 values = {x: value}
                 for sym in order:
                     values[sym] = _ieee(cone[sym], values)
                 if not _ieee(condition, values) > 0:
-                    refused.setdefault(x, set()).add(value if value == value else "nan")
+                    refused.setdefault(x, set()).add(k)
     out = {inputs[x] for x, values in refused.items() if len(values) == len(NON_FINITE)}
     return frozenset(out)
 
