@@ -231,3 +231,51 @@ def test_fast_math_gives_the_same_results_on_valid_inputs(generated, tmp_path, r
             scale = np.maximum(np.abs(a), 1e-300)
             worst = max(worst, float(np.max(np.abs(a - b) / np.maximum(scale, np.max(np.abs(a)) * 1e-3))))
     assert worst < 1e-12, worst
+
+
+@pytest.mark.parametrize("name", ["spatial", "puma560"])
+def test_no_division_by_zero_at_the_apex_of_the_workspace(tmp_path, name):
+    """Example 3's x_1 and x_2 divide by the width and height of W at the depth T_z, which vanish
+    at the apex of its cone (below delta_min, so outside D): the functions of the pose (and the
+    free body's of q, its chart) must refuse such a depth before they divide
+    (model_space.spatial.beyond_apex).  At the 201 doubles around the apex depth, under UBSan's
+    float-divide-by-zero, none divides by zero (the spatial body's did without that test)."""
+    from nfgen.model_space.spatial import workspace
+    from nfgen.spec import load_spec
+    from nfgen.pipeline import build_problem
+    directory = ROOT / "generated" / name
+    manifest = manifest_of(directory)
+    spec = load_spec(ROOT / "specs" / f"{name}.yaml")
+    geometry = build_problem(spec).geometry
+    ws, cam = spec.model_space.workspace, spec.camera
+    w = workspace(cam.alpha, geometry.rho, ws.delta_min, ws.delta_max)
+    apex = w.b[2] + w.v[2] * (-w.d1 / w.m1)              # where m_1 x_3 + d_1 = 0
+    depths = [apex]
+    for _ in range(100):
+        depths = [np.nextafter(depths[0], -np.inf)] + depths + [np.nextafter(depths[-1], np.inf)]
+    harness = tmp_path / "harness.c"
+    harness.write_text(harness_source(name, manifest))
+    exe = tmp_path / "harness"
+    cmd = ["gcc", *GCC_FLAGS, "-O1", "-fsanitize=float-divide-by-zero", "-fno-sanitize-recover=all",
+           f"-I{directory}", str(harness), str(directory / f"{name}.c"), "-o", str(exe), "-lm"]
+    assert subprocess.run(cmd, capture_output=True, text=True).returncode == 0
+    calls = []
+    for index, f in enumerate(manifest["functions"]):
+        names = [n for n, _ in f["inputs"]]
+        if names not in ((["q"], ["q", "qdot"], ["H"]) if name == "spatial" else (["H"],)):
+            continue
+        for tz in depths:
+            q = np.array([0.0, 0.0, tz, 0.0, 0.0, 0.0])
+            H = np.eye(4)
+            H[2, 3] = tz
+            values = {"q": q, "qdot": np.zeros(6), "H": H.ravel()}
+            calls.append((index, [values[n] for n in names]))
+    stdin = "\n".join(f"{i} " + " ".join(repr(float(x)) for v in values for x in v) for i, values in calls) + "\n"
+    run = subprocess.run([str(exe)], input=stdin, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and "runtime error" not in run.stderr, run.stderr[-2000:]
+    errors = manifest["errors"]
+    for (index, _), line in zip(calls, run.stdout.strip().splitlines()):
+        f = manifest["functions"][index]
+        rc = int(line.split()[0])
+        if not is_predicate(f):
+            assert rc in (errors["OUTSIDE_DOMAIN"], errors["NOT_VISIBLE"], 0), (f["name"], rc)

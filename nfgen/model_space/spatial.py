@@ -83,6 +83,16 @@ def f1(w: WorkspaceFrame, T):
     return x1, x2, x3
 
 
+def beyond_apex(w: WorkspaceFrame, T) -> list[Condition]:
+    """The half-widths m_1 x_3 + d_1 and m_2 x_3 + d_2 of W at the depth T_z positive, which f_1
+    divides by (x_1, x_2): T_z beyond the apex of the cone, tested before the division (the box's
+    -1 < x_3 < 1 implies it, but is tested after x_1 and x_2 are computed)."""
+    F = sp.Float
+    x3 = (T[2] - F(w.b[2])) / F(w.v[2])
+    return [Condition(F(w.m1) * x3 + F(w.d1), "the workspace's width at T_z positive (beyond the apex)", -1),
+            Condition(F(w.m2) * x3 + F(w.d2), "the workspace's height at T_z positive (beyond the apex)", -1)]
+
+
 def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     ms, cam = spec.model_space, spec.camera
     ws = ms.workspace
@@ -121,7 +131,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
                  (sp.Symbol("inv_cos_psi", real=True), 1 / cos_psi),
                  (z[4], sp.atan2(Rp["02"], cos_psi) / constant(th)),
                  (z[5], sp.atan2(-Rp["01"], Rp["00"])))
-    front = tuple(h1_defined(T))
+    front = tuple(h1_defined(T)) + tuple(beyond_apex(w, T))
     # x_4 = atan2(-R'_12, R'_22) and x_5 = atan2(R'_02, cos psi) differentiate to divisions by
     # R'_12^2 + R'_22^2 = cos^2 psi and R'_02^2 + cos^2 psi = 1 (R' is a rotation: its last column
     # is a unit vector); the gradients read them so (`ModelSpace.roots`)
@@ -135,7 +145,7 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
         xq = f1(w, q[:3])
         from_q = (((z[0], xq[0]), (z[1], xq[1]), (z[2], xq[2]), (z[3], q[3] / constant(th)),
                    (z[4], q[4] / constant(th)), (z[5], q[5])),)
-        q_front = tuple(h1_defined(q[:3]))
+        q_front = tuple(h1_defined(q[:3])) + tuple(beyond_apex(w, q[:3]))
     else:
         from_q = (geometry.pose_bindings, from_pose)
         q_front = geometry.limits + tuple(Condition(c.expr, c.what, -1) for c in front)
