@@ -238,8 +238,9 @@ def test_no_division_by_zero_at_the_apex_of_the_workspace(tmp_path, name):
     """Example 3's x_1 and x_2 divide by the width and height of W at the depth T_z, which vanish
     at the apex of its cone (below delta_min, so outside D): the functions of the pose (and the
     free body's of q, its chart) must refuse such a depth before they divide
-    (model_space.spatial.beyond_apex).  At the 201 doubles around the apex depth, under UBSan's
-    float-divide-by-zero, none divides by zero (the spatial body's did without that test)."""
+    (model_space.spatial.beyond_apex).  At the 201 doubles around each apex depth (of the width,
+    of the height), under UBSan's float-divide-by-zero, none divides by zero (both bodies' did
+    without that test)."""
     from nfgen.model_space.spatial import workspace
     from nfgen.spec import load_spec
     from nfgen.pipeline import build_problem
@@ -249,10 +250,12 @@ def test_no_division_by_zero_at_the_apex_of_the_workspace(tmp_path, name):
     geometry = build_problem(spec).geometry
     ws, cam = spec.model_space.workspace, spec.camera
     w = workspace(cam.alpha, geometry.rho, ws.delta_min, ws.delta_max)
-    apex = w.b[2] + w.v[2] * (-w.d1 / w.m1)              # where m_1 x_3 + d_1 = 0
-    depths = [apex]
-    for _ in range(100):
-        depths = [np.nextafter(depths[0], -np.inf)] + depths + [np.nextafter(depths[-1], np.inf)]
+    depths = []
+    for m, d in ((w.m1, w.d1), (w.m2, w.d2)):                # where m x_3 + d = 0, width and height
+        around = [w.b[2] + w.v[2] * (-d / m)]
+        for _ in range(100):
+            around = [np.nextafter(around[0], -np.inf)] + around + [np.nextafter(around[-1], np.inf)]
+        depths += around
     harness = tmp_path / "harness.c"
     harness.write_text(harness_source(name, manifest))
     exe = tmp_path / "harness"
