@@ -59,6 +59,12 @@ class Named:
                 out.append(s)
         return sp.Matrix(out)
 
+    def symmetric(self, name: str, S: sp.Matrix) -> sp.Matrix:
+        """A symmetric 3 x 3 matrix with its six entries named (``vector`` of S_00, S_11, S_22,
+        S_01, S_12, S_02), rebuilt from them."""
+        e = self.vector(name, [S[0, 0], S[1, 1], S[2, 2], S[0, 1], S[1, 2], S[0, 2]])
+        return sp.Matrix([[e[0], e[3], e[5]], [e[3], e[1], e[4]], [e[5], e[4], e[2]]])
+
     def layer(self) -> Bindings:
         out, self.bindings = tuple(self.bindings), []
         return out

@@ -76,9 +76,7 @@ def _links(cfg, dyn, q, named: Named) -> tuple:
         if body.mass > 0:
             com = named.vector(f"dyn_com{n}", H[:3, 3] + matmul(R, sp.Matrix([constant(c) for c in body.com])))
         if any(v != 0.0 for v in body.inertia):
-            Iw = world_inertia(R, body.inertia)
-            e = named.vector(f"dyn_inertia{n}", [Iw[0, 0], Iw[1, 1], Iw[2, 2], Iw[0, 1], Iw[1, 2], Iw[0, 2]])
-            inertia = sp.Matrix([[e[0], e[3], e[5]], [e[3], e[1], e[4]], [e[5], e[4], e[2]]])
+            inertia = named.symmetric(f"dyn_inertia{n}", world_inertia(R, body.inertia))
         out.append(_Link(k, body, revolute, constant(ax.sign) * ax.axis, ax.p, origin, com, inertia))
     return frames, out
 
@@ -106,9 +104,7 @@ def chain_plant(spec, q, qd) -> Plant:
         if link.inertia is not None:
             second = second + link.inertia
         first = named.vector(f"dyn_first{n}", first)
-        e = named.vector(f"dyn_second{n}", [second[0, 0], second[1, 1], second[2, 2],
-                                            second[0, 1], second[1, 2], second[0, 2]])
-        second = sp.Matrix([[e[0], e[3], e[5]], [e[3], e[1], e[4]], [e[5], e[4], e[2]]])
+        second = named.symmetric(f"dyn_second{n}", second)
         w = link.axis
         if link.revolute:
             lever = link.pivot - origin
