@@ -74,23 +74,29 @@ def f1_inverse(w: WorkspaceFrame, x) -> sp.Matrix:
                       F(w.b[2]) + x[2] * F(w.v[2])])
 
 
+def _depth_and_widths(w: WorkspaceFrame, T):
+    """x_3 from the depth T_z, and the half-widths m_1 x_3 + d_1 and m_2 x_3 + d_2 of W there."""
+    F = sp.Float
+    x3 = (T[2] - F(w.b[2])) / F(w.v[2])
+    return x3, F(w.m1) * x3 + F(w.d1), F(w.m2) * x3 + F(w.d2)
+
+
 def f1(w: WorkspaceFrame, T):
     """f_1(T): the inverse of f1_inverse, x_3 from the depth first."""
     F = sp.Float
-    x3 = (T[2] - F(w.b[2])) / F(w.v[2])
-    x1 = (T[0] - F(w.b[0]) - x3 * F(w.v[0])) / (F(w.m1) * x3 + F(w.d1))
-    x2 = (T[1] - F(w.b[1]) - x3 * F(w.v[1])) / (F(w.m2) * x3 + F(w.d2))
+    x3, width, height = _depth_and_widths(w, T)
+    x1 = (T[0] - F(w.b[0]) - x3 * F(w.v[0])) / width
+    x2 = (T[1] - F(w.b[1]) - x3 * F(w.v[1])) / height
     return x1, x2, x3
 
 
 def beyond_apex(w: WorkspaceFrame, T) -> list[Condition]:
-    """The half-widths m_1 x_3 + d_1 and m_2 x_3 + d_2 of W at the depth T_z positive, which f_1
-    divides by (x_1, x_2): T_z beyond the apex of the cone, tested before the division (the box's
-    -1 < x_3 < 1 implies it, but is tested after x_1 and x_2 are computed)."""
-    F = sp.Float
-    x3 = (T[2] - F(w.b[2])) / F(w.v[2])
-    return [Condition(F(w.m1) * x3 + F(w.d1), "the workspace's width at T_z positive (beyond the apex)", -1),
-            Condition(F(w.m2) * x3 + F(w.d2), "the workspace's height at T_z positive (beyond the apex)", -1)]
+    """The half-widths of W at the depth T_z positive, which f_1 divides by (x_1, x_2): T_z beyond
+    the apex of the cone, tested before the division (the box's -1 < x_3 < 1 implies it, but is
+    tested after x_1 and x_2 are computed)."""
+    _, width, height = _depth_and_widths(w, T)
+    return [Condition(width, "the workspace's width at T_z positive (beyond the apex)", -1),
+            Condition(height, "the workspace's height at T_z positive (beyond the apex)", -1)]
 
 
 def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
