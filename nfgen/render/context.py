@@ -196,7 +196,8 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
         blocks[-1]["steps"].append(text)
     declare = [", ".join(f"{n} = 0.0" for n in names[i:i + DECLARATIONS_PER_LINE])
                for i in range(0, len(names), DECLARATIONS_PER_LINE)]
-    inputs = [{"name": a.name, "size": a.size, "mask": _mask(takers, bits),
+    inputs = [{"name": a.name, "size": a.size,
+               "every": [{"mask": _mask(takers, bits), "refused": f"!{prefix}_finite({a.name}, {a.size})"}],
                "tests": _input_tests(a, takers, family, bits, prefix)} for a, takers in family.inputs]
     members = []
     for m in family.members:
