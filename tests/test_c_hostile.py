@@ -74,6 +74,25 @@ def c_text(x: float) -> str:
     return "nan" if np.isnan(x) else ("inf" if x > 0 else "-inf") if np.isinf(x) else repr(float(x))
 
 
+def sanitized_harness(name, directory, manifest, tmp_path, compiler, sanitizers):
+    """The `harness_source` program of a spec's generated C, built with ``compiler`` under the
+    ``sanitizers`` (-O1, no recovery: the first report ends the run)."""
+    harness = tmp_path / "harness.c"
+    harness.write_text(harness_source(name, manifest))
+    exe = tmp_path / "harness"
+    cmd = [compiler, *GCC_FLAGS, "-O1", "-g", f"-fsanitize={sanitizers}", "-fno-sanitize-recover=all",
+           "-fno-omit-frame-pointer", f"-I{directory}", str(harness), str(directory / f"{name}.c"), "-o", str(exe), "-lm"]
+    build = subprocess.run(cmd, capture_output=True, text=True)
+    assert build.returncode == 0, build.stderr
+    return exe
+
+
+def run_harness(exe, calls, timeout):
+    """The harness run on ``calls`` ((function index, inputs) each), one line of input per call."""
+    stdin = "\n".join(f"{i} " + " ".join(c_text(x) for v in values for x in v) for i, values in calls) + "\n"
+    return subprocess.run([str(exe)], input=stdin, capture_output=True, text=True, timeout=timeout)
+
+
 def hostile_inputs(manifest, py, rng):
     """(function index, inputs) for random, extreme and non-finite inputs and points of D."""
     calls = []
@@ -105,16 +124,9 @@ def test_sanitized_c_on_hostile_inputs(generated, tmp_path, rng, sanitizers, com
     came after the division it protects)."""
     name, directory, manifest = generated
     py = load_python(directory / f"{name}.py", f"{name}_hostile")
-    harness = tmp_path / "harness.c"
-    harness.write_text(harness_source(name, manifest))
-    exe = tmp_path / "harness"
-    cmd = [compiler, *GCC_FLAGS, "-O1", "-g", f"-fsanitize={sanitizers}", "-fno-sanitize-recover=all",
-           "-fno-omit-frame-pointer", f"-I{directory}", str(harness), str(directory / f"{name}.c"), "-o", str(exe), "-lm"]
-    build = subprocess.run(cmd, capture_output=True, text=True)
-    assert build.returncode == 0, build.stderr
+    exe = sanitized_harness(name, directory, manifest, tmp_path, compiler, sanitizers)
     calls = hostile_inputs(manifest, py, rng)
-    stdin = "\n".join(f"{i} " + " ".join(c_text(x) for v in values for x in v) for i, values in calls) + "\n"
-    run = subprocess.run([str(exe)], input=stdin, capture_output=True, text=True, timeout=300)
+    run = run_harness(exe, calls, timeout=300)
     assert run.returncode == 0 and "runtime error" not in run.stderr and "Sanitizer" not in run.stderr, run.stderr[-3000:]
     lines = run.stdout.strip().splitlines()
     assert len(lines) == len(calls)
@@ -256,12 +268,7 @@ def test_no_division_by_zero_at_the_apex_of_the_workspace(tmp_path, name):
         for _ in range(100):
             around = [np.nextafter(around[0], -np.inf)] + around + [np.nextafter(around[-1], np.inf)]
         depths += around
-    harness = tmp_path / "harness.c"
-    harness.write_text(harness_source(name, manifest))
-    exe = tmp_path / "harness"
-    cmd = ["gcc", *GCC_FLAGS, "-O1", "-fsanitize=float-divide-by-zero", "-fno-sanitize-recover=all",
-           f"-I{directory}", str(harness), str(directory / f"{name}.c"), "-o", str(exe), "-lm"]
-    assert subprocess.run(cmd, capture_output=True, text=True).returncode == 0
+    exe = sanitized_harness(name, directory, manifest, tmp_path, "gcc", "float-divide-by-zero")
     calls = []
     for index, f in enumerate(manifest["functions"]):
         names = [n for n, _ in f["inputs"]]
@@ -273,8 +280,7 @@ def test_no_division_by_zero_at_the_apex_of_the_workspace(tmp_path, name):
             H[2, 3] = tz
             values = {"q": q, "qdot": np.zeros(6), "H": H.ravel()}
             calls.append((index, [values[n] for n in names]))
-    stdin = "\n".join(f"{i} " + " ".join(repr(float(x)) for v in values for x in v) for i, values in calls) + "\n"
-    run = subprocess.run([str(exe)], input=stdin, capture_output=True, text=True, timeout=120)
+    run = run_harness(exe, calls, timeout=120)
     assert run.returncode == 0 and "runtime error" not in run.stderr, run.stderr[-2000:]
     errors = manifest["errors"]
     for (index, _), line in zip(calls, run.stdout.strip().splitlines()):
