@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from nfgen.derivation.functions import definitions
+from nfgen.derivation.functions import definitions, derive
 from nfgen.derivation.kernel import (Arg, Check, FunctionDef, Guard, Let, Store, _merged_checks, _operations,
                                      clear_layer_cache, lower, lower_family)
 from nfgen.pipeline import build_problem
@@ -141,6 +141,48 @@ def test_no_division_comes_ahead_of_the_guard_that_makes_it_defined():
     assert divisions == [{"c"}, {"a"}]                  # one copy for each, a's after its own guards
 
 
+def test_a_shared_step_reading_a_division_waits_for_each_members_own_guard():
+    """``a`` needs s = 1/q0 + 3 for a guard of its own (after its q0 > 0.1); ``b`` needs s only for
+    its output, after its own q0 > 0, which the merged order puts after a's guard.  ``b`` gets
+    its own copies of 1/q0 and of s, which reads it though it divides by nothing, after q0 > 0:
+    evaluating the family's order for ``b`` at q0 = 0 refuses instead of dividing by zero."""
+    p = sp.Symbol("p", real=True)
+    q = Arg("q", (1,), (q0,))
+    g3 = Check((q0 + 3,), "NOT_VISIBLE")
+    layers = (((p, 1 / q0),), ((s, p + 3),))
+    fns = [
+        FunctionDef("a", "", (q,), layers, (Check((q0 - 0.1,), "NOT_VISIBLE"), Check((5 - s,), "OUTSIDE_DOMAIN"), g3),
+                    ((Arg("y", (1,)), (s,)),)),
+        FunctionDef("b", "", (q,), layers, (g3, Check((q0,), "OUTSIDE_MODEL")), ((Arg("y", (1,)), (2 * s,)),)),
+    ]
+    clear_layer_cache()
+    family, _ = lower_family("kernels", fns)
+    clear_layer_cache()
+    code: dict = {}
+    assert family_run(family, "b", {"q": [0.0]}, code) == "OUTSIDE_MODEL"
+    assert family_run(family, "b", {"q": [0.5]}, code) == {"b": {0: 10.0}}
+    assert family_run(family, "a", {"q": [0.0]}, code) == "NOT_VISIBLE"
+    assert family_run(family, "a", {"q": [0.25]}, code) == "OUTSIDE_DOMAIN"
+    copies = [tags for tags, step in family.steps if isinstance(step, Let) and step.symbol == s]
+    assert copies == [{"a"}, {"b"}]
+
+
+def test_a_division_is_proved_defined_only_by_sums_and_roots_of_what_the_guards_passed():
+    """kernel._defined_where: with x > 0 passed, 1/x, 1/sqrt(x), 1/sqrt(a^2 + x) and log(x) are
+    defined, and so is 1/t for a temporary t = a^2 + x; sqrt(a^2 + b^2) needs no guard.  Not
+    proved: 1/x without the guard, 1/sqrt(a^2 + b^2) (zero at a = b = 0), 1/(x y) with x, y > 0 (a
+    product of positive doubles may underflow to 0), sqrt(x - 1), asin(x)."""
+    from nfgen.derivation.kernel import _defined_where
+    a, b, x, y, t = sp.symbols("a b x y t", real=True)
+    facts = frozenset({x, y})
+    definitions = {t: a ** 2 + x}
+    for expr in (1 / x, 1 / sp.sqrt(x), 1 / sp.sqrt(a ** 2 + x), sp.log(x), 1 / t, sp.sqrt(a ** 2 + b ** 2), q0 + 1):
+        assert _defined_where(expr, facts, definitions), expr
+    assert not _defined_where(1 / x, frozenset(), definitions)
+    for expr in (1 / sp.sqrt(a ** 2 + b ** 2), 1 / (x * y), sp.sqrt(x - 1), sp.asin(x)):
+        assert not _defined_where(expr, facts, definitions), expr
+
+
 def test_merged_guards_keep_every_members_order_between_errors():
     """Each member tests all its checks, once each; between checks of different errors in its
     own order (the error it returns when several fail), and a check members share is tested once
@@ -262,3 +304,63 @@ def test_an_entry_is_left_to_the_guards_only_where_they_refuse_every_non_finite_
     family, _ = lower_family("kernels", fns)
     covered = dict(family.covered)
     assert covered == {"box": frozenset({("x", 0)}), "limits": frozenset({("x", 1)})}
+
+
+def _guard_order_faults(family) -> list:
+    """Each member's steps in the family's order against its own kernel's (`_place` of the
+    member's steps alone, each definition just before its first guard or store): a division,
+    root or logarithm the family computes for a member after fewer of its guards than its own
+    kernel does, and not proved defined by the guards passed (`_defined_where`); and a symbol a
+    member reads before the family has defined it for the member (or unpacked it)."""
+    from nfgen.derivation.kernel import _defined_where, _partial, _place, step_reads
+    faults = []
+    for m in family.members:
+        definitions, groups = [], []
+        for members, step in family.steps:
+            if m not in members:
+                continue
+            if isinstance(step, Let):
+                definitions.append((step.symbol, step.expr))
+            elif isinstance(step, Guard):
+                groups.append(("guard", step.error, list(step.conditions)))
+            elif groups and groups[-1][0] == "store":
+                groups[-1][2].append(step.expr)
+            else:
+                groups.append(("store", m, [step.expr]))
+        before, passed = {}, 0
+        for step in _place(m, definitions, groups)[0]:
+            passed += isinstance(step, Guard)
+            if isinstance(step, Let):
+                before[step.symbol, step.expr] = passed
+        known = {sym for sym, _, _, members in family.unpack if m in members}
+        passed, facts, values = 0, [], {}
+        for members, step in family.steps:
+            if m not in members:
+                continue
+            unknown = step_reads(step) - known
+            if unknown:
+                faults.append((m, "reads before it is defined", sorted(map(str, unknown))))
+            if isinstance(step, Guard):
+                passed += 1
+                facts += list(step.conditions) + [values[c] for c in step.conditions if c in values]
+            elif isinstance(step, Let):
+                known.add(step.symbol)
+                values[step.symbol] = step.expr
+                if (_partial(step.expr) and before[step.symbol, step.expr] > passed
+                        and not _defined_where(step.expr, frozenset(facts), values)):
+                    faults.append((m, "computed ahead of its own guards", str(step.symbol)))
+    return faults
+
+
+@pytest.mark.parametrize("path", ["specs/buehler.yaml", "specs/planar.yaml", "specs/spatial.yaml", "specs/puma560.yaml",
+                                  "tests/specs/joints_n3_m2.yaml"])
+def test_no_member_computes_a_division_ahead_of_the_guards_its_own_kernel_has_first(path):
+    """In every family of the committed specs and the three-joint box-torus, each member's steps
+    in the family's order compute no division, root or logarithm after fewer of its guards than
+    its own kernel does (unless the guards passed prove it defined), and read no symbol before
+    the family defines it for that member (`_guard_order_faults`)."""
+    problem = build_problem(load_spec(ROOT / path))
+    derivation = derive(problem.spec, problem.geometry, problem.model)
+    assert derivation.families
+    for family in derivation.families:
+        assert _guard_order_faults(family) == []

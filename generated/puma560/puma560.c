@@ -624,8 +624,8 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     double p7_2_1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0;
     double y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0, y7_1 = 0.0, y8_1 = 0.0, y9_1 = 0.0, y10_1 = 0.0, y11_1 = 0.0;
     double y12_1 = 0.0, y13_1 = 0.0, y14_1 = 0.0, y15_1 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0;
-    double t27 = 0.0, t28 = 0.0, t29 = 0.0, Rp02_1 = 0.0, Rp12_1 = 0.0, Rp22_1 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
-    double z2_1 = 0.0, z3_1 = 0.0, cos_psi_1 = 0.0, z4_1 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0;
+    double t27 = 0.0, t28 = 0.0, t29 = 0.0, Rp02_1 = 0.0, Rp12_1 = 0.0, Rp22_1 = 0.0, cos_psi_1 = 0.0, z0_1 = 0.0;
+    double z1_1 = 0.0, z2_1 = 0.0, z3_1 = 0.0, z4_1 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0;
     double t36 = 0.0, gap0_3 = 0.0, gap1_3 = 0.0, gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, gap0_4 = 0.0, gap1_4 = 0.0;
     double gap2_4 = 0.0, gap3_4 = 0.0, gap4_4 = 0.0, t37 = 0.0, t38 = 0.0, t39 = 0.0, t40 = 0.0, t41 = 0.0;
     double t42 = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0, t46 = 0.0, frame2_02 = 0.0, frame2_22 = 0.0, frame3_03 = 0.0;
@@ -920,13 +920,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         Rp02_1 = H02_1*t27 - H22_1*t28;
         Rp12_1 = H12_1*t23*t26*t29 - H13_1*t27*t31 - H13_1*t28*t30;
         Rp22_1 = H03_1*t30 + H12_1*H13_1*t29 + H23_1*t31;
+        cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
     }
     if (want & 0x764000u) {
         z0_1 = H03_1/(0.32000000000000006*H23_1 - 0.06562202374203352);
         z1_1 = H13_1/(0.24000000000000005*H23_1 - 0.06427480066091226);
         z2_1 = 2.5000000000000004*H23_1 - 2.5000000000000004;
         z3_1 = atan2(-Rp12_1, Rp22_1);
-        cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
         z4_1 = atan2(Rp02_1, cos_psi_1);
     }
     if (want & 0x540000u) {
@@ -2565,9 +2565,6 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[13] = y13_1;
         out[14] = y14_1;
         out[15] = y15_1;
-    }
-    if (want & 0x80000u) {
-        cos_psi_1 = sqrt((Rp12_1*Rp12_1) + (Rp22_1*Rp22_1));
     }
     if (want & 0xe0000u) {
         inv_cos_psi_1 = (1.0/cos_psi_1);

@@ -621,8 +621,8 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     double H12_1 = 0.0, H13_1 = 0.0, H20_1 = 0.0, H21_1 = 0.0, H22_1 = 0.0, H23_1 = 0.0, zg0 = 0.0, zg1 = 0.0;
     double zg2 = 0.0, zg3 = 0.0, zg4 = 0.0, zg5 = 0.0, zm0_1 = 0.0, zm1_1 = 0.0, zm2_1 = 0.0, zm3_1 = 0.0;
     double zm4_1 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0, y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0;
-    double y7_1 = 0.0, t13 = 0.0, z2_1 = 0.0, t15 = 0.0, t16 = 0.0, z3_1 = 0.0, z4_1 = 0.0, z0_1 = 0.0;
-    double z1_1 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, gap2_2 = 0.0, gap3_2 = 0.0, gap4_2 = 0.0, gap0_4 = 0.0, gap1_4 = 0.0;
+    double y7_1 = 0.0, t13 = 0.0, z0_1 = 0.0, z1_1 = 0.0, z2_1 = 0.0, t15 = 0.0, t16 = 0.0, z3_1 = 0.0;
+    double z4_1 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, gap2_2 = 0.0, gap3_2 = 0.0, gap4_2 = 0.0, gap0_4 = 0.0, gap1_4 = 0.0;
     double gap2_4 = 0.0, gap3_4 = 0.0, gap4_4 = 0.0, t20 = 0.0, t21 = 0.0, t22 = 0.0, z0 = 0.0, z1 = 0.0;
     double z2 = 0.0, gap0_1 = 0.0, gap1_1 = 0.0, gap2_1 = 0.0, gap3_1 = 0.0, gap4_1 = 0.0, gap0_3 = 0.0, gap1_3 = 0.0;
     double gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0;
@@ -836,6 +836,8 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     if (want & 0x364000u) {
         const double T_norm = sqrt((H13_1*H13_1) + t13);
         const double T_xz = sqrt(t13);
+        z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
+        z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
         z2_1 = 2.0*H23_1 - 2.0;
         const double t14 = (1.0/T_xz);
         t15 = H23_1*t14;
@@ -851,8 +853,6 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         z4_1 = atan2(Rp02, cos_psi);
     }
     if (want & 0x224000u) {
-        z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
-        z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
         const double one_minus_z0_2 = 1.0 - z0_1;
         const double one_minus_z1_2 = 1.0 - z1_1;
         const double one_minus_z2_2 = 1.0 - z2_1;
@@ -940,8 +940,6 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x140000u) {
-        z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
-        z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
         if (SPATIAL_REFUSED(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
             error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;

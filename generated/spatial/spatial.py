@@ -1552,6 +1552,8 @@ def pose_to_model(H):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
+        z0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        z1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         z2 = 2.0*H23 - 2.0
         t14 = (1.0/T_xz)
         t15 = H23*t14
@@ -1565,8 +1567,6 @@ def pose_to_model(H):
         z3 = math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
         z4 = math.atan2(Rp02, cos_psi)
-        z0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
-        z1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         one_minus_z0 = 1.0 - z0
         one_minus_z1 = 1.0 - z1
         one_minus_z2 = 1.0 - z2
@@ -1782,6 +1782,8 @@ def _control_from_pose(H, q, qdot):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
+        z0_1 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        z1_1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         z2_1 = 2.0*H23 - 2.0
         t14 = (1.0/T_xz)
         t15 = H23*t14
@@ -1795,8 +1797,6 @@ def _control_from_pose(H, q, qdot):
         z3_1 = math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
         z4_1 = math.atan2(Rp02, cos_psi)
-        z0_1 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
-        z1_1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         one_minus_z0_2 = 1.0 - z0_1
         one_minus_z1_2 = 1.0 - z1_1
         one_minus_z2_2 = 1.0 - z2_1
@@ -1891,6 +1891,8 @@ def _measured_metric(H, q):
             return _nan((36,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
+        z0_1 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        z1_1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         z2_1 = 2.0*H23 - 2.0
         t14 = (1.0/T_xz)
         t15 = H23*t14
@@ -1904,8 +1906,6 @@ def _measured_metric(H, q):
         z3_1 = math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
         z4_1 = math.atan2(Rp02, cos_psi)
-        z1_1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
-        z0_1 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
         if not (1.05 - abs(z0_1) > 0.0 and 1.05 - abs(z1_1) > 0.0 and 1.05 - abs(z2_1) > 0.0 and 1.25 - abs(z3_1) > 0.0 and 1.25 - abs(z4_1) > 0.0):
             return _nan((36,))
         jm0 = (1.0/t21)
@@ -2063,6 +2063,8 @@ def _clamped_model(H, q):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
+        z0_1 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        z1_1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         z2_1 = 2.0*H23 - 2.0
         t14 = (1.0/T_xz)
         t15 = H23*t14
@@ -2076,8 +2078,6 @@ def _clamped_model(H, q):
         z3_1 = math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
         z4_1 = math.atan2(Rp02, cos_psi)
-        z1_1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
-        z0_1 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
         if not (1.05 - abs(z0_1) > 0.0 and 1.05 - abs(z1_1) > 0.0 and 1.05 - abs(z2_1) > 0.0 and 1.25 - abs(z3_1) > 0.0 and 1.25 - abs(z4_1) > 0.0):
             return _nan((6,))
         Rp00 = H00*t15 - H20*t16
@@ -2122,6 +2122,8 @@ def _pose_nf(H, q):
             return math.nan
         T_norm = math.sqrt((H13*H13) + t13)
         T_xz = math.sqrt(t13)
+        z0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
+        z1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         z2 = 2.0*H23 - 2.0
         t14 = (1.0/T_xz)
         t15 = H23*t14
@@ -2135,8 +2137,6 @@ def _pose_nf(H, q):
         z3 = math.atan2(-Rp12, Rp22)
         cos_psi = math.sqrt((Rp12*Rp12) + (Rp22*Rp22))
         z4 = math.atan2(Rp02, cos_psi)
-        z0 = H03/(0.40000000000000024*H23 - 0.07700857736417649)
-        z1 = H13/(0.29999999999999993*H23 - 0.07464889007964853)
         one_minus_z0 = 1.0 - z0
         one_minus_z1 = 1.0 - z1
         one_minus_z2 = 1.0 - z2

@@ -17,7 +17,6 @@ import bisect
 import heapq
 import math
 from dataclasses import dataclass, field, replace
-from fractions import Fraction
 from functools import lru_cache
 from math import prod
 
@@ -478,9 +477,11 @@ class Family:
     ((symbol, input name, index, members)).  A call computes one member: the steps it needs, in
     this order.  The member kernels `lower_family` returns hold the same steps, each placed
     after the member's own guards (what the Python targets print).  In the family's order no
-    division, root or logarithm is computed for a member ahead of a guard it has before its use
-    (`_after_own_guards`); other arithmetic another member needs for an earlier guard may be, and
-    nothing is stored before the member's guards have passed."""
+    division, root or logarithm is computed for a member after fewer of its guards than its own
+    kernel computes it after, unless the guards it has passed prove it defined, and nothing reads
+    such a value for the member before that (`_after_own_guards`); other arithmetic another member
+    needs for an earlier guard may be, and nothing is stored before the member's guards have
+    passed."""
 
     name: str
     members: tuple[str, ...]
@@ -600,46 +601,129 @@ def _partial(expr: sp.Expr) -> bool:
     return any(not (p.exp.is_Integer and p.exp >= 0) for p in powers_in(expr)) or expr.has(sp.log, sp.asin, sp.acos)
 
 
+_POSITIVE, _NON_NEGATIVE = 2, 1
+
+
+def _sign(expr: sp.Expr, facts: frozenset, definitions: dict, memo: dict) -> int:
+    """What IEEE arithmetic guarantees of ``expr``'s sign where each of ``facts`` is > 0:
+    `_POSITIVE`, `_NON_NEGATIVE` or 0 (nothing), through the definitions of its symbols.  A fact,
+    a positive number, a sum of non-negative terms one of them positive, a root or reciprocal of a
+    positive value are positive; a product, an even power, an absolute value or a root of a
+    non-negative value are non-negative only (a product of positive doubles may underflow to 0)."""
+    if expr in facts:
+        return _POSITIVE
+    if expr.is_Number:
+        return _POSITIVE if expr > 0 else _NON_NEGATIVE if expr == 0 else 0
+    if expr in memo:
+        return memo[expr]
+    memo[expr] = 0          # (a symbol's definition never reads itself; this ends any cycle)
+    if expr.is_Symbol:
+        out = _sign(definitions[expr], facts, definitions, memo) if expr in definitions else 0
+    elif expr.is_Add:
+        signs = [_sign(a, facts, definitions, memo) for a in expr.args]
+        out = 0 if 0 in signs else _POSITIVE if _POSITIVE in signs else _NON_NEGATIVE
+    elif expr.is_Mul:
+        out = _NON_NEGATIVE if all(_sign(a, facts, definitions, memo) for a in expr.args) else 0
+    elif expr.is_Pow and expr.exp.is_Rational:
+        base = _sign(expr.base, facts, definitions, memo)
+        if expr.exp.is_Integer and expr.exp > 0:
+            out = _NON_NEGATIVE if expr.exp % 2 == 0 or base else 0
+        elif expr.exp.is_Integer:
+            out = _POSITIVE if base == _POSITIVE else 0
+        else:
+            out = base if expr.exp > 0 or base == _POSITIVE else 0
+    elif isinstance(expr, sp.Abs):
+        out = _NON_NEGATIVE
+    elif isinstance(expr, sp.Max):
+        out = max(_sign(a, facts, definitions, memo) for a in expr.args)
+    elif isinstance(expr, sp.Min):
+        out = min(_sign(a, facts, definitions, memo) for a in expr.args)
+    else:
+        out = 0
+    memo[expr] = out
+    return out
+
+
+def _defined_where(expr: sp.Expr, facts: frozenset, definitions: dict) -> bool:
+    """Whether every division, root and logarithm in ``expr`` (`_partial`) is defined wherever
+    ``facts`` (conditions, each > 0) hold: a divisor positive, a root's radicand non-negative, a
+    logarithm's argument positive (`_sign`); asin and acos are never proved, nor a product with
+    two divisors (the printers divide once, by their product)."""
+    if expr.has(sp.asin, sp.acos):
+        return False
+    if any(sum(1 for f in m.args if f.is_Pow and f.exp.is_negative) > 1 for m in expr.atoms(sp.Mul)):
+        return False        # printed as one division by their product, which may underflow to 0
+    memo: dict = {}
+    for p in powers_in(expr):
+        if p.exp.is_Integer and p.exp >= 0:
+            continue
+        need = _POSITIVE if p.exp < 0 else _NON_NEGATIVE
+        if _sign(p.base, facts, definitions, memo) < need:
+            return False
+    return all(_sign(a.args[0], facts, definitions, memo) == _POSITIVE for a in expr.atoms(sp.log))
+
+
+def _own_stages(tagged: list) -> dict:
+    """For each member, the index (in ``tagged``) of its first guard or store that needs each
+    symbol it reads, directly or through its definitions: where its own kernel (`_place`) puts the
+    definition."""
+    n = len(tagged)
+    own: dict = {}
+    for i in range(n - 1, -1, -1):
+        members, step = tagged[i]
+        reads = step_reads(step)
+        for m in members:
+            stages = own.setdefault(m, {})
+            need = stages.get(step.symbol, n) if isinstance(step, Let) else i
+            for s in reads:
+                if stages.get(s, n) > need:
+                    stages[s] = need
+    return own
+
+
 def _after_own_guards(tagged: list) -> list:
-    """The family's steps with no division, root or logarithm (`_partial`) computed for a
-    member ahead of one of that member's guards that comes before the member's first use of it
-    (`_place` puts a definition before the first guard or store of any member that needs it;
-    another member may need it sooner).  Such a member gets its own copy of the definition just
-    before its own first use, after the guards that make it well defined, as its own kernel has
-    it.  Definitions are moved last first, so a moved one's own definitions follow it.  Returns
-    (members, step) in the new order; a copy's members are disjoint from the original's."""
-    position = [Fraction(i) for i in range(len(tagged))]
-    items = [[set(members), step] for members, step in tagged]
-    guards: dict[int, list[Fraction]] = {}
-    users: dict[sp.Symbol, list[int]] = {}
-    for i, (members, step) in enumerate(items):
+    """The family's steps with no division, root or logarithm (`_partial`) computed for a member
+    ahead of a guard that its own kernel computes it after, unless the member's guards already
+    passed prove it defined (`_defined_where`: 1/sqrt(x) after x > 0).  `_place` puts a
+    definition before the first guard or store of any member that needs it, and another member
+    may need it sooner.  Such a member gets its own copy of the definition where its own kernel
+    has it, just before its first guard or store that needs it (`_own_stages`), and so do its
+    definitions that read a moved one, however cheap, so that nothing it computes reads a value
+    not yet defined for it.  Returns (members, step) in the new order; a copy's members are
+    disjoint from the original's, members with the same place share a copy."""
+    own = _own_stages(tagged)
+    definitions = {step.symbol: step.expr for _, step in tagged if isinstance(step, Let)}
+    guards: dict = {}
+    for i, (members, step) in enumerate(tagged):
         if isinstance(step, Guard):
             for m in members:
-                guards.setdefault(m, []).append(position[i])
-        for sym in step_reads(step):
-            users.setdefault(sym, []).append(i)
-    shift = Fraction(1, 2)
-    for i in range(len(tagged) - 1, -1, -1):
-        members, step = items[i]
-        if not isinstance(step, Let) or not _partial(step.expr):
-            continue
-        late: dict[Fraction, set] = {}
-        for m in sorted(members):
-            first = min((position[j] for j in users.get(step.symbol, ()) if m in items[j][0]), default=None)
-            if first is None:
+                guards.setdefault(m, []).append(i)
+    items = [set(members) for members, _ in tagged]
+    copies: dict[tuple[int, int], set] = {}          # (own stage, original index) -> members
+    for m, stages in own.items():
+        positions, facts, moved = guards.get(m, []), [], set()
+        passed = 0
+        for i, (members, step) in enumerate(tagged):
+            if m not in members:
                 continue
-            own = guards.get(m, [])
-            if bisect.bisect_left(own, first) > bisect.bisect_right(own, position[i]):
-                late.setdefault(first, set()).add(m)
-        for first, moved in late.items():
-            members -= moved
-            shift /= 2
-            items.append([moved, step])
-            position.append(first - shift)   # just before the first use (a dependency moved later goes before it)
-            for sym in step_reads(step):
-                users.setdefault(sym, []).append(len(items) - 1)
-    order = sorted((p, k) for k, p in enumerate(position) if items[k][0])
-    return [(frozenset(items[k][0]), items[k][1]) for _, k in order]
+            if isinstance(step, Guard):
+                passed += 1
+                facts.extend(step.conditions)     # (a condition CSE named: its definition holds too)
+                facts.extend(definitions[c] for c in step.conditions if c in definitions)
+                continue
+            if not isinstance(step, Let):
+                continue
+            stage = stages[step.symbol]
+            if not (moved.isdisjoint(step_reads(step)) and (
+                    not _partial(step.expr) or bisect.bisect_left(positions, stage) <= passed
+                    or _defined_where(step.expr, frozenset(facts), definitions))):
+                moved.add(step.symbol)
+                items[i].discard(m)
+                copies.setdefault((stage, i), set()).add(m)
+    order = [((i, 0, 0), members, tagged[i][1]) for i, members in enumerate(items) if members]
+    order += [((stage, -1, i), members, tagged[i][1]) for (stage, i), members in copies.items()]
+    order.sort(key=lambda item: item[0])
+    return [(frozenset(members), step) for _, members, step in order]
 
 
 #: How far ahead (in the family's order) `_grouped` takes a step to join the run before it.
