@@ -85,7 +85,9 @@ q0, s, t = sp.symbols("q0 s t", real=True)
 
 def test_symbols_two_members_read_differently_are_renamed_apart():
     """``s`` is an intermediate q0 + 1 in one member, 2 q0 in another, and an input of a third: in
-    the family each has its own name, and every member computes what it computes alone."""
+    the family the two definitions have names of their own, the input keeps the name of the one it
+    shares (each call computes one member, from its own value), and every member computes what it
+    computes alone."""
     q = Arg("q", (1,), (q0,))
     fns = [
         FunctionDef("a", "", (q,), (((s, q0 + 1),), ((t, s * s),)), (Check((s,), "OUTSIDE_DOMAIN"),),
@@ -115,6 +117,33 @@ def test_symbols_two_members_read_differently_are_renamed_apart():
             assert _same({"y": got[fn.name]} if isinstance(got, dict) else got, want), fn.name
     assert family_run(family, "a", {"q": [-2.0], "s": [0.0]}, code) == "OUTSIDE_DOMAIN"
     assert family_run(family, "c", {"q": [0.0], "s": [2.0]}, code) == "OUTSIDE_MODEL"
+
+
+def test_an_input_named_as_another_members_intermediate_is_never_read_for_it():
+    """``b`` defines s = q0 + 1; ``a`` reads s as an input and computes q0 + 1 from its own q0 too.
+    They share the name s (what both compute from s is lowered once), yet a's q0 + 1 is not read
+    as its input s (`_lowered_layers` never matches a definition another member reads as an
+    input); ``c`` reads r, which ``b`` defines as a plain copy of q0 (lowering would make it an
+    alias): c's r is renamed apart instead."""
+    r = sp.Symbol("r", real=True)
+    q = Arg("q", (1,), (q0,))
+    fns = [
+        FunctionDef("b", "", (q,), (((s, q0 + 1), (r, q0)),), (), ((Arg("y", (2,)), (s * s + 1, r * s)),)),
+        FunctionDef("a", "", (q, Arg("s", (1,), (s,))), (), (Check((5 - s,), "OUTSIDE_DOMAIN"),),
+                    ((Arg("y", (2,)), (s * s + 1, (q0 + 1) ** 2 + s)),)),
+        FunctionDef("c", "", (Arg("r", (1,), (r,)),), (), (), ((Arg("y", (1,)), (3 * r,)),)),
+    ]
+    clear_layer_cache()
+    family, members = lower_family("kernels", fns)
+    clear_layer_cache()
+    assert [k.inputs[1].symbols for k in members if k.name == "a"] == [(s,)]      # the name is shared
+    unpacked = {(a, i): sym for sym, a, i, _ in family.unpack}
+    assert unpacked["s", 0] == s and unpacked["r", 0] != r
+    code: dict = {}
+    assert family_run(family, "a", {"q": [0.5], "s": [3.0], "r": [0.0]}, code) == {"a": {0: 10.0, 1: 5.25}}
+    assert family_run(family, "b", {"q": [0.5], "s": [3.0], "r": [0.0]}, code) == {"b": {0: 3.25, 1: 0.75}}
+    assert family_run(family, "c", {"q": [0.5], "s": [3.0], "r": [2.0]}, code) == {"c": {0: 6.0}}
+    assert family_run(family, "a", {"q": [0.5], "s": [6.0], "r": [0.0]}, code) == "OUTSIDE_DOMAIN"
 
 
 def test_no_division_comes_ahead_of_the_guard_that_makes_it_defined():

@@ -68,25 +68,24 @@ __attribute__((always_inline))
 #endif
 static inline int buehler_kernels(const double *q, const double *y, const double *z, const double *qdot, double *out, int n, unsigned want)
 {
-    double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
-    double z2_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
-    double t0 = 0.0, t1 = 0.0, frame2_23 = 0.0, t2 = 0.0, frame2_21 = 0.0, t3 = 0.0, frame3_22 = 0.0, r2 = 0.0;
-    double frame2_03 = 0.0, frame2_11 = 0.0, frame3_02 = 0.0, frame3_12 = 0.0, r0 = 0.0, frame2_13 = 0.0, r1 = 0.0, t4 = 0.0;
-    double t5 = 0.0, t6 = 0.0, y0 = 0.0, y1 = 0.0, z0 = 0.0, z1 = 0.0, gap0 = 0.0, gap1 = 0.0;
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, z0 = 0.0, z1 = 0.0;
+    double z2_1 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, t0 = 0.0, t1 = 0.0, frame2_23 = 0.0, t2 = 0.0;
+    double frame2_21 = 0.0, t3 = 0.0, frame3_22 = 0.0, r2 = 0.0, frame2_03 = 0.0, frame2_11 = 0.0, frame3_02 = 0.0, frame3_12 = 0.0;
+    double r0 = 0.0, frame2_13 = 0.0, r1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, gap0 = 0.0, gap1 = 0.0;
     double frame2_00 = 0.0, frame2_10 = 0.0, frame2_20 = 0.0, frame3_01 = 0.0, frame3_11 = 0.0, frame3_21 = 0.0, t7 = 0.0, t8 = 0.0;
-    double H01 = 0.0, H11 = 0.0, H21 = 0.0, w0 = 0.0, w1 = 0.0, y2 = 0.0, dpose1_0 = 0.0, dpose7_0 = 0.0;
-    double dpose11_0 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, t13 = 0.0, t15 = 0.0, t16 = 0.0, t18 = 0.0;
-    double t19 = 0.0, dpose2_0 = 0.0, dpose2_1 = 0.0, dpose5_0 = 0.0, dpose6_1 = 0.0, t20 = 0.0, t21 = 0.0, t22 = 0.0;
-    double t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, dpose3_0 = 0.0, t28 = 0.0, t29 = 0.0;
-    double t31 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0, t36 = 0.0, t39 = 0.0, t41 = 0.0, t42 = 0.0;
-    double t43 = 0.0, t44 = 0.0, t45 = 0.0, t47 = 0.0, t48 = 0.0, t50 = 0.0, t51 = 0.0, half_angle0_1 = 0.0;
-    double sin_half0_1 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, phi_bar_2 = 0.0, t56 = 0.0, turned_v0 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0;
-    double inv_radius0 = 0.0, t58 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0;
-    double inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, phi_total = 0.0, t63 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0, link2_01 = 0.0;
-    double link2_03 = 0.0, link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment2_0 = 0.0;
-    double dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0;
-    double dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0;
-    double dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
+    double H01 = 0.0, H11 = 0.0, H21 = 0.0, w0 = 0.0, w1 = 0.0, dpose1_0 = 0.0, dpose7_0 = 0.0, dpose11_0 = 0.0;
+    double t10 = 0.0, t11 = 0.0, t12 = 0.0, t13 = 0.0, t15 = 0.0, t16 = 0.0, t18 = 0.0, t19 = 0.0;
+    double dpose2_0 = 0.0, dpose2_1 = 0.0, dpose5_0 = 0.0, dpose6_1 = 0.0, t20 = 0.0, t21 = 0.0, t22 = 0.0, t23 = 0.0;
+    double t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, dpose3_0 = 0.0, t28 = 0.0, t29 = 0.0, t31 = 0.0;
+    double t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0, t36 = 0.0, t38 = 0.0, t41 = 0.0, t43 = 0.0;
+    double t44 = 0.0, t45 = 0.0, t46 = 0.0, t47 = 0.0, t49 = 0.0, t50 = 0.0, t52 = 0.0, t53 = 0.0;
+    double inv_gap0 = 0.0, inv_gap1 = 0.0, f_sq0 = 0.0, f_sq1 = 0.0, half_angle0_1 = 0.0, sin_half0_1 = 0.0, phi_bar_2 = 0.0, t58 = 0.0;
+    double turned_v0 = 0.0, inv_radius0 = 0.0, t60 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0;
+    double band_lo1 = 0.0, inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, phi_total = 0.0, t63 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0;
+    double link2_01 = 0.0, link2_03 = 0.0, link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0;
+    double dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, dyn_com1_2 = 0.0;
+    double dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0;
+    double dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
     int error = BUEHLER_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
     if ((want & 0x7f9bu) && !buehler_finite(q, 3)) {
@@ -135,52 +134,22 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         q2 = q[2];
     }
     if (want & 0x4u) {
-        y0_1 = y[0];
-        y1_1 = y[1];
-        y2_1 = y[2];
+        y0 = y[0];
+        y1 = y[1];
+        y2 = y[2];
     }
     if (want & 0x60u) {
-        z0_2 = z[0];
-        z1_2 = z[1];
-        z2_2 = z[2];
+        z0 = z[0];
+        z1 = z[1];
+        z2_1 = z[2];
     }
     if (want & 0x4800u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
     }
-    if (want & 0x60u) {
-        const double one_minus_z0_2 = 1.0 - z0_2;
-        const double one_minus_z1_2 = 1.0 - z1_2;
-        const double one_plus_z0_2 = z0_2 + 1.0;
-        const double one_plus_z1_2 = z1_2 + 1.0;
-        gap0_2 = one_minus_z0_2*one_plus_z0_2;
-        gap1_2 = one_minus_z1_2*one_plus_z1_2;
-        if (BUEHLER_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0)) {
-            error = BUEHLER_ERR_OUTSIDE_MODEL;
-            goto refused;
-        }
-    }
     if (want & 0xf98u) {
         if (BUEHLER_REFUSED(q0 + 1.2 > 0.0 && 1.2 - q0 > 0.0 && q1 + 2.0 > 0.0 && -q1 - 0.2 > 0.0)) {
-            error = BUEHLER_ERR_OUTSIDE_DOMAIN;
-            goto refused;
-        }
-    }
-    if (want & 0x4u) {
-        if (BUEHLER_REFUSED(y0_1 - 20.0 > 0.0 && 508.0 - y0_1 > 0.0 && y1_1 - 20.0 > 0.0 && 492.0 - y1_1 > 0.0)) {
-            error = BUEHLER_ERR_OUTSIDE_DOMAIN;
-            goto refused;
-        }
-        z0_1 = 0.004098360655737705*y0_1 - 1.0819672131147542;
-        z1_1 = 0.00423728813559322*y1_1 - 1.0847457627118644;
-        const double one_minus_z0_1 = 1.0 - z0_1;
-        const double one_minus_z1_1 = 1.0 - z1_1;
-        const double one_plus_z0_1 = z0_1 + 1.0;
-        const double one_plus_z1_1 = z1_1 + 1.0;
-        const double gap0_1 = one_minus_z0_1*one_plus_z0_1;
-        const double gap1_1 = one_minus_z1_1*one_plus_z1_1;
-        if (BUEHLER_REFUSED(gap0_1 > 0.0 && gap1_1 > 0.0)) {
             error = BUEHLER_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
@@ -229,21 +198,31 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             goto refused;
         }
     }
-    if (want & 0xf98u) {
+    if (want & 0xf9cu) {
         if (BUEHLER_REFUSED(y0 - 20.0 > 0.0 && 508.0 - y0 > 0.0 && y1 - 20.0 > 0.0 && 492.0 - y1 > 0.0)) {
             error = BUEHLER_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
         z0 = 0.004098360655737705*y0 - 1.0819672131147542;
         z1 = 0.00423728813559322*y1 - 1.0847457627118644;
+    }
+    if (want & 0xffcu) {
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_plus_z0 = z0 + 1.0;
         const double one_plus_z1 = z1 + 1.0;
         gap0 = one_minus_z0*one_plus_z0;
         gap1 = one_minus_z1*one_plus_z1;
+    }
+    if (want & 0xf9cu) {
         if (BUEHLER_REFUSED(gap0 > 0.0 && gap1 > 0.0)) {
             error = BUEHLER_ERR_OUTSIDE_DOMAIN;
+            goto refused;
+        }
+    }
+    if (want & 0x60u) {
+        if (BUEHLER_REFUSED(gap0 > 0.0 && gap1 > 0.0)) {
+            error = BUEHLER_ERR_OUTSIDE_MODEL;
             goto refused;
         }
     }
@@ -340,87 +319,87 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[7] = t31*(H11*t26 - dpose6_1*t27 + t15) - t32*(H01*t26 - dpose2_1*t27 + t16);
         out[8] = t33;
     }
+    if (want & 0xcu) {
+        t34 = 0.004098360655737705*y0 - 1.0819672131147542;
+        t35 = 0.00423728813559322*y1 - 1.0847457627118644;
+    }
     if (want & 0x4u) {
-        out[0] = z0_1;
-        out[1] = z1_1;
-        out[2] = y2_1;
+        out[0] = t34;
+        out[1] = t35;
+        out[2] = y2;
     }
     if (want & 0x8u) {
-        out[0] = z0;
-        out[1] = z1;
+        out[0] = t34;
+        out[1] = t35;
         out[2] = y2;
     }
     if (want & 0xd10u) {
-        t34 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
-        const double t35 = dpose11_0 + 0.42073549240394825*frame3_02;
-        t36 = t10*t35;
-        const double t37 = 0.5*frame2_10;
-        const double t38 = 0.5*frame3_12;
-        t39 = -frame2_20*t38 + frame3_22*t37;
-        const double t40 = frame2_00*t38 - frame3_02*t37;
-        t41 = t10*t40;
-        t42 = dpose7_0 - 0.2701511529340699*frame3_02;
-        t43 = t11*t35;
-        t44 = -0.5*frame2_00*frame3_22 + 0.5*frame2_20*frame3_02;
-        t45 = t11*t40;
-        const double t46 = 1178.0593787310552*H01;
-        t47 = -756.4232282153956*H01*r2 + 1400.0*H11*t35 - r1*t46 - t13*t42;
-        t48 = 1400.0*H01*t35 + 1400.0*dpose1_0*r2 - r0*t46 - t13*t34;
-        const double t49 = 1400.0*t40;
-        t50 = H11*t49 - t13*t44 + t15;
-        t51 = H01*t49 - t13*t39 + t16;
+        t36 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
+        const double t37 = dpose11_0 + 0.42073549240394825*frame3_02;
+        t38 = t10*t37;
+        const double t39 = 0.5*frame2_10;
+        const double t40 = 0.5*frame3_12;
+        t41 = -frame2_20*t40 + frame3_22*t39;
+        const double t42 = frame2_00*t40 - frame3_02*t39;
+        t43 = t10*t42;
+        t44 = dpose7_0 - 0.2701511529340699*frame3_02;
+        t45 = t11*t37;
+        t46 = -0.5*frame2_00*frame3_22 + 0.5*frame2_20*frame3_02;
+        t47 = t11*t42;
+        const double t48 = 1178.0593787310552*H01;
+        t49 = -756.4232282153956*H01*r2 + 1400.0*H11*t37 - r1*t48 - t13*t44;
+        t50 = 1400.0*H01*t37 + 1400.0*dpose1_0*r2 - r0*t48 - t13*t36;
+        const double t51 = 1400.0*t42;
+        t52 = H11*t51 - t13*t46 + t15;
+        t53 = H01*t51 - t13*t41 + t16;
     }
     if (want & 0x10u) {
-        const double t52 = 5.7377049180327875*t4;
-        const double t53 = 5.932203389830509*t4;
-        out[0] = t34*t52 + 0.004098360655737705*t36;
-        out[1] = t39*t52 + 0.004098360655737705*t41;
+        const double t54 = 5.7377049180327875*t4;
+        const double t55 = 5.932203389830509*t4;
+        out[0] = t36*t54 + 0.004098360655737705*t38;
+        out[1] = t41*t54 + 0.004098360655737705*t43;
         out[2] = 0.0;
-        out[3] = t42*t53 + 0.00423728813559322*t43;
-        out[4] = t44*t53 + 0.00423728813559322*t45;
+        out[3] = t44*t55 + 0.00423728813559322*t45;
+        out[4] = t46*t55 + 0.00423728813559322*t47;
         out[5] = 0.0;
-        out[6] = t31*t47 - t32*t48;
-        out[7] = t31*t50 - t32*t51;
+        out[6] = t31*t49 - t32*t50;
+        out[7] = t31*t52 - t32*t53;
         out[8] = t33;
     }
+    if (want & 0xde0u) {
+        inv_gap0 = (1.0/gap0);
+        inv_gap1 = (1.0/gap1);
+        const double t56 = z0 + 0.11475409836065575;
+        f_sq0 = inv_gap0*(t56*t56);
+        const double t57 = z1 - 2.220446049250313e-16;
+        f_sq1 = inv_gap1*(t57*t57);
+    }
     if (want & 0x60u) {
-        half_angle0_1 = (0.5)*z2_2 - 0.5353981633974483;
+        half_angle0_1 = (0.5)*z2_1 - 0.5353981633974483;
         sin_half0_1 = sin(half_angle0_1);
-        inv_gap0_2 = (1.0/gap0_2);
-        inv_gap1_2 = (1.0/gap1_2);
         const double sin_half_sq0_2 = (sin_half0_1*sin_half0_1);
-        const double t54 = z0_2 + 0.11475409836065575;
-        const double f_sq0_2 = inv_gap0_2*(t54*t54);
-        const double t55 = z1_2 - 2.220446049250313e-16;
-        const double f_sq1_2 = inv_gap1_2*(t55*t55);
-        phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + sin_half_sq0_2;
-        t56 = phi_bar_2 + 1.0;
+        phi_bar_2 = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0_2;
+        t58 = phi_bar_2 + 1.0;
     }
     if (want & 0x20u) {
-        out[0] = phi_bar_2/t56;
+        out[0] = phi_bar_2/t58;
     }
     if (want & 0x40u) {
         const double cos_half0_1 = cos(half_angle0_1);
         const double sin_cos_half0_2 = cos_half0_1*sin_half0_1;
-        const double t57 = (1.0/(t56*t56));
-        out[0] = (inv_gap0_2*inv_gap0_2)*t57*(0.11475409836065575*z0_2 + 1.0)*(z0_2 + 0.11475409836065575);
-        out[1] = (inv_gap1_2*inv_gap1_2)*t57*(1.0 - 2.220446049250313e-16*z1_2)*(z1_2 - 2.220446049250313e-16);
-        out[2] = sin_cos_half0_2*t57;
+        const double t59 = (1.0/(t58*t58));
+        out[0] = (inv_gap0*inv_gap0)*t59*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575);
+        out[1] = (inv_gap1*inv_gap1)*t59*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16);
+        out[2] = sin_cos_half0_2*t59;
     }
     if (want & 0xd80u) {
         const double radius0 = sqrt((w0*w0) + (w1*w1));
         const double turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1;
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1;
-        inv_gap0 = (1.0/gap0);
-        inv_gap1 = (1.0/gap1);
         inv_radius0 = (1.0/radius0);
         const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        t58 = (0.5)*inv_radius0;
-        const double t59 = z0 + 0.11475409836065575;
-        const double f_sq0 = inv_gap0*(t59*t59);
-        const double t60 = z1 - 2.220446049250313e-16;
-        const double f_sq1 = inv_gap1*(t60*t60);
-        const double sin_half_sq0 = t58*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
+        t60 = (0.5)*inv_radius0;
+        const double sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
         const double phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0;
         const double t61 = 0.8333333333333334*q0;
         const double t62 = 1.1111111111111112*q1;
@@ -444,7 +423,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[0] = phi_total/t63;
     }
     if (want & 0xd00u) {
-        const double sin_cos_half0 = t58*turned_v0;
+        const double sin_cos_half0 = t60*turned_v0;
         const double dphi_bar_dz0 = (inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575);
         const double dphi_bar_dz1 = (inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16);
         const double t64 = (1.0/(t63*t63));
@@ -453,8 +432,8 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double t67 = (inv_radius0*inv_radius0);
         const double t68 = t67*w0;
         const double t69 = t67*w1;
-        t70 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t47*t68 - t48*t69) + t65*(t29*t42 + t43) + t66*(t29*t34 + t36));
-        t71 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t50*t68 - t51*t69) + t65*(t29*t44 + t45) + t66*(t29*t39 + t41));
+        t70 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*(t29*t44 + t45) + t66*(t29*t36 + t38));
+        t71 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*(t29*t46 + t47) + t66*(t29*t41 + t43));
         t72 = sin_cos_half0*t64*(t18*t68 - t19*t69);
     }
     if (want & 0x100u) {

@@ -48,14 +48,13 @@ __attribute__((always_inline))
 #endif
 static inline int planar_kernels(const double *q, const double *y, const double *z, const double *qdot, double *out, int n, unsigned want)
 {
-    double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
-    double z2_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, d0_2 = 0.0, d1_2 = 0.0, d2_2 = 0.0, d3_2 = 0.0;
-    double margin0_2 = 0.0, margin1_2 = 0.0, margin2_2 = 0.0, margin3_2 = 0.0, t0 = 0.0, depth0 = 0.0, depth2 = 0.0, t1 = 0.0;
-    double lateral0 = 0.0, lateral2 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, e0 = 0.0, e3 = 0.0, e1 = 0.0;
-    double e2 = 0.0, image_margin0 = 0.0, image_margin1 = 0.0, image_margin2 = 0.0, image_margin3 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0;
-    double t5 = 0.0, t6 = 0.0, t7 = 0.0, t8 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0;
-    double s_2 = 0.0, collar_product_2 = 0.0, w_2 = 0.0, s = 0.0, collar_product = 0.0, w = 0.0, t43 = 0.0, t44 = 0.0;
-    double t45 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, z0_1 = 0.0, z1_1 = 0.0;
+    double z2_1 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, t0 = 0.0, depth0 = 0.0, depth2 = 0.0, t1 = 0.0;
+    double lateral0 = 0.0, lateral2 = 0.0, e0 = 0.0, e3 = 0.0, e1 = 0.0, e2 = 0.0, image_margin0 = 0.0, image_margin1 = 0.0;
+    double image_margin2 = 0.0, image_margin3 = 0.0, d0_1 = 0.0, d1_1 = 0.0, d2_1 = 0.0, d3_1 = 0.0, margin0_1 = 0.0, margin1_1 = 0.0;
+    double margin2_1 = 0.0, margin3_1 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, t7 = 0.0;
+    double t8 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, s_1 = 0.0, collar_product_1 = 0.0, w_1 = 0.0;
+    double s = 0.0, collar_product = 0.0, w = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
     if ((want & 0x7f9bu) && !planar_finite(q, 3)) {
         planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
@@ -80,14 +79,14 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         q2 = q[2];
     }
     if (want & 0x4u) {
-        y0_1 = y[0];
-        y1_1 = y[1];
-        y2_1 = y[2];
+        y0 = y[0];
+        y1 = y[1];
+        y2 = y[2];
     }
     if (want & 0x60u) {
-        z0_2 = z[0];
-        z1_2 = z[1];
-        z2_2 = z[2];
+        z0_1 = z[0];
+        z1_1 = z[1];
+        z2_1 = z[2];
     }
     if (want & 0x800u) {
         qd0 = qdot[0];
@@ -95,38 +94,6 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     }
     if (want & 0x4800u) {
         qd2 = qdot[2];
-    }
-    if (want & 0x60u) {
-        d0_2 = z0_2 + 0.6841368083416923;
-        d1_2 = -z0_2 + z1_2;
-        d2_2 = -z1_2 + z2_2;
-        d3_2 = 0.6841368083416923 - z2_2;
-        margin0_2 = d0_2 - 0.05;
-        margin1_2 = d1_2 - 0.05;
-        margin2_2 = d2_2 - 0.05;
-        margin3_2 = d3_2 - 0.05;
-        if (PLANAR_REFUSED(margin0_2 > 0.0 && margin1_2 > 0.0 && margin2_2 > 0.0 && margin3_2 > 0.0)) {
-            planar_fill_nan(out, n);
-            return PLANAR_ERR_OUTSIDE_MODEL;
-        }
-    }
-    if (want & 0x4u) {
-        const double e0_1 = y0_1 + 0.6841368083416923;
-        const double e1_1 = -y0_1 + y1_1;
-        const double e2_1 = -y1_1 + y2_1;
-        const double e3_1 = 0.6841368083416923 - y2_1;
-        const double image_margin0_1 = e0_1 - 0.05;
-        const double image_margin1_1 = e1_1 - 0.05;
-        const double image_margin2_1 = e2_1 - 0.05;
-        const double image_margin3_1 = e3_1 - 0.05;
-        if (PLANAR_REFUSED(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
-            planar_fill_nan(out, n);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
-        if (PLANAR_REFUSED(image_margin0_1 > 0.0 && image_margin1_1 > 0.0 && image_margin2_1 > 0.0 && image_margin3_1 > 0.0)) {
-            planar_fill_nan(out, n);
-            return PLANAR_ERR_OUTSIDE_DOMAIN;
-        }
     }
     if (want & 0x5f9bu) {
         t0 = sin(q2);
@@ -152,14 +119,18 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         y0 = lateral0/depth0;
         y1 = q0/q1;
         y2 = lateral2/depth2;
+    }
+    if (want & 0xf9fu) {
         e0 = y0 + 0.6841368083416923;
         e3 = 0.6841368083416923 - y2;
+    }
+    if (want & 0xf9bu) {
         if (PLANAR_REFUSED(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && y1 + 0.6841368083416923 > 0.0 && 0.6841368083416923 - y1 > 0.0 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_NOT_VISIBLE;
         }
     }
-    if (want & 0xf98u) {
+    if (want & 0xf9cu) {
         e1 = -y0 + y1;
         e2 = -y1 + y2;
         image_margin0 = e0 - 0.05;
@@ -173,6 +144,20 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         if (PLANAR_REFUSED(image_margin0 > 0.0 && image_margin1 > 0.0 && image_margin2 > 0.0 && image_margin3 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_OUTSIDE_DOMAIN;
+        }
+    }
+    if (want & 0x60u) {
+        d0_1 = z0_1 + 0.6841368083416923;
+        d1_1 = -z0_1 + z1_1;
+        d2_1 = -z1_1 + z2_1;
+        d3_1 = 0.6841368083416923 - z2_1;
+        margin0_1 = d0_1 - 0.05;
+        margin1_1 = d1_1 - 0.05;
+        margin2_1 = d2_1 - 0.05;
+        margin3_1 = d3_1 - 0.05;
+        if (PLANAR_REFUSED(margin0_1 > 0.0 && margin1_1 > 0.0 && margin2_1 > 0.0 && margin3_1 > 0.0)) {
+            planar_fill_nan(out, n);
+            return PLANAR_ERR_OUTSIDE_MODEL;
         }
     }
     if (want & 0x1u) {
@@ -207,9 +192,9 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         out[8] = t9;
     }
     if (want & 0x4u) {
-        out[0] = y0_1;
-        out[1] = y1_1;
-        out[2] = y2_1;
+        out[0] = y0;
+        out[1] = y1;
+        out[2] = y2;
     }
     if (want & 0x8u) {
         out[0] = y0;
@@ -228,32 +213,32 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         out[8] = t9;
     }
     if (want & 0x60u) {
-        const double t13 = z0_2 + 0.1;
-        const double t14 = z2_2 - 0.125;
-        s_2 = (t13*t13) + (t14*t14) + (z1_2*z1_2);
-        collar_product_2 = margin0_2*margin1_2*margin2_2*margin3_2*(d0_2 + 0.05)*(d1_2 + 0.05)*(d2_2 + 0.05)*(d3_2 + 0.05);
-        w_2 = collar_product_2 + (s_2*s_2*s_2*s_2*s_2);
+        const double t13 = z0_1 + 0.1;
+        const double t14 = z2_1 - 0.125;
+        s_1 = (t13*t13) + (t14*t14) + (z1_1*z1_1);
+        collar_product_1 = margin0_1*margin1_1*margin2_1*margin3_1*(d0_1 + 0.05)*(d1_1 + 0.05)*(d2_1 + 0.05)*(d3_1 + 0.05);
+        w_1 = collar_product_1 + (s_1*s_1*s_1*s_1*s_1);
     }
     if (want & 0x20u) {
-        out[0] = fmin(1.0, s_2/pow(w_2, 0.2));
+        out[0] = fmin(1.0, s_1/pow(w_1, 0.2));
     }
     if (want & 0x40u) {
-        const double t15 = pow(w_2, -1.2);
-        const double t16 = d2_2 + 0.05;
-        const double t17 = d3_2 + 0.05;
-        const double t18 = d0_2 + 0.05;
-        const double t19 = margin0_2*margin2_2*margin3_2*t16*t17*t18;
-        const double t20 = margin1_2*t19;
-        const double t21 = d1_2 + 0.05;
+        const double t15 = pow(w_1, -1.2);
+        const double t16 = d2_1 + 0.05;
+        const double t17 = d3_1 + 0.05;
+        const double t18 = d0_1 + 0.05;
+        const double t19 = margin0_1*margin2_1*margin3_1*t16*t17*t18;
+        const double t20 = margin1_1*t19;
+        const double t21 = d1_1 + 0.05;
         const double t22 = t19*t21;
-        const double t23 = (0.2)*s_2;
-        const double t24 = margin0_2*margin1_2*margin3_2*t17*t18*t21;
-        const double t25 = margin2_2*t24;
+        const double t23 = (0.2)*s_1;
+        const double t24 = margin0_1*margin1_1*margin3_1*t17*t18*t21;
+        const double t25 = margin2_1*t24;
         const double t26 = t16*t24;
-        const double t27 = margin0_2*margin1_2*margin2_2*t16*t18*t21;
-        out[0] = t15*(collar_product_2*(2.0*z0_2 + 0.2) - t23*(margin0_2*margin1_2*margin2_2*margin3_2*t16*t17*t21 + margin1_2*margin2_2*margin3_2*t16*t17*t18*t21 - t20 - t22));
-        out[1] = t15*(2.0*collar_product_2*z1_2 - t23*(t20 + t22 - t25 - t26));
-        out[2] = t15*(collar_product_2*(2.0*z2_2 - 0.25) - t23*(-margin3_2*t27 - t17*t27 + t25 + t26));
+        const double t27 = margin0_1*margin1_1*margin2_1*t16*t18*t21;
+        out[0] = t15*(collar_product_1*(2.0*z0_1 + 0.2) - t23*(margin0_1*margin1_1*margin2_1*margin3_1*t16*t17*t21 + margin1_1*margin2_1*margin3_1*t16*t17*t18*t21 - t20 - t22));
+        out[1] = t15*(2.0*collar_product_1*z1_1 - t23*(t20 + t22 - t25 - t26));
+        out[2] = t15*(collar_product_1*(2.0*z2_1 - 0.25) - t23*(-margin3_1*t27 - t17*t27 + t25 + t26));
     }
     if (want & 0xd80u) {
         const double t28 = y0 + 0.1;

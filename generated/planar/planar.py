@@ -165,9 +165,9 @@ def image_to_model(y):
     y0, y1, y2 = y
     try:
         e0 = y0 + 0.6841368083416923
+        e3 = 0.6841368083416923 - y2
         e1 = -y0 + y1
         e2 = -y1 + y2
-        e3 = 0.6841368083416923 - y2
         image_margin0 = e0 - 0.05
         image_margin1 = e1 - 0.05
         image_margin2 = e2 - 0.05

@@ -615,43 +615,42 @@ __attribute__((always_inline))
 #endif
 static inline int spatial_kernels(const double *q, const double *z, const double *qdot, const double *H, const double *zm, double *out, int n, unsigned want)
 {
-    double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0, q4 = 0.0, q5 = 0.0, z0_2 = 0.0, z1_2 = 0.0;
-    double z2_2 = 0.0, z3_2 = 0.0, z4_2 = 0.0, z5_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, qd3 = 0.0;
-    double qd4 = 0.0, qd5 = 0.0, H00_1 = 0.0, H01_1 = 0.0, H02_1 = 0.0, H03_1 = 0.0, H10_1 = 0.0, H11_1 = 0.0;
-    double H12_1 = 0.0, H13_1 = 0.0, H20_1 = 0.0, H21_1 = 0.0, H22_1 = 0.0, H23_1 = 0.0, zg0 = 0.0, zg1 = 0.0;
+    double q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0, q4 = 0.0, q5 = 0.0, z0 = 0.0, z1 = 0.0;
+    double z2 = 0.0, z3_2 = 0.0, z4_2 = 0.0, z5_2 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, qd3 = 0.0;
+    double qd4 = 0.0, qd5 = 0.0, H00 = 0.0, H01 = 0.0, H02 = 0.0, H03_1 = 0.0, H10 = 0.0, H11 = 0.0;
+    double H12 = 0.0, H13_1 = 0.0, H20 = 0.0, H21 = 0.0, H22 = 0.0, H23_1 = 0.0, zg0 = 0.0, zg1 = 0.0;
     double zg2 = 0.0, zg3 = 0.0, zg4 = 0.0, zg5 = 0.0, zm0_1 = 0.0, zm1_1 = 0.0, zm2_1 = 0.0, zm3_1 = 0.0;
-    double zm4_1 = 0.0, y0_1 = 0.0, y1_1 = 0.0, y2_1 = 0.0, y3_1 = 0.0, y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0;
-    double y7_1 = 0.0, t13 = 0.0, z0_1 = 0.0, z1_1 = 0.0, z2_1 = 0.0, t15 = 0.0, t16 = 0.0, z3_1 = 0.0;
-    double z4_1 = 0.0, gap0_2 = 0.0, gap1_2 = 0.0, gap2_2 = 0.0, gap3_2 = 0.0, gap4_2 = 0.0, gap0_4 = 0.0, gap1_4 = 0.0;
-    double gap2_4 = 0.0, gap3_4 = 0.0, gap4_4 = 0.0, t20 = 0.0, t21 = 0.0, t22 = 0.0, z0 = 0.0, z1 = 0.0;
-    double z2 = 0.0, gap0_1 = 0.0, gap1_1 = 0.0, gap2_1 = 0.0, gap3_1 = 0.0, gap4_1 = 0.0, gap0_3 = 0.0, gap1_3 = 0.0;
-    double gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0;
-    double t28 = 0.0, t29 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0, t37 = 0.0, t38 = 0.0;
-    double t39 = 0.0, t40 = 0.0, t41 = 0.0, t42 = 0.0, t45 = 0.0, H20 = 0.0, H21 = 0.0, p0_2 = 0.0;
-    double p1_2 = 0.0, p2_2 = 0.0, p3_2 = 0.0, t49 = 0.0, t50 = 0.0, t51 = 0.0, t54 = 0.0, H02 = 0.0;
-    double H12 = 0.0, H22 = 0.0, H00 = 0.0, H01 = 0.0, H10 = 0.0, H11 = 0.0, p0_0 = 0.0, p0_1 = 0.0;
-    double p1_0 = 0.0, p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0, p3_0 = 0.0, p3_1 = 0.0, t61 = 0.0, t62 = 0.0;
-    double t63 = 0.0, t64 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0;
-    double y6 = 0.0, y7 = 0.0, t65 = 0.0, t67 = 0.0, t69 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0;
-    double t73 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, t77 = 0.0, t78 = 0.0, t79 = 0.0, t80 = 0.0;
-    double t81 = 0.0, t82 = 0.0, t83 = 0.0, t84 = 0.0, t85 = 0.0, t86 = 0.0, t87 = 0.0, t88 = 0.0;
-    double t89 = 0.0, t90 = 0.0, t91 = 0.0, dpose0_3 = 0.0, dpose0_4 = 0.0, dpose1_3 = 0.0, dpose1_5 = 0.0, dpose4_3 = 0.0;
-    double dpose4_4 = 0.0, dpose5_3 = 0.0, dpose5_5 = 0.0, dpose8_3 = 0.0, dpose8_4 = 0.0, dpose9_3 = 0.0, dpose9_5 = 0.0, t92 = 0.0;
-    double t94 = 0.0, t95 = 0.0, t96 = 0.0, t99 = 0.0, t100 = 0.0, t101 = 0.0, t104 = 0.0, t105 = 0.0;
-    double t106 = 0.0, t109 = 0.0, t110 = 0.0, t111 = 0.0, t112 = 0.0, t113 = 0.0, t114 = 0.0, t115 = 0.0;
-    double t116 = 0.0, t117 = 0.0, t119 = 0.0, t120 = 0.0, t121 = 0.0, t122 = 0.0, t123 = 0.0, t124 = 0.0;
-    double t125 = 0.0, t126 = 0.0, t127 = 0.0, t128 = 0.0, jm0 = 0.0, jm7 = 0.0, jm2 = 0.0, jm8 = 0.0;
-    double half_angle0_4 = 0.0, sin_half0_4 = 0.0, inv_gap0_4 = 0.0, inv_gap1_4 = 0.0, inv_gap2_4 = 0.0, inv_gap3_4 = 0.0, inv_gap4_4 = 0.0, phi_bar_4 = 0.0;
-    double t205 = 0.0, half_angle0_3 = 0.0, sin_half0_3 = 0.0, inv_gap0_3 = 0.0, inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, inv_gap3_3 = 0.0, inv_gap4_3 = 0.0;
-    double phi_bar_3 = 0.0, dphi_dz0_2 = 0.0, dphi_dz1_2 = 0.0, dphi_dz2_2 = 0.0, dphi_dz3_2 = 0.0, dphi_dz4_2 = 0.0, dphi_dz5_2 = 0.0, t213 = 0.0;
-    double t214 = 0.0, t215 = 0.0, t216 = 0.0, t217 = 0.0, t218 = 0.0, t219 = 0.0, t220 = 0.0, dyn_jw0_0 = 0.0;
-    double dyn_jw0_1 = 0.0, dyn_jw0_2 = 0.0, dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0;
-    double dyn_jw3_1 = 0.0, dyn_jv5_0 = 0.0, dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0;
-    double dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0;
-    double dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t245 = 0.0, t246 = 0.0, t247 = 0.0, t248 = 0.0, t249 = 0.0;
-    double t250 = 0.0, t251 = 0.0, t252 = 0.0, t253 = 0.0, t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0;
-    double t258 = 0.0, t259 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, inv_gap2_2 = 0.0;
-    double inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, phi_bar_2 = 0.0;
+    double zm4_1 = 0.0, t0 = 0.0, t1 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0;
+    double t7 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, t15 = 0.0, t16 = 0.0, t17 = 0.0;
+    double t18 = 0.0, t19 = 0.0, t20 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, p0_2 = 0.0, p1_2 = 0.0;
+    double p2_2 = 0.0, p3_2 = 0.0, t27 = 0.0, t28 = 0.0, t29 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0;
+    double t35 = 0.0, t36 = 0.0, p0_0 = 0.0, p0_1 = 0.0, p1_0 = 0.0, p1_1 = 0.0, p2_0 = 0.0, p2_1 = 0.0;
+    double p3_0 = 0.0, p3_1 = 0.0, t39 = 0.0, t40 = 0.0, t41 = 0.0, t42 = 0.0, y0 = 0.0, y1 = 0.0;
+    double y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0, y0_1 = 0.0, y1_1 = 0.0;
+    double y2_1 = 0.0, y3_1 = 0.0, y4_1 = 0.0, y5_1 = 0.0, y6_1 = 0.0, y7_1 = 0.0, t50 = 0.0, t51 = 0.0;
+    double t52 = 0.0, z0_1 = 0.0, z1_1 = 0.0, z2_1 = 0.0, t54 = 0.0, t55 = 0.0, z3_1 = 0.0, z4_1 = 0.0;
+    double gap0_2 = 0.0, gap1_2 = 0.0, gap2_2 = 0.0, gap3_2 = 0.0, gap4_2 = 0.0, gap0_1 = 0.0, gap1_1 = 0.0, gap2_1 = 0.0;
+    double gap3_1 = 0.0, gap4_1 = 0.0, gap0_3 = 0.0, gap1_3 = 0.0, gap2_3 = 0.0, gap3_3 = 0.0, gap4_3 = 0.0, gap3_4 = 0.0;
+    double gap4_4 = 0.0, t59 = 0.0, t61 = 0.0, t63 = 0.0, t64 = 0.0, t65 = 0.0, t66 = 0.0, t67 = 0.0;
+    double t68 = 0.0, t69 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0, t73 = 0.0, t74 = 0.0, t75 = 0.0;
+    double t76 = 0.0, t77 = 0.0, t78 = 0.0, t79 = 0.0, t80 = 0.0, t81 = 0.0, t82 = 0.0, t83 = 0.0;
+    double t84 = 0.0, t85 = 0.0, dpose0_3 = 0.0, dpose0_4 = 0.0, dpose1_3 = 0.0, dpose1_5 = 0.0, dpose4_3 = 0.0, dpose4_4 = 0.0;
+    double dpose5_3 = 0.0, dpose5_5 = 0.0, dpose8_3 = 0.0, dpose8_4 = 0.0, dpose9_3 = 0.0, dpose9_5 = 0.0, t86 = 0.0, t88 = 0.0;
+    double t89 = 0.0, t90 = 0.0, t93 = 0.0, t94 = 0.0, t95 = 0.0, t98 = 0.0, t99 = 0.0, t100 = 0.0;
+    double t103 = 0.0, t104 = 0.0, t105 = 0.0, t106 = 0.0, t107 = 0.0, t108 = 0.0, t109 = 0.0, t110 = 0.0;
+    double t111 = 0.0, t113 = 0.0, t114 = 0.0, t115 = 0.0, t116 = 0.0, t117 = 0.0, t118 = 0.0, t119 = 0.0;
+    double t120 = 0.0, t121 = 0.0, t122 = 0.0, jm0 = 0.0, jm7 = 0.0, jm2 = 0.0, jm8 = 0.0, inv_gap0_3 = 0.0;
+    double inv_gap1_3 = 0.0, inv_gap2_3 = 0.0, f_sq0_3 = 0.0, f_sq1_3 = 0.0, f_sq2_3 = 0.0, half_angle0_4 = 0.0, sin_half0_4 = 0.0, inv_gap3_4 = 0.0;
+    double inv_gap4_4 = 0.0, phi_bar_4 = 0.0, t199 = 0.0, half_angle0_3 = 0.0, sin_half0_3 = 0.0, inv_gap3_3 = 0.0, inv_gap4_3 = 0.0, phi_bar_3 = 0.0;
+    double dphi_dz0_2 = 0.0, dphi_dz1_2 = 0.0, dphi_dz2_2 = 0.0, dphi_dz3_2 = 0.0, dphi_dz4_2 = 0.0, dphi_dz5_2 = 0.0, t205 = 0.0, t206 = 0.0;
+    double t207 = 0.0, t208 = 0.0, t209 = 0.0, t210 = 0.0, t211 = 0.0, t212 = 0.0, dyn_jw0_0 = 0.0, dyn_jw0_1 = 0.0;
+    double dyn_jw0_2 = 0.0, dyn_jw1_0 = 0.0, dyn_jw1_1 = 0.0, dyn_jw1_2 = 0.0, dyn_jw2_0 = 0.0, dyn_jw2_1 = 0.0, dyn_jw2_2 = 0.0, dyn_jw3_1 = 0.0;
+    double dyn_jv5_0 = 0.0, dyn_jv5_1 = 0.0, dyn_jv5_2 = 0.0, dyn_jv0_0 = 0.0, dyn_jv0_1 = 0.0, dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0;
+    double dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0;
+    double dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t237 = 0.0, t238 = 0.0, t239 = 0.0, t240 = 0.0, t241 = 0.0, t242 = 0.0;
+    double t243 = 0.0, t244 = 0.0, t245 = 0.0, t246 = 0.0, t247 = 0.0, t248 = 0.0, t249 = 0.0, t250 = 0.0;
+    double t251 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, inv_gap2_2 = 0.0, inv_gap3_2 = 0.0;
+    double inv_gap4_2 = 0.0, phi_bar_2 = 0.0;
     int error = SPATIAL_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
     if ((want & 0x7e3fcfu) && !spatial_finite(q, 6)) {
@@ -721,9 +720,9 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         q5 = q[5];
     }
     if (want & 0x8030u) {
-        z0_2 = z[0];
-        z1_2 = z[1];
-        z2_2 = z[2];
+        z0 = z[0];
+        z1 = z[1];
+        z2 = z[2];
         z3_2 = z[3];
         z4_2 = z[4];
         z5_2 = z[5];
@@ -737,29 +736,29 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         qd5 = qdot[5];
     }
     if (want & 0x334000u) {
-        H00_1 = H[0];
-        H01_1 = H[1];
+        H00 = H[0];
+        H01 = H[1];
     }
     if (want & 0x374000u) {
-        H02_1 = H[2];
+        H02 = H[2];
     }
     if (want & 0x3f4000u) {
         H03_1 = H[3];
     }
     if (want & 0x10000u) {
-        H10_1 = H[4];
-        H11_1 = H[5];
+        H10 = H[4];
+        H11 = H[5];
     }
     if (want & 0x374000u) {
-        H12_1 = H[6];
+        H12 = H[6];
         H13_1 = H[7];
     }
     if (want & 0x334000u) {
-        H20_1 = H[8];
-        H21_1 = H[9];
+        H20 = H[8];
+        H21 = H[9];
     }
     if (want & 0x374000u) {
-        H22_1 = H[10];
+        H22 = H[10];
     }
     if (want & 0x3f4000u) {
         H23_1 = H[11];
@@ -779,75 +778,185 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         zm3_1 = zm[3];
         zm4_1 = zm[4];
     }
+    if (want & 0x5e3fcfu) {
+        t0 = (q0*q0) + (q2*q2);
+    }
+    if (want & 0x3803u) {
+        if (SPATIAL_REFUSED(q2 > 0.0 && t0 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
+        }
+    }
+    if (want & 0x2803u) {
+        t1 = cos(q5);
+        t2 = sqrt(t0);
+        t3 = (1.0/t2);
+        t4 = cos(q4);
+        t5 = t3*t4;
+        t6 = sin(q3);
+        t7 = sin(q5);
+        const double t8 = t6*t7;
+        t9 = sin(q4);
+        t10 = cos(q3);
+        t11 = -t1*t10*t9 + t8;
+        t12 = (1.0/sqrt((q1*q1) + t0));
+        const double t13 = t10*t7;
+        const double t14 = t1*t6;
+        t15 = t13 + t14*t9;
+        t16 = t15*t3;
+        t17 = t13*t9 + t14;
+        t18 = t1*t10 - t8*t9;
+        t19 = t18*t3;
+        t20 = q1*t12;
+        const double t21 = q0*t5;
+        const double t22 = q2*t20;
+        t23 = q2*t12;
+        H20 = q2*t11*t12 - t1*t21 - t16*t22;
+        H21 = t17*t23 - t19*t22 + t21*t7;
+    }
+    if (want & 0x10003u) {
+        t24 = 0.06*H20;
+        t25 = 0.05*H20;
+    }
+    if (want & 0x3u) {
+        const double t26 = 0.03888888888888889*H21;
+        p0_2 = q2 - t24 - t26;
+        p1_2 = q2 + t24 - t26;
+        p2_2 = 0.051111111111111114*H21 + q2 + t25;
+        p3_2 = 0.04111111111111111*H21 + q2 - t25;
+        if (SPATIAL_REFUSED(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
+        }
+    }
+    if (want & 0x2803u) {
+        t27 = q2*t5;
+        t28 = q0*t12;
+        t29 = q1*t28;
+        const double t30 = t3*t9;
+        const double t31 = t10*t4;
+        t32 = t12*t2;
+        H02 = q2*t30 + t28*t31 + t29*t5*t6;
+        H12 = t20*t31 - t32*t4*t6;
+        H22 = -q0*t30 + t20*t27*t6 + t23*t31;
+    }
+    if (want & 0x3u) {
+        if (SPATIAL_REFUSED(H02*q0 + H12*q1 + H22*q2 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
+        }
+    }
+    if (want & 0x2803u) {
+        H00 = t1*t27 + t11*t28 - t16*t29;
+        H01 = q0*t12*t17 - t19*t29 - t27*t7;
+        H10 = t11*t20 + t15*t32;
+        H11 = t17*t20 + t18*t32;
+    }
+    if (want & 0x10003u) {
+        t33 = 0.06*H00;
+        t34 = 0.06*H10;
+        t35 = 0.05*H00;
+        t36 = 0.05*H10;
+    }
+    if (want & 0x3u) {
+        const double t37 = 0.03888888888888889*H01;
+        const double t38 = 0.03888888888888889*H11;
+        p0_0 = q0 - t33 - t37;
+        p0_1 = q1 - t34 - t38;
+        p1_0 = q0 + t33 - t37;
+        p1_1 = q1 + t34 - t38;
+        p2_0 = 0.051111111111111114*H01 + q0 + t35;
+        p2_1 = 0.051111111111111114*H11 + q1 + t36;
+        p3_0 = 0.04111111111111111*H01 + q0 - t35;
+        p3_1 = 0.04111111111111111*H11 + q1 - t36;
+        t39 = (1.0/p0_2);
+        t40 = (1.0/p1_2);
+        t41 = (1.0/p2_2);
+        t42 = (1.0/p3_2);
+        y0 = t39*(800.0*p0_0 + 320.0*p0_2);
+        y1 = t39*(800.0*p0_1 + 240.0*p0_2);
+        y2 = t40*(800.0*p1_0 + 320.0*p1_2);
+        y3 = t40*(800.0*p1_1 + 240.0*p1_2);
+        y4 = t41*(800.0*p2_0 + 320.0*p2_2);
+        y5 = t41*(800.0*p2_1 + 240.0*p2_2);
+        y6 = t42*(800.0*p3_0 + 320.0*p3_2);
+        y7 = t42*(800.0*p3_1 + 240.0*p3_2);
+        if (SPATIAL_REFUSED(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0)) {
+            error = SPATIAL_ERR_NOT_VISIBLE;
+            goto refused;
+        }
+    }
     if (want & 0x10000u) {
-        const double t0 = 0.06*H20_1;
-        const double t1 = 0.03888888888888889*H21_1;
-        const double t2 = 0.05*H20_1;
-        const double p0_2_1 = H23_1 - t0 - t1;
-        const double p1_2_1 = H23_1 + t0 - t1;
-        const double p2_2_1 = 0.051111111111111114*H21_1 + H23_1 + t2;
-        const double p3_2_1 = 0.04111111111111111*H21_1 + H23_1 - t2;
+        const double t43 = 0.03888888888888889*H21;
+        const double p0_2_1 = -0.06*H20 + H23_1 - t43;
+        const double p1_2_1 = H23_1 + t24 - t43;
+        const double p2_2_1 = 0.051111111111111114*H21 + H23_1 + t25;
+        const double p3_2_1 = -0.05*H20 + 0.04111111111111111*H21 + H23_1;
         if (SPATIAL_REFUSED(p0_2_1 > 0.0 && p1_2_1 > 0.0 && p2_2_1 > 0.0 && p3_2_1 > 0.0)) {
             error = SPATIAL_ERR_NOT_VISIBLE;
             goto refused;
         }
-        if (SPATIAL_REFUSED(H02_1*H03_1 + H12_1*H13_1 + H22_1*H23_1 > 0.0)) {
+        if (SPATIAL_REFUSED(H02*H03_1 + H12*H13_1 + H22*H23_1 > 0.0)) {
             error = SPATIAL_ERR_NOT_VISIBLE;
             goto refused;
         }
-        const double t3 = 0.06*H00_1;
-        const double t4 = 0.03888888888888889*H01_1;
-        const double t5 = 0.06*H10_1;
-        const double t6 = 0.03888888888888889*H11_1;
-        const double t7 = 0.05*H00_1;
-        const double t8 = 0.05*H10_1;
-        const double p0_0_1 = H03_1 - t3 - t4;
-        const double p0_1_1 = H13_1 - t5 - t6;
-        const double p1_0_1 = H03_1 + t3 - t4;
-        const double p1_1_1 = H13_1 + t5 - t6;
-        const double p2_0_1 = 0.051111111111111114*H01_1 + H03_1 + t7;
-        const double p2_1_1 = 0.051111111111111114*H11_1 + H13_1 + t8;
-        const double p3_0_1 = 0.04111111111111111*H01_1 + H03_1 - t7;
-        const double p3_1_1 = 0.04111111111111111*H11_1 + H13_1 - t8;
-        const double t9 = (1.0/p0_2_1);
-        const double t10 = (1.0/p1_2_1);
-        const double t11 = (1.0/p2_2_1);
-        const double t12 = (1.0/p3_2_1);
-        y0_1 = t9*(800.0*p0_0_1 + 320.0*p0_2_1);
-        y1_1 = t9*(800.0*p0_1_1 + 240.0*p0_2_1);
-        y2_1 = t10*(800.0*p1_0_1 + 320.0*p1_2_1);
-        y3_1 = t10*(800.0*p1_1_1 + 240.0*p1_2_1);
-        y4_1 = t11*(800.0*p2_0_1 + 320.0*p2_2_1);
-        y5_1 = t11*(800.0*p2_1_1 + 240.0*p2_2_1);
-        y6_1 = t12*(800.0*p3_0_1 + 320.0*p3_2_1);
-        y7_1 = t12*(800.0*p3_1_1 + 240.0*p3_2_1);
+        const double t44 = 0.03888888888888889*H01;
+        const double t45 = 0.03888888888888889*H11;
+        const double p0_0_1 = -0.06*H00 + H03_1 - t44;
+        const double p0_1_1 = -0.06*H10 + H13_1 - t45;
+        const double p1_0_1 = H03_1 + t33 - t44;
+        const double p1_1_1 = H13_1 + t34 - t45;
+        const double p2_0_1 = 0.051111111111111114*H01 + H03_1 + t35;
+        const double p2_1_1 = 0.051111111111111114*H11 + H13_1 + t36;
+        const double p3_0_1 = -0.05*H00 + 0.04111111111111111*H01 + H03_1;
+        const double p3_1_1 = -0.05*H10 + 0.04111111111111111*H11 + H13_1;
+        const double t46 = (1.0/p0_2_1);
+        const double t47 = (1.0/p1_2_1);
+        const double t48 = (1.0/p2_2_1);
+        const double t49 = (1.0/p3_2_1);
+        y0_1 = t46*(800.0*p0_0_1 + 320.0*p0_2_1);
+        y1_1 = t46*(800.0*p0_1_1 + 240.0*p0_2_1);
+        y2_1 = t47*(800.0*p1_0_1 + 320.0*p1_2_1);
+        y3_1 = t47*(800.0*p1_1_1 + 240.0*p1_2_1);
+        y4_1 = t48*(800.0*p2_0_1 + 320.0*p2_2_1);
+        y5_1 = t48*(800.0*p2_1_1 + 240.0*p2_2_1);
+        y6_1 = t49*(800.0*p3_0_1 + 320.0*p3_2_1);
+        y7_1 = t49*(800.0*p3_1_1 + 240.0*p3_2_1);
         if (SPATIAL_REFUSED(y0_1 > 0.0 && 640.0 - y0_1 > 0.0 && y1_1 > 0.0 && 480.0 - y1_1 > 0.0 && y2_1 > 0.0 && 640.0 - y2_1 > 0.0 && y3_1 > 0.0 && 480.0 - y3_1 > 0.0 && y4_1 > 0.0 && 640.0 - y4_1 > 0.0 && y5_1 > 0.0 && 480.0 - y5_1 > 0.0 && y6_1 > 0.0 && 640.0 - y6_1 > 0.0 && y7_1 > 0.0 && 480.0 - y7_1 > 0.0)) {
             error = SPATIAL_ERR_NOT_VISIBLE;
             goto refused;
         }
     }
+    if (want & 0x5e07ccu) {
+        t50 = 0.40000000000000024*q2 - 0.07700857736417649;
+        t51 = 0.29999999999999993*q2 - 0.07464889007964853;
+        if (SPATIAL_REFUSED(q2 > 0.0 && t0 > 0.0 && t50 > 0.0 && t51 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
+            goto refused;
+        }
+    }
     if (want & 0x3e4000u) {
-        t13 = (H03_1*H03_1) + (H23_1*H23_1);
-        if (SPATIAL_REFUSED(H23_1 > 0.0 && t13 > 0.0 && 0.40000000000000024*H23_1 - 0.07700857736417649 > 0.0 && 0.29999999999999993*H23_1 - 0.07464889007964853 > 0.0)) {
+        t52 = (H03_1*H03_1) + (H23_1*H23_1);
+        if (SPATIAL_REFUSED(H23_1 > 0.0 && t52 > 0.0 && 0.40000000000000024*H23_1 - 0.07700857736417649 > 0.0 && 0.29999999999999993*H23_1 - 0.07464889007964853 > 0.0)) {
             error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
     if (want & 0x364000u) {
-        const double T_norm = sqrt((H13_1*H13_1) + t13);
-        const double T_xz = sqrt(t13);
+        const double T_norm = sqrt((H13_1*H13_1) + t52);
+        const double T_xz = sqrt(t52);
         z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
         z1_1 = H13_1/(0.29999999999999993*H23_1 - 0.07464889007964853);
         z2_1 = 2.0*H23_1 - 2.0;
-        const double t14 = (1.0/T_xz);
-        t15 = H23_1*t14;
-        t16 = H03_1*t14;
-        const double t17 = (1.0/T_norm);
-        const double t18 = H02_1*t17;
-        const double t19 = H22_1*t17;
-        const double Rp02 = H02_1*t15 - H22_1*t16;
-        const double Rp12 = H12_1*t13*t14*t17 - H13_1*t15*t19 - H13_1*t16*t18;
-        const double Rp22 = H03_1*t18 + H12_1*H13_1*t17 + H23_1*t19;
+        const double t53 = (1.0/T_xz);
+        t54 = H23_1*t53;
+        t55 = H03_1*t53;
+        const double t56 = (1.0/T_norm);
+        const double t57 = H02*t56;
+        const double t58 = H22*t56;
+        const double Rp02 = H02*t54 - H22*t55;
+        const double Rp12 = H12*t52*t53*t56 - H13_1*t54*t58 - H13_1*t55*t57;
+        const double Rp22 = H03_1*t57 + H12*H13_1*t56 + H23_1*t58;
         z3_1 = atan2(-Rp12, Rp22);
         const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
         z4_1 = atan2(Rp02, cos_psi);
@@ -869,51 +978,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         gap3_2 = one_minus_z3_2*one_plus_z3_2;
         gap4_2 = one_minus_z4_2*one_plus_z4_2;
     }
-    if (want & 0x204000u) {
+    if (want & 0x20000u) {
         if (SPATIAL_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
-        const double one_minus_z0_4 = 1.0 - z0_2;
-        const double one_minus_z1_4 = 1.0 - z1_2;
-        const double one_minus_z2_4 = 1.0 - z2_2;
-        const double one_minus_z3_4 = 1.0 - z3_2;
-        const double one_minus_z4_4 = 1.0 - z4_2;
-        const double one_plus_z0_4 = z0_2 + 1.0;
-        const double one_plus_z1_4 = z1_2 + 1.0;
-        const double one_plus_z2_4 = z2_2 + 1.0;
-        const double one_plus_z3_4 = z3_2 + 1.0;
-        const double one_plus_z4_4 = z4_2 + 1.0;
-        gap0_4 = one_minus_z0_4*one_plus_z0_4;
-        gap1_4 = one_minus_z1_4*one_plus_z1_4;
-        gap2_4 = one_minus_z2_4*one_plus_z2_4;
-        gap3_4 = one_minus_z3_4*one_plus_z3_4;
-        gap4_4 = one_minus_z4_4*one_plus_z4_4;
-        if (SPATIAL_REFUSED(gap0_4 > 0.0 && gap1_4 > 0.0 && gap2_4 > 0.0 && gap3_4 > 0.0 && gap4_4 > 0.0)) {
-            error = SPATIAL_ERR_OUTSIDE_MODEL;
-            goto refused;
-        }
-    }
-    if (want & 0x5e3fcfu) {
-        t20 = (q0*q0) + (q2*q2);
-    }
-    if (want & 0x5e07ccu) {
-        t21 = 0.40000000000000024*q2 - 0.07700857736417649;
-        t22 = 0.29999999999999993*q2 - 0.07464889007964853;
-        if (SPATIAL_REFUSED(q2 > 0.0 && t20 > 0.0 && t21 > 0.0 && t22 > 0.0)) {
-            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
-            goto refused;
-        }
-    }
-    if (want & 0x4007ccu) {
-        z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
-        z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
-        z2 = 2.0*q2 - 2.0;
-    }
-    if (want & 0x400000u) {
-        if (SPATIAL_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -fabs(q3) + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -fabs(q4) + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0_1) > 0.0 && 0.5 - fabs(z1 - zm1_1) > 0.0 && 0.5 - fabs(z2 - zm2_1) > 0.0 && 0.5 - fabs(q3 - zm3_1) > 0.0 && 0.5 - fabs(q4 - zm4_1) > 0.0)) {
+    if (want & 0x140000u) {
+        if (SPATIAL_REFUSED(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
             error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
@@ -939,32 +1011,27 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x140000u) {
-        if (SPATIAL_REFUSED(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
-            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
-            goto refused;
-        }
+    if (want & 0x4007ccu) {
+        z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
+        z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
+        z2 = 2.0*q2 - 2.0;
     }
-    if (want & 0x20000u) {
-        if (SPATIAL_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
-            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
-            goto refused;
-        }
-    }
-    if (want & 0x7ccu) {
+    if (want & 0x87fcu) {
         const double one_minus_z0_3 = 1.0 - z0;
         const double one_minus_z1_3 = 1.0 - z1;
         const double one_minus_z2_3 = 1.0 - z2;
-        const double one_minus_z3_3 = 1.0 - q3;
-        const double one_minus_z4_3 = 1.0 - q4;
         const double one_plus_z0_3 = z0 + 1.0;
         const double one_plus_z1_3 = z1 + 1.0;
         const double one_plus_z2_3 = z2 + 1.0;
-        const double one_plus_z3_3 = q3 + 1.0;
-        const double one_plus_z4_3 = q4 + 1.0;
         gap0_3 = one_minus_z0_3*one_plus_z0_3;
         gap1_3 = one_minus_z1_3*one_plus_z1_3;
         gap2_3 = one_minus_z2_3*one_plus_z2_3;
+    }
+    if (want & 0x7ccu) {
+        const double one_minus_z3_3 = 1.0 - q3;
+        const double one_minus_z4_3 = 1.0 - q4;
+        const double one_plus_z3_3 = q3 + 1.0;
+        const double one_plus_z4_3 = q4 + 1.0;
         gap3_3 = one_minus_z3_3*one_plus_z3_3;
         gap4_3 = one_minus_z4_3*one_plus_z4_3;
         if (SPATIAL_REFUSED(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_3 > 0.0 && gap4_3 > 0.0)) {
@@ -972,104 +1039,27 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x3803u) {
-        if (SPATIAL_REFUSED(q2 > 0.0 && t20 > 0.0)) {
-            error = SPATIAL_ERR_NOT_VISIBLE;
+    if (want & 0x204000u) {
+        if (SPATIAL_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x2803u) {
-        t23 = cos(q5);
-        t24 = sqrt(t20);
-        t25 = (1.0/t24);
-        t26 = cos(q4);
-        t27 = t25*t26;
-        t28 = sin(q3);
-        t29 = sin(q5);
-        const double t30 = t28*t29;
-        t31 = sin(q4);
-        t32 = cos(q3);
-        t33 = -t23*t31*t32 + t30;
-        t34 = (1.0/sqrt((q1*q1) + t20));
-        const double t35 = t29*t32;
-        const double t36 = t23*t28;
-        t37 = t31*t36 + t35;
-        t38 = t25*t37;
-        t39 = t31*t35 + t36;
-        t40 = t23*t32 - t30*t31;
-        t41 = t25*t40;
-        t42 = q1*t34;
-        const double t43 = q0*t27;
-        const double t44 = q2*t42;
-        t45 = q2*t34;
-        H20 = q2*t33*t34 - t23*t43 - t38*t44;
-        H21 = t29*t43 + t39*t45 - t41*t44;
-    }
-    if (want & 0x3u) {
-        const double t46 = 0.06*H20;
-        const double t47 = 0.03888888888888889*H21;
-        const double t48 = 0.05*H20;
-        p0_2 = q2 - t46 - t47;
-        p1_2 = q2 + t46 - t47;
-        p2_2 = 0.051111111111111114*H21 + q2 + t48;
-        p3_2 = 0.04111111111111111*H21 + q2 - t48;
-        if (SPATIAL_REFUSED(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0)) {
-            error = SPATIAL_ERR_NOT_VISIBLE;
+    if (want & 0x400000u) {
+        if (SPATIAL_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -fabs(q3) + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -fabs(q4) + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0_1) > 0.0 && 0.5 - fabs(z1 - zm1_1) > 0.0 && 0.5 - fabs(z2 - zm2_1) > 0.0 && 0.5 - fabs(q3 - zm3_1) > 0.0 && 0.5 - fabs(q4 - zm4_1) > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x2803u) {
-        t49 = q2*t27;
-        t50 = q0*t34;
-        t51 = q1*t50;
-        const double t52 = t25*t31;
-        const double t53 = t26*t32;
-        t54 = t24*t34;
-        H02 = q2*t52 + t27*t28*t51 + t50*t53;
-        H12 = -t26*t28*t54 + t42*t53;
-        H22 = -q0*t52 + t28*t42*t49 + t45*t53;
-    }
-    if (want & 0x3u) {
-        if (SPATIAL_REFUSED(H02*q0 + H12*q1 + H22*q2 > 0.0)) {
-            error = SPATIAL_ERR_NOT_VISIBLE;
-            goto refused;
-        }
-    }
-    if (want & 0x2803u) {
-        H00 = t23*t49 + t33*t50 - t38*t51;
-        H01 = q0*t34*t39 - t29*t49 - t41*t51;
-        H10 = t33*t42 + t37*t54;
-        H11 = t39*t42 + t40*t54;
-    }
-    if (want & 0x3u) {
-        const double t55 = 0.06*H00;
-        const double t56 = 0.03888888888888889*H01;
-        const double t57 = 0.06*H10;
-        const double t58 = 0.03888888888888889*H11;
-        const double t59 = 0.05*H00;
-        const double t60 = 0.05*H10;
-        p0_0 = q0 - t55 - t56;
-        p0_1 = q1 - t57 - t58;
-        p1_0 = q0 + t55 - t56;
-        p1_1 = q1 + t57 - t58;
-        p2_0 = 0.051111111111111114*H01 + q0 + t59;
-        p2_1 = 0.051111111111111114*H11 + q1 + t60;
-        p3_0 = 0.04111111111111111*H01 + q0 - t59;
-        p3_1 = 0.04111111111111111*H11 + q1 - t60;
-        t61 = (1.0/p0_2);
-        t62 = (1.0/p1_2);
-        t63 = (1.0/p2_2);
-        t64 = (1.0/p3_2);
-        y0 = t61*(800.0*p0_0 + 320.0*p0_2);
-        y1 = t61*(800.0*p0_1 + 240.0*p0_2);
-        y2 = t62*(800.0*p1_0 + 320.0*p1_2);
-        y3 = t62*(800.0*p1_1 + 240.0*p1_2);
-        y4 = t63*(800.0*p2_0 + 320.0*p2_2);
-        y5 = t63*(800.0*p2_1 + 240.0*p2_2);
-        y6 = t64*(800.0*p3_0 + 320.0*p3_2);
-        y7 = t64*(800.0*p3_1 + 240.0*p3_2);
-        if (SPATIAL_REFUSED(y0 > 0.0 && 640.0 - y0 > 0.0 && y1 > 0.0 && 480.0 - y1 > 0.0 && y2 > 0.0 && 640.0 - y2 > 0.0 && y3 > 0.0 && 480.0 - y3 > 0.0 && y4 > 0.0 && 640.0 - y4 > 0.0 && y5 > 0.0 && 480.0 - y5 > 0.0 && y6 > 0.0 && 640.0 - y6 > 0.0 && y7 > 0.0 && 480.0 - y7 > 0.0)) {
-            error = SPATIAL_ERR_NOT_VISIBLE;
+    if (want & 0x8030u) {
+        const double one_minus_z3_4 = 1.0 - z3_2;
+        const double one_minus_z4_4 = 1.0 - z4_2;
+        const double one_plus_z3_4 = z3_2 + 1.0;
+        const double one_plus_z4_4 = z4_2 + 1.0;
+        gap3_4 = one_minus_z3_4*one_plus_z3_4;
+        gap4_4 = one_minus_z4_4*one_plus_z4_4;
+        if (SPATIAL_REFUSED(gap0_3 > 0.0 && gap1_3 > 0.0 && gap2_3 > 0.0 && gap3_4 > 0.0 && gap4_4 > 0.0)) {
+            error = SPATIAL_ERR_OUTSIDE_MODEL;
             goto refused;
         }
     }
@@ -1084,224 +1074,224 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[7] = y7;
     }
     if (want & 0x2u) {
-        t65 = q2*t26;
-        const double t66 = t25*t34;
-        t67 = t28*t66;
-        const double t68 = t34/t20;
-        t69 = t32*t68;
-        t70 = q0*q1;
-        t71 = t40*t66;
-        t72 = q1*q2;
-        t73 = t39*t68;
-        t74 = H01*t31;
-        t75 = H02*t29;
-        t76 = t26*t75;
-        t77 = t26*t29;
-        t78 = H02*t23;
-        t79 = t37*t66;
-        t80 = t33*t68;
-        t81 = H00*t31;
-        t82 = H11*t31;
-        t83 = H12*t29;
-        t84 = t26*t83;
-        t85 = H12*t23;
-        t86 = H10*t31;
-        t87 = H21*t31;
-        t88 = H22*t29;
-        t89 = t26*t88;
-        t90 = H22*t23;
-        t91 = H20*t31;
-        dpose0_3 = t74 + t76;
-        dpose0_4 = -t78;
-        dpose1_3 = H02*t23*t26 - t81;
+        t59 = q2*t4;
+        const double t60 = t12*t3;
+        t61 = t6*t60;
+        const double t62 = t12/t0;
+        t63 = t10*t62;
+        t64 = q0*q1;
+        t65 = t18*t60;
+        t66 = q1*q2;
+        t67 = t17*t62;
+        t68 = H01*t9;
+        t69 = H02*t7;
+        t70 = t4*t69;
+        t71 = t4*t7;
+        t72 = H02*t1;
+        t73 = t15*t60;
+        t74 = t11*t62;
+        t75 = H00*t9;
+        t76 = H11*t9;
+        t77 = H12*t7;
+        t78 = t4*t77;
+        t79 = H12*t1;
+        t80 = H10*t9;
+        t81 = H21*t9;
+        t82 = H22*t7;
+        t83 = t4*t82;
+        t84 = H22*t1;
+        t85 = H20*t9;
+        dpose0_3 = t68 + t70;
+        dpose0_4 = -t72;
+        dpose1_3 = H02*t1*t4 - t75;
         dpose1_5 = -H00;
-        dpose4_3 = t82 + t84;
-        dpose4_4 = -t85;
-        dpose5_3 = H12*t23*t26 - t86;
+        dpose4_3 = t76 + t78;
+        dpose4_4 = -t79;
+        dpose5_3 = H12*t1*t4 - t80;
         dpose5_5 = -H10;
-        dpose8_3 = t87 + t89;
-        dpose8_4 = -t90;
-        dpose9_3 = H22*t23*t26 - t91;
+        dpose8_3 = t81 + t83;
+        dpose8_4 = -t84;
+        dpose9_3 = H22*t1*t4 - t85;
         dpose9_5 = -H20;
-        t92 = 800.0*t61;
-        const double t93 = (t61*t61);
-        t94 = 320.0*t61 - t93*(800.0*p0_0 + 320.0*p0_2);
-        t95 = 0.06*dpose0_3;
-        t96 = 0.03888888888888889*dpose1_3;
-        const double t97 = 0.06*dpose8_3;
-        const double t98 = 0.03888888888888889*dpose9_3;
-        t99 = -t97 - t98;
-        t100 = 0.06*dpose0_4;
-        t101 = 0.03888888888888889*t75;
-        const double t102 = 0.06*dpose8_4;
-        const double t103 = 0.03888888888888889*t88;
-        t104 = -t102 - t103;
-        t105 = 0.06*H01;
-        t106 = 0.03888888888888889*dpose1_5;
-        const double t107 = 0.06*H21;
-        const double t108 = 0.03888888888888889*dpose9_5;
-        t109 = -t107 - t108;
-        t110 = 240.0*t61 - t93*(800.0*p0_1 + 240.0*p0_2);
-        t111 = 0.06*dpose4_3;
-        t112 = 0.03888888888888889*dpose5_3;
-        t113 = 0.06*dpose4_4;
-        t114 = 0.03888888888888889*t83;
-        t115 = 0.06*H11;
-        t116 = 0.03888888888888889*dpose5_5;
-        t117 = 800.0*t62;
-        const double t118 = (t62*t62);
-        t119 = -t118*(800.0*p1_0 + 320.0*p1_2) + 320.0*t62;
-        t120 = t97 - t98;
-        t121 = t102 - t103;
-        t122 = t107 - t108;
-        t123 = -t118*(800.0*p1_1 + 240.0*p1_2) + 240.0*t62;
-        t124 = 800.0*t63;
-        t125 = (t63*t63);
-        t126 = -t125*(800.0*p2_0 + 320.0*p2_2) + 320.0*t63;
+        t86 = 800.0*t39;
+        const double t87 = (t39*t39);
+        t88 = 320.0*t39 - t87*(800.0*p0_0 + 320.0*p0_2);
+        t89 = 0.06*dpose0_3;
+        t90 = 0.03888888888888889*dpose1_3;
+        const double t91 = 0.06*dpose8_3;
+        const double t92 = 0.03888888888888889*dpose9_3;
+        t93 = -t91 - t92;
+        t94 = 0.06*dpose0_4;
+        t95 = 0.03888888888888889*t69;
+        const double t96 = 0.06*dpose8_4;
+        const double t97 = 0.03888888888888889*t82;
+        t98 = -t96 - t97;
+        t99 = 0.06*H01;
+        t100 = 0.03888888888888889*dpose1_5;
+        const double t101 = 0.06*H21;
+        const double t102 = 0.03888888888888889*dpose9_5;
+        t103 = -t101 - t102;
+        t104 = 240.0*t39 - t87*(800.0*p0_1 + 240.0*p0_2);
+        t105 = 0.06*dpose4_3;
+        t106 = 0.03888888888888889*dpose5_3;
+        t107 = 0.06*dpose4_4;
+        t108 = 0.03888888888888889*t77;
+        t109 = 0.06*H11;
+        t110 = 0.03888888888888889*dpose5_5;
+        t111 = 800.0*t40;
+        const double t112 = (t40*t40);
+        t113 = -t112*(800.0*p1_0 + 320.0*p1_2) + 320.0*t40;
+        t114 = t91 - t92;
+        t115 = t96 - t97;
+        t116 = t101 - t102;
+        t117 = -t112*(800.0*p1_1 + 240.0*p1_2) + 240.0*t40;
+        t118 = 800.0*t41;
+        t119 = (t41*t41);
+        t120 = -t119*(800.0*p2_0 + 320.0*p2_2) + 320.0*t41;
     }
     if (want & 0x2802u) {
-        t127 = (1.0/((q0*q0) + (q1*q1) + (q2*q2)));
-        t128 = t23*t26;
+        t121 = (1.0/((q0*q0) + (q1*q1) + (q2*q2)));
+        t122 = t1*t4;
     }
     if (want & 0x2u) {
-        const double t129 = t127*t25;
-        const double t130 = t129*t31;
-        const double t131 = q1*t65*t69 + t130*t70 - t65*t67;
-        const double t132 = -q0*q1*t127*t25*t26*t29 + q2*t71 + t72*t73;
-        const double t133 = -t132;
-        const double t134 = t127*t24;
-        const double t135 = q0*t71 + t129*t72*t77 + t70*t73;
-        const double t136 = q0*t26*t67 + t130*t72 - t26*t69*t70;
-        const double t137 = q2*t79 + t128*t129*t70 + t72*t80;
-        const double t138 = -t131;
-        const double t139 = q0*t79 - q1*q2*t127*t23*t25*t26 + t70*t80;
-        const double t140 = -t139;
-        const double t141 = -t136;
-        const double dpose0_0 = H01*t131 + H02*t133;
-        const double dpose0_1 = -t134*t74 - t134*t76;
-        const double dpose0_2 = H01*t136 + H02*t135;
-        const double dpose1_0 = H00*t138 + H02*t137;
-        const double dpose1_1 = -t134*t26*t78 + t134*t81;
-        const double dpose1_2 = H00*t141 + H02*t140;
-        const double dpose4_0 = H11*t131 + H12*t133;
-        const double dpose4_1 = -t134*t82 - t134*t84;
-        const double dpose4_2 = H11*t136 + H12*t135;
-        const double dpose5_0 = H10*t138 + H12*t137;
-        const double dpose5_1 = -t134*t26*t85 + t134*t86;
-        const double dpose5_2 = H10*t141 + H12*t140;
-        const double dpose8_0 = H21*t131 + H22*t133;
-        const double dpose8_1 = -t134*t87 - t134*t89;
-        const double dpose8_2 = H21*t136 + H22*t135;
-        const double dpose9_0 = H20*t138 + H22*t137;
-        const double dpose9_1 = -t134*t26*t90 + t134*t91;
-        const double dpose9_2 = H20*t141 + H22*t140;
-        const double t142 = 0.06*dpose0_0;
-        const double t143 = 0.03888888888888889*dpose1_0;
-        const double t144 = 0.06*dpose8_0;
-        const double t145 = 0.03888888888888889*dpose9_0;
-        const double t146 = -t144 - t145;
-        const double t147 = 0.06*dpose0_1;
-        const double t148 = 0.03888888888888889*dpose1_1;
-        const double t149 = 0.06*dpose8_1;
-        const double t150 = 0.03888888888888889*dpose9_1;
-        const double t151 = -t149 - t150;
-        const double t152 = 0.06*dpose0_2;
-        const double t153 = 0.03888888888888889*dpose1_2;
-        const double t154 = 0.06*dpose8_2;
-        const double t155 = 0.03888888888888889*dpose9_2;
-        const double t156 = -t154 - t155 + 1.0;
-        const double t157 = 0.06*dpose4_0;
-        const double t158 = 0.03888888888888889*dpose5_0;
-        const double t159 = 0.06*dpose4_1;
-        const double t160 = 0.03888888888888889*dpose5_1;
-        const double t161 = 0.06*dpose4_2;
-        const double t162 = 0.03888888888888889*dpose5_2;
-        const double t163 = t144 - t145;
-        const double t164 = t149 - t150;
-        const double t165 = t154 - t155 + 1.0;
-        const double t166 = 0.05*dpose0_0;
-        const double t167 = 0.05*dpose8_0;
-        const double t168 = 0.051111111111111114*dpose9_0 + t167;
-        const double t169 = 0.05*dpose0_1;
-        const double t170 = 0.05*dpose8_1;
-        const double t171 = 0.051111111111111114*dpose9_1 + t170;
-        const double t172 = 0.05*dpose0_2;
-        const double t173 = 0.05*dpose8_2;
-        const double t174 = 0.051111111111111114*dpose9_2 + t173 + 1.0;
-        const double t175 = 0.05*dpose0_3;
-        const double t176 = 0.05*dpose8_3;
-        const double t177 = 0.051111111111111114*dpose9_3 + t176;
-        const double t178 = 0.05*dpose0_4;
-        const double t179 = 0.05*dpose8_4;
-        const double t180 = t179 + 0.051111111111111114*t88;
-        const double t181 = 0.05*H01;
-        const double t182 = 0.05*H21;
-        const double t183 = 0.051111111111111114*dpose9_5 + t182;
-        const double t184 = 0.05*dpose4_0;
-        const double t185 = -t125*(800.0*p2_1 + 240.0*p2_2) + 240.0*t63;
-        const double t186 = 0.05*dpose4_1;
-        const double t187 = 0.05*dpose4_2;
-        const double t188 = 0.05*dpose4_3;
-        const double t189 = 0.05*dpose4_4;
-        const double t190 = 0.05*H11;
-        const double t191 = 800.0*t64;
-        const double t192 = 0.04111111111111111*dpose9_0 - t167;
-        const double t193 = (t64*t64);
-        const double t194 = -t193*(800.0*p3_0 + 320.0*p3_2) + 320.0*t64;
-        const double t195 = 0.04111111111111111*dpose9_1 - t170;
-        const double t196 = 0.04111111111111111*dpose9_2 - t173 + 1.0;
-        const double t197 = 0.04111111111111111*dpose9_3 - t176;
-        const double t198 = -t179 + 0.04111111111111111*t88;
-        const double t199 = 0.04111111111111111*dpose9_5 - t182;
-        const double t200 = -t193*(800.0*p3_1 + 240.0*p3_2) + 240.0*t64;
-        out[0] = t146*t94 + t92*(-t142 - t143 + 1.0);
-        out[1] = t151*t94 + t92*(-t147 - t148);
-        out[2] = t156*t94 + t92*(-t152 - t153);
-        out[3] = t92*(-t95 - t96) + t94*t99;
-        out[4] = t104*t94 + t92*(-t100 - t101);
-        out[5] = t109*t94 + t92*(-t105 - t106);
-        out[6] = t110*t146 + t92*(-t157 - t158);
-        out[7] = t110*t151 + t92*(-t159 - t160 + 1.0);
-        out[8] = t110*t156 + t92*(-t161 - t162);
-        out[9] = t110*t99 + t92*(-t111 - t112);
-        out[10] = t104*t110 + t92*(-t113 - t114);
-        out[11] = t109*t110 + t92*(-t115 - t116);
-        out[12] = t117*(t142 - t143 + 1.0) + t119*t163;
-        out[13] = t117*(t147 - t148) + t119*t164;
-        out[14] = t117*(t152 - t153) + t119*t165;
-        out[15] = t117*(t95 - t96) + t119*t120;
-        out[16] = t117*(t100 - t101) + t119*t121;
-        out[17] = t117*(t105 - t106) + t119*t122;
-        out[18] = t117*(t157 - t158) + t123*t163;
-        out[19] = t117*(t159 - t160 + 1.0) + t123*t164;
-        out[20] = t117*(t161 - t162) + t123*t165;
-        out[21] = t117*(t111 - t112) + t120*t123;
-        out[22] = t117*(t113 - t114) + t121*t123;
-        out[23] = t117*(t115 - t116) + t122*t123;
-        out[24] = t124*(0.051111111111111114*dpose1_0 + t166 + 1.0) + t126*t168;
-        out[25] = t124*(0.051111111111111114*dpose1_1 + t169) + t126*t171;
-        out[26] = t124*(0.051111111111111114*dpose1_2 + t172) + t126*t174;
-        out[27] = t124*(0.051111111111111114*dpose1_3 + t175) + t126*t177;
-        out[28] = t124*(t178 + 0.051111111111111114*t75) + t126*t180;
-        out[29] = t124*(0.051111111111111114*dpose1_5 + t181) + t126*t183;
-        out[30] = t124*(0.051111111111111114*dpose5_0 + t184) + t168*t185;
-        out[31] = t124*(0.051111111111111114*dpose5_1 + t186 + 1.0) + t171*t185;
-        out[32] = t124*(0.051111111111111114*dpose5_2 + t187) + t174*t185;
-        out[33] = t124*(0.051111111111111114*dpose5_3 + t188) + t177*t185;
-        out[34] = t124*(t189 + 0.051111111111111114*t83) + t180*t185;
-        out[35] = t124*(0.051111111111111114*dpose5_5 + t190) + t183*t185;
-        out[36] = t191*(0.04111111111111111*dpose1_0 - t166 + 1.0) + t192*t194;
-        out[37] = t191*(0.04111111111111111*dpose1_1 - t169) + t194*t195;
-        out[38] = t191*(0.04111111111111111*dpose1_2 - t172) + t194*t196;
-        out[39] = t191*(0.04111111111111111*dpose1_3 - t175) + t194*t197;
-        out[40] = t191*(-t178 + 0.04111111111111111*t75) + t194*t198;
-        out[41] = t191*(0.04111111111111111*dpose1_5 - t181) + t194*t199;
-        out[42] = t191*(0.04111111111111111*dpose5_0 - t184) + t192*t200;
-        out[43] = t191*(0.04111111111111111*dpose5_1 - t186 + 1.0) + t195*t200;
-        out[44] = t191*(0.04111111111111111*dpose5_2 - t187) + t196*t200;
-        out[45] = t191*(0.04111111111111111*dpose5_3 - t188) + t197*t200;
-        out[46] = t191*(-t189 + 0.04111111111111111*t83) + t198*t200;
-        out[47] = t191*(0.04111111111111111*dpose5_5 - t190) + t199*t200;
+        const double t123 = t121*t3;
+        const double t124 = t123*t9;
+        const double t125 = q1*t59*t63 + t124*t64 - t59*t61;
+        const double t126 = -q0*q1*t121*t3*t4*t7 + q2*t65 + t66*t67;
+        const double t127 = -t126;
+        const double t128 = t121*t2;
+        const double t129 = q0*t65 + t123*t66*t71 + t64*t67;
+        const double t130 = q0*t4*t61 + t124*t66 - t4*t63*t64;
+        const double t131 = q2*t73 + t122*t123*t64 + t66*t74;
+        const double t132 = -t125;
+        const double t133 = q0*t73 - q1*q2*t1*t121*t3*t4 + t64*t74;
+        const double t134 = -t133;
+        const double t135 = -t130;
+        const double dpose0_0 = H01*t125 + H02*t127;
+        const double dpose0_1 = -t128*t68 - t128*t70;
+        const double dpose0_2 = H01*t130 + H02*t129;
+        const double dpose1_0 = H00*t132 + H02*t131;
+        const double dpose1_1 = -t128*t4*t72 + t128*t75;
+        const double dpose1_2 = H00*t135 + H02*t134;
+        const double dpose4_0 = H11*t125 + H12*t127;
+        const double dpose4_1 = -t128*t76 - t128*t78;
+        const double dpose4_2 = H11*t130 + H12*t129;
+        const double dpose5_0 = H10*t132 + H12*t131;
+        const double dpose5_1 = -t128*t4*t79 + t128*t80;
+        const double dpose5_2 = H10*t135 + H12*t134;
+        const double dpose8_0 = H21*t125 + H22*t127;
+        const double dpose8_1 = -t128*t81 - t128*t83;
+        const double dpose8_2 = H21*t130 + H22*t129;
+        const double dpose9_0 = H20*t132 + H22*t131;
+        const double dpose9_1 = -t128*t4*t84 + t128*t85;
+        const double dpose9_2 = H20*t135 + H22*t134;
+        const double t136 = 0.06*dpose0_0;
+        const double t137 = 0.03888888888888889*dpose1_0;
+        const double t138 = 0.06*dpose8_0;
+        const double t139 = 0.03888888888888889*dpose9_0;
+        const double t140 = -t138 - t139;
+        const double t141 = 0.06*dpose0_1;
+        const double t142 = 0.03888888888888889*dpose1_1;
+        const double t143 = 0.06*dpose8_1;
+        const double t144 = 0.03888888888888889*dpose9_1;
+        const double t145 = -t143 - t144;
+        const double t146 = 0.06*dpose0_2;
+        const double t147 = 0.03888888888888889*dpose1_2;
+        const double t148 = 0.06*dpose8_2;
+        const double t149 = 0.03888888888888889*dpose9_2;
+        const double t150 = -t148 - t149 + 1.0;
+        const double t151 = 0.06*dpose4_0;
+        const double t152 = 0.03888888888888889*dpose5_0;
+        const double t153 = 0.06*dpose4_1;
+        const double t154 = 0.03888888888888889*dpose5_1;
+        const double t155 = 0.06*dpose4_2;
+        const double t156 = 0.03888888888888889*dpose5_2;
+        const double t157 = t138 - t139;
+        const double t158 = t143 - t144;
+        const double t159 = t148 - t149 + 1.0;
+        const double t160 = 0.05*dpose0_0;
+        const double t161 = 0.05*dpose8_0;
+        const double t162 = 0.051111111111111114*dpose9_0 + t161;
+        const double t163 = 0.05*dpose0_1;
+        const double t164 = 0.05*dpose8_1;
+        const double t165 = 0.051111111111111114*dpose9_1 + t164;
+        const double t166 = 0.05*dpose0_2;
+        const double t167 = 0.05*dpose8_2;
+        const double t168 = 0.051111111111111114*dpose9_2 + t167 + 1.0;
+        const double t169 = 0.05*dpose0_3;
+        const double t170 = 0.05*dpose8_3;
+        const double t171 = 0.051111111111111114*dpose9_3 + t170;
+        const double t172 = 0.05*dpose0_4;
+        const double t173 = 0.05*dpose8_4;
+        const double t174 = t173 + 0.051111111111111114*t82;
+        const double t175 = 0.05*H01;
+        const double t176 = 0.05*H21;
+        const double t177 = 0.051111111111111114*dpose9_5 + t176;
+        const double t178 = 0.05*dpose4_0;
+        const double t179 = -t119*(800.0*p2_1 + 240.0*p2_2) + 240.0*t41;
+        const double t180 = 0.05*dpose4_1;
+        const double t181 = 0.05*dpose4_2;
+        const double t182 = 0.05*dpose4_3;
+        const double t183 = 0.05*dpose4_4;
+        const double t184 = 0.05*H11;
+        const double t185 = 800.0*t42;
+        const double t186 = 0.04111111111111111*dpose9_0 - t161;
+        const double t187 = (t42*t42);
+        const double t188 = -t187*(800.0*p3_0 + 320.0*p3_2) + 320.0*t42;
+        const double t189 = 0.04111111111111111*dpose9_1 - t164;
+        const double t190 = 0.04111111111111111*dpose9_2 - t167 + 1.0;
+        const double t191 = 0.04111111111111111*dpose9_3 - t170;
+        const double t192 = -t173 + 0.04111111111111111*t82;
+        const double t193 = 0.04111111111111111*dpose9_5 - t176;
+        const double t194 = -t187*(800.0*p3_1 + 240.0*p3_2) + 240.0*t42;
+        out[0] = t140*t88 + t86*(-t136 - t137 + 1.0);
+        out[1] = t145*t88 + t86*(-t141 - t142);
+        out[2] = t150*t88 + t86*(-t146 - t147);
+        out[3] = t86*(-t89 - t90) + t88*t93;
+        out[4] = t86*(-t94 - t95) + t88*t98;
+        out[5] = t103*t88 + t86*(-t100 - t99);
+        out[6] = t104*t140 + t86*(-t151 - t152);
+        out[7] = t104*t145 + t86*(-t153 - t154 + 1.0);
+        out[8] = t104*t150 + t86*(-t155 - t156);
+        out[9] = t104*t93 + t86*(-t105 - t106);
+        out[10] = t104*t98 + t86*(-t107 - t108);
+        out[11] = t103*t104 + t86*(-t109 - t110);
+        out[12] = t111*(t136 - t137 + 1.0) + t113*t157;
+        out[13] = t111*(t141 - t142) + t113*t158;
+        out[14] = t111*(t146 - t147) + t113*t159;
+        out[15] = t111*(t89 - t90) + t113*t114;
+        out[16] = t111*(t94 - t95) + t113*t115;
+        out[17] = t111*(-t100 + t99) + t113*t116;
+        out[18] = t111*(t151 - t152) + t117*t157;
+        out[19] = t111*(t153 - t154 + 1.0) + t117*t158;
+        out[20] = t111*(t155 - t156) + t117*t159;
+        out[21] = t111*(t105 - t106) + t114*t117;
+        out[22] = t111*(t107 - t108) + t115*t117;
+        out[23] = t111*(t109 - t110) + t116*t117;
+        out[24] = t118*(0.051111111111111114*dpose1_0 + t160 + 1.0) + t120*t162;
+        out[25] = t118*(0.051111111111111114*dpose1_1 + t163) + t120*t165;
+        out[26] = t118*(0.051111111111111114*dpose1_2 + t166) + t120*t168;
+        out[27] = t118*(0.051111111111111114*dpose1_3 + t169) + t120*t171;
+        out[28] = t118*(t172 + 0.051111111111111114*t69) + t120*t174;
+        out[29] = t118*(0.051111111111111114*dpose1_5 + t175) + t120*t177;
+        out[30] = t118*(0.051111111111111114*dpose5_0 + t178) + t162*t179;
+        out[31] = t118*(0.051111111111111114*dpose5_1 + t180 + 1.0) + t165*t179;
+        out[32] = t118*(0.051111111111111114*dpose5_2 + t181) + t168*t179;
+        out[33] = t118*(0.051111111111111114*dpose5_3 + t182) + t171*t179;
+        out[34] = t118*(t183 + 0.051111111111111114*t77) + t174*t179;
+        out[35] = t118*(0.051111111111111114*dpose5_5 + t184) + t177*t179;
+        out[36] = t185*(0.04111111111111111*dpose1_0 - t160 + 1.0) + t186*t188;
+        out[37] = t185*(0.04111111111111111*dpose1_1 - t163) + t188*t189;
+        out[38] = t185*(0.04111111111111111*dpose1_2 - t166) + t188*t190;
+        out[39] = t185*(0.04111111111111111*dpose1_3 - t169) + t188*t191;
+        out[40] = t185*(-t172 + 0.04111111111111111*t69) + t188*t192;
+        out[41] = t185*(0.04111111111111111*dpose1_5 - t175) + t188*t193;
+        out[42] = t185*(0.04111111111111111*dpose5_0 - t178) + t186*t194;
+        out[43] = t185*(0.04111111111111111*dpose5_1 - t180 + 1.0) + t189*t194;
+        out[44] = t185*(0.04111111111111111*dpose5_2 - t181) + t190*t194;
+        out[45] = t185*(0.04111111111111111*dpose5_3 - t182) + t191*t194;
+        out[46] = t185*(-t183 + 0.04111111111111111*t77) + t192*t194;
+        out[47] = t185*(0.04111111111111111*dpose5_5 - t184) + t193*t194;
     }
     if (want & 0x4u) {
         out[0] = z0;
@@ -1312,12 +1302,12 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[5] = q5;
     }
     if (want & 0xe0688u) {
-        jm0 = (1.0/t21);
-        jm7 = (1.0/t22);
+        jm0 = (1.0/t50);
+        jm7 = (1.0/t51);
     }
     if (want & 0x40008u) {
-        jm2 = -0.40000000000000024*q0/(t21*t21);
-        jm8 = -0.29999999999999993*q1/(t22*t22);
+        jm2 = -0.40000000000000024*q0/(t50*t50);
+        jm8 = -0.29999999999999993*q1/(t51*t51);
     }
     if (want & 0x8u) {
         out[0] = jm0;
@@ -1357,59 +1347,53 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[34] = 0.0;
         out[35] = 1.0;
     }
+    if (want & 0x6f0u) {
+        inv_gap0_3 = (1.0/gap0_3);
+        inv_gap1_3 = (1.0/gap1_3);
+        inv_gap2_3 = (1.0/gap2_3);
+        const double t195 = z0 - 0.15480287244771676;
+        f_sq0_3 = inv_gap0_3*(t195*t195);
+        const double t196 = z1 + 0.13312559237273455;
+        f_sq1_3 = inv_gap1_3*(t196*t196);
+        f_sq2_3 = inv_gap2_3*(z2*z2);
+    }
     if (want & 0x30u) {
         half_angle0_4 = (0.5)*z5_2 - 0.2;
         sin_half0_4 = sin(half_angle0_4);
-        inv_gap0_4 = (1.0/gap0_4);
-        inv_gap1_4 = (1.0/gap1_4);
-        inv_gap2_4 = (1.0/gap2_4);
         inv_gap3_4 = (1.0/gap3_4);
         inv_gap4_4 = (1.0/gap4_4);
         const double sin_half_sq0_4 = (sin_half0_4*sin_half0_4);
-        const double t201 = z0_2 - 0.15480287244771676;
-        const double f_sq0_4 = inv_gap0_4*(t201*t201);
-        const double t202 = z1_2 + 0.13312559237273455;
-        const double f_sq1_4 = inv_gap1_4*(t202*t202);
-        const double f_sq2_4 = inv_gap2_4*(z2_2*z2_2);
-        const double t203 = z3_2 - 0.2;
-        const double f_sq3_4 = inv_gap3_4*(t203*t203);
-        const double t204 = z4_2 + 0.1;
-        const double f_sq4_4 = inv_gap4_4*(t204*t204);
-        phi_bar_4 = (0.5)*f_sq0_4 + (0.5)*f_sq1_4 + (0.5)*f_sq2_4 + 0.25*f_sq3_4 + 0.25*f_sq4_4 + sin_half_sq0_4;
-        t205 = phi_bar_4 + 1.0;
+        const double t197 = z3_2 - 0.2;
+        const double f_sq3_4 = inv_gap3_4*(t197*t197);
+        const double t198 = z4_2 + 0.1;
+        const double f_sq4_4 = inv_gap4_4*(t198*t198);
+        phi_bar_4 = (0.5)*f_sq0_3 + (0.5)*f_sq1_3 + (0.5)*f_sq2_3 + 0.25*f_sq3_4 + 0.25*f_sq4_4 + sin_half_sq0_4;
+        t199 = phi_bar_4 + 1.0;
     }
     if (want & 0x10u) {
-        out[0] = phi_bar_4/t205;
+        out[0] = phi_bar_4/t199;
     }
     if (want & 0x20u) {
         const double cos_half0_4 = cos(half_angle0_4);
         const double sin_cos_half0_4 = cos_half0_4*sin_half0_4;
-        const double t206 = (1.0/(t205*t205));
-        out[0] = (inv_gap0_4*inv_gap0_4)*t206*(1.0 - 0.15480287244771676*z0_2)*(z0_2 - 0.15480287244771676);
-        out[1] = (inv_gap1_4*inv_gap1_4)*t206*(0.13312559237273455*z1_2 + 1.0)*(z1_2 + 0.13312559237273455);
-        out[2] = (inv_gap2_4*inv_gap2_4)*t206*z2_2;
-        out[3] = (inv_gap3_4*inv_gap3_4)*t206*(1.0 - 0.2*z3_2)*(0.5*z3_2 - 0.1);
-        out[4] = (inv_gap4_4*inv_gap4_4)*t206*(0.1*z4_2 + 1.0)*(0.5*z4_2 + 0.05);
-        out[5] = sin_cos_half0_4*t206;
+        const double t200 = (1.0/(t199*t199));
+        out[0] = (inv_gap0_3*inv_gap0_3)*t200*(1.0 - 0.15480287244771676*z0)*(z0 - 0.15480287244771676);
+        out[1] = (inv_gap1_3*inv_gap1_3)*t200*(0.13312559237273455*z1 + 1.0)*(z1 + 0.13312559237273455);
+        out[2] = (inv_gap2_3*inv_gap2_3)*t200*z2;
+        out[3] = (inv_gap3_4*inv_gap3_4)*t200*(1.0 - 0.2*z3_2)*(0.5*z3_2 - 0.1);
+        out[4] = (inv_gap4_4*inv_gap4_4)*t200*(0.1*z4_2 + 1.0)*(0.5*z4_2 + 0.05);
+        out[5] = sin_cos_half0_4*t200;
     }
     if (want & 0x6c0u) {
         half_angle0_3 = (0.5)*q5 - 0.2;
         sin_half0_3 = sin(half_angle0_3);
-        inv_gap0_3 = (1.0/gap0_3);
-        inv_gap1_3 = (1.0/gap1_3);
-        inv_gap2_3 = (1.0/gap2_3);
         inv_gap3_3 = (1.0/gap3_3);
         inv_gap4_3 = (1.0/gap4_3);
         const double sin_half_sq0_3 = (sin_half0_3*sin_half0_3);
-        const double t207 = z0 - 0.15480287244771676;
-        const double f_sq0_3 = inv_gap0_3*(t207*t207);
-        const double t208 = z1 + 0.13312559237273455;
-        const double f_sq1_3 = inv_gap1_3*(t208*t208);
-        const double f_sq2_3 = inv_gap2_3*(z2*z2);
-        const double t209 = q3 - 0.2;
-        const double f_sq3_3 = inv_gap3_3*(t209*t209);
-        const double t210 = q4 + 0.1;
-        const double f_sq4_3 = inv_gap4_3*(t210*t210);
+        const double t201 = q3 - 0.2;
+        const double f_sq3_3 = inv_gap3_3*(t201*t201);
+        const double t202 = q4 + 0.1;
+        const double f_sq4_3 = inv_gap4_3*(t202*t202);
         phi_bar_3 = (0.5)*f_sq0_3 + (0.5)*f_sq1_3 + (0.5)*f_sq2_3 + 0.25*f_sq3_3 + 0.25*f_sq4_3 + sin_half_sq0_3;
     }
     if (want & 0x40u) {
@@ -1418,184 +1402,184 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     if (want & 0x680u) {
         const double cos_half0_3 = cos(half_angle0_3);
         const double sin_cos_half0_3 = cos_half0_3*sin_half0_3;
-        const double t211 = phi_bar_3 + 1.0;
-        const double t212 = (1.0/(t211*t211));
-        dphi_dz0_2 = (inv_gap0_3*inv_gap0_3)*t212*(1.0 - 0.15480287244771676*z0)*(z0 - 0.15480287244771676);
-        dphi_dz1_2 = (inv_gap1_3*inv_gap1_3)*t212*(0.13312559237273455*z1 + 1.0)*(z1 + 0.13312559237273455);
-        dphi_dz2_2 = (inv_gap2_3*inv_gap2_3)*t212*z2;
-        dphi_dz3_2 = (inv_gap3_3*inv_gap3_3)*t212*(1.0 - 0.2*q3)*(0.5*q3 - 0.1);
-        dphi_dz4_2 = (inv_gap4_3*inv_gap4_3)*t212*(0.1*q4 + 1.0)*(0.5*q4 + 0.05);
-        dphi_dz5_2 = sin_cos_half0_3*t212;
-        t213 = dphi_dz0_2*jm0;
-        t214 = dphi_dz1_2*jm7;
+        const double t203 = phi_bar_3 + 1.0;
+        const double t204 = (1.0/(t203*t203));
+        dphi_dz0_2 = (inv_gap0_3*inv_gap0_3)*t204*(1.0 - 0.15480287244771676*z0)*(z0 - 0.15480287244771676);
+        dphi_dz1_2 = (inv_gap1_3*inv_gap1_3)*t204*(0.13312559237273455*z1 + 1.0)*(z1 + 0.13312559237273455);
+        dphi_dz2_2 = (inv_gap2_3*inv_gap2_3)*t204*z2;
+        dphi_dz3_2 = (inv_gap3_3*inv_gap3_3)*t204*(1.0 - 0.2*q3)*(0.5*q3 - 0.1);
+        dphi_dz4_2 = (inv_gap4_3*inv_gap4_3)*t204*(0.1*q4 + 1.0)*(0.5*q4 + 0.05);
+        dphi_dz5_2 = sin_cos_half0_3*t204;
+        t205 = dphi_dz0_2*jm0;
+        t206 = dphi_dz1_2*jm7;
     }
     if (want & 0xe0680u) {
-        t215 = (jm0*jm0);
-        t216 = (jm7*jm7);
+        t207 = (jm0*jm0);
+        t208 = (jm7*jm7);
     }
     if (want & 0xa0680u) {
-        t217 = 0.40000000000000024*q0*t215;
-        t218 = 0.29999999999999993*q1*t216;
+        t209 = 0.40000000000000024*q0*t207;
+        t210 = 0.29999999999999993*q1*t208;
     }
     if (want & 0x680u) {
-        t219 = dphi_dz0_2*t217 + dphi_dz1_2*t218 - 2.0*dphi_dz2_2;
+        t211 = dphi_dz0_2*t209 + dphi_dz1_2*t210 - 2.0*dphi_dz2_2;
     }
     if (want & 0x80u) {
-        out[0] = t213;
-        out[1] = t214;
-        out[2] = -t219;
+        out[0] = t205;
+        out[1] = t206;
+        out[2] = -t211;
         out[3] = dphi_dz3_2;
         out[4] = dphi_dz4_2;
         out[5] = dphi_dz5_2;
     }
     if (want & 0x200u) {
-        out[0] = -t213;
-        out[1] = -t214;
-        out[2] = t219;
+        out[0] = -t205;
+        out[1] = -t206;
+        out[2] = t211;
         out[3] = -dphi_dz3_2;
         out[4] = -dphi_dz4_2;
         out[5] = -dphi_dz5_2;
     }
     if (want & 0x20400u) {
-        t220 = -qd2;
+        t212 = -qd2;
     }
     if (want & 0x400u) {
-        out[0] = -qd0 - t213;
-        out[1] = -qd1 - t214;
-        out[2] = t219 + t220;
+        out[0] = -qd0 - t205;
+        out[1] = -qd1 - t206;
+        out[2] = t211 + t212;
         out[3] = -dphi_dz3_2 - qd3;
         out[4] = -dphi_dz4_2 - qd4;
         out[5] = -dphi_dz5_2 - qd5;
     }
     if (want & 0x2800u) {
-        const double t221 = t25*t34;
-        const double t222 = q2*t221;
-        const double t223 = t23*t26;
-        const double t224 = q0*q1;
-        const double t225 = t127*t25;
-        const double t226 = t224*t225;
-        const double t227 = q1*q2;
-        const double t228 = t34/t20;
-        const double t229 = t227*t228;
-        const double t230 = t26*t29;
-        const double t231 = t225*t31;
-        const double t232 = t26*t28;
-        const double t233 = t26*t32;
-        const double t234 = t127*t24;
-        const double t235 = q0*t221;
-        const double t236 = t224*t228;
-        dyn_jw0_0 = t222*t37 + t223*t226 + t229*t33;
-        dyn_jw0_1 = t222*t40 - t226*t230 + t229*t39;
-        dyn_jw0_2 = -t222*t232 + t224*t231 + t229*t233;
-        dyn_jw1_0 = -t223*t234;
-        dyn_jw1_1 = t230*t234;
-        dyn_jw1_2 = -t234*t31;
-        dyn_jw2_0 = q1*q2*t127*t23*t25*t26 - t235*t37 - t236*t33;
-        dyn_jw2_1 = -t225*t227*t230 - t235*t40 - t236*t39;
-        dyn_jw2_2 = t227*t231 + t232*t235 - t233*t236;
-        dyn_jw3_1 = -t230;
+        const double t213 = t12*t3;
+        const double t214 = q2*t213;
+        const double t215 = t1*t4;
+        const double t216 = q0*q1;
+        const double t217 = t121*t3;
+        const double t218 = t216*t217;
+        const double t219 = q1*q2;
+        const double t220 = t12/t0;
+        const double t221 = t219*t220;
+        const double t222 = t4*t7;
+        const double t223 = t217*t9;
+        const double t224 = t4*t6;
+        const double t225 = t10*t4;
+        const double t226 = t121*t2;
+        const double t227 = q0*t213;
+        const double t228 = t216*t220;
+        dyn_jw0_0 = t11*t221 + t15*t214 + t215*t218;
+        dyn_jw0_1 = t17*t221 + t18*t214 - t218*t222;
+        dyn_jw0_2 = -t214*t224 + t216*t223 + t221*t225;
+        dyn_jw1_0 = -t215*t226;
+        dyn_jw1_1 = t222*t226;
+        dyn_jw1_2 = -t226*t9;
+        dyn_jw2_0 = q1*q2*t1*t121*t3*t4 - t11*t228 - t15*t227;
+        dyn_jw2_1 = -t17*t228 - t18*t227 - t217*t219*t222;
+        dyn_jw2_2 = t219*t223 + t224*t227 - t225*t228;
+        dyn_jw3_1 = -t222;
         dyn_jv5_0 = -0.001111111111111108*H00;
         dyn_jv5_1 = -0.001111111111111108*H10;
         dyn_jv5_2 = -0.001111111111111108*H20;
-        const double t237 = 0.001111111111111108*dyn_jw0_2;
-        const double t238 = 0.005*H01 - 0.001111111111111108*H02;
-        const double t239 = 0.005*H11 - 0.001111111111111108*H12;
-        const double t240 = 0.005*H21 - 0.001111111111111108*H22;
-        const double t241 = 0.001111111111111108*dyn_jw1_2;
-        const double t242 = 0.001111111111111108*dyn_jw2_2;
-        const double t243 = 0.001111111111111108*t31;
-        const double t244 = 0.005*t23;
-        dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t237 - dyn_jw0_0*t238 + 1.0;
-        dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t237 - dyn_jw0_0*t239;
-        dyn_jv0_2 = 0.005*H20*dyn_jw0_1 - H20*t237 - dyn_jw0_0*t240;
-        dyn_jv1_0 = 0.005*H00*dyn_jw1_1 - H00*t241 - dyn_jw1_0*t238;
-        dyn_jv1_1 = 0.005*H10*dyn_jw1_1 - H10*t241 - dyn_jw1_0*t239 + 1.0;
-        dyn_jv1_2 = 0.005*H20*dyn_jw1_1 - H20*t241 - dyn_jw1_0*t240;
-        dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t242 - dyn_jw2_0*t238;
-        dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t242 - dyn_jw2_0*t239;
-        dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t242 - dyn_jw2_0*t240 + 1.0;
-        dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t243 - t128*t238;
-        dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t243 - t128*t239;
-        dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t243 - t128*t240;
-        dyn_jv4_0 = H00*t244 - t238*t29;
-        dyn_jv4_1 = H10*t244 - t239*t29;
-        dyn_jv4_2 = H20*t244 - t240*t29;
-        t245 = 0.5*dyn_jv0_0;
-        t246 = 0.5*dyn_jv0_1;
-        t247 = 0.5*dyn_jv0_2;
-        t248 = 0.5*dyn_jv1_0;
-        t249 = 0.5*dyn_jv1_1;
-        t250 = 0.5*dyn_jv1_2;
-        t251 = 0.5*dyn_jv2_0;
-        t252 = 0.5*dyn_jv2_1;
-        t253 = 0.5*dyn_jv2_2;
-        t254 = 0.5*dyn_jv3_0;
-        t255 = 0.5*dyn_jv3_1;
-        t256 = 0.5*dyn_jv3_2;
-        t257 = 0.5*dyn_jv4_0;
-        t258 = 0.5*dyn_jv4_1;
-        t259 = 0.5*dyn_jv4_2;
+        const double t229 = 0.001111111111111108*dyn_jw0_2;
+        const double t230 = 0.005*H01 - 0.001111111111111108*H02;
+        const double t231 = 0.005*H11 - 0.001111111111111108*H12;
+        const double t232 = 0.005*H21 - 0.001111111111111108*H22;
+        const double t233 = 0.001111111111111108*dyn_jw1_2;
+        const double t234 = 0.001111111111111108*dyn_jw2_2;
+        const double t235 = 0.001111111111111108*t9;
+        const double t236 = 0.005*t1;
+        dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t229 - dyn_jw0_0*t230 + 1.0;
+        dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t229 - dyn_jw0_0*t231;
+        dyn_jv0_2 = 0.005*H20*dyn_jw0_1 - H20*t229 - dyn_jw0_0*t232;
+        dyn_jv1_0 = 0.005*H00*dyn_jw1_1 - H00*t233 - dyn_jw1_0*t230;
+        dyn_jv1_1 = 0.005*H10*dyn_jw1_1 - H10*t233 - dyn_jw1_0*t231 + 1.0;
+        dyn_jv1_2 = 0.005*H20*dyn_jw1_1 - H20*t233 - dyn_jw1_0*t232;
+        dyn_jv2_0 = 0.005*H00*dyn_jw2_1 - H00*t234 - dyn_jw2_0*t230;
+        dyn_jv2_1 = 0.005*H10*dyn_jw2_1 - H10*t234 - dyn_jw2_0*t231;
+        dyn_jv2_2 = 0.005*H20*dyn_jw2_1 - H20*t234 - dyn_jw2_0*t232 + 1.0;
+        dyn_jv3_0 = 0.005*H00*dyn_jw3_1 - H00*t235 - t122*t230;
+        dyn_jv3_1 = 0.005*H10*dyn_jw3_1 - H10*t235 - t122*t231;
+        dyn_jv3_2 = 0.005*H20*dyn_jw3_1 - H20*t235 - t122*t232;
+        dyn_jv4_0 = H00*t236 - t230*t7;
+        dyn_jv4_1 = H10*t236 - t231*t7;
+        dyn_jv4_2 = H20*t236 - t232*t7;
+        t237 = 0.5*dyn_jv0_0;
+        t238 = 0.5*dyn_jv0_1;
+        t239 = 0.5*dyn_jv0_2;
+        t240 = 0.5*dyn_jv1_0;
+        t241 = 0.5*dyn_jv1_1;
+        t242 = 0.5*dyn_jv1_2;
+        t243 = 0.5*dyn_jv2_0;
+        t244 = 0.5*dyn_jv2_1;
+        t245 = 0.5*dyn_jv2_2;
+        t246 = 0.5*dyn_jv3_0;
+        t247 = 0.5*dyn_jv3_1;
+        t248 = 0.5*dyn_jv3_2;
+        t249 = 0.5*dyn_jv4_0;
+        t250 = 0.5*dyn_jv4_1;
+        t251 = 0.5*dyn_jv4_2;
     }
     if (want & 0x800u) {
-        const double t260 = 0.000604*dyn_jw0_0;
-        const double t261 = 0.001071*dyn_jw0_1;
-        const double t262 = 0.001667*dyn_jw0_2;
-        const double t263 = dyn_jv1_0*t245 + dyn_jv1_1*t246 + dyn_jv1_2*t247 + dyn_jw1_0*t260 + dyn_jw1_1*t261 + dyn_jw1_2*t262;
-        const double t264 = dyn_jv2_0*t245 + dyn_jv2_1*t246 + dyn_jv2_2*t247 + dyn_jw2_0*t260 + dyn_jw2_1*t261 + dyn_jw2_2*t262;
-        const double t265 = dyn_jv3_0*t245 + dyn_jv3_1*t246 + dyn_jv3_2*t247 + dyn_jw3_1*t261 + t128*t260 + t262*t31;
-        const double t266 = dyn_jv4_0*t245 + dyn_jv4_1*t246 + dyn_jv4_2*t247 + t23*t261 + t260*t29;
-        const double t267 = dyn_jv5_0*t245 + dyn_jv5_1*t246 + dyn_jv5_2*t247 + t262;
-        const double t268 = 0.000604*dyn_jw1_0;
-        const double t269 = 0.001071*dyn_jw1_1;
-        const double t270 = 0.001667*dyn_jw1_2;
-        const double t271 = dyn_jv2_0*t248 + dyn_jv2_1*t249 + dyn_jv2_2*t250 + dyn_jw2_0*t268 + dyn_jw2_1*t269 + dyn_jw2_2*t270;
-        const double t272 = dyn_jv3_0*t248 + dyn_jv3_1*t249 + dyn_jv3_2*t250 + dyn_jw3_1*t269 + t128*t268 + t270*t31;
-        const double t273 = dyn_jv4_0*t248 + dyn_jv4_1*t249 + dyn_jv4_2*t250 + t23*t269 + t268*t29;
-        const double t274 = dyn_jv5_0*t248 + dyn_jv5_1*t249 + dyn_jv5_2*t250 + t270;
-        const double t275 = 0.000604*dyn_jw2_0;
-        const double t276 = 0.001071*dyn_jw2_1;
-        const double t277 = 0.001667*dyn_jw2_2;
-        const double t278 = dyn_jv3_0*t251 + dyn_jv3_1*t252 + dyn_jv3_2*t253 + dyn_jw3_1*t276 + t128*t275 + t277*t31;
-        const double t279 = dyn_jv4_0*t251 + dyn_jv4_1*t252 + dyn_jv4_2*t253 + t23*t276 + t275*t29;
-        const double t280 = dyn_jv5_0*t251 + dyn_jv5_1*t252 + dyn_jv5_2*t253 + t277;
-        const double t281 = dyn_jv4_0*t254 + dyn_jv4_1*t255 + dyn_jv4_2*t256 + 0.001071*dyn_jw3_1*t23 + 0.000604*t128*t29;
-        const double t282 = dyn_jv5_0*t254 + dyn_jv5_1*t255 + dyn_jv5_2*t256 + 0.001667*t31;
-        const double t283 = dyn_jv5_0*t257 + dyn_jv5_1*t258 + dyn_jv5_2*t259;
+        const double t252 = 0.000604*dyn_jw0_0;
+        const double t253 = 0.001071*dyn_jw0_1;
+        const double t254 = 0.001667*dyn_jw0_2;
+        const double t255 = dyn_jv1_0*t237 + dyn_jv1_1*t238 + dyn_jv1_2*t239 + dyn_jw1_0*t252 + dyn_jw1_1*t253 + dyn_jw1_2*t254;
+        const double t256 = dyn_jv2_0*t237 + dyn_jv2_1*t238 + dyn_jv2_2*t239 + dyn_jw2_0*t252 + dyn_jw2_1*t253 + dyn_jw2_2*t254;
+        const double t257 = dyn_jv3_0*t237 + dyn_jv3_1*t238 + dyn_jv3_2*t239 + dyn_jw3_1*t253 + t122*t252 + t254*t9;
+        const double t258 = dyn_jv4_0*t237 + dyn_jv4_1*t238 + dyn_jv4_2*t239 + t1*t253 + t252*t7;
+        const double t259 = dyn_jv5_0*t237 + dyn_jv5_1*t238 + dyn_jv5_2*t239 + t254;
+        const double t260 = 0.000604*dyn_jw1_0;
+        const double t261 = 0.001071*dyn_jw1_1;
+        const double t262 = 0.001667*dyn_jw1_2;
+        const double t263 = dyn_jv2_0*t240 + dyn_jv2_1*t241 + dyn_jv2_2*t242 + dyn_jw2_0*t260 + dyn_jw2_1*t261 + dyn_jw2_2*t262;
+        const double t264 = dyn_jv3_0*t240 + dyn_jv3_1*t241 + dyn_jv3_2*t242 + dyn_jw3_1*t261 + t122*t260 + t262*t9;
+        const double t265 = dyn_jv4_0*t240 + dyn_jv4_1*t241 + dyn_jv4_2*t242 + t1*t261 + t260*t7;
+        const double t266 = dyn_jv5_0*t240 + dyn_jv5_1*t241 + dyn_jv5_2*t242 + t262;
+        const double t267 = 0.000604*dyn_jw2_0;
+        const double t268 = 0.001071*dyn_jw2_1;
+        const double t269 = 0.001667*dyn_jw2_2;
+        const double t270 = dyn_jv3_0*t243 + dyn_jv3_1*t244 + dyn_jv3_2*t245 + dyn_jw3_1*t268 + t122*t267 + t269*t9;
+        const double t271 = dyn_jv4_0*t243 + dyn_jv4_1*t244 + dyn_jv4_2*t245 + t1*t268 + t267*t7;
+        const double t272 = dyn_jv5_0*t243 + dyn_jv5_1*t244 + dyn_jv5_2*t245 + t269;
+        const double t273 = dyn_jv4_0*t246 + dyn_jv4_1*t247 + dyn_jv4_2*t248 + 0.001071*dyn_jw3_1*t1 + 0.000604*t122*t7;
+        const double t274 = dyn_jv5_0*t246 + dyn_jv5_1*t247 + dyn_jv5_2*t248 + 0.001667*t9;
+        const double t275 = dyn_jv5_0*t249 + dyn_jv5_1*t250 + dyn_jv5_2*t251;
         out[0] = 0.5*(dyn_jv0_0*dyn_jv0_0) + 0.5*(dyn_jv0_1*dyn_jv0_1) + 0.5*(dyn_jv0_2*dyn_jv0_2) + 0.000604*(dyn_jw0_0*dyn_jw0_0) + 0.001071*(dyn_jw0_1*dyn_jw0_1) + 0.001667*(dyn_jw0_2*dyn_jw0_2);
-        out[1] = t263;
-        out[2] = t264;
-        out[3] = t265;
-        out[4] = t266;
-        out[5] = t267;
-        out[6] = t263;
+        out[1] = t255;
+        out[2] = t256;
+        out[3] = t257;
+        out[4] = t258;
+        out[5] = t259;
+        out[6] = t255;
         out[7] = 0.5*(dyn_jv1_0*dyn_jv1_0) + 0.5*(dyn_jv1_1*dyn_jv1_1) + 0.5*(dyn_jv1_2*dyn_jv1_2) + 0.000604*(dyn_jw1_0*dyn_jw1_0) + 0.001071*(dyn_jw1_1*dyn_jw1_1) + 0.001667*(dyn_jw1_2*dyn_jw1_2);
-        out[8] = t271;
-        out[9] = t272;
-        out[10] = t273;
-        out[11] = t274;
-        out[12] = t264;
-        out[13] = t271;
+        out[8] = t263;
+        out[9] = t264;
+        out[10] = t265;
+        out[11] = t266;
+        out[12] = t256;
+        out[13] = t263;
         out[14] = 0.5*(dyn_jv2_0*dyn_jv2_0) + 0.5*(dyn_jv2_1*dyn_jv2_1) + 0.5*(dyn_jv2_2*dyn_jv2_2) + 0.000604*(dyn_jw2_0*dyn_jw2_0) + 0.001071*(dyn_jw2_1*dyn_jw2_1) + 0.001667*(dyn_jw2_2*dyn_jw2_2);
-        out[15] = t278;
-        out[16] = t279;
-        out[17] = t280;
-        out[18] = t265;
-        out[19] = t272;
-        out[20] = t278;
-        out[21] = 0.5*(dyn_jv3_0*dyn_jv3_0) + 0.5*(dyn_jv3_1*dyn_jv3_1) + 0.5*(dyn_jv3_2*dyn_jv3_2) + 0.001071*(dyn_jw3_1*dyn_jw3_1) + 0.000604*(t128*t128) + 0.001667*(t31*t31);
-        out[22] = t281;
-        out[23] = t282;
-        out[24] = t266;
-        out[25] = t273;
-        out[26] = t279;
-        out[27] = t281;
-        out[28] = 0.5*(dyn_jv4_0*dyn_jv4_0) + 0.5*(dyn_jv4_1*dyn_jv4_1) + 0.5*(dyn_jv4_2*dyn_jv4_2) + 0.001071*(t23*t23) + 0.000604*(t29*t29);
-        out[29] = t283;
-        out[30] = t267;
-        out[31] = t274;
-        out[32] = t280;
-        out[33] = t282;
-        out[34] = t283;
+        out[15] = t270;
+        out[16] = t271;
+        out[17] = t272;
+        out[18] = t257;
+        out[19] = t264;
+        out[20] = t270;
+        out[21] = 0.5*(dyn_jv3_0*dyn_jv3_0) + 0.5*(dyn_jv3_1*dyn_jv3_1) + 0.5*(dyn_jv3_2*dyn_jv3_2) + 0.001071*(dyn_jw3_1*dyn_jw3_1) + 0.000604*(t122*t122) + 0.001667*(t9*t9);
+        out[22] = t273;
+        out[23] = t274;
+        out[24] = t258;
+        out[25] = t265;
+        out[26] = t271;
+        out[27] = t273;
+        out[28] = 0.5*(dyn_jv4_0*dyn_jv4_0) + 0.5*(dyn_jv4_1*dyn_jv4_1) + 0.5*(dyn_jv4_2*dyn_jv4_2) + 0.001071*(t1*t1) + 0.000604*(t7*t7);
+        out[29] = t275;
+        out[30] = t259;
+        out[31] = t266;
+        out[32] = t272;
+        out[33] = t274;
+        out[34] = t275;
         out[35] = 0.5*(dyn_jv5_0*dyn_jv5_0) + 0.5*(dyn_jv5_1*dyn_jv5_1) + 0.5*(dyn_jv5_2*dyn_jv5_2) + 0.001667;
     }
     if (want & 0x1000u) {
@@ -1607,93 +1591,93 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[5] = 0.0;
     }
     if (want & 0x2000u) {
-        const double t284 = qd4*t29;
-        const double t285 = qd3*t31 + qd5;
-        const double t286 = qd1*t127;
-        const double t287 = t127*t25;
-        const double t288 = q1*qd0;
-        const double t289 = q2*qd2*t287;
-        const double t290 = t25*t34;
-        const double t291 = qd2*t290;
-        const double t292 = (1.0/t20);
-        const double t293 = t292*t34;
-        const double t294 = q1*qd2;
-        const double t295 = t293*t294;
-        const double t296 = q0*qd0;
-        const double t297 = (t127*t127);
-        const double t298 = 2.0*t297;
-        const double t299 = (q1*q1);
-        const double t300 = t25*t298;
-        const double t301 = t299*t300;
-        const double t302 = t25*t286;
-        const double t303 = (1.0/(t24*t24*t24));
-        const double t304 = t127*t303;
-        const double t305 = t294*t304;
-        const double t306 = q0*q2;
-        const double t307 = (q0*q0);
-        const double t308 = t288*t307;
-        const double t309 = q0*q2*t25*t298;
-        const double t310 = t288*t306;
-        const double t311 = (q2*q2);
-        const double t312 = (t34*t34*t34);
-        const double t313 = t25*t312;
-        const double t314 = q0*t294;
-        const double t315 = q2*t313;
-        const double t316 = t303*t34;
-        const double t317 = q0*qd2;
-        const double t318 = qd0*t311;
-        const double t319 = q2*t296;
-        const double t320 = t292*t312;
-        const double t321 = t299*t320;
-        const double t322 = (1.0/(t20*t20));
-        const double t323 = 2.0*t322*t34;
-        const double t324 = q2*t314;
-        const double t325 = t288*t320;
-        const double t326 = qd3*t26;
-        const double dyn_w_0 = dyn_jw0_0*qd0 + dyn_jw1_0*qd1 + dyn_jw2_0*qd2 + qd3*t128 + t284;
-        const double dyn_w_1 = dyn_jw0_1*qd0 + dyn_jw1_1*qd1 + dyn_jw2_1*qd2 + dyn_jw3_1*qd3 + qd4*t23;
-        const double dyn_w_2 = dyn_jw0_2*qd0 + dyn_jw1_2*qd1 + dyn_jw2_2*qd2 + t285;
-        const double dyn_w1_0 = q0*t287*t288 + q1*t289 - t24*t286;
-        const double dyn_w1_1 = -q0*t291 + q2*qd0*t25*t34;
-        const double dyn_w1_2 = -q0*t295 + q1*q2*qd0*t292*t34;
-        const double dyn_dw1_0 = qd0*(2.0*q0*qd1*t24*t297 - q0*t302 + q1*qd0*t127*t25 - t294*t309 - t300*t308 - t304*t308 - t305*t306) + qd1*(q1*qd1*t24*t298 - q2*qd2*t301 + t287*t296 + t289 - t296*t301) + qd2*(q1*qd2*t127*t25 + 2.0*q2*qd1*t24*t297 - q2*t302 - t288*t309 - t294*t300*t311 - t304*t310 - t305*t311);
-        const double dyn_dw1_1 = qd0*(qd2*t25*t307*t312 + qd2*t303*t307*t34 - t291 - t313*t319 - t316*t319) + qd1*(-t288*t315 + t313*t314) + qd2*(q2*t316*t317 + qd0*t290 - t313*t318 + t315*t317 - t316*t318);
-        const double dyn_dw1_2 = qd0*(q1*qd2*t292*t307*t312 + 2.0*q1*qd2*t307*t322*t34 - t295 - t306*t325 - t310*t323) + qd1*(q2*qd0*t293 - q2*qd0*t321 - t293*t317 + t317*t321) + qd2*(t288*t293 - t288*t311*t323 - t311*t325 + t320*t324 + t323*t324);
-        const double dyn_w2_0 = t23*t326 + t284;
-        const double dyn_w2_1 = qd4*t23 - t29*t326;
-        const double t327 = t23*t26;
-        const double t328 = qd3*qd4;
-        const double t329 = dyn_w1_0*t26;
-        const double t330 = dyn_w1_1*t40 + dyn_w1_2*t39 - t29*t329;
-        const double t331 = t26*t32;
-        const double t332 = t26*t28;
-        const double t333 = dyn_w1_0*t31 - dyn_w1_1*t332 + dyn_w1_2*t331;
-        const double t334 = qd4*t29;
-        const double t335 = dyn_w1_1*t37 + dyn_w1_2*t33 + t23*t329;
-        const double dyn_alpha_0 = dyn_dw1_0*t327 + dyn_dw1_1*t37 + dyn_dw1_2*t33 + dyn_w2_1*qd5 - dyn_w2_1*t333 - t23*t31*t328 + t285*t330;
-        const double dyn_alpha_1 = -dyn_dw1_0*t26*t29 + dyn_dw1_1*t40 + dyn_dw1_2*t39 + dyn_w2_0*t333 + qd3*t31*t334 + qd5*(-qd3*t327 - t334) - t285*t335;
-        const double dyn_alpha_2 = dyn_dw1_0*t31 - dyn_dw1_1*t332 + dyn_dw1_2*t331 - dyn_w2_0*t330 + dyn_w2_1*t335 + t26*t328;
-        const double t336 = 0.005*dyn_alpha_1 - 0.001111111111111108*dyn_alpha_2 + 0.001111111111111108*dyn_w_0*dyn_w_1 + 0.005*dyn_w_0*dyn_w_2;
-        const double t337 = (dyn_w_0*dyn_w_0);
-        const double t338 = 0.005*dyn_w_1 - 0.001111111111111108*dyn_w_2;
-        const double t339 = -0.005*dyn_alpha_0 + dyn_w_2*t338 - 0.001111111111111108*t337;
-        const double t340 = 0.001111111111111108*dyn_alpha_0 - dyn_w_1*t338 - 0.005*t337;
-        const double dyn_acc_0 = H00*t336 + H01*t339 + H02*t340;
-        const double dyn_acc_1 = H10*t336 + H11*t339 + H12*t340;
-        const double dyn_acc_2 = H20*t336 + H21*t339 + H22*t340;
-        const double t341 = 0.000604*dyn_alpha_0 + 0.0005960000000000002*dyn_w_1*dyn_w_2;
-        const double t342 = 0.001071*dyn_alpha_1 - 0.0010630000000000001*dyn_w_0*dyn_w_2;
-        const double t343 = 0.001667*dyn_alpha_2 + 0.00046699999999999986*dyn_w_0*dyn_w_1;
-        out[0] = dyn_acc_0*t245 + dyn_acc_1*t246 + dyn_acc_2*t247 + dyn_jw0_0*t341 + dyn_jw0_1*t342 + dyn_jw0_2*t343;
-        out[1] = dyn_acc_0*t248 + dyn_acc_1*t249 + dyn_acc_2*t250 + dyn_jw1_0*t341 + dyn_jw1_1*t342 + dyn_jw1_2*t343;
-        out[2] = dyn_acc_0*t251 + dyn_acc_1*t252 + dyn_acc_2*t253 + dyn_jw2_0*t341 + dyn_jw2_1*t342 + dyn_jw2_2*t343;
-        out[3] = dyn_acc_0*t254 + dyn_acc_1*t255 + dyn_acc_2*t256 + dyn_jw3_1*t342 + t128*t341 + t31*t343;
-        out[4] = dyn_acc_0*t257 + dyn_acc_1*t258 + dyn_acc_2*t259 + t23*t342 + t29*t341;
-        out[5] = 0.5*dyn_acc_0*dyn_jv5_0 + 0.5*dyn_acc_1*dyn_jv5_1 + 0.5*dyn_acc_2*dyn_jv5_2 + t343;
+        const double t276 = qd4*t7;
+        const double t277 = qd3*t9 + qd5;
+        const double t278 = qd1*t121;
+        const double t279 = t121*t3;
+        const double t280 = q1*qd0;
+        const double t281 = q2*qd2*t279;
+        const double t282 = t12*t3;
+        const double t283 = qd2*t282;
+        const double t284 = (1.0/t0);
+        const double t285 = t12*t284;
+        const double t286 = q1*qd2;
+        const double t287 = t285*t286;
+        const double t288 = q0*qd0;
+        const double t289 = (t121*t121);
+        const double t290 = 2.0*t289;
+        const double t291 = (q1*q1);
+        const double t292 = t290*t3;
+        const double t293 = t291*t292;
+        const double t294 = t278*t3;
+        const double t295 = (1.0/(t2*t2*t2));
+        const double t296 = t121*t295;
+        const double t297 = t286*t296;
+        const double t298 = q0*q2;
+        const double t299 = (q0*q0);
+        const double t300 = t280*t299;
+        const double t301 = q0*q2*t290*t3;
+        const double t302 = t280*t298;
+        const double t303 = (q2*q2);
+        const double t304 = (t12*t12*t12);
+        const double t305 = t3*t304;
+        const double t306 = q0*t286;
+        const double t307 = q2*t305;
+        const double t308 = t12*t295;
+        const double t309 = q0*qd2;
+        const double t310 = qd0*t303;
+        const double t311 = q2*t288;
+        const double t312 = t284*t304;
+        const double t313 = t291*t312;
+        const double t314 = (1.0/(t0*t0));
+        const double t315 = 2.0*t12*t314;
+        const double t316 = q2*t306;
+        const double t317 = t280*t312;
+        const double t318 = qd3*t4;
+        const double dyn_w_0 = dyn_jw0_0*qd0 + dyn_jw1_0*qd1 + dyn_jw2_0*qd2 + qd3*t122 + t276;
+        const double dyn_w_1 = dyn_jw0_1*qd0 + dyn_jw1_1*qd1 + dyn_jw2_1*qd2 + dyn_jw3_1*qd3 + qd4*t1;
+        const double dyn_w_2 = dyn_jw0_2*qd0 + dyn_jw1_2*qd1 + dyn_jw2_2*qd2 + t277;
+        const double dyn_w1_0 = q0*t279*t280 + q1*t281 - t2*t278;
+        const double dyn_w1_1 = -q0*t283 + q2*qd0*t12*t3;
+        const double dyn_w1_2 = -q0*t287 + q1*q2*qd0*t12*t284;
+        const double dyn_dw1_0 = qd0*(2.0*q0*qd1*t2*t289 - q0*t294 + q1*qd0*t121*t3 - t286*t301 - t292*t300 - t296*t300 - t297*t298) + qd1*(q1*qd1*t2*t290 - q2*qd2*t293 + t279*t288 + t281 - t288*t293) + qd2*(q1*qd2*t121*t3 + 2.0*q2*qd1*t2*t289 - q2*t294 - t280*t301 - t286*t292*t303 - t296*t302 - t297*t303);
+        const double dyn_dw1_1 = qd0*(qd2*t12*t295*t299 + qd2*t299*t3*t304 - t283 - t305*t311 - t308*t311) + qd1*(-t280*t307 + t305*t306) + qd2*(q2*t308*t309 + qd0*t282 - t305*t310 + t307*t309 - t308*t310);
+        const double dyn_dw1_2 = qd0*(2.0*q1*qd2*t12*t299*t314 + q1*qd2*t284*t299*t304 - t287 - t298*t317 - t302*t315) + qd1*(q2*qd0*t285 - q2*qd0*t313 - t285*t309 + t309*t313) + qd2*(t280*t285 - t280*t303*t315 - t303*t317 + t312*t316 + t315*t316);
+        const double dyn_w2_0 = t1*t318 + t276;
+        const double dyn_w2_1 = qd4*t1 - t318*t7;
+        const double t319 = t1*t4;
+        const double t320 = qd3*qd4;
+        const double t321 = dyn_w1_0*t4;
+        const double t322 = dyn_w1_1*t18 + dyn_w1_2*t17 - t321*t7;
+        const double t323 = t10*t4;
+        const double t324 = t4*t6;
+        const double t325 = dyn_w1_0*t9 - dyn_w1_1*t324 + dyn_w1_2*t323;
+        const double t326 = qd4*t7;
+        const double t327 = dyn_w1_1*t15 + dyn_w1_2*t11 + t1*t321;
+        const double dyn_alpha_0 = dyn_dw1_0*t319 + dyn_dw1_1*t15 + dyn_dw1_2*t11 + dyn_w2_1*qd5 - dyn_w2_1*t325 - t1*t320*t9 + t277*t322;
+        const double dyn_alpha_1 = -dyn_dw1_0*t4*t7 + dyn_dw1_1*t18 + dyn_dw1_2*t17 + dyn_w2_0*t325 + qd3*t326*t9 + qd5*(-qd3*t319 - t326) - t277*t327;
+        const double dyn_alpha_2 = dyn_dw1_0*t9 - dyn_dw1_1*t324 + dyn_dw1_2*t323 - dyn_w2_0*t322 + dyn_w2_1*t327 + t320*t4;
+        const double t328 = 0.005*dyn_alpha_1 - 0.001111111111111108*dyn_alpha_2 + 0.001111111111111108*dyn_w_0*dyn_w_1 + 0.005*dyn_w_0*dyn_w_2;
+        const double t329 = (dyn_w_0*dyn_w_0);
+        const double t330 = 0.005*dyn_w_1 - 0.001111111111111108*dyn_w_2;
+        const double t331 = -0.005*dyn_alpha_0 + dyn_w_2*t330 - 0.001111111111111108*t329;
+        const double t332 = 0.001111111111111108*dyn_alpha_0 - dyn_w_1*t330 - 0.005*t329;
+        const double dyn_acc_0 = H00*t328 + H01*t331 + H02*t332;
+        const double dyn_acc_1 = H10*t328 + H11*t331 + H12*t332;
+        const double dyn_acc_2 = H20*t328 + H21*t331 + H22*t332;
+        const double t333 = 0.000604*dyn_alpha_0 + 0.0005960000000000002*dyn_w_1*dyn_w_2;
+        const double t334 = 0.001071*dyn_alpha_1 - 0.0010630000000000001*dyn_w_0*dyn_w_2;
+        const double t335 = 0.001667*dyn_alpha_2 + 0.00046699999999999986*dyn_w_0*dyn_w_1;
+        out[0] = dyn_acc_0*t237 + dyn_acc_1*t238 + dyn_acc_2*t239 + dyn_jw0_0*t333 + dyn_jw0_1*t334 + dyn_jw0_2*t335;
+        out[1] = dyn_acc_0*t240 + dyn_acc_1*t241 + dyn_acc_2*t242 + dyn_jw1_0*t333 + dyn_jw1_1*t334 + dyn_jw1_2*t335;
+        out[2] = dyn_acc_0*t243 + dyn_acc_1*t244 + dyn_acc_2*t245 + dyn_jw2_0*t333 + dyn_jw2_1*t334 + dyn_jw2_2*t335;
+        out[3] = dyn_acc_0*t246 + dyn_acc_1*t247 + dyn_acc_2*t248 + dyn_jw3_1*t334 + t122*t333 + t335*t9;
+        out[4] = dyn_acc_0*t249 + dyn_acc_1*t250 + dyn_acc_2*t251 + t1*t334 + t333*t7;
+        out[5] = 0.5*dyn_acc_0*dyn_jv5_0 + 0.5*dyn_acc_1*dyn_jv5_1 + 0.5*dyn_acc_2*dyn_jv5_2 + t335;
     }
     if (want & 0x324000u) {
-        const double Rp00 = H00_1*t15 - H20_1*t16;
-        const double Rp01 = H01_1*t15 - H21_1*t16;
+        const double Rp00 = H00*t54 - H20*t55;
+        const double Rp01 = H01*t54 - H21*t55;
         z5_1 = atan2(-Rp01, Rp00);
     }
     if (want & 0x4000u) {
@@ -1705,52 +1689,52 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[5] = z5_1;
     }
     if (want & 0x8000u) {
-        const double t344 = cos(z5_2);
-        const double t345 = cos(z4_2);
-        const double t346 = 0.5*z2_2 + 1.0;
-        const double t347 = 0.20000000000000012*z2_2 + 0.32299142263582376;
-        const double t348 = (t346*t346) + (t347*t347)*(z0_2*z0_2);
-        const double t349 = sqrt(t348);
-        const double t350 = (1.0/t349);
-        const double t351 = t346*t350;
-        const double t352 = t345*t351;
-        const double t353 = sin(z3_2);
-        const double t354 = sin(z5_2);
-        const double t355 = t353*t354;
-        const double t356 = sin(z4_2);
-        const double t357 = cos(z3_2);
-        const double t358 = -t344*t356*t357 + t355;
-        const double t359 = 0.14999999999999997*z2_2 + 0.2253511099203514;
-        const double t360 = (1.0/sqrt(t348 + (t359*t359)*(z1_2*z1_2)));
-        const double t361 = t347*z0_2;
-        const double t362 = t360*t361;
-        const double t363 = t354*t357;
-        const double t364 = t344*t353;
-        const double t365 = t356*t364 + t363;
-        const double t366 = t359*z1_2;
-        const double t367 = t350*t362*t366;
-        const double t368 = t356*t363 + t364;
-        const double t369 = t344*t357 - t355*t356;
-        const double t370 = t345*t357;
-        const double t371 = t345*t353;
-        const double t372 = t360*t366;
-        const double t373 = t349*t360;
-        const double t374 = t350*t361;
-        const double t375 = t345*t374;
-        const double t376 = t351*t372;
-        const double t377 = t346*t360;
-        out[0] = t344*t352 + t358*t362 - t365*t367;
-        out[1] = t347*t360*t368*z0_2 - t352*t354 - t367*t369;
-        out[2] = t351*t356 + t362*t370 + t367*t371;
-        out[3] = t361;
-        out[4] = t358*t372 + t365*t373;
-        out[5] = t368*t372 + t369*t373;
-        out[6] = t370*t372 - t371*t373;
-        out[7] = t366;
-        out[8] = -t344*t375 + t346*t358*t360 - t365*t376;
-        out[9] = t354*t375 + t368*t377 - t369*t376;
-        out[10] = t352*t353*t372 - t356*t374 + t370*t377;
-        out[11] = t346;
+        const double t336 = cos(z5_2);
+        const double t337 = cos(z4_2);
+        const double t338 = 0.5*z2 + 1.0;
+        const double t339 = 0.20000000000000012*z2 + 0.32299142263582376;
+        const double t340 = (t338*t338) + (t339*t339)*(z0*z0);
+        const double t341 = sqrt(t340);
+        const double t342 = (1.0/t341);
+        const double t343 = t338*t342;
+        const double t344 = t337*t343;
+        const double t345 = sin(z3_2);
+        const double t346 = sin(z5_2);
+        const double t347 = t345*t346;
+        const double t348 = sin(z4_2);
+        const double t349 = cos(z3_2);
+        const double t350 = -t336*t348*t349 + t347;
+        const double t351 = 0.14999999999999997*z2 + 0.2253511099203514;
+        const double t352 = (1.0/sqrt(t340 + (t351*t351)*(z1*z1)));
+        const double t353 = t339*z0;
+        const double t354 = t352*t353;
+        const double t355 = t346*t349;
+        const double t356 = t336*t345;
+        const double t357 = t348*t356 + t355;
+        const double t358 = t351*z1;
+        const double t359 = t342*t354*t358;
+        const double t360 = t348*t355 + t356;
+        const double t361 = t336*t349 - t347*t348;
+        const double t362 = t337*t349;
+        const double t363 = t337*t345;
+        const double t364 = t352*t358;
+        const double t365 = t341*t352;
+        const double t366 = t342*t353;
+        const double t367 = t337*t366;
+        const double t368 = t343*t364;
+        const double t369 = t338*t352;
+        out[0] = t336*t344 + t350*t354 - t357*t359;
+        out[1] = t339*t352*t360*z0 - t344*t346 - t359*t361;
+        out[2] = t343*t348 + t354*t362 + t359*t363;
+        out[3] = t353;
+        out[4] = t350*t364 + t357*t365;
+        out[5] = t360*t364 + t361*t365;
+        out[6] = t362*t364 - t363*t365;
+        out[7] = t358;
+        out[8] = -t336*t367 + t338*t350*t352 - t357*t368;
+        out[9] = t346*t367 + t360*t369 - t361*t368;
+        out[10] = t344*t345*t364 - t348*t366 + t362*t369;
+        out[11] = t338;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
@@ -1775,52 +1759,52 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         inv_gap3_2 = (1.0/gap3_2);
         inv_gap4_2 = (1.0/gap4_2);
         const double sin_half_sq0_2 = (sin_half0_2*sin_half0_2);
-        const double t378 = z0_1 - 0.15480287244771676;
-        const double f_sq0_2 = inv_gap0_2*(t378*t378);
-        const double t379 = z1_1 + 0.13312559237273455;
-        const double f_sq1_2 = inv_gap1_2*(t379*t379);
+        const double t370 = z0_1 - 0.15480287244771676;
+        const double f_sq0_2 = inv_gap0_2*(t370*t370);
+        const double t371 = z1_1 + 0.13312559237273455;
+        const double f_sq1_2 = inv_gap1_2*(t371*t371);
         const double f_sq2_2 = inv_gap2_2*(z2_1*z2_1);
-        const double t380 = z3_1 - 0.2;
-        const double f_sq3_2 = inv_gap3_2*(t380*t380);
-        const double t381 = z4_1 + 0.1;
-        const double f_sq4_2 = inv_gap4_2*(t381*t381);
+        const double t372 = z3_1 - 0.2;
+        const double f_sq3_2 = inv_gap3_2*(t372*t372);
+        const double t373 = z4_1 + 0.1;
+        const double f_sq4_2 = inv_gap4_2*(t373*t373);
         phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + (0.5)*f_sq2_2 + 0.25*f_sq3_2 + 0.25*f_sq4_2 + sin_half_sq0_2;
     }
     if (want & 0x20000u) {
         const double cos_half0_2 = cos(half_angle0_2);
         const double sin_cos_half0_2 = cos_half0_2*sin_half0_2;
-        const double t382 = phi_bar_2 + 1.0;
-        const double t383 = (1.0/(t382*t382));
-        const double dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t383*(1.0 - 0.15480287244771676*z0_1)*(z0_1 - 0.15480287244771676);
-        const double dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t383*(0.13312559237273455*z1_1 + 1.0)*(z1_1 + 0.13312559237273455);
-        const double dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t383*z2_1;
-        const double dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t383*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1);
-        const double dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t383*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05);
-        const double dphi_dz5 = sin_cos_half0_2*t383;
+        const double t374 = phi_bar_2 + 1.0;
+        const double t375 = (1.0/(t374*t374));
+        const double dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t375*(1.0 - 0.15480287244771676*z0_1)*(z0_1 - 0.15480287244771676);
+        const double dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t375*(0.13312559237273455*z1_1 + 1.0)*(z1_1 + 0.13312559237273455);
+        const double dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t375*z2_1;
+        const double dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t375*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1);
+        const double dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t375*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05);
+        const double dphi_dz5 = sin_cos_half0_2*t375;
         out[0] = -dphi_dz0*jm0 - qd0;
         out[1] = -dphi_dz1*jm7 - qd1;
-        out[2] = dphi_dz0*t217 + dphi_dz1*t218 - 2.0*dphi_dz2 + t220;
+        out[2] = dphi_dz0*t209 + dphi_dz1*t210 - 2.0*dphi_dz2 + t212;
         out[3] = -dphi_dz3 - qd3;
         out[4] = -dphi_dz4 - qd4;
         out[5] = -dphi_dz5 - qd5;
     }
     if (want & 0x40000u) {
-        const double t384 = 1.024552298872849*jm0*jm2;
-        const double t385 = 1.0180421743973176*jm7*jm8;
-        out[0] = 1.024552298872849*t215;
+        const double t376 = 1.024552298872849*jm0*jm2;
+        const double t377 = 1.0180421743973176*jm7*jm8;
+        out[0] = 1.024552298872849*t207;
         out[1] = 0.0;
-        out[2] = t384;
+        out[2] = t376;
         out[3] = 0.0;
         out[4] = 0.0;
         out[5] = 0.0;
         out[6] = 0.0;
-        out[7] = 1.0180421743973176*t216;
-        out[8] = t385;
+        out[7] = 1.0180421743973176*t208;
+        out[8] = t377;
         out[9] = 0.0;
         out[10] = 0.0;
         out[11] = 0.0;
-        out[12] = t384;
-        out[13] = t385;
+        out[12] = t376;
+        out[13] = t377;
         out[14] = 1.024552298872849*(jm2*jm2) + 1.0180421743973176*(jm8*jm8) + 4.0;
         out[15] = 0.0;
         out[16] = 0.0;
@@ -1861,7 +1845,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double dphi_bar_dz4 = (inv_gap4_1*inv_gap4_1)*(0.1*zg4 + 1.0)*(0.5*zg4 + 0.05);
         out[0] = dphi_bar_dz0*jm0;
         out[1] = dphi_bar_dz1*jm7;
-        out[2] = -dphi_bar_dz0*t217 - dphi_bar_dz1*t218 + 2.0*dphi_bar_dz2;
+        out[2] = -dphi_bar_dz0*t209 - dphi_bar_dz1*t210 + 2.0*dphi_bar_dz2;
         out[3] = dphi_bar_dz3;
         out[4] = dphi_bar_dz4;
         out[5] = sin_cos_half0_1;

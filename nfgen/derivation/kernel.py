@@ -237,6 +237,7 @@ class _Layers:
     next_temporary: int
     named: dict         # each named intermediate as its layer wrote it
     powers: dict        # base -> ((exponent, symbol), ...): the symbols that are a power of a base
+    copies: frozenset = frozenset()    # symbols of ``given`` defined as another symbol or a number
 
 
 _EMPTY = _Layers((), {}, {}, {}, {}, frozenset(), 0, {}, {})
@@ -248,8 +249,13 @@ def clear_layer_cache() -> None:
     _LAYER_CACHE.clear()
 
 
-def _define(definitions, expanded, patterns, size, powers, sym, expr, written=None) -> None:
+def _define(definitions, expanded, patterns, size, powers, sym, expr, written=None, given=frozenset()) -> None:
     definitions.append((sym, expr))
+    if sym in given:
+        # a symbol another member reads as an input (`_apart`): an atom, like an input, and never
+        # matched, so no expression of that member is read as this definition's value
+        expanded[sym], size[sym] = sym, 0
+        return
     # the expansion in the inputs, while it stays small: along a long chain it would grow
     # without bound (a frame of 20 joints expanded in q), and such an intermediate is only
     # matched as written; so is a clamp (Min/Max), whose expansion SymPy would evaluate by
@@ -325,20 +331,23 @@ class _Temporaries:
         return sp.Symbol(f"t{self.next - 1}", real=True)
 
 
-def _lowered_layers(levels: tuple) -> _Layers:
+def _lowered_layers(levels: tuple, given: frozenset = frozenset()) -> _Layers:
     """Each layer of named intermediates CSE'd on its own, in order (see `lower`), from the
-    longest prefix of ``levels`` already lowered."""
+    longest prefix of ``levels`` already lowered.  A symbol of ``given`` (one that another member
+    of a family reads as an input) is always defined, never an alias, and never matched
+    (`_define`)."""
     if not levels:
         return _EMPTY
-    if levels in _LAYER_CACHE:
-        return _LAYER_CACHE[levels]
-    state = _lowered_layers(levels[:-1])
+    if (levels, given) in _LAYER_CACHE:
+        return _LAYER_CACHE[levels, given]
+    state = _lowered_layers(levels[:-1], given)
     definitions, alias = list(state.definitions), dict(state.alias)
     expanded, patterns, size = dict(state.expanded), dict(state.patterns), dict(state.size)
     powers = dict(state.powers)
     temporaries = set(state.cse_temporaries)
     temps = _Temporaries(state.next_temporary)
     named = dict(state.named)
+    copies = set(state.copies)
     pending = []
     for sym, expr in levels[-1]:
         if sym in named:
@@ -349,30 +358,34 @@ def _lowered_layers(levels: tuple) -> _Layers:
             continue
         named[sym] = expr
         expr = _match_powers(expr.xreplace(alias).xreplace(patterns), powers, patterns)
-        if expr.is_Symbol or expr.is_number:
+        if (expr.is_Symbol or expr.is_number) and sym not in given:
             alias[sym] = expr
         else:
+            if expr.is_Symbol or expr.is_number:
+                copies.add(sym)
             pending.append((sym, expr))
     replacements, reduced = sp.cse([e for _, e in pending], symbols=temps, order="canonical")
     for t, e in replacements:
         temporaries.add(t)
         _define(definitions, expanded, patterns, size, powers, t, e)
     for (sym, written), e in zip(pending, reduced):
-        if e.is_Symbol:
+        if e.is_Symbol and sym not in given:
             alias[sym] = e
         else:
-            _define(definitions, expanded, patterns, size, powers, sym, e, written)
+            if e.is_Symbol:
+                copies.add(sym)
+            _define(definitions, expanded, patterns, size, powers, sym, e, written, given)
     out = _Layers(tuple(definitions), alias, expanded, patterns, size, frozenset(temporaries), temps.next, named,
-                  powers)
-    _LAYER_CACHE[levels] = out
+                  powers, frozenset(copies))
+    _LAYER_CACHE[levels, given] = out
     return out
 
 
-def _reduced_groups(bindings, checks, outputs):
+def _reduced_groups(bindings, checks, outputs, given=frozenset()):
     """The definitions (the layers' and this function's CSE temporaries, in order), the CSE
     temporaries among them, and the groups to place: one per check ("guard", its error, its
     conditions) and one per output ("store", its name, its entries), each CSE-reduced."""
-    state = _lowered_layers(tuple(_levels(bindings)))
+    state = _lowered_layers(tuple(_levels(bindings)), given)
     cse_temporaries, definitions = set(state.cse_temporaries), list(state.definitions)
     alias, patterns, powers = state.alias, state.patterns, state.powers   # read only from here on
     temps = _Temporaries(state.next_temporary)
@@ -492,12 +505,17 @@ class Family:
     covered: tuple[tuple[str, frozenset], ...] = ()
 
 
-def _apart(fns):
+def _apart(fns, apart=frozenset()):
     """The members with every symbol that two of them give different meanings renamed apart in
-    all but one (an intermediate named alike with another definition, a symbol one reads as an
-    input and another defines): in a family each symbol has one value.  Returns (members, each
-    member's renaming, to undo in its own kernel), in the members' order."""
-    meaning: dict[sp.Symbol, object] = {}
+    all but one (an intermediate named alike with another definition, an input entry named alike
+    with another input's): in a family each symbol has one value for each member.  A symbol one
+    member reads as an input and another defines keeps its name in both (the measured pose H
+    beside H(q), z beside the chart's z = g(y)), so what both compute from it is lowered once;
+    each call computes one member, from its own value.  Returns (members, each member's renaming,
+    to undo in its own kernel, and the symbols so shared, which `_lowered_layers` keeps atoms),
+    in the members' order.  The symbols of ``apart`` are renamed apart where they are inputs."""
+    defined: dict[sp.Symbol, sp.Expr] = {}
+    read_as: dict[sp.Symbol, tuple] = {}       # symbol -> (input, index) of the members that read it so
     again: dict[tuple, sp.Symbol] = {}      # (symbol, meaning) -> its name apart, the same in every member
     taken = set()
     for fn in fns:
@@ -514,14 +532,14 @@ def _apart(fns):
         rename: dict[sp.Symbol, sp.Symbol] = {}
         memo: dict = {}
 
-        def fresh(sym, what):
+        def fresh(sym, what, meanings):
             if (sym, what) not in again:
                 k = 1
                 while sp.Symbol(f"{sym.name}_{k}", real=True) in taken:
                     k += 1
                 again[sym, what] = sp.Symbol(f"{sym.name}_{k}", real=True)
                 taken.add(again[sym, what])
-                meaning[again[sym, what]] = what
+                meanings[again[sym, what]] = what
             rename[sym] = again[sym, what]
             memo.clear()            # what was renamed before, under the renaming as it was
             return rename[sym]
@@ -530,9 +548,9 @@ def _apart(fns):
         for a in fn.inputs:
             symbols = []
             for i, s in enumerate(a.symbols):
-                key = ("input", a.name, i)
-                if meaning.setdefault(s, key) != key:
-                    s = fresh(s, key)
+                key = (a.name, i)
+                if s in apart or read_as.setdefault(s, key) != key:
+                    s = fresh(s, key, read_as)
                 symbols.append(s)
             inputs.append(Arg(a.name, a.shape, tuple(symbols)))
         layers = []
@@ -540,8 +558,8 @@ def _apart(fns):
             renamed = []
             for s, e in layer:
                 e = _renamed(e, rename, memo) if not _free_symbols(e).isdisjoint(rename) else e
-                if meaning.setdefault(s, e) != e:
-                    s = fresh(s, e)
+                if defined.setdefault(s, e) != e:
+                    s = fresh(s, e, defined)
                 renamed.append((s, e))
             layers.append(tuple(renamed))
         if rename:
@@ -552,7 +570,7 @@ def _apart(fns):
                              fn.public)
         out[m] = fn
         renamings[m] = {new: old for old, new in rename.items()}
-    return out, renamings
+    return out, renamings, frozenset(defined.keys() & read_as.keys())
 
 
 def _merged_checks(fns) -> list[tuple[Check, frozenset]]:
@@ -560,27 +578,43 @@ def _merged_checks(fns) -> list[tuple[Check, frozenset]]:
     different errors (a check the members share, the same conditions and error, once), each
     with the members that test it.  Consecutive checks of one member with the same error may
     come in any order (the function returns that error, its outputs NaN, whichever fails
-    first), so each matches the earliest equal check after the member's previous error's."""
+    first), so each matches the earliest equal check after the member's previous error's.
+
+    The members with the most checks come first, and a check no member before has is put as
+    late as the member's order allows (just before its next check found among the others'): a
+    member that tests few (a function of an image, of a pose, of z) then meets the others' guards
+    where they come, not ahead of them, and what it shares with them is computed after the guards
+    that make it defined for them (`_place` puts a definition before its first guard)."""
     merged: list[list] = []
-    for m, fn in enumerate(fns):
+    for m in sorted(range(len(fns)), key=lambda m: -len(fns[m].checks)):
+        checks = fns[m].checks
         start = reach = 0      # after the member's checks of its previous error; after all of its so far
         error = None
-        for check in fn.checks:
+        found, after = [], []
+        for check in checks:
             if check.error != error:
                 start, error = reach, check.error
-            found = next((i for i in range(start, len(merged)) if merged[i][0] == check), None)
-            if found is None:
-                merged.insert(reach, [check, {m}])
-                found = reach
+            at = next((i for i in range(start, len(merged)) if merged[i][0] == check), None)
+            found.append(at)
+            after.append(reach)
+            if at is not None:
+                merged[at][1].add(m)
+                reach = max(reach, at + 1)
+        inserts, following = [], len(merged)
+        for k in range(len(checks) - 1, -1, -1):
+            if found[k] is None:
+                inserts.append((max(after[k], following), k))
             else:
-                merged[found][1].add(m)
-            reach = max(reach, found + 1)
+                following = found[k]
+        for at, k in sorted(inserts, reverse=True):     # from the end, a later check first
+            merged.insert(at, [checks[k], {m}])
     return [(check, frozenset(members)) for check, members in merged]
 
 
-def _tagged(steps, tags) -> tuple[list[tuple[frozenset, Let | Guard | Store]], dict]:
+def _tagged(steps, tags, read_in: dict) -> tuple[list[tuple[frozenset, Let | Guard | Store]], dict]:
     """Each step with the members that need it: a guard's and a store's given (``tags``, in step
-    order, for the steps that are not `Let`s), a definition's the union of its users'; and for
+    order, for the steps that are not `Let`s), a definition's the union of its users' but those
+    that read the symbol as an input (``read_in``: symbol -> those members, `_apart`); and for
     every symbol read, the members that read it (an input's: the members that unpack it)."""
     given = iter(tags)
     fixed = [None if isinstance(s, Let) else next(given) for s in steps]
@@ -588,7 +622,7 @@ def _tagged(steps, tags) -> tuple[list[tuple[frozenset, Let | Guard | Store]], d
     out = []
     for step, members in zip(reversed(steps), reversed(fixed)):
         if isinstance(step, Let):
-            members = frozenset(need.get(step.symbol, ()))
+            members = frozenset(need.get(step.symbol, ())) - read_in.get(step.symbol, frozenset())
         for s in step_reads(step):
             need.setdefault(s, set()).update(members)
         out.append((members, step))
@@ -801,19 +835,33 @@ def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
     for fn in fns:
         if len(fn.outputs) > 1:
             raise DerivationError(f"{fn.name} has {len(fn.outputs)} outputs; a family member has at most one")
-    fns, renamings = _apart(fns)
+    written = fns
+    fns, renamings, given = _apart(written)
     layers: dict = {}          # each distinct layer once, in the order the members name them
     for fn in fns:
         layers.update(dict.fromkeys(fn.bindings))
+    copies = _lowered_layers(tuple(_levels(tuple(layers))), given).copies
+    if copies:
+        # a definition that lowering makes a copy of another symbol (planar's z = y) would have
+        # been an alias: the members that read it as an input read their own name instead
+        fns, renamings, given = _apart(written, copies)
+        layers = {}
+        for fn in fns:
+            layers.update(dict.fromkeys(fn.bindings))
     merged = _merged_checks(fns)
     outputs = [(Arg(fn.name, fn.outputs[0][0].shape), fn.outputs[0][1]) for fn in fns if fn.outputs]
-    definitions, temporaries, groups = _reduced_groups(tuple(layers), [c for c, _ in merged], outputs)
+    definitions, temporaries, groups = _reduced_groups(tuple(layers), [c for c, _ in merged], outputs, given)
     index = {fn.name: m for m, fn in enumerate(fns)}
     group_members = [members for _, members in merged] + [frozenset({index[a.name]}) for a, _ in outputs]
 
     steps, origins = _place(name, definitions, groups)
     steps, hoisted = _hoist_power_bases(steps)
-    tagged, readers = _tagged(steps, [group_members[g] for g in origins])
+    read_in: dict[sp.Symbol, frozenset] = {}
+    for m, fn in enumerate(fns):
+        for a in fn.inputs:
+            for sym in a.symbols:
+                read_in[sym] = read_in.get(sym, frozenset()) | {m}
+    tagged, readers = _tagged(steps, [group_members[g] for g in origins], read_in)
     tagged = _grouped(_after_own_guards(tagged))
     steps = _renumber([step for _, step in tagged], temporaries | hoisted)
     names = tuple(fn.name for fn in fns)
@@ -830,7 +878,9 @@ def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
             takers.setdefault(a.name, []).append(fn.name)
             entries.update(((s, a.name, i), None) for i, s in enumerate(a.symbols))
     # an input is read where a member that reads it is wanted (one that reads none of it unpacks nothing)
-    unpack = tuple((s, a, i, frozenset(names[m] for m in readers[s])) for s, a, i in entries if readers.get(s))
+    # (and takes it: a member that defines a symbol another reads as an input computes it)
+    unpack = tuple((s, a, i, members) for s, a, i in entries
+                   if (members := frozenset(names[m] for m in readers.get(s, ())) & frozenset(takers[a])))
     covered = tuple((m, _covered(m, tagged, unpack)) for m in names)
     return (Family(name, names, tuple((inputs[n], tuple(takers[n])) for n in inputs), unpack, tagged,
                    tuple((m, c) for m, c in covered if c)),

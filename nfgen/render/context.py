@@ -172,7 +172,9 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
             defined_in[step.symbol] = b
         elif isinstance(step, sp.Symbol) and mask is not None:
             defined_in[step] = b
-    definitions = Counter(step.symbol for _, step, _ in tagged if isinstance(step, Let))
+    # (an input entry one member reads is defined by another, `kernel._apart`: counted as a definition)
+    definitions = Counter(step if isinstance(step, sp.Symbol) else step.symbol for _, step, _ in tagged
+                          if isinstance(step, (Let, sp.Symbol)))
     shared = {sym for sym, n in definitions.items() if n > 1}
     for (_, step, _), b in zip(tagged, block):
         if not isinstance(step, sp.Symbol):
