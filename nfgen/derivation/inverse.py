@@ -63,9 +63,13 @@ def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
     layers, checks, conditions = domain_of_q(geometry, model)
     extras = {}
     if geometry.body_jacobian is not None:
-        extras["Df_body"] = body_twist_jacobian(geometry, model)
+        Df_body = extras["Df_body"] = body_twist_jacobian(geometry, model)
         Df_spatial = extras["Df_spatial"] = spatial_wrenches(geometry, model)
         pull = lambda col: geometry.body_jacobian.projected(matmul(Df_spatial.T, col))   # noqa: E731
+        # D_q(f o h) = Df_body J_b with J_b the world pose's body Jacobian: the product the metric
+        # at a measured pose forms (`pose_functions`), so in C the two share it
+        D_fh = matmul(Df_body, geometry.world.body_jacobian.matrix)
+        extras["jacobian_layers"] = (geometry.world.bindings,)
     else:
         pull = lambda col: matmul(D_fh.T, col)   # noqa: E731
     return Chart(layers, tuple(checks), conditions, _column(sp.Matrix(model.z)), D_fh, pull, None, POSE_DOCS,
