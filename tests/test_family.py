@@ -336,28 +336,16 @@ def test_an_entry_is_left_to_the_guards_only_where_they_refuse_every_non_finite_
 
 
 def _guard_order_faults(family) -> list:
-    """Each member's steps in the family's order against its own kernel's (`_place` of the
-    member's steps alone, each definition just before its first guard or store): a division,
+    """Each member's steps in the family's order against its own kernel's (`kernel.own_steps`,
+    each definition just before its first guard or store that needs it): a division,
     root or logarithm the family computes for a member after fewer of its guards than its own
     kernel does, and not proved defined by the guards passed (`_defined_where`); and a symbol a
     member reads before the family has defined it for the member (or unpacked it)."""
-    from nfgen.derivation.kernel import _defined_where, _partial, _place, step_reads
+    from nfgen.derivation.kernel import _defined_where, _partial, own_steps, step_reads
     faults = []
     for m in family.members:
-        definitions, groups = [], []
-        for members, step in family.steps:
-            if m not in members:
-                continue
-            if isinstance(step, Let):
-                definitions.append((step.symbol, step.expr))
-            elif isinstance(step, Guard):
-                groups.append(("guard", step.error, list(step.conditions)))
-            elif groups and groups[-1][0] == "store":
-                groups[-1][2].append(step.expr)
-            else:
-                groups.append(("store", m, [step.expr]))
         before, passed = {}, 0
-        for step in _place(m, definitions, groups)[0]:
+        for step in own_steps(m, family.steps, m):
             passed += isinstance(step, Guard)
             if isinstance(step, Let):
                 before[step.symbol, step.expr] = passed

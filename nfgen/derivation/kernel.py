@@ -956,13 +956,13 @@ def _covered(member: str, tagged, unpack) -> frozenset:
     return frozenset(out)
 
 
-def _member(fn: FunctionDef, family: str, tagged, back: dict) -> Kernel:
-    """The kernel of member ``fn``: the family's steps it needs (the same objects, so its names and
-    text are the family's), each definition placed again just before the first of its own guards
-    and stores that needs it, and the symbols renamed apart (`_apart`) renamed ``back``."""
+def own_steps(member: str, tagged, output: str) -> list:
+    """The family's steps ``member`` needs (of ``tagged``: (members, step)), each definition placed
+    again just before the first of its own guards and stores that needs it (`_place`), its stores
+    writing ``output``: the order of its own kernel."""
     definitions, groups = [], []
     for members, step in tagged:
-        if fn.name not in members:
+        if member not in members:
             continue
         if isinstance(step, Let):
             definitions.append((step.symbol, step.expr))
@@ -971,8 +971,15 @@ def _member(fn: FunctionDef, family: str, tagged, back: dict) -> Kernel:
         elif groups and groups[-1][0] == "store":
             groups[-1][2].append(step.expr)
         else:
-            groups.append(("store", fn.outputs[0][0].name, [step.expr]))
-    steps = _place(fn.name, definitions, groups)[0]
+            groups.append(("store", output, [step.expr]))
+    return _place(member, definitions, groups)[0]
+
+
+def _member(fn: FunctionDef, family: str, tagged, back: dict) -> Kernel:
+    """The kernel of member ``fn``: the family's steps it needs (the same objects, so its names and
+    text are the family's) in its own order (`own_steps`), and the symbols renamed apart (`_apart`)
+    renamed ``back``."""
+    steps = own_steps(fn.name, tagged, fn.outputs[0][0].name if fn.outputs else fn.name)
     ops = _operations(steps)
     inputs = fn.inputs
     if back:
