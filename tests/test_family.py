@@ -200,7 +200,8 @@ def test_a_division_is_proved_defined_only_by_sums_and_roots_of_what_the_guards_
     """kernel._defined_where: with x > 0 passed, 1/x, 1/sqrt(x), 1/sqrt(a^2 + x) and log(x) are
     defined, and so is 1/t for a temporary t = a^2 + x; sqrt(a^2 + b^2) needs no guard.  Not
     proved: 1/x without the guard, 1/sqrt(a^2 + b^2) (zero at a = b = 0), 1/(x y) with x, y > 0 (a
-    product of positive doubles may underflow to 0), sqrt(x - 1), asin(x)."""
+    product of positive doubles may underflow to 0), 1/x^2 and 1/x^(3/2) (the same), sqrt(x - 1),
+    asin(x)."""
     from nfgen.derivation.kernel import _defined_where
     a, b, x, y, t = sp.symbols("a b x y t", real=True)
     facts = frozenset({x, y})
@@ -208,7 +209,8 @@ def test_a_division_is_proved_defined_only_by_sums_and_roots_of_what_the_guards_
     for expr in (1 / x, 1 / sp.sqrt(x), 1 / sp.sqrt(a ** 2 + x), sp.log(x), 1 / t, sp.sqrt(a ** 2 + b ** 2), q0 + 1):
         assert _defined_where(expr, facts, definitions), expr
     assert not _defined_where(1 / x, frozenset(), definitions)
-    for expr in (1 / sp.sqrt(a ** 2 + b ** 2), 1 / (x * y), sp.sqrt(x - 1), sp.asin(x)):
+    for expr in (1 / sp.sqrt(a ** 2 + b ** 2), 1 / (x * y), 1 / x ** 2, x ** sp.Rational(-3, 2), 1 / (t * x),
+                 1 / sp.sqrt(x ** sp.Rational(3, 2)), sp.sqrt(x - 1), sp.asin(x)):
         assert not _defined_where(expr, facts, definitions), expr
 
 

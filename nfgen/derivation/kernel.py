@@ -641,9 +641,10 @@ _POSITIVE, _NON_NEGATIVE = 2, 1
 def _sign(expr: sp.Expr, facts: frozenset, definitions: dict, memo: dict) -> int:
     """What IEEE arithmetic guarantees of ``expr``'s sign where each of ``facts`` is > 0:
     `_POSITIVE`, `_NON_NEGATIVE` or 0 (nothing), through the definitions of its symbols.  A fact,
-    a positive number, a sum of non-negative terms one of them positive, a root or reciprocal of a
-    positive value are positive; a product, an even power, an absolute value or a root of a
-    non-negative value are non-negative only (a product of positive doubles may underflow to 0)."""
+    a positive number, a sum of non-negative terms one of them positive, a power below 1 (a root)
+    or a negative power (a reciprocal, +inf at worst) of a positive value are positive; a product,
+    another power, an absolute value or a root of a non-negative value are non-negative only (a
+    product of positive doubles, x^(3/2) = x sqrt(x) among them, may underflow to 0)."""
     if expr in facts:
         return _POSITIVE
     if expr.is_Number:
@@ -662,10 +663,10 @@ def _sign(expr: sp.Expr, facts: frozenset, definitions: dict, memo: dict) -> int
         base = _sign(expr.base, facts, definitions, memo)
         if expr.exp.is_Integer and expr.exp > 0:
             out = _NON_NEGATIVE if expr.exp % 2 == 0 or base else 0
-        elif expr.exp.is_Integer:
+        elif expr.exp < 0:
             out = _POSITIVE if base == _POSITIVE else 0
-        else:
-            out = base if expr.exp > 0 or base == _POSITIVE else 0
+        else:                       # a fractional power, defined for a non-negative base
+            out = min(base, _NON_NEGATIVE) if expr.exp > 1 else base
     elif isinstance(expr, sp.Abs):
         out = _NON_NEGATIVE
     elif isinstance(expr, sp.Max):
@@ -681,8 +682,9 @@ def _sign(expr: sp.Expr, facts: frozenset, definitions: dict, memo: dict) -> int
 def _defined_where(expr: sp.Expr, facts: frozenset, definitions: dict) -> bool:
     """Whether every division, root and logarithm in ``expr`` (`_partial`) is defined wherever
     ``facts`` (conditions, each > 0) hold: a divisor positive, a root's radicand non-negative, a
-    logarithm's argument positive (`_sign`); asin and acos are never proved, nor a product with
-    two divisors (the printers divide once, by their product)."""
+    logarithm's argument positive (`_sign`); asin and acos are never proved, nor a division by a
+    power above 1 or a product with two divisors (the printers divide once, by their product,
+    which may underflow to 0)."""
     if expr.has(sp.asin, sp.acos):
         return False
     if any(sum(1 for f in m.args if f.is_Pow and f.exp.is_negative) > 1 for m in expr.atoms(sp.Mul)):
@@ -691,6 +693,8 @@ def _defined_where(expr: sp.Expr, facts: frozenset, definitions: dict) -> bool:
     for p in powers_in(expr):
         if p.exp.is_Integer and p.exp >= 0:
             continue
+        if p.exp < -1:
+            return False    # a division by b^k, k > 1, which may underflow to 0 for b > 0
         need = _POSITIVE if p.exp < 0 else _NON_NEGATIVE
         if _sign(p.base, facts, definitions, memo) < need:
             return False
