@@ -622,7 +622,7 @@ def _tagged(steps, tags, read_in: dict) -> tuple[list[tuple[frozenset, Let | Gua
     out = []
     for step, members in zip(reversed(steps), reversed(fixed)):
         if isinstance(step, Let):
-            members = frozenset(need.get(step.symbol, ())) - read_in.get(step.symbol, frozenset())
+            members = frozenset(need.get(step.symbol, ())).difference(read_in.get(step.symbol, ()))
         for s in step_reads(step):
             need.setdefault(s, set()).update(members)
         out.append((members, step))
@@ -839,48 +839,45 @@ def lower_family(name: str, fns) -> tuple[Family, tuple[Kernel, ...]]:
     for fn in fns:
         if len(fn.outputs) > 1:
             raise DerivationError(f"{fn.name} has {len(fn.outputs)} outputs; a family member has at most one")
+    def distinct_layers(fns) -> tuple:        # each distinct layer once, in the order the members name them
+        return tuple(dict.fromkeys(layer for fn in fns for layer in fn.bindings))
+
     written = fns
     fns, renamings, given = _apart(written)
-    layers: dict = {}          # each distinct layer once, in the order the members name them
-    for fn in fns:
-        layers.update(dict.fromkeys(fn.bindings))
-    copies = _lowered_layers(tuple(_levels(tuple(layers))), given).copies
+    layers = distinct_layers(fns)
+    copies = _lowered_layers(tuple(_levels(layers)), given).copies
     if copies:
         # a definition that lowering makes a copy of another symbol (planar's z = y) would have
         # been an alias: the members that read it as an input read their own name instead
         fns, renamings, given = _apart(written, copies)
-        layers = {}
-        for fn in fns:
-            layers.update(dict.fromkeys(fn.bindings))
+        layers = distinct_layers(fns)
     merged = _merged_checks(fns)
     outputs = [(Arg(fn.name, fn.outputs[0][0].shape), fn.outputs[0][1]) for fn in fns if fn.outputs]
-    definitions, temporaries, groups = _reduced_groups(tuple(layers), [c for c, _ in merged], outputs, given)
+    definitions, temporaries, groups = _reduced_groups(layers, [c for c, _ in merged], outputs, given)
     index = {fn.name: m for m, fn in enumerate(fns)}
     group_members = [members for _, members in merged] + [frozenset({index[a.name]}) for a, _ in outputs]
 
     steps, origins = _place(name, definitions, groups)
     steps, hoisted = _hoist_power_bases(steps)
-    read_in: dict[sp.Symbol, frozenset] = {}
-    for m, fn in enumerate(fns):
-        for a in fn.inputs:
-            for sym in a.symbols:
-                read_in[sym] = read_in.get(sym, frozenset()) | {m}
-    tagged, readers = _tagged(steps, [group_members[g] for g in origins], read_in)
-    tagged = _grouped(_after_own_guards(tagged))
-    steps = _renumber([step for _, step in tagged], temporaries | hoisted)
-    names = tuple(fn.name for fn in fns)
-    tagged = tuple((frozenset(names[m] for m in members), step) for (members, _), step in zip(tagged, steps))
-    kernels = tuple(_member(fn, name, tagged, renamings[m]) for m, fn in enumerate(fns))
     entries: dict[tuple, None] = {}       # (symbol, input, index), each once, in order
     takers: dict[str, list] = {}
     inputs: dict[str, Arg] = {}
-    for fn in fns:
+    read_in: dict[sp.Symbol, set] = {}    # symbol -> the members that read it as an input
+    for m, fn in enumerate(fns):
         for a in fn.inputs:
             if a.name in inputs and inputs[a.name].shape != a.shape:
                 raise DerivationError(f"family {name}: input {a.name} has shapes {inputs[a.name].shape} and {a.shape}")
             inputs.setdefault(a.name, a)
             takers.setdefault(a.name, []).append(fn.name)
             entries.update(((s, a.name, i), None) for i, s in enumerate(a.symbols))
+            for sym in a.symbols:
+                read_in.setdefault(sym, set()).add(m)
+    tagged, readers = _tagged(steps, [group_members[g] for g in origins], read_in)
+    tagged = _grouped(_after_own_guards(tagged))
+    steps = _renumber([step for _, step in tagged], temporaries | hoisted)
+    names = tuple(fn.name for fn in fns)
+    tagged = tuple((frozenset(names[m] for m in members), step) for (members, _), step in zip(tagged, steps))
+    kernels = tuple(_member(fn, name, tagged, renamings[m]) for m, fn in enumerate(fns))
     # an input is read where a member that reads it is wanted (one that reads none of it unpacks nothing)
     # (and takes it: a member that defines a symbol another reads as an input computes it)
     unpack = tuple((s, a, i, members) for s, a, i in entries
