@@ -219,7 +219,7 @@ def camera_map(q):
         y13 = t47*(1000.0*p6_1 + 240.0*p6_2)
         y14 = t48*(1000.0*p7_0 + 320.0*p7_2)
         y15 = t48*(1000.0*p7_1 + 240.0*p7_2)
-        if not (y0 > 0.0 and 640.0 - y0 > 0.0 and y1 > 0.0 and 480.0 - y1 > 0.0 and y2 > 0.0 and 640.0 - y2 > 0.0 and y3 > 0.0 and 480.0 - y3 > 0.0 and y4 > 0.0 and 640.0 - y4 > 0.0 and y5 > 0.0 and 480.0 - y5 > 0.0 and y6 > 0.0 and 640.0 - y6 > 0.0 and y7 > 0.0 and 480.0 - y7 > 0.0 and y8 > 0.0 and 640.0 - y8 > 0.0 and y9 > 0.0 and 480.0 - y9 > 0.0 and y10 > 0.0 and 640.0 - y10 > 0.0 and y11 > 0.0 and 480.0 - y11 > 0.0 and y12 > 0.0 and 640.0 - y12 > 0.0 and y13 > 0.0 and 480.0 - y13 > 0.0 and y14 > 0.0 and 640.0 - y14 > 0.0 and y15 > 0.0 and 480.0 - y15 > 0.0):
+        if not (abs(y0 - 320.0) < 320.0 and abs(y1 - 240.0) < 240.0 and abs(y2 - 320.0) < 320.0 and abs(y3 - 240.0) < 240.0 and abs(y4 - 320.0) < 320.0 and abs(y5 - 240.0) < 240.0 and abs(y6 - 320.0) < 320.0 and abs(y7 - 240.0) < 240.0 and abs(y8 - 320.0) < 320.0 and abs(y9 - 240.0) < 240.0 and abs(y10 - 320.0) < 320.0 and abs(y11 - 240.0) < 240.0 and abs(y12 - 320.0) < 320.0 and abs(y13 - 240.0) < 240.0 and abs(y14 - 320.0) < 320.0 and abs(y15 - 240.0) < 240.0):
             return _nan((16,))
         y_0 = y0
         y_1 = y1
@@ -405,7 +405,7 @@ def camera_jacobian(q):
         y13 = t47*(1000.0*p6_1 + 240.0*p6_2)
         y14 = t48*(1000.0*p7_0 + 320.0*p7_2)
         y15 = t48*(1000.0*p7_1 + 240.0*p7_2)
-        if not (y0 > 0.0 and 640.0 - y0 > 0.0 and y1 > 0.0 and 480.0 - y1 > 0.0 and y2 > 0.0 and 640.0 - y2 > 0.0 and y3 > 0.0 and 480.0 - y3 > 0.0 and y4 > 0.0 and 640.0 - y4 > 0.0 and y5 > 0.0 and 480.0 - y5 > 0.0 and y6 > 0.0 and 640.0 - y6 > 0.0 and y7 > 0.0 and 480.0 - y7 > 0.0 and y8 > 0.0 and 640.0 - y8 > 0.0 and y9 > 0.0 and 480.0 - y9 > 0.0 and y10 > 0.0 and 640.0 - y10 > 0.0 and y11 > 0.0 and 480.0 - y11 > 0.0 and y12 > 0.0 and 640.0 - y12 > 0.0 and y13 > 0.0 and 480.0 - y13 > 0.0 and y14 > 0.0 and 640.0 - y14 > 0.0 and y15 > 0.0 and 480.0 - y15 > 0.0):
+        if not (abs(y0 - 320.0) < 320.0 and abs(y1 - 240.0) < 240.0 and abs(y2 - 320.0) < 320.0 and abs(y3 - 240.0) < 240.0 and abs(y4 - 320.0) < 320.0 and abs(y5 - 240.0) < 240.0 and abs(y6 - 320.0) < 320.0 and abs(y7 - 240.0) < 240.0 and abs(y8 - 320.0) < 320.0 and abs(y9 - 240.0) < 240.0 and abs(y10 - 320.0) < 320.0 and abs(y11 - 240.0) < 240.0 and abs(y12 - 320.0) < 320.0 and abs(y13 - 240.0) < 240.0 and abs(y14 - 320.0) < 320.0 and abs(y15 - 240.0) < 240.0):
             return _nan((16, 6))
         t63 = -H10*frame2_22 + H20*frame2_12
         t64 = -H11*frame2_22 + H21*frame2_12
@@ -798,7 +798,7 @@ def model_map(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return _nan((6,))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -951,7 +951,7 @@ def model_map_jacobian(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return _nan((6, 6))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -1524,7 +1524,7 @@ def nf(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return math.nan
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -1728,7 +1728,7 @@ def nf_gradient(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return _nan((6,))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -2047,7 +2047,7 @@ def in_domain(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return False
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -2184,7 +2184,7 @@ def gradient_step(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return _nan((6,))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -2507,7 +2507,7 @@ def control(q, qdot):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return _nan((6,))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -3875,7 +3875,7 @@ def pose_to_image(H):
         y13 = t47*(1000.0*p6_1 + 240.0*p6_2)
         y14 = t48*(1000.0*p7_0 + 320.0*p7_2)
         y15 = t48*(1000.0*p7_1 + 240.0*p7_2)
-        if not (y0 > 0.0 and 640.0 - y0 > 0.0 and y1 > 0.0 and 480.0 - y1 > 0.0 and y2 > 0.0 and 640.0 - y2 > 0.0 and y3 > 0.0 and 480.0 - y3 > 0.0 and y4 > 0.0 and 640.0 - y4 > 0.0 and y5 > 0.0 and 480.0 - y5 > 0.0 and y6 > 0.0 and 640.0 - y6 > 0.0 and y7 > 0.0 and 480.0 - y7 > 0.0 and y8 > 0.0 and 640.0 - y8 > 0.0 and y9 > 0.0 and 480.0 - y9 > 0.0 and y10 > 0.0 and 640.0 - y10 > 0.0 and y11 > 0.0 and 480.0 - y11 > 0.0 and y12 > 0.0 and 640.0 - y12 > 0.0 and y13 > 0.0 and 480.0 - y13 > 0.0 and y14 > 0.0 and 640.0 - y14 > 0.0 and y15 > 0.0 and 480.0 - y15 > 0.0):
+        if not (abs(y0 - 320.0) < 320.0 and abs(y1 - 240.0) < 240.0 and abs(y2 - 320.0) < 320.0 and abs(y3 - 240.0) < 240.0 and abs(y4 - 320.0) < 320.0 and abs(y5 - 240.0) < 240.0 and abs(y6 - 320.0) < 320.0 and abs(y7 - 240.0) < 240.0 and abs(y8 - 320.0) < 320.0 and abs(y9 - 240.0) < 240.0 and abs(y10 - 320.0) < 320.0 and abs(y11 - 240.0) < 240.0 and abs(y12 - 320.0) < 320.0 and abs(y13 - 240.0) < 240.0 and abs(y14 - 320.0) < 320.0 and abs(y15 - 240.0) < 240.0):
             return _nan((16,))
         y_0 = y0
         y_1 = y1
@@ -3929,7 +3929,7 @@ def _control_from_pose(H, q, qdot):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t49)
         T_xz = math.sqrt(t49)
@@ -4314,7 +4314,7 @@ def _measured_metric(H, q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return _nan((36,))
         T_norm = math.sqrt((H13*H13) + t49)
         T_xz = math.sqrt(t49)
@@ -4706,7 +4706,7 @@ def _measured_gradient(H, q, z):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return _nan((6,))
         one_minus_z0 = 1.0 - zg0
         one_minus_z1 = 1.0 - zg1
@@ -5032,7 +5032,7 @@ def _clamped_model(H, q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t49)
         T_xz = math.sqrt(t49)
@@ -5105,7 +5105,7 @@ def _pose_nf(H, q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return math.nan
         T_norm = math.sqrt((H13*H13) + t49)
         T_xz = math.sqrt(t49)
@@ -5381,7 +5381,7 @@ def _within_limits(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and q2 + 4.0 > 0.0 and -q2 - 2.3 > 0.0 and q3 + 1.5 > 0.0 and 1.5 - q3 > 0.0 and q4 - 0.2 > 0.0 and 1.6 - q4 > 0.0):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
             return False
     except ArithmeticError:
         return False

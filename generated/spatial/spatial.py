@@ -148,7 +148,7 @@ def camera_map(q):
         y5 = t41*(800.0*p2_1 + 240.0*p2_2)
         y6 = t42*(800.0*p3_0 + 320.0*p3_2)
         y7 = t42*(800.0*p3_1 + 240.0*p3_2)
-        if not (y0 > 0.0 and 640.0 - y0 > 0.0 and y1 > 0.0 and 480.0 - y1 > 0.0 and y2 > 0.0 and 640.0 - y2 > 0.0 and y3 > 0.0 and 480.0 - y3 > 0.0 and y4 > 0.0 and 640.0 - y4 > 0.0 and y5 > 0.0 and 480.0 - y5 > 0.0 and y6 > 0.0 and 640.0 - y6 > 0.0 and y7 > 0.0 and 480.0 - y7 > 0.0):
+        if not (abs(y0 - 320.0) < 320.0 and abs(y1 - 240.0) < 240.0 and abs(y2 - 320.0) < 320.0 and abs(y3 - 240.0) < 240.0 and abs(y4 - 320.0) < 320.0 and abs(y5 - 240.0) < 240.0 and abs(y6 - 320.0) < 320.0 and abs(y7 - 240.0) < 240.0):
             return _nan((8,))
         y_0 = y0
         y_1 = y1
@@ -255,7 +255,7 @@ def camera_jacobian(q):
         y5 = t41*(800.0*p2_1 + 240.0*p2_2)
         y6 = t42*(800.0*p3_0 + 320.0*p3_2)
         y7 = t42*(800.0*p3_1 + 240.0*p3_2)
-        if not (y0 > 0.0 and 640.0 - y0 > 0.0 and y1 > 0.0 and 480.0 - y1 > 0.0 and y2 > 0.0 and 640.0 - y2 > 0.0 and y3 > 0.0 and 480.0 - y3 > 0.0 and y4 > 0.0 and 640.0 - y4 > 0.0 and y5 > 0.0 and 480.0 - y5 > 0.0 and y6 > 0.0 and 640.0 - y6 > 0.0 and y7 > 0.0 and 480.0 - y7 > 0.0):
+        if not (abs(y0 - 320.0) < 320.0 and abs(y1 - 240.0) < 240.0 and abs(y2 - 320.0) < 320.0 and abs(y3 - 240.0) < 240.0 and abs(y4 - 320.0) < 320.0 and abs(y5 - 240.0) < 240.0 and abs(y6 - 320.0) < 320.0 and abs(y7 - 240.0) < 240.0):
             return _nan((8, 6))
         t59 = q2*t4
         t60 = t12*t3
@@ -1735,7 +1735,7 @@ def pose_to_image(H):
         y5 = t48*(800.0*p2_1 + 240.0*p2_2)
         y6 = t49*(800.0*p3_0 + 320.0*p3_2)
         y7 = t49*(800.0*p3_1 + 240.0*p3_2)
-        if not (y0 > 0.0 and 640.0 - y0 > 0.0 and y1 > 0.0 and 480.0 - y1 > 0.0 and y2 > 0.0 and 640.0 - y2 > 0.0 and y3 > 0.0 and 480.0 - y3 > 0.0 and y4 > 0.0 and 640.0 - y4 > 0.0 and y5 > 0.0 and 480.0 - y5 > 0.0 and y6 > 0.0 and 640.0 - y6 > 0.0 and y7 > 0.0 and 480.0 - y7 > 0.0):
+        if not (abs(y0 - 320.0) < 320.0 and abs(y1 - 240.0) < 240.0 and abs(y2 - 320.0) < 320.0 and abs(y3 - 240.0) < 240.0 and abs(y4 - 320.0) < 320.0 and abs(y5 - 240.0) < 240.0 and abs(y6 - 320.0) < 320.0 and abs(y7 - 240.0) < 240.0):
             return _nan((8,))
         y_0 = y0
         y_1 = y1

@@ -10,7 +10,7 @@ from nfgen.printing.powers import PowerPrinting
 
 class BatchPrinter(PowerPrinting, NumPyPrinter):
     SQRT, POW = "numpy.sqrt", "numpy.power"
-    TEST, AND = "({} > 0.0)", " & "          # elementwise, on columns
+    TEST, AND, WITHIN = "({} > 0.0)", " & ", "({} < {})"          # elementwise, on columns
 
     def __init__(self):
         super().__init__({"strict": True, "fully_qualified_modules": True})

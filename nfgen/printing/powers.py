@@ -12,6 +12,7 @@ import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 
 from nfgen.printing.arithmetic import ArithmeticPrinting, ordered_terms
+from nfgen.printing.intervals import interval_tests
 
 
 def split_exponent(exp: sp.Expr) -> tuple[int, bool, bool] | None:
@@ -70,12 +71,16 @@ class PowerPrinting(ArithmeticPrinting):
 
     SQRT = "sqrt"
     POW = "pow"
-    #: A kernel's guard, every condition expr > 0: each test, and the conjunction that joins them.
+    #: A kernel's guard, every condition expr > 0: each test, and the conjunction that joins them;
+    #: WITHIN a guard's two bounds on one symbol, |x - m| < h (`intervals`).
     TEST = "{} > 0.0"
     AND = " && "
+    WITHIN = "{} < {}"
 
     def guard_text(self, conditions) -> str:
-        return self.AND.join(self.TEST.format(self.doprint(c)) for c in conditions)
+        return self.AND.join(self.TEST.format(self.doprint(c)) if isinstance(c, sp.Expr)
+                             else self.WITHIN.format(self.doprint(sp.Abs(c[0] - c[1])), self.doprint(sp.Float(c[2])))
+                             for c in interval_tests(conditions))
 
     def doprint(self, expr, assign_to=None):
         """The text of ``expr``, remembered: the kernels of a spec print the same layers (a
