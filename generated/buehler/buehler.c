@@ -149,7 +149,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         qd2 = qdot[2];
     }
     if (want & 0xf98u) {
-        if (BUEHLER_REFUSED(fabs(q0) < 1.2 && fabs(q1 + 1.1) < 0.8999999999999999)) {
+        if (BUEHLER_REFUSED(fabs(q0) < 1.2 && q1 > -2.0 && q1 < -0.2)) {
             error = BUEHLER_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
@@ -193,13 +193,13 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         t6 = 1400.0*r1 + 256.0*r2;
         y0 = t4*t5;
         y1 = t4*t6;
-        if (BUEHLER_REFUSED(fabs(y0 - 264.0) < 264.0 && fabs(y1 - 256.0) < 256.0)) {
+        if (BUEHLER_REFUSED(y0 > 0.0 && y0 < 528.0 && y1 > 0.0 && y1 < 512.0)) {
             error = BUEHLER_ERR_NOT_VISIBLE;
             goto refused;
         }
     }
     if (want & 0xf9cu) {
-        if (BUEHLER_REFUSED(fabs(y0 - 264.0) < 244.0 && fabs(y1 - 256.0) < 236.0)) {
+        if (BUEHLER_REFUSED(y0 > 20.0 && y0 < 508.0 && y1 > 20.0 && y1 < 492.0)) {
             error = BUEHLER_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }

@@ -93,7 +93,7 @@ def camera_map(q):
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
-        if not (abs(y0 - 264.0) < 264.0 and abs(y1 - 256.0) < 256.0):
+        if not (0.0 < y0 < 528.0 and 0.0 < y1 < 512.0):
             return _nan((3,))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
@@ -155,7 +155,7 @@ def camera_jacobian(q):
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
-        if not (abs(y0 - 264.0) < 264.0 and abs(y1 - 256.0) < 256.0):
+        if not (0.0 < y0 < 528.0 and 0.0 < y1 < 512.0):
             return _nan((3, 3))
         frame2_00 = -t0
         frame2_10 = 0.5403023058681398*t1
@@ -241,7 +241,7 @@ def image_to_model(y):
         return _nan((3,))
     y0, y1, y2 = y
     try:
-        if not (abs(y0 - 264.0) < 244.0 and abs(y1 - 256.0) < 236.0):
+        if not (20.0 < y0 < 508.0 and 20.0 < y1 < 492.0):
             return _nan((3,))
         z0 = 0.004098360655737705*y0 - 1.0819672131147542
         z1 = 0.00423728813559322*y1 - 1.0847457627118644
@@ -277,7 +277,7 @@ def model_map(q):
         return _nan((3,))
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and abs(q1 + 1.1) < 0.8999999999999999):
+        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
             return _nan((3,))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -303,9 +303,9 @@ def model_map(q):
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
-        if not (abs(y0 - 264.0) < 264.0 and abs(y1 - 256.0) < 256.0):
+        if not (0.0 < y0 < 528.0 and 0.0 < y1 < 512.0):
             return _nan((3,))
-        if not (abs(y0 - 264.0) < 244.0 and abs(y1 - 256.0) < 236.0):
+        if not (20.0 < y0 < 508.0 and 20.0 < y1 < 492.0):
             return _nan((3,))
         z0 = 0.004098360655737705*y0 - 1.0819672131147542
         z1 = 0.00423728813559322*y1 - 1.0847457627118644
@@ -355,7 +355,7 @@ def model_map_jacobian(q):
         return _nan((3, 3))
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and abs(q1 + 1.1) < 0.8999999999999999):
+        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
             return _nan((3, 3))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -381,9 +381,9 @@ def model_map_jacobian(q):
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
-        if not (abs(y0 - 264.0) < 264.0 and abs(y1 - 256.0) < 256.0):
+        if not (0.0 < y0 < 528.0 and 0.0 < y1 < 512.0):
             return _nan((3, 3))
-        if not (abs(y0 - 264.0) < 244.0 and abs(y1 - 256.0) < 236.0):
+        if not (20.0 < y0 < 508.0 and 20.0 < y1 < 492.0):
             return _nan((3, 3))
         z0 = 0.004098360655737705*y0 - 1.0819672131147542
         z1 = 0.00423728813559322*y1 - 1.0847457627118644
@@ -563,7 +563,7 @@ def nf(q):
         return math.nan
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and abs(q1 + 1.1) < 0.8999999999999999):
+        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
             return math.nan
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -589,9 +589,9 @@ def nf(q):
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
-        if not (abs(y0 - 264.0) < 264.0 and abs(y1 - 256.0) < 256.0):
+        if not (0.0 < y0 < 528.0 and 0.0 < y1 < 512.0):
             return math.nan
-        if not (abs(y0 - 264.0) < 244.0 and abs(y1 - 256.0) < 236.0):
+        if not (20.0 < y0 < 508.0 and 20.0 < y1 < 492.0):
             return math.nan
         z0 = 0.004098360655737705*y0 - 1.0819672131147542
         z1 = 0.00423728813559322*y1 - 1.0847457627118644
@@ -667,7 +667,7 @@ def nf_gradient(q):
         return _nan((3,))
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and abs(q1 + 1.1) < 0.8999999999999999):
+        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
             return _nan((3,))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -693,9 +693,9 @@ def nf_gradient(q):
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
-        if not (abs(y0 - 264.0) < 264.0 and abs(y1 - 256.0) < 256.0):
+        if not (0.0 < y0 < 528.0 and 0.0 < y1 < 512.0):
             return _nan((3,))
-        if not (abs(y0 - 264.0) < 244.0 and abs(y1 - 256.0) < 236.0):
+        if not (20.0 < y0 < 508.0 and 20.0 < y1 < 492.0):
             return _nan((3,))
         z0 = 0.004098360655737705*y0 - 1.0819672131147542
         z1 = 0.00423728813559322*y1 - 1.0847457627118644
@@ -824,7 +824,7 @@ def in_domain(q):
         return False
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and abs(q1 + 1.1) < 0.8999999999999999):
+        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
             return False
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -850,9 +850,9 @@ def in_domain(q):
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
-        if not (abs(y0 - 264.0) < 264.0 and abs(y1 - 256.0) < 256.0):
+        if not (0.0 < y0 < 528.0 and 0.0 < y1 < 512.0):
             return False
-        if not (abs(y0 - 264.0) < 244.0 and abs(y1 - 256.0) < 236.0):
+        if not (20.0 < y0 < 508.0 and 20.0 < y1 < 492.0):
             return False
         z0 = 0.004098360655737705*y0 - 1.0819672131147542
         z1 = 0.00423728813559322*y1 - 1.0847457627118644
@@ -880,7 +880,7 @@ def gradient_step(q):
         return _nan((3,))
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and abs(q1 + 1.1) < 0.8999999999999999):
+        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
             return _nan((3,))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -906,9 +906,9 @@ def gradient_step(q):
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
-        if not (abs(y0 - 264.0) < 264.0 and abs(y1 - 256.0) < 256.0):
+        if not (0.0 < y0 < 528.0 and 0.0 < y1 < 512.0):
             return _nan((3,))
-        if not (abs(y0 - 264.0) < 244.0 and abs(y1 - 256.0) < 236.0):
+        if not (20.0 < y0 < 508.0 and 20.0 < y1 < 492.0):
             return _nan((3,))
         z0 = 0.004098360655737705*y0 - 1.0819672131147542
         z1 = 0.00423728813559322*y1 - 1.0847457627118644
@@ -1041,7 +1041,7 @@ def control(q, qdot):
         return _nan((3,))
     qd0, qd1, qd2 = qdot
     try:
-        if not (abs(q0) < 1.2 and abs(q1 + 1.1) < 0.8999999999999999):
+        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
             return _nan((3,))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -1067,9 +1067,9 @@ def control(q, qdot):
         t6 = 1400.0*r1 + 256.0*r2
         y0 = t4*t5
         y1 = t4*t6
-        if not (abs(y0 - 264.0) < 264.0 and abs(y1 - 256.0) < 256.0):
+        if not (0.0 < y0 < 528.0 and 0.0 < y1 < 512.0):
             return _nan((3,))
-        if not (abs(y0 - 264.0) < 244.0 and abs(y1 - 256.0) < 236.0):
+        if not (20.0 < y0 < 508.0 and 20.0 < y1 < 492.0):
             return _nan((3,))
         z0 = 0.004098360655737705*y0 - 1.0819672131147542
         z1 = 0.00423728813559322*y1 - 1.0847457627118644

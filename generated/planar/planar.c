@@ -125,7 +125,7 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         e3 = 0.6841368083416923 - y2;
     }
     if (want & 0xf9bu) {
-        if (PLANAR_REFUSED(e0 > 0.0 && 0.6841368083416923 - y0 > 0.0 && fabs(y1) < 0.6841368083416923 && y2 + 0.6841368083416923 > 0.0 && e3 > 0.0)) {
+        if (PLANAR_REFUSED(e0 > 0.0 && y0 < 0.6841368083416923 && fabs(y1) < 0.6841368083416923 && y2 > -0.6841368083416923 && e3 > 0.0)) {
             planar_fill_nan(out, n);
             return PLANAR_ERR_NOT_VISIBLE;
         }

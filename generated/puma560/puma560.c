@@ -985,7 +985,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         y13 = t47*(1000.0*p6_1 + 240.0*p6_2);
         y14 = t48*(1000.0*p7_0 + 320.0*p7_2);
         y15 = t48*(1000.0*p7_1 + 240.0*p7_2);
-        if (PUMA560_REFUSED(fabs(y0 - 320.0) < 320.0 && fabs(y1 - 240.0) < 240.0 && fabs(y2 - 320.0) < 320.0 && fabs(y3 - 240.0) < 240.0 && fabs(y4 - 320.0) < 320.0 && fabs(y5 - 240.0) < 240.0 && fabs(y6 - 320.0) < 320.0 && fabs(y7 - 240.0) < 240.0 && fabs(y8 - 320.0) < 320.0 && fabs(y9 - 240.0) < 240.0 && fabs(y10 - 320.0) < 320.0 && fabs(y11 - 240.0) < 240.0 && fabs(y12 - 320.0) < 320.0 && fabs(y13 - 240.0) < 240.0 && fabs(y14 - 320.0) < 320.0 && fabs(y15 - 240.0) < 240.0)) {
+        if (PUMA560_REFUSED(y0 > 0.0 && y0 < 640.0 && y1 > 0.0 && y1 < 480.0 && y2 > 0.0 && y2 < 640.0 && y3 > 0.0 && y3 < 480.0 && y4 > 0.0 && y4 < 640.0 && y5 > 0.0 && y5 < 480.0 && y6 > 0.0 && y6 < 640.0 && y7 > 0.0 && y7 < 480.0 && y8 > 0.0 && y8 < 640.0 && y9 > 0.0 && y9 < 480.0 && y10 > 0.0 && y10 < 640.0 && y11 > 0.0 && y11 < 480.0 && y12 > 0.0 && y12 < 640.0 && y13 > 0.0 && y13 < 480.0 && y14 > 0.0 && y14 < 640.0 && y15 > 0.0 && y15 < 480.0)) {
             error = PUMA560_ERR_NOT_VISIBLE;
             goto refused;
         }
@@ -1004,7 +1004,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         above_limit0 = q0 + 1.0;
         below_limit1 = 1.8 - q1;
         above_limit1 = q1 + 0.2;
-        if (PUMA560_REFUSED(above_limit0 > 0.0 && below_limit0 > 0.0 && above_limit1 > 0.0 && below_limit1 > 0.0 && fabs(q2 + 3.15) < 0.8500000000000001 && fabs(q3) < 1.5 && fabs(q4 - 0.9) < 0.7)) {
+        if (PUMA560_REFUSED(above_limit0 > 0.0 && below_limit0 > 0.0 && above_limit1 > 0.0 && below_limit1 > 0.0 && q2 > -4.0 && q2 < -2.3 && fabs(q3) < 1.5 && q4 > 0.2 && q4 < 1.6)) {
             error = PUMA560_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
@@ -1089,7 +1089,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t62 = fabs(zm4);
     }
     if (want & 0x140000u) {
-        if (PUMA560_REFUSED(1.05 - t58 > 0.0 && 1.05 - t59 > 0.0 && 1.05 - t60 > 0.0 && 1.25 - t61 > 0.0 && 1.25 - t62 > 0.0)) {
+        if (PUMA560_REFUSED(t58 < 1.05 && t59 < 1.05 && t60 < 1.05 && t61 < 1.25 && t62 < 1.25)) {
             error = PUMA560_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }

@@ -219,7 +219,7 @@ def camera_map(q):
         y13 = t47*(1000.0*p6_1 + 240.0*p6_2)
         y14 = t48*(1000.0*p7_0 + 320.0*p7_2)
         y15 = t48*(1000.0*p7_1 + 240.0*p7_2)
-        if not (abs(y0 - 320.0) < 320.0 and abs(y1 - 240.0) < 240.0 and abs(y2 - 320.0) < 320.0 and abs(y3 - 240.0) < 240.0 and abs(y4 - 320.0) < 320.0 and abs(y5 - 240.0) < 240.0 and abs(y6 - 320.0) < 320.0 and abs(y7 - 240.0) < 240.0 and abs(y8 - 320.0) < 320.0 and abs(y9 - 240.0) < 240.0 and abs(y10 - 320.0) < 320.0 and abs(y11 - 240.0) < 240.0 and abs(y12 - 320.0) < 320.0 and abs(y13 - 240.0) < 240.0 and abs(y14 - 320.0) < 320.0 and abs(y15 - 240.0) < 240.0):
+        if not (0.0 < y0 < 640.0 and 0.0 < y1 < 480.0 and 0.0 < y2 < 640.0 and 0.0 < y3 < 480.0 and 0.0 < y4 < 640.0 and 0.0 < y5 < 480.0 and 0.0 < y6 < 640.0 and 0.0 < y7 < 480.0 and 0.0 < y8 < 640.0 and 0.0 < y9 < 480.0 and 0.0 < y10 < 640.0 and 0.0 < y11 < 480.0 and 0.0 < y12 < 640.0 and 0.0 < y13 < 480.0 and 0.0 < y14 < 640.0 and 0.0 < y15 < 480.0):
             return _nan((16,))
         y_0 = y0
         y_1 = y1
@@ -405,7 +405,7 @@ def camera_jacobian(q):
         y13 = t47*(1000.0*p6_1 + 240.0*p6_2)
         y14 = t48*(1000.0*p7_0 + 320.0*p7_2)
         y15 = t48*(1000.0*p7_1 + 240.0*p7_2)
-        if not (abs(y0 - 320.0) < 320.0 and abs(y1 - 240.0) < 240.0 and abs(y2 - 320.0) < 320.0 and abs(y3 - 240.0) < 240.0 and abs(y4 - 320.0) < 320.0 and abs(y5 - 240.0) < 240.0 and abs(y6 - 320.0) < 320.0 and abs(y7 - 240.0) < 240.0 and abs(y8 - 320.0) < 320.0 and abs(y9 - 240.0) < 240.0 and abs(y10 - 320.0) < 320.0 and abs(y11 - 240.0) < 240.0 and abs(y12 - 320.0) < 320.0 and abs(y13 - 240.0) < 240.0 and abs(y14 - 320.0) < 320.0 and abs(y15 - 240.0) < 240.0):
+        if not (0.0 < y0 < 640.0 and 0.0 < y1 < 480.0 and 0.0 < y2 < 640.0 and 0.0 < y3 < 480.0 and 0.0 < y4 < 640.0 and 0.0 < y5 < 480.0 and 0.0 < y6 < 640.0 and 0.0 < y7 < 480.0 and 0.0 < y8 < 640.0 and 0.0 < y9 < 480.0 and 0.0 < y10 < 640.0 and 0.0 < y11 < 480.0 and 0.0 < y12 < 640.0 and 0.0 < y13 < 480.0 and 0.0 < y14 < 640.0 and 0.0 < y15 < 480.0):
             return _nan((16, 6))
         t63 = -H10*frame2_22 + H20*frame2_12
         t64 = -H11*frame2_22 + H21*frame2_12
@@ -798,7 +798,7 @@ def model_map(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return _nan((6,))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -951,7 +951,7 @@ def model_map_jacobian(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return _nan((6, 6))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -1524,7 +1524,7 @@ def nf(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return math.nan
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -1728,7 +1728,7 @@ def nf_gradient(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return _nan((6,))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -2047,7 +2047,7 @@ def in_domain(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return False
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -2184,7 +2184,7 @@ def gradient_step(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return _nan((6,))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -2507,7 +2507,7 @@ def control(q, qdot):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return _nan((6,))
         frame2_10 = 0.00031127328441739804*t0 + 0.017638819450319223*t1
         frame2_12 = 0.017638819450319223*t0 - 0.00031127328441739804*t1
@@ -3875,7 +3875,7 @@ def pose_to_image(H):
         y13 = t47*(1000.0*p6_1 + 240.0*p6_2)
         y14 = t48*(1000.0*p7_0 + 320.0*p7_2)
         y15 = t48*(1000.0*p7_1 + 240.0*p7_2)
-        if not (abs(y0 - 320.0) < 320.0 and abs(y1 - 240.0) < 240.0 and abs(y2 - 320.0) < 320.0 and abs(y3 - 240.0) < 240.0 and abs(y4 - 320.0) < 320.0 and abs(y5 - 240.0) < 240.0 and abs(y6 - 320.0) < 320.0 and abs(y7 - 240.0) < 240.0 and abs(y8 - 320.0) < 320.0 and abs(y9 - 240.0) < 240.0 and abs(y10 - 320.0) < 320.0 and abs(y11 - 240.0) < 240.0 and abs(y12 - 320.0) < 320.0 and abs(y13 - 240.0) < 240.0 and abs(y14 - 320.0) < 320.0 and abs(y15 - 240.0) < 240.0):
+        if not (0.0 < y0 < 640.0 and 0.0 < y1 < 480.0 and 0.0 < y2 < 640.0 and 0.0 < y3 < 480.0 and 0.0 < y4 < 640.0 and 0.0 < y5 < 480.0 and 0.0 < y6 < 640.0 and 0.0 < y7 < 480.0 and 0.0 < y8 < 640.0 and 0.0 < y9 < 480.0 and 0.0 < y10 < 640.0 and 0.0 < y11 < 480.0 and 0.0 < y12 < 640.0 and 0.0 < y13 < 480.0 and 0.0 < y14 < 640.0 and 0.0 < y15 < 480.0):
             return _nan((16,))
         y_0 = y0
         y_1 = y1
@@ -3929,7 +3929,7 @@ def _control_from_pose(H, q, qdot):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t49)
         T_xz = math.sqrt(t49)
@@ -4314,7 +4314,7 @@ def _measured_metric(H, q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return _nan((36,))
         T_norm = math.sqrt((H13*H13) + t49)
         T_xz = math.sqrt(t49)
@@ -4338,7 +4338,7 @@ def _measured_metric(H, q):
         t60 = abs(zm2)
         t61 = abs(zm3)
         t62 = abs(zm4)
-        if not (1.05 - t58 > 0.0 and 1.05 - t59 > 0.0 and 1.05 - t60 > 0.0 and 1.25 - t61 > 0.0 and 1.25 - t62 > 0.0):
+        if not (t58 < 1.05 and t59 < 1.05 and t60 < 1.05 and t61 < 1.25 and t62 < 1.25):
             return _nan((36,))
         t0 = math.sin(q0)
         t1 = math.cos(q0)
@@ -4706,7 +4706,7 @@ def _measured_gradient(H, q, z):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return _nan((6,))
         one_minus_z0 = 1.0 - zg0
         one_minus_z1 = 1.0 - zg1
@@ -5032,7 +5032,7 @@ def _clamped_model(H, q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return _nan((6,))
         T_norm = math.sqrt((H13*H13) + t49)
         T_xz = math.sqrt(t49)
@@ -5056,7 +5056,7 @@ def _clamped_model(H, q):
         t60 = abs(zm2)
         t61 = abs(zm3)
         t62 = abs(zm4)
-        if not (1.05 - t58 > 0.0 and 1.05 - t59 > 0.0 and 1.05 - t60 > 0.0 and 1.25 - t61 > 0.0 and 1.25 - t62 > 0.0):
+        if not (t58 < 1.05 and t59 < 1.05 and t60 < 1.05 and t61 < 1.25 and t62 < 1.25):
             return _nan((6,))
         Rp00 = H00*t53 - H20*t54
         Rp01 = H01*t53 - H21*t54
@@ -5105,7 +5105,7 @@ def _pose_nf(H, q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return math.nan
         T_norm = math.sqrt((H13*H13) + t49)
         T_xz = math.sqrt(t49)
@@ -5381,7 +5381,7 @@ def _within_limits(q):
         above_limit0 = q0 + 1.0
         below_limit1 = 1.8 - q1
         above_limit1 = q1 + 0.2
-        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and abs(q2 + 3.15) < 0.8500000000000001 and abs(q3) < 1.5 and abs(q4 - 0.9) < 0.7):
+        if not (above_limit0 > 0.0 and below_limit0 > 0.0 and above_limit1 > 0.0 and below_limit1 > 0.0 and -4.0 < q2 < -2.3 and abs(q3) < 1.5 and 0.2 < q4 < 1.6):
             return False
     except ArithmeticError:
         return False

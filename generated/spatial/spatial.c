@@ -881,7 +881,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         y5 = t41*(800.0*p2_1 + 240.0*p2_2);
         y6 = t42*(800.0*p3_0 + 320.0*p3_2);
         y7 = t42*(800.0*p3_1 + 240.0*p3_2);
-        if (SPATIAL_REFUSED(fabs(y0 - 320.0) < 320.0 && fabs(y1 - 240.0) < 240.0 && fabs(y2 - 320.0) < 320.0 && fabs(y3 - 240.0) < 240.0 && fabs(y4 - 320.0) < 320.0 && fabs(y5 - 240.0) < 240.0 && fabs(y6 - 320.0) < 320.0 && fabs(y7 - 240.0) < 240.0)) {
+        if (SPATIAL_REFUSED(y0 > 0.0 && y0 < 640.0 && y1 > 0.0 && y1 < 480.0 && y2 > 0.0 && y2 < 640.0 && y3 > 0.0 && y3 < 480.0 && y4 > 0.0 && y4 < 640.0 && y5 > 0.0 && y5 < 480.0 && y6 > 0.0 && y6 < 640.0 && y7 > 0.0 && y7 < 480.0)) {
             error = SPATIAL_ERR_NOT_VISIBLE;
             goto refused;
         }
@@ -922,7 +922,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         y5_1 = t48*(800.0*p2_1_1 + 240.0*p2_2_1);
         y6_1 = t49*(800.0*p3_0_1 + 320.0*p3_2_1);
         y7_1 = t49*(800.0*p3_1_1 + 240.0*p3_2_1);
-        if (SPATIAL_REFUSED(fabs(y0_1 - 320.0) < 320.0 && fabs(y1_1 - 240.0) < 240.0 && fabs(y2_1 - 320.0) < 320.0 && fabs(y3_1 - 240.0) < 240.0 && fabs(y4_1 - 320.0) < 320.0 && fabs(y5_1 - 240.0) < 240.0 && fabs(y6_1 - 320.0) < 320.0 && fabs(y7_1 - 240.0) < 240.0)) {
+        if (SPATIAL_REFUSED(y0_1 > 0.0 && y0_1 < 640.0 && y1_1 > 0.0 && y1_1 < 480.0 && y2_1 > 0.0 && y2_1 < 640.0 && y3_1 > 0.0 && y3_1 < 480.0 && y4_1 > 0.0 && y4_1 < 640.0 && y5_1 > 0.0 && y5_1 < 480.0 && y6_1 > 0.0 && y6_1 < 640.0 && y7_1 > 0.0 && y7_1 < 480.0)) {
             error = SPATIAL_ERR_NOT_VISIBLE;
             goto refused;
         }

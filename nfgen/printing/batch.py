@@ -10,7 +10,9 @@ from nfgen.printing.powers import PowerPrinting
 
 class BatchPrinter(PowerPrinting, NumPyPrinter):
     SQRT, POW = "numpy.sqrt", "numpy.power"
-    TEST, AND, WITHIN = "({} > 0.0)", " & ", "({} < {})"          # elementwise, on columns
+    TEST, AND = "({} > 0.0)", " & "          # elementwise, on columns
+    ABOVE, BELOW, WITHIN = "({x} > {v})", "({x} < {v})", "({x} < {v})"
+    BETWEEN = "({x} > {a}) & ({x} < {b})"
 
     def __init__(self):
         super().__init__({"strict": True, "fully_qualified_modules": True})

@@ -72,15 +72,26 @@ class PowerPrinting(ArithmeticPrinting):
     SQRT = "sqrt"
     POW = "pow"
     #: A kernel's guard, every condition expr > 0: each test, and the conjunction that joins them;
-    #: WITHIN a guard's two bounds on one symbol, |x - m| < h (`intervals`).
+    #: a guard's bounds on one symbol (`intervals`) print as comparisons with it: ABOVE and BELOW
+    #: one side, BETWEEN both, WITHIN both where they are -b and b.
     TEST = "{} > 0.0"
     AND = " && "
-    WITHIN = "{} < {}"
+    ABOVE, BELOW, WITHIN = "{x} > {v}", "{x} < {v}", "{x} < {v}"
+    BETWEEN = "{x} > {a} && {x} < {b}"
 
     def guard_text(self, conditions) -> str:
-        return self.AND.join(self.TEST.format(self.doprint(c)) if isinstance(c, sp.Expr)
-                             else self.WITHIN.format(self.doprint(sp.Abs(c[0] - c[1])), self.doprint(sp.Float(c[2])))
+        return self.AND.join(self.TEST.format(self.doprint(c)) if isinstance(c, sp.Expr) else self._bounds_text(*c)
                              for c in interval_tests(conditions))
+
+    def _bounds_text(self, x, a, b) -> str:
+        """a < x < b (a or b None: one side) as comparisons with x itself, exact (`intervals`)."""
+        number = lambda v: self.doprint(sp.Float(v))
+        if a is None or b is None:
+            return (self.ABOVE.format(x=self.doprint(x), v=number(a)) if b is None
+                    else self.BELOW.format(x=self.doprint(x), v=number(b)))
+        if a == -b:
+            return self.WITHIN.format(x=self.doprint(sp.Abs(x)), v=number(b))
+        return self.BETWEEN.format(x=self.doprint(x), a=number(a), b=number(b))
 
     def doprint(self, expr, assign_to=None):
         """The text of ``expr``, remembered: the kernels of a spec print the same layers (a

@@ -11,6 +11,7 @@ class PythonPrinter(PowerPrinting, PythonCodePrinter):
     # math.pow, not **: a negative base raises (caught -> NaN) instead of giving a complex
     SQRT, POW = "math.sqrt", "math.pow"
     AND = " and "
+    BETWEEN = "{a} < {x} < {b}"         # one comparison chain: x is read once
 
     def __init__(self):
         super().__init__({"strict": True, "fully_qualified_modules": True})
