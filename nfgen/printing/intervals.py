@@ -42,15 +42,14 @@ def interval_tests(conditions) -> list:
     """A guard's conditions as it prints them: a condition expr, or (x, a, b) for a < x < b where
     the guard bounds the symbol x (a or b None where it bounds one side), in the place of x's
     first bound; a bound that a tighter one of x in the guard implies is left out."""
+    read = [(c, bound(c)) for c in conditions]
     bounds: dict = {}
-    for c in conditions:
-        b = bound(c)
+    for _, b in read:
         if b is not None:
             lower, upper = bounds.setdefault(b[0], (set(), set()))
             (lower if b[1] else upper).add(b[2])
     tests, done = [], set()
-    for c in conditions:
-        b = bound(c)
+    for c, b in read:
         if b is None:
             tests.append(c)
         elif b[0] not in done:
