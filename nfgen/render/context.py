@@ -199,7 +199,7 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
     declare = [", ".join(f"{n} = 0.0" for n in names[i:i + DECLARATIONS_PER_LINE])
                for i in range(0, len(names), DECLARATIONS_PER_LINE)]
     inputs = [{"name": a.name, "size": a.size,
-               "every": [{"mask": _mask(takers, bits), "refused": f"!{prefix}_finite({a.name}, {a.size})"}],
+               "every": [{"mask": _mask(takers, bits), "refused": _refused(prefix, a.name, tuple(range(a.size)))}],
                "tests": _input_tests(a, takers, family, bits, prefix)} for a, takers in family.inputs]
     members = []
     for m in family.members:
@@ -229,18 +229,19 @@ def _input_tests(a, takers, family: Family, bits: dict, prefix: str) -> list[dic
     for m in takers:
         left = tuple(i for i in range(a.size) if (a.name, i) not in covered.get(m, ()))
         groups.setdefault(left, []).append(m)
-    tests = []
-    for left, members in groups.items():
-        if not left:
-            continue
-        runs, start = [], left[0]
-        for i, j in zip(left, left[1:] + (None,)):
-            if j != i + 1:
-                runs.append(f"!{prefix}_finite({a.name}{f' + {start}' if start else ''}, {i + 1 - start})")
-                start = j
-        refused = runs[0] if len(runs) == 1 else f"({' || '.join(runs)})"
-        tests.append({"mask": _mask(members, bits), "refused": refused})
-    return tests
+    return [{"mask": _mask(members, bits), "refused": _refused(prefix, a.name, left)}
+            for left, members in groups.items() if left]
+
+
+def _refused(prefix: str, name: str, entries: tuple) -> str:
+    """The C test that fails where one of input ``name``'s ``entries`` (ascending) is not finite,
+    by runs of consecutive entries."""
+    runs, start = [], entries[0]
+    for i, j in zip(entries, entries[1:] + (None,)):
+        if j != i + 1:
+            runs.append(f"!{prefix}_finite({name}{f' + {start}' if start else ''}, {i + 1 - start})")
+            start = j
+    return runs[0] if len(runs) == 1 else f"({' || '.join(runs)})"
 
 
 def c_context(spec: Spec, derivation: Derivation, model: ModelSpace, printer=None) -> dict:
