@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes
+import math
 
 import numpy as np
 
@@ -16,6 +17,17 @@ from nfgen.simulate.truth import (  # noqa: F401  (the independent kinematics, r
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").glob("*.yaml"))
 GCC_FLAGS = list(C_FLAGS)
+
+
+def doubles_around(v: float, steps: int) -> list[float]:
+    """v and the ``steps`` doubles on each side of it, ascending."""
+    below, above = [], []
+    lo = hi = float(v)
+    for _ in range(steps):
+        lo, hi = math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)
+        below.append(lo)
+        above.append(hi)
+    return below[::-1] + [float(v)] + above
 
 
 def without_dynamics(text: str) -> str:

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import generated_dir
 from support import (GCC_FLAGS, is_predicate, ROOT, SPECS, CModule, compile_shared, have, load_python, manifest_of, sample_domain,
-                     valid_input)
+                     valid_input, doubles_around)
 
 TEST_SPECS = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
 ALL = [(p.stem, p) for p in SPECS] + [(p.stem, p) for p in TEST_SPECS]
@@ -264,10 +264,7 @@ def test_no_division_by_zero_at_the_apex_of_the_workspace(tmp_path, name):
     w = workspace(cam.alpha, geometry.rho, ws.delta_min, ws.delta_max)
     depths = []
     for m, d in ((w.m1, w.d1), (w.m2, w.d2)):                # where m x_3 + d = 0, width and height
-        around = [w.b[2] + w.v[2] * (-d / m)]
-        for _ in range(100):
-            around = [np.nextafter(around[0], -np.inf)] + around + [np.nextafter(around[-1], np.inf)]
-        depths += around
+        depths += doubles_around(w.b[2] + w.v[2] * (-d / m), 100)
     exe = sanitized_harness(name, directory, manifest, tmp_path, "gcc", "float-divide-by-zero")
     calls = []
     for index, f in enumerate(manifest["functions"]):

@@ -18,6 +18,7 @@ from nfgen.harness import compile_shared
 from nfgen.printing import CPrinter, PythonPrinter
 from nfgen.printing.batch import BatchPrinter
 from nfgen.printing.intervals import bound, interval_tests
+from support import doubles_around
 
 x, w = sp.symbols("x w", real=True)
 
@@ -44,19 +45,11 @@ def _as_printed_before(conditions) -> str:
     return " and ".join(f"{PythonPrinter().doprint(c)} > 0.0" for c in conditions)
 
 
-def _near(v: float, steps: int = 300) -> list[float]:
-    out, up, down = [v], v, v
-    for _ in range(steps):
-        up, down = math.nextafter(up, math.inf), math.nextafter(down, -math.inf)
-        out += [up, down]
-    return out
-
-
 def _points(a, b, rng) -> np.ndarray:
     ends = [v for v in (a, b) if v is not None]
     lo, hi = min(ends) - 1.0, max(ends) + 1.0
     inside = rng.uniform(lo / 2, hi / 2, 200) if math.isfinite(hi - lo) else rng.uniform(-1e300, 1e300, 200)
-    pts = sum((_near(v) for v in ends), []) + list(inside) + [lo * 3, hi * 3, 0.0, -0.0, math.inf, -math.inf,
+    pts = sum((doubles_around(v, 300) for v in ends), []) + list(inside) + [lo * 3, hi * 3, 0.0, -0.0, math.inf, -math.inf,
                                                               math.nan]
     # no subnormal values: a library built with -ffast-math (tests/test_c_hostile.py) sets the
     # process's flush-to-zero and denormals-are-zero modes, under which they compare as 0
