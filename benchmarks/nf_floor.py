@@ -1,0 +1,277 @@
+"""How fast can the spatial body's phi(q) be at all?  nfgen's `nf` against fair CasADi and against
+hand-written forms of the same function, in one program: the floor under issue 11's target for
+`nf` (nfgen <= 0.8x fair CasADi, a CasADi/nfgen ratio >= 1.25).
+
+The spatial body's phi(q) (Section 4.3 of the paper, box-torus NF (37) on the model space of
+(28)) is one sine, five fractions (z_i - z*_i)^2 / (1 - z_i^2) and phi-bar / (1 + phi-bar).  The
+hand-written forms go further than any generator here does:
+
+- "hand, checked": the fractions summed over one common denominator, so the whole function takes
+  one division (nfgen's takes eight: z_0, z_1, five reciprocals of the gaps, the last quotient);
+  z_0 = q_0 / d_0 folded in, (z_0 - a)^2 / (1 - z_0^2) = (q_0 - a d_0)^2 / (d_0^2 - q_0^2); the sine
+  called first, before anything is live across the call; with the checks nfgen's contract makes
+  (the inputs it reads finite, the guards of D, the result finite).  The common denominator is a
+  product of five gaps, which underflows near the boundary of D: this form is a floor, not a
+  candidate for the generator.
+- "hand, unchecked": the same without any check, as CasADi's code has none.
+- "casadi, one division": CasADi given that same form (its `cse` option, the same flags), as a
+  rewrite nfgen made would be given to the peer (item 1 of the issue).  It is no faster than
+  CasADi's own: its code calls the sine where its sort puts it, after the products.
+- "floor: sin alone": only the sine the function needs (not phi).
+- "floor: the rest": "hand, unchecked" with the sine replaced by its argument (not phi).
+
+    python benchmarks/nf_floor.py [--rounds R] [--reps N] [--flags "-O2"] [--json FILE]
+
+Prints ns per call (the median and the best round) and CasADi/x for each (>= 1.25 is the target).
+The hand-written forms carry the spec's numbers as constants; they are first checked to agree with
+the generated `spatial_nf` (1e-14 relative) on every point, so a changed spec fails loudly here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from nfgen.bench.c_program import CASADI, c_array
+from nfgen.harness import load_python, sample_domain
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "specs" / "spatial.yaml"
+POINTS = 64
+
+#: The spatial body's phi(q) by hand: d_i = the depth factors of z_0, z_1 (28), the goal z*, the
+#: weights of (37) (K/2 on the box, kappa on the torus).  HELPER and each CHECK_ are replaced by
+#: the checks of `_CHECKS` or by nothing, SINE by the sine or by nothing (its argument).
+_HAND = r"""
+#include <math.h>
+#include <stdint.h>
+
+HELPER
+int NAME(const double *q, double *phi)
+{
+    CHECK_INPUTS
+    const double s = SINE(0.5*q[5] - 0.2);
+    const double q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3], q4 = q[4];
+    const double d0 = 0.40000000000000024*q2 - 0.07700857736417649;
+    const double d1 = 0.29999999999999993*q2 - 0.07464889007964853;
+    const double z2 = 2.0*q2 - 2.0;
+    const double m0 = (d0 - q0)*(d0 + q0), m1 = (d1 - q1)*(d1 + q1);
+    const double m2 = (1.0 - z2)*(1.0 + z2), m3 = (1.0 - q3)*(1.0 + q3), m4 = (1.0 - q4)*(1.0 + q4);
+    CHECK_DOMAIN
+    const double e0 = q0 - 0.15480287244771676*d0, e1 = q1 + 0.13312559237273455*d1;
+    const double e3 = q3 - 0.2, e4 = q4 + 0.1;
+    const double n0 = 0.5*e0*e0, n1 = 0.5*e1*e1, n2 = 0.5*z2*z2, n3 = 0.25*e3*e3, n4 = 0.25*e4*e4;
+    /* n0/m0 + ... + n4/m4 = N/M, summed pairwise: a/b + c/d = (a d + c b)/(b d) */
+    const double a01 = n0*m1 + n1*m0, b01 = m0*m1;
+    const double a34 = n3*m4 + n4*m3, b34 = m3*m4;
+    const double a234 = n2*b34 + a34*m2, b234 = m2*b34;
+    const double N = a01*b234 + a234*b01, M = b01*b234;
+    const double P = N + s*s*M;          /* phi-bar = P/M */
+    phi[0] = P/(P + M);
+    CHECK_RESULT
+    return 0;
+}
+"""
+
+#: The finiteness test of the contract's C (`runtime`'s NAME_finite), for the checked form.
+_FINITE = r"""static int finite_all(const double *x, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        union { double d; uint64_t u; } bits;
+        bits.d = x[i];
+        if ((bits.u & UINT64_C(0x7ff0000000000000)) == UINT64_C(0x7ff0000000000000)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+"""
+
+_CHECKS = {
+    "CHECK_INPUTS": "if (!finite_all(q, 2) || !finite_all(q + 5, 1)) { phi[0] = NAN; return 1; }",
+    "CHECK_DOMAIN": "if (!(q2 > 0.0 && d0 > 0.0 && d1 > 0.0 && m0 > 0.0 && m1 > 0.0 && m2 > 0.0 && m3 > 0.0 "
+                    "&& m4 > 0.0)) { phi[0] = NAN; return 2; }",
+    "CHECK_RESULT": "if (!finite_all(phi, 1)) { phi[0] = NAN; return 3; }",
+}
+
+#: (label, C function, checks?, the sine?, is it phi?)
+FORMS = (("hand, checked", "hand_checked", True, True, True),
+         ("hand, unchecked", "hand_unchecked", False, True, True),
+         ("floor: sin alone", "floor_sine", None, True, False),
+         ("floor: the rest", "floor_rest", False, False, False))
+
+_MAIN = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <time.h>
+#include "spatial.h"
+#include "peer.h"
+{declarations}
+static double w[200000];
+static casadi_int iw[2000];
+static const double *arg[256];
+static double *res[256];
+static double now(void)
+{{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}}
+{points}
+static double out[8];
+static double times[{count}][{rounds}];
+
+int main(void)
+{{
+    int r, k, rep, i;
+    double t, sum = 0.0;
+    for (k = 0; k < {n}; ++k) {{
+{check}
+    }}
+    for (r = 0; r < {rounds}; ++r) {{
+        for (i = 0; i < {count}; ++i) {{
+            int which = (i + r) % {count};        /* the order rotates each round */
+            t = now();
+{timed}
+            times[which][r] = (now() - t) / ({reps}.0 * {n}) * 1e9;
+        }}
+    }}
+    for (i = 0; i < {count}; ++i) {{
+        for (r = 0; r < {rounds}; ++r) printf("%.4f ", times[i][r]);
+        printf("\n");
+    }}
+    fprintf(stderr, "%g\n", sum);
+    return 0;
+}}
+"""
+
+
+def hand_source(name: str, checks: bool | None, sine: bool) -> str:
+    """One hand-written form as C: the template with its checks and its sine filled in."""
+    if checks is None:              # the sine alone
+        return ("#include <math.h>\nint %s(const double *q, double *phi)\n{\n"
+                "    phi[0] = sin(0.5*q[5] - 0.2);\n    return 0;\n}\n" % name)
+    text = _HAND.replace("NAME", name).replace("SINE", "sin" if sine else "")
+    text = text.replace("HELPER", _FINITE if checks else "")
+    for key, check in _CHECKS.items():
+        text = text.replace(key, check if checks else "")
+    return text
+
+
+def one_division_peer():
+    """The one-division form of `_HAND` as a CasADi Function (q, qdot) -> phi, named
+    peer_hand_nf, for the same calling convention as the fair peer's."""
+    import casadi as ca
+
+    q, qd = ca.SX.sym("q", 6), ca.SX.sym("qd", 6)
+    s = ca.sin(0.5 * q[5] - 0.2)
+    d0, d1 = 0.40000000000000024 * q[2] - 0.07700857736417649, 0.29999999999999993 * q[2] - 0.07464889007964853
+    z2 = 2.0 * q[2] - 2.0
+    m = [(d0 - q[0]) * (d0 + q[0]), (d1 - q[1]) * (d1 + q[1]), (1.0 - z2) * (1.0 + z2), (1.0 - q[3]) * (1.0 + q[3]),
+         (1.0 - q[4]) * (1.0 + q[4])]
+    e = [q[0] - 0.15480287244771676 * d0, q[1] + 0.13312559237273455 * d1, z2, q[3] - 0.2, q[4] + 0.1]
+    n = [w * x * x for w, x in zip((0.5, 0.5, 0.5, 0.25, 0.25), e)]
+    a01, b01 = n[0] * m[1] + n[1] * m[0], m[0] * m[1]
+    a34, b34 = n[3] * m[4] + n[4] * m[3], m[3] * m[4]
+    a234, b234 = n[2] * b34 + a34 * m[2], m[2] * b34
+    N, M = a01 * b234 + a234 * b01, b01 * b234
+    P = N + s * s * M
+    return ca.Function("peer_hand_nf", [q, qd], [P / (P + M)], {"cse": True})
+
+
+def _calls(kinds) -> list[tuple[str, str]]:
+    """(label, C call on row k writing out) of every implementation timed."""
+    casadi = "{ arg[0] = Q[k]; arg[1] = QD[k]; res[0] = out; %s_nf(arg, res, iw, w, 0); }"
+    calls = [("nfgen", "spatial_nf(Q[k], out);")]
+    calls += [(f"casadi ({kind})", casadi % CASADI[kind][1]) for kind in kinds]
+    calls += [("casadi, one division", casadi % "peer_hand")]
+    return calls + [(label, f"{fn}(Q[k], out);") for label, fn, *_ in FORMS]
+
+
+def run(rounds: int, reps: int, flags: list[str], build: Path) -> dict:
+    import casadi as ca
+
+    from nfgen.peers.casadi_peer import fair_peer, formulations
+    from nfgen.pipeline import build_problem
+    from nfgen.spec import load_spec
+
+    problem = build_problem(load_spec(SPEC))
+    cg = ca.CodeGenerator("peer.c", {"with_header": True})
+    kinds = formulations(problem.model)
+    for kind in kinds:
+        for f in fair_peer(problem, kind, CASADI[kind][1]):
+            cg.add(f)
+    cg.add(one_division_peer())
+    cg.generate(str(build) + "/")
+    for _, fn, checks, sine, _ in FORMS:
+        (build / f"{fn}.c").write_text(hand_source(fn, checks, sine))
+    directory = ROOT / "generated" / "spatial"
+    py = load_python(directory / "spatial.py", "spatial_floor")
+    rng = np.random.default_rng(1)
+    q = sample_domain(py, POINTS, rng, 0.15)
+    qd = np.zeros_like(q)
+    calls = _calls(kinds)
+    # every implementation's phi on every point, printed for the agreement check
+    check = "\n".join(f"        {call} printf(\"%.17g \", out[0]);" for _, call in calls) + "\n        printf(\"\\n\");"
+    timed = "\n".join(f"            if (which == {i}) for (rep = 0; rep < {reps}; ++rep) for (k = 0; k < {POINTS}; ++k)"
+                      f" {{ {call} sum += out[0]; }}" for i, (_, call) in enumerate(calls))
+    declarations = "\n".join(f"int {fn}(const double *q, double *phi);" for _, fn, *_ in FORMS)
+    source = _MAIN.format(declarations=declarations, points=c_array("Q", q) + c_array("QD", qd), count=len(calls),
+                          rounds=rounds, n=POINTS, reps=reps, check=check, timed=timed)
+    (build / "main.c").write_text(source)
+    exe = build / "floor"
+    sources = [build / "main.c", directory / "spatial.c", build / "peer.c"] + [build / f"{fn}.c" for _, fn, *_ in FORMS]
+    subprocess.run(["gcc", "-std=gnu99", *flags, "-I", str(directory), "-I", str(build), "-o", str(exe),
+                    *map(str, sources), "-lm"], check=True)
+    lines = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.splitlines()
+    values = np.array([[float(v) for v in line.split()] for line in lines[:POINTS]])
+    times = np.array([[float(v) for v in line.split()] for line in lines[POINTS:]])
+    nfgen = values[:, 0]
+    rows = []
+    for i, (label, _) in enumerate(calls):
+        is_phi = i <= len(kinds) + 1 or FORMS[i - 2 - len(kinds)][4]
+        row = {"impl": label, "ns_per_call": float(np.median(times[i])), "ns_min": float(times[i].min()),
+               "is_phi": bool(is_phi)}
+        if is_phi:
+            row["max_rel_difference"] = float(np.max(np.abs(values[:, i] - nfgen) / np.abs(nfgen)))
+        rows.append(row)
+    casadi = min(r["ns_per_call"] for r in rows if r["impl"].startswith("casadi ("))
+    for r in rows:
+        r["casadi_over"] = casadi / r["ns_per_call"]
+    return {"spec": "spatial", "function": "nf", "flags": " ".join(flags), "rounds": rounds, "results": rows}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=31)
+    parser.add_argument("--reps", type=int, default=300, help="passes over the points per timed block")
+    parser.add_argument("--flags", default="-O2", help="compiler flags, one string (default -O2)")
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="nfgen-floor-") as tmp:
+        report = run(args.rounds, args.reps, args.flags.split(), Path(tmp))
+    rows = report["results"]
+    bad = [r["impl"] for r in rows if r["is_phi"] and not r["max_rel_difference"] <= 1e-14]
+    print(f"spatial nf, gcc {report['flags']}, {args.rounds} interleaved rounds; CasADi/x against the faster "
+          f"CasADi formulation (target for nfgen: >= 1.25)")
+    print(f"{'implementation':21s} {'median ns':>10s} {'best ns':>9s} {'CasADi/x':>9s}  agrees with nfgen")
+    for r in rows:
+        agreement = f"{r['max_rel_difference']:.1e}" if r["is_phi"] else "(not phi)"
+        print(f"{r['impl']:21s} {r['ns_per_call']:10.2f} {r['ns_min']:9.2f} {r['casadi_over']:9.2f}  {agreement}")
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=2) + "\n")
+    if bad:
+        print(f"these do not agree with the generated spatial_nf to 1e-14: {', '.join(bad)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
