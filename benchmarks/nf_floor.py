@@ -38,8 +38,9 @@ from pathlib import Path
 
 import numpy as np
 
-from nfgen.bench.c_program import CASADI, c_array
+from nfgen.bench.c_program import PRELUDE, CASADI, c_array
 from nfgen.harness import load_python, sample_domain
+from nfgen.runtime import paste
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "specs" / "spatial.yaml"
@@ -79,26 +80,11 @@ int NAME(const double *q, double *phi)
 }
 """
 
-#: The finiteness test of the contract's C (`runtime`'s NAME_finite), for the checked form.
-_FINITE = r"""static int finite_all(const double *x, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        union { double d; uint64_t u; } bits;
-        bits.d = x[i];
-        if ((bits.u & UINT64_C(0x7ff0000000000000)) == UINT64_C(0x7ff0000000000000)) {
-            return 0;
-        }
-    }
-    return 1;
-}
-"""
-
 _CHECKS = {
-    "CHECK_INPUTS": "if (!finite_all(q, 2) || !finite_all(q + 5, 1)) { phi[0] = NAN; return 1; }",
+    "CHECK_INPUTS": "if (!hand_finite(q, 2) || !hand_finite(q + 5, 1)) { phi[0] = NAN; return 1; }",
     "CHECK_DOMAIN": "if (!(q2 > 0.0 && d0 > 0.0 && d1 > 0.0 && m0 > 0.0 && m1 > 0.0 && m2 > 0.0 && m3 > 0.0 "
                     "&& m4 > 0.0)) { phi[0] = NAN; return 2; }",
-    "CHECK_RESULT": "if (!finite_all(phi, 1)) { phi[0] = NAN; return 3; }",
+    "CHECK_RESULT": "if (!hand_finite(phi, 1)) { phi[0] = NAN; return 3; }",
 }
 
 #: (label, C function, checks?, the sine?, is it phi?)
@@ -107,23 +93,11 @@ FORMS = (("hand, checked", "hand_checked", True, True, True),
          ("floor: sin alone", "floor_sine", None, True, False),
          ("floor: the rest", "floor_rest", False, False, False))
 
+#: The bench program's prelude (`bench.c_program`: the headers, CasADi's work arrays, the clock),
+#: then the points and the interleaved rounds.
 _MAIN = r"""
-#define _POSIX_C_SOURCE 199309L
-#include <stdio.h>
-#include <time.h>
-#include "spatial.h"
-#include "peer.h"
+{prelude}
 {declarations}
-static double w[200000];
-static casadi_int iw[2000];
-static const double *arg[256];
-static double *res[256];
-static double now(void)
-{{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}}
 {points}
 static double out[8];
 static double times[{count}][{rounds}];
@@ -159,7 +133,8 @@ def hand_source(name: str, checks: bool | None, sine: bool) -> str:
         return ("#include <math.h>\nint %s(const double *q, double *phi)\n{\n"
                 "    phi[0] = sin(0.5*q[5] - 0.2);\n    return 0;\n}\n" % name)
     text = _HAND.replace("NAME", name).replace("SINE", "sin" if sine else "")
-    text = text.replace("HELPER", _FINITE if checks else "")
+    # the finiteness test the generated C pastes (`runtime/c/finite.c`), under the name used here
+    text = text.replace("HELPER", paste(["finite"], "hand", {}) if checks else "")
     for key, check in _CHECKS.items():
         text = text.replace(key, check if checks else "")
     return text
@@ -223,7 +198,8 @@ def run(rounds: int, reps: int, flags: list[str], build: Path) -> dict:
     timed = "\n".join(f"            if (which == {i}) for (rep = 0; rep < {reps}; ++rep) for (k = 0; k < {POINTS}; ++k)"
                       f" {{ {call} sum += out[0]; }}" for i, (_, call) in enumerate(calls))
     declarations = "\n".join(f"int {fn}(const double *q, double *phi);" for _, fn, *_ in FORMS)
-    source = _MAIN.format(declarations=declarations, points=c_array("Q", q) + c_array("QD", qd), count=len(calls),
+    source = _MAIN.format(prelude=PRELUDE.format(name="spatial"), declarations=declarations,
+                          points=c_array("Q", q) + c_array("QD", qd), count=len(calls),
                           rounds=rounds, n=POINTS, reps=reps, check=check, timed=timed)
     (build / "main.c").write_text(source)
     exe = build / "floor"

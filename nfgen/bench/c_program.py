@@ -9,7 +9,7 @@ from collections import defaultdict
 
 import numpy as np
 
-_PRELUDE = r"""
+PRELUDE = r"""
 #include <stdio.h>
 #include <time.h>
 #include <math.h>
@@ -61,7 +61,7 @@ def c_array(name: str, rows: np.ndarray) -> str:
 def c_program(name, nq, nz, q, qd, z, images, hand, options, formulations=("chart",)) -> str:
     pose = images is not None
     entries = _entries(name, nq, nz, hand is not None, pose, formulations)
-    parts = [_PRELUDE.format(name=name), c_array("Q", q), c_array("QD", qd), c_array("Z", z)]
+    parts = [PRELUDE.format(name=name), c_array("Q", q), c_array("QD", qd), c_array("Z", z)]
     if pose:
         parts.append(c_array("Y", images))
     if hand:
