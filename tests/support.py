@@ -6,6 +6,7 @@ import ctypes
 import math
 
 import numpy as np
+import pytest
 
 from pathlib import Path
 
@@ -17,6 +18,9 @@ from nfgen.simulate.truth import (  # noqa: F401  (the independent kinematics, r
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").glob("*.yaml"))
 GCC_FLAGS = list(C_FLAGS)
+#: A test that needs clang runs where it is installed: the README's test command works on a machine
+#: without it, and CI's .ci/run installs it, so CI runs every one of them.
+NEEDS_CLANG = pytest.mark.skipif(not have("clang"), reason="clang is not installed (.ci/run installs it)")
 
 
 def doubles_around(v: float, steps: int) -> list[float]:

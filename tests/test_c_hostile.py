@@ -6,12 +6,14 @@ import numpy as np
 import pytest
 
 from conftest import generated_dir
-from support import (GCC_FLAGS, is_predicate, ROOT, SPECS, CModule, compile_shared, have, load_python, manifest_of, sample_domain,
-                     valid_input, doubles_around)
+from support import (GCC_FLAGS, NEEDS_CLANG, is_predicate, ROOT, SPECS, CModule, compile_shared, load_python,
+                     manifest_of, sample_domain, valid_input, doubles_around)
 
 TEST_SPECS = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
 ALL = [(p.stem, p) for p in SPECS] + [(p.stem, p) for p in TEST_SPECS]
 EXTREMES = [1e308, -1e308, 5e-324, -5e-324, 1e-310, 0.0, -0.0, 1.0, np.nan, np.inf, -np.inf, 1e-300, 3e154]
+#: gcc, and clang where it is installed (`support.NEEDS_CLANG`)
+COMPILERS = ["gcc", pytest.param("clang", marks=NEEDS_CLANG)]
 
 
 @pytest.fixture(scope="module", params=[name for name, _ in ALL])
@@ -117,7 +119,7 @@ def hostile_inputs(manifest, py, rng):
     return calls
 
 
-@pytest.mark.parametrize("compiler", ["gcc", "clang"])
+@pytest.mark.parametrize("compiler", COMPILERS)
 @pytest.mark.parametrize("sanitizers", ["address,undefined,float-divide-by-zero"])
 def test_sanitized_c_on_hostile_inputs(generated, tmp_path, rng, sanitizers, compiler):
     """gcc and clang (whose UBSan reported divisions by zero in the Buehler Jacobian when a guard
@@ -162,7 +164,7 @@ def test_sanitized_c_on_hostile_inputs(generated, tmp_path, rng, sanitizers, com
     assert ok > 100  # the valid cases were exercised too
 
 
-@pytest.mark.skipif(not have("clang"), reason="clang is not installed (.ci/run installs it)")
+@NEEDS_CLANG
 def test_clang_sanitizers_build(generated, tmp_path):
     name, directory, _ = generated
     result = subprocess.run(["clang", "-std=c99", "-fsanitize=address,undefined", "-c", str(directory / f"{name}.c"),
@@ -170,7 +172,7 @@ def test_clang_sanitizers_build(generated, tmp_path):
     assert result.returncode == 0 and not result.stderr, result.stderr
 
 
-@pytest.mark.parametrize("compiler", ["gcc", "clang"])
+@pytest.mark.parametrize("compiler", COMPILERS)
 def test_fast_math_still_refuses_non_finite_inputs(generated, tmp_path, compiler):
     """-O3 -ffast-math lets the compiler assume no NaN or infinity, and isfinite() was folded to
     true (every Buehler function returned OK for NaN); the bit-pattern test is not."""

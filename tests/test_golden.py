@@ -8,7 +8,7 @@ import sys
 import pytest
 import yaml
 
-from support import GCC_FLAGS, ROOT, SPECS, have
+from support import GCC_FLAGS, NEEDS_CLANG, ROOT, SPECS
 
 NAMES = [p.stem for p in SPECS]
 
@@ -107,7 +107,7 @@ def test_gcc_strict_warnings(tmp_path, name):
 CLANG_EXCEPTIONS = ["-Wno-declaration-after-statement"]
 
 
-@pytest.mark.skipif(not have("clang"), reason="clang is not installed (.ci/run installs it)")
+@NEEDS_CLANG
 @pytest.mark.parametrize("name", NAMES)
 def test_clang_weverything(tmp_path, name):
     src = ROOT / "generated" / name / f"{name}.c"
