@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 
 import numpy as np
 import pytest
@@ -19,8 +20,10 @@ ROOT = Path(__file__).resolve().parents[1]
 SPECS = sorted((ROOT / "specs").glob("*.yaml"))
 GCC_FLAGS = list(C_FLAGS)
 #: A test that needs clang runs where it is installed: the README's test command works on a machine
-#: without it, and CI's .ci/run installs it, so CI runs every one of them.
-NEEDS_CLANG = pytest.mark.skipif(not have("clang"), reason="clang is not installed (.ci/run installs it)")
+#: without it.  CI's .ci/run installs it and sets NFGEN_REQUIRE_CLANG, so there a missing clang
+#: fails these tests rather than skipping them.
+NEEDS_CLANG = pytest.mark.skipif(not have("clang") and not os.environ.get("NFGEN_REQUIRE_CLANG"),
+                                 reason="clang is not installed (.ci/run installs it)")
 
 
 def doubles_around(v: float, steps: int) -> list[float]:
