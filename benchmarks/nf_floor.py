@@ -2,8 +2,8 @@
 hand-written forms of the same function, in one program: the floor under issue 11's target for
 `nf` (nfgen <= 0.8x fair CasADi, a CasADi/nfgen ratio >= 1.25).
 
-The spatial body's phi(q) (Section 4.3 of the paper, box-torus NF (37) on the model space of
-(28)) is one sine, five fractions (z_i - z*_i)^2 / (1 - z_i^2) and phi-bar / (1 + phi-bar).  The
+The spatial body's phi(q) ((34) of the paper's Section 4.3: the box-torus NF (37) of the
+coordinates f of (29)-(33)) is one sine, five fractions (z_i - z*_i)^2 / (1 - z_i^2) and phi-bar / (1 + phi-bar).  The
 hand-written forms go further than any generator here does:
 
 - "hand, checked": the fractions summed over one common denominator, so the whole function takes
@@ -20,7 +20,7 @@ hand-written forms go further than any generator here does:
 - "floor: sin alone": only the sine the function needs (not phi).
 - "floor: the rest": "hand, unchecked" with the sine replaced by its argument (not phi).
 
-    python benchmarks/nf_floor.py [--rounds R] [--reps N] [--flags "-O2"] [--json FILE]
+    python benchmarks/nf_floor.py [--rounds R] [--reps N] [--flags=-O2] [--json FILE]
 
 Prints ns per call (the median and the best round) and CasADi/x for each (>= 1.25 is the target).
 The hand-written forms carry the spec's numbers as constants; they are first checked to agree with
@@ -46,7 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "specs" / "spatial.yaml"
 POINTS = 64
 
-#: The spatial body's phi(q) by hand: d_i = the depth factors of z_0, z_1 (28), the goal z*, the
+#: The spatial body's phi(q) by hand: d_i = the depth factors of z_0, z_1 (f_1 of (33)), the goal z*, the
 #: weights of (37) (K/2 on the box, kappa on the torus).  HELPER and each CHECK_ are replaced by
 #: the checks of `_CHECKS` or by nothing, SINE by the sine or by nothing (its argument).
 _HAND = r"""
