@@ -739,22 +739,22 @@ def _after_own_guards(tagged: list) -> list:
     items = [set(members) for members, _ in tagged]
     copies: dict[tuple[int, int], set] = {}          # (own stage, original index) -> members
     for m, stages in own.items():
-        positions, facts, moved = guards.get(m, []), [], set()
+        positions, facts, moved = guards.get(m, []), frozenset(), set()
         passed = 0
         for i, (members, step) in enumerate(tagged):
             if m not in members:
                 continue
             if isinstance(step, Guard):
                 passed += 1
-                facts.extend(step.conditions)     # (a condition CSE named: its definition holds too)
-                facts.extend(definitions[c] for c in step.conditions if c in definitions)
+                # (a condition CSE named: its definition holds too)
+                facts = facts.union(step.conditions, (definitions[c] for c in step.conditions if c in definitions))
                 continue
             if not isinstance(step, Let):
                 continue
             stage = stages[step.symbol]
             if not (moved.isdisjoint(step_reads(step)) and (
                     not _partial(step.expr) or bisect.bisect_left(positions, stage) <= passed
-                    or _defined_where(step.expr, frozenset(facts), definitions))):
+                    or _defined_where(step.expr, facts, definitions))):
                 moved.add(step.symbol)
                 items[i].discard(m)
                 copies.setdefault((stage, i), set()).add(m)
