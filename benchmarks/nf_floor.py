@@ -35,6 +35,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -46,26 +47,31 @@ ROOT = Path(__file__).resolve().parents[1]
 SPEC = ROOT / "specs" / "spatial.yaml"
 POINTS = 64
 
-#: The spatial body's phi(q) by hand: d_i = the depth factors of z_0, z_1 (f_1 of (33)), the goal z*, the
-#: weights of (37) (K/2 on the box, kappa on the torus).  HELPER and each CHECK_ are replaced by
-#: the checks of `_CHECKS` or by nothing, SINE by the sine or by nothing (its argument).
+#: The spatial body's numbers in phi(q): the depth factors d_i = slope_i q_2 - offset_i of z_0 and
+#: z_1 (f_1 of (33)) and their goals z*_0, -z*_1; the weights of (37) (K/2 on the box, kappa on the
+#: torus) and the other goals stand in the forms as written.  One copy for the C and the CasADi form.
+NUMBERS = {"slope0": 0.40000000000000024, "offset0": 0.07700857736417649, "goal0": 0.15480287244771676,
+           "slope1": 0.29999999999999993, "offset1": 0.07464889007964853, "goal1": 0.13312559237273455}
+
+#: The spatial body's phi(q) by hand, in one division; %-substituted with `NUMBERS`, the form's
+#: name, its sine (or nothing: its argument) and its checks (or nothing, `_CHECKS`).
 _HAND = r"""
 #include <math.h>
 #include <stdint.h>
 
-HELPER
-int NAME(const double *q, double *phi)
+%(helper)s
+int %(name)s(const double *q, double *phi)
 {
-    CHECK_INPUTS
-    const double s = SINE(0.5*q[5] - 0.2);
+    %(check_inputs)s
+    const double s = %(sine)s(0.5*q[5] - 0.2);
     const double q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3], q4 = q[4];
-    const double d0 = 0.40000000000000024*q2 - 0.07700857736417649;
-    const double d1 = 0.29999999999999993*q2 - 0.07464889007964853;
+    const double d0 = %(slope0)r*q2 - %(offset0)r;
+    const double d1 = %(slope1)r*q2 - %(offset1)r;
     const double z2 = 2.0*q2 - 2.0;
     const double m0 = (d0 - q0)*(d0 + q0), m1 = (d1 - q1)*(d1 + q1);
     const double m2 = (1.0 - z2)*(1.0 + z2), m3 = (1.0 - q3)*(1.0 + q3), m4 = (1.0 - q4)*(1.0 + q4);
-    CHECK_DOMAIN
-    const double e0 = q0 - 0.15480287244771676*d0, e1 = q1 + 0.13312559237273455*d1;
+    %(check_domain)s
+    const double e0 = q0 - %(goal0)r*d0, e1 = q1 + %(goal1)r*d1;
     const double e3 = q3 - 0.2, e4 = q4 + 0.1;
     const double n0 = 0.5*e0*e0, n1 = 0.5*e1*e1, n2 = 0.5*z2*z2, n3 = 0.25*e3*e3, n4 = 0.25*e4*e4;
     /* n0/m0 + ... + n4/m4 = N/M, summed pairwise: a/b + c/d = (a d + c b)/(b d) */
@@ -75,23 +81,38 @@ int NAME(const double *q, double *phi)
     const double N = a01*b234 + a234*b01, M = b01*b234;
     const double P = N + s*s*M;          /* phi-bar = P/M */
     phi[0] = P/(P + M);
-    CHECK_RESULT
+    %(check_result)s
     return 0;
 }
 """
 
 _CHECKS = {
-    "CHECK_INPUTS": "if (!hand_finite(q, 2) || !hand_finite(q + 5, 1)) { phi[0] = NAN; return 1; }",
-    "CHECK_DOMAIN": "if (!(q2 > 0.0 && d0 > 0.0 && d1 > 0.0 && m0 > 0.0 && m1 > 0.0 && m2 > 0.0 && m3 > 0.0 "
+    "check_inputs": "if (!hand_finite(q, 2) || !hand_finite(q + 5, 1)) { phi[0] = NAN; return 1; }",
+    "check_domain": "if (!(q2 > 0.0 && d0 > 0.0 && d1 > 0.0 && m0 > 0.0 && m1 > 0.0 && m2 > 0.0 && m3 > 0.0 "
                     "&& m4 > 0.0)) { phi[0] = NAN; return 2; }",
-    "CHECK_RESULT": "if (!hand_finite(phi, 1)) { phi[0] = NAN; return 3; }",
+    "check_result": "if (!hand_finite(phi, 1)) { phi[0] = NAN; return 3; }",
 }
 
-#: (label, C function, checks?, the sine?, is it phi?)
-FORMS = (("hand, checked", "hand_checked", True, True, True),
-         ("hand, unchecked", "hand_unchecked", False, True, True),
-         ("floor: sin alone", "floor_sine", None, True, False),
-         ("floor: the rest", "floor_rest", False, False, False))
+
+class Form(NamedTuple):
+    """A hand-written form: its label, its C function, whether it makes the contract's checks, and
+    what it computes ("phi"; "sine": the sine alone; "rest": phi's form with the sine replaced by
+    its argument)."""
+
+    label: str
+    function: str
+    checks: bool
+    computes: str
+
+    @property
+    def is_phi(self) -> bool:
+        return self.computes == "phi"
+
+
+FORMS = (Form("hand, checked", "hand_checked", True, "phi"),
+         Form("hand, unchecked", "hand_unchecked", False, "phi"),
+         Form("floor: sin alone", "floor_sine", False, "sine"),
+         Form("floor: the rest", "floor_rest", False, "rest"))
 
 #: The bench program's prelude (`bench.c_program`: the headers, CasADi's work arrays, the clock),
 #: then the points and the interleaved rounds.
@@ -127,17 +148,16 @@ int main(void)
 """
 
 
-def hand_source(name: str, checks: bool | None, sine: bool) -> str:
-    """One hand-written form as C: the template with its checks and its sine filled in."""
-    if checks is None:              # the sine alone
+def hand_source(form: Form) -> str:
+    """One hand-written form as C: `_HAND` with its checks and its sine filled in."""
+    if form.computes == "sine":
         return ("#include <math.h>\nint %s(const double *q, double *phi)\n{\n"
-                "    phi[0] = sin(0.5*q[5] - 0.2);\n    return 0;\n}\n" % name)
-    text = _HAND.replace("NAME", name).replace("SINE", "sin" if sine else "")
+                "    phi[0] = sin(0.5*q[5] - 0.2);\n    return 0;\n}\n" % form.function)
     # the finiteness test the generated C pastes (`runtime/c/finite.c`), under the name used here
-    text = text.replace("HELPER", paste(["finite"], "hand", {}) if checks else "")
-    for key, check in _CHECKS.items():
-        text = text.replace(key, check if checks else "")
-    return text
+    fill = {"name": form.function, "sine": "sin" if form.computes == "phi" else "",
+            "helper": paste(["finite"], "hand", {}) if form.checks else "", **NUMBERS}
+    fill.update({key: check if form.checks else "" for key, check in _CHECKS.items()})
+    return _HAND % fill
 
 
 def one_division_peer():
@@ -147,11 +167,12 @@ def one_division_peer():
 
     q, qd = ca.SX.sym("q", 6), ca.SX.sym("qd", 6)
     s = ca.sin(0.5 * q[5] - 0.2)
-    d0, d1 = 0.40000000000000024 * q[2] - 0.07700857736417649, 0.29999999999999993 * q[2] - 0.07464889007964853
+    c = NUMBERS
+    d0, d1 = c["slope0"] * q[2] - c["offset0"], c["slope1"] * q[2] - c["offset1"]
     z2 = 2.0 * q[2] - 2.0
     m = [(d0 - q[0]) * (d0 + q[0]), (d1 - q[1]) * (d1 + q[1]), (1.0 - z2) * (1.0 + z2), (1.0 - q[3]) * (1.0 + q[3]),
          (1.0 - q[4]) * (1.0 + q[4])]
-    e = [q[0] - 0.15480287244771676 * d0, q[1] + 0.13312559237273455 * d1, z2, q[3] - 0.2, q[4] + 0.1]
+    e = [q[0] - c["goal0"] * d0, q[1] + c["goal1"] * d1, z2, q[3] - 0.2, q[4] + 0.1]
     n = [w * x * x for w, x in zip((0.5, 0.5, 0.5, 0.25, 0.25), e)]
     a01, b01 = n[0] * m[1] + n[1] * m[0], m[0] * m[1]
     a34, b34 = n[3] * m[4] + n[4] * m[3], m[3] * m[4]
@@ -161,13 +182,13 @@ def one_division_peer():
     return ca.Function("peer_hand_nf", [q, qd], [P / (P + M)], {"cse": True})
 
 
-def _calls(kinds) -> list[tuple[str, str]]:
-    """(label, C call on row k writing out) of every implementation timed."""
+def _calls(kinds) -> list[tuple[str, str, bool]]:
+    """(label, C call on row k writing out, whether it computes phi) of every implementation timed."""
     casadi = "{ arg[0] = Q[k]; arg[1] = QD[k]; res[0] = out; %s_nf(arg, res, iw, w, 0); }"
-    calls = [("nfgen", "spatial_nf(Q[k], out);")]
-    calls += [(f"casadi ({kind})", casadi % CASADI[kind][1]) for kind in kinds]
-    calls += [("casadi, one division", casadi % "peer_hand")]
-    return calls + [(label, f"{fn}(Q[k], out);") for label, fn, *_ in FORMS]
+    calls = [("nfgen", "spatial_nf(Q[k], out);", True)]
+    calls += [(f"casadi ({kind})", casadi % CASADI[kind][1], True) for kind in kinds]
+    calls += [("casadi, one division", casadi % "peer_hand", True)]
+    return calls + [(f.label, f"{f.function}(Q[k], out);", f.is_phi) for f in FORMS]
 
 
 def run(rounds: int, reps: int, flags: list[str], build: Path) -> dict:
@@ -185,8 +206,8 @@ def run(rounds: int, reps: int, flags: list[str], build: Path) -> dict:
             cg.add(f)
     cg.add(one_division_peer())
     cg.generate(str(build) + "/")
-    for _, fn, checks, sine, _ in FORMS:
-        (build / f"{fn}.c").write_text(hand_source(fn, checks, sine))
+    for form in FORMS:
+        (build / f"{form.function}.c").write_text(hand_source(form))
     directory = ROOT / "generated" / "spatial"
     py = load_python(directory / "spatial.py", "spatial_floor")
     rng = np.random.default_rng(1)
@@ -194,16 +215,17 @@ def run(rounds: int, reps: int, flags: list[str], build: Path) -> dict:
     qd = np.zeros_like(q)
     calls = _calls(kinds)
     # every implementation's phi on every point, printed for the agreement check
-    check = "\n".join(f"        {call} printf(\"%.17g \", out[0]);" for _, call in calls) + "\n        printf(\"\\n\");"
+    check = ("\n".join(f"        {call} printf(\"%.17g \", out[0]);" for _, call, _ in calls)
+             + "\n        printf(\"\\n\");")
     timed = "\n".join(f"            if (which == {i}) for (rep = 0; rep < {reps}; ++rep) for (k = 0; k < {POINTS}; ++k)"
-                      f" {{ {call} sum += out[0]; }}" for i, (_, call) in enumerate(calls))
-    declarations = "\n".join(f"int {fn}(const double *q, double *phi);" for _, fn, *_ in FORMS)
+                      f" {{ {call} sum += out[0]; }}" for i, (_, call, _) in enumerate(calls))
+    declarations = "\n".join(f"int {f.function}(const double *q, double *phi);" for f in FORMS)
     source = _MAIN.format(prelude=PRELUDE.format(name="spatial"), declarations=declarations,
                           points=c_array("Q", q) + c_array("QD", qd), count=len(calls),
                           rounds=rounds, n=POINTS, reps=reps, check=check, timed=timed)
     (build / "main.c").write_text(source)
     exe = build / "floor"
-    sources = [build / "main.c", directory / "spatial.c", build / "peer.c"] + [build / f"{fn}.c" for _, fn, *_ in FORMS]
+    sources = [build / "main.c", directory / "spatial.c", build / "peer.c"] + [build / f"{f.function}.c" for f in FORMS]
     subprocess.run(["gcc", "-std=gnu99", *flags, "-I", str(directory), "-I", str(build), "-o", str(exe),
                     *map(str, sources), "-lm"], check=True)
     lines = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.splitlines()
@@ -211,10 +233,9 @@ def run(rounds: int, reps: int, flags: list[str], build: Path) -> dict:
     times = np.array([[float(v) for v in line.split()] for line in lines[POINTS:]])
     nfgen = values[:, 0]
     rows = []
-    for i, (label, _) in enumerate(calls):
-        is_phi = i <= len(kinds) + 1 or FORMS[i - 2 - len(kinds)][4]
+    for i, (label, _, is_phi) in enumerate(calls):
         row = {"impl": label, "ns_per_call": float(np.median(times[i])), "ns_min": float(times[i].min()),
-               "is_phi": bool(is_phi)}
+               "is_phi": is_phi}
         if is_phi:
             row["max_rel_difference"] = float(np.max(np.abs(values[:, i] - nfgen) / np.abs(nfgen)))
         rows.append(row)

@@ -25,12 +25,12 @@ def test_the_hand_written_forms_compute_phi_and_refuse_outside_d(tmp_path):
     floor = _floor_script()
     py = load_python(ROOT / "generated" / "spatial" / "spatial.py", "spatial_for_floor")
     forms = {}
-    for _, fn, checks, sine, is_phi in floor.FORMS:
-        source = tmp_path / f"{fn}.c"
-        source.write_text(floor.hand_source(fn, checks, sine))
-        f = getattr(ctypes.CDLL(str(compile_shared(source, tmp_path))), fn)
+    for form in floor.FORMS:
+        source = tmp_path / f"{form.function}.c"
+        source.write_text(floor.hand_source(form))
+        f = getattr(ctypes.CDLL(str(compile_shared(source, tmp_path))), form.function)
         f.restype, f.argtypes = ctypes.c_int, [ctypes.POINTER(ctypes.c_double)] * 2
-        forms[fn] = (f, checks, is_phi)
+        forms[form.function] = (f, form.checks, form.is_phi)
     qs = near_and_far(py, 400, np.random.default_rng(5))
     inside = 0
     for q in qs:
