@@ -11,7 +11,7 @@ from nfgen.printing.powers import PowerPrinting
 class BatchPrinter(PowerPrinting, NumPyPrinter):
     SQRT, POW = "numpy.sqrt", "numpy.power"
     TEST, AND = "({} > 0.0)", " & "          # elementwise, on columns
-    ABOVE, BELOW, WITHIN = "({x} > {v})", "({x} < {v})", "({x} < {v})"
+    ABOVE, BELOW = "({x} > {v})", "({x} < {v})"
     BETWEEN = "({x} > {a}) & ({x} < {b})"
 
     def __init__(self):

@@ -73,10 +73,10 @@ class PowerPrinting(ArithmeticPrinting):
     POW = "pow"
     #: A kernel's guard, every condition expr > 0: each test, and the conjunction that joins them;
     #: a guard's bounds on one symbol (`intervals`) print as comparisons with it: ABOVE and BELOW
-    #: one side, BETWEEN both, WITHIN both where they are -b and b.
+    #: one side, BETWEEN both; both where they are -b and b as BELOW of |x|.
     TEST = "{} > 0.0"
     AND = " && "
-    ABOVE, BELOW, WITHIN = "{x} > {v}", "{x} < {v}", "{x} < {v}"
+    ABOVE, BELOW = "{x} > {v}", "{x} < {v}"
     BETWEEN = "{x} > {a} && {x} < {b}"
 
     def guard_text(self, conditions) -> str:
@@ -90,7 +90,7 @@ class PowerPrinting(ArithmeticPrinting):
             return (self.ABOVE.format(x=self.doprint(x), v=number(a)) if b is None
                     else self.BELOW.format(x=self.doprint(x), v=number(b)))
         if a == -b:
-            return self.WITHIN.format(x=self.doprint(sp.Abs(x)), v=number(b))
+            return self.BELOW.format(x=self.doprint(sp.Abs(x)), v=number(b))
         return self.BETWEEN.format(x=self.doprint(x), a=number(a), b=number(b))
 
     def doprint(self, expr, assign_to=None):
