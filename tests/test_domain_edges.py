@@ -1,10 +1,12 @@
 """D's test and the NF agree to the last bit (issue 9): every point that in_domain accepts,
 however close to a face of D, has a finite NF, gradient and control, in Python and in C."""
 
+import math
+
 import numpy as np
 import pytest
 
-from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain
+from support import ROOT, SPECS, doubles_around, CModule, compile_shared, load_python, manifest_of, sample_domain
 
 NAMES = [p.stem for p in SPECS]
 SCALE = {"planar": 0.4, "buehler": 0.4, "spatial": 0.3, "puma560": 0.3}
@@ -71,13 +73,37 @@ def test_every_point_in_d_has_a_finite_nf(spec_modules, rng):
 
 
 def test_the_buehler_point_of_the_issue(buehler):
-    """y_1 = 20.000000000000011 rounded to z_1 = -1 and the NF divided by sqrt(0) while in_domain
-    was 1; now D's test says no there, in both languages."""
+    """Near the issue's point, y_1 = 20.000000000000011 rounded to z_1 = -1 and the NF divided by
+    sqrt(0) while in_domain was 1.  The image edge y_1 = 20 is found again by bisection in q_0
+    (the committed constants move the crossing by ulps when they are recomputed), and on the
+    doubles around it D's test and the NF agree in both languages: inside, a finite NF; outside,
+    NaN and OUTSIDE_DOMAIN."""
     py, c, _ = buehler
     q = np.array([float.fromhex(h) for h in ("-0x1.dda394d2e9128p-4", "-0x1.4c3bb9caa29eep-1", "0x1.912e5ddef8d1fp-1")])
     assert py.camera_map(q)[1] == pytest.approx(20.0, abs=1e-13)
-    assert not py.in_domain(q) and c.call("in_domain", q)[0] == 0
-    assert np.isnan(py.nf(q)) and c.call("nf", q)[0] == c.errors["OUTSIDE_DOMAIN"]
+
+    def above(q0):
+        return py.camera_map(np.array([q0, q[1], q[2]]))[1] > 20.0
+
+    lo, hi = q[0] - 1e-9, q[0] + 1e-9
+    assert above(lo) != above(hi)
+    side = above(lo)
+    while math.nextafter(lo, hi) != hi:
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        lo, hi = (mid, hi) if above(mid) == side else (lo, mid)
+    seen = set()
+    for q0 in doubles_around(lo, 400):      # an ulp of q_0 moves y_1 by a tenth of an ulp of 20
+        x = np.array([q0, q[1], q[2]])
+        inside = bool(py.in_domain(x))
+        seen.add(inside)
+        assert (c.call("in_domain", x)[0] == 1) == inside
+        if inside:
+            assert np.isfinite(py.nf(x)) and c.call("nf", x)[0] == 0
+        else:
+            assert np.isnan(py.nf(x)) and c.call("nf", x)[0] == c.errors["OUTSIDE_DOMAIN"]
+    assert seen == {True, False}        # the doubles straddle the face of D
 
 
 def test_image_to_model_returns_z_inside_the_model_box_or_refuses(buehler, rng):

@@ -2,6 +2,7 @@
 /* Description: Buehler arm with a pointer feature, perspective camera (Section 4.2) */
 /* spec sha256 (canonical form): a685cee2e395dff5c83766789dd587ec29849aff3364d2945e1b0e8020f66fc7 */
 /* Do not edit by hand: change the spec and run `nfgen generate`. */
+/* Interface (functions, return codes, manifest): docs/generated-api.md of nfgen. */
 #include "buehler.h"
 
 #include <math.h>
@@ -69,23 +70,23 @@ __attribute__((always_inline))
 static inline int buehler_kernels(const double *q, const double *y, const double *z, const double *qdot, double *out, int n, unsigned want)
 {
     double q0 = 0.0, q1 = 0.0, q2 = 0.0, y0 = 0.0, y1 = 0.0, y2 = 0.0, z0 = 0.0, z1 = 0.0;
-    double z2_1 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, t0 = 0.0, t1 = 0.0, frame2_23 = 0.0, t2 = 0.0;
-    double frame2_21 = 0.0, t3 = 0.0, frame3_22 = 0.0, r2 = 0.0, frame2_03 = 0.0, frame2_11 = 0.0, frame3_02 = 0.0, frame3_12 = 0.0;
-    double r0 = 0.0, frame2_13 = 0.0, r1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, gap0 = 0.0, gap1 = 0.0;
+    double z2_1 = 0.0, qd0 = 0.0, qd1 = 0.0, qd2 = 0.0, t0 = 0.0, t1 = 0.0, t2 = 0.0, frame2_21 = 0.0;
+    double frame2_23 = 0.0, t3 = 0.0, frame3_22 = 0.0, r2 = 0.0, frame2_03 = 0.0, frame2_11 = 0.0, frame2_13 = 0.0, frame3_02 = 0.0;
+    double frame3_12 = 0.0, r0 = 0.0, r1 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, gap0 = 0.0, gap1 = 0.0;
     double frame2_00 = 0.0, frame2_10 = 0.0, frame2_20 = 0.0, frame3_01 = 0.0, frame3_11 = 0.0, frame3_21 = 0.0, t7 = 0.0, t8 = 0.0;
     double H01 = 0.0, H11 = 0.0, H21 = 0.0, w0 = 0.0, w1 = 0.0, dpose1_0 = 0.0, dpose7_0 = 0.0, dpose11_0 = 0.0;
     double t10 = 0.0, t11 = 0.0, t12 = 0.0, t13 = 0.0, t15 = 0.0, t16 = 0.0, t18 = 0.0, t19 = 0.0;
-    double dpose2_0 = 0.0, dpose2_1 = 0.0, dpose5_0 = 0.0, dpose6_1 = 0.0, t20 = 0.0, t21 = 0.0, t22 = 0.0, t23 = 0.0;
-    double t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, dpose3_0 = 0.0, t28 = 0.0, t29 = 0.0, t31 = 0.0;
-    double t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0, t36 = 0.0, t38 = 0.0, t41 = 0.0, t43 = 0.0;
-    double t44 = 0.0, t45 = 0.0, t46 = 0.0, t47 = 0.0, t49 = 0.0, t50 = 0.0, t52 = 0.0, t53 = 0.0;
-    double inv_gap0 = 0.0, inv_gap1 = 0.0, f_sq0 = 0.0, f_sq1 = 0.0, half_angle0_1 = 0.0, sin_half0_1 = 0.0, phi_bar_2 = 0.0, t58 = 0.0;
-    double turned_v0 = 0.0, inv_radius0 = 0.0, t60 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0;
-    double band_lo1 = 0.0, inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, phi_total = 0.0, t63 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0;
-    double link2_01 = 0.0, link2_03 = 0.0, link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0;
-    double dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, dyn_com1_2 = 0.0;
-    double dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0;
-    double dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
+    double dpose2_1 = 0.0, dpose5_0 = 0.0, dpose6_1 = 0.0, t20 = 0.0, t21 = 0.0, t22 = 0.0, t23 = 0.0, t24 = 0.0;
+    double t25 = 0.0, t26 = 0.0, t27 = 0.0, t28 = 0.0, t29 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0;
+    double t34 = 0.0, t35 = 0.0, t36 = 0.0, t38 = 0.0, t41 = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0;
+    double t46 = 0.0, t47 = 0.0, t49 = 0.0, t50 = 0.0, t52 = 0.0, t53 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0;
+    double f_sq0 = 0.0, f_sq1 = 0.0, half_angle0_1 = 0.0, sin_half0_1 = 0.0, phi_bar_2 = 0.0, t58 = 0.0, turned_v0 = 0.0, inv_radius0 = 0.0;
+    double t60 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0;
+    double inv_above_limit1 = 0.0, phi_total = 0.0, t63 = 0.0, t70 = 0.0, t71 = 0.0, t72 = 0.0, link2_01 = 0.0, link2_03 = 0.0;
+    double link2_13 = 0.0, link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment2_0 = 0.0;
+    double dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0;
+    double dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0;
+    double dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
     int error = BUEHLER_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
     if ((want & 0x7f9bu) && !buehler_finite(q, 3)) {
@@ -157,11 +158,11 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     if (want & 0x7f9bu) {
         t0 = cos(q0);
         t1 = sin(q0);
-        frame2_23 = 1.4999999999999998 - 0.016829419696157928*t1;
         t2 = sin(q1);
     }
     if (want & 0xf9bu) {
-        frame2_21 = -0.8414709848078964*t0;
+        frame2_21 = -0.8414709848078965*t0;
+        frame2_23 = 1.5 - 0.01682941969615793*t1;
     }
     if (want & 0x5f9bu) {
         t3 = cos(q1);
@@ -175,14 +176,10 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         }
         frame2_03 = -0.02*t0;
         frame2_11 = 0.5403023058681398*t0;
+        frame2_13 = 0.010806046117362796*t1;
         frame3_02 = -t1*t2;
         frame3_12 = -frame2_11*t2 - 0.8414709848078965*t3;
         r0 = frame2_03 + 0.5*frame3_02;
-    }
-    if (want & 0x7f9bu) {
-        frame2_13 = 0.010806046117362796*t1;
-    }
-    if (want & 0xf9bu) {
         r1 = frame2_13 + 0.5*frame3_12;
         if (BUEHLER_REFUSED(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
             error = BUEHLER_ERR_NOT_VISIBLE;
@@ -229,7 +226,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     if (want & 0xd9bu) {
         frame2_00 = -t0;
         frame2_10 = 0.5403023058681398*t1;
-        frame2_20 = -0.8414709848078964*t1;
+        frame2_20 = -0.8414709848078965*t1;
         frame3_01 = t1*t3;
         frame3_11 = frame2_11*t3 - 0.8414709848078965*t2;
         frame3_21 = frame2_21*t3 - 0.5403023058681398*t2;
@@ -276,28 +273,24 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         t19 = dpose1_2*t12 - r0*t17;
     }
     if (want & 0x2u) {
-        dpose2_0 = 0.5403023058681398*frame3_12 - 0.8414709848078965*frame3_22;
+        const double dpose2_0 = 0.5403023058681398*frame3_12 - 0.8414709848078965*frame3_22;
         dpose2_1 = frame2_10*frame3_22 - frame2_20*frame3_12;
+        const double dpose3_0 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 1.2622064772118446;
         dpose5_0 = -0.5403023058681398*H01;
         const double dpose6_0 = -0.5403023058681398*frame3_02;
         dpose6_1 = -frame2_00*frame3_22 + frame2_20*frame3_02;
         const double dpose9_0 = 0.8414709848078965*H01;
         const double dpose10_0 = 0.8414709848078965*frame3_02;
         const double dpose10_1 = frame2_00*frame3_12 - frame2_10*frame3_02;
-        t20 = 0.5*dpose10_0 + dpose11_0;
-        t21 = 700.0*t4;
-        t22 = 0.5*dpose10_1;
-        t23 = 0.5*dpose6_0 + dpose7_0;
-        t24 = 1400.0*dpose9_0;
-        t25 = 1400.0*t20;
-        t26 = 700.0*dpose10_1;
-        t27 = 700.0*H21;
-    }
-    if (want & 0x7802u) {
-        dpose3_0 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 1.2622064772118446;
-    }
-    if (want & 0x2u) {
-        t28 = 0.5*dpose2_0 + dpose3_0;
+        t20 = 0.5*dpose2_0 + dpose3_0;
+        t21 = 0.5*dpose10_0 + dpose11_0;
+        t22 = 700.0*t4;
+        t23 = 0.5*dpose10_1;
+        t24 = 0.5*dpose6_0 + dpose7_0;
+        t25 = 1400.0*dpose9_0;
+        t26 = 1400.0*t21;
+        t27 = 700.0*dpose10_1;
+        t28 = 700.0*H21;
     }
     if (want & 0xd02u) {
         t29 = 1400.0*t4;
@@ -309,14 +302,14 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         t33 = t18*t31 - t19*t32;
     }
     if (want & 0x2u) {
-        out[0] = t10*t20 + t28*t29;
-        out[1] = dpose2_1*t21 + t10*t22;
+        out[0] = t10*t21 + t20*t29;
+        out[1] = dpose2_1*t22 + t10*t23;
         out[2] = 0.0;
-        out[3] = t11*t20 + t23*t29;
-        out[4] = dpose6_1*t21 + t11*t22;
+        out[3] = t11*t21 + t24*t29;
+        out[4] = dpose6_1*t22 + t11*t23;
         out[5] = 0.0;
-        out[6] = t31*(H11*t25 + dpose5_0*t12 - r1*t24 - t13*t23) - t32*(H01*t25 + dpose1_0*t12 - r0*t24 - t13*t28);
-        out[7] = t31*(H11*t26 - dpose6_1*t27 + t15) - t32*(H01*t26 - dpose2_1*t27 + t16);
+        out[6] = t31*(H11*t26 + dpose5_0*t12 - r1*t25 - t13*t24) - t32*(H01*t26 + dpose1_0*t12 - r0*t25 - t13*t20);
+        out[7] = t31*(H11*t27 - dpose6_1*t28 + t15) - t32*(H01*t27 - dpose2_1*t28 + t16);
         out[8] = t33;
     }
     if (want & 0xcu) {
@@ -449,13 +442,14 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     if (want & 0x7800u) {
         link2_01 = -t1;
         link2_03 = 0.02*t0;
+        link2_13 = 0.02*t1;
         link3_02 = -link2_01*t2;
         link3_12 = -t0*t2;
         const double t73 = 0.25*t2;
         dyn_com1_0 = -link2_01*t73 + link2_03;
-        dyn_com1_1 = dpose3_0 - t0*t73;
+        dyn_com1_1 = link2_13 - t0*t73;
         dyn_com2_0 = link2_03 + 0.5*link3_02;
-        dyn_com2_1 = dpose3_0 + 0.5*link3_12;
+        dyn_com2_1 = link2_13 + 0.5*link3_12;
     }
     if (want & 0x3800u) {
         dyn_moment2_0 = 0.5*dyn_com2_0;
@@ -464,9 +458,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1;
     }
     if (want & 0x2800u) {
-        t74 = -24.525000000000002*dpose3_0 + 9.81*dyn_moment1_1;
+        t74 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13;
         t75 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03;
-        t76 = link3_02*(-4.905*dpose3_0 + 9.81*dyn_moment2_1) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
+        t76 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
     }
     if (want & 0x800u) {
         out[0] = -2.0*qd0 - 2.0*t70;
@@ -531,16 +525,16 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double dyn_second2_4 = -dyn_com2_2*t107 + dyn_inertia2_4;
         const double dyn_second2_5 = -0.5*dyn_com2_0*dyn_com2_2 + dyn_inertia2_5;
         const double t108 = dyn_moment2_2*t3;
-        const double t109 = dpose3_0*link3_02 - link2_03*link3_12;
-        const double t110 = -0.5*dpose3_0 + dyn_moment2_1;
+        const double t109 = -link2_03*link3_12 + link2_13*link3_02;
+        const double t110 = dyn_moment2_1 - 0.5*link2_13;
         const double t111 = dyn_moment2_0 - 0.5*link2_03;
         const double t112 = 2.0*(dyn_com1_1*dyn_com1_1);
         const double t113 = 2.0*(dyn_com1_2*dyn_com1_2);
         const double t114 = 2.0*(dyn_com1_0*dyn_com1_0);
         const double t115 = 2.0*dyn_com1_1;
         const double dyn_L2_0 = -dyn_moment2_1*t109 + dyn_second2_0*link3_02 + dyn_second2_3*link3_12 + dyn_second2_5*t3 + link2_03*t108;
-        const double dyn_L2_1 = dpose3_0*t108 + dyn_moment2_0*t109 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t3;
-        const double dyn_L2_2 = -dpose3_0*dyn_moment2_1*t3 - dyn_moment2_0*link2_03*t3 + dyn_second2_2*t3 + dyn_second2_4*link3_12 + dyn_second2_5*link3_02;
+        const double dyn_L2_1 = dyn_moment2_0*t109 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t3 + link2_13*t108;
+        const double dyn_L2_2 = -dyn_moment2_0*link2_03*t3 - dyn_moment2_1*link2_13*t3 + dyn_second2_2*t3 + dyn_second2_4*link3_12 + dyn_second2_5*link3_02;
         const double dyn_P2_0 = dyn_moment2_2*link3_12 - t110*t3;
         const double dyn_P2_1 = -dyn_moment2_2*link3_02 + t111*t3;
         const double dyn_P2_2 = link3_02*t110 - link3_12*t111;
@@ -550,25 +544,24 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         const double dyn_second1_3 = -dyn_com1_0*t115 + dyn_inertia1_3 + dyn_second2_3;
         const double dyn_second1_4 = -dyn_com1_2*t115 + dyn_inertia1_4 + dyn_second2_4;
         const double dyn_second1_5 = -2.0*dyn_com1_0*dyn_com1_2 + dyn_inertia1_5 + dyn_second2_5;
-        const double t116 = dpose3_0*t0 - link2_03*t1;
-        const double t117 = -dyn_moment1_1;
+        const double t116 = -link2_03*t1 + link2_13*t0;
         const double dyn_L1_0 = -dyn_moment1_1*t116 + dyn_second1_0*t0 + dyn_second1_3*t1;
         const double dyn_L1_1 = dyn_moment1_0*t116 + dyn_second1_1*t1 + dyn_second1_3*t0;
         const double dyn_L1_2 = dyn_second1_4*t1 + dyn_second1_5*t0;
-        const double dyn_P1_2 = t0*(-2.5*dpose3_0 - t117) - t1*(dyn_moment1_0 - 2.5*link2_03);
+        const double dyn_P1_2 = t0*(dyn_moment1_1 - 2.5*link2_13) - t1*(dyn_moment1_0 - 2.5*link2_03);
         const double dyn_second0_2 = dyn_second1_2 + 0.08;
-        const double t118 = dyn_L2_1 + dyn_P2_2*link2_03;
-        const double t119 = -dpose3_0*dyn_P2_2 + dyn_L2_0;
-        const double t120 = t0*t119 + t1*t118;
+        const double t117 = dyn_L2_1 + dyn_P2_2*link2_03;
+        const double t118 = dyn_L2_0 - dyn_P2_2*link2_13;
+        const double t119 = t0*t118 + t1*t117;
         out[0] = dyn_second0_2;
         out[1] = dyn_L1_2;
         out[2] = dyn_L2_2;
         out[3] = dyn_L1_2;
-        out[4] = t0*(-dpose3_0*dyn_P1_2 + dyn_L1_0) + t1*(dyn_L1_1 + dyn_P1_2*link2_03);
-        out[5] = t120;
+        out[4] = t0*(dyn_L1_0 - dyn_P1_2*link2_13) + t1*(dyn_L1_1 + dyn_P1_2*link2_03);
+        out[5] = t119;
         out[6] = dyn_L2_2;
-        out[7] = t120;
-        out[8] = link3_02*t119 + link3_12*t118 + t3*(dpose3_0*dyn_P2_0 + dyn_L2_2 - dyn_P2_1*link2_03);
+        out[7] = t119;
+        out[8] = link3_02*t118 + link3_12*t117 + t3*(dyn_L2_2 + dyn_P2_0*link2_13 - dyn_P2_1*link2_03);
     }
     if (want & 0x2000u) {
         out[0] = 0.0;
@@ -576,61 +569,61 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[2] = t76;
     }
     if (want & 0x4000u) {
-        const double t121 = qd1*t0;
-        const double t122 = qd1*t1;
-        const double t123 = (qd0*qd0);
-        const double dyn_alpha1_0 = -qd0*t122;
-        const double dyn_alpha1_1 = qd0*t121;
-        const double dyn_acc1_0 = -link2_03*t123;
-        const double dyn_acc1_1 = -dpose3_0*t123;
+        const double t120 = qd1*t0;
+        const double t121 = qd1*t1;
+        const double t122 = (qd0*qd0);
+        const double dyn_alpha1_0 = -qd0*t121;
+        const double dyn_alpha1_1 = qd0*t120;
+        const double dyn_acc1_0 = -link2_03*t122;
+        const double dyn_acc1_1 = -link2_13*t122;
         const double dyn_w2_2 = qd0 + qd2*t3;
-        const double t124 = 2.0*dyn_com1_2;
-        const double t125 = dyn_com1_0 - link2_03;
-        const double t126 = -dyn_com1_2*t121 + qd0*t125;
-        const double t127 = 2.0*qd0;
-        const double t128 = -dpose3_0 + dyn_com1_1;
-        const double t129 = 2.0*t121*t128 - 2.0*t122*t125;
-        const double t130 = dyn_com1_2*t122 - qd0*t128;
-        const double t131 = link3_02*qd2;
-        const double t132 = link3_12*qd2;
-        const double t133 = qd2*t3;
-        const double dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t124 + t122*t129 - t126*t127;
-        const double dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t124 - t121*t129 + t127*t130;
-        const double dyn_f1_2 = 2.0*dyn_alpha1_0*t128 - 2.0*dyn_alpha1_1*t125 + 2.0*t121*t126 - 2.0*t122*t130;
-        const double dyn_w2_0 = t121 + t131;
-        const double dyn_w2_1 = t122 + t132;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t132 + t122*t133;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t131 - t121*t133;
-        const double dyn_alpha2_2 = link3_12*qd2*t121 - t122*t131;
-        const double t134 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t122 + dyn_inertia1_5*t121;
-        const double t135 = dyn_inertia1_1*t122 + dyn_inertia1_3*t121 + dyn_inertia1_4*qd0;
-        const double t136 = dyn_inertia1_0*t121 + dyn_inertia1_3*t122 + dyn_inertia1_5*qd0;
-        const double t137 = 0.5*dyn_com2_2;
-        const double t138 = -dpose3_0 + dyn_com2_1;
-        const double t139 = 0.5*dyn_alpha2_2;
-        const double t140 = dyn_com2_0 - link2_03;
-        const double t141 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t140;
-        const double t142 = 0.5*dyn_w2_2;
-        const double t143 = 0.5*dyn_w2_0*t138 - 0.5*dyn_w2_1*t140;
-        const double t144 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t138;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t128 - qd0*t135 + t122*t134;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t125 + qd0*t136 - t121*t134;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t128 + dyn_f1_1*t125 + t121*t135 - t122*t136;
-        const double dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t137 + dyn_w2_1*t143 - t138*t139 - t141*t142;
-        const double dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t137 - dyn_w2_0*t143 + t139*t140 + t142*t144;
-        const double dyn_f2_2 = 0.5*dyn_alpha2_0*t138 - 0.5*dyn_alpha2_1*t140 + 0.5*dyn_w2_0*t141 - 0.5*dyn_w2_1*t144;
-        const double t145 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t146 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2;
-        const double t147 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t138 + dyn_w2_1*t145 - dyn_w2_2*t146;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t140 - dyn_w2_0*t145 + dyn_w2_2*t147;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t138 + dyn_f2_1*t140 + dyn_w2_0*t146 - dyn_w2_1*t147;
+        const double t123 = 2.0*dyn_com1_2;
+        const double t124 = dyn_com1_0 - link2_03;
+        const double t125 = -dyn_com1_2*t120 + qd0*t124;
+        const double t126 = 2.0*qd0;
+        const double t127 = dyn_com1_1 - link2_13;
+        const double t128 = 2.0*t120*t127 - 2.0*t121*t124;
+        const double t129 = dyn_com1_2*t121 - qd0*t127;
+        const double t130 = link3_02*qd2;
+        const double t131 = link3_12*qd2;
+        const double t132 = qd2*t3;
+        const double dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t123 + t121*t128 - t125*t126;
+        const double dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t123 - t120*t128 + t126*t129;
+        const double dyn_f1_2 = 2.0*dyn_alpha1_0*t127 - 2.0*dyn_alpha1_1*t124 + 2.0*t120*t125 - 2.0*t121*t129;
+        const double dyn_w2_0 = t120 + t130;
+        const double dyn_w2_1 = t121 + t131;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t131 + t121*t132;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t130 - t120*t132;
+        const double dyn_alpha2_2 = link3_12*qd2*t120 - t121*t130;
+        const double t133 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t121 + dyn_inertia1_5*t120;
+        const double t134 = dyn_inertia1_1*t121 + dyn_inertia1_3*t120 + dyn_inertia1_4*qd0;
+        const double t135 = dyn_inertia1_0*t120 + dyn_inertia1_3*t121 + dyn_inertia1_5*qd0;
+        const double t136 = 0.5*dyn_com2_2;
+        const double t137 = dyn_com2_1 - link2_13;
+        const double t138 = 0.5*dyn_alpha2_2;
+        const double t139 = dyn_com2_0 - link2_03;
+        const double t140 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t139;
+        const double t141 = 0.5*dyn_w2_2;
+        const double t142 = 0.5*dyn_w2_0*t137 - 0.5*dyn_w2_1*t139;
+        const double t143 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t137;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t127 - qd0*t134 + t121*t133;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t124 + qd0*t135 - t120*t133;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t127 + dyn_f1_1*t124 + t120*t134 - t121*t135;
+        const double dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t136 + dyn_w2_1*t142 - t137*t138 - t140*t141;
+        const double dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t136 - dyn_w2_0*t142 + t138*t139 + t141*t143;
+        const double dyn_f2_2 = 0.5*dyn_alpha2_0*t137 - 0.5*dyn_alpha2_1*t139 + 0.5*dyn_w2_0*t140 - 0.5*dyn_w2_1*t143;
+        const double t144 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t145 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2;
+        const double t146 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t137 + dyn_w2_1*t144 - dyn_w2_2*t145;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t139 - dyn_w2_0*t144 + dyn_w2_2*t146;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t137 + dyn_f2_1*t139 + dyn_w2_0*t145 - dyn_w2_1*t146;
         const double dyn_F1_0 = dyn_f1_0 + dyn_f2_0;
         const double dyn_F1_1 = dyn_f1_1 + dyn_f2_1;
         const double dyn_N1_0 = dyn_n1_0 + dyn_n2_0;
         const double dyn_N1_1 = dyn_n1_1 + dyn_n2_1;
         const double dyn_N1_2 = dyn_n1_2 + dyn_n2_2;
-        const double dyn_N0_2 = -dpose3_0*dyn_F1_0 + dyn_F1_1*link2_03 + dyn_N1_2;
+        const double dyn_N0_2 = -dyn_F1_0*link2_13 + dyn_F1_1*link2_03 + dyn_N1_2;
         out[0] = dyn_N0_2;
         out[1] = dyn_N1_0*t0 + dyn_N1_1*t1;
         out[2] = dyn_n2_0*link3_02 + dyn_n2_1*link3_12 + dyn_n2_2*t3;

@@ -2,6 +2,7 @@
 /* Description: Buehler arm with a pointer feature, perspective camera (Section 4.2) */
 /* spec sha256 (canonical form): a685cee2e395dff5c83766789dd587ec29849aff3364d2945e1b0e8020f66fc7 */
 /* Do not edit by hand: change the spec and run `nfgen generate`. */
+/* Interface (functions, return codes, manifest): docs/generated-api.md of nfgen. */
 #ifndef BUEHLER_H
 #define BUEHLER_H
 

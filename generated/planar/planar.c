@@ -2,6 +2,7 @@
 /* Description: Planar body, 1-D camera (Section 4.1) */
 /* spec sha256 (canonical form): a0cf0d39c54eaf0abd868cb7785d88c8bb6ce1e761828a5e2861b0090c506301 */
 /* Do not edit by hand: change the spec and run `nfgen generate`. */
+/* Interface (functions, return codes, manifest): docs/generated-api.md of nfgen. */
 #include "planar.h"
 
 #include <math.h>

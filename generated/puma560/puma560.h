@@ -2,6 +2,7 @@
 /* Description: PUMA 560 carrying a plate of eight coplanar points, fixed perspective camera (Sections 4.3, 5.3) */
 /* spec sha256 (canonical form): 375bc12f8668340d54a3e09fe795c78e481a3a49555c0d501720a54261dc856a */
 /* Do not edit by hand: change the spec and run `nfgen generate`. */
+/* Interface (functions, return codes, manifest): docs/generated-api.md of nfgen. */
 #ifndef PUMA560_H
 #define PUMA560_H
 

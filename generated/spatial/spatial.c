@@ -2,6 +2,7 @@
 /* Description: Free body in SE(3), four coplanar points, perspective camera (Section 4.3) */
 /* spec sha256 (canonical form): 347f83cade170087b11ae108f92ec460094e444ee45d964ff81a33be926437a9 */
 /* Do not edit by hand: change the spec and run `nfgen generate`. */
+/* Interface (functions, return codes, manifest): docs/generated-api.md of nfgen. */
 #include "spatial.h"
 
 #include <math.h>
@@ -819,11 +820,11 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         t25 = 0.05*H20;
     }
     if (want & 0x3u) {
-        const double t26 = 0.03888888888888889*H21;
+        const double t26 = 0.038888888888888896*H21;
         p0_2 = q2 - t24 - t26;
         p1_2 = q2 + t24 - t26;
-        p2_2 = 0.051111111111111114*H21 + q2 + t25;
-        p3_2 = 0.04111111111111111*H21 + q2 - t25;
+        p2_2 = 0.05111111111111111*H21 + q2 + t25;
+        p3_2 = 0.041111111111111105*H21 + q2 - t25;
         if (SPATIAL_REFUSED(p0_2 > 0.0 && p1_2 > 0.0 && p2_2 > 0.0 && p3_2 > 0.0)) {
             error = SPATIAL_ERR_NOT_VISIBLE;
             goto refused;
@@ -859,16 +860,16 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         t36 = 0.05*H10;
     }
     if (want & 0x3u) {
-        const double t37 = 0.03888888888888889*H01;
-        const double t38 = 0.03888888888888889*H11;
+        const double t37 = 0.038888888888888896*H01;
+        const double t38 = 0.038888888888888896*H11;
         p0_0 = q0 - t33 - t37;
         p0_1 = q1 - t34 - t38;
         p1_0 = q0 + t33 - t37;
         p1_1 = q1 + t34 - t38;
-        p2_0 = 0.051111111111111114*H01 + q0 + t35;
-        p2_1 = 0.051111111111111114*H11 + q1 + t36;
-        p3_0 = 0.04111111111111111*H01 + q0 - t35;
-        p3_1 = 0.04111111111111111*H11 + q1 - t36;
+        p2_0 = 0.05111111111111111*H01 + q0 + t35;
+        p2_1 = 0.05111111111111111*H11 + q1 + t36;
+        p3_0 = 0.041111111111111105*H01 + q0 - t35;
+        p3_1 = 0.041111111111111105*H11 + q1 - t36;
         t39 = (1.0/p0_2);
         t40 = (1.0/p1_2);
         t41 = (1.0/p2_2);
@@ -887,11 +888,11 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         }
     }
     if (want & 0x10000u) {
-        const double t43 = 0.03888888888888889*H21;
+        const double t43 = 0.038888888888888896*H21;
         const double p0_2_1 = -0.06*H20 + H23_1 - t43;
         const double p1_2_1 = H23_1 + t24 - t43;
-        const double p2_2_1 = 0.051111111111111114*H21 + H23_1 + t25;
-        const double p3_2_1 = -0.05*H20 + 0.04111111111111111*H21 + H23_1;
+        const double p2_2_1 = 0.05111111111111111*H21 + H23_1 + t25;
+        const double p3_2_1 = -0.05*H20 + 0.041111111111111105*H21 + H23_1;
         if (SPATIAL_REFUSED(p0_2_1 > 0.0 && p1_2_1 > 0.0 && p2_2_1 > 0.0 && p3_2_1 > 0.0)) {
             error = SPATIAL_ERR_NOT_VISIBLE;
             goto refused;
@@ -900,16 +901,16 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             error = SPATIAL_ERR_NOT_VISIBLE;
             goto refused;
         }
-        const double t44 = 0.03888888888888889*H01;
-        const double t45 = 0.03888888888888889*H11;
+        const double t44 = 0.038888888888888896*H01;
+        const double t45 = 0.038888888888888896*H11;
         const double p0_0_1 = -0.06*H00 + H03_1 - t44;
         const double p0_1_1 = -0.06*H10 + H13_1 - t45;
         const double p1_0_1 = H03_1 + t33 - t44;
         const double p1_1_1 = H13_1 + t34 - t45;
-        const double p2_0_1 = 0.051111111111111114*H01 + H03_1 + t35;
-        const double p2_1_1 = 0.051111111111111114*H11 + H13_1 + t36;
-        const double p3_0_1 = -0.05*H00 + 0.04111111111111111*H01 + H03_1;
-        const double p3_1_1 = -0.05*H10 + 0.04111111111111111*H11 + H13_1;
+        const double p2_0_1 = 0.05111111111111111*H01 + H03_1 + t35;
+        const double p2_1_1 = 0.05111111111111111*H11 + H13_1 + t36;
+        const double p3_0_1 = -0.05*H00 + 0.041111111111111105*H01 + H03_1;
+        const double p3_1_1 = -0.05*H10 + 0.041111111111111105*H11 + H13_1;
         const double t46 = (1.0/p0_2_1);
         const double t47 = (1.0/p1_2_1);
         const double t48 = (1.0/p2_2_1);
@@ -1117,27 +1118,27 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t87 = (t39*t39);
         t88 = 320.0*t39 - t87*(800.0*p0_0 + 320.0*p0_2);
         t89 = 0.06*dpose0_3;
-        t90 = 0.03888888888888889*dpose1_3;
+        t90 = 0.038888888888888896*dpose1_3;
         const double t91 = 0.06*dpose8_3;
-        const double t92 = 0.03888888888888889*dpose9_3;
+        const double t92 = 0.038888888888888896*dpose9_3;
         t93 = -t91 - t92;
         t94 = 0.06*dpose0_4;
-        t95 = 0.03888888888888889*t69;
+        t95 = 0.038888888888888896*t69;
         const double t96 = 0.06*dpose8_4;
-        const double t97 = 0.03888888888888889*t82;
+        const double t97 = 0.038888888888888896*t82;
         t98 = -t96 - t97;
         t99 = 0.06*H01;
-        t100 = 0.03888888888888889*dpose1_5;
+        t100 = 0.038888888888888896*dpose1_5;
         const double t101 = 0.06*H21;
-        const double t102 = 0.03888888888888889*dpose9_5;
+        const double t102 = 0.038888888888888896*dpose9_5;
         t103 = -t101 - t102;
         t104 = 240.0*t39 - t87*(800.0*p0_1 + 240.0*p0_2);
         t105 = 0.06*dpose4_3;
-        t106 = 0.03888888888888889*dpose5_3;
+        t106 = 0.038888888888888896*dpose5_3;
         t107 = 0.06*dpose4_4;
-        t108 = 0.03888888888888889*t77;
+        t108 = 0.038888888888888896*t77;
         t109 = 0.06*H11;
-        t110 = 0.03888888888888889*dpose5_5;
+        t110 = 0.038888888888888896*dpose5_5;
         t111 = 800.0*t40;
         const double t112 = (t40*t40);
         t113 = -t112*(800.0*p1_0 + 320.0*p1_2) + 320.0*t40;
@@ -1186,47 +1187,47 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double dpose9_1 = -t128*t4*t84 + t128*t85;
         const double dpose9_2 = H20*t135 + H22*t134;
         const double t136 = 0.06*dpose0_0;
-        const double t137 = 0.03888888888888889*dpose1_0;
+        const double t137 = 0.038888888888888896*dpose1_0;
         const double t138 = 0.06*dpose8_0;
-        const double t139 = 0.03888888888888889*dpose9_0;
+        const double t139 = 0.038888888888888896*dpose9_0;
         const double t140 = -t138 - t139;
         const double t141 = 0.06*dpose0_1;
-        const double t142 = 0.03888888888888889*dpose1_1;
+        const double t142 = 0.038888888888888896*dpose1_1;
         const double t143 = 0.06*dpose8_1;
-        const double t144 = 0.03888888888888889*dpose9_1;
+        const double t144 = 0.038888888888888896*dpose9_1;
         const double t145 = -t143 - t144;
         const double t146 = 0.06*dpose0_2;
-        const double t147 = 0.03888888888888889*dpose1_2;
+        const double t147 = 0.038888888888888896*dpose1_2;
         const double t148 = 0.06*dpose8_2;
-        const double t149 = 0.03888888888888889*dpose9_2;
+        const double t149 = 0.038888888888888896*dpose9_2;
         const double t150 = -t148 - t149 + 1.0;
         const double t151 = 0.06*dpose4_0;
-        const double t152 = 0.03888888888888889*dpose5_0;
+        const double t152 = 0.038888888888888896*dpose5_0;
         const double t153 = 0.06*dpose4_1;
-        const double t154 = 0.03888888888888889*dpose5_1;
+        const double t154 = 0.038888888888888896*dpose5_1;
         const double t155 = 0.06*dpose4_2;
-        const double t156 = 0.03888888888888889*dpose5_2;
+        const double t156 = 0.038888888888888896*dpose5_2;
         const double t157 = t138 - t139;
         const double t158 = t143 - t144;
         const double t159 = t148 - t149 + 1.0;
         const double t160 = 0.05*dpose0_0;
         const double t161 = 0.05*dpose8_0;
-        const double t162 = 0.051111111111111114*dpose9_0 + t161;
+        const double t162 = 0.05111111111111111*dpose9_0 + t161;
         const double t163 = 0.05*dpose0_1;
         const double t164 = 0.05*dpose8_1;
-        const double t165 = 0.051111111111111114*dpose9_1 + t164;
+        const double t165 = 0.05111111111111111*dpose9_1 + t164;
         const double t166 = 0.05*dpose0_2;
         const double t167 = 0.05*dpose8_2;
-        const double t168 = 0.051111111111111114*dpose9_2 + t167 + 1.0;
+        const double t168 = 0.05111111111111111*dpose9_2 + t167 + 1.0;
         const double t169 = 0.05*dpose0_3;
         const double t170 = 0.05*dpose8_3;
-        const double t171 = 0.051111111111111114*dpose9_3 + t170;
+        const double t171 = 0.05111111111111111*dpose9_3 + t170;
         const double t172 = 0.05*dpose0_4;
         const double t173 = 0.05*dpose8_4;
-        const double t174 = t173 + 0.051111111111111114*t82;
+        const double t174 = t173 + 0.05111111111111111*t82;
         const double t175 = 0.05*H01;
         const double t176 = 0.05*H21;
-        const double t177 = 0.051111111111111114*dpose9_5 + t176;
+        const double t177 = 0.05111111111111111*dpose9_5 + t176;
         const double t178 = 0.05*dpose4_0;
         const double t179 = -t119*(800.0*p2_1 + 240.0*p2_2) + 240.0*t41;
         const double t180 = 0.05*dpose4_1;
@@ -1235,14 +1236,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double t183 = 0.05*dpose4_4;
         const double t184 = 0.05*H11;
         const double t185 = 800.0*t42;
-        const double t186 = 0.04111111111111111*dpose9_0 - t161;
+        const double t186 = 0.041111111111111105*dpose9_0 - t161;
         const double t187 = (t42*t42);
         const double t188 = -t187*(800.0*p3_0 + 320.0*p3_2) + 320.0*t42;
-        const double t189 = 0.04111111111111111*dpose9_1 - t164;
-        const double t190 = 0.04111111111111111*dpose9_2 - t167 + 1.0;
-        const double t191 = 0.04111111111111111*dpose9_3 - t170;
-        const double t192 = -t173 + 0.04111111111111111*t82;
-        const double t193 = 0.04111111111111111*dpose9_5 - t176;
+        const double t189 = 0.041111111111111105*dpose9_1 - t164;
+        const double t190 = 0.041111111111111105*dpose9_2 - t167 + 1.0;
+        const double t191 = 0.041111111111111105*dpose9_3 - t170;
+        const double t192 = -t173 + 0.041111111111111105*t82;
+        const double t193 = 0.041111111111111105*dpose9_5 - t176;
         const double t194 = -t187*(800.0*p3_1 + 240.0*p3_2) + 240.0*t42;
         out[0] = t140*t88 + t86*(-t136 - t137 + 1.0);
         out[1] = t145*t88 + t86*(-t141 - t142);
@@ -1268,30 +1269,30 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[21] = t111*(t105 - t106) + t114*t117;
         out[22] = t111*(t107 - t108) + t115*t117;
         out[23] = t111*(t109 - t110) + t116*t117;
-        out[24] = t118*(0.051111111111111114*dpose1_0 + t160 + 1.0) + t120*t162;
-        out[25] = t118*(0.051111111111111114*dpose1_1 + t163) + t120*t165;
-        out[26] = t118*(0.051111111111111114*dpose1_2 + t166) + t120*t168;
-        out[27] = t118*(0.051111111111111114*dpose1_3 + t169) + t120*t171;
-        out[28] = t118*(t172 + 0.051111111111111114*t69) + t120*t174;
-        out[29] = t118*(0.051111111111111114*dpose1_5 + t175) + t120*t177;
-        out[30] = t118*(0.051111111111111114*dpose5_0 + t178) + t162*t179;
-        out[31] = t118*(0.051111111111111114*dpose5_1 + t180 + 1.0) + t165*t179;
-        out[32] = t118*(0.051111111111111114*dpose5_2 + t181) + t168*t179;
-        out[33] = t118*(0.051111111111111114*dpose5_3 + t182) + t171*t179;
-        out[34] = t118*(t183 + 0.051111111111111114*t77) + t174*t179;
-        out[35] = t118*(0.051111111111111114*dpose5_5 + t184) + t177*t179;
-        out[36] = t185*(0.04111111111111111*dpose1_0 - t160 + 1.0) + t186*t188;
-        out[37] = t185*(0.04111111111111111*dpose1_1 - t163) + t188*t189;
-        out[38] = t185*(0.04111111111111111*dpose1_2 - t166) + t188*t190;
-        out[39] = t185*(0.04111111111111111*dpose1_3 - t169) + t188*t191;
-        out[40] = t185*(-t172 + 0.04111111111111111*t69) + t188*t192;
-        out[41] = t185*(0.04111111111111111*dpose1_5 - t175) + t188*t193;
-        out[42] = t185*(0.04111111111111111*dpose5_0 - t178) + t186*t194;
-        out[43] = t185*(0.04111111111111111*dpose5_1 - t180 + 1.0) + t189*t194;
-        out[44] = t185*(0.04111111111111111*dpose5_2 - t181) + t190*t194;
-        out[45] = t185*(0.04111111111111111*dpose5_3 - t182) + t191*t194;
-        out[46] = t185*(-t183 + 0.04111111111111111*t77) + t192*t194;
-        out[47] = t185*(0.04111111111111111*dpose5_5 - t184) + t193*t194;
+        out[24] = t118*(0.05111111111111111*dpose1_0 + t160 + 1.0) + t120*t162;
+        out[25] = t118*(0.05111111111111111*dpose1_1 + t163) + t120*t165;
+        out[26] = t118*(0.05111111111111111*dpose1_2 + t166) + t120*t168;
+        out[27] = t118*(0.05111111111111111*dpose1_3 + t169) + t120*t171;
+        out[28] = t118*(t172 + 0.05111111111111111*t69) + t120*t174;
+        out[29] = t118*(0.05111111111111111*dpose1_5 + t175) + t120*t177;
+        out[30] = t118*(0.05111111111111111*dpose5_0 + t178) + t162*t179;
+        out[31] = t118*(0.05111111111111111*dpose5_1 + t180 + 1.0) + t165*t179;
+        out[32] = t118*(0.05111111111111111*dpose5_2 + t181) + t168*t179;
+        out[33] = t118*(0.05111111111111111*dpose5_3 + t182) + t171*t179;
+        out[34] = t118*(t183 + 0.05111111111111111*t77) + t174*t179;
+        out[35] = t118*(0.05111111111111111*dpose5_5 + t184) + t177*t179;
+        out[36] = t185*(0.041111111111111105*dpose1_0 - t160 + 1.0) + t186*t188;
+        out[37] = t185*(0.041111111111111105*dpose1_1 - t163) + t188*t189;
+        out[38] = t185*(0.041111111111111105*dpose1_2 - t166) + t188*t190;
+        out[39] = t185*(0.041111111111111105*dpose1_3 - t169) + t188*t191;
+        out[40] = t185*(-t172 + 0.041111111111111105*t69) + t188*t192;
+        out[41] = t185*(0.041111111111111105*dpose1_5 - t175) + t188*t193;
+        out[42] = t185*(0.041111111111111105*dpose5_0 - t178) + t186*t194;
+        out[43] = t185*(0.041111111111111105*dpose5_1 - t180 + 1.0) + t189*t194;
+        out[44] = t185*(0.041111111111111105*dpose5_2 - t181) + t190*t194;
+        out[45] = t185*(0.041111111111111105*dpose5_3 - t182) + t191*t194;
+        out[46] = t185*(-t183 + 0.041111111111111105*t77) + t192*t194;
+        out[47] = t185*(0.041111111111111105*dpose5_5 - t184) + t193*t194;
     }
     if (want & 0x4u) {
         out[0] = z0;
@@ -1478,16 +1479,16 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         dyn_jw2_1 = -t17*t228 - t18*t227 - t217*t219*t222;
         dyn_jw2_2 = t219*t223 + t224*t227 - t225*t228;
         dyn_jw3_1 = -t222;
-        dyn_jv5_0 = -0.001111111111111108*H00;
-        dyn_jv5_1 = -0.001111111111111108*H10;
-        dyn_jv5_2 = -0.001111111111111108*H20;
-        const double t229 = 0.001111111111111108*dyn_jw0_2;
-        const double t230 = 0.005*H01 - 0.001111111111111108*H02;
-        const double t231 = 0.005*H11 - 0.001111111111111108*H12;
-        const double t232 = 0.005*H21 - 0.001111111111111108*H22;
-        const double t233 = 0.001111111111111108*dyn_jw1_2;
-        const double t234 = 0.001111111111111108*dyn_jw2_2;
-        const double t235 = 0.001111111111111108*t9;
+        dyn_jv5_0 = -0.0011111111111111068*H00;
+        dyn_jv5_1 = -0.0011111111111111068*H10;
+        dyn_jv5_2 = -0.0011111111111111068*H20;
+        const double t229 = 0.0011111111111111068*dyn_jw0_2;
+        const double t230 = 0.005*H01 - 0.0011111111111111068*H02;
+        const double t231 = 0.005*H11 - 0.0011111111111111068*H12;
+        const double t232 = 0.005*H21 - 0.0011111111111111068*H22;
+        const double t233 = 0.0011111111111111068*dyn_jw1_2;
+        const double t234 = 0.0011111111111111068*dyn_jw2_2;
+        const double t235 = 0.0011111111111111068*t9;
         const double t236 = 0.005*t1;
         dyn_jv0_0 = 0.005*H00*dyn_jw0_1 - H00*t229 - dyn_jw0_0*t230 + 1.0;
         dyn_jv0_1 = 0.005*H10*dyn_jw0_1 - H10*t229 - dyn_jw0_0*t231;
@@ -1657,11 +1658,11 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double dyn_alpha_0 = dyn_dw1_0*t319 + dyn_dw1_1*t15 + dyn_dw1_2*t11 + dyn_w2_1*qd5 - dyn_w2_1*t325 - t1*t320*t9 + t277*t322;
         const double dyn_alpha_1 = -dyn_dw1_0*t4*t7 + dyn_dw1_1*t18 + dyn_dw1_2*t17 + dyn_w2_0*t325 + qd3*t326*t9 + qd5*(-qd3*t319 - t326) - t277*t327;
         const double dyn_alpha_2 = dyn_dw1_0*t9 - dyn_dw1_1*t324 + dyn_dw1_2*t323 - dyn_w2_0*t322 + dyn_w2_1*t327 + t320*t4;
-        const double t328 = 0.005*dyn_alpha_1 - 0.001111111111111108*dyn_alpha_2 + 0.001111111111111108*dyn_w_0*dyn_w_1 + 0.005*dyn_w_0*dyn_w_2;
+        const double t328 = 0.005*dyn_alpha_1 - 0.0011111111111111068*dyn_alpha_2 + 0.0011111111111111068*dyn_w_0*dyn_w_1 + 0.005*dyn_w_0*dyn_w_2;
         const double t329 = (dyn_w_0*dyn_w_0);
-        const double t330 = 0.005*dyn_w_1 - 0.001111111111111108*dyn_w_2;
-        const double t331 = -0.005*dyn_alpha_0 + dyn_w_2*t330 - 0.001111111111111108*t329;
-        const double t332 = 0.001111111111111108*dyn_alpha_0 - dyn_w_1*t330 - 0.005*t329;
+        const double t330 = 0.005*dyn_w_1 - 0.0011111111111111068*dyn_w_2;
+        const double t331 = -0.005*dyn_alpha_0 + dyn_w_2*t330 - 0.0011111111111111068*t329;
+        const double t332 = 0.0011111111111111068*dyn_alpha_0 - dyn_w_1*t330 - 0.005*t329;
         const double dyn_acc_0 = H00*t328 + H01*t331 + H02*t332;
         const double dyn_acc_1 = H10*t328 + H11*t331 + H12*t332;
         const double dyn_acc_2 = H20*t328 + H21*t331 + H22*t332;
@@ -2092,10 +2093,10 @@ int spatial_speed_limit(const double *q, const double *qdot, double *s)
 int spatial_pose_from_image(const double *y, double *H)
 {
     static const double body[4][2] = {
-        { -0.06, -0.03888888888888889 },
-        { 0.06, -0.03888888888888889 },
-        { 0.05, 0.051111111111111114 },
-        { -0.05, 0.04111111111111111 },
+        { -0.06, -0.038888888888888896 },
+        { 0.06, -0.038888888888888896 },
+        { 0.05, 0.05111111111111111 },
+        { -0.05, 0.041111111111111105 },
     };
     static const double a[9] = { 800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0 };
     static const double a_inv[9] = { 0.00125, 0.0, -0.4, 0.0, 0.00125, -0.3, 0.0, 0.0, 1.0 };

@@ -2,6 +2,7 @@
 /* Description: Free body in SE(3), four coplanar points, perspective camera (Section 4.3) */
 /* spec sha256 (canonical form): 347f83cade170087b11ae108f92ec460094e444ee45d964ff81a33be926437a9 */
 /* Do not edit by hand: change the spec and run `nfgen generate`. */
+/* Interface (functions, return codes, manifest): docs/generated-api.md of nfgen. */
 #ifndef SPATIAL_H
 #define SPATIAL_H
 

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
 import sympy as sp
 
+from nfgen import exact
 from nfgen.derivation.composites import Composite
 from nfgen.derivation.kernel import Arg, Check, Family, FunctionDef, Kernel, clear_layer_cache, lower, lower_family
 from nfgen.dynamics import build_plant
@@ -125,9 +125,9 @@ def _named_column(col: sp.Matrix, prefix: str):
 
 def controller_gains(spec: Spec) -> tuple[list[list[float]], list[list[float]]]:
     """-M^-1 of the first-order field (12) and K_d of the damped control (13), as numbers (the
-    constants nfgen has always printed: M^-1 by numpy, each entry rounded once); the potential
-    gain Kp is `spec.controller.Kp`."""
-    minv = constant_matrix(np.linalg.inv(np.array(spec.controller.metric)))
+    constants nfgen has always printed: M^-1 exact, each entry rounded once, so symmetric where M
+    is and the same on every machine); the potential gain Kp is `spec.controller.Kp`."""
+    minv = constant_matrix(exact.to_floats(exact.inverse(spec.controller.metric)))
     kd = constant_matrix(spec.controller.Kd)
     return [[float(-v) for v in minv.row(i)] for i in range(minv.rows)], \
         [[float(v) for v in kd.row(i)] for i in range(kd.rows)]

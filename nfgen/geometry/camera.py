@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import sympy as sp
 
+from nfgen import exact
 from nfgen.symbolic import constant_matrix
 
 
@@ -23,11 +23,11 @@ class PlanarProjection:
 
     @property
     def y_min(self) -> float:
-        return math.tan(self.alpha_min)
+        return exact.tan(self.alpha_min)
 
     @property
     def y_max(self) -> float:
-        return math.tan(self.alpha_max)
+        return exact.tan(self.alpha_max)
 
     def depth(self, p: sp.Matrix) -> sp.Expr:
         """Distance along the optical axis; the projection is defined where it is > 0."""

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sympy as sp
 
+from nfgen import exact
+
 
 def collinear_points(l: tuple[float, ...]) -> list[sp.Matrix]:
     """^b p_i = [l_i, 0, 1]^T, the homogeneous body coordinates of Section 4.1."""
@@ -14,31 +16,33 @@ def smallest_enclosing_circle(points) -> tuple[tuple[float, float], float]:
     """Centre p_c and radius rho of the smallest circle holding every point (footnote 9).
 
     Exact by enumeration: the smallest enclosing circle has two of the points on a diameter or
-    three on its rim, so the smallest candidate that holds all points is it (N <= 32 here).
+    three on its rim, so the smallest candidate that holds all points is it (N <= 32 here).  The
+    candidates' centres and squared radii are rational in the points, so they are compared exactly
+    (`exact`); the centre is rounded once and the radius is the square root of the exact squared
+    radius, rounded once: both are printed into the generated code.
     """
     import itertools
 
-    import numpy as np
-
-    P = np.asarray(points, dtype=float)
-    scale = float(np.ptp(P, axis=0).max()) or 1.0
-    tol = 1e-12 * scale
+    P = [tuple(exact.rational(v) for v in p) for p in points]
     best = None
 
-    def consider(centre, radius):
+    def squared(a, b):
+        return (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2
+
+    def consider(centre, r2):
         nonlocal best
-        if np.all(np.linalg.norm(P - centre, axis=1) <= radius + tol) and (best is None or radius < best[1]):
-            best = (centre, radius)
+        if all(squared(p, centre) <= r2 for p in P) and (best is None or r2 < best[1]):
+            best = (centre, r2)
 
     for a, b in itertools.combinations(P, 2):
-        consider((a + b) / 2, float(np.linalg.norm(a - b)) / 2)
+        consider(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2), squared(a, b) / 4)
     for a, b, c in itertools.combinations(P, 3):
         d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
-        if abs(d) < 1e-300:
+        if d == 0:
             continue
-        ux = ((a @ a) * (b[1] - c[1]) + (b @ b) * (c[1] - a[1]) + (c @ c) * (a[1] - b[1])) / d
-        uy = ((a @ a) * (c[0] - b[0]) + (b @ b) * (a[0] - c[0]) + (c @ c) * (b[0] - a[0])) / d
-        centre = np.array([ux, uy])
-        consider(centre, float(np.linalg.norm(a - centre)))
-    centre, radius = best
-    return (float(centre[0]), float(centre[1])), float(radius)
+        aa, bb, cc = (exact.dot(p, p) for p in (a, b, c))
+        centre = ((aa * (b[1] - c[1]) + bb * (c[1] - a[1]) + cc * (a[1] - b[1])) / d,
+                  (aa * (c[0] - b[0]) + bb * (a[0] - c[0]) + cc * (b[0] - a[0])) / d)
+        consider(centre, squared(a, centre))
+    centre, r2 = best
+    return (float(centre[0]), float(centre[1])), exact.sqrt(r2)

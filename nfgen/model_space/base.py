@@ -20,7 +20,8 @@ class SpatialMaps:
     are intermediates in the pose symbols that end in the model coordinates z = f(H) (33);
     ``to_pose`` is f^-1(z) as a 4x4 matrix; ``from_q`` are the layers of intermediates from q
     to z = f(h(q)) (Section 5.3: D_q(f o h) = Df Dh); ``q_front`` are conditions on q before
-    them.  ``body`` are the feature points centred at p_c and ``A`` the intrinsics, for c^-1;
+    them.  ``body`` are the feature points centred at p_c, ``A`` the intrinsics and ``A_inv`` its
+    inverse (exact, each entry rounded once), for c^-1;
     ``workspace`` f_1's constants (`spatial.WorkspaceFrame`) and ``rho`` the features' enclosing radius;
     ``model_metric`` Hess
     phi~(z*) (the command's metric is D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose), and
@@ -34,6 +35,7 @@ class SpatialMaps:
     q_front: tuple[Condition, ...]
     body: tuple[tuple[float, float], ...]
     A: tuple[tuple[float, ...], ...]
+    A_inv: tuple[tuple[float, ...], ...]
     jacobian: sp.Matrix
     model_metric: tuple[tuple[float, ...], ...] = ()
     workspace: object = None

@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
+import mpmath
 import sympy as sp
 
+from nfgen import exact
 from nfgen.geometry import Condition, Geometry
 from nfgen.model_space.base import ModelSpace
 from nfgen.model_space.joint_limits import limit_barrier
@@ -45,7 +46,7 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     if all(abs(v) < 1 for v in z_goal[:n]) and all(math.isfinite(v) for v in z_goal):   # else the goal check refuses it
         jacobian = matmul(sp.Matrix(g).jacobian(sp.Matrix(y)), geometry.camera_jacobian)
         hessian = goal_hessian(jacobian, geometry.q_bindings, dict(zip(geometry.q, spec.goal_q)), z_goal, ms.K, ms.kappa)
-        curvature = [float(v) for v in np.linalg.eigvalsh(hessian)]
+        curvature = exact.eigenvalues_symmetric(hessian)
 
     # the pointer's angle is atan2 of a point of the image plane (its direction): the functions of q
     # read 1 - cos and sin of it from that point
@@ -161,7 +162,7 @@ def circle_terms(j: int, point, goal: float, sin_half_sq, sin_cos_half):
     C, S = point
     c, s, r, inv_r, u, v, gap = (sp.Symbol(f"{w}{j}", real=True) for w in
                                  ("circle_c", "circle_s", "radius", "inv_radius", "turned_u", "turned_v", "turned_gap"))
-    cg, sg = sp.Float(math.cos(goal)), sp.Float(math.sin(goal))
+    cg, sg = sp.Float(exact.cos(goal)), sp.Float(exact.sin(goal))
     # |u| - u (0, or 2|u|: exact) named, so the sum of the two non-negative terms below is
     # accurate in whatever order a printer writes it
     return (((c, C), (s, S), (r, sp.sqrt(c ** 2 + s ** 2)), (inv_r, 1 / r), (u, c * cg + s * sg),
@@ -169,26 +170,37 @@ def circle_terms(j: int, point, goal: float, sin_half_sq, sin_cos_half):
              (sin_cos_half, v * inv_r / 2)), (C ** 2 + S ** 2, r))
 
 
-def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa) -> np.ndarray:
+def goal_hessian(jacobian: sp.Matrix, bindings, at_goal: dict, z_goal, K, kappa):
     """The Hessian of phi = phi~ o m (or sigma(phi_bar o m + beta)) at q*, m the map from q to z
-    whose Jacobian is ``jacobian`` (D(g o c), or D(f o h) in Example 3).
+    whose Jacobian is ``jacobian`` (D(g o c), or D(f o h) in Example 3), as rows of mpf.
 
     Dphi~(z*) = 0, so Hess phi(q*) = Dm^T Hess phi~(z*) Dm (the joint-limit terms are zero to
     second order at q*); with phi~ = phi_bar / (1 + phi_bar) and phi_bar(z*) = 0, Hess phi~(z*) = Hess
     phi_bar(z*) = diag(f'_i) K diag(f'_i) (+) diag(kappa), where f'_i(z*_i) = 1 / sqrt(1 - z*_i^2)
-    (Appendix A).
+    (Appendix A).  Computed at `exact.DIGITS` digits from the Jacobian's `DIGITS`-digit values
+    (never through BLAS: its spectrum is printed in the manifest), exactly symmetric.
     """
-    J = np.array([float(v) for v in evaluate(list(jacobian), bindings, at_goal)]).reshape(jacobian.shape)
-    H = J.T @ model_hessian(z_goal, K, kappa) @ J
-    return (H + H.T) / 2
+    J = evaluate(list(jacobian), bindings, at_goal, digits=exact.DIGITS)
+    rows, cols = jacobian.shape
+    J = [[J[i * cols + j] for j in range(cols)] for i in range(rows)]
+    Hz = model_hessian(z_goal, K, kappa, rounded=False)
+    with mpmath.workdps(exact.DIGITS):
+        Jm = mpmath.matrix([[mpmath.mpf(v) for v in row] for row in J])
+        H = Jm.T * mpmath.matrix(Hz) * Jm
+        return [[(H[i, j] + H[j, i]) / 2 for j in range(cols)] for i in range(cols)]
 
 
-def model_hessian(z_goal, K, kappa) -> np.ndarray:
+def model_hessian(z_goal, K, kappa, rounded: bool = True):
     """Hess phi~(z*) = Hess phi_bar(z*) = diag(f'_i) K diag(f'_i) (+) diag(kappa), f'_i(z*_i) =
-    1 / sqrt(1 - z*_i^2) (Appendix A)."""
-    n = len(K)
-    fp = np.diag([1.0 / math.sqrt(1.0 - z_goal[i] ** 2) for i in range(n)])
-    Hz = np.zeros((len(z_goal), len(z_goal)))
-    Hz[:n, :n] = fp @ np.array(K) @ fp
-    Hz[n:, n:] = np.diag(kappa)
-    return Hz
+    1 / sqrt(1 - z*_i^2) (Appendix A): rows of doubles, each rounded once from `exact.DIGITS`
+    digits (rows of mpf with ``rounded=False``)."""
+    n, size = len(K), len(z_goal)
+    with mpmath.workdps(exact.DIGITS):
+        fp = [1 / mpmath.sqrt(1 - mpmath.mpf(z_goal[i]) ** 2) for i in range(n)]
+        Hz = [[mpmath.mpf(0)] * size for _ in range(size)]
+        for i in range(n):
+            for j in range(n):
+                Hz[i][j] = fp[i] * mpmath.mpf(K[i][j]) * fp[j]
+        for i in range(n, size):
+            Hz[i][i] = mpmath.mpf(kappa[i - n])
+        return exact.to_floats(Hz) if rounded else Hz

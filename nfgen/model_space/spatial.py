@@ -12,9 +12,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
 import sympy as sp
 
+from nfgen import exact
 from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.poses import h1_defined
 from nfgen.geometry.kinematics import h1, h2
@@ -44,9 +44,8 @@ def cone_section(alpha, rho: float, depth: float):
     its signed distance is >= rho: x cos a - z sin a >= rho for the left plane, so
     x >= z tan a + rho / cos a; likewise for the other three planes.
     """
-    a11, a12, a21, a22 = alpha
-    return (depth * math.tan(a11) + rho / math.cos(a11), depth * math.tan(a12) - rho / math.cos(a12),
-            depth * math.tan(a21) + rho / math.cos(a21), depth * math.tan(a22) - rho / math.cos(a22))
+    t, c = [exact.tan(a) for a in alpha], [exact.cos(a) for a in alpha]
+    return (depth * t[0] + rho / c[0], depth * t[1] - rho / c[1], depth * t[2] + rho / c[2], depth * t[3] - rho / c[3])
 
 
 def workspace(alpha, rho: float, delta_min: float, delta_max: float) -> WorkspaceFrame:
@@ -62,9 +61,8 @@ def workspace(alpha, rho: float, delta_min: float, delta_max: float) -> Workspac
 
 def minimum_depth(alpha, rho: float) -> float:
     """The depth below which W_rho is empty (the apex of the admissible cone)."""
-    a11, a12, a21, a22 = alpha
-    return max(rho * (1 / math.cos(a11) + 1 / math.cos(a12)) / (math.tan(a12) - math.tan(a11)),
-               rho * (1 / math.cos(a21) + 1 / math.cos(a22)) / (math.tan(a22) - math.tan(a21)))
+    t, c = [exact.tan(a) for a in alpha], [exact.cos(a) for a in alpha]
+    return max(rho * (1 / c[0] + 1 / c[1]) / (t[1] - t[0]), rho * (1 / c[2] + 1 / c[3]) / (t[3] - t[2]))
 
 
 def f1_inverse(w: WorkspaceFrame, x) -> sp.Matrix:
@@ -174,12 +172,12 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     if goal_inside:
         hessian = goal_hessian(jacobian, flat, dict(zip(q, spec.goal_q)), z_goal, ms.K, ms.kappa)
         model_metric = model_hessian(z_goal, ms.K, ms.kappa)
-        curvature = [float(v) for v in np.linalg.eigvalsh(hessian)]
+        curvature = exact.eigenvalues_symmetric(hessian)
     else:
-        hessian, curvature = np.full((len(q), len(q)), math.nan), [math.nan] * len(q)
-        model_metric = np.eye(len(q))
+        curvature = [math.nan] * len(q)
+        model_metric = tuple(tuple(float(i == j) for j in range(len(q))) for i in range(len(q)))
     maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
-                       body=geometry.body_points, A=cam.A, workspace=w, rho=geometry.rho,
+                       body=geometry.body_points, A=cam.A, A_inv=exact.to_floats(exact.inverse(cam.A)), workspace=w, rho=geometry.rho,
                        jacobian=jacobian,
                        model_metric=tuple(tuple(float(v) for v in row) for row in model_metric))
     return ModelSpace(kind="box_torus", y=geometry.y, z=z, image_bindings=(), image_space=(), model_bindings=bindings,

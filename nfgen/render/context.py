@@ -38,7 +38,8 @@ def header_lines(spec: Spec) -> list[str]:
     if spec.description:
         lines.append(f"Description: {' '.join(spec.description.split())}")
     lines += [f"spec sha256 (canonical form): {spec.sha256}",
-              "Do not edit by hand: change the spec and run `nfgen generate`."]
+              "Do not edit by hand: change the spec and run `nfgen generate`.",
+              "Interface (functions, return codes, manifest): docs/generated-api.md of nfgen."]
     return [comment_text(line) for line in lines]
 
 
@@ -117,7 +118,7 @@ def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict 
     sm = model.spatial
     body = np.array(sm.body, dtype=float)
     A = np.array(sm.A, dtype=float)
-    a_inv = np.linalg.inv(A)
+    a_inv = np.array(sm.A_inv, dtype=float)
     num = lambda v: repr(float(v))  # noqa: E731
     return {
         "n": len(body),

@@ -10,8 +10,7 @@ Hess phi(q*), the position command's rule, and the joint limits with their barri
 
 from __future__ import annotations
 
-import math
-
+from nfgen import exact
 from nfgen.derivation.functions import Derivation
 from nfgen.derivation.position_command import paper_entries
 from nfgen.model_space import ModelSpace
@@ -22,7 +21,7 @@ def _camera(spec: Spec, with_points: tuple | None, rho: float | None) -> dict:
     cam = spec.camera
     if spec.features is not None and spec.features.kind == "collinear_points":
         return {"l": list(spec.features.l), "alpha": [cam.alpha_min, cam.alpha_max],
-                "y_min": math.tan(cam.alpha_min), "y_max": math.tan(cam.alpha_max)}
+                "y_min": exact.tan(cam.alpha_min), "y_max": exact.tan(cam.alpha_max)}
     if cam is None:                     # joints measured directly
         return {}
     if with_points is not None:

@@ -10,9 +10,11 @@ import hashlib
 import json
 import math
 import re
+from fractions import Fraction
 
 import numpy as np
 
+from nfgen import exact
 from nfgen.errors import SpecError
 from nfgen.spec.kinds import CONFIGURATION_KINDS, FEATURE_KINDS
 from nfgen.spec.model import (
@@ -443,8 +445,8 @@ def _camera(r: Reader, node: Located, want: str, params: dict[str, float]):
         if not (alpha[0] < alpha[1] and alpha[2] < alpha[3]):
             r.fail(fov["alpha"].mark, "camera.fov.alpha", "expected alpha_11 < alpha_12 and alpha_21 < alpha_22",
                    "order the angles [alpha_11, alpha_12, alpha_21, alpha_22] as (left, right, bottom, top)")
-        u = sorted(fx * math.tan(a) + cx for a in alpha[:2])
-        v = sorted(fy * math.tan(a) + cy for a in alpha[2:])
+        u = sorted(fx * exact.tan(a) + cx for a in alpha[:2])
+        v = sorted(fy * exact.tan(a) + cy for a in alpha[2:])
         y_min, y_max = (u[0], v[0]), (u[1], v[1])
     else:
         if "y_min" not in fov or "y_max" not in fov:
@@ -455,8 +457,8 @@ def _camera(r: Reader, node: Located, want: str, params: dict[str, float]):
         if not (y_min[0] < y_max[0] and y_min[1] < y_max[1]):
             r.fail(fov["y_max"].mark, "camera.fov.y_max", "expected y_max > y_min in both coordinates",
                    "y_min is the lower-left corner of the image, y_max the upper-right")
-        ax = sorted(math.atan((u - cx) / fx) for u in (y_min[0], y_max[0]))
-        ay = sorted(math.atan((v - cy) / fy) for v in (y_min[1], y_max[1]))
+        ax = sorted(exact.atan((u - cx) / fx) for u in (y_min[0], y_max[0]))
+        ay = sorted(exact.atan((v - cy) / fy) for v in (y_min[1], y_max[1]))
         alpha = [ax[0], ax[1], ay[0], ay[1]]
     for i, axis in enumerate("xy"):
         if not alpha[2 * i + 1] - alpha[2 * i] >= MIN_FOV:
@@ -481,8 +483,8 @@ def _intrinsics(r: Reader, node: Located):
         sy = r.number(m["s_y"], "camera.intrinsics.s_y")
         th = r.number(m["theta"], "camera.intrinsics.theta", gt=0, lt=math.pi) if "theta" in m else math.pi / 2
         # (8), with cot(theta) in the skew entry (the printed cos(theta) agrees at theta = pi/2)
-        skew = 0.0 if th == math.pi / 2 else lam * ax / math.tan(th)
-        return ((-lam * ax, skew, sx), (0.0, -lam * ay / math.sin(th), sy), (0.0, 0.0, 1.0))
+        skew = 0.0 if th == math.pi / 2 else lam * ax / exact.tan(th)
+        return ((-lam * ax, skew, sx), (0.0, -lam * ay / exact.sin(th), sy), (0.0, 0.0, 1.0))
     m = r.mapping(node, "camera.intrinsics", ["fx", "fy", "cx", "cy"], ["skew"])  # the usual form
     fx = r.number(m["fx"], "camera.intrinsics.fx")
     fy = r.number(m["fy"], "camera.intrinsics.fy")
@@ -505,30 +507,44 @@ def _extrinsics(r: Reader, node: Located, params: dict[str, float]):
     if isinstance(node.value, dict) and "look_at" in node.value:
         m = r.mapping(node, "camera.extrinsics", ["look_at"])
         la = r.mapping(m["look_at"], "camera.extrinsics.look_at", ["eye", "target", "up"])
-        eye = np.array(r.numbers(la["eye"], "camera.extrinsics.look_at.eye", length=3))
-        target = np.array(r.numbers(la["target"], "camera.extrinsics.look_at.target", length=3))
-        up = np.array(r.numbers(la["up"], "camera.extrinsics.look_at.up", length=3))
-        z = target - eye
-        if np.linalg.norm(z) < 1e-9:
+        eye = r.numbers(la["eye"], "camera.extrinsics.look_at.eye", length=3)
+        target = r.numbers(la["target"], "camera.extrinsics.look_at.target", length=3)
+        up = r.numbers(la["up"], "camera.extrinsics.look_at.up", length=3)
+        z = [exact.rational(t) - exact.rational(e) for t, e in zip(target, eye)]
+        if exact.norm(z) < 1e-9:
             r.fail(la["target"].mark, "camera.extrinsics.look_at.target", "the target is at the eye",
                    "put the target in front of the camera")
-        z = z / np.linalg.norm(z)
-        y = -(up - (up @ z) * z)  # image y grows downwards, as pixel rows do
-        if np.linalg.norm(y) < 1e-9:
+        z = exact.unit(z)
+        along = exact.dot(up, z)
+        y = [-(exact.rational(u) - along * exact.rational(w)) for u, w in zip(up, z)]  # image y grows downwards, as pixel rows do
+        if exact.norm(y) < 1e-9:
             r.fail(la["up"].mark, "camera.extrinsics.look_at.up", "`up` is parallel to the viewing direction",
                    "choose an up vector that is not along target - eye")
-        y = y / np.linalg.norm(y)
-        x = np.cross(y, z)
-        R = np.array([x, y, z])  # rows: camera axes in world coordinates, so R = ^cR_w
-        H = np.eye(4)
-        H[:3, :3], H[:3, 3] = R, -R @ eye
+        y = exact.unit(y)
+        x = exact.cross(y, z)
+        R = [list(x), list(y), list(z)]  # rows: camera axes in world coordinates, so R = ^cR_w
+        t = exact.matmul(R, [[-v] for v in eye])
+        H = [R[i] + [t[i][0]] for i in range(3)] + [[0, 0, 0, 1]]
     else:
-        H = np.eye(4)
+        H = [[int(i == j) for j in range(4)] for i in range(4)]
         for t in _transforms(r, node, "camera.extrinsics", (), params, allow_joint=False):
-            H = H @ _numeric_elementary(t.kind, t.value.constant)
-    tiny = 1e-14 * max(1.0, float(np.abs(H[:3, 3]).max()))
-    H[np.abs(H) < tiny] = 0.0
-    return tuple(tuple(float(v) for v in row) for row in H)
+            H = exact.matmul(H, _exact_elementary(t.kind, t.value.constant))
+    H = [list(row) for row in exact.to_floats(H)]
+    tiny = 1e-14 * max(1.0, max(abs(H[i][3]) for i in range(3)))
+    return tuple(tuple(0.0 if abs(v) < tiny else v for v in row) for row in H)
+
+
+def _exact_elementary(kind: str, x: float):
+    """The 4x4 matrix of an elementary transform at x, its cos and sin rounded once (`exact`): the
+    camera's extrinsics are printed into the generated code, so they are the same on every machine."""
+    H = [[Fraction(int(i == j)) for j in range(4)] for i in range(4)]
+    if kind.startswith("trans_"):
+        H["xyz".index(kind[-1])][3] = exact.rational(x)
+        return H
+    c, s = exact.cos(x), exact.sin(x)
+    i, j = {"rot_x": (1, 2), "rot_y": (2, 0), "rot_z": (0, 1)}[kind]
+    H[i][i], H[i][j], H[j][i], H[j][j] = c, -s, s, c
+    return H
 
 
 def _numeric_elementary(kind: str, x) -> np.ndarray:
@@ -567,11 +583,11 @@ def _features(r: Reader, node: Located, want: list[str]):
     position = r.numbers(m["position"], "features.position", length=3)
     unit = []
     for key in ("direction", "normal"):
-        v = np.array(r.numbers(m[key], f"features.{key}", length=3))
-        if np.linalg.norm(v) < 1e-9:
+        v = r.numbers(m[key], f"features.{key}", length=3)
+        if exact.norm(v) < 1e-9:
             r.fail(m[key].mark, f"features.{key}", "expected a non-zero vector", "give a unit vector such as [0, 1, 0]")
-        unit.append(tuple(float(x) for x in v / np.linalg.norm(v)))
-    if abs(np.dot(unit[0], unit[1])) > 1 - 1e-6:
+        unit.append(exact.unit(v))
+    if abs(exact.dot(unit[0], unit[1])) > 1 - 1e-6:
         r.fail(m["direction"].mark, "features.direction", "the pointer direction is along the normal: its image "
                "angle is undefined where the pointer faces the camera", "make the direction tangent to the tip, e.g. [0, 1, 0]")
     return Pointer(position=tuple(map(float, position)), direction=unit[0], normal=unit[1])
@@ -798,11 +814,11 @@ def _body(r: Reader, node: Located, path: str, planar: bool, motor: bool):
     consistent = r.boolean(m["consistent"], f"{path}.consistent", fix="write `consistent: false` to accept an "
                            "identified tensor that breaks the triangle inequality") if "consistent" in m else True
     ixx, iyy, izz, ixy, iyz, ixz = inertia
-    tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    moments = np.linalg.eigvalsh(tensor)
-    tolerance = 1e-12 * max(1e-300, float(np.abs(moments).max()))
-    # with mass: three positive moments; massless: none negative
-    definite = moments.min() > tolerance if mass > 0 else moments.min() >= -tolerance
+    tensor = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]
+    moments = exact.eigenvalues_symmetric(tensor)
+    # with mass: three positive moments; massless: none negative (decided exactly, so an
+    # ill-conditioned but definite tensor such as a thin rod's passes on every machine)
+    definite = exact.is_positive_definite(tensor, semi=mass == 0)
     if mass > 0 or any(v != 0.0 for v in inertia):
         if not definite:
             r.fail(m["inertia"].mark, f"{path}.inertia",
@@ -858,11 +874,11 @@ def _gain(r: Reader, node: Located, path: str, n: int | None):
         raise Invalid(path)
     if node.value and isinstance(node.value[0].value, list):
         rows = r.matrix(node, path, n, n)
-        mat = np.array(rows, dtype=float)
-        if not np.allclose(mat, mat.T, rtol=0, atol=1e-12 * max(1.0, np.abs(mat).max())):
+        if any(rows[i][j] != rows[j][i] for i in range(n) for j in range(i)):
             r.fail(node.mark, path, "expected a symmetric matrix", "make the matrix equal to its transpose")
-        if np.linalg.eigvalsh(mat).min() <= 0:
-            r.fail(node.mark, path, f"expected a positive definite matrix, smallest eigenvalue {np.linalg.eigvalsh(mat).min():.3g}",
+        if not exact.is_positive_definite(rows):
+            r.fail(node.mark, path, f"expected a positive definite matrix, smallest eigenvalue "
+                   f"{exact.eigenvalues_symmetric(rows)[0]:.3g}",
                    "use positive diagonal gains or a matrix with positive eigenvalues")
         return tuple(tuple(float(v) for v in row) for row in rows)
     diag = r.numbers(node, path, length=n, gt=0.0)
