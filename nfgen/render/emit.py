@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 from functools import lru_cache
-from pathlib import Path
 
 import jinja2
 
@@ -15,7 +14,6 @@ from nfgen.render.context import manifest
 from nfgen.render.targets import DEFAULT_TARGETS, TARGETS as REGISTRY
 from nfgen.spec.model import Spec
 
-TEMPLATES = Path(__file__).parent / "templates"
 #: The names of the default targets (python and c; python-batch on request).
 TARGETS = DEFAULT_TARGETS
 
@@ -27,7 +25,8 @@ def _to_json(value) -> str:
 @lru_cache(maxsize=1)
 def environment() -> jinja2.Environment:
     env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        # package data (a wheel ships them: pyproject's package-data), never a path of the checkout
+        loader=jinja2.PackageLoader("nfgen.render", "templates"),
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,

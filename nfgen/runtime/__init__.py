@@ -14,11 +14,12 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
+from importlib import resources
 
 from nfgen.runtime.settings import POSE, PoseSettings
 
-C_DIR = Path(__file__).parent / "c"
+#: The C sources, read as package data (a wheel ships them: pyproject's package-data).
+C_DIR = resources.files("nfgen.runtime") / "c"
 _REQUIRES = re.compile(r"/\* requires:([a-z0-9_ ]*)\*/\n")
 _TOKEN = re.compile(r"\bNFR_[A-Z0-9_]+\b")
 
@@ -35,12 +36,15 @@ class Routine:
 @lru_cache(maxsize=None)
 def routines() -> dict[str, Routine]:
     out = {}
-    for path in sorted(C_DIR.glob("*.c")):
+    for path in sorted((p for p in C_DIR.iterdir() if p.name.endswith(".c")), key=lambda p: p.name):
         text = path.read_text(encoding="ascii")
         match = _REQUIRES.match(text)
         if match is None:
             raise RuntimeError(f"{path}: the first line must be /* requires: ... */")
-        out[path.stem] = Routine(path.stem, tuple(match.group(1).split()), text[match.end():])
+        name = path.name[:-2]
+        out[name] = Routine(name, tuple(match.group(1).split()), text[match.end():])
+    if not out:
+        raise RuntimeError(f"no runtime C sources in {C_DIR}: the package is incomplete (reinstall nfgen)")
     for r in out.values():
         for dep in r.requires:
             if dep not in out:
