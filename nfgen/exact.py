@@ -22,6 +22,7 @@ the spec's numbers.  docs/spec.md ("Reproducible output") states the guarantee.
 from __future__ import annotations
 
 from fractions import Fraction
+from itertools import combinations
 
 import mpmath
 
@@ -137,7 +138,6 @@ def is_positive_definite(rows, semi: bool = False) -> bool:
     if semi:
         # semi-definite: every principal minor >= 0 (the leading ones are not enough)
         n = len(rows)
-        from itertools import combinations
         return all(_determinant([[rows[i][j] for j in idx] for i in idx]) >= 0
                    for k in range(1, n + 1) for idx in combinations(range(n), k))
     a = [[rational(x) for x in row] for row in rows]
