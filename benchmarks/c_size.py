@@ -1,4 +1,4 @@
-"""The generated C's size: every kernel lowered together (the committed form, `kernel.lower_family`)
+"""The generated C's size: every kernel lowered together (the committed form, `family.lower_family`)
 against every kernel lowered on its own (each public function a straight-line program of its own,
 as before issue 11's item 6), for each committed spec; and the object code gcc -O2 makes of each.
 
@@ -17,7 +17,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from nfgen.derivation.functions import definitions, derive
-from nfgen.derivation.kernel import clear_layer_cache, lower
+from nfgen.derivation.lowering import clear_layer_cache, lower
 from nfgen.pipeline import build_problem
 from nfgen.render import render_files
 from nfgen.spec import load_spec

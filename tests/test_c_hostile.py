@@ -198,7 +198,7 @@ def test_fast_math_still_refuses_non_finite_inputs(generated, tmp_path, compiler
 def test_every_non_finite_entry_is_refused_at_a_point_of_d(generated, tmp_path, rng, flags):
     """From a valid input at a point of D, each entry of each input in turn made NaN, +inf and
     -inf: every function refuses with NONFINITE and NaN outputs (a predicate: false).  An entry
-    that a family member's guards refuse is not tested before them (kernel._covered): this holds
+    that a family member's guards refuse is not tested before them (guards.covered_entries): this holds
     the guards and the refusal path to the contract, and -ffast-math to its full tests."""
     name, directory, manifest = generated
     py = load_python(directory / f"{name}.py", f"{name}_entries")

@@ -1,4 +1,4 @@
-"""Kernels lowered together (`kernel.lower_family`, the C target's one function per spec):
+"""Kernels lowered together (`family.lower_family`, the C target's one function per spec):
 each member computes what it computes lowered alone, the family's own order computes the same
 for every member, symbols two members read differently are renamed apart, the guards keep each
 member's order between errors, no division comes ahead of a member's own guard, and the C
@@ -13,8 +13,9 @@ import pytest
 import sympy as sp
 
 from nfgen.derivation.functions import definitions, derive
-from nfgen.derivation.kernel import (Arg, Check, FunctionDef, Guard, Let, Store, _merged_checks, _operations,
-                                     clear_layer_cache, lower, lower_family)
+from nfgen.derivation.family import lower_family, merged_checks
+from nfgen.derivation.ir import Arg, Check, FunctionDef, Guard, Let, Store
+from nfgen.derivation.lowering import clear_layer_cache, lower, operations
 from nfgen.pipeline import build_problem
 from nfgen.printing import PythonPrinter
 from nfgen.spec import load_spec
@@ -122,7 +123,7 @@ def test_symbols_two_members_read_differently_are_renamed_apart():
 def test_an_input_named_as_another_members_intermediate_is_never_read_for_it():
     """``b`` defines s = q0 + 1; ``a`` reads s as an input and computes q0 + 1 from its own q0 too.
     They share the name s (what both compute from s is lowered once), yet a's q0 + 1 is not read
-    as its input s (`_lowered_layers` never matches a definition another member reads as an
+    as its input s (`lowered_layers` never matches a definition another member reads as an
     input); ``c`` reads r, which ``b`` defines as a plain copy of q0 (lowering would make it an
     alias): c's r is renamed apart instead."""
     r = sp.Symbol("r", real=True)
@@ -202,16 +203,16 @@ def test_a_division_is_proved_defined_only_by_sums_and_roots_of_what_the_guards_
     proved: 1/x without the guard, 1/sqrt(a^2 + b^2) (zero at a = b = 0), 1/(x y) with x, y > 0 (a
     product of positive doubles may underflow to 0), 1/x^2 and 1/x^(3/2) (the same), sqrt(x - 1),
     asin(x)."""
-    from nfgen.derivation.kernel import _defined_where
+    from nfgen.derivation.guards import defined_where
     a, b, x, y, t = sp.symbols("a b x y t", real=True)
     facts = frozenset({x, y})
     definitions = {t: a ** 2 + x}
     for expr in (1 / x, 1 / sp.sqrt(x), 1 / sp.sqrt(a ** 2 + x), sp.log(x), 1 / t, sp.sqrt(a ** 2 + b ** 2), q0 + 1):
-        assert _defined_where(expr, facts, definitions), expr
-    assert not _defined_where(1 / x, frozenset(), definitions)
+        assert defined_where(expr, facts, definitions), expr
+    assert not defined_where(1 / x, frozenset(), definitions)
     for expr in (1 / sp.sqrt(a ** 2 + b ** 2), 1 / (x * y), 1 / x ** 2, x ** sp.Rational(-3, 2), 1 / (t * x),
                  1 / sp.sqrt(x ** sp.Rational(3, 2)), sp.sqrt(x - 1), sp.asin(x)):
-        assert not _defined_where(expr, facts, definitions), expr
+        assert not defined_where(expr, facts, definitions), expr
 
 
 def test_merged_guards_keep_every_members_order_between_errors():
@@ -224,7 +225,7 @@ def test_merged_guards_keep_every_members_order_between_errors():
     e = Check((sp.Symbol("a", real=True),), "NOT_VISIBLE")          # the conditions of a, another error
     orders = [(a, b, c), (b, d), (a, d, c), (e, a), (c, b), (v, a, w, b), (w, c, v)]
     fns = [FunctionDef(f"f{i}", "", (), (), order, ()) for i, order in enumerate(orders)]
-    merged = _merged_checks(fns)
+    merged = merged_checks(fns)
     def runs(checks):
         return [k.error for j, k in enumerate(checks) if j == 0 or checks[j - 1].error != k.error]
 
@@ -285,7 +286,7 @@ def test_each_member_holds_the_family_steps_it_needs(buehler):
     for name, kernel in members.items():
         mine = [step for tags, step in family.steps if name in tags]
         assert len(kernel.steps) == len(mine), name
-        assert _operations(kernel.steps) == _operations(mine) == kernel.ops, name
+        assert operations(kernel.steps) == operations(mine) == kernel.ops, name
         if name in ("camera_map", "camera_jacobian", "model_map", "nf", "nf_gradient", "in_domain", "mass_matrix"):
             # functions of q, whose names the family keeps (`_apart`): the very same steps
             assert {key(s) for s in kernel.steps} == {key(s) for s in mine}, name
@@ -338,12 +339,14 @@ def test_an_entry_is_left_to_the_guards_only_where_they_refuse_every_non_finite_
 
 
 def _guard_order_faults(family) -> list:
-    """Each member's steps in the family's order against its own kernel's (`kernel.own_steps`,
+    """Each member's steps in the family's order against its own kernel's (`family.own_steps`,
     each definition just before its first guard or store that needs it): a division,
     root or logarithm the family computes for a member after fewer of its guards than its own
-    kernel does, and not proved defined by the guards passed (`_defined_where`); and a symbol a
+    kernel does, and not proved defined by the guards passed (`defined_where`); and a symbol a
     member reads before the family has defined it for the member (or unpacked it)."""
-    from nfgen.derivation.kernel import _defined_where, _partial, own_steps, step_reads
+    from nfgen.derivation.family import own_steps
+    from nfgen.derivation.guards import _partial, defined_where
+    from nfgen.derivation.ir import step_reads
     faults = []
     for m in family.members:
         before, passed = {}, 0
@@ -366,7 +369,7 @@ def _guard_order_faults(family) -> list:
                 known.add(step.symbol)
                 values[step.symbol] = step.expr
                 if (_partial(step.expr) and before[step.symbol, step.expr] > passed
-                        and not _defined_where(step.expr, frozenset(facts), values)):
+                        and not defined_where(step.expr, frozenset(facts), values)):
                     faults.append((m, "computed ahead of its own guards", str(step.symbol)))
     return faults
 

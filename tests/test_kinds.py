@@ -25,7 +25,7 @@ def test_a_composite_that_calls_an_unknown_kernel_fails_at_generation():
 
     from nfgen.derivation.composites import Composite
     from nfgen.derivation.functions import Derivation
-    from nfgen.derivation.kernel import Arg
+    from nfgen.derivation.ir import Arg
 
     y = Arg("y", (8,))
     with pytest.raises(ValueError, match="pose_to_modell"):

@@ -1,5 +1,5 @@
 """Table-driven unit tests of the printers (precedence, integer and half-integer powers, the pow
-fallback), of `kernel.lower` (no temporary before its guard, guards in order, an empty domain
+fallback), of `lowering.lower` (no temporary before its guard, guards in order, an empty domain
 refused), of `symbolic.total_jacobian` (against SymPy's derivative of the inlined form), of
 `matmul` (against SymPy's products) and of `read_roots`."""
 
@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from nfgen.derivation.kernel import Arg, Check, FunctionDef, Guard, Let, Store, lower, step_exprs
+from nfgen.derivation.ir import Arg, Check, FunctionDef, Guard, Let, Store, step_exprs
+from nfgen.derivation.lowering import lower
 from nfgen.derivation.op_count import count_ops
 from nfgen.errors import DerivationError
 from nfgen.harness import compile_shared
@@ -195,8 +196,8 @@ def _random_expression(rng, depth=3):
 @pytest.fixture(scope="module")
 def kernel_expressions():
     """Every expression of the Buehler arm's kernel steps (as the printers get them: renamed by
-    `kernel._renumber` without re-evaluation), and 120 random expressions."""
-    from nfgen.derivation import derive, kernel
+    `lowering.renumber` without re-evaluation), and 120 random expressions."""
+    from nfgen.derivation import derive
     from nfgen.pipeline import build_problem
     from nfgen.spec import load_spec
 
@@ -262,13 +263,13 @@ def test_ordered_terms_are_sympys(kernel_expressions):
 
 
 def test_renaming_without_evaluation_prints_as_renaming_with_it(kernel_expressions):
-    """`kernel._renamed` (the renumbering of temporaries, rebuilt without SymPy's evaluation) prints
+    """`ir.renamed_expr` (the renumbering of temporaries, rebuilt without SymPy's evaluation) prints
     every step of the Buehler arm's kernels, in every target, exactly as the renamed expression
     SymPy would build (``xreplace``): the printers sort sums, products and Min/Max arguments for
     themselves.  The renaming reverses the names' order, so every sum and product whose order
     depends on them is resorted.  On random expressions, where SymPy's evaluation may rewrite a
     renamed argument (cos(r1 - r2) as cos(r2 - r1)), the two take the same values."""
-    from nfgen.derivation.kernel import _renamed
+    from nfgen.derivation.ir import renamed_expr
 
     a, b, c = sp.symbols("a b c", real=True)
     steps, random = kernel_expressions[:-120], kernel_expressions[-120:]
@@ -278,10 +279,10 @@ def test_renaming_without_evaluation_prints_as_renaming_with_it(kernel_expressio
     memo: dict = {}
     for printer in (CPrinter(), PythonPrinter(), BatchPrinter()):
         mismatched = [e for e in steps
-                      if printer.doprint(_renamed(e, rename, memo)) != printer.doprint(e.xreplace(rename))]
+                      if printer.doprint(renamed_expr(e, rename, memo)) != printer.doprint(e.xreplace(rename))]
         assert not mismatched, mismatched[:3]
     rng = np.random.default_rng(3)
     for e in random:
         at = {r: sp.Float(rng.uniform(-2, 2)) for r in rename.values()}
-        got, want = complex(_renamed(e, rename, memo).xreplace(at)), complex(e.xreplace(rename).xreplace(at))
+        got, want = complex(renamed_expr(e, rename, memo).xreplace(at)), complex(e.xreplace(rename).xreplace(at))
         assert abs(got - want) <= 1e-12 * (1 + abs(want)), e

@@ -2,6 +2,6 @@
 into `Kernel`s (straight-line code with domain guards) that the printers turn into text."""
 
 from nfgen.derivation.functions import derive
-from nfgen.derivation.kernel import Arg, Guard, Kernel, Let, Store
+from nfgen.derivation.ir import Arg, Guard, Kernel, Let, Store
 
 __all__ = ["Arg", "Guard", "Kernel", "Let", "Store", "derive"]

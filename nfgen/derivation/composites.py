@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from nfgen.derivation.kernel import Arg
+from nfgen.derivation.ir import Arg
 from nfgen.runtime.settings import PoseSettings
 
 

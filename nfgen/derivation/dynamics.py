@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from nfgen.derivation.composites import Composite
 from nfgen.derivation.functions import _checks, fn
-from nfgen.derivation.kernel import Arg
+from nfgen.derivation.ir import Arg
 from nfgen.dynamics import Plant
 
 

@@ -1,7 +1,7 @@
 """The generated functions of the contract, as symbolic expressions (Section 4).
 
 Each function is written through the paper's named intermediates: y = c(q), z = g(y), and the
-model space's own (the collar gaps), which `kernel.lower` keeps as atoms.  Derivatives follow
+model space's own (the collar gaps), which `lowering.lower` keeps as atoms.  Derivatives follow
 the structure the paper gives, each factor from its own small expression:
 D_q phi^T = Dc^T Dg^T Dphi~^T (Section 4), with Dc the Jacobian of the camera map alone and
 Dphi~ the gradient of the model NF alone; the composition is a matrix product.
@@ -15,7 +15,9 @@ import sympy as sp
 
 from nfgen import exact
 from nfgen.derivation.composites import Composite
-from nfgen.derivation.kernel import Arg, Check, Family, FunctionDef, Kernel, clear_layer_cache, lower, lower_family
+from nfgen.derivation.family import Family, lower_family
+from nfgen.derivation.ir import Arg, Check, FunctionDef, Kernel
+from nfgen.derivation.lowering import clear_layer_cache, lower
 from nfgen.dynamics import build_plant
 from nfgen.geometry import Geometry
 from nfgen.model_space import ModelSpace
@@ -220,7 +222,7 @@ def image_chart(geometry: Geometry, model: ModelSpace) -> Chart:
 def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     """The contract's functions (Section 4) lowered (`lowered`), with the composites built on them."""
     defs, composites, plant = definitions(spec, geometry, model)
-    clear_layer_cache()          # the kernels share their layers' lowering (kernel._lowered_layers)
+    clear_layer_cache()          # the kernels share their layers' lowering (lowering.lowered_layers)
     try:
         kernels, families = lowered(defs)
     finally:
@@ -294,7 +296,7 @@ FAMILY = "kernels"
 
 def lowered(defs) -> tuple[tuple[Kernel, ...], tuple[Family, ...]]:
     """The kernels of ``defs`` (in their order) and the families they are lowered in: every
-    kernel with one output or a truth value lowered together (`kernel.lower_family`), so the C
+    kernel with one output or a truth value lowered together (`family.lower_family`), so the C
     target prints what they share once; a kernel with more than one output on its own."""
     together = [d for d in defs if len(d.outputs) <= 1]
     if len(together) < 2:

@@ -14,7 +14,7 @@ import sympy as sp
 from nfgen.derivation.composites import Composite
 from nfgen.derivation.functions import (Chart, _checks, _column, _matrix, domain_of_q, fn, nf_of_q,
                                         phi_bar_gradient_of_q)
-from nfgen.derivation.kernel import Arg
+from nfgen.derivation.ir import Arg
 from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.kinematics import body_twist_derivatives, pose_wrench
 from nfgen.model_space import ModelSpace

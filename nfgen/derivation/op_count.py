@@ -1,7 +1,7 @@
 """Operation counts of kernel expressions: SymPy's `count_ops`, the same numbers, faster.
 
 The manifest reports each function's operations as the sum of `sympy.count_ops` over its
-steps, and `kernel.lower` sizes each intermediate's expansion by it.  SymPy's version spends two
+steps, and `lowering.lower` sizes each intermediate's expansion by it.  SymPy's version spends two
 thirds of its time in `fraction`, which builds the numerator and denominator of every product as
 new products (each flattened, its assumptions asked), and the rest adding up its count as a
 symbolic sum (ADD + 2*MUL + ...).  `count_ops` here follows SymPy's rules node by node (its

@@ -11,7 +11,7 @@ number k, one rounding, whose sign is the exact sign of x + k (a sum of two doub
 only when it is zero), so the printed comparison accepts exactly the doubles the condition does,
 NaN refused as before.  Where one symbol has two lower (or upper) bounds in one guard, the tighter
 is the test: the guard's conditions share one error.  The kernel's facts (the sign analysis of
-`kernel._defined_where`) stay the guard's own conditions.
+`guards.defined_where`) stay the guard's own conditions.
 """
 
 from __future__ import annotations

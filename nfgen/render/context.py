@@ -16,7 +16,8 @@ import nfgen
 from nfgen.derivation import Guard, Kernel, Let, Store
 from nfgen.derivation.composites import Composite, pose_from_points_ops
 from nfgen.derivation.functions import Derivation
-from nfgen.derivation.kernel import ERRORS, RECOVERED, Family, step_reads
+from nfgen.derivation.family import Family
+from nfgen.derivation.ir import ERRORS, RECOVERED, step_reads
 from nfgen.runtime import closure, paste
 from nfgen.runtime.settings import POSE
 from nfgen.derivation.position_command import POSITION_COMMAND, position_step_size
@@ -152,13 +153,13 @@ def _mask(members, bits: dict[str, int]) -> str | None:
 
 
 def family_context(family: Family, derivation: Derivation, printer, prefix: str, upper: str) -> dict:
-    """One C function computing every member of ``family`` (`kernel.Family`): the inputs any
+    """One C function computing every member of ``family`` (`family.Family`): the inputs any
     member takes, ``out`` (n doubles, the requested member's output), and ``want``, the member's
     bit; each run of steps the same members need is one block, tested against ``want`` unless
     all members need it.  A temporary that a tested block defines and a later block reads is
     declared first (``shared``, zero until its block runs; a block that reads it runs only where
     the one that defines it ran), as is one the family defines twice (for disjoint members,
-    `kernel._after_own_guards`); every other one is a `const double` where it is computed."""
+    `guards.after_own_guards`); every other one is a `const double` where it is computed."""
     bits = {m: 1 << i for i, m in enumerate(family.members)}
     kernels = {k.name: k for k in derivation.kernels}
     tagged = [(members, s, f"{a}[{i}]") for s, a, i, members in family.unpack]
@@ -173,7 +174,7 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
             defined_in[step.symbol] = b
         elif isinstance(step, sp.Symbol) and mask is not None:
             defined_in[step] = b
-    # (an input entry one member reads is defined by another, `kernel._apart`: counted as a definition)
+    # (an input entry one member reads is defined by another, `family._apart`: counted as a definition)
     definitions = Counter(step if isinstance(step, sp.Symbol) else step.symbol for _, step, _ in tagged
                           if isinstance(step, (Let, sp.Symbol)))
     shared = {sym for sym, n in definitions.items() if n > 1}
@@ -222,7 +223,7 @@ def family_context(family: Family, derivation: Derivation, printer, prefix: str,
 
 def _input_tests(a, takers, family: Family, bits: dict, prefix: str) -> list[dict]:
     """The finiteness tests of input ``a`` where IEEE comparisons hold: for each set of its
-    entries that some of its ``takers`` leave to their guards (`kernel._covered`), the test of
+    entries that some of its ``takers`` leave to their guards (`guards.covered_entries`), the test of
     the other entries ({"mask": where those members are wanted, None for every member; "refused":
     the C test that fails for a non-finite one, by runs of consecutive entries})."""
     covered = dict(family.covered)
