@@ -1,0 +1,73 @@
+"""The `goal` and `controller` sections: q*, the gains of (12) and (13), gravity compensation
+(docs/spec.md, "`goal` and `controller`")."""
+
+from __future__ import annotations
+
+from nfgen import exact
+from nfgen.spec.model import Controller
+from nfgen.spec.reader import Invalid, Reader
+from nfgen.spec.source import Located
+from nfgen.spec.validate.configuration import MIN_STEP
+from nfgen.spec.validate.parameters import identity_matrix
+
+
+def read_goal(r: Reader, node: Located, nq: int | None) -> tuple[float, ...]:
+    m = r.mapping(node, "goal", ["q"])
+    q = r.numbers(m["q"], "goal.q", length=nq)
+    return tuple(float(v) for v in q)
+
+
+def read_controller(r: Reader, node: Located, nq: int | None) -> Controller:
+    m = r.mapping(node, "controller", ["Kd"], ["metric", "step", "Kp", "gravity_compensation"])
+    kd = read_gain(r, m["Kd"], "controller.Kd", nq)
+    metric = read_gain(r, m["metric"], "controller.metric", nq) if "metric" in m else None
+    step = r.number(m["step"], "controller.step", ge=MIN_STEP, what="a step size alpha",
+                    fix=f"choose alpha between {MIN_STEP:g} and 2, e.g. 0.5") if "step" in m else None
+    kp = r.number(m["Kp"], "controller.Kp", gt=0.0, what="a positive potential gain Kp",
+                  fix="give Kp in the plant's energy units (N m for an arm), e.g. 1.0") if "Kp" in m else 1.0
+    compensate = r.boolean(m["gravity_compensation"], "controller.gravity_compensation",
+                           fix="write `gravity_compensation: true` or `false`") if "gravity_compensation" in m else False
+    if kd is None or nq is None:
+        raise Invalid("controller")
+    return Controller(Kd=kd, metric=metric or identity_matrix(nq), step=None if step is None else float(step),
+                      Kp=float(kp), gravity_compensation=compensate)
+
+
+def refuse_uncompensated(r: Reader, top, dynamics) -> None:
+    """u adds g(q) only where the spec gives the plant's gravity."""
+    if dynamics is None or dynamics.gravity is None:
+        node = top["controller"].value["gravity_compensation"]
+        r.fail(node.mark, "controller.gravity_compensation",
+               "gravity compensation needs the plant's gravity torque g(q), and the spec gives no `dynamics.gravity`",
+               "add `dynamics:` with the links' masses and `gravity: [0, 0, -9.81]`, or remove gravity_compensation")
+
+
+def read_gain(r: Reader, node: Located, path: str, n: int | None):
+    """A positive scalar, a positive vector (diagonal) or a symmetric positive definite matrix."""
+    if n is None:
+        return None
+    if not isinstance(node.value, list):
+        g = r.number(node, path, gt=0.0, what="a positive gain")
+        return tuple(tuple(float(g) if i == j else 0.0 for j in range(n)) for i in range(n))
+    kinds = [isinstance(item.value, list) for item in node.value]
+    if kinds and 0 < sum(kinds) < len(kinds):
+        # a matrix is all rows, a diagonal all numbers: point at the entries that are neither
+        rows_win = sum(kinds) * 2 > len(kinds)
+        for i, is_row in enumerate(kinds):
+            if is_row != rows_win:
+                r.note(node.value[i].mark, f"{path}[{i}]",
+                       f"expected {'a row of numbers' if rows_win else 'a number'} like the other entries "
+                       f"({'a matrix written as rows' if rows_win else 'the diagonal of the gain'}), got a "
+                       f"{node.value[i].kind}", "write every entry the same way: all numbers, or all rows")
+        raise Invalid(path)
+    if node.value and isinstance(node.value[0].value, list):
+        rows = r.matrix(node, path, n, n)
+        if any(rows[i][j] != rows[j][i] for i in range(n) for j in range(i)):
+            r.fail(node.mark, path, "expected a symmetric matrix", "make the matrix equal to its transpose")
+        if not exact.is_positive_definite(rows):
+            r.fail(node.mark, path, f"expected a positive definite matrix, smallest eigenvalue "
+                   f"{exact.eigenvalues_symmetric(rows)[0]:.3g}",
+                   "use positive diagonal gains or a matrix with positive eigenvalues")
+        return tuple(tuple(float(v) for v in row) for row in rows)
+    diag = r.numbers(node, path, length=n, gt=0.0)
+    return tuple(tuple(float(diag[i]) if i == j else 0.0 for j in range(n)) for i in range(n))
