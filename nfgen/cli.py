@@ -14,8 +14,7 @@ from nfgen import __version__
 from nfgen.errors import NfgenError, UsageError
 from nfgen.output import check_destination, diff_tree, write_tree
 from nfgen.pipeline import generate_file
-from nfgen.render.emit import TARGETS
-from nfgen.render.targets import TARGETS as TARGET_REGISTRY
+from nfgen.render.targets import DEFAULT_TARGETS, TARGETS as TARGET_REGISTRY
 from nfgen.spec import load_spec
 from nfgen.simulate.scenarios import SCENARIOS
 
@@ -32,7 +31,7 @@ def _parser() -> argparse.ArgumentParser:
                    "with several specs, DIR/<name>/)")
     g.add_argument("--target", action="append", choices=list(TARGET_REGISTRY),
                    help="; ".join(f"{t.name}: {t.doc}" for t in TARGET_REGISTRY.values()) +
-                   f" (default {' and '.join(TARGETS)}; repeat for several)")
+                   f" (default {' and '.join(DEFAULT_TARGETS)}; repeat for several)")
 
     c = sub.add_parser("check", help="compare generated files on disk with a fresh generation")
     c.add_argument("specs", nargs="+", metavar="SPEC")
@@ -109,7 +108,7 @@ def _derive(path: str, targets: tuple) -> tuple:
 def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
     """Everything in memory first: one bad spec among several writes nothing at all.  Several
     specs are derived side by side, one process per core; the results keep the specs' order."""
-    targets = tuple(args.target) if args.target else TARGETS
+    targets = tuple(args.target) if args.target else DEFAULT_TARGETS
     progress = sys.stderr.isatty()   # a line per spec on a terminal; logs stay clean
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     workers = min(len(args.specs), cores)

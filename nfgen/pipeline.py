@@ -18,7 +18,7 @@ from nfgen.geometry import Geometry, build_geometry
 from nfgen.model_space import ModelSpace, build_model_space
 from nfgen.model_space.domain import safe_set
 from nfgen.render import render_files
-from nfgen.render.emit import TARGETS
+from nfgen.render.targets import DEFAULT_TARGETS
 from nfgen.spec import Spec, load_spec
 from nfgen.symbolic import evaluate
 
@@ -60,7 +60,7 @@ def build_problem(spec: Spec) -> Problem:
         geometry = build_geometry(spec)
         model = build_model_space(spec, geometry)
         check_goal(spec, geometry, model)
-        if model.spatial is not None:
+        if model.pose_chart is not None:
             position_step_size(spec)             # alpha < 2, or the command cannot settle (Section 5.3)
         return Problem(spec, geometry, model, goal_warnings(spec, model))
 
@@ -105,7 +105,7 @@ def check_goal(spec: Spec, geometry: Geometry, model: ModelSpace) -> None:
                     "facing it and clear of the collars (e.g. with the features near the image centre)")
 
 
-def generate(spec: Spec, targets=TARGETS, warnings: list | None = None) -> dict[str, str]:
+def generate(spec: Spec, targets=DEFAULT_TARGETS, warnings: list | None = None) -> dict[str, str]:
     """File name -> text of everything generated for ``spec``; its warnings go to ``warnings``."""
     problem = build_problem(spec)
     if warnings is not None:
@@ -113,7 +113,7 @@ def generate(spec: Spec, targets=TARGETS, warnings: list | None = None) -> dict[
     return generate_problem(problem, targets)
 
 
-def generate_problem(problem: Problem, targets=TARGETS) -> dict[str, str]:
+def generate_problem(problem: Problem, targets=DEFAULT_TARGETS) -> dict[str, str]:
     """File name -> text of everything generated for a built problem (the derivation and render
     stages), for callers that keep the problem (`nfgen bench` builds its peers from it)."""
     spec = problem.spec
@@ -126,7 +126,7 @@ def generate_problem(problem: Problem, targets=TARGETS) -> dict[str, str]:
         return render_files(spec, derivation, problem.model, targets)
 
 
-def generate_file(path, targets=TARGETS, warnings: list | None = None) -> tuple[Spec, dict[str, str]]:
+def generate_file(path, targets=DEFAULT_TARGETS, warnings: list | None = None) -> tuple[Spec, dict[str, str]]:
     spec = load_spec(path)
     return spec, generate(spec, targets, warnings)
 

@@ -252,10 +252,10 @@ def test_no_division_by_zero_at_the_apex_of_the_workspace(tmp_path, name):
     """Example 3's x_1 and x_2 divide by the width and height of W at the depth T_z, which vanish
     at the apex of its cone (below delta_min, so outside D): the functions of the pose (and the
     free body's of q, its chart) must refuse such a depth before they divide
-    (model_space.spatial.beyond_apex).  At the 201 doubles around each apex depth (of the width,
+    (model_space.pose_chart.beyond_apex).  At the 201 doubles around each apex depth (of the width,
     of the height), under UBSan's float-divide-by-zero, none divides by zero (both bodies' did
     without that test)."""
-    from nfgen.model_space.spatial import workspace
+    from nfgen.model_space.pose_chart import workspace
     from nfgen.spec import load_spec
     from nfgen.pipeline import build_problem
     directory = ROOT / "generated" / name

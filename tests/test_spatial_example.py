@@ -330,7 +330,7 @@ def test_jacobians_and_nf_gradient_against_finite_differences_and_casadi(example
     name, py, c, _ = example
     problem = problem_of(name)
     g, model = problem.geometry, problem.model
-    from_q = tuple(b for layer in model.spatial.from_q for b in layer)
+    from_q = tuple(b for layer in model.pose_chart.from_q for b in layer)
     cam = jacobian_function(casadi_function("c", [("q", g.q)], list(g.y), bindings=g.q_bindings))
     fh = jacobian_function(casadi_function("fh", [("q", g.q)], list(model.z), bindings=from_q))
     # phi(q) = sigma(phi_bar + beta(q)) with beta from the manifest (docs/spec.md), differentiated by CasADi

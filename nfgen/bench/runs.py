@@ -17,7 +17,7 @@ from nfgen.harness import load_python, sample_domain
 from nfgen.pipeline import build_problem, generate_problem
 from nfgen.spec import load_spec
 
-TARGETS = ("python", "c", "python-batch")
+BENCH_TARGETS = ("python", "c", "python-batch")
 FUNCTIONS = ("nf", "nf_gradient", "control")
 NOISE = 0.3    # pixels, on the images c^-1 is timed on
 
@@ -26,7 +26,7 @@ def bench_spec(path: Path, options, progress=None) -> tuple[list[dict], str, flo
     """(rows, spec name, seconds of CPU to derive and render the spec's targets)."""
     started = time.process_time()
     problem = build_problem(load_spec(path))
-    files = generate_problem(problem, TARGETS)
+    files = generate_problem(problem, BENCH_TARGETS)
     codegen = time.process_time() - started
     name = problem.spec.name
     from nfgen.peers.casadi_peer import fair_peer, formulations
@@ -43,7 +43,7 @@ def bench_spec(path: Path, options, progress=None) -> tuple[list[dict], str, flo
         ops = {f["name"]: f["ops"] for f in manifest["functions"]}
         py = load_python(out / f"{name}.py", f"{name}_bench")
         batch = load_python(out / f"{name}_batch.py", f"{name}_bench_batch")
-        spatial = problem.model.spatial is not None
+        spatial = problem.model.pose_chart is not None
         q = sample_domain(py, 64, rng, 0.15 if spatial else 0.1)
         qd = rng.normal(size=q.shape)
         z = np.array([py.model_map(p) for p in q])

@@ -9,19 +9,21 @@ Dphi~ the gradient of the model NF alone; the composition is a matrix product.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import sympy as sp
 
 from nfgen import exact
+from nfgen.derivation.chart import Chart, as_column, as_entries, checks_by_stage, domain_of_q, fn, nf_of_q
+from nfgen.derivation import pose_chart
 from nfgen.derivation.composites import Composite
 from nfgen.derivation.family import Family, lower_family
-from nfgen.derivation.ir import Arg, Check, FunctionDef, Kernel
+from nfgen.derivation.ir import Arg, FunctionDef, Kernel
 from nfgen.derivation.lowering import clear_layer_cache, lower
+from nfgen.derivation.plant import dynamics_functions, plant_manifest
 from nfgen.dynamics import build_plant
 from nfgen.geometry import Geometry
 from nfgen.model_space import ModelSpace
-from nfgen.model_space.domain import safe_set
 from nfgen.runtime import closure
 from nfgen.spec.model import Spec
 from nfgen.symbolic import constant, constant_matrix, matmul, read_roots, symbols
@@ -41,10 +43,10 @@ class Derivation:
     nq: int
     ny: int
     nz: int
-    spatial: bool = False
+    pose_chart: bool = False     # g holds the inverse camera map c^-1 (Section 4.3)
     composites: tuple[Composite, ...] = ()
     chain: bool = False
-    plant: dict | None = None       # the manifest's `dynamics` block (`dynamics.plant_manifest`)
+    plant: dict | None = None       # the manifest's `dynamics` block (`plant.plant_manifest`)
     families: tuple[Family, ...] = ()   # kernels the C target computes in one function each
 
     def __post_init__(self):
@@ -59,70 +61,6 @@ class Derivation:
 
     def kernel(self, name: str) -> Kernel:
         return next(k for k in self.kernels if k.name == name)
-
-
-def _column(exprs) -> tuple[sp.Expr, ...]:
-    return tuple(sp.Matrix(exprs))
-
-
-def _matrix(m: sp.Matrix) -> tuple[sp.Expr, ...]:
-    return tuple(m[i, j] for i in range(m.rows) for j in range(m.cols))
-
-
-def _checks(conditions, error: str) -> list[Check]:
-    """One guard per stage of ``conditions`` (in stage order), each returning ``error``."""
-    stages = sorted({c.stage for c in conditions})
-    return [Check(tuple(c.expr for c in conditions if c.stage == s), error) for s in stages]
-
-
-def fn(name, doc, inputs, bindings, checks, outputs, returns_bool=False, public=True) -> FunctionDef:
-    """A FunctionDef from lists (``checks`` in the order they are tested)."""
-    return FunctionDef(name, doc, tuple(inputs), tuple(bindings), tuple(checks), tuple(outputs), returns_bool, public)
-
-
-def domain_of_q(geometry: Geometry, model: ModelSpace):
-    """The layers of intermediates from q, the guards of the safe set D (one per stage of each
-    group of `model_space.domain.safe_set`, in its order) and its conditions, flat."""
-    layers, groups = safe_set(geometry, model)
-    checks = [c for conditions, error in groups for c in _checks(conditions, error)]
-    return layers, checks, tuple(c for conditions, _ in groups for c in conditions)
-
-
-def nf_of_q(model: ModelSpace, pull, at=None):
-    """phi(q) and D_q phi^T, with a chain's joint-limit terms (`model_space.joint_limits`).
-
-    ``pull`` takes a column in z to its pull-back in q (D(g o c)^T times it, however factored).
-    Without limits phi = phi~ o g o c and D_q phi^T = pull(Dphi~^T) (Section 4).  With limits
-    phi = sigma(phi-bar + beta) and D_q phi^T = (pull(Dphi-bar^T) + D_q beta^T) / (1 + phi-bar +
-    beta)^2.  ``at`` renames the model coordinates (to those measured through the image).
-    Returns (the extra layers of intermediates, after the model's, phi, D_q phi^T).
-    """
-    if model.limits is None:
-        layer, col = _named_column(model.nf_gradient.xreplace(at or {}), "dphi_dz")
-        return (layer,), model.nf, pull(col)
-    total = sp.Symbol("phi_total", real=True)
-    layers, gradient_bar = phi_bar_gradient_of_q(model, pull, at)
-    layers += (((total, model.phi_bar + model.limits.beta),),)
-    return layers, total / (1 + total), gradient_bar / (1 + total) ** 2
-
-
-def phi_bar_gradient_of_q(model: ModelSpace, pull, at=None):
-    """D_q phi-bar^T = pull(Dphi-bar^T) (+ D_q beta^T for joint limits), the numerator of D_q phi^T
-    in `nf_of_q`, and the layers of the limit terms it reads.  ``pull`` and ``at`` as there."""
-    layer, col = _named_column(model.phi_bar_gradient.xreplace(at or {}), "dphi_bar_dz")
-    gradient = pull(col)
-    if model.limits is None:
-        return (layer,), gradient
-    return (layer, model.limits.bindings), gradient + model.limits.gradient
-
-
-def _named_column(col: sp.Matrix, prefix: str):
-    """(a layer naming the entries of ``col`` prefix0, prefix1, ..., the column of those names;
-    a constant entry stays): a pull-back reads each entry several times (once per joint and
-    entry of a wrench), and a name keeps its expressions small to build, match and CSE."""
-    names = symbols(prefix, len(col))
-    layer = tuple((n, e) for n, e in zip(names, col) if not e.is_number)
-    return layer, sp.Matrix([e if e.is_number else n for n, e in zip(names, col)])
 
 
 def controller_gains(spec: Spec) -> tuple[list[list[float]], list[list[float]]]:
@@ -147,12 +85,12 @@ def controller_functions(spec: Spec, arg_q: Arg, arg_qd: Arg, of_q, in_d, grad_q
     each shares the gradient's steps in C and adds only its own products with the gains."""
     nq = len(grad_q)
     minus_minv, kd = controller_gains(spec)
-    grad = _column(grad_q)
+    grad = as_column(grad_q)
     step = tuple(_combination(row, grad) for row in minus_minv)
     layers, checks, tau = of_q, list(in_d), (sp.Integer(0),) * nq
     if plant is not None:
         layers = of_q + tuple(plant.layers) + tuple(plant.gravity_layers)
-        checks += _checks(plant.conditions, "NOT_VISIBLE")
+        checks += checks_by_stage(plant.conditions, "NOT_VISIBLE")
         tau = tuple(plant.gravity)
     kp = constant(spec.controller.Kp)
     u = tuple(-kp * g - _combination(row, arg_qd.symbols) + t for row, g, t in zip(kd, grad, tau))
@@ -164,30 +102,6 @@ def controller_functions(spec: Spec, arg_q: Arg, arg_qd: Arg, of_q, in_d, grad_q
            + (", with gravity compensation." if gravity else "."), [arg_q, arg_qd], layers, checks,
            [(Arg("u", (nq,)), u)]),
     ]
-
-
-@dataclass(frozen=True)
-class Chart:
-    """How the functions of q read a model space: the one interface `derive` builds the
-    contract's function list from (Section 4).
-
-    ``layers`` are the layers of named intermediates from q to z, ``checks`` the ordered guards
-    of D and ``conditions`` the same as `Condition`s (`domain_of_q`); ``model_map`` is z(q) and
-    ``jacobian`` D_q(g o c) in those intermediates; ``pull(col)`` is D_q(g o c)^T col, however the
-    model space factors it (Dc^T Dg^T col for an image space, J_s^T Df_spatial^T col for a
-    chain's pose); ``image_to_model`` is the kernel of g(y) where g is symbolic (None where g
-    holds the inverse camera map and is a composite); ``docs`` the docstrings that name the model
-    space's own equations."""
-
-    layers: tuple
-    checks: tuple[Check, ...]
-    conditions: tuple
-    model_map: tuple[sp.Expr, ...]
-    jacobian: sp.Matrix
-    pull: object
-    image_to_model: FunctionDef | None
-    docs: dict
-    extras: dict = field(default_factory=dict)
 
 
 IMAGE_DOCS = {
@@ -209,13 +123,13 @@ def image_chart(geometry: Geometry, model: ModelSpace) -> Chart:
     g = model.image_to_model                                 # g(y)
     Dg = g.jacobian(y)                                       # Dg(y), in y
     layers, checks, conditions = domain_of_q(geometry, model)  # D = c^-1(I_rho) in V and R, z = g(y) in Z
-    in_image = _checks(model.image_space, "OUTSIDE_DOMAIN")
+    in_image = checks_by_stage(model.image_space, "OUTSIDE_DOMAIN")
     nz = model.nz
     image_to_model = fn("image_to_model", "Change of coordinates z = g(y) from the image space I_rho to the model "
                         "space Z.", [Arg("y", (geometry.ny,), model.y)],
                         (model.image_bindings, tuple(zip(model.z, g)), model.model_bindings),
-                        in_image + _checks(model.interior, "OUTSIDE_DOMAIN"), [(Arg("z", (nz,)), _column(g))])
-    return Chart(layers, tuple(checks), conditions, _column(g), matmul(Dg, Dc),
+                        in_image + checks_by_stage(model.interior, "OUTSIDE_DOMAIN"), [(Arg("z", (nz,)), as_column(g))])
+    return Chart(layers, tuple(checks), conditions, as_column(g), matmul(Dg, Dc),
                  lambda col: matmul(Dc.T, matmul(Dg.T, col)), image_to_model, IMAGE_DOCS)
 
 
@@ -227,18 +141,16 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
         kernels, families = lowered(defs)
     finally:
         clear_layer_cache()
-    return Derivation(kernels=kernels, nq=geometry.nq, ny=geometry.ny, nz=model.nz, spatial=model.spatial is not None,
+    return Derivation(kernels=kernels, nq=geometry.nq, ny=geometry.ny, nz=model.nz, pose_chart=model.pose_chart is not None,
                       composites=composites, chain=geometry.is_chain, plant=plant, families=families)
 
 
 def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):
     """(the kernels' `FunctionDef`s, the composites, the manifest's dynamics block or None): the
     contract's functions once for every model space, from its `Chart`; a model space whose g holds
-    c^-1 adds its functions of the pose and of the image (`inverse`)."""
-    from nfgen.derivation import inverse
-    from nfgen.derivation.dynamics import dynamics_functions, plant_manifest
+    c^-1 adds its functions of the pose and of the image (`pose_chart`)."""
 
-    chart = inverse.pose_chart(spec, geometry, model) if model.spatial is not None else image_chart(geometry, model)
+    chart = pose_chart.pose_chart(spec, geometry, model) if model.pose_chart is not None else image_chart(geometry, model)
     q = geometry.q
     nq, ny, nz = geometry.nq, geometry.ny, model.nz
     qd = symbols("qd", nq)
@@ -252,26 +164,26 @@ def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):
     camera = (geometry.q_bindings,)
     pose_derivatives, factored_dc = geometry.factored_camera_jacobian()     # dH/dq named, then Dc in it
     of_q = tuple(chart.layers) + limit_layers
-    visible = _checks(geometry.visible, "NOT_VISIBLE")
-    in_z = _checks(model.interior, "OUTSIDE_MODEL")
+    visible = checks_by_stage(geometry.visible, "NOT_VISIBLE")
+    in_z = checks_by_stage(model.interior, "OUTSIDE_MODEL")
     in_d = chart.checks
 
     defs = [
-        fn("camera_map", docs["camera_map"], [arg_q], camera, visible, [(Arg("y", (ny,)), _column(geometry.y))]),
+        fn("camera_map", docs["camera_map"], [arg_q], camera, visible, [(Arg("y", (ny,)), as_column(geometry.y))]),
         fn("camera_jacobian", "Camera Jacobian Dc(q), shape (NY, NQ).", [arg_q], camera + (pose_derivatives,), visible,
-           [(Arg("J", (ny, nq)), _matrix(factored_dc))]),
+           [(Arg("J", (ny, nq)), as_entries(factored_dc))]),
         *([chart.image_to_model] if chart.image_to_model is not None else []),
         fn("model_map", docs["model_map"], [arg_q], chart.layers, in_d, [(Arg("z", (nz,)), chart.model_map)]),
         fn("model_map_jacobian", docs["model_map_jacobian"], [arg_q],
            tuple(chart.layers) + chart.extras.get("jacobian_layers", ()), in_d,
-           [(Arg("J", (nz, nq)), _matrix(chart.jacobian))]),
+           [(Arg("J", (nz, nq)), as_entries(chart.jacobian))]),
         fn("model_nf", docs["model_nf"], [arg_z], (model.model_bindings,), in_z, [(Arg("phi", (1,)), (model.nf,))]),
         fn("model_nf_gradient", docs["model_nf_gradient"], [arg_z], (model.model_bindings,), in_z,
-           [(Arg("grad", (nz,)), _column(model.nf_gradient))]),
+           [(Arg("grad", (nz,)), as_column(model.nf_gradient))]),
         fn("nf", docs["nf"] + (LIMITS_DOC if model.limits else "."), [arg_q], of_q, in_d,
            [(Arg("phi", (1,)), (nf_q,))]),
         fn("nf_gradient", docs["nf_gradient"] + (" (+ the limit terms)." if model.limits else "."), [arg_q], of_q,
-           in_d, [(Arg("grad", (nq,)), _column(grad_q))]),
+           in_d, [(Arg("grad", (nq,)), as_column(grad_q))]),
         fn("in_domain", docs["in_domain"], [arg_q], chart.layers, in_d, [], returns_bool=True),
     ]
     plant = build_plant(spec, geometry)
@@ -282,8 +194,8 @@ def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):
         extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd)
         defs += extra
         composites += plant_composites
-    if model.spatial is not None:
-        extra, pose_composites = inverse.pose_functions(spec, geometry, model, chart, of_q, limit_layers, nf_q,
+    if model.pose_chart is not None:
+        extra, pose_composites = pose_chart.pose_functions(spec, geometry, model, chart, of_q, limit_layers, nf_q,
                                                         plant if compensated else None)
         defs += extra
         composites += pose_composites

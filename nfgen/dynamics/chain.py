@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from nfgen.dynamics import Named, Plant, world_inertia
+from nfgen.dynamics.plant import Named, Plant, world_inertia
 from nfgen.geometry.kinematics import chain_frames, elementary, value_expr
 from nfgen.spec.model import RigidBody
 from nfgen.symbolic import constant, matmul

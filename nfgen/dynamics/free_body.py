@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from nfgen.dynamics import Named, Plant, body_inertia
+from nfgen.dynamics.plant import Named, Plant, body_inertia
 from nfgen.geometry.kinematics import free_body_rate
 from nfgen.geometry.images import FRAME_OFFSET
 from nfgen.geometry.poses import h1_defined

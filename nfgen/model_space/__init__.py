@@ -1,6 +1,34 @@
 """Stage 3 of the pipeline: the model space Z, the change of coordinates g: I -> Z and the
-navigation function phi~ on Z (Section 4, Appendix A)."""
+navigation function phi~ on Z (Section 4, Appendix A).
 
-from nfgen.model_space.base import ModelSpace, build_model_space
+Each model space is one module and one entry of `MODEL_SPACES`, keyed by the kind `kind_of`
+reads from the spec: the ordered interval of Example 1 (20)-(21), the box torus of Example 2
+(35)-(37) on an image box, and the box torus through the pose chart f of Example 3 (29)-(33),
+where g holds the inverse camera map (a `box_torus` with a `workspace`).
+"""
 
-__all__ = ["ModelSpace", "build_model_space"]
+from nfgen.model_space.base import ModelSpace, PoseChartMaps
+from nfgen.model_space.box_torus import box_torus
+from nfgen.model_space.ordered_interval import ordered_interval
+from nfgen.model_space.pose_chart import pose_chart_space
+
+#: kind -> the builder of its ModelSpace from the validated spec and its geometry.
+MODEL_SPACES = {
+    "ordered_interval": ordered_interval,
+    "box_torus": box_torus,
+    "pose_chart": pose_chart_space,
+}
+
+
+def kind_of(spec) -> str:
+    """The model space a spec asks for: its `model_space.kind`, or `pose_chart` for a box torus
+    with a workspace (the features' pose is its chart: Section 4.3)."""
+    ms = spec.model_space
+    return "pose_chart" if ms.kind == "box_torus" and ms.workspace is not None else ms.kind
+
+
+def build_model_space(spec, geometry) -> ModelSpace:
+    return MODEL_SPACES[kind_of(spec)](spec, geometry)
+
+
+__all__ = ["MODEL_SPACES", "ModelSpace", "PoseChartMaps", "build_model_space", "kind_of"]

@@ -6,14 +6,13 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from nfgen.geometry import Condition, Geometry
+from nfgen.geometry import Condition
 from nfgen.model_space.joint_limits import LimitBarrier
-from nfgen.spec.model import Spec
 from nfgen.symbolic import Bindings
 
 
 @dataclass(frozen=True)
-class SpatialMaps:
+class PoseChartMaps:
     """The maps of Example 3, where g = f o c^-1 holds the inverse camera map (Section 4.3).
 
     ``front`` are conditions on the pose symbols that make f defined (T_z > 0); ``from_pose``
@@ -22,7 +21,7 @@ class SpatialMaps:
     to z = f(h(q)) (Section 5.3: D_q(f o h) = Df Dh); ``q_front`` are conditions on q before
     them.  ``body`` are the feature points centred at p_c, ``A`` the intrinsics and ``A_inv`` its
     inverse (exact, each entry rounded once), for c^-1;
-    ``workspace`` f_1's constants (`spatial.WorkspaceFrame`) and ``rho`` the features' enclosing radius;
+    ``workspace`` f_1's constants (`pose_chart.WorkspaceFrame`) and ``rho`` the features' enclosing radius;
     ``model_metric`` Hess
     phi~(z*) (the command's metric is D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose), and
     ``jacobian`` D_q(f o h) through ``from_q``.
@@ -78,7 +77,7 @@ class ModelSpace:
     nf_gradient: sp.Matrix
     y_goal: tuple[float, ...]
     z_goal: tuple[float, ...]
-    spatial: "SpatialMaps | None" = None
+    pose_chart: "PoseChartMaps | None" = None
     phi_bar: sp.Symbol | None = None
     phi_bar_gradient: sp.Matrix | None = None
     limits: "LimitBarrier | None" = None
@@ -94,13 +93,3 @@ class ModelSpace:
     @property
     def nz(self) -> int:
         return len(self.z)
-
-
-def build_model_space(spec: Spec, geometry: Geometry) -> ModelSpace:
-    from nfgen.model_space.box_torus import box_torus
-    from nfgen.model_space.ordered_interval import ordered_interval
-    from nfgen.model_space.spatial import spatial
-
-    if spec.model_space.kind == "box_torus" and spec.model_space.workspace is not None:
-        return spatial(spec, geometry)
-    return {"ordered_interval": ordered_interval, "box_torus": box_torus}[spec.model_space.kind](spec, geometry)

@@ -15,9 +15,9 @@ from nfgen.model_space.base import ModelSpace
 
 def safe_set(geometry: Geometry, model: ModelSpace) -> tuple[tuple, tuple[tuple[tuple[Condition, ...], str], ...]]:
     """(layers of intermediates from q, ((conditions, error), ...) in the order they are tested)."""
-    if model.spatial is not None:
-        layers = model.spatial.from_q + (model.of_q_bindings,)
-        groups = ((model.spatial.q_front, "OUTSIDE_DOMAIN"), (model.interior, "OUTSIDE_DOMAIN"))
+    if model.pose_chart is not None:
+        layers = model.pose_chart.from_q + (model.of_q_bindings,)
+        groups = ((model.pose_chart.q_front, "OUTSIDE_DOMAIN"), (model.interior, "OUTSIDE_DOMAIN"))
         return layers, groups
     layers = (geometry.q_bindings, model.image_bindings, tuple(zip(model.z, model.image_to_model)),
               model.of_q_bindings)

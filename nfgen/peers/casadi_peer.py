@@ -120,8 +120,8 @@ def fair_peer(problem, formulation: str = "chart", prefix: str = "peer") -> list
 
     g, model, spec = problem.geometry, problem.model, problem.spec
     model_bindings = model.of_q_bindings if formulation == "chart" else model.model_bindings
-    if model.spatial is not None:
-        bindings = tuple(b for layer in model.spatial.from_q for b in layer) + model_bindings
+    if model.pose_chart is not None:
+        bindings = tuple(b for layer in model.pose_chart.from_q for b in layer) + model_bindings
     else:
         bindings = g.q_bindings + model.image_bindings + tuple(zip(model.z, model.image_to_model)) + model_bindings
     limits = model.limits.bindings if model.limits else ()

@@ -114,9 +114,9 @@ def gains_context(spec: Spec) -> dict:
 
 def pose_context(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict | None:
     """Constants of c^-1: the body points (centred at p_c), the intrinsics A and A^-1."""
-    if not derivation.spatial:
+    if not derivation.pose_chart:
         return None
-    sm = model.spatial
+    sm = model.pose_chart
     body = np.array(sm.body, dtype=float)
     A = np.array(sm.A, dtype=float)
     a_inv = np.array(sm.A_inv, dtype=float)
@@ -354,8 +354,8 @@ def manifest(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
         "dims": {"q": derivation.nq, "y": derivation.ny, "z": derivation.nz},
         "coordinates": list(spec.configuration.coordinates),
         "errors": {k: code for k, (code, _) in ERRORS.items()},
-        **({"statuses": {"RECOVERED": RECOVERED}} if derivation.spatial else {}),
-        **({"inverse_camera_map": POSE.as_dict()} if derivation.spatial else {}),
+        **({"statuses": {"RECOVERED": RECOVERED}} if derivation.pose_chart else {}),
+        **({"inverse_camera_map": POSE.as_dict()} if derivation.pose_chart else {}),
         "functions": functions,
         **({"dynamics": derivation.plant} if derivation.plant is not None else {}),
         "paper": paper_block(spec, derivation, model),
@@ -368,7 +368,7 @@ def composite_ops(c: Composite, derivation: Derivation, model: ModelSpace) -> tu
     `pose_from_points_ops` for the runtime's c^-1 (its loops at their limits)."""
     table = {x.name: x for x in derivation.composites}
     symbolic = sum(derivation.kernel(k).ops for k in c.kernels) + c.extra_ops
-    numeric = pose_from_points_ops(len(model.spatial.body), POSE) if "pose_from_points" in c.runtime else 0
+    numeric = pose_from_points_ops(len(model.pose_chart.body), POSE) if "pose_from_points" in c.runtime else 0
     for name in c.composites:
         s, n = composite_ops(table[name], derivation, model)
         symbolic, numeric = symbolic + s, numeric + n

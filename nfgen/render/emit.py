@@ -14,9 +14,6 @@ from nfgen.render.context import manifest
 from nfgen.render.targets import DEFAULT_TARGETS, TARGETS as REGISTRY
 from nfgen.spec.model import Spec
 
-#: The names of the default targets (python and c; python-batch on request).
-TARGETS = DEFAULT_TARGETS
-
 
 def _to_json(value) -> str:
     return json.dumps(value, indent=2, sort_keys=False, ensure_ascii=True, allow_nan=False)
@@ -37,7 +34,7 @@ def environment() -> jinja2.Environment:
     return env
 
 
-def render_files(spec: Spec, derivation: Derivation, model: ModelSpace, targets=TARGETS) -> dict[str, str]:
+def render_files(spec: Spec, derivation: Derivation, model: ModelSpace, targets=DEFAULT_TARGETS) -> dict[str, str]:
     """File name -> text for the requested targets, plus the manifest (always)."""
     env = environment()
     files: dict[str, str] = {}

@@ -47,10 +47,10 @@ def paper_block(spec: Spec, derivation: Derivation, model: ModelSpace) -> dict:
     K = [list(row) for row in ms.K]
     common_goal = {"z_goal": list(model.z_goal[:n]), "zeta_goal": list(model.z_goal[n:]), "q_goal": list(spec.goal_q)}
     Kd = [list(row) for row in spec.controller.Kd]
-    if model.spatial is not None:
-        ws, w = ms.workspace, model.spatial.workspace
+    if model.pose_chart is not None:
+        ws, w = ms.workspace, model.pose_chart.workspace
         paper = {
-            **_camera(spec, model.spatial.body, model.spatial.rho),
+            **_camera(spec, model.pose_chart.body, model.pose_chart.rho),
             "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": ws.theta_max,
             "b": list(w.b), "v": list(w.v), "m1": w.m1, "m2": w.m2, "d1": w.d1, "d2": w.d2,
             "n": n, "m": model.torus, "K": K, "kappa": list(ms.kappa), **common_goal, "Kd": Kd,

@@ -14,7 +14,7 @@ from nfgen.harness import load_python
 from nfgen.simulate.truth import Truth, central_difference
 
 #: the generated targets a simulation uses
-TARGETS = ("python", "python-batch")
+SIMULATION_TARGETS = ("python", "python-batch")
 
 
 def generate_controller(path) -> tuple[dict, dict[str, str]]:
@@ -22,12 +22,12 @@ def generate_controller(path) -> tuple[dict, dict[str, str]]:
     scalar and batched Python modules, plain data a worker process or a Dask worker can take."""
     from nfgen.pipeline import generate_file
 
-    spec, files = generate_file(path, TARGETS, [])
+    spec, files = generate_file(path, SIMULATION_TARGETS, [])
     return {"path": str(path), "name": spec.name, "text": Path(path).read_text()}, files
 
 
 @dataclass
-class Problem:
+class SimulationSetup:
     spec: dict                     # the YAML, as a dict
     name: str
     truth: Truth
@@ -100,8 +100,8 @@ class Problem:
         return dq
 
 
-def load_problem(spec_data: dict, files: dict[str, str], plant: bool = False, directory=None) -> Problem:
-    """The Problem of a spec from the output of `generate_controller`, its modules written to
+def load_problem(spec_data: dict, files: dict[str, str], plant: bool = False, directory=None) -> SimulationSetup:
+    """The SimulationSetup of a spec from the output of `generate_controller`, its modules written to
     ``directory`` (a fresh temporary one by default) and imported."""
     directory = Path(directory or tempfile.mkdtemp(prefix="nfgen-sim-"))
     name = spec_data["name"]
@@ -112,8 +112,8 @@ def load_problem(spec_data: dict, files: dict[str, str], plant: bool = False, di
     py = load_python(directory / f"{name}.py", f"{name}_sim")
     batch = load_python(directory / f"{name}_batch.py", f"{name}_batch_sim")
     spec = yaml.safe_load(spec_data["text"])
-    p = Problem(spec=spec, name=name, truth=Truth(spec), py=py, batch=batch, manifest=manifest)
+    p = SimulationSetup(spec=spec, name=name, truth=Truth(spec), py=py, batch=batch, manifest=manifest)
     if plant:
-        from nfgen.simulate.rigid_body import Plant
-        p.plant = Plant(spec)
+        from nfgen.simulate.rigid_body import TruthPlant
+        p.plant = TruthPlant(spec)
     return p

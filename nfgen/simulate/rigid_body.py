@@ -36,7 +36,7 @@ def _inertia(link, planar=False):
     return pin.Inertia(float(link["mass"]), com, I)
 
 
-class Plant:
+class TruthPlant:
     """A Pinocchio model of a spec's plant, in the spec's coordinates q (and qdot)."""
 
     def __init__(self, spec: dict):

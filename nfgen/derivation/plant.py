@@ -10,7 +10,7 @@ min(1, s) instead of refusing to engage.
 from __future__ import annotations
 
 from nfgen.derivation.composites import Composite
-from nfgen.derivation.functions import _checks, fn
+from nfgen.derivation.chart import checks_by_stage, fn
 from nfgen.derivation.ir import Arg
 from nfgen.dynamics import Plant
 
@@ -20,7 +20,7 @@ def dynamics_functions(spec, plant: Plant, arg_q: Arg, arg_qd: Arg):
     composite energy_parts, over the kernels nf and mass_matrix, so eta and the test eta < Kp
     round alike)."""
     nq = len(plant.qd)
-    chart = _checks(plant.conditions, "NOT_VISIBLE")
+    chart = checks_by_stage(plant.conditions, "NOT_VISIBLE")
     M = plant.mass_matrix
     mass = plant.layers + plant.mass_layers
     motor = "; the motors' reflected inertia G^2 J_m on the diagonal" if any(plant.reflected) else ""

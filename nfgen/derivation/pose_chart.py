@@ -12,8 +12,7 @@ from __future__ import annotations
 import sympy as sp
 
 from nfgen.derivation.composites import Composite
-from nfgen.derivation.functions import (Chart, _checks, _column, _matrix, domain_of_q, fn, nf_of_q,
-                                        phi_bar_gradient_of_q)
+from nfgen.derivation.chart import Chart, as_column, as_entries, checks_by_stage, domain_of_q, fn, nf_of_q, phi_bar_gradient_of_q
 from nfgen.derivation.ir import Arg
 from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.kinematics import body_twist_derivatives, pose_wrench
@@ -38,7 +37,7 @@ def body_twist_jacobian(geometry: Geometry, model: ModelSpace) -> sp.Matrix:
     """Df along the body twist, H exp([xi]^), for a chain: D_q(f o h) = Df_body J_b."""
     Hm = sp.Matrix(4, 4, geometry.pose)
     pseudo = tuple((h, h) for h in Hm[:3, :])
-    return total_jacobian(sp.Matrix(model.z), symbols("xi", 6), pseudo + model.spatial.from_pose,
+    return total_jacobian(sp.Matrix(model.z), symbols("xi", 6), pseudo + model.pose_chart.from_pose,
                           body_twist_derivatives(Hm))
 
 
@@ -48,7 +47,7 @@ def spatial_wrenches(geometry: Geometry, model: ModelSpace) -> sp.Matrix:
     is.  D_q(f o h)^T col = J_s^T (Df_spatial^T col), the 6-vector first, as with Df_body; each of
     its entries reads col once per model coordinate."""
     Hm = sp.Matrix(4, 4, geometry.pose)
-    Dz_H = total_jacobian(sp.Matrix(model.z), list(Hm[:3, :]), model.spatial.from_pose)
+    Dz_H = total_jacobian(sp.Matrix(model.z), list(Hm[:3, :]), model.pose_chart.from_pose)
     rows = [sp.Matrix.vstack(*pose_wrench(Hm, sp.Matrix(3, 4, list(Dz_H.row(i))))).T for i in range(Dz_H.rows)]
     return sp.Matrix.vstack(*rows)
 
@@ -58,7 +57,7 @@ def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
     Dphi~^T), the wrench first (`spatial_wrenches`, `kinematics.BodyJacobian.projected`: no
     rotation to the body frame and back, as J_b^T Df_body^T took); for a free body
     D_q(f o h)^T Dphi~^T.  Df_body stays in ``extras`` for the measured functions (Section 5.3)."""
-    sm = model.spatial
+    sm = model.pose_chart
     D_fh = sm.jacobian                                        # D_q(f o h) = Df Dh
     layers, checks, conditions = domain_of_q(geometry, model)
     extras = {}
@@ -72,7 +71,7 @@ def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
         extras["jacobian_layers"] = (geometry.world.bindings,)
     else:
         pull = lambda col: matmul(D_fh.T, col)   # noqa: E731
-    return Chart(layers, tuple(checks), conditions, _column(sp.Matrix(model.z)), D_fh, pull, None, POSE_DOCS,
+    return Chart(layers, tuple(checks), conditions, as_column(sp.Matrix(model.z)), D_fh, pull, None, POSE_DOCS,
                  extras)
 
 
@@ -80,7 +79,7 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
                    plant=None):
     """(the kernel definitions of the pose, the composites of the image) of Example 3; with
     ``plant`` (gravity compensation) the control from the image adds its g(q)."""
-    sm = model.spatial
+    sm = model.pose_chart
     q = geometry.q
     nq, ny, nz = geometry.nq, geometry.ny, model.nz
     qd = symbols("qd", nq)
@@ -107,13 +106,13 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
         limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
         push = -grad_m
         measured_layers = (world.bindings, from_pose_m, measured_bindings) + limit_m
-        measured_q = _checks(geometry.limits, "OUTSIDE_DOMAIN")
+        measured_q = checks_by_stage(geometry.limits, "OUTSIDE_DOMAIN")
     else:
         pull = lambda col: matmul(D_fh.T, col)   # noqa: E731
         limit_m, _, grad_m = nf_of_q(model, pull, at_zm)
         push = -grad_m
         measured_layers = sm.from_q + (from_pose_m, measured_bindings) + limit_m
-        measured_q = _checks(sm.q_front, "OUTSIDE_DOMAIN")
+        measured_q = checks_by_stage(sm.q_front, "OUTSIDE_DOMAIN")
     # The position command (Section 5.3): -M^-1 D_q phi-bar^T, the gradient of phi in the metric M
     # times (1 + phi-bar)^2 > 0 (same direction as (12)).  From the measured z, and for a measured
     # pose just outside D from z clamped into the box (recovery), the model coordinates renamed zc.
@@ -154,58 +153,58 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
         [Condition(sp.Float(settings.trust_radius) - sp.Abs(model.z[i] - zm[i]), f"x_{i + 1} within the trust radius")
          for i in range(5)]
     arg_zm = Arg("zm", (nz,), zm)
-    in_band = measured_q + _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(tuple(band), "OUTSIDE_DOMAIN")
-    in_z = _checks(model.interior, "OUTSIDE_MODEL")
-    pose_visible = _checks(tuple(c for c in geometry.visible if not (c.expr.free_symbols & set(q))), "NOT_VISIBLE")
-    front = _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN")
+    in_band = measured_q + checks_by_stage(sm.front, "OUTSIDE_DOMAIN") + checks_by_stage(tuple(band), "OUTSIDE_DOMAIN")
+    in_z = checks_by_stage(model.interior, "OUTSIDE_MODEL")
+    pose_visible = checks_by_stage(tuple(c for c in geometry.visible if not (c.expr.free_symbols & set(q))), "NOT_VISIBLE")
+    front = checks_by_stage(sm.front, "OUTSIDE_DOMAIN") + checks_by_stage(model.interior, "OUTSIDE_DOMAIN")
 
     defs = [
         fn("pose_to_model", "f(H): the model coordinates of a pose in D, (33).", [arg_H],
-           (sm.from_pose, model.model_bindings), front, [(Arg("z", (nz,)), _column(z))]),
+           (sm.from_pose, model.model_bindings), front, [(Arg("z", (nz,)), as_column(z))]),
         fn("model_to_pose", "f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33).", [arg_z],
            (model.model_bindings,),
-           in_z, [(Arg("H", (4, 4)), _matrix(sm.to_pose))]),
+           in_z, [(Arg("H", (4, 4)), as_entries(sm.to_pose))]),
         fn("pose_to_image", "c(H): the image of the features at a pose, (28).", [arg_H], (geometry.bindings,),
-           pose_visible, [(Arg("y", (ny,)), _column(geometry.y))]),
+           pose_visible, [(Arg("y", (ny,)), as_column(geometry.y))]),
         fn("control_from_pose", "-Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the "
            "image).",
            [arg_H, arg_q, arg_qd], measured_layers + (plant.layers + plant.gravity_layers if plant else ()),
            measured_q + front,
-           [(Arg("u", (nq,)), _column(constant(spec.controller.Kp) * push - constant_matrix(spec.controller.Kd)
+           [(Arg("u", (nq,)), as_column(constant(spec.controller.Kp) * push - constant_matrix(spec.controller.Kd)
                                       * sp.Matrix(qd) + (sp.Matrix(plant.gravity) if plant else sp.zeros(nq, 1))))],
            public=False),
         fn("measured_metric", "M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3).",
            [arg_H, arg_q], base_layers + (measured_jacobian,), in_band,
-           [(Arg("metric", (nq * nq,)), tuple(_matrix(M_measured)))], public=False),
+           [(Arg("metric", (nq * nq,)), tuple(as_entries(M_measured)))], public=False),
         fn("measured_gradient", "D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z "
            "(+ the limit terms).", [arg_H, arg_q, Arg("z", (nz,), zg)],
            base_layers + (gradient_bindings,) + limit_layers_z,
-           measured_q + _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(model.interior, "OUTSIDE_DOMAIN"),
-           [(Arg("gradient", (nq,)), _column(grad_bar_z))], public=False),
+           measured_q + checks_by_stage(sm.front, "OUTSIDE_DOMAIN") + checks_by_stage(model.interior, "OUTSIDE_DOMAIN"),
+           [(Arg("gradient", (nq,)), as_column(grad_bar_z))], public=False),
         fn("clamped_model", "f(H) clamped into the box, for a pose measured just outside D (the recovery).",
            [arg_H, arg_q], base_layers + (clamp,), in_band,
            [(Arg("zc", (nz,)), tuple(zc))], public=False),
         fn("pose_nf", "phi at a pose H (and q, for the joint-limit terms): the test of the position command's "
-           "line search.", [arg_H, arg_q], pose_layers, (_checks(geometry.limits, "OUTSIDE_DOMAIN") if world is not None
+           "line search.", [arg_H, arg_q], pose_layers, (checks_by_stage(geometry.limits, "OUTSIDE_DOMAIN") if world is not None
                                                         else []) + front, [(Arg("phi", (1,)), (nf_q,))], public=False),
     ]
     if world is not None:
         defs.append(fn("pose_inside_margin", "True iff f(H) keeps the step margin and trust radius from zm (measured).",
                        [arg_H, arg_zm],
-                       (sm.from_pose,), _checks(sm.front, "OUTSIDE_DOMAIN") + _checks(tuple(margin), "OUTSIDE_DOMAIN"),
+                       (sm.from_pose,), checks_by_stage(sm.front, "OUTSIDE_DOMAIN") + checks_by_stage(tuple(margin), "OUTSIDE_DOMAIN"),
                        [], returns_bool=True, public=False))
     else:
         defs.append(fn("inside_margin", "True iff f(h(q)) keeps the step margin and trust radius from zm (measured).",
                        [arg_q, arg_zm], sm.from_q,
-                       _checks(sm.q_front, "OUTSIDE_DOMAIN") + _checks(tuple(margin), "OUTSIDE_DOMAIN"), [],
+                       checks_by_stage(sm.q_front, "OUTSIDE_DOMAIN") + checks_by_stage(tuple(margin), "OUTSIDE_DOMAIN"), [],
                        returns_bool=True, public=False))
     if world is not None:
         w_bindings, W = world.bindings, world.W
         defs += [
             fn("world_pose", "The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q.", [arg_q],
-               (w_bindings,), [], [(Arg("W", (4, 4)), _matrix(W))], public=False),
+               (w_bindings,), [], [(Arg("W", (4, 4)), as_entries(W))], public=False),
             fn("within_limits", "True iff every limited joint is strictly within its limits.", [arg_q], (),
-               _checks(geometry.limits, "OUTSIDE_DOMAIN"), [], returns_bool=True, public=False),
+               checks_by_stage(geometry.limits, "OUTSIDE_DOMAIN"), [], returns_bool=True, public=False),
         ]
     return defs, image_composites(nq, ny, nz, chain=world is not None)
 

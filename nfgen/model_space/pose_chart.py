@@ -18,7 +18,7 @@ from nfgen import exact
 from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.poses import h1_defined
 from nfgen.geometry.kinematics import h1, h2
-from nfgen.model_space.base import ModelSpace, SpatialMaps
+from nfgen.model_space.base import ModelSpace, PoseChartMaps
 from nfgen.model_space.box_torus import circle_point, box_torus_nf, goal_hessian, model_hessian
 from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.spec.model import Spec
@@ -97,7 +97,7 @@ def beyond_apex(w: WorkspaceFrame, T) -> list[Condition]:
             Condition(height, "the workspace's height at T_z positive (beyond the apex)", -1)]
 
 
-def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
+def pose_chart_space(spec: Spec, geometry: Geometry) -> ModelSpace:
     ms, cam = spec.model_space, spec.camera
     ws = ms.workspace
     rho = geometry.rho     # of the features' smallest enclosing circle (footnote 9)
@@ -176,12 +176,12 @@ def spatial(spec: Spec, geometry: Geometry) -> ModelSpace:
     else:
         curvature = [math.nan] * len(q)
         model_metric = tuple(tuple(float(i == j) for j in range(len(q))) for i in range(len(q)))
-    maps = SpatialMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
+    maps = PoseChartMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
                        body=geometry.body_points, A=cam.A, A_inv=exact.to_floats(exact.inverse(cam.A)), workspace=w, rho=geometry.rho,
                        jacobian=jacobian,
                        model_metric=tuple(tuple(float(v) for v in row) for row in model_metric))
     return ModelSpace(kind="box_torus", y=geometry.y, z=z, image_bindings=(), image_space=(), model_bindings=bindings,
                       chart_bindings=chart,
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
-                      z_goal=z_goal, spatial=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
+                      z_goal=z_goal, pose_chart=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
                       limits=limits, goal_curvature=tuple(curvature), torus=1, roots=circle_roots + pose_roots)
