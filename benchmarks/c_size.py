@@ -49,7 +49,7 @@ def sizes(name: str) -> dict:
     alone = replace(together, kernels=kernels, families=())
     out = {}
     for form, derivation in (("together", together), ("alone", alone)):
-        files = render_files(problem.spec, derivation, problem.model, targets=("c",))
+        files = render_files(problem.spec.header, derivation, targets=("c",))
         c, h = files[f"{problem.spec.name}.c"], files[f"{problem.spec.name}.h"]
         out[form] = {"c_bytes": len(c.encode()), "object_bytes": object_size(c, h, problem.spec.name)}
     return out

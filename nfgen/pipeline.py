@@ -12,7 +12,6 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from nfgen.derivation import derive
-from nfgen.derivation.position_command import position_step_size
 from nfgen.errors import DerivationError, Diagnostic, SpecError
 from nfgen.geometry import Geometry, build_geometry
 from nfgen.model_space import ModelSpace, build_model_space
@@ -60,8 +59,6 @@ def build_problem(spec: Spec) -> Problem:
         geometry = build_geometry(spec)
         model = build_model_space(spec, geometry)
         check_goal(spec, geometry, model)
-        if model.pose_chart is not None:
-            position_step_size(spec)             # alpha < 2, or the command cannot settle (Section 5.3)
         return Problem(spec, geometry, model, goal_warnings(spec, model))
 
 
@@ -123,7 +120,7 @@ def generate_problem(problem: Problem, targets=DEFAULT_TARGETS) -> dict[str, str
         except DerivationError as exc:
             spec.refuse("", f"the spec is valid, but {exc}",
                         "check that the camera, the features and the collars leave a non-empty safe set D")
-        return render_files(spec, derivation, problem.model, targets)
+        return render_files(spec.header, derivation, targets)
 
 
 def generate_file(path, targets=DEFAULT_TARGETS, warnings: list | None = None) -> tuple[Spec, dict[str, str]]:

@@ -9,7 +9,7 @@ Dphi~ the gradient of the model NF alone; the composition is a matrix product.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import sympy as sp
 
@@ -19,11 +19,13 @@ from nfgen.derivation import pose_chart
 from nfgen.derivation.composites import Composite
 from nfgen.derivation.family import Family, lower_family
 from nfgen.derivation.ir import Arg, FunctionDef, Kernel
+from nfgen.derivation.inverse_camera_map import InverseCameraMap, inverse_camera_map
 from nfgen.derivation.lowering import clear_layer_cache, lower
 from nfgen.derivation.plant import dynamics_functions, plant_manifest
 from nfgen.dynamics import build_plant
 from nfgen.geometry import Geometry
-from nfgen.model_space import ModelSpace
+from nfgen.derivation.position_command import paper_entries
+from nfgen.model_space import MODEL_SPACES, ModelSpace, kind_of
 from nfgen.runtime import closure
 from nfgen.spec.model import Spec
 from nfgen.symbolic import constant, constant_matrix, matmul, read_roots, symbols
@@ -35,19 +37,32 @@ LIMITS_DOC = ", with the joint limits as obstacles: phi = sigma(phi-bar + beta(q
 
 @dataclass(frozen=True)
 class Derivation:
-    """Everything the render stage needs: the kernels, the composite functions built on them
-    (`composites`) and the dimensions.  Every name a composite calls must exist: a kernel of
-    this derivation, a composite before it, or a runtime routine (checked here, at generation)."""
+    """Everything the render stage prints: the kernels, the composite functions built on them
+    (`composites`), the dimensions, the record of c^-1 where g holds it (`inverse_camera_map`),
+    the manifest's `paper` block (written by the model space: `model_space.MODEL_SPACES`) and
+    `dynamics` block, and the few numbers the modules state (q*, z*, Kp).  Every name a
+    composite calls must exist: a kernel of this derivation, a composite before it, or a runtime
+    routine (checked here, at generation)."""
 
     kernels: tuple[Kernel, ...]
     nq: int
     ny: int
     nz: int
-    pose_chart: bool = False     # g holds the inverse camera map c^-1 (Section 4.3)
     composites: tuple[Composite, ...] = ()
     chain: bool = False
     plant: dict | None = None       # the manifest's `dynamics` block (`plant.plant_manifest`)
     families: tuple[Family, ...] = ()   # kernels the C target computes in one function each
+    model_space: str = ""           # the manifest's `model_space` (ModelSpace.kind)
+    inverse_camera_map: InverseCameraMap | None = None
+    paper: dict = field(default_factory=dict)
+    q_goal: tuple[float, ...] = ()
+    z_goal: tuple[float, ...] = ()
+    kp: float = 1.0                 # the potential gain of eta (14), which the composites read
+
+    @property
+    def pose_chart(self) -> bool:
+        """Whether g holds the inverse camera map (Section 4.3): pose_from_image and its kin."""
+        return self.inverse_camera_map is not None
 
     def __post_init__(self):
         kernels = {k.name for k in self.kernels}
@@ -141,8 +156,12 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
         kernels, families = lowered(defs)
     finally:
         clear_layer_cache()
-    return Derivation(kernels=kernels, nq=geometry.nq, ny=geometry.ny, nz=model.nz, pose_chart=model.pose_chart is not None,
-                      composites=composites, chain=geometry.is_chain, plant=plant, families=families)
+    c_inverse = inverse_camera_map(spec, model)
+    paper = MODEL_SPACES[kind_of(spec)].paper(spec, model, paper_entries(spec) if c_inverse is not None else {})
+    return Derivation(kernels=kernels, nq=geometry.nq, ny=geometry.ny, nz=model.nz, composites=composites,
+                      chain=geometry.is_chain, plant=plant, families=families, model_space=model.kind,
+                      inverse_camera_map=c_inverse, paper=paper, q_goal=tuple(float(v) for v in spec.goal_q),
+                      z_goal=tuple(float(v) for v in model.z_goal), kp=float(spec.controller.Kp))
 
 
 def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from nfgen.spec.model import Spec
+from nfgen.spec.validate.controller import DEFAULT_STEP, STEP_LIMIT
 
 
 @dataclass(frozen=True)
@@ -27,8 +28,8 @@ class PositionCommandSettings:
     H W(q)^-1 W(q_next) carries that error through the lever arm of the motion).
     ``halvings``: the line search halves the step at most this many times, then holds q."""
 
-    default_step: float = 0.5
-    step_limit: float = 2.0
+    default_step: float = DEFAULT_STEP
+    step_limit: float = STEP_LIMIT
     margin: tuple[float, ...] = (0.05, 0.05, 0.05, 0.25, 0.25)
     trust_radius: float = 0.5
     halvings: int = 30
@@ -43,17 +44,9 @@ POSITION_COMMAND = PositionCommandSettings()
 
 def position_step_size(spec: Spec, settings: PositionCommandSettings = POSITION_COMMAND) -> float:
     """alpha of Section 5.3 in the metric M = Hess phi(q*): q_{k+1} - q* = (1 - alpha)(q_k - q*)
-    near q*, so the command settles for 0 < alpha < 2; the default is 0.5."""
-    if spec.controller.step is None:
-        return settings.default_step
-    if not spec.controller.step < settings.step_limit:
-        spec.refuse("controller.step",
-                    f"the position command q_(k+1) = q_k - alpha M^-1 D_q phi-bar^T cannot settle at the goal with "
-                    f"alpha = {spec.controller.step:g}: in the metric M = Hess phi(q*) it multiplies the error near q* "
-                    f"by 1 - alpha, so alpha must be below {settings.step_limit:g}",
-                    f"choose step in (0, {settings.step_limit:g}), e.g. {settings.default_step} (5 % of the error left "
-                    f"after 5 steps), or leave `step` out")
-    return spec.controller.step
+    near q*, so the command settles for 0 < alpha < 2 (the validator refuses any other: its
+    `controller.step`); the default is 0.5."""
+    return settings.default_step if spec.controller.step is None else spec.controller.step
 
 
 def paper_entries(spec: Spec, settings: PositionCommandSettings = POSITION_COMMAND) -> dict:

@@ -7,16 +7,27 @@ reads from the spec: the ordered interval of Example 1 (20)-(21), the box torus 
 where g holds the inverse camera map (a `box_torus` with a `workspace`).
 """
 
-from nfgen.model_space.base import ModelSpace, PoseChartMaps
-from nfgen.model_space.box_torus import box_torus
-from nfgen.model_space.ordered_interval import ordered_interval
-from nfgen.model_space.pose_chart import pose_chart_space
+from dataclasses import dataclass
+from typing import Callable
 
-#: kind -> the builder of its ModelSpace from the validated spec and its geometry.
+from nfgen.model_space import box_torus, ordered_interval, pose_chart
+from nfgen.model_space.base import ModelSpace, PoseChartMaps
+
+
+@dataclass(frozen=True)
+class ModelSpaceKind:
+    """``build(spec, geometry)`` -> its `ModelSpace`; ``paper(spec, model, controller)`` -> the
+    manifest's `paper` block, with the controller's own entries ``controller`` in their place."""
+
+    build: Callable
+    paper: Callable
+
+
+#: kind -> the model space's builder and manifest entries.
 MODEL_SPACES = {
-    "ordered_interval": ordered_interval,
-    "box_torus": box_torus,
-    "pose_chart": pose_chart_space,
+    "ordered_interval": ModelSpaceKind(ordered_interval.ordered_interval, ordered_interval.paper_entries),
+    "box_torus": ModelSpaceKind(box_torus.box_torus, box_torus.paper_entries),
+    "pose_chart": ModelSpaceKind(pose_chart.pose_chart_space, pose_chart.paper_entries),
 }
 
 
@@ -28,7 +39,7 @@ def kind_of(spec) -> str:
 
 
 def build_model_space(spec, geometry) -> ModelSpace:
-    return MODEL_SPACES[kind_of(spec)](spec, geometry)
+    return MODEL_SPACES[kind_of(spec)].build(spec, geometry)
 
 
-__all__ = ["MODEL_SPACES", "ModelSpace", "PoseChartMaps", "build_model_space", "kind_of"]
+__all__ = ["MODEL_SPACES", "ModelSpace", "ModelSpaceKind", "PoseChartMaps", "build_model_space", "kind_of"]

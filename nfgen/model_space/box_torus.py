@@ -18,6 +18,7 @@ from nfgen import exact
 from nfgen.geometry import Condition, Geometry
 from nfgen.model_space.base import ModelSpace
 from nfgen.model_space.joint_limits import limit_barrier
+from nfgen.model_space.manifest import box_torus_entries, camera_entries, limit_entries
 from nfgen.spec.model import Spec
 from nfgen.symbolic import constant, constant_matrix, evaluate, matmul, real_number, symbols
 
@@ -204,3 +205,14 @@ def model_hessian(z_goal, K, kappa, rounded: bool = True):
         for i in range(n, size):
             Hz[i][i] = mpmath.mpf(kappa[i - n])
         return exact.to_floats(Hz) if rounded else Hz
+
+
+def paper_entries(spec: Spec, model: ModelSpace, controller: dict) -> dict:
+    """The manifest's `paper` block of Example 2: the image box and A, n, m, K, kappa, the collars
+    rho, the goal in z, zeta, q and y, K_d, the spectrum of Hess phi(q*), the joint limits."""
+    gains, goal = box_torus_entries(spec, model)
+    paper = {**camera_entries(spec), **gains, "rho": list(spec.model_space.collars), **goal,
+             "y_goal": list(model.y_goal), "Kd": [list(row) for row in spec.controller.Kd]}
+    if model.goal_curvature:
+        paper["goal_hessian_eigenvalues"] = list(model.goal_curvature)
+    return {**paper, **limit_entries(spec, model)}

@@ -10,6 +10,7 @@ import sympy as sp
 
 from nfgen.geometry import Condition, Geometry
 from nfgen.model_space.base import ModelSpace
+from nfgen.model_space.manifest import camera_entries
 from nfgen.spec.model import Spec
 from nfgen.symbolic import real_number, symbols, total_jacobian
 
@@ -80,3 +81,10 @@ def ordered_interval(spec: Spec, geometry: Geometry) -> ModelSpace:
         image_to_model=sp.Matrix(y), nf=nf, nf_gradient=gradient,
         y_goal=y_goal, z_goal=y_goal,
     )
+
+
+def paper_entries(spec: Spec, model: ModelSpace, controller: dict) -> dict:
+    """The manifest's `paper` block of Example 1: l, alpha, y_min, y_max, the collars rho, k,
+    the goal in q and y (the controller has no entries of its own here)."""
+    return {**camera_entries(spec), "rho": list(spec.model_space.collars), "k": spec.model_space.k,
+            "q_goal": list(spec.goal_q), "y_goal": list(model.y_goal)}

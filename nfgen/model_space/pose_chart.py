@@ -21,6 +21,7 @@ from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, PoseChartMaps
 from nfgen.model_space.box_torus import circle_point, box_torus_nf, goal_hessian, model_hessian
 from nfgen.model_space.joint_limits import limit_barrier
+from nfgen.model_space.manifest import box_torus_entries, camera_entries, limit_entries
 from nfgen.spec.model import Spec
 from nfgen.symbolic import constant, evaluate, symbols, total_jacobian
 
@@ -185,3 +186,20 @@ def pose_chart_space(spec: Spec, geometry: Geometry) -> ModelSpace:
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
                       z_goal=z_goal, pose_chart=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
                       limits=limits, goal_curvature=tuple(curvature), torus=1, roots=circle_roots + pose_roots)
+
+
+def paper_entries(spec: Spec, model: ModelSpace, controller: dict) -> dict:
+    """The manifest's `paper` block of Example 3: the camera and the centred features with rho,
+    the workspace W_(delta,rho) and f_1's constants (Section 4.3.3), n, m, K, kappa, the goal,
+    K_d, the position command's entries (``controller``), the spectrum of Hess phi(q*), the limits."""
+    ws, w = spec.model_space.workspace, model.pose_chart.workspace
+    gains, goal = box_torus_entries(spec, model)
+    paper = {
+        **camera_entries(spec, model.pose_chart.body, model.pose_chart.rho),
+        "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": ws.theta_max,
+        "b": list(w.b), "v": list(w.v), "m1": w.m1, "m2": w.m2, "d1": w.d1, "d2": w.d2,
+        **gains, **goal, "Kd": [list(row) for row in spec.controller.Kd],
+        **controller,
+        "goal_hessian_eigenvalues": list(model.goal_curvature),
+    }
+    return {**paper, **limit_entries(spec, model)}

@@ -9,10 +9,9 @@ from functools import lru_cache
 import jinja2
 
 from nfgen.derivation.functions import Derivation
-from nfgen.model_space import ModelSpace
 from nfgen.render.context import manifest
 from nfgen.render.targets import DEFAULT_TARGETS, TARGETS as REGISTRY
-from nfgen.spec.model import Spec
+from nfgen.spec.model import SpecHeader
 
 
 def _to_json(value) -> str:
@@ -34,18 +33,19 @@ def environment() -> jinja2.Environment:
     return env
 
 
-def render_files(spec: Spec, derivation: Derivation, model: ModelSpace, targets=DEFAULT_TARGETS) -> dict[str, str]:
-    """File name -> text for the requested targets, plus the manifest (always)."""
+def render_files(spec: SpecHeader, derivation: Derivation, targets=DEFAULT_TARGETS) -> dict[str, str]:
+    """File name -> text for the requested targets, plus the manifest (always): from the spec's
+    header and the derivation alone (render prints, it does not compute)."""
     env = environment()
     files: dict[str, str] = {}
     for name in targets:
         target = REGISTRY[name]
-        ctx = target.context(spec, derivation, model, target.printer())
+        ctx = target.context(spec, derivation, target.printer())
         # each composite's body sees only what its entry declares it calls
         ctx["composite_code"] = [env.get_template(c["template"]).render(c["context"]).rstrip("\n")
                                  for c in ctx.get("composites", ()) if "template" in c]
         for template, file_name in target.files:
             files[file_name.format(name=spec.name)] = env.get_template(template).render(ctx)
     files[f"{spec.name}.json"] = env.get_template("manifest/manifest.json.jinja").render(
-        manifest=manifest(spec, derivation, model))
+        manifest=manifest(spec, derivation))
     return files

@@ -18,8 +18,8 @@ from nfgen.render.context import c_context, python_batch_context, python_context
 
 @dataclass(frozen=True)
 class Target:
-    """``files``: (template, file name with {name} for the spec's name); ``context(spec,
-    derivation, model, printer)`` builds the template context; ``default``: generated when no
+    """``files``: (template, file name with {name} for the spec's name); ``context(header,
+    derivation, printer)`` builds the template context; ``default``: generated when no
     --target is given (the committed generated/ holds the default targets)."""
 
     name: str

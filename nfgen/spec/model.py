@@ -239,6 +239,19 @@ class Controller:
 
 
 @dataclass(frozen=True)
+class SpecHeader:
+    """What a generated file says of its spec: the name, the file it was read from, its
+    description, the sha256 of its canonical form and the names of q's coordinates (the only
+    part of a spec the render stage reads; everything else comes through the derivation)."""
+
+    name: str
+    file: str
+    description: str
+    sha256: str
+    coordinates: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class Spec:
     name: str
     description: str
@@ -254,6 +267,10 @@ class Spec:
     parameters: dict[str, float] = field(default_factory=dict)
     dynamics: Dynamics | None = None
     marks: dict[str, Mark] = field(repr=False, compare=False, default_factory=dict)
+
+    @property
+    def header(self) -> SpecHeader:
+        return SpecHeader(self.name, self.file, self.description, self.sha256, tuple(self.configuration.coordinates))
 
     def diagnostic(self, path: str, message: str, fix: str) -> Diagnostic:
         """A diagnostic at the position of ``path`` (or its nearest written parent)."""

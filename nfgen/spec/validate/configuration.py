@@ -16,9 +16,6 @@ from nfgen.spec.validate.parameters import read_names, read_transforms
 MAX_JOINTS = 12
 
 
-#: The smallest step alpha of the position command accepted (below it the command cannot move).
-MIN_STEP = 1e-6
-
 
 def read_configuration(r: Reader, node: Located, params: dict[str, float]):
     kind = r.kind(node, "configuration", list(CONFIGURATION_KINDS))

@@ -7,8 +7,14 @@ from nfgen import exact
 from nfgen.spec.model import Controller
 from nfgen.spec.reader import Invalid, Reader
 from nfgen.spec.source import Located
-from nfgen.spec.validate.configuration import MIN_STEP
 from nfgen.spec.validate.parameters import identity_matrix
+
+
+#: The smallest step alpha of the position command accepted (below it the command cannot move).
+MIN_STEP = 1e-6
+#: alpha must be below this for the position command to settle (Section 5.3: in the metric
+#: M = Hess phi(q*) it multiplies the error near q* by 1 - alpha), and its default.
+STEP_LIMIT, DEFAULT_STEP = 2.0, 0.5
 
 
 def read_goal(r: Reader, node: Located, nq: int | None) -> tuple[float, ...]:
@@ -23,6 +29,13 @@ def read_controller(r: Reader, node: Located, nq: int | None) -> Controller:
     metric = read_gain(r, m["metric"], "controller.metric", nq) if "metric" in m else None
     step = r.number(m["step"], "controller.step", ge=MIN_STEP, what="a step size alpha",
                     fix=f"choose alpha between {MIN_STEP:g} and 2, e.g. 0.5") if "step" in m else None
+    if step is not None and not step < STEP_LIMIT:
+        r.fail(m["step"].mark, "controller.step",
+               f"the position command q_(k+1) = q_k - alpha M^-1 D_q phi-bar^T cannot settle at the goal with "
+               f"alpha = {step:g}: in the metric M = Hess phi(q*) it multiplies the error near q* "
+               f"by 1 - alpha, so alpha must be below {STEP_LIMIT:g}",
+               f"choose step in (0, {STEP_LIMIT:g}), e.g. {DEFAULT_STEP} (5 % of the error left "
+               f"after 5 steps), or leave `step` out")
     kp = r.number(m["Kp"], "controller.Kp", gt=0.0, what="a positive potential gain Kp",
                   fix="give Kp in the plant's energy units (N m for an arm), e.g. 1.0") if "Kp" in m else 1.0
     compensate = r.boolean(m["gravity_compensation"], "controller.gravity_compensation",
