@@ -49,6 +49,11 @@ int rt_call_pose_from_points(const double *y, int n, const double *body, const d
     double work[30 * 16];
     return n > 16 ? -1 : rt_pose_from_points(y, n, (const double (*)[2])body, a, a_inv, work, H);
 }
+/* every routine is pasted; the line search is tested in test_runtime_forms.py */
+int rt_call_line_search(const double *q, double *q_next, int n, double (*predicted)(const void *, const double *))
+{
+    return rt_line_search(q, q_next, n, 30, 0.0, 0, predicted, NULL);
+}
 """
 
 P = ctypes.POINTER(ctypes.c_double)
@@ -115,15 +120,10 @@ def test_solve_spd_random_ill_conditioned_and_indefinite(rt, rng, n):
 
 
 def python_solve_spd(n):
-    """The generated Python's unrolled _solve_spd<n> (the macro of the pose templates), on its own."""
-    import math
+    """The generated Python's unrolled _solve_spd<n> (nfgen/runtime/python/solve_spd.py), on its own."""
+    from nfgen.runtime.python import solve_spd
 
-    from nfgen.render.emit import environment
-
-    text = environment().from_string('{% from "python/solve_spd.py.jinja" import solve_spd %}{{ solve_spd(n) }}')
-    space = {"math": math}
-    exec(text.render(n=n), space)  # noqa: S102 - our own template's text
-    return space[f"_solve_spd{n}"]
+    return getattr(solve_spd, f"_solve_spd{n}")
 
 
 @pytest.mark.parametrize("n", [3, 6, 8])

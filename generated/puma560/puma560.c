@@ -40,6 +40,29 @@ static int puma560_finite(const double *x, int n)
     return 1;
 }
 
+/* The line search of the position command (Section 5.3): the step from q to q_next is halved, at
+   most `halvings` times, until predicted(context, q_next) is finite and, unless `recovering`,
+   below phi_measured; 1 then, with q_next the step taken.  Else q is held (q_next = q) and 0 is
+   returned: no step lands in D lower down, and the next image decides. */
+static int puma560_line_search(const double *q, double *q_next, int n, int halvings, double phi_measured, int recovering,
+    double (*predicted)(const void *context, const double *q_next), const void *context)
+{
+    int i, k;
+    for (k = 0; k < halvings; ++k) {
+        double phi = predicted(context, q_next);
+        if (puma560_finite(&phi, 1) && (recovering || phi < phi_measured)) {
+            return 1;
+        }
+        for (i = 0; i < n; ++i) {
+            q_next[i] = q[i] + 0.5 * (q_next[i] - q[i]);
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        q_next[i] = q[i];
+    }
+    return 0;
+}
+
 /* to[0..n) = from[0..n). */
 static void puma560_copy(double *to, const double *from, int n)
 {
@@ -3159,12 +3182,20 @@ static int puma560_recovery_from_pose(const double *H, const double *q, double *
     return rc;
 }
 
+/* What the line search's prediction reads: the measured pose H, q, and the measured model
+   coordinates zm (NULL when recovering). */
+typedef struct {
+    const double *H, *q, *zm;
+} puma560_position_step_measured;
+
 /* phi where q_next puts the body, predicted from the measured pose H without the extrinsics as
    H W(q)^-1 W(q_next), W the chain's pose in the world; NaN unless it lands in D within the limits
    and, given the measured model coordinates zm, no deeper into the margin (0.05, 0.05, 0.05, 0.25, 0.25) of each
    than measured. */
-static double puma560_position_step_predicted_nf(const double *H, const double *q, const double *q_next, const double *zm)
+static double puma560_position_step_predicted_nf(const void *context, const double *q_next)
 {
+    const puma560_position_step_measured *m = (const puma560_position_step_measured *)context;
+    const double *H = m->H, *q = m->q, *zm = m->zm;
     double w0[16], w1[16], rel[16], hn[16], phi;
     int i, j, k;
     if (!puma560_within_limits(q_next)) {
@@ -3211,7 +3242,8 @@ int puma560_position_step(const double *y, const double *q, double *q_next)
 {
     double H[16], z_measured[6], phi_measured = (double)NAN, mg[42], dq[6];
     const double *zm = z_measured;
-    int rc, i, k, status = PUMA560_OK;
+    puma560_position_step_measured measured;
+    int rc, i, status = PUMA560_OK;
     if (!puma560_finite(q, 6)) {
         puma560_fill_nan(q_next, 6);
         return PUMA560_ERR_NONFINITE;
@@ -3246,17 +3278,10 @@ int puma560_position_step(const double *y, const double *q, double *q_next)
     if (status != PUMA560_RECOVERED && puma560_pose_nf(H, q, &phi_measured) != PUMA560_OK) {
         phi_measured = (double)NAN;
     }
-    for (k = 0; k < 30; ++k) {
-        double phi = puma560_position_step_predicted_nf(H, q, q_next, zm);
-        if (puma560_finite(&phi, 1) && (status == PUMA560_RECOVERED || phi < phi_measured)) {
-            return status;
-        }
-        for (i = 0; i < 6; ++i) {
-            q_next[i] = q[i] + 0.5 * (q_next[i] - q[i]);
-        }
-    }
-    for (i = 0; i < 6; ++i) {
-        q_next[i] = q[i];      /* hold (safe): no step lands in D lower down; the next image decides */
-    }
+    measured.H = H;
+    measured.q = q;
+    measured.zm = zm;
+    (void)puma560_line_search(q, q_next, 6, 30, phi_measured, status == PUMA560_RECOVERED,
+        puma560_position_step_predicted_nf, &measured);
     return status;
 }

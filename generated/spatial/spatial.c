@@ -40,6 +40,29 @@ static int spatial_finite(const double *x, int n)
     return 1;
 }
 
+/* The line search of the position command (Section 5.3): the step from q to q_next is halved, at
+   most `halvings` times, until predicted(context, q_next) is finite and, unless `recovering`,
+   below phi_measured; 1 then, with q_next the step taken.  Else q is held (q_next = q) and 0 is
+   returned: no step lands in D lower down, and the next image decides. */
+static int spatial_line_search(const double *q, double *q_next, int n, int halvings, double phi_measured, int recovering,
+    double (*predicted)(const void *context, const double *q_next), const void *context)
+{
+    int i, k;
+    for (k = 0; k < halvings; ++k) {
+        double phi = predicted(context, q_next);
+        if (spatial_finite(&phi, 1) && (recovering || phi < phi_measured)) {
+            return 1;
+        }
+        for (i = 0; i < n; ++i) {
+            q_next[i] = q[i] + 0.5 * (q_next[i] - q[i]);
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        q_next[i] = q[i];
+    }
+    return 0;
+}
+
 /* to[0..n) = from[0..n). */
 static void spatial_copy(double *to, const double *from, int n)
 {
@@ -2172,12 +2195,17 @@ static int spatial_recovery_from_pose(const double *H, const double *q, double *
     return rc;
 }
 
+/* What the line search's prediction reads: the measured pose H, q, and the measured model
+   coordinates zm (NULL when recovering). */
+typedef struct {
+    const double *H, *q, *zm;
+} spatial_position_step_measured;
+
 /* phi at q_next; NaN unless it is in D and, given zm, no deeper into the margin (0.05, 0.05, 0.05, 0.25, 0.25) than measured. */
-static double spatial_position_step_predicted_nf(const double *H, const double *q, const double *q_next, const double *zm)
+static double spatial_position_step_predicted_nf(const void *context, const double *q_next)
 {
+    const double *zm = ((const spatial_position_step_measured *)context)->zm;
     double phi;
-    (void)H;
-    (void)q;
     if (zm != NULL && !spatial_inside_margin(q_next, zm)) {
         return (double)NAN;
     }
@@ -2196,7 +2224,8 @@ int spatial_position_step(const double *y, const double *q, double *q_next)
 {
     double H[16], z_measured[6], phi_measured = (double)NAN, mg[42], dq[6];
     const double *zm = z_measured;
-    int rc, i, k, status = SPATIAL_OK;
+    spatial_position_step_measured measured;
+    int rc, i, status = SPATIAL_OK;
     if (!spatial_finite(q, 6)) {
         spatial_fill_nan(q_next, 6);
         return SPATIAL_ERR_NONFINITE;
@@ -2231,17 +2260,10 @@ int spatial_position_step(const double *y, const double *q, double *q_next)
     if (status != SPATIAL_RECOVERED && spatial_pose_nf(H, q, &phi_measured) != SPATIAL_OK) {
         phi_measured = (double)NAN;
     }
-    for (k = 0; k < 30; ++k) {
-        double phi = spatial_position_step_predicted_nf(H, q, q_next, zm);
-        if (spatial_finite(&phi, 1) && (status == SPATIAL_RECOVERED || phi < phi_measured)) {
-            return status;
-        }
-        for (i = 0; i < 6; ++i) {
-            q_next[i] = q[i] + 0.5 * (q_next[i] - q[i]);
-        }
-    }
-    for (i = 0; i < 6; ++i) {
-        q_next[i] = q[i];      /* hold (safe): no step lands in D lower down; the next image decides */
-    }
+    measured.H = H;
+    measured.q = q;
+    measured.zm = zm;
+    (void)spatial_line_search(q, q_next, 6, 30, phi_measured, status == SPATIAL_RECOVERED,
+        spatial_position_step_predicted_nf, &measured);
     return status;
 }

@@ -236,5 +236,5 @@ def image_composites(nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite,
                   "pose measured just outside D.", (y, q), (Arg("q_next", (nq,)),),
                   kernels=("pose_to_model", "pose_nf") + predicted,
                   composites=("pose_from_image", "position_from_pose", "recovery_from_pose"),
-                  runtime=("solve_spd", "finite", "fill_nan")),
+                  runtime=("solve_spd", "line_search", "finite", "fill_nan")),
     )

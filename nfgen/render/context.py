@@ -17,7 +17,7 @@ from nfgen.derivation.composites import Composite
 from nfgen.derivation.functions import Derivation
 from nfgen.derivation.family import Family
 from nfgen.derivation.ir import ERRORS, RECOVERED, step_reads
-from nfgen.runtime import closure, paste
+from nfgen.runtime import closure, paste, paste_python, python_order
 from nfgen.printing import CPrinter, PythonPrinter
 from nfgen.spec.model import SpecHeader
 
@@ -314,13 +314,16 @@ def python_context(spec: SpecHeader, derivation: Derivation, printer=None, batch
     composites = []
     composite_public = {x.name: x.public for x in derivation.composites}
     gains = gains_context(derivation)
+    folder = "python_batch" if batch else "python"
+    pasted: set[str] = set()              # each runtime routine once, where its first caller is
     for c in derivation.composites:
         calls = composite_calls(c, lambda n, public: n if public else f"_{n}", composite_public)
         calls.update({k: k if public[k] else f"_{k}" for k in c.kernels})
-        folder = "python_batch" if batch else "python"
+        runtime = python_order(c.runtime, folder, pasted)
+        pasted.update(runtime)
         composites.append({"template": f"{folder}/composites/{c.name}.py.jinja",
                            "context": {"calls": calls, "pose": pose, "settings": settings, "gains": gains,
-                                       "nq": derivation.nq}})
+                                       "nq": derivation.nq, "runtime": paste_python(runtime, folder)}})
     return {**_common(spec, derivation), "kernels": kernels, "z_goal": repr(list(derivation.z_goal)),
             "q_goal": repr(list(derivation.q_goal)), "pose": pose, "composites": composites}
 

@@ -1,5 +1,12 @@
 """Hand-written numerics, as plain source files the targets paste in verbatim (CasADi's model).
 
+One file per routine and target, named alike: ``c/NAME.c``, ``python/NAME.py`` (scalar numpy)
+and ``python_batch/NAME.py`` (stacked rows).  The Python files are modules that import and lint
+on their own: their first line declares what they call (``# requires: a b``), and what follows
+the line `PYTHON_MARKER` is pasted into a generated module, the root first and then what it
+requires, in the order each lists (`python_order`); above the marker they import the routines
+they call and the names a generated module defines (`python.standalone`).
+
 Each C routine is a file `c/NAME.c` whose first line declares the routines it calls
 (``/* requires: a b */``) and which names everything through the placeholders ``nfr_`` (the
 routine prefix, replaced by the spec's name), ``NFR_OK`` / ``NFR_ERR_<KEY>`` (the return codes
@@ -92,4 +99,62 @@ def paste(names, prefix: str, codes: dict[str, str], settings: PoseSettings = PO
     return "\n".join(substitute(table[n].text, prefix, codes, settings) for n in closure(names))
 
 
-__all__ = ["POSE", "PoseSettings", "Routine", "closure", "paste", "routines", "substitute"]
+#: The line after which a Python runtime file is pasted into generated modules.
+PYTHON_MARKER = "# -- pasted into generated modules from here --\n"
+_PY_REQUIRES = re.compile(r"# requires:([a-z0-9_ ]*)\n")
+
+
+@lru_cache(maxsize=None)
+def python_routines(folder: str) -> dict[str, Routine]:
+    """The Python routines of ``folder`` (`python` or `python_batch`): name -> Routine, the text
+    being what follows `PYTHON_MARKER`."""
+    out = {}
+    directory = resources.files("nfgen.runtime") / folder
+    for path in sorted((p for p in directory.iterdir() if p.name.endswith(".py")), key=lambda p: p.name):
+        if path.name in ("__init__.py", "standalone.py"):
+            continue
+        text = path.read_text(encoding="utf-8")
+        match = _PY_REQUIRES.match(text)
+        if match is None or PYTHON_MARKER not in text:
+            raise RuntimeError(f"{path}: a runtime file starts with '# requires: ...' and has the line {PYTHON_MARKER!r}")
+        out[path.name[:-3]] = Routine(path.name[:-3], tuple(match.group(1).split()),
+                                      text.split(PYTHON_MARKER, 1)[1].lstrip("\n"))
+    for r in out.values():
+        for dep in r.requires:
+            if dep not in out:
+                raise RuntimeError(f"runtime routine {folder}/{r.name} requires {dep}, which has no file")
+    return out
+
+
+def python_order(names, folder: str, done=frozenset()) -> list[str]:
+    """``names`` that have a Python form in ``folder``, then what they require, breadth first in
+    the order each file lists them, without those in ``done`` (pasted already)."""
+    table, order, seen = python_routines(folder), [], set(done)
+    queue = [n for n in names if n in table]
+    while queue:
+        name = queue.pop(0)
+        if name in seen:
+            continue
+        seen.add(name)
+        order.append(name)
+        queue.extend(table[name].requires)
+    return order
+
+
+def paste_python(names, folder: str = "python", settings: PoseSettings = POSE) -> str:
+    """The text of the Python routines ``names``, as `python_order` gives them, two blank lines
+    apart, with the settings tokens NFR_<SETTING> replaced by their values as in C (the committed
+    routines read the settings from the module's constants instead, `_COINCIDENT` and the like)."""
+    table, tokens = python_routines(folder), settings.tokens()
+
+    def replace(match):
+        if match.group(0) not in tokens:
+            raise KeyError(f"runtime placeholder {match.group(0)} has no value in Python "
+                           f"(settings: {', '.join(sorted(tokens))})")
+        return tokens[match.group(0)]
+
+    return "\n\n".join(_TOKEN.sub(replace, table[n].text.rstrip("\n") + "\n") for n in names)
+
+
+__all__ = ["PYTHON_MARKER", "POSE", "PoseSettings", "Routine", "closure", "paste", "paste_python", "python_order",
+           "python_routines", "routines", "substitute"]

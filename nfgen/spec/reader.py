@@ -126,8 +126,8 @@ class Reader:
                   (lt, lambda v, b: v < b, "<"), (le, lambda v, b: v <= b, "<=")]
         for bound, ok, sym in bounds:
             if bound is not None and not ok(value, bound):
-                self.fail(node.mark, path, f"expected {what} {sym} {_num(bound)}, got {_num(value)}",
-                          fix or f"choose a value {sym} {_num(bound)}")
+                self.fail(node.mark, path, f"expected {what} {sym} {format_number(bound)}, got {format_number(value)}",
+                          fix or f"choose a value {sym} {format_number(bound)}")
         return value
 
     def integer(self, node: Located, path: str, *, ge=None, le=None, what: str = "a whole number") -> int:
@@ -211,7 +211,7 @@ def _show(value: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def _num(value: float) -> str:
+def format_number(value: float) -> str:
     return f"{value:.6g}"
 
 

@@ -7,7 +7,7 @@ import math
 
 from nfgen.spec.kinds import FEATURE_KINDS
 from nfgen.spec.model import BoxTorus, Chain, CoplanarPoints, JointSpace, OrderedInterval, Workspace
-from nfgen.spec.reader import Reader, _num
+from nfgen.spec.reader import Reader, format_number
 from nfgen.spec.source import Located
 from nfgen.spec.validate.controller import read_gain
 
@@ -28,12 +28,12 @@ def read_model_space(r: Reader, node: Located, want: str, kind: str, configurati
         k = r.number(m["k"], "model_space.k", what="the NF exponent k")
         if not k > bound:
             r.fail(m["k"].mark, "model_space.k",
-                   f"the NF exponent k must exceed (2n+3)/2 = {bound:g} for n = {n} features, got {_num(k)}: below "
+                   f"the NF exponent k must exceed (2n+3)/2 = {bound:g} for n = {n} features, got {format_number(k)}: below "
                    "that bound (21) is not a navigation function (Proposition 3)",
                    f"choose k > {bound:g}, for example k: {math.floor(bound) + 1}")
         if not k <= MAX_K:
             r.fail(m["k"].mark, "model_space.k",
-                   f"the NF exponent k must be at most {MAX_K}, got {_num(k)}: this cap is nfgen's, not the paper's "
+                   f"the NF exponent k must be at most {MAX_K}, got {format_number(k)}: this cap is nfgen's, not the paper's "
                    f"(beyond it s^k under- or overflows a double near the goal and the collars)",
                    f"choose k between {math.floor(bound) + 1} and {MAX_K}; a k just above {bound:g} is the usual choice")
         k = int(k) if float(k).is_integer() else float(k)

@@ -1,0 +1,2 @@
+"""The runtime routines of the scalar Python target, one module per routine, named like the C files
+(see nfgen.runtime)."""
