@@ -6,7 +6,7 @@ many of its image coordinates are bounded by the image edges (each gets a collar
 lie on a circle.  The geometry has one builder per kind (`nfgen.geometry.poses.POSES`,
 `nfgen.geometry.images.IMAGES`); tests/test_kinds.py checks that every kind here has one.
 Adding a feature kind: its entry here, its spec dataclass and reader (`model.py`,
-`validate.py`), its image builder, and docs/spec.md (docs/extending.md walks through it).
+`validate/`), its image builder, and docs/spec.md (docs/extending.md walks through it).
 """
 
 from __future__ import annotations
