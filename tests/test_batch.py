@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -108,3 +110,28 @@ def test_a_batch_of_only_degenerate_images_gives_nan_rows(batch_modules, name):
     status, q_next = batch.position_command(y, q)
     assert np.all(status == batch.ERR_DEGENERATE_IMAGE) and np.all(np.isnan(q_next))
     assert np.all(np.isnan(batch.image_to_model(y))) and np.all(np.isnan(batch.control_from_image(y, q, q)))
+
+
+@pytest.mark.parametrize("name", SPECS)
+def test_every_batch_function_takes_zero_rows_and_mask(batch_modules, name):
+    """Zero rows give an empty result of the right shape, and ``mask=True`` a boolean mask beside
+    it, for every function of the manifest and the position command alike (issue 32)."""
+    import inspect
+
+    batch = batch_modules[name]
+    manifest = json.loads((ROOT / "generated" / name / f"{name}.json").read_text())
+    names = [f["name"] for f in manifest["functions"]] + (["position_command"] if hasattr(batch, "position_command") else [])
+    shapes = {f["name"]: f for f in manifest["functions"]}
+    for fname in names:
+        fn = getattr(batch, fname)
+        assert "mask" in inspect.signature(fn).parameters, fname
+        f = shapes.get(fname) or shapes["position_step"]
+        args = [np.zeros((0,) + tuple(s)) for _, s in f["inputs"]]
+        result = fn(*args, mask=True)
+        if f["outputs"] == [["inside", []]]:        # a truth-valued function: its value is its mask
+            assert isinstance(result, np.ndarray) and result.shape == (0,) and result.dtype == bool, fname
+            continue
+        out, ok = result
+        assert isinstance(ok, np.ndarray) and ok.shape == (0,) and ok.dtype == bool, fname
+        for part in (out if isinstance(out, tuple) else (out,)):
+            assert np.shape(part)[0] == 0, (fname, np.shape(part))

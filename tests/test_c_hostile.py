@@ -225,6 +225,31 @@ def test_every_non_finite_entry_is_refused_at_a_point_of_d(generated, tmp_path, 
     assert checked > 0
 
 
+@pytest.mark.parametrize("compiler", COMPILERS)
+def test_fast_math_never_returns_ok_with_a_non_finite_output(generated, tmp_path, rng, compiler):
+    """Issue 32: on finite but extreme inputs (an overflow inside, a NaN from inf - inf), a
+    -O3 -ffast-math build may refuse with another code than -O2, but never returns OK with a NaN
+    output, and a predicate says 'inside' only where the -O2 build does.  (+inf is a result only
+    of speed_limit at rest, docs/generated-api.md.)"""
+    name, directory, manifest = generated
+    plain = CModule(compile_shared(directory / f"{name}.c", tmp_path, ["-O2"], compiler=compiler), manifest)
+    fast = CModule(compile_shared(directory / f"{name}.c", tmp_path, ["-O3", "-ffast-math"], compiler=compiler),
+                   manifest)
+    values = np.array([v for v in EXTREMES if np.isfinite(v)] + [-1.0, 0.5, 2.0, 1e15, -3e154, 1e200])
+    for f in manifest["functions"]:
+        for trial in range(60):
+            args = [rng.choice(values, size=int(np.prod(s))) * (rng.random(int(np.prod(s))) if trial % 2 else 1.0)
+                    for _, s in f["inputs"]]
+            rc_plain, _ = plain.call(f["name"], *args)
+            rc, out = fast.call(f["name"], *args)
+            if is_predicate(f):
+                assert rc <= rc_plain, (f["name"], args)
+            elif rc == 0:
+                out = np.atleast_1d(out)
+                assert not np.any(np.isnan(out)), (f["name"], args)
+                assert f["name"] == "speed_limit" or np.all(np.isfinite(out)), (f["name"], args)
+
+
 def test_fast_math_gives_the_same_results_on_valid_inputs(generated, tmp_path, rng):
     """-O3 -ffast-math against -O2, at points of D: the same to 1e-12 relative (see docs/spec.md);
     non-finite inputs are refused in such builds too (the test above)."""

@@ -634,8 +634,9 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     }
     return BUEHLER_OK;
 refused:        /* a guard failed: its error, or NONFINITE for an input it refused (`_refusal`) */
+    error = buehler_kernels_refusal(error, q, y, z, qdot);      /* the inputs read before out (an alias) */
     buehler_fill_nan(out, n);
-    return buehler_kernels_refusal(error, q, y, z, qdot);
+    return error;
 }
 
 /* Camera map y = c(q), eqs. (5), (17). */

@@ -11,7 +11,8 @@
 #define BUEHLER_NY 3
 #define BUEHLER_NZ 3
 
-/* Return codes: 0 on success; on any error every output is NaN. */
+/* Return codes: 0 on success; on any error every output is NaN.  An output may share its buffer
+   with an input (every input is read before any output is written). */
 #define BUEHLER_OK 0
 #define BUEHLER_ERR_NONFINITE 1 /* an input is NaN or infinite */
 #define BUEHLER_ERR_NOT_VISIBLE 2 /* q is outside the visible set V (a feature behind the camera, out of view or occluded) */

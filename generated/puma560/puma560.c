@@ -16,6 +16,15 @@
 #define PUMA560_REFUSED(test) (!(test))
 #endif
 
+/* to[0..n) = from[0..n). */
+static void puma560_copy(double *to, const double *from, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        to[i] = from[i];
+    }
+}
+
 /* Writes NaN to all n values: outputs are never left holding a plausible number. */
 static void puma560_fill_nan(double *x, int n)
 {
@@ -61,15 +70,6 @@ static int puma560_line_search(const double *q, double *q_next, int n, int halvi
         q_next[i] = q[i];
     }
     return 0;
-}
-
-/* to[0..n) = from[0..n). */
-static void puma560_copy(double *to, const double *from, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        to[i] = from[i];
-    }
 }
 
 /* exp([w]x) (3x3, row-major) by Rodrigues' formula, its series where |w|^2 < 1e-16. */
@@ -2866,8 +2866,9 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     }
     return PUMA560_OK;
 refused:        /* a guard failed: its error, or NONFINITE for an input it refused (`_refusal`) */
+    error = puma560_kernels_refusal(error, q, z, qdot, H, zm);      /* the inputs read before out (an alias) */
     puma560_fill_nan(out, n);
-    return puma560_kernels_refusal(error, q, z, qdot, H, zm);
+    return error;
 }
 
 /* Camera map y = c(q): the image of the coplanar points, (28). */
@@ -3094,7 +3095,7 @@ int puma560_speed_limit(const double *q, const double *qdot, double *s)
    Gauss-Newton on the reprojection error from each, the better of the two).
    PUMA560_ERR_DEGENERATE_IMAGE when the image fixes no pose: coincident or collinear image
    points, a pose with a point behind the camera, or a pose whose reprojection misses the image by
-   more than 0.1 of its size. */
+   more than 0.1 of its size.  H may alias y: the image is read first. */
 int puma560_pose_from_image(const double *y, double *H)
 {
     static const double body[8][2] = {
@@ -3109,8 +3110,9 @@ int puma560_pose_from_image(const double *y, double *H)
     };
     static const double a[9] = { 1000.0, 0.0, 320.0, 0.0, 1000.0, 240.0, 0.0, 0.0, 1.0 };
     static const double a_inv[9] = { 0.001, 0.0, -0.32, 0.0, 0.001, -0.24, 0.0, 0.0, 1.0 };
-    double work[240];
-    return puma560_pose_from_points(y, 8, body, a, a_inv, work, H);
+    double work[240], image[16];
+    puma560_copy(image, y, 16);
+    return puma560_pose_from_points(image, 8, body, a, a_inv, work, H);
 }
 
 /* g(y) = f(c^-1(y)): model coordinates from the image (Section 4.3.4). */
@@ -3132,9 +3134,13 @@ int puma560_control_from_image(const double *y, const double *q, const double *q
 {
     double H[16];
     int rc;
-    if (!puma560_finite(q, 6) || !puma560_finite(qdot, 6)) {
+    if (!puma560_finite(y, 16) || !puma560_finite(q, 6) || !puma560_finite(qdot, 6)) {
         puma560_fill_nan(u, 6);
         return PUMA560_ERR_NONFINITE;
+    }
+    if (!puma560_in_domain(q)) {     /* the measured pose's gradient means nothing at a q outside D */
+        puma560_fill_nan(u, 6);
+        return PUMA560_ERR_OUTSIDE_DOMAIN;
     }
     rc = puma560_pose_from_image(y, H);
     if (rc != PUMA560_OK) {
@@ -3237,13 +3243,17 @@ static double puma560_position_step_predicted_nf(const void *context, const doub
    (0.05, 0.05, 0.05, 0.25, 0.25) than measured and lowers phi below its measured value (predicted from the measured pose);
    if none does, q is held.  A pose measured just outside D
    (model coordinates within +-(1.05, 1.05, 1.05, 1.25, 1.25)) gives the command at the nearest point a margin
-   inside, accepted once it lands in D (else q is held), and returns PUMA560_RECOVERED. */
-int puma560_position_step(const double *y, const double *q, double *q_next)
+   inside, accepted once it lands in D (else q is held), and returns PUMA560_RECOVERED.  q_next may
+   alias y or q: both are read into locals first. */
+int puma560_position_step(const double *y_in, const double *q_in, double *q_next)
 {
     double H[16], z_measured[6], phi_measured = (double)NAN, mg[42], dq[6];
+    double y[16], q[6];
     const double *zm = z_measured;
     puma560_position_step_measured measured;
     int rc, i, status = PUMA560_OK;
+    puma560_copy(y, y_in, 16);
+    puma560_copy(q, q_in, 6);
     if (!puma560_finite(q, 6)) {
         puma560_fill_nan(q_next, 6);
         return PUMA560_ERR_NONFINITE;

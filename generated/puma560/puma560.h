@@ -11,7 +11,8 @@
 #define PUMA560_NY 16
 #define PUMA560_NZ 6
 
-/* Return codes: 0 on success; on any error every output is NaN. */
+/* Return codes: 0 on success; on any error every output is NaN.  An output may share its buffer
+   with an input (every input is read before any output is written). */
 #define PUMA560_OK 0
 #define PUMA560_ERR_NONFINITE 1 /* an input is NaN or infinite */
 #define PUMA560_ERR_NOT_VISIBLE 2 /* q is outside the visible set V (a feature behind the camera, out of view or occluded) */
@@ -67,7 +68,7 @@ int puma560_speed_limit(const double *q, const double *qdot, double *s);
 int puma560_pose_from_image(const double *y, double *H);
 /* g(y) = f(c^-1(y)) (Section 4.3.4). */
 int puma560_image_to_model(const double *y, double *z);
-/* -Kp D_q(f o h)^T Dphi~(g(y))^T - K_d qdot (+ g(q) with gravity compensation), D_q(f o h) from the measured pose. */
+/* -Kp D_q(f o h)^T Dphi~(g(y))^T - K_d qdot (+ g(q) with gravity compensation), D_q(f o h) from the measured pose; OUTSIDE_DOMAIN where the joints' q is outside D. */
 int puma560_control_from_image(const double *y, const double *q, const double *qdot, double *u);
 /* q - alpha M^-1 D_q phi-bar^T, M = Hess phi(q*), the position command of Section 5.3, the step halved until q_next stays a margin inside D; returns RECOVERED (finite q_next) for a pose measured just outside D. */
 int puma560_position_step(const double *y, const double *q, double *q_next);

@@ -5923,7 +5923,10 @@ def image_to_model(y):
 def control_from_image(y, q, qdot):
     """u = -D_q(f o h)^T Dphi~(g(y))^T - K_d qdot: the control from the measured image.
     D_q(f o h) = Df Dh with Df at the measured pose and Dh the body Jacobian J_b(q): no extrinsics.
+    NaN where q is outside D, as the C function returns ERR_OUTSIDE_DOMAIN.
     """
+    if not in_domain(q):
+        return _nan((NQ,))
     return _control_from_pose(pose_from_image(y), q, qdot)
 
 

@@ -16,6 +16,15 @@
 #define SPATIAL_REFUSED(test) (!(test))
 #endif
 
+/* to[0..n) = from[0..n). */
+static void spatial_copy(double *to, const double *from, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        to[i] = from[i];
+    }
+}
+
 /* Writes NaN to all n values: outputs are never left holding a plausible number. */
 static void spatial_fill_nan(double *x, int n)
 {
@@ -61,15 +70,6 @@ static int spatial_line_search(const double *q, double *q_next, int n, int halvi
         q_next[i] = q[i];
     }
     return 0;
-}
-
-/* to[0..n) = from[0..n). */
-static void spatial_copy(double *to, const double *from, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        to[i] = from[i];
-    }
 }
 
 /* exp([w]x) (3x3, row-major) by Rodrigues' formula, its series where |w|^2 < 1e-16. */
@@ -1896,8 +1896,9 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     }
     return SPATIAL_OK;
 refused:        /* a guard failed: its error, or NONFINITE for an input it refused (`_refusal`) */
+    error = spatial_kernels_refusal(error, q, z, qdot, H, zm);      /* the inputs read before out (an alias) */
     spatial_fill_nan(out, n);
-    return spatial_kernels_refusal(error, q, z, qdot, H, zm);
+    return error;
 }
 
 /* Camera map y = c(q): the image of the coplanar points, (28). */
@@ -2112,7 +2113,7 @@ int spatial_speed_limit(const double *q, const double *qdot, double *s)
    Gauss-Newton on the reprojection error from each, the better of the two).
    SPATIAL_ERR_DEGENERATE_IMAGE when the image fixes no pose: coincident or collinear image
    points, a pose with a point behind the camera, or a pose whose reprojection misses the image by
-   more than 0.1 of its size. */
+   more than 0.1 of its size.  H may alias y: the image is read first. */
 int spatial_pose_from_image(const double *y, double *H)
 {
     static const double body[4][2] = {
@@ -2123,8 +2124,9 @@ int spatial_pose_from_image(const double *y, double *H)
     };
     static const double a[9] = { 800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0 };
     static const double a_inv[9] = { 0.00125, 0.0, -0.4, 0.0, 0.00125, -0.3, 0.0, 0.0, 1.0 };
-    double work[120];
-    return spatial_pose_from_points(y, 4, body, a, a_inv, work, H);
+    double work[120], image[8];
+    spatial_copy(image, y, 8);
+    return spatial_pose_from_points(image, 4, body, a, a_inv, work, H);
 }
 
 /* g(y) = f(c^-1(y)): model coordinates from the image (Section 4.3.4). */
@@ -2145,9 +2147,13 @@ int spatial_control_from_image(const double *y, const double *q, const double *q
 {
     double H[16];
     int rc;
-    if (!spatial_finite(q, 6) || !spatial_finite(qdot, 6)) {
+    if (!spatial_finite(y, 8) || !spatial_finite(q, 6) || !spatial_finite(qdot, 6)) {
         spatial_fill_nan(u, 6);
         return SPATIAL_ERR_NONFINITE;
+    }
+    if (!spatial_in_domain(q)) {     /* the measured pose's gradient means nothing at a q outside D */
+        spatial_fill_nan(u, 6);
+        return SPATIAL_ERR_OUTSIDE_DOMAIN;
     }
     rc = spatial_pose_from_image(y, H);
     if (rc != SPATIAL_OK) {
@@ -2219,13 +2225,17 @@ static double spatial_position_step_predicted_nf(const void *context, const doub
    (0.05, 0.05, 0.05, 0.25, 0.25) than measured and lowers phi below its measured value;
    if none does, q is held.  A pose measured just outside D
    (model coordinates within +-(1.05, 1.05, 1.05, 1.25, 1.25)) gives the command at the nearest point a margin
-   inside, accepted once it lands in D (else q is held), and returns SPATIAL_RECOVERED. */
-int spatial_position_step(const double *y, const double *q, double *q_next)
+   inside, accepted once it lands in D (else q is held), and returns SPATIAL_RECOVERED.  q_next may
+   alias y or q: both are read into locals first. */
+int spatial_position_step(const double *y_in, const double *q_in, double *q_next)
 {
     double H[16], z_measured[6], phi_measured = (double)NAN, mg[42], dq[6];
+    double y[8], q[6];
     const double *zm = z_measured;
     spatial_position_step_measured measured;
     int rc, i, status = SPATIAL_OK;
+    spatial_copy(y, y_in, 8);
+    spatial_copy(q, q_in, 6);
     if (!spatial_finite(q, 6)) {
         spatial_fill_nan(q_next, 6);
         return SPATIAL_ERR_NONFINITE;

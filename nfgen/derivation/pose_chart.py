@@ -216,12 +216,13 @@ def image_composites(nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite,
     predicted = ("within_limits", "world_pose", "pose_inside_margin") if chain else ("inside_margin", "nf")
     return (
         Composite("pose_from_image", "c^-1: the pose H (4x4) from the image (Section 4.3.2).", (y,),
-                  (Arg("H", (4, 4)),), runtime=("pose_from_points", "finite", "fill_nan")),
+                  (Arg("H", (4, 4)),), runtime=("pose_from_points", "copy", "finite", "fill_nan")),
         Composite("image_to_model", "g(y) = f(c^-1(y)) (Section 4.3.4).", (y,), (Arg("z", (nz,)),),
                   kernels=("pose_to_model",), composites=("pose_from_image",), runtime=("fill_nan",)),
         Composite("control_from_image", "-Kp D_q(f o h)^T Dphi~(g(y))^T - K_d qdot (+ g(q) with gravity compensation), "
-                  "D_q(f o h) from the measured pose.",
-                  (y, q, qd), (Arg("u", (nq,)),), kernels=("control_from_pose",), composites=("pose_from_image",),
+                  "D_q(f o h) from the measured pose; OUTSIDE_DOMAIN where the joints' q is outside D.",
+                  (y, q, qd), (Arg("u", (nq,)),), kernels=("in_domain", "control_from_pose"),
+                  composites=("pose_from_image",),
                   runtime=("finite", "fill_nan")),
         Composite("position_from_pose", "[M | D_q phi-bar^T] of the position command with H measured (Section 5.3): "
                   "f(H), then the metric at the pose and the gradient at f(H).", (H, q), (metric_gradient,),
@@ -236,5 +237,5 @@ def image_composites(nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite,
                   "pose measured just outside D.", (y, q), (Arg("q_next", (nq,)),),
                   kernels=("pose_to_model", "pose_nf") + predicted,
                   composites=("pose_from_image", "position_from_pose", "recovery_from_pose"),
-                  runtime=("solve_spd", "line_search", "finite", "fill_nan")),
+                  runtime=("solve_spd", "line_search", "copy", "finite", "fill_nan")),
     )

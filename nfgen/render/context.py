@@ -276,7 +276,7 @@ def c_context(spec: SpecHeader, derivation: Derivation, printer=None) -> dict:
         composites.append({"name": f"{prefix}_{c.name}", "params": ", ".join(params), "doc": comment_text(c.doc),
                            "public": c.public, "template": f"c/composites/{c.name}.c.jinja",
                            "context": {"symbol": f"{prefix}_{c.name}", "params": ", ".join(params), "calls": calls,
-                                       "upper": upper, "nq": derivation.nq, "nz": derivation.nz, "pose": pose,
+                                       "upper": upper, "nq": derivation.nq, "ny": derivation.ny, "nz": derivation.nz, "pose": pose,
                                        "gains": gains}})
     return {**_common(spec, derivation), "upper": upper, "kernels": kernels, "composites": composites,
             "families": families, "pose": pose, "runtime": paste(runtime, prefix, codes)}
