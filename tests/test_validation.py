@@ -341,3 +341,16 @@ def test_joint_space_dynamics_needs_a_mass_matrix(tmp_path, capsys):
     spec = tmp_path / "ok.yaml"
     spec.write_text(ok)
     assert main(["validate", str(spec)]) == 0
+
+
+def test_an_ill_conditioned_inertia_in_e_notation_is_accepted(tmp_path, capsys):
+    """Issue 32: ``[1e6, 1e-6, 1e6, 0, 0, 0]`` is positive definite (decided exactly, not by
+    LAPACK near a tolerance); and ``1e6`` is a number, as YAML 1.2 reads it, not a string."""
+    link = "inertia: [0.05, 0.05, 0.08, 0.0, 0.0, 0.0]"
+    assert link in BUEHLER_TEXT
+    spec = tmp_path / "ill.yaml"
+    spec.write_text(BUEHLER_TEXT.replace(link, "inertia: [1e6, 1e-6, 1e6, 0, 0, 0]"))
+    assert main(["validate", str(spec)]) == 0, capsys.readouterr().err
+    spec.unlink()
+    err = refuse(tmp_path, capsys, BUEHLER_TEXT.replace(link, "inertia: [1e6, 1e-6, 1e6, 0, 1E+6, 0]"))
+    assert "not positive definite" in err and "dynamics.links.q1.inertia" in err

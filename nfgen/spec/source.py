@@ -9,6 +9,7 @@ tags are refused here.
 from __future__ import annotations
 
 import os
+import re
 import stat
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +29,18 @@ _SCALAR_TAGS = {
 }
 _MAP_TAG = "tag:yaml.org,2002:map"
 _SEQ_TAG = "tag:yaml.org,2002:seq"
+
+
+
+class SpecLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2 numbers: ``1e6`` and ``2E-3`` are floats, as every
+    engineer writes them (YAML 1.1 demands a dot, ``1.0e6``, and reads ``1e6`` as a string)."""
+
+
+SpecLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
 
 #: Composed nodes visited at most; an alias bomb ("billion laughs") stops here.
 MAX_NODES = 100_000
@@ -95,7 +108,7 @@ class _Composer:
     def __init__(self, file: str):
         self.file = file
         self.visited = 0
-        self.constructor = yaml.SafeLoader("")
+        self.constructor = SpecLoader("")
         self.open: set[int] = set()      # the nodes being converted: an alias to one of them is a cycle
 
     def fail(self, mark, path: str, message: str, fix: str):
@@ -164,7 +177,7 @@ def _line_column(text: str, index: int) -> tuple[int, int]:
 def _check_depth(text: str, file: str) -> None:
     """Refuse nesting deeper than MAX_DEPTH before composing (PyYAML's composer recurses)."""
     depth = 0
-    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+    for event in yaml.parse(text, Loader=SpecLoader):
         if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
             depth += 1
             if depth > MAX_DEPTH:
@@ -188,7 +201,7 @@ def load_text(text: str, file: str) -> Located:
                                     "delete the invisible character here (it often comes from pasting two files together)")])
     try:
         _check_depth(text, file)
-        nodes = list(yaml.compose_all(text, Loader=yaml.SafeLoader))
+        nodes = list(yaml.compose_all(text, Loader=SpecLoader))
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line, column = (mark.line + 1, mark.column + 1) if mark else (1, 1)
