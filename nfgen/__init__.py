@@ -54,8 +54,10 @@ def write(directory, files) -> None:
 
     from nfgen.output import check_destination, write_tree
 
-    check_destination(Path(directory))
-    write_tree(Path(directory), files)
+    manifests = [name[:-5] for name in files if name.endswith(".json")]
+    owner = ("generate", manifests[0]) if len(manifests) == 1 else None
+    check_destination(Path(directory), owner=owner)
+    write_tree(Path(directory), files, owner=owner)
 
 
 def __getattr__(name):

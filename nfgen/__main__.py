@@ -1,5 +1,5 @@
 import sys
 
-from nfgen.cli import main
+from nfgen.cli import entry
 
-sys.exit(main())
+sys.exit(entry())

@@ -1,4 +1,8 @@
-"""The `nfgen` command line: parses arguments and calls the pipeline, nothing more."""
+"""The `nfgen` command line: parses arguments and calls the pipeline, nothing more.
+
+Its module imports only what is light, so that an interruption (Ctrl-C, SIGTERM) at any moment,
+even while SymPy is still being imported, ends the command with exit 130 and one line, no
+traceback (`main`)."""
 
 from __future__ import annotations
 
@@ -12,14 +16,17 @@ from pathlib import Path
 
 from nfgen import __version__
 from nfgen.errors import NfgenError, UsageError
-from nfgen.output import check_destination, diff_tree, write_tree
-from nfgen.pipeline import generate_file
-from nfgen.render.targets import DEFAULT_TARGETS, TARGETS as TARGET_REGISTRY
-from nfgen.spec import load_spec
-from nfgen.simulate.scenarios import SCENARIOS
+from nfgen.output import check_destination, check_file, diff_tree, write_json, write_tree
+
+
+#: The most interleaved rounds `nfgen bench --rounds` takes (each round times every comparison).
+MAX_ROUNDS = 1000
 
 
 def _parser() -> argparse.ArgumentParser:
+    from nfgen.render.targets import DEFAULT_TARGETS, TARGETS as TARGET_REGISTRY
+    from nfgen.simulate.scenarios import SCENARIOS
+
     p = argparse.ArgumentParser(prog="nfgen", description="Generate navigation-function visual servoing "
                                 "controllers (Cowan, Weingarten and Koditschek) from YAML specs.")
     p.add_argument("--version", action="version", version=f"nfgen {__version__}")
@@ -57,15 +64,15 @@ def _parser() -> argparse.ArgumentParser:
                         "with the Pinocchio truth plant (default first)")
     s.add_argument("--trials", type=int, metavar="N",
                    help="starts per controller (default 20; per goal in the table scenarios: 40 and 50)")
-    s.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the starts and the noise (default 0)")
+    s.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the starts and the noise, >= 0 (default 0)")
     s.add_argument("--starts", choices=("uniform", "near-edge", "mixed"), default="mixed",
                    help="uniform in the model space, near the edge of D, or half of each (default)")
     s.add_argument("--noise", type=float, default=0.0, metavar="PX", help="Gaussian pixel noise, position command")
-    s.add_argument("--kinetic", type=float, default=0.5, metavar="K",
+    s.add_argument("--kinetic", type=float, metavar="K",
                    help="second order: start energy eta0 = Kp phi + K Kp (1 - phi), aimed at the edge "
                         "(K < 1: in E; K > 1: outside E; default 0.5)")
-    s.add_argument("--detune", type=float, default=1.0, metavar="F",
-                   help="scale Kp and K_d of every law by F (the 'detuned' gains of Table 1; default 1)")
+    s.add_argument("--detune", type=float, metavar="F",
+                   help="second order: scale Kp and K_d of every law by F (the 'detuned' gains of Table 1; default 1)")
     s.add_argument("--torque-limit", type=float, metavar="TAU", help="second order: |u_i| <= TAU")
     s.add_argument("--t-end", type=float, metavar="T", help="time limit (s; iterations for the position command)")
     s.add_argument("--ibvs-depth", choices=("true", "goal"),
@@ -82,7 +89,7 @@ def _parser() -> argparse.ArgumentParser:
                        "(docs/verify.md)")
     ver.add_argument("specs", nargs="+", metavar="SPEC")
     ver.add_argument("--samples", type=int, default=2000, metavar="N", help="configurations of D (default 2000)")
-    ver.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the sample (default 0)")
+    ver.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the sample, >= 0 (default 0)")
     ver.add_argument("--json", metavar="FILE", help="write the report here")
     return p
 
@@ -96,6 +103,8 @@ def _out_dir(args, name: str) -> Path:
 def _derive(path: str, targets: tuple) -> tuple:
     """One spec's generation, in a worker process or not: ("ok", name, files, warnings, seconds)
     or ("error", message) -- plain data, as errors with diagnostics do not survive pickling."""
+    from nfgen.pipeline import generate_file
+
     started = time.monotonic()
     warnings: list = []
     try:
@@ -108,26 +117,30 @@ def _derive(path: str, targets: tuple) -> tuple:
 def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
     """Everything in memory first: one bad spec among several writes nothing at all.  Several
     specs are derived side by side, one process per core; the results keep the specs' order."""
+    from nfgen.render.targets import DEFAULT_TARGETS
+
     targets = tuple(args.target) if args.target else DEFAULT_TARGETS
     progress = sys.stderr.isatty()   # a line per spec on a terminal; logs stay clean
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     workers = min(len(args.specs), cores)
     outcomes: list = [None] * len(args.specs)
     if workers > 1:
-        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures import as_completed
 
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        from nfgen.processes import stop, worker_pool
+
+        pool = worker_pool(workers)
+        try:
             futures = {pool.submit(_derive, str(path), targets): i for i, path in enumerate(args.specs)}
-            try:
-                for done, future in enumerate(as_completed(futures), 1):
-                    i = futures[future]
-                    outcomes[i] = future.result()
-                    if progress:
-                        _report(done, len(args.specs), args.specs[i], outcomes[i])
-            except BaseException:
-                for future in futures:
-                    future.cancel()
-                raise
+            for done, future in enumerate(as_completed(futures), 1):
+                i = futures[future]
+                outcomes[i] = future.result()
+                if progress:
+                    _report(done, len(args.specs), args.specs[i], outcomes[i])
+        except BaseException:
+            stop(pool)                  # an interruption ends the workers now, not after their specs
+            raise
+        pool.shutdown()
     else:
         for i, path in enumerate(args.specs):
             if progress:
@@ -148,10 +161,23 @@ def _generate_all(args) -> list[tuple[Path, dict[str, str]]]:
                           f"    fix: give each spec its own `name:`")
             continue
         names[name] = path
-        results.append((_out_dir(args, name), files))
+        results.append((_out_dir(args, name), name, files))
     if errors:
         raise UsageError("\n".join(errors))
     return results
+
+
+def _check_destinations_first(args) -> None:
+    """`generate`'s destinations, refused before any derivation runs (a spec that does not load
+    is reported by the generation itself, with its diagnostics)."""
+    from nfgen.spec import load_spec
+
+    for path in args.specs:
+        try:
+            name = load_spec(path).name
+        except NfgenError:
+            continue
+        check_destination(_out_dir(args, name), owner=("generate", name), inputs=args.specs)
 
 
 def _report(done: int, total: int, path, outcome) -> None:
@@ -159,20 +185,50 @@ def _report(done: int, total: int, path, outcome) -> None:
     print(f"[{done}/{total}] {path}: {what}", file=sys.stderr, flush=True)
 
 
-def _terminated(signum, frame):
-    """SIGTERM ends nfgen as SIGINT does: the temporaries are removed, the old output stays."""
-    raise KeyboardInterrupt
+def main(argv=None, restore_signals: bool = True) -> int:
+    """The command; SIGINT and SIGTERM, at any moment (parsing and the imports included), end it
+    with exit 130 and one line: the previous output is untouched, the workers are stopped
+    (`processes.stop`), the temporaries removed."""
+    from nfgen import processes
 
-
-def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
-    previous = signal.signal(signal.SIGTERM, _terminated) if threading.current_thread() is threading.main_thread() \
-        else None
+    handlers = {}
+    if threading.current_thread() is threading.main_thread():
+        processes.INTERRUPTED.clear()
+        handlers = {s: signal.signal(s, processes.interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        return _run(args)
+        code = _run(_parser().parse_args(argv))
+        processes.check_interrupted()              # one that Python swallowed ("Exception ignored")
+        return code
+    except KeyboardInterrupt:
+        print("interrupted: the previous output is untouched", file=sys.stderr)
+        return 130
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for s, previous in handlers.items():
+            if restore_signals:
+                signal.signal(s, previous)
+
+
+def entry() -> None:
+    """The `nfgen` program (console script and ``python -m nfgen``): `main`, then an immediate
+    exit with its code, signals ignored from the moment the command is done.  (The interpreter's
+    shutdown after SymPy takes a while, and a signal in it would end the process as killed, -15
+    or -2; CPython also remembers a KeyboardInterrupt that passed through code run by exec() --
+    dataclasses and SymPy build classes so -- and would end the process by SIGINT although `main`
+    handled it.)"""
+    code = 130
+    try:
+        code = main(restore_signals=False)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    except KeyboardInterrupt:           # in the instant between the command's end and the line above
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)
 
 
 def _bench(args) -> int:
@@ -185,16 +241,21 @@ def _bench(args) -> int:
         raise UsageError("error: nfgen bench needs CasADi, its peer\n"
                          "    fix: python -m pip install -e '.[peers]' (OpenCV too: '.[peers,vision]')") from None
     errors = []
+    from nfgen.spec import load_spec
+
     for path in args.specs:
         try:
             load_spec(path)
         except NfgenError as exc:
             errors.append(exc.message)
-    if args.rounds is not None and args.rounds < 1:
-        errors.append("error: --rounds: expected a positive number of rounds\n    fix: --rounds 15")
+    if args.rounds is not None and not 1 <= args.rounds <= MAX_ROUNDS:
+        errors.append(f"error: --rounds: expected between 1 and {MAX_ROUNDS} interleaved rounds, got {args.rounds}\n"
+                      f"    fix: --rounds 15")
     if errors:
         raise UsageError("\n".join(errors))
-    from nfgen.bench import BenchOptions, run, table, write_report
+    if args.json:
+        check_file(Path(args.json), inputs=args.specs)
+    from nfgen.bench import BenchOptions, run, table
 
     options = BenchOptions.quick() if args.quick else BenchOptions()
     if args.rounds is not None:
@@ -203,7 +264,7 @@ def _bench(args) -> int:
     report = run([Path(p) for p in args.specs], options, progress)
     print(table(report))
     if args.json:
-        write_report(report, Path(args.json))
+        write_json(Path(args.json), report)
         print(f"wrote {args.json}")
     return 0
 
@@ -229,6 +290,7 @@ def _run(args) -> int:
             for path in args.specs:
                 try:
                     from nfgen.pipeline import build_problem
+                    from nfgen.spec import load_spec
                     problem = build_problem(load_spec(path))
                 except NfgenError as exc:
                     errors.append(exc.message)
@@ -239,16 +301,18 @@ def _run(args) -> int:
             if errors:
                 raise UsageError("\n".join(errors))
             return 0
+        if args.command == "generate":
+            _check_destinations_first(args)
         results = _generate_all(args)
         if args.command == "generate":
-            for out_dir, _ in results:       # every destination refused before any is written
-                check_destination(out_dir)
-            for out_dir, files in results:
-                write_tree(out_dir, files)
+            for out_dir, name, _ in results:       # every destination refused before any is written
+                check_destination(out_dir, owner=("generate", name), inputs=args.specs)
+            for out_dir, name, files in results:
+                write_tree(out_dir, files, owner=("generate", name))
                 print(f"wrote {out_dir}/ ({', '.join(sorted(files))})")
             return 0
         differs = False
-        for out_dir, files in results:
+        for out_dir, _, files in results:
             diff = diff_tree(out_dir, files)
             if diff:
                 differs = True
@@ -265,6 +329,3 @@ def _run(args) -> int:
         # Python's shutdown complain about the closed pipe either
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
-    except KeyboardInterrupt:
-        print("interrupted: the previous output is untouched", file=sys.stderr)
-        return 130

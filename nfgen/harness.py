@@ -11,10 +11,11 @@ import ctypes
 import importlib.util
 import json
 import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
+
+from nfgen import processes
 
 #: The flags the generated C must compile under without a diagnostic (docs/contract.md).
 C_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic")
@@ -38,7 +39,7 @@ def compile_shared(c_file: Path, out_dir: Path, flags=(), compiler: str = "gcc")
     c_file, out_dir = Path(c_file), Path(out_dir)
     lib = out_dir / f"lib{c_file.stem}_{abs(hash((compiler, tuple(flags)))) % 10**8}.so"
     cmd = [compiler, *C_FLAGS, "-O2", "-fPIC", "-shared", *flags, "-o", str(lib), str(c_file), "-lm"]
-    result = subprocess.run(cmd, capture_output=True, text=True)
+    result = processes.run(cmd, capture_output=True, text=True)
     if result.returncode != 0 or result.stderr:
         raise CompileError(f"{' '.join(cmd)}\n{result.stderr}")
     return lib

@@ -4,10 +4,19 @@ A generated tree is written into a fresh temporary directory beside its destinat
 swapped into place with one rename, so an error or an interruption at any point leaves the
 previous output as it was (never a half-written directory or file).
 
-nfgen never deletes a file it did not write: it replaces a directory only if the directory is
-empty or holds nothing but the files of one earlier nfgen output (recognised by its manifest),
-and refuses anything else (a directory of the user's, a regular file, a symbolic link) with a
-`UsageError` naming what it would have removed.  Temporaries carry the writer's process id, so
+This module is the one output policy of every command that writes (`generate --out`,
+`simulate --plot/--json`, `verify --json`, `bench --json`), and each command checks its
+destinations here before any work starts:
+
+- a file (`check_file`) is written atomically, never through a symbolic link, never over one of
+  the command's inputs, and only where its directory exists or can be made;
+- a directory (`check_destination`) is replaced only when it is empty or holds nothing but this
+  command's own earlier output for this spec: a generated output recognised by its manifest
+  (`generate`), a figure set by its `plots.json` index (`simulate --plot`);
+
+anything else -- a directory of the user's, another spec's output, the other command's output, a
+regular file, a symbolic link -- is refused with a `UsageError` (exit 2) naming what would have
+been lost.  Temporaries carry the writer's process id, so
 a later run removes the ones whose writer is gone (a SIGKILL leaves them behind).
 """
 
@@ -24,6 +33,7 @@ import tempfile
 from pathlib import Path
 
 from nfgen.errors import UsageError
+from nfgen.processes import check_interrupted
 
 _RENAME_EXCHANGE = 2
 _AT_FDCWD = -100
@@ -45,14 +55,16 @@ def _exchange(a: Path, b: Path) -> bool:
     return fn(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0
 
 
-def _ours(directory: Path) -> tuple[set[str], list[str]]:
-    """(names nfgen wrote in ``directory``, names it did not): nfgen's are those of the one
-    manifest NAME.json found there (an object with nfgen's keys) and NAME's other outputs."""
+def _contents(directory: Path) -> tuple[str | None, str | None, set[str], list[str]]:
+    """(kind, spec, names nfgen wrote, names it did not) of ``directory``: kind "generate" where
+    it holds one manifest NAME.json (an object with nfgen's keys) and spec NAME, "plot" where it
+    holds a `plots.json` index (spec as the index names it), None where neither."""
     entries = sorted(os.listdir(directory))
     plots = _plots_index(directory)
     if plots is not None:
-        mine = {e for e in entries if e in plots and (directory / e).is_file() and not (directory / e).is_symlink()}
-        return mine, [e for e in entries if e not in mine]
+        names, spec = plots
+        mine = {e for e in entries if e in names and (directory / e).is_file() and not (directory / e).is_symlink()}
+        return "plot", spec, mine, [e for e in entries if e not in mine]
     manifests = []
     for entry in entries:
         if entry.endswith(".json") and (directory / entry).is_file() and not (directory / entry).is_symlink():
@@ -64,16 +76,16 @@ def _ours(directory: Path) -> tuple[set[str], list[str]]:
                     and f"{data['name']}.json" == entry:
                 manifests.append(data["name"])
     if len(manifests) != 1:
-        return set(), entries
+        return None, None, set(), entries
     name = manifests[0]
     ours = {name + suffix for suffix in OUTPUT_SUFFIXES}
     mine = {e for e in entries if e in ours and (directory / e).is_file() and not (directory / e).is_symlink()}
-    return mine, [e for e in entries if e not in mine]
+    return "generate", name, mine, [e for e in entries if e not in mine]
 
 
-def _plots_index(directory: Path) -> set[str] | None:
-    """The names an earlier `nfgen simulate --plot` wrote in ``directory`` (its index and the
-    figures the index lists), or None where there is no such index."""
+def _plots_index(directory: Path) -> tuple[set[str], str | None] | None:
+    """(the names an earlier `nfgen simulate --plot` wrote in ``directory``: its index and the
+    figures the index lists; the spec the index names), or None where there is no such index."""
     index = directory / PLOTS_INDEX
     if not index.is_file() or index.is_symlink():
         return None
@@ -83,17 +95,54 @@ def _plots_index(directory: Path) -> set[str] | None:
         return None
     if not (isinstance(data, dict) and "nfgen_version" in data and isinstance(data.get("plots"), list)):
         return None
-    return {PLOTS_INDEX} | {n for n in data["plots"] if isinstance(n, str) and "/" not in n and n.endswith(".png")}
+    names = {PLOTS_INDEX} | {n for n in data["plots"] if isinstance(n, str) and "/" not in n and n.endswith(".png")}
+    return names, data.get("spec") if isinstance(data.get("spec"), str) else None
 
 
-def check_file(path: Path, what: str = "--json") -> None:
-    """Refuse (UsageError) a file destination that is a directory or a symbolic link: called
-    before any work, so that a command fails before it runs, not after."""
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and os.path.samefile(a, b))
+    except OSError:
+        return False
+
+
+def _within(path: Path, directory: Path) -> bool:
+    try:
+        return path.resolve().is_relative_to(directory.resolve())
+    except OSError:
+        return False
+
+
+def check_file(path: Path, what: str = "--json", inputs=()) -> None:
+    """Refuse (UsageError) a file destination nfgen may not write: a directory, a symbolic link,
+    one of the command's ``inputs``, or a place whose directory cannot be made.  Called before any
+    work, so that a command fails before it runs, not after."""
     path = Path(path)
+    if str(path) in ("", "."):
+        raise UsageError(f"error: {what} {str(path)!r}: expected the name of a file\n    fix: e.g. {what} results.json")
+    if any(len(part.encode()) > 255 for part in path.parts):
+        raise UsageError(f"error: {what} {path}: a path component is longer than the file system allows (255 bytes)\n"
+                         f"    fix: choose a shorter name")
     if path.is_symlink() or path.is_dir():
         raise UsageError(f"error: {what} {path}: is a {'symbolic link' if path.is_symlink() else 'directory'}; "
                          f"nfgen writes a regular file there and will not replace it\n"
                          f"    fix: give the name of a file (e.g. {what} results.json)")
+    if path.exists() and not path.is_file():
+        raise UsageError(f"error: {what} {path}: is not a regular file; nfgen will not replace it\n"
+                         f"    fix: give the name of a new or regular file")
+    for source in inputs:
+        if _same_file(path, Path(source)):
+            raise UsageError(f"error: {what} {path}: is the input {source}; writing the report there would destroy "
+                             f"it\n    fix: give another file name, e.g. {what} report.json")
+    for parent in path.parents:
+        if parent.exists() or parent.is_symlink():
+            if not parent.is_dir():
+                raise UsageError(f"error: {what} {path}: {parent} is not a directory\n"
+                                 f"    fix: give a path under a directory")
+            if not os.access(parent, os.W_OK | os.X_OK):
+                raise UsageError(f"error: {what} {path}: cannot write under {parent} (permission denied)\n"
+                                 f"    fix: choose a directory you can write to")
+            break
 
 
 def json_ready(x):
@@ -140,6 +189,7 @@ def write_file(path: Path, text: str, what: str = "--json") -> None:
             fh.flush()
             os.fsync(fh.fileno())
         os.chmod(tmp, 0o644)
+        check_interrupted()
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -147,8 +197,12 @@ def write_file(path: Path, text: str, what: str = "--json") -> None:
         raise
 
 
-def check_destination(out_dir: Path, option: str = "--out") -> None:
-    """Refuse (UsageError, nothing written) a destination that nfgen may not replace."""
+def check_destination(out_dir: Path, option: str = "--out", owner: tuple[str, str] | None = None,
+                      inputs=()) -> None:
+    """Refuse (UsageError, nothing written) a destination that nfgen may not replace.  ``owner``
+    is (kind, spec name) of what the command writes there: ("generate", NAME) or ("plot", NAME);
+    a directory is then replaced only when empty or holding that command's earlier output of that
+    spec.  ``inputs`` (the command's input files) must not lie inside it."""
     out_dir = Path(out_dir)
     text = str(out_dir)
     if text in ("", "."):
@@ -164,21 +218,38 @@ def check_destination(out_dir: Path, option: str = "--out") -> None:
     if out_dir.exists() and not out_dir.is_dir():
         raise UsageError(f"error: {option} {text}: is an existing file, not a directory; nfgen will not replace it\n"
                          f"    fix: give a new or empty directory")
+    for source in inputs:
+        if _within(Path(source), out_dir):
+            raise UsageError(f"error: {option} {text}: holds the input {source}; replacing the directory would delete "
+                             f"it\n    fix: write the output somewhere else")
     for parent in out_dir.parents:
         if parent.exists() or parent.is_symlink():
             if not parent.is_dir():
                 raise UsageError(f"error: {option} {text}: {parent} is not a directory\n    fix: give a path under a directory")
             break
-    if out_dir.is_dir():
-        try:
-            _, foreign = _ours(out_dir)
-        except OSError as exc:
-            raise UsageError(f"error: {option} {text}: cannot read it ({exc.strerror})\n    fix: check its permissions") from None
-        if foreign:
-            shown = ", ".join(foreign[:8]) + (f" and {len(foreign) - 8} more" if len(foreign) > 8 else "")
-            raise UsageError(f"error: {option} {text}: the directory holds files nfgen did not write ({shown}); "
-                             f"replacing it would delete them\n    fix: give a new or empty directory, or the directory "
-                             f"of an earlier nfgen output of this spec")
+    if not out_dir.is_dir():
+        return
+    try:
+        kind, spec, mine, foreign = _contents(out_dir)
+    except OSError as exc:
+        raise UsageError(f"error: {option} {text}: cannot read it ({exc.strerror})\n    fix: check its permissions") from None
+    if foreign:
+        shown = ", ".join(foreign[:8]) + (f" and {len(foreign) - 8} more" if len(foreign) > 8 else "")
+        raise UsageError(f"error: {option} {text}: the directory holds files nfgen did not write ({shown}); "
+                         f"replacing it would delete them\n    fix: give a new or empty directory, or the directory "
+                         f"of an earlier nfgen output of this spec")
+    if owner is None or not mine:
+        return
+    want_kind, want_spec = owner
+    what = {"generate": "the generated code", "plot": "the figures of nfgen simulate --plot"}
+    if kind != want_kind:
+        raise UsageError(f"error: {option} {text}: holds {what[kind]} of {spec} ({', '.join(sorted(mine)[:4])}"
+                         f"{' ...' if len(mine) > 4 else ''}); writing {what[want_kind]} there would delete them\n"
+                         f"    fix: give a new or empty directory")
+    if spec is not None and spec != want_spec:
+        raise UsageError(f"error: {option} {text}: holds {what[kind]} of another spec, {spec!r}, not of "
+                         f"{want_spec!r}; replacing it would delete them\n"
+                         f"    fix: give a new or empty directory, or that spec's own (e.g. {option} {out_dir.parent / want_spec})")
 
 
 def remove_stale_temporaries(parent: Path, name: str) -> None:
@@ -209,11 +280,12 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def write_tree(out_dir: Path, files: dict[str, str | bytes], option: str = "--out") -> None:
+def write_tree(out_dir: Path, files: dict[str, str | bytes], option: str = "--out",
+               owner: tuple[str, str] | None = None) -> None:
     """Make ``out_dir`` hold exactly ``files`` (name -> text, or bytes for a figure), atomically
     (see the module doc)."""
     out_dir = Path(out_dir)
-    check_destination(out_dir, option)
+    check_destination(out_dir, option, owner)
     parent = out_dir.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
@@ -232,6 +304,7 @@ def write_tree(out_dir: Path, files: dict[str, str | bytes], option: str = "--ou
                 fh.flush()
                 os.fsync(fh.fileno())
         os.chmod(tmp, 0o755)
+        check_interrupted()
         if not out_dir.exists():
             os.rename(tmp, out_dir)
             return

@@ -34,7 +34,13 @@ def test_out_on_a_directory_of_user_files_deletes_nothing(tmp_path, capsys):
     before = snapshot(tmp_path)
     assert main(["generate", str(specs / "planar.yaml"), "--out", str(specs)]) == 2
     err = capsys.readouterr().err
-    assert "notes.txt" in err and "planar.yaml" in err and "nfgen did not write" in err and "fix:" in err
+    assert "planar.yaml" in err and "input" in err and "fix:" in err       # the spec itself is an input
+    assert snapshot(tmp_path) == before
+    (specs / "planar.yaml").rename(tmp_path / "planar.yaml")
+    before = snapshot(tmp_path)
+    assert main(["generate", str(tmp_path / "planar.yaml"), "--out", str(specs)]) == 2
+    err = capsys.readouterr().err
+    assert "notes.txt" in err and "nfgen did not write" in err and "fix:" in err
     assert snapshot(tmp_path) == before
 
 

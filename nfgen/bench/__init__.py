@@ -14,7 +14,6 @@ worst over images.  Ratios within one run are what mean anything.
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -55,7 +54,10 @@ def run(specs: list[Path], options: BenchOptions, progress=None) -> dict:
 
 
 def write_report(report: dict, path: Path) -> None:
-    Path(path).write_text(json.dumps(report, indent=2) + "\n")
+    """The report as JSON, atomically and never through a link (`output.write_json`)."""
+    from nfgen.output import write_json
+
+    write_json(Path(path), report)
 
 
 #: Which nfgen implementation each peer is measured against.

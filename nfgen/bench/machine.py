@@ -6,10 +6,12 @@ import os
 import platform
 import subprocess
 
+from nfgen import processes
+
 
 def _first(command: list[str]) -> str:
     try:
-        return subprocess.run(command, capture_output=True, text=True, timeout=30).stdout.splitlines()[0].strip()
+        return processes.run(command, capture_output=True, text=True, timeout=30).stdout.splitlines()[0].strip()
     except (OSError, IndexError, subprocess.SubprocessError):
         return "unknown"
 

@@ -4,7 +4,6 @@ program and the Python side in one process, each comparison in interleaved round
 from __future__ import annotations
 
 import json
-import subprocess
 import tempfile
 import time
 import timeit
@@ -12,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nfgen import processes
 from nfgen.bench.c_program import CASADI, c_program, parse_c_output
 from nfgen.harness import load_python, sample_domain
 from nfgen.pipeline import build_problem, generate_problem
@@ -102,8 +102,8 @@ def _c_rows(problem, peers, name, out, q, qd, z, images, hand, options, ops) -> 
     exe = out / "bench"
     cmd = ["gcc", *options.flags, "-std=gnu99", f"-I{out}", str(out / "bench.c"), str(out / f"{name}.c"),
            str(out / "peer.c"), "-o", str(exe), "-lm"]
-    subprocess.run(cmd, check=True, capture_output=True, text=True)
-    lines = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.splitlines()
+    processes.run(cmd, check=True, capture_output=True, text=True)
+    lines = processes.run([str(exe)], check=True, capture_output=True, text=True).stdout.splitlines()
     times, agree = parse_c_output(lines)
     peer_ops = {(CASADI[kind][0], f.name()[len(CASADI[kind][1]) + 1:]): int(f.n_instructions())
                 for kind, functions in peers.items() for f in functions}

@@ -5,11 +5,12 @@ from Python (opencv-python-headless, the `vision` extra).  Never a dependency of
 from __future__ import annotations
 
 import shutil
-import subprocess
 import timeit
 from pathlib import Path
 
 import numpy as np
+
+from nfgen import processes
 
 _CPP = r"""
 #include <opencv2/calib3d.hpp>
@@ -52,7 +53,7 @@ def cpp_ippe_times(directory: Path, body, A, images, options) -> list[float] | N
     """ns per call of solvePnP(IPPE) from C++ for each image (the best of the rounds), or None."""
     if shutil.which("pkg-config") is None or shutil.which("g++") is None:
         return None
-    flags = subprocess.run(["pkg-config", "--cflags", "--libs", "opencv4"], capture_output=True, text=True)
+    flags = processes.run(["pkg-config", "--cflags", "--libs", "opencv4"], capture_output=True, text=True)
     if flags.returncode != 0:
         return None
     fmt = lambda rows: ", ".join("{" + ", ".join(repr(float(v)) for v in r) + "}" for r in rows)  # noqa: E731
@@ -61,11 +62,11 @@ def cpp_ippe_times(directory: Path, body, A, images, options) -> list[float] | N
                                   a=", ".join(repr(float(v)) for v in np.ravel(A)), rounds=options.rounds))
     exe = Path(directory) / "ippe"
     link = [f for f in flags.stdout.split() if f.startswith("-I") or f in ("-lopencv_calib3d", "-lopencv_core")]
-    build = subprocess.run(["g++", *options.flags, "-std=c++17", str(source), "-o", str(exe), *link],
+    build = processes.run(["g++", *options.flags, "-std=c++17", str(source), "-o", str(exe), *link],
                            capture_output=True, text=True)
     if build.returncode != 0:
         return None
-    run = subprocess.run([str(exe)], capture_output=True, text=True, check=True)
+    run = processes.run([str(exe)], capture_output=True, text=True, check=True)
     return [float(v) for v in run.stdout.split()]
 
 

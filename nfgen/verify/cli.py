@@ -9,17 +9,25 @@ from pathlib import Path
 from nfgen.errors import NfgenError, UsageError
 
 
+#: The sample of D: at least this many configurations for the checks to mean anything, at most
+#: this many (each holds a few NQ x NQ matrices; 10^6 of a six-joint arm is about 2 GB).
+MIN_SAMPLES, MAX_SAMPLES = 100, 1_000_000
+
+
 def verify_command(args) -> int:
     from nfgen.output import check_file, write_json
     from nfgen.simulate.cli import progress_bar
     from nfgen.simulate.problem import generate_controller
     from nfgen.verify import table, verify
 
-    if args.samples < 100:
-        raise UsageError(f"error: --samples: expected at least 100 samples of D, got {args.samples}\n"
-                         f"    fix: --samples 2000")
+    from nfgen.simulate.cli import check_seed
+
+    if not MIN_SAMPLES <= args.samples <= MAX_SAMPLES:
+        raise UsageError(f"error: --samples: expected between {MIN_SAMPLES} and {MAX_SAMPLES:,} samples of D, got "
+                         f"{args.samples}\n    fix: --samples 2000")
+    check_seed(args.seed)
     if args.json:
-        check_file(Path(args.json))
+        check_file(Path(args.json), inputs=args.specs)
     derived, errors = [], []
     for path in args.specs:
         if sys.stderr.isatty():
