@@ -281,7 +281,7 @@ def test_a_sweep_through_a_dask_local_cluster(tmp_path):
     (["specs/buehler.yaml", "--controller", "potential-4"], "needs coplanar points"),
     (["specs/buehler.yaml", "--controller", "pid"], "unknown controller"),
     (["specs/spatial.yaml", "--noise", "0.3"], "--plant position"),
-    (["specs/buehler.yaml", "--trials", "0"], "positive number of trials"),
+    (["specs/buehler.yaml", "--trials", "0"], "expected between 1 and 1,000,000 trials"),
     (["specs/buehler.yaml", "--scenario", "figure-1"], "free body"),
     (["specs/spatial.yaml", "--scenario", "table-1"], "arm with `dynamics:`"),
     (["tests/specs/joints_n3_m2.yaml"], "no camera"),

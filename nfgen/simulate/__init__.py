@@ -33,4 +33,8 @@ def summary_table(report: dict) -> str:
         out.append(f"{law:12} {c['succeeded']:>8} {c['visibility_lost']:>6} {c['stalled']:>8} {c['timeout']:>8} "
                    f"{med('time'):>11} {med('path_ratio', 'joint'):>11} {med('path_ratio', 'pixel'):>11} "
                    f"{med('final_pixel_error'):>9} {retreat:>8.3g}")
+    for law, c in report["controllers"].items():
+        for t in c["per_trial"]:
+            if t["outcome"] == "diverged":      # a trial given up: say which and why, not a silent count
+                out.append(f"{law}: trial {t['trial']} diverged: {t.get('reason')}")
     return "\n".join(out)

@@ -46,22 +46,9 @@ def check(args, spec_data: dict) -> None:
         if law not in applicable(spec):
             _fail("--controller", f"{law} (eq. (4)) needs coplanar points; {name} has {spec['features']['kind']} features",
                   f"use {' or '.join(applicable(spec))}")
-    if args.trials is not None and args.trials < 1:
-        _fail("--trials", f"expected a positive number of trials, got {args.trials}", "--trials 20")
-    if args.workers < 1:
-        _fail("--workers", f"expected at least 1 worker, got {args.workers}", "--workers 2")
-    if args.noise < 0 or args.noise != args.noise:
-        _fail("--noise", f"expected a pixel noise >= 0, got {args.noise}", "--noise 0.3")
-    if args.noise > 0 and args.plant != "position":
-        _fail("--noise", "pixel noise enters the position command only (Section 5.3)", "add --plant position")
-    if args.t_end is not None and not args.t_end > 0:
-        _fail("--t-end", f"expected a positive time limit, got {args.t_end}", "--t-end 20")
-    if not args.detune > 0:
-        _fail("--detune", f"expected a positive gain factor, got {args.detune}", "--detune 0.25")
-    if not args.kinetic >= 0:
-        _fail("--kinetic", f"expected a kinetic fraction >= 0, got {args.kinetic}", "--kinetic 0.5")
-    if args.torque_limit is not None and not args.torque_limit > 0:
-        _fail("--torque-limit", f"expected a positive torque, got {args.torque_limit}", "--torque-limit 50")
+    check_numbers(args)
+    if not args.scenario:
+        check_meaning(args)
     if args.plant == "second":
         if "dynamics" not in spec:
             _fail("--plant second", f"{name} has no `dynamics:` section, so there is no plant (11) to integrate",
@@ -72,6 +59,80 @@ def check(args, spec_data: dict) -> None:
     _needs("scipy", "simulate", "nfgen simulate")
     if args.plot:
         _needs("matplotlib", "simulate", "--plot")
+
+
+#: Bounds of the sweep's size: trials per controller and local workers (memory grows with both).
+MAX_TRIALS, MAX_WORKERS = 1_000_000, 64
+#: The largest start energy factor --kinetic (eta0 = Kp phi + K Kp (1 - phi)): far beyond Table 1's
+#: 3, where the integrator would only chase an arm flung at thousands of rad/s.
+MAX_KINETIC = 100.0
+#: The largest pixel noise, time limit, gain factor and torque limit: beyond these the run means nothing.
+MAX_NOISE, MAX_T_END, MAX_DETUNE, MAX_TORQUE = 1e4, 1e6, 1e3, 1e9
+
+
+def check_seed(value: int) -> None:
+    if not 0 <= value < 2 ** 63:
+        _fail("--seed", f"expected a seed between 0 and 2^63 - 1, got {value}", "--seed 0")
+
+
+def _finite_in(option: str, value, low, high, fix: str, low_open: bool = True) -> None:
+    import math
+
+    ok = value is not None and math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
+    if not ok:
+        bound = f"{'>' if low_open else '>='} {low:g} and at most {high:g}"
+        _fail(option, f"expected a finite number {bound}, got {value}", fix)
+
+
+def check_numbers(args) -> None:
+    """Every number of the command line finite and within its bounds (exit 2 before any work)."""
+    check_seed(args.seed)
+    if args.trials is not None and not 1 <= args.trials <= MAX_TRIALS:
+        _fail("--trials", f"expected between 1 and {MAX_TRIALS:,} trials per controller, got {args.trials}",
+              "--trials 20 (a larger sweep: several runs with different --seed)")
+    if not 1 <= args.workers <= MAX_WORKERS:
+        _fail("--workers", f"expected between 1 and {MAX_WORKERS} workers, got {args.workers}", "--workers 2")
+    _finite_in("--noise", args.noise, 0.0, MAX_NOISE, "--noise 0.3", low_open=False)
+    if args.t_end is not None:
+        _finite_in("--t-end", args.t_end, 0.0, MAX_T_END, "--t-end 20")
+    if args.detune is not None:
+        _finite_in("--detune", args.detune, 0.0, MAX_DETUNE, "--detune 0.25")
+    if args.kinetic is not None:
+        _finite_in("--kinetic", args.kinetic, 0.0, MAX_KINETIC, "--kinetic 0.5", low_open=False)
+    if args.torque_limit is not None:
+        _finite_in("--torque-limit", args.torque_limit, 0.0, MAX_TORQUE, "--torque-limit 50")
+    if args.scheduler:
+        check_scheduler(args.scheduler)
+
+
+def check_meaning(args) -> None:
+    """Refuse options that have no meaning for the plant asked for, rather than ignore them."""
+    if args.noise > 0 and args.plant != "position":
+        _fail("--noise", "pixel noise enters the position command only (Section 5.3)", "add --plant position")
+    if args.plant == "position" and args.t_end is not None and args.t_end != int(args.t_end):
+        _fail("--t-end", f"the position command counts iterations, so its limit is a whole number, got {args.t_end}",
+              f"--t-end {max(1, int(args.t_end))}")
+    for option, value in (("--kinetic", args.kinetic), ("--detune", args.detune), ("--torque-limit", args.torque_limit)):
+        if value is not None and args.plant != "second":
+            _fail(option, f"acts on the second-order plant (11) only; the {args.plant}-order plant has "
+                  f"{'no velocity or energy' if option == '--kinetic' else 'no torque' if option == '--torque-limit' else 'no gains Kp, K_d'} "
+                  "to change", f"add --plant second, or leave {option} out")
+
+
+def check_scheduler(address: str) -> None:
+    """'local' or tcp://HOST:PORT (a Dask scheduler address)."""
+    from urllib.parse import urlsplit
+
+    if address == "local":
+        return
+    try:
+        parts = urlsplit(address)
+        port = parts.port
+    except ValueError:
+        parts, port = None, None
+    if parts is None or parts.scheme not in ("tcp", "tls", "inproc", "ucx") or not parts.hostname or port is None:
+        _fail("--scheduler", f"expected 'local' or a Dask scheduler address such as tcp://127.0.0.1:8786, got "
+              f"{address!r}", "--scheduler local (a LocalCluster on this machine) or --scheduler tcp://HOST:PORT")
 
 
 def progress_bar(total: int, unit: str = "trial"):
@@ -92,20 +153,28 @@ def simulate(args) -> int:
     from nfgen.simulate.problem import generate_controller
     from nfgen.simulate.runner import Options, run
     from nfgen.simulate import scenarios
+    from nfgen.spec import load_spec
 
     if len(args.specs) != 1:
         _fail("SPEC", f"nfgen simulate takes one spec, got {len(args.specs)}", "run it once per spec")
     path = args.specs[0]
+    check_numbers(args)                                  # the command line first: nothing derived yet
+    name = load_spec(path).name                          # an invalid spec: SpecError, exit 2
+    if args.json:
+        check_file(Path(args.json), inputs=[path])
+    if args.plot:
+        check_destination(Path(args.plot), "--plot", owner=("plot", name), inputs=[path])
+        if args.json and Path(args.json).resolve().is_relative_to(Path(args.plot).resolve()):
+            _fail("--json", f"{args.json} lies inside the --plot directory {args.plot}, which is replaced as a whole",
+                  "write the report beside the figures, not among them")
     if args.scenario:
         scenarios.check(args.scenario, path)
     if sys.stderr.isatty():
         print(f"deriving {path} ...", file=sys.stderr, flush=True)
-    spec_data, files = generate_controller(path)          # an invalid spec: SpecError, exit 2
+    spec_data, files = generate_controller(path)
     check(args, spec_data)
-    if args.json:
-        check_file(Path(args.json))
-    if args.plot:
-        check_destination(Path(args.plot), "--plot")
+    args.kinetic = 0.5 if args.kinetic is None else args.kinetic
+    args.detune = 1.0 if args.detune is None else args.detune
     import yaml
     spec = yaml.safe_load(spec_data["text"])
     o = Options(plant=args.plant, controllers=tuple(args.controller or applicable(spec)), trials=args.trials or 20,
@@ -135,6 +204,6 @@ def simulate(args) -> int:
             figs.update(plots.figures(problem, report, traces))
         figs[PLOTS_INDEX] = json.dumps({"nfgen_version": __version__, "spec": spec_data["name"],
                                         "plots": sorted(figs)}, indent=1) + "\n"
-        write_tree(Path(args.plot), figs, "--plot")
+        write_tree(Path(args.plot), figs, "--plot", owner=("plot", spec_data["name"]))
         print(f"wrote {args.plot}/ ({', '.join(sorted(n for n in figs if n.endswith('.png')))})")
     return 0

@@ -17,6 +17,7 @@ on a second-order plant), `stalled` at rest (or with no command) away from the g
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -65,6 +66,7 @@ class Track:
     settle: float | None = None
     outcome: str | None = None
     lost_by: str | None = None        # fov, facing (a self-occlusion) or depth (behind the camera)
+    reason: str | None = None         # why a trial `diverged` (its state overflowed, the integrator stalled)
     time: float = 0.0
     steps: int = 0
     final_error: float = np.nan
@@ -175,7 +177,8 @@ class Monitor:
             ratio = (lambda a, b: a / b if b > 1e-9 else None)
             rec = {"trial": i, "start_set": None, "q0": tr.q0.tolist(),
                    "qdot0": None if tr.qdot0 is None else tr.qdot0.tolist(),
-                   "outcome": tr.outcome or "timeout", "lost_by": tr.lost_by, "time": tr.time, "steps": tr.steps,
+                   "outcome": tr.outcome or "timeout", "lost_by": tr.lost_by, "reason": tr.reason,
+                   "time": tr.time, "steps": tr.steps,
                    "settling_time": tr.settle if (tr.outcome == "success") else None,
                    "path_ratio": {"joint": ratio(tr.joint_path, straight_q), "cartesian": ratio(tr.cart_path, straight_c),
                                   "pixel": ratio(tr.pixel_path, straight_y)},
@@ -288,13 +291,47 @@ def _events(problem, limits: Limits, n: int, second: bool):
     return [visible, arrived]
 
 
+#: A trial integrated by solve_ivp ends `diverged` once it has taken this many seconds of wall
+#: time (the integrator stalled on tiny steps: an arm flung at an absurd speed) or once its state
+#: leaves STATE_BOUND (it overflowed): a sweep never hangs.
+TRIAL_SECONDS, STATE_BOUND = 20.0, 1e12
+
+
+class Diverged(Exception):
+    """A trial's integration given up, with the reason its record states."""
+
+
+def _guarded(fn, deadline: float):
+    """``fn`` (of t and the state) that first refuses a non-finite or overflowing state and a
+    trial past its deadline (`Diverged`)."""
+    def guarded(t, x):
+        if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > STATE_BOUND:
+            raise Diverged(f"the state overflowed (|x| > {STATE_BOUND:g}) at t = {t:.3g} s")
+        if time.monotonic() > deadline:
+            raise Diverged(f"the integrator stalled: {TRIAL_SECONDS:g} s of wall time reached only t = {t:.3g} s")
+        return fn(t, x)
+    for key in ("terminal", "direction"):
+        if hasattr(fn, key):
+            setattr(guarded, key, getattr(fn, key))
+    return guarded
+
+
 def _integrate(problem, mon: Monitor, i: int, rhs, x0, limits: Limits, second: bool, speed_of) -> None:
-    """One trial by solve_ivp (LSODA, rtol 1e-7, steps <= h_max), judged at every solver step."""
+    """One trial by solve_ivp (LSODA, rtol 1e-7, steps <= h_max), judged at every solver step;
+    `diverged` where it overflows or outlasts TRIAL_SECONDS."""
     from scipy.integrate import solve_ivp
 
     n = len(problem.q_goal)
-    sol = solve_ivp(rhs, (0.0, limits.t_end), x0, method=METHOD, rtol=1e-7, atol=1e-9, max_step=limits.h_max,
-                    events=_events(problem, limits, n, second))
+    deadline = time.monotonic() + TRIAL_SECONDS
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            sol = solve_ivp(_guarded(rhs, deadline), (0.0, limits.t_end), x0, method=METHOD, rtol=1e-7, atol=1e-9,
+                            max_step=limits.h_max,
+                            events=[_guarded(e, deadline) for e in _events(problem, limits, n, second)])
+    except Diverged as exc:
+        tr = mon.tracks[i]
+        tr.outcome, tr.reason = "diverged", str(exc)
+        return
     rows = np.full(1, i)
     for k in range(1, len(sol.t)):
         x = sol.y[:, k]

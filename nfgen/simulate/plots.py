@@ -14,7 +14,7 @@ import io
 
 import numpy as np
 
-COLOURS = {"success": "tab:green", "visibility_lost": "tab:red", "stalled": "tab:orange", "timeout": "tab:gray"}
+COLOURS = {"success": "tab:green", "visibility_lost": "tab:red", "stalled": "tab:orange", "timeout": "tab:gray", "diverged": "tab:purple"}
 
 
 def _figure(*args, **kw):
@@ -85,7 +85,8 @@ def image_panel(ax, problem, traces, title: str, level_sets: bool = True) -> Non
 def image_figure(problem, law: str, traces) -> bytes:
     fig, ax = _figure(figsize=(6, 5))
     image_panel(ax, problem, traces, f"{problem.name}: {law}, image plane")
-    ax.legend(loc="upper right", fontsize=7) if problem.truth.kind != "se2" else None
+    if problem.truth.kind != "se2" and ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
     return _png(fig)
 
@@ -137,7 +138,10 @@ def summary_figure(report: dict) -> bytes:
             if r:
                 ax.hist(np.clip(r, 1, 5), bins=np.linspace(1, 5, 33), alpha=0.5, label=law)
         ax.set_xlabel(f"{space}-space path / straight line (successes)")
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+        else:
+            ax.text(0.5, 0.5, "no successful trial", ha="center", va="center", transform=ax.transAxes)
     fig.tight_layout()
     return _png(fig)
 

@@ -14,7 +14,7 @@ from nfgen.simulate.laws import make_law
 from nfgen.simulate.problem import load_problem
 
 PLANTS = ("first", "position", "second")
-OUTCOMES = ("success", "visibility_lost", "stalled", "timeout")
+OUTCOMES = ("success", "visibility_lost", "stalled", "timeout", "diverged")
 
 
 @dataclass
@@ -105,9 +105,9 @@ def _executor(workers: int, scheduler: str | None):
         client = Client(scheduler)
         return client, client.close
     if workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
-        pool = ProcessPoolExecutor(max_workers=workers)
-        return pool, lambda: pool.shutdown(cancel_futures=True)
+        from nfgen.processes import stop, worker_pool
+        pool = worker_pool(workers)
+        return pool, lambda: stop(pool)
     return None, lambda: None
 
 
@@ -169,7 +169,7 @@ def run(spec_data: dict, files: dict, o: Options, workers: int = 1, scheduler: s
         counts = {k: sum(r["outcome"] == k for r in recs) for k in OUTCOMES}
         report["controllers"][law] = {"trials": n, "succeeded": counts["success"],
                                       "visibility_lost": counts["visibility_lost"], "stalled": counts["stalled"],
-                                      "timeout": counts["timeout"], "per_trial": recs}
+                                      "timeout": counts["timeout"], "diverged": counts["diverged"], "per_trial": recs}
         traces[law] = kept
     return report, traces
 

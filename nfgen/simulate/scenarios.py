@@ -88,8 +88,8 @@ def _merge(name: str, parts: list[tuple[str, dict]], table: list[dict]) -> dict:
                             "gain_scale": rep["gain_scale"], "limits": rep["limits"]})
         for law, c in rep["controllers"].items():
             agg = out["controllers"].setdefault(law, {"trials": 0, "succeeded": 0, "visibility_lost": 0, "stalled": 0,
-                                                      "timeout": 0, "per_trial": []})
-            for key in ("trials", "succeeded", "visibility_lost", "stalled", "timeout"):
+                                                      "timeout": 0, "diverged": 0, "per_trial": []})
+            for key in ("trials", "succeeded", "visibility_lost", "stalled", "timeout", "diverged"):
                 agg[key] += c[key]
             agg["per_trial"].extend({**t, "run": label} for t in c["per_trial"])
     return out
@@ -235,10 +235,13 @@ def _variants(path, spec_data, files, goals, workers):
     out = [(spec_data, files)] + [None] * (len(goals) - 1)
     todo = [(i, p) for i, p in enumerate(paths) if p is not None]
     if workers > 1 and todo:
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        from nfgen.processes import stop, worker_pool
+        pool = worker_pool(workers)
+        try:
             for (i, _), res in zip(todo, pool.map(generate_controller, [str(p) for _, p in todo])):
                 out[i] = res
+        finally:
+            stop(pool)
     else:
         for i, p in todo:
             out[i] = generate_controller(str(p))

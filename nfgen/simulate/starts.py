@@ -111,7 +111,7 @@ def near_edge(problem, q: np.ndarray, fraction: float = 0.97) -> np.ndarray:
             continue
         d = d / r
         out.append(problem.q_goal + fraction * edge_distance(problem, problem.q_goal, d, 4 * r + 1.0) * d)
-    return np.array(out)
+    return np.array(out).reshape(len(q), len(problem.q_goal))      # (0, NQ) for no start, as np.concatenate needs
 
 
 def draw(problem, n: int, seed: int, which: str = "mixed") -> tuple[np.ndarray, list[str]]:
