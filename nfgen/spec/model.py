@@ -249,6 +249,7 @@ class SpecHeader:
     description: str
     sha256: str
     coordinates: tuple[str, ...]
+    sources: tuple = ()            # files the spec read (a URDF): `RobotSource`s
 
 
 @dataclass(frozen=True)
@@ -267,10 +268,12 @@ class Spec:
     parameters: dict[str, float] = field(default_factory=dict)
     dynamics: Dynamics | None = None
     marks: dict[str, Mark] = field(repr=False, compare=False, default_factory=dict)
+    sources: tuple = ()            # files the spec read (a URDF): `RobotSource`s
 
     @property
     def header(self) -> SpecHeader:
-        return SpecHeader(self.name, self.file, self.description, self.sha256, tuple(self.configuration.coordinates))
+        return SpecHeader(self.name, self.file, self.description, self.sha256, tuple(self.configuration.coordinates),
+                          self.sources)
 
     def diagnostic(self, path: str, message: str, fix: str) -> Diagnostic:
         """A diagnostic at the position of ``path`` (or its nearest written parent)."""

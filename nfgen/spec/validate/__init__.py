@@ -23,6 +23,7 @@ from nfgen.spec.validate.dynamics import read_dynamics
 from nfgen.spec.validate.features import read_features
 from nfgen.spec.validate.model_space import read_model_space
 from nfgen.spec.validate.parameters import read_parameters
+from nfgen.spec.validate.urdf_configuration import expand_urdf, is_urdf
 
 TOP_REQUIRED = ("name", "configuration", "model_space", "goal", "controller")
 
@@ -45,7 +46,11 @@ def load_spec_text(text: str, file: str = "<spec>") -> Spec:
 
 def validate(tree: Located, file: str) -> Spec:
     r = Reader(file)
+    written, sources = tree, ()
     try:
+        if is_urdf(tree):              # the URDF's chain, written into the tree as the chain it is
+            tree, source = expand_urdf(r, tree, file)
+            sources = (source,)
         top = r.mapping(tree, "", TOP_REQUIRED, TOP_OPTIONAL)
     except Invalid:
         raise SpecError(r.diagnostics) from None
@@ -87,12 +92,15 @@ def validate(tree: Located, file: str) -> Spec:
     if r.diagnostics:
         raise SpecError(r.diagnostics)
 
-    canonical = json.dumps(plain(tree), sort_keys=True, separators=(",", ":"), ensure_ascii=True)
+    # the spec as written, and the bytes of every file it reads: an edited URDF is another spec
+    payload = plain(written) if not sources else {"spec": plain(written),
+                                                  "files": {s.file: s.sha256 for s in sources}}
+    canonical = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
     return Spec(
         name=name, description=description or "", configuration=configuration, camera=camera,
         features=features, model_space=model_space, goal_q=goal, controller=controller, file=file,
         sha256=hashlib.sha256(canonical.encode()).hexdigest(), canonical=canonical,
-        parameters=dict(parameters), dynamics=dynamics, marks=dict(r.marks),
+        parameters=dict(parameters), dynamics=dynamics, marks=dict(r.marks), sources=sources,
     )
 
 
