@@ -96,6 +96,7 @@ def test_the_installed_wheel_generates_the_committed_bytes_from_anywhere(install
     work.mkdir()
     for spec in SPECS:
         shutil.copy2(spec, work / spec.name)
+    shutil.copytree(SPECS[0].parent / "robots", work / "robots")     # the URDFs the specs name
     where = subprocess.run([str(installed / "bin" / "python"), "-c", "import nfgen; print(nfgen.__file__)"],
                            capture_output=True, text=True, cwd=work, check=True).stdout.strip()
     assert Path(where).resolve().is_relative_to(installed.resolve()), where   # not the checkout's nfgen

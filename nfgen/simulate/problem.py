@@ -11,7 +11,7 @@ import numpy as np
 import yaml
 
 from nfgen.harness import load_python
-from nfgen.simulate.truth import Truth, central_difference
+from nfgen.simulate.truth import Truth, central_difference, chain_joints
 
 #: the generated targets a simulation uses
 SIMULATION_TARGETS = ("python", "python-batch")
@@ -55,6 +55,10 @@ class SimulationSetup:
         if cfg["kind"] == "chain":
             limits = cfg.get("limits") or {}
             circ[:] = [j not in limits for j in cfg["joints"]]
+        elif cfg["kind"] == "urdf":
+            from nfgen.simulate.truth import urdf_limited
+            limited = urdf_limited(cfg) if cfg.get("limits") == "from-urdf" else set(cfg.get("limits") or {})
+            circ[:] = [j not in limited for j in chain_joints(self.spec)]
         else:
             circ[-1] = True          # theta of se2, and of se3's chart (31)
         self.circular = circ
@@ -112,6 +116,8 @@ def load_problem(spec_data: dict, files: dict[str, str], plant: bool = False, di
     py = load_python(directory / f"{name}.py", f"{name}_sim")
     batch = load_python(directory / f"{name}_batch.py", f"{name}_batch_sim")
     spec = yaml.safe_load(spec_data["text"])
+    if spec["configuration"]["kind"] == "urdf":          # the truth reads the URDF itself
+        spec["configuration"]["path"] = str(Path(spec_data["path"]).resolve().parent / spec["configuration"]["file"])
     p = SimulationSetup(spec=spec, name=name, truth=Truth(spec), py=py, batch=batch, manifest=manifest)
     if plant:
         from nfgen.simulate.rigid_body import TruthPlant

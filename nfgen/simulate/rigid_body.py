@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from nfgen.geometry.features import smallest_enclosing_circle
-from nfgen.simulate.truth import elementary as _elementary, rotation, transform_entries
+from nfgen.simulate.truth import chain_joints, elementary as _elementary, rotation, transform_entries
 
 def _se3(H):
     import pinocchio as pin
@@ -46,7 +46,11 @@ class TruthPlant:
         model = pin.Model()
         g = list(dyn.get("gravity", [0.0, 0.0, 0.0]))
         model.gravity = pin.Motion(np.array((g + [0.0])[:3], dtype=float), np.zeros(3))
-        if self.kind == "chain":
+        self.continuous: list[tuple[int, int]] = []      # (q index in Pinocchio, spec index): cos/sin pairs
+        if self.kind == "urdf":
+            model = self._urdf(spec, dyn)
+            model.gravity = pin.Motion(np.array((g + [0.0])[:3], dtype=float), np.zeros(3))
+        elif self.kind == "chain":
             self._chain(model, spec, dyn)
         elif self.kind == "se2":
             parent = 0
@@ -63,10 +67,39 @@ class TruthPlant:
             model.appendBodyToJoint(jid, _inertia(body), pin.SE3.Identity())
         self.model, self.data = model, model.createData()
         self.viscous = np.zeros(model.nv)
-        if self.kind == "chain":
-            links = dyn["links"]
-            self.viscous = np.array([links[j].get("gear_ratio", 1.0) ** 2 * links[j].get("viscous", 0.0)
-                                     for j in spec["configuration"]["joints"]])
+        if self.kind in ("chain", "urdf"):
+            links = dyn.get("per_joint", {}) if self.kind == "urdf" else dyn["links"]
+            self.viscous = np.array([links.get(j, {}).get("gear_ratio", 1.0) ** 2 * links.get(j, {}).get("viscous", 0.0)
+                                     for j in chain_joints(spec)])
+
+    def _urdf(self, spec, dyn):
+        """Pinocchio's own reading of the URDF (its parser, not nfgen's), with the spec's drives
+        (`dynamics.per_joint`) as armature; a continuous joint is Pinocchio's (cos, sin) pair."""
+        import pinocchio as pin
+        model = pin.buildModelFromUrdf(spec["configuration"]["path"])
+        joints = chain_joints(spec)
+        extra = dyn.get("per_joint", {})
+        self.order = []
+        for jid in range(1, model.njoints):
+            name = model.names[jid]
+            k = joints.index(name)
+            self.order.append(k)
+            if model.joints[jid].nq == 2:
+                self.continuous.append((model.joints[jid].idx_q, len(self.order) - 1))
+            d = extra.get(name, {})
+            model.armature[model.joints[jid].idx_v] = d.get("gear_ratio", 1.0) ** 2 * d.get("motor_inertia", 0.0)
+        return model
+
+    def _pin_q(self, q):
+        """Pinocchio's configuration of the spec's q (a continuous joint as cos, sin)."""
+        angles = self._to_pin(q)
+        if not self.continuous:
+            return angles
+        out = []
+        for jid in range(1, self.model.njoints):
+            a = angles[jid - 1]
+            out += [np.cos(a), np.sin(a)] if self.model.joints[jid].nq == 2 else [a]
+        return np.array(out)
 
     def _chain(self, model, spec, dyn):
         import pinocchio as pin
@@ -111,7 +144,7 @@ class TruthPlant:
         if self.kind == "se3":
             J, Mb = self.body_jacobian(q), self._free_inertia()
             return J.T @ Mb @ J
-        M = pin.crba(self.model, self.data, self._to_pin(q))
+        M = pin.crba(self.model, self.data, self._pin_q(q))
         M = np.triu(M) + np.triu(M, 1).T
         return M[np.ix_(np.argsort(self.order), np.argsort(self.order))]
 
@@ -120,7 +153,7 @@ class TruthPlant:
         if self.kind == "se3":
             g = pin.computeGeneralizedGravity(self.model, self.data, self._ff_q(q))
             return self.body_jacobian(q).T @ g
-        return self._from_pin(pin.computeGeneralizedGravity(self.model, self.data, self._to_pin(q)))
+        return self._from_pin(pin.computeGeneralizedGravity(self.model, self.data, self._pin_q(q)))
 
     def coriolis(self, q, qdot):
         """C(q, qdot) qdot: nonLinearEffects - g."""
@@ -133,7 +166,7 @@ class TruthPlant:
             nle = pin.nonLinearEffects(self.model, self.data, self._ff_q(q), v) - \
                 pin.computeGeneralizedGravity(self.model, self.data, self._ff_q(q))
             return J.T @ (self._free_inertia() @ (dJ @ qd) + nle)
-        qp, vp = self._to_pin(q), self._to_pin(qdot)
+        qp, vp = self._pin_q(q), self._to_pin(qdot)
         return self._from_pin(pin.nonLinearEffects(self.model, self.data, qp, vp)
                               - pin.computeGeneralizedGravity(self.model, self.data, qp))
 
@@ -145,7 +178,7 @@ class TruthPlant:
         if self.kind == "se3":
             rhs = tau - self.coriolis(q, qdot) - self.gravity_torque(q)
             return np.linalg.solve(self.mass_matrix(q), rhs)
-        return self._from_pin(pin.aba(self.model, self.data, self._to_pin(q), self._to_pin(qdot), self._to_pin(tau)))
+        return self._from_pin(pin.aba(self.model, self.data, self._pin_q(q), self._to_pin(qdot), self._to_pin(tau)))
 
     # -- the spatial body's chart, in complex arithmetic -------------------------------------
 

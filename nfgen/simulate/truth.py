@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from nfgen.geometry.features import smallest_enclosing_circle
+from nfgen.simulate.truth_urdf import chain_joints, urdf_chain, urdf_limited  # noqa: F401 (re-exported)
 
 # -- elementary kinematics, from the YAML as docs/spec.md defines it ------------------------------
 
@@ -36,6 +37,8 @@ def rotation(axis: str, a) -> np.ndarray:
 
 def elementary(kind: str, x) -> np.ndarray:
     """The 4x4 transform of `rot_x` ... `trans_z` by x; x may be a batch (B,), giving (B, 4, 4)."""
+    if kind == "matrix":                       # a constant transform, given whole (a URDF origin)
+        return np.asarray(x, dtype=float)
     x = np.asarray(x, dtype=float)
     H = np.zeros(x.shape + (4, 4))
     H[..., 0, 0] = H[..., 1, 1] = H[..., 2, 2] = H[..., 3, 3] = 1.0
@@ -73,7 +76,9 @@ def spec_value(v, params: dict):
 
 def transform_entries(spec: dict, transforms=None) -> list[list[tuple]]:
     """A chain spec's transform entries (a DH row is one entry of four), each a list of
-    (kind, joint or None, sign, constant)."""
+    (kind, joint or None, sign, constant); a `urdf` spec's from its URDF (`urdf_chain`)."""
+    if transforms is None and spec["configuration"]["kind"] == "urdf":
+        return urdf_chain(spec["configuration"])[1]
     params = spec.get("parameters", {})
     out = []
     for t in spec["configuration"]["transforms"] if transforms is None else transforms:
@@ -87,7 +92,7 @@ def chain_world_pose(spec: dict, q) -> np.ndarray:
     """^wH_b(q) of a `chain` spec: (4, 4) for one q, (B, 4, 4) for a batch (B, n)."""
     q = np.asarray(q, dtype=float)
     batch = q.reshape(-1, q.shape[-1])
-    index = {j: k for k, j in enumerate(spec["configuration"]["joints"])}
+    index = {j: k for k, j in enumerate(chain_joints(spec))}
     H = np.broadcast_to(np.eye(4), (len(batch), 4, 4)).copy()
     for entry in transform_entries(spec):
         for kind, joint, sign, c in entry:
@@ -213,6 +218,8 @@ class Truth:
     def __init__(self, spec: dict):
         self.spec = spec
         self.kind = spec["configuration"]["kind"]
+        if self.kind == "urdf":           # a chain, read from its URDF here (`urdf_chain`)
+            self.kind = "chain"
         if self.kind not in ("se2", "se3", "chain"):
             raise ValueError(f"a `{self.kind}` configuration has no camera to simulate")
         feats = spec["features"]
@@ -227,7 +234,7 @@ class Truth:
             self.y_min, self.y_max = _image_box(spec, self.A)
             self.cHw = _extrinsics(spec)
         if self.kind == "chain":
-            self._segments = self._fuse(transform_entries(spec), spec["configuration"]["joints"])
+            self._segments = self._fuse(transform_entries(spec), chain_joints(spec))
         self._last = (None, None)
         if self.feature_kind == "coplanar_points":
             pts = np.array(feats["points"], dtype=float)
