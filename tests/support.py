@@ -17,7 +17,12 @@ from nfgen.simulate.truth import (  # noqa: F401  (the independent kinematics, r
     DH, camera_from_world, chain_world_pose, elementary as _elementary, rotation, spec_value, transform_entries)
 
 ROOT = Path(__file__).resolve().parents[1]
-SPECS = sorted((ROOT / "specs").glob("*.yaml"))
+#: Every committed spec: what `nfgen check`, the golden, packaging and reproducibility tests hold.
+ALL_SPECS = sorted((ROOT / "specs").glob("*.yaml"))
+#: Specs a test proves equal to another to 1e-12, function by function (tests/test_urdf.py: the
+#: URDF PUMA is the DH PUMA); the suite-wide numeric tests run their twin only.
+TWINS = {"puma560_urdf": "puma560"}
+SPECS = [p for p in ALL_SPECS if p.stem not in TWINS]
 GCC_FLAGS = list(C_FLAGS)
 #: A test that needs clang runs where it is installed: the README's test command works on a machine
 #: without it.  CI's .ci/run installs it and sets NFGEN_REQUIRE_CLANG, so there a missing clang

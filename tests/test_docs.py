@@ -9,7 +9,7 @@ import re
 import subprocess
 import sys
 
-from support import ROOT, SPECS
+from support import ROOT, ALL_SPECS
 
 README = (ROOT / "README.md").read_text()
 
@@ -52,7 +52,7 @@ def test_performance_page_is_written_from_the_results():
 
 def test_generated_api_names_every_generated_function():
     page = (ROOT / "docs" / "generated-api.md").read_text()
-    for spec in SPECS:
+    for spec in ALL_SPECS:
         manifest = json.loads((ROOT / "generated" / spec.stem / f"{spec.stem}.json").read_text())
         for f in manifest["functions"]:
             assert f"`{f['name']}(" in page, (spec.stem, f["name"])

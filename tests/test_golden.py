@@ -2,15 +2,16 @@
 
 import os
 import re
+import shutil
 import subprocess
 import sys
 
 import pytest
 import yaml
 
-from support import GCC_FLAGS, NEEDS_CLANG, ROOT, SPECS
+from support import GCC_FLAGS, NEEDS_CLANG, ROOT, ALL_SPECS
 
-NAMES = [p.stem for p in SPECS]
+NAMES = [p.stem for p in ALL_SPECS]
 
 
 def run_nfgen(*args, env=None, cwd=ROOT):
@@ -26,7 +27,7 @@ def test_generated_is_up_to_date_with_specs(name):
 
 
 def test_check_reports_a_difference_with_a_diff(tmp_path):
-    spec = SPECS[0]
+    spec = ALL_SPECS[0]
     out = tmp_path / "out"
     assert run_nfgen("generate", str(spec), "--out", str(out)).returncode == 0
     (victim,) = out.glob("*.py")
@@ -51,6 +52,7 @@ def test_output_is_identical_under_two_hash_seeds_and_key_orders(tmp_path, name)
         return node
 
     reordered.write_text(yaml.safe_dump(reverse(data), sort_keys=False))
+    shutil.copytree(ROOT / "specs" / "robots", tmp_path / "robots")       # the URDFs a spec names
     # the committed files (checked byte for byte under hash seed 0 by the test above) against a
     # generation under another hash seed from the spec with every mapping's keys reversed
     out = tmp_path / "out-4242"

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from support import ROOT, SPECS
+from support import ROOT, ALL_SPECS
 
 pytestmark = pytest.mark.skipif(shutil.which("git") is None or not (ROOT / ".git").exists(),
                                 reason="builds from the git checkout's tracked files")
@@ -94,9 +94,9 @@ def _run(env_dir: Path, cwd: Path, *args):
 def test_the_installed_wheel_generates_the_committed_bytes_from_anywhere(installed, tmp_path):
     work = tmp_path / "empty"            # an empty directory, far from the checkout
     work.mkdir()
-    for spec in SPECS:
+    for spec in ALL_SPECS:
         shutil.copy2(spec, work / spec.name)
-    shutil.copytree(SPECS[0].parent / "robots", work / "robots")     # the URDFs the specs name
+    shutil.copytree(ALL_SPECS[0].parent / "robots", work / "robots")     # the URDFs the specs name
     where = subprocess.run([str(installed / "bin" / "python"), "-c", "import nfgen; print(nfgen.__file__)"],
                            capture_output=True, text=True, cwd=work, check=True).stdout.strip()
     assert Path(where).resolve().is_relative_to(installed.resolve()), where   # not the checkout's nfgen
@@ -104,10 +104,10 @@ def test_the_installed_wheel_generates_the_committed_bytes_from_anywhere(install
     version = _run(installed, work, "--version")
     assert version.returncode == 0 and version.stdout.startswith("nfgen ")
 
-    specs = [s.name for s in SPECS]
+    specs = [s.name for s in ALL_SPECS]
     result = _run(installed, work, "generate", *specs, "--out", "out")
     assert result.returncode == 0, result.stderr[-3000:]
-    for spec in SPECS:
+    for spec in ALL_SPECS:
         ours, committed = work / "out" / spec.stem, ROOT / "generated" / spec.stem
         names = sorted(p.name for p in committed.iterdir())
         assert sorted(p.name for p in ours.iterdir()) == names
@@ -115,9 +115,9 @@ def test_the_installed_wheel_generates_the_committed_bytes_from_anywhere(install
         assert mismatch == [] and errors == [], (spec.name, mismatch, errors)
 
     checked = _run(installed, work, "check", *specs, "--out", "out")
-    assert checked.returncode == 0 and checked.stdout.count("is up to date") == len(SPECS), checked.stdout[-2000:]
+    assert checked.returncode == 0 and checked.stdout.count("is up to date") == len(ALL_SPECS), checked.stdout[-2000:]
     validated = _run(installed, work, "validate", *specs)
-    assert validated.returncode == 0 and validated.stdout.count(": ok") == len(SPECS), validated.stderr[-2000:]
+    assert validated.returncode == 0 and validated.stdout.count(": ok") == len(ALL_SPECS), validated.stderr[-2000:]
     verified = _run(installed, work, "verify", *specs, "--samples", "200")
     assert verified.returncode == 0, verified.stdout[-3000:] + verified.stderr[-2000:]
 

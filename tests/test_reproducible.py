@@ -16,7 +16,7 @@ import sys
 
 import pytest
 
-from support import ROOT, SPECS
+from support import ROOT, ALL_SPECS
 
 
 def _vector_units() -> str:
@@ -44,10 +44,10 @@ def test_every_spec_regenerates_to_the_committed_bytes(tmp_path, label):
     env.pop("OPENBLAS_L2_SIZE", None)   # goes with OPENBLAS_CORETYPE where the machine sets one
     workdir = tmp_path / "elsewhere"     # another working directory: no path of the checkout is read
     workdir.mkdir()
-    result = subprocess.run([sys.executable, "-m", "nfgen", "check", *map(str, SPECS), "--out", str(ROOT / "generated")],
+    result = subprocess.run([sys.executable, "-m", "nfgen", "check", *map(str, ALL_SPECS), "--out", str(ROOT / "generated")],
                             capture_output=True, text=True, cwd=workdir, env=env, timeout=600)
     assert result.returncode == 0, f"under {ENVIRONMENTS[label]}:\n{result.stdout[-4000:]}\n{result.stderr[-2000:]}"
-    assert result.stdout.count("is up to date") == len(SPECS)
+    assert result.stdout.count("is up to date") == len(ALL_SPECS)
 
 
 def test_the_environments_change_what_numpy_computes():
