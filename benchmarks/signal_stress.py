@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from nfgen.processes import live_processes
+
 ROOT = Path(__file__).resolve().parents[1]
 COMMANDS = {
     "generate": ["generate", "specs/spatial.yaml", "specs/buehler.yaml", "--out", "out"],
@@ -25,19 +27,6 @@ COMMANDS = {
     "verify": ["verify", "specs/buehler.yaml", "--samples", "20000", "--json", "out/v.json"],
     "bench": ["bench", "specs/buehler.yaml", "--quick", "--rounds", "30", "--json", "out/b.json"],
 }
-
-
-def session_alive(sid: int) -> list[str]:
-    alive = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            text = stat.read_text()
-        except OSError:
-            continue
-        fields = text[text.rindex(")") + 2:].split()
-        if int(fields[3]) == sid and fields[0] != "Z":
-            alive.append(stat.parent.name)
-    return alive
 
 
 def main() -> int:
@@ -65,7 +54,7 @@ def main() -> int:
         _, err = proc.communicate(timeout=60)
         answered = time.monotonic() - sent
         time.sleep(0.2)
-        left = session_alive(proc.pid)
+        left = live_processes(proc.pid)
         worst = max(worst, answered)
         if proc.returncode != 130 or "Traceback" in err or left or any((tmp / "out").iterdir()):
             bad.append((command, sig.name, round(delay, 2), proc.returncode, left, err[-300:]))

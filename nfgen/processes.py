@@ -86,3 +86,21 @@ def run(command, *, capture_output: bool = False, text: bool = False, check: boo
     if check:
         result.check_returncode()
     return result
+
+
+def live_processes(session: int) -> list[str]:
+    """"PID NAME" of every live process (zombies aside) of a session, from /proc (Linux): what a
+    command, its workers and its tools leave running (`tests/test_cli_signals.py`,
+    `benchmarks/signal_stress.py`)."""
+    from pathlib import Path
+
+    alive = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            text = stat.read_text()
+        except OSError:
+            continue
+        name, fields = text[text.index("(") + 1:text.rindex(")")], text[text.rindex(")") + 2:].split()
+        if int(fields[3]) == session and fields[0] != "Z":
+            alive.append(f"{stat.parent.name} {name}")
+    return alive

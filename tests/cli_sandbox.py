@@ -212,23 +212,18 @@ def command_lines(rng, pools: dict, n: int, *, always=(), p=0.35, clean=0.5) -> 
     return lines
 
 
-#: Exit codes of the command lines attacked in this process (a fuzz must also reach the work).
-CODES: dict[int, int] = {}
-
-
-def attack(box: Sandbox, command: str, argv: list[str], capsys) -> str | None:
-    """What went wrong with one command line (None: it answered properly): a traceback, an exit
-    code other than 0, 1, 2, a file lost, a hang."""
+def attack(box: Sandbox, command: str, argv: list[str], capsys) -> tuple[str | None, int | None]:
+    """(what went wrong with one command line, None if it answered properly; its exit code): a
+    traceback, an exit code other than 0, 1, 2, a file lost, a hang."""
     before = box.snapshot()
     try:
         outcome = run(box, argv, capsys)
     except Hang as exc:
         box.reset()
-        return f"hang: {exc}"
+        return f"hang: {exc}", None
     except Exception as exc:                    # noqa: BLE001 -- the point is to catch everything
         box.reset()
-        return f"exception {type(exc).__name__}: {exc}"
-    CODES[outcome.code] = CODES.get(outcome.code, 0) + 1
+        return f"exception {type(exc).__name__}: {exc}", None
     problems = []
     if "Traceback" in outcome.err or "Traceback" in outcome.out:
         problems.append("a traceback:\n" + outcome.err[-2000:])
@@ -241,4 +236,28 @@ def attack(box: Sandbox, command: str, argv: list[str], capsys) -> str | None:
         problems.append(f"files lost or overwritten: {lost}")
     if outcome.code != 2 or lost or before != box.snapshot():
         box.reset()
-    return "; ".join(problems) or None
+    return "; ".join(problems) or None, outcome.code
+
+
+def fuzz(box: Sandbox, command: str, lines, capsys, worked=(0,)) -> tuple[list, int]:
+    """Every command line attacked: (the failures with their lines, how many reached the work,
+    i.e. exited with a code in ``worked``)."""
+    failures, reached = [], 0
+    for argv in lines:
+        problem, code = attack(box, command, [command, *argv], capsys)
+        reached += code in worked
+        if problem:
+            failures.append((argv, problem))
+    return failures, reached
+
+
+def refused(box: Sandbox, capsys, argv: list[str], words) -> str:
+    """``nfgen ARGV`` exits 2 with a fix, every one of ``words`` and no traceback, and changes
+    nothing in the sandbox; its message."""
+    before = box.snapshot()
+    outcome = run(box, argv, capsys)
+    assert outcome.code == 2, (argv, outcome)
+    assert "fix:" in outcome.err and "Traceback" not in outcome.err, outcome.err
+    assert all(w in outcome.err for w in words), (words, outcome.err)
+    assert box.snapshot() == before, "a refused command changed the sandbox"
+    return outcome.err

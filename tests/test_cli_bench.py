@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cli_sandbox import CODES, PATHS, Sandbox, attack, command_lines, run
+from cli_sandbox import PATHS, Sandbox, command_lines, fuzz, refused, run
 
 pytest.importorskip("casadi")
 
@@ -62,11 +62,7 @@ def measured_once(monkeypatch):
     (["specs/missing.yaml", "--json", "new.json"], ["missing.yaml"]),
 ])
 def test_the_issues_reproductions_are_refused(box, capsys, argv, words):
-    before = box.snapshot()
-    outcome = run(box, ["bench", *argv], capsys)
-    assert outcome.code == 2 and "fix:" in outcome.err and "Traceback" not in outcome.err, outcome
-    assert all(w in outcome.err for w in words), outcome.err
-    assert box.snapshot() == before
+    refused(box, capsys, ["bench", *argv], words)
 
 
 def test_a_report_in_a_directory_yet_to_be_made(box, capsys):
@@ -98,12 +94,7 @@ def test_fuzz_of_the_command_line(box, capsys, chunk):
     """200 seeded command lines (4 x 50): each answers (0 or 2), within 60 s, with no traceback
     and no file lost outside its named output."""
     rng = np.random.default_rng([32, 3, chunk])
-    failures, ran = [], 0
-    for argv in command_lines(rng, POOLS, 50, p=0.5, clean=0.3):
-        before = CODES.get(0, 0)
-        problem = attack(box, "bench", ["bench", *argv], capsys)
-        ran += CODES.get(0, 0) - before
-        if problem:
-            failures.append((argv, problem))
+    lines = command_lines(rng, POOLS, 50, p=0.5, clean=0.3)
+    failures, ran = fuzz(box, "bench", lines, capsys)
     assert not failures, failures[:5]
     assert ran >= 2, f"only {ran} of 50 command lines reached the benchmark"

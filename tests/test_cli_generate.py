@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cli_sandbox import CODES, PATHS, Sandbox, attack, cache_derivations, command_lines, run
+from cli_sandbox import PATHS, Sandbox, cache_derivations, command_lines, fuzz, refused, run
 
 PLANAR, BUEHLER = "specs/planar.yaml", "specs/buehler.yaml"
 
@@ -31,11 +31,7 @@ def cached(monkeypatch):
     ([PLANAR, "--out", "specs"], ["input"]),
 ])
 def test_out_replaces_only_its_own_output(box, capsys, argv, words):
-    before = box.snapshot()
-    outcome = run(box, ["generate", *argv], capsys)
-    assert outcome.code == 2 and "fix:" in outcome.err and "Traceback" not in outcome.err, outcome
-    assert all(w in outcome.err for w in words), outcome.err
-    assert box.snapshot() == before
+    refused(box, capsys, ["generate", *argv], words)
 
 
 def test_out_over_its_own_earlier_output(box, capsys):
@@ -59,13 +55,8 @@ def test_fuzz_of_the_command_line(box, capsys, chunk):
     """200 seeded command lines (4 x 50): each answers (0 or 2), within 60 s, with no traceback
     and no file lost outside its named output."""
     rng = np.random.default_rng([32, 4, chunk])
-    failures, ran = [], 0
-    for argv in command_lines(rng, POOLS, 50, p=0.6, clean=0.4):
-        before = CODES.get(0, 0)
-        problem = attack(box, "generate", ["generate", *argv], capsys)
-        ran += CODES.get(0, 0) - before
-        if problem:
-            failures.append((argv, problem))
+    lines = command_lines(rng, POOLS, 50, p=0.6, clean=0.4)
+    failures, ran = fuzz(box, "generate", lines, capsys)
     assert not failures, failures[:5]
     assert ran >= 2, f"only {ran} of 50 command lines reached a generation"
 

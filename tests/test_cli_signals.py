@@ -10,11 +10,11 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from nfgen.processes import live_processes
 from support import ROOT
 
 #: After the signal, the command must be gone within this: the issue asks one second, and where
@@ -32,21 +32,6 @@ COMMANDS = {
 
 def _tree(root):
     return {p.relative_to(root).as_posix(): (p.read_bytes() if p.is_file() else None) for p in sorted(root.rglob("*"))}
-
-
-def _session_alive(sid: int) -> list[str]:
-    """The live processes (zombies aside) of session ``sid``: the command, its workers, its tools
-    (which run in process groups of their own, `nfgen.processes.run`)."""
-    alive = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            text = stat.read_text()
-        except OSError:
-            continue
-        name, fields = text[text.index("(") + 1:text.rindex(")")], text[text.rindex(")") + 2:].split()
-        if int(fields[3]) == sid and fields[0] != "Z":
-            alive.append(f"{stat.parent.name} {name}")
-    return alive
 
 
 CASES = [(command, sig, float(t)) for command in COMMANDS for sig, t in
@@ -75,9 +60,9 @@ def test_an_interruption_at_any_moment(tmp_path, command, sig, delay):
         pytest.fail(f"{command} did not end within 60 s of {sig}")
     answered = time.monotonic() - sent
     deadline = time.monotonic() + ANSWER_SECONDS
-    while _session_alive(proc.pid) and time.monotonic() < deadline:
+    while live_processes(proc.pid) and time.monotonic() < deadline:
         time.sleep(0.05)
-    left = _session_alive(proc.pid)
+    left = live_processes(proc.pid)
     for entry in left:
         os.kill(int(entry.split()[0]), signal.SIGKILL)
     assert proc.returncode == 130, (proc.returncode, err)

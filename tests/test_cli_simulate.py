@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cli_sandbox import CODES, Sandbox, attack, cache_derivations, command_lines, run, PATHS
+from cli_sandbox import PATHS, Sandbox, cache_derivations, command_lines, fuzz, refused, run
 
 PLANAR, BUEHLER = "specs/planar.yaml", "specs/buehler.yaml"
 
@@ -19,17 +19,6 @@ def box(tmp_path_factory):
 @pytest.fixture(autouse=True)
 def cached(monkeypatch):
     cache_derivations(monkeypatch)
-
-
-def refused(box, capsys, argv, *words):
-    before = box.snapshot()
-    outcome = run(box, ["simulate", *argv], capsys)
-    assert outcome.code == 2, (argv, outcome)
-    assert "fix:" in outcome.err and "Traceback" not in outcome.err, outcome.err
-    for word in words:
-        assert word in outcome.err, (word, outcome.err)
-    assert box.snapshot() == before, "a refused command changed the sandbox"
-    return outcome.err
 
 
 # -- the reproductions of the issue -------------------------------------------------------------
@@ -54,7 +43,7 @@ def refused(box, capsys, argv, *words):
     ([PLANAR, "--workers", "0"], ["--workers"]),
 ], ids=lambda v: " ".join(v) if isinstance(v, list) and v and v[0].startswith("specs") else None)
 def test_the_issues_reproductions_are_refused(box, capsys, argv, words):
-    refused(box, capsys, argv, *words)
+    refused(box, capsys, ["simulate", *argv], words)
 
 
 def test_one_trial_of_mixed_starts_runs(box, capsys):
@@ -140,12 +129,7 @@ def test_fuzz_of_the_command_line(box, capsys, chunk):
     """400 seeded command lines (8 x 50): each answers (0, or 2 with a message), within 60 s, with
     no traceback and no file lost outside its named outputs."""
     rng = np.random.default_rng([32, 1, chunk])
-    failures, ran = [], 0
-    for argv in command_lines(rng, POOLS, 50, always=("--trials", "--t-end"), p=0.2):
-        before = CODES.get(0, 0)
-        problem = attack(box, "simulate", ["simulate", *argv], capsys)
-        ran += CODES.get(0, 0) - before
-        if problem:
-            failures.append((argv, problem))
+    lines = command_lines(rng, POOLS, 50, always=("--trials", "--t-end"), p=0.2)
+    failures, ran = fuzz(box, "simulate", lines, capsys)
     assert not failures, failures[:5]
     assert ran >= 2, f"only {ran} of 50 command lines reached a sweep: the fuzz must reach the work too"

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from cli_sandbox import CODES, PATHS, Sandbox, attack, cache_derivations, command_lines, run
+from cli_sandbox import PATHS, Sandbox, cache_derivations, command_lines, fuzz, refused, run
 
 PLANAR, BUEHLER = "specs/planar.yaml", "specs/buehler.yaml"
 
@@ -35,11 +35,7 @@ def cached(monkeypatch):
     (["specs/missing.yaml", PLANAR, "--json", "new.json"], ["missing.yaml"]),
 ])
 def test_the_issues_reproductions_are_refused(box, capsys, argv, words):
-    before = box.snapshot()
-    outcome = run(box, ["verify", *argv], capsys)
-    assert outcome.code == 2 and "fix:" in outcome.err and "Traceback" not in outcome.err, outcome
-    assert all(w in outcome.err for w in words), outcome.err
-    assert box.snapshot() == before
+    refused(box, capsys, ["verify", *argv], words)
 
 
 def test_a_report_over_an_earlier_one(box, capsys):
@@ -64,12 +60,7 @@ def test_fuzz_of_the_command_line(box, capsys, chunk):
     """200 seeded command lines (4 x 50): each answers (0, 1 or 2), within 60 s, with no
     traceback and no file lost outside its named output."""
     rng = np.random.default_rng([32, 2, chunk])
-    failures, ran = [], 0
-    for argv in command_lines(rng, POOLS, 50, always=("--samples",), p=0.5, clean=0.15):
-        before = CODES.get(0, 0) + CODES.get(1, 0)
-        problem = attack(box, "verify", ["verify", *argv], capsys)
-        ran += CODES.get(0, 0) + CODES.get(1, 0) - before
-        if problem:
-            failures.append((argv, problem))
+    lines = command_lines(rng, POOLS, 50, always=("--samples",), p=0.5, clean=0.15)
+    failures, ran = fuzz(box, "verify", lines, capsys, worked=(0, 1))
     assert not failures, failures[:5]
     assert ran >= 2, f"only {ran} of 50 command lines reached the checks"

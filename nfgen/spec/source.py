@@ -225,9 +225,9 @@ def load_text(text: str, file: str) -> Located:
                                     "flatten the spec")]) from None
 
 
-def load_file(path: str | Path) -> tuple[Located, str]:
-    """Read and compose a spec file; returns the tree and the name used in messages."""
-    path = Path(path)
+def read_file(path: Path, limit: int, what: str, too_large_fix: str) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes (a spec, the URDF it names);
+    SpecError for a missing, unreadable, non-regular or larger file.  ``what`` names it."""
     file = str(path)
     try:
         # O_NONBLOCK: opening a FIFO with no writer must not hang; only a regular file is read
@@ -235,19 +235,26 @@ def load_file(path: str | Path) -> tuple[Located, str]:
         try:
             if not stat.S_ISREG(os.fstat(fd).st_mode):
                 raise SpecError([Diagnostic(file, 1, 1, "", "not a regular file (a device, pipe or directory)",
-                                            "give the path of a YAML spec file")])
+                                            f"give the path of {what}")])
             with os.fdopen(fd, "rb", closefd=False) as fh:
-                data = fh.read(MAX_BYTES + 1)
+                data = fh.read(limit + 1)
         finally:
             os.close(fd)
     except FileNotFoundError:
-        raise SpecError([Diagnostic(file, 1, 1, "", "no such file", "check the path of the spec")]) from None
+        raise SpecError([Diagnostic(file, 1, 1, "", "no such file", f"check the path of {what}")]) from None
     except OSError as exc:
         raise SpecError([Diagnostic(file, 1, 1, "", f"cannot read the file ({exc.strerror})",
                                     "check the path and its permissions")]) from None
-    if len(data) > MAX_BYTES:
-        raise SpecError([Diagnostic(file, 1, 1, "", f"the spec is larger than {MAX_BYTES} bytes",
-                                    "a spec is a short description; split it or remove generated data")])
+    if len(data) > limit:
+        raise SpecError([Diagnostic(file, 1, 1, "", f"the file is larger than {limit} bytes", too_large_fix)])
+    return data
+
+
+def load_file(path: str | Path) -> tuple[Located, str]:
+    """Read and compose a spec file; returns the tree and the name used in messages."""
+    path = Path(path)
+    file = str(path)
+    data = read_file(path, MAX_BYTES, "the spec", "a spec is a short description; split it or remove generated data")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:

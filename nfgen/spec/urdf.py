@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from nfgen.errors import Diagnostic, SpecError
+from nfgen.spec.source import read_file
 from nfgen.spec.urdf_inertia import lumped_links
 
 #: Bytes of URDF read at most (the UR5's is 12 kB, a humanoid's a few hundred kB).
@@ -221,18 +222,8 @@ def _inertial(element: Element | None, where: str) -> Inertial | None:
 def read_robot(path: Path) -> Robot:
     """The links and joints of a URDF file; SpecError (file:line) on anything nfgen cannot read."""
     file = str(path)
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read(MAX_BYTES + 1)
-    except FileNotFoundError:
-        raise SpecError([Diagnostic(file, 1, 1, "", "no such URDF file",
-                                    "give its path relative to the spec (`configuration.file`)")]) from None
-    except OSError as exc:
-        raise SpecError([Diagnostic(file, 1, 1, "", f"cannot read the URDF ({exc.strerror})",
-                                    "check the path and its permissions")]) from None
-    if len(data) > MAX_BYTES:
-        raise SpecError([Diagnostic(file, 1, 1, "", f"the URDF is larger than {MAX_BYTES} bytes",
-                                    "strip meshes and other robots out of it")])
+    data = read_file(path, MAX_BYTES, "the URDF, relative to the spec (`configuration.file`)",
+                     "strip meshes and other robots out of it")
     if path.suffix == ".xacro":
         raise SpecError([Diagnostic(file, 1, 1, "", "a xacro file, not a URDF",
                                     "expand it first: `xacro arm.urdf.xacro > arm.urdf`")])

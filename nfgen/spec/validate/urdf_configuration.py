@@ -54,6 +54,9 @@ def expand_urdf(r: Reader, tree: Located, spec_file: str) -> tuple[Located, Robo
     limits_node = m.get("limits")
     from_urdf = limits_node is not None and limits_node.value == FROM_URDF
     path = Path(spec_file).parent / name
+    if not path.exists():
+        r.fail(m["file"].mark, "configuration.file", f"no such URDF file {path}",
+               "give the URDF's path relative to the spec's directory")
     robot = read_robot(path)
     chain = chain_of(robot, base, tip, from_urdf, spec_file, m["file"].mark)
     mark = m["file"].mark
