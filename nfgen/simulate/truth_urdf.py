@@ -15,6 +15,8 @@ def urdf_chain(configuration: dict) -> tuple[list[str], list[list[tuple]]]:
     the URDF's path (`problem.load_problem` resolves it against the spec's directory)."""
     import xml.etree.ElementTree as ET
 
+    from nfgen.simulate.truth import rotation        # (truth imports this module)
+
     root = ET.parse(configuration["path"]).getroot()
     by_child = {j.find("child").get("link"): j for j in root.findall("joint")}
     chain, link = [], configuration["tip"]
@@ -28,7 +30,7 @@ def urdf_chain(configuration: dict) -> tuple[list[str], list[list[tuple]]]:
         xyz = np.array((origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split(), dtype=float)
         roll, pitch, yaw = np.array((origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split(), dtype=float)
         M = np.eye(4)
-        M[:3, :3] = _rotation("z", yaw) @ _rotation("y", pitch) @ _rotation("x", roll)
+        M[:3, :3] = rotation("z", yaw) @ rotation("y", pitch) @ rotation("x", roll)
         M[:3, 3] = xyz
         entry = [("matrix", None, 1.0, M)]
         if joint.get("type") != "fixed":
@@ -54,10 +56,3 @@ def chain_joints(spec: dict) -> list[str]:
     configuration = spec["configuration"]
     return urdf_chain(configuration)[0] if configuration["kind"] == "urdf" else configuration["joints"]
 
-
-def _rotation(axis: str, a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
-    R = np.eye(3)
-    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
-    return R
