@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from nfgen.simulate.frames import rotation
+
 
 def urdf_chain(configuration: dict) -> tuple[list[str], list[list[tuple]]]:
     """(joint names, transform entries) of a `urdf` configuration, read from the URDF here with
@@ -14,8 +16,6 @@ def urdf_chain(configuration: dict) -> tuple[list[str], list[list[tuple]]]:
     4x4 (kind "matrix"), then its motion about or along its axis.  ``configuration["path"]`` is
     the URDF's path (`problem.load_problem` resolves it against the spec's directory)."""
     import xml.etree.ElementTree as ET
-
-    from nfgen.simulate.truth import rotation        # (truth imports this module)
 
     root = ET.parse(configuration["path"]).getroot()
     by_child = {j.find("child").get("link"): j for j in root.findall("joint")}
