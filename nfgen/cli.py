@@ -47,6 +47,9 @@ def _parser() -> argparse.ArgumentParser:
 
     v = sub.add_parser("validate", help="validate specs only")
     v.add_argument("specs", nargs="+", metavar="SPEC")
+    v.add_argument("--explain", action="store_true",
+                   help="print what nfgen understood of each spec: camera matrix, sensor, camera mount, "
+                        "features, chain (the manifest's `setup`)")
 
     b = sub.add_parser("bench", help="time the generated code against its peers (CasADi, hand-written, OpenCV)")
     b.add_argument("specs", nargs="+", metavar="SPEC")
@@ -180,6 +183,14 @@ def _check_destinations_first(args) -> None:
         check_destination(_out_dir(args, name), owner=("generate", name), inputs=args.specs)
 
 
+def _explained(spec) -> str:
+    """The spec's `setup` (docs/generated-api.md) as indented YAML, for `validate --explain`."""
+    import yaml
+
+    text = yaml.safe_dump(spec.setup, sort_keys=False, default_flow_style=None, width=100)
+    return "\n".join("  " + line for line in text.rstrip().splitlines())
+
+
 def _report(done: int, total: int, path, outcome) -> None:
     what = "refused" if outcome[0] == "error" else f"{outcome[4]:.1f} s"
     print(f"[{done}/{total}] {path}: {what}", file=sys.stderr, flush=True)
@@ -298,6 +309,8 @@ def _run(args) -> int:
                     for w in problem.warnings:
                         print(w.format("warning"), file=sys.stderr)
                     print(f"{path}: ok")
+                    if args.explain:
+                        print(_explained(problem.spec))
             if errors:
                 raise UsageError("\n".join(errors))
             return 0

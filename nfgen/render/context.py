@@ -353,6 +353,7 @@ def manifest(spec: SpecHeader, derivation: Derivation) -> dict:
         "dims": {"q": derivation.nq, "y": derivation.ny, "z": derivation.nz},
         "coordinates": list(spec.coordinates),
         **({"sources": [s.as_dict() for s in spec.sources]} if spec.sources else {}),
+        **({"setup": spec.setup} if spec.setup is not None else {}),
         "errors": {k: code for k, (code, _) in ERRORS.items()},
         **({"statuses": {"RECOVERED": RECOVERED}} if derivation.pose_chart else {}),
         **({"inverse_camera_map": derivation.inverse_camera_map.settings.as_dict()} if derivation.pose_chart else {}),

@@ -250,6 +250,7 @@ class SpecHeader:
     sha256: str
     coordinates: tuple[str, ...]
     sources: tuple = ()            # files the spec read (a URDF): `RobotSource`s
+    setup: dict | None = None      # what nfgen understood of the rig (`nfgen.spec.setup`)
 
 
 @dataclass(frozen=True)
@@ -269,11 +270,12 @@ class Spec:
     dynamics: Dynamics | None = None
     marks: dict[str, Mark] = field(repr=False, compare=False, default_factory=dict)
     sources: tuple = ()            # files the spec read (a URDF): `RobotSource`s
+    setup: dict | None = field(default=None, repr=False, compare=False)
 
     @property
     def header(self) -> SpecHeader:
         return SpecHeader(self.name, self.file, self.description, self.sha256, tuple(self.configuration.coordinates),
-                          self.sources)
+                          self.sources, self.setup)
 
     def diagnostic(self, path: str, message: str, fix: str) -> Diagnostic:
         """A diagnostic at the position of ``path`` (or its nearest written parent)."""

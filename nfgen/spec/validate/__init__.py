@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import hashlib
 import json
+from dataclasses import replace
 
 from nfgen.errors import SpecError
 from nfgen.spec.kinds import CONFIGURATION_KINDS, FEATURE_KINDS
 from nfgen.spec.model import Chain, Spec
 from nfgen.spec.reader import SPEC_NAME, Invalid, Reader
+from nfgen.spec.setup import setup_of
 from nfgen.spec.source import Located, load_file, load_text, plain
 from nfgen.spec.validate.camera import read_camera
 from nfgen.spec.validate.configuration import read_configuration, refuse_aligned_axes
@@ -96,12 +98,13 @@ def validate(tree: Located, file: str) -> Spec:
     payload = plain(written) if not sources else {"spec": plain(written),
                                                   "files": {s.file: s.sha256 for s in sources}}
     canonical = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
-    return Spec(
+    spec = Spec(
         name=name, description=description or "", configuration=configuration, camera=camera,
         features=features, model_space=model_space, goal_q=goal, controller=controller, file=file,
         sha256=hashlib.sha256(canonical.encode()).hexdigest(), canonical=canonical,
         parameters=dict(parameters), dynamics=dynamics, marks=dict(r.marks), sources=sources,
     )
+    return replace(spec, setup=setup_of(spec))
 
 
 #: dim Z of each feature kind's model space: a pointer's (u, v, theta), a plate's [-1, 1]^5 x S^1.

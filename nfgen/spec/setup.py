@@ -1,0 +1,90 @@
+"""What nfgen understood of a spec and the files it names (issue 33, "say what was read"): the
+camera matrix, the sensor, where the camera is mounted, the features in their frame and order,
+the chain.  Written into every manifest as `setup` and printed by `nfgen validate --explain`,
+so that a user can check nfgen's reading of their rig before trusting a controller with it.
+
+Every number is the spec's own or computed exactly (the camera's pose in the world is the
+inverse of ^cH_w: R^T and -R^T t, with rationals, rounded once).
+"""
+
+from __future__ import annotations
+
+from nfgen import exact
+from nfgen.spec.model import Chain, CollinearPoints, CoplanarPoints, Pinhole, Pinhole1D, Pointer, Spec
+
+
+def setup_of(spec: Spec) -> dict:
+    """The `setup` block of the manifest (docs/generated-api.md)."""
+    return {
+        **_camera(spec),
+        "features": _features(spec),
+        **({"chain": _chain(spec)} if isinstance(spec.configuration, Chain) else {}),
+    }
+
+
+def _camera(spec: Spec) -> dict:
+    camera = spec.camera
+    if isinstance(camera, Pinhole):
+        width, height = (camera.y_max[k] - camera.y_min[k] for k in range(2))
+        return {"camera_matrix": [list(row) for row in camera.A], "sensor": [width, height],
+                "image_box": {"min": list(camera.y_min), "max": list(camera.y_max)},
+                "camera_mount": {"link": "world", "pose": _inverse_pose(camera.extrinsics)}}
+    if isinstance(camera, Pinhole1D):
+        return {"camera_matrix": None, "sensor": None,
+                "field_of_view": [camera.alpha_min, camera.alpha_max],
+                "camera_mount": {"link": "world", "pose": _identity()}}
+    return {"camera_matrix": None, "sensor": None, "camera_mount": None}
+
+
+def _features(spec: Spec) -> dict | None:
+    features = spec.features
+    frame = _feature_frame(spec)
+    if isinstance(features, CoplanarPoints):
+        return {"frame": frame, "points": [[x, y, 0.0] for x, y in features.points]}
+    if isinstance(features, Pointer):
+        return {"frame": frame, "points": [list(features.position)], "direction": list(features.direction),
+                "normal": list(features.normal)}
+    if isinstance(features, CollinearPoints):
+        return {"frame": frame, "points": [[l, 0.0, 0.0] for l in features.l]}
+    return None
+
+
+def _feature_frame(spec: Spec) -> str:
+    if isinstance(spec.configuration, Chain):
+        source = next(iter(spec.sources), None)
+        return source.tip if source is not None else "tip"        # the frame at the end of the chain
+    return "body"
+
+
+def _chain(spec: Spec) -> dict:
+    chain = spec.configuration
+    transforms = []
+    for t in chain.transforms:
+        v = t.value
+        if v.joint is None:
+            transforms.append({"kind": t.kind, "value": v.constant})
+        else:
+            transforms.append({"kind": t.kind, "joint": v.joint, "sign": v.sign, "offset": v.constant})
+    joints = []
+    for name, limit in zip(chain.joints, chain.limits):
+        moving = next(t for t in chain.transforms if t.value.joint == name)
+        joints.append({"name": name, "type": "revolute" if moving.kind.startswith("rot") else "prismatic",
+                       "axis": moving.kind[-1], "limits": list(limit) if limit is not None else None})
+    out = {"joints": joints, "transforms": transforms}
+    for source in spec.sources:
+        out.update({"urdf": source.file, "base": source.base, "tip": source.tip,
+                    "snaps": [s.as_dict() for s in source.snaps]})
+    return out
+
+
+def _inverse_pose(H) -> list[list[float]]:
+    """^wH_c = (^cH_w)^-1 = [R^T, -R^T t], exactly, rounded once."""
+    R = [[H[i][j] for j in range(3)] for i in range(3)]
+    t = [H[i][3] for i in range(3)]
+    Rt = [[R[j][i] for j in range(3)] for i in range(3)]
+    p = [-exact.dot(Rt[i], t) for i in range(3)]
+    return [[float(Rt[i][0]), float(Rt[i][1]), float(Rt[i][2]), float(p[i])] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]]
+
+
+def _identity() -> list[list[float]]:
+    return [[1.0 if i == j else 0.0 for j in range(4)] for i in range(4)]
