@@ -178,10 +178,17 @@ def eigenvalues_symmetric(rows) -> tuple[float, ...]:
         return tuple(sorted(float(v) for v in values))
 
 
+def rigid_inverse(H) -> Matrix:
+    """The inverse [R^T | -R^T t] of a rigid transform [R | t] (4x4), exactly, rounded once."""
+    Rt = [[H[j][i] for j in range(3)] for i in range(3)]
+    p = [-dot(Rt[i], [H[k][3] for k in range(3)]) for i in range(3)]
+    return tuple(tuple(float(v) for v in Rt[i]) + (float(p[i]),) for i in range(3)) + ((0.0, 0.0, 0.0, 1.0),)
+
+
 def to_floats(rows) -> Matrix:
     """A matrix of rationals (or mpf) rounded entry by entry to the nearest double."""
     return tuple(tuple(float(x) for x in row) for row in rows)
 
 
 __all__ = ["DIGITS", "atan", "cos", "cross", "dot", "eigenvalues_symmetric", "inverse", "is_positive_definite",
-           "matmul", "norm", "rational", "sin", "sqrt", "tan", "to_floats", "unit"]
+           "matmul", "norm", "rational", "rigid_inverse", "sin", "sqrt", "tan", "to_floats", "unit"]

@@ -107,6 +107,7 @@ class Pinhole:
     y_min: tuple[float, float]
     y_max: tuple[float, float]
     kind: str = "pinhole"
+    mount: Matrix | None = None     # ^wH_c where the spec gave the camera's pose (`camera.pose`)
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,7 @@ the chain.  Written into every manifest as `setup` and printed by `nfgen validat
 so that a user can check nfgen's reading of their rig before trusting a controller with it.
 
 Every number is the spec's own or computed exactly (the camera's pose in the world is the
-inverse of ^cH_w: R^T and -R^T t, with rationals, rounded once).
+inverse of ^cH_w, `exact.rigid_inverse`, unless the spec gave that pose itself).
 """
 
 from __future__ import annotations
@@ -28,7 +28,8 @@ def _camera(spec: Spec) -> dict:
         width, height = (camera.y_max[k] - camera.y_min[k] for k in range(2))
         return {"camera_matrix": [list(row) for row in camera.A], "sensor": [width, height],
                 "image_box": {"min": list(camera.y_min), "max": list(camera.y_max)},
-                "camera_mount": {"link": "world", "pose": _inverse_pose(camera.extrinsics)}}
+                "camera_mount": {"link": "world", "pose": [list(row) for row in camera.mount] if camera.mount
+                                 else [list(row) for row in exact.rigid_inverse(camera.extrinsics)]}}
     if isinstance(camera, Pinhole1D):
         return {"camera_matrix": None, "sensor": None,
                 "field_of_view": [camera.alpha_min, camera.alpha_max],
@@ -75,15 +76,6 @@ def _chain(spec: Spec) -> dict:
         out.update({"urdf": source.file, "base": source.base, "tip": source.tip,
                     "snaps": [s.as_dict() for s in source.snaps]})
     return out
-
-
-def _inverse_pose(H) -> list[list[float]]:
-    """^wH_c = (^cH_w)^-1 = [R^T, -R^T t], exactly, rounded once."""
-    R = [[H[i][j] for j in range(3)] for i in range(3)]
-    t = [H[i][3] for i in range(3)]
-    Rt = [[R[j][i] for j in range(3)] for i in range(3)]
-    p = [-exact.dot(Rt[i], t) for i in range(3)]
-    return [[float(Rt[i][0]), float(Rt[i][1]), float(Rt[i][2]), float(p[i])] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]]
 
 
 def _identity() -> list[list[float]]:

@@ -10,6 +10,7 @@ from nfgen.geometry.elementary_numbers import exact_elementary
 from nfgen.spec.model import Pinhole, Pinhole1D
 from nfgen.spec.reader import Reader
 from nfgen.spec.source import Located
+from nfgen.spec.validate.camera_pose import read_camera_pose
 from nfgen.spec.validate.parameters import identity_matrix, read_transforms
 
 #: The narrowest field of view accepted, in radians along each image axis (0.06 degrees).
@@ -31,10 +32,17 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
                    "swap the two angles or widen the field of view")
         return Pinhole1D(alpha_min=lo, alpha_max=hi)
 
-    m = r.mapping(node, "camera", ["kind", "intrinsics", "fov"], ["extrinsics"])
+    m = r.mapping(node, "camera", ["kind", "intrinsics", "fov"], ["extrinsics", "pose"])
     A = _intrinsics(r, m["intrinsics"])
+    mount = None
+    if "extrinsics" in m and "pose" in m:
+        r.fail(m["pose"].mark, "camera.pose", "give either `extrinsics` (^cH_w) or `pose` (^wH_c), not both",
+               "keep the one your calibration gives: a hand-eye calibration gives the camera's pose, `pose`")
     if "extrinsics" in m:
         extrinsics = _extrinsics(r, m["extrinsics"], params)
+    elif "pose" in m:           # the camera's pose in the world, as a hand-eye calibration gives it
+        mount = read_camera_pose(r, m["pose"])
+        extrinsics = exact.rigid_inverse(mount)
     else:  # the world frame is the camera frame
         extrinsics = identity_matrix(4)
     fov = r.mapping(m["fov"], "camera.fov", [], ["alpha", "y_min", "y_max"])
@@ -72,7 +80,7 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
                    f"along {axis}, less than {MIN_FOV:g} rad: no feature set fits in it",
                    "give the image corners in pixels (e.g. y_min: [0, 0], y_max: [640, 480]) or wider FOV angles")
     return Pinhole(A=A, extrinsics=extrinsics, alpha=tuple(float(a) for a in alpha),
-                   y_min=tuple(map(float, y_min)), y_max=tuple(map(float, y_max)))
+                   y_min=tuple(map(float, y_min)), y_max=tuple(map(float, y_max)), mount=mount)
 
 
 def _intrinsics(r: Reader, node: Located):

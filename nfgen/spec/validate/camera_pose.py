@@ -1,0 +1,144 @@
+"""`camera.pose` (issue 33): the camera frame's pose in the world, as a hand-eye calibration
+gives it, instead of `extrinsics` (^cH_w, the world seen from the camera).
+
+    pose: {xyz: [x, y, z], rpy: [roll, pitch, yaw]}        # URDF's fixed-axis rpy
+    pose: {xyz: [x, y, z], quaternion: [qx, qy, qz, qw]}   # ROS's order
+    pose: {matrix: [[...], [...], [...], [0, 0, 0, 1]]}
+    pose: {file: handeye.yaml}       # a `matrix:` or `xyz`/`rpy`/`quaternion` keys, or OpenCV's
+                                     # cv::FileStorage YAML with R (3x3) and t (3x1)
+    pose: {file: handeye.yaml, R: R_cam2base, t: t_cam2base}   # other node names
+
+The rotation of rpy and of a quaternion is computed at 50 digits and rounded once; a matrix
+read as it is must be a rotation to 1e-9 (R^T R = I, det R = 1).  ^cH_w is then [R^T | -R^T t],
+exactly, so the generated code is the same on every machine.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mpmath
+
+from nfgen import exact
+from nfgen.errors import SpecError
+from nfgen.spec.reader import Invalid, Reader
+from nfgen.spec.source import Located, load_text, read_file
+
+#: How far from a rotation a given matrix may be (calibration output is orthonormal to ~1e-15).
+ROTATION_TOLERANCE = 1e-9
+MAX_FILE_BYTES = 100_000
+
+
+def read_camera_pose(r: Reader, node: Located, path: str = "camera.pose") -> tuple:
+    """^wH_c as a 4x4 tuple of floats, from any of the forms above."""
+    m = r.mapping(node, path, [], ["xyz", "rpy", "quaternion", "matrix", "file", "R", "t"])
+    if "file" in m:
+        if set(m) - {"file", "R", "t"}:
+            r.fail(node.mark, path, "give `file` alone (with the names of its `R` and `t` nodes if they differ)",
+                   "remove the inline pose, or the file")
+        return _from_file(r, m, path)
+    if "matrix" in m:
+        if len(m) != 1:
+            r.fail(node.mark, path, "give `matrix` alone", "remove `xyz`, `rpy` or `quaternion`")
+        rows = [r.numbers(row, f"{path}.matrix[{i}]", length=4) for i, row in
+                enumerate(r.list_of(m["matrix"], f"{path}.matrix", lambda n, p: n, length=4))]
+        if rows[3] != [0.0, 0.0, 0.0, 1.0]:
+            r.fail(m["matrix"].mark, f"{path}.matrix", f"the last row is {rows[3]}, not [0, 0, 0, 1]",
+                   "give a rigid transform: [[R | t], [0, 0, 0, 1]]")
+        return _pose(r, m["matrix"], f"{path}.matrix", [row[:3] for row in rows[:3]], [row[3] for row in rows[:3]])
+    if "xyz" not in m or ("rpy" in m) == ("quaternion" in m) or set(m) - {"xyz", "rpy", "quaternion"}:
+        r.fail(node.mark, path, "expected `xyz` with one of `rpy` or `quaternion`, or `matrix`, or `file`",
+               "write e.g. `pose: {xyz: [1.2, 0.0, 0.8], rpy: [3.14159, 0.0, 1.5708]}`")
+    xyz = r.numbers(m["xyz"], f"{path}.xyz", length=3)
+    if "rpy" in m:
+        rotation = _rpy(r.numbers(m["rpy"], f"{path}.rpy", length=3))
+    else:
+        q = r.numbers(m["quaternion"], f"{path}.quaternion", length=4)
+        if not sum(v * v for v in q) > 1e-12:
+            r.fail(m["quaternion"].mark, f"{path}.quaternion", f"the quaternion {q} is zero",
+                   "give a unit quaternion [qx, qy, qz, qw]")
+        rotation = _quaternion(q)
+    return _rigid(rotation, xyz)
+
+
+def _rigid(rotation, xyz) -> tuple:
+    return tuple(tuple(float(rotation[i][j]) for j in range(3)) + (float(xyz[i]),) for i in range(3)) + \
+        ((0.0, 0.0, 0.0, 1.0),)
+
+
+def _rpy(rpy) -> list:
+    with mpmath.workdps(exact.DIGITS):
+        (cr, sr), (cp, sp), (cy, sy) = ((mpmath.cos(mpmath.mpf(a)), mpmath.sin(mpmath.mpf(a))) for a in rpy)
+        rx = mpmath.matrix([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+        ry = mpmath.matrix([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+        rz = mpmath.matrix([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+        R = rz * ry * rx
+        return [[R[i, j] for j in range(3)] for i in range(3)]
+
+
+def _quaternion(q) -> list:
+    with mpmath.workdps(exact.DIGITS):
+        x, y, z, w = (mpmath.mpf(v) for v in q)
+        n = mpmath.sqrt(x * x + y * y + z * z + w * w)
+        x, y, z, w = x / n, y / n, z / n, w / n
+        return [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+
+
+def _pose(r: Reader, node: Located, path: str, R, t) -> tuple:
+    """A rotation given whole: checked, kept as written."""
+    gram = [[sum(R[k][i] * R[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+    off = max(abs(gram[i][j] - (1.0 if i == j else 0.0)) for i in range(3) for j in range(3))
+    det = (
+        R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1]) - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
+        + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]))
+    if not (off <= ROTATION_TOLERANCE and det > 0):
+        r.fail(node.mark, path, f"the rotation is not one (|R^T R - I| = {off:.2g}, det R = {det:.6g})",
+               "give an orthonormal R with det R = 1 (re-orthonormalize the calibration's output, e.g. by an SVD)")
+    return _rigid(R, t)
+
+
+def _from_file(r: Reader, m: dict, path: str) -> tuple:
+    name = r.string(m["file"], f"{path}.file", max_length=400)
+    file = Path(r.file).parent / name
+    if not file.exists():
+        r.fail(m["file"].mark, f"{path}.file", f"no such hand-eye file {file}",
+               "give its path relative to the spec's directory")
+    data = read_file(file, MAX_FILE_BYTES, "the hand-eye file", "give the 4x4 pose or R and t only")
+    text = data.decode("utf-8", "replace")
+    lines = text.splitlines()
+    if lines and lines[0].startswith("%YAML"):    # cv::FileStorage writes `%YAML:1.0` (4.x) or `%YAML 1.2`
+        lines = lines[1:]
+    text = "\n".join(lines).replace("!!opencv-matrix", "")  # its matrices: {rows, cols, dt, data}
+    inner = Reader(str(file))
+    try:
+        tree = load_text(text, str(file))
+        keys = {k: v for k, v in tree.value.items()} if isinstance(tree.value, dict) else {}
+        names = {"R": "R", "t": "t"}
+        for k in ("R", "t"):
+            if k in m:
+                names[k] = r.string(m[k], f"{path}.{k}")
+        if names["R"] in keys and names["t"] in keys:
+            R = _opencv_matrix(inner, keys[names["R"]], names["R"], 3, 3)
+            t = _opencv_matrix(inner, keys[names["t"]], names["t"], 3, 1)
+            return _pose(inner, keys[names["R"]], names["R"], R, [row[0] for row in t])
+        return read_camera_pose(inner, tree, "(hand-eye file)")
+    except Invalid:
+        raise SpecError(r.diagnostics + inner.diagnostics) from None
+
+
+def _opencv_matrix(r: Reader, node: Located, path: str, rows: int, cols: int) -> list:
+    """An OpenCV matrix {rows, cols, dt, data} (or a plain list of rows) of the given shape."""
+    if isinstance(node.value, list):
+        values = [r.numbers(row, f"{path}[{i}]", length=cols) for i, row in enumerate(node.value)]
+        if len(values) != rows:
+            r.fail(node.mark, path, f"expected {rows} rows, got {len(values)}", f"give a {rows}x{cols} matrix")
+        return values
+    m = r.mapping(node, path, ["rows", "cols", "data"], ["dt"])
+    shape = (r.number(m["rows"], f"{path}.rows"), r.number(m["cols"], f"{path}.cols"))
+    if shape != (rows, cols):
+        r.fail(node.mark, path, f"expected a {rows}x{cols} matrix, got {int(shape[0])}x{int(shape[1])}",
+               f"save the {'rotation R' if cols == 3 else 'translation t'} as a {rows}x{cols} matrix")
+    data = r.numbers(m["data"], f"{path}.data", length=rows * cols)
+    return [data[i * cols:(i + 1) * cols] for i in range(rows)]
