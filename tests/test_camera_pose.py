@@ -104,3 +104,26 @@ def test_a_hand_eye_file_of_the_wrong_shape_is_refused_at_its_line(tmp_path, cap
     assert main(["validate", str(_spec(tmp_path, "{file: handeye.yaml}"))]) == 2
     err = capsys.readouterr().err
     assert "handeye.yaml:" in err and "3x1" in err, err
+
+
+@pytest.mark.parametrize("form", ["matrix", "file"])
+def test_the_truth_model_reads_the_pose_itself(tmp_path, form):
+    """simulate's truth (nfgen/simulate/truth_pose.py, numpy and OpenCV's own reader) sees through
+    a posed camera what it sees through the look_at camera of specs/puma560.yaml."""
+    import yaml
+    from nfgen.simulate.truth import Truth
+
+    H = _world_from_camera()
+    if form == "file":
+        cv2 = pytest.importorskip("cv2")
+        storage = cv2.FileStorage(str(tmp_path / "handeye.yaml"), cv2.FILE_STORAGE_WRITE)
+        storage.write("R", H[:3, :3])
+        storage.write("t", H[:3, 3:])
+        storage.release()
+        pose = "{file: handeye.yaml}"
+    else:
+        pose = "{matrix: " + str([list(map(float, row)) for row in H]) + "}"
+    posed = yaml.safe_load(_spec(tmp_path, pose).read_text())
+    posed["_directory"] = str(tmp_path)
+    q = np.array([[0.1, 0.8, -3.0, 0.2, 0.7, 0.3], [-0.3, 0.6, -3.3, -0.4, 1.0, -2.0]])
+    np.testing.assert_allclose(Truth(posed).image(q), Truth(yaml.safe_load(PUMA)).image(q), atol=1e-9)

@@ -116,6 +116,7 @@ def load_problem(spec_data: dict, files: dict[str, str], plant: bool = False, di
     py = load_python(directory / f"{name}.py", f"{name}_sim")
     batch = load_python(directory / f"{name}_batch.py", f"{name}_batch_sim")
     spec = yaml.safe_load(spec_data["text"])
+    spec["_directory"] = str(Path(spec_data["path"]).resolve().parent)      # for the files the spec names
     if spec["configuration"]["kind"] == "urdf":          # the truth reads the URDF itself
         spec["configuration"]["path"] = str(Path(spec_data["path"]).resolve().parent / spec["configuration"]["file"])
     p = SimulationSetup(spec=spec, name=name, truth=Truth(spec), py=py, batch=batch, manifest=manifest)

@@ -23,6 +23,7 @@ import numpy as np
 from nfgen.geometry.features import smallest_enclosing_circle
 from nfgen.simulate.frames import elementary, rotation  # noqa: F401 (re-exported: the tests' references)
 from nfgen.simulate.truth_urdf import chain_joints, urdf_chain, urdf_limited  # noqa: F401 (re-exported)
+from nfgen.simulate.truth_pose import world_from_camera
 
 # -- elementary kinematics, from the YAML as docs/spec.md defines it ------------------------------
 
@@ -93,6 +94,8 @@ def camera_from_world(look_at: dict) -> np.ndarray:
 
 
 def _extrinsics(spec: dict) -> np.ndarray:
+    if "pose" in spec["camera"]:                 # the camera's pose in the world: ^cH_w is its inverse
+        return np.linalg.inv(world_from_camera(spec["camera"]["pose"], spec.get("_directory", ".")))
     ext = spec["camera"].get("extrinsics")
     if ext is None:
         return np.eye(4)
