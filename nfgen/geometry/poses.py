@@ -72,6 +72,21 @@ def centred_chain(transforms, centre) -> tuple:
     return tuple(transforms) + offsets
 
 
+def seen_from_the_tip(transforms, features) -> tuple:
+    """Eye-in-hand (issue 33): the target's pose in the frame of the chain's tip,
+    ^tipH_w(q) ^wH_f = (^wH_tip(q))^-1 ^wH_f, as a chain of elementary transforms -- the arm's
+    in reverse order, each inverted (E(s q + c)^-1 = E(-s q - c)), then the target's xyz and rpy.
+    The camera's ^cH_tip is the left factor, as ^cH_w is for a fixed camera, so H = ^cH_f(q) and
+    its geometric Jacobian and body Jacobian follow unchanged."""
+    inverted = tuple(Elementary(t.kind, Value(-t.value.constant, t.value.joint, -t.value.sign))
+                     for t in reversed(tuple(transforms)))
+    xyz, rpy = features.world_pose
+    target = [Elementary(f"trans_{a}", Value(float(v))) for a, v in zip("xyz", xyz) if v != 0.0]
+    target += [Elementary(f"rot_{a}", Value(float(v))) for a, v in (("z", rpy[2]), ("y", rpy[1]), ("x", rpy[0]))
+               if v != 0.0]
+    return inverted + tuple(target)
+
+
 def _named(H_q: sp.Matrix, frames: Bindings) -> tuple[tuple, Bindings, sp.Matrix]:
     """The 16 pose symbols, their bindings (the varying entries) and H with constant entries inline."""
     pose = pose_symbols()
@@ -105,7 +120,8 @@ def chain(spec: Spec, centre=None) -> Pose:
     cfg, cam = spec.configuration, spec.camera
     q = symbols("q", cfg.dimension)
     joints = dict(zip(cfg.joints, q))
-    transforms = centred_chain(cfg.transforms, centre) if centre is not None else tuple(cfg.transforms)
+    carried = tuple(cfg.transforms) if cam.mounted_on is None else seen_from_the_tip(cfg.transforms, spec.features)
+    transforms = centred_chain(carried, centre) if centre is not None else carried
     frames, H_q, axes = chain_frames(constant_matrix(cam.extrinsics), transforms, joints)
     pose, bindings, H = _named(H_q, frames)
     world = WorldPose(*body_jacobian(transforms, joints, q)) if centre is not None else None

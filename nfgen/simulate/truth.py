@@ -212,6 +212,11 @@ class Truth:
             self.A = _intrinsics(spec["camera"]["intrinsics"])
             self.y_min, self.y_max = _image_box(spec, self.A)
             self.cHw = _extrinsics(spec)
+        self.target = None         # eye-in-hand: ^wH_f of the features fixed in the world
+        if self.kind == "chain" and spec["camera"].get("mounted_on") is not None:
+            xyz, rpy = spec["features"]["pose"]["xyz"], spec["features"]["pose"]["rpy"]
+            self.target = world_from_camera({"xyz": xyz, "rpy": rpy}, ".")     # (any pose: the same reading)
+            self.left, self.cHw = self.cHw, np.eye(4)      # ^cH_tip; the chain from the world to the tip
         if self.kind == "chain":
             self._segments = self._fuse(transform_entries(spec), chain_joints(spec))
         self._last = (None, None)
@@ -276,6 +281,8 @@ class Truth:
             out = chart_pose(q)
         else:
             H = self._chain_pose(q)
+            if self.target is not None:                  # ^cH_f = ^cH_tip (^wH_tip(q))^-1 ^wH_f
+                H = self.left @ np.linalg.inv(H) @ self.target
             out = H[:, :3, :3], H[:, :3, 3]
         self._last = (key, out)
         return out

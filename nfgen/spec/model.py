@@ -107,7 +107,8 @@ class Pinhole:
     y_min: tuple[float, float]
     y_max: tuple[float, float]
     kind: str = "pinhole"
-    mount: Matrix | None = None     # ^wH_c where the spec gave the camera's pose (`camera.pose`)
+    mount: Matrix | None = None     # the camera's pose in its mount's frame, where the spec gave it (`camera.pose`)
+    mounted_on: str | None = None   # the chain's tip link (eye-in-hand), or None: fixed in the world
 
 
 @dataclass(frozen=True)
@@ -126,6 +127,9 @@ class CoplanarPoints:
 
     points: tuple[tuple[float, float], ...]
     kind: str = "coplanar_points"
+    #: features fixed in the world (eye-in-hand): the target frame's pose in the world as
+    #: (xyz, rpy), the points on its face z = 0; None: the points are on the chain's tip
+    world_pose: tuple | None = None
 
 
 @dataclass(frozen=True)

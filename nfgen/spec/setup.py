@@ -28,7 +28,8 @@ def _camera(spec: Spec) -> dict:
         width, height = (camera.y_max[k] - camera.y_min[k] for k in range(2))
         return {"camera_matrix": [list(row) for row in camera.A], "sensor": [width, height],
                 "image_box": {"min": list(camera.y_min), "max": list(camera.y_max)},
-                "camera_mount": {"link": "world", "pose": [list(row) for row in camera.mount] if camera.mount
+                "camera_mount": {"link": camera.mounted_on or "world",
+                                 "pose": [list(row) for row in camera.mount] if camera.mount
                                  else [list(row) for row in exact.rigid_inverse(camera.extrinsics)]}}
     if isinstance(camera, Pinhole1D):
         return {"camera_matrix": None, "sensor": None,
@@ -40,6 +41,8 @@ def _camera(spec: Spec) -> dict:
 def _features(spec: Spec) -> dict | None:
     features = spec.features
     frame = _feature_frame(spec)
+    if isinstance(features, CoplanarPoints) and features.world_pose is not None:
+        return {"frame": "world", "points": _in_world(features)}
     if isinstance(features, CoplanarPoints):
         return {"frame": frame, "points": [[x, y, 0.0] for x, y in features.points]}
     if isinstance(features, Pointer):
@@ -76,6 +79,19 @@ def _chain(spec: Spec) -> dict:
         out.update({"urdf": source.file, "base": source.base, "tip": source.tip,
                     "snaps": [s.as_dict() for s in source.snaps]})
     return out
+
+
+def _in_world(features) -> list[list[float]]:
+    """The target's points in the world, ^wH_f (x, y, 0): its rotation at 50 digits, rounded once."""
+    import mpmath
+
+    from nfgen.spec.validate.camera_pose import rotation_of_rpy
+
+    xyz, rpy = features.world_pose
+    R = rotation_of_rpy(rpy)
+    with mpmath.workdps(exact.DIGITS):
+        return [[float(R[i][0] * mpmath.mpf(x) + R[i][1] * mpmath.mpf(y) + mpmath.mpf(xyz[i])) for i in range(3)]
+                for x, y in features.points]
 
 
 def _identity() -> list[list[float]]:

@@ -18,7 +18,7 @@ from nfgen.spec.model import Chain, Spec
 from nfgen.spec.reader import SPEC_NAME, Invalid, Reader
 from nfgen.spec.setup import setup_of
 from nfgen.spec.source import Located, load_file, load_text, plain
-from nfgen.spec.validate.camera import read_camera
+from nfgen.spec.validate.camera import check_mount, read_camera
 from nfgen.spec.validate.configuration import read_configuration, refuse_aligned_axes
 from nfgen.spec.validate.controller import read_controller, read_goal, refuse_uncompensated
 from nfgen.spec.validate.dynamics import read_dynamics
@@ -82,6 +82,8 @@ def validate(tree: Located, file: str) -> Spec:
                                                 configuration.transforms, configuration.limits))
     else:
         model_space = None
+    if camera is not None and features is not None and configuration is not None:
+        r.section(lambda: check_mount(r, top, configuration, camera, features, sources))
     nq = configuration.dimension if configuration else None
     goal = r.section(lambda: read_goal(r, top["goal"], nq))
     controller = r.section(lambda: read_controller(r, top["controller"], nq))

@@ -7,7 +7,7 @@ import math
 
 from nfgen import exact
 from nfgen.geometry.elementary_numbers import exact_elementary
-from nfgen.spec.model import Pinhole, Pinhole1D
+from nfgen.spec.model import Chain, Pinhole, Pinhole1D
 from nfgen.spec.reader import Reader
 from nfgen.spec.source import Located
 from nfgen.spec.validate.camera_pose import read_camera_pose
@@ -32,17 +32,21 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
                    "swap the two angles or widen the field of view")
         return Pinhole1D(alpha_min=lo, alpha_max=hi)
 
-    m = r.mapping(node, "camera", ["kind", "intrinsics", "fov"], ["extrinsics", "pose"])
+    m = r.mapping(node, "camera", ["kind", "intrinsics", "fov"], ["extrinsics", "pose", "mounted_on"])
     A = _intrinsics(r, m["intrinsics"])
     mount = None
+    mounted_on = r.string(m["mounted_on"], "camera.mounted_on") if "mounted_on" in m else None
+    if mounted_on is not None and "pose" not in m:
+        r.fail(m["mounted_on"].mark, "camera.mounted_on", "a camera on a link needs its `pose` on that link",
+               "add `pose:` (the camera frame in the link's frame, as a hand-eye calibration gives it)")
     if "extrinsics" in m and "pose" in m:
         r.fail(m["pose"].mark, "camera.pose", "give either `extrinsics` (^cH_w) or `pose` (^wH_c), not both",
                "keep the one your calibration gives: a hand-eye calibration gives the camera's pose, `pose`")
     if "extrinsics" in m:
         extrinsics = _extrinsics(r, m["extrinsics"], params)
-    elif "pose" in m:           # the camera's pose in the world, as a hand-eye calibration gives it
+    elif "pose" in m:           # the camera's pose in the world (or on its link), as a hand-eye calibration gives it
         mount = read_camera_pose(r, m["pose"])
-        extrinsics = exact.rigid_inverse(mount)
+        extrinsics = exact.rigid_inverse(mount)     # ^cH_w, or ^cH_tip for a camera on the tip
     else:  # the world frame is the camera frame
         extrinsics = identity_matrix(4)
     fov = r.mapping(m["fov"], "camera.fov", [], ["alpha", "y_min", "y_max"])
@@ -80,7 +84,7 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
                    f"along {axis}, less than {MIN_FOV:g} rad: no feature set fits in it",
                    "give the image corners in pixels (e.g. y_min: [0, 0], y_max: [640, 480]) or wider FOV angles")
     return Pinhole(A=A, extrinsics=extrinsics, alpha=tuple(float(a) for a in alpha),
-                   y_min=tuple(map(float, y_min)), y_max=tuple(map(float, y_max)), mount=mount)
+                   y_min=tuple(map(float, y_min)), y_max=tuple(map(float, y_max)), mount=mount, mounted_on=mounted_on)
 
 
 def _intrinsics(r: Reader, node: Located):
@@ -146,3 +150,27 @@ def _extrinsics(r: Reader, node: Located, params: dict[str, float]):
     H = [list(row) for row in exact.to_floats(H)]
     tiny = 1e-14 * max(1.0, max(abs(H[i][3]) for i in range(3)))
     return tuple(tuple(0.0 if abs(v) < tiny else v for v in row) for row in H)
+
+
+def check_mount(r: Reader, top: dict, configuration, camera, features, sources) -> None:
+    """A camera on a link (eye-in-hand) sits on the chain's tip and sees features in the world;
+    features in the world need a camera on the arm (issue 33)."""
+    mounted = getattr(camera, "mounted_on", None)
+    in_world = getattr(features, "world_pose", None) is not None
+    cam_node = top["camera"].value
+    if mounted is not None:
+        if not isinstance(configuration, Chain):
+            r.fail(cam_node["mounted_on"].mark, "camera.mounted_on", "a camera on a link needs a chain to carry it",
+                   "use a `chain` or `urdf` configuration, or give the camera's pose in the world without mounted_on")
+        tip = sources[0].tip if sources else "tip"
+        if mounted != tip:
+            r.fail(cam_node["mounted_on"].mark, "camera.mounted_on",
+                   f"the camera is on {mounted!r}, but nfgen carries it on the chain's tip {tip!r} only",
+                   f"write `mounted_on: {tip}` and give `pose` in that link's frame (or end the chain at the camera's link)")
+        if not in_world:
+            r.fail(cam_node["mounted_on"].mark, "features.frame", "a camera on the arm looks at features in the world",
+                   "write the features with `frame: world` and the target's `pose`")
+    elif in_world:
+        r.fail(top["features"].value["frame"].mark, "features.frame",
+               "features in the world need a camera on the arm (`camera.mounted_on`)",
+               "mount the camera on the chain's tip, or put the features on the body (leave `frame` out)")

@@ -48,7 +48,22 @@ def read_features(r: Reader, node: Located, want: list[str]):
 
 def _coplanar(r: Reader, node: Located) -> CoplanarPoints:
     """N >= 4 points of a face; no three collinear, else c is not injective (Section 4.3.2)."""
-    m = r.mapping(node, "features", ["kind", "points"])
+    m = r.mapping(node, "features", ["kind", "points"], ["frame", "pose"])
+    world_pose = None
+    frame = r.string(m["frame"], "features.frame") if "frame" in m else "body"
+    if frame not in ("body", "world"):
+        r.fail(m["frame"].mark, "features.frame", f"expected `body` (on the chain's tip) or `world`, got {frame!r}",
+               "write `frame: world` for a target fixed in the world (a camera on the arm), or leave it out")
+    if frame == "world":
+        if "pose" not in m:
+            r.fail(m["frame"].mark, "features.pose", "features in the world need the target's `pose` there",
+                   "add `pose: {xyz: [x, y, z], rpy: [roll, pitch, yaw]}`: the frame whose face z = 0 holds the points")
+        p = r.mapping(m["pose"], "features.pose", ["xyz", "rpy"])
+        world_pose = (tuple(r.numbers(p["xyz"], "features.pose.xyz", length=3)),
+                      tuple(r.numbers(p["rpy"], "features.pose.rpy", length=3)))
+    elif "pose" in m:
+        r.fail(m["pose"].mark, "features.pose", "a pose is given for features on the body",
+               "add `frame: world` (a target fixed in the world), or remove the pose")
     pts = r.list_of(m["points"], "features.points", lambda n, p: tuple(r.numbers(n, p, length=2)),
                     min_length=4, max_length=MAX_POINTS, what="points [x, y]")
     P = np.array(pts, dtype=float)
@@ -66,4 +81,4 @@ def _coplanar(r: Reader, node: Located) -> CoplanarPoints:
                     r.fail(m["points"].value[k].mark, "features.points",
                            f"points {i}, {j} and {k} are collinear: a homography needs four points with no three "
                            "on a line (Section 4.3.2)", f"move point {k} off the line through points {i} and {j}")
-    return CoplanarPoints(points=tuple((float(x), float(y)) for x, y in pts))
+    return CoplanarPoints(points=tuple((float(x), float(y)) for x, y in pts), world_pose=world_pose)
