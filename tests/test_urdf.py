@@ -130,8 +130,8 @@ HOSTILE = [
 </robot>''', "link3", "closed chain"),
     ("an entity bomb", '<?xml version="1.0"?>', '''<?xml version="1.0"?>
 <!DOCTYPE robot [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">]>''', "DOCTYPE", "never expanded"),
-    ("a xacro file", '<robot name="puma560">', '<robot name="puma560" xmlns:xacro="http://www.ros.org/wiki/xacro">',
-     "xacro", "xacro"),
+    ("a xacro macro", '<link name="plate"/>', '<xacro:arm prefix="left_"/>\n  <link name="plate"/>', "xacro", "xacro"),
+    ("a xacro property", '<mass value="0.82"/>', '<mass value="${wrist_mass}"/>', "xacro", "xacro"),
     ("a floating joint", '<joint name="q3" type="revolute">', '<joint name="q3" type="floating">', "floating",
      "not one nfgen reads"),
     ("not XML", "</robot>", "</robo>", "XML", "well-formed"),
@@ -178,3 +178,53 @@ def test_a_huge_urdf_is_refused_before_it_is_parsed(tmp_path, capsys):
     path.write_bytes(URDF.read_bytes() + b"<!--" + b" " * urdf.MAX_BYTES + b"-->")
     assert main(["validate", str(tmp_path / "specs" / "puma560_urdf.yaml")]) == 2
     assert "larger than" in capsys.readouterr().err
+
+
+# -- the UR5 (ur_description's URDF) against Pinocchio -------------------------------------------
+
+UR5 = ROOT / "specs" / "robots" / "ur5.urdf"
+
+
+def test_the_ur5_against_pinocchio_from_the_same_file(rng, tmp_path):
+    """specs/ur5_eye_to_hand.yaml's generated camera map (forward kinematics through the camera),
+    camera Jacobian (the geometric Jacobian, chained here through the projection by hand) and mass
+    matrix and gravity torque against Pinocchio's parser of the same URDF (pi/2 written in full:
+    nfgen snaps ur_description's 1.57079632679), at 200 configurations of D, to 1e-12."""
+    pin = pytest.importorskip("pinocchio")
+    spec = yaml.safe_load((ROOT / "specs" / "ur5_eye_to_hand.yaml").read_text())
+    py = load_python(ROOT / "generated" / "ur5_eye_to_hand" / "ur5_eye_to_hand.py", "ur5_gen")
+    text = UR5.read_text()
+    for short, full in (("3.14159265359", repr(math.pi)), ("1.57079632679", repr(math.pi / 2))):
+        text = text.replace(f'rpy="{short}', f'rpy="{full}').replace(f" {short} ", f" {full} ").replace(
+            f' -{short}"', f' -{full}"').replace(f' {short}"', f' {full}"').replace(f'"-{short} ', f'"-{full} ')
+    (tmp_path / "ur5.urdf").write_text(text)
+    model = pin.buildModelFromUrdf(str(tmp_path / "ur5.urdf"))
+    data = model.createData()
+    tool0 = model.getFrameId("tool0")
+    i = spec["camera"]["intrinsics"]
+    A = np.array([[i["fx"], 0.0, i["cx"]], [0.0, i["fy"], i["cy"]], [0.0, 0.0, 1.0]])
+    cHw = camera_from_world(spec["camera"]["extrinsics"]["look_at"])
+    flip = np.diag([1.0, -1.0, -1.0])                                 # the spec's tool: rot_x(pi)
+    points = [flip @ np.array([x, y, 0.0]) for x, y in spec["features"]["points"]]
+    worst = {"camera_map": 0.0, "camera_jacobian": 0.0, "mass_matrix": 0.0, "gravity_torque": 0.0}
+    for q in sample_domain(py, 200, rng, 0.2):
+        pin.framesForwardKinematics(model, data, q)
+        pin.computeJointJacobians(model, data, q)
+        oMf = data.oMf[tool0]
+        J = pin.getFrameJacobian(model, data, tool0, pin.LOCAL_WORLD_ALIGNED)       # (v of the origin, w) in world axes
+        y, dy = [], []
+        for p in points:
+            world = oMf.rotation @ p + oMf.translation
+            dworld = J[:3] - np.cross(world - oMf.translation, J[3:].T).T          # v + w x (P - o)
+            P, dP = cHw[:3, :3] @ world + cHw[:3, 3], cHw[:3, :3] @ dworld
+            h, dh = A @ P, A @ dP
+            y += [h[0] / h[2], h[1] / h[2]]
+            dy += [(dh[0] * h[2] - h[0] * dh[2]) / h[2] ** 2, (dh[1] * h[2] - h[1] * dh[2]) / h[2] ** 2]
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        g = pin.computeGeneralizedGravity(model, data, q)
+        for name, ref, got in (("camera_map", np.array(y), py.camera_map(q)), ("camera_jacobian", np.array(dy),
+                               py.camera_jacobian(q)), ("mass_matrix", M, py.mass_matrix(q)),
+                               ("gravity_torque", g, py.gravity_torque(q))):
+            worst[name] = max(worst[name], float(np.max(np.abs(ref - got)) / max(1.0, float(np.max(np.abs(ref))))))
+    assert all(w < 1e-12 for w in worst.values()), worst

@@ -55,7 +55,8 @@ def transform_entries(spec: dict, transforms=None) -> list[list[tuple]]:
     """A chain spec's transform entries (a DH row is one entry of four), each a list of
     (kind, joint or None, sign, constant); a `urdf` spec's from its URDF (`urdf_chain`)."""
     if transforms is None and spec["configuration"]["kind"] == "urdf":
-        return urdf_chain(spec["configuration"])[1]
+        tool = spec["configuration"].get("tool")
+        return urdf_chain(spec["configuration"])[1] + (transform_entries(spec, tool) if tool else [])
     params = spec.get("parameters", {})
     out = []
     for t in spec["configuration"]["transforms"] if transforms is None else transforms:

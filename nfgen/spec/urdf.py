@@ -146,7 +146,7 @@ def _parse(data: bytes) -> Element:
         count[0] += 1
         if count[0] > MAX_ELEMENTS:
             raise _Refusal(line, column, f"<{tag}>", f"more than {MAX_ELEMENTS} elements", "a robot needs far fewer")
-        if tag.startswith("xacro:") or any(k.startswith("xmlns:xacro") for k in attrs):
+        if tag.startswith("xacro:") or any(k.startswith("xacro:") or "${" in v for k, v in attrs.items()):
             raise _Refusal(line, column, f"<{tag}>", "a xacro macro file, not a URDF",
                            "expand it first: `xacro arm.urdf.xacro > arm.urdf`, and name the .urdf in the spec")
         element = Element(tag, dict(attrs), line, column)

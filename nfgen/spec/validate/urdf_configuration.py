@@ -1,6 +1,7 @@
-"""`configuration: {kind: urdf, file, base, tip, limits}` (issue 33): the URDF's chain between two
-links, read by `nfgen.spec.urdf` and written into the spec tree as the `chain` kind it is --
-joints, transforms, limits -- and, with `dynamics: {links: from-urdf}`, its links' inertials.
+"""`configuration: {kind: urdf, file, base, tip, limits, tool}` (issue 33): the URDF's chain between
+two links, read by `nfgen.spec.urdf` and written into the spec tree as the `chain` kind it is --
+joints, transforms (then `tool`, constant transforms after the tip: a tag on the flange), limits
+-- and, with `dynamics: {links: from-urdf}`, its links' inertials.
 Everything after this point (validation, geometry, derivation, the manifest) sees a chain.
 
 The tree keeps the spec's positions: a mistake the chain's own checks find in what the URDF
@@ -47,7 +48,7 @@ def expand_urdf(r: Reader, tree: Located, spec_file: str) -> tuple[Located, Robo
     """The spec tree with its `urdf` configuration written as a `chain` (and `links: from-urdf`
     filled in); SpecError for the URDF's own mistakes."""
     node = tree.value["configuration"]
-    m = r.mapping(node, "configuration", ["kind", "file", "base", "tip"], ["limits"])
+    m = r.mapping(node, "configuration", ["kind", "file", "base", "tip"], ["limits", "tool"])
     name = r.string(m["file"], "configuration.file", max_length=400)
     base = r.string(m["base"], "configuration.base")
     tip = r.string(m["tip"], "configuration.tip")
@@ -65,6 +66,11 @@ def expand_urdf(r: Reader, tree: Located, spec_file: str) -> tuple[Located, Robo
         configuration["limits"] = chain.limits
     new = dict(tree.value)
     new["configuration"] = _located(configuration, mark)
+    if "tool" in m:             # constant transforms after the tip: a tag or a tool mounted on the flange
+        if not isinstance(m["tool"].value, list):
+            r.fail(m["tool"].mark, "configuration.tool", "expected a list of elementary transforms",
+                   "write e.g. `tool: [{trans_z: 0.01}, {rot_x: 3.141592653589793}]`")
+        new["configuration"].value["transforms"].value.extend(m["tool"].value)
     if limits_node is not None and not from_urdf:
         new["configuration"].value["limits"] = limits_node
         new["configuration"].key_marks["limits"] = node.key_marks.get("limits", mark)
