@@ -114,30 +114,46 @@ def critical_points(problem, sample, seed) -> list[dict]:
                         "unpredicted": failures}}]
 
 
+#: The fractions of the way from q* to dD where the boundary hypotheses are judged: within 1e-3
+#: of dD.  Further in, a ray may leave D and come back (D need not be star-shaped about q*: an
+#: eye-in-hand rig's is not), and the paper asks nothing of phi there (issue 33).
+NEAR_BOUNDARY = 0.999
+
+
 def boundary(problem, sample, seed) -> list[dict]:
-    """On rays from q* to dD: phi rises along each ray, is above 0.95 at 1 - 1e-9 of the way (an NF
-    with collars rises as a power of the distance: the ordered interval's as its 1/k-th), and its
-    gradient points out (grad phi . ray > 0) at every near-boundary point."""
+    """On rays from q* to dD: near dD (from `NEAR_BOUNDARY` of the way on) phi rises along each
+    ray and is above 0.95 at 1 - 1e-9 of the way (an NF with collars rises as a power of the
+    distance: the ordered interval's as its 1/k-th), and its gradient points out (grad phi . ray
+    > 0).  The values further in are reported, not judged."""
     from nfgen.verify.sample import FRACTIONS
     q = sample.edge
     phi = problem.batch.nf(q)
     g = problem.batch.nf_gradient(q)
     dot = np.einsum("ij,ij->i", g, sample.direction) / np.maximum(np.linalg.norm(g, axis=1), 1e-300)
+    near = np.array([f >= NEAR_BOUNDARY for f in FRACTIONS])
     rays = phi.reshape(-1, len(FRACTIONS))
-    rising = np.all(np.diff(rays, axis=1) > 0, axis=1)
+    cosines = dot.reshape(-1, len(FRACTIONS))
+    rising = np.all(np.diff(rays[:, near], axis=1) > 0, axis=1)
     last = rays[:, -1]
     worst_ray = int(np.argmin(last))
-    out_ok = np.isfinite(dot) & (dot > 0)
-    worst_dot = int(np.nanargmin(np.where(np.isfinite(dot), dot, -np.inf)))
+    near_dot = cosines[:, near].ravel()
+    near_q = q.reshape(-1, len(FRACTIONS), q.shape[1])[:, near].reshape(-1, q.shape[1])
+    out_ok = np.isfinite(near_dot) & (near_dot > 0)
+    worst_dot = int(np.nanargmin(np.where(np.isfinite(near_dot), near_dot, -np.inf)))
+    inner = cosines[:, ~near]
     return [
         {"hypothesis": "phi -> 1 on dD", "paper": "Section 3 (phi = 1 on dD)",
          "passed": bool(np.all(rising) and np.all(last > 0.95)),
-         "measured": f"phi at 1 - 1e-9 of the way: min {last.min():.4f}; rising on {int(rising.sum())}/{len(rising)} rays",
+         "measured": f"phi at 1 - 1e-9 of the way: min {last.min():.4f}; rising near dD on {int(rising.sum())}/"
+                     f"{len(rising)} rays",
          "worst_q": q.reshape(-1, len(FRACTIONS), q.shape[1])[worst_ray, -1].tolist(),
-         "detail": {"rays": int(len(rays)), "fractions": list(FRACTIONS), "min_phi_by_fraction":
-                    rays.min(axis=0).tolist()}},
+         "detail": {"rays": int(len(rays)), "fractions": list(FRACTIONS), "judged_from": NEAR_BOUNDARY,
+                    "min_phi_by_fraction": np.nanmin(np.where(np.isfinite(rays), rays, np.inf), axis=0).tolist(),
+                    "rays_rising_all_the_way": int(np.all(np.diff(rays, axis=1) > 0, axis=1).sum())}},
         {"hypothesis": "grad phi points out of D at dD", "paper": "Proposition 1 (transversality)",
          "passed": bool(np.all(out_ok)),
-         "measured": f"cos(grad phi, outward ray) min {np.nanmin(dot):.3f} over {len(dot)} points",
-         "worst_q": q[worst_dot].tolist(), "detail": {"min_cosine": float(np.nanmin(dot))}},
+         "measured": f"cos(grad phi, outward ray) min {np.nanmin(near_dot):.3f} over {len(near_dot)} points near dD",
+         "worst_q": near_q[worst_dot].tolist(),
+         "detail": {"min_cosine": float(np.nanmin(near_dot)),
+                    "min_cosine_further_in": float(np.nanmin(inner)) if np.isfinite(inner).any() else None}},
     ]
