@@ -6,7 +6,7 @@ name: ur5_eye_in_hand
 description: UR5 from its URDF carrying the camera, a tag of five points on the table (eye-in-hand)
 configuration:
   kind: urdf
-  file: ../../specs/robots/ur5.urdf
+  file: robots/ur5.urdf
   base: base_link
   tip: tool0
   limits:
@@ -29,7 +29,7 @@ features:
 model_space:
   kind: box_torus
   workspace: {delta_min: 0.3, delta_max: 0.9, theta_max: 1.0}
-  K: [1.0, 1.0, 1.0, 0.5, 0.5]
+  K: [1.0, 1.0, 1.0, 2.0, 2.0]   # the tilts weigh more: the close camera makes the translations stiff
   kappa: [0.5]
 goal:
   q: [-0.0183, -1.5303, 1.3548, -1.3953, -1.5708, 3.1233]

@@ -87,3 +87,34 @@ def test_a_mount_nfgen_cannot_carry_is_refused(tmp_path, capsys, old, new, words
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert all(w in err for w in words) and "fix:" in err, err
+
+
+def test_the_ur5_eye_in_hand_against_pinocchio(rng, tmp_path):
+    """specs/ur5_eye_in_hand.yaml: the camera on tool0 over a tag on the table.  Its generated
+    camera map against the projection through Pinocchio's tool0 pose (its parser of the same
+    URDF, pi/2 written in full), the mount and the target as scipy rotations, at 200 points of D."""
+    import math
+
+    pin = pytest.importorskip("pinocchio")
+    spec = yaml.safe_load((ROOT / "specs" / "ur5_eye_in_hand.yaml").read_text())
+    py = load_python(ROOT / "generated" / "ur5_eye_in_hand" / "ur5_eye_in_hand.py", "ur5_eih")
+    text = (ROOT / "specs" / "robots" / "ur5.urdf").read_text()
+    for short, full in (("3.14159265359", repr(math.pi)), ("1.57079632679", repr(math.pi / 2))):
+        text = text.replace(f"{short} ", f"{full} ").replace(f'{short}"', f'{full}"')
+    (tmp_path / "ur5.urdf").write_text(text)
+    model = pin.buildModelFromUrdf(str(tmp_path / "ur5.urdf"))
+    data = model.createData()
+    tool0 = model.getFrameId("tool0")
+    i = spec["camera"]["intrinsics"]
+    A = np.array([[i["fx"], 0.0, i["cx"]], [0.0, i["fy"], i["cy"]], [0.0, 0.0, 1.0]])
+    M, F = _pose(spec["camera"]["pose"]), _pose(spec["features"]["pose"])
+    worst = 0.0
+    for q in sample_domain(py, 200, rng, 0.2):
+        pin.framesForwardKinematics(model, data, q)
+        H = np.linalg.inv(data.oMf[tool0].homogeneous @ M) @ F
+        y = []
+        for x, yy in spec["features"]["points"]:
+            p = A @ (H @ np.array([x, yy, 0.0, 1.0]))[:3]
+            y += [p[0] / p[2], p[1] / p[2]]
+        worst = max(worst, float(np.max(np.abs(np.array(y) - py.camera_map(q)))))
+    assert worst < 1e-9, worst

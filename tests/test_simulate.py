@@ -350,3 +350,19 @@ def test_c_loop_example_builds_runs_and_refuses_outside_E(tmp_path):
     assert fast.returncode == 3 and "outside E" in fast.stdout
     outside = subprocess.run(["./c_loop", "0.6", "-1.6", "2", "0", "0", "0"], cwd=src, capture_output=True, text=True)
     assert outside.returncode == 3 and "outside D" in outside.stdout
+
+
+def test_a_ray_stops_at_its_first_exit_from_d():
+    """D need not be star-shaped about q* (an eye-in-hand rig's is not): the edge of a start, and
+    of verify's rays, is where the ray first leaves D, not any crossing a bisection lands on
+    (a start at 97 % of the way to a later crossing lay outside D, and its velocity was NaN)."""
+    from types import SimpleNamespace
+    from nfgen.simulate.starts import edge_distance
+
+    def in_domain(q):          # along x: D is |x| < 1 and 2 < |x| < 9 (two pieces on the ray)
+        x = np.abs(q[:, 0])
+        return (x < 1.0) | ((x > 2.0) & (x < 9.0))
+
+    problem = SimpleNamespace(batch=SimpleNamespace(in_domain=in_domain))
+    s = edge_distance(problem, np.zeros(2), np.array([1.0, 0.0]), 10.0)
+    assert abs(s - 1.0) < 1e-9, s

@@ -42,12 +42,21 @@ def _box(problem, rng) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+#: Points along a ray tested before the bisection: D need not be star-shaped about q* (an
+#: eye-in-hand rig's is not), so the first exit is bracketed first, then bisected.
+RAY_STEPS = 256
+
+
 def edge_distance(problem, q, d, far: float) -> float:
-    """The distance along d from q (in D) to dD, by bisection on in_domain."""
-    a, b = 0.0, far
+    """The distance along d from q (in D) to where the ray first leaves D: the first of
+    `RAY_STEPS` points outside, then bisection on in_domain between it and the one before."""
     inside = problem.batch.in_domain
-    if inside((q + b * d)[None])[0]:
-        return b
+    t = np.linspace(0.0, far, RAY_STEPS + 1)[1:]
+    out = ~inside(q[None] + t[:, None] * d[None])
+    if not out.any():
+        return far
+    k = int(np.argmax(out))
+    a, b = (t[k - 1] if k > 0 else 0.0), t[k]
     for _ in range(50):
         m = 0.5 * (a + b)
         if inside((q + m * d)[None])[0]:
