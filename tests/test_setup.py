@@ -31,7 +31,14 @@ def test_the_setup_says_what_the_spec_says(path):
     expected = {"coplanar_points": lambda f: [[x, y, 0.0] for x, y in f["points"]],
                 "pointer": lambda f: [list(map(float, f["position"]))],
                 "collinear_points": lambda f: [[float(v), 0.0, 0.0] for v in f["l"]]}
-    if features:
+    if features.get("frame") == "world":          # eye-in-hand: the target's points in the world
+        from scipy.spatial.transform import Rotation
+        R = Rotation.from_euler("xyz", features["pose"]["rpy"]).as_matrix()
+        world = [list(R @ [x, y, 0.0] + np.array(features["pose"]["xyz"])) for x, y in features["points"]]
+        assert setup["features"]["frame"] == "world"
+        np.testing.assert_allclose(setup["features"]["points"], world, atol=1e-15)
+        assert setup["camera_mount"]["link"] == spec["camera"]["mounted_on"]
+    elif features:
         assert setup["features"]["points"] == expected[features["kind"]](features)
     else:
         assert setup["features"] is None

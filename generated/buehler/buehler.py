@@ -278,7 +278,11 @@ def model_map(q):
         return _nan((3,))
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
+        room_below_limit0 = 1.2 - q0
+        room_above_limit0 = q0 + 1.2
+        room_below_limit1 = -q1 - 0.2
+        room_above_limit1 = q1 + 2.0
+        if not (room_above_limit0 > 0.0 and room_below_limit0 > 0.0 and room_above_limit1 > 0.0 and room_below_limit1 > 0.0):
             return _nan((3,))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -356,7 +360,11 @@ def model_map_jacobian(q):
         return _nan((3, 3))
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
+        room_below_limit0 = 1.2 - q0
+        room_above_limit0 = q0 + 1.2
+        room_below_limit1 = -q1 - 0.2
+        room_above_limit1 = q1 + 2.0
+        if not (room_above_limit0 > 0.0 and room_below_limit0 > 0.0 and room_above_limit1 > 0.0 and room_below_limit1 > 0.0):
             return _nan((3, 3))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -564,7 +572,11 @@ def nf(q):
         return math.nan
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
+        room_below_limit0 = 1.2 - q0
+        room_above_limit0 = q0 + 1.2
+        room_below_limit1 = -q1 - 0.2
+        room_above_limit1 = q1 + 2.0
+        if not (room_above_limit0 > 0.0 and room_below_limit0 > 0.0 and room_above_limit1 > 0.0 and room_below_limit1 > 0.0):
             return math.nan
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -631,12 +643,10 @@ def nf(q):
         t60 = (0.5)*inv_radius0
         sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
-        t61 = 0.8333333333333334*q0
-        t62 = 1.1111111111111112*q1
-        below_limit0 = 1.0 - t61
-        above_limit0 = t61 + 1.0
-        below_limit1 = -t62 - 0.22222222222222224
-        above_limit1 = t62 + 2.2222222222222223
+        below_limit0 = 0.8333333333333334*room_below_limit0
+        above_limit0 = 0.8333333333333334*room_above_limit0
+        below_limit1 = 1.1111111111111112*room_below_limit1
+        above_limit1 = 1.1111111111111112*room_above_limit1
         band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
         band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
         inv_below_limit0 = (1.0/below_limit0)
@@ -647,8 +657,8 @@ def nf(q):
         inv_above_limit1 = (1.0/above_limit1)
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
-        t63 = phi_total + 1.0
-        phi_0 = phi_total/t63
+        t61 = phi_total + 1.0
+        phi_0 = phi_total/t61
     except ArithmeticError:
         return math.nan
     except ValueError as exc:
@@ -668,7 +678,11 @@ def nf_gradient(q):
         return _nan((3,))
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
+        room_below_limit0 = 1.2 - q0
+        room_above_limit0 = q0 + 1.2
+        room_below_limit1 = -q1 - 0.2
+        room_above_limit1 = q1 + 2.0
+        if not (room_above_limit0 > 0.0 and room_below_limit0 > 0.0 and room_above_limit1 > 0.0 and room_below_limit1 > 0.0):
             return _nan((3,))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -774,12 +788,10 @@ def nf_gradient(q):
         t60 = (0.5)*inv_radius0
         sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
-        t61 = 0.8333333333333334*q0
-        t62 = 1.1111111111111112*q1
-        below_limit0 = 1.0 - t61
-        above_limit0 = t61 + 1.0
-        below_limit1 = -t62 - 0.22222222222222224
-        above_limit1 = t62 + 2.2222222222222223
+        below_limit0 = 0.8333333333333334*room_below_limit0
+        above_limit0 = 0.8333333333333334*room_above_limit0
+        below_limit1 = 1.1111111111111112*room_below_limit1
+        above_limit1 = 1.1111111111111112*room_above_limit1
         band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
         band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
         inv_below_limit0 = (1.0/below_limit0)
@@ -790,22 +802,22 @@ def nf_gradient(q):
         inv_above_limit1 = (1.0/above_limit1)
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
-        t63 = phi_total + 1.0
+        t61 = phi_total + 1.0
         sin_cos_half0 = t60*turned_v0
         dphi_bar_dz0 = (inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
         dphi_bar_dz1 = (inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
-        t64 = (1.0/(t63*t63))
-        t65 = 0.00423728813559322*dphi_bar_dz1
-        t66 = 0.004098360655737705*dphi_bar_dz0
-        t67 = (inv_radius0*inv_radius0)
-        t68 = t67*w0
-        t69 = t67*w1
-        t70 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*(t29*t44 + t45) + t66*(t29*t36 + t38))
-        t71 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*(t29*t46 + t47) + t66*(t29*t41 + t43))
-        t72 = sin_cos_half0*t64*(t18*t68 - t19*t69)
-        grad_0 = t70
-        grad_1 = t71
-        grad_2 = t72
+        t62 = (1.0/(t61*t61))
+        t63 = 0.00423728813559322*dphi_bar_dz1
+        t64 = 0.004098360655737705*dphi_bar_dz0
+        t65 = (inv_radius0*inv_radius0)
+        t66 = t65*w0
+        t67 = t65*w1
+        t68 = t62*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t66 - t50*t67) + t63*(t29*t44 + t45) + t64*(t29*t36 + t38))
+        t69 = t62*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t66 - t53*t67) + t63*(t29*t46 + t47) + t64*(t29*t41 + t43))
+        t70 = sin_cos_half0*t62*(t18*t66 - t19*t67)
+        grad_0 = t68
+        grad_1 = t69
+        grad_2 = t70
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -825,7 +837,11 @@ def in_domain(q):
         return False
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
+        room_below_limit0 = 1.2 - q0
+        room_above_limit0 = q0 + 1.2
+        room_below_limit1 = -q1 - 0.2
+        room_above_limit1 = q1 + 2.0
+        if not (room_above_limit0 > 0.0 and room_below_limit0 > 0.0 and room_above_limit1 > 0.0 and room_below_limit1 > 0.0):
             return False
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -881,7 +897,11 @@ def gradient_step(q):
         return _nan((3,))
     q0, q1, q2 = q
     try:
-        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
+        room_below_limit0 = 1.2 - q0
+        room_above_limit0 = q0 + 1.2
+        room_below_limit1 = -q1 - 0.2
+        room_above_limit1 = q1 + 2.0
+        if not (room_above_limit0 > 0.0 and room_below_limit0 > 0.0 and room_above_limit1 > 0.0 and room_below_limit1 > 0.0):
             return _nan((3,))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -987,12 +1007,10 @@ def gradient_step(q):
         t60 = (0.5)*inv_radius0
         sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
-        t61 = 0.8333333333333334*q0
-        t62 = 1.1111111111111112*q1
-        below_limit0 = 1.0 - t61
-        above_limit0 = t61 + 1.0
-        below_limit1 = -t62 - 0.22222222222222224
-        above_limit1 = t62 + 2.2222222222222223
+        below_limit0 = 0.8333333333333334*room_below_limit0
+        above_limit0 = 0.8333333333333334*room_above_limit0
+        below_limit1 = 1.1111111111111112*room_below_limit1
+        above_limit1 = 1.1111111111111112*room_above_limit1
         band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
         band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
         inv_below_limit0 = (1.0/below_limit0)
@@ -1003,22 +1021,22 @@ def gradient_step(q):
         inv_above_limit1 = (1.0/above_limit1)
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
-        t63 = phi_total + 1.0
+        t61 = phi_total + 1.0
         sin_cos_half0 = t60*turned_v0
         dphi_bar_dz0 = (inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
         dphi_bar_dz1 = (inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
-        t64 = (1.0/(t63*t63))
-        t65 = 0.00423728813559322*dphi_bar_dz1
-        t66 = 0.004098360655737705*dphi_bar_dz0
-        t67 = (inv_radius0*inv_radius0)
-        t68 = t67*w0
-        t69 = t67*w1
-        t70 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*(t29*t44 + t45) + t66*(t29*t36 + t38))
-        t71 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*(t29*t46 + t47) + t66*(t29*t41 + t43))
-        t72 = sin_cos_half0*t64*(t18*t68 - t19*t69)
-        qdot_0 = -t70
-        qdot_1 = -t71
-        qdot_2 = -t72
+        t62 = (1.0/(t61*t61))
+        t63 = 0.00423728813559322*dphi_bar_dz1
+        t64 = 0.004098360655737705*dphi_bar_dz0
+        t65 = (inv_radius0*inv_radius0)
+        t66 = t65*w0
+        t67 = t65*w1
+        t68 = t62*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t66 - t50*t67) + t63*(t29*t44 + t45) + t64*(t29*t36 + t38))
+        t69 = t62*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t66 - t53*t67) + t63*(t29*t46 + t47) + t64*(t29*t41 + t43))
+        t70 = sin_cos_half0*t62*(t18*t66 - t19*t67)
+        qdot_0 = -t68
+        qdot_1 = -t69
+        qdot_2 = -t70
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -1042,7 +1060,11 @@ def control(q, qdot):
         return _nan((3,))
     qd0, qd1, qd2 = qdot
     try:
-        if not (abs(q0) < 1.2 and -2.0 < q1 < -0.2):
+        room_below_limit0 = 1.2 - q0
+        room_above_limit0 = q0 + 1.2
+        room_below_limit1 = -q1 - 0.2
+        room_above_limit1 = q1 + 2.0
+        if not (room_above_limit0 > 0.0 and room_below_limit0 > 0.0 and room_above_limit1 > 0.0 and room_below_limit1 > 0.0):
             return _nan((3,))
         t0 = math.cos(q0)
         t1 = math.sin(q0)
@@ -1148,12 +1170,10 @@ def control(q, qdot):
         t60 = (0.5)*inv_radius0
         sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
-        t61 = 0.8333333333333334*q0
-        t62 = 1.1111111111111112*q1
-        below_limit0 = 1.0 - t61
-        above_limit0 = t61 + 1.0
-        below_limit1 = -t62 - 0.22222222222222224
-        above_limit1 = t62 + 2.2222222222222223
+        below_limit0 = 0.8333333333333334*room_below_limit0
+        above_limit0 = 0.8333333333333334*room_above_limit0
+        below_limit1 = 1.1111111111111112*room_below_limit1
+        above_limit1 = 1.1111111111111112*room_above_limit1
         band_hi0 = -2.0*below_limit0 + 2.0*abs(below_limit0 - 0.25) + 0.5
         band_lo0 = -2.0*above_limit0 + 2.0*abs(above_limit0 - 0.25) + 0.5
         inv_below_limit0 = (1.0/below_limit0)
@@ -1164,39 +1184,39 @@ def control(q, qdot):
         inv_above_limit1 = (1.0/above_limit1)
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
-        t63 = phi_total + 1.0
+        t61 = phi_total + 1.0
         sin_cos_half0 = t60*turned_v0
         dphi_bar_dz0 = (inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
         dphi_bar_dz1 = (inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
-        t64 = (1.0/(t63*t63))
-        t65 = 0.00423728813559322*dphi_bar_dz1
-        t66 = 0.004098360655737705*dphi_bar_dz0
-        t67 = (inv_radius0*inv_radius0)
-        t68 = t67*w0
-        t69 = t67*w1
-        t70 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*(t29*t44 + t45) + t66*(t29*t36 + t38))
-        t71 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*(t29*t46 + t47) + t66*(t29*t41 + t43))
-        t72 = sin_cos_half0*t64*(t18*t68 - t19*t69)
+        t62 = (1.0/(t61*t61))
+        t63 = 0.00423728813559322*dphi_bar_dz1
+        t64 = 0.004098360655737705*dphi_bar_dz0
+        t65 = (inv_radius0*inv_radius0)
+        t66 = t65*w0
+        t67 = t65*w1
+        t68 = t62*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t66 - t50*t67) + t63*(t29*t44 + t45) + t64*(t29*t36 + t38))
+        t69 = t62*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t66 - t53*t67) + t63*(t29*t46 + t47) + t64*(t29*t41 + t43))
+        t70 = sin_cos_half0*t62*(t18*t66 - t19*t67)
         link2_01 = -t1
         link2_03 = 0.02*t0
         link2_13 = 0.02*t1
         link3_02 = -link2_01*t2
         link3_12 = -t0*t2
-        t73 = 0.25*t2
-        dyn_com1_0 = -link2_01*t73 + link2_03
-        dyn_com1_1 = link2_13 - t0*t73
+        t71 = 0.25*t2
+        dyn_com1_0 = -link2_01*t71 + link2_03
+        dyn_com1_1 = link2_13 - t0*t71
         dyn_com2_0 = link2_03 + 0.5*link3_02
         dyn_com2_1 = link2_13 + 0.5*link3_12
         dyn_moment2_0 = 0.5*dyn_com2_0
         dyn_moment2_1 = 0.5*dyn_com2_1
         dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
-        t74 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13
-        t75 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
-        t76 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
-        u_0 = -2.0*qd0 - 2.0*t70
-        u_1 = -2.0*qd1 + t0*t74 + t1*t75 - 2.0*t71
-        u_2 = -0.5*qd2 - 2.0*t72 + t76
+        t72 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13
+        t73 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
+        t74 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+        u_0 = -2.0*qd0 - 2.0*t68
+        u_1 = -2.0*qd1 + t0*t72 + t1*t73 - 2.0*t69
+        u_2 = -0.5*qd2 - 2.0*t70 + t74
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -1227,9 +1247,9 @@ def mass_matrix(q):
         link2_13 = 0.02*t1
         link3_02 = -link2_01*t2
         link3_12 = -t0*t2
-        t73 = 0.25*t2
-        dyn_com1_0 = -link2_01*t73 + link2_03
-        dyn_com1_1 = link2_13 - t0*t73
+        t71 = 0.25*t2
+        dyn_com1_0 = -link2_01*t71 + link2_03
+        dyn_com1_1 = link2_13 - t0*t71
         dyn_com2_0 = link2_03 + 0.5*link3_02
         dyn_com2_1 = link2_13 + 0.5*link3_12
         dyn_moment2_0 = 0.5*dyn_com2_0
@@ -1238,96 +1258,96 @@ def mass_matrix(q):
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
         link3_01 = link2_01*t3
         link3_11 = t0*t3
-        t77 = (t0*t0)
-        t78 = (t1*t1)
-        t79 = 0.0417*t77
-        t80 = (link2_01*link2_01)
-        t81 = (t3*t3)
-        t82 = 0.0417*t81
-        t83 = (t2*t2)
-        t84 = 0.002*t83
-        t85 = link2_01*t0
-        t86 = 0.0397*t2*t3
-        t87 = link3_01*t8
-        t88 = t0*t7
-        t89 = 0.003*t87 + 0.003*t88
-        t90 = link3_01*t7
-        t91 = t0*t8
-        t92 = 0.001*t90 - 0.001*t91
-        t93 = link3_11*t8
-        t94 = t1*t7
-        t95 = t93 + t94
-        t96 = 0.003*t93 + 0.003*t94
-        t97 = link3_11*t7
-        t98 = t1*t8
-        t99 = 0.001*t97 - 0.001*t98
-        t100 = t97 - t98
-        t101 = 0.003*link3_12
-        t102 = t2*t7
-        t103 = t2*t8
+        t75 = (t0*t0)
+        t76 = (t1*t1)
+        t77 = 0.0417*t75
+        t78 = (link2_01*link2_01)
+        t79 = (t3*t3)
+        t80 = 0.0417*t79
+        t81 = (t2*t2)
+        t82 = 0.002*t81
+        t83 = link2_01*t0
+        t84 = 0.0397*t2*t3
+        t85 = link3_01*t8
+        t86 = t0*t7
+        t87 = 0.003*t85 + 0.003*t86
+        t88 = link3_01*t7
+        t89 = t0*t8
+        t90 = 0.001*t88 - 0.001*t89
+        t91 = link3_11*t8
+        t92 = t1*t7
+        t93 = t91 + t92
+        t94 = 0.003*t91 + 0.003*t92
+        t95 = link3_11*t7
+        t96 = t1*t8
+        t97 = 0.001*t95 - 0.001*t96
+        t98 = t95 - t96
+        t99 = 0.003*link3_12
+        t100 = t2*t7
+        t101 = t2*t8
         dyn_com1_2 = 0.25*t3
-        dyn_inertia1_0 = t79 + t80*t82 + t80*t84
-        dyn_inertia1_1 = t77*t84 + 0.0417*t78 + t79*t81
-        dyn_inertia1_2 = 0.002*t81 + 0.0417*t83
-        dyn_inertia1_3 = 0.0417*t0*t1 + t82*t85 + t84*t85
-        dyn_inertia1_4 = t0*t86
-        dyn_inertia1_5 = link2_01*t86
+        dyn_inertia1_0 = t77 + t78*t80 + t78*t82
+        dyn_inertia1_1 = t75*t82 + 0.0417*t76 + t77*t79
+        dyn_inertia1_2 = 0.002*t79 + 0.0417*t81
+        dyn_inertia1_3 = 0.0417*t0*t1 + t80*t83 + t82*t83
+        dyn_inertia1_4 = t0*t84
+        dyn_inertia1_5 = link2_01*t84
         dyn_com2_2 = 0.5*t3
-        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t89*(t87 + t88) + t92*(t90 - t91)
-        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t100*t99 + t95*t96
-        dyn_inertia2_2 = 0.001*(t7*t7)*t83 + 0.003*(t8*t8)*t83 + 0.003*t81
-        dyn_inertia2_3 = link3_02*t101 + t100*t92 + t89*t95
-        dyn_inertia2_4 = t101*t3 + t102*t99 + t103*t96
-        dyn_inertia2_5 = 0.003*link3_02*t3 + t102*t92 + t103*t89
+        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t87*(t85 + t86) + t90*(t88 - t89)
+        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t93*t94 + t97*t98
+        dyn_inertia2_2 = 0.001*(t7*t7)*t81 + 0.003*t79 + 0.003*(t8*t8)*t81
+        dyn_inertia2_3 = link3_02*t99 + t87*t93 + t90*t98
+        dyn_inertia2_4 = t100*t97 + t101*t94 + t3*t99
+        dyn_inertia2_5 = 0.003*link3_02*t3 + t100*t90 + t101*t87
         dyn_moment2_2 = 0.5*dyn_com2_2
-        t104 = 0.5*(dyn_com2_1*dyn_com2_1)
-        t105 = 0.5*(dyn_com2_2*dyn_com2_2)
-        t106 = 0.5*(dyn_com2_0*dyn_com2_0)
-        t107 = 0.5*dyn_com2_1
-        dyn_second2_0 = dyn_inertia2_0 + t104 + t105
-        dyn_second2_1 = dyn_inertia2_1 + t105 + t106
-        dyn_second2_2 = dyn_inertia2_2 + t104 + t106
-        dyn_second2_3 = -dyn_com2_0*t107 + dyn_inertia2_3
-        dyn_second2_4 = -dyn_com2_2*t107 + dyn_inertia2_4
+        t102 = 0.5*(dyn_com2_1*dyn_com2_1)
+        t103 = 0.5*(dyn_com2_2*dyn_com2_2)
+        t104 = 0.5*(dyn_com2_0*dyn_com2_0)
+        t105 = 0.5*dyn_com2_1
+        dyn_second2_0 = dyn_inertia2_0 + t102 + t103
+        dyn_second2_1 = dyn_inertia2_1 + t103 + t104
+        dyn_second2_2 = dyn_inertia2_2 + t102 + t104
+        dyn_second2_3 = -dyn_com2_0*t105 + dyn_inertia2_3
+        dyn_second2_4 = -dyn_com2_2*t105 + dyn_inertia2_4
         dyn_second2_5 = -0.5*dyn_com2_0*dyn_com2_2 + dyn_inertia2_5
-        t108 = dyn_moment2_2*t3
-        t109 = -link2_03*link3_12 + link2_13*link3_02
-        t110 = dyn_moment2_1 - 0.5*link2_13
-        t111 = dyn_moment2_0 - 0.5*link2_03
-        t112 = 2.0*(dyn_com1_1*dyn_com1_1)
-        t113 = 2.0*(dyn_com1_2*dyn_com1_2)
-        t114 = 2.0*(dyn_com1_0*dyn_com1_0)
-        t115 = 2.0*dyn_com1_1
-        dyn_L2_0 = -dyn_moment2_1*t109 + dyn_second2_0*link3_02 + dyn_second2_3*link3_12 + dyn_second2_5*t3 + link2_03*t108
-        dyn_L2_1 = dyn_moment2_0*t109 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t3 + link2_13*t108
+        t106 = dyn_moment2_2*t3
+        t107 = -link2_03*link3_12 + link2_13*link3_02
+        t108 = dyn_moment2_1 - 0.5*link2_13
+        t109 = dyn_moment2_0 - 0.5*link2_03
+        t110 = 2.0*(dyn_com1_1*dyn_com1_1)
+        t111 = 2.0*(dyn_com1_2*dyn_com1_2)
+        t112 = 2.0*(dyn_com1_0*dyn_com1_0)
+        t113 = 2.0*dyn_com1_1
+        dyn_L2_0 = -dyn_moment2_1*t107 + dyn_second2_0*link3_02 + dyn_second2_3*link3_12 + dyn_second2_5*t3 + link2_03*t106
+        dyn_L2_1 = dyn_moment2_0*t107 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t3 + link2_13*t106
         dyn_L2_2 = -dyn_moment2_0*link2_03*t3 - dyn_moment2_1*link2_13*t3 + dyn_second2_2*t3 + dyn_second2_4*link3_12 + dyn_second2_5*link3_02
-        dyn_P2_0 = dyn_moment2_2*link3_12 - t110*t3
-        dyn_P2_1 = -dyn_moment2_2*link3_02 + t111*t3
-        dyn_P2_2 = link3_02*t110 - link3_12*t111
-        dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t112 + t113
-        dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t113 + t114
-        dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t112 + t114
-        dyn_second1_3 = -dyn_com1_0*t115 + dyn_inertia1_3 + dyn_second2_3
-        dyn_second1_4 = -dyn_com1_2*t115 + dyn_inertia1_4 + dyn_second2_4
+        dyn_P2_0 = dyn_moment2_2*link3_12 - t108*t3
+        dyn_P2_1 = -dyn_moment2_2*link3_02 + t109*t3
+        dyn_P2_2 = link3_02*t108 - link3_12*t109
+        dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t110 + t111
+        dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t111 + t112
+        dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t110 + t112
+        dyn_second1_3 = -dyn_com1_0*t113 + dyn_inertia1_3 + dyn_second2_3
+        dyn_second1_4 = -dyn_com1_2*t113 + dyn_inertia1_4 + dyn_second2_4
         dyn_second1_5 = -2.0*dyn_com1_0*dyn_com1_2 + dyn_inertia1_5 + dyn_second2_5
-        t116 = -link2_03*t1 + link2_13*t0
-        dyn_L1_0 = -dyn_moment1_1*t116 + dyn_second1_0*t0 + dyn_second1_3*t1
-        dyn_L1_1 = dyn_moment1_0*t116 + dyn_second1_1*t1 + dyn_second1_3*t0
+        t114 = -link2_03*t1 + link2_13*t0
+        dyn_L1_0 = -dyn_moment1_1*t114 + dyn_second1_0*t0 + dyn_second1_3*t1
+        dyn_L1_1 = dyn_moment1_0*t114 + dyn_second1_1*t1 + dyn_second1_3*t0
         dyn_L1_2 = dyn_second1_4*t1 + dyn_second1_5*t0
         dyn_P1_2 = t0*(dyn_moment1_1 - 2.5*link2_13) - t1*(dyn_moment1_0 - 2.5*link2_03)
         dyn_second0_2 = dyn_second1_2 + 0.08
-        t117 = dyn_L2_1 + dyn_P2_2*link2_03
-        t118 = dyn_L2_0 - dyn_P2_2*link2_13
-        t119 = t0*t118 + t1*t117
+        t115 = dyn_L2_1 + dyn_P2_2*link2_03
+        t116 = dyn_L2_0 - dyn_P2_2*link2_13
+        t117 = t0*t116 + t1*t115
         M_0 = dyn_second0_2
         M_1 = dyn_L1_2
         M_2 = dyn_L2_2
         M_3 = dyn_L1_2
         M_4 = t0*(dyn_L1_0 - dyn_P1_2*link2_13) + t1*(dyn_L1_1 + dyn_P1_2*link2_03)
-        M_5 = t119
+        M_5 = t117
         M_6 = dyn_L2_2
-        M_7 = t119
-        M_8 = link3_02*t118 + link3_12*t117 + t3*(dyn_L2_2 + dyn_P2_0*link2_13 - dyn_P2_1*link2_03)
+        M_7 = t117
+        M_8 = link3_02*t116 + link3_12*t115 + t3*(dyn_L2_2 + dyn_P2_0*link2_13 - dyn_P2_1*link2_03)
     except ArithmeticError:
         return _nan((3, 3))
     except ValueError as exc:
@@ -1355,21 +1375,21 @@ def gravity_torque(q):
         link2_13 = 0.02*t1
         link3_02 = -link2_01*t2
         link3_12 = -t0*t2
-        t73 = 0.25*t2
-        dyn_com1_0 = -link2_01*t73 + link2_03
-        dyn_com1_1 = link2_13 - t0*t73
+        t71 = 0.25*t2
+        dyn_com1_0 = -link2_01*t71 + link2_03
+        dyn_com1_1 = link2_13 - t0*t71
         dyn_com2_0 = link2_03 + 0.5*link3_02
         dyn_com2_1 = link2_13 + 0.5*link3_12
         dyn_moment2_0 = 0.5*dyn_com2_0
         dyn_moment2_1 = 0.5*dyn_com2_1
         dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
-        t74 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13
-        t75 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
-        t76 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+        t72 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13
+        t73 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
+        t74 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
         tau_0 = 0.0
-        tau_1 = t0*t74 + t1*t75
-        tau_2 = t76
+        tau_1 = t0*t72 + t1*t73
+        tau_2 = t74
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -1404,103 +1424,103 @@ def coriolis(q, qdot):
         link2_13 = 0.02*t1
         link3_02 = -link2_01*t2
         link3_12 = -t0*t2
-        t73 = 0.25*t2
-        dyn_com1_0 = -link2_01*t73 + link2_03
-        dyn_com1_1 = link2_13 - t0*t73
+        t71 = 0.25*t2
+        dyn_com1_0 = -link2_01*t71 + link2_03
+        dyn_com1_1 = link2_13 - t0*t71
         dyn_com2_0 = link2_03 + 0.5*link3_02
         dyn_com2_1 = link2_13 + 0.5*link3_12
         link3_01 = link2_01*t3
         link3_11 = t0*t3
-        t77 = (t0*t0)
-        t78 = (t1*t1)
-        t79 = 0.0417*t77
-        t80 = (link2_01*link2_01)
-        t81 = (t3*t3)
-        t82 = 0.0417*t81
-        t83 = (t2*t2)
-        t84 = 0.002*t83
-        t85 = link2_01*t0
-        t86 = 0.0397*t2*t3
-        t87 = link3_01*t8
-        t88 = t0*t7
-        t89 = 0.003*t87 + 0.003*t88
-        t90 = link3_01*t7
-        t91 = t0*t8
-        t92 = 0.001*t90 - 0.001*t91
-        t93 = link3_11*t8
-        t94 = t1*t7
-        t95 = t93 + t94
-        t96 = 0.003*t93 + 0.003*t94
-        t97 = link3_11*t7
-        t98 = t1*t8
-        t99 = 0.001*t97 - 0.001*t98
-        t100 = t97 - t98
-        t101 = 0.003*link3_12
-        t102 = t2*t7
-        t103 = t2*t8
+        t75 = (t0*t0)
+        t76 = (t1*t1)
+        t77 = 0.0417*t75
+        t78 = (link2_01*link2_01)
+        t79 = (t3*t3)
+        t80 = 0.0417*t79
+        t81 = (t2*t2)
+        t82 = 0.002*t81
+        t83 = link2_01*t0
+        t84 = 0.0397*t2*t3
+        t85 = link3_01*t8
+        t86 = t0*t7
+        t87 = 0.003*t85 + 0.003*t86
+        t88 = link3_01*t7
+        t89 = t0*t8
+        t90 = 0.001*t88 - 0.001*t89
+        t91 = link3_11*t8
+        t92 = t1*t7
+        t93 = t91 + t92
+        t94 = 0.003*t91 + 0.003*t92
+        t95 = link3_11*t7
+        t96 = t1*t8
+        t97 = 0.001*t95 - 0.001*t96
+        t98 = t95 - t96
+        t99 = 0.003*link3_12
+        t100 = t2*t7
+        t101 = t2*t8
         dyn_com1_2 = 0.25*t3
-        dyn_inertia1_0 = t79 + t80*t82 + t80*t84
-        dyn_inertia1_1 = t77*t84 + 0.0417*t78 + t79*t81
-        dyn_inertia1_2 = 0.002*t81 + 0.0417*t83
-        dyn_inertia1_3 = 0.0417*t0*t1 + t82*t85 + t84*t85
-        dyn_inertia1_4 = t0*t86
-        dyn_inertia1_5 = link2_01*t86
+        dyn_inertia1_0 = t77 + t78*t80 + t78*t82
+        dyn_inertia1_1 = t75*t82 + 0.0417*t76 + t77*t79
+        dyn_inertia1_2 = 0.002*t79 + 0.0417*t81
+        dyn_inertia1_3 = 0.0417*t0*t1 + t80*t83 + t82*t83
+        dyn_inertia1_4 = t0*t84
+        dyn_inertia1_5 = link2_01*t84
         dyn_com2_2 = 0.5*t3
-        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t89*(t87 + t88) + t92*(t90 - t91)
-        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t100*t99 + t95*t96
-        dyn_inertia2_2 = 0.001*(t7*t7)*t83 + 0.003*(t8*t8)*t83 + 0.003*t81
-        dyn_inertia2_3 = link3_02*t101 + t100*t92 + t89*t95
-        dyn_inertia2_4 = t101*t3 + t102*t99 + t103*t96
-        dyn_inertia2_5 = 0.003*link3_02*t3 + t102*t92 + t103*t89
-        t120 = qd1*t0
-        t121 = qd1*t1
-        t122 = (qd0*qd0)
-        dyn_alpha1_0 = -qd0*t121
-        dyn_alpha1_1 = qd0*t120
-        dyn_acc1_0 = -link2_03*t122
-        dyn_acc1_1 = -link2_13*t122
+        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t87*(t85 + t86) + t90*(t88 - t89)
+        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t93*t94 + t97*t98
+        dyn_inertia2_2 = 0.001*(t7*t7)*t81 + 0.003*t79 + 0.003*(t8*t8)*t81
+        dyn_inertia2_3 = link3_02*t99 + t87*t93 + t90*t98
+        dyn_inertia2_4 = t100*t97 + t101*t94 + t3*t99
+        dyn_inertia2_5 = 0.003*link3_02*t3 + t100*t90 + t101*t87
+        t118 = qd1*t0
+        t119 = qd1*t1
+        t120 = (qd0*qd0)
+        dyn_alpha1_0 = -qd0*t119
+        dyn_alpha1_1 = qd0*t118
+        dyn_acc1_0 = -link2_03*t120
+        dyn_acc1_1 = -link2_13*t120
         dyn_w2_2 = qd0 + qd2*t3
-        t123 = 2.0*dyn_com1_2
-        t124 = dyn_com1_0 - link2_03
-        t125 = -dyn_com1_2*t120 + qd0*t124
-        t126 = 2.0*qd0
-        t127 = dyn_com1_1 - link2_13
-        t128 = 2.0*t120*t127 - 2.0*t121*t124
-        t129 = dyn_com1_2*t121 - qd0*t127
-        t130 = link3_02*qd2
-        t131 = link3_12*qd2
-        t132 = qd2*t3
-        dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t123 + t121*t128 - t125*t126
-        dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t123 - t120*t128 + t126*t129
-        dyn_f1_2 = 2.0*dyn_alpha1_0*t127 - 2.0*dyn_alpha1_1*t124 + 2.0*t120*t125 - 2.0*t121*t129
-        dyn_w2_0 = t120 + t130
-        dyn_w2_1 = t121 + t131
-        dyn_alpha2_0 = dyn_alpha1_0 - qd0*t131 + t121*t132
-        dyn_alpha2_1 = dyn_alpha1_1 + qd0*t130 - t120*t132
-        dyn_alpha2_2 = link3_12*qd2*t120 - t121*t130
-        t133 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t121 + dyn_inertia1_5*t120
-        t134 = dyn_inertia1_1*t121 + dyn_inertia1_3*t120 + dyn_inertia1_4*qd0
-        t135 = dyn_inertia1_0*t120 + dyn_inertia1_3*t121 + dyn_inertia1_5*qd0
-        t136 = 0.5*dyn_com2_2
-        t137 = dyn_com2_1 - link2_13
-        t138 = 0.5*dyn_alpha2_2
-        t139 = dyn_com2_0 - link2_03
-        t140 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t139
-        t141 = 0.5*dyn_w2_2
-        t142 = 0.5*dyn_w2_0*t137 - 0.5*dyn_w2_1*t139
-        t143 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t137
-        dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t127 - qd0*t134 + t121*t133
-        dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t124 + qd0*t135 - t120*t133
-        dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t127 + dyn_f1_1*t124 + t120*t134 - t121*t135
-        dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t136 + dyn_w2_1*t142 - t137*t138 - t140*t141
-        dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t136 - dyn_w2_0*t142 + t138*t139 + t141*t143
-        dyn_f2_2 = 0.5*dyn_alpha2_0*t137 - 0.5*dyn_alpha2_1*t139 + 0.5*dyn_w2_0*t140 - 0.5*dyn_w2_1*t143
-        t144 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0
-        t145 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2
-        t146 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2
-        dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t137 + dyn_w2_1*t144 - dyn_w2_2*t145
-        dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t139 - dyn_w2_0*t144 + dyn_w2_2*t146
-        dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t137 + dyn_f2_1*t139 + dyn_w2_0*t145 - dyn_w2_1*t146
+        t121 = 2.0*dyn_com1_2
+        t122 = dyn_com1_0 - link2_03
+        t123 = -dyn_com1_2*t118 + qd0*t122
+        t124 = 2.0*qd0
+        t125 = dyn_com1_1 - link2_13
+        t126 = 2.0*t118*t125 - 2.0*t119*t122
+        t127 = dyn_com1_2*t119 - qd0*t125
+        t128 = link3_02*qd2
+        t129 = link3_12*qd2
+        t130 = qd2*t3
+        dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t121 + t119*t126 - t123*t124
+        dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t121 - t118*t126 + t124*t127
+        dyn_f1_2 = 2.0*dyn_alpha1_0*t125 - 2.0*dyn_alpha1_1*t122 + 2.0*t118*t123 - 2.0*t119*t127
+        dyn_w2_0 = t118 + t128
+        dyn_w2_1 = t119 + t129
+        dyn_alpha2_0 = dyn_alpha1_0 - qd0*t129 + t119*t130
+        dyn_alpha2_1 = dyn_alpha1_1 + qd0*t128 - t118*t130
+        dyn_alpha2_2 = link3_12*qd2*t118 - t119*t128
+        t131 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t119 + dyn_inertia1_5*t118
+        t132 = dyn_inertia1_1*t119 + dyn_inertia1_3*t118 + dyn_inertia1_4*qd0
+        t133 = dyn_inertia1_0*t118 + dyn_inertia1_3*t119 + dyn_inertia1_5*qd0
+        t134 = 0.5*dyn_com2_2
+        t135 = dyn_com2_1 - link2_13
+        t136 = 0.5*dyn_alpha2_2
+        t137 = dyn_com2_0 - link2_03
+        t138 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t137
+        t139 = 0.5*dyn_w2_2
+        t140 = 0.5*dyn_w2_0*t135 - 0.5*dyn_w2_1*t137
+        t141 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t135
+        dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t125 - qd0*t132 + t119*t131
+        dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t122 + qd0*t133 - t118*t131
+        dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t125 + dyn_f1_1*t122 + t118*t132 - t119*t133
+        dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t134 + dyn_w2_1*t140 - t135*t136 - t138*t139
+        dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t134 - dyn_w2_0*t140 + t136*t137 + t139*t141
+        dyn_f2_2 = 0.5*dyn_alpha2_0*t135 - 0.5*dyn_alpha2_1*t137 + 0.5*dyn_w2_0*t138 - 0.5*dyn_w2_1*t141
+        t142 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0
+        t143 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2
+        t144 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2
+        dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t135 + dyn_w2_1*t142 - dyn_w2_2*t143
+        dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t137 - dyn_w2_0*t142 + dyn_w2_2*t144
+        dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t135 + dyn_f2_1*t137 + dyn_w2_0*t143 - dyn_w2_1*t144
         dyn_F1_0 = dyn_f1_0 + dyn_f2_0
         dyn_F1_1 = dyn_f1_1 + dyn_f2_1
         dyn_N1_0 = dyn_n1_0 + dyn_n2_0

@@ -75,13 +75,18 @@ def limit_barrier(q, limits, goal_q, gain: float, band: float = DEFAULT_BAND) ->
         c = min(band, 1.0 - abs(s_goal))          # the goal stays where beta = 0 to second order
         bands[j] = c
         # 1 - s and 1 + s from the differences hi - q and q - lo that D's test uses, so they are
-        # positive exactly where the limit conditions hold
-        below, above, u_hi, u_lo, inv_below, inv_above = (
+        # positive exactly where the limit conditions hold.  The differences are named before they
+        # are scaled: SymPy would expand 0.8 (2.8 - q) into 2.24 - 0.8 q, which rounds to 0 at the
+        # double just below 2.8, where D's test still holds (the UR5's wrist_2: phi was NaN there)
+        room_hi, room_lo, below, above, u_hi, u_lo, inv_below, inv_above = (
             sp.Symbol(f"{name}{j}", real=True)
-            for name in ("below_limit", "above_limit", "band_hi", "band_lo", "inv_below_limit", "inv_above_limit"))
+            for name in ("room_below_limit", "room_above_limit", "below_limit", "above_limit", "band_hi", "band_lo",
+                         "inv_below_limit", "inv_above_limit"))
         C = sp.Float(c)
-        bindings += [(below, (sp.Float(hi) - q[j]) * constant(2 / width)),
-                     (above, (q[j] - sp.Float(lo)) * constant(2 / width)),
+        scale = constant(2 / width)
+        bindings += [(room_hi, sp.Float(hi) - q[j]), (room_lo, q[j] - sp.Float(lo)),
+                     (below, room_hi * scale if scale != 1 else room_hi),
+                     (above, room_lo * scale if scale != 1 else room_lo),
                      (u_hi, _positive_part(C - below) / C), (u_lo, _positive_part(C - above) / C),
                      # 1 / d named: beta and its gradient read it three times (one division, not three)
                      (inv_below, 1 / below), (inv_above, 1 / above)]
