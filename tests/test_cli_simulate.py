@@ -133,3 +133,22 @@ def test_fuzz_of_the_command_line(box, capsys, chunk):
     failures, ran = fuzz(box, "simulate", lines, capsys)
     assert not failures, failures[:5]
     assert ran >= 2, f"only {ran} of 50 command lines reached a sweep: the fuzz must reach the work too"
+
+
+def test_a_start_that_is_no_state_ends_as_diverged_not_a_crash(monkeypatch):
+    """A NaN start (a near-edge start beyond a non-star-shaped D's first exit gave one) made
+    solve_ivp raise through the whole sweep; now that trial ends `diverged` with its reason."""
+    import numpy as np
+    from support import ROOT
+    from nfgen.simulate.problem import generate_controller
+    from nfgen.simulate.runner import Options, run as run_sweep
+
+    data, files = generate_controller(ROOT / BUEHLER)            # second order: solve_ivp per trial
+    goal = [float(v) for v in __import__("yaml").safe_load((ROOT / BUEHLER).read_text())["goal"]["q"]]
+    q0 = [[goal[0] + 0.05] + goal[1:]] * 2
+    qdot0 = [[float("nan"), 0.0, 0.0], [0.0, 0.0, 0.0]]       # a start outside D gave a NaN velocity
+    report, _ = run_sweep(data, files, Options(plant="second", controllers=("nf",), trials=2, seed=0,
+                                               starts="uniform", t_end=2.0, q0=q0, qdot0=qdot0))
+    first, second = report["controllers"]["nf"]["per_trial"]
+    assert first["outcome"] == "diverged" and "not finite" in first["reason"], first
+    assert second["outcome"] != "diverged" and np.isfinite(second["time"])

@@ -323,6 +323,10 @@ def _integrate(problem, mon: Monitor, i: int, rhs, x0, limits: Limits, second: b
 
     n = len(problem.q_goal)
     deadline = time.monotonic() + TRIAL_SECONDS
+    if not np.all(np.isfinite(x0)):                  # a start that is no state: its own outcome, not a crash
+        tr = mon.tracks[i]
+        tr.outcome, tr.reason = "diverged", "the start is not finite (outside D, or no velocity there)"
+        return
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             sol = solve_ivp(_guarded(rhs, deadline), (0.0, limits.t_end), x0, method=METHOD, rtol=1e-7, atol=1e-9,
