@@ -169,3 +169,17 @@ class CField:
     def in_domain(self, q):
         self._q[:] = q
         return bool(self._in(self._pq))
+
+
+def urdf_with_full_angles(path, directory) -> "Path":
+    """A copy of a URDF with its 12-digit pi/2 and pi (1.57079632679, 3.14159265359) written to the
+    last bit, so that Pinocchio reads the robot nfgen's snapping makes of them (5e-12 rad apart
+    otherwise).  The copy's path."""
+    import re
+
+    full = {"1.57079632679": repr(math.pi / 2), "3.14159265359": repr(math.pi)}
+    text = re.sub(r"(?<![\d.])(1\.57079632679|3\.14159265359)(?!\d)", lambda m: full[m.group(1)],
+                  Path(path).read_text())
+    copy = Path(directory) / Path(path).name
+    copy.write_text(text)
+    return copy

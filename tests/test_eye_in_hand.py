@@ -12,7 +12,7 @@ import yaml
 
 from conftest import generated_dir
 from nfgen.cli import main
-from support import ROOT, chain_world_pose, load_python, sample_domain
+from support import ROOT, chain_world_pose, load_python, sample_domain, urdf_with_full_angles
 
 RIG = ROOT / "tests" / "rigs" / "puma560_eye_in_hand.yaml"
 
@@ -93,16 +93,10 @@ def test_the_ur5_eye_in_hand_against_pinocchio(rng, tmp_path):
     """specs/ur5_eye_in_hand.yaml: the camera on tool0 over a tag on the table.  Its generated
     camera map against the projection through Pinocchio's tool0 pose (its parser of the same
     URDF, pi/2 written in full), the mount and the target as scipy rotations, at 200 points of D."""
-    import math
-
     pin = pytest.importorskip("pinocchio")
     spec = yaml.safe_load((ROOT / "specs" / "ur5_eye_in_hand.yaml").read_text())
     py = load_python(ROOT / "generated" / "ur5_eye_in_hand" / "ur5_eye_in_hand.py", "ur5_eih")
-    text = (ROOT / "specs" / "robots" / "ur5.urdf").read_text()
-    for short, full in (("3.14159265359", repr(math.pi)), ("1.57079632679", repr(math.pi / 2))):
-        text = text.replace(f"{short} ", f"{full} ").replace(f'{short}"', f'{full}"')
-    (tmp_path / "ur5.urdf").write_text(text)
-    model = pin.buildModelFromUrdf(str(tmp_path / "ur5.urdf"))
+    model = pin.buildModelFromUrdf(str(urdf_with_full_angles(ROOT / "specs" / "robots" / "ur5.urdf", tmp_path)))
     data = model.createData()
     tool0 = model.getFrameId("tool0")
     i = spec["camera"]["intrinsics"]

@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from nfgen.cli import main
-from support import ROOT, camera_from_world, load_python, sample_domain
+from support import ROOT, camera_from_world, load_python, sample_domain, urdf_with_full_angles
 
 URDF = ROOT / "specs" / "robots" / "puma560.urdf"
 SPEC = ROOT / "specs" / "puma560_urdf.yaml"
@@ -42,17 +42,6 @@ def test_the_urdf_puma_is_the_dh_puma(modules, rng):
     assert not urdf.in_domain(far) and not dh.in_domain(far)
 
 
-def _exact_angles(tmp_path):
-    """The URDF with pi/2 and pi written to the last bit, so that Pinocchio reads the robot that
-    nfgen's snapping makes of 1.57079632679 (a 5e-12 rad difference otherwise)."""
-    text = URDF.read_text()
-    for short, exact in (("3.14159265359", repr(math.pi)), ("1.57079632679", repr(math.pi / 2))):
-        text = text.replace(short, exact)
-    path = tmp_path / "puma560.urdf"
-    path.write_text(text)
-    return path
-
-
 def test_against_pinocchio_from_the_same_file(modules, rng, tmp_path):
     """Pinocchio's parser on the URDF: the plate's pose through the spec's camera gives the
     generated camera_map, and CRBA + the drives' armature, RNEA's gravity and Coriolis give
@@ -60,7 +49,7 @@ def test_against_pinocchio_from_the_same_file(modules, rng, tmp_path):
     pin = pytest.importorskip("pinocchio")
     _, urdf = modules
     spec = yaml.safe_load(SPEC.read_text())
-    model = pin.buildModelFromUrdf(str(_exact_angles(tmp_path)))
+    model = pin.buildModelFromUrdf(str(urdf_with_full_angles(URDF, tmp_path)))
     data = model.createData()
     drives = spec["dynamics"]["per_joint"]
     for jid in range(1, model.njoints):
@@ -193,12 +182,7 @@ def test_the_ur5_against_pinocchio_from_the_same_file(rng, tmp_path):
     pin = pytest.importorskip("pinocchio")
     spec = yaml.safe_load((ROOT / "specs" / "ur5_eye_to_hand.yaml").read_text())
     py = load_python(ROOT / "generated" / "ur5_eye_to_hand" / "ur5_eye_to_hand.py", "ur5_gen")
-    text = UR5.read_text()
-    for short, full in (("3.14159265359", repr(math.pi)), ("1.57079632679", repr(math.pi / 2))):
-        text = text.replace(f'rpy="{short}', f'rpy="{full}').replace(f" {short} ", f" {full} ").replace(
-            f' -{short}"', f' -{full}"').replace(f' {short}"', f' {full}"').replace(f'"-{short} ', f'"-{full} ')
-    (tmp_path / "ur5.urdf").write_text(text)
-    model = pin.buildModelFromUrdf(str(tmp_path / "ur5.urdf"))
+    model = pin.buildModelFromUrdf(str(urdf_with_full_angles(UR5, tmp_path)))
     data = model.createData()
     tool0 = model.getFrameId("tool0")
     i = spec["camera"]["intrinsics"]
