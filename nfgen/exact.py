@@ -21,6 +21,7 @@ the spec's numbers.  docs/spec.md ("Reproducible output") states the guarantee.
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 from itertools import combinations
 
@@ -178,6 +179,35 @@ def eigenvalues_symmetric(rows) -> tuple[float, ...]:
         return tuple(sorted(float(v) for v in values))
 
 
+def quarter_turns(x: float) -> int | None:
+    """k where the double x is k pi/2 to double precision (as a DH table writes alpha =
+    1.5707963267948966), else None: such an angle has exact cos and sin 0 and +-1 everywhere in
+    nfgen (the chain's transforms, a URDF's inertials, a camera's or a target's rpy)."""
+    quarter = round(float(x) / (math.pi / 2))
+    return quarter if abs(float(x) - quarter * math.pi / 2) <= 4e-16 * max(1, abs(quarter)) else None
+
+
+def cos_sin(x: float):
+    """(cos x, sin x): integers for a quarter turn (`quarter_turns`), else mpf at DIGITS."""
+    quarter = quarter_turns(x)
+    if quarter is not None:
+        return ((1, 0), (0, 1), (-1, 0), (0, -1))[quarter % 4]
+    with mpmath.workdps(DIGITS):
+        return mpmath.cos(_mp(x)), mpmath.sin(_mp(x))
+
+
+def rotation_rpy(rpy) -> list[list]:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) of fixed-axis roll, pitch, yaw (URDF's convention), at
+    DIGITS (entries int or mpf; round each once)."""
+    (cr, sr), (cp, sp_), (cy, sy) = (cos_sin(a) for a in rpy)
+    with mpmath.workdps(DIGITS):
+        rx = mpmath.matrix([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+        ry = mpmath.matrix([[cp, 0, sp_], [0, 1, 0], [-sp_, 0, cp]])
+        rz = mpmath.matrix([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+        R = rz * ry * rx
+        return [[R[i, j] for j in range(3)] for i in range(3)]
+
+
 def rigid_inverse(H) -> Matrix:
     """The inverse [R^T | -R^T t] of a rigid transform [R | t] (4x4), exactly, rounded once."""
     Rt = [[H[j][i] for j in range(3)] for i in range(3)]
@@ -191,4 +221,4 @@ def to_floats(rows) -> Matrix:
 
 
 __all__ = ["DIGITS", "atan", "cos", "cross", "dot", "eigenvalues_symmetric", "inverse", "is_positive_definite",
-           "matmul", "norm", "rational", "rigid_inverse", "sin", "sqrt", "tan", "to_floats", "unit"]
+           "matmul", "norm", "quarter_turns", "rational", "rigid_inverse", "rotation_rpy", "sin", "sqrt", "tan", "to_floats", "unit"]

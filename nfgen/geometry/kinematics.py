@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import sympy as sp
 
+from nfgen import exact
 from nfgen.symbolic import constant, matmul
 
 
@@ -40,10 +40,8 @@ def value_expr(value, joints: dict) -> sp.Expr:
 def _cos_sin(x: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     """cos and sin of an angle; a constant multiple of pi/2 (as a DH table writes 1.5707963267948966)
     gets exact 0 and +-1, so no 6e-17 terms reach the generated code."""
-    if x.is_number:
-        quarter = round(float(x) / (math.pi / 2))
-        if abs(float(x) - quarter * math.pi / 2) <= 4e-16 * max(1, abs(quarter)):
-            return [sp.Integer(v) for v in ((1, 0), (0, 1), (-1, 0), (0, -1))[quarter % 4]]
+    if x.is_number and (quarter := exact.quarter_turns(float(x))) is not None:
+        return [sp.Integer(v) for v in ((1, 0), (0, 1), (-1, 0), (0, -1))[quarter % 4]]
     return sp.cos(x), sp.sin(x)
 
 

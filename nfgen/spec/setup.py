@@ -85,10 +85,8 @@ def _in_world(features) -> list[list[float]]:
     """The target's points in the world, ^wH_f (x, y, 0): its rotation at 50 digits, rounded once."""
     import mpmath
 
-    from nfgen.spec.validate.camera_pose import rotation_of_rpy
-
     xyz, rpy = features.world_pose
-    R = rotation_of_rpy(rpy)
+    R = exact.rotation_rpy(rpy)
     with mpmath.workdps(exact.DIGITS):
         return [[float(R[i][0] * mpmath.mpf(x) + R[i][1] * mpmath.mpf(y) + mpmath.mpf(xyz[i])) for i in range(3)]
                 for x, y in features.points]

@@ -6,26 +6,14 @@ generated code is the same on every machine (as `nfgen.exact`)."""
 
 from __future__ import annotations
 
-import math
-
 import mpmath
+
+from nfgen import exact
 
 
 def _rotation(rpy) -> mpmath.matrix:
-    """R = Rz(yaw) Ry(pitch) Rx(roll), each angle a float; a float nearest a multiple of pi/2 is
-    that multiple exactly (as the chain's transforms treat it)."""
-    def cs(angle: float):
-        quarter = round(angle / (math.pi / 2))
-        if angle == quarter * math.pi / 2:
-            return [(1, 0), (0, 1), (-1, 0), (0, -1)][quarter % 4]
-        a = mpmath.mpf(angle)
-        return mpmath.cos(a), mpmath.sin(a)
-
-    (cr, sr), (cp, sp), (cy, sy) = (cs(a) for a in rpy)
-    rx = mpmath.matrix([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    ry = mpmath.matrix([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rz = mpmath.matrix([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return rz * ry * rx
+    """R = Rz(yaw) Ry(pitch) Rx(roll), a quarter turn exact (as the chain's transforms treat it)."""
+    return mpmath.matrix(exact.rotation_rpy(rpy))
 
 
 def _pose(origin) -> tuple[mpmath.matrix, mpmath.matrix]:

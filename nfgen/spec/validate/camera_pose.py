@@ -51,7 +51,7 @@ def read_camera_pose(r: Reader, node: Located, path: str = "camera.pose") -> tup
                "write e.g. `pose: {xyz: [1.2, 0.0, 0.8], rpy: [3.14159, 0.0, 1.5708]}`")
     xyz = r.numbers(m["xyz"], f"{path}.xyz", length=3)
     if "rpy" in m:
-        rotation = rotation_of_rpy(r.numbers(m["rpy"], f"{path}.rpy", length=3))
+        rotation = exact.rotation_rpy(r.numbers(m["rpy"], f"{path}.rpy", length=3))
     else:
         q = r.numbers(m["quaternion"], f"{path}.quaternion", length=4)
         if not sum(v * v for v in q) > 1e-12:
@@ -64,17 +64,6 @@ def read_camera_pose(r: Reader, node: Located, path: str = "camera.pose") -> tup
 def _rigid(rotation, xyz) -> tuple:
     return tuple(tuple(float(rotation[i][j]) for j in range(3)) + (float(xyz[i]),) for i in range(3)) + \
         ((0.0, 0.0, 0.0, 1.0),)
-
-
-def rotation_of_rpy(rpy) -> list:
-    """Rz(yaw) Ry(pitch) Rx(roll) at 50 digits (mpf entries)."""
-    with mpmath.workdps(exact.DIGITS):
-        (cr, sr), (cp, sp), (cy, sy) = ((mpmath.cos(mpmath.mpf(a)), mpmath.sin(mpmath.mpf(a))) for a in rpy)
-        rx = mpmath.matrix([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-        ry = mpmath.matrix([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-        rz = mpmath.matrix([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-        R = rz * ry * rx
-        return [[R[i, j] for j in range(3)] for i in range(3)]
 
 
 def _quaternion(q) -> list:
