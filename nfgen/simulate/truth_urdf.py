@@ -4,9 +4,26 @@ arithmetic it does not share."""
 
 from __future__ import annotations
 
+import functools
+import os
+
 import numpy as np
 
 from nfgen.simulate.frames import rotation
+
+
+def _root(path: str):
+    """The URDF's XML root, read once per version of the file (the truth, its plant and the
+    starts all ask for it)."""
+    stat = os.stat(path)
+    return _parsed(path, stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=8)
+def _parsed(path: str, mtime_ns: int, size: int):
+    import xml.etree.ElementTree as ET
+
+    return ET.parse(path).getroot()
 
 
 def urdf_chain(configuration: dict) -> tuple[list[str], list[list[tuple]]]:
@@ -15,9 +32,7 @@ def urdf_chain(configuration: dict) -> tuple[list[str], list[list[tuple]]]:
     and exact arithmetic it does not share.  Each joint is one entry: its origin as a constant
     4x4 (kind "matrix"), then its motion about or along its axis.  ``configuration["path"]`` is
     the URDF's path (`problem.load_problem` resolves it against the spec's directory)."""
-    import xml.etree.ElementTree as ET
-
-    root = ET.parse(configuration["path"]).getroot()
+    root = _root(configuration["path"])
     by_child = {j.find("child").get("link"): j for j in root.findall("joint")}
     chain, link = [], configuration["tip"]
     while link != configuration["base"]:
@@ -46,9 +61,7 @@ def urdf_chain(configuration: dict) -> tuple[list[str], list[list[tuple]]]:
 
 def urdf_limited(configuration: dict) -> set[str]:
     """The joints of a URDF with limits (revolute or prismatic with a <limit>)."""
-    import xml.etree.ElementTree as ET
-
-    return {j.get("name") for j in ET.parse(configuration["path"]).getroot().findall("joint")
+    return {j.get("name") for j in _root(configuration["path"]).findall("joint")
             if j.get("type") in ("revolute", "prismatic") and j.find("limit") is not None}
 
 
