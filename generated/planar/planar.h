@@ -20,6 +20,7 @@
 #define PLANAR_ERR_OUTSIDE_MODEL 4 /* z is outside the interior of the model space Z */
 #define PLANAR_ERR_NUMERIC 5 /* a result overflowed to a non-finite value */
 #define PLANAR_ERR_DEGENERATE_IMAGE 6 /* the image determines no pose: points coincide or are collinear, or lie behind the camera */
+#define PLANAR_ERR_UNDISTORT 8 /* a raw pixel could not be undistorted: the iteration did not converge, or the point lies beyond where the lens model is one-to-one (far outside the sensor) */
 
 /* Camera map y = c(q), eqs. (5), (17). */
 int planar_camera_map(const double *q, double *y);

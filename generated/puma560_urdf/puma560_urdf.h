@@ -20,6 +20,7 @@
 #define PUMA560_URDF_ERR_OUTSIDE_MODEL 4 /* z is outside the interior of the model space Z */
 #define PUMA560_URDF_ERR_NUMERIC 5 /* a result overflowed to a non-finite value */
 #define PUMA560_URDF_ERR_DEGENERATE_IMAGE 6 /* the image determines no pose: points coincide or are collinear, or lie behind the camera */
+#define PUMA560_URDF_ERR_UNDISTORT 8 /* a raw pixel could not be undistorted: the iteration did not converge, or the point lies beyond where the lens model is one-to-one (far outside the sensor) */
 /* Not an error: position_step's measured pose lay just outside D (image noise) and q_next, finite,
    moves it back inside (or holds q). */
 #define PUMA560_URDF_RECOVERED 7

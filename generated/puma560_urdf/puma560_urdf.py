@@ -27,6 +27,7 @@ ERR_OUTSIDE_DOMAIN = 3  # the point is outside the safe set D = c^-1(I_rho), or 
 ERR_OUTSIDE_MODEL = 4  # z is outside the interior of the model space Z
 ERR_NUMERIC = 5  # a result overflowed to a non-finite value
 ERR_DEGENERATE_IMAGE = 6  # the image determines no pose: points coincide or are collinear, or lie behind the camera
+ERR_UNDISTORT = 8  # a raw pixel could not be undistorted: the iteration did not converge, or the point lies beyond where the lens model is one-to-one (far outside the sensor)
 RECOVERED = 7  # not an error: position_command moved a pose measured just outside D back in
 
 

@@ -20,6 +20,7 @@ from nfgen.derivation.composites import Composite
 from nfgen.derivation.family import Family, lower_family
 from nfgen.derivation.ir import Arg, FunctionDef, Kernel
 from nfgen.derivation.inverse_camera_map import InverseCameraMap, inverse_camera_map
+from nfgen.derivation.lens import LensRecord, lens_composites, lens_record
 from nfgen.derivation.lowering import clear_layer_cache, lower
 from nfgen.derivation.plant import dynamics_functions, plant_manifest
 from nfgen.dynamics import build_plant
@@ -58,6 +59,7 @@ class Derivation:
     q_goal: tuple[float, ...] = ()
     z_goal: tuple[float, ...] = ()
     kp: float = 1.0                 # the potential gain of eta (14), which the composites read
+    lens: LensRecord | None = None  # a calibrated camera's lens: undistort_points (`derivation.lens`)
 
     @property
     def pose_chart(self) -> bool:
@@ -161,7 +163,8 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     return Derivation(kernels=kernels, nq=geometry.nq, ny=geometry.ny, nz=model.nz, composites=composites,
                       chain=geometry.is_chain, plant=plant, families=families, model_space=model.kind,
                       inverse_camera_map=c_inverse, paper=paper, q_goal=tuple(float(v) for v in spec.goal_q),
-                      z_goal=tuple(float(v) for v in model.z_goal), kp=float(spec.controller.Kp))
+                      z_goal=tuple(float(v) for v in model.z_goal), kp=float(spec.controller.Kp),
+                      lens=lens_record(spec, geometry.ny))
 
 
 def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):
@@ -213,9 +216,12 @@ def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):
         extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd)
         defs += extra
         composites += plant_composites
+    lens = lens_record(spec, ny)
+    if lens is not None:              # before the functions of the image, which call it first
+        composites += lens_composites(lens, ny)
     if model.pose_chart is not None:
         extra, pose_composites = pose_chart.pose_functions(spec, geometry, model, chart, of_q, limit_layers, nf_q,
-                                                        plant if compensated else None)
+                                                        plant if compensated else None, lens is not None)
         defs += extra
         composites += pose_composites
     return defs, composites, plant_manifest(spec, plant) if plant is not None else None

@@ -25,6 +25,8 @@ ERRORS = {
     "OUTSIDE_MODEL": (4, "z is outside the interior of the model space Z"),
     "NUMERIC": (5, "a result overflowed to a non-finite value"),
     "DEGENERATE_IMAGE": (6, "the image determines no pose: points coincide or are collinear, or lie behind the camera"),
+    "UNDISTORT": (8, "a raw pixel could not be undistorted: the iteration did not converge, or the point lies beyond "
+                     "where the lens model is one-to-one (far outside the sensor)"),
 }
 
 

@@ -76,9 +76,10 @@ def pose_chart(spec: Spec, geometry: Geometry, model: ModelSpace) -> Chart:
 
 
 def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Chart, of_q, limit_layers, nf_q,
-                   plant=None):
+                   plant=None, raw: bool = False):
     """(the kernel definitions of the pose, the composites of the image) of Example 3; with
-    ``plant`` (gravity compensation) the control from the image adds its g(q)."""
+    ``plant`` (gravity compensation) the control from the image adds its g(q); with ``raw`` (a
+    distorted camera) the functions of the image take raw pixels (`lens`)."""
     sm = model.pose_chart
     q = geometry.q
     nq, ny, nz = geometry.nq, geometry.ny, model.nz
@@ -206,17 +207,20 @@ def pose_functions(spec: Spec, geometry: Geometry, model: ModelSpace, chart: Cha
             fn("within_limits", "True iff every limited joint is strictly within its limits.", [arg_q], (),
                checks_by_stage(geometry.limits, "OUTSIDE_DOMAIN"), [], returns_bool=True, public=False),
         ]
-    return defs, image_composites(nq, ny, nz, chain=world is not None)
+    return defs, image_composites(nq, ny, nz, chain=world is not None, raw=raw)
 
 
-def image_composites(nq: int, ny: int, nz: int, chain: bool) -> tuple[Composite, ...]:
-    """The functions of the image of Example 3, through the numeric c^-1 (Section 4.3.2)."""
+def image_composites(nq: int, ny: int, nz: int, chain: bool, raw: bool = False) -> tuple[Composite, ...]:
+    """The functions of the image of Example 3, through the numeric c^-1 (Section 4.3.2); with
+    ``raw`` (a distorted camera) pose_from_image undistorts its raw pixels first (`lens`)."""
     y, q, qd = Arg("y", (ny,)), Arg("q", (nq,)), Arg("qdot", (nq,))
     H, metric_gradient = Arg("H", (4, 4)), Arg("metric_gradient", (nq * nq + nq,))
     predicted = ("within_limits", "world_pose", "pose_inside_margin") if chain else ("inside_margin", "nf")
     return (
-        Composite("pose_from_image", "c^-1: the pose H (4x4) from the image (Section 4.3.2).", (y,),
-                  (Arg("H", (4, 4)),), runtime=("pose_from_points", "copy", "finite", "fill_nan")),
+        Composite("pose_from_image", "c^-1: the pose H (4x4) from the " + ("raw pixels of the image, undistorted first"
+                  if raw else "image") + " (Section 4.3.2).", (y,),
+                  (Arg("H", (4, 4)),), composites=("undistort_points",) if raw else (),
+                  runtime=("pose_from_points", "copy", "finite", "fill_nan")),
         Composite("image_to_model", "g(y) = f(c^-1(y)) (Section 4.3.4).", (y,), (Arg("z", (nz,)),),
                   kernels=("pose_to_model",), composites=("pose_from_image",), runtime=("fill_nan",)),
         Composite("control_from_image", "-Kp D_q(f o h)^T Dphi~(g(y))^T - K_d qdot (+ g(q) with gravity compensation), "

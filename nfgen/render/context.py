@@ -136,6 +136,25 @@ def pose_context(derivation: Derivation) -> dict | None:
     }
 
 
+def lens_context(derivation: Derivation) -> dict | None:
+    """The lens's constants as the templates print them (`derivation.lens.LensRecord`)."""
+    lens = derivation.lens
+    if lens is None:
+        return None
+    from nfgen.runtime.settings import c_literal
+
+    return {
+        "model": lens.model, "routine": lens.routine, "routine_py": f"_{lens.routine}",
+        "camera": repr(tuple(float(v) for v in lens.camera)), "coefficients": repr(tuple(float(v) for v in lens.coefficients)),
+        "camera_c": ", ".join(c_literal(v) for v in lens.camera),
+        "coefficients_c": ", ".join(c_literal(v) for v in lens.coefficients), "count": len(lens.coefficients),
+        "bound": repr(float(lens.bound)), "bound_c": c_literal(lens.bound),
+        "bound_what": "theta" if lens.model == "equidistant" else "x^2 + y^2",
+        "newton": lens.settings.newton, "step": repr(lens.settings.step), "step_c": c_literal(lens.settings.step),
+        "tolerance": repr(lens.settings.tolerance), "tolerance_c": c_literal(lens.settings.tolerance),
+    }
+
+
 #: Declarations per line in a family's C function (the temporaries its blocks share, declared first).
 DECLARATIONS_PER_LINE = 8
 
@@ -277,7 +296,7 @@ def c_context(spec: SpecHeader, derivation: Derivation, printer=None) -> dict:
                            "public": c.public, "template": f"c/composites/{c.name}.c.jinja",
                            "context": {"symbol": f"{prefix}_{c.name}", "params": ", ".join(params), "calls": calls,
                                        "upper": upper, "nq": derivation.nq, "ny": derivation.ny, "nz": derivation.nz, "pose": pose,
-                                       "gains": gains}})
+                                       "gains": gains, "lens": lens_context(derivation)}})
     return {**_common(spec, derivation), "upper": upper, "kernels": kernels, "composites": composites,
             "families": families, "pose": pose, "runtime": paste(runtime, prefix, codes)}
 
@@ -323,7 +342,8 @@ def python_context(spec: SpecHeader, derivation: Derivation, printer=None, batch
         pasted.update(runtime)
         composites.append({"template": f"{folder}/composites/{c.name}.py.jinja",
                            "context": {"calls": calls, "pose": pose, "settings": settings, "gains": gains,
-                                       "nq": derivation.nq, "runtime": paste_python(runtime, folder)}})
+                                       "nq": derivation.nq, "runtime": paste_python(runtime, folder),
+                                       "lens": lens_context(derivation)}})
     return {**_common(spec, derivation), "kernels": kernels, "z_goal": repr(list(derivation.z_goal)),
             "q_goal": repr(list(derivation.q_goal)), "pose": pose, "composites": composites}
 
@@ -357,6 +377,8 @@ def manifest(spec: SpecHeader, derivation: Derivation) -> dict:
         "errors": {k: code for k, (code, _) in ERRORS.items()},
         **({"statuses": {"RECOVERED": RECOVERED}} if derivation.pose_chart else {}),
         **({"inverse_camera_map": derivation.inverse_camera_map.settings.as_dict()} if derivation.pose_chart else {}),
+        **({"undistortion": {"model": derivation.lens.model, "bound": derivation.lens.bound,
+                             **derivation.lens.settings.as_dict()}} if derivation.lens is not None else {}),
         "functions": functions,
         **({"dynamics": derivation.plant} if derivation.plant is not None else {}),
         "paper": derivation.paper,

@@ -156,5 +156,16 @@ def paste_python(names, folder: str = "python", settings: PoseSettings = POSE) -
     return "\n\n".join(_TOKEN.sub(replace, table[n].text.rstrip("\n") + "\n") for n in names)
 
 
-__all__ = ["PYTHON_MARKER", "POSE", "PoseSettings", "Routine", "closure", "paste", "paste_python", "python_order",
+def python_routine(folder: str, name: str):
+    """The runtime routine ``name`` of ``folder`` as a Python function (its file imports on its
+    own): where nfgen computes with the very code the generated modules paste (the ideal image
+    box of `nfgen.lens` undistorts with the python-batch `undistort_*`)."""
+    import importlib
+
+    if name not in python_routines(folder):
+        raise KeyError(f"no Python runtime routine {name!r} in {folder}")
+    return getattr(importlib.import_module(f"nfgen.runtime.{folder}.{name}"), f"_{name}")
+
+
+__all__ = ["PYTHON_MARKER", "python_routine", "POSE", "PoseSettings", "Routine", "closure", "paste", "paste_python", "python_order",
            "python_routines", "routines", "substitute"]

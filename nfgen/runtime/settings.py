@@ -56,3 +56,26 @@ def c_literal(value: float) -> str:
 
 
 POSE = PoseSettings()
+
+
+@dataclass(frozen=True)
+class LensSettings:
+    """The constants of the undistortion of raw pixels (issue 34, `nfgen.lens`).
+
+    ``newton``: at most this many Newton steps from the distorted point itself (each solves the
+    2 x 2 Jacobian of the rational model, or the 1-D equation theta_d(theta) of the equidistant
+    one); ``step``: the iteration stops once a step is below this (normalised units, far above
+    rounding).  ``tolerance``: the undistorted point is accepted only when its distortion lands
+    within this many pixels of the raw one (in both coordinates), and lies within the radius
+    where nfgen checked the model one-to-one; else the status ERR_UNDISTORT and NaN.
+    """
+
+    newton: int = 20
+    step: float = 1e-15
+    tolerance: float = 1e-9
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+LENS = LensSettings()

@@ -88,8 +88,10 @@ class _ImageLaw:
         return self.p.truth.jacobian(q)
 
     def velocity(self, q, y=None):
+        """The law on the ideal image (10): a distorted camera's pixels undistorted first (the
+        peers' best form; the truth model's own ideal image)."""
         q = np.atleast_2d(q)
-        y = self.p.truth.image(q) if y is None else np.atleast_2d(y)
+        y = self.p.truth.ideal_image(q) if y is None or self.p.truth.lens is not None else np.atleast_2d(y)
         return -self.gain * _pinv_apply(self.jacobian(q, y), self.direction(y))
 
     def position(self, y, q):
@@ -115,7 +117,7 @@ class IBVS(_ImageLaw):
             self.goal_depth = t.points(problem.q_goal[None])[0, :, 2]
 
     def direction(self, y):
-        return self.p.truth.image_error(y, self.p.y_goal)
+        return self.p.truth.image_error(y, self.p.y_goal_ideal)
 
     def jacobian(self, q, y):
         t = self.p.truth
@@ -149,7 +151,7 @@ class Potential4(_ImageLaw):
         n = len(t.body_points)
         self.triples = list(combinations(range(n), 3))
         self.power = 2.0 / len(self.triples)
-        self.scale = self._denominator(problem.y_goal[None])[0]
+        self.scale = self._denominator(problem.y_goal_ideal[None])[0]
 
     def _dets(self, y):
         P = y.reshape(len(y), -1, 2)
@@ -163,13 +165,13 @@ class Potential4(_ImageLaw):
         return np.prod(np.abs(self._dets(y)) ** self.power, axis=1)
 
     def value(self, y):
-        e = y - self.p.y_goal
+        e = y - self.p.y_goal_ideal
         return 0.5 * np.sum(e * e, axis=1) * self.scale / self._denominator(y)
 
     def direction(self, y):
         """D_y phi~ of the scaled (4): (e - (S/2) D log P) P*/P, with D det by the cyclic rule."""
         y = np.atleast_2d(y)
-        e = y - self.p.y_goal
+        e = y - self.p.y_goal_ideal
         S = np.sum(e * e, axis=1)
         P = y.reshape(len(y), -1, 2)
         dets = self._dets(y)

@@ -36,6 +36,7 @@ class SimulationSetup:
     manifest: dict
     q_goal: np.ndarray = field(init=False)
     y_goal: np.ndarray = field(init=False)
+    y_goal_ideal: np.ndarray = field(init=False)
     circular: np.ndarray = field(init=False)   # coordinates on a circle (wrapped in errors)
     rate: float = field(init=False)            # slowest rate of the nf flow (12) at q*, 1/s
     fastest: float = field(init=False)         # its fastest rate, 1/s
@@ -48,7 +49,8 @@ class SimulationSetup:
 
     def __post_init__(self):
         self.q_goal = np.array(self.py.Q_GOAL, dtype=float)
-        self.y_goal = self.truth.image(self.q_goal[None])[0]
+        self.y_goal = self.truth.image(self.q_goal[None])[0]               # what the camera measures
+        self.y_goal_ideal = self.truth.ideal_image(self.q_goal[None])[0]   # the pinhole image (10)
         n = len(self.q_goal)
         cfg = self.spec["configuration"]
         circ = np.zeros(n, dtype=bool)

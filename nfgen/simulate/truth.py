@@ -23,6 +23,7 @@ import numpy as np
 from nfgen.geometry.features import smallest_enclosing_circle
 from nfgen.simulate.frames import elementary, rotation  # noqa: F401 (re-exported: the tests' references)
 from nfgen.simulate.truth_urdf import chain_joints, urdf_chain, urdf_limited  # noqa: F401 (re-exported)
+from nfgen.simulate.truth_camera import distort, read_calibrated, tag_points
 from nfgen.simulate.truth_pose import world_from_camera
 
 # -- elementary kinematics, from the YAML as docs/spec.md defines it ------------------------------
@@ -204,14 +205,22 @@ class Truth:
             raise ValueError(f"a `{self.kind}` configuration has no camera to simulate")
         feats = spec["features"]
         self.feature_kind = feats["kind"]
+        self.lens = None
         if self.kind == "se2":
             fov = spec["camera"]["fov"]
             self.y_min = np.array([math.tan(fov["alpha_min"])])
             self.y_max = np.array([math.tan(fov["alpha_max"])])
             self.body_points = np.array([[l, 0.0] for l in feats["l"]])
         else:
-            self.A = _intrinsics(spec["camera"]["intrinsics"])
-            self.y_min, self.y_max = _image_box(spec, self.A)
+            A, self.lens, sensor = read_calibrated(spec["camera"], spec.get("_directory", "."))
+            self.A = A if A is not None else _intrinsics(spec["camera"]["intrinsics"])
+            if "fov" in spec["camera"] and (self.lens is not None or "alpha" not in spec["camera"]["fov"]):
+                fov = spec["camera"]["fov"]
+                self.y_min, self.y_max = np.array(fov["y_min"], dtype=float), np.array(fov["y_max"], dtype=float)
+            elif sensor is not None:      # the sensor's pixel centres (issue 34)
+                self.y_min, self.y_max = np.zeros(2), np.array(sensor, dtype=float) - 1.0
+            else:
+                self.y_min, self.y_max = _image_box(spec, self.A)
             self.cHw = _extrinsics(spec)
         self.target = None         # eye-in-hand: ^wH_f of the features fixed in the world
         if self.kind == "chain" and spec["camera"].get("mounted_on") is not None:
@@ -221,6 +230,9 @@ class Truth:
         if self.kind == "chain":
             self._segments = self._fuse(transform_entries(spec), chain_joints(spec))
         self._last = (None, None)
+        if self.feature_kind == "tag":
+            self.feature_kind = "coplanar_points"
+            feats = {**feats, "points": tag_points(feats)}
         if self.feature_kind == "coplanar_points":
             pts = np.array(feats["points"], dtype=float)
             self.centre = np.array(smallest_enclosing_circle(pts)[0])   # footnote 9, as nfgen places F_b
@@ -300,6 +312,14 @@ class Truth:
     # -- the camera map ----------------------------------------------------------------------
 
     def image(self, q) -> np.ndarray:
+        """What the camera measures: c(q) of `ideal_image`, through the lens's distortion for a
+        calibrated camera (raw pixels, what a detector finds)."""
+        y = self.ideal_image(q)
+        if self.lens is None:
+            return y
+        return distort(self.lens, self.A, y.reshape(len(y), -1, 2)).reshape(len(y), -1)
+
+    def ideal_image(self, q) -> np.ndarray:
         """c(q), (B, m): (y_1, y_2, y_3) for the 1-D camera (16); (u_1, v_1, ...) for points;
         (u, v, theta) for a pointer, theta the angle of its direction's image (24)."""
         p = self.points(q)
@@ -352,6 +372,8 @@ class Truth:
         depth = p[..., 2].min(-1)
         h = np.einsum("ij,bnj->bni", self.A, p)
         uv = h[..., :2] / np.where(h[..., 2:3] > 0, h[..., 2:3], np.nan)
+        if self.lens is not None:          # in view on the sensor: the raw pixels
+            uv = distort(self.lens, self.A, uv)
         lo, hi = uv - self.y_min, self.y_max - uv
         fov = np.nan_to_num(np.minimum(lo, hi).min(-1).min(-1), nan=-np.inf)
         n = R @ self.normal
@@ -364,10 +386,10 @@ class Truth:
         return Margins(fov, facing, depth, collar)
 
     def jacobian(self, q, h: float = 1e-6) -> np.ndarray:
-        """D c(q) by central differences of `image` (one batched call), (B, m, n)."""
+        """D c(q) by central differences of `ideal_image` (one batched call), (B, m, n)."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
         B, n = q.shape
-        y = self.image(central_steps(q, h))
+        y = self.ideal_image(central_steps(q, h))
         plus, minus = y[: n * B].reshape(n, B, -1), y[n * B:].reshape(n, B, -1)
         return np.moveaxis(self.image_error(plus, minus) / (2 * h), 0, -1)
 

@@ -94,6 +94,20 @@ class JointSpace:
 
 
 @dataclass(frozen=True)
+class Lens:
+    """A calibrated camera's lens distortion (issue 34, `nfgen.lens`): OpenCV's ``model``
+    (plumb_bob, rational_polynomial, equidistant) with its ``coefficients`` in OpenCV's order, the
+    raw pixel rectangle ``sensor_box`` (u0, v0, u1, v1) whose preimage the ideal image box is, and
+    the ``bound`` (r^2 of a normalised ideal point, or theta for equidistant) up to which the model
+    was checked one-to-one."""
+
+    model: str
+    coefficients: tuple[float, ...]
+    sensor_box: tuple[float, float, float, float]
+    bound: float
+
+
+@dataclass(frozen=True)
 class Pinhole:
     """Perspective camera (6)-(10): intrinsics A (8), extrinsics ^cH_w (4x4), FOV angles, image box.
 
@@ -109,6 +123,12 @@ class Pinhole:
     kind: str = "pinhole"
     mount: Matrix | None = None     # the camera's pose in its mount's frame, where the spec gave it (`camera.pose`)
     mounted_on: str | None = None   # the chain's tip link (eye-in-hand), or None: fixed in the world
+    #: the sensor's size (width, height) [px] where the spec or its calibration file gives it
+    sensor: tuple[int, int] | None = None
+    #: the lens distortion, None for an ideal pinhole; ``y_min``/``y_max`` are then the ideal image box
+    lens: Lens | None = None
+    #: the calibration file it was read from (`spec.calibration.Calibration`), or None
+    calibration: object | None = None
 
 
 @dataclass(frozen=True)
@@ -122,6 +142,16 @@ class Pointer:
 
 
 @dataclass(frozen=True)
+class Tag:
+    """A square fiducial marker (issue 34): its ``dictionary`` (`nfgen.spec.validate.tags.DICTIONARIES`),
+    ``id`` and ``size`` (the side of its black square) [m]."""
+
+    dictionary: str
+    id: int
+    size: float
+
+
+@dataclass(frozen=True)
 class CoplanarPoints:
     """N >= 4 points (x_i, y_i) on a face of the body, no three collinear (Section 4.3)."""
 
@@ -130,6 +160,8 @@ class CoplanarPoints:
     #: features fixed in the world (eye-in-hand): the target frame's pose in the world as
     #: (xyz, rpy), the points on its face z = 0; None: the points are on the chain's tip
     world_pose: tuple | None = None
+    #: the marker whose corners the points are (`features: {kind: tag}`), or None
+    tag: Tag | None = None
 
 
 @dataclass(frozen=True)

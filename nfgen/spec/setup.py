@@ -25,12 +25,19 @@ def setup_of(spec: Spec) -> dict:
 def _camera(spec: Spec) -> dict:
     camera = spec.camera
     if isinstance(camera, Pinhole):
-        width, height = (camera.y_max[k] - camera.y_min[k] for k in range(2))
-        return {"camera_matrix": [list(row) for row in camera.A], "sensor": [width, height],
-                "image_box": {"min": list(camera.y_min), "max": list(camera.y_max)},
-                "camera_mount": {"link": camera.mounted_on or "world",
-                                 "pose": [list(row) for row in camera.mount] if camera.mount
-                                 else [list(row) for row in exact.rigid_inverse(camera.extrinsics)]}}
+        width, height = camera.sensor if camera.sensor else (camera.y_max[k] - camera.y_min[k] for k in range(2))
+        out = {"camera_matrix": [list(row) for row in camera.A], "sensor": [width, height],
+               "image_box": {"min": list(camera.y_min), "max": list(camera.y_max)},
+               "camera_mount": {"link": camera.mounted_on or "world",
+                                "pose": [list(row) for row in camera.mount] if camera.mount
+                                else [list(row) for row in exact.rigid_inverse(camera.extrinsics)]}}
+        if camera.calibration is not None:
+            out["calibration"] = camera.calibration.as_dict()
+        if camera.lens is not None:      # issue 34: the ideal image box and the raw rectangle it maps into
+            out["distortion"] = {"model": camera.lens.model, "coefficients": list(camera.lens.coefficients)}
+            out["ideal_image_box"] = [camera.y_min[0], camera.y_min[1], camera.y_max[0], camera.y_max[1]]
+            out["raw_field_of_view"] = list(camera.lens.sensor_box)
+        return out
     if isinstance(camera, Pinhole1D):
         return {"camera_matrix": None, "sensor": None,
                 "field_of_view": [camera.alpha_min, camera.alpha_max],
@@ -41,10 +48,13 @@ def _camera(spec: Spec) -> dict:
 def _features(spec: Spec) -> dict | None:
     features = spec.features
     frame = _feature_frame(spec)
+    tag = {"tag": {"dictionary": features.tag.dictionary, "id": features.tag.id, "size": features.tag.size,
+                   "corners": "top-left, top-right, bottom-right, bottom-left (OpenCV ArucoDetector)"}} \
+        if isinstance(features, CoplanarPoints) and features.tag is not None else {}
     if isinstance(features, CoplanarPoints) and features.world_pose is not None:
-        return {"frame": "world", "points": _in_world(features)}
+        return {"frame": "world", "points": _in_world(features), **tag}
     if isinstance(features, CoplanarPoints):
-        return {"frame": frame, "points": [[x, y, 0.0] for x, y in features.points]}
+        return {"frame": frame, "points": [[x, y, 0.0] for x, y in features.points], **tag}
     if isinstance(features, Pointer):
         return {"frame": frame, "points": [list(features.position)], "direction": list(features.direction),
                 "normal": list(features.normal)}

@@ -67,6 +67,8 @@ class Located:
     value: Any
     mark: Mark
     key_marks: dict[str, Mark] = field(default_factory=dict)
+    #: the tag of a mapping where the reader allowed one (OpenCV's ``!!opencv-matrix``), else None
+    tag: str | None = None
 
     @property
     def kind(self) -> str:
@@ -105,8 +107,9 @@ def plain(node: Located) -> Any:
 
 
 class _Composer:
-    def __init__(self, file: str):
+    def __init__(self, file: str, mapping_tags: frozenset = frozenset()):
         self.file = file
+        self.mapping_tags = mapping_tags
         self.visited = 0
         self.constructor = SpecLoader("")
         self.open: set[int] = set()      # the nodes being converted: an alias to one of them is a cycle
@@ -137,9 +140,11 @@ class _Composer:
             self.open.discard(id(node))
             return out
         if isinstance(node, yaml.MappingNode):
-            if node.tag != _MAP_TAG:
-                self.fail(node.start_mark, path, f"the YAML tag {node.tag!r} is not allowed in a spec",
-                          "write a plain mapping without a tag")
+            if node.tag != _MAP_TAG and node.tag not in self.mapping_tags:
+                allowed = "".join(f", or {t.replace('tag:yaml.org,2002:', '!!')}" for t in sorted(self.mapping_tags))
+                self.fail(node.start_mark, path, f"the YAML tag {node.tag!r} is not allowed in "
+                          f"{'this file' if self.mapping_tags else 'a spec'}",
+                          f"write a plain mapping without a tag{allowed}")
             items: dict[str, Located] = {}
             key_marks: dict[str, Mark] = {}
             self.open.add(id(node))
@@ -163,7 +168,7 @@ class _Composer:
                 key_marks[key] = Mark(key_node.start_mark.line + 1, key_node.start_mark.column + 1)
                 items[key] = self.convert(value_node, sub)
             self.open.discard(id(node))
-            return Located(items, mark, key_marks)
+            return Located(items, mark, key_marks, node.tag if node.tag != _MAP_TAG else None)
         self.fail(node.start_mark, path, "unsupported YAML node", "write plain YAML")  # pragma: no cover
         raise AssertionError
 
@@ -189,8 +194,9 @@ def _check_depth(text: str, file: str) -> None:
             depth -= 1
 
 
-def load_text(text: str, file: str) -> Located:
-    """Compose ``text`` (a YAML document) into a `Located` tree; SpecError on any problem."""
+def load_text(text: str, file: str, mapping_tags: frozenset = frozenset()) -> Located:
+    """Compose ``text`` (a YAML document) into a `Located` tree; SpecError on any problem.
+    ``mapping_tags``: the tags a mapping may carry besides the plain one (kept as `Located.tag`)."""
     if len(text.encode("utf-8", "surrogatepass")) > MAX_BYTES:
         raise SpecError([Diagnostic(file, 1, 1, "", f"the spec is larger than {MAX_BYTES} bytes",
                                     "a spec is a short description; split it or remove generated data")])
@@ -217,7 +223,7 @@ def load_text(text: str, file: str) -> Located:
     if len(nodes) != 1 or nodes[0] is None:
         raise SpecError([Diagnostic(file, 1, 1, "", "expected exactly one YAML document holding a mapping",
                                     "write the spec as one mapping with keys such as `name:` and `camera:`")])
-    composer = _Composer(file)
+    composer = _Composer(file, frozenset(mapping_tags))
     try:
         return composer.convert(nodes[0], "")
     except RecursionError:

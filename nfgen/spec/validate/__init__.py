@@ -84,6 +84,10 @@ def validate(tree: Located, file: str) -> Spec:
         model_space = None
     if camera is not None and features is not None and configuration is not None:
         r.section(lambda: check_mount(r, top, configuration, camera, features, sources))
+    if getattr(camera, "lens", None) is not None and features is not None and features.kind != "coplanar_points":
+        r.note(top["camera"].mark, "camera", f"lens distortion is supported for point features (coplanar points, "
+               f"a tag), not for a {features.kind}: the image angle of a pointer would need the distortion's Jacobian",
+               "use an undistorted (rectified) image, or point features")
     nq = configuration.dimension if configuration else None
     goal = r.section(lambda: read_goal(r, top["goal"], nq))
     controller = r.section(lambda: read_controller(r, top["controller"], nq))
@@ -97,8 +101,11 @@ def validate(tree: Located, file: str) -> Spec:
         raise SpecError(r.diagnostics)
 
     # the spec as written, and the bytes of every file it reads: an edited URDF is another spec
-    payload = plain(written) if not sources else {"spec": plain(written),
-                                                  "files": {s.file: s.sha256 for s in sources}}
+    files = {s.file: s.sha256 for s in sources}
+    calibration = getattr(camera, "calibration", None)
+    if calibration is not None:
+        files[calibration.file] = calibration.sha256
+    payload = plain(written) if not files else {"spec": plain(written), "files": files}
     canonical = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
     spec = Spec(
         name=name, description=description or "", configuration=configuration, camera=camera,

@@ -10,6 +10,7 @@ from nfgen.geometry.elementary_numbers import exact_elementary
 from nfgen.spec.model import Chain, Pinhole, Pinhole1D
 from nfgen.spec.reader import Reader
 from nfgen.spec.source import Located
+from nfgen.spec.validate.camera_lens import ideal_box, read_sensor_and_lens, sensor_box
 from nfgen.spec.validate.camera_pose import read_camera_pose
 from nfgen.spec.validate.parameters import identity_matrix, read_transforms
 
@@ -32,8 +33,9 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
                    "swap the two angles or widen the field of view")
         return Pinhole1D(alpha_min=lo, alpha_max=hi)
 
-    m = r.mapping(node, "camera", ["kind", "intrinsics", "fov"], ["extrinsics", "pose", "mounted_on"])
-    A = _intrinsics(r, m["intrinsics"])
+    m = r.mapping(node, "camera", ["kind"], ["intrinsics", "fov", "calibration", "sensor", "distortion", "extrinsics",
+                                              "pose", "mounted_on"])
+    A, sensor, lens, calibration = read_sensor_and_lens(r, m, lambda n: _intrinsics(r, n))
     mount = None
     mounted_on = r.string(m["mounted_on"], "camera.mounted_on") if "mounted_on" in m else None
     if mounted_on is not None and "pose" not in m:
@@ -49,6 +51,20 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
         extrinsics = exact.rigid_inverse(mount)     # ^cH_w, or ^cH_tip for a camera on the tip
     else:  # the world frame is the camera frame
         extrinsics = identity_matrix(4)
+    box = sensor_box(r, m, sensor)
+    if lens is not None or "fov" not in m:
+        if box is None:
+            r.fail(m["fov"].mark if "fov" in m else node.mark, "camera.fov",
+                   "expected the field of view as `y_min`/`y_max` in raw pixels" if "fov" in m else
+                   "missing required key `fov` (the camera's sensor size is not known)",
+                   "give `fov: {y_min: [0, 0], y_max: [639, 479]}` or the sensor's size")
+        y_min, y_max, lens_record = ideal_box(r, m.get("calibration", node), A, lens, box) if lens is not None \
+            else ((box[0], box[1]), (box[2], box[3]), None)
+        ax = sorted(exact.atan((u - A[0][2]) / A[0][0]) for u in (y_min[0], y_max[0]))
+        ay = sorted(exact.atan((v - A[1][2]) / A[1][1]) for v in (y_min[1], y_max[1]))
+        return Pinhole(A=A, extrinsics=extrinsics, alpha=(ax[0], ax[1], ay[0], ay[1]), y_min=tuple(map(float, y_min)),
+                       y_max=tuple(map(float, y_max)), mount=mount, mounted_on=mounted_on, sensor=sensor,
+                       lens=lens_record, calibration=calibration)
     fov = r.mapping(m["fov"], "camera.fov", [], ["alpha", "y_min", "y_max"])
     fx, skew, cx = A[0]
     fy, cy = A[1][1], A[1][2]
@@ -84,7 +100,8 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
                    f"along {axis}, less than {MIN_FOV:g} rad: no feature set fits in it",
                    "give the image corners in pixels (e.g. y_min: [0, 0], y_max: [640, 480]) or wider FOV angles")
     return Pinhole(A=A, extrinsics=extrinsics, alpha=tuple(float(a) for a in alpha),
-                   y_min=tuple(map(float, y_min)), y_max=tuple(map(float, y_max)), mount=mount, mounted_on=mounted_on)
+                   y_min=tuple(map(float, y_min)), y_max=tuple(map(float, y_max)), mount=mount, mounted_on=mounted_on,
+                   sensor=sensor, calibration=calibration)
 
 
 def _intrinsics(r: Reader, node: Located):

@@ -8,13 +8,16 @@ from nfgen import exact
 from nfgen.spec.model import CollinearPoints, CoplanarPoints, Pointer
 from nfgen.spec.reader import Reader
 from nfgen.spec.source import Located
+from nfgen.spec.validate.tags import read_tag
 
 #: Feature points at most (the DLT of c^-1 holds a 2N x 9 system).
 MAX_POINTS = 32
 
 
 def read_features(r: Reader, node: Located, want: list[str]):
-    kind = r.kind(node, "features", want)
+    kind = r.kind(node, "features", list(want) + (["tag"] if "coplanar_points" in want else []))
+    if kind == "tag":                   # a marker: its four corners, as coplanar points
+        return read_tag(r, node, lambda m: _frame_and_pose(r, m))
     if kind == "collinear_points":
         m = r.mapping(node, "features", ["kind", "l"])
         if isinstance(m["l"].value, list) and len(m["l"].value) != 3:
@@ -49,6 +52,16 @@ def read_features(r: Reader, node: Located, want: list[str]):
 def _coplanar(r: Reader, node: Located) -> CoplanarPoints:
     """N >= 4 points of a face; no three collinear, else c is not injective (Section 4.3.2)."""
     m = r.mapping(node, "features", ["kind", "points"], ["frame", "pose"])
+    world_pose = _frame_and_pose(r, m)
+    pts = r.list_of(m["points"], "features.points", lambda n, p: tuple(r.numbers(n, p, length=2)),
+                    min_length=4, max_length=MAX_POINTS, what="points [x, y]")
+    _refuse_degenerate(r, m, pts)
+    return CoplanarPoints(points=tuple((float(x), float(y)) for x, y in pts), world_pose=world_pose)
+
+
+def _frame_and_pose(r: Reader, m: dict):
+    """`frame: body` (on the chain's tip, the default) or `frame: world` with the target's `pose`
+    as (xyz, rpy); None for the body."""
     world_pose = None
     frame = r.string(m["frame"], "features.frame") if "frame" in m else "body"
     if frame not in ("body", "world"):
@@ -64,8 +77,10 @@ def _coplanar(r: Reader, node: Located) -> CoplanarPoints:
     elif "pose" in m:
         r.fail(m["pose"].mark, "features.pose", "a pose is given for features on the body",
                "add `frame: world` (a target fixed in the world), or remove the pose")
-    pts = r.list_of(m["points"], "features.points", lambda n, p: tuple(r.numbers(n, p, length=2)),
-                    min_length=4, max_length=MAX_POINTS, what="points [x, y]")
+    return world_pose
+
+
+def _refuse_degenerate(r: Reader, m: dict, pts) -> None:
     P = np.array(pts, dtype=float)
     scale = max(float(np.ptp(P, axis=0).max()), 1e-300)
     for i in range(len(P)):
@@ -81,4 +96,3 @@ def _coplanar(r: Reader, node: Located) -> CoplanarPoints:
                     r.fail(m["points"].value[k].mark, "features.points",
                            f"points {i}, {j} and {k} are collinear: a homography needs four points with no three "
                            "on a line (Section 4.3.2)", f"move point {k} off the line through points {i} and {j}")
-    return CoplanarPoints(points=tuple((float(x), float(y)) for x, y in pts), world_pose=world_pose)
