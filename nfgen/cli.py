@@ -62,15 +62,21 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("specs", nargs="+", metavar="SPEC")
     s.add_argument("--controller", action="append", metavar="NAME",
                    help="nf, ibvs or potential-4 (repeat for several; default all that apply to the spec)")
-    s.add_argument("--plant", choices=("first", "position", "second"), default="first",
+    s.add_argument("--plant", choices=("first", "position", "second"),
                    help="first order (12), the position command of Section 5.3, or second order (11) "
-                        "with the Pinocchio truth plant (default first)")
+                        "with the Pinocchio truth plant (default first; position with --render)")
     s.add_argument("--trials", type=int, metavar="N",
                    help="starts per controller (default 20; per goal in the table scenarios: 40 and 50)")
     s.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the starts and the noise, >= 0 (default 0)")
     s.add_argument("--starts", choices=("uniform", "near-edge", "mixed"), default="mixed",
                    help="uniform in the model space, near the edge of D, or half of each (default)")
     s.add_argument("--noise", type=float, default=0.0, metavar="PX", help="Gaussian pixel noise, position command")
+    s.add_argument("--render", action="store_true",
+                   help="render the spec's tag into a synthetic image at every step and feed the corners "
+                        "ArucoDetector finds to the controller (position command; needs nfgen[vision])")
+    s.add_argument("--blur", type=float, metavar="PX", help="--render: Gaussian blur of the optics (default 0.7 px)")
+    s.add_argument("--sensor-noise", type=float, metavar="GREY",
+                   help="--render: Gaussian sensor noise in grey levels of 255 (default 2)")
     s.add_argument("--kinetic", type=float, metavar="K",
                    help="second order: start energy eta0 = Kp phi + K Kp (1 - phi), aimed at the edge "
                         "(K < 1: in E; K > 1: outside E; default 0.5)")

@@ -25,7 +25,7 @@ def _needs(module: str, extra: str, what: str):
 def applicable(spec: dict) -> tuple[str, ...]:
     """The laws that apply to a spec: potential-4 needs coplanar points."""
     laws = ["nf", "ibvs"]
-    if spec["features"]["kind"] == "coplanar_points":
+    if spec["features"]["kind"] in ("coplanar_points", "tag"):
         laws.append("potential-4")
     return tuple(laws)
 
@@ -59,6 +59,11 @@ def check(args, spec_data: dict) -> None:
     _needs("scipy", "simulate", "nfgen simulate")
     if args.plot:
         _needs("matplotlib", "simulate", "--plot")
+    if getattr(args, "render", False):
+        if spec["features"]["kind"] != "tag":
+            _fail("--render", f"{name} has {spec['features']['kind']} features; the renderer draws a tag",
+                  "give the spec `features: {kind: tag, dictionary, id, size}`")
+        _needs("cv2", "vision", "--render")
 
 
 #: Bounds of the sweep's size: trials per controller and local workers (memory grows with both).
@@ -103,6 +108,26 @@ def check_numbers(args) -> None:
         _finite_in("--torque-limit", args.torque_limit, 0.0, MAX_TORQUE, "--torque-limit 50")
     if args.scheduler:
         check_scheduler(args.scheduler)
+
+
+def check_render(args) -> None:
+    """--render: the position command with the detector in the loop (`rendering`)."""
+    if not getattr(args, "render", False):
+        for option, value in (("--blur", getattr(args, "blur", None)), ("--sensor-noise", getattr(args, "sensor_noise", None))):
+            if value is not None:
+                _fail(option, "shapes the rendered images of --render only", f"add --render, or leave {option} out")
+        return
+    if args.plant != "position":
+        _fail("--render", f"the detector closes the loop of the position command (Section 5.3), not the {args.plant}-"
+              "order plant", "leave --plant out (or write --plant position)")
+    if args.noise > 0:
+        _fail("--noise", "--render measures the pixels in a rendered, noisy image; pixel noise on top means nothing",
+              "use --sensor-noise GREY for the image's noise")
+    if args.scenario:
+        _fail("--render", "the scenarios reproduce the paper's ideal loop", "run --render without --scenario")
+    _finite_in("--blur", 0.7 if args.blur is None else args.blur, 0.0, 10.0, "--blur 0.7", low_open=False)
+    _finite_in("--sensor-noise", 2.0 if args.sensor_noise is None else args.sensor_noise, 0.0, 100.0,
+               "--sensor-noise 2", low_open=False)
 
 
 def check_meaning(args) -> None:
@@ -158,7 +183,9 @@ def simulate(args) -> int:
     if len(args.specs) != 1:
         _fail("SPEC", f"nfgen simulate takes one spec, got {len(args.specs)}", "run it once per spec")
     path = args.specs[0]
+    args.plant = args.plant or ("position" if getattr(args, "render", False) else "first")
     check_numbers(args)                                  # the command line first: nothing derived yet
+    check_render(args)
     name = load_spec(path).name                          # an invalid spec: SpecError, exit 2
     if args.json:
         check_file(Path(args.json), inputs=[path])
@@ -177,7 +204,10 @@ def simulate(args) -> int:
     args.detune = 1.0 if args.detune is None else args.detune
     import yaml
     spec = yaml.safe_load(spec_data["text"])
-    o = Options(plant=args.plant, controllers=tuple(args.controller or applicable(spec)), trials=args.trials or 20,
+    render = {"blur": 0.7 if args.blur is None else args.blur,
+              "noise": 2.0 if args.sensor_noise is None else args.sensor_noise} if getattr(args, "render", False) else None
+    o = Options(plant=args.plant, controllers=tuple(args.controller or (("nf",) if render else applicable(spec))),
+                trials=args.trials or 20, render=render,
                 seed=args.seed, starts=args.starts, noise=args.noise, t_end=args.t_end, kinetic=args.kinetic,
                 gain_scale=(args.detune, args.detune), torque_limit=args.torque_limit, ibvs_depth=args.ibvs_depth or "true")
     extra = {}
@@ -190,6 +220,9 @@ def simulate(args) -> int:
         finally:
             close()
         text = summary_table(report)
+        if render:
+            from nfgen.simulate.rendering import detector_summary
+            text += "\n" + detector_summary(report)
         problem = None
     print(text)
     if args.json:
@@ -202,6 +235,9 @@ def simulate(args) -> int:
         figs = dict(extra)
         if report.get("controllers"):
             figs.update(plots.figures(problem, report, traces))
+        if render:
+            from nfgen.simulate.rendering import frames_figure
+            figs["rendered_frames.png"] = frames_figure(traces["nf"] if "nf" in traces else next(iter(traces.values())))
         figs[PLOTS_INDEX] = json.dumps({"nfgen_version": __version__, "spec": spec_data["name"],
                                         "plots": sorted(figs)}, indent=1) + "\n"
         write_tree(Path(args.plot), figs, "--plot", owner=("plot", spec_data["name"]))

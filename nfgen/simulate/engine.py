@@ -185,6 +185,8 @@ class Monitor:
                    "initial_pixel_error": tr.e0, "final_pixel_error": tr.final_error,
                    "min_fov_margin": tr.min_fov, "min_collar_margin": tr.min_collar,
                    "max_retreat": tr.max_retreat}
+            if getattr(self, "detector", None) is not None:
+                rec["detector"] = self.detector[i].record()
             out.append(json_ready(rec))
         return out
 
@@ -236,11 +238,18 @@ def first_order(problem, law, q0: np.ndarray, limits: Limits, progress=None) -> 
     return mon
 
 
-def position(problem, law, q0: np.ndarray, limits: Limits, noise: float, seeds, progress=None) -> Monitor:
+def position(problem, law, q0: np.ndarray, limits: Limits, noise: float, seeds, progress=None,
+             camera=None) -> Monitor:
     """The position command of Section 5.3: limits.t_end iterations of q <- step(y + noise, q).
     Trial i's pixel noise comes from its own generator (seeds[i]), so every controller sees the
-    same noise, however the trials are split between workers."""
+    same noise, however the trials are split between workers.  With a ``camera``
+    (`rendering.RenderedCamera`, `nfgen simulate --render`) y is what its detector finds in the
+    rendered frame; a frame where it finds nothing leaves q where it is (the robot waits for the
+    next frame), and each trial's detections are logged (`mon.detector`)."""
     mon = Monitor(problem, q0, limits)
+    if camera is not None:
+        from nfgen.simulate.rendering import DetectorLog
+        mon.detector = {i: DetectorLog() for i in range(len(q0))}
     q = q0.copy()
     rngs = [np.random.default_rng(s) for s in seeds]
     active = np.array([tr.outcome is None for tr in mon.tracks])
@@ -250,9 +259,16 @@ def position(problem, law, q0: np.ndarray, limits: Limits, noise: float, seeds, 
         if not len(rows):
             break
         y = problem.truth.image(q[rows])
-        if noise > 0:
+        seen = np.ones(len(rows), dtype=bool)
+        if camera is not None:
+            for j, i in enumerate(rows):
+                found = camera.measure(q[i], rngs[i])
+                seen[j] = mon.detector[i].add(found, y[j], k)
+                if seen[j]:
+                    y[j] = found.corners.ravel()
+        elif noise > 0:
             y = y + noise * np.array([rngs[i].standard_normal(y.shape[1]) for i in rows]) * mask
-        nxt = np.array([law.position(y[j], q[i]) for j, i in enumerate(rows)])
+        nxt = np.array([law.position(y[j], q[i]) if seen[j] else q[i] for j, i in enumerate(rows)])
         moved = np.all(np.isfinite(nxt), 1)
         speed = np.full(len(rows), np.nan)
         speed[moved] = np.max(np.abs(problem.wrap(nxt[moved] - q[rows[moved]])), 1)

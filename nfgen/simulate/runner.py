@@ -14,6 +14,8 @@ from nfgen.simulate.laws import make_law
 from nfgen.simulate.problem import load_problem
 
 PLANTS = ("first", "position", "second")
+#: Arrival's pixel tolerance of `nfgen simulate --render` (see `limits`).
+RENDER_PIXEL_TOL = 2.0
 OUTCOMES = ("success", "visibility_lost", "stalled", "timeout", "diverged")
 
 
@@ -35,6 +37,7 @@ class Options:
     chunk: int = 0                     # trials per task (default: trials / (2 workers))
     q0: list | None = None             # explicit starts (scenarios), overriding the draw
     qdot0: list | None = None
+    render: dict | None = None         # {blur, noise}: the detector in the loop (`rendering`), position command
 
 
 def limits(problem, o: Options) -> engine.Limits:
@@ -43,7 +46,11 @@ def limits(problem, o: Options) -> engine.Limits:
     else:
         t_end = {"first": 30.0 / problem.rate, "position": 30,
                  "second": max(20.0, 30.0 / problem.second_order_rate(*o.gain_scale)) if problem.plant else 20.0}[o.plant]
-    tol = o.pixel_tol if o.pixel_tol is not None else (1e-3 if problem.truth.kind == "se2" else 0.5)
+    # arrived within 0.5 px (1e-3 image units for the 1-D camera); with the detector in the loop within
+    # RENDER_PIXEL_TOL: its corners err by ~0.3 px RMS, ~1 px at worst, with a bias that moves with the
+    # pose, and the position command settles where the measured image, not the true one, is at its goal
+    tol = o.pixel_tol if o.pixel_tol is not None else (1e-3 if problem.truth.kind == "se2" else
+                                                       RENDER_PIXEL_TOL if o.render else 0.5)
     h_max = min(0.5 / problem.fastest, t_end / 200)
     tau = None if o.torque_limit is None else np.broadcast_to(np.array(o.torque_limit, dtype=float), problem.q_goal.shape)
     if o.plant == "second" and problem.plant is not None:
@@ -84,11 +91,18 @@ def run_chunk(spec_data: dict, files: dict, o: Options, law_name: str, q0, qdot0
         mon = engine.first_order(problem, law, q0, lim, progress)
     elif o.plant == "position":
         seeds = [[o.seed, first + i] for i in range(len(q0))]      # trial i's noise: the same for every law
-        mon = engine.position(problem, law, q0, lim, o.noise, seeds, progress)
+        camera = None
+        if o.render is not None:
+            from nfgen.simulate.rendering import RenderedCamera
+            camera = RenderedCamera(problem.truth, problem.truth.spec["features"], **o.render)
+        mon = engine.position(problem, law, q0, lim, o.noise, seeds, progress, camera)
     else:
         mon = engine.second_order(problem, law, q0, np.array(qdot0, dtype=float), lim, progress)
     recs = mon.records()
     traces = [tr.trace for tr in mon.tracks if tr.trace is not None]
+    if getattr(mon, "detector", None) is not None:
+        for i, tr in enumerate(traces):
+            tr["frames"] = mon.detector[i].kept
     return {"records": recs, "traces": traces}
 
 
@@ -152,6 +166,7 @@ def run(spec_data: dict, files: dict, o: Options, workers: int = 1, scheduler: s
         close()
     report = {"spec": spec_data["name"], "spec_file": spec_data["path"], "plant": o.plant, "seed": o.seed,
               "trials": n, "starts": o.starts if o.q0 is None else "given", "noise_px": o.noise,
+              **({"render": o.render} if o.render else {}),
               "limits": _limits_json(limits(problem, o)), "gain_scale": list(o.gain_scale),
               "ibvs_depth": o.ibvs_depth, "controllers": {}}
     traces = {}
