@@ -112,3 +112,15 @@ def test_the_ur5_eye_in_hand_against_pinocchio(rng, tmp_path):
             y += [p[0] / p[2], p[1] / p[2]]
         worst = max(worst, float(np.max(np.abs(np.array(y) - py.camera_map(q)))))
     assert worst < 1e-9, worst
+
+
+@pytest.mark.parametrize("name", ["ur5_eye_in_hand", "ur5_eye_to_hand"])
+def test_the_control_from_the_image_is_the_control_from_q(name, rng):
+    """Fed the image of q, control_from_image is control(q, qdot): the measured path's body Jacobian
+    and the plant's gravity share no intermediate (the eye-in-hand's reversed arm once took the
+    plant's frame names, and its gravity term was the wrong arm's)."""
+    py = load_python(ROOT / "generated" / name / f"{name}.py", f"{name}_image_control")
+    for q in sample_domain(py, 20, rng, 0.1):
+        qd = rng.normal(size=len(q))
+        want = py.control(q, qd)
+        assert np.abs(py.control_from_image(py.camera_map(q), q, qd) - want).max() <= 1e-9 * (1 + np.abs(want).max())

@@ -124,7 +124,10 @@ def chain(spec: Spec, centre=None) -> Pose:
     transforms = centred_chain(carried, centre) if centre is not None else carried
     frames, H_q, axes = chain_frames(constant_matrix(cam.extrinsics), transforms, joints)
     pose, bindings, H = _named(H_q, frames)
-    world = WorldPose(*body_jacobian(transforms, joints, q)) if centre is not None else None
+    # eye-in-hand: the target seen from the tip is the arm reversed, whose frames must not take the
+    # names of the plant's (`dynamics.chain`, "link"), which the control from the image shares
+    prefix = "link" if cam.mounted_on is None else "seen"
+    world = WorldPose(*body_jacobian(transforms, joints, q, prefix)) if centre is not None else None
     return Pose(q=q, H=H, symbols=pose, bindings=bindings, jacobian=pose_derivatives(H, axes, q),
                 body_jacobian=BodyJacobian(H, axes, tuple(q)) if centre is not None else None,
                 limits=limit_conditions(q, cfg.limits, cfg.joints), transforms=transforms, world=world,
