@@ -22,7 +22,12 @@ ALL_SPECS = sorted((ROOT / "specs").glob("*.yaml"))
 #: Specs a test proves equal to another to 1e-12, function by function (tests/test_urdf.py: the
 #: URDF PUMA is the DH PUMA); the suite-wide numeric tests run their twin only.
 TWINS = {"puma560_urdf": "puma560"}
-SPECS = [p for p in ALL_SPECS if p.stem not in TWINS]
+#: The robots' tag variants (issue 34): their parent's chain with a calibrated camera and a marker.
+#: Every path of their code is one of spatial_tag's (the lens) or their parent's (the chain), which
+#: the suite-wide tests run; tests/test_tag_variants.py holds each to the truth model and OpenCV.
+VARIANTS = {"puma560_tag": "puma560_urdf", "ur5_eye_to_hand_tag": "ur5_eye_to_hand",
+            "ur5_eye_in_hand_tag": "ur5_eye_in_hand"}
+SPECS = [p for p in ALL_SPECS if p.stem not in TWINS and p.stem not in VARIANTS]
 GCC_FLAGS = list(C_FLAGS)
 #: A test that needs clang runs where it is installed: the README's test command works on a machine
 #: without it.  CI's .ci/run installs it and sets NFGEN_REQUIRE_CLANG, so there a missing clang

@@ -97,6 +97,7 @@ def test_the_installed_wheel_generates_the_committed_bytes_from_anywhere(install
     for spec in ALL_SPECS:
         shutil.copy2(spec, work / spec.name)
     shutil.copytree(ALL_SPECS[0].parent / "robots", work / "robots")     # the URDFs the specs name
+    shutil.copytree(ALL_SPECS[0].parent / "cameras", work / "cameras")   # and their calibration files
     where = subprocess.run([str(installed / "bin" / "python"), "-c", "import nfgen; print(nfgen.__file__)"],
                            capture_output=True, text=True, cwd=work, check=True).stdout.strip()
     assert Path(where).resolve().is_relative_to(installed.resolve()), where   # not the checkout's nfgen

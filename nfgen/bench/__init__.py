@@ -63,7 +63,10 @@ def write_report(report: dict, path: Path) -> None:
 #: Which nfgen implementation each peer is measured against.
 BASELINE = {"casadi-c": "nfgen-c", "casadi-c-angle": "nfgen-c", "hand-c": "nfgen-c", "opencv-ippe-cpp": "nfgen-c",
             "opencv-ippe-python": "nfgen-python", "casadi-python-function": "nfgen-python",
-            "casadi-python-map": "nfgen-python-batch"}
+            "casadi-python-map": "nfgen-python-batch",
+            # pose from the detected tag (`pose_peers`): solvePnP from Python against the scalar module
+            "opencv-ippe-square-python": "nfgen-python",
+            "opencv-iterative-python": "nfgen-python", "opencv-sqpnp-python": "nfgen-python"}
 
 
 def with_ratios(rows: list[dict]) -> list[dict]:

@@ -59,18 +59,44 @@ def bench_spec(path: Path, options, progress=None) -> tuple[list[dict], str, flo
         if progress:
             progress(f"    {name}: Python ...")
         rows += _python_rows(peers["chart"], py, batch, name, q, qd, images, options, ops)
+        if getattr(problem.spec.features, "tag", None) is not None and _have_cv2():
+            if progress:
+                progress(f"    {name}: pose from the detected tag against solvePnP ...")
+            from nfgen.bench.pose_peers import pose_peer_rows
+            rows += pose_peer_rows(path, py, name, out, min(options.images, 200), options.rounds, rng)
     return rows, name, codegen
 
 
+def _have_cv2() -> bool:
+    try:
+        import cv2  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 def _images(py, n: int, rng) -> np.ndarray:
-    """n images of poses drawn uniformly in the model space (5 % inside its faces), 0.3 px noise."""
+    """n images of poses drawn uniformly in the model space (5 % inside its faces), 0.3 px noise;
+    for a distorted camera its raw pixels (what pose_from_image takes), through the lens."""
     out = []
     while len(out) < n:
         z = np.concatenate([rng.uniform(-0.95, 0.95, 5), [rng.uniform(-np.pi, np.pi)]])
         H = py.model_to_pose(z)
         if np.all(np.isfinite(H)):
-            out.append(py.pose_to_image(H) + rng.normal(size=py.NY) * NOISE)
+            out.append(_raw(py, py.pose_to_image(H)) + rng.normal(size=py.NY) * NOISE)
     return np.array(out)
+
+
+def _raw(py, y):
+    if not hasattr(py, "undistort_points"):
+        return y
+    from nfgen.lens.ideal_box import distort_pixels
+
+    k = py._LENS_COEFFICIENTS
+    u, v = distort_pixels("equidistant" if len(k) == 4 else "rational_polynomial", k, py._LENS_CAMERA, y[0::2], y[1::2])
+    out = np.empty(len(y))
+    out[0::2], out[1::2] = u, v
+    return out
 
 
 def _hand_gradient(problem) -> str | None:
@@ -120,10 +146,15 @@ def _opencv_rows(py, name, out, images, options) -> list[dict]:
     from nfgen.peers.opencv_peer import cpp_ippe_times, python_ippe_times
 
     body, A = np.array(py._BODY), np.array(py._A)
-    times = cpp_ippe_times(out, body, A, images, options)
+    D = None
+    if hasattr(py, "undistort_points"):        # the peer undistorts the raw pixels itself
+        if len(py._LENS_COEFFICIENTS) == 4:
+            return []                          # solvePnP has no equidistant model
+        D = np.array(py._LENS_COEFFICIENTS)
+    times = cpp_ippe_times(out, body, A, images, options) if D is None else None
     if times is not None:
         return [_row(name, "pose_from_image", "opencv-ippe-cpp", times)]
-    times = python_ippe_times(body, A, images, options)
+    times = python_ippe_times(body, A, images, options, D)
     return [] if times is None else [_row(name, "pose_from_image", "opencv-ippe-python", times)]
 
 

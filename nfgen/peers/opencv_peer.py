@@ -70,8 +70,9 @@ def cpp_ippe_times(directory: Path, body, A, images, options) -> list[float] | N
     return [float(v) for v in run.stdout.split()]
 
 
-def python_ippe_times(body, A, images, options) -> list[float] | None:
-    """ns per call of cv2.solvePnP(IPPE) from Python for each image (the best of the rounds)."""
+def python_ippe_times(body, A, images, options, D=None) -> list[float] | None:
+    """ns per call of cv2.solvePnP(IPPE) from Python for each image (the best of the rounds);
+    ``D`` the lens's coefficients where the images are raw pixels."""
     try:
         import cv2
     except ImportError:
@@ -80,6 +81,6 @@ def python_ippe_times(body, A, images, options) -> list[float] | None:
     out = []
     for y in images:
         points = y.reshape(-1, 1, 2)
-        call = lambda: cv2.solvePnP(objects, points, A, None, flags=cv2.SOLVEPNP_IPPE)  # noqa: E731
+        call = lambda: cv2.solvePnP(objects, points, A, D, flags=cv2.SOLVEPNP_IPPE)  # noqa: E731
         out.append(min(timeit.repeat(call, number=10, repeat=max(1, options.rounds // 3))) / 10 * 1e9)
     return out
