@@ -2143,7 +2143,7 @@ int spatial_tag_speed_limit(const double *q, const double *qdot, double *s)
 
 /* The ideal image (10) of raw pixels y_raw = (u_1, v_1, ...): OpenCV's plumb_bob model inverted by
    Newton's method, at most 20 steps per point.  SPATIAL_TAG_ERR_UNDISTORT where a point does not
-   converge to 1e-09 px or lies beyond where the model is one-to-one (x^2 + y^2 <= 0.574955457232).
+   converge to 1e-09 px or lies beyond where the model is one-to-one (x^2 + y^2 <= 0.574955457233).
    y may alias y_raw. */
 int spatial_tag_undistort_points(const double *y_raw, double *y)
 {
@@ -2155,7 +2155,7 @@ int spatial_tag_undistort_points(const double *y_raw, double *y)
         return SPATIAL_TAG_ERR_NONFINITE;
     }
     for (i = 0; i < 4; ++i) {
-        if (!spatial_tag_undistort_rational(y_raw + 2 * i, camera, k, 0.574955457232, 20, 1e-15,
+        if (!spatial_tag_undistort_rational(y_raw + 2 * i, camera, k, 0.574955457233, 20, 1e-15,
                 1e-09, y + 2 * i)) {
             spatial_tag_fill_nan(y, 8);
             return SPATIAL_TAG_ERR_UNDISTORT;

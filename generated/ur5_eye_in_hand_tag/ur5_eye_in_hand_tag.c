@@ -2976,7 +2976,7 @@ int ur5_eye_in_hand_tag_speed_limit(const double *q, const double *qdot, double 
 
 /* The ideal image (10) of raw pixels y_raw = (u_1, v_1, ...): OpenCV's plumb_bob model inverted by
    Newton's method, at most 20 steps per point.  UR5_EYE_IN_HAND_TAG_ERR_UNDISTORT where a point does not
-   converge to 1e-09 px or lies beyond where the model is one-to-one (x^2 + y^2 <= 0.574955457232).
+   converge to 1e-09 px or lies beyond where the model is one-to-one (x^2 + y^2 <= 0.574955457233).
    y may alias y_raw. */
 int ur5_eye_in_hand_tag_undistort_points(const double *y_raw, double *y)
 {
@@ -2988,7 +2988,7 @@ int ur5_eye_in_hand_tag_undistort_points(const double *y_raw, double *y)
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
     for (i = 0; i < 4; ++i) {
-        if (!ur5_eye_in_hand_tag_undistort_rational(y_raw + 2 * i, camera, k, 0.574955457232, 20, 1e-15,
+        if (!ur5_eye_in_hand_tag_undistort_rational(y_raw + 2 * i, camera, k, 0.574955457233, 20, 1e-15,
                 1e-09, y + 2 * i)) {
             ur5_eye_in_hand_tag_fill_nan(y, 8);
             return UR5_EYE_IN_HAND_TAG_ERR_UNDISTORT;

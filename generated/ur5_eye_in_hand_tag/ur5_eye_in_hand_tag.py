@@ -5355,13 +5355,13 @@ def undistort_points(y_raw):
     """The ideal image (10) of raw pixels y_raw = (u_1, v_1, ...): OpenCV's plumb_bob model
     inverted by Newton's method, at most 20 steps per point.  NaN (ERR_UNDISTORT in C)
     where a point does not converge to 1e-09 px or lies beyond where the model is
-    one-to-one (x^2 + y^2 <= 0.574955457232)."""
+    one-to-one (x^2 + y^2 <= 0.574955457233)."""
     y_raw = _floats(y_raw, NY, "y_raw")
     if y_raw is None:
         return _nan((NY,))
     out = []
     for i in range(NY // 2):
-        point = _undistort_rational(y_raw[2 * i], y_raw[2 * i + 1], _LENS_CAMERA, _LENS_COEFFICIENTS, 0.574955457232,
+        point = _undistort_rational(y_raw[2 * i], y_raw[2 * i + 1], _LENS_CAMERA, _LENS_COEFFICIENTS, 0.574955457233,
                                      20, 1e-15, 1e-09)
         if point is None:
             return _nan((NY,))

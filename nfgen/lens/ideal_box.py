@@ -25,6 +25,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from nfgen import exact
 from nfgen.lens.models import distort, radial_slope, rational8
 from nfgen.runtime import python_routine
 from nfgen.runtime.settings import LENS
@@ -108,11 +109,11 @@ def ideal_image_box(A, model: str, k, sensor_box) -> IdealBox:
 
 
 def _reach(model, camera, u, v):
-    """How far ideal pixels are from the axis, as the bound measures it (r^2, or theta)."""
+    """How far ideal pixels are from the axis: r^2 of the normalised point (+ - * / only, so the
+    same bits on every machine; the equidistant bound takes its angle from the largest, exactly)."""
     fx, fy, cx, cy = camera
     x, y = (np.asarray(u) - cx) / fx, (np.asarray(v) - cy) / fy
-    s = x * x + y * y
-    return np.arctan(np.sqrt(s)) if model == "equidistant" else s
+    return x * x + y * y
 
 
 def _refine(model, k, camera, axis, fixed, t, i, best, loose) -> float:
@@ -150,11 +151,22 @@ def _inward(x: float, up: bool) -> float:
     return float(Fraction(n, 1_000_000))
 
 
+def _up(x: float) -> float:
+    """x rounded up to 1e-12 (exactly): the printed bound does not carry the last bits of the
+    search's arithmetic (an equidistant lens's tan comes from numpy, whose vector units may differ
+    from machine to machine in the last place)."""
+    return float(Fraction(math.ceil(Fraction(x) * 10 ** 12), 10 ** 12))
+
+
 def _checked_bound(model: str, k, farthest: float) -> float:
-    """The reach REACH beyond the farthest point used, with the radial map checked increasing
+    """The reach REACH beyond the farthest point used (``farthest`` its r^2), with the radial map checked increasing
     (d r_d / d r > 0) on 20,000 radii up to it; LensError where it folds."""
-    bound = farthest * REACH ** 2 if model != "equidistant" else min(farthest * REACH, math.pi / 2 * (1 - 1e-9))
-    radius = math.sqrt(bound) if model != "equidistant" else math.tan(bound)
+    if model == "equidistant":       # theta = atan(r), correctly rounded (`exact.atan`), then the reach
+        bound = _up(min(exact.atan(math.sqrt(farthest)) * REACH, math.pi / 2 * (1 - 1e-9)))
+        radius = math.tan(bound)
+    else:
+        bound = _up(farthest * REACH ** 2)
+        radius = math.sqrt(bound)
     r = np.linspace(0.0, radius, 20_001)
     slope = radial_slope(model, k, r)
     if not np.all(slope > 0):
