@@ -9,7 +9,8 @@ import pytest
 from support import ROOT, SPECS, doubles_around, CModule, compile_shared, load_python, manifest_of, sample_domain
 
 NAMES = [p.stem for p in SPECS]
-SCALE = {"planar": 0.4, "buehler": 0.4, "spatial": 0.3, "puma560": 0.3, "ur5_eye_to_hand": 0.3, "ur5_eye_in_hand": 0.3}
+SCALE = {"planar": 0.4, "buehler": 0.4, "spatial": 0.3, "puma560": 0.3, "ur5_eye_to_hand": 0.3, "ur5_eye_in_hand": 0.3,
+         "spatial_tag": 0.3}
 
 
 @pytest.fixture(scope="module", params=NAMES)

@@ -8,7 +8,7 @@ import ctypes
 import numpy as np
 import pytest
 
-from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain
+from support import ROOT, SPECS, CModule, compile_shared, load_python, manifest_of, raw_image, sample_domain
 
 NAMES = [p.stem for p in SPECS]
 P = ctypes.POINTER(ctypes.c_double)
@@ -25,7 +25,9 @@ def spec(request, build_dir):
 def _inputs(py, f, q, rng):
     values = {"q": q, "qdot": rng.normal(size=q.size) * 0.1}
     if hasattr(py, "camera_map"):
-        values["y"] = py.camera_map(q)
+        # what the functions of the image take: a distorted camera's raw pixels
+        values["y"] = values["y_raw"] = raw_image(py, py.camera_map(q)) if hasattr(py, "undistort_points") \
+            else py.camera_map(q)
         values["z"] = py.model_map(q)
     if hasattr(py, "model_to_pose"):
         values["H"] = py.model_to_pose(py.model_map(q))
@@ -71,6 +73,8 @@ def test_the_image_composites_refuse_a_q_outside_d_alike_in_c_and_python(spec, r
     c = CModule(compile_shared(ROOT / "generated" / name / f"{name}.c", build_dir), manifest)
     for q in sample_domain(py, 10, rng, 0.2):
         y, qdot = py.camera_map(q), rng.normal(size=q.size) * 0.1
+        if hasattr(py, "undistort_points"):
+            y = raw_image(py, y)
         rc, u = c.call("control_from_image", y, q, qdot)
         assert rc == 0
         np.testing.assert_allclose(py.control_from_image(y, q, qdot), u, rtol=1e-8, atol=1e-10)

@@ -53,6 +53,7 @@ def test_output_is_identical_under_two_hash_seeds_and_key_orders(tmp_path, name)
 
     reordered.write_text(yaml.safe_dump(reverse(data), sort_keys=False))
     shutil.copytree(ROOT / "specs" / "robots", tmp_path / "robots")       # the URDFs a spec names
+    shutil.copytree(ROOT / "specs" / "cameras", tmp_path / "cameras")     # and its calibration files
     # the committed files (checked byte for byte under hash seed 0 by the test above) against a
     # generation under another hash seed from the spec with every mapping's keys reversed
     out = tmp_path / "out-4242"

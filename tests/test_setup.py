@@ -18,7 +18,14 @@ def test_the_setup_says_what_the_spec_says(path):
     spec = yaml.safe_load(path.read_text())
     setup = json.loads((ROOT / "generated" / path.stem / f"{path.stem}.json").read_text())["setup"]
     cam = spec.get("camera")
-    if cam and cam["kind"] == "pinhole":
+    if cam and cam["kind"] == "pinhole" and "calibration" in cam:   # read by OpenCV itself
+        cv2 = pytest.importorskip("cv2")
+        fs = cv2.FileStorage(str(path.parent / cam["calibration"]), cv2.FILE_STORAGE_READ)
+        assert setup["camera_matrix"] == fs.getNode("camera_matrix").mat().tolist()
+        assert setup["distortion"]["coefficients"] == fs.getNode("distortion_coefficients").mat().ravel().tolist()
+        assert setup["sensor"] == [int(fs.getNode("image_width").real()), int(fs.getNode("image_height").real())]
+        fs.release()
+    elif cam and cam["kind"] == "pinhole":
         i = cam["intrinsics"]
         assert setup["camera_matrix"] == [[i["fx"], i.get("skew", 0.0), i["cx"]], [0.0, i["fy"], i["cy"]],
                                           [0.0, 0.0, 1.0]]
@@ -30,11 +37,14 @@ def test_the_setup_says_what_the_spec_says(path):
     features = spec.get("features", {})
     expected = {"coplanar_points": lambda f: [[x, y, 0.0] for x, y in f["points"]],
                 "pointer": lambda f: [list(map(float, f["position"]))],
-                "collinear_points": lambda f: [[float(v), 0.0, 0.0] for v in f["l"]]}
+                "collinear_points": lambda f: [[float(v), 0.0, 0.0] for v in f["l"]],
+                # a tag: OpenCV's marker corners (x right, y up) seen from -z, (x, -y)
+                "tag": lambda f: [[x * f["size"] / 2, -y * f["size"] / 2, 0.0] for x, y in ((-1, 1), (1, 1), (1, -1), (-1, -1))]}
     if features.get("frame") == "world":          # eye-in-hand: the target's points in the world
         from scipy.spatial.transform import Rotation
         R = Rotation.from_euler("xyz", features["pose"]["rpy"]).as_matrix()
-        world = [list(R @ [x, y, 0.0] + np.array(features["pose"]["xyz"])) for x, y in features["points"]]
+        points = features["points"] if "points" in features else [p[:2] for p in expected["tag"](features)]
+        world = [list(R @ [x, y, 0.0] + np.array(features["pose"]["xyz"])) for x, y in points]
         assert setup["features"]["frame"] == "world"
         np.testing.assert_allclose(setup["features"]["points"], world, atol=1e-15)
         assert setup["camera_mount"]["link"] == spec["camera"]["mounted_on"]

@@ -2992,6 +2992,10 @@ int puma560_tag_undistort_points(const double *y_raw, double *y)
             return PUMA560_TAG_ERR_UNDISTORT;
         }
     }
+    if (!puma560_tag_finite(y, 8)) {     /* decided on the bits: no -ffast-math folds it away */
+        puma560_tag_fill_nan(y, 8);
+        return PUMA560_TAG_ERR_UNDISTORT;
+    }
     return PUMA560_TAG_OK;
 }
 

@@ -2161,6 +2161,10 @@ int spatial_tag_undistort_points(const double *y_raw, double *y)
             return SPATIAL_TAG_ERR_UNDISTORT;
         }
     }
+    if (!spatial_tag_finite(y, 8)) {     /* decided on the bits: no -ffast-math folds it away */
+        spatial_tag_fill_nan(y, 8);
+        return SPATIAL_TAG_ERR_UNDISTORT;
+    }
     return SPATIAL_TAG_OK;
 }
 

@@ -2994,6 +2994,10 @@ int ur5_eye_in_hand_tag_undistort_points(const double *y_raw, double *y)
             return UR5_EYE_IN_HAND_TAG_ERR_UNDISTORT;
         }
     }
+    if (!ur5_eye_in_hand_tag_finite(y, 8)) {     /* decided on the bits: no -ffast-math folds it away */
+        ur5_eye_in_hand_tag_fill_nan(y, 8);
+        return UR5_EYE_IN_HAND_TAG_ERR_UNDISTORT;
+    }
     return UR5_EYE_IN_HAND_TAG_OK;
 }
 
