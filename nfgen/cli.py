@@ -197,6 +197,18 @@ def _explained(spec) -> str:
     return "\n".join("  " + line for line in text.rstrip().splitlines())
 
 
+def _lens_line(spec) -> str | None:
+    """A distorted camera's field of view, in one line: the ideal image box and the raw rectangle
+    it distorts into (issue 34)."""
+    setup = spec.setup or {}
+    if "ideal_image_box" not in setup:
+        return None
+    box = ", ".join(f"{v:.3f}" for v in setup["ideal_image_box"])
+    raw = ", ".join(f"{v:g}" for v in setup["raw_field_of_view"])
+    return (f"  {setup['distortion']['model']} lens: the ideal image box [{box}] distorts inside the raw pixels "
+            f"[{raw}] of the {setup['sensor'][0]} x {setup['sensor'][1]} sensor")
+
+
 def _report(done: int, total: int, path, outcome) -> None:
     what = "refused" if outcome[0] == "error" else f"{outcome[4]:.1f} s"
     print(f"[{done}/{total}] {path}: {what}", file=sys.stderr, flush=True)
@@ -315,6 +327,9 @@ def _run(args) -> int:
                     for w in problem.warnings:
                         print(w.format("warning"), file=sys.stderr)
                     print(f"{path}: ok")
+                    lens = _lens_line(problem.spec)
+                    if lens:
+                        print(lens)
                     if args.explain:
                         print(_explained(problem.spec))
             if errors:

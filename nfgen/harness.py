@@ -110,6 +110,22 @@ def near_and_far(module, n: int, rng: np.random.Generator) -> np.ndarray:
                       goal + rng.normal(size=(n - n // 2, goal.size)) * scale * 4.0])
 
 
+def raw_image(py, y) -> np.ndarray:
+    """What a distorted camera measures for the ideal image y of a generated module: y through
+    the lens of the module's own constants (an input maker for tests and benchmarks, not a
+    reference: tests/test_lens.py holds the lens to OpenCV's); y itself for an ideal pinhole."""
+    y = np.asarray(y, dtype=float)
+    if not hasattr(py, "undistort_points"):
+        return y
+    from nfgen.lens.ideal_box import distort_pixels
+
+    k = py._LENS_COEFFICIENTS
+    u, v = distort_pixels("equidistant" if len(k) == 4 else "rational_polynomial", k, py._LENS_CAMERA, y[0::2], y[1::2])
+    out = np.empty(len(y))
+    out[0::2], out[1::2] = u, v
+    return out
+
+
 def through_inverse_camera_map(function: dict) -> bool:
     """Whether a manifest function goes through the iterative c^-1 (it is pose_from_image or
     calls it): its results agree between implementations only to where Levenberg-Marquardt stops."""

@@ -12,7 +12,7 @@ import pytest
 from pathlib import Path
 
 from nfgen.harness import (  # noqa: F401  (re-exported to the tests)
-    C_FLAGS, CModule, compile_shared, have, load_python, manifest_of, sample_domain)
+    C_FLAGS, CModule, compile_shared, have, load_python, manifest_of, raw_image, sample_domain)
 from nfgen.simulate.truth import (  # noqa: F401  (the independent kinematics, re-exported)
     DH, camera_from_world, chain_world_pose, elementary as _elementary, rotation, spec_value, transform_entries)
 
@@ -72,26 +72,12 @@ def valid_input(py, name, q, rng):
     if name == "qdot":
         return rng.normal(size=q.size)
     if name in ("y", "y_raw"):
-        return raw_image(py, py.camera_map(q)) if hasattr(py, "undistort_points") else py.camera_map(q)
+        return raw_image(py, py.camera_map(q))
     if name == "z":
         return py.model_map(q)
     if name == "H":
         return py.model_to_pose(py.model_map(q)).ravel()
     raise AssertionError(name)
-
-
-def raw_image(py, y):
-    """The raw pixels of a distorted camera's ideal image y, through the lens of the generated
-    module's own constants (an input maker, not a reference: tests/test_lens.py checks the lens
-    against OpenCV)."""
-    from nfgen.lens.ideal_box import distort_pixels
-
-    k = py._LENS_COEFFICIENTS
-    u, v = distort_pixels("equidistant" if len(k) == 4 else "rational_polynomial", k, py._LENS_CAMERA,
-                          np.asarray(y)[0::2], np.asarray(y)[1::2])
-    out = np.empty(len(y))
-    out[0::2], out[1::2] = u, v
-    return out
 
 
 def project_points(spec: dict, q) -> np.ndarray:

@@ -102,3 +102,11 @@ def test_an_edited_calibration_is_another_spec(tmp_path):
     a = load_spec(spec_with(tmp_path, "cam.yaml", text)).sha256
     b = load_spec(spec_with(tmp_path, "cam.yaml", text.replace("2.1e-01", "2.2e-01"))).sha256
     assert a != b
+
+
+def test_validate_reports_the_ideal_image_box(capsys):
+    from nfgen.cli import main
+
+    assert main(["validate", str(ROOT / "specs" / "spatial_tag.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "plumb_bob lens: the ideal image box [-36.278, -15.547, 677.173, 492.747]" in out and "640 x 480" in out

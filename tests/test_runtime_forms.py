@@ -50,6 +50,12 @@ int rt_search(const double *q, double *q_next, int n, int halvings, double phi_m
 {
     return rt_line_search(q, q_next, n, halvings, phi_measured, recovering, predicted, context);
 }
+int rt_undistort(int equidistant, const double *raw, const double *camera, const double *k, double bound,
+                 double *ideal)
+{
+    return equidistant ? rt_undistort_equidistant(raw, camera, k, bound, 20, 1e-15, 1e-9, ideal)
+                       : rt_undistort_rational(raw, camera, k, bound, 20, 1e-15, 1e-9, ideal);
+}
 """
     source.write_text("#include <math.h>\n#include <stddef.h>\n#include <stdint.h>\n\n"
                       + paste(sorted(routines()), "rt", CODES) + wrappers)
@@ -227,3 +233,35 @@ def test_line_search_against_the_rule(c_runtime, rng, recovering):
         want_rc, want = line_search_reference(q, q_next, 30, phi_measured, recovering, bowl)
         assert rc == want_rc
         np.testing.assert_allclose(out, want, rtol=0, atol=1e-13 * (1 + np.abs(want).max()))
+
+
+@pytest.mark.parametrize("model, camera, k", [
+    ("rational_polynomial", (600.0, 602.0, 322.5, 238.0), (2.1, -0.5, 4e-4, -2e-4, 0.02, 2.4, 0.1, 0.05)),
+    ("equidistant", (280.0, 281.0, 320.0, 240.0), (-0.013, 0.0025, -0.004, 0.0008)),
+])
+def test_undistortion_three_forms_and_opencv(c_runtime, rng, model, camera, k):
+    """The three forms of undistort_rational / undistort_equidistant on random raw pixels of a
+    640 x 480 sensor agree with each other to 1e-12 px and with OpenCV (100 iterations, 1e-12)
+    to 1e-9 px."""
+    cv2 = pytest.importorskip("cv2")
+    name = "undistort_equidistant" if model == "equidistant" else "undistort_rational"
+    scalar, batch = forms("python")[f"_{name}"], forms("python_batch")[f"_{name}"]
+    bound = 1.5 if model == "equidistant" else 100.0
+    fx, fy, cx, cy = camera
+    A = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1.0]])
+    pts = rng.uniform([0, 0], [639, 479], size=(200, 2))
+    crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-12)
+    if model == "equidistant":
+        ref = cv2.fisheye.undistortPoints(pts.reshape(-1, 1, 2), A, np.array(k), R=np.eye(3), P=A, criteria=crit)
+    else:
+        ref = cv2.undistortPoints(pts.reshape(-1, 1, 2), A, np.array(k), R=None, P=A, criteria=crit)
+    ref = ref.reshape(-1, 2)
+    u, v, ok = batch(pts[:, 0], pts[:, 1], camera, k, bound, 20, 1e-15, 1e-9)
+    assert ok.all() and np.abs(np.stack([u, v], 1) - ref).max() < 1e-9
+    out = np.zeros(2)
+    for p, want, bu, bv in zip(pts, ref, u, v):
+        one = scalar(float(p[0]), float(p[1]), camera, k, bound, 20, 1e-15, 1e-9)
+        assert one is not None and abs(one[0] - bu) < 1e-12 and abs(one[1] - bv) < 1e-12
+        assert c_runtime.rt_undistort(int(model == "equidistant"), ptr(p), ptr(camera), ptr(k),
+                                      ctypes.c_double(bound), out.ctypes.data_as(P)) == 1
+        assert abs(out[0] - bu) < 1e-12 and abs(out[1] - bv) < 1e-12

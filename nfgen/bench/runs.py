@@ -13,7 +13,7 @@ import numpy as np
 
 from nfgen import processes
 from nfgen.bench.c_program import CASADI, c_program, parse_c_output
-from nfgen.harness import load_python, sample_domain
+from nfgen.harness import load_python, raw_image, sample_domain
 from nfgen.pipeline import build_problem, generate_problem
 from nfgen.spec import load_spec
 
@@ -83,20 +83,8 @@ def _images(py, n: int, rng) -> np.ndarray:
         z = np.concatenate([rng.uniform(-0.95, 0.95, 5), [rng.uniform(-np.pi, np.pi)]])
         H = py.model_to_pose(z)
         if np.all(np.isfinite(H)):
-            out.append(_raw(py, py.pose_to_image(H)) + rng.normal(size=py.NY) * NOISE)
+            out.append(raw_image(py, py.pose_to_image(H)) + rng.normal(size=py.NY) * NOISE)
     return np.array(out)
-
-
-def _raw(py, y):
-    if not hasattr(py, "undistort_points"):
-        return y
-    from nfgen.lens.ideal_box import distort_pixels
-
-    k = py._LENS_COEFFICIENTS
-    u, v = distort_pixels("equidistant" if len(k) == 4 else "rational_polynomial", k, py._LENS_CAMERA, y[0::2], y[1::2])
-    out = np.empty(len(y))
-    out[0::2], out[1::2] = u, v
-    return out
 
 
 def _hand_gradient(problem) -> str | None:

@@ -88,10 +88,18 @@ class _ImageLaw:
         return self.p.truth.jacobian(q)
 
     def velocity(self, q, y=None):
-        """The law on the ideal image (10): a distorted camera's pixels undistorted first (the
-        peers' best form; the truth model's own ideal image)."""
+        """The law on the ideal image (10): what it measures, a distorted camera's raw pixels
+        undistorted first (its best form; `truth_camera.undistort`), or without a measurement the
+        truth model's ideal image."""
         q = np.atleast_2d(q)
-        y = self.p.truth.ideal_image(q) if y is None or self.p.truth.lens is not None else np.atleast_2d(y)
+        t = self.p.truth
+        if y is None:
+            y = t.ideal_image(q)
+        elif t.lens is not None:
+            from nfgen.simulate.truth_camera import undistort
+            y = undistort(t.lens, t.A, np.atleast_2d(y).reshape(len(q), -1, 2)).reshape(len(q), -1)
+        else:
+            y = np.atleast_2d(y)
         return -self.gain * _pinv_apply(self.jacobian(q, y), self.direction(y))
 
     def position(self, y, q):

@@ -100,3 +100,30 @@ def tag_points(features: dict) -> np.ndarray:
     h = float(features["size"]) / 2
     opencv = np.array([[-h, h], [h, h], [h, -h], [-h, -h]])
     return opencv * np.array([1.0, -1.0])
+
+
+def undistort(lens, A: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """The ideal pixels of raw pixels uv (..., 2): OpenCV's own undistortPoints (100 iterations,
+    1e-12) where it is installed, else OpenCV's fixed-point iteration written out here (as many
+    iterations) -- for the image laws, which undistort what they measure (their best form)."""
+    pts = np.asarray(uv, dtype=float).reshape(-1, 2)
+    model, k = lens
+    try:
+        import cv2
+    except ImportError:
+        cv2 = None
+    if cv2 is not None:
+        crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-12)
+        if model == "equidistant":
+            out = cv2.fisheye.undistortPoints(pts.reshape(-1, 1, 2), A, np.array(k), R=np.eye(3), P=A, criteria=crit)
+        else:
+            out = cv2.undistortPoints(pts.reshape(-1, 1, 2), A, np.array(k), R=None, P=A, criteria=crit)
+        return out.reshape(np.shape(uv))
+    xd, yd = (pts[:, 0] - A[0, 2]) / A[0, 0], (pts[:, 1] - A[1, 2]) / A[1, 1]
+    x, y = xd.copy(), yd.copy()
+    for _ in range(100):          # x = x_d / radial(x) minus the tangential part, as OpenCV iterates
+        ideal = np.stack([A[0, 0] * x + A[0, 2], A[1, 1] * y + A[1, 2]], -1)
+        raw = distort(lens, A, ideal)
+        x = x - ((raw[:, 0] - A[0, 2]) / A[0, 0] - xd)
+        y = y - ((raw[:, 1] - A[1, 2]) / A[1, 1] - yd)
+    return np.stack([A[0, 0] * x + A[0, 2], A[1, 1] * y + A[1, 2]], -1).reshape(np.shape(uv))

@@ -15,18 +15,16 @@ exactly, so the generated code is the same on every machine.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import mpmath
 
 from nfgen import exact
 from nfgen.errors import SpecError
+from nfgen.spec.calibration.common import open_yaml_file, opencv_matrix
 from nfgen.spec.reader import Invalid, Reader
-from nfgen.spec.source import Located, load_text, read_file
+from nfgen.spec.source import Located
 
 #: How far from a rotation a given matrix may be (calibration output is orthonormal to ~1e-15).
 ROTATION_TOLERANCE = 1e-9
-MAX_FILE_BYTES = 100_000
 
 
 def read_camera_pose(r: Reader, node: Located, path: str = "camera.pose") -> tuple:
@@ -90,45 +88,19 @@ def _pose(r: Reader, node: Located, path: str, R, t) -> tuple:
 
 
 def _from_file(r: Reader, m: dict, path: str) -> tuple:
-    name = r.string(m["file"], f"{path}.file", max_length=400)
-    file = Path(r.file).parent / name
-    if not file.exists():
-        r.fail(m["file"].mark, f"{path}.file", f"no such hand-eye file {file}",
-               "give its path relative to the spec's directory")
-    data = read_file(file, MAX_FILE_BYTES, "the hand-eye file", "give the 4x4 pose or R and t only")
-    text = data.decode("utf-8", "replace")
-    lines = text.splitlines()
-    if lines and lines[0].startswith("%YAML"):    # cv::FileStorage writes `%YAML:1.0` (4.x) or `%YAML 1.2`
-        lines = lines[1:]
-    text = "\n".join(lines).replace("!!opencv-matrix", "")  # its matrices: {rows, cols, dt, data}
-    inner = Reader(str(file))
+    tree, inner, _, _ = open_yaml_file(r, m["file"], f"{path}.file", "hand-eye file")
     try:
-        tree = load_text(text, str(file))
-        keys = {k: v for k, v in tree.value.items()} if isinstance(tree.value, dict) else {}
+        keys = tree.value
         names = {"R": "R", "t": "t"}
         for k in ("R", "t"):
             if k in m:
                 names[k] = r.string(m[k], f"{path}.{k}")
         if names["R"] in keys and names["t"] in keys:
-            R = _opencv_matrix(inner, keys[names["R"]], names["R"], 3, 3)
-            t = _opencv_matrix(inner, keys[names["t"]], names["t"], 3, 1)
-            return _pose(inner, keys[names["R"]], names["R"], R, [row[0] for row in t])
+            R = opencv_matrix(inner, keys[names["R"]], names["R"], [(3, 3)])
+            t = opencv_matrix(inner, keys[names["t"]], names["t"], [(3, 1)])
+            return _pose(inner, keys[names["R"]], names["R"], R, [v for row in t for v in row])
         return read_camera_pose(inner, tree, "(hand-eye file)")
     except Invalid:
         raise SpecError(r.diagnostics + inner.diagnostics) from None
 
 
-def _opencv_matrix(r: Reader, node: Located, path: str, rows: int, cols: int) -> list:
-    """An OpenCV matrix {rows, cols, dt, data} (or a plain list of rows) of the given shape."""
-    if isinstance(node.value, list):
-        values = [r.numbers(row, f"{path}[{i}]", length=cols) for i, row in enumerate(node.value)]
-        if len(values) != rows:
-            r.fail(node.mark, path, f"expected {rows} rows, got {len(values)}", f"give a {rows}x{cols} matrix")
-        return values
-    m = r.mapping(node, path, ["rows", "cols", "data"], ["dt"])
-    shape = (r.number(m["rows"], f"{path}.rows"), r.number(m["cols"], f"{path}.cols"))
-    if shape != (rows, cols):
-        r.fail(node.mark, path, f"expected a {rows}x{cols} matrix, got {int(shape[0])}x{int(shape[1])}",
-               f"save the {'rotation R' if cols == 3 else 'translation t'} as a {rows}x{cols} matrix")
-    data = r.numbers(m["data"], f"{path}.data", length=rows * cols)
-    return [data[i * cols:(i + 1) * cols] for i in range(rows)]
