@@ -152,7 +152,8 @@ def image_chart(geometry: Geometry, model: ModelSpace) -> Chart:
 
 def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
     """The contract's functions (Section 4) lowered (`lowered`), with the composites built on them."""
-    defs, composites, plant = definitions(spec, geometry, model)
+    lens = lens_record(spec, geometry.ny)
+    defs, composites, plant = definitions(spec, geometry, model, lens)
     clear_layer_cache()          # the kernels share their layers' lowering (lowering.lowered_layers)
     try:
         kernels, families = lowered(defs)
@@ -164,10 +165,10 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
                       chain=geometry.is_chain, plant=plant, families=families, model_space=model.kind,
                       inverse_camera_map=c_inverse, paper=paper, q_goal=tuple(float(v) for v in spec.goal_q),
                       z_goal=tuple(float(v) for v in model.z_goal), kp=float(spec.controller.Kp),
-                      lens=lens_record(spec, geometry.ny))
+                      lens=lens)
 
 
-def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):
+def definitions(spec: Spec, geometry: Geometry, model: ModelSpace, lens: LensRecord | None = None):
     """(the kernels' `FunctionDef`s, the composites, the manifest's dynamics block or None): the
     contract's functions once for every model space, from its `Chart`; a model space whose g holds
     c^-1 adds its functions of the pose and of the image (`pose_chart`)."""
@@ -216,7 +217,6 @@ def definitions(spec: Spec, geometry: Geometry, model: ModelSpace):
         extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd)
         defs += extra
         composites += plant_composites
-    lens = lens_record(spec, ny)
     if lens is not None:              # before the functions of the image, which call it first
         composites += lens_composites(lens, ny)
     if model.pose_chart is not None:

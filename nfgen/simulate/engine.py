@@ -104,6 +104,7 @@ class Monitor:
                 tr.trace = {"t": [], "y": [], "error": [], "fov": [], "q": [], "qdot": []}
         self.last_q = q0.copy()
         self.last_y = y0
+        self.detector = None          # trial -> `rendering.DetectorLog` with a detector in the loop
         self.observe(np.arange(len(q0)), q0, np.zeros(len(q0)), speed=np.full(len(q0), np.inf), qdot=qdot0)
 
     def observe(self, rows, q, t, speed, qdot=None) -> np.ndarray:
@@ -185,7 +186,7 @@ class Monitor:
                    "initial_pixel_error": tr.e0, "final_pixel_error": tr.final_error,
                    "min_fov_margin": tr.min_fov, "min_collar_margin": tr.min_collar,
                    "max_retreat": tr.max_retreat}
-            if getattr(self, "detector", None) is not None:
+            if self.detector is not None:
                 rec["detector"] = self.detector[i].record()
             out.append(json_ready(rec))
         return out
@@ -249,7 +250,7 @@ def position(problem, law, q0: np.ndarray, limits: Limits, noise: float, seeds, 
     mon = Monitor(problem, q0, limits)
     if camera is not None:
         from nfgen.simulate.rendering import DetectorLog
-        mon.detector = {i: DetectorLog() for i in range(len(q0))}
+        mon.detector = {i: DetectorLog(keep_frames=i < limits.keep_traces) for i in range(len(q0))}
     q = q0.copy()
     rngs = [np.random.default_rng(s) for s in seeds]
     active = np.array([tr.outcome is None for tr in mon.tracks])

@@ -124,17 +124,18 @@ def annotate(image: np.ndarray, detected, truth_corners) -> np.ndarray:
 
 class DetectorLog:
     """One trial's detections: frames rendered, frames without the marker, and the detected
-    corners' distance from the truth model's raw image (px); the first, the fifth and the last
-    frame are kept for the plots."""
+    corners' distance from the truth model's raw image (px); with ``keep_frames`` (a trial whose
+    trace is kept) the first, the fifth and the last frame, for the plots."""
 
-    def __init__(self):
+    def __init__(self, keep_frames: bool = False):
         self.frames, self.failures, self.errors, self.kept = 0, 0, [], {}
+        self.keep_frames = keep_frames     # the trials whose traces the plots show, only
 
     def add(self, found: Detection, truth_y: np.ndarray, step: int) -> bool:
         self.frames += 1
-        # the first frame, the fifth and the latest
-        self.kept = {**{k: v for k, v in self.kept.items() if k in (1, 5)},
-                     step: (found.image, found.corners, truth_y.copy())}
+        if self.keep_frames:               # the first frame, the fifth and the latest
+            self.kept = {**{k: v for k, v in self.kept.items() if k in (1, 5)},
+                         step: (found.image, found.corners, truth_y.copy())}
         if found.corners is None:
             self.failures += 1
             return False

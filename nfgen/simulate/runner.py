@@ -100,7 +100,7 @@ def run_chunk(spec_data: dict, files: dict, o: Options, law_name: str, q0, qdot0
         mon = engine.second_order(problem, law, q0, np.array(qdot0, dtype=float), lim, progress)
     recs = mon.records()
     traces = [tr.trace for tr in mon.tracks if tr.trace is not None]
-    if getattr(mon, "detector", None) is not None:
+    if mon.detector is not None:
         for i, tr in enumerate(traces):
             tr["frames"] = mon.detector[i].kept
     return {"records": recs, "traces": traces}

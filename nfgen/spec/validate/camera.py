@@ -60,9 +60,7 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
                    "give `fov: {y_min: [0, 0], y_max: [639, 479]}` or the sensor's size")
         y_min, y_max, lens_record = ideal_box(r, m.get("calibration", node), A, lens, box) if lens is not None \
             else ((box[0], box[1]), (box[2], box[3]), None)
-        ax = sorted(exact.atan((u - A[0][2]) / A[0][0]) for u in (y_min[0], y_max[0]))
-        ay = sorted(exact.atan((v - A[1][2]) / A[1][1]) for v in (y_min[1], y_max[1]))
-        return Pinhole(A=A, extrinsics=extrinsics, alpha=(ax[0], ax[1], ay[0], ay[1]), y_min=tuple(map(float, y_min)),
+        return Pinhole(A=A, extrinsics=extrinsics, alpha=_angles(A, y_min, y_max), y_min=tuple(map(float, y_min)),
                        y_max=tuple(map(float, y_max)), mount=mount, mounted_on=mounted_on, sensor=sensor,
                        lens=lens_record, calibration=calibration)
     fov = r.mapping(m["fov"], "camera.fov", [], ["alpha", "y_min", "y_max"])
@@ -91,9 +89,7 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
         if not (y_min[0] < y_max[0] and y_min[1] < y_max[1]):
             r.fail(fov["y_max"].mark, "camera.fov.y_max", "expected y_max > y_min in both coordinates",
                    "y_min is the lower-left corner of the image, y_max the upper-right")
-        ax = sorted(exact.atan((u - cx) / fx) for u in (y_min[0], y_max[0]))
-        ay = sorted(exact.atan((v - cy) / fy) for v in (y_min[1], y_max[1]))
-        alpha = [ax[0], ax[1], ay[0], ay[1]]
+        alpha = list(_angles(A, y_min, y_max))
     for i, axis in enumerate("xy"):
         if not alpha[2 * i + 1] - alpha[2 * i] >= MIN_FOV:
             r.fail(m["fov"].mark, "camera.fov", f"the field of view spans {alpha[2 * i + 1] - alpha[2 * i]:.3g} rad "
@@ -102,6 +98,13 @@ def read_camera(r: Reader, node: Located, want: str, params: dict[str, float]):
     return Pinhole(A=A, extrinsics=extrinsics, alpha=tuple(float(a) for a in alpha),
                    y_min=tuple(map(float, y_min)), y_max=tuple(map(float, y_max)), mount=mount, mounted_on=mounted_on,
                    sensor=sensor, calibration=calibration)
+
+
+def _angles(A, y_min, y_max) -> tuple[float, float, float, float]:
+    """The FOV angles (alpha_11, alpha_12, alpha_21, alpha_22) of an image box, each rounded once."""
+    ax = sorted(exact.atan((u - A[0][2]) / A[0][0]) for u in (y_min[0], y_max[0]))
+    ay = sorted(exact.atan((v - A[1][2]) / A[1][1]) for v in (y_min[1], y_max[1]))
+    return ax[0], ax[1], ay[0], ay[1]
 
 
 def _intrinsics(r: Reader, node: Located):
