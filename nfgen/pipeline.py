@@ -59,7 +59,30 @@ def build_problem(spec: Spec) -> Problem:
         geometry = build_geometry(spec)
         model = build_model_space(spec, geometry)
         check_goal(spec, geometry, model)
+        if spec.controller.damping_ratio is not None:
+            spec = tuned_gains(spec, geometry, model)
         return Problem(spec, geometry, model, goal_warnings(spec, model))
+
+
+def tuned_gains(spec: Spec, geometry: Geometry, model: ModelSpace) -> Spec:
+    """The spec with `Kd: critical` computed at the goal (`dynamics.critical_damping`)."""
+    from dataclasses import replace
+
+    from nfgen.dynamics import build_plant
+    from nfgen.dynamics.critical_damping import CriticalDampingError, critical_damping, goal_mass_matrix
+
+    if not model.goal_hessian:
+        spec.refuse("controller.Kd", f"`Kd: critical` needs Hess phi(q*), which nfgen computes for a box-torus model "
+                    f"space, not for the {model.kind}", "give K_d as numbers")
+    plant = build_plant(spec, geometry)
+    ctl = spec.controller
+    try:
+        Kd = critical_damping(goal_mass_matrix(plant, geometry, spec.goal_q), model.goal_hessian, ctl.Kp,
+                              ctl.damping_ratio, plant.viscous)
+    except CriticalDampingError as exc:
+        spec.refuse("controller.Kd", f"`Kd: critical` cannot be met at the goal: {exc}",
+                    "move the goal away from a singularity, or give K_d as numbers")
+    return replace(spec, controller=replace(ctl, Kd=Kd))
 
 
 def goal_warnings(spec: Spec, model: ModelSpace) -> tuple[Diagnostic, ...]:

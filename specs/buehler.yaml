@@ -52,6 +52,6 @@ dynamics:
     q2: {mass: 2.0, com: [0.0, 0.0, 0.25], inertia: [0.0417, 0.0417, 0.002, 0.0, 0.0, 0.0]}
     q3: {mass: 0.5, com: [0.0, 0.0, 0.5], inertia: [0.003, 0.001, 0.003, 0.0, 0.0, 0.0]}
 controller:
-  Kd: [2.0, 2.0, 0.5]
+  Kd: critical                 # K_d critically damping the loop linearised at q* (Section 5.2)
   Kp: 2.0                      # [N m]
   gravity_compensation: true   # u = -Kp D_q phi^T - K_d qdot + g(q)

@@ -163,7 +163,8 @@ def test_manifest_paper_block(buehler):
              (cam["fov"]["y_min"][1] - i["cy"]) / i["fy"], (cam["fov"]["y_max"][1] - i["cy"]) / i["fy"]]
     np.testing.assert_allclose(np.tan(p["alpha"]), edges, rtol=1e-12)
     assert p["q_goal"] == SPEC["goal"]["q"]
-    assert p["Kd"] == [[2.0, 0, 0], [0, 2.0, 0], [0, 0, 0.5]]
+    assert SPEC["controller"]["Kd"] == "critical" and p["Kd_rule"]["damping_ratio"] == 1.0
+    assert np.allclose(p["Kd"], np.transpose(p["Kd"]), rtol=0, atol=0) and np.all(np.linalg.eigvalsh(p["Kd"]) > 0)
 
 
 def test_damped_second_order_closed_loop_keeps_the_pointer_in_view(buehler, rng):

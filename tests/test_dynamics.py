@@ -7,6 +7,8 @@ and q never leaves D (scipy's solve_ivp), while starts with eta > Kp aimed at th
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import yaml
@@ -55,7 +57,11 @@ def test_compensated_control_is_the_law_with_pinocchios_gravity(modules, name, r
     law built from nf_gradient and the plant's own gravity, in Python and in C."""
     py, c, plant = modules[name]
     spec = spec_of(name)
-    kp, kd = spec["controller"]["Kp"], np.diag(np.broadcast_to(spec["controller"]["Kd"], (py.NQ,)))
+    kd = spec["controller"]["Kd"]
+    if kd == "critical":             # tuned by nfgen at the goal: the manifest's (tests/test_critical_damping.py checks it)
+        kd = json.loads((ROOT / "generated" / name / f"{name}.json").read_text())["paper"]["Kd"]
+    kd = np.array(kd, dtype=float)
+    kp, kd = spec["controller"]["Kp"], kd if kd.ndim == 2 else np.diag(np.broadcast_to(kd, (py.NQ,)))
     assert spec["controller"]["gravity_compensation"]
     checked = 0
     for q in sample_domain(py, 40, rng, SCALE[name]):

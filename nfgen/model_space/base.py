@@ -53,7 +53,8 @@ class ModelSpace:
     come from another, equal form of phi~ that is smoother to differentiate).  A box-torus NF is
     phi~ = sigma(phi_bar) (37): ``phi_bar`` is the symbol of (36) and ``phi_bar_gradient`` its
     gradient in z, which the joint-limit terms ``limits`` of a chain (in q) are added to.
-    ``goal_curvature`` are the eigenvalues of Hess phi(q*), ascending (empty where not computed);
+    ``goal_curvature`` are the eigenvalues of Hess phi(q*), ascending (empty where not computed),
+    ``goal_hessian`` the matrix itself (exact, for `Kd: critical`);
     ``torus`` is m, the number of model coordinates on a circle (the last m of z).
     ``chart_bindings``, where given, are ``model_bindings`` as the functions of q read them (a
     circle's terms from the point whose atan2 the chart's angle is, `box_torus.circle_terms`);
@@ -82,6 +83,8 @@ class ModelSpace:
     phi_bar_gradient: sp.Matrix | None = None
     limits: "LimitBarrier | None" = None
     goal_curvature: tuple[float, ...] = ()
+    #: Hess phi(q*) itself, rows of mpf at `exact.DIGITS` digits (box-torus model spaces; empty elsewhere)
+    goal_hessian: tuple = ()
     torus: int = 0
     chart_bindings: Bindings | None = None
     roots: tuple[tuple[sp.Expr, sp.Expr], ...] = ()

@@ -43,7 +43,7 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
     goal = dict(zip(geometry.q, spec.goal_q))
     y_goal = tuple(real_number(v) for v in evaluate(geometry.y, geometry.q_bindings, goal))
     z_goal = tuple(real_number(gi.xreplace(dict(zip(y, y_goal)))) for gi in g)
-    curvature = None
+    curvature, hessian = None, ()
     if all(abs(v) < 1 for v in z_goal[:n]) and all(math.isfinite(v) for v in z_goal):   # else the goal check refuses it
         jacobian = matmul(sp.Matrix(g).jacobian(sp.Matrix(y)), geometry.camera_jacobian)
         hessian = goal_hessian(jacobian, geometry.q_bindings, dict(zip(geometry.q, spec.goal_q)), z_goal, ms.K, ms.kappa)
@@ -61,7 +61,8 @@ def box_torus(spec: Spec, geometry: Geometry) -> ModelSpace:
         kind="box_torus", y=y, z=z, image_bindings=(), image_space=tuple(image_space),
         model_bindings=bindings, chart_bindings=chart, roots=roots, interior=interior, image_to_model=sp.Matrix(g),
         nf=nf, nf_gradient=gradient, y_goal=y_goal, z_goal=z_goal, phi_bar=phi_bar,
-        phi_bar_gradient=d_phi_bar, limits=limits, goal_curvature=tuple(curvature or ()), torus=m,
+        phi_bar_gradient=d_phi_bar, limits=limits, goal_curvature=tuple(curvature or ()),
+        goal_hessian=tuple(tuple(row) for row in hessian), torus=m,
     )
 
 
@@ -207,12 +208,20 @@ def model_hessian(z_goal, K, kappa, rounded: bool = True):
         return exact.to_floats(Hz) if rounded else Hz
 
 
+def kd_rule(spec: Spec) -> dict:
+    """How K_d was chosen, where nfgen chose it: `Kd: critical` at the goal (Section 5.2)."""
+    zeta = spec.controller.damping_ratio
+    return {} if zeta is None else {"Kd_rule": {"critical": True, "damping_ratio": zeta,
+                                                "linearised_at": "q_goal", "form": "modal (full matrix)"}}
+
+
 def paper_entries(spec: Spec, model: ModelSpace, controller: dict) -> dict:
     """The manifest's `paper` block of Example 2: the image box and A, n, m, K, kappa, the collars
     rho, the goal in z, zeta, q and y, K_d, the spectrum of Hess phi(q*), the joint limits."""
     gains, goal = box_torus_entries(spec, model)
     paper = {**camera_entries(spec), **gains, "rho": list(spec.model_space.collars), **goal,
-             "y_goal": list(model.y_goal), "Kd": [list(row) for row in spec.controller.Kd]}
+             "y_goal": list(model.y_goal), "Kd": [list(row) for row in spec.controller.Kd],
+             **kd_rule(spec)}
     if model.goal_curvature:
         paper["goal_hessian_eigenvalues"] = list(model.goal_curvature)
     return {**paper, **limit_entries(spec, model)}

@@ -19,7 +19,7 @@ from nfgen.geometry import Condition, Geometry
 from nfgen.geometry.poses import h1_defined
 from nfgen.geometry.kinematics import h1, h2
 from nfgen.model_space.base import ModelSpace, PoseChartMaps
-from nfgen.model_space.box_torus import circle_point, box_torus_nf, goal_hessian, model_hessian
+from nfgen.model_space.box_torus import circle_point, box_torus_nf, goal_hessian, kd_rule, model_hessian
 from nfgen.model_space.joint_limits import limit_barrier
 from nfgen.model_space.manifest import box_torus_entries, camera_entries, limit_entries
 from nfgen.spec.model import Spec
@@ -175,7 +175,7 @@ def pose_chart_space(spec: Spec, geometry: Geometry) -> ModelSpace:
         model_metric = model_hessian(z_goal, ms.K, ms.kappa)
         curvature = exact.eigenvalues_symmetric(hessian)
     else:
-        curvature = [math.nan] * len(q)
+        curvature, hessian = [math.nan] * len(q), ()
         model_metric = tuple(tuple(float(i == j) for j in range(len(q))) for i in range(len(q)))
     maps = PoseChartMaps(front=front, from_pose=from_pose, to_pose=to_pose, from_q=from_q, q_front=q_front,
                        body=geometry.body_points, A=cam.A, A_inv=exact.to_floats(exact.inverse(cam.A)), workspace=w, rho=geometry.rho,
@@ -185,7 +185,8 @@ def pose_chart_space(spec: Spec, geometry: Geometry) -> ModelSpace:
                       chart_bindings=chart,
                       interior=interior, image_to_model=None, nf=nf, nf_gradient=gradient, y_goal=(),
                       z_goal=z_goal, pose_chart=maps, phi_bar=phi_bar, phi_bar_gradient=d_phi_bar,
-                      limits=limits, goal_curvature=tuple(curvature), torus=1, roots=circle_roots + pose_roots)
+                      limits=limits, goal_curvature=tuple(curvature), goal_hessian=tuple(tuple(row) for row in hessian),
+                      torus=1, roots=circle_roots + pose_roots)
 
 
 def paper_entries(spec: Spec, model: ModelSpace, controller: dict) -> dict:
@@ -198,7 +199,7 @@ def paper_entries(spec: Spec, model: ModelSpace, controller: dict) -> dict:
         **camera_entries(spec, model.pose_chart.body, model.pose_chart.rho),
         "delta_min": ws.delta_min, "delta_max": ws.delta_max, "theta_max": ws.theta_max,
         "b": list(w.b), "v": list(w.v), "m1": w.m1, "m2": w.m2, "d1": w.d1, "d2": w.d2,
-        **gains, **goal, "Kd": [list(row) for row in spec.controller.Kd],
+        **gains, **goal, "Kd": [list(row) for row in spec.controller.Kd], **kd_rule(spec),
         **controller,
         "goal_hessian_eigenvalues": list(model.goal_curvature),
     }

@@ -69,7 +69,8 @@ class SimulationSetup:
         ctl = self.spec["controller"]
         self.Kp = float(ctl.get("Kp", 1.0))
         self.compensated = bool(ctl.get("gravity_compensation", False))
-        Kd = np.array(ctl["Kd"], dtype=float)   # a scalar, a diagonal or a matrix (docs/spec.md)
+        # a scalar, a diagonal or a matrix (docs/spec.md); `critical`: the one nfgen computed (manifest)
+        Kd = np.array(paper["Kd"] if ctl["Kd"] == "critical" else ctl["Kd"], dtype=float)
         self.Kd = Kd if Kd.ndim == 2 else np.diag(np.broadcast_to(Kd, (n,)).astype(float))
         self.rate, self.fastest = self._goal_rates()
 

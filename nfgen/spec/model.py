@@ -273,6 +273,9 @@ class Controller:
     step: float | None = None
     Kp: float = 1.0
     gravity_compensation: bool = False
+    #: `Kd: critical`: K_d is computed at the goal for this damping ratio (`dynamics.critical_damping`)
+    #: when the problem is built; until then ``Kd`` is the identity (None: K_d as the spec gives it)
+    damping_ratio: float | None = None
 
 
 @dataclass(frozen=True)

@@ -97,6 +97,10 @@ def validate(tree: Located, file: str) -> Spec:
     if controller is not None and controller.gravity_compensation and configuration is not None \
             and not ("dynamics" in top and dynamics is None):      # a broken section has said its own
         r.section(lambda: refuse_uncompensated(r, top, dynamics))
+    if controller is not None and controller.damping_ratio is not None and "dynamics" not in top:
+        r.note(top["controller"].value["Kd"].mark, "controller.Kd",
+               "`Kd: critical` tunes K_d to the plant's M(q*), and the spec gives no `dynamics:`",
+               "add the plant's inertial parameters (`dynamics:`), or give K_d as numbers")
     if r.diagnostics:
         raise SpecError(r.diagnostics)
 

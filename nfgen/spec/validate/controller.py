@@ -15,6 +15,8 @@ MIN_STEP = 1e-6
 #: alpha must be below this for the position command to settle (Section 5.3: in the metric
 #: M = Hess phi(q*) it multiplies the error near q* by 1 - alpha), and its default.
 STEP_LIMIT, DEFAULT_STEP = 2.0, 0.5
+#: The largest damping ratio of `Kd: critical` accepted (beyond it the loop only crawls).
+MAX_DAMPING_RATIO = 10.0
 
 
 def read_goal(r: Reader, node: Located, nq: int | None) -> tuple[float, ...]:
@@ -24,8 +26,18 @@ def read_goal(r: Reader, node: Located, nq: int | None) -> tuple[float, ...]:
 
 
 def read_controller(r: Reader, node: Located, nq: int | None) -> Controller:
-    m = r.mapping(node, "controller", ["Kd"], ["metric", "step", "Kp", "gravity_compensation"])
-    kd = read_gain(r, m["Kd"], "controller.Kd", nq)
+    m = r.mapping(node, "controller", ["Kd"], ["metric", "step", "Kp", "gravity_compensation", "damping_ratio"])
+    zeta = None
+    if m["Kd"].value == "critical":          # tuned at the goal when the problem is built (Section 5.2)
+        zeta = r.number(m["damping_ratio"], "controller.damping_ratio", gt=0.0, le=MAX_DAMPING_RATIO,
+                        what="a damping ratio zeta", fix="1 is critical damping; 0.7 a little overshoot") \
+            if "damping_ratio" in m else 1.0
+        kd = identity_matrix(nq) if nq is not None else None
+    else:
+        if "damping_ratio" in m:
+            r.fail(m["damping_ratio"].mark, "controller.damping_ratio", "a damping ratio tunes `Kd: critical` only",
+                   "write `Kd: critical` (K_d computed at the goal), or remove damping_ratio")
+        kd = read_gain(r, m["Kd"], "controller.Kd", nq)
     metric = read_gain(r, m["metric"], "controller.metric", nq) if "metric" in m else None
     step = r.number(m["step"], "controller.step", ge=MIN_STEP, what="a step size alpha",
                     fix=f"choose alpha between {MIN_STEP:g} and 2, e.g. 0.5") if "step" in m else None
@@ -43,7 +55,7 @@ def read_controller(r: Reader, node: Located, nq: int | None) -> Controller:
     if kd is None or nq is None:
         raise Invalid("controller")
     return Controller(Kd=kd, metric=metric or identity_matrix(nq), step=None if step is None else float(step),
-                      Kp=float(kp), gravity_compensation=compensate)
+                      Kp=float(kp), gravity_compensation=compensate, damping_ratio=zeta)
 
 
 def refuse_uncompensated(r: Reader, top, dynamics) -> None:
@@ -59,6 +71,9 @@ def read_gain(r: Reader, node: Located, path: str, n: int | None):
     """A positive scalar, a positive vector (diagonal) or a symmetric positive definite matrix."""
     if n is None:
         return None
+    if isinstance(node.value, str):
+        r.fail(node.mark, path, f"expected a positive gain, a diagonal or a matrix, got {node.value!r}",
+               "give numbers" + (", or `critical` (K_d tuned at the goal, Section 5.2)" if path.endswith("Kd") else ""))
     if not isinstance(node.value, list):
         g = r.number(node, path, gt=0.0, what="a positive gain")
         return tuple(tuple(float(g) if i == j else 0.0 for j in range(n)) for i in range(n))
