@@ -68,7 +68,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--trials", type=int, metavar="N",
                    help="starts per controller (default 20; per goal in the table scenarios: 40 and 50)")
     s.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the starts and the noise, >= 0 (default 0)")
-    s.add_argument("--starts", choices=("uniform", "near-edge", "mixed"), default="mixed",
+    s.add_argument("--starts", choices=("uniform", "near-edge", "mixed"),
                    help="uniform in the model space, near the edge of D, or half of each (default)")
     s.add_argument("--noise", type=float, default=0.0, metavar="PX", help="Gaussian pixel noise, position command")
     s.add_argument("--render", action="store_true",

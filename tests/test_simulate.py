@@ -285,6 +285,11 @@ def test_a_sweep_through_a_dask_local_cluster(tmp_path):
     (["specs/buehler.yaml", "--scenario", "figure-1"], "free body"),
     (["specs/spatial.yaml", "--scenario", "table-1"], "arm with `dynamics:`"),
     (["tests/specs/joints_n3_m2.yaml"], "no camera"),
+    # a scenario refuses the options it does not read (issue 35), rather than ignore them
+    (["specs/buehler.yaml", "--scenario", "table-1", "--noise", "0.3"], "--noise has no meaning here"),
+    (["specs/buehler.yaml", "--scenario", "table-1", "--plant", "first"], "--plant has no meaning here"),
+    (["specs/spatial.yaml", "--scenario", "figure-1", "--trials", "5"], "--trials has no meaning here"),
+    (["specs/puma560.yaml", "--scenario", "table-2", "--kinetic", "2"], "--kinetic has no meaning here"),
 ])
 def test_refusals_exit_2_and_write_nothing(argv, needle, tmp_path, capsys):
     out = tmp_path / "r.json"

@@ -183,6 +183,7 @@ def simulate(args) -> int:
     if len(args.specs) != 1:
         _fail("SPEC", f"nfgen simulate takes one spec, got {len(args.specs)}", "run it once per spec")
     path = args.specs[0]
+    plant_given = args.plant is not None
     args.plant = args.plant or ("position" if getattr(args, "render", False) else "first")
     check_numbers(args)                                  # the command line first: nothing derived yet
     check_render(args)
@@ -196,20 +197,21 @@ def simulate(args) -> int:
                   "write the report beside the figures, not among them")
     if args.scenario:
         scenarios.check(args.scenario, path)
+        scenarios.check_options(args.scenario, args, plant_given)
     if sys.stderr.isatty():
         print(f"deriving {path} ...", file=sys.stderr, flush=True)
     spec_data, files = generate_controller(path)
     check(args, spec_data)
-    args.kinetic = 0.5 if args.kinetic is None else args.kinetic
-    args.detune = 1.0 if args.detune is None else args.detune
+    kinetic = 0.5 if args.kinetic is None else args.kinetic        # (a scenario reads the options as given)
+    detune = 1.0 if args.detune is None else args.detune
     import yaml
     spec = yaml.safe_load(spec_data["text"])
     render = {"blur": 0.7 if args.blur is None else args.blur,
               "noise": 2.0 if args.sensor_noise is None else args.sensor_noise} if getattr(args, "render", False) else None
     o = Options(plant=args.plant, controllers=tuple(args.controller or (("nf",) if render else applicable(spec))),
                 trials=args.trials or 20, render=render,
-                seed=args.seed, starts=args.starts, noise=args.noise, t_end=args.t_end, kinetic=args.kinetic,
-                gain_scale=(args.detune, args.detune), torque_limit=args.torque_limit, ibvs_depth=args.ibvs_depth or "true")
+                seed=args.seed, starts=args.starts or "mixed", noise=args.noise, t_end=args.t_end, kinetic=kinetic,
+                gain_scale=(detune, detune), torque_limit=args.torque_limit, ibvs_depth=args.ibvs_depth or "true")
     extra = {}
     if args.scenario:
         report, traces, text, extra, problem = scenarios.run(args.scenario, path, spec_data, files, o, args)

@@ -25,6 +25,9 @@ import numpy as np
 from nfgen.errors import UsageError
 
 SCENARIOS = ("figure-1", "optical-axis-rotation", "table-1", "table-2")
+#: table-1's detuned runs: the gains' factor (--detune) and the start energy factor (--kinetic),
+#: eta0 = Kp phi + K Kp (1 - phi), above E for K > 1.
+DETUNED_GAINS, DETUNED_KINETIC = 0.25, 3.0
 
 #: Figure 1's start for specs/spatial.yaml, trial 183 of `nfgen simulate specs/spatial.yaml
 #: --controller potential-4 --trials 400 --seed 21 --t-end 150` (one of the three that stall):
@@ -70,6 +73,35 @@ def check(name: str, path) -> None:
     if name == "table-2" and feats != "coplanar_points":
         _fail(name, f"needs coplanar points and c^-1 for the position command (as specs/puma560.yaml); {path} has "
               f"{feats} features", "nfgen simulate specs/puma560.yaml --scenario table-2")
+
+
+#: The command-line options each scenario reads; any other one given is refused (issue 35: a
+#: scenario used to ignore --kinetic and --starts silently).  table-1's --kinetic is the start
+#: energy factor of its detuned runs (3 by default: eta0 = Kp phi + 3 Kp (1 - phi)), --starts
+#: its start set (near-edge by default); table-2's --starts its start set (mixed by default).
+SCENARIO_OPTIONS = {
+    "figure-1": ("--controller", "--ibvs-depth", "--t-end"),
+    "optical-axis-rotation": ("--controller", "--ibvs-depth", "--t-end", "--workers", "--scheduler"),
+    "table-1": ("--controller", "--trials", "--seed", "--t-end", "--detune", "--kinetic", "--starts", "--torque-limit",
+                "--ibvs-depth", "--workers", "--scheduler"),
+    "table-2": ("--controller", "--trials", "--seed", "--t-end", "--noise", "--starts", "--ibvs-depth", "--workers",
+                "--scheduler"),
+}
+
+
+def check_options(name: str, args, plant_given: bool) -> None:
+    """Refuse (exit 2) an option the scenario does not read, rather than ignore it."""
+    given = {"--plant": plant_given, "--trials": args.trials is not None, "--starts": args.starts is not None,
+             "--noise": args.noise > 0, "--kinetic": args.kinetic is not None, "--detune": args.detune is not None,
+             "--torque-limit": args.torque_limit is not None, "--t-end": args.t_end is not None,
+             "--ibvs-depth": args.ibvs_depth is not None, "--seed": args.seed != 0,
+             "--workers": args.workers != 1, "--scheduler": bool(args.scheduler),
+             "--controller": bool(args.controller)}
+    for option, on in given.items():
+        if on and option not in SCENARIO_OPTIONS[name]:
+            _fail(name, f"{option} has no meaning here: the scenario sets it itself"
+                  + (" (its plant)" if option == "--plant" else ""),
+                  f"leave {option} out (the scenario reads {', '.join(SCENARIO_OPTIONS[name])})")
 
 
 def run(name, path, spec_data, files, o, args):
@@ -270,17 +302,19 @@ def table_1(path, spec_data, files, o, args):
     variants = _variants(path, spec_data, files, goals, args.workers)
     parts, table = [], []
     lines = [f"Table 1 analogue: {spec_data['name']}, second order, t_end {o.t_end or 6.0:g} s "
-             f"(tuned: {per_goal} near-edge starts per goal flung at the edge, eta0 = Kp (phi + 0.5 (1 - phi)); "
-             f"detuned: gains x{args.detune if args.detune != 1.0 else 0.25:g}, {detuned_trials} starts, eta0 > Kp)",
+             f"(tuned: {per_goal} {args.starts or 'near-edge'} starts per goal flung at the edge, eta0 = Kp (phi + 0.5 "
+             f"(1 - phi)); detuned: gains x{args.detune or DETUNED_GAINS:g}, {detuned_trials} starts, "
+             f"eta0 = Kp (phi + {DETUNED_KINETIC if args.kinetic is None else args.kinetic:g} (1 - phi)))",
              f"{'goal':>4} {'tuned':>6} {'nf success':>11} {'joint path':>13} {'pixel path':>13} {'lost':>5}   "
              f"{'paper success':>13} {'joint path':>13} {'pixel path':>13}"]
     laws = tuple(args.controller or ("nf",))
     runs = [(i, True, per_goal, (1.0, 1.0), 0.5) for i in range(len(goals))]
-    scale = args.detune if args.detune != 1.0 else 0.25
-    runs += [(i, False, detuned_trials, (scale, scale), 3.0) for i in range(min(4, len(goals)))]
+    scale = args.detune or DETUNED_GAINS
+    runs += [(i, False, detuned_trials, (scale, scale), DETUNED_KINETIC if args.kinetic is None else args.kinetic)
+             for i in range(min(4, len(goals)))]
     for k, (i, tuned, n, gains, kinetic) in enumerate(runs):
         sd, fs = variants[i]
-        oo = replace(o, plant="second", controllers=laws, trials=n, seed=o.seed + k, starts="near-edge",
+        oo = replace(o, plant="second", controllers=laws, trials=n, seed=o.seed + k, starts=args.starts or "near-edge",
                      gain_scale=gains, kinetic=kinetic, t_end=o.t_end or 6.0, keep_traces=2 if k in (0, len(goals)) else 0)
         rep, _ = sweep(sd, fs, oo, workers=args.workers, scheduler=args.scheduler)
         label = f"goal {i + 1} {'tuned' if tuned else 'detuned'}"
@@ -301,6 +335,36 @@ def table_1(path, spec_data, files, o, args):
     return report, {}, "\n".join(lines), _table_figure(report, "Table 1 analogue"), problem
 
 
+def table_1_detuned_curve(path, spec_data, files, o, factors, trials: int = 8, workers: int = 1) -> list[dict]:
+    """Table 1's detuned case (the first 4 goals x ``trials`` near-edge starts, gains x 0.25) at each
+    start energy factor K of ``factors`` (eta0 = Kp phi + K Kp (1 - phi)): the count of trials
+    that arrived, lost a feature or timed out, per factor (issue 35: the paper's 8 of 32 lost lies
+    on this curve; the scenario's own run uses K = 3)."""
+    from nfgen.simulate.problem import load_problem
+    from nfgen.simulate.runner import run as sweep
+
+    problem = load_problem(spec_data, files, plant=True)
+    every = _goals(problem, 8, o.seed)             # the scenario's goals; its detuned runs take the first 4
+    variants = _variants(path, spec_data, files, every[:4], workers)
+    rows = []
+    for factor in factors:
+        counts = {"kinetic": float(factor), "trials": 0, "succeeded": 0, "visibility_lost": 0, "timeout": 0,
+                  "other": 0}
+        for i, (sd, fs) in enumerate(variants):
+            oo = replace(o, plant="second", controllers=("nf",), trials=trials, seed=o.seed + len(every) + i,
+                         starts="near-edge", gain_scale=(DETUNED_GAINS, DETUNED_GAINS),
+                         kinetic=float(factor), t_end=o.t_end or 6.0, keep_traces=0)
+            rep, _ = sweep(sd, fs, oo, workers=workers)
+            c = rep["controllers"]["nf"]
+            counts["trials"] += c["trials"]
+            counts["succeeded"] += c["succeeded"]
+            counts["visibility_lost"] += c["visibility_lost"]
+            counts["timeout"] += c["timeout"]
+            counts["other"] += c["stalled"] + c["diverged"]
+        rows.append(counts)
+    return rows
+
+
 def table_2(path, spec_data, files, o, args):
     from nfgen.simulate.problem import load_problem
     from nfgen.simulate.runner import run as sweep
@@ -317,7 +381,7 @@ def table_2(path, spec_data, files, o, args):
              f"{'goal':>4} {'nf success':>11} {'joint path':>13} {'cart. path':>13} {'pixel path':>13} "
              f"{'settle':>7} {'RMS px':>7}   {'paper success':>13} {'joint path':>13} {'pixel path':>13}"]
     for i, (sd, fs) in enumerate(variants):
-        oo = replace(o, plant="position", controllers=laws, trials=per_goal, seed=o.seed + i, starts="mixed",
+        oo = replace(o, plant="position", controllers=laws, trials=per_goal, seed=o.seed + i, starts=args.starts or "mixed",
                      noise=noise, t_end=o.t_end or 30, keep_traces=4 if i == 0 else 0)
         rep, _ = sweep(sd, fs, oo, workers=args.workers, scheduler=args.scheduler)
         parts.append((f"goal {i + 1}", rep))
