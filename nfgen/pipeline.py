@@ -36,6 +36,8 @@ class Problem:
     geometry: Geometry
     model: ModelSpace
     warnings: tuple[Diagnostic, ...] = ()
+    #: the loop's predicted settling at q* (`dynamics.settling`): {"first_order": ..., "second_order": ...}
+    settling: dict | None = None
 
 
 @contextmanager
@@ -59,26 +61,76 @@ def build_problem(spec: Spec) -> Problem:
         geometry = build_geometry(spec)
         model = build_model_space(spec, geometry)
         check_goal(spec, geometry, model)
+        at_goal = goal_plant(spec, geometry, model)
         if spec.controller.damping_ratio is not None:
-            spec = tuned_gains(spec, geometry, model)
-        return Problem(spec, geometry, model, goal_warnings(spec, model))
+            spec = tuned_gains(spec, model, at_goal)
+        settling = predicted_settling(spec, model, at_goal)
+        return Problem(spec, geometry, model, goal_warnings(spec, model) + settling_warnings(spec, settling), settling)
 
 
-def tuned_gains(spec: Spec, geometry: Geometry, model: ModelSpace) -> Spec:
+def goal_plant(spec: Spec, geometry: Geometry, model: ModelSpace):
+    """(M(q*) at `exact.DIGITS` digits, the joints' viscous friction) of a spec with dynamics and an
+    exact Hess phi(q*), else None: what the gain rule and the settling prediction need."""
+    if spec.dynamics is None or not model.goal_hessian:
+        return None
+    from nfgen.dynamics import build_plant
+    from nfgen.dynamics.critical_damping import goal_mass_matrix
+
+    plant = build_plant(spec, geometry)
+    return goal_mass_matrix(plant, geometry, spec.goal_q), tuple(plant.viscous) or (0.0,) * geometry.nq
+
+
+def predicted_settling(spec: Spec, model: ModelSpace, at_goal) -> dict | None:
+    """The slowest local rate at q* and the 5 % settling time it predicts, of the first-order flow
+    (12) and, with dynamics, of the damped loop (13) on the plant (`dynamics.settling`)."""
+    if not model.goal_hessian:
+        return None
+    from nfgen.dynamics.settling import first_order, second_order
+
+    out = {"first_order": first_order(spec.controller.metric, model.goal_hessian)}
+    if at_goal is not None:
+        M, viscous = at_goal
+        out["second_order"] = second_order(M, model.goal_hessian, spec.controller.Kp, spec.controller.Kd, viscous)
+    if spec.controller.horizon is not None:
+        out["horizon"] = spec.controller.horizon
+    return out
+
+
+#: Without `controller.horizon`, a predicted 5 % settling time beyond this many seconds draws a warning.
+SETTLING_WARNING = 60.0
+
+
+def settling_warnings(spec: Spec, settling: dict | None) -> tuple[Diagnostic, ...]:
+    """A loop predicted to settle later than the spec's horizon (or SETTLING_WARNING s): a goal near
+    a singularity, or gains out of scale, found before anything runs (issue 35)."""
+    if not settling:
+        return ()
+    loop = settling.get("second_order") or settling["first_order"]
+    limit = spec.controller.horizon if spec.controller.horizon is not None else SETTLING_WARNING
+    t5 = loop["settling_time_5pct"]
+    if t5 <= limit:
+        return ()
+    which = "the damped loop (13) on the plant" if "second_order" in settling else "the flow (12)"
+    return (spec.diagnostic(
+        "goal.q", f"{which}, linearised at q*, settles to 5 % in {t5:.4g} s (slowest rate {loop['slowest_rate']:.3g}/s), "
+        f"beyond {'the horizon' if spec.controller.horizon is not None else 'the threshold'} of {limit:g} s",
+        "move the goal away from a kinematic singularity (a small eigenvalue of Hess phi(q*)), raise Kp or K (model "
+        "space), tune K_d (`Kd: critical`), or state a longer `controller.horizon`"),)
+
+
+def tuned_gains(spec: Spec, model: ModelSpace, at_goal) -> Spec:
     """The spec with `Kd: critical` computed at the goal (`dynamics.critical_damping`)."""
     from dataclasses import replace
 
-    from nfgen.dynamics import build_plant
-    from nfgen.dynamics.critical_damping import CriticalDampingError, critical_damping, goal_mass_matrix
+    from nfgen.dynamics.critical_damping import CriticalDampingError, critical_damping
 
     if not model.goal_hessian:
         spec.refuse("controller.Kd", f"`Kd: critical` needs Hess phi(q*), which nfgen computes for a box-torus model "
                     f"space, not for the {model.kind}", "give K_d as numbers")
-    plant = build_plant(spec, geometry)
     ctl = spec.controller
+    M, viscous = at_goal
     try:
-        Kd = critical_damping(goal_mass_matrix(plant, geometry, spec.goal_q), model.goal_hessian, ctl.Kp,
-                              ctl.damping_ratio, plant.viscous)
+        Kd = critical_damping(M, model.goal_hessian, ctl.Kp, ctl.damping_ratio, viscous)
     except CriticalDampingError as exc:
         spec.refuse("controller.Kd", f"`Kd: critical` cannot be met at the goal: {exc}",
                     "move the goal away from a singularity, or give K_d as numbers")
@@ -139,7 +191,7 @@ def generate_problem(problem: Problem, targets=DEFAULT_TARGETS) -> dict[str, str
     spec = problem.spec
     with symbolic_work():
         try:
-            derivation = derive(spec, problem.geometry, problem.model)
+            derivation = derive(spec, problem.geometry, problem.model, problem.settling)
         except DerivationError as exc:
             spec.refuse("", f"the spec is valid, but {exc}",
                         "check that the camera, the features and the collars leave a non-empty safe set D")

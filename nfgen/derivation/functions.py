@@ -150,7 +150,7 @@ def image_chart(geometry: Geometry, model: ModelSpace) -> Chart:
                  lambda col: matmul(Dc.T, matmul(Dg.T, col)), image_to_model, IMAGE_DOCS)
 
 
-def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
+def derive(spec: Spec, geometry: Geometry, model: ModelSpace, settling: dict | None = None) -> Derivation:
     """The contract's functions (Section 4) lowered (`lowered`), with the composites built on them."""
     lens = lens_record(spec, geometry.ny)
     defs, composites, plant = definitions(spec, geometry, model, lens)
@@ -161,6 +161,8 @@ def derive(spec: Spec, geometry: Geometry, model: ModelSpace) -> Derivation:
         clear_layer_cache()
     c_inverse = inverse_camera_map(spec, model)
     paper = MODEL_SPACES[kind_of(spec)].paper(spec, model, paper_entries(spec) if c_inverse is not None else {})
+    if settling:            # the loop's predicted settling at q* (`dynamics.settling`, issue 35)
+        paper = {**paper, "settling": settling}
     return Derivation(kernels=kernels, nq=geometry.nq, ny=geometry.ny, nz=model.nz, composites=composites,
                       chain=geometry.is_chain, plant=plant, families=families, model_space=model.kind,
                       inverse_camera_map=c_inverse, paper=paper, q_goal=tuple(float(v) for v in spec.goal_q),

@@ -276,6 +276,9 @@ class Controller:
     #: `Kd: critical`: K_d is computed at the goal for this damping ratio (`dynamics.critical_damping`)
     #: when the problem is built; until then ``Kd`` is the identity (None: K_d as the spec gives it)
     damping_ratio: float | None = None
+    #: seconds the loop is allowed to settle in (`controller.horizon`): a longer predicted 5 % settling
+    #: time draws a warning (`pipeline.settling_warnings`); None: the default threshold
+    horizon: float | None = None
 
 
 @dataclass(frozen=True)

@@ -51,5 +51,6 @@ def table(report: dict) -> str:
            f"{'hypothesis':48} {'':5} {'measured':56} worst configuration"]
     for c in report["checks"]:
         worst = "" if c.get("worst_q") is None else "q = (" + ", ".join(f"{x:.3f}" for x in c["worst_q"]) + ")"
-        out.append(f"{c['hypothesis']:48} {'pass' if c['passed'] else 'FAIL':5} {c['measured']:56} {worst}")
+        verdict = "FAIL" if not c["passed"] else "warn" if c.get("warning") else "pass"
+        out.append(f"{c['hypothesis']:48} {verdict:5} {c['measured']:56} {worst}")
     return "\n".join(out)

@@ -5,6 +5,25 @@ from __future__ import annotations
 import numpy as np
 
 
+def settling(problem) -> list[dict]:
+    """The loop's predicted settling at q* (the manifest's `paper.settling`, issue 35): a warning,
+    not a failure, when it is later than the spec's `controller.horizon` (or 60 s)."""
+    from nfgen.pipeline import SETTLING_WARNING
+
+    pred = problem.manifest["paper"].get("settling")
+    if not pred:
+        return []
+    loop = pred.get("second_order") or pred["first_order"]
+    limit = pred.get("horizon", SETTLING_WARNING)
+    late = loop["settling_time_5pct"] > limit
+    mode = f", {loop['slowest_mode']}" if "slowest_mode" in loop else ""
+    return [{"hypothesis": "settles at q* in time (linearised)", "paper": "Section 5.2 (gains), issue 35",
+             "passed": True, "warning": late,
+             "measured": f"5 % in {loop['settling_time_5pct']:.3g} s, rate {loop['slowest_rate']:.3g}/s "
+                         f"({loop['order']} order{mode}){'; beyond ' + format(limit, 'g') + ' s' if late else ''}",
+             "worst_q": problem.q_goal.tolist(), "detail": pred}]
+
+
 def check(problem, sample, seed) -> list[dict]:
     qg = problem.q_goal
     truth = problem.truth
@@ -45,4 +64,4 @@ def check(problem, sample, seed) -> list[dict]:
          "measured": f"phi(q*) = {phi:.1e}, Hess eigenvalues {lam[0]:.3g} .. {lam[-1]:.3g}",
          "worst_q": qg.tolist(), "detail": {"phi": phi, "hessian_eigenvalues": lam.tolist(),
                                             "condition": float(lam[-1] / lam[0]) if lam[0] > 0 else None}},
-    ]
+    ] + settling(problem)

@@ -26,7 +26,8 @@ def read_goal(r: Reader, node: Located, nq: int | None) -> tuple[float, ...]:
 
 
 def read_controller(r: Reader, node: Located, nq: int | None) -> Controller:
-    m = r.mapping(node, "controller", ["Kd"], ["metric", "step", "Kp", "gravity_compensation", "damping_ratio"])
+    m = r.mapping(node, "controller", ["Kd"], ["metric", "step", "Kp", "gravity_compensation", "damping_ratio",
+                                                         "horizon"])
     zeta = None
     if m["Kd"].value == "critical":          # tuned at the goal when the problem is built (Section 5.2)
         zeta = r.number(m["damping_ratio"], "controller.damping_ratio", gt=0.0, le=MAX_DAMPING_RATIO,
@@ -52,10 +53,13 @@ def read_controller(r: Reader, node: Located, nq: int | None) -> Controller:
                   fix="give Kp in the plant's energy units (N m for an arm), e.g. 1.0") if "Kp" in m else 1.0
     compensate = r.boolean(m["gravity_compensation"], "controller.gravity_compensation",
                            fix="write `gravity_compensation: true` or `false`") if "gravity_compensation" in m else False
+    horizon = r.number(m["horizon"], "controller.horizon", gt=0.0, what="a time in seconds",
+                       fix="the time the loop may take to settle, e.g. 10") if "horizon" in m else None
     if kd is None or nq is None:
         raise Invalid("controller")
     return Controller(Kd=kd, metric=metric or identity_matrix(nq), step=None if step is None else float(step),
-                      Kp=float(kp), gravity_compensation=compensate, damping_ratio=zeta)
+                      Kp=float(kp), gravity_compensation=compensate, damping_ratio=zeta,
+                      horizon=None if horizon is None else float(horizon))
 
 
 def refuse_uncompensated(r: Reader, top, dynamics) -> None:
