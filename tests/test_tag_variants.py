@@ -5,16 +5,14 @@ the URDF, its own reading of the calibration), and the functions of the image fe
 pixels give the same pose and command as the functions of q."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
-
 cv2 = pytest.importorskip("cv2")
 
 from support import ROOT, VARIANTS  # noqa: E402
 from nfgen.harness import load_python, sample_domain  # noqa: E402
+from nfgen.simulate.problem import truth_spec  # noqa: E402
 from nfgen.simulate.truth import Truth  # noqa: E402
 
 
@@ -24,10 +22,8 @@ def test_a_tag_variant_sees_what_the_truth_model_sees(name):
     py = load_python(directory / f"{name}.py", f"{name}_variant")
     setup = json.loads((directory / f"{name}.json").read_text())["setup"]
     assert setup["features"]["tag"]["size"] == 0.1 and setup["distortion"]["model"] == "plumb_bob"
-    spec = yaml.safe_load((ROOT / "specs" / f"{name}.yaml").read_text())
-    spec["_directory"] = str(ROOT / "specs")
-    spec["configuration"]["path"] = str(ROOT / "specs" / spec["configuration"]["file"])   # as load_problem does
-    truth = Truth(spec)
+    path = ROOT / "specs" / f"{name}.yaml"
+    truth = Truth(truth_spec(path.read_text(), path))
     A, D = np.array(setup["camera_matrix"]), np.array(setup["distortion"]["coefficients"])
     q = sample_domain(py, 20, np.random.default_rng(5), 0.1)
     raw_truth = truth.image(q)

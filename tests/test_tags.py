@@ -8,14 +8,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
-
 cv2 = pytest.importorskip("cv2")
 
 from conftest import generated_dir  # noqa: E402
 from nfgen.cli import main  # noqa: E402
 from nfgen.harness import load_python  # noqa: E402
 from nfgen.simulate.rendering import RenderedCamera  # noqa: E402
+from nfgen.simulate.problem import truth_spec  # noqa: E402
 from nfgen.simulate.truth import Truth  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -24,8 +23,7 @@ SPEC = ROOT / "specs" / "spatial_tag.yaml"
 
 def test_the_detected_corners_are_the_generated_ones_in_order():
     py = load_python(generated_dir(SPEC) / "spatial_tag.py", "spatial_tag_tags")
-    spec = yaml.safe_load(SPEC.read_text())
-    spec["_directory"] = str(SPEC.parent)
+    spec = truth_spec(SPEC.read_text(), SPEC)
     truth = Truth(spec)
     camera = RenderedCamera(truth, spec["features"], blur=0.7, noise=1.0)
     setup = json.loads((generated_dir(SPEC) / "spatial_tag.json").read_text())["setup"]

@@ -28,14 +28,12 @@ AMBIGUITY_DEG = 2.0
 def rendered_frames(spec_path: Path, py, n: int, rng: np.random.Generator):
     """(q, detected corners, R, T) of n frames at configurations of D: the tag rendered through the
     spec's lens and detected (frames without a detection are drawn again)."""
-    import yaml
-
     from nfgen.harness import sample_domain
+    from nfgen.simulate.problem import truth_spec
     from nfgen.simulate.rendering import RenderedCamera
     from nfgen.simulate.truth import Truth
 
-    spec = yaml.safe_load(Path(spec_path).read_text())
-    spec["_directory"] = str(Path(spec_path).resolve().parent)
+    spec = truth_spec(Path(spec_path).read_text(), spec_path)
     truth = Truth(spec)
     camera = RenderedCamera(truth, spec["features"])
     qs, corners = [], []

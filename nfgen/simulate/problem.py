@@ -107,6 +107,16 @@ class SimulationSetup:
         return dq
 
 
+def truth_spec(text: str, path) -> dict:
+    """The spec's YAML as the truth model reads it: with the directory of the files it names (a
+    calibration, a hand-eye pose) and the path of its URDF (which the truth reads itself)."""
+    spec = yaml.safe_load(text)
+    spec["_directory"] = str(Path(path).resolve().parent)
+    if spec["configuration"]["kind"] == "urdf":
+        spec["configuration"]["path"] = str(Path(path).resolve().parent / spec["configuration"]["file"])
+    return spec
+
+
 def load_problem(spec_data: dict, files: dict[str, str], plant: bool = False, directory=None) -> SimulationSetup:
     """The SimulationSetup of a spec from the output of `generate_controller`, its modules written to
     ``directory`` (a fresh temporary one by default) and imported."""
@@ -118,10 +128,7 @@ def load_problem(spec_data: dict, files: dict[str, str], plant: bool = False, di
     manifest = json.loads(files[f"{name}.json"])
     py = load_python(directory / f"{name}.py", f"{name}_sim")
     batch = load_python(directory / f"{name}_batch.py", f"{name}_batch_sim")
-    spec = yaml.safe_load(spec_data["text"])
-    spec["_directory"] = str(Path(spec_data["path"]).resolve().parent)      # for the files the spec names
-    if spec["configuration"]["kind"] == "urdf":          # the truth reads the URDF itself
-        spec["configuration"]["path"] = str(Path(spec_data["path"]).resolve().parent / spec["configuration"]["file"])
+    spec = truth_spec(spec_data["text"], spec_data["path"])
     p = SimulationSetup(spec=spec, name=name, truth=Truth(spec), py=py, batch=batch, manifest=manifest)
     if plant:
         from nfgen.simulate.rigid_body import TruthPlant
