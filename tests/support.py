@@ -60,6 +60,14 @@ def is_predicate(f: dict) -> bool:
     return f["outputs"] == [["inside", []]]
 
 
+def success_codes(manifest: dict, name: str) -> set[int]:
+    """The return codes with which a C function delivers a usable output: 0, and for safe_control
+    its statuses (SAFE_*: a finite command from a recovery law, not an error)."""
+    if name != "safe_control":
+        return {0}
+    return {0} | {v for k, v in manifest.get("statuses", {}).items() if k.startswith("SAFE_")}
+
+
 def wrap(x):
     """Angles into (-pi, pi]."""
     return np.arctan2(np.sin(x), np.cos(x))

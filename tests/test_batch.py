@@ -71,7 +71,9 @@ def test_batch_equals_scalar_row_by_row(batch_modules, name, rng):
             assert agree(scalar, out[i], INVERSE_TOL if inverse else 1e-12, whole=inverse), (f["name"], i, scalar, out[i])
             defined += bool(np.all(np.isfinite(scalar)))
         # the points exercise both sides of D's boundary; the plant (M, g, C) is defined beyond D
-        if f["name"] in ("model_to_pose", "mass_matrix", "gravity_torque", "coriolis"):
+        if f["name"] == "safe_control":                  # a command everywhere (issue 35)
+            assert defined == len(qs), (f["name"], defined)
+        elif f["name"] in ("model_to_pose", "mass_matrix", "gravity_torque", "coriolis"):
             assert defined > 0, (f["name"], defined)
         else:
             assert 0 < defined < len(qs), (f["name"], defined)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import generated_dir
-from support import (GCC_FLAGS, NEEDS_CLANG, is_predicate, ROOT, SPECS, CModule, compile_shared, load_python,
+from support import (GCC_FLAGS, NEEDS_CLANG, is_predicate, ROOT, SPECS, CModule, compile_shared, load_python, success_codes,
                      manifest_of, sample_domain, valid_input, doubles_around)
 
 TEST_SPECS = sorted((ROOT / "tests" / "specs").glob("*.yaml"))
@@ -146,7 +146,7 @@ def test_sanitized_c_on_hostile_inputs(generated, tmp_path, rng, sanitizers, com
         expected = np.atleast_1d(getattr(py, f["name"])(*values)).ravel()
         if not finite:
             assert rc == errors["NONFINITE"], (f["name"], values)
-        if rc != 0:
+        if rc not in success_codes(manifest, f["name"]):
             assert rc in errors.values() and np.all(np.isnan(out)), (f["name"], rc, out)
             assert np.all(np.isnan(expected)), (f["name"], values, expected)
         else:
@@ -244,7 +244,7 @@ def test_fast_math_never_returns_ok_with_a_non_finite_output(generated, tmp_path
             rc, out = fast.call(f["name"], *args)
             if is_predicate(f):
                 assert rc <= rc_plain, (f["name"], args)
-            elif rc == 0:
+            elif rc in success_codes(manifest, f["name"]):
                 out = np.atleast_1d(out)
                 assert not np.any(np.isnan(out)), (f["name"], args)
                 assert f["name"] == "speed_limit" or np.all(np.isfinite(out)), (f["name"], args)
@@ -265,7 +265,7 @@ def test_fast_math_gives_the_same_results_on_valid_inputs(generated, tmp_path, r
             args = [q] + [rng.normal(size=np.prod(s)) for _, s in f["inputs"][1:]]
             rc1, a = plain.call(f["name"], *args)
             rc2, b = fast.call(f["name"], *args)
-            assert rc1 == rc2 == 0
+            assert rc1 == rc2 and rc1 in success_codes(manifest, f["name"])
             a, b = np.atleast_1d(a), np.atleast_1d(b)
             scale = np.maximum(np.abs(a), 1e-300)
             worst = max(worst, float(np.max(np.abs(a - b) / np.maximum(scale, np.max(np.abs(a)) * 1e-3))))

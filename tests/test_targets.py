@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import generated_dir
-from support import ROOT, is_predicate, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain, valid_input
+from support import (ROOT, is_predicate, SPECS, CModule, compile_shared, load_python, manifest_of, sample_domain,
+                     success_codes, valid_input)
 
 #: Standard deviations (per coordinate) for sampling around each spec's goal.
 SCALES = {"planar": [0.5, 0.8, 0.4]}
@@ -82,7 +83,7 @@ def test_python_and_c_agree_to_1e_12_in_d(pair, rng):
             if is_predicate(f):
                 assert bool(rc) == expected, (f["name"], q)
                 continue
-            assert rc == 0, (f["name"], q)
+            assert rc in success_codes(manifest, f["name"]), (f["name"], q)
             if f["name"] in POSE_FAMILY and hasattr(py, "pose_from_image"):
                 # Different eigen-solvers (Jacobi in C, LAPACK in numpy): agreement is relative to
                 # the size of the whole result, not of each (possibly tiny) entry.

@@ -80,16 +80,19 @@ static inline int buehler_kernels(const double *q, const double *y, const double
     double t21 = 0.0, t22 = 0.0, t23 = 0.0, t24 = 0.0, t25 = 0.0, t26 = 0.0, t27 = 0.0, t28 = 0.0;
     double t29 = 0.0, t31 = 0.0, t32 = 0.0, t33 = 0.0, t34 = 0.0, t35 = 0.0, t36 = 0.0, t38 = 0.0;
     double t41 = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0, t46 = 0.0, t47 = 0.0, t49 = 0.0, t50 = 0.0;
-    double t52 = 0.0, t53 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0, f_sq0 = 0.0, f_sq1 = 0.0, half_angle0_1 = 0.0, sin_half0_1 = 0.0;
-    double phi_bar_2 = 0.0, t58 = 0.0, turned_v0 = 0.0, inv_radius0 = 0.0, t60 = 0.0, band_hi0 = 0.0, band_lo0 = 0.0, inv_below_limit0 = 0.0;
-    double inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, phi_total = 0.0, t61 = 0.0, t68 = 0.0;
-    double t69 = 0.0, t70 = 0.0, link2_01 = 0.0, link2_03 = 0.0, link2_13 = 0.0, link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0;
-    double dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t72 = 0.0;
-    double t73 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0;
-    double dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
+    double t52 = 0.0, t53 = 0.0, t56 = 0.0, t57 = 0.0, inv_gap0 = 0.0, inv_gap1 = 0.0, f_sq0 = 0.0, f_sq1 = 0.0;
+    double half_angle0_1 = 0.0, sin_half0_1 = 0.0, phi_bar_2 = 0.0, t60 = 0.0, turned_v0 = 0.0, inv_radius0 = 0.0, t62 = 0.0, band_hi0 = 0.0;
+    double band_lo0 = 0.0, inv_below_limit0 = 0.0, inv_above_limit0 = 0.0, band_hi1 = 0.0, band_lo1 = 0.0, inv_below_limit1 = 0.0, inv_above_limit1 = 0.0, phi_total = 0.0;
+    double t63 = 0.0, sin_cos_half0 = 0.0, t64 = 0.0, t65 = 0.0, t66 = 0.0, t68 = 0.0, t69 = 0.0, t70 = 0.0;
+    double t71 = 0.0, t72 = 0.0, t73 = 0.0, t74 = 0.0, t75 = 0.0, t76 = 0.0, link2_01 = 0.0, link2_03 = 0.0;
+    double link2_13 = 0.0, link3_02 = 0.0, link3_12 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment2_0 = 0.0;
+    double dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t78 = 0.0, t79 = 0.0, t80 = 0.0, t81 = 0.0, t82 = 0.0;
+    double t83 = 0.0, t84 = 0.0, t85 = 0.0, t86 = 0.0, t87 = 0.0, t88 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0;
+    double dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0;
+    double dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, t159 = 0.0;
     int error = BUEHLER_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x7f9bu) && !buehler_finite(q, 3)) {
+    if ((want & 0x37f9bu) && !buehler_finite(q, 3)) {
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
@@ -101,12 +104,12 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
-    if ((want & 0x4800u) && !buehler_finite(qdot, 3)) {
+    if ((want & 0x3c800u) && !buehler_finite(qdot, 3)) {
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x7003u) && !buehler_finite(q, 3)) {
+    if ((want & 0x37003u) && !buehler_finite(q, 3)) {
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
@@ -122,16 +125,16 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
-    if ((want & 0x4800u) && !buehler_finite(qdot, 3)) {
+    if ((want & 0x3c800u) && !buehler_finite(qdot, 3)) {
         buehler_fill_nan(out, n);
         return BUEHLER_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x7f9bu) {
+    if (want & 0x37f9bu) {
         q0 = q[0];
         q1 = q[1];
     }
-    if (want & 0x5d9bu) {
+    if (want & 0x25d9bu) {
         q2 = q[2];
     }
     if (want & 0x4u) {
@@ -144,7 +147,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         z1 = z[1];
         z2_1 = z[2];
     }
-    if (want & 0x4800u) {
+    if (want & 0x3c800u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -159,19 +162,19 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             goto refused;
         }
     }
-    if (want & 0x7f9bu) {
+    if (want & 0x37f9bu) {
         t0 = cos(q0);
         t1 = sin(q0);
         t2 = sin(q1);
     }
-    if (want & 0xf9bu) {
+    if (want & 0x20f9bu) {
         frame2_21 = -0.8414709848078965*t0;
         frame2_23 = 1.5 - 0.01682941969615793*t1;
     }
-    if (want & 0x5f9bu) {
+    if (want & 0x25f9bu) {
         t3 = cos(q1);
     }
-    if (want & 0xf9bu) {
+    if (want & 0x20f9bu) {
         frame3_22 = -frame2_21*t2 - 0.5403023058681398*t3;
         r2 = frame2_23 + 0.5*frame3_22;
         if (BUEHLER_REFUSED(r2 > 0.0)) {
@@ -185,15 +188,21 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         frame3_12 = -frame2_11*t2 - 0.8414709848078965*t3;
         r0 = frame2_03 + 0.5*frame3_02;
         r1 = frame2_13 + 0.5*frame3_12;
+    }
+    if (want & 0xf9bu) {
         if (BUEHLER_REFUSED(-frame3_02*r0 - frame3_12*r1 - frame3_22*r2 > 0.0)) {
             error = BUEHLER_ERR_NOT_VISIBLE;
             goto refused;
         }
+    }
+    if (want & 0x20f9bu) {
         t4 = (1.0/r2);
         t5 = 1400.0*r0 + 264.0*r2;
         t6 = 1400.0*r1 + 256.0*r2;
         y0 = t4*t5;
         y1 = t4*t6;
+    }
+    if (want & 0xf9bu) {
         if (BUEHLER_REFUSED(y0 > 0.0 && y0 < 528.0 && y1 > 0.0 && y1 < 512.0)) {
             error = BUEHLER_ERR_NOT_VISIBLE;
             goto refused;
@@ -204,6 +213,8 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             error = BUEHLER_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
+    }
+    if (want & 0x20f9cu) {
         z0 = 0.004098360655737705*y0 - 1.0819672131147542;
         z1 = 0.00423728813559322*y1 - 1.0847457627118644;
     }
@@ -227,7 +238,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
             goto refused;
         }
     }
-    if (want & 0xd9bu) {
+    if (want & 0x20d9bu) {
         frame2_00 = -t0;
         frame2_10 = 0.5403023058681398*t1;
         frame2_20 = -0.8414709848078965*t1;
@@ -235,18 +246,18 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         frame3_11 = frame2_11*t3 - 0.8414709848078965*t2;
         frame3_21 = frame2_21*t3 - 0.5403023058681398*t2;
     }
-    if (want & 0x5d9bu) {
+    if (want & 0x25d9bu) {
         t7 = cos(q2);
         t8 = sin(q2);
     }
-    if (want & 0xd9bu) {
+    if (want & 0x20d9bu) {
         H01 = -frame2_00*t8 + frame3_01*t7;
         H11 = -frame2_10*t8 + frame3_11*t7;
         H21 = -frame2_20*t8 + frame3_21*t7;
         w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21);
         w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21);
     }
-    if (want & 0x9u) {
+    if (want & 0x20009u) {
         y2 = atan2(w1, w0);
     }
     if (want & 0x1u) {
@@ -254,7 +265,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[1] = y1;
         out[2] = y2;
     }
-    if (want & 0xd12u) {
+    if (want & 0x20d12u) {
         dpose1_0 = 0.5403023058681398*H11 - 0.8414709848078965*H21;
         const double dpose1_1 = -H11*frame2_20 + H21*frame2_10;
         const double dpose1_2 = -H11*frame3_22 + H21*frame3_12;
@@ -296,10 +307,10 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         t27 = 700.0*dpose10_1;
         t28 = 700.0*H21;
     }
-    if (want & 0xd02u) {
+    if (want & 0x20d02u) {
         t29 = 1400.0*t4;
     }
-    if (want & 0x12u) {
+    if (want & 0x20012u) {
         const double t30 = (1.0/((w0*w0) + (w1*w1)));
         t31 = t30*w0;
         t32 = t30*w1;
@@ -330,7 +341,7 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[1] = t35;
         out[2] = y2;
     }
-    if (want & 0xd10u) {
+    if (want & 0x20d10u) {
         t36 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446;
         const double t37 = dpose11_0 + 0.42073549240394825*frame3_02;
         t38 = t10*t37;
@@ -359,35 +370,41 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[3] = t44*t55 + 0.00423728813559322*t45;
         out[4] = t46*t55 + 0.00423728813559322*t47;
         out[5] = 0.0;
-        out[6] = t31*t49 - t32*t50;
-        out[7] = t31*t52 - t32*t53;
+    }
+    if (want & 0x20010u) {
+        t56 = t31*t49 - t32*t50;
+        t57 = t31*t52 - t32*t53;
+    }
+    if (want & 0x10u) {
+        out[6] = t56;
+        out[7] = t57;
         out[8] = t33;
     }
     if (want & 0xde0u) {
         inv_gap0 = (1.0/gap0);
         inv_gap1 = (1.0/gap1);
-        const double t56 = z0 + 0.11475409836065575;
-        f_sq0 = inv_gap0*(t56*t56);
-        const double t57 = z1 - 2.220446049250313e-16;
-        f_sq1 = inv_gap1*(t57*t57);
+        const double t58 = z0 + 0.11475409836065575;
+        f_sq0 = inv_gap0*(t58*t58);
+        const double t59 = z1 - 2.220446049250313e-16;
+        f_sq1 = inv_gap1*(t59*t59);
     }
     if (want & 0x60u) {
         half_angle0_1 = (0.5)*z2_1 - 0.5353981633974483;
         sin_half0_1 = sin(half_angle0_1);
         const double sin_half_sq0_2 = (sin_half0_1*sin_half0_1);
         phi_bar_2 = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0_2;
-        t58 = phi_bar_2 + 1.0;
+        t60 = phi_bar_2 + 1.0;
     }
     if (want & 0x20u) {
-        out[0] = phi_bar_2/t58;
+        out[0] = phi_bar_2/t60;
     }
     if (want & 0x40u) {
         const double cos_half0_1 = cos(half_angle0_1);
         const double sin_cos_half0_2 = cos_half0_1*sin_half0_1;
-        const double t59 = (1.0/(t58*t58));
-        out[0] = (inv_gap0*inv_gap0)*t59*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575);
-        out[1] = (inv_gap1*inv_gap1)*t59*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16);
-        out[2] = sin_cos_half0_2*t59;
+        const double t61 = (1.0/(t60*t60));
+        out[0] = (inv_gap0*inv_gap0)*t61*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575);
+        out[1] = (inv_gap1*inv_gap1)*t61*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16);
+        out[2] = sin_cos_half0_2*t61;
     }
     if (want & 0xd80u) {
         const double radius0 = sqrt((w0*w0) + (w1*w1));
@@ -395,8 +412,8 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1;
         inv_radius0 = (1.0/radius0);
         const double turned_gap0 = -turned_u0 + fabs(turned_u0);
-        t60 = (0.5)*inv_radius0;
-        const double sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
+        t62 = (0.5)*inv_radius0;
+        const double sin_half_sq0 = t62*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
         const double phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0;
         const double below_limit0 = 0.8333333333333334*room_below_limit0;
         const double above_limit0 = 0.8333333333333334*room_above_limit0;
@@ -412,213 +429,240 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         inv_above_limit1 = (1.0/above_limit1);
         const double beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1;
         phi_total = beta_limits + phi_bar;
-        t61 = phi_total + 1.0;
+        t63 = phi_total + 1.0;
     }
     if (want & 0x80u) {
-        out[0] = phi_total/t61;
+        out[0] = phi_total/t63;
     }
     if (want & 0xd00u) {
-        const double sin_cos_half0 = t60*turned_v0;
+        sin_cos_half0 = t62*turned_v0;
         const double dphi_bar_dz0 = (inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575);
         const double dphi_bar_dz1 = (inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16);
-        const double t62 = (1.0/(t61*t61));
-        const double t63 = 0.00423728813559322*dphi_bar_dz1;
-        const double t64 = 0.004098360655737705*dphi_bar_dz0;
-        const double t65 = (inv_radius0*inv_radius0);
-        const double t66 = t65*w0;
-        const double t67 = t65*w1;
-        t68 = t62*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t66 - t50*t67) + t63*(t29*t44 + t45) + t64*(t29*t36 + t38));
-        t69 = t62*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t66 - t53*t67) + t63*(t29*t46 + t47) + t64*(t29*t41 + t43));
-        t70 = sin_cos_half0*t62*(t18*t66 - t19*t67);
+        t64 = (1.0/(t63*t63));
+        t65 = 0.00423728813559322*dphi_bar_dz1;
+        t66 = 0.004098360655737705*dphi_bar_dz0;
+        const double t67 = (inv_radius0*inv_radius0);
+        t68 = t67*w0;
+        t69 = t67*w1;
+        t70 = sin_cos_half0*t64*(t18*t68 - t19*t69);
+    }
+    if (want & 0x20d00u) {
+        t71 = t29*t44 + t45;
+        t72 = t29*t36 + t38;
+        t73 = t29*t41 + t43;
+        t74 = t29*t46 + t47;
+    }
+    if (want & 0xd00u) {
+        t75 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*t71 + t66*t72);
+        t76 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*t74 + t66*t73);
     }
     if (want & 0x100u) {
-        out[0] = t68;
-        out[1] = t69;
+        out[0] = t75;
+        out[1] = t76;
         out[2] = t70;
     }
     if (want & 0x400u) {
-        out[0] = -t68;
-        out[1] = -t69;
+        out[0] = -t75;
+        out[1] = -t76;
         out[2] = -t70;
     }
-    if (want & 0x7800u) {
+    if (want & 0x37800u) {
         link2_01 = -t1;
         link2_03 = 0.02*t0;
         link2_13 = 0.02*t1;
         link3_02 = -link2_01*t2;
         link3_12 = -t0*t2;
-        const double t71 = 0.25*t2;
-        dyn_com1_0 = -link2_01*t71 + link2_03;
-        dyn_com1_1 = link2_13 - t0*t71;
+        const double t77 = 0.25*t2;
+        dyn_com1_0 = -link2_01*t77 + link2_03;
+        dyn_com1_1 = link2_13 - t0*t77;
         dyn_com2_0 = link2_03 + 0.5*link3_02;
         dyn_com2_1 = link2_13 + 0.5*link3_12;
     }
-    if (want & 0x3800u) {
+    if (want & 0x33800u) {
         dyn_moment2_0 = 0.5*dyn_com2_0;
         dyn_moment2_1 = 0.5*dyn_com2_1;
         dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0;
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1;
     }
-    if (want & 0x2800u) {
-        t72 = t0*(9.81*dyn_moment1_1 - 24.525000000000002*link2_13) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03);
-        t73 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
+    if (want & 0x38800u) {
+        t78 = 3.7270155581376723*qd0 - 0.11616476779764487*qd1 + 0.059761478706043925*qd2;
+        t79 = 4.550708143192101*qd1;
+        t80 = 0.059761478706043925*qd0;
+        t81 = 0.10954443227657991*qd2;
+    }
+    if (want & 0x32800u) {
+        t82 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13;
+        t83 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03;
+        t84 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03);
+    }
+    if (want & 0x12800u) {
+        t85 = t0*t82 + t1*t83;
+    }
+    if (want & 0x18800u) {
+        t86 = 0.11616476779764487*qd0 + 0.0011860316087479081*qd2 - t79;
+    }
+    if (want & 0x10800u) {
+        t87 = t85 + t86;
+    }
+    if (want & 0x30800u) {
+        t88 = 0.0011860316087479081*qd1 - t80 - t81 + t84;
     }
     if (want & 0x800u) {
-        out[0] = -3.7270155581376723*qd0 + 0.11616476779764487*qd1 - 0.059761478706043925*qd2 - 2.0*t68;
-        out[1] = 0.11616476779764487*qd0 - 4.550708143192101*qd1 + 0.0011860316087479081*qd2 - 2.0*t69 + t72;
-        out[2] = -0.059761478706043925*qd0 + 0.0011860316087479081*qd1 - 0.10954443227657991*qd2 - 2.0*t70 + t73;
+        out[0] = -2.0*t75 - t78;
+        out[1] = -2.0*t76 + t87;
+        out[2] = -2.0*t70 + t88;
     }
     if (want & 0x5000u) {
         const double link3_01 = link2_01*t3;
         const double link3_11 = t0*t3;
-        const double t74 = (t0*t0);
-        const double t75 = (t1*t1);
-        const double t76 = 0.0417*t74;
-        const double t77 = (link2_01*link2_01);
-        const double t78 = (t3*t3);
-        const double t79 = 0.0417*t78;
-        const double t80 = (t2*t2);
-        const double t81 = 0.002*t80;
-        const double t82 = link2_01*t0;
-        const double t83 = 0.0397*t2*t3;
-        const double t84 = link3_01*t8;
-        const double t85 = t0*t7;
-        const double t86 = 0.003*t84 + 0.003*t85;
-        const double t87 = link3_01*t7;
-        const double t88 = t0*t8;
-        const double t89 = 0.001*t87 - 0.001*t88;
-        const double t90 = link3_11*t8;
-        const double t91 = t1*t7;
-        const double t92 = t90 + t91;
-        const double t93 = 0.003*t90 + 0.003*t91;
-        const double t94 = link3_11*t7;
-        const double t95 = t1*t8;
-        const double t96 = 0.001*t94 - 0.001*t95;
-        const double t97 = t94 - t95;
-        const double t98 = 0.003*link3_12;
-        const double t99 = t2*t7;
-        const double t100 = t2*t8;
+        const double t89 = (t0*t0);
+        const double t90 = (t1*t1);
+        const double t91 = 0.0417*t89;
+        const double t92 = (link2_01*link2_01);
+        const double t93 = (t3*t3);
+        const double t94 = 0.0417*t93;
+        const double t95 = (t2*t2);
+        const double t96 = 0.002*t95;
+        const double t97 = link2_01*t0;
+        const double t98 = 0.0397*t2*t3;
+        const double t99 = link3_01*t8;
+        const double t100 = t0*t7;
+        const double t101 = 0.003*t100 + 0.003*t99;
+        const double t102 = link3_01*t7;
+        const double t103 = t0*t8;
+        const double t104 = 0.001*t102 - 0.001*t103;
+        const double t105 = link3_11*t8;
+        const double t106 = t1*t7;
+        const double t107 = t105 + t106;
+        const double t108 = 0.003*t105 + 0.003*t106;
+        const double t109 = link3_11*t7;
+        const double t110 = t1*t8;
+        const double t111 = 0.001*t109 - 0.001*t110;
+        const double t112 = t109 - t110;
+        const double t113 = 0.003*link3_12;
+        const double t114 = t2*t7;
+        const double t115 = t2*t8;
         dyn_com1_2 = 0.25*t3;
-        dyn_inertia1_0 = t76 + t77*t79 + t77*t81;
-        dyn_inertia1_1 = t74*t81 + 0.0417*t75 + t76*t78;
-        dyn_inertia1_2 = 0.002*t78 + 0.0417*t80;
-        dyn_inertia1_3 = 0.0417*t0*t1 + t79*t82 + t81*t82;
-        dyn_inertia1_4 = t0*t83;
-        dyn_inertia1_5 = link2_01*t83;
+        dyn_inertia1_0 = t91 + t92*t94 + t92*t96;
+        dyn_inertia1_1 = t89*t96 + 0.0417*t90 + t91*t93;
+        dyn_inertia1_2 = 0.002*t93 + 0.0417*t95;
+        dyn_inertia1_3 = 0.0417*t0*t1 + t94*t97 + t96*t97;
+        dyn_inertia1_4 = t0*t98;
+        dyn_inertia1_5 = link2_01*t98;
         dyn_com2_2 = 0.5*t3;
-        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t86*(t84 + t85) + t89*(t87 - t88);
-        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t92*t93 + t96*t97;
-        dyn_inertia2_2 = 0.001*(t7*t7)*t80 + 0.003*t78 + 0.003*(t8*t8)*t80;
-        dyn_inertia2_3 = link3_02*t98 + t86*t92 + t89*t97;
-        dyn_inertia2_4 = t100*t93 + t3*t98 + t96*t99;
-        dyn_inertia2_5 = 0.003*link3_02*t3 + t100*t86 + t89*t99;
+        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t101*(t100 + t99) + t104*(t102 - t103);
+        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t107*t108 + t111*t112;
+        dyn_inertia2_2 = 0.001*(t7*t7)*t95 + 0.003*(t8*t8)*t95 + 0.003*t93;
+        dyn_inertia2_3 = link3_02*t113 + t101*t107 + t104*t112;
+        dyn_inertia2_4 = t108*t115 + t111*t114 + t113*t3;
+        dyn_inertia2_5 = 0.003*link3_02*t3 + t101*t115 + t104*t114;
     }
     if (want & 0x1000u) {
         const double dyn_moment2_2 = 0.5*dyn_com2_2;
-        const double t101 = 0.5*(dyn_com2_1*dyn_com2_1);
-        const double t102 = 0.5*(dyn_com2_2*dyn_com2_2);
-        const double t103 = 0.5*(dyn_com2_0*dyn_com2_0);
-        const double t104 = 0.5*dyn_com2_1;
-        const double dyn_second2_0 = dyn_inertia2_0 + t101 + t102;
-        const double dyn_second2_1 = dyn_inertia2_1 + t102 + t103;
-        const double dyn_second2_2 = dyn_inertia2_2 + t101 + t103;
-        const double dyn_second2_3 = -dyn_com2_0*t104 + dyn_inertia2_3;
-        const double dyn_second2_4 = -dyn_com2_2*t104 + dyn_inertia2_4;
+        const double t116 = 0.5*(dyn_com2_1*dyn_com2_1);
+        const double t117 = 0.5*(dyn_com2_2*dyn_com2_2);
+        const double t118 = 0.5*(dyn_com2_0*dyn_com2_0);
+        const double t119 = 0.5*dyn_com2_1;
+        const double dyn_second2_0 = dyn_inertia2_0 + t116 + t117;
+        const double dyn_second2_1 = dyn_inertia2_1 + t117 + t118;
+        const double dyn_second2_2 = dyn_inertia2_2 + t116 + t118;
+        const double dyn_second2_3 = -dyn_com2_0*t119 + dyn_inertia2_3;
+        const double dyn_second2_4 = -dyn_com2_2*t119 + dyn_inertia2_4;
         const double dyn_second2_5 = -0.5*dyn_com2_0*dyn_com2_2 + dyn_inertia2_5;
-        const double t105 = dyn_moment2_2*t3;
-        const double t106 = -link2_03*link3_12 + link2_13*link3_02;
-        const double t107 = dyn_moment2_1 - 0.5*link2_13;
-        const double t108 = dyn_moment2_0 - 0.5*link2_03;
-        const double t109 = 2.0*(dyn_com1_1*dyn_com1_1);
-        const double t110 = 2.0*(dyn_com1_2*dyn_com1_2);
-        const double t111 = 2.0*(dyn_com1_0*dyn_com1_0);
-        const double t112 = 2.0*dyn_com1_1;
-        const double dyn_L2_0 = -dyn_moment2_1*t106 + dyn_second2_0*link3_02 + dyn_second2_3*link3_12 + dyn_second2_5*t3 + link2_03*t105;
-        const double dyn_L2_1 = dyn_moment2_0*t106 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t3 + link2_13*t105;
+        const double t120 = dyn_moment2_2*t3;
+        const double t121 = -link2_03*link3_12 + link2_13*link3_02;
+        const double t122 = dyn_moment2_1 - 0.5*link2_13;
+        const double t123 = dyn_moment2_0 - 0.5*link2_03;
+        const double t124 = 2.0*(dyn_com1_1*dyn_com1_1);
+        const double t125 = 2.0*(dyn_com1_2*dyn_com1_2);
+        const double t126 = 2.0*(dyn_com1_0*dyn_com1_0);
+        const double t127 = 2.0*dyn_com1_1;
+        const double dyn_L2_0 = -dyn_moment2_1*t121 + dyn_second2_0*link3_02 + dyn_second2_3*link3_12 + dyn_second2_5*t3 + link2_03*t120;
+        const double dyn_L2_1 = dyn_moment2_0*t121 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t3 + link2_13*t120;
         const double dyn_L2_2 = -dyn_moment2_0*link2_03*t3 - dyn_moment2_1*link2_13*t3 + dyn_second2_2*t3 + dyn_second2_4*link3_12 + dyn_second2_5*link3_02;
-        const double dyn_P2_0 = dyn_moment2_2*link3_12 - t107*t3;
-        const double dyn_P2_1 = -dyn_moment2_2*link3_02 + t108*t3;
-        const double dyn_P2_2 = link3_02*t107 - link3_12*t108;
-        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t109 + t110;
-        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t110 + t111;
-        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t109 + t111;
-        const double dyn_second1_3 = -dyn_com1_0*t112 + dyn_inertia1_3 + dyn_second2_3;
-        const double dyn_second1_4 = -dyn_com1_2*t112 + dyn_inertia1_4 + dyn_second2_4;
+        const double dyn_P2_0 = dyn_moment2_2*link3_12 - t122*t3;
+        const double dyn_P2_1 = -dyn_moment2_2*link3_02 + t123*t3;
+        const double dyn_P2_2 = link3_02*t122 - link3_12*t123;
+        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t124 + t125;
+        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t125 + t126;
+        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t124 + t126;
+        const double dyn_second1_3 = -dyn_com1_0*t127 + dyn_inertia1_3 + dyn_second2_3;
+        const double dyn_second1_4 = -dyn_com1_2*t127 + dyn_inertia1_4 + dyn_second2_4;
         const double dyn_second1_5 = -2.0*dyn_com1_0*dyn_com1_2 + dyn_inertia1_5 + dyn_second2_5;
-        const double t113 = -link2_03*t1 + link2_13*t0;
-        const double dyn_L1_0 = -dyn_moment1_1*t113 + dyn_second1_0*t0 + dyn_second1_3*t1;
-        const double dyn_L1_1 = dyn_moment1_0*t113 + dyn_second1_1*t1 + dyn_second1_3*t0;
+        const double t128 = -link2_03*t1 + link2_13*t0;
+        const double dyn_L1_0 = -dyn_moment1_1*t128 + dyn_second1_0*t0 + dyn_second1_3*t1;
+        const double dyn_L1_1 = dyn_moment1_0*t128 + dyn_second1_1*t1 + dyn_second1_3*t0;
         const double dyn_L1_2 = dyn_second1_4*t1 + dyn_second1_5*t0;
         const double dyn_P1_2 = t0*(dyn_moment1_1 - 2.5*link2_13) - t1*(dyn_moment1_0 - 2.5*link2_03);
         const double dyn_second0_2 = dyn_second1_2 + 0.08;
-        const double t114 = dyn_L2_1 + dyn_P2_2*link2_03;
-        const double t115 = dyn_L2_0 - dyn_P2_2*link2_13;
-        const double t116 = t0*t115 + t1*t114;
+        const double t129 = dyn_L2_1 + dyn_P2_2*link2_03;
+        const double t130 = dyn_L2_0 - dyn_P2_2*link2_13;
+        const double t131 = t0*t130 + t1*t129;
         out[0] = dyn_second0_2;
         out[1] = dyn_L1_2;
         out[2] = dyn_L2_2;
         out[3] = dyn_L1_2;
         out[4] = t0*(dyn_L1_0 - dyn_P1_2*link2_13) + t1*(dyn_L1_1 + dyn_P1_2*link2_03);
-        out[5] = t116;
+        out[5] = t131;
         out[6] = dyn_L2_2;
-        out[7] = t116;
-        out[8] = link3_02*t115 + link3_12*t114 + t3*(dyn_L2_2 + dyn_P2_0*link2_13 - dyn_P2_1*link2_03);
+        out[7] = t131;
+        out[8] = link3_02*t130 + link3_12*t129 + t3*(dyn_L2_2 + dyn_P2_0*link2_13 - dyn_P2_1*link2_03);
     }
     if (want & 0x2000u) {
         out[0] = 0.0;
-        out[1] = t72;
-        out[2] = t73;
+        out[1] = t85;
+        out[2] = t84;
     }
     if (want & 0x4000u) {
-        const double t117 = qd1*t0;
-        const double t118 = qd1*t1;
-        const double t119 = (qd0*qd0);
-        const double dyn_alpha1_0 = -qd0*t118;
-        const double dyn_alpha1_1 = qd0*t117;
-        const double dyn_acc1_0 = -link2_03*t119;
-        const double dyn_acc1_1 = -link2_13*t119;
+        const double t132 = qd1*t0;
+        const double t133 = qd1*t1;
+        const double t134 = (qd0*qd0);
+        const double dyn_alpha1_0 = -qd0*t133;
+        const double dyn_alpha1_1 = qd0*t132;
+        const double dyn_acc1_0 = -link2_03*t134;
+        const double dyn_acc1_1 = -link2_13*t134;
         const double dyn_w2_2 = qd0 + qd2*t3;
-        const double t120 = 2.0*dyn_com1_2;
-        const double t121 = dyn_com1_0 - link2_03;
-        const double t122 = -dyn_com1_2*t117 + qd0*t121;
-        const double t123 = 2.0*qd0;
-        const double t124 = dyn_com1_1 - link2_13;
-        const double t125 = 2.0*t117*t124 - 2.0*t118*t121;
-        const double t126 = dyn_com1_2*t118 - qd0*t124;
-        const double t127 = link3_02*qd2;
-        const double t128 = link3_12*qd2;
-        const double t129 = qd2*t3;
-        const double dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t120 + t118*t125 - t122*t123;
-        const double dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t120 - t117*t125 + t123*t126;
-        const double dyn_f1_2 = 2.0*dyn_alpha1_0*t124 - 2.0*dyn_alpha1_1*t121 + 2.0*t117*t122 - 2.0*t118*t126;
-        const double dyn_w2_0 = t117 + t127;
-        const double dyn_w2_1 = t118 + t128;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t128 + t118*t129;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t127 - t117*t129;
-        const double dyn_alpha2_2 = link3_12*qd2*t117 - t118*t127;
-        const double t130 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t118 + dyn_inertia1_5*t117;
-        const double t131 = dyn_inertia1_1*t118 + dyn_inertia1_3*t117 + dyn_inertia1_4*qd0;
-        const double t132 = dyn_inertia1_0*t117 + dyn_inertia1_3*t118 + dyn_inertia1_5*qd0;
-        const double t133 = 0.5*dyn_com2_2;
-        const double t134 = dyn_com2_1 - link2_13;
-        const double t135 = 0.5*dyn_alpha2_2;
-        const double t136 = dyn_com2_0 - link2_03;
-        const double t137 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t136;
-        const double t138 = 0.5*dyn_w2_2;
-        const double t139 = 0.5*dyn_w2_0*t134 - 0.5*dyn_w2_1*t136;
-        const double t140 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t134;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t124 - qd0*t131 + t118*t130;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t121 + qd0*t132 - t117*t130;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t124 + dyn_f1_1*t121 + t117*t131 - t118*t132;
-        const double dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t133 + dyn_w2_1*t139 - t134*t135 - t137*t138;
-        const double dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t133 - dyn_w2_0*t139 + t135*t136 + t138*t140;
-        const double dyn_f2_2 = 0.5*dyn_alpha2_0*t134 - 0.5*dyn_alpha2_1*t136 + 0.5*dyn_w2_0*t137 - 0.5*dyn_w2_1*t140;
-        const double t141 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t142 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2;
-        const double t143 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t134 + dyn_w2_1*t141 - dyn_w2_2*t142;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t136 - dyn_w2_0*t141 + dyn_w2_2*t143;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t134 + dyn_f2_1*t136 + dyn_w2_0*t142 - dyn_w2_1*t143;
+        const double t135 = 2.0*dyn_com1_2;
+        const double t136 = dyn_com1_0 - link2_03;
+        const double t137 = -dyn_com1_2*t132 + qd0*t136;
+        const double t138 = 2.0*qd0;
+        const double t139 = dyn_com1_1 - link2_13;
+        const double t140 = 2.0*t132*t139 - 2.0*t133*t136;
+        const double t141 = dyn_com1_2*t133 - qd0*t139;
+        const double t142 = link3_02*qd2;
+        const double t143 = link3_12*qd2;
+        const double t144 = qd2*t3;
+        const double dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t135 + t133*t140 - t137*t138;
+        const double dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t135 - t132*t140 + t138*t141;
+        const double dyn_f1_2 = 2.0*dyn_alpha1_0*t139 - 2.0*dyn_alpha1_1*t136 + 2.0*t132*t137 - 2.0*t133*t141;
+        const double dyn_w2_0 = t132 + t142;
+        const double dyn_w2_1 = t133 + t143;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t143 + t133*t144;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t142 - t132*t144;
+        const double dyn_alpha2_2 = link3_12*qd2*t132 - t133*t142;
+        const double t145 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t133 + dyn_inertia1_5*t132;
+        const double t146 = dyn_inertia1_1*t133 + dyn_inertia1_3*t132 + dyn_inertia1_4*qd0;
+        const double t147 = dyn_inertia1_0*t132 + dyn_inertia1_3*t133 + dyn_inertia1_5*qd0;
+        const double t148 = 0.5*dyn_com2_2;
+        const double t149 = dyn_com2_1 - link2_13;
+        const double t150 = 0.5*dyn_alpha2_2;
+        const double t151 = dyn_com2_0 - link2_03;
+        const double t152 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t151;
+        const double t153 = 0.5*dyn_w2_2;
+        const double t154 = 0.5*dyn_w2_0*t149 - 0.5*dyn_w2_1*t151;
+        const double t155 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t149;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t139 - qd0*t146 + t133*t145;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t136 + qd0*t147 - t132*t145;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t139 + dyn_f1_1*t136 + t132*t146 - t133*t147;
+        const double dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t148 + dyn_w2_1*t154 - t149*t150 - t152*t153;
+        const double dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t148 - dyn_w2_0*t154 + t150*t151 + t153*t155;
+        const double dyn_f2_2 = 0.5*dyn_alpha2_0*t149 - 0.5*dyn_alpha2_1*t151 + 0.5*dyn_w2_0*t152 - 0.5*dyn_w2_1*t155;
+        const double t156 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t157 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2;
+        const double t158 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t149 + dyn_w2_1*t156 - dyn_w2_2*t157;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t151 - dyn_w2_0*t156 + dyn_w2_2*t158;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t149 + dyn_f2_1*t151 + dyn_w2_0*t157 - dyn_w2_1*t158;
         const double dyn_F1_0 = dyn_f1_0 + dyn_f2_0;
         const double dyn_F1_1 = dyn_f1_1 + dyn_f2_1;
         const double dyn_N1_0 = dyn_n1_0 + dyn_n2_0;
@@ -628,6 +672,49 @@ static inline int buehler_kernels(const double *q, const double *y, const double
         out[0] = dyn_N0_2;
         out[1] = dyn_N1_0*t0 + dyn_N1_1*t1;
         out[2] = dyn_n2_0*link3_02 + dyn_n2_1*link3_12 + dyn_n2_2*t3;
+    }
+    if (want & 0x18000u) {
+        t159 = -t78;
+    }
+    if (want & 0x8000u) {
+        out[0] = t159;
+        out[1] = t86;
+        out[2] = 0.0011860316087479081*qd1 - t80 - t81;
+    }
+    if (want & 0x10000u) {
+        out[0] = t159;
+        out[1] = t87;
+        out[2] = t88;
+    }
+    if (want & 0x20000u) {
+        const double half_angle0 = (0.5)*y2 - 0.5353981633974483;
+        const double sin_half0 = sin(half_angle0);
+        const double cos_half0 = cos(half_angle0);
+        const double sin_half_sq0_1 = (sin_half0*sin_half0);
+        const double sin_cos_half0_1 = cos_half0*sin_half0;
+        const double zrc0 = fmin(0.95, fmax(-0.95, z0));
+        const double zrc1 = fmin(0.95, fmax(-0.95, z1));
+        const double one_minus_z0_rc = 1.0 - zrc0;
+        const double one_minus_z1_rc = 1.0 - zrc1;
+        const double one_plus_z0_rc = zrc0 + 1.0;
+        const double one_plus_z1_rc = zrc1 + 1.0;
+        const double gap0_rc = one_minus_z0_rc*one_plus_z0_rc;
+        const double gap1_rc = one_minus_z1_rc*one_plus_z1_rc;
+        const double inv_gap0_rc = (1.0/gap0_rc);
+        const double inv_gap1_rc = (1.0/gap1_rc);
+        const double t160 = zrc0 + 0.11475409836065575;
+        const double f_sq0_rc = inv_gap0_rc*(t160*t160);
+        const double t161 = zrc1 - 2.220446049250313e-16;
+        const double f_sq1_rc = inv_gap1_rc*(t161*t161);
+        const double phi_bar_rc = (0.5)*f_sq0_rc + (0.5)*f_sq1_rc + sin_half_sq0_1;
+        const double t162 = phi_bar_rc + 1.0;
+        const double t163 = (1.0/(t162*t162));
+        const double t164 = 2.0*sin_cos_half0_1*t163;
+        const double t165 = 0.00819672131147541*(inv_gap0_rc*inv_gap0_rc)*t163*(0.11475409836065575*zrc0 + 1.0)*(zrc0 + 0.11475409836065575);
+        const double t166 = 0.00847457627118644*(inv_gap1_rc*inv_gap1_rc)*t163*(1.0 - 2.220446049250313e-16*zrc1)*(zrc1 - 2.220446049250313e-16);
+        out[0] = -t164*t56 - t165*t72 - t166*t71 - t78;
+        out[1] = 0.11616476779764487*qd0 + 0.0011860316087479081*qd2 + t0*t82 + t1*t83 - t164*t57 - t165*t73 - t166*t74 - t79;
+        out[2] = -t164*t33 + t88;
     }
     if (!buehler_finite(out, n)) {
         buehler_fill_nan(out, n);
@@ -730,6 +817,24 @@ int buehler_coriolis(const double *q, const double *qdot, double *c)
     return buehler_kernels(q, NULL, NULL, qdot, c, 3, 0x4000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int buehler_damping_command(const double *qdot, double *u)
+{
+    return buehler_kernels(NULL, NULL, NULL, qdot, u, 3, 0x8000u);
+}
+
+/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int buehler_hold_command(const double *q, const double *qdot, double *u)
+{
+    return buehler_kernels(q, NULL, NULL, qdot, u, 3, 0x10000u);
+}
+
+/* -Kp D_q(g o c)^T Dphi~(z_c)^T - K_d qdot (+ g(q)), z_c = g(c(q)) clamped to +-0.95: safe_control outside D, the NF gradient continued inward from the collar. */
+static int buehler_recovery_command(const double *q, const double *qdot, double *u)
+{
+    return buehler_kernels(q, NULL, NULL, qdot, u, 3, 0x20000u);
+}
+
 
 /* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by mass_matrix
    (neither lowered again here), then the quadratic form. */
@@ -797,4 +902,42 @@ int buehler_speed_limit(const double *q, const double *qdot, double *s)
     }
     s[0] = parts[1] > 0.0 ? sqrt((2.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return BUEHLER_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   BUEHLER_OK, (q, qdot) in E: the NF law (13).  BUEHLER_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  BUEHLER_SAFE_RECOVERY: q outside D: the NF gradient
+   continued inward from the collar, damping and gravity compensation.  BUEHLER_SAFE_HOLD:
+   damping and gravity compensation.  BUEHLER_SAFE_DAMPING: damping alone.  BUEHLER_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int buehler_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[3], qdot_[3];
+    int i;
+    if (!buehler_finite(q, 3) || !buehler_finite(qdot, 3)) {
+        buehler_fill_nan(u, 3);
+        return BUEHLER_ERR_NONFINITE;
+    }
+    for (i = 0; i < 3; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (buehler_in_safe_set(q_, qdot_) && buehler_control(q_, qdot_, u) == BUEHLER_OK
+        && buehler_finite(u, 3)) {
+        return BUEHLER_OK;
+    }
+    if (buehler_in_domain(q_) && buehler_control(q_, qdot_, u) == BUEHLER_OK && buehler_finite(u, 3)) {
+        return BUEHLER_SAFE_OUTSIDE_E;
+    }
+    if (buehler_recovery_command(q_, qdot_, u) == BUEHLER_OK && buehler_finite(u, 3)) {
+        return BUEHLER_SAFE_RECOVERY;
+    }
+    if (buehler_hold_command(q_, qdot_, u) == BUEHLER_OK && buehler_finite(u, 3)) {
+        return BUEHLER_SAFE_HOLD;
+    }
+    if (buehler_damping_command(qdot_, u) == BUEHLER_OK && buehler_finite(u, 3)) {
+        return BUEHLER_SAFE_DAMPING;
+    }
+    buehler_fill_nan(u, 3);
+    return BUEHLER_ERR_NUMERIC;
 }

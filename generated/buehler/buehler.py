@@ -28,6 +28,10 @@ ERR_OUTSIDE_MODEL = 4  # z is outside the interior of the model space Z
 ERR_NUMERIC = 5  # a result overflowed to a non-finite value
 ERR_DEGENERATE_IMAGE = 6  # the image determines no pose: points coincide or are collinear, or lie behind the camera
 ERR_UNDISTORT = 8  # a raw pixel could not be undistorted: the iteration did not converge, or the point lies beyond where the lens model is one-to-one (far outside the sensor)
+SAFE_OUTSIDE_E = 9  # not an error (safe_control): q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee
+SAFE_RECOVERY = 10  # not an error (safe_control): q outside D: the NF gradient continued inward from the collar, damping and gravity compensation
+SAFE_HOLD = 11  # not an error (safe_control): q outside D where the camera map is undefined: damping and gravity compensation
+SAFE_DAMPING = 12  # not an error (safe_control): the plant's gravity undefined at q: damping alone
 
 
 def _floats(x, n, name):
@@ -462,14 +466,16 @@ def model_map_jacobian(q):
         t53 = H01*t51 - t13*t41 + t16
         t54 = 5.7377049180327875*t4
         t55 = 5.932203389830509*t4
+        t56 = t31*t49 - t32*t50
+        t57 = t31*t52 - t32*t53
         J_0 = t36*t54 + 0.004098360655737705*t38
         J_1 = t41*t54 + 0.004098360655737705*t43
         J_2 = 0.0
         J_3 = t44*t55 + 0.00423728813559322*t45
         J_4 = t46*t55 + 0.00423728813559322*t47
         J_5 = 0.0
-        J_6 = t31*t49 - t32*t50
-        J_7 = t31*t52 - t32*t53
+        J_6 = t56
+        J_7 = t57
         J_8 = t33
     except ArithmeticError:
         return _nan((3, 3))
@@ -500,16 +506,16 @@ def model_nf(z):
             return math.nan
         inv_gap0 = (1.0/gap0)
         inv_gap1 = (1.0/gap1)
-        t56 = z0 + 0.11475409836065575
-        f_sq0 = inv_gap0*(t56*t56)
-        t57 = z1 - 2.220446049250313e-16
-        f_sq1 = inv_gap1*(t57*t57)
+        t58 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t58*t58)
+        t59 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t59*t59)
         half_angle0 = (0.5)*z2 - 0.5353981633974483
         sin_half0 = math.sin(half_angle0)
         sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
-        t58 = phi_bar + 1.0
-        phi_0 = phi_bar/t58
+        t60 = phi_bar + 1.0
+        phi_0 = phi_bar/t60
     except ArithmeticError:
         return math.nan
     except ValueError as exc:
@@ -539,21 +545,21 @@ def model_nf_gradient(z):
             return _nan((3,))
         inv_gap0 = (1.0/gap0)
         inv_gap1 = (1.0/gap1)
-        t56 = z0 + 0.11475409836065575
-        f_sq0 = inv_gap0*(t56*t56)
-        t57 = z1 - 2.220446049250313e-16
-        f_sq1 = inv_gap1*(t57*t57)
+        t58 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t58*t58)
+        t59 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t59*t59)
         half_angle0 = (0.5)*z2 - 0.5353981633974483
         sin_half0 = math.sin(half_angle0)
         sin_half_sq0 = (sin_half0*sin_half0)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
-        t58 = phi_bar + 1.0
+        t60 = phi_bar + 1.0
         cos_half0 = math.cos(half_angle0)
         sin_cos_half0 = cos_half0*sin_half0
-        t59 = (1.0/(t58*t58))
-        grad_0 = (inv_gap0*inv_gap0)*t59*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
-        grad_1 = (inv_gap1*inv_gap1)*t59*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
-        grad_2 = sin_cos_half0*t59
+        t61 = (1.0/(t60*t60))
+        grad_0 = (inv_gap0*inv_gap0)*t61*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
+        grad_1 = (inv_gap1*inv_gap1)*t61*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
+        grad_2 = sin_cos_half0*t61
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -632,17 +638,17 @@ def nf(q):
         w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21)
         inv_gap0 = (1.0/gap0)
         inv_gap1 = (1.0/gap1)
-        t56 = z0 + 0.11475409836065575
-        f_sq0 = inv_gap0*(t56*t56)
-        t57 = z1 - 2.220446049250313e-16
-        f_sq1 = inv_gap1*(t57*t57)
+        t58 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t58*t58)
+        t59 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t59*t59)
         radius0 = math.sqrt((w0*w0) + (w1*w1))
         turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t60 = (0.5)*inv_radius0
-        sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t62 = (0.5)*inv_radius0
+        sin_half_sq0 = t62*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
         below_limit0 = 0.8333333333333334*room_below_limit0
         above_limit0 = 0.8333333333333334*room_above_limit0
@@ -658,8 +664,8 @@ def nf(q):
         inv_above_limit1 = (1.0/above_limit1)
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
-        t61 = phi_total + 1.0
-        phi_0 = phi_total/t61
+        t63 = phi_total + 1.0
+        phi_0 = phi_total/t63
     except ArithmeticError:
         return math.nan
     except ValueError as exc:
@@ -777,17 +783,17 @@ def nf_gradient(q):
         t53 = H01*t51 - t13*t41 + t16
         inv_gap0 = (1.0/gap0)
         inv_gap1 = (1.0/gap1)
-        t56 = z0 + 0.11475409836065575
-        f_sq0 = inv_gap0*(t56*t56)
-        t57 = z1 - 2.220446049250313e-16
-        f_sq1 = inv_gap1*(t57*t57)
+        t58 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t58*t58)
+        t59 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t59*t59)
         radius0 = math.sqrt((w0*w0) + (w1*w1))
         turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t60 = (0.5)*inv_radius0
-        sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t62 = (0.5)*inv_radius0
+        sin_half_sq0 = t62*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
         below_limit0 = 0.8333333333333334*room_below_limit0
         above_limit0 = 0.8333333333333334*room_above_limit0
@@ -803,21 +809,25 @@ def nf_gradient(q):
         inv_above_limit1 = (1.0/above_limit1)
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
-        t61 = phi_total + 1.0
-        sin_cos_half0 = t60*turned_v0
+        t63 = phi_total + 1.0
+        sin_cos_half0 = t62*turned_v0
         dphi_bar_dz0 = (inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
         dphi_bar_dz1 = (inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
-        t62 = (1.0/(t61*t61))
-        t63 = 0.00423728813559322*dphi_bar_dz1
-        t64 = 0.004098360655737705*dphi_bar_dz0
-        t65 = (inv_radius0*inv_radius0)
-        t66 = t65*w0
-        t67 = t65*w1
-        t68 = t62*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t66 - t50*t67) + t63*(t29*t44 + t45) + t64*(t29*t36 + t38))
-        t69 = t62*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t66 - t53*t67) + t63*(t29*t46 + t47) + t64*(t29*t41 + t43))
-        t70 = sin_cos_half0*t62*(t18*t66 - t19*t67)
-        grad_0 = t68
-        grad_1 = t69
+        t64 = (1.0/(t63*t63))
+        t65 = 0.00423728813559322*dphi_bar_dz1
+        t66 = 0.004098360655737705*dphi_bar_dz0
+        t67 = (inv_radius0*inv_radius0)
+        t68 = t67*w0
+        t69 = t67*w1
+        t70 = sin_cos_half0*t64*(t18*t68 - t19*t69)
+        t71 = t29*t44 + t45
+        t72 = t29*t36 + t38
+        t73 = t29*t41 + t43
+        t74 = t29*t46 + t47
+        t75 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*t71 + t66*t72)
+        t76 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*t74 + t66*t73)
+        grad_0 = t75
+        grad_1 = t76
         grad_2 = t70
     except ArithmeticError:
         return _nan((3,))
@@ -996,17 +1006,17 @@ def gradient_step(q):
         t53 = H01*t51 - t13*t41 + t16
         inv_gap0 = (1.0/gap0)
         inv_gap1 = (1.0/gap1)
-        t56 = z0 + 0.11475409836065575
-        f_sq0 = inv_gap0*(t56*t56)
-        t57 = z1 - 2.220446049250313e-16
-        f_sq1 = inv_gap1*(t57*t57)
+        t58 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t58*t58)
+        t59 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t59*t59)
         radius0 = math.sqrt((w0*w0) + (w1*w1))
         turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t60 = (0.5)*inv_radius0
-        sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t62 = (0.5)*inv_radius0
+        sin_half_sq0 = t62*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
         below_limit0 = 0.8333333333333334*room_below_limit0
         above_limit0 = 0.8333333333333334*room_above_limit0
@@ -1022,21 +1032,25 @@ def gradient_step(q):
         inv_above_limit1 = (1.0/above_limit1)
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
-        t61 = phi_total + 1.0
-        sin_cos_half0 = t60*turned_v0
+        t63 = phi_total + 1.0
+        sin_cos_half0 = t62*turned_v0
         dphi_bar_dz0 = (inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
         dphi_bar_dz1 = (inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
-        t62 = (1.0/(t61*t61))
-        t63 = 0.00423728813559322*dphi_bar_dz1
-        t64 = 0.004098360655737705*dphi_bar_dz0
-        t65 = (inv_radius0*inv_radius0)
-        t66 = t65*w0
-        t67 = t65*w1
-        t68 = t62*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t66 - t50*t67) + t63*(t29*t44 + t45) + t64*(t29*t36 + t38))
-        t69 = t62*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t66 - t53*t67) + t63*(t29*t46 + t47) + t64*(t29*t41 + t43))
-        t70 = sin_cos_half0*t62*(t18*t66 - t19*t67)
-        qdot_0 = -t68
-        qdot_1 = -t69
+        t64 = (1.0/(t63*t63))
+        t65 = 0.00423728813559322*dphi_bar_dz1
+        t66 = 0.004098360655737705*dphi_bar_dz0
+        t67 = (inv_radius0*inv_radius0)
+        t68 = t67*w0
+        t69 = t67*w1
+        t70 = sin_cos_half0*t64*(t18*t68 - t19*t69)
+        t71 = t29*t44 + t45
+        t72 = t29*t36 + t38
+        t73 = t29*t41 + t43
+        t74 = t29*t46 + t47
+        t75 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*t71 + t66*t72)
+        t76 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*t74 + t66*t73)
+        qdot_0 = -t75
+        qdot_1 = -t76
         qdot_2 = -t70
     except ArithmeticError:
         return _nan((3,))
@@ -1159,17 +1173,17 @@ def control(q, qdot):
         t53 = H01*t51 - t13*t41 + t16
         inv_gap0 = (1.0/gap0)
         inv_gap1 = (1.0/gap1)
-        t56 = z0 + 0.11475409836065575
-        f_sq0 = inv_gap0*(t56*t56)
-        t57 = z1 - 2.220446049250313e-16
-        f_sq1 = inv_gap1*(t57*t57)
+        t58 = z0 + 0.11475409836065575
+        f_sq0 = inv_gap0*(t58*t58)
+        t59 = z1 - 2.220446049250313e-16
+        f_sq1 = inv_gap1*(t59*t59)
         radius0 = math.sqrt((w0*w0) + (w1*w1))
         turned_u0 = 0.47942553860420306*w0 + 0.8775825618903726*w1
         turned_v0 = -0.8775825618903726*w0 + 0.47942553860420306*w1
         inv_radius0 = (1.0/radius0)
         turned_gap0 = -turned_u0 + abs(turned_u0)
-        t60 = (0.5)*inv_radius0
-        sin_half_sq0 = t60*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
+        t62 = (0.5)*inv_radius0
+        sin_half_sq0 = t62*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + abs(turned_u0)))
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + sin_half_sq0
         below_limit0 = 0.8333333333333334*room_below_limit0
         above_limit0 = 0.8333333333333334*room_above_limit0
@@ -1185,38 +1199,51 @@ def control(q, qdot):
         inv_above_limit1 = (1.0/above_limit1)
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1
         phi_total = beta_limits + phi_bar
-        t61 = phi_total + 1.0
-        sin_cos_half0 = t60*turned_v0
+        t63 = phi_total + 1.0
+        sin_cos_half0 = t62*turned_v0
         dphi_bar_dz0 = (inv_gap0*inv_gap0)*(0.11475409836065575*z0 + 1.0)*(z0 + 0.11475409836065575)
         dphi_bar_dz1 = (inv_gap1*inv_gap1)*(1.0 - 2.220446049250313e-16*z1)*(z1 - 2.220446049250313e-16)
-        t62 = (1.0/(t61*t61))
-        t63 = 0.00423728813559322*dphi_bar_dz1
-        t64 = 0.004098360655737705*dphi_bar_dz0
-        t65 = (inv_radius0*inv_radius0)
-        t66 = t65*w0
-        t67 = t65*w1
-        t68 = t62*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t66 - t50*t67) + t63*(t29*t44 + t45) + t64*(t29*t36 + t38))
-        t69 = t62*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t66 - t53*t67) + t63*(t29*t46 + t47) + t64*(t29*t41 + t43))
-        t70 = sin_cos_half0*t62*(t18*t66 - t19*t67)
+        t64 = (1.0/(t63*t63))
+        t65 = 0.00423728813559322*dphi_bar_dz1
+        t66 = 0.004098360655737705*dphi_bar_dz0
+        t67 = (inv_radius0*inv_radius0)
+        t68 = t67*w0
+        t69 = t67*w1
+        t70 = sin_cos_half0*t64*(t18*t68 - t19*t69)
+        t71 = t29*t44 + t45
+        t72 = t29*t36 + t38
+        t73 = t29*t41 + t43
+        t74 = t29*t46 + t47
+        t75 = t64*(0.8333333333333334*(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) - 0.8333333333333334*(band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0) + sin_cos_half0*(t49*t68 - t50*t69) + t65*t71 + t66*t72)
+        t76 = t64*(1.1111111111111112*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) - 1.1111111111111112*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0) + sin_cos_half0*(t52*t68 - t53*t69) + t65*t74 + t66*t73)
         link2_01 = -t1
         link2_03 = 0.02*t0
         link2_13 = 0.02*t1
         link3_02 = -link2_01*t2
         link3_12 = -t0*t2
-        t71 = 0.25*t2
-        dyn_com1_0 = -link2_01*t71 + link2_03
-        dyn_com1_1 = link2_13 - t0*t71
+        t77 = 0.25*t2
+        dyn_com1_0 = -link2_01*t77 + link2_03
+        dyn_com1_1 = link2_13 - t0*t77
         dyn_com2_0 = link2_03 + 0.5*link3_02
         dyn_com2_1 = link2_13 + 0.5*link3_12
         dyn_moment2_0 = 0.5*dyn_com2_0
         dyn_moment2_1 = 0.5*dyn_com2_1
         dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
-        t72 = t0*(9.81*dyn_moment1_1 - 24.525000000000002*link2_13) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03)
-        t73 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
-        u_0 = -3.7270155581376723*qd0 + 0.11616476779764487*qd1 - 0.059761478706043925*qd2 - 2.0*t68
-        u_1 = 0.11616476779764487*qd0 - 4.550708143192101*qd1 + 0.0011860316087479081*qd2 - 2.0*t69 + t72
-        u_2 = -0.059761478706043925*qd0 + 0.0011860316087479081*qd1 - 0.10954443227657991*qd2 - 2.0*t70 + t73
+        t78 = 3.7270155581376723*qd0 - 0.11616476779764487*qd1 + 0.059761478706043925*qd2
+        t79 = 4.550708143192101*qd1
+        t80 = 0.059761478706043925*qd0
+        t81 = 0.10954443227657991*qd2
+        t82 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13
+        t83 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
+        t84 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+        t85 = t0*t82 + t1*t83
+        t86 = 0.11616476779764487*qd0 + 0.0011860316087479081*qd2 - t79
+        t87 = t85 + t86
+        t88 = 0.0011860316087479081*qd1 - t80 - t81 + t84
+        u_0 = -2.0*t75 - t78
+        u_1 = -2.0*t76 + t87
+        u_2 = -2.0*t70 + t88
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -1247,9 +1274,9 @@ def mass_matrix(q):
         link2_13 = 0.02*t1
         link3_02 = -link2_01*t2
         link3_12 = -t0*t2
-        t71 = 0.25*t2
-        dyn_com1_0 = -link2_01*t71 + link2_03
-        dyn_com1_1 = link2_13 - t0*t71
+        t77 = 0.25*t2
+        dyn_com1_0 = -link2_01*t77 + link2_03
+        dyn_com1_1 = link2_13 - t0*t77
         dyn_com2_0 = link2_03 + 0.5*link3_02
         dyn_com2_1 = link2_13 + 0.5*link3_12
         dyn_moment2_0 = 0.5*dyn_com2_0
@@ -1258,96 +1285,96 @@ def mass_matrix(q):
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
         link3_01 = link2_01*t3
         link3_11 = t0*t3
-        t74 = (t0*t0)
-        t75 = (t1*t1)
-        t76 = 0.0417*t74
-        t77 = (link2_01*link2_01)
-        t78 = (t3*t3)
-        t79 = 0.0417*t78
-        t80 = (t2*t2)
-        t81 = 0.002*t80
-        t82 = link2_01*t0
-        t83 = 0.0397*t2*t3
-        t84 = link3_01*t8
-        t85 = t0*t7
-        t86 = 0.003*t84 + 0.003*t85
-        t87 = link3_01*t7
-        t88 = t0*t8
-        t89 = 0.001*t87 - 0.001*t88
-        t90 = link3_11*t8
-        t91 = t1*t7
-        t92 = t90 + t91
-        t93 = 0.003*t90 + 0.003*t91
-        t94 = link3_11*t7
-        t95 = t1*t8
-        t96 = 0.001*t94 - 0.001*t95
-        t97 = t94 - t95
-        t98 = 0.003*link3_12
-        t99 = t2*t7
-        t100 = t2*t8
+        t89 = (t0*t0)
+        t90 = (t1*t1)
+        t91 = 0.0417*t89
+        t92 = (link2_01*link2_01)
+        t93 = (t3*t3)
+        t94 = 0.0417*t93
+        t95 = (t2*t2)
+        t96 = 0.002*t95
+        t97 = link2_01*t0
+        t98 = 0.0397*t2*t3
+        t99 = link3_01*t8
+        t100 = t0*t7
+        t101 = 0.003*t100 + 0.003*t99
+        t102 = link3_01*t7
+        t103 = t0*t8
+        t104 = 0.001*t102 - 0.001*t103
+        t105 = link3_11*t8
+        t106 = t1*t7
+        t107 = t105 + t106
+        t108 = 0.003*t105 + 0.003*t106
+        t109 = link3_11*t7
+        t110 = t1*t8
+        t111 = 0.001*t109 - 0.001*t110
+        t112 = t109 - t110
+        t113 = 0.003*link3_12
+        t114 = t2*t7
+        t115 = t2*t8
         dyn_com1_2 = 0.25*t3
-        dyn_inertia1_0 = t76 + t77*t79 + t77*t81
-        dyn_inertia1_1 = t74*t81 + 0.0417*t75 + t76*t78
-        dyn_inertia1_2 = 0.002*t78 + 0.0417*t80
-        dyn_inertia1_3 = 0.0417*t0*t1 + t79*t82 + t81*t82
-        dyn_inertia1_4 = t0*t83
-        dyn_inertia1_5 = link2_01*t83
+        dyn_inertia1_0 = t91 + t92*t94 + t92*t96
+        dyn_inertia1_1 = t89*t96 + 0.0417*t90 + t91*t93
+        dyn_inertia1_2 = 0.002*t93 + 0.0417*t95
+        dyn_inertia1_3 = 0.0417*t0*t1 + t94*t97 + t96*t97
+        dyn_inertia1_4 = t0*t98
+        dyn_inertia1_5 = link2_01*t98
         dyn_com2_2 = 0.5*t3
-        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t86*(t84 + t85) + t89*(t87 - t88)
-        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t92*t93 + t96*t97
-        dyn_inertia2_2 = 0.001*(t7*t7)*t80 + 0.003*t78 + 0.003*(t8*t8)*t80
-        dyn_inertia2_3 = link3_02*t98 + t86*t92 + t89*t97
-        dyn_inertia2_4 = t100*t93 + t3*t98 + t96*t99
-        dyn_inertia2_5 = 0.003*link3_02*t3 + t100*t86 + t89*t99
+        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t101*(t100 + t99) + t104*(t102 - t103)
+        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t107*t108 + t111*t112
+        dyn_inertia2_2 = 0.001*(t7*t7)*t95 + 0.003*(t8*t8)*t95 + 0.003*t93
+        dyn_inertia2_3 = link3_02*t113 + t101*t107 + t104*t112
+        dyn_inertia2_4 = t108*t115 + t111*t114 + t113*t3
+        dyn_inertia2_5 = 0.003*link3_02*t3 + t101*t115 + t104*t114
         dyn_moment2_2 = 0.5*dyn_com2_2
-        t101 = 0.5*(dyn_com2_1*dyn_com2_1)
-        t102 = 0.5*(dyn_com2_2*dyn_com2_2)
-        t103 = 0.5*(dyn_com2_0*dyn_com2_0)
-        t104 = 0.5*dyn_com2_1
-        dyn_second2_0 = dyn_inertia2_0 + t101 + t102
-        dyn_second2_1 = dyn_inertia2_1 + t102 + t103
-        dyn_second2_2 = dyn_inertia2_2 + t101 + t103
-        dyn_second2_3 = -dyn_com2_0*t104 + dyn_inertia2_3
-        dyn_second2_4 = -dyn_com2_2*t104 + dyn_inertia2_4
+        t116 = 0.5*(dyn_com2_1*dyn_com2_1)
+        t117 = 0.5*(dyn_com2_2*dyn_com2_2)
+        t118 = 0.5*(dyn_com2_0*dyn_com2_0)
+        t119 = 0.5*dyn_com2_1
+        dyn_second2_0 = dyn_inertia2_0 + t116 + t117
+        dyn_second2_1 = dyn_inertia2_1 + t117 + t118
+        dyn_second2_2 = dyn_inertia2_2 + t116 + t118
+        dyn_second2_3 = -dyn_com2_0*t119 + dyn_inertia2_3
+        dyn_second2_4 = -dyn_com2_2*t119 + dyn_inertia2_4
         dyn_second2_5 = -0.5*dyn_com2_0*dyn_com2_2 + dyn_inertia2_5
-        t105 = dyn_moment2_2*t3
-        t106 = -link2_03*link3_12 + link2_13*link3_02
-        t107 = dyn_moment2_1 - 0.5*link2_13
-        t108 = dyn_moment2_0 - 0.5*link2_03
-        t109 = 2.0*(dyn_com1_1*dyn_com1_1)
-        t110 = 2.0*(dyn_com1_2*dyn_com1_2)
-        t111 = 2.0*(dyn_com1_0*dyn_com1_0)
-        t112 = 2.0*dyn_com1_1
-        dyn_L2_0 = -dyn_moment2_1*t106 + dyn_second2_0*link3_02 + dyn_second2_3*link3_12 + dyn_second2_5*t3 + link2_03*t105
-        dyn_L2_1 = dyn_moment2_0*t106 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t3 + link2_13*t105
+        t120 = dyn_moment2_2*t3
+        t121 = -link2_03*link3_12 + link2_13*link3_02
+        t122 = dyn_moment2_1 - 0.5*link2_13
+        t123 = dyn_moment2_0 - 0.5*link2_03
+        t124 = 2.0*(dyn_com1_1*dyn_com1_1)
+        t125 = 2.0*(dyn_com1_2*dyn_com1_2)
+        t126 = 2.0*(dyn_com1_0*dyn_com1_0)
+        t127 = 2.0*dyn_com1_1
+        dyn_L2_0 = -dyn_moment2_1*t121 + dyn_second2_0*link3_02 + dyn_second2_3*link3_12 + dyn_second2_5*t3 + link2_03*t120
+        dyn_L2_1 = dyn_moment2_0*t121 + dyn_second2_1*link3_12 + dyn_second2_3*link3_02 + dyn_second2_4*t3 + link2_13*t120
         dyn_L2_2 = -dyn_moment2_0*link2_03*t3 - dyn_moment2_1*link2_13*t3 + dyn_second2_2*t3 + dyn_second2_4*link3_12 + dyn_second2_5*link3_02
-        dyn_P2_0 = dyn_moment2_2*link3_12 - t107*t3
-        dyn_P2_1 = -dyn_moment2_2*link3_02 + t108*t3
-        dyn_P2_2 = link3_02*t107 - link3_12*t108
-        dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t109 + t110
-        dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t110 + t111
-        dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t109 + t111
-        dyn_second1_3 = -dyn_com1_0*t112 + dyn_inertia1_3 + dyn_second2_3
-        dyn_second1_4 = -dyn_com1_2*t112 + dyn_inertia1_4 + dyn_second2_4
+        dyn_P2_0 = dyn_moment2_2*link3_12 - t122*t3
+        dyn_P2_1 = -dyn_moment2_2*link3_02 + t123*t3
+        dyn_P2_2 = link3_02*t122 - link3_12*t123
+        dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t124 + t125
+        dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t125 + t126
+        dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t124 + t126
+        dyn_second1_3 = -dyn_com1_0*t127 + dyn_inertia1_3 + dyn_second2_3
+        dyn_second1_4 = -dyn_com1_2*t127 + dyn_inertia1_4 + dyn_second2_4
         dyn_second1_5 = -2.0*dyn_com1_0*dyn_com1_2 + dyn_inertia1_5 + dyn_second2_5
-        t113 = -link2_03*t1 + link2_13*t0
-        dyn_L1_0 = -dyn_moment1_1*t113 + dyn_second1_0*t0 + dyn_second1_3*t1
-        dyn_L1_1 = dyn_moment1_0*t113 + dyn_second1_1*t1 + dyn_second1_3*t0
+        t128 = -link2_03*t1 + link2_13*t0
+        dyn_L1_0 = -dyn_moment1_1*t128 + dyn_second1_0*t0 + dyn_second1_3*t1
+        dyn_L1_1 = dyn_moment1_0*t128 + dyn_second1_1*t1 + dyn_second1_3*t0
         dyn_L1_2 = dyn_second1_4*t1 + dyn_second1_5*t0
         dyn_P1_2 = t0*(dyn_moment1_1 - 2.5*link2_13) - t1*(dyn_moment1_0 - 2.5*link2_03)
         dyn_second0_2 = dyn_second1_2 + 0.08
-        t114 = dyn_L2_1 + dyn_P2_2*link2_03
-        t115 = dyn_L2_0 - dyn_P2_2*link2_13
-        t116 = t0*t115 + t1*t114
+        t129 = dyn_L2_1 + dyn_P2_2*link2_03
+        t130 = dyn_L2_0 - dyn_P2_2*link2_13
+        t131 = t0*t130 + t1*t129
         M_0 = dyn_second0_2
         M_1 = dyn_L1_2
         M_2 = dyn_L2_2
         M_3 = dyn_L1_2
         M_4 = t0*(dyn_L1_0 - dyn_P1_2*link2_13) + t1*(dyn_L1_1 + dyn_P1_2*link2_03)
-        M_5 = t116
+        M_5 = t131
         M_6 = dyn_L2_2
-        M_7 = t116
-        M_8 = link3_02*t115 + link3_12*t114 + t3*(dyn_L2_2 + dyn_P2_0*link2_13 - dyn_P2_1*link2_03)
+        M_7 = t131
+        M_8 = link3_02*t130 + link3_12*t129 + t3*(dyn_L2_2 + dyn_P2_0*link2_13 - dyn_P2_1*link2_03)
     except ArithmeticError:
         return _nan((3, 3))
     except ValueError as exc:
@@ -1375,20 +1402,22 @@ def gravity_torque(q):
         link2_13 = 0.02*t1
         link3_02 = -link2_01*t2
         link3_12 = -t0*t2
-        t71 = 0.25*t2
-        dyn_com1_0 = -link2_01*t71 + link2_03
-        dyn_com1_1 = link2_13 - t0*t71
+        t77 = 0.25*t2
+        dyn_com1_0 = -link2_01*t77 + link2_03
+        dyn_com1_1 = link2_13 - t0*t77
         dyn_com2_0 = link2_03 + 0.5*link3_02
         dyn_com2_1 = link2_13 + 0.5*link3_12
         dyn_moment2_0 = 0.5*dyn_com2_0
         dyn_moment2_1 = 0.5*dyn_com2_1
         dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0
         dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
-        t72 = t0*(9.81*dyn_moment1_1 - 24.525000000000002*link2_13) + t1*(-9.81*dyn_moment1_0 + 24.525000000000002*link2_03)
-        t73 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+        t82 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13
+        t83 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
+        t84 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+        t85 = t0*t82 + t1*t83
         tau_0 = 0.0
-        tau_1 = t72
-        tau_2 = t73
+        tau_1 = t85
+        tau_2 = t84
     except ArithmeticError:
         return _nan((3,))
     except ValueError as exc:
@@ -1423,103 +1452,103 @@ def coriolis(q, qdot):
         link2_13 = 0.02*t1
         link3_02 = -link2_01*t2
         link3_12 = -t0*t2
-        t71 = 0.25*t2
-        dyn_com1_0 = -link2_01*t71 + link2_03
-        dyn_com1_1 = link2_13 - t0*t71
+        t77 = 0.25*t2
+        dyn_com1_0 = -link2_01*t77 + link2_03
+        dyn_com1_1 = link2_13 - t0*t77
         dyn_com2_0 = link2_03 + 0.5*link3_02
         dyn_com2_1 = link2_13 + 0.5*link3_12
         link3_01 = link2_01*t3
         link3_11 = t0*t3
-        t74 = (t0*t0)
-        t75 = (t1*t1)
-        t76 = 0.0417*t74
-        t77 = (link2_01*link2_01)
-        t78 = (t3*t3)
-        t79 = 0.0417*t78
-        t80 = (t2*t2)
-        t81 = 0.002*t80
-        t82 = link2_01*t0
-        t83 = 0.0397*t2*t3
-        t84 = link3_01*t8
-        t85 = t0*t7
-        t86 = 0.003*t84 + 0.003*t85
-        t87 = link3_01*t7
-        t88 = t0*t8
-        t89 = 0.001*t87 - 0.001*t88
-        t90 = link3_11*t8
-        t91 = t1*t7
-        t92 = t90 + t91
-        t93 = 0.003*t90 + 0.003*t91
-        t94 = link3_11*t7
-        t95 = t1*t8
-        t96 = 0.001*t94 - 0.001*t95
-        t97 = t94 - t95
-        t98 = 0.003*link3_12
-        t99 = t2*t7
-        t100 = t2*t8
+        t89 = (t0*t0)
+        t90 = (t1*t1)
+        t91 = 0.0417*t89
+        t92 = (link2_01*link2_01)
+        t93 = (t3*t3)
+        t94 = 0.0417*t93
+        t95 = (t2*t2)
+        t96 = 0.002*t95
+        t97 = link2_01*t0
+        t98 = 0.0397*t2*t3
+        t99 = link3_01*t8
+        t100 = t0*t7
+        t101 = 0.003*t100 + 0.003*t99
+        t102 = link3_01*t7
+        t103 = t0*t8
+        t104 = 0.001*t102 - 0.001*t103
+        t105 = link3_11*t8
+        t106 = t1*t7
+        t107 = t105 + t106
+        t108 = 0.003*t105 + 0.003*t106
+        t109 = link3_11*t7
+        t110 = t1*t8
+        t111 = 0.001*t109 - 0.001*t110
+        t112 = t109 - t110
+        t113 = 0.003*link3_12
+        t114 = t2*t7
+        t115 = t2*t8
         dyn_com1_2 = 0.25*t3
-        dyn_inertia1_0 = t76 + t77*t79 + t77*t81
-        dyn_inertia1_1 = t74*t81 + 0.0417*t75 + t76*t78
-        dyn_inertia1_2 = 0.002*t78 + 0.0417*t80
-        dyn_inertia1_3 = 0.0417*t0*t1 + t79*t82 + t81*t82
-        dyn_inertia1_4 = t0*t83
-        dyn_inertia1_5 = link2_01*t83
+        dyn_inertia1_0 = t91 + t92*t94 + t92*t96
+        dyn_inertia1_1 = t89*t96 + 0.0417*t90 + t91*t93
+        dyn_inertia1_2 = 0.002*t93 + 0.0417*t95
+        dyn_inertia1_3 = 0.0417*t0*t1 + t94*t97 + t96*t97
+        dyn_inertia1_4 = t0*t98
+        dyn_inertia1_5 = link2_01*t98
         dyn_com2_2 = 0.5*t3
-        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t86*(t84 + t85) + t89*(t87 - t88)
-        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t92*t93 + t96*t97
-        dyn_inertia2_2 = 0.001*(t7*t7)*t80 + 0.003*t78 + 0.003*(t8*t8)*t80
-        dyn_inertia2_3 = link3_02*t98 + t86*t92 + t89*t97
-        dyn_inertia2_4 = t100*t93 + t3*t98 + t96*t99
-        dyn_inertia2_5 = 0.003*link3_02*t3 + t100*t86 + t89*t99
-        t117 = qd1*t0
-        t118 = qd1*t1
-        t119 = (qd0*qd0)
-        dyn_alpha1_0 = -qd0*t118
-        dyn_alpha1_1 = qd0*t117
-        dyn_acc1_0 = -link2_03*t119
-        dyn_acc1_1 = -link2_13*t119
+        dyn_inertia2_0 = 0.003*(link3_02*link3_02) + t101*(t100 + t99) + t104*(t102 - t103)
+        dyn_inertia2_1 = 0.003*(link3_12*link3_12) + t107*t108 + t111*t112
+        dyn_inertia2_2 = 0.001*(t7*t7)*t95 + 0.003*(t8*t8)*t95 + 0.003*t93
+        dyn_inertia2_3 = link3_02*t113 + t101*t107 + t104*t112
+        dyn_inertia2_4 = t108*t115 + t111*t114 + t113*t3
+        dyn_inertia2_5 = 0.003*link3_02*t3 + t101*t115 + t104*t114
+        t132 = qd1*t0
+        t133 = qd1*t1
+        t134 = (qd0*qd0)
+        dyn_alpha1_0 = -qd0*t133
+        dyn_alpha1_1 = qd0*t132
+        dyn_acc1_0 = -link2_03*t134
+        dyn_acc1_1 = -link2_13*t134
         dyn_w2_2 = qd0 + qd2*t3
-        t120 = 2.0*dyn_com1_2
-        t121 = dyn_com1_0 - link2_03
-        t122 = -dyn_com1_2*t117 + qd0*t121
-        t123 = 2.0*qd0
-        t124 = dyn_com1_1 - link2_13
-        t125 = 2.0*t117*t124 - 2.0*t118*t121
-        t126 = dyn_com1_2*t118 - qd0*t124
-        t127 = link3_02*qd2
-        t128 = link3_12*qd2
-        t129 = qd2*t3
-        dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t120 + t118*t125 - t122*t123
-        dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t120 - t117*t125 + t123*t126
-        dyn_f1_2 = 2.0*dyn_alpha1_0*t124 - 2.0*dyn_alpha1_1*t121 + 2.0*t117*t122 - 2.0*t118*t126
-        dyn_w2_0 = t117 + t127
-        dyn_w2_1 = t118 + t128
-        dyn_alpha2_0 = dyn_alpha1_0 - qd0*t128 + t118*t129
-        dyn_alpha2_1 = dyn_alpha1_1 + qd0*t127 - t117*t129
-        dyn_alpha2_2 = link3_12*qd2*t117 - t118*t127
-        t130 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t118 + dyn_inertia1_5*t117
-        t131 = dyn_inertia1_1*t118 + dyn_inertia1_3*t117 + dyn_inertia1_4*qd0
-        t132 = dyn_inertia1_0*t117 + dyn_inertia1_3*t118 + dyn_inertia1_5*qd0
-        t133 = 0.5*dyn_com2_2
-        t134 = dyn_com2_1 - link2_13
-        t135 = 0.5*dyn_alpha2_2
-        t136 = dyn_com2_0 - link2_03
-        t137 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t136
-        t138 = 0.5*dyn_w2_2
-        t139 = 0.5*dyn_w2_0*t134 - 0.5*dyn_w2_1*t136
-        t140 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t134
-        dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t124 - qd0*t131 + t118*t130
-        dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t121 + qd0*t132 - t117*t130
-        dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t124 + dyn_f1_1*t121 + t117*t131 - t118*t132
-        dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t133 + dyn_w2_1*t139 - t134*t135 - t137*t138
-        dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t133 - dyn_w2_0*t139 + t135*t136 + t138*t140
-        dyn_f2_2 = 0.5*dyn_alpha2_0*t134 - 0.5*dyn_alpha2_1*t136 + 0.5*dyn_w2_0*t137 - 0.5*dyn_w2_1*t140
-        t141 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0
-        t142 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2
-        t143 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2
-        dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t134 + dyn_w2_1*t141 - dyn_w2_2*t142
-        dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t136 - dyn_w2_0*t141 + dyn_w2_2*t143
-        dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t134 + dyn_f2_1*t136 + dyn_w2_0*t142 - dyn_w2_1*t143
+        t135 = 2.0*dyn_com1_2
+        t136 = dyn_com1_0 - link2_03
+        t137 = -dyn_com1_2*t132 + qd0*t136
+        t138 = 2.0*qd0
+        t139 = dyn_com1_1 - link2_13
+        t140 = 2.0*t132*t139 - 2.0*t133*t136
+        t141 = dyn_com1_2*t133 - qd0*t139
+        t142 = link3_02*qd2
+        t143 = link3_12*qd2
+        t144 = qd2*t3
+        dyn_f1_0 = 2.0*dyn_acc1_0 + dyn_alpha1_1*t135 + t133*t140 - t137*t138
+        dyn_f1_1 = 2.0*dyn_acc1_1 - dyn_alpha1_0*t135 - t132*t140 + t138*t141
+        dyn_f1_2 = 2.0*dyn_alpha1_0*t139 - 2.0*dyn_alpha1_1*t136 + 2.0*t132*t137 - 2.0*t133*t141
+        dyn_w2_0 = t132 + t142
+        dyn_w2_1 = t133 + t143
+        dyn_alpha2_0 = dyn_alpha1_0 - qd0*t143 + t133*t144
+        dyn_alpha2_1 = dyn_alpha1_1 + qd0*t142 - t132*t144
+        dyn_alpha2_2 = link3_12*qd2*t132 - t133*t142
+        t145 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t133 + dyn_inertia1_5*t132
+        t146 = dyn_inertia1_1*t133 + dyn_inertia1_3*t132 + dyn_inertia1_4*qd0
+        t147 = dyn_inertia1_0*t132 + dyn_inertia1_3*t133 + dyn_inertia1_5*qd0
+        t148 = 0.5*dyn_com2_2
+        t149 = dyn_com2_1 - link2_13
+        t150 = 0.5*dyn_alpha2_2
+        t151 = dyn_com2_0 - link2_03
+        t152 = -dyn_com2_2*dyn_w2_0 + dyn_w2_2*t151
+        t153 = 0.5*dyn_w2_2
+        t154 = 0.5*dyn_w2_0*t149 - 0.5*dyn_w2_1*t151
+        t155 = dyn_com2_2*dyn_w2_1 - dyn_w2_2*t149
+        dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_com1_2*dyn_f1_1 + dyn_f1_2*t139 - qd0*t146 + t133*t145
+        dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_com1_2*dyn_f1_0 - dyn_f1_2*t136 + qd0*t147 - t132*t145
+        dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t139 + dyn_f1_1*t136 + t132*t146 - t133*t147
+        dyn_f2_0 = 0.5*dyn_acc1_0 + dyn_alpha2_1*t148 + dyn_w2_1*t154 - t149*t150 - t152*t153
+        dyn_f2_1 = 0.5*dyn_acc1_1 - dyn_alpha2_0*t148 - dyn_w2_0*t154 + t150*t151 + t153*t155
+        dyn_f2_2 = 0.5*dyn_alpha2_0*t149 - 0.5*dyn_alpha2_1*t151 + 0.5*dyn_w2_0*t152 - 0.5*dyn_w2_1*t155
+        t156 = dyn_inertia2_2*dyn_w2_2 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0
+        t157 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*dyn_w2_2
+        t158 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*dyn_w2_2
+        dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_com2_2*dyn_f2_1 + dyn_f2_2*t149 + dyn_w2_1*t156 - dyn_w2_2*t157
+        dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_com2_2*dyn_f2_0 - dyn_f2_2*t151 - dyn_w2_0*t156 + dyn_w2_2*t158
+        dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t149 + dyn_f2_1*t151 + dyn_w2_0*t157 - dyn_w2_1*t158
         dyn_F1_0 = dyn_f1_0 + dyn_f2_0
         dyn_F1_1 = dyn_f1_1 + dyn_f2_1
         dyn_N1_0 = dyn_n1_0 + dyn_n2_0
@@ -1538,6 +1567,249 @@ def coriolis(q, qdot):
     if not np.all(np.isfinite(c)):
         return _nan((3,))
     return c
+
+
+
+def _damping_command(qdot):
+    """u = -K_d qdot: safe_control where nothing else is defined."""
+    qdot = _floats(qdot, 3, "qdot")
+    if qdot is None:
+        return _nan((3,))
+    qd0, qd1, qd2 = qdot
+    try:
+        t78 = 3.7270155581376723*qd0 - 0.11616476779764487*qd1 + 0.059761478706043925*qd2
+        t79 = 4.550708143192101*qd1
+        t80 = 0.059761478706043925*qd0
+        t81 = 0.10954443227657991*qd2
+        t86 = 0.11616476779764487*qd0 + 0.0011860316087479081*qd2 - t79
+        t159 = -t78
+        u_0 = t159
+        u_1 = t86
+        u_2 = 0.0011860316087479081*qd1 - t80 - t81
+    except ArithmeticError:
+        return _nan((3,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((3,))
+    u = np.array([u_0, u_1, u_2]).reshape((3,))
+    if not np.all(np.isfinite(u)):
+        return _nan((3,))
+    return u
+
+
+
+def _hold_command(q, qdot):
+    """u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation)."""
+    q = _floats(q, 3, "q")
+    if q is None:
+        return _nan((3,))
+    q0, q1, q2 = q
+    qdot = _floats(qdot, 3, "qdot")
+    if qdot is None:
+        return _nan((3,))
+    qd0, qd1, qd2 = qdot
+    try:
+        t0 = math.cos(q0)
+        t1 = math.sin(q0)
+        t2 = math.sin(q1)
+        link2_01 = -t1
+        link2_03 = 0.02*t0
+        link2_13 = 0.02*t1
+        link3_02 = -link2_01*t2
+        link3_12 = -t0*t2
+        t77 = 0.25*t2
+        dyn_com1_0 = -link2_01*t77 + link2_03
+        dyn_com1_1 = link2_13 - t0*t77
+        dyn_com2_0 = link2_03 + 0.5*link3_02
+        dyn_com2_1 = link2_13 + 0.5*link3_12
+        dyn_moment2_0 = 0.5*dyn_com2_0
+        dyn_moment2_1 = 0.5*dyn_com2_1
+        dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0
+        dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
+        t78 = 3.7270155581376723*qd0 - 0.11616476779764487*qd1 + 0.059761478706043925*qd2
+        t79 = 4.550708143192101*qd1
+        t80 = 0.059761478706043925*qd0
+        t81 = 0.10954443227657991*qd2
+        t82 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13
+        t83 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
+        t84 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+        t85 = t0*t82 + t1*t83
+        t86 = 0.11616476779764487*qd0 + 0.0011860316087479081*qd2 - t79
+        t87 = t85 + t86
+        t88 = 0.0011860316087479081*qd1 - t80 - t81 + t84
+        t159 = -t78
+        u_0 = t159
+        u_1 = t87
+        u_2 = t88
+    except ArithmeticError:
+        return _nan((3,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((3,))
+    u = np.array([u_0, u_1, u_2]).reshape((3,))
+    if not np.all(np.isfinite(u)):
+        return _nan((3,))
+    return u
+
+
+
+def _recovery_command(q, qdot):
+    """-Kp D_q(g o c)^T Dphi~(z_c)^T - K_d qdot (+ g(q)), z_c = g(c(q)) clamped to +-0.95: safe_control outside D, the NF gradient continued inward from the collar."""
+    q = _floats(q, 3, "q")
+    if q is None:
+        return _nan((3,))
+    q0, q1, q2 = q
+    qdot = _floats(qdot, 3, "qdot")
+    if qdot is None:
+        return _nan((3,))
+    qd0, qd1, qd2 = qdot
+    try:
+        t0 = math.cos(q0)
+        t1 = math.sin(q0)
+        t2 = math.sin(q1)
+        frame2_21 = -0.8414709848078965*t0
+        frame2_23 = 1.5 - 0.01682941969615793*t1
+        t3 = math.cos(q1)
+        frame3_22 = -frame2_21*t2 - 0.5403023058681398*t3
+        r2 = frame2_23 + 0.5*frame3_22
+        if not (r2 > 0.0):
+            return _nan((3,))
+        frame2_03 = -0.02*t0
+        frame2_11 = 0.5403023058681398*t0
+        frame2_13 = 0.010806046117362796*t1
+        frame3_02 = -t1*t2
+        frame3_12 = -frame2_11*t2 - 0.8414709848078965*t3
+        r0 = frame2_03 + 0.5*frame3_02
+        r1 = frame2_13 + 0.5*frame3_12
+        t4 = (1.0/r2)
+        t5 = 1400.0*r0 + 264.0*r2
+        t6 = 1400.0*r1 + 256.0*r2
+        y0 = t4*t5
+        y1 = t4*t6
+        z0 = 0.004098360655737705*y0 - 1.0819672131147542
+        z1 = 0.00423728813559322*y1 - 1.0847457627118644
+        frame2_00 = -t0
+        frame2_10 = 0.5403023058681398*t1
+        frame2_20 = -0.8414709848078965*t1
+        frame3_01 = t1*t3
+        frame3_11 = frame2_11*t3 - 0.8414709848078965*t2
+        frame3_21 = frame2_21*t3 - 0.5403023058681398*t2
+        t7 = math.cos(q2)
+        t8 = math.sin(q2)
+        H01 = -frame2_00*t8 + frame3_01*t7
+        H11 = -frame2_10*t8 + frame3_11*t7
+        H21 = -frame2_20*t8 + frame3_21*t7
+        w0 = -H21*t5 + r2*(1400.0*H01 + 264.0*H21)
+        w1 = -H21*t6 + r2*(1400.0*H11 + 256.0*H21)
+        y2 = math.atan2(w1, w0)
+        dpose1_0 = 0.5403023058681398*H11 - 0.8414709848078965*H21
+        dpose1_1 = -H11*frame2_20 + H21*frame2_10
+        dpose1_2 = -H11*frame3_22 + H21*frame3_12
+        dpose5_1 = H01*frame2_20 - H21*frame2_00
+        dpose5_2 = H01*frame3_22 - H21*frame3_02
+        dpose7_0 = -0.5403023058681398*frame2_03
+        dpose9_1 = -H01*frame2_10 + H11*frame2_00
+        dpose9_2 = -H01*frame3_12 + H11*frame3_02
+        dpose11_0 = 0.8414709848078965*frame2_03
+        t9 = (t4*t4)
+        t10 = 264.0*t4 - t5*t9
+        t11 = 256.0*t4 - t6*t9
+        t12 = 1400.0*r2
+        t13 = 1400.0*H21
+        t14 = 1400.0*dpose9_1
+        t15 = dpose5_1*t12 - r1*t14
+        t16 = dpose1_1*t12 - r0*t14
+        t17 = 1400.0*dpose9_2
+        t18 = dpose5_2*t12 - r1*t17
+        t19 = dpose1_2*t12 - r0*t17
+        t29 = 1400.0*t4
+        t30 = (1.0/((w0*w0) + (w1*w1)))
+        t31 = t30*w0
+        t32 = t30*w1
+        t33 = t18*t31 - t19*t32
+        t36 = 0.5403023058681398*frame2_13 - 0.8414709848078965*frame2_23 + 0.2701511529340699*frame3_12 - 0.42073549240394825*frame3_22 + 1.2622064772118446
+        t37 = dpose11_0 + 0.42073549240394825*frame3_02
+        t38 = t10*t37
+        t39 = 0.5*frame2_10
+        t40 = 0.5*frame3_12
+        t41 = -frame2_20*t40 + frame3_22*t39
+        t42 = frame2_00*t40 - frame3_02*t39
+        t43 = t10*t42
+        t44 = dpose7_0 - 0.2701511529340699*frame3_02
+        t45 = t11*t37
+        t46 = -0.5*frame2_00*frame3_22 + 0.5*frame2_20*frame3_02
+        t47 = t11*t42
+        t48 = 1178.0593787310552*H01
+        t49 = -756.4232282153956*H01*r2 + 1400.0*H11*t37 - r1*t48 - t13*t44
+        t50 = 1400.0*H01*t37 + 1400.0*dpose1_0*r2 - r0*t48 - t13*t36
+        t51 = 1400.0*t42
+        t52 = H11*t51 - t13*t46 + t15
+        t53 = H01*t51 - t13*t41 + t16
+        t56 = t31*t49 - t32*t50
+        t57 = t31*t52 - t32*t53
+        t71 = t29*t44 + t45
+        t72 = t29*t36 + t38
+        t73 = t29*t41 + t43
+        t74 = t29*t46 + t47
+        link2_01 = -t1
+        link2_03 = 0.02*t0
+        link2_13 = 0.02*t1
+        link3_02 = -link2_01*t2
+        link3_12 = -t0*t2
+        t77 = 0.25*t2
+        dyn_com1_0 = -link2_01*t77 + link2_03
+        dyn_com1_1 = link2_13 - t0*t77
+        dyn_com2_0 = link2_03 + 0.5*link3_02
+        dyn_com2_1 = link2_13 + 0.5*link3_12
+        dyn_moment2_0 = 0.5*dyn_com2_0
+        dyn_moment2_1 = 0.5*dyn_com2_1
+        dyn_moment1_0 = 2.0*dyn_com1_0 + dyn_moment2_0
+        dyn_moment1_1 = 2.0*dyn_com1_1 + dyn_moment2_1
+        t78 = 3.7270155581376723*qd0 - 0.11616476779764487*qd1 + 0.059761478706043925*qd2
+        t79 = 4.550708143192101*qd1
+        t80 = 0.059761478706043925*qd0
+        t81 = 0.10954443227657991*qd2
+        t82 = 9.81*dyn_moment1_1 - 24.525000000000002*link2_13
+        t83 = -9.81*dyn_moment1_0 + 24.525000000000002*link2_03
+        t84 = link3_02*(9.81*dyn_moment2_1 - 4.905*link2_13) + link3_12*(-9.81*dyn_moment2_0 + 4.905*link2_03)
+        t88 = 0.0011860316087479081*qd1 - t80 - t81 + t84
+        half_angle0 = (0.5)*y2 - 0.5353981633974483
+        sin_half0 = math.sin(half_angle0)
+        cos_half0 = math.cos(half_angle0)
+        sin_half_sq0_1 = (sin_half0*sin_half0)
+        sin_cos_half0_1 = cos_half0*sin_half0
+        zrc0 = min(0.95, max(-0.95, z0))
+        zrc1 = min(0.95, max(-0.95, z1))
+        one_minus_z0_rc = 1.0 - zrc0
+        one_minus_z1_rc = 1.0 - zrc1
+        one_plus_z0_rc = zrc0 + 1.0
+        one_plus_z1_rc = zrc1 + 1.0
+        gap0_rc = one_minus_z0_rc*one_plus_z0_rc
+        gap1_rc = one_minus_z1_rc*one_plus_z1_rc
+        inv_gap0_rc = (1.0/gap0_rc)
+        inv_gap1_rc = (1.0/gap1_rc)
+        t160 = zrc0 + 0.11475409836065575
+        f_sq0_rc = inv_gap0_rc*(t160*t160)
+        t161 = zrc1 - 2.220446049250313e-16
+        f_sq1_rc = inv_gap1_rc*(t161*t161)
+        phi_bar_rc = (0.5)*f_sq0_rc + (0.5)*f_sq1_rc + sin_half_sq0_1
+        t162 = phi_bar_rc + 1.0
+        t163 = (1.0/(t162*t162))
+        t164 = 2.0*sin_cos_half0_1*t163
+        t165 = 0.00819672131147541*(inv_gap0_rc*inv_gap0_rc)*t163*(0.11475409836065575*zrc0 + 1.0)*(zrc0 + 0.11475409836065575)
+        t166 = 0.00847457627118644*(inv_gap1_rc*inv_gap1_rc)*t163*(1.0 - 2.220446049250313e-16*zrc1)*(zrc1 - 2.220446049250313e-16)
+        u_0 = -t164*t56 - t165*t72 - t166*t71 - t78
+        u_1 = 0.11616476779764487*qd0 + 0.0011860316087479081*qd2 + t0*t82 + t1*t83 - t164*t57 - t165*t73 - t166*t74 - t79
+        u_2 = -t164*t33 + t88
+    except ArithmeticError:
+        return _nan((3,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((3,))
+    u = np.array([u_0, u_1, u_2]).reshape((3,))
+    if not np.all(np.isfinite(u)):
+        return _nan((3,))
+    return u
 
 
 
@@ -1574,3 +1846,37 @@ def speed_limit(q, qdot):
     if not kinetic > 0.0:
         return kinetic if kinetic != kinetic else math.inf
     return math.sqrt((2.0)*(1.0 - phi)/kinetic)
+
+
+def safe_control(q, qdot):
+    """u: a finite command for every finite (q, qdot) (NaN for a non-finite input); its status, the
+    law it comes from, is safe_command's (the C function returns it)."""
+    return safe_command(q, qdot)[1]
+
+
+def safe_command(q, qdot):
+    """(status, u): a finite command for every finite (q, qdot) (issue 35; docs/generated-api.md).
+    OK: (q, qdot) in E, the NF law (13).  SAFE_OUTSIDE_E: q in D, eta >= Kp, the NF law without
+    Proposition 2's guarantee.  SAFE_RECOVERY: q outside D, the NF gradient continued
+    inward from the collar, with damping and gravity compensation.  SAFE_HOLD: damping and gravity
+    compensation.  SAFE_DAMPING: damping alone.  (ERR_NONFINITE, NaN) for a non-finite input."""
+    q_ = _floats(q, NQ, "q")
+    qdot_ = _floats(qdot, NQ, "qdot")
+    if q_ is None or qdot_ is None:
+        return ERR_NONFINITE, _nan((NQ,))
+    if in_safe_set(q_, qdot_):
+        u = control(q_, qdot_)
+        if np.all(np.isfinite(u)):
+            return OK, u
+    if in_domain(q_):
+        u = control(q_, qdot_)
+        if np.all(np.isfinite(u)):
+            return SAFE_OUTSIDE_E, u
+    u = _recovery_command(q_, qdot_)
+    if np.all(np.isfinite(u)):
+        return SAFE_RECOVERY, u
+    u = _hold_command(q_, qdot_)
+    if np.all(np.isfinite(u)):
+        return SAFE_HOLD, u
+    u = _damping_command(qdot_)
+    return (SAFE_DAMPING, u) if np.all(np.isfinite(u)) else (ERR_NUMERIC, _nan((NQ,)))

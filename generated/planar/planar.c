@@ -55,8 +55,9 @@ static inline int planar_kernels(const double *q, const double *y, const double 
     double image_margin2 = 0.0, image_margin3 = 0.0, d0_1 = 0.0, d1_1 = 0.0, d2_1 = 0.0, d3_1 = 0.0, margin0_1 = 0.0, margin1_1 = 0.0;
     double margin2_1 = 0.0, margin3_1 = 0.0, t2 = 0.0, t3 = 0.0, t4 = 0.0, t5 = 0.0, t6 = 0.0, t7 = 0.0;
     double t8 = 0.0, t9 = 0.0, t10 = 0.0, t11 = 0.0, t12 = 0.0, s_1 = 0.0, collar_product_1 = 0.0, w_1 = 0.0;
-    double s = 0.0, collar_product = 0.0, w = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0;
-    if ((want & 0x7f9bu) && !planar_finite(q, 3)) {
+    double s = 0.0, collar_product = 0.0, w = 0.0, t43 = 0.0, t44 = 0.0, t45 = 0.0, t46 = 0.0, dyn_jv2_0 = 0.0;
+    double dyn_jv2_1 = 0.0, t48 = 0.0, t49 = 0.0;
+    if ((want & 0x17f9bu) && !planar_finite(q, 3)) {
         planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
     }
@@ -68,7 +69,7 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
     }
-    if ((want & 0x4800u) && !planar_finite(qdot, 3)) {
+    if ((want & 0x1c800u) && !planar_finite(qdot, 3)) {
         planar_fill_nan(out, n);
         return PLANAR_ERR_NONFINITE;
     }
@@ -89,11 +90,11 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         z1_1 = z[1];
         z2_1 = z[2];
     }
-    if (want & 0x800u) {
+    if (want & 0x18800u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
     }
-    if (want & 0x4800u) {
+    if (want & 0x1c800u) {
         qd2 = qdot[2];
     }
     if (want & 0x5f9bu) {
@@ -282,9 +283,12 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         out[1] = t44;
         out[2] = -t45;
     }
+    if (want & 0x18800u) {
+        t46 = -qd1;
+    }
     if (want & 0x800u) {
         out[0] = -qd0 - t43;
-        out[1] = -qd1 + t44;
+        out[1] = t44 + t46;
         out[2] = -qd2 - t45;
     }
     if (want & 0x5000u) {
@@ -308,12 +312,26 @@ static inline int planar_kernels(const double *q, const double *y, const double 
         out[2] = 0.0;
     }
     if (want & 0x4000u) {
-        const double t46 = 0.02*(qd2*qd2);
-        const double dyn_acc_0 = -t1*t46;
-        const double dyn_acc_1 = -t0*t46;
+        const double t47 = 0.02*(qd2*qd2);
+        const double dyn_acc_0 = -t1*t47;
+        const double dyn_acc_1 = -t0*t47;
         out[0] = dyn_acc_0;
         out[1] = dyn_acc_1;
         out[2] = dyn_acc_0*dyn_jv2_0 + dyn_acc_1*dyn_jv2_1;
+    }
+    if (want & 0x18000u) {
+        t48 = -qd0;
+        t49 = -qd2;
+    }
+    if (want & 0x8000u) {
+        out[0] = t48;
+        out[1] = t46;
+        out[2] = t49;
+    }
+    if (want & 0x10000u) {
+        out[0] = t48;
+        out[1] = t46;
+        out[2] = t49;
     }
     if (!planar_finite(out, n)) {
         planar_fill_nan(out, n);
@@ -412,6 +430,18 @@ int planar_coriolis(const double *q, const double *qdot, double *c)
     return planar_kernels(q, NULL, NULL, qdot, c, 3, 0x4000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int planar_damping_command(const double *qdot, double *u)
+{
+    return planar_kernels(NULL, NULL, NULL, qdot, u, 3, 0x8000u);
+}
+
+/* u = -K_d qdot: safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int planar_hold_command(const double *q, const double *qdot, double *u)
+{
+    return planar_kernels(q, NULL, NULL, qdot, u, 3, 0x10000u);
+}
+
 
 /* phi(q) and the kinetic energy 1/2 qdot^T M(q) qdot, for eta of (14): phi by nf, M by mass_matrix
    (neither lowered again here), then the quadratic form. */
@@ -479,4 +509,38 @@ int planar_speed_limit(const double *q, const double *qdot, double *s)
     }
     s[0] = parts[1] > 0.0 ? sqrt((1.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return PLANAR_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   PLANAR_OK, (q, qdot) in E: the NF law (13).  PLANAR_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  PLANAR_SAFE_HOLD:
+   damping and gravity compensation.  PLANAR_SAFE_DAMPING: damping alone.  PLANAR_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int planar_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[3], qdot_[3];
+    int i;
+    if (!planar_finite(q, 3) || !planar_finite(qdot, 3)) {
+        planar_fill_nan(u, 3);
+        return PLANAR_ERR_NONFINITE;
+    }
+    for (i = 0; i < 3; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (planar_in_safe_set(q_, qdot_) && planar_control(q_, qdot_, u) == PLANAR_OK
+        && planar_finite(u, 3)) {
+        return PLANAR_OK;
+    }
+    if (planar_in_domain(q_) && planar_control(q_, qdot_, u) == PLANAR_OK && planar_finite(u, 3)) {
+        return PLANAR_SAFE_OUTSIDE_E;
+    }
+    if (planar_hold_command(q_, qdot_, u) == PLANAR_OK && planar_finite(u, 3)) {
+        return PLANAR_SAFE_HOLD;
+    }
+    if (planar_damping_command(qdot_, u) == PLANAR_OK && planar_finite(u, 3)) {
+        return PLANAR_SAFE_DAMPING;
+    }
+    planar_fill_nan(u, 3);
+    return PLANAR_ERR_NUMERIC;
 }

@@ -21,6 +21,10 @@
 #define PLANAR_ERR_NUMERIC 5 /* a result overflowed to a non-finite value */
 #define PLANAR_ERR_DEGENERATE_IMAGE 6 /* the image determines no pose: points coincide or are collinear, or lie behind the camera */
 #define PLANAR_ERR_UNDISTORT 8 /* a raw pixel could not be undistorted: the iteration did not converge, or the point lies beyond where the lens model is one-to-one (far outside the sensor) */
+#define PLANAR_SAFE_OUTSIDE_E 9 /* not an error (safe_control): q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee */
+#define PLANAR_SAFE_RECOVERY 10 /* not an error (safe_control): q outside D: the NF gradient continued inward from the collar, damping and gravity compensation */
+#define PLANAR_SAFE_HOLD 11 /* not an error (safe_control): q outside D where the camera map is undefined: damping and gravity compensation */
+#define PLANAR_SAFE_DAMPING 12 /* not an error (safe_control): the plant's gravity undefined at q: damping alone */
 
 /* Camera map y = c(q), eqs. (5), (17). */
 int planar_camera_map(const double *q, double *y);
@@ -58,5 +62,7 @@ int planar_in_safe_set(const double *q, const double *qdot);
 int planar_energy(const double *q, const double *qdot, double *eta);
 /* Largest s such that (q, s qdot) lies in the safe set E of (15): sqrt(Kp (1 - phi) / (1/2 qdot^T M qdot)), +infinity for qdot = 0. */
 int planar_speed_limit(const double *q, const double *qdot, double *s);
+/* A finite command for every finite (q, qdot), with a status: the NF law (13) in E (OK), the NF law outside E (SAFE_OUTSIDE_E), outside D damping and gravity compensation (SAFE_HOLD), damping alone (SAFE_DAMPING). */
+int planar_safe_control(const double *q, const double *qdot, double *u);
 
 #endif /* PLANAR_H */

@@ -28,6 +28,10 @@ ERR_OUTSIDE_MODEL = 4  # z is outside the interior of the model space Z
 ERR_NUMERIC = 5  # a result overflowed to a non-finite value
 ERR_DEGENERATE_IMAGE = 6  # the image determines no pose: points coincide or are collinear, or lie behind the camera
 ERR_UNDISTORT = 8  # a raw pixel could not be undistorted: the iteration did not converge, or the point lies beyond where the lens model is one-to-one (far outside the sensor)
+SAFE_OUTSIDE_E = 9  # not an error (safe_control): q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee
+SAFE_RECOVERY = 10  # not an error (safe_control): q outside D: the NF gradient continued inward from the collar, damping and gravity compensation
+SAFE_HOLD = 11  # not an error (safe_control): q outside D where the camera map is undefined: damping and gravity compensation
+SAFE_DAMPING = 12  # not an error (safe_control): the plant's gravity undefined at q: damping alone
 
 
 def _floats(x, n, name):
@@ -720,8 +724,9 @@ def control(q, qdot):
         t43 = dphi_dz0*t2 + dphi_dz1*t5 + dphi_dz2*t7
         t44 = dphi_dz0*t3 + dphi_dz1*t6 + dphi_dz2*t8
         t45 = dphi_dz0*t4 + dphi_dz2*t9
+        t46 = -qd1
         u_0 = -qd0 - t43
-        u_1 = -qd1 + t44
+        u_1 = t44 + t46
         u_2 = -qd2 - t45
     except ArithmeticError:
         return _nan((3,))
@@ -804,9 +809,9 @@ def coriolis(q, qdot):
         t1 = math.cos(q2)
         dyn_jv2_0 = -0.02*t0
         dyn_jv2_1 = 0.02*t1
-        t46 = 0.02*(qd2*qd2)
-        dyn_acc_0 = -t1*t46
-        dyn_acc_1 = -t0*t46
+        t47 = 0.02*(qd2*qd2)
+        dyn_acc_0 = -t1*t47
+        dyn_acc_1 = -t0*t47
         c_0 = dyn_acc_0
         c_1 = dyn_acc_1
         c_2 = dyn_acc_0*dyn_jv2_0 + dyn_acc_1*dyn_jv2_1
@@ -819,6 +824,60 @@ def coriolis(q, qdot):
     if not np.all(np.isfinite(c)):
         return _nan((3,))
     return c
+
+
+
+def _damping_command(qdot):
+    """u = -K_d qdot: safe_control where nothing else is defined."""
+    qdot = _floats(qdot, 3, "qdot")
+    if qdot is None:
+        return _nan((3,))
+    qd0, qd1, qd2 = qdot
+    try:
+        t46 = -qd1
+        t48 = -qd0
+        t49 = -qd2
+        u_0 = t48
+        u_1 = t46
+        u_2 = t49
+    except ArithmeticError:
+        return _nan((3,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((3,))
+    u = np.array([u_0, u_1, u_2]).reshape((3,))
+    if not np.all(np.isfinite(u)):
+        return _nan((3,))
+    return u
+
+
+
+def _hold_command(q, qdot):
+    """u = -K_d qdot: safe_control outside D where the camera map is undefined (damping and gravity compensation)."""
+    q = _floats(q, 3, "q")
+    if q is None:
+        return _nan((3,))
+    q0, q1, q2 = q
+    qdot = _floats(qdot, 3, "qdot")
+    if qdot is None:
+        return _nan((3,))
+    qd0, qd1, qd2 = qdot
+    try:
+        t46 = -qd1
+        t48 = -qd0
+        t49 = -qd2
+        u_0 = t48
+        u_1 = t46
+        u_2 = t49
+    except ArithmeticError:
+        return _nan((3,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((3,))
+    u = np.array([u_0, u_1, u_2]).reshape((3,))
+    if not np.all(np.isfinite(u)):
+        return _nan((3,))
+    return u
 
 
 
@@ -855,3 +914,33 @@ def speed_limit(q, qdot):
     if not kinetic > 0.0:
         return kinetic if kinetic != kinetic else math.inf
     return math.sqrt((1.0)*(1.0 - phi)/kinetic)
+
+
+def safe_control(q, qdot):
+    """u: a finite command for every finite (q, qdot) (NaN for a non-finite input); its status, the
+    law it comes from, is safe_command's (the C function returns it)."""
+    return safe_command(q, qdot)[1]
+
+
+def safe_command(q, qdot):
+    """(status, u): a finite command for every finite (q, qdot) (issue 35; docs/generated-api.md).
+    OK: (q, qdot) in E, the NF law (13).  SAFE_OUTSIDE_E: q in D, eta >= Kp, the NF law without
+    Proposition 2's guarantee.  SAFE_HOLD: damping and gravity
+    compensation.  SAFE_DAMPING: damping alone.  (ERR_NONFINITE, NaN) for a non-finite input."""
+    q_ = _floats(q, NQ, "q")
+    qdot_ = _floats(qdot, NQ, "qdot")
+    if q_ is None or qdot_ is None:
+        return ERR_NONFINITE, _nan((NQ,))
+    if in_safe_set(q_, qdot_):
+        u = control(q_, qdot_)
+        if np.all(np.isfinite(u)):
+            return OK, u
+    if in_domain(q_):
+        u = control(q_, qdot_)
+        if np.all(np.isfinite(u)):
+            return SAFE_OUTSIDE_E, u
+    u = _hold_command(q_, qdot_)
+    if np.all(np.isfinite(u)):
+        return SAFE_HOLD, u
+    u = _damping_command(qdot_)
+    return (SAFE_DAMPING, u) if np.all(np.isfinite(u)) else (ERR_NUMERIC, _nan((NQ,)))

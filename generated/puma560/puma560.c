@@ -709,75 +709,76 @@ static inline int puma560_kernels(const double *q, const double *z, const double
     double dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_com3_0 = 0.0, dyn_com3_1 = 0.0, dyn_com5_0 = 0.0, dyn_com5_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0;
     double dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, t502 = 0.0, t503 = 0.0;
     double t504 = 0.0, t505 = 0.0, t506 = 0.0, t507 = 0.0, t508 = 0.0, t509 = 0.0, t510 = 0.0, t511 = 0.0;
-    double dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0;
-    double dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0;
-    double dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0;
-    double dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0;
-    double dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t766 = 0.0, t767 = 0.0, t770 = 0.0, t772 = 0.0, t773 = 0.0, t775 = 0.0;
-    double t776 = 0.0, t777 = 0.0, t778 = 0.0, t779 = 0.0, t780 = 0.0, t781 = 0.0, t782 = 0.0;
+    double t512 = 0.0, t513 = 0.0, t514 = 0.0, t515 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0;
+    double dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0;
+    double dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0;
+    double dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0;
+    double dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t727 = 0.0, t771 = 0.0;
+    double t772 = 0.0, t775 = 0.0, t777 = 0.0, t778 = 0.0, t780 = 0.0, t781 = 0.0, t782 = 0.0, t783 = 0.0;
+    double t784 = 0.0, t785 = 0.0, t786 = 0.0, t787 = 0.0;
     int error = PUMA560_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x1be3fcfu) && !puma560_finite(q, 6)) {
+    if ((want & 0x6f8bfcfu) && !puma560_finite(q, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !puma560_finite(z, 6)) {
+    if ((want & 0x220030u) && !puma560_finite(z, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !puma560_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !puma560_finite(qdot, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x7f4000u) && !puma560_finite(H, 16)) {
+    if ((want & 0x1fd0000u) && !puma560_finite(H, 16)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !puma560_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !puma560_finite(zm, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x803803u) && !puma560_finite(q, 6)) {
+    if ((want & 0x200b803u) && !puma560_finite(q, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x13e07ccu) && !puma560_finite(q + 5, 1)) {
+    if ((want & 0x4f807ccu) && !puma560_finite(q + 5, 1)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !puma560_finite(z + 5, 1)) {
+    if ((want & 0x220030u) && !puma560_finite(z + 5, 1)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !puma560_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !puma560_finite(qdot, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x224000u) && (!puma560_finite(H, 11) || !puma560_finite(H + 12, 4))) {
+    if ((want & 0x890000u) && (!puma560_finite(H, 11) || !puma560_finite(H + 12, 4))) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x5d0000u) && !puma560_finite(H, 16)) {
+    if ((want & 0x1740000u) && !puma560_finite(H, 16)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !puma560_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !puma560_finite(zm, 6)) {
         puma560_fill_nan(out, n);
         return PUMA560_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x1be3fcfu) {
+    if (want & 0x6f8bfcfu) {
         q0 = q[0];
         q1 = q[1];
         q2 = q[2];
         q3 = q[3];
         q4 = q[4];
     }
-    if (want & 0x8e2fcfu) {
+    if (want & 0x2382fcfu) {
         q5 = q[5];
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         z0 = z[0];
         z1 = z[1];
         z2 = z[2];
@@ -785,7 +786,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         z4 = z[4];
         z5 = z[5];
     }
-    if (want & 0x22400u) {
+    if (want & 0x8e400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -793,31 +794,31 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H00 = H[0];
         H01 = H[1];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H02 = H[2];
         H03 = H[3];
     }
-    if (want & 0xf0000u) {
+    if (want & 0x3c0000u) {
         H10 = H[4];
         H11 = H[5];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H12 = H[6];
         H13 = H[7];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H20 = H[8];
         H21 = H[9];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H22 = H[10];
         H23 = H[11];
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -825,14 +826,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         zm0 = zm[0];
         zm1 = zm[1];
         zm2 = zm[2];
         zm3 = zm[3];
         zm4 = zm[4];
     }
-    if (want & 0x8e3fcfu) {
+    if (want & 0x238bfcfu) {
         t0 = sin(q0);
         t1 = cos(q0);
         t2 = cos(q1);
@@ -864,7 +865,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         frame6_21 = -frame5_22;
         frame6_22 = frame4_22*t9 - frame5_20*t8;
     }
-    if (want & 0x8e2fcfu) {
+    if (want & 0x2382fcfu) {
         t13 = cos(q5);
         t14 = sin(q5);
     }
@@ -877,7 +878,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         H20 = t15 + t16;
         H21 = frame6_20*t14 - frame6_21*t13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t17 = 0.0625*H20;
         const double t18 = 0.04*H21;
         const double t19 = 0.0025000000000000022*H20 + H23;
@@ -940,14 +941,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t28 - 0.0025000000000000022*t29;
         H22 = -frame6_22;
     }
-    if (want & 0xf000bu) {
+    if (want & 0x3c000bu) {
         t30 = H02*H03;
         t31 = H22*H23;
     }
-    if (want & 0xb068bu) {
+    if (want & 0x2c068bu) {
         t32 = H12*H13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         if (PUMA560_REFUSED(t30 + t31 + t32 > 0.0)) {
             error = PUMA560_ERR_NOT_VISIBLE;
             goto refused;
@@ -961,7 +962,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         H10 = t28 + t29;
         H11 = frame6_10*t14 - frame6_11*t13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t33 = 0.0625*H00;
         const double t34 = 0.0625*H10;
         const double t35 = 0.04*H01;
@@ -1015,7 +1016,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         t49 = (H03*H03) + (H23*H23);
         t50 = 0.32000000000000006*H23 - 0.06562202374203352;
         t51 = 0.24000000000000005*H23 - 0.06427480066091226;
@@ -1024,7 +1025,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x13e07ccu) {
+    if (want & 0x4f807ccu) {
         room_below_limit0 = 1.0 - q0;
         room_above_limit0 = q0 + 1.0;
         room_below_limit1 = 1.8 - q1;
@@ -1040,7 +1041,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         const double T_norm = sqrt((H13*H13) + t49);
         const double T_xz = sqrt(t49);
         t52 = (1.0/T_xz);
@@ -1054,14 +1055,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         Rp22 = H03*t56 + H12*H13*t55 + H23*t57;
         cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
     }
-    if (want & 0x6047ccu) {
+    if (want & 0x18107ccu) {
         z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
         z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
         z2 = 2.5000000000000004*H23 - 2.5000000000000004;
         z3 = atan2(-Rp12, Rp22);
         z4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20c7fcu) {
+    if (want & 0x8307fcu) {
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_minus_z2 = 1.0 - z2;
@@ -1078,20 +1079,20 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         gap3 = one_minus_z3*one_plus_z3;
         gap4 = one_minus_z4*one_plus_z4;
     }
-    if (want & 0x2047ccu) {
+    if (want & 0x8107ccu) {
         if (PUMA560_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = PUMA560_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x160000u) {
+    if (want & 0x580000u) {
         zm0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
         zm1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
         zm2 = 2.5000000000000004*H23 - 2.5000000000000004;
         zm3 = atan2(-Rp12, Rp22);
         zm4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double one_minus_z0_1 = 1.0 - zm0;
         const double one_minus_z1_1 = 1.0 - zm1;
         const double one_minus_z2_1 = 1.0 - zm2;
@@ -1112,20 +1113,20 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x540000u) {
+    if (want & 0x1500000u) {
         t58 = fabs(zm0);
         t59 = fabs(zm1);
         t60 = fabs(zm2);
         t61 = fabs(zm3);
         t62 = fabs(zm4);
     }
-    if (want & 0x140000u) {
+    if (want & 0x500000u) {
         if (PUMA560_REFUSED(t58 < 1.05 && t59 < 1.05 && t60 < 1.05 && t61 < 1.25 && t62 < 1.25)) {
             error = PUMA560_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double one_minus_z0_2 = 1.0 - zg0;
         const double one_minus_z1_2 = 1.0 - zg1;
         const double one_minus_z2_2 = 1.0 - zg2;
@@ -1146,13 +1147,13 @@ static inline int puma560_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         if (PUMA560_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*t58 + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*t59 + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*t60 + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*t61 + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*t62 + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
             error = PUMA560_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         if (PUMA560_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = PUMA560_ERR_OUTSIDE_MODEL;
             goto refused;
@@ -1492,11 +1493,11 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[94] = t222*(0.0425*dpose4_4 + dpose7_4 - t110) + t231*t233;
         out[95] = t222*(0.0425*dpose4_5 + dpose7_5 - t111) + t232*t233;
     }
-    if (want & 0x3e46ccu) {
+    if (want & 0xf906ccu) {
         Rp00 = H00*t53 - H20*t54;
         Rp01 = H01*t53 - H21*t54;
     }
-    if (want & 0x4004u) {
+    if (want & 0x10004u) {
         z5 = atan2(-Rp01, Rp00);
     }
     if (want & 0x4u) {
@@ -1507,14 +1508,14 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0xe0688u) {
+    if (want & 0x380688u) {
         inv_cos_psi = (1.0/cos_psi);
         t235 = (1.0/t50);
         t236 = (1.0/t51);
         t237 = (t55*t55);
         t238 = (t52*t52);
     }
-    if (want & 0x8e3c08u) {
+    if (want & 0x238bc08u) {
         link2_12 = -t1;
         t239 = t1*t2;
         t240 = t0*t2;
@@ -1543,7 +1544,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         link6_02 = link4_02*t9 - link5_00*t8;
         link6_12 = link4_12*t9 - link5_10*t8;
     }
-    if (want & 0x8e2808u) {
+    if (want & 0x2382808u) {
         link3_23 = 0.4318*t3;
         const double t245 = t2*t4;
         const double t246 = t3*t5;
@@ -1561,7 +1562,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         link6_10 = link4_12*t8 + link5_10*t9;
         link6_11 = -link5_12;
     }
-    if (want & 0x8e0008u) {
+    if (want & 0x2380008u) {
         const double t247 = link6_20*t13;
         const double t248 = link6_21*t14;
         W20 = t247 + t248;
@@ -1581,7 +1582,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         W12 = -link6_12;
         W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t251 - 0.0025000000000000022*t252;
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         t253 = -W00*W13 + W03*W10;
         t254 = -W01*W13 + W03*W11;
         t255 = -W02*W13 + W03*W12;
@@ -1606,7 +1607,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         jm12 = t253*t263 + t254*t264 + t255*t265;
         jm13 = t259*t263 + t260*t264 + t261*t265;
     }
-    if (want & 0xe0008u) {
+    if (want & 0x380008u) {
         const double t274 = 0.32000000000000006*H03/(t50*t50);
         t275 = H00*t235 - H20*t274;
         t276 = H01*t235 - H21*t274;
@@ -1641,7 +1642,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t305 = (Rp01*Rp01);
         t306 = (1.0/((Rp00*Rp00) + t305));
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         const double t307 = link2_12*t278;
         const double t308 = t0*t278;
         t309 = W00*t307 - W10*t308 + W20*t262;
@@ -1682,7 +1683,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         jm16 = t263*t321 + t264*t322 + t265*t323;
         jm17 = t263*t327 + t264*t328 + t265*t329;
     }
-    if (want & 0xa0688u) {
+    if (want & 0x280688u) {
         t330 = H03*t55;
         t331 = H13*t55;
         t332 = H23*t55;
@@ -1717,7 +1718,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t361 = -H00*t356 + H03*H20*t238;
         t362 = -H01*t356 + H03*H21*t238;
     }
-    if (want & 0xa0008u) {
+    if (want & 0x280008u) {
         const double t363 = H00*t330 + H10*t331 + H20*t332;
         const double t364 = Rp12*t294;
         const double t365 = H23*t331;
@@ -1828,7 +1829,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[34] = t270*t395 - t271*t394 + t396*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t400*t423 + t401*t424 + t402*t425;
         out[35] = t272*t395 - t273*t394 + t396*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t400*t429 + t401*t430 + t402*t431;
     }
-    if (want & 0x2006f0u) {
+    if (want & 0x8006f0u) {
         inv_gap0 = (1.0/gap0);
         inv_gap1 = (1.0/gap1);
         inv_gap2 = (1.0/gap2);
@@ -1866,10 +1867,10 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = (inv_gap4*inv_gap4)*t440*(1.0 - 0.02992350509991709*z4)*(0.5*z4 - 0.014961752549958546);
         out[5] = sin_cos_half0_2*t440;
     }
-    if (want & 0x3206c0u) {
+    if (want & 0xc806c0u) {
         circle_s0 = -Rp01;
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0;
         turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0;
@@ -1878,10 +1879,10 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t441 = (0.5)*inv_radius0;
         sin_half_sq0 = t441*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0;
     }
-    if (want & 0x2a06c0u) {
+    if (want & 0xa806c0u) {
         const double below_limit2 = 1.176470588235294*room_below_limit2;
         const double above_limit2 = 1.176470588235294*room_above_limit2;
         const double below_limit3 = 0.6666666666666666*room_below_limit3;
@@ -1909,20 +1910,20 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         inv_below_limit4 = (1.0/below_limit4);
         inv_above_limit4 = (1.0/above_limit4);
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_total = beta_limits + phi_bar;
         t442 = phi_total + 1.0;
     }
-    if (want & 0x200040u) {
+    if (want & 0x800040u) {
         t443 = phi_total/t442;
     }
     if (want & 0x40u) {
         out[0] = t443;
     }
-    if (want & 0x20680u) {
+    if (want & 0x80680u) {
         sin_cos_half0 = t441*turned_v0;
     }
     if (want & 0x680u) {
@@ -1972,7 +1973,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t482 = -t129*t472 + t133*t468 + t479;
         t483 = t444*(frame6_02*t480 + frame6_12*t481 + frame6_22*t482);
     }
-    if (want & 0xa0680u) {
+    if (want & 0x280680u) {
         t484 = (band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
         t485 = (band_hi0*band_hi0);
         t486 = 0.25*band_hi0*inv_below_limit0 + 3.0;
@@ -2004,7 +2005,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = -t495;
         out[5] = -t483;
     }
-    if (want & 0x23c00u) {
+    if (want & 0x8bc00u) {
         const double t496 = 0.068*t2;
         const double t497 = 0.006*t3;
         t498 = link3_01*t5;
@@ -2020,7 +2021,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dyn_com5_0 = link5_03 + 0.032*link6_02;
         dyn_com5_1 = link5_13 + 0.032*link6_12;
     }
-    if (want & 0x21c00u) {
+    if (want & 0x89c00u) {
         dyn_moment5_0 = 0.09*dyn_com5_0;
         dyn_moment5_1 = 0.09*dyn_com5_1;
         dyn_moment4_0 = dyn_moment5_0 + 0.34*link5_03;
@@ -2030,7 +2031,7 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         dyn_moment2_0 = 4.8*dyn_com2_0 + dyn_moment3_0;
         dyn_moment2_1 = 4.8*dyn_com2_1 + dyn_moment3_1;
     }
-    if (want & 0x21400u) {
+    if (want & 0x89400u) {
         const double dyn_moment1_0 = 17.4*dyn_com1_0 + dyn_moment2_0;
         const double dyn_moment1_1 = 17.4*dyn_com1_1 + dyn_moment2_1;
         t502 = 9.81*dyn_moment1_0*link2_12 - 9.81*dyn_moment1_1*t0;
@@ -2039,257 +2040,265 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         t505 = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
         t506 = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
     }
-    if (want & 0x20400u) {
+    if (want & 0x88400u) {
         t507 = qd1 + t502;
-        t508 = -qd2 + t503;
-        t509 = -qd3 + t504;
-        t510 = -qd4 + t505;
-        t511 = -qd5 + t506;
+    }
+    if (want & 0x8c400u) {
+        t508 = -qd2;
+        t509 = -qd3;
+        t510 = -qd4;
+        t511 = -qd5;
+    }
+    if (want & 0x88400u) {
+        t512 = t503 + t508;
+        t513 = t504 + t509;
+        t514 = t505 + t510;
+        t515 = t506 + t511;
     }
     if (want & 0x400u) {
         out[0] = -qd0 - 10.0*t491;
         out[1] = -10.0*t492 - t507;
-        out[2] = -10.0*t493 + t508;
-        out[3] = -10.0*t494 + t509;
-        out[4] = -10.0*t495 + t510;
-        out[5] = -10.0*t483 + t511;
+        out[2] = -10.0*t493 + t512;
+        out[3] = -10.0*t494 + t513;
+        out[4] = -10.0*t495 + t514;
+        out[5] = -10.0*t483 + t515;
     }
     if (want & 0x2800u) {
-        const double t512 = (t0*t0);
-        const double t513 = (t1*t1);
-        const double t514 = (t2*t2);
-        const double t515 = 0.13*t514;
-        const double t516 = (t3*t3);
-        const double t517 = 0.524*t516;
-        const double t518 = (link2_12*link2_12);
-        const double t519 = link2_12*t0;
-        const double t520 = t0*t1;
-        const double t521 = 0.394*t2*t3;
-        const double t522 = t2*t5;
-        const double t523 = t3*t4;
-        const double t524 = link3_01*t4;
-        const double t525 = t239*t5;
-        const double t526 = 0.066*t524 + 0.066*t525;
-        const double t527 = 0.0125*t498 - 0.0125*t499;
-        const double t528 = link3_11*t4;
-        const double t529 = t240*t5;
-        const double t530 = t528 + t529;
-        const double t531 = 0.066*t528 + 0.066*t529;
-        const double t532 = 0.0125*t500 - 0.0125*t501;
-        const double t533 = t500 - t501;
-        const double t534 = t2*t4;
-        const double t535 = t3*t5;
-        const double t536 = t534 + t535;
-        const double t537 = t522 - t523;
-        const double t538 = link4_00*t6;
-        const double t539 = link4_01*t7;
-        const double t540 = 0.0018*t538 + 0.0018*t539;
-        const double t541 = link4_00*t7;
-        const double t542 = link4_01*t6;
-        const double t543 = 0.0018*t541 - 0.0018*t542;
-        const double t544 = link4_10*t6;
-        const double t545 = link4_11*t7;
-        const double t546 = t544 + t545;
-        const double t547 = 0.0018*t544 + 0.0018*t545;
-        const double t548 = link4_10*t7;
-        const double t549 = link4_11*t6;
-        const double t550 = 0.0018*t548 - 0.0018*t549;
-        const double t551 = t548 - t549;
-        const double t552 = 0.0018*(link4_20*link4_20);
-        const double t553 = 0.0013*link4_12;
-        const double t554 = link4_20*t6;
-        const double t555 = link4_20*t7;
-        const double t556 = link4_02*t8;
-        const double t557 = link5_00*t9;
-        const double t558 = 0.0003*t556 + 0.0003*t557;
-        const double t559 = link4_02*t9;
-        const double t560 = link5_00*t8;
-        const double t561 = 0.0003*t559 - 0.0003*t560;
-        const double t562 = link4_12*t8;
-        const double t563 = link5_10*t9;
-        const double t564 = t562 + t563;
-        const double t565 = 0.0003*t562 + 0.0003*t563;
-        const double t566 = link4_12*t9;
-        const double t567 = link5_10*t8;
-        const double t568 = 0.0003*t566 - 0.0003*t567;
-        const double t569 = t566 - t567;
-        const double t570 = link4_22*t8;
-        const double t571 = link5_20*t9;
-        const double t572 = t570 + t571;
-        const double t573 = link4_22*t9;
-        const double t574 = link5_20*t8;
-        const double t575 = t573 - t574;
-        const double t576 = 0.0004*link5_12;
-        const double t577 = link6_00*t13;
-        const double t578 = link6_01*t14;
-        const double t579 = 0.00015*t577 + 0.00015*t578;
-        const double t580 = link6_00*t14;
-        const double t581 = 0.00015*link6_01*t13 - 0.00015*t580;
-        const double t582 = link6_10*t13;
-        const double t583 = link6_11*t14;
-        const double t584 = t582 + t583;
-        const double t585 = 0.00015*t582 + 0.00015*t583;
-        const double t586 = link6_10*t14;
-        const double t587 = link6_11*t13 - t586;
-        const double t588 = 0.00015*link6_11*t13 - 0.00015*t586;
-        const double t589 = link6_20*t13;
-        const double t590 = link6_21*t14;
-        const double t591 = t589 + t590;
-        const double t592 = link6_20*t14;
-        const double t593 = link6_21*t13 - t592;
-        const double t594 = 4e-05*link6_12;
+        const double t516 = (t0*t0);
+        const double t517 = (t1*t1);
+        const double t518 = (t2*t2);
+        const double t519 = 0.13*t518;
+        const double t520 = (t3*t3);
+        const double t521 = 0.524*t520;
+        const double t522 = (link2_12*link2_12);
+        const double t523 = link2_12*t0;
+        const double t524 = t0*t1;
+        const double t525 = 0.394*t2*t3;
+        const double t526 = t2*t5;
+        const double t527 = t3*t4;
+        const double t528 = link3_01*t4;
+        const double t529 = t239*t5;
+        const double t530 = 0.066*t528 + 0.066*t529;
+        const double t531 = 0.0125*t498 - 0.0125*t499;
+        const double t532 = link3_11*t4;
+        const double t533 = t240*t5;
+        const double t534 = t532 + t533;
+        const double t535 = 0.066*t532 + 0.066*t533;
+        const double t536 = 0.0125*t500 - 0.0125*t501;
+        const double t537 = t500 - t501;
+        const double t538 = t2*t4;
+        const double t539 = t3*t5;
+        const double t540 = t538 + t539;
+        const double t541 = t526 - t527;
+        const double t542 = link4_00*t6;
+        const double t543 = link4_01*t7;
+        const double t544 = 0.0018*t542 + 0.0018*t543;
+        const double t545 = link4_00*t7;
+        const double t546 = link4_01*t6;
+        const double t547 = 0.0018*t545 - 0.0018*t546;
+        const double t548 = link4_10*t6;
+        const double t549 = link4_11*t7;
+        const double t550 = t548 + t549;
+        const double t551 = 0.0018*t548 + 0.0018*t549;
+        const double t552 = link4_10*t7;
+        const double t553 = link4_11*t6;
+        const double t554 = 0.0018*t552 - 0.0018*t553;
+        const double t555 = t552 - t553;
+        const double t556 = 0.0018*(link4_20*link4_20);
+        const double t557 = 0.0013*link4_12;
+        const double t558 = link4_20*t6;
+        const double t559 = link4_20*t7;
+        const double t560 = link4_02*t8;
+        const double t561 = link5_00*t9;
+        const double t562 = 0.0003*t560 + 0.0003*t561;
+        const double t563 = link4_02*t9;
+        const double t564 = link5_00*t8;
+        const double t565 = 0.0003*t563 - 0.0003*t564;
+        const double t566 = link4_12*t8;
+        const double t567 = link5_10*t9;
+        const double t568 = t566 + t567;
+        const double t569 = 0.0003*t566 + 0.0003*t567;
+        const double t570 = link4_12*t9;
+        const double t571 = link5_10*t8;
+        const double t572 = 0.0003*t570 - 0.0003*t571;
+        const double t573 = t570 - t571;
+        const double t574 = link4_22*t8;
+        const double t575 = link5_20*t9;
+        const double t576 = t574 + t575;
+        const double t577 = link4_22*t9;
+        const double t578 = link5_20*t8;
+        const double t579 = t577 - t578;
+        const double t580 = 0.0004*link5_12;
+        const double t581 = link6_00*t13;
+        const double t582 = link6_01*t14;
+        const double t583 = 0.00015*t581 + 0.00015*t582;
+        const double t584 = link6_00*t14;
+        const double t585 = 0.00015*link6_01*t13 - 0.00015*t584;
+        const double t586 = link6_10*t13;
+        const double t587 = link6_11*t14;
+        const double t588 = t586 + t587;
+        const double t589 = 0.00015*t586 + 0.00015*t587;
+        const double t590 = link6_10*t14;
+        const double t591 = link6_11*t13 - t590;
+        const double t592 = 0.00015*link6_11*t13 - 0.00015*t590;
+        const double t593 = link6_20*t13;
+        const double t594 = link6_21*t14;
+        const double t595 = t593 + t594;
+        const double t596 = link6_20*t14;
+        const double t597 = link6_21*t13 - t596;
+        const double t598 = 4e-05*link6_12;
         dyn_com1_2 = 0.006*t2 + 0.068*t3;
-        dyn_inertia1_0 = 0.539*t512 + t513*t515 + t513*t517;
-        dyn_inertia1_1 = t512*t515 + t512*t517 + 0.539*t518;
-        dyn_inertia1_2 = 0.524*t514 + 0.13*t516;
-        dyn_inertia1_3 = t515*t520 + t517*t520 + 0.539*t519;
-        dyn_inertia1_4 = -t0*t521;
-        dyn_inertia1_5 = -t1*t521;
-        dyn_com2_2 = link3_23 + 0.07*t522 - 0.07*t523;
-        dyn_inertia2_0 = 0.086*t512 + t526*(t524 + t525) + t527*(t498 - t499);
-        dyn_inertia2_1 = 0.086*t518 + t530*t531 + t532*t533;
-        dyn_inertia2_2 = t536*(0.066*t534 + 0.066*t535) + t537*(0.0125*t522 - 0.0125*t523);
-        dyn_inertia2_3 = 0.086*t519 + t526*t530 + t527*t533;
-        dyn_inertia2_4 = t531*t536 + t532*t537;
-        dyn_inertia2_5 = t526*t536 + t527*t537;
+        dyn_inertia1_0 = 0.539*t516 + t517*t519 + t517*t521;
+        dyn_inertia1_1 = t516*t519 + t516*t521 + 0.539*t522;
+        dyn_inertia1_2 = 0.524*t518 + 0.13*t520;
+        dyn_inertia1_3 = t519*t524 + t521*t524 + 0.539*t523;
+        dyn_inertia1_4 = -t0*t525;
+        dyn_inertia1_5 = -t1*t525;
+        dyn_com2_2 = link3_23 + 0.07*t526 - 0.07*t527;
+        dyn_inertia2_0 = 0.086*t516 + t530*(t528 + t529) + t531*(t498 - t499);
+        dyn_inertia2_1 = 0.086*t522 + t534*t535 + t536*t537;
+        dyn_inertia2_2 = t540*(0.066*t538 + 0.066*t539) + t541*(0.0125*t526 - 0.0125*t527);
+        dyn_inertia2_3 = 0.086*t523 + t530*t534 + t531*t537;
+        dyn_inertia2_4 = t535*t540 + t536*t541;
+        dyn_inertia2_5 = t530*t540 + t531*t541;
         dyn_com3_2 = 0.45080000000000003*link4_22 + link4_23;
-        dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t540*(t538 + t539) + t543*(t541 - t542);
-        dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t546*t547 + t550*t551;
-        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + t552*(t6*t6) + t552*(t7*t7);
-        dyn_inertia3_3 = link4_02*t553 + t540*t546 + t543*t551;
-        dyn_inertia3_4 = link4_22*t553 + t547*t554 + t550*t555;
-        dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t540*t554 + t543*t555;
-        dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t558*(t556 + t557) + t561*(t559 - t560);
-        dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t564*t565 + t568*t569;
-        dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + t572*(0.0003*t570 + 0.0003*t571) + t575*(0.0003*t573 - 0.0003*t574);
-        dyn_inertia4_3 = link5_02*t576 + t558*t564 + t561*t569;
-        dyn_inertia4_4 = link5_22*t576 + t565*t572 + t568*t575;
-        dyn_inertia4_5 = 0.0004*link5_02*link5_22 + t558*t572 + t561*t575;
+        dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t544*(t542 + t543) + t547*(t545 - t546);
+        dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t550*t551 + t554*t555;
+        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + t556*(t6*t6) + t556*(t7*t7);
+        dyn_inertia3_3 = link4_02*t557 + t544*t550 + t547*t555;
+        dyn_inertia3_4 = link4_22*t557 + t551*t558 + t554*t559;
+        dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t544*t558 + t547*t559;
+        dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t562*(t560 + t561) + t565*(t563 - t564);
+        dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t568*t569 + t572*t573;
+        dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + t576*(0.0003*t574 + 0.0003*t575) + t579*(0.0003*t577 - 0.0003*t578);
+        dyn_inertia4_3 = link5_02*t580 + t562*t568 + t565*t573;
+        dyn_inertia4_4 = link5_22*t580 + t569*t576 + t572*t579;
+        dyn_inertia4_5 = 0.0004*link5_02*link5_22 + t562*t576 + t565*t579;
         dyn_com5_2 = link5_23 + 0.032*link6_22;
-        dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t579*(t577 + t578) + t581*(link6_01*t13 - t580);
-        dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t584*t585 + t587*t588;
-        dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t591*(0.00015*t589 + 0.00015*t590) + t593*(0.00015*link6_21*t13 - 0.00015*t592);
-        dyn_inertia5_3 = link6_02*t594 + t579*t584 + t581*t587;
-        dyn_inertia5_4 = link6_22*t594 + t585*t591 + t588*t593;
-        dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t579*t591 + t581*t593;
+        dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t583*(t581 + t582) + t585*(link6_01*t13 - t584);
+        dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t588*t589 + t591*t592;
+        dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t595*(0.00015*t593 + 0.00015*t594) + t597*(0.00015*link6_21*t13 - 0.00015*t596);
+        dyn_inertia5_3 = link6_02*t598 + t583*t588 + t585*t591;
+        dyn_inertia5_4 = link6_22*t598 + t589*t595 + t592*t597;
+        dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t583*t595 + t585*t597;
     }
     if (want & 0x800u) {
         const double dyn_moment5_2 = 0.09*dyn_com5_2;
         const double dyn_moment4_2 = dyn_moment5_2 + 0.34*link5_23;
         const double dyn_moment3_2 = 0.82*dyn_com3_2 + dyn_moment4_2;
         const double dyn_moment2_2 = 4.8*dyn_com2_2 + dyn_moment3_2;
-        const double t595 = 0.09*(dyn_com5_1*dyn_com5_1);
-        const double t596 = 0.09*(dyn_com5_2*dyn_com5_2);
-        const double t597 = 0.09*(dyn_com5_0*dyn_com5_0);
-        const double t598 = 0.09*dyn_com5_1;
-        const double dyn_second5_0 = dyn_inertia5_0 + t595 + t596;
-        const double dyn_second5_1 = dyn_inertia5_1 + t596 + t597;
-        const double dyn_second5_2 = dyn_inertia5_2 + t595 + t597;
-        const double dyn_second5_3 = -dyn_com5_0*t598 + dyn_inertia5_3;
-        const double dyn_second5_4 = -dyn_com5_2*t598 + dyn_inertia5_4;
+        const double t599 = 0.09*(dyn_com5_1*dyn_com5_1);
+        const double t600 = 0.09*(dyn_com5_2*dyn_com5_2);
+        const double t601 = 0.09*(dyn_com5_0*dyn_com5_0);
+        const double t602 = 0.09*dyn_com5_1;
+        const double dyn_second5_0 = dyn_inertia5_0 + t599 + t600;
+        const double dyn_second5_1 = dyn_inertia5_1 + t600 + t601;
+        const double dyn_second5_2 = dyn_inertia5_2 + t599 + t601;
+        const double dyn_second5_3 = -dyn_com5_0*t602 + dyn_inertia5_3;
+        const double dyn_second5_4 = -dyn_com5_2*t602 + dyn_inertia5_4;
         const double dyn_second5_5 = -0.09*dyn_com5_0*dyn_com5_2 + dyn_inertia5_5;
-        const double t599 = link5_03*link6_22 - link5_23*link6_02;
-        const double t600 = -link5_03*link6_12 + link5_13*link6_02;
-        const double t601 = -link5_13*link6_22 + link5_23*link6_12;
-        const double t602 = dyn_moment5_2 - 0.09*link5_23;
-        const double t603 = dyn_moment5_1 - 0.09*link5_13;
-        const double t604 = dyn_moment5_0 - 0.09*link5_03;
-        const double t605 = 0.34*(link5_13*link5_13);
-        const double t606 = 0.34*(link5_23*link5_23);
-        const double t607 = 0.34*(link5_03*link5_03);
-        const double t608 = 0.34*link5_13;
-        const double dyn_L5_0 = -dyn_moment5_1*t600 + dyn_moment5_2*t599 + dyn_second5_0*link6_02 + dyn_second5_3*link6_12 + dyn_second5_5*link6_22;
-        const double dyn_L5_1 = dyn_moment5_0*t600 - dyn_moment5_2*t601 + dyn_second5_1*link6_12 + dyn_second5_3*link6_02 + dyn_second5_4*link6_22;
-        const double dyn_L5_2 = -dyn_moment5_0*t599 + dyn_moment5_1*t601 + dyn_second5_2*link6_22 + dyn_second5_4*link6_12 + dyn_second5_5*link6_02;
-        const double dyn_P5_0 = link6_12*t602 - link6_22*t603;
-        const double dyn_P5_1 = -link6_02*t602 + link6_22*t604;
-        const double dyn_P5_2 = link6_02*t603 - link6_12*t604;
-        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t605 + t606;
-        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t606 + t607;
-        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t605 + t607;
-        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t608;
-        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - link5_23*t608;
+        const double t603 = link5_03*link6_22 - link5_23*link6_02;
+        const double t604 = -link5_03*link6_12 + link5_13*link6_02;
+        const double t605 = -link5_13*link6_22 + link5_23*link6_12;
+        const double t606 = dyn_moment5_2 - 0.09*link5_23;
+        const double t607 = dyn_moment5_1 - 0.09*link5_13;
+        const double t608 = dyn_moment5_0 - 0.09*link5_03;
+        const double t609 = 0.34*(link5_13*link5_13);
+        const double t610 = 0.34*(link5_23*link5_23);
+        const double t611 = 0.34*(link5_03*link5_03);
+        const double t612 = 0.34*link5_13;
+        const double dyn_L5_0 = -dyn_moment5_1*t604 + dyn_moment5_2*t603 + dyn_second5_0*link6_02 + dyn_second5_3*link6_12 + dyn_second5_5*link6_22;
+        const double dyn_L5_1 = dyn_moment5_0*t604 - dyn_moment5_2*t605 + dyn_second5_1*link6_12 + dyn_second5_3*link6_02 + dyn_second5_4*link6_22;
+        const double dyn_L5_2 = -dyn_moment5_0*t603 + dyn_moment5_1*t605 + dyn_second5_2*link6_22 + dyn_second5_4*link6_12 + dyn_second5_5*link6_02;
+        const double dyn_P5_0 = link6_12*t606 - link6_22*t607;
+        const double dyn_P5_1 = -link6_02*t606 + link6_22*t608;
+        const double dyn_P5_2 = link6_02*t607 - link6_12*t608;
+        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t609 + t610;
+        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t610 + t611;
+        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t609 + t611;
+        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t612;
+        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - link5_23*t612;
         const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 0.34*link5_03*link5_23;
-        const double t609 = -link5_02*link5_23 + link5_03*link5_22;
-        const double t610 = link5_02*link5_13 - link5_03*link5_12;
-        const double t611 = link5_12*link5_23 - link5_13*link5_22;
-        const double t612 = dyn_moment4_2 - 0.43000000000000005*link5_23;
-        const double t613 = dyn_moment4_1 - 0.43000000000000005*link5_13;
-        const double t614 = dyn_moment4_0 - 0.43000000000000005*link5_03;
-        const double t615 = 0.82*(dyn_com3_1*dyn_com3_1);
-        const double t616 = 0.82*(dyn_com3_2*dyn_com3_2);
-        const double t617 = 0.82*(dyn_com3_0*dyn_com3_0);
-        const double t618 = 0.82*dyn_com3_1;
-        const double dyn_L4_0 = -dyn_moment4_1*t610 + dyn_moment4_2*t609 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
-        const double dyn_L4_1 = dyn_moment4_0*t610 - dyn_moment4_2*t611 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
-        const double dyn_L4_2 = -dyn_moment4_0*t609 + dyn_moment4_1*t611 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
-        const double dyn_P4_0 = link5_12*t612 - link5_22*t613;
-        const double dyn_P4_1 = -link5_02*t612 + link5_22*t614;
-        const double dyn_P4_2 = link5_02*t613 - link5_12*t614;
-        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t615 + t616;
-        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t616 + t617;
-        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t615 + t617;
-        const double dyn_second3_3 = -dyn_com3_0*t618 + dyn_inertia3_3 + dyn_second4_3;
-        const double dyn_second3_4 = -dyn_com3_2*t618 + dyn_inertia3_4 + dyn_second4_4;
+        const double t613 = -link5_02*link5_23 + link5_03*link5_22;
+        const double t614 = link5_02*link5_13 - link5_03*link5_12;
+        const double t615 = link5_12*link5_23 - link5_13*link5_22;
+        const double t616 = dyn_moment4_2 - 0.43000000000000005*link5_23;
+        const double t617 = dyn_moment4_1 - 0.43000000000000005*link5_13;
+        const double t618 = dyn_moment4_0 - 0.43000000000000005*link5_03;
+        const double t619 = 0.82*(dyn_com3_1*dyn_com3_1);
+        const double t620 = 0.82*(dyn_com3_2*dyn_com3_2);
+        const double t621 = 0.82*(dyn_com3_0*dyn_com3_0);
+        const double t622 = 0.82*dyn_com3_1;
+        const double dyn_L4_0 = -dyn_moment4_1*t614 + dyn_moment4_2*t613 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
+        const double dyn_L4_1 = dyn_moment4_0*t614 - dyn_moment4_2*t615 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
+        const double dyn_L4_2 = -dyn_moment4_0*t613 + dyn_moment4_1*t615 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
+        const double dyn_P4_0 = link5_12*t616 - link5_22*t617;
+        const double dyn_P4_1 = -link5_02*t616 + link5_22*t618;
+        const double dyn_P4_2 = link5_02*t617 - link5_12*t618;
+        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t619 + t620;
+        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t620 + t621;
+        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t619 + t621;
+        const double dyn_second3_3 = -dyn_com3_0*t622 + dyn_inertia3_3 + dyn_second4_3;
+        const double dyn_second3_4 = -dyn_com3_2*t622 + dyn_inertia3_4 + dyn_second4_4;
         const double dyn_second3_5 = -0.82*dyn_com3_0*dyn_com3_2 + dyn_inertia3_5 + dyn_second4_5;
-        const double t619 = -link4_02*link4_23 + link4_03*link4_22;
-        const double t620 = link4_02*link4_13 - link4_03*link4_12;
-        const double t621 = link4_12*link4_23 - link4_13*link4_22;
-        const double t622 = dyn_moment3_2 - 1.25*link4_23;
-        const double t623 = dyn_moment3_1 - 1.25*link4_13;
-        const double t624 = dyn_moment3_0 - 1.25*link4_03;
-        const double t625 = 4.8*(dyn_com2_1*dyn_com2_1);
-        const double t626 = 4.8*(dyn_com2_2*dyn_com2_2);
-        const double t627 = 4.8*(dyn_com2_0*dyn_com2_0);
-        const double t628 = 4.8*dyn_com2_1;
-        const double dyn_L3_0 = -dyn_moment3_1*t620 + dyn_moment3_2*t619 + dyn_second3_0*link4_02 + dyn_second3_3*link4_12 + dyn_second3_5*link4_22;
-        const double dyn_L3_1 = dyn_moment3_0*t620 - dyn_moment3_2*t621 + dyn_second3_1*link4_12 + dyn_second3_3*link4_02 + dyn_second3_4*link4_22;
-        const double dyn_L3_2 = -dyn_moment3_0*t619 + dyn_moment3_1*t621 + dyn_second3_2*link4_22 + dyn_second3_4*link4_12 + dyn_second3_5*link4_02;
-        const double dyn_P3_0 = link4_12*t622 - link4_22*t623;
-        const double dyn_P3_1 = -link4_02*t622 + link4_22*t624;
-        const double dyn_P3_2 = link4_02*t623 - link4_12*t624;
-        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t625 + t626;
-        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t626 + t627;
-        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t625 + t627;
-        const double dyn_second2_3 = -dyn_com2_0*t628 + dyn_inertia2_3 + dyn_second3_3;
-        const double dyn_second2_4 = -dyn_com2_2*t628 + dyn_inertia2_4 + dyn_second3_4;
+        const double t623 = -link4_02*link4_23 + link4_03*link4_22;
+        const double t624 = link4_02*link4_13 - link4_03*link4_12;
+        const double t625 = link4_12*link4_23 - link4_13*link4_22;
+        const double t626 = dyn_moment3_2 - 1.25*link4_23;
+        const double t627 = dyn_moment3_1 - 1.25*link4_13;
+        const double t628 = dyn_moment3_0 - 1.25*link4_03;
+        const double t629 = 4.8*(dyn_com2_1*dyn_com2_1);
+        const double t630 = 4.8*(dyn_com2_2*dyn_com2_2);
+        const double t631 = 4.8*(dyn_com2_0*dyn_com2_0);
+        const double t632 = 4.8*dyn_com2_1;
+        const double dyn_L3_0 = -dyn_moment3_1*t624 + dyn_moment3_2*t623 + dyn_second3_0*link4_02 + dyn_second3_3*link4_12 + dyn_second3_5*link4_22;
+        const double dyn_L3_1 = dyn_moment3_0*t624 - dyn_moment3_2*t625 + dyn_second3_1*link4_12 + dyn_second3_3*link4_02 + dyn_second3_4*link4_22;
+        const double dyn_L3_2 = -dyn_moment3_0*t623 + dyn_moment3_1*t625 + dyn_second3_2*link4_22 + dyn_second3_4*link4_12 + dyn_second3_5*link4_02;
+        const double dyn_P3_0 = link4_12*t626 - link4_22*t627;
+        const double dyn_P3_1 = -link4_02*t626 + link4_22*t628;
+        const double dyn_P3_2 = link4_02*t627 - link4_12*t628;
+        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t629 + t630;
+        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t630 + t631;
+        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t629 + t631;
+        const double dyn_second2_3 = -dyn_com2_0*t632 + dyn_inertia2_3 + dyn_second3_3;
+        const double dyn_second2_4 = -dyn_com2_2*t632 + dyn_inertia2_4 + dyn_second3_4;
         const double dyn_second2_5 = -4.8*dyn_com2_0*dyn_com2_2 + dyn_inertia2_5 + dyn_second3_5;
-        const double t629 = dyn_moment2_2*link3_23;
-        const double t630 = -link2_12*link3_03 + link3_13*t0;
-        const double t631 = dyn_moment2_2 - 6.05*link3_23;
-        const double t632 = 17.4*(dyn_com1_1*dyn_com1_1);
-        const double t633 = 17.4*(dyn_com1_2*dyn_com1_2);
-        const double t634 = 17.4*(dyn_com1_0*dyn_com1_0);
-        const double t635 = 17.4*dyn_com1_1;
-        const double dyn_L2_0 = -dyn_moment2_1*t630 + dyn_second2_0*t0 + dyn_second2_3*link2_12 - t0*t629;
-        const double dyn_L2_1 = dyn_moment2_0*t630 + dyn_second2_1*link2_12 + dyn_second2_3*t0 - link2_12*t629;
+        const double t633 = dyn_moment2_2*link3_23;
+        const double t634 = -link2_12*link3_03 + link3_13*t0;
+        const double t635 = dyn_moment2_2 - 6.05*link3_23;
+        const double t636 = 17.4*(dyn_com1_1*dyn_com1_1);
+        const double t637 = 17.4*(dyn_com1_2*dyn_com1_2);
+        const double t638 = 17.4*(dyn_com1_0*dyn_com1_0);
+        const double t639 = 17.4*dyn_com1_1;
+        const double dyn_L2_0 = -dyn_moment2_1*t634 + dyn_second2_0*t0 + dyn_second2_3*link2_12 - t0*t633;
+        const double dyn_L2_1 = dyn_moment2_0*t634 + dyn_second2_1*link2_12 + dyn_second2_3*t0 - link2_12*t633;
         const double dyn_L2_2 = dyn_moment2_0*link3_23*t0 + dyn_moment2_1*link2_12*link3_23 + dyn_second2_4*link2_12 + dyn_second2_5*t0;
-        const double dyn_P2_0 = link2_12*t631;
-        const double dyn_P2_1 = -t0*t631;
+        const double dyn_P2_0 = link2_12*t635;
+        const double dyn_P2_1 = -t0*t635;
         const double dyn_P2_2 = -link2_12*(dyn_moment2_0 - 6.05*link3_03) + t0*(dyn_moment2_1 - 6.05*link3_13);
-        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t632 + t633;
-        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t633 + t634;
-        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t632 + t634;
-        const double dyn_second1_3 = -dyn_com1_0*t635 + dyn_inertia1_3 + dyn_second2_3;
-        const double dyn_second1_4 = -dyn_com1_2*t635 + dyn_inertia1_4 + dyn_second2_4;
+        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t636 + t637;
+        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t637 + t638;
+        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t636 + t638;
+        const double dyn_second1_3 = -dyn_com1_0*t639 + dyn_inertia1_3 + dyn_second2_3;
+        const double dyn_second1_4 = -dyn_com1_2*t639 + dyn_inertia1_4 + dyn_second2_4;
         const double dyn_second1_5 = -17.4*dyn_com1_0*dyn_com1_2 + dyn_inertia1_5 + dyn_second2_5;
         const double dyn_L1_0 = dyn_second1_0*t0 + dyn_second1_3*link2_12;
         const double dyn_L1_1 = dyn_second1_1*link2_12 + dyn_second1_3*t0;
         const double dyn_L1_2 = dyn_second1_4*link2_12 + dyn_second1_5*t0;
         const double dyn_second0_2 = dyn_second1_2 + 0.35;
-        const double t636 = dyn_L2_0*t0 + dyn_L2_1*link2_12;
-        const double t637 = dyn_L3_0*t0 + dyn_L3_1*link2_12;
-        const double t638 = dyn_L4_0*t0 + dyn_L4_1*link2_12;
-        const double t639 = dyn_L5_0*t0 + dyn_L5_1*link2_12;
-        const double t640 = link2_12*(dyn_L3_1 - dyn_P3_0*link3_23 + dyn_P3_2*link3_03) + t0*(dyn_L3_0 + dyn_P3_1*link3_23 - dyn_P3_2*link3_13);
-        const double t641 = link2_12*(dyn_L4_1 - dyn_P4_0*link3_23 + dyn_P4_2*link3_03) + t0*(dyn_L4_0 + dyn_P4_1*link3_23 - dyn_P4_2*link3_13);
-        const double t642 = link2_12*(dyn_L5_1 - dyn_P5_0*link3_23 + dyn_P5_2*link3_03) + t0*(dyn_L5_0 + dyn_P5_1*link3_23 - dyn_P5_2*link3_13);
-        const double t643 = link4_02*(dyn_L4_0 + dyn_P4_1*link4_23 - dyn_P4_2*link4_13) + link4_12*(dyn_L4_1 - dyn_P4_0*link4_23 + dyn_P4_2*link4_03) + link4_22*(dyn_L4_2 + dyn_P4_0*link4_13 - dyn_P4_1*link4_03);
-        const double t644 = link4_02*(dyn_L5_0 + dyn_P5_1*link4_23 - dyn_P5_2*link4_13) + link4_12*(dyn_L5_1 - dyn_P5_0*link4_23 + dyn_P5_2*link4_03) + link4_22*(dyn_L5_2 + dyn_P5_0*link4_13 - dyn_P5_1*link4_03);
-        const double t645 = dyn_L5_0 + dyn_P5_1*link5_23 - dyn_P5_2*link5_13;
-        const double t646 = dyn_L5_1 - dyn_P5_0*link5_23 + dyn_P5_2*link5_03;
-        const double t647 = dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03;
-        const double t648 = link5_02*t645 + link5_12*t646 + link5_22*t647;
+        const double t640 = dyn_L2_0*t0 + dyn_L2_1*link2_12;
+        const double t641 = dyn_L3_0*t0 + dyn_L3_1*link2_12;
+        const double t642 = dyn_L4_0*t0 + dyn_L4_1*link2_12;
+        const double t643 = dyn_L5_0*t0 + dyn_L5_1*link2_12;
+        const double t644 = link2_12*(dyn_L3_1 - dyn_P3_0*link3_23 + dyn_P3_2*link3_03) + t0*(dyn_L3_0 + dyn_P3_1*link3_23 - dyn_P3_2*link3_13);
+        const double t645 = link2_12*(dyn_L4_1 - dyn_P4_0*link3_23 + dyn_P4_2*link3_03) + t0*(dyn_L4_0 + dyn_P4_1*link3_23 - dyn_P4_2*link3_13);
+        const double t646 = link2_12*(dyn_L5_1 - dyn_P5_0*link3_23 + dyn_P5_2*link3_03) + t0*(dyn_L5_0 + dyn_P5_1*link3_23 - dyn_P5_2*link3_13);
+        const double t647 = link4_02*(dyn_L4_0 + dyn_P4_1*link4_23 - dyn_P4_2*link4_13) + link4_12*(dyn_L4_1 - dyn_P4_0*link4_23 + dyn_P4_2*link4_03) + link4_22*(dyn_L4_2 + dyn_P4_0*link4_13 - dyn_P4_1*link4_03);
+        const double t648 = link4_02*(dyn_L5_0 + dyn_P5_1*link4_23 - dyn_P5_2*link4_13) + link4_12*(dyn_L5_1 - dyn_P5_0*link4_23 + dyn_P5_2*link4_03) + link4_22*(dyn_L5_2 + dyn_P5_0*link4_13 - dyn_P5_1*link4_03);
+        const double t649 = dyn_L5_0 + dyn_P5_1*link5_23 - dyn_P5_2*link5_13;
+        const double t650 = dyn_L5_1 - dyn_P5_0*link5_23 + dyn_P5_2*link5_03;
+        const double t651 = dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03;
+        const double t652 = link5_02*t649 + link5_12*t650 + link5_22*t651;
         out[0] = dyn_second0_2 + 0.784029968642;
         out[1] = dyn_L1_2;
         out[2] = dyn_L2_2;
@@ -2298,34 +2307,34 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[5] = dyn_L5_2;
         out[6] = dyn_L1_2;
         out[7] = dyn_L1_0*t0 + dyn_L1_1*link2_12 + 2.324814845;
-        out[8] = t636;
-        out[9] = t637;
-        out[10] = t638;
-        out[11] = t639;
+        out[8] = t640;
+        out[9] = t641;
+        out[10] = t642;
+        out[11] = t643;
         out[12] = dyn_L2_2;
-        out[13] = t636;
+        out[13] = t640;
         out[14] = link2_12*(dyn_L2_1 - dyn_P2_0*link3_23 + dyn_P2_2*link3_03) + t0*(dyn_L2_0 + dyn_P2_1*link3_23 - dyn_P2_2*link3_13) + 0.576873331938;
-        out[15] = t640;
-        out[16] = t641;
-        out[17] = t642;
+        out[15] = t644;
+        out[16] = t645;
+        out[17] = t646;
         out[18] = dyn_L3_2;
-        out[19] = t637;
-        out[20] = t640;
+        out[19] = t641;
+        out[20] = t644;
         out[21] = link4_02*(dyn_L3_0 + dyn_P3_1*link4_23 - dyn_P3_2*link4_13) + link4_12*(dyn_L3_1 - dyn_P3_0*link4_23 + dyn_P3_2*link4_03) + link4_22*(dyn_L3_2 + dyn_P3_0*link4_13 - dyn_P3_1*link4_03) + 0.19079062612368;
-        out[22] = t643;
-        out[23] = t644;
+        out[22] = t647;
+        out[23] = t648;
         out[24] = dyn_L4_2;
-        out[25] = t638;
-        out[26] = t641;
-        out[27] = t643;
+        out[25] = t642;
+        out[26] = t645;
+        out[27] = t647;
         out[28] = link5_02*(dyn_L4_0 + dyn_P4_1*link5_23 - dyn_P4_2*link5_13) + link5_12*(dyn_L4_1 - dyn_P4_0*link5_23 + dyn_P4_2*link5_03) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03) + 0.17070629165700002;
-        out[29] = t648;
+        out[29] = t652;
         out[30] = dyn_L5_2;
-        out[31] = t639;
-        out[32] = t642;
-        out[33] = t644;
-        out[34] = t648;
-        out[35] = link6_02*t645 + link6_12*t646 + link6_22*t647 + 0.19406450566800004;
+        out[31] = t643;
+        out[32] = t646;
+        out[33] = t648;
+        out[34] = t652;
+        out[35] = link6_02*t649 + link6_12*t650 + link6_22*t651 + 0.19406450566800004;
     }
     if (want & 0x1000u) {
         out[0] = 0.0;
@@ -2336,144 +2345,144 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[5] = t506;
     }
     if (want & 0x2000u) {
-        const double t649 = qd1*t0;
-        const double t650 = link2_12*qd1;
-        const double dyn_alpha1_0 = -qd0*t650;
-        const double dyn_alpha1_1 = qd0*t649;
+        const double t653 = qd1*t0;
+        const double t654 = link2_12*qd1;
+        const double dyn_alpha1_0 = -qd0*t654;
+        const double dyn_alpha1_1 = qd0*t653;
         const double dyn_w3_2 = link4_22*qd3 + qd0;
-        const double t651 = 17.4*dyn_com1_2;
-        const double t652 = dyn_com1_0*qd0 - dyn_com1_2*t649;
-        const double t653 = -17.4*dyn_com1_0*t650 + 17.4*dyn_com1_1*t649;
-        const double t654 = -dyn_com1_1*qd0 + dyn_com1_2*t650;
-        const double t655 = qd2*t0;
-        const double t656 = link2_12*qd2;
-        const double t657 = -link3_03*t650 + link3_13*t649;
-        const double t658 = link3_03*qd0 - link3_23*t649;
-        const double t659 = -link3_13*qd0 + link3_23*t650;
-        const double dyn_f1_0 = dyn_alpha1_1*t651 - 17.4*qd0*t652 + t650*t653;
-        const double dyn_f1_1 = -dyn_alpha1_0*t651 + 17.4*qd0*t654 - t649*t653;
-        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t649*t652 - 17.4*t650*t654;
-        const double dyn_w2_0 = t649 + t655;
-        const double dyn_w2_1 = t650 + t656;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t656;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t655;
-        const double dyn_alpha2_2 = t649*t656 - t650*t655;
-        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t658 + t650*t657;
-        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t659 - t649*t657;
-        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t649*t658 - t650*t659;
+        const double t655 = 17.4*dyn_com1_2;
+        const double t656 = dyn_com1_0*qd0 - dyn_com1_2*t653;
+        const double t657 = -17.4*dyn_com1_0*t654 + 17.4*dyn_com1_1*t653;
+        const double t658 = -dyn_com1_1*qd0 + dyn_com1_2*t654;
+        const double t659 = qd2*t0;
+        const double t660 = link2_12*qd2;
+        const double t661 = -link3_03*t654 + link3_13*t653;
+        const double t662 = link3_03*qd0 - link3_23*t653;
+        const double t663 = -link3_13*qd0 + link3_23*t654;
+        const double dyn_f1_0 = dyn_alpha1_1*t655 - 17.4*qd0*t656 + t654*t657;
+        const double dyn_f1_1 = -dyn_alpha1_0*t655 + 17.4*qd0*t658 - t653*t657;
+        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t653*t656 - 17.4*t654*t658;
+        const double dyn_w2_0 = t653 + t659;
+        const double dyn_w2_1 = t654 + t660;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t660;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t659;
+        const double dyn_alpha2_2 = t653*t660 - t654*t659;
+        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t662 + t654*t661;
+        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t663 - t653*t661;
+        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t653*t662 - t654*t663;
         const double dyn_w4_2 = dyn_w3_2 + link5_22*qd4;
-        const double t660 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t650 + dyn_inertia1_5*t649;
-        const double t661 = dyn_inertia1_1*t650 + dyn_inertia1_3*t649 + dyn_inertia1_4*qd0;
-        const double t662 = dyn_inertia1_0*t649 + dyn_inertia1_3*t650 + dyn_inertia1_5*qd0;
-        const double t663 = dyn_com2_2 - link3_23;
-        const double t664 = 4.8*t663;
-        const double t665 = dyn_com2_1 - link3_13;
-        const double t666 = 4.8*dyn_alpha2_2;
-        const double t667 = dyn_com2_0 - link3_03;
-        const double t668 = 4.8*dyn_w2_0*t665 - 4.8*dyn_w2_1*t667;
-        const double t669 = -dyn_w2_0*t663 + qd0*t667;
-        const double t670 = 4.8*qd0;
-        const double t671 = dyn_w2_1*t663 - qd0*t665;
-        const double t672 = link4_02*qd3;
-        const double t673 = link4_12*qd3;
-        const double t674 = link4_22*qd3;
-        const double t675 = -link3_23 + link4_23;
-        const double t676 = -link3_13 + link4_13;
-        const double t677 = -link3_03 + link4_03;
-        const double t678 = dyn_w2_0*t676 - dyn_w2_1*t677;
-        const double t679 = -dyn_w2_0*t675 + qd0*t677;
-        const double t680 = dyn_w2_1*t675 - qd0*t676;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t661 + t650*t660;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t662 - t649*t660;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t649*t661 - t650*t662;
-        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t664 + dyn_w2_1*t668 - t665*t666 - t669*t670;
-        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t664 - dyn_w2_0*t668 + t666*t667 + t670*t671;
-        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t665 - 4.8*dyn_alpha2_1*t667 + 4.8*dyn_w2_0*t669 - 4.8*dyn_w2_1*t671;
-        const double dyn_w3_0 = dyn_w2_0 + t672;
-        const double dyn_w3_1 = dyn_w2_1 + t673;
-        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t674 - qd0*t673;
-        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t674 + qd0*t672;
-        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t673 - dyn_w2_1*t672;
-        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t675 - dyn_alpha2_2*t676 + dyn_w2_1*t678 - qd0*t679;
-        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t675 + dyn_alpha2_2*t677 - dyn_w2_0*t678 + qd0*t680;
-        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t676 - dyn_alpha2_1*t677 + dyn_w2_0*t679 - dyn_w2_1*t680;
+        const double t664 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t654 + dyn_inertia1_5*t653;
+        const double t665 = dyn_inertia1_1*t654 + dyn_inertia1_3*t653 + dyn_inertia1_4*qd0;
+        const double t666 = dyn_inertia1_0*t653 + dyn_inertia1_3*t654 + dyn_inertia1_5*qd0;
+        const double t667 = dyn_com2_2 - link3_23;
+        const double t668 = 4.8*t667;
+        const double t669 = dyn_com2_1 - link3_13;
+        const double t670 = 4.8*dyn_alpha2_2;
+        const double t671 = dyn_com2_0 - link3_03;
+        const double t672 = 4.8*dyn_w2_0*t669 - 4.8*dyn_w2_1*t671;
+        const double t673 = -dyn_w2_0*t667 + qd0*t671;
+        const double t674 = 4.8*qd0;
+        const double t675 = dyn_w2_1*t667 - qd0*t669;
+        const double t676 = link4_02*qd3;
+        const double t677 = link4_12*qd3;
+        const double t678 = link4_22*qd3;
+        const double t679 = -link3_23 + link4_23;
+        const double t680 = -link3_13 + link4_13;
+        const double t681 = -link3_03 + link4_03;
+        const double t682 = dyn_w2_0*t680 - dyn_w2_1*t681;
+        const double t683 = -dyn_w2_0*t679 + qd0*t681;
+        const double t684 = dyn_w2_1*t679 - qd0*t680;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t665 + t654*t664;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t666 - t653*t664;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t653*t665 - t654*t666;
+        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t668 + dyn_w2_1*t672 - t669*t670 - t673*t674;
+        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t668 - dyn_w2_0*t672 + t670*t671 + t674*t675;
+        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t669 - 4.8*dyn_alpha2_1*t671 + 4.8*dyn_w2_0*t673 - 4.8*dyn_w2_1*t675;
+        const double dyn_w3_0 = dyn_w2_0 + t676;
+        const double dyn_w3_1 = dyn_w2_1 + t677;
+        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t678 - qd0*t677;
+        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t678 + qd0*t676;
+        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t677 - dyn_w2_1*t676;
+        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t679 - dyn_alpha2_2*t680 + dyn_w2_1*t682 - qd0*t683;
+        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t679 + dyn_alpha2_2*t681 - dyn_w2_0*t682 + qd0*t684;
+        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t680 - dyn_alpha2_1*t681 + dyn_w2_0*t683 - dyn_w2_1*t684;
         const double dyn_w5_2 = dyn_w4_2 + link6_22*qd5;
-        const double t681 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t682 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
-        const double t683 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
-        const double t684 = dyn_com3_2 - link4_23;
-        const double t685 = 0.82*t684;
-        const double t686 = dyn_com3_1 - link4_13;
-        const double t687 = 0.82*dyn_alpha3_2;
-        const double t688 = dyn_com3_0 - link4_03;
-        const double t689 = 0.82*dyn_w3_0*t686 - 0.82*dyn_w3_1*t688;
-        const double t690 = -dyn_w3_0*t684 + dyn_w3_2*t688;
-        const double t691 = 0.82*dyn_w3_2;
-        const double t692 = dyn_w3_1*t684 - dyn_w3_2*t686;
-        const double t693 = link5_02*qd4;
-        const double t694 = link5_12*qd4;
-        const double t695 = link5_22*qd4;
-        const double t696 = -link4_23 + link5_23;
-        const double t697 = -link4_13 + link5_13;
-        const double t698 = -link4_03 + link5_03;
-        const double t699 = dyn_w3_0*t697 - dyn_w3_1*t698;
-        const double t700 = -dyn_w3_0*t696 + dyn_w3_2*t698;
-        const double t701 = dyn_w3_1*t696 - dyn_w3_2*t697;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t663 + dyn_f2_2*t665 + dyn_w2_1*t681 - qd0*t682;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t663 - dyn_f2_2*t667 - dyn_w2_0*t681 + qd0*t683;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t665 + dyn_f2_1*t667 + dyn_w2_0*t682 - dyn_w2_1*t683;
-        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t685 + dyn_w3_1*t689 - t686*t687 - t690*t691;
-        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t685 - dyn_w3_0*t689 + t687*t688 + t691*t692;
-        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t686 - 0.82*dyn_alpha3_1*t688 + 0.82*dyn_w3_0*t690 - 0.82*dyn_w3_1*t692;
-        const double dyn_w4_0 = dyn_w3_0 + t693;
-        const double dyn_w4_1 = dyn_w3_1 + t694;
-        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t695 - dyn_w3_2*t694;
-        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t695 + dyn_w3_2*t693;
-        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t694 - dyn_w3_1*t693;
-        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t696 - dyn_alpha3_2*t697 + dyn_w3_1*t699 - dyn_w3_2*t700;
-        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t696 + dyn_alpha3_2*t698 - dyn_w3_0*t699 + dyn_w3_2*t701;
-        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t697 - dyn_alpha3_1*t698 + dyn_w3_0*t700 - dyn_w3_1*t701;
-        const double t702 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
-        const double t703 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
-        const double t704 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
-        const double t705 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
-        const double t706 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
-        const double t707 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
-        const double t708 = link6_02*qd5;
-        const double t709 = link6_12*qd5;
-        const double t710 = link6_22*qd5;
-        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t684 + dyn_f3_2*t686 + dyn_w3_1*t702 - dyn_w3_2*t703;
-        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t684 - dyn_f3_2*t688 - dyn_w3_0*t702 + dyn_w3_2*t704;
-        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t686 + dyn_f3_1*t688 + dyn_w3_0*t703 - dyn_w3_1*t704;
+        const double t685 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t686 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
+        const double t687 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
+        const double t688 = dyn_com3_2 - link4_23;
+        const double t689 = 0.82*t688;
+        const double t690 = dyn_com3_1 - link4_13;
+        const double t691 = 0.82*dyn_alpha3_2;
+        const double t692 = dyn_com3_0 - link4_03;
+        const double t693 = 0.82*dyn_w3_0*t690 - 0.82*dyn_w3_1*t692;
+        const double t694 = -dyn_w3_0*t688 + dyn_w3_2*t692;
+        const double t695 = 0.82*dyn_w3_2;
+        const double t696 = dyn_w3_1*t688 - dyn_w3_2*t690;
+        const double t697 = link5_02*qd4;
+        const double t698 = link5_12*qd4;
+        const double t699 = link5_22*qd4;
+        const double t700 = -link4_23 + link5_23;
+        const double t701 = -link4_13 + link5_13;
+        const double t702 = -link4_03 + link5_03;
+        const double t703 = dyn_w3_0*t701 - dyn_w3_1*t702;
+        const double t704 = -dyn_w3_0*t700 + dyn_w3_2*t702;
+        const double t705 = dyn_w3_1*t700 - dyn_w3_2*t701;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t667 + dyn_f2_2*t669 + dyn_w2_1*t685 - qd0*t686;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t667 - dyn_f2_2*t671 - dyn_w2_0*t685 + qd0*t687;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t669 + dyn_f2_1*t671 + dyn_w2_0*t686 - dyn_w2_1*t687;
+        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t689 + dyn_w3_1*t693 - t690*t691 - t694*t695;
+        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t689 - dyn_w3_0*t693 + t691*t692 + t695*t696;
+        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t690 - 0.82*dyn_alpha3_1*t692 + 0.82*dyn_w3_0*t694 - 0.82*dyn_w3_1*t696;
+        const double dyn_w4_0 = dyn_w3_0 + t697;
+        const double dyn_w4_1 = dyn_w3_1 + t698;
+        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t699 - dyn_w3_2*t698;
+        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t699 + dyn_w3_2*t697;
+        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t698 - dyn_w3_1*t697;
+        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t700 - dyn_alpha3_2*t701 + dyn_w3_1*t703 - dyn_w3_2*t704;
+        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t700 + dyn_alpha3_2*t702 - dyn_w3_0*t703 + dyn_w3_2*t705;
+        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t701 - dyn_alpha3_1*t702 + dyn_w3_0*t704 - dyn_w3_1*t705;
+        const double t706 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
+        const double t707 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
+        const double t708 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
+        const double t709 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
+        const double t710 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
+        const double t711 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
+        const double t712 = link6_02*qd5;
+        const double t713 = link6_12*qd5;
+        const double t714 = link6_22*qd5;
+        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t688 + dyn_f3_2*t690 + dyn_w3_1*t706 - dyn_w3_2*t707;
+        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t688 - dyn_f3_2*t692 - dyn_w3_0*t706 + dyn_w3_2*t708;
+        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t690 + dyn_f3_1*t692 + dyn_w3_0*t707 - dyn_w3_1*t708;
         const double dyn_f4_0 = 0.34*dyn_acc4_0;
         const double dyn_f4_1 = 0.34*dyn_acc4_1;
         const double dyn_f4_2 = 0.34*dyn_acc4_2;
-        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t705 - dyn_w4_2*t706;
-        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t705 + dyn_w4_2*t707;
-        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t706 - dyn_w4_1*t707;
-        const double dyn_w5_0 = dyn_w4_0 + t708;
-        const double dyn_w5_1 = dyn_w4_1 + t709;
-        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t710 - dyn_w4_2*t709;
-        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t710 + dyn_w4_2*t708;
-        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t709 - dyn_w4_1*t708;
-        const double t711 = dyn_com5_2 - link5_23;
-        const double t712 = 0.09*t711;
-        const double t713 = dyn_com5_1 - link5_13;
-        const double t714 = 0.09*dyn_alpha5_2;
-        const double t715 = dyn_com5_0 - link5_03;
-        const double t716 = 0.09*dyn_w5_0*t713 - 0.09*dyn_w5_1*t715;
-        const double t717 = -dyn_w5_0*t711 + dyn_w5_2*t715;
-        const double t718 = 0.09*dyn_w5_2;
-        const double t719 = dyn_w5_1*t711 - dyn_w5_2*t713;
-        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t712 + dyn_w5_1*t716 - t713*t714 - t717*t718;
-        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t712 - dyn_w5_0*t716 + t714*t715 + t718*t719;
-        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t713 - 0.09*dyn_alpha5_1*t715 + 0.09*dyn_w5_0*t717 - 0.09*dyn_w5_1*t719;
-        const double t720 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
-        const double t721 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
-        const double t722 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
-        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t711 + dyn_f5_2*t713 + dyn_w5_1*t720 - dyn_w5_2*t721;
-        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t711 - dyn_f5_2*t715 - dyn_w5_0*t720 + dyn_w5_2*t722;
-        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t713 + dyn_f5_1*t715 + dyn_w5_0*t721 - dyn_w5_1*t722;
+        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t709 - dyn_w4_2*t710;
+        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t709 + dyn_w4_2*t711;
+        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t710 - dyn_w4_1*t711;
+        const double dyn_w5_0 = dyn_w4_0 + t712;
+        const double dyn_w5_1 = dyn_w4_1 + t713;
+        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t714 - dyn_w4_2*t713;
+        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t714 + dyn_w4_2*t712;
+        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t713 - dyn_w4_1*t712;
+        const double t715 = dyn_com5_2 - link5_23;
+        const double t716 = 0.09*t715;
+        const double t717 = dyn_com5_1 - link5_13;
+        const double t718 = 0.09*dyn_alpha5_2;
+        const double t719 = dyn_com5_0 - link5_03;
+        const double t720 = 0.09*dyn_w5_0*t717 - 0.09*dyn_w5_1*t719;
+        const double t721 = -dyn_w5_0*t715 + dyn_w5_2*t719;
+        const double t722 = 0.09*dyn_w5_2;
+        const double t723 = dyn_w5_1*t715 - dyn_w5_2*t717;
+        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t716 + dyn_w5_1*t720 - t717*t718 - t721*t722;
+        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t716 - dyn_w5_0*t720 + t718*t719 + t722*t723;
+        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t717 - 0.09*dyn_alpha5_1*t719 + 0.09*dyn_w5_0*t721 - 0.09*dyn_w5_1*t723;
+        const double t724 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
+        const double t725 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
+        const double t726 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
+        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t715 + dyn_f5_2*t717 + dyn_w5_1*t724 - dyn_w5_2*t725;
+        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t715 - dyn_f5_2*t719 - dyn_w5_0*t724 + dyn_w5_2*t726;
+        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t717 + dyn_f5_1*t719 + dyn_w5_0*t725 - dyn_w5_1*t726;
         const double dyn_F4_0 = dyn_f4_0 + dyn_f5_0;
         const double dyn_F4_1 = dyn_f4_1 + dyn_f5_1;
         const double dyn_F4_2 = dyn_f4_2 + dyn_f5_2;
@@ -2483,15 +2492,15 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double dyn_F3_0 = dyn_F4_0 + dyn_f3_0;
         const double dyn_F3_1 = dyn_F4_1 + dyn_f3_1;
         const double dyn_F3_2 = dyn_F4_2 + dyn_f3_2;
-        const double dyn_N3_0 = -dyn_F4_1*t696 + dyn_F4_2*t697 + dyn_N4_0 + dyn_n3_0;
-        const double dyn_N3_1 = dyn_F4_0*t696 - dyn_F4_2*t698 + dyn_N4_1 + dyn_n3_1;
-        const double dyn_N3_2 = -dyn_F4_0*t697 + dyn_F4_1*t698 + dyn_N4_2 + dyn_n3_2;
+        const double dyn_N3_0 = -dyn_F4_1*t700 + dyn_F4_2*t701 + dyn_N4_0 + dyn_n3_0;
+        const double dyn_N3_1 = dyn_F4_0*t700 - dyn_F4_2*t702 + dyn_N4_1 + dyn_n3_1;
+        const double dyn_N3_2 = -dyn_F4_0*t701 + dyn_F4_1*t702 + dyn_N4_2 + dyn_n3_2;
         const double dyn_F2_0 = dyn_F3_0 + dyn_f2_0;
         const double dyn_F2_1 = dyn_F3_1 + dyn_f2_1;
         const double dyn_F2_2 = dyn_F3_2 + dyn_f2_2;
-        const double dyn_N2_0 = -dyn_F3_1*t675 + dyn_F3_2*t676 + dyn_N3_0 + dyn_n2_0;
-        const double dyn_N2_1 = dyn_F3_0*t675 - dyn_F3_2*t677 + dyn_N3_1 + dyn_n2_1;
-        const double dyn_N2_2 = -dyn_F3_0*t676 + dyn_F3_1*t677 + dyn_N3_2 + dyn_n2_2;
+        const double dyn_N2_0 = -dyn_F3_1*t679 + dyn_F3_2*t680 + dyn_N3_0 + dyn_n2_0;
+        const double dyn_N2_1 = dyn_F3_0*t679 - dyn_F3_2*t681 + dyn_N3_1 + dyn_n2_1;
+        const double dyn_N2_2 = -dyn_F3_0*t680 + dyn_F3_1*t681 + dyn_N3_2 + dyn_n2_2;
         const double dyn_N1_0 = -dyn_F2_1*link3_23 + dyn_F2_2*link3_13 + dyn_N2_0 + dyn_n1_0;
         const double dyn_N1_1 = dyn_F2_0*link3_23 - dyn_F2_2*link3_03 + dyn_N2_1 + dyn_n1_1;
         const double dyn_N1_2 = -dyn_F2_0*link3_13 + dyn_F2_1*link3_03 + dyn_N2_2 + dyn_n1_2;
@@ -2502,7 +2511,26 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
         out[5] = dyn_n5_0*link6_02 + dyn_n5_1*link6_12 + dyn_n5_2*link6_22;
     }
+    if (want & 0xc000u) {
+        t727 = -qd0;
+    }
     if (want & 0x4000u) {
+        out[0] = t727;
+        out[1] = -qd1;
+        out[2] = t508;
+        out[3] = t509;
+        out[4] = t510;
+        out[5] = t511;
+    }
+    if (want & 0x8000u) {
+        out[0] = t727;
+        out[1] = -t507;
+        out[2] = t512;
+        out[3] = t513;
+        out[4] = t514;
+        out[5] = t515;
+    }
+    if (want & 0x10000u) {
         out[0] = z0;
         out[1] = z1;
         out[2] = z2;
@@ -2510,59 +2538,59 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0x8000u) {
-        const double t723 = cos(z5);
-        const double t724 = cos(z4);
-        const double t725 = 0.3999999999999999*z2 + 1.0;
-        const double t726 = 0.128*z2 + 0.25437797625796654;
-        const double t727 = (t725*t725) + (t726*t726)*(z0*z0);
-        const double t728 = sqrt(t727);
-        const double t729 = (1.0/t728);
-        const double t730 = t725*t729;
-        const double t731 = t724*t730;
-        const double t732 = sin(z3);
-        const double t733 = sin(z5);
-        const double t734 = t732*t733;
-        const double t735 = sin(z4);
-        const double t736 = cos(z3);
-        const double t737 = -t723*t735*t736 + t734;
-        const double t738 = 0.096*z2 + 0.17572519933908778;
-        const double t739 = (1.0/sqrt(t727 + (t738*t738)*(z1*z1)));
-        const double t740 = t726*z0;
-        const double t741 = t739*t740;
-        const double t742 = t733*t736;
-        const double t743 = t723*t732;
-        const double t744 = t735*t743 + t742;
-        const double t745 = t738*z1;
-        const double t746 = t729*t741*t745;
-        const double t747 = t735*t742 + t743;
-        const double t748 = t723*t736 - t734*t735;
-        const double t749 = t724*t736;
-        const double t750 = t724*t732;
-        const double t751 = t739*t745;
-        const double t752 = t728*t739;
-        const double t753 = t729*t740;
-        const double t754 = t724*t753;
-        const double t755 = t730*t751;
-        const double t756 = t725*t739;
-        out[0] = t723*t731 + t737*t741 - t744*t746;
-        out[1] = t726*t739*t747*z0 - t731*t733 - t746*t748;
-        out[2] = t730*t735 + t741*t749 + t746*t750;
-        out[3] = t740;
-        out[4] = t737*t751 + t744*t752;
-        out[5] = t747*t751 + t748*t752;
-        out[6] = t749*t751 - t750*t752;
-        out[7] = t745;
-        out[8] = -t723*t754 + t725*t737*t739 - t744*t755;
-        out[9] = t733*t754 + t747*t756 - t748*t755;
-        out[10] = t731*t732*t751 - t735*t753 + t749*t756;
-        out[11] = t725;
+    if (want & 0x20000u) {
+        const double t728 = cos(z5);
+        const double t729 = cos(z4);
+        const double t730 = 0.3999999999999999*z2 + 1.0;
+        const double t731 = 0.128*z2 + 0.25437797625796654;
+        const double t732 = (t730*t730) + (t731*t731)*(z0*z0);
+        const double t733 = sqrt(t732);
+        const double t734 = (1.0/t733);
+        const double t735 = t730*t734;
+        const double t736 = t729*t735;
+        const double t737 = sin(z3);
+        const double t738 = sin(z5);
+        const double t739 = t737*t738;
+        const double t740 = sin(z4);
+        const double t741 = cos(z3);
+        const double t742 = -t728*t740*t741 + t739;
+        const double t743 = 0.096*z2 + 0.17572519933908778;
+        const double t744 = (1.0/sqrt(t732 + (t743*t743)*(z1*z1)));
+        const double t745 = t731*z0;
+        const double t746 = t744*t745;
+        const double t747 = t738*t741;
+        const double t748 = t728*t737;
+        const double t749 = t740*t748 + t747;
+        const double t750 = t743*z1;
+        const double t751 = t734*t746*t750;
+        const double t752 = t740*t747 + t748;
+        const double t753 = t728*t741 - t739*t740;
+        const double t754 = t729*t741;
+        const double t755 = t729*t737;
+        const double t756 = t744*t750;
+        const double t757 = t733*t744;
+        const double t758 = t734*t745;
+        const double t759 = t729*t758;
+        const double t760 = t735*t756;
+        const double t761 = t730*t744;
+        out[0] = t728*t736 + t742*t746 - t749*t751;
+        out[1] = t731*t744*t752*z0 - t736*t738 - t751*t753;
+        out[2] = t735*t740 + t746*t754 + t751*t755;
+        out[3] = t745;
+        out[4] = t742*t756 + t749*t757;
+        out[5] = t752*t756 + t753*t757;
+        out[6] = t754*t756 - t755*t757;
+        out[7] = t750;
+        out[8] = -t728*t759 + t730*t742*t744 - t749*t760;
+        out[9] = t738*t759 + t752*t761 - t753*t760;
+        out[10] = t736*t737*t756 - t740*t758 + t754*t761;
+        out[11] = t730;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         out[0] = y0;
         out[1] = y1;
         out[2] = y2;
@@ -2580,22 +2608,22 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[14] = y14;
         out[15] = y15;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double inv_gap0_1 = (1.0/gap0_1);
         const double inv_gap1_1 = (1.0/gap1_1);
         const double inv_gap2_1 = (1.0/gap2_1);
         const double inv_gap3_1 = (1.0/gap3_1);
         const double inv_gap4_1 = (1.0/gap4_1);
-        const double t757 = zm0 + 0.04822235148012802;
-        const double f_sq0_1 = inv_gap0_1*(t757*t757);
-        const double t758 = zm1 - 0.07995454738963807;
-        const double f_sq1_1 = inv_gap1_1*(t758*t758);
-        const double t759 = zm2 - 0.011191289037880515;
-        const double f_sq2_1 = inv_gap2_1*(t759*t759);
-        const double t760 = zm3 - 0.03171857697835622;
-        const double f_sq3_1 = inv_gap3_1*(t760*t760);
-        const double t761 = zm4 - 0.02992350509991709;
-        const double f_sq4_1 = inv_gap4_1*(t761*t761);
+        const double t762 = zm0 + 0.04822235148012802;
+        const double f_sq0_1 = inv_gap0_1*(t762*t762);
+        const double t763 = zm1 - 0.07995454738963807;
+        const double f_sq1_1 = inv_gap1_1*(t763*t763);
+        const double t764 = zm2 - 0.011191289037880515;
+        const double f_sq2_1 = inv_gap2_1*(t764*t764);
+        const double t765 = zm3 - 0.03171857697835622;
+        const double f_sq3_1 = inv_gap3_1*(t765*t765);
+        const double t766 = zm4 - 0.02992350509991709;
+        const double f_sq4_1 = inv_gap4_1*(t766*t766);
         const double phi_bar_1 = (0.5)*f_sq0_1 + (0.5)*f_sq1_1 + (0.5)*f_sq2_1 + 0.25*f_sq3_1 + 0.25*f_sq4_1 + sin_half_sq0;
         const double dphi_bar_dz0_1 = (inv_gap0_1*inv_gap0_1)*(0.04822235148012802*zm0 + 1.0)*(zm0 + 0.04822235148012802);
         const double dphi_bar_dz1_1 = (inv_gap1_1*inv_gap1_1)*(1.0 - 0.07995454738963807*zm1)*(zm1 - 0.07995454738963807);
@@ -2603,194 +2631,194 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double dphi_bar_dz3_1 = (inv_gap3_1*inv_gap3_1)*(1.0 - 0.03171857697835622*zm3)*(0.5*zm3 - 0.01585928848917811);
         const double dphi_bar_dz4_1 = (inv_gap4_1*inv_gap4_1)*(1.0 - 0.02992350509991709*zm4)*(0.5*zm4 - 0.014961752549958546);
         const double phi_total_1 = beta_limits + phi_bar_1;
-        const double t762 = 2.5000000000000004*dphi_bar_dz2_1;
-        const double t763 = H20*t762 + dphi_bar_dz0_1*t275 + dphi_bar_dz1_1*t286 + dphi_bar_dz3_1*t376 + dphi_bar_dz4_1*t389 + sin_cos_half0*t400;
-        const double t764 = H21*t762 + dphi_bar_dz0_1*t276 + dphi_bar_dz1_1*t287 + dphi_bar_dz3_1*t379 + dphi_bar_dz4_1*t392 + sin_cos_half0*t401;
-        const double t765 = H22*t762 + dphi_bar_dz0_1*t277 + dphi_bar_dz1_1*t288 + dphi_bar_dz3_1*t382 + dphi_bar_dz4_1*t386 + sin_cos_half0*t402;
-        t766 = W10*t763 + W11*t764 + W12*t765;
-        t767 = W00*t763 + W01*t764 + W02*t765;
-        const double t768 = dphi_bar_dz3_1*t371 + dphi_bar_dz4_1*t385 - sin_cos_half0*t394;
-        const double t769 = dphi_bar_dz3_1*t368 + dphi_bar_dz4_1*t384 + sin_cos_half0*t395;
-        t770 = W20*t768 + W21*t769 + sin_cos_half0*t397;
-        const double t771 = phi_total_1 + 1.0;
-        t772 = 10.0/(t771*t771);
-        t773 = W20*t763 + W21*t764 + W22*t765;
-        const double t774 = sin_cos_half0*t396;
-        t775 = W10*t768 + W11*t769 + W12*t774;
-        t776 = W00*t768 + W01*t769 + W02*t774;
-        t777 = -t282*t766 + t283*t773 + t776;
-        t778 = t282*t767 - t284*t773 + t775;
-        t779 = -t283*t767 + t284*t766 + t770;
+        const double t767 = 2.5000000000000004*dphi_bar_dz2_1;
+        const double t768 = H20*t767 + dphi_bar_dz0_1*t275 + dphi_bar_dz1_1*t286 + dphi_bar_dz3_1*t376 + dphi_bar_dz4_1*t389 + sin_cos_half0*t400;
+        const double t769 = H21*t767 + dphi_bar_dz0_1*t276 + dphi_bar_dz1_1*t287 + dphi_bar_dz3_1*t379 + dphi_bar_dz4_1*t392 + sin_cos_half0*t401;
+        const double t770 = H22*t767 + dphi_bar_dz0_1*t277 + dphi_bar_dz1_1*t288 + dphi_bar_dz3_1*t382 + dphi_bar_dz4_1*t386 + sin_cos_half0*t402;
+        t771 = W10*t768 + W11*t769 + W12*t770;
+        t772 = W00*t768 + W01*t769 + W02*t770;
+        const double t773 = dphi_bar_dz3_1*t371 + dphi_bar_dz4_1*t385 - sin_cos_half0*t394;
+        const double t774 = dphi_bar_dz3_1*t368 + dphi_bar_dz4_1*t384 + sin_cos_half0*t395;
+        t775 = W20*t773 + W21*t774 + sin_cos_half0*t397;
+        const double t776 = phi_total_1 + 1.0;
+        t777 = 10.0/(t776*t776);
+        t778 = W20*t768 + W21*t769 + W22*t770;
+        const double t779 = sin_cos_half0*t396;
+        t780 = W10*t773 + W11*t774 + W12*t779;
+        t781 = W00*t773 + W01*t774 + W02*t779;
+        t782 = -t282*t771 + t283*t778 + t781;
+        t783 = t282*t772 - t284*t778 + t780;
+        t784 = -t283*t772 + t284*t771 + t775;
     }
-    if (want & 0xa0000u) {
-        t780 = inv_below_limit0*t485*t486 - t484;
-        t781 = W03 - link3_03;
-        t782 = W13 - link3_13;
-    }
-    if (want & 0x20000u) {
-        out[0] = -qd0 - t772*(W03*t766 - W13*t767 + t770 + t780);
-        out[1] = -t507 - t772*(link2_12*(-W03*t773 + W23*t767 + t775) + t0*(W13*t773 - W23*t766 + t776) + t487);
-        out[2] = t508 - t772*(link2_12*(t278*t767 - t773*t781 + t775) + t0*(-t278*t766 + t773*t782 + t776) + t488);
-        out[3] = t509 - t772*(link4_02*(-t279*t766 + t280*t773 + t776) + link4_12*(t279*t767 - t281*t773 + t775) + link4_22*(-t280*t767 + t281*t766 + t770) + t489);
-        out[4] = t510 - t772*(link5_02*t777 + link5_12*t778 + link5_22*t779 + t490);
-        out[5] = t511 - t772*(link6_02*t777 + link6_12*t778 + link6_22*t779);
-    }
-    if (want & 0x40000u) {
-        const double t783 = Rp12*t294;
-        const double t784 = H13*t52;
-        const double t785 = H10*t49*t52*t55 - t290*t784 - t291*t296;
-        const double t786 = Rp22*t294;
-        const double t787 = t293*t783 - t785*t786;
-        const double t788 = -t298;
-        const double t789 = t49*t52;
-        const double t790 = -H11*t55*t789 + t291*t299 + t297*t784;
-        const double t791 = t783*t788 - t786*t790;
-        const double t792 = t237*t30;
-        const double t793 = H12*t237;
-        const double t794 = t237*t31;
-        const double t795 = -H13*t793 - t792 - t794;
-        const double t796 = (H02*H02)*t55 + (H12*H12)*t55 + (H22*H22)*t55 + Rp22*t795;
-        const double t797 = H02*t52;
-        const double t798 = 2.0*H03*H12*t52*t55 - t291*t797;
-        const double t799 = H22*t52;
-        const double t800 = -t289*t797 - t292*t799;
-        const double t801 = 2.0*H12*t292*t52 - t291*t799;
-        const double t802 = t784*t792 + t784*t794 - t789*t793;
-        const double t803 = H12*t55;
-        const double t804 = H02*H13*t238*t289 + t238*t291*t31 - t238*t49*t803;
-        const double t805 = H02*t798 + H12*t800 + H22*t801 + Rp22*t802 + t300*t804;
-        const double t806 = t783*t796 - t786*t805;
-        const double t807 = H02*t55;
-        const double t808 = H22*t55;
-        const double t809 = H00*t807 + H10*t803 + H20*t808 + t293*t795;
-        const double t810 = H00*t798 + H10*t800 + H20*t801 + t293*t802 + t302*t804;
-        const double t811 = t783*t809 - t786*t810;
-        const double t812 = H01*t807 + H11*t803 + H21*t808 + t298*t795;
-        const double t813 = H01*t798 + H11*t800 + H21*t801 + t298*t802 + t303*t804;
-        const double t814 = t783*t812 - t786*t813;
-        const double t815 = t266*t791 + t267*t787;
-        const double t816 = Rp22*inv_cos_psi;
-        const double t817 = Rp12*inv_cos_psi;
-        const double t818 = Rp02*t304;
-        const double t819 = Rp00*cos_psi*t304 - t818*(t293*t816 + t785*t817);
-        const double t820 = cos_psi*t304*(-H01*t295 + H03*H21*t52) - t818*(t788*t816 + t790*t817);
-        const double t821 = H23*t238;
-        const double t822 = -H02*t821 + H03*H22*t238;
-        const double t823 = cos_psi*t300*t304*t822 - t818*(t796*t816 + t805*t817);
-        const double t824 = H20*t797;
-        const double t825 = H00*t799;
-        const double t826 = cos_psi*t304*(t302*t822 + t824 - t825) - t818*(t809*t816 + t810*t817);
-        const double t827 = H21*t797;
-        const double t828 = H01*t799;
-        const double t829 = cos_psi*t304*(t303*t822 + t827 - t828) - t818*(t812*t816 + t813*t817);
-        const double t830 = t266*t820 + t267*t819;
-        const double t831 = Rp00*t306;
-        const double t832 = Rp02*t831;
-        const double t833 = Rp01*t306*(-H02*t295 + H03*H22*t52);
-        const double t834 = t305*t306 - t831*(-H00*t295 + H03*H20*t52);
-        const double t835 = -H00*t821 + H03*H20*t238;
-        const double t836 = H01*H20*t52;
-        const double t837 = H00*H21*t52;
-        const double t838 = -H01*t821 + H03*H21*t238;
-        const double t839 = Rp01*t302*t306*t835 - t831*(t302*t838 + t836 - t837);
-        const double t840 = Rp01*t306*(t303*t835 - t836 + t837) - t303*t831*t838;
-        const double t841 = Rp01*t306*(t300*t835 - t824 + t825) - t831*(t300*t838 - t827 + t828);
-        const double t842 = -t266*t832 + t267*t833 + t834*(W02*t0 + W12*link2_12);
-        const double jm18 = W20*t791 + W21*t787 + t253*t811 + t254*t814 + t255*t806;
-        const double jm19 = t259*t811 + t260*t814 + t261*t806 + t815;
-        const double jm20 = t309*t811 + t310*t814 + t311*t806 + t815;
-        const double jm21 = t268*t787 + t269*t791 + t315*t811 + t316*t814 + t317*t806;
-        const double jm22 = t270*t787 + t271*t791 + t321*t811 + t322*t814 + t323*t806;
-        const double jm23 = t272*t787 + t273*t791 + t327*t811 + t328*t814 + t329*t806;
-        const double jm24 = W20*t820 + W21*t819 + t253*t826 + t254*t829 + t255*t823;
-        const double jm25 = t259*t826 + t260*t829 + t261*t823 + t830;
-        const double jm26 = t309*t826 + t310*t829 + t311*t823 + t830;
-        const double jm27 = t268*t819 + t269*t820 + t315*t826 + t316*t829 + t317*t823;
-        const double jm28 = t270*t819 + t271*t820 + t321*t826 + t322*t829 + t323*t823;
-        const double jm29 = t272*t819 + t273*t820 + t327*t826 + t328*t829 + t329*t823;
-        const double jm30 = -W20*t832 + W21*t833 + W22*t834 + t253*t839 + t254*t840 + t255*t841;
-        const double jm31 = t259*t839 + t260*t840 + t261*t841 + t842;
-        const double jm32 = t309*t839 + t310*t840 + t311*t841 + t842;
-        const double jm33 = t268*t833 - t269*t832 + t315*t839 + t316*t840 + t317*t841 + t834*(W02*link4_02 + W12*link4_12 + W22*link4_22);
-        const double jm34 = t270*t833 - t271*t832 + t321*t839 + t322*t840 + t323*t841 + t834*(W02*link5_02 + W12*link5_12 + W22*link5_22);
-        const double jm35 = t272*t833 - t273*t832 + t327*t839 + t328*t840 + t329*t841 + t834*(W02*link6_02 + W12*link6_12 + W22*link6_22);
-        const double t843 = 1.0023308152488233*jm0;
-        const double t844 = 1.0001252606385918*jm12;
-        const double t845 = 0.5005035406589728*jm18;
-        const double t846 = 0.5004481093230606*jm24;
-        const double t847 = 0.5*jm30;
-        const double t848 = 1.006433859573128*jm6;
-        const double t849 = jm1*t843 + jm13*t844 + jm19*t845 + jm25*t846 + jm31*t847 + jm7*t848;
-        const double t850 = jm14*t844 + jm2*t843 + jm20*t845 + jm26*t846 + jm32*t847 + jm8*t848;
-        const double t851 = jm15*t844 + jm21*t845 + jm27*t846 + jm3*t843 + jm33*t847 + jm9*t848;
-        const double t852 = jm10*t848 + jm16*t844 + jm22*t845 + jm28*t846 + jm34*t847 + jm4*t843;
-        const double t853 = jm11*t848 + jm17*t844 + jm23*t845 + jm29*t846 + jm35*t847 + jm5*t843;
-        const double t854 = 1.0023308152488233*jm1;
-        const double t855 = 1.0001252606385918*jm13;
-        const double t856 = 0.5005035406589728*jm19;
-        const double t857 = 0.5004481093230606*jm25;
-        const double t858 = 0.5*jm31;
-        const double t859 = 1.006433859573128*jm7;
-        const double t860 = jm14*t855 + jm2*t854 + jm20*t856 + jm26*t857 + jm32*t858 + jm8*t859;
-        const double t861 = jm15*t855 + jm21*t856 + jm27*t857 + jm3*t854 + jm33*t858 + jm9*t859;
-        const double t862 = jm10*t859 + jm16*t855 + jm22*t856 + jm28*t857 + jm34*t858 + jm4*t854;
-        const double t863 = jm11*t859 + jm17*t855 + jm23*t856 + jm29*t857 + jm35*t858 + jm5*t854;
-        const double t864 = 1.0001252606385918*jm14;
-        const double t865 = 1.0023308152488233*jm2;
-        const double t866 = 0.5005035406589728*jm20;
-        const double t867 = 0.5004481093230606*jm26;
-        const double t868 = 0.5*jm32;
-        const double t869 = 1.006433859573128*jm8;
-        const double t870 = jm15*t864 + jm21*t866 + jm27*t867 + jm3*t865 + jm33*t868 + jm9*t869;
-        const double t871 = jm10*t869 + jm16*t864 + jm22*t866 + jm28*t867 + jm34*t868 + jm4*t865;
-        const double t872 = jm11*t869 + jm17*t864 + jm23*t866 + jm29*t867 + jm35*t868 + jm5*t865;
-        const double t873 = 1.006433859573128*jm9;
-        const double t874 = 1.0001252606385918*jm15;
-        const double t875 = 0.5005035406589728*jm21;
-        const double t876 = 0.5004481093230606*jm27;
-        const double t877 = 1.0023308152488233*jm3;
-        const double t878 = 0.5*jm33;
-        const double t879 = jm10*t873 + jm16*t874 + jm22*t875 + jm28*t876 + jm34*t878 + jm4*t877;
-        const double t880 = jm11*t873 + jm17*t874 + jm23*t875 + jm29*t876 + jm35*t878 + jm5*t877;
-        const double t881 = 1.006433859573128*jm10*jm11 + 1.0001252606385918*jm16*jm17 + 0.5005035406589728*jm22*jm23 + 0.5004481093230606*jm28*jm29 + 0.5*jm34*jm35 + 1.0023308152488233*jm4*jm5;
-        out[0] = 1.0023308152488233*(jm0*jm0) + 1.0001252606385918*(jm12*jm12) + 0.5005035406589728*(jm18*jm18) + 0.5004481093230606*(jm24*jm24) + 0.5*(jm30*jm30) + 1.006433859573128*(jm6*jm6);
-        out[1] = t849;
-        out[2] = t850;
-        out[3] = t851;
-        out[4] = t852;
-        out[5] = t853;
-        out[6] = t849;
-        out[7] = 1.0023308152488233*(jm1*jm1) + 1.0001252606385918*(jm13*jm13) + 0.5005035406589728*(jm19*jm19) + 0.5004481093230606*(jm25*jm25) + 0.5*(jm31*jm31) + 1.006433859573128*(jm7*jm7);
-        out[8] = t860;
-        out[9] = t861;
-        out[10] = t862;
-        out[11] = t863;
-        out[12] = t850;
-        out[13] = t860;
-        out[14] = 1.0001252606385918*(jm14*jm14) + 1.0023308152488233*(jm2*jm2) + 0.5005035406589728*(jm20*jm20) + 0.5004481093230606*(jm26*jm26) + 0.5*(jm32*jm32) + 1.006433859573128*(jm8*jm8);
-        out[15] = t870;
-        out[16] = t871;
-        out[17] = t872;
-        out[18] = t851;
-        out[19] = t861;
-        out[20] = t870;
-        out[21] = 1.0001252606385918*(jm15*jm15) + 0.5005035406589728*(jm21*jm21) + 0.5004481093230606*(jm27*jm27) + 1.0023308152488233*(jm3*jm3) + 0.5*(jm33*jm33) + 1.006433859573128*(jm9*jm9);
-        out[22] = t879;
-        out[23] = t880;
-        out[24] = t852;
-        out[25] = t862;
-        out[26] = t871;
-        out[27] = t879;
-        out[28] = 1.006433859573128*(jm10*jm10) + 1.0001252606385918*(jm16*jm16) + 0.5005035406589728*(jm22*jm22) + 0.5004481093230606*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0023308152488233*(jm4*jm4);
-        out[29] = t881;
-        out[30] = t853;
-        out[31] = t863;
-        out[32] = t872;
-        out[33] = t880;
-        out[34] = t881;
-        out[35] = 1.006433859573128*(jm11*jm11) + 1.0001252606385918*(jm17*jm17) + 0.5005035406589728*(jm23*jm23) + 0.5004481093230606*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0023308152488233*(jm5*jm5);
+    if (want & 0x280000u) {
+        t785 = inv_below_limit0*t485*t486 - t484;
+        t786 = W03 - link3_03;
+        t787 = W13 - link3_13;
     }
     if (want & 0x80000u) {
+        out[0] = -qd0 - t777*(W03*t771 - W13*t772 + t775 + t785);
+        out[1] = -t507 - t777*(link2_12*(-W03*t778 + W23*t772 + t780) + t0*(W13*t778 - W23*t771 + t781) + t487);
+        out[2] = t512 - t777*(link2_12*(t278*t772 - t778*t786 + t780) + t0*(-t278*t771 + t778*t787 + t781) + t488);
+        out[3] = t513 - t777*(link4_02*(-t279*t771 + t280*t778 + t781) + link4_12*(t279*t772 - t281*t778 + t780) + link4_22*(-t280*t772 + t281*t771 + t775) + t489);
+        out[4] = t514 - t777*(link5_02*t782 + link5_12*t783 + link5_22*t784 + t490);
+        out[5] = t515 - t777*(link6_02*t782 + link6_12*t783 + link6_22*t784);
+    }
+    if (want & 0x100000u) {
+        const double t788 = Rp12*t294;
+        const double t789 = H13*t52;
+        const double t790 = H10*t49*t52*t55 - t290*t789 - t291*t296;
+        const double t791 = Rp22*t294;
+        const double t792 = t293*t788 - t790*t791;
+        const double t793 = -t298;
+        const double t794 = t49*t52;
+        const double t795 = -H11*t55*t794 + t291*t299 + t297*t789;
+        const double t796 = t788*t793 - t791*t795;
+        const double t797 = t237*t30;
+        const double t798 = H12*t237;
+        const double t799 = t237*t31;
+        const double t800 = -H13*t798 - t797 - t799;
+        const double t801 = (H02*H02)*t55 + (H12*H12)*t55 + (H22*H22)*t55 + Rp22*t800;
+        const double t802 = H02*t52;
+        const double t803 = 2.0*H03*H12*t52*t55 - t291*t802;
+        const double t804 = H22*t52;
+        const double t805 = -t289*t802 - t292*t804;
+        const double t806 = 2.0*H12*t292*t52 - t291*t804;
+        const double t807 = t789*t797 + t789*t799 - t794*t798;
+        const double t808 = H12*t55;
+        const double t809 = H02*H13*t238*t289 + t238*t291*t31 - t238*t49*t808;
+        const double t810 = H02*t803 + H12*t805 + H22*t806 + Rp22*t807 + t300*t809;
+        const double t811 = t788*t801 - t791*t810;
+        const double t812 = H02*t55;
+        const double t813 = H22*t55;
+        const double t814 = H00*t812 + H10*t808 + H20*t813 + t293*t800;
+        const double t815 = H00*t803 + H10*t805 + H20*t806 + t293*t807 + t302*t809;
+        const double t816 = t788*t814 - t791*t815;
+        const double t817 = H01*t812 + H11*t808 + H21*t813 + t298*t800;
+        const double t818 = H01*t803 + H11*t805 + H21*t806 + t298*t807 + t303*t809;
+        const double t819 = t788*t817 - t791*t818;
+        const double t820 = t266*t796 + t267*t792;
+        const double t821 = Rp22*inv_cos_psi;
+        const double t822 = Rp12*inv_cos_psi;
+        const double t823 = Rp02*t304;
+        const double t824 = Rp00*cos_psi*t304 - t823*(t293*t821 + t790*t822);
+        const double t825 = cos_psi*t304*(-H01*t295 + H03*H21*t52) - t823*(t793*t821 + t795*t822);
+        const double t826 = H23*t238;
+        const double t827 = -H02*t826 + H03*H22*t238;
+        const double t828 = cos_psi*t300*t304*t827 - t823*(t801*t821 + t810*t822);
+        const double t829 = H20*t802;
+        const double t830 = H00*t804;
+        const double t831 = cos_psi*t304*(t302*t827 + t829 - t830) - t823*(t814*t821 + t815*t822);
+        const double t832 = H21*t802;
+        const double t833 = H01*t804;
+        const double t834 = cos_psi*t304*(t303*t827 + t832 - t833) - t823*(t817*t821 + t818*t822);
+        const double t835 = t266*t825 + t267*t824;
+        const double t836 = Rp00*t306;
+        const double t837 = Rp02*t836;
+        const double t838 = Rp01*t306*(-H02*t295 + H03*H22*t52);
+        const double t839 = t305*t306 - t836*(-H00*t295 + H03*H20*t52);
+        const double t840 = -H00*t826 + H03*H20*t238;
+        const double t841 = H01*H20*t52;
+        const double t842 = H00*H21*t52;
+        const double t843 = -H01*t826 + H03*H21*t238;
+        const double t844 = Rp01*t302*t306*t840 - t836*(t302*t843 + t841 - t842);
+        const double t845 = Rp01*t306*(t303*t840 - t841 + t842) - t303*t836*t843;
+        const double t846 = Rp01*t306*(t300*t840 - t829 + t830) - t836*(t300*t843 - t832 + t833);
+        const double t847 = -t266*t837 + t267*t838 + t839*(W02*t0 + W12*link2_12);
+        const double jm18 = W20*t796 + W21*t792 + t253*t816 + t254*t819 + t255*t811;
+        const double jm19 = t259*t816 + t260*t819 + t261*t811 + t820;
+        const double jm20 = t309*t816 + t310*t819 + t311*t811 + t820;
+        const double jm21 = t268*t792 + t269*t796 + t315*t816 + t316*t819 + t317*t811;
+        const double jm22 = t270*t792 + t271*t796 + t321*t816 + t322*t819 + t323*t811;
+        const double jm23 = t272*t792 + t273*t796 + t327*t816 + t328*t819 + t329*t811;
+        const double jm24 = W20*t825 + W21*t824 + t253*t831 + t254*t834 + t255*t828;
+        const double jm25 = t259*t831 + t260*t834 + t261*t828 + t835;
+        const double jm26 = t309*t831 + t310*t834 + t311*t828 + t835;
+        const double jm27 = t268*t824 + t269*t825 + t315*t831 + t316*t834 + t317*t828;
+        const double jm28 = t270*t824 + t271*t825 + t321*t831 + t322*t834 + t323*t828;
+        const double jm29 = t272*t824 + t273*t825 + t327*t831 + t328*t834 + t329*t828;
+        const double jm30 = -W20*t837 + W21*t838 + W22*t839 + t253*t844 + t254*t845 + t255*t846;
+        const double jm31 = t259*t844 + t260*t845 + t261*t846 + t847;
+        const double jm32 = t309*t844 + t310*t845 + t311*t846 + t847;
+        const double jm33 = t268*t838 - t269*t837 + t315*t844 + t316*t845 + t317*t846 + t839*(W02*link4_02 + W12*link4_12 + W22*link4_22);
+        const double jm34 = t270*t838 - t271*t837 + t321*t844 + t322*t845 + t323*t846 + t839*(W02*link5_02 + W12*link5_12 + W22*link5_22);
+        const double jm35 = t272*t838 - t273*t837 + t327*t844 + t328*t845 + t329*t846 + t839*(W02*link6_02 + W12*link6_12 + W22*link6_22);
+        const double t848 = 1.0023308152488233*jm0;
+        const double t849 = 1.0001252606385918*jm12;
+        const double t850 = 0.5005035406589728*jm18;
+        const double t851 = 0.5004481093230606*jm24;
+        const double t852 = 0.5*jm30;
+        const double t853 = 1.006433859573128*jm6;
+        const double t854 = jm1*t848 + jm13*t849 + jm19*t850 + jm25*t851 + jm31*t852 + jm7*t853;
+        const double t855 = jm14*t849 + jm2*t848 + jm20*t850 + jm26*t851 + jm32*t852 + jm8*t853;
+        const double t856 = jm15*t849 + jm21*t850 + jm27*t851 + jm3*t848 + jm33*t852 + jm9*t853;
+        const double t857 = jm10*t853 + jm16*t849 + jm22*t850 + jm28*t851 + jm34*t852 + jm4*t848;
+        const double t858 = jm11*t853 + jm17*t849 + jm23*t850 + jm29*t851 + jm35*t852 + jm5*t848;
+        const double t859 = 1.0023308152488233*jm1;
+        const double t860 = 1.0001252606385918*jm13;
+        const double t861 = 0.5005035406589728*jm19;
+        const double t862 = 0.5004481093230606*jm25;
+        const double t863 = 0.5*jm31;
+        const double t864 = 1.006433859573128*jm7;
+        const double t865 = jm14*t860 + jm2*t859 + jm20*t861 + jm26*t862 + jm32*t863 + jm8*t864;
+        const double t866 = jm15*t860 + jm21*t861 + jm27*t862 + jm3*t859 + jm33*t863 + jm9*t864;
+        const double t867 = jm10*t864 + jm16*t860 + jm22*t861 + jm28*t862 + jm34*t863 + jm4*t859;
+        const double t868 = jm11*t864 + jm17*t860 + jm23*t861 + jm29*t862 + jm35*t863 + jm5*t859;
+        const double t869 = 1.0001252606385918*jm14;
+        const double t870 = 1.0023308152488233*jm2;
+        const double t871 = 0.5005035406589728*jm20;
+        const double t872 = 0.5004481093230606*jm26;
+        const double t873 = 0.5*jm32;
+        const double t874 = 1.006433859573128*jm8;
+        const double t875 = jm15*t869 + jm21*t871 + jm27*t872 + jm3*t870 + jm33*t873 + jm9*t874;
+        const double t876 = jm10*t874 + jm16*t869 + jm22*t871 + jm28*t872 + jm34*t873 + jm4*t870;
+        const double t877 = jm11*t874 + jm17*t869 + jm23*t871 + jm29*t872 + jm35*t873 + jm5*t870;
+        const double t878 = 1.006433859573128*jm9;
+        const double t879 = 1.0001252606385918*jm15;
+        const double t880 = 0.5005035406589728*jm21;
+        const double t881 = 0.5004481093230606*jm27;
+        const double t882 = 1.0023308152488233*jm3;
+        const double t883 = 0.5*jm33;
+        const double t884 = jm10*t878 + jm16*t879 + jm22*t880 + jm28*t881 + jm34*t883 + jm4*t882;
+        const double t885 = jm11*t878 + jm17*t879 + jm23*t880 + jm29*t881 + jm35*t883 + jm5*t882;
+        const double t886 = 1.006433859573128*jm10*jm11 + 1.0001252606385918*jm16*jm17 + 0.5005035406589728*jm22*jm23 + 0.5004481093230606*jm28*jm29 + 0.5*jm34*jm35 + 1.0023308152488233*jm4*jm5;
+        out[0] = 1.0023308152488233*(jm0*jm0) + 1.0001252606385918*(jm12*jm12) + 0.5005035406589728*(jm18*jm18) + 0.5004481093230606*(jm24*jm24) + 0.5*(jm30*jm30) + 1.006433859573128*(jm6*jm6);
+        out[1] = t854;
+        out[2] = t855;
+        out[3] = t856;
+        out[4] = t857;
+        out[5] = t858;
+        out[6] = t854;
+        out[7] = 1.0023308152488233*(jm1*jm1) + 1.0001252606385918*(jm13*jm13) + 0.5005035406589728*(jm19*jm19) + 0.5004481093230606*(jm25*jm25) + 0.5*(jm31*jm31) + 1.006433859573128*(jm7*jm7);
+        out[8] = t865;
+        out[9] = t866;
+        out[10] = t867;
+        out[11] = t868;
+        out[12] = t855;
+        out[13] = t865;
+        out[14] = 1.0001252606385918*(jm14*jm14) + 1.0023308152488233*(jm2*jm2) + 0.5005035406589728*(jm20*jm20) + 0.5004481093230606*(jm26*jm26) + 0.5*(jm32*jm32) + 1.006433859573128*(jm8*jm8);
+        out[15] = t875;
+        out[16] = t876;
+        out[17] = t877;
+        out[18] = t856;
+        out[19] = t866;
+        out[20] = t875;
+        out[21] = 1.0001252606385918*(jm15*jm15) + 0.5005035406589728*(jm21*jm21) + 0.5004481093230606*(jm27*jm27) + 1.0023308152488233*(jm3*jm3) + 0.5*(jm33*jm33) + 1.006433859573128*(jm9*jm9);
+        out[22] = t884;
+        out[23] = t885;
+        out[24] = t857;
+        out[25] = t867;
+        out[26] = t876;
+        out[27] = t884;
+        out[28] = 1.006433859573128*(jm10*jm10) + 1.0001252606385918*(jm16*jm16) + 0.5005035406589728*(jm22*jm22) + 0.5004481093230606*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0023308152488233*(jm4*jm4);
+        out[29] = t886;
+        out[30] = t858;
+        out[31] = t868;
+        out[32] = t877;
+        out[33] = t885;
+        out[34] = t886;
+        out[35] = 1.006433859573128*(jm11*jm11) + 1.0001252606385918*(jm17*jm17) + 0.5005035406589728*(jm23*jm23) + 0.5004481093230606*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0023308152488233*(jm5*jm5);
+    }
+    if (want & 0x200000u) {
         const double half_angle0 = (0.5)*zg5 - 0.78528979672147;
         const double sin_half0 = sin(half_angle0);
         const double cos_half0 = cos(half_angle0);
@@ -2805,30 +2833,30 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         const double dphi_bar_dz2_2 = (inv_gap2_2*inv_gap2_2)*(1.0 - 0.011191289037880515*zg2)*(zg2 - 0.011191289037880515);
         const double dphi_bar_dz3_2 = (inv_gap3_2*inv_gap3_2)*(1.0 - 0.03171857697835622*zg3)*(0.5*zg3 - 0.01585928848917811);
         const double dphi_bar_dz4_2 = (inv_gap4_2*inv_gap4_2)*(1.0 - 0.02992350509991709*zg4)*(0.5*zg4 - 0.014961752549958546);
-        const double t882 = 2.5000000000000004*dphi_bar_dz2_2;
-        const double t883 = H20*t882 + dphi_bar_dz0_2*t275 + dphi_bar_dz1_2*t286 + dphi_bar_dz3_2*t376 + dphi_bar_dz4_2*t389 + sin_cos_half0_1*t400;
-        const double t884 = H21*t882 + dphi_bar_dz0_2*t276 + dphi_bar_dz1_2*t287 + dphi_bar_dz3_2*t379 + dphi_bar_dz4_2*t392 + sin_cos_half0_1*t401;
-        const double t885 = H22*t882 + dphi_bar_dz0_2*t277 + dphi_bar_dz1_2*t288 + dphi_bar_dz3_2*t382 + dphi_bar_dz4_2*t386 + sin_cos_half0_1*t402;
-        const double t886 = W10*t883 + W11*t884 + W12*t885;
-        const double t887 = W00*t883 + W01*t884 + W02*t885;
-        const double t888 = dphi_bar_dz3_2*t371 + dphi_bar_dz4_2*t385 - sin_cos_half0_1*t394;
-        const double t889 = dphi_bar_dz3_2*t368 + dphi_bar_dz4_2*t384 + sin_cos_half0_1*t395;
-        const double t890 = W20*t888 + W21*t889 + sin_cos_half0_1*t397;
-        const double t891 = W20*t883 + W21*t884 + W22*t885;
-        const double t892 = sin_cos_half0_1*t396;
-        const double t893 = W10*t888 + W11*t889 + W12*t892;
-        const double t894 = W00*t888 + W01*t889 + W02*t892;
-        const double t895 = -t282*t886 + t283*t891 + t894;
-        const double t896 = t282*t887 - t284*t891 + t893;
-        const double t897 = -t283*t887 + t284*t886 + t890;
-        out[0] = W03*t886 - W13*t887 + t780 + t890;
-        out[1] = link2_12*(-W03*t891 + W23*t887 + t893) + t0*(W13*t891 - W23*t886 + t894) + t487;
-        out[2] = link2_12*(t278*t887 - t781*t891 + t893) + t0*(-t278*t886 + t782*t891 + t894) + t488;
-        out[3] = link4_02*(-t279*t886 + t280*t891 + t894) + link4_12*(t279*t887 - t281*t891 + t893) + link4_22*(-t280*t887 + t281*t886 + t890) + t489;
-        out[4] = link5_02*t895 + link5_12*t896 + link5_22*t897 + t490;
-        out[5] = link6_02*t895 + link6_12*t896 + link6_22*t897;
+        const double t887 = 2.5000000000000004*dphi_bar_dz2_2;
+        const double t888 = H20*t887 + dphi_bar_dz0_2*t275 + dphi_bar_dz1_2*t286 + dphi_bar_dz3_2*t376 + dphi_bar_dz4_2*t389 + sin_cos_half0_1*t400;
+        const double t889 = H21*t887 + dphi_bar_dz0_2*t276 + dphi_bar_dz1_2*t287 + dphi_bar_dz3_2*t379 + dphi_bar_dz4_2*t392 + sin_cos_half0_1*t401;
+        const double t890 = H22*t887 + dphi_bar_dz0_2*t277 + dphi_bar_dz1_2*t288 + dphi_bar_dz3_2*t382 + dphi_bar_dz4_2*t386 + sin_cos_half0_1*t402;
+        const double t891 = W10*t888 + W11*t889 + W12*t890;
+        const double t892 = W00*t888 + W01*t889 + W02*t890;
+        const double t893 = dphi_bar_dz3_2*t371 + dphi_bar_dz4_2*t385 - sin_cos_half0_1*t394;
+        const double t894 = dphi_bar_dz3_2*t368 + dphi_bar_dz4_2*t384 + sin_cos_half0_1*t395;
+        const double t895 = W20*t893 + W21*t894 + sin_cos_half0_1*t397;
+        const double t896 = W20*t888 + W21*t889 + W22*t890;
+        const double t897 = sin_cos_half0_1*t396;
+        const double t898 = W10*t893 + W11*t894 + W12*t897;
+        const double t899 = W00*t893 + W01*t894 + W02*t897;
+        const double t900 = -t282*t891 + t283*t896 + t899;
+        const double t901 = t282*t892 - t284*t896 + t898;
+        const double t902 = -t283*t892 + t284*t891 + t895;
+        out[0] = W03*t891 - W13*t892 + t785 + t895;
+        out[1] = link2_12*(-W03*t896 + W23*t892 + t898) + t0*(W13*t896 - W23*t891 + t899) + t487;
+        out[2] = link2_12*(t278*t892 - t786*t896 + t898) + t0*(-t278*t891 + t787*t896 + t899) + t488;
+        out[3] = link4_02*(-t279*t891 + t280*t896 + t899) + link4_12*(t279*t892 - t281*t896 + t898) + link4_22*(-t280*t892 + t281*t891 + t895) + t489;
+        out[4] = link5_02*t900 + link5_12*t901 + link5_22*t902 + t490;
+        out[5] = link6_02*t900 + link6_12*t901 + link6_22*t902;
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         const double zm5 = atan2(circle_s0, Rp00);
         const double zc0 = fmin(0.95, fmax(-0.95, zm0));
         const double zc1 = fmin(0.95, fmax(-0.95, zm1));
@@ -2842,10 +2870,10 @@ static inline int puma560_kernels(const double *q, const double *z, const double
         out[4] = zc4;
         out[5] = zm5;
     }
-    if (want & 0x200000u) {
+    if (want & 0x800000u) {
         out[0] = t443;
     }
-    if (want & 0x800000u) {
+    if (want & 0x2000000u) {
         out[0] = W00;
         out[1] = W01;
         out[2] = W02;
@@ -2958,70 +2986,82 @@ int puma560_coriolis(const double *q, const double *qdot, double *c)
     return puma560_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int puma560_damping_command(const double *qdot, double *u)
+{
+    return puma560_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
+}
+
+/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int puma560_hold_command(const double *q, const double *qdot, double *u)
+{
+    return puma560_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);
+}
+
 /* f(H): the model coordinates of a pose in D, (33). */
 int puma560_pose_to_model(const double *H, double *z)
 {
-    return puma560_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
+    return puma560_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x10000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int puma560_model_to_pose(const double *z, double *H)
 {
-    return puma560_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
+    return puma560_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x20000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int puma560_pose_to_image(const double *H, double *y)
 {
-    return puma560_kernels(NULL, NULL, NULL, H, NULL, y, 16, 0x10000u);
+    return puma560_kernels(NULL, NULL, NULL, H, NULL, y, 16, 0x40000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int puma560_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return puma560_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
+    return puma560_kernels(q, NULL, qdot, H, NULL, u, 6, 0x80000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int puma560_measured_metric(const double *H, const double *q, double *metric)
 {
-    return puma560_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
+    return puma560_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x100000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int puma560_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return puma560_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
+    return puma560_kernels(q, z, NULL, H, NULL, gradient, 6, 0x200000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int puma560_clamped_model(const double *H, const double *q, double *zc)
 {
-    return puma560_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
+    return puma560_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x400000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int puma560_pose_nf(const double *H, const double *q, double *phi)
 {
-    return puma560_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
+    return puma560_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x800000u);
 }
 
 /* True iff f(H) keeps the step margin and trust radius from zm (measured). */
 static int puma560_pose_inside_margin(const double *H, const double *zm)
 {
-    return puma560_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x400000u) == PUMA560_OK;
+    return puma560_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x1000000u) == PUMA560_OK;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
 static int puma560_world_pose(const double *q, double *W)
 {
-    return puma560_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x800000u);
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x2000000u);
 }
 
 /* True iff every limited joint is strictly within its limits. */
 static int puma560_within_limits(const double *q)
 {
-    return puma560_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x1000000u) == PUMA560_OK;
+    return puma560_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x4000000u) == PUMA560_OK;
 }
 
 
@@ -3091,6 +3131,40 @@ int puma560_speed_limit(const double *q, const double *qdot, double *s)
     }
     s[0] = parts[1] > 0.0 ? sqrt((10.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return PUMA560_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   PUMA560_OK, (q, qdot) in E: the NF law (13).  PUMA560_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  PUMA560_SAFE_HOLD:
+   damping and gravity compensation.  PUMA560_SAFE_DAMPING: damping alone.  PUMA560_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int puma560_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[6], qdot_[6];
+    int i;
+    if (!puma560_finite(q, 6) || !puma560_finite(qdot, 6)) {
+        puma560_fill_nan(u, 6);
+        return PUMA560_ERR_NONFINITE;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (puma560_in_safe_set(q_, qdot_) && puma560_control(q_, qdot_, u) == PUMA560_OK
+        && puma560_finite(u, 6)) {
+        return PUMA560_OK;
+    }
+    if (puma560_in_domain(q_) && puma560_control(q_, qdot_, u) == PUMA560_OK && puma560_finite(u, 6)) {
+        return PUMA560_SAFE_OUTSIDE_E;
+    }
+    if (puma560_hold_command(q_, qdot_, u) == PUMA560_OK && puma560_finite(u, 6)) {
+        return PUMA560_SAFE_HOLD;
+    }
+    if (puma560_damping_command(qdot_, u) == PUMA560_OK && puma560_finite(u, 6)) {
+        return PUMA560_SAFE_DAMPING;
+    }
+    puma560_fill_nan(u, 6);
+    return PUMA560_ERR_NUMERIC;
 }
 
 /* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 8 points, by the

@@ -750,76 +750,76 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
     double t423 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_com3_0 = 0.0, dyn_com3_1 = 0.0, dyn_com5_0 = 0.0;
     double dyn_com5_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0, dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0;
     double dyn_moment2_1 = 0.0, t424 = 0.0, t425 = 0.0, t426 = 0.0, t427 = 0.0, t428 = 0.0, t429 = 0.0, t430 = 0.0;
-    double t431 = 0.0, t432 = 0.0, t433 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0;
-    double dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0;
-    double dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0;
-    double dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0;
-    double dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t687 = 0.0, t688 = 0.0, t691 = 0.0;
-    double t693 = 0.0, t694 = 0.0, t696 = 0.0, t697 = 0.0, t698 = 0.0, t699 = 0.0, t700 = 0.0, t701 = 0.0;
-    double t702 = 0.0, t703 = 0.0;
+    double t431 = 0.0, t432 = 0.0, t433 = 0.0, t434 = 0.0, t435 = 0.0, t436 = 0.0, t437 = 0.0, dyn_com1_2 = 0.0;
+    double dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0;
+    double dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0;
+    double dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0;
+    double dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0;
+    double dyn_inertia5_5 = 0.0, t647 = 0.0, t692 = 0.0, t693 = 0.0, t696 = 0.0, t698 = 0.0, t699 = 0.0, t701 = 0.0;
+    double t702 = 0.0, t703 = 0.0, t704 = 0.0, t705 = 0.0, t706 = 0.0, t707 = 0.0, t708 = 0.0;
     int error = PUMA560_TAG_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x1be3fcfu) && !puma560_tag_finite(q, 6)) {
+    if ((want & 0x6f8bfcfu) && !puma560_tag_finite(q, 6)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !puma560_tag_finite(z, 6)) {
+    if ((want & 0x220030u) && !puma560_tag_finite(z, 6)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !puma560_tag_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !puma560_tag_finite(qdot, 6)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x7f4000u) && !puma560_tag_finite(H, 16)) {
+    if ((want & 0x1fd0000u) && !puma560_tag_finite(H, 16)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !puma560_tag_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !puma560_tag_finite(zm, 6)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x803803u) && !puma560_tag_finite(q, 6)) {
+    if ((want & 0x200b803u) && !puma560_tag_finite(q, 6)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x13e07ccu) && !puma560_tag_finite(q + 5, 1)) {
+    if ((want & 0x4f807ccu) && !puma560_tag_finite(q + 5, 1)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !puma560_tag_finite(z + 5, 1)) {
+    if ((want & 0x220030u) && !puma560_tag_finite(z + 5, 1)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !puma560_tag_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !puma560_tag_finite(qdot, 6)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x224000u) && (!puma560_tag_finite(H, 11) || !puma560_tag_finite(H + 12, 4))) {
+    if ((want & 0x890000u) && (!puma560_tag_finite(H, 11) || !puma560_tag_finite(H + 12, 4))) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x5d0000u) && !puma560_tag_finite(H, 16)) {
+    if ((want & 0x1740000u) && !puma560_tag_finite(H, 16)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !puma560_tag_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !puma560_tag_finite(zm, 6)) {
         puma560_tag_fill_nan(out, n);
         return PUMA560_TAG_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x1be3fcfu) {
+    if (want & 0x6f8bfcfu) {
         q0 = q[0];
         q1 = q[1];
         q2 = q[2];
         q3 = q[3];
         q4 = q[4];
     }
-    if (want & 0x8e2ecfu) {
+    if (want & 0x2382ecfu) {
         q5 = q[5];
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         z0 = z[0];
         z1 = z[1];
         z2 = z[2];
@@ -827,7 +827,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         z4 = z[4];
         z5 = z[5];
     }
-    if (want & 0x22400u) {
+    if (want & 0x8e400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -835,31 +835,31 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H00 = H[0];
         H01 = H[1];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H02 = H[2];
         H03 = H[3];
     }
-    if (want & 0xf0000u) {
+    if (want & 0x3c0000u) {
         H10 = H[4];
         H11 = H[5];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H12 = H[6];
         H13 = H[7];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H20 = H[8];
         H21 = H[9];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H22 = H[10];
         H23 = H[11];
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -867,14 +867,14 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         zm0 = zm[0];
         zm1 = zm[1];
         zm2 = zm[2];
         zm3 = zm[3];
         zm4 = zm[4];
     }
-    if (want & 0x8e3fcfu) {
+    if (want & 0x238bfcfu) {
         t0 = sin(q0);
         t1 = cos(q0);
         t2 = cos(q1);
@@ -909,7 +909,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         frame6_20 = frame4_22*t8 + frame5_20*t9;
         frame6_21 = -frame5_22;
     }
-    if (want & 0x8e2ecfu) {
+    if (want & 0x2382ecfu) {
         t13 = cos(q5);
         t14 = sin(q5);
     }
@@ -917,7 +917,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         H20 = frame6_20*t13 + frame6_21*t14;
         H21 = frame6_20*t14 - frame6_21*t13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t15 = 0.05*H20;
         const double t16 = 0.05*H21;
         const double t17 = t15 + t16;
@@ -965,14 +965,14 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         H13 = frame5_13 + 0.1*frame6_12;
         H22 = -frame6_22;
     }
-    if (want & 0xf000bu) {
+    if (want & 0x3c000bu) {
         t23 = H02*H03;
         t24 = H22*H23;
     }
-    if (want & 0xb068bu) {
+    if (want & 0x2c068bu) {
         t25 = H12*H13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         if (PUMA560_TAG_REFUSED(t23 + t24 + t25 > 0.0)) {
             error = PUMA560_TAG_ERR_NOT_VISIBLE;
             goto refused;
@@ -992,7 +992,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         H10 = frame6_10*t13 + frame6_11*t14;
         H11 = frame6_10*t14 - frame6_11*t13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t26 = 0.05*H00;
         const double t27 = 0.05*H01;
         const double t28 = t26 + t27;
@@ -1024,7 +1024,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         t36 = (H03*H03) + (H23*H23);
         t37 = 0.5456860735483082*H23 - 0.08055373059689391;
         t38 = 0.3897479366028709*H23 - 0.07589222935159434;
@@ -1033,7 +1033,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x13e07ccu) {
+    if (want & 0x4f807ccu) {
         room_below_limit0 = 1.0 - q0;
         room_above_limit0 = q0 + 1.0;
         room_below_limit1 = 1.8 - q1;
@@ -1049,7 +1049,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         const double T_norm = sqrt((H13*H13) + t36);
         const double T_xz = sqrt(t36);
         t39 = (1.0/T_xz);
@@ -1063,14 +1063,14 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         Rp22 = H03*t43 + H12*H13*t42 + H23*t44;
         cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
     }
-    if (want & 0x6047ccu) {
+    if (want & 0x18107ccu) {
         z0 = (H03 - 0.003101411919476244*H23 + 0.00010504772902850167)/(0.5456860735483082*H23 - 0.08055373059689391);
         z1 = (H13 + 0.005106886424978419*H23 - 0.0001311332176959232)/(0.3897479366028709*H23 - 0.07589222935159434);
         z2 = 2.5000000000000004*H23 - 2.5000000000000004;
         z3 = atan2(-Rp12, Rp22);
         z4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20c7fcu) {
+    if (want & 0x8307fcu) {
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_minus_z2 = 1.0 - z2;
@@ -1087,20 +1087,20 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         gap3 = one_minus_z3*one_plus_z3;
         gap4 = one_minus_z4*one_plus_z4;
     }
-    if (want & 0x2047ccu) {
+    if (want & 0x8107ccu) {
         if (PUMA560_TAG_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = PUMA560_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x160000u) {
+    if (want & 0x580000u) {
         zm0 = (H03 - 0.003101411919476244*H23 + 0.00010504772902850167)/(0.5456860735483082*H23 - 0.08055373059689391);
         zm1 = (H13 + 0.005106886424978419*H23 - 0.0001311332176959232)/(0.3897479366028709*H23 - 0.07589222935159434);
         zm2 = 2.5000000000000004*H23 - 2.5000000000000004;
         zm3 = atan2(-Rp12, Rp22);
         zm4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double one_minus_z0_1 = 1.0 - zm0;
         const double one_minus_z1_1 = 1.0 - zm1;
         const double one_minus_z2_1 = 1.0 - zm2;
@@ -1121,20 +1121,20 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x540000u) {
+    if (want & 0x1500000u) {
         t45 = fabs(zm0);
         t46 = fabs(zm1);
         t47 = fabs(zm2);
         t48 = fabs(zm3);
         t49 = fabs(zm4);
     }
-    if (want & 0x140000u) {
+    if (want & 0x500000u) {
         if (PUMA560_TAG_REFUSED(t45 < 1.05 && t46 < 1.05 && t47 < 1.05 && t48 < 1.25 && t49 < 1.25)) {
             error = PUMA560_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double one_minus_z0_2 = 1.0 - zg0;
         const double one_minus_z1_2 = 1.0 - zg1;
         const double one_minus_z2_2 = 1.0 - zg2;
@@ -1155,13 +1155,13 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         if (PUMA560_TAG_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*t45 + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*t46 + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*t47 + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*t48 + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*t49 + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
             error = PUMA560_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         if (PUMA560_TAG_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = PUMA560_TAG_ERR_OUTSIDE_MODEL;
             goto refused;
@@ -1386,11 +1386,11 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[46] = t158*t161 + t160*(dpose7_4 - t101 + t102);
         out[47] = t159*t161 + t160*(dpose7_5 - t104 + t105);
     }
-    if (want & 0x3e46ccu) {
+    if (want & 0xf906ccu) {
         Rp00 = H00*t40 - H20*t41;
         Rp01 = H01*t40 - H21*t41;
     }
-    if (want & 0x4004u) {
+    if (want & 0x10004u) {
         z5 = atan2(-Rp01, Rp00);
     }
     if (want & 0x4u) {
@@ -1401,7 +1401,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0xe0688u) {
+    if (want & 0x380688u) {
         inv_cos_psi = (1.0/cos_psi);
         t163 = (1.0/t37);
         t164 = -0.003101411919476244*t163 - 0.5456860735483082*(H03 - 0.003101411919476244*H23 + 0.00010504772902850167)/(t37*t37);
@@ -1410,7 +1410,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         t167 = (t42*t42);
         t168 = (t39*t39);
     }
-    if (want & 0x8e3c08u) {
+    if (want & 0x238bc08u) {
         link2_12 = -t1;
         t169 = t1*t2;
         t170 = t0*t2;
@@ -1439,7 +1439,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         link6_02 = link4_02*t9 - link5_00*t8;
         link6_12 = link4_12*t9 - link5_10*t8;
     }
-    if (want & 0x8e2808u) {
+    if (want & 0x2382808u) {
         link3_23 = 0.4318*t3;
         const double t175 = t2*t4;
         const double t176 = t3*t5;
@@ -1457,7 +1457,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         link6_10 = link4_12*t8 + link5_10*t9;
         link6_11 = -link5_12;
     }
-    if (want & 0x8e0008u) {
+    if (want & 0x2380008u) {
         W20 = link6_20*t13 + link6_21*t14;
         W21 = link6_20*t14 - link6_21*t13;
         W22 = -link6_22;
@@ -1471,7 +1471,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         W12 = -link6_12;
         W13 = link5_13 + 0.1*link6_12;
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         t177 = -W00*W13 + W03*W10;
         t178 = -W01*W13 + W03*W11;
         t179 = -W02*W13 + W03*W12;
@@ -1496,7 +1496,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         jm12 = t177*t187 + t178*t188 + t179*t189;
         jm13 = t183*t187 + t184*t188 + t185*t189;
     }
-    if (want & 0xe0008u) {
+    if (want & 0x380008u) {
         t198 = H00*t163 + H20*t164;
         t199 = H01*t163 + H21*t164;
         t200 = H02*t163 + H22*t164;
@@ -1529,7 +1529,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         t227 = (Rp01*Rp01);
         t228 = (1.0/((Rp00*Rp00) + t227));
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         const double t229 = link2_12*t201;
         const double t230 = t0*t201;
         t231 = W00*t229 - W10*t230 + W20*t186;
@@ -1570,7 +1570,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         jm16 = t187*t243 + t188*t244 + t189*t245;
         jm17 = t187*t249 + t188*t250 + t189*t251;
     }
-    if (want & 0xa0688u) {
+    if (want & 0x280688u) {
         t252 = H03*t42;
         t253 = H13*t42;
         t254 = H23*t42;
@@ -1605,7 +1605,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         t283 = -H00*t278 + H03*H20*t168;
         t284 = -H01*t278 + H03*H21*t168;
     }
-    if (want & 0xa0008u) {
+    if (want & 0x280008u) {
         const double t285 = H00*t252 + H10*t253 + H20*t254;
         const double t286 = Rp12*t216;
         const double t287 = H23*t253;
@@ -1716,7 +1716,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[34] = t194*t317 - t195*t316 + t318*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t322*t345 + t323*t346 + t324*t347;
         out[35] = t196*t317 - t197*t316 + t318*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t322*t351 + t323*t352 + t324*t353;
     }
-    if (want & 0x2006f0u) {
+    if (want & 0x8006f0u) {
         inv_gap0 = (1.0/gap0);
         inv_gap1 = (1.0/gap1);
         inv_gap2 = (1.0/gap2);
@@ -1754,10 +1754,10 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[4] = (inv_gap4*inv_gap4)*t362*(1.0 - 0.029922966071011504*z4)*(0.5*z4 - 0.014961483035505752);
         out[5] = sin_cos_half0_2*t362;
     }
-    if (want & 0x3206c0u) {
+    if (want & 0xc806c0u) {
         circle_s0 = -Rp01;
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = 0.00021672383242613707*Rp00 + 0.99999997651539*circle_s0;
         turned_v0 = -0.99999997651539*Rp00 + 0.00021672383242613707*circle_s0;
@@ -1766,10 +1766,10 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         t363 = (0.5)*inv_radius0;
         sin_half_sq0 = t363*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0;
     }
-    if (want & 0x2a06c0u) {
+    if (want & 0xa806c0u) {
         const double below_limit2 = 1.176470588235294*room_below_limit2;
         const double above_limit2 = 1.176470588235294*room_above_limit2;
         const double below_limit3 = 0.6666666666666666*room_below_limit3;
@@ -1797,20 +1797,20 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         inv_below_limit4 = (1.0/below_limit4);
         inv_above_limit4 = (1.0/above_limit4);
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_total = beta_limits + phi_bar;
         t364 = phi_total + 1.0;
     }
-    if (want & 0x200040u) {
+    if (want & 0x800040u) {
         t365 = phi_total/t364;
     }
     if (want & 0x40u) {
         out[0] = t365;
     }
-    if (want & 0x20680u) {
+    if (want & 0x80680u) {
         sin_cos_half0 = t363*turned_v0;
     }
     if (want & 0x680u) {
@@ -1860,7 +1860,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         t404 = -t124*t394 + t128*t390 + t401;
         t405 = t366*(frame6_02*t402 + frame6_12*t403 + frame6_22*t404);
     }
-    if (want & 0xa0680u) {
+    if (want & 0x280680u) {
         t406 = (band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
         t407 = (band_hi0*band_hi0);
         t408 = 0.25*band_hi0*inv_below_limit0 + 3.0;
@@ -1892,7 +1892,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[4] = -t417;
         out[5] = -t405;
     }
-    if (want & 0x23c00u) {
+    if (want & 0x8bc00u) {
         const double t418 = 0.068*t2;
         const double t419 = 0.006*t3;
         t420 = link3_01*t5;
@@ -1908,7 +1908,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         dyn_com5_0 = link5_03 + 0.032*link6_02;
         dyn_com5_1 = link5_13 + 0.032*link6_12;
     }
-    if (want & 0x21c00u) {
+    if (want & 0x89c00u) {
         dyn_moment5_0 = 0.09*dyn_com5_0;
         dyn_moment5_1 = 0.09*dyn_com5_1;
         dyn_moment4_0 = dyn_moment5_0 + 0.34*link5_03;
@@ -1918,7 +1918,7 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         dyn_moment2_0 = 4.8*dyn_com2_0 + dyn_moment3_0;
         dyn_moment2_1 = 4.8*dyn_com2_1 + dyn_moment3_1;
     }
-    if (want & 0x21400u) {
+    if (want & 0x89400u) {
         const double dyn_moment1_0 = 17.4*dyn_com1_0 + dyn_moment2_0;
         const double dyn_moment1_1 = 17.4*dyn_com1_1 + dyn_moment2_1;
         t424 = 9.81*dyn_moment1_0*link2_12 - 9.81*dyn_moment1_1*t0;
@@ -1927,255 +1927,263 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         t427 = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
         t428 = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
     }
-    if (want & 0x20400u) {
+    if (want & 0x88400u) {
         t429 = qd1 + t424;
-        t430 = -qd2 + t425;
-        t431 = -qd3 + t426;
-        t432 = -qd4 + t427;
-        t433 = -qd5 + t428;
+    }
+    if (want & 0x8c400u) {
+        t430 = -qd2;
+        t431 = -qd3;
+        t432 = -qd4;
+        t433 = -qd5;
+    }
+    if (want & 0x88400u) {
+        t434 = t425 + t430;
+        t435 = t426 + t431;
+        t436 = t427 + t432;
+        t437 = t428 + t433;
     }
     if (want & 0x400u) {
         out[0] = -qd0 - 10.0*t413;
         out[1] = -10.0*t414 - t429;
-        out[2] = -10.0*t415 + t430;
-        out[3] = -10.0*t416 + t431;
-        out[4] = -10.0*t417 + t432;
-        out[5] = -10.0*t405 + t433;
+        out[2] = -10.0*t415 + t434;
+        out[3] = -10.0*t416 + t435;
+        out[4] = -10.0*t417 + t436;
+        out[5] = -10.0*t405 + t437;
     }
     if (want & 0x2800u) {
-        const double t434 = (t0*t0);
-        const double t435 = (t1*t1);
-        const double t436 = (t2*t2);
-        const double t437 = 0.13*t436;
-        const double t438 = (t3*t3);
-        const double t439 = 0.524*t438;
-        const double t440 = (link2_12*link2_12);
-        const double t441 = link2_12*t0;
-        const double t442 = t0*t1;
-        const double t443 = 0.394*t2*t3;
-        const double t444 = t2*t5;
-        const double t445 = t3*t4;
-        const double t446 = link3_01*t4;
-        const double t447 = t169*t5;
-        const double t448 = 0.066*t446 + 0.066*t447;
-        const double t449 = 0.0125*t420 - 0.0125*t421;
-        const double t450 = link3_11*t4;
-        const double t451 = t170*t5;
-        const double t452 = t450 + t451;
-        const double t453 = 0.066*t450 + 0.066*t451;
-        const double t454 = 0.0125*t422 - 0.0125*t423;
-        const double t455 = t422 - t423;
-        const double t456 = t2*t4;
-        const double t457 = t3*t5;
-        const double t458 = t456 + t457;
-        const double t459 = t444 - t445;
-        const double t460 = link4_00*t6;
-        const double t461 = link4_01*t7;
-        const double t462 = 0.0018*t460 + 0.0018*t461;
-        const double t463 = link4_00*t7;
-        const double t464 = 0.0018*link4_01*t6 - 0.0018*t463;
-        const double t465 = link4_10*t6;
-        const double t466 = link4_11*t7;
-        const double t467 = t465 + t466;
-        const double t468 = 0.0018*t465 + 0.0018*t466;
-        const double t469 = link4_10*t7;
-        const double t470 = link4_11*t6 - t469;
-        const double t471 = 0.0018*link4_11*t6 - 0.0018*t469;
-        const double t472 = 0.0018*(link4_20*link4_20);
-        const double t473 = 0.0013*link4_12;
-        const double t474 = link4_20*t6;
-        const double t475 = link4_20*t7;
-        const double t476 = link4_02*t8;
-        const double t477 = link5_00*t9;
-        const double t478 = 0.0003*t476 + 0.0003*t477;
-        const double t479 = link4_02*t9;
-        const double t480 = link5_00*t8;
-        const double t481 = 0.0003*t479 - 0.0003*t480;
-        const double t482 = link4_12*t8;
-        const double t483 = link5_10*t9;
-        const double t484 = t482 + t483;
-        const double t485 = 0.0003*t482 + 0.0003*t483;
-        const double t486 = link4_12*t9;
-        const double t487 = link5_10*t8;
-        const double t488 = 0.0003*t486 - 0.0003*t487;
-        const double t489 = t486 - t487;
-        const double t490 = link4_22*t8;
-        const double t491 = link5_20*t9;
-        const double t492 = t490 + t491;
-        const double t493 = link4_22*t9;
-        const double t494 = link5_20*t8;
-        const double t495 = t493 - t494;
-        const double t496 = 0.0004*link5_12;
-        const double t497 = link6_00*t13;
-        const double t498 = link6_01*t14;
-        const double t499 = 0.00015*t497 + 0.00015*t498;
-        const double t500 = link6_00*t14;
-        const double t501 = 0.00015*link6_01*t13 - 0.00015*t500;
-        const double t502 = link6_10*t13;
-        const double t503 = link6_11*t14;
-        const double t504 = t502 + t503;
-        const double t505 = 0.00015*t502 + 0.00015*t503;
-        const double t506 = link6_10*t14;
-        const double t507 = link6_11*t13 - t506;
-        const double t508 = 0.00015*link6_11*t13 - 0.00015*t506;
-        const double t509 = link6_20*t13;
-        const double t510 = link6_21*t14;
-        const double t511 = t509 + t510;
-        const double t512 = link6_20*t14;
-        const double t513 = link6_21*t13 - t512;
-        const double t514 = 4e-05*link6_12;
+        const double t438 = (t0*t0);
+        const double t439 = (t1*t1);
+        const double t440 = (t2*t2);
+        const double t441 = 0.13*t440;
+        const double t442 = (t3*t3);
+        const double t443 = 0.524*t442;
+        const double t444 = (link2_12*link2_12);
+        const double t445 = link2_12*t0;
+        const double t446 = t0*t1;
+        const double t447 = 0.394*t2*t3;
+        const double t448 = t2*t5;
+        const double t449 = t3*t4;
+        const double t450 = link3_01*t4;
+        const double t451 = t169*t5;
+        const double t452 = 0.066*t450 + 0.066*t451;
+        const double t453 = 0.0125*t420 - 0.0125*t421;
+        const double t454 = link3_11*t4;
+        const double t455 = t170*t5;
+        const double t456 = t454 + t455;
+        const double t457 = 0.066*t454 + 0.066*t455;
+        const double t458 = 0.0125*t422 - 0.0125*t423;
+        const double t459 = t422 - t423;
+        const double t460 = t2*t4;
+        const double t461 = t3*t5;
+        const double t462 = t460 + t461;
+        const double t463 = t448 - t449;
+        const double t464 = link4_00*t6;
+        const double t465 = link4_01*t7;
+        const double t466 = 0.0018*t464 + 0.0018*t465;
+        const double t467 = link4_00*t7;
+        const double t468 = 0.0018*link4_01*t6 - 0.0018*t467;
+        const double t469 = link4_10*t6;
+        const double t470 = link4_11*t7;
+        const double t471 = t469 + t470;
+        const double t472 = 0.0018*t469 + 0.0018*t470;
+        const double t473 = link4_10*t7;
+        const double t474 = link4_11*t6 - t473;
+        const double t475 = 0.0018*link4_11*t6 - 0.0018*t473;
+        const double t476 = 0.0018*(link4_20*link4_20);
+        const double t477 = 0.0013*link4_12;
+        const double t478 = link4_20*t6;
+        const double t479 = link4_20*t7;
+        const double t480 = link4_02*t8;
+        const double t481 = link5_00*t9;
+        const double t482 = 0.0003*t480 + 0.0003*t481;
+        const double t483 = link4_02*t9;
+        const double t484 = link5_00*t8;
+        const double t485 = 0.0003*t483 - 0.0003*t484;
+        const double t486 = link4_12*t8;
+        const double t487 = link5_10*t9;
+        const double t488 = t486 + t487;
+        const double t489 = 0.0003*t486 + 0.0003*t487;
+        const double t490 = link4_12*t9;
+        const double t491 = link5_10*t8;
+        const double t492 = 0.0003*t490 - 0.0003*t491;
+        const double t493 = t490 - t491;
+        const double t494 = link4_22*t8;
+        const double t495 = link5_20*t9;
+        const double t496 = t494 + t495;
+        const double t497 = link4_22*t9;
+        const double t498 = link5_20*t8;
+        const double t499 = t497 - t498;
+        const double t500 = 0.0004*link5_12;
+        const double t501 = link6_00*t13;
+        const double t502 = link6_01*t14;
+        const double t503 = 0.00015*t501 + 0.00015*t502;
+        const double t504 = link6_00*t14;
+        const double t505 = 0.00015*link6_01*t13 - 0.00015*t504;
+        const double t506 = link6_10*t13;
+        const double t507 = link6_11*t14;
+        const double t508 = t506 + t507;
+        const double t509 = 0.00015*t506 + 0.00015*t507;
+        const double t510 = link6_10*t14;
+        const double t511 = link6_11*t13 - t510;
+        const double t512 = 0.00015*link6_11*t13 - 0.00015*t510;
+        const double t513 = link6_20*t13;
+        const double t514 = link6_21*t14;
+        const double t515 = t513 + t514;
+        const double t516 = link6_20*t14;
+        const double t517 = link6_21*t13 - t516;
+        const double t518 = 4e-05*link6_12;
         dyn_com1_2 = 0.006*t2 + 0.068*t3;
-        dyn_inertia1_0 = 0.539*t434 + t435*t437 + t435*t439;
-        dyn_inertia1_1 = t434*t437 + t434*t439 + 0.539*t440;
-        dyn_inertia1_2 = 0.524*t436 + 0.13*t438;
-        dyn_inertia1_3 = t437*t442 + t439*t442 + 0.539*t441;
-        dyn_inertia1_4 = -t0*t443;
-        dyn_inertia1_5 = -t1*t443;
-        dyn_com2_2 = link3_23 + 0.07*t444 - 0.07*t445;
-        dyn_inertia2_0 = 0.086*t434 + t448*(t446 + t447) + t449*(t420 - t421);
-        dyn_inertia2_1 = 0.086*t440 + t452*t453 + t454*t455;
-        dyn_inertia2_2 = t458*(0.066*t456 + 0.066*t457) + t459*(0.0125*t444 - 0.0125*t445);
-        dyn_inertia2_3 = 0.086*t441 + t448*t452 + t449*t455;
-        dyn_inertia2_4 = t453*t458 + t454*t459;
-        dyn_inertia2_5 = t448*t458 + t449*t459;
+        dyn_inertia1_0 = 0.539*t438 + t439*t441 + t439*t443;
+        dyn_inertia1_1 = t438*t441 + t438*t443 + 0.539*t444;
+        dyn_inertia1_2 = 0.524*t440 + 0.13*t442;
+        dyn_inertia1_3 = t441*t446 + t443*t446 + 0.539*t445;
+        dyn_inertia1_4 = -t0*t447;
+        dyn_inertia1_5 = -t1*t447;
+        dyn_com2_2 = link3_23 + 0.07*t448 - 0.07*t449;
+        dyn_inertia2_0 = 0.086*t438 + t452*(t450 + t451) + t453*(t420 - t421);
+        dyn_inertia2_1 = 0.086*t444 + t456*t457 + t458*t459;
+        dyn_inertia2_2 = t462*(0.066*t460 + 0.066*t461) + t463*(0.0125*t448 - 0.0125*t449);
+        dyn_inertia2_3 = 0.086*t445 + t452*t456 + t453*t459;
+        dyn_inertia2_4 = t457*t462 + t458*t463;
+        dyn_inertia2_5 = t452*t462 + t453*t463;
         dyn_com3_2 = 0.4508*link4_22 + link4_23;
-        dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t462*(t460 + t461) + t464*(link4_01*t6 - t463);
-        dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t467*t468 + t470*t471;
-        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + t472*(t6*t6) + t472*(t7*t7);
-        dyn_inertia3_3 = link4_02*t473 + t462*t467 + t464*t470;
-        dyn_inertia3_4 = link4_22*t473 + t468*t474 - t471*t475;
-        dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t462*t474 - t464*t475;
-        dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t478*(t476 + t477) + t481*(t479 - t480);
-        dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t484*t485 + t488*t489;
-        dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + t492*(0.0003*t490 + 0.0003*t491) + t495*(0.0003*t493 - 0.0003*t494);
-        dyn_inertia4_3 = link5_02*t496 + t478*t484 + t481*t489;
-        dyn_inertia4_4 = link5_22*t496 + t485*t492 + t488*t495;
-        dyn_inertia4_5 = 0.0004*link5_02*link5_22 + t478*t492 + t481*t495;
+        dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t466*(t464 + t465) + t468*(link4_01*t6 - t467);
+        dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t471*t472 + t474*t475;
+        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + t476*(t6*t6) + t476*(t7*t7);
+        dyn_inertia3_3 = link4_02*t477 + t466*t471 + t468*t474;
+        dyn_inertia3_4 = link4_22*t477 + t472*t478 - t475*t479;
+        dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t466*t478 - t468*t479;
+        dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t482*(t480 + t481) + t485*(t483 - t484);
+        dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t488*t489 + t492*t493;
+        dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + t496*(0.0003*t494 + 0.0003*t495) + t499*(0.0003*t497 - 0.0003*t498);
+        dyn_inertia4_3 = link5_02*t500 + t482*t488 + t485*t493;
+        dyn_inertia4_4 = link5_22*t500 + t489*t496 + t492*t499;
+        dyn_inertia4_5 = 0.0004*link5_02*link5_22 + t482*t496 + t485*t499;
         dyn_com5_2 = link5_23 + 0.032*link6_22;
-        dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t499*(t497 + t498) + t501*(link6_01*t13 - t500);
-        dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t504*t505 + t507*t508;
-        dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t511*(0.00015*t509 + 0.00015*t510) + t513*(0.00015*link6_21*t13 - 0.00015*t512);
-        dyn_inertia5_3 = link6_02*t514 + t499*t504 + t501*t507;
-        dyn_inertia5_4 = link6_22*t514 + t505*t511 + t508*t513;
-        dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t499*t511 + t501*t513;
+        dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t503*(t501 + t502) + t505*(link6_01*t13 - t504);
+        dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t508*t509 + t511*t512;
+        dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t515*(0.00015*t513 + 0.00015*t514) + t517*(0.00015*link6_21*t13 - 0.00015*t516);
+        dyn_inertia5_3 = link6_02*t518 + t503*t508 + t505*t511;
+        dyn_inertia5_4 = link6_22*t518 + t509*t515 + t512*t517;
+        dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t503*t515 + t505*t517;
     }
     if (want & 0x800u) {
         const double dyn_moment5_2 = 0.09*dyn_com5_2;
         const double dyn_moment4_2 = dyn_moment5_2 + 0.34*link5_23;
         const double dyn_moment3_2 = 0.82*dyn_com3_2 + dyn_moment4_2;
         const double dyn_moment2_2 = 4.8*dyn_com2_2 + dyn_moment3_2;
-        const double t515 = 0.09*(dyn_com5_1*dyn_com5_1);
-        const double t516 = 0.09*(dyn_com5_2*dyn_com5_2);
-        const double t517 = 0.09*(dyn_com5_0*dyn_com5_0);
-        const double t518 = 0.09*dyn_com5_1;
-        const double dyn_second5_0 = dyn_inertia5_0 + t515 + t516;
-        const double dyn_second5_1 = dyn_inertia5_1 + t516 + t517;
-        const double dyn_second5_2 = dyn_inertia5_2 + t515 + t517;
-        const double dyn_second5_3 = -dyn_com5_0*t518 + dyn_inertia5_3;
-        const double dyn_second5_4 = -dyn_com5_2*t518 + dyn_inertia5_4;
+        const double t519 = 0.09*(dyn_com5_1*dyn_com5_1);
+        const double t520 = 0.09*(dyn_com5_2*dyn_com5_2);
+        const double t521 = 0.09*(dyn_com5_0*dyn_com5_0);
+        const double t522 = 0.09*dyn_com5_1;
+        const double dyn_second5_0 = dyn_inertia5_0 + t519 + t520;
+        const double dyn_second5_1 = dyn_inertia5_1 + t520 + t521;
+        const double dyn_second5_2 = dyn_inertia5_2 + t519 + t521;
+        const double dyn_second5_3 = -dyn_com5_0*t522 + dyn_inertia5_3;
+        const double dyn_second5_4 = -dyn_com5_2*t522 + dyn_inertia5_4;
         const double dyn_second5_5 = -0.09*dyn_com5_0*dyn_com5_2 + dyn_inertia5_5;
-        const double t519 = link5_03*link6_22 - link5_23*link6_02;
-        const double t520 = -link5_03*link6_12 + link5_13*link6_02;
-        const double t521 = -link5_13*link6_22 + link5_23*link6_12;
-        const double t522 = dyn_moment5_2 - 0.09*link5_23;
-        const double t523 = dyn_moment5_1 - 0.09*link5_13;
-        const double t524 = dyn_moment5_0 - 0.09*link5_03;
-        const double t525 = 0.34*(link5_13*link5_13);
-        const double t526 = 0.34*(link5_23*link5_23);
-        const double t527 = 0.34*(link5_03*link5_03);
-        const double t528 = 0.34*link5_13;
-        const double dyn_L5_0 = -dyn_moment5_1*t520 + dyn_moment5_2*t519 + dyn_second5_0*link6_02 + dyn_second5_3*link6_12 + dyn_second5_5*link6_22;
-        const double dyn_L5_1 = dyn_moment5_0*t520 - dyn_moment5_2*t521 + dyn_second5_1*link6_12 + dyn_second5_3*link6_02 + dyn_second5_4*link6_22;
-        const double dyn_L5_2 = -dyn_moment5_0*t519 + dyn_moment5_1*t521 + dyn_second5_2*link6_22 + dyn_second5_4*link6_12 + dyn_second5_5*link6_02;
-        const double dyn_P5_0 = link6_12*t522 - link6_22*t523;
-        const double dyn_P5_1 = -link6_02*t522 + link6_22*t524;
-        const double dyn_P5_2 = link6_02*t523 - link6_12*t524;
-        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t525 + t526;
-        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t526 + t527;
-        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t525 + t527;
-        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t528;
-        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - link5_23*t528;
+        const double t523 = link5_03*link6_22 - link5_23*link6_02;
+        const double t524 = -link5_03*link6_12 + link5_13*link6_02;
+        const double t525 = -link5_13*link6_22 + link5_23*link6_12;
+        const double t526 = dyn_moment5_2 - 0.09*link5_23;
+        const double t527 = dyn_moment5_1 - 0.09*link5_13;
+        const double t528 = dyn_moment5_0 - 0.09*link5_03;
+        const double t529 = 0.34*(link5_13*link5_13);
+        const double t530 = 0.34*(link5_23*link5_23);
+        const double t531 = 0.34*(link5_03*link5_03);
+        const double t532 = 0.34*link5_13;
+        const double dyn_L5_0 = -dyn_moment5_1*t524 + dyn_moment5_2*t523 + dyn_second5_0*link6_02 + dyn_second5_3*link6_12 + dyn_second5_5*link6_22;
+        const double dyn_L5_1 = dyn_moment5_0*t524 - dyn_moment5_2*t525 + dyn_second5_1*link6_12 + dyn_second5_3*link6_02 + dyn_second5_4*link6_22;
+        const double dyn_L5_2 = -dyn_moment5_0*t523 + dyn_moment5_1*t525 + dyn_second5_2*link6_22 + dyn_second5_4*link6_12 + dyn_second5_5*link6_02;
+        const double dyn_P5_0 = link6_12*t526 - link6_22*t527;
+        const double dyn_P5_1 = -link6_02*t526 + link6_22*t528;
+        const double dyn_P5_2 = link6_02*t527 - link6_12*t528;
+        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t529 + t530;
+        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t530 + t531;
+        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t529 + t531;
+        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t532;
+        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - link5_23*t532;
         const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 0.34*link5_03*link5_23;
-        const double t529 = -link5_02*link5_23 + link5_03*link5_22;
-        const double t530 = link5_02*link5_13 - link5_03*link5_12;
-        const double t531 = link5_12*link5_23 - link5_13*link5_22;
-        const double t532 = dyn_moment4_2 - 0.43000000000000005*link5_23;
-        const double t533 = dyn_moment4_1 - 0.43000000000000005*link5_13;
-        const double t534 = dyn_moment4_0 - 0.43000000000000005*link5_03;
-        const double t535 = 0.82*(dyn_com3_1*dyn_com3_1);
-        const double t536 = 0.82*(dyn_com3_2*dyn_com3_2);
-        const double t537 = 0.82*(dyn_com3_0*dyn_com3_0);
-        const double t538 = 0.82*dyn_com3_1;
-        const double dyn_L4_0 = -dyn_moment4_1*t530 + dyn_moment4_2*t529 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
-        const double dyn_L4_1 = dyn_moment4_0*t530 - dyn_moment4_2*t531 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
-        const double dyn_L4_2 = -dyn_moment4_0*t529 + dyn_moment4_1*t531 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
-        const double dyn_P4_0 = link5_12*t532 - link5_22*t533;
-        const double dyn_P4_1 = -link5_02*t532 + link5_22*t534;
-        const double dyn_P4_2 = link5_02*t533 - link5_12*t534;
-        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t535 + t536;
-        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t536 + t537;
-        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t535 + t537;
-        const double dyn_second3_3 = -dyn_com3_0*t538 + dyn_inertia3_3 + dyn_second4_3;
-        const double dyn_second3_4 = -dyn_com3_2*t538 + dyn_inertia3_4 + dyn_second4_4;
+        const double t533 = -link5_02*link5_23 + link5_03*link5_22;
+        const double t534 = link5_02*link5_13 - link5_03*link5_12;
+        const double t535 = link5_12*link5_23 - link5_13*link5_22;
+        const double t536 = dyn_moment4_2 - 0.43000000000000005*link5_23;
+        const double t537 = dyn_moment4_1 - 0.43000000000000005*link5_13;
+        const double t538 = dyn_moment4_0 - 0.43000000000000005*link5_03;
+        const double t539 = 0.82*(dyn_com3_1*dyn_com3_1);
+        const double t540 = 0.82*(dyn_com3_2*dyn_com3_2);
+        const double t541 = 0.82*(dyn_com3_0*dyn_com3_0);
+        const double t542 = 0.82*dyn_com3_1;
+        const double dyn_L4_0 = -dyn_moment4_1*t534 + dyn_moment4_2*t533 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
+        const double dyn_L4_1 = dyn_moment4_0*t534 - dyn_moment4_2*t535 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
+        const double dyn_L4_2 = -dyn_moment4_0*t533 + dyn_moment4_1*t535 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
+        const double dyn_P4_0 = link5_12*t536 - link5_22*t537;
+        const double dyn_P4_1 = -link5_02*t536 + link5_22*t538;
+        const double dyn_P4_2 = link5_02*t537 - link5_12*t538;
+        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t539 + t540;
+        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t540 + t541;
+        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t539 + t541;
+        const double dyn_second3_3 = -dyn_com3_0*t542 + dyn_inertia3_3 + dyn_second4_3;
+        const double dyn_second3_4 = -dyn_com3_2*t542 + dyn_inertia3_4 + dyn_second4_4;
         const double dyn_second3_5 = -0.82*dyn_com3_0*dyn_com3_2 + dyn_inertia3_5 + dyn_second4_5;
-        const double t539 = -link4_02*link4_23 + link4_03*link4_22;
-        const double t540 = link4_02*link4_13 - link4_03*link4_12;
-        const double t541 = link4_12*link4_23 - link4_13*link4_22;
-        const double t542 = dyn_moment3_2 - 1.25*link4_23;
-        const double t543 = dyn_moment3_1 - 1.25*link4_13;
-        const double t544 = dyn_moment3_0 - 1.25*link4_03;
-        const double t545 = 4.8*(dyn_com2_1*dyn_com2_1);
-        const double t546 = 4.8*(dyn_com2_2*dyn_com2_2);
-        const double t547 = 4.8*(dyn_com2_0*dyn_com2_0);
-        const double t548 = 4.8*dyn_com2_1;
-        const double dyn_L3_0 = -dyn_moment3_1*t540 + dyn_moment3_2*t539 + dyn_second3_0*link4_02 + dyn_second3_3*link4_12 + dyn_second3_5*link4_22;
-        const double dyn_L3_1 = dyn_moment3_0*t540 - dyn_moment3_2*t541 + dyn_second3_1*link4_12 + dyn_second3_3*link4_02 + dyn_second3_4*link4_22;
-        const double dyn_L3_2 = -dyn_moment3_0*t539 + dyn_moment3_1*t541 + dyn_second3_2*link4_22 + dyn_second3_4*link4_12 + dyn_second3_5*link4_02;
-        const double dyn_P3_0 = link4_12*t542 - link4_22*t543;
-        const double dyn_P3_1 = -link4_02*t542 + link4_22*t544;
-        const double dyn_P3_2 = link4_02*t543 - link4_12*t544;
-        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t545 + t546;
-        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t546 + t547;
-        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t545 + t547;
-        const double dyn_second2_3 = -dyn_com2_0*t548 + dyn_inertia2_3 + dyn_second3_3;
-        const double dyn_second2_4 = -dyn_com2_2*t548 + dyn_inertia2_4 + dyn_second3_4;
+        const double t543 = -link4_02*link4_23 + link4_03*link4_22;
+        const double t544 = link4_02*link4_13 - link4_03*link4_12;
+        const double t545 = link4_12*link4_23 - link4_13*link4_22;
+        const double t546 = dyn_moment3_2 - 1.25*link4_23;
+        const double t547 = dyn_moment3_1 - 1.25*link4_13;
+        const double t548 = dyn_moment3_0 - 1.25*link4_03;
+        const double t549 = 4.8*(dyn_com2_1*dyn_com2_1);
+        const double t550 = 4.8*(dyn_com2_2*dyn_com2_2);
+        const double t551 = 4.8*(dyn_com2_0*dyn_com2_0);
+        const double t552 = 4.8*dyn_com2_1;
+        const double dyn_L3_0 = -dyn_moment3_1*t544 + dyn_moment3_2*t543 + dyn_second3_0*link4_02 + dyn_second3_3*link4_12 + dyn_second3_5*link4_22;
+        const double dyn_L3_1 = dyn_moment3_0*t544 - dyn_moment3_2*t545 + dyn_second3_1*link4_12 + dyn_second3_3*link4_02 + dyn_second3_4*link4_22;
+        const double dyn_L3_2 = -dyn_moment3_0*t543 + dyn_moment3_1*t545 + dyn_second3_2*link4_22 + dyn_second3_4*link4_12 + dyn_second3_5*link4_02;
+        const double dyn_P3_0 = link4_12*t546 - link4_22*t547;
+        const double dyn_P3_1 = -link4_02*t546 + link4_22*t548;
+        const double dyn_P3_2 = link4_02*t547 - link4_12*t548;
+        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t549 + t550;
+        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t550 + t551;
+        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t549 + t551;
+        const double dyn_second2_3 = -dyn_com2_0*t552 + dyn_inertia2_3 + dyn_second3_3;
+        const double dyn_second2_4 = -dyn_com2_2*t552 + dyn_inertia2_4 + dyn_second3_4;
         const double dyn_second2_5 = -4.8*dyn_com2_0*dyn_com2_2 + dyn_inertia2_5 + dyn_second3_5;
-        const double t549 = dyn_moment2_2*link3_23;
-        const double t550 = -link2_12*link3_03 + link3_13*t0;
-        const double t551 = dyn_moment2_2 - 6.05*link3_23;
-        const double t552 = 17.4*(dyn_com1_1*dyn_com1_1);
-        const double t553 = 17.4*(dyn_com1_2*dyn_com1_2);
-        const double t554 = 17.4*(dyn_com1_0*dyn_com1_0);
-        const double t555 = 17.4*dyn_com1_1;
-        const double dyn_L2_0 = -dyn_moment2_1*t550 + dyn_second2_0*t0 + dyn_second2_3*link2_12 - t0*t549;
-        const double dyn_L2_1 = dyn_moment2_0*t550 + dyn_second2_1*link2_12 + dyn_second2_3*t0 - link2_12*t549;
+        const double t553 = dyn_moment2_2*link3_23;
+        const double t554 = -link2_12*link3_03 + link3_13*t0;
+        const double t555 = dyn_moment2_2 - 6.05*link3_23;
+        const double t556 = 17.4*(dyn_com1_1*dyn_com1_1);
+        const double t557 = 17.4*(dyn_com1_2*dyn_com1_2);
+        const double t558 = 17.4*(dyn_com1_0*dyn_com1_0);
+        const double t559 = 17.4*dyn_com1_1;
+        const double dyn_L2_0 = -dyn_moment2_1*t554 + dyn_second2_0*t0 + dyn_second2_3*link2_12 - t0*t553;
+        const double dyn_L2_1 = dyn_moment2_0*t554 + dyn_second2_1*link2_12 + dyn_second2_3*t0 - link2_12*t553;
         const double dyn_L2_2 = dyn_moment2_0*link3_23*t0 + dyn_moment2_1*link2_12*link3_23 + dyn_second2_4*link2_12 + dyn_second2_5*t0;
-        const double dyn_P2_0 = link2_12*t551;
-        const double dyn_P2_1 = -t0*t551;
+        const double dyn_P2_0 = link2_12*t555;
+        const double dyn_P2_1 = -t0*t555;
         const double dyn_P2_2 = -link2_12*(dyn_moment2_0 - 6.05*link3_03) + t0*(dyn_moment2_1 - 6.05*link3_13);
-        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t552 + t553;
-        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t553 + t554;
-        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t552 + t554;
-        const double dyn_second1_3 = -dyn_com1_0*t555 + dyn_inertia1_3 + dyn_second2_3;
-        const double dyn_second1_4 = -dyn_com1_2*t555 + dyn_inertia1_4 + dyn_second2_4;
+        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t556 + t557;
+        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t557 + t558;
+        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t556 + t558;
+        const double dyn_second1_3 = -dyn_com1_0*t559 + dyn_inertia1_3 + dyn_second2_3;
+        const double dyn_second1_4 = -dyn_com1_2*t559 + dyn_inertia1_4 + dyn_second2_4;
         const double dyn_second1_5 = -17.4*dyn_com1_0*dyn_com1_2 + dyn_inertia1_5 + dyn_second2_5;
         const double dyn_L1_0 = dyn_second1_0*t0 + dyn_second1_3*link2_12;
         const double dyn_L1_1 = dyn_second1_1*link2_12 + dyn_second1_3*t0;
         const double dyn_L1_2 = dyn_second1_4*link2_12 + dyn_second1_5*t0;
         const double dyn_second0_2 = dyn_second1_2 + 0.35;
-        const double t556 = dyn_L2_0*t0 + dyn_L2_1*link2_12;
-        const double t557 = dyn_L3_0*t0 + dyn_L3_1*link2_12;
-        const double t558 = dyn_L4_0*t0 + dyn_L4_1*link2_12;
-        const double t559 = dyn_L5_0*t0 + dyn_L5_1*link2_12;
-        const double t560 = link2_12*(dyn_L3_1 - dyn_P3_0*link3_23 + dyn_P3_2*link3_03) + t0*(dyn_L3_0 + dyn_P3_1*link3_23 - dyn_P3_2*link3_13);
-        const double t561 = link2_12*(dyn_L4_1 - dyn_P4_0*link3_23 + dyn_P4_2*link3_03) + t0*(dyn_L4_0 + dyn_P4_1*link3_23 - dyn_P4_2*link3_13);
-        const double t562 = link2_12*(dyn_L5_1 - dyn_P5_0*link3_23 + dyn_P5_2*link3_03) + t0*(dyn_L5_0 + dyn_P5_1*link3_23 - dyn_P5_2*link3_13);
-        const double t563 = link4_02*(dyn_L4_0 + dyn_P4_1*link4_23 - dyn_P4_2*link4_13) + link4_12*(dyn_L4_1 - dyn_P4_0*link4_23 + dyn_P4_2*link4_03) + link4_22*(dyn_L4_2 + dyn_P4_0*link4_13 - dyn_P4_1*link4_03);
-        const double t564 = link4_02*(dyn_L5_0 + dyn_P5_1*link4_23 - dyn_P5_2*link4_13) + link4_12*(dyn_L5_1 - dyn_P5_0*link4_23 + dyn_P5_2*link4_03) + link4_22*(dyn_L5_2 + dyn_P5_0*link4_13 - dyn_P5_1*link4_03);
-        const double t565 = dyn_L5_0 + dyn_P5_1*link5_23 - dyn_P5_2*link5_13;
-        const double t566 = dyn_L5_1 - dyn_P5_0*link5_23 + dyn_P5_2*link5_03;
-        const double t567 = dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03;
-        const double t568 = link5_02*t565 + link5_12*t566 + link5_22*t567;
+        const double t560 = dyn_L2_0*t0 + dyn_L2_1*link2_12;
+        const double t561 = dyn_L3_0*t0 + dyn_L3_1*link2_12;
+        const double t562 = dyn_L4_0*t0 + dyn_L4_1*link2_12;
+        const double t563 = dyn_L5_0*t0 + dyn_L5_1*link2_12;
+        const double t564 = link2_12*(dyn_L3_1 - dyn_P3_0*link3_23 + dyn_P3_2*link3_03) + t0*(dyn_L3_0 + dyn_P3_1*link3_23 - dyn_P3_2*link3_13);
+        const double t565 = link2_12*(dyn_L4_1 - dyn_P4_0*link3_23 + dyn_P4_2*link3_03) + t0*(dyn_L4_0 + dyn_P4_1*link3_23 - dyn_P4_2*link3_13);
+        const double t566 = link2_12*(dyn_L5_1 - dyn_P5_0*link3_23 + dyn_P5_2*link3_03) + t0*(dyn_L5_0 + dyn_P5_1*link3_23 - dyn_P5_2*link3_13);
+        const double t567 = link4_02*(dyn_L4_0 + dyn_P4_1*link4_23 - dyn_P4_2*link4_13) + link4_12*(dyn_L4_1 - dyn_P4_0*link4_23 + dyn_P4_2*link4_03) + link4_22*(dyn_L4_2 + dyn_P4_0*link4_13 - dyn_P4_1*link4_03);
+        const double t568 = link4_02*(dyn_L5_0 + dyn_P5_1*link4_23 - dyn_P5_2*link4_13) + link4_12*(dyn_L5_1 - dyn_P5_0*link4_23 + dyn_P5_2*link4_03) + link4_22*(dyn_L5_2 + dyn_P5_0*link4_13 - dyn_P5_1*link4_03);
+        const double t569 = dyn_L5_0 + dyn_P5_1*link5_23 - dyn_P5_2*link5_13;
+        const double t570 = dyn_L5_1 - dyn_P5_0*link5_23 + dyn_P5_2*link5_03;
+        const double t571 = dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03;
+        const double t572 = link5_02*t569 + link5_12*t570 + link5_22*t571;
         out[0] = dyn_second0_2 + 0.784029968642;
         out[1] = dyn_L1_2;
         out[2] = dyn_L2_2;
@@ -2184,34 +2192,34 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[5] = dyn_L5_2;
         out[6] = dyn_L1_2;
         out[7] = dyn_L1_0*t0 + dyn_L1_1*link2_12 + 2.324814845;
-        out[8] = t556;
-        out[9] = t557;
-        out[10] = t558;
-        out[11] = t559;
+        out[8] = t560;
+        out[9] = t561;
+        out[10] = t562;
+        out[11] = t563;
         out[12] = dyn_L2_2;
-        out[13] = t556;
+        out[13] = t560;
         out[14] = link2_12*(dyn_L2_1 - dyn_P2_0*link3_23 + dyn_P2_2*link3_03) + t0*(dyn_L2_0 + dyn_P2_1*link3_23 - dyn_P2_2*link3_13) + 0.576873331938;
-        out[15] = t560;
-        out[16] = t561;
-        out[17] = t562;
+        out[15] = t564;
+        out[16] = t565;
+        out[17] = t566;
         out[18] = dyn_L3_2;
-        out[19] = t557;
-        out[20] = t560;
+        out[19] = t561;
+        out[20] = t564;
         out[21] = link4_02*(dyn_L3_0 + dyn_P3_1*link4_23 - dyn_P3_2*link4_13) + link4_12*(dyn_L3_1 - dyn_P3_0*link4_23 + dyn_P3_2*link4_03) + link4_22*(dyn_L3_2 + dyn_P3_0*link4_13 - dyn_P3_1*link4_03) + 0.19079062612368;
-        out[22] = t563;
-        out[23] = t564;
+        out[22] = t567;
+        out[23] = t568;
         out[24] = dyn_L4_2;
-        out[25] = t558;
-        out[26] = t561;
-        out[27] = t563;
+        out[25] = t562;
+        out[26] = t565;
+        out[27] = t567;
         out[28] = link5_02*(dyn_L4_0 + dyn_P4_1*link5_23 - dyn_P4_2*link5_13) + link5_12*(dyn_L4_1 - dyn_P4_0*link5_23 + dyn_P4_2*link5_03) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03) + 0.17070629165700002;
-        out[29] = t568;
+        out[29] = t572;
         out[30] = dyn_L5_2;
-        out[31] = t559;
-        out[32] = t562;
-        out[33] = t564;
-        out[34] = t568;
-        out[35] = link6_02*t565 + link6_12*t566 + link6_22*t567 + 0.19406450566800004;
+        out[31] = t563;
+        out[32] = t566;
+        out[33] = t568;
+        out[34] = t572;
+        out[35] = link6_02*t569 + link6_12*t570 + link6_22*t571 + 0.19406450566800004;
     }
     if (want & 0x1000u) {
         out[0] = 0.0;
@@ -2222,144 +2230,144 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[5] = t428;
     }
     if (want & 0x2000u) {
-        const double t569 = qd1*t0;
-        const double t570 = link2_12*qd1;
-        const double dyn_alpha1_0 = -qd0*t570;
-        const double dyn_alpha1_1 = qd0*t569;
+        const double t573 = qd1*t0;
+        const double t574 = link2_12*qd1;
+        const double dyn_alpha1_0 = -qd0*t574;
+        const double dyn_alpha1_1 = qd0*t573;
         const double dyn_w3_2 = link4_22*qd3 + qd0;
-        const double t571 = 17.4*dyn_com1_2;
-        const double t572 = dyn_com1_0*qd0 - dyn_com1_2*t569;
-        const double t573 = -17.4*dyn_com1_0*t570 + 17.4*dyn_com1_1*t569;
-        const double t574 = -dyn_com1_1*qd0 + dyn_com1_2*t570;
-        const double t575 = qd2*t0;
-        const double t576 = link2_12*qd2;
-        const double t577 = -link3_03*t570 + link3_13*t569;
-        const double t578 = link3_03*qd0 - link3_23*t569;
-        const double t579 = -link3_13*qd0 + link3_23*t570;
-        const double dyn_f1_0 = dyn_alpha1_1*t571 - 17.4*qd0*t572 + t570*t573;
-        const double dyn_f1_1 = -dyn_alpha1_0*t571 + 17.4*qd0*t574 - t569*t573;
-        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t569*t572 - 17.4*t570*t574;
-        const double dyn_w2_0 = t569 + t575;
-        const double dyn_w2_1 = t570 + t576;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t576;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t575;
-        const double dyn_alpha2_2 = t569*t576 - t570*t575;
-        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t578 + t570*t577;
-        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t579 - t569*t577;
-        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t569*t578 - t570*t579;
+        const double t575 = 17.4*dyn_com1_2;
+        const double t576 = dyn_com1_0*qd0 - dyn_com1_2*t573;
+        const double t577 = -17.4*dyn_com1_0*t574 + 17.4*dyn_com1_1*t573;
+        const double t578 = -dyn_com1_1*qd0 + dyn_com1_2*t574;
+        const double t579 = qd2*t0;
+        const double t580 = link2_12*qd2;
+        const double t581 = -link3_03*t574 + link3_13*t573;
+        const double t582 = link3_03*qd0 - link3_23*t573;
+        const double t583 = -link3_13*qd0 + link3_23*t574;
+        const double dyn_f1_0 = dyn_alpha1_1*t575 - 17.4*qd0*t576 + t574*t577;
+        const double dyn_f1_1 = -dyn_alpha1_0*t575 + 17.4*qd0*t578 - t573*t577;
+        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t573*t576 - 17.4*t574*t578;
+        const double dyn_w2_0 = t573 + t579;
+        const double dyn_w2_1 = t574 + t580;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t580;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t579;
+        const double dyn_alpha2_2 = t573*t580 - t574*t579;
+        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t582 + t574*t581;
+        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t583 - t573*t581;
+        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t573*t582 - t574*t583;
         const double dyn_w4_2 = dyn_w3_2 + link5_22*qd4;
-        const double t580 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t570 + dyn_inertia1_5*t569;
-        const double t581 = dyn_inertia1_1*t570 + dyn_inertia1_3*t569 + dyn_inertia1_4*qd0;
-        const double t582 = dyn_inertia1_0*t569 + dyn_inertia1_3*t570 + dyn_inertia1_5*qd0;
-        const double t583 = dyn_com2_2 - link3_23;
-        const double t584 = 4.8*t583;
-        const double t585 = dyn_com2_1 - link3_13;
-        const double t586 = 4.8*dyn_alpha2_2;
-        const double t587 = dyn_com2_0 - link3_03;
-        const double t588 = 4.8*dyn_w2_0*t585 - 4.8*dyn_w2_1*t587;
-        const double t589 = -dyn_w2_0*t583 + qd0*t587;
-        const double t590 = 4.8*qd0;
-        const double t591 = dyn_w2_1*t583 - qd0*t585;
-        const double t592 = link4_02*qd3;
-        const double t593 = link4_12*qd3;
-        const double t594 = link4_22*qd3;
-        const double t595 = -link3_23 + link4_23;
-        const double t596 = -link3_13 + link4_13;
-        const double t597 = -link3_03 + link4_03;
-        const double t598 = dyn_w2_0*t596 - dyn_w2_1*t597;
-        const double t599 = -dyn_w2_0*t595 + qd0*t597;
-        const double t600 = dyn_w2_1*t595 - qd0*t596;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t581 + t570*t580;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t582 - t569*t580;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t569*t581 - t570*t582;
-        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t584 + dyn_w2_1*t588 - t585*t586 - t589*t590;
-        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t584 - dyn_w2_0*t588 + t586*t587 + t590*t591;
-        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t585 - 4.8*dyn_alpha2_1*t587 + 4.8*dyn_w2_0*t589 - 4.8*dyn_w2_1*t591;
-        const double dyn_w3_0 = dyn_w2_0 + t592;
-        const double dyn_w3_1 = dyn_w2_1 + t593;
-        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t594 - qd0*t593;
-        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t594 + qd0*t592;
-        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t593 - dyn_w2_1*t592;
-        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t595 - dyn_alpha2_2*t596 + dyn_w2_1*t598 - qd0*t599;
-        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t595 + dyn_alpha2_2*t597 - dyn_w2_0*t598 + qd0*t600;
-        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t596 - dyn_alpha2_1*t597 + dyn_w2_0*t599 - dyn_w2_1*t600;
+        const double t584 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t574 + dyn_inertia1_5*t573;
+        const double t585 = dyn_inertia1_1*t574 + dyn_inertia1_3*t573 + dyn_inertia1_4*qd0;
+        const double t586 = dyn_inertia1_0*t573 + dyn_inertia1_3*t574 + dyn_inertia1_5*qd0;
+        const double t587 = dyn_com2_2 - link3_23;
+        const double t588 = 4.8*t587;
+        const double t589 = dyn_com2_1 - link3_13;
+        const double t590 = 4.8*dyn_alpha2_2;
+        const double t591 = dyn_com2_0 - link3_03;
+        const double t592 = 4.8*dyn_w2_0*t589 - 4.8*dyn_w2_1*t591;
+        const double t593 = -dyn_w2_0*t587 + qd0*t591;
+        const double t594 = 4.8*qd0;
+        const double t595 = dyn_w2_1*t587 - qd0*t589;
+        const double t596 = link4_02*qd3;
+        const double t597 = link4_12*qd3;
+        const double t598 = link4_22*qd3;
+        const double t599 = -link3_23 + link4_23;
+        const double t600 = -link3_13 + link4_13;
+        const double t601 = -link3_03 + link4_03;
+        const double t602 = dyn_w2_0*t600 - dyn_w2_1*t601;
+        const double t603 = -dyn_w2_0*t599 + qd0*t601;
+        const double t604 = dyn_w2_1*t599 - qd0*t600;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t585 + t574*t584;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t586 - t573*t584;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t573*t585 - t574*t586;
+        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t588 + dyn_w2_1*t592 - t589*t590 - t593*t594;
+        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t588 - dyn_w2_0*t592 + t590*t591 + t594*t595;
+        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t589 - 4.8*dyn_alpha2_1*t591 + 4.8*dyn_w2_0*t593 - 4.8*dyn_w2_1*t595;
+        const double dyn_w3_0 = dyn_w2_0 + t596;
+        const double dyn_w3_1 = dyn_w2_1 + t597;
+        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t598 - qd0*t597;
+        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t598 + qd0*t596;
+        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t597 - dyn_w2_1*t596;
+        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t599 - dyn_alpha2_2*t600 + dyn_w2_1*t602 - qd0*t603;
+        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t599 + dyn_alpha2_2*t601 - dyn_w2_0*t602 + qd0*t604;
+        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t600 - dyn_alpha2_1*t601 + dyn_w2_0*t603 - dyn_w2_1*t604;
         const double dyn_w5_2 = dyn_w4_2 + link6_22*qd5;
-        const double t601 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t602 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
-        const double t603 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
-        const double t604 = dyn_com3_2 - link4_23;
-        const double t605 = 0.82*t604;
-        const double t606 = dyn_com3_1 - link4_13;
-        const double t607 = 0.82*dyn_alpha3_2;
-        const double t608 = dyn_com3_0 - link4_03;
-        const double t609 = 0.82*dyn_w3_0*t606 - 0.82*dyn_w3_1*t608;
-        const double t610 = -dyn_w3_0*t604 + dyn_w3_2*t608;
-        const double t611 = 0.82*dyn_w3_2;
-        const double t612 = dyn_w3_1*t604 - dyn_w3_2*t606;
-        const double t613 = link5_02*qd4;
-        const double t614 = link5_12*qd4;
-        const double t615 = link5_22*qd4;
-        const double t616 = -link4_23 + link5_23;
-        const double t617 = -link4_13 + link5_13;
-        const double t618 = -link4_03 + link5_03;
-        const double t619 = dyn_w3_0*t617 - dyn_w3_1*t618;
-        const double t620 = -dyn_w3_0*t616 + dyn_w3_2*t618;
-        const double t621 = dyn_w3_1*t616 - dyn_w3_2*t617;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t583 + dyn_f2_2*t585 + dyn_w2_1*t601 - qd0*t602;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t583 - dyn_f2_2*t587 - dyn_w2_0*t601 + qd0*t603;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t585 + dyn_f2_1*t587 + dyn_w2_0*t602 - dyn_w2_1*t603;
-        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t605 + dyn_w3_1*t609 - t606*t607 - t610*t611;
-        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t605 - dyn_w3_0*t609 + t607*t608 + t611*t612;
-        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t606 - 0.82*dyn_alpha3_1*t608 + 0.82*dyn_w3_0*t610 - 0.82*dyn_w3_1*t612;
-        const double dyn_w4_0 = dyn_w3_0 + t613;
-        const double dyn_w4_1 = dyn_w3_1 + t614;
-        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t615 - dyn_w3_2*t614;
-        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t615 + dyn_w3_2*t613;
-        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t614 - dyn_w3_1*t613;
-        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t616 - dyn_alpha3_2*t617 + dyn_w3_1*t619 - dyn_w3_2*t620;
-        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t616 + dyn_alpha3_2*t618 - dyn_w3_0*t619 + dyn_w3_2*t621;
-        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t617 - dyn_alpha3_1*t618 + dyn_w3_0*t620 - dyn_w3_1*t621;
-        const double t622 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
-        const double t623 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
-        const double t624 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
-        const double t625 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
-        const double t626 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
-        const double t627 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
-        const double t628 = link6_02*qd5;
-        const double t629 = link6_12*qd5;
-        const double t630 = link6_22*qd5;
-        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t604 + dyn_f3_2*t606 + dyn_w3_1*t622 - dyn_w3_2*t623;
-        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t604 - dyn_f3_2*t608 - dyn_w3_0*t622 + dyn_w3_2*t624;
-        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t606 + dyn_f3_1*t608 + dyn_w3_0*t623 - dyn_w3_1*t624;
+        const double t605 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t606 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
+        const double t607 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
+        const double t608 = dyn_com3_2 - link4_23;
+        const double t609 = 0.82*t608;
+        const double t610 = dyn_com3_1 - link4_13;
+        const double t611 = 0.82*dyn_alpha3_2;
+        const double t612 = dyn_com3_0 - link4_03;
+        const double t613 = 0.82*dyn_w3_0*t610 - 0.82*dyn_w3_1*t612;
+        const double t614 = -dyn_w3_0*t608 + dyn_w3_2*t612;
+        const double t615 = 0.82*dyn_w3_2;
+        const double t616 = dyn_w3_1*t608 - dyn_w3_2*t610;
+        const double t617 = link5_02*qd4;
+        const double t618 = link5_12*qd4;
+        const double t619 = link5_22*qd4;
+        const double t620 = -link4_23 + link5_23;
+        const double t621 = -link4_13 + link5_13;
+        const double t622 = -link4_03 + link5_03;
+        const double t623 = dyn_w3_0*t621 - dyn_w3_1*t622;
+        const double t624 = -dyn_w3_0*t620 + dyn_w3_2*t622;
+        const double t625 = dyn_w3_1*t620 - dyn_w3_2*t621;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t587 + dyn_f2_2*t589 + dyn_w2_1*t605 - qd0*t606;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t587 - dyn_f2_2*t591 - dyn_w2_0*t605 + qd0*t607;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t589 + dyn_f2_1*t591 + dyn_w2_0*t606 - dyn_w2_1*t607;
+        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t609 + dyn_w3_1*t613 - t610*t611 - t614*t615;
+        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t609 - dyn_w3_0*t613 + t611*t612 + t615*t616;
+        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t610 - 0.82*dyn_alpha3_1*t612 + 0.82*dyn_w3_0*t614 - 0.82*dyn_w3_1*t616;
+        const double dyn_w4_0 = dyn_w3_0 + t617;
+        const double dyn_w4_1 = dyn_w3_1 + t618;
+        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t619 - dyn_w3_2*t618;
+        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t619 + dyn_w3_2*t617;
+        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t618 - dyn_w3_1*t617;
+        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t620 - dyn_alpha3_2*t621 + dyn_w3_1*t623 - dyn_w3_2*t624;
+        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t620 + dyn_alpha3_2*t622 - dyn_w3_0*t623 + dyn_w3_2*t625;
+        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t621 - dyn_alpha3_1*t622 + dyn_w3_0*t624 - dyn_w3_1*t625;
+        const double t626 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
+        const double t627 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
+        const double t628 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
+        const double t629 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
+        const double t630 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
+        const double t631 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
+        const double t632 = link6_02*qd5;
+        const double t633 = link6_12*qd5;
+        const double t634 = link6_22*qd5;
+        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t608 + dyn_f3_2*t610 + dyn_w3_1*t626 - dyn_w3_2*t627;
+        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t608 - dyn_f3_2*t612 - dyn_w3_0*t626 + dyn_w3_2*t628;
+        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t610 + dyn_f3_1*t612 + dyn_w3_0*t627 - dyn_w3_1*t628;
         const double dyn_f4_0 = 0.34*dyn_acc4_0;
         const double dyn_f4_1 = 0.34*dyn_acc4_1;
         const double dyn_f4_2 = 0.34*dyn_acc4_2;
-        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t625 - dyn_w4_2*t626;
-        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t625 + dyn_w4_2*t627;
-        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t626 - dyn_w4_1*t627;
-        const double dyn_w5_0 = dyn_w4_0 + t628;
-        const double dyn_w5_1 = dyn_w4_1 + t629;
-        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t630 - dyn_w4_2*t629;
-        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t630 + dyn_w4_2*t628;
-        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t629 - dyn_w4_1*t628;
-        const double t631 = dyn_com5_2 - link5_23;
-        const double t632 = 0.09*t631;
-        const double t633 = dyn_com5_1 - link5_13;
-        const double t634 = 0.09*dyn_alpha5_2;
-        const double t635 = dyn_com5_0 - link5_03;
-        const double t636 = 0.09*dyn_w5_0*t633 - 0.09*dyn_w5_1*t635;
-        const double t637 = -dyn_w5_0*t631 + dyn_w5_2*t635;
-        const double t638 = 0.09*dyn_w5_2;
-        const double t639 = dyn_w5_1*t631 - dyn_w5_2*t633;
-        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t632 + dyn_w5_1*t636 - t633*t634 - t637*t638;
-        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t632 - dyn_w5_0*t636 + t634*t635 + t638*t639;
-        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t633 - 0.09*dyn_alpha5_1*t635 + 0.09*dyn_w5_0*t637 - 0.09*dyn_w5_1*t639;
-        const double t640 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
-        const double t641 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
-        const double t642 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
-        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t631 + dyn_f5_2*t633 + dyn_w5_1*t640 - dyn_w5_2*t641;
-        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t631 - dyn_f5_2*t635 - dyn_w5_0*t640 + dyn_w5_2*t642;
-        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t633 + dyn_f5_1*t635 + dyn_w5_0*t641 - dyn_w5_1*t642;
+        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t629 - dyn_w4_2*t630;
+        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t629 + dyn_w4_2*t631;
+        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t630 - dyn_w4_1*t631;
+        const double dyn_w5_0 = dyn_w4_0 + t632;
+        const double dyn_w5_1 = dyn_w4_1 + t633;
+        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t634 - dyn_w4_2*t633;
+        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t634 + dyn_w4_2*t632;
+        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t633 - dyn_w4_1*t632;
+        const double t635 = dyn_com5_2 - link5_23;
+        const double t636 = 0.09*t635;
+        const double t637 = dyn_com5_1 - link5_13;
+        const double t638 = 0.09*dyn_alpha5_2;
+        const double t639 = dyn_com5_0 - link5_03;
+        const double t640 = 0.09*dyn_w5_0*t637 - 0.09*dyn_w5_1*t639;
+        const double t641 = -dyn_w5_0*t635 + dyn_w5_2*t639;
+        const double t642 = 0.09*dyn_w5_2;
+        const double t643 = dyn_w5_1*t635 - dyn_w5_2*t637;
+        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t636 + dyn_w5_1*t640 - t637*t638 - t641*t642;
+        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t636 - dyn_w5_0*t640 + t638*t639 + t642*t643;
+        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t637 - 0.09*dyn_alpha5_1*t639 + 0.09*dyn_w5_0*t641 - 0.09*dyn_w5_1*t643;
+        const double t644 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
+        const double t645 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
+        const double t646 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
+        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t635 + dyn_f5_2*t637 + dyn_w5_1*t644 - dyn_w5_2*t645;
+        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t635 - dyn_f5_2*t639 - dyn_w5_0*t644 + dyn_w5_2*t646;
+        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t637 + dyn_f5_1*t639 + dyn_w5_0*t645 - dyn_w5_1*t646;
         const double dyn_F4_0 = dyn_f4_0 + dyn_f5_0;
         const double dyn_F4_1 = dyn_f4_1 + dyn_f5_1;
         const double dyn_F4_2 = dyn_f4_2 + dyn_f5_2;
@@ -2369,15 +2377,15 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         const double dyn_F3_0 = dyn_F4_0 + dyn_f3_0;
         const double dyn_F3_1 = dyn_F4_1 + dyn_f3_1;
         const double dyn_F3_2 = dyn_F4_2 + dyn_f3_2;
-        const double dyn_N3_0 = -dyn_F4_1*t616 + dyn_F4_2*t617 + dyn_N4_0 + dyn_n3_0;
-        const double dyn_N3_1 = dyn_F4_0*t616 - dyn_F4_2*t618 + dyn_N4_1 + dyn_n3_1;
-        const double dyn_N3_2 = -dyn_F4_0*t617 + dyn_F4_1*t618 + dyn_N4_2 + dyn_n3_2;
+        const double dyn_N3_0 = -dyn_F4_1*t620 + dyn_F4_2*t621 + dyn_N4_0 + dyn_n3_0;
+        const double dyn_N3_1 = dyn_F4_0*t620 - dyn_F4_2*t622 + dyn_N4_1 + dyn_n3_1;
+        const double dyn_N3_2 = -dyn_F4_0*t621 + dyn_F4_1*t622 + dyn_N4_2 + dyn_n3_2;
         const double dyn_F2_0 = dyn_F3_0 + dyn_f2_0;
         const double dyn_F2_1 = dyn_F3_1 + dyn_f2_1;
         const double dyn_F2_2 = dyn_F3_2 + dyn_f2_2;
-        const double dyn_N2_0 = -dyn_F3_1*t595 + dyn_F3_2*t596 + dyn_N3_0 + dyn_n2_0;
-        const double dyn_N2_1 = dyn_F3_0*t595 - dyn_F3_2*t597 + dyn_N3_1 + dyn_n2_1;
-        const double dyn_N2_2 = -dyn_F3_0*t596 + dyn_F3_1*t597 + dyn_N3_2 + dyn_n2_2;
+        const double dyn_N2_0 = -dyn_F3_1*t599 + dyn_F3_2*t600 + dyn_N3_0 + dyn_n2_0;
+        const double dyn_N2_1 = dyn_F3_0*t599 - dyn_F3_2*t601 + dyn_N3_1 + dyn_n2_1;
+        const double dyn_N2_2 = -dyn_F3_0*t600 + dyn_F3_1*t601 + dyn_N3_2 + dyn_n2_2;
         const double dyn_N1_0 = -dyn_F2_1*link3_23 + dyn_F2_2*link3_13 + dyn_N2_0 + dyn_n1_0;
         const double dyn_N1_1 = dyn_F2_0*link3_23 - dyn_F2_2*link3_03 + dyn_N2_1 + dyn_n1_1;
         const double dyn_N1_2 = -dyn_F2_0*link3_13 + dyn_F2_1*link3_03 + dyn_N2_2 + dyn_n1_2;
@@ -2388,7 +2396,26 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
         out[5] = dyn_n5_0*link6_02 + dyn_n5_1*link6_12 + dyn_n5_2*link6_22;
     }
+    if (want & 0xc000u) {
+        t647 = -qd0;
+    }
     if (want & 0x4000u) {
+        out[0] = t647;
+        out[1] = -qd1;
+        out[2] = t430;
+        out[3] = t431;
+        out[4] = t432;
+        out[5] = t433;
+    }
+    if (want & 0x8000u) {
+        out[0] = t647;
+        out[1] = -t429;
+        out[2] = t434;
+        out[3] = t435;
+        out[4] = t436;
+        out[5] = t437;
+    }
+    if (want & 0x10000u) {
         out[0] = z0;
         out[1] = z1;
         out[2] = z2;
@@ -2396,60 +2423,60 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0x8000u) {
-        const double t643 = cos(z5);
-        const double t644 = 0.3999999999999999*z2 + 1.0;
-        const double t645 = z0*(0.21827442941932323*z2 + 0.4651323429514143) + 0.0012405647677904974*z2 + 0.0029963641904477423;
-        const double t646 = (t644*t644) + (t645*t645);
-        const double t647 = sqrt(t646);
-        const double t648 = (1.0/t647);
-        const double t649 = cos(z4);
-        const double t650 = t648*t649;
-        const double t651 = t644*t650;
-        const double t652 = sin(z3);
-        const double t653 = sin(z5);
-        const double t654 = t652*t653;
-        const double t655 = sin(z4);
-        const double t656 = cos(z3);
-        const double t657 = -t643*t655*t656 + t654;
-        const double t658 = -z1*(0.15589917464114833*z2 + 0.31385570725127654) + 0.0020427545699913674*z2 + 0.004975753207282496;
-        const double t659 = -t658;
-        const double t660 = (1.0/sqrt(t646 + (t659*t659)));
-        const double t661 = t645*t660;
-        const double t662 = t653*t656;
-        const double t663 = t643*t652;
-        const double t664 = t655*t663 + t662;
-        const double t665 = t648*t664;
-        const double t666 = -t645;
-        const double t667 = t659*t660;
-        const double t668 = t666*t667;
-        const double t669 = t655*t662 + t663;
-        const double t670 = t643*t656 - t654*t655;
-        const double t671 = t648*t670;
-        const double t672 = t648*t655;
-        const double t673 = t649*t656;
-        const double t674 = t650*t666;
-        const double t675 = t647*t660;
-        const double t676 = t644*t660;
-        const double t677 = t658*t676;
-        out[0] = t643*t651 + t657*t661 + t665*t668;
-        out[1] = -t651*t653 + t661*t669 + t668*t671;
-        out[2] = t644*t672 - t652*t667*t674 + t661*t673;
-        out[3] = t645;
-        out[4] = t657*t667 + t664*t675;
-        out[5] = t667*t669 + t670*t675;
-        out[6] = -t649*t652*t675 + t649*t656*t659*t660;
-        out[7] = t659;
-        out[8] = t643*t674 + t657*t676 + t665*t677;
-        out[9] = -t653*t674 + t669*t676 + t671*t677;
-        out[10] = -t650*t652*t677 + t666*t672 + t673*t676;
-        out[11] = t644;
+    if (want & 0x20000u) {
+        const double t648 = cos(z5);
+        const double t649 = 0.3999999999999999*z2 + 1.0;
+        const double t650 = z0*(0.21827442941932323*z2 + 0.4651323429514143) + 0.0012405647677904974*z2 + 0.0029963641904477423;
+        const double t651 = (t649*t649) + (t650*t650);
+        const double t652 = sqrt(t651);
+        const double t653 = (1.0/t652);
+        const double t654 = cos(z4);
+        const double t655 = t653*t654;
+        const double t656 = t649*t655;
+        const double t657 = sin(z3);
+        const double t658 = sin(z5);
+        const double t659 = t657*t658;
+        const double t660 = sin(z4);
+        const double t661 = cos(z3);
+        const double t662 = -t648*t660*t661 + t659;
+        const double t663 = -z1*(0.15589917464114833*z2 + 0.31385570725127654) + 0.0020427545699913674*z2 + 0.004975753207282496;
+        const double t664 = -t663;
+        const double t665 = (1.0/sqrt(t651 + (t664*t664)));
+        const double t666 = t650*t665;
+        const double t667 = t658*t661;
+        const double t668 = t648*t657;
+        const double t669 = t660*t668 + t667;
+        const double t670 = t653*t669;
+        const double t671 = -t650;
+        const double t672 = t664*t665;
+        const double t673 = t671*t672;
+        const double t674 = t660*t667 + t668;
+        const double t675 = t648*t661 - t659*t660;
+        const double t676 = t653*t675;
+        const double t677 = t653*t660;
+        const double t678 = t654*t661;
+        const double t679 = t655*t671;
+        const double t680 = t652*t665;
+        const double t681 = t649*t665;
+        const double t682 = t663*t681;
+        out[0] = t648*t656 + t662*t666 + t670*t673;
+        out[1] = -t656*t658 + t666*t674 + t673*t676;
+        out[2] = t649*t677 - t657*t672*t679 + t666*t678;
+        out[3] = t650;
+        out[4] = t662*t672 + t669*t680;
+        out[5] = t672*t674 + t675*t680;
+        out[6] = -t654*t657*t680 + t654*t661*t664*t665;
+        out[7] = t664;
+        out[8] = t648*t679 + t662*t681 + t670*t682;
+        out[9] = -t658*t679 + t674*t681 + t676*t682;
+        out[10] = -t655*t657*t682 + t671*t677 + t678*t681;
+        out[11] = t649;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         out[0] = y0;
         out[1] = y1;
         out[2] = y2;
@@ -2459,22 +2486,22 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[6] = y6;
         out[7] = y7;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double inv_gap0_1 = (1.0/gap0_1);
         const double inv_gap1_1 = (1.0/gap1_1);
         const double inv_gap2_1 = (1.0/gap2_1);
         const double inv_gap3_1 = (1.0/gap3_1);
         const double inv_gap4_1 = (1.0/gap4_1);
-        const double t678 = zm0 + 0.03281906183121563;
-        const double f_sq0_1 = inv_gap0_1*(t678*t678);
-        const double t679 = zm1 - 0.0685461737191974;
-        const double f_sq1_1 = inv_gap1_1*(t679*t679);
-        const double t680 = zm2 - 0.011301548823914905;
-        const double f_sq2_1 = inv_gap2_1*(t680*t680);
-        const double t681 = zm3 - 0.034205548700533946;
-        const double f_sq3_1 = inv_gap3_1*(t681*t681);
-        const double t682 = zm4 - 0.029922966071011504;
-        const double f_sq4_1 = inv_gap4_1*(t682*t682);
+        const double t683 = zm0 + 0.03281906183121563;
+        const double f_sq0_1 = inv_gap0_1*(t683*t683);
+        const double t684 = zm1 - 0.0685461737191974;
+        const double f_sq1_1 = inv_gap1_1*(t684*t684);
+        const double t685 = zm2 - 0.011301548823914905;
+        const double f_sq2_1 = inv_gap2_1*(t685*t685);
+        const double t686 = zm3 - 0.034205548700533946;
+        const double f_sq3_1 = inv_gap3_1*(t686*t686);
+        const double t687 = zm4 - 0.029922966071011504;
+        const double f_sq4_1 = inv_gap4_1*(t687*t687);
         const double phi_bar_1 = (0.5)*f_sq0_1 + (0.5)*f_sq1_1 + (0.5)*f_sq2_1 + 0.25*f_sq3_1 + 0.25*f_sq4_1 + sin_half_sq0;
         const double dphi_bar_dz0_1 = (inv_gap0_1*inv_gap0_1)*(0.03281906183121563*zm0 + 1.0)*(zm0 + 0.03281906183121563);
         const double dphi_bar_dz1_1 = (inv_gap1_1*inv_gap1_1)*(1.0 - 0.0685461737191974*zm1)*(zm1 - 0.0685461737191974);
@@ -2482,194 +2509,194 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         const double dphi_bar_dz3_1 = (inv_gap3_1*inv_gap3_1)*(1.0 - 0.034205548700533946*zm3)*(0.5*zm3 - 0.017102774350266973);
         const double dphi_bar_dz4_1 = (inv_gap4_1*inv_gap4_1)*(1.0 - 0.029922966071011504*zm4)*(0.5*zm4 - 0.014961483035505752);
         const double phi_total_1 = beta_limits + phi_bar_1;
-        const double t683 = 2.5000000000000004*dphi_bar_dz2_1;
-        const double t684 = H20*t683 + dphi_bar_dz0_1*t198 + dphi_bar_dz1_1*t208 + dphi_bar_dz3_1*t298 + dphi_bar_dz4_1*t311 + sin_cos_half0*t322;
-        const double t685 = H21*t683 + dphi_bar_dz0_1*t199 + dphi_bar_dz1_1*t209 + dphi_bar_dz3_1*t301 + dphi_bar_dz4_1*t314 + sin_cos_half0*t323;
-        const double t686 = H22*t683 + dphi_bar_dz0_1*t200 + dphi_bar_dz1_1*t210 + dphi_bar_dz3_1*t304 + dphi_bar_dz4_1*t308 + sin_cos_half0*t324;
-        t687 = W10*t684 + W11*t685 + W12*t686;
-        t688 = W00*t684 + W01*t685 + W02*t686;
-        const double t689 = dphi_bar_dz3_1*t293 + dphi_bar_dz4_1*t307 - sin_cos_half0*t316;
-        const double t690 = dphi_bar_dz3_1*t290 + dphi_bar_dz4_1*t306 + sin_cos_half0*t317;
-        t691 = W20*t689 + W21*t690 + sin_cos_half0*t319;
-        const double t692 = phi_total_1 + 1.0;
-        t693 = 10.0/(t692*t692);
-        t694 = W20*t684 + W21*t685 + W22*t686;
-        const double t695 = sin_cos_half0*t318;
-        t696 = W10*t689 + W11*t690 + W12*t695;
-        t697 = W00*t689 + W01*t690 + W02*t695;
-        t698 = -t205*t687 + t206*t694 + t697;
-        t699 = t205*t688 - t207*t694 + t696;
-        t700 = -t206*t688 + t207*t687 + t691;
+        const double t688 = 2.5000000000000004*dphi_bar_dz2_1;
+        const double t689 = H20*t688 + dphi_bar_dz0_1*t198 + dphi_bar_dz1_1*t208 + dphi_bar_dz3_1*t298 + dphi_bar_dz4_1*t311 + sin_cos_half0*t322;
+        const double t690 = H21*t688 + dphi_bar_dz0_1*t199 + dphi_bar_dz1_1*t209 + dphi_bar_dz3_1*t301 + dphi_bar_dz4_1*t314 + sin_cos_half0*t323;
+        const double t691 = H22*t688 + dphi_bar_dz0_1*t200 + dphi_bar_dz1_1*t210 + dphi_bar_dz3_1*t304 + dphi_bar_dz4_1*t308 + sin_cos_half0*t324;
+        t692 = W10*t689 + W11*t690 + W12*t691;
+        t693 = W00*t689 + W01*t690 + W02*t691;
+        const double t694 = dphi_bar_dz3_1*t293 + dphi_bar_dz4_1*t307 - sin_cos_half0*t316;
+        const double t695 = dphi_bar_dz3_1*t290 + dphi_bar_dz4_1*t306 + sin_cos_half0*t317;
+        t696 = W20*t694 + W21*t695 + sin_cos_half0*t319;
+        const double t697 = phi_total_1 + 1.0;
+        t698 = 10.0/(t697*t697);
+        t699 = W20*t689 + W21*t690 + W22*t691;
+        const double t700 = sin_cos_half0*t318;
+        t701 = W10*t694 + W11*t695 + W12*t700;
+        t702 = W00*t694 + W01*t695 + W02*t700;
+        t703 = -t205*t692 + t206*t699 + t702;
+        t704 = t205*t693 - t207*t699 + t701;
+        t705 = -t206*t693 + t207*t692 + t696;
     }
-    if (want & 0xa0000u) {
-        t701 = inv_below_limit0*t407*t408 - t406;
-        t702 = W03 - link3_03;
-        t703 = W13 - link3_13;
-    }
-    if (want & 0x20000u) {
-        out[0] = -qd0 - t693*(W03*t687 - W13*t688 + t691 + t701);
-        out[1] = -t429 - t693*(link2_12*(-W03*t694 + W23*t688 + t696) + t0*(W13*t694 - W23*t687 + t697) + t409);
-        out[2] = t430 - t693*(link2_12*(t201*t688 - t694*t702 + t696) + t0*(-t201*t687 + t694*t703 + t697) + t410);
-        out[3] = t431 - t693*(link4_02*(-t202*t687 + t203*t694 + t697) + link4_12*(t202*t688 - t204*t694 + t696) + link4_22*(-t203*t688 + t204*t687 + t691) + t411);
-        out[4] = t432 - t693*(link5_02*t698 + link5_12*t699 + link5_22*t700 + t412);
-        out[5] = t433 - t693*(link6_02*t698 + link6_12*t699 + link6_22*t700);
-    }
-    if (want & 0x40000u) {
-        const double t704 = Rp12*t216;
-        const double t705 = H13*t39;
-        const double t706 = H10*t36*t39*t42 - t212*t705 - t213*t218;
-        const double t707 = Rp22*t216;
-        const double t708 = t215*t704 - t706*t707;
-        const double t709 = -t220;
-        const double t710 = t36*t39;
-        const double t711 = -H11*t42*t710 + t213*t221 + t219*t705;
-        const double t712 = t704*t709 - t707*t711;
-        const double t713 = t167*t23;
-        const double t714 = H12*t167;
-        const double t715 = t167*t24;
-        const double t716 = -H13*t714 - t713 - t715;
-        const double t717 = (H02*H02)*t42 + (H12*H12)*t42 + (H22*H22)*t42 + Rp22*t716;
-        const double t718 = H02*t39;
-        const double t719 = 2.0*H03*H12*t39*t42 - t213*t718;
-        const double t720 = H22*t39;
-        const double t721 = -t211*t718 - t214*t720;
-        const double t722 = 2.0*H12*t214*t39 - t213*t720;
-        const double t723 = t705*t713 + t705*t715 - t710*t714;
-        const double t724 = H12*t42;
-        const double t725 = H02*H13*t168*t211 + t168*t213*t24 - t168*t36*t724;
-        const double t726 = H02*t719 + H12*t721 + H22*t722 + Rp22*t723 + t222*t725;
-        const double t727 = t704*t717 - t707*t726;
-        const double t728 = H02*t42;
-        const double t729 = H22*t42;
-        const double t730 = H00*t728 + H10*t724 + H20*t729 + t215*t716;
-        const double t731 = H00*t719 + H10*t721 + H20*t722 + t215*t723 + t224*t725;
-        const double t732 = t704*t730 - t707*t731;
-        const double t733 = H01*t728 + H11*t724 + H21*t729 + t220*t716;
-        const double t734 = H01*t719 + H11*t721 + H21*t722 + t220*t723 + t225*t725;
-        const double t735 = t704*t733 - t707*t734;
-        const double t736 = t190*t712 + t191*t708;
-        const double t737 = Rp22*inv_cos_psi;
-        const double t738 = Rp12*inv_cos_psi;
-        const double t739 = Rp02*t226;
-        const double t740 = Rp00*cos_psi*t226 - t739*(t215*t737 + t706*t738);
-        const double t741 = cos_psi*t226*(-H01*t217 + H03*H21*t39) - t739*(t709*t737 + t711*t738);
-        const double t742 = H23*t168;
-        const double t743 = -H02*t742 + H03*H22*t168;
-        const double t744 = cos_psi*t222*t226*t743 - t739*(t717*t737 + t726*t738);
-        const double t745 = H20*t718;
-        const double t746 = H00*t720;
-        const double t747 = cos_psi*t226*(t224*t743 + t745 - t746) - t739*(t730*t737 + t731*t738);
-        const double t748 = H21*t718;
-        const double t749 = H01*t720;
-        const double t750 = cos_psi*t226*(t225*t743 + t748 - t749) - t739*(t733*t737 + t734*t738);
-        const double t751 = t190*t741 + t191*t740;
-        const double t752 = Rp00*t228;
-        const double t753 = Rp02*t752;
-        const double t754 = Rp01*t228*(-H02*t217 + H03*H22*t39);
-        const double t755 = t227*t228 - t752*(-H00*t217 + H03*H20*t39);
-        const double t756 = -H00*t742 + H03*H20*t168;
-        const double t757 = H01*H20*t39;
-        const double t758 = H00*H21*t39;
-        const double t759 = -H01*t742 + H03*H21*t168;
-        const double t760 = Rp01*t224*t228*t756 - t752*(t224*t759 + t757 - t758);
-        const double t761 = Rp01*t228*(t225*t756 - t757 + t758) - t225*t752*t759;
-        const double t762 = Rp01*t228*(t222*t756 - t745 + t746) - t752*(t222*t759 - t748 + t749);
-        const double t763 = -t190*t753 + t191*t754 + t755*(W02*t0 + W12*link2_12);
-        const double jm18 = W20*t712 + W21*t708 + t177*t732 + t178*t735 + t179*t727;
-        const double jm19 = t183*t732 + t184*t735 + t185*t727 + t736;
-        const double jm20 = t231*t732 + t232*t735 + t233*t727 + t736;
-        const double jm21 = t192*t708 + t193*t712 + t237*t732 + t238*t735 + t239*t727;
-        const double jm22 = t194*t708 + t195*t712 + t243*t732 + t244*t735 + t245*t727;
-        const double jm23 = t196*t708 + t197*t712 + t249*t732 + t250*t735 + t251*t727;
-        const double jm24 = W20*t741 + W21*t740 + t177*t747 + t178*t750 + t179*t744;
-        const double jm25 = t183*t747 + t184*t750 + t185*t744 + t751;
-        const double jm26 = t231*t747 + t232*t750 + t233*t744 + t751;
-        const double jm27 = t192*t740 + t193*t741 + t237*t747 + t238*t750 + t239*t744;
-        const double jm28 = t194*t740 + t195*t741 + t243*t747 + t244*t750 + t245*t744;
-        const double jm29 = t196*t740 + t197*t741 + t249*t747 + t250*t750 + t251*t744;
-        const double jm30 = -W20*t753 + W21*t754 + W22*t755 + t177*t760 + t178*t761 + t179*t762;
-        const double jm31 = t183*t760 + t184*t761 + t185*t762 + t763;
-        const double jm32 = t231*t760 + t232*t761 + t233*t762 + t763;
-        const double jm33 = t192*t754 - t193*t753 + t237*t760 + t238*t761 + t239*t762 + t755*(W02*link4_02 + W12*link4_12 + W22*link4_22);
-        const double jm34 = t194*t754 - t195*t753 + t243*t760 + t244*t761 + t245*t762 + t755*(W02*link5_02 + W12*link5_12 + W22*link5_22);
-        const double jm35 = t196*t754 - t197*t753 + t249*t760 + t250*t761 + t251*t762 + t755*(W02*link6_02 + W12*link6_12 + W22*link6_22);
-        const double t764 = 1.0010782521950214*jm0;
-        const double t765 = 1.0001277413215803*jm12;
-        const double t766 = 0.5005856950556247*jm18;
-        const double t767 = 0.5004480931646481*jm24;
-        const double t768 = 0.5*jm30;
-        const double t769 = 1.0047207587845879*jm6;
-        const double t770 = jm1*t764 + jm13*t765 + jm19*t766 + jm25*t767 + jm31*t768 + jm7*t769;
-        const double t771 = jm14*t765 + jm2*t764 + jm20*t766 + jm26*t767 + jm32*t768 + jm8*t769;
-        const double t772 = jm15*t765 + jm21*t766 + jm27*t767 + jm3*t764 + jm33*t768 + jm9*t769;
-        const double t773 = jm10*t769 + jm16*t765 + jm22*t766 + jm28*t767 + jm34*t768 + jm4*t764;
-        const double t774 = jm11*t769 + jm17*t765 + jm23*t766 + jm29*t767 + jm35*t768 + jm5*t764;
-        const double t775 = 1.0010782521950214*jm1;
-        const double t776 = 1.0001277413215803*jm13;
-        const double t777 = 0.5005856950556247*jm19;
-        const double t778 = 0.5004480931646481*jm25;
-        const double t779 = 0.5*jm31;
-        const double t780 = 1.0047207587845879*jm7;
-        const double t781 = jm14*t776 + jm2*t775 + jm20*t777 + jm26*t778 + jm32*t779 + jm8*t780;
-        const double t782 = jm15*t776 + jm21*t777 + jm27*t778 + jm3*t775 + jm33*t779 + jm9*t780;
-        const double t783 = jm10*t780 + jm16*t776 + jm22*t777 + jm28*t778 + jm34*t779 + jm4*t775;
-        const double t784 = jm11*t780 + jm17*t776 + jm23*t777 + jm29*t778 + jm35*t779 + jm5*t775;
-        const double t785 = 1.0001277413215803*jm14;
-        const double t786 = 1.0010782521950214*jm2;
-        const double t787 = 0.5005856950556247*jm20;
-        const double t788 = 0.5004480931646481*jm26;
-        const double t789 = 0.5*jm32;
-        const double t790 = 1.0047207587845879*jm8;
-        const double t791 = jm15*t785 + jm21*t787 + jm27*t788 + jm3*t786 + jm33*t789 + jm9*t790;
-        const double t792 = jm10*t790 + jm16*t785 + jm22*t787 + jm28*t788 + jm34*t789 + jm4*t786;
-        const double t793 = jm11*t790 + jm17*t785 + jm23*t787 + jm29*t788 + jm35*t789 + jm5*t786;
-        const double t794 = 1.0047207587845879*jm9;
-        const double t795 = 1.0001277413215803*jm15;
-        const double t796 = 0.5005856950556247*jm21;
-        const double t797 = 0.5004480931646481*jm27;
-        const double t798 = 1.0010782521950214*jm3;
-        const double t799 = 0.5*jm33;
-        const double t800 = jm10*t794 + jm16*t795 + jm22*t796 + jm28*t797 + jm34*t799 + jm4*t798;
-        const double t801 = jm11*t794 + jm17*t795 + jm23*t796 + jm29*t797 + jm35*t799 + jm5*t798;
-        const double t802 = 1.0047207587845879*jm10*jm11 + 1.0001277413215803*jm16*jm17 + 0.5005856950556247*jm22*jm23 + 0.5004480931646481*jm28*jm29 + 0.5*jm34*jm35 + 1.0010782521950214*jm4*jm5;
-        out[0] = 1.0010782521950214*(jm0*jm0) + 1.0001277413215803*(jm12*jm12) + 0.5005856950556247*(jm18*jm18) + 0.5004480931646481*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0047207587845879*(jm6*jm6);
-        out[1] = t770;
-        out[2] = t771;
-        out[3] = t772;
-        out[4] = t773;
-        out[5] = t774;
-        out[6] = t770;
-        out[7] = 1.0010782521950214*(jm1*jm1) + 1.0001277413215803*(jm13*jm13) + 0.5005856950556247*(jm19*jm19) + 0.5004480931646481*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0047207587845879*(jm7*jm7);
-        out[8] = t781;
-        out[9] = t782;
-        out[10] = t783;
-        out[11] = t784;
-        out[12] = t771;
-        out[13] = t781;
-        out[14] = 1.0001277413215803*(jm14*jm14) + 1.0010782521950214*(jm2*jm2) + 0.5005856950556247*(jm20*jm20) + 0.5004480931646481*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0047207587845879*(jm8*jm8);
-        out[15] = t791;
-        out[16] = t792;
-        out[17] = t793;
-        out[18] = t772;
-        out[19] = t782;
-        out[20] = t791;
-        out[21] = 1.0001277413215803*(jm15*jm15) + 0.5005856950556247*(jm21*jm21) + 0.5004480931646481*(jm27*jm27) + 1.0010782521950214*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0047207587845879*(jm9*jm9);
-        out[22] = t800;
-        out[23] = t801;
-        out[24] = t773;
-        out[25] = t783;
-        out[26] = t792;
-        out[27] = t800;
-        out[28] = 1.0047207587845879*(jm10*jm10) + 1.0001277413215803*(jm16*jm16) + 0.5005856950556247*(jm22*jm22) + 0.5004480931646481*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0010782521950214*(jm4*jm4);
-        out[29] = t802;
-        out[30] = t774;
-        out[31] = t784;
-        out[32] = t793;
-        out[33] = t801;
-        out[34] = t802;
-        out[35] = 1.0047207587845879*(jm11*jm11) + 1.0001277413215803*(jm17*jm17) + 0.5005856950556247*(jm23*jm23) + 0.5004480931646481*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0010782521950214*(jm5*jm5);
+    if (want & 0x280000u) {
+        t706 = inv_below_limit0*t407*t408 - t406;
+        t707 = W03 - link3_03;
+        t708 = W13 - link3_13;
     }
     if (want & 0x80000u) {
+        out[0] = -qd0 - t698*(W03*t692 - W13*t693 + t696 + t706);
+        out[1] = -t429 - t698*(link2_12*(-W03*t699 + W23*t693 + t701) + t0*(W13*t699 - W23*t692 + t702) + t409);
+        out[2] = t434 - t698*(link2_12*(t201*t693 - t699*t707 + t701) + t0*(-t201*t692 + t699*t708 + t702) + t410);
+        out[3] = t435 - t698*(link4_02*(-t202*t692 + t203*t699 + t702) + link4_12*(t202*t693 - t204*t699 + t701) + link4_22*(-t203*t693 + t204*t692 + t696) + t411);
+        out[4] = t436 - t698*(link5_02*t703 + link5_12*t704 + link5_22*t705 + t412);
+        out[5] = t437 - t698*(link6_02*t703 + link6_12*t704 + link6_22*t705);
+    }
+    if (want & 0x100000u) {
+        const double t709 = Rp12*t216;
+        const double t710 = H13*t39;
+        const double t711 = H10*t36*t39*t42 - t212*t710 - t213*t218;
+        const double t712 = Rp22*t216;
+        const double t713 = t215*t709 - t711*t712;
+        const double t714 = -t220;
+        const double t715 = t36*t39;
+        const double t716 = -H11*t42*t715 + t213*t221 + t219*t710;
+        const double t717 = t709*t714 - t712*t716;
+        const double t718 = t167*t23;
+        const double t719 = H12*t167;
+        const double t720 = t167*t24;
+        const double t721 = -H13*t719 - t718 - t720;
+        const double t722 = (H02*H02)*t42 + (H12*H12)*t42 + (H22*H22)*t42 + Rp22*t721;
+        const double t723 = H02*t39;
+        const double t724 = 2.0*H03*H12*t39*t42 - t213*t723;
+        const double t725 = H22*t39;
+        const double t726 = -t211*t723 - t214*t725;
+        const double t727 = 2.0*H12*t214*t39 - t213*t725;
+        const double t728 = t710*t718 + t710*t720 - t715*t719;
+        const double t729 = H12*t42;
+        const double t730 = H02*H13*t168*t211 + t168*t213*t24 - t168*t36*t729;
+        const double t731 = H02*t724 + H12*t726 + H22*t727 + Rp22*t728 + t222*t730;
+        const double t732 = t709*t722 - t712*t731;
+        const double t733 = H02*t42;
+        const double t734 = H22*t42;
+        const double t735 = H00*t733 + H10*t729 + H20*t734 + t215*t721;
+        const double t736 = H00*t724 + H10*t726 + H20*t727 + t215*t728 + t224*t730;
+        const double t737 = t709*t735 - t712*t736;
+        const double t738 = H01*t733 + H11*t729 + H21*t734 + t220*t721;
+        const double t739 = H01*t724 + H11*t726 + H21*t727 + t220*t728 + t225*t730;
+        const double t740 = t709*t738 - t712*t739;
+        const double t741 = t190*t717 + t191*t713;
+        const double t742 = Rp22*inv_cos_psi;
+        const double t743 = Rp12*inv_cos_psi;
+        const double t744 = Rp02*t226;
+        const double t745 = Rp00*cos_psi*t226 - t744*(t215*t742 + t711*t743);
+        const double t746 = cos_psi*t226*(-H01*t217 + H03*H21*t39) - t744*(t714*t742 + t716*t743);
+        const double t747 = H23*t168;
+        const double t748 = -H02*t747 + H03*H22*t168;
+        const double t749 = cos_psi*t222*t226*t748 - t744*(t722*t742 + t731*t743);
+        const double t750 = H20*t723;
+        const double t751 = H00*t725;
+        const double t752 = cos_psi*t226*(t224*t748 + t750 - t751) - t744*(t735*t742 + t736*t743);
+        const double t753 = H21*t723;
+        const double t754 = H01*t725;
+        const double t755 = cos_psi*t226*(t225*t748 + t753 - t754) - t744*(t738*t742 + t739*t743);
+        const double t756 = t190*t746 + t191*t745;
+        const double t757 = Rp00*t228;
+        const double t758 = Rp02*t757;
+        const double t759 = Rp01*t228*(-H02*t217 + H03*H22*t39);
+        const double t760 = t227*t228 - t757*(-H00*t217 + H03*H20*t39);
+        const double t761 = -H00*t747 + H03*H20*t168;
+        const double t762 = H01*H20*t39;
+        const double t763 = H00*H21*t39;
+        const double t764 = -H01*t747 + H03*H21*t168;
+        const double t765 = Rp01*t224*t228*t761 - t757*(t224*t764 + t762 - t763);
+        const double t766 = Rp01*t228*(t225*t761 - t762 + t763) - t225*t757*t764;
+        const double t767 = Rp01*t228*(t222*t761 - t750 + t751) - t757*(t222*t764 - t753 + t754);
+        const double t768 = -t190*t758 + t191*t759 + t760*(W02*t0 + W12*link2_12);
+        const double jm18 = W20*t717 + W21*t713 + t177*t737 + t178*t740 + t179*t732;
+        const double jm19 = t183*t737 + t184*t740 + t185*t732 + t741;
+        const double jm20 = t231*t737 + t232*t740 + t233*t732 + t741;
+        const double jm21 = t192*t713 + t193*t717 + t237*t737 + t238*t740 + t239*t732;
+        const double jm22 = t194*t713 + t195*t717 + t243*t737 + t244*t740 + t245*t732;
+        const double jm23 = t196*t713 + t197*t717 + t249*t737 + t250*t740 + t251*t732;
+        const double jm24 = W20*t746 + W21*t745 + t177*t752 + t178*t755 + t179*t749;
+        const double jm25 = t183*t752 + t184*t755 + t185*t749 + t756;
+        const double jm26 = t231*t752 + t232*t755 + t233*t749 + t756;
+        const double jm27 = t192*t745 + t193*t746 + t237*t752 + t238*t755 + t239*t749;
+        const double jm28 = t194*t745 + t195*t746 + t243*t752 + t244*t755 + t245*t749;
+        const double jm29 = t196*t745 + t197*t746 + t249*t752 + t250*t755 + t251*t749;
+        const double jm30 = -W20*t758 + W21*t759 + W22*t760 + t177*t765 + t178*t766 + t179*t767;
+        const double jm31 = t183*t765 + t184*t766 + t185*t767 + t768;
+        const double jm32 = t231*t765 + t232*t766 + t233*t767 + t768;
+        const double jm33 = t192*t759 - t193*t758 + t237*t765 + t238*t766 + t239*t767 + t760*(W02*link4_02 + W12*link4_12 + W22*link4_22);
+        const double jm34 = t194*t759 - t195*t758 + t243*t765 + t244*t766 + t245*t767 + t760*(W02*link5_02 + W12*link5_12 + W22*link5_22);
+        const double jm35 = t196*t759 - t197*t758 + t249*t765 + t250*t766 + t251*t767 + t760*(W02*link6_02 + W12*link6_12 + W22*link6_22);
+        const double t769 = 1.0010782521950214*jm0;
+        const double t770 = 1.0001277413215803*jm12;
+        const double t771 = 0.5005856950556247*jm18;
+        const double t772 = 0.5004480931646481*jm24;
+        const double t773 = 0.5*jm30;
+        const double t774 = 1.0047207587845879*jm6;
+        const double t775 = jm1*t769 + jm13*t770 + jm19*t771 + jm25*t772 + jm31*t773 + jm7*t774;
+        const double t776 = jm14*t770 + jm2*t769 + jm20*t771 + jm26*t772 + jm32*t773 + jm8*t774;
+        const double t777 = jm15*t770 + jm21*t771 + jm27*t772 + jm3*t769 + jm33*t773 + jm9*t774;
+        const double t778 = jm10*t774 + jm16*t770 + jm22*t771 + jm28*t772 + jm34*t773 + jm4*t769;
+        const double t779 = jm11*t774 + jm17*t770 + jm23*t771 + jm29*t772 + jm35*t773 + jm5*t769;
+        const double t780 = 1.0010782521950214*jm1;
+        const double t781 = 1.0001277413215803*jm13;
+        const double t782 = 0.5005856950556247*jm19;
+        const double t783 = 0.5004480931646481*jm25;
+        const double t784 = 0.5*jm31;
+        const double t785 = 1.0047207587845879*jm7;
+        const double t786 = jm14*t781 + jm2*t780 + jm20*t782 + jm26*t783 + jm32*t784 + jm8*t785;
+        const double t787 = jm15*t781 + jm21*t782 + jm27*t783 + jm3*t780 + jm33*t784 + jm9*t785;
+        const double t788 = jm10*t785 + jm16*t781 + jm22*t782 + jm28*t783 + jm34*t784 + jm4*t780;
+        const double t789 = jm11*t785 + jm17*t781 + jm23*t782 + jm29*t783 + jm35*t784 + jm5*t780;
+        const double t790 = 1.0001277413215803*jm14;
+        const double t791 = 1.0010782521950214*jm2;
+        const double t792 = 0.5005856950556247*jm20;
+        const double t793 = 0.5004480931646481*jm26;
+        const double t794 = 0.5*jm32;
+        const double t795 = 1.0047207587845879*jm8;
+        const double t796 = jm15*t790 + jm21*t792 + jm27*t793 + jm3*t791 + jm33*t794 + jm9*t795;
+        const double t797 = jm10*t795 + jm16*t790 + jm22*t792 + jm28*t793 + jm34*t794 + jm4*t791;
+        const double t798 = jm11*t795 + jm17*t790 + jm23*t792 + jm29*t793 + jm35*t794 + jm5*t791;
+        const double t799 = 1.0047207587845879*jm9;
+        const double t800 = 1.0001277413215803*jm15;
+        const double t801 = 0.5005856950556247*jm21;
+        const double t802 = 0.5004480931646481*jm27;
+        const double t803 = 1.0010782521950214*jm3;
+        const double t804 = 0.5*jm33;
+        const double t805 = jm10*t799 + jm16*t800 + jm22*t801 + jm28*t802 + jm34*t804 + jm4*t803;
+        const double t806 = jm11*t799 + jm17*t800 + jm23*t801 + jm29*t802 + jm35*t804 + jm5*t803;
+        const double t807 = 1.0047207587845879*jm10*jm11 + 1.0001277413215803*jm16*jm17 + 0.5005856950556247*jm22*jm23 + 0.5004480931646481*jm28*jm29 + 0.5*jm34*jm35 + 1.0010782521950214*jm4*jm5;
+        out[0] = 1.0010782521950214*(jm0*jm0) + 1.0001277413215803*(jm12*jm12) + 0.5005856950556247*(jm18*jm18) + 0.5004480931646481*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0047207587845879*(jm6*jm6);
+        out[1] = t775;
+        out[2] = t776;
+        out[3] = t777;
+        out[4] = t778;
+        out[5] = t779;
+        out[6] = t775;
+        out[7] = 1.0010782521950214*(jm1*jm1) + 1.0001277413215803*(jm13*jm13) + 0.5005856950556247*(jm19*jm19) + 0.5004480931646481*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0047207587845879*(jm7*jm7);
+        out[8] = t786;
+        out[9] = t787;
+        out[10] = t788;
+        out[11] = t789;
+        out[12] = t776;
+        out[13] = t786;
+        out[14] = 1.0001277413215803*(jm14*jm14) + 1.0010782521950214*(jm2*jm2) + 0.5005856950556247*(jm20*jm20) + 0.5004480931646481*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0047207587845879*(jm8*jm8);
+        out[15] = t796;
+        out[16] = t797;
+        out[17] = t798;
+        out[18] = t777;
+        out[19] = t787;
+        out[20] = t796;
+        out[21] = 1.0001277413215803*(jm15*jm15) + 0.5005856950556247*(jm21*jm21) + 0.5004480931646481*(jm27*jm27) + 1.0010782521950214*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0047207587845879*(jm9*jm9);
+        out[22] = t805;
+        out[23] = t806;
+        out[24] = t778;
+        out[25] = t788;
+        out[26] = t797;
+        out[27] = t805;
+        out[28] = 1.0047207587845879*(jm10*jm10) + 1.0001277413215803*(jm16*jm16) + 0.5005856950556247*(jm22*jm22) + 0.5004480931646481*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0010782521950214*(jm4*jm4);
+        out[29] = t807;
+        out[30] = t779;
+        out[31] = t789;
+        out[32] = t798;
+        out[33] = t806;
+        out[34] = t807;
+        out[35] = 1.0047207587845879*(jm11*jm11) + 1.0001277413215803*(jm17*jm17) + 0.5005856950556247*(jm23*jm23) + 0.5004480931646481*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0010782521950214*(jm5*jm5);
+    }
+    if (want & 0x200000u) {
         const double half_angle0 = (0.5)*zg5 - 0.785289801480387;
         const double sin_half0 = sin(half_angle0);
         const double cos_half0 = cos(half_angle0);
@@ -2684,30 +2711,30 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         const double dphi_bar_dz2_2 = (inv_gap2_2*inv_gap2_2)*(1.0 - 0.011301548823914905*zg2)*(zg2 - 0.011301548823914905);
         const double dphi_bar_dz3_2 = (inv_gap3_2*inv_gap3_2)*(1.0 - 0.034205548700533946*zg3)*(0.5*zg3 - 0.017102774350266973);
         const double dphi_bar_dz4_2 = (inv_gap4_2*inv_gap4_2)*(1.0 - 0.029922966071011504*zg4)*(0.5*zg4 - 0.014961483035505752);
-        const double t803 = 2.5000000000000004*dphi_bar_dz2_2;
-        const double t804 = H20*t803 + dphi_bar_dz0_2*t198 + dphi_bar_dz1_2*t208 + dphi_bar_dz3_2*t298 + dphi_bar_dz4_2*t311 + sin_cos_half0_1*t322;
-        const double t805 = H21*t803 + dphi_bar_dz0_2*t199 + dphi_bar_dz1_2*t209 + dphi_bar_dz3_2*t301 + dphi_bar_dz4_2*t314 + sin_cos_half0_1*t323;
-        const double t806 = H22*t803 + dphi_bar_dz0_2*t200 + dphi_bar_dz1_2*t210 + dphi_bar_dz3_2*t304 + dphi_bar_dz4_2*t308 + sin_cos_half0_1*t324;
-        const double t807 = W10*t804 + W11*t805 + W12*t806;
-        const double t808 = W00*t804 + W01*t805 + W02*t806;
-        const double t809 = dphi_bar_dz3_2*t293 + dphi_bar_dz4_2*t307 - sin_cos_half0_1*t316;
-        const double t810 = dphi_bar_dz3_2*t290 + dphi_bar_dz4_2*t306 + sin_cos_half0_1*t317;
-        const double t811 = W20*t809 + W21*t810 + sin_cos_half0_1*t319;
-        const double t812 = W20*t804 + W21*t805 + W22*t806;
-        const double t813 = sin_cos_half0_1*t318;
-        const double t814 = W10*t809 + W11*t810 + W12*t813;
-        const double t815 = W00*t809 + W01*t810 + W02*t813;
-        const double t816 = -t205*t807 + t206*t812 + t815;
-        const double t817 = t205*t808 - t207*t812 + t814;
-        const double t818 = -t206*t808 + t207*t807 + t811;
-        out[0] = W03*t807 - W13*t808 + t701 + t811;
-        out[1] = link2_12*(-W03*t812 + W23*t808 + t814) + t0*(W13*t812 - W23*t807 + t815) + t409;
-        out[2] = link2_12*(t201*t808 - t702*t812 + t814) + t0*(-t201*t807 + t703*t812 + t815) + t410;
-        out[3] = link4_02*(-t202*t807 + t203*t812 + t815) + link4_12*(t202*t808 - t204*t812 + t814) + link4_22*(-t203*t808 + t204*t807 + t811) + t411;
-        out[4] = link5_02*t816 + link5_12*t817 + link5_22*t818 + t412;
-        out[5] = link6_02*t816 + link6_12*t817 + link6_22*t818;
+        const double t808 = 2.5000000000000004*dphi_bar_dz2_2;
+        const double t809 = H20*t808 + dphi_bar_dz0_2*t198 + dphi_bar_dz1_2*t208 + dphi_bar_dz3_2*t298 + dphi_bar_dz4_2*t311 + sin_cos_half0_1*t322;
+        const double t810 = H21*t808 + dphi_bar_dz0_2*t199 + dphi_bar_dz1_2*t209 + dphi_bar_dz3_2*t301 + dphi_bar_dz4_2*t314 + sin_cos_half0_1*t323;
+        const double t811 = H22*t808 + dphi_bar_dz0_2*t200 + dphi_bar_dz1_2*t210 + dphi_bar_dz3_2*t304 + dphi_bar_dz4_2*t308 + sin_cos_half0_1*t324;
+        const double t812 = W10*t809 + W11*t810 + W12*t811;
+        const double t813 = W00*t809 + W01*t810 + W02*t811;
+        const double t814 = dphi_bar_dz3_2*t293 + dphi_bar_dz4_2*t307 - sin_cos_half0_1*t316;
+        const double t815 = dphi_bar_dz3_2*t290 + dphi_bar_dz4_2*t306 + sin_cos_half0_1*t317;
+        const double t816 = W20*t814 + W21*t815 + sin_cos_half0_1*t319;
+        const double t817 = W20*t809 + W21*t810 + W22*t811;
+        const double t818 = sin_cos_half0_1*t318;
+        const double t819 = W10*t814 + W11*t815 + W12*t818;
+        const double t820 = W00*t814 + W01*t815 + W02*t818;
+        const double t821 = -t205*t812 + t206*t817 + t820;
+        const double t822 = t205*t813 - t207*t817 + t819;
+        const double t823 = -t206*t813 + t207*t812 + t816;
+        out[0] = W03*t812 - W13*t813 + t706 + t816;
+        out[1] = link2_12*(-W03*t817 + W23*t813 + t819) + t0*(W13*t817 - W23*t812 + t820) + t409;
+        out[2] = link2_12*(t201*t813 - t707*t817 + t819) + t0*(-t201*t812 + t708*t817 + t820) + t410;
+        out[3] = link4_02*(-t202*t812 + t203*t817 + t820) + link4_12*(t202*t813 - t204*t817 + t819) + link4_22*(-t203*t813 + t204*t812 + t816) + t411;
+        out[4] = link5_02*t821 + link5_12*t822 + link5_22*t823 + t412;
+        out[5] = link6_02*t821 + link6_12*t822 + link6_22*t823;
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         const double zm5 = atan2(circle_s0, Rp00);
         const double zc0 = fmin(0.95, fmax(-0.95, zm0));
         const double zc1 = fmin(0.95, fmax(-0.95, zm1));
@@ -2721,10 +2748,10 @@ static inline int puma560_tag_kernels(const double *q, const double *z, const do
         out[4] = zc4;
         out[5] = zm5;
     }
-    if (want & 0x200000u) {
+    if (want & 0x800000u) {
         out[0] = t365;
     }
-    if (want & 0x800000u) {
+    if (want & 0x2000000u) {
         out[0] = W00;
         out[1] = W01;
         out[2] = W02;
@@ -2837,70 +2864,82 @@ int puma560_tag_coriolis(const double *q, const double *qdot, double *c)
     return puma560_tag_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int puma560_tag_damping_command(const double *qdot, double *u)
+{
+    return puma560_tag_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
+}
+
+/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int puma560_tag_hold_command(const double *q, const double *qdot, double *u)
+{
+    return puma560_tag_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);
+}
+
 /* f(H): the model coordinates of a pose in D, (33). */
 int puma560_tag_pose_to_model(const double *H, double *z)
 {
-    return puma560_tag_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
+    return puma560_tag_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x10000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int puma560_tag_model_to_pose(const double *z, double *H)
 {
-    return puma560_tag_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
+    return puma560_tag_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x20000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int puma560_tag_pose_to_image(const double *H, double *y)
 {
-    return puma560_tag_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x10000u);
+    return puma560_tag_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x40000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int puma560_tag_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return puma560_tag_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
+    return puma560_tag_kernels(q, NULL, qdot, H, NULL, u, 6, 0x80000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int puma560_tag_measured_metric(const double *H, const double *q, double *metric)
 {
-    return puma560_tag_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
+    return puma560_tag_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x100000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int puma560_tag_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return puma560_tag_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
+    return puma560_tag_kernels(q, z, NULL, H, NULL, gradient, 6, 0x200000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int puma560_tag_clamped_model(const double *H, const double *q, double *zc)
 {
-    return puma560_tag_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
+    return puma560_tag_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x400000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int puma560_tag_pose_nf(const double *H, const double *q, double *phi)
 {
-    return puma560_tag_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
+    return puma560_tag_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x800000u);
 }
 
 /* True iff f(H) keeps the step margin and trust radius from zm (measured). */
 static int puma560_tag_pose_inside_margin(const double *H, const double *zm)
 {
-    return puma560_tag_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x400000u) == PUMA560_TAG_OK;
+    return puma560_tag_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x1000000u) == PUMA560_TAG_OK;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
 static int puma560_tag_world_pose(const double *q, double *W)
 {
-    return puma560_tag_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x800000u);
+    return puma560_tag_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x2000000u);
 }
 
 /* True iff every limited joint is strictly within its limits. */
 static int puma560_tag_within_limits(const double *q)
 {
-    return puma560_tag_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x1000000u) == PUMA560_TAG_OK;
+    return puma560_tag_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x4000000u) == PUMA560_TAG_OK;
 }
 
 
@@ -2970,6 +3009,40 @@ int puma560_tag_speed_limit(const double *q, const double *qdot, double *s)
     }
     s[0] = parts[1] > 0.0 ? sqrt((10.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return PUMA560_TAG_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   PUMA560_TAG_OK, (q, qdot) in E: the NF law (13).  PUMA560_TAG_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  PUMA560_TAG_SAFE_HOLD:
+   damping and gravity compensation.  PUMA560_TAG_SAFE_DAMPING: damping alone.  PUMA560_TAG_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int puma560_tag_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[6], qdot_[6];
+    int i;
+    if (!puma560_tag_finite(q, 6) || !puma560_tag_finite(qdot, 6)) {
+        puma560_tag_fill_nan(u, 6);
+        return PUMA560_TAG_ERR_NONFINITE;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (puma560_tag_in_safe_set(q_, qdot_) && puma560_tag_control(q_, qdot_, u) == PUMA560_TAG_OK
+        && puma560_tag_finite(u, 6)) {
+        return PUMA560_TAG_OK;
+    }
+    if (puma560_tag_in_domain(q_) && puma560_tag_control(q_, qdot_, u) == PUMA560_TAG_OK && puma560_tag_finite(u, 6)) {
+        return PUMA560_TAG_SAFE_OUTSIDE_E;
+    }
+    if (puma560_tag_hold_command(q_, qdot_, u) == PUMA560_TAG_OK && puma560_tag_finite(u, 6)) {
+        return PUMA560_TAG_SAFE_HOLD;
+    }
+    if (puma560_tag_damping_command(qdot_, u) == PUMA560_TAG_OK && puma560_tag_finite(u, 6)) {
+        return PUMA560_TAG_SAFE_DAMPING;
+    }
+    puma560_tag_fill_nan(u, 6);
+    return PUMA560_TAG_ERR_NUMERIC;
 }
 
 /* The ideal image (10) of raw pixels y_raw = (u_1, v_1, ...): OpenCV's plumb_bob model inverted by

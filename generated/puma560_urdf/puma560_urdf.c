@@ -709,75 +709,76 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
     double dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_com3_0 = 0.0, dyn_com3_1 = 0.0, dyn_com5_0 = 0.0, dyn_com5_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0;
     double dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, t502 = 0.0, t503 = 0.0;
     double t504 = 0.0, t505 = 0.0, t506 = 0.0, t507 = 0.0, t508 = 0.0, t509 = 0.0, t510 = 0.0, t511 = 0.0;
-    double dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0;
-    double dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0;
-    double dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0;
-    double dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0;
-    double dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t764 = 0.0, t765 = 0.0, t768 = 0.0, t770 = 0.0, t771 = 0.0, t773 = 0.0;
-    double t774 = 0.0, t775 = 0.0, t776 = 0.0, t777 = 0.0, t778 = 0.0, t779 = 0.0, t780 = 0.0;
+    double t512 = 0.0, t513 = 0.0, t514 = 0.0, t515 = 0.0, dyn_com1_2 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0;
+    double dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0;
+    double dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_com3_2 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0;
+    double dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_com5_2 = 0.0;
+    double dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t725 = 0.0, t769 = 0.0;
+    double t770 = 0.0, t773 = 0.0, t775 = 0.0, t776 = 0.0, t778 = 0.0, t779 = 0.0, t780 = 0.0, t781 = 0.0;
+    double t782 = 0.0, t783 = 0.0, t784 = 0.0, t785 = 0.0;
     int error = PUMA560_URDF_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x1be3fcfu) && !puma560_urdf_finite(q, 6)) {
+    if ((want & 0x6f8bfcfu) && !puma560_urdf_finite(q, 6)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !puma560_urdf_finite(z, 6)) {
+    if ((want & 0x220030u) && !puma560_urdf_finite(z, 6)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !puma560_urdf_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !puma560_urdf_finite(qdot, 6)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x7f4000u) && !puma560_urdf_finite(H, 16)) {
+    if ((want & 0x1fd0000u) && !puma560_urdf_finite(H, 16)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !puma560_urdf_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !puma560_urdf_finite(zm, 6)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x803803u) && !puma560_urdf_finite(q, 6)) {
+    if ((want & 0x200b803u) && !puma560_urdf_finite(q, 6)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x13e07ccu) && !puma560_urdf_finite(q + 5, 1)) {
+    if ((want & 0x4f807ccu) && !puma560_urdf_finite(q + 5, 1)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !puma560_urdf_finite(z + 5, 1)) {
+    if ((want & 0x220030u) && !puma560_urdf_finite(z + 5, 1)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !puma560_urdf_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !puma560_urdf_finite(qdot, 6)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x224000u) && (!puma560_urdf_finite(H, 11) || !puma560_urdf_finite(H + 12, 4))) {
+    if ((want & 0x890000u) && (!puma560_urdf_finite(H, 11) || !puma560_urdf_finite(H + 12, 4))) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x5d0000u) && !puma560_urdf_finite(H, 16)) {
+    if ((want & 0x1740000u) && !puma560_urdf_finite(H, 16)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !puma560_urdf_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !puma560_urdf_finite(zm, 6)) {
         puma560_urdf_fill_nan(out, n);
         return PUMA560_URDF_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x1be3fcfu) {
+    if (want & 0x6f8bfcfu) {
         q0 = q[0];
         q1 = q[1];
         q2 = q[2];
         q3 = q[3];
         q4 = q[4];
     }
-    if (want & 0x8e2fcfu) {
+    if (want & 0x2382fcfu) {
         q5 = q[5];
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         z0 = z[0];
         z1 = z[1];
         z2 = z[2];
@@ -785,7 +786,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         z4 = z[4];
         z5 = z[5];
     }
-    if (want & 0x22400u) {
+    if (want & 0x8e400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -793,31 +794,31 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H00 = H[0];
         H01 = H[1];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H02 = H[2];
         H03 = H[3];
     }
-    if (want & 0xf0000u) {
+    if (want & 0x3c0000u) {
         H10 = H[4];
         H11 = H[5];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H12 = H[6];
         H13 = H[7];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H20 = H[8];
         H21 = H[9];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H22 = H[10];
         H23 = H[11];
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -825,14 +826,14 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         zm0 = zm[0];
         zm1 = zm[1];
         zm2 = zm[2];
         zm3 = zm[3];
         zm4 = zm[4];
     }
-    if (want & 0x8e3fcfu) {
+    if (want & 0x238bfcfu) {
         t0 = sin(q0);
         t1 = cos(q0);
         t2 = cos(q1);
@@ -864,7 +865,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         frame6_21 = -frame5_22;
         frame6_22 = frame4_22*t9 - frame5_20*t8;
     }
-    if (want & 0x8e2fcfu) {
+    if (want & 0x2382fcfu) {
         t13 = cos(q5);
         t14 = sin(q5);
     }
@@ -877,7 +878,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         H20 = t15 + t16;
         H21 = frame6_20*t14 - frame6_21*t13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t17 = 0.0625*H20;
         const double t18 = 0.04*H21;
         const double t19 = 0.0025000000000000022*H20 + H23;
@@ -940,14 +941,14 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         H13 = frame5_13 + 0.1*frame6_12 - 0.0025000000000000022*t28 - 0.0025000000000000022*t29;
         H22 = -frame6_22;
     }
-    if (want & 0xf000bu) {
+    if (want & 0x3c000bu) {
         t30 = H02*H03;
         t31 = H22*H23;
     }
-    if (want & 0xb068bu) {
+    if (want & 0x2c068bu) {
         t32 = H12*H13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         if (PUMA560_URDF_REFUSED(t30 + t31 + t32 > 0.0)) {
             error = PUMA560_URDF_ERR_NOT_VISIBLE;
             goto refused;
@@ -961,7 +962,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         H10 = t28 + t29;
         H11 = frame6_10*t14 - frame6_11*t13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t33 = 0.0625*H00;
         const double t34 = 0.0625*H10;
         const double t35 = 0.04*H01;
@@ -1015,7 +1016,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         t49 = (H03*H03) + (H23*H23);
         t50 = 0.32000000000000006*H23 - 0.06562202374203352;
         t51 = 0.24000000000000005*H23 - 0.06427480066091226;
@@ -1024,7 +1025,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
             goto refused;
         }
     }
-    if (want & 0x13e07ccu) {
+    if (want & 0x4f807ccu) {
         room_below_limit0 = 1.0 - q0;
         room_above_limit0 = q0 + 1.0;
         room_below_limit1 = 1.8 - q1;
@@ -1040,7 +1041,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         const double T_norm = sqrt((H13*H13) + t49);
         const double T_xz = sqrt(t49);
         t52 = (1.0/T_xz);
@@ -1054,14 +1055,14 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         Rp22 = H03*t56 + H12*H13*t55 + H23*t57;
         cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
     }
-    if (want & 0x6047ccu) {
+    if (want & 0x18107ccu) {
         z0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
         z1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
         z2 = 2.5000000000000004*H23 - 2.5000000000000004;
         z3 = atan2(-Rp12, Rp22);
         z4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20c7fcu) {
+    if (want & 0x8307fcu) {
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_minus_z2 = 1.0 - z2;
@@ -1078,20 +1079,20 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         gap3 = one_minus_z3*one_plus_z3;
         gap4 = one_minus_z4*one_plus_z4;
     }
-    if (want & 0x2047ccu) {
+    if (want & 0x8107ccu) {
         if (PUMA560_URDF_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = PUMA560_URDF_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x160000u) {
+    if (want & 0x580000u) {
         zm0 = H03/(0.32000000000000006*H23 - 0.06562202374203352);
         zm1 = H13/(0.24000000000000005*H23 - 0.06427480066091226);
         zm2 = 2.5000000000000004*H23 - 2.5000000000000004;
         zm3 = atan2(-Rp12, Rp22);
         zm4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double one_minus_z0_1 = 1.0 - zm0;
         const double one_minus_z1_1 = 1.0 - zm1;
         const double one_minus_z2_1 = 1.0 - zm2;
@@ -1112,20 +1113,20 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
             goto refused;
         }
     }
-    if (want & 0x540000u) {
+    if (want & 0x1500000u) {
         t58 = fabs(zm0);
         t59 = fabs(zm1);
         t60 = fabs(zm2);
         t61 = fabs(zm3);
         t62 = fabs(zm4);
     }
-    if (want & 0x140000u) {
+    if (want & 0x500000u) {
         if (PUMA560_URDF_REFUSED(t58 < 1.05 && t59 < 1.05 && t60 < 1.05 && t61 < 1.25 && t62 < 1.25)) {
             error = PUMA560_URDF_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double one_minus_z0_2 = 1.0 - zg0;
         const double one_minus_z1_2 = 1.0 - zg1;
         const double one_minus_z2_2 = 1.0 - zg2;
@@ -1146,13 +1147,13 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
             goto refused;
         }
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         if (PUMA560_URDF_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*t58 + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*t59 + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*t60 + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*t61 + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*t62 + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
             error = PUMA560_URDF_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         if (PUMA560_URDF_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = PUMA560_URDF_ERR_OUTSIDE_MODEL;
             goto refused;
@@ -1492,11 +1493,11 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[94] = t222*(0.0425*dpose4_4 + dpose7_4 - t110) + t231*t233;
         out[95] = t222*(0.0425*dpose4_5 + dpose7_5 - t111) + t232*t233;
     }
-    if (want & 0x3e46ccu) {
+    if (want & 0xf906ccu) {
         Rp00 = H00*t53 - H20*t54;
         Rp01 = H01*t53 - H21*t54;
     }
-    if (want & 0x4004u) {
+    if (want & 0x10004u) {
         z5 = atan2(-Rp01, Rp00);
     }
     if (want & 0x4u) {
@@ -1507,14 +1508,14 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0xe0688u) {
+    if (want & 0x380688u) {
         inv_cos_psi = (1.0/cos_psi);
         t235 = (1.0/t50);
         t236 = (1.0/t51);
         t237 = (t55*t55);
         t238 = (t52*t52);
     }
-    if (want & 0x8e3c08u) {
+    if (want & 0x238bc08u) {
         link2_12 = -t1;
         t239 = t1*t2;
         t240 = t0*t2;
@@ -1543,7 +1544,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         link6_02 = link4_02*t9 - link5_00*t8;
         link6_12 = link4_12*t9 - link5_10*t8;
     }
-    if (want & 0x8e2808u) {
+    if (want & 0x2382808u) {
         link3_23 = 0.4318*t3;
         const double t245 = t2*t4;
         const double t246 = t3*t5;
@@ -1561,7 +1562,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         link6_10 = link4_12*t8 + link5_10*t9;
         link6_11 = -link5_12;
     }
-    if (want & 0x8e0008u) {
+    if (want & 0x2380008u) {
         const double t247 = link6_20*t13;
         const double t248 = link6_21*t14;
         W20 = t247 + t248;
@@ -1581,7 +1582,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         W12 = -link6_12;
         W13 = link5_13 + 0.1*link6_12 - 0.0025000000000000022*t251 - 0.0025000000000000022*t252;
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         t253 = -W00*W13 + W03*W10;
         t254 = -W01*W13 + W03*W11;
         t255 = -W02*W13 + W03*W12;
@@ -1606,7 +1607,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         jm12 = t253*t263 + t254*t264 + t255*t265;
         jm13 = t259*t263 + t260*t264 + t261*t265;
     }
-    if (want & 0xe0008u) {
+    if (want & 0x380008u) {
         const double t274 = 0.32000000000000006*H03/(t50*t50);
         t275 = H00*t235 - H20*t274;
         t276 = H01*t235 - H21*t274;
@@ -1641,7 +1642,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         t305 = (Rp01*Rp01);
         t306 = (1.0/((Rp00*Rp00) + t305));
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         const double t307 = link2_12*t278;
         const double t308 = t0*t278;
         t309 = W00*t307 - W10*t308 + W20*t262;
@@ -1682,7 +1683,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         jm16 = t263*t321 + t264*t322 + t265*t323;
         jm17 = t263*t327 + t264*t328 + t265*t329;
     }
-    if (want & 0xa0688u) {
+    if (want & 0x280688u) {
         t330 = H03*t55;
         t331 = H13*t55;
         t332 = H23*t55;
@@ -1717,7 +1718,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         t361 = -H00*t356 + H03*H20*t238;
         t362 = -H01*t356 + H03*H21*t238;
     }
-    if (want & 0xa0008u) {
+    if (want & 0x280008u) {
         const double t363 = H00*t330 + H10*t331 + H20*t332;
         const double t364 = Rp12*t294;
         const double t365 = H23*t331;
@@ -1828,7 +1829,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[34] = t270*t395 - t271*t394 + t396*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t400*t423 + t401*t424 + t402*t425;
         out[35] = t272*t395 - t273*t394 + t396*(W02*link6_02 + W12*link6_12 + W22*link6_22) + t400*t429 + t401*t430 + t402*t431;
     }
-    if (want & 0x2006f0u) {
+    if (want & 0x8006f0u) {
         inv_gap0 = (1.0/gap0);
         inv_gap1 = (1.0/gap1);
         inv_gap2 = (1.0/gap2);
@@ -1866,10 +1867,10 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[4] = (inv_gap4*inv_gap4)*t440*(1.0 - 0.02992350509991709*z4)*(0.5*z4 - 0.014961752549958546);
         out[5] = sin_cos_half0_2*t440;
     }
-    if (want & 0x3206c0u) {
+    if (want & 0xc806c0u) {
         circle_s0 = -Rp01;
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = 0.00021673335025976793*Rp00 + 0.9999999765133272*circle_s0;
         turned_v0 = -0.9999999765133272*Rp00 + 0.00021673335025976793*circle_s0;
@@ -1878,10 +1879,10 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         t441 = (0.5)*inv_radius0;
         sin_half_sq0 = t441*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0;
     }
-    if (want & 0x2a06c0u) {
+    if (want & 0xa806c0u) {
         const double below_limit2 = 1.176470588235294*room_below_limit2;
         const double above_limit2 = 1.176470588235294*room_above_limit2;
         const double below_limit3 = 0.6666666666666666*room_below_limit3;
@@ -1909,20 +1910,20 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         inv_below_limit4 = (1.0/below_limit4);
         inv_above_limit4 = (1.0/above_limit4);
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_total = beta_limits + phi_bar;
         t442 = phi_total + 1.0;
     }
-    if (want & 0x200040u) {
+    if (want & 0x800040u) {
         t443 = phi_total/t442;
     }
     if (want & 0x40u) {
         out[0] = t443;
     }
-    if (want & 0x20680u) {
+    if (want & 0x80680u) {
         sin_cos_half0 = t441*turned_v0;
     }
     if (want & 0x680u) {
@@ -1972,7 +1973,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         t482 = -t129*t472 + t133*t468 + t479;
         t483 = t444*(frame6_02*t480 + frame6_12*t481 + frame6_22*t482);
     }
-    if (want & 0xa0680u) {
+    if (want & 0x280680u) {
         t484 = (band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
         t485 = (band_hi0*band_hi0);
         t486 = 0.25*band_hi0*inv_below_limit0 + 3.0;
@@ -2004,7 +2005,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[4] = -t495;
         out[5] = -t483;
     }
-    if (want & 0x23c00u) {
+    if (want & 0x8bc00u) {
         const double t496 = 0.068*t2;
         const double t497 = 0.006*t3;
         t498 = link3_01*t5;
@@ -2020,7 +2021,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         dyn_com5_0 = link5_03 + 0.032*link6_02;
         dyn_com5_1 = link5_13 + 0.032*link6_12;
     }
-    if (want & 0x21c00u) {
+    if (want & 0x89c00u) {
         dyn_moment5_0 = 0.09*dyn_com5_0;
         dyn_moment5_1 = 0.09*dyn_com5_1;
         dyn_moment4_0 = dyn_moment5_0 + 0.34*link5_03;
@@ -2030,7 +2031,7 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         dyn_moment2_0 = 4.8*dyn_com2_0 + dyn_moment3_0;
         dyn_moment2_1 = 4.8*dyn_com2_1 + dyn_moment3_1;
     }
-    if (want & 0x21400u) {
+    if (want & 0x89400u) {
         const double dyn_moment1_0 = 17.4*dyn_com1_0 + dyn_moment2_0;
         const double dyn_moment1_1 = 17.4*dyn_com1_1 + dyn_moment2_1;
         t502 = 9.81*dyn_moment1_0*link2_12 - 9.81*dyn_moment1_1*t0;
@@ -2039,255 +2040,263 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         t505 = link5_02*(9.81*dyn_moment4_1 - 4.218300000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 4.218300000000001*link5_03);
         t506 = link6_02*(9.81*dyn_moment5_1 - 0.8829*link5_13) + link6_12*(-9.81*dyn_moment5_0 + 0.8829*link5_03);
     }
-    if (want & 0x20400u) {
+    if (want & 0x88400u) {
         t507 = qd1 + t502;
-        t508 = -qd2 + t503;
-        t509 = -qd3 + t504;
-        t510 = -qd4 + t505;
-        t511 = -qd5 + t506;
+    }
+    if (want & 0x8c400u) {
+        t508 = -qd2;
+        t509 = -qd3;
+        t510 = -qd4;
+        t511 = -qd5;
+    }
+    if (want & 0x88400u) {
+        t512 = t503 + t508;
+        t513 = t504 + t509;
+        t514 = t505 + t510;
+        t515 = t506 + t511;
     }
     if (want & 0x400u) {
         out[0] = -qd0 - 10.0*t491;
         out[1] = -10.0*t492 - t507;
-        out[2] = -10.0*t493 + t508;
-        out[3] = -10.0*t494 + t509;
-        out[4] = -10.0*t495 + t510;
-        out[5] = -10.0*t483 + t511;
+        out[2] = -10.0*t493 + t512;
+        out[3] = -10.0*t494 + t513;
+        out[4] = -10.0*t495 + t514;
+        out[5] = -10.0*t483 + t515;
     }
     if (want & 0x2800u) {
-        const double t512 = (t0*t0);
-        const double t513 = (t1*t1);
-        const double t514 = (t2*t2);
-        const double t515 = 0.13*t514;
-        const double t516 = (t3*t3);
-        const double t517 = 0.524*t516;
-        const double t518 = (link2_12*link2_12);
-        const double t519 = link2_12*t0;
-        const double t520 = t0*t1;
-        const double t521 = 0.394*t2*t3;
-        const double t522 = t2*t5;
-        const double t523 = t3*t4;
-        const double t524 = link3_01*t4;
-        const double t525 = t239*t5;
-        const double t526 = 0.066*t524 + 0.066*t525;
-        const double t527 = 0.0125*t498 - 0.0125*t499;
-        const double t528 = link3_11*t4;
-        const double t529 = t240*t5;
-        const double t530 = t528 + t529;
-        const double t531 = 0.066*t528 + 0.066*t529;
-        const double t532 = 0.0125*t500 - 0.0125*t501;
-        const double t533 = t500 - t501;
-        const double t534 = t2*t4;
-        const double t535 = t3*t5;
-        const double t536 = t534 + t535;
-        const double t537 = t522 - t523;
-        const double t538 = link4_00*t6;
-        const double t539 = link4_01*t7;
-        const double t540 = 0.0018*t538 + 0.0018*t539;
-        const double t541 = link4_00*t7;
-        const double t542 = 0.0018*link4_01*t6 - 0.0018*t541;
-        const double t543 = link4_10*t6;
-        const double t544 = link4_11*t7;
-        const double t545 = t543 + t544;
-        const double t546 = 0.0018*t543 + 0.0018*t544;
-        const double t547 = link4_10*t7;
-        const double t548 = link4_11*t6 - t547;
-        const double t549 = 0.0018*link4_11*t6 - 0.0018*t547;
-        const double t550 = 0.0018*(link4_20*link4_20);
-        const double t551 = 0.0013*link4_12;
-        const double t552 = link4_20*t6;
-        const double t553 = link4_20*t7;
-        const double t554 = link4_02*t8;
-        const double t555 = link5_00*t9;
-        const double t556 = 0.0003*t554 + 0.0003*t555;
-        const double t557 = link4_02*t9;
-        const double t558 = link5_00*t8;
-        const double t559 = 0.0003*t557 - 0.0003*t558;
-        const double t560 = link4_12*t8;
-        const double t561 = link5_10*t9;
-        const double t562 = t560 + t561;
-        const double t563 = 0.0003*t560 + 0.0003*t561;
-        const double t564 = link4_12*t9;
-        const double t565 = link5_10*t8;
-        const double t566 = 0.0003*t564 - 0.0003*t565;
-        const double t567 = t564 - t565;
-        const double t568 = link4_22*t8;
-        const double t569 = link5_20*t9;
-        const double t570 = t568 + t569;
-        const double t571 = link4_22*t9;
-        const double t572 = link5_20*t8;
-        const double t573 = t571 - t572;
-        const double t574 = 0.0004*link5_12;
-        const double t575 = link6_00*t13;
-        const double t576 = link6_01*t14;
-        const double t577 = 0.00015*t575 + 0.00015*t576;
-        const double t578 = link6_00*t14;
-        const double t579 = 0.00015*link6_01*t13 - 0.00015*t578;
-        const double t580 = link6_10*t13;
-        const double t581 = link6_11*t14;
-        const double t582 = t580 + t581;
-        const double t583 = 0.00015*t580 + 0.00015*t581;
-        const double t584 = link6_10*t14;
-        const double t585 = link6_11*t13 - t584;
-        const double t586 = 0.00015*link6_11*t13 - 0.00015*t584;
-        const double t587 = link6_20*t13;
-        const double t588 = link6_21*t14;
-        const double t589 = t587 + t588;
-        const double t590 = link6_20*t14;
-        const double t591 = link6_21*t13 - t590;
-        const double t592 = 4e-05*link6_12;
+        const double t516 = (t0*t0);
+        const double t517 = (t1*t1);
+        const double t518 = (t2*t2);
+        const double t519 = 0.13*t518;
+        const double t520 = (t3*t3);
+        const double t521 = 0.524*t520;
+        const double t522 = (link2_12*link2_12);
+        const double t523 = link2_12*t0;
+        const double t524 = t0*t1;
+        const double t525 = 0.394*t2*t3;
+        const double t526 = t2*t5;
+        const double t527 = t3*t4;
+        const double t528 = link3_01*t4;
+        const double t529 = t239*t5;
+        const double t530 = 0.066*t528 + 0.066*t529;
+        const double t531 = 0.0125*t498 - 0.0125*t499;
+        const double t532 = link3_11*t4;
+        const double t533 = t240*t5;
+        const double t534 = t532 + t533;
+        const double t535 = 0.066*t532 + 0.066*t533;
+        const double t536 = 0.0125*t500 - 0.0125*t501;
+        const double t537 = t500 - t501;
+        const double t538 = t2*t4;
+        const double t539 = t3*t5;
+        const double t540 = t538 + t539;
+        const double t541 = t526 - t527;
+        const double t542 = link4_00*t6;
+        const double t543 = link4_01*t7;
+        const double t544 = 0.0018*t542 + 0.0018*t543;
+        const double t545 = link4_00*t7;
+        const double t546 = 0.0018*link4_01*t6 - 0.0018*t545;
+        const double t547 = link4_10*t6;
+        const double t548 = link4_11*t7;
+        const double t549 = t547 + t548;
+        const double t550 = 0.0018*t547 + 0.0018*t548;
+        const double t551 = link4_10*t7;
+        const double t552 = link4_11*t6 - t551;
+        const double t553 = 0.0018*link4_11*t6 - 0.0018*t551;
+        const double t554 = 0.0018*(link4_20*link4_20);
+        const double t555 = 0.0013*link4_12;
+        const double t556 = link4_20*t6;
+        const double t557 = link4_20*t7;
+        const double t558 = link4_02*t8;
+        const double t559 = link5_00*t9;
+        const double t560 = 0.0003*t558 + 0.0003*t559;
+        const double t561 = link4_02*t9;
+        const double t562 = link5_00*t8;
+        const double t563 = 0.0003*t561 - 0.0003*t562;
+        const double t564 = link4_12*t8;
+        const double t565 = link5_10*t9;
+        const double t566 = t564 + t565;
+        const double t567 = 0.0003*t564 + 0.0003*t565;
+        const double t568 = link4_12*t9;
+        const double t569 = link5_10*t8;
+        const double t570 = 0.0003*t568 - 0.0003*t569;
+        const double t571 = t568 - t569;
+        const double t572 = link4_22*t8;
+        const double t573 = link5_20*t9;
+        const double t574 = t572 + t573;
+        const double t575 = link4_22*t9;
+        const double t576 = link5_20*t8;
+        const double t577 = t575 - t576;
+        const double t578 = 0.0004*link5_12;
+        const double t579 = link6_00*t13;
+        const double t580 = link6_01*t14;
+        const double t581 = 0.00015*t579 + 0.00015*t580;
+        const double t582 = link6_00*t14;
+        const double t583 = 0.00015*link6_01*t13 - 0.00015*t582;
+        const double t584 = link6_10*t13;
+        const double t585 = link6_11*t14;
+        const double t586 = t584 + t585;
+        const double t587 = 0.00015*t584 + 0.00015*t585;
+        const double t588 = link6_10*t14;
+        const double t589 = link6_11*t13 - t588;
+        const double t590 = 0.00015*link6_11*t13 - 0.00015*t588;
+        const double t591 = link6_20*t13;
+        const double t592 = link6_21*t14;
+        const double t593 = t591 + t592;
+        const double t594 = link6_20*t14;
+        const double t595 = link6_21*t13 - t594;
+        const double t596 = 4e-05*link6_12;
         dyn_com1_2 = 0.006*t2 + 0.068*t3;
-        dyn_inertia1_0 = 0.539*t512 + t513*t515 + t513*t517;
-        dyn_inertia1_1 = t512*t515 + t512*t517 + 0.539*t518;
-        dyn_inertia1_2 = 0.524*t514 + 0.13*t516;
-        dyn_inertia1_3 = t515*t520 + t517*t520 + 0.539*t519;
-        dyn_inertia1_4 = -t0*t521;
-        dyn_inertia1_5 = -t1*t521;
-        dyn_com2_2 = link3_23 + 0.07*t522 - 0.07*t523;
-        dyn_inertia2_0 = 0.086*t512 + t526*(t524 + t525) + t527*(t498 - t499);
-        dyn_inertia2_1 = 0.086*t518 + t530*t531 + t532*t533;
-        dyn_inertia2_2 = t536*(0.066*t534 + 0.066*t535) + t537*(0.0125*t522 - 0.0125*t523);
-        dyn_inertia2_3 = 0.086*t519 + t526*t530 + t527*t533;
-        dyn_inertia2_4 = t531*t536 + t532*t537;
-        dyn_inertia2_5 = t526*t536 + t527*t537;
+        dyn_inertia1_0 = 0.539*t516 + t517*t519 + t517*t521;
+        dyn_inertia1_1 = t516*t519 + t516*t521 + 0.539*t522;
+        dyn_inertia1_2 = 0.524*t518 + 0.13*t520;
+        dyn_inertia1_3 = t519*t524 + t521*t524 + 0.539*t523;
+        dyn_inertia1_4 = -t0*t525;
+        dyn_inertia1_5 = -t1*t525;
+        dyn_com2_2 = link3_23 + 0.07*t526 - 0.07*t527;
+        dyn_inertia2_0 = 0.086*t516 + t530*(t528 + t529) + t531*(t498 - t499);
+        dyn_inertia2_1 = 0.086*t522 + t534*t535 + t536*t537;
+        dyn_inertia2_2 = t540*(0.066*t538 + 0.066*t539) + t541*(0.0125*t526 - 0.0125*t527);
+        dyn_inertia2_3 = 0.086*t523 + t530*t534 + t531*t537;
+        dyn_inertia2_4 = t535*t540 + t536*t541;
+        dyn_inertia2_5 = t530*t540 + t531*t541;
         dyn_com3_2 = 0.4508*link4_22 + link4_23;
-        dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t540*(t538 + t539) + t542*(link4_01*t6 - t541);
-        dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t545*t546 + t548*t549;
-        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + t550*(t6*t6) + t550*(t7*t7);
-        dyn_inertia3_3 = link4_02*t551 + t540*t545 + t542*t548;
-        dyn_inertia3_4 = link4_22*t551 + t546*t552 - t549*t553;
-        dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t540*t552 - t542*t553;
-        dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t556*(t554 + t555) + t559*(t557 - t558);
-        dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t562*t563 + t566*t567;
-        dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + t570*(0.0003*t568 + 0.0003*t569) + t573*(0.0003*t571 - 0.0003*t572);
-        dyn_inertia4_3 = link5_02*t574 + t556*t562 + t559*t567;
-        dyn_inertia4_4 = link5_22*t574 + t563*t570 + t566*t573;
-        dyn_inertia4_5 = 0.0004*link5_02*link5_22 + t556*t570 + t559*t573;
+        dyn_inertia3_0 = 0.0013*(link4_02*link4_02) + t544*(t542 + t543) + t546*(link4_01*t6 - t545);
+        dyn_inertia3_1 = 0.0013*(link4_12*link4_12) + t549*t550 + t552*t553;
+        dyn_inertia3_2 = 0.0013*(link4_22*link4_22) + t554*(t6*t6) + t554*(t7*t7);
+        dyn_inertia3_3 = link4_02*t555 + t544*t549 + t546*t552;
+        dyn_inertia3_4 = link4_22*t555 + t550*t556 - t553*t557;
+        dyn_inertia3_5 = 0.0013*link4_02*link4_22 + t544*t556 - t546*t557;
+        dyn_inertia4_0 = 0.0004*(link5_02*link5_02) + t560*(t558 + t559) + t563*(t561 - t562);
+        dyn_inertia4_1 = 0.0004*(link5_12*link5_12) + t566*t567 + t570*t571;
+        dyn_inertia4_2 = 0.0004*(link5_22*link5_22) + t574*(0.0003*t572 + 0.0003*t573) + t577*(0.0003*t575 - 0.0003*t576);
+        dyn_inertia4_3 = link5_02*t578 + t560*t566 + t563*t571;
+        dyn_inertia4_4 = link5_22*t578 + t567*t574 + t570*t577;
+        dyn_inertia4_5 = 0.0004*link5_02*link5_22 + t560*t574 + t563*t577;
         dyn_com5_2 = link5_23 + 0.032*link6_22;
-        dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t577*(t575 + t576) + t579*(link6_01*t13 - t578);
-        dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t582*t583 + t585*t586;
-        dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t589*(0.00015*t587 + 0.00015*t588) + t591*(0.00015*link6_21*t13 - 0.00015*t590);
-        dyn_inertia5_3 = link6_02*t592 + t577*t582 + t579*t585;
-        dyn_inertia5_4 = link6_22*t592 + t583*t589 + t586*t591;
-        dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t577*t589 + t579*t591;
+        dyn_inertia5_0 = 4e-05*(link6_02*link6_02) + t581*(t579 + t580) + t583*(link6_01*t13 - t582);
+        dyn_inertia5_1 = 4e-05*(link6_12*link6_12) + t586*t587 + t589*t590;
+        dyn_inertia5_2 = 4e-05*(link6_22*link6_22) + t593*(0.00015*t591 + 0.00015*t592) + t595*(0.00015*link6_21*t13 - 0.00015*t594);
+        dyn_inertia5_3 = link6_02*t596 + t581*t586 + t583*t589;
+        dyn_inertia5_4 = link6_22*t596 + t587*t593 + t590*t595;
+        dyn_inertia5_5 = 4e-05*link6_02*link6_22 + t581*t593 + t583*t595;
     }
     if (want & 0x800u) {
         const double dyn_moment5_2 = 0.09*dyn_com5_2;
         const double dyn_moment4_2 = dyn_moment5_2 + 0.34*link5_23;
         const double dyn_moment3_2 = 0.82*dyn_com3_2 + dyn_moment4_2;
         const double dyn_moment2_2 = 4.8*dyn_com2_2 + dyn_moment3_2;
-        const double t593 = 0.09*(dyn_com5_1*dyn_com5_1);
-        const double t594 = 0.09*(dyn_com5_2*dyn_com5_2);
-        const double t595 = 0.09*(dyn_com5_0*dyn_com5_0);
-        const double t596 = 0.09*dyn_com5_1;
-        const double dyn_second5_0 = dyn_inertia5_0 + t593 + t594;
-        const double dyn_second5_1 = dyn_inertia5_1 + t594 + t595;
-        const double dyn_second5_2 = dyn_inertia5_2 + t593 + t595;
-        const double dyn_second5_3 = -dyn_com5_0*t596 + dyn_inertia5_3;
-        const double dyn_second5_4 = -dyn_com5_2*t596 + dyn_inertia5_4;
+        const double t597 = 0.09*(dyn_com5_1*dyn_com5_1);
+        const double t598 = 0.09*(dyn_com5_2*dyn_com5_2);
+        const double t599 = 0.09*(dyn_com5_0*dyn_com5_0);
+        const double t600 = 0.09*dyn_com5_1;
+        const double dyn_second5_0 = dyn_inertia5_0 + t597 + t598;
+        const double dyn_second5_1 = dyn_inertia5_1 + t598 + t599;
+        const double dyn_second5_2 = dyn_inertia5_2 + t597 + t599;
+        const double dyn_second5_3 = -dyn_com5_0*t600 + dyn_inertia5_3;
+        const double dyn_second5_4 = -dyn_com5_2*t600 + dyn_inertia5_4;
         const double dyn_second5_5 = -0.09*dyn_com5_0*dyn_com5_2 + dyn_inertia5_5;
-        const double t597 = link5_03*link6_22 - link5_23*link6_02;
-        const double t598 = -link5_03*link6_12 + link5_13*link6_02;
-        const double t599 = -link5_13*link6_22 + link5_23*link6_12;
-        const double t600 = dyn_moment5_2 - 0.09*link5_23;
-        const double t601 = dyn_moment5_1 - 0.09*link5_13;
-        const double t602 = dyn_moment5_0 - 0.09*link5_03;
-        const double t603 = 0.34*(link5_13*link5_13);
-        const double t604 = 0.34*(link5_23*link5_23);
-        const double t605 = 0.34*(link5_03*link5_03);
-        const double t606 = 0.34*link5_13;
-        const double dyn_L5_0 = -dyn_moment5_1*t598 + dyn_moment5_2*t597 + dyn_second5_0*link6_02 + dyn_second5_3*link6_12 + dyn_second5_5*link6_22;
-        const double dyn_L5_1 = dyn_moment5_0*t598 - dyn_moment5_2*t599 + dyn_second5_1*link6_12 + dyn_second5_3*link6_02 + dyn_second5_4*link6_22;
-        const double dyn_L5_2 = -dyn_moment5_0*t597 + dyn_moment5_1*t599 + dyn_second5_2*link6_22 + dyn_second5_4*link6_12 + dyn_second5_5*link6_02;
-        const double dyn_P5_0 = link6_12*t600 - link6_22*t601;
-        const double dyn_P5_1 = -link6_02*t600 + link6_22*t602;
-        const double dyn_P5_2 = link6_02*t601 - link6_12*t602;
-        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t603 + t604;
-        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t604 + t605;
-        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t603 + t605;
-        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t606;
-        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - link5_23*t606;
+        const double t601 = link5_03*link6_22 - link5_23*link6_02;
+        const double t602 = -link5_03*link6_12 + link5_13*link6_02;
+        const double t603 = -link5_13*link6_22 + link5_23*link6_12;
+        const double t604 = dyn_moment5_2 - 0.09*link5_23;
+        const double t605 = dyn_moment5_1 - 0.09*link5_13;
+        const double t606 = dyn_moment5_0 - 0.09*link5_03;
+        const double t607 = 0.34*(link5_13*link5_13);
+        const double t608 = 0.34*(link5_23*link5_23);
+        const double t609 = 0.34*(link5_03*link5_03);
+        const double t610 = 0.34*link5_13;
+        const double dyn_L5_0 = -dyn_moment5_1*t602 + dyn_moment5_2*t601 + dyn_second5_0*link6_02 + dyn_second5_3*link6_12 + dyn_second5_5*link6_22;
+        const double dyn_L5_1 = dyn_moment5_0*t602 - dyn_moment5_2*t603 + dyn_second5_1*link6_12 + dyn_second5_3*link6_02 + dyn_second5_4*link6_22;
+        const double dyn_L5_2 = -dyn_moment5_0*t601 + dyn_moment5_1*t603 + dyn_second5_2*link6_22 + dyn_second5_4*link6_12 + dyn_second5_5*link6_02;
+        const double dyn_P5_0 = link6_12*t604 - link6_22*t605;
+        const double dyn_P5_1 = -link6_02*t604 + link6_22*t606;
+        const double dyn_P5_2 = link6_02*t605 - link6_12*t606;
+        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t607 + t608;
+        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t608 + t609;
+        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t607 + t609;
+        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t610;
+        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - link5_23*t610;
         const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 0.34*link5_03*link5_23;
-        const double t607 = -link5_02*link5_23 + link5_03*link5_22;
-        const double t608 = link5_02*link5_13 - link5_03*link5_12;
-        const double t609 = link5_12*link5_23 - link5_13*link5_22;
-        const double t610 = dyn_moment4_2 - 0.43000000000000005*link5_23;
-        const double t611 = dyn_moment4_1 - 0.43000000000000005*link5_13;
-        const double t612 = dyn_moment4_0 - 0.43000000000000005*link5_03;
-        const double t613 = 0.82*(dyn_com3_1*dyn_com3_1);
-        const double t614 = 0.82*(dyn_com3_2*dyn_com3_2);
-        const double t615 = 0.82*(dyn_com3_0*dyn_com3_0);
-        const double t616 = 0.82*dyn_com3_1;
-        const double dyn_L4_0 = -dyn_moment4_1*t608 + dyn_moment4_2*t607 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
-        const double dyn_L4_1 = dyn_moment4_0*t608 - dyn_moment4_2*t609 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
-        const double dyn_L4_2 = -dyn_moment4_0*t607 + dyn_moment4_1*t609 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
-        const double dyn_P4_0 = link5_12*t610 - link5_22*t611;
-        const double dyn_P4_1 = -link5_02*t610 + link5_22*t612;
-        const double dyn_P4_2 = link5_02*t611 - link5_12*t612;
-        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t613 + t614;
-        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t614 + t615;
-        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t613 + t615;
-        const double dyn_second3_3 = -dyn_com3_0*t616 + dyn_inertia3_3 + dyn_second4_3;
-        const double dyn_second3_4 = -dyn_com3_2*t616 + dyn_inertia3_4 + dyn_second4_4;
+        const double t611 = -link5_02*link5_23 + link5_03*link5_22;
+        const double t612 = link5_02*link5_13 - link5_03*link5_12;
+        const double t613 = link5_12*link5_23 - link5_13*link5_22;
+        const double t614 = dyn_moment4_2 - 0.43000000000000005*link5_23;
+        const double t615 = dyn_moment4_1 - 0.43000000000000005*link5_13;
+        const double t616 = dyn_moment4_0 - 0.43000000000000005*link5_03;
+        const double t617 = 0.82*(dyn_com3_1*dyn_com3_1);
+        const double t618 = 0.82*(dyn_com3_2*dyn_com3_2);
+        const double t619 = 0.82*(dyn_com3_0*dyn_com3_0);
+        const double t620 = 0.82*dyn_com3_1;
+        const double dyn_L4_0 = -dyn_moment4_1*t612 + dyn_moment4_2*t611 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
+        const double dyn_L4_1 = dyn_moment4_0*t612 - dyn_moment4_2*t613 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
+        const double dyn_L4_2 = -dyn_moment4_0*t611 + dyn_moment4_1*t613 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
+        const double dyn_P4_0 = link5_12*t614 - link5_22*t615;
+        const double dyn_P4_1 = -link5_02*t614 + link5_22*t616;
+        const double dyn_P4_2 = link5_02*t615 - link5_12*t616;
+        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t617 + t618;
+        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t618 + t619;
+        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t617 + t619;
+        const double dyn_second3_3 = -dyn_com3_0*t620 + dyn_inertia3_3 + dyn_second4_3;
+        const double dyn_second3_4 = -dyn_com3_2*t620 + dyn_inertia3_4 + dyn_second4_4;
         const double dyn_second3_5 = -0.82*dyn_com3_0*dyn_com3_2 + dyn_inertia3_5 + dyn_second4_5;
-        const double t617 = -link4_02*link4_23 + link4_03*link4_22;
-        const double t618 = link4_02*link4_13 - link4_03*link4_12;
-        const double t619 = link4_12*link4_23 - link4_13*link4_22;
-        const double t620 = dyn_moment3_2 - 1.25*link4_23;
-        const double t621 = dyn_moment3_1 - 1.25*link4_13;
-        const double t622 = dyn_moment3_0 - 1.25*link4_03;
-        const double t623 = 4.8*(dyn_com2_1*dyn_com2_1);
-        const double t624 = 4.8*(dyn_com2_2*dyn_com2_2);
-        const double t625 = 4.8*(dyn_com2_0*dyn_com2_0);
-        const double t626 = 4.8*dyn_com2_1;
-        const double dyn_L3_0 = -dyn_moment3_1*t618 + dyn_moment3_2*t617 + dyn_second3_0*link4_02 + dyn_second3_3*link4_12 + dyn_second3_5*link4_22;
-        const double dyn_L3_1 = dyn_moment3_0*t618 - dyn_moment3_2*t619 + dyn_second3_1*link4_12 + dyn_second3_3*link4_02 + dyn_second3_4*link4_22;
-        const double dyn_L3_2 = -dyn_moment3_0*t617 + dyn_moment3_1*t619 + dyn_second3_2*link4_22 + dyn_second3_4*link4_12 + dyn_second3_5*link4_02;
-        const double dyn_P3_0 = link4_12*t620 - link4_22*t621;
-        const double dyn_P3_1 = -link4_02*t620 + link4_22*t622;
-        const double dyn_P3_2 = link4_02*t621 - link4_12*t622;
-        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t623 + t624;
-        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t624 + t625;
-        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t623 + t625;
-        const double dyn_second2_3 = -dyn_com2_0*t626 + dyn_inertia2_3 + dyn_second3_3;
-        const double dyn_second2_4 = -dyn_com2_2*t626 + dyn_inertia2_4 + dyn_second3_4;
+        const double t621 = -link4_02*link4_23 + link4_03*link4_22;
+        const double t622 = link4_02*link4_13 - link4_03*link4_12;
+        const double t623 = link4_12*link4_23 - link4_13*link4_22;
+        const double t624 = dyn_moment3_2 - 1.25*link4_23;
+        const double t625 = dyn_moment3_1 - 1.25*link4_13;
+        const double t626 = dyn_moment3_0 - 1.25*link4_03;
+        const double t627 = 4.8*(dyn_com2_1*dyn_com2_1);
+        const double t628 = 4.8*(dyn_com2_2*dyn_com2_2);
+        const double t629 = 4.8*(dyn_com2_0*dyn_com2_0);
+        const double t630 = 4.8*dyn_com2_1;
+        const double dyn_L3_0 = -dyn_moment3_1*t622 + dyn_moment3_2*t621 + dyn_second3_0*link4_02 + dyn_second3_3*link4_12 + dyn_second3_5*link4_22;
+        const double dyn_L3_1 = dyn_moment3_0*t622 - dyn_moment3_2*t623 + dyn_second3_1*link4_12 + dyn_second3_3*link4_02 + dyn_second3_4*link4_22;
+        const double dyn_L3_2 = -dyn_moment3_0*t621 + dyn_moment3_1*t623 + dyn_second3_2*link4_22 + dyn_second3_4*link4_12 + dyn_second3_5*link4_02;
+        const double dyn_P3_0 = link4_12*t624 - link4_22*t625;
+        const double dyn_P3_1 = -link4_02*t624 + link4_22*t626;
+        const double dyn_P3_2 = link4_02*t625 - link4_12*t626;
+        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t627 + t628;
+        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t628 + t629;
+        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t627 + t629;
+        const double dyn_second2_3 = -dyn_com2_0*t630 + dyn_inertia2_3 + dyn_second3_3;
+        const double dyn_second2_4 = -dyn_com2_2*t630 + dyn_inertia2_4 + dyn_second3_4;
         const double dyn_second2_5 = -4.8*dyn_com2_0*dyn_com2_2 + dyn_inertia2_5 + dyn_second3_5;
-        const double t627 = dyn_moment2_2*link3_23;
-        const double t628 = -link2_12*link3_03 + link3_13*t0;
-        const double t629 = dyn_moment2_2 - 6.05*link3_23;
-        const double t630 = 17.4*(dyn_com1_1*dyn_com1_1);
-        const double t631 = 17.4*(dyn_com1_2*dyn_com1_2);
-        const double t632 = 17.4*(dyn_com1_0*dyn_com1_0);
-        const double t633 = 17.4*dyn_com1_1;
-        const double dyn_L2_0 = -dyn_moment2_1*t628 + dyn_second2_0*t0 + dyn_second2_3*link2_12 - t0*t627;
-        const double dyn_L2_1 = dyn_moment2_0*t628 + dyn_second2_1*link2_12 + dyn_second2_3*t0 - link2_12*t627;
+        const double t631 = dyn_moment2_2*link3_23;
+        const double t632 = -link2_12*link3_03 + link3_13*t0;
+        const double t633 = dyn_moment2_2 - 6.05*link3_23;
+        const double t634 = 17.4*(dyn_com1_1*dyn_com1_1);
+        const double t635 = 17.4*(dyn_com1_2*dyn_com1_2);
+        const double t636 = 17.4*(dyn_com1_0*dyn_com1_0);
+        const double t637 = 17.4*dyn_com1_1;
+        const double dyn_L2_0 = -dyn_moment2_1*t632 + dyn_second2_0*t0 + dyn_second2_3*link2_12 - t0*t631;
+        const double dyn_L2_1 = dyn_moment2_0*t632 + dyn_second2_1*link2_12 + dyn_second2_3*t0 - link2_12*t631;
         const double dyn_L2_2 = dyn_moment2_0*link3_23*t0 + dyn_moment2_1*link2_12*link3_23 + dyn_second2_4*link2_12 + dyn_second2_5*t0;
-        const double dyn_P2_0 = link2_12*t629;
-        const double dyn_P2_1 = -t0*t629;
+        const double dyn_P2_0 = link2_12*t633;
+        const double dyn_P2_1 = -t0*t633;
         const double dyn_P2_2 = -link2_12*(dyn_moment2_0 - 6.05*link3_03) + t0*(dyn_moment2_1 - 6.05*link3_13);
-        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t630 + t631;
-        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t631 + t632;
-        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t630 + t632;
-        const double dyn_second1_3 = -dyn_com1_0*t633 + dyn_inertia1_3 + dyn_second2_3;
-        const double dyn_second1_4 = -dyn_com1_2*t633 + dyn_inertia1_4 + dyn_second2_4;
+        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t634 + t635;
+        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t635 + t636;
+        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t634 + t636;
+        const double dyn_second1_3 = -dyn_com1_0*t637 + dyn_inertia1_3 + dyn_second2_3;
+        const double dyn_second1_4 = -dyn_com1_2*t637 + dyn_inertia1_4 + dyn_second2_4;
         const double dyn_second1_5 = -17.4*dyn_com1_0*dyn_com1_2 + dyn_inertia1_5 + dyn_second2_5;
         const double dyn_L1_0 = dyn_second1_0*t0 + dyn_second1_3*link2_12;
         const double dyn_L1_1 = dyn_second1_1*link2_12 + dyn_second1_3*t0;
         const double dyn_L1_2 = dyn_second1_4*link2_12 + dyn_second1_5*t0;
         const double dyn_second0_2 = dyn_second1_2 + 0.35;
-        const double t634 = dyn_L2_0*t0 + dyn_L2_1*link2_12;
-        const double t635 = dyn_L3_0*t0 + dyn_L3_1*link2_12;
-        const double t636 = dyn_L4_0*t0 + dyn_L4_1*link2_12;
-        const double t637 = dyn_L5_0*t0 + dyn_L5_1*link2_12;
-        const double t638 = link2_12*(dyn_L3_1 - dyn_P3_0*link3_23 + dyn_P3_2*link3_03) + t0*(dyn_L3_0 + dyn_P3_1*link3_23 - dyn_P3_2*link3_13);
-        const double t639 = link2_12*(dyn_L4_1 - dyn_P4_0*link3_23 + dyn_P4_2*link3_03) + t0*(dyn_L4_0 + dyn_P4_1*link3_23 - dyn_P4_2*link3_13);
-        const double t640 = link2_12*(dyn_L5_1 - dyn_P5_0*link3_23 + dyn_P5_2*link3_03) + t0*(dyn_L5_0 + dyn_P5_1*link3_23 - dyn_P5_2*link3_13);
-        const double t641 = link4_02*(dyn_L4_0 + dyn_P4_1*link4_23 - dyn_P4_2*link4_13) + link4_12*(dyn_L4_1 - dyn_P4_0*link4_23 + dyn_P4_2*link4_03) + link4_22*(dyn_L4_2 + dyn_P4_0*link4_13 - dyn_P4_1*link4_03);
-        const double t642 = link4_02*(dyn_L5_0 + dyn_P5_1*link4_23 - dyn_P5_2*link4_13) + link4_12*(dyn_L5_1 - dyn_P5_0*link4_23 + dyn_P5_2*link4_03) + link4_22*(dyn_L5_2 + dyn_P5_0*link4_13 - dyn_P5_1*link4_03);
-        const double t643 = dyn_L5_0 + dyn_P5_1*link5_23 - dyn_P5_2*link5_13;
-        const double t644 = dyn_L5_1 - dyn_P5_0*link5_23 + dyn_P5_2*link5_03;
-        const double t645 = dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03;
-        const double t646 = link5_02*t643 + link5_12*t644 + link5_22*t645;
+        const double t638 = dyn_L2_0*t0 + dyn_L2_1*link2_12;
+        const double t639 = dyn_L3_0*t0 + dyn_L3_1*link2_12;
+        const double t640 = dyn_L4_0*t0 + dyn_L4_1*link2_12;
+        const double t641 = dyn_L5_0*t0 + dyn_L5_1*link2_12;
+        const double t642 = link2_12*(dyn_L3_1 - dyn_P3_0*link3_23 + dyn_P3_2*link3_03) + t0*(dyn_L3_0 + dyn_P3_1*link3_23 - dyn_P3_2*link3_13);
+        const double t643 = link2_12*(dyn_L4_1 - dyn_P4_0*link3_23 + dyn_P4_2*link3_03) + t0*(dyn_L4_0 + dyn_P4_1*link3_23 - dyn_P4_2*link3_13);
+        const double t644 = link2_12*(dyn_L5_1 - dyn_P5_0*link3_23 + dyn_P5_2*link3_03) + t0*(dyn_L5_0 + dyn_P5_1*link3_23 - dyn_P5_2*link3_13);
+        const double t645 = link4_02*(dyn_L4_0 + dyn_P4_1*link4_23 - dyn_P4_2*link4_13) + link4_12*(dyn_L4_1 - dyn_P4_0*link4_23 + dyn_P4_2*link4_03) + link4_22*(dyn_L4_2 + dyn_P4_0*link4_13 - dyn_P4_1*link4_03);
+        const double t646 = link4_02*(dyn_L5_0 + dyn_P5_1*link4_23 - dyn_P5_2*link4_13) + link4_12*(dyn_L5_1 - dyn_P5_0*link4_23 + dyn_P5_2*link4_03) + link4_22*(dyn_L5_2 + dyn_P5_0*link4_13 - dyn_P5_1*link4_03);
+        const double t647 = dyn_L5_0 + dyn_P5_1*link5_23 - dyn_P5_2*link5_13;
+        const double t648 = dyn_L5_1 - dyn_P5_0*link5_23 + dyn_P5_2*link5_03;
+        const double t649 = dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03;
+        const double t650 = link5_02*t647 + link5_12*t648 + link5_22*t649;
         out[0] = dyn_second0_2 + 0.784029968642;
         out[1] = dyn_L1_2;
         out[2] = dyn_L2_2;
@@ -2296,34 +2305,34 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[5] = dyn_L5_2;
         out[6] = dyn_L1_2;
         out[7] = dyn_L1_0*t0 + dyn_L1_1*link2_12 + 2.324814845;
-        out[8] = t634;
-        out[9] = t635;
-        out[10] = t636;
-        out[11] = t637;
+        out[8] = t638;
+        out[9] = t639;
+        out[10] = t640;
+        out[11] = t641;
         out[12] = dyn_L2_2;
-        out[13] = t634;
+        out[13] = t638;
         out[14] = link2_12*(dyn_L2_1 - dyn_P2_0*link3_23 + dyn_P2_2*link3_03) + t0*(dyn_L2_0 + dyn_P2_1*link3_23 - dyn_P2_2*link3_13) + 0.576873331938;
-        out[15] = t638;
-        out[16] = t639;
-        out[17] = t640;
+        out[15] = t642;
+        out[16] = t643;
+        out[17] = t644;
         out[18] = dyn_L3_2;
-        out[19] = t635;
-        out[20] = t638;
+        out[19] = t639;
+        out[20] = t642;
         out[21] = link4_02*(dyn_L3_0 + dyn_P3_1*link4_23 - dyn_P3_2*link4_13) + link4_12*(dyn_L3_1 - dyn_P3_0*link4_23 + dyn_P3_2*link4_03) + link4_22*(dyn_L3_2 + dyn_P3_0*link4_13 - dyn_P3_1*link4_03) + 0.19079062612368;
-        out[22] = t641;
-        out[23] = t642;
+        out[22] = t645;
+        out[23] = t646;
         out[24] = dyn_L4_2;
-        out[25] = t636;
-        out[26] = t639;
-        out[27] = t641;
+        out[25] = t640;
+        out[26] = t643;
+        out[27] = t645;
         out[28] = link5_02*(dyn_L4_0 + dyn_P4_1*link5_23 - dyn_P4_2*link5_13) + link5_12*(dyn_L4_1 - dyn_P4_0*link5_23 + dyn_P4_2*link5_03) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03) + 0.17070629165700002;
-        out[29] = t646;
+        out[29] = t650;
         out[30] = dyn_L5_2;
-        out[31] = t637;
-        out[32] = t640;
-        out[33] = t642;
-        out[34] = t646;
-        out[35] = link6_02*t643 + link6_12*t644 + link6_22*t645 + 0.19406450566800004;
+        out[31] = t641;
+        out[32] = t644;
+        out[33] = t646;
+        out[34] = t650;
+        out[35] = link6_02*t647 + link6_12*t648 + link6_22*t649 + 0.19406450566800004;
     }
     if (want & 0x1000u) {
         out[0] = 0.0;
@@ -2334,144 +2343,144 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[5] = t506;
     }
     if (want & 0x2000u) {
-        const double t647 = qd1*t0;
-        const double t648 = link2_12*qd1;
-        const double dyn_alpha1_0 = -qd0*t648;
-        const double dyn_alpha1_1 = qd0*t647;
+        const double t651 = qd1*t0;
+        const double t652 = link2_12*qd1;
+        const double dyn_alpha1_0 = -qd0*t652;
+        const double dyn_alpha1_1 = qd0*t651;
         const double dyn_w3_2 = link4_22*qd3 + qd0;
-        const double t649 = 17.4*dyn_com1_2;
-        const double t650 = dyn_com1_0*qd0 - dyn_com1_2*t647;
-        const double t651 = -17.4*dyn_com1_0*t648 + 17.4*dyn_com1_1*t647;
-        const double t652 = -dyn_com1_1*qd0 + dyn_com1_2*t648;
-        const double t653 = qd2*t0;
-        const double t654 = link2_12*qd2;
-        const double t655 = -link3_03*t648 + link3_13*t647;
-        const double t656 = link3_03*qd0 - link3_23*t647;
-        const double t657 = -link3_13*qd0 + link3_23*t648;
-        const double dyn_f1_0 = dyn_alpha1_1*t649 - 17.4*qd0*t650 + t648*t651;
-        const double dyn_f1_1 = -dyn_alpha1_0*t649 + 17.4*qd0*t652 - t647*t651;
-        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t647*t650 - 17.4*t648*t652;
-        const double dyn_w2_0 = t647 + t653;
-        const double dyn_w2_1 = t648 + t654;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t654;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t653;
-        const double dyn_alpha2_2 = t647*t654 - t648*t653;
-        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t656 + t648*t655;
-        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t657 - t647*t655;
-        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t647*t656 - t648*t657;
+        const double t653 = 17.4*dyn_com1_2;
+        const double t654 = dyn_com1_0*qd0 - dyn_com1_2*t651;
+        const double t655 = -17.4*dyn_com1_0*t652 + 17.4*dyn_com1_1*t651;
+        const double t656 = -dyn_com1_1*qd0 + dyn_com1_2*t652;
+        const double t657 = qd2*t0;
+        const double t658 = link2_12*qd2;
+        const double t659 = -link3_03*t652 + link3_13*t651;
+        const double t660 = link3_03*qd0 - link3_23*t651;
+        const double t661 = -link3_13*qd0 + link3_23*t652;
+        const double dyn_f1_0 = dyn_alpha1_1*t653 - 17.4*qd0*t654 + t652*t655;
+        const double dyn_f1_1 = -dyn_alpha1_0*t653 + 17.4*qd0*t656 - t651*t655;
+        const double dyn_f1_2 = 17.4*dyn_alpha1_0*dyn_com1_1 - 17.4*dyn_alpha1_1*dyn_com1_0 + 17.4*t651*t654 - 17.4*t652*t656;
+        const double dyn_w2_0 = t651 + t657;
+        const double dyn_w2_1 = t652 + t658;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t658;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t657;
+        const double dyn_alpha2_2 = t651*t658 - t652*t657;
+        const double dyn_acc2_0 = dyn_alpha1_1*link3_23 - qd0*t660 + t652*t659;
+        const double dyn_acc2_1 = -dyn_alpha1_0*link3_23 + qd0*t661 - t651*t659;
+        const double dyn_acc2_2 = dyn_alpha1_0*link3_13 - dyn_alpha1_1*link3_03 + t651*t660 - t652*t661;
         const double dyn_w4_2 = dyn_w3_2 + link5_22*qd4;
-        const double t658 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t648 + dyn_inertia1_5*t647;
-        const double t659 = dyn_inertia1_1*t648 + dyn_inertia1_3*t647 + dyn_inertia1_4*qd0;
-        const double t660 = dyn_inertia1_0*t647 + dyn_inertia1_3*t648 + dyn_inertia1_5*qd0;
-        const double t661 = dyn_com2_2 - link3_23;
-        const double t662 = 4.8*t661;
-        const double t663 = dyn_com2_1 - link3_13;
-        const double t664 = 4.8*dyn_alpha2_2;
-        const double t665 = dyn_com2_0 - link3_03;
-        const double t666 = 4.8*dyn_w2_0*t663 - 4.8*dyn_w2_1*t665;
-        const double t667 = -dyn_w2_0*t661 + qd0*t665;
-        const double t668 = 4.8*qd0;
-        const double t669 = dyn_w2_1*t661 - qd0*t663;
-        const double t670 = link4_02*qd3;
-        const double t671 = link4_12*qd3;
-        const double t672 = link4_22*qd3;
-        const double t673 = -link3_23 + link4_23;
-        const double t674 = -link3_13 + link4_13;
-        const double t675 = -link3_03 + link4_03;
-        const double t676 = dyn_w2_0*t674 - dyn_w2_1*t675;
-        const double t677 = -dyn_w2_0*t673 + qd0*t675;
-        const double t678 = dyn_w2_1*t673 - qd0*t674;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t659 + t648*t658;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t660 - t647*t658;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t647*t659 - t648*t660;
-        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t662 + dyn_w2_1*t666 - t663*t664 - t667*t668;
-        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t662 - dyn_w2_0*t666 + t664*t665 + t668*t669;
-        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t663 - 4.8*dyn_alpha2_1*t665 + 4.8*dyn_w2_0*t667 - 4.8*dyn_w2_1*t669;
-        const double dyn_w3_0 = dyn_w2_0 + t670;
-        const double dyn_w3_1 = dyn_w2_1 + t671;
-        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t672 - qd0*t671;
-        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t672 + qd0*t670;
-        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t671 - dyn_w2_1*t670;
-        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t673 - dyn_alpha2_2*t674 + dyn_w2_1*t676 - qd0*t677;
-        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t673 + dyn_alpha2_2*t675 - dyn_w2_0*t676 + qd0*t678;
-        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t674 - dyn_alpha2_1*t675 + dyn_w2_0*t677 - dyn_w2_1*t678;
+        const double t662 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t652 + dyn_inertia1_5*t651;
+        const double t663 = dyn_inertia1_1*t652 + dyn_inertia1_3*t651 + dyn_inertia1_4*qd0;
+        const double t664 = dyn_inertia1_0*t651 + dyn_inertia1_3*t652 + dyn_inertia1_5*qd0;
+        const double t665 = dyn_com2_2 - link3_23;
+        const double t666 = 4.8*t665;
+        const double t667 = dyn_com2_1 - link3_13;
+        const double t668 = 4.8*dyn_alpha2_2;
+        const double t669 = dyn_com2_0 - link3_03;
+        const double t670 = 4.8*dyn_w2_0*t667 - 4.8*dyn_w2_1*t669;
+        const double t671 = -dyn_w2_0*t665 + qd0*t669;
+        const double t672 = 4.8*qd0;
+        const double t673 = dyn_w2_1*t665 - qd0*t667;
+        const double t674 = link4_02*qd3;
+        const double t675 = link4_12*qd3;
+        const double t676 = link4_22*qd3;
+        const double t677 = -link3_23 + link4_23;
+        const double t678 = -link3_13 + link4_13;
+        const double t679 = -link3_03 + link4_03;
+        const double t680 = dyn_w2_0*t678 - dyn_w2_1*t679;
+        const double t681 = -dyn_w2_0*t677 + qd0*t679;
+        const double t682 = dyn_w2_1*t677 - qd0*t678;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 + dyn_com1_1*dyn_f1_2 - dyn_com1_2*dyn_f1_1 - qd0*t663 + t652*t662;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 - dyn_com1_0*dyn_f1_2 + dyn_com1_2*dyn_f1_0 + qd0*t664 - t651*t662;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 + dyn_com1_0*dyn_f1_1 - dyn_com1_1*dyn_f1_0 + t651*t663 - t652*t664;
+        const double dyn_f2_0 = 4.8*dyn_acc2_0 + dyn_alpha2_1*t666 + dyn_w2_1*t670 - t667*t668 - t671*t672;
+        const double dyn_f2_1 = 4.8*dyn_acc2_1 - dyn_alpha2_0*t666 - dyn_w2_0*t670 + t668*t669 + t672*t673;
+        const double dyn_f2_2 = 4.8*dyn_acc2_2 + 4.8*dyn_alpha2_0*t667 - 4.8*dyn_alpha2_1*t669 + 4.8*dyn_w2_0*t671 - 4.8*dyn_w2_1*t673;
+        const double dyn_w3_0 = dyn_w2_0 + t674;
+        const double dyn_w3_1 = dyn_w2_1 + t675;
+        const double dyn_alpha3_0 = dyn_alpha2_0 + dyn_w2_1*t676 - qd0*t675;
+        const double dyn_alpha3_1 = dyn_alpha2_1 - dyn_w2_0*t676 + qd0*t674;
+        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t675 - dyn_w2_1*t674;
+        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t677 - dyn_alpha2_2*t678 + dyn_w2_1*t680 - qd0*t681;
+        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t677 + dyn_alpha2_2*t679 - dyn_w2_0*t680 + qd0*t682;
+        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t678 - dyn_alpha2_1*t679 + dyn_w2_0*t681 - dyn_w2_1*t682;
         const double dyn_w5_2 = dyn_w4_2 + link6_22*qd5;
-        const double t679 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t680 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
-        const double t681 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
-        const double t682 = dyn_com3_2 - link4_23;
-        const double t683 = 0.82*t682;
-        const double t684 = dyn_com3_1 - link4_13;
-        const double t685 = 0.82*dyn_alpha3_2;
-        const double t686 = dyn_com3_0 - link4_03;
-        const double t687 = 0.82*dyn_w3_0*t684 - 0.82*dyn_w3_1*t686;
-        const double t688 = -dyn_w3_0*t682 + dyn_w3_2*t686;
-        const double t689 = 0.82*dyn_w3_2;
-        const double t690 = dyn_w3_1*t682 - dyn_w3_2*t684;
-        const double t691 = link5_02*qd4;
-        const double t692 = link5_12*qd4;
-        const double t693 = link5_22*qd4;
-        const double t694 = -link4_23 + link5_23;
-        const double t695 = -link4_13 + link5_13;
-        const double t696 = -link4_03 + link5_03;
-        const double t697 = dyn_w3_0*t695 - dyn_w3_1*t696;
-        const double t698 = -dyn_w3_0*t694 + dyn_w3_2*t696;
-        const double t699 = dyn_w3_1*t694 - dyn_w3_2*t695;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t661 + dyn_f2_2*t663 + dyn_w2_1*t679 - qd0*t680;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t661 - dyn_f2_2*t665 - dyn_w2_0*t679 + qd0*t681;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t663 + dyn_f2_1*t665 + dyn_w2_0*t680 - dyn_w2_1*t681;
-        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t683 + dyn_w3_1*t687 - t684*t685 - t688*t689;
-        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t683 - dyn_w3_0*t687 + t685*t686 + t689*t690;
-        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t684 - 0.82*dyn_alpha3_1*t686 + 0.82*dyn_w3_0*t688 - 0.82*dyn_w3_1*t690;
-        const double dyn_w4_0 = dyn_w3_0 + t691;
-        const double dyn_w4_1 = dyn_w3_1 + t692;
-        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t693 - dyn_w3_2*t692;
-        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t693 + dyn_w3_2*t691;
-        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t692 - dyn_w3_1*t691;
-        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t694 - dyn_alpha3_2*t695 + dyn_w3_1*t697 - dyn_w3_2*t698;
-        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t694 + dyn_alpha3_2*t696 - dyn_w3_0*t697 + dyn_w3_2*t699;
-        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t695 - dyn_alpha3_1*t696 + dyn_w3_0*t698 - dyn_w3_1*t699;
-        const double t700 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
-        const double t701 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
-        const double t702 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
-        const double t703 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
-        const double t704 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
-        const double t705 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
-        const double t706 = link6_02*qd5;
-        const double t707 = link6_12*qd5;
-        const double t708 = link6_22*qd5;
-        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t682 + dyn_f3_2*t684 + dyn_w3_1*t700 - dyn_w3_2*t701;
-        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t682 - dyn_f3_2*t686 - dyn_w3_0*t700 + dyn_w3_2*t702;
-        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t684 + dyn_f3_1*t686 + dyn_w3_0*t701 - dyn_w3_1*t702;
+        const double t683 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t684 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
+        const double t685 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
+        const double t686 = dyn_com3_2 - link4_23;
+        const double t687 = 0.82*t686;
+        const double t688 = dyn_com3_1 - link4_13;
+        const double t689 = 0.82*dyn_alpha3_2;
+        const double t690 = dyn_com3_0 - link4_03;
+        const double t691 = 0.82*dyn_w3_0*t688 - 0.82*dyn_w3_1*t690;
+        const double t692 = -dyn_w3_0*t686 + dyn_w3_2*t690;
+        const double t693 = 0.82*dyn_w3_2;
+        const double t694 = dyn_w3_1*t686 - dyn_w3_2*t688;
+        const double t695 = link5_02*qd4;
+        const double t696 = link5_12*qd4;
+        const double t697 = link5_22*qd4;
+        const double t698 = -link4_23 + link5_23;
+        const double t699 = -link4_13 + link5_13;
+        const double t700 = -link4_03 + link5_03;
+        const double t701 = dyn_w3_0*t699 - dyn_w3_1*t700;
+        const double t702 = -dyn_w3_0*t698 + dyn_w3_2*t700;
+        const double t703 = dyn_w3_1*t698 - dyn_w3_2*t699;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t665 + dyn_f2_2*t667 + dyn_w2_1*t683 - qd0*t684;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t665 - dyn_f2_2*t669 - dyn_w2_0*t683 + qd0*t685;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t667 + dyn_f2_1*t669 + dyn_w2_0*t684 - dyn_w2_1*t685;
+        const double dyn_f3_0 = 0.82*dyn_acc3_0 + dyn_alpha3_1*t687 + dyn_w3_1*t691 - t688*t689 - t692*t693;
+        const double dyn_f3_1 = 0.82*dyn_acc3_1 - dyn_alpha3_0*t687 - dyn_w3_0*t691 + t689*t690 + t693*t694;
+        const double dyn_f3_2 = 0.82*dyn_acc3_2 + 0.82*dyn_alpha3_0*t688 - 0.82*dyn_alpha3_1*t690 + 0.82*dyn_w3_0*t692 - 0.82*dyn_w3_1*t694;
+        const double dyn_w4_0 = dyn_w3_0 + t695;
+        const double dyn_w4_1 = dyn_w3_1 + t696;
+        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t697 - dyn_w3_2*t696;
+        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t697 + dyn_w3_2*t695;
+        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t696 - dyn_w3_1*t695;
+        const double dyn_acc4_0 = dyn_acc3_0 + dyn_alpha3_1*t698 - dyn_alpha3_2*t699 + dyn_w3_1*t701 - dyn_w3_2*t702;
+        const double dyn_acc4_1 = dyn_acc3_1 - dyn_alpha3_0*t698 + dyn_alpha3_2*t700 - dyn_w3_0*t701 + dyn_w3_2*t703;
+        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t699 - dyn_alpha3_1*t700 + dyn_w3_0*t702 - dyn_w3_1*t703;
+        const double t704 = dyn_inertia3_2*dyn_w3_2 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
+        const double t705 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*dyn_w3_2;
+        const double t706 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*dyn_w3_2;
+        const double t707 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
+        const double t708 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
+        const double t709 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
+        const double t710 = link6_02*qd5;
+        const double t711 = link6_12*qd5;
+        const double t712 = link6_22*qd5;
+        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 - dyn_f3_1*t686 + dyn_f3_2*t688 + dyn_w3_1*t704 - dyn_w3_2*t705;
+        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 + dyn_f3_0*t686 - dyn_f3_2*t690 - dyn_w3_0*t704 + dyn_w3_2*t706;
+        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 - dyn_f3_0*t688 + dyn_f3_1*t690 + dyn_w3_0*t705 - dyn_w3_1*t706;
         const double dyn_f4_0 = 0.34*dyn_acc4_0;
         const double dyn_f4_1 = 0.34*dyn_acc4_1;
         const double dyn_f4_2 = 0.34*dyn_acc4_2;
-        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t703 - dyn_w4_2*t704;
-        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t703 + dyn_w4_2*t705;
-        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t704 - dyn_w4_1*t705;
-        const double dyn_w5_0 = dyn_w4_0 + t706;
-        const double dyn_w5_1 = dyn_w4_1 + t707;
-        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t708 - dyn_w4_2*t707;
-        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t708 + dyn_w4_2*t706;
-        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t707 - dyn_w4_1*t706;
-        const double t709 = dyn_com5_2 - link5_23;
-        const double t710 = 0.09*t709;
-        const double t711 = dyn_com5_1 - link5_13;
-        const double t712 = 0.09*dyn_alpha5_2;
-        const double t713 = dyn_com5_0 - link5_03;
-        const double t714 = 0.09*dyn_w5_0*t711 - 0.09*dyn_w5_1*t713;
-        const double t715 = -dyn_w5_0*t709 + dyn_w5_2*t713;
-        const double t716 = 0.09*dyn_w5_2;
-        const double t717 = dyn_w5_1*t709 - dyn_w5_2*t711;
-        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t710 + dyn_w5_1*t714 - t711*t712 - t715*t716;
-        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t710 - dyn_w5_0*t714 + t712*t713 + t716*t717;
-        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t711 - 0.09*dyn_alpha5_1*t713 + 0.09*dyn_w5_0*t715 - 0.09*dyn_w5_1*t717;
-        const double t718 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
-        const double t719 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
-        const double t720 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
-        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t709 + dyn_f5_2*t711 + dyn_w5_1*t718 - dyn_w5_2*t719;
-        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t709 - dyn_f5_2*t713 - dyn_w5_0*t718 + dyn_w5_2*t720;
-        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t711 + dyn_f5_1*t713 + dyn_w5_0*t719 - dyn_w5_1*t720;
+        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t707 - dyn_w4_2*t708;
+        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t707 + dyn_w4_2*t709;
+        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t708 - dyn_w4_1*t709;
+        const double dyn_w5_0 = dyn_w4_0 + t710;
+        const double dyn_w5_1 = dyn_w4_1 + t711;
+        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t712 - dyn_w4_2*t711;
+        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t712 + dyn_w4_2*t710;
+        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t711 - dyn_w4_1*t710;
+        const double t713 = dyn_com5_2 - link5_23;
+        const double t714 = 0.09*t713;
+        const double t715 = dyn_com5_1 - link5_13;
+        const double t716 = 0.09*dyn_alpha5_2;
+        const double t717 = dyn_com5_0 - link5_03;
+        const double t718 = 0.09*dyn_w5_0*t715 - 0.09*dyn_w5_1*t717;
+        const double t719 = -dyn_w5_0*t713 + dyn_w5_2*t717;
+        const double t720 = 0.09*dyn_w5_2;
+        const double t721 = dyn_w5_1*t713 - dyn_w5_2*t715;
+        const double dyn_f5_0 = 0.09*dyn_acc4_0 + dyn_alpha5_1*t714 + dyn_w5_1*t718 - t715*t716 - t719*t720;
+        const double dyn_f5_1 = 0.09*dyn_acc4_1 - dyn_alpha5_0*t714 - dyn_w5_0*t718 + t716*t717 + t720*t721;
+        const double dyn_f5_2 = 0.09*dyn_acc4_2 + 0.09*dyn_alpha5_0*t715 - 0.09*dyn_alpha5_1*t717 + 0.09*dyn_w5_0*t719 - 0.09*dyn_w5_1*t721;
+        const double t722 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
+        const double t723 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
+        const double t724 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
+        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 - dyn_f5_1*t713 + dyn_f5_2*t715 + dyn_w5_1*t722 - dyn_w5_2*t723;
+        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 + dyn_f5_0*t713 - dyn_f5_2*t717 - dyn_w5_0*t722 + dyn_w5_2*t724;
+        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 - dyn_f5_0*t715 + dyn_f5_1*t717 + dyn_w5_0*t723 - dyn_w5_1*t724;
         const double dyn_F4_0 = dyn_f4_0 + dyn_f5_0;
         const double dyn_F4_1 = dyn_f4_1 + dyn_f5_1;
         const double dyn_F4_2 = dyn_f4_2 + dyn_f5_2;
@@ -2481,15 +2490,15 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         const double dyn_F3_0 = dyn_F4_0 + dyn_f3_0;
         const double dyn_F3_1 = dyn_F4_1 + dyn_f3_1;
         const double dyn_F3_2 = dyn_F4_2 + dyn_f3_2;
-        const double dyn_N3_0 = -dyn_F4_1*t694 + dyn_F4_2*t695 + dyn_N4_0 + dyn_n3_0;
-        const double dyn_N3_1 = dyn_F4_0*t694 - dyn_F4_2*t696 + dyn_N4_1 + dyn_n3_1;
-        const double dyn_N3_2 = -dyn_F4_0*t695 + dyn_F4_1*t696 + dyn_N4_2 + dyn_n3_2;
+        const double dyn_N3_0 = -dyn_F4_1*t698 + dyn_F4_2*t699 + dyn_N4_0 + dyn_n3_0;
+        const double dyn_N3_1 = dyn_F4_0*t698 - dyn_F4_2*t700 + dyn_N4_1 + dyn_n3_1;
+        const double dyn_N3_2 = -dyn_F4_0*t699 + dyn_F4_1*t700 + dyn_N4_2 + dyn_n3_2;
         const double dyn_F2_0 = dyn_F3_0 + dyn_f2_0;
         const double dyn_F2_1 = dyn_F3_1 + dyn_f2_1;
         const double dyn_F2_2 = dyn_F3_2 + dyn_f2_2;
-        const double dyn_N2_0 = -dyn_F3_1*t673 + dyn_F3_2*t674 + dyn_N3_0 + dyn_n2_0;
-        const double dyn_N2_1 = dyn_F3_0*t673 - dyn_F3_2*t675 + dyn_N3_1 + dyn_n2_1;
-        const double dyn_N2_2 = -dyn_F3_0*t674 + dyn_F3_1*t675 + dyn_N3_2 + dyn_n2_2;
+        const double dyn_N2_0 = -dyn_F3_1*t677 + dyn_F3_2*t678 + dyn_N3_0 + dyn_n2_0;
+        const double dyn_N2_1 = dyn_F3_0*t677 - dyn_F3_2*t679 + dyn_N3_1 + dyn_n2_1;
+        const double dyn_N2_2 = -dyn_F3_0*t678 + dyn_F3_1*t679 + dyn_N3_2 + dyn_n2_2;
         const double dyn_N1_0 = -dyn_F2_1*link3_23 + dyn_F2_2*link3_13 + dyn_N2_0 + dyn_n1_0;
         const double dyn_N1_1 = dyn_F2_0*link3_23 - dyn_F2_2*link3_03 + dyn_N2_1 + dyn_n1_1;
         const double dyn_N1_2 = -dyn_F2_0*link3_13 + dyn_F2_1*link3_03 + dyn_N2_2 + dyn_n1_2;
@@ -2500,7 +2509,26 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
         out[5] = dyn_n5_0*link6_02 + dyn_n5_1*link6_12 + dyn_n5_2*link6_22;
     }
+    if (want & 0xc000u) {
+        t725 = -qd0;
+    }
     if (want & 0x4000u) {
+        out[0] = t725;
+        out[1] = -qd1;
+        out[2] = t508;
+        out[3] = t509;
+        out[4] = t510;
+        out[5] = t511;
+    }
+    if (want & 0x8000u) {
+        out[0] = t725;
+        out[1] = -t507;
+        out[2] = t512;
+        out[3] = t513;
+        out[4] = t514;
+        out[5] = t515;
+    }
+    if (want & 0x10000u) {
         out[0] = z0;
         out[1] = z1;
         out[2] = z2;
@@ -2508,59 +2536,59 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0x8000u) {
-        const double t721 = cos(z5);
-        const double t722 = cos(z4);
-        const double t723 = 0.3999999999999999*z2 + 1.0;
-        const double t724 = 0.128*z2 + 0.25437797625796654;
-        const double t725 = (t723*t723) + (t724*t724)*(z0*z0);
-        const double t726 = sqrt(t725);
-        const double t727 = (1.0/t726);
-        const double t728 = t723*t727;
-        const double t729 = t722*t728;
-        const double t730 = sin(z3);
-        const double t731 = sin(z5);
-        const double t732 = t730*t731;
-        const double t733 = sin(z4);
-        const double t734 = cos(z3);
-        const double t735 = -t721*t733*t734 + t732;
-        const double t736 = 0.096*z2 + 0.17572519933908778;
-        const double t737 = (1.0/sqrt(t725 + (t736*t736)*(z1*z1)));
-        const double t738 = t724*z0;
-        const double t739 = t737*t738;
-        const double t740 = t731*t734;
-        const double t741 = t721*t730;
-        const double t742 = t733*t741 + t740;
-        const double t743 = t736*z1;
-        const double t744 = t727*t739*t743;
-        const double t745 = t733*t740 + t741;
-        const double t746 = t721*t734 - t732*t733;
-        const double t747 = t722*t734;
-        const double t748 = t722*t730;
-        const double t749 = t737*t743;
-        const double t750 = t726*t737;
-        const double t751 = t727*t738;
-        const double t752 = t722*t751;
-        const double t753 = t728*t749;
-        const double t754 = t723*t737;
-        out[0] = t721*t729 + t735*t739 - t742*t744;
-        out[1] = t724*t737*t745*z0 - t729*t731 - t744*t746;
-        out[2] = t728*t733 + t739*t747 + t744*t748;
-        out[3] = t738;
-        out[4] = t735*t749 + t742*t750;
-        out[5] = t745*t749 + t746*t750;
-        out[6] = t747*t749 - t748*t750;
-        out[7] = t743;
-        out[8] = -t721*t752 + t723*t735*t737 - t742*t753;
-        out[9] = t731*t752 + t745*t754 - t746*t753;
-        out[10] = t729*t730*t749 - t733*t751 + t747*t754;
-        out[11] = t723;
+    if (want & 0x20000u) {
+        const double t726 = cos(z5);
+        const double t727 = cos(z4);
+        const double t728 = 0.3999999999999999*z2 + 1.0;
+        const double t729 = 0.128*z2 + 0.25437797625796654;
+        const double t730 = (t728*t728) + (t729*t729)*(z0*z0);
+        const double t731 = sqrt(t730);
+        const double t732 = (1.0/t731);
+        const double t733 = t728*t732;
+        const double t734 = t727*t733;
+        const double t735 = sin(z3);
+        const double t736 = sin(z5);
+        const double t737 = t735*t736;
+        const double t738 = sin(z4);
+        const double t739 = cos(z3);
+        const double t740 = -t726*t738*t739 + t737;
+        const double t741 = 0.096*z2 + 0.17572519933908778;
+        const double t742 = (1.0/sqrt(t730 + (t741*t741)*(z1*z1)));
+        const double t743 = t729*z0;
+        const double t744 = t742*t743;
+        const double t745 = t736*t739;
+        const double t746 = t726*t735;
+        const double t747 = t738*t746 + t745;
+        const double t748 = t741*z1;
+        const double t749 = t732*t744*t748;
+        const double t750 = t738*t745 + t746;
+        const double t751 = t726*t739 - t737*t738;
+        const double t752 = t727*t739;
+        const double t753 = t727*t735;
+        const double t754 = t742*t748;
+        const double t755 = t731*t742;
+        const double t756 = t732*t743;
+        const double t757 = t727*t756;
+        const double t758 = t733*t754;
+        const double t759 = t728*t742;
+        out[0] = t726*t734 + t740*t744 - t747*t749;
+        out[1] = t729*t742*t750*z0 - t734*t736 - t749*t751;
+        out[2] = t733*t738 + t744*t752 + t749*t753;
+        out[3] = t743;
+        out[4] = t740*t754 + t747*t755;
+        out[5] = t750*t754 + t751*t755;
+        out[6] = t752*t754 - t753*t755;
+        out[7] = t748;
+        out[8] = -t726*t757 + t728*t740*t742 - t747*t758;
+        out[9] = t736*t757 + t750*t759 - t751*t758;
+        out[10] = t734*t735*t754 - t738*t756 + t752*t759;
+        out[11] = t728;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         out[0] = y0;
         out[1] = y1;
         out[2] = y2;
@@ -2578,22 +2606,22 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[14] = y14;
         out[15] = y15;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double inv_gap0_1 = (1.0/gap0_1);
         const double inv_gap1_1 = (1.0/gap1_1);
         const double inv_gap2_1 = (1.0/gap2_1);
         const double inv_gap3_1 = (1.0/gap3_1);
         const double inv_gap4_1 = (1.0/gap4_1);
-        const double t755 = zm0 + 0.04822235148012802;
-        const double f_sq0_1 = inv_gap0_1*(t755*t755);
-        const double t756 = zm1 - 0.07995454738963807;
-        const double f_sq1_1 = inv_gap1_1*(t756*t756);
-        const double t757 = zm2 - 0.011191289037880515;
-        const double f_sq2_1 = inv_gap2_1*(t757*t757);
-        const double t758 = zm3 - 0.03171857697835622;
-        const double f_sq3_1 = inv_gap3_1*(t758*t758);
-        const double t759 = zm4 - 0.02992350509991709;
-        const double f_sq4_1 = inv_gap4_1*(t759*t759);
+        const double t760 = zm0 + 0.04822235148012802;
+        const double f_sq0_1 = inv_gap0_1*(t760*t760);
+        const double t761 = zm1 - 0.07995454738963807;
+        const double f_sq1_1 = inv_gap1_1*(t761*t761);
+        const double t762 = zm2 - 0.011191289037880515;
+        const double f_sq2_1 = inv_gap2_1*(t762*t762);
+        const double t763 = zm3 - 0.03171857697835622;
+        const double f_sq3_1 = inv_gap3_1*(t763*t763);
+        const double t764 = zm4 - 0.02992350509991709;
+        const double f_sq4_1 = inv_gap4_1*(t764*t764);
         const double phi_bar_1 = (0.5)*f_sq0_1 + (0.5)*f_sq1_1 + (0.5)*f_sq2_1 + 0.25*f_sq3_1 + 0.25*f_sq4_1 + sin_half_sq0;
         const double dphi_bar_dz0_1 = (inv_gap0_1*inv_gap0_1)*(0.04822235148012802*zm0 + 1.0)*(zm0 + 0.04822235148012802);
         const double dphi_bar_dz1_1 = (inv_gap1_1*inv_gap1_1)*(1.0 - 0.07995454738963807*zm1)*(zm1 - 0.07995454738963807);
@@ -2601,194 +2629,194 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         const double dphi_bar_dz3_1 = (inv_gap3_1*inv_gap3_1)*(1.0 - 0.03171857697835622*zm3)*(0.5*zm3 - 0.01585928848917811);
         const double dphi_bar_dz4_1 = (inv_gap4_1*inv_gap4_1)*(1.0 - 0.02992350509991709*zm4)*(0.5*zm4 - 0.014961752549958546);
         const double phi_total_1 = beta_limits + phi_bar_1;
-        const double t760 = 2.5000000000000004*dphi_bar_dz2_1;
-        const double t761 = H20*t760 + dphi_bar_dz0_1*t275 + dphi_bar_dz1_1*t286 + dphi_bar_dz3_1*t376 + dphi_bar_dz4_1*t389 + sin_cos_half0*t400;
-        const double t762 = H21*t760 + dphi_bar_dz0_1*t276 + dphi_bar_dz1_1*t287 + dphi_bar_dz3_1*t379 + dphi_bar_dz4_1*t392 + sin_cos_half0*t401;
-        const double t763 = H22*t760 + dphi_bar_dz0_1*t277 + dphi_bar_dz1_1*t288 + dphi_bar_dz3_1*t382 + dphi_bar_dz4_1*t386 + sin_cos_half0*t402;
-        t764 = W10*t761 + W11*t762 + W12*t763;
-        t765 = W00*t761 + W01*t762 + W02*t763;
-        const double t766 = dphi_bar_dz3_1*t371 + dphi_bar_dz4_1*t385 - sin_cos_half0*t394;
-        const double t767 = dphi_bar_dz3_1*t368 + dphi_bar_dz4_1*t384 + sin_cos_half0*t395;
-        t768 = W20*t766 + W21*t767 + sin_cos_half0*t397;
-        const double t769 = phi_total_1 + 1.0;
-        t770 = 10.0/(t769*t769);
-        t771 = W20*t761 + W21*t762 + W22*t763;
-        const double t772 = sin_cos_half0*t396;
-        t773 = W10*t766 + W11*t767 + W12*t772;
-        t774 = W00*t766 + W01*t767 + W02*t772;
-        t775 = -t282*t764 + t283*t771 + t774;
-        t776 = t282*t765 - t284*t771 + t773;
-        t777 = -t283*t765 + t284*t764 + t768;
+        const double t765 = 2.5000000000000004*dphi_bar_dz2_1;
+        const double t766 = H20*t765 + dphi_bar_dz0_1*t275 + dphi_bar_dz1_1*t286 + dphi_bar_dz3_1*t376 + dphi_bar_dz4_1*t389 + sin_cos_half0*t400;
+        const double t767 = H21*t765 + dphi_bar_dz0_1*t276 + dphi_bar_dz1_1*t287 + dphi_bar_dz3_1*t379 + dphi_bar_dz4_1*t392 + sin_cos_half0*t401;
+        const double t768 = H22*t765 + dphi_bar_dz0_1*t277 + dphi_bar_dz1_1*t288 + dphi_bar_dz3_1*t382 + dphi_bar_dz4_1*t386 + sin_cos_half0*t402;
+        t769 = W10*t766 + W11*t767 + W12*t768;
+        t770 = W00*t766 + W01*t767 + W02*t768;
+        const double t771 = dphi_bar_dz3_1*t371 + dphi_bar_dz4_1*t385 - sin_cos_half0*t394;
+        const double t772 = dphi_bar_dz3_1*t368 + dphi_bar_dz4_1*t384 + sin_cos_half0*t395;
+        t773 = W20*t771 + W21*t772 + sin_cos_half0*t397;
+        const double t774 = phi_total_1 + 1.0;
+        t775 = 10.0/(t774*t774);
+        t776 = W20*t766 + W21*t767 + W22*t768;
+        const double t777 = sin_cos_half0*t396;
+        t778 = W10*t771 + W11*t772 + W12*t777;
+        t779 = W00*t771 + W01*t772 + W02*t777;
+        t780 = -t282*t769 + t283*t776 + t779;
+        t781 = t282*t770 - t284*t776 + t778;
+        t782 = -t283*t770 + t284*t769 + t773;
     }
-    if (want & 0xa0000u) {
-        t778 = inv_below_limit0*t485*t486 - t484;
-        t779 = W03 - link3_03;
-        t780 = W13 - link3_13;
-    }
-    if (want & 0x20000u) {
-        out[0] = -qd0 - t770*(W03*t764 - W13*t765 + t768 + t778);
-        out[1] = -t507 - t770*(link2_12*(-W03*t771 + W23*t765 + t773) + t0*(W13*t771 - W23*t764 + t774) + t487);
-        out[2] = t508 - t770*(link2_12*(t278*t765 - t771*t779 + t773) + t0*(-t278*t764 + t771*t780 + t774) + t488);
-        out[3] = t509 - t770*(link4_02*(-t279*t764 + t280*t771 + t774) + link4_12*(t279*t765 - t281*t771 + t773) + link4_22*(-t280*t765 + t281*t764 + t768) + t489);
-        out[4] = t510 - t770*(link5_02*t775 + link5_12*t776 + link5_22*t777 + t490);
-        out[5] = t511 - t770*(link6_02*t775 + link6_12*t776 + link6_22*t777);
-    }
-    if (want & 0x40000u) {
-        const double t781 = Rp12*t294;
-        const double t782 = H13*t52;
-        const double t783 = H10*t49*t52*t55 - t290*t782 - t291*t296;
-        const double t784 = Rp22*t294;
-        const double t785 = t293*t781 - t783*t784;
-        const double t786 = -t298;
-        const double t787 = t49*t52;
-        const double t788 = -H11*t55*t787 + t291*t299 + t297*t782;
-        const double t789 = t781*t786 - t784*t788;
-        const double t790 = t237*t30;
-        const double t791 = H12*t237;
-        const double t792 = t237*t31;
-        const double t793 = -H13*t791 - t790 - t792;
-        const double t794 = (H02*H02)*t55 + (H12*H12)*t55 + (H22*H22)*t55 + Rp22*t793;
-        const double t795 = H02*t52;
-        const double t796 = 2.0*H03*H12*t52*t55 - t291*t795;
-        const double t797 = H22*t52;
-        const double t798 = -t289*t795 - t292*t797;
-        const double t799 = 2.0*H12*t292*t52 - t291*t797;
-        const double t800 = t782*t790 + t782*t792 - t787*t791;
-        const double t801 = H12*t55;
-        const double t802 = H02*H13*t238*t289 + t238*t291*t31 - t238*t49*t801;
-        const double t803 = H02*t796 + H12*t798 + H22*t799 + Rp22*t800 + t300*t802;
-        const double t804 = t781*t794 - t784*t803;
-        const double t805 = H02*t55;
-        const double t806 = H22*t55;
-        const double t807 = H00*t805 + H10*t801 + H20*t806 + t293*t793;
-        const double t808 = H00*t796 + H10*t798 + H20*t799 + t293*t800 + t302*t802;
-        const double t809 = t781*t807 - t784*t808;
-        const double t810 = H01*t805 + H11*t801 + H21*t806 + t298*t793;
-        const double t811 = H01*t796 + H11*t798 + H21*t799 + t298*t800 + t303*t802;
-        const double t812 = t781*t810 - t784*t811;
-        const double t813 = t266*t789 + t267*t785;
-        const double t814 = Rp22*inv_cos_psi;
-        const double t815 = Rp12*inv_cos_psi;
-        const double t816 = Rp02*t304;
-        const double t817 = Rp00*cos_psi*t304 - t816*(t293*t814 + t783*t815);
-        const double t818 = cos_psi*t304*(-H01*t295 + H03*H21*t52) - t816*(t786*t814 + t788*t815);
-        const double t819 = H23*t238;
-        const double t820 = -H02*t819 + H03*H22*t238;
-        const double t821 = cos_psi*t300*t304*t820 - t816*(t794*t814 + t803*t815);
-        const double t822 = H20*t795;
-        const double t823 = H00*t797;
-        const double t824 = cos_psi*t304*(t302*t820 + t822 - t823) - t816*(t807*t814 + t808*t815);
-        const double t825 = H21*t795;
-        const double t826 = H01*t797;
-        const double t827 = cos_psi*t304*(t303*t820 + t825 - t826) - t816*(t810*t814 + t811*t815);
-        const double t828 = t266*t818 + t267*t817;
-        const double t829 = Rp00*t306;
-        const double t830 = Rp02*t829;
-        const double t831 = Rp01*t306*(-H02*t295 + H03*H22*t52);
-        const double t832 = t305*t306 - t829*(-H00*t295 + H03*H20*t52);
-        const double t833 = -H00*t819 + H03*H20*t238;
-        const double t834 = H01*H20*t52;
-        const double t835 = H00*H21*t52;
-        const double t836 = -H01*t819 + H03*H21*t238;
-        const double t837 = Rp01*t302*t306*t833 - t829*(t302*t836 + t834 - t835);
-        const double t838 = Rp01*t306*(t303*t833 - t834 + t835) - t303*t829*t836;
-        const double t839 = Rp01*t306*(t300*t833 - t822 + t823) - t829*(t300*t836 - t825 + t826);
-        const double t840 = -t266*t830 + t267*t831 + t832*(W02*t0 + W12*link2_12);
-        const double jm18 = W20*t789 + W21*t785 + t253*t809 + t254*t812 + t255*t804;
-        const double jm19 = t259*t809 + t260*t812 + t261*t804 + t813;
-        const double jm20 = t309*t809 + t310*t812 + t311*t804 + t813;
-        const double jm21 = t268*t785 + t269*t789 + t315*t809 + t316*t812 + t317*t804;
-        const double jm22 = t270*t785 + t271*t789 + t321*t809 + t322*t812 + t323*t804;
-        const double jm23 = t272*t785 + t273*t789 + t327*t809 + t328*t812 + t329*t804;
-        const double jm24 = W20*t818 + W21*t817 + t253*t824 + t254*t827 + t255*t821;
-        const double jm25 = t259*t824 + t260*t827 + t261*t821 + t828;
-        const double jm26 = t309*t824 + t310*t827 + t311*t821 + t828;
-        const double jm27 = t268*t817 + t269*t818 + t315*t824 + t316*t827 + t317*t821;
-        const double jm28 = t270*t817 + t271*t818 + t321*t824 + t322*t827 + t323*t821;
-        const double jm29 = t272*t817 + t273*t818 + t327*t824 + t328*t827 + t329*t821;
-        const double jm30 = -W20*t830 + W21*t831 + W22*t832 + t253*t837 + t254*t838 + t255*t839;
-        const double jm31 = t259*t837 + t260*t838 + t261*t839 + t840;
-        const double jm32 = t309*t837 + t310*t838 + t311*t839 + t840;
-        const double jm33 = t268*t831 - t269*t830 + t315*t837 + t316*t838 + t317*t839 + t832*(W02*link4_02 + W12*link4_12 + W22*link4_22);
-        const double jm34 = t270*t831 - t271*t830 + t321*t837 + t322*t838 + t323*t839 + t832*(W02*link5_02 + W12*link5_12 + W22*link5_22);
-        const double jm35 = t272*t831 - t273*t830 + t327*t837 + t328*t838 + t329*t839 + t832*(W02*link6_02 + W12*link6_12 + W22*link6_22);
-        const double t841 = 1.0023308152488233*jm0;
-        const double t842 = 1.0001252606385918*jm12;
-        const double t843 = 0.5005035406589728*jm18;
-        const double t844 = 0.5004481093230606*jm24;
-        const double t845 = 0.5*jm30;
-        const double t846 = 1.006433859573128*jm6;
-        const double t847 = jm1*t841 + jm13*t842 + jm19*t843 + jm25*t844 + jm31*t845 + jm7*t846;
-        const double t848 = jm14*t842 + jm2*t841 + jm20*t843 + jm26*t844 + jm32*t845 + jm8*t846;
-        const double t849 = jm15*t842 + jm21*t843 + jm27*t844 + jm3*t841 + jm33*t845 + jm9*t846;
-        const double t850 = jm10*t846 + jm16*t842 + jm22*t843 + jm28*t844 + jm34*t845 + jm4*t841;
-        const double t851 = jm11*t846 + jm17*t842 + jm23*t843 + jm29*t844 + jm35*t845 + jm5*t841;
-        const double t852 = 1.0023308152488233*jm1;
-        const double t853 = 1.0001252606385918*jm13;
-        const double t854 = 0.5005035406589728*jm19;
-        const double t855 = 0.5004481093230606*jm25;
-        const double t856 = 0.5*jm31;
-        const double t857 = 1.006433859573128*jm7;
-        const double t858 = jm14*t853 + jm2*t852 + jm20*t854 + jm26*t855 + jm32*t856 + jm8*t857;
-        const double t859 = jm15*t853 + jm21*t854 + jm27*t855 + jm3*t852 + jm33*t856 + jm9*t857;
-        const double t860 = jm10*t857 + jm16*t853 + jm22*t854 + jm28*t855 + jm34*t856 + jm4*t852;
-        const double t861 = jm11*t857 + jm17*t853 + jm23*t854 + jm29*t855 + jm35*t856 + jm5*t852;
-        const double t862 = 1.0001252606385918*jm14;
-        const double t863 = 1.0023308152488233*jm2;
-        const double t864 = 0.5005035406589728*jm20;
-        const double t865 = 0.5004481093230606*jm26;
-        const double t866 = 0.5*jm32;
-        const double t867 = 1.006433859573128*jm8;
-        const double t868 = jm15*t862 + jm21*t864 + jm27*t865 + jm3*t863 + jm33*t866 + jm9*t867;
-        const double t869 = jm10*t867 + jm16*t862 + jm22*t864 + jm28*t865 + jm34*t866 + jm4*t863;
-        const double t870 = jm11*t867 + jm17*t862 + jm23*t864 + jm29*t865 + jm35*t866 + jm5*t863;
-        const double t871 = 1.006433859573128*jm9;
-        const double t872 = 1.0001252606385918*jm15;
-        const double t873 = 0.5005035406589728*jm21;
-        const double t874 = 0.5004481093230606*jm27;
-        const double t875 = 1.0023308152488233*jm3;
-        const double t876 = 0.5*jm33;
-        const double t877 = jm10*t871 + jm16*t872 + jm22*t873 + jm28*t874 + jm34*t876 + jm4*t875;
-        const double t878 = jm11*t871 + jm17*t872 + jm23*t873 + jm29*t874 + jm35*t876 + jm5*t875;
-        const double t879 = 1.006433859573128*jm10*jm11 + 1.0001252606385918*jm16*jm17 + 0.5005035406589728*jm22*jm23 + 0.5004481093230606*jm28*jm29 + 0.5*jm34*jm35 + 1.0023308152488233*jm4*jm5;
-        out[0] = 1.0023308152488233*(jm0*jm0) + 1.0001252606385918*(jm12*jm12) + 0.5005035406589728*(jm18*jm18) + 0.5004481093230606*(jm24*jm24) + 0.5*(jm30*jm30) + 1.006433859573128*(jm6*jm6);
-        out[1] = t847;
-        out[2] = t848;
-        out[3] = t849;
-        out[4] = t850;
-        out[5] = t851;
-        out[6] = t847;
-        out[7] = 1.0023308152488233*(jm1*jm1) + 1.0001252606385918*(jm13*jm13) + 0.5005035406589728*(jm19*jm19) + 0.5004481093230606*(jm25*jm25) + 0.5*(jm31*jm31) + 1.006433859573128*(jm7*jm7);
-        out[8] = t858;
-        out[9] = t859;
-        out[10] = t860;
-        out[11] = t861;
-        out[12] = t848;
-        out[13] = t858;
-        out[14] = 1.0001252606385918*(jm14*jm14) + 1.0023308152488233*(jm2*jm2) + 0.5005035406589728*(jm20*jm20) + 0.5004481093230606*(jm26*jm26) + 0.5*(jm32*jm32) + 1.006433859573128*(jm8*jm8);
-        out[15] = t868;
-        out[16] = t869;
-        out[17] = t870;
-        out[18] = t849;
-        out[19] = t859;
-        out[20] = t868;
-        out[21] = 1.0001252606385918*(jm15*jm15) + 0.5005035406589728*(jm21*jm21) + 0.5004481093230606*(jm27*jm27) + 1.0023308152488233*(jm3*jm3) + 0.5*(jm33*jm33) + 1.006433859573128*(jm9*jm9);
-        out[22] = t877;
-        out[23] = t878;
-        out[24] = t850;
-        out[25] = t860;
-        out[26] = t869;
-        out[27] = t877;
-        out[28] = 1.006433859573128*(jm10*jm10) + 1.0001252606385918*(jm16*jm16) + 0.5005035406589728*(jm22*jm22) + 0.5004481093230606*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0023308152488233*(jm4*jm4);
-        out[29] = t879;
-        out[30] = t851;
-        out[31] = t861;
-        out[32] = t870;
-        out[33] = t878;
-        out[34] = t879;
-        out[35] = 1.006433859573128*(jm11*jm11) + 1.0001252606385918*(jm17*jm17) + 0.5005035406589728*(jm23*jm23) + 0.5004481093230606*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0023308152488233*(jm5*jm5);
+    if (want & 0x280000u) {
+        t783 = inv_below_limit0*t485*t486 - t484;
+        t784 = W03 - link3_03;
+        t785 = W13 - link3_13;
     }
     if (want & 0x80000u) {
+        out[0] = -qd0 - t775*(W03*t769 - W13*t770 + t773 + t783);
+        out[1] = -t507 - t775*(link2_12*(-W03*t776 + W23*t770 + t778) + t0*(W13*t776 - W23*t769 + t779) + t487);
+        out[2] = t512 - t775*(link2_12*(t278*t770 - t776*t784 + t778) + t0*(-t278*t769 + t776*t785 + t779) + t488);
+        out[3] = t513 - t775*(link4_02*(-t279*t769 + t280*t776 + t779) + link4_12*(t279*t770 - t281*t776 + t778) + link4_22*(-t280*t770 + t281*t769 + t773) + t489);
+        out[4] = t514 - t775*(link5_02*t780 + link5_12*t781 + link5_22*t782 + t490);
+        out[5] = t515 - t775*(link6_02*t780 + link6_12*t781 + link6_22*t782);
+    }
+    if (want & 0x100000u) {
+        const double t786 = Rp12*t294;
+        const double t787 = H13*t52;
+        const double t788 = H10*t49*t52*t55 - t290*t787 - t291*t296;
+        const double t789 = Rp22*t294;
+        const double t790 = t293*t786 - t788*t789;
+        const double t791 = -t298;
+        const double t792 = t49*t52;
+        const double t793 = -H11*t55*t792 + t291*t299 + t297*t787;
+        const double t794 = t786*t791 - t789*t793;
+        const double t795 = t237*t30;
+        const double t796 = H12*t237;
+        const double t797 = t237*t31;
+        const double t798 = -H13*t796 - t795 - t797;
+        const double t799 = (H02*H02)*t55 + (H12*H12)*t55 + (H22*H22)*t55 + Rp22*t798;
+        const double t800 = H02*t52;
+        const double t801 = 2.0*H03*H12*t52*t55 - t291*t800;
+        const double t802 = H22*t52;
+        const double t803 = -t289*t800 - t292*t802;
+        const double t804 = 2.0*H12*t292*t52 - t291*t802;
+        const double t805 = t787*t795 + t787*t797 - t792*t796;
+        const double t806 = H12*t55;
+        const double t807 = H02*H13*t238*t289 + t238*t291*t31 - t238*t49*t806;
+        const double t808 = H02*t801 + H12*t803 + H22*t804 + Rp22*t805 + t300*t807;
+        const double t809 = t786*t799 - t789*t808;
+        const double t810 = H02*t55;
+        const double t811 = H22*t55;
+        const double t812 = H00*t810 + H10*t806 + H20*t811 + t293*t798;
+        const double t813 = H00*t801 + H10*t803 + H20*t804 + t293*t805 + t302*t807;
+        const double t814 = t786*t812 - t789*t813;
+        const double t815 = H01*t810 + H11*t806 + H21*t811 + t298*t798;
+        const double t816 = H01*t801 + H11*t803 + H21*t804 + t298*t805 + t303*t807;
+        const double t817 = t786*t815 - t789*t816;
+        const double t818 = t266*t794 + t267*t790;
+        const double t819 = Rp22*inv_cos_psi;
+        const double t820 = Rp12*inv_cos_psi;
+        const double t821 = Rp02*t304;
+        const double t822 = Rp00*cos_psi*t304 - t821*(t293*t819 + t788*t820);
+        const double t823 = cos_psi*t304*(-H01*t295 + H03*H21*t52) - t821*(t791*t819 + t793*t820);
+        const double t824 = H23*t238;
+        const double t825 = -H02*t824 + H03*H22*t238;
+        const double t826 = cos_psi*t300*t304*t825 - t821*(t799*t819 + t808*t820);
+        const double t827 = H20*t800;
+        const double t828 = H00*t802;
+        const double t829 = cos_psi*t304*(t302*t825 + t827 - t828) - t821*(t812*t819 + t813*t820);
+        const double t830 = H21*t800;
+        const double t831 = H01*t802;
+        const double t832 = cos_psi*t304*(t303*t825 + t830 - t831) - t821*(t815*t819 + t816*t820);
+        const double t833 = t266*t823 + t267*t822;
+        const double t834 = Rp00*t306;
+        const double t835 = Rp02*t834;
+        const double t836 = Rp01*t306*(-H02*t295 + H03*H22*t52);
+        const double t837 = t305*t306 - t834*(-H00*t295 + H03*H20*t52);
+        const double t838 = -H00*t824 + H03*H20*t238;
+        const double t839 = H01*H20*t52;
+        const double t840 = H00*H21*t52;
+        const double t841 = -H01*t824 + H03*H21*t238;
+        const double t842 = Rp01*t302*t306*t838 - t834*(t302*t841 + t839 - t840);
+        const double t843 = Rp01*t306*(t303*t838 - t839 + t840) - t303*t834*t841;
+        const double t844 = Rp01*t306*(t300*t838 - t827 + t828) - t834*(t300*t841 - t830 + t831);
+        const double t845 = -t266*t835 + t267*t836 + t837*(W02*t0 + W12*link2_12);
+        const double jm18 = W20*t794 + W21*t790 + t253*t814 + t254*t817 + t255*t809;
+        const double jm19 = t259*t814 + t260*t817 + t261*t809 + t818;
+        const double jm20 = t309*t814 + t310*t817 + t311*t809 + t818;
+        const double jm21 = t268*t790 + t269*t794 + t315*t814 + t316*t817 + t317*t809;
+        const double jm22 = t270*t790 + t271*t794 + t321*t814 + t322*t817 + t323*t809;
+        const double jm23 = t272*t790 + t273*t794 + t327*t814 + t328*t817 + t329*t809;
+        const double jm24 = W20*t823 + W21*t822 + t253*t829 + t254*t832 + t255*t826;
+        const double jm25 = t259*t829 + t260*t832 + t261*t826 + t833;
+        const double jm26 = t309*t829 + t310*t832 + t311*t826 + t833;
+        const double jm27 = t268*t822 + t269*t823 + t315*t829 + t316*t832 + t317*t826;
+        const double jm28 = t270*t822 + t271*t823 + t321*t829 + t322*t832 + t323*t826;
+        const double jm29 = t272*t822 + t273*t823 + t327*t829 + t328*t832 + t329*t826;
+        const double jm30 = -W20*t835 + W21*t836 + W22*t837 + t253*t842 + t254*t843 + t255*t844;
+        const double jm31 = t259*t842 + t260*t843 + t261*t844 + t845;
+        const double jm32 = t309*t842 + t310*t843 + t311*t844 + t845;
+        const double jm33 = t268*t836 - t269*t835 + t315*t842 + t316*t843 + t317*t844 + t837*(W02*link4_02 + W12*link4_12 + W22*link4_22);
+        const double jm34 = t270*t836 - t271*t835 + t321*t842 + t322*t843 + t323*t844 + t837*(W02*link5_02 + W12*link5_12 + W22*link5_22);
+        const double jm35 = t272*t836 - t273*t835 + t327*t842 + t328*t843 + t329*t844 + t837*(W02*link6_02 + W12*link6_12 + W22*link6_22);
+        const double t846 = 1.0023308152488233*jm0;
+        const double t847 = 1.0001252606385918*jm12;
+        const double t848 = 0.5005035406589728*jm18;
+        const double t849 = 0.5004481093230606*jm24;
+        const double t850 = 0.5*jm30;
+        const double t851 = 1.006433859573128*jm6;
+        const double t852 = jm1*t846 + jm13*t847 + jm19*t848 + jm25*t849 + jm31*t850 + jm7*t851;
+        const double t853 = jm14*t847 + jm2*t846 + jm20*t848 + jm26*t849 + jm32*t850 + jm8*t851;
+        const double t854 = jm15*t847 + jm21*t848 + jm27*t849 + jm3*t846 + jm33*t850 + jm9*t851;
+        const double t855 = jm10*t851 + jm16*t847 + jm22*t848 + jm28*t849 + jm34*t850 + jm4*t846;
+        const double t856 = jm11*t851 + jm17*t847 + jm23*t848 + jm29*t849 + jm35*t850 + jm5*t846;
+        const double t857 = 1.0023308152488233*jm1;
+        const double t858 = 1.0001252606385918*jm13;
+        const double t859 = 0.5005035406589728*jm19;
+        const double t860 = 0.5004481093230606*jm25;
+        const double t861 = 0.5*jm31;
+        const double t862 = 1.006433859573128*jm7;
+        const double t863 = jm14*t858 + jm2*t857 + jm20*t859 + jm26*t860 + jm32*t861 + jm8*t862;
+        const double t864 = jm15*t858 + jm21*t859 + jm27*t860 + jm3*t857 + jm33*t861 + jm9*t862;
+        const double t865 = jm10*t862 + jm16*t858 + jm22*t859 + jm28*t860 + jm34*t861 + jm4*t857;
+        const double t866 = jm11*t862 + jm17*t858 + jm23*t859 + jm29*t860 + jm35*t861 + jm5*t857;
+        const double t867 = 1.0001252606385918*jm14;
+        const double t868 = 1.0023308152488233*jm2;
+        const double t869 = 0.5005035406589728*jm20;
+        const double t870 = 0.5004481093230606*jm26;
+        const double t871 = 0.5*jm32;
+        const double t872 = 1.006433859573128*jm8;
+        const double t873 = jm15*t867 + jm21*t869 + jm27*t870 + jm3*t868 + jm33*t871 + jm9*t872;
+        const double t874 = jm10*t872 + jm16*t867 + jm22*t869 + jm28*t870 + jm34*t871 + jm4*t868;
+        const double t875 = jm11*t872 + jm17*t867 + jm23*t869 + jm29*t870 + jm35*t871 + jm5*t868;
+        const double t876 = 1.006433859573128*jm9;
+        const double t877 = 1.0001252606385918*jm15;
+        const double t878 = 0.5005035406589728*jm21;
+        const double t879 = 0.5004481093230606*jm27;
+        const double t880 = 1.0023308152488233*jm3;
+        const double t881 = 0.5*jm33;
+        const double t882 = jm10*t876 + jm16*t877 + jm22*t878 + jm28*t879 + jm34*t881 + jm4*t880;
+        const double t883 = jm11*t876 + jm17*t877 + jm23*t878 + jm29*t879 + jm35*t881 + jm5*t880;
+        const double t884 = 1.006433859573128*jm10*jm11 + 1.0001252606385918*jm16*jm17 + 0.5005035406589728*jm22*jm23 + 0.5004481093230606*jm28*jm29 + 0.5*jm34*jm35 + 1.0023308152488233*jm4*jm5;
+        out[0] = 1.0023308152488233*(jm0*jm0) + 1.0001252606385918*(jm12*jm12) + 0.5005035406589728*(jm18*jm18) + 0.5004481093230606*(jm24*jm24) + 0.5*(jm30*jm30) + 1.006433859573128*(jm6*jm6);
+        out[1] = t852;
+        out[2] = t853;
+        out[3] = t854;
+        out[4] = t855;
+        out[5] = t856;
+        out[6] = t852;
+        out[7] = 1.0023308152488233*(jm1*jm1) + 1.0001252606385918*(jm13*jm13) + 0.5005035406589728*(jm19*jm19) + 0.5004481093230606*(jm25*jm25) + 0.5*(jm31*jm31) + 1.006433859573128*(jm7*jm7);
+        out[8] = t863;
+        out[9] = t864;
+        out[10] = t865;
+        out[11] = t866;
+        out[12] = t853;
+        out[13] = t863;
+        out[14] = 1.0001252606385918*(jm14*jm14) + 1.0023308152488233*(jm2*jm2) + 0.5005035406589728*(jm20*jm20) + 0.5004481093230606*(jm26*jm26) + 0.5*(jm32*jm32) + 1.006433859573128*(jm8*jm8);
+        out[15] = t873;
+        out[16] = t874;
+        out[17] = t875;
+        out[18] = t854;
+        out[19] = t864;
+        out[20] = t873;
+        out[21] = 1.0001252606385918*(jm15*jm15) + 0.5005035406589728*(jm21*jm21) + 0.5004481093230606*(jm27*jm27) + 1.0023308152488233*(jm3*jm3) + 0.5*(jm33*jm33) + 1.006433859573128*(jm9*jm9);
+        out[22] = t882;
+        out[23] = t883;
+        out[24] = t855;
+        out[25] = t865;
+        out[26] = t874;
+        out[27] = t882;
+        out[28] = 1.006433859573128*(jm10*jm10) + 1.0001252606385918*(jm16*jm16) + 0.5005035406589728*(jm22*jm22) + 0.5004481093230606*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0023308152488233*(jm4*jm4);
+        out[29] = t884;
+        out[30] = t856;
+        out[31] = t866;
+        out[32] = t875;
+        out[33] = t883;
+        out[34] = t884;
+        out[35] = 1.006433859573128*(jm11*jm11) + 1.0001252606385918*(jm17*jm17) + 0.5005035406589728*(jm23*jm23) + 0.5004481093230606*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0023308152488233*(jm5*jm5);
+    }
+    if (want & 0x200000u) {
         const double half_angle0 = (0.5)*zg5 - 0.78528979672147;
         const double sin_half0 = sin(half_angle0);
         const double cos_half0 = cos(half_angle0);
@@ -2803,30 +2831,30 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         const double dphi_bar_dz2_2 = (inv_gap2_2*inv_gap2_2)*(1.0 - 0.011191289037880515*zg2)*(zg2 - 0.011191289037880515);
         const double dphi_bar_dz3_2 = (inv_gap3_2*inv_gap3_2)*(1.0 - 0.03171857697835622*zg3)*(0.5*zg3 - 0.01585928848917811);
         const double dphi_bar_dz4_2 = (inv_gap4_2*inv_gap4_2)*(1.0 - 0.02992350509991709*zg4)*(0.5*zg4 - 0.014961752549958546);
-        const double t880 = 2.5000000000000004*dphi_bar_dz2_2;
-        const double t881 = H20*t880 + dphi_bar_dz0_2*t275 + dphi_bar_dz1_2*t286 + dphi_bar_dz3_2*t376 + dphi_bar_dz4_2*t389 + sin_cos_half0_1*t400;
-        const double t882 = H21*t880 + dphi_bar_dz0_2*t276 + dphi_bar_dz1_2*t287 + dphi_bar_dz3_2*t379 + dphi_bar_dz4_2*t392 + sin_cos_half0_1*t401;
-        const double t883 = H22*t880 + dphi_bar_dz0_2*t277 + dphi_bar_dz1_2*t288 + dphi_bar_dz3_2*t382 + dphi_bar_dz4_2*t386 + sin_cos_half0_1*t402;
-        const double t884 = W10*t881 + W11*t882 + W12*t883;
-        const double t885 = W00*t881 + W01*t882 + W02*t883;
-        const double t886 = dphi_bar_dz3_2*t371 + dphi_bar_dz4_2*t385 - sin_cos_half0_1*t394;
-        const double t887 = dphi_bar_dz3_2*t368 + dphi_bar_dz4_2*t384 + sin_cos_half0_1*t395;
-        const double t888 = W20*t886 + W21*t887 + sin_cos_half0_1*t397;
-        const double t889 = W20*t881 + W21*t882 + W22*t883;
-        const double t890 = sin_cos_half0_1*t396;
-        const double t891 = W10*t886 + W11*t887 + W12*t890;
-        const double t892 = W00*t886 + W01*t887 + W02*t890;
-        const double t893 = -t282*t884 + t283*t889 + t892;
-        const double t894 = t282*t885 - t284*t889 + t891;
-        const double t895 = -t283*t885 + t284*t884 + t888;
-        out[0] = W03*t884 - W13*t885 + t778 + t888;
-        out[1] = link2_12*(-W03*t889 + W23*t885 + t891) + t0*(W13*t889 - W23*t884 + t892) + t487;
-        out[2] = link2_12*(t278*t885 - t779*t889 + t891) + t0*(-t278*t884 + t780*t889 + t892) + t488;
-        out[3] = link4_02*(-t279*t884 + t280*t889 + t892) + link4_12*(t279*t885 - t281*t889 + t891) + link4_22*(-t280*t885 + t281*t884 + t888) + t489;
-        out[4] = link5_02*t893 + link5_12*t894 + link5_22*t895 + t490;
-        out[5] = link6_02*t893 + link6_12*t894 + link6_22*t895;
+        const double t885 = 2.5000000000000004*dphi_bar_dz2_2;
+        const double t886 = H20*t885 + dphi_bar_dz0_2*t275 + dphi_bar_dz1_2*t286 + dphi_bar_dz3_2*t376 + dphi_bar_dz4_2*t389 + sin_cos_half0_1*t400;
+        const double t887 = H21*t885 + dphi_bar_dz0_2*t276 + dphi_bar_dz1_2*t287 + dphi_bar_dz3_2*t379 + dphi_bar_dz4_2*t392 + sin_cos_half0_1*t401;
+        const double t888 = H22*t885 + dphi_bar_dz0_2*t277 + dphi_bar_dz1_2*t288 + dphi_bar_dz3_2*t382 + dphi_bar_dz4_2*t386 + sin_cos_half0_1*t402;
+        const double t889 = W10*t886 + W11*t887 + W12*t888;
+        const double t890 = W00*t886 + W01*t887 + W02*t888;
+        const double t891 = dphi_bar_dz3_2*t371 + dphi_bar_dz4_2*t385 - sin_cos_half0_1*t394;
+        const double t892 = dphi_bar_dz3_2*t368 + dphi_bar_dz4_2*t384 + sin_cos_half0_1*t395;
+        const double t893 = W20*t891 + W21*t892 + sin_cos_half0_1*t397;
+        const double t894 = W20*t886 + W21*t887 + W22*t888;
+        const double t895 = sin_cos_half0_1*t396;
+        const double t896 = W10*t891 + W11*t892 + W12*t895;
+        const double t897 = W00*t891 + W01*t892 + W02*t895;
+        const double t898 = -t282*t889 + t283*t894 + t897;
+        const double t899 = t282*t890 - t284*t894 + t896;
+        const double t900 = -t283*t890 + t284*t889 + t893;
+        out[0] = W03*t889 - W13*t890 + t783 + t893;
+        out[1] = link2_12*(-W03*t894 + W23*t890 + t896) + t0*(W13*t894 - W23*t889 + t897) + t487;
+        out[2] = link2_12*(t278*t890 - t784*t894 + t896) + t0*(-t278*t889 + t785*t894 + t897) + t488;
+        out[3] = link4_02*(-t279*t889 + t280*t894 + t897) + link4_12*(t279*t890 - t281*t894 + t896) + link4_22*(-t280*t890 + t281*t889 + t893) + t489;
+        out[4] = link5_02*t898 + link5_12*t899 + link5_22*t900 + t490;
+        out[5] = link6_02*t898 + link6_12*t899 + link6_22*t900;
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         const double zm5 = atan2(circle_s0, Rp00);
         const double zc0 = fmin(0.95, fmax(-0.95, zm0));
         const double zc1 = fmin(0.95, fmax(-0.95, zm1));
@@ -2840,10 +2868,10 @@ static inline int puma560_urdf_kernels(const double *q, const double *z, const d
         out[4] = zc4;
         out[5] = zm5;
     }
-    if (want & 0x200000u) {
+    if (want & 0x800000u) {
         out[0] = t443;
     }
-    if (want & 0x800000u) {
+    if (want & 0x2000000u) {
         out[0] = W00;
         out[1] = W01;
         out[2] = W02;
@@ -2956,70 +2984,82 @@ int puma560_urdf_coriolis(const double *q, const double *qdot, double *c)
     return puma560_urdf_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int puma560_urdf_damping_command(const double *qdot, double *u)
+{
+    return puma560_urdf_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
+}
+
+/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int puma560_urdf_hold_command(const double *q, const double *qdot, double *u)
+{
+    return puma560_urdf_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);
+}
+
 /* f(H): the model coordinates of a pose in D, (33). */
 int puma560_urdf_pose_to_model(const double *H, double *z)
 {
-    return puma560_urdf_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
+    return puma560_urdf_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x10000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int puma560_urdf_model_to_pose(const double *z, double *H)
 {
-    return puma560_urdf_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
+    return puma560_urdf_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x20000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int puma560_urdf_pose_to_image(const double *H, double *y)
 {
-    return puma560_urdf_kernels(NULL, NULL, NULL, H, NULL, y, 16, 0x10000u);
+    return puma560_urdf_kernels(NULL, NULL, NULL, H, NULL, y, 16, 0x40000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int puma560_urdf_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return puma560_urdf_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
+    return puma560_urdf_kernels(q, NULL, qdot, H, NULL, u, 6, 0x80000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int puma560_urdf_measured_metric(const double *H, const double *q, double *metric)
 {
-    return puma560_urdf_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
+    return puma560_urdf_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x100000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int puma560_urdf_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return puma560_urdf_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
+    return puma560_urdf_kernels(q, z, NULL, H, NULL, gradient, 6, 0x200000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int puma560_urdf_clamped_model(const double *H, const double *q, double *zc)
 {
-    return puma560_urdf_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
+    return puma560_urdf_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x400000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int puma560_urdf_pose_nf(const double *H, const double *q, double *phi)
 {
-    return puma560_urdf_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
+    return puma560_urdf_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x800000u);
 }
 
 /* True iff f(H) keeps the step margin and trust radius from zm (measured). */
 static int puma560_urdf_pose_inside_margin(const double *H, const double *zm)
 {
-    return puma560_urdf_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x400000u) == PUMA560_URDF_OK;
+    return puma560_urdf_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x1000000u) == PUMA560_URDF_OK;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
 static int puma560_urdf_world_pose(const double *q, double *W)
 {
-    return puma560_urdf_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x800000u);
+    return puma560_urdf_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x2000000u);
 }
 
 /* True iff every limited joint is strictly within its limits. */
 static int puma560_urdf_within_limits(const double *q)
 {
-    return puma560_urdf_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x1000000u) == PUMA560_URDF_OK;
+    return puma560_urdf_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x4000000u) == PUMA560_URDF_OK;
 }
 
 
@@ -3089,6 +3129,40 @@ int puma560_urdf_speed_limit(const double *q, const double *qdot, double *s)
     }
     s[0] = parts[1] > 0.0 ? sqrt((10.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return PUMA560_URDF_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   PUMA560_URDF_OK, (q, qdot) in E: the NF law (13).  PUMA560_URDF_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  PUMA560_URDF_SAFE_HOLD:
+   damping and gravity compensation.  PUMA560_URDF_SAFE_DAMPING: damping alone.  PUMA560_URDF_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int puma560_urdf_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[6], qdot_[6];
+    int i;
+    if (!puma560_urdf_finite(q, 6) || !puma560_urdf_finite(qdot, 6)) {
+        puma560_urdf_fill_nan(u, 6);
+        return PUMA560_URDF_ERR_NONFINITE;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (puma560_urdf_in_safe_set(q_, qdot_) && puma560_urdf_control(q_, qdot_, u) == PUMA560_URDF_OK
+        && puma560_urdf_finite(u, 6)) {
+        return PUMA560_URDF_OK;
+    }
+    if (puma560_urdf_in_domain(q_) && puma560_urdf_control(q_, qdot_, u) == PUMA560_URDF_OK && puma560_urdf_finite(u, 6)) {
+        return PUMA560_URDF_SAFE_OUTSIDE_E;
+    }
+    if (puma560_urdf_hold_command(q_, qdot_, u) == PUMA560_URDF_OK && puma560_urdf_finite(u, 6)) {
+        return PUMA560_URDF_SAFE_HOLD;
+    }
+    if (puma560_urdf_damping_command(qdot_, u) == PUMA560_URDF_OK && puma560_urdf_finite(u, 6)) {
+        return PUMA560_URDF_SAFE_DAMPING;
+    }
+    puma560_urdf_fill_nan(u, 6);
+    return PUMA560_URDF_ERR_NUMERIC;
 }
 
 /* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 8 points, by the

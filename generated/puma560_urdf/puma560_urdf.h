@@ -24,6 +24,10 @@
 /* Not an error: position_step's measured pose lay just outside D (image noise) and q_next, finite,
    moves it back inside (or holds q). */
 #define PUMA560_URDF_RECOVERED 7
+#define PUMA560_URDF_SAFE_OUTSIDE_E 9 /* not an error (safe_control): q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee */
+#define PUMA560_URDF_SAFE_RECOVERY 10 /* not an error (safe_control): q outside D: the NF gradient continued inward from the collar, damping and gravity compensation */
+#define PUMA560_URDF_SAFE_HOLD 11 /* not an error (safe_control): q outside D where the camera map is undefined: damping and gravity compensation */
+#define PUMA560_URDF_SAFE_DAMPING 12 /* not an error (safe_control): the plant's gravity undefined at q: damping alone */
 
 /* Camera map y = c(q): the image of the coplanar points, (28). */
 int puma560_urdf_camera_map(const double *q, double *y);
@@ -65,6 +69,8 @@ int puma560_urdf_in_safe_set(const double *q, const double *qdot);
 int puma560_urdf_energy(const double *q, const double *qdot, double *eta);
 /* Largest s such that (q, s qdot) lies in the safe set E of (15): sqrt(Kp (1 - phi) / (1/2 qdot^T M qdot)), +infinity for qdot = 0. */
 int puma560_urdf_speed_limit(const double *q, const double *qdot, double *s);
+/* A finite command for every finite (q, qdot), with a status: the NF law (13) in E (OK), the NF law outside E (SAFE_OUTSIDE_E), outside D damping and gravity compensation (SAFE_HOLD), damping alone (SAFE_DAMPING). */
+int puma560_urdf_safe_control(const double *q, const double *qdot, double *u);
 /* c^-1: the pose H (4x4) from the image (Section 4.3.2). */
 int puma560_urdf_pose_from_image(const double *y, double *H);
 /* g(y) = f(c^-1(y)) (Section 4.3.4). */

@@ -673,32 +673,32 @@ static inline int spatial_kernels(const double *q, const double *z, const double
     double dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0, dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0;
     double dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t237 = 0.0, t238 = 0.0, t239 = 0.0, t240 = 0.0, t241 = 0.0, t242 = 0.0;
     double t243 = 0.0, t244 = 0.0, t245 = 0.0, t246 = 0.0, t247 = 0.0, t248 = 0.0, t249 = 0.0, t250 = 0.0;
-    double t251 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, inv_gap2_2 = 0.0, inv_gap3_2 = 0.0;
-    double inv_gap4_2 = 0.0, phi_bar_2 = 0.0;
+    double t251 = 0.0, t336 = 0.0, t337 = 0.0, t338 = 0.0, t339 = 0.0, t340 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0;
+    double sin_half0_2 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, inv_gap2_2 = 0.0, inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, phi_bar_2 = 0.0;
     int error = SPATIAL_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x7e3fcfu) && !spatial_finite(q, 6)) {
+    if ((want & 0x1f8bfcfu) && !spatial_finite(q, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !spatial_finite(z, 6)) {
+    if ((want & 0x220030u) && !spatial_finite(z, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !spatial_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !spatial_finite(qdot, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x3f4000u) && !spatial_finite(H, 16)) {
+    if ((want & 0xfd0000u) && !spatial_finite(H, 16)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !spatial_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !spatial_finite(zm, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x7e3803u) && !spatial_finite(q, 6)) {
+    if ((want & 0x1f8b803u) && !spatial_finite(q, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
@@ -706,44 +706,44 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !spatial_finite(z + 5, 1)) {
+    if ((want & 0x220030u) && !spatial_finite(z + 5, 1)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !spatial_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !spatial_finite(qdot, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x224000u) && (!spatial_finite(H, 11) || !spatial_finite(H + 12, 4))) {
+    if ((want & 0x890000u) && (!spatial_finite(H, 11) || !spatial_finite(H + 12, 4))) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x1d0000u) && !spatial_finite(H, 16)) {
+    if ((want & 0x740000u) && !spatial_finite(H, 16)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !spatial_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !spatial_finite(zm, 6)) {
         spatial_fill_nan(out, n);
         return SPATIAL_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x5e3fcfu) {
+    if (want & 0x1783fcfu) {
         q0 = q[0];
     }
-    if (want & 0x4e2fcfu) {
+    if (want & 0x1382fcfu) {
         q1 = q[1];
     }
-    if (want & 0x5e3fcfu) {
+    if (want & 0x1783fcfu) {
         q2 = q[2];
     }
-    if (want & 0x402fcfu) {
+    if (want & 0x1002fcfu) {
         q3 = q[3];
         q4 = q[4];
     }
     if (want & 0x2ec7u) {
         q5 = q[5];
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         z0 = z[0];
         z1 = z[1];
         z2 = z[2];
@@ -751,7 +751,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         z4_2 = z[4];
         z5_2 = z[5];
     }
-    if (want & 0x22400u) {
+    if (want & 0x8e400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -759,35 +759,35 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x334000u) {
+    if (want & 0xcd0000u) {
         H00 = H[0];
         H01 = H[1];
     }
-    if (want & 0x374000u) {
+    if (want & 0xdd0000u) {
         H02 = H[2];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H03_1 = H[3];
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         H10 = H[4];
         H11 = H[5];
     }
-    if (want & 0x374000u) {
+    if (want & 0xdd0000u) {
         H12 = H[6];
         H13_1 = H[7];
     }
-    if (want & 0x334000u) {
+    if (want & 0xcd0000u) {
         H20 = H[8];
         H21 = H[9];
     }
-    if (want & 0x374000u) {
+    if (want & 0xdd0000u) {
         H22 = H[10];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H23_1 = H[11];
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -795,14 +795,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         zm0_1 = zm[0];
         zm1_1 = zm[1];
         zm2_1 = zm[2];
         zm3_1 = zm[3];
         zm4_1 = zm[4];
     }
-    if (want & 0x5e3fcfu) {
+    if (want & 0x1783fcfu) {
         t0 = (q0*q0) + (q2*q2);
     }
     if (want & 0x3803u) {
@@ -838,7 +838,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         H20 = q2*t11*t12 - t1*t21 - t16*t22;
         H21 = t17*t23 - t19*t22 + t21*t7;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         t24 = 0.06*H20;
         t25 = 0.05*H20;
     }
@@ -876,7 +876,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         H10 = t11*t20 + t15*t32;
         H11 = t17*t20 + t18*t32;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         t33 = 0.06*H00;
         t34 = 0.06*H10;
         t35 = 0.05*H00;
@@ -910,7 +910,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         const double t43 = 0.038888888888888896*H21;
         const double p0_2_1 = -0.06*H20 + H23_1 - t43;
         const double p1_2_1 = H23_1 + t24 - t43;
@@ -951,7 +951,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x5e07ccu) {
+    if (want & 0x17807ccu) {
         t50 = 0.40000000000000024*q2 - 0.07700857736417649;
         t51 = 0.29999999999999993*q2 - 0.07464889007964853;
         if (SPATIAL_REFUSED(q2 > 0.0 && t0 > 0.0 && t50 > 0.0 && t51 > 0.0)) {
@@ -959,14 +959,14 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x3e4000u) {
+    if (want & 0xf90000u) {
         t52 = (H03_1*H03_1) + (H23_1*H23_1);
         if (SPATIAL_REFUSED(H23_1 > 0.0 && t52 > 0.0 && 0.40000000000000024*H23_1 - 0.07700857736417649 > 0.0 && 0.29999999999999993*H23_1 - 0.07464889007964853 > 0.0)) {
             error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x364000u) {
+    if (want & 0xd90000u) {
         const double T_norm = sqrt((H13_1*H13_1) + t52);
         const double T_xz = sqrt(t52);
         z0_1 = H03_1/(0.40000000000000024*H23_1 - 0.07700857736417649);
@@ -985,7 +985,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
         z4_1 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x224000u) {
+    if (want & 0x890000u) {
         const double one_minus_z0_2 = 1.0 - z0_1;
         const double one_minus_z1_2 = 1.0 - z1_1;
         const double one_minus_z2_2 = 1.0 - z2_1;
@@ -1002,19 +1002,19 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         gap3_2 = one_minus_z3_2*one_plus_z3_2;
         gap4_2 = one_minus_z4_2*one_plus_z4_2;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         if (SPATIAL_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x140000u) {
+    if (want & 0x500000u) {
         if (SPATIAL_REFUSED(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
             error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double one_minus_z0_1 = 1.0 - zg0;
         const double one_minus_z1_1 = 1.0 - zg1;
         const double one_minus_z2_1 = 1.0 - zg2;
@@ -1035,12 +1035,12 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x4007ccu) {
+    if (want & 0x10007ccu) {
         z0 = q0/(0.40000000000000024*q2 - 0.07700857736417649);
         z1 = q1/(0.29999999999999993*q2 - 0.07464889007964853);
         z2 = 2.0*q2 - 2.0;
     }
-    if (want & 0x87fcu) {
+    if (want & 0x207fcu) {
         const double one_minus_z0_3 = 1.0 - z0;
         const double one_minus_z1_3 = 1.0 - z1;
         const double one_minus_z2_3 = 1.0 - z2;
@@ -1063,19 +1063,19 @@ static inline int spatial_kernels(const double *q, const double *z, const double
             goto refused;
         }
     }
-    if (want & 0x204000u) {
+    if (want & 0x810000u) {
         if (SPATIAL_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         if (SPATIAL_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -fabs(q3) + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -fabs(q4) + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0_1) > 0.0 && 0.5 - fabs(z1 - zm1_1) > 0.0 && 0.5 - fabs(z2 - zm2_1) > 0.0 && 0.5 - fabs(q3 - zm3_1) > 0.0 && 0.5 - fabs(q4 - zm4_1) > 0.0)) {
             error = SPATIAL_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         const double one_minus_z3_4 = 1.0 - z3_2;
         const double one_minus_z4_4 = 1.0 - z4_2;
         const double one_plus_z3_4 = z3_2 + 1.0;
@@ -1325,11 +1325,11 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = q4;
         out[5] = q5;
     }
-    if (want & 0xe0688u) {
+    if (want & 0x380688u) {
         jm0 = (1.0/t50);
         jm7 = (1.0/t51);
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         jm2 = -0.40000000000000024*q0/(t50*t50);
         jm8 = -0.29999999999999993*q1/(t51*t51);
     }
@@ -1437,11 +1437,11 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         t205 = dphi_dz0_2*jm0;
         t206 = dphi_dz1_2*jm7;
     }
-    if (want & 0xe0680u) {
+    if (want & 0x380680u) {
         t207 = (jm0*jm0);
         t208 = (jm7*jm7);
     }
-    if (want & 0xa0680u) {
+    if (want & 0x280680u) {
         t209 = 0.40000000000000024*q0*t207;
         t210 = 0.29999999999999993*q1*t208;
     }
@@ -1464,7 +1464,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = -dphi_dz4_2;
         out[5] = -dphi_dz5_2;
     }
-    if (want & 0x20400u) {
+    if (want & 0x8c400u) {
         t212 = -qd2;
     }
     if (want & 0x400u) {
@@ -1699,12 +1699,35 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = dyn_acc_0*t249 + dyn_acc_1*t250 + dyn_acc_2*t251 + t1*t334 + t333*t7;
         out[5] = 0.5*dyn_acc_0*dyn_jv5_0 + 0.5*dyn_acc_1*dyn_jv5_1 + 0.5*dyn_acc_2*dyn_jv5_2 + t335;
     }
-    if (want & 0x324000u) {
+    if (want & 0xc000u) {
+        t336 = -qd0;
+        t337 = -qd1;
+        t338 = -qd3;
+        t339 = -qd4;
+        t340 = -qd5;
+    }
+    if (want & 0x4000u) {
+        out[0] = t336;
+        out[1] = t337;
+        out[2] = t212;
+        out[3] = t338;
+        out[4] = t339;
+        out[5] = t340;
+    }
+    if (want & 0x8000u) {
+        out[0] = t336;
+        out[1] = t337;
+        out[2] = t212;
+        out[3] = t338;
+        out[4] = t339;
+        out[5] = t340;
+    }
+    if (want & 0xc90000u) {
         const double Rp00 = H00*t54 - H20*t55;
         const double Rp01 = H01*t54 - H21*t55;
         z5_1 = atan2(-Rp01, Rp00);
     }
-    if (want & 0x4000u) {
+    if (want & 0x10000u) {
         out[0] = z0_1;
         out[1] = z1_1;
         out[2] = z2_1;
@@ -1712,59 +1735,59 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = z4_1;
         out[5] = z5_1;
     }
-    if (want & 0x8000u) {
-        const double t336 = cos(z5_2);
-        const double t337 = cos(z4_2);
-        const double t338 = 0.5*z2 + 1.0;
-        const double t339 = 0.20000000000000012*z2 + 0.32299142263582376;
-        const double t340 = (t338*t338) + (t339*t339)*(z0*z0);
-        const double t341 = sqrt(t340);
-        const double t342 = (1.0/t341);
-        const double t343 = t338*t342;
-        const double t344 = t337*t343;
-        const double t345 = sin(z3_2);
-        const double t346 = sin(z5_2);
-        const double t347 = t345*t346;
-        const double t348 = sin(z4_2);
-        const double t349 = cos(z3_2);
-        const double t350 = -t336*t348*t349 + t347;
-        const double t351 = 0.14999999999999997*z2 + 0.2253511099203514;
-        const double t352 = (1.0/sqrt(t340 + (t351*t351)*(z1*z1)));
-        const double t353 = t339*z0;
-        const double t354 = t352*t353;
-        const double t355 = t346*t349;
-        const double t356 = t336*t345;
-        const double t357 = t348*t356 + t355;
-        const double t358 = t351*z1;
-        const double t359 = t342*t354*t358;
-        const double t360 = t348*t355 + t356;
-        const double t361 = t336*t349 - t347*t348;
-        const double t362 = t337*t349;
-        const double t363 = t337*t345;
-        const double t364 = t352*t358;
-        const double t365 = t341*t352;
-        const double t366 = t342*t353;
-        const double t367 = t337*t366;
-        const double t368 = t343*t364;
-        const double t369 = t338*t352;
-        out[0] = t336*t344 + t350*t354 - t357*t359;
-        out[1] = t339*t352*t360*z0 - t344*t346 - t359*t361;
-        out[2] = t343*t348 + t354*t362 + t359*t363;
-        out[3] = t353;
-        out[4] = t350*t364 + t357*t365;
-        out[5] = t360*t364 + t361*t365;
-        out[6] = t362*t364 - t363*t365;
-        out[7] = t358;
-        out[8] = -t336*t367 + t338*t350*t352 - t357*t368;
-        out[9] = t346*t367 + t360*t369 - t361*t368;
-        out[10] = t344*t345*t364 - t348*t366 + t362*t369;
-        out[11] = t338;
+    if (want & 0x20000u) {
+        const double t341 = cos(z5_2);
+        const double t342 = cos(z4_2);
+        const double t343 = 0.5*z2 + 1.0;
+        const double t344 = 0.20000000000000012*z2 + 0.32299142263582376;
+        const double t345 = (t343*t343) + (t344*t344)*(z0*z0);
+        const double t346 = sqrt(t345);
+        const double t347 = (1.0/t346);
+        const double t348 = t343*t347;
+        const double t349 = t342*t348;
+        const double t350 = sin(z3_2);
+        const double t351 = sin(z5_2);
+        const double t352 = t350*t351;
+        const double t353 = sin(z4_2);
+        const double t354 = cos(z3_2);
+        const double t355 = -t341*t353*t354 + t352;
+        const double t356 = 0.14999999999999997*z2 + 0.2253511099203514;
+        const double t357 = (1.0/sqrt(t345 + (t356*t356)*(z1*z1)));
+        const double t358 = t344*z0;
+        const double t359 = t357*t358;
+        const double t360 = t351*t354;
+        const double t361 = t341*t350;
+        const double t362 = t353*t361 + t360;
+        const double t363 = t356*z1;
+        const double t364 = t347*t359*t363;
+        const double t365 = t353*t360 + t361;
+        const double t366 = t341*t354 - t352*t353;
+        const double t367 = t342*t354;
+        const double t368 = t342*t350;
+        const double t369 = t357*t363;
+        const double t370 = t346*t357;
+        const double t371 = t347*t358;
+        const double t372 = t342*t371;
+        const double t373 = t348*t369;
+        const double t374 = t343*t357;
+        out[0] = t341*t349 + t355*t359 - t362*t364;
+        out[1] = t344*t357*t365*z0 - t349*t351 - t364*t366;
+        out[2] = t348*t353 + t359*t367 + t364*t368;
+        out[3] = t358;
+        out[4] = t355*t369 + t362*t370;
+        out[5] = t365*t369 + t366*t370;
+        out[6] = t367*t369 - t368*t370;
+        out[7] = t363;
+        out[8] = -t341*t372 + t343*t355*t357 - t362*t373;
+        out[9] = t351*t372 + t365*t374 - t366*t373;
+        out[10] = t349*t350*t369 - t353*t371 + t367*t374;
+        out[11] = t343;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         out[0] = y0_1;
         out[1] = y1_1;
         out[2] = y2_1;
@@ -1774,7 +1797,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[6] = y6_1;
         out[7] = y7_1;
     }
-    if (want & 0x220000u) {
+    if (want & 0x880000u) {
         half_angle0_2 = (0.5)*z5_1 - 0.2;
         sin_half0_2 = sin(half_angle0_2);
         inv_gap0_2 = (1.0/gap0_2);
@@ -1783,28 +1806,28 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         inv_gap3_2 = (1.0/gap3_2);
         inv_gap4_2 = (1.0/gap4_2);
         const double sin_half_sq0_2 = (sin_half0_2*sin_half0_2);
-        const double t370 = z0_1 - 0.15480287244771676;
-        const double f_sq0_2 = inv_gap0_2*(t370*t370);
-        const double t371 = z1_1 + 0.13312559237273455;
-        const double f_sq1_2 = inv_gap1_2*(t371*t371);
+        const double t375 = z0_1 - 0.15480287244771676;
+        const double f_sq0_2 = inv_gap0_2*(t375*t375);
+        const double t376 = z1_1 + 0.13312559237273455;
+        const double f_sq1_2 = inv_gap1_2*(t376*t376);
         const double f_sq2_2 = inv_gap2_2*(z2_1*z2_1);
-        const double t372 = z3_1 - 0.2;
-        const double f_sq3_2 = inv_gap3_2*(t372*t372);
-        const double t373 = z4_1 + 0.1;
-        const double f_sq4_2 = inv_gap4_2*(t373*t373);
+        const double t377 = z3_1 - 0.2;
+        const double f_sq3_2 = inv_gap3_2*(t377*t377);
+        const double t378 = z4_1 + 0.1;
+        const double f_sq4_2 = inv_gap4_2*(t378*t378);
         phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + (0.5)*f_sq2_2 + 0.25*f_sq3_2 + 0.25*f_sq4_2 + sin_half_sq0_2;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double cos_half0_2 = cos(half_angle0_2);
         const double sin_cos_half0_2 = cos_half0_2*sin_half0_2;
-        const double t374 = phi_bar_2 + 1.0;
-        const double t375 = (1.0/(t374*t374));
-        const double dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t375*(1.0 - 0.15480287244771676*z0_1)*(z0_1 - 0.15480287244771676);
-        const double dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t375*(0.13312559237273455*z1_1 + 1.0)*(z1_1 + 0.13312559237273455);
-        const double dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t375*z2_1;
-        const double dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t375*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1);
-        const double dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t375*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05);
-        const double dphi_dz5 = sin_cos_half0_2*t375;
+        const double t379 = phi_bar_2 + 1.0;
+        const double t380 = (1.0/(t379*t379));
+        const double dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t380*(1.0 - 0.15480287244771676*z0_1)*(z0_1 - 0.15480287244771676);
+        const double dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t380*(0.13312559237273455*z1_1 + 1.0)*(z1_1 + 0.13312559237273455);
+        const double dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t380*z2_1;
+        const double dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t380*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1);
+        const double dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t380*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05);
+        const double dphi_dz5 = sin_cos_half0_2*t380;
         out[0] = -dphi_dz0*jm0 - qd0;
         out[1] = -dphi_dz1*jm7 - qd1;
         out[2] = dphi_dz0*t209 + dphi_dz1*t210 - 2.0*dphi_dz2 + t212;
@@ -1812,23 +1835,23 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = -dphi_dz4 - qd4;
         out[5] = -dphi_dz5 - qd5;
     }
-    if (want & 0x40000u) {
-        const double t376 = 1.024552298872849*jm0*jm2;
-        const double t377 = 1.0180421743973176*jm7*jm8;
+    if (want & 0x100000u) {
+        const double t381 = 1.024552298872849*jm0*jm2;
+        const double t382 = 1.0180421743973176*jm7*jm8;
         out[0] = 1.024552298872849*t207;
         out[1] = 0.0;
-        out[2] = t376;
+        out[2] = t381;
         out[3] = 0.0;
         out[4] = 0.0;
         out[5] = 0.0;
         out[6] = 0.0;
         out[7] = 1.0180421743973176*t208;
-        out[8] = t377;
+        out[8] = t382;
         out[9] = 0.0;
         out[10] = 0.0;
         out[11] = 0.0;
-        out[12] = t376;
-        out[13] = t377;
+        out[12] = t381;
+        out[13] = t382;
         out[14] = 1.024552298872849*(jm2*jm2) + 1.0180421743973176*(jm8*jm8) + 4.0;
         out[15] = 0.0;
         out[16] = 0.0;
@@ -1852,7 +1875,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[34] = 0.0;
         out[35] = 0.5;
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double half_angle0_1 = (0.5)*zg5 - 0.2;
         const double sin_half0_1 = sin(half_angle0_1);
         const double cos_half0_1 = cos(half_angle0_1);
@@ -1874,7 +1897,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = dphi_bar_dz4;
         out[5] = sin_cos_half0_1;
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         const double zc0 = fmin(0.95, fmax(-0.95, z0_1));
         const double zc1 = fmin(0.95, fmax(-0.95, z1_1));
         const double zc2 = fmin(0.95, fmax(-0.95, z2_1));
@@ -1887,7 +1910,7 @@ static inline int spatial_kernels(const double *q, const double *z, const double
         out[4] = zc4;
         out[5] = z5_1;
     }
-    if (want & 0x200000u) {
+    if (want & 0x800000u) {
         out[0] = phi_bar_2/(phi_bar_2 + 1.0);
     }
     if (!spatial_finite(out, n)) {
@@ -1985,58 +2008,70 @@ int spatial_coriolis(const double *q, const double *qdot, double *c)
     return spatial_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int spatial_damping_command(const double *qdot, double *u)
+{
+    return spatial_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
+}
+
+/* u = -K_d qdot: safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int spatial_hold_command(const double *q, const double *qdot, double *u)
+{
+    return spatial_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);
+}
+
 /* f(H): the model coordinates of a pose in D, (33). */
 int spatial_pose_to_model(const double *H, double *z)
 {
-    return spatial_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
+    return spatial_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x10000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int spatial_model_to_pose(const double *z, double *H)
 {
-    return spatial_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
+    return spatial_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x20000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int spatial_pose_to_image(const double *H, double *y)
 {
-    return spatial_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x10000u);
+    return spatial_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x40000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int spatial_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return spatial_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
+    return spatial_kernels(q, NULL, qdot, H, NULL, u, 6, 0x80000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int spatial_measured_metric(const double *H, const double *q, double *metric)
 {
-    return spatial_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
+    return spatial_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x100000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int spatial_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return spatial_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
+    return spatial_kernels(q, z, NULL, H, NULL, gradient, 6, 0x200000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int spatial_clamped_model(const double *H, const double *q, double *zc)
 {
-    return spatial_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
+    return spatial_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x400000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int spatial_pose_nf(const double *H, const double *q, double *phi)
 {
-    return spatial_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
+    return spatial_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x800000u);
 }
 
 /* True iff f(h(q)) keeps the step margin and trust radius from zm (measured). */
 static int spatial_inside_margin(const double *q, const double *zm)
 {
-    return spatial_kernels(q, NULL, NULL, NULL, zm, NULL, 0, 0x400000u) == SPATIAL_OK;
+    return spatial_kernels(q, NULL, NULL, NULL, zm, NULL, 0, 0x1000000u) == SPATIAL_OK;
 }
 
 
@@ -2106,6 +2141,40 @@ int spatial_speed_limit(const double *q, const double *qdot, double *s)
     }
     s[0] = parts[1] > 0.0 ? sqrt((1.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return SPATIAL_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   SPATIAL_OK, (q, qdot) in E: the NF law (13).  SPATIAL_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  SPATIAL_SAFE_HOLD:
+   damping and gravity compensation.  SPATIAL_SAFE_DAMPING: damping alone.  SPATIAL_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int spatial_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[6], qdot_[6];
+    int i;
+    if (!spatial_finite(q, 6) || !spatial_finite(qdot, 6)) {
+        spatial_fill_nan(u, 6);
+        return SPATIAL_ERR_NONFINITE;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (spatial_in_safe_set(q_, qdot_) && spatial_control(q_, qdot_, u) == SPATIAL_OK
+        && spatial_finite(u, 6)) {
+        return SPATIAL_OK;
+    }
+    if (spatial_in_domain(q_) && spatial_control(q_, qdot_, u) == SPATIAL_OK && spatial_finite(u, 6)) {
+        return SPATIAL_SAFE_OUTSIDE_E;
+    }
+    if (spatial_hold_command(q_, qdot_, u) == SPATIAL_OK && spatial_finite(u, 6)) {
+        return SPATIAL_SAFE_HOLD;
+    }
+    if (spatial_damping_command(qdot_, u) == SPATIAL_OK && spatial_finite(u, 6)) {
+        return SPATIAL_SAFE_DAMPING;
+    }
+    spatial_fill_nan(u, 6);
+    return SPATIAL_ERR_NUMERIC;
 }
 
 /* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 4 points, by the

@@ -29,6 +29,10 @@ ERR_NUMERIC = 5  # a result overflowed to a non-finite value
 ERR_DEGENERATE_IMAGE = 6  # the image determines no pose: points coincide or are collinear, or lie behind the camera
 ERR_UNDISTORT = 8  # a raw pixel could not be undistorted: the iteration did not converge, or the point lies beyond where the lens model is one-to-one (far outside the sensor)
 RECOVERED = 7  # not an error: position_command moved a pose measured just outside D back in
+SAFE_OUTSIDE_E = 9  # not an error (safe_control): q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee
+SAFE_RECOVERY = 10  # not an error (safe_control): q outside D: the NF gradient continued inward from the collar, damping and gravity compensation
+SAFE_HOLD = 11  # not an error (safe_control): q outside D where the camera map is undefined: damping and gravity compensation
+SAFE_DAMPING = 12  # not an error (safe_control): the plant's gravity undefined at q: damping alone
 
 
 def _floats(x, n, name):
@@ -1542,6 +1546,72 @@ def coriolis(q, qdot):
 
 
 
+def _damping_command(qdot):
+    """u = -K_d qdot: safe_control where nothing else is defined."""
+    qdot = _floats(qdot, 6, "qdot")
+    if qdot is None:
+        return _nan((6,))
+    qd0, qd1, qd2, qd3, qd4, qd5 = qdot
+    try:
+        t212 = -qd2
+        t336 = -qd0
+        t337 = -qd1
+        t338 = -qd3
+        t339 = -qd4
+        t340 = -qd5
+        u_0 = t336
+        u_1 = t337
+        u_2 = t212
+        u_3 = t338
+        u_4 = t339
+        u_5 = t340
+    except ArithmeticError:
+        return _nan((6,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((6,))
+    u = np.array([u_0, u_1, u_2, u_3, u_4, u_5]).reshape((6,))
+    if not np.all(np.isfinite(u)):
+        return _nan((6,))
+    return u
+
+
+
+def _hold_command(q, qdot):
+    """u = -K_d qdot: safe_control outside D where the camera map is undefined (damping and gravity compensation)."""
+    q = _floats(q, 6, "q")
+    if q is None:
+        return _nan((6,))
+    q0, q1, q2, q3, q4, q5 = q
+    qdot = _floats(qdot, 6, "qdot")
+    if qdot is None:
+        return _nan((6,))
+    qd0, qd1, qd2, qd3, qd4, qd5 = qdot
+    try:
+        t212 = -qd2
+        t336 = -qd0
+        t337 = -qd1
+        t338 = -qd3
+        t339 = -qd4
+        t340 = -qd5
+        u_0 = t336
+        u_1 = t337
+        u_2 = t212
+        u_3 = t338
+        u_4 = t339
+        u_5 = t340
+    except ArithmeticError:
+        return _nan((6,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((6,))
+    u = np.array([u_0, u_1, u_2, u_3, u_4, u_5]).reshape((6,))
+    if not np.all(np.isfinite(u)):
+        return _nan((6,))
+    return u
+
+
+
 def pose_to_model(H):
     """f(H): the model coordinates of a pose in D, (33)."""
     H = _floats(H, 16, "H")
@@ -1631,52 +1701,52 @@ def model_to_pose(z):
         gap4 = one_minus_z4*one_plus_z4
         if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((4, 4))
-        t336 = math.cos(z5)
-        t337 = math.cos(z4)
-        t338 = 0.5*z2 + 1.0
-        t339 = 0.20000000000000012*z2 + 0.32299142263582376
-        t340 = (t338*t338) + (t339*t339)*(z0*z0)
-        t341 = math.sqrt(t340)
-        t342 = (1.0/t341)
-        t343 = t338*t342
-        t344 = t337*t343
-        t345 = math.sin(z3)
-        t346 = math.sin(z5)
-        t347 = t345*t346
-        t348 = math.sin(z4)
-        t349 = math.cos(z3)
-        t350 = -t336*t348*t349 + t347
-        t351 = 0.14999999999999997*z2 + 0.2253511099203514
-        t352 = (1.0/math.sqrt(t340 + (t351*t351)*(z1*z1)))
-        t353 = t339*z0
-        t354 = t352*t353
-        t355 = t346*t349
-        t356 = t336*t345
-        t357 = t348*t356 + t355
-        t358 = t351*z1
-        t359 = t342*t354*t358
-        t360 = t348*t355 + t356
-        t361 = t336*t349 - t347*t348
-        t362 = t337*t349
-        t363 = t337*t345
-        t364 = t352*t358
-        t365 = t341*t352
-        t366 = t342*t353
-        t367 = t337*t366
-        t368 = t343*t364
-        t369 = t338*t352
-        H_0 = t336*t344 + t350*t354 - t357*t359
-        H_1 = t339*t352*t360*z0 - t344*t346 - t359*t361
-        H_2 = t343*t348 + t354*t362 + t359*t363
-        H_3 = t353
-        H_4 = t350*t364 + t357*t365
-        H_5 = t360*t364 + t361*t365
-        H_6 = t362*t364 - t363*t365
-        H_7 = t358
-        H_8 = -t336*t367 + t338*t350*t352 - t357*t368
-        H_9 = t346*t367 + t360*t369 - t361*t368
-        H_10 = t344*t345*t364 - t348*t366 + t362*t369
-        H_11 = t338
+        t341 = math.cos(z5)
+        t342 = math.cos(z4)
+        t343 = 0.5*z2 + 1.0
+        t344 = 0.20000000000000012*z2 + 0.32299142263582376
+        t345 = (t343*t343) + (t344*t344)*(z0*z0)
+        t346 = math.sqrt(t345)
+        t347 = (1.0/t346)
+        t348 = t343*t347
+        t349 = t342*t348
+        t350 = math.sin(z3)
+        t351 = math.sin(z5)
+        t352 = t350*t351
+        t353 = math.sin(z4)
+        t354 = math.cos(z3)
+        t355 = -t341*t353*t354 + t352
+        t356 = 0.14999999999999997*z2 + 0.2253511099203514
+        t357 = (1.0/math.sqrt(t345 + (t356*t356)*(z1*z1)))
+        t358 = t344*z0
+        t359 = t357*t358
+        t360 = t351*t354
+        t361 = t341*t350
+        t362 = t353*t361 + t360
+        t363 = t356*z1
+        t364 = t347*t359*t363
+        t365 = t353*t360 + t361
+        t366 = t341*t354 - t352*t353
+        t367 = t342*t354
+        t368 = t342*t350
+        t369 = t357*t363
+        t370 = t346*t357
+        t371 = t347*t358
+        t372 = t342*t371
+        t373 = t348*t369
+        t374 = t343*t357
+        H_0 = t341*t349 + t355*t359 - t362*t364
+        H_1 = t344*t357*t365*z0 - t349*t351 - t364*t366
+        H_2 = t348*t353 + t359*t367 + t364*t368
+        H_3 = t358
+        H_4 = t355*t369 + t362*t370
+        H_5 = t365*t369 + t366*t370
+        H_6 = t367*t369 - t368*t370
+        H_7 = t363
+        H_8 = -t341*t372 + t343*t355*t357 - t362*t373
+        H_9 = t351*t372 + t365*t374 - t366*t373
+        H_10 = t349*t350*t369 - t353*t371 + t367*t374
+        H_11 = t343
         H_12 = 0.0
         H_13 = 0.0
         H_14 = 0.0
@@ -1834,26 +1904,26 @@ def _control_from_pose(H, q, qdot):
         inv_gap3_2 = (1.0/gap3_2)
         inv_gap4_2 = (1.0/gap4_2)
         sin_half_sq0_2 = (sin_half0_2*sin_half0_2)
-        t370 = z0_1 - 0.15480287244771676
-        f_sq0_2 = inv_gap0_2*(t370*t370)
-        t371 = z1_1 + 0.13312559237273455
-        f_sq1_2 = inv_gap1_2*(t371*t371)
+        t375 = z0_1 - 0.15480287244771676
+        f_sq0_2 = inv_gap0_2*(t375*t375)
+        t376 = z1_1 + 0.13312559237273455
+        f_sq1_2 = inv_gap1_2*(t376*t376)
         f_sq2_2 = inv_gap2_2*(z2_1*z2_1)
-        t372 = z3_1 - 0.2
-        f_sq3_2 = inv_gap3_2*(t372*t372)
-        t373 = z4_1 + 0.1
-        f_sq4_2 = inv_gap4_2*(t373*t373)
+        t377 = z3_1 - 0.2
+        f_sq3_2 = inv_gap3_2*(t377*t377)
+        t378 = z4_1 + 0.1
+        f_sq4_2 = inv_gap4_2*(t378*t378)
         phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + (0.5)*f_sq2_2 + 0.25*f_sq3_2 + 0.25*f_sq4_2 + sin_half_sq0_2
         cos_half0_2 = math.cos(half_angle0_2)
         sin_cos_half0_2 = cos_half0_2*sin_half0_2
-        t374 = phi_bar_2 + 1.0
-        t375 = (1.0/(t374*t374))
-        dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t375*(1.0 - 0.15480287244771676*z0_1)*(z0_1 - 0.15480287244771676)
-        dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t375*(0.13312559237273455*z1_1 + 1.0)*(z1_1 + 0.13312559237273455)
-        dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t375*z2_1
-        dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t375*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1)
-        dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t375*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05)
-        dphi_dz5 = sin_cos_half0_2*t375
+        t379 = phi_bar_2 + 1.0
+        t380 = (1.0/(t379*t379))
+        dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t380*(1.0 - 0.15480287244771676*z0_1)*(z0_1 - 0.15480287244771676)
+        dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t380*(0.13312559237273455*z1_1 + 1.0)*(z1_1 + 0.13312559237273455)
+        dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t380*z2_1
+        dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t380*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1)
+        dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t380*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05)
+        dphi_dz5 = sin_cos_half0_2*t380
         u_0 = -dphi_dz0*jm0 - qd0
         u_1 = -dphi_dz1*jm7 - qd1
         u_2 = dphi_dz0*t209 + dphi_dz1*t210 - 2.0*dphi_dz2 + t212
@@ -1916,22 +1986,22 @@ def _measured_metric(H, q):
         jm8 = -0.29999999999999993*q1/(t51*t51)
         t207 = (jm0*jm0)
         t208 = (jm7*jm7)
-        t376 = 1.024552298872849*jm0*jm2
-        t377 = 1.0180421743973176*jm7*jm8
+        t381 = 1.024552298872849*jm0*jm2
+        t382 = 1.0180421743973176*jm7*jm8
         metric_0 = 1.024552298872849*t207
         metric_1 = 0.0
-        metric_2 = t376
+        metric_2 = t381
         metric_3 = 0.0
         metric_4 = 0.0
         metric_5 = 0.0
         metric_6 = 0.0
         metric_7 = 1.0180421743973176*t208
-        metric_8 = t377
+        metric_8 = t382
         metric_9 = 0.0
         metric_10 = 0.0
         metric_11 = 0.0
-        metric_12 = t376
-        metric_13 = t377
+        metric_12 = t381
+        metric_13 = t382
         metric_14 = 1.024552298872849*(jm2*jm2) + 1.0180421743973176*(jm8*jm8) + 4.0
         metric_15 = 0.0
         metric_16 = 0.0
@@ -2167,15 +2237,15 @@ def _pose_nf(H, q):
         inv_gap3 = (1.0/gap3)
         inv_gap4 = (1.0/gap4)
         sin_half_sq0 = (sin_half0*sin_half0)
-        t370 = z0 - 0.15480287244771676
-        f_sq0 = inv_gap0*(t370*t370)
-        t371 = z1 + 0.13312559237273455
-        f_sq1 = inv_gap1*(t371*t371)
+        t375 = z0 - 0.15480287244771676
+        f_sq0 = inv_gap0*(t375*t375)
+        t376 = z1 + 0.13312559237273455
+        f_sq1 = inv_gap1*(t376*t376)
         f_sq2 = inv_gap2*(z2*z2)
-        t372 = z3 - 0.2
-        f_sq3 = inv_gap3*(t372*t372)
-        t373 = z4 + 0.1
-        f_sq4 = inv_gap4*(t373*t373)
+        t377 = z3 - 0.2
+        f_sq3 = inv_gap3*(t377*t377)
+        t378 = z4 + 0.1
+        f_sq4 = inv_gap4*(t378*t378)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         phi_0 = phi_bar/(phi_bar + 1.0)
     except ArithmeticError:
@@ -2253,6 +2323,36 @@ def speed_limit(q, qdot):
     if not kinetic > 0.0:
         return kinetic if kinetic != kinetic else math.inf
     return math.sqrt((1.0)*(1.0 - phi)/kinetic)
+
+
+def safe_control(q, qdot):
+    """u: a finite command for every finite (q, qdot) (NaN for a non-finite input); its status, the
+    law it comes from, is safe_command's (the C function returns it)."""
+    return safe_command(q, qdot)[1]
+
+
+def safe_command(q, qdot):
+    """(status, u): a finite command for every finite (q, qdot) (issue 35; docs/generated-api.md).
+    OK: (q, qdot) in E, the NF law (13).  SAFE_OUTSIDE_E: q in D, eta >= Kp, the NF law without
+    Proposition 2's guarantee.  SAFE_HOLD: damping and gravity
+    compensation.  SAFE_DAMPING: damping alone.  (ERR_NONFINITE, NaN) for a non-finite input."""
+    q_ = _floats(q, NQ, "q")
+    qdot_ = _floats(qdot, NQ, "qdot")
+    if q_ is None or qdot_ is None:
+        return ERR_NONFINITE, _nan((NQ,))
+    if in_safe_set(q_, qdot_):
+        u = control(q_, qdot_)
+        if np.all(np.isfinite(u)):
+            return OK, u
+    if in_domain(q_):
+        u = control(q_, qdot_)
+        if np.all(np.isfinite(u)):
+            return SAFE_OUTSIDE_E, u
+    u = _hold_command(q_, qdot_)
+    if np.all(np.isfinite(u)):
+        return SAFE_HOLD, u
+    u = _damping_command(qdot_)
+    return (SAFE_DAMPING, u) if np.all(np.isfinite(u)) else (ERR_NUMERIC, _nan((NQ,)))
 
 
 _BODY = np.array([[-0.06, -0.038888888888888896], [0.06, -0.038888888888888896], [0.05, 0.05111111111111111], [-0.05, 0.041111111111111105]])

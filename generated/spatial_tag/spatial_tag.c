@@ -717,32 +717,33 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
     double dyn_jv0_2 = 0.0, dyn_jv1_0 = 0.0, dyn_jv1_1 = 0.0, dyn_jv1_2 = 0.0, dyn_jv2_0 = 0.0, dyn_jv2_1 = 0.0, dyn_jv2_2 = 0.0, dyn_jv3_0 = 0.0;
     double dyn_jv3_1 = 0.0, dyn_jv3_2 = 0.0, dyn_jv4_0 = 0.0, dyn_jv4_1 = 0.0, dyn_jv4_2 = 0.0, t247 = 0.0, t248 = 0.0, t249 = 0.0;
     double t250 = 0.0, t251 = 0.0, t252 = 0.0, t253 = 0.0, t254 = 0.0, t255 = 0.0, t256 = 0.0, t257 = 0.0;
-    double t258 = 0.0, t259 = 0.0, t260 = 0.0, t261 = 0.0, t262 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0;
-    double inv_gap0_2 = 0.0, inv_gap1_2 = 0.0, inv_gap2_2 = 0.0, inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, phi_bar_2 = 0.0;
+    double t258 = 0.0, t259 = 0.0, t260 = 0.0, t261 = 0.0, t262 = 0.0, t337 = 0.0, t338 = 0.0, t339 = 0.0;
+    double t340 = 0.0, t341 = 0.0, t342 = 0.0, z5_1 = 0.0, half_angle0_2 = 0.0, sin_half0_2 = 0.0, inv_gap0_2 = 0.0, inv_gap1_2 = 0.0;
+    double inv_gap2_2 = 0.0, inv_gap3_2 = 0.0, inv_gap4_2 = 0.0, phi_bar_2 = 0.0;
     int error = SPATIAL_TAG_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x7e3fcfu) && !spatial_tag_finite(q, 6)) {
+    if ((want & 0x1f8bfcfu) && !spatial_tag_finite(q, 6)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !spatial_tag_finite(z, 6)) {
+    if ((want & 0x220030u) && !spatial_tag_finite(z, 6)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !spatial_tag_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !spatial_tag_finite(qdot, 6)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x3f4000u) && !spatial_tag_finite(H, 16)) {
+    if ((want & 0xfd0000u) && !spatial_tag_finite(H, 16)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !spatial_tag_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !spatial_tag_finite(zm, 6)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x7e3803u) && !spatial_tag_finite(q, 6)) {
+    if ((want & 0x1f8b803u) && !spatial_tag_finite(q, 6)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
@@ -750,44 +751,44 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !spatial_tag_finite(z + 5, 1)) {
+    if ((want & 0x220030u) && !spatial_tag_finite(z + 5, 1)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !spatial_tag_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !spatial_tag_finite(qdot, 6)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x224000u) && (!spatial_tag_finite(H, 11) || !spatial_tag_finite(H + 12, 4))) {
+    if ((want & 0x890000u) && (!spatial_tag_finite(H, 11) || !spatial_tag_finite(H + 12, 4))) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x1d0000u) && !spatial_tag_finite(H, 16)) {
+    if ((want & 0x740000u) && !spatial_tag_finite(H, 16)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !spatial_tag_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !spatial_tag_finite(zm, 6)) {
         spatial_tag_fill_nan(out, n);
         return SPATIAL_TAG_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x5e3fcfu) {
+    if (want & 0x1783fcfu) {
         q0 = q[0];
     }
-    if (want & 0x4e2fcfu) {
+    if (want & 0x1382fcfu) {
         q1 = q[1];
     }
-    if (want & 0x5e3fcfu) {
+    if (want & 0x1783fcfu) {
         q2 = q[2];
     }
-    if (want & 0x402fcfu) {
+    if (want & 0x1002fcfu) {
         q3 = q[3];
         q4 = q[4];
     }
     if (want & 0x2ec7u) {
         q5 = q[5];
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         z0 = z[0];
         z1 = z[1];
         z2 = z[2];
@@ -795,7 +796,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         z4_2 = z[4];
         z5_2 = z[5];
     }
-    if (want & 0x22400u) {
+    if (want & 0x8e400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -803,35 +804,35 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x334000u) {
+    if (want & 0xcd0000u) {
         H00 = H[0];
         H01 = H[1];
     }
-    if (want & 0x374000u) {
+    if (want & 0xdd0000u) {
         H02 = H[2];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H03_1 = H[3];
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         H10 = H[4];
         H11 = H[5];
     }
-    if (want & 0x374000u) {
+    if (want & 0xdd0000u) {
         H12 = H[6];
         H13_1 = H[7];
     }
-    if (want & 0x334000u) {
+    if (want & 0xcd0000u) {
         H20 = H[8];
         H21 = H[9];
     }
-    if (want & 0x374000u) {
+    if (want & 0xdd0000u) {
         H22 = H[10];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H23_1 = H[11];
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -839,14 +840,14 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         zm0_1 = zm[0];
         zm1_1 = zm[1];
         zm2_1 = zm[2];
         zm3_1 = zm[3];
         zm4_1 = zm[4];
     }
-    if (want & 0x5e3fcfu) {
+    if (want & 0x1783fcfu) {
         t0 = (q0*q0) + (q2*q2);
     }
     if (want & 0x3803u) {
@@ -882,7 +883,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         H20 = q2*t11*t12 - t1*t21 - t16*t22;
         H21 = t17*t23 - t19*t22 + t21*t7;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         t24 = 0.04*H20;
         t25 = 0.04*H21;
     }
@@ -922,7 +923,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         H10 = t11*t20 + t15*t30;
         H11 = t17*t20 + t18*t30;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         t33 = 0.04*H00;
         t34 = 0.04*H01;
         t35 = 0.04*H10;
@@ -956,7 +957,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         const double t43 = 0.04*H20;
         const double t44 = 0.04*H21;
         const double t45 = H23_1 + t24;
@@ -1003,7 +1004,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x5e07ccu) {
+    if (want & 0x17807ccu) {
         t56 = 0.5456860735483082*q2 - 0.06444298447751518;
         t57 = 0.38974793660287077*q2 - 0.060713783481275374;
         if (SPATIAL_TAG_REFUSED(q2 > 0.0 && t0 > 0.0 && t56 > 0.0 && t57 > 0.0)) {
@@ -1011,14 +1012,14 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x3e4000u) {
+    if (want & 0xf90000u) {
         t58 = (H03_1*H03_1) + (H23_1*H23_1);
         if (SPATIAL_TAG_REFUSED(H23_1 > 0.0 && t58 > 0.0 && 0.5456860735483082*H23_1 - 0.06444298447751518 > 0.0 && 0.38974793660287077*H23_1 - 0.060713783481275374 > 0.0)) {
             error = SPATIAL_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x364000u) {
+    if (want & 0xd90000u) {
         const double T_norm = sqrt((H13_1*H13_1) + t58);
         const double T_xz = sqrt(t58);
         z0_1 = (H03_1 - 0.0031014119194762158*H23_1 + 8.403818322277878e-05)/(0.5456860735483082*H23_1 - 0.06444298447751518);
@@ -1037,7 +1038,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         const double cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
         z4_1 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x224000u) {
+    if (want & 0x890000u) {
         const double one_minus_z0_2 = 1.0 - z0_1;
         const double one_minus_z1_2 = 1.0 - z1_1;
         const double one_minus_z2_2 = 1.0 - z2_1;
@@ -1054,19 +1055,19 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         gap3_2 = one_minus_z3_2*one_plus_z3_2;
         gap4_2 = one_minus_z4_2*one_plus_z4_2;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         if (SPATIAL_TAG_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             error = SPATIAL_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x140000u) {
+    if (want & 0x500000u) {
         if (SPATIAL_TAG_REFUSED(1.05 - fabs(z0_1) > 0.0 && 1.05 - fabs(z1_1) > 0.0 && 1.05 - fabs(z2_1) > 0.0 && 1.25 - fabs(z3_1) > 0.0 && 1.25 - fabs(z4_1) > 0.0)) {
             error = SPATIAL_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double one_minus_z0_1 = 1.0 - zg0;
         const double one_minus_z1_1 = 1.0 - zg1;
         const double one_minus_z2_1 = 1.0 - zg2;
@@ -1087,12 +1088,12 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x4007ccu) {
+    if (want & 0x10007ccu) {
         z0 = (q0 - 0.0031014119194762158*q2 + 8.403818322277878e-05)/(0.5456860735483082*q2 - 0.06444298447751518);
         z1 = (q1 + 0.005106886424978585*q2 - 0.00010490657415690441)/(0.38974793660287077*q2 - 0.060713783481275374);
         z2 = 2.0*q2 - 2.0;
     }
-    if (want & 0x87fcu) {
+    if (want & 0x207fcu) {
         const double one_minus_z0_3 = 1.0 - z0;
         const double one_minus_z1_3 = 1.0 - z1;
         const double one_minus_z2_3 = 1.0 - z2;
@@ -1115,19 +1116,19 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
             goto refused;
         }
     }
-    if (want & 0x204000u) {
+    if (want & 0x810000u) {
         if (SPATIAL_TAG_REFUSED(gap0_2 > 0.0 && gap1_2 > 0.0 && gap2_2 > 0.0 && gap3_2 > 0.0 && gap4_2 > 0.0)) {
             error = SPATIAL_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         if (SPATIAL_TAG_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*fabs(zm0_1) + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*fabs(zm1_1) + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*fabs(zm2_1) + 0.5) > 0.0 && -fabs(q3) + fmax(0.75, (0.5)*fabs(zm3_1) + 0.5) > 0.0 && -fabs(q4) + fmax(0.75, (0.5)*fabs(zm4_1) + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0_1) > 0.0 && 0.5 - fabs(z1 - zm1_1) > 0.0 && 0.5 - fabs(z2 - zm2_1) > 0.0 && 0.5 - fabs(q3 - zm3_1) > 0.0 && 0.5 - fabs(q4 - zm4_1) > 0.0)) {
             error = SPATIAL_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         const double one_minus_z3_4 = 1.0 - z3_2;
         const double one_minus_z4_4 = 1.0 - z4_2;
         const double one_plus_z3_4 = z3_2 + 1.0;
@@ -1382,7 +1383,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         out[4] = q4;
         out[5] = q5;
     }
-    if (want & 0xe0688u) {
+    if (want & 0x380688u) {
         t206 = (1.0/t56);
         t207 = (1.0/t57);
         jm2 = -0.0031014119194762158*t206 - 0.5456860735483082*(q0 - 0.0031014119194762158*q2 + 8.403818322277878e-05)/(t56*t56);
@@ -1731,12 +1732,36 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         out[4] = 0.3*dyn_acc_0*dyn_jv4_0 + 0.3*dyn_acc_1*dyn_jv4_1 + 0.3*dyn_acc_2*dyn_jv4_2 + t1*t336 + t335*t7;
         out[5] = 0.0005*dyn_alpha_2;
     }
-    if (want & 0x324000u) {
+    if (want & 0xc000u) {
+        t337 = -qd0;
+        t338 = -qd1;
+        t339 = -qd2;
+        t340 = -qd3;
+        t341 = -qd4;
+        t342 = -qd5;
+    }
+    if (want & 0x4000u) {
+        out[0] = t337;
+        out[1] = t338;
+        out[2] = t339;
+        out[3] = t340;
+        out[4] = t341;
+        out[5] = t342;
+    }
+    if (want & 0x8000u) {
+        out[0] = t337;
+        out[1] = t338;
+        out[2] = t339;
+        out[3] = t340;
+        out[4] = t341;
+        out[5] = t342;
+    }
+    if (want & 0xc90000u) {
         const double Rp00 = H00*t60 - H20*t61;
         const double Rp01 = H01*t60 - H21*t61;
         z5_1 = atan2(-Rp01, Rp00);
     }
-    if (want & 0x4000u) {
+    if (want & 0x10000u) {
         out[0] = z0_1;
         out[1] = z1_1;
         out[2] = z2_1;
@@ -1744,60 +1769,60 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         out[4] = z4_1;
         out[5] = z5_1;
     }
-    if (want & 0x8000u) {
-        const double t337 = cos(z5_2);
-        const double t338 = 0.5*z2 + 1.0;
-        const double t339 = z0*(0.2728430367741541*z2 + 0.48124308907079305) + 0.0015507059597381079*z2 + 0.003017373736253437;
-        const double t340 = (t338*t338) + (t339*t339);
-        const double t341 = sqrt(t340);
-        const double t342 = (1.0/t341);
-        const double t343 = cos(z4_2);
-        const double t344 = t342*t343;
-        const double t345 = t338*t344;
-        const double t346 = sin(z3_2);
-        const double t347 = sin(z5_2);
-        const double t348 = t346*t347;
-        const double t349 = sin(z4_2);
-        const double t350 = cos(z3_2);
-        const double t351 = -t337*t349*t350 + t348;
-        const double t352 = -z1*(0.19487396830143539*z2 + 0.3290341531215954) + 0.0025534432124892925*z2 + 0.005001979850821681;
-        const double t353 = -t352;
-        const double t354 = (1.0/sqrt(t340 + (t353*t353)));
-        const double t355 = t339*t354;
-        const double t356 = t347*t350;
-        const double t357 = t337*t346;
-        const double t358 = t349*t357 + t356;
-        const double t359 = t342*t358;
-        const double t360 = -t339;
-        const double t361 = t353*t354;
-        const double t362 = t360*t361;
-        const double t363 = t349*t356 + t357;
-        const double t364 = t337*t350 - t348*t349;
-        const double t365 = t342*t364;
-        const double t366 = t342*t349;
-        const double t367 = t343*t350;
-        const double t368 = t344*t360;
-        const double t369 = t341*t354;
-        const double t370 = t338*t354;
-        const double t371 = t352*t370;
-        out[0] = t337*t345 + t351*t355 + t359*t362;
-        out[1] = -t345*t347 + t355*t363 + t362*t365;
-        out[2] = t338*t366 - t346*t361*t368 + t355*t367;
-        out[3] = t339;
-        out[4] = t351*t361 + t358*t369;
-        out[5] = t361*t363 + t364*t369;
-        out[6] = -t343*t346*t369 + t343*t350*t353*t354;
-        out[7] = t353;
-        out[8] = t337*t368 + t351*t370 + t359*t371;
-        out[9] = -t347*t368 + t363*t370 + t365*t371;
-        out[10] = -t344*t346*t371 + t360*t366 + t367*t370;
-        out[11] = t338;
+    if (want & 0x20000u) {
+        const double t343 = cos(z5_2);
+        const double t344 = 0.5*z2 + 1.0;
+        const double t345 = z0*(0.2728430367741541*z2 + 0.48124308907079305) + 0.0015507059597381079*z2 + 0.003017373736253437;
+        const double t346 = (t344*t344) + (t345*t345);
+        const double t347 = sqrt(t346);
+        const double t348 = (1.0/t347);
+        const double t349 = cos(z4_2);
+        const double t350 = t348*t349;
+        const double t351 = t344*t350;
+        const double t352 = sin(z3_2);
+        const double t353 = sin(z5_2);
+        const double t354 = t352*t353;
+        const double t355 = sin(z4_2);
+        const double t356 = cos(z3_2);
+        const double t357 = -t343*t355*t356 + t354;
+        const double t358 = -z1*(0.19487396830143539*z2 + 0.3290341531215954) + 0.0025534432124892925*z2 + 0.005001979850821681;
+        const double t359 = -t358;
+        const double t360 = (1.0/sqrt(t346 + (t359*t359)));
+        const double t361 = t345*t360;
+        const double t362 = t353*t356;
+        const double t363 = t343*t352;
+        const double t364 = t355*t363 + t362;
+        const double t365 = t348*t364;
+        const double t366 = -t345;
+        const double t367 = t359*t360;
+        const double t368 = t366*t367;
+        const double t369 = t355*t362 + t363;
+        const double t370 = t343*t356 - t354*t355;
+        const double t371 = t348*t370;
+        const double t372 = t348*t355;
+        const double t373 = t349*t356;
+        const double t374 = t350*t366;
+        const double t375 = t347*t360;
+        const double t376 = t344*t360;
+        const double t377 = t358*t376;
+        out[0] = t343*t351 + t357*t361 + t365*t368;
+        out[1] = -t351*t353 + t361*t369 + t368*t371;
+        out[2] = t344*t372 - t352*t367*t374 + t361*t373;
+        out[3] = t345;
+        out[4] = t357*t367 + t364*t375;
+        out[5] = t367*t369 + t370*t375;
+        out[6] = -t349*t352*t375 + t349*t356*t359*t360;
+        out[7] = t359;
+        out[8] = t343*t374 + t357*t376 + t365*t377;
+        out[9] = -t353*t374 + t369*t376 + t371*t377;
+        out[10] = -t350*t352*t377 + t366*t372 + t373*t376;
+        out[11] = t344;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         out[0] = y0_1;
         out[1] = y1_1;
         out[2] = y2_1;
@@ -1807,7 +1832,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         out[6] = y6_1;
         out[7] = y7_1;
     }
-    if (want & 0x220000u) {
+    if (want & 0x880000u) {
         half_angle0_2 = (0.5)*z5_1 - 0.2;
         sin_half0_2 = sin(half_angle0_2);
         inv_gap0_2 = (1.0/gap0_2);
@@ -1816,28 +1841,28 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         inv_gap3_2 = (1.0/gap3_2);
         inv_gap4_2 = (1.0/gap4_2);
         const double sin_half_sq0_2 = (sin_half0_2*sin_half0_2);
-        const double t372 = z0_1 - 0.09762763836144192;
-        const double f_sq0_2 = inv_gap0_2*(t372*t372);
-        const double t373 = z1_1 + 0.07597393739226893;
-        const double f_sq1_2 = inv_gap1_2*(t373*t373);
+        const double t378 = z0_1 - 0.09762763836144192;
+        const double f_sq0_2 = inv_gap0_2*(t378*t378);
+        const double t379 = z1_1 + 0.07597393739226893;
+        const double f_sq1_2 = inv_gap1_2*(t379*t379);
         const double f_sq2_2 = inv_gap2_2*(z2_1*z2_1);
-        const double t374 = z3_1 - 0.2;
-        const double f_sq3_2 = inv_gap3_2*(t374*t374);
-        const double t375 = z4_1 + 0.1;
-        const double f_sq4_2 = inv_gap4_2*(t375*t375);
+        const double t380 = z3_1 - 0.2;
+        const double f_sq3_2 = inv_gap3_2*(t380*t380);
+        const double t381 = z4_1 + 0.1;
+        const double f_sq4_2 = inv_gap4_2*(t381*t381);
         phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + (0.5)*f_sq2_2 + 0.25*f_sq3_2 + 0.25*f_sq4_2 + sin_half_sq0_2;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double cos_half0_2 = cos(half_angle0_2);
         const double sin_cos_half0_2 = cos_half0_2*sin_half0_2;
-        const double t376 = phi_bar_2 + 1.0;
-        const double t377 = (1.0/(t376*t376));
-        const double dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t377*(1.0 - 0.09762763836144192*z0_1)*(z0_1 - 0.09762763836144192);
-        const double dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t377*(0.07597393739226893*z1_1 + 1.0)*(z1_1 + 0.07597393739226893);
-        const double dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t377*z2_1;
-        const double dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t377*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1);
-        const double dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t377*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05);
-        const double dphi_dz5 = sin_cos_half0_2*t377;
+        const double t382 = phi_bar_2 + 1.0;
+        const double t383 = (1.0/(t382*t382));
+        const double dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t383*(1.0 - 0.09762763836144192*z0_1)*(z0_1 - 0.09762763836144192);
+        const double dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t383*(0.07597393739226893*z1_1 + 1.0)*(z1_1 + 0.07597393739226893);
+        const double dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t383*z2_1;
+        const double dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t383*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1);
+        const double dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t383*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05);
+        const double dphi_dz5 = sin_cos_half0_2*t383;
         out[0] = -dphi_dz0*t206 - qd0;
         out[1] = -dphi_dz1*t207 - qd1;
         out[2] = -dphi_dz0*jm2 - dphi_dz1*jm8 - 2.0*dphi_dz2 - qd2;
@@ -1845,23 +1870,23 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         out[4] = -dphi_dz4 - qd4;
         out[5] = -dphi_dz5 - qd5;
     }
-    if (want & 0x40000u) {
-        const double t378 = 1.0096228728723533*jm2*t206;
-        const double t379 = 1.0058055490191853*jm8*t207;
+    if (want & 0x100000u) {
+        const double t384 = 1.0096228728723533*jm2*t206;
+        const double t385 = 1.0058055490191853*jm8*t207;
         out[0] = 1.0096228728723533*(t206*t206);
         out[1] = 0.0;
-        out[2] = t378;
+        out[2] = t384;
         out[3] = 0.0;
         out[4] = 0.0;
         out[5] = 0.0;
         out[6] = 0.0;
         out[7] = 1.0058055490191853*(t207*t207);
-        out[8] = t379;
+        out[8] = t385;
         out[9] = 0.0;
         out[10] = 0.0;
         out[11] = 0.0;
-        out[12] = t378;
-        out[13] = t379;
+        out[12] = t384;
+        out[13] = t385;
         out[14] = 1.0096228728723533*(jm2*jm2) + 1.0058055490191853*(jm8*jm8) + 4.0;
         out[15] = 0.0;
         out[16] = 0.0;
@@ -1885,7 +1910,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         out[34] = 0.0;
         out[35] = 0.5;
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double half_angle0_1 = (0.5)*zg5 - 0.2;
         const double sin_half0_1 = sin(half_angle0_1);
         const double cos_half0_1 = cos(half_angle0_1);
@@ -1907,7 +1932,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         out[4] = dphi_bar_dz4;
         out[5] = sin_cos_half0_1;
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         const double zc0 = fmin(0.95, fmax(-0.95, z0_1));
         const double zc1 = fmin(0.95, fmax(-0.95, z1_1));
         const double zc2 = fmin(0.95, fmax(-0.95, z2_1));
@@ -1920,7 +1945,7 @@ static inline int spatial_tag_kernels(const double *q, const double *z, const do
         out[4] = zc4;
         out[5] = z5_1;
     }
-    if (want & 0x200000u) {
+    if (want & 0x800000u) {
         out[0] = phi_bar_2/(phi_bar_2 + 1.0);
     }
     if (!spatial_tag_finite(out, n)) {
@@ -2018,58 +2043,70 @@ int spatial_tag_coriolis(const double *q, const double *qdot, double *c)
     return spatial_tag_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int spatial_tag_damping_command(const double *qdot, double *u)
+{
+    return spatial_tag_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
+}
+
+/* u = -K_d qdot: safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int spatial_tag_hold_command(const double *q, const double *qdot, double *u)
+{
+    return spatial_tag_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);
+}
+
 /* f(H): the model coordinates of a pose in D, (33). */
 int spatial_tag_pose_to_model(const double *H, double *z)
 {
-    return spatial_tag_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
+    return spatial_tag_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x10000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int spatial_tag_model_to_pose(const double *z, double *H)
 {
-    return spatial_tag_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
+    return spatial_tag_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x20000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int spatial_tag_pose_to_image(const double *H, double *y)
 {
-    return spatial_tag_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x10000u);
+    return spatial_tag_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x40000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int spatial_tag_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return spatial_tag_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
+    return spatial_tag_kernels(q, NULL, qdot, H, NULL, u, 6, 0x80000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int spatial_tag_measured_metric(const double *H, const double *q, double *metric)
 {
-    return spatial_tag_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
+    return spatial_tag_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x100000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int spatial_tag_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return spatial_tag_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
+    return spatial_tag_kernels(q, z, NULL, H, NULL, gradient, 6, 0x200000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int spatial_tag_clamped_model(const double *H, const double *q, double *zc)
 {
-    return spatial_tag_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
+    return spatial_tag_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x400000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int spatial_tag_pose_nf(const double *H, const double *q, double *phi)
 {
-    return spatial_tag_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
+    return spatial_tag_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x800000u);
 }
 
 /* True iff f(h(q)) keeps the step margin and trust radius from zm (measured). */
 static int spatial_tag_inside_margin(const double *q, const double *zm)
 {
-    return spatial_tag_kernels(q, NULL, NULL, NULL, zm, NULL, 0, 0x400000u) == SPATIAL_TAG_OK;
+    return spatial_tag_kernels(q, NULL, NULL, NULL, zm, NULL, 0, 0x1000000u) == SPATIAL_TAG_OK;
 }
 
 
@@ -2139,6 +2176,40 @@ int spatial_tag_speed_limit(const double *q, const double *qdot, double *s)
     }
     s[0] = parts[1] > 0.0 ? sqrt((1.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return SPATIAL_TAG_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   SPATIAL_TAG_OK, (q, qdot) in E: the NF law (13).  SPATIAL_TAG_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  SPATIAL_TAG_SAFE_HOLD:
+   damping and gravity compensation.  SPATIAL_TAG_SAFE_DAMPING: damping alone.  SPATIAL_TAG_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int spatial_tag_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[6], qdot_[6];
+    int i;
+    if (!spatial_tag_finite(q, 6) || !spatial_tag_finite(qdot, 6)) {
+        spatial_tag_fill_nan(u, 6);
+        return SPATIAL_TAG_ERR_NONFINITE;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (spatial_tag_in_safe_set(q_, qdot_) && spatial_tag_control(q_, qdot_, u) == SPATIAL_TAG_OK
+        && spatial_tag_finite(u, 6)) {
+        return SPATIAL_TAG_OK;
+    }
+    if (spatial_tag_in_domain(q_) && spatial_tag_control(q_, qdot_, u) == SPATIAL_TAG_OK && spatial_tag_finite(u, 6)) {
+        return SPATIAL_TAG_SAFE_OUTSIDE_E;
+    }
+    if (spatial_tag_hold_command(q_, qdot_, u) == SPATIAL_TAG_OK && spatial_tag_finite(u, 6)) {
+        return SPATIAL_TAG_SAFE_HOLD;
+    }
+    if (spatial_tag_damping_command(qdot_, u) == SPATIAL_TAG_OK && spatial_tag_finite(u, 6)) {
+        return SPATIAL_TAG_SAFE_DAMPING;
+    }
+    spatial_tag_fill_nan(u, 6);
+    return SPATIAL_TAG_ERR_NUMERIC;
 }
 
 /* The ideal image (10) of raw pixels y_raw = (u_1, v_1, ...): OpenCV's plumb_bob model inverted by

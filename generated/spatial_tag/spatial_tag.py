@@ -29,6 +29,10 @@ ERR_NUMERIC = 5  # a result overflowed to a non-finite value
 ERR_DEGENERATE_IMAGE = 6  # the image determines no pose: points coincide or are collinear, or lie behind the camera
 ERR_UNDISTORT = 8  # a raw pixel could not be undistorted: the iteration did not converge, or the point lies beyond where the lens model is one-to-one (far outside the sensor)
 RECOVERED = 7  # not an error: position_command moved a pose measured just outside D back in
+SAFE_OUTSIDE_E = 9  # not an error (safe_control): q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee
+SAFE_RECOVERY = 10  # not an error (safe_control): q outside D: the NF gradient continued inward from the collar, damping and gravity compensation
+SAFE_HOLD = 11  # not an error (safe_control): q outside D where the camera map is undefined: damping and gravity compensation
+SAFE_DAMPING = 12  # not an error (safe_control): the plant's gravity undefined at q: damping alone
 
 
 def _floats(x, n, name):
@@ -1525,6 +1529,72 @@ def coriolis(q, qdot):
 
 
 
+def _damping_command(qdot):
+    """u = -K_d qdot: safe_control where nothing else is defined."""
+    qdot = _floats(qdot, 6, "qdot")
+    if qdot is None:
+        return _nan((6,))
+    qd0, qd1, qd2, qd3, qd4, qd5 = qdot
+    try:
+        t337 = -qd0
+        t338 = -qd1
+        t339 = -qd2
+        t340 = -qd3
+        t341 = -qd4
+        t342 = -qd5
+        u_0 = t337
+        u_1 = t338
+        u_2 = t339
+        u_3 = t340
+        u_4 = t341
+        u_5 = t342
+    except ArithmeticError:
+        return _nan((6,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((6,))
+    u = np.array([u_0, u_1, u_2, u_3, u_4, u_5]).reshape((6,))
+    if not np.all(np.isfinite(u)):
+        return _nan((6,))
+    return u
+
+
+
+def _hold_command(q, qdot):
+    """u = -K_d qdot: safe_control outside D where the camera map is undefined (damping and gravity compensation)."""
+    q = _floats(q, 6, "q")
+    if q is None:
+        return _nan((6,))
+    q0, q1, q2, q3, q4, q5 = q
+    qdot = _floats(qdot, 6, "qdot")
+    if qdot is None:
+        return _nan((6,))
+    qd0, qd1, qd2, qd3, qd4, qd5 = qdot
+    try:
+        t337 = -qd0
+        t338 = -qd1
+        t339 = -qd2
+        t340 = -qd3
+        t341 = -qd4
+        t342 = -qd5
+        u_0 = t337
+        u_1 = t338
+        u_2 = t339
+        u_3 = t340
+        u_4 = t341
+        u_5 = t342
+    except ArithmeticError:
+        return _nan((6,))
+    except ValueError as exc:
+        _math_domain_error(exc)
+        return _nan((6,))
+    u = np.array([u_0, u_1, u_2, u_3, u_4, u_5]).reshape((6,))
+    if not np.all(np.isfinite(u)):
+        return _nan((6,))
+    return u
+
+
+
 def pose_to_model(H):
     """f(H): the model coordinates of a pose in D, (33)."""
     H = _floats(H, 16, "H")
@@ -1614,53 +1684,53 @@ def model_to_pose(z):
         gap4 = one_minus_z4*one_plus_z4
         if not (gap0 > 0.0 and gap1 > 0.0 and gap2 > 0.0 and gap3 > 0.0 and gap4 > 0.0):
             return _nan((4, 4))
-        t337 = math.cos(z5)
-        t338 = 0.5*z2 + 1.0
-        t339 = z0*(0.2728430367741541*z2 + 0.48124308907079305) + 0.0015507059597381079*z2 + 0.003017373736253437
-        t340 = (t338*t338) + (t339*t339)
-        t341 = math.sqrt(t340)
-        t342 = (1.0/t341)
-        t343 = math.cos(z4)
-        t344 = t342*t343
-        t345 = t338*t344
-        t346 = math.sin(z3)
-        t347 = math.sin(z5)
-        t348 = t346*t347
-        t349 = math.sin(z4)
-        t350 = math.cos(z3)
-        t351 = -t337*t349*t350 + t348
-        t352 = -z1*(0.19487396830143539*z2 + 0.3290341531215954) + 0.0025534432124892925*z2 + 0.005001979850821681
-        t353 = -t352
-        t354 = (1.0/math.sqrt(t340 + (t353*t353)))
-        t355 = t339*t354
-        t356 = t347*t350
-        t357 = t337*t346
-        t358 = t349*t357 + t356
-        t359 = t342*t358
-        t360 = -t339
-        t361 = t353*t354
-        t362 = t360*t361
-        t363 = t349*t356 + t357
-        t364 = t337*t350 - t348*t349
-        t365 = t342*t364
-        t366 = t342*t349
-        t367 = t343*t350
-        t368 = t344*t360
-        t369 = t341*t354
-        t370 = t338*t354
-        t371 = t352*t370
-        H_0 = t337*t345 + t351*t355 + t359*t362
-        H_1 = -t345*t347 + t355*t363 + t362*t365
-        H_2 = t338*t366 - t346*t361*t368 + t355*t367
-        H_3 = t339
-        H_4 = t351*t361 + t358*t369
-        H_5 = t361*t363 + t364*t369
-        H_6 = -t343*t346*t369 + t343*t350*t353*t354
-        H_7 = t353
-        H_8 = t337*t368 + t351*t370 + t359*t371
-        H_9 = -t347*t368 + t363*t370 + t365*t371
-        H_10 = -t344*t346*t371 + t360*t366 + t367*t370
-        H_11 = t338
+        t343 = math.cos(z5)
+        t344 = 0.5*z2 + 1.0
+        t345 = z0*(0.2728430367741541*z2 + 0.48124308907079305) + 0.0015507059597381079*z2 + 0.003017373736253437
+        t346 = (t344*t344) + (t345*t345)
+        t347 = math.sqrt(t346)
+        t348 = (1.0/t347)
+        t349 = math.cos(z4)
+        t350 = t348*t349
+        t351 = t344*t350
+        t352 = math.sin(z3)
+        t353 = math.sin(z5)
+        t354 = t352*t353
+        t355 = math.sin(z4)
+        t356 = math.cos(z3)
+        t357 = -t343*t355*t356 + t354
+        t358 = -z1*(0.19487396830143539*z2 + 0.3290341531215954) + 0.0025534432124892925*z2 + 0.005001979850821681
+        t359 = -t358
+        t360 = (1.0/math.sqrt(t346 + (t359*t359)))
+        t361 = t345*t360
+        t362 = t353*t356
+        t363 = t343*t352
+        t364 = t355*t363 + t362
+        t365 = t348*t364
+        t366 = -t345
+        t367 = t359*t360
+        t368 = t366*t367
+        t369 = t355*t362 + t363
+        t370 = t343*t356 - t354*t355
+        t371 = t348*t370
+        t372 = t348*t355
+        t373 = t349*t356
+        t374 = t350*t366
+        t375 = t347*t360
+        t376 = t344*t360
+        t377 = t358*t376
+        H_0 = t343*t351 + t357*t361 + t365*t368
+        H_1 = -t351*t353 + t361*t369 + t368*t371
+        H_2 = t344*t372 - t352*t367*t374 + t361*t373
+        H_3 = t345
+        H_4 = t357*t367 + t364*t375
+        H_5 = t367*t369 + t370*t375
+        H_6 = -t349*t352*t375 + t349*t356*t359*t360
+        H_7 = t359
+        H_8 = t343*t374 + t357*t376 + t365*t377
+        H_9 = -t353*t374 + t369*t376 + t371*t377
+        H_10 = -t350*t352*t377 + t366*t372 + t373*t376
+        H_11 = t344
         H_12 = 0.0
         H_13 = 0.0
         H_14 = 0.0
@@ -1821,26 +1891,26 @@ def _control_from_pose(H, q, qdot):
         inv_gap3_2 = (1.0/gap3_2)
         inv_gap4_2 = (1.0/gap4_2)
         sin_half_sq0_2 = (sin_half0_2*sin_half0_2)
-        t372 = z0_1 - 0.09762763836144192
-        f_sq0_2 = inv_gap0_2*(t372*t372)
-        t373 = z1_1 + 0.07597393739226893
-        f_sq1_2 = inv_gap1_2*(t373*t373)
+        t378 = z0_1 - 0.09762763836144192
+        f_sq0_2 = inv_gap0_2*(t378*t378)
+        t379 = z1_1 + 0.07597393739226893
+        f_sq1_2 = inv_gap1_2*(t379*t379)
         f_sq2_2 = inv_gap2_2*(z2_1*z2_1)
-        t374 = z3_1 - 0.2
-        f_sq3_2 = inv_gap3_2*(t374*t374)
-        t375 = z4_1 + 0.1
-        f_sq4_2 = inv_gap4_2*(t375*t375)
+        t380 = z3_1 - 0.2
+        f_sq3_2 = inv_gap3_2*(t380*t380)
+        t381 = z4_1 + 0.1
+        f_sq4_2 = inv_gap4_2*(t381*t381)
         phi_bar_2 = (0.5)*f_sq0_2 + (0.5)*f_sq1_2 + (0.5)*f_sq2_2 + 0.25*f_sq3_2 + 0.25*f_sq4_2 + sin_half_sq0_2
         cos_half0_2 = math.cos(half_angle0_2)
         sin_cos_half0_2 = cos_half0_2*sin_half0_2
-        t376 = phi_bar_2 + 1.0
-        t377 = (1.0/(t376*t376))
-        dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t377*(1.0 - 0.09762763836144192*z0_1)*(z0_1 - 0.09762763836144192)
-        dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t377*(0.07597393739226893*z1_1 + 1.0)*(z1_1 + 0.07597393739226893)
-        dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t377*z2_1
-        dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t377*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1)
-        dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t377*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05)
-        dphi_dz5 = sin_cos_half0_2*t377
+        t382 = phi_bar_2 + 1.0
+        t383 = (1.0/(t382*t382))
+        dphi_dz0 = (inv_gap0_2*inv_gap0_2)*t383*(1.0 - 0.09762763836144192*z0_1)*(z0_1 - 0.09762763836144192)
+        dphi_dz1 = (inv_gap1_2*inv_gap1_2)*t383*(0.07597393739226893*z1_1 + 1.0)*(z1_1 + 0.07597393739226893)
+        dphi_dz2 = (inv_gap2_2*inv_gap2_2)*t383*z2_1
+        dphi_dz3 = (inv_gap3_2*inv_gap3_2)*t383*(1.0 - 0.2*z3_1)*(0.5*z3_1 - 0.1)
+        dphi_dz4 = (inv_gap4_2*inv_gap4_2)*t383*(0.1*z4_1 + 1.0)*(0.5*z4_1 + 0.05)
+        dphi_dz5 = sin_cos_half0_2*t383
         u_0 = -dphi_dz0*t206 - qd0
         u_1 = -dphi_dz1*t207 - qd1
         u_2 = -dphi_dz0*jm2 - dphi_dz1*jm8 - 2.0*dphi_dz2 - qd2
@@ -1901,22 +1971,22 @@ def _measured_metric(H, q):
         t207 = (1.0/t57)
         jm2 = -0.0031014119194762158*t206 - 0.5456860735483082*(q0 - 0.0031014119194762158*q2 + 8.403818322277878e-05)/(t56*t56)
         jm8 = 0.005106886424978585*t207 - 0.38974793660287077*(q1 + 0.005106886424978585*q2 - 0.00010490657415690441)/(t57*t57)
-        t378 = 1.0096228728723533*jm2*t206
-        t379 = 1.0058055490191853*jm8*t207
+        t384 = 1.0096228728723533*jm2*t206
+        t385 = 1.0058055490191853*jm8*t207
         metric_0 = 1.0096228728723533*(t206*t206)
         metric_1 = 0.0
-        metric_2 = t378
+        metric_2 = t384
         metric_3 = 0.0
         metric_4 = 0.0
         metric_5 = 0.0
         metric_6 = 0.0
         metric_7 = 1.0058055490191853*(t207*t207)
-        metric_8 = t379
+        metric_8 = t385
         metric_9 = 0.0
         metric_10 = 0.0
         metric_11 = 0.0
-        metric_12 = t378
-        metric_13 = t379
+        metric_12 = t384
+        metric_13 = t385
         metric_14 = 1.0096228728723533*(jm2*jm2) + 1.0058055490191853*(jm8*jm8) + 4.0
         metric_15 = 0.0
         metric_16 = 0.0
@@ -2150,15 +2220,15 @@ def _pose_nf(H, q):
         inv_gap3 = (1.0/gap3)
         inv_gap4 = (1.0/gap4)
         sin_half_sq0 = (sin_half0*sin_half0)
-        t372 = z0 - 0.09762763836144192
-        f_sq0 = inv_gap0*(t372*t372)
-        t373 = z1 + 0.07597393739226893
-        f_sq1 = inv_gap1*(t373*t373)
+        t378 = z0 - 0.09762763836144192
+        f_sq0 = inv_gap0*(t378*t378)
+        t379 = z1 + 0.07597393739226893
+        f_sq1 = inv_gap1*(t379*t379)
         f_sq2 = inv_gap2*(z2*z2)
-        t374 = z3 - 0.2
-        f_sq3 = inv_gap3*(t374*t374)
-        t375 = z4 + 0.1
-        f_sq4 = inv_gap4*(t375*t375)
+        t380 = z3 - 0.2
+        f_sq3 = inv_gap3*(t380*t380)
+        t381 = z4 + 0.1
+        f_sq4 = inv_gap4*(t381*t381)
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0
         phi_0 = phi_bar/(phi_bar + 1.0)
     except ArithmeticError:
@@ -2236,6 +2306,36 @@ def speed_limit(q, qdot):
     if not kinetic > 0.0:
         return kinetic if kinetic != kinetic else math.inf
     return math.sqrt((1.0)*(1.0 - phi)/kinetic)
+
+
+def safe_control(q, qdot):
+    """u: a finite command for every finite (q, qdot) (NaN for a non-finite input); its status, the
+    law it comes from, is safe_command's (the C function returns it)."""
+    return safe_command(q, qdot)[1]
+
+
+def safe_command(q, qdot):
+    """(status, u): a finite command for every finite (q, qdot) (issue 35; docs/generated-api.md).
+    OK: (q, qdot) in E, the NF law (13).  SAFE_OUTSIDE_E: q in D, eta >= Kp, the NF law without
+    Proposition 2's guarantee.  SAFE_HOLD: damping and gravity
+    compensation.  SAFE_DAMPING: damping alone.  (ERR_NONFINITE, NaN) for a non-finite input."""
+    q_ = _floats(q, NQ, "q")
+    qdot_ = _floats(qdot, NQ, "qdot")
+    if q_ is None or qdot_ is None:
+        return ERR_NONFINITE, _nan((NQ,))
+    if in_safe_set(q_, qdot_):
+        u = control(q_, qdot_)
+        if np.all(np.isfinite(u)):
+            return OK, u
+    if in_domain(q_):
+        u = control(q_, qdot_)
+        if np.all(np.isfinite(u)):
+            return SAFE_OUTSIDE_E, u
+    u = _hold_command(q_, qdot_)
+    if np.all(np.isfinite(u)):
+        return SAFE_HOLD, u
+    u = _damping_command(qdot_)
+    return (SAFE_DAMPING, u) if np.all(np.isfinite(u)) else (ERR_NUMERIC, _nan((NQ,)))
 
 
 def _undistort_rational(u, v, camera, k8, r2_max, newton, step, tolerance):

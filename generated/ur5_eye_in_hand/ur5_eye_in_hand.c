@@ -702,76 +702,77 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
     double link6_11 = 0.0, link6_13 = 0.0, t437 = 0.0, t438 = 0.0, t439 = 0.0, t440 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0;
     double dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0, dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0;
     double dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t441 = 0.0, t442 = 0.0, t443 = 0.0, t444 = 0.0;
-    double t445 = 0.0, t446 = 0.0, t447 = 0.0, t448 = 0.0, t449 = 0.0, t450 = 0.0, link3_23 = 0.0, link4_23 = 0.0;
-    double link5_22 = 0.0, link6_21 = 0.0, link6_23 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0;
-    double dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
-    double dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0;
-    double dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0;
-    double dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t535 = 0.0, t536 = 0.0, t700 = 0.0, t701 = 0.0, t704 = 0.0, t705 = 0.0;
-    double t707 = 0.0, t708 = 0.0, t710 = 0.0, t711 = 0.0, t712 = 0.0;
+    double t445 = 0.0, t446 = 0.0, t447 = 0.0, t448 = 0.0, t449 = 0.0, t450 = 0.0, t451 = 0.0, t452 = 0.0;
+    double t453 = 0.0, t454 = 0.0, t455 = 0.0, link3_23 = 0.0, link4_23 = 0.0, link5_22 = 0.0, link6_21 = 0.0, link6_23 = 0.0;
+    double dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0;
+    double dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0;
+    double dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0;
+    double dyn_inertia4_5 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t540 = 0.0;
+    double t541 = 0.0, t662 = 0.0, t706 = 0.0, t707 = 0.0, t710 = 0.0, t711 = 0.0, t713 = 0.0, t714 = 0.0;
+    double t716 = 0.0, t717 = 0.0, t718 = 0.0;
     int error = UR5_EYE_IN_HAND_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x1be3fcfu) && !ur5_eye_in_hand_finite(q, 6)) {
+    if ((want & 0x6f8bfcfu) && !ur5_eye_in_hand_finite(q, 6)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !ur5_eye_in_hand_finite(z, 6)) {
+    if ((want & 0x220030u) && !ur5_eye_in_hand_finite(z, 6)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !ur5_eye_in_hand_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !ur5_eye_in_hand_finite(qdot, 6)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x7f4000u) && !ur5_eye_in_hand_finite(H, 16)) {
+    if ((want & 0x1fd0000u) && !ur5_eye_in_hand_finite(H, 16)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !ur5_eye_in_hand_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !ur5_eye_in_hand_finite(zm, 6)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x803803u) && !ur5_eye_in_hand_finite(q, 6)) {
+    if ((want & 0x200b803u) && !ur5_eye_in_hand_finite(q, 6)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x13e07ccu) && !ur5_eye_in_hand_finite(q + 5, 1)) {
+    if ((want & 0x4f807ccu) && !ur5_eye_in_hand_finite(q + 5, 1)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !ur5_eye_in_hand_finite(z + 5, 1)) {
+    if ((want & 0x220030u) && !ur5_eye_in_hand_finite(z + 5, 1)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !ur5_eye_in_hand_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !ur5_eye_in_hand_finite(qdot, 6)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x224000u) && (!ur5_eye_in_hand_finite(H, 11) || !ur5_eye_in_hand_finite(H + 12, 4))) {
+    if ((want & 0x890000u) && (!ur5_eye_in_hand_finite(H, 11) || !ur5_eye_in_hand_finite(H + 12, 4))) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x5d0000u) && !ur5_eye_in_hand_finite(H, 16)) {
+    if ((want & 0x1740000u) && !ur5_eye_in_hand_finite(H, 16)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !ur5_eye_in_hand_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !ur5_eye_in_hand_finite(zm, 6)) {
         ur5_eye_in_hand_fill_nan(out, n);
         return UR5_EYE_IN_HAND_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x1be3fcfu) {
+    if (want & 0x6f8bfcfu) {
         q0 = q[0];
         q1 = q[1];
         q2 = q[2];
         q3 = q[3];
         q4 = q[4];
     }
-    if (want & 0x8e2fcfu) {
+    if (want & 0x2382fcfu) {
         q5 = q[5];
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         z0 = z[0];
         z1 = z[1];
         z2 = z[2];
@@ -779,7 +780,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         z4 = z[4];
         z5 = z[5];
     }
-    if (want & 0x22400u) {
+    if (want & 0x8e400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -787,31 +788,31 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H00 = H[0];
         H01 = H[1];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H02 = H[2];
         H03 = H[3];
     }
-    if (want & 0xf0000u) {
+    if (want & 0x3c0000u) {
         H10 = H[4];
         H11 = H[5];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H12 = H[6];
         H13 = H[7];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H20 = H[8];
         H21 = H[9];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H22 = H[10];
         H23 = H[11];
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -819,14 +820,14 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         zm0 = zm[0];
         zm1 = zm[1];
         zm2 = zm[2];
         zm3 = zm[3];
         zm4 = zm[4];
     }
-    if (want & 0x8e3fcfu) {
+    if (want & 0x238bfcfu) {
         t0 = cos(q4);
         t1 = cos(q2);
         t2 = sin(q2);
@@ -835,7 +836,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         t5 = cos(q0);
         t6 = sin(q0);
     }
-    if (want & 0x8e07cfu) {
+    if (want & 0x23807cfu) {
         frame3_20 = -sin(q4);
         t7 = frame3_20*cos(q3);
         frame4_20 = -frame3_20*sin(q3);
@@ -861,7 +862,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         H20 = -t10 + t9;
         H21 = -t11 - t12;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t13 = 0.05*H20;
         const double t14 = 0.05*H21;
         const double t15 = H23 + t14;
@@ -875,22 +876,22 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x8e2fcfu) {
+    if (want & 0x2382fcfu) {
         t16 = cos(q5);
         t17 = sin(q5);
     }
-    if (want & 0x8e07cfu) {
+    if (want & 0x23807cfu) {
         t18 = -t17;
         frame2_03 = 0.09465*t17;
         frame2_12 = -t16;
         frame2_13 = 0.09465*t16;
     }
-    if (want & 0x8e3fcfu) {
+    if (want & 0x238bfcfu) {
         t19 = sin(q4);
         t20 = sin(q3);
         t21 = cos(q3);
     }
-    if (want & 0x8e07cfu) {
+    if (want & 0x23807cfu) {
         t22 = t16*t19;
         t23 = t18*t19;
         frame3_03 = frame2_03 - 0.093*t22;
@@ -937,14 +938,14 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         H12 = -frame6_12;
         H13 = -0.089159*frame6_12 + frame6_13 + 0.5*t34 - 0.5*t35 + 0.1*t36 + 0.1*t37;
     }
-    if (want & 0xf000bu) {
+    if (want & 0x3c000bu) {
         t38 = H02*H03;
         t39 = H22*H23;
     }
-    if (want & 0xb068bu) {
+    if (want & 0x2c068bu) {
         t40 = H12*H13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         if (UR5_EYE_IN_HAND_REFUSED(t38 + t39 + t40 > 0.0)) {
             error = UR5_EYE_IN_HAND_ERR_NOT_VISIBLE;
             goto refused;
@@ -958,7 +959,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         H10 = t34 - t35;
         H11 = -t36 - t37;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t41 = 0.05*H00;
         const double t42 = 0.05*H01;
         const double t43 = H03 + t42;
@@ -995,7 +996,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         t52 = (H03*H03) + (H23*H23);
         t53 = 0.40000000000000013*H23 - 0.07615773105863918;
         t54 = 0.30000000000000004*H23 - 0.07382411530116703;
@@ -1004,7 +1005,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x13e07ccu) {
+    if (want & 0x4f807ccu) {
         room_below_limit0 = 1.0 - q0;
         room_above_limit0 = q0 + 1.0;
         room_below_limit1 = -q1 - 1.0;
@@ -1020,7 +1021,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         const double T_norm = sqrt((H13*H13) + t52);
         const double T_xz = sqrt(t52);
         t55 = (1.0/T_xz);
@@ -1034,14 +1035,14 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         Rp22 = H03*t59 + H12*H13*t58 + H23*t60;
         cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
     }
-    if (want & 0x6047ccu) {
+    if (want & 0x18107ccu) {
         z0 = H03/(0.40000000000000013*H23 - 0.07615773105863918);
         z1 = H13/(0.30000000000000004*H23 - 0.07382411530116703);
         z2 = 3.333333333333333*H23 - 1.9999999999999998;
         z3 = atan2(-Rp12, Rp22);
         z4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20c7fcu) {
+    if (want & 0x8307fcu) {
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_minus_z2 = 1.0 - z2;
@@ -1058,20 +1059,20 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         gap3 = one_minus_z3*one_plus_z3;
         gap4 = one_minus_z4*one_plus_z4;
     }
-    if (want & 0x2047ccu) {
+    if (want & 0x8107ccu) {
         if (UR5_EYE_IN_HAND_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = UR5_EYE_IN_HAND_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x160000u) {
+    if (want & 0x580000u) {
         zm0 = H03/(0.40000000000000013*H23 - 0.07615773105863918);
         zm1 = H13/(0.30000000000000004*H23 - 0.07382411530116703);
         zm2 = 3.333333333333333*H23 - 1.9999999999999998;
         zm3 = atan2(-Rp12, Rp22);
         zm4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double one_minus_z0_1 = 1.0 - zm0;
         const double one_minus_z1_1 = 1.0 - zm1;
         const double one_minus_z2_1 = 1.0 - zm2;
@@ -1092,20 +1093,20 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x540000u) {
+    if (want & 0x1500000u) {
         t61 = fabs(zm0);
         t62 = fabs(zm1);
         t63 = fabs(zm2);
         t64 = fabs(zm3);
         t65 = fabs(zm4);
     }
-    if (want & 0x140000u) {
+    if (want & 0x500000u) {
         if (UR5_EYE_IN_HAND_REFUSED(t61 < 1.05 && t62 < 1.05 && t63 < 1.05 && t64 < 1.25 && t65 < 1.25)) {
             error = UR5_EYE_IN_HAND_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double one_minus_z0_2 = 1.0 - zg0;
         const double one_minus_z1_2 = 1.0 - zg1;
         const double one_minus_z2_2 = 1.0 - zg2;
@@ -1126,13 +1127,13 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         if (UR5_EYE_IN_HAND_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*t61 + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*t62 + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*t63 + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*t64 + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*t65 + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
             error = UR5_EYE_IN_HAND_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         if (UR5_EYE_IN_HAND_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = UR5_EYE_IN_HAND_ERR_OUTSIDE_MODEL;
             goto refused;
@@ -1354,11 +1355,11 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[58] = t127*(0.025*dpose4_4 + dpose7_4) + t170*t172;
         out[59] = t127*(0.025*dpose4_5 + dpose7_5);
     }
-    if (want & 0x3e46ccu) {
+    if (want & 0xf906ccu) {
         Rp00 = H00*t56 - H20*t57;
         Rp01 = H01*t56 - H21*t57;
     }
-    if (want & 0x4004u) {
+    if (want & 0x10004u) {
         z5 = atan2(-Rp01, Rp00);
     }
     if (want & 0x4u) {
@@ -1369,14 +1370,14 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0xe0688u) {
+    if (want & 0x380688u) {
         inv_cos_psi = (1.0/cos_psi);
         t174 = (1.0/t53);
         t175 = (1.0/t54);
         t176 = (t58*t58);
         t177 = (t55*t55);
     }
-    if (want & 0x8e0008u) {
+    if (want & 0x2380008u) {
         seen3_23 = -0.093*t0 - 0.0823;
         const double seen3_00 = t0*t16;
         seen3_01 = t16*t19;
@@ -1432,7 +1433,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         W12 = -seen6_12;
         W13 = 0.5*seen6_10*t5 - 0.089159*seen6_12 + seen6_13 - 0.5*t191 + 0.1*t192 + 0.1*t193;
     }
-    if (want & 0xe0008u) {
+    if (want & 0x380008u) {
         const double t194 = 0.40000000000000013*H03/(t53*t53);
         t195 = H00*t174 - H20*t194;
         t196 = W13 - seen6_13;
@@ -1473,7 +1474,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         t231 = (Rp01*Rp01);
         t232 = (1.0/((Rp00*Rp00) + t231));
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         const double t233 = -frame6_22*t196 + seen6_12*t197;
         const double t234 = frame6_22*t198 - seen6_02*t197;
         const double t235 = seen6_02*t196 - seen6_12*t198;
@@ -1534,7 +1535,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         jm16 = t259*t265 + t260*t266 + t261*t267;
         jm17 = t262*t265 + t263*t266 + t264*t267;
     }
-    if (want & 0xa0688u) {
+    if (want & 0x280688u) {
         t274 = H03*t58;
         t275 = H13*t58;
         t276 = H23*t58;
@@ -1568,7 +1569,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         t304 = -H00*t299 + H03*H20*t177;
         t305 = -H01*t299 + H03*H21*t177;
     }
-    if (want & 0xa0008u) {
+    if (want & 0x280008u) {
         const double t306 = H00*t274 + H10*t275 + H20*t276;
         const double t307 = Rp12*t220;
         const double t308 = H23*t275;
@@ -1679,7 +1680,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[34] = t272*t338 - t273*t337 + t339*(-W02*t18 - W12*frame2_12) + t342*t372 + t343*t373 + t344*t374;
         out[35] = W20*t337 - W21*t338 + t262*t342 + t263*t343 + t264*t344 - t345;
     }
-    if (want & 0x2006f0u) {
+    if (want & 0x8006f0u) {
         inv_gap0 = (1.0/gap0);
         inv_gap1 = (1.0/gap1);
         inv_gap2 = (1.0/gap2);
@@ -1717,10 +1718,10 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[4] = (inv_gap4*inv_gap4)*t383*(1.0 - 3.5348605394086554e-05*z4)*(2.0*z4 - 7.069721078817311e-05);
         out[5] = sin_cos_half0_2*t383;
     }
-    if (want & 0x3206c0u) {
+    if (want & 0xc806c0u) {
         circle_s0 = -Rp01;
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = 7.3465376570998385e-06*Rp00 + 0.9999999999730141*circle_s0;
         turned_v0 = -0.9999999999730141*Rp00 + 7.3465376570998385e-06*circle_s0;
@@ -1729,10 +1730,10 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         t384 = (0.5)*inv_radius0;
         sin_half_sq0 = t384*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + f_sq3 + f_sq4 + sin_half_sq0;
     }
-    if (want & 0x2a06c0u) {
+    if (want & 0xa806c0u) {
         const double below_limit1 = 2.2222222222222223*room_below_limit1;
         const double above_limit1 = 2.2222222222222223*room_above_limit1;
         const double below_limit2 = 1.538461538461538*room_below_limit2;
@@ -1762,20 +1763,20 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         inv_below_limit4 = (1.0/below_limit4);
         inv_above_limit4 = (1.0/above_limit4);
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_total = beta_limits + phi_bar;
         t385 = phi_total + 1.0;
     }
-    if (want & 0x200040u) {
+    if (want & 0x800040u) {
         t386 = phi_total/t385;
     }
     if (want & 0x40u) {
         out[0] = t386;
     }
-    if (want & 0x20680u) {
+    if (want & 0x80680u) {
         sin_cos_half0 = t384*turned_v0;
     }
     if (want & 0x680u) {
@@ -1816,7 +1817,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         t416 = dphi_bar_dz3*(H02*t401 - H12*t413) + dphi_bar_dz4*(-H02*t402 - H12*t414) + sin_cos_half0*(H11*H23*Rp00*t388*t55 - t292*t407);
         t417 = t387*(-H03*t398 + H13*t411 - t416);
     }
-    if (want & 0xa0680u) {
+    if (want & 0x280680u) {
         t418 = -(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) + (band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
         t419 = -2.2222222222222223*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) + 2.2222222222222223*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0);
         t420 = -1.538461538461538*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) + 1.538461538461538*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0);
@@ -1848,7 +1849,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[4] = -t429;
         out[5] = -t417;
     }
-    if (want & 0x23c00u) {
+    if (want & 0x8bc00u) {
         link2_01 = -t6;
         link2_03 = -0.13585*t6;
         link2_13 = 0.13585*t5;
@@ -1888,7 +1889,7 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         dyn_com2_0 = link3_03 + 0.25*t437 + 0.25*t438;
         dyn_com2_1 = link3_13 + 0.25*t439 + 0.25*t440;
     }
-    if (want & 0x21c00u) {
+    if (want & 0x89c00u) {
         dyn_moment5_0 = 0.1879*link6_03;
         dyn_moment5_1 = 0.1879*link6_13;
         dyn_moment4_0 = dyn_moment5_0 + 1.219*link5_03;
@@ -1900,37 +1901,44 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         dyn_moment1_0 = 8.393*dyn_com1_0 + dyn_moment2_0;
         dyn_moment1_1 = 8.393*dyn_com1_1 + dyn_moment2_1;
     }
-    if (want & 0x21400u) {
-        t441 = link2_01*(9.81*dyn_moment1_1 - 130.413159*link2_13) + t5*(-9.81*dyn_moment1_0 + 130.413159*link2_03);
-        t442 = link2_01*(9.81*dyn_moment2_1 - 48.077829*link3_13) + t5*(-9.81*dyn_moment2_0 + 48.077829*link3_03);
-        t443 = link2_01*(9.81*dyn_moment3_1 - 25.760079*link4_13) + t5*(-9.81*dyn_moment3_0 + 25.760079*link4_03);
-        t444 = link5_02*(9.81*dyn_moment4_1 - 13.801689000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 13.801689000000001*link5_03);
-        t445 = link6_01*(9.81*dyn_moment5_1 - 1.8432990000000002*link6_13) + link6_11*(-9.81*dyn_moment5_0 + 1.8432990000000002*link6_03);
+    if (want & 0x8c400u) {
+        t441 = -qd1;
+        t442 = -qd2;
+        t443 = -qd3;
+        t444 = -qd4;
+        t445 = -qd5;
     }
-    if (want & 0x20400u) {
-        t446 = -qd1 + t441;
-        t447 = -qd2 + t442;
-        t448 = -qd3 + t443;
-        t449 = -qd4 + t444;
-        t450 = -qd5 + t445;
+    if (want & 0x89400u) {
+        t446 = link2_01*(9.81*dyn_moment1_1 - 130.413159*link2_13) + t5*(-9.81*dyn_moment1_0 + 130.413159*link2_03);
+        t447 = link2_01*(9.81*dyn_moment2_1 - 48.077829*link3_13) + t5*(-9.81*dyn_moment2_0 + 48.077829*link3_03);
+        t448 = link2_01*(9.81*dyn_moment3_1 - 25.760079*link4_13) + t5*(-9.81*dyn_moment3_0 + 25.760079*link4_03);
+        t449 = link5_02*(9.81*dyn_moment4_1 - 13.801689000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 13.801689000000001*link5_03);
+        t450 = link6_01*(9.81*dyn_moment5_1 - 1.8432990000000002*link6_13) + link6_11*(-9.81*dyn_moment5_0 + 1.8432990000000002*link6_03);
+    }
+    if (want & 0x88400u) {
+        t451 = t441 + t446;
+        t452 = t442 + t447;
+        t453 = t443 + t448;
+        t454 = t444 + t449;
+        t455 = t445 + t450;
     }
     if (want & 0x400u) {
         out[0] = -qd0 - 10.0*t425;
-        out[1] = -10.0*t426 + t446;
-        out[2] = -10.0*t427 + t447;
-        out[3] = -10.0*t428 + t448;
-        out[4] = -10.0*t429 + t449;
-        out[5] = -10.0*t417 + t450;
+        out[1] = -10.0*t426 + t451;
+        out[2] = -10.0*t427 + t452;
+        out[3] = -10.0*t428 + t453;
+        out[4] = -10.0*t429 + t454;
+        out[5] = -10.0*t417 + t455;
     }
     if (want & 0x2800u) {
         const double link3_20 = -t4;
         const double link3_22 = -t3;
         link3_23 = 0.089159 - 0.425*t3;
-        const double t451 = link3_20*t2;
-        const double t452 = link3_22*t1;
-        const double link4_20 = -t451 - t452;
+        const double t456 = link3_20*t2;
+        const double t457 = link3_22*t1;
+        const double link4_20 = -t456 - t457;
         const double link4_22 = link3_20*t1 - link3_22*t2;
-        link4_23 = link3_23 + 0.39225*t451 + 0.39225*t452;
+        link4_23 = link3_23 + 0.39225*t456 + 0.39225*t457;
         const double link5_20 = link4_20*t21 - link4_22*t20;
         link5_22 = link4_20*t20 + link4_22*t21;
         const double link6_20 = link5_20*t0;
@@ -1938,244 +1946,244 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         link6_23 = link4_23 + 0.09465*link5_22;
         const double link6_00 = link2_01*t19 + link5_00*t0;
         const double link6_10 = link5_10*t0 + t19*t5;
-        const double t453 = (t5*t5);
-        const double t454 = (t6*t6);
-        const double t455 = (link2_01*link2_01);
-        const double t456 = (t3*t3);
-        const double t457 = 0.22689067591*t453;
-        const double t458 = (t4*t4);
-        const double t459 = 0.0151074*t458;
-        const double t460 = 0.22689067591*t456;
-        const double t461 = link2_01*t5;
-        const double t462 = t5*t6;
-        const double t463 = 0.21178327591*t3*t4;
-        const double t464 = link3_20*t2;
-        const double t465 = link3_22*t1;
-        const double t466 = 0.004095*t437 + 0.004095*t438;
-        const double t467 = link3_00*t1;
-        const double t468 = t2*t430;
-        const double t469 = 0.049443313556*t467 - 0.049443313556*t468;
-        const double t470 = t439 + t440;
-        const double t471 = 0.004095*t439 + 0.004095*t440;
-        const double t472 = link3_10*t1;
-        const double t473 = t2*t431;
+        const double t458 = (t5*t5);
+        const double t459 = (t6*t6);
+        const double t460 = (link2_01*link2_01);
+        const double t461 = (t3*t3);
+        const double t462 = 0.22689067591*t458;
+        const double t463 = (t4*t4);
+        const double t464 = 0.0151074*t463;
+        const double t465 = 0.22689067591*t461;
+        const double t466 = link2_01*t5;
+        const double t467 = t5*t6;
+        const double t468 = 0.21178327591*t3*t4;
+        const double t469 = link3_20*t2;
+        const double t470 = link3_22*t1;
+        const double t471 = 0.004095*t437 + 0.004095*t438;
+        const double t472 = link3_00*t1;
+        const double t473 = t2*t430;
         const double t474 = 0.049443313556*t472 - 0.049443313556*t473;
-        const double t475 = t472 - t473;
-        const double t476 = t464 + t465;
-        const double t477 = link3_20*t1;
-        const double t478 = link3_22*t2;
-        const double t479 = t477 - t478;
-        const double t480 = link4_00*t20;
-        const double t481 = link4_02*t21;
-        const double t482 = 0.21942*t480 + 0.21942*t481;
-        const double t483 = link4_00*t21;
-        const double t484 = link4_02*t20;
-        const double t485 = 0.111172755531*t483 - 0.111172755531*t484;
-        const double t486 = link4_10*t20;
-        const double t487 = link4_12*t21;
-        const double t488 = t486 + t487;
-        const double t489 = 0.21942*t486 + 0.21942*t487;
-        const double t490 = link4_10*t21;
-        const double t491 = link4_12*t20;
-        const double t492 = 0.111172755531*t490 - 0.111172755531*t491;
-        const double t493 = t490 - t491;
-        const double t494 = link4_20*t20;
-        const double t495 = link4_22*t21;
-        const double t496 = t494 + t495;
-        const double t497 = link4_20*t21;
-        const double t498 = link4_22*t20;
-        const double t499 = t497 - t498;
-        const double t500 = link2_01*t19;
-        const double t501 = link5_00*t0;
-        const double t502 = 0.111172755531*t500 + 0.111172755531*t501;
-        const double t503 = link2_01*t0;
-        const double t504 = link5_00*t19;
-        const double t505 = 0.111172755531*t503 - 0.111172755531*t504;
-        const double t506 = link5_10*t0;
-        const double t507 = t19*t5;
-        const double t508 = t506 + t507;
-        const double t509 = 0.111172755531*t506 + 0.111172755531*t507;
-        const double t510 = link5_10*t19;
-        const double t511 = t0*t5 - t510;
-        const double t512 = 0.111172755531*t0*t5 - 0.111172755531*t510;
-        const double t513 = 0.111172755531*(link5_20*link5_20);
-        const double t514 = 0.21942*link5_12;
-        const double t515 = link5_20*t0;
-        const double t516 = link5_20*t19;
-        const double t517 = link5_02*t16;
-        const double t518 = link6_00*t17;
-        const double t519 = 0.033822*t517 + 0.033822*t518;
-        const double t520 = link5_02*t17;
-        const double t521 = 0.0171364731454*link6_00*t16 - 0.0171364731454*t520;
-        const double t522 = link5_12*t16;
-        const double t523 = link6_10*t17;
-        const double t524 = t522 + t523;
-        const double t525 = 0.033822*t522 + 0.033822*t523;
-        const double t526 = link5_12*t17;
-        const double t527 = link6_10*t16 - t526;
-        const double t528 = 0.0171364731454*link6_10*t16 - 0.0171364731454*t526;
-        const double t529 = link5_22*t16;
-        const double t530 = link6_20*t17;
-        const double t531 = t529 + t530;
-        const double t532 = link5_22*t17;
-        const double t533 = link6_20*t16 - t532;
-        const double t534 = 0.0171364731454*link6_11;
+        const double t475 = t439 + t440;
+        const double t476 = 0.004095*t439 + 0.004095*t440;
+        const double t477 = link3_10*t1;
+        const double t478 = t2*t431;
+        const double t479 = 0.049443313556*t477 - 0.049443313556*t478;
+        const double t480 = t477 - t478;
+        const double t481 = t469 + t470;
+        const double t482 = link3_20*t1;
+        const double t483 = link3_22*t2;
+        const double t484 = t482 - t483;
+        const double t485 = link4_00*t20;
+        const double t486 = link4_02*t21;
+        const double t487 = 0.21942*t485 + 0.21942*t486;
+        const double t488 = link4_00*t21;
+        const double t489 = link4_02*t20;
+        const double t490 = 0.111172755531*t488 - 0.111172755531*t489;
+        const double t491 = link4_10*t20;
+        const double t492 = link4_12*t21;
+        const double t493 = t491 + t492;
+        const double t494 = 0.21942*t491 + 0.21942*t492;
+        const double t495 = link4_10*t21;
+        const double t496 = link4_12*t20;
+        const double t497 = 0.111172755531*t495 - 0.111172755531*t496;
+        const double t498 = t495 - t496;
+        const double t499 = link4_20*t20;
+        const double t500 = link4_22*t21;
+        const double t501 = t499 + t500;
+        const double t502 = link4_20*t21;
+        const double t503 = link4_22*t20;
+        const double t504 = t502 - t503;
+        const double t505 = link2_01*t19;
+        const double t506 = link5_00*t0;
+        const double t507 = 0.111172755531*t505 + 0.111172755531*t506;
+        const double t508 = link2_01*t0;
+        const double t509 = link5_00*t19;
+        const double t510 = 0.111172755531*t508 - 0.111172755531*t509;
+        const double t511 = link5_10*t0;
+        const double t512 = t19*t5;
+        const double t513 = t511 + t512;
+        const double t514 = 0.111172755531*t511 + 0.111172755531*t512;
+        const double t515 = link5_10*t19;
+        const double t516 = t0*t5 - t515;
+        const double t517 = 0.111172755531*t0*t5 - 0.111172755531*t515;
+        const double t518 = 0.111172755531*(link5_20*link5_20);
+        const double t519 = 0.21942*link5_12;
+        const double t520 = link5_20*t0;
+        const double t521 = link5_20*t19;
+        const double t522 = link5_02*t16;
+        const double t523 = link6_00*t17;
+        const double t524 = 0.033822*t522 + 0.033822*t523;
+        const double t525 = link5_02*t17;
+        const double t526 = 0.0171364731454*link6_00*t16 - 0.0171364731454*t525;
+        const double t527 = link5_12*t16;
+        const double t528 = link6_10*t17;
+        const double t529 = t527 + t528;
+        const double t530 = 0.033822*t527 + 0.033822*t528;
+        const double t531 = link5_12*t17;
+        const double t532 = link6_10*t16 - t531;
+        const double t533 = 0.0171364731454*link6_10*t16 - 0.0171364731454*t531;
+        const double t534 = link5_22*t16;
+        const double t535 = link6_20*t17;
+        const double t536 = t534 + t535;
+        const double t537 = link5_22*t17;
+        const double t538 = link6_20*t16 - t537;
+        const double t539 = 0.0171364731454*link6_11;
         const double dyn_com1_2 = 0.089159 - 0.28*t3;
-        dyn_inertia1_0 = t453*t459 + 0.22689067591*t455 + t456*t457;
-        dyn_inertia1_1 = t454*t459 + t454*t460 + t457;
-        dyn_inertia1_2 = 0.0151074*t456 + 0.22689067591*t458;
-        dyn_inertia1_3 = t459*t462 + t460*t462 + 0.22689067591*t461;
-        dyn_inertia1_4 = t463*t6;
-        dyn_inertia1_5 = t463*t5;
-        dyn_com2_2 = link3_23 + 0.25*t464 + 0.25*t465;
-        dyn_inertia2_0 = 0.049443313556*t455 + t466*(t437 + t438) + t469*(t467 - t468);
-        dyn_inertia2_1 = 0.049443313556*t453 + t470*t471 + t474*t475;
-        dyn_inertia2_2 = t476*(0.004095*t464 + 0.004095*t465) + t479*(0.049443313556*t477 - 0.049443313556*t478);
-        dyn_inertia2_3 = 0.049443313556*t461 + t466*t470 + t469*t475;
-        dyn_inertia2_4 = t471*t476 + t474*t479;
-        dyn_inertia2_5 = t466*t476 + t469*t479;
-        dyn_inertia3_0 = 0.111172755531*t455 + t482*(t480 + t481) + t485*(t483 - t484);
-        dyn_inertia3_1 = 0.111172755531*t453 + t488*t489 + t492*t493;
-        dyn_inertia3_2 = t496*(0.21942*t494 + 0.21942*t495) + t499*(0.111172755531*t497 - 0.111172755531*t498);
-        dyn_inertia3_3 = 0.111172755531*t461 + t482*t488 + t485*t493;
-        dyn_inertia3_4 = t489*t496 + t492*t499;
-        dyn_inertia3_5 = t482*t496 + t485*t499;
-        dyn_inertia4_0 = 0.21942*(link5_02*link5_02) + t502*(t500 + t501) + t505*(t503 - t504);
-        dyn_inertia4_1 = 0.21942*(link5_12*link5_12) + t508*t509 + t511*t512;
-        dyn_inertia4_2 = 0.21942*(link5_22*link5_22) + (t0*t0)*t513 + (t19*t19)*t513;
-        dyn_inertia4_3 = link5_02*t514 + t502*t508 + t505*t511;
-        dyn_inertia4_4 = link5_22*t514 + t509*t515 - t512*t516;
-        dyn_inertia4_5 = 0.21942*link5_02*link5_22 + t502*t515 - t505*t516;
-        dyn_inertia5_0 = 0.0171364731454*(link6_01*link6_01) + t519*(t517 + t518) + t521*(link6_00*t16 - t520);
-        dyn_inertia5_1 = 0.0171364731454*(link6_11*link6_11) + t524*t525 + t527*t528;
-        dyn_inertia5_2 = 0.0171364731454*(link6_21*link6_21) + t531*(0.033822*t529 + 0.033822*t530) + t533*(0.0171364731454*link6_20*t16 - 0.0171364731454*t532);
-        dyn_inertia5_3 = link6_01*t534 + t519*t524 + t521*t527;
-        dyn_inertia5_4 = link6_21*t534 + t525*t531 + t528*t533;
-        dyn_inertia5_5 = 0.0171364731454*link6_01*link6_21 + t519*t531 + t521*t533;
-        t535 = link3_23 - 0.089159;
-        t536 = dyn_com1_2 - 0.089159;
+        dyn_inertia1_0 = t458*t464 + 0.22689067591*t460 + t461*t462;
+        dyn_inertia1_1 = t459*t464 + t459*t465 + t462;
+        dyn_inertia1_2 = 0.0151074*t461 + 0.22689067591*t463;
+        dyn_inertia1_3 = t464*t467 + t465*t467 + 0.22689067591*t466;
+        dyn_inertia1_4 = t468*t6;
+        dyn_inertia1_5 = t468*t5;
+        dyn_com2_2 = link3_23 + 0.25*t469 + 0.25*t470;
+        dyn_inertia2_0 = 0.049443313556*t460 + t471*(t437 + t438) + t474*(t472 - t473);
+        dyn_inertia2_1 = 0.049443313556*t458 + t475*t476 + t479*t480;
+        dyn_inertia2_2 = t481*(0.004095*t469 + 0.004095*t470) + t484*(0.049443313556*t482 - 0.049443313556*t483);
+        dyn_inertia2_3 = 0.049443313556*t466 + t471*t475 + t474*t480;
+        dyn_inertia2_4 = t476*t481 + t479*t484;
+        dyn_inertia2_5 = t471*t481 + t474*t484;
+        dyn_inertia3_0 = 0.111172755531*t460 + t487*(t485 + t486) + t490*(t488 - t489);
+        dyn_inertia3_1 = 0.111172755531*t458 + t493*t494 + t497*t498;
+        dyn_inertia3_2 = t501*(0.21942*t499 + 0.21942*t500) + t504*(0.111172755531*t502 - 0.111172755531*t503);
+        dyn_inertia3_3 = 0.111172755531*t466 + t487*t493 + t490*t498;
+        dyn_inertia3_4 = t494*t501 + t497*t504;
+        dyn_inertia3_5 = t487*t501 + t490*t504;
+        dyn_inertia4_0 = 0.21942*(link5_02*link5_02) + t507*(t505 + t506) + t510*(t508 - t509);
+        dyn_inertia4_1 = 0.21942*(link5_12*link5_12) + t513*t514 + t516*t517;
+        dyn_inertia4_2 = 0.21942*(link5_22*link5_22) + (t0*t0)*t518 + (t19*t19)*t518;
+        dyn_inertia4_3 = link5_02*t519 + t507*t513 + t510*t516;
+        dyn_inertia4_4 = link5_22*t519 + t514*t520 - t517*t521;
+        dyn_inertia4_5 = 0.21942*link5_02*link5_22 + t507*t520 - t510*t521;
+        dyn_inertia5_0 = 0.0171364731454*(link6_01*link6_01) + t524*(t522 + t523) + t526*(link6_00*t16 - t525);
+        dyn_inertia5_1 = 0.0171364731454*(link6_11*link6_11) + t529*t530 + t532*t533;
+        dyn_inertia5_2 = 0.0171364731454*(link6_21*link6_21) + t536*(0.033822*t534 + 0.033822*t535) + t538*(0.0171364731454*link6_20*t16 - 0.0171364731454*t537);
+        dyn_inertia5_3 = link6_01*t539 + t524*t529 + t526*t532;
+        dyn_inertia5_4 = link6_21*t539 + t530*t536 + t533*t538;
+        dyn_inertia5_5 = 0.0171364731454*link6_01*link6_21 + t524*t536 + t526*t538;
+        t540 = link3_23 - 0.089159;
+        t541 = dyn_com1_2 - 0.089159;
     }
     if (want & 0x800u) {
         const double dyn_moment5_2 = 0.1879*link6_23;
-        const double t537 = 0.1879*(link6_13*link6_13);
-        const double t538 = link6_23 - 0.089159;
-        const double t539 = 0.1879*(t538*t538);
-        const double t540 = 0.1879*(link6_03*link6_03);
-        const double t541 = 0.1879*link6_13;
+        const double t542 = 0.1879*(link6_13*link6_13);
+        const double t543 = link6_23 - 0.089159;
+        const double t544 = 0.1879*(t543*t543);
+        const double t545 = 0.1879*(link6_03*link6_03);
+        const double t546 = 0.1879*link6_13;
         const double dyn_first5_2 = dyn_moment5_2 - 0.0167529761;
-        const double dyn_second5_0 = dyn_inertia5_0 + t537 + t539;
-        const double dyn_second5_1 = dyn_inertia5_1 + t539 + t540;
-        const double dyn_second5_2 = dyn_inertia5_2 + t537 + t540;
-        const double dyn_second5_3 = dyn_inertia5_3 - link6_03*t541;
-        const double dyn_second5_4 = dyn_inertia5_4 - t538*t541;
-        const double dyn_second5_5 = dyn_inertia5_5 - 0.1879*link6_03*t538;
-        const double t542 = -link6_01*t538 + link6_03*link6_21;
-        const double t543 = link6_01*link6_13 - link6_03*link6_11;
-        const double t544 = link6_11*t538 - link6_13*link6_21;
-        const double t545 = dyn_first5_2 - 0.1879*link6_23 + 0.0167529761;
-        const double t546 = dyn_moment5_1 - 0.1879*link6_13;
-        const double t547 = dyn_moment5_0 - 0.1879*link6_03;
-        const double t548 = 1.219*(link5_13*link5_13);
-        const double t549 = link4_23 - 0.089159;
-        const double t550 = 1.219*(t549*t549);
-        const double t551 = 1.219*(link5_03*link5_03);
-        const double t552 = 1.219*link5_13;
-        const double dyn_L5_0 = dyn_first5_2*t542 - dyn_moment5_1*t543 + dyn_second5_0*link6_01 + dyn_second5_3*link6_11 + dyn_second5_5*link6_21;
-        const double dyn_L5_1 = -dyn_first5_2*t544 + dyn_moment5_0*t543 + dyn_second5_1*link6_11 + dyn_second5_3*link6_01 + dyn_second5_4*link6_21;
-        const double dyn_L5_2 = -dyn_moment5_0*t542 + dyn_moment5_1*t544 + dyn_second5_2*link6_21 + dyn_second5_4*link6_11 + dyn_second5_5*link6_01;
-        const double dyn_P5_0 = link6_11*t545 - link6_21*t546;
-        const double dyn_P5_1 = -link6_01*t545 + link6_21*t547;
-        const double dyn_P5_2 = link6_01*t546 - link6_11*t547;
+        const double dyn_second5_0 = dyn_inertia5_0 + t542 + t544;
+        const double dyn_second5_1 = dyn_inertia5_1 + t544 + t545;
+        const double dyn_second5_2 = dyn_inertia5_2 + t542 + t545;
+        const double dyn_second5_3 = dyn_inertia5_3 - link6_03*t546;
+        const double dyn_second5_4 = dyn_inertia5_4 - t543*t546;
+        const double dyn_second5_5 = dyn_inertia5_5 - 0.1879*link6_03*t543;
+        const double t547 = -link6_01*t543 + link6_03*link6_21;
+        const double t548 = link6_01*link6_13 - link6_03*link6_11;
+        const double t549 = link6_11*t543 - link6_13*link6_21;
+        const double t550 = dyn_first5_2 - 0.1879*link6_23 + 0.0167529761;
+        const double t551 = dyn_moment5_1 - 0.1879*link6_13;
+        const double t552 = dyn_moment5_0 - 0.1879*link6_03;
+        const double t553 = 1.219*(link5_13*link5_13);
+        const double t554 = link4_23 - 0.089159;
+        const double t555 = 1.219*(t554*t554);
+        const double t556 = 1.219*(link5_03*link5_03);
+        const double t557 = 1.219*link5_13;
+        const double dyn_L5_0 = dyn_first5_2*t547 - dyn_moment5_1*t548 + dyn_second5_0*link6_01 + dyn_second5_3*link6_11 + dyn_second5_5*link6_21;
+        const double dyn_L5_1 = -dyn_first5_2*t549 + dyn_moment5_0*t548 + dyn_second5_1*link6_11 + dyn_second5_3*link6_01 + dyn_second5_4*link6_21;
+        const double dyn_L5_2 = -dyn_moment5_0*t547 + dyn_moment5_1*t549 + dyn_second5_2*link6_21 + dyn_second5_4*link6_11 + dyn_second5_5*link6_01;
+        const double dyn_P5_0 = link6_11*t550 - link6_21*t551;
+        const double dyn_P5_1 = -link6_01*t550 + link6_21*t552;
+        const double dyn_P5_2 = link6_01*t551 - link6_11*t552;
         const double dyn_first4_2 = dyn_first5_2 + 1.219*link4_23 - 0.10868482100000001;
-        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t548 + t550;
-        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t550 + t551;
-        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t548 + t551;
-        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t552;
-        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - t549*t552;
-        const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 1.219*link5_03*t549;
-        const double t553 = -link5_02*t549 + link5_03*link5_22;
-        const double t554 = link5_02*link5_13 - link5_03*link5_12;
-        const double t555 = link5_12*t549 - link5_13*link5_22;
-        const double t556 = dyn_first4_2 - 1.4069*link4_23 + 0.1254377971;
-        const double t557 = dyn_moment4_1 - 1.4069*link5_13;
-        const double t558 = dyn_moment4_0 - 1.4069*link5_03;
-        const double t559 = 1.219*(link4_13*link4_13);
-        const double t560 = 1.219*(t549*t549);
-        const double t561 = 1.219*(link4_03*link4_03);
-        const double t562 = 1.219*link4_13;
-        const double dyn_L4_0 = dyn_first4_2*t553 - dyn_moment4_1*t554 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
-        const double dyn_L4_1 = -dyn_first4_2*t555 + dyn_moment4_0*t554 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
-        const double dyn_L4_2 = -dyn_moment4_0*t553 + dyn_moment4_1*t555 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
-        const double dyn_P4_0 = link5_12*t556 - link5_22*t557;
-        const double dyn_P4_1 = -link5_02*t556 + link5_22*t558;
-        const double dyn_P4_2 = link5_02*t557 - link5_12*t558;
+        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t553 + t555;
+        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t555 + t556;
+        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t553 + t556;
+        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t557;
+        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - t554*t557;
+        const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 1.219*link5_03*t554;
+        const double t558 = -link5_02*t554 + link5_03*link5_22;
+        const double t559 = link5_02*link5_13 - link5_03*link5_12;
+        const double t560 = link5_12*t554 - link5_13*link5_22;
+        const double t561 = dyn_first4_2 - 1.4069*link4_23 + 0.1254377971;
+        const double t562 = dyn_moment4_1 - 1.4069*link5_13;
+        const double t563 = dyn_moment4_0 - 1.4069*link5_03;
+        const double t564 = 1.219*(link4_13*link4_13);
+        const double t565 = 1.219*(t554*t554);
+        const double t566 = 1.219*(link4_03*link4_03);
+        const double t567 = 1.219*link4_13;
+        const double dyn_L4_0 = dyn_first4_2*t558 - dyn_moment4_1*t559 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
+        const double dyn_L4_1 = -dyn_first4_2*t560 + dyn_moment4_0*t559 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
+        const double dyn_L4_2 = -dyn_moment4_0*t558 + dyn_moment4_1*t560 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
+        const double dyn_P4_0 = link5_12*t561 - link5_22*t562;
+        const double dyn_P4_1 = -link5_02*t561 + link5_22*t563;
+        const double dyn_P4_2 = link5_02*t562 - link5_12*t563;
         const double dyn_first3_2 = dyn_first4_2 + 1.219*link4_23 - 0.10868482100000001;
-        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t559 + t560;
-        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t560 + t561;
-        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t559 + t561;
-        const double dyn_second3_3 = dyn_inertia3_3 + dyn_second4_3 - link4_03*t562;
-        const double dyn_second3_4 = dyn_inertia3_4 + dyn_second4_4 - t549*t562;
-        const double dyn_second3_5 = dyn_inertia3_5 + dyn_second4_5 - 1.219*link4_03*t549;
-        const double t563 = dyn_first3_2*t549;
-        const double t564 = link2_01*link4_13 - link4_03*t5;
-        const double t565 = dyn_first3_2 - 2.6259*link4_23 + 0.2341226181;
-        const double t566 = 2.275*(dyn_com2_1*dyn_com2_1);
-        const double t567 = dyn_com2_2 - 0.089159;
-        const double t568 = 2.275*(t567*t567);
-        const double t569 = 2.275*(dyn_com2_0*dyn_com2_0);
-        const double t570 = 2.275*dyn_com2_1;
-        const double dyn_L3_0 = -dyn_moment3_1*t564 + dyn_second3_0*link2_01 + dyn_second3_3*t5 - link2_01*t563;
-        const double dyn_L3_1 = dyn_moment3_0*t564 + dyn_second3_1*t5 + dyn_second3_3*link2_01 - t5*t563;
-        const double dyn_L3_2 = dyn_moment3_0*link2_01*t549 + dyn_moment3_1*t5*t549 + dyn_second3_4*t5 + dyn_second3_5*link2_01;
-        const double dyn_P3_0 = t5*t565;
-        const double dyn_P3_1 = -link2_01*t565;
+        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t564 + t565;
+        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t565 + t566;
+        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t564 + t566;
+        const double dyn_second3_3 = dyn_inertia3_3 + dyn_second4_3 - link4_03*t567;
+        const double dyn_second3_4 = dyn_inertia3_4 + dyn_second4_4 - t554*t567;
+        const double dyn_second3_5 = dyn_inertia3_5 + dyn_second4_5 - 1.219*link4_03*t554;
+        const double t568 = dyn_first3_2*t554;
+        const double t569 = link2_01*link4_13 - link4_03*t5;
+        const double t570 = dyn_first3_2 - 2.6259*link4_23 + 0.2341226181;
+        const double t571 = 2.275*(dyn_com2_1*dyn_com2_1);
+        const double t572 = dyn_com2_2 - 0.089159;
+        const double t573 = 2.275*(t572*t572);
+        const double t574 = 2.275*(dyn_com2_0*dyn_com2_0);
+        const double t575 = 2.275*dyn_com2_1;
+        const double dyn_L3_0 = -dyn_moment3_1*t569 + dyn_second3_0*link2_01 + dyn_second3_3*t5 - link2_01*t568;
+        const double dyn_L3_1 = dyn_moment3_0*t569 + dyn_second3_1*t5 + dyn_second3_3*link2_01 - t5*t568;
+        const double dyn_L3_2 = dyn_moment3_0*link2_01*t554 + dyn_moment3_1*t5*t554 + dyn_second3_4*t5 + dyn_second3_5*link2_01;
+        const double dyn_P3_0 = t5*t570;
+        const double dyn_P3_1 = -link2_01*t570;
         const double dyn_P3_2 = link2_01*(dyn_moment3_1 - 2.6259*link4_13) - t5*(dyn_moment3_0 - 2.6259*link4_03);
         const double dyn_first2_2 = 2.275*dyn_com2_2 + dyn_first3_2 - 0.202836725;
-        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t566 + t568;
-        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t568 + t569;
-        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t566 + t569;
-        const double dyn_second2_3 = -dyn_com2_0*t570 + dyn_inertia2_3 + dyn_second3_3;
-        const double dyn_second2_4 = dyn_inertia2_4 + dyn_second3_4 - t567*t570;
-        const double dyn_second2_5 = -2.275*dyn_com2_0*t567 + dyn_inertia2_5 + dyn_second3_5;
-        const double t571 = dyn_first2_2*t535;
-        const double t572 = link2_01*link3_13 - link3_03*t5;
-        const double t573 = dyn_first2_2 - 4.9009*link3_23 + 0.4369593431;
-        const double t574 = 8.393*(dyn_com1_1*dyn_com1_1);
-        const double t575 = 8.393*(t536*t536);
-        const double t576 = 8.393*(dyn_com1_0*dyn_com1_0);
-        const double t577 = 8.393*dyn_com1_1;
-        const double dyn_L2_0 = -dyn_moment2_1*t572 + dyn_second2_0*link2_01 + dyn_second2_3*t5 - link2_01*t571;
-        const double dyn_L2_1 = dyn_moment2_0*t572 + dyn_second2_1*t5 + dyn_second2_3*link2_01 - t5*t571;
-        const double dyn_L2_2 = dyn_moment2_0*link2_01*t535 + dyn_moment2_1*t5*t535 + dyn_second2_4*t5 + dyn_second2_5*link2_01;
-        const double dyn_P2_0 = t5*t573;
-        const double dyn_P2_1 = -link2_01*t573;
+        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t571 + t573;
+        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t573 + t574;
+        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t571 + t574;
+        const double dyn_second2_3 = -dyn_com2_0*t575 + dyn_inertia2_3 + dyn_second3_3;
+        const double dyn_second2_4 = dyn_inertia2_4 + dyn_second3_4 - t572*t575;
+        const double dyn_second2_5 = -2.275*dyn_com2_0*t572 + dyn_inertia2_5 + dyn_second3_5;
+        const double t576 = dyn_first2_2*t540;
+        const double t577 = link2_01*link3_13 - link3_03*t5;
+        const double t578 = dyn_first2_2 - 4.9009*link3_23 + 0.4369593431;
+        const double t579 = 8.393*(dyn_com1_1*dyn_com1_1);
+        const double t580 = 8.393*(t541*t541);
+        const double t581 = 8.393*(dyn_com1_0*dyn_com1_0);
+        const double t582 = 8.393*dyn_com1_1;
+        const double dyn_L2_0 = -dyn_moment2_1*t577 + dyn_second2_0*link2_01 + dyn_second2_3*t5 - link2_01*t576;
+        const double dyn_L2_1 = dyn_moment2_0*t577 + dyn_second2_1*t5 + dyn_second2_3*link2_01 - t5*t576;
+        const double dyn_L2_2 = dyn_moment2_0*link2_01*t540 + dyn_moment2_1*t5*t540 + dyn_second2_4*t5 + dyn_second2_5*link2_01;
+        const double dyn_P2_0 = t5*t578;
+        const double dyn_P2_1 = -link2_01*t578;
         const double dyn_P2_2 = link2_01*(dyn_moment2_1 - 4.9009*link3_13) - t5*(dyn_moment2_0 - 4.9009*link3_03);
-        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t574 + t575;
-        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t575 + t576;
-        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t574 + t576;
-        const double dyn_second1_3 = -dyn_com1_0*t577 + dyn_inertia1_3 + dyn_second2_3;
-        const double dyn_second1_4 = dyn_inertia1_4 + dyn_second2_4 - t536*t577;
-        const double dyn_second1_5 = -8.393*dyn_com1_0*t536 + dyn_inertia1_5 + dyn_second2_5;
-        const double t578 = link2_01*link2_13 - link2_03*t5;
-        const double dyn_L1_0 = -dyn_moment1_1*t578 + dyn_second1_0*link2_01 + dyn_second1_3*t5;
-        const double dyn_L1_1 = dyn_moment1_0*t578 + dyn_second1_1*t5 + dyn_second1_3*link2_01;
+        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t579 + t580;
+        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t580 + t581;
+        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t579 + t581;
+        const double dyn_second1_3 = -dyn_com1_0*t582 + dyn_inertia1_3 + dyn_second2_3;
+        const double dyn_second1_4 = dyn_inertia1_4 + dyn_second2_4 - t541*t582;
+        const double dyn_second1_5 = -8.393*dyn_com1_0*t541 + dyn_inertia1_5 + dyn_second2_5;
+        const double t583 = link2_01*link2_13 - link2_03*t5;
+        const double dyn_L1_0 = -dyn_moment1_1*t583 + dyn_second1_0*link2_01 + dyn_second1_3*t5;
+        const double dyn_L1_1 = dyn_moment1_0*t583 + dyn_second1_1*t5 + dyn_second1_3*link2_01;
         const double dyn_L1_2 = dyn_second1_4*t5 + dyn_second1_5*link2_01;
         const double dyn_P1_2 = link2_01*(dyn_moment1_1 - 13.2939*link2_13) - t5*(dyn_moment1_0 - 13.2939*link2_03);
         const double dyn_second0_2 = dyn_second1_2 + 0.00666;
-        const double t579 = link2_01*(dyn_L2_0 - dyn_P2_2*link2_13) + t5*(dyn_L2_1 + dyn_P2_2*link2_03);
-        const double t580 = link2_01*(dyn_L3_0 - dyn_P3_2*link2_13) + t5*(dyn_L3_1 + dyn_P3_2*link2_03);
-        const double t581 = link2_01*(dyn_L4_0 - dyn_P4_2*link2_13) + t5*(dyn_L4_1 + dyn_P4_2*link2_03);
-        const double t582 = link2_01*(dyn_L5_0 - dyn_P5_2*link2_13) + t5*(dyn_L5_1 + dyn_P5_2*link2_03);
-        const double t583 = link2_01*(dyn_L3_0 + dyn_P3_1*t535 - dyn_P3_2*link3_13) + t5*(dyn_L3_1 - dyn_P3_0*t535 + dyn_P3_2*link3_03);
-        const double t584 = link2_01*(dyn_L4_0 + dyn_P4_1*t535 - dyn_P4_2*link3_13) + t5*(dyn_L4_1 - dyn_P4_0*t535 + dyn_P4_2*link3_03);
-        const double t585 = link2_01*(dyn_L5_0 + dyn_P5_1*t535 - dyn_P5_2*link3_13) + t5*(dyn_L5_1 - dyn_P5_0*t535 + dyn_P5_2*link3_03);
-        const double t586 = dyn_L4_0 + dyn_P4_1*t549;
-        const double t587 = dyn_L4_1 - dyn_P4_0*t549;
-        const double t588 = link2_01*(-dyn_P4_2*link4_13 + t586) + t5*(dyn_P4_2*link4_03 + t587);
-        const double t589 = dyn_L5_0 + dyn_P5_1*t549;
-        const double t590 = dyn_L5_1 - dyn_P5_0*t549;
-        const double t591 = link2_01*(-dyn_P5_2*link4_13 + t589) + t5*(dyn_P5_2*link4_03 + t590);
-        const double t592 = link5_02*(-dyn_P5_2*link5_13 + t589) + link5_12*(dyn_P5_2*link5_03 + t590) + link5_22*(dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03);
+        const double t584 = link2_01*(dyn_L2_0 - dyn_P2_2*link2_13) + t5*(dyn_L2_1 + dyn_P2_2*link2_03);
+        const double t585 = link2_01*(dyn_L3_0 - dyn_P3_2*link2_13) + t5*(dyn_L3_1 + dyn_P3_2*link2_03);
+        const double t586 = link2_01*(dyn_L4_0 - dyn_P4_2*link2_13) + t5*(dyn_L4_1 + dyn_P4_2*link2_03);
+        const double t587 = link2_01*(dyn_L5_0 - dyn_P5_2*link2_13) + t5*(dyn_L5_1 + dyn_P5_2*link2_03);
+        const double t588 = link2_01*(dyn_L3_0 + dyn_P3_1*t540 - dyn_P3_2*link3_13) + t5*(dyn_L3_1 - dyn_P3_0*t540 + dyn_P3_2*link3_03);
+        const double t589 = link2_01*(dyn_L4_0 + dyn_P4_1*t540 - dyn_P4_2*link3_13) + t5*(dyn_L4_1 - dyn_P4_0*t540 + dyn_P4_2*link3_03);
+        const double t590 = link2_01*(dyn_L5_0 + dyn_P5_1*t540 - dyn_P5_2*link3_13) + t5*(dyn_L5_1 - dyn_P5_0*t540 + dyn_P5_2*link3_03);
+        const double t591 = dyn_L4_0 + dyn_P4_1*t554;
+        const double t592 = dyn_L4_1 - dyn_P4_0*t554;
+        const double t593 = link2_01*(-dyn_P4_2*link4_13 + t591) + t5*(dyn_P4_2*link4_03 + t592);
+        const double t594 = dyn_L5_0 + dyn_P5_1*t554;
+        const double t595 = dyn_L5_1 - dyn_P5_0*t554;
+        const double t596 = link2_01*(-dyn_P5_2*link4_13 + t594) + t5*(dyn_P5_2*link4_03 + t595);
+        const double t597 = link5_02*(-dyn_P5_2*link5_13 + t594) + link5_12*(dyn_P5_2*link5_03 + t595) + link5_22*(dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03);
         out[0] = dyn_second0_2;
         out[1] = dyn_L1_2;
         out[2] = dyn_L2_2;
@@ -2184,199 +2192,199 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[5] = dyn_L5_2;
         out[6] = dyn_L1_2;
         out[7] = link2_01*(dyn_L1_0 - dyn_P1_2*link2_13) + t5*(dyn_L1_1 + dyn_P1_2*link2_03);
-        out[8] = t579;
-        out[9] = t580;
-        out[10] = t581;
-        out[11] = t582;
+        out[8] = t584;
+        out[9] = t585;
+        out[10] = t586;
+        out[11] = t587;
         out[12] = dyn_L2_2;
-        out[13] = t579;
-        out[14] = link2_01*(dyn_L2_0 + dyn_P2_1*t535 - dyn_P2_2*link3_13) + t5*(dyn_L2_1 - dyn_P2_0*t535 + dyn_P2_2*link3_03);
-        out[15] = t583;
-        out[16] = t584;
-        out[17] = t585;
+        out[13] = t584;
+        out[14] = link2_01*(dyn_L2_0 + dyn_P2_1*t540 - dyn_P2_2*link3_13) + t5*(dyn_L2_1 - dyn_P2_0*t540 + dyn_P2_2*link3_03);
+        out[15] = t588;
+        out[16] = t589;
+        out[17] = t590;
         out[18] = dyn_L3_2;
-        out[19] = t580;
-        out[20] = t583;
-        out[21] = link2_01*(dyn_L3_0 + dyn_P3_1*t549 - dyn_P3_2*link4_13) + t5*(dyn_L3_1 - dyn_P3_0*t549 + dyn_P3_2*link4_03);
-        out[22] = t588;
-        out[23] = t591;
+        out[19] = t585;
+        out[20] = t588;
+        out[21] = link2_01*(dyn_L3_0 + dyn_P3_1*t554 - dyn_P3_2*link4_13) + t5*(dyn_L3_1 - dyn_P3_0*t554 + dyn_P3_2*link4_03);
+        out[22] = t593;
+        out[23] = t596;
         out[24] = dyn_L4_2;
-        out[25] = t581;
-        out[26] = t584;
-        out[27] = t588;
-        out[28] = link5_02*(-dyn_P4_2*link5_13 + t586) + link5_12*(dyn_P4_2*link5_03 + t587) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03);
-        out[29] = t592;
+        out[25] = t586;
+        out[26] = t589;
+        out[27] = t593;
+        out[28] = link5_02*(-dyn_P4_2*link5_13 + t591) + link5_12*(dyn_P4_2*link5_03 + t592) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03);
+        out[29] = t597;
         out[30] = dyn_L5_2;
-        out[31] = t582;
-        out[32] = t585;
-        out[33] = t591;
-        out[34] = t592;
-        out[35] = link6_01*(dyn_L5_0 + dyn_P5_1*t538 - dyn_P5_2*link6_13) + link6_11*(dyn_L5_1 - dyn_P5_0*t538 + dyn_P5_2*link6_03) + link6_21*(dyn_L5_2 + dyn_P5_0*link6_13 - dyn_P5_1*link6_03);
+        out[31] = t587;
+        out[32] = t590;
+        out[33] = t596;
+        out[34] = t597;
+        out[35] = link6_01*(dyn_L5_0 + dyn_P5_1*t543 - dyn_P5_2*link6_13) + link6_11*(dyn_L5_1 - dyn_P5_0*t543 + dyn_P5_2*link6_03) + link6_21*(dyn_L5_2 + dyn_P5_0*link6_13 - dyn_P5_1*link6_03);
     }
     if (want & 0x1000u) {
         out[0] = 0.0;
-        out[1] = t441;
-        out[2] = t442;
-        out[3] = t443;
-        out[4] = t444;
-        out[5] = t445;
+        out[1] = t446;
+        out[2] = t447;
+        out[3] = t448;
+        out[4] = t449;
+        out[5] = t450;
     }
     if (want & 0x2000u) {
-        const double t593 = link2_01*qd1;
-        const double t594 = qd1*t5;
-        const double t595 = (qd0*qd0);
-        const double dyn_alpha1_0 = -qd0*t594;
-        const double dyn_alpha1_1 = qd0*t593;
-        const double dyn_acc1_0 = -link2_03*t595;
-        const double dyn_acc1_1 = -link2_13*t595;
+        const double t598 = link2_01*qd1;
+        const double t599 = qd1*t5;
+        const double t600 = (qd0*qd0);
+        const double dyn_alpha1_0 = -qd0*t599;
+        const double dyn_alpha1_1 = qd0*t598;
+        const double dyn_acc1_0 = -link2_03*t600;
+        const double dyn_acc1_1 = -link2_13*t600;
         const double dyn_w4_2 = link5_22*qd4 + qd0;
-        const double t596 = 8.393*t536;
-        const double t597 = dyn_com1_0 - link2_03;
-        const double t598 = qd0*t597 - t536*t593;
-        const double t599 = 8.393*qd0;
-        const double t600 = dyn_com1_1 - link2_13;
-        const double t601 = 8.393*t593*t600 - 8.393*t594*t597;
-        const double t602 = -qd0*t600 + t536*t594;
-        const double t603 = link2_01*qd2;
-        const double t604 = qd2*t5;
-        const double t605 = -link2_03 + link3_03;
-        const double t606 = qd0*t605 - t535*t593;
-        const double t607 = -link2_13 + link3_13;
-        const double t608 = t593*t607 - t594*t605;
-        const double t609 = -qd0*t607 + t535*t594;
-        const double dyn_f1_0 = 8.393*dyn_acc1_0 + dyn_alpha1_1*t596 + t594*t601 - t598*t599;
-        const double dyn_f1_1 = 8.393*dyn_acc1_1 - dyn_alpha1_0*t596 - t593*t601 + t599*t602;
-        const double dyn_f1_2 = 8.393*dyn_alpha1_0*t600 - 8.393*dyn_alpha1_1*t597 + 8.393*t593*t598 - 8.393*t594*t602;
-        const double dyn_w2_0 = t593 + t603;
-        const double dyn_w2_1 = t594 + t604;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t604;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t603;
-        const double dyn_alpha2_2 = qd2*t5*t593 - t594*t603;
-        const double dyn_acc2_0 = dyn_acc1_0 + dyn_alpha1_1*t535 - qd0*t606 + t594*t608;
-        const double dyn_acc2_1 = dyn_acc1_1 - dyn_alpha1_0*t535 + qd0*t609 - t593*t608;
-        const double dyn_acc2_2 = dyn_alpha1_0*t607 - dyn_alpha1_1*t605 + t593*t606 - t594*t609;
+        const double t601 = 8.393*t541;
+        const double t602 = dyn_com1_0 - link2_03;
+        const double t603 = qd0*t602 - t541*t598;
+        const double t604 = 8.393*qd0;
+        const double t605 = dyn_com1_1 - link2_13;
+        const double t606 = 8.393*t598*t605 - 8.393*t599*t602;
+        const double t607 = -qd0*t605 + t541*t599;
+        const double t608 = link2_01*qd2;
+        const double t609 = qd2*t5;
+        const double t610 = -link2_03 + link3_03;
+        const double t611 = qd0*t610 - t540*t598;
+        const double t612 = -link2_13 + link3_13;
+        const double t613 = t598*t612 - t599*t610;
+        const double t614 = -qd0*t612 + t540*t599;
+        const double dyn_f1_0 = 8.393*dyn_acc1_0 + dyn_alpha1_1*t601 + t599*t606 - t603*t604;
+        const double dyn_f1_1 = 8.393*dyn_acc1_1 - dyn_alpha1_0*t601 - t598*t606 + t604*t607;
+        const double dyn_f1_2 = 8.393*dyn_alpha1_0*t605 - 8.393*dyn_alpha1_1*t602 + 8.393*t598*t603 - 8.393*t599*t607;
+        const double dyn_w2_0 = t598 + t608;
+        const double dyn_w2_1 = t599 + t609;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t609;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t608;
+        const double dyn_alpha2_2 = qd2*t5*t598 - t599*t608;
+        const double dyn_acc2_0 = dyn_acc1_0 + dyn_alpha1_1*t540 - qd0*t611 + t599*t613;
+        const double dyn_acc2_1 = dyn_acc1_1 - dyn_alpha1_0*t540 + qd0*t614 - t598*t613;
+        const double dyn_acc2_2 = dyn_alpha1_0*t612 - dyn_alpha1_1*t610 + t598*t611 - t599*t614;
         const double dyn_w5_2 = dyn_w4_2 + link6_21*qd5;
-        const double t610 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t594 + dyn_inertia1_5*t593;
-        const double t611 = dyn_inertia1_1*t594 + dyn_inertia1_3*t593 + dyn_inertia1_4*qd0;
-        const double t612 = dyn_inertia1_0*t593 + dyn_inertia1_3*t594 + dyn_inertia1_5*qd0;
-        const double t613 = dyn_com2_2 - link3_23;
-        const double t614 = 2.275*t613;
-        const double t615 = dyn_com2_1 - link3_13;
-        const double t616 = 2.275*dyn_alpha2_2;
-        const double t617 = dyn_com2_0 - link3_03;
-        const double t618 = 2.275*dyn_w2_0*t615 - 2.275*dyn_w2_1*t617;
-        const double t619 = -dyn_w2_0*t613 + qd0*t617;
-        const double t620 = 2.275*qd0;
-        const double t621 = dyn_w2_1*t613 - qd0*t615;
-        const double t622 = link2_01*qd3;
-        const double t623 = qd3*t5;
-        const double t624 = -link3_23 + link4_23;
-        const double t625 = -link3_13 + link4_13;
-        const double t626 = -link3_03 + link4_03;
-        const double t627 = dyn_w2_0*t625 - dyn_w2_1*t626;
-        const double t628 = -dyn_w2_0*t624 + qd0*t626;
-        const double t629 = dyn_w2_1*t624 - qd0*t625;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_f1_1*t536 + dyn_f1_2*t600 - qd0*t611 + t594*t610;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_f1_0*t536 - dyn_f1_2*t597 + qd0*t612 - t593*t610;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t600 + dyn_f1_1*t597 + t593*t611 - t594*t612;
-        const double dyn_f2_0 = 2.275*dyn_acc2_0 + dyn_alpha2_1*t614 + dyn_w2_1*t618 - t615*t616 - t619*t620;
-        const double dyn_f2_1 = 2.275*dyn_acc2_1 - dyn_alpha2_0*t614 - dyn_w2_0*t618 + t616*t617 + t620*t621;
-        const double dyn_f2_2 = 2.275*dyn_acc2_2 + 2.275*dyn_alpha2_0*t615 - 2.275*dyn_alpha2_1*t617 + 2.275*dyn_w2_0*t619 - 2.275*dyn_w2_1*t621;
-        const double dyn_w3_0 = dyn_w2_0 + t622;
-        const double dyn_w3_1 = dyn_w2_1 + t623;
-        const double dyn_alpha3_0 = dyn_alpha2_0 - qd0*t623;
-        const double dyn_alpha3_1 = dyn_alpha2_1 + qd0*t622;
-        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t623 - dyn_w2_1*t622;
-        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t624 - dyn_alpha2_2*t625 + dyn_w2_1*t627 - qd0*t628;
-        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t624 + dyn_alpha2_2*t626 - dyn_w2_0*t627 + qd0*t629;
-        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t625 - dyn_alpha2_1*t626 + dyn_w2_0*t628 - dyn_w2_1*t629;
-        const double t630 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t631 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
-        const double t632 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
-        const double t633 = dyn_inertia3_2*qd0 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
-        const double t634 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*qd0;
-        const double t635 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*qd0;
-        const double t636 = link5_02*qd4;
-        const double t637 = link5_12*qd4;
-        const double t638 = link5_22*qd4;
-        const double t639 = -link4_13 + link5_13;
-        const double t640 = -link4_03 + link5_03;
-        const double t641 = dyn_w3_0*t639 - dyn_w3_1*t640;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t613 + dyn_f2_2*t615 + dyn_w2_1*t630 - qd0*t631;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t613 - dyn_f2_2*t617 - dyn_w2_0*t630 + qd0*t632;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t615 + dyn_f2_1*t617 + dyn_w2_0*t631 - dyn_w2_1*t632;
+        const double t615 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t599 + dyn_inertia1_5*t598;
+        const double t616 = dyn_inertia1_1*t599 + dyn_inertia1_3*t598 + dyn_inertia1_4*qd0;
+        const double t617 = dyn_inertia1_0*t598 + dyn_inertia1_3*t599 + dyn_inertia1_5*qd0;
+        const double t618 = dyn_com2_2 - link3_23;
+        const double t619 = 2.275*t618;
+        const double t620 = dyn_com2_1 - link3_13;
+        const double t621 = 2.275*dyn_alpha2_2;
+        const double t622 = dyn_com2_0 - link3_03;
+        const double t623 = 2.275*dyn_w2_0*t620 - 2.275*dyn_w2_1*t622;
+        const double t624 = -dyn_w2_0*t618 + qd0*t622;
+        const double t625 = 2.275*qd0;
+        const double t626 = dyn_w2_1*t618 - qd0*t620;
+        const double t627 = link2_01*qd3;
+        const double t628 = qd3*t5;
+        const double t629 = -link3_23 + link4_23;
+        const double t630 = -link3_13 + link4_13;
+        const double t631 = -link3_03 + link4_03;
+        const double t632 = dyn_w2_0*t630 - dyn_w2_1*t631;
+        const double t633 = -dyn_w2_0*t629 + qd0*t631;
+        const double t634 = dyn_w2_1*t629 - qd0*t630;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_f1_1*t541 + dyn_f1_2*t605 - qd0*t616 + t599*t615;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_f1_0*t541 - dyn_f1_2*t602 + qd0*t617 - t598*t615;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t605 + dyn_f1_1*t602 + t598*t616 - t599*t617;
+        const double dyn_f2_0 = 2.275*dyn_acc2_0 + dyn_alpha2_1*t619 + dyn_w2_1*t623 - t620*t621 - t624*t625;
+        const double dyn_f2_1 = 2.275*dyn_acc2_1 - dyn_alpha2_0*t619 - dyn_w2_0*t623 + t621*t622 + t625*t626;
+        const double dyn_f2_2 = 2.275*dyn_acc2_2 + 2.275*dyn_alpha2_0*t620 - 2.275*dyn_alpha2_1*t622 + 2.275*dyn_w2_0*t624 - 2.275*dyn_w2_1*t626;
+        const double dyn_w3_0 = dyn_w2_0 + t627;
+        const double dyn_w3_1 = dyn_w2_1 + t628;
+        const double dyn_alpha3_0 = dyn_alpha2_0 - qd0*t628;
+        const double dyn_alpha3_1 = dyn_alpha2_1 + qd0*t627;
+        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t628 - dyn_w2_1*t627;
+        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t629 - dyn_alpha2_2*t630 + dyn_w2_1*t632 - qd0*t633;
+        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t629 + dyn_alpha2_2*t631 - dyn_w2_0*t632 + qd0*t634;
+        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t630 - dyn_alpha2_1*t631 + dyn_w2_0*t633 - dyn_w2_1*t634;
+        const double t635 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t636 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
+        const double t637 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
+        const double t638 = dyn_inertia3_2*qd0 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
+        const double t639 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*qd0;
+        const double t640 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*qd0;
+        const double t641 = link5_02*qd4;
+        const double t642 = link5_12*qd4;
+        const double t643 = link5_22*qd4;
+        const double t644 = -link4_13 + link5_13;
+        const double t645 = -link4_03 + link5_03;
+        const double t646 = dyn_w3_0*t644 - dyn_w3_1*t645;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t618 + dyn_f2_2*t620 + dyn_w2_1*t635 - qd0*t636;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t618 - dyn_f2_2*t622 - dyn_w2_0*t635 + qd0*t637;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t620 + dyn_f2_1*t622 + dyn_w2_0*t636 - dyn_w2_1*t637;
         const double dyn_f3_0 = 1.219*dyn_acc3_0;
         const double dyn_f3_1 = 1.219*dyn_acc3_1;
         const double dyn_f3_2 = 1.219*dyn_acc3_2;
-        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 + dyn_w3_1*t633 - qd0*t634;
-        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 - dyn_w3_0*t633 + qd0*t635;
-        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 + dyn_w3_0*t634 - dyn_w3_1*t635;
-        const double dyn_w4_0 = dyn_w3_0 + t636;
-        const double dyn_w4_1 = dyn_w3_1 + t637;
-        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t638 - qd0*t637;
-        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t638 + qd0*t636;
-        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t637 - dyn_w3_1*t636;
-        const double dyn_acc4_0 = dyn_acc3_0 - dyn_alpha3_2*t639 + dyn_w3_1*t641 - t595*t640;
-        const double dyn_acc4_1 = dyn_acc3_1 + dyn_alpha3_2*t640 - dyn_w3_0*t641 - t595*t639;
-        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t639 - dyn_alpha3_1*t640 + dyn_w3_0*qd0*t640 + dyn_w3_1*qd0*t639;
-        const double t642 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
-        const double t643 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
-        const double t644 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
-        const double t645 = link6_01*qd5;
-        const double t646 = link6_11*qd5;
-        const double t647 = link6_21*qd5;
-        const double t648 = -link4_23 + link6_23;
-        const double t649 = -link5_13 + link6_13;
-        const double t650 = -link5_03 + link6_03;
-        const double t651 = dyn_w4_0*t649 - dyn_w4_1*t650;
-        const double t652 = -dyn_w4_0*t648 + dyn_w4_2*t650;
-        const double t653 = dyn_w4_1*t648 - dyn_w4_2*t649;
+        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 + dyn_w3_1*t638 - qd0*t639;
+        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 - dyn_w3_0*t638 + qd0*t640;
+        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 + dyn_w3_0*t639 - dyn_w3_1*t640;
+        const double dyn_w4_0 = dyn_w3_0 + t641;
+        const double dyn_w4_1 = dyn_w3_1 + t642;
+        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t643 - qd0*t642;
+        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t643 + qd0*t641;
+        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t642 - dyn_w3_1*t641;
+        const double dyn_acc4_0 = dyn_acc3_0 - dyn_alpha3_2*t644 + dyn_w3_1*t646 - t600*t645;
+        const double dyn_acc4_1 = dyn_acc3_1 + dyn_alpha3_2*t645 - dyn_w3_0*t646 - t600*t644;
+        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t644 - dyn_alpha3_1*t645 + dyn_w3_0*qd0*t645 + dyn_w3_1*qd0*t644;
+        const double t647 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
+        const double t648 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
+        const double t649 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
+        const double t650 = link6_01*qd5;
+        const double t651 = link6_11*qd5;
+        const double t652 = link6_21*qd5;
+        const double t653 = -link4_23 + link6_23;
+        const double t654 = -link5_13 + link6_13;
+        const double t655 = -link5_03 + link6_03;
+        const double t656 = dyn_w4_0*t654 - dyn_w4_1*t655;
+        const double t657 = -dyn_w4_0*t653 + dyn_w4_2*t655;
+        const double t658 = dyn_w4_1*t653 - dyn_w4_2*t654;
         const double dyn_f4_0 = 1.219*dyn_acc4_0;
         const double dyn_f4_1 = 1.219*dyn_acc4_1;
         const double dyn_f4_2 = 1.219*dyn_acc4_2;
-        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t642 - dyn_w4_2*t643;
-        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t642 + dyn_w4_2*t644;
-        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t643 - dyn_w4_1*t644;
-        const double dyn_w5_0 = dyn_w4_0 + t645;
-        const double dyn_w5_1 = dyn_w4_1 + t646;
-        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t647 - dyn_w4_2*t646;
-        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t647 + dyn_w4_2*t645;
-        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t646 - dyn_w4_1*t645;
-        const double dyn_acc5_0 = dyn_acc4_0 + dyn_alpha4_1*t648 - dyn_alpha4_2*t649 + dyn_w4_1*t651 - dyn_w4_2*t652;
-        const double dyn_acc5_1 = dyn_acc4_1 - dyn_alpha4_0*t648 + dyn_alpha4_2*t650 - dyn_w4_0*t651 + dyn_w4_2*t653;
-        const double dyn_acc5_2 = dyn_acc4_2 + dyn_alpha4_0*t649 - dyn_alpha4_1*t650 + dyn_w4_0*t652 - dyn_w4_1*t653;
-        const double t654 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
-        const double t655 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
-        const double t656 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
+        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t647 - dyn_w4_2*t648;
+        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t647 + dyn_w4_2*t649;
+        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t648 - dyn_w4_1*t649;
+        const double dyn_w5_0 = dyn_w4_0 + t650;
+        const double dyn_w5_1 = dyn_w4_1 + t651;
+        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t652 - dyn_w4_2*t651;
+        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t652 + dyn_w4_2*t650;
+        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t651 - dyn_w4_1*t650;
+        const double dyn_acc5_0 = dyn_acc4_0 + dyn_alpha4_1*t653 - dyn_alpha4_2*t654 + dyn_w4_1*t656 - dyn_w4_2*t657;
+        const double dyn_acc5_1 = dyn_acc4_1 - dyn_alpha4_0*t653 + dyn_alpha4_2*t655 - dyn_w4_0*t656 + dyn_w4_2*t658;
+        const double dyn_acc5_2 = dyn_acc4_2 + dyn_alpha4_0*t654 - dyn_alpha4_1*t655 + dyn_w4_0*t657 - dyn_w4_1*t658;
+        const double t659 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
+        const double t660 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
+        const double t661 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
         const double dyn_f5_0 = 0.1879*dyn_acc5_0;
         const double dyn_f5_1 = 0.1879*dyn_acc5_1;
         const double dyn_f5_2 = 0.1879*dyn_acc5_2;
-        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 + dyn_w5_1*t654 - dyn_w5_2*t655;
-        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 - dyn_w5_0*t654 + dyn_w5_2*t656;
-        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 + dyn_w5_0*t655 - dyn_w5_1*t656;
+        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 + dyn_w5_1*t659 - dyn_w5_2*t660;
+        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 - dyn_w5_0*t659 + dyn_w5_2*t661;
+        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 + dyn_w5_0*t660 - dyn_w5_1*t661;
         const double dyn_F4_0 = dyn_f4_0 + dyn_f5_0;
         const double dyn_F4_1 = dyn_f4_1 + dyn_f5_1;
         const double dyn_F4_2 = dyn_f4_2 + dyn_f5_2;
-        const double dyn_N4_0 = -dyn_f5_1*t648 + dyn_f5_2*t649 + dyn_n4_0 + dyn_n5_0;
-        const double dyn_N4_1 = dyn_f5_0*t648 - dyn_f5_2*t650 + dyn_n4_1 + dyn_n5_1;
-        const double dyn_N4_2 = -dyn_f5_0*t649 + dyn_f5_1*t650 + dyn_n4_2 + dyn_n5_2;
+        const double dyn_N4_0 = -dyn_f5_1*t653 + dyn_f5_2*t654 + dyn_n4_0 + dyn_n5_0;
+        const double dyn_N4_1 = dyn_f5_0*t653 - dyn_f5_2*t655 + dyn_n4_1 + dyn_n5_1;
+        const double dyn_N4_2 = -dyn_f5_0*t654 + dyn_f5_1*t655 + dyn_n4_2 + dyn_n5_2;
         const double dyn_F3_0 = dyn_F4_0 + dyn_f3_0;
         const double dyn_F3_1 = dyn_F4_1 + dyn_f3_1;
         const double dyn_F3_2 = dyn_F4_2 + dyn_f3_2;
-        const double dyn_N3_0 = dyn_F4_2*t639 + dyn_N4_0 + dyn_n3_0;
-        const double dyn_N3_1 = -dyn_F4_2*t640 + dyn_N4_1 + dyn_n3_1;
-        const double dyn_N3_2 = -dyn_F4_0*t639 + dyn_F4_1*t640 + dyn_N4_2 + dyn_n3_2;
+        const double dyn_N3_0 = dyn_F4_2*t644 + dyn_N4_0 + dyn_n3_0;
+        const double dyn_N3_1 = -dyn_F4_2*t645 + dyn_N4_1 + dyn_n3_1;
+        const double dyn_N3_2 = -dyn_F4_0*t644 + dyn_F4_1*t645 + dyn_N4_2 + dyn_n3_2;
         const double dyn_F2_0 = dyn_F3_0 + dyn_f2_0;
         const double dyn_F2_1 = dyn_F3_1 + dyn_f2_1;
         const double dyn_F2_2 = dyn_F3_2 + dyn_f2_2;
-        const double dyn_N2_0 = -dyn_F3_1*t624 + dyn_F3_2*t625 + dyn_N3_0 + dyn_n2_0;
-        const double dyn_N2_1 = dyn_F3_0*t624 - dyn_F3_2*t626 + dyn_N3_1 + dyn_n2_1;
-        const double dyn_N2_2 = -dyn_F3_0*t625 + dyn_F3_1*t626 + dyn_N3_2 + dyn_n2_2;
+        const double dyn_N2_0 = -dyn_F3_1*t629 + dyn_F3_2*t630 + dyn_N3_0 + dyn_n2_0;
+        const double dyn_N2_1 = dyn_F3_0*t629 - dyn_F3_2*t631 + dyn_N3_1 + dyn_n2_1;
+        const double dyn_N2_2 = -dyn_F3_0*t630 + dyn_F3_1*t631 + dyn_N3_2 + dyn_n2_2;
         const double dyn_F1_0 = dyn_F2_0 + dyn_f1_0;
         const double dyn_F1_1 = dyn_F2_1 + dyn_f1_1;
-        const double dyn_N1_0 = -dyn_F2_1*t535 + dyn_F2_2*t607 + dyn_N2_0 + dyn_n1_0;
-        const double dyn_N1_1 = dyn_F2_0*t535 - dyn_F2_2*t605 + dyn_N2_1 + dyn_n1_1;
-        const double dyn_N1_2 = -dyn_F2_0*t607 + dyn_F2_1*t605 + dyn_N2_2 + dyn_n1_2;
+        const double dyn_N1_0 = -dyn_F2_1*t540 + dyn_F2_2*t612 + dyn_N2_0 + dyn_n1_0;
+        const double dyn_N1_1 = dyn_F2_0*t540 - dyn_F2_2*t610 + dyn_N2_1 + dyn_n1_1;
+        const double dyn_N1_2 = -dyn_F2_0*t612 + dyn_F2_1*t610 + dyn_N2_2 + dyn_n1_2;
         const double dyn_N0_2 = -dyn_F1_0*link2_13 + dyn_F1_1*link2_03 + dyn_N1_2;
         out[0] = dyn_N0_2;
         out[1] = dyn_N1_0*link2_01 + dyn_N1_1*t5;
@@ -2385,7 +2393,26 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
         out[5] = dyn_n5_0*link6_01 + dyn_n5_1*link6_11 + dyn_n5_2*link6_21;
     }
+    if (want & 0xc000u) {
+        t662 = -qd0;
+    }
     if (want & 0x4000u) {
+        out[0] = t662;
+        out[1] = t441;
+        out[2] = t442;
+        out[3] = t443;
+        out[4] = t444;
+        out[5] = t445;
+    }
+    if (want & 0x8000u) {
+        out[0] = t662;
+        out[1] = t451;
+        out[2] = t452;
+        out[3] = t453;
+        out[4] = t454;
+        out[5] = t455;
+    }
+    if (want & 0x10000u) {
         out[0] = z0;
         out[1] = z1;
         out[2] = z2;
@@ -2393,59 +2420,59 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0x8000u) {
-        const double t657 = cos(z5);
-        const double t658 = cos(z4);
-        const double t659 = 0.30000000000000004*z2 + 0.6;
-        const double t660 = 0.12000000000000005*z2 + 0.1638422689413609;
-        const double t661 = (t659*t659) + (t660*t660)*(z0*z0);
-        const double t662 = sqrt(t661);
-        const double t663 = (1.0/t662);
-        const double t664 = t659*t663;
-        const double t665 = t658*t664;
-        const double t666 = sin(z3);
-        const double t667 = sin(z5);
-        const double t668 = t666*t667;
-        const double t669 = sin(z4);
-        const double t670 = cos(z3);
-        const double t671 = -t657*t669*t670 + t668;
-        const double t672 = 0.09000000000000002*z2 + 0.10617588469883299;
-        const double t673 = (1.0/sqrt(t661 + (t672*t672)*(z1*z1)));
-        const double t674 = t660*z0;
-        const double t675 = t673*t674;
-        const double t676 = t667*t670;
-        const double t677 = t657*t666;
-        const double t678 = t669*t677 + t676;
-        const double t679 = t672*z1;
-        const double t680 = t663*t675*t679;
-        const double t681 = t669*t676 + t677;
-        const double t682 = t657*t670 - t668*t669;
-        const double t683 = t658*t670;
-        const double t684 = t658*t666;
-        const double t685 = t673*t679;
-        const double t686 = t662*t673;
-        const double t687 = t663*t674;
-        const double t688 = t658*t687;
-        const double t689 = t664*t685;
-        const double t690 = t659*t673;
-        out[0] = t657*t665 + t671*t675 - t678*t680;
-        out[1] = t660*t673*t681*z0 - t665*t667 - t680*t682;
-        out[2] = t664*t669 + t675*t683 + t680*t684;
-        out[3] = t674;
-        out[4] = t671*t685 + t678*t686;
-        out[5] = t681*t685 + t682*t686;
-        out[6] = t683*t685 - t684*t686;
-        out[7] = t679;
-        out[8] = -t657*t688 + t659*t671*t673 - t678*t689;
-        out[9] = t667*t688 + t681*t690 - t682*t689;
-        out[10] = t665*t666*t685 - t669*t687 + t683*t690;
-        out[11] = t659;
+    if (want & 0x20000u) {
+        const double t663 = cos(z5);
+        const double t664 = cos(z4);
+        const double t665 = 0.30000000000000004*z2 + 0.6;
+        const double t666 = 0.12000000000000005*z2 + 0.1638422689413609;
+        const double t667 = (t665*t665) + (t666*t666)*(z0*z0);
+        const double t668 = sqrt(t667);
+        const double t669 = (1.0/t668);
+        const double t670 = t665*t669;
+        const double t671 = t664*t670;
+        const double t672 = sin(z3);
+        const double t673 = sin(z5);
+        const double t674 = t672*t673;
+        const double t675 = sin(z4);
+        const double t676 = cos(z3);
+        const double t677 = -t663*t675*t676 + t674;
+        const double t678 = 0.09000000000000002*z2 + 0.10617588469883299;
+        const double t679 = (1.0/sqrt(t667 + (t678*t678)*(z1*z1)));
+        const double t680 = t666*z0;
+        const double t681 = t679*t680;
+        const double t682 = t673*t676;
+        const double t683 = t663*t672;
+        const double t684 = t675*t683 + t682;
+        const double t685 = t678*z1;
+        const double t686 = t669*t681*t685;
+        const double t687 = t675*t682 + t683;
+        const double t688 = t663*t676 - t674*t675;
+        const double t689 = t664*t676;
+        const double t690 = t664*t672;
+        const double t691 = t679*t685;
+        const double t692 = t668*t679;
+        const double t693 = t669*t680;
+        const double t694 = t664*t693;
+        const double t695 = t670*t691;
+        const double t696 = t665*t679;
+        out[0] = t663*t671 + t677*t681 - t684*t686;
+        out[1] = t666*t679*t687*z0 - t671*t673 - t686*t688;
+        out[2] = t670*t675 + t681*t689 + t686*t690;
+        out[3] = t680;
+        out[4] = t677*t691 + t684*t692;
+        out[5] = t687*t691 + t688*t692;
+        out[6] = t689*t691 - t690*t692;
+        out[7] = t685;
+        out[8] = -t663*t694 + t665*t677*t679 - t684*t695;
+        out[9] = t673*t694 + t687*t696 - t688*t695;
+        out[10] = t671*t672*t691 - t675*t693 + t689*t696;
+        out[11] = t665;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         out[0] = y0;
         out[1] = y1;
         out[2] = y2;
@@ -2457,22 +2484,22 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[8] = y8;
         out[9] = y9;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double inv_gap0_1 = (1.0/gap0_1);
         const double inv_gap1_1 = (1.0/gap1_1);
         const double inv_gap2_1 = (1.0/gap2_1);
         const double inv_gap3_1 = (1.0/gap3_1);
         const double inv_gap4_1 = (1.0/gap4_1);
-        const double t691 = zm0 + 0.00013097360162613053;
-        const double f_sq0_1 = inv_gap0_1*(t691*t691);
-        const double t692 = zm1 - 4.191380924525691e-05;
-        const double f_sq1_1 = inv_gap1_1*(t692*t692);
-        const double t693 = zm2 + 0.4000068553901504;
-        const double f_sq2_1 = inv_gap2_1*(t693*t693);
-        const double t694 = zm3 - 9.733162855488358e-06;
-        const double f_sq3_1 = inv_gap3_1*(t694*t694);
-        const double t695 = zm4 - 3.5348605394086554e-05;
-        const double f_sq4_1 = inv_gap4_1*(t695*t695);
+        const double t697 = zm0 + 0.00013097360162613053;
+        const double f_sq0_1 = inv_gap0_1*(t697*t697);
+        const double t698 = zm1 - 4.191380924525691e-05;
+        const double f_sq1_1 = inv_gap1_1*(t698*t698);
+        const double t699 = zm2 + 0.4000068553901504;
+        const double f_sq2_1 = inv_gap2_1*(t699*t699);
+        const double t700 = zm3 - 9.733162855488358e-06;
+        const double f_sq3_1 = inv_gap3_1*(t700*t700);
+        const double t701 = zm4 - 3.5348605394086554e-05;
+        const double f_sq4_1 = inv_gap4_1*(t701*t701);
         const double phi_bar_1 = (0.5)*f_sq0_1 + (0.5)*f_sq1_1 + (0.5)*f_sq2_1 + f_sq3_1 + f_sq4_1 + sin_half_sq0;
         const double dphi_bar_dz0_1 = (inv_gap0_1*inv_gap0_1)*(0.00013097360162613053*zm0 + 1.0)*(zm0 + 0.00013097360162613053);
         const double dphi_bar_dz1_1 = (inv_gap1_1*inv_gap1_1)*(1.0 - 4.191380924525691e-05*zm1)*(zm1 - 4.191380924525691e-05);
@@ -2480,190 +2507,190 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         const double dphi_bar_dz3_1 = (inv_gap3_1*inv_gap3_1)*(1.0 - 9.733162855488358e-06*zm3)*(2.0*zm3 - 1.9466325710976717e-05);
         const double dphi_bar_dz4_1 = (inv_gap4_1*inv_gap4_1)*(1.0 - 3.5348605394086554e-05*zm4)*(2.0*zm4 - 7.069721078817311e-05);
         const double phi_total_1 = beta_limits + phi_bar_1;
-        const double t696 = 3.333333333333333*dphi_bar_dz2_1;
-        const double t697 = H20*t696 + dphi_bar_dz0_1*t195 + dphi_bar_dz1_1*t212 + dphi_bar_dz3_1*t319 + dphi_bar_dz4_1*t332 + sin_cos_half0*t342;
-        const double t698 = H21*t696 + dphi_bar_dz0_1*t199 + dphi_bar_dz1_1*t213 + dphi_bar_dz3_1*t322 + dphi_bar_dz4_1*t335 + sin_cos_half0*t343;
-        const double t699 = H22*t696 + dphi_bar_dz0_1*t200 + dphi_bar_dz1_1*t214 + dphi_bar_dz3_1*t325 + dphi_bar_dz4_1*t329 + sin_cos_half0*t344;
-        t700 = W10*t697 + W11*t698 + W12*t699;
-        t701 = W00*t697 + W01*t698 + W02*t699;
-        const double t702 = dphi_bar_dz3_1*t314 + dphi_bar_dz4_1*t328 - sin_cos_half0*t337;
-        const double t703 = dphi_bar_dz3_1*t311 + dphi_bar_dz4_1*t327 + sin_cos_half0*t338;
-        t704 = W20*t702 + W21*t703 + sin_cos_half0*t345;
-        t705 = W20*t697 + W21*t698 + W22*t699;
-        const double t706 = sin_cos_half0*t339;
-        t707 = W00*t702 + W01*t703 + W02*t706;
-        t708 = W10*t702 + W11*t703 + W12*t706;
-        const double t709 = phi_total_1 + 1.0;
-        t710 = 10.0/(t709*t709);
-        out[0] = -qd0 - t710*(-frame6_22*(-t196*t701 + t198*t700 + t704) - seen6_02*(t196*t705 - t197*t700 + t707) - seen6_12*(t197*t701 - t198*t705 + t708) - t418);
-        out[1] = t446 - t710*(-seen3_01*(-t201*t700 + t202*t705 + t707) - seen3_11*(t201*t701 - t203*t705 + t708) - t0*(-t202*t701 + t203*t700 + t704) - t419);
-        out[2] = t447 - t710*(-seen3_01*(-t204*t700 + t205*t705 + t707) - seen3_11*(t204*t701 - t206*t705 + t708) - t0*(-t205*t701 + t206*t700 + t704) - t420);
-        out[3] = t448 - t710*(-seen3_01*(-t207*t700 + t208*t705 + t707) - seen3_11*(t207*t701 - t209*t705 + t708) - t0*(-t208*t701 + t209*t700 + t704) - t421);
+        const double t702 = 3.333333333333333*dphi_bar_dz2_1;
+        const double t703 = H20*t702 + dphi_bar_dz0_1*t195 + dphi_bar_dz1_1*t212 + dphi_bar_dz3_1*t319 + dphi_bar_dz4_1*t332 + sin_cos_half0*t342;
+        const double t704 = H21*t702 + dphi_bar_dz0_1*t199 + dphi_bar_dz1_1*t213 + dphi_bar_dz3_1*t322 + dphi_bar_dz4_1*t335 + sin_cos_half0*t343;
+        const double t705 = H22*t702 + dphi_bar_dz0_1*t200 + dphi_bar_dz1_1*t214 + dphi_bar_dz3_1*t325 + dphi_bar_dz4_1*t329 + sin_cos_half0*t344;
+        t706 = W10*t703 + W11*t704 + W12*t705;
+        t707 = W00*t703 + W01*t704 + W02*t705;
+        const double t708 = dphi_bar_dz3_1*t314 + dphi_bar_dz4_1*t328 - sin_cos_half0*t337;
+        const double t709 = dphi_bar_dz3_1*t311 + dphi_bar_dz4_1*t327 + sin_cos_half0*t338;
+        t710 = W20*t708 + W21*t709 + sin_cos_half0*t345;
+        t711 = W20*t703 + W21*t704 + W22*t705;
+        const double t712 = sin_cos_half0*t339;
+        t713 = W00*t708 + W01*t709 + W02*t712;
+        t714 = W10*t708 + W11*t709 + W12*t712;
+        const double t715 = phi_total_1 + 1.0;
+        t716 = 10.0/(t715*t715);
+        out[0] = -qd0 - t716*(-frame6_22*(-t196*t707 + t198*t706 + t710) - seen6_02*(t196*t711 - t197*t706 + t713) - seen6_12*(t197*t707 - t198*t711 + t714) - t418);
+        out[1] = t451 - t716*(-seen3_01*(-t201*t706 + t202*t711 + t713) - seen3_11*(t201*t707 - t203*t711 + t714) - t0*(-t202*t707 + t203*t706 + t710) - t419);
+        out[2] = t452 - t716*(-seen3_01*(-t204*t706 + t205*t711 + t713) - seen3_11*(t204*t707 - t206*t711 + t714) - t0*(-t205*t707 + t206*t706 + t710) - t420);
+        out[3] = t453 - t716*(-seen3_01*(-t207*t706 + t208*t711 + t713) - seen3_11*(t207*t707 - t209*t711 + t714) - t0*(-t208*t707 + t209*t706 + t710) - t421);
     }
-    if (want & 0xa0000u) {
-        t711 = W03 + t422;
-        t712 = W13 + t423;
-    }
-    if (want & 0x20000u) {
-        out[4] = t449 - t710*(-frame2_12*(t210*t701 - t705*t711 + t708) - t18*(-t210*t700 + t705*t712 + t707) - t424);
-        out[5] = t450 - t710*(-W03*t700 + W13*t701 - t704);
-    }
-    if (want & 0x40000u) {
-        const double t713 = Rp12*t220;
-        const double t714 = H13*t55;
-        const double t715 = H10*t52*t55*t58 - t216*t714 - t217*t222;
-        const double t716 = Rp22*t220;
-        const double t717 = t219*t713 - t715*t716;
-        const double t718 = -t224;
-        const double t719 = t52*t55;
-        const double t720 = -H11*t58*t719 + t217*t225 + t223*t714;
-        const double t721 = t713*t718 - t716*t720;
-        const double t722 = t176*t38;
-        const double t723 = H12*t176;
-        const double t724 = t176*t39;
-        const double t725 = -H13*t723 - t722 - t724;
-        const double t726 = (H02*H02)*t58 + (H12*H12)*t58 + (H22*H22)*t58 + Rp22*t725;
-        const double t727 = H02*t55;
-        const double t728 = 2.0*H03*H12*t55*t58 - t217*t727;
-        const double t729 = H22*t55;
-        const double t730 = -t215*t727 - t218*t729;
-        const double t731 = 2.0*H12*t218*t55 - t217*t729;
-        const double t732 = t714*t722 + t714*t724 - t719*t723;
-        const double t733 = H12*t58;
-        const double t734 = H02*H13*t177*t215 + t177*t217*t39 - t177*t52*t733;
-        const double t735 = H02*t728 + H12*t730 + H22*t731 + Rp22*t732 + t226*t734;
-        const double t736 = t713*t726 - t716*t735;
-        const double t737 = H02*t58;
-        const double t738 = H22*t58;
-        const double t739 = H00*t737 + H10*t733 + H20*t738 + t219*t725;
-        const double t740 = H00*t728 + H10*t730 + H20*t731 + t219*t732 + t228*t734;
-        const double t741 = t713*t739 - t716*t740;
-        const double t742 = H01*t737 + H11*t733 + H21*t738 + t224*t725;
-        const double t743 = H01*t728 + H11*t730 + H21*t731 + t224*t732 + t229*t734;
-        const double t744 = t713*t742 - t716*t743;
-        const double t745 = t270*t717 + t271*t721;
-        const double t746 = Rp22*inv_cos_psi;
-        const double t747 = Rp12*inv_cos_psi;
-        const double t748 = Rp02*t230;
-        const double t749 = Rp00*cos_psi*t230 - t748*(t219*t746 + t715*t747);
-        const double t750 = cos_psi*t230*(-H01*t221 + H03*H21*t55) - t748*(t718*t746 + t720*t747);
-        const double t751 = H23*t177;
-        const double t752 = -H02*t751 + H03*H22*t177;
-        const double t753 = cos_psi*t226*t230*t752 - t748*(t726*t746 + t735*t747);
-        const double t754 = H20*t727;
-        const double t755 = H00*t729;
-        const double t756 = cos_psi*t230*(t228*t752 + t754 - t755) - t748*(t739*t746 + t740*t747);
-        const double t757 = H21*t727;
-        const double t758 = H01*t729;
-        const double t759 = cos_psi*t230*(t229*t752 + t757 - t758) - t748*(t742*t746 + t743*t747);
-        const double t760 = t270*t749 + t271*t750;
-        const double t761 = Rp00*t232;
-        const double t762 = Rp02*t761;
-        const double t763 = Rp01*t232*(-H02*t221 + H03*H22*t55);
-        const double t764 = t231*t232 - t761*(-H00*t221 + H03*H20*t55);
-        const double t765 = -H00*t751 + H03*H20*t177;
-        const double t766 = H01*H20*t55;
-        const double t767 = H00*H21*t55;
-        const double t768 = -H01*t751 + H03*H21*t177;
-        const double t769 = Rp01*t228*t232*t765 - t761*(t228*t768 + t766 - t767);
-        const double t770 = Rp01*t232*(t229*t765 - t766 + t767) - t229*t761*t768;
-        const double t771 = Rp01*t232*(t226*t765 - t754 + t755) - t761*(t226*t768 - t757 + t758);
-        const double t772 = t270*t763 - t271*t762 + t764*(-W02*seen3_01 - W12*seen3_11 - W22*t0);
-        const double jm18 = t236*t741 + t237*t744 + t238*t736 + t268*t717 + t269*t721;
-        const double jm19 = t242*t741 + t243*t744 + t244*t736 + t745;
-        const double jm20 = t248*t741 + t249*t744 + t250*t736 + t745;
-        const double jm21 = t254*t741 + t255*t744 + t256*t736 + t745;
-        const double jm22 = t259*t741 + t260*t744 + t261*t736 + t272*t717 + t273*t721;
-        const double jm23 = -W20*t721 - W21*t717 + t262*t741 + t263*t744 + t264*t736;
-        const double jm24 = t236*t756 + t237*t759 + t238*t753 + t268*t749 + t269*t750;
-        const double jm25 = t242*t756 + t243*t759 + t244*t753 + t760;
-        const double jm26 = t248*t756 + t249*t759 + t250*t753 + t760;
-        const double jm27 = t254*t756 + t255*t759 + t256*t753 + t760;
-        const double jm28 = t259*t756 + t260*t759 + t261*t753 + t272*t749 + t273*t750;
-        const double jm29 = -W20*t750 - W21*t749 + t262*t756 + t263*t759 + t264*t753;
-        const double jm30 = t236*t769 + t237*t770 + t238*t771 + t268*t763 - t269*t762 + t764*(-W02*seen6_02 - W12*seen6_12 - W22*frame6_22);
-        const double jm31 = t242*t769 + t243*t770 + t244*t771 + t772;
-        const double jm32 = t248*t769 + t249*t770 + t250*t771 + t772;
-        const double jm33 = t254*t769 + t255*t770 + t256*t771 + t772;
-        const double jm34 = t259*t769 + t260*t770 + t261*t771 + t272*t763 - t273*t762 + t764*(-W02*t18 - W12*frame2_12);
-        const double jm35 = W20*t762 - W21*t763 - W22*t764 + t262*t769 + t263*t770 + t264*t771;
-        const double t773 = 1.0000000171540846*jm0;
-        const double t774 = 1.190483963144734*jm12;
-        const double t775 = 2.000000000189469*jm18;
-        const double t776 = 2.0000000024990476*jm24;
-        const double t777 = 0.5*jm30;
-        const double t778 = 1.0000000017567674*jm6;
-        const double t779 = jm1*t773 + jm13*t774 + jm19*t775 + jm25*t776 + jm31*t777 + jm7*t778;
-        const double t780 = jm14*t774 + jm2*t773 + jm20*t775 + jm26*t776 + jm32*t777 + jm8*t778;
-        const double t781 = jm15*t774 + jm21*t775 + jm27*t776 + jm3*t773 + jm33*t777 + jm9*t778;
-        const double t782 = jm10*t778 + jm16*t774 + jm22*t775 + jm28*t776 + jm34*t777 + jm4*t773;
-        const double t783 = jm11*t778 + jm17*t774 + jm23*t775 + jm29*t776 + jm35*t777 + jm5*t773;
-        const double t784 = 1.0000000171540846*jm1;
-        const double t785 = 1.190483963144734*jm13;
-        const double t786 = 2.000000000189469*jm19;
-        const double t787 = 2.0000000024990476*jm25;
-        const double t788 = 0.5*jm31;
-        const double t789 = 1.0000000017567674*jm7;
-        const double t790 = jm14*t785 + jm2*t784 + jm20*t786 + jm26*t787 + jm32*t788 + jm8*t789;
-        const double t791 = jm15*t785 + jm21*t786 + jm27*t787 + jm3*t784 + jm33*t788 + jm9*t789;
-        const double t792 = jm10*t789 + jm16*t785 + jm22*t786 + jm28*t787 + jm34*t788 + jm4*t784;
-        const double t793 = jm11*t789 + jm17*t785 + jm23*t786 + jm29*t787 + jm35*t788 + jm5*t784;
-        const double t794 = 1.190483963144734*jm14;
-        const double t795 = 1.0000000171540846*jm2;
-        const double t796 = 2.000000000189469*jm20;
-        const double t797 = 2.0000000024990476*jm26;
-        const double t798 = 0.5*jm32;
-        const double t799 = 1.0000000017567674*jm8;
-        const double t800 = jm15*t794 + jm21*t796 + jm27*t797 + jm3*t795 + jm33*t798 + jm9*t799;
-        const double t801 = jm10*t799 + jm16*t794 + jm22*t796 + jm28*t797 + jm34*t798 + jm4*t795;
-        const double t802 = jm11*t799 + jm17*t794 + jm23*t796 + jm29*t797 + jm35*t798 + jm5*t795;
-        const double t803 = 1.0000000017567674*jm9;
-        const double t804 = 1.190483963144734*jm15;
-        const double t805 = 2.000000000189469*jm21;
-        const double t806 = 2.0000000024990476*jm27;
-        const double t807 = 1.0000000171540846*jm3;
-        const double t808 = 0.5*jm33;
-        const double t809 = jm10*t803 + jm16*t804 + jm22*t805 + jm28*t806 + jm34*t808 + jm4*t807;
-        const double t810 = jm11*t803 + jm17*t804 + jm23*t805 + jm29*t806 + jm35*t808 + jm5*t807;
-        const double t811 = 1.0000000017567674*jm10*jm11 + 1.190483963144734*jm16*jm17 + 2.000000000189469*jm22*jm23 + 2.0000000024990476*jm28*jm29 + 0.5*jm34*jm35 + 1.0000000171540846*jm4*jm5;
-        out[0] = 1.0000000171540846*(jm0*jm0) + 1.190483963144734*(jm12*jm12) + 2.000000000189469*(jm18*jm18) + 2.0000000024990476*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0000000017567674*(jm6*jm6);
-        out[1] = t779;
-        out[2] = t780;
-        out[3] = t781;
-        out[4] = t782;
-        out[5] = t783;
-        out[6] = t779;
-        out[7] = 1.0000000171540846*(jm1*jm1) + 1.190483963144734*(jm13*jm13) + 2.000000000189469*(jm19*jm19) + 2.0000000024990476*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0000000017567674*(jm7*jm7);
-        out[8] = t790;
-        out[9] = t791;
-        out[10] = t792;
-        out[11] = t793;
-        out[12] = t780;
-        out[13] = t790;
-        out[14] = 1.190483963144734*(jm14*jm14) + 1.0000000171540846*(jm2*jm2) + 2.000000000189469*(jm20*jm20) + 2.0000000024990476*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0000000017567674*(jm8*jm8);
-        out[15] = t800;
-        out[16] = t801;
-        out[17] = t802;
-        out[18] = t781;
-        out[19] = t791;
-        out[20] = t800;
-        out[21] = 1.190483963144734*(jm15*jm15) + 2.000000000189469*(jm21*jm21) + 2.0000000024990476*(jm27*jm27) + 1.0000000171540846*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0000000017567674*(jm9*jm9);
-        out[22] = t809;
-        out[23] = t810;
-        out[24] = t782;
-        out[25] = t792;
-        out[26] = t801;
-        out[27] = t809;
-        out[28] = 1.0000000017567674*(jm10*jm10) + 1.190483963144734*(jm16*jm16) + 2.000000000189469*(jm22*jm22) + 2.0000000024990476*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0000000171540846*(jm4*jm4);
-        out[29] = t811;
-        out[30] = t783;
-        out[31] = t793;
-        out[32] = t802;
-        out[33] = t810;
-        out[34] = t811;
-        out[35] = 1.0000000017567674*(jm11*jm11) + 1.190483963144734*(jm17*jm17) + 2.000000000189469*(jm23*jm23) + 2.0000000024990476*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0000000171540846*(jm5*jm5);
+    if (want & 0x280000u) {
+        t717 = W03 + t422;
+        t718 = W13 + t423;
     }
     if (want & 0x80000u) {
+        out[4] = t454 - t716*(-frame2_12*(t210*t707 - t711*t717 + t714) - t18*(-t210*t706 + t711*t718 + t713) - t424);
+        out[5] = t455 - t716*(-W03*t706 + W13*t707 - t710);
+    }
+    if (want & 0x100000u) {
+        const double t719 = Rp12*t220;
+        const double t720 = H13*t55;
+        const double t721 = H10*t52*t55*t58 - t216*t720 - t217*t222;
+        const double t722 = Rp22*t220;
+        const double t723 = t219*t719 - t721*t722;
+        const double t724 = -t224;
+        const double t725 = t52*t55;
+        const double t726 = -H11*t58*t725 + t217*t225 + t223*t720;
+        const double t727 = t719*t724 - t722*t726;
+        const double t728 = t176*t38;
+        const double t729 = H12*t176;
+        const double t730 = t176*t39;
+        const double t731 = -H13*t729 - t728 - t730;
+        const double t732 = (H02*H02)*t58 + (H12*H12)*t58 + (H22*H22)*t58 + Rp22*t731;
+        const double t733 = H02*t55;
+        const double t734 = 2.0*H03*H12*t55*t58 - t217*t733;
+        const double t735 = H22*t55;
+        const double t736 = -t215*t733 - t218*t735;
+        const double t737 = 2.0*H12*t218*t55 - t217*t735;
+        const double t738 = t720*t728 + t720*t730 - t725*t729;
+        const double t739 = H12*t58;
+        const double t740 = H02*H13*t177*t215 + t177*t217*t39 - t177*t52*t739;
+        const double t741 = H02*t734 + H12*t736 + H22*t737 + Rp22*t738 + t226*t740;
+        const double t742 = t719*t732 - t722*t741;
+        const double t743 = H02*t58;
+        const double t744 = H22*t58;
+        const double t745 = H00*t743 + H10*t739 + H20*t744 + t219*t731;
+        const double t746 = H00*t734 + H10*t736 + H20*t737 + t219*t738 + t228*t740;
+        const double t747 = t719*t745 - t722*t746;
+        const double t748 = H01*t743 + H11*t739 + H21*t744 + t224*t731;
+        const double t749 = H01*t734 + H11*t736 + H21*t737 + t224*t738 + t229*t740;
+        const double t750 = t719*t748 - t722*t749;
+        const double t751 = t270*t723 + t271*t727;
+        const double t752 = Rp22*inv_cos_psi;
+        const double t753 = Rp12*inv_cos_psi;
+        const double t754 = Rp02*t230;
+        const double t755 = Rp00*cos_psi*t230 - t754*(t219*t752 + t721*t753);
+        const double t756 = cos_psi*t230*(-H01*t221 + H03*H21*t55) - t754*(t724*t752 + t726*t753);
+        const double t757 = H23*t177;
+        const double t758 = -H02*t757 + H03*H22*t177;
+        const double t759 = cos_psi*t226*t230*t758 - t754*(t732*t752 + t741*t753);
+        const double t760 = H20*t733;
+        const double t761 = H00*t735;
+        const double t762 = cos_psi*t230*(t228*t758 + t760 - t761) - t754*(t745*t752 + t746*t753);
+        const double t763 = H21*t733;
+        const double t764 = H01*t735;
+        const double t765 = cos_psi*t230*(t229*t758 + t763 - t764) - t754*(t748*t752 + t749*t753);
+        const double t766 = t270*t755 + t271*t756;
+        const double t767 = Rp00*t232;
+        const double t768 = Rp02*t767;
+        const double t769 = Rp01*t232*(-H02*t221 + H03*H22*t55);
+        const double t770 = t231*t232 - t767*(-H00*t221 + H03*H20*t55);
+        const double t771 = -H00*t757 + H03*H20*t177;
+        const double t772 = H01*H20*t55;
+        const double t773 = H00*H21*t55;
+        const double t774 = -H01*t757 + H03*H21*t177;
+        const double t775 = Rp01*t228*t232*t771 - t767*(t228*t774 + t772 - t773);
+        const double t776 = Rp01*t232*(t229*t771 - t772 + t773) - t229*t767*t774;
+        const double t777 = Rp01*t232*(t226*t771 - t760 + t761) - t767*(t226*t774 - t763 + t764);
+        const double t778 = t270*t769 - t271*t768 + t770*(-W02*seen3_01 - W12*seen3_11 - W22*t0);
+        const double jm18 = t236*t747 + t237*t750 + t238*t742 + t268*t723 + t269*t727;
+        const double jm19 = t242*t747 + t243*t750 + t244*t742 + t751;
+        const double jm20 = t248*t747 + t249*t750 + t250*t742 + t751;
+        const double jm21 = t254*t747 + t255*t750 + t256*t742 + t751;
+        const double jm22 = t259*t747 + t260*t750 + t261*t742 + t272*t723 + t273*t727;
+        const double jm23 = -W20*t727 - W21*t723 + t262*t747 + t263*t750 + t264*t742;
+        const double jm24 = t236*t762 + t237*t765 + t238*t759 + t268*t755 + t269*t756;
+        const double jm25 = t242*t762 + t243*t765 + t244*t759 + t766;
+        const double jm26 = t248*t762 + t249*t765 + t250*t759 + t766;
+        const double jm27 = t254*t762 + t255*t765 + t256*t759 + t766;
+        const double jm28 = t259*t762 + t260*t765 + t261*t759 + t272*t755 + t273*t756;
+        const double jm29 = -W20*t756 - W21*t755 + t262*t762 + t263*t765 + t264*t759;
+        const double jm30 = t236*t775 + t237*t776 + t238*t777 + t268*t769 - t269*t768 + t770*(-W02*seen6_02 - W12*seen6_12 - W22*frame6_22);
+        const double jm31 = t242*t775 + t243*t776 + t244*t777 + t778;
+        const double jm32 = t248*t775 + t249*t776 + t250*t777 + t778;
+        const double jm33 = t254*t775 + t255*t776 + t256*t777 + t778;
+        const double jm34 = t259*t775 + t260*t776 + t261*t777 + t272*t769 - t273*t768 + t770*(-W02*t18 - W12*frame2_12);
+        const double jm35 = W20*t768 - W21*t769 - W22*t770 + t262*t775 + t263*t776 + t264*t777;
+        const double t779 = 1.0000000171540846*jm0;
+        const double t780 = 1.190483963144734*jm12;
+        const double t781 = 2.000000000189469*jm18;
+        const double t782 = 2.0000000024990476*jm24;
+        const double t783 = 0.5*jm30;
+        const double t784 = 1.0000000017567674*jm6;
+        const double t785 = jm1*t779 + jm13*t780 + jm19*t781 + jm25*t782 + jm31*t783 + jm7*t784;
+        const double t786 = jm14*t780 + jm2*t779 + jm20*t781 + jm26*t782 + jm32*t783 + jm8*t784;
+        const double t787 = jm15*t780 + jm21*t781 + jm27*t782 + jm3*t779 + jm33*t783 + jm9*t784;
+        const double t788 = jm10*t784 + jm16*t780 + jm22*t781 + jm28*t782 + jm34*t783 + jm4*t779;
+        const double t789 = jm11*t784 + jm17*t780 + jm23*t781 + jm29*t782 + jm35*t783 + jm5*t779;
+        const double t790 = 1.0000000171540846*jm1;
+        const double t791 = 1.190483963144734*jm13;
+        const double t792 = 2.000000000189469*jm19;
+        const double t793 = 2.0000000024990476*jm25;
+        const double t794 = 0.5*jm31;
+        const double t795 = 1.0000000017567674*jm7;
+        const double t796 = jm14*t791 + jm2*t790 + jm20*t792 + jm26*t793 + jm32*t794 + jm8*t795;
+        const double t797 = jm15*t791 + jm21*t792 + jm27*t793 + jm3*t790 + jm33*t794 + jm9*t795;
+        const double t798 = jm10*t795 + jm16*t791 + jm22*t792 + jm28*t793 + jm34*t794 + jm4*t790;
+        const double t799 = jm11*t795 + jm17*t791 + jm23*t792 + jm29*t793 + jm35*t794 + jm5*t790;
+        const double t800 = 1.190483963144734*jm14;
+        const double t801 = 1.0000000171540846*jm2;
+        const double t802 = 2.000000000189469*jm20;
+        const double t803 = 2.0000000024990476*jm26;
+        const double t804 = 0.5*jm32;
+        const double t805 = 1.0000000017567674*jm8;
+        const double t806 = jm15*t800 + jm21*t802 + jm27*t803 + jm3*t801 + jm33*t804 + jm9*t805;
+        const double t807 = jm10*t805 + jm16*t800 + jm22*t802 + jm28*t803 + jm34*t804 + jm4*t801;
+        const double t808 = jm11*t805 + jm17*t800 + jm23*t802 + jm29*t803 + jm35*t804 + jm5*t801;
+        const double t809 = 1.0000000017567674*jm9;
+        const double t810 = 1.190483963144734*jm15;
+        const double t811 = 2.000000000189469*jm21;
+        const double t812 = 2.0000000024990476*jm27;
+        const double t813 = 1.0000000171540846*jm3;
+        const double t814 = 0.5*jm33;
+        const double t815 = jm10*t809 + jm16*t810 + jm22*t811 + jm28*t812 + jm34*t814 + jm4*t813;
+        const double t816 = jm11*t809 + jm17*t810 + jm23*t811 + jm29*t812 + jm35*t814 + jm5*t813;
+        const double t817 = 1.0000000017567674*jm10*jm11 + 1.190483963144734*jm16*jm17 + 2.000000000189469*jm22*jm23 + 2.0000000024990476*jm28*jm29 + 0.5*jm34*jm35 + 1.0000000171540846*jm4*jm5;
+        out[0] = 1.0000000171540846*(jm0*jm0) + 1.190483963144734*(jm12*jm12) + 2.000000000189469*(jm18*jm18) + 2.0000000024990476*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0000000017567674*(jm6*jm6);
+        out[1] = t785;
+        out[2] = t786;
+        out[3] = t787;
+        out[4] = t788;
+        out[5] = t789;
+        out[6] = t785;
+        out[7] = 1.0000000171540846*(jm1*jm1) + 1.190483963144734*(jm13*jm13) + 2.000000000189469*(jm19*jm19) + 2.0000000024990476*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0000000017567674*(jm7*jm7);
+        out[8] = t796;
+        out[9] = t797;
+        out[10] = t798;
+        out[11] = t799;
+        out[12] = t786;
+        out[13] = t796;
+        out[14] = 1.190483963144734*(jm14*jm14) + 1.0000000171540846*(jm2*jm2) + 2.000000000189469*(jm20*jm20) + 2.0000000024990476*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0000000017567674*(jm8*jm8);
+        out[15] = t806;
+        out[16] = t807;
+        out[17] = t808;
+        out[18] = t787;
+        out[19] = t797;
+        out[20] = t806;
+        out[21] = 1.190483963144734*(jm15*jm15) + 2.000000000189469*(jm21*jm21) + 2.0000000024990476*(jm27*jm27) + 1.0000000171540846*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0000000017567674*(jm9*jm9);
+        out[22] = t815;
+        out[23] = t816;
+        out[24] = t788;
+        out[25] = t798;
+        out[26] = t807;
+        out[27] = t815;
+        out[28] = 1.0000000017567674*(jm10*jm10) + 1.190483963144734*(jm16*jm16) + 2.000000000189469*(jm22*jm22) + 2.0000000024990476*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0000000171540846*(jm4*jm4);
+        out[29] = t817;
+        out[30] = t789;
+        out[31] = t799;
+        out[32] = t808;
+        out[33] = t816;
+        out[34] = t817;
+        out[35] = 1.0000000017567674*(jm11*jm11) + 1.190483963144734*(jm17*jm17) + 2.000000000189469*(jm23*jm23) + 2.0000000024990476*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0000000171540846*(jm5*jm5);
+    }
+    if (want & 0x200000u) {
         const double half_angle0 = (0.5)*zg5 - 0.7853944901286197;
         const double sin_half0 = sin(half_angle0);
         const double cos_half0 = cos(half_angle0);
@@ -2678,27 +2705,27 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         const double dphi_bar_dz2_2 = (inv_gap2_2*inv_gap2_2)*(0.4000068553901504*zg2 + 1.0)*(zg2 + 0.4000068553901504);
         const double dphi_bar_dz3_2 = (inv_gap3_2*inv_gap3_2)*(1.0 - 9.733162855488358e-06*zg3)*(2.0*zg3 - 1.9466325710976717e-05);
         const double dphi_bar_dz4_2 = (inv_gap4_2*inv_gap4_2)*(1.0 - 3.5348605394086554e-05*zg4)*(2.0*zg4 - 7.069721078817311e-05);
-        const double t812 = 3.333333333333333*dphi_bar_dz2_2;
-        const double t813 = H20*t812 + dphi_bar_dz0_2*t195 + dphi_bar_dz1_2*t212 + dphi_bar_dz3_2*t319 + dphi_bar_dz4_2*t332 + sin_cos_half0_1*t342;
-        const double t814 = H21*t812 + dphi_bar_dz0_2*t199 + dphi_bar_dz1_2*t213 + dphi_bar_dz3_2*t322 + dphi_bar_dz4_2*t335 + sin_cos_half0_1*t343;
-        const double t815 = H22*t812 + dphi_bar_dz0_2*t200 + dphi_bar_dz1_2*t214 + dphi_bar_dz3_2*t325 + dphi_bar_dz4_2*t329 + sin_cos_half0_1*t344;
-        const double t816 = W10*t813 + W11*t814 + W12*t815;
-        const double t817 = W00*t813 + W01*t814 + W02*t815;
-        const double t818 = dphi_bar_dz3_2*t314 + dphi_bar_dz4_2*t328 - sin_cos_half0_1*t337;
-        const double t819 = dphi_bar_dz3_2*t311 + dphi_bar_dz4_2*t327 + sin_cos_half0_1*t338;
-        const double t820 = W20*t818 + W21*t819 + sin_cos_half0_1*t345;
-        const double t821 = W20*t813 + W21*t814 + W22*t815;
-        const double t822 = sin_cos_half0_1*t339;
-        const double t823 = W00*t818 + W01*t819 + W02*t822;
-        const double t824 = W10*t818 + W11*t819 + W12*t822;
-        out[0] = -frame6_22*(-t196*t817 + t198*t816 + t820) - seen6_02*(t196*t821 - t197*t816 + t823) - seen6_12*(t197*t817 - t198*t821 + t824) - t418;
-        out[1] = -seen3_01*(-t201*t816 + t202*t821 + t823) - seen3_11*(t201*t817 - t203*t821 + t824) - t0*(-t202*t817 + t203*t816 + t820) - t419;
-        out[2] = -seen3_01*(-t204*t816 + t205*t821 + t823) - seen3_11*(t204*t817 - t206*t821 + t824) - t0*(-t205*t817 + t206*t816 + t820) - t420;
-        out[3] = -seen3_01*(-t207*t816 + t208*t821 + t823) - seen3_11*(t207*t817 - t209*t821 + t824) - t0*(-t208*t817 + t209*t816 + t820) - t421;
-        out[4] = -frame2_12*(t210*t817 - t711*t821 + t824) - t18*(-t210*t816 + t712*t821 + t823) - t424;
-        out[5] = -W03*t816 + W13*t817 - t820;
+        const double t818 = 3.333333333333333*dphi_bar_dz2_2;
+        const double t819 = H20*t818 + dphi_bar_dz0_2*t195 + dphi_bar_dz1_2*t212 + dphi_bar_dz3_2*t319 + dphi_bar_dz4_2*t332 + sin_cos_half0_1*t342;
+        const double t820 = H21*t818 + dphi_bar_dz0_2*t199 + dphi_bar_dz1_2*t213 + dphi_bar_dz3_2*t322 + dphi_bar_dz4_2*t335 + sin_cos_half0_1*t343;
+        const double t821 = H22*t818 + dphi_bar_dz0_2*t200 + dphi_bar_dz1_2*t214 + dphi_bar_dz3_2*t325 + dphi_bar_dz4_2*t329 + sin_cos_half0_1*t344;
+        const double t822 = W10*t819 + W11*t820 + W12*t821;
+        const double t823 = W00*t819 + W01*t820 + W02*t821;
+        const double t824 = dphi_bar_dz3_2*t314 + dphi_bar_dz4_2*t328 - sin_cos_half0_1*t337;
+        const double t825 = dphi_bar_dz3_2*t311 + dphi_bar_dz4_2*t327 + sin_cos_half0_1*t338;
+        const double t826 = W20*t824 + W21*t825 + sin_cos_half0_1*t345;
+        const double t827 = W20*t819 + W21*t820 + W22*t821;
+        const double t828 = sin_cos_half0_1*t339;
+        const double t829 = W00*t824 + W01*t825 + W02*t828;
+        const double t830 = W10*t824 + W11*t825 + W12*t828;
+        out[0] = -frame6_22*(-t196*t823 + t198*t822 + t826) - seen6_02*(t196*t827 - t197*t822 + t829) - seen6_12*(t197*t823 - t198*t827 + t830) - t418;
+        out[1] = -seen3_01*(-t201*t822 + t202*t827 + t829) - seen3_11*(t201*t823 - t203*t827 + t830) - t0*(-t202*t823 + t203*t822 + t826) - t419;
+        out[2] = -seen3_01*(-t204*t822 + t205*t827 + t829) - seen3_11*(t204*t823 - t206*t827 + t830) - t0*(-t205*t823 + t206*t822 + t826) - t420;
+        out[3] = -seen3_01*(-t207*t822 + t208*t827 + t829) - seen3_11*(t207*t823 - t209*t827 + t830) - t0*(-t208*t823 + t209*t822 + t826) - t421;
+        out[4] = -frame2_12*(t210*t823 - t717*t827 + t830) - t18*(-t210*t822 + t718*t827 + t829) - t424;
+        out[5] = -W03*t822 + W13*t823 - t826;
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         const double zm5 = atan2(circle_s0, Rp00);
         const double zc0 = fmin(0.95, fmax(-0.95, zm0));
         const double zc1 = fmin(0.95, fmax(-0.95, zm1));
@@ -2712,10 +2739,10 @@ static inline int ur5_eye_in_hand_kernels(const double *q, const double *z, cons
         out[4] = zc4;
         out[5] = zm5;
     }
-    if (want & 0x200000u) {
+    if (want & 0x800000u) {
         out[0] = t386;
     }
-    if (want & 0x800000u) {
+    if (want & 0x2000000u) {
         out[0] = W00;
         out[1] = W01;
         out[2] = W02;
@@ -2828,70 +2855,82 @@ int ur5_eye_in_hand_coriolis(const double *q, const double *qdot, double *c)
     return ur5_eye_in_hand_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int ur5_eye_in_hand_damping_command(const double *qdot, double *u)
+{
+    return ur5_eye_in_hand_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
+}
+
+/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int ur5_eye_in_hand_hold_command(const double *q, const double *qdot, double *u)
+{
+    return ur5_eye_in_hand_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);
+}
+
 /* f(H): the model coordinates of a pose in D, (33). */
 int ur5_eye_in_hand_pose_to_model(const double *H, double *z)
 {
-    return ur5_eye_in_hand_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
+    return ur5_eye_in_hand_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x10000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int ur5_eye_in_hand_model_to_pose(const double *z, double *H)
 {
-    return ur5_eye_in_hand_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
+    return ur5_eye_in_hand_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x20000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int ur5_eye_in_hand_pose_to_image(const double *H, double *y)
 {
-    return ur5_eye_in_hand_kernels(NULL, NULL, NULL, H, NULL, y, 10, 0x10000u);
+    return ur5_eye_in_hand_kernels(NULL, NULL, NULL, H, NULL, y, 10, 0x40000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int ur5_eye_in_hand_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return ur5_eye_in_hand_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
+    return ur5_eye_in_hand_kernels(q, NULL, qdot, H, NULL, u, 6, 0x80000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int ur5_eye_in_hand_measured_metric(const double *H, const double *q, double *metric)
 {
-    return ur5_eye_in_hand_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
+    return ur5_eye_in_hand_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x100000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int ur5_eye_in_hand_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return ur5_eye_in_hand_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
+    return ur5_eye_in_hand_kernels(q, z, NULL, H, NULL, gradient, 6, 0x200000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int ur5_eye_in_hand_clamped_model(const double *H, const double *q, double *zc)
 {
-    return ur5_eye_in_hand_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
+    return ur5_eye_in_hand_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x400000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int ur5_eye_in_hand_pose_nf(const double *H, const double *q, double *phi)
 {
-    return ur5_eye_in_hand_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
+    return ur5_eye_in_hand_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x800000u);
 }
 
 /* True iff f(H) keeps the step margin and trust radius from zm (measured). */
 static int ur5_eye_in_hand_pose_inside_margin(const double *H, const double *zm)
 {
-    return ur5_eye_in_hand_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x400000u) == UR5_EYE_IN_HAND_OK;
+    return ur5_eye_in_hand_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x1000000u) == UR5_EYE_IN_HAND_OK;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
 static int ur5_eye_in_hand_world_pose(const double *q, double *W)
 {
-    return ur5_eye_in_hand_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x800000u);
+    return ur5_eye_in_hand_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x2000000u);
 }
 
 /* True iff every limited joint is strictly within its limits. */
 static int ur5_eye_in_hand_within_limits(const double *q)
 {
-    return ur5_eye_in_hand_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x1000000u) == UR5_EYE_IN_HAND_OK;
+    return ur5_eye_in_hand_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x4000000u) == UR5_EYE_IN_HAND_OK;
 }
 
 
@@ -2961,6 +3000,40 @@ int ur5_eye_in_hand_speed_limit(const double *q, const double *qdot, double *s)
     }
     s[0] = parts[1] > 0.0 ? sqrt((10.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return UR5_EYE_IN_HAND_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   UR5_EYE_IN_HAND_OK, (q, qdot) in E: the NF law (13).  UR5_EYE_IN_HAND_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  UR5_EYE_IN_HAND_SAFE_HOLD:
+   damping and gravity compensation.  UR5_EYE_IN_HAND_SAFE_DAMPING: damping alone.  UR5_EYE_IN_HAND_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int ur5_eye_in_hand_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[6], qdot_[6];
+    int i;
+    if (!ur5_eye_in_hand_finite(q, 6) || !ur5_eye_in_hand_finite(qdot, 6)) {
+        ur5_eye_in_hand_fill_nan(u, 6);
+        return UR5_EYE_IN_HAND_ERR_NONFINITE;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (ur5_eye_in_hand_in_safe_set(q_, qdot_) && ur5_eye_in_hand_control(q_, qdot_, u) == UR5_EYE_IN_HAND_OK
+        && ur5_eye_in_hand_finite(u, 6)) {
+        return UR5_EYE_IN_HAND_OK;
+    }
+    if (ur5_eye_in_hand_in_domain(q_) && ur5_eye_in_hand_control(q_, qdot_, u) == UR5_EYE_IN_HAND_OK && ur5_eye_in_hand_finite(u, 6)) {
+        return UR5_EYE_IN_HAND_SAFE_OUTSIDE_E;
+    }
+    if (ur5_eye_in_hand_hold_command(q_, qdot_, u) == UR5_EYE_IN_HAND_OK && ur5_eye_in_hand_finite(u, 6)) {
+        return UR5_EYE_IN_HAND_SAFE_HOLD;
+    }
+    if (ur5_eye_in_hand_damping_command(qdot_, u) == UR5_EYE_IN_HAND_OK && ur5_eye_in_hand_finite(u, 6)) {
+        return UR5_EYE_IN_HAND_SAFE_DAMPING;
+    }
+    ur5_eye_in_hand_fill_nan(u, 6);
+    return UR5_EYE_IN_HAND_ERR_NUMERIC;
 }
 
 /* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 5 points, by the

@@ -748,75 +748,76 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
     double t426 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0, dyn_moment4_0 = 0.0;
     double dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0, t427 = 0.0;
     double t428 = 0.0, t429 = 0.0, t430 = 0.0, t431 = 0.0, t432 = 0.0, t433 = 0.0, t434 = 0.0, t435 = 0.0;
-    double t436 = 0.0, link3_23 = 0.0, link4_23 = 0.0, link5_22 = 0.0, link6_21 = 0.0, link6_23 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0;
-    double dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0;
-    double dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0;
-    double dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_inertia5_0 = 0.0;
-    double dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t521 = 0.0, t522 = 0.0, t687 = 0.0;
-    double t688 = 0.0, t691 = 0.0, t692 = 0.0, t694 = 0.0, t695 = 0.0, t697 = 0.0, t698 = 0.0, t699 = 0.0;
+    double t436 = 0.0, t437 = 0.0, t438 = 0.0, t439 = 0.0, t440 = 0.0, t441 = 0.0, link3_23 = 0.0, link4_23 = 0.0;
+    double link5_22 = 0.0, link6_21 = 0.0, link6_23 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0;
+    double dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
+    double dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0;
+    double dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0;
+    double dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t526 = 0.0, t527 = 0.0, t648 = 0.0, t693 = 0.0, t694 = 0.0, t697 = 0.0;
+    double t698 = 0.0, t700 = 0.0, t701 = 0.0, t703 = 0.0, t704 = 0.0, t705 = 0.0;
     int error = UR5_EYE_IN_HAND_TAG_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x1be3fcfu) && !ur5_eye_in_hand_tag_finite(q, 6)) {
+    if ((want & 0x6f8bfcfu) && !ur5_eye_in_hand_tag_finite(q, 6)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !ur5_eye_in_hand_tag_finite(z, 6)) {
+    if ((want & 0x220030u) && !ur5_eye_in_hand_tag_finite(z, 6)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !ur5_eye_in_hand_tag_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !ur5_eye_in_hand_tag_finite(qdot, 6)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x7f4000u) && !ur5_eye_in_hand_tag_finite(H, 16)) {
+    if ((want & 0x1fd0000u) && !ur5_eye_in_hand_tag_finite(H, 16)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !ur5_eye_in_hand_tag_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !ur5_eye_in_hand_tag_finite(zm, 6)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x803803u) && !ur5_eye_in_hand_tag_finite(q, 6)) {
+    if ((want & 0x200b803u) && !ur5_eye_in_hand_tag_finite(q, 6)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x13e07ccu) && !ur5_eye_in_hand_tag_finite(q + 5, 1)) {
+    if ((want & 0x4f807ccu) && !ur5_eye_in_hand_tag_finite(q + 5, 1)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !ur5_eye_in_hand_tag_finite(z + 5, 1)) {
+    if ((want & 0x220030u) && !ur5_eye_in_hand_tag_finite(z + 5, 1)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !ur5_eye_in_hand_tag_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !ur5_eye_in_hand_tag_finite(qdot, 6)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x224000u) && (!ur5_eye_in_hand_tag_finite(H, 11) || !ur5_eye_in_hand_tag_finite(H + 12, 4))) {
+    if ((want & 0x890000u) && (!ur5_eye_in_hand_tag_finite(H, 11) || !ur5_eye_in_hand_tag_finite(H + 12, 4))) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x5d0000u) && !ur5_eye_in_hand_tag_finite(H, 16)) {
+    if ((want & 0x1740000u) && !ur5_eye_in_hand_tag_finite(H, 16)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !ur5_eye_in_hand_tag_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !ur5_eye_in_hand_tag_finite(zm, 6)) {
         ur5_eye_in_hand_tag_fill_nan(out, n);
         return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x1be3fcfu) {
+    if (want & 0x6f8bfcfu) {
         q0 = q[0];
         q1 = q[1];
         q2 = q[2];
         q3 = q[3];
         q4 = q[4];
     }
-    if (want & 0x8e2fcfu) {
+    if (want & 0x2382fcfu) {
         q5 = q[5];
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         z0 = z[0];
         z1 = z[1];
         z2 = z[2];
@@ -824,7 +825,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         z4 = z[4];
         z5 = z[5];
     }
-    if (want & 0x22400u) {
+    if (want & 0x8e400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -832,31 +833,31 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H00 = H[0];
         H01 = H[1];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H02 = H[2];
         H03 = H[3];
     }
-    if (want & 0xf0000u) {
+    if (want & 0x3c0000u) {
         H10 = H[4];
         H11 = H[5];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H12 = H[6];
         H13 = H[7];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H20 = H[8];
         H21 = H[9];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H22 = H[10];
         H23 = H[11];
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -864,14 +865,14 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         zm0 = zm[0];
         zm1 = zm[1];
         zm2 = zm[2];
         zm3 = zm[3];
         zm4 = zm[4];
     }
-    if (want & 0x8e3fcfu) {
+    if (want & 0x238bfcfu) {
         t0 = cos(q4);
         t1 = cos(q2);
         t2 = sin(q2);
@@ -880,7 +881,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         t5 = cos(q0);
         t6 = sin(q0);
     }
-    if (want & 0x8e07cfu) {
+    if (want & 0x23807cfu) {
         frame3_20 = -sin(q4);
         t7 = frame3_20*cos(q3);
         frame4_20 = -frame3_20*sin(q3);
@@ -906,7 +907,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         H20 = -t10 + t9;
         H21 = -t11 - t12;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t13 = 0.05*H20;
         const double t14 = 0.05*H21;
         const double t15 = t13 + t14;
@@ -919,22 +920,22 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x8e2fcfu) {
+    if (want & 0x2382fcfu) {
         t16 = cos(q5);
         t17 = sin(q5);
     }
-    if (want & 0x8e07cfu) {
+    if (want & 0x23807cfu) {
         t18 = -t17;
         frame2_03 = 0.09465*t17;
         frame2_12 = -t16;
         frame2_13 = 0.09465*t16;
     }
-    if (want & 0x8e3fcfu) {
+    if (want & 0x238bfcfu) {
         t19 = sin(q4);
         t20 = sin(q3);
         t21 = cos(q3);
     }
-    if (want & 0x8e07cfu) {
+    if (want & 0x23807cfu) {
         t22 = t16*t19;
         t23 = t18*t19;
         frame3_03 = frame2_03 - 0.093*t22;
@@ -981,14 +982,14 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         H12 = -frame6_12;
         H13 = -0.089159*frame6_12 + frame6_13 + 0.5*t34 - 0.5*t35 + 0.1*t36 + 0.1*t37;
     }
-    if (want & 0xf000bu) {
+    if (want & 0x3c000bu) {
         t38 = H02*H03;
         t39 = H22*H23;
     }
-    if (want & 0xb068bu) {
+    if (want & 0x2c068bu) {
         t40 = H12*H13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         if (UR5_EYE_IN_HAND_TAG_REFUSED(t38 + t39 + t40 > 0.0)) {
             error = UR5_EYE_IN_HAND_TAG_ERR_NOT_VISIBLE;
             goto refused;
@@ -1002,7 +1003,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         H10 = t34 - t35;
         H11 = -t36 - t37;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t41 = 0.05*H00;
         const double t42 = 0.05*H01;
         const double t43 = t41 + t42;
@@ -1034,7 +1035,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         t51 = (H03*H03) + (H23*H23);
         t52 = 0.5456860735483082*H23 - 0.08055373059689389;
         t53 = 0.3897479366028709*H23 - 0.07589222935159431;
@@ -1043,7 +1044,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x13e07ccu) {
+    if (want & 0x4f807ccu) {
         room_below_limit0 = 1.0 - q0;
         room_above_limit0 = q0 + 1.0;
         room_below_limit1 = -q1 - 1.0;
@@ -1059,7 +1060,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         const double T_norm = sqrt((H13*H13) + t51);
         const double T_xz = sqrt(t51);
         t54 = (1.0/T_xz);
@@ -1073,14 +1074,14 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         Rp22 = H03*t58 + H12*H13*t57 + H23*t59;
         cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
     }
-    if (want & 0x6047ccu) {
+    if (want & 0x18107ccu) {
         z0 = (H03 - 0.0031014119194761043*H23 + 0.00010504772902839)/(0.5456860735483082*H23 - 0.08055373059689389);
         z1 = (H13 + 0.005106886424978556*H23 - 0.00013113321769607457)/(0.3897479366028709*H23 - 0.07589222935159431);
         z2 = 3.333333333333333*H23 - 1.9999999999999998;
         z3 = atan2(-Rp12, Rp22);
         z4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20c7fcu) {
+    if (want & 0x8307fcu) {
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_minus_z2 = 1.0 - z2;
@@ -1097,20 +1098,20 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         gap3 = one_minus_z3*one_plus_z3;
         gap4 = one_minus_z4*one_plus_z4;
     }
-    if (want & 0x2047ccu) {
+    if (want & 0x8107ccu) {
         if (UR5_EYE_IN_HAND_TAG_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = UR5_EYE_IN_HAND_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x160000u) {
+    if (want & 0x580000u) {
         zm0 = (H03 - 0.0031014119194761043*H23 + 0.00010504772902839)/(0.5456860735483082*H23 - 0.08055373059689389);
         zm1 = (H13 + 0.005106886424978556*H23 - 0.00013113321769607457)/(0.3897479366028709*H23 - 0.07589222935159431);
         zm2 = 3.333333333333333*H23 - 1.9999999999999998;
         zm3 = atan2(-Rp12, Rp22);
         zm4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double one_minus_z0_1 = 1.0 - zm0;
         const double one_minus_z1_1 = 1.0 - zm1;
         const double one_minus_z2_1 = 1.0 - zm2;
@@ -1131,20 +1132,20 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x540000u) {
+    if (want & 0x1500000u) {
         t60 = fabs(zm0);
         t61 = fabs(zm1);
         t62 = fabs(zm2);
         t63 = fabs(zm3);
         t64 = fabs(zm4);
     }
-    if (want & 0x140000u) {
+    if (want & 0x500000u) {
         if (UR5_EYE_IN_HAND_TAG_REFUSED(t60 < 1.05 && t61 < 1.05 && t62 < 1.05 && t63 < 1.25 && t64 < 1.25)) {
             error = UR5_EYE_IN_HAND_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double one_minus_z0_2 = 1.0 - zg0;
         const double one_minus_z1_2 = 1.0 - zg1;
         const double one_minus_z2_2 = 1.0 - zg2;
@@ -1165,13 +1166,13 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         if (UR5_EYE_IN_HAND_TAG_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*t60 + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*t61 + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*t62 + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*t63 + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*t64 + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
             error = UR5_EYE_IN_HAND_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         if (UR5_EYE_IN_HAND_TAG_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = UR5_EYE_IN_HAND_TAG_ERR_OUTSIDE_MODEL;
             goto refused;
@@ -1366,11 +1367,11 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[46] = t127*t129 + t128*(dpose7_4 - t101 + t102);
         out[47] = t128*(dpose7_5 - t104 + t105);
     }
-    if (want & 0x3e46ccu) {
+    if (want & 0xf906ccu) {
         Rp00 = H00*t55 - H20*t56;
         Rp01 = H01*t55 - H21*t56;
     }
-    if (want & 0x4004u) {
+    if (want & 0x10004u) {
         z5 = atan2(-Rp01, Rp00);
     }
     if (want & 0x4u) {
@@ -1381,7 +1382,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0xe0688u) {
+    if (want & 0x380688u) {
         inv_cos_psi = (1.0/cos_psi);
         t160 = (1.0/t52);
         t161 = -0.0031014119194761043*t160 - 0.5456860735483082*(H03 - 0.0031014119194761043*H23 + 0.00010504772902839)/(t52*t52);
@@ -1390,7 +1391,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         t164 = (t57*t57);
         t165 = (t54*t54);
     }
-    if (want & 0x8e0008u) {
+    if (want & 0x2380008u) {
         seen3_23 = -0.093*t0 - 0.0823;
         const double seen3_00 = t0*t16;
         seen3_01 = t16*t19;
@@ -1446,7 +1447,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         W12 = -seen6_12;
         W13 = 0.5*seen6_10*t5 - 0.089159*seen6_12 + seen6_13 - 0.5*t179 + 0.1*t180 + 0.1*t181;
     }
-    if (want & 0xe0008u) {
+    if (want & 0x380008u) {
         t182 = H00*t160 + H20*t161;
         t183 = W13 - seen6_13;
         t184 = W23 - seen6_23;
@@ -1485,7 +1486,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         t217 = (Rp01*Rp01);
         t218 = (1.0/((Rp00*Rp00) + t217));
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         const double t219 = -frame6_22*t183 + seen6_12*t184;
         const double t220 = frame6_22*t185 - seen6_02*t184;
         const double t221 = seen6_02*t183 - seen6_12*t185;
@@ -1546,7 +1547,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         jm16 = t245*t251 + t246*t252 + t247*t253;
         jm17 = t248*t251 + t249*t252 + t250*t253;
     }
-    if (want & 0xa0688u) {
+    if (want & 0x280688u) {
         t260 = H03*t57;
         t261 = H13*t57;
         t262 = H23*t57;
@@ -1580,7 +1581,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         t290 = -H00*t285 + H03*H20*t165;
         t291 = -H01*t285 + H03*H21*t165;
     }
-    if (want & 0xa0008u) {
+    if (want & 0x280008u) {
         const double t292 = H00*t260 + H10*t261 + H20*t262;
         const double t293 = Rp12*t206;
         const double t294 = H23*t261;
@@ -1691,7 +1692,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[34] = t258*t324 - t259*t323 + t325*(-W02*t18 - W12*frame2_12) + t328*t358 + t329*t359 + t330*t360;
         out[35] = W20*t323 - W21*t324 + t248*t328 + t249*t329 + t250*t330 - t331;
     }
-    if (want & 0x2006f0u) {
+    if (want & 0x8006f0u) {
         inv_gap0 = (1.0/gap0);
         inv_gap1 = (1.0/gap1);
         inv_gap2 = (1.0/gap2);
@@ -1729,10 +1730,10 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[4] = (inv_gap4*inv_gap4)*t369*(1.0 - 3.5348605394086554e-05*z4)*(2.0*z4 - 7.069721078817311e-05);
         out[5] = sin_cos_half0_2*t369;
     }
-    if (want & 0x3206c0u) {
+    if (want & 0xc806c0u) {
         circle_s0 = -Rp01;
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = 7.3465376570998385e-06*Rp00 + 0.9999999999730141*circle_s0;
         turned_v0 = -0.9999999999730141*Rp00 + 7.3465376570998385e-06*circle_s0;
@@ -1741,10 +1742,10 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         t370 = (0.5)*inv_radius0;
         sin_half_sq0 = t370*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + f_sq3 + f_sq4 + sin_half_sq0;
     }
-    if (want & 0x2a06c0u) {
+    if (want & 0xa806c0u) {
         const double below_limit1 = 2.2222222222222223*room_below_limit1;
         const double above_limit1 = 2.2222222222222223*room_above_limit1;
         const double below_limit2 = 1.538461538461538*room_below_limit2;
@@ -1774,20 +1775,20 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         inv_below_limit4 = (1.0/below_limit4);
         inv_above_limit4 = (1.0/above_limit4);
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_total = beta_limits + phi_bar;
         t371 = phi_total + 1.0;
     }
-    if (want & 0x200040u) {
+    if (want & 0x800040u) {
         t372 = phi_total/t371;
     }
     if (want & 0x40u) {
         out[0] = t372;
     }
-    if (want & 0x20680u) {
+    if (want & 0x80680u) {
         sin_cos_half0 = t370*turned_v0;
     }
     if (want & 0x680u) {
@@ -1828,7 +1829,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         t402 = dphi_bar_dz3*(H02*t387 - H12*t399) + dphi_bar_dz4*(-H02*t388 - H12*t400) + sin_cos_half0*(H11*H23*Rp00*t374*t54 - t278*t393);
         t403 = t373*(-H03*t384 + H13*t397 - t402);
     }
-    if (want & 0xa0680u) {
+    if (want & 0x280680u) {
         t404 = -(band_hi0*band_hi0)*inv_below_limit0*(0.25*band_hi0*inv_below_limit0 + 3.0) + (band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
         t405 = -2.2222222222222223*(band_hi1*band_hi1)*inv_below_limit1*(0.25*band_hi1*inv_below_limit1 + 3.0) + 2.2222222222222223*(band_lo1*band_lo1)*inv_above_limit1*(0.25*band_lo1*inv_above_limit1 + 3.0);
         t406 = -1.538461538461538*(band_hi2*band_hi2)*inv_below_limit2*(0.25*band_hi2*inv_below_limit2 + 3.0) + 1.538461538461538*(band_lo2*band_lo2)*inv_above_limit2*(0.25*band_lo2*inv_above_limit2 + 3.0);
@@ -1860,7 +1861,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[4] = -t415;
         out[5] = -t403;
     }
-    if (want & 0x23c00u) {
+    if (want & 0x8bc00u) {
         link2_01 = -t6;
         link2_03 = -0.13585*t6;
         link2_13 = 0.13585*t5;
@@ -1900,7 +1901,7 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         dyn_com2_0 = link3_03 + 0.25*t423 + 0.25*t424;
         dyn_com2_1 = link3_13 + 0.25*t425 + 0.25*t426;
     }
-    if (want & 0x21c00u) {
+    if (want & 0x89c00u) {
         dyn_moment5_0 = 0.1879*link6_03;
         dyn_moment5_1 = 0.1879*link6_13;
         dyn_moment4_0 = dyn_moment5_0 + 1.219*link5_03;
@@ -1912,37 +1913,44 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         dyn_moment1_0 = 8.393*dyn_com1_0 + dyn_moment2_0;
         dyn_moment1_1 = 8.393*dyn_com1_1 + dyn_moment2_1;
     }
-    if (want & 0x21400u) {
-        t427 = link2_01*(9.81*dyn_moment1_1 - 130.413159*link2_13) + t5*(-9.81*dyn_moment1_0 + 130.413159*link2_03);
-        t428 = link2_01*(9.81*dyn_moment2_1 - 48.077829*link3_13) + t5*(-9.81*dyn_moment2_0 + 48.077829*link3_03);
-        t429 = link2_01*(9.81*dyn_moment3_1 - 25.760079*link4_13) + t5*(-9.81*dyn_moment3_0 + 25.760079*link4_03);
-        t430 = link5_02*(9.81*dyn_moment4_1 - 13.801689000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 13.801689000000001*link5_03);
-        t431 = link6_01*(9.81*dyn_moment5_1 - 1.8432990000000002*link6_13) + link6_11*(-9.81*dyn_moment5_0 + 1.8432990000000002*link6_03);
+    if (want & 0x8c400u) {
+        t427 = -qd1;
+        t428 = -qd2;
+        t429 = -qd3;
+        t430 = -qd4;
+        t431 = -qd5;
     }
-    if (want & 0x20400u) {
-        t432 = -qd1 + t427;
-        t433 = -qd2 + t428;
-        t434 = -qd3 + t429;
-        t435 = -qd4 + t430;
-        t436 = -qd5 + t431;
+    if (want & 0x89400u) {
+        t432 = link2_01*(9.81*dyn_moment1_1 - 130.413159*link2_13) + t5*(-9.81*dyn_moment1_0 + 130.413159*link2_03);
+        t433 = link2_01*(9.81*dyn_moment2_1 - 48.077829*link3_13) + t5*(-9.81*dyn_moment2_0 + 48.077829*link3_03);
+        t434 = link2_01*(9.81*dyn_moment3_1 - 25.760079*link4_13) + t5*(-9.81*dyn_moment3_0 + 25.760079*link4_03);
+        t435 = link5_02*(9.81*dyn_moment4_1 - 13.801689000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 13.801689000000001*link5_03);
+        t436 = link6_01*(9.81*dyn_moment5_1 - 1.8432990000000002*link6_13) + link6_11*(-9.81*dyn_moment5_0 + 1.8432990000000002*link6_03);
+    }
+    if (want & 0x88400u) {
+        t437 = t427 + t432;
+        t438 = t428 + t433;
+        t439 = t429 + t434;
+        t440 = t430 + t435;
+        t441 = t431 + t436;
     }
     if (want & 0x400u) {
         out[0] = -qd0 - 10.0*t411;
-        out[1] = -10.0*t412 + t432;
-        out[2] = -10.0*t413 + t433;
-        out[3] = -10.0*t414 + t434;
-        out[4] = -10.0*t415 + t435;
-        out[5] = -10.0*t403 + t436;
+        out[1] = -10.0*t412 + t437;
+        out[2] = -10.0*t413 + t438;
+        out[3] = -10.0*t414 + t439;
+        out[4] = -10.0*t415 + t440;
+        out[5] = -10.0*t403 + t441;
     }
     if (want & 0x2800u) {
         const double link3_20 = -t4;
         const double link3_22 = -t3;
         link3_23 = 0.089159 - 0.425*t3;
-        const double t437 = link3_20*t2;
-        const double t438 = link3_22*t1;
-        const double link4_20 = -t437 - t438;
+        const double t442 = link3_20*t2;
+        const double t443 = link3_22*t1;
+        const double link4_20 = -t442 - t443;
         const double link4_22 = link3_20*t1 - link3_22*t2;
-        link4_23 = link3_23 + 0.39225*t437 + 0.39225*t438;
+        link4_23 = link3_23 + 0.39225*t442 + 0.39225*t443;
         const double link5_20 = link4_20*t21 - link4_22*t20;
         link5_22 = link4_20*t20 + link4_22*t21;
         const double link6_20 = link5_20*t0;
@@ -1950,244 +1958,244 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         link6_23 = link4_23 + 0.09465*link5_22;
         const double link6_00 = link2_01*t19 + link5_00*t0;
         const double link6_10 = link5_10*t0 + t19*t5;
-        const double t439 = (t5*t5);
-        const double t440 = (t6*t6);
-        const double t441 = (link2_01*link2_01);
-        const double t442 = (t3*t3);
-        const double t443 = 0.22689067591*t439;
-        const double t444 = (t4*t4);
-        const double t445 = 0.0151074*t444;
-        const double t446 = 0.22689067591*t442;
-        const double t447 = link2_01*t5;
-        const double t448 = t5*t6;
-        const double t449 = 0.21178327591*t3*t4;
-        const double t450 = link3_20*t2;
-        const double t451 = link3_22*t1;
-        const double t452 = 0.004095*t423 + 0.004095*t424;
-        const double t453 = link3_00*t1;
-        const double t454 = t2*t416;
-        const double t455 = 0.049443313556*t453 - 0.049443313556*t454;
-        const double t456 = t425 + t426;
-        const double t457 = 0.004095*t425 + 0.004095*t426;
-        const double t458 = link3_10*t1;
-        const double t459 = t2*t417;
+        const double t444 = (t5*t5);
+        const double t445 = (t6*t6);
+        const double t446 = (link2_01*link2_01);
+        const double t447 = (t3*t3);
+        const double t448 = 0.22689067591*t444;
+        const double t449 = (t4*t4);
+        const double t450 = 0.0151074*t449;
+        const double t451 = 0.22689067591*t447;
+        const double t452 = link2_01*t5;
+        const double t453 = t5*t6;
+        const double t454 = 0.21178327591*t3*t4;
+        const double t455 = link3_20*t2;
+        const double t456 = link3_22*t1;
+        const double t457 = 0.004095*t423 + 0.004095*t424;
+        const double t458 = link3_00*t1;
+        const double t459 = t2*t416;
         const double t460 = 0.049443313556*t458 - 0.049443313556*t459;
-        const double t461 = t458 - t459;
-        const double t462 = t450 + t451;
-        const double t463 = link3_20*t1;
-        const double t464 = link3_22*t2;
-        const double t465 = t463 - t464;
-        const double t466 = link4_00*t20;
-        const double t467 = link4_02*t21;
-        const double t468 = 0.21942*t466 + 0.21942*t467;
-        const double t469 = link4_00*t21;
-        const double t470 = link4_02*t20;
-        const double t471 = 0.111172755531*t469 - 0.111172755531*t470;
-        const double t472 = link4_10*t20;
-        const double t473 = link4_12*t21;
-        const double t474 = t472 + t473;
-        const double t475 = 0.21942*t472 + 0.21942*t473;
-        const double t476 = link4_10*t21;
-        const double t477 = link4_12*t20;
-        const double t478 = 0.111172755531*t476 - 0.111172755531*t477;
-        const double t479 = t476 - t477;
-        const double t480 = link4_20*t20;
-        const double t481 = link4_22*t21;
-        const double t482 = t480 + t481;
-        const double t483 = link4_20*t21;
-        const double t484 = link4_22*t20;
-        const double t485 = t483 - t484;
-        const double t486 = link2_01*t19;
-        const double t487 = link5_00*t0;
-        const double t488 = 0.111172755531*t486 + 0.111172755531*t487;
-        const double t489 = link2_01*t0;
-        const double t490 = link5_00*t19;
-        const double t491 = 0.111172755531*t489 - 0.111172755531*t490;
-        const double t492 = link5_10*t0;
-        const double t493 = t19*t5;
-        const double t494 = t492 + t493;
-        const double t495 = 0.111172755531*t492 + 0.111172755531*t493;
-        const double t496 = link5_10*t19;
-        const double t497 = t0*t5 - t496;
-        const double t498 = 0.111172755531*t0*t5 - 0.111172755531*t496;
-        const double t499 = 0.111172755531*(link5_20*link5_20);
-        const double t500 = 0.21942*link5_12;
-        const double t501 = link5_20*t0;
-        const double t502 = link5_20*t19;
-        const double t503 = link5_02*t16;
-        const double t504 = link6_00*t17;
-        const double t505 = 0.033822*t503 + 0.033822*t504;
-        const double t506 = link5_02*t17;
-        const double t507 = 0.0171364731454*link6_00*t16 - 0.0171364731454*t506;
-        const double t508 = link5_12*t16;
-        const double t509 = link6_10*t17;
-        const double t510 = t508 + t509;
-        const double t511 = 0.033822*t508 + 0.033822*t509;
-        const double t512 = link5_12*t17;
-        const double t513 = link6_10*t16 - t512;
-        const double t514 = 0.0171364731454*link6_10*t16 - 0.0171364731454*t512;
-        const double t515 = link5_22*t16;
-        const double t516 = link6_20*t17;
-        const double t517 = t515 + t516;
-        const double t518 = link5_22*t17;
-        const double t519 = link6_20*t16 - t518;
-        const double t520 = 0.0171364731454*link6_11;
+        const double t461 = t425 + t426;
+        const double t462 = 0.004095*t425 + 0.004095*t426;
+        const double t463 = link3_10*t1;
+        const double t464 = t2*t417;
+        const double t465 = 0.049443313556*t463 - 0.049443313556*t464;
+        const double t466 = t463 - t464;
+        const double t467 = t455 + t456;
+        const double t468 = link3_20*t1;
+        const double t469 = link3_22*t2;
+        const double t470 = t468 - t469;
+        const double t471 = link4_00*t20;
+        const double t472 = link4_02*t21;
+        const double t473 = 0.21942*t471 + 0.21942*t472;
+        const double t474 = link4_00*t21;
+        const double t475 = link4_02*t20;
+        const double t476 = 0.111172755531*t474 - 0.111172755531*t475;
+        const double t477 = link4_10*t20;
+        const double t478 = link4_12*t21;
+        const double t479 = t477 + t478;
+        const double t480 = 0.21942*t477 + 0.21942*t478;
+        const double t481 = link4_10*t21;
+        const double t482 = link4_12*t20;
+        const double t483 = 0.111172755531*t481 - 0.111172755531*t482;
+        const double t484 = t481 - t482;
+        const double t485 = link4_20*t20;
+        const double t486 = link4_22*t21;
+        const double t487 = t485 + t486;
+        const double t488 = link4_20*t21;
+        const double t489 = link4_22*t20;
+        const double t490 = t488 - t489;
+        const double t491 = link2_01*t19;
+        const double t492 = link5_00*t0;
+        const double t493 = 0.111172755531*t491 + 0.111172755531*t492;
+        const double t494 = link2_01*t0;
+        const double t495 = link5_00*t19;
+        const double t496 = 0.111172755531*t494 - 0.111172755531*t495;
+        const double t497 = link5_10*t0;
+        const double t498 = t19*t5;
+        const double t499 = t497 + t498;
+        const double t500 = 0.111172755531*t497 + 0.111172755531*t498;
+        const double t501 = link5_10*t19;
+        const double t502 = t0*t5 - t501;
+        const double t503 = 0.111172755531*t0*t5 - 0.111172755531*t501;
+        const double t504 = 0.111172755531*(link5_20*link5_20);
+        const double t505 = 0.21942*link5_12;
+        const double t506 = link5_20*t0;
+        const double t507 = link5_20*t19;
+        const double t508 = link5_02*t16;
+        const double t509 = link6_00*t17;
+        const double t510 = 0.033822*t508 + 0.033822*t509;
+        const double t511 = link5_02*t17;
+        const double t512 = 0.0171364731454*link6_00*t16 - 0.0171364731454*t511;
+        const double t513 = link5_12*t16;
+        const double t514 = link6_10*t17;
+        const double t515 = t513 + t514;
+        const double t516 = 0.033822*t513 + 0.033822*t514;
+        const double t517 = link5_12*t17;
+        const double t518 = link6_10*t16 - t517;
+        const double t519 = 0.0171364731454*link6_10*t16 - 0.0171364731454*t517;
+        const double t520 = link5_22*t16;
+        const double t521 = link6_20*t17;
+        const double t522 = t520 + t521;
+        const double t523 = link5_22*t17;
+        const double t524 = link6_20*t16 - t523;
+        const double t525 = 0.0171364731454*link6_11;
         const double dyn_com1_2 = 0.089159 - 0.28*t3;
-        dyn_inertia1_0 = t439*t445 + 0.22689067591*t441 + t442*t443;
-        dyn_inertia1_1 = t440*t445 + t440*t446 + t443;
-        dyn_inertia1_2 = 0.0151074*t442 + 0.22689067591*t444;
-        dyn_inertia1_3 = t445*t448 + t446*t448 + 0.22689067591*t447;
-        dyn_inertia1_4 = t449*t6;
-        dyn_inertia1_5 = t449*t5;
-        dyn_com2_2 = link3_23 + 0.25*t450 + 0.25*t451;
-        dyn_inertia2_0 = 0.049443313556*t441 + t452*(t423 + t424) + t455*(t453 - t454);
-        dyn_inertia2_1 = 0.049443313556*t439 + t456*t457 + t460*t461;
-        dyn_inertia2_2 = t462*(0.004095*t450 + 0.004095*t451) + t465*(0.049443313556*t463 - 0.049443313556*t464);
-        dyn_inertia2_3 = 0.049443313556*t447 + t452*t456 + t455*t461;
-        dyn_inertia2_4 = t457*t462 + t460*t465;
-        dyn_inertia2_5 = t452*t462 + t455*t465;
-        dyn_inertia3_0 = 0.111172755531*t441 + t468*(t466 + t467) + t471*(t469 - t470);
-        dyn_inertia3_1 = 0.111172755531*t439 + t474*t475 + t478*t479;
-        dyn_inertia3_2 = t482*(0.21942*t480 + 0.21942*t481) + t485*(0.111172755531*t483 - 0.111172755531*t484);
-        dyn_inertia3_3 = 0.111172755531*t447 + t468*t474 + t471*t479;
-        dyn_inertia3_4 = t475*t482 + t478*t485;
-        dyn_inertia3_5 = t468*t482 + t471*t485;
-        dyn_inertia4_0 = 0.21942*(link5_02*link5_02) + t488*(t486 + t487) + t491*(t489 - t490);
-        dyn_inertia4_1 = 0.21942*(link5_12*link5_12) + t494*t495 + t497*t498;
-        dyn_inertia4_2 = 0.21942*(link5_22*link5_22) + (t0*t0)*t499 + (t19*t19)*t499;
-        dyn_inertia4_3 = link5_02*t500 + t488*t494 + t491*t497;
-        dyn_inertia4_4 = link5_22*t500 + t495*t501 - t498*t502;
-        dyn_inertia4_5 = 0.21942*link5_02*link5_22 + t488*t501 - t491*t502;
-        dyn_inertia5_0 = 0.0171364731454*(link6_01*link6_01) + t505*(t503 + t504) + t507*(link6_00*t16 - t506);
-        dyn_inertia5_1 = 0.0171364731454*(link6_11*link6_11) + t510*t511 + t513*t514;
-        dyn_inertia5_2 = 0.0171364731454*(link6_21*link6_21) + t517*(0.033822*t515 + 0.033822*t516) + t519*(0.0171364731454*link6_20*t16 - 0.0171364731454*t518);
-        dyn_inertia5_3 = link6_01*t520 + t505*t510 + t507*t513;
-        dyn_inertia5_4 = link6_21*t520 + t511*t517 + t514*t519;
-        dyn_inertia5_5 = 0.0171364731454*link6_01*link6_21 + t505*t517 + t507*t519;
-        t521 = link3_23 - 0.089159;
-        t522 = dyn_com1_2 - 0.089159;
+        dyn_inertia1_0 = t444*t450 + 0.22689067591*t446 + t447*t448;
+        dyn_inertia1_1 = t445*t450 + t445*t451 + t448;
+        dyn_inertia1_2 = 0.0151074*t447 + 0.22689067591*t449;
+        dyn_inertia1_3 = t450*t453 + t451*t453 + 0.22689067591*t452;
+        dyn_inertia1_4 = t454*t6;
+        dyn_inertia1_5 = t454*t5;
+        dyn_com2_2 = link3_23 + 0.25*t455 + 0.25*t456;
+        dyn_inertia2_0 = 0.049443313556*t446 + t457*(t423 + t424) + t460*(t458 - t459);
+        dyn_inertia2_1 = 0.049443313556*t444 + t461*t462 + t465*t466;
+        dyn_inertia2_2 = t467*(0.004095*t455 + 0.004095*t456) + t470*(0.049443313556*t468 - 0.049443313556*t469);
+        dyn_inertia2_3 = 0.049443313556*t452 + t457*t461 + t460*t466;
+        dyn_inertia2_4 = t462*t467 + t465*t470;
+        dyn_inertia2_5 = t457*t467 + t460*t470;
+        dyn_inertia3_0 = 0.111172755531*t446 + t473*(t471 + t472) + t476*(t474 - t475);
+        dyn_inertia3_1 = 0.111172755531*t444 + t479*t480 + t483*t484;
+        dyn_inertia3_2 = t487*(0.21942*t485 + 0.21942*t486) + t490*(0.111172755531*t488 - 0.111172755531*t489);
+        dyn_inertia3_3 = 0.111172755531*t452 + t473*t479 + t476*t484;
+        dyn_inertia3_4 = t480*t487 + t483*t490;
+        dyn_inertia3_5 = t473*t487 + t476*t490;
+        dyn_inertia4_0 = 0.21942*(link5_02*link5_02) + t493*(t491 + t492) + t496*(t494 - t495);
+        dyn_inertia4_1 = 0.21942*(link5_12*link5_12) + t499*t500 + t502*t503;
+        dyn_inertia4_2 = 0.21942*(link5_22*link5_22) + (t0*t0)*t504 + (t19*t19)*t504;
+        dyn_inertia4_3 = link5_02*t505 + t493*t499 + t496*t502;
+        dyn_inertia4_4 = link5_22*t505 + t500*t506 - t503*t507;
+        dyn_inertia4_5 = 0.21942*link5_02*link5_22 + t493*t506 - t496*t507;
+        dyn_inertia5_0 = 0.0171364731454*(link6_01*link6_01) + t510*(t508 + t509) + t512*(link6_00*t16 - t511);
+        dyn_inertia5_1 = 0.0171364731454*(link6_11*link6_11) + t515*t516 + t518*t519;
+        dyn_inertia5_2 = 0.0171364731454*(link6_21*link6_21) + t522*(0.033822*t520 + 0.033822*t521) + t524*(0.0171364731454*link6_20*t16 - 0.0171364731454*t523);
+        dyn_inertia5_3 = link6_01*t525 + t510*t515 + t512*t518;
+        dyn_inertia5_4 = link6_21*t525 + t516*t522 + t519*t524;
+        dyn_inertia5_5 = 0.0171364731454*link6_01*link6_21 + t510*t522 + t512*t524;
+        t526 = link3_23 - 0.089159;
+        t527 = dyn_com1_2 - 0.089159;
     }
     if (want & 0x800u) {
         const double dyn_moment5_2 = 0.1879*link6_23;
-        const double t523 = 0.1879*(link6_13*link6_13);
-        const double t524 = link6_23 - 0.089159;
-        const double t525 = 0.1879*(t524*t524);
-        const double t526 = 0.1879*(link6_03*link6_03);
-        const double t527 = 0.1879*link6_13;
+        const double t528 = 0.1879*(link6_13*link6_13);
+        const double t529 = link6_23 - 0.089159;
+        const double t530 = 0.1879*(t529*t529);
+        const double t531 = 0.1879*(link6_03*link6_03);
+        const double t532 = 0.1879*link6_13;
         const double dyn_first5_2 = dyn_moment5_2 - 0.0167529761;
-        const double dyn_second5_0 = dyn_inertia5_0 + t523 + t525;
-        const double dyn_second5_1 = dyn_inertia5_1 + t525 + t526;
-        const double dyn_second5_2 = dyn_inertia5_2 + t523 + t526;
-        const double dyn_second5_3 = dyn_inertia5_3 - link6_03*t527;
-        const double dyn_second5_4 = dyn_inertia5_4 - t524*t527;
-        const double dyn_second5_5 = dyn_inertia5_5 - 0.1879*link6_03*t524;
-        const double t528 = -link6_01*t524 + link6_03*link6_21;
-        const double t529 = link6_01*link6_13 - link6_03*link6_11;
-        const double t530 = link6_11*t524 - link6_13*link6_21;
-        const double t531 = dyn_first5_2 - 0.1879*link6_23 + 0.0167529761;
-        const double t532 = dyn_moment5_1 - 0.1879*link6_13;
-        const double t533 = dyn_moment5_0 - 0.1879*link6_03;
-        const double t534 = 1.219*(link5_13*link5_13);
-        const double t535 = link4_23 - 0.089159;
-        const double t536 = 1.219*(t535*t535);
-        const double t537 = 1.219*(link5_03*link5_03);
-        const double t538 = 1.219*link5_13;
-        const double dyn_L5_0 = dyn_first5_2*t528 - dyn_moment5_1*t529 + dyn_second5_0*link6_01 + dyn_second5_3*link6_11 + dyn_second5_5*link6_21;
-        const double dyn_L5_1 = -dyn_first5_2*t530 + dyn_moment5_0*t529 + dyn_second5_1*link6_11 + dyn_second5_3*link6_01 + dyn_second5_4*link6_21;
-        const double dyn_L5_2 = -dyn_moment5_0*t528 + dyn_moment5_1*t530 + dyn_second5_2*link6_21 + dyn_second5_4*link6_11 + dyn_second5_5*link6_01;
-        const double dyn_P5_0 = link6_11*t531 - link6_21*t532;
-        const double dyn_P5_1 = -link6_01*t531 + link6_21*t533;
-        const double dyn_P5_2 = link6_01*t532 - link6_11*t533;
+        const double dyn_second5_0 = dyn_inertia5_0 + t528 + t530;
+        const double dyn_second5_1 = dyn_inertia5_1 + t530 + t531;
+        const double dyn_second5_2 = dyn_inertia5_2 + t528 + t531;
+        const double dyn_second5_3 = dyn_inertia5_3 - link6_03*t532;
+        const double dyn_second5_4 = dyn_inertia5_4 - t529*t532;
+        const double dyn_second5_5 = dyn_inertia5_5 - 0.1879*link6_03*t529;
+        const double t533 = -link6_01*t529 + link6_03*link6_21;
+        const double t534 = link6_01*link6_13 - link6_03*link6_11;
+        const double t535 = link6_11*t529 - link6_13*link6_21;
+        const double t536 = dyn_first5_2 - 0.1879*link6_23 + 0.0167529761;
+        const double t537 = dyn_moment5_1 - 0.1879*link6_13;
+        const double t538 = dyn_moment5_0 - 0.1879*link6_03;
+        const double t539 = 1.219*(link5_13*link5_13);
+        const double t540 = link4_23 - 0.089159;
+        const double t541 = 1.219*(t540*t540);
+        const double t542 = 1.219*(link5_03*link5_03);
+        const double t543 = 1.219*link5_13;
+        const double dyn_L5_0 = dyn_first5_2*t533 - dyn_moment5_1*t534 + dyn_second5_0*link6_01 + dyn_second5_3*link6_11 + dyn_second5_5*link6_21;
+        const double dyn_L5_1 = -dyn_first5_2*t535 + dyn_moment5_0*t534 + dyn_second5_1*link6_11 + dyn_second5_3*link6_01 + dyn_second5_4*link6_21;
+        const double dyn_L5_2 = -dyn_moment5_0*t533 + dyn_moment5_1*t535 + dyn_second5_2*link6_21 + dyn_second5_4*link6_11 + dyn_second5_5*link6_01;
+        const double dyn_P5_0 = link6_11*t536 - link6_21*t537;
+        const double dyn_P5_1 = -link6_01*t536 + link6_21*t538;
+        const double dyn_P5_2 = link6_01*t537 - link6_11*t538;
         const double dyn_first4_2 = dyn_first5_2 + 1.219*link4_23 - 0.10868482100000001;
-        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t534 + t536;
-        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t536 + t537;
-        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t534 + t537;
-        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t538;
-        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - t535*t538;
-        const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 1.219*link5_03*t535;
-        const double t539 = -link5_02*t535 + link5_03*link5_22;
-        const double t540 = link5_02*link5_13 - link5_03*link5_12;
-        const double t541 = link5_12*t535 - link5_13*link5_22;
-        const double t542 = dyn_first4_2 - 1.4069*link4_23 + 0.1254377971;
-        const double t543 = dyn_moment4_1 - 1.4069*link5_13;
-        const double t544 = dyn_moment4_0 - 1.4069*link5_03;
-        const double t545 = 1.219*(link4_13*link4_13);
-        const double t546 = 1.219*(t535*t535);
-        const double t547 = 1.219*(link4_03*link4_03);
-        const double t548 = 1.219*link4_13;
-        const double dyn_L4_0 = dyn_first4_2*t539 - dyn_moment4_1*t540 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
-        const double dyn_L4_1 = -dyn_first4_2*t541 + dyn_moment4_0*t540 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
-        const double dyn_L4_2 = -dyn_moment4_0*t539 + dyn_moment4_1*t541 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
-        const double dyn_P4_0 = link5_12*t542 - link5_22*t543;
-        const double dyn_P4_1 = -link5_02*t542 + link5_22*t544;
-        const double dyn_P4_2 = link5_02*t543 - link5_12*t544;
+        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t539 + t541;
+        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t541 + t542;
+        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t539 + t542;
+        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t543;
+        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - t540*t543;
+        const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 1.219*link5_03*t540;
+        const double t544 = -link5_02*t540 + link5_03*link5_22;
+        const double t545 = link5_02*link5_13 - link5_03*link5_12;
+        const double t546 = link5_12*t540 - link5_13*link5_22;
+        const double t547 = dyn_first4_2 - 1.4069*link4_23 + 0.1254377971;
+        const double t548 = dyn_moment4_1 - 1.4069*link5_13;
+        const double t549 = dyn_moment4_0 - 1.4069*link5_03;
+        const double t550 = 1.219*(link4_13*link4_13);
+        const double t551 = 1.219*(t540*t540);
+        const double t552 = 1.219*(link4_03*link4_03);
+        const double t553 = 1.219*link4_13;
+        const double dyn_L4_0 = dyn_first4_2*t544 - dyn_moment4_1*t545 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
+        const double dyn_L4_1 = -dyn_first4_2*t546 + dyn_moment4_0*t545 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
+        const double dyn_L4_2 = -dyn_moment4_0*t544 + dyn_moment4_1*t546 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
+        const double dyn_P4_0 = link5_12*t547 - link5_22*t548;
+        const double dyn_P4_1 = -link5_02*t547 + link5_22*t549;
+        const double dyn_P4_2 = link5_02*t548 - link5_12*t549;
         const double dyn_first3_2 = dyn_first4_2 + 1.219*link4_23 - 0.10868482100000001;
-        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t545 + t546;
-        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t546 + t547;
-        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t545 + t547;
-        const double dyn_second3_3 = dyn_inertia3_3 + dyn_second4_3 - link4_03*t548;
-        const double dyn_second3_4 = dyn_inertia3_4 + dyn_second4_4 - t535*t548;
-        const double dyn_second3_5 = dyn_inertia3_5 + dyn_second4_5 - 1.219*link4_03*t535;
-        const double t549 = dyn_first3_2*t535;
-        const double t550 = link2_01*link4_13 - link4_03*t5;
-        const double t551 = dyn_first3_2 - 2.6259*link4_23 + 0.2341226181;
-        const double t552 = 2.275*(dyn_com2_1*dyn_com2_1);
-        const double t553 = dyn_com2_2 - 0.089159;
-        const double t554 = 2.275*(t553*t553);
-        const double t555 = 2.275*(dyn_com2_0*dyn_com2_0);
-        const double t556 = 2.275*dyn_com2_1;
-        const double dyn_L3_0 = -dyn_moment3_1*t550 + dyn_second3_0*link2_01 + dyn_second3_3*t5 - link2_01*t549;
-        const double dyn_L3_1 = dyn_moment3_0*t550 + dyn_second3_1*t5 + dyn_second3_3*link2_01 - t5*t549;
-        const double dyn_L3_2 = dyn_moment3_0*link2_01*t535 + dyn_moment3_1*t5*t535 + dyn_second3_4*t5 + dyn_second3_5*link2_01;
-        const double dyn_P3_0 = t5*t551;
-        const double dyn_P3_1 = -link2_01*t551;
+        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t550 + t551;
+        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t551 + t552;
+        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t550 + t552;
+        const double dyn_second3_3 = dyn_inertia3_3 + dyn_second4_3 - link4_03*t553;
+        const double dyn_second3_4 = dyn_inertia3_4 + dyn_second4_4 - t540*t553;
+        const double dyn_second3_5 = dyn_inertia3_5 + dyn_second4_5 - 1.219*link4_03*t540;
+        const double t554 = dyn_first3_2*t540;
+        const double t555 = link2_01*link4_13 - link4_03*t5;
+        const double t556 = dyn_first3_2 - 2.6259*link4_23 + 0.2341226181;
+        const double t557 = 2.275*(dyn_com2_1*dyn_com2_1);
+        const double t558 = dyn_com2_2 - 0.089159;
+        const double t559 = 2.275*(t558*t558);
+        const double t560 = 2.275*(dyn_com2_0*dyn_com2_0);
+        const double t561 = 2.275*dyn_com2_1;
+        const double dyn_L3_0 = -dyn_moment3_1*t555 + dyn_second3_0*link2_01 + dyn_second3_3*t5 - link2_01*t554;
+        const double dyn_L3_1 = dyn_moment3_0*t555 + dyn_second3_1*t5 + dyn_second3_3*link2_01 - t5*t554;
+        const double dyn_L3_2 = dyn_moment3_0*link2_01*t540 + dyn_moment3_1*t5*t540 + dyn_second3_4*t5 + dyn_second3_5*link2_01;
+        const double dyn_P3_0 = t5*t556;
+        const double dyn_P3_1 = -link2_01*t556;
         const double dyn_P3_2 = link2_01*(dyn_moment3_1 - 2.6259*link4_13) - t5*(dyn_moment3_0 - 2.6259*link4_03);
         const double dyn_first2_2 = 2.275*dyn_com2_2 + dyn_first3_2 - 0.202836725;
-        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t552 + t554;
-        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t554 + t555;
-        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t552 + t555;
-        const double dyn_second2_3 = -dyn_com2_0*t556 + dyn_inertia2_3 + dyn_second3_3;
-        const double dyn_second2_4 = dyn_inertia2_4 + dyn_second3_4 - t553*t556;
-        const double dyn_second2_5 = -2.275*dyn_com2_0*t553 + dyn_inertia2_5 + dyn_second3_5;
-        const double t557 = dyn_first2_2*t521;
-        const double t558 = link2_01*link3_13 - link3_03*t5;
-        const double t559 = dyn_first2_2 - 4.9009*link3_23 + 0.4369593431;
-        const double t560 = 8.393*(dyn_com1_1*dyn_com1_1);
-        const double t561 = 8.393*(t522*t522);
-        const double t562 = 8.393*(dyn_com1_0*dyn_com1_0);
-        const double t563 = 8.393*dyn_com1_1;
-        const double dyn_L2_0 = -dyn_moment2_1*t558 + dyn_second2_0*link2_01 + dyn_second2_3*t5 - link2_01*t557;
-        const double dyn_L2_1 = dyn_moment2_0*t558 + dyn_second2_1*t5 + dyn_second2_3*link2_01 - t5*t557;
-        const double dyn_L2_2 = dyn_moment2_0*link2_01*t521 + dyn_moment2_1*t5*t521 + dyn_second2_4*t5 + dyn_second2_5*link2_01;
-        const double dyn_P2_0 = t5*t559;
-        const double dyn_P2_1 = -link2_01*t559;
+        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t557 + t559;
+        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t559 + t560;
+        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t557 + t560;
+        const double dyn_second2_3 = -dyn_com2_0*t561 + dyn_inertia2_3 + dyn_second3_3;
+        const double dyn_second2_4 = dyn_inertia2_4 + dyn_second3_4 - t558*t561;
+        const double dyn_second2_5 = -2.275*dyn_com2_0*t558 + dyn_inertia2_5 + dyn_second3_5;
+        const double t562 = dyn_first2_2*t526;
+        const double t563 = link2_01*link3_13 - link3_03*t5;
+        const double t564 = dyn_first2_2 - 4.9009*link3_23 + 0.4369593431;
+        const double t565 = 8.393*(dyn_com1_1*dyn_com1_1);
+        const double t566 = 8.393*(t527*t527);
+        const double t567 = 8.393*(dyn_com1_0*dyn_com1_0);
+        const double t568 = 8.393*dyn_com1_1;
+        const double dyn_L2_0 = -dyn_moment2_1*t563 + dyn_second2_0*link2_01 + dyn_second2_3*t5 - link2_01*t562;
+        const double dyn_L2_1 = dyn_moment2_0*t563 + dyn_second2_1*t5 + dyn_second2_3*link2_01 - t5*t562;
+        const double dyn_L2_2 = dyn_moment2_0*link2_01*t526 + dyn_moment2_1*t5*t526 + dyn_second2_4*t5 + dyn_second2_5*link2_01;
+        const double dyn_P2_0 = t5*t564;
+        const double dyn_P2_1 = -link2_01*t564;
         const double dyn_P2_2 = link2_01*(dyn_moment2_1 - 4.9009*link3_13) - t5*(dyn_moment2_0 - 4.9009*link3_03);
-        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t560 + t561;
-        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t561 + t562;
-        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t560 + t562;
-        const double dyn_second1_3 = -dyn_com1_0*t563 + dyn_inertia1_3 + dyn_second2_3;
-        const double dyn_second1_4 = dyn_inertia1_4 + dyn_second2_4 - t522*t563;
-        const double dyn_second1_5 = -8.393*dyn_com1_0*t522 + dyn_inertia1_5 + dyn_second2_5;
-        const double t564 = link2_01*link2_13 - link2_03*t5;
-        const double dyn_L1_0 = -dyn_moment1_1*t564 + dyn_second1_0*link2_01 + dyn_second1_3*t5;
-        const double dyn_L1_1 = dyn_moment1_0*t564 + dyn_second1_1*t5 + dyn_second1_3*link2_01;
+        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t565 + t566;
+        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t566 + t567;
+        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t565 + t567;
+        const double dyn_second1_3 = -dyn_com1_0*t568 + dyn_inertia1_3 + dyn_second2_3;
+        const double dyn_second1_4 = dyn_inertia1_4 + dyn_second2_4 - t527*t568;
+        const double dyn_second1_5 = -8.393*dyn_com1_0*t527 + dyn_inertia1_5 + dyn_second2_5;
+        const double t569 = link2_01*link2_13 - link2_03*t5;
+        const double dyn_L1_0 = -dyn_moment1_1*t569 + dyn_second1_0*link2_01 + dyn_second1_3*t5;
+        const double dyn_L1_1 = dyn_moment1_0*t569 + dyn_second1_1*t5 + dyn_second1_3*link2_01;
         const double dyn_L1_2 = dyn_second1_4*t5 + dyn_second1_5*link2_01;
         const double dyn_P1_2 = link2_01*(dyn_moment1_1 - 13.2939*link2_13) - t5*(dyn_moment1_0 - 13.2939*link2_03);
         const double dyn_second0_2 = dyn_second1_2 + 0.00666;
-        const double t565 = link2_01*(dyn_L2_0 - dyn_P2_2*link2_13) + t5*(dyn_L2_1 + dyn_P2_2*link2_03);
-        const double t566 = link2_01*(dyn_L3_0 - dyn_P3_2*link2_13) + t5*(dyn_L3_1 + dyn_P3_2*link2_03);
-        const double t567 = link2_01*(dyn_L4_0 - dyn_P4_2*link2_13) + t5*(dyn_L4_1 + dyn_P4_2*link2_03);
-        const double t568 = link2_01*(dyn_L5_0 - dyn_P5_2*link2_13) + t5*(dyn_L5_1 + dyn_P5_2*link2_03);
-        const double t569 = link2_01*(dyn_L3_0 + dyn_P3_1*t521 - dyn_P3_2*link3_13) + t5*(dyn_L3_1 - dyn_P3_0*t521 + dyn_P3_2*link3_03);
-        const double t570 = link2_01*(dyn_L4_0 + dyn_P4_1*t521 - dyn_P4_2*link3_13) + t5*(dyn_L4_1 - dyn_P4_0*t521 + dyn_P4_2*link3_03);
-        const double t571 = link2_01*(dyn_L5_0 + dyn_P5_1*t521 - dyn_P5_2*link3_13) + t5*(dyn_L5_1 - dyn_P5_0*t521 + dyn_P5_2*link3_03);
-        const double t572 = dyn_L4_0 + dyn_P4_1*t535;
-        const double t573 = dyn_L4_1 - dyn_P4_0*t535;
-        const double t574 = link2_01*(-dyn_P4_2*link4_13 + t572) + t5*(dyn_P4_2*link4_03 + t573);
-        const double t575 = dyn_L5_0 + dyn_P5_1*t535;
-        const double t576 = dyn_L5_1 - dyn_P5_0*t535;
-        const double t577 = link2_01*(-dyn_P5_2*link4_13 + t575) + t5*(dyn_P5_2*link4_03 + t576);
-        const double t578 = link5_02*(-dyn_P5_2*link5_13 + t575) + link5_12*(dyn_P5_2*link5_03 + t576) + link5_22*(dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03);
+        const double t570 = link2_01*(dyn_L2_0 - dyn_P2_2*link2_13) + t5*(dyn_L2_1 + dyn_P2_2*link2_03);
+        const double t571 = link2_01*(dyn_L3_0 - dyn_P3_2*link2_13) + t5*(dyn_L3_1 + dyn_P3_2*link2_03);
+        const double t572 = link2_01*(dyn_L4_0 - dyn_P4_2*link2_13) + t5*(dyn_L4_1 + dyn_P4_2*link2_03);
+        const double t573 = link2_01*(dyn_L5_0 - dyn_P5_2*link2_13) + t5*(dyn_L5_1 + dyn_P5_2*link2_03);
+        const double t574 = link2_01*(dyn_L3_0 + dyn_P3_1*t526 - dyn_P3_2*link3_13) + t5*(dyn_L3_1 - dyn_P3_0*t526 + dyn_P3_2*link3_03);
+        const double t575 = link2_01*(dyn_L4_0 + dyn_P4_1*t526 - dyn_P4_2*link3_13) + t5*(dyn_L4_1 - dyn_P4_0*t526 + dyn_P4_2*link3_03);
+        const double t576 = link2_01*(dyn_L5_0 + dyn_P5_1*t526 - dyn_P5_2*link3_13) + t5*(dyn_L5_1 - dyn_P5_0*t526 + dyn_P5_2*link3_03);
+        const double t577 = dyn_L4_0 + dyn_P4_1*t540;
+        const double t578 = dyn_L4_1 - dyn_P4_0*t540;
+        const double t579 = link2_01*(-dyn_P4_2*link4_13 + t577) + t5*(dyn_P4_2*link4_03 + t578);
+        const double t580 = dyn_L5_0 + dyn_P5_1*t540;
+        const double t581 = dyn_L5_1 - dyn_P5_0*t540;
+        const double t582 = link2_01*(-dyn_P5_2*link4_13 + t580) + t5*(dyn_P5_2*link4_03 + t581);
+        const double t583 = link5_02*(-dyn_P5_2*link5_13 + t580) + link5_12*(dyn_P5_2*link5_03 + t581) + link5_22*(dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03);
         out[0] = dyn_second0_2;
         out[1] = dyn_L1_2;
         out[2] = dyn_L2_2;
@@ -2196,199 +2204,199 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[5] = dyn_L5_2;
         out[6] = dyn_L1_2;
         out[7] = link2_01*(dyn_L1_0 - dyn_P1_2*link2_13) + t5*(dyn_L1_1 + dyn_P1_2*link2_03);
-        out[8] = t565;
-        out[9] = t566;
-        out[10] = t567;
-        out[11] = t568;
+        out[8] = t570;
+        out[9] = t571;
+        out[10] = t572;
+        out[11] = t573;
         out[12] = dyn_L2_2;
-        out[13] = t565;
-        out[14] = link2_01*(dyn_L2_0 + dyn_P2_1*t521 - dyn_P2_2*link3_13) + t5*(dyn_L2_1 - dyn_P2_0*t521 + dyn_P2_2*link3_03);
-        out[15] = t569;
-        out[16] = t570;
-        out[17] = t571;
+        out[13] = t570;
+        out[14] = link2_01*(dyn_L2_0 + dyn_P2_1*t526 - dyn_P2_2*link3_13) + t5*(dyn_L2_1 - dyn_P2_0*t526 + dyn_P2_2*link3_03);
+        out[15] = t574;
+        out[16] = t575;
+        out[17] = t576;
         out[18] = dyn_L3_2;
-        out[19] = t566;
-        out[20] = t569;
-        out[21] = link2_01*(dyn_L3_0 + dyn_P3_1*t535 - dyn_P3_2*link4_13) + t5*(dyn_L3_1 - dyn_P3_0*t535 + dyn_P3_2*link4_03);
-        out[22] = t574;
-        out[23] = t577;
+        out[19] = t571;
+        out[20] = t574;
+        out[21] = link2_01*(dyn_L3_0 + dyn_P3_1*t540 - dyn_P3_2*link4_13) + t5*(dyn_L3_1 - dyn_P3_0*t540 + dyn_P3_2*link4_03);
+        out[22] = t579;
+        out[23] = t582;
         out[24] = dyn_L4_2;
-        out[25] = t567;
-        out[26] = t570;
-        out[27] = t574;
-        out[28] = link5_02*(-dyn_P4_2*link5_13 + t572) + link5_12*(dyn_P4_2*link5_03 + t573) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03);
-        out[29] = t578;
+        out[25] = t572;
+        out[26] = t575;
+        out[27] = t579;
+        out[28] = link5_02*(-dyn_P4_2*link5_13 + t577) + link5_12*(dyn_P4_2*link5_03 + t578) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03);
+        out[29] = t583;
         out[30] = dyn_L5_2;
-        out[31] = t568;
-        out[32] = t571;
-        out[33] = t577;
-        out[34] = t578;
-        out[35] = link6_01*(dyn_L5_0 + dyn_P5_1*t524 - dyn_P5_2*link6_13) + link6_11*(dyn_L5_1 - dyn_P5_0*t524 + dyn_P5_2*link6_03) + link6_21*(dyn_L5_2 + dyn_P5_0*link6_13 - dyn_P5_1*link6_03);
+        out[31] = t573;
+        out[32] = t576;
+        out[33] = t582;
+        out[34] = t583;
+        out[35] = link6_01*(dyn_L5_0 + dyn_P5_1*t529 - dyn_P5_2*link6_13) + link6_11*(dyn_L5_1 - dyn_P5_0*t529 + dyn_P5_2*link6_03) + link6_21*(dyn_L5_2 + dyn_P5_0*link6_13 - dyn_P5_1*link6_03);
     }
     if (want & 0x1000u) {
         out[0] = 0.0;
-        out[1] = t427;
-        out[2] = t428;
-        out[3] = t429;
-        out[4] = t430;
-        out[5] = t431;
+        out[1] = t432;
+        out[2] = t433;
+        out[3] = t434;
+        out[4] = t435;
+        out[5] = t436;
     }
     if (want & 0x2000u) {
-        const double t579 = link2_01*qd1;
-        const double t580 = qd1*t5;
-        const double t581 = (qd0*qd0);
-        const double dyn_alpha1_0 = -qd0*t580;
-        const double dyn_alpha1_1 = qd0*t579;
-        const double dyn_acc1_0 = -link2_03*t581;
-        const double dyn_acc1_1 = -link2_13*t581;
+        const double t584 = link2_01*qd1;
+        const double t585 = qd1*t5;
+        const double t586 = (qd0*qd0);
+        const double dyn_alpha1_0 = -qd0*t585;
+        const double dyn_alpha1_1 = qd0*t584;
+        const double dyn_acc1_0 = -link2_03*t586;
+        const double dyn_acc1_1 = -link2_13*t586;
         const double dyn_w4_2 = link5_22*qd4 + qd0;
-        const double t582 = 8.393*t522;
-        const double t583 = dyn_com1_0 - link2_03;
-        const double t584 = qd0*t583 - t522*t579;
-        const double t585 = 8.393*qd0;
-        const double t586 = dyn_com1_1 - link2_13;
-        const double t587 = 8.393*t579*t586 - 8.393*t580*t583;
-        const double t588 = -qd0*t586 + t522*t580;
-        const double t589 = link2_01*qd2;
-        const double t590 = qd2*t5;
-        const double t591 = -link2_03 + link3_03;
-        const double t592 = qd0*t591 - t521*t579;
-        const double t593 = -link2_13 + link3_13;
-        const double t594 = t579*t593 - t580*t591;
-        const double t595 = -qd0*t593 + t521*t580;
-        const double dyn_f1_0 = 8.393*dyn_acc1_0 + dyn_alpha1_1*t582 + t580*t587 - t584*t585;
-        const double dyn_f1_1 = 8.393*dyn_acc1_1 - dyn_alpha1_0*t582 - t579*t587 + t585*t588;
-        const double dyn_f1_2 = 8.393*dyn_alpha1_0*t586 - 8.393*dyn_alpha1_1*t583 + 8.393*t579*t584 - 8.393*t580*t588;
-        const double dyn_w2_0 = t579 + t589;
-        const double dyn_w2_1 = t580 + t590;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t590;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t589;
-        const double dyn_alpha2_2 = qd2*t5*t579 - t580*t589;
-        const double dyn_acc2_0 = dyn_acc1_0 + dyn_alpha1_1*t521 - qd0*t592 + t580*t594;
-        const double dyn_acc2_1 = dyn_acc1_1 - dyn_alpha1_0*t521 + qd0*t595 - t579*t594;
-        const double dyn_acc2_2 = dyn_alpha1_0*t593 - dyn_alpha1_1*t591 + t579*t592 - t580*t595;
+        const double t587 = 8.393*t527;
+        const double t588 = dyn_com1_0 - link2_03;
+        const double t589 = qd0*t588 - t527*t584;
+        const double t590 = 8.393*qd0;
+        const double t591 = dyn_com1_1 - link2_13;
+        const double t592 = 8.393*t584*t591 - 8.393*t585*t588;
+        const double t593 = -qd0*t591 + t527*t585;
+        const double t594 = link2_01*qd2;
+        const double t595 = qd2*t5;
+        const double t596 = -link2_03 + link3_03;
+        const double t597 = qd0*t596 - t526*t584;
+        const double t598 = -link2_13 + link3_13;
+        const double t599 = t584*t598 - t585*t596;
+        const double t600 = -qd0*t598 + t526*t585;
+        const double dyn_f1_0 = 8.393*dyn_acc1_0 + dyn_alpha1_1*t587 + t585*t592 - t589*t590;
+        const double dyn_f1_1 = 8.393*dyn_acc1_1 - dyn_alpha1_0*t587 - t584*t592 + t590*t593;
+        const double dyn_f1_2 = 8.393*dyn_alpha1_0*t591 - 8.393*dyn_alpha1_1*t588 + 8.393*t584*t589 - 8.393*t585*t593;
+        const double dyn_w2_0 = t584 + t594;
+        const double dyn_w2_1 = t585 + t595;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t595;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t594;
+        const double dyn_alpha2_2 = qd2*t5*t584 - t585*t594;
+        const double dyn_acc2_0 = dyn_acc1_0 + dyn_alpha1_1*t526 - qd0*t597 + t585*t599;
+        const double dyn_acc2_1 = dyn_acc1_1 - dyn_alpha1_0*t526 + qd0*t600 - t584*t599;
+        const double dyn_acc2_2 = dyn_alpha1_0*t598 - dyn_alpha1_1*t596 + t584*t597 - t585*t600;
         const double dyn_w5_2 = dyn_w4_2 + link6_21*qd5;
-        const double t596 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t580 + dyn_inertia1_5*t579;
-        const double t597 = dyn_inertia1_1*t580 + dyn_inertia1_3*t579 + dyn_inertia1_4*qd0;
-        const double t598 = dyn_inertia1_0*t579 + dyn_inertia1_3*t580 + dyn_inertia1_5*qd0;
-        const double t599 = dyn_com2_2 - link3_23;
-        const double t600 = 2.275*t599;
-        const double t601 = dyn_com2_1 - link3_13;
-        const double t602 = 2.275*dyn_alpha2_2;
-        const double t603 = dyn_com2_0 - link3_03;
-        const double t604 = 2.275*dyn_w2_0*t601 - 2.275*dyn_w2_1*t603;
-        const double t605 = -dyn_w2_0*t599 + qd0*t603;
-        const double t606 = 2.275*qd0;
-        const double t607 = dyn_w2_1*t599 - qd0*t601;
-        const double t608 = link2_01*qd3;
-        const double t609 = qd3*t5;
-        const double t610 = -link3_23 + link4_23;
-        const double t611 = -link3_13 + link4_13;
-        const double t612 = -link3_03 + link4_03;
-        const double t613 = dyn_w2_0*t611 - dyn_w2_1*t612;
-        const double t614 = -dyn_w2_0*t610 + qd0*t612;
-        const double t615 = dyn_w2_1*t610 - qd0*t611;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_f1_1*t522 + dyn_f1_2*t586 - qd0*t597 + t580*t596;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_f1_0*t522 - dyn_f1_2*t583 + qd0*t598 - t579*t596;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t586 + dyn_f1_1*t583 + t579*t597 - t580*t598;
-        const double dyn_f2_0 = 2.275*dyn_acc2_0 + dyn_alpha2_1*t600 + dyn_w2_1*t604 - t601*t602 - t605*t606;
-        const double dyn_f2_1 = 2.275*dyn_acc2_1 - dyn_alpha2_0*t600 - dyn_w2_0*t604 + t602*t603 + t606*t607;
-        const double dyn_f2_2 = 2.275*dyn_acc2_2 + 2.275*dyn_alpha2_0*t601 - 2.275*dyn_alpha2_1*t603 + 2.275*dyn_w2_0*t605 - 2.275*dyn_w2_1*t607;
-        const double dyn_w3_0 = dyn_w2_0 + t608;
-        const double dyn_w3_1 = dyn_w2_1 + t609;
-        const double dyn_alpha3_0 = dyn_alpha2_0 - qd0*t609;
-        const double dyn_alpha3_1 = dyn_alpha2_1 + qd0*t608;
-        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t609 - dyn_w2_1*t608;
-        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t610 - dyn_alpha2_2*t611 + dyn_w2_1*t613 - qd0*t614;
-        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t610 + dyn_alpha2_2*t612 - dyn_w2_0*t613 + qd0*t615;
-        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t611 - dyn_alpha2_1*t612 + dyn_w2_0*t614 - dyn_w2_1*t615;
-        const double t616 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t617 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
-        const double t618 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
-        const double t619 = dyn_inertia3_2*qd0 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
-        const double t620 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*qd0;
-        const double t621 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*qd0;
-        const double t622 = link5_02*qd4;
-        const double t623 = link5_12*qd4;
-        const double t624 = link5_22*qd4;
-        const double t625 = -link4_13 + link5_13;
-        const double t626 = -link4_03 + link5_03;
-        const double t627 = dyn_w3_0*t625 - dyn_w3_1*t626;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t599 + dyn_f2_2*t601 + dyn_w2_1*t616 - qd0*t617;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t599 - dyn_f2_2*t603 - dyn_w2_0*t616 + qd0*t618;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t601 + dyn_f2_1*t603 + dyn_w2_0*t617 - dyn_w2_1*t618;
+        const double t601 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t585 + dyn_inertia1_5*t584;
+        const double t602 = dyn_inertia1_1*t585 + dyn_inertia1_3*t584 + dyn_inertia1_4*qd0;
+        const double t603 = dyn_inertia1_0*t584 + dyn_inertia1_3*t585 + dyn_inertia1_5*qd0;
+        const double t604 = dyn_com2_2 - link3_23;
+        const double t605 = 2.275*t604;
+        const double t606 = dyn_com2_1 - link3_13;
+        const double t607 = 2.275*dyn_alpha2_2;
+        const double t608 = dyn_com2_0 - link3_03;
+        const double t609 = 2.275*dyn_w2_0*t606 - 2.275*dyn_w2_1*t608;
+        const double t610 = -dyn_w2_0*t604 + qd0*t608;
+        const double t611 = 2.275*qd0;
+        const double t612 = dyn_w2_1*t604 - qd0*t606;
+        const double t613 = link2_01*qd3;
+        const double t614 = qd3*t5;
+        const double t615 = -link3_23 + link4_23;
+        const double t616 = -link3_13 + link4_13;
+        const double t617 = -link3_03 + link4_03;
+        const double t618 = dyn_w2_0*t616 - dyn_w2_1*t617;
+        const double t619 = -dyn_w2_0*t615 + qd0*t617;
+        const double t620 = dyn_w2_1*t615 - qd0*t616;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_f1_1*t527 + dyn_f1_2*t591 - qd0*t602 + t585*t601;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_f1_0*t527 - dyn_f1_2*t588 + qd0*t603 - t584*t601;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t591 + dyn_f1_1*t588 + t584*t602 - t585*t603;
+        const double dyn_f2_0 = 2.275*dyn_acc2_0 + dyn_alpha2_1*t605 + dyn_w2_1*t609 - t606*t607 - t610*t611;
+        const double dyn_f2_1 = 2.275*dyn_acc2_1 - dyn_alpha2_0*t605 - dyn_w2_0*t609 + t607*t608 + t611*t612;
+        const double dyn_f2_2 = 2.275*dyn_acc2_2 + 2.275*dyn_alpha2_0*t606 - 2.275*dyn_alpha2_1*t608 + 2.275*dyn_w2_0*t610 - 2.275*dyn_w2_1*t612;
+        const double dyn_w3_0 = dyn_w2_0 + t613;
+        const double dyn_w3_1 = dyn_w2_1 + t614;
+        const double dyn_alpha3_0 = dyn_alpha2_0 - qd0*t614;
+        const double dyn_alpha3_1 = dyn_alpha2_1 + qd0*t613;
+        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t614 - dyn_w2_1*t613;
+        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t615 - dyn_alpha2_2*t616 + dyn_w2_1*t618 - qd0*t619;
+        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t615 + dyn_alpha2_2*t617 - dyn_w2_0*t618 + qd0*t620;
+        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t616 - dyn_alpha2_1*t617 + dyn_w2_0*t619 - dyn_w2_1*t620;
+        const double t621 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t622 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
+        const double t623 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
+        const double t624 = dyn_inertia3_2*qd0 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
+        const double t625 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*qd0;
+        const double t626 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*qd0;
+        const double t627 = link5_02*qd4;
+        const double t628 = link5_12*qd4;
+        const double t629 = link5_22*qd4;
+        const double t630 = -link4_13 + link5_13;
+        const double t631 = -link4_03 + link5_03;
+        const double t632 = dyn_w3_0*t630 - dyn_w3_1*t631;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t604 + dyn_f2_2*t606 + dyn_w2_1*t621 - qd0*t622;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t604 - dyn_f2_2*t608 - dyn_w2_0*t621 + qd0*t623;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t606 + dyn_f2_1*t608 + dyn_w2_0*t622 - dyn_w2_1*t623;
         const double dyn_f3_0 = 1.219*dyn_acc3_0;
         const double dyn_f3_1 = 1.219*dyn_acc3_1;
         const double dyn_f3_2 = 1.219*dyn_acc3_2;
-        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 + dyn_w3_1*t619 - qd0*t620;
-        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 - dyn_w3_0*t619 + qd0*t621;
-        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 + dyn_w3_0*t620 - dyn_w3_1*t621;
-        const double dyn_w4_0 = dyn_w3_0 + t622;
-        const double dyn_w4_1 = dyn_w3_1 + t623;
-        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t624 - qd0*t623;
-        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t624 + qd0*t622;
-        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t623 - dyn_w3_1*t622;
-        const double dyn_acc4_0 = dyn_acc3_0 - dyn_alpha3_2*t625 + dyn_w3_1*t627 - t581*t626;
-        const double dyn_acc4_1 = dyn_acc3_1 + dyn_alpha3_2*t626 - dyn_w3_0*t627 - t581*t625;
-        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t625 - dyn_alpha3_1*t626 + dyn_w3_0*qd0*t626 + dyn_w3_1*qd0*t625;
-        const double t628 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
-        const double t629 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
-        const double t630 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
-        const double t631 = link6_01*qd5;
-        const double t632 = link6_11*qd5;
-        const double t633 = link6_21*qd5;
-        const double t634 = -link4_23 + link6_23;
-        const double t635 = -link5_13 + link6_13;
-        const double t636 = -link5_03 + link6_03;
-        const double t637 = dyn_w4_0*t635 - dyn_w4_1*t636;
-        const double t638 = -dyn_w4_0*t634 + dyn_w4_2*t636;
-        const double t639 = dyn_w4_1*t634 - dyn_w4_2*t635;
+        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 + dyn_w3_1*t624 - qd0*t625;
+        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 - dyn_w3_0*t624 + qd0*t626;
+        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 + dyn_w3_0*t625 - dyn_w3_1*t626;
+        const double dyn_w4_0 = dyn_w3_0 + t627;
+        const double dyn_w4_1 = dyn_w3_1 + t628;
+        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t629 - qd0*t628;
+        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t629 + qd0*t627;
+        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t628 - dyn_w3_1*t627;
+        const double dyn_acc4_0 = dyn_acc3_0 - dyn_alpha3_2*t630 + dyn_w3_1*t632 - t586*t631;
+        const double dyn_acc4_1 = dyn_acc3_1 + dyn_alpha3_2*t631 - dyn_w3_0*t632 - t586*t630;
+        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t630 - dyn_alpha3_1*t631 + dyn_w3_0*qd0*t631 + dyn_w3_1*qd0*t630;
+        const double t633 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
+        const double t634 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
+        const double t635 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
+        const double t636 = link6_01*qd5;
+        const double t637 = link6_11*qd5;
+        const double t638 = link6_21*qd5;
+        const double t639 = -link4_23 + link6_23;
+        const double t640 = -link5_13 + link6_13;
+        const double t641 = -link5_03 + link6_03;
+        const double t642 = dyn_w4_0*t640 - dyn_w4_1*t641;
+        const double t643 = -dyn_w4_0*t639 + dyn_w4_2*t641;
+        const double t644 = dyn_w4_1*t639 - dyn_w4_2*t640;
         const double dyn_f4_0 = 1.219*dyn_acc4_0;
         const double dyn_f4_1 = 1.219*dyn_acc4_1;
         const double dyn_f4_2 = 1.219*dyn_acc4_2;
-        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t628 - dyn_w4_2*t629;
-        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t628 + dyn_w4_2*t630;
-        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t629 - dyn_w4_1*t630;
-        const double dyn_w5_0 = dyn_w4_0 + t631;
-        const double dyn_w5_1 = dyn_w4_1 + t632;
-        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t633 - dyn_w4_2*t632;
-        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t633 + dyn_w4_2*t631;
-        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t632 - dyn_w4_1*t631;
-        const double dyn_acc5_0 = dyn_acc4_0 + dyn_alpha4_1*t634 - dyn_alpha4_2*t635 + dyn_w4_1*t637 - dyn_w4_2*t638;
-        const double dyn_acc5_1 = dyn_acc4_1 - dyn_alpha4_0*t634 + dyn_alpha4_2*t636 - dyn_w4_0*t637 + dyn_w4_2*t639;
-        const double dyn_acc5_2 = dyn_acc4_2 + dyn_alpha4_0*t635 - dyn_alpha4_1*t636 + dyn_w4_0*t638 - dyn_w4_1*t639;
-        const double t640 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
-        const double t641 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
-        const double t642 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
+        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t633 - dyn_w4_2*t634;
+        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t633 + dyn_w4_2*t635;
+        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t634 - dyn_w4_1*t635;
+        const double dyn_w5_0 = dyn_w4_0 + t636;
+        const double dyn_w5_1 = dyn_w4_1 + t637;
+        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t638 - dyn_w4_2*t637;
+        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t638 + dyn_w4_2*t636;
+        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t637 - dyn_w4_1*t636;
+        const double dyn_acc5_0 = dyn_acc4_0 + dyn_alpha4_1*t639 - dyn_alpha4_2*t640 + dyn_w4_1*t642 - dyn_w4_2*t643;
+        const double dyn_acc5_1 = dyn_acc4_1 - dyn_alpha4_0*t639 + dyn_alpha4_2*t641 - dyn_w4_0*t642 + dyn_w4_2*t644;
+        const double dyn_acc5_2 = dyn_acc4_2 + dyn_alpha4_0*t640 - dyn_alpha4_1*t641 + dyn_w4_0*t643 - dyn_w4_1*t644;
+        const double t645 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
+        const double t646 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
+        const double t647 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
         const double dyn_f5_0 = 0.1879*dyn_acc5_0;
         const double dyn_f5_1 = 0.1879*dyn_acc5_1;
         const double dyn_f5_2 = 0.1879*dyn_acc5_2;
-        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 + dyn_w5_1*t640 - dyn_w5_2*t641;
-        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 - dyn_w5_0*t640 + dyn_w5_2*t642;
-        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 + dyn_w5_0*t641 - dyn_w5_1*t642;
+        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 + dyn_w5_1*t645 - dyn_w5_2*t646;
+        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 - dyn_w5_0*t645 + dyn_w5_2*t647;
+        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 + dyn_w5_0*t646 - dyn_w5_1*t647;
         const double dyn_F4_0 = dyn_f4_0 + dyn_f5_0;
         const double dyn_F4_1 = dyn_f4_1 + dyn_f5_1;
         const double dyn_F4_2 = dyn_f4_2 + dyn_f5_2;
-        const double dyn_N4_0 = -dyn_f5_1*t634 + dyn_f5_2*t635 + dyn_n4_0 + dyn_n5_0;
-        const double dyn_N4_1 = dyn_f5_0*t634 - dyn_f5_2*t636 + dyn_n4_1 + dyn_n5_1;
-        const double dyn_N4_2 = -dyn_f5_0*t635 + dyn_f5_1*t636 + dyn_n4_2 + dyn_n5_2;
+        const double dyn_N4_0 = -dyn_f5_1*t639 + dyn_f5_2*t640 + dyn_n4_0 + dyn_n5_0;
+        const double dyn_N4_1 = dyn_f5_0*t639 - dyn_f5_2*t641 + dyn_n4_1 + dyn_n5_1;
+        const double dyn_N4_2 = -dyn_f5_0*t640 + dyn_f5_1*t641 + dyn_n4_2 + dyn_n5_2;
         const double dyn_F3_0 = dyn_F4_0 + dyn_f3_0;
         const double dyn_F3_1 = dyn_F4_1 + dyn_f3_1;
         const double dyn_F3_2 = dyn_F4_2 + dyn_f3_2;
-        const double dyn_N3_0 = dyn_F4_2*t625 + dyn_N4_0 + dyn_n3_0;
-        const double dyn_N3_1 = -dyn_F4_2*t626 + dyn_N4_1 + dyn_n3_1;
-        const double dyn_N3_2 = -dyn_F4_0*t625 + dyn_F4_1*t626 + dyn_N4_2 + dyn_n3_2;
+        const double dyn_N3_0 = dyn_F4_2*t630 + dyn_N4_0 + dyn_n3_0;
+        const double dyn_N3_1 = -dyn_F4_2*t631 + dyn_N4_1 + dyn_n3_1;
+        const double dyn_N3_2 = -dyn_F4_0*t630 + dyn_F4_1*t631 + dyn_N4_2 + dyn_n3_2;
         const double dyn_F2_0 = dyn_F3_0 + dyn_f2_0;
         const double dyn_F2_1 = dyn_F3_1 + dyn_f2_1;
         const double dyn_F2_2 = dyn_F3_2 + dyn_f2_2;
-        const double dyn_N2_0 = -dyn_F3_1*t610 + dyn_F3_2*t611 + dyn_N3_0 + dyn_n2_0;
-        const double dyn_N2_1 = dyn_F3_0*t610 - dyn_F3_2*t612 + dyn_N3_1 + dyn_n2_1;
-        const double dyn_N2_2 = -dyn_F3_0*t611 + dyn_F3_1*t612 + dyn_N3_2 + dyn_n2_2;
+        const double dyn_N2_0 = -dyn_F3_1*t615 + dyn_F3_2*t616 + dyn_N3_0 + dyn_n2_0;
+        const double dyn_N2_1 = dyn_F3_0*t615 - dyn_F3_2*t617 + dyn_N3_1 + dyn_n2_1;
+        const double dyn_N2_2 = -dyn_F3_0*t616 + dyn_F3_1*t617 + dyn_N3_2 + dyn_n2_2;
         const double dyn_F1_0 = dyn_F2_0 + dyn_f1_0;
         const double dyn_F1_1 = dyn_F2_1 + dyn_f1_1;
-        const double dyn_N1_0 = -dyn_F2_1*t521 + dyn_F2_2*t593 + dyn_N2_0 + dyn_n1_0;
-        const double dyn_N1_1 = dyn_F2_0*t521 - dyn_F2_2*t591 + dyn_N2_1 + dyn_n1_1;
-        const double dyn_N1_2 = -dyn_F2_0*t593 + dyn_F2_1*t591 + dyn_N2_2 + dyn_n1_2;
+        const double dyn_N1_0 = -dyn_F2_1*t526 + dyn_F2_2*t598 + dyn_N2_0 + dyn_n1_0;
+        const double dyn_N1_1 = dyn_F2_0*t526 - dyn_F2_2*t596 + dyn_N2_1 + dyn_n1_1;
+        const double dyn_N1_2 = -dyn_F2_0*t598 + dyn_F2_1*t596 + dyn_N2_2 + dyn_n1_2;
         const double dyn_N0_2 = -dyn_F1_0*link2_13 + dyn_F1_1*link2_03 + dyn_N1_2;
         out[0] = dyn_N0_2;
         out[1] = dyn_N1_0*link2_01 + dyn_N1_1*t5;
@@ -2397,7 +2405,26 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
         out[5] = dyn_n5_0*link6_01 + dyn_n5_1*link6_11 + dyn_n5_2*link6_21;
     }
+    if (want & 0xc000u) {
+        t648 = -qd0;
+    }
     if (want & 0x4000u) {
+        out[0] = t648;
+        out[1] = t427;
+        out[2] = t428;
+        out[3] = t429;
+        out[4] = t430;
+        out[5] = t431;
+    }
+    if (want & 0x8000u) {
+        out[0] = t648;
+        out[1] = t437;
+        out[2] = t438;
+        out[3] = t439;
+        out[4] = t440;
+        out[5] = t441;
+    }
+    if (want & 0x10000u) {
         out[0] = z0;
         out[1] = z1;
         out[2] = z2;
@@ -2405,60 +2432,60 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0x8000u) {
-        const double t643 = cos(z5);
-        const double t644 = 0.30000000000000004*z2 + 0.6;
-        const double t645 = z0*(0.1637058220644925*z2 + 0.24685791353209105) + 0.0009304235758428314*z2 + 0.0017557994226572726;
-        const double t646 = (t644*t644) + (t645*t645);
-        const double t647 = sqrt(t646);
-        const double t648 = (1.0/t647);
-        const double t649 = cos(z4);
-        const double t650 = t648*t649;
-        const double t651 = t644*t650;
-        const double t652 = sin(z3);
-        const double t653 = sin(z5);
-        const double t654 = t652*t653;
-        const double t655 = sin(z4);
-        const double t656 = cos(z3);
-        const double t657 = -t643*t655*t656 + t654;
-        const double t658 = -z1*(0.11692438098086128*z2 + 0.1579565326101282) + 0.0015320659274935672*z2 + 0.0029329986372910594;
-        const double t659 = -t658;
-        const double t660 = (1.0/sqrt(t646 + (t659*t659)));
-        const double t661 = t645*t660;
-        const double t662 = t653*t656;
-        const double t663 = t643*t652;
-        const double t664 = t655*t663 + t662;
-        const double t665 = t648*t664;
-        const double t666 = -t645;
-        const double t667 = t659*t660;
-        const double t668 = t666*t667;
-        const double t669 = t655*t662 + t663;
-        const double t670 = t643*t656 - t654*t655;
-        const double t671 = t648*t670;
-        const double t672 = t648*t655;
-        const double t673 = t649*t656;
-        const double t674 = t650*t666;
-        const double t675 = t647*t660;
-        const double t676 = t644*t660;
-        const double t677 = t658*t676;
-        out[0] = t643*t651 + t657*t661 + t665*t668;
-        out[1] = -t651*t653 + t661*t669 + t668*t671;
-        out[2] = t644*t672 - t652*t667*t674 + t661*t673;
-        out[3] = t645;
-        out[4] = t657*t667 + t664*t675;
-        out[5] = t667*t669 + t670*t675;
-        out[6] = -t649*t652*t675 + t649*t656*t659*t660;
-        out[7] = t659;
-        out[8] = t643*t674 + t657*t676 + t665*t677;
-        out[9] = -t653*t674 + t669*t676 + t671*t677;
-        out[10] = -t650*t652*t677 + t666*t672 + t673*t676;
-        out[11] = t644;
+    if (want & 0x20000u) {
+        const double t649 = cos(z5);
+        const double t650 = 0.30000000000000004*z2 + 0.6;
+        const double t651 = z0*(0.1637058220644925*z2 + 0.24685791353209105) + 0.0009304235758428314*z2 + 0.0017557994226572726;
+        const double t652 = (t650*t650) + (t651*t651);
+        const double t653 = sqrt(t652);
+        const double t654 = (1.0/t653);
+        const double t655 = cos(z4);
+        const double t656 = t654*t655;
+        const double t657 = t650*t656;
+        const double t658 = sin(z3);
+        const double t659 = sin(z5);
+        const double t660 = t658*t659;
+        const double t661 = sin(z4);
+        const double t662 = cos(z3);
+        const double t663 = -t649*t661*t662 + t660;
+        const double t664 = -z1*(0.11692438098086128*z2 + 0.1579565326101282) + 0.0015320659274935672*z2 + 0.0029329986372910594;
+        const double t665 = -t664;
+        const double t666 = (1.0/sqrt(t652 + (t665*t665)));
+        const double t667 = t651*t666;
+        const double t668 = t659*t662;
+        const double t669 = t649*t658;
+        const double t670 = t661*t669 + t668;
+        const double t671 = t654*t670;
+        const double t672 = -t651;
+        const double t673 = t665*t666;
+        const double t674 = t672*t673;
+        const double t675 = t661*t668 + t669;
+        const double t676 = t649*t662 - t660*t661;
+        const double t677 = t654*t676;
+        const double t678 = t654*t661;
+        const double t679 = t655*t662;
+        const double t680 = t656*t672;
+        const double t681 = t653*t666;
+        const double t682 = t650*t666;
+        const double t683 = t664*t682;
+        out[0] = t649*t657 + t663*t667 + t671*t674;
+        out[1] = -t657*t659 + t667*t675 + t674*t677;
+        out[2] = t650*t678 - t658*t673*t680 + t667*t679;
+        out[3] = t651;
+        out[4] = t663*t673 + t670*t681;
+        out[5] = t673*t675 + t676*t681;
+        out[6] = -t655*t658*t681 + t655*t662*t665*t666;
+        out[7] = t665;
+        out[8] = t649*t680 + t663*t682 + t671*t683;
+        out[9] = -t659*t680 + t675*t682 + t677*t683;
+        out[10] = -t656*t658*t683 + t672*t678 + t679*t682;
+        out[11] = t650;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         out[0] = y0;
         out[1] = y1;
         out[2] = y2;
@@ -2468,22 +2495,22 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[6] = y6;
         out[7] = y7;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double inv_gap0_1 = (1.0/gap0_1);
         const double inv_gap1_1 = (1.0/gap1_1);
         const double inv_gap2_1 = (1.0/gap2_1);
         const double inv_gap3_1 = (1.0/gap3_1);
         const double inv_gap4_1 = (1.0/gap4_1);
-        const double t678 = zm0 + 0.007712198104033723;
-        const double f_sq0_1 = inv_gap0_1*(t678*t678);
-        const double t679 = zm1 - 0.020893849244839335;
-        const double f_sq1_1 = inv_gap1_1*(t679*t679);
-        const double t680 = zm2 + 0.4000068553901504;
-        const double f_sq2_1 = inv_gap2_1*(t680*t680);
-        const double t681 = zm3 - 9.733162855488358e-06;
-        const double f_sq3_1 = inv_gap3_1*(t681*t681);
-        const double t682 = zm4 - 3.5348605394086554e-05;
-        const double f_sq4_1 = inv_gap4_1*(t682*t682);
+        const double t684 = zm0 + 0.007712198104033723;
+        const double f_sq0_1 = inv_gap0_1*(t684*t684);
+        const double t685 = zm1 - 0.020893849244839335;
+        const double f_sq1_1 = inv_gap1_1*(t685*t685);
+        const double t686 = zm2 + 0.4000068553901504;
+        const double f_sq2_1 = inv_gap2_1*(t686*t686);
+        const double t687 = zm3 - 9.733162855488358e-06;
+        const double f_sq3_1 = inv_gap3_1*(t687*t687);
+        const double t688 = zm4 - 3.5348605394086554e-05;
+        const double f_sq4_1 = inv_gap4_1*(t688*t688);
         const double phi_bar_1 = (0.5)*f_sq0_1 + (0.5)*f_sq1_1 + (0.5)*f_sq2_1 + f_sq3_1 + f_sq4_1 + sin_half_sq0;
         const double dphi_bar_dz0_1 = (inv_gap0_1*inv_gap0_1)*(0.007712198104033723*zm0 + 1.0)*(zm0 + 0.007712198104033723);
         const double dphi_bar_dz1_1 = (inv_gap1_1*inv_gap1_1)*(1.0 - 0.020893849244839335*zm1)*(zm1 - 0.020893849244839335);
@@ -2491,190 +2518,190 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         const double dphi_bar_dz3_1 = (inv_gap3_1*inv_gap3_1)*(1.0 - 9.733162855488358e-06*zm3)*(2.0*zm3 - 1.9466325710976717e-05);
         const double dphi_bar_dz4_1 = (inv_gap4_1*inv_gap4_1)*(1.0 - 3.5348605394086554e-05*zm4)*(2.0*zm4 - 7.069721078817311e-05);
         const double phi_total_1 = beta_limits + phi_bar_1;
-        const double t683 = 3.333333333333333*dphi_bar_dz2_1;
-        const double t684 = H20*t683 + dphi_bar_dz0_1*t182 + dphi_bar_dz1_1*t198 + dphi_bar_dz3_1*t305 + dphi_bar_dz4_1*t318 + sin_cos_half0*t328;
-        const double t685 = H21*t683 + dphi_bar_dz0_1*t186 + dphi_bar_dz1_1*t199 + dphi_bar_dz3_1*t308 + dphi_bar_dz4_1*t321 + sin_cos_half0*t329;
-        const double t686 = H22*t683 + dphi_bar_dz0_1*t187 + dphi_bar_dz1_1*t200 + dphi_bar_dz3_1*t311 + dphi_bar_dz4_1*t315 + sin_cos_half0*t330;
-        t687 = W10*t684 + W11*t685 + W12*t686;
-        t688 = W00*t684 + W01*t685 + W02*t686;
-        const double t689 = dphi_bar_dz3_1*t300 + dphi_bar_dz4_1*t314 - sin_cos_half0*t323;
-        const double t690 = dphi_bar_dz3_1*t297 + dphi_bar_dz4_1*t313 + sin_cos_half0*t324;
-        t691 = W20*t689 + W21*t690 + sin_cos_half0*t331;
-        t692 = W20*t684 + W21*t685 + W22*t686;
-        const double t693 = sin_cos_half0*t325;
-        t694 = W00*t689 + W01*t690 + W02*t693;
-        t695 = W10*t689 + W11*t690 + W12*t693;
-        const double t696 = phi_total_1 + 1.0;
-        t697 = 10.0/(t696*t696);
-        out[0] = -qd0 - t697*(-frame6_22*(-t183*t688 + t185*t687 + t691) - seen6_02*(t183*t692 - t184*t687 + t694) - seen6_12*(t184*t688 - t185*t692 + t695) - t404);
-        out[1] = t432 - t697*(-seen3_01*(-t188*t687 + t189*t692 + t694) - seen3_11*(t188*t688 - t190*t692 + t695) - t0*(-t189*t688 + t190*t687 + t691) - t405);
-        out[2] = t433 - t697*(-seen3_01*(-t191*t687 + t192*t692 + t694) - seen3_11*(t191*t688 - t193*t692 + t695) - t0*(-t192*t688 + t193*t687 + t691) - t406);
-        out[3] = t434 - t697*(-seen3_01*(-t194*t687 + t195*t692 + t694) - seen3_11*(t194*t688 - t196*t692 + t695) - t0*(-t195*t688 + t196*t687 + t691) - t407);
+        const double t689 = 3.333333333333333*dphi_bar_dz2_1;
+        const double t690 = H20*t689 + dphi_bar_dz0_1*t182 + dphi_bar_dz1_1*t198 + dphi_bar_dz3_1*t305 + dphi_bar_dz4_1*t318 + sin_cos_half0*t328;
+        const double t691 = H21*t689 + dphi_bar_dz0_1*t186 + dphi_bar_dz1_1*t199 + dphi_bar_dz3_1*t308 + dphi_bar_dz4_1*t321 + sin_cos_half0*t329;
+        const double t692 = H22*t689 + dphi_bar_dz0_1*t187 + dphi_bar_dz1_1*t200 + dphi_bar_dz3_1*t311 + dphi_bar_dz4_1*t315 + sin_cos_half0*t330;
+        t693 = W10*t690 + W11*t691 + W12*t692;
+        t694 = W00*t690 + W01*t691 + W02*t692;
+        const double t695 = dphi_bar_dz3_1*t300 + dphi_bar_dz4_1*t314 - sin_cos_half0*t323;
+        const double t696 = dphi_bar_dz3_1*t297 + dphi_bar_dz4_1*t313 + sin_cos_half0*t324;
+        t697 = W20*t695 + W21*t696 + sin_cos_half0*t331;
+        t698 = W20*t690 + W21*t691 + W22*t692;
+        const double t699 = sin_cos_half0*t325;
+        t700 = W00*t695 + W01*t696 + W02*t699;
+        t701 = W10*t695 + W11*t696 + W12*t699;
+        const double t702 = phi_total_1 + 1.0;
+        t703 = 10.0/(t702*t702);
+        out[0] = -qd0 - t703*(-frame6_22*(-t183*t694 + t185*t693 + t697) - seen6_02*(t183*t698 - t184*t693 + t700) - seen6_12*(t184*t694 - t185*t698 + t701) - t404);
+        out[1] = t437 - t703*(-seen3_01*(-t188*t693 + t189*t698 + t700) - seen3_11*(t188*t694 - t190*t698 + t701) - t0*(-t189*t694 + t190*t693 + t697) - t405);
+        out[2] = t438 - t703*(-seen3_01*(-t191*t693 + t192*t698 + t700) - seen3_11*(t191*t694 - t193*t698 + t701) - t0*(-t192*t694 + t193*t693 + t697) - t406);
+        out[3] = t439 - t703*(-seen3_01*(-t194*t693 + t195*t698 + t700) - seen3_11*(t194*t694 - t196*t698 + t701) - t0*(-t195*t694 + t196*t693 + t697) - t407);
     }
-    if (want & 0xa0000u) {
-        t698 = W03 + t408;
-        t699 = W13 + t409;
-    }
-    if (want & 0x20000u) {
-        out[4] = t435 - t697*(-frame2_12*(t197*t688 - t692*t698 + t695) - t18*(-t197*t687 + t692*t699 + t694) - t410);
-        out[5] = t436 - t697*(-W03*t687 + W13*t688 - t691);
-    }
-    if (want & 0x40000u) {
-        const double t700 = Rp12*t206;
-        const double t701 = H13*t54;
-        const double t702 = H10*t51*t54*t57 - t202*t701 - t203*t208;
-        const double t703 = Rp22*t206;
-        const double t704 = t205*t700 - t702*t703;
-        const double t705 = -t210;
-        const double t706 = t51*t54;
-        const double t707 = -H11*t57*t706 + t203*t211 + t209*t701;
-        const double t708 = t700*t705 - t703*t707;
-        const double t709 = t164*t38;
-        const double t710 = H12*t164;
-        const double t711 = t164*t39;
-        const double t712 = -H13*t710 - t709 - t711;
-        const double t713 = (H02*H02)*t57 + (H12*H12)*t57 + (H22*H22)*t57 + Rp22*t712;
-        const double t714 = H02*t54;
-        const double t715 = 2.0*H03*H12*t54*t57 - t203*t714;
-        const double t716 = H22*t54;
-        const double t717 = -t201*t714 - t204*t716;
-        const double t718 = 2.0*H12*t204*t54 - t203*t716;
-        const double t719 = t701*t709 + t701*t711 - t706*t710;
-        const double t720 = H12*t57;
-        const double t721 = H02*H13*t165*t201 + t165*t203*t39 - t165*t51*t720;
-        const double t722 = H02*t715 + H12*t717 + H22*t718 + Rp22*t719 + t212*t721;
-        const double t723 = t700*t713 - t703*t722;
-        const double t724 = H02*t57;
-        const double t725 = H22*t57;
-        const double t726 = H00*t724 + H10*t720 + H20*t725 + t205*t712;
-        const double t727 = H00*t715 + H10*t717 + H20*t718 + t205*t719 + t214*t721;
-        const double t728 = t700*t726 - t703*t727;
-        const double t729 = H01*t724 + H11*t720 + H21*t725 + t210*t712;
-        const double t730 = H01*t715 + H11*t717 + H21*t718 + t210*t719 + t215*t721;
-        const double t731 = t700*t729 - t703*t730;
-        const double t732 = t256*t704 + t257*t708;
-        const double t733 = Rp22*inv_cos_psi;
-        const double t734 = Rp12*inv_cos_psi;
-        const double t735 = Rp02*t216;
-        const double t736 = Rp00*cos_psi*t216 - t735*(t205*t733 + t702*t734);
-        const double t737 = cos_psi*t216*(-H01*t207 + H03*H21*t54) - t735*(t705*t733 + t707*t734);
-        const double t738 = H23*t165;
-        const double t739 = -H02*t738 + H03*H22*t165;
-        const double t740 = cos_psi*t212*t216*t739 - t735*(t713*t733 + t722*t734);
-        const double t741 = H20*t714;
-        const double t742 = H00*t716;
-        const double t743 = cos_psi*t216*(t214*t739 + t741 - t742) - t735*(t726*t733 + t727*t734);
-        const double t744 = H21*t714;
-        const double t745 = H01*t716;
-        const double t746 = cos_psi*t216*(t215*t739 + t744 - t745) - t735*(t729*t733 + t730*t734);
-        const double t747 = t256*t736 + t257*t737;
-        const double t748 = Rp00*t218;
-        const double t749 = Rp02*t748;
-        const double t750 = Rp01*t218*(-H02*t207 + H03*H22*t54);
-        const double t751 = t217*t218 - t748*(-H00*t207 + H03*H20*t54);
-        const double t752 = -H00*t738 + H03*H20*t165;
-        const double t753 = H01*H20*t54;
-        const double t754 = H00*H21*t54;
-        const double t755 = -H01*t738 + H03*H21*t165;
-        const double t756 = Rp01*t214*t218*t752 - t748*(t214*t755 + t753 - t754);
-        const double t757 = Rp01*t218*(t215*t752 - t753 + t754) - t215*t748*t755;
-        const double t758 = Rp01*t218*(t212*t752 - t741 + t742) - t748*(t212*t755 - t744 + t745);
-        const double t759 = t256*t750 - t257*t749 + t751*(-W02*seen3_01 - W12*seen3_11 - W22*t0);
-        const double jm18 = t222*t728 + t223*t731 + t224*t723 + t254*t704 + t255*t708;
-        const double jm19 = t228*t728 + t229*t731 + t230*t723 + t732;
-        const double jm20 = t234*t728 + t235*t731 + t236*t723 + t732;
-        const double jm21 = t240*t728 + t241*t731 + t242*t723 + t732;
-        const double jm22 = t245*t728 + t246*t731 + t247*t723 + t258*t704 + t259*t708;
-        const double jm23 = -W20*t708 - W21*t704 + t248*t728 + t249*t731 + t250*t723;
-        const double jm24 = t222*t743 + t223*t746 + t224*t740 + t254*t736 + t255*t737;
-        const double jm25 = t228*t743 + t229*t746 + t230*t740 + t747;
-        const double jm26 = t234*t743 + t235*t746 + t236*t740 + t747;
-        const double jm27 = t240*t743 + t241*t746 + t242*t740 + t747;
-        const double jm28 = t245*t743 + t246*t746 + t247*t740 + t258*t736 + t259*t737;
-        const double jm29 = -W20*t737 - W21*t736 + t248*t743 + t249*t746 + t250*t740;
-        const double jm30 = t222*t756 + t223*t757 + t224*t758 + t254*t750 - t255*t749 + t751*(-W02*seen6_02 - W12*seen6_12 - W22*frame6_22);
-        const double jm31 = t228*t756 + t229*t757 + t230*t758 + t759;
-        const double jm32 = t234*t756 + t235*t757 + t236*t758 + t759;
-        const double jm33 = t240*t756 + t241*t757 + t242*t758 + t759;
-        const double jm34 = t245*t756 + t246*t757 + t247*t758 + t258*t750 - t259*t749 + t751*(-W02*t18 - W12*frame2_12);
-        const double jm35 = W20*t749 - W21*t750 - W22*t751 + t248*t756 + t249*t757 + t250*t758;
-        const double t760 = 1.0000594815374386*jm0;
-        const double t761 = 1.190483963144734*jm12;
-        const double t762 = 2.000000000189469*jm18;
-        const double t763 = 2.0000000024990476*jm24;
-        const double t764 = 0.5*jm30;
-        const double t765 = 1.0004367435979662*jm6;
-        const double t766 = jm1*t760 + jm13*t761 + jm19*t762 + jm25*t763 + jm31*t764 + jm7*t765;
-        const double t767 = jm14*t761 + jm2*t760 + jm20*t762 + jm26*t763 + jm32*t764 + jm8*t765;
-        const double t768 = jm15*t761 + jm21*t762 + jm27*t763 + jm3*t760 + jm33*t764 + jm9*t765;
-        const double t769 = jm10*t765 + jm16*t761 + jm22*t762 + jm28*t763 + jm34*t764 + jm4*t760;
-        const double t770 = jm11*t765 + jm17*t761 + jm23*t762 + jm29*t763 + jm35*t764 + jm5*t760;
-        const double t771 = 1.0000594815374386*jm1;
-        const double t772 = 1.190483963144734*jm13;
-        const double t773 = 2.000000000189469*jm19;
-        const double t774 = 2.0000000024990476*jm25;
-        const double t775 = 0.5*jm31;
-        const double t776 = 1.0004367435979662*jm7;
-        const double t777 = jm14*t772 + jm2*t771 + jm20*t773 + jm26*t774 + jm32*t775 + jm8*t776;
-        const double t778 = jm15*t772 + jm21*t773 + jm27*t774 + jm3*t771 + jm33*t775 + jm9*t776;
-        const double t779 = jm10*t776 + jm16*t772 + jm22*t773 + jm28*t774 + jm34*t775 + jm4*t771;
-        const double t780 = jm11*t776 + jm17*t772 + jm23*t773 + jm29*t774 + jm35*t775 + jm5*t771;
-        const double t781 = 1.190483963144734*jm14;
-        const double t782 = 1.0000594815374386*jm2;
-        const double t783 = 2.000000000189469*jm20;
-        const double t784 = 2.0000000024990476*jm26;
-        const double t785 = 0.5*jm32;
-        const double t786 = 1.0004367435979662*jm8;
-        const double t787 = jm15*t781 + jm21*t783 + jm27*t784 + jm3*t782 + jm33*t785 + jm9*t786;
-        const double t788 = jm10*t786 + jm16*t781 + jm22*t783 + jm28*t784 + jm34*t785 + jm4*t782;
-        const double t789 = jm11*t786 + jm17*t781 + jm23*t783 + jm29*t784 + jm35*t785 + jm5*t782;
-        const double t790 = 1.0004367435979662*jm9;
-        const double t791 = 1.190483963144734*jm15;
-        const double t792 = 2.000000000189469*jm21;
-        const double t793 = 2.0000000024990476*jm27;
-        const double t794 = 1.0000594815374386*jm3;
-        const double t795 = 0.5*jm33;
-        const double t796 = jm10*t790 + jm16*t791 + jm22*t792 + jm28*t793 + jm34*t795 + jm4*t794;
-        const double t797 = jm11*t790 + jm17*t791 + jm23*t792 + jm29*t793 + jm35*t795 + jm5*t794;
-        const double t798 = 1.0004367435979662*jm10*jm11 + 1.190483963144734*jm16*jm17 + 2.000000000189469*jm22*jm23 + 2.0000000024990476*jm28*jm29 + 0.5*jm34*jm35 + 1.0000594815374386*jm4*jm5;
-        out[0] = 1.0000594815374386*(jm0*jm0) + 1.190483963144734*(jm12*jm12) + 2.000000000189469*(jm18*jm18) + 2.0000000024990476*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0004367435979662*(jm6*jm6);
-        out[1] = t766;
-        out[2] = t767;
-        out[3] = t768;
-        out[4] = t769;
-        out[5] = t770;
-        out[6] = t766;
-        out[7] = 1.0000594815374386*(jm1*jm1) + 1.190483963144734*(jm13*jm13) + 2.000000000189469*(jm19*jm19) + 2.0000000024990476*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0004367435979662*(jm7*jm7);
-        out[8] = t777;
-        out[9] = t778;
-        out[10] = t779;
-        out[11] = t780;
-        out[12] = t767;
-        out[13] = t777;
-        out[14] = 1.190483963144734*(jm14*jm14) + 1.0000594815374386*(jm2*jm2) + 2.000000000189469*(jm20*jm20) + 2.0000000024990476*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0004367435979662*(jm8*jm8);
-        out[15] = t787;
-        out[16] = t788;
-        out[17] = t789;
-        out[18] = t768;
-        out[19] = t778;
-        out[20] = t787;
-        out[21] = 1.190483963144734*(jm15*jm15) + 2.000000000189469*(jm21*jm21) + 2.0000000024990476*(jm27*jm27) + 1.0000594815374386*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0004367435979662*(jm9*jm9);
-        out[22] = t796;
-        out[23] = t797;
-        out[24] = t769;
-        out[25] = t779;
-        out[26] = t788;
-        out[27] = t796;
-        out[28] = 1.0004367435979662*(jm10*jm10) + 1.190483963144734*(jm16*jm16) + 2.000000000189469*(jm22*jm22) + 2.0000000024990476*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0000594815374386*(jm4*jm4);
-        out[29] = t798;
-        out[30] = t770;
-        out[31] = t780;
-        out[32] = t789;
-        out[33] = t797;
-        out[34] = t798;
-        out[35] = 1.0004367435979662*(jm11*jm11) + 1.190483963144734*(jm17*jm17) + 2.000000000189469*(jm23*jm23) + 2.0000000024990476*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0000594815374386*(jm5*jm5);
+    if (want & 0x280000u) {
+        t704 = W03 + t408;
+        t705 = W13 + t409;
     }
     if (want & 0x80000u) {
+        out[4] = t440 - t703*(-frame2_12*(t197*t694 - t698*t704 + t701) - t18*(-t197*t693 + t698*t705 + t700) - t410);
+        out[5] = t441 - t703*(-W03*t693 + W13*t694 - t697);
+    }
+    if (want & 0x100000u) {
+        const double t706 = Rp12*t206;
+        const double t707 = H13*t54;
+        const double t708 = H10*t51*t54*t57 - t202*t707 - t203*t208;
+        const double t709 = Rp22*t206;
+        const double t710 = t205*t706 - t708*t709;
+        const double t711 = -t210;
+        const double t712 = t51*t54;
+        const double t713 = -H11*t57*t712 + t203*t211 + t209*t707;
+        const double t714 = t706*t711 - t709*t713;
+        const double t715 = t164*t38;
+        const double t716 = H12*t164;
+        const double t717 = t164*t39;
+        const double t718 = -H13*t716 - t715 - t717;
+        const double t719 = (H02*H02)*t57 + (H12*H12)*t57 + (H22*H22)*t57 + Rp22*t718;
+        const double t720 = H02*t54;
+        const double t721 = 2.0*H03*H12*t54*t57 - t203*t720;
+        const double t722 = H22*t54;
+        const double t723 = -t201*t720 - t204*t722;
+        const double t724 = 2.0*H12*t204*t54 - t203*t722;
+        const double t725 = t707*t715 + t707*t717 - t712*t716;
+        const double t726 = H12*t57;
+        const double t727 = H02*H13*t165*t201 + t165*t203*t39 - t165*t51*t726;
+        const double t728 = H02*t721 + H12*t723 + H22*t724 + Rp22*t725 + t212*t727;
+        const double t729 = t706*t719 - t709*t728;
+        const double t730 = H02*t57;
+        const double t731 = H22*t57;
+        const double t732 = H00*t730 + H10*t726 + H20*t731 + t205*t718;
+        const double t733 = H00*t721 + H10*t723 + H20*t724 + t205*t725 + t214*t727;
+        const double t734 = t706*t732 - t709*t733;
+        const double t735 = H01*t730 + H11*t726 + H21*t731 + t210*t718;
+        const double t736 = H01*t721 + H11*t723 + H21*t724 + t210*t725 + t215*t727;
+        const double t737 = t706*t735 - t709*t736;
+        const double t738 = t256*t710 + t257*t714;
+        const double t739 = Rp22*inv_cos_psi;
+        const double t740 = Rp12*inv_cos_psi;
+        const double t741 = Rp02*t216;
+        const double t742 = Rp00*cos_psi*t216 - t741*(t205*t739 + t708*t740);
+        const double t743 = cos_psi*t216*(-H01*t207 + H03*H21*t54) - t741*(t711*t739 + t713*t740);
+        const double t744 = H23*t165;
+        const double t745 = -H02*t744 + H03*H22*t165;
+        const double t746 = cos_psi*t212*t216*t745 - t741*(t719*t739 + t728*t740);
+        const double t747 = H20*t720;
+        const double t748 = H00*t722;
+        const double t749 = cos_psi*t216*(t214*t745 + t747 - t748) - t741*(t732*t739 + t733*t740);
+        const double t750 = H21*t720;
+        const double t751 = H01*t722;
+        const double t752 = cos_psi*t216*(t215*t745 + t750 - t751) - t741*(t735*t739 + t736*t740);
+        const double t753 = t256*t742 + t257*t743;
+        const double t754 = Rp00*t218;
+        const double t755 = Rp02*t754;
+        const double t756 = Rp01*t218*(-H02*t207 + H03*H22*t54);
+        const double t757 = t217*t218 - t754*(-H00*t207 + H03*H20*t54);
+        const double t758 = -H00*t744 + H03*H20*t165;
+        const double t759 = H01*H20*t54;
+        const double t760 = H00*H21*t54;
+        const double t761 = -H01*t744 + H03*H21*t165;
+        const double t762 = Rp01*t214*t218*t758 - t754*(t214*t761 + t759 - t760);
+        const double t763 = Rp01*t218*(t215*t758 - t759 + t760) - t215*t754*t761;
+        const double t764 = Rp01*t218*(t212*t758 - t747 + t748) - t754*(t212*t761 - t750 + t751);
+        const double t765 = t256*t756 - t257*t755 + t757*(-W02*seen3_01 - W12*seen3_11 - W22*t0);
+        const double jm18 = t222*t734 + t223*t737 + t224*t729 + t254*t710 + t255*t714;
+        const double jm19 = t228*t734 + t229*t737 + t230*t729 + t738;
+        const double jm20 = t234*t734 + t235*t737 + t236*t729 + t738;
+        const double jm21 = t240*t734 + t241*t737 + t242*t729 + t738;
+        const double jm22 = t245*t734 + t246*t737 + t247*t729 + t258*t710 + t259*t714;
+        const double jm23 = -W20*t714 - W21*t710 + t248*t734 + t249*t737 + t250*t729;
+        const double jm24 = t222*t749 + t223*t752 + t224*t746 + t254*t742 + t255*t743;
+        const double jm25 = t228*t749 + t229*t752 + t230*t746 + t753;
+        const double jm26 = t234*t749 + t235*t752 + t236*t746 + t753;
+        const double jm27 = t240*t749 + t241*t752 + t242*t746 + t753;
+        const double jm28 = t245*t749 + t246*t752 + t247*t746 + t258*t742 + t259*t743;
+        const double jm29 = -W20*t743 - W21*t742 + t248*t749 + t249*t752 + t250*t746;
+        const double jm30 = t222*t762 + t223*t763 + t224*t764 + t254*t756 - t255*t755 + t757*(-W02*seen6_02 - W12*seen6_12 - W22*frame6_22);
+        const double jm31 = t228*t762 + t229*t763 + t230*t764 + t765;
+        const double jm32 = t234*t762 + t235*t763 + t236*t764 + t765;
+        const double jm33 = t240*t762 + t241*t763 + t242*t764 + t765;
+        const double jm34 = t245*t762 + t246*t763 + t247*t764 + t258*t756 - t259*t755 + t757*(-W02*t18 - W12*frame2_12);
+        const double jm35 = W20*t755 - W21*t756 - W22*t757 + t248*t762 + t249*t763 + t250*t764;
+        const double t766 = 1.0000594815374386*jm0;
+        const double t767 = 1.190483963144734*jm12;
+        const double t768 = 2.000000000189469*jm18;
+        const double t769 = 2.0000000024990476*jm24;
+        const double t770 = 0.5*jm30;
+        const double t771 = 1.0004367435979662*jm6;
+        const double t772 = jm1*t766 + jm13*t767 + jm19*t768 + jm25*t769 + jm31*t770 + jm7*t771;
+        const double t773 = jm14*t767 + jm2*t766 + jm20*t768 + jm26*t769 + jm32*t770 + jm8*t771;
+        const double t774 = jm15*t767 + jm21*t768 + jm27*t769 + jm3*t766 + jm33*t770 + jm9*t771;
+        const double t775 = jm10*t771 + jm16*t767 + jm22*t768 + jm28*t769 + jm34*t770 + jm4*t766;
+        const double t776 = jm11*t771 + jm17*t767 + jm23*t768 + jm29*t769 + jm35*t770 + jm5*t766;
+        const double t777 = 1.0000594815374386*jm1;
+        const double t778 = 1.190483963144734*jm13;
+        const double t779 = 2.000000000189469*jm19;
+        const double t780 = 2.0000000024990476*jm25;
+        const double t781 = 0.5*jm31;
+        const double t782 = 1.0004367435979662*jm7;
+        const double t783 = jm14*t778 + jm2*t777 + jm20*t779 + jm26*t780 + jm32*t781 + jm8*t782;
+        const double t784 = jm15*t778 + jm21*t779 + jm27*t780 + jm3*t777 + jm33*t781 + jm9*t782;
+        const double t785 = jm10*t782 + jm16*t778 + jm22*t779 + jm28*t780 + jm34*t781 + jm4*t777;
+        const double t786 = jm11*t782 + jm17*t778 + jm23*t779 + jm29*t780 + jm35*t781 + jm5*t777;
+        const double t787 = 1.190483963144734*jm14;
+        const double t788 = 1.0000594815374386*jm2;
+        const double t789 = 2.000000000189469*jm20;
+        const double t790 = 2.0000000024990476*jm26;
+        const double t791 = 0.5*jm32;
+        const double t792 = 1.0004367435979662*jm8;
+        const double t793 = jm15*t787 + jm21*t789 + jm27*t790 + jm3*t788 + jm33*t791 + jm9*t792;
+        const double t794 = jm10*t792 + jm16*t787 + jm22*t789 + jm28*t790 + jm34*t791 + jm4*t788;
+        const double t795 = jm11*t792 + jm17*t787 + jm23*t789 + jm29*t790 + jm35*t791 + jm5*t788;
+        const double t796 = 1.0004367435979662*jm9;
+        const double t797 = 1.190483963144734*jm15;
+        const double t798 = 2.000000000189469*jm21;
+        const double t799 = 2.0000000024990476*jm27;
+        const double t800 = 1.0000594815374386*jm3;
+        const double t801 = 0.5*jm33;
+        const double t802 = jm10*t796 + jm16*t797 + jm22*t798 + jm28*t799 + jm34*t801 + jm4*t800;
+        const double t803 = jm11*t796 + jm17*t797 + jm23*t798 + jm29*t799 + jm35*t801 + jm5*t800;
+        const double t804 = 1.0004367435979662*jm10*jm11 + 1.190483963144734*jm16*jm17 + 2.000000000189469*jm22*jm23 + 2.0000000024990476*jm28*jm29 + 0.5*jm34*jm35 + 1.0000594815374386*jm4*jm5;
+        out[0] = 1.0000594815374386*(jm0*jm0) + 1.190483963144734*(jm12*jm12) + 2.000000000189469*(jm18*jm18) + 2.0000000024990476*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0004367435979662*(jm6*jm6);
+        out[1] = t772;
+        out[2] = t773;
+        out[3] = t774;
+        out[4] = t775;
+        out[5] = t776;
+        out[6] = t772;
+        out[7] = 1.0000594815374386*(jm1*jm1) + 1.190483963144734*(jm13*jm13) + 2.000000000189469*(jm19*jm19) + 2.0000000024990476*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0004367435979662*(jm7*jm7);
+        out[8] = t783;
+        out[9] = t784;
+        out[10] = t785;
+        out[11] = t786;
+        out[12] = t773;
+        out[13] = t783;
+        out[14] = 1.190483963144734*(jm14*jm14) + 1.0000594815374386*(jm2*jm2) + 2.000000000189469*(jm20*jm20) + 2.0000000024990476*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0004367435979662*(jm8*jm8);
+        out[15] = t793;
+        out[16] = t794;
+        out[17] = t795;
+        out[18] = t774;
+        out[19] = t784;
+        out[20] = t793;
+        out[21] = 1.190483963144734*(jm15*jm15) + 2.000000000189469*(jm21*jm21) + 2.0000000024990476*(jm27*jm27) + 1.0000594815374386*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0004367435979662*(jm9*jm9);
+        out[22] = t802;
+        out[23] = t803;
+        out[24] = t775;
+        out[25] = t785;
+        out[26] = t794;
+        out[27] = t802;
+        out[28] = 1.0004367435979662*(jm10*jm10) + 1.190483963144734*(jm16*jm16) + 2.000000000189469*(jm22*jm22) + 2.0000000024990476*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0000594815374386*(jm4*jm4);
+        out[29] = t804;
+        out[30] = t776;
+        out[31] = t786;
+        out[32] = t795;
+        out[33] = t803;
+        out[34] = t804;
+        out[35] = 1.0004367435979662*(jm11*jm11) + 1.190483963144734*(jm17*jm17) + 2.000000000189469*(jm23*jm23) + 2.0000000024990476*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0000594815374386*(jm5*jm5);
+    }
+    if (want & 0x200000u) {
         const double half_angle0 = (0.5)*zg5 - 0.7853944901286197;
         const double sin_half0 = sin(half_angle0);
         const double cos_half0 = cos(half_angle0);
@@ -2689,27 +2716,27 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         const double dphi_bar_dz2_2 = (inv_gap2_2*inv_gap2_2)*(0.4000068553901504*zg2 + 1.0)*(zg2 + 0.4000068553901504);
         const double dphi_bar_dz3_2 = (inv_gap3_2*inv_gap3_2)*(1.0 - 9.733162855488358e-06*zg3)*(2.0*zg3 - 1.9466325710976717e-05);
         const double dphi_bar_dz4_2 = (inv_gap4_2*inv_gap4_2)*(1.0 - 3.5348605394086554e-05*zg4)*(2.0*zg4 - 7.069721078817311e-05);
-        const double t799 = 3.333333333333333*dphi_bar_dz2_2;
-        const double t800 = H20*t799 + dphi_bar_dz0_2*t182 + dphi_bar_dz1_2*t198 + dphi_bar_dz3_2*t305 + dphi_bar_dz4_2*t318 + sin_cos_half0_1*t328;
-        const double t801 = H21*t799 + dphi_bar_dz0_2*t186 + dphi_bar_dz1_2*t199 + dphi_bar_dz3_2*t308 + dphi_bar_dz4_2*t321 + sin_cos_half0_1*t329;
-        const double t802 = H22*t799 + dphi_bar_dz0_2*t187 + dphi_bar_dz1_2*t200 + dphi_bar_dz3_2*t311 + dphi_bar_dz4_2*t315 + sin_cos_half0_1*t330;
-        const double t803 = W10*t800 + W11*t801 + W12*t802;
-        const double t804 = W00*t800 + W01*t801 + W02*t802;
-        const double t805 = dphi_bar_dz3_2*t300 + dphi_bar_dz4_2*t314 - sin_cos_half0_1*t323;
-        const double t806 = dphi_bar_dz3_2*t297 + dphi_bar_dz4_2*t313 + sin_cos_half0_1*t324;
-        const double t807 = W20*t805 + W21*t806 + sin_cos_half0_1*t331;
-        const double t808 = W20*t800 + W21*t801 + W22*t802;
-        const double t809 = sin_cos_half0_1*t325;
-        const double t810 = W00*t805 + W01*t806 + W02*t809;
-        const double t811 = W10*t805 + W11*t806 + W12*t809;
-        out[0] = -frame6_22*(-t183*t804 + t185*t803 + t807) - seen6_02*(t183*t808 - t184*t803 + t810) - seen6_12*(t184*t804 - t185*t808 + t811) - t404;
-        out[1] = -seen3_01*(-t188*t803 + t189*t808 + t810) - seen3_11*(t188*t804 - t190*t808 + t811) - t0*(-t189*t804 + t190*t803 + t807) - t405;
-        out[2] = -seen3_01*(-t191*t803 + t192*t808 + t810) - seen3_11*(t191*t804 - t193*t808 + t811) - t0*(-t192*t804 + t193*t803 + t807) - t406;
-        out[3] = -seen3_01*(-t194*t803 + t195*t808 + t810) - seen3_11*(t194*t804 - t196*t808 + t811) - t0*(-t195*t804 + t196*t803 + t807) - t407;
-        out[4] = -frame2_12*(t197*t804 - t698*t808 + t811) - t18*(-t197*t803 + t699*t808 + t810) - t410;
-        out[5] = -W03*t803 + W13*t804 - t807;
+        const double t805 = 3.333333333333333*dphi_bar_dz2_2;
+        const double t806 = H20*t805 + dphi_bar_dz0_2*t182 + dphi_bar_dz1_2*t198 + dphi_bar_dz3_2*t305 + dphi_bar_dz4_2*t318 + sin_cos_half0_1*t328;
+        const double t807 = H21*t805 + dphi_bar_dz0_2*t186 + dphi_bar_dz1_2*t199 + dphi_bar_dz3_2*t308 + dphi_bar_dz4_2*t321 + sin_cos_half0_1*t329;
+        const double t808 = H22*t805 + dphi_bar_dz0_2*t187 + dphi_bar_dz1_2*t200 + dphi_bar_dz3_2*t311 + dphi_bar_dz4_2*t315 + sin_cos_half0_1*t330;
+        const double t809 = W10*t806 + W11*t807 + W12*t808;
+        const double t810 = W00*t806 + W01*t807 + W02*t808;
+        const double t811 = dphi_bar_dz3_2*t300 + dphi_bar_dz4_2*t314 - sin_cos_half0_1*t323;
+        const double t812 = dphi_bar_dz3_2*t297 + dphi_bar_dz4_2*t313 + sin_cos_half0_1*t324;
+        const double t813 = W20*t811 + W21*t812 + sin_cos_half0_1*t331;
+        const double t814 = W20*t806 + W21*t807 + W22*t808;
+        const double t815 = sin_cos_half0_1*t325;
+        const double t816 = W00*t811 + W01*t812 + W02*t815;
+        const double t817 = W10*t811 + W11*t812 + W12*t815;
+        out[0] = -frame6_22*(-t183*t810 + t185*t809 + t813) - seen6_02*(t183*t814 - t184*t809 + t816) - seen6_12*(t184*t810 - t185*t814 + t817) - t404;
+        out[1] = -seen3_01*(-t188*t809 + t189*t814 + t816) - seen3_11*(t188*t810 - t190*t814 + t817) - t0*(-t189*t810 + t190*t809 + t813) - t405;
+        out[2] = -seen3_01*(-t191*t809 + t192*t814 + t816) - seen3_11*(t191*t810 - t193*t814 + t817) - t0*(-t192*t810 + t193*t809 + t813) - t406;
+        out[3] = -seen3_01*(-t194*t809 + t195*t814 + t816) - seen3_11*(t194*t810 - t196*t814 + t817) - t0*(-t195*t810 + t196*t809 + t813) - t407;
+        out[4] = -frame2_12*(t197*t810 - t704*t814 + t817) - t18*(-t197*t809 + t705*t814 + t816) - t410;
+        out[5] = -W03*t809 + W13*t810 - t813;
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         const double zm5 = atan2(circle_s0, Rp00);
         const double zc0 = fmin(0.95, fmax(-0.95, zm0));
         const double zc1 = fmin(0.95, fmax(-0.95, zm1));
@@ -2723,10 +2750,10 @@ static inline int ur5_eye_in_hand_tag_kernels(const double *q, const double *z, 
         out[4] = zc4;
         out[5] = zm5;
     }
-    if (want & 0x200000u) {
+    if (want & 0x800000u) {
         out[0] = t372;
     }
-    if (want & 0x800000u) {
+    if (want & 0x2000000u) {
         out[0] = W00;
         out[1] = W01;
         out[2] = W02;
@@ -2839,70 +2866,82 @@ int ur5_eye_in_hand_tag_coriolis(const double *q, const double *qdot, double *c)
     return ur5_eye_in_hand_tag_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int ur5_eye_in_hand_tag_damping_command(const double *qdot, double *u)
+{
+    return ur5_eye_in_hand_tag_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
+}
+
+/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int ur5_eye_in_hand_tag_hold_command(const double *q, const double *qdot, double *u)
+{
+    return ur5_eye_in_hand_tag_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);
+}
+
 /* f(H): the model coordinates of a pose in D, (33). */
 int ur5_eye_in_hand_tag_pose_to_model(const double *H, double *z)
 {
-    return ur5_eye_in_hand_tag_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
+    return ur5_eye_in_hand_tag_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x10000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int ur5_eye_in_hand_tag_model_to_pose(const double *z, double *H)
 {
-    return ur5_eye_in_hand_tag_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
+    return ur5_eye_in_hand_tag_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x20000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int ur5_eye_in_hand_tag_pose_to_image(const double *H, double *y)
 {
-    return ur5_eye_in_hand_tag_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x10000u);
+    return ur5_eye_in_hand_tag_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x40000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int ur5_eye_in_hand_tag_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return ur5_eye_in_hand_tag_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
+    return ur5_eye_in_hand_tag_kernels(q, NULL, qdot, H, NULL, u, 6, 0x80000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int ur5_eye_in_hand_tag_measured_metric(const double *H, const double *q, double *metric)
 {
-    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
+    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x100000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int ur5_eye_in_hand_tag_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return ur5_eye_in_hand_tag_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
+    return ur5_eye_in_hand_tag_kernels(q, z, NULL, H, NULL, gradient, 6, 0x200000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int ur5_eye_in_hand_tag_clamped_model(const double *H, const double *q, double *zc)
 {
-    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
+    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x400000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int ur5_eye_in_hand_tag_pose_nf(const double *H, const double *q, double *phi)
 {
-    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
+    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x800000u);
 }
 
 /* True iff f(H) keeps the step margin and trust radius from zm (measured). */
 static int ur5_eye_in_hand_tag_pose_inside_margin(const double *H, const double *zm)
 {
-    return ur5_eye_in_hand_tag_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x400000u) == UR5_EYE_IN_HAND_TAG_OK;
+    return ur5_eye_in_hand_tag_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x1000000u) == UR5_EYE_IN_HAND_TAG_OK;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
 static int ur5_eye_in_hand_tag_world_pose(const double *q, double *W)
 {
-    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x800000u);
+    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x2000000u);
 }
 
 /* True iff every limited joint is strictly within its limits. */
 static int ur5_eye_in_hand_tag_within_limits(const double *q)
 {
-    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x1000000u) == UR5_EYE_IN_HAND_TAG_OK;
+    return ur5_eye_in_hand_tag_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x4000000u) == UR5_EYE_IN_HAND_TAG_OK;
 }
 
 
@@ -2972,6 +3011,40 @@ int ur5_eye_in_hand_tag_speed_limit(const double *q, const double *qdot, double 
     }
     s[0] = parts[1] > 0.0 ? sqrt((10.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return UR5_EYE_IN_HAND_TAG_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   UR5_EYE_IN_HAND_TAG_OK, (q, qdot) in E: the NF law (13).  UR5_EYE_IN_HAND_TAG_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  UR5_EYE_IN_HAND_TAG_SAFE_HOLD:
+   damping and gravity compensation.  UR5_EYE_IN_HAND_TAG_SAFE_DAMPING: damping alone.  UR5_EYE_IN_HAND_TAG_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int ur5_eye_in_hand_tag_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[6], qdot_[6];
+    int i;
+    if (!ur5_eye_in_hand_tag_finite(q, 6) || !ur5_eye_in_hand_tag_finite(qdot, 6)) {
+        ur5_eye_in_hand_tag_fill_nan(u, 6);
+        return UR5_EYE_IN_HAND_TAG_ERR_NONFINITE;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (ur5_eye_in_hand_tag_in_safe_set(q_, qdot_) && ur5_eye_in_hand_tag_control(q_, qdot_, u) == UR5_EYE_IN_HAND_TAG_OK
+        && ur5_eye_in_hand_tag_finite(u, 6)) {
+        return UR5_EYE_IN_HAND_TAG_OK;
+    }
+    if (ur5_eye_in_hand_tag_in_domain(q_) && ur5_eye_in_hand_tag_control(q_, qdot_, u) == UR5_EYE_IN_HAND_TAG_OK && ur5_eye_in_hand_tag_finite(u, 6)) {
+        return UR5_EYE_IN_HAND_TAG_SAFE_OUTSIDE_E;
+    }
+    if (ur5_eye_in_hand_tag_hold_command(q_, qdot_, u) == UR5_EYE_IN_HAND_TAG_OK && ur5_eye_in_hand_tag_finite(u, 6)) {
+        return UR5_EYE_IN_HAND_TAG_SAFE_HOLD;
+    }
+    if (ur5_eye_in_hand_tag_damping_command(qdot_, u) == UR5_EYE_IN_HAND_TAG_OK && ur5_eye_in_hand_tag_finite(u, 6)) {
+        return UR5_EYE_IN_HAND_TAG_SAFE_DAMPING;
+    }
+    ur5_eye_in_hand_tag_fill_nan(u, 6);
+    return UR5_EYE_IN_HAND_TAG_ERR_NUMERIC;
 }
 
 /* The ideal image (10) of raw pixels y_raw = (u_1, v_1, ...): OpenCV's plumb_bob model inverted by

@@ -700,76 +700,77 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
     double t403 = 0.0, t404 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment5_0 = 0.0, dyn_moment5_1 = 0.0;
     double dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0, dyn_moment1_1 = 0.0;
     double t405 = 0.0, t406 = 0.0, t407 = 0.0, t408 = 0.0, t409 = 0.0, t410 = 0.0, t411 = 0.0, t412 = 0.0;
-    double t413 = 0.0, t414 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0;
-    double dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_inertia3_0 = 0.0;
-    double dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0;
-    double dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0;
-    double dyn_inertia5_5 = 0.0, t497 = 0.0, t498 = 0.0, t662 = 0.0, t663 = 0.0, t666 = 0.0, t668 = 0.0, t669 = 0.0;
-    double t671 = 0.0, t672 = 0.0, t673 = 0.0, t674 = 0.0, t675 = 0.0, t676 = 0.0, t677 = 0.0, t678 = 0.0;
-    double t679 = 0.0, t680 = 0.0, t681 = 0.0;
+    double t413 = 0.0, t414 = 0.0, t415 = 0.0, t416 = 0.0, t417 = 0.0, t418 = 0.0, t419 = 0.0, dyn_inertia1_0 = 0.0;
+    double dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0;
+    double dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0;
+    double dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0;
+    double dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t502 = 0.0, t503 = 0.0;
+    double t624 = 0.0, t668 = 0.0, t669 = 0.0, t672 = 0.0, t674 = 0.0, t675 = 0.0, t677 = 0.0, t678 = 0.0;
+    double t679 = 0.0, t680 = 0.0, t681 = 0.0, t682 = 0.0, t683 = 0.0, t684 = 0.0, t685 = 0.0, t686 = 0.0;
+    double t687 = 0.0;
     int error = UR5_EYE_TO_HAND_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x1be3fcfu) && !ur5_eye_to_hand_finite(q, 6)) {
+    if ((want & 0x6f8bfcfu) && !ur5_eye_to_hand_finite(q, 6)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !ur5_eye_to_hand_finite(z, 6)) {
+    if ((want & 0x220030u) && !ur5_eye_to_hand_finite(z, 6)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !ur5_eye_to_hand_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !ur5_eye_to_hand_finite(qdot, 6)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x7f4000u) && !ur5_eye_to_hand_finite(H, 16)) {
+    if ((want & 0x1fd0000u) && !ur5_eye_to_hand_finite(H, 16)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !ur5_eye_to_hand_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !ur5_eye_to_hand_finite(zm, 6)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x803803u) && !ur5_eye_to_hand_finite(q, 6)) {
+    if ((want & 0x200b803u) && !ur5_eye_to_hand_finite(q, 6)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x13e07ccu) && !ur5_eye_to_hand_finite(q + 5, 1)) {
+    if ((want & 0x4f807ccu) && !ur5_eye_to_hand_finite(q + 5, 1)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !ur5_eye_to_hand_finite(z + 5, 1)) {
+    if ((want & 0x220030u) && !ur5_eye_to_hand_finite(z + 5, 1)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !ur5_eye_to_hand_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !ur5_eye_to_hand_finite(qdot, 6)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x224000u) && (!ur5_eye_to_hand_finite(H, 11) || !ur5_eye_to_hand_finite(H + 12, 4))) {
+    if ((want & 0x890000u) && (!ur5_eye_to_hand_finite(H, 11) || !ur5_eye_to_hand_finite(H + 12, 4))) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x5d0000u) && !ur5_eye_to_hand_finite(H, 16)) {
+    if ((want & 0x1740000u) && !ur5_eye_to_hand_finite(H, 16)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !ur5_eye_to_hand_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !ur5_eye_to_hand_finite(zm, 6)) {
         ur5_eye_to_hand_fill_nan(out, n);
         return UR5_EYE_TO_HAND_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x1be3fcfu) {
+    if (want & 0x6f8bfcfu) {
         q0 = q[0];
         q1 = q[1];
         q2 = q[2];
         q3 = q[3];
         q4 = q[4];
     }
-    if (want & 0x8e2ecfu) {
+    if (want & 0x2382ecfu) {
         q5 = q[5];
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         z0 = z[0];
         z1 = z[1];
         z2 = z[2];
@@ -777,7 +778,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         z4 = z[4];
         z5 = z[5];
     }
-    if (want & 0x22400u) {
+    if (want & 0x8e400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -785,31 +786,31 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H00 = H[0];
         H01 = H[1];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H02 = H[2];
         H03 = H[3];
     }
-    if (want & 0xf0000u) {
+    if (want & 0x3c0000u) {
         H10 = H[4];
         H11 = H[5];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H12 = H[6];
         H13 = H[7];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H20 = H[8];
         H21 = H[9];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H22 = H[10];
         H23 = H[11];
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -817,14 +818,14 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         zm0 = zm[0];
         zm1 = zm[1];
         zm2 = zm[2];
         zm3 = zm[3];
         zm4 = zm[4];
     }
-    if (want & 0x8e3fcfu) {
+    if (want & 0x238bfcfu) {
         t0 = cos(q0);
         t1 = sin(q0);
         t2 = sin(q1);
@@ -854,7 +855,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         frame6_23 = 0.09465*frame5_22 + frame5_23;
         H23 = 0.0823*frame6_21 + frame6_23;
     }
-    if (want & 0x8e2ecfu) {
+    if (want & 0x2382ecfu) {
         t12 = sin(q5);
         t13 = cos(q5);
     }
@@ -863,7 +864,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         H20 = -frame5_22*t12 + frame6_20*t13;
         H21 = frame5_22*t13 + frame6_20*t12;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t14 = 0.05*H20;
         const double t15 = 0.05*H21;
         const double t16 = H23 + t15;
@@ -908,14 +909,14 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         H03 = 0.0823*frame6_01 + frame6_03;
         H22 = -frame6_21;
     }
-    if (want & 0xf000bu) {
+    if (want & 0x3c000bu) {
         t22 = H02*H03;
         t23 = H22*H23;
     }
-    if (want & 0xb068bu) {
+    if (want & 0x2c068bu) {
         t24 = H12*H13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         if (UR5_EYE_TO_HAND_REFUSED(t22 + t23 + t24 > 0.0)) {
             error = UR5_EYE_TO_HAND_ERR_NOT_VISIBLE;
             goto refused;
@@ -931,7 +932,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         H00 = -frame5_02*t12 + frame6_00*t13;
         H01 = frame5_02*t13 + frame6_00*t12;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t25 = 0.05*H10;
         const double t26 = 0.05*H11;
         const double t27 = H13 + t26;
@@ -968,7 +969,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         t36 = (H03*H03) + (H23*H23);
         t37 = 0.3999999999999999*H23 - 0.07615773105863893;
         t38 = 0.29999999999999993*H23 - 0.07382411530116695;
@@ -977,7 +978,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x13e07ccu) {
+    if (want & 0x4f807ccu) {
         room_below_limit0 = 1.0 - q0;
         room_above_limit0 = q0 + 1.0;
         room_below_limit1 = -q1 - 1.0;
@@ -993,7 +994,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         const double T_norm = sqrt((H13*H13) + t36);
         const double T_xz = sqrt(t36);
         t39 = (1.0/T_xz);
@@ -1007,14 +1008,14 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         Rp22 = H03*t43 + H12*H13*t42 + H23*t44;
         cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
     }
-    if (want & 0x6047ccu) {
+    if (want & 0x18107ccu) {
         z0 = H03/(0.3999999999999999*H23 - 0.07615773105863893);
         z1 = H13/(0.29999999999999993*H23 - 0.07382411530116695);
         z2 = 2.857142857142857*H23 - 2.4285714285714284;
         z3 = atan2(-Rp12, Rp22);
         z4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20c7fcu) {
+    if (want & 0x8307fcu) {
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_minus_z2 = 1.0 - z2;
@@ -1031,20 +1032,20 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         gap3 = one_minus_z3*one_plus_z3;
         gap4 = one_minus_z4*one_plus_z4;
     }
-    if (want & 0x2047ccu) {
+    if (want & 0x8107ccu) {
         if (UR5_EYE_TO_HAND_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = UR5_EYE_TO_HAND_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x160000u) {
+    if (want & 0x580000u) {
         zm0 = H03/(0.3999999999999999*H23 - 0.07615773105863893);
         zm1 = H13/(0.29999999999999993*H23 - 0.07382411530116695);
         zm2 = 2.857142857142857*H23 - 2.4285714285714284;
         zm3 = atan2(-Rp12, Rp22);
         zm4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double one_minus_z0_1 = 1.0 - zm0;
         const double one_minus_z1_1 = 1.0 - zm1;
         const double one_minus_z2_1 = 1.0 - zm2;
@@ -1065,20 +1066,20 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x540000u) {
+    if (want & 0x1500000u) {
         t45 = fabs(zm0);
         t46 = fabs(zm1);
         t47 = fabs(zm2);
         t48 = fabs(zm3);
         t49 = fabs(zm4);
     }
-    if (want & 0x140000u) {
+    if (want & 0x500000u) {
         if (UR5_EYE_TO_HAND_REFUSED(t45 < 1.05 && t46 < 1.05 && t47 < 1.05 && t48 < 1.25 && t49 < 1.25)) {
             error = UR5_EYE_TO_HAND_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double one_minus_z0_2 = 1.0 - zg0;
         const double one_minus_z1_2 = 1.0 - zg1;
         const double one_minus_z2_2 = 1.0 - zg2;
@@ -1099,13 +1100,13 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
             goto refused;
         }
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         if (UR5_EYE_TO_HAND_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*t45 + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*t46 + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*t47 + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*t48 + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*t49 + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
             error = UR5_EYE_TO_HAND_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         if (UR5_EYE_TO_HAND_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = UR5_EYE_TO_HAND_ERR_OUTSIDE_MODEL;
             goto refused;
@@ -1326,11 +1327,11 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[58] = t104*(0.025*dpose4_4 + dpose7_4) + t152*t154;
         out[59] = t104*(0.025*dpose4_5 + dpose7_5) + t153*t154;
     }
-    if (want & 0x3e46ccu) {
+    if (want & 0xf906ccu) {
         Rp00 = H00*t40 - H20*t41;
         Rp01 = H01*t40 - H21*t41;
     }
-    if (want & 0x4004u) {
+    if (want & 0x10004u) {
         z5 = atan2(-Rp01, Rp00);
     }
     if (want & 0x4u) {
@@ -1341,14 +1342,14 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0xe0688u) {
+    if (want & 0x380688u) {
         inv_cos_psi = (1.0/cos_psi);
         t156 = (1.0/t37);
         t157 = (1.0/t38);
         t158 = (t42*t42);
         t159 = (t39*t39);
     }
-    if (want & 0x8e3c08u) {
+    if (want & 0x238bc08u) {
         link2_01 = -t1;
         link2_03 = -0.13585*t1;
         link2_13 = 0.13585*t0;
@@ -1379,7 +1380,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         link6_11 = -link5_10*t8 + t0*t7;
         link6_13 = 0.09465*link5_12 + link5_13;
     }
-    if (want & 0x8e2808u) {
+    if (want & 0x2382808u) {
         link3_20 = -frame3_10;
         link3_22 = -t2;
         link3_23 = 0.089159 - 0.425*t2;
@@ -1396,7 +1397,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         link6_00 = link2_01*t8 + link5_00*t7;
         link6_10 = link5_10*t7 + t0*t8;
     }
-    if (want & 0x8e0008u) {
+    if (want & 0x2380008u) {
         W20 = -link5_22*t12 + link6_20*t13;
         W21 = link5_22*t13 + link6_20*t12;
         W22 = -link6_21;
@@ -1410,7 +1411,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         W12 = -link6_11;
         W13 = 0.0823*link6_11 + link6_13;
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         t168 = -W00*W13 + W03*W10;
         t169 = -W01*W13 + W03*W11;
         t170 = -W02*W13 + W03*W12;
@@ -1428,7 +1429,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         t182 = W00*link6_01 + W10*link6_11 + W20*link6_21;
         jm12 = t168*t174 + t169*t175 + t170*t176;
     }
-    if (want & 0xe0008u) {
+    if (want & 0x380008u) {
         const double t183 = 0.3999999999999999*H03/(t37*t37);
         t184 = H00*t156 - H20*t183;
         t185 = H01*t156 - H21*t183;
@@ -1464,7 +1465,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         t215 = (Rp01*Rp01);
         t216 = (1.0/((Rp00*Rp00) + t215));
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         const double t217 = t0*t187;
         const double t218 = link2_01*t187;
         t219 = W00*t217 - W10*t218 + W20*t171;
@@ -1510,7 +1511,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         jm16 = t174*t235 + t175*t236 + t176*t237;
         jm17 = t174*t241 + t175*t242 + t176*t243;
     }
-    if (want & 0xa0688u) {
+    if (want & 0x280688u) {
         t244 = H03*t42;
         t245 = H13*t42;
         t246 = H23*t42;
@@ -1544,7 +1545,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         t274 = -H00*t269 + H03*H20*t159;
         t275 = -H01*t269 + H03*H21*t159;
     }
-    if (want & 0xa0008u) {
+    if (want & 0x280008u) {
         const double t276 = H00*t244 + H10*t245 + H20*t246;
         const double t277 = Rp12*t204;
         const double t278 = H23*t245;
@@ -1654,7 +1655,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[34] = t179*t308 - t180*t307 + t309*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t313*t335 + t314*t336 + t315*t337;
         out[35] = t181*t308 - t182*t307 + t309*(W02*link6_01 + W12*link6_11 + W22*link6_21) + t313*t341 + t314*t342 + t315*t343;
     }
-    if (want & 0x2006f0u) {
+    if (want & 0x8006f0u) {
         inv_gap0 = (1.0/gap0);
         inv_gap1 = (1.0/gap1);
         inv_gap2 = (1.0/gap2);
@@ -1692,10 +1693,10 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[4] = (inv_gap4*inv_gap4)*t352*(1.0 - 2.2492913144494353e-05*z4)*(0.5*z4 - 1.1246456572247176e-05);
         out[5] = sin_cos_half0_2*t352;
     }
-    if (want & 0x3206c0u) {
+    if (want & 0xc806c0u) {
         circle_s0 = -Rp01;
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = -3.673205103346574e-06*Rp00 - 0.9999999999932537*circle_s0;
         turned_v0 = 0.9999999999932537*Rp00 - 3.673205103346574e-06*circle_s0;
@@ -1704,10 +1705,10 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         t353 = (0.5)*inv_radius0;
         sin_half_sq0 = t353*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0;
     }
-    if (want & 0x2a06c0u) {
+    if (want & 0xa806c0u) {
         const double below_limit1 = 2.2222222222222223*room_below_limit1;
         const double above_limit1 = 2.2222222222222223*room_above_limit1;
         const double below_limit2 = 1.538461538461538*room_below_limit2;
@@ -1735,20 +1736,20 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         inv_below_limit4 = (1.0/below_limit4);
         inv_above_limit4 = (1.0/above_limit4);
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_total = beta_limits + phi_bar;
         t354 = phi_total + 1.0;
     }
-    if (want & 0x200040u) {
+    if (want & 0x800040u) {
         t355 = phi_total/t354;
     }
     if (want & 0x40u) {
         out[0] = t355;
     }
-    if (want & 0x20680u) {
+    if (want & 0x80680u) {
         sin_cos_half0 = t353*turned_v0;
     }
     if (want & 0x680u) {
@@ -1790,7 +1791,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         t386 = -t111*t365 + t384;
         t387 = t356*(frame6_01*(-t113*t379 + t114*t368 + t383) + frame6_11*(t113*t365 - t116*t368 + t376) + frame6_21*(-t114*t365 + t116*t379 + t384));
     }
-    if (want & 0xa0680u) {
+    if (want & 0x280680u) {
         t388 = (band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
         t389 = (band_hi0*band_hi0);
         t390 = 0.25*band_hi0*inv_below_limit0 + 3.0;
@@ -1822,7 +1823,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[4] = -t399;
         out[5] = -t387;
     }
-    if (want & 0x23c00u) {
+    if (want & 0x8bc00u) {
         const double t400 = 0.28*frame3_10;
         t401 = link3_00*t3;
         t402 = t160*t4;
@@ -1833,7 +1834,7 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         dyn_com2_0 = link3_03 + 0.25*t401 + 0.25*t402;
         dyn_com2_1 = link3_13 + 0.25*t403 + 0.25*t404;
     }
-    if (want & 0x21c00u) {
+    if (want & 0x89c00u) {
         dyn_moment5_0 = 0.1879*link6_03;
         dyn_moment5_1 = 0.1879*link6_13;
         dyn_moment4_0 = dyn_moment5_0 + 1.219*link5_03;
@@ -1845,267 +1846,274 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         dyn_moment1_0 = 8.393*dyn_com1_0 + dyn_moment2_0;
         dyn_moment1_1 = 8.393*dyn_com1_1 + dyn_moment2_1;
     }
-    if (want & 0x21400u) {
-        t405 = link2_01*(9.81*dyn_moment1_1 - 130.413159*link2_13) + t0*(-9.81*dyn_moment1_0 + 130.413159*link2_03);
-        t406 = link2_01*(9.81*dyn_moment2_1 - 48.077829*link3_13) + t0*(-9.81*dyn_moment2_0 + 48.077829*link3_03);
-        t407 = link2_01*(9.81*dyn_moment3_1 - 25.760079*link4_13) + t0*(-9.81*dyn_moment3_0 + 25.760079*link4_03);
-        t408 = link5_02*(9.81*dyn_moment4_1 - 13.801689000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 13.801689000000001*link5_03);
-        t409 = link6_01*(9.81*dyn_moment5_1 - 1.8432990000000002*link6_13) + link6_11*(-9.81*dyn_moment5_0 + 1.8432990000000002*link6_03);
+    if (want & 0x8c400u) {
+        t405 = -qd1;
+        t406 = -qd2;
+        t407 = -qd3;
+        t408 = -qd4;
+        t409 = -qd5;
     }
-    if (want & 0x20400u) {
-        t410 = -qd1 + t405;
-        t411 = -qd2 + t406;
-        t412 = -qd3 + t407;
-        t413 = -qd4 + t408;
-        t414 = -qd5 + t409;
+    if (want & 0x89400u) {
+        t410 = link2_01*(9.81*dyn_moment1_1 - 130.413159*link2_13) + t0*(-9.81*dyn_moment1_0 + 130.413159*link2_03);
+        t411 = link2_01*(9.81*dyn_moment2_1 - 48.077829*link3_13) + t0*(-9.81*dyn_moment2_0 + 48.077829*link3_03);
+        t412 = link2_01*(9.81*dyn_moment3_1 - 25.760079*link4_13) + t0*(-9.81*dyn_moment3_0 + 25.760079*link4_03);
+        t413 = link5_02*(9.81*dyn_moment4_1 - 13.801689000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 13.801689000000001*link5_03);
+        t414 = link6_01*(9.81*dyn_moment5_1 - 1.8432990000000002*link6_13) + link6_11*(-9.81*dyn_moment5_0 + 1.8432990000000002*link6_03);
+    }
+    if (want & 0x88400u) {
+        t415 = t405 + t410;
+        t416 = t406 + t411;
+        t417 = t407 + t412;
+        t418 = t408 + t413;
+        t419 = t409 + t414;
     }
     if (want & 0x400u) {
         out[0] = -qd0 - 10.0*t395;
-        out[1] = -10.0*t396 + t410;
-        out[2] = -10.0*t397 + t411;
-        out[3] = -10.0*t398 + t412;
-        out[4] = -10.0*t399 + t413;
-        out[5] = -10.0*t387 + t414;
+        out[1] = -10.0*t396 + t415;
+        out[2] = -10.0*t397 + t416;
+        out[3] = -10.0*t398 + t417;
+        out[4] = -10.0*t399 + t418;
+        out[5] = -10.0*t387 + t419;
     }
     if (want & 0x2800u) {
-        const double t415 = (t0*t0);
-        const double t416 = (t1*t1);
-        const double t417 = (link2_01*link2_01);
-        const double t418 = (frame3_10*frame3_10);
-        const double t419 = 0.0151074*t418;
-        const double t420 = (t2*t2);
-        const double t421 = 0.22689067591*t415;
-        const double t422 = 0.22689067591*t420;
-        const double t423 = link2_01*t0;
-        const double t424 = t0*t1;
-        const double t425 = 0.21178327591*frame3_10*t2;
-        const double t426 = link3_20*t3;
-        const double t427 = link3_22*t4;
-        const double t428 = 0.004095*t401 + 0.004095*t402;
-        const double t429 = link3_00*t4;
-        const double t430 = t160*t3;
-        const double t431 = 0.049443313556*t429 - 0.049443313556*t430;
-        const double t432 = t403 + t404;
-        const double t433 = 0.004095*t403 + 0.004095*t404;
-        const double t434 = link3_10*t4;
-        const double t435 = t161*t3;
+        const double t420 = (t0*t0);
+        const double t421 = (t1*t1);
+        const double t422 = (link2_01*link2_01);
+        const double t423 = (frame3_10*frame3_10);
+        const double t424 = 0.0151074*t423;
+        const double t425 = (t2*t2);
+        const double t426 = 0.22689067591*t420;
+        const double t427 = 0.22689067591*t425;
+        const double t428 = link2_01*t0;
+        const double t429 = t0*t1;
+        const double t430 = 0.21178327591*frame3_10*t2;
+        const double t431 = link3_20*t3;
+        const double t432 = link3_22*t4;
+        const double t433 = 0.004095*t401 + 0.004095*t402;
+        const double t434 = link3_00*t4;
+        const double t435 = t160*t3;
         const double t436 = 0.049443313556*t434 - 0.049443313556*t435;
-        const double t437 = t434 - t435;
-        const double t438 = t426 + t427;
-        const double t439 = link3_20*t4;
-        const double t440 = link3_22*t3;
-        const double t441 = t439 - t440;
-        const double t442 = link4_00*t6;
-        const double t443 = link4_02*t5;
-        const double t444 = 0.21942*t442 + 0.21942*t443;
-        const double t445 = link4_00*t5;
-        const double t446 = link4_02*t6;
-        const double t447 = 0.111172755531*t445 - 0.111172755531*t446;
-        const double t448 = link4_10*t6;
-        const double t449 = link4_12*t5;
-        const double t450 = t448 + t449;
-        const double t451 = 0.21942*t448 + 0.21942*t449;
-        const double t452 = link4_10*t5;
-        const double t453 = link4_12*t6;
-        const double t454 = 0.111172755531*t452 - 0.111172755531*t453;
-        const double t455 = t452 - t453;
-        const double t456 = link4_20*t6;
-        const double t457 = link4_22*t5;
-        const double t458 = t456 + t457;
-        const double t459 = link4_20*t5;
-        const double t460 = link4_22*t6;
-        const double t461 = t459 - t460;
-        const double t462 = link2_01*t8;
-        const double t463 = link5_00*t7;
-        const double t464 = 0.111172755531*t462 + 0.111172755531*t463;
-        const double t465 = link2_01*t7;
-        const double t466 = link5_00*t8;
-        const double t467 = 0.111172755531*t465 - 0.111172755531*t466;
-        const double t468 = link5_10*t7;
-        const double t469 = t0*t8;
-        const double t470 = t468 + t469;
-        const double t471 = 0.111172755531*t468 + 0.111172755531*t469;
-        const double t472 = link5_10*t8;
-        const double t473 = t0*t7 - t472;
-        const double t474 = 0.111172755531*t0*t7 - 0.111172755531*t472;
-        const double t475 = 0.111172755531*(link5_20*link5_20);
-        const double t476 = 0.21942*link5_12;
-        const double t477 = link5_20*t7;
-        const double t478 = link5_20*t8;
-        const double t479 = link5_02*t13;
-        const double t480 = link6_00*t12;
-        const double t481 = 0.033822*t479 + 0.033822*t480;
-        const double t482 = link5_02*t12;
-        const double t483 = 0.0171364731454*link6_00*t13 - 0.0171364731454*t482;
-        const double t484 = link5_12*t13;
-        const double t485 = link6_10*t12;
-        const double t486 = t484 + t485;
-        const double t487 = 0.033822*t484 + 0.033822*t485;
-        const double t488 = link5_12*t12;
-        const double t489 = link6_10*t13 - t488;
-        const double t490 = 0.0171364731454*link6_10*t13 - 0.0171364731454*t488;
-        const double t491 = link5_22*t13;
-        const double t492 = link6_20*t12;
-        const double t493 = t491 + t492;
-        const double t494 = link5_22*t12;
-        const double t495 = link6_20*t13 - t494;
-        const double t496 = 0.0171364731454*link6_11;
+        const double t437 = t403 + t404;
+        const double t438 = 0.004095*t403 + 0.004095*t404;
+        const double t439 = link3_10*t4;
+        const double t440 = t161*t3;
+        const double t441 = 0.049443313556*t439 - 0.049443313556*t440;
+        const double t442 = t439 - t440;
+        const double t443 = t431 + t432;
+        const double t444 = link3_20*t4;
+        const double t445 = link3_22*t3;
+        const double t446 = t444 - t445;
+        const double t447 = link4_00*t6;
+        const double t448 = link4_02*t5;
+        const double t449 = 0.21942*t447 + 0.21942*t448;
+        const double t450 = link4_00*t5;
+        const double t451 = link4_02*t6;
+        const double t452 = 0.111172755531*t450 - 0.111172755531*t451;
+        const double t453 = link4_10*t6;
+        const double t454 = link4_12*t5;
+        const double t455 = t453 + t454;
+        const double t456 = 0.21942*t453 + 0.21942*t454;
+        const double t457 = link4_10*t5;
+        const double t458 = link4_12*t6;
+        const double t459 = 0.111172755531*t457 - 0.111172755531*t458;
+        const double t460 = t457 - t458;
+        const double t461 = link4_20*t6;
+        const double t462 = link4_22*t5;
+        const double t463 = t461 + t462;
+        const double t464 = link4_20*t5;
+        const double t465 = link4_22*t6;
+        const double t466 = t464 - t465;
+        const double t467 = link2_01*t8;
+        const double t468 = link5_00*t7;
+        const double t469 = 0.111172755531*t467 + 0.111172755531*t468;
+        const double t470 = link2_01*t7;
+        const double t471 = link5_00*t8;
+        const double t472 = 0.111172755531*t470 - 0.111172755531*t471;
+        const double t473 = link5_10*t7;
+        const double t474 = t0*t8;
+        const double t475 = t473 + t474;
+        const double t476 = 0.111172755531*t473 + 0.111172755531*t474;
+        const double t477 = link5_10*t8;
+        const double t478 = t0*t7 - t477;
+        const double t479 = 0.111172755531*t0*t7 - 0.111172755531*t477;
+        const double t480 = 0.111172755531*(link5_20*link5_20);
+        const double t481 = 0.21942*link5_12;
+        const double t482 = link5_20*t7;
+        const double t483 = link5_20*t8;
+        const double t484 = link5_02*t13;
+        const double t485 = link6_00*t12;
+        const double t486 = 0.033822*t484 + 0.033822*t485;
+        const double t487 = link5_02*t12;
+        const double t488 = 0.0171364731454*link6_00*t13 - 0.0171364731454*t487;
+        const double t489 = link5_12*t13;
+        const double t490 = link6_10*t12;
+        const double t491 = t489 + t490;
+        const double t492 = 0.033822*t489 + 0.033822*t490;
+        const double t493 = link5_12*t12;
+        const double t494 = link6_10*t13 - t493;
+        const double t495 = 0.0171364731454*link6_10*t13 - 0.0171364731454*t493;
+        const double t496 = link5_22*t13;
+        const double t497 = link6_20*t12;
+        const double t498 = t496 + t497;
+        const double t499 = link5_22*t12;
+        const double t500 = link6_20*t13 - t499;
+        const double t501 = 0.0171364731454*link6_11;
         const double dyn_com1_2 = 0.089159 - 0.28*t2;
-        dyn_inertia1_0 = t415*t419 + 0.22689067591*t417 + t420*t421;
-        dyn_inertia1_1 = t416*t419 + t416*t422 + t421;
-        dyn_inertia1_2 = 0.22689067591*t418 + 0.0151074*t420;
-        dyn_inertia1_3 = t419*t424 + t422*t424 + 0.22689067591*t423;
-        dyn_inertia1_4 = t1*t425;
-        dyn_inertia1_5 = t0*t425;
-        dyn_com2_2 = link3_23 + 0.25*t426 + 0.25*t427;
-        dyn_inertia2_0 = 0.049443313556*t417 + t428*(t401 + t402) + t431*(t429 - t430);
-        dyn_inertia2_1 = 0.049443313556*t415 + t432*t433 + t436*t437;
-        dyn_inertia2_2 = t438*(0.004095*t426 + 0.004095*t427) + t441*(0.049443313556*t439 - 0.049443313556*t440);
-        dyn_inertia2_3 = 0.049443313556*t423 + t428*t432 + t431*t437;
-        dyn_inertia2_4 = t433*t438 + t436*t441;
-        dyn_inertia2_5 = t428*t438 + t431*t441;
-        dyn_inertia3_0 = 0.111172755531*t417 + t444*(t442 + t443) + t447*(t445 - t446);
-        dyn_inertia3_1 = 0.111172755531*t415 + t450*t451 + t454*t455;
-        dyn_inertia3_2 = t458*(0.21942*t456 + 0.21942*t457) + t461*(0.111172755531*t459 - 0.111172755531*t460);
-        dyn_inertia3_3 = 0.111172755531*t423 + t444*t450 + t447*t455;
-        dyn_inertia3_4 = t451*t458 + t454*t461;
-        dyn_inertia3_5 = t444*t458 + t447*t461;
-        dyn_inertia4_0 = 0.21942*(link5_02*link5_02) + t464*(t462 + t463) + t467*(t465 - t466);
-        dyn_inertia4_1 = 0.21942*(link5_12*link5_12) + t470*t471 + t473*t474;
-        dyn_inertia4_2 = 0.21942*(link5_22*link5_22) + t475*(t7*t7) + t475*(t8*t8);
-        dyn_inertia4_3 = link5_02*t476 + t464*t470 + t467*t473;
-        dyn_inertia4_4 = link5_22*t476 + t471*t477 - t474*t478;
-        dyn_inertia4_5 = 0.21942*link5_02*link5_22 + t464*t477 - t467*t478;
-        dyn_inertia5_0 = 0.0171364731454*(link6_01*link6_01) + t481*(t479 + t480) + t483*(link6_00*t13 - t482);
-        dyn_inertia5_1 = 0.0171364731454*(link6_11*link6_11) + t486*t487 + t489*t490;
-        dyn_inertia5_2 = 0.0171364731454*(link6_21*link6_21) + t493*(0.033822*t491 + 0.033822*t492) + t495*(0.0171364731454*link6_20*t13 - 0.0171364731454*t494);
-        dyn_inertia5_3 = link6_01*t496 + t481*t486 + t483*t489;
-        dyn_inertia5_4 = link6_21*t496 + t487*t493 + t490*t495;
-        dyn_inertia5_5 = 0.0171364731454*link6_01*link6_21 + t481*t493 + t483*t495;
-        t497 = link3_23 - 0.089159;
-        t498 = dyn_com1_2 - 0.089159;
+        dyn_inertia1_0 = t420*t424 + 0.22689067591*t422 + t425*t426;
+        dyn_inertia1_1 = t421*t424 + t421*t427 + t426;
+        dyn_inertia1_2 = 0.22689067591*t423 + 0.0151074*t425;
+        dyn_inertia1_3 = t424*t429 + t427*t429 + 0.22689067591*t428;
+        dyn_inertia1_4 = t1*t430;
+        dyn_inertia1_5 = t0*t430;
+        dyn_com2_2 = link3_23 + 0.25*t431 + 0.25*t432;
+        dyn_inertia2_0 = 0.049443313556*t422 + t433*(t401 + t402) + t436*(t434 - t435);
+        dyn_inertia2_1 = 0.049443313556*t420 + t437*t438 + t441*t442;
+        dyn_inertia2_2 = t443*(0.004095*t431 + 0.004095*t432) + t446*(0.049443313556*t444 - 0.049443313556*t445);
+        dyn_inertia2_3 = 0.049443313556*t428 + t433*t437 + t436*t442;
+        dyn_inertia2_4 = t438*t443 + t441*t446;
+        dyn_inertia2_5 = t433*t443 + t436*t446;
+        dyn_inertia3_0 = 0.111172755531*t422 + t449*(t447 + t448) + t452*(t450 - t451);
+        dyn_inertia3_1 = 0.111172755531*t420 + t455*t456 + t459*t460;
+        dyn_inertia3_2 = t463*(0.21942*t461 + 0.21942*t462) + t466*(0.111172755531*t464 - 0.111172755531*t465);
+        dyn_inertia3_3 = 0.111172755531*t428 + t449*t455 + t452*t460;
+        dyn_inertia3_4 = t456*t463 + t459*t466;
+        dyn_inertia3_5 = t449*t463 + t452*t466;
+        dyn_inertia4_0 = 0.21942*(link5_02*link5_02) + t469*(t467 + t468) + t472*(t470 - t471);
+        dyn_inertia4_1 = 0.21942*(link5_12*link5_12) + t475*t476 + t478*t479;
+        dyn_inertia4_2 = 0.21942*(link5_22*link5_22) + t480*(t7*t7) + t480*(t8*t8);
+        dyn_inertia4_3 = link5_02*t481 + t469*t475 + t472*t478;
+        dyn_inertia4_4 = link5_22*t481 + t476*t482 - t479*t483;
+        dyn_inertia4_5 = 0.21942*link5_02*link5_22 + t469*t482 - t472*t483;
+        dyn_inertia5_0 = 0.0171364731454*(link6_01*link6_01) + t486*(t484 + t485) + t488*(link6_00*t13 - t487);
+        dyn_inertia5_1 = 0.0171364731454*(link6_11*link6_11) + t491*t492 + t494*t495;
+        dyn_inertia5_2 = 0.0171364731454*(link6_21*link6_21) + t498*(0.033822*t496 + 0.033822*t497) + t500*(0.0171364731454*link6_20*t13 - 0.0171364731454*t499);
+        dyn_inertia5_3 = link6_01*t501 + t486*t491 + t488*t494;
+        dyn_inertia5_4 = link6_21*t501 + t492*t498 + t495*t500;
+        dyn_inertia5_5 = 0.0171364731454*link6_01*link6_21 + t486*t498 + t488*t500;
+        t502 = link3_23 - 0.089159;
+        t503 = dyn_com1_2 - 0.089159;
     }
     if (want & 0x800u) {
         const double dyn_moment5_2 = 0.1879*link6_23;
-        const double t499 = 0.1879*(link6_13*link6_13);
-        const double t500 = link6_23 - 0.089159;
-        const double t501 = 0.1879*(t500*t500);
-        const double t502 = 0.1879*(link6_03*link6_03);
-        const double t503 = 0.1879*link6_13;
+        const double t504 = 0.1879*(link6_13*link6_13);
+        const double t505 = link6_23 - 0.089159;
+        const double t506 = 0.1879*(t505*t505);
+        const double t507 = 0.1879*(link6_03*link6_03);
+        const double t508 = 0.1879*link6_13;
         const double dyn_first5_2 = dyn_moment5_2 - 0.0167529761;
-        const double dyn_second5_0 = dyn_inertia5_0 + t499 + t501;
-        const double dyn_second5_1 = dyn_inertia5_1 + t501 + t502;
-        const double dyn_second5_2 = dyn_inertia5_2 + t499 + t502;
-        const double dyn_second5_3 = dyn_inertia5_3 - link6_03*t503;
-        const double dyn_second5_4 = dyn_inertia5_4 - t500*t503;
-        const double dyn_second5_5 = dyn_inertia5_5 - 0.1879*link6_03*t500;
-        const double t504 = -link6_01*t500 + link6_03*link6_21;
-        const double t505 = link6_01*link6_13 - link6_03*link6_11;
-        const double t506 = link6_11*t500 - link6_13*link6_21;
-        const double t507 = dyn_first5_2 - 0.1879*link6_23 + 0.0167529761;
-        const double t508 = dyn_moment5_1 - 0.1879*link6_13;
-        const double t509 = dyn_moment5_0 - 0.1879*link6_03;
-        const double t510 = 1.219*(link5_13*link5_13);
-        const double t511 = link4_23 - 0.089159;
-        const double t512 = 1.219*(t511*t511);
-        const double t513 = 1.219*(link5_03*link5_03);
-        const double t514 = 1.219*link5_13;
-        const double dyn_L5_0 = dyn_first5_2*t504 - dyn_moment5_1*t505 + dyn_second5_0*link6_01 + dyn_second5_3*link6_11 + dyn_second5_5*link6_21;
-        const double dyn_L5_1 = -dyn_first5_2*t506 + dyn_moment5_0*t505 + dyn_second5_1*link6_11 + dyn_second5_3*link6_01 + dyn_second5_4*link6_21;
-        const double dyn_L5_2 = -dyn_moment5_0*t504 + dyn_moment5_1*t506 + dyn_second5_2*link6_21 + dyn_second5_4*link6_11 + dyn_second5_5*link6_01;
-        const double dyn_P5_0 = link6_11*t507 - link6_21*t508;
-        const double dyn_P5_1 = -link6_01*t507 + link6_21*t509;
-        const double dyn_P5_2 = link6_01*t508 - link6_11*t509;
+        const double dyn_second5_0 = dyn_inertia5_0 + t504 + t506;
+        const double dyn_second5_1 = dyn_inertia5_1 + t506 + t507;
+        const double dyn_second5_2 = dyn_inertia5_2 + t504 + t507;
+        const double dyn_second5_3 = dyn_inertia5_3 - link6_03*t508;
+        const double dyn_second5_4 = dyn_inertia5_4 - t505*t508;
+        const double dyn_second5_5 = dyn_inertia5_5 - 0.1879*link6_03*t505;
+        const double t509 = -link6_01*t505 + link6_03*link6_21;
+        const double t510 = link6_01*link6_13 - link6_03*link6_11;
+        const double t511 = link6_11*t505 - link6_13*link6_21;
+        const double t512 = dyn_first5_2 - 0.1879*link6_23 + 0.0167529761;
+        const double t513 = dyn_moment5_1 - 0.1879*link6_13;
+        const double t514 = dyn_moment5_0 - 0.1879*link6_03;
+        const double t515 = 1.219*(link5_13*link5_13);
+        const double t516 = link4_23 - 0.089159;
+        const double t517 = 1.219*(t516*t516);
+        const double t518 = 1.219*(link5_03*link5_03);
+        const double t519 = 1.219*link5_13;
+        const double dyn_L5_0 = dyn_first5_2*t509 - dyn_moment5_1*t510 + dyn_second5_0*link6_01 + dyn_second5_3*link6_11 + dyn_second5_5*link6_21;
+        const double dyn_L5_1 = -dyn_first5_2*t511 + dyn_moment5_0*t510 + dyn_second5_1*link6_11 + dyn_second5_3*link6_01 + dyn_second5_4*link6_21;
+        const double dyn_L5_2 = -dyn_moment5_0*t509 + dyn_moment5_1*t511 + dyn_second5_2*link6_21 + dyn_second5_4*link6_11 + dyn_second5_5*link6_01;
+        const double dyn_P5_0 = link6_11*t512 - link6_21*t513;
+        const double dyn_P5_1 = -link6_01*t512 + link6_21*t514;
+        const double dyn_P5_2 = link6_01*t513 - link6_11*t514;
         const double dyn_first4_2 = dyn_first5_2 + 1.219*link4_23 - 0.10868482100000001;
-        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t510 + t512;
-        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t512 + t513;
-        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t510 + t513;
-        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t514;
-        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - t511*t514;
-        const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 1.219*link5_03*t511;
-        const double t515 = -link5_02*t511 + link5_03*link5_22;
-        const double t516 = link5_02*link5_13 - link5_03*link5_12;
-        const double t517 = link5_12*t511 - link5_13*link5_22;
-        const double t518 = dyn_first4_2 - 1.4069*link4_23 + 0.1254377971;
-        const double t519 = dyn_moment4_1 - 1.4069*link5_13;
-        const double t520 = dyn_moment4_0 - 1.4069*link5_03;
-        const double t521 = 1.219*(link4_13*link4_13);
-        const double t522 = 1.219*(t511*t511);
-        const double t523 = 1.219*(link4_03*link4_03);
-        const double t524 = 1.219*link4_13;
-        const double dyn_L4_0 = dyn_first4_2*t515 - dyn_moment4_1*t516 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
-        const double dyn_L4_1 = -dyn_first4_2*t517 + dyn_moment4_0*t516 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
-        const double dyn_L4_2 = -dyn_moment4_0*t515 + dyn_moment4_1*t517 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
-        const double dyn_P4_0 = link5_12*t518 - link5_22*t519;
-        const double dyn_P4_1 = -link5_02*t518 + link5_22*t520;
-        const double dyn_P4_2 = link5_02*t519 - link5_12*t520;
+        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t515 + t517;
+        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t517 + t518;
+        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t515 + t518;
+        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t519;
+        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - t516*t519;
+        const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 1.219*link5_03*t516;
+        const double t520 = -link5_02*t516 + link5_03*link5_22;
+        const double t521 = link5_02*link5_13 - link5_03*link5_12;
+        const double t522 = link5_12*t516 - link5_13*link5_22;
+        const double t523 = dyn_first4_2 - 1.4069*link4_23 + 0.1254377971;
+        const double t524 = dyn_moment4_1 - 1.4069*link5_13;
+        const double t525 = dyn_moment4_0 - 1.4069*link5_03;
+        const double t526 = 1.219*(link4_13*link4_13);
+        const double t527 = 1.219*(t516*t516);
+        const double t528 = 1.219*(link4_03*link4_03);
+        const double t529 = 1.219*link4_13;
+        const double dyn_L4_0 = dyn_first4_2*t520 - dyn_moment4_1*t521 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
+        const double dyn_L4_1 = -dyn_first4_2*t522 + dyn_moment4_0*t521 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
+        const double dyn_L4_2 = -dyn_moment4_0*t520 + dyn_moment4_1*t522 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
+        const double dyn_P4_0 = link5_12*t523 - link5_22*t524;
+        const double dyn_P4_1 = -link5_02*t523 + link5_22*t525;
+        const double dyn_P4_2 = link5_02*t524 - link5_12*t525;
         const double dyn_first3_2 = dyn_first4_2 + 1.219*link4_23 - 0.10868482100000001;
-        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t521 + t522;
-        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t522 + t523;
-        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t521 + t523;
-        const double dyn_second3_3 = dyn_inertia3_3 + dyn_second4_3 - link4_03*t524;
-        const double dyn_second3_4 = dyn_inertia3_4 + dyn_second4_4 - t511*t524;
-        const double dyn_second3_5 = dyn_inertia3_5 + dyn_second4_5 - 1.219*link4_03*t511;
-        const double t525 = dyn_first3_2*t511;
-        const double t526 = link2_01*link4_13 - link4_03*t0;
-        const double t527 = dyn_first3_2 - 2.6259*link4_23 + 0.2341226181;
-        const double t528 = 2.275*(dyn_com2_1*dyn_com2_1);
-        const double t529 = dyn_com2_2 - 0.089159;
-        const double t530 = 2.275*(t529*t529);
-        const double t531 = 2.275*(dyn_com2_0*dyn_com2_0);
-        const double t532 = 2.275*dyn_com2_1;
-        const double dyn_L3_0 = -dyn_moment3_1*t526 + dyn_second3_0*link2_01 + dyn_second3_3*t0 - link2_01*t525;
-        const double dyn_L3_1 = dyn_moment3_0*t526 + dyn_second3_1*t0 + dyn_second3_3*link2_01 - t0*t525;
-        const double dyn_L3_2 = dyn_moment3_0*link2_01*t511 + dyn_moment3_1*t0*t511 + dyn_second3_4*t0 + dyn_second3_5*link2_01;
-        const double dyn_P3_0 = t0*t527;
-        const double dyn_P3_1 = -link2_01*t527;
+        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t526 + t527;
+        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t527 + t528;
+        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t526 + t528;
+        const double dyn_second3_3 = dyn_inertia3_3 + dyn_second4_3 - link4_03*t529;
+        const double dyn_second3_4 = dyn_inertia3_4 + dyn_second4_4 - t516*t529;
+        const double dyn_second3_5 = dyn_inertia3_5 + dyn_second4_5 - 1.219*link4_03*t516;
+        const double t530 = dyn_first3_2*t516;
+        const double t531 = link2_01*link4_13 - link4_03*t0;
+        const double t532 = dyn_first3_2 - 2.6259*link4_23 + 0.2341226181;
+        const double t533 = 2.275*(dyn_com2_1*dyn_com2_1);
+        const double t534 = dyn_com2_2 - 0.089159;
+        const double t535 = 2.275*(t534*t534);
+        const double t536 = 2.275*(dyn_com2_0*dyn_com2_0);
+        const double t537 = 2.275*dyn_com2_1;
+        const double dyn_L3_0 = -dyn_moment3_1*t531 + dyn_second3_0*link2_01 + dyn_second3_3*t0 - link2_01*t530;
+        const double dyn_L3_1 = dyn_moment3_0*t531 + dyn_second3_1*t0 + dyn_second3_3*link2_01 - t0*t530;
+        const double dyn_L3_2 = dyn_moment3_0*link2_01*t516 + dyn_moment3_1*t0*t516 + dyn_second3_4*t0 + dyn_second3_5*link2_01;
+        const double dyn_P3_0 = t0*t532;
+        const double dyn_P3_1 = -link2_01*t532;
         const double dyn_P3_2 = link2_01*(dyn_moment3_1 - 2.6259*link4_13) - t0*(dyn_moment3_0 - 2.6259*link4_03);
         const double dyn_first2_2 = 2.275*dyn_com2_2 + dyn_first3_2 - 0.202836725;
-        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t528 + t530;
-        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t530 + t531;
-        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t528 + t531;
-        const double dyn_second2_3 = -dyn_com2_0*t532 + dyn_inertia2_3 + dyn_second3_3;
-        const double dyn_second2_4 = dyn_inertia2_4 + dyn_second3_4 - t529*t532;
-        const double dyn_second2_5 = -2.275*dyn_com2_0*t529 + dyn_inertia2_5 + dyn_second3_5;
-        const double t533 = dyn_first2_2*t497;
-        const double t534 = link2_01*link3_13 - link3_03*t0;
-        const double t535 = dyn_first2_2 - 4.9009*link3_23 + 0.4369593431;
-        const double t536 = 8.393*(dyn_com1_1*dyn_com1_1);
-        const double t537 = 8.393*(t498*t498);
-        const double t538 = 8.393*(dyn_com1_0*dyn_com1_0);
-        const double t539 = 8.393*dyn_com1_1;
-        const double dyn_L2_0 = -dyn_moment2_1*t534 + dyn_second2_0*link2_01 + dyn_second2_3*t0 - link2_01*t533;
-        const double dyn_L2_1 = dyn_moment2_0*t534 + dyn_second2_1*t0 + dyn_second2_3*link2_01 - t0*t533;
-        const double dyn_L2_2 = dyn_moment2_0*link2_01*t497 + dyn_moment2_1*t0*t497 + dyn_second2_4*t0 + dyn_second2_5*link2_01;
-        const double dyn_P2_0 = t0*t535;
-        const double dyn_P2_1 = -link2_01*t535;
+        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t533 + t535;
+        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t535 + t536;
+        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t533 + t536;
+        const double dyn_second2_3 = -dyn_com2_0*t537 + dyn_inertia2_3 + dyn_second3_3;
+        const double dyn_second2_4 = dyn_inertia2_4 + dyn_second3_4 - t534*t537;
+        const double dyn_second2_5 = -2.275*dyn_com2_0*t534 + dyn_inertia2_5 + dyn_second3_5;
+        const double t538 = dyn_first2_2*t502;
+        const double t539 = link2_01*link3_13 - link3_03*t0;
+        const double t540 = dyn_first2_2 - 4.9009*link3_23 + 0.4369593431;
+        const double t541 = 8.393*(dyn_com1_1*dyn_com1_1);
+        const double t542 = 8.393*(t503*t503);
+        const double t543 = 8.393*(dyn_com1_0*dyn_com1_0);
+        const double t544 = 8.393*dyn_com1_1;
+        const double dyn_L2_0 = -dyn_moment2_1*t539 + dyn_second2_0*link2_01 + dyn_second2_3*t0 - link2_01*t538;
+        const double dyn_L2_1 = dyn_moment2_0*t539 + dyn_second2_1*t0 + dyn_second2_3*link2_01 - t0*t538;
+        const double dyn_L2_2 = dyn_moment2_0*link2_01*t502 + dyn_moment2_1*t0*t502 + dyn_second2_4*t0 + dyn_second2_5*link2_01;
+        const double dyn_P2_0 = t0*t540;
+        const double dyn_P2_1 = -link2_01*t540;
         const double dyn_P2_2 = link2_01*(dyn_moment2_1 - 4.9009*link3_13) - t0*(dyn_moment2_0 - 4.9009*link3_03);
-        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t536 + t537;
-        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t537 + t538;
-        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t536 + t538;
-        const double dyn_second1_3 = -dyn_com1_0*t539 + dyn_inertia1_3 + dyn_second2_3;
-        const double dyn_second1_4 = dyn_inertia1_4 + dyn_second2_4 - t498*t539;
-        const double dyn_second1_5 = -8.393*dyn_com1_0*t498 + dyn_inertia1_5 + dyn_second2_5;
-        const double t540 = link2_01*link2_13 - link2_03*t0;
-        const double dyn_L1_0 = -dyn_moment1_1*t540 + dyn_second1_0*link2_01 + dyn_second1_3*t0;
-        const double dyn_L1_1 = dyn_moment1_0*t540 + dyn_second1_1*t0 + dyn_second1_3*link2_01;
+        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t541 + t542;
+        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t542 + t543;
+        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t541 + t543;
+        const double dyn_second1_3 = -dyn_com1_0*t544 + dyn_inertia1_3 + dyn_second2_3;
+        const double dyn_second1_4 = dyn_inertia1_4 + dyn_second2_4 - t503*t544;
+        const double dyn_second1_5 = -8.393*dyn_com1_0*t503 + dyn_inertia1_5 + dyn_second2_5;
+        const double t545 = link2_01*link2_13 - link2_03*t0;
+        const double dyn_L1_0 = -dyn_moment1_1*t545 + dyn_second1_0*link2_01 + dyn_second1_3*t0;
+        const double dyn_L1_1 = dyn_moment1_0*t545 + dyn_second1_1*t0 + dyn_second1_3*link2_01;
         const double dyn_L1_2 = dyn_second1_4*t0 + dyn_second1_5*link2_01;
         const double dyn_P1_2 = link2_01*(dyn_moment1_1 - 13.2939*link2_13) - t0*(dyn_moment1_0 - 13.2939*link2_03);
         const double dyn_second0_2 = dyn_second1_2 + 0.00666;
-        const double t541 = link2_01*(dyn_L2_0 - dyn_P2_2*link2_13) + t0*(dyn_L2_1 + dyn_P2_2*link2_03);
-        const double t542 = link2_01*(dyn_L3_0 - dyn_P3_2*link2_13) + t0*(dyn_L3_1 + dyn_P3_2*link2_03);
-        const double t543 = link2_01*(dyn_L4_0 - dyn_P4_2*link2_13) + t0*(dyn_L4_1 + dyn_P4_2*link2_03);
-        const double t544 = link2_01*(dyn_L5_0 - dyn_P5_2*link2_13) + t0*(dyn_L5_1 + dyn_P5_2*link2_03);
-        const double t545 = link2_01*(dyn_L3_0 + dyn_P3_1*t497 - dyn_P3_2*link3_13) + t0*(dyn_L3_1 - dyn_P3_0*t497 + dyn_P3_2*link3_03);
-        const double t546 = link2_01*(dyn_L4_0 + dyn_P4_1*t497 - dyn_P4_2*link3_13) + t0*(dyn_L4_1 - dyn_P4_0*t497 + dyn_P4_2*link3_03);
-        const double t547 = link2_01*(dyn_L5_0 + dyn_P5_1*t497 - dyn_P5_2*link3_13) + t0*(dyn_L5_1 - dyn_P5_0*t497 + dyn_P5_2*link3_03);
-        const double t548 = dyn_L4_0 + dyn_P4_1*t511;
-        const double t549 = dyn_L4_1 - dyn_P4_0*t511;
-        const double t550 = link2_01*(-dyn_P4_2*link4_13 + t548) + t0*(dyn_P4_2*link4_03 + t549);
-        const double t551 = dyn_L5_0 + dyn_P5_1*t511;
-        const double t552 = dyn_L5_1 - dyn_P5_0*t511;
-        const double t553 = link2_01*(-dyn_P5_2*link4_13 + t551) + t0*(dyn_P5_2*link4_03 + t552);
-        const double t554 = link5_02*(-dyn_P5_2*link5_13 + t551) + link5_12*(dyn_P5_2*link5_03 + t552) + link5_22*(dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03);
+        const double t546 = link2_01*(dyn_L2_0 - dyn_P2_2*link2_13) + t0*(dyn_L2_1 + dyn_P2_2*link2_03);
+        const double t547 = link2_01*(dyn_L3_0 - dyn_P3_2*link2_13) + t0*(dyn_L3_1 + dyn_P3_2*link2_03);
+        const double t548 = link2_01*(dyn_L4_0 - dyn_P4_2*link2_13) + t0*(dyn_L4_1 + dyn_P4_2*link2_03);
+        const double t549 = link2_01*(dyn_L5_0 - dyn_P5_2*link2_13) + t0*(dyn_L5_1 + dyn_P5_2*link2_03);
+        const double t550 = link2_01*(dyn_L3_0 + dyn_P3_1*t502 - dyn_P3_2*link3_13) + t0*(dyn_L3_1 - dyn_P3_0*t502 + dyn_P3_2*link3_03);
+        const double t551 = link2_01*(dyn_L4_0 + dyn_P4_1*t502 - dyn_P4_2*link3_13) + t0*(dyn_L4_1 - dyn_P4_0*t502 + dyn_P4_2*link3_03);
+        const double t552 = link2_01*(dyn_L5_0 + dyn_P5_1*t502 - dyn_P5_2*link3_13) + t0*(dyn_L5_1 - dyn_P5_0*t502 + dyn_P5_2*link3_03);
+        const double t553 = dyn_L4_0 + dyn_P4_1*t516;
+        const double t554 = dyn_L4_1 - dyn_P4_0*t516;
+        const double t555 = link2_01*(-dyn_P4_2*link4_13 + t553) + t0*(dyn_P4_2*link4_03 + t554);
+        const double t556 = dyn_L5_0 + dyn_P5_1*t516;
+        const double t557 = dyn_L5_1 - dyn_P5_0*t516;
+        const double t558 = link2_01*(-dyn_P5_2*link4_13 + t556) + t0*(dyn_P5_2*link4_03 + t557);
+        const double t559 = link5_02*(-dyn_P5_2*link5_13 + t556) + link5_12*(dyn_P5_2*link5_03 + t557) + link5_22*(dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03);
         out[0] = dyn_second0_2;
         out[1] = dyn_L1_2;
         out[2] = dyn_L2_2;
@@ -2114,199 +2122,199 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[5] = dyn_L5_2;
         out[6] = dyn_L1_2;
         out[7] = link2_01*(dyn_L1_0 - dyn_P1_2*link2_13) + t0*(dyn_L1_1 + dyn_P1_2*link2_03);
-        out[8] = t541;
-        out[9] = t542;
-        out[10] = t543;
-        out[11] = t544;
+        out[8] = t546;
+        out[9] = t547;
+        out[10] = t548;
+        out[11] = t549;
         out[12] = dyn_L2_2;
-        out[13] = t541;
-        out[14] = link2_01*(dyn_L2_0 + dyn_P2_1*t497 - dyn_P2_2*link3_13) + t0*(dyn_L2_1 - dyn_P2_0*t497 + dyn_P2_2*link3_03);
-        out[15] = t545;
-        out[16] = t546;
-        out[17] = t547;
+        out[13] = t546;
+        out[14] = link2_01*(dyn_L2_0 + dyn_P2_1*t502 - dyn_P2_2*link3_13) + t0*(dyn_L2_1 - dyn_P2_0*t502 + dyn_P2_2*link3_03);
+        out[15] = t550;
+        out[16] = t551;
+        out[17] = t552;
         out[18] = dyn_L3_2;
-        out[19] = t542;
-        out[20] = t545;
-        out[21] = link2_01*(dyn_L3_0 + dyn_P3_1*t511 - dyn_P3_2*link4_13) + t0*(dyn_L3_1 - dyn_P3_0*t511 + dyn_P3_2*link4_03);
-        out[22] = t550;
-        out[23] = t553;
+        out[19] = t547;
+        out[20] = t550;
+        out[21] = link2_01*(dyn_L3_0 + dyn_P3_1*t516 - dyn_P3_2*link4_13) + t0*(dyn_L3_1 - dyn_P3_0*t516 + dyn_P3_2*link4_03);
+        out[22] = t555;
+        out[23] = t558;
         out[24] = dyn_L4_2;
-        out[25] = t543;
-        out[26] = t546;
-        out[27] = t550;
-        out[28] = link5_02*(-dyn_P4_2*link5_13 + t548) + link5_12*(dyn_P4_2*link5_03 + t549) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03);
-        out[29] = t554;
+        out[25] = t548;
+        out[26] = t551;
+        out[27] = t555;
+        out[28] = link5_02*(-dyn_P4_2*link5_13 + t553) + link5_12*(dyn_P4_2*link5_03 + t554) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03);
+        out[29] = t559;
         out[30] = dyn_L5_2;
-        out[31] = t544;
-        out[32] = t547;
-        out[33] = t553;
-        out[34] = t554;
-        out[35] = link6_01*(dyn_L5_0 + dyn_P5_1*t500 - dyn_P5_2*link6_13) + link6_11*(dyn_L5_1 - dyn_P5_0*t500 + dyn_P5_2*link6_03) + link6_21*(dyn_L5_2 + dyn_P5_0*link6_13 - dyn_P5_1*link6_03);
+        out[31] = t549;
+        out[32] = t552;
+        out[33] = t558;
+        out[34] = t559;
+        out[35] = link6_01*(dyn_L5_0 + dyn_P5_1*t505 - dyn_P5_2*link6_13) + link6_11*(dyn_L5_1 - dyn_P5_0*t505 + dyn_P5_2*link6_03) + link6_21*(dyn_L5_2 + dyn_P5_0*link6_13 - dyn_P5_1*link6_03);
     }
     if (want & 0x1000u) {
         out[0] = 0.0;
-        out[1] = t405;
-        out[2] = t406;
-        out[3] = t407;
-        out[4] = t408;
-        out[5] = t409;
+        out[1] = t410;
+        out[2] = t411;
+        out[3] = t412;
+        out[4] = t413;
+        out[5] = t414;
     }
     if (want & 0x2000u) {
-        const double t555 = link2_01*qd1;
-        const double t556 = qd1*t0;
-        const double t557 = (qd0*qd0);
-        const double dyn_alpha1_0 = -qd0*t556;
-        const double dyn_alpha1_1 = qd0*t555;
-        const double dyn_acc1_0 = -link2_03*t557;
-        const double dyn_acc1_1 = -link2_13*t557;
+        const double t560 = link2_01*qd1;
+        const double t561 = qd1*t0;
+        const double t562 = (qd0*qd0);
+        const double dyn_alpha1_0 = -qd0*t561;
+        const double dyn_alpha1_1 = qd0*t560;
+        const double dyn_acc1_0 = -link2_03*t562;
+        const double dyn_acc1_1 = -link2_13*t562;
         const double dyn_w4_2 = link5_22*qd4 + qd0;
-        const double t558 = 8.393*t498;
-        const double t559 = dyn_com1_0 - link2_03;
-        const double t560 = qd0*t559 - t498*t555;
-        const double t561 = 8.393*qd0;
-        const double t562 = dyn_com1_1 - link2_13;
-        const double t563 = 8.393*t555*t562 - 8.393*t556*t559;
-        const double t564 = -qd0*t562 + t498*t556;
-        const double t565 = link2_01*qd2;
-        const double t566 = qd2*t0;
-        const double t567 = -link2_03 + link3_03;
-        const double t568 = qd0*t567 - t497*t555;
-        const double t569 = -link2_13 + link3_13;
-        const double t570 = t555*t569 - t556*t567;
-        const double t571 = -qd0*t569 + t497*t556;
-        const double dyn_f1_0 = 8.393*dyn_acc1_0 + dyn_alpha1_1*t558 + t556*t563 - t560*t561;
-        const double dyn_f1_1 = 8.393*dyn_acc1_1 - dyn_alpha1_0*t558 - t555*t563 + t561*t564;
-        const double dyn_f1_2 = 8.393*dyn_alpha1_0*t562 - 8.393*dyn_alpha1_1*t559 + 8.393*t555*t560 - 8.393*t556*t564;
-        const double dyn_w2_0 = t555 + t565;
-        const double dyn_w2_1 = t556 + t566;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t566;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t565;
-        const double dyn_alpha2_2 = qd2*t0*t555 - t556*t565;
-        const double dyn_acc2_0 = dyn_acc1_0 + dyn_alpha1_1*t497 - qd0*t568 + t556*t570;
-        const double dyn_acc2_1 = dyn_acc1_1 - dyn_alpha1_0*t497 + qd0*t571 - t555*t570;
-        const double dyn_acc2_2 = dyn_alpha1_0*t569 - dyn_alpha1_1*t567 + t555*t568 - t556*t571;
+        const double t563 = 8.393*t503;
+        const double t564 = dyn_com1_0 - link2_03;
+        const double t565 = qd0*t564 - t503*t560;
+        const double t566 = 8.393*qd0;
+        const double t567 = dyn_com1_1 - link2_13;
+        const double t568 = 8.393*t560*t567 - 8.393*t561*t564;
+        const double t569 = -qd0*t567 + t503*t561;
+        const double t570 = link2_01*qd2;
+        const double t571 = qd2*t0;
+        const double t572 = -link2_03 + link3_03;
+        const double t573 = qd0*t572 - t502*t560;
+        const double t574 = -link2_13 + link3_13;
+        const double t575 = t560*t574 - t561*t572;
+        const double t576 = -qd0*t574 + t502*t561;
+        const double dyn_f1_0 = 8.393*dyn_acc1_0 + dyn_alpha1_1*t563 + t561*t568 - t565*t566;
+        const double dyn_f1_1 = 8.393*dyn_acc1_1 - dyn_alpha1_0*t563 - t560*t568 + t566*t569;
+        const double dyn_f1_2 = 8.393*dyn_alpha1_0*t567 - 8.393*dyn_alpha1_1*t564 + 8.393*t560*t565 - 8.393*t561*t569;
+        const double dyn_w2_0 = t560 + t570;
+        const double dyn_w2_1 = t561 + t571;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t571;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t570;
+        const double dyn_alpha2_2 = qd2*t0*t560 - t561*t570;
+        const double dyn_acc2_0 = dyn_acc1_0 + dyn_alpha1_1*t502 - qd0*t573 + t561*t575;
+        const double dyn_acc2_1 = dyn_acc1_1 - dyn_alpha1_0*t502 + qd0*t576 - t560*t575;
+        const double dyn_acc2_2 = dyn_alpha1_0*t574 - dyn_alpha1_1*t572 + t560*t573 - t561*t576;
         const double dyn_w5_2 = dyn_w4_2 + link6_21*qd5;
-        const double t572 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t556 + dyn_inertia1_5*t555;
-        const double t573 = dyn_inertia1_1*t556 + dyn_inertia1_3*t555 + dyn_inertia1_4*qd0;
-        const double t574 = dyn_inertia1_0*t555 + dyn_inertia1_3*t556 + dyn_inertia1_5*qd0;
-        const double t575 = dyn_com2_2 - link3_23;
-        const double t576 = 2.275*t575;
-        const double t577 = dyn_com2_1 - link3_13;
-        const double t578 = 2.275*dyn_alpha2_2;
-        const double t579 = dyn_com2_0 - link3_03;
-        const double t580 = 2.275*dyn_w2_0*t577 - 2.275*dyn_w2_1*t579;
-        const double t581 = -dyn_w2_0*t575 + qd0*t579;
-        const double t582 = 2.275*qd0;
-        const double t583 = dyn_w2_1*t575 - qd0*t577;
-        const double t584 = link2_01*qd3;
-        const double t585 = qd3*t0;
-        const double t586 = -link3_23 + link4_23;
-        const double t587 = -link3_13 + link4_13;
-        const double t588 = -link3_03 + link4_03;
-        const double t589 = dyn_w2_0*t587 - dyn_w2_1*t588;
-        const double t590 = -dyn_w2_0*t586 + qd0*t588;
-        const double t591 = dyn_w2_1*t586 - qd0*t587;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_f1_1*t498 + dyn_f1_2*t562 - qd0*t573 + t556*t572;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_f1_0*t498 - dyn_f1_2*t559 + qd0*t574 - t555*t572;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t562 + dyn_f1_1*t559 + t555*t573 - t556*t574;
-        const double dyn_f2_0 = 2.275*dyn_acc2_0 + dyn_alpha2_1*t576 + dyn_w2_1*t580 - t577*t578 - t581*t582;
-        const double dyn_f2_1 = 2.275*dyn_acc2_1 - dyn_alpha2_0*t576 - dyn_w2_0*t580 + t578*t579 + t582*t583;
-        const double dyn_f2_2 = 2.275*dyn_acc2_2 + 2.275*dyn_alpha2_0*t577 - 2.275*dyn_alpha2_1*t579 + 2.275*dyn_w2_0*t581 - 2.275*dyn_w2_1*t583;
-        const double dyn_w3_0 = dyn_w2_0 + t584;
-        const double dyn_w3_1 = dyn_w2_1 + t585;
-        const double dyn_alpha3_0 = dyn_alpha2_0 - qd0*t585;
-        const double dyn_alpha3_1 = dyn_alpha2_1 + qd0*t584;
-        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t585 - dyn_w2_1*t584;
-        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t586 - dyn_alpha2_2*t587 + dyn_w2_1*t589 - qd0*t590;
-        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t586 + dyn_alpha2_2*t588 - dyn_w2_0*t589 + qd0*t591;
-        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t587 - dyn_alpha2_1*t588 + dyn_w2_0*t590 - dyn_w2_1*t591;
-        const double t592 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t593 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
-        const double t594 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
-        const double t595 = dyn_inertia3_2*qd0 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
-        const double t596 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*qd0;
-        const double t597 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*qd0;
-        const double t598 = link5_02*qd4;
-        const double t599 = link5_12*qd4;
-        const double t600 = link5_22*qd4;
-        const double t601 = -link4_13 + link5_13;
-        const double t602 = -link4_03 + link5_03;
-        const double t603 = dyn_w3_0*t601 - dyn_w3_1*t602;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t575 + dyn_f2_2*t577 + dyn_w2_1*t592 - qd0*t593;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t575 - dyn_f2_2*t579 - dyn_w2_0*t592 + qd0*t594;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t577 + dyn_f2_1*t579 + dyn_w2_0*t593 - dyn_w2_1*t594;
+        const double t577 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t561 + dyn_inertia1_5*t560;
+        const double t578 = dyn_inertia1_1*t561 + dyn_inertia1_3*t560 + dyn_inertia1_4*qd0;
+        const double t579 = dyn_inertia1_0*t560 + dyn_inertia1_3*t561 + dyn_inertia1_5*qd0;
+        const double t580 = dyn_com2_2 - link3_23;
+        const double t581 = 2.275*t580;
+        const double t582 = dyn_com2_1 - link3_13;
+        const double t583 = 2.275*dyn_alpha2_2;
+        const double t584 = dyn_com2_0 - link3_03;
+        const double t585 = 2.275*dyn_w2_0*t582 - 2.275*dyn_w2_1*t584;
+        const double t586 = -dyn_w2_0*t580 + qd0*t584;
+        const double t587 = 2.275*qd0;
+        const double t588 = dyn_w2_1*t580 - qd0*t582;
+        const double t589 = link2_01*qd3;
+        const double t590 = qd3*t0;
+        const double t591 = -link3_23 + link4_23;
+        const double t592 = -link3_13 + link4_13;
+        const double t593 = -link3_03 + link4_03;
+        const double t594 = dyn_w2_0*t592 - dyn_w2_1*t593;
+        const double t595 = -dyn_w2_0*t591 + qd0*t593;
+        const double t596 = dyn_w2_1*t591 - qd0*t592;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_f1_1*t503 + dyn_f1_2*t567 - qd0*t578 + t561*t577;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_f1_0*t503 - dyn_f1_2*t564 + qd0*t579 - t560*t577;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t567 + dyn_f1_1*t564 + t560*t578 - t561*t579;
+        const double dyn_f2_0 = 2.275*dyn_acc2_0 + dyn_alpha2_1*t581 + dyn_w2_1*t585 - t582*t583 - t586*t587;
+        const double dyn_f2_1 = 2.275*dyn_acc2_1 - dyn_alpha2_0*t581 - dyn_w2_0*t585 + t583*t584 + t587*t588;
+        const double dyn_f2_2 = 2.275*dyn_acc2_2 + 2.275*dyn_alpha2_0*t582 - 2.275*dyn_alpha2_1*t584 + 2.275*dyn_w2_0*t586 - 2.275*dyn_w2_1*t588;
+        const double dyn_w3_0 = dyn_w2_0 + t589;
+        const double dyn_w3_1 = dyn_w2_1 + t590;
+        const double dyn_alpha3_0 = dyn_alpha2_0 - qd0*t590;
+        const double dyn_alpha3_1 = dyn_alpha2_1 + qd0*t589;
+        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t590 - dyn_w2_1*t589;
+        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t591 - dyn_alpha2_2*t592 + dyn_w2_1*t594 - qd0*t595;
+        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t591 + dyn_alpha2_2*t593 - dyn_w2_0*t594 + qd0*t596;
+        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t592 - dyn_alpha2_1*t593 + dyn_w2_0*t595 - dyn_w2_1*t596;
+        const double t597 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t598 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
+        const double t599 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
+        const double t600 = dyn_inertia3_2*qd0 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
+        const double t601 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*qd0;
+        const double t602 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*qd0;
+        const double t603 = link5_02*qd4;
+        const double t604 = link5_12*qd4;
+        const double t605 = link5_22*qd4;
+        const double t606 = -link4_13 + link5_13;
+        const double t607 = -link4_03 + link5_03;
+        const double t608 = dyn_w3_0*t606 - dyn_w3_1*t607;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t580 + dyn_f2_2*t582 + dyn_w2_1*t597 - qd0*t598;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t580 - dyn_f2_2*t584 - dyn_w2_0*t597 + qd0*t599;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t582 + dyn_f2_1*t584 + dyn_w2_0*t598 - dyn_w2_1*t599;
         const double dyn_f3_0 = 1.219*dyn_acc3_0;
         const double dyn_f3_1 = 1.219*dyn_acc3_1;
         const double dyn_f3_2 = 1.219*dyn_acc3_2;
-        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 + dyn_w3_1*t595 - qd0*t596;
-        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 - dyn_w3_0*t595 + qd0*t597;
-        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 + dyn_w3_0*t596 - dyn_w3_1*t597;
-        const double dyn_w4_0 = dyn_w3_0 + t598;
-        const double dyn_w4_1 = dyn_w3_1 + t599;
-        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t600 - qd0*t599;
-        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t600 + qd0*t598;
-        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t599 - dyn_w3_1*t598;
-        const double dyn_acc4_0 = dyn_acc3_0 - dyn_alpha3_2*t601 + dyn_w3_1*t603 - t557*t602;
-        const double dyn_acc4_1 = dyn_acc3_1 + dyn_alpha3_2*t602 - dyn_w3_0*t603 - t557*t601;
-        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t601 - dyn_alpha3_1*t602 + dyn_w3_0*qd0*t602 + dyn_w3_1*qd0*t601;
-        const double t604 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
-        const double t605 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
-        const double t606 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
-        const double t607 = link6_01*qd5;
-        const double t608 = link6_11*qd5;
-        const double t609 = link6_21*qd5;
-        const double t610 = -link4_23 + link6_23;
-        const double t611 = -link5_13 + link6_13;
-        const double t612 = -link5_03 + link6_03;
-        const double t613 = dyn_w4_0*t611 - dyn_w4_1*t612;
-        const double t614 = -dyn_w4_0*t610 + dyn_w4_2*t612;
-        const double t615 = dyn_w4_1*t610 - dyn_w4_2*t611;
+        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 + dyn_w3_1*t600 - qd0*t601;
+        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 - dyn_w3_0*t600 + qd0*t602;
+        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 + dyn_w3_0*t601 - dyn_w3_1*t602;
+        const double dyn_w4_0 = dyn_w3_0 + t603;
+        const double dyn_w4_1 = dyn_w3_1 + t604;
+        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t605 - qd0*t604;
+        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t605 + qd0*t603;
+        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t604 - dyn_w3_1*t603;
+        const double dyn_acc4_0 = dyn_acc3_0 - dyn_alpha3_2*t606 + dyn_w3_1*t608 - t562*t607;
+        const double dyn_acc4_1 = dyn_acc3_1 + dyn_alpha3_2*t607 - dyn_w3_0*t608 - t562*t606;
+        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t606 - dyn_alpha3_1*t607 + dyn_w3_0*qd0*t607 + dyn_w3_1*qd0*t606;
+        const double t609 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
+        const double t610 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
+        const double t611 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
+        const double t612 = link6_01*qd5;
+        const double t613 = link6_11*qd5;
+        const double t614 = link6_21*qd5;
+        const double t615 = -link4_23 + link6_23;
+        const double t616 = -link5_13 + link6_13;
+        const double t617 = -link5_03 + link6_03;
+        const double t618 = dyn_w4_0*t616 - dyn_w4_1*t617;
+        const double t619 = -dyn_w4_0*t615 + dyn_w4_2*t617;
+        const double t620 = dyn_w4_1*t615 - dyn_w4_2*t616;
         const double dyn_f4_0 = 1.219*dyn_acc4_0;
         const double dyn_f4_1 = 1.219*dyn_acc4_1;
         const double dyn_f4_2 = 1.219*dyn_acc4_2;
-        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t604 - dyn_w4_2*t605;
-        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t604 + dyn_w4_2*t606;
-        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t605 - dyn_w4_1*t606;
-        const double dyn_w5_0 = dyn_w4_0 + t607;
-        const double dyn_w5_1 = dyn_w4_1 + t608;
-        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t609 - dyn_w4_2*t608;
-        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t609 + dyn_w4_2*t607;
-        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t608 - dyn_w4_1*t607;
-        const double dyn_acc5_0 = dyn_acc4_0 + dyn_alpha4_1*t610 - dyn_alpha4_2*t611 + dyn_w4_1*t613 - dyn_w4_2*t614;
-        const double dyn_acc5_1 = dyn_acc4_1 - dyn_alpha4_0*t610 + dyn_alpha4_2*t612 - dyn_w4_0*t613 + dyn_w4_2*t615;
-        const double dyn_acc5_2 = dyn_acc4_2 + dyn_alpha4_0*t611 - dyn_alpha4_1*t612 + dyn_w4_0*t614 - dyn_w4_1*t615;
-        const double t616 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
-        const double t617 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
-        const double t618 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
+        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t609 - dyn_w4_2*t610;
+        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t609 + dyn_w4_2*t611;
+        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t610 - dyn_w4_1*t611;
+        const double dyn_w5_0 = dyn_w4_0 + t612;
+        const double dyn_w5_1 = dyn_w4_1 + t613;
+        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t614 - dyn_w4_2*t613;
+        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t614 + dyn_w4_2*t612;
+        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t613 - dyn_w4_1*t612;
+        const double dyn_acc5_0 = dyn_acc4_0 + dyn_alpha4_1*t615 - dyn_alpha4_2*t616 + dyn_w4_1*t618 - dyn_w4_2*t619;
+        const double dyn_acc5_1 = dyn_acc4_1 - dyn_alpha4_0*t615 + dyn_alpha4_2*t617 - dyn_w4_0*t618 + dyn_w4_2*t620;
+        const double dyn_acc5_2 = dyn_acc4_2 + dyn_alpha4_0*t616 - dyn_alpha4_1*t617 + dyn_w4_0*t619 - dyn_w4_1*t620;
+        const double t621 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
+        const double t622 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
+        const double t623 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
         const double dyn_f5_0 = 0.1879*dyn_acc5_0;
         const double dyn_f5_1 = 0.1879*dyn_acc5_1;
         const double dyn_f5_2 = 0.1879*dyn_acc5_2;
-        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 + dyn_w5_1*t616 - dyn_w5_2*t617;
-        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 - dyn_w5_0*t616 + dyn_w5_2*t618;
-        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 + dyn_w5_0*t617 - dyn_w5_1*t618;
+        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 + dyn_w5_1*t621 - dyn_w5_2*t622;
+        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 - dyn_w5_0*t621 + dyn_w5_2*t623;
+        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 + dyn_w5_0*t622 - dyn_w5_1*t623;
         const double dyn_F4_0 = dyn_f4_0 + dyn_f5_0;
         const double dyn_F4_1 = dyn_f4_1 + dyn_f5_1;
         const double dyn_F4_2 = dyn_f4_2 + dyn_f5_2;
-        const double dyn_N4_0 = -dyn_f5_1*t610 + dyn_f5_2*t611 + dyn_n4_0 + dyn_n5_0;
-        const double dyn_N4_1 = dyn_f5_0*t610 - dyn_f5_2*t612 + dyn_n4_1 + dyn_n5_1;
-        const double dyn_N4_2 = -dyn_f5_0*t611 + dyn_f5_1*t612 + dyn_n4_2 + dyn_n5_2;
+        const double dyn_N4_0 = -dyn_f5_1*t615 + dyn_f5_2*t616 + dyn_n4_0 + dyn_n5_0;
+        const double dyn_N4_1 = dyn_f5_0*t615 - dyn_f5_2*t617 + dyn_n4_1 + dyn_n5_1;
+        const double dyn_N4_2 = -dyn_f5_0*t616 + dyn_f5_1*t617 + dyn_n4_2 + dyn_n5_2;
         const double dyn_F3_0 = dyn_F4_0 + dyn_f3_0;
         const double dyn_F3_1 = dyn_F4_1 + dyn_f3_1;
         const double dyn_F3_2 = dyn_F4_2 + dyn_f3_2;
-        const double dyn_N3_0 = dyn_F4_2*t601 + dyn_N4_0 + dyn_n3_0;
-        const double dyn_N3_1 = -dyn_F4_2*t602 + dyn_N4_1 + dyn_n3_1;
-        const double dyn_N3_2 = -dyn_F4_0*t601 + dyn_F4_1*t602 + dyn_N4_2 + dyn_n3_2;
+        const double dyn_N3_0 = dyn_F4_2*t606 + dyn_N4_0 + dyn_n3_0;
+        const double dyn_N3_1 = -dyn_F4_2*t607 + dyn_N4_1 + dyn_n3_1;
+        const double dyn_N3_2 = -dyn_F4_0*t606 + dyn_F4_1*t607 + dyn_N4_2 + dyn_n3_2;
         const double dyn_F2_0 = dyn_F3_0 + dyn_f2_0;
         const double dyn_F2_1 = dyn_F3_1 + dyn_f2_1;
         const double dyn_F2_2 = dyn_F3_2 + dyn_f2_2;
-        const double dyn_N2_0 = -dyn_F3_1*t586 + dyn_F3_2*t587 + dyn_N3_0 + dyn_n2_0;
-        const double dyn_N2_1 = dyn_F3_0*t586 - dyn_F3_2*t588 + dyn_N3_1 + dyn_n2_1;
-        const double dyn_N2_2 = -dyn_F3_0*t587 + dyn_F3_1*t588 + dyn_N3_2 + dyn_n2_2;
+        const double dyn_N2_0 = -dyn_F3_1*t591 + dyn_F3_2*t592 + dyn_N3_0 + dyn_n2_0;
+        const double dyn_N2_1 = dyn_F3_0*t591 - dyn_F3_2*t593 + dyn_N3_1 + dyn_n2_1;
+        const double dyn_N2_2 = -dyn_F3_0*t592 + dyn_F3_1*t593 + dyn_N3_2 + dyn_n2_2;
         const double dyn_F1_0 = dyn_F2_0 + dyn_f1_0;
         const double dyn_F1_1 = dyn_F2_1 + dyn_f1_1;
-        const double dyn_N1_0 = -dyn_F2_1*t497 + dyn_F2_2*t569 + dyn_N2_0 + dyn_n1_0;
-        const double dyn_N1_1 = dyn_F2_0*t497 - dyn_F2_2*t567 + dyn_N2_1 + dyn_n1_1;
-        const double dyn_N1_2 = -dyn_F2_0*t569 + dyn_F2_1*t567 + dyn_N2_2 + dyn_n1_2;
+        const double dyn_N1_0 = -dyn_F2_1*t502 + dyn_F2_2*t574 + dyn_N2_0 + dyn_n1_0;
+        const double dyn_N1_1 = dyn_F2_0*t502 - dyn_F2_2*t572 + dyn_N2_1 + dyn_n1_1;
+        const double dyn_N1_2 = -dyn_F2_0*t574 + dyn_F2_1*t572 + dyn_N2_2 + dyn_n1_2;
         const double dyn_N0_2 = -dyn_F1_0*link2_13 + dyn_F1_1*link2_03 + dyn_N1_2;
         out[0] = dyn_N0_2;
         out[1] = dyn_N1_0*link2_01 + dyn_N1_1*t0;
@@ -2315,7 +2323,26 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
         out[5] = dyn_n5_0*link6_01 + dyn_n5_1*link6_11 + dyn_n5_2*link6_21;
     }
+    if (want & 0xc000u) {
+        t624 = -qd0;
+    }
     if (want & 0x4000u) {
+        out[0] = t624;
+        out[1] = t405;
+        out[2] = t406;
+        out[3] = t407;
+        out[4] = t408;
+        out[5] = t409;
+    }
+    if (want & 0x8000u) {
+        out[0] = t624;
+        out[1] = t415;
+        out[2] = t416;
+        out[3] = t417;
+        out[4] = t418;
+        out[5] = t419;
+    }
+    if (want & 0x10000u) {
         out[0] = z0;
         out[1] = z1;
         out[2] = z2;
@@ -2323,59 +2350,59 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0x8000u) {
-        const double t619 = cos(z5);
-        const double t620 = cos(z4);
-        const double t621 = 0.35*z2 + 0.85;
-        const double t622 = 0.13999999999999996*z2 + 0.2638422689413609;
-        const double t623 = (t621*t621) + (t622*t622)*(z0*z0);
-        const double t624 = sqrt(t623);
-        const double t625 = (1.0/t624);
-        const double t626 = t621*t625;
-        const double t627 = t620*t626;
-        const double t628 = sin(z3);
-        const double t629 = sin(z5);
-        const double t630 = t628*t629;
-        const double t631 = sin(z4);
-        const double t632 = cos(z3);
-        const double t633 = -t619*t631*t632 + t630;
-        const double t634 = 0.10499999999999998*z2 + 0.181175884698833;
-        const double t635 = (1.0/sqrt(t623 + (t634*t634)*(z1*z1)));
-        const double t636 = t622*z0;
-        const double t637 = t635*t636;
-        const double t638 = t629*t632;
-        const double t639 = t619*t628;
-        const double t640 = t631*t639 + t638;
-        const double t641 = t634*z1;
-        const double t642 = t625*t637*t641;
-        const double t643 = t631*t638 + t639;
-        const double t644 = t619*t632 - t630*t631;
-        const double t645 = t620*t632;
-        const double t646 = t620*t628;
-        const double t647 = t635*t641;
-        const double t648 = t624*t635;
-        const double t649 = t625*t636;
-        const double t650 = t620*t649;
-        const double t651 = t626*t647;
-        const double t652 = t621*t635;
-        out[0] = t619*t627 + t633*t637 - t640*t642;
-        out[1] = t622*t635*t643*z0 - t627*t629 - t642*t644;
-        out[2] = t626*t631 + t637*t645 + t642*t646;
-        out[3] = t636;
-        out[4] = t633*t647 + t640*t648;
-        out[5] = t643*t647 + t644*t648;
-        out[6] = t645*t647 - t646*t648;
-        out[7] = t641;
-        out[8] = -t619*t650 + t621*t633*t635 - t640*t651;
-        out[9] = t629*t650 + t643*t652 - t644*t651;
-        out[10] = t627*t628*t647 - t631*t649 + t645*t652;
-        out[11] = t621;
+    if (want & 0x20000u) {
+        const double t625 = cos(z5);
+        const double t626 = cos(z4);
+        const double t627 = 0.35*z2 + 0.85;
+        const double t628 = 0.13999999999999996*z2 + 0.2638422689413609;
+        const double t629 = (t627*t627) + (t628*t628)*(z0*z0);
+        const double t630 = sqrt(t629);
+        const double t631 = (1.0/t630);
+        const double t632 = t627*t631;
+        const double t633 = t626*t632;
+        const double t634 = sin(z3);
+        const double t635 = sin(z5);
+        const double t636 = t634*t635;
+        const double t637 = sin(z4);
+        const double t638 = cos(z3);
+        const double t639 = -t625*t637*t638 + t636;
+        const double t640 = 0.10499999999999998*z2 + 0.181175884698833;
+        const double t641 = (1.0/sqrt(t629 + (t640*t640)*(z1*z1)));
+        const double t642 = t628*z0;
+        const double t643 = t641*t642;
+        const double t644 = t635*t638;
+        const double t645 = t625*t634;
+        const double t646 = t637*t645 + t644;
+        const double t647 = t640*z1;
+        const double t648 = t631*t643*t647;
+        const double t649 = t637*t644 + t645;
+        const double t650 = t625*t638 - t636*t637;
+        const double t651 = t626*t638;
+        const double t652 = t626*t634;
+        const double t653 = t641*t647;
+        const double t654 = t630*t641;
+        const double t655 = t631*t642;
+        const double t656 = t626*t655;
+        const double t657 = t632*t653;
+        const double t658 = t627*t641;
+        out[0] = t625*t633 + t639*t643 - t646*t648;
+        out[1] = t628*t641*t649*z0 - t633*t635 - t648*t650;
+        out[2] = t632*t637 + t643*t651 + t648*t652;
+        out[3] = t642;
+        out[4] = t639*t653 + t646*t654;
+        out[5] = t649*t653 + t650*t654;
+        out[6] = t651*t653 - t652*t654;
+        out[7] = t647;
+        out[8] = -t625*t656 + t627*t639*t641 - t646*t657;
+        out[9] = t635*t656 + t649*t658 - t650*t657;
+        out[10] = t633*t634*t653 - t637*t655 + t651*t658;
+        out[11] = t627;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         out[0] = y0;
         out[1] = y1;
         out[2] = y2;
@@ -2387,22 +2414,22 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[8] = y8;
         out[9] = y9;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double inv_gap0_1 = (1.0/gap0_1);
         const double inv_gap1_1 = (1.0/gap1_1);
         const double inv_gap2_1 = (1.0/gap2_1);
         const double inv_gap3_1 = (1.0/gap3_1);
         const double inv_gap4_1 = (1.0/gap4_1);
-        const double t653 = zm0 + 6.17441921342508e-05;
-        const double f_sq0_1 = inv_gap0_1*(t653*t653);
-        const double t654 = zm1 - 4.578779030379112e-05;
-        const double f_sq1_1 = inv_gap1_1*(t654*t654);
-        const double t655 = zm2 + 0.14289479884914996;
-        const double f_sq2_1 = inv_gap2_1*(t655*t655);
-        const double t656 = zm3 - 9.51096358961209e-06;
-        const double f_sq3_1 = inv_gap3_1*(t656*t656);
-        const double t657 = zm4 - 2.2492913144494353e-05;
-        const double f_sq4_1 = inv_gap4_1*(t657*t657);
+        const double t659 = zm0 + 6.17441921342508e-05;
+        const double f_sq0_1 = inv_gap0_1*(t659*t659);
+        const double t660 = zm1 - 4.578779030379112e-05;
+        const double f_sq1_1 = inv_gap1_1*(t660*t660);
+        const double t661 = zm2 + 0.14289479884914996;
+        const double f_sq2_1 = inv_gap2_1*(t661*t661);
+        const double t662 = zm3 - 9.51096358961209e-06;
+        const double f_sq3_1 = inv_gap3_1*(t662*t662);
+        const double t663 = zm4 - 2.2492913144494353e-05;
+        const double f_sq4_1 = inv_gap4_1*(t663*t663);
         const double phi_bar_1 = (0.5)*f_sq0_1 + (0.5)*f_sq1_1 + (0.5)*f_sq2_1 + 0.25*f_sq3_1 + 0.25*f_sq4_1 + sin_half_sq0;
         const double dphi_bar_dz0_1 = (inv_gap0_1*inv_gap0_1)*(6.17441921342508e-05*zm0 + 1.0)*(zm0 + 6.17441921342508e-05);
         const double dphi_bar_dz1_1 = (inv_gap1_1*inv_gap1_1)*(1.0 - 4.578779030379112e-05*zm1)*(zm1 - 4.578779030379112e-05);
@@ -2410,197 +2437,197 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         const double dphi_bar_dz3_1 = (inv_gap3_1*inv_gap3_1)*(1.0 - 9.51096358961209e-06*zm3)*(0.5*zm3 - 4.755481794806045e-06);
         const double dphi_bar_dz4_1 = (inv_gap4_1*inv_gap4_1)*(1.0 - 2.2492913144494353e-05*zm4)*(0.5*zm4 - 1.1246456572247176e-05);
         const double phi_total_1 = beta_limits + phi_bar_1;
-        const double t658 = 2.857142857142857*dphi_bar_dz2_1;
-        const double t659 = H20*t658 + dphi_bar_dz0_1*t184 + dphi_bar_dz1_1*t196 + dphi_bar_dz3_1*t289 + dphi_bar_dz4_1*t302 + sin_cos_half0*t313;
-        const double t660 = H21*t658 + dphi_bar_dz0_1*t185 + dphi_bar_dz1_1*t197 + dphi_bar_dz3_1*t292 + dphi_bar_dz4_1*t305 + sin_cos_half0*t314;
-        const double t661 = H22*t658 + dphi_bar_dz0_1*t186 + dphi_bar_dz1_1*t198 + dphi_bar_dz3_1*t295 + dphi_bar_dz4_1*t299 + sin_cos_half0*t315;
-        t662 = W10*t659 + W11*t660 + W12*t661;
-        t663 = W00*t659 + W01*t660 + W02*t661;
-        const double t664 = dphi_bar_dz3_1*t284 + dphi_bar_dz4_1*t298 - sin_cos_half0*t307;
-        const double t665 = dphi_bar_dz3_1*t281 + dphi_bar_dz4_1*t297 + sin_cos_half0*t308;
-        t666 = W20*t664 + W21*t665 + sin_cos_half0*t310;
-        const double t667 = phi_total_1 + 1.0;
-        t668 = 10.0/(t667*t667);
-        t669 = W20*t659 + W21*t660 + W22*t661;
-        const double t670 = sin_cos_half0*t309;
-        t671 = W00*t664 + W01*t665 + W02*t670;
-        t672 = W10*t664 + W11*t665 + W12*t670;
-        t673 = -t189*t662 + t671;
-        t674 = t189*t663 + t672;
+        const double t664 = 2.857142857142857*dphi_bar_dz2_1;
+        const double t665 = H20*t664 + dphi_bar_dz0_1*t184 + dphi_bar_dz1_1*t196 + dphi_bar_dz3_1*t289 + dphi_bar_dz4_1*t302 + sin_cos_half0*t313;
+        const double t666 = H21*t664 + dphi_bar_dz0_1*t185 + dphi_bar_dz1_1*t197 + dphi_bar_dz3_1*t292 + dphi_bar_dz4_1*t305 + sin_cos_half0*t314;
+        const double t667 = H22*t664 + dphi_bar_dz0_1*t186 + dphi_bar_dz1_1*t198 + dphi_bar_dz3_1*t295 + dphi_bar_dz4_1*t299 + sin_cos_half0*t315;
+        t668 = W10*t665 + W11*t666 + W12*t667;
+        t669 = W00*t665 + W01*t666 + W02*t667;
+        const double t670 = dphi_bar_dz3_1*t284 + dphi_bar_dz4_1*t298 - sin_cos_half0*t307;
+        const double t671 = dphi_bar_dz3_1*t281 + dphi_bar_dz4_1*t297 + sin_cos_half0*t308;
+        t672 = W20*t670 + W21*t671 + sin_cos_half0*t310;
+        const double t673 = phi_total_1 + 1.0;
+        t674 = 10.0/(t673*t673);
+        t675 = W20*t665 + W21*t666 + W22*t667;
+        const double t676 = sin_cos_half0*t309;
+        t677 = W00*t670 + W01*t671 + W02*t676;
+        t678 = W10*t670 + W11*t671 + W12*t676;
+        t679 = -t189*t668 + t677;
+        t680 = t189*t669 + t678;
     }
-    if (want & 0xa0000u) {
-        t675 = inv_below_limit0*t389*t390 - t388;
-        t676 = W13 - link2_13;
-        t677 = W03 - link2_03;
-        t678 = W13 - link3_13;
-        t679 = W03 - link3_03;
-        t680 = W13 - link4_13;
-        t681 = W03 - link4_03;
-    }
-    if (want & 0x20000u) {
-        out[0] = -qd0 - t668*(W03*t662 - W13*t663 + t666 + t675);
-        out[1] = t410 - t668*(link2_01*(-t187*t662 + t669*t676 + t671) + t0*(t187*t663 - t669*t677 + t672) + t391);
-        out[2] = t411 - t668*(link2_01*(-t188*t662 + t669*t678 + t671) + t0*(t188*t663 - t669*t679 + t672) + t392);
-        out[3] = t412 - t668*(link2_01*(t669*t680 + t673) + t0*(-t669*t681 + t674) + t393);
-        out[4] = t413 - t668*(link5_02*(t190*t669 + t673) + link5_12*(-t191*t669 + t674) + link5_22*(-t190*t663 + t191*t662 + t666) + t394);
-        out[5] = t414 - t668*(link6_01*(-t192*t662 + t193*t669 + t671) + link6_11*(t192*t663 - t194*t669 + t672) + link6_21*(-t193*t663 + t194*t662 + t666));
-    }
-    if (want & 0x40000u) {
-        const double t682 = Rp12*t204;
-        const double t683 = H13*t39;
-        const double t684 = H10*t36*t39*t42 - t200*t683 - t201*t206;
-        const double t685 = Rp22*t204;
-        const double t686 = t203*t682 - t684*t685;
-        const double t687 = -t208;
-        const double t688 = t36*t39;
-        const double t689 = -H11*t42*t688 + t201*t209 + t207*t683;
-        const double t690 = t682*t687 - t685*t689;
-        const double t691 = t158*t22;
-        const double t692 = H12*t158;
-        const double t693 = t158*t23;
-        const double t694 = -H13*t692 - t691 - t693;
-        const double t695 = (H02*H02)*t42 + (H12*H12)*t42 + (H22*H22)*t42 + Rp22*t694;
-        const double t696 = H02*t39;
-        const double t697 = 2.0*H03*H12*t39*t42 - t201*t696;
-        const double t698 = H22*t39;
-        const double t699 = -t199*t696 - t202*t698;
-        const double t700 = 2.0*H12*t202*t39 - t201*t698;
-        const double t701 = t683*t691 + t683*t693 - t688*t692;
-        const double t702 = H12*t42;
-        const double t703 = H02*H13*t159*t199 + t159*t201*t23 - t159*t36*t702;
-        const double t704 = H02*t697 + H12*t699 + H22*t700 + Rp22*t701 + t210*t703;
-        const double t705 = t682*t695 - t685*t704;
-        const double t706 = H02*t42;
-        const double t707 = H22*t42;
-        const double t708 = H00*t706 + H10*t702 + H20*t707 + t203*t694;
-        const double t709 = H00*t697 + H10*t699 + H20*t700 + t203*t701 + t212*t703;
-        const double t710 = t682*t708 - t685*t709;
-        const double t711 = H01*t706 + H11*t702 + H21*t707 + t208*t694;
-        const double t712 = H01*t697 + H11*t699 + H21*t700 + t208*t701 + t213*t703;
-        const double t713 = t682*t711 - t685*t712;
-        const double t714 = t177*t690 + t178*t686;
-        const double t715 = Rp22*inv_cos_psi;
-        const double t716 = Rp12*inv_cos_psi;
-        const double t717 = Rp02*t214;
-        const double t718 = Rp00*cos_psi*t214 - t717*(t203*t715 + t684*t716);
-        const double t719 = cos_psi*t214*(-H01*t205 + H03*H21*t39) - t717*(t687*t715 + t689*t716);
-        const double t720 = H23*t159;
-        const double t721 = -H02*t720 + H03*H22*t159;
-        const double t722 = cos_psi*t210*t214*t721 - t717*(t695*t715 + t704*t716);
-        const double t723 = H20*t696;
-        const double t724 = H00*t698;
-        const double t725 = cos_psi*t214*(t212*t721 + t723 - t724) - t717*(t708*t715 + t709*t716);
-        const double t726 = H21*t696;
-        const double t727 = H01*t698;
-        const double t728 = cos_psi*t214*(t213*t721 + t726 - t727) - t717*(t711*t715 + t712*t716);
-        const double t729 = t177*t719 + t178*t718;
-        const double t730 = Rp00*t216;
-        const double t731 = Rp02*t730;
-        const double t732 = Rp01*t216*(-H02*t205 + H03*H22*t39);
-        const double t733 = t215*t216 - t730*(-H00*t205 + H03*H20*t39);
-        const double t734 = -H00*t720 + H03*H20*t159;
-        const double t735 = H01*H20*t39;
-        const double t736 = H00*H21*t39;
-        const double t737 = -H01*t720 + H03*H21*t159;
-        const double t738 = Rp01*t212*t216*t734 - t730*(t212*t737 + t735 - t736);
-        const double t739 = Rp01*t216*(t213*t734 - t735 + t736) - t213*t730*t737;
-        const double t740 = Rp01*t216*(t210*t734 - t723 + t724) - t730*(t210*t737 - t726 + t727);
-        const double t741 = -t177*t731 + t178*t732 + t733*(W02*link2_01 + W12*t0);
-        const double jm18 = W20*t690 + W21*t686 + t168*t710 + t169*t713 + t170*t705;
-        const double jm19 = t219*t710 + t220*t713 + t221*t705 + t714;
-        const double jm20 = t224*t710 + t225*t713 + t226*t705 + t714;
-        const double jm21 = t229*t710 + t230*t713 + t231*t705 + t714;
-        const double jm22 = t179*t686 + t180*t690 + t235*t710 + t236*t713 + t237*t705;
-        const double jm23 = t181*t686 + t182*t690 + t241*t710 + t242*t713 + t243*t705;
-        const double jm24 = W20*t719 + W21*t718 + t168*t725 + t169*t728 + t170*t722;
-        const double jm25 = t219*t725 + t220*t728 + t221*t722 + t729;
-        const double jm26 = t224*t725 + t225*t728 + t226*t722 + t729;
-        const double jm27 = t229*t725 + t230*t728 + t231*t722 + t729;
-        const double jm28 = t179*t718 + t180*t719 + t235*t725 + t236*t728 + t237*t722;
-        const double jm29 = t181*t718 + t182*t719 + t241*t725 + t242*t728 + t243*t722;
-        const double jm30 = -W20*t731 + W21*t732 + W22*t733 + t168*t738 + t169*t739 + t170*t740;
-        const double jm31 = t219*t738 + t220*t739 + t221*t740 + t741;
-        const double jm32 = t224*t738 + t225*t739 + t226*t740 + t741;
-        const double jm33 = t229*t738 + t230*t739 + t231*t740 + t741;
-        const double jm34 = t179*t732 - t180*t731 + t235*t738 + t236*t739 + t237*t740 + t733*(W02*link5_02 + W12*link5_12 + W22*link5_22);
-        const double jm35 = t181*t732 - t182*t731 + t241*t738 + t242*t739 + t243*t740 + t733*(W02*link6_01 + W12*link6_11 + W22*link6_21);
-        const double t742 = 1.0000000038123453*jm0;
-        const double t743 = 1.020844546744298*jm12;
-        const double t744 = 0.5000000000452293*jm18;
-        const double t745 = 0.5000000002529655*jm24;
-        const double t746 = 0.5*jm30;
-        const double t747 = 1.0000000020965218*jm6;
-        const double t748 = jm1*t742 + jm13*t743 + jm19*t744 + jm25*t745 + jm31*t746 + jm7*t747;
-        const double t749 = jm14*t743 + jm2*t742 + jm20*t744 + jm26*t745 + jm32*t746 + jm8*t747;
-        const double t750 = jm15*t743 + jm21*t744 + jm27*t745 + jm3*t742 + jm33*t746 + jm9*t747;
-        const double t751 = jm10*t747 + jm16*t743 + jm22*t744 + jm28*t745 + jm34*t746 + jm4*t742;
-        const double t752 = jm11*t747 + jm17*t743 + jm23*t744 + jm29*t745 + jm35*t746 + jm5*t742;
-        const double t753 = 1.0000000038123453*jm1;
-        const double t754 = 1.020844546744298*jm13;
-        const double t755 = 0.5000000000452293*jm19;
-        const double t756 = 0.5000000002529655*jm25;
-        const double t757 = 0.5*jm31;
-        const double t758 = 1.0000000020965218*jm7;
-        const double t759 = jm14*t754 + jm2*t753 + jm20*t755 + jm26*t756 + jm32*t757 + jm8*t758;
-        const double t760 = jm15*t754 + jm21*t755 + jm27*t756 + jm3*t753 + jm33*t757 + jm9*t758;
-        const double t761 = jm10*t758 + jm16*t754 + jm22*t755 + jm28*t756 + jm34*t757 + jm4*t753;
-        const double t762 = jm11*t758 + jm17*t754 + jm23*t755 + jm29*t756 + jm35*t757 + jm5*t753;
-        const double t763 = 1.020844546744298*jm14;
-        const double t764 = 1.0000000038123453*jm2;
-        const double t765 = 0.5000000000452293*jm20;
-        const double t766 = 0.5000000002529655*jm26;
-        const double t767 = 0.5*jm32;
-        const double t768 = 1.0000000020965218*jm8;
-        const double t769 = jm15*t763 + jm21*t765 + jm27*t766 + jm3*t764 + jm33*t767 + jm9*t768;
-        const double t770 = jm10*t768 + jm16*t763 + jm22*t765 + jm28*t766 + jm34*t767 + jm4*t764;
-        const double t771 = jm11*t768 + jm17*t763 + jm23*t765 + jm29*t766 + jm35*t767 + jm5*t764;
-        const double t772 = 1.0000000020965218*jm9;
-        const double t773 = 1.020844546744298*jm15;
-        const double t774 = 0.5000000000452293*jm21;
-        const double t775 = 0.5000000002529655*jm27;
-        const double t776 = 1.0000000038123453*jm3;
-        const double t777 = 0.5*jm33;
-        const double t778 = jm10*t772 + jm16*t773 + jm22*t774 + jm28*t775 + jm34*t777 + jm4*t776;
-        const double t779 = jm11*t772 + jm17*t773 + jm23*t774 + jm29*t775 + jm35*t777 + jm5*t776;
-        const double t780 = 1.0000000020965218*jm10*jm11 + 1.020844546744298*jm16*jm17 + 0.5000000000452293*jm22*jm23 + 0.5000000002529655*jm28*jm29 + 0.5*jm34*jm35 + 1.0000000038123453*jm4*jm5;
-        out[0] = 1.0000000038123453*(jm0*jm0) + 1.020844546744298*(jm12*jm12) + 0.5000000000452293*(jm18*jm18) + 0.5000000002529655*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0000000020965218*(jm6*jm6);
-        out[1] = t748;
-        out[2] = t749;
-        out[3] = t750;
-        out[4] = t751;
-        out[5] = t752;
-        out[6] = t748;
-        out[7] = 1.0000000038123453*(jm1*jm1) + 1.020844546744298*(jm13*jm13) + 0.5000000000452293*(jm19*jm19) + 0.5000000002529655*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0000000020965218*(jm7*jm7);
-        out[8] = t759;
-        out[9] = t760;
-        out[10] = t761;
-        out[11] = t762;
-        out[12] = t749;
-        out[13] = t759;
-        out[14] = 1.020844546744298*(jm14*jm14) + 1.0000000038123453*(jm2*jm2) + 0.5000000000452293*(jm20*jm20) + 0.5000000002529655*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0000000020965218*(jm8*jm8);
-        out[15] = t769;
-        out[16] = t770;
-        out[17] = t771;
-        out[18] = t750;
-        out[19] = t760;
-        out[20] = t769;
-        out[21] = 1.020844546744298*(jm15*jm15) + 0.5000000000452293*(jm21*jm21) + 0.5000000002529655*(jm27*jm27) + 1.0000000038123453*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0000000020965218*(jm9*jm9);
-        out[22] = t778;
-        out[23] = t779;
-        out[24] = t751;
-        out[25] = t761;
-        out[26] = t770;
-        out[27] = t778;
-        out[28] = 1.0000000020965218*(jm10*jm10) + 1.020844546744298*(jm16*jm16) + 0.5000000000452293*(jm22*jm22) + 0.5000000002529655*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0000000038123453*(jm4*jm4);
-        out[29] = t780;
-        out[30] = t752;
-        out[31] = t762;
-        out[32] = t771;
-        out[33] = t779;
-        out[34] = t780;
-        out[35] = 1.0000000020965218*(jm11*jm11) + 1.020844546744298*(jm17*jm17) + 0.5000000000452293*(jm23*jm23) + 0.5000000002529655*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0000000038123453*(jm5*jm5);
+    if (want & 0x280000u) {
+        t681 = inv_below_limit0*t389*t390 - t388;
+        t682 = W13 - link2_13;
+        t683 = W03 - link2_03;
+        t684 = W13 - link3_13;
+        t685 = W03 - link3_03;
+        t686 = W13 - link4_13;
+        t687 = W03 - link4_03;
     }
     if (want & 0x80000u) {
+        out[0] = -qd0 - t674*(W03*t668 - W13*t669 + t672 + t681);
+        out[1] = t415 - t674*(link2_01*(-t187*t668 + t675*t682 + t677) + t0*(t187*t669 - t675*t683 + t678) + t391);
+        out[2] = t416 - t674*(link2_01*(-t188*t668 + t675*t684 + t677) + t0*(t188*t669 - t675*t685 + t678) + t392);
+        out[3] = t417 - t674*(link2_01*(t675*t686 + t679) + t0*(-t675*t687 + t680) + t393);
+        out[4] = t418 - t674*(link5_02*(t190*t675 + t679) + link5_12*(-t191*t675 + t680) + link5_22*(-t190*t669 + t191*t668 + t672) + t394);
+        out[5] = t419 - t674*(link6_01*(-t192*t668 + t193*t675 + t677) + link6_11*(t192*t669 - t194*t675 + t678) + link6_21*(-t193*t669 + t194*t668 + t672));
+    }
+    if (want & 0x100000u) {
+        const double t688 = Rp12*t204;
+        const double t689 = H13*t39;
+        const double t690 = H10*t36*t39*t42 - t200*t689 - t201*t206;
+        const double t691 = Rp22*t204;
+        const double t692 = t203*t688 - t690*t691;
+        const double t693 = -t208;
+        const double t694 = t36*t39;
+        const double t695 = -H11*t42*t694 + t201*t209 + t207*t689;
+        const double t696 = t688*t693 - t691*t695;
+        const double t697 = t158*t22;
+        const double t698 = H12*t158;
+        const double t699 = t158*t23;
+        const double t700 = -H13*t698 - t697 - t699;
+        const double t701 = (H02*H02)*t42 + (H12*H12)*t42 + (H22*H22)*t42 + Rp22*t700;
+        const double t702 = H02*t39;
+        const double t703 = 2.0*H03*H12*t39*t42 - t201*t702;
+        const double t704 = H22*t39;
+        const double t705 = -t199*t702 - t202*t704;
+        const double t706 = 2.0*H12*t202*t39 - t201*t704;
+        const double t707 = t689*t697 + t689*t699 - t694*t698;
+        const double t708 = H12*t42;
+        const double t709 = H02*H13*t159*t199 + t159*t201*t23 - t159*t36*t708;
+        const double t710 = H02*t703 + H12*t705 + H22*t706 + Rp22*t707 + t210*t709;
+        const double t711 = t688*t701 - t691*t710;
+        const double t712 = H02*t42;
+        const double t713 = H22*t42;
+        const double t714 = H00*t712 + H10*t708 + H20*t713 + t203*t700;
+        const double t715 = H00*t703 + H10*t705 + H20*t706 + t203*t707 + t212*t709;
+        const double t716 = t688*t714 - t691*t715;
+        const double t717 = H01*t712 + H11*t708 + H21*t713 + t208*t700;
+        const double t718 = H01*t703 + H11*t705 + H21*t706 + t208*t707 + t213*t709;
+        const double t719 = t688*t717 - t691*t718;
+        const double t720 = t177*t696 + t178*t692;
+        const double t721 = Rp22*inv_cos_psi;
+        const double t722 = Rp12*inv_cos_psi;
+        const double t723 = Rp02*t214;
+        const double t724 = Rp00*cos_psi*t214 - t723*(t203*t721 + t690*t722);
+        const double t725 = cos_psi*t214*(-H01*t205 + H03*H21*t39) - t723*(t693*t721 + t695*t722);
+        const double t726 = H23*t159;
+        const double t727 = -H02*t726 + H03*H22*t159;
+        const double t728 = cos_psi*t210*t214*t727 - t723*(t701*t721 + t710*t722);
+        const double t729 = H20*t702;
+        const double t730 = H00*t704;
+        const double t731 = cos_psi*t214*(t212*t727 + t729 - t730) - t723*(t714*t721 + t715*t722);
+        const double t732 = H21*t702;
+        const double t733 = H01*t704;
+        const double t734 = cos_psi*t214*(t213*t727 + t732 - t733) - t723*(t717*t721 + t718*t722);
+        const double t735 = t177*t725 + t178*t724;
+        const double t736 = Rp00*t216;
+        const double t737 = Rp02*t736;
+        const double t738 = Rp01*t216*(-H02*t205 + H03*H22*t39);
+        const double t739 = t215*t216 - t736*(-H00*t205 + H03*H20*t39);
+        const double t740 = -H00*t726 + H03*H20*t159;
+        const double t741 = H01*H20*t39;
+        const double t742 = H00*H21*t39;
+        const double t743 = -H01*t726 + H03*H21*t159;
+        const double t744 = Rp01*t212*t216*t740 - t736*(t212*t743 + t741 - t742);
+        const double t745 = Rp01*t216*(t213*t740 - t741 + t742) - t213*t736*t743;
+        const double t746 = Rp01*t216*(t210*t740 - t729 + t730) - t736*(t210*t743 - t732 + t733);
+        const double t747 = -t177*t737 + t178*t738 + t739*(W02*link2_01 + W12*t0);
+        const double jm18 = W20*t696 + W21*t692 + t168*t716 + t169*t719 + t170*t711;
+        const double jm19 = t219*t716 + t220*t719 + t221*t711 + t720;
+        const double jm20 = t224*t716 + t225*t719 + t226*t711 + t720;
+        const double jm21 = t229*t716 + t230*t719 + t231*t711 + t720;
+        const double jm22 = t179*t692 + t180*t696 + t235*t716 + t236*t719 + t237*t711;
+        const double jm23 = t181*t692 + t182*t696 + t241*t716 + t242*t719 + t243*t711;
+        const double jm24 = W20*t725 + W21*t724 + t168*t731 + t169*t734 + t170*t728;
+        const double jm25 = t219*t731 + t220*t734 + t221*t728 + t735;
+        const double jm26 = t224*t731 + t225*t734 + t226*t728 + t735;
+        const double jm27 = t229*t731 + t230*t734 + t231*t728 + t735;
+        const double jm28 = t179*t724 + t180*t725 + t235*t731 + t236*t734 + t237*t728;
+        const double jm29 = t181*t724 + t182*t725 + t241*t731 + t242*t734 + t243*t728;
+        const double jm30 = -W20*t737 + W21*t738 + W22*t739 + t168*t744 + t169*t745 + t170*t746;
+        const double jm31 = t219*t744 + t220*t745 + t221*t746 + t747;
+        const double jm32 = t224*t744 + t225*t745 + t226*t746 + t747;
+        const double jm33 = t229*t744 + t230*t745 + t231*t746 + t747;
+        const double jm34 = t179*t738 - t180*t737 + t235*t744 + t236*t745 + t237*t746 + t739*(W02*link5_02 + W12*link5_12 + W22*link5_22);
+        const double jm35 = t181*t738 - t182*t737 + t241*t744 + t242*t745 + t243*t746 + t739*(W02*link6_01 + W12*link6_11 + W22*link6_21);
+        const double t748 = 1.0000000038123453*jm0;
+        const double t749 = 1.020844546744298*jm12;
+        const double t750 = 0.5000000000452293*jm18;
+        const double t751 = 0.5000000002529655*jm24;
+        const double t752 = 0.5*jm30;
+        const double t753 = 1.0000000020965218*jm6;
+        const double t754 = jm1*t748 + jm13*t749 + jm19*t750 + jm25*t751 + jm31*t752 + jm7*t753;
+        const double t755 = jm14*t749 + jm2*t748 + jm20*t750 + jm26*t751 + jm32*t752 + jm8*t753;
+        const double t756 = jm15*t749 + jm21*t750 + jm27*t751 + jm3*t748 + jm33*t752 + jm9*t753;
+        const double t757 = jm10*t753 + jm16*t749 + jm22*t750 + jm28*t751 + jm34*t752 + jm4*t748;
+        const double t758 = jm11*t753 + jm17*t749 + jm23*t750 + jm29*t751 + jm35*t752 + jm5*t748;
+        const double t759 = 1.0000000038123453*jm1;
+        const double t760 = 1.020844546744298*jm13;
+        const double t761 = 0.5000000000452293*jm19;
+        const double t762 = 0.5000000002529655*jm25;
+        const double t763 = 0.5*jm31;
+        const double t764 = 1.0000000020965218*jm7;
+        const double t765 = jm14*t760 + jm2*t759 + jm20*t761 + jm26*t762 + jm32*t763 + jm8*t764;
+        const double t766 = jm15*t760 + jm21*t761 + jm27*t762 + jm3*t759 + jm33*t763 + jm9*t764;
+        const double t767 = jm10*t764 + jm16*t760 + jm22*t761 + jm28*t762 + jm34*t763 + jm4*t759;
+        const double t768 = jm11*t764 + jm17*t760 + jm23*t761 + jm29*t762 + jm35*t763 + jm5*t759;
+        const double t769 = 1.020844546744298*jm14;
+        const double t770 = 1.0000000038123453*jm2;
+        const double t771 = 0.5000000000452293*jm20;
+        const double t772 = 0.5000000002529655*jm26;
+        const double t773 = 0.5*jm32;
+        const double t774 = 1.0000000020965218*jm8;
+        const double t775 = jm15*t769 + jm21*t771 + jm27*t772 + jm3*t770 + jm33*t773 + jm9*t774;
+        const double t776 = jm10*t774 + jm16*t769 + jm22*t771 + jm28*t772 + jm34*t773 + jm4*t770;
+        const double t777 = jm11*t774 + jm17*t769 + jm23*t771 + jm29*t772 + jm35*t773 + jm5*t770;
+        const double t778 = 1.0000000020965218*jm9;
+        const double t779 = 1.020844546744298*jm15;
+        const double t780 = 0.5000000000452293*jm21;
+        const double t781 = 0.5000000002529655*jm27;
+        const double t782 = 1.0000000038123453*jm3;
+        const double t783 = 0.5*jm33;
+        const double t784 = jm10*t778 + jm16*t779 + jm22*t780 + jm28*t781 + jm34*t783 + jm4*t782;
+        const double t785 = jm11*t778 + jm17*t779 + jm23*t780 + jm29*t781 + jm35*t783 + jm5*t782;
+        const double t786 = 1.0000000020965218*jm10*jm11 + 1.020844546744298*jm16*jm17 + 0.5000000000452293*jm22*jm23 + 0.5000000002529655*jm28*jm29 + 0.5*jm34*jm35 + 1.0000000038123453*jm4*jm5;
+        out[0] = 1.0000000038123453*(jm0*jm0) + 1.020844546744298*(jm12*jm12) + 0.5000000000452293*(jm18*jm18) + 0.5000000002529655*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0000000020965218*(jm6*jm6);
+        out[1] = t754;
+        out[2] = t755;
+        out[3] = t756;
+        out[4] = t757;
+        out[5] = t758;
+        out[6] = t754;
+        out[7] = 1.0000000038123453*(jm1*jm1) + 1.020844546744298*(jm13*jm13) + 0.5000000000452293*(jm19*jm19) + 0.5000000002529655*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0000000020965218*(jm7*jm7);
+        out[8] = t765;
+        out[9] = t766;
+        out[10] = t767;
+        out[11] = t768;
+        out[12] = t755;
+        out[13] = t765;
+        out[14] = 1.020844546744298*(jm14*jm14) + 1.0000000038123453*(jm2*jm2) + 0.5000000000452293*(jm20*jm20) + 0.5000000002529655*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0000000020965218*(jm8*jm8);
+        out[15] = t775;
+        out[16] = t776;
+        out[17] = t777;
+        out[18] = t756;
+        out[19] = t766;
+        out[20] = t775;
+        out[21] = 1.020844546744298*(jm15*jm15) + 0.5000000000452293*(jm21*jm21) + 0.5000000002529655*(jm27*jm27) + 1.0000000038123453*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0000000020965218*(jm9*jm9);
+        out[22] = t784;
+        out[23] = t785;
+        out[24] = t757;
+        out[25] = t767;
+        out[26] = t776;
+        out[27] = t784;
+        out[28] = 1.0000000020965218*(jm10*jm10) + 1.020844546744298*(jm16*jm16) + 0.5000000000452293*(jm22*jm22) + 0.5000000002529655*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0000000038123453*(jm4*jm4);
+        out[29] = t786;
+        out[30] = t758;
+        out[31] = t768;
+        out[32] = t777;
+        out[33] = t785;
+        out[34] = t786;
+        out[35] = 1.0000000020965218*(jm11*jm11) + 1.020844546744298*(jm17*jm17) + 0.5000000000452293*(jm23*jm23) + 0.5000000002529655*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0000000038123453*(jm5*jm5);
+    }
+    if (want & 0x200000u) {
         const double half_angle0 = (0.5)*zg5 + 0.7854;
         const double sin_half0 = sin(half_angle0);
         const double cos_half0 = cos(half_angle0);
@@ -2615,29 +2642,29 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         const double dphi_bar_dz2_2 = (inv_gap2_2*inv_gap2_2)*(0.14289479884914996*zg2 + 1.0)*(zg2 + 0.14289479884914996);
         const double dphi_bar_dz3_2 = (inv_gap3_2*inv_gap3_2)*(1.0 - 9.51096358961209e-06*zg3)*(0.5*zg3 - 4.755481794806045e-06);
         const double dphi_bar_dz4_2 = (inv_gap4_2*inv_gap4_2)*(1.0 - 2.2492913144494353e-05*zg4)*(0.5*zg4 - 1.1246456572247176e-05);
-        const double t781 = 2.857142857142857*dphi_bar_dz2_2;
-        const double t782 = H20*t781 + dphi_bar_dz0_2*t184 + dphi_bar_dz1_2*t196 + dphi_bar_dz3_2*t289 + dphi_bar_dz4_2*t302 + sin_cos_half0_1*t313;
-        const double t783 = H21*t781 + dphi_bar_dz0_2*t185 + dphi_bar_dz1_2*t197 + dphi_bar_dz3_2*t292 + dphi_bar_dz4_2*t305 + sin_cos_half0_1*t314;
-        const double t784 = H22*t781 + dphi_bar_dz0_2*t186 + dphi_bar_dz1_2*t198 + dphi_bar_dz3_2*t295 + dphi_bar_dz4_2*t299 + sin_cos_half0_1*t315;
-        const double t785 = W10*t782 + W11*t783 + W12*t784;
-        const double t786 = W00*t782 + W01*t783 + W02*t784;
-        const double t787 = dphi_bar_dz3_2*t284 + dphi_bar_dz4_2*t298 - sin_cos_half0_1*t307;
-        const double t788 = dphi_bar_dz3_2*t281 + dphi_bar_dz4_2*t297 + sin_cos_half0_1*t308;
-        const double t789 = W20*t787 + W21*t788 + sin_cos_half0_1*t310;
-        const double t790 = W20*t782 + W21*t783 + W22*t784;
-        const double t791 = sin_cos_half0_1*t309;
-        const double t792 = W00*t787 + W01*t788 + W02*t791;
-        const double t793 = W10*t787 + W11*t788 + W12*t791;
-        const double t794 = -t189*t785 + t792;
-        const double t795 = t189*t786 + t793;
-        out[0] = W03*t785 - W13*t786 + t675 + t789;
-        out[1] = link2_01*(-t187*t785 + t676*t790 + t792) + t0*(t187*t786 - t677*t790 + t793) + t391;
-        out[2] = link2_01*(-t188*t785 + t678*t790 + t792) + t0*(t188*t786 - t679*t790 + t793) + t392;
-        out[3] = link2_01*(t680*t790 + t794) + t0*(-t681*t790 + t795) + t393;
-        out[4] = link5_02*(t190*t790 + t794) + link5_12*(-t191*t790 + t795) + link5_22*(-t190*t786 + t191*t785 + t789) + t394;
-        out[5] = link6_01*(-t192*t785 + t193*t790 + t792) + link6_11*(t192*t786 - t194*t790 + t793) + link6_21*(-t193*t786 + t194*t785 + t789);
+        const double t787 = 2.857142857142857*dphi_bar_dz2_2;
+        const double t788 = H20*t787 + dphi_bar_dz0_2*t184 + dphi_bar_dz1_2*t196 + dphi_bar_dz3_2*t289 + dphi_bar_dz4_2*t302 + sin_cos_half0_1*t313;
+        const double t789 = H21*t787 + dphi_bar_dz0_2*t185 + dphi_bar_dz1_2*t197 + dphi_bar_dz3_2*t292 + dphi_bar_dz4_2*t305 + sin_cos_half0_1*t314;
+        const double t790 = H22*t787 + dphi_bar_dz0_2*t186 + dphi_bar_dz1_2*t198 + dphi_bar_dz3_2*t295 + dphi_bar_dz4_2*t299 + sin_cos_half0_1*t315;
+        const double t791 = W10*t788 + W11*t789 + W12*t790;
+        const double t792 = W00*t788 + W01*t789 + W02*t790;
+        const double t793 = dphi_bar_dz3_2*t284 + dphi_bar_dz4_2*t298 - sin_cos_half0_1*t307;
+        const double t794 = dphi_bar_dz3_2*t281 + dphi_bar_dz4_2*t297 + sin_cos_half0_1*t308;
+        const double t795 = W20*t793 + W21*t794 + sin_cos_half0_1*t310;
+        const double t796 = W20*t788 + W21*t789 + W22*t790;
+        const double t797 = sin_cos_half0_1*t309;
+        const double t798 = W00*t793 + W01*t794 + W02*t797;
+        const double t799 = W10*t793 + W11*t794 + W12*t797;
+        const double t800 = -t189*t791 + t798;
+        const double t801 = t189*t792 + t799;
+        out[0] = W03*t791 - W13*t792 + t681 + t795;
+        out[1] = link2_01*(-t187*t791 + t682*t796 + t798) + t0*(t187*t792 - t683*t796 + t799) + t391;
+        out[2] = link2_01*(-t188*t791 + t684*t796 + t798) + t0*(t188*t792 - t685*t796 + t799) + t392;
+        out[3] = link2_01*(t686*t796 + t800) + t0*(-t687*t796 + t801) + t393;
+        out[4] = link5_02*(t190*t796 + t800) + link5_12*(-t191*t796 + t801) + link5_22*(-t190*t792 + t191*t791 + t795) + t394;
+        out[5] = link6_01*(-t192*t791 + t193*t796 + t798) + link6_11*(t192*t792 - t194*t796 + t799) + link6_21*(-t193*t792 + t194*t791 + t795);
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         const double zm5 = atan2(circle_s0, Rp00);
         const double zc0 = fmin(0.95, fmax(-0.95, zm0));
         const double zc1 = fmin(0.95, fmax(-0.95, zm1));
@@ -2651,10 +2678,10 @@ static inline int ur5_eye_to_hand_kernels(const double *q, const double *z, cons
         out[4] = zc4;
         out[5] = zm5;
     }
-    if (want & 0x200000u) {
+    if (want & 0x800000u) {
         out[0] = t355;
     }
-    if (want & 0x800000u) {
+    if (want & 0x2000000u) {
         out[0] = W00;
         out[1] = W01;
         out[2] = W02;
@@ -2767,70 +2794,82 @@ int ur5_eye_to_hand_coriolis(const double *q, const double *qdot, double *c)
     return ur5_eye_to_hand_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int ur5_eye_to_hand_damping_command(const double *qdot, double *u)
+{
+    return ur5_eye_to_hand_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
+}
+
+/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int ur5_eye_to_hand_hold_command(const double *q, const double *qdot, double *u)
+{
+    return ur5_eye_to_hand_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);
+}
+
 /* f(H): the model coordinates of a pose in D, (33). */
 int ur5_eye_to_hand_pose_to_model(const double *H, double *z)
 {
-    return ur5_eye_to_hand_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
+    return ur5_eye_to_hand_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x10000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int ur5_eye_to_hand_model_to_pose(const double *z, double *H)
 {
-    return ur5_eye_to_hand_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
+    return ur5_eye_to_hand_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x20000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int ur5_eye_to_hand_pose_to_image(const double *H, double *y)
 {
-    return ur5_eye_to_hand_kernels(NULL, NULL, NULL, H, NULL, y, 10, 0x10000u);
+    return ur5_eye_to_hand_kernels(NULL, NULL, NULL, H, NULL, y, 10, 0x40000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int ur5_eye_to_hand_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return ur5_eye_to_hand_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
+    return ur5_eye_to_hand_kernels(q, NULL, qdot, H, NULL, u, 6, 0x80000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int ur5_eye_to_hand_measured_metric(const double *H, const double *q, double *metric)
 {
-    return ur5_eye_to_hand_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
+    return ur5_eye_to_hand_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x100000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int ur5_eye_to_hand_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return ur5_eye_to_hand_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
+    return ur5_eye_to_hand_kernels(q, z, NULL, H, NULL, gradient, 6, 0x200000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int ur5_eye_to_hand_clamped_model(const double *H, const double *q, double *zc)
 {
-    return ur5_eye_to_hand_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
+    return ur5_eye_to_hand_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x400000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int ur5_eye_to_hand_pose_nf(const double *H, const double *q, double *phi)
 {
-    return ur5_eye_to_hand_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
+    return ur5_eye_to_hand_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x800000u);
 }
 
 /* True iff f(H) keeps the step margin and trust radius from zm (measured). */
 static int ur5_eye_to_hand_pose_inside_margin(const double *H, const double *zm)
 {
-    return ur5_eye_to_hand_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x400000u) == UR5_EYE_TO_HAND_OK;
+    return ur5_eye_to_hand_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x1000000u) == UR5_EYE_TO_HAND_OK;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
 static int ur5_eye_to_hand_world_pose(const double *q, double *W)
 {
-    return ur5_eye_to_hand_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x800000u);
+    return ur5_eye_to_hand_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x2000000u);
 }
 
 /* True iff every limited joint is strictly within its limits. */
 static int ur5_eye_to_hand_within_limits(const double *q)
 {
-    return ur5_eye_to_hand_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x1000000u) == UR5_EYE_TO_HAND_OK;
+    return ur5_eye_to_hand_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x4000000u) == UR5_EYE_TO_HAND_OK;
 }
 
 
@@ -2900,6 +2939,40 @@ int ur5_eye_to_hand_speed_limit(const double *q, const double *qdot, double *s)
     }
     s[0] = parts[1] > 0.0 ? sqrt((10.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return UR5_EYE_TO_HAND_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   UR5_EYE_TO_HAND_OK, (q, qdot) in E: the NF law (13).  UR5_EYE_TO_HAND_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  UR5_EYE_TO_HAND_SAFE_HOLD:
+   damping and gravity compensation.  UR5_EYE_TO_HAND_SAFE_DAMPING: damping alone.  UR5_EYE_TO_HAND_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int ur5_eye_to_hand_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[6], qdot_[6];
+    int i;
+    if (!ur5_eye_to_hand_finite(q, 6) || !ur5_eye_to_hand_finite(qdot, 6)) {
+        ur5_eye_to_hand_fill_nan(u, 6);
+        return UR5_EYE_TO_HAND_ERR_NONFINITE;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (ur5_eye_to_hand_in_safe_set(q_, qdot_) && ur5_eye_to_hand_control(q_, qdot_, u) == UR5_EYE_TO_HAND_OK
+        && ur5_eye_to_hand_finite(u, 6)) {
+        return UR5_EYE_TO_HAND_OK;
+    }
+    if (ur5_eye_to_hand_in_domain(q_) && ur5_eye_to_hand_control(q_, qdot_, u) == UR5_EYE_TO_HAND_OK && ur5_eye_to_hand_finite(u, 6)) {
+        return UR5_EYE_TO_HAND_SAFE_OUTSIDE_E;
+    }
+    if (ur5_eye_to_hand_hold_command(q_, qdot_, u) == UR5_EYE_TO_HAND_OK && ur5_eye_to_hand_finite(u, 6)) {
+        return UR5_EYE_TO_HAND_SAFE_HOLD;
+    }
+    if (ur5_eye_to_hand_damping_command(qdot_, u) == UR5_EYE_TO_HAND_OK && ur5_eye_to_hand_finite(u, 6)) {
+        return UR5_EYE_TO_HAND_SAFE_DAMPING;
+    }
+    ur5_eye_to_hand_fill_nan(u, 6);
+    return UR5_EYE_TO_HAND_ERR_NUMERIC;
 }
 
 /* c^-1 (Section 4.3.2): the pose H = ^cH_b (4x4, row-major) from the image of the 5 points, by the

@@ -746,76 +746,77 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
     double t392 = 0.0, t393 = 0.0, t394 = 0.0, dyn_com1_0 = 0.0, dyn_com1_1 = 0.0, dyn_com2_0 = 0.0, dyn_com2_1 = 0.0, dyn_moment5_0 = 0.0;
     double dyn_moment5_1 = 0.0, dyn_moment4_0 = 0.0, dyn_moment4_1 = 0.0, dyn_moment3_0 = 0.0, dyn_moment3_1 = 0.0, dyn_moment2_0 = 0.0, dyn_moment2_1 = 0.0, dyn_moment1_0 = 0.0;
     double dyn_moment1_1 = 0.0, t395 = 0.0, t396 = 0.0, t397 = 0.0, t398 = 0.0, t399 = 0.0, t400 = 0.0, t401 = 0.0;
-    double t402 = 0.0, t403 = 0.0, t404 = 0.0, dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0;
-    double dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0, dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0;
-    double dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0, dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0;
-    double dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0, dyn_inertia4_5 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0;
-    double dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t487 = 0.0, t488 = 0.0, t653 = 0.0, t654 = 0.0, t657 = 0.0, t659 = 0.0;
-    double t660 = 0.0, t662 = 0.0, t663 = 0.0, t664 = 0.0, t665 = 0.0, t666 = 0.0, t667 = 0.0, t668 = 0.0;
-    double t669 = 0.0, t670 = 0.0, t671 = 0.0, t672 = 0.0;
+    double t402 = 0.0, t403 = 0.0, t404 = 0.0, t405 = 0.0, t406 = 0.0, t407 = 0.0, t408 = 0.0, t409 = 0.0;
+    double dyn_inertia1_0 = 0.0, dyn_inertia1_1 = 0.0, dyn_inertia1_2 = 0.0, dyn_inertia1_3 = 0.0, dyn_inertia1_4 = 0.0, dyn_inertia1_5 = 0.0, dyn_com2_2 = 0.0, dyn_inertia2_0 = 0.0;
+    double dyn_inertia2_1 = 0.0, dyn_inertia2_2 = 0.0, dyn_inertia2_3 = 0.0, dyn_inertia2_4 = 0.0, dyn_inertia2_5 = 0.0, dyn_inertia3_0 = 0.0, dyn_inertia3_1 = 0.0, dyn_inertia3_2 = 0.0;
+    double dyn_inertia3_3 = 0.0, dyn_inertia3_4 = 0.0, dyn_inertia3_5 = 0.0, dyn_inertia4_0 = 0.0, dyn_inertia4_1 = 0.0, dyn_inertia4_2 = 0.0, dyn_inertia4_3 = 0.0, dyn_inertia4_4 = 0.0;
+    double dyn_inertia4_5 = 0.0, dyn_inertia5_0 = 0.0, dyn_inertia5_1 = 0.0, dyn_inertia5_2 = 0.0, dyn_inertia5_3 = 0.0, dyn_inertia5_4 = 0.0, dyn_inertia5_5 = 0.0, t492 = 0.0;
+    double t493 = 0.0, t614 = 0.0, t659 = 0.0, t660 = 0.0, t663 = 0.0, t665 = 0.0, t666 = 0.0, t668 = 0.0;
+    double t669 = 0.0, t670 = 0.0, t671 = 0.0, t672 = 0.0, t673 = 0.0, t674 = 0.0, t675 = 0.0, t676 = 0.0;
+    double t677 = 0.0, t678 = 0.0;
     int error = UR5_EYE_TO_HAND_TAG_OK;
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-    if ((want & 0x1be3fcfu) && !ur5_eye_to_hand_tag_finite(q, 6)) {
+    if ((want & 0x6f8bfcfu) && !ur5_eye_to_hand_tag_finite(q, 6)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !ur5_eye_to_hand_tag_finite(z, 6)) {
+    if ((want & 0x220030u) && !ur5_eye_to_hand_tag_finite(z, 6)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !ur5_eye_to_hand_tag_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !ur5_eye_to_hand_tag_finite(qdot, 6)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x7f4000u) && !ur5_eye_to_hand_tag_finite(H, 16)) {
+    if ((want & 0x1fd0000u) && !ur5_eye_to_hand_tag_finite(H, 16)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !ur5_eye_to_hand_tag_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !ur5_eye_to_hand_tag_finite(zm, 6)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
 #else
-    if ((want & 0x803803u) && !ur5_eye_to_hand_tag_finite(q, 6)) {
+    if ((want & 0x200b803u) && !ur5_eye_to_hand_tag_finite(q, 6)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x13e07ccu) && !ur5_eye_to_hand_tag_finite(q + 5, 1)) {
+    if ((want & 0x4f807ccu) && !ur5_eye_to_hand_tag_finite(q + 5, 1)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x88030u) && !ur5_eye_to_hand_tag_finite(z + 5, 1)) {
+    if ((want & 0x220030u) && !ur5_eye_to_hand_tag_finite(z + 5, 1)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x22400u) && !ur5_eye_to_hand_tag_finite(qdot, 6)) {
+    if ((want & 0x8e400u) && !ur5_eye_to_hand_tag_finite(qdot, 6)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x224000u) && (!ur5_eye_to_hand_tag_finite(H, 11) || !ur5_eye_to_hand_tag_finite(H + 12, 4))) {
+    if ((want & 0x890000u) && (!ur5_eye_to_hand_tag_finite(H, 11) || !ur5_eye_to_hand_tag_finite(H + 12, 4))) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x5d0000u) && !ur5_eye_to_hand_tag_finite(H, 16)) {
+    if ((want & 0x1740000u) && !ur5_eye_to_hand_tag_finite(H, 16)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
-    if ((want & 0x400000u) && !ur5_eye_to_hand_tag_finite(zm, 6)) {
+    if ((want & 0x1000000u) && !ur5_eye_to_hand_tag_finite(zm, 6)) {
         ur5_eye_to_hand_tag_fill_nan(out, n);
         return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
     }
 #endif
-    if (want & 0x1be3fcfu) {
+    if (want & 0x6f8bfcfu) {
         q0 = q[0];
         q1 = q[1];
         q2 = q[2];
         q3 = q[3];
         q4 = q[4];
     }
-    if (want & 0x8e2ecfu) {
+    if (want & 0x2382ecfu) {
         q5 = q[5];
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         z0 = z[0];
         z1 = z[1];
         z2 = z[2];
@@ -823,7 +824,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         z4 = z[4];
         z5 = z[5];
     }
-    if (want & 0x22400u) {
+    if (want & 0x8e400u) {
         qd0 = qdot[0];
         qd1 = qdot[1];
         qd2 = qdot[2];
@@ -831,31 +832,31 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         qd4 = qdot[4];
         qd5 = qdot[5];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H00 = H[0];
         H01 = H[1];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H02 = H[2];
         H03 = H[3];
     }
-    if (want & 0xf0000u) {
+    if (want & 0x3c0000u) {
         H10 = H[4];
         H11 = H[5];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H12 = H[6];
         H13 = H[7];
     }
-    if (want & 0x3f4000u) {
+    if (want & 0xfd0000u) {
         H20 = H[8];
         H21 = H[9];
     }
-    if (want & 0x7f4000u) {
+    if (want & 0x1fd0000u) {
         H22 = H[10];
         H23 = H[11];
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         zg0 = z[0];
         zg1 = z[1];
         zg2 = z[2];
@@ -863,14 +864,14 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         zg4 = z[4];
         zg5 = z[5];
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         zm0 = zm[0];
         zm1 = zm[1];
         zm2 = zm[2];
         zm3 = zm[3];
         zm4 = zm[4];
     }
-    if (want & 0x8e3fcfu) {
+    if (want & 0x238bfcfu) {
         t0 = cos(q0);
         t1 = sin(q0);
         t2 = sin(q1);
@@ -900,7 +901,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         frame6_23 = 0.09465*frame5_22 + frame5_23;
         H23 = 0.0823*frame6_21 + frame6_23;
     }
-    if (want & 0x8e2ecfu) {
+    if (want & 0x2382ecfu) {
         t12 = sin(q5);
         t13 = cos(q5);
     }
@@ -909,7 +910,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         H20 = -frame5_22*t12 + frame6_20*t13;
         H21 = frame5_22*t13 + frame6_20*t12;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t14 = 0.05*H20;
         const double t15 = 0.05*H21;
         const double t16 = t14 + t15;
@@ -953,14 +954,14 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         H03 = 0.0823*frame6_01 + frame6_03;
         H22 = -frame6_21;
     }
-    if (want & 0xf000bu) {
+    if (want & 0x3c000bu) {
         t22 = H02*H03;
         t23 = H22*H23;
     }
-    if (want & 0xb068bu) {
+    if (want & 0x2c068bu) {
         t24 = H12*H13;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         if (UR5_EYE_TO_HAND_TAG_REFUSED(t22 + t23 + t24 > 0.0)) {
             error = UR5_EYE_TO_HAND_TAG_ERR_NOT_VISIBLE;
             goto refused;
@@ -976,7 +977,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         H00 = -frame5_02*t12 + frame6_00*t13;
         H01 = frame5_02*t13 + frame6_00*t12;
     }
-    if (want & 0x10003u) {
+    if (want & 0x40003u) {
         const double t25 = 0.05*H10;
         const double t26 = 0.05*H11;
         const double t27 = t25 + t26;
@@ -1008,7 +1009,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         t35 = (H03*H03) + (H23*H23);
         t36 = 0.5456860735483081*H23 - 0.08055373059689375;
         t37 = 0.38974793660287066*H23 - 0.07589222935159401;
@@ -1017,7 +1018,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x13e07ccu) {
+    if (want & 0x4f807ccu) {
         room_below_limit0 = 1.0 - q0;
         room_above_limit0 = q0 + 1.0;
         room_below_limit1 = -q1 - 1.0;
@@ -1033,7 +1034,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x7e47ccu) {
+    if (want & 0x1f907ccu) {
         const double T_norm = sqrt((H13*H13) + t35);
         const double T_xz = sqrt(t35);
         t38 = (1.0/T_xz);
@@ -1047,14 +1048,14 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         Rp22 = H03*t42 + H12*H13*t41 + H23*t43;
         cos_psi = sqrt((Rp12*Rp12) + (Rp22*Rp22));
     }
-    if (want & 0x6047ccu) {
+    if (want & 0x18107ccu) {
         z0 = (H03 - 0.0031014119194762635*H23 + 0.0001050477290284969)/(0.5456860735483081*H23 - 0.08055373059689375);
         z1 = (H13 + 0.005106886424978537*H23 - 0.0001311332176960646)/(0.38974793660287066*H23 - 0.07589222935159401);
         z2 = 2.857142857142857*H23 - 2.4285714285714284;
         z3 = atan2(-Rp12, Rp22);
         z4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20c7fcu) {
+    if (want & 0x8307fcu) {
         const double one_minus_z0 = 1.0 - z0;
         const double one_minus_z1 = 1.0 - z1;
         const double one_minus_z2 = 1.0 - z2;
@@ -1071,20 +1072,20 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         gap3 = one_minus_z3*one_plus_z3;
         gap4 = one_minus_z4*one_plus_z4;
     }
-    if (want & 0x2047ccu) {
+    if (want & 0x8107ccu) {
         if (UR5_EYE_TO_HAND_TAG_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = UR5_EYE_TO_HAND_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x160000u) {
+    if (want & 0x580000u) {
         zm0 = (H03 - 0.0031014119194762635*H23 + 0.0001050477290284969)/(0.5456860735483081*H23 - 0.08055373059689375);
         zm1 = (H13 + 0.005106886424978537*H23 - 0.0001311332176960646)/(0.38974793660287066*H23 - 0.07589222935159401);
         zm2 = 2.857142857142857*H23 - 2.4285714285714284;
         zm3 = atan2(-Rp12, Rp22);
         zm4 = atan2(Rp02, cos_psi);
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double one_minus_z0_1 = 1.0 - zm0;
         const double one_minus_z1_1 = 1.0 - zm1;
         const double one_minus_z2_1 = 1.0 - zm2;
@@ -1105,20 +1106,20 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x540000u) {
+    if (want & 0x1500000u) {
         t44 = fabs(zm0);
         t45 = fabs(zm1);
         t46 = fabs(zm2);
         t47 = fabs(zm3);
         t48 = fabs(zm4);
     }
-    if (want & 0x140000u) {
+    if (want & 0x500000u) {
         if (UR5_EYE_TO_HAND_TAG_REFUSED(t44 < 1.05 && t45 < 1.05 && t46 < 1.05 && t47 < 1.25 && t48 < 1.25)) {
             error = UR5_EYE_TO_HAND_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x80000u) {
+    if (want & 0x200000u) {
         const double one_minus_z0_2 = 1.0 - zg0;
         const double one_minus_z1_2 = 1.0 - zg1;
         const double one_minus_z2_2 = 1.0 - zg2;
@@ -1139,13 +1140,13 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
             goto refused;
         }
     }
-    if (want & 0x400000u) {
+    if (want & 0x1000000u) {
         if (UR5_EYE_TO_HAND_TAG_REFUSED(-fabs(z0) + fmax(0.95, (0.5)*t44 + 0.5) > 0.0 && -fabs(z1) + fmax(0.95, (0.5)*t45 + 0.5) > 0.0 && -fabs(z2) + fmax(0.95, (0.5)*t46 + 0.5) > 0.0 && -fabs(z3) + fmax(0.75, (0.5)*t47 + 0.5) > 0.0 && -fabs(z4) + fmax(0.75, (0.5)*t48 + 0.5) > 0.0 && 0.5 - fabs(z0 - zm0) > 0.0 && 0.5 - fabs(z1 - zm1) > 0.0 && 0.5 - fabs(z2 - zm2) > 0.0 && 0.5 - fabs(z3 - zm3) > 0.0 && 0.5 - fabs(z4 - zm4) > 0.0)) {
             error = UR5_EYE_TO_HAND_TAG_ERR_OUTSIDE_DOMAIN;
             goto refused;
         }
     }
-    if (want & 0x8030u) {
+    if (want & 0x20030u) {
         if (UR5_EYE_TO_HAND_TAG_REFUSED(gap0 > 0.0 && gap1 > 0.0 && gap2 > 0.0 && gap3 > 0.0 && gap4 > 0.0)) {
             error = UR5_EYE_TO_HAND_TAG_ERR_OUTSIDE_MODEL;
             goto refused;
@@ -1343,11 +1344,11 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[46] = t110*t144 + t112*(dpose7_4 - t86 + t87);
         out[47] = t110*t145 + t112*(dpose7_5 - t89 + t90);
     }
-    if (want & 0x3e46ccu) {
+    if (want & 0xf906ccu) {
         Rp00 = H00*t39 - H20*t40;
         Rp01 = H01*t39 - H21*t40;
     }
-    if (want & 0x4004u) {
+    if (want & 0x10004u) {
         z5 = atan2(-Rp01, Rp00);
     }
     if (want & 0x4u) {
@@ -1358,7 +1359,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0xe0688u) {
+    if (want & 0x380688u) {
         inv_cos_psi = (1.0/cos_psi);
         t146 = (1.0/t36);
         t147 = -0.0031014119194762635*t146 - 0.5456860735483081*(H03 - 0.0031014119194762635*H23 + 0.0001050477290284969)/(t36*t36);
@@ -1367,7 +1368,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         t150 = (t41*t41);
         t151 = (t38*t38);
     }
-    if (want & 0x8e3c08u) {
+    if (want & 0x238bc08u) {
         link2_01 = -t1;
         link2_03 = -0.13585*t1;
         link2_13 = 0.13585*t0;
@@ -1398,7 +1399,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         link6_11 = -link5_10*t8 + t0*t7;
         link6_13 = 0.09465*link5_12 + link5_13;
     }
-    if (want & 0x8e2808u) {
+    if (want & 0x2382808u) {
         link3_20 = -frame3_10;
         link3_22 = -t2;
         link3_23 = 0.089159 - 0.425*t2;
@@ -1415,7 +1416,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         link6_00 = link2_01*t8 + link5_00*t7;
         link6_10 = link5_10*t7 + t0*t8;
     }
-    if (want & 0x8e0008u) {
+    if (want & 0x2380008u) {
         W20 = -link5_22*t12 + link6_20*t13;
         W21 = link5_22*t13 + link6_20*t12;
         W22 = -link6_21;
@@ -1429,7 +1430,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         W12 = -link6_11;
         W13 = 0.0823*link6_11 + link6_13;
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         t160 = -W00*W13 + W03*W10;
         t161 = -W01*W13 + W03*W11;
         t162 = -W02*W13 + W03*W12;
@@ -1447,7 +1448,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         t174 = W00*link6_01 + W10*link6_11 + W20*link6_21;
         jm12 = t160*t166 + t161*t167 + t162*t168;
     }
-    if (want & 0xe0008u) {
+    if (want & 0x380008u) {
         t175 = H00*t146 + H20*t147;
         t176 = H01*t146 + H21*t147;
         t177 = H02*t146 + H22*t147;
@@ -1481,7 +1482,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         t205 = (Rp01*Rp01);
         t206 = (1.0/((Rp00*Rp00) + t205));
     }
-    if (want & 0x40008u) {
+    if (want & 0x100008u) {
         const double t207 = t0*t178;
         const double t208 = link2_01*t178;
         t209 = W00*t207 - W10*t208 + W20*t163;
@@ -1527,7 +1528,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         jm16 = t166*t225 + t167*t226 + t168*t227;
         jm17 = t166*t231 + t167*t232 + t168*t233;
     }
-    if (want & 0xa0688u) {
+    if (want & 0x280688u) {
         t234 = H03*t41;
         t235 = H13*t41;
         t236 = H23*t41;
@@ -1561,7 +1562,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         t264 = -H00*t259 + H03*H20*t151;
         t265 = -H01*t259 + H03*H21*t151;
     }
-    if (want & 0xa0008u) {
+    if (want & 0x280008u) {
         const double t266 = H00*t234 + H10*t235 + H20*t236;
         const double t267 = Rp12*t194;
         const double t268 = H23*t235;
@@ -1671,7 +1672,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[34] = t171*t298 - t172*t297 + t299*(W02*link5_02 + W12*link5_12 + W22*link5_22) + t303*t325 + t304*t326 + t305*t327;
         out[35] = t173*t298 - t174*t297 + t299*(W02*link6_01 + W12*link6_11 + W22*link6_21) + t303*t331 + t304*t332 + t305*t333;
     }
-    if (want & 0x2006f0u) {
+    if (want & 0x8006f0u) {
         inv_gap0 = (1.0/gap0);
         inv_gap1 = (1.0/gap1);
         inv_gap2 = (1.0/gap2);
@@ -1709,10 +1710,10 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[4] = (inv_gap4*inv_gap4)*t342*(1.0 - 2.2492913144494353e-05*z4)*(0.5*z4 - 1.1246456572247176e-05);
         out[5] = sin_cos_half0_2*t342;
     }
-    if (want & 0x3206c0u) {
+    if (want & 0xc806c0u) {
         circle_s0 = -Rp01;
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         const double radius0 = sqrt((Rp00*Rp00) + (circle_s0*circle_s0));
         const double turned_u0 = -3.673205103346574e-06*Rp00 - 0.9999999999932537*circle_s0;
         turned_v0 = 0.9999999999932537*Rp00 - 3.673205103346574e-06*circle_s0;
@@ -1721,10 +1722,10 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         t343 = (0.5)*inv_radius0;
         sin_half_sq0 = t343*(turned_gap0 + (turned_v0*turned_v0)/(radius0 + fabs(turned_u0)));
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_bar = (0.5)*f_sq0 + (0.5)*f_sq1 + (0.5)*f_sq2 + 0.25*f_sq3 + 0.25*f_sq4 + sin_half_sq0;
     }
-    if (want & 0x2a06c0u) {
+    if (want & 0xa806c0u) {
         const double below_limit1 = 2.2222222222222223*room_below_limit1;
         const double above_limit1 = 2.2222222222222223*room_above_limit1;
         const double below_limit2 = 1.538461538461538*room_below_limit2;
@@ -1752,20 +1753,20 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         inv_below_limit4 = (1.0/below_limit4);
         inv_above_limit4 = (1.0/above_limit4);
     }
-    if (want & 0x2206c0u) {
+    if (want & 0x8806c0u) {
         beta_limits = 0.25*(band_hi0*band_hi0*band_hi0)*inv_below_limit0 + 0.25*(band_hi1*band_hi1*band_hi1)*inv_below_limit1 + 0.25*(band_hi2*band_hi2*band_hi2)*inv_below_limit2 + 0.25*(band_hi3*band_hi3*band_hi3)*inv_below_limit3 + 0.25*(band_hi4*band_hi4*band_hi4)*inv_below_limit4 + 0.25*(band_lo0*band_lo0*band_lo0)*inv_above_limit0 + 0.25*(band_lo1*band_lo1*band_lo1)*inv_above_limit1 + 0.25*(band_lo2*band_lo2*band_lo2)*inv_above_limit2 + 0.25*(band_lo3*band_lo3*band_lo3)*inv_above_limit3 + 0.25*(band_lo4*band_lo4*band_lo4)*inv_above_limit4;
     }
-    if (want & 0x2006c0u) {
+    if (want & 0x8006c0u) {
         phi_total = beta_limits + phi_bar;
         t344 = phi_total + 1.0;
     }
-    if (want & 0x200040u) {
+    if (want & 0x800040u) {
         t345 = phi_total/t344;
     }
     if (want & 0x40u) {
         out[0] = t345;
     }
-    if (want & 0x20680u) {
+    if (want & 0x80680u) {
         sin_cos_half0 = t343*turned_v0;
     }
     if (want & 0x680u) {
@@ -1807,7 +1808,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         t376 = -t115*t355 + t374;
         t377 = t346*(frame6_01*(-t117*t369 + t118*t358 + t373) + frame6_11*(t117*t355 - t120*t358 + t366) + frame6_21*(-t118*t355 + t120*t369 + t374));
     }
-    if (want & 0xa0680u) {
+    if (want & 0x280680u) {
         t378 = (band_lo0*band_lo0)*inv_above_limit0*(0.25*band_lo0*inv_above_limit0 + 3.0);
         t379 = (band_hi0*band_hi0);
         t380 = 0.25*band_hi0*inv_below_limit0 + 3.0;
@@ -1839,7 +1840,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[4] = -t389;
         out[5] = -t377;
     }
-    if (want & 0x23c00u) {
+    if (want & 0x8bc00u) {
         const double t390 = 0.28*frame3_10;
         t391 = link3_00*t3;
         t392 = t152*t4;
@@ -1850,7 +1851,7 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         dyn_com2_0 = link3_03 + 0.25*t391 + 0.25*t392;
         dyn_com2_1 = link3_13 + 0.25*t393 + 0.25*t394;
     }
-    if (want & 0x21c00u) {
+    if (want & 0x89c00u) {
         dyn_moment5_0 = 0.1879*link6_03;
         dyn_moment5_1 = 0.1879*link6_13;
         dyn_moment4_0 = dyn_moment5_0 + 1.219*link5_03;
@@ -1862,267 +1863,274 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         dyn_moment1_0 = 8.393*dyn_com1_0 + dyn_moment2_0;
         dyn_moment1_1 = 8.393*dyn_com1_1 + dyn_moment2_1;
     }
-    if (want & 0x21400u) {
-        t395 = link2_01*(9.81*dyn_moment1_1 - 130.413159*link2_13) + t0*(-9.81*dyn_moment1_0 + 130.413159*link2_03);
-        t396 = link2_01*(9.81*dyn_moment2_1 - 48.077829*link3_13) + t0*(-9.81*dyn_moment2_0 + 48.077829*link3_03);
-        t397 = link2_01*(9.81*dyn_moment3_1 - 25.760079*link4_13) + t0*(-9.81*dyn_moment3_0 + 25.760079*link4_03);
-        t398 = link5_02*(9.81*dyn_moment4_1 - 13.801689000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 13.801689000000001*link5_03);
-        t399 = link6_01*(9.81*dyn_moment5_1 - 1.8432990000000002*link6_13) + link6_11*(-9.81*dyn_moment5_0 + 1.8432990000000002*link6_03);
+    if (want & 0x8c400u) {
+        t395 = -qd1;
+        t396 = -qd2;
+        t397 = -qd3;
+        t398 = -qd4;
+        t399 = -qd5;
     }
-    if (want & 0x20400u) {
-        t400 = -qd1 + t395;
-        t401 = -qd2 + t396;
-        t402 = -qd3 + t397;
-        t403 = -qd4 + t398;
-        t404 = -qd5 + t399;
+    if (want & 0x89400u) {
+        t400 = link2_01*(9.81*dyn_moment1_1 - 130.413159*link2_13) + t0*(-9.81*dyn_moment1_0 + 130.413159*link2_03);
+        t401 = link2_01*(9.81*dyn_moment2_1 - 48.077829*link3_13) + t0*(-9.81*dyn_moment2_0 + 48.077829*link3_03);
+        t402 = link2_01*(9.81*dyn_moment3_1 - 25.760079*link4_13) + t0*(-9.81*dyn_moment3_0 + 25.760079*link4_03);
+        t403 = link5_02*(9.81*dyn_moment4_1 - 13.801689000000001*link5_13) + link5_12*(-9.81*dyn_moment4_0 + 13.801689000000001*link5_03);
+        t404 = link6_01*(9.81*dyn_moment5_1 - 1.8432990000000002*link6_13) + link6_11*(-9.81*dyn_moment5_0 + 1.8432990000000002*link6_03);
+    }
+    if (want & 0x88400u) {
+        t405 = t395 + t400;
+        t406 = t396 + t401;
+        t407 = t397 + t402;
+        t408 = t398 + t403;
+        t409 = t399 + t404;
     }
     if (want & 0x400u) {
         out[0] = -qd0 - 10.0*t385;
-        out[1] = -10.0*t386 + t400;
-        out[2] = -10.0*t387 + t401;
-        out[3] = -10.0*t388 + t402;
-        out[4] = -10.0*t389 + t403;
-        out[5] = -10.0*t377 + t404;
+        out[1] = -10.0*t386 + t405;
+        out[2] = -10.0*t387 + t406;
+        out[3] = -10.0*t388 + t407;
+        out[4] = -10.0*t389 + t408;
+        out[5] = -10.0*t377 + t409;
     }
     if (want & 0x2800u) {
-        const double t405 = (t0*t0);
-        const double t406 = (t1*t1);
-        const double t407 = (link2_01*link2_01);
-        const double t408 = (frame3_10*frame3_10);
-        const double t409 = 0.0151074*t408;
-        const double t410 = (t2*t2);
-        const double t411 = 0.22689067591*t405;
-        const double t412 = 0.22689067591*t410;
-        const double t413 = link2_01*t0;
-        const double t414 = t0*t1;
-        const double t415 = 0.21178327591*frame3_10*t2;
-        const double t416 = link3_20*t3;
-        const double t417 = link3_22*t4;
-        const double t418 = 0.004095*t391 + 0.004095*t392;
-        const double t419 = link3_00*t4;
-        const double t420 = t152*t3;
-        const double t421 = 0.049443313556*t419 - 0.049443313556*t420;
-        const double t422 = t393 + t394;
-        const double t423 = 0.004095*t393 + 0.004095*t394;
-        const double t424 = link3_10*t4;
-        const double t425 = t153*t3;
+        const double t410 = (t0*t0);
+        const double t411 = (t1*t1);
+        const double t412 = (link2_01*link2_01);
+        const double t413 = (frame3_10*frame3_10);
+        const double t414 = 0.0151074*t413;
+        const double t415 = (t2*t2);
+        const double t416 = 0.22689067591*t410;
+        const double t417 = 0.22689067591*t415;
+        const double t418 = link2_01*t0;
+        const double t419 = t0*t1;
+        const double t420 = 0.21178327591*frame3_10*t2;
+        const double t421 = link3_20*t3;
+        const double t422 = link3_22*t4;
+        const double t423 = 0.004095*t391 + 0.004095*t392;
+        const double t424 = link3_00*t4;
+        const double t425 = t152*t3;
         const double t426 = 0.049443313556*t424 - 0.049443313556*t425;
-        const double t427 = t424 - t425;
-        const double t428 = t416 + t417;
-        const double t429 = link3_20*t4;
-        const double t430 = link3_22*t3;
-        const double t431 = t429 - t430;
-        const double t432 = link4_00*t6;
-        const double t433 = link4_02*t5;
-        const double t434 = 0.21942*t432 + 0.21942*t433;
-        const double t435 = link4_00*t5;
-        const double t436 = link4_02*t6;
-        const double t437 = 0.111172755531*t435 - 0.111172755531*t436;
-        const double t438 = link4_10*t6;
-        const double t439 = link4_12*t5;
-        const double t440 = t438 + t439;
-        const double t441 = 0.21942*t438 + 0.21942*t439;
-        const double t442 = link4_10*t5;
-        const double t443 = link4_12*t6;
-        const double t444 = 0.111172755531*t442 - 0.111172755531*t443;
-        const double t445 = t442 - t443;
-        const double t446 = link4_20*t6;
-        const double t447 = link4_22*t5;
-        const double t448 = t446 + t447;
-        const double t449 = link4_20*t5;
-        const double t450 = link4_22*t6;
-        const double t451 = t449 - t450;
-        const double t452 = link2_01*t8;
-        const double t453 = link5_00*t7;
-        const double t454 = 0.111172755531*t452 + 0.111172755531*t453;
-        const double t455 = link2_01*t7;
-        const double t456 = link5_00*t8;
-        const double t457 = 0.111172755531*t455 - 0.111172755531*t456;
-        const double t458 = link5_10*t7;
-        const double t459 = t0*t8;
-        const double t460 = t458 + t459;
-        const double t461 = 0.111172755531*t458 + 0.111172755531*t459;
-        const double t462 = link5_10*t8;
-        const double t463 = t0*t7 - t462;
-        const double t464 = 0.111172755531*t0*t7 - 0.111172755531*t462;
-        const double t465 = 0.111172755531*(link5_20*link5_20);
-        const double t466 = 0.21942*link5_12;
-        const double t467 = link5_20*t7;
-        const double t468 = link5_20*t8;
-        const double t469 = link5_02*t13;
-        const double t470 = link6_00*t12;
-        const double t471 = 0.033822*t469 + 0.033822*t470;
-        const double t472 = link5_02*t12;
-        const double t473 = 0.0171364731454*link6_00*t13 - 0.0171364731454*t472;
-        const double t474 = link5_12*t13;
-        const double t475 = link6_10*t12;
-        const double t476 = t474 + t475;
-        const double t477 = 0.033822*t474 + 0.033822*t475;
-        const double t478 = link5_12*t12;
-        const double t479 = link6_10*t13 - t478;
-        const double t480 = 0.0171364731454*link6_10*t13 - 0.0171364731454*t478;
-        const double t481 = link5_22*t13;
-        const double t482 = link6_20*t12;
-        const double t483 = t481 + t482;
-        const double t484 = link5_22*t12;
-        const double t485 = link6_20*t13 - t484;
-        const double t486 = 0.0171364731454*link6_11;
+        const double t427 = t393 + t394;
+        const double t428 = 0.004095*t393 + 0.004095*t394;
+        const double t429 = link3_10*t4;
+        const double t430 = t153*t3;
+        const double t431 = 0.049443313556*t429 - 0.049443313556*t430;
+        const double t432 = t429 - t430;
+        const double t433 = t421 + t422;
+        const double t434 = link3_20*t4;
+        const double t435 = link3_22*t3;
+        const double t436 = t434 - t435;
+        const double t437 = link4_00*t6;
+        const double t438 = link4_02*t5;
+        const double t439 = 0.21942*t437 + 0.21942*t438;
+        const double t440 = link4_00*t5;
+        const double t441 = link4_02*t6;
+        const double t442 = 0.111172755531*t440 - 0.111172755531*t441;
+        const double t443 = link4_10*t6;
+        const double t444 = link4_12*t5;
+        const double t445 = t443 + t444;
+        const double t446 = 0.21942*t443 + 0.21942*t444;
+        const double t447 = link4_10*t5;
+        const double t448 = link4_12*t6;
+        const double t449 = 0.111172755531*t447 - 0.111172755531*t448;
+        const double t450 = t447 - t448;
+        const double t451 = link4_20*t6;
+        const double t452 = link4_22*t5;
+        const double t453 = t451 + t452;
+        const double t454 = link4_20*t5;
+        const double t455 = link4_22*t6;
+        const double t456 = t454 - t455;
+        const double t457 = link2_01*t8;
+        const double t458 = link5_00*t7;
+        const double t459 = 0.111172755531*t457 + 0.111172755531*t458;
+        const double t460 = link2_01*t7;
+        const double t461 = link5_00*t8;
+        const double t462 = 0.111172755531*t460 - 0.111172755531*t461;
+        const double t463 = link5_10*t7;
+        const double t464 = t0*t8;
+        const double t465 = t463 + t464;
+        const double t466 = 0.111172755531*t463 + 0.111172755531*t464;
+        const double t467 = link5_10*t8;
+        const double t468 = t0*t7 - t467;
+        const double t469 = 0.111172755531*t0*t7 - 0.111172755531*t467;
+        const double t470 = 0.111172755531*(link5_20*link5_20);
+        const double t471 = 0.21942*link5_12;
+        const double t472 = link5_20*t7;
+        const double t473 = link5_20*t8;
+        const double t474 = link5_02*t13;
+        const double t475 = link6_00*t12;
+        const double t476 = 0.033822*t474 + 0.033822*t475;
+        const double t477 = link5_02*t12;
+        const double t478 = 0.0171364731454*link6_00*t13 - 0.0171364731454*t477;
+        const double t479 = link5_12*t13;
+        const double t480 = link6_10*t12;
+        const double t481 = t479 + t480;
+        const double t482 = 0.033822*t479 + 0.033822*t480;
+        const double t483 = link5_12*t12;
+        const double t484 = link6_10*t13 - t483;
+        const double t485 = 0.0171364731454*link6_10*t13 - 0.0171364731454*t483;
+        const double t486 = link5_22*t13;
+        const double t487 = link6_20*t12;
+        const double t488 = t486 + t487;
+        const double t489 = link5_22*t12;
+        const double t490 = link6_20*t13 - t489;
+        const double t491 = 0.0171364731454*link6_11;
         const double dyn_com1_2 = 0.089159 - 0.28*t2;
-        dyn_inertia1_0 = t405*t409 + 0.22689067591*t407 + t410*t411;
-        dyn_inertia1_1 = t406*t409 + t406*t412 + t411;
-        dyn_inertia1_2 = 0.22689067591*t408 + 0.0151074*t410;
-        dyn_inertia1_3 = t409*t414 + t412*t414 + 0.22689067591*t413;
-        dyn_inertia1_4 = t1*t415;
-        dyn_inertia1_5 = t0*t415;
-        dyn_com2_2 = link3_23 + 0.25*t416 + 0.25*t417;
-        dyn_inertia2_0 = 0.049443313556*t407 + t418*(t391 + t392) + t421*(t419 - t420);
-        dyn_inertia2_1 = 0.049443313556*t405 + t422*t423 + t426*t427;
-        dyn_inertia2_2 = t428*(0.004095*t416 + 0.004095*t417) + t431*(0.049443313556*t429 - 0.049443313556*t430);
-        dyn_inertia2_3 = 0.049443313556*t413 + t418*t422 + t421*t427;
-        dyn_inertia2_4 = t423*t428 + t426*t431;
-        dyn_inertia2_5 = t418*t428 + t421*t431;
-        dyn_inertia3_0 = 0.111172755531*t407 + t434*(t432 + t433) + t437*(t435 - t436);
-        dyn_inertia3_1 = 0.111172755531*t405 + t440*t441 + t444*t445;
-        dyn_inertia3_2 = t448*(0.21942*t446 + 0.21942*t447) + t451*(0.111172755531*t449 - 0.111172755531*t450);
-        dyn_inertia3_3 = 0.111172755531*t413 + t434*t440 + t437*t445;
-        dyn_inertia3_4 = t441*t448 + t444*t451;
-        dyn_inertia3_5 = t434*t448 + t437*t451;
-        dyn_inertia4_0 = 0.21942*(link5_02*link5_02) + t454*(t452 + t453) + t457*(t455 - t456);
-        dyn_inertia4_1 = 0.21942*(link5_12*link5_12) + t460*t461 + t463*t464;
-        dyn_inertia4_2 = 0.21942*(link5_22*link5_22) + t465*(t7*t7) + t465*(t8*t8);
-        dyn_inertia4_3 = link5_02*t466 + t454*t460 + t457*t463;
-        dyn_inertia4_4 = link5_22*t466 + t461*t467 - t464*t468;
-        dyn_inertia4_5 = 0.21942*link5_02*link5_22 + t454*t467 - t457*t468;
-        dyn_inertia5_0 = 0.0171364731454*(link6_01*link6_01) + t471*(t469 + t470) + t473*(link6_00*t13 - t472);
-        dyn_inertia5_1 = 0.0171364731454*(link6_11*link6_11) + t476*t477 + t479*t480;
-        dyn_inertia5_2 = 0.0171364731454*(link6_21*link6_21) + t483*(0.033822*t481 + 0.033822*t482) + t485*(0.0171364731454*link6_20*t13 - 0.0171364731454*t484);
-        dyn_inertia5_3 = link6_01*t486 + t471*t476 + t473*t479;
-        dyn_inertia5_4 = link6_21*t486 + t477*t483 + t480*t485;
-        dyn_inertia5_5 = 0.0171364731454*link6_01*link6_21 + t471*t483 + t473*t485;
-        t487 = link3_23 - 0.089159;
-        t488 = dyn_com1_2 - 0.089159;
+        dyn_inertia1_0 = t410*t414 + 0.22689067591*t412 + t415*t416;
+        dyn_inertia1_1 = t411*t414 + t411*t417 + t416;
+        dyn_inertia1_2 = 0.22689067591*t413 + 0.0151074*t415;
+        dyn_inertia1_3 = t414*t419 + t417*t419 + 0.22689067591*t418;
+        dyn_inertia1_4 = t1*t420;
+        dyn_inertia1_5 = t0*t420;
+        dyn_com2_2 = link3_23 + 0.25*t421 + 0.25*t422;
+        dyn_inertia2_0 = 0.049443313556*t412 + t423*(t391 + t392) + t426*(t424 - t425);
+        dyn_inertia2_1 = 0.049443313556*t410 + t427*t428 + t431*t432;
+        dyn_inertia2_2 = t433*(0.004095*t421 + 0.004095*t422) + t436*(0.049443313556*t434 - 0.049443313556*t435);
+        dyn_inertia2_3 = 0.049443313556*t418 + t423*t427 + t426*t432;
+        dyn_inertia2_4 = t428*t433 + t431*t436;
+        dyn_inertia2_5 = t423*t433 + t426*t436;
+        dyn_inertia3_0 = 0.111172755531*t412 + t439*(t437 + t438) + t442*(t440 - t441);
+        dyn_inertia3_1 = 0.111172755531*t410 + t445*t446 + t449*t450;
+        dyn_inertia3_2 = t453*(0.21942*t451 + 0.21942*t452) + t456*(0.111172755531*t454 - 0.111172755531*t455);
+        dyn_inertia3_3 = 0.111172755531*t418 + t439*t445 + t442*t450;
+        dyn_inertia3_4 = t446*t453 + t449*t456;
+        dyn_inertia3_5 = t439*t453 + t442*t456;
+        dyn_inertia4_0 = 0.21942*(link5_02*link5_02) + t459*(t457 + t458) + t462*(t460 - t461);
+        dyn_inertia4_1 = 0.21942*(link5_12*link5_12) + t465*t466 + t468*t469;
+        dyn_inertia4_2 = 0.21942*(link5_22*link5_22) + t470*(t7*t7) + t470*(t8*t8);
+        dyn_inertia4_3 = link5_02*t471 + t459*t465 + t462*t468;
+        dyn_inertia4_4 = link5_22*t471 + t466*t472 - t469*t473;
+        dyn_inertia4_5 = 0.21942*link5_02*link5_22 + t459*t472 - t462*t473;
+        dyn_inertia5_0 = 0.0171364731454*(link6_01*link6_01) + t476*(t474 + t475) + t478*(link6_00*t13 - t477);
+        dyn_inertia5_1 = 0.0171364731454*(link6_11*link6_11) + t481*t482 + t484*t485;
+        dyn_inertia5_2 = 0.0171364731454*(link6_21*link6_21) + t488*(0.033822*t486 + 0.033822*t487) + t490*(0.0171364731454*link6_20*t13 - 0.0171364731454*t489);
+        dyn_inertia5_3 = link6_01*t491 + t476*t481 + t478*t484;
+        dyn_inertia5_4 = link6_21*t491 + t482*t488 + t485*t490;
+        dyn_inertia5_5 = 0.0171364731454*link6_01*link6_21 + t476*t488 + t478*t490;
+        t492 = link3_23 - 0.089159;
+        t493 = dyn_com1_2 - 0.089159;
     }
     if (want & 0x800u) {
         const double dyn_moment5_2 = 0.1879*link6_23;
-        const double t489 = 0.1879*(link6_13*link6_13);
-        const double t490 = link6_23 - 0.089159;
-        const double t491 = 0.1879*(t490*t490);
-        const double t492 = 0.1879*(link6_03*link6_03);
-        const double t493 = 0.1879*link6_13;
+        const double t494 = 0.1879*(link6_13*link6_13);
+        const double t495 = link6_23 - 0.089159;
+        const double t496 = 0.1879*(t495*t495);
+        const double t497 = 0.1879*(link6_03*link6_03);
+        const double t498 = 0.1879*link6_13;
         const double dyn_first5_2 = dyn_moment5_2 - 0.0167529761;
-        const double dyn_second5_0 = dyn_inertia5_0 + t489 + t491;
-        const double dyn_second5_1 = dyn_inertia5_1 + t491 + t492;
-        const double dyn_second5_2 = dyn_inertia5_2 + t489 + t492;
-        const double dyn_second5_3 = dyn_inertia5_3 - link6_03*t493;
-        const double dyn_second5_4 = dyn_inertia5_4 - t490*t493;
-        const double dyn_second5_5 = dyn_inertia5_5 - 0.1879*link6_03*t490;
-        const double t494 = -link6_01*t490 + link6_03*link6_21;
-        const double t495 = link6_01*link6_13 - link6_03*link6_11;
-        const double t496 = link6_11*t490 - link6_13*link6_21;
-        const double t497 = dyn_first5_2 - 0.1879*link6_23 + 0.0167529761;
-        const double t498 = dyn_moment5_1 - 0.1879*link6_13;
-        const double t499 = dyn_moment5_0 - 0.1879*link6_03;
-        const double t500 = 1.219*(link5_13*link5_13);
-        const double t501 = link4_23 - 0.089159;
-        const double t502 = 1.219*(t501*t501);
-        const double t503 = 1.219*(link5_03*link5_03);
-        const double t504 = 1.219*link5_13;
-        const double dyn_L5_0 = dyn_first5_2*t494 - dyn_moment5_1*t495 + dyn_second5_0*link6_01 + dyn_second5_3*link6_11 + dyn_second5_5*link6_21;
-        const double dyn_L5_1 = -dyn_first5_2*t496 + dyn_moment5_0*t495 + dyn_second5_1*link6_11 + dyn_second5_3*link6_01 + dyn_second5_4*link6_21;
-        const double dyn_L5_2 = -dyn_moment5_0*t494 + dyn_moment5_1*t496 + dyn_second5_2*link6_21 + dyn_second5_4*link6_11 + dyn_second5_5*link6_01;
-        const double dyn_P5_0 = link6_11*t497 - link6_21*t498;
-        const double dyn_P5_1 = -link6_01*t497 + link6_21*t499;
-        const double dyn_P5_2 = link6_01*t498 - link6_11*t499;
+        const double dyn_second5_0 = dyn_inertia5_0 + t494 + t496;
+        const double dyn_second5_1 = dyn_inertia5_1 + t496 + t497;
+        const double dyn_second5_2 = dyn_inertia5_2 + t494 + t497;
+        const double dyn_second5_3 = dyn_inertia5_3 - link6_03*t498;
+        const double dyn_second5_4 = dyn_inertia5_4 - t495*t498;
+        const double dyn_second5_5 = dyn_inertia5_5 - 0.1879*link6_03*t495;
+        const double t499 = -link6_01*t495 + link6_03*link6_21;
+        const double t500 = link6_01*link6_13 - link6_03*link6_11;
+        const double t501 = link6_11*t495 - link6_13*link6_21;
+        const double t502 = dyn_first5_2 - 0.1879*link6_23 + 0.0167529761;
+        const double t503 = dyn_moment5_1 - 0.1879*link6_13;
+        const double t504 = dyn_moment5_0 - 0.1879*link6_03;
+        const double t505 = 1.219*(link5_13*link5_13);
+        const double t506 = link4_23 - 0.089159;
+        const double t507 = 1.219*(t506*t506);
+        const double t508 = 1.219*(link5_03*link5_03);
+        const double t509 = 1.219*link5_13;
+        const double dyn_L5_0 = dyn_first5_2*t499 - dyn_moment5_1*t500 + dyn_second5_0*link6_01 + dyn_second5_3*link6_11 + dyn_second5_5*link6_21;
+        const double dyn_L5_1 = -dyn_first5_2*t501 + dyn_moment5_0*t500 + dyn_second5_1*link6_11 + dyn_second5_3*link6_01 + dyn_second5_4*link6_21;
+        const double dyn_L5_2 = -dyn_moment5_0*t499 + dyn_moment5_1*t501 + dyn_second5_2*link6_21 + dyn_second5_4*link6_11 + dyn_second5_5*link6_01;
+        const double dyn_P5_0 = link6_11*t502 - link6_21*t503;
+        const double dyn_P5_1 = -link6_01*t502 + link6_21*t504;
+        const double dyn_P5_2 = link6_01*t503 - link6_11*t504;
         const double dyn_first4_2 = dyn_first5_2 + 1.219*link4_23 - 0.10868482100000001;
-        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t500 + t502;
-        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t502 + t503;
-        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t500 + t503;
-        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t504;
-        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - t501*t504;
-        const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 1.219*link5_03*t501;
-        const double t505 = -link5_02*t501 + link5_03*link5_22;
-        const double t506 = link5_02*link5_13 - link5_03*link5_12;
-        const double t507 = link5_12*t501 - link5_13*link5_22;
-        const double t508 = dyn_first4_2 - 1.4069*link4_23 + 0.1254377971;
-        const double t509 = dyn_moment4_1 - 1.4069*link5_13;
-        const double t510 = dyn_moment4_0 - 1.4069*link5_03;
-        const double t511 = 1.219*(link4_13*link4_13);
-        const double t512 = 1.219*(t501*t501);
-        const double t513 = 1.219*(link4_03*link4_03);
-        const double t514 = 1.219*link4_13;
-        const double dyn_L4_0 = dyn_first4_2*t505 - dyn_moment4_1*t506 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
-        const double dyn_L4_1 = -dyn_first4_2*t507 + dyn_moment4_0*t506 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
-        const double dyn_L4_2 = -dyn_moment4_0*t505 + dyn_moment4_1*t507 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
-        const double dyn_P4_0 = link5_12*t508 - link5_22*t509;
-        const double dyn_P4_1 = -link5_02*t508 + link5_22*t510;
-        const double dyn_P4_2 = link5_02*t509 - link5_12*t510;
+        const double dyn_second4_0 = dyn_inertia4_0 + dyn_second5_0 + t505 + t507;
+        const double dyn_second4_1 = dyn_inertia4_1 + dyn_second5_1 + t507 + t508;
+        const double dyn_second4_2 = dyn_inertia4_2 + dyn_second5_2 + t505 + t508;
+        const double dyn_second4_3 = dyn_inertia4_3 + dyn_second5_3 - link5_03*t509;
+        const double dyn_second4_4 = dyn_inertia4_4 + dyn_second5_4 - t506*t509;
+        const double dyn_second4_5 = dyn_inertia4_5 + dyn_second5_5 - 1.219*link5_03*t506;
+        const double t510 = -link5_02*t506 + link5_03*link5_22;
+        const double t511 = link5_02*link5_13 - link5_03*link5_12;
+        const double t512 = link5_12*t506 - link5_13*link5_22;
+        const double t513 = dyn_first4_2 - 1.4069*link4_23 + 0.1254377971;
+        const double t514 = dyn_moment4_1 - 1.4069*link5_13;
+        const double t515 = dyn_moment4_0 - 1.4069*link5_03;
+        const double t516 = 1.219*(link4_13*link4_13);
+        const double t517 = 1.219*(t506*t506);
+        const double t518 = 1.219*(link4_03*link4_03);
+        const double t519 = 1.219*link4_13;
+        const double dyn_L4_0 = dyn_first4_2*t510 - dyn_moment4_1*t511 + dyn_second4_0*link5_02 + dyn_second4_3*link5_12 + dyn_second4_5*link5_22;
+        const double dyn_L4_1 = -dyn_first4_2*t512 + dyn_moment4_0*t511 + dyn_second4_1*link5_12 + dyn_second4_3*link5_02 + dyn_second4_4*link5_22;
+        const double dyn_L4_2 = -dyn_moment4_0*t510 + dyn_moment4_1*t512 + dyn_second4_2*link5_22 + dyn_second4_4*link5_12 + dyn_second4_5*link5_02;
+        const double dyn_P4_0 = link5_12*t513 - link5_22*t514;
+        const double dyn_P4_1 = -link5_02*t513 + link5_22*t515;
+        const double dyn_P4_2 = link5_02*t514 - link5_12*t515;
         const double dyn_first3_2 = dyn_first4_2 + 1.219*link4_23 - 0.10868482100000001;
-        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t511 + t512;
-        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t512 + t513;
-        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t511 + t513;
-        const double dyn_second3_3 = dyn_inertia3_3 + dyn_second4_3 - link4_03*t514;
-        const double dyn_second3_4 = dyn_inertia3_4 + dyn_second4_4 - t501*t514;
-        const double dyn_second3_5 = dyn_inertia3_5 + dyn_second4_5 - 1.219*link4_03*t501;
-        const double t515 = dyn_first3_2*t501;
-        const double t516 = link2_01*link4_13 - link4_03*t0;
-        const double t517 = dyn_first3_2 - 2.6259*link4_23 + 0.2341226181;
-        const double t518 = 2.275*(dyn_com2_1*dyn_com2_1);
-        const double t519 = dyn_com2_2 - 0.089159;
-        const double t520 = 2.275*(t519*t519);
-        const double t521 = 2.275*(dyn_com2_0*dyn_com2_0);
-        const double t522 = 2.275*dyn_com2_1;
-        const double dyn_L3_0 = -dyn_moment3_1*t516 + dyn_second3_0*link2_01 + dyn_second3_3*t0 - link2_01*t515;
-        const double dyn_L3_1 = dyn_moment3_0*t516 + dyn_second3_1*t0 + dyn_second3_3*link2_01 - t0*t515;
-        const double dyn_L3_2 = dyn_moment3_0*link2_01*t501 + dyn_moment3_1*t0*t501 + dyn_second3_4*t0 + dyn_second3_5*link2_01;
-        const double dyn_P3_0 = t0*t517;
-        const double dyn_P3_1 = -link2_01*t517;
+        const double dyn_second3_0 = dyn_inertia3_0 + dyn_second4_0 + t516 + t517;
+        const double dyn_second3_1 = dyn_inertia3_1 + dyn_second4_1 + t517 + t518;
+        const double dyn_second3_2 = dyn_inertia3_2 + dyn_second4_2 + t516 + t518;
+        const double dyn_second3_3 = dyn_inertia3_3 + dyn_second4_3 - link4_03*t519;
+        const double dyn_second3_4 = dyn_inertia3_4 + dyn_second4_4 - t506*t519;
+        const double dyn_second3_5 = dyn_inertia3_5 + dyn_second4_5 - 1.219*link4_03*t506;
+        const double t520 = dyn_first3_2*t506;
+        const double t521 = link2_01*link4_13 - link4_03*t0;
+        const double t522 = dyn_first3_2 - 2.6259*link4_23 + 0.2341226181;
+        const double t523 = 2.275*(dyn_com2_1*dyn_com2_1);
+        const double t524 = dyn_com2_2 - 0.089159;
+        const double t525 = 2.275*(t524*t524);
+        const double t526 = 2.275*(dyn_com2_0*dyn_com2_0);
+        const double t527 = 2.275*dyn_com2_1;
+        const double dyn_L3_0 = -dyn_moment3_1*t521 + dyn_second3_0*link2_01 + dyn_second3_3*t0 - link2_01*t520;
+        const double dyn_L3_1 = dyn_moment3_0*t521 + dyn_second3_1*t0 + dyn_second3_3*link2_01 - t0*t520;
+        const double dyn_L3_2 = dyn_moment3_0*link2_01*t506 + dyn_moment3_1*t0*t506 + dyn_second3_4*t0 + dyn_second3_5*link2_01;
+        const double dyn_P3_0 = t0*t522;
+        const double dyn_P3_1 = -link2_01*t522;
         const double dyn_P3_2 = link2_01*(dyn_moment3_1 - 2.6259*link4_13) - t0*(dyn_moment3_0 - 2.6259*link4_03);
         const double dyn_first2_2 = 2.275*dyn_com2_2 + dyn_first3_2 - 0.202836725;
-        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t518 + t520;
-        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t520 + t521;
-        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t518 + t521;
-        const double dyn_second2_3 = -dyn_com2_0*t522 + dyn_inertia2_3 + dyn_second3_3;
-        const double dyn_second2_4 = dyn_inertia2_4 + dyn_second3_4 - t519*t522;
-        const double dyn_second2_5 = -2.275*dyn_com2_0*t519 + dyn_inertia2_5 + dyn_second3_5;
-        const double t523 = dyn_first2_2*t487;
-        const double t524 = link2_01*link3_13 - link3_03*t0;
-        const double t525 = dyn_first2_2 - 4.9009*link3_23 + 0.4369593431;
-        const double t526 = 8.393*(dyn_com1_1*dyn_com1_1);
-        const double t527 = 8.393*(t488*t488);
-        const double t528 = 8.393*(dyn_com1_0*dyn_com1_0);
-        const double t529 = 8.393*dyn_com1_1;
-        const double dyn_L2_0 = -dyn_moment2_1*t524 + dyn_second2_0*link2_01 + dyn_second2_3*t0 - link2_01*t523;
-        const double dyn_L2_1 = dyn_moment2_0*t524 + dyn_second2_1*t0 + dyn_second2_3*link2_01 - t0*t523;
-        const double dyn_L2_2 = dyn_moment2_0*link2_01*t487 + dyn_moment2_1*t0*t487 + dyn_second2_4*t0 + dyn_second2_5*link2_01;
-        const double dyn_P2_0 = t0*t525;
-        const double dyn_P2_1 = -link2_01*t525;
+        const double dyn_second2_0 = dyn_inertia2_0 + dyn_second3_0 + t523 + t525;
+        const double dyn_second2_1 = dyn_inertia2_1 + dyn_second3_1 + t525 + t526;
+        const double dyn_second2_2 = dyn_inertia2_2 + dyn_second3_2 + t523 + t526;
+        const double dyn_second2_3 = -dyn_com2_0*t527 + dyn_inertia2_3 + dyn_second3_3;
+        const double dyn_second2_4 = dyn_inertia2_4 + dyn_second3_4 - t524*t527;
+        const double dyn_second2_5 = -2.275*dyn_com2_0*t524 + dyn_inertia2_5 + dyn_second3_5;
+        const double t528 = dyn_first2_2*t492;
+        const double t529 = link2_01*link3_13 - link3_03*t0;
+        const double t530 = dyn_first2_2 - 4.9009*link3_23 + 0.4369593431;
+        const double t531 = 8.393*(dyn_com1_1*dyn_com1_1);
+        const double t532 = 8.393*(t493*t493);
+        const double t533 = 8.393*(dyn_com1_0*dyn_com1_0);
+        const double t534 = 8.393*dyn_com1_1;
+        const double dyn_L2_0 = -dyn_moment2_1*t529 + dyn_second2_0*link2_01 + dyn_second2_3*t0 - link2_01*t528;
+        const double dyn_L2_1 = dyn_moment2_0*t529 + dyn_second2_1*t0 + dyn_second2_3*link2_01 - t0*t528;
+        const double dyn_L2_2 = dyn_moment2_0*link2_01*t492 + dyn_moment2_1*t0*t492 + dyn_second2_4*t0 + dyn_second2_5*link2_01;
+        const double dyn_P2_0 = t0*t530;
+        const double dyn_P2_1 = -link2_01*t530;
         const double dyn_P2_2 = link2_01*(dyn_moment2_1 - 4.9009*link3_13) - t0*(dyn_moment2_0 - 4.9009*link3_03);
-        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t526 + t527;
-        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t527 + t528;
-        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t526 + t528;
-        const double dyn_second1_3 = -dyn_com1_0*t529 + dyn_inertia1_3 + dyn_second2_3;
-        const double dyn_second1_4 = dyn_inertia1_4 + dyn_second2_4 - t488*t529;
-        const double dyn_second1_5 = -8.393*dyn_com1_0*t488 + dyn_inertia1_5 + dyn_second2_5;
-        const double t530 = link2_01*link2_13 - link2_03*t0;
-        const double dyn_L1_0 = -dyn_moment1_1*t530 + dyn_second1_0*link2_01 + dyn_second1_3*t0;
-        const double dyn_L1_1 = dyn_moment1_0*t530 + dyn_second1_1*t0 + dyn_second1_3*link2_01;
+        const double dyn_second1_0 = dyn_inertia1_0 + dyn_second2_0 + t531 + t532;
+        const double dyn_second1_1 = dyn_inertia1_1 + dyn_second2_1 + t532 + t533;
+        const double dyn_second1_2 = dyn_inertia1_2 + dyn_second2_2 + t531 + t533;
+        const double dyn_second1_3 = -dyn_com1_0*t534 + dyn_inertia1_3 + dyn_second2_3;
+        const double dyn_second1_4 = dyn_inertia1_4 + dyn_second2_4 - t493*t534;
+        const double dyn_second1_5 = -8.393*dyn_com1_0*t493 + dyn_inertia1_5 + dyn_second2_5;
+        const double t535 = link2_01*link2_13 - link2_03*t0;
+        const double dyn_L1_0 = -dyn_moment1_1*t535 + dyn_second1_0*link2_01 + dyn_second1_3*t0;
+        const double dyn_L1_1 = dyn_moment1_0*t535 + dyn_second1_1*t0 + dyn_second1_3*link2_01;
         const double dyn_L1_2 = dyn_second1_4*t0 + dyn_second1_5*link2_01;
         const double dyn_P1_2 = link2_01*(dyn_moment1_1 - 13.2939*link2_13) - t0*(dyn_moment1_0 - 13.2939*link2_03);
         const double dyn_second0_2 = dyn_second1_2 + 0.00666;
-        const double t531 = link2_01*(dyn_L2_0 - dyn_P2_2*link2_13) + t0*(dyn_L2_1 + dyn_P2_2*link2_03);
-        const double t532 = link2_01*(dyn_L3_0 - dyn_P3_2*link2_13) + t0*(dyn_L3_1 + dyn_P3_2*link2_03);
-        const double t533 = link2_01*(dyn_L4_0 - dyn_P4_2*link2_13) + t0*(dyn_L4_1 + dyn_P4_2*link2_03);
-        const double t534 = link2_01*(dyn_L5_0 - dyn_P5_2*link2_13) + t0*(dyn_L5_1 + dyn_P5_2*link2_03);
-        const double t535 = link2_01*(dyn_L3_0 + dyn_P3_1*t487 - dyn_P3_2*link3_13) + t0*(dyn_L3_1 - dyn_P3_0*t487 + dyn_P3_2*link3_03);
-        const double t536 = link2_01*(dyn_L4_0 + dyn_P4_1*t487 - dyn_P4_2*link3_13) + t0*(dyn_L4_1 - dyn_P4_0*t487 + dyn_P4_2*link3_03);
-        const double t537 = link2_01*(dyn_L5_0 + dyn_P5_1*t487 - dyn_P5_2*link3_13) + t0*(dyn_L5_1 - dyn_P5_0*t487 + dyn_P5_2*link3_03);
-        const double t538 = dyn_L4_0 + dyn_P4_1*t501;
-        const double t539 = dyn_L4_1 - dyn_P4_0*t501;
-        const double t540 = link2_01*(-dyn_P4_2*link4_13 + t538) + t0*(dyn_P4_2*link4_03 + t539);
-        const double t541 = dyn_L5_0 + dyn_P5_1*t501;
-        const double t542 = dyn_L5_1 - dyn_P5_0*t501;
-        const double t543 = link2_01*(-dyn_P5_2*link4_13 + t541) + t0*(dyn_P5_2*link4_03 + t542);
-        const double t544 = link5_02*(-dyn_P5_2*link5_13 + t541) + link5_12*(dyn_P5_2*link5_03 + t542) + link5_22*(dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03);
+        const double t536 = link2_01*(dyn_L2_0 - dyn_P2_2*link2_13) + t0*(dyn_L2_1 + dyn_P2_2*link2_03);
+        const double t537 = link2_01*(dyn_L3_0 - dyn_P3_2*link2_13) + t0*(dyn_L3_1 + dyn_P3_2*link2_03);
+        const double t538 = link2_01*(dyn_L4_0 - dyn_P4_2*link2_13) + t0*(dyn_L4_1 + dyn_P4_2*link2_03);
+        const double t539 = link2_01*(dyn_L5_0 - dyn_P5_2*link2_13) + t0*(dyn_L5_1 + dyn_P5_2*link2_03);
+        const double t540 = link2_01*(dyn_L3_0 + dyn_P3_1*t492 - dyn_P3_2*link3_13) + t0*(dyn_L3_1 - dyn_P3_0*t492 + dyn_P3_2*link3_03);
+        const double t541 = link2_01*(dyn_L4_0 + dyn_P4_1*t492 - dyn_P4_2*link3_13) + t0*(dyn_L4_1 - dyn_P4_0*t492 + dyn_P4_2*link3_03);
+        const double t542 = link2_01*(dyn_L5_0 + dyn_P5_1*t492 - dyn_P5_2*link3_13) + t0*(dyn_L5_1 - dyn_P5_0*t492 + dyn_P5_2*link3_03);
+        const double t543 = dyn_L4_0 + dyn_P4_1*t506;
+        const double t544 = dyn_L4_1 - dyn_P4_0*t506;
+        const double t545 = link2_01*(-dyn_P4_2*link4_13 + t543) + t0*(dyn_P4_2*link4_03 + t544);
+        const double t546 = dyn_L5_0 + dyn_P5_1*t506;
+        const double t547 = dyn_L5_1 - dyn_P5_0*t506;
+        const double t548 = link2_01*(-dyn_P5_2*link4_13 + t546) + t0*(dyn_P5_2*link4_03 + t547);
+        const double t549 = link5_02*(-dyn_P5_2*link5_13 + t546) + link5_12*(dyn_P5_2*link5_03 + t547) + link5_22*(dyn_L5_2 + dyn_P5_0*link5_13 - dyn_P5_1*link5_03);
         out[0] = dyn_second0_2;
         out[1] = dyn_L1_2;
         out[2] = dyn_L2_2;
@@ -2131,199 +2139,199 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[5] = dyn_L5_2;
         out[6] = dyn_L1_2;
         out[7] = link2_01*(dyn_L1_0 - dyn_P1_2*link2_13) + t0*(dyn_L1_1 + dyn_P1_2*link2_03);
-        out[8] = t531;
-        out[9] = t532;
-        out[10] = t533;
-        out[11] = t534;
+        out[8] = t536;
+        out[9] = t537;
+        out[10] = t538;
+        out[11] = t539;
         out[12] = dyn_L2_2;
-        out[13] = t531;
-        out[14] = link2_01*(dyn_L2_0 + dyn_P2_1*t487 - dyn_P2_2*link3_13) + t0*(dyn_L2_1 - dyn_P2_0*t487 + dyn_P2_2*link3_03);
-        out[15] = t535;
-        out[16] = t536;
-        out[17] = t537;
+        out[13] = t536;
+        out[14] = link2_01*(dyn_L2_0 + dyn_P2_1*t492 - dyn_P2_2*link3_13) + t0*(dyn_L2_1 - dyn_P2_0*t492 + dyn_P2_2*link3_03);
+        out[15] = t540;
+        out[16] = t541;
+        out[17] = t542;
         out[18] = dyn_L3_2;
-        out[19] = t532;
-        out[20] = t535;
-        out[21] = link2_01*(dyn_L3_0 + dyn_P3_1*t501 - dyn_P3_2*link4_13) + t0*(dyn_L3_1 - dyn_P3_0*t501 + dyn_P3_2*link4_03);
-        out[22] = t540;
-        out[23] = t543;
+        out[19] = t537;
+        out[20] = t540;
+        out[21] = link2_01*(dyn_L3_0 + dyn_P3_1*t506 - dyn_P3_2*link4_13) + t0*(dyn_L3_1 - dyn_P3_0*t506 + dyn_P3_2*link4_03);
+        out[22] = t545;
+        out[23] = t548;
         out[24] = dyn_L4_2;
-        out[25] = t533;
-        out[26] = t536;
-        out[27] = t540;
-        out[28] = link5_02*(-dyn_P4_2*link5_13 + t538) + link5_12*(dyn_P4_2*link5_03 + t539) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03);
-        out[29] = t544;
+        out[25] = t538;
+        out[26] = t541;
+        out[27] = t545;
+        out[28] = link5_02*(-dyn_P4_2*link5_13 + t543) + link5_12*(dyn_P4_2*link5_03 + t544) + link5_22*(dyn_L4_2 + dyn_P4_0*link5_13 - dyn_P4_1*link5_03);
+        out[29] = t549;
         out[30] = dyn_L5_2;
-        out[31] = t534;
-        out[32] = t537;
-        out[33] = t543;
-        out[34] = t544;
-        out[35] = link6_01*(dyn_L5_0 + dyn_P5_1*t490 - dyn_P5_2*link6_13) + link6_11*(dyn_L5_1 - dyn_P5_0*t490 + dyn_P5_2*link6_03) + link6_21*(dyn_L5_2 + dyn_P5_0*link6_13 - dyn_P5_1*link6_03);
+        out[31] = t539;
+        out[32] = t542;
+        out[33] = t548;
+        out[34] = t549;
+        out[35] = link6_01*(dyn_L5_0 + dyn_P5_1*t495 - dyn_P5_2*link6_13) + link6_11*(dyn_L5_1 - dyn_P5_0*t495 + dyn_P5_2*link6_03) + link6_21*(dyn_L5_2 + dyn_P5_0*link6_13 - dyn_P5_1*link6_03);
     }
     if (want & 0x1000u) {
         out[0] = 0.0;
-        out[1] = t395;
-        out[2] = t396;
-        out[3] = t397;
-        out[4] = t398;
-        out[5] = t399;
+        out[1] = t400;
+        out[2] = t401;
+        out[3] = t402;
+        out[4] = t403;
+        out[5] = t404;
     }
     if (want & 0x2000u) {
-        const double t545 = link2_01*qd1;
-        const double t546 = qd1*t0;
-        const double t547 = (qd0*qd0);
-        const double dyn_alpha1_0 = -qd0*t546;
-        const double dyn_alpha1_1 = qd0*t545;
-        const double dyn_acc1_0 = -link2_03*t547;
-        const double dyn_acc1_1 = -link2_13*t547;
+        const double t550 = link2_01*qd1;
+        const double t551 = qd1*t0;
+        const double t552 = (qd0*qd0);
+        const double dyn_alpha1_0 = -qd0*t551;
+        const double dyn_alpha1_1 = qd0*t550;
+        const double dyn_acc1_0 = -link2_03*t552;
+        const double dyn_acc1_1 = -link2_13*t552;
         const double dyn_w4_2 = link5_22*qd4 + qd0;
-        const double t548 = 8.393*t488;
-        const double t549 = dyn_com1_0 - link2_03;
-        const double t550 = qd0*t549 - t488*t545;
-        const double t551 = 8.393*qd0;
-        const double t552 = dyn_com1_1 - link2_13;
-        const double t553 = 8.393*t545*t552 - 8.393*t546*t549;
-        const double t554 = -qd0*t552 + t488*t546;
-        const double t555 = link2_01*qd2;
-        const double t556 = qd2*t0;
-        const double t557 = -link2_03 + link3_03;
-        const double t558 = qd0*t557 - t487*t545;
-        const double t559 = -link2_13 + link3_13;
-        const double t560 = t545*t559 - t546*t557;
-        const double t561 = -qd0*t559 + t487*t546;
-        const double dyn_f1_0 = 8.393*dyn_acc1_0 + dyn_alpha1_1*t548 + t546*t553 - t550*t551;
-        const double dyn_f1_1 = 8.393*dyn_acc1_1 - dyn_alpha1_0*t548 - t545*t553 + t551*t554;
-        const double dyn_f1_2 = 8.393*dyn_alpha1_0*t552 - 8.393*dyn_alpha1_1*t549 + 8.393*t545*t550 - 8.393*t546*t554;
-        const double dyn_w2_0 = t545 + t555;
-        const double dyn_w2_1 = t546 + t556;
-        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t556;
-        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t555;
-        const double dyn_alpha2_2 = qd2*t0*t545 - t546*t555;
-        const double dyn_acc2_0 = dyn_acc1_0 + dyn_alpha1_1*t487 - qd0*t558 + t546*t560;
-        const double dyn_acc2_1 = dyn_acc1_1 - dyn_alpha1_0*t487 + qd0*t561 - t545*t560;
-        const double dyn_acc2_2 = dyn_alpha1_0*t559 - dyn_alpha1_1*t557 + t545*t558 - t546*t561;
+        const double t553 = 8.393*t493;
+        const double t554 = dyn_com1_0 - link2_03;
+        const double t555 = qd0*t554 - t493*t550;
+        const double t556 = 8.393*qd0;
+        const double t557 = dyn_com1_1 - link2_13;
+        const double t558 = 8.393*t550*t557 - 8.393*t551*t554;
+        const double t559 = -qd0*t557 + t493*t551;
+        const double t560 = link2_01*qd2;
+        const double t561 = qd2*t0;
+        const double t562 = -link2_03 + link3_03;
+        const double t563 = qd0*t562 - t492*t550;
+        const double t564 = -link2_13 + link3_13;
+        const double t565 = t550*t564 - t551*t562;
+        const double t566 = -qd0*t564 + t492*t551;
+        const double dyn_f1_0 = 8.393*dyn_acc1_0 + dyn_alpha1_1*t553 + t551*t558 - t555*t556;
+        const double dyn_f1_1 = 8.393*dyn_acc1_1 - dyn_alpha1_0*t553 - t550*t558 + t556*t559;
+        const double dyn_f1_2 = 8.393*dyn_alpha1_0*t557 - 8.393*dyn_alpha1_1*t554 + 8.393*t550*t555 - 8.393*t551*t559;
+        const double dyn_w2_0 = t550 + t560;
+        const double dyn_w2_1 = t551 + t561;
+        const double dyn_alpha2_0 = dyn_alpha1_0 - qd0*t561;
+        const double dyn_alpha2_1 = dyn_alpha1_1 + qd0*t560;
+        const double dyn_alpha2_2 = qd2*t0*t550 - t551*t560;
+        const double dyn_acc2_0 = dyn_acc1_0 + dyn_alpha1_1*t492 - qd0*t563 + t551*t565;
+        const double dyn_acc2_1 = dyn_acc1_1 - dyn_alpha1_0*t492 + qd0*t566 - t550*t565;
+        const double dyn_acc2_2 = dyn_alpha1_0*t564 - dyn_alpha1_1*t562 + t550*t563 - t551*t566;
         const double dyn_w5_2 = dyn_w4_2 + link6_21*qd5;
-        const double t562 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t546 + dyn_inertia1_5*t545;
-        const double t563 = dyn_inertia1_1*t546 + dyn_inertia1_3*t545 + dyn_inertia1_4*qd0;
-        const double t564 = dyn_inertia1_0*t545 + dyn_inertia1_3*t546 + dyn_inertia1_5*qd0;
-        const double t565 = dyn_com2_2 - link3_23;
-        const double t566 = 2.275*t565;
-        const double t567 = dyn_com2_1 - link3_13;
-        const double t568 = 2.275*dyn_alpha2_2;
-        const double t569 = dyn_com2_0 - link3_03;
-        const double t570 = 2.275*dyn_w2_0*t567 - 2.275*dyn_w2_1*t569;
-        const double t571 = -dyn_w2_0*t565 + qd0*t569;
-        const double t572 = 2.275*qd0;
-        const double t573 = dyn_w2_1*t565 - qd0*t567;
-        const double t574 = link2_01*qd3;
-        const double t575 = qd3*t0;
-        const double t576 = -link3_23 + link4_23;
-        const double t577 = -link3_13 + link4_13;
-        const double t578 = -link3_03 + link4_03;
-        const double t579 = dyn_w2_0*t577 - dyn_w2_1*t578;
-        const double t580 = -dyn_w2_0*t576 + qd0*t578;
-        const double t581 = dyn_w2_1*t576 - qd0*t577;
-        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_f1_1*t488 + dyn_f1_2*t552 - qd0*t563 + t546*t562;
-        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_f1_0*t488 - dyn_f1_2*t549 + qd0*t564 - t545*t562;
-        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t552 + dyn_f1_1*t549 + t545*t563 - t546*t564;
-        const double dyn_f2_0 = 2.275*dyn_acc2_0 + dyn_alpha2_1*t566 + dyn_w2_1*t570 - t567*t568 - t571*t572;
-        const double dyn_f2_1 = 2.275*dyn_acc2_1 - dyn_alpha2_0*t566 - dyn_w2_0*t570 + t568*t569 + t572*t573;
-        const double dyn_f2_2 = 2.275*dyn_acc2_2 + 2.275*dyn_alpha2_0*t567 - 2.275*dyn_alpha2_1*t569 + 2.275*dyn_w2_0*t571 - 2.275*dyn_w2_1*t573;
-        const double dyn_w3_0 = dyn_w2_0 + t574;
-        const double dyn_w3_1 = dyn_w2_1 + t575;
-        const double dyn_alpha3_0 = dyn_alpha2_0 - qd0*t575;
-        const double dyn_alpha3_1 = dyn_alpha2_1 + qd0*t574;
-        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t575 - dyn_w2_1*t574;
-        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t576 - dyn_alpha2_2*t577 + dyn_w2_1*t579 - qd0*t580;
-        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t576 + dyn_alpha2_2*t578 - dyn_w2_0*t579 + qd0*t581;
-        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t577 - dyn_alpha2_1*t578 + dyn_w2_0*t580 - dyn_w2_1*t581;
-        const double t582 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
-        const double t583 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
-        const double t584 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
-        const double t585 = dyn_inertia3_2*qd0 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
-        const double t586 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*qd0;
-        const double t587 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*qd0;
-        const double t588 = link5_02*qd4;
-        const double t589 = link5_12*qd4;
-        const double t590 = link5_22*qd4;
-        const double t591 = -link4_13 + link5_13;
-        const double t592 = -link4_03 + link5_03;
-        const double t593 = dyn_w3_0*t591 - dyn_w3_1*t592;
-        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t565 + dyn_f2_2*t567 + dyn_w2_1*t582 - qd0*t583;
-        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t565 - dyn_f2_2*t569 - dyn_w2_0*t582 + qd0*t584;
-        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t567 + dyn_f2_1*t569 + dyn_w2_0*t583 - dyn_w2_1*t584;
+        const double t567 = dyn_inertia1_2*qd0 + dyn_inertia1_4*t551 + dyn_inertia1_5*t550;
+        const double t568 = dyn_inertia1_1*t551 + dyn_inertia1_3*t550 + dyn_inertia1_4*qd0;
+        const double t569 = dyn_inertia1_0*t550 + dyn_inertia1_3*t551 + dyn_inertia1_5*qd0;
+        const double t570 = dyn_com2_2 - link3_23;
+        const double t571 = 2.275*t570;
+        const double t572 = dyn_com2_1 - link3_13;
+        const double t573 = 2.275*dyn_alpha2_2;
+        const double t574 = dyn_com2_0 - link3_03;
+        const double t575 = 2.275*dyn_w2_0*t572 - 2.275*dyn_w2_1*t574;
+        const double t576 = -dyn_w2_0*t570 + qd0*t574;
+        const double t577 = 2.275*qd0;
+        const double t578 = dyn_w2_1*t570 - qd0*t572;
+        const double t579 = link2_01*qd3;
+        const double t580 = qd3*t0;
+        const double t581 = -link3_23 + link4_23;
+        const double t582 = -link3_13 + link4_13;
+        const double t583 = -link3_03 + link4_03;
+        const double t584 = dyn_w2_0*t582 - dyn_w2_1*t583;
+        const double t585 = -dyn_w2_0*t581 + qd0*t583;
+        const double t586 = dyn_w2_1*t581 - qd0*t582;
+        const double dyn_n1_0 = dyn_alpha1_0*dyn_inertia1_0 + dyn_alpha1_1*dyn_inertia1_3 - dyn_f1_1*t493 + dyn_f1_2*t557 - qd0*t568 + t551*t567;
+        const double dyn_n1_1 = dyn_alpha1_0*dyn_inertia1_3 + dyn_alpha1_1*dyn_inertia1_1 + dyn_f1_0*t493 - dyn_f1_2*t554 + qd0*t569 - t550*t567;
+        const double dyn_n1_2 = dyn_alpha1_0*dyn_inertia1_5 + dyn_alpha1_1*dyn_inertia1_4 - dyn_f1_0*t557 + dyn_f1_1*t554 + t550*t568 - t551*t569;
+        const double dyn_f2_0 = 2.275*dyn_acc2_0 + dyn_alpha2_1*t571 + dyn_w2_1*t575 - t572*t573 - t576*t577;
+        const double dyn_f2_1 = 2.275*dyn_acc2_1 - dyn_alpha2_0*t571 - dyn_w2_0*t575 + t573*t574 + t577*t578;
+        const double dyn_f2_2 = 2.275*dyn_acc2_2 + 2.275*dyn_alpha2_0*t572 - 2.275*dyn_alpha2_1*t574 + 2.275*dyn_w2_0*t576 - 2.275*dyn_w2_1*t578;
+        const double dyn_w3_0 = dyn_w2_0 + t579;
+        const double dyn_w3_1 = dyn_w2_1 + t580;
+        const double dyn_alpha3_0 = dyn_alpha2_0 - qd0*t580;
+        const double dyn_alpha3_1 = dyn_alpha2_1 + qd0*t579;
+        const double dyn_alpha3_2 = dyn_alpha2_2 + dyn_w2_0*t580 - dyn_w2_1*t579;
+        const double dyn_acc3_0 = dyn_acc2_0 + dyn_alpha2_1*t581 - dyn_alpha2_2*t582 + dyn_w2_1*t584 - qd0*t585;
+        const double dyn_acc3_1 = dyn_acc2_1 - dyn_alpha2_0*t581 + dyn_alpha2_2*t583 - dyn_w2_0*t584 + qd0*t586;
+        const double dyn_acc3_2 = dyn_acc2_2 + dyn_alpha2_0*t582 - dyn_alpha2_1*t583 + dyn_w2_0*t585 - dyn_w2_1*t586;
+        const double t587 = dyn_inertia2_2*qd0 + dyn_inertia2_4*dyn_w2_1 + dyn_inertia2_5*dyn_w2_0;
+        const double t588 = dyn_inertia2_1*dyn_w2_1 + dyn_inertia2_3*dyn_w2_0 + dyn_inertia2_4*qd0;
+        const double t589 = dyn_inertia2_0*dyn_w2_0 + dyn_inertia2_3*dyn_w2_1 + dyn_inertia2_5*qd0;
+        const double t590 = dyn_inertia3_2*qd0 + dyn_inertia3_4*dyn_w3_1 + dyn_inertia3_5*dyn_w3_0;
+        const double t591 = dyn_inertia3_1*dyn_w3_1 + dyn_inertia3_3*dyn_w3_0 + dyn_inertia3_4*qd0;
+        const double t592 = dyn_inertia3_0*dyn_w3_0 + dyn_inertia3_3*dyn_w3_1 + dyn_inertia3_5*qd0;
+        const double t593 = link5_02*qd4;
+        const double t594 = link5_12*qd4;
+        const double t595 = link5_22*qd4;
+        const double t596 = -link4_13 + link5_13;
+        const double t597 = -link4_03 + link5_03;
+        const double t598 = dyn_w3_0*t596 - dyn_w3_1*t597;
+        const double dyn_n2_0 = dyn_alpha2_0*dyn_inertia2_0 + dyn_alpha2_1*dyn_inertia2_3 + dyn_alpha2_2*dyn_inertia2_5 - dyn_f2_1*t570 + dyn_f2_2*t572 + dyn_w2_1*t587 - qd0*t588;
+        const double dyn_n2_1 = dyn_alpha2_0*dyn_inertia2_3 + dyn_alpha2_1*dyn_inertia2_1 + dyn_alpha2_2*dyn_inertia2_4 + dyn_f2_0*t570 - dyn_f2_2*t574 - dyn_w2_0*t587 + qd0*t589;
+        const double dyn_n2_2 = dyn_alpha2_0*dyn_inertia2_5 + dyn_alpha2_1*dyn_inertia2_4 + dyn_alpha2_2*dyn_inertia2_2 - dyn_f2_0*t572 + dyn_f2_1*t574 + dyn_w2_0*t588 - dyn_w2_1*t589;
         const double dyn_f3_0 = 1.219*dyn_acc3_0;
         const double dyn_f3_1 = 1.219*dyn_acc3_1;
         const double dyn_f3_2 = 1.219*dyn_acc3_2;
-        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 + dyn_w3_1*t585 - qd0*t586;
-        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 - dyn_w3_0*t585 + qd0*t587;
-        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 + dyn_w3_0*t586 - dyn_w3_1*t587;
-        const double dyn_w4_0 = dyn_w3_0 + t588;
-        const double dyn_w4_1 = dyn_w3_1 + t589;
-        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t590 - qd0*t589;
-        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t590 + qd0*t588;
-        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t589 - dyn_w3_1*t588;
-        const double dyn_acc4_0 = dyn_acc3_0 - dyn_alpha3_2*t591 + dyn_w3_1*t593 - t547*t592;
-        const double dyn_acc4_1 = dyn_acc3_1 + dyn_alpha3_2*t592 - dyn_w3_0*t593 - t547*t591;
-        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t591 - dyn_alpha3_1*t592 + dyn_w3_0*qd0*t592 + dyn_w3_1*qd0*t591;
-        const double t594 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
-        const double t595 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
-        const double t596 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
-        const double t597 = link6_01*qd5;
-        const double t598 = link6_11*qd5;
-        const double t599 = link6_21*qd5;
-        const double t600 = -link4_23 + link6_23;
-        const double t601 = -link5_13 + link6_13;
-        const double t602 = -link5_03 + link6_03;
-        const double t603 = dyn_w4_0*t601 - dyn_w4_1*t602;
-        const double t604 = -dyn_w4_0*t600 + dyn_w4_2*t602;
-        const double t605 = dyn_w4_1*t600 - dyn_w4_2*t601;
+        const double dyn_n3_0 = dyn_alpha3_0*dyn_inertia3_0 + dyn_alpha3_1*dyn_inertia3_3 + dyn_alpha3_2*dyn_inertia3_5 + dyn_w3_1*t590 - qd0*t591;
+        const double dyn_n3_1 = dyn_alpha3_0*dyn_inertia3_3 + dyn_alpha3_1*dyn_inertia3_1 + dyn_alpha3_2*dyn_inertia3_4 - dyn_w3_0*t590 + qd0*t592;
+        const double dyn_n3_2 = dyn_alpha3_0*dyn_inertia3_5 + dyn_alpha3_1*dyn_inertia3_4 + dyn_alpha3_2*dyn_inertia3_2 + dyn_w3_0*t591 - dyn_w3_1*t592;
+        const double dyn_w4_0 = dyn_w3_0 + t593;
+        const double dyn_w4_1 = dyn_w3_1 + t594;
+        const double dyn_alpha4_0 = dyn_alpha3_0 + dyn_w3_1*t595 - qd0*t594;
+        const double dyn_alpha4_1 = dyn_alpha3_1 - dyn_w3_0*t595 + qd0*t593;
+        const double dyn_alpha4_2 = dyn_alpha3_2 + dyn_w3_0*t594 - dyn_w3_1*t593;
+        const double dyn_acc4_0 = dyn_acc3_0 - dyn_alpha3_2*t596 + dyn_w3_1*t598 - t552*t597;
+        const double dyn_acc4_1 = dyn_acc3_1 + dyn_alpha3_2*t597 - dyn_w3_0*t598 - t552*t596;
+        const double dyn_acc4_2 = dyn_acc3_2 + dyn_alpha3_0*t596 - dyn_alpha3_1*t597 + dyn_w3_0*qd0*t597 + dyn_w3_1*qd0*t596;
+        const double t599 = dyn_inertia4_2*dyn_w4_2 + dyn_inertia4_4*dyn_w4_1 + dyn_inertia4_5*dyn_w4_0;
+        const double t600 = dyn_inertia4_1*dyn_w4_1 + dyn_inertia4_3*dyn_w4_0 + dyn_inertia4_4*dyn_w4_2;
+        const double t601 = dyn_inertia4_0*dyn_w4_0 + dyn_inertia4_3*dyn_w4_1 + dyn_inertia4_5*dyn_w4_2;
+        const double t602 = link6_01*qd5;
+        const double t603 = link6_11*qd5;
+        const double t604 = link6_21*qd5;
+        const double t605 = -link4_23 + link6_23;
+        const double t606 = -link5_13 + link6_13;
+        const double t607 = -link5_03 + link6_03;
+        const double t608 = dyn_w4_0*t606 - dyn_w4_1*t607;
+        const double t609 = -dyn_w4_0*t605 + dyn_w4_2*t607;
+        const double t610 = dyn_w4_1*t605 - dyn_w4_2*t606;
         const double dyn_f4_0 = 1.219*dyn_acc4_0;
         const double dyn_f4_1 = 1.219*dyn_acc4_1;
         const double dyn_f4_2 = 1.219*dyn_acc4_2;
-        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t594 - dyn_w4_2*t595;
-        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t594 + dyn_w4_2*t596;
-        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t595 - dyn_w4_1*t596;
-        const double dyn_w5_0 = dyn_w4_0 + t597;
-        const double dyn_w5_1 = dyn_w4_1 + t598;
-        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t599 - dyn_w4_2*t598;
-        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t599 + dyn_w4_2*t597;
-        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t598 - dyn_w4_1*t597;
-        const double dyn_acc5_0 = dyn_acc4_0 + dyn_alpha4_1*t600 - dyn_alpha4_2*t601 + dyn_w4_1*t603 - dyn_w4_2*t604;
-        const double dyn_acc5_1 = dyn_acc4_1 - dyn_alpha4_0*t600 + dyn_alpha4_2*t602 - dyn_w4_0*t603 + dyn_w4_2*t605;
-        const double dyn_acc5_2 = dyn_acc4_2 + dyn_alpha4_0*t601 - dyn_alpha4_1*t602 + dyn_w4_0*t604 - dyn_w4_1*t605;
-        const double t606 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
-        const double t607 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
-        const double t608 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
+        const double dyn_n4_0 = dyn_alpha4_0*dyn_inertia4_0 + dyn_alpha4_1*dyn_inertia4_3 + dyn_alpha4_2*dyn_inertia4_5 + dyn_w4_1*t599 - dyn_w4_2*t600;
+        const double dyn_n4_1 = dyn_alpha4_0*dyn_inertia4_3 + dyn_alpha4_1*dyn_inertia4_1 + dyn_alpha4_2*dyn_inertia4_4 - dyn_w4_0*t599 + dyn_w4_2*t601;
+        const double dyn_n4_2 = dyn_alpha4_0*dyn_inertia4_5 + dyn_alpha4_1*dyn_inertia4_4 + dyn_alpha4_2*dyn_inertia4_2 + dyn_w4_0*t600 - dyn_w4_1*t601;
+        const double dyn_w5_0 = dyn_w4_0 + t602;
+        const double dyn_w5_1 = dyn_w4_1 + t603;
+        const double dyn_alpha5_0 = dyn_alpha4_0 + dyn_w4_1*t604 - dyn_w4_2*t603;
+        const double dyn_alpha5_1 = dyn_alpha4_1 - dyn_w4_0*t604 + dyn_w4_2*t602;
+        const double dyn_alpha5_2 = dyn_alpha4_2 + dyn_w4_0*t603 - dyn_w4_1*t602;
+        const double dyn_acc5_0 = dyn_acc4_0 + dyn_alpha4_1*t605 - dyn_alpha4_2*t606 + dyn_w4_1*t608 - dyn_w4_2*t609;
+        const double dyn_acc5_1 = dyn_acc4_1 - dyn_alpha4_0*t605 + dyn_alpha4_2*t607 - dyn_w4_0*t608 + dyn_w4_2*t610;
+        const double dyn_acc5_2 = dyn_acc4_2 + dyn_alpha4_0*t606 - dyn_alpha4_1*t607 + dyn_w4_0*t609 - dyn_w4_1*t610;
+        const double t611 = dyn_inertia5_2*dyn_w5_2 + dyn_inertia5_4*dyn_w5_1 + dyn_inertia5_5*dyn_w5_0;
+        const double t612 = dyn_inertia5_1*dyn_w5_1 + dyn_inertia5_3*dyn_w5_0 + dyn_inertia5_4*dyn_w5_2;
+        const double t613 = dyn_inertia5_0*dyn_w5_0 + dyn_inertia5_3*dyn_w5_1 + dyn_inertia5_5*dyn_w5_2;
         const double dyn_f5_0 = 0.1879*dyn_acc5_0;
         const double dyn_f5_1 = 0.1879*dyn_acc5_1;
         const double dyn_f5_2 = 0.1879*dyn_acc5_2;
-        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 + dyn_w5_1*t606 - dyn_w5_2*t607;
-        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 - dyn_w5_0*t606 + dyn_w5_2*t608;
-        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 + dyn_w5_0*t607 - dyn_w5_1*t608;
+        const double dyn_n5_0 = dyn_alpha5_0*dyn_inertia5_0 + dyn_alpha5_1*dyn_inertia5_3 + dyn_alpha5_2*dyn_inertia5_5 + dyn_w5_1*t611 - dyn_w5_2*t612;
+        const double dyn_n5_1 = dyn_alpha5_0*dyn_inertia5_3 + dyn_alpha5_1*dyn_inertia5_1 + dyn_alpha5_2*dyn_inertia5_4 - dyn_w5_0*t611 + dyn_w5_2*t613;
+        const double dyn_n5_2 = dyn_alpha5_0*dyn_inertia5_5 + dyn_alpha5_1*dyn_inertia5_4 + dyn_alpha5_2*dyn_inertia5_2 + dyn_w5_0*t612 - dyn_w5_1*t613;
         const double dyn_F4_0 = dyn_f4_0 + dyn_f5_0;
         const double dyn_F4_1 = dyn_f4_1 + dyn_f5_1;
         const double dyn_F4_2 = dyn_f4_2 + dyn_f5_2;
-        const double dyn_N4_0 = -dyn_f5_1*t600 + dyn_f5_2*t601 + dyn_n4_0 + dyn_n5_0;
-        const double dyn_N4_1 = dyn_f5_0*t600 - dyn_f5_2*t602 + dyn_n4_1 + dyn_n5_1;
-        const double dyn_N4_2 = -dyn_f5_0*t601 + dyn_f5_1*t602 + dyn_n4_2 + dyn_n5_2;
+        const double dyn_N4_0 = -dyn_f5_1*t605 + dyn_f5_2*t606 + dyn_n4_0 + dyn_n5_0;
+        const double dyn_N4_1 = dyn_f5_0*t605 - dyn_f5_2*t607 + dyn_n4_1 + dyn_n5_1;
+        const double dyn_N4_2 = -dyn_f5_0*t606 + dyn_f5_1*t607 + dyn_n4_2 + dyn_n5_2;
         const double dyn_F3_0 = dyn_F4_0 + dyn_f3_0;
         const double dyn_F3_1 = dyn_F4_1 + dyn_f3_1;
         const double dyn_F3_2 = dyn_F4_2 + dyn_f3_2;
-        const double dyn_N3_0 = dyn_F4_2*t591 + dyn_N4_0 + dyn_n3_0;
-        const double dyn_N3_1 = -dyn_F4_2*t592 + dyn_N4_1 + dyn_n3_1;
-        const double dyn_N3_2 = -dyn_F4_0*t591 + dyn_F4_1*t592 + dyn_N4_2 + dyn_n3_2;
+        const double dyn_N3_0 = dyn_F4_2*t596 + dyn_N4_0 + dyn_n3_0;
+        const double dyn_N3_1 = -dyn_F4_2*t597 + dyn_N4_1 + dyn_n3_1;
+        const double dyn_N3_2 = -dyn_F4_0*t596 + dyn_F4_1*t597 + dyn_N4_2 + dyn_n3_2;
         const double dyn_F2_0 = dyn_F3_0 + dyn_f2_0;
         const double dyn_F2_1 = dyn_F3_1 + dyn_f2_1;
         const double dyn_F2_2 = dyn_F3_2 + dyn_f2_2;
-        const double dyn_N2_0 = -dyn_F3_1*t576 + dyn_F3_2*t577 + dyn_N3_0 + dyn_n2_0;
-        const double dyn_N2_1 = dyn_F3_0*t576 - dyn_F3_2*t578 + dyn_N3_1 + dyn_n2_1;
-        const double dyn_N2_2 = -dyn_F3_0*t577 + dyn_F3_1*t578 + dyn_N3_2 + dyn_n2_2;
+        const double dyn_N2_0 = -dyn_F3_1*t581 + dyn_F3_2*t582 + dyn_N3_0 + dyn_n2_0;
+        const double dyn_N2_1 = dyn_F3_0*t581 - dyn_F3_2*t583 + dyn_N3_1 + dyn_n2_1;
+        const double dyn_N2_2 = -dyn_F3_0*t582 + dyn_F3_1*t583 + dyn_N3_2 + dyn_n2_2;
         const double dyn_F1_0 = dyn_F2_0 + dyn_f1_0;
         const double dyn_F1_1 = dyn_F2_1 + dyn_f1_1;
-        const double dyn_N1_0 = -dyn_F2_1*t487 + dyn_F2_2*t559 + dyn_N2_0 + dyn_n1_0;
-        const double dyn_N1_1 = dyn_F2_0*t487 - dyn_F2_2*t557 + dyn_N2_1 + dyn_n1_1;
-        const double dyn_N1_2 = -dyn_F2_0*t559 + dyn_F2_1*t557 + dyn_N2_2 + dyn_n1_2;
+        const double dyn_N1_0 = -dyn_F2_1*t492 + dyn_F2_2*t564 + dyn_N2_0 + dyn_n1_0;
+        const double dyn_N1_1 = dyn_F2_0*t492 - dyn_F2_2*t562 + dyn_N2_1 + dyn_n1_1;
+        const double dyn_N1_2 = -dyn_F2_0*t564 + dyn_F2_1*t562 + dyn_N2_2 + dyn_n1_2;
         const double dyn_N0_2 = -dyn_F1_0*link2_13 + dyn_F1_1*link2_03 + dyn_N1_2;
         out[0] = dyn_N0_2;
         out[1] = dyn_N1_0*link2_01 + dyn_N1_1*t0;
@@ -2332,7 +2340,26 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[4] = dyn_N4_0*link5_02 + dyn_N4_1*link5_12 + dyn_N4_2*link5_22;
         out[5] = dyn_n5_0*link6_01 + dyn_n5_1*link6_11 + dyn_n5_2*link6_21;
     }
+    if (want & 0xc000u) {
+        t614 = -qd0;
+    }
     if (want & 0x4000u) {
+        out[0] = t614;
+        out[1] = t395;
+        out[2] = t396;
+        out[3] = t397;
+        out[4] = t398;
+        out[5] = t399;
+    }
+    if (want & 0x8000u) {
+        out[0] = t614;
+        out[1] = t405;
+        out[2] = t406;
+        out[3] = t407;
+        out[4] = t408;
+        out[5] = t409;
+    }
+    if (want & 0x10000u) {
         out[0] = z0;
         out[1] = z1;
         out[2] = z2;
@@ -2340,60 +2367,60 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[4] = z4;
         out[5] = z5;
     }
-    if (want & 0x8000u) {
-        const double t609 = cos(z5);
-        const double t610 = 0.35*z2 + 0.85;
-        const double t611 = z0*(0.19099012574190782*z2 + 0.3832794319191681) + 0.0010854941718166922*z2 + 0.0025311524025263266;
-        const double t612 = (t610*t610) + (t611*t611);
-        const double t613 = sqrt(t612);
-        const double t614 = (1.0/t613);
-        const double t615 = cos(z4);
-        const double t616 = t614*t615;
-        const double t617 = t610*t616;
-        const double t618 = sin(z3);
-        const double t619 = sin(z5);
-        const double t620 = t618*t619;
-        const double t621 = sin(z4);
-        const double t622 = cos(z3);
-        const double t623 = -t609*t621*t622 + t620;
-        const double t624 = -z1*(0.13641177781100472*z2 + 0.255393516760846) + 0.001787410248742488*z2 + 0.004209720243535692;
-        const double t625 = -t624;
-        const double t626 = (1.0/sqrt(t612 + (t625*t625)));
-        const double t627 = t611*t626;
-        const double t628 = t619*t622;
-        const double t629 = t609*t618;
-        const double t630 = t621*t629 + t628;
-        const double t631 = t614*t630;
-        const double t632 = -t611;
-        const double t633 = t625*t626;
-        const double t634 = t632*t633;
-        const double t635 = t621*t628 + t629;
-        const double t636 = t609*t622 - t620*t621;
-        const double t637 = t614*t636;
-        const double t638 = t614*t621;
-        const double t639 = t615*t622;
-        const double t640 = t616*t632;
-        const double t641 = t613*t626;
-        const double t642 = t610*t626;
-        const double t643 = t624*t642;
-        out[0] = t609*t617 + t623*t627 + t631*t634;
-        out[1] = -t617*t619 + t627*t635 + t634*t637;
-        out[2] = t610*t638 - t618*t633*t640 + t627*t639;
-        out[3] = t611;
-        out[4] = t623*t633 + t630*t641;
-        out[5] = t633*t635 + t636*t641;
-        out[6] = -t615*t618*t641 + t615*t622*t625*t626;
-        out[7] = t625;
-        out[8] = t609*t640 + t623*t642 + t631*t643;
-        out[9] = -t619*t640 + t635*t642 + t637*t643;
-        out[10] = -t616*t618*t643 + t632*t638 + t639*t642;
-        out[11] = t610;
+    if (want & 0x20000u) {
+        const double t615 = cos(z5);
+        const double t616 = 0.35*z2 + 0.85;
+        const double t617 = z0*(0.19099012574190782*z2 + 0.3832794319191681) + 0.0010854941718166922*z2 + 0.0025311524025263266;
+        const double t618 = (t616*t616) + (t617*t617);
+        const double t619 = sqrt(t618);
+        const double t620 = (1.0/t619);
+        const double t621 = cos(z4);
+        const double t622 = t620*t621;
+        const double t623 = t616*t622;
+        const double t624 = sin(z3);
+        const double t625 = sin(z5);
+        const double t626 = t624*t625;
+        const double t627 = sin(z4);
+        const double t628 = cos(z3);
+        const double t629 = -t615*t627*t628 + t626;
+        const double t630 = -z1*(0.13641177781100472*z2 + 0.255393516760846) + 0.001787410248742488*z2 + 0.004209720243535692;
+        const double t631 = -t630;
+        const double t632 = (1.0/sqrt(t618 + (t631*t631)));
+        const double t633 = t617*t632;
+        const double t634 = t625*t628;
+        const double t635 = t615*t624;
+        const double t636 = t627*t635 + t634;
+        const double t637 = t620*t636;
+        const double t638 = -t617;
+        const double t639 = t631*t632;
+        const double t640 = t638*t639;
+        const double t641 = t627*t634 + t635;
+        const double t642 = t615*t628 - t626*t627;
+        const double t643 = t620*t642;
+        const double t644 = t620*t627;
+        const double t645 = t621*t628;
+        const double t646 = t622*t638;
+        const double t647 = t619*t632;
+        const double t648 = t616*t632;
+        const double t649 = t630*t648;
+        out[0] = t615*t623 + t629*t633 + t637*t640;
+        out[1] = -t623*t625 + t633*t641 + t640*t643;
+        out[2] = t616*t644 - t624*t639*t646 + t633*t645;
+        out[3] = t617;
+        out[4] = t629*t639 + t636*t647;
+        out[5] = t639*t641 + t642*t647;
+        out[6] = -t621*t624*t647 + t621*t628*t631*t632;
+        out[7] = t631;
+        out[8] = t615*t646 + t629*t648 + t637*t649;
+        out[9] = -t625*t646 + t641*t648 + t643*t649;
+        out[10] = -t622*t624*t649 + t638*t644 + t645*t648;
+        out[11] = t616;
         out[12] = 0.0;
         out[13] = 0.0;
         out[14] = 0.0;
         out[15] = 1.0;
     }
-    if (want & 0x10000u) {
+    if (want & 0x40000u) {
         out[0] = y0;
         out[1] = y1;
         out[2] = y2;
@@ -2403,22 +2430,22 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[6] = y6;
         out[7] = y7;
     }
-    if (want & 0x20000u) {
+    if (want & 0x80000u) {
         const double inv_gap0_1 = (1.0/gap0_1);
         const double inv_gap1_1 = (1.0/gap1_1);
         const double inv_gap2_1 = (1.0/gap2_1);
         const double inv_gap3_1 = (1.0/gap3_1);
         const double inv_gap4_1 = (1.0/gap4_1);
-        const double t644 = zm0 + 0.006716790670815972;
-        const double f_sq0_1 = inv_gap0_1*(t644*t644);
-        const double t645 = zm1 - 0.016794831489016924;
-        const double f_sq1_1 = inv_gap1_1*(t645*t645);
-        const double t646 = zm2 + 0.14289479884914996;
-        const double f_sq2_1 = inv_gap2_1*(t646*t646);
-        const double t647 = zm3 - 9.51096358961209e-06;
-        const double f_sq3_1 = inv_gap3_1*(t647*t647);
-        const double t648 = zm4 - 2.2492913144494353e-05;
-        const double f_sq4_1 = inv_gap4_1*(t648*t648);
+        const double t650 = zm0 + 0.006716790670815972;
+        const double f_sq0_1 = inv_gap0_1*(t650*t650);
+        const double t651 = zm1 - 0.016794831489016924;
+        const double f_sq1_1 = inv_gap1_1*(t651*t651);
+        const double t652 = zm2 + 0.14289479884914996;
+        const double f_sq2_1 = inv_gap2_1*(t652*t652);
+        const double t653 = zm3 - 9.51096358961209e-06;
+        const double f_sq3_1 = inv_gap3_1*(t653*t653);
+        const double t654 = zm4 - 2.2492913144494353e-05;
+        const double f_sq4_1 = inv_gap4_1*(t654*t654);
         const double phi_bar_1 = (0.5)*f_sq0_1 + (0.5)*f_sq1_1 + (0.5)*f_sq2_1 + 0.25*f_sq3_1 + 0.25*f_sq4_1 + sin_half_sq0;
         const double dphi_bar_dz0_1 = (inv_gap0_1*inv_gap0_1)*(0.006716790670815972*zm0 + 1.0)*(zm0 + 0.006716790670815972);
         const double dphi_bar_dz1_1 = (inv_gap1_1*inv_gap1_1)*(1.0 - 0.016794831489016924*zm1)*(zm1 - 0.016794831489016924);
@@ -2426,197 +2453,197 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         const double dphi_bar_dz3_1 = (inv_gap3_1*inv_gap3_1)*(1.0 - 9.51096358961209e-06*zm3)*(0.5*zm3 - 4.755481794806045e-06);
         const double dphi_bar_dz4_1 = (inv_gap4_1*inv_gap4_1)*(1.0 - 2.2492913144494353e-05*zm4)*(0.5*zm4 - 1.1246456572247176e-05);
         const double phi_total_1 = beta_limits + phi_bar_1;
-        const double t649 = 2.857142857142857*dphi_bar_dz2_1;
-        const double t650 = H20*t649 + dphi_bar_dz0_1*t175 + dphi_bar_dz1_1*t186 + dphi_bar_dz3_1*t279 + dphi_bar_dz4_1*t292 + sin_cos_half0*t303;
-        const double t651 = H21*t649 + dphi_bar_dz0_1*t176 + dphi_bar_dz1_1*t187 + dphi_bar_dz3_1*t282 + dphi_bar_dz4_1*t295 + sin_cos_half0*t304;
-        const double t652 = H22*t649 + dphi_bar_dz0_1*t177 + dphi_bar_dz1_1*t188 + dphi_bar_dz3_1*t285 + dphi_bar_dz4_1*t289 + sin_cos_half0*t305;
-        t653 = W10*t650 + W11*t651 + W12*t652;
-        t654 = W00*t650 + W01*t651 + W02*t652;
-        const double t655 = dphi_bar_dz3_1*t274 + dphi_bar_dz4_1*t288 - sin_cos_half0*t297;
-        const double t656 = dphi_bar_dz3_1*t271 + dphi_bar_dz4_1*t287 + sin_cos_half0*t298;
-        t657 = W20*t655 + W21*t656 + sin_cos_half0*t300;
-        const double t658 = phi_total_1 + 1.0;
-        t659 = 10.0/(t658*t658);
-        t660 = W20*t650 + W21*t651 + W22*t652;
-        const double t661 = sin_cos_half0*t299;
-        t662 = W00*t655 + W01*t656 + W02*t661;
-        t663 = W10*t655 + W11*t656 + W12*t661;
-        t664 = -t180*t653 + t662;
-        t665 = t180*t654 + t663;
+        const double t655 = 2.857142857142857*dphi_bar_dz2_1;
+        const double t656 = H20*t655 + dphi_bar_dz0_1*t175 + dphi_bar_dz1_1*t186 + dphi_bar_dz3_1*t279 + dphi_bar_dz4_1*t292 + sin_cos_half0*t303;
+        const double t657 = H21*t655 + dphi_bar_dz0_1*t176 + dphi_bar_dz1_1*t187 + dphi_bar_dz3_1*t282 + dphi_bar_dz4_1*t295 + sin_cos_half0*t304;
+        const double t658 = H22*t655 + dphi_bar_dz0_1*t177 + dphi_bar_dz1_1*t188 + dphi_bar_dz3_1*t285 + dphi_bar_dz4_1*t289 + sin_cos_half0*t305;
+        t659 = W10*t656 + W11*t657 + W12*t658;
+        t660 = W00*t656 + W01*t657 + W02*t658;
+        const double t661 = dphi_bar_dz3_1*t274 + dphi_bar_dz4_1*t288 - sin_cos_half0*t297;
+        const double t662 = dphi_bar_dz3_1*t271 + dphi_bar_dz4_1*t287 + sin_cos_half0*t298;
+        t663 = W20*t661 + W21*t662 + sin_cos_half0*t300;
+        const double t664 = phi_total_1 + 1.0;
+        t665 = 10.0/(t664*t664);
+        t666 = W20*t656 + W21*t657 + W22*t658;
+        const double t667 = sin_cos_half0*t299;
+        t668 = W00*t661 + W01*t662 + W02*t667;
+        t669 = W10*t661 + W11*t662 + W12*t667;
+        t670 = -t180*t659 + t668;
+        t671 = t180*t660 + t669;
     }
-    if (want & 0xa0000u) {
-        t666 = inv_below_limit0*t379*t380 - t378;
-        t667 = W13 - link2_13;
-        t668 = W03 - link2_03;
-        t669 = W13 - link3_13;
-        t670 = W03 - link3_03;
-        t671 = W13 - link4_13;
-        t672 = W03 - link4_03;
-    }
-    if (want & 0x20000u) {
-        out[0] = -qd0 - t659*(W03*t653 - W13*t654 + t657 + t666);
-        out[1] = t400 - t659*(link2_01*(-t178*t653 + t660*t667 + t662) + t0*(t178*t654 - t660*t668 + t663) + t381);
-        out[2] = t401 - t659*(link2_01*(-t179*t653 + t660*t669 + t662) + t0*(t179*t654 - t660*t670 + t663) + t382);
-        out[3] = t402 - t659*(link2_01*(t660*t671 + t664) + t0*(-t660*t672 + t665) + t383);
-        out[4] = t403 - t659*(link5_02*(t181*t660 + t664) + link5_12*(-t182*t660 + t665) + link5_22*(-t181*t654 + t182*t653 + t657) + t384);
-        out[5] = t404 - t659*(link6_01*(-t183*t653 + t184*t660 + t662) + link6_11*(t183*t654 - t185*t660 + t663) + link6_21*(-t184*t654 + t185*t653 + t657));
-    }
-    if (want & 0x40000u) {
-        const double t673 = Rp12*t194;
-        const double t674 = H13*t38;
-        const double t675 = H10*t35*t38*t41 - t190*t674 - t191*t196;
-        const double t676 = Rp22*t194;
-        const double t677 = t193*t673 - t675*t676;
-        const double t678 = -t198;
-        const double t679 = t35*t38;
-        const double t680 = -H11*t41*t679 + t191*t199 + t197*t674;
-        const double t681 = t673*t678 - t676*t680;
-        const double t682 = t150*t22;
-        const double t683 = H12*t150;
-        const double t684 = t150*t23;
-        const double t685 = -H13*t683 - t682 - t684;
-        const double t686 = (H02*H02)*t41 + (H12*H12)*t41 + (H22*H22)*t41 + Rp22*t685;
-        const double t687 = H02*t38;
-        const double t688 = 2.0*H03*H12*t38*t41 - t191*t687;
-        const double t689 = H22*t38;
-        const double t690 = -t189*t687 - t192*t689;
-        const double t691 = 2.0*H12*t192*t38 - t191*t689;
-        const double t692 = t674*t682 + t674*t684 - t679*t683;
-        const double t693 = H12*t41;
-        const double t694 = H02*H13*t151*t189 + t151*t191*t23 - t151*t35*t693;
-        const double t695 = H02*t688 + H12*t690 + H22*t691 + Rp22*t692 + t200*t694;
-        const double t696 = t673*t686 - t676*t695;
-        const double t697 = H02*t41;
-        const double t698 = H22*t41;
-        const double t699 = H00*t697 + H10*t693 + H20*t698 + t193*t685;
-        const double t700 = H00*t688 + H10*t690 + H20*t691 + t193*t692 + t202*t694;
-        const double t701 = t673*t699 - t676*t700;
-        const double t702 = H01*t697 + H11*t693 + H21*t698 + t198*t685;
-        const double t703 = H01*t688 + H11*t690 + H21*t691 + t198*t692 + t203*t694;
-        const double t704 = t673*t702 - t676*t703;
-        const double t705 = t169*t681 + t170*t677;
-        const double t706 = Rp22*inv_cos_psi;
-        const double t707 = Rp12*inv_cos_psi;
-        const double t708 = Rp02*t204;
-        const double t709 = Rp00*cos_psi*t204 - t708*(t193*t706 + t675*t707);
-        const double t710 = cos_psi*t204*(-H01*t195 + H03*H21*t38) - t708*(t678*t706 + t680*t707);
-        const double t711 = H23*t151;
-        const double t712 = -H02*t711 + H03*H22*t151;
-        const double t713 = cos_psi*t200*t204*t712 - t708*(t686*t706 + t695*t707);
-        const double t714 = H20*t687;
-        const double t715 = H00*t689;
-        const double t716 = cos_psi*t204*(t202*t712 + t714 - t715) - t708*(t699*t706 + t700*t707);
-        const double t717 = H21*t687;
-        const double t718 = H01*t689;
-        const double t719 = cos_psi*t204*(t203*t712 + t717 - t718) - t708*(t702*t706 + t703*t707);
-        const double t720 = t169*t710 + t170*t709;
-        const double t721 = Rp00*t206;
-        const double t722 = Rp02*t721;
-        const double t723 = Rp01*t206*(-H02*t195 + H03*H22*t38);
-        const double t724 = t205*t206 - t721*(-H00*t195 + H03*H20*t38);
-        const double t725 = -H00*t711 + H03*H20*t151;
-        const double t726 = H01*H20*t38;
-        const double t727 = H00*H21*t38;
-        const double t728 = -H01*t711 + H03*H21*t151;
-        const double t729 = Rp01*t202*t206*t725 - t721*(t202*t728 + t726 - t727);
-        const double t730 = Rp01*t206*(t203*t725 - t726 + t727) - t203*t721*t728;
-        const double t731 = Rp01*t206*(t200*t725 - t714 + t715) - t721*(t200*t728 - t717 + t718);
-        const double t732 = -t169*t722 + t170*t723 + t724*(W02*link2_01 + W12*t0);
-        const double jm18 = W20*t681 + W21*t677 + t160*t701 + t161*t704 + t162*t696;
-        const double jm19 = t209*t701 + t210*t704 + t211*t696 + t705;
-        const double jm20 = t214*t701 + t215*t704 + t216*t696 + t705;
-        const double jm21 = t219*t701 + t220*t704 + t221*t696 + t705;
-        const double jm22 = t171*t677 + t172*t681 + t225*t701 + t226*t704 + t227*t696;
-        const double jm23 = t173*t677 + t174*t681 + t231*t701 + t232*t704 + t233*t696;
-        const double jm24 = W20*t710 + W21*t709 + t160*t716 + t161*t719 + t162*t713;
-        const double jm25 = t209*t716 + t210*t719 + t211*t713 + t720;
-        const double jm26 = t214*t716 + t215*t719 + t216*t713 + t720;
-        const double jm27 = t219*t716 + t220*t719 + t221*t713 + t720;
-        const double jm28 = t171*t709 + t172*t710 + t225*t716 + t226*t719 + t227*t713;
-        const double jm29 = t173*t709 + t174*t710 + t231*t716 + t232*t719 + t233*t713;
-        const double jm30 = -W20*t722 + W21*t723 + W22*t724 + t160*t729 + t161*t730 + t162*t731;
-        const double jm31 = t209*t729 + t210*t730 + t211*t731 + t732;
-        const double jm32 = t214*t729 + t215*t730 + t216*t731 + t732;
-        const double jm33 = t219*t729 + t220*t730 + t221*t731 + t732;
-        const double jm34 = t171*t723 - t172*t722 + t225*t729 + t226*t730 + t227*t731 + t724*(W02*link5_02 + W12*link5_12 + W22*link5_22);
-        const double jm35 = t173*t723 - t174*t722 + t231*t729 + t232*t730 + t233*t731 + t724*(W02*link6_01 + W12*link6_11 + W22*link6_21);
-        const double t733 = 1.0000451173123956*jm0;
-        const double t734 = 1.020844546744298*jm12;
-        const double t735 = 0.5000000000452293*jm18;
-        const double t736 = 0.5000000002529655*jm24;
-        const double t737 = 0.5*jm30;
-        const double t738 = 1.0002821459486266*jm6;
-        const double t739 = jm1*t733 + jm13*t734 + jm19*t735 + jm25*t736 + jm31*t737 + jm7*t738;
-        const double t740 = jm14*t734 + jm2*t733 + jm20*t735 + jm26*t736 + jm32*t737 + jm8*t738;
-        const double t741 = jm15*t734 + jm21*t735 + jm27*t736 + jm3*t733 + jm33*t737 + jm9*t738;
-        const double t742 = jm10*t738 + jm16*t734 + jm22*t735 + jm28*t736 + jm34*t737 + jm4*t733;
-        const double t743 = jm11*t738 + jm17*t734 + jm23*t735 + jm29*t736 + jm35*t737 + jm5*t733;
-        const double t744 = 1.0000451173123956*jm1;
-        const double t745 = 1.020844546744298*jm13;
-        const double t746 = 0.5000000000452293*jm19;
-        const double t747 = 0.5000000002529655*jm25;
-        const double t748 = 0.5*jm31;
-        const double t749 = 1.0002821459486266*jm7;
-        const double t750 = jm14*t745 + jm2*t744 + jm20*t746 + jm26*t747 + jm32*t748 + jm8*t749;
-        const double t751 = jm15*t745 + jm21*t746 + jm27*t747 + jm3*t744 + jm33*t748 + jm9*t749;
-        const double t752 = jm10*t749 + jm16*t745 + jm22*t746 + jm28*t747 + jm34*t748 + jm4*t744;
-        const double t753 = jm11*t749 + jm17*t745 + jm23*t746 + jm29*t747 + jm35*t748 + jm5*t744;
-        const double t754 = 1.020844546744298*jm14;
-        const double t755 = 1.0000451173123956*jm2;
-        const double t756 = 0.5000000000452293*jm20;
-        const double t757 = 0.5000000002529655*jm26;
-        const double t758 = 0.5*jm32;
-        const double t759 = 1.0002821459486266*jm8;
-        const double t760 = jm15*t754 + jm21*t756 + jm27*t757 + jm3*t755 + jm33*t758 + jm9*t759;
-        const double t761 = jm10*t759 + jm16*t754 + jm22*t756 + jm28*t757 + jm34*t758 + jm4*t755;
-        const double t762 = jm11*t759 + jm17*t754 + jm23*t756 + jm29*t757 + jm35*t758 + jm5*t755;
-        const double t763 = 1.0002821459486266*jm9;
-        const double t764 = 1.020844546744298*jm15;
-        const double t765 = 0.5000000000452293*jm21;
-        const double t766 = 0.5000000002529655*jm27;
-        const double t767 = 1.0000451173123956*jm3;
-        const double t768 = 0.5*jm33;
-        const double t769 = jm10*t763 + jm16*t764 + jm22*t765 + jm28*t766 + jm34*t768 + jm4*t767;
-        const double t770 = jm11*t763 + jm17*t764 + jm23*t765 + jm29*t766 + jm35*t768 + jm5*t767;
-        const double t771 = 1.0002821459486266*jm10*jm11 + 1.020844546744298*jm16*jm17 + 0.5000000000452293*jm22*jm23 + 0.5000000002529655*jm28*jm29 + 0.5*jm34*jm35 + 1.0000451173123956*jm4*jm5;
-        out[0] = 1.0000451173123956*(jm0*jm0) + 1.020844546744298*(jm12*jm12) + 0.5000000000452293*(jm18*jm18) + 0.5000000002529655*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0002821459486266*(jm6*jm6);
-        out[1] = t739;
-        out[2] = t740;
-        out[3] = t741;
-        out[4] = t742;
-        out[5] = t743;
-        out[6] = t739;
-        out[7] = 1.0000451173123956*(jm1*jm1) + 1.020844546744298*(jm13*jm13) + 0.5000000000452293*(jm19*jm19) + 0.5000000002529655*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0002821459486266*(jm7*jm7);
-        out[8] = t750;
-        out[9] = t751;
-        out[10] = t752;
-        out[11] = t753;
-        out[12] = t740;
-        out[13] = t750;
-        out[14] = 1.020844546744298*(jm14*jm14) + 1.0000451173123956*(jm2*jm2) + 0.5000000000452293*(jm20*jm20) + 0.5000000002529655*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0002821459486266*(jm8*jm8);
-        out[15] = t760;
-        out[16] = t761;
-        out[17] = t762;
-        out[18] = t741;
-        out[19] = t751;
-        out[20] = t760;
-        out[21] = 1.020844546744298*(jm15*jm15) + 0.5000000000452293*(jm21*jm21) + 0.5000000002529655*(jm27*jm27) + 1.0000451173123956*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0002821459486266*(jm9*jm9);
-        out[22] = t769;
-        out[23] = t770;
-        out[24] = t742;
-        out[25] = t752;
-        out[26] = t761;
-        out[27] = t769;
-        out[28] = 1.0002821459486266*(jm10*jm10) + 1.020844546744298*(jm16*jm16) + 0.5000000000452293*(jm22*jm22) + 0.5000000002529655*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0000451173123956*(jm4*jm4);
-        out[29] = t771;
-        out[30] = t743;
-        out[31] = t753;
-        out[32] = t762;
-        out[33] = t770;
-        out[34] = t771;
-        out[35] = 1.0002821459486266*(jm11*jm11) + 1.020844546744298*(jm17*jm17) + 0.5000000000452293*(jm23*jm23) + 0.5000000002529655*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0000451173123956*(jm5*jm5);
+    if (want & 0x280000u) {
+        t672 = inv_below_limit0*t379*t380 - t378;
+        t673 = W13 - link2_13;
+        t674 = W03 - link2_03;
+        t675 = W13 - link3_13;
+        t676 = W03 - link3_03;
+        t677 = W13 - link4_13;
+        t678 = W03 - link4_03;
     }
     if (want & 0x80000u) {
+        out[0] = -qd0 - t665*(W03*t659 - W13*t660 + t663 + t672);
+        out[1] = t405 - t665*(link2_01*(-t178*t659 + t666*t673 + t668) + t0*(t178*t660 - t666*t674 + t669) + t381);
+        out[2] = t406 - t665*(link2_01*(-t179*t659 + t666*t675 + t668) + t0*(t179*t660 - t666*t676 + t669) + t382);
+        out[3] = t407 - t665*(link2_01*(t666*t677 + t670) + t0*(-t666*t678 + t671) + t383);
+        out[4] = t408 - t665*(link5_02*(t181*t666 + t670) + link5_12*(-t182*t666 + t671) + link5_22*(-t181*t660 + t182*t659 + t663) + t384);
+        out[5] = t409 - t665*(link6_01*(-t183*t659 + t184*t666 + t668) + link6_11*(t183*t660 - t185*t666 + t669) + link6_21*(-t184*t660 + t185*t659 + t663));
+    }
+    if (want & 0x100000u) {
+        const double t679 = Rp12*t194;
+        const double t680 = H13*t38;
+        const double t681 = H10*t35*t38*t41 - t190*t680 - t191*t196;
+        const double t682 = Rp22*t194;
+        const double t683 = t193*t679 - t681*t682;
+        const double t684 = -t198;
+        const double t685 = t35*t38;
+        const double t686 = -H11*t41*t685 + t191*t199 + t197*t680;
+        const double t687 = t679*t684 - t682*t686;
+        const double t688 = t150*t22;
+        const double t689 = H12*t150;
+        const double t690 = t150*t23;
+        const double t691 = -H13*t689 - t688 - t690;
+        const double t692 = (H02*H02)*t41 + (H12*H12)*t41 + (H22*H22)*t41 + Rp22*t691;
+        const double t693 = H02*t38;
+        const double t694 = 2.0*H03*H12*t38*t41 - t191*t693;
+        const double t695 = H22*t38;
+        const double t696 = -t189*t693 - t192*t695;
+        const double t697 = 2.0*H12*t192*t38 - t191*t695;
+        const double t698 = t680*t688 + t680*t690 - t685*t689;
+        const double t699 = H12*t41;
+        const double t700 = H02*H13*t151*t189 + t151*t191*t23 - t151*t35*t699;
+        const double t701 = H02*t694 + H12*t696 + H22*t697 + Rp22*t698 + t200*t700;
+        const double t702 = t679*t692 - t682*t701;
+        const double t703 = H02*t41;
+        const double t704 = H22*t41;
+        const double t705 = H00*t703 + H10*t699 + H20*t704 + t193*t691;
+        const double t706 = H00*t694 + H10*t696 + H20*t697 + t193*t698 + t202*t700;
+        const double t707 = t679*t705 - t682*t706;
+        const double t708 = H01*t703 + H11*t699 + H21*t704 + t198*t691;
+        const double t709 = H01*t694 + H11*t696 + H21*t697 + t198*t698 + t203*t700;
+        const double t710 = t679*t708 - t682*t709;
+        const double t711 = t169*t687 + t170*t683;
+        const double t712 = Rp22*inv_cos_psi;
+        const double t713 = Rp12*inv_cos_psi;
+        const double t714 = Rp02*t204;
+        const double t715 = Rp00*cos_psi*t204 - t714*(t193*t712 + t681*t713);
+        const double t716 = cos_psi*t204*(-H01*t195 + H03*H21*t38) - t714*(t684*t712 + t686*t713);
+        const double t717 = H23*t151;
+        const double t718 = -H02*t717 + H03*H22*t151;
+        const double t719 = cos_psi*t200*t204*t718 - t714*(t692*t712 + t701*t713);
+        const double t720 = H20*t693;
+        const double t721 = H00*t695;
+        const double t722 = cos_psi*t204*(t202*t718 + t720 - t721) - t714*(t705*t712 + t706*t713);
+        const double t723 = H21*t693;
+        const double t724 = H01*t695;
+        const double t725 = cos_psi*t204*(t203*t718 + t723 - t724) - t714*(t708*t712 + t709*t713);
+        const double t726 = t169*t716 + t170*t715;
+        const double t727 = Rp00*t206;
+        const double t728 = Rp02*t727;
+        const double t729 = Rp01*t206*(-H02*t195 + H03*H22*t38);
+        const double t730 = t205*t206 - t727*(-H00*t195 + H03*H20*t38);
+        const double t731 = -H00*t717 + H03*H20*t151;
+        const double t732 = H01*H20*t38;
+        const double t733 = H00*H21*t38;
+        const double t734 = -H01*t717 + H03*H21*t151;
+        const double t735 = Rp01*t202*t206*t731 - t727*(t202*t734 + t732 - t733);
+        const double t736 = Rp01*t206*(t203*t731 - t732 + t733) - t203*t727*t734;
+        const double t737 = Rp01*t206*(t200*t731 - t720 + t721) - t727*(t200*t734 - t723 + t724);
+        const double t738 = -t169*t728 + t170*t729 + t730*(W02*link2_01 + W12*t0);
+        const double jm18 = W20*t687 + W21*t683 + t160*t707 + t161*t710 + t162*t702;
+        const double jm19 = t209*t707 + t210*t710 + t211*t702 + t711;
+        const double jm20 = t214*t707 + t215*t710 + t216*t702 + t711;
+        const double jm21 = t219*t707 + t220*t710 + t221*t702 + t711;
+        const double jm22 = t171*t683 + t172*t687 + t225*t707 + t226*t710 + t227*t702;
+        const double jm23 = t173*t683 + t174*t687 + t231*t707 + t232*t710 + t233*t702;
+        const double jm24 = W20*t716 + W21*t715 + t160*t722 + t161*t725 + t162*t719;
+        const double jm25 = t209*t722 + t210*t725 + t211*t719 + t726;
+        const double jm26 = t214*t722 + t215*t725 + t216*t719 + t726;
+        const double jm27 = t219*t722 + t220*t725 + t221*t719 + t726;
+        const double jm28 = t171*t715 + t172*t716 + t225*t722 + t226*t725 + t227*t719;
+        const double jm29 = t173*t715 + t174*t716 + t231*t722 + t232*t725 + t233*t719;
+        const double jm30 = -W20*t728 + W21*t729 + W22*t730 + t160*t735 + t161*t736 + t162*t737;
+        const double jm31 = t209*t735 + t210*t736 + t211*t737 + t738;
+        const double jm32 = t214*t735 + t215*t736 + t216*t737 + t738;
+        const double jm33 = t219*t735 + t220*t736 + t221*t737 + t738;
+        const double jm34 = t171*t729 - t172*t728 + t225*t735 + t226*t736 + t227*t737 + t730*(W02*link5_02 + W12*link5_12 + W22*link5_22);
+        const double jm35 = t173*t729 - t174*t728 + t231*t735 + t232*t736 + t233*t737 + t730*(W02*link6_01 + W12*link6_11 + W22*link6_21);
+        const double t739 = 1.0000451173123956*jm0;
+        const double t740 = 1.020844546744298*jm12;
+        const double t741 = 0.5000000000452293*jm18;
+        const double t742 = 0.5000000002529655*jm24;
+        const double t743 = 0.5*jm30;
+        const double t744 = 1.0002821459486266*jm6;
+        const double t745 = jm1*t739 + jm13*t740 + jm19*t741 + jm25*t742 + jm31*t743 + jm7*t744;
+        const double t746 = jm14*t740 + jm2*t739 + jm20*t741 + jm26*t742 + jm32*t743 + jm8*t744;
+        const double t747 = jm15*t740 + jm21*t741 + jm27*t742 + jm3*t739 + jm33*t743 + jm9*t744;
+        const double t748 = jm10*t744 + jm16*t740 + jm22*t741 + jm28*t742 + jm34*t743 + jm4*t739;
+        const double t749 = jm11*t744 + jm17*t740 + jm23*t741 + jm29*t742 + jm35*t743 + jm5*t739;
+        const double t750 = 1.0000451173123956*jm1;
+        const double t751 = 1.020844546744298*jm13;
+        const double t752 = 0.5000000000452293*jm19;
+        const double t753 = 0.5000000002529655*jm25;
+        const double t754 = 0.5*jm31;
+        const double t755 = 1.0002821459486266*jm7;
+        const double t756 = jm14*t751 + jm2*t750 + jm20*t752 + jm26*t753 + jm32*t754 + jm8*t755;
+        const double t757 = jm15*t751 + jm21*t752 + jm27*t753 + jm3*t750 + jm33*t754 + jm9*t755;
+        const double t758 = jm10*t755 + jm16*t751 + jm22*t752 + jm28*t753 + jm34*t754 + jm4*t750;
+        const double t759 = jm11*t755 + jm17*t751 + jm23*t752 + jm29*t753 + jm35*t754 + jm5*t750;
+        const double t760 = 1.020844546744298*jm14;
+        const double t761 = 1.0000451173123956*jm2;
+        const double t762 = 0.5000000000452293*jm20;
+        const double t763 = 0.5000000002529655*jm26;
+        const double t764 = 0.5*jm32;
+        const double t765 = 1.0002821459486266*jm8;
+        const double t766 = jm15*t760 + jm21*t762 + jm27*t763 + jm3*t761 + jm33*t764 + jm9*t765;
+        const double t767 = jm10*t765 + jm16*t760 + jm22*t762 + jm28*t763 + jm34*t764 + jm4*t761;
+        const double t768 = jm11*t765 + jm17*t760 + jm23*t762 + jm29*t763 + jm35*t764 + jm5*t761;
+        const double t769 = 1.0002821459486266*jm9;
+        const double t770 = 1.020844546744298*jm15;
+        const double t771 = 0.5000000000452293*jm21;
+        const double t772 = 0.5000000002529655*jm27;
+        const double t773 = 1.0000451173123956*jm3;
+        const double t774 = 0.5*jm33;
+        const double t775 = jm10*t769 + jm16*t770 + jm22*t771 + jm28*t772 + jm34*t774 + jm4*t773;
+        const double t776 = jm11*t769 + jm17*t770 + jm23*t771 + jm29*t772 + jm35*t774 + jm5*t773;
+        const double t777 = 1.0002821459486266*jm10*jm11 + 1.020844546744298*jm16*jm17 + 0.5000000000452293*jm22*jm23 + 0.5000000002529655*jm28*jm29 + 0.5*jm34*jm35 + 1.0000451173123956*jm4*jm5;
+        out[0] = 1.0000451173123956*(jm0*jm0) + 1.020844546744298*(jm12*jm12) + 0.5000000000452293*(jm18*jm18) + 0.5000000002529655*(jm24*jm24) + 0.5*(jm30*jm30) + 1.0002821459486266*(jm6*jm6);
+        out[1] = t745;
+        out[2] = t746;
+        out[3] = t747;
+        out[4] = t748;
+        out[5] = t749;
+        out[6] = t745;
+        out[7] = 1.0000451173123956*(jm1*jm1) + 1.020844546744298*(jm13*jm13) + 0.5000000000452293*(jm19*jm19) + 0.5000000002529655*(jm25*jm25) + 0.5*(jm31*jm31) + 1.0002821459486266*(jm7*jm7);
+        out[8] = t756;
+        out[9] = t757;
+        out[10] = t758;
+        out[11] = t759;
+        out[12] = t746;
+        out[13] = t756;
+        out[14] = 1.020844546744298*(jm14*jm14) + 1.0000451173123956*(jm2*jm2) + 0.5000000000452293*(jm20*jm20) + 0.5000000002529655*(jm26*jm26) + 0.5*(jm32*jm32) + 1.0002821459486266*(jm8*jm8);
+        out[15] = t766;
+        out[16] = t767;
+        out[17] = t768;
+        out[18] = t747;
+        out[19] = t757;
+        out[20] = t766;
+        out[21] = 1.020844546744298*(jm15*jm15) + 0.5000000000452293*(jm21*jm21) + 0.5000000002529655*(jm27*jm27) + 1.0000451173123956*(jm3*jm3) + 0.5*(jm33*jm33) + 1.0002821459486266*(jm9*jm9);
+        out[22] = t775;
+        out[23] = t776;
+        out[24] = t748;
+        out[25] = t758;
+        out[26] = t767;
+        out[27] = t775;
+        out[28] = 1.0002821459486266*(jm10*jm10) + 1.020844546744298*(jm16*jm16) + 0.5000000000452293*(jm22*jm22) + 0.5000000002529655*(jm28*jm28) + 0.5*(jm34*jm34) + 1.0000451173123956*(jm4*jm4);
+        out[29] = t777;
+        out[30] = t749;
+        out[31] = t759;
+        out[32] = t768;
+        out[33] = t776;
+        out[34] = t777;
+        out[35] = 1.0002821459486266*(jm11*jm11) + 1.020844546744298*(jm17*jm17) + 0.5000000000452293*(jm23*jm23) + 0.5000000002529655*(jm29*jm29) + 0.5*(jm35*jm35) + 1.0000451173123956*(jm5*jm5);
+    }
+    if (want & 0x200000u) {
         const double half_angle0 = (0.5)*zg5 + 0.7854;
         const double sin_half0 = sin(half_angle0);
         const double cos_half0 = cos(half_angle0);
@@ -2631,29 +2658,29 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         const double dphi_bar_dz2_2 = (inv_gap2_2*inv_gap2_2)*(0.14289479884914996*zg2 + 1.0)*(zg2 + 0.14289479884914996);
         const double dphi_bar_dz3_2 = (inv_gap3_2*inv_gap3_2)*(1.0 - 9.51096358961209e-06*zg3)*(0.5*zg3 - 4.755481794806045e-06);
         const double dphi_bar_dz4_2 = (inv_gap4_2*inv_gap4_2)*(1.0 - 2.2492913144494353e-05*zg4)*(0.5*zg4 - 1.1246456572247176e-05);
-        const double t772 = 2.857142857142857*dphi_bar_dz2_2;
-        const double t773 = H20*t772 + dphi_bar_dz0_2*t175 + dphi_bar_dz1_2*t186 + dphi_bar_dz3_2*t279 + dphi_bar_dz4_2*t292 + sin_cos_half0_1*t303;
-        const double t774 = H21*t772 + dphi_bar_dz0_2*t176 + dphi_bar_dz1_2*t187 + dphi_bar_dz3_2*t282 + dphi_bar_dz4_2*t295 + sin_cos_half0_1*t304;
-        const double t775 = H22*t772 + dphi_bar_dz0_2*t177 + dphi_bar_dz1_2*t188 + dphi_bar_dz3_2*t285 + dphi_bar_dz4_2*t289 + sin_cos_half0_1*t305;
-        const double t776 = W10*t773 + W11*t774 + W12*t775;
-        const double t777 = W00*t773 + W01*t774 + W02*t775;
-        const double t778 = dphi_bar_dz3_2*t274 + dphi_bar_dz4_2*t288 - sin_cos_half0_1*t297;
-        const double t779 = dphi_bar_dz3_2*t271 + dphi_bar_dz4_2*t287 + sin_cos_half0_1*t298;
-        const double t780 = W20*t778 + W21*t779 + sin_cos_half0_1*t300;
-        const double t781 = W20*t773 + W21*t774 + W22*t775;
-        const double t782 = sin_cos_half0_1*t299;
-        const double t783 = W00*t778 + W01*t779 + W02*t782;
-        const double t784 = W10*t778 + W11*t779 + W12*t782;
-        const double t785 = -t180*t776 + t783;
-        const double t786 = t180*t777 + t784;
-        out[0] = W03*t776 - W13*t777 + t666 + t780;
-        out[1] = link2_01*(-t178*t776 + t667*t781 + t783) + t0*(t178*t777 - t668*t781 + t784) + t381;
-        out[2] = link2_01*(-t179*t776 + t669*t781 + t783) + t0*(t179*t777 - t670*t781 + t784) + t382;
-        out[3] = link2_01*(t671*t781 + t785) + t0*(-t672*t781 + t786) + t383;
-        out[4] = link5_02*(t181*t781 + t785) + link5_12*(-t182*t781 + t786) + link5_22*(-t181*t777 + t182*t776 + t780) + t384;
-        out[5] = link6_01*(-t183*t776 + t184*t781 + t783) + link6_11*(t183*t777 - t185*t781 + t784) + link6_21*(-t184*t777 + t185*t776 + t780);
+        const double t778 = 2.857142857142857*dphi_bar_dz2_2;
+        const double t779 = H20*t778 + dphi_bar_dz0_2*t175 + dphi_bar_dz1_2*t186 + dphi_bar_dz3_2*t279 + dphi_bar_dz4_2*t292 + sin_cos_half0_1*t303;
+        const double t780 = H21*t778 + dphi_bar_dz0_2*t176 + dphi_bar_dz1_2*t187 + dphi_bar_dz3_2*t282 + dphi_bar_dz4_2*t295 + sin_cos_half0_1*t304;
+        const double t781 = H22*t778 + dphi_bar_dz0_2*t177 + dphi_bar_dz1_2*t188 + dphi_bar_dz3_2*t285 + dphi_bar_dz4_2*t289 + sin_cos_half0_1*t305;
+        const double t782 = W10*t779 + W11*t780 + W12*t781;
+        const double t783 = W00*t779 + W01*t780 + W02*t781;
+        const double t784 = dphi_bar_dz3_2*t274 + dphi_bar_dz4_2*t288 - sin_cos_half0_1*t297;
+        const double t785 = dphi_bar_dz3_2*t271 + dphi_bar_dz4_2*t287 + sin_cos_half0_1*t298;
+        const double t786 = W20*t784 + W21*t785 + sin_cos_half0_1*t300;
+        const double t787 = W20*t779 + W21*t780 + W22*t781;
+        const double t788 = sin_cos_half0_1*t299;
+        const double t789 = W00*t784 + W01*t785 + W02*t788;
+        const double t790 = W10*t784 + W11*t785 + W12*t788;
+        const double t791 = -t180*t782 + t789;
+        const double t792 = t180*t783 + t790;
+        out[0] = W03*t782 - W13*t783 + t672 + t786;
+        out[1] = link2_01*(-t178*t782 + t673*t787 + t789) + t0*(t178*t783 - t674*t787 + t790) + t381;
+        out[2] = link2_01*(-t179*t782 + t675*t787 + t789) + t0*(t179*t783 - t676*t787 + t790) + t382;
+        out[3] = link2_01*(t677*t787 + t791) + t0*(-t678*t787 + t792) + t383;
+        out[4] = link5_02*(t181*t787 + t791) + link5_12*(-t182*t787 + t792) + link5_22*(-t181*t783 + t182*t782 + t786) + t384;
+        out[5] = link6_01*(-t183*t782 + t184*t787 + t789) + link6_11*(t183*t783 - t185*t787 + t790) + link6_21*(-t184*t783 + t185*t782 + t786);
     }
-    if (want & 0x100000u) {
+    if (want & 0x400000u) {
         const double zm5 = atan2(circle_s0, Rp00);
         const double zc0 = fmin(0.95, fmax(-0.95, zm0));
         const double zc1 = fmin(0.95, fmax(-0.95, zm1));
@@ -2667,10 +2694,10 @@ static inline int ur5_eye_to_hand_tag_kernels(const double *q, const double *z, 
         out[4] = zc4;
         out[5] = zm5;
     }
-    if (want & 0x200000u) {
+    if (want & 0x800000u) {
         out[0] = t345;
     }
-    if (want & 0x800000u) {
+    if (want & 0x2000000u) {
         out[0] = W00;
         out[1] = W01;
         out[2] = W02;
@@ -2783,70 +2810,82 @@ int ur5_eye_to_hand_tag_coriolis(const double *q, const double *qdot, double *c)
     return ur5_eye_to_hand_tag_kernels(q, NULL, qdot, NULL, NULL, c, 6, 0x2000u);
 }
 
+/* u = -K_d qdot: safe_control where nothing else is defined. */
+static int ur5_eye_to_hand_tag_damping_command(const double *qdot, double *u)
+{
+    return ur5_eye_to_hand_tag_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
+}
+
+/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+static int ur5_eye_to_hand_tag_hold_command(const double *q, const double *qdot, double *u)
+{
+    return ur5_eye_to_hand_tag_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);
+}
+
 /* f(H): the model coordinates of a pose in D, (33). */
 int ur5_eye_to_hand_tag_pose_to_model(const double *H, double *z)
 {
-    return ur5_eye_to_hand_tag_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x4000u);
+    return ur5_eye_to_hand_tag_kernels(NULL, NULL, NULL, H, NULL, z, 6, 0x10000u);
 }
 
 /* f^-1(z) = h1(f_1^-1(x)) h2(x_4 theta_max, x_5 theta_max, theta), (33). */
 int ur5_eye_to_hand_tag_model_to_pose(const double *z, double *H)
 {
-    return ur5_eye_to_hand_tag_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x8000u);
+    return ur5_eye_to_hand_tag_kernels(NULL, z, NULL, NULL, NULL, H, 16, 0x20000u);
 }
 
 /* c(H): the image of the features at a pose, (28). */
 int ur5_eye_to_hand_tag_pose_to_image(const double *H, double *y)
 {
-    return ur5_eye_to_hand_tag_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x10000u);
+    return ur5_eye_to_hand_tag_kernels(NULL, NULL, NULL, H, NULL, y, 8, 0x40000u);
 }
 
 /* -Kp D_q(f o h)^T Dphi~(f(H))^T - K_d qdot (+ g(q)) with H measured (c^-1 of the image). */
 static int ur5_eye_to_hand_tag_control_from_pose(const double *H, const double *q, const double *qdot, double *u)
 {
-    return ur5_eye_to_hand_tag_kernels(q, NULL, qdot, H, NULL, u, 6, 0x20000u);
+    return ur5_eye_to_hand_tag_kernels(q, NULL, qdot, H, NULL, u, 6, 0x80000u);
 }
 
 /* M = D(f o h)^T Hess phi~(z*) D(f o h) at the measured pose H (Section 5.3). */
 static int ur5_eye_to_hand_tag_measured_metric(const double *H, const double *q, double *metric)
 {
-    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x40000u);
+    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, H, NULL, metric, 36, 0x100000u);
 }
 
 /* D_q phi-bar^T = D(f o h)^T Dphi-bar(z)^T at the measured pose H, Dphi-bar at z (+ the limit terms). */
 static int ur5_eye_to_hand_tag_measured_gradient(const double *H, const double *q, const double *z, double *gradient)
 {
-    return ur5_eye_to_hand_tag_kernels(q, z, NULL, H, NULL, gradient, 6, 0x80000u);
+    return ur5_eye_to_hand_tag_kernels(q, z, NULL, H, NULL, gradient, 6, 0x200000u);
 }
 
 /* f(H) clamped into the box, for a pose measured just outside D (the recovery). */
 static int ur5_eye_to_hand_tag_clamped_model(const double *H, const double *q, double *zc)
 {
-    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x100000u);
+    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, H, NULL, zc, 6, 0x400000u);
 }
 
 /* phi at a pose H (and q, for the joint-limit terms): the test of the position command's line search. */
 static int ur5_eye_to_hand_tag_pose_nf(const double *H, const double *q, double *phi)
 {
-    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x200000u);
+    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, H, NULL, phi, 1, 0x800000u);
 }
 
 /* True iff f(H) keeps the step margin and trust radius from zm (measured). */
 static int ur5_eye_to_hand_tag_pose_inside_margin(const double *H, const double *zm)
 {
-    return ur5_eye_to_hand_tag_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x400000u) == UR5_EYE_TO_HAND_TAG_OK;
+    return ur5_eye_to_hand_tag_kernels(NULL, NULL, NULL, H, zm, NULL, 0, 0x1000000u) == UR5_EYE_TO_HAND_TAG_OK;
 }
 
 /* The chain's pose ^wH_b(q) (no extrinsics), to predict H at a new q. */
 static int ur5_eye_to_hand_tag_world_pose(const double *q, double *W)
 {
-    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x800000u);
+    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, NULL, NULL, W, 16, 0x2000000u);
 }
 
 /* True iff every limited joint is strictly within its limits. */
 static int ur5_eye_to_hand_tag_within_limits(const double *q)
 {
-    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x1000000u) == UR5_EYE_TO_HAND_TAG_OK;
+    return ur5_eye_to_hand_tag_kernels(q, NULL, NULL, NULL, NULL, NULL, 0, 0x4000000u) == UR5_EYE_TO_HAND_TAG_OK;
 }
 
 
@@ -2916,6 +2955,40 @@ int ur5_eye_to_hand_tag_speed_limit(const double *q, const double *qdot, double 
     }
     s[0] = parts[1] > 0.0 ? sqrt((10.0)*(1.0 - parts[0])/parts[1]) : HUGE_VAL;
     return UR5_EYE_TO_HAND_TAG_OK;
+}
+
+/* A finite command u for every finite (q, qdot), the return value saying which law gave it:
+   UR5_EYE_TO_HAND_TAG_OK, (q, qdot) in E: the NF law (13).  UR5_EYE_TO_HAND_TAG_SAFE_OUTSIDE_E: q in D, eta >= Kp: the NF
+   law without Proposition 2's guarantee.  UR5_EYE_TO_HAND_TAG_SAFE_HOLD:
+   damping and gravity compensation.  UR5_EYE_TO_HAND_TAG_SAFE_DAMPING: damping alone.  UR5_EYE_TO_HAND_TAG_ERR_NONFINITE
+   (u NaN) for a non-finite input.  u may alias q or qdot: they are copied first. */
+int ur5_eye_to_hand_tag_safe_control(const double *q, const double *qdot, double *u)
+{
+    double q_[6], qdot_[6];
+    int i;
+    if (!ur5_eye_to_hand_tag_finite(q, 6) || !ur5_eye_to_hand_tag_finite(qdot, 6)) {
+        ur5_eye_to_hand_tag_fill_nan(u, 6);
+        return UR5_EYE_TO_HAND_TAG_ERR_NONFINITE;
+    }
+    for (i = 0; i < 6; ++i) {
+        q_[i] = q[i];
+        qdot_[i] = qdot[i];
+    }
+    if (ur5_eye_to_hand_tag_in_safe_set(q_, qdot_) && ur5_eye_to_hand_tag_control(q_, qdot_, u) == UR5_EYE_TO_HAND_TAG_OK
+        && ur5_eye_to_hand_tag_finite(u, 6)) {
+        return UR5_EYE_TO_HAND_TAG_OK;
+    }
+    if (ur5_eye_to_hand_tag_in_domain(q_) && ur5_eye_to_hand_tag_control(q_, qdot_, u) == UR5_EYE_TO_HAND_TAG_OK && ur5_eye_to_hand_tag_finite(u, 6)) {
+        return UR5_EYE_TO_HAND_TAG_SAFE_OUTSIDE_E;
+    }
+    if (ur5_eye_to_hand_tag_hold_command(q_, qdot_, u) == UR5_EYE_TO_HAND_TAG_OK && ur5_eye_to_hand_tag_finite(u, 6)) {
+        return UR5_EYE_TO_HAND_TAG_SAFE_HOLD;
+    }
+    if (ur5_eye_to_hand_tag_damping_command(qdot_, u) == UR5_EYE_TO_HAND_TAG_OK && ur5_eye_to_hand_tag_finite(u, 6)) {
+        return UR5_EYE_TO_HAND_TAG_SAFE_DAMPING;
+    }
+    ur5_eye_to_hand_tag_fill_nan(u, 6);
+    return UR5_EYE_TO_HAND_TAG_ERR_NUMERIC;
 }
 
 /* The ideal image (10) of raw pixels y_raw = (u_1, v_1, ...): OpenCV's plumb_bob model inverted by

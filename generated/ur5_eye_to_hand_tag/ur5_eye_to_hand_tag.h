@@ -24,6 +24,10 @@
 /* Not an error: position_step's measured pose lay just outside D (image noise) and q_next, finite,
    moves it back inside (or holds q). */
 #define UR5_EYE_TO_HAND_TAG_RECOVERED 7
+#define UR5_EYE_TO_HAND_TAG_SAFE_OUTSIDE_E 9 /* not an error (safe_control): q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee */
+#define UR5_EYE_TO_HAND_TAG_SAFE_RECOVERY 10 /* not an error (safe_control): q outside D: the NF gradient continued inward from the collar, damping and gravity compensation */
+#define UR5_EYE_TO_HAND_TAG_SAFE_HOLD 11 /* not an error (safe_control): q outside D where the camera map is undefined: damping and gravity compensation */
+#define UR5_EYE_TO_HAND_TAG_SAFE_DAMPING 12 /* not an error (safe_control): the plant's gravity undefined at q: damping alone */
 
 /* Camera map y = c(q): the image of the coplanar points, (28). */
 int ur5_eye_to_hand_tag_camera_map(const double *q, double *y);
@@ -65,6 +69,8 @@ int ur5_eye_to_hand_tag_in_safe_set(const double *q, const double *qdot);
 int ur5_eye_to_hand_tag_energy(const double *q, const double *qdot, double *eta);
 /* Largest s such that (q, s qdot) lies in the safe set E of (15): sqrt(Kp (1 - phi) / (1/2 qdot^T M qdot)), +infinity for qdot = 0. */
 int ur5_eye_to_hand_tag_speed_limit(const double *q, const double *qdot, double *s);
+/* A finite command for every finite (q, qdot), with a status: the NF law (13) in E (OK), the NF law outside E (SAFE_OUTSIDE_E), outside D damping and gravity compensation (SAFE_HOLD), damping alone (SAFE_DAMPING). */
+int ur5_eye_to_hand_tag_safe_control(const double *q, const double *qdot, double *u);
 /* The ideal image (10) of raw pixels y_raw (u_1, v_1, ...): OpenCV's plumb_bob model inverted by at most 20 Newton steps per point; ERR_UNDISTORT where a point does not converge or lies beyond where the model is one-to-one. */
 int ur5_eye_to_hand_tag_undistort_points(const double *y_raw, double *y);
 /* c^-1: the pose H (4x4) from the raw pixels of the image, undistorted first (Section 4.3.2). */

@@ -23,6 +23,7 @@ from nfgen.derivation.inverse_camera_map import InverseCameraMap, inverse_camera
 from nfgen.derivation.lens import LensRecord, lens_composites, lens_record
 from nfgen.derivation.lowering import clear_layer_cache, lower
 from nfgen.derivation.plant import dynamics_functions, plant_manifest
+from nfgen.derivation.safe_control import safe_control_functions
 from nfgen.dynamics import build_plant
 from nfgen.geometry import Geometry
 from nfgen.derivation.position_command import paper_entries
@@ -219,6 +220,9 @@ def definitions(spec: Spec, geometry: Geometry, model: ModelSpace, lens: LensRec
         extra, plant_composites = dynamics_functions(spec, plant, arg_q, arg_qd)
         defs += extra
         composites += plant_composites
+        extra, safe = safe_control_functions(spec, geometry, model, chart, plant, arg_q, arg_qd)
+        defs += extra
+        composites += safe
     if lens is not None:              # before the functions of the image, which call it first
         composites += lens_composites(lens, ny)
     if model.pose_chart is not None:

@@ -17,6 +17,7 @@ from nfgen.derivation.composites import Composite
 from nfgen.derivation.functions import Derivation
 from nfgen.derivation.family import Family
 from nfgen.derivation.ir import ERRORS, RECOVERED, step_reads
+from nfgen.derivation.safe_control import STATUSES as SAFE_STATUSES
 from nfgen.runtime import closure, paste, paste_python, python_order
 from nfgen.printing import CPrinter, PythonPrinter
 from nfgen.spec.model import SpecHeader
@@ -56,6 +57,8 @@ def _common(spec: SpecHeader, derivation: Derivation) -> dict:
         "nz": derivation.nz,
         "errors": [{"key": k, "code": code, "doc": comment_text(doc)} for k, (code, doc) in ERRORS.items()],
         "recovered": RECOVERED,
+        "statuses": [{"key": k, "code": code, "doc": comment_text(doc)} for k, (code, doc) in SAFE_STATUSES.items()]
+        if any(c.name == "safe_control" for c in derivation.composites) else [],
     }
 
 
@@ -375,7 +378,10 @@ def manifest(spec: SpecHeader, derivation: Derivation) -> dict:
         **({"sources": [s.as_dict() for s in spec.sources]} if spec.sources else {}),
         **({"setup": spec.setup} if spec.setup is not None else {}),
         "errors": {k: code for k, (code, _) in ERRORS.items()},
-        **({"statuses": {"RECOVERED": RECOVERED}} if derivation.pose_chart else {}),
+        **({"statuses": {**({"RECOVERED": RECOVERED} if derivation.pose_chart else {}),
+                         **({k: code for k, (code, _) in SAFE_STATUSES.items()}
+                            if any(c.name == "safe_control" for c in derivation.composites) else {})}}
+           if derivation.pose_chart or any(c.name == "safe_control" for c in derivation.composites) else {}),
         **({"inverse_camera_map": derivation.inverse_camera_map.settings.as_dict()} if derivation.pose_chart else {}),
         **({"undistortion": {"model": derivation.lens.model, "bound": derivation.lens.bound,
                              **derivation.lens.settings.as_dict()}} if derivation.lens is not None else {}),

@@ -63,11 +63,23 @@ class NF:
         return q + self.p.step * np.asarray(py.gradient_step(q), dtype=float)
 
     def torque(self, q, qdot):
+        """The generated `safe_control` (a command everywhere: the NF law in E, the recovery laws
+        outside D; issue 35), with its gains scaled for a detuned run: its potential part is
+        safe_control(q, 0) - g(q) (-Kp D_q phi^T, or the recovery's push), so the scaled law is
+        F_p (that) - F_d K_d qdot + g(q).  Without dynamics in the spec, the NF law `control`."""
         py = self.p.py
+        if not hasattr(py, "safe_control"):
+            if (self.kp_scale, self.kd_scale) == (1.0, 1.0):
+                return np.asarray(py.control(q, qdot), dtype=float)
+            u = -self.kp_scale * self.p.Kp * np.asarray(py.nf_gradient(q)) - self.kd_scale * self.p.Kd @ qdot
+            return u + (np.asarray(py.gravity_torque(q)) if self.p.compensated else 0.0)
         if (self.kp_scale, self.kd_scale) == (1.0, 1.0):
-            return np.asarray(py.control(q, qdot), dtype=float)
-        u = -self.kp_scale * self.p.Kp * np.asarray(py.nf_gradient(q)) - self.kd_scale * self.p.Kd @ qdot
-        return u + (np.asarray(py.gravity_torque(q)) if self.p.compensated else 0.0)
+            return np.asarray(py.safe_control(q, qdot), dtype=float)
+        g = np.asarray(py.gravity_torque(q), dtype=float) if self.p.compensated else 0.0
+        if self.p.compensated and not np.all(np.isfinite(g)):
+            g = 0.0
+        potential = np.asarray(py.safe_control(q, np.zeros_like(qdot)), dtype=float) - g
+        return self.kp_scale * potential - self.kd_scale * self.p.Kd @ qdot + g
 
     def potential(self, q):
         """phi(q), for the plots."""
