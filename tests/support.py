@@ -49,9 +49,11 @@ def doubles_around(v: float, steps: int) -> list[float]:
 
 def without_dynamics(text: str) -> str:
     """A spec's YAML without its `dynamics:` section and gravity compensation: the base of variants
-    that change the kinematics (a link per joint no longer holds)."""
+    that change the kinematics (a link per joint no longer holds); `Kd: critical`, which needs the
+    plant, becomes K_d = 1."""
     import re
     text = re.sub(r"^dynamics:\n(?:(?:[ #].*)?\n)*", "", text, flags=re.M)
+    text = re.sub(r"^  Kd: critical.*\n", "  Kd: 1.0\n", text, flags=re.M)
     return re.sub(r"^  gravity_compensation:.*\n", "", text, flags=re.M)
 
 
