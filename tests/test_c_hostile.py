@@ -311,4 +311,5 @@ def test_no_division_by_zero_at_the_apex_of_the_workspace(tmp_path, name):
         f = manifest["functions"][index]
         rc = int(line.split()[0])
         if not is_predicate(f):
-            assert rc in (errors["OUTSIDE_DOMAIN"], errors["NOT_VISIBLE"], 0), (f["name"], rc)
+            assert rc in (errors["OUTSIDE_DOMAIN"], errors["NOT_VISIBLE"]) or rc in success_codes(manifest, f["name"]), \
+                (f["name"], rc)

@@ -215,16 +215,20 @@ def test_ibvs_retreats_on_a_rotation_about_the_optical_axis_and_nf_does_not():
     assert ibvs["max_retreat"] > 1.0
 
 
-def test_detuned_starts_outside_E_lose_the_guarantee():
+def test_detuned_starts_outside_E_leave_d_and_the_recovery_brings_them_back():
     """Table 1's detuned case: gains x 0.25 and starts with eta0 = Kp (1 + 2 (1 - phi)) > Kp thrown at
-    the edge: some trials lose a feature, every one of them starting outside E; the tuned starts
-    (in E) of the same configurations lose none."""
+    the edge, outside E: some leave D (past a collar: the guarantee of Proposition 2 is gone), and
+    safe_control's recovery law brings them back without losing a feature (issue 35; with no
+    command outside D, 16 of Table 1's 32 were lost); the tuned starts (in E) never leave D."""
     base = dict(plant="second", controllers=("nf",), trials=8, seed=5, starts="near-edge", t_end=3.0)
     detuned, _ = run(*controller("buehler"), Options(**base, kinetic=3.0, gain_scale=(0.25, 0.25)))
     tuned, _ = run(*controller("buehler"), Options(**base, kinetic=0.5))
-    lost = [r for r in detuned["controllers"]["nf"]["per_trial"] if r["outcome"] == "visibility_lost"]
-    assert lost and all(not r["in_E"] for r in lost)
+    recs = detuned["controllers"]["nf"]["per_trial"]
+    assert all(not r["in_E"] for r in recs)
+    assert any(r["min_collar_margin"] < 0 for r in recs)              # out of D, into a collar
+    assert counts(detuned, "nf")["visibility_lost"] == 0
     assert counts(tuned, "nf")["visibility_lost"] == 0
+    assert all(r["min_collar_margin"] > 0 for r in tuned["controllers"]["nf"]["per_trial"])
 
 
 # -- the command ----------------------------------------------------------------------------------

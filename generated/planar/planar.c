@@ -436,7 +436,7 @@ static int planar_damping_command(const double *qdot, double *u)
     return planar_kernels(NULL, NULL, NULL, qdot, u, 3, 0x8000u);
 }
 
-/* u = -K_d qdot: safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+/* u = -K_d qdot: safe_control outside D where no push is defined (damping and gravity compensation). */
 static int planar_hold_command(const double *q, const double *qdot, double *u)
 {
     return planar_kernels(q, NULL, NULL, qdot, u, 3, 0x10000u);

@@ -2992,7 +2992,7 @@ static int puma560_damping_command(const double *qdot, double *u)
     return puma560_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
 }
 
-/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+/* u = -K_d qdot + g(q): safe_control outside D where no push is defined (damping and gravity compensation). */
 static int puma560_hold_command(const double *q, const double *qdot, double *u)
 {
     return puma560_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);

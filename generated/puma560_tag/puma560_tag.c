@@ -2870,7 +2870,7 @@ static int puma560_tag_damping_command(const double *qdot, double *u)
     return puma560_tag_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
 }
 
-/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+/* u = -K_d qdot + g(q): safe_control outside D where no push is defined (damping and gravity compensation). */
 static int puma560_tag_hold_command(const double *q, const double *qdot, double *u)
 {
     return puma560_tag_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);

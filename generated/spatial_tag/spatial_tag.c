@@ -2049,7 +2049,7 @@ static int spatial_tag_damping_command(const double *qdot, double *u)
     return spatial_tag_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
 }
 
-/* u = -K_d qdot: safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+/* u = -K_d qdot: safe_control outside D where no push is defined (damping and gravity compensation). */
 static int spatial_tag_hold_command(const double *q, const double *qdot, double *u)
 {
     return spatial_tag_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);

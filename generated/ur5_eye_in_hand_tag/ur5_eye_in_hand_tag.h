@@ -26,7 +26,7 @@
 #define UR5_EYE_IN_HAND_TAG_RECOVERED 7
 #define UR5_EYE_IN_HAND_TAG_SAFE_OUTSIDE_E 9 /* not an error (safe_control): q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee */
 #define UR5_EYE_IN_HAND_TAG_SAFE_RECOVERY 10 /* not an error (safe_control): q outside D: the NF gradient continued inward from the collar, damping and gravity compensation */
-#define UR5_EYE_IN_HAND_TAG_SAFE_HOLD 11 /* not an error (safe_control): q outside D where the camera map is undefined: damping and gravity compensation */
+#define UR5_EYE_IN_HAND_TAG_SAFE_HOLD 11 /* not an error (safe_control): q outside D where no push is defined (a feature behind the camera, a pose-chart or ordered-interval model space): damping and gravity compensation */
 #define UR5_EYE_IN_HAND_TAG_SAFE_DAMPING 12 /* not an error (safe_control): the plant's gravity undefined at q: damping alone */
 
 /* Camera map y = c(q): the image of the coplanar points, (28). */

@@ -31,7 +31,7 @@ ERR_UNDISTORT = 8  # a raw pixel could not be undistorted: the iteration did not
 RECOVERED = 7  # not an error: position_command moved a pose measured just outside D back in
 SAFE_OUTSIDE_E = 9  # not an error (safe_control): q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee
 SAFE_RECOVERY = 10  # not an error (safe_control): q outside D: the NF gradient continued inward from the collar, damping and gravity compensation
-SAFE_HOLD = 11  # not an error (safe_control): q outside D where the camera map is undefined: damping and gravity compensation
+SAFE_HOLD = 11  # not an error (safe_control): q outside D where no push is defined (a feature behind the camera, a pose-chart or ordered-interval model space): damping and gravity compensation
 SAFE_DAMPING = 12  # not an error (safe_control): the plant's gravity undefined at q: damping alone
 
 
@@ -3501,7 +3501,7 @@ def _damping_command(qdot):
 
 
 def _hold_command(q, qdot):
-    """u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation)."""
+    """u = -K_d qdot + g(q): safe_control outside D where no push is defined (damping and gravity compensation)."""
     q = _floats(q, 6, "q")
     if q is None:
         return _nan((6,))

@@ -2800,7 +2800,7 @@ static int ur5_eye_to_hand_damping_command(const double *qdot, double *u)
     return ur5_eye_to_hand_kernels(NULL, NULL, qdot, NULL, NULL, u, 6, 0x4000u);
 }
 
-/* u = -K_d qdot + g(q): safe_control outside D where the camera map is undefined (damping and gravity compensation). */
+/* u = -K_d qdot + g(q): safe_control outside D where no push is defined (damping and gravity compensation). */
 static int ur5_eye_to_hand_hold_command(const double *q, const double *qdot, double *u)
 {
     return ur5_eye_to_hand_kernels(q, NULL, qdot, NULL, NULL, u, 6, 0x8000u);

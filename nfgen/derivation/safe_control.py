@@ -33,7 +33,8 @@ RECOVERY_CLAMP = 0.95
 STATUSES = {"SAFE_OUTSIDE_E": (9, "q in D but eta >= Kp: the NF law (13), without Proposition 2's guarantee"),
             "SAFE_RECOVERY": (10, "q outside D: the NF gradient continued inward from the collar, damping and "
                                   "gravity compensation"),
-            "SAFE_HOLD": (11, "q outside D where the camera map is undefined: damping and gravity compensation"),
+            "SAFE_HOLD": (11, "q outside D where no push is defined (a feature behind the camera, a pose-chart or "
+                              "ordered-interval model space): damping and gravity compensation"),
             "SAFE_DAMPING": (12, "the plant's gravity undefined at q: damping alone")}
 
 
@@ -51,13 +52,13 @@ def safe_control_functions(spec, geometry, model, chart, plant, arg_q: Arg, arg_
         fn("damping_command", "u = -K_d qdot: safe_control where nothing else is defined.", [arg_qd], (), [],
            [(Arg("u", (nq,)), as_column(damping))], public=False),
         fn("hold_command", "u = -K_d qdot" + (" + g(q)" if compensated else "") + ": safe_control outside D where "
-           "the camera map is undefined (damping and gravity compensation).", [arg_q, arg_qd], gravity_layers,
+           "no push is defined (damping and gravity compensation).", [arg_q, arg_qd], gravity_layers,
            plant_checks, [(Arg("u", (nq,)), as_column(damping + gravity))], public=False),
     ]
     kernels = ["in_domain", "control", "hold_command", "damping_command"]
     recovering = model.pose_chart is None and model.kind == "box_torus"    # an image box torus (Example 2)
     if recovering:
-        defs.append(recovery_command(spec, geometry, model, chart, arg_q, arg_qd, kp, damping + gravity,
+        defs.append(recovery_command(geometry, model, chart, arg_q, arg_qd, kp, damping + gravity,
                                      gravity_layers, plant_checks))
         kernels.insert(2, "recovery_command")
     composite = Composite(
@@ -69,7 +70,7 @@ def safe_control_functions(spec, geometry, model, chart, plant, arg_q: Arg, arg_
     return defs, (composite,)
 
 
-def recovery_command(spec, geometry, model, chart, arg_q, arg_qd, kp, rest, gravity_layers, plant_checks):
+def recovery_command(geometry, model, chart, arg_q, arg_qd, kp, rest, gravity_layers, plant_checks):
     """-Kp D_q(g o c)^T Dphi~(z_c)^T + rest, z_c = g(c(q)) clamped into the box (an image chart)."""
     n_box = len(model.z) - model.torus
     zc = symbols("zrc", len(model.z))
