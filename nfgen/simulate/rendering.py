@@ -171,16 +171,12 @@ def detector_summary(report: dict) -> str:
 def frames_figure(traces) -> bytes:
     """The first, a middle and the last kept frame of the first trial, with the truth's corners
     (green rings) and the detected ones (red crosses, numbered in ArucoDetector's order)."""
-    import io
-
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from nfgen.simulate import plots
 
     frames = traces[0]["frames"]
     steps = sorted(frames)
     picked = [steps[0], steps[len(steps) // 2], steps[-1]] if len(steps) >= 3 else steps
-    fig, axes = plt.subplots(1, len(picked), figsize=(4.2 * len(picked), 3.4))
+    fig, axes = plots._figure(1, len(picked), figsize=(4.2 * len(picked), 3.4))
     for ax, k in zip(np.atleast_1d(axes), picked):
         image, detected, truth_y = frames[k]
         ax.imshow(annotate(image, detected, truth_y))
@@ -188,7 +184,4 @@ def frames_figure(traces) -> bytes:
         ax.set_axis_off()
     fig.suptitle("nfgen simulate --render: rendered frames, detected corners (red) and truth (green)", fontsize=9)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    return buf.getvalue()
+    return plots._png(fig)
